@@ -1,0 +1,33 @@
+# Each target sets itself up: the first run creates .venv and installs what it needs.
+PYTHON ?= python3
+VENV   := .venv
+BIN    := $(VENV)/bin
+STAMP  := $(VENV)/.posekit-installed
+
+.PHONY: tour test lint bench bench-smoke clean
+
+$(STAMP): pyproject.toml requirements/test.txt requirements/bench.txt
+	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install -q --upgrade pip
+	$(BIN)/python -m pip install -q -e . -r requirements/test.txt -r requirements/bench.txt
+	touch $(STAMP)
+
+tour: $(STAMP)            ## the guided tour through the lecture
+	$(BIN)/posekit tour
+
+test: $(STAMP)            ## the whole test suite
+	$(BIN)/python -m pytest
+
+lint: $(STAMP)            ## ruff + mypy on src/
+	$(BIN)/ruff check src tests benchmarks
+	$(BIN)/ruff format --check src tests benchmarks
+	$(BIN)/mypy
+
+bench: $(STAMP)           ## posekit vs the peers, ratios printed
+	$(BIN)/python -m benchmarks
+
+bench-smoke: $(STAMP)     ## a tiny run so the benchmarks never rot
+	$(BIN)/python -m benchmarks --smoke
+
+clean:
+	rm -rf $(VENV) .pytest_cache .mypy_cache .ruff_cache .hypothesis

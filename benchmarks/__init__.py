@@ -1,0 +1,1 @@
+"""posekit side by side with peer libraries; run ``python -m benchmarks``."""
