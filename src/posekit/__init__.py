@@ -6,7 +6,8 @@ and nothing else. Conventions: ``docs/conventions.md``.
 """
 
 from posekit.errors import FrameError
+from posekit.groups import SE2, SE3, SO2, SO3
 
 __version__ = "0.1.0"
 
-__all__ = ["FrameError", "__version__"]
+__all__ = ["SE2", "SE3", "SO2", "SO3", "FrameError", "__version__"]

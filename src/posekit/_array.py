@@ -35,7 +35,9 @@ def as_array(x: Any, trailing: tuple[int, ...], name: str) -> np.ndarray:
         try:
             a = np.asarray(x)
         except (TypeError, ValueError) as exc:  # ragged lists
-            raise ValueError(f"expected {name} as an array of shape {shape_str(trailing)}: {exc}") from None
+            raise ValueError(
+                f"expected {name} as an array of shape {shape_str(trailing)}: {exc}"
+            ) from None
         if a.dtype.kind not in "fiub":
             raise TypeError(
                 f"expected {name} as real numbers of shape {shape_str(trailing)}, "

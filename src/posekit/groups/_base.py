@@ -1,0 +1,146 @@
+"""What every group object shares: one immutable matrix batch ``(..., n, n)`` plus optional
+frame labels ``(reference, body)``; batch indexing, labels, repr, comparison.
+
+Frame policy (lecture "Merkhilfe Indexlöschung"): an object labelled ``(A, B)`` is ``X_AB`` =
+``T_B^A``. ``X_AB @ X_BC`` is labelled ``(A, C)``; ``X_AB @ X_CB`` raises :class:`FrameError`.
+An unlabelled operand is frame-agnostic: composing it with a labelled one gives an
+*unlabelled* result (labels are dropped, never invented).
+"""
+
+from __future__ import annotations
+
+from typing import Any, ClassVar, TypeVar
+
+import numpy as np
+
+from posekit.errors import FrameError
+
+Frames = tuple[str, str]
+G = TypeVar("G", bound="MatrixGroup")
+
+__all__ = ["Frames", "MatrixGroup", "check_frames", "compose_frames", "monogram", "same_frames"]
+
+
+def monogram(frames: Frames) -> str:
+    """``("A", "B")`` -> ``"X_AB"``; longer names are separated: ``X_world_base``."""
+    a, b = frames
+    return f"X_{a}{b}" if len(a) == 1 and len(b) == 1 else f"X_{a}_{b}"
+
+
+def check_frames(frames: Any) -> Frames | None:
+    """Validate a ``frames=(reference, body)`` argument (two non-empty strings, or None)."""
+    if frames is None:
+        return None
+    if (
+        not isinstance(frames, tuple | list)
+        or len(frames) != 2
+        or not all(isinstance(f, str) and f for f in frames)
+    ):
+        raise TypeError(
+            f"expected frames=(reference, body) as two non-empty strings, got {frames!r}"
+        )
+    return (frames[0], frames[1])
+
+
+def compose_frames(left: Frames | None, right: Frames | None) -> Frames | None:
+    """Labels of ``left @ right``; raises :class:`FrameError` when the inner labels differ."""
+    if left is None or right is None:
+        return None
+    a, b = left
+    c, d = right
+    if b == c:
+        return (a, d)
+    hint = ""
+    if b == d:
+        hint = f" {monogram(right)}.inv() gives {monogram((d, c))}: use {monogram(left)} @ {monogram(right)}.inv()."
+    elif a == c:
+        hint = f" {monogram(left)}.inv() gives {monogram((b, a))}: use {monogram(left)}.inv() @ {monogram(right)}."
+    raise FrameError(
+        f"cannot compose {monogram(left)} @ {monogram(right)}: frames {a!r}<-{b!r} then "
+        f"{c!r}<-{d!r}; the inner frames {b!r} and {c!r} must be the same "
+        f"(X_AB @ X_BC = X_AC).{hint}"
+    )
+
+
+def same_frames(left: Frames | None, right: Frames | None, what: str) -> Frames | None:
+    """Labels of an operation between two poses of the same frames (interpolation, distance)."""
+    if left is not None and right is not None and left != right:
+        raise FrameError(
+            f"cannot {what} {monogram(left)} and {monogram(right)}: their frames differ"
+        )
+    return left if right is not None else None
+
+
+class MatrixGroup:
+    """Base of SO2, SO3, SE2, SE3: a batch of ``(n, n)`` matrices, immutable, optionally labelled."""
+
+    __slots__ = ("_frames", "_m")
+    _n: ClassVar[int]
+    _m: np.ndarray
+    _frames: Frames | None
+    __array_ufunc__ = None  # make ``ndarray @ group`` defer to us (and fail clearly)
+
+    @classmethod
+    def _unchecked(cls: type[G], m: np.ndarray, frames: Frames | None = None) -> G:
+        """Wrap a fresh float64 ``(..., n, n)`` array without validation (library internals)."""
+        obj = object.__new__(cls)
+        obj._m = m
+        obj._frames = frames
+        return obj
+
+    # --- batch behaviour ---------------------------------------------------------------
+    @property
+    def shape(self) -> tuple[int, ...]:
+        """Batch shape (``()`` for a single element)."""
+        return self._m.shape[:-2]
+
+    def __len__(self) -> int:
+        if self._m.ndim == 2:
+            raise TypeError(f"len() of a single {type(self).__name__} (batch shape ())")
+        return self._m.shape[0]
+
+    def __getitem__(self: G, index: Any) -> G:
+        if self._m.ndim == 2:
+            raise TypeError(f"a single {type(self).__name__} cannot be indexed (batch shape ())")
+        idx = index if isinstance(index, tuple) else (index,)
+        return type(self)._unchecked(self._m[idx + (slice(None), slice(None))], self._frames)
+
+    def __iter__(self: G) -> Any:
+        for i in range(len(self)):
+            yield self[i]
+
+    # --- labels ------------------------------------------------------------------------
+    @property
+    def frames(self) -> Frames | None:
+        """``(reference, body)`` or None: ``("A", "B")`` means this is ``X_AB`` = ``T_B^A``."""
+        return self._frames
+
+    def with_frames(self: G, reference: str | None, body: str | None = None) -> G:
+        """The same transform labelled ``(reference, body)``; ``with_frames(None)`` drops labels."""
+        frames = None if reference is None and body is None else check_frames((reference, body))
+        return type(self)._unchecked(self._m, frames)
+
+    # --- matrices ----------------------------------------------------------------------
+    def as_matrix(self) -> np.ndarray:
+        """A copy of the ``(..., n, n)`` matrices."""
+        return self._m.copy()
+
+    def allclose(self, other: MatrixGroup, atol: float = 1e-9) -> bool:
+        """True when every matrix entry agrees within ``atol`` (``q`` and ``−q`` agree)."""
+        if type(other) is not type(self):
+            raise TypeError(f"cannot compare {type(self).__name__} with {type(other).__name__}")
+        return bool(np.allclose(self._m, other._m, rtol=0.0, atol=atol))
+
+    def _label(self) -> str:
+        if self._frames is None:
+            return type(self).__name__
+        return f"{type(self).__name__}[{self._frames[0]}←{self._frames[1]}]"
+
+    def __repr__(self) -> str:
+        if self._m.ndim == 2:
+            body = np.array2string(self._m, precision=6, suppress_small=True, separator=", ")
+            return f"{self._label()}(\n{body})"
+        return f"{self._label()}(shape={self.shape})"
+
+    def __reduce__(self) -> Any:
+        return (type(self)._unchecked, (self._m, self._frames))

@@ -1,0 +1,114 @@
+"""``SE2``: a batch of planar rigid transforms, stored as ``(..., 3, 3)`` homogeneous matrices."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from posekit._array import as_array
+from posekit.groups._base import Frames, MatrixGroup, check_frames, compose_frames
+from posekit.groups.so2 import SO2
+from posekit.ops import se2, so3
+
+__all__ = ["SE2"]
+
+
+class SE2(MatrixGroup):
+    """``X_AB = Tl(t) R̃(θ) = [[R(θ), t], [0, 1]]`` (lecture, 2D), batched."""
+
+    __slots__ = ()
+    _n = 3
+
+    def __init__(
+        self, rotation: Any = None, translation: Any = None, *, frames: Frames | None = None
+    ):
+        if rotation is None:
+            R = np.eye(2)
+        elif isinstance(rotation, SO2):
+            R = rotation._m
+        else:
+            R = SO2.from_matrix(rotation)._m
+        t = np.zeros(2) if translation is None else as_array(translation, (2,), "2D translations")
+        self._m = se2.from_rt(R, t)
+        self._frames = check_frames(frames)
+
+    @classmethod
+    def from_xytheta(
+        cls, x: Any, y: Any, theta: Any, *, degrees: bool = False, frames: Frames | None = None
+    ) -> SE2:
+        """From position ``(x, y)`` and heading ``θ``, each broadcasting."""
+        th = as_array(theta, (), "theta")
+        X = se2.from_xytheta(
+            as_array(x, (), "x"), as_array(y, (), "y"), np.deg2rad(th) if degrees else th
+        )
+        return cls._unchecked(X, check_frames(frames))
+
+    @classmethod
+    def from_matrix(
+        cls, matrix: Any, *, frames: Frames | None = None, atol: float = so3.DEFAULT_ATOL
+    ) -> SE2:
+        """From homogeneous ``(..., 3, 3)``; bottom row ``(0, 0, 1)`` and rotation block checked."""
+        X = as_array(matrix, (3, 3), "2D homogeneous transforms")
+        with np.errstate(invalid="ignore"):
+            if np.any(np.abs(X[..., 2, :] - np.array([0.0, 0.0, 1.0])) > atol):
+                raise ValueError("expected 2D homogeneous transforms with bottom row (0, 0, 1)")
+        R = SO2.from_matrix(X[..., :2, :2], atol=atol)._m
+        return cls._unchecked(se2.from_rt(R, X[..., :2, 2]), check_frames(frames))
+
+    @classmethod
+    def from_translation(cls, translation: Any, *, frames: Frames | None = None) -> SE2:
+        """A pure translation ``(..., 2)``."""
+        t = as_array(translation, (2,), "2D translations")
+        return cls._unchecked(se2.from_rt(np.eye(2), t), check_frames(frames))
+
+    @classmethod
+    def from_rotation(cls, rotation: Any, *, frames: Frames | None = None) -> SE2:
+        """A pure rotation (an ``SO2`` or ``(..., 2, 2)``)."""
+        R = rotation._m if isinstance(rotation, SO2) else SO2.from_matrix(rotation)._m
+        return cls._unchecked(se2.from_rt(R, np.zeros(2)), check_frames(frames))
+
+    @classmethod
+    def identity(cls, shape: int | tuple[int, ...] = (), *, frames: Frames | None = None) -> SE2:
+        """Identity transforms of batch ``shape``."""
+        shape = (shape,) if isinstance(shape, int) else tuple(shape)
+        return cls._unchecked(
+            np.broadcast_to(np.eye(3), shape + (3, 3)).copy(), check_frames(frames)
+        )
+
+    @property
+    def rotation(self) -> SO2:
+        """``R_AB`` as an ``SO2`` with the same labels."""
+        return SO2._unchecked(self._m[..., :2, :2].copy(), self._frames)
+
+    @property
+    def translation(self) -> np.ndarray:
+        """``t (..., 2)``."""
+        return self._m[..., :2, 2].copy()
+
+    def as_xytheta(self, *, degrees: bool = False) -> np.ndarray:
+        """``(..., 3)``: x, y and heading θ in ``(−π, π]``."""
+        th = self.rotation.as_angle(degrees=degrees)
+        return np.concatenate([self._m[..., :2, 2], th[..., None]], axis=-1)
+
+    def inv(self) -> SE2:
+        """Closed form ``[[Rᵀ, −Rᵀt], [0, 1]]``; labels swap."""
+        f = self._frames
+        return SE2._unchecked(se2.inverse(self._m), None if f is None else (f[1], f[0]))
+
+    def __matmul__(self, other: Any) -> Any:
+        if type(other) is SE2:
+            return SE2._unchecked(
+                np.matmul(self._m, other._m), compose_frames(self._frames, other._frames)
+            )
+        if isinstance(other, MatrixGroup):
+            return NotImplemented
+        return self.apply(other)
+
+    def apply(self, points: Any) -> np.ndarray:
+        """Points ``(..., 2)``: rotated and translated."""
+        return se2.apply(self._m, as_array(points, (2,), "2D points"))
+
+    def apply_vectors(self, vectors: Any) -> np.ndarray:
+        """Free vectors ``(..., 2)``: rotated only."""
+        return se2.apply_vectors(self._m, as_array(vectors, (2,), "2D vectors"))

@@ -1,0 +1,153 @@
+"""``SE3``: a batch of rigid transforms, stored packed as homogeneous ``(..., 4, 4)`` matrices.
+
+A labelled ``SE3`` with frames ``("A", "B")`` is ``X_AB`` = the lecture's ``T_B^A``:
+``p_A = X_AB p_B``. One packed 4×4 is stored (not rotation + translation) because a single
+stacked matmul composes it fastest and every extra small-array call costs ~1 µs (measured).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from posekit._array import as_array
+from posekit.groups._base import Frames, MatrixGroup, check_frames, compose_frames, same_frames
+from posekit.groups.so3 import SO3
+from posekit.ops import se3, so3
+
+__all__ = ["SE3"]
+
+
+def _rotation_matrix(rotation: Any) -> np.ndarray:
+    if isinstance(rotation, SO3):
+        return rotation._m
+    if isinstance(rotation, MatrixGroup):
+        raise TypeError(
+            f"expected an SO3 or (..., 3, 3) rotation matrices, got {type(rotation).__name__}"
+        )
+    return SO3.from_matrix(rotation)._m
+
+
+class SE3(MatrixGroup):
+    """Rigid transforms ``X_AB = [[R_AB, p_AB], [0, 1]]``, batched; ``a @ b`` composes (frames
+    checked), ``X @ points`` / ``apply`` maps points (rotated and translated), ``apply_vectors``
+    maps free vectors (rotated only)."""
+
+    __slots__ = ()
+    _n = 4
+
+    def __init__(
+        self, rotation: Any = None, translation: Any = None, *, frames: Frames | None = None
+    ):
+        R = np.eye(3) if rotation is None else _rotation_matrix(rotation)
+        t = np.zeros(3) if translation is None else as_array(translation, (3,), "translations")
+        self._m = se3.from_rt(R, t)
+        self._frames = check_frames(frames)
+
+    @classmethod
+    def from_matrix(
+        cls, matrix: Any, *, frames: Frames | None = None, atol: float = so3.DEFAULT_ATOL
+    ) -> SE3:
+        """From homogeneous ``(..., 4, 4)``: bottom row ``(0, 0, 0, 1)``, rotation block checked
+        (and projected) as in :meth:`SO3.from_matrix`."""
+        X = as_array(matrix, (4, 4), "homogeneous transforms")
+        with np.errstate(invalid="ignore"):
+            bottom_err = np.max(np.abs(X[..., 3, :] - np.array([0.0, 0.0, 0.0, 1.0])), axis=-1)
+        if np.any(bottom_err > atol):
+            raise ValueError(
+                "expected homogeneous transforms with bottom row (0, 0, 0, 1), "
+                f"got a row off by {np.max(bottom_err):.3g}"
+            )
+        R = SO3.from_matrix(X[..., :3, :3], atol=atol)._m
+        return cls._unchecked(se3.from_rt(R, X[..., :3, 3]), check_frames(frames))
+
+    @classmethod
+    def from_translation(cls, translation: Any, *, frames: Frames | None = None) -> SE3:
+        """The lecture's ``Tl(t)``: a pure translation ``(..., 3)``."""
+        return cls._unchecked(
+            se3.translation(as_array(translation, (3,), "translations")), check_frames(frames)
+        )
+
+    @classmethod
+    def from_rotation(cls, rotation: Any, *, frames: Frames | None = None) -> SE3:
+        """The lecture's homogeneous rotation ``R̃``; an ``SO3``'s labels are kept unless given."""
+        if frames is None and isinstance(rotation, SO3):
+            frames = rotation._frames
+        return cls._unchecked(
+            se3.homogeneous_rotation(_rotation_matrix(rotation)), check_frames(frames)
+        )
+
+    @classmethod
+    def identity(cls, shape: int | tuple[int, ...] = (), *, frames: Frames | None = None) -> SE3:
+        """Identity transforms of batch ``shape``."""
+        shape = (shape,) if isinstance(shape, int) else tuple(shape)
+        return cls._unchecked(
+            np.broadcast_to(np.eye(4), shape + (4, 4)).copy(), check_frames(frames)
+        )
+
+    @classmethod
+    def random(
+        cls,
+        shape: int | tuple[int, ...] = (),
+        *,
+        rng: Any = None,
+        scale: float = 1.0,
+        frames: Frames | None = None,
+    ) -> SE3:
+        """Uniform random rotations with standard-normal translations times ``scale``."""
+        gen = np.random.default_rng(rng)
+        R = SO3.random(shape, rng=gen)._m
+        return cls._unchecked(
+            se3.from_rt(R, scale * gen.standard_normal(R.shape[:-2] + (3,))), check_frames(frames)
+        )
+
+    # --- parts -------------------------------------------------------------------------
+    @property
+    def rotation(self) -> SO3:
+        """``R_AB`` as an ``SO3`` with the same labels."""
+        return SO3._unchecked(self._m[..., :3, :3].copy(), self._frames)
+
+    @property
+    def translation(self) -> np.ndarray:
+        """``p_AB (..., 3)``: B's origin expressed in A."""
+        return self._m[..., :3, 3].copy()
+
+    # --- group operations --------------------------------------------------------------
+    def inv(self) -> SE3:
+        """Closed form ``X_BA = [[Rᵀ, −Rᵀ p], [0, 1]]``; labels swap."""
+        f = self._frames
+        return SE3._unchecked(se3.inverse(self._m), None if f is None else (f[1], f[0]))
+
+    def __matmul__(self, other: Any) -> Any:
+        if type(other) is SE3:
+            X_AB, X_BC = self._m, other._m
+            f = self._frames
+            frames = (
+                None if f is None and other._frames is None else compose_frames(f, other._frames)
+            )
+            return SE3._unchecked(np.matmul(X_AB, X_BC), frames)
+        if isinstance(other, MatrixGroup):
+            return NotImplemented
+        return self.apply(other)
+
+    def apply(self, points: Any) -> np.ndarray:
+        """Points ``(..., 3)`` in B -> in A: ``p_A = R_AB p_B + p_AB`` (broadcasting)."""
+        p_B = as_array(points, (3,), "points")
+        X_AB = self._m
+        return np.matmul(X_AB[..., :3, :3], p_B[..., None])[..., 0] + X_AB[..., :3, 3]
+
+    def apply_vectors(self, vectors: Any) -> np.ndarray:
+        """Free vectors ``(..., 3)`` (directions, velocities): rotated only, ``v_A = R_AB v_B``."""
+        v_B = as_array(vectors, (3,), "vectors")
+        return np.matmul(self._m[..., :3, :3], v_B[..., None])[..., 0]
+
+    def interpolate(self, other: SE3, t: Any) -> SE3:
+        """Rotation by slerp, translation linearly, ``t`` broadcasting (0 -> self, 1 -> other)."""
+        tt = as_array(t, (), "t")
+        R = self.rotation.slerp(other.rotation, tt)._m
+        p0, p1 = self._m[..., :3, 3], other._m[..., :3, 3]
+        p = p0 + tt[..., None] * (p1 - p0)
+        return SE3._unchecked(
+            se3.from_rt(R, p), same_frames(self._frames, other._frames, "interpolate")
+        )

@@ -1,0 +1,235 @@
+"""``SO3``: a batch of 3D rotations, stored as rotation matrices ``(..., 3, 3)``.
+
+Invariant: every stored matrix is orthonormal with det +1 to ~1e-15 (inputs within the stated
+tolerance are projected onto the nearest rotation). Matrices, not quaternions, are stored
+because numpy's stacked matmul composes and applies them faster than elementwise quaternion
+formulas (measured in ``benchmarks/``); quaternions are computed on request.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from posekit._array import as_array
+from posekit.groups._base import Frames, MatrixGroup, check_frames, compose_frames, same_frames
+from posekit.ops import quat, so3
+
+__all__ = ["SO3"]
+
+
+def _angle(angle: Any, degrees: bool, name: str = "angle") -> np.ndarray:
+    a = as_array(angle, (), name)
+    return np.deg2rad(a) if degrees else a
+
+
+class SO3(MatrixGroup):
+    """Rotations ``R_AB`` (frame B's axes expressed in A; ``p_A = R_AB p_B``), batched.
+
+    Build with ``from_matrix``, ``from_quat`` (wxyz), ``from_xyzw``, ``from_euler``,
+    ``from_rotvec``, ``from_axis_angle``, ``rx/ry/rz``, ``identity``, ``random``. ``a @ b``
+    composes (frames checked), ``R @ points`` rotates ``(..., 3)`` arrays.
+    """
+
+    __slots__ = ()
+    _n = 3
+
+    def __init__(
+        self, matrix: Any, *, frames: Frames | None = None, atol: float = so3.DEFAULT_ATOL
+    ):
+        other = SO3.from_matrix(matrix, frames=frames, atol=atol)
+        self._m = other._m
+        self._frames = other._frames
+
+    # --- constructors ------------------------------------------------------------------
+    @classmethod
+    def from_matrix(
+        cls, matrix: Any, *, frames: Frames | None = None, atol: float = so3.DEFAULT_ATOL
+    ) -> SO3:
+        """From ``(..., 3, 3)`` rotation matrices, checked to ``|RᵀR − I| ≤ atol`` and ``det > 0``.
+
+        Matrices within ``atol`` are projected onto the nearest rotation; larger deviations
+        raise ``ValueError`` (use :meth:`nearest` to project any matrix deliberately). NaN
+        entries propagate as NaN rotations.
+        """
+        R = np.array(as_array(matrix, (3, 3), "rotation matrices"), dtype=np.float64, copy=True)
+        err = so3.orthonormality_error(R)
+        with np.errstate(invalid="ignore"):
+            det = np.linalg.det(R)
+            bad = (err > atol) | (det <= 0)
+        if np.any(bad):
+            i = np.unravel_index(np.argmax(bad), bad.shape) if bad.ndim else ()
+            where = f" at index {tuple(int(k) for k in i)}" if bad.ndim else ""
+            raise ValueError(
+                f"expected a rotation matrix (orthonormal, det +1, |RᵀR − I| ≤ {atol:g}){where}, "
+                f"got |RᵀR − I| = {float(err[i]):.3g}, det = {float(det[i]):.6g}; "
+                "SO3.nearest(M) projects any matrix onto the closest rotation"
+            )
+        with np.errstate(invalid="ignore"):
+            drifted = err > 1e-14
+        if np.any(drifted):
+            R = np.where(drifted[..., None, None], so3.project(np.nan_to_num(R)), R)
+        return cls._unchecked(R, check_frames(frames))
+
+    @classmethod
+    def nearest(cls, matrix: Any, *, frames: Frames | None = None) -> SO3:
+        """The rotation closest to ``matrix (..., 3, 3)`` in the Frobenius norm (SVD polar factor)."""
+        return cls._unchecked(
+            so3.project(as_array(matrix, (3, 3), "matrices")), check_frames(frames)
+        )
+
+    @classmethod
+    def from_quat(cls, q: Any, *, frames: Frames | None = None) -> SO3:
+        """From quaternions ``(..., 4)`` scalar first ``(w, x, y, z)``; normalised; zero refused."""
+        q = as_array(q, (4,), "quaternions (w, x, y, z)")
+        norm = np.linalg.norm(q, axis=-1)
+        if np.any(norm == 0):
+            raise ValueError("expected non-zero quaternions (w, x, y, z), got a zero quaternion")
+        return cls._unchecked(quat.matrix_from_quat(q / norm[..., None]), check_frames(frames))
+
+    @classmethod
+    def from_xyzw(cls, q: Any, *, frames: Frames | None = None) -> SO3:
+        """From scalar-last quaternions ``(x, y, z, w)`` (ROS, scipy, Eigen's coeffs order)."""
+        q = as_array(q, (4,), "quaternions (x, y, z, w)")
+        return cls.from_quat(q[..., (3, 0, 1, 2)], frames=frames)
+
+    @classmethod
+    def from_rotvec(
+        cls, rotvec: Any, *, degrees: bool = False, frames: Frames | None = None
+    ) -> SO3:
+        """From rotation vectors ``(..., 3)`` = unit axis × angle (Rodrigues)."""
+        v = as_array(rotvec, (3,), "rotation vectors")
+        return cls._unchecked(
+            so3.matrix_from_rotvec(np.deg2rad(v) if degrees else v), check_frames(frames)
+        )
+
+    @classmethod
+    def from_axis_angle(
+        cls, axis: Any, angle: Any, *, degrees: bool = False, frames: Frames | None = None
+    ) -> SO3:
+        """From an axis ``(..., 3)`` (normalised; zero refused) and an angle ``(...)``."""
+        n = as_array(axis, (3,), "rotation axes")
+        norm = np.linalg.norm(n, axis=-1)
+        if np.any(norm == 0):
+            raise ValueError("expected a non-zero rotation axis, got (0, 0, 0)")
+        v = n / norm[..., None] * _angle(angle, degrees)[..., None]
+        return cls._unchecked(so3.matrix_from_rotvec(v), check_frames(frames))
+
+    @classmethod
+    def _elementary(cls, axis: int, angle: Any, degrees: bool, frames: Frames | None) -> SO3:
+        return cls._unchecked(so3.elementary(axis, _angle(angle, degrees)), check_frames(frames))
+
+    @classmethod
+    def rx(cls, angle: Any, *, degrees: bool = False, frames: Frames | None = None) -> SO3:
+        """``R(x, θ)`` (lecture), for an angle or an array of angles."""
+        return cls._elementary(0, angle, degrees, frames)
+
+    @classmethod
+    def ry(cls, angle: Any, *, degrees: bool = False, frames: Frames | None = None) -> SO3:
+        """``R(y, θ)`` (lecture)."""
+        return cls._elementary(1, angle, degrees, frames)
+
+    @classmethod
+    def rz(cls, angle: Any, *, degrees: bool = False, frames: Frames | None = None) -> SO3:
+        """``R(z, θ)`` (lecture)."""
+        return cls._elementary(2, angle, degrees, frames)
+
+    @classmethod
+    def identity(cls, shape: int | tuple[int, ...] = (), *, frames: Frames | None = None) -> SO3:
+        """Identity rotations of batch ``shape``."""
+        shape = (shape,) if isinstance(shape, int) else tuple(shape)
+        return cls._unchecked(
+            np.broadcast_to(np.eye(3), shape + (3, 3)).copy(), check_frames(frames)
+        )
+
+    @classmethod
+    def random(
+        cls, shape: int | tuple[int, ...] = (), *, rng: Any = None, frames: Frames | None = None
+    ) -> SO3:
+        """Uniform (Haar) random rotations: normalised 4D Gaussians (Shoemake 1992)."""
+        shape = (shape,) if isinstance(shape, int) else tuple(shape)
+        q = np.random.default_rng(rng).standard_normal(shape + (4,))
+        return cls._unchecked(quat.matrix_from_quat(quat.normalize(q)), check_frames(frames))
+
+    # --- conversions -------------------------------------------------------------------
+    def as_quat(self, *, canonical: bool = True) -> np.ndarray:
+        """Quaternions ``(..., 4)`` ``(w, x, y, z)``; canonical sign (w > 0, ties broken) by default."""
+        q = quat.quat_from_matrix(self._m)
+        return quat.canonical(q) if canonical else q
+
+    def as_xyzw(self, *, canonical: bool = True) -> np.ndarray:
+        """Scalar-last quaternions ``(..., 4)`` ``(x, y, z, w)`` (ROS, scipy)."""
+        return self.as_quat(canonical=canonical)[..., (1, 2, 3, 0)]
+
+    def as_rotvec(self, *, degrees: bool = False) -> np.ndarray:
+        """Rotation vectors ``(..., 3)``, angle in ``[0, π]`` (accurate at 0 and π)."""
+        v = so3.rotvec_from_matrix(self._m)
+        return np.rad2deg(v) if degrees else v
+
+    def as_axis_angle(
+        self, *, degrees: bool = False, method: str = "log"
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Unit axis ``(..., 3)`` and angle ``(...)`` in ``[0, π]``; axis ``(1, 0, 0)`` at angle 0.
+
+        ``method="eig"`` uses the lecture's eigenvector method (eigenvalue 1 -> axis,
+        ``cos θ ± i sin θ`` -> angle); the default is the accurate logarithm.
+        """
+        if method not in ("log", "eig"):
+            raise ValueError(f"expected method 'log' or 'eig', got {method!r}")
+        fn = so3.axis_angle_from_matrix if method == "log" else so3.axis_angle_from_matrix_eig
+        axis, angle = fn(self._m)
+        return axis, (np.rad2deg(angle) if degrees else angle)
+
+    @classmethod
+    def from_scipy(cls, rotation: Any, *, frames: Frames | None = None) -> SO3:
+        """From a ``scipy.spatial.transform.Rotation`` (single or stacked)."""
+        return cls.from_xyzw(rotation.as_quat(), frames=frames)
+
+    def as_scipy(self) -> Any:
+        """A ``scipy.spatial.transform.Rotation`` (scipy imported here, on demand)."""
+        try:
+            from scipy.spatial.transform import Rotation
+        except ImportError as exc:  # pragma: no cover - depends on the environment
+            raise ImportError("SO3.as_scipy() needs scipy: pip install scipy") from exc
+        return Rotation.from_quat(self.as_xyzw())
+
+    # --- group operations --------------------------------------------------------------
+    def inv(self) -> SO3:
+        """``R_BA = R_ABᵀ``; labels swap."""
+        f = self._frames
+        return SO3._unchecked(
+            np.swapaxes(self._m, -1, -2).copy(), None if f is None else (f[1], f[0])
+        )
+
+    def __matmul__(self, other: Any) -> Any:
+        if type(other) is SO3:
+            frames = (
+                None
+                if self._frames is None and other._frames is None
+                else compose_frames(self._frames, other._frames)
+            )
+            return SO3._unchecked(np.matmul(self._m, other._m), frames)
+        if isinstance(other, MatrixGroup):
+            return NotImplemented
+        return self.apply(other)
+
+    def apply(self, points: Any) -> np.ndarray:
+        """Rotate ``(..., 3)`` points/vectors: ``p_A = R_AB p_B`` (broadcasting)."""
+        p = as_array(points, (3,), "points")
+        return np.matmul(self._m, p[..., None])[..., 0]
+
+    def angle_to(self, other: SO3) -> np.ndarray:
+        """Angle ``(...)`` of the relative rotation ``self⁻¹ other``, in ``[0, π]``."""
+        return np.linalg.norm(
+            so3.rotvec_from_matrix(np.matmul(np.swapaxes(self._m, -1, -2), other._m)), axis=-1
+        )
+
+    def slerp(self, other: SO3, t: Any) -> SO3:
+        """Geodesic interpolation ``self → other`` on the shortest arc; ``t`` broadcasts."""
+        q0, q1 = quat.quat_from_matrix(self._m), quat.quat_from_matrix(other._m)
+        tt = as_array(t, (), "t")
+        q = quat.slerp(q0, q1, tt)
+        return SO3._unchecked(
+            quat.matrix_from_quat(q), same_frames(self._frames, other._frames, "slerp")
+        )

@@ -1,0 +1,205 @@
+"""Unit-quaternion kernels, Hamilton convention, scalar first ``(w, x, y, z)`` as in the lecture
+(``q = s + v``, ``i² = j² = k² = ijk = −1``). Shapes ``(..., 4)``, broadcasting.
+
+``q`` and ``−q`` are the same rotation. Lecture table "Quaternionen (2)": inverse ``s − v``,
+change of frame ``0 + x' = q (0 + x) q⁻¹``, composition ``q₁ q₂``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = [
+    "angle_between",
+    "canonical",
+    "conjugate",
+    "inverse",
+    "matrix_from_quat",
+    "multiply",
+    "normalize",
+    "quat_from_axis_angle",
+    "quat_from_matrix",
+    "quat_from_rotvec",
+    "rotate",
+    "rotate_sandwich",
+    "rotvec_from_quat",
+    "slerp",
+]
+
+
+def multiply(q1: np.ndarray, q2: np.ndarray) -> np.ndarray:
+    """Hamilton product ``q₁ q₂`` (apply q₂ first, then q₁), ``(..., 4)``."""
+    w1, x1, y1, z1 = np.moveaxis(q1, -1, 0)
+    w2, x2, y2, z2 = np.moveaxis(q2, -1, 0)
+    return np.stack(
+        [
+            w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2,
+            w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+            w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
+            w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2,
+        ],
+        axis=-1,
+    )
+
+
+def conjugate(q: np.ndarray) -> np.ndarray:
+    """``s − v``: the inverse of a unit quaternion."""
+    return q * np.array([1.0, -1.0, -1.0, -1.0])
+
+
+def inverse(q: np.ndarray) -> np.ndarray:
+    """``q⁻¹ = (s − v) / |q|²`` for any non-zero quaternion."""
+    return conjugate(q) / np.sum(q * q, axis=-1, keepdims=True)
+
+
+def normalize(q: np.ndarray) -> np.ndarray:
+    """``q / |q|``; a zero quaternion gives NaN (the object layer refuses it with a message)."""
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return q / np.linalg.norm(q, axis=-1, keepdims=True)
+
+
+def canonical(q: np.ndarray) -> np.ndarray:
+    """The representative with ``w > 0``; where ``w = 0``, the first non-zero of x, y, z is > 0.
+
+    Deterministic, so equal rotations give equal quaternions (up to rounding).
+    """
+    sign = np.ones(q.shape[:-1])
+    undecided = np.ones(q.shape[:-1], dtype=bool)
+    for c in range(4):
+        comp = q[..., c]
+        sign = np.where(undecided & (comp < 0), -1.0, sign)
+        undecided &= comp == 0
+    return q * sign[..., None]
+
+
+def rotate_sandwich(q: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """The lecture's ``0 + p' = q (0 + p) q⁻¹`` literally, ``(..., 4)``, ``(..., 3)`` -> ``(..., 3)``."""
+    p0 = np.concatenate([np.zeros(p.shape[:-1] + (1,)), p], axis=-1)
+    return multiply(multiply(q, p0), inverse(q))[..., 1:]
+
+
+def rotate(q: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """Fast equivalent of :func:`rotate_sandwich` for unit q: ``p + w t + v × t``, ``t = 2 v × p``."""
+    w = q[..., :1]
+    v = q[..., 1:]
+    t = 2.0 * np.cross(v, p)
+    return p + w * t + np.cross(v, t)
+
+
+def matrix_from_quat(q: np.ndarray) -> np.ndarray:
+    """Unit ``(..., 4)`` -> ``(..., 3, 3)`` (the standard expansion of ``q (0 + p) q⁻¹``)."""
+    w, x, y, z = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
+    out = np.empty(q.shape[:-1] + (3, 3))
+    xx, yy, zz = x * x, y * y, z * z
+    xy, xz, yz = x * y, x * z, y * z
+    wx, wy, wz = w * x, w * y, w * z
+    out[..., 0, 0] = 1.0 - 2.0 * (yy + zz)
+    out[..., 1, 1] = 1.0 - 2.0 * (xx + zz)
+    out[..., 2, 2] = 1.0 - 2.0 * (xx + yy)
+    out[..., 0, 1] = 2.0 * (xy - wz)
+    out[..., 1, 0] = 2.0 * (xy + wz)
+    out[..., 0, 2] = 2.0 * (xz + wy)
+    out[..., 2, 0] = 2.0 * (xz - wy)
+    out[..., 1, 2] = 2.0 * (yz - wx)
+    out[..., 2, 1] = 2.0 * (yz + wx)
+    return out
+
+
+def quat_from_matrix(R: np.ndarray) -> np.ndarray:
+    """``(..., 3, 3)`` -> unit ``(..., 4)`` with ``w ≥ 0``, robust for every rotation.
+
+    Row k of the symmetric matrix ``K`` below equals ``4 q_k q``; take the row of the largest
+    diagonal entry (``4 q_k² ≥ 1``, so never a small divisor) and normalise it (Shepperd 1978,
+    in the vectorised form of Bar-Itzhack 2000). Slightly non-orthonormal input gives the
+    quaternion of a nearby rotation. NaN in gives NaN out.
+    """
+    r00, r01, r02 = R[..., 0, 0], R[..., 0, 1], R[..., 0, 2]
+    r10, r11, r12 = R[..., 1, 0], R[..., 1, 1], R[..., 1, 2]
+    r20, r21, r22 = R[..., 2, 0], R[..., 2, 1], R[..., 2, 2]
+    K = np.empty(R.shape[:-2] + (4, 4))
+    K[..., 0, 0] = 1.0 + r00 + r11 + r22
+    K[..., 1, 1] = 1.0 + r00 - r11 - r22
+    K[..., 2, 2] = 1.0 - r00 + r11 - r22
+    K[..., 3, 3] = 1.0 - r00 - r11 + r22
+    K[..., 0, 1] = K[..., 1, 0] = r21 - r12
+    K[..., 0, 2] = K[..., 2, 0] = r02 - r20
+    K[..., 0, 3] = K[..., 3, 0] = r10 - r01
+    K[..., 1, 2] = K[..., 2, 1] = r01 + r10
+    K[..., 1, 3] = K[..., 3, 1] = r02 + r20
+    K[..., 2, 3] = K[..., 3, 2] = r12 + r21
+    diag = np.diagonal(K, axis1=-2, axis2=-1)
+    k = np.argmax(diag, axis=-1)
+    row = np.take_along_axis(K, k[..., None, None], axis=-2)[..., 0, :]
+    with np.errstate(invalid="ignore"):
+        q = row / np.linalg.norm(row, axis=-1, keepdims=True)
+    return np.where(q[..., :1] < 0, -q, q)
+
+
+def quat_from_rotvec(v: np.ndarray) -> np.ndarray:
+    """Rotation vector ``(..., 3)`` -> ``(..., 4)``: ``(cos θ/2, sin(θ/2)/θ · v)``, series near 0."""
+    theta = np.linalg.norm(v, axis=-1)
+    half = 0.5 * theta
+    with np.errstate(invalid="ignore", divide="ignore"):
+        k = np.where(
+            theta < 1e-4,
+            0.5 - theta * theta / 48.0,
+            np.sin(half) / np.where(theta == 0, 1.0, theta),
+        )
+    return np.concatenate([np.cos(half)[..., None], k[..., None] * v], axis=-1)
+
+
+def quat_from_axis_angle(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
+    """Lecture: ``s = cos(θ/2)``, ``v = n sin(θ/2)``; the axis is normalised."""
+    n = axis / np.linalg.norm(axis, axis=-1, keepdims=True)
+    half = 0.5 * np.asarray(angle)[..., None]
+    return np.concatenate([np.cos(half), np.sin(half) * n], axis=-1)
+
+
+def rotvec_from_quat(q: np.ndarray) -> np.ndarray:
+    """``(..., 4)`` -> rotation vector ``(..., 3)`` with angle in ``[0, π]``.
+
+    ``θ = 2 atan2(|v|, |w|)``, ``v · θ/|v|``; the factor ``2 atan(x)/x / |w|`` by series where
+    ``x = |v|/|w|`` is tiny, so angles near 0 keep full relative accuracy.
+    """
+    q = np.where(q[..., :1] < 0, -q, q)
+    w = q[..., 0]
+    v = q[..., 1:]
+    n = np.linalg.norm(v, axis=-1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        x = n / w
+        series = 2.0 / w * (1.0 - x * x / 3.0 + x**4 / 5.0)
+        closed = 2.0 * np.arctan2(n, w) / n
+    small = x < 1e-3
+    factor = np.where(small, series, closed)
+    return v * factor[..., None]
+
+
+def angle_between(q1: np.ndarray, q2: np.ndarray) -> np.ndarray:
+    """Rotation angle of ``q₁⁻¹ q₂`` in ``[0, π]``, ``4 atan2(|q₁ − q₂|, |q₁ + q₂|)`` on the near sign.
+
+    Accurate for small and for near-π angles (no ``arccos`` of a dot product).
+    """
+    d = np.sum(q1 * q2, axis=-1, keepdims=True)
+    q2 = np.where(d < 0, -q2, q2)
+    return 4.0 * np.arctan2(np.linalg.norm(q1 - q2, axis=-1), np.linalg.norm(q1 + q2, axis=-1))
+
+
+def slerp(q0: np.ndarray, q1: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """Spherical linear interpolation on the shortest arc, ``t`` in ``[0, 1]`` (broadcasting).
+
+    ``q1`` is replaced by ``−q1`` when ``q0 · q1 < 0`` (so antipodal endpoints, the same
+    rotation, give a constant path). ``Ω = 2 atan2(|q0 − q1|, |q0 + q1|)`` is the angle between
+    the two unit 4-vectors (half the rotation angle);
+    weights ``sin((1−t)Ω)/sin Ω`` and ``sin(tΩ)/sin Ω``, linear (then normalised) where Ω < 1e-6.
+    """
+    t = np.asarray(t, dtype=np.float64)[..., None]
+    d = np.sum(q0 * q1, axis=-1, keepdims=True)
+    q1 = np.where(d < 0, -q1, q1)
+    gap = np.linalg.norm(q0 - q1, axis=-1, keepdims=True)
+    omega = 2.0 * np.arctan2(gap, np.linalg.norm(q0 + q1, axis=-1, keepdims=True))
+    s = np.sin(omega)
+    tiny = omega < 1e-6
+    with np.errstate(invalid="ignore", divide="ignore"):
+        w0 = np.where(tiny, 1.0 - t, np.sin((1.0 - t) * omega) / s)
+        w1 = np.where(tiny, t, np.sin(t * omega) / s)
+    return normalize(w0 * q0 + w1 * q1)

@@ -1,0 +1,49 @@
+"""SE(2) kernels on ``(..., 3, 3)`` homogeneous transforms ``[[R(θ), t], [0, 1]]``
+(lecture "Rotation und Translation in einer Transformationsmatrix (2D)")."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from posekit.ops.so2 import matrix_from_angle
+
+__all__ = ["apply", "apply_vectors", "compose", "from_rt", "from_xytheta", "inverse"]
+
+_BOTTOM = np.array([0.0, 0.0, 1.0])
+
+
+def from_rt(R: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """``[[R, t], [0, 1]]`` from ``R (..., 2, 2)`` and ``t (..., 2)``."""
+    shape = np.broadcast_shapes(R.shape[:-2], t.shape[:-1])
+    X = np.empty(shape + (3, 3))
+    X[..., :2, :2] = R
+    X[..., :2, 2] = t
+    X[..., 2, :] = _BOTTOM
+    return X
+
+
+def from_xytheta(x: np.ndarray, y: np.ndarray, theta: np.ndarray) -> np.ndarray:
+    """``Tl(x, y) R̃(θ)``, broadcasting the three arguments."""
+    x, y, theta = np.broadcast_arrays(x, y, theta)
+    return from_rt(matrix_from_angle(theta), np.stack([x, y], axis=-1))
+
+
+def compose(X_AB: np.ndarray, X_BC: np.ndarray) -> np.ndarray:
+    """``X_AC = X_AB X_BC``."""
+    return np.matmul(X_AB, X_BC)
+
+
+def inverse(X_AB: np.ndarray) -> np.ndarray:
+    """Closed form ``[[Rᵀ, −Rᵀ t], [0, 1]]``."""
+    R_BA = np.swapaxes(X_AB[..., :2, :2], -1, -2)
+    return from_rt(R_BA, -np.matmul(R_BA, X_AB[..., :2, 2:])[..., 0])
+
+
+def apply(X_AB: np.ndarray, p_B: np.ndarray) -> np.ndarray:
+    """Points ``(..., 2)``: rotated and translated."""
+    return np.matmul(X_AB[..., :2, :2], p_B[..., None])[..., 0] + X_AB[..., :2, 2]
+
+
+def apply_vectors(X_AB: np.ndarray, v_B: np.ndarray) -> np.ndarray:
+    """Free vectors ``(..., 2)``: rotated only."""
+    return np.matmul(X_AB[..., :2, :2], v_B[..., None])[..., 0]

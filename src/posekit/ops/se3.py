@@ -1,0 +1,98 @@
+"""SE(3) kernels on homogeneous transforms ``(..., 4, 4)``: build, compose, closed-form inverse,
+apply to points (rotated and translated) and to free vectors (rotated only), homogeneous
+coordinates. Lecture: "Homogene 3D-Translationsmatrix", "Homogene Transformationsmatrizen".
+
+``X_AB = [[R_AB, p_AB], [0, 1]]`` maps points in B to points in A: ``p_A = R_AB p_B + p_AB``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = [
+    "apply",
+    "apply_vectors",
+    "compose",
+    "from_homogeneous",
+    "from_rt",
+    "homogeneous_rotation",
+    "inverse",
+    "to_homogeneous",
+    "translation",
+]
+
+_BOTTOM = np.array([0.0, 0.0, 0.0, 1.0])
+
+
+def from_rt(R: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """``[[R, t], [0, 1]]`` from ``R (..., 3, 3)`` and ``t (..., 3)``, broadcasting the batch."""
+    shape = np.broadcast_shapes(R.shape[:-2], t.shape[:-1])
+    X = np.empty(shape + (4, 4))
+    X[..., :3, :3] = R
+    X[..., :3, 3] = t
+    X[..., 3, :] = _BOTTOM
+    return X
+
+
+def translation(t: np.ndarray) -> np.ndarray:
+    """The lecture's ``Tl(t) = [[I, t], [0, 1]]`` for ``t (..., 3)``."""
+    X = np.zeros(t.shape[:-1] + (4, 4))
+    X[..., (0, 1, 2, 3), (0, 1, 2, 3)] = 1.0
+    X[..., :3, 3] = t
+    return X
+
+
+def homogeneous_rotation(R: np.ndarray) -> np.ndarray:
+    """The lecture's ``R̃ = [[R, 0], [0, 1]]`` for ``R (..., 3, 3)``."""
+    return from_rt(R, np.zeros(3))
+
+
+def compose(X_AB: np.ndarray, X_BC: np.ndarray) -> np.ndarray:
+    """``X_AC = X_AB X_BC`` (lecture: ``T_C^A = T_B^A T_C^B``), broadcasting."""
+    return np.matmul(X_AB, X_BC)
+
+
+def _inverse_one(X_AB: np.ndarray) -> np.ndarray:
+    # One 4×4 in Python floats: ~3× faster than numpy's small-array calls.
+    (r00, r01, r02, x), (r10, r11, r12, y), (r20, r21, r22, z), _ = X_AB.tolist()
+    return np.array(
+        [
+            [r00, r10, r20, -(r00 * x + r10 * y + r20 * z)],
+            [r01, r11, r21, -(r01 * x + r11 * y + r21 * z)],
+            [r02, r12, r22, -(r02 * x + r12 * y + r22 * z)],
+            [0.0, 0.0, 0.0, 1.0],
+        ]
+    )
+
+
+def inverse(X_AB: np.ndarray) -> np.ndarray:
+    """Closed form ``X_BA = [[Rᵀ, −Rᵀ t], [0, 1]]`` (lecture: ``T⁻¹``), never a general inverse."""
+    if X_AB.ndim == 2:
+        return _inverse_one(X_AB)
+    R_BA = np.swapaxes(X_AB[..., :3, :3], -1, -2)
+    X_BA = np.empty(X_AB.shape)
+    X_BA[..., :3, :3] = R_BA
+    X_BA[..., :3, 3] = -np.matmul(R_BA, X_AB[..., :3, 3:])[..., 0]
+    X_BA[..., 3, :] = _BOTTOM
+    return X_BA
+
+
+def apply(X_AB: np.ndarray, p_B: np.ndarray) -> np.ndarray:
+    """Points: ``p_A = R_AB p_B + p_AB``, ``(..., 4, 4)`` and ``(..., 3)`` -> ``(..., 3)``."""
+    return np.matmul(X_AB[..., :3, :3], p_B[..., None])[..., 0] + X_AB[..., :3, 3]
+
+
+def apply_vectors(X_AB: np.ndarray, v_B: np.ndarray) -> np.ndarray:
+    """Free vectors (directions, velocities): rotated only, ``v_A = R_AB v_B``."""
+    return np.matmul(X_AB[..., :3, :3], v_B[..., None])[..., 0]
+
+
+def to_homogeneous(p: np.ndarray) -> np.ndarray:
+    """``(x, y, z) -> (x, y, z, 1)`` (lecture: homogene Koordinaten), any trailing size k -> k+1."""
+    return np.concatenate([p, np.ones(p.shape[:-1] + (1,))], axis=-1)
+
+
+def from_homogeneous(ph: np.ndarray) -> np.ndarray:
+    """``(x, y, z, w) -> (x/w, y/w, z/w)``; ``w = 0`` (a direction) gives inf/NaN, never a warning."""
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return ph[..., :-1] / ph[..., -1:]
