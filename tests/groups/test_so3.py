@@ -1,0 +1,168 @@
+"""SO3 objects: constructors, conversions, batching, labels, interop, bad input."""
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+from hypothesis.extra import numpy as hnp
+from strategies import batch_shapes, unit_quat
+
+from posekit import SE3, SO3, FrameError
+
+
+def test_public_constructors_agree():
+    axis, angle = np.array([0.0, 0.0, 1.0]), 0.7
+    ref = SO3.rz(angle)
+    assert SO3.from_axis_angle(axis, angle).allclose(ref, atol=1e-15)
+    assert SO3.from_rotvec(axis * angle).allclose(ref, atol=1e-15)
+    assert SO3.from_quat([np.cos(0.35), 0, 0, np.sin(0.35)]).allclose(ref, atol=1e-15)
+    assert SO3.from_xyzw([0, 0, np.sin(0.35), np.cos(0.35)]).allclose(ref, atol=1e-15)
+    assert SO3.from_matrix(ref.as_matrix()).allclose(ref, atol=0)
+    assert SO3.rz(np.rad2deg(angle), degrees=True).allclose(ref, atol=1e-15)
+    assert SO3.from_axis_angle(axis, 40.1, degrees=True).allclose(SO3.rz(np.deg2rad(40.1)), atol=1e-15)
+
+
+@given(unit_quat)
+def test_q_and_minus_q_compare_equal(q):
+    assert SO3.from_quat(q).allclose(SO3.from_quat(-q), atol=1e-15)
+    out = SO3.from_quat(q).as_quat()
+    assert out[0] >= 0
+    assert min(np.abs(out - q).max(), np.abs(out + q).max()) < 1e-14
+
+
+def test_xyzw_round_trip_and_order_is_explicit():
+    R = SO3.random(10, rng=1)
+    np.testing.assert_allclose(R.as_xyzw(), R.as_quat()[:, [1, 2, 3, 0]], atol=0)
+    assert SO3.from_xyzw(R.as_xyzw()).allclose(R, atol=1e-15)
+
+
+def test_batches_index_like_arrays():
+    R = SO3.random((4, 5), rng=2)
+    assert R.shape == (4, 5)
+    assert len(R) == 4
+    assert R[1].shape == (5,)
+    assert R[1, 2].shape == ()
+    assert R[..., 0].shape == (4,)
+    assert R[np.array([True, False, True, False])].shape == (2, 5)
+    np.testing.assert_array_equal(R[1, 2].as_matrix(), R.as_matrix()[1, 2])
+    assert len(list(R)) == 4
+    with pytest.raises(TypeError):
+        len(SO3.identity())
+
+
+def test_compose_broadcasts_and_applies_points():
+    A = SO3.random(6, rng=3)
+    B = SO3.random((2, 1), rng=4)
+    assert (B @ A).shape == (2, 6)
+    p = np.arange(18.0).reshape(6, 3)
+    np.testing.assert_allclose(A @ p, np.einsum("nij,nj->ni", A.as_matrix(), p), atol=1e-14)
+    np.testing.assert_allclose(A.apply(p), A @ p, atol=0)
+
+
+def test_fixed_axes_equal_rotated_axes_in_reverse_order():
+    # lecture: rotating about fixed x, then y, then z == Rz Ry Rx == zy'x''
+    phi, theta, psi = 0.3, -0.7, 1.9
+    fixed = SO3.rz(psi) @ SO3.ry(theta) @ SO3.rx(phi)
+    # applying fixed-axis rotations one after another to a point
+    p = np.array([0.2, 0.5, -1.0])
+    step = SO3.rz(psi).apply(SO3.ry(theta).apply(SO3.rx(phi).apply(p)))
+    np.testing.assert_allclose(fixed.apply(p), step, atol=1e-15)
+
+
+def test_slerp_and_angle_to():
+    a, b = SO3.rz(0.2), SO3.rz(1.4)
+    mid = a.slerp(b, 0.5)
+    assert mid.allclose(SO3.rz(0.8), atol=1e-15)
+    path = a.slerp(b, np.linspace(0, 1, 7))
+    assert path.shape == (7,)
+    np.testing.assert_allclose(a.angle_to(b), 1.2, atol=1e-15)
+    np.testing.assert_allclose(SO3.rx(np.pi).angle_to(SO3.identity()), np.pi, atol=1e-15)
+    tiny = SO3.rx(1e-12)
+    np.testing.assert_allclose(tiny.angle_to(SO3.identity()), 1e-12, rtol=1e-12)
+
+
+def test_from_matrix_tolerance_projection_and_refusal(rng):
+    R = SO3.random(rng=5).as_matrix()
+    drifted = R + rng.normal(0, 1e-8, (3, 3))
+    S = SO3.from_matrix(drifted)
+    err = np.abs(S.as_matrix().T @ S.as_matrix() - np.eye(3)).max()
+    assert err < 1e-15 * 4  # projected onto a rotation
+    with pytest.raises(ValueError, match=r"SO3\.nearest"):
+        SO3.from_matrix(R * 1.01)
+    with pytest.raises(ValueError, match="det"):
+        SO3.from_matrix(np.diag([1.0, 1.0, -1.0]))
+    assert SO3.nearest(R * 1.01).allclose(SO3.from_matrix(R), atol=1e-14)
+    assert SO3.from_matrix(R * 1.01, atol=0.05).allclose(SO3.from_matrix(R), atol=1e-14)
+
+
+def test_zero_and_nan_quaternions():
+    with pytest.raises(ValueError, match="zero quaternion"):
+        SO3.from_quat([0, 0, 0, 0])
+    assert np.isnan(SO3.from_quat([np.nan, 0, 0, 1]).as_matrix()).all()
+    with pytest.raises(ValueError, match="non-zero rotation axis"):
+        SO3.from_axis_angle([0, 0, 0], 1.0)
+
+
+def test_nan_matrix_propagates():
+    R = SO3.from_matrix(np.full((3, 3), np.nan))
+    assert np.isnan(R.as_quat()).all()
+
+
+@given(
+    hnp.arrays(np.float64, hnp.array_shapes(min_dims=1, max_dims=3, max_side=5), elements=st.floats(-10, 10))
+)
+def test_wrong_shapes_raise_value_error_naming_shapes(a):
+    for make, trailing in ((SO3.from_quat, (4,)), (SO3.from_rotvec, (3,)), (SO3.from_matrix, (3, 3))):
+        if a.shape[-len(trailing) :] == trailing:
+            continue
+        with pytest.raises(ValueError, match=r"expected .* of shape \(\.\.\., .*got"):
+            make(a)
+
+
+@given(hnp.arrays(np.float64, st.just((3,)), elements=st.floats(-10, 10)), batch_shapes)
+def test_inputs_never_modified(v, shape):
+    v = np.broadcast_to(v, shape + (3,)).copy()
+    keep = v.copy()
+    R = SO3.from_rotvec(v)
+    R.apply(v)
+    R.as_rotvec()
+    np.testing.assert_array_equal(v, keep)
+
+
+def test_type_errors_and_matmul_refusals():
+    with pytest.raises(TypeError):
+        SO3.from_quat(["a", "b", "c", "d"])
+    with pytest.raises(TypeError):
+        SO3.identity() @ SE3.identity()
+    with pytest.raises(TypeError):
+        np.eye(3) @ SO3.identity()
+
+
+def test_labels_on_rotations():
+    R_AB = SO3.rx(0.1, frames=("A", "B"))
+    R_BC = SO3.ry(0.2, frames=("B", "C"))
+    assert (R_AB @ R_BC).frames == ("A", "C")
+    assert R_AB.inv().frames == ("B", "A")
+    with pytest.raises(FrameError):
+        R_AB @ R_AB
+    assert "SO3[A←B]" in repr(R_AB)
+    assert (R_AB @ SO3.identity()).frames is None  # unlabelled operand: labels dropped, never invented
+
+
+def test_random_is_uniform_enough():
+    R = SO3.random(20000, rng=7).as_matrix()
+    # Haar measure: E[R] = 0 and E[trace] = 0
+    assert np.abs(R.mean(axis=0)).max() < 0.02
+    assert abs(np.trace(R, axis1=1, axis2=2).mean()) < 0.03
+
+
+def test_scipy_interop():
+    Rotation = pytest.importorskip("scipy.spatial.transform").Rotation
+    R = SO3.random(50, rng=8)
+    sp = R.as_scipy()
+    np.testing.assert_allclose(sp.as_matrix(), R.as_matrix(), atol=1e-15)
+    assert SO3.from_scipy(sp).allclose(R, atol=1e-15)
+    v = np.random.default_rng(9).uniform(-3, 3, (50, 3))
+    np.testing.assert_allclose(SO3.from_rotvec(v).as_matrix(), Rotation.from_rotvec(v).as_matrix(), atol=1e-14)
+    Rm = Rotation.from_rotvec(v).as_matrix()
+    np.testing.assert_allclose(SO3.from_matrix(Rm).as_rotvec(), Rotation.from_matrix(Rm).as_rotvec(), atol=1e-13)

@@ -1,0 +1,68 @@
+"""The layering of design.md, held by walking the imports; and a light `import posekit`."""
+
+import ast
+import subprocess
+import sys
+from pathlib import Path
+
+SRC = Path(__file__).resolve().parents[1] / "src" / "posekit"
+# lower number = lower layer; a module may import only from layers <= its own
+LAYER = {"_array": 0, "errors": 0, "ops": 1, "groups": 2, "frames": 3, "kinematics": 4, "geodesy": 4, "plot": 5, "cli": 6}
+OPTIONAL = {"matplotlib", "scipy", "rich", "tqdm", "dask", "pyproj", "pymap3d", "roboticstoolbox"}
+
+
+def _layer(parts):
+    return LAYER.get(parts[0], 7 if parts[0] == "__init__" else None)
+
+
+def _imports(path):
+    tree = ast.parse(path.read_text())
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom) and node.module:
+            yield node.module, node
+        elif isinstance(node, ast.Import):
+            for alias in node.names:
+                yield alias.name, node
+
+
+def test_imports_only_point_down():
+    problems = []
+    for path in SRC.rglob("*.py"):
+        rel = path.relative_to(SRC).with_suffix("").parts
+        own = _layer(rel)
+        if own is None:
+            continue
+        for module, _ in _imports(path):
+            if not module.startswith("posekit."):
+                continue
+            target = _layer(module.split(".")[1:])
+            if target is not None and target > own and rel[0] != "__init__":
+                problems.append(f"{'/'.join(rel)} imports {module}")
+            if rel[0] != "__init__" and module.split(".")[1] == "__init__":
+                problems.append(f"{'/'.join(rel)} imports the package root")
+    assert not problems, problems
+
+
+def test_optional_libraries_only_inside_functions_below_plot_and_cli():
+    problems = []
+    for path in SRC.rglob("*.py"):
+        rel = path.relative_to(SRC).parts
+        if rel[0] in ("plot", "cli"):
+            continue
+        tree = ast.parse(path.read_text())
+        for node in tree.body:  # module level only
+            names = []
+            if isinstance(node, ast.Import):
+                names = [a.name for a in node.names]
+            elif isinstance(node, ast.ImportFrom) and node.module:
+                names = [node.module]
+            problems += [f"{path.name}: {n}" for n in names if n.split(".")[0] in OPTIONAL]
+    assert not problems, problems
+
+
+def test_import_posekit_loads_numpy_and_nothing_heavy():
+    code = "import sys, posekit; print(','.join(sorted(m.split('.')[0] for m in sys.modules)))"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    loaded = set(out.strip().split(","))
+    assert "numpy" in loaded
+    assert not (loaded & OPTIONAL), loaded & OPTIONAL
