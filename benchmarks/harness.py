@@ -37,7 +37,7 @@ def optional(module: str) -> Any:
     """Import a peer library or return None (the row then skips that peer)."""
     try:
         return importlib.import_module(module)
-    except Exception:  # noqa: BLE001 - any import failure means "peer not available"
+    except Exception:
         return None
 
 
@@ -55,18 +55,18 @@ def measure(fn: Callable[[], Any], *, smoke: bool, budget_s: float = 0.4) -> flo
 
 def _fmt(seconds: float, unit: str) -> str:
     if seconds != seconds:  # NaN in smoke mode
-        return "ran"
+        return "-"
     return f"{seconds * 1e6:.2f}" if unit == "us" else f"{seconds * 1e3:.1f}"
 
 
 def _run_row(row: Row, smoke: bool) -> str:
     t_pk = measure(row.posekit, smoke=smoke)
-    cells = [f"{row.name}", f"{_fmt(t_pk, row.unit)} {row.unit}"]
+    cells = [row.name, "ran" if smoke else f"{_fmt(t_pk, row.unit)} {row.unit}"]
     verdicts = []
     for peer, fn in row.peers.items():
         try:
             t_peer = measure(fn, smoke=smoke)
-        except Exception as exc:  # noqa: BLE001 - a broken peer is reported, not fatal
+        except Exception as exc:
             cells.append(f"{peer}: failed ({type(exc).__name__})")
             continue
         if smoke:
@@ -89,7 +89,9 @@ def run(argv: list[str]) -> int:
     only = [a.split("=", 1)[1] for a in argv if a.startswith("--only=")]
     import benchmarks
 
-    names = sorted(m.name for m in pkgutil.iter_modules(benchmarks.__path__) if m.name.startswith("bench_"))
+    names = sorted(
+        m.name for m in pkgutil.iter_modules(benchmarks.__path__) if m.name.startswith("bench_")
+    )
     for name in names:
         if only and not any(o in name for o in only):
             continue
@@ -101,6 +103,8 @@ def run(argv: list[str]) -> int:
                 group = row.group
                 print(f"\n### {group}  (posekit time / peer time; < 1 means posekit is faster)")
             print(_run_row(row, smoke), flush=True)
+        for line in getattr(module, "extra", lambda smoke: [])(smoke):
+            print(line, flush=True)
     return 0
 
 

@@ -7,7 +7,17 @@ from pathlib import Path
 
 SRC = Path(__file__).resolve().parents[1] / "src" / "posekit"
 # lower number = lower layer; a module may import only from layers <= its own
-LAYER = {"_array": 0, "errors": 0, "ops": 1, "groups": 2, "frames": 3, "kinematics": 4, "geodesy": 4, "plot": 5, "cli": 6}
+LAYER = {
+    "_array": 0,
+    "errors": 0,
+    "ops": 1,
+    "groups": 2,
+    "frames": 3,
+    "kinematics": 4,
+    "geodesy": 4,
+    "plot": 5,
+    "cli": 6,
+}
 OPTIONAL = {"matplotlib", "scipy", "rich", "tqdm", "dask", "pyproj", "pymap3d", "roboticstoolbox"}
 
 
@@ -62,7 +72,9 @@ def test_optional_libraries_only_inside_functions_below_plot_and_cli():
 
 def test_import_posekit_loads_numpy_and_nothing_heavy():
     code = "import sys, posekit; print(','.join(sorted(m.split('.')[0] for m in sys.modules)))"
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True
+    ).stdout
     loaded = set(out.strip().split(","))
     assert "numpy" in loaded
     assert not (loaded & OPTIONAL), loaded & OPTIONAL

@@ -6,8 +6,19 @@ and nothing else. Conventions: ``docs/conventions.md``.
 """
 
 from posekit.errors import FrameError
-from posekit.groups import SE2, SE3, SO2, SO3
+from posekit.frames import FrameGraph
+from posekit.groups import SE2, SE3, SO2, SO3, Points, Vectors
 
 __version__ = "0.1.0"
 
-__all__ = ["SE2", "SE3", "SO2", "SO3", "FrameError", "__version__"]
+__all__ = [
+    "SE2",
+    "SE3",
+    "SO2",
+    "SO3",
+    "FrameError",
+    "FrameGraph",
+    "Points",
+    "Vectors",
+    "__version__",
+]

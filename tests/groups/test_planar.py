@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 from hypothesis import given
-from strategies import angles
 
 from posekit import SE2, SO2, FrameError
+from strategies import angles
 
 
 @given(angles)
@@ -13,7 +13,9 @@ def test_so2_is_the_lecture_matrix(theta):
     c, s = np.cos(theta), np.sin(theta)
     np.testing.assert_array_equal(SO2.from_angle(theta).as_matrix(), [[c, -s], [s, c]])
     wrapped = np.arctan2(np.sin(theta), np.cos(theta))
-    assert abs(SO2.from_angle(theta).as_angle() - wrapped) < 1e-15 or abs(abs(wrapped) - np.pi) < 1e-15
+    assert (
+        abs(SO2.from_angle(theta).as_angle() - wrapped) < 1e-15 or abs(abs(wrapped) - np.pi) < 1e-15
+    )
 
 
 def test_so2_change_of_frame_and_composition():

@@ -5,9 +5,9 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
-from strategies import batch_shapes, unit_quat
 
 from posekit import SE3, SO3, FrameError
+from strategies import batch_shapes, unit_quat
 
 
 def test_public_constructors_agree():
@@ -19,7 +19,9 @@ def test_public_constructors_agree():
     assert SO3.from_xyzw([0, 0, np.sin(0.35), np.cos(0.35)]).allclose(ref, atol=1e-15)
     assert SO3.from_matrix(ref.as_matrix()).allclose(ref, atol=0)
     assert SO3.rz(np.rad2deg(angle), degrees=True).allclose(ref, atol=1e-15)
-    assert SO3.from_axis_angle(axis, 40.1, degrees=True).allclose(SO3.rz(np.deg2rad(40.1)), atol=1e-15)
+    assert SO3.from_axis_angle(axis, 40.1, degrees=True).allclose(
+        SO3.rz(np.deg2rad(40.1)), atol=1e-15
+    )
 
 
 @given(unit_quat)
@@ -109,10 +111,18 @@ def test_nan_matrix_propagates():
 
 
 @given(
-    hnp.arrays(np.float64, hnp.array_shapes(min_dims=1, max_dims=3, max_side=5), elements=st.floats(-10, 10))
+    hnp.arrays(
+        np.float64,
+        hnp.array_shapes(min_dims=1, max_dims=3, max_side=5),
+        elements=st.floats(-10, 10),
+    )
 )
 def test_wrong_shapes_raise_value_error_naming_shapes(a):
-    for make, trailing in ((SO3.from_quat, (4,)), (SO3.from_rotvec, (3,)), (SO3.from_matrix, (3, 3))):
+    for make, trailing in (
+        (SO3.from_quat, (4,)),
+        (SO3.from_rotvec, (3,)),
+        (SO3.from_matrix, (3, 3)),
+    ):
         if a.shape[-len(trailing) :] == trailing:
             continue
         with pytest.raises(ValueError, match=r"expected .* of shape \(\.\.\., .*got"):
@@ -146,7 +156,9 @@ def test_labels_on_rotations():
     with pytest.raises(FrameError):
         R_AB @ R_AB
     assert "SO3[A←B]" in repr(R_AB)
-    assert (R_AB @ SO3.identity()).frames is None  # unlabelled operand: labels dropped, never invented
+    assert (
+        R_AB @ SO3.identity()
+    ).frames is None  # unlabelled operand: labels dropped, never invented
 
 
 def test_random_is_uniform_enough():
@@ -163,6 +175,10 @@ def test_scipy_interop():
     np.testing.assert_allclose(sp.as_matrix(), R.as_matrix(), atol=1e-15)
     assert SO3.from_scipy(sp).allclose(R, atol=1e-15)
     v = np.random.default_rng(9).uniform(-3, 3, (50, 3))
-    np.testing.assert_allclose(SO3.from_rotvec(v).as_matrix(), Rotation.from_rotvec(v).as_matrix(), atol=1e-14)
+    np.testing.assert_allclose(
+        SO3.from_rotvec(v).as_matrix(), Rotation.from_rotvec(v).as_matrix(), atol=1e-14
+    )
     Rm = Rotation.from_rotvec(v).as_matrix()
-    np.testing.assert_allclose(SO3.from_matrix(Rm).as_rotvec(), Rotation.from_matrix(Rm).as_rotvec(), atol=1e-13)
+    np.testing.assert_allclose(
+        SO3.from_matrix(Rm).as_rotvec(), Rotation.from_matrix(Rm).as_rotvec(), atol=1e-13
+    )

@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 from hypothesis import given
-from strategies import unit_quat, vec3
 
 from posekit.ops import quat, so3
+from strategies import unit_quat, vec3
 
 
 def rand_quats(rng, n):
@@ -27,7 +27,9 @@ def test_lecture_table_inverse_change_of_frame_composition(rng):
     x = rng.standard_normal((50, 3))
     R1, R2 = quat.matrix_from_quat(q1), quat.matrix_from_quat(q2)
     # inverse: s - v  <->  R^T
-    np.testing.assert_allclose(quat.matrix_from_quat(quat.conjugate(q1)), np.swapaxes(R1, -1, -2), atol=1e-15)
+    np.testing.assert_allclose(
+        quat.matrix_from_quat(quat.conjugate(q1)), np.swapaxes(R1, -1, -2), atol=1e-15
+    )
     # change of frame: 0 + x' = q (0 + x) q^-1  <->  x' = R x
     np.testing.assert_allclose(quat.rotate_sandwich(q1, x), so3.apply(R1, x), atol=1e-14)
     np.testing.assert_allclose(quat.rotate(q1, x), so3.apply(R1, x), atol=1e-14)
@@ -49,7 +51,12 @@ def test_matrix_round_trip_up_to_sign(q):
 
 def test_quat_from_matrix_robust_for_every_branch():
     # angle pi about each axis and the diagonal: w = 0, each of x, y, z largest in turn
-    for axis in (np.array([1.0, 0, 0]), np.array([0, 1.0, 0]), np.array([0, 0, 1.0]), np.ones(3) / np.sqrt(3)):
+    for axis in (
+        np.array([1.0, 0, 0]),
+        np.array([0, 1.0, 0]),
+        np.array([0, 0, 1.0]),
+        np.ones(3) / np.sqrt(3),
+    ):
         for angle in (0.0, 1e-12, np.pi - 1e-9, np.pi):
             q = quat.quat_from_axis_angle(axis, angle)
             back = quat.quat_from_matrix(quat.matrix_from_quat(q))
@@ -59,7 +66,9 @@ def test_quat_from_matrix_robust_for_every_branch():
 def test_canonical_sign_is_deterministic():
     q = np.array([[-0.5, 0.5, 0.5, 0.5], [0.0, -1.0, 0.0, 0.0], [0.0, 0.0, -0.6, 0.8]])
     c = quat.canonical(q)
-    np.testing.assert_array_equal(c, [[0.5, -0.5, -0.5, -0.5], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 0.6, -0.8]])
+    np.testing.assert_array_equal(
+        c, [[0.5, -0.5, -0.5, -0.5], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 0.6, -0.8]]
+    )
     np.testing.assert_array_equal(quat.canonical(-c), c)
 
 
@@ -72,7 +81,9 @@ def test_rotvec_round_trip(v):
     theta = np.linalg.norm(v)
     if theta < np.pi - 1e-6:
         np.testing.assert_allclose(back, v, atol=1e-14)
-    np.testing.assert_allclose(quat.matrix_from_quat(quat.quat_from_rotvec(back)), quat.matrix_from_quat(q), atol=1e-14)
+    np.testing.assert_allclose(
+        quat.matrix_from_quat(quat.quat_from_rotvec(back)), quat.matrix_from_quat(q), atol=1e-14
+    )
 
 
 @pytest.mark.parametrize("theta", [0.0, 1e-12, 1e-7, 0.5, np.pi - 1e-9, np.pi])
@@ -80,13 +91,19 @@ def test_angle_between_accurate_at_0_and_pi(theta):
     q = quat.quat_from_axis_angle(np.array([0.3, -0.4, 0.5]), theta)
     e = np.array([1.0, 0, 0, 0])
     assert abs(quat.angle_between(e, q) - theta) <= 4e-16 * max(theta, 1)
-    assert abs(quat.angle_between(e, -q) - theta) <= 4e-16 * max(theta, 1)  # q and -q: same rotation
+    assert abs(quat.angle_between(e, -q) - theta) <= 4e-16 * max(
+        theta, 1
+    )  # q and -q: same rotation
 
 
 def test_slerp_endpoints_midpoint_and_shortest_arc(rng):
     q0, q1 = rand_quats(rng, 20), rand_quats(rng, 20)
-    np.testing.assert_allclose(quat.matrix_from_quat(quat.slerp(q0, q1, 0.0)), quat.matrix_from_quat(q0), atol=1e-14)
-    np.testing.assert_allclose(quat.matrix_from_quat(quat.slerp(q0, q1, 1.0)), quat.matrix_from_quat(q1), atol=1e-14)
+    np.testing.assert_allclose(
+        quat.matrix_from_quat(quat.slerp(q0, q1, 0.0)), quat.matrix_from_quat(q0), atol=1e-14
+    )
+    np.testing.assert_allclose(
+        quat.matrix_from_quat(quat.slerp(q0, q1, 1.0)), quat.matrix_from_quat(q1), atol=1e-14
+    )
     mid = quat.slerp(q0, q1, 0.5)
     total = quat.angle_between(q0, q1)
     np.testing.assert_allclose(quat.angle_between(q0, mid), total / 2, atol=1e-13)
@@ -94,7 +111,9 @@ def test_slerp_endpoints_midpoint_and_shortest_arc(rng):
     assert np.all(total <= np.pi + 1e-15)  # shortest arc
     # the sign of q1 must not matter
     np.testing.assert_allclose(
-        quat.matrix_from_quat(quat.slerp(q0, -q1, 0.3)), quat.matrix_from_quat(quat.slerp(q0, q1, 0.3)), atol=1e-14
+        quat.matrix_from_quat(quat.slerp(q0, -q1, 0.3)),
+        quat.matrix_from_quat(quat.slerp(q0, q1, 0.3)),
+        atol=1e-14,
     )
 
 

@@ -5,9 +5,9 @@ import mpmath
 import numpy as np
 import pytest
 from hypothesis import given
-from strategies import angles, vec3
 
 from posekit.ops import so3
+from strategies import angles, vec3
 
 
 @given(angles)
@@ -24,7 +24,9 @@ def test_group_properties(rng):
     RtR = np.swapaxes(R, -1, -2) @ R
     np.testing.assert_allclose(RtR, np.broadcast_to(I, RtR.shape), atol=1e-15)  # RᵀR = I
     np.testing.assert_allclose(np.linalg.det(R), 1.0, atol=1e-15)  # det R = 1
-    np.testing.assert_allclose(so3.inverse(R) @ R, np.broadcast_to(I, R.shape), atol=1e-15)  # R⁻¹ = Rᵀ
+    np.testing.assert_allclose(
+        so3.inverse(R) @ R, np.broadcast_to(I, R.shape), atol=1e-15
+    )  # R⁻¹ = Rᵀ
     A, B = R[:100], R[100:]
     assert np.abs(so3.compose(A, B) - so3.compose(B, A)).max() > 0.1  # not commutative
     assert so3.is_rotation(R).all()

@@ -14,11 +14,20 @@ from typing import Any, ClassVar, TypeVar
 import numpy as np
 
 from posekit.errors import FrameError
+from posekit.groups.points import _Located
 
 Frames = tuple[str, str]
 G = TypeVar("G", bound="MatrixGroup")
 
-__all__ = ["Frames", "MatrixGroup", "check_frames", "compose_frames", "monogram", "same_frames"]
+__all__ = [
+    "Frames",
+    "MatrixGroup",
+    "check_frames",
+    "compose_frames",
+    "map_frame",
+    "monogram",
+    "same_frames",
+]
 
 
 def monogram(frames: Frames) -> str:
@@ -69,6 +78,24 @@ def same_frames(left: Frames | None, right: Frames | None, what: str) -> Frames 
             f"cannot {what} {monogram(left)} and {monogram(right)}: their frames differ"
         )
     return left if right is not None else None
+
+
+def map_frame(frames: Frames | None, located: _Located) -> str | None:
+    """Frame of ``X_AB.apply(p)``: checks that ``p`` is expressed in B, returns A."""
+    f = located._frame
+    if frames is None or f is None:
+        return None
+    if f != frames[1]:
+        hint = (
+            f"; {monogram(frames)}.inv() maps {frames[0]!r} to {frames[1]!r}"
+            if f == frames[0]
+            else ""
+        )
+        raise FrameError(
+            f"{monogram(frames)} maps coordinates in {frames[1]!r} to {frames[0]!r}, "
+            f"got {located._what} expressed in {f!r}{hint}"
+        )
+    return frames[0]
 
 
 class MatrixGroup:

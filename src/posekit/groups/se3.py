@@ -12,7 +12,15 @@ from typing import Any
 import numpy as np
 
 from posekit._array import as_array
-from posekit.groups._base import Frames, MatrixGroup, check_frames, compose_frames, same_frames
+from posekit.groups._base import (
+    Frames,
+    MatrixGroup,
+    check_frames,
+    compose_frames,
+    map_frame,
+    same_frames,
+)
+from posekit.groups.points import Points, Vectors, _Located
 from posekit.groups.so3 import SO3
 from posekit.ops import se3, so3
 
@@ -122,23 +130,41 @@ class SE3(MatrixGroup):
     def __matmul__(self, other: Any) -> Any:
         if type(other) is SE3:
             X_AB, X_BC = self._m, other._m
-            f = self._frames
-            frames = (
-                None if f is None and other._frames is None else compose_frames(f, other._frames)
-            )
+            f_AB, f_BC = self._frames, other._frames
+            if f_AB is None or f_BC is None:
+                frames = None  # an unlabelled operand: labels dropped, never invented
+            elif f_AB[1] == f_BC[0]:
+                frames = (f_AB[0], f_BC[1])
+            else:
+                frames = compose_frames(f_AB, f_BC)  # raises FrameError with the fix
             return SE3._unchecked(np.matmul(X_AB, X_BC), frames)
         if isinstance(other, MatrixGroup):
             return NotImplemented
         return self.apply(other)
 
-    def apply(self, points: Any) -> np.ndarray:
-        """Points ``(..., 3)`` in B -> in A: ``p_A = R_AB p_B + p_AB`` (broadcasting)."""
+    def apply(self, points: Any) -> Any:
+        """Points in B -> in A: ``p_A = R_AB p_B + p_AB``.
+
+        ``(..., 3)`` arrays are points; :class:`Points` are checked to be expressed in B and
+        come back expressed in A; :class:`Vectors` are only rotated.
+        """
+        if isinstance(points, _Located):
+            frame = map_frame(self._frames, points)
+            if type(points) is Vectors:
+                return Vectors._wrap(se3.apply_vectors(self._m, points._xyz), frame)
+            return Points._wrap(se3.apply(self._m, points._xyz), frame)
         p_B = as_array(points, (3,), "points")
         X_AB = self._m
         return np.matmul(X_AB[..., :3, :3], p_B[..., None])[..., 0] + X_AB[..., :3, 3]
 
-    def apply_vectors(self, vectors: Any) -> np.ndarray:
+    def apply_vectors(self, vectors: Any) -> Any:
         """Free vectors ``(..., 3)`` (directions, velocities): rotated only, ``v_A = R_AB v_B``."""
+        if isinstance(vectors, Points):
+            raise TypeError(
+                "apply_vectors() rotates free vectors, got Points: use apply() for positions"
+            )
+        if isinstance(vectors, Vectors):
+            return self.apply(vectors)
         v_B = as_array(vectors, (3,), "vectors")
         return np.matmul(self._m[..., :3, :3], v_B[..., None])[..., 0]
 

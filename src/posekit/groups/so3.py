@@ -13,7 +13,15 @@ from typing import Any
 import numpy as np
 
 from posekit._array import as_array
-from posekit.groups._base import Frames, MatrixGroup, check_frames, compose_frames, same_frames
+from posekit.groups._base import (
+    Frames,
+    MatrixGroup,
+    check_frames,
+    compose_frames,
+    map_frame,
+    same_frames,
+)
+from posekit.groups.points import _Located
 from posekit.ops import quat, so3
 
 __all__ = ["SO3"]
@@ -204,18 +212,26 @@ class SO3(MatrixGroup):
 
     def __matmul__(self, other: Any) -> Any:
         if type(other) is SO3:
-            frames = (
-                None
-                if self._frames is None and other._frames is None
-                else compose_frames(self._frames, other._frames)
-            )
+            f_AB, f_BC = self._frames, other._frames
+            if f_AB is None or f_BC is None:
+                frames = None  # an unlabelled operand: labels dropped, never invented
+            elif f_AB[1] == f_BC[0]:
+                frames = (f_AB[0], f_BC[1])
+            else:
+                frames = compose_frames(f_AB, f_BC)  # raises FrameError with the fix
             return SO3._unchecked(np.matmul(self._m, other._m), frames)
         if isinstance(other, MatrixGroup):
             return NotImplemented
         return self.apply(other)
 
-    def apply(self, points: Any) -> np.ndarray:
-        """Rotate ``(..., 3)`` points/vectors: ``p_A = R_AB p_B`` (broadcasting)."""
+    def apply(self, points: Any) -> Any:
+        """Rotate ``(..., 3)`` points or vectors: ``p_A = R_AB p_B`` (broadcasting).
+
+        :class:`Points` / :class:`Vectors` are checked to be expressed in B and come back in A.
+        """
+        if isinstance(points, _Located):
+            frame = map_frame(self._frames, points)
+            return type(points)._wrap(so3.apply(self._m, points._xyz), frame)
         p = as_array(points, (3,), "points")
         return np.matmul(self._m, p[..., None])[..., 0]
 

@@ -1,0 +1,290 @@
+"""Rotations and rigid transforms: posekit vs scipy, spatialmath, pytransform3d, nvector,
+numpy-quaternion, transforms3d and pinocchio, batch (N = 1,000,000) and single element."""
+
+from __future__ import annotations
+
+import statistics
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+from benchmarks.harness import Row, optional
+from posekit import SE3, SO3
+from posekit.ops import quat, se3, so3
+
+
+def _batch_rows(n: int) -> list[Row]:
+    rng = np.random.default_rng(0)
+    eul = rng.uniform(-3, 3, (n, 3))  # (yaw, pitch, roll) = zy'x''
+    q = quat.normalize(rng.standard_normal((n, 4)))
+    q2 = quat.normalize(rng.standard_normal((n, 4)))
+    R = quat.matrix_from_quat(q)
+    R2 = quat.matrix_from_quat(q2)
+    rv = so3.rotvec_from_matrix(R)
+    pts = rng.standard_normal((n, 3))
+    X1 = se3.from_rt(R, pts)
+    X2 = se3.from_rt(R2, pts[::-1].copy())
+    S1, S2 = SO3._unchecked(R), SO3._unchecked(R2)
+    T1, T2 = SE3._unchecked(X1), SE3._unchecked(X2)
+    g = f"batch N={n:,}"
+    rows: list[Row] = []
+    sp = optional("scipy.spatial.transform")
+    ptr = optional("pytransform3d.batch_rotations")
+    ptt = optional("pytransform3d.trajectories")
+    nq = optional("quaternion")
+    nv = optional("nvector")
+    euler = optional("posekit.ops.euler")
+
+    if euler is not None:
+        peers = {}
+        if sp:
+            peers["scipy"] = lambda: sp.Rotation.from_euler("ZYX", eul).as_matrix()
+        if nv:
+            peers["nvector"] = lambda: nv.zyx2R(eul[:, 0], eul[:, 1], eul[:, 2])
+        if ptr:
+            peers["pytransform3d"] = lambda: ptr.active_matrices_from_intrinsic_euler_angles(
+                2, 1, 0, eul
+            )
+        rows.append(
+            Row(
+                g,
+                "Euler zy'x'' -> matrices",
+                lambda: euler.matrix_from_euler(eul, "zy'x''"),
+                peers,
+                {"scipy": 0.5},
+                unit="ms",
+            )
+        )
+    peers = {}
+    if sp:
+        peers["scipy"] = lambda: sp.Rotation.from_matrix(R).as_quat()
+    if nq:
+        peers["numpy-quaternion"] = lambda: nq.from_rotation_matrix(R)
+    if ptr:
+        peers["pytransform3d"] = lambda: ptr.quaternions_from_matrices(R)
+    rows.append(
+        Row(
+            g,
+            "matrices -> quaternions",
+            lambda: quat.quat_from_matrix(R),
+            peers,
+            {"scipy": 0.5},
+            unit="ms",
+        )
+    )
+
+    peers = {}
+    if sp:
+        r1, r2 = (
+            sp.Rotation.from_quat(q[:, [1, 2, 3, 0]]),
+            sp.Rotation.from_quat(q2[:, [1, 2, 3, 0]]),
+        )
+        peers["scipy"] = lambda: r1 * r2
+    if nq:
+        a1, a2 = nq.from_float_array(q), nq.from_float_array(q2)
+        peers["numpy-quaternion"] = lambda: a1 * a2
+    rows.append(
+        Row(g, "compose rotations (SO3 @ SO3)", lambda: S1 @ S2, peers, {"scipy": 0.5}, unit="ms")
+    )
+    rows.append(
+        Row(
+            g,
+            "quaternion multiply (ops.quat)",
+            lambda: quat.multiply(q, q2),
+            dict(peers),
+            unit="ms",
+        )
+    )
+
+    peers = {}
+    if sp:
+        peers["scipy"] = lambda: r1.apply(pts)
+    if nq:
+        peers["numpy-quaternion (rotate_vectors, all-pairs: first 1000)"] = lambda: (
+            nq.rotate_vectors(a1[:1000], pts[:1000])
+        )
+    rows.append(
+        Row(
+            g,
+            "rotate N points by N rotations",
+            lambda: S1.apply(pts),
+            peers,
+            {"scipy": 1.0},
+            unit="ms",
+        )
+    )
+
+    peers = {}
+    if sp and hasattr(sp, "RigidTransform"):
+        rt1, rt2 = sp.RigidTransform.from_matrix(X1), sp.RigidTransform.from_matrix(X2)
+        peers["scipy"] = lambda: rt1 * rt2
+    if ptt:
+        peers["pytransform3d"] = lambda: ptt.concat_many_to_many(X1, X2)
+    rows.append(
+        Row(g, "SE(3) compose (SE3 @ SE3)", lambda: T1 @ T2, peers, {"scipy": 0.5}, unit="ms")
+    )
+    peers = {}
+    if ptt:
+        peers["pytransform3d"] = lambda: ptt.invert_transforms(X1)
+    rows.append(Row(g, "SE(3) inverse", lambda: T1.inv(), peers, unit="ms"))
+
+    peers = {}
+    if sp:
+        peers["scipy"] = lambda: sp.Rotation.from_rotvec(rv).as_matrix()
+    if ptr:
+        peers["pytransform3d"] = lambda: ptr.matrices_from_compact_axis_angles(rv)
+    rows.append(
+        Row(
+            g,
+            "rotation vectors -> matrices",
+            lambda: so3.matrix_from_rotvec(rv),
+            peers,
+            {"scipy": 1.0},
+            unit="ms",
+        )
+    )
+    peers = {}
+    if sp:
+        peers["scipy"] = lambda: sp.Rotation.from_matrix(R).as_rotvec()
+    if ptr:
+        peers["pytransform3d"] = lambda: ptr.axis_angles_from_matrices(R)
+    rows.append(
+        Row(
+            g,
+            "matrices -> rotation vectors",
+            lambda: so3.rotvec_from_matrix(R),
+            peers,
+            {"scipy": 0.5},
+            unit="ms",
+        )
+    )
+    return rows
+
+
+def _single_rows() -> list[Row]:
+    g = "single element through the object API"
+    sp = optional("scipy.spatial.transform")
+    sm = optional("spatialmath")
+    t3 = optional("transforms3d")
+    pin = optional("pinocchio")
+    rows: list[Row] = []
+    A, B = SO3.rz(0.3) @ SO3.rx(0.2), SO3.ry(-0.4)
+    X, Y = SE3(A, [1.0, 2.0, 3.0]), SE3(B, [0.5, -1.0, 2.0])
+    p = np.array([0.3, 0.2, 0.1])
+    Rm = A.as_matrix()
+    targets = {"spatialmath": 0.5, "scipy": 0.25}
+
+    def peers_for(op: str) -> dict:
+        out = {}
+        if sm:
+            sA, sB = sm.SO3(A.as_matrix()), sm.SO3(B.as_matrix())
+            sX, sY = sm.SE3(X.as_matrix()), sm.SE3(Y.as_matrix())
+            out["spatialmath"] = {
+                "so3": lambda: sA * sB,
+                "se3": lambda: sX * sY,
+                "inv": lambda: sX.inv(),
+                "apply": lambda: sX * p,
+                "euler": lambda: sm.SO3.RPY(0.1, 0.2, 0.3, order="zyx"),
+            }[op]
+        if sp:
+            rA, rB = sp.Rotation.from_matrix(A.as_matrix()), sp.Rotation.from_matrix(B.as_matrix())
+            tX, tY = (
+                sp.RigidTransform.from_matrix(X.as_matrix()),
+                sp.RigidTransform.from_matrix(Y.as_matrix()),
+            )
+            out["scipy"] = {
+                "so3": lambda: rA * rB,
+                "se3": lambda: tX * tY,
+                "inv": lambda: tX.inv(),
+                "apply": lambda: tX.apply(p),
+                "euler": lambda: sp.Rotation.from_euler("ZYX", [0.3, 0.2, 0.1]),
+            }[op]
+        if pin:
+            pX, pY = pin.SE3(X.as_matrix()), pin.SE3(Y.as_matrix())
+            extra = {
+                "se3": lambda: pX * pY,
+                "inv": lambda: pX.inverse(),
+                "apply": lambda: pX.act(p),
+            }
+            if op in extra:
+                out["pinocchio (C++)"] = extra[op]
+        if t3 and op == "euler":
+            out["transforms3d"] = lambda: t3.euler.euler2mat(0.3, 0.2, 0.1, "rzyx")
+        return out
+
+    rows.append(Row(g, "SO3 compose", lambda: A @ B, peers_for("so3"), targets))
+    rows.append(Row(g, "SE3 compose", lambda: X @ Y, peers_for("se3"), targets))
+    rows.append(Row(g, "SE3 inverse", lambda: X.inv(), peers_for("inv"), targets))
+    rows.append(Row(g, "SE3 apply to a point", lambda: X.apply(p), peers_for("apply"), targets))
+    if hasattr(SO3, "from_euler"):
+        ang = [0.3, 0.2, 0.1]
+        rows.append(
+            Row(
+                g,
+                "SO3.from_euler zy'x''",
+                lambda: SO3.from_euler(ang, "zy'x''"),
+                peers_for("euler"),
+                targets,
+            )
+        )
+    peers = {}
+    if sp:
+        peers["scipy"] = lambda: sp.Rotation.from_matrix(Rm).as_quat()
+    if sm:
+        peers["spatialmath"] = lambda: sm.base.r2q(Rm)
+    if t3:
+        peers["transforms3d"] = lambda: t3.quaternions.mat2quat(Rm)
+    rows.append(
+        Row(
+            g,
+            "3x3 -> quaternion (SO3.from_matrix(R).as_quat())",
+            lambda: SO3.from_matrix(Rm).as_quat(),
+            peers,
+        )
+    )
+    peers = {}
+    if sp:
+        peers["scipy"] = lambda: sp.Rotation.from_matrix(Rm).as_rotvec()
+    if t3:
+        peers["transforms3d"] = lambda: t3.axangles.mat2axangle(Rm)
+    rows.append(Row(g, "3x3 -> rotation vector (SO3.as_rotvec)", lambda: A.as_rotvec(), peers))
+    q1, q2 = A.as_quat(), B.as_quat()
+    peers = {}
+    if sp:
+        s1, s2 = sp.Rotation.from_quat(A.as_xyzw()), sp.Rotation.from_quat(B.as_xyzw())
+        peers["scipy"] = lambda: s1 * s2
+    if t3:
+        peers["transforms3d"] = lambda: t3.quaternions.qmult(q1, q2)
+    rows.append(
+        Row(g, "quaternion x quaternion (ops.quat.multiply)", lambda: quat.multiply(q1, q2), peers)
+    )
+    return rows
+
+
+def import_times(smoke: bool) -> list[str]:
+    """``import posekit`` against ``import numpy`` (fresh interpreters, medians of 7)."""
+
+    def med(stmt: str) -> float:
+        runs = []
+        for _ in range(1 if smoke else 7):
+            t0 = time.perf_counter()
+            subprocess.run([sys.executable, "-c", stmt], check=True)
+            runs.append(time.perf_counter() - t0)
+        return statistics.median(runs)
+
+    base = med("pass")
+    t_np, t_pk = med("import numpy") - base, med("import posekit") - base
+    ok = "ok" if t_pk <= t_np + 0.050 else "MISS"
+    return [
+        f"import numpy {t_np * 1e3:.0f} ms | import posekit {t_pk * 1e3:.0f} ms   [{ok} <= numpy + 50 ms]"
+    ]
+
+
+def rows(smoke: bool) -> list[Row]:
+    return _batch_rows(1000 if smoke else 1_000_000) + _single_rows()
+
+
+def extra(smoke: bool) -> list[str]:
+    return import_times(smoke)

@@ -1,0 +1,132 @@
+"""Points and free vectors that know the frame they are expressed in.
+
+``Points`` are positions (translated by a transform); ``Vectors`` are free vectors —
+directions, velocities, differences of points — (only rotated). The types make the lecture's
+distinction hard to get wrong: ``X_AB.apply(Points(p, "B"))`` gives ``Points(..., "A")``,
+``X_AB.apply(Vectors(v, "B"))`` rotates only, and expressing either in the wrong frame raises
+:class:`~posekit.errors.FrameError`. Affine rules: point − point = vector, point ± vector = point.
+"""
+
+from __future__ import annotations
+
+from typing import Any, TypeVar
+
+import numpy as np
+
+from posekit._array import as_array
+from posekit.errors import FrameError
+
+__all__ = ["Points", "Vectors"]
+
+P = TypeVar("P", bound="_Located")
+
+
+class _Located:
+    __slots__ = ("_frame", "_xyz")
+    _what = "points"
+    __array_ufunc__ = None
+
+    def __init__(self, xyz: Any, frame: str | None = None):
+        if frame is not None and (not isinstance(frame, str) or not frame):
+            raise TypeError(f"expected frame as a non-empty string or None, got {frame!r}")
+        self._xyz = np.array(as_array(xyz, (3,), self._what), dtype=np.float64, copy=True)
+        self._frame = frame
+
+    @classmethod
+    def _wrap(cls: type[P], xyz: np.ndarray, frame: str | None) -> P:
+        obj = object.__new__(cls)
+        obj._xyz = xyz
+        obj._frame = frame
+        return obj
+
+    @property
+    def xyz(self) -> np.ndarray:
+        """A copy of the coordinates ``(..., 3)``."""
+        return self._xyz.copy()
+
+    @property
+    def frame(self) -> str | None:
+        """The frame these coordinates are expressed in (None: unlabelled)."""
+        return self._frame
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        """Batch shape."""
+        return self._xyz.shape[:-1]
+
+    def __len__(self) -> int:
+        if self._xyz.ndim == 1:
+            raise TypeError(f"len() of a single {type(self).__name__[:-1].lower()}")
+        return self._xyz.shape[0]
+
+    def __getitem__(self: P, index: Any) -> P:
+        idx = index if isinstance(index, tuple) else (index,)
+        return type(self)._wrap(self._xyz[idx + (slice(None),)], self._frame)
+
+    def in_frame(self: P, frame: str) -> P:
+        """Check that these are expressed in ``frame`` and return them (for readable code)."""
+        if self._frame is not None and self._frame != frame:
+            raise FrameError(f"{self._what} are expressed in {self._frame!r}, not in {frame!r}")
+        return self
+
+    def _same_frame(self, other: _Located, op: str) -> str | None:
+        if self._frame is not None and other._frame is not None and self._frame != other._frame:
+            raise FrameError(
+                f"cannot {op} {other._what} in {other._frame!r} and {self._what} in {self._frame!r}: "
+                "express both in one frame first"
+            )
+        return self._frame if other._frame is not None else None
+
+    def __repr__(self) -> str:
+        where = f", frame={self._frame!r}" if self._frame is not None else ""
+        return f"{type(self).__name__}({np.array2string(self._xyz, precision=6, separator=', ')}{where})"
+
+
+class Points(_Located):
+    """Positions ``(..., 3)`` expressed in ``frame``; transforms rotate *and* translate them."""
+
+    __slots__ = ()
+    _what = "points"
+
+    def __sub__(self, other: Any) -> Any:
+        if isinstance(other, Points):
+            return Vectors._wrap(self._xyz - other._xyz, self._same_frame(other, "subtract"))
+        if isinstance(other, Vectors):
+            return Points._wrap(self._xyz - other._xyz, self._same_frame(other, "subtract"))
+        return NotImplemented
+
+    def __add__(self, other: Any) -> Any:
+        if isinstance(other, Vectors):
+            return Points._wrap(self._xyz + other._xyz, self._same_frame(other, "add"))
+        return NotImplemented
+
+
+class Vectors(_Located):
+    """Free vectors ``(..., 3)`` (directions, velocities) in ``frame``; transforms only rotate them."""
+
+    __slots__ = ()
+    _what = "vectors"
+
+    def __add__(self, other: Any) -> Any:
+        if isinstance(other, Vectors):
+            return Vectors._wrap(self._xyz + other._xyz, self._same_frame(other, "add"))
+        if isinstance(other, Points):
+            return Points._wrap(self._xyz + other._xyz, self._same_frame(other, "add"))
+        return NotImplemented
+
+    def __sub__(self, other: Any) -> Any:
+        if isinstance(other, Vectors):
+            return Vectors._wrap(self._xyz - other._xyz, self._same_frame(other, "subtract"))
+        return NotImplemented
+
+    def __neg__(self) -> Vectors:
+        return Vectors._wrap(-self._xyz, self._frame)
+
+    def __mul__(self, k: Any) -> Vectors:
+        return Vectors._wrap(self._xyz * np.asarray(k, dtype=np.float64)[..., None], self._frame)
+
+    __rmul__ = __mul__
+
+    def norm(self) -> np.ndarray:
+        """Euclidean length ``(...)``."""
+        return np.linalg.norm(self._xyz, axis=-1)
