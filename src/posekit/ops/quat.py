@@ -7,7 +7,11 @@ change of frame ``0 + x' = q (0 + x) q⁻¹``, composition ``q₁ q₂``.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
+
+from posekit._array import blocked
 
 __all__ = [
     "angle_between",
@@ -24,6 +28,9 @@ __all__ = [
     "rotate_sandwich",
     "rotvec_from_quat",
     "slerp",
+    "write_matrix_from_quat",
+    "write_quat_from_matrix",
+    "write_rotvec_from_quat",
 ]
 
 
@@ -88,21 +95,37 @@ def rotate(q: np.ndarray, p: np.ndarray) -> np.ndarray:
 
 def matrix_from_quat(q: np.ndarray) -> np.ndarray:
     """Unit ``(..., 4)`` -> ``(..., 3, 3)`` (the standard expansion of ``q (0 + p) q⁻¹``)."""
-    w, x, y, z = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
-    out = np.empty(q.shape[:-1] + (3, 3))
-    xx, yy, zz = x * x, y * y, z * z
-    xy, xz, yz = x * y, x * z, y * z
-    wx, wy, wz = w * x, w * y, w * z
-    out[..., 0, 0] = 1.0 - 2.0 * (yy + zz)
-    out[..., 1, 1] = 1.0 - 2.0 * (xx + zz)
-    out[..., 2, 2] = 1.0 - 2.0 * (xx + yy)
-    out[..., 0, 1] = 2.0 * (xy - wz)
-    out[..., 1, 0] = 2.0 * (xy + wz)
-    out[..., 0, 2] = 2.0 * (xz + wy)
-    out[..., 2, 0] = 2.0 * (xz - wy)
-    out[..., 1, 2] = 2.0 * (yz - wx)
-    out[..., 2, 1] = 2.0 * (yz + wx)
-    return out
+    return blocked(
+        lambda qb, out: write_matrix_from_quat(qb[..., 0], qb[..., 1], qb[..., 2], qb[..., 3], out),
+        q,
+        1,
+        (3, 3),
+    )
+
+
+def write_matrix_from_quat(
+    w: Any, x: Any, y: Any, z: Any, out: np.ndarray, scale: Any = None
+) -> None:
+    """Write the rotation matrix of ``(w, x, y, z)`` into ``out (..., 3, 3)``.
+
+    ``scale`` is ``2/|q|²`` for a quaternion that is not unit (default: 2, unit quaternions).
+    """
+    if scale is None:
+        x2, y2, z2 = x + x, y + y, z + z
+    else:
+        x2, y2, z2 = x * scale, y * scale, z * scale
+    xx, yy, zz = x * x2, y * y2, z * z2
+    xy, xz, yz = x * y2, x * z2, y * z2
+    wx, wy, wz = w * x2, w * y2, w * z2
+    out[..., 0, 0] = 1.0 - (yy + zz)
+    out[..., 1, 1] = 1.0 - (xx + zz)
+    out[..., 2, 2] = 1.0 - (xx + yy)
+    out[..., 0, 1] = xy - wz
+    out[..., 1, 0] = xy + wz
+    out[..., 0, 2] = xz + wy
+    out[..., 2, 0] = xz - wy
+    out[..., 1, 2] = yz - wx
+    out[..., 2, 1] = yz + wx
 
 
 def quat_from_matrix(R: np.ndarray) -> np.ndarray:
@@ -113,6 +136,11 @@ def quat_from_matrix(R: np.ndarray) -> np.ndarray:
     in the vectorised form of Bar-Itzhack 2000). Slightly non-orthonormal input gives the
     quaternion of a nearby rotation. NaN in gives NaN out.
     """
+    return blocked(write_quat_from_matrix, R, 2, (4,))
+
+
+def write_quat_from_matrix(R: np.ndarray, out: np.ndarray) -> None:
+    """Kernel of :func:`quat_from_matrix`: writes ``(..., 4)`` into ``out``."""
     r00, r01, r02 = R[..., 0, 0], R[..., 0, 1], R[..., 0, 2]
     r10, r11, r12 = R[..., 1, 0], R[..., 1, 1], R[..., 1, 2]
     r20, r21, r22 = R[..., 2, 0], R[..., 2, 1], R[..., 2, 2]
@@ -131,8 +159,8 @@ def quat_from_matrix(R: np.ndarray) -> np.ndarray:
     k = np.argmax(diag, axis=-1)
     row = np.take_along_axis(K, k[..., None, None], axis=-2)[..., 0, :]
     with np.errstate(invalid="ignore"):
-        q = row / np.linalg.norm(row, axis=-1, keepdims=True)
-    return np.where(q[..., :1] < 0, -q, q)
+        row /= np.sqrt(np.einsum("...i,...i->...", row, row))[..., None]
+    np.copyto(out, np.where(row[..., :1] < 0, -row, row))
 
 
 def quat_from_rotvec(v: np.ndarray) -> np.ndarray:
@@ -161,6 +189,11 @@ def rotvec_from_quat(q: np.ndarray) -> np.ndarray:
     ``θ = 2 atan2(|v|, |w|)``, ``v · θ/|v|``; the factor ``2 atan(x)/x / |w|`` by series where
     ``x = |v|/|w|`` is tiny, so angles near 0 keep full relative accuracy.
     """
+    return blocked(write_rotvec_from_quat, q, 1, (3,))
+
+
+def write_rotvec_from_quat(q: np.ndarray, out: np.ndarray) -> None:
+    """Kernel of :func:`rotvec_from_quat`: writes ``(..., 3)`` into ``out``."""
     q = np.where(q[..., :1] < 0, -q, q)
     w = q[..., 0]
     v = q[..., 1:]
@@ -171,7 +204,7 @@ def rotvec_from_quat(q: np.ndarray) -> np.ndarray:
         closed = 2.0 * np.arctan2(n, w) / n
     small = x < 1e-3
     factor = np.where(small, series, closed)
-    return v * factor[..., None]
+    np.multiply(v, factor[..., None], out=out)
 
 
 def angle_between(q1: np.ndarray, q2: np.ndarray) -> np.ndarray:

@@ -10,7 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from posekit._array import EPS
+from posekit._array import EPS, blocked
+from posekit.ops.quat import write_matrix_from_quat, write_quat_from_matrix, write_rotvec_from_quat
 
 __all__ = [
     "DEFAULT_ATOL",
@@ -116,37 +117,28 @@ def _skew_parts(R: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 def matrix_from_rotvec(v: np.ndarray) -> np.ndarray:
     """Rodrigues: rotation vector ``(..., 3)`` (axis × angle, rad) -> ``(..., 3, 3)``.
 
-    ``R = cos θ I + (sin θ/θ) [v]× + ((1 − cos θ)/θ²) v vᵀ``, the coefficients from
-    ``sin θ/θ`` and ``2 sin²(θ/2)/θ²`` (no cancellation), Taylor series where ``θ² < 1e-6``.
+    Through the half-angle quaternion ``(cos θ/2, sin(θ/2)/θ · v)`` written out as a matrix
+    (no ``1 − cos θ`` cancellation); ``sin(θ/2)/θ`` by its Taylor series where ``θ² < 1e-6``.
+    Blocked over the batch (see :func:`posekit._array.blocked`).
     """
+    return blocked(_matrix_from_rotvec_block, v, 1, (3, 3))
+
+
+def _matrix_from_rotvec_block(v: np.ndarray, out: np.ndarray) -> None:
+    # One tan instead of sin and cos (2.5x cheaper): with τ = tan(θ/4) the quaternion is
+    # proportional to (1 − τ², 2τ/θ · v) (half-angle tangent formulas); normalising by its own
+    # computed squared norm keeps the matrix orthonormal to ~1 ulp for every θ.
     x, y, z = v[..., 0], v[..., 1], v[..., 2]
     theta2 = x * x + y * y + z * z
-    theta = np.sqrt(theta2)
-    half = 0.5 * theta
+    tau = np.tan(0.25 * np.sqrt(theta2))
+    w = 1.0 - tau * tau
     with np.errstate(invalid="ignore", divide="ignore"):
-        sh = np.sin(half)
-        A = np.sin(theta) / theta
-        B = 2.0 * sh * sh / theta2
-    c = np.cos(theta)
+        k = (tau + tau) / np.sqrt(theta2)
     small = theta2 < 1e-6
-    if np.any(small):  # 4 terms: truncation < θ⁸/9! < 1e-29; both series alternate
-        t2 = np.where(small, theta2, 0.0)
-        A = np.where(small, 1.0 - t2 / 6.0 * (1.0 - t2 / 20.0 * (1.0 - t2 / 42.0)), A)
-        B = np.where(small, 0.5 * (1.0 - t2 / 12.0 * (1.0 - t2 / 30.0 * (1.0 - t2 / 56.0))), B)
-    out = np.empty(v.shape[:-1] + (3, 3))
-    Bx, By, Bz = B * x, B * y, B * z
-    Ax, Ay, Az = A * x, A * y, A * z
-    out[..., 0, 0] = c + Bx * x
-    out[..., 1, 1] = c + By * y
-    out[..., 2, 2] = c + Bz * z
-    Bxy, Bxz, Byz = Bx * y, Bx * z, By * z
-    out[..., 0, 1] = Bxy - Az
-    out[..., 1, 0] = Bxy + Az
-    out[..., 0, 2] = Bxz + Ay
-    out[..., 2, 0] = Bxz - Ay
-    out[..., 1, 2] = Byz - Ax
-    out[..., 2, 1] = Byz + Ax
-    return out
+    if np.any(small):  # 2 tan(θ/4)/θ = (1 + θ²/48 + θ⁴/1920 + …)/2; truncation < 1e-19
+        k = np.where(small, 0.5 * (1.0 + theta2 / 48.0 * (1.0 + theta2 / 40.0)), k)
+    scale = 2.0 / (w * w + k * k * theta2)
+    write_matrix_from_quat(w, k * x, k * y, k * z, out, scale)
 
 
 def matrix_from_axis_angle(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
@@ -162,9 +154,13 @@ def rotvec_from_matrix(R: np.ndarray) -> np.ndarray:
     to ~1e-16 rad near 0 and at π, where the trace formula loses half the digits. At exactly π
     the sign follows :func:`posekit.ops.quat.quat_from_matrix` (w = 0, largest component > 0).
     """
-    from posekit.ops.quat import quat_from_matrix, rotvec_from_quat
+    return blocked(_rotvec_from_matrix_block, R, 2, (3,))
 
-    return rotvec_from_quat(quat_from_matrix(R))
+
+def _rotvec_from_matrix_block(R: np.ndarray, out: np.ndarray) -> None:
+    q = np.empty(R.shape[:-2] + (4,))
+    write_quat_from_matrix(R, q)
+    write_rotvec_from_quat(q, out)
 
 
 def axis_angle_from_matrix(R: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
