@@ -203,7 +203,10 @@ def matrix_from_euler(
         if sq.sign < 0:
             np.negative(sn, out=sn)
         buf = np.empty((9, *a.shape[:-1]))
-        (_fill_proper if sq.proper else _fill_tait_bryan)([buf[n] for n in sq.slots], sn, cs)
+        (_fill_proper if sq.proper else _fill_tait_bryan)([buf[n, ...] for n in sq.slots], sn, cs)
+        bad = ~np.isfinite(aT.sum(axis=0))  # a NaN angle spoils the whole matrix
+        if bad.any():
+            buf[:, bad] = np.nan
     return np.ascontiguousarray(np.moveaxis(buf, 0, -1)).reshape((*a.shape[:-1], 3, 3))
 
 
@@ -259,19 +262,18 @@ def _fill_proper(o: list[np.ndarray], sn: np.ndarray, cs: np.ndarray) -> None:
     sub(mul(ca, cbcc, out=o[8]), mul(sa, sc, out=tmp), out=o[8])
 
 
-def _beta_gamma(m: list[Any], sq: EulerSequence, atan2: Any, hypot: Any) -> tuple[Any, Any, Any]:
+def _beta_gamma(m: list[Any], sq: EulerSequence, ops: Any) -> tuple[Any, Any, Any]:
     """β, γ (principal branch) and the lock measure ``h = |cos β|`` or ``|sin β|``.
 
     ``m`` holds the template entries ``M[r, c]`` in row-major order; works on floats
-    (``math``) and on arrays (``numpy``). ``+ 0.0`` turns ``-0.0`` into ``+0.0`` so that
-    ``atan2`` returns π, not -π.
+    (``math``) and on arrays (``numpy``) through ``ops``.
     """
     g = sq.sign
     if sq.proper:  # M = Rx(a) Ry(b) Rx(c): M00 = cb, M01 = sb sc, M02 = sb cc
-        h = hypot(m[1], m[2])
-        return atan2(h, m[0]), atan2(m[1] + 0.0, g * m[2]), h
-    h = hypot(m[0], m[1])  # M = Rx(a) Ry(b) Rz(c): M00 = cb cc, M01 = -cb sc, M02 = sb
-    return atan2(g * m[2], h), atan2(-g * m[1] + 0.0, m[0]), h
+        h = ops.hypot(m[1], m[2])
+        return ops.atan2(h, m[0]), ops.half_open(ops.atan2(m[1], g * m[2])), h
+    h = ops.hypot(m[0], m[1])  # M = Rx(a) Ry(b) Rz(c): M00 = cb cc, M01 = -cb sc, M02 = sb
+    return ops.atan2(g * m[2], h), ops.half_open(ops.atan2(-g * m[1], m[0])), h
 
 
 def _alpha(m: list[Any], sq: EulerSequence, gamma: Any, ops: Any) -> Any:
@@ -285,11 +287,25 @@ def _alpha(m: list[Any], sq: EulerSequence, gamma: Any, ops: Any) -> Any:
         y, x = m[7] * cc - m[8] * sc, m[4] * cc - m[5] * sc
     else:
         y, x = m[6] * sc + m[7] * cc, m[3] * sc + m[4] * cc
-    return ops.atan2(g * y + 0.0, x)
+    return ops.half_open(ops.atan2(g * y, x))
 
 
 class _NumpyOps:
-    sin, cos, atan2 = staticmethod(np.sin), staticmethod(np.cos), staticmethod(np.arctan2)
+    sin, cos, atan2, hypot = np.sin, np.cos, np.arctan2, np.hypot  # ufuncs do not bind
+
+    @staticmethod
+    def half_open(x: np.ndarray) -> np.ndarray:
+        """Map -π (``atan2`` of -0.0 or of -1e-17) to π: angles in (-π, π]."""
+        return np.where(x == -np.pi, np.pi, x)
+
+
+class _MathOps:
+    sin, cos = staticmethod(math.sin), staticmethod(math.cos)
+    atan2, hypot = staticmethod(math.atan2), staticmethod(math.hypot)
+
+    @staticmethod
+    def half_open(x: float) -> float:
+        return math.pi if x == -math.pi else x
 
 
 def euler_from_matrix(
@@ -315,7 +331,7 @@ def euler_from_matrix(
         return _euler_one(M, sq, degrees)
     with np.errstate(invalid="ignore", over="ignore"):
         m = [M[..., n // 3, n % 3] for n in sq.slots]
-        beta, gamma, h = _beta_gamma(m, sq, np.arctan2, np.hypot)
+        beta, gamma, h = _beta_gamma(m, sq, _NumpyOps)
         lock = h <= GIMBAL_LOCK_TOL
         if previous is None:
             gamma = np.where(lock, 0.0, gamma)
@@ -337,10 +353,10 @@ def _euler_one(M: np.ndarray, sq: EulerSequence, degrees: bool) -> np.ndarray:
     if not math.isfinite(sum(v)):
         return np.full(3, np.nan)
     m = [v[n] for n in sq.slots]
-    beta, gamma, h = _beta_gamma(m, sq, math.atan2, math.hypot)
+    beta, gamma, h = _beta_gamma(m, sq, _MathOps)
     if h <= GIMBAL_LOCK_TOL:
         gamma = 0.0
-    alpha = _alpha(m, sq, gamma, math)
+    alpha = _alpha(m, sq, gamma, _MathOps)
     if degrees:
         return np.array([math.degrees(alpha), math.degrees(beta), math.degrees(gamma)])
     return np.array([alpha, beta, gamma])
