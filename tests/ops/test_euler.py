@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from hypothesis.extra import numpy as hnp
 
 from posekit.ops.euler import (
     GIMBAL_LOCK_TOL,
@@ -352,6 +353,32 @@ def test_nan_and_inf_propagate_without_warnings():
             assert np.isnan(euler_from_matrix(Rbad[2], seq, convention=conv)).all()
             prev = euler_from_matrix(Rbad, seq, convention=conv, previous=[0.0, np.nan, 0.0])
             assert np.isnan(prev).all()
+
+
+@SETTINGS
+@given(
+    a=hnp.arrays(
+        np.float64,
+        hnp.array_shapes(min_dims=1, max_dims=3, max_side=4).map(lambda s: (*s, 3)),
+        elements=st.one_of(angle, st.sampled_from([np.nan, np.inf, -np.inf])),
+    ),
+    k=st.integers(0, len(CONVENTIONS) - 1),
+)
+def test_any_batch_shape_nan_rows_and_untouched_input(a, k):
+    seq, conv = CONVENTIONS[k]
+    before = a.copy()
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        R = matrix_from_euler(a, seq, convention=conv)
+        out = euler_from_matrix(R, seq, convention=conv)
+        mask = gimbal_lock_mask(R, seq, convention=conv)
+    np.testing.assert_array_equal(a, before)
+    assert R.shape == (*a.shape[:-1], 3, 3) and out.shape == a.shape and mask.shape == a.shape[:-1]
+    bad = ~np.isfinite(a).all(axis=-1)
+    assert np.isnan(R[bad]).all() and np.isnan(out[bad]).all() and not mask[bad].any()
+    assert np.isfinite(R[~bad]).all() and np.isfinite(out[~bad]).all()
+    if (~bad).any():
+        assert repro_error(out[~bad], R[~bad], seq, conv) <= REPRO
 
 
 def test_inputs_not_modified_and_read_only_accepted():

@@ -17,7 +17,10 @@ Ranges returned without ``previous``: α, γ in (-π, π]; β in [-π/2, π/2] (
 [0, π] (proper). **Gimbal lock** (β = ±π/2 Tait–Bryan, 0 or π proper) is data, never a
 warning: when ``|cos β|`` (Tait–Bryan) or ``|sin β|`` (proper), read from the matrix, is at
 most :data:`GIMBAL_LOCK_TOL`, the third angle γ is set to 0 and α carries the whole rotation
-about the locked axis (the rule scipy uses). :func:`gimbal_lock_mask` reports where.
+about the locked axis (the rule scipy uses): e.g. ``zy'x''`` at θ = +π/2 returns
+``(ψ - φ, π/2, 0)``, ``zx'z''`` at β = 0 returns ``(α + γ, 0, 0)``. :func:`gimbal_lock_mask`
+reports where. Along a trajectory, pass ``previous=`` to :func:`euler_from_matrix` to stay
+on the closest branch, keep γ from the previous sample at lock, and unwrap.
 
 Accuracy: β comes from a well-conditioned ``atan2``, γ straight from the matrix entries, and
 α from the residual ``R_a(α) = R R_c(γ)ᵀ R_b(β)ᵀ``, so the ill-conditioned pair absorbs
@@ -97,11 +100,13 @@ def _build(axes: str, extrinsic: bool) -> EulerSequence:
     return EulerSequence(axes, extrinsic, proper, index, inverse, -s if extrinsic else s)
 
 
-def parse_sequence(seq: str, convention: str | None = None) -> EulerSequence:
-    """Parse an Euler sequence such as ``"zy'x''"`` or ``("xyz", "extrinsic")``.
+def parse_sequence(seq: str | EulerSequence, convention: str | None = None) -> EulerSequence:
+    """Parse ``parse_sequence("zy'x''")`` or ``parse_sequence("xyz", "extrinsic")``.
 
     Primes (``'``, ``''``; also ``’ ′ ″``) mean rotated axes, i.e. intrinsic, and may come
-    with ``convention=None`` or ``"intrinsic"``. Unprimed letters need ``convention``.
+    with ``convention=None`` or ``"intrinsic"``. Unprimed letters need ``convention``. The
+    kernels accept the returned :class:`EulerSequence` in place of ``seq`` (parse once,
+    validate early); an :class:`EulerSequence` passed here comes back as is.
 
     Raises
     ------
@@ -111,6 +116,8 @@ def parse_sequence(seq: str, convention: str | None = None) -> EulerSequence:
         Upper-case letters, an unknown sequence (the message lists the valid ones), a
         missing or contradictory ``convention``.
     """
+    if isinstance(seq, EulerSequence):
+        return seq
     if not isinstance(seq, str):
         raise TypeError(f"expected an Euler sequence as a string like \"zy'x''\", got {seq!r}")
     if convention is not None and not isinstance(convention, str):
@@ -166,12 +173,6 @@ def _split_primes(text: str) -> list[str]:
     return parts
 
 
-def _resolve(seq: str | EulerSequence, convention: str | None) -> EulerSequence:
-    if isinstance(seq, EulerSequence):
-        return seq
-    return parse_sequence(seq, convention)
-
-
 def matrix_from_euler(
     angles: Any,
     seq: str | EulerSequence,
@@ -185,7 +186,7 @@ def matrix_from_euler(
     (lecture, "12 Euler-Drehsysteme", "Drehung um raumfeste Achsen"). See :func:`parse_sequence`
     for ``seq`` and ``convention``. NaN or inf angles give NaN matrices.
     """
-    sq = _resolve(seq, convention)
+    sq = parse_sequence(seq, convention)
     a = as_array(angles, (3,), "Euler angles")
     if a.ndim == 1:
         x, y, z = a.tolist()
@@ -269,6 +270,8 @@ def _beta_gamma(m: list[Any], sq: EulerSequence, ops: Any) -> tuple[Any, Any, An
     (``math``) and on arrays (``numpy``) through ``ops``.
     """
     g = sq.sign
+    # Template angles are sign * (α, β, γ). Proper with sign -1: conjugating by Rx(π) turns
+    # (-α, -β, -γ) into (-α, β, -γ), so β stays in [0, π]; net effect: g on M02 in γ.
     if sq.proper:  # M = Rx(a) Ry(b) Rx(c): M00 = cb, M01 = sb sc, M02 = sb cc
         h = ops.hypot(m[1], m[2])
         return ops.atan2(h, m[0]), ops.half_open(ops.atan2(m[1], g * m[2])), h
@@ -318,14 +321,15 @@ def euler_from_matrix(
 ) -> np.ndarray:
     """Euler angles ``(..., 3)`` from rotation matrices ``R (..., 3, 3)``.
 
-    ``R`` must be a rotation (the object layer checks); NaN or inf entries give NaN angles.
+    ``R`` must be a rotation (the object layer checks); NaN or inf entries give NaN angles,
+    NaN in ``previous`` gives NaN in the angles chosen from it.
     Ranges and the gimbal-lock rule: see the module docstring. With ``previous`` (angles
     ``(..., 3)`` broadcasting with ``R``'s batch shape, in the same unit), the branch
     ``(α, β, γ)`` or ``(α+π, π-β, γ+π)`` (proper: ``(α+π, -β, γ+π)``) closest to ``previous``
     is chosen, at lock γ is taken from ``previous``, and each angle is unwrapped to within π
     of ``previous`` — results may then leave [-π, π].
     """
-    sq = _resolve(seq, convention)
+    sq = parse_sequence(seq, convention)
     M = as_array(R, (3, 3), "rotation matrices")
     if previous is None and M.ndim == 2:
         return _euler_one(M, sq, degrees)
@@ -402,7 +406,7 @@ def gimbal_lock_mask(
     marks exactly where the free-angle rule (γ = 0) was applied; pass a larger ``tol`` to
     flag near-singular samples. NaN entries give False.
     """
-    sq = _resolve(seq, convention)
+    sq = parse_sequence(seq, convention)
     M = as_array(R, (3, 3), "rotation matrices")
     i, j = (sq.slots[1], sq.slots[2]) if sq.proper else (sq.slots[0], sq.slots[1])
     with np.errstate(invalid="ignore"):
