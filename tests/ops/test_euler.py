@@ -200,6 +200,9 @@ def test_near_lock_reproduces_to_machine_precision(seq, conv):
             assert repro_error(out, R, seq, conv) <= REPRO
             mask = gimbal_lock_mask(R, seq, convention=conv)
             assert not mask[deltas >= 1e-13].any()  # 1e-12 from lock is not lock: gamma kept
+            near = deltas >= 1e-9  # there the data still fixes alpha and gamma (to ~eps/delta)
+            followed = euler_from_matrix(R[near], seq, convention=conv, previous=a[near])
+            np.testing.assert_allclose(followed, a[near], atol=1e-6)
 
 
 @pytest.mark.parametrize("seq, conv", CONVENTIONS, ids=IDS)
