@@ -182,3 +182,35 @@ def test_scipy_interop():
     np.testing.assert_allclose(
         SO3.from_matrix(Rm).as_rotvec(), Rotation.from_matrix(Rm).as_rotvec(), atol=1e-13
     )
+
+
+def test_euler_through_the_object_layer():
+    ypr = np.array([0.3, -0.2, 1.1])
+    R = SO3.from_euler(ypr, "zy'x''")
+    assert R.allclose(SO3.rz(0.3) @ SO3.ry(-0.2) @ SO3.rx(1.1), atol=1e-15)
+    assert R.allclose(SO3.from_ypr(*ypr), atol=0)
+    assert R.allclose(SO3.from_euler(ypr[::-1], "xyz", convention="extrinsic"), atol=1e-15)
+    np.testing.assert_allclose(R.as_ypr(), ypr, atol=1e-15)
+    np.testing.assert_allclose(
+        R.as_euler("zyx", convention="intrinsic", degrees=True), np.rad2deg(ypr), atol=1e-13
+    )
+    with pytest.raises(ValueError, match="convention"):
+        SO3.from_euler(ypr, "zyx")
+    with pytest.raises(ValueError, match="(?i)mujoco"):
+        SO3.from_euler(ypr, "ZYX", convention="intrinsic")
+
+
+def test_gimbal_lock_is_data_not_a_warning():
+    import warnings
+
+    R = SO3.from_ypr(0.7, np.pi / 2, 0.2)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        ang = R.as_ypr()
+    assert R.gimbal_lock("zy'x''").item()
+    assert ang[2] == 0.0  # documented rule: third angle 0
+    assert SO3.from_ypr(*ang).allclose(R, atol=4e-15)
+    near = SO3.from_ypr(0.7, np.pi / 2 - 1e-9, 0.2)
+    assert not near.gimbal_lock("zy'x''").item()
+    assert near.gimbal_lock("zy'x''", tol=1e-6).item()
+    assert SO3.from_ypr(*near.as_ypr()).allclose(near, atol=4e-15)

@@ -22,7 +22,7 @@ from posekit.groups._base import (
     same_frames,
 )
 from posekit.groups.points import _Located
-from posekit.ops import quat, so3
+from posekit.ops import euler, quat, so3
 
 __all__ = ["SO3"]
 
@@ -123,6 +123,72 @@ class SO3(MatrixGroup):
             raise ValueError("expected a non-zero rotation axis, got (0, 0, 0)")
         v = n / norm[..., None] * _angle(angle, degrees)[..., None]
         return cls._unchecked(so3.matrix_from_rotvec(v), check_frames(frames))
+
+    @classmethod
+    def from_euler(
+        cls,
+        angles: Any,
+        seq: str,
+        *,
+        convention: str | None = None,
+        degrees: bool = False,
+        frames: Frames | None = None,
+    ) -> SO3:
+        """From Euler angles ``(..., 3)`` in one of the 24 conventions.
+
+        ``seq`` as the lecture writes it (``"zy'x''"``, ``"zx'z''"``: primes = rotated axes =
+        intrinsic) or unprimed (``"xyz"``) with ``convention="intrinsic"|"extrinsic"`` (no
+        default; letter case is refused — scipy and MuJoCo read it in opposite ways).
+        Angles belong to the letters in the order written. See ``docs/conventions.md``.
+        """
+        R = euler.matrix_from_euler(angles, seq, convention=convention, degrees=degrees)
+        return cls._unchecked(R, check_frames(frames))
+
+    def as_euler(
+        self,
+        seq: str,
+        *,
+        convention: str | None = None,
+        degrees: bool = False,
+        previous: Any = None,
+    ) -> np.ndarray:
+        """Euler angles ``(..., 3)``; they reproduce the matrix to ~1e-15, at gimbal lock too.
+
+        At lock (:meth:`gimbal_lock` true) the third angle is 0 and the first carries the
+        rotation about the locked axis. ``previous (..., 3)`` keeps a trajectory continuous:
+        nearest branch, free angle from ``previous``, unwrapped (may leave ``[-π, π]``).
+        """
+        return euler.euler_from_matrix(
+            self._m, seq, convention=convention, degrees=degrees, previous=previous
+        )
+
+    def gimbal_lock(
+        self, seq: str, *, convention: str | None = None, tol: float | None = None
+    ) -> np.ndarray:
+        """``(...)`` bool: where ``seq`` is at gimbal lock (``|cos β|`` or ``|sin β|`` ≤ ``tol``).
+
+        The default ``tol`` marks exactly where :meth:`as_euler` applies its free-angle rule;
+        pass a larger one (e.g. ``1e-6``) to flag rotations merely near lock.
+        """
+        t = euler.GIMBAL_LOCK_TOL if tol is None else tol
+        return euler.gimbal_lock_mask(self._m, seq, convention=convention, tol=t)
+
+    @classmethod
+    def from_ypr(
+        cls, yaw: Any, pitch: Any, roll: Any, *, degrees: bool = False, frames: Frames | None = None
+    ) -> SO3:
+        """Yaw-pitch-roll = the lecture's ``zy'x''``: ``R(z, ψ) R(y, θ) R(x, φ)``; broadcasting."""
+        angles = np.stack(
+            np.broadcast_arrays(
+                *(as_array(a, (), n) for a, n in ((yaw, "yaw"), (pitch, "pitch"), (roll, "roll")))
+            ),
+            axis=-1,
+        )
+        return cls.from_euler(angles, "zy'x''", degrees=degrees, frames=frames)
+
+    def as_ypr(self, *, degrees: bool = False, previous: Any = None) -> np.ndarray:
+        """``(..., 3)`` yaw, pitch, roll (``zy'x''``), pitch in ``[-π/2, π/2]``."""
+        return self.as_euler("zy'x''", degrees=degrees, previous=previous)
 
     @classmethod
     def _elementary(cls, axis: int, angle: Any, degrees: bool, frames: Frames | None) -> SO3:
