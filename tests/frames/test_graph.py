@@ -1,5 +1,7 @@
 """FrameGraph: the lecture's robot scene, properties over random trees, errors that explain."""
 
+import itertools
+
 import numpy as np
 import pytest
 from hypothesis import given
@@ -13,7 +15,7 @@ def lecture_scene():
     rng = np.random.default_rng(1)
     chain = ["world", "platform", "arm_base", "link1", "link2", "link3", "gripper"]
     g = FrameGraph()
-    for a, b in zip(chain, chain[1:]):
+    for a, b in itertools.pairwise(chain):
         g.add(SE3.random(rng=rng, frames=(a, b)))
     for other in ("camera", "object", "obstacle"):
         g.add(SE3.random(rng=rng, scale=3.0, frames=("world", other)))
@@ -31,7 +33,7 @@ def test_object_in_gripper_frame_equals_the_hand_written_chain():
     # and by multiplying the stored edges one by one, as the lecture's chain T_6^0 = T_1^0 ... T_6^5
     chain = ["world", "platform", "arm_base", "link1", "link2", "link3", "gripper"]
     X = SE3.identity(frames=("world", "world"))
-    for a, b in zip(chain, chain[1:]):
+    for a, b in itertools.pairwise(chain):
         X = X @ g.get(a, b)
     assert X.frames == ("world", "gripper")
     assert X.allclose(X_WG, atol=1e-13)
@@ -141,7 +143,7 @@ def test_properties_over_random_trees(tree, data):
     n, parents, flips, seed = tree
     rng = np.random.default_rng(seed)
     g = FrameGraph()
-    for child, (parent, flip) in enumerate(zip(parents, flips), start=1):
+    for child, (parent, flip) in enumerate(zip(parents, flips, strict=True), start=1):
         a, b = (f"F{parent}", f"F{child}") if not flip else (f"F{child}", f"F{parent}")
         g.add(SE3.random(rng=rng, frames=(a, b)))
     names = [f"F{i}" for i in range(n)]

@@ -196,7 +196,7 @@ def test_euler_through_the_object_layer():
     )
     with pytest.raises(ValueError, match="convention"):
         SO3.from_euler(ypr, "zyx")
-    with pytest.raises(ValueError, match="(?i)mujoco"):
+    with pytest.raises(ValueError, match=r"(?i)mujoco"):
         SO3.from_euler(ypr, "ZYX", convention="intrinsic")
 
 
