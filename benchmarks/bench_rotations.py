@@ -60,8 +60,7 @@ def _batch_rows(n: int) -> list[Row]:
     peers = {}
     if sp:
         peers["scipy"] = lambda: sp.Rotation.from_matrix(R).as_quat()
-    if nq:
-        peers["numpy-quaternion"] = lambda: nq.from_rotation_matrix(R)
+    # numpy-quaternion's from_rotation_matrix took ~21 s here (a pure-Python fallback): left out
     if ptr:
         peers["pytransform3d"] = lambda: ptr.quaternions_from_matrices(R)
     rows.append(

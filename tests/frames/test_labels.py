@@ -134,3 +134,10 @@ def test_coordinate_change_vs_rotation_careful():
     rotated = X_AB.with_frames("A", "A").apply(q_A)
     assert rotated.frame == "A"
     np.testing.assert_allclose(rotated.xyz[:2], p_A, atol=1e-15)
+
+
+def test_reversed_order_suggests_swapping():
+    X_WB = SE3.identity(frames=("W", "B"))
+    X_BG = SE3.identity(frames=("B", "G"))
+    with pytest.raises(FrameError, match=r"Did you mean X_WB @ X_BG \(= X_WG\)"):
+        X_BG @ X_WB

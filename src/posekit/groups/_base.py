@@ -64,6 +64,8 @@ def compose_frames(left: Frames | None, right: Frames | None) -> Frames | None:
         hint = f" {monogram(right)}.inv() gives {monogram((d, c))}: use {monogram(left)} @ {monogram(right)}.inv()."
     elif a == c:
         hint = f" {monogram(left)}.inv() gives {monogram((b, a))}: use {monogram(left)}.inv() @ {monogram(right)}."
+    elif d == a:
+        hint = f" Did you mean {monogram(right)} @ {monogram(left)} (= {monogram((c, b))})?"
     raise FrameError(
         f"cannot compose {monogram(left)} @ {monogram(right)}: frames {a!r}<-{b!r} then "
         f"{c!r}<-{d!r}; the inner frames {b!r} and {c!r} must be the same "

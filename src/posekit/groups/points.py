@@ -79,7 +79,7 @@ class _Located:
 
     def __repr__(self) -> str:
         where = f", frame={self._frame!r}" if self._frame is not None else ""
-        return f"{type(self).__name__}({np.array2string(self._xyz, precision=6, separator=', ')}{where})"
+        return f"{type(self).__name__}({np.array2string(self._xyz, precision=6, suppress_small=True, separator=', ')}{where})"
 
 
 class Points(_Located):

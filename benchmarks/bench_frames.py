@@ -1,0 +1,48 @@
+"""Frame labels and the frame graph: what the checks cost, how fast a lookup is."""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+
+from benchmarks.harness import Row, optional
+from posekit import SE3, FrameGraph
+
+
+def rows(smoke: bool) -> list[Row]:
+    g = "frames (single poses)"
+    X, Y = SE3.random(rng=1), SE3.random(rng=2)
+    X_AB, X_BC = X.with_frames("A", "B"), Y.with_frames("B", "C")
+    unlabelled = lambda: X @ Y  # noqa: E731
+    out = [
+        Row(
+            g,
+            "SE3 compose, labelled vs unlabelled",
+            lambda: X_AB @ X_BC,
+            {"posekit unlabelled": unlabelled},
+            {"posekit unlabelled": 1.3},
+        ),
+    ]
+    names = [f"F{i}" for i in range(11)]
+    graph = FrameGraph()
+    rng = np.random.default_rng(3)
+    for a, b in itertools.pairwise(names):
+        graph.add(SE3.random(rng=rng, frames=(a, b)))
+    peers = {}
+    ptm = optional("pytransform3d.transform_manager")
+    if ptm is not None:
+        tm = ptm.TransformManager()
+        for a, b in itertools.pairwise(names):
+            tm.add_transform(b, a, graph.get(a, b).as_matrix())  # pytransform3d: from b to a
+        peers["pytransform3d TransformManager"] = lambda: tm.get_transform("F10", "F0")
+    out.append(
+        Row(
+            g,
+            "FrameGraph.get over a 10-edge chain",
+            lambda: graph.get("F0", "F10"),
+            peers,
+            abs_target_s=25e-6,
+        )
+    )
+    return out

@@ -1,0 +1,115 @@
+"""The guided tour: the lecture "Position und Orientierung", slide by slide, computed live."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+import posekit as pk
+
+SECTIONS: list[tuple[str, Callable[[], None]]] = []
+
+
+def section(title: str) -> Callable[[Callable[[], None]], Callable[[], None]]:
+    def register(fn: Callable[[], None]) -> Callable[[], None]:
+        SECTIONS.append((title, fn))
+        return fn
+
+    return register
+
+
+def show(label: str, value: object) -> None:
+    text = (
+        np.array2string(value, precision=4, suppress_small=True)
+        if isinstance(value, np.ndarray)
+        else str(value)
+    )
+    pad = "\n    " if "\n" in text else " "
+    print(f"  {label}:{pad}{text.replace(chr(10), chr(10) + '    ')}")
+
+
+@section("2D rotation matrix: p^A = T_B^A p^B")
+def _rotation_2d() -> None:
+    T_AB = pk.SO2.from_angle(30, degrees=True, frames=("A", "B"))
+    show("T_B^A = R(30°)", T_AB.as_matrix())
+    show("p^B = (2, 0)  ->  p^A", T_AB.apply([2.0, 0.0]))
+
+
+@section("Rotation matrices form the group SO(3): RᵀR = I, det R = 1, R⁻¹ = Rᵀ, not commutative")
+def _so3_properties() -> None:
+    R = pk.SO3.random(rng=1)
+    M = R.as_matrix()
+    show("max |RᵀR − I|", float(np.abs(M.T @ M - np.eye(3)).max()))
+    show("det R", float(np.linalg.det(M)))
+    A, B = pk.SO3.rx(np.pi / 2), pk.SO3.rz(np.pi / 2)
+    show("R(x,90°) R(z,90°) == R(z,90°) R(x,90°)?", (A @ B).allclose(B @ A))
+
+
+@section("Homogeneous transforms SE(3): T = Tl(t) R̃, closed-form inverse [Rᵀ, −Rᵀt]")
+def _homogeneous() -> None:
+    X_AB = pk.SE3.from_translation([1.0, 2.0, 0.0], frames=("A", "C")) @ pk.SE3.from_rotation(
+        pk.SO3.rz(90, degrees=True), frames=("C", "B")
+    )
+    print(f"  {X_AB!r}".replace("\n", "\n  "))
+    show("T T⁻¹ == I", (X_AB @ X_AB.inv()).allclose(pk.SE3.identity()))
+    p_B = pk.Points([1.0, 0.0, 0.0], frame="B")
+    v_B = pk.Vectors([1.0, 0.0, 0.0], frame="B")
+    show("point (1,0,0) in B, expressed in A", X_AB.apply(p_B))
+    show("free vector (1,0,0) in B, expressed in A (rotated only)", X_AB.apply(v_B))
+
+
+@section("Euler angles: yaw-pitch-roll zy'x'' = fixed axes xyz in reverse order")
+def _euler() -> None:
+    psi, theta, phi = np.deg2rad([30.0, 20.0, 10.0])
+    R = pk.SO3.from_euler([psi, theta, phi], "zy'x''")
+    show("R(zy'x'', 30°, 20°, 10°)", R.as_matrix())
+    fixed = pk.SO3.from_euler([phi, theta, psi], "xyz", convention="extrinsic")
+    show("equals R(xyz fixed, 10°, 20°, 30°)", R.allclose(fixed))
+    lock = pk.SO3.from_ypr(0.7, np.pi / 2, 0.2)
+    show("at gimbal lock (pitch 90°): yaw, pitch, roll [deg]", lock.as_ypr(degrees=True))
+    show("  gimbal lock flagged", bool(lock.gimbal_lock("zy'x''")))
+    show(
+        "  angles reproduce R to",
+        float(np.abs(pk.SO3.from_ypr(*lock.as_ypr()).as_matrix() - lock.as_matrix()).max()),
+    )
+
+
+@section("Frames: the index cancellation, checked (Merkhilfe Indexlöschung)")
+def _frames() -> None:
+    X_WB = pk.SE3.from_translation([1.0, 0.0, 0.0], frames=("world", "base"))
+    X_BG = pk.SE3.from_translation([0.0, 0.0, 0.5], frames=("base", "gripper"))
+    show("X_WB @ X_BG labelled", (X_WB @ X_BG).frames)
+    try:
+        X_BG @ X_WB
+    except pk.FrameError as exc:
+        show("X_BG @ X_WB raises FrameError", exc)
+    g = pk.FrameGraph()
+    for X in (X_WB, X_BG, pk.SE3.from_translation([0.0, 2.0, 1.0], frames=("world", "camera"))):
+        g.add(X)
+    print("  " + str(g).replace("\n", "\n  "))
+    show("gripper seen from the camera", g.get("camera", "gripper").translation)
+
+
+@section("Rotation axis: eigenvector of eigenvalue 1; quaternions q (0 + x) q⁻¹")
+def _axis_and_quaternions() -> None:
+    R = pk.SO3.from_axis_angle([1.0, 1.0, 0.0], 120, degrees=True)
+    axis, angle = R.as_axis_angle(degrees=True, method="eig")
+    show("eigenvector method: axis, angle [deg]", f"{np.round(axis, 6)}, {angle:.6f}")
+    q = R.as_quat()
+    show("quaternion (w, x, y, z)", q)
+    show("q and −q are the same rotation", pk.SO3.from_quat(q).allclose(pk.SO3.from_quat(-q)))
+    from posekit.ops import quat
+
+    x = np.array([0.0, 0.0, 1.0])
+    show("q (0 + x) q⁻¹ == R x", bool(np.allclose(quat.rotate_sandwich(q, x), R.apply(x))))
+
+
+def run() -> int:
+    """Print every section; returns the exit status."""
+    print("posekit — a guided tour of the lecture 'Position und Orientierung'\n")
+    for i, (title, fn) in enumerate(SECTIONS, 1):
+        print(f"{i}. {title}")
+        fn()
+        print()
+    return 0
