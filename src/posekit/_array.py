@@ -71,11 +71,12 @@ def blocked(
     batch = x.shape[: x.ndim - in_trailing]
     out = np.empty(batch + out_trailing)
     n = math.prod(batch)
-    if n <= BLOCK:
-        kernel(x, out)
-        return out
-    xf = x.reshape((n,) + x.shape[x.ndim - in_trailing :])
-    of = out.reshape((n,) + out_trailing)
-    for i in range(0, n, BLOCK):
-        kernel(xf[i : i + BLOCK], of[i : i + BLOCK])
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):  # NaN/inf: no warnings
+        if n <= BLOCK:
+            kernel(x, out)
+            return out
+        xf = x.reshape((n,) + x.shape[x.ndim - in_trailing :])
+        of = out.reshape((n,) + out_trailing)
+        for i in range(0, n, BLOCK):
+            kernel(xf[i : i + BLOCK], of[i : i + BLOCK])
     return out

@@ -38,7 +38,7 @@ class SO2(MatrixGroup):
     ) -> SO2:
         """From ``(..., 2, 2)`` rotation matrices, checked to ``atol`` and re-orthonormalised."""
         R = as_array(matrix, (2, 2), "2D rotation matrices")
-        with np.errstate(invalid="ignore"):
+        with np.errstate(invalid="ignore", over="ignore"):
             E = np.matmul(np.swapaxes(R, -1, -2), R) - np.eye(2)
             err = np.max(np.abs(E), axis=(-2, -1))
             bad = (err > atol) | (np.linalg.det(R) <= 0)

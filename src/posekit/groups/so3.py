@@ -63,7 +63,7 @@ class SO3(MatrixGroup):
         """
         R = np.array(as_array(matrix, (3, 3), "rotation matrices"), dtype=np.float64, copy=True)
         err = so3.orthonormality_error(R)
-        with np.errstate(invalid="ignore"):
+        with np.errstate(invalid="ignore", over="ignore"):
             det = np.linalg.det(R)
             bad = (err > atol) | (det <= 0)
         if np.any(bad):
@@ -91,10 +91,13 @@ class SO3(MatrixGroup):
     def from_quat(cls, q: Any, *, frames: Frames | None = None) -> SO3:
         """From quaternions ``(..., 4)`` scalar first ``(w, x, y, z)``; normalised; zero refused."""
         q = as_array(q, (4,), "quaternions (w, x, y, z)")
-        norm = np.linalg.norm(q, axis=-1)
-        if np.any(norm == 0):
+        big = np.max(np.abs(q), axis=-1, keepdims=True)
+        if np.any(big == 0):
             raise ValueError("expected non-zero quaternions (w, x, y, z), got a zero quaternion")
-        return cls._unchecked(quat.matrix_from_quat(q / norm[..., None]), check_frames(frames))
+        with np.errstate(invalid="ignore"):  # scaled first: no overflow or underflow in the norm
+            q = q / big
+            q = q / np.linalg.norm(q, axis=-1, keepdims=True)
+        return cls._unchecked(quat.matrix_from_quat(q), check_frames(frames))
 
     @classmethod
     def from_xyzw(cls, q: Any, *, frames: Frames | None = None) -> SO3:

@@ -194,7 +194,7 @@ def matrix_from_euler(
             if degrees:
                 x, y, z = math.radians(x), math.radians(y), math.radians(z)
             return _matrix_one(x, y, z, sq)
-    with np.errstate(invalid="ignore"):
+    with np.errstate(invalid="ignore", over="ignore"):
         if degrees:
             a = np.radians(a)
         # Contiguous (3, ...) and (9, ...) work arrays: elementwise passes over strided
@@ -205,7 +205,7 @@ def matrix_from_euler(
             np.negative(sn, out=sn)
         buf = np.empty((9, *a.shape[:-1]))
         (_fill_proper if sq.proper else _fill_tait_bryan)([buf[n, ...] for n in sq.slots], sn, cs)
-        bad = ~np.isfinite(aT.sum(axis=0))  # a NaN angle spoils the whole matrix
+        bad = ~np.isfinite(aT).all(axis=0)  # a NaN or inf angle spoils the whole matrix
         if bad.any():
             buf[:, bad] = np.nan
     return np.ascontiguousarray(np.moveaxis(buf, 0, -1)).reshape((*a.shape[:-1], 3, 3))

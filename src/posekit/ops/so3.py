@@ -86,9 +86,10 @@ def apply(R_AB: np.ndarray, p_B: np.ndarray) -> np.ndarray:
 
 def orthonormality_error(R: np.ndarray) -> np.ndarray:
     """Largest entry of ``|RᵀR − I|``, shape ``(...)``; NaN where R has NaN."""
-    E = np.matmul(np.swapaxes(R, -1, -2), R)
-    E[..., (0, 1, 2), (0, 1, 2)] -= 1.0
-    return np.max(np.abs(E), axis=(-2, -1))
+    with np.errstate(over="ignore", invalid="ignore"):
+        E = np.matmul(np.swapaxes(R, -1, -2), R)
+        E[..., (0, 1, 2), (0, 1, 2)] -= 1.0
+        return np.max(np.abs(E), axis=(-2, -1))
 
 
 def is_rotation(R: np.ndarray, atol: float = DEFAULT_ATOL) -> np.ndarray:
