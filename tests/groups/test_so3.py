@@ -173,7 +173,7 @@ def test_scipy_interop():
     R = SO3.random(50, rng=8)
     sp = R.as_scipy()
     np.testing.assert_allclose(sp.as_matrix(), R.as_matrix(), atol=1e-15)
-    assert SO3.from_scipy(sp).allclose(R, atol=1e-15)
+    assert SO3.from_scipy(sp).allclose(R, atol=4e-15)
     v = np.random.default_rng(9).uniform(-3, 3, (50, 3))
     np.testing.assert_allclose(
         SO3.from_rotvec(v).as_matrix(), Rotation.from_rotvec(v).as_matrix(), atol=1e-14

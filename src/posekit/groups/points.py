@@ -79,7 +79,8 @@ class _Located:
 
     def __repr__(self) -> str:
         where = f", frame={self._frame!r}" if self._frame is not None else ""
-        return f"{type(self).__name__}({np.array2string(self._xyz, precision=6, suppress_small=True, separator=', ')}{where})"
+        xyz = np.array2string(self._xyz, precision=6, suppress_small=True, separator=", ")
+        return f"{type(self).__name__}({xyz}{where})"
 
 
 class Points(_Located):

@@ -32,6 +32,14 @@ def _angle(angle: Any, degrees: bool, name: str = "angle") -> np.ndarray:
     return np.deg2rad(a) if degrees else a
 
 
+def _not_a_rotation(err: float, det: float, atol: float, where: str) -> ValueError:
+    return ValueError(
+        f"expected a rotation matrix (orthonormal, det +1, |RᵀR − I| ≤ {atol:g}){where}, "
+        f"got |RᵀR − I| = {err:.3g}, det = {det:.6g}; "
+        "SO3.nearest(M) projects any matrix onto the closest rotation"
+    )
+
+
 class SO3(MatrixGroup):
     """Rotations ``R_AB`` (frame B's axes expressed in A; ``p_A = R_AB p_B``), batched.
 
@@ -62,17 +70,19 @@ class SO3(MatrixGroup):
         entries propagate as NaN rotations.
         """
         R = np.array(as_array(matrix, (3, 3), "rotation matrices"), dtype=np.float64, copy=True)
+        if R.ndim == 2:  # one matrix: the same checks in Python floats (5x faster)
+            e, d = so3.orthonormality_error_and_det_one(R.tolist())
+            if e > atol or d <= 0:  # NaN compares False: NaN rotations pass through
+                raise _not_a_rotation(e, d, atol, "")
+            return cls._unchecked(so3.project(R) if e > 1e-14 else R, check_frames(frames))
         err = so3.orthonormality_error(R)
         with np.errstate(invalid="ignore", over="ignore"):
             det = np.linalg.det(R)
             bad = (err > atol) | (det <= 0)
         if np.any(bad):
-            i = np.unravel_index(np.argmax(bad), bad.shape) if bad.ndim else ()
-            where = f" at index {tuple(int(k) for k in i)}" if bad.ndim else ""
-            raise ValueError(
-                f"expected a rotation matrix (orthonormal, det +1, |RᵀR − I| ≤ {atol:g}){where}, "
-                f"got |RᵀR − I| = {float(err[i]):.3g}, det = {float(det[i]):.6g}; "
-                "SO3.nearest(M) projects any matrix onto the closest rotation"
+            i = np.unravel_index(np.argmax(bad), bad.shape)
+            raise _not_a_rotation(
+                float(err[i]), float(det[i]), atol, f" at index {tuple(int(k) for k in i)}"
             )
         with np.errstate(invalid="ignore"):
             drifted = err > 1e-14

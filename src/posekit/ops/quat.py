@@ -7,6 +7,7 @@ change of frame ``0 + x' = q (0 + x) q⁻¹``, composition ``q₁ q₂``.
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
@@ -70,6 +71,9 @@ def canonical(q: np.ndarray) -> np.ndarray:
 
     Deterministic, so equal rotations give equal quaternions (up to rounding).
     """
+    if q.ndim == 1:
+        first = next((c for c in q.tolist() if c != 0), 0.0)
+        return -q if first < 0 else q.copy()
     sign = np.ones(q.shape[:-1])
     undecided = np.ones(q.shape[:-1], dtype=bool)
     for c in range(4):
@@ -136,7 +140,32 @@ def quat_from_matrix(R: np.ndarray) -> np.ndarray:
     in the vectorised form of Bar-Itzhack 2000). Slightly non-orthonormal input gives the
     quaternion of a nearby rotation. NaN in gives NaN out.
     """
+    if R.ndim == 2:
+        return np.array(_quat_from_matrix_one(R.tolist()))
     return blocked(write_quat_from_matrix, R, 2, (4,))
+
+
+def _quat_from_matrix_one(m: list[list[float]]) -> list[float]:
+    """One matrix in Python floats (same method as the kernel; ~10x faster than numpy for one)."""
+    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = m
+    diag = (
+        1.0 + r00 + r11 + r22,
+        1.0 + r00 - r11 - r22,
+        1.0 - r00 + r11 - r22,
+        1.0 - r00 - r11 + r22,
+    )
+    k = max(range(4), key=diag.__getitem__)
+    if k == 0:
+        row = [diag[0], r21 - r12, r02 - r20, r10 - r01]
+    elif k == 1:
+        row = [r21 - r12, diag[1], r01 + r10, r02 + r20]
+    elif k == 2:
+        row = [r02 - r20, r01 + r10, diag[2], r12 + r21]
+    else:
+        row = [r10 - r01, r02 + r20, r12 + r21, diag[3]]
+    n = math.sqrt(row[0] * row[0] + row[1] * row[1] + row[2] * row[2] + row[3] * row[3])
+    n = -n if row[0] < 0 else n
+    return [c / n for c in row] if n == n and n != 0 else [math.nan] * 4
 
 
 def write_quat_from_matrix(R: np.ndarray, out: np.ndarray) -> None:
@@ -189,7 +218,22 @@ def rotvec_from_quat(q: np.ndarray) -> np.ndarray:
     ``θ = 2 atan2(|v|, |w|)``, ``v · θ/|v|``; the factor ``2 atan(x)/x / |w|`` by series where
     ``x = |v|/|w|`` is tiny, so angles near 0 keep full relative accuracy.
     """
+    if q.ndim == 1:
+        return np.array(_rotvec_from_quat_one(q.tolist()))
     return blocked(write_rotvec_from_quat, q, 1, (3,))
+
+
+def _rotvec_from_quat_one(q: list[float]) -> list[float]:
+    w, x, y, z = q if q[0] >= 0 else [-c for c in q]
+    n = math.sqrt(x * x + y * y + z * z)
+    if w > 0 and n < 1e-3 * w:
+        r = n / w
+        factor = 2.0 / w * (1.0 - r * r / 3.0 + r**4 / 5.0)
+    elif n > 0:
+        factor = 2.0 * math.atan2(n, w) / n
+    else:
+        factor = math.nan if w != w or n != n else 0.0
+    return [x * factor, y * factor, z * factor]
 
 
 def write_rotvec_from_quat(q: np.ndarray, out: np.ndarray) -> None:

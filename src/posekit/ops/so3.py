@@ -8,10 +8,18 @@ Conventions: vectors are columns, ``R_AB`` maps coordinates in B to coordinates 
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from posekit._array import EPS, blocked
-from posekit.ops.quat import write_matrix_from_quat, write_quat_from_matrix, write_rotvec_from_quat
+from posekit.ops.quat import (
+    _quat_from_matrix_one,
+    _rotvec_from_quat_one,
+    write_matrix_from_quat,
+    write_quat_from_matrix,
+    write_rotvec_from_quat,
+)
 
 __all__ = [
     "DEFAULT_ATOL",
@@ -25,6 +33,7 @@ __all__ = [
     "matrix_from_axis_angle",
     "matrix_from_rotvec",
     "orthonormality_error",
+    "orthonormality_error_and_det_one",
     "project",
     "rotvec_from_matrix",
     "rx",
@@ -86,10 +95,27 @@ def apply(R_AB: np.ndarray, p_B: np.ndarray) -> np.ndarray:
 
 def orthonormality_error(R: np.ndarray) -> np.ndarray:
     """Largest entry of ``|RᵀR − I|``, shape ``(...)``; NaN where R has NaN."""
+    if R.ndim == 2:
+        return np.float64(orthonormality_error_and_det_one(R.tolist())[0])
     with np.errstate(over="ignore", invalid="ignore"):
         E = np.matmul(np.swapaxes(R, -1, -2), R)
         E[..., (0, 1, 2), (0, 1, 2)] -= 1.0
         return np.max(np.abs(E), axis=(-2, -1))
+
+
+def orthonormality_error_and_det_one(m: list[list[float]]) -> tuple[float, float]:
+    """``max |RᵀR − I|`` and ``det R`` of one matrix in Python floats (NaN propagates)."""
+    (a, b, c), (d, e, f), (g, h, i) = m
+    terms = (
+        abs(a * a + d * d + g * g - 1.0),
+        abs(b * b + e * e + h * h - 1.0),
+        abs(c * c + f * f + i * i - 1.0),
+        abs(a * b + d * e + g * h),
+        abs(a * c + d * f + g * i),
+        abs(b * c + e * f + h * i),
+    )
+    worst = math.nan if math.isnan(sum(terms)) else max(terms)
+    return worst, a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
 
 
 def is_rotation(R: np.ndarray, atol: float = DEFAULT_ATOL) -> np.ndarray:
@@ -155,6 +181,8 @@ def rotvec_from_matrix(R: np.ndarray) -> np.ndarray:
     to ~1e-16 rad near 0 and at π, where the trace formula loses half the digits. At exactly π
     the sign follows :func:`posekit.ops.quat.quat_from_matrix` (w = 0, largest component > 0).
     """
+    if R.ndim == 2:
+        return np.array(_rotvec_from_quat_one(_quat_from_matrix_one(R.tolist())))
     return blocked(_rotvec_from_matrix_block, R, 2, (3,))
 
 
