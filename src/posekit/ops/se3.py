@@ -10,6 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 __all__ = [
+    "Tl",
     "apply",
     "apply_vectors",
     "compose",
@@ -96,3 +97,7 @@ def from_homogeneous(ph: np.ndarray) -> np.ndarray:
     """``(x, y, z, w) -> (x/w, y/w, z/w)``; ``w = 0`` (a direction) gives inf/NaN, never a warning."""
     with np.errstate(invalid="ignore", divide="ignore"):
         return ph[..., :-1] / ph[..., -1:]
+
+
+#: The lecture's name for :func:`translation`: ``Tl(t) = [[I, t], [0, 1]]``.
+Tl = translation
