@@ -1,4 +1,4 @@
-"""The README's example runs as written."""
+"""The README's and the docs' examples run as written."""
 
 import re
 from pathlib import Path
@@ -14,3 +14,12 @@ def test_readme_python_blocks_run(capsys):
     out = capsys.readouterr().out
     assert "('world', 'gripper')" in out
     assert "Did you mean" in out
+
+
+def test_docs_python_blocks_run(capsys):
+    for page in sorted((README.parent / "docs").glob("*.md")):
+        blocks = re.findall(r"```python\n(.*?)```", page.read_text(), flags=re.S)
+        namespace: dict = {}
+        for code in blocks:  # blocks of one page share a namespace, like a notebook
+            exec(compile(code, str(page), "exec"), namespace)
+    assert "X_CB.inv() gives X_BC" in capsys.readouterr().out
