@@ -38,7 +38,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from posekit._array import EPS, as_array
+from posekit._array import EPS, as_array, blocked
 
 __all__ = [
     "GIMBAL_LOCK_TOL",
@@ -194,21 +194,26 @@ def matrix_from_euler(
             if degrees:
                 x, y, z = math.radians(x), math.radians(y), math.radians(z)
             return _matrix_one(x, y, z, sq)
-    with np.errstate(invalid="ignore", over="ignore"):
-        if degrees:
-            a = np.radians(a)
-        # Contiguous (3, ...) and (9, ...) work arrays: elementwise passes over strided
-        # (..., 9) columns cost ~8x more; one transposing copy at the end is cheaper.
-        aT = np.moveaxis(a, -1, 0)
-        sn, cs = np.sin(aT, order="C"), np.cos(aT, order="C")
-        if sq.sign < 0:
-            np.negative(sn, out=sn)
-        buf = np.empty((9, *a.shape[:-1]))
-        (_fill_proper if sq.proper else _fill_tait_bryan)([buf[n, ...] for n in sq.slots], sn, cs)
-        bad = ~np.isfinite(aT).all(axis=0)  # a NaN or inf angle spoils the whole matrix
-        if bad.any():
-            buf[:, bad] = np.nan
-    return np.ascontiguousarray(np.moveaxis(buf, 0, -1)).reshape((*a.shape[:-1], 3, 3))
+    # Blocks of 8192 keep the work arrays in cache (see posekit._array.blocked).
+    return blocked(lambda ab, out: _fill_block(ab, sq, degrees, out), a, 1, (3, 3))
+
+
+def _fill_block(a: np.ndarray, sq: EulerSequence, degrees: bool, out: np.ndarray) -> None:
+    """Kernel of :func:`matrix_from_euler` for one block; NaN/inf warnings are off (blocked)."""
+    if degrees:
+        a = np.radians(a)
+    # Contiguous (3, ...) and (9, ...) work arrays: elementwise passes over strided
+    # (..., 9) columns cost ~8x more; one transposing copy at the end is cheaper.
+    aT = np.moveaxis(a, -1, 0)
+    sn, cs = np.sin(aT, order="C"), np.cos(aT, order="C")
+    if sq.sign < 0:
+        np.negative(sn, out=sn)
+    buf = np.empty((9, *a.shape[:-1]))
+    (_fill_proper if sq.proper else _fill_tait_bryan)([buf[n, ...] for n in sq.slots], sn, cs)
+    bad = ~np.isfinite(aT).all(axis=0)  # a NaN or inf angle spoils the whole matrix
+    if bad.any():
+        buf[:, bad] = np.nan
+    out[...] = np.moveaxis(buf, 0, -1).reshape((*a.shape[:-1], 3, 3))
 
 
 def _matrix_one(x: float, y: float, z: float, sq: EulerSequence) -> np.ndarray:

@@ -32,6 +32,7 @@ __all__ = [
     "write_matrix_from_quat",
     "write_quat_from_matrix",
     "write_rotvec_from_quat",
+    "write_rotvec_from_rows",
 ]
 
 
@@ -169,27 +170,46 @@ def _quat_from_matrix_one(m: list[list[float]]) -> list[float]:
 
 
 def write_quat_from_matrix(R: np.ndarray, out: np.ndarray) -> None:
-    """Kernel of :func:`quat_from_matrix`: writes ``(..., 4)`` into ``out``."""
-    r00, r01, r02 = R[..., 0, 0], R[..., 0, 1], R[..., 0, 2]
-    r10, r11, r12 = R[..., 1, 0], R[..., 1, 1], R[..., 1, 2]
-    r20, r21, r22 = R[..., 2, 0], R[..., 2, 1], R[..., 2, 2]
-    K = np.empty(R.shape[:-2] + (4, 4))
-    K[..., 0, 0] = 1.0 + r00 + r11 + r22
-    K[..., 1, 1] = 1.0 + r00 - r11 - r22
-    K[..., 2, 2] = 1.0 - r00 + r11 - r22
-    K[..., 3, 3] = 1.0 - r00 - r11 + r22
-    K[..., 0, 1] = K[..., 1, 0] = r21 - r12
-    K[..., 0, 2] = K[..., 2, 0] = r02 - r20
-    K[..., 0, 3] = K[..., 3, 0] = r10 - r01
-    K[..., 1, 2] = K[..., 2, 1] = r01 + r10
-    K[..., 1, 3] = K[..., 3, 1] = r02 + r20
-    K[..., 2, 3] = K[..., 3, 2] = r12 + r21
-    diag = np.diagonal(K, axis1=-2, axis2=-1)
-    k = np.argmax(diag, axis=-1)
-    row = np.take_along_axis(K, k[..., None, None], axis=-2)[..., 0, :]
-    with np.errstate(invalid="ignore"):
-        row /= np.sqrt(np.einsum("...i,...i->...", row, row))[..., None]
-    np.copyto(out, np.where(row[..., :1] < 0, -row, row))
+    """Kernel of :func:`quat_from_matrix`: writes ``(..., 4)`` into the C-contiguous ``out``."""
+    o = out.reshape(-1, 4)
+    o[:, 0], o[:, 1], o[:, 2], o[:, 3] = quat_rows_from_matrix(R)
+
+
+def quat_rows_from_matrix(R: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Unit quaternions of ``R (..., 3, 3)`` as four contiguous rows ``w, x, y, z`` (flattened), w ≥ 0.
+
+    Works on the nine entries as contiguous rows (one transposing copy), picks the largest
+    diagonal entry of ``K`` by comparisons (ties: the first, like ``argmax``) and selects that
+    row of ``K`` with ``np.where``: 2x faster than materialising ``K`` and gathering.
+    """
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = np.ascontiguousarray(R.reshape(-1, 9).T)
+    t, u = r11 + r22, r11 - r22
+    p, m = 1.0 + r00, 1.0 - r00
+    d0, d1, d2, d3 = p + t, p - t, m + u, m - u  # 4w², 4x², 4y², 4z²
+    s01, s02, s03 = r21 - r12, r02 - r20, r10 - r01  # 4wx, 4wy, 4wz
+    s12, s13, s23 = r01 + r10, r02 + r20, r12 + r21  # 4xy, 4xz, 4yz
+    c1 = d1 > d0
+    c3 = d3 > d2
+    hi = np.where(c3, d3, d2) > np.where(c1, d1, d0)
+    k1, k2, k3 = c1 & ~hi, hi & ~c3, hi & c3
+    w = np.where(k1, s01, d0)
+    x = np.where(k1, d1, s01)
+    y = np.where(k1, s12, s02)
+    z = np.where(k1, s13, s03)
+    w, x, y, z = (
+        np.where(k2, s02, w),
+        np.where(k2, s12, x),
+        np.where(k2, d2, y),
+        np.where(k2, s23, z),
+    )
+    w, x, y, z = (
+        np.where(k3, s03, w),
+        np.where(k3, s13, x),
+        np.where(k3, s23, y),
+        np.where(k3, d3, z),
+    )
+    n = np.copysign(np.sqrt(w * w + x * x + y * y + z * z), w)  # w ≥ 0 on return
+    return w / n, x / n, y / n, z / n
 
 
 def quat_from_rotvec(v: np.ndarray) -> np.ndarray:
@@ -237,18 +257,24 @@ def _rotvec_from_quat_one(q: list[float]) -> list[float]:
 
 
 def write_rotvec_from_quat(q: np.ndarray, out: np.ndarray) -> None:
-    """Kernel of :func:`rotvec_from_quat`: writes ``(..., 3)`` into ``out``."""
-    q = np.where(q[..., :1] < 0, -q, q)
-    w = q[..., 0]
-    v = q[..., 1:]
-    n = np.linalg.norm(v, axis=-1)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        x = n / w
-        series = 2.0 / w * (1.0 - x * x / 3.0 + x**4 / 5.0)
-        closed = 2.0 * np.arctan2(n, w) / n
-    small = x < 1e-3
-    factor = np.where(small, series, closed)
-    np.multiply(v, factor[..., None], out=out)
+    """Kernel of :func:`rotvec_from_quat`: writes ``(..., 3)`` into the C-contiguous ``out``."""
+    w, x, y, z = np.ascontiguousarray(q.reshape(-1, 4).T)
+    write_rotvec_from_rows(w, x, y, z, out)
+
+
+def write_rotvec_from_rows(
+    w: np.ndarray, x: np.ndarray, y: np.ndarray, z: np.ndarray, out: np.ndarray
+) -> None:
+    """Rotation vectors of quaternion rows (any sign) into ``out (..., 3)``; see :func:`rotvec_from_quat`."""
+    sign = np.where(w < 0, -1.0, 1.0)
+    w = w * sign
+    n = np.sqrt(x * x + y * y + z * z)
+    r = n / w
+    closed = 2.0 * np.arctan2(n, w) / n
+    series = 2.0 / w * (1.0 - r * r * (1.0 / 3.0 - r * r / 5.0))
+    factor = np.where(r < 1e-3, series, closed) * sign
+    o = out.reshape(-1, 3)
+    o[:, 0], o[:, 1], o[:, 2] = x * factor, y * factor, z * factor
 
 
 def angle_between(q1: np.ndarray, q2: np.ndarray) -> np.ndarray:

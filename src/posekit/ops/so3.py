@@ -16,9 +16,9 @@ from posekit._array import EPS, blocked
 from posekit.ops.quat import (
     _quat_from_matrix_one,
     _rotvec_from_quat_one,
+    quat_rows_from_matrix,
     write_matrix_from_quat,
-    write_quat_from_matrix,
-    write_rotvec_from_quat,
+    write_rotvec_from_rows,
 )
 
 __all__ = [
@@ -157,10 +157,11 @@ def _matrix_from_rotvec_block(v: np.ndarray, out: np.ndarray) -> None:
     # computed squared norm keeps the matrix orthonormal to ~1 ulp for every θ.
     x, y, z = v[..., 0], v[..., 1], v[..., 2]
     theta2 = x * x + y * y + z * z
-    tau = np.tan(0.25 * np.sqrt(theta2))
+    theta = np.sqrt(theta2)
+    tau = np.tan(0.25 * theta)
     w = 1.0 - tau * tau
     with np.errstate(invalid="ignore", divide="ignore"):
-        k = (tau + tau) / np.sqrt(theta2)
+        k = (tau + tau) / theta
     small = theta2 < 1e-6
     if np.any(small):  # 2 tan(θ/4)/θ = (1 + θ²/48 + θ⁴/1920 + …)/2; truncation < 1e-19
         k = np.where(small, 0.5 * (1.0 + theta2 / 48.0 * (1.0 + theta2 / 40.0)), k)
@@ -187,9 +188,7 @@ def rotvec_from_matrix(R: np.ndarray) -> np.ndarray:
 
 
 def _rotvec_from_matrix_block(R: np.ndarray, out: np.ndarray) -> None:
-    q = np.empty(R.shape[:-2] + (4,))
-    write_quat_from_matrix(R, q)
-    write_rotvec_from_quat(q, out)
+    write_rotvec_from_rows(*quat_rows_from_matrix(R), out)
 
 
 def axis_angle_from_matrix(R: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
