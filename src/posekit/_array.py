@@ -10,9 +10,9 @@ import numpy as np
 
 __all__ = ["BLOCK", "EPS", "as_array", "blocked", "shape_str"]
 
-#: Batch elements per block in :func:`blocked`: ~8k elements keep a kernel's temporaries in
+#: Batch elements per block in :func:`blocked`: ~4k elements keep a kernel's temporaries in
 #: the L2 cache; measured 3x faster than whole-array passes at N = 1e6 (benchmarks/).
-BLOCK = 8192
+BLOCK = 4096
 
 #: Machine epsilon of float64, the unit of every tolerance in posekit.
 EPS: float = float(np.finfo(np.float64).eps)
