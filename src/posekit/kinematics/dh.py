@@ -1,0 +1,298 @@
+"""Standard Denavit-Hartenberg chains: links, forward kinematics, geometric Jacobian.
+
+Convention (the lecture, "Denavit-Hartenberg-Konvention (3)")::
+
+    T_i^{i-1} = Tl(0, 0, d_i) * R(z, theta_i) * Tl(a_i, 0, 0) * R(x, alpha_i)
+
+written ``X_(i-1)i`` in code, with ``theta_i = q_i + offset_i``. All joints are revolute.
+Frames are named as in the lecture: ``S0`` is the fixed base frame, ``Si`` is fixed to link
+``i``. Angles are radians unless ``degrees=True``; lengths are metres.
+
+Forward kinematics never multiplies generic 4x4 matrices: each link rotates the previous
+frame's x and y axes by ``theta_i`` about its z axis, then its new y and z axes by the
+constant ``alpha_i`` (whose cosine and sine are precomputed, and exactly 0 or +-1 for
+multiples of 90 degrees, which skips the products), and moves the origin by ``d_i z + a_i x``.
+A single configuration takes a plain-float path (no small-array overhead).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from posekit._array import as_array
+from posekit.groups import SE3
+
+if TYPE_CHECKING:
+    from posekit.kinematics.numeric import NumericIKResult
+
+__all__ = ["DHLink", "DHRobot"]
+
+_SNAP = 1e-15  # |cos alpha| or |sin alpha| below this is exactly 0 (alpha a multiple of 90 deg)
+
+
+@dataclass(frozen=True)
+class DHLink:
+    """One revolute link in standard DH form (the lecture's table row).
+
+    Parameters
+    ----------
+    alpha, a, d : float
+        Twist angle (rad), common-normal length (m) and offset along z (m).
+    offset : float, optional
+        Constant added to the joint variable: ``theta = q + offset``.
+    qlim : (float, float), optional
+        Joint limits ``(low, high)`` for ``q``; ``None`` means unlimited.
+    degrees : bool, keyword-only
+        ``alpha``, ``offset`` and ``qlim`` are given in degrees (stored in radians).
+
+    Examples
+    --------
+    The lecture's Puma row 2: ``DHLink(0, 0.43, 0.15, qlim=(-225, 45), degrees=True)``.
+    """
+
+    alpha: float
+    a: float
+    d: float
+    offset: float = 0.0
+    qlim: tuple[float, float] | None = None
+    degrees: bool = field(default=False, kw_only=True, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        k = math.pi / 180.0 if self.degrees else 1.0
+        for name in ("alpha", "a", "d", "offset"):
+            value = getattr(self, name)
+            if not isinstance(value, (int, float, np.integer, np.floating)) or not math.isfinite(
+                value
+            ):
+                raise ValueError(f"expected DHLink.{name} as a finite real number, got {value!r}")
+        object.__setattr__(self, "alpha", float(self.alpha) * k)
+        object.__setattr__(self, "a", float(self.a))
+        object.__setattr__(self, "d", float(self.d))
+        object.__setattr__(self, "offset", float(self.offset) * k)
+        if self.qlim is not None:
+            lo, hi = (float(v) * k for v in self.qlim)
+            if not lo <= hi:
+                raise ValueError(
+                    f"expected qlim as (low, high) with low <= high, got {self.qlim!r}"
+                )
+            object.__setattr__(self, "qlim", (lo, hi))
+        object.__setattr__(self, "degrees", False)
+
+
+def _as_matrix(x: Any, name: str) -> np.ndarray | None:
+    """Base or tool as one float64 (4, 4) matrix (SE3 or array); ``None`` stays ``None``."""
+    if x is None:
+        return None
+    m = x.as_matrix() if isinstance(x, SE3) else as_array(x, (4, 4), name)
+    if m.shape != (4, 4):
+        raise ValueError(f"expected {name} as a single transform of shape (4, 4), got {m.shape}")
+    return np.array(m, dtype=np.float64)
+
+
+def _label(x: Any, index: int, default: str) -> str:
+    """The frame name a labelled SE3 base (reference) or tool (body) brings, else ``default``."""
+    frames = getattr(x, "frames", None)
+    return str(frames[index]) if frames else default
+
+
+class DHRobot:
+    """A serial chain of revolute standard-DH links, with optional base and tool transforms.
+
+    ``fk(q) = X_W0 @ X_01(q1) @ ... @ X_(n-1)n(qn) @ X_nT`` where ``base = X_W0`` and
+    ``tool = X_nT`` default to the identity. Without base and tool the result is labelled
+    ``("S0", "Sn")``; a labelled SE3 base/tool lends its outer frame name (else ``"world"`` /
+    ``"tool"``). Instances are immutable.
+
+    Parameters
+    ----------
+    links : sequence of DHLink
+    name : str, optional
+    base, tool : SE3 or array_like (4, 4), optional
+    """
+
+    def __init__(
+        self,
+        links: Sequence[DHLink],
+        *,
+        name: str | None = None,
+        base: Any = None,
+        tool: Any = None,
+    ) -> None:
+        links = tuple(links)
+        if not links or not all(isinstance(link, DHLink) for link in links):
+            raise TypeError("expected links as a non-empty sequence of DHLink")
+        self.links: tuple[DHLink, ...] = links
+        self.name = name
+        self.n = len(links)
+        self.base = _as_matrix(base, "base")
+        self.tool = _as_matrix(tool, "tool")
+        n = self.n
+        self._frames = (
+            _label(base, 0, "world") if base is not None else "S0",
+            _label(tool, 1, "tool") if tool is not None else f"S{n}",
+        )
+        alpha = np.array([link.alpha for link in links])
+        ca, sa = np.cos(alpha), np.sin(alpha)
+        ca[np.abs(ca) < _SNAP] = 0.0
+        sa[np.abs(sa) < _SNAP] = 0.0
+        self._ca, self._sa = ca.tolist(), sa.tolist()
+        self._a = [link.a for link in links]
+        self._d = [link.d for link in links]
+        self.offset = np.array([link.offset for link in links])
+        self._has_offset = bool(np.any(self.offset != 0.0))
+        lim = [link.qlim if link.qlim is not None else (-np.inf, np.inf) for link in links]
+        self.qlim = np.array(lim, dtype=np.float64).T  # (2, n): row 0 low, row 1 high
+        for arr in (self.offset, self.qlim):
+            arr.flags.writeable = False
+
+    def __repr__(self) -> str:
+        return f"DHRobot(name={self.name!r}, n={self.n})"
+
+    # ------------------------------------------------------------------ inputs
+    def _q(self, q: Any) -> np.ndarray:
+        """Joint angles as float64 ``(..., n)`` (raises naming the expected shape)."""
+        return as_array(q, (self.n,), "joint angles q")
+
+    def within_limits(self, q: Any, *, tol: float = 0.0) -> np.ndarray:
+        """``(...,)`` bool: every joint of ``q (..., n)`` lies in ``[low - tol, high + tol]``."""
+        q = self._q(q)
+        return np.all((q >= self.qlim[0] - tol) & (q <= self.qlim[1] + tol), axis=-1)
+
+    # ------------------------------------------------------------------ kernels
+    def _chain(self, q: np.ndarray, keep: bool = False) -> list[tuple[np.ndarray, ...]]:
+        """Frames as component-first axes ``(x, y, z, p)``, each ``(3, ...)``.
+
+        Returns ``[X_W0, X_W1, ..., X_Wn]`` if ``keep`` else ``[X_Wn]`` (tool not applied).
+        """
+        theta = q + self.offset if self._has_offset else q
+        theta = np.moveaxis(theta, -1, 0)
+        c, s = np.cos(theta), np.sin(theta)
+        one = (1,) * (q.ndim - 1)
+        B = np.eye(4) if self.base is None else self.base
+        x, y, z, p = (np.asarray(B[:3, j].reshape((3, *one))) for j in range(4))
+        out: list[tuple[np.ndarray, ...]] = [(x, y, z, p)] if keep else []
+        for i in range(self.n):
+            ci, si, ca, sa, a, d = c[i], s[i], self._ca[i], self._sa[i], self._a[i], self._d[i]
+            if d:
+                p = p + d * z
+            x, y1 = ci * x + si * y, ci * y - si * x
+            if sa == 0.0:
+                y, z = (y1, z) if ca > 0 else (-y1, -z)
+            elif ca == 0.0:
+                y, z = (z, -y1) if sa > 0 else (-z, y1)
+            else:
+                y, z = ca * y1 + sa * z, ca * z - sa * y1
+            if a:
+                p = p + a * x
+            if keep:
+                out.append((x, y, z, p))
+        return out if keep else [(x, y, z, p)]
+
+    def _apply_tool(self, F: tuple[np.ndarray, ...]) -> tuple[np.ndarray, ...]:
+        """``X_WT = X_Wn @ tool`` on component-first axes."""
+        if self.tool is None:
+            return F
+        x, y, z, p = F
+        t = self.tool
+        cols = [t[0, j] * x + t[1, j] * y + t[2, j] * z for j in range(4)]
+        return cols[0], cols[1], cols[2], cols[3] + p
+
+    @staticmethod
+    def _pack(F: tuple[np.ndarray, ...]) -> np.ndarray:
+        """Component-first axes -> ``(..., 4, 4)`` homogeneous matrices."""
+        x, y, z, p = np.broadcast_arrays(*F)
+        sh = x.shape[1:]
+        m = np.zeros((*sh, 4, 4))
+        m[..., :3, :] = np.moveaxis(np.stack([x, y, z, p]), (0, 1), (-1, -2))
+        m[..., 3, 3] = 1.0
+        return m
+
+    def _fk_one(self, q: np.ndarray) -> np.ndarray:
+        """FK of one configuration ``(n,)`` in plain floats -> ``(4, 4)`` (tool included)."""
+        theta = (q + self.offset) if self._has_offset else q
+        x0, x1, x2, y0, y1, y2, z0, z1, z2 = 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0
+        p0 = p1 = p2 = 0.0
+        cos, sin = math.cos, math.sin
+        for t, ca, sa, a, d in zip(theta.tolist(), self._ca, self._sa, self._a, self._d, strict=True):
+            c, s = cos(t), sin(t)
+            p0, p1, p2 = p0 + d * z0, p1 + d * z1, p2 + d * z2
+            x0, x1, x2, u0, u1, u2 = (
+                c * x0 + s * y0, c * x1 + s * y1, c * x2 + s * y2,
+                c * y0 - s * x0, c * y1 - s * x1, c * y2 - s * x2,
+            )  # fmt: skip
+            y0, y1, y2, z0, z1, z2 = (
+                ca * u0 + sa * z0, ca * u1 + sa * z1, ca * u2 + sa * z2,
+                ca * z0 - sa * u0, ca * z1 - sa * u1, ca * z2 - sa * u2,
+            )  # fmt: skip
+            p0, p1, p2 = p0 + a * x0, p1 + a * x1, p2 + a * x2
+        m = np.array([[x0, y0, z0, p0], [x1, y1, z1, p1], [x2, y2, z2, p2], [0.0, 0.0, 0.0, 1.0]])
+        if self.base is not None:
+            m = self.base @ m
+        return m if self.tool is None else m @ self.tool
+
+    def fk_matrix(self, q: Any) -> np.ndarray:
+        """Tool pose as plain ``(..., 4, 4)`` matrices (the array kernel behind :meth:`fk`)."""
+        q = self._q(q)
+        if q.ndim == 1:
+            return self._fk_one(q)
+        return self._pack(self._apply_tool(self._chain(q)[0]))
+
+    # ------------------------------------------------------------------ public
+    def fk(self, q: Any) -> SE3:
+        """Forward kinematics: tool pose ``X_0n`` for joint angles ``q (..., n)``.
+
+        Returns an SE3 of batch shape ``(...)`` labelled ``("S0", "Sn")`` (see class doc
+        for base/tool). Source: the lecture's ``T_6^0 = T_1^0 T_2^1 ... T_6^5``.
+        """
+        return SE3._unchecked(self.fk_matrix(q), frames=self._frames)
+
+    def fk_all(self, q: Any) -> list[SE3]:
+        """Every link frame: ``[X_01, X_02, ..., X_0n]`` for ``q (..., n)``.
+
+        A list of ``n`` SE3 batches of shape ``(...)``, the i-th labelled ``("S0", "Si")``
+        (reference ``"world"`` or the base's label when a base is set). The tool is not
+        applied (it is :meth:`fk`'s last step).
+        """
+        q = self._q(q)
+        frames = self._chain(q, keep=True)[1:]
+        ref = self._frames[0]
+        return [
+            SE3._unchecked(self._pack(F), frames=(ref, f"S{i + 1}")) for i, F in enumerate(frames)
+        ]
+
+    def jacobian(self, q: Any) -> np.ndarray:
+        """Geometric Jacobian ``(..., 6, n)`` in the base frame at the tool point.
+
+        Rows ``0:3`` are linear velocity, ``3:6`` angular velocity (the order of
+        roboticstoolbox's ``jacob0``): column ``i`` is ``[z_(i-1) x (p_T - p_(i-1)); z_(i-1)]``.
+        """
+        q = self._q(q)
+        return np.moveaxis(self._jacobian_cf(self._chain(q, keep=True))[0], (0, 1), (-2, -1))
+
+    def _jacobian_cf(
+        self, frames: list[tuple[np.ndarray, ...]]
+    ) -> tuple[np.ndarray, tuple[np.ndarray, ...]]:
+        """Jacobian as ``(6, n, ...)`` plus the tool frame, from ``_chain(q, keep=True)``."""
+        F_T = self._apply_tool(frames[-1])
+        p_T = F_T[3]
+        sh = np.broadcast_shapes(*(f[0].shape for f in frames[1:]))
+        J = np.empty((6, self.n, *sh[1:]))
+        for i in range(self.n):
+            z, p = frames[i][2], frames[i][3]
+            r = p_T - p
+            J[0, i] = z[1] * r[2] - z[2] * r[1]
+            J[1, i] = z[2] * r[0] - z[0] * r[2]
+            J[2, i] = z[0] * r[1] - z[1] * r[0]
+            J[3:, i] = z
+        return J, F_T
+
+    def ik_numeric(self, X: Any, **kwargs: Any) -> NumericIKResult:
+        """Numeric inverse kinematics; see :func:`posekit.kinematics.numeric.ik_numeric`."""
+        from posekit.kinematics.numeric import ik_numeric
+
+        return ik_numeric(self, X, **kwargs)

@@ -1,0 +1,317 @@
+"""The lecture's Puma 560 and its closed-form inverse kinematics (all eight branches).
+
+DH table (lecture, "DH-Parameter für Puma 560"; standard DH, lengths in metres)::
+
+    i  alpha   a     d     limits (deg)
+    1  -90     0     0     -160 .. 160
+    2    0     0.43  0.15  -225 .. 45
+    3   90     0     0      -45 .. 225
+    4  -90     0     0.43  -110 .. 170
+    5   90     0     0     -100 .. 100
+    6    0     0     0.06  -266 .. 266
+
+This is NOT Corke's ``roboticstoolbox.models.DH.Puma560`` (alpha_1 = +90 deg, a3 = 0.0203,
+d3 = 0.15005, other lengths): its poses, branch letters and limits differ.
+
+Closed form (derivation: ``shared/reference/puma560-ik.md``; Paul's decoupling for a
+spherical wrist): wrist centre ``p_w = p - d6 a``; ``theta1 = atan2(p_wy, p_wx) -
+atan2(d2, r)`` with ``r = +-sqrt(rho^2 - d2^2)``; ``sin theta3 = K = (|p_w|^2 - d2^2 - a2^2 -
+d4^2) / (2 a2 d4)``; ``theta2 = atan2(v r - u Z, u r + v Z)`` with ``u = a2 + d4 K``,
+``v = d4 cos theta3``; the wrist from ``M = R_03^T R`` in Paul's sequential form (theta5 and
+theta6 follow whatever theta4 was chosen, so the pose is exact at theta5 = 0).
+
+Branch order ``b = 4 S + 2 E + W`` (0/1 indices):
+``S = 0``: ``r > 0`` (wrist centre on +x1); ``E = 0``: elbow up (above the shoulder-wrist
+line, ``sign(r) cos theta3 < 0``); ``W = 0``: ``theta5 >= 0`` (no flip).
+Lee's ARM indicator, if this is Lee's table, is ``-sign(r)``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from posekit._array import as_array
+from posekit.errors import FrameError
+from posekit.groups import SE3
+from posekit.kinematics._puma_one import arm_and_wrist_one
+from posekit.kinematics.dh import DHLink, DHRobot
+
+__all__ = ["BRANCHES", "Puma560", "PumaIKResult", "puma560"]
+
+#: Squared-distance tolerance (m^2) of the reachability tests; inside it the wrist centre is
+#: snapped onto the boundary (shoulder cylinder, outer sphere) and flagged singular.
+REACH_TOL2 = 1e-13
+#: |sin theta5| at or below which the wrist counts as singular (theta4 from the reference).
+WRIST_TOL = 1e-10
+#: Angle tolerance (rad) of the joint-limit tests in the IK.
+LIMIT_TOL = 1e-12
+
+_S = np.array([0, 0, 0, 0, 1, 1, 1, 1])
+_E = np.array([0, 0, 1, 1, 0, 0, 1, 1])
+_W = np.array([0, 1, 0, 1, 0, 1, 0, 1])
+#: Branch labels in slot order ``b = 4 S + 2 E + W``.
+BRANCHES: tuple[str, ...] = tuple(
+    f"{'r+' if s == 0 else 'r-'} {'up' if e == 0 else 'down'} {'noflip' if w == 0 else 'flip'}"
+    for s, e, w in zip(_S, _E, _W, strict=True)
+)
+_TWO_PI = 2.0 * math.pi
+
+
+@dataclass(frozen=True)
+class PumaIKResult:
+    """All eight closed-form solutions for poses of batch shape ``(...)``.
+
+    Attributes
+    ----------
+    q : (..., 8, 6) joint angles, slot ``b = 4 S + 2 E + W`` (see ``BRANCHES``); each angle
+        shifted by 2 pi into its limits where possible (nearest ``q_ref`` if given). NaN where
+        the pose is unreachable.
+    valid : (..., 8) the slot holds an exact solution (the pose is reachable).
+    within_limits : (..., 8) valid and inside the joint limits.
+    reachable : (...) the wrist centre is inside the workspace.
+    reason : (...) str: ``""``, ``"inside_shoulder_cylinder"``, ``"beyond_reach"``,
+        ``"not_finite"`` or, for a reachable pose, ``"no_branch_within_limits"``.
+    distance : (...) m, signed distance of the wrist centre outside the workspace (> 0:
+        unreachable by that much; <= 0: margin to the nearer boundary).
+    singular_shoulder, singular_elbow : (...) bool; singular_wrist : (..., 8) bool.
+    cond_shoulder : (...) ``|r|`` in m; cond_elbow : (...) ``|cos theta3|``;
+    cond_wrist : (..., 8) ``|sin theta5|`` (0 at the singularity; ``det J = a2 d4 c3 r s5``).
+    qlim : (2, 6) joint limits used.
+    """
+
+    q: np.ndarray
+    valid: np.ndarray
+    within_limits: np.ndarray
+    reachable: np.ndarray
+    reason: np.ndarray
+    distance: np.ndarray
+    singular_shoulder: np.ndarray
+    singular_elbow: np.ndarray
+    singular_wrist: np.ndarray
+    cond_shoulder: np.ndarray
+    cond_elbow: np.ndarray
+    cond_wrist: np.ndarray
+    qlim: np.ndarray
+
+    branches = BRANCHES
+    shoulder = _S
+    elbow = _E
+    wrist = _W
+
+    def nearest(self, q_ref: Any) -> tuple[np.ndarray, np.ndarray]:
+        """The in-limits solution closest (Euclidean, radians) to ``q_ref (..., 6)``.
+
+        Every joint's 2 pi representatives are considered (theta6 has two legal ones when
+        ``|theta6| >= 94 deg``). Returns ``q (..., 6)`` (NaN where none) and ``found (...)``.
+        """
+        ref = as_array(q_ref, (6,), "q_ref")
+        cand = self.q[..., None] + _TWO_PI * np.array([-1.0, 0.0, 1.0])  # (..., 8, 6, 3)
+        lo, hi = self.qlim[0][:, None] - LIMIT_TOL, self.qlim[1][:, None] + LIMIT_TOL
+        ok = (cand >= lo) & (cand <= hi)
+        dist = np.where(ok, np.abs(cand - ref[..., None, :, None]), np.inf)
+        j = np.argmin(dist, axis=-1)[..., None]
+        best = np.take_along_axis(cand, j, axis=-1)[..., 0]
+        d2 = np.sum(np.take_along_axis(dist, j, axis=-1)[..., 0] ** 2, axis=-1)
+        d2 = np.where(self.valid, d2, np.inf)
+        b = np.argmin(d2, axis=-1)[..., None]
+        found = np.isfinite(np.take_along_axis(d2, b, axis=-1)[..., 0])
+        q = np.take_along_axis(best, b[..., None], axis=-2)[..., 0, :]
+        return np.where(found[..., None], q, np.nan), found
+
+
+def _wrap(q: np.ndarray, lo: np.ndarray, hi: np.ndarray, ref: np.ndarray | None) -> np.ndarray:
+    """Shift each angle by a multiple of 2 pi into ``[lo, hi]``, the one nearest ``ref``.
+
+    ``ref=None`` prefers the principal value; principal value when none lies in the limits.
+    Each joint has at most two representatives in a range narrower than 4 pi.
+    """
+    w = q - _TWO_PI * np.round(q / _TWO_PI)
+    ref = w if ref is None else ref
+    first = w + _TWO_PI * np.ceil((lo - LIMIT_TOL - w) / _TWO_PI)  # smallest rep >= lo
+    second = first + _TWO_PI
+    ok1, ok2 = first <= hi + LIMIT_TOL, second <= hi + LIMIT_TOL
+    use2 = ok2 & (np.abs(second - ref) < np.abs(first - ref))
+    return np.where(use2, second, np.where(ok1, first, w))
+
+
+class Puma560(DHRobot):
+    """The lecture's Puma 560 (a :class:`DHRobot`) with closed-form :meth:`ik`.
+
+    Named configurations: ``qz`` (zero) and ``qd`` (the drawn pose, theta = (0, 0, 90, 0,
+    0, 0) deg, which is elbow- and wrist-singular); both in ``configurations``.
+    """
+
+    a2, d2, d4, d6 = 0.43, 0.15, 0.43, 0.06
+
+    def __init__(self, *, base: Any = None, tool: Any = None) -> None:
+        rows = [(-90, 0, 0, (-160, 160)), (0, self.a2, self.d2, (-225, 45)),
+                (90, 0, 0, (-45, 225)), (-90, 0, self.d4, (-110, 170)),
+                (90, 0, 0, (-100, 100)), (0, 0, self.d6, (-266, 266))]  # fmt: skip
+        links = [DHLink(al, a, d, qlim=lim, degrees=True) for al, a, d, lim in rows]
+        super().__init__(links, name="Puma 560 (lecture)", base=base, tool=tool)
+        self.qz = np.zeros(6)
+        self.qd = np.radians([0.0, 0.0, 90.0, 0.0, 0.0, 0.0])
+        self.configurations = {"qz": self.qz, "qd": self.qd}
+
+    def _target(self, X: Any) -> np.ndarray:
+        """Target as ``X_06 (..., 4, 4)``: base and tool removed, labels checked."""
+        if isinstance(X, SE3):
+            if X.frames is not None and tuple(X.frames) != self._frames:
+                raise FrameError(f"expected a target labelled {self._frames}, got {X.frames}")
+            m = X.as_matrix()
+        else:
+            m = as_array(X, (4, 4), "target poses X")
+        if self.base is not None:
+            m = np.linalg.inv(self.base) @ m
+        if self.tool is not None:
+            m = m @ np.linalg.inv(self.tool)
+        return m
+
+    def ik(self, X: Any, *, q_ref: Any = None) -> PumaIKResult:
+        """Closed-form inverse kinematics, all eight branches, batched over poses.
+
+        Parameters
+        ----------
+        X : SE3 or array_like (..., 4, 4)
+            Target tool poses (rotation part assumed orthonormal).
+        q_ref : array_like (..., 6), optional
+            Reference configuration: theta4 at the wrist singularity (else 0) and the 2 pi
+            representative of every angle (else the principal value, when in limits).
+
+        Returns
+        -------
+        PumaIKResult
+            ``q (..., 8, 6)`` in branch order ``b = 4 S + 2 E + W`` plus masks and flags.
+        """
+        T = self._target(X)
+        ref = None if q_ref is None else as_array(q_ref, (6,), "q_ref")
+        if T.ndim == 2 and (ref is None or ref.ndim == 1):
+            return self._ik_one(T, ref)
+        with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+            arm = self._arm(T)
+            wrist, s5 = self._wrist(T, arm, ref)
+        reachable = arm["reachable"]
+        q, within = self._assemble([arm["th1"], arm["th2"], arm["th3"], *wrist], reachable, ref)
+        valid = np.broadcast_to(reachable[..., None], within.shape)
+        reason = np.full(reachable.shape, "", dtype="<U24")
+        reason[reachable & ~np.any(within, axis=-1)] = "no_branch_within_limits"
+        reason[arm["beyond"]] = "beyond_reach"
+        reason[arm["inside"]] = "inside_shoulder_cylinder"
+        reason[~arm["finite"]] = "not_finite"
+        return PumaIKResult(
+            q=q, valid=valid, within_limits=within, reachable=reachable, reason=reason,
+            distance=arm["distance"], singular_shoulder=arm["snap_r"] & reachable,
+            singular_elbow=arm["snap_k"] & reachable,
+            singular_wrist=(s5 <= WRIST_TOL) & valid,
+            cond_shoulder=arm["cond_r"], cond_elbow=arm["cond_k"], cond_wrist=s5,
+            qlim=self.qlim,
+        )  # fmt: skip
+
+    def _ik_one(self, T: np.ndarray, ref: np.ndarray | None) -> PumaIKResult:
+        """:meth:`ik` for one pose through the plain-float kernel (same results)."""
+        th4_ref = 0.0 if ref is None else float(ref[3])
+        info, sols, s5s = arm_and_wrist_one(T.tolist(), self, REACH_TOL2, WRIST_TOL, th4_ref)
+        ok = info["reachable"]
+        q = _wrap(np.array(sols), self.qlim[0], self.qlim[1], ref)
+        within = self.within_limits(q, tol=LIMIT_TOL) if ok else np.zeros(8, dtype=bool)
+        s5 = np.array(s5s)
+        reason = "" if ok and within.any() else "no_branch_within_limits" if ok else (
+            "not_finite" if not info["finite"] else
+            "inside_shoulder_cylinder" if info["inside"] else "beyond_reach"
+        )  # fmt: skip
+        return PumaIKResult(
+            q=q, valid=np.full(8, ok), within_limits=within, reachable=np.array(ok),
+            reason=np.array(reason, dtype="<U24"), distance=np.array(info["distance"]),
+            singular_shoulder=np.array(info["snap_r"] and ok),
+            singular_elbow=np.array(info["snap_k"] and ok),
+            singular_wrist=(s5 <= WRIST_TOL) & ok, cond_shoulder=np.array(info["cond_r"]),
+            cond_elbow=np.array(info["c3_abs"] if info["finite"] else np.nan), cond_wrist=s5,
+            qlim=self.qlim,
+        )  # fmt: skip
+
+    def _assemble(
+        self, angles: list[np.ndarray], reachable: np.ndarray, ref: np.ndarray | None
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Wrap each joint into its limits and pack ``q (..., 8, 6)`` and ``within (..., 8)``.
+
+        ``angles``: theta1..3 of shape ``(..., 4)`` (arm branch), theta4..6 ``(..., 4, 2)``.
+        Works joint by joint so no ``(..., 8, 6)`` temporaries are made (large batches).
+        """
+        shape = angles[3].shape
+        q = np.empty((*shape, 6))
+        within = np.broadcast_to(reachable[..., None, None], shape)
+        for j, t in enumerate(angles):
+            t = t[..., None] if j < 3 else t
+            lo, hi = self.qlim[0, j], self.qlim[1, j]
+            t = _wrap(t, lo, hi, None if ref is None else ref[..., None, None, j])
+            within = within & (t >= lo - LIMIT_TOL) & (t <= hi + LIMIT_TOL)
+            q[..., j] = t
+        q[~reachable] = np.nan
+        return q.reshape((*shape[:-2], 8, 6)), within.reshape((*shape[:-2], 8))
+
+    def _arm(self, T: np.ndarray) -> dict[str, np.ndarray]:
+        """Wrist centre, reachability and theta1..3 for the four arm branches ``(..., 4)``."""
+        a2, d2, d4, d6 = self.a2, self.d2, self.d4, self.d6
+        finite = np.all(np.isfinite(T), axis=(-2, -1))
+        pw = T[..., :3, 3] - d6 * T[..., :3, 2]
+        px, py, pz = pw[..., 0], pw[..., 1], pw[..., 2]
+        rho2 = px * px + py * py
+        h2 = rho2 - d2 * d2  # r^2
+        w2 = rho2 + pz * pz
+        reach2 = d2 * d2 + (a2 + d4) ** 2
+        inside = finite & (h2 < -REACH_TOL2)
+        beyond = finite & (w2 - reach2 > REACH_TOL2)
+        reachable = finite & ~inside & ~beyond
+        snap_r = np.abs(h2) <= REACH_TOL2
+        snap_k = np.abs(w2 - reach2) <= REACH_TOL2
+        r_abs = np.where(snap_r | ~reachable, 0.0, np.sqrt(np.maximum(h2, 0.0)))
+        K = np.clip((w2 - d2 * d2 - a2 * a2 - d4 * d4) / (2.0 * a2 * d4), -1.0, 1.0)
+        K = np.where(snap_k, 1.0, K)
+        c3_abs = np.sqrt((1.0 - K) * (1.0 + K))
+        distance = np.maximum(abs(d2) - np.sqrt(rho2), np.sqrt(w2) - math.sqrt(reach2))
+        S = np.array([1.0, 1.0, -1.0, -1.0])
+        up = np.array([True, False, True, False])
+        r = S * r_abs[..., None]
+        c3 = np.where(up, -S, S) * c3_abs[..., None]
+        th1 = np.arctan2(py, px)[..., None] - np.arctan2(d2, r)
+        th3 = np.arctan2(K[..., None], c3)
+        u, v, Z = a2 + d4 * K[..., None], d4 * c3, pz[..., None]
+        th2 = np.arctan2(v * r - u * Z, u * r + v * Z)
+        return dict(
+            th1=th1, th2=th2, th3=th3, finite=finite, inside=inside, beyond=beyond,
+            reachable=reachable, snap_r=snap_r, snap_k=snap_k, distance=distance,
+            cond_r=np.sqrt(np.maximum(h2, 0.0)), cond_k=c3_abs,
+        )  # fmt: skip
+
+    def _wrist(
+        self, T: np.ndarray, arm: dict[str, np.ndarray], ref: np.ndarray | None
+    ) -> tuple[list[np.ndarray], np.ndarray]:
+        """theta4..6 (Paul's sequential form), each ``(..., 4, 2)``, and ``|s5| (..., 8)``."""
+        th1, th2, th3 = arm["th1"], arm["th2"], arm["th3"]
+        c1, s1 = np.cos(th1), np.sin(th1)
+        c23, s23 = np.cos(th2 + th3), np.sin(th2 + th3)
+        cols = [[T[..., k, j, None] for k in range(3)] for j in range(3)]  # n, o, a: (..., 1)
+        x3 = (c1 * c23, s1 * c23, -s23)
+        z3 = (c1 * s23, s1 * s23, c23)
+        M1 = [x3[0] * v[0] + x3[1] * v[1] + x3[2] * v[2] for v in cols]  # row 1 of R03^T R
+        M2 = [c1 * v[1] - s1 * v[0] for v in cols]  # row 2 (y3 = (-s1, c1, 0))
+        M33 = z3[0] * cols[2][0] + z3[1] * cols[2][1] + z3[2] * cols[2][2]
+        s5 = np.hypot(M1[2], M2[2])
+        th4_ref = 0.0 if ref is None else ref[..., None, 3]
+        th4 = np.where(s5 <= WRIST_TOL, th4_ref, np.arctan2(M2[2], M1[2]))
+        th4 = th4[..., None] + np.array([0.0, math.pi])  # (..., 4, 2): W = 0, 1
+        c4, s4 = np.cos(th4), np.sin(th4)
+        M1 = [m[..., None] for m in M1]
+        M2 = [m[..., None] for m in M2]
+        th5 = np.arctan2(c4 * M1[2] + s4 * M2[2], M33[..., None])
+        th6 = np.arctan2(c4 * M2[0] - s4 * M1[0], c4 * M2[1] - s4 * M1[1])
+        return [th4, th5, th6], np.repeat(s5, 2, axis=-1).reshape((*s5.shape[:-1], 8))
+
+
+def puma560(*, base: Any = None, tool: Any = None) -> Puma560:
+    """The lecture's Puma 560 (not Corke's): DH table and joint limits in the module doc."""
+    return Puma560(base=base, tool=tool)
