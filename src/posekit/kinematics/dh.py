@@ -218,7 +218,9 @@ class DHRobot:
         x0, x1, x2, y0, y1, y2, z0, z1, z2 = 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0
         p0 = p1 = p2 = 0.0
         cos, sin = math.cos, math.sin
-        for t, ca, sa, a, d in zip(theta.tolist(), self._ca, self._sa, self._a, self._d, strict=True):
+        for t, ca, sa, a, d in zip(
+            theta.tolist(), self._ca, self._sa, self._a, self._d, strict=True
+        ):
             c, s = cos(t), sin(t)
             p0, p1, p2 = p0 + d * z0, p1 + d * z1, p2 + d * z2
             x0, x1, x2, u0, u1, u2 = (
