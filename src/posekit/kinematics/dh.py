@@ -147,8 +147,15 @@ class DHRobot:
         self._has_offset = bool(np.any(self.offset != 0.0))
         lim = [link.qlim if link.qlim is not None else (-np.inf, np.inf) for link in links]
         self.qlim = np.array(lim, dtype=np.float64).T  # (2, n): row 0 low, row 1 high
-        for arr in (self.offset, self.qlim):
+        self._qlim_box = np.where(np.isfinite(self.qlim), self.qlim, [[-np.pi], [np.pi]])
+        for arr in (self.offset, self.qlim, self._qlim_box):
             arr.flags.writeable = False
+        # plain-float copies for the single-configuration paths
+        B = np.eye(4) if self.base is None else self.base
+        self._base_cols = tuple(tuple(B[:3, j].tolist()) for j in range(4))
+        self._tool_list = None if self.tool is None else self.tool.tolist()
+        self._off = self.offset.tolist()
+        self._lo, self._hi = self.qlim[0].tolist(), self.qlim[1].tolist()
 
     def __repr__(self) -> str:
         return f"DHRobot(name={self.name!r}, n={self.n})"

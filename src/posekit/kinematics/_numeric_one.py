@@ -1,0 +1,135 @@
+"""Numeric IK for ONE target in plain floats: the algorithm of ``numeric.py`` without the
+per-call overhead of small numpy arrays (one step costs ~20 us instead of ~250 us).
+
+Same residual (position; log of ``R_T R^T``), damping (``lambda + E``), acceptance rule,
+restarts and limit handling as the batched solver; the tests hold both to the same results.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+__all__ = ["solve_one"]
+
+_TWO_PI = 2.0 * math.pi
+
+
+Vec = tuple[float, ...]
+
+
+def _frames(robot: Any, q: list[float]) -> tuple[list[Vec], tuple[Vec, Vec, Vec, Vec]]:
+    """``(z_(i-1), p_(i-1))`` before every joint, and the tool frame ``(x, y, z, p)`` (9+3)."""
+    x: Vec
+    y: Vec
+    z: Vec
+    p: Vec
+    x, y, z, p = robot._base_cols
+    axes = []
+    for t, off, ca, sa, a, d in zip(
+        q, robot._off, robot._ca, robot._sa, robot._a, robot._d, strict=True
+    ):
+        axes.append((*z, *p))
+        c, s = math.cos(t + off), math.sin(t + off)
+        p = (p[0] + d * z[0], p[1] + d * z[1], p[2] + d * z[2])
+        x, u = (
+            (c * x[0] + s * y[0], c * x[1] + s * y[1], c * x[2] + s * y[2]),
+            (c * y[0] - s * x[0], c * y[1] - s * x[1], c * y[2] - s * x[2]),
+        )
+        y, z = (
+            (ca * u[0] + sa * z[0], ca * u[1] + sa * z[1], ca * u[2] + sa * z[2]),
+            (ca * z[0] - sa * u[0], ca * z[1] - sa * u[1], ca * z[2] - sa * u[2]),
+        )
+        p = (p[0] + a * x[0], p[1] + a * x[1], p[2] + a * x[2])
+    if robot._tool_list is not None:
+        t = robot._tool_list
+        x, y, z, p = (
+            tuple(t[0][j] * x[k] + t[1][j] * y[k] + t[2][j] * z[k] + (p[k] if j == 3 else 0.0)
+                  for k in range(3))
+            for j in range(4)
+        )  # fmt: skip
+    return axes, (x, y, z, p)
+
+
+def _residual(robot: Any, q: list[float], T: list[tuple[float, ...]]) -> tuple[Any, ...]:
+    """``e`` (6), Jacobian columns (n x 6), position error (m), rotation angle (rad)."""
+    axes, (x, y, z, p) = _frames(robot, q)
+    ep = [T[3][k] - p[k] for k in range(3)]
+    v = [0.0, 0.0, 0.0]
+    tr = 0.0
+    for r, t in ((x, T[0]), (y, T[1]), (z, T[2])):
+        v[0] += r[1] * t[2] - r[2] * t[1]
+        v[1] += r[2] * t[0] - r[0] * t[2]
+        v[2] += r[0] * t[1] - r[1] * t[0]
+        tr += r[0] * t[0] + r[1] * t[1] + r[2] * t[2]
+    s = 0.5 * math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+    angle = math.atan2(s, 0.5 * (tr - 1.0))
+    k = 0.5 * (angle / s if s > 1e-300 else 1.0)
+    e = [*ep, k * v[0], k * v[1], k * v[2]]
+    cols = []
+    for z0, z1, z2, p0, p1, p2 in axes:
+        r0, r1, r2 = p[0] - p0, p[1] - p1, p[2] - p2
+        cols.append((z1 * r2 - z2 * r1, z2 * r0 - z0 * r2, z0 * r1 - z1 * r0, z0, z1, z2))
+    return e, cols, math.sqrt(ep[0] ** 2 + ep[1] ** 2 + ep[2] ** 2), angle
+
+
+def _step(cols: list[tuple[float, ...]], e: list[float], damp: float) -> list[float]:
+    """Solve ``(J^T J + damp I) dq = J^T e`` (``J`` given by its columns)."""
+    C = np.array(cols)
+    A = C @ C.T
+    A.flat[:: len(cols) + 1] += damp
+    dq: list[float] = np.linalg.solve(A, C @ np.array(e)).tolist()
+    return dq
+
+
+def _shift(robot: Any, q: list[float]) -> list[float]:
+    """Each angle shifted by 2 pi multiples to its smallest value >= the low limit."""
+    return [
+        t - _TWO_PI * math.floor((t - lo) / _TWO_PI)
+        for t, lo in zip(q, robot._qlim_box[0].tolist(), strict=True)
+    ]
+
+
+def _legal(robot: Any, q: list[float]) -> list[float] | None:
+    """``q`` shifted (see :func:`_shift`) if it then lies within the limits, else None."""
+    w = _shift(robot, q)
+    ok = all(lo <= t <= hi for t, lo, hi in zip(w, robot._lo, robot._hi, strict=True))
+    return w if ok else None
+
+
+def solve_one(
+    robot: Any, T: list[tuple[float, ...]], q0: list[float], tol: float, max_iter: int,
+    restarts: int, rng: Any, lam0: float, lam_min: float, lam_max: float, w_e: float,
+) -> tuple[list[float], bool, int, int]:  # fmt: skip
+    """LM with restarts; returns ``q`` (in the limits if solved, else the best attempt,
+    2 pi-shifted), solved, steps, restarts used. ``rng`` becomes a Generator on first use."""
+    q, gen = q0, None
+    e, cols, ep, er = _residual(robot, q, T)
+    best, best_err, lam, it, att, rs = q, ep * ep + er * er, lam0, 0, 0, 0
+    while True:
+        if ep <= tol and er <= tol:
+            w = _legal(robot, q)
+            if w is not None:
+                return w, True, it, rs
+            att = max_iter  # a solution, but outside the limits: restart
+        if att >= max_iter or lam > lam_max:
+            if ep * ep + er * er < best_err:
+                best, best_err = q, ep * ep + er * er
+            if rs >= restarts or it >= max_iter * (restarts + 1):
+                return _shift(robot, best), False, it, rs
+            gen = np.random.default_rng(rng) if gen is None else gen
+            q = gen.uniform(robot._qlim_box[0], robot._qlim_box[1]).tolist()
+            e, cols, ep, er = _residual(robot, q, T)
+            lam, att, rs = lam0, 0, rs + 1
+            continue
+        E = 0.5 * sum(v * v for v in e)
+        dq = _step(cols, e, lam + w_e * E)
+        q_new = [a + b for a, b in zip(q, dq, strict=True)]
+        res = _residual(robot, q_new, T)
+        if sum(v * v for v in res[0]) < 2.0 * E:
+            q, (e, cols, ep, er), lam = q_new, res, max(lam * 0.1, lam_min)
+        else:
+            lam *= 10.0
+        it, att = it + 1, att + 1
