@@ -1,0 +1,114 @@
+"""Kinematics: DH forward kinematics, Puma 560 closed-form and numeric IK, against peers.
+
+Peers get the SAME robot (the lecture's DH table), never Corke's Puma560:
+roboticstoolbox ``DHRobot`` (``fkine`` in Python, ``ets().eval`` in C++, batched where it
+accepts a batch, ``ets().ik_LM`` in C++ at ``tol=1e-14``, its only setting with all answers
+correct) and pinocchio (a model built from the same table; no batch API, so a Python loop).
+roboticstoolbox's ``analytic_ik`` needs a ~5 s symbolic derivation and is not run here; its
+measured 0.33 ms per pose (``shared/reference/field.md``) is quoted in ``docs/kinematics.md``.
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from benchmarks.harness import Row, optional
+from posekit.kinematics import puma560
+
+_TABLE = [
+    (-90, 0.0, 0.0),
+    (0, 0.43, 0.15),
+    (90, 0.0, 0.0),
+    (-90, 0.0, 0.43),
+    (90, 0.0, 0.0),
+    (0, 0.0, 0.06),
+]
+
+
+def _rtb_robot(rtb: Any, qlim: np.ndarray) -> Any:
+    links = [
+        rtb.RevoluteDH(alpha=np.radians(al), a=a, d=d, qlim=qlim[:, i])
+        for i, (al, a, d) in enumerate(_TABLE)
+    ]
+    return rtb.DHRobot(links, name="lecture Puma")
+
+
+def _pinocchio_fk(pin: Any) -> Callable[[np.ndarray], np.ndarray]:
+    """Pinocchio model of the table: joint i placed at Tx(a_(i-1)) Rx(alpha_(i-1)) Tz(d_i)."""
+    model = pin.Model()
+    parent, prev = 0, np.eye(4)
+    for i, (al, a, d) in enumerate(_TABLE):
+        M = prev.copy()
+        M[:3, 3] += M[:3, 2] * d
+        place = pin.SE3(M[:3, :3].copy(), M[:3, 3].copy())
+        parent = model.addJoint(parent, pin.JointModelRZ(), place, f"j{i + 1}")
+        c, s = np.cos(np.radians(al)), np.sin(np.radians(al))
+        prev = np.array([[1, 0, 0, a], [0, c, -s, 0], [0, s, c, 0], [0, 0, 0, 1.0]])
+    tool = pin.SE3(prev[:3, :3].copy(), prev[:3, 3].copy())
+    fid = model.addFrame(pin.Frame("tool", parent, 0, tool, pin.FrameType.OP_FRAME))
+    data = model.createData()
+
+    def fk(q: np.ndarray) -> np.ndarray:
+        pin.forwardKinematics(model, data, q)
+        return np.asarray(pin.updateFramePlacement(model, data, fid).homogeneous)
+
+    return fk
+
+
+def _cycle(fn: Callable[[Any], Any], items: np.ndarray) -> Callable[[], Any]:
+    """Each call handles the next item: the timing averages over many different inputs."""
+    it = itertools.cycle(items)
+    return lambda: fn(next(it))
+
+
+def rows(smoke: bool) -> list[Row]:
+    robot = puma560()
+    rng = np.random.default_rng(2026)
+    n_fk, n_ik, n_num = (200, 50, 10) if smoke else (100_000, 100_000, 1_000)
+    q_many = rng.uniform(robot.qlim[0], robot.qlim[1], (n_fk, 6))
+    q_one = q_many[0].copy()
+    X_ik = robot.fk_matrix(q_many[:n_ik])
+    X_num = X_ik[:n_num].copy()
+    rtb, pin = optional("roboticstoolbox"), optional("pinocchio")
+
+    fk_one: dict[str, Callable[[], Any]] = {}
+    fk_many: dict[str, Callable[[], Any]] = {}
+    num_batch: dict[str, Callable[[], Any]] = {}
+    num_one: dict[str, Callable[[], Any]] = {}
+    if rtb is not None:
+        P = _rtb_robot(rtb, robot.qlim)
+        ets = P.ets()
+        assert np.abs(ets.eval(q_one) - robot.fk_matrix(q_one)).max() < 1e-12  # same robot
+        fk_one["rtb DHRobot.fkine"] = lambda: P.fkine(q_one)
+        fk_one["rtb C++ ets.eval"] = lambda: ets.eval(q_one)
+        fk_many["rtb C++ ets.eval (batched)"] = lambda: ets.eval(q_many)
+        num_batch["rtb C++ ik_LM tol=1e-14"] = lambda: [ets.ik_LM(X, tol=1e-14) for X in X_num]
+        num_one["rtb C++ ik_LM tol=1e-14"] = _cycle(lambda X: ets.ik_LM(X, tol=1e-14), X_num)
+    if pin is not None:
+        pfk = _pinocchio_fk(pin)
+        assert np.abs(pfk(q_one) - robot.fk_matrix(q_one)).max() < 1e-12
+        fk_one["pinocchio (C++)"] = lambda: pfk(q_one)
+        fk_many["pinocchio loop"] = lambda: [pfk(q) for q in q_many]
+
+    return [
+        Row("FK (Puma 560, lecture table)", "fk, one configuration (SE3)",
+            lambda: robot.fk(q_one), fk_one, targets={"rtb DHRobot.fkine": 0.2},
+            abs_target_s=15e-6),
+        Row("FK (Puma 560, lecture table)", f"fk, {n_fk:,} configurations",
+            lambda: robot.fk(q_many), fk_many, targets={"rtb C++ ets.eval (batched)": 1.0},
+            unit="ms"),
+        Row("closed-form IK, all 8 branches", f"ik, {n_ik:,} poses",
+            lambda: robot.ik(X_ik), {}, abs_target_s=n_ik / 300_000, unit="ms"),
+        Row("closed-form IK, all 8 branches", "ik, one pose",
+            _cycle(robot.ik, X_ik[:1000]), {}, abs_target_s=50e-6),
+        Row("numeric IK (posekit tol=1e-9 m/rad, verified; q0 = 0)", f"ik_numeric, {n_num:,} targets batched",
+            lambda: robot.ik_numeric(X_num, tol=1e-9, rng=0), num_batch,
+            targets={"rtb C++ ik_LM tol=1e-14": 1.0}, unit="ms"),
+        Row("numeric IK (posekit tol=1e-9 m/rad, verified; q0 = 0)", "ik_numeric, one target (mean over targets)",
+            _cycle(lambda X: robot.ik_numeric(X, tol=1e-9, rng=0), X_num), num_one,
+            abs_target_s=0.5e-3),
+    ]  # fmt: skip
