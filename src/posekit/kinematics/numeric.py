@@ -40,6 +40,7 @@ __all__ = ["NumericIKResult", "ik_numeric"]
 _LAMBDA0 = 1e-6  # initial damping added to E (m^2, rad^2; the Puma's J^T J is ~0.01 .. 1)
 _LAMBDA_MAX = 1e6  # damping beyond this means a local minimum: restart
 _LAMBDA_MIN = 1e-12
+_CAPACITY, _K_MAX = 2048, 16  # parallel random starts per round (see _solve_batch)
 _W_E = 0.3  # weight of E = |e|^2 / 2 in the damping (measured: fewest steps on the Puma)
 
 
@@ -106,25 +107,80 @@ def _random_q(robot: DHRobot, rng: np.random.Generator, m: int) -> np.ndarray:
     return rng.uniform(robot._qlim_box[0], robot._qlim_box[1], size=(m, robot.n))
 
 
-class _State:
-    """Per-target arrays of the batched solver (flattened batch ``N``)."""
+def _attempt(
+    robot: DHRobot, T: np.ndarray, q: np.ndarray, tid: np.ndarray, tol: float, max_iter: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """At most ``max_iter`` LM steps for candidates ``q (M, n)`` aiming at targets ``tid``.
 
-    def __init__(self, robot: DHRobot, T: np.ndarray, q0: np.ndarray) -> None:
-        N = q0.shape[0]
-        self.q = np.clip(q0, robot.qlim[0], robot.qlim[1])
-        self.e, self.J, self.ep, self.er = _residual(robot, self.q, T)
-        self.lam = np.full(N, _LAMBDA0)
-        self.iters = np.zeros(N, dtype=np.int64)
-        self.attempt_iters = np.zeros(N, dtype=np.int64)
-        self.restarts = np.zeros(N, dtype=np.int64)
-        self.best_q, self.best_ep, self.best_er = self.q.copy(), self.ep.copy(), self.er.copy()
+    A candidate stops when it converges (then shifted by 2 pi into the limits; ``ok`` if that
+    is legal), when its damping blows up (a local minimum), or when a sibling candidate of the
+    same target has succeeded. Returns ``q``, ``ok (M,)``, squared error, steps taken.
+    """
+    q = q.copy()
+    e, J, ep, er = _residual(robot, q, T[:, :, tid])
+    lam = np.full(len(q), _LAMBDA0)
+    ok = np.zeros(len(q), dtype=bool)
+    steps = np.zeros(len(q), dtype=np.int64)
+    won = np.zeros(T.shape[-1], dtype=bool)  # per target: some candidate succeeded
+    idx = np.arange(len(q))
+    eye = np.eye(robot.n)
+    for it in range(max_iter + 1):
+        conv = (ep[idx] <= tol) & (er[idx] <= tol)
+        w = _wrap_into(q[idx[conv]], robot.qlim)
+        legal = np.all((w >= robot.qlim[0]) & (w <= robot.qlim[1]), axis=-1)
+        good = idx[conv][legal]
+        q[good], ok[good] = w[legal], True
+        won[tid[good]] = True
+        idx = idx[~conv & (lam[idx] <= _LAMBDA_MAX) & ~won[tid[idx]]]
+        if not idx.size or it == max_iter:
+            break
+        Jt = np.swapaxes(J[idx], -1, -2)
+        damp = lam[idx] + _W_E * 0.5 * np.sum(e[idx] ** 2, axis=-1)  # Sugihara: lambda + w E
+        A = Jt @ J[idx] + damp[:, None, None] * eye
+        q_new = q[idx] + np.linalg.solve(A, Jt @ e[idx, :, None])[..., 0]
+        e_n, J_n, ep_n, er_n = _residual(robot, q_new, T[:, :, tid[idx]])
+        better = np.sum(e_n * e_n, axis=-1) < np.sum(e[idx] ** 2, axis=-1)
+        acc = idx[better]
+        q[acc], e[acc], J[acc], ep[acc], er[acc] = (
+            q_new[better], e_n[better], J_n[better], ep_n[better], er_n[better]
+        )  # fmt: skip
+        lam[idx] = np.where(better, np.maximum(lam[idx] * 0.1, _LAMBDA_MIN), lam[idx] * 10.0)
+        steps[idx] += 1
+    return q, ok, ep * ep + er * er, steps
 
-    def keep_best(self, idx: np.ndarray) -> None:
-        """Remember the current attempt of ``idx`` where it beats the best so far."""
-        cur = self.ep[idx] ** 2 + self.er[idx] ** 2
-        best = self.best_ep[idx] ** 2 + self.best_er[idx] ** 2
-        i = idx[cur < best]
-        self.best_q[i], self.best_ep[i], self.best_er[i] = self.q[i], self.ep[i], self.er[i]
+
+def _solve_batch(
+    robot: DHRobot, T: np.ndarray, q0: np.ndarray, live: np.ndarray, tol: float,
+    max_iter: int, restarts: int, gen: np.random.Generator,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
+    """Attempts in rounds: q0 first, then random starts for the targets still unsolved.
+
+    A round gives each unsolved target ``k`` parallel random starts, ``k`` growing as
+    fewer targets remain (``_CAPACITY`` candidates per round, at most ``_K_MAX`` each), so the
+    last hard targets do not run step after step alone. Returns ``q``, steps, starts used.
+    """
+    N = q0.shape[0]
+    q_out, best = q0.copy(), np.full(N, np.inf)
+    steps, starts = np.zeros(N, dtype=np.int64), np.zeros(N, dtype=np.int64)
+    solved = ~live
+    tid, q = np.flatnonzero(live), q0[live]
+    while tid.size:
+        q, ok, err, n = _attempt(robot, T, q, tid, tol, max_iter)
+        np.add.at(steps, tid, n)
+        err = np.where(ok, -1.0, err)  # a success beats any failure
+        order = np.lexsort((err, tid))
+        t_first, i_first = np.unique(tid[order], return_index=True)
+        pick = order[i_first]
+        better = err[pick] < best[t_first]
+        q_out[t_first[better]], best[t_first[better]] = q[pick[better]], err[pick[better]]
+        solved[t_first[ok[pick]]] = True
+        left = t_first[~solved[t_first] & (starts[t_first] < restarts)]
+        k = np.clip(_CAPACITY // max(left.size, 1), 1, _K_MAX)
+        k = np.minimum(k, restarts - starts[left])
+        starts[left] += k
+        tid = np.repeat(left, k)
+        q = _random_q(robot, gen, tid.size)
+    return q_out, steps, starts
 
 
 def ik_numeric(
@@ -170,14 +226,7 @@ def ik_numeric(
     q_start = np.where(finite[:, None], q_start, 0.0)
     gen = np.random.default_rng(rng)
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-        st = _State(robot, T, q_start)
-        active = np.flatnonzero(finite & ~((st.ep <= tol) & (st.er <= tol)))
-        budget = max_iter * (restarts + 1)
-        while active.size:
-            active = _step(robot, T, st, active, tol, max_iter, restarts, budget, gen)
-        solved = finite & (st.ep <= tol) & (st.er <= tol)
-        st.keep_best(np.flatnonzero(~solved))
-        q = np.where(solved[:, None], st.q, st.best_q)
+        q, steps, starts = _solve_batch(robot, T, q_start, finite, tol, max_iter, restarts, gen)
         q = np.clip(_wrap_into(q, robot.qlim), robot.qlim[0], robot.qlim[1])
         _, _, ep, er = _residual(robot, q, T)  # verify what is returned
     success = finite & (ep <= tol) & (er <= tol)
@@ -186,8 +235,8 @@ def ik_numeric(
     return NumericIKResult(
         q=(q + nan[:, None]).reshape((*shape, robot.n)),
         success=success.reshape(shape),
-        iterations=st.iters.reshape(shape),
-        restarts=st.restarts.reshape(shape),
+        iterations=steps.reshape(shape),
+        restarts=starts.reshape(shape),
         pos_error=(ep + nan).reshape(shape),
         rot_error=(er + nan).reshape(shape),
         reason=reason.astype("<U13").reshape(shape),
@@ -228,54 +277,3 @@ def _one(
         pos_error=np.array(ep), rot_error=np.array(er), reason=np.array(reason, dtype="<U13"),
         tol=float(tol),
     )  # fmt: skip
-
-
-def _step(
-    robot: DHRobot,
-    T: np.ndarray,
-    st: _State,
-    idx: np.ndarray,
-    tol: float,
-    max_iter: int,
-    restarts: int,
-    budget: int,
-    gen: np.random.Generator,
-) -> np.ndarray:
-    """One LM step for the targets ``idx``; returns the indices still active."""
-    J, e, lam = st.J[idx], st.e[idx], st.lam[idx]
-    Jt = np.swapaxes(J, -1, -2)
-    damp = lam + _W_E * 0.5 * np.sum(e * e, axis=-1)  # Sugihara (2011): lambda + w E
-    A = Jt @ J + damp[:, None, None] * np.eye(robot.n)
-    dq = np.linalg.solve(A, (Jt @ e[:, :, None]))[..., 0]
-    q_new = st.q[idx] + dq
-    e_new, J_new, ep_new, er_new = _residual(robot, q_new, T[:, :, idx])
-    better = np.sum(e_new * e_new, axis=-1) < np.sum(e * e, axis=-1)
-    acc = idx[better]
-    st.q[acc], st.e[acc], st.J[acc] = q_new[better], e_new[better], J_new[better]
-    st.ep[acc], st.er[acc] = ep_new[better], er_new[better]
-    st.lam[idx] = np.where(better, np.maximum(lam * 0.1, _LAMBDA_MIN), lam * 10.0)
-    st.iters[idx] += 1
-    st.attempt_iters[idx] += 1
-    done = (st.ep[idx] <= tol) & (st.er[idx] <= tol)
-    w = _wrap_into(st.q[idx], robot.qlim)
-    legal = np.all((w >= robot.qlim[0]) & (w <= robot.qlim[1]), axis=-1)
-    st.q[idx[done & legal]] = w[done & legal]
-    st.attempt_iters[idx[done & ~legal]] = max_iter  # a solution, but outside the limits
-    done &= legal
-    stuck = ~done & ((st.attempt_iters[idx] >= max_iter) | (st.lam[idx] > _LAMBDA_MAX))
-    retry = idx[stuck & (st.restarts[idx] < restarts) & (st.iters[idx] < budget)]
-    if retry.size:
-        st.keep_best(retry)
-        q_r = _random_q(robot, gen, retry.size)
-        e_r, J_r, ep_r, er_r = _residual(robot, q_r, T[:, :, retry])
-        st.q[retry], st.e[retry], st.J[retry], st.ep[retry], st.er[retry] = (
-            q_r,
-            e_r,
-            J_r,
-            ep_r,
-            er_r,
-        )
-        st.lam[retry], st.attempt_iters[retry] = _LAMBDA0, 0
-        st.restarts[retry] += 1
-    keep = ~done & (~stuck | np.isin(idx, retry)) & (st.iters[idx] < budget)
-    return idx[keep]
