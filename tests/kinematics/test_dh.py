@@ -159,3 +159,13 @@ def test_within_limits(robot):
     q[2, 1] = np.radians(45)
     np.testing.assert_array_equal(robot.within_limits(q), [True, False, True])
     assert not robot.within_limits(np.full(6, np.nan))
+
+
+def test_from_table_as_printed(robot, q_random):
+    rows = [(-90, 0, 0, (-160, 160)), (0, 0.43, 0.15, (-225, 45)), (90, 0, 0, (-45, 225)),
+            (-90, 0, 0.43, (-110, 170)), (90, 0, 0, (-100, 100)), (0, 0, 0.06, (-266, 266))]  # fmt: skip
+    r = DHRobot.from_table(rows, degrees=True, name="lecture")
+    np.testing.assert_allclose(r.qlim, robot.qlim)
+    np.testing.assert_allclose(r.fk_matrix(q_random[:10]), robot.fk_matrix(q_random[:10]))
+    with pytest.raises(ValueError, match="expected a row"):
+        DHRobot.from_table([(0, 1)])

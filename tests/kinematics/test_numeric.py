@@ -114,3 +114,12 @@ def test_closed_form_and_numeric_agree_on_reachability():
     cf = robot.ik(X)
     near, found = cf.nearest(res.q)
     assert found and np.allclose(near, res.q, atol=1e-8)
+
+
+def test_frame_labels_checked(robot):
+    from posekit.errors import FrameError
+
+    X = robot.fk(robot.qd)
+    assert robot.ik_numeric(X, rng=0).success
+    with pytest.raises(FrameError):
+        robot.ik_numeric(X.with_frames("S0", "S3"))

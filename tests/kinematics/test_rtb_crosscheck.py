@@ -31,7 +31,9 @@ def test_fk_matches_rtb(robot, rtb_puma, q_random):
     ets = rtb_puma.ets()
     batch = np.stack([ets.eval(qi) for qi in q])
     assert np.abs(ours - batch).max() < 1e-14
-    np.testing.assert_allclose(robot.fk(robot.qd).as_matrix(), rtb_puma.fkine(robot.qd).A, atol=1e-15)
+    np.testing.assert_allclose(
+        robot.fk(robot.qd).as_matrix(), rtb_puma.fkine(robot.qd).A, atol=1e-15
+    )
 
 
 def test_jacobian_matches_rtb_jacob0(robot, rtb_puma, q_random):

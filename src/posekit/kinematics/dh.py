@@ -157,6 +157,23 @@ class DHRobot:
         self._off = self.offset.tolist()
         self._lo, self._hi = self.qlim[0].tolist(), self.qlim[1].tolist()
 
+    @classmethod
+    def from_table(
+        cls, rows: Sequence[Sequence[Any]], *, degrees: bool = False, **kwargs: Any
+    ) -> DHRobot:
+        """A chain from table rows ``(alpha, a, d)`` or ``(alpha, a, d, (low, high))``.
+
+        ``degrees=True`` reads angles (alpha, limits) as printed in the lecture's table;
+        ``kwargs`` go to the constructor (``name``, ``base``, ``tool``).
+        """
+        links = []
+        for row in rows:
+            if len(row) not in (3, 4):
+                raise ValueError(f"expected a row (alpha, a, d[, (low, high)]), got {row!r}")
+            qlim = tuple(row[3]) if len(row) == 4 and row[3] is not None else None
+            links.append(DHLink(row[0], row[1], row[2], qlim=qlim, degrees=degrees))
+        return cls(links, **kwargs)
+
     def __repr__(self) -> str:
         return f"DHRobot(name={self.name!r}, n={self.n})"
 

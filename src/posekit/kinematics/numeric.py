@@ -28,6 +28,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from posekit._array import as_array
+from posekit.errors import FrameError
 from posekit.groups import SE3
 from posekit.kinematics._numeric_one import _residual as _residual_one
 from posekit.kinematics._numeric_one import solve_one
@@ -73,6 +74,8 @@ class NumericIKResult:
 
 def _target(robot: DHRobot, X: Any) -> np.ndarray:
     if isinstance(X, SE3):
+        if X.frames is not None and tuple(X.frames) != robot._frames:
+            raise FrameError(f"expected a target labelled {robot._frames}, got {X.frames}")
         return X.as_matrix()
     return as_array(X, (4, 4), "target poses X")
 
