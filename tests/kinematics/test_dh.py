@@ -169,3 +169,11 @@ def test_from_table_as_printed(robot, q_random):
     np.testing.assert_allclose(r.fk_matrix(q_random[:10]), robot.fk_matrix(q_random[:10]))
     with pytest.raises(ValueError, match="expected a row"):
         DHRobot.from_table([(0, 1)])
+
+
+def test_inf_gives_nan_not_warnings(robot):
+    q = np.array([np.inf, 0, 0, 0, 0, 0])
+    assert np.isnan(robot.fk_matrix(q)[:3]).any()
+    assert np.isnan(robot.fk_matrix(q[None])[0, :3]).any()
+    assert np.isnan(robot.jacobian(q)).any()
+    assert len(robot.fk_all(q[None])) == 6

@@ -215,3 +215,12 @@ def test_property_every_branch_reproduces_pose(u):
     assert res.valid.all() and not np.isnan(res.q).any()
     assert fk_error(robot, res.q, X).max() <= 1e-12
     assert res.within_limits.any()
+
+
+def test_inf_pose_is_not_finite(robot):
+    X = np.eye(4)
+    X[0, 0] = np.inf
+    one, batch = robot.ik(X), robot.ik(X[None])
+    assert one.reason == "not_finite" and batch.reason[0] == "not_finite"
+    assert not one.valid.any() and np.isnan(one.q).all()
+    assert robot.ik_numeric(X).reason == "not_finite"

@@ -265,8 +265,12 @@ class DHRobot:
         """Tool pose as plain ``(..., 4, 4)`` matrices (the array kernel behind :meth:`fk`)."""
         q = self._q(q)
         if q.ndim == 1:
-            return self._fk_one(q)
-        return self._pack(self._apply_tool(self._chain(q)[0]))
+            try:
+                return self._fk_one(q)
+            except ValueError:  # math.cos(inf): fall through to numpy (NaN out)
+                pass
+        with np.errstate(invalid="ignore"):
+            return self._pack(self._apply_tool(self._chain(q)[0]))
 
     # ------------------------------------------------------------------ public
     def fk(self, q: Any) -> SE3:
@@ -285,7 +289,8 @@ class DHRobot:
         applied (it is :meth:`fk`'s last step).
         """
         q = self._q(q)
-        frames = self._chain(q, keep=True)[1:]
+        with np.errstate(invalid="ignore"):
+            frames = self._chain(q, keep=True)[1:]
         ref = self._frames[0]
         return [
             SE3._unchecked(self._pack(F), frames=(ref, f"S{i + 1}")) for i, F in enumerate(frames)
@@ -298,7 +303,9 @@ class DHRobot:
         roboticstoolbox's ``jacob0``): column ``i`` is ``[z_(i-1) x (p_T - p_(i-1)); z_(i-1)]``.
         """
         q = self._q(q)
-        return np.moveaxis(self._jacobian_cf(self._chain(q, keep=True))[0], (0, 1), (-2, -1))
+        with np.errstate(invalid="ignore"):
+            J = self._jacobian_cf(self._chain(q, keep=True))[0]
+        return np.moveaxis(J, (0, 1), (-2, -1))
 
     def _jacobian_cf(
         self, frames: list[tuple[np.ndarray, ...]]

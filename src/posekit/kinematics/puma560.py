@@ -189,13 +189,13 @@ class Puma560(DHRobot):
         """
         T = self._target(X)
         ref = None if q_ref is None else as_array(q_ref, (6,), "q_ref")
-        if T.ndim == 2 and (ref is None or ref.ndim == 1):
+        if T.ndim == 2 and (ref is None or ref.ndim == 1) and np.isfinite(T).all():
             return self._ik_one(T, ref)
         with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
             arm = self._arm(T)
             wrist, s5 = self._wrist(T, arm, ref)
-        reachable = arm["reachable"]
-        q, within = self._assemble([arm["th1"], arm["th2"], arm["th3"], *wrist], reachable, ref)
+            reachable = arm["reachable"]
+            q, within = self._assemble([arm["th1"], arm["th2"], arm["th3"], *wrist], reachable, ref)
         valid = np.broadcast_to(reachable[..., None], within.shape)
         reason = np.full(reachable.shape, "", dtype="<U24")
         reason[reachable & ~np.any(within, axis=-1)] = "no_branch_within_limits"
