@@ -13,8 +13,16 @@ from typing import Any
 import numpy as np
 
 from posekit._array import as_array
-from posekit.groups._base import Frames, MatrixGroup, check_frames, compose_frames, same_frames
-from posekit.ops import quat, so3
+from posekit.groups._base import (
+    Frames,
+    MatrixGroup,
+    check_frames,
+    compose_frames,
+    map_frame,
+    same_frames,
+)
+from posekit.groups.points import _Located
+from posekit.ops import euler, quat, so3
 
 __all__ = ["SO3"]
 
@@ -22,6 +30,14 @@ __all__ = ["SO3"]
 def _angle(angle: Any, degrees: bool, name: str = "angle") -> np.ndarray:
     a = as_array(angle, (), name)
     return np.deg2rad(a) if degrees else a
+
+
+def _not_a_rotation(err: float, det: float, atol: float, where: str) -> ValueError:
+    return ValueError(
+        f"expected a rotation matrix (orthonormal, det +1, |RᵀR − I| ≤ {atol:g}){where}, "
+        f"got |RᵀR − I| = {err:.3g}, det = {det:.6g}; "
+        "SO3.nearest(M) projects any matrix onto the closest rotation"
+    )
 
 
 class SO3(MatrixGroup):
@@ -54,17 +70,19 @@ class SO3(MatrixGroup):
         entries propagate as NaN rotations.
         """
         R = np.array(as_array(matrix, (3, 3), "rotation matrices"), dtype=np.float64, copy=True)
+        if R.ndim == 2:  # one matrix: the same checks in Python floats (5x faster)
+            e, d = so3.orthonormality_error_and_det_one(R.tolist())
+            if e > atol or d <= 0:  # NaN compares False: NaN rotations pass through
+                raise _not_a_rotation(e, d, atol, "")
+            return cls._unchecked(so3.project(R) if e > 1e-14 else R, check_frames(frames))
         err = so3.orthonormality_error(R)
-        with np.errstate(invalid="ignore"):
+        with np.errstate(invalid="ignore", over="ignore"):
             det = np.linalg.det(R)
             bad = (err > atol) | (det <= 0)
         if np.any(bad):
-            i = np.unravel_index(np.argmax(bad), bad.shape) if bad.ndim else ()
-            where = f" at index {tuple(int(k) for k in i)}" if bad.ndim else ""
-            raise ValueError(
-                f"expected a rotation matrix (orthonormal, det +1, |RᵀR − I| ≤ {atol:g}){where}, "
-                f"got |RᵀR − I| = {float(err[i]):.3g}, det = {float(det[i]):.6g}; "
-                "SO3.nearest(M) projects any matrix onto the closest rotation"
+            i = np.unravel_index(np.argmax(bad), bad.shape)
+            raise _not_a_rotation(
+                float(err[i]), float(det[i]), atol, f" at index {tuple(int(k) for k in i)}"
             )
         with np.errstate(invalid="ignore"):
             drifted = err > 1e-14
@@ -83,10 +101,13 @@ class SO3(MatrixGroup):
     def from_quat(cls, q: Any, *, frames: Frames | None = None) -> SO3:
         """From quaternions ``(..., 4)`` scalar first ``(w, x, y, z)``; normalised; zero refused."""
         q = as_array(q, (4,), "quaternions (w, x, y, z)")
-        norm = np.linalg.norm(q, axis=-1)
-        if np.any(norm == 0):
+        big = np.max(np.abs(q), axis=-1, keepdims=True)
+        if np.any(big == 0):
             raise ValueError("expected non-zero quaternions (w, x, y, z), got a zero quaternion")
-        return cls._unchecked(quat.matrix_from_quat(q / norm[..., None]), check_frames(frames))
+        with np.errstate(invalid="ignore"):  # scaled first: no overflow or underflow in the norm
+            q = q / big
+            q = q / np.linalg.norm(q, axis=-1, keepdims=True)
+        return cls._unchecked(quat.matrix_from_quat(q), check_frames(frames))
 
     @classmethod
     def from_xyzw(cls, q: Any, *, frames: Frames | None = None) -> SO3:
@@ -115,6 +136,72 @@ class SO3(MatrixGroup):
             raise ValueError("expected a non-zero rotation axis, got (0, 0, 0)")
         v = n / norm[..., None] * _angle(angle, degrees)[..., None]
         return cls._unchecked(so3.matrix_from_rotvec(v), check_frames(frames))
+
+    @classmethod
+    def from_euler(
+        cls,
+        angles: Any,
+        seq: str,
+        *,
+        convention: str | None = None,
+        degrees: bool = False,
+        frames: Frames | None = None,
+    ) -> SO3:
+        """From Euler angles ``(..., 3)`` in one of the 24 conventions.
+
+        ``seq`` as the lecture writes it (``"zy'x''"``, ``"zx'z''"``: primes = rotated axes =
+        intrinsic) or unprimed (``"xyz"``) with ``convention="intrinsic"|"extrinsic"`` (no
+        default; letter case is refused — scipy and MuJoCo read it in opposite ways).
+        Angles belong to the letters in the order written. See ``docs/conventions.md``.
+        """
+        R = euler.matrix_from_euler(angles, seq, convention=convention, degrees=degrees)
+        return cls._unchecked(R, check_frames(frames))
+
+    def as_euler(
+        self,
+        seq: str,
+        *,
+        convention: str | None = None,
+        degrees: bool = False,
+        previous: Any = None,
+    ) -> np.ndarray:
+        """Euler angles ``(..., 3)``; they reproduce the matrix to ~1e-15, at gimbal lock too.
+
+        At lock (:meth:`gimbal_lock` true) the third angle is 0 and the first carries the
+        rotation about the locked axis. ``previous (..., 3)`` keeps a trajectory continuous:
+        nearest branch, free angle from ``previous``, unwrapped (may leave ``[-π, π]``).
+        """
+        return euler.euler_from_matrix(
+            self._m, seq, convention=convention, degrees=degrees, previous=previous
+        )
+
+    def gimbal_lock(
+        self, seq: str, *, convention: str | None = None, tol: float | None = None
+    ) -> np.ndarray:
+        """``(...)`` bool: where ``seq`` is at gimbal lock (``|cos β|`` or ``|sin β|`` ≤ ``tol``).
+
+        The default ``tol`` marks exactly where :meth:`as_euler` applies its free-angle rule;
+        pass a larger one (e.g. ``1e-6``) to flag rotations merely near lock.
+        """
+        t = euler.GIMBAL_LOCK_TOL if tol is None else tol
+        return euler.gimbal_lock_mask(self._m, seq, convention=convention, tol=t)
+
+    @classmethod
+    def from_ypr(
+        cls, yaw: Any, pitch: Any, roll: Any, *, degrees: bool = False, frames: Frames | None = None
+    ) -> SO3:
+        """Yaw-pitch-roll = the lecture's ``zy'x''``: ``R(z, ψ) R(y, θ) R(x, φ)``; broadcasting."""
+        angles = np.stack(
+            np.broadcast_arrays(
+                *(as_array(a, (), n) for a, n in ((yaw, "yaw"), (pitch, "pitch"), (roll, "roll")))
+            ),
+            axis=-1,
+        )
+        return cls.from_euler(angles, "zy'x''", degrees=degrees, frames=frames)
+
+    def as_ypr(self, *, degrees: bool = False, previous: Any = None) -> np.ndarray:
+        """``(..., 3)`` yaw, pitch, roll (``zy'x''``), pitch in ``[-π/2, π/2]``."""
+        return self.as_euler("zy'x''", degrees=degrees, previous=previous)
 
     @classmethod
     def _elementary(cls, axis: int, angle: Any, degrees: bool, frames: Frames | None) -> SO3:
@@ -204,18 +291,26 @@ class SO3(MatrixGroup):
 
     def __matmul__(self, other: Any) -> Any:
         if type(other) is SO3:
-            frames = (
-                None
-                if self._frames is None and other._frames is None
-                else compose_frames(self._frames, other._frames)
-            )
+            f_AB, f_BC = self._frames, other._frames
+            if f_AB is None or f_BC is None:
+                frames = None  # an unlabelled operand: labels dropped, never invented
+            elif f_AB[1] == f_BC[0]:
+                frames = (f_AB[0], f_BC[1])
+            else:
+                frames = compose_frames(f_AB, f_BC)  # raises FrameError with the fix
             return SO3._unchecked(np.matmul(self._m, other._m), frames)
         if isinstance(other, MatrixGroup):
             return NotImplemented
         return self.apply(other)
 
-    def apply(self, points: Any) -> np.ndarray:
-        """Rotate ``(..., 3)`` points/vectors: ``p_A = R_AB p_B`` (broadcasting)."""
+    def apply(self, points: Any) -> Any:
+        """Rotate ``(..., 3)`` points or vectors: ``p_A = R_AB p_B`` (broadcasting).
+
+        :class:`Points` / :class:`Vectors` are checked to be expressed in B and come back in A.
+        """
+        if isinstance(points, _Located):
+            frame = map_frame(self._frames, points)
+            return type(points)._wrap(so3.apply(self._m, points._xyz), frame)
         p = as_array(points, (3,), "points")
         return np.matmul(self._m, p[..., None])[..., 0]
 
