@@ -1,0 +1,282 @@
+"""Numeric inverse kinematics for any DH chain: damped Newton (Levenberg-Marquardt), batched.
+
+The lecture ("Rückwärtskinematik Puma 560 (2)") proposes Newton's method on
+``f(theta) - T = 0``. Here the residual is the 6-vector ``e = [p_T - p(q); log(R_T R(q)^T)]``
+(metres, radians; both in the base frame) and each step solves
+``(J^T J + lambda I) dq = J^T e`` with the geometric Jacobian ``J`` (Levenberg 1944,
+Marquardt 1963); ``lambda`` shrinks after a successful step and grows after a failed one,
+element by element, so singular starts such as ``q0 = 0`` on the Puma (theta5 = 0) are safe.
+Joint limits: the steps themselves are unconstrained (clipping to the limit box creates
+spurious local minima on its faces: measured 99.89 % instead of 99.99 % success on the Puma);
+a converged solution is shifted by multiples of 2 pi into the limits and accepted only if it
+then lies inside them. An attempt that has not converged after ``max_iter`` steps, whose
+damping blew up (a local minimum), or whose solution lies outside the limits restarts from a
+uniformly random configuration within the limits, at most ``restarts`` times. Damping is
+``lambda + 0.3 E`` with ``E = |e|^2 / 2`` (after Sugihara 2011), ``lambda`` adapted per element.
+
+**Success is verified**: ``success`` is true only where the forward kinematics of the
+returned ``q`` is within ``tol`` of the target in metres (position) and in radians (rotation
+angle). Nothing loops without bound: at most ``max_iter * (restarts + 1)`` steps per target.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from posekit._array import as_array
+from posekit.errors import FrameError
+from posekit.groups import SE3
+from posekit.kinematics._numeric_one import _residual as _residual_one
+from posekit.kinematics._numeric_one import solve_one
+
+if TYPE_CHECKING:
+    from posekit.kinematics.dh import DHRobot
+
+__all__ = ["NumericIKResult", "ik_numeric"]
+
+_LAMBDA0 = 1e-6  # initial damping added to E (m^2, rad^2; the Puma's J^T J is ~0.01 .. 1)
+_LAMBDA_MAX = 1e6  # damping beyond this means a local minimum: restart
+_LAMBDA_MIN = 1e-12
+_CAPACITY, _K_MAX = 2048, 16  # parallel random starts per round (see _solve_batch)
+_W_E = 0.3  # weight of E = |e|^2 / 2 in the damping (measured: fewest steps on the Puma)
+
+
+@dataclass(frozen=True)
+class NumericIKResult:
+    """Numeric IK outcome for targets of batch shape ``(...)``.
+
+    Attributes
+    ----------
+    q : (..., n) the solution, within the joint limits; on failure the best attempt, clipped
+        into the limits (its errors are those of the clipped configuration).
+    success : (...) FK of ``q`` is within ``tol`` of the target in m and rad.
+    iterations : (...) Newton/LM steps taken, restarts included.
+    restarts : (...) random restarts used.
+    pos_error : (...) m, ``|p_T - p(q)|``; rot_error : (...) rad, angle of ``R_T R(q)^T``.
+    reason : (...) str: ``""`` on success, ``"not_converged"`` (steps and restarts used up:
+        unreachable, or outside the limits), ``"not_finite"`` (NaN in the target or q0).
+    tol : float used.
+    """
+
+    q: np.ndarray
+    success: np.ndarray
+    iterations: np.ndarray
+    restarts: np.ndarray
+    pos_error: np.ndarray
+    rot_error: np.ndarray
+    reason: np.ndarray
+    tol: float
+
+
+def _target(robot: DHRobot, X: Any) -> np.ndarray:
+    if isinstance(X, SE3):
+        if X.frames is not None and tuple(X.frames) != robot._frames:
+            raise FrameError(f"expected a target labelled {robot._frames}, got {X.frames}")
+        return X.as_matrix()
+    return as_array(X, (4, 4), "target poses X")
+
+
+def _residual(
+    robot: DHRobot, q: np.ndarray, Tc: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Residual ``e (M, 6)``, Jacobian ``(M, 6, n)``, position and angle errors ``(M,)``.
+
+    ``q (M, n)``; ``Tc (4, 3, M)``: the target's columns ``n, o, a, p``. The rotation part is
+    ``log(R_T R^T)`` from ``sin(theta) u = 1/2 sum_k r_k x t_k`` and ``cos(theta) =
+    (sum_k r_k . t_k - 1) / 2`` over the columns ``r_k`` of ``R`` and ``t_k`` of ``R_T``.
+    """
+    J, (x, y, z, p) = robot._jacobian_cf(robot._chain(q, keep=True))
+    e_p = Tc[3] - p
+    v = np.cross(x, Tc[0], axis=0) + np.cross(y, Tc[1], axis=0) + np.cross(z, Tc[2], axis=0)
+    tr = np.sum(x * Tc[0] + y * Tc[1] + z * Tc[2], axis=0)
+    s = 0.5 * np.sqrt(np.sum(v * v, axis=0))
+    angle = np.arctan2(s, 0.5 * (tr - 1.0))
+    k = np.where(s > 1e-300, angle / np.where(s > 1e-300, s, 1.0), 1.0)
+    e = np.concatenate([e_p, 0.5 * k * v], axis=0).T
+    return e, np.moveaxis(J, -1, 0), np.sqrt(np.sum(e_p * e_p, axis=0)), angle
+
+
+def _wrap_into(q: np.ndarray, qlim: np.ndarray) -> np.ndarray:
+    """Shift each angle by a multiple of 2 pi to its smallest value >= the low limit."""
+    lo = np.where(np.isfinite(qlim[0]), qlim[0], -np.pi)
+    return q - 2 * np.pi * np.floor((q - lo) / (2 * np.pi))
+
+
+def _random_q(robot: DHRobot, rng: np.random.Generator, m: int) -> np.ndarray:
+    return rng.uniform(robot._qlim_box[0], robot._qlim_box[1], size=(m, robot.n))
+
+
+def _attempt(
+    robot: DHRobot, T: np.ndarray, q: np.ndarray, tid: np.ndarray, tol: float, max_iter: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """At most ``max_iter`` LM steps for candidates ``q (M, n)`` aiming at targets ``tid``.
+
+    A candidate stops when it converges (then shifted by 2 pi into the limits; ``ok`` if that
+    is legal), when its damping blows up (a local minimum), or when a sibling candidate of the
+    same target has succeeded. Returns ``q``, ``ok (M,)``, squared error, steps taken.
+    """
+    q = q.copy()
+    e, J, ep, er = _residual(robot, q, T[:, :, tid])
+    lam = np.full(len(q), _LAMBDA0)
+    ok = np.zeros(len(q), dtype=bool)
+    steps = np.zeros(len(q), dtype=np.int64)
+    won = np.zeros(T.shape[-1], dtype=bool)  # per target: some candidate succeeded
+    idx = np.arange(len(q))
+    eye = np.eye(robot.n)
+    for it in range(max_iter + 1):
+        conv = (ep[idx] <= tol) & (er[idx] <= tol)
+        w = _wrap_into(q[idx[conv]], robot.qlim)
+        legal = np.all((w >= robot.qlim[0]) & (w <= robot.qlim[1]), axis=-1)
+        good = idx[conv][legal]
+        q[good], ok[good] = w[legal], True
+        won[tid[good]] = True
+        idx = idx[~conv & (lam[idx] <= _LAMBDA_MAX) & ~won[tid[idx]]]
+        if not idx.size or it == max_iter:
+            break
+        Jt = np.swapaxes(J[idx], -1, -2)
+        damp = lam[idx] + _W_E * 0.5 * np.sum(e[idx] ** 2, axis=-1)  # Sugihara: lambda + w E
+        A = Jt @ J[idx] + damp[:, None, None] * eye
+        q_new = q[idx] + np.linalg.solve(A, Jt @ e[idx, :, None])[..., 0]
+        e_n, J_n, ep_n, er_n = _residual(robot, q_new, T[:, :, tid[idx]])
+        better = np.sum(e_n * e_n, axis=-1) < np.sum(e[idx] ** 2, axis=-1)
+        acc = idx[better]
+        q[acc], e[acc], J[acc], ep[acc], er[acc] = (
+            q_new[better], e_n[better], J_n[better], ep_n[better], er_n[better]
+        )  # fmt: skip
+        lam[idx] = np.where(better, np.maximum(lam[idx] * 0.1, _LAMBDA_MIN), lam[idx] * 10.0)
+        steps[idx] += 1
+    return q, ok, ep * ep + er * er, steps
+
+
+def _solve_batch(
+    robot: DHRobot, T: np.ndarray, q0: np.ndarray, live: np.ndarray, tol: float,
+    max_iter: int, restarts: int, gen: np.random.Generator,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
+    """Attempts in rounds: q0 first, then random starts for the targets still unsolved.
+
+    A round gives each unsolved target ``k`` parallel random starts, ``k`` growing as
+    fewer targets remain (``_CAPACITY`` candidates per round, at most ``_K_MAX`` each), so the
+    last hard targets do not run step after step alone. Returns ``q``, steps, starts used.
+    """
+    N = q0.shape[0]
+    q_out, best = q0.copy(), np.full(N, np.inf)
+    steps, starts = np.zeros(N, dtype=np.int64), np.zeros(N, dtype=np.int64)
+    solved = ~live
+    tid, q = np.flatnonzero(live), q0[live]
+    while tid.size:
+        q, ok, err, n = _attempt(robot, T, q, tid, tol, max_iter)
+        np.add.at(steps, tid, n)
+        err = np.where(ok, -1.0, err)  # a success beats any failure
+        order = np.lexsort((err, tid))
+        t_first, i_first = np.unique(tid[order], return_index=True)
+        pick = order[i_first]
+        better = err[pick] < best[t_first]
+        q_out[t_first[better]], best[t_first[better]] = q[pick[better]], err[pick[better]]
+        solved[t_first[ok[pick]]] = True
+        left = t_first[~solved[t_first] & (starts[t_first] < restarts)]
+        k = np.clip(_CAPACITY // max(left.size, 1), 1, _K_MAX)
+        k = np.minimum(k, restarts - starts[left])
+        starts[left] += k
+        tid = np.repeat(left, k)
+        q = _random_q(robot, gen, tid.size)
+    return q_out, steps, starts
+
+
+def ik_numeric(
+    robot: DHRobot,
+    X: Any,
+    *,
+    q0: Any = None,
+    tol: float = 1e-10,
+    max_iter: int = 30,
+    restarts: int = 50,
+    rng: Any = None,
+) -> NumericIKResult:
+    """Solve ``fk(q) = X`` numerically for any :class:`DHRobot`, batched over targets.
+
+    Parameters
+    ----------
+    robot : DHRobot
+    X : SE3 or array_like (..., 4, 4)
+        Target tool poses in the robot's reference frame.
+    q0 : array_like (..., n), optional
+        Start configuration(s), broadcast against the targets; default zeros.
+    tol : float
+        Success threshold, metres for position and radians for the rotation angle.
+    max_iter : int
+        Steps per attempt; restarts : int, random restarts per target after the first attempt.
+    rng : numpy Generator, int or None
+        Source of the restart configurations (``np.random.default_rng(rng)``).
+
+    Returns
+    -------
+    NumericIKResult
+    """
+    T = _target(robot, X)
+    q_start = np.zeros(robot.n) if q0 is None else robot._q(q0)
+    if T.ndim == 2 and q_start.ndim == 1:
+        return _one(robot, T, q_start, tol, max_iter, restarts, rng)
+    shape = np.broadcast_shapes(T.shape[:-2], q_start.shape[:-1])
+    T = np.broadcast_to(T, (*shape, 4, 4)).reshape(-1, 4, 4)
+    q_start = np.broadcast_to(q_start, (*shape, robot.n)).reshape(-1, robot.n)
+    finite = np.all(np.isfinite(T), axis=(-2, -1)) & np.all(np.isfinite(q_start), axis=-1)
+    T = np.where(finite[:, None, None], T, np.eye(4))
+    T = np.ascontiguousarray(np.moveaxis(T[:, :3, :], 0, -1).transpose(1, 0, 2))  # (4, 3, N)
+    q_start = np.where(finite[:, None], q_start, 0.0)
+    gen = np.random.default_rng(rng)
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+        q, steps, starts = _solve_batch(robot, T, q_start, finite, tol, max_iter, restarts, gen)
+        q = np.clip(_wrap_into(q, robot.qlim), robot.qlim[0], robot.qlim[1])
+        _, _, ep, er = _residual(robot, q, T)  # verify what is returned
+    success = finite & (ep <= tol) & (er <= tol)
+    reason = np.where(success, "", np.where(finite, "not_converged", "not_finite"))
+    nan = np.where(finite, 0.0, np.nan)
+    return NumericIKResult(
+        q=(q + nan[:, None]).reshape((*shape, robot.n)),
+        success=success.reshape(shape),
+        iterations=steps.reshape(shape),
+        restarts=starts.reshape(shape),
+        pos_error=(ep + nan).reshape(shape),
+        rot_error=(er + nan).reshape(shape),
+        reason=reason.astype("<U13").reshape(shape),
+        tol=float(tol),
+    )
+
+
+def _one(
+    robot: DHRobot, T: np.ndarray, q0: np.ndarray, tol: float, max_iter: int, restarts: int,
+    rng: Any,
+) -> NumericIKResult:  # fmt: skip
+    """One target through the plain-float solver (same algorithm, ~10x less overhead)."""
+    Tc = [tuple(c) for c in T[:3, :].T.tolist()]
+    finite = all(math.isfinite(v) for c in Tc for v in c) and all(math.isfinite(v) for v in q0)
+    q, it, rs = [math.nan] * robot.n, 0, 0
+    ep = er = math.nan
+    if finite:
+        with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+            q, _, it, rs = solve_one(
+                robot,
+                Tc,
+                q0.tolist(),
+                tol,
+                max_iter,
+                restarts,
+                rng,
+                _LAMBDA0,
+                _LAMBDA_MIN,
+                _LAMBDA_MAX,
+                _W_E,
+            )
+        q = [min(max(v, lo), hi) for v, lo, hi in zip(q, robot._lo, robot._hi, strict=True)]
+        _, _, ep, er = _residual_one(robot, q, Tc)  # verify what is returned
+    ok = ep <= tol and er <= tol
+    reason = "" if ok else "not_converged" if finite else "not_finite"
+    return NumericIKResult(
+        q=np.array(q), success=np.array(ok), iterations=np.array(it), restarts=np.array(rs),
+        pos_error=np.array(ep), rot_error=np.array(er), reason=np.array(reason, dtype="<U13"),
+        tol=float(tol),
+    )  # fmt: skip
