@@ -1,0 +1,312 @@
+"""Geodetic (lat, lon, h) <-> ECEF (X, Y, Z) on any ellipsoid of revolution.
+
+``llh`` is ``(..., 3)`` = (geodetic latitude φ, longitude λ, ellipsoidal height h), radians unless
+``degrees=True``, metres; ``xyz`` is ``(..., 3)`` ECEF metres (Z to the north pole, X through
+λ = 0 on the equator). Both directions are closed form and round-off accurate everywhere.
+
+* Forward: X = (N+h) cosφ cosλ, Y = (N+h) cosφ sinλ, Z = ((1-e²)N + h) sinφ, N = a/√(1-e² sin²φ).
+  With degrees the angles are reduced exactly to ±45° about a multiple of 90°, so the poles and
+  λ = ±90°, ±180° give exact zeros and sin/cos are exactly odd/even.
+* Inverse: Vermeille (2002), *Direct transformation from geocentric coordinates to geodetic
+  coordinates*, J. Geodesy 76, with the fixes of Karney (2011), arXiv:1102.1215, App. B: a
+  cubic resolvent picked to avoid cancellation, the three-real-root branch near the centre, and
+  the equatorial-plane limit. Inside the evolute of the meridian ellipse (within ~43 km of the
+  centre for WGS84) several foot points exist; the result is the **principal solution, the one
+  with the smallest |h|**. On the equatorial plane inside the evolute (Z = ±0) the northern one
+  is returned (sign of Z; +0 counts as north); the centre gives φ = +90°, h = -b (oblate).
+  Prolate ellipsoids (f < 0) swap the roles of the axes; a sphere's centre gives φ = +90°,
+  h = -a. Longitude is atan2(Y, X), so Y = -0 gives -180°.
+
+Arrays are processed in blocks of ``_BLOCK`` points so temporaries stay in cache and memory
+stays bounded; NaN and inf propagate; inputs are never modified.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from posekit._array import EPS, as_array
+from posekit.geodesy.ellipsoid import WGS84, Ellipsoid
+
+__all__ = ["ecef_from_geodetic", "geodetic_from_ecef"]
+
+_BLOCK = 16384
+_FAR = (2.0 / EPS) ** 2  # (r/a)^2 beyond which φ = atan2(Z, R), h = r (Karney's far field)
+
+
+def _check_ellipsoid(ellipsoid: object) -> Ellipsoid:
+    if not isinstance(ellipsoid, Ellipsoid):
+        got = type(ellipsoid).__name__
+        raise TypeError(f"expected ellipsoid as a posekit Ellipsoid (e.g. WGS84), got {got}")
+    return ellipsoid
+
+
+_ROUND = 1.5 * 2.0**52  # v + _ROUND - _ROUND rounds |v| < 2^51 to an integer (half to even)
+_PIO2_HI = 1.5707963267341256  # π/2 to 33 bits, so k * _PIO2_HI is exact for |k| < 2^20
+_PIO2_LO = 6.077100506506192e-11  # π/2 - _PIO2_HI (Cody & Waite 1980 two-part reduction)
+_S = np.array([1.0, 0.0, -1.0, 0.0])  # sin(k 90° + d) = S[k] sin d + C[k] cos d
+_C = np.array([0.0, 1.0, 0.0, -1.0])  # cos(k 90° + d) = S[k] cos d - C[k] sin d
+
+
+def _sincos(x: np.ndarray, degrees: bool) -> tuple[np.ndarray, np.ndarray]:
+    """sin and cos of ``x`` by reduction to ``|d| ≤ 45°`` about ``k · 90°`` and tan(d/2).
+
+    Degrees reduce exactly (``|x| - 90 k`` is exact by Sterbenz), so multiples of 90° give exact
+    zeros and ±1, sin is exactly odd and cos even (sin(±180°) = ±0, cos(±90°) = +0), as
+    GeographicLib's ``sincosd``. Radians use the Cody-Waite two-part π/2. On the reduced angle
+    t = tan(d/2) gives sin d = 2t/(1+t²), cos d = 1 - 2t²/(1+t²): both well conditioned for
+    |t| ≤ tan(22.5°), as accurate as numpy's sin/cos here and several times faster.
+    """
+    ax = np.abs(x) if degrees else x
+    if degrees and ax.size and ax.max() > 1e14:  # keep k exact: reduce huge angles first
+        ax = np.fmod(ax, 360.0)
+    m = ax * (1.0 / 90.0 if degrees else 2.0 / math.pi)
+    m += _ROUND  # the last two mantissa bits now hold k mod 4
+    ki = m.view(np.int64) & 3
+    m -= _ROUND
+    if degrees:
+        t = m * -90.0
+        t += ax
+        t *= math.pi / 360.0
+    else:
+        t = ax - m * _PIO2_HI
+        t -= m * _PIO2_LO
+        t *= 0.5
+    np.tan(t, out=t)
+    den = t * t
+    den += 1.0
+    s = t / den
+    s += s  # sin d
+    c = s * t
+    np.subtract(1.0, c, out=c)  # cos d = 1 - 2t^2/(1+t^2)
+    s_k, c_k = _S[ki], _C[ki]
+    sin_x = s * s_k
+    sin_x += c * c_k  # -0 + +0 = +0: sin(180°) = +0
+    cos_x = c * s_k
+    cos_x -= s * c_k  # +0 - +0 = +0: cos(90°) = +0
+    if degrees:
+        sin_x *= np.copysign(1.0, x)  # odd: sin(-x) = -sin(x), sin(-0) = -0
+    return sin_x, cos_x
+
+
+def ecef_from_geodetic(
+    llh: object, *, ellipsoid: Ellipsoid = WGS84, degrees: bool = False
+) -> np.ndarray:
+    """ECEF position ``(..., 3)`` of geodetic ``llh`` ``(..., 3)`` = (lat, lon, h).
+
+    Parameters
+    ----------
+    llh : array_like, shape (..., 3)
+        Geodetic latitude, longitude (radians, or degrees with ``degrees=True``), height (m).
+    ellipsoid : Ellipsoid
+        Reference ellipsoid, WGS84 by default.
+
+    Returns
+    -------
+    ndarray, shape (..., 3)
+        ECEF (X, Y, Z) in metres; float64, a new array.
+    """
+    g = as_array(llh, (3,), "llh")
+    ell = _check_ellipsoid(ellipsoid)
+    flat = g.reshape(-1, 3)
+    out = np.empty(flat.shape)
+    with np.errstate(invalid="ignore", over="ignore"):
+        for i in range(0, flat.shape[0], _BLOCK):
+            _forward_block(flat[i : i + _BLOCK], out[i : i + _BLOCK], ell, degrees)
+    return out.reshape(g.shape)
+
+
+def _forward_block(g: np.ndarray, out: np.ndarray, ell: Ellipsoid, degrees: bool) -> None:
+    lat, lon, h = g[:, 0], g[:, 1], g[:, 2]
+    if (np.abs(lat) > (90.0 if degrees else 0.5 * math.pi)).any():
+        bad = lat[np.abs(lat) > (90.0 if degrees else 0.5 * math.pi)][0]
+        raise ValueError(
+            f"expected latitudes in [-90°, 90°], got {bad!r}"
+            + (" (radians)" if not degrees else "")
+        )
+    sphi, cphi = _sincos(lat, degrees)
+    slam, clam = _sincos(lon, degrees)
+    n = ell.a / np.sqrt(1.0 - ell.e2 * (sphi * sphi))
+    rho = (n + h) * cphi
+    np.multiply(rho, clam, out=out[:, 0])
+    np.multiply(rho, slam, out=out[:, 1])
+    np.multiply(ell.e2m * n + h, sphi, out=out[:, 2])
+
+
+def geodetic_from_ecef(
+    xyz: object, *, ellipsoid: Ellipsoid = WGS84, degrees: bool = False
+) -> np.ndarray:
+    """Geodetic ``(..., 3)`` = (lat, lon, h) of ECEF ``xyz`` ``(..., 3)``, the min-|h| solution.
+
+    Closed form (Vermeille 2002 with Karney 2011 App. B), round-off accurate at every distance
+    from the centre to beyond GEO, at the poles, on the axis and on the equatorial plane.
+
+    Parameters
+    ----------
+    xyz : array_like, shape (..., 3)
+        ECEF position in metres.
+    ellipsoid : Ellipsoid
+        Reference ellipsoid, WGS84 by default (any ``f < 1``, including spheres and prolate).
+    degrees : bool
+        Return latitude and longitude in degrees.
+
+    Returns
+    -------
+    ndarray, shape (..., 3)
+        (lat, lon, h): lat in [-90°, 90°], lon in [-180°, 180°], h in metres; a new array.
+    """
+    p = as_array(xyz, (3,), "xyz")
+    ell = _check_ellipsoid(ellipsoid)
+    flat = p.reshape(-1, 3)
+    out = np.empty(flat.shape)
+    scale = 180.0 / math.pi if degrees else 1.0
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+        for i in range(0, flat.shape[0], _BLOCK):
+            _inverse_block(flat[i : i + _BLOCK], out[i : i + _BLOCK], ell, scale)
+    return out.reshape(p.shape)
+
+
+def _inverse_block(c: np.ndarray, out: np.ndarray, ell: Ellipsoid, scale: float) -> None:
+    """One block of the Vermeille/Karney inverse; lengths are scaled by 1/a.
+
+    The branch-free formula serves every point outside the central region (r > 0 well away from
+    the evolute) and below the far field; the few others are redone by :func:`_inverse_careful`.
+    """
+    inv_a = 1.0 / ell.a
+    x, y, z = c[:, 0] * inv_a, c[:, 1] * inv_a, c[:, 2] * inv_a
+    lon = np.arctan2(c[:, 1], c[:, 0])
+    pp = x * x
+    pp += y * y  # (R/a)^2
+    zz = z * z
+    r2 = pp + zz  # (r/a)^2
+    ok = (r2 > _near(ell)) & (r2 < _FAR)
+    lat, h = _inverse_lean(pp, zz, z, ell)
+    if not ok.all():
+        bad = ~ok
+        lat[bad], h[bad] = _inverse_careful(pp[bad], zz[bad], z[bad], ell)
+    np.multiply(lat, scale, out=out[:, 0])
+    np.multiply(lon, scale, out=out[:, 1])
+    np.multiply(h, ell.a, out=out[:, 2])
+
+
+def _inverse_lean(
+    pp: np.ndarray, zz: np.ndarray, z: np.ndarray, ell: Ellipsoid
+) -> tuple[np.ndarray, np.ndarray]:
+    """Vermeille's closed form where r > 0, disc ≥ 0, u > 0 (no branch needed); h / a."""
+    e2, e2m = ell.e2, ell.e2m
+    e4 = e2 * e2
+    qq = e2m * zz
+    r = pp + qq
+    r -= e4
+    r *= 1.0 / 6.0
+    p, q = (qq, pp) if ell.f < 0 else (pp, qq)
+    s = p * q
+    s *= 0.25 * e4  # Vermeille's r^3 s, with no division by r
+    r2 = r * r
+    r3 = r2 * r
+    disc = r3 + r3
+    disc += s
+    disc *= s
+    t = np.sqrt(disc)
+    t += s
+    t += r3
+    np.cbrt(t, out=t)  # s + r^3 > 0 here: the + sign avoids cancellation
+    u = r2 / t
+    u += r
+    u += t
+    v = u * u
+    v += e4 * q
+    np.sqrt(v, out=v)
+    uv = u + v
+    w = uv - q
+    w *= abs(e2) * 0.5
+    w /= v
+    np.maximum(w, 0.0, out=w)  # guards against round-off
+    k = w * w
+    k += uv
+    np.sqrt(k, out=k)
+    k += w
+    np.divide(uv, k, out=k)  # k = sqrt(uv + w^2) - w, rationalised
+    return _lat_h(k, pp, zz, z, ell)
+
+
+def _lat_h(
+    k: np.ndarray, pp: np.ndarray, zz: np.ndarray, z: np.ndarray, ell: Ellipsoid
+) -> tuple[np.ndarray, np.ndarray]:
+    """φ and h / a from Vermeille's k: φ = atan2(Z/k1, R/k2), h = (1 - (1-e²)/k1) √(d² + Z²)."""
+    k1, k2 = (k - ell.e2, k) if ell.f < 0 else (k, k + ell.e2)
+    rr = np.sqrt(pp)
+    rr /= k2
+    lat = np.arctan2(z / k1, rr)
+    rr *= k1  # d = k1 R / k2
+    rr *= rr
+    rr += zz
+    np.sqrt(rr, out=rr)
+    h = ell.e2m / k1
+    np.subtract(1.0, h, out=h)
+    h *= rr
+    return lat, h
+
+
+def _near(ell: Ellipsoid) -> float:
+    """(r/a)^2 below which the careful path runs: a safe margin around the evolute (r ≤ 0)."""
+    return 4.0 * ell.e2 * ell.e2 / min(1.0, ell.e2m)
+
+
+def _inverse_careful(
+    pp: np.ndarray, zz: np.ndarray, z: np.ndarray, ell: Ellipsoid
+) -> tuple[np.ndarray, np.ndarray]:
+    """Karney's App. B branches (central region, equatorial limit) and the far field; h / a."""
+    e2, e2m = ell.e2, ell.e2m
+    e4 = e2 * e2
+    qq = e2m * zz
+    r = (pp + qq - e4) / 6.0
+    p, q = (qq, pp) if ell.f < 0 else (pp, qq)
+    u = _resolvent(p, q, r, e4)
+    v = np.sqrt(u * u + e4 * q)
+    uv = np.where(u < 0, e4 * q / (v - u), u + v)  # avoid cancellation when u < 0
+    w = np.maximum(0.0, abs(e2) * (uv - q) / (2.0 * v))
+    k = uv / (np.sqrt(uv + w * w) + w)
+    lat, h = _lat_h(k, pp, zz, z, ell)
+    degenerate = (e4 * q == 0) & (r <= 0)
+    if degenerate.any():
+        lat[degenerate], h[degenerate] = _degenerate(p[degenerate], z[degenerate], ell)
+    far = ~(pp + zz < _FAR)  # far field, inf and nan
+    lat[far] = np.arctan2(z[far], np.sqrt(pp[far]))
+    h[far] = np.sqrt(pp[far] + zz[far])
+    return lat, h
+
+
+def _resolvent(p: np.ndarray, q: np.ndarray, r: np.ndarray, e4: float) -> np.ndarray:
+    """Root u of Vermeille's cubic resolvent, the branch that avoids cancellation."""
+    s = e4 * p * q * 0.25  # Vermeille's r^3 s, with no division by r
+    r2 = r * r
+    r3 = r * r2
+    sr3 = s + r3
+    disc = s * (s + 2.0 * r3)
+    t = np.cbrt(sr3 + np.copysign(np.sqrt(np.maximum(disc, 0.0)), sr3))
+    u = r + t + np.where(t != 0, r2 / np.where(t != 0, t, 1.0), 0.0)
+    # three real roots (only in the central region, r < 0): the root that avoids cancellation
+    theta = np.arctan2(np.sqrt(-disc), -sr3)
+    result: np.ndarray = np.where(disc < 0, r + 2.0 * r * np.cos(theta / 3.0), u)
+    return result
+
+
+def _degenerate(p: np.ndarray, z: np.ndarray, ell: Ellipsoid) -> tuple[np.ndarray, np.ndarray]:
+    """Limits on the equatorial plane (oblate) or the axis (prolate) inside the evolute; h / a.
+
+    Oblate: k -> 0 as Z -> 0; the foot point is the northern one (sign of Z, +0 north).
+    """
+    e2a = abs(ell.e2)
+    if e2a == 0.0:  # the centre of a sphere
+        return np.where(z < 0, -0.5 * math.pi, 0.5 * math.pi), np.full(z.shape, -1.0)
+    e4 = e2a * e2a
+    if ell.f > 0:
+        zeta, xi = np.sqrt((e4 - p) / ell.e2m), np.sqrt(p)
+    else:
+        zeta, xi = np.sqrt(p / ell.e2m), np.sqrt(e4 - p)
+    hyp = np.sqrt(zeta * zeta + xi * xi)
+    lat = np.arctan2(np.where(z < 0, -zeta, zeta), xi)
+    return lat, -(ell.e2m if ell.f > 0 else 1.0) * hyp / e2a
