@@ -90,7 +90,7 @@ def mp_inverse(xyz: np.ndarray, a: float, f: float, dps: int = 40) -> np.ndarray
             out[i] = (
                 float(mp.atan2(am * mp.sin(best), bm * mp.cos(best))),
                 float(mp.atan2(mp.mpf(y), mp.mpf(x))),
-                float(-dist(best) if inside else dist(best)),
+                float(-dist if inside else dist),
             )
     return out.reshape(np.shape(xyz))
 
