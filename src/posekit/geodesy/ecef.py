@@ -59,6 +59,8 @@ def _sincos(x: np.ndarray, degrees: bool) -> tuple[np.ndarray, np.ndarray]:
     t = tan(d/2) gives sin d = 2t/(1+t²), cos d = 1 - 2t²/(1+t²): both well conditioned for
     |t| ≤ tan(22.5°), as accurate as numpy's sin/cos here and several times faster.
     """
+    shape = np.shape(x)
+    x = np.asarray(x, dtype=np.float64).reshape(-1)  # 1-d: in-place ufuncs need arrays
     ax = np.abs(x) if degrees else x
     if degrees and ax.size and ax.max() > 1e14:  # keep k exact: reduce huge angles first
         ax = np.fmod(ax, 360.0)
@@ -88,7 +90,7 @@ def _sincos(x: np.ndarray, degrees: bool) -> tuple[np.ndarray, np.ndarray]:
     cos_x -= s * c_k  # +0 - +0 = +0: cos(90°) = +0
     if degrees:
         sin_x *= np.copysign(1.0, x)  # odd: sin(-x) = -sin(x), sin(-0) = -0
-    return sin_x, cos_x
+    return sin_x.reshape(shape), cos_x.reshape(shape)
 
 
 def ecef_from_geodetic(

@@ -1,0 +1,268 @@
+"""Local tangent frames ENU and NED as posekit ``SE3`` frames, and AER (azimuth, elevation, range).
+
+``enu_frame(llh0)`` is ``X_ECEF_ENU`` labelled ``("ECEF", "ENU")``: its rotation ``R_ECEF_ENU``
+has the unit east, north and up vectors in ECEF as columns, its translation is the ECEF position
+of the origin *including* ``h0``. Up is the ellipsoid normal at the **geodetic** latitude (not
+the geocentric one). So a point's local coordinates read as composition:
+
+    p_ENU = enu_frame(llh0).inv().apply(p_ECEF)        # = R_ECEF_ENUᵀ (p_ECEF - p0)
+
+and the conversion functions below are those one-liners (with a fused kernel underneath that is
+tested equal). NED = (north, east, down). Free vectors (velocities, baselines, covariance
+axes) use the rotation only: ``*_vector`` functions, or ``rotation_ecef_enu``.
+
+AER is ``(..., 3)`` = (azimuth clockwise from north in [0, 2π), elevation above the local
+*ellipsoidal* horizon in [-π/2, π/2], slant range in metres); at the zenith the azimuth is 0.
+Small components are never trimmed. ``degrees=True`` applies to every angle in and out.
+Reference formulas: the notes' §4, GeographicLib ``LocalCartesian``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+
+import numpy as np
+
+from posekit._array import as_array
+from posekit.geodesy.ecef import _sincos, ecef_from_geodetic, geodetic_from_ecef
+from posekit.geodesy.ellipsoid import WGS84, Ellipsoid
+from posekit.groups import SE3
+from posekit.ops import se3
+
+__all__ = [
+    "aer_from_enu",
+    "aer_from_geodetic",
+    "aer_from_ned",
+    "ecef_from_enu",
+    "ecef_from_enu_vector",
+    "ecef_from_ned",
+    "ecef_from_ned_vector",
+    "enu_frame",
+    "enu_from_aer",
+    "enu_from_ecef",
+    "enu_from_ecef_vector",
+    "enu_from_geodetic",
+    "geodetic_from_aer",
+    "geodetic_from_enu",
+    "geodetic_from_ned",
+    "ned_frame",
+    "ned_from_aer",
+    "ned_from_ecef",
+    "ned_from_ecef_vector",
+    "ned_from_geodetic",
+    "rotation_ecef_enu",
+    "rotation_ecef_ned",
+]
+
+_NED_FROM_ENU = np.array([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])  # R_ENU_NED
+
+
+def rotation_ecef_enu(llh0: object, *, degrees: bool = False) -> np.ndarray:
+    """``R_ECEF_ENU (..., 3, 3)`` for origins ``llh0 (..., 3)`` (h0 unused): columns E, N, U.
+
+    ``v_ECEF = R_ECEF_ENU @ v_ENU``; the transpose maps ECEF vectors to ENU (the notes' §4
+    matrix, whose rows are E, N, U).
+    """
+    g = as_array(llh0, (3,), "llh0")
+    sphi, cphi = _sincos(g[..., 0], degrees)
+    slam, clam = _sincos(g[..., 1], degrees)
+    zero = np.zeros_like(sphi)
+    cols = [-slam, clam, zero, -sphi * clam, -sphi * slam, cphi, cphi * clam, cphi * slam, sphi]
+    return np.stack(cols, -1).reshape(g.shape[:-1] + (3, 3)).swapaxes(-1, -2).copy()
+
+
+def rotation_ecef_ned(llh0: object, *, degrees: bool = False) -> np.ndarray:
+    """``R_ECEF_NED (..., 3, 3)`` for origins ``llh0 (..., 3)``: columns N, E, D (D = -U)."""
+    return rotation_ecef_enu(llh0, degrees=degrees) @ _NED_FROM_ENU
+
+
+def enu_frame(llh0: object, *, ellipsoid: Ellipsoid = WGS84, degrees: bool = False) -> SE3:
+    """``X_ECEF_ENU``: the ENU frame at geodetic ``llh0 (..., 3)``, labelled ("ECEF", "ENU")."""
+    R_ECEF_ENU = rotation_ecef_enu(llh0, degrees=degrees)
+    p_ECEF_ENU = ecef_from_geodetic(llh0, ellipsoid=ellipsoid, degrees=degrees)
+    return SE3._unchecked(se3.from_rt(R_ECEF_ENU, p_ECEF_ENU), ("ECEF", "ENU"))
+
+
+def ned_frame(llh0: object, *, ellipsoid: Ellipsoid = WGS84, degrees: bool = False) -> SE3:
+    """``X_ECEF_NED``: the NED frame at geodetic ``llh0 (..., 3)``, labelled ("ECEF", "NED")."""
+    R_ECEF_NED = rotation_ecef_ned(llh0, degrees=degrees)
+    p_ECEF_NED = ecef_from_geodetic(llh0, ellipsoid=ellipsoid, degrees=degrees)
+    return SE3._unchecked(se3.from_rt(R_ECEF_NED, p_ECEF_NED), ("ECEF", "NED"))
+
+
+def _rotate_t(R: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """``Rᵀ v`` for ``R (..., 3, 3)``, ``v (..., 3)``; one BLAS call for a single origin."""
+    if R.ndim == 2:
+        return v @ R
+    return np.matmul(R.swapaxes(-1, -2), v[..., None])[..., 0]
+
+
+def _rotate(R: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """``R v`` for ``R (..., 3, 3)``, ``v (..., 3)``."""
+    if R.ndim == 2:
+        return v @ R.T
+    return np.matmul(R, v[..., None])[..., 0]
+
+
+def _broadcast(p: np.ndarray, g: np.ndarray, name: str) -> None:
+    try:
+        np.broadcast_shapes(p.shape, g.shape)
+    except ValueError:
+        raise ValueError(
+            f"{name} of shape {p.shape} and origins llh0 of shape {g.shape} do not broadcast"
+        ) from None
+
+
+def _local_from_ecef(
+    p: object, llh0: object, rot: Callable[..., np.ndarray], ellipsoid: Ellipsoid, degrees: bool
+) -> np.ndarray:
+    p_ECEF = as_array(p, (3,), "ECEF points")
+    g = as_array(llh0, (3,), "llh0")
+    _broadcast(p_ECEF, g, "ECEF points")
+    p0 = ecef_from_geodetic(g, ellipsoid=ellipsoid, degrees=degrees)
+    return _rotate_t(rot(g, degrees=degrees), p_ECEF - p0)
+
+
+def _ecef_from_local(
+    p: object, llh0: object, rot: Callable[..., np.ndarray], ellipsoid: Ellipsoid, degrees: bool
+) -> np.ndarray:
+    p_L = as_array(p, (3,), "local points")
+    g = as_array(llh0, (3,), "llh0")
+    _broadcast(p_L, g, "local points")
+    p0 = ecef_from_geodetic(g, ellipsoid=ellipsoid, degrees=degrees)
+    return _rotate(rot(g, degrees=degrees), p_L) + p0
+
+
+def enu_from_ecef(
+    p_ECEF: object, llh0: object, *, ellipsoid: Ellipsoid = WGS84, degrees: bool = False
+) -> np.ndarray:
+    """ENU ``(..., 3)`` of ECEF points: ``enu_frame(llh0).inv().apply(p_ECEF)`` (fused)."""
+    return _local_from_ecef(p_ECEF, llh0, rotation_ecef_enu, ellipsoid, degrees)
+
+
+def ecef_from_enu(
+    p_ENU: object, llh0: object, *, ellipsoid: Ellipsoid = WGS84, degrees: bool = False
+) -> np.ndarray:
+    """ECEF ``(..., 3)`` of ENU points: ``enu_frame(llh0).apply(p_ENU)`` (fused)."""
+    return _ecef_from_local(p_ENU, llh0, rotation_ecef_enu, ellipsoid, degrees)
+
+
+def ned_from_ecef(
+    p_ECEF: object, llh0: object, *, ellipsoid: Ellipsoid = WGS84, degrees: bool = False
+) -> np.ndarray:
+    """NED ``(..., 3)`` of ECEF points: ``ned_frame(llh0).inv().apply(p_ECEF)`` (fused)."""
+    return _local_from_ecef(p_ECEF, llh0, rotation_ecef_ned, ellipsoid, degrees)
+
+
+def ecef_from_ned(
+    p_NED: object, llh0: object, *, ellipsoid: Ellipsoid = WGS84, degrees: bool = False
+) -> np.ndarray:
+    """ECEF ``(..., 3)`` of NED points: ``ned_frame(llh0).apply(p_NED)`` (fused)."""
+    return _ecef_from_local(p_NED, llh0, rotation_ecef_ned, ellipsoid, degrees)
+
+
+def enu_from_geodetic(
+    llh: object, llh0: object, *, ellipsoid: Ellipsoid = WGS84, degrees: bool = False
+) -> np.ndarray:
+    """ENU ``(..., 3)`` of geodetic points ``llh`` seen from the origin ``llh0``."""
+    p_ECEF = ecef_from_geodetic(llh, ellipsoid=ellipsoid, degrees=degrees)
+    return enu_from_ecef(p_ECEF, llh0, ellipsoid=ellipsoid, degrees=degrees)
+
+
+def geodetic_from_enu(
+    p_ENU: object, llh0: object, *, ellipsoid: Ellipsoid = WGS84, degrees: bool = False
+) -> np.ndarray:
+    """Geodetic ``(..., 3)`` of ENU points around the origin ``llh0``."""
+    p_ECEF = ecef_from_enu(p_ENU, llh0, ellipsoid=ellipsoid, degrees=degrees)
+    return geodetic_from_ecef(p_ECEF, ellipsoid=ellipsoid, degrees=degrees)
+
+
+def ned_from_geodetic(
+    llh: object, llh0: object, *, ellipsoid: Ellipsoid = WGS84, degrees: bool = False
+) -> np.ndarray:
+    """NED ``(..., 3)`` of geodetic points ``llh`` seen from the origin ``llh0``."""
+    p_ECEF = ecef_from_geodetic(llh, ellipsoid=ellipsoid, degrees=degrees)
+    return ned_from_ecef(p_ECEF, llh0, ellipsoid=ellipsoid, degrees=degrees)
+
+
+def geodetic_from_ned(
+    p_NED: object, llh0: object, *, ellipsoid: Ellipsoid = WGS84, degrees: bool = False
+) -> np.ndarray:
+    """Geodetic ``(..., 3)`` of NED points around the origin ``llh0``."""
+    p_ECEF = ecef_from_ned(p_NED, llh0, ellipsoid=ellipsoid, degrees=degrees)
+    return geodetic_from_ecef(p_ECEF, ellipsoid=ellipsoid, degrees=degrees)
+
+
+def enu_from_ecef_vector(v_ECEF: object, llh0: object, *, degrees: bool = False) -> np.ndarray:
+    """Rotate free vectors ``(..., 3)`` from ECEF to ENU (no translation): ``R_ECEF_ENUᵀ v``."""
+    return _rotate_t(rotation_ecef_enu(llh0, degrees=degrees), as_array(v_ECEF, (3,), "vectors"))
+
+
+def ecef_from_enu_vector(v_ENU: object, llh0: object, *, degrees: bool = False) -> np.ndarray:
+    """Rotate free vectors ``(..., 3)`` from ENU to ECEF: ``R_ECEF_ENU v``."""
+    return _rotate(rotation_ecef_enu(llh0, degrees=degrees), as_array(v_ENU, (3,), "vectors"))
+
+
+def ned_from_ecef_vector(v_ECEF: object, llh0: object, *, degrees: bool = False) -> np.ndarray:
+    """Rotate free vectors ``(..., 3)`` from ECEF to NED: ``R_ECEF_NEDᵀ v``."""
+    return _rotate_t(rotation_ecef_ned(llh0, degrees=degrees), as_array(v_ECEF, (3,), "vectors"))
+
+
+def ecef_from_ned_vector(v_NED: object, llh0: object, *, degrees: bool = False) -> np.ndarray:
+    """Rotate free vectors ``(..., 3)`` from NED to ECEF: ``R_ECEF_NED v``."""
+    return _rotate(rotation_ecef_ned(llh0, degrees=degrees), as_array(v_NED, (3,), "vectors"))
+
+
+def aer_from_enu(p_ENU: object, *, degrees: bool = False) -> np.ndarray:
+    """AER ``(..., 3)`` of ENU points: az = atan2(E, N) in [0, 2π), el = atan2(U, √(E²+N²)).
+
+    The zenith (E = N = 0) gets azimuth 0; nothing is trimmed; the input is not modified.
+    """
+    p = as_array(p_ENU, (3,), "ENU points")
+    e, n, u = p[..., 0], p[..., 1], p[..., 2]
+    full = 360.0 if degrees else 2.0 * math.pi
+    scale = 180.0 / math.pi if degrees else 1.0
+    horizontal = np.sqrt(e * e + n * n)
+    az = np.arctan2(e, n) * scale
+    az = np.where(az < 0, az + full, az + 0.0)  # + 0.0: -0 -> +0
+    az = np.where(az >= full, 0.0, az)  # a tiny negative azimuth rounds up to 2π
+    el = np.arctan2(u, horizontal) * scale
+    return np.stack([az, el, np.sqrt(horizontal * horizontal + u * u)], -1)
+
+
+def enu_from_aer(aer: object, *, degrees: bool = False) -> np.ndarray:
+    """ENU ``(..., 3)`` of AER: E = ρ cos el sin az, N = ρ cos el cos az, U = ρ sin el."""
+    a = as_array(aer, (3,), "aer")
+    s_az, c_az = _sincos(a[..., 0], degrees)
+    s_el, c_el = _sincos(a[..., 1], degrees)
+    rho = a[..., 2]
+    horizontal = rho * c_el
+    return np.stack([horizontal * s_az, horizontal * c_az, rho * s_el], -1)
+
+
+def aer_from_ned(p_NED: object, *, degrees: bool = False) -> np.ndarray:
+    """AER ``(..., 3)`` of NED points (el = atan2(-D, √(N²+E²)))."""
+    p = as_array(p_NED, (3,), "NED points")
+    return aer_from_enu(p @ _NED_FROM_ENU.T, degrees=degrees)
+
+
+def ned_from_aer(aer: object, *, degrees: bool = False) -> np.ndarray:
+    """NED ``(..., 3)`` of AER."""
+    return enu_from_aer(aer, degrees=degrees) @ _NED_FROM_ENU
+
+
+def aer_from_geodetic(
+    llh: object, llh0: object, *, ellipsoid: Ellipsoid = WGS84, degrees: bool = False
+) -> np.ndarray:
+    """AER ``(..., 3)`` of geodetic targets ``llh`` seen from the observer ``llh0``."""
+    p_ENU = enu_from_geodetic(llh, llh0, ellipsoid=ellipsoid, degrees=degrees)
+    return aer_from_enu(p_ENU, degrees=degrees)
+
+
+def geodetic_from_aer(
+    aer: object, llh0: object, *, ellipsoid: Ellipsoid = WGS84, degrees: bool = False
+) -> np.ndarray:
+    """Geodetic ``(..., 3)`` of the targets at ``aer`` from the observer ``llh0``."""
+    p_ENU = enu_from_aer(aer, degrees=degrees)
+    return geodetic_from_enu(p_ENU, llh0, ellipsoid=ellipsoid, degrees=degrees)
