@@ -12,8 +12,9 @@
   cubic resolvent picked to avoid cancellation, the three-real-root branch near the centre, and
   the equatorial-plane limit. Inside the evolute of the meridian ellipse (within ~43 km of the
   centre for WGS84) several foot points exist; the result is the **principal solution, the one
-  with the smallest |h|**. On the equatorial plane inside the evolute (Z = ±0) the northern one
-  is returned (sign of Z; +0 counts as north); the centre gives φ = +90°, h = -b (oblate).
+  with the smallest |h|**. On the equatorial plane inside the evolute (Z = ±0) the two foot
+  points tie; the hemisphere follows the sign of Z *including the sign of zero* (as atan2 does
+  for longitude), so the centre (0, 0, +0) gives φ = +90°, h = -b, and (0, 0, -0) gives -90°.
   Prolate ellipsoids (f < 0) swap the roles of the axes; a sphere's centre gives φ = +90°,
   h = -a. Longitude is atan2(Y, X), so Y = -0 gives -180°.
 
@@ -122,12 +123,11 @@ def ecef_from_geodetic(
 
 def _forward_block(g: np.ndarray, out: np.ndarray, ell: Ellipsoid, degrees: bool) -> None:
     lat, lon, h = g[:, 0], g[:, 1], g[:, 2]
-    if (np.abs(lat) > (90.0 if degrees else 0.5 * math.pi)).any():
-        bad = lat[np.abs(lat) > (90.0 if degrees else 0.5 * math.pi)][0]
-        raise ValueError(
-            f"expected latitudes in [-90°, 90°], got {bad!r}"
-            + (" (radians)" if not degrees else "")
-        )
+    outside = np.abs(lat) > (90.0 if degrees else 0.5 * math.pi)
+    if outside.any():
+        unit = "degrees" if degrees else "radians"
+        bad = float(lat[outside][0])
+        raise ValueError(f"expected latitudes in [-90°, 90°], got {bad!r} ({unit})")
     sphi, cphi = _sincos(lat, degrees)
     slam, clam = _sincos(lon, degrees)
     n = ell.a / np.sqrt(1.0 - ell.e2 * (sphi * sphi))
@@ -299,16 +299,16 @@ def _resolvent(p: np.ndarray, q: np.ndarray, r: np.ndarray, e4: float) -> np.nda
 def _degenerate(p: np.ndarray, z: np.ndarray, ell: Ellipsoid) -> tuple[np.ndarray, np.ndarray]:
     """Limits on the equatorial plane (oblate) or the axis (prolate) inside the evolute; h / a.
 
-    Oblate: k -> 0 as Z -> 0; the foot point is the northern one (sign of Z, +0 north).
+    Oblate: k -> 0 as Z -> 0; the hemisphere is the sign of Z, signed zero included.
     """
     e2a = abs(ell.e2)
     if e2a == 0.0:  # the centre of a sphere
-        return np.where(z < 0, -0.5 * math.pi, 0.5 * math.pi), np.full(z.shape, -1.0)
+        return np.where(np.signbit(z), -0.5 * math.pi, 0.5 * math.pi), np.full(z.shape, -1.0)
     e4 = e2a * e2a
     if ell.f > 0:
         zeta, xi = np.sqrt((e4 - p) / ell.e2m), np.sqrt(p)
     else:
         zeta, xi = np.sqrt(p / ell.e2m), np.sqrt(e4 - p)
     hyp = np.sqrt(zeta * zeta + xi * xi)
-    lat = np.arctan2(np.where(z < 0, -zeta, zeta), xi)
+    lat = np.arctan2(np.where(np.signbit(z), -zeta, zeta), xi)
     return lat, -(ell.e2m if ell.f > 0 else 1.0) * hyp / e2a
