@@ -7,6 +7,7 @@ north in [0, 2π), elevation, slant range). ``enu_frame(llh0)`` is ``X_ECEF_ENU`
 
 from posekit.geodesy.ecef import ecef_from_geodetic, geodetic_from_ecef
 from posekit.geodesy.ellipsoid import ELLIPSOIDS, GRS80, MARS, MOON, SPHERE, WGS72, WGS84, Ellipsoid
+from posekit.geodesy.gnss import DOP, PositionFix, solve_position
 from posekit.geodesy.local import (
     aer_from_enu,
     aer_from_geodetic,
@@ -33,6 +34,7 @@ from posekit.geodesy.local import (
 )
 
 __all__ = [
+    "DOP",
     "ELLIPSOIDS",
     "GRS80",
     "MARS",
@@ -41,6 +43,7 @@ __all__ = [
     "WGS72",
     "WGS84",
     "Ellipsoid",
+    "PositionFix",
     "aer_from_enu",
     "aer_from_geodetic",
     "aer_from_ned",
@@ -65,4 +68,5 @@ __all__ = [
     "ned_from_geodetic",
     "rotation_ecef_enu",
     "rotation_ecef_ned",
+    "solve_position",
 ]

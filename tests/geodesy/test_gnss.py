@@ -1,0 +1,192 @@
+"""GNSS positioning on a simulated GPS-like constellation (24 satellites, 6 planes, 55°)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from posekit.geodesy import aer_from_enu, ecef_from_geodetic, enu_from_aer, enu_from_ecef
+from posekit.geodesy.gnss import solve_position
+
+ORBIT_RADIUS = 26_560e3  # GPS semi-major axis: ~20,200 km altitude
+RNG = np.random.default_rng(20)
+
+
+def constellation(phase: np.ndarray) -> np.ndarray:
+    """Satellite ECEF ``(n, 24, 3)``: 6 planes × 4, inclination 55°, phase per epoch (rad)."""
+    raan = np.repeat(np.radians(np.arange(6) * 60.0), 4)
+    u = np.tile(np.radians([0.0, 90.0, 180.0, 270.0]), 6) + np.repeat(
+        np.radians(np.arange(6) * 15.0), 4
+    )
+    u = u + phase[:, None]
+    inc = np.radians(55.0)
+    x_orb, y_orb = ORBIT_RADIUS * np.cos(u), ORBIT_RADIUS * np.sin(u)
+    x = x_orb * np.cos(raan) - y_orb * np.cos(inc) * np.sin(raan)
+    y = x_orb * np.sin(raan) + y_orb * np.cos(inc) * np.cos(raan)
+    z = y_orb * np.sin(inc)
+    return np.stack([x, y, z], -1)
+
+
+def scenario(n: int, mask_deg: float = 10.0):
+    """Receivers anywhere on Earth, visible satellites (elevation > mask) get weight 1."""
+    llh = np.stack(
+        [
+            np.arcsin(RNG.uniform(-1, 1, n)),
+            RNG.uniform(-np.pi, np.pi, n),
+            RNG.uniform(-100, 9000, n),
+        ],
+        -1,
+    )
+    x = ecef_from_geodetic(llh)
+    S = constellation(RNG.uniform(0, 2 * np.pi, n))
+    el = aer_from_enu(enu_from_ecef(S, llh[:, None, :]), degrees=True)[..., 1]
+    weights = (el > mask_deg).astype(float)
+    assert np.all(weights.sum(-1) >= 4)
+    clock = RNG.uniform(-3e5, 3e5, n)  # up to ~1 ms of receiver clock error, in metres
+    rho = np.linalg.norm(S - x[:, None, :], axis=-1) + clock[:, None]
+    return llh, x, clock, S, rho, weights
+
+
+def test_exact_recovery_without_noise():
+    _, x, clock, S, rho, w = scenario(300)
+    S_before, rho_before = S.copy(), rho.copy()
+    fix = solve_position(S, rho, weights=w)
+    np.testing.assert_array_equal(S, S_before)
+    np.testing.assert_array_equal(rho, rho_before)
+    assert fix.success.all() and set(fix.reason.tolist()) == {"converged"}
+    assert np.max(np.linalg.norm(fix.position - x, axis=-1)) <= 1e-6
+    assert np.max(np.abs(fix.clock_bias - clock)) <= 1e-6
+    assert np.max(np.abs(fix.residuals[w > 0])) <= 1e-6
+    assert np.max(fix.iterations) <= 12
+
+
+def test_noise_matches_the_linearised_least_squares_prediction():
+    _, x, clock, S, rho, w = scenario(200)
+    sigma = 3.0
+    noise = RNG.normal(0, sigma, rho.shape)
+    fix = solve_position(S, rho + noise, weights=w)
+    assert fix.success.all()
+    # independent prediction: δ = (AᵀWA)⁻¹ AᵀW ε with A at the true receiver position
+    d = S - x[:, None, :]
+    A = np.concatenate(
+        [-d / np.linalg.norm(d, axis=-1, keepdims=True), np.ones(rho.shape + (1,))], -1
+    )
+    AtW = np.swapaxes(A * w[..., None], -1, -2)
+    delta = np.linalg.solve(AtW @ A, (AtW @ noise[..., None]))[..., 0]
+    # up to the second-order term of the range model, |δ|² / ρ (~3 mm for a 260 m error)
+    tol = 1e-4 + 2.0 * np.sum(delta**2, axis=-1) / 2.0e7
+    assert np.all(np.linalg.norm(fix.position - x - delta[:, :3], axis=-1) <= tol)
+    assert np.all(np.abs(fix.clock_bias - clock - delta[:, 3]) <= tol)
+    err = np.linalg.norm(fix.position - x, axis=-1)
+    assert np.all(err <= 6 * sigma * fix.dop.pdop)  # within what the noise allows
+
+
+def test_dop_against_an_independent_enu_formula():
+    llh, _, _, S, rho, w = scenario(50)
+    fix = solve_position(S, rho, weights=w)
+    aer = aer_from_enu(enu_from_ecef(S, llh[:, None, :]))
+    az, el = aer[..., 0], aer[..., 1]
+    H = np.stack(
+        [-np.cos(el) * np.sin(az), -np.cos(el) * np.cos(az), -np.sin(el), np.ones_like(el)], -1
+    )
+    H = H * w[..., None]
+    Q = np.linalg.inv(np.swapaxes(H, -1, -2) @ H)
+    q = np.diagonal(Q, axis1=-2, axis2=-1)
+    np.testing.assert_allclose(fix.dop.gdop, np.sqrt(q.sum(-1)), rtol=1e-9)
+    np.testing.assert_allclose(fix.dop.pdop, np.sqrt(q[:, :3].sum(-1)), rtol=1e-9)
+    np.testing.assert_allclose(fix.dop.hdop, np.sqrt(q[:, 0] + q[:, 1]), rtol=1e-9)
+    np.testing.assert_allclose(fix.dop.vdop, np.sqrt(q[:, 2]), rtol=1e-9)
+    np.testing.assert_allclose(fix.dop.tdop, np.sqrt(q[:, 3]), rtol=1e-9)
+
+
+def test_dop_of_a_hand_derived_geometry():
+    """Three satellites on the horizon 120° apart plus one at the zenith (derived by hand):
+    HᵀH = diag(3/2, 3/2, [[1, -1], [-1, 4]]) so HDOP = VDOP = √(4/3), TDOP = √(1/3),
+    PDOP = √(8/3), GDOP = √3."""
+    llh0 = np.array([0.7, -1.2, 300.0])
+    aer = np.array(
+        [[0.0, 0.0, 2.2e7], [120.0, 0.0, 2.3e7], [240.0, 0.0, 2.4e7], [0.0, 90.0, 2.0e7]]
+    )
+    x = ecef_from_geodetic(llh0)
+    S = ecef_from_geodetic(llh0) + (enu_from_aer(aer, degrees=True) @ _R(llh0).T)
+    rho = np.linalg.norm(S - x, axis=-1) + 123.0
+    fix = solve_position(S, rho)
+    assert fix.success
+    np.testing.assert_allclose(fix.position, x, atol=1e-6)
+    np.testing.assert_allclose(
+        [fix.dop.hdop, fix.dop.vdop, fix.dop.tdop, fix.dop.pdop, fix.dop.gdop],
+        np.sqrt([4 / 3, 4 / 3, 1 / 3, 8 / 3, 3.0]),
+        rtol=1e-9,
+    )
+
+
+def _R(llh0):
+    from posekit.geodesy import rotation_ecef_enu
+
+    return rotation_ecef_enu(llh0)
+
+
+def test_weight_zero_excludes_an_outlier_and_nan():
+    _, x, _, S, rho, w = scenario(20)
+    first_visible = np.argmax(w > 0, axis=-1)
+    bad = rho.copy()
+    bad[np.arange(20), first_visible] += 1000.0
+    w_out = w.copy()
+    w_out[np.arange(20), first_visible] = 0.0
+    fix = solve_position(S, bad, weights=w_out)
+    assert fix.success.all()
+    np.testing.assert_allclose(fix.position, x, atol=1e-6)
+    np.testing.assert_allclose(fix.residuals[np.arange(20), first_visible], 1000.0, atol=1e-5)
+    bad[np.arange(20), first_visible] = np.nan
+    assert solve_position(S, bad, weights=w_out).success.all()
+    nan_fix = solve_position(S, bad, weights=w)
+    assert not nan_fix.success.any() and set(nan_fix.reason.tolist()) == {"non-finite input"}
+    assert np.isnan(nan_fix.position).all()
+
+
+def test_too_few_satellites():
+    _, _, _, S, rho, w = scenario(4)
+    with pytest.raises(ValueError, match="at least 4 satellites"):
+        solve_position(S[:, :3], rho[:, :3])
+    w = w.copy()
+    w[1] = 0.0
+    w[1, :3] = 1.0  # epoch 1: only three usable
+    fix = solve_position(S, rho, weights=w)
+    assert fix.success.tolist() == [True, False, True, True]
+    assert fix.reason[1] == "fewer than 4 usable satellites (weight > 0)"
+    assert np.isnan(fix.position[1]).all() and np.isfinite(fix.position[[0, 2, 3]]).all()
+
+
+def test_degenerate_geometry_is_refused():
+    """All satellites at one elevation: u·a = const for every line of sight, so H is singular."""
+    llh0 = np.array([0.3, 0.5, 0.0])
+    aer = np.stack([np.arange(6) * 60.0, np.full(6, 35.0), np.full(6, 2.2e7)], -1)
+    x = ecef_from_geodetic(llh0)
+    S = x + enu_from_aer(aer, degrees=True) @ _R(llh0).T
+    rho = np.linalg.norm(S - x, axis=-1) + 50.0
+    fix = solve_position(S, rho)
+    assert not fix.success and fix.reason == "degenerate geometry"
+    assert np.isnan(fix.position).all()
+
+
+def test_batches_broadcast_and_errors():
+    _, x, clock, S, rho, w = scenario(6)
+    fix = solve_position(S.reshape(2, 3, 24, 3), rho.reshape(2, 3, 24), weights=w.reshape(2, 3, 24))
+    assert (
+        fix.position.shape == (2, 3, 3)
+        and fix.dop.gdop.shape == (2, 3)
+        and fix.residuals.shape == (2, 3, 24)
+    )
+    np.testing.assert_allclose(fix.position.reshape(6, 3), x, atol=1e-6)
+    one = solve_position(S[0], rho[0], weights=w[0])  # a single epoch: batch shape ()
+    assert one.position.shape == (3,) and one.success.shape == () and bool(one.success)
+    many = solve_position(S[0], rho[:1] + np.arange(3.0)[:, None], weights=w[0])  # 3 clocks
+    np.testing.assert_allclose(many.clock_bias, clock[0] + np.arange(3.0), atol=1e-6)
+    with pytest.raises(ValueError, match=r"\(\.\.\., m, 3\)"):
+        solve_position(S, rho[:, :5])
+    with pytest.raises(ValueError, match="weights"):
+        solve_position(S, rho, weights=-w)
+    slow = solve_position(S, rho, weights=w, max_iterations=1)
+    assert set(slow.reason.tolist()) == {"did not converge"} and np.isnan(slow.position).all()
+    warm = solve_position(S, rho, weights=w, x0=x + 10.0)
+    assert np.all(warm.iterations <= 3) and warm.success.all()
