@@ -6,8 +6,8 @@ berechnet". Model: ``ρ_i = ‖s_i − x‖ + b`` with receiver position ``x`` (
 ``b = c·δt`` (m); four unknowns, so at least four satellites. Solved by Gauss-Newton (iterated
 weighted least squares, e.g. Misra & Enge, *Global Positioning System*, §6.1; Kaplan & Hegarty,
 *Understanding GPS*, §2.4), batched over epochs: the loop runs over Newton steps (bounded by
-``max_iterations``), never over epochs. Each step solves the weighted linearised system by SVD,
-which also measures the geometry.
+``max_iterations``), never over epochs. Each step solves the weighted normal equations with a
+rank test, so degenerate geometry is reported instead of raising.
 
 DOP (unweighted, geometry only): ``Q = (HᵀH)⁻¹`` with rows ``H_i = [−u_iᵀ, 1]`` (``u_i`` the unit
 line of sight); GDOP = √tr Q, PDOP = √(Q_xx+Q_yy+Q_zz), TDOP = √Q_bb, and HDOP = √(Q_ee+Q_nn),
@@ -115,9 +115,17 @@ def _design(S: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return r, H
 
 
-def _singular(H: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    U, s, Vt = np.linalg.svd(H, full_matrices=False)
-    return U, s, Vt
+def _normal(A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``AᵀA (n, 4, 4)`` and a rank test; singular ones are replaced by I so LAPACK never raises.
+
+    Singular means det(AᵀA) / ∏ diag(AᵀA) ≤ 1e-24, i.e. σ_min/σ_max of A below ~1e-12
+    (Hadamard's ratio: 1 for orthogonal columns, 0 for dependent ones).
+    """
+    N = np.swapaxes(A, -1, -2) @ A
+    diag = np.diagonal(N, axis1=-2, axis2=-1)
+    singular = ~(np.linalg.det(N) > 1e-24 * np.prod(diag, axis=-1))
+    N[singular] = np.eye(4)
+    return N, singular
 
 
 def solve_position(
@@ -159,50 +167,68 @@ def solve_position(
         Wrong shapes, fewer than 4 satellites in the arrays, negative or non-finite weights.
     """
     S, rho, W, x, batch = _inputs(sat_ecef, pseudorange, weights, x0)
-    n, m = rho.shape
     usable = W > 0
     finite = np.all(np.isfinite(S), axis=-1) & np.isfinite(rho)
-    reason = np.full(n, NOT_CONVERGED, dtype=object)
+    reason = np.full(rho.shape[0], NOT_CONVERGED, dtype=object)
     reason[np.sum(usable, axis=-1) < 4] = TOO_FEW
     reason[np.any(usable & ~finite, axis=-1) | ~np.all(np.isfinite(x), axis=-1)] = NON_FINITE
     # unusable satellites get a harmless dummy row (weight 0), so NaN never enters the algebra
     S_eff = np.where(usable[..., None], S, x[:, None, :] + np.array([2.0e7, 0.0, 0.0]))
     rho_eff = np.where(usable, rho, 0.0)
-    sw = np.sqrt(W)
-    b = np.zeros(n)
-    iterations = np.zeros(n, dtype=np.int64)
-    active = reason == NOT_CONVERGED
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-        for _ in range(max_iterations):
-            idx = np.flatnonzero(active)
-            if idx.size == 0:
-                break
-            r, H = _design(S_eff[idx], x[idx])
-            U, sv, Vt = _singular(H * sw[idx][..., None])
-            y = (rho_eff[idx] - r - b[idx][:, None]) * sw[idx]
-            dx = np.einsum("nji,nj->ni", Vt, np.einsum("nmj,nm->nj", U, y) / sv)
-            singular = ~(sv[:, -1] > 1e-12 * sv[:, 0])  # rank-deficient (or NaN) geometry
-            dx[singular] = 0.0
-            x[idx] += dx[:, :3]
-            b[idx] += dx[:, 3]
-            iterations[idx[~singular]] += 1
-            done = (np.sqrt(np.sum(dx * dx, axis=-1)) <= tol) & ~singular
-            reason[idx[singular]] = DEGENERATE
-            reason[idx[done]] = CONVERGED
-            active[idx[singular | done]] = False
+        b, iterations = _gauss_newton(S_eff, rho_eff, np.sqrt(W), x, reason, max_iterations, tol)
         dop = _dop(S_eff, x, usable, ellipsoid)
     # near-singular geometry either "converges" to an ill-determined point or crawls along the
     # null direction of H: both are reported as degenerate when the GDOP there is too large
     iterated = (reason == CONVERGED) | (reason == NOT_CONVERGED)
     reason[iterated & ~(dop.gdop <= max_gdop)] = DEGENERATE
-    return _result(S, rho, x, b, iterations, reason, dop, batch, m)
+    return _result(S, rho, x, b, iterations, reason, dop, batch)
+
+
+def _gauss_newton(
+    S: np.ndarray,
+    rho: np.ndarray,
+    sw: np.ndarray,
+    x: np.ndarray,
+    reason: np.ndarray,
+    max_iterations: int,
+    tol: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Iterate the epochs still marked "did not converge"; updates ``x`` and ``reason``.
+
+    Each step solves ``min ‖√W (H δ − (ρ − ρ̂))‖`` by the normal equations (GPS geometry is
+    well conditioned, cond(H) ~ 10..100; degenerate ones are caught) over the active epochs.
+    Returns the clock bias ``(n,)`` and the number of steps ``(n,)``.
+    """
+    b = np.zeros(rho.shape[0])
+    iterations = np.zeros(rho.shape[0], dtype=np.int64)
+    active = reason == NOT_CONVERGED
+    for _ in range(max_iterations):
+        idx = np.flatnonzero(active)
+        if idx.size == 0:
+            break
+        r, H = _design(S[idx], x[idx])
+        A = H * sw[idx][..., None]
+        y = (rho[idx] - r - b[idx][:, None]) * sw[idx]
+        N, singular = _normal(A)  # rank-deficient (or NaN) geometry
+        dx = np.linalg.solve(N, (np.swapaxes(A, -1, -2) @ y[..., None]))[..., 0]
+        dx[singular] = 0.0
+        x[idx] += dx[:, :3]
+        b[idx] += dx[:, 3]
+        iterations[idx[~singular]] += 1
+        done = (np.sqrt(np.sum(dx * dx, axis=-1)) <= tol) & ~singular
+        reason[idx[singular]] = DEGENERATE
+        reason[idx[done]] = CONVERGED
+        active[idx[singular | done]] = False
+    return b, iterations
 
 
 def _dop(S: np.ndarray, x: np.ndarray, usable: np.ndarray, ellipsoid: Ellipsoid) -> DOP:
     """Unweighted DOP at ``x`` over the usable satellites; ENU axes at the geodetic fix."""
     _, H = _design(S, x)
-    _, s, Vt = _singular(H * usable[..., None])
-    Q = np.einsum("nki,nk,nkj->nij", Vt, 1.0 / (s * s), Vt)  # (HᵀH)⁻¹ = V diag(1/s²) Vᵀ
+    N, singular = _normal(H * usable[..., None])
+    Q = np.linalg.inv(N)  # (HᵀH)⁻¹
+    Q[singular] = np.inf
     R_ECEF_ENU = rotation_ecef_enu(geodetic_from_ecef(x, ellipsoid=ellipsoid))
     Q_enu = R_ECEF_ENU.swapaxes(-1, -2) @ Q[:, :3, :3] @ R_ECEF_ENU
     diag = np.diagonal(Q, axis1=-2, axis2=-1)
@@ -224,7 +250,6 @@ def _result(
     reason: np.ndarray,
     dop: DOP,
     batch: tuple[int, ...],
-    m: int,
 ) -> PositionFix:
     """Blank failed epochs (no silently wrong fix) and reshape everything to the batch."""
     success = reason == CONVERGED
@@ -237,7 +262,7 @@ def _result(
     return PositionFix(
         position=x.reshape(batch + (3,)),
         clock_bias=b.reshape(batch),
-        residuals=residuals.reshape(batch + (m,)),
+        residuals=residuals.reshape(batch + rho.shape[-1:]),
         iterations=iterations.reshape(batch),
         success=success.reshape(batch),
         reason=reason.astype(str).reshape(batch),
