@@ -98,9 +98,12 @@ def _single(pyproj: Any, pm: Any) -> list[Row]:
     if pm is not None:
         inv["pymap3d"] = lambda: pm.ecef2geodetic(*xyz)
         fwd["pymap3d"] = lambda: pm.geodetic2ecef(*llh)
+    origin = [27.0, 86.0, 0.0]
+    enu = {} if pm is None else {"pymap3d": lambda: pm.geodetic2enu(*llh, *origin)}
     return [
         Row(g, "ECEF -> geodetic", lambda: geodetic_from_ecef(xyz, degrees=True), inv),
         Row(g, "geodetic -> ECEF", lambda: ecef_from_geodetic(llh, degrees=True), fwd),
+        Row(g, "geodetic -> ENU", lambda: enu_from_geodetic(llh, origin, degrees=True), enu),
     ]
 
 

@@ -95,8 +95,10 @@ def test_batches_equal_single_points_and_inputs_are_untouched(xyz):
     np.testing.assert_array_equal(xyz, before)
     assert got.shape == xyz.shape
     flat = xyz.reshape(-1, 3)
-    for i in range(flat.shape[0]):
-        np.testing.assert_array_equal(got.reshape(-1, 3)[i], geodetic_from_ecef(flat[i]))
+    for i in range(flat.shape[0]):  # one point takes the math-module path: equal to round-off
+        one = geodetic_from_ecef(flat[i])
+        np.testing.assert_allclose(got.reshape(-1, 3)[i, :2], one[:2], rtol=0, atol=1e-15)
+        assert abs(got.reshape(-1, 3)[i, 2] - one[2]) <= 4e-9 * _scale(flat[i])
     back = ecef_from_geodetic(got)
     np.testing.assert_array_equal(got, geodetic_from_ecef(xyz))
     assert back.shape == xyz.shape
@@ -221,3 +223,29 @@ def test_sphere_is_spherical_coordinates():
     np.testing.assert_array_equal(
         geodetic_from_ecef([0, 0, 0], ellipsoid=SPHERE), [np.pi / 2, 0, -SPHERE.a]
     )
+
+
+@pytest.mark.parametrize("degrees", [False, True])
+def test_single_point_path_equals_the_array_path(degrees):
+    """One point runs the same formulas with the math module; they agree to round-off."""
+    rng = np.random.default_rng(8)
+    llh = np.stack(
+        [np.arcsin(rng.uniform(-1, 1, 300)), rng.uniform(-4, 4, 300), rng.uniform(-6e6, 4e7, 300)],
+        -1,
+    )
+    if degrees:
+        llh[:, :2] = np.degrees(llh[:, :2])
+    xyz = ecef_from_geodetic(llh, degrees=degrees)
+    geo = geodetic_from_ecef(xyz, degrees=degrees)
+    for i in range(300):
+        s = _scale(xyz[i])
+        assert np.max(np.abs(ecef_from_geodetic(llh[i], degrees=degrees) - xyz[i])) <= 2e-9 * s
+        one = geodetic_from_ecef(xyz[i], degrees=degrees)
+        assert np.max(np.abs(one[:2] - geo[i, :2])) <= (1e-13 if degrees else 1e-15)
+        assert abs(one[2] - geo[i, 2]) <= 4e-9 * s
+    for ell in [SPHERE, Ellipsoid(6.4e6, -0.1)]:  # the sphere and the prolate branch too
+        p = ecef_from_geodetic(llh[:50], degrees=degrees, ellipsoid=ell)
+        many = geodetic_from_ecef(p, degrees=degrees, ellipsoid=ell)
+        for i in range(50):
+            one = geodetic_from_ecef(p[i], degrees=degrees, ellipsoid=ell)
+            assert abs(one[2] - many[i, 2]) <= 4e-9 * _scale(p[i])

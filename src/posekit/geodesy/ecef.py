@@ -113,6 +113,10 @@ def ecef_from_geodetic(
     """
     g = as_array(llh, (3,), "llh")
     ell = _check_ellipsoid(ellipsoid)
+    if g.shape == (3,):  # one point: the same formulas with the math module (~10x faster)
+        lat, lon, h = g.tolist()
+        if math.isfinite(lat + lon + h) and abs(lat) <= (90.0 if degrees else 0.5 * math.pi):
+            return _forward_one(lat, lon, h, ell, degrees)
     flat = g.reshape(-1, 3)
     out = np.empty(flat.shape)
     with np.errstate(invalid="ignore", over="ignore"):
@@ -161,6 +165,11 @@ def geodetic_from_ecef(
     """
     p = as_array(xyz, (3,), "xyz")
     ell = _check_ellipsoid(ellipsoid)
+    if p.shape == (3,):  # one point outside the central region: the math module (~10x faster)
+        x, y, z = p.tolist()
+        one = _inverse_one(x, y, z, ell, 180.0 / math.pi if degrees else 1.0)
+        if one is not None:
+            return one
     flat = p.reshape(-1, 3)
     out = np.empty(flat.shape)
     scale = 180.0 / math.pi if degrees else 1.0
@@ -250,6 +259,56 @@ def _lat_h(
     np.subtract(1.0, h, out=h)
     h *= rr
     return lat, h
+
+
+def _sincos_one(x: float, degrees: bool) -> tuple[float, float]:
+    """Scalar twin of :func:`_sincos` (finite ``x``): the same exact degree reduction."""
+    if not degrees:
+        return math.sin(x), math.cos(x)
+    ax = abs(x) if abs(x) <= 1e14 else math.fmod(abs(x), 360.0)
+    k = round(ax / 90.0)  # half to even, as the array version
+    d = (ax - 90.0 * k) * (math.pi / 180.0)
+    s, c = math.sin(d), math.cos(d)
+    sin_x, cos_x = ((s, c), (c, -s), (-s, -c), (-c, s))[k & 3]
+    return math.copysign(1.0, x) * (sin_x + 0.0), cos_x + 0.0
+
+
+def _forward_one(lat: float, lon: float, h: float, ell: Ellipsoid, degrees: bool) -> np.ndarray:
+    sphi, cphi = _sincos_one(lat, degrees)
+    slam, clam = _sincos_one(lon, degrees)
+    n = ell.a / math.sqrt(1.0 - ell.e2 * (sphi * sphi))
+    rho = (n + h) * cphi
+    return np.array([rho * clam, rho * slam, (ell.e2m * n + h) * sphi])
+
+
+_cbrt = getattr(math, "cbrt", lambda v: v ** (1.0 / 3.0))  # v > 0 here; math.cbrt: 3.11+
+
+
+def _inverse_one(x: float, y: float, z: float, ell: Ellipsoid, scale: float) -> np.ndarray | None:
+    """Scalar twin of :func:`_inverse_lean`, or None where the careful path is needed."""
+    inv_a = 1.0 / ell.a
+    xa, ya, za = x * inv_a, y * inv_a, z * inv_a
+    pp, zz = xa * xa + ya * ya, za * za
+    if not (_near(ell) < pp + zz < _FAR):  # also false for nan and inf
+        return None
+    e2, e2m = ell.e2, ell.e2m
+    e4 = e2 * e2
+    qq = e2m * zz
+    r = (pp + qq - e4) / 6.0
+    p, q = (qq, pp) if ell.f < 0 else (pp, qq)
+    s = 0.25 * e4 * p * q
+    r3 = r * r * r
+    t = _cbrt(s + r3 + math.sqrt(s * (s + 2.0 * r3)))
+    u = r + t + r * r / t
+    v = math.sqrt(u * u + e4 * q)
+    uv = u + v
+    w = max(0.0, abs(e2) * (uv - q) / (2.0 * v))
+    k = uv / (math.sqrt(uv + w * w) + w)
+    k1, k2 = (k - e2, k) if ell.f < 0 else (k, k + e2)
+    rr = math.sqrt(pp) / k2
+    d = k1 * rr
+    h = (1.0 - e2m / k1) * math.sqrt(d * d + zz) * ell.a
+    return np.array([math.atan2(za / k1, rr) * scale, math.atan2(y, x) * scale, h])
 
 
 def _near(ell: Ellipsoid) -> float:
