@@ -7,7 +7,12 @@ change of frame ``0 + x' = q (0 + x) q⁻¹``, composition ``q₁ q₂``.
 
 from __future__ import annotations
 
+import math
+from typing import Any
+
 import numpy as np
+
+from posekit._array import blocked
 
 __all__ = [
     "angle_between",
@@ -24,6 +29,9 @@ __all__ = [
     "rotate_sandwich",
     "rotvec_from_quat",
     "slerp",
+    "write_matrix_from_quat",
+    "write_quat_from_matrix",
+    "write_rotvec_from_quat",
 ]
 
 
@@ -63,6 +71,9 @@ def canonical(q: np.ndarray) -> np.ndarray:
 
     Deterministic, so equal rotations give equal quaternions (up to rounding).
     """
+    if q.ndim == 1:
+        first = next((c for c in q.tolist() if c != 0), 0.0)
+        return -q if first < 0 else q.copy()
     sign = np.ones(q.shape[:-1])
     undecided = np.ones(q.shape[:-1], dtype=bool)
     for c in range(4):
@@ -88,21 +99,37 @@ def rotate(q: np.ndarray, p: np.ndarray) -> np.ndarray:
 
 def matrix_from_quat(q: np.ndarray) -> np.ndarray:
     """Unit ``(..., 4)`` -> ``(..., 3, 3)`` (the standard expansion of ``q (0 + p) q⁻¹``)."""
-    w, x, y, z = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
-    out = np.empty(q.shape[:-1] + (3, 3))
-    xx, yy, zz = x * x, y * y, z * z
-    xy, xz, yz = x * y, x * z, y * z
-    wx, wy, wz = w * x, w * y, w * z
-    out[..., 0, 0] = 1.0 - 2.0 * (yy + zz)
-    out[..., 1, 1] = 1.0 - 2.0 * (xx + zz)
-    out[..., 2, 2] = 1.0 - 2.0 * (xx + yy)
-    out[..., 0, 1] = 2.0 * (xy - wz)
-    out[..., 1, 0] = 2.0 * (xy + wz)
-    out[..., 0, 2] = 2.0 * (xz + wy)
-    out[..., 2, 0] = 2.0 * (xz - wy)
-    out[..., 1, 2] = 2.0 * (yz - wx)
-    out[..., 2, 1] = 2.0 * (yz + wx)
-    return out
+    return blocked(
+        lambda qb, out: write_matrix_from_quat(qb[..., 0], qb[..., 1], qb[..., 2], qb[..., 3], out),
+        q,
+        1,
+        (3, 3),
+    )
+
+
+def write_matrix_from_quat(
+    w: Any, x: Any, y: Any, z: Any, out: np.ndarray, scale: Any = None
+) -> None:
+    """Write the rotation matrix of ``(w, x, y, z)`` into ``out (..., 3, 3)``.
+
+    ``scale`` is ``2/|q|²`` for a quaternion that is not unit (default: 2, unit quaternions).
+    """
+    if scale is None:
+        x2, y2, z2 = x + x, y + y, z + z
+    else:
+        x2, y2, z2 = x * scale, y * scale, z * scale
+    xx, yy, zz = x * x2, y * y2, z * z2
+    xy, xz, yz = x * y2, x * z2, y * z2
+    wx, wy, wz = w * x2, w * y2, w * z2
+    out[..., 0, 0] = 1.0 - (yy + zz)
+    out[..., 1, 1] = 1.0 - (xx + zz)
+    out[..., 2, 2] = 1.0 - (xx + yy)
+    out[..., 0, 1] = xy - wz
+    out[..., 1, 0] = xy + wz
+    out[..., 0, 2] = xz + wy
+    out[..., 2, 0] = xz - wy
+    out[..., 1, 2] = yz - wx
+    out[..., 2, 1] = yz + wx
 
 
 def quat_from_matrix(R: np.ndarray) -> np.ndarray:
@@ -113,6 +140,36 @@ def quat_from_matrix(R: np.ndarray) -> np.ndarray:
     in the vectorised form of Bar-Itzhack 2000). Slightly non-orthonormal input gives the
     quaternion of a nearby rotation. NaN in gives NaN out.
     """
+    if R.ndim == 2:
+        return np.array(_quat_from_matrix_one(R.tolist()))
+    return blocked(write_quat_from_matrix, R, 2, (4,))
+
+
+def _quat_from_matrix_one(m: list[list[float]]) -> list[float]:
+    """One matrix in Python floats (same method as the kernel; ~10x faster than numpy for one)."""
+    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = m
+    diag = (
+        1.0 + r00 + r11 + r22,
+        1.0 + r00 - r11 - r22,
+        1.0 - r00 + r11 - r22,
+        1.0 - r00 - r11 + r22,
+    )
+    k = max(range(4), key=diag.__getitem__)
+    if k == 0:
+        row = [diag[0], r21 - r12, r02 - r20, r10 - r01]
+    elif k == 1:
+        row = [r21 - r12, diag[1], r01 + r10, r02 + r20]
+    elif k == 2:
+        row = [r02 - r20, r01 + r10, diag[2], r12 + r21]
+    else:
+        row = [r10 - r01, r02 + r20, r12 + r21, diag[3]]
+    n = math.sqrt(row[0] * row[0] + row[1] * row[1] + row[2] * row[2] + row[3] * row[3])
+    n = -n if row[0] < 0 else n
+    return [c / n for c in row] if n == n and n != 0 else [math.nan] * 4
+
+
+def write_quat_from_matrix(R: np.ndarray, out: np.ndarray) -> None:
+    """Kernel of :func:`quat_from_matrix`: writes ``(..., 4)`` into ``out``."""
     r00, r01, r02 = R[..., 0, 0], R[..., 0, 1], R[..., 0, 2]
     r10, r11, r12 = R[..., 1, 0], R[..., 1, 1], R[..., 1, 2]
     r20, r21, r22 = R[..., 2, 0], R[..., 2, 1], R[..., 2, 2]
@@ -131,8 +188,8 @@ def quat_from_matrix(R: np.ndarray) -> np.ndarray:
     k = np.argmax(diag, axis=-1)
     row = np.take_along_axis(K, k[..., None, None], axis=-2)[..., 0, :]
     with np.errstate(invalid="ignore"):
-        q = row / np.linalg.norm(row, axis=-1, keepdims=True)
-    return np.where(q[..., :1] < 0, -q, q)
+        row /= np.sqrt(np.einsum("...i,...i->...", row, row))[..., None]
+    np.copyto(out, np.where(row[..., :1] < 0, -row, row))
 
 
 def quat_from_rotvec(v: np.ndarray) -> np.ndarray:
@@ -161,6 +218,26 @@ def rotvec_from_quat(q: np.ndarray) -> np.ndarray:
     ``θ = 2 atan2(|v|, |w|)``, ``v · θ/|v|``; the factor ``2 atan(x)/x / |w|`` by series where
     ``x = |v|/|w|`` is tiny, so angles near 0 keep full relative accuracy.
     """
+    if q.ndim == 1:
+        return np.array(_rotvec_from_quat_one(q.tolist()))
+    return blocked(write_rotvec_from_quat, q, 1, (3,))
+
+
+def _rotvec_from_quat_one(q: list[float]) -> list[float]:
+    w, x, y, z = q if q[0] >= 0 else [-c for c in q]
+    n = math.sqrt(x * x + y * y + z * z)
+    if w > 0 and n < 1e-3 * w:
+        r = n / w
+        factor = 2.0 / w * (1.0 - r * r / 3.0 + r**4 / 5.0)
+    elif n > 0:
+        factor = 2.0 * math.atan2(n, w) / n
+    else:
+        factor = math.nan if w != w or n != n else 0.0
+    return [x * factor, y * factor, z * factor]
+
+
+def write_rotvec_from_quat(q: np.ndarray, out: np.ndarray) -> None:
+    """Kernel of :func:`rotvec_from_quat`: writes ``(..., 3)`` into ``out``."""
     q = np.where(q[..., :1] < 0, -q, q)
     w = q[..., 0]
     v = q[..., 1:]
@@ -171,7 +248,7 @@ def rotvec_from_quat(q: np.ndarray) -> np.ndarray:
         closed = 2.0 * np.arctan2(n, w) / n
     small = x < 1e-3
     factor = np.where(small, series, closed)
-    return v * factor[..., None]
+    np.multiply(v, factor[..., None], out=out)
 
 
 def angle_between(q1: np.ndarray, q2: np.ndarray) -> np.ndarray:
