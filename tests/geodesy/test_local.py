@@ -199,3 +199,18 @@ def test_nan_propagates_per_point():
     p[1, 0] = np.nan
     got = enu_from_ecef(p, llh0)
     assert np.all(np.isnan(got[1])) and np.all(np.isfinite(got[[0, 2]]))
+
+
+def test_enu_frames_drop_into_a_frame_graph():
+    """Two ENU sites and a vehicle: the graph composes ENU_a -> ECEF -> ENU_b -> vehicle."""
+    from posekit.frames import FrameGraph
+
+    site_a, site_b = np.array([0.85, 0.2, 100.0]), np.array([0.851, 0.201, 50.0])
+    graph = FrameGraph()
+    graph.add(enu_frame(site_a).with_frames("ECEF", "ENU_a"))
+    graph.add(enu_frame(site_b).with_frames("ECEF", "ENU_b"))
+    graph.add(SE3(np.eye(3), [5.0, -3.0, 2.0], frames=("ENU_b", "vehicle")))
+    X_a_vehicle = graph.get("ENU_a", "vehicle")
+    assert X_a_vehicle.frames == ("ENU_a", "vehicle")
+    p_ECEF = ecef_from_enu([5.0, -3.0, 2.0], site_b)
+    np.testing.assert_allclose(X_a_vehicle.translation, enu_from_ecef(p_ECEF, site_a), atol=1e-8)
