@@ -214,3 +214,13 @@ def test_enu_frames_drop_into_a_frame_graph():
     assert X_a_vehicle.frames == ("ENU_a", "vehicle")
     p_ECEF = ecef_from_enu([5.0, -3.0, 2.0], site_b)
     np.testing.assert_allclose(X_a_vehicle.translation, enu_from_ecef(p_ECEF, site_a), atol=1e-8)
+
+
+def test_fused_geodetic_to_local_equals_the_two_steps():
+    llh0 = _origins(1)[0]
+    llh = _origins(40000)  # more than one block
+    for fused, local in [(enu_from_geodetic, enu_from_ecef), (ned_from_geodetic, ned_from_ecef)]:
+        want = local(ecef_from_geodetic(llh), llh0)
+        np.testing.assert_allclose(fused(llh, llh0), want, rtol=0, atol=1e-8)
+        np.testing.assert_allclose(fused(llh[7], llh0), want[7], rtol=0, atol=1e-8)
+        np.testing.assert_allclose(fused(llh[:5], llh0[None]), want[:5], rtol=0, atol=1e-8)

@@ -25,7 +25,15 @@ from collections.abc import Callable
 import numpy as np
 
 from posekit._array import as_array
-from posekit.geodesy.ecef import _sincos, _sincos_one, ecef_from_geodetic, geodetic_from_ecef
+from posekit.geodesy.ecef import (
+    _BLOCK,
+    _check_ellipsoid,
+    _forward_block,
+    _sincos,
+    _sincos_one,
+    ecef_from_geodetic,
+    geodetic_from_ecef,
+)
 from posekit.geodesy.ellipsoid import WGS84, Ellipsoid
 from posekit.groups import SE3
 from posekit.ops import se3
@@ -128,6 +136,29 @@ def _local_from_ecef(
     return _rotate_t(rot(g, degrees=degrees), p_ECEF - p0)
 
 
+def _local_from_geodetic(
+    llh: object, llh0: object, rot: Callable[..., np.ndarray], ellipsoid: Ellipsoid, degrees: bool
+) -> np.ndarray:
+    """``R_ECEF_Lᵀ (ecef_from_geodetic(llh) − p0)``, fused block by block for one origin."""
+    g, g0 = as_array(llh, (3,), "llh"), as_array(llh0, (3,), "llh0")
+    if g0.shape != (3,) or g.ndim < 2:
+        p_ECEF = ecef_from_geodetic(g, ellipsoid=ellipsoid, degrees=degrees)
+        return _local_from_ecef(p_ECEF, g0, rot, ellipsoid, degrees)
+    ell = _check_ellipsoid(ellipsoid)
+    R, p0 = rot(g0, degrees=degrees), ecef_from_geodetic(g0, ellipsoid=ell, degrees=degrees)
+    flat = g.reshape(-1, 3)
+    out = np.empty(flat.shape)
+    scratch = np.empty((min(_BLOCK, flat.shape[0]), 3))
+    with np.errstate(invalid="ignore", over="ignore"):
+        for i in range(0, flat.shape[0], _BLOCK):
+            block = flat[i : i + _BLOCK]
+            p_ECEF = scratch[: block.shape[0]]
+            _forward_block(block, p_ECEF, ell, degrees)
+            p_ECEF -= p0
+            np.matmul(p_ECEF, R, out=out[i : i + _BLOCK])  # (p - p0)ᵀ R = (Rᵀ (p - p0))ᵀ
+    return out.reshape(g.shape)
+
+
 def _ecef_from_local(
     p: object, llh0: object, rot: Callable[..., np.ndarray], ellipsoid: Ellipsoid, degrees: bool
 ) -> np.ndarray:
@@ -169,9 +200,11 @@ def ecef_from_ned(
 def enu_from_geodetic(
     llh: object, llh0: object, *, ellipsoid: Ellipsoid = WGS84, degrees: bool = False
 ) -> np.ndarray:
-    """ENU ``(..., 3)`` of geodetic points ``llh`` seen from the origin ``llh0``."""
-    p_ECEF = ecef_from_geodetic(llh, ellipsoid=ellipsoid, degrees=degrees)
-    return enu_from_ecef(p_ECEF, llh0, ellipsoid=ellipsoid, degrees=degrees)
+    """ENU ``(..., 3)`` of geodetic points ``llh`` seen from the origin ``llh0``.
+
+    Reads as ``enu_from_ecef(ecef_from_geodetic(llh), llh0)``; fused in blocks for one origin.
+    """
+    return _local_from_geodetic(llh, llh0, rotation_ecef_enu, ellipsoid, degrees)
 
 
 def geodetic_from_enu(
@@ -185,9 +218,11 @@ def geodetic_from_enu(
 def ned_from_geodetic(
     llh: object, llh0: object, *, ellipsoid: Ellipsoid = WGS84, degrees: bool = False
 ) -> np.ndarray:
-    """NED ``(..., 3)`` of geodetic points ``llh`` seen from the origin ``llh0``."""
-    p_ECEF = ecef_from_geodetic(llh, ellipsoid=ellipsoid, degrees=degrees)
-    return ned_from_ecef(p_ECEF, llh0, ellipsoid=ellipsoid, degrees=degrees)
+    """NED ``(..., 3)`` of geodetic points ``llh`` seen from the origin ``llh0``.
+
+    Reads as ``ned_from_ecef(ecef_from_geodetic(llh), llh0)``; fused in blocks for one origin.
+    """
+    return _local_from_geodetic(llh, llh0, rotation_ecef_ned, ellipsoid, degrees)
 
 
 def geodetic_from_ned(
