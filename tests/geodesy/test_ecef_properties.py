@@ -249,3 +249,18 @@ def test_single_point_path_equals_the_array_path(degrees):
         for i in range(50):
             one = geodetic_from_ecef(p[i], degrees=degrees, ellipsoid=ell)
             assert abs(one[2] - many[i, 2]) <= 4e-9 * _scale(p[i])
+
+
+def test_huge_angles_reduce_correctly():
+    """Angles far outside [-180°, 180°] (or ±π) still give the right sines and cosines."""
+    lon_deg = np.array([1e6 + 30.0, -1e16, 7.5e14, 3600.0 + 90.0])
+    got = ecef_from_geodetic(np.stack([np.zeros(4), lon_deg, np.zeros(4)], -1), degrees=True)
+    red = np.radians(np.fmod(lon_deg, 360.0))
+    np.testing.assert_allclose(
+        got[:, :2], WGS84.a * np.stack([np.cos(red), np.sin(red)], -1), atol=1e-8
+    )
+    lon_rad = np.array([1e6, -3e7, 123456.7])
+    got = ecef_from_geodetic(np.stack([np.zeros(3), lon_rad, np.zeros(3)], -1))
+    np.testing.assert_allclose(
+        got[:, :2], WGS84.a * np.stack([np.cos(lon_rad), np.sin(lon_rad)], -1), atol=1e-8
+    )

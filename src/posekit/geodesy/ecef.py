@@ -58,13 +58,18 @@ def _sincos(x: np.ndarray, degrees: bool) -> tuple[np.ndarray, np.ndarray]:
     zeros and ±1, sin is exactly odd and cos even (sin(±180°) = ±0, cos(±90°) = +0), as
     GeographicLib's ``sincosd``. Radians use the Cody-Waite two-part π/2. On the reduced angle
     t = tan(d/2) gives sin d = 2t/(1+t²), cos d = 1 - 2t²/(1+t²): both well conditioned for
-    |t| ≤ tan(22.5°), as accurate as numpy's sin/cos here and several times faster.
+    |t| ≤ tan(22.5°), within ~2 ulp (numpy's vectorised tan is ~7x faster than sin + cos
+    here; the forward's error, dominated by the final products, is unchanged: measured).
     """
     shape = np.shape(x)
     x = np.asarray(x, dtype=np.float64).reshape(-1)  # 1-d: in-place ufuncs need arrays
-    ax = np.abs(x) if degrees else x
-    if degrees and ax.size and ax.max() > 1e14:  # keep k exact: reduce huge angles first
+    ax = np.abs(x)
+    if ax.size and ax.max() > (1e14 if degrees else 1e5):  # keep k and k·π/2 exact
+        if not degrees:
+            return np.sin(x).reshape(shape), np.cos(x).reshape(shape)
         ax = np.fmod(ax, 360.0)
+    if not degrees:
+        ax = x
     m = ax * (1.0 / 90.0 if degrees else 2.0 / math.pi)
     m += _ROUND  # the last two mantissa bits now hold k mod 4
     ki = m.view(np.int64) & 3
