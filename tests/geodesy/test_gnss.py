@@ -190,3 +190,22 @@ def test_batches_broadcast_and_errors():
     assert set(slow.reason.tolist()) == {"did not converge"} and np.isnan(slow.position).all()
     warm = solve_position(S, rho, weights=w, x0=x + 10.0)
     assert np.all(warm.iterations <= 3) and warm.success.all()
+
+
+@pytest.mark.parametrize("h_max", [1e4, 2e6, 1e7])
+def test_receivers_in_the_air_and_in_orbit(h_max):
+    """Aircraft, LEO and MEO receivers below the constellation, from the default start."""
+    n = 150
+    llh = np.stack(
+        [np.arcsin(RNG.uniform(-1, 1, n)), RNG.uniform(-np.pi, np.pi, n), RNG.uniform(0, h_max, n)],
+        -1,
+    )
+    x = ecef_from_geodetic(llh)
+    S = constellation(RNG.uniform(0, 2 * np.pi, n))
+    el = aer_from_enu(enu_from_ecef(S, llh[:, None, :]))[..., 1]
+    earth_limb = -np.arcsin(np.minimum(1.0, 6.4e6 / np.linalg.norm(x, axis=-1)))
+    w = (el > earth_limb[:, None] + 0.1).astype(float)  # not hidden behind the Earth
+    rho = np.linalg.norm(S - x[:, None, :], axis=-1) + 1e3
+    fix = solve_position(S, rho, weights=w)
+    assert fix.success.all()
+    assert np.max(np.linalg.norm(fix.position - x, axis=-1)) <= 1e-6
