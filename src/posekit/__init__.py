@@ -1,24 +1,94 @@
 """posekit: position and orientation for robotics.
 
-Rotations and rigid transforms (SO2, SO3, SE2, SE3), named frames, Denavit-Hartenberg
-kinematics with the lecture's Puma 560, and geodetic frames. ``import posekit`` loads numpy
-and nothing else. Conventions: ``docs/conventions.md``.
+Rotations and rigid transforms (SO2, SO3, SE2, SE3), named frames (Points, Vectors,
+FrameGraph), Denavit-Hartenberg kinematics with the lecture's Puma 560, and geodetic frames
+(``posekit.geodesy``). ``import posekit`` loads numpy and nothing else; the kinematics and
+geodesy names load on first use (PEP 562), so the import stays within numpy's + ~25 ms.
+Conventions: ``docs/conventions.md``.
 """
+
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
 
 from posekit.errors import FrameError
 from posekit.frames import FrameGraph
 from posekit.groups import SE2, SE3, SO2, SO3, Points, Vectors
 
+if TYPE_CHECKING:  # pragma: no cover - for type checkers and IDEs only
+    from posekit import geodesy, kinematics
+    from posekit.geodesy import WGS84, Ellipsoid, enu_frame, ned_frame, solve_position
+    from posekit.kinematics import (
+        DHLink,
+        DHRobot,
+        NumericIKResult,
+        Puma560,
+        PumaIKResult,
+        ik_numeric,
+        puma560,
+    )
+
 __version__ = "0.1.0"
+
+_LAZY = {
+    "geodesy": ("posekit.geodesy", None),
+    "kinematics": ("posekit.kinematics", None),
+    **{
+        n: ("posekit.geodesy", n)
+        for n in ("WGS84", "Ellipsoid", "enu_frame", "ned_frame", "solve_position")
+    },
+    **{
+        n: ("posekit.kinematics", n)
+        for n in (
+            "DHLink",
+            "DHRobot",
+            "NumericIKResult",
+            "Puma560",
+            "PumaIKResult",
+            "ik_numeric",
+            "puma560",
+        )
+    },
+}
+
+
+def __getattr__(name: str) -> Any:
+    if name in _LAZY:
+        module_name, attr = _LAZY[name]
+        module = importlib.import_module(module_name)
+        value = module if attr is None else getattr(module, attr)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'posekit' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(__all__)
+
 
 __all__ = [
     "SE2",
     "SE3",
     "SO2",
     "SO3",
+    "WGS84",
+    "DHLink",
+    "DHRobot",
+    "Ellipsoid",
     "FrameError",
     "FrameGraph",
+    "NumericIKResult",
     "Points",
+    "Puma560",
+    "PumaIKResult",
     "Vectors",
     "__version__",
+    "enu_frame",
+    "geodesy",
+    "ik_numeric",
+    "kinematics",
+    "ned_frame",
+    "puma560",
+    "solve_position",
 ]
