@@ -11,3 +11,7 @@ def test_tour_runs_and_prints_every_section(capsys):
     assert "gimbal lock flagged: True" in out
     assert "FrameError" in out
     assert "q (0 + x) q⁻¹ == R x: True" in out
+    assert "labelled: ('S0', 'S6')" in out
+    assert "branches valid / within limits: 8 /" in out
+    assert "numeric (damped Newton) success, position error [m]: True" in out
+    assert "back to geodetic: [ 48.137  11.575 519.   ]" in out

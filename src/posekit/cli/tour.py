@@ -105,6 +105,59 @@ def _axis_and_quaternions() -> None:
     show("q (0 + x) q⁻¹ == R x", bool(np.allclose(quat.rotate_sandwich(q, x), R.apply(x))))
 
 
+@section("Puma 560: the lecture's DH table, forward kinematics, all eight inverse solutions")
+def _puma() -> None:
+    robot = pk.puma560()
+    X = robot.fk(robot.qd)
+    show("T_6^0 at the drawn pose θ = (0, 0, 90°, 0, 0, 0)", X.as_matrix())
+    show("  labelled", X.frames)
+    target = robot.fk(np.deg2rad([20.0, -40.0, 60.0, 10.0, 30.0, 45.0]))
+    sol = robot.ik(target)
+    show(
+        "closed form: branches valid / within limits",
+        f"{int(sol.valid.sum())} / {int(sol.within_limits.sum())}",
+    )
+    worst = max(
+        float(np.abs(robot.fk(q).as_matrix() - target.as_matrix()).max()) for q in sol.q[sol.valid]
+    )
+    show("  worst FK(IK(T)) − T over the branches", f"{worst:.1e}")
+    q, found = sol.nearest(robot.qz)
+    show(f"  the in-limits solution nearest q = 0 [deg] (found: {bool(found)})", np.rad2deg(q))
+    num = robot.ik_numeric(target, rng=0)
+    show(
+        "numeric (damped Newton) success, position error [m]",
+        f"{bool(num.success)}, {float(num.pos_error):.1e}",
+    )
+
+
+@section("Geodesy: WGS84 ⇄ ECEF, ENU as a frame, GPS fix from four or more satellites")
+def _geodesy() -> None:
+    from posekit import geodesy
+
+    site = np.array([48.137, 11.575, 519.0])  # Munich, degrees and metres
+    p = geodesy.ecef_from_geodetic(site, degrees=True)
+    show("ECEF of (48.137°, 11.575°, 519 m) [m]", p)
+    show("  back to geodetic", geodesy.geodetic_from_ecef(p, degrees=True))
+    X_ECEF_ENU = geodesy.enu_frame(site, degrees=True)
+    print(f"  {X_ECEF_ENU!r}".replace("\n", "\n  "))
+    rng = np.random.default_rng(1)
+    az = rng.uniform(0, 2 * np.pi, 8)
+    el = rng.uniform(np.deg2rad(15), np.deg2rad(85), 8)
+    enu = geodesy.enu_from_aer(np.stack([az, el, np.full(8, 2.2e7)], axis=-1))
+    sats = X_ECEF_ENU.apply(enu)
+    bias = 1.5e-4 * 299_792_458.0
+    rho = np.linalg.norm(sats - p, axis=-1) + bias
+    fix = geodesy.solve_position(sats, rho)
+    show(
+        "GPS fix from 8 satellites: position error [m], clock bias [m]",
+        f"{float(np.linalg.norm(fix.position - p)):.1e}, {float(fix.clock_bias):.1f}",
+    )
+    show(
+        "  DOP (G, P, H, V, T)",
+        np.array([fix.dop.gdop, fix.dop.pdop, fix.dop.hdop, fix.dop.vdop, fix.dop.tdop]),
+    )
+
+
 def run() -> int:
     """Print every section; returns the exit status."""
     print("posekit — a guided tour of the lecture 'Position und Orientierung'\n")
