@@ -109,6 +109,26 @@ def rows(smoke: bool) -> list[Row]:
             lambda: robot.ik_numeric(X_num, tol=1e-9, rng=0), num_batch,
             targets={"rtb C++ ik_LM tol=1e-14": 1.0}, unit="ms"),
         Row("numeric IK (posekit tol=1e-9 m/rad, verified; q0 = 0)", "ik_numeric, one target (mean over targets)",
-            _cycle(lambda X: robot.ik_numeric(X, tol=1e-9, rng=0), X_num), num_one,
-            abs_target_s=0.5e-3),
+            _cycle(lambda X: robot.ik_numeric(X, tol=1e-9, rng=0), X_num), num_one),
     ]  # fmt: skip
+
+
+def extra(smoke: bool) -> list[str]:
+    """The issue's single-solve target is a median over targets; the harness rows are means."""
+    import statistics
+    import time
+
+    robot = puma560()
+    rng = np.random.default_rng(7)
+    lo, hi = robot.qlim
+    X = robot.fk(rng.uniform(lo, hi, (20 if smoke else 300, 6)))
+    times = []
+    for i in range(len(X)):
+        t0 = time.perf_counter()
+        robot.ik_numeric(X[i], tol=1e-9, rng=0)
+        times.append(time.perf_counter() - t0)
+    med = statistics.median(times)
+    ok = "ok" if med <= 0.5e-3 else "MISS"
+    return [
+        f"ik_numeric, one target: median {med * 1e3:.3f} ms over {len(X)} targets   [{ok} <= 0.5 ms]"
+    ]
