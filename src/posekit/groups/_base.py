@@ -117,6 +117,15 @@ class MatrixGroup:
         obj._frames = frames
         return obj
 
+    @classmethod
+    def identity(
+        cls: type[G], shape: int | tuple[int, ...] = (), *, frames: Frames | None = None
+    ) -> G:
+        """Identity elements of batch ``shape`` (``()`` for one)."""
+        shape = (shape,) if isinstance(shape, int) else tuple(shape)
+        eye = np.broadcast_to(np.eye(cls._n), shape + (cls._n, cls._n)).copy()
+        return cls._unchecked(eye, check_frames(frames))
+
     # --- batch behaviour ---------------------------------------------------------------
     @property
     def shape(self) -> tuple[int, ...]:

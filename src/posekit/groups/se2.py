@@ -68,14 +68,6 @@ class SE2(MatrixGroup):
         R = rotation._m if isinstance(rotation, SO2) else SO2.from_matrix(rotation)._m
         return cls._unchecked(se2.from_rt(R, np.zeros(2)), check_frames(frames))
 
-    @classmethod
-    def identity(cls, shape: int | tuple[int, ...] = (), *, frames: Frames | None = None) -> SE2:
-        """Identity transforms of batch ``shape``."""
-        shape = (shape,) if isinstance(shape, int) else tuple(shape)
-        return cls._unchecked(
-            np.broadcast_to(np.eye(3), shape + (3, 3)).copy(), check_frames(frames)
-        )
-
     @property
     def rotation(self) -> SO2:
         """``R_AB`` as an ``SO2`` with the same labels."""

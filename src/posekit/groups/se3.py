@@ -87,14 +87,6 @@ class SE3(MatrixGroup):
         )
 
     @classmethod
-    def identity(cls, shape: int | tuple[int, ...] = (), *, frames: Frames | None = None) -> SE3:
-        """Identity transforms of batch ``shape``."""
-        shape = (shape,) if isinstance(shape, int) else tuple(shape)
-        return cls._unchecked(
-            np.broadcast_to(np.eye(4), shape + (4, 4)).copy(), check_frames(frames)
-        )
-
-    @classmethod
     def random(
         cls,
         shape: int | tuple[int, ...] = (),

@@ -49,12 +49,6 @@ class SO2(MatrixGroup):
             )
         return cls._unchecked(so2.matrix_from_angle(so2.angle_from_matrix(R)), check_frames(frames))
 
-    @classmethod
-    def identity(cls, shape: int | tuple[int, ...] = (), *, frames: Frames | None = None) -> SO2:
-        """Identity rotations of batch ``shape``."""
-        shape = (shape,) if isinstance(shape, int) else tuple(shape)
-        return cls.from_angle(np.zeros(shape), frames=frames)
-
     def as_angle(self, *, degrees: bool = False) -> np.ndarray:
         """Angles ``(...)`` in ``(−π, π]``."""
         a = so2.angle_from_matrix(self._m)

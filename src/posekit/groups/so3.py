@@ -223,14 +223,6 @@ class SO3(MatrixGroup):
         return cls._elementary(2, angle, degrees, frames)
 
     @classmethod
-    def identity(cls, shape: int | tuple[int, ...] = (), *, frames: Frames | None = None) -> SO3:
-        """Identity rotations of batch ``shape``."""
-        shape = (shape,) if isinstance(shape, int) else tuple(shape)
-        return cls._unchecked(
-            np.broadcast_to(np.eye(3), shape + (3, 3)).copy(), check_frames(frames)
-        )
-
-    @classmethod
     def random(
         cls, shape: int | tuple[int, ...] = (), *, rng: Any = None, frames: Frames | None = None
     ) -> SO3:
