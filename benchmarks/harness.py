@@ -76,7 +76,7 @@ def _run_row(row: Row, smoke: bool) -> str:
         cells.append(f"{peer} {_fmt(t_peer, row.unit)} -> {ratio:.2f}x")
         if peer in row.targets:
             ok = ratio <= row.targets[peer]
-            verdicts.append(f"{'ok' if ok else 'MISS'} <={row.targets[peer]}x {peer}")
+            verdicts.append(f"{'ok' if ok else 'MISS'} <={row.targets[peer]:.3g}x {peer}")
     if row.abs_target_s is not None and not smoke:
         ok = t_pk <= row.abs_target_s
         verdicts.append(f"{'ok' if ok else 'MISS'} <={_fmt(row.abs_target_s, row.unit)}{row.unit}")

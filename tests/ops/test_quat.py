@@ -137,3 +137,18 @@ def test_nan_propagates_without_warnings():
     q = np.array([np.nan, 0, 0, 1.0])
     assert np.isnan(quat.quat_from_matrix(quat.matrix_from_quat(q))).all()
     assert np.isnan(quat.rotvec_from_quat(q)).all()
+
+
+def test_single_and_batch_paths_agree(rng):
+    q1, q2 = rand_quats(rng, 30), rand_quats(rng, 30)
+    batch = quat.multiply(q1, q2)
+    single = np.stack([quat.multiply(a, b) for a, b in zip(q1, q2, strict=True)])
+    np.testing.assert_array_equal(single, batch)
+    R = quat.matrix_from_quat(q1)
+    np.testing.assert_allclose(
+        np.stack([quat.quat_from_matrix(m) for m in R]), quat.quat_from_matrix(R), atol=2e-16
+    )
+    np.testing.assert_allclose(
+        np.stack([quat.rotvec_from_quat(q) for q in q1]), quat.rotvec_from_quat(q1), atol=4e-16
+    )
+    np.testing.assert_array_equal(np.stack([quat.canonical(q) for q in -q1]), quat.canonical(-q1))

@@ -38,6 +38,16 @@ __all__ = [
 
 def multiply(q1: np.ndarray, q2: np.ndarray) -> np.ndarray:
     """Hamilton product ``q₁ q₂`` (apply q₂ first, then q₁), ``(..., 4)``."""
+    if q1.ndim == 1 and q2.ndim == 1:  # one product in Python floats: ~8x faster
+        (w1, x1, y1, z1), (w2, x2, y2, z2) = q1.tolist(), q2.tolist()
+        return np.array(
+            [
+                w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2,
+                w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+                w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
+                w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2,
+            ]
+        )
     w1, x1, y1, z1 = np.moveaxis(q1, -1, 0)
     w2, x2, y2, z2 = np.moveaxis(q2, -1, 0)
     return np.stack(
