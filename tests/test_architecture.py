@@ -35,6 +35,17 @@ def _imports(path):
                 yield alias.name, node
 
 
+def _module_level(tree):
+    """Every node not inside a function body (module level, including inside try/if/with)."""
+    todo = list(tree.body)
+    while todo:
+        node = todo.pop()
+        if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef | ast.Lambda):
+            continue
+        yield node
+        todo.extend(ast.iter_child_nodes(node))
+
+
 def test_imports_only_point_down():
     problems = []
     for path in SRC.rglob("*.py"):
@@ -43,13 +54,14 @@ def test_imports_only_point_down():
         if own is None:
             continue
         for module, _ in _imports(path):
+            if module == "posekit" and rel[0] not in ("__init__", "cli"):  # the root re-exports all
+                problems.append(f"{'/'.join(rel)} imports the package root")
+                continue
             if not module.startswith("posekit."):
                 continue
             target = _layer(module.split(".")[1:])
             if target is not None and target > own and rel[0] != "__init__":
                 problems.append(f"{'/'.join(rel)} imports {module}")
-            if rel[0] != "__init__" and module.split(".")[1] == "__init__":
-                problems.append(f"{'/'.join(rel)} imports the package root")
     assert not problems, problems
 
 
@@ -59,8 +71,7 @@ def test_optional_libraries_only_inside_functions_below_plot_and_cli():
         rel = path.relative_to(SRC).parts
         if rel[0] in ("plot", "cli"):
             continue
-        tree = ast.parse(path.read_text())
-        for node in tree.body:  # module level only
+        for node in _module_level(ast.parse(path.read_text())):
             names = []
             if isinstance(node, ast.Import):
                 names = [a.name for a in node.names]
@@ -68,6 +79,17 @@ def test_optional_libraries_only_inside_functions_below_plot_and_cli():
                 names = [node.module]
             problems += [f"{path.name}: {n}" for n in names if n.split(".")[0] in OPTIONAL]
     assert not problems, problems
+
+
+def test_the_checks_catch_what_they_should(tmp_path):
+    """The walkers above see a root import and a guarded module-level import."""
+    bad = tmp_path / "bad.py"
+    bad.write_text(
+        "from posekit import SE3\ntry:\n    import scipy\nexcept ImportError:\n    pass\n"
+    )
+    assert any(m == "posekit" for m, _ in _imports(bad))
+    found = [n for n in _module_level(ast.parse(bad.read_text())) if isinstance(n, ast.Import)]
+    assert [a.name for n in found for a in n.names] == ["scipy"]
 
 
 def test_import_posekit_loads_numpy_and_nothing_heavy():

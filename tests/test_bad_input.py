@@ -30,7 +30,43 @@ CONSTRUCTORS = [
     (SE3.from_translation, (3,)),
     (SO2.from_matrix, (2, 2)),
     (SE2.from_matrix, (3, 3)),
+    (lambda a: SO3.rx(a[..., 0]), (1,)),
+    (lambda a: SO3.from_axis_angle(a[..., :3], a[..., 3]), (4,)),
+    (lambda a: SO3.from_ypr(a[..., 0], a[..., 1], a[..., 2]), (3,)),
+    (lambda a: SO2.from_angle(a[..., 0]), (1,)),
+    (lambda a: SE2.from_xytheta(a[..., 0], a[..., 1], a[..., 2]), (3,)),
+    (lambda a: SE3(SO3.identity(), a), (3,)),
 ]
+
+VALID = {
+    (3, 3): SO3.random(rng=1).as_matrix(),
+    (4, 4): SE3.random(rng=2).as_matrix(),
+    (2, 2): SO2.from_angle(0.4).as_matrix(),
+}
+
+
+@pytest.mark.parametrize(
+    ("make", "trailing"),
+    [(SO3.from_matrix, (3, 3)), (SE3.from_matrix, (4, 4)), (SO2.from_matrix, (2, 2))],
+)
+@given(
+    row=st.integers(0, 3),
+    col=st.integers(0, 3),
+    bad=st.sampled_from([np.nan, np.inf, -np.inf]),
+    batch=st.booleans(),
+)
+def test_one_non_finite_entry_spoils_the_whole_element(make, trailing, row, col, bad, batch):
+    n = trailing[0]
+    m = VALID[trailing].copy()
+    m[row % n, col % n] = bad
+    a = np.stack([VALID[trailing], m]) if batch else m
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        out = make(a).as_matrix()
+    spoiled = out[1] if batch else out
+    assert np.isnan(spoiled).all()
+    if batch:
+        np.testing.assert_allclose(out[0], VALID[trailing], atol=1e-15)
 
 
 @pytest.mark.parametrize(("make", "trailing"), CONSTRUCTORS)

@@ -68,6 +68,7 @@ def blocked(
     The loop runs over blocks of :data:`BLOCK` elements (about 120 iterations for 1e6), never
     over single elements: each kernel call is vectorised over its block.
     """
+    x = np.asarray(x, dtype=np.float64)
     batch = x.shape[: x.ndim - in_trailing]
     out = np.empty(batch + out_trailing)
     n = math.prod(batch)

@@ -38,7 +38,7 @@ class FrameGraph:
         self._edges: dict[tuple[str, str], np.ndarray] = {}  # (A, B) -> X_AB, both directions
         self._stored: dict[frozenset[str], tuple[str, str]] = {}  # edge -> direction as given
         self._adjacent: dict[str, list[str]] = {}
-        self._paths: dict[tuple[str, str], list[str]] = {}
+        self._paths: dict[tuple[str, str], tuple[str, ...]] = {}
 
     # --- building ----------------------------------------------------------------------
     def add(self, X: SE3, reference: str | None = None, body: str | None = None) -> None:
@@ -55,7 +55,7 @@ class FrameGraph:
                 f"{monogram((A, B))} is in the graph already: use replace() to move it"
             )
         if A in self._adjacent and B in self._adjacent and self._connected(A, B):
-            loop = " -> ".join(self.path(A, B))
+            loop = " -> ".join(self._path(A, B))
             raise FrameError(
                 f"adding {monogram((A, B))} would close the loop {loop} -> {A}; the graph is a tree "
                 "(remove or replace an edge on that path instead)"
@@ -111,17 +111,28 @@ class FrameGraph:
     # --- queries -----------------------------------------------------------------------
     def get(self, a: str, c: str) -> SE3:
         """``X_ac`` labelled ``(a, c)``: the pose of frame c expressed in frame a."""
-        path = self.path(a, c)
+        path = self._path(a, c)
         if len(path) == 1:
             return SE3._unchecked(np.eye(4), (a, c))
         edges = self._edges
         X = edges[(path[0], path[1])]
         for u, v in itertools.pairwise(path[1:]):
-            X = np.matmul(X, edges[(u, v)])
+            try:
+                X = np.matmul(X, edges[(u, v)])
+            except ValueError:
+                shapes = ", ".join(
+                    f"{p}->{q} {edges[(p, q)].shape[:-2]}" for p, q in itertools.pairwise(path)
+                )
+                raise ValueError(
+                    f"the batches along {' -> '.join(path)} do not broadcast: {shapes}"
+                ) from None
         return SE3._unchecked(X.copy() if len(path) == 2 else X, (a, c))
 
     def path(self, a: str, c: str) -> list[str]:
-        """Frame names from ``a`` to ``c`` along the tree (cached until the graph changes)."""
+        """Frame names from ``a`` to ``c`` along the tree (a new list; cached until the graph changes)."""
+        return list(self._path(a, c))
+
+    def _path(self, a: str, c: str) -> tuple[str, ...]:
         key = (a, c)
         cached = self._paths.get(key)
         if cached is not None:
@@ -139,21 +150,23 @@ class FrameGraph:
         if c not in parent:
             groups = "; ".join("{" + ", ".join(sorted(g)) + "}" for g in self.components())
             raise FrameError(f"no path from {a!r} to {c!r}: the graph has separate groups {groups}")
-        path = [c]
-        while path[-1] != a:
-            path.append(parent[path[-1]])  # type: ignore[arg-type]
-        path.reverse()
+        route = [c]
+        while route[-1] != a:
+            route.append(parent[route[-1]])  # type: ignore[arg-type]
+        path = tuple(reversed(route))
         self._paths[key] = path
         return path
 
     def _connected(self, a: str, c: str) -> bool:
         try:
-            self.path(a, c)
+            self._path(a, c)
         except FrameError:
             return False
         return True
 
     def _check_known(self, name: str) -> None:
+        if not isinstance(name, str):
+            raise TypeError(f"expected a frame name (str), got {name!r}")
         if name not in self._adjacent:
             close = difflib.get_close_matches(name, list(self._adjacent), n=3, cutoff=0.5)
             hint = f"; did you mean {', '.join(repr(c) for c in close)}?" if close else ""
@@ -201,7 +214,7 @@ class FrameGraph:
         for group in self.components():
             root = self._root(group)
             lines.append(root)
-            self._draw(root, None, "", lines)
+            self._draw(root, lines)
         return "\n".join(lines) if lines else "FrameGraph (empty)"
 
     def __repr__(self) -> str:
@@ -213,13 +226,21 @@ class FrameGraph:
         bodies = {b for (_, b) in self._stored.values() if b in group}
         return next((f for f in members if f not in bodies), members[0])
 
-    def _draw(self, u: str, parent: str | None, indent: str, lines: list[str]) -> None:
-        children = [v for v in self._adjacent[u] if v != parent]
-        for i, v in enumerate(children):
-            last = i == len(children) - 1
+    def _draw(self, root: str, lines: list[str]) -> None:
+        # iterative depth-first walk (no recursion limit on long chains)
+        stack: list[tuple[str, str, str, bool]] = []
+
+        def push_children(u: str, parent: str | None, indent: str) -> None:
+            children = [v for v in self._adjacent[u] if v != parent]
+            for i, v in reversed(list(enumerate(children))):
+                stack.append((v, u, indent, i == len(children) - 1))
+
+        push_children(root, None, "")
+        while stack:
+            v, u, indent, last = stack.pop()
             stored = self._stored[frozenset((u, v))]
             shape = self._edges[stored].shape[:-2]
             note = "" if stored == (u, v) else f"  (stored as {monogram(stored)})"
             note += f"  [batch {shape}]" if shape else ""
             lines.append(f"{indent}{'└── ' if last else '├── '}{v}{note}")
-            self._draw(v, u, indent + ("    " if last else "│   "), lines)
+            push_children(v, u, indent + ("    " if last else "│   "))

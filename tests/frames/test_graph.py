@@ -9,38 +9,44 @@ from hypothesis import strategies as st
 
 from posekit import SE3, SO3, FrameError, FrameGraph, Points
 
+CHAIN = ["world", "platform", "arm_base", "link1", "link2", "link3", "gripper"]
 
-def lecture_scene():
+
+def lecture_scene(with_edges=False):
     """World <- mobile platform <- arm base <- links <- gripper; world <- camera, object, obstacle."""
     rng = np.random.default_rng(1)
-    chain = ["world", "platform", "arm_base", "link1", "link2", "link3", "gripper"]
     g = FrameGraph()
-    for a, b in itertools.pairwise(chain):
-        g.add(SE3.random(rng=rng, frames=(a, b)))
+    edges = {}
+    for a, b in itertools.pairwise(CHAIN):
+        edges[a, b] = SE3.random(rng=rng, frames=(a, b))
     for other in ("camera", "object", "obstacle"):
-        g.add(SE3.random(rng=rng, scale=3.0, frames=("world", other)))
-    return g
+        edges["world", other] = SE3.random(rng=rng, scale=3.0, frames=("world", other))
+    for X in edges.values():
+        g.add(X)
+    return (g, edges) if with_edges else g
 
 
 def test_object_in_gripper_frame_equals_the_hand_written_chain():
-    g = lecture_scene()
-    X_WG = g.get("world", "gripper")
-    X_WO = g.get("world", "object")
-    hand = X_WG.inv() @ X_WO  # X_GW @ X_WO
+    g, edges = lecture_scene(with_edges=True)
+    # the hand-written chain from the transforms as given (the lecture's T_6^0 = T_1^0 ... T_6^5)
+    X_WG = SE3.identity(frames=("world", "world"))
+    for a, b in itertools.pairwise(CHAIN):
+        X_WG = X_WG @ edges[a, b]
+    X_WO = edges["world", "object"]
     X_GO = g.get("gripper", "object")
     assert X_GO.frames == ("gripper", "object")
-    assert X_GO.allclose(hand, atol=1e-12)
-    # and by multiplying the stored edges one by one, as the lecture's chain T_6^0 = T_1^0 ... T_6^5
-    chain = ["world", "platform", "arm_base", "link1", "link2", "link3", "gripper"]
-    X = SE3.identity(frames=("world", "world"))
-    for a, b in itertools.pairwise(chain):
-        X = X @ g.get(a, b)
-    assert X.frames == ("world", "gripper")
-    assert X.allclose(X_WG, atol=1e-13)
-    # the camera sees the object: pose of the object in camera coordinates
+    assert X_GO.allclose(X_WG.inv() @ X_WO, atol=1e-12)  # X_GW @ X_WO
+    np.testing.assert_allclose(
+        X_GO.as_matrix(), np.linalg.inv(X_WG.as_matrix()) @ X_WO.as_matrix(), atol=1e-12
+    )
+    # the camera sees the object: a point of the object in camera coordinates
     p_O = Points([0.1, 0.0, 0.0], "object")
     p_C = g.get("camera", "object").apply(p_O)
     assert p_C.frame == "camera"
+    expected = (
+        np.linalg.inv(edges["world", "camera"].as_matrix()) @ X_WO.as_matrix() @ [0.1, 0, 0, 1]
+    )
+    np.testing.assert_allclose(p_C.xyz, expected[:3], atol=1e-12)
 
 
 def test_path_frames_membership_and_text_view():
@@ -57,9 +63,11 @@ def test_path_frames_membership_and_text_view():
     ]
     assert "camera" in g and "moon" not in g
     assert len(g) == 10 and set(g.frames) == set(g)
-    text = str(g)
-    assert text.splitlines()[0] == "world"
-    assert ("└── gripper" in text and "├── camera" in text) or "camera" in text
+    lines = str(g).splitlines()
+    assert lines[0] == "world"
+    assert lines[1:4] == ["├── platform", "│   └── arm_base", "│       └── link1"]
+    assert lines[-3:] == ["├── camera", "├── object", "└── obstacle"]
+    assert "│                   └── gripper" in lines
     assert g.get("world", "world").allclose(SE3.identity(), atol=0)
 
 
@@ -113,7 +121,7 @@ def test_remove_splits_the_tree_and_clears_the_cache():
     g.remove("world", "camera")
     assert "camera" not in g
     g.add(SE3.identity(frames=("world", "platform")))  # no loop any more
-    assert g.path("camera" if "camera" in g else "world", "gripper")[-1] == "gripper"
+    assert g.path("object", "gripper") == ["object", "world", *CHAIN[1:]]
 
 
 def test_batched_edges_broadcast():

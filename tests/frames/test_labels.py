@@ -123,9 +123,13 @@ def test_coordinate_change_vs_rotation_careful():
     # reading 1: the same point, new coordinates
     p_A = T_AB.apply(p_B)
     np.testing.assert_allclose(p_A, [2 * np.cos(theta), 2 * np.sin(theta)], atol=1e-15)
-    # reading 2: rotate the point Q with q^A = p^B about A's origin: an operator within A
-    rotate_in_A = T_AB.with_frames("A", "A")
-    np.testing.assert_allclose(rotate_in_A.apply(p_B), p_A, atol=0)
+    # reading 2: Q with q^A = p^B, rotated by θ about A's origin (polar form, by hand), is P
+    q_A = p_B
+    r, phi = np.hypot(*q_A), np.arctan2(q_A[1], q_A[0])
+    rotated_by_hand = r * np.array([np.cos(phi + theta), np.sin(phi + theta)])
+    np.testing.assert_allclose(rotated_by_hand, p_A, atol=1e-15)
+    rotate_in_A = T_AB.with_frames("A", "A")  # the same matrix as an operator within A
+    np.testing.assert_allclose(rotate_in_A.apply(q_A), rotated_by_hand, atol=1e-15)
     # same numbers, different meaning: in 3D the labels catch the wrong reading
     X_AB = SE3(SO3.rz(theta), [0.0, 0.0, 0.0], frames=("A", "B"))
     q_A = Points([2.0, 0.0, 0.0], frame="A")
@@ -141,3 +145,8 @@ def test_reversed_order_suggests_swapping():
     X_BG = SE3.identity(frames=("B", "G"))
     with pytest.raises(FrameError, match=r"Did you mean X_WB @ X_BG \(= X_WG\)"):
         X_BG @ X_WB
+
+
+def test_single_points_refuse_indexing():
+    with pytest.raises(TypeError, match="cannot be indexed"):
+        Points([1.0, 2.0, 3.0])[0]

@@ -51,3 +51,27 @@ def test_planar_labels_and_bad_input():
         SO2.from_matrix(np.ones((2, 2)))
     with pytest.raises(ValueError, match=r"\(\.\.\., 2\)"):
         X_AB.apply(np.zeros(3))
+
+
+def test_planar_points_vectors_and_nearest():
+    from posekit import Points, Vectors
+
+    X_AB = SE2.from_xytheta(1.0, 0.0, np.pi / 2, frames=("A", "B"))
+    p = X_AB.apply(Points([1.0, 0.0], frame="B"))
+    assert p.frame == "A"
+    np.testing.assert_allclose(p.xyz, [1.0, 1.0], atol=1e-15)
+    v = X_AB @ Vectors([1.0, 0.0], frame="B")
+    np.testing.assert_allclose(v.xyz, [0.0, 1.0], atol=1e-15)
+    with pytest.raises(FrameError):
+        X_AB.apply(Points([0.0, 0.0], frame="A"))
+    with pytest.raises(ValueError, match="2D points"):
+        X_AB.apply(Points([0.0, 0.0, 0.0], frame="B"))
+    with pytest.raises(TypeError, match="use apply"):
+        X_AB.apply_vectors(Points([0.0, 0.0], frame="B"))
+    R = SO2.from_angle(0.3, frames=("A", "B"))
+    assert R.apply(Vectors([1.0, 0.0], frame="B")).frame == "A"
+    drifted = SO2.from_angle(0.3).as_matrix() * 1.2
+    assert SO2.nearest(drifted).allclose(SO2.from_angle(0.3), atol=1e-15)
+    with pytest.raises(ValueError, match=r"SO2\.nearest"):
+        SO2.from_matrix(drifted)
+    assert np.isnan(SO2.from_matrix([[np.inf, 0], [0, 1]]).as_matrix()).all()

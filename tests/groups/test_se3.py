@@ -9,8 +9,9 @@ from posekit import SE3, SO3, FrameError
 def test_lecture_inverse_identity_batch():
     X = SE3.random((7, 3), rng=1, scale=5.0)
     I = np.broadcast_to(np.eye(4), (7, 3, 4, 4))
-    np.testing.assert_allclose((X @ X.inv()).as_matrix(), I, atol=1e-14)
-    np.testing.assert_allclose((X.inv() @ X).as_matrix(), I, atol=1e-14)
+    tol = 2e-15 * (1 + np.abs(X.translation).max())  # rounding grows with |t|
+    np.testing.assert_allclose((X @ X.inv()).as_matrix(), I, atol=tol)
+    np.testing.assert_allclose((X.inv() @ X).as_matrix(), I, atol=tol)
 
 
 def test_inverse_is_closed_form_single_and_batch_agree():

@@ -62,13 +62,15 @@ def test_compose_broadcasts_and_applies_points():
 
 
 def test_fixed_axes_equal_rotated_axes_in_reverse_order():
-    # lecture: rotating about fixed x, then y, then z == Rz Ry Rx == zy'x''
+    # lecture: rotating a point about fixed x, then fixed y, then fixed z (one step at a time)
+    # equals R(xyz fixed) = R(z, ψ) R(y, θ) R(x, φ) = R(zy'x'', ψ, θ, φ)
     phi, theta, psi = 0.3, -0.7, 1.9
-    fixed = SO3.rz(psi) @ SO3.ry(theta) @ SO3.rx(phi)
-    # applying fixed-axis rotations one after another to a point
     p = np.array([0.2, 0.5, -1.0])
     step = SO3.rz(psi).apply(SO3.ry(theta).apply(SO3.rx(phi).apply(p)))
+    fixed = SO3.from_euler([phi, theta, psi], "xyz", convention="extrinsic")
+    rotated = SO3.from_euler([psi, theta, phi], "zy'x''")
     np.testing.assert_allclose(fixed.apply(p), step, atol=1e-15)
+    assert fixed.allclose(rotated, atol=1e-15)
 
 
 def test_slerp_and_angle_to():
@@ -214,3 +216,60 @@ def test_gimbal_lock_is_data_not_a_warning():
     assert not near.gimbal_lock("zy'x''").item()
     assert near.gimbal_lock("zy'x''", tol=1e-6).item()
     assert SO3.from_ypr(*near.as_ypr()).allclose(near, atol=4e-15)
+
+
+def test_review_regressions_values_and_types():
+    # a NaN anywhere gives a whole NaN rotation (never 5·I passing as a rotation)
+    R = SO3.from_matrix([[np.nan, 0, 0], [0, 5, 0], [0, 0, 5]])
+    assert np.isnan(R.as_matrix()).all() and np.isnan(R.apply([0, 1, 0])).all()
+    assert np.isnan(SO3.from_matrix([[np.inf, 0, 0], [0, 1, 0], [0, 0, 1]]).as_matrix()).all()
+    # huge and tiny axes are normalised without overflow or underflow
+    assert SO3.from_axis_angle([1e200, 0, 0], 1.0).allclose(SO3.rx(1.0), atol=1e-15)
+    assert SO3.from_axis_angle([1e-200, 0, 0], 1.0).allclose(SO3.rx(1.0), atol=1e-15)
+    assert SO3.from_quat([1e-300, 0, 0, 0]).allclose(SO3.identity(), atol=0)
+    assert SO3.from_quat([9e307, 9e307, 9e307, 9e307]).allclose(
+        SO3.from_quat([1, 1, 1, 1]), atol=1e-15
+    )
+    # numpy integers as shapes
+    assert SO3.identity(np.int64(3)).shape == (3,)
+    assert SO3.random(np.int64(2), rng=1).shape == (2,)
+    assert SE3.random((np.int64(2), 3), rng=1).shape == (2, 3)
+    with pytest.raises(TypeError, match="batch shape"):
+        SO3.identity("3")
+    # non-groups where a group is needed: TypeError, not AttributeError
+    with pytest.raises(TypeError, match="angle_to"):
+        SO3.identity().angle_to(np.eye(3))
+    with pytest.raises(TypeError, match="slerp"):
+        SO3.identity().slerp(np.eye(3), 0.5)
+    with pytest.raises(TypeError, match="interpolate"):
+        SE3.identity().interpolate(np.eye(4), 0.5)
+    with pytest.raises(FrameError):
+        SO3.rx(0.1, frames=("A", "B")).angle_to(SO3.rx(0.2, frames=("B", "C")))
+    # `@` composes or applies, nothing else
+    with pytest.raises(TypeError):
+        SE3.identity() @ 2
+    with pytest.raises(TypeError):
+        SO3.identity() @ 2.0
+
+
+def test_equality_is_elementwise_with_a_tolerance_and_respects_labels():
+    q = np.array([0.5, 0.5, -0.5, 0.5])
+    assert SO3.from_quat(q) == SO3.from_quat(-q)
+    assert SO3.identity() == SO3.identity()
+    assert SO3.rx(0.1) != SO3.rx(0.2)
+    np.testing.assert_array_equal(SO3.rx(np.array([0.1, 0.2])) != SO3.rx(0.1), [False, True])
+    eq = SO3.rx(np.array([0.1, 0.2])) == SO3.rx(0.1)
+    np.testing.assert_array_equal(eq, [True, False])
+    assert SE3.identity(frames=("A", "B")) != SE3.identity(frames=("C", "D"))
+    assert not SE3.identity(frames=("A", "B")).allclose(SE3.identity(frames=("C", "D")))
+    assert SE3.identity(frames=("A", "B")).allclose(SE3.identity())  # unlabelled: no contradiction
+    with pytest.raises(TypeError):
+        hash(SO3.identity())
+
+
+def test_random_rotations_have_the_haar_angle_distribution():
+    # Haar measure: the rotation angle has density (1 − cos θ)/π on [0, π]
+    theta = np.linalg.norm(SO3.random(50000, rng=11).as_rotvec(), axis=-1)
+    for a in (np.pi / 4, np.pi / 2, 3 * np.pi / 4):
+        expected = (a - np.sin(a)) / np.pi
+        assert abs(np.mean(theta < a) - expected) < 0.006

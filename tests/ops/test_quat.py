@@ -152,3 +152,27 @@ def test_single_and_batch_paths_agree(rng):
         np.stack([quat.rotvec_from_quat(q) for q in q1]), quat.rotvec_from_quat(q1), atol=4e-16
     )
     np.testing.assert_array_equal(np.stack([quat.canonical(q) for q in -q1]), quat.canonical(-q1))
+
+
+def test_minus_q_at_pi_gives_the_same_rotation_vector():
+    for q in (
+        np.array([0.0, 1.0, 0.0, 0.0]),
+        np.array([0.0, 0.6, 0.8, 0.0]),
+        np.array([0.0, 0.0, -0.6, 0.8]),
+    ):
+        for batch in (False, True):
+            a, b = (q[None], -q[None]) if batch else (q, -q)
+            va, vb = quat.rotvec_from_quat(a), quat.rotvec_from_quat(b)
+            assert np.isfinite(va).all() and np.isfinite(vb).all()
+            np.testing.assert_array_equal(va, vb)
+            assert abs(np.linalg.norm(va) - np.pi) < 1e-15
+    # signed zeros in a matrix at π: single and batch paths agree (first non-zero component > 0)
+    R = np.array([[1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, -0.0, -1.0]])
+    np.testing.assert_array_equal(so3.rotvec_from_matrix(R), so3.rotvec_from_matrix(R[None])[0])
+    assert so3.rotvec_from_matrix(R)[0] == np.pi
+
+
+def test_kernels_accept_lists():
+    np.testing.assert_array_equal(quat.multiply([1, 0, 0, 0], [0, 1, 0, 0]), [0, 1, 0, 0])
+    np.testing.assert_allclose(quat.quat_from_matrix(np.eye(3).tolist()), [1, 0, 0, 0])
+    np.testing.assert_allclose(quat.rotvec_from_quat([1, 0, 0, 0]), [0, 0, 0])

@@ -100,3 +100,25 @@ def test_is_rotation_rejects_reflections_and_scaled():
     assert not so3.is_rotation(2 * np.eye(3))
     assert not so3.is_rotation(np.full((3, 3), np.nan))
     assert so3.is_rotation(np.eye(3) + 1e-8)
+
+
+def test_nan_elements_do_not_spoil_a_batch_in_svd_and_eig():
+    M = np.stack([np.eye(3), np.full((3, 3), np.nan)])
+    P = so3.project(M)
+    np.testing.assert_array_equal(P[0], np.eye(3))
+    assert np.isnan(P[1]).all()
+    axis, angle = so3.axis_angle_from_matrix_eig(np.stack([so3.rz(0.5), np.full((3, 3), np.nan)]))
+    np.testing.assert_allclose(axis[0], [0, 0, 1], atol=1e-12)
+    assert np.isnan(axis[1]).all() and np.isnan(angle[1])
+
+
+def test_huge_and_tiny_vectors():
+    # |v| beyond 1e154: θ² overflows, θ does not
+    R = so3.matrix_from_rotvec(np.array([1e160, 0.0, 0.0]))
+    assert np.isfinite(R).all() and so3.is_rotation(R)
+    np.testing.assert_allclose(
+        so3.matrix_from_axis_angle(np.array([1e-200, 0, 0]), 0.3), so3.rx(0.3), atol=1e-16
+    )
+    np.testing.assert_allclose(
+        so3.matrix_from_axis_angle(np.array([1e200, 0, 0]), 0.3), so3.rx(0.3), atol=1e-16
+    )

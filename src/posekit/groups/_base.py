@@ -9,6 +9,7 @@ An unlabelled operand is frame-agnostic: composing it with a labelled one gives 
 
 from __future__ import annotations
 
+import operator
 from typing import Any, ClassVar, TypeVar
 
 import numpy as np
@@ -100,6 +101,53 @@ def map_frame(frames: Frames | None, located: _Located) -> str | None:
     return frames[0]
 
 
+def batch_shape(shape: Any) -> tuple[int, ...]:
+    """``3``, ``np.int64(3)`` or ``(2, 3)`` -> a tuple of ints (a clear TypeError otherwise)."""
+    try:
+        return (operator.index(shape),)
+    except TypeError:
+        pass
+    try:
+        return tuple(operator.index(n) for n in shape)
+    except TypeError:
+        raise TypeError(
+            f"expected a batch shape (an int or a tuple of ints), got {shape!r}"
+        ) from None
+
+
+def is_point_operand(x: Any) -> bool:
+    """What ``group @ x`` may apply to: located points/vectors or arrays with at least one axis."""
+    return isinstance(x, _Located) or (not isinstance(x, MatrixGroup) and np.ndim(x) >= 1)
+
+
+def check_same_group(a: MatrixGroup, b: Any, what: str) -> None:
+    """TypeError unless ``b`` is the same group as ``a``."""
+    if type(b) is not type(a):
+        raise TypeError(f"{what} needs another {type(a).__name__}, got {type(b).__name__}")
+
+
+def check_bottom_row(X: np.ndarray, atol: float) -> np.ndarray:
+    """Refuse homogeneous matrices ``(..., n, n)`` whose bottom row is not ``(0, …, 0, 1)``.
+
+    Returns the ``(...)`` mask of elements that are entirely finite; the others are to become NaN.
+    """
+    n = X.shape[-1]
+    finite = np.isfinite(X).all(axis=(-2, -1))
+    expected = np.eye(n)[-1]
+    with np.errstate(invalid="ignore"):
+        err = np.where(finite, np.max(np.abs(X[..., -1, :] - expected), axis=-1), 0.0)
+    if np.any(err > atol):
+        i = np.unravel_index(np.argmax(err), err.shape) if err.ndim else ()
+        row = np.array2string(X[i][-1], precision=6, separator=", ")
+        want = "(" + ", ".join(["0"] * (n - 1) + ["1"]) + ")"
+        raise ValueError(f"expected homogeneous transforms with bottom row {want}, got {row}")
+    return finite
+
+
+#: Per-entry tolerance of ``==`` between group elements.
+EQ_ATOL = 1e-12
+
+
 class MatrixGroup:
     """Base of SO2, SO3, SE2, SE3: a batch of ``(n, n)`` matrices, immutable, optionally labelled."""
 
@@ -122,7 +170,7 @@ class MatrixGroup:
         cls: type[G], shape: int | tuple[int, ...] = (), *, frames: Frames | None = None
     ) -> G:
         """Identity elements of batch ``shape`` (``()`` for one)."""
-        shape = (shape,) if isinstance(shape, int) else tuple(shape)
+        shape = batch_shape(shape)
         eye = np.broadcast_to(np.eye(cls._n), shape + (cls._n, cls._n)).copy()
         return cls._unchecked(eye, check_frames(frames))
 
@@ -164,10 +212,37 @@ class MatrixGroup:
         return self._m.copy()
 
     def allclose(self, other: MatrixGroup, atol: float = 1e-9) -> bool:
-        """True when every matrix entry agrees within ``atol`` (``q`` and ``−q`` agree)."""
-        if type(other) is not type(self):
-            raise TypeError(f"cannot compare {type(self).__name__} with {type(other).__name__}")
+        """True when every matrix entry agrees within ``atol`` (``q`` and ``−q`` agree) and the
+        labels do not contradict (two labelled elements need the same frames)."""
+        check_same_group(self, other, "allclose()")
+        f, g = self._frames, other._frames
+        if f is not None and g is not None and f != g:
+            return False
         return bool(np.allclose(self._m, other._m, rtol=0.0, atol=atol))
+
+    def __eq__(self, other: object) -> Any:
+        """Elementwise ``(...)`` equality within ``EQ_ATOL`` (1e-12) per entry, labels agreeing;
+        ``SO3.from_quat(q) == SO3.from_quat(-q)`` is True. A bool for single elements."""
+        if not isinstance(other, type(self)):
+            return NotImplemented
+        f, g = self._frames, other._frames
+        with np.errstate(invalid="ignore"):
+            close = np.all(np.abs(self._m - other._m) <= EQ_ATOL, axis=(-2, -1))
+        if f is not None and g is not None and f != g:
+            close = np.zeros_like(close)
+        return bool(close) if close.ndim == 0 else close
+
+    def __ne__(self, other: object) -> Any:
+        eq = self.__eq__(other)
+        return (
+            eq
+            if eq is NotImplemented
+            else np.logical_not(eq)
+            if isinstance(eq, np.ndarray)
+            else not eq
+        )
+
+    __hash__ = None  # type: ignore[assignment]  # value types compared with a tolerance
 
     def _label(self) -> str:
         if self._frames is None:

@@ -1,4 +1,5 @@
-"""Points and free vectors that know the frame they are expressed in.
+"""Points and free vectors that know the frame they are expressed in (3D ``(..., 3)`` or
+planar ``(..., 2)``).
 
 ``Points`` are positions (translated by a transform); ``Vectors`` are free vectors —
 directions, velocities, differences of points — (only rotated). The types make the lecture's
@@ -29,7 +30,9 @@ class _Located:
     def __init__(self, xyz: Any, frame: str | None = None):
         if frame is not None and (not isinstance(frame, str) or not frame):
             raise TypeError(f"expected frame as a non-empty string or None, got {frame!r}")
-        self._xyz = np.array(as_array(xyz, (3,), self._what), dtype=np.float64, copy=True)
+        a = np.asarray(xyz)
+        k = a.shape[-1] if a.ndim and a.shape[-1] in (2, 3) else 3
+        self._xyz = np.array(as_array(a, (k,), self._what), dtype=np.float64, copy=True)
         self._frame = frame
 
     @classmethod
@@ -38,6 +41,14 @@ class _Located:
         obj._xyz = xyz
         obj._frame = frame
         return obj
+
+    def coords(self, dim: int) -> np.ndarray:
+        """The coordinates, checked to be ``dim``-dimensional (for transforms of that dimension)."""
+        if self._xyz.shape[-1] != dim:
+            raise ValueError(
+                f"expected {dim}D {self._what} of shape (..., {dim}), got shape {self._xyz.shape}"
+            )
+        return self._xyz
 
     @property
     def xyz(self) -> np.ndarray:
@@ -60,6 +71,10 @@ class _Located:
         return self._xyz.shape[0]
 
     def __getitem__(self: P, index: Any) -> P:
+        if self._xyz.ndim == 1:
+            raise TypeError(
+                f"a single {type(self).__name__[:-1].lower()} cannot be indexed (batch shape ())"
+            )
         idx = index if isinstance(index, tuple) else (index,)
         return type(self)._wrap(self._xyz[idx + (slice(None),)], self._frame)
 

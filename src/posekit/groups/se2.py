@@ -7,7 +7,16 @@ from typing import Any
 import numpy as np
 
 from posekit._array import as_array
-from posekit.groups._base import Frames, MatrixGroup, check_frames, compose_frames
+from posekit.groups._base import (
+    Frames,
+    MatrixGroup,
+    check_bottom_row,
+    check_frames,
+    compose_frames,
+    is_point_operand,
+    map_frame,
+)
+from posekit.groups.points import Points, Vectors, _Located
 from posekit.groups.so2 import SO2
 from posekit.ops import se2, so3
 
@@ -50,11 +59,11 @@ class SE2(MatrixGroup):
     ) -> SE2:
         """From homogeneous ``(..., 3, 3)``; bottom row ``(0, 0, 1)`` and rotation block checked."""
         X = as_array(matrix, (3, 3), "2D homogeneous transforms")
-        with np.errstate(invalid="ignore"):
-            if np.any(np.abs(X[..., 2, :] - np.array([0.0, 0.0, 1.0])) > atol):
-                raise ValueError("expected 2D homogeneous transforms with bottom row (0, 0, 1)")
+        finite = check_bottom_row(X, atol)
         R = SO2.from_matrix(X[..., :2, :2], atol=atol)._m
-        return cls._unchecked(se2.from_rt(R, X[..., :2, 2]), check_frames(frames))
+        out = se2.from_rt(R, X[..., :2, 2])
+        out[~finite] = np.nan
+        return cls._unchecked(out, check_frames(frames))
 
     @classmethod
     def from_translation(cls, translation: Any, *, frames: Frames | None = None) -> SE2:
@@ -93,14 +102,26 @@ class SE2(MatrixGroup):
             return SE2._unchecked(
                 np.matmul(self._m, other._m), compose_frames(self._frames, other._frames)
             )
-        if isinstance(other, MatrixGroup):
-            return NotImplemented
+        if not is_point_operand(other):
+            return NotImplemented  # a scalar, another group, ...: `@` only composes or applies
         return self.apply(other)
 
-    def apply(self, points: Any) -> np.ndarray:
-        """Points ``(..., 2)``: rotated and translated."""
+    def apply(self, points: Any) -> Any:
+        """Points ``(..., 2)``: rotated and translated; :class:`Points`/:class:`Vectors` (2D) are
+        frame-checked, and vectors are only rotated."""
+        if isinstance(points, _Located):
+            frame = map_frame(self._frames, points)
+            if type(points) is Vectors:
+                return Vectors._wrap(se2.apply_vectors(self._m, points.coords(2)), frame)
+            return Points._wrap(se2.apply(self._m, points.coords(2)), frame)
         return se2.apply(self._m, as_array(points, (2,), "2D points"))
 
-    def apply_vectors(self, vectors: Any) -> np.ndarray:
+    def apply_vectors(self, vectors: Any) -> Any:
         """Free vectors ``(..., 2)``: rotated only."""
+        if isinstance(vectors, Points):
+            raise TypeError(
+                "apply_vectors() rotates free vectors, got Points: use apply() for positions"
+            )
+        if isinstance(vectors, Vectors):
+            return self.apply(vectors)
         return se2.apply_vectors(self._m, as_array(vectors, (2,), "2D vectors"))

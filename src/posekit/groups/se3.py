@@ -15,8 +15,11 @@ from posekit._array import as_array
 from posekit.groups._base import (
     Frames,
     MatrixGroup,
+    check_bottom_row,
     check_frames,
+    check_same_group,
     compose_frames,
+    is_point_operand,
     map_frame,
     same_frames,
 )
@@ -60,15 +63,11 @@ class SE3(MatrixGroup):
         """From homogeneous ``(..., 4, 4)``: bottom row ``(0, 0, 0, 1)``, rotation block checked
         (and projected) as in :meth:`SO3.from_matrix`."""
         X = as_array(matrix, (4, 4), "homogeneous transforms")
-        with np.errstate(invalid="ignore"):
-            bottom_err = np.max(np.abs(X[..., 3, :] - np.array([0.0, 0.0, 0.0, 1.0])), axis=-1)
-        if np.any(bottom_err > atol):
-            raise ValueError(
-                "expected homogeneous transforms with bottom row (0, 0, 0, 1), "
-                f"got a row off by {np.max(bottom_err):.3g}"
-            )
+        finite = check_bottom_row(X, atol)
         R = SO3.from_matrix(X[..., :3, :3], atol=atol)._m
-        return cls._unchecked(se3.from_rt(R, X[..., :3, 3]), check_frames(frames))
+        out = se3.from_rt(R, X[..., :3, 3])
+        out[~finite] = np.nan  # NaN/inf anywhere (the bottom row too): a NaN transform
+        return cls._unchecked(out, check_frames(frames))
 
     @classmethod
     def from_translation(cls, translation: Any, *, frames: Frames | None = None) -> SE3:
@@ -130,8 +129,8 @@ class SE3(MatrixGroup):
             else:
                 frames = compose_frames(f_AB, f_BC)  # raises FrameError with the fix
             return SE3._unchecked(np.matmul(X_AB, X_BC), frames)
-        if isinstance(other, MatrixGroup):
-            return NotImplemented
+        if not is_point_operand(other):
+            return NotImplemented  # a scalar, another group, ...: `@` only composes or applies
         return self.apply(other)
 
     def apply(self, points: Any) -> Any:
@@ -143,11 +142,9 @@ class SE3(MatrixGroup):
         if isinstance(points, _Located):
             frame = map_frame(self._frames, points)
             if type(points) is Vectors:
-                return Vectors._wrap(se3.apply_vectors(self._m, points._xyz), frame)
-            return Points._wrap(se3.apply(self._m, points._xyz), frame)
-        p_B = as_array(points, (3,), "points")
-        X_AB = self._m
-        return np.matmul(X_AB[..., :3, :3], p_B[..., None])[..., 0] + X_AB[..., :3, 3]
+                return Vectors._wrap(se3.apply_vectors(self._m, points.coords(3)), frame)
+            return Points._wrap(se3.apply(self._m, points.coords(3)), frame)
+        return se3.apply(self._m, as_array(points, (3,), "points"))
 
     def apply_vectors(self, vectors: Any) -> Any:
         """Free vectors ``(..., 3)`` (directions, velocities): rotated only, ``v_A = R_AB v_B``."""
@@ -157,11 +154,11 @@ class SE3(MatrixGroup):
             )
         if isinstance(vectors, Vectors):
             return self.apply(vectors)
-        v_B = as_array(vectors, (3,), "vectors")
-        return np.matmul(self._m[..., :3, :3], v_B[..., None])[..., 0]
+        return se3.apply_vectors(self._m, as_array(vectors, (3,), "vectors"))
 
     def interpolate(self, other: SE3, t: Any) -> SE3:
         """Rotation by slerp, translation linearly, ``t`` broadcasting (0 -> self, 1 -> other)."""
+        check_same_group(self, other, "interpolate()")
         tt = as_array(t, (), "t")
         R = self.rotation.slerp(other.rotation, tt)._m
         p0, p1 = self._m[..., :3, 3], other._m[..., :3, 3]

@@ -7,7 +7,15 @@ from typing import Any
 import numpy as np
 
 from posekit._array import as_array
-from posekit.groups._base import Frames, MatrixGroup, check_frames, compose_frames
+from posekit.groups._base import (
+    Frames,
+    MatrixGroup,
+    check_frames,
+    compose_frames,
+    is_point_operand,
+    map_frame,
+)
+from posekit.groups.points import _Located
 from posekit.ops import so2, so3
 
 __all__ = ["SO2"]
@@ -37,17 +45,28 @@ class SO2(MatrixGroup):
         cls, matrix: Any, *, frames: Frames | None = None, atol: float = so3.DEFAULT_ATOL
     ) -> SO2:
         """From ``(..., 2, 2)`` rotation matrices, checked to ``atol`` and re-orthonormalised."""
-        R = as_array(matrix, (2, 2), "2D rotation matrices")
+        R = np.array(as_array(matrix, (2, 2), "2D rotation matrices"), dtype=np.float64, copy=True)
+        finite = np.isfinite(R).all(axis=(-2, -1))
+        R[~finite] = np.nan  # NaN/inf anywhere: a NaN rotation
+        err = so2.orthonormality_error(R)
         with np.errstate(invalid="ignore", over="ignore"):
-            E = np.matmul(np.swapaxes(R, -1, -2), R) - np.eye(2)
-            err = np.max(np.abs(E), axis=(-2, -1))
-            bad = (err > atol) | (np.linalg.det(R) <= 0)
+            det = np.linalg.det(R)
+            bad = (err > atol) | (det <= 0)
         if np.any(bad):
+            i = np.unravel_index(np.argmax(bad), bad.shape) if bad.ndim else ()
             raise ValueError(
                 f"expected 2D rotation matrices (orthonormal, det +1, |RᵀR − I| ≤ {atol:g}), "
-                f"got |RᵀR − I| up to {float(np.nanmax(err)):.3g} or det ≤ 0"
+                f"got |RᵀR − I| = {float(err[i]):.3g}, det = {float(det[i]):.6g}; "
+                "SO2.nearest(M) projects any matrix onto the closest rotation"
             )
-        return cls._unchecked(so2.matrix_from_angle(so2.angle_from_matrix(R)), check_frames(frames))
+        return cls._unchecked(so2.project(R), check_frames(frames))
+
+    @classmethod
+    def nearest(cls, matrix: Any, *, frames: Frames | None = None) -> SO2:
+        """The rotation closest to ``matrix (..., 2, 2)`` in the Frobenius norm."""
+        return cls._unchecked(
+            so2.project(as_array(matrix, (2, 2), "matrices")), check_frames(frames)
+        )
 
     def as_angle(self, *, degrees: bool = False) -> np.ndarray:
         """Angles ``(...)`` in ``(−π, π]``."""
@@ -66,11 +85,13 @@ class SO2(MatrixGroup):
             return SO2._unchecked(
                 np.matmul(self._m, other._m), compose_frames(self._frames, other._frames)
             )
-        if isinstance(other, MatrixGroup):
-            return NotImplemented
+        if not is_point_operand(other):
+            return NotImplemented  # a scalar, another group, ...: `@` only composes or applies
         return self.apply(other)
 
-    def apply(self, points: Any) -> np.ndarray:
-        """Rotate ``(..., 2)`` points."""
-        p = as_array(points, (2,), "2D points")
-        return np.matmul(self._m, p[..., None])[..., 0]
+    def apply(self, points: Any) -> Any:
+        """Rotate ``(..., 2)`` points or vectors; :class:`Points`/:class:`Vectors` frame-checked."""
+        if isinstance(points, _Located):
+            frame = map_frame(self._frames, points)
+            return type(points)._wrap(so2.apply(self._m, points.coords(2)), frame)
+        return so2.apply(self._m, as_array(points, (2,), "2D points"))

@@ -1,6 +1,6 @@
 """``SO3``: a batch of 3D rotations, stored as rotation matrices ``(..., 3, 3)``.
 
-Invariant: every stored matrix is orthonormal with det +1 to ~1e-15 (inputs within the stated
+Invariant: every stored matrix is orthonormal with det +1 to ~2e-15 (inputs within the stated
 tolerance are projected onto the nearest rotation). Matrices, not quaternions, are stored
 because numpy's stacked matmul composes and applies them faster than elementwise quaternion
 formulas (measured in ``benchmarks/``); quaternions are computed on request.
@@ -8,21 +8,25 @@ formulas (measured in ``benchmarks/``); quaternions are computed on request.
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
 
-from posekit._array import as_array
+from posekit._array import EPS, as_array
 from posekit.groups._base import (
     Frames,
     MatrixGroup,
+    batch_shape,
     check_frames,
+    check_same_group,
     compose_frames,
+    is_point_operand,
     map_frame,
     same_frames,
 )
 from posekit.groups.points import _Located
-from posekit.ops import euler, quat, so3
+from posekit.ops import euler, quat, so3, vec
 
 __all__ = ["SO3"]
 
@@ -30,6 +34,11 @@ __all__ = ["SO3"]
 def _angle(angle: Any, degrees: bool, name: str = "angle") -> np.ndarray:
     a = as_array(angle, (), name)
     return np.deg2rad(a) if degrees else a
+
+
+#: Matrices farther than this from orthonormal (max |RᵀR − I|) are projected on input, so every
+#: stored matrix is orthonormal to ~2e-15.
+PROJECT_ABOVE = 8 * EPS
 
 
 def _not_a_rotation(err: float, det: float, atol: float, where: str) -> ValueError:
@@ -70,25 +79,29 @@ class SO3(MatrixGroup):
         entries propagate as NaN rotations.
         """
         R = np.array(as_array(matrix, (3, 3), "rotation matrices"), dtype=np.float64, copy=True)
+        frames = check_frames(frames)
         if R.ndim == 2:  # one matrix: the same checks in Python floats (5x faster)
             e, d = so3.orthonormality_error_and_det_one(R.tolist())
-            if e > atol or d <= 0:  # NaN compares False: NaN rotations pass through
+            if not math.isfinite(e + d):  # NaN or inf anywhere: a NaN rotation, never a finite one
+                return cls._unchecked(np.full((3, 3), np.nan), frames)
+            if e > atol or d <= 0:
                 raise _not_a_rotation(e, d, atol, "")
-            return cls._unchecked(so3.project(R) if e > 1e-14 else R, check_frames(frames))
+            return cls._unchecked(so3.project(R) if e > PROJECT_ABOVE else R, frames)
+        finite = np.isfinite(R).all(axis=(-2, -1))
+        R[~finite] = np.nan
         err = so3.orthonormality_error(R)
         with np.errstate(invalid="ignore", over="ignore"):
             det = np.linalg.det(R)
             bad = (err > atol) | (det <= 0)
+            drifted = err > PROJECT_ABOVE
         if np.any(bad):
             i = np.unravel_index(np.argmax(bad), bad.shape)
             raise _not_a_rotation(
                 float(err[i]), float(det[i]), atol, f" at index {tuple(int(k) for k in i)}"
             )
-        with np.errstate(invalid="ignore"):
-            drifted = err > 1e-14
         if np.any(drifted):
-            R = np.where(drifted[..., None, None], so3.project(np.nan_to_num(R)), R)
-        return cls._unchecked(R, check_frames(frames))
+            R[drifted] = so3.project(R[drifted])
+        return cls._unchecked(R, frames)
 
     @classmethod
     def nearest(cls, matrix: Any, *, frames: Frames | None = None) -> SO3:
@@ -100,13 +113,9 @@ class SO3(MatrixGroup):
     @classmethod
     def from_quat(cls, q: Any, *, frames: Frames | None = None) -> SO3:
         """From quaternions ``(..., 4)`` scalar first ``(w, x, y, z)``; normalised; zero refused."""
-        q = as_array(q, (4,), "quaternions (w, x, y, z)")
-        big = np.max(np.abs(q), axis=-1, keepdims=True)
-        if np.any(big == 0):
+        q, n = vec.unit(as_array(q, (4,), "quaternions (w, x, y, z)"))
+        if np.any(n == 0):
             raise ValueError("expected non-zero quaternions (w, x, y, z), got a zero quaternion")
-        with np.errstate(invalid="ignore"):  # scaled first: no overflow or underflow in the norm
-            q = q / big
-            q = q / np.linalg.norm(q, axis=-1, keepdims=True)
         return cls._unchecked(quat.matrix_from_quat(q), check_frames(frames))
 
     @classmethod
@@ -130,11 +139,11 @@ class SO3(MatrixGroup):
         cls, axis: Any, angle: Any, *, degrees: bool = False, frames: Frames | None = None
     ) -> SO3:
         """From an axis ``(..., 3)`` (normalised; zero refused) and an angle ``(...)``."""
-        n = as_array(axis, (3,), "rotation axes")
-        norm = np.linalg.norm(n, axis=-1)
+        n, norm = vec.unit(as_array(axis, (3,), "rotation axes"))
         if np.any(norm == 0):
             raise ValueError("expected a non-zero rotation axis, got (0, 0, 0)")
-        v = n / norm[..., None] * _angle(angle, degrees)[..., None]
+        with np.errstate(invalid="ignore"):  # inf angle: NaN rotation, no warning
+            v = n * _angle(angle, degrees)[..., None]
         return cls._unchecked(so3.matrix_from_rotvec(v), check_frames(frames))
 
     @classmethod
@@ -227,7 +236,7 @@ class SO3(MatrixGroup):
         cls, shape: int | tuple[int, ...] = (), *, rng: Any = None, frames: Frames | None = None
     ) -> SO3:
         """Uniform (Haar) random rotations: normalised 4D Gaussians (Shoemake 1992)."""
-        shape = (shape,) if isinstance(shape, int) else tuple(shape)
+        shape = batch_shape(shape)
         q = np.random.default_rng(rng).standard_normal(shape + (4,))
         return cls._unchecked(quat.matrix_from_quat(quat.normalize(q)), check_frames(frames))
 
@@ -291,8 +300,8 @@ class SO3(MatrixGroup):
             else:
                 frames = compose_frames(f_AB, f_BC)  # raises FrameError with the fix
             return SO3._unchecked(np.matmul(self._m, other._m), frames)
-        if isinstance(other, MatrixGroup):
-            return NotImplemented
+        if not is_point_operand(other):
+            return NotImplemented  # a scalar, another group, ...: `@` only composes or applies
         return self.apply(other)
 
     def apply(self, points: Any) -> Any:
@@ -302,18 +311,20 @@ class SO3(MatrixGroup):
         """
         if isinstance(points, _Located):
             frame = map_frame(self._frames, points)
-            return type(points)._wrap(so3.apply(self._m, points._xyz), frame)
-        p = as_array(points, (3,), "points")
-        return np.matmul(self._m, p[..., None])[..., 0]
+            return type(points)._wrap(so3.apply(self._m, points.coords(3)), frame)
+        return so3.apply(self._m, as_array(points, (3,), "points"))
 
     def angle_to(self, other: SO3) -> np.ndarray:
         """Angle ``(...)`` of the relative rotation ``self⁻¹ other``, in ``[0, π]``."""
+        check_same_group(self, other, "angle_to()")
+        same_frames(self._frames, other._frames, "measure the angle between")
         return np.linalg.norm(
             so3.rotvec_from_matrix(np.matmul(np.swapaxes(self._m, -1, -2), other._m)), axis=-1
         )
 
     def slerp(self, other: SO3, t: Any) -> SO3:
         """Geodesic interpolation ``self → other`` on the shortest arc; ``t`` broadcasts."""
+        check_same_group(self, other, "slerp()")
         q0, q1 = quat.quat_from_matrix(self._m), quat.quat_from_matrix(other._m)
         tt = as_array(t, (), "t")
         q = quat.slerp(q0, q1, tt)

@@ -194,7 +194,7 @@ def matrix_from_euler(
             if degrees:
                 x, y, z = math.radians(x), math.radians(y), math.radians(z)
             return _matrix_one(x, y, z, sq)
-    # Blocks of 8192 keep the work arrays in cache (see posekit._array.blocked).
+    # Blocks of BLOCK elements keep the work arrays in cache (see posekit._array.blocked).
     return blocked(lambda ab, out: _fill_block(ab, sq, degrees, out), a, 1, (3, 3))
 
 

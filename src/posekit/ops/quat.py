@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 
 from posekit._array import blocked
+from posekit.ops.vec import unit
 
 __all__ = [
     "angle_between",
@@ -38,6 +39,7 @@ __all__ = [
 
 def multiply(q1: np.ndarray, q2: np.ndarray) -> np.ndarray:
     """Hamilton product ``q₁ q₂`` (apply q₂ first, then q₁), ``(..., 4)``."""
+    q1, q2 = np.asarray(q1, dtype=np.float64), np.asarray(q2, dtype=np.float64)
     if q1.ndim == 1 and q2.ndim == 1:  # one product in Python floats: ~8x faster
         (w1, x1, y1, z1), (w2, x2, y2, z2) = q1.tolist(), q2.tolist()
         return np.array(
@@ -73,8 +75,7 @@ def inverse(q: np.ndarray) -> np.ndarray:
 
 def normalize(q: np.ndarray) -> np.ndarray:
     """``q / |q|``; a zero quaternion gives NaN (the object layer refuses it with a message)."""
-    with np.errstate(invalid="ignore", divide="ignore"):
-        return q / np.linalg.norm(q, axis=-1, keepdims=True)
+    return unit(np.asarray(q, dtype=np.float64))[0]
 
 
 def canonical(q: np.ndarray) -> np.ndarray:
@@ -82,6 +83,7 @@ def canonical(q: np.ndarray) -> np.ndarray:
 
     Deterministic, so equal rotations give equal quaternions (up to rounding).
     """
+    q = np.asarray(q, dtype=np.float64)
     if q.ndim == 1:
         first = next((c for c in q.tolist() if c != 0), 0.0)
         return -q if first < 0 else q.copy()
@@ -151,6 +153,7 @@ def quat_from_matrix(R: np.ndarray) -> np.ndarray:
     in the vectorised form of Bar-Itzhack 2000). Slightly non-orthonormal input gives the
     quaternion of a nearby rotation. NaN in gives NaN out.
     """
+    R = np.asarray(R, dtype=np.float64)
     if R.ndim == 2:
         return np.array(_quat_from_matrix_one(R.tolist()))
     return blocked(write_quat_from_matrix, R, 2, (4,))
@@ -218,7 +221,8 @@ def quat_rows_from_matrix(R: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.nda
         np.where(k3, s23, y),
         np.where(k3, d3, z),
     )
-    n = np.copysign(np.sqrt(w * w + x * x + y * y + z * z), w)  # w ≥ 0 on return
+    n = np.sqrt(w * w + x * x + y * y + z * z)
+    n = np.where(w < 0, -n, n)  # w ≥ 0 on return; w = ±0 keeps the largest component > 0
     return w / n, x / n, y / n, z / n
 
 
@@ -237,7 +241,7 @@ def quat_from_rotvec(v: np.ndarray) -> np.ndarray:
 
 def quat_from_axis_angle(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
     """Lecture: ``s = cos(θ/2)``, ``v = n sin(θ/2)``; the axis is normalised."""
-    n = axis / np.linalg.norm(axis, axis=-1, keepdims=True)
+    n = unit(np.asarray(axis, dtype=np.float64))[0]
     half = 0.5 * np.asarray(angle)[..., None]
     return np.concatenate([np.cos(half), np.sin(half) * n], axis=-1)
 
@@ -246,15 +250,20 @@ def rotvec_from_quat(q: np.ndarray) -> np.ndarray:
     """``(..., 4)`` -> rotation vector ``(..., 3)`` with angle in ``[0, π]``.
 
     ``θ = 2 atan2(|v|, |w|)``, ``v · θ/|v|``; the factor ``2 atan(x)/x / |w|`` by series where
-    ``x = |v|/|w|`` is tiny, so angles near 0 keep full relative accuracy.
+    ``x = |v|/|w|`` is tiny, so angles near 0 keep full relative accuracy. At exactly π
+    (``w = ±0``) the sign follows :func:`canonical` (first non-zero of x, y, z positive), so ``q``
+    and ``−q`` give the same vector.
     """
+    q = np.asarray(q, dtype=np.float64)
     if q.ndim == 1:
         return np.array(_rotvec_from_quat_one(q.tolist()))
     return blocked(write_rotvec_from_quat, q, 1, (3,))
 
 
 def _rotvec_from_quat_one(q: list[float]) -> list[float]:
-    w, x, y, z = q if q[0] >= 0 else [-c for c in q]
+    first = next((c for c in q if c != 0), 0.0)  # canonical sign (w > 0, or at w = 0 ...)
+    w, x, y, z = [-c for c in q] if first < 0 else q
+    w = abs(w)
     n = math.sqrt(x * x + y * y + z * z)
     if w > 0 and n < 1e-3 * w:
         r = n / w
@@ -276,8 +285,13 @@ def write_rotvec_from_rows(
     w: np.ndarray, x: np.ndarray, y: np.ndarray, z: np.ndarray, out: np.ndarray
 ) -> None:
     """Rotation vectors of quaternion rows (any sign) into ``out (..., 3)``; see :func:`rotvec_from_quat`."""
-    sign = np.where(w < 0, -1.0, 1.0)
-    w = w * sign
+    flip = w < 0
+    at_pi = w == 0
+    if np.any(at_pi):  # canonical sign at π: the first non-zero of x, y, z positive
+        first = np.where(x != 0, x, np.where(y != 0, y, z))
+        flip = flip | (at_pi & (first < 0))
+    sign = np.where(flip, -1.0, 1.0)
+    w = np.abs(w)  # also turns −0.0 into +0.0, so r below is +inf, not −inf
     n = np.sqrt(x * x + y * y + z * z)
     r = n / w
     closed = 2.0 * np.arctan2(n, w) / n

@@ -41,9 +41,11 @@ def inverse(X_AB: np.ndarray) -> np.ndarray:
 
 def apply(X_AB: np.ndarray, p_B: np.ndarray) -> np.ndarray:
     """Points ``(..., 2)``: rotated and translated."""
-    return np.matmul(X_AB[..., :2, :2], p_B[..., None])[..., 0] + X_AB[..., :2, 2]
+    with np.errstate(invalid="ignore", over="ignore"):
+        return np.matmul(X_AB[..., :2, :2], p_B[..., None])[..., 0] + X_AB[..., :2, 2]
 
 
 def apply_vectors(X_AB: np.ndarray, v_B: np.ndarray) -> np.ndarray:
     """Free vectors ``(..., 2)``: rotated only."""
-    return np.matmul(X_AB[..., :2, :2], v_B[..., None])[..., 0]
+    with np.errstate(invalid="ignore", over="ignore"):
+        return np.matmul(X_AB[..., :2, :2], v_B[..., None])[..., 0]

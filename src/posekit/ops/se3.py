@@ -68,6 +68,7 @@ def _inverse_one(X_AB: np.ndarray) -> np.ndarray:
 
 def inverse(X_AB: np.ndarray) -> np.ndarray:
     """Closed form ``X_BA = [[Rᵀ, −Rᵀ t], [0, 1]]`` (lecture: ``T⁻¹``), never a general inverse."""
+    X_AB = np.asarray(X_AB, dtype=np.float64)
     if X_AB.ndim == 2:
         return _inverse_one(X_AB)
     R_BA = np.swapaxes(X_AB[..., :3, :3], -1, -2)
@@ -80,12 +81,24 @@ def inverse(X_AB: np.ndarray) -> np.ndarray:
 
 def apply(X_AB: np.ndarray, p_B: np.ndarray) -> np.ndarray:
     """Points: ``p_A = R_AB p_B + p_AB``, ``(..., 4, 4)`` and ``(..., 3)`` -> ``(..., 3)``."""
-    return np.matmul(X_AB[..., :3, :3], p_B[..., None])[..., 0] + X_AB[..., :3, 3]
+    if X_AB.ndim == 2 and p_B.ndim == 1:  # one point in Python floats: 2x faster, no warnings
+        (r0, r1, r2, _), (x, y, z) = X_AB.tolist(), p_B.tolist()
+        return np.array(
+            [
+                r0[0] * x + r0[1] * y + r0[2] * z + r0[3],
+                r1[0] * x + r1[1] * y + r1[2] * z + r1[3],
+                r2[0] * x + r2[1] * y + r2[2] * z + r2[3],
+            ]
+        )
+    with np.errstate(invalid="ignore", over="ignore"):  # inf/NaN points: NaN out, no warning
+        return np.matmul(X_AB[..., :3, :3], p_B[..., None])[..., 0] + X_AB[..., :3, 3]
 
 
 def apply_vectors(X_AB: np.ndarray, v_B: np.ndarray) -> np.ndarray:
     """Free vectors (directions, velocities): rotated only, ``v_A = R_AB v_B``."""
-    return np.matmul(X_AB[..., :3, :3], v_B[..., None])[..., 0]
+    from posekit.ops.so3 import apply as rotate
+
+    return rotate(X_AB[..., :3, :3], v_B)
 
 
 def to_homogeneous(p: np.ndarray) -> np.ndarray:

@@ -7,12 +7,20 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["angle_from_matrix", "matrix_from_angle"]
+__all__ = [
+    "angle_from_matrix",
+    "apply",
+    "is_rotation",
+    "matrix_from_angle",
+    "orthonormality_error",
+    "project",
+]
 
 
 def matrix_from_angle(theta: np.ndarray) -> np.ndarray:
     """``(...)`` angles (rad) -> ``(..., 2, 2)``."""
-    c, s = np.cos(theta), np.sin(theta)
+    with np.errstate(invalid="ignore"):  # inf angle: NaN, no warning
+        c, s = np.cos(theta), np.sin(theta)
     out = np.empty(np.shape(theta) + (2, 2))
     out[..., 0, 0] = c
     out[..., 0, 1] = -s
@@ -24,3 +32,31 @@ def matrix_from_angle(theta: np.ndarray) -> np.ndarray:
 def angle_from_matrix(R: np.ndarray) -> np.ndarray:
     """``(..., 2, 2)`` -> angle in ``(−π, π]`` via ``atan2(r10 − r01, r00 + r11)`` (uses all four)."""
     return np.arctan2(R[..., 1, 0] - R[..., 0, 1], R[..., 0, 0] + R[..., 1, 1])
+
+
+def apply(R_AB: np.ndarray, p_B: np.ndarray) -> np.ndarray:
+    """``p_A = R_AB p_B`` for ``(..., 2, 2)`` and ``(..., 2)``."""
+    with np.errstate(invalid="ignore", over="ignore"):
+        return np.matmul(R_AB, p_B[..., None])[..., 0]
+
+
+def orthonormality_error(R: np.ndarray) -> np.ndarray:
+    """Largest entry of ``|RᵀR − I|``, ``(...)``; NaN where R has NaN."""
+    with np.errstate(invalid="ignore", over="ignore"):
+        E = np.matmul(np.swapaxes(R, -1, -2), R) - np.eye(2)
+        return np.max(np.abs(E), axis=(-2, -1))
+
+
+def is_rotation(R: np.ndarray, atol: float = 1e-6) -> np.ndarray:
+    """``(...)`` bool: orthonormal within ``atol`` and ``det R > 0``."""
+    with np.errstate(invalid="ignore", over="ignore"):
+        return (orthonormality_error(R) <= atol) & (np.linalg.det(R) > 0)
+
+
+def project(M: np.ndarray) -> np.ndarray:
+    """Nearest rotation in the Frobenius norm: ``R(atan2(m10 − m01, m00 + m11))``.
+
+    For 2×2 matrices the polar factor's angle is exactly this ``atan2`` (the rotation part of
+    ``M = R S`` maximises ``tr(Rᵀ M)``); NaN in gives NaN out.
+    """
+    return matrix_from_angle(angle_from_matrix(M))

@@ -20,6 +20,7 @@ from posekit.ops.quat import (
     write_matrix_from_quat,
     write_rotvec_from_rows,
 )
+from posekit.ops.vec import unit
 
 __all__ = [
     "DEFAULT_ATOL",
@@ -53,7 +54,8 @@ _CYCLIC = ((0, 1, 2), (1, 2, 0), (2, 0, 1))
 def elementary(axis: int, angle: np.ndarray) -> np.ndarray:
     """``R(axis, θ)`` as in the lecture, ``(...)`` angles -> ``(..., 3, 3)``; axis 0, 1, 2 = x, y, z."""
     i, j, k = _CYCLIC[axis]
-    c, s = np.cos(angle), np.sin(angle)
+    with np.errstate(invalid="ignore"):  # inf angle: NaN, no warning
+        c, s = np.cos(angle), np.sin(angle)
     out = np.zeros(np.shape(angle) + (3, 3))
     out[..., i, i] = 1.0
     out[..., j, j] = c
@@ -90,11 +92,22 @@ def inverse(R_AB: np.ndarray) -> np.ndarray:
 
 def apply(R_AB: np.ndarray, p_B: np.ndarray) -> np.ndarray:
     """``p_A = R_AB p_B`` for ``(..., 3, 3)`` and ``(..., 3)`` (broadcasting)."""
-    return np.matmul(R_AB, p_B[..., None])[..., 0]
+    if R_AB.ndim == 2 and p_B.ndim == 1:  # one vector in Python floats: 2x faster, no warnings
+        (r0, r1, r2), (x, y, z) = R_AB.tolist(), p_B.tolist()
+        return np.array(
+            [
+                r0[0] * x + r0[1] * y + r0[2] * z,
+                r1[0] * x + r1[1] * y + r1[2] * z,
+                r2[0] * x + r2[1] * y + r2[2] * z,
+            ]
+        )
+    with np.errstate(invalid="ignore", over="ignore"):  # inf/NaN: NaN out, no warning
+        return np.matmul(R_AB, p_B[..., None])[..., 0]
 
 
 def orthonormality_error(R: np.ndarray) -> np.ndarray:
     """Largest entry of ``|RᵀR − I|``, shape ``(...)``; NaN where R has NaN."""
+    R = np.asarray(R, dtype=np.float64)
     if R.ndim == 2:
         return np.float64(orthonormality_error_and_det_one(R.tolist())[0])
     with np.errstate(over="ignore", invalid="ignore"):
@@ -128,13 +141,15 @@ def project(M: np.ndarray) -> np.ndarray:
     """Nearest rotation to ``M`` in the Frobenius norm (polar factor via SVD), ``(..., 3, 3)``.
 
     ``U diag(1, 1, det(U Vᵀ)) Vᵀ`` for ``M = U S Vᵀ`` (Higham, *Functions of Matrices*, 8.1):
-    also right for a reflection-contaminated ``M`` whose det is negative.
+    also right for a reflection-contaminated ``M`` whose det is negative. Elements with NaN or
+    inf come back as NaN (the rest of the batch is unaffected).
     """
-    U, _, Vt = np.linalg.svd(M)
+    M = np.asarray(M, dtype=np.float64)
+    finite = np.isfinite(M).all(axis=(-2, -1))
+    U, _, Vt = np.linalg.svd(np.where(finite[..., None, None], M, 0.0))
     d = np.sign(np.linalg.det(np.matmul(U, Vt)))
-    U = U.copy()
     U[..., :, 2] *= d[..., None]
-    return np.matmul(U, Vt)
+    return np.where(finite[..., None, None], np.matmul(U, Vt), np.nan)
 
 
 def _skew_parts(R: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -158,6 +173,9 @@ def _matrix_from_rotvec_block(v: np.ndarray, out: np.ndarray) -> None:
     x, y, z = v[..., 0], v[..., 1], v[..., 2]
     theta2 = x * x + y * y + z * z
     theta = np.sqrt(theta2)
+    over = theta2 == np.inf
+    if np.any(over):  # |v| > 1e154 overflows θ²: take θ without squaring
+        theta = np.where(over, np.hypot(np.hypot(x, y), z), theta)
     tau = np.tan(0.25 * theta)
     w = 1.0 - tau * tau
     with np.errstate(invalid="ignore", divide="ignore"):
@@ -165,14 +183,18 @@ def _matrix_from_rotvec_block(v: np.ndarray, out: np.ndarray) -> None:
     small = theta2 < 1e-6
     if np.any(small):  # 2 tan(θ/4)/θ = (1 + θ²/48 + θ⁴/1920 + …)/2; truncation < 1e-19
         k = np.where(small, 0.5 * (1.0 + theta2 / 48.0 * (1.0 + theta2 / 40.0)), k)
-    scale = 2.0 / (w * w + k * k * theta2)
+    kv2 = k * k * theta2  # |k v|² from the components themselves: orthonormal to ~1 ulp
+    if np.any(over):
+        kv2 = np.where(over, (k * theta) ** 2, kv2)
+    scale = 2.0 / (w * w + kv2)
     write_matrix_from_quat(w, k * x, k * y, k * z, out, scale)
 
 
 def matrix_from_axis_angle(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
     """Unit ``axis (..., 3)`` and ``angle (...)`` (rad) -> ``(..., 3, 3)``; the axis is normalised."""
-    n = axis / np.linalg.norm(axis, axis=-1, keepdims=True)
-    return matrix_from_rotvec(n * np.asarray(angle)[..., None])
+    return matrix_from_rotvec(
+        unit(np.asarray(axis, dtype=np.float64))[0] * np.asarray(angle)[..., None]
+    )
 
 
 def rotvec_from_matrix(R: np.ndarray) -> np.ndarray:
@@ -180,8 +202,9 @@ def rotvec_from_matrix(R: np.ndarray) -> np.ndarray:
 
     Through the quaternion (robust for every rotation), then ``2 atan2(|v|, w) v/|v|``: accurate
     to ~1e-16 rad near 0 and at π, where the trace formula loses half the digits. At exactly π
-    the sign follows :func:`posekit.ops.quat.quat_from_matrix` (w = 0, largest component > 0).
+    the sign follows :func:`posekit.ops.quat.canonical` (first non-zero of x, y, z positive).
     """
+    R = np.asarray(R, dtype=np.float64)
     if R.ndim == 2:
         return np.array(_rotvec_from_quat_one(_quat_from_matrix_one(R.tolist())))
     return blocked(_rotvec_from_matrix_block, R, 2, (3,))
@@ -211,7 +234,9 @@ def axis_angle_from_matrix_eig(R: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     sign is chosen so the rotation is positive about it (``vee(R − Rᵀ) · v₁ ≥ 0``). Slower and
     less accurate near 0 than :func:`axis_angle_from_matrix`; kept as the lecture's method.
     """
-    w, V = np.linalg.eig(R)
+    finite = np.isfinite(R).all(axis=(-2, -1))
+    w, V = np.linalg.eig(np.where(finite[..., None, None], R, np.eye(3)))
+    w = np.where(finite[..., None], w, np.nan)
     k = np.argmin(np.abs(w - 1.0), axis=-1)
     axis = np.take_along_axis(V, k[..., None, None], axis=-1)[..., 0].real
     axis = axis / np.linalg.norm(axis, axis=-1, keepdims=True)
@@ -219,4 +244,4 @@ def axis_angle_from_matrix_eig(R: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     sx, sy, sz = _skew_parts(R)
     s = sx * axis[..., 0] + sy * axis[..., 1] + sz * axis[..., 2]
     axis = np.where((s < -EPS)[..., None], -axis, axis)
-    return axis, angle
+    return np.where(finite[..., None], axis, np.nan), angle

@@ -1,0 +1,33 @@
+"""Vector kernels shared by the other ops: robust norms and unit vectors, ``(..., k)``."""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["norm", "unit"]
+
+
+def _scaled(v: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    big = np.max(np.abs(v), axis=-1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        s = v / np.where(big == 0, 1.0, big)[..., None]
+        return big, s, np.sqrt(np.einsum("...i,...i->...", s, s))
+
+
+def norm(v: np.ndarray) -> np.ndarray:
+    """Euclidean norm over the last axis without overflow or underflow (scaled by ``max |vᵢ|``).
+
+    ``(1e200, 0, 0)`` -> 1e200 and ``(1e-200, 0, 0)`` -> 1e-200, where ``sqrt(Σ vᵢ²)`` gives inf
+    and 0. NaN propagates; inf (or a norm beyond the float range) gives inf.
+    """
+    big, _, n = _scaled(v)
+    with np.errstate(over="ignore", invalid="ignore"):
+        return np.where(np.isinf(big), np.inf, big * n)
+
+
+def unit(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(v / |v|, |v|)``; the direction comes from the scaled vector, so it is right even where
+    ``|v|`` overflows. Zero vectors give a NaN direction and norm 0 (callers refuse them by name)."""
+    big, s, n = _scaled(v)
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+        return s / n[..., None], np.where(np.isinf(big), np.inf, big * n)
