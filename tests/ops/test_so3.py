@@ -122,3 +122,25 @@ def test_huge_and_tiny_vectors():
     np.testing.assert_allclose(
         so3.matrix_from_axis_angle(np.array([1e200, 0, 0]), 0.3), so3.rx(0.3), atol=1e-16
     )
+
+
+def test_single_element_paths_agree_with_the_batch_kernels(rng):
+    from posekit.ops import quat, vec
+
+    v = np.concatenate([rng.uniform(-7, 7, (50, 3)), [[0, 0, 0], [1e-9, 0, 0], [np.pi, 0, 0]]])
+    batch = so3.matrix_from_rotvec(v)
+    single = np.stack([so3.matrix_from_rotvec(x) for x in v])
+    np.testing.assert_allclose(single, batch, atol=4e-16)
+    q = quat.quat_from_matrix(batch)
+    np.testing.assert_allclose(
+        np.stack([quat.matrix_from_quat(x) for x in q]), quat.matrix_from_quat(q), atol=4e-16
+    )
+    u, n = vec.unit(v[:-3])
+    for x, uu, nn in zip(v[:-3], u, n, strict=True):
+        u1, n1 = vec.unit(x)
+        np.testing.assert_allclose(u1, uu, atol=3e-16)
+        np.testing.assert_allclose(n1, nn, rtol=3e-16)
+    p = rng.normal(size=3)
+    np.testing.assert_allclose(so3.apply(batch[0], p), so3.apply(batch[:1], p[None])[0], atol=1e-15)
+    assert np.isnan(so3.matrix_from_rotvec(np.array([np.nan, 0, 0]))).all()
+    assert np.isnan(so3.matrix_from_rotvec(np.array([np.inf, 0, 0]))).all()

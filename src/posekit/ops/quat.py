@@ -112,12 +112,30 @@ def rotate(q: np.ndarray, p: np.ndarray) -> np.ndarray:
 
 def matrix_from_quat(q: np.ndarray) -> np.ndarray:
     """Unit ``(..., 4)`` -> ``(..., 3, 3)`` (the standard expansion of ``q (0 + p) q⁻¹``)."""
+    q = np.asarray(q, dtype=np.float64)
+    if q.ndim == 1:
+        return np.array(matrix_from_quat_one(*q.tolist()))
     return blocked(
         lambda qb, out: write_matrix_from_quat(qb[..., 0], qb[..., 1], qb[..., 2], qb[..., 3], out),
         q,
         1,
         (3, 3),
     )
+
+
+def matrix_from_quat_one(
+    w: float, x: float, y: float, z: float, scale: float = 2.0
+) -> list[list[float]]:
+    """One matrix in Python floats, the same formulas as :func:`write_matrix_from_quat`."""
+    x2, y2, z2 = x * scale, y * scale, z * scale
+    xx, yy, zz = x * x2, y * y2, z * z2
+    xy, xz, yz = x * y2, x * z2, y * z2
+    wx, wy, wz = w * x2, w * y2, w * z2
+    return [
+        [1.0 - (yy + zz), xy - wz, xz + wy],
+        [xy + wz, 1.0 - (xx + zz), yz - wx],
+        [xz - wy, yz + wx, 1.0 - (xx + yy)],
+    ]
 
 
 def write_matrix_from_quat(

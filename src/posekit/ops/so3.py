@@ -16,6 +16,7 @@ from posekit._array import EPS, blocked
 from posekit.ops.quat import (
     _quat_from_matrix_one,
     _rotvec_from_quat_one,
+    matrix_from_quat_one,
     quat_rows_from_matrix,
     write_matrix_from_quat,
     write_rotvec_from_rows,
@@ -163,7 +164,27 @@ def matrix_from_rotvec(v: np.ndarray) -> np.ndarray:
     (no ``1 − cos θ`` cancellation); ``sin(θ/2)/θ`` by its Taylor series where ``θ² < 1e-6``.
     Blocked over the batch (see :func:`posekit._array.blocked`).
     """
+    v = np.asarray(v, dtype=np.float64)
+    if v.ndim == 1:
+        return np.array(_matrix_from_rotvec_one(*v.tolist()))
     return blocked(_matrix_from_rotvec_block, v, 1, (3, 3))
+
+
+def _matrix_from_rotvec_one(x: float, y: float, z: float) -> list[list[float]]:
+    """One matrix in Python floats, the same formulas as the block kernel."""
+    if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(z)):
+        return [[math.nan] * 3 for _ in range(3)]
+    theta = math.hypot(x, y, z)  # no overflow, even for |v| > 1e154
+    theta2 = theta * theta
+    tau = math.tan(0.25 * theta)
+    w = 1.0 - tau * tau
+    k = (
+        0.5 * (1.0 + theta2 / 48.0 * (1.0 + theta2 / 40.0))
+        if theta2 < 1e-6
+        else (tau + tau) / theta
+    )
+    kx, ky, kz = k * x, k * y, k * z
+    return matrix_from_quat_one(w, kx, ky, kz, 2.0 / (w * w + kx * kx + ky * ky + kz * kz))
 
 
 def _matrix_from_rotvec_block(v: np.ndarray, out: np.ndarray) -> None:

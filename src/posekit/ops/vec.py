@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 __all__ = ["norm", "unit"]
@@ -20,6 +22,8 @@ def norm(v: np.ndarray) -> np.ndarray:
     ``(1e200, 0, 0)`` -> 1e200 and ``(1e-200, 0, 0)`` -> 1e-200, where ``sqrt(Σ vᵢ²)`` gives inf
     and 0. NaN propagates; inf (or a norm beyond the float range) gives inf.
     """
+    if v.ndim == 1:
+        return np.float64(math.hypot(*v.tolist()))  # scaled internally, correctly rounded
     big, _, n = _scaled(v)
     with np.errstate(over="ignore", invalid="ignore"):
         return np.where(np.isinf(big), np.inf, big * n)
@@ -28,6 +32,15 @@ def norm(v: np.ndarray) -> np.ndarray:
 def unit(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """``(v / |v|, |v|)``; the direction comes from the scaled vector, so it is right even where
     ``|v|`` overflows. Zero vectors give a NaN direction and norm 0 (callers refuse them by name)."""
-    big, s, n = _scaled(v)
+    if v.ndim == 1:  # one vector in Python floats (math.hypot scales internally)
+        c = v.tolist()
+        n = math.hypot(*c)
+        if n == 0 or not all(math.isfinite(x) for x in c):
+            return np.full(len(c), math.nan), np.float64(n)
+        big = max(abs(x) for x in c)
+        s1 = [x / big for x in c]
+        m = math.hypot(*s1)
+        return np.array([x / m for x in s1]), np.float64(n)
+    big_b, s_b, n_b = _scaled(v)
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-        return s / n[..., None], np.where(np.isinf(big), np.inf, big * n)
+        return s_b / n_b[..., None], np.where(np.isinf(big_b), np.inf, big_b * n_b)
