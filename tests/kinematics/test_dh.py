@@ -29,6 +29,16 @@ def test_link_degrees_and_validation():
         DHRobot([])
 
 
+def test_link_offset_and_qlim_keyword_only():
+    """The issue's signature DHLink(alpha, a, d, *, offset=0.0, qlim=None)."""
+    with pytest.raises(TypeError):
+        DHLink(0.0, 0.1, 0.2, 0.3)  # type: ignore[misc]
+    with pytest.raises(TypeError):
+        DHLink(0.0, 0.1, 0.2, 0.3, (-1.0, 1.0))  # type: ignore[misc]
+    link = DHLink(0.0, 0.1, 0.2, offset=0.3, qlim=(-1.0, 1.0))
+    assert link.offset == 0.3 and link.qlim == (-1.0, 1.0)
+
+
 def test_zero_pose_by_hand(robot):
     # q = 0: x1=(1,0,0), z1=(0,1,0); d2 along z1, a2 along x2, d4 along z3=(0,0,1), d6 along z5=z0.
     expected = np.array([[1, 0, 0, 0.43], [0, 1, 0, 0.15], [0, 0, 1, 0.49], [0, 0, 0, 1.0]])

@@ -25,7 +25,9 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from posekit._array import as_array
+from posekit.errors import FrameError
 from posekit.groups import SE3
+from posekit.ops import so3
 
 if TYPE_CHECKING:
     from posekit.kinematics.numeric import NumericIKResult
@@ -43,9 +45,9 @@ class DHLink:
     ----------
     alpha, a, d : float
         Twist angle (rad), common-normal length (m) and offset along z (m).
-    offset : float, optional
+    offset : float, optional, keyword-only
         Constant added to the joint variable: ``theta = q + offset``.
-    qlim : (float, float), optional
+    qlim : (float, float), optional, keyword-only
         Joint limits ``(low, high)`` for ``q``; ``None`` means unlimited.
     degrees : bool, keyword-only
         ``alpha``, ``offset`` and ``qlim`` are given in degrees (stored in radians).
@@ -58,8 +60,8 @@ class DHLink:
     alpha: float
     a: float
     d: float
-    offset: float = 0.0
-    qlim: tuple[float, float] | None = None
+    offset: float = field(default=0.0, kw_only=True)
+    qlim: tuple[float, float] | None = field(default=None, kw_only=True)
     degrees: bool = field(default=False, kw_only=True, repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -92,6 +94,44 @@ def _as_matrix(x: Any, name: str) -> np.ndarray | None:
     if m.shape != (4, 4):
         raise ValueError(f"expected {name} as a single transform of shape (4, 4), got {m.shape}")
     return np.array(m, dtype=np.float64)
+
+
+def checked_target(X: Any, frames: tuple[str, str]) -> np.ndarray:
+    """Target poses as float64 ``(..., 4, 4)``, checked as :meth:`SE3.from_matrix` checks them.
+
+    An ``SE3`` is already valid (its labels must be ``frames`` when it has any). A raw array
+    must have the bottom row ``(0, 0, 0, 1)`` and a rotation block within ``SE3.from_matrix``'s
+    tolerance (``ValueError`` otherwise; small drift is projected onto the nearest rotation).
+    Poses with NaN or inf entries pass unchanged (the solvers report them as ``"not_finite"``).
+    A plain-float / componentwise pre-check lets exact transforms skip the full check.
+    """
+    if isinstance(X, SE3):
+        if X.frames is not None and tuple(X.frames) != frames:
+            raise FrameError(f"expected a target labelled {frames}, got {X.frames}")
+        return X.as_matrix()
+    m = as_array(X, (4, 4), "target poses X")
+    if m.ndim == 2:
+        rows = m.tolist()
+        if not all(math.isfinite(v) for row in rows for v in row):
+            return m
+        err, det = so3.orthonormality_error_and_det_one([row[:3] for row in rows[:3]])
+        if err <= 1e-14 and det > 0 and rows[3] == [0.0, 0.0, 0.0, 1.0]:
+            return m
+        return SE3.from_matrix(m).as_matrix()  # raises, or projects the drift
+    finite = np.all(np.isfinite(m), axis=(-2, -1))
+    with np.errstate(invalid="ignore", over="ignore"):
+        c = [m[..., :3, j] for j in range(3)]
+        err = np.abs(np.sum(c[0] * c[0], axis=-1) - 1.0)
+        for u, v in ((c[1], c[1]), (c[2], c[2])):
+            err = np.maximum(err, np.abs(np.sum(u * v, axis=-1) - 1.0))
+        for u, v in ((c[0], c[1]), (c[0], c[2]), (c[1], c[2])):
+            err = np.maximum(err, np.abs(np.sum(u * v, axis=-1)))
+        det = np.sum(np.cross(c[0], c[1]) * c[2], axis=-1)
+        exact = (err <= 1e-14) & (det > 0) & np.all(m[..., 3, :] == [0.0, 0.0, 0.0, 1.0], axis=-1)
+    if np.all(exact | ~finite):
+        return m
+    checked = SE3.from_matrix(np.where(finite[..., None, None], m, np.eye(4))).as_matrix()
+    return np.where(finite[..., None, None], checked, m)
 
 
 def _label(x: Any, index: int, default: str) -> str:
