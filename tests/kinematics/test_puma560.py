@@ -224,3 +224,125 @@ def test_inf_pose_is_not_finite(robot):
     assert one.reason == "not_finite" and batch.reason[0] == "not_finite"
     assert not one.valid.any() and np.isnan(one.q).all()
     assert robot.ik_numeric(X).reason == "not_finite"
+
+
+# --- review findings (H2, M2, M3, H3) ------------------------------------------------------
+
+WRIST_S5 = [0.0, 1e-14, 1e-12, 1e-11, 1e-10, 1e-9]
+
+
+@pytest.mark.parametrize("s5", WRIST_S5)
+def test_near_wrist_singularity_every_branch_exact(robot, s5):
+    """H2: FK(IK(X)) = X for every valid branch however small sin(theta5) is."""
+    q = np.array([0.3, -0.7, 1.1, 0.4, s5, 0.9])
+    X = robot.fk_matrix(q)
+    for ref in (None, np.zeros(6), q, np.array([0.0, 0.0, 0.0, -1.5, 0.0, 0.0])):
+        batch, one = robot.ik(X[None], q_ref=ref), robot.ik(X, q_ref=ref)
+        for res, Xi in ((batch, X[None, None]), (one, X)):
+            assert res.valid.all()
+            assert fk_error(robot, res.q, Xi).max() <= 1e-14, (s5, ref)
+        assert angle_diff(one.q, batch.q[0]).max() < 1e-12
+        np.testing.assert_array_equal(one.singular_wrist, batch.singular_wrist[0])
+    res = robot.ik(X, q_ref=q)
+    qb = res.q[predicted_branch(q)]
+    # theta4 and theta6 alone are ill-determined for tiny s5 (~eps / s5); their sum is not
+    assert angle_diff(qb[[0, 1, 2, 4]], q[[0, 1, 2, 4]]).max() < 1e-9
+    assert angle_diff(qb[3] + qb[5], q[3] + q[5]) < 1e-9
+    if s5 == 0.0:
+        assert angle_diff(qb, q).max() < 1e-12  # theta4 from the reference
+
+
+def test_nearest_moves_along_the_wrist_self_motion(robot):
+    """M2: at theta5 = 0 the reference itself is exact and is what nearest returns."""
+    qs = np.array([0.3, -0.7, 1.1, 1.0, 0.0, 0.9])
+    X = robot.fk_matrix(qs)
+    for res in (robot.ik(X), robot.ik(X[None])):
+        q, found = res.nearest(qs)
+        assert found.all()
+        np.testing.assert_allclose(q.reshape(6), qs, atol=1e-12)
+        assert fk_error(robot, q, X).max() <= 1e-14
+    # a batch: random wrist-singular poses, references elsewhere on the self-motion
+    rng = np.random.default_rng(11)
+    q = rng.uniform(robot.qlim[0], robot.qlim[1], (300, 6))
+    q[:, 4] = 0.0
+    X = robot.fk_matrix(q)
+    q_near, found = robot.ik(X).nearest(q)  # ik without reference: theta4 = 0 in the slots
+    free = robot.ik(X).singular_wrist[np.arange(300), predicted_branch(q)]
+    assert free.mean() > 0.99 and found[free].all()
+    np.testing.assert_allclose(q_near[free], q[free], atol=1e-9)
+    assert fk_error(robot, q_near[found], X[found]).max() <= 1e-12
+    # cos theta5 < 0 (theta5 = pi, outside the limits, but a valid slot): theta4 - theta6 fixed
+    qpi = np.array([0.3, -0.7, 1.1, 1.0, np.pi, 0.9])
+    res = robot.ik(robot.fk_matrix(qpi))
+    moved = dataclasses_replace(res, qlim=np.array([[-9.0] * 6, [9.0] * 6]))
+    q, found = moved.nearest(qpi)
+    assert found and fk_error(robot, q, robot.fk_matrix(qpi)).max() <= 1e-14
+    assert angle_diff(q, qpi).max() < 1e-9
+
+
+def dataclasses_replace(res, **kw):
+    import dataclasses
+
+    return dataclasses.replace(res, **kw)
+
+
+def test_reference_theta4_outside_limits_uses_a_legal_one(robot):
+    """M2: q_ref's theta4 beyond its limit: the limit, on the same self-motion (legal)."""
+    qs = np.array([0.3, -0.7, 1.1, 1.0, 0.0, 0.9])
+    X = robot.fk_matrix(qs)
+    ref = qs.copy()
+    ref[3] = np.radians(200.0)  # theta4 limits: -110 .. 170 deg
+    b = predicted_branch(qs)
+    for res, Xi in ((robot.ik(X, q_ref=ref), X), (robot.ik(X[None], q_ref=ref), X[None])):
+        qb = res.q.reshape(8, 6)[b]
+        assert res.within_limits.reshape(8)[b]
+        assert qb[3] == pytest.approx(np.radians(170.0))
+        assert fk_error(robot, res.q, Xi[..., None, :, :]).max() <= 1e-14
+        q, found = res.nearest(ref)
+        assert found.all() and q.reshape(6)[3] == pytest.approx(np.radians(170.0))
+        assert fk_error(robot, q, Xi).max() <= 1e-14
+
+
+def test_reference_shapes_broadcast_or_raise(robot):
+    """M3: pose and reference batch shapes broadcast (numpy rules) or raise naming both."""
+    q = np.radians([10, -40, 60, 20, 30, 50])
+    X = robot.fk_matrix(q)
+    res = robot.ik(X, q_ref=np.zeros((3, 6)))
+    assert res.q.shape == (3, 8, 6) and res.reason.shape == (3,)
+    np.testing.assert_allclose(res.q, np.broadcast_to(robot.ik(X).q, (3, 8, 6)), atol=1e-12)
+    res = robot.ik(np.stack([X] * 3), q_ref=np.zeros((2, 1, 6)))
+    assert res.q.shape == (2, 3, 8, 6) and res.valid.shape == (2, 3, 8)
+    q_near, found = robot.ik(X).nearest(np.zeros((3, 6)))
+    assert q_near.shape == (3, 6) and found.shape == (3,) and found.all()
+    q_near, found = robot.ik(np.stack([X] * 3)).nearest(np.zeros((2, 1, 6)))
+    assert q_near.shape == (2, 3, 6)
+    with pytest.raises(ValueError, match=r"\(3,\).*\(2,\)"):
+        robot.ik(np.stack([X] * 3), q_ref=np.zeros((2, 6)))
+    with pytest.raises(ValueError, match=r"\(3,\).*\(2,\)"):
+        robot.ik(np.stack([X] * 3)).nearest(np.zeros((2, 6)))
+
+
+@pytest.mark.parametrize("bad", [np.inf, -np.inf, np.nan])
+def test_reference_must_be_finite(robot, bad):
+    X = robot.fk_matrix(np.zeros(6))
+    for arg in (X, X[None]):
+        with pytest.raises(ValueError, match="finite q_ref"):
+            robot.ik(arg, q_ref=np.full(6, bad))
+        with pytest.raises(ValueError, match="finite q_ref"):
+            robot.ik(arg).nearest(np.full(6, bad))
+
+
+def test_non_rigid_pose_refused_rigid_ones_unchanged(robot):
+    """H3 (closed form): a scaled rotation is an error, not eight 'valid' branches."""
+    X = robot.fk_matrix(np.radians([10, -40, 60, 20, 30, 50]))
+    Xs = X.copy()
+    Xs[:3, :3] *= 1.001
+    with pytest.raises(ValueError, match="rotation"):
+        robot.ik(Xs)
+    Xr = X.copy()
+    Xr[:3, 0] *= -1.0  # a reflection: orthonormal, det -1
+    for arg in (Xr, Xr[None], np.stack([X, Xr])):
+        with pytest.raises(ValueError, match="det"):
+            robot.ik(arg)
+    # the FK output passes through bit for bit (no projection below round-off)
+    np.testing.assert_array_equal(robot._target(X), X)

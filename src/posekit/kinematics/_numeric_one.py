@@ -72,7 +72,7 @@ def _residual(robot: Any, q: list[float], T: list[tuple[float, ...]]) -> tuple[A
     for z0, z1, z2, p0, p1, p2 in axes:
         r0, r1, r2 = p[0] - p0, p[1] - p1, p[2] - p2
         cols.append((z1 * r2 - z2 * r1, z2 * r0 - z0 * r2, z0 * r1 - z1 * r0, z0, z1, z2))
-    return e, cols, math.sqrt(ep[0] ** 2 + ep[1] ** 2 + ep[2] ** 2), angle
+    return e, cols, math.hypot(ep[0], ep[1], ep[2]), angle
 
 
 def _step(cols: list[tuple[float, ...]], e: list[float], damp: float) -> list[float]:
@@ -84,23 +84,35 @@ def _step(cols: list[tuple[float, ...]], e: list[float], damp: float) -> list[fl
     return dq
 
 
-def _shift(robot: Any, q: list[float]) -> list[float]:
-    """Each angle shifted by 2 pi multiples to its smallest value >= the low limit."""
-    return [
-        t - _TWO_PI * math.floor((t - lo) / _TWO_PI)
-        for t, lo in zip(q, robot._qlim_box[0].tolist(), strict=True)
-    ]
+def near_one(robot: Any, q: list[float], ref: list[float] | None) -> list[float]:
+    """Each angle shifted by 2 pi multiples into its limits, the representative nearest
+    ``ref`` (``None``: nearest the angle itself); joints without limits unchanged (the
+    plain-float twin of ``numeric._wrap_near``)."""
+    out = []
+    for j, (t, lo, hi) in enumerate(zip(q, robot._lo, robot._hi, strict=True)):
+        if math.isinf(lo) and math.isinf(hi):
+            out.append(t)
+            continue
+        r = t if ref is None else ref[j]
+        c = t + _TWO_PI * round((r - t) / _TWO_PI)
+        if c > hi:
+            c -= _TWO_PI * math.ceil((c - hi) / _TWO_PI)
+        if c < lo:
+            c += _TWO_PI * math.ceil((lo - c) / _TWO_PI)
+        out.append(c)
+    return out
 
 
-def _legal(robot: Any, q: list[float]) -> list[float] | None:
-    """``q`` shifted (see :func:`_shift`) if it then lies within the limits, else None."""
-    w = _shift(robot, q)
+def _legal(robot: Any, q: list[float], ref: list[float] | None) -> list[float] | None:
+    """``q`` shifted (see :func:`near_one`) if it then lies within the limits, else None."""
+    w = near_one(robot, q, ref)
     ok = all(lo <= t <= hi for t, lo, hi in zip(w, robot._lo, robot._hi, strict=True))
     return w if ok else None
 
 
 def solve_one(
-    robot: Any, T: list[tuple[float, ...]], q0: list[float], tol: float, max_iter: int,
+    robot: Any, T: list[tuple[float, ...]], q0: list[float], ref: list[float] | None,
+    tol: float, max_iter: int,
     restarts: int, rng: Any, lam0: float, lam_min: float, lam_max: float, w_e: float,
 ) -> tuple[list[float], bool, int, int]:  # fmt: skip
     """LM with restarts; returns ``q`` (in the limits if solved, else the best attempt,
@@ -110,7 +122,7 @@ def solve_one(
     best, best_err, lam, it, att, rs = q, ep * ep + er * er, lam0, 0, 0, 0
     while True:
         if ep <= tol and er <= tol:
-            w = _legal(robot, q)
+            w = _legal(robot, q, ref)
             if w is not None:
                 return w, True, it, rs
             att = max_iter  # a solution, but outside the limits: restart
@@ -118,7 +130,7 @@ def solve_one(
             if ep * ep + er * er < best_err:
                 best, best_err = q, ep * ep + er * er
             if rs >= restarts or it >= max_iter * (restarts + 1):
-                return _shift(robot, best), False, it, rs
+                return near_one(robot, best, ref), False, it, rs
             gen = np.random.default_rng(rng) if gen is None else gen
             q = gen.uniform(robot._qlim_box[0], robot._qlim_box[1]).tolist()
             e, cols, ep, er = _residual(robot, q, T)

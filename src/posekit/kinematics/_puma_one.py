@@ -19,7 +19,7 @@ def _reach(pw: tuple[float, float, float], g: Any, tol2: float) -> dict[str, Any
     rho2 = px * px + py * py
     h2, w2 = rho2 - d2 * d2, rho2 + pz * pz
     reach2 = d2 * d2 + (a2 + d4) ** 2
-    finite = math.isfinite(h2) and math.isfinite(w2)
+    finite = all(math.isfinite(v) for v in pw)  # h2, w2 may overflow to inf: beyond reach
     inside = finite and h2 < -tol2
     beyond = finite and w2 - reach2 > tol2
     reachable = finite and not inside and not beyond
@@ -27,7 +27,8 @@ def _reach(pw: tuple[float, float, float], g: Any, tol2: float) -> dict[str, Any
     cond_r = math.sqrt(max(h2, 0.0)) if finite else math.nan
     K = (w2 - d2 * d2 - a2 * a2 - d4 * d4) / (2.0 * a2 * d4) if finite else 0.0
     K = 1.0 if snap_k else min(max(K, -1.0), 1.0)
-    dist = max(abs(d2) - math.sqrt(rho2), math.sqrt(w2) - math.sqrt(reach2)) if finite else math.nan
+    rho = math.hypot(px, py)
+    dist = max(abs(d2) - rho, math.hypot(rho, pz) - math.sqrt(reach2)) if finite else math.nan
     return dict(
         finite=finite, inside=inside, beyond=beyond, reachable=reachable, snap_r=snap_r,
         snap_k=snap_k, r_abs=0.0 if (snap_r or not reachable) else cond_r, K=K,

@@ -8,11 +8,17 @@ Marquardt 1963); ``lambda`` shrinks after a successful step and grows after a fa
 element by element, so singular starts such as ``q0 = 0`` on the Puma (theta5 = 0) are safe.
 Joint limits: the steps themselves are unconstrained (clipping to the limit box creates
 spurious local minima on its faces: measured 99.89 % instead of 99.99 % success on the Puma);
-a converged solution is shifted by multiples of 2 pi into the limits and accepted only if it
-then lies inside them. An attempt that has not converged after ``max_iter`` steps, whose
-damping blew up (a local minimum), or whose solution lies outside the limits restarts from a
+a converged solution is shifted by multiples of 2 pi into the limits (the legal
+representative nearest ``q0``, or nearest the unshifted value without ``q0``; joints without
+limits are left unshifted) and accepted only if it then lies inside them. An attempt that
+has not converged after ``max_iter`` steps, whose damping blew up (a local minimum), or whose
+solution lies outside the limits restarts from a
 uniformly random configuration within the limits, at most ``restarts`` times. Damping is
 ``lambda + 0.3 E`` with ``E = |e|^2 / 2`` (after Sugihara 2011), ``lambda`` adapted per element.
+
+Targets farther from the base origin than the chain can reach (``sum_i hypot(a_i, d_i)`` plus
+the tool's offset: each link moves the origin by ``d_i z_(i-1) + a_i x_i`` with ``z_(i-1)``
+perpendicular to ``x_i``) are not iterated at all and report ``"beyond_reach"``.
 
 **Success is verified**: ``success`` is true only where the forward kinematics of the
 returned ``q`` is within ``tol`` of the target in metres (position) and in radians (rotation
@@ -27,11 +33,9 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from posekit._array import as_array
-from posekit.errors import FrameError
-from posekit.groups import SE3
 from posekit.kinematics._numeric_one import _residual as _residual_one
-from posekit.kinematics._numeric_one import solve_one
+from posekit.kinematics._numeric_one import near_one, solve_one
+from posekit.kinematics.dh import checked_target
 
 if TYPE_CHECKING:
     from posekit.kinematics.dh import DHRobot
@@ -51,14 +55,20 @@ class NumericIKResult:
 
     Attributes
     ----------
-    q : (..., n) the solution, within the joint limits; on failure the best attempt, clipped
-        into the limits (its errors are those of the clipped configuration).
+    q : (..., n) the solution, within the joint limits (each angle the legal 2 pi
+        representative nearest ``q0``, or nearest the unshifted value without ``q0``); on
+        failure the best attempt, clipped into the limits (its errors are those of the
+        clipped configuration); for ``"beyond_reach"`` targets ``q0`` shifted and clipped.
     success : (...) FK of ``q`` is within ``tol`` of the target in m and rad.
     iterations : (...) Newton/LM steps taken, restarts included.
     restarts : (...) random restarts used.
     pos_error : (...) m, ``|p_T - p(q)|``; rot_error : (...) rad, angle of ``R_T R(q)^T``.
-    reason : (...) str: ``""`` on success, ``"not_converged"`` (steps and restarts used up:
-        unreachable, or outside the limits), ``"not_finite"`` (NaN in the target or q0).
+    reason : (...) str: ``""`` on success, ``"beyond_reach"`` (farther from the base than
+        the chain reaches; not iterated), ``"not_converged"`` (steps and restarts used up:
+        unreachable, or outside the limits), ``"not_finite"`` (NaN or inf in the target or
+        q0). :meth:`Puma560.ik_numeric` refines ``"not_converged"`` with the closed form's
+        reason (``"inside_shoulder_cylinder"``, ``"beyond_reach"``,
+        ``"no_branch_within_limits"``) where it has one.
     tol : float used.
     """
 
@@ -72,12 +82,48 @@ class NumericIKResult:
     tol: float
 
 
-def _target(robot: DHRobot, X: Any) -> np.ndarray:
-    if isinstance(X, SE3):
-        if X.frames is not None and tuple(X.frames) != robot._frames:
-            raise FrameError(f"expected a target labelled {robot._frames}, got {X.frames}")
-        return X.as_matrix()
-    return as_array(X, (4, 4), "target poses X")
+_REASON = "<U24"
+
+
+def _check_params(tol: Any, max_iter: Any, restarts: Any) -> float:
+    """Validate the solver settings; returns ``tol`` as a float."""
+    for name, value, low in (("max_iter", max_iter, 1), ("restarts", restarts, 0)):
+        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < low:
+            raise ValueError(f"expected {name} as an integer >= {low}, got {value!r}")
+    try:
+        t = float(tol)
+    except (TypeError, ValueError):
+        t = math.nan
+    if not (math.isfinite(t) and t > 0.0):
+        raise ValueError(f"expected tol as a finite number > 0 (metres and radians), got {tol!r}")
+    return t
+
+
+def _reach(robot: DHRobot) -> float:
+    """Upper bound of the tool origin's distance from the base origin (m)."""
+    reach = sum(math.hypot(a, d) for a, d in zip(robot._a, robot._d, strict=True))
+    if robot.tool is not None:
+        reach += math.hypot(*robot.tool[:3, 3].tolist())
+    return reach * (1.0 + 1e-12)
+
+
+def _beyond(robot: DHRobot, T: np.ndarray, tol: float) -> np.ndarray:
+    """``(...)`` bool: the targets ``T (..., 4, 4)`` lie beyond the chain's reach (+ tol)."""
+    p = T[..., :3, 3]
+    if robot.base is not None:
+        p = (p - robot.base[:3, 3]) @ robot.base[:3, :3]
+    with np.errstate(over="ignore", invalid="ignore"):
+        dist = np.hypot(np.hypot(p[..., 0], p[..., 1]), p[..., 2])
+        return np.asarray(dist > _reach(robot) + tol)
+
+
+def _beyond_one(robot: DHRobot, p: tuple[float, ...], tol: float) -> bool:
+    """:func:`_beyond` for one target position ``p`` in plain floats."""
+    if robot.base is not None:
+        B = robot._base_cols
+        d = [p[k] - B[3][k] for k in range(3)]
+        p = tuple(B[j][0] * d[0] + B[j][1] * d[1] + B[j][2] * d[2] for j in range(3))
+    return math.hypot(p[0], p[1], p[2]) > _reach(robot) + tol
 
 
 def _residual(
@@ -97,13 +143,21 @@ def _residual(
     angle = np.arctan2(s, 0.5 * (tr - 1.0))
     k = np.where(s > 1e-300, angle / np.where(s > 1e-300, s, 1.0), 1.0)
     e = np.concatenate([e_p, 0.5 * k * v], axis=0).T
-    return e, np.moveaxis(J, -1, 0), np.sqrt(np.sum(e_p * e_p, axis=0)), angle
+    return e, np.moveaxis(J, -1, 0), np.hypot(np.hypot(e_p[0], e_p[1]), e_p[2]), angle
 
 
-def _wrap_into(q: np.ndarray, qlim: np.ndarray) -> np.ndarray:
-    """Shift each angle by a multiple of 2 pi to its smallest value >= the low limit."""
-    lo = np.where(np.isfinite(qlim[0]), qlim[0], -np.pi)
-    return q - 2 * np.pi * np.floor((q - lo) / (2 * np.pi))
+def _wrap_near(q: np.ndarray, qlim: np.ndarray, ref: np.ndarray | None) -> np.ndarray:
+    """Shift each angle by a multiple of 2 pi into its limits, the representative nearest
+    ``ref`` (``None``: nearest ``q`` itself, so an angle in its limits stays); joints without
+    limits are unchanged. Where no representative is legal the result lies outside."""
+    lo, hi = qlim[0], qlim[1]
+    two_pi = 2 * np.pi
+    r = q if ref is None else ref
+    with np.errstate(invalid="ignore", over="ignore"):
+        c = q + two_pi * np.round((r - q) / two_pi)
+        c = np.where(c > hi, c - two_pi * np.ceil((c - hi) / two_pi), c)
+        c = np.where(c < lo, c + two_pi * np.ceil((lo - c) / two_pi), c)
+    return np.where(np.isfinite(lo) | np.isfinite(hi), c, q)
 
 
 def _random_q(robot: DHRobot, rng: np.random.Generator, m: int) -> np.ndarray:
@@ -111,13 +165,20 @@ def _random_q(robot: DHRobot, rng: np.random.Generator, m: int) -> np.ndarray:
 
 
 def _attempt(
-    robot: DHRobot, T: np.ndarray, q: np.ndarray, tid: np.ndarray, tol: float, max_iter: int
+    robot: DHRobot,
+    T: np.ndarray,
+    q: np.ndarray,
+    tid: np.ndarray,
+    tol: float,
+    max_iter: int,
+    ref: np.ndarray | None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """At most ``max_iter`` LM steps for candidates ``q (M, n)`` aiming at targets ``tid``.
 
-    A candidate stops when it converges (then shifted by 2 pi into the limits; ``ok`` if that
-    is legal), when its damping blows up (a local minimum), or when a sibling candidate of the
-    same target has succeeded. Returns ``q``, ``ok (M,)``, squared error, steps taken.
+    A candidate stops when it converges (then shifted by 2 pi into the limits, nearest
+    ``ref[tid]`` or its unshifted value; ``ok`` if that is legal), when its damping blows up
+    (a local minimum), or when a sibling candidate of the same target has succeeded. Returns
+    ``q``, ``ok (M,)``, squared error, steps taken.
     """
     q = q.copy()
     e, J, ep, er = _residual(robot, q, T[:, :, tid])
@@ -129,7 +190,8 @@ def _attempt(
     eye = np.eye(robot.n)
     for it in range(max_iter + 1):
         conv = (ep[idx] <= tol) & (er[idx] <= tol)
-        w = _wrap_into(q[idx[conv]], robot.qlim)
+        c_idx = idx[conv]
+        w = _wrap_near(q[c_idx], robot.qlim, None if ref is None else ref[tid[c_idx]])
         legal = np.all((w >= robot.qlim[0]) & (w <= robot.qlim[1]), axis=-1)
         good = idx[conv][legal]
         q[good], ok[good] = w[legal], True
@@ -154,7 +216,7 @@ def _attempt(
 
 def _solve_batch(
     robot: DHRobot, T: np.ndarray, q0: np.ndarray, live: np.ndarray, tol: float,
-    max_iter: int, restarts: int, gen: np.random.Generator,
+    max_iter: int, restarts: int, gen: np.random.Generator, ref: np.ndarray | None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
     """Attempts in rounds: q0 first, then random starts for the targets still unsolved.
 
@@ -168,7 +230,7 @@ def _solve_batch(
     solved = ~live
     tid, q = np.flatnonzero(live), q0[live]
     while tid.size:
-        q, ok, err, n = _attempt(robot, T, q, tid, tol, max_iter)
+        q, ok, err, n = _attempt(robot, T, q, tid, tol, max_iter, ref)
         np.add.at(steps, tid, n)
         err = np.where(ok, -1.0, err)  # a success beats any failure
         order = np.lexsort((err, tid))
@@ -204,11 +266,13 @@ def ik_numeric(
     X : SE3 or array_like (..., 4, 4)
         Target tool poses in the robot's reference frame.
     q0 : array_like (..., n), optional
-        Start configuration(s), broadcast against the targets; default zeros.
+        Start configuration(s), broadcast against the targets; default zeros. A converged
+        answer takes, joint by joint, the legal 2 pi representative nearest ``q0``.
     tol : float
-        Success threshold, metres for position and radians for the rotation angle.
+        Success threshold (> 0), metres for position and radians for the rotation angle.
     max_iter : int
-        Steps per attempt; restarts : int, random restarts per target after the first attempt.
+        Steps per attempt (>= 1); restarts : int, random restarts per target after the
+        first attempt (>= 0). Invalid settings raise ``ValueError``.
     rng : numpy Generator, int or None
         Source of the restart configurations (``np.random.default_rng(rng)``).
 
@@ -216,24 +280,40 @@ def ik_numeric(
     -------
     NumericIKResult
     """
-    T = _target(robot, X)
+    tol = _check_params(tol, max_iter, restarts)
+    T = checked_target(X, robot._frames)
     q_start = np.zeros(robot.n) if q0 is None else robot._q(q0)
     if T.ndim == 2 and q_start.ndim == 1:
-        return _one(robot, T, q_start, tol, max_iter, restarts, rng)
-    shape = np.broadcast_shapes(T.shape[:-2], q_start.shape[:-1])
+        return _one(robot, T, q_start, q0 is not None, tol, max_iter, restarts, rng)
+    try:
+        shape = np.broadcast_shapes(T.shape[:-2], q_start.shape[:-1])
+    except ValueError:
+        raise ValueError(
+            f"expected target poses X (..., 4, 4) and q0 (..., {robot.n}) with broadcastable "
+            f"batch shapes, got {T.shape} and {q_start.shape}"
+        ) from None
     T = np.broadcast_to(T, (*shape, 4, 4)).reshape(-1, 4, 4)
     q_start = np.broadcast_to(q_start, (*shape, robot.n)).reshape(-1, robot.n)
     finite = np.all(np.isfinite(T), axis=(-2, -1)) & np.all(np.isfinite(q_start), axis=-1)
     T = np.where(finite[:, None, None], T, np.eye(4))
+    beyond = finite & _beyond(robot, T, tol)
     T = np.ascontiguousarray(np.moveaxis(T[:, :3, :], 0, -1).transpose(1, 0, 2))  # (4, 3, N)
     q_start = np.where(finite[:, None], q_start, 0.0)
+    ref = None if q0 is None else q_start
     gen = np.random.default_rng(rng)
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-        q, steps, starts = _solve_batch(robot, T, q_start, finite, tol, max_iter, restarts, gen)
-        q = np.clip(_wrap_into(q, robot.qlim), robot.qlim[0], robot.qlim[1])
+        live = finite & ~beyond
+        q, steps, starts = _solve_batch(
+            robot, T, q_start, live, tol, max_iter, restarts, gen, ref
+        )  # fmt: skip
+        q = np.clip(_wrap_near(q, robot.qlim, ref), robot.qlim[0], robot.qlim[1])
         _, _, ep, er = _residual(robot, q, T)  # verify what is returned
     success = finite & (ep <= tol) & (er <= tol)
-    reason = np.where(success, "", np.where(finite, "not_converged", "not_finite"))
+    reason = np.where(
+        success,
+        "",
+        np.where(beyond, "beyond_reach", np.where(finite, "not_converged", "not_finite")),
+    )
     nan = np.where(finite, 0.0, np.nan)
     return NumericIKResult(
         q=(q + nan[:, None]).reshape((*shape, robot.n)),
@@ -242,26 +322,31 @@ def ik_numeric(
         restarts=starts.reshape(shape),
         pos_error=(ep + nan).reshape(shape),
         rot_error=(er + nan).reshape(shape),
-        reason=reason.astype("<U13").reshape(shape),
+        reason=reason.astype(_REASON).reshape(shape),
         tol=float(tol),
     )
 
 
 def _one(
-    robot: DHRobot, T: np.ndarray, q0: np.ndarray, tol: float, max_iter: int, restarts: int,
-    rng: Any,
+    robot: DHRobot, T: np.ndarray, q0: np.ndarray, has_q0: bool, tol: float, max_iter: int,
+    restarts: int, rng: Any,
 ) -> NumericIKResult:  # fmt: skip
     """One target through the plain-float solver (same algorithm, ~10x less overhead)."""
     Tc = [tuple(c) for c in T[:3, :].T.tolist()]
     finite = all(math.isfinite(v) for c in Tc for v in c) and all(math.isfinite(v) for v in q0)
     q, it, rs = [math.nan] * robot.n, 0, 0
     ep = er = math.nan
-    if finite:
+    beyond = finite and _beyond_one(robot, Tc[3], tol)
+    ref = q0.tolist() if has_q0 else None
+    if beyond:
+        q = near_one(robot, q0.tolist(), ref)
+    elif finite:
         with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
             q, _, it, rs = solve_one(
                 robot,
                 Tc,
                 q0.tolist(),
+                ref,
                 tol,
                 max_iter,
                 restarts,
@@ -271,12 +356,13 @@ def _one(
                 _LAMBDA_MAX,
                 _W_E,
             )
+    if finite:
         q = [min(max(v, lo), hi) for v, lo, hi in zip(q, robot._lo, robot._hi, strict=True)]
         _, _, ep, er = _residual_one(robot, q, Tc)  # verify what is returned
     ok = ep <= tol and er <= tol
-    reason = "" if ok else "not_converged" if finite else "not_finite"
+    reason = "" if ok else "beyond_reach" if beyond else "not_converged" if finite else "not_finite"
     return NumericIKResult(
         q=np.array(q), success=np.array(ok), iterations=np.array(it), restarts=np.array(rs),
-        pos_error=np.array(ep), rot_error=np.array(er), reason=np.array(reason, dtype="<U13"),
+        pos_error=np.array(ep), rot_error=np.array(er), reason=np.array(reason, dtype=_REASON),
         tol=float(tol),
     )  # fmt: skip

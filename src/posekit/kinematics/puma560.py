@@ -18,7 +18,10 @@ spherical wrist): wrist centre ``p_w = p - d6 a``; ``theta1 = atan2(p_wy, p_wx) 
 atan2(d2, r)`` with ``r = +-sqrt(rho^2 - d2^2)``; ``sin theta3 = K = (|p_w|^2 - d2^2 - a2^2 -
 d4^2) / (2 a2 d4)``; ``theta2 = atan2(v r - u Z, u r + v Z)`` with ``u = a2 + d4 K``,
 ``v = d4 cos theta3``; the wrist from ``M = R_03^T R`` in Paul's sequential form (theta5 and
-theta6 follow whatever theta4 was chosen, so the pose is exact at theta5 = 0).
+theta6 follow whatever theta4 was chosen). theta4 = atan2(M23, M13) reproduces the pose
+exactly for every ``s5 = |(M13, M23)| > 0``, however small; only where ``s5 <= WRIST_TOL``
+(round-off level) is theta4 free and taken from ``q_ref`` (else 0), dropping at most
+``s5`` of the pose (the part of (M13, M23) orthogonal to the chosen theta4).
 
 Branch order ``b = 4 S + 2 E + W`` (0/1 indices):
 ``S = 0``: ``r > 0`` (wrist centre on +x1); ``E = 0``: elbow up (above the shoulder-wrist
@@ -28,6 +31,7 @@ Lee's ARM indicator, if this is Lee's table, is ``-sign(r)``.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from typing import Any
@@ -35,18 +39,22 @@ from typing import Any
 import numpy as np
 
 from posekit._array import as_array
-from posekit.errors import FrameError
-from posekit.groups import SE3
 from posekit.kinematics._puma_one import arm_and_wrist_one
-from posekit.kinematics.dh import DHLink, DHRobot
+from posekit.kinematics.dh import DHLink, DHRobot, checked_target
+from posekit.kinematics.numeric import NumericIKResult
 
 __all__ = ["BRANCHES", "Puma560", "PumaIKResult", "puma560"]
 
 #: Squared-distance tolerance (m^2) of the reachability tests; inside it the wrist centre is
 #: snapped onto the boundary (shoulder cylinder, outer sphere) and flagged singular.
 REACH_TOL2 = 1e-13
-#: |sin theta5| at or below which the wrist counts as singular (theta4 from the reference).
-WRIST_TOL = 1e-10
+#: |sin theta5| at or below which the wrist counts as singular: theta4 is free (taken from the
+#: reference, else 0) and moving it costs at most this much of the pose. Round-off level: above
+#: it theta4 = atan2(M23, M13) is the only exact choice (with its flip partner), however small
+#: s5 is. Exactly singular poses (theta5 = 0) come out of the arm solution with s5 below this
+#: 99.9 % of the time (measured; the rest lie near the elbow or shoulder singularity, where
+#: the arm's round-off reaches the wrist) and are still reproduced exactly either way.
+WRIST_TOL = 1e-13
 #: Angle tolerance (rad) of the joint-limit tests in the IK.
 LIMIT_TOL = 1e-12
 
@@ -77,7 +85,9 @@ class PumaIKResult:
         ``"not_finite"`` or, for a reachable pose, ``"no_branch_within_limits"``.
     distance : (...) m, signed distance of the wrist centre outside the workspace (> 0:
         unreachable by that much; <= 0: margin to the nearer boundary).
-    singular_shoulder, singular_elbow : (...) bool; singular_wrist : (..., 8) bool.
+    singular_shoulder, singular_elbow : (...) bool; singular_wrist : (..., 8) bool: ``|s5| <=
+        WRIST_TOL``, theta4 free on the self-motion (taken from ``q_ref`` clipped into the
+        limits, else 0; theta4 + theta6 fixed, or theta4 - theta6 where cos theta5 < 0).
     cond_shoulder : (...) ``|r|`` in m; cond_elbow : (...) ``|cos theta3|``;
     cond_wrist : (..., 8) ``|sin theta5|`` (0 at the singularity; ``det J = a2 d4 c3 r s5``).
     qlim : (2, 6) joint limits used.
@@ -106,21 +116,57 @@ class PumaIKResult:
         """The in-limits solution closest (Euclidean, radians) to ``q_ref (..., 6)``.
 
         Every joint's 2 pi representatives are considered (theta6 has two legal ones when
-        ``|theta6| >= 94 deg``). Returns ``q (..., 6)`` (NaN where none) and ``found (...)``.
+        ``|theta6| >= 94 deg``). In wrist-singular slots the solution first moves along the
+        self-motion: theta4 := ``q_ref``'s theta4 clipped into its limits, theta6 keeps
+        theta4 + theta6 (theta4 - theta6 where cos theta5 < 0). The batch shapes of the
+        result and of ``q_ref`` broadcast. Returns ``q (..., 6)`` (NaN where none) and
+        ``found (...)``.
         """
-        ref = as_array(q_ref, (6,), "q_ref")
-        cand = self.q[..., None] + _TWO_PI * np.array([-1.0, 0.0, 1.0])  # (..., 8, 6, 3)
+        ref = _reference(q_ref)
+        shape = _broadcast(self.valid.shape[:-1], ref.shape[:-1], "this result", "q_ref")
+        q = np.broadcast_to(self.q, (*shape, 8, 6))
+        valid = np.broadcast_to(self.valid, (*shape, 8))
+        ref = np.broadcast_to(ref, (*shape, 6))
+        sing = np.broadcast_to(self.singular_wrist, (*shape, 8))
+        if np.any(sing):
+            lo, hi = self.qlim[0, 3], self.qlim[1, 3]
+            t4 = np.broadcast_to(np.clip(ref[..., None, 3], lo, hi), (*shape, 8))
+            sign = np.where(np.cos(q[..., 4]) >= 0.0, 1.0, -1.0)
+            t6 = q[..., 5] - sign * (t4 - q[..., 3])
+            t6 = t6 - _TWO_PI * np.round(t6 / _TWO_PI)
+            q = q.copy()
+            q[..., 3] = np.where(sing, t4, q[..., 3])
+            q[..., 5] = np.where(sing, t6, q[..., 5])
+        cand = q[..., None] + _TWO_PI * np.array([-1.0, 0.0, 1.0])  # (..., 8, 6, 3)
         lo, hi = self.qlim[0][:, None] - LIMIT_TOL, self.qlim[1][:, None] + LIMIT_TOL
         ok = (cand >= lo) & (cand <= hi)
         dist = np.where(ok, np.abs(cand - ref[..., None, :, None]), np.inf)
         j = np.argmin(dist, axis=-1)[..., None]
         best = np.take_along_axis(cand, j, axis=-1)[..., 0]
         d2 = np.sum(np.take_along_axis(dist, j, axis=-1)[..., 0] ** 2, axis=-1)
-        d2 = np.where(self.valid, d2, np.inf)
+        d2 = np.where(valid, d2, np.inf)
         b = np.argmin(d2, axis=-1)[..., None]
         found = np.isfinite(np.take_along_axis(d2, b, axis=-1)[..., 0])
         q = np.take_along_axis(best, b[..., None], axis=-2)[..., 0, :]
         return np.where(found[..., None], q, np.nan), found
+
+
+def _reference(q_ref: Any) -> np.ndarray:
+    """``q_ref`` as float64 ``(..., 6)``, finite (``ValueError`` otherwise)."""
+    ref = as_array(q_ref, (6,), "q_ref")
+    if not np.all(np.isfinite(ref)):
+        raise ValueError("expected a finite q_ref (radians), got NaN or inf entries")
+    return ref
+
+
+def _broadcast(a: tuple[int, ...], b: tuple[int, ...], name_a: str, name_b: str) -> tuple[int, ...]:
+    """Broadcast two batch shapes (numpy rules) or raise ``ValueError`` naming both."""
+    try:
+        return tuple(np.broadcast_shapes(a, b))
+    except ValueError:
+        raise ValueError(
+            f"expected batch shapes that broadcast, got {a} for {name_a} and {b} for {name_b}"
+        ) from None
 
 
 def _wrap(q: np.ndarray, lo: np.ndarray, hi: np.ndarray, ref: np.ndarray | None) -> np.ndarray:
@@ -158,13 +204,9 @@ class Puma560(DHRobot):
         self.configurations = {"qz": self.qz, "qd": self.qd}
 
     def _target(self, X: Any) -> np.ndarray:
-        """Target as ``X_06 (..., 4, 4)``: base and tool removed, labels checked."""
-        if isinstance(X, SE3):
-            if X.frames is not None and tuple(X.frames) != self._frames:
-                raise FrameError(f"expected a target labelled {self._frames}, got {X.frames}")
-            m = X.as_matrix()
-        else:
-            m = as_array(X, (4, 4), "target poses X")
+        """Target as ``X_06 (..., 4, 4)``: checked (as ``SE3.from_matrix``), labels checked,
+        base and tool removed."""
+        m = checked_target(X, self._frames)
         if self.base is not None:
             m = np.linalg.inv(self.base) @ m
         if self.tool is not None:
@@ -177,9 +219,12 @@ class Puma560(DHRobot):
         Parameters
         ----------
         X : SE3 or array_like (..., 4, 4)
-            Target tool poses (rotation part assumed orthonormal).
+            Target tool poses. A raw array is checked as ``SE3.from_matrix`` checks it:
+            bottom row (0, 0, 0, 1) and a rotation block within its tolerance, else
+            ``ValueError``; small drift is projected onto the nearest rotation.
         q_ref : array_like (..., 6), optional
-            Reference configuration: theta4 at the wrist singularity (else 0) and the 2 pi
+            Finite reference configuration(s), batch shape broadcast against the poses':
+            theta4 at the wrist singularity (clipped into its limits; else 0) and the 2 pi
             representative of every angle (else the principal value, when in limits).
 
         Returns
@@ -188,8 +233,14 @@ class Puma560(DHRobot):
             ``q (..., 8, 6)`` in branch order ``b = 4 S + 2 E + W`` plus masks and flags.
         """
         T = self._target(X)
-        ref = None if q_ref is None else as_array(q_ref, (6,), "q_ref")
-        if T.ndim == 2 and (ref is None or ref.ndim == 1) and np.isfinite(T).all():
+        ref = None
+        if q_ref is not None:
+            ref = _reference(q_ref)
+            shape = _broadcast(T.shape[:-2], ref.shape[:-1], "target poses X", "q_ref")
+            T = np.broadcast_to(T, (*shape, 4, 4))
+            ref = np.array(np.broadcast_to(ref, (*shape, 6)))
+            ref[..., 3] = np.clip(ref[..., 3], self.qlim[0, 3], self.qlim[1, 3])
+        if T.ndim == 2 and np.isfinite(T).all():
             return self._ik_one(T, ref)
         with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
             arm = self._arm(T)
@@ -272,7 +323,8 @@ class Puma560(DHRobot):
         K = np.clip((w2 - d2 * d2 - a2 * a2 - d4 * d4) / (2.0 * a2 * d4), -1.0, 1.0)
         K = np.where(snap_k, 1.0, K)
         c3_abs = np.sqrt((1.0 - K) * (1.0 + K))
-        distance = np.maximum(abs(d2) - np.sqrt(rho2), np.sqrt(w2) - math.sqrt(reach2))
+        rho = np.hypot(px, py)
+        distance = np.maximum(abs(d2) - rho, np.hypot(rho, pz) - math.sqrt(reach2))
         S = np.array([1.0, 1.0, -1.0, -1.0])
         up = np.array([True, False, True, False])
         r = S * r_abs[..., None]
@@ -310,6 +362,18 @@ class Puma560(DHRobot):
         th5 = np.arctan2(c4 * M1[2] + s4 * M2[2], M33[..., None])
         th6 = np.arctan2(c4 * M2[0] - s4 * M1[0], c4 * M2[1] - s4 * M1[1])
         return [th4, th5, th6], np.repeat(s5, 2, axis=-1).reshape((*s5.shape[:-1], 8))
+
+    def ik_numeric(self, X: Any, **kwargs: Any) -> NumericIKResult:
+        """Numeric IK (:func:`posekit.kinematics.numeric.ik_numeric`); a ``"not_converged"``
+        failure takes the closed form's reason where it has one (``"beyond_reach"``,
+        ``"inside_shoulder_cylinder"``, ``"no_branch_within_limits"``)."""
+        res = super().ik_numeric(X, **kwargs)
+        redo = res.reason == "not_converged"
+        if not np.any(redo):
+            return res
+        cf = np.broadcast_to(self.ik(X).reason, res.reason.shape)
+        reason = np.where(redo & (cf != ""), cf, res.reason).astype(res.reason.dtype)
+        return dataclasses.replace(res, reason=reason)
 
 
 def puma560(*, base: Any = None, tool: Any = None) -> Puma560:
