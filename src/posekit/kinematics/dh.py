@@ -111,23 +111,32 @@ def checked_target(X: Any, frames: tuple[str, str]) -> np.ndarray:
         return X.as_matrix()
     m = as_array(X, (4, 4), "target poses X")
     if m.ndim == 2:
-        rows = m.tolist()
-        if not all(math.isfinite(v) for row in rows for v in row):
-            return m
-        err, det = so3.orthonormality_error_and_det_one([row[:3] for row in rows[:3]])
-        if err <= 1e-14 and det > 0 and rows[3] == [0.0, 0.0, 0.0, 1.0]:
+        r0, r1, r2, r3 = m.tolist()
+        if r3 == [0.0, 0.0, 0.0, 1.0]:
+            err, det = so3.orthonormality_error_and_det_one([r0[:3], r1[:3], r2[:3]])
+            if err <= 1e-14 and det > 0:  # NaN compares False
+                return m
+        if not all(math.isfinite(v) for row in (r0, r1, r2, r3) for v in row):
             return m
         return SE3.from_matrix(m).as_matrix()  # raises, or projects the drift
-    finite = np.all(np.isfinite(m), axis=(-2, -1))
     with np.errstate(invalid="ignore", over="ignore"):
-        c = [m[..., :3, j] for j in range(3)]
-        err = np.abs(np.sum(c[0] * c[0], axis=-1) - 1.0)
-        for u, v in ((c[1], c[1]), (c[2], c[2])):
-            err = np.maximum(err, np.abs(np.sum(u * v, axis=-1) - 1.0))
-        for u, v in ((c[0], c[1]), (c[0], c[2]), (c[1], c[2])):
-            err = np.maximum(err, np.abs(np.sum(u * v, axis=-1)))
-        det = np.sum(np.cross(c[0], c[1]) * c[2], axis=-1)
-        exact = (err <= 1e-14) & (det > 0) & np.all(m[..., 3, :] == [0.0, 0.0, 0.0, 1.0], axis=-1)
+        (a, b, c), (d, e, f), (g, h, i) = (tuple(m[..., k, j] for j in range(3)) for k in range(3))
+        err = np.abs(a * a + d * d + g * g - 1.0)
+        for t in (
+            np.abs(b * b + e * e + h * h - 1.0),
+            np.abs(c * c + f * f + i * i - 1.0),
+            np.abs(a * b + d * e + g * h),
+            np.abs(a * c + d * f + g * i),
+            np.abs(b * c + e * f + h * i),
+        ):
+            np.maximum(err, t, out=err)
+        det = a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
+        exact = (err <= 1e-14) & (det > 0)
+        exact &= (m[..., 3, 0] == 0.0) & (m[..., 3, 1] == 0.0) & (m[..., 3, 2] == 0.0)
+        exact &= m[..., 3, 3] == 1.0
+    if np.all(exact):
+        return m
+    finite = np.all(np.isfinite(m), axis=(-2, -1))
     if np.all(exact | ~finite):
         return m
     checked = SE3.from_matrix(np.where(finite[..., None, None], m, np.eye(4))).as_matrix()

@@ -202,6 +202,7 @@ class Puma560(DHRobot):
         self.qz = np.zeros(6)
         self.qd = np.radians([0.0, 0.0, 90.0, 0.0, 0.0, 0.0])
         self.configurations = {"qz": self.qz, "qd": self.qd}
+        self._lo_tol, self._hi_tol = self.qlim[0] - LIMIT_TOL, self.qlim[1] + LIMIT_TOL
 
     def _target(self, X: Any) -> np.ndarray:
         """Target as ``X_06 (..., 4, 4)``: checked (as ``SE3.from_matrix``), labels checked,
@@ -268,7 +269,8 @@ class Puma560(DHRobot):
         info, sols, s5s = arm_and_wrist_one(T.tolist(), self, REACH_TOL2, WRIST_TOL, th4_ref)
         ok = info["reachable"]
         q = _wrap(np.array(sols), self.qlim[0], self.qlim[1], ref)
-        within = self.within_limits(q, tol=LIMIT_TOL) if ok else np.zeros(8, dtype=bool)
+        in_box = (q >= self._lo_tol) & (q <= self._hi_tol)  # within_limits, no input handling
+        within = np.all(in_box, axis=-1) & ok
         s5 = np.array(s5s)
         reason = "" if ok and within.any() else "no_branch_within_limits" if ok else (
             "not_finite" if not info["finite"] else
