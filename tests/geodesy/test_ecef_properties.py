@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -123,6 +124,40 @@ def test_nan_and_inf_propagate_without_warnings():
     fwd = ecef_from_geodetic([[np.nan, 0, 0], [0, np.inf, 0], [0.1, 0.2, np.inf], [0.1, 0.2, 0]])
     assert np.all(np.isnan(fwd[0])) and np.all(np.isnan(fwd[1][:2])) and np.all(np.isfinite(fwd[3]))
     assert np.isinf(fwd[2]).all()
+
+
+def test_huge_finite_points_have_a_finite_far_field_answer():
+    """Beyond ~8e160 m x*x overflows; the far field works from scaled lengths (h = r - a = r)."""
+    xyz = np.array(
+        [[1e200, 0, 0], [0, -1e200, 0], [0, 0, -1e300], [3e250, 4e250, 0], [1e308, 1e308, 1e308]]
+    )
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        got = geodetic_from_ecef(xyz)
+        one = geodetic_from_ecef(xyz[3])
+    assert np.isfinite(got).all()
+    np.testing.assert_array_equal(got[:3, 2], [1e200, 1e200, 1e300])  # on an axis: exact
+    np.testing.assert_allclose(got[3:, 2], [5e250, math.sqrt(3) * 1e308], rtol=3e-16)
+    np.testing.assert_array_equal(got[:3, 0], [0.0, 0.0, -np.pi / 2])
+    np.testing.assert_allclose(got[3], [0.0, math.atan2(4, 3), 5e250], rtol=1e-15)
+    np.testing.assert_allclose(got[4, 0], math.atan(1 / math.sqrt(2)), rtol=1e-15)
+    np.testing.assert_array_equal(one, got[3])
+    np.testing.assert_allclose(geodetic_from_ecef([1e22, 0, 0])[2], 1e22 - WGS84.a, rtol=1e-15)
+    # NaN stays NaN next to huge and infinite coordinates
+    nan = geodetic_from_ecef([[np.nan, 1e200, 0], [np.inf, np.nan, 0]])
+    assert np.isnan(nan[:, 0]).all() and np.isnan(nan[:, 2]).all()
+
+
+@pytest.mark.parametrize("degrees", [False, True])
+def test_non_finite_latitude_propagates_finite_out_of_range_is_refused(degrees):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        for lat in (np.inf, -np.inf, np.nan):
+            assert np.isnan(ecef_from_geodetic([lat, 0.0, 0.0], degrees=degrees)).all()
+            got = ecef_from_geodetic([[lat, 0.0, 0.0], [0.0, 0.0, 0.0]], degrees=degrees)
+            assert np.isnan(got[0]).all() and np.isfinite(got[1]).all()
+    with pytest.raises(ValueError, match="latitudes in"):
+        ecef_from_geodetic([[np.inf, 0, 0], [100.0 if degrees else 2.0, 0, 0]], degrees=degrees)
 
 
 def test_large_blocks_and_empty_input():

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 import pytest
 
@@ -224,3 +226,35 @@ def test_fused_geodetic_to_local_equals_the_two_steps():
         np.testing.assert_allclose(fused(llh, llh0), want, rtol=0, atol=1e-8)
         np.testing.assert_allclose(fused(llh[7], llh0), want[7], rtol=0, atol=1e-8)
         np.testing.assert_allclose(fused(llh[:5], llh0[None]), want[:5], rtol=0, atol=1e-8)
+
+
+def _no_warnings(fn, *args, **kwargs):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        return fn(*args, **kwargs)
+
+
+@pytest.mark.parametrize("degrees", [False, True])
+def test_non_finite_angles_give_nan_without_warnings(degrees):
+    """inf in an origin or an AER angle: NaN out, no RuntimeWarning (sin(inf), fmod(inf))."""
+    for bad in ([0.1, np.inf, 0.0], [np.inf, 0.1, 0.0], [0.1, -np.inf, 0.0], [np.nan, 0.1, 0.0]):
+        R = _no_warnings(rotation_ecef_enu, bad, degrees=degrees)
+        assert R.shape == (3, 3) and np.isnan(R).any()
+        assert np.isnan(
+            _no_warnings(rotation_ecef_ned, [bad, [0.1, 0.2, 0.0]], degrees=degrees)[0]
+        ).any()
+        p = _no_warnings(enu_from_ecef, [1e6, 0.0, 0.0], bad, degrees=degrees)
+        assert np.isnan(p).all()
+        q = _no_warnings(ecef_from_enu, [1.0, 2.0, 3.0], bad, degrees=degrees)
+        assert np.isnan(q[:2]).all()  # Z does not depend on the longitude
+        assert np.isnan(
+            _no_warnings(enu_from_geodetic, [[0.1, 0.2, 0.0]], bad, degrees=degrees)
+        ).all()
+    for aer in ([np.inf, 0.0, 1.0], [0.0, np.inf, 1.0], [-np.inf, 0.0, 1.0]):
+        got = _no_warnings(enu_from_aer, aer, degrees=degrees)
+        assert np.isnan(got[:2]).all()
+        assert np.isnan(
+            _no_warnings(ned_from_aer, [aer, [0.0, 0.0, 1.0]], degrees=degrees)[0, :2]
+        ).all()
+    big = _no_warnings(enu_from_aer, [[1e20, 0.0, 1.0], [30.0, 0.0, 1.0]], degrees=degrees)
+    assert np.isfinite(big).all()  # huge finite angles still reduce (fmod / np.sin)

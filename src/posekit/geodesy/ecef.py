@@ -63,6 +63,13 @@ def _sincos(x: np.ndarray, degrees: bool) -> tuple[np.ndarray, np.ndarray]:
     """
     shape = np.shape(x)
     x = np.asarray(x, dtype=np.float64).reshape(-1)  # 1-d: in-place ufuncs need arrays
+    with np.errstate(invalid="ignore"):  # ±inf -> NaN silently (sin(inf), fmod(inf, 360))
+        return _sincos_flat(x, degrees, shape)
+
+
+def _sincos_flat(
+    x: np.ndarray, degrees: bool, shape: tuple[int, ...]
+) -> tuple[np.ndarray, np.ndarray]:
     ax = np.abs(x)
     if ax.size and ax.max() > (1e14 if degrees else 1e5):  # keep k and k·π/2 exact
         if not degrees:
@@ -133,10 +140,13 @@ def ecef_from_geodetic(
 def _forward_block(g: np.ndarray, out: np.ndarray, ell: Ellipsoid, degrees: bool) -> None:
     lat, lon, h = g[:, 0], g[:, 1], g[:, 2]
     outside = np.abs(lat) > (90.0 if degrees else 0.5 * math.pi)
+    outside &= np.isfinite(lat)  # NaN and ±inf propagate as NaN; a finite |lat| > 90° is refused
     if outside.any():
         unit = "degrees" if degrees else "radians"
         bad = float(lat[outside][0])
-        raise ValueError(f"expected latitudes in [-90°, 90°], got {bad!r} ({unit})")
+        raise ValueError(
+            f"expected latitudes in [-90°, 90°], got {bad!r} ({unit}); non-finite ones give NaN"
+        )
     sphi, cphi = _sincos(lat, degrees)
     slam, clam = _sincos(lon, degrees)
     n = ell.a / np.sqrt(1.0 - ell.e2 * (sphi * sphi))
@@ -199,12 +209,33 @@ def _inverse_block(c: np.ndarray, out: np.ndarray, ell: Ellipsoid, scale: float)
     r2 = pp + zz  # (r/a)^2
     ok = (r2 > _near(ell)) & (r2 < _FAR)
     lat, h = _inverse_lean(pp, zz, z, ell)
+    far = None
     if not ok.all():
         bad = ~ok
         lat[bad], h[bad] = _inverse_careful(pp[bad], zz[bad], z[bad], ell)
+        far = ~(r2 < _FAR)  # far field, overflowed squares (|X| > ~8e160 m), inf and nan
+        if far.any():
+            lat[far], r_far = _far_field(c[far])
     np.multiply(lat, scale, out=out[:, 0])
     np.multiply(lon, scale, out=out[:, 1])
     np.multiply(h, ell.a, out=out[:, 2])
+    if far is not None and far.any():
+        out[far, 2] = r_far  # h = r - a rounds to r here (a < ulp(r) / 2)
+
+
+def _far_field(c: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """φ = atan2(Z, R) and h = r (metres) for r > 2a/ε, from hypot: no square overflows.
+
+    ``np.hypot`` is slow but runs on these rare points only; NaN anywhere gives NaN (hypot
+    alone would give inf for (inf, nan)).
+    """
+    big_r = np.hypot(c[:, 0], c[:, 1])
+    r = np.hypot(big_r, c[:, 2])
+    lat = np.arctan2(c[:, 2], big_r)
+    nan = np.isnan(c).any(axis=-1)
+    lat[nan] = np.nan
+    r[nan] = np.nan
+    return lat, r
 
 
 def _inverse_lean(
@@ -324,7 +355,7 @@ def _near(ell: Ellipsoid) -> float:
 def _inverse_careful(
     pp: np.ndarray, zz: np.ndarray, z: np.ndarray, ell: Ellipsoid
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Karney's App. B branches (central region, equatorial limit) and the far field; h / a."""
+    """Karney's App. B branches (central region, equatorial limit); h / a."""
     e2, e2m = ell.e2, ell.e2m
     e4 = e2 * e2
     qq = e2m * zz
@@ -339,10 +370,7 @@ def _inverse_careful(
     degenerate = (e4 * q == 0) & (r <= 0)
     if degenerate.any():
         lat[degenerate], h[degenerate] = _degenerate(p[degenerate], z[degenerate], ell)
-    far = ~(pp + zz < _FAR)  # far field, inf and nan
-    lat[far] = np.arctan2(z[far], np.sqrt(pp[far]))
-    h[far] = np.sqrt(pp[far] + zz[far])
-    return lat, h
+    return lat, h  # the far field is overwritten by the caller (:func:`_far_field`)
 
 
 def _resolvent(p: np.ndarray, q: np.ndarray, r: np.ndarray, e4: float) -> np.ndarray:
