@@ -5,7 +5,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from posekit.geodesy import aer_from_enu, ecef_from_geodetic, enu_from_aer, enu_from_ecef
+from posekit.geodesy import (
+    aer_from_enu,
+    ecef_from_geodetic,
+    enu_from_aer,
+    enu_from_ecef,
+    geodetic_from_ecef,
+)
 from posekit.geodesy.gnss import solve_position
 
 ORBIT_RADIUS = 26_560e3  # GPS semi-major axis: ~20,200 km altitude
@@ -64,7 +70,11 @@ def test_noise_matches_the_linearised_least_squares_prediction():
     _, x, clock, S, rho, w = scenario(200)
     sigma = 3.0
     noise = RNG.normal(0, sigma, rho.shape)
-    fix = solve_position(S, rho + noise, weights=w)
+    default = solve_position(S, rho + noise, weights=w)
+    gdop_ok = default.dop.gdop <= 100.0  # the default max_gdop refuses the rest as degenerate
+    assert default.success.tolist() == gdop_ok.tolist()
+    assert set(default.reason[~gdop_ok].tolist()) <= {"degenerate geometry"}
+    fix = solve_position(S, rho + noise, weights=w, max_gdop=1e4)  # all, to compare with theory
     assert fix.success.all()
     # independent prediction: δ = (AᵀWA)⁻¹ AᵀW ε with A at the true receiver position
     d = S - x[:, None, :]
@@ -186,7 +196,7 @@ def test_batches_broadcast_and_errors():
         solve_position(S, rho[:, :5])
     with pytest.raises(ValueError, match="weights"):
         solve_position(S, rho, weights=-w)
-    slow = solve_position(S, rho, weights=w, max_iterations=1)
+    slow = solve_position(S, rho, weights=w, max_iterations=1, x0=np.zeros(3))
     assert set(slow.reason.tolist()) == {"did not converge"} and np.isnan(slow.position).all()
     warm = solve_position(S, rho, weights=w, x0=x + 10.0)
     assert np.all(warm.iterations <= 3) and warm.success.all()
@@ -209,3 +219,159 @@ def test_receivers_in_the_air_and_in_orbit(h_max):
     fix = solve_position(S, rho, weights=w)
     assert fix.success.all()
     assert np.max(np.linalg.norm(fix.position - x, axis=-1)) <= 1e-6
+
+
+# --- review H1 / L1: wrong roots, residuals, rank ------------------------------------------
+
+
+def _exact_or_flagged(fix, x, tol=1e-3):  # a wrong root is thousands of km off
+    err = np.linalg.norm(fix.position - x, axis=-1)
+    wrong = fix.success & ~(err <= tol)
+    assert not wrong.any(), f"wrong fixes reported as success: {err[wrong]}"
+    assert np.all(np.isnan(fix.position[~fix.success]))
+    return err
+
+
+def test_review_case_geo_receiver_outside_the_constellation():
+    """5 satellites, receiver at GEO: Gauss-Newton from the centre reached a point 69,812 km off
+    with residuals 1.8e6 m and called it converged. Bancroft's start gives the exact fix; a
+    start that leads astray is refused by the residual test."""
+    rx = np.array([4.2164e7, 0.0, 0.0])
+    tz = [(0.3, 1e7), (-0.4, -1e7), (0.1, -2e7), (-0.2, 2e7), (0.5, 0.0)]
+    S = np.array([[2.6e7 * np.cos(t), 2.6e7 * np.sin(t), z] for t, z in tz])
+    rho = np.linalg.norm(S - rx, axis=1) + 3e4
+    fix = solve_position(S, rho)
+    assert fix.success and fix.reason == "converged"
+    np.testing.assert_allclose(fix.position, rx, atol=1e-6)
+    np.testing.assert_allclose(fix.clock_bias, 3e4, atol=1e-6)
+    astray = solve_position(S, rho, x0=np.zeros(3))  # the old start
+    assert not astray.success and astray.reason == "large residuals"
+    assert np.isnan(astray.position).all()
+
+
+def test_review_case_four_satellites_mirror_root():
+    """4 satellites: Gauss-Newton from the centre converged to the second exact solution,
+    1.95e8 m away. Bancroft gives both roots; the one near the Earth is the receiver. Its
+    GDOP is 161, so the default max_gdop = 100 refuses it; a looser limit returns it exactly."""
+    S = np.array(
+        [
+            [24593504.309014667, -8228131.833687106, -5735066.898471355],
+            [17693711.564713616, 14831491.166281244, -13129853.039895037],
+            [7884053.384757981, -36738.71245261948, -25362845.906823896],
+            [26000573.992779855, 4222204.523823232, -3402461.0218173796],
+        ]
+    )
+    rx = np.array([3544489.539856484, 4816401.613779764, -2212560.1786495023])
+    rho = np.linalg.norm(S - rx, axis=1) + 252406.9877623343
+    fix = solve_position(S, rho)
+    assert not fix.success and fix.reason == "degenerate geometry" and 150 < fix.dop.gdop < 170
+    loose = solve_position(S, rho, max_gdop=1e3)
+    assert loose.success
+    np.testing.assert_allclose(loose.position, rx, atol=1e-6)
+    np.testing.assert_allclose(loose.clock_bias, 252406.9877623343, atol=1e-6)
+    np.testing.assert_allclose(loose.residuals, 0.0, atol=1e-6)
+
+
+def _pick_visible(x, S, k, rng, mask_deg=None):
+    """k satellites per epoch, chosen at random among those in view (elevation mask on the
+    ground; for receivers in space: line of sight clear of the Earth)."""
+    if mask_deg is not None:
+        llh = geodetic_from_ecef(x)
+        visible = aer_from_enu(enu_from_ecef(S, llh[:, None, :]), degrees=True)[..., 1] > mask_deg
+    else:
+        d = S - x[:, None, :]
+        t = np.clip(-np.sum(x[:, None, :] * d, -1) / np.sum(d * d, -1), 0.0, 1.0)
+        visible = np.linalg.norm(x[:, None, :] + t[..., None] * d, axis=-1) > 6.45e6
+    key = np.where(visible, rng.uniform(size=visible.shape), -1.0)
+    idx = np.argsort(-key, axis=-1)[:, :k]
+    keep = np.take_along_axis(visible, idx, -1).all(-1)
+    return np.take_along_axis(S, idx[..., None], 1)[keep], keep
+
+
+def _receivers(rng, n, h_lo, h_hi):
+    llh = np.stack(
+        [
+            np.arcsin(rng.uniform(-1, 1, n)),
+            rng.uniform(-np.pi, np.pi, n),
+            rng.uniform(h_lo, h_hi, n),
+        ],
+        -1,
+    )
+    return ecef_from_geodetic(llh)
+
+
+def test_four_satellites_never_a_mirror_root():
+    """A seeded batch of 4-satellite epochs on the ground, 5° mask: the old start (the Earth's
+    centre, as x0) converges to the second exact solution on some of them; the default start
+    returns the receiver on all (or refuses the geometry by GDOP)."""
+    rng = np.random.default_rng(5)
+    x = _receivers(rng, 4000, -100.0, 9000.0)
+    S, keep = _pick_visible(x, constellation(rng.uniform(0, 2 * np.pi, 4000)), 4, rng, 5.0)
+    x = x[keep]
+    clock = rng.uniform(-3e5, 3e5, len(x))
+    rho = np.linalg.norm(S - x[:, None, :], axis=-1) + clock[:, None]
+    old = solve_position(S, rho, x0=np.zeros(3), max_gdop=1e6)
+    old_err = np.linalg.norm(old.position - x, axis=-1)
+    mirror = old.success & (old_err > 1e3)
+    assert mirror.sum() >= 2  # the batch holds the hard cases
+    fix = solve_position(S, rho)
+    _exact_or_flagged(fix, x)
+    assert fix.success.mean() > 0.95
+    loose = solve_position(S, rho, max_gdop=1e6)
+    err = _exact_or_flagged(loose, x)
+    assert loose.success.all() and np.all(err[mirror] <= 1e-5)
+    np.testing.assert_allclose(loose.clock_bias[mirror], clock[mirror], atol=1e-6)
+
+
+@pytest.mark.parametrize("k", [4, 5, 6, 8])
+def test_receivers_at_geo_are_exact_or_flagged(k):
+    """GEO receivers see GPS satellites across the Earth. With 4 satellites the second exact
+    solution is often just as plausible: refused as ambiguous; with more, exact or refused."""
+    rng = np.random.default_rng(100 + k)
+    x = _receivers(rng, 1500, 35_786e3 - 1e5, 35_786e3 + 1e5)
+    S, keep = _pick_visible(x, constellation(rng.uniform(0, 2 * np.pi, 1500)), k, rng)
+    x = x[keep]
+    rho = np.linalg.norm(S - x[:, None, :], axis=-1) + rng.uniform(-3e5, 3e5, len(x))[:, None]
+    for kw in ({}, {"max_gdop": 1e6}):
+        fix = solve_position(S, rho, **kw)
+        _exact_or_flagged(fix, x)
+        reasons = set(fix.reason.tolist())
+        if k == 4:
+            assert "ambiguous: 4 satellites, two exact solutions" in reasons
+        else:
+            assert "ambiguous: 4 satellites, two exact solutions" not in reasons
+            assert fix.success.mean() > 0.95
+    warm = solve_position(S, rho, x0=x + 1e3, max_gdop=1e6)  # a prior resolves the ambiguity
+    assert np.all(np.linalg.norm(warm.position - x, axis=-1) <= 1e-3)
+
+
+def test_large_residuals_are_refused():
+    _, _, _, S, rho, w = scenario(40)
+    keep = w.sum(-1) >= 7  # redundant enough that one outlier cannot hide in the fit
+    S, rho, w = S[keep], rho[keep], w[keep]
+    first_visible = np.argmax(w > 0, axis=-1)
+    bad = rho.copy()
+    bad[np.arange(len(rho)), first_visible] += 2e4  # one 20 km outlier per epoch
+    fix = solve_position(S, bad, weights=w)
+    assert set(fix.reason.tolist()) == {"large residuals"} and np.isnan(fix.position).all()
+    assert solve_position(S, bad, weights=w, max_residual=1e5).success.all()  # documented knob
+    noisy = solve_position(S, rho + RNG.normal(0, 3.0, rho.shape), weights=w)
+    assert noisy.success.all()
+    # the RMS is weighted, in metres: the scale of the weights does not matter
+    assert solve_position(S, bad, weights=w * 1e-6).reason.tolist() == fix.reason.tolist()
+
+
+def test_rank_deficient_geometry_has_infinite_dop():
+    """Three usable satellites of eight: DOP inf (the old Hadamard test let a finite 1.7e8 out)."""
+    _, _, _, S, rho, _ = scenario(5)
+    fix = solve_position(S[:, :8], rho[:, :8], weights=np.r_[[1.0] * 3, [0.0] * 5])
+    assert not fix.success.any()
+    assert set(fix.reason.tolist()) == {"fewer than 4 usable satellites (weight > 0)"}
+    for v in vars(fix.dop).values():
+        assert np.all(np.isinf(v))
+    llh0 = np.array([0.3, 0.5, 0.0])  # six satellites on one elevation cone: singular H
+    aer = np.stack([np.arange(6) * 60.0, np.full(6, 35.0), np.full(6, 2.2e7)], -1)
+    x = ecef_from_geodetic(llh0)
+    S1 = x + enu_from_aer(aer, degrees=True) @ _R(llh0).T
+    cone = solve_position(S1, np.linalg.norm(S1 - x, axis=-1) + 50.0)
+    assert cone.reason == "degenerate geometry" and np.isinf(cone.dop.gdop)

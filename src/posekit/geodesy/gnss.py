@@ -9,6 +9,27 @@ weighted least squares, e.g. Misra & Enge, *Global Positioning System*, §6.1; K
 ``max_iterations``), never over epochs. Each step solves the weighted normal equations with a
 rank test, so degenerate geometry is reported instead of raising.
 
+Start: Bancroft's closed form (S. Bancroft, *An algebraic solution of the GPS equations*, IEEE
+Trans. AES 21, 1985; Kaplan & Hegarty §2.4.2): with ``a_i = (s_i, ρ_i)``, ``y = (x, b)`` and the
+Lorentz product ``⟨a, y⟩ = a·y (space) − a₄y₄``, the squared equations read
+``½⟨a_i, a_i⟩ − ⟨a_i, y⟩ + ½⟨y, y⟩ = 0``: linear in ``y`` given ``Λ = ½⟨y, y⟩``, then a
+quadratic in ``Λ``. Its two roots are two candidate fixes; the start is chosen among them by
+the weighted RMS residual of the (unsquared) pseudorange equations, √(Σ w r² / Σ w):
+
+* more than 4 usable satellites: the candidate with the smaller residual (the wrong root does
+  not fit the redundant equations);
+* exactly 4: the system is exactly determined, so a physical candidate (residual ≤
+  ``max_residual``, in fact 0) is an exact solution. One exact: it. Two exact: the receiver is
+  taken to be the one near the Earth (``|‖x‖ − a| ≤ 2000 km``: surface, aircraft, LEO) when
+  the other is not; when both or neither are near, or when the closed form fails, the epoch is
+  refused as ``"ambiguous: 4 satellites, two exact solutions"`` (pass ``x0``, a prior, to
+  resolve it: Gauss-Newton then converges to the exact solution nearest ``x0``).
+
+Gauss-Newton refines the start. After convergence a fix is refused as ``"large residuals"``
+when the weighted RMS residual exceeds ``max_residual`` (only possible with more than 4
+satellites) and as ``"degenerate geometry"`` when the normal matrix is rank-deficient
+(condition number) or the GDOP exceeds ``max_gdop``.
+
 DOP (unweighted, geometry only): ``Q = (HᵀH)⁻¹`` with rows ``H_i = [−u_iᵀ, 1]`` (``u_i`` the unit
 line of sight); GDOP = √tr Q, PDOP = √(Q_xx+Q_yy+Q_zz), TDOP = √Q_bb, and HDOP = √(Q_ee+Q_nn),
 VDOP = √Q_uu after rotating the position block into the local ENU frame at the fix.
@@ -35,6 +56,10 @@ TOO_FEW = "fewer than 4 usable satellites (weight > 0)"
 DEGENERATE = "degenerate geometry"
 NOT_CONVERGED = "did not converge"
 NON_FINITE = "non-finite input"
+LARGE_RESIDUALS = "large residuals"
+AMBIGUOUS = "ambiguous: 4 satellites, two exact solutions"
+_NEAR_EARTH = 2.0e6  # |‖x‖ − a| (m) of a receiver near the Earth: surface, aircraft, LEO
+_MAX_COND = 1e10  # tr N · tr N⁻¹ (within 16x of λ_max/λ_min for 4x4) above this: singular
 
 
 @dataclass(frozen=True)
@@ -56,7 +81,9 @@ class PositionFix:
     ``residuals (..., m)`` = measured − predicted pseudorange at the fix; ``iterations (...)``
     Gauss-Newton steps taken; ``success (...)`` bool with ``reason (...)`` one of
     ``"converged"``, ``"fewer than 4 usable satellites (weight > 0)"``,
-    ``"degenerate geometry"``, ``"did not converge"``, ``"non-finite input"``.
+    ``"degenerate geometry"``, ``"did not converge"``, ``"non-finite input"``,
+    ``"large residuals"``. ``dop`` is inf where the geometry is rank-deficient (also with fewer
+    than 4 usable satellites) and NaN where no geometry could be evaluated.
     """
 
     position: np.ndarray
@@ -70,7 +97,7 @@ class PositionFix:
 
 def _inputs(
     sat_ecef: object, pseudorange: object, weights: object, x0: object
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, tuple[int, ...]]:
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray | None, tuple[int, ...]]:
     """Check shapes; broadcast to ``(n, m, 3)``, ``(n, m)``, ``(n, m)``, ``(n, 3)`` + batch."""
     S = as_array(sat_ecef, (3,), "satellite positions sat_ecef")
     rho = as_array(pseudorange, (), "pseudoranges")
@@ -100,7 +127,7 @@ def _inputs(
         np.broadcast_to(S, batch + (m, 3)).reshape(n, m, 3),
         np.broadcast_to(rho, batch + (m,)).reshape(n, m),
         np.broadcast_to(W, batch + (m,)).reshape(n, m),
-        np.broadcast_to(X0, batch + (3,)).reshape(n, 3).copy(),  # the iterate, written to
+        None if x0 is None else np.broadcast_to(X0, batch + (3,)).reshape(n, 3).copy(),
         batch,
     )
 
@@ -116,16 +143,99 @@ def _design(S: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _normal(A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """``AᵀA (n, 4, 4)`` and a rank test; singular ones are replaced by I so LAPACK never raises.
+    """``AᵀA (n, 4, 4)`` and a cheap screen; singular ones are replaced by I so LAPACK never raises.
 
-    Singular means det(AᵀA) / ∏ diag(AᵀA) ≤ 1e-24, i.e. σ_min/σ_max of A below ~1e-12
-    (Hadamard's ratio: 1 for orthogonal columns, 0 for dependent ones).
+    Screened out: det(AᵀA) / ∏ diag(AᵀA) ≤ 1e-24 (Hadamard's ratio: 1 for orthogonal columns,
+    0 for dependent ones), or NaN. It only protects the solver; the geometry itself is judged
+    by :func:`_inverse_normal`'s condition number.
     """
     N = np.swapaxes(A, -1, -2) @ A
     diag = np.diagonal(N, axis1=-2, axis2=-1)
     singular = ~(np.linalg.det(N) > 1e-24 * np.prod(diag, axis=-1))
     N[singular] = np.eye(4)
     return N, singular
+
+
+def _inverse_normal(A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(AᵀA)⁻¹ (n, 4, 4)`` and a condition-number rank test ``singular (n,)``.
+
+    Singular means κ = tr(AᵀA) · tr((AᵀA)⁻¹) > 1e10 (or NaN): κ bounds λ_max/λ_min from above
+    and exceeds it at most 16-fold for 4×4, so it fires for cond(A) beyond ~1e5 and is blind to
+    the scale of the weights. Rows of singular ones are left as the inverse of I.
+    """
+    N, singular = _normal(A)
+    Q = np.linalg.inv(N)
+    cond = np.trace(N, axis1=-2, axis2=-1) * np.trace(Q, axis1=-2, axis2=-1)
+    singular |= ~(cond <= _MAX_COND)
+    return Q, singular
+
+
+def _weighted_rms(res: np.ndarray, W: np.ndarray) -> np.ndarray:
+    """√(Σ w r² / Σ w) over the satellites: metres, whatever the scale of the weights."""
+    return np.sqrt(np.sum(W * res * res, axis=-1) / np.sum(W, axis=-1))
+
+
+_LORENTZ = np.array([1.0, 1.0, 1.0, -1.0])  # ⟨a, y⟩ = a·(_LORENTZ y), M = diag(_LORENTZ)
+
+
+def _bancroft_roots(
+    S: np.ndarray, rho: np.ndarray, W: np.ndarray, c: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Both closed-form candidates ``x (n, 2, 3)``, ``b (n, 2)`` and ``singular (n,)``.
+
+    ``B = [s_i − c, ρ_i]`` (the equations are invariant under moving the origin to ``c``)
+    and ``α_i = ½⟨a_i, a_i⟩``; weighted least squares gives ``M y = u + Λ v`` with
+    ``u = B⁺α``, ``v = B⁺1``, and ``Λ = ½⟨y, y⟩`` solves ``⟨v,v⟩Λ² + 2(⟨u,v⟩ − 1)Λ + ⟨u,u⟩ = 0``
+    (a negative discriminant, from noise, is clamped to 0; the stable pair of roots).
+    """
+    B = np.concatenate([S - c[:, None, :], rho[..., None]], -1)  # (n, m, 4)
+    alpha = 0.5 * np.sum(B * B * _LORENTZ, axis=-1)
+    Q, singular = _inverse_normal(B * np.sqrt(W)[..., None])
+    BtW = np.swapaxes(B * W[..., None], -1, -2)
+    uv = Q @ (BtW @ np.stack([alpha, np.ones_like(alpha)], -1))  # (n, 4, 2)
+    u, v = uv[..., 0], uv[..., 1]
+    a2 = np.sum(v * v * _LORENTZ, axis=-1)
+    b2 = np.sum(u * v * _LORENTZ, axis=-1) - 1.0
+    c2 = np.sum(u * u * _LORENTZ, axis=-1)
+    q = -(b2 + np.copysign(np.sqrt(np.maximum(b2 * b2 - a2 * c2, 0.0)), b2))
+    lam = np.stack([q / a2, c2 / q], -1)  # (n, 2)
+    w = u[:, None, :] + lam[..., None] * v[:, None, :]  # (n, 2, 4) = M y for each root
+    return w[..., :3] + c[:, None, :], -w[..., 3], singular
+
+
+def _bancroft(
+    S: np.ndarray, rho: np.ndarray, W: np.ndarray, max_residual: float, ell: Ellipsoid
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Closed-form start ``x (n, 3)``, ``b (n,)``, flags ``ok (n,)`` and ``unverified (n,)``.
+
+    First with the origin at the Earth's centre; where that is singular (satellites in one
+    plane through the centre: one orbital plane) again with the origin 10,000 km off that plane
+    (along B's null vector). ``unverified``: exactly 4 satellites and the rule of the module
+    docstring cannot tell which exact solution is the receiver.
+    """
+    n = S.shape[0]
+    x, b, singular = _bancroft_roots(S, rho, W, np.zeros((n, 3)))
+    redo = np.flatnonzero(singular & np.isfinite(rho).all(-1) & np.isfinite(S).all((-1, -2)))
+    if redo.size:
+        B = np.concatenate([S[redo], rho[redo][..., None]], -1) * np.sqrt(W[redo])[..., None]
+        g = np.linalg.eigh(np.swapaxes(B, -1, -2) @ B)[1][:, :3, 0]  # null vector, space part
+        norm = np.sqrt(np.sum(g * g, axis=-1, keepdims=True))
+        c = np.where(norm > 1e-3, 1e7 * g / norm, np.array([1e7, 0.0, 0.0]))
+        x[redo], b[redo], singular[redo] = _bancroft_roots(S[redo], rho[redo], W[redo], c)
+    ranges = np.sqrt(np.sum((S[:, None] - x[:, :, None]) ** 2, axis=-1))  # (n, 2, m)
+    rms = _weighted_rms(rho[:, None] - ranges - b[..., None], W[:, None])
+    fits = rms <= max_residual
+    off_surface = np.abs(np.sqrt(np.sum(x * x, axis=-1)) - ell.a)
+    both = fits.all(-1)  # with 4 satellites: two exact solutions, the prior decides
+    near = off_surface <= _NEAR_EARTH
+    pick = np.argmin(np.where(rms >= 0, rms, np.inf), -1)  # more than 4: the better fit
+    exact = np.sum(W > 0, axis=-1) == 4
+    pick = np.where(exact & both, np.argmin(off_surface, -1), pick)
+    rows = np.arange(n)
+    x0, b0 = x[rows, pick], b[rows, pick]
+    ok = ~singular & np.isfinite(x0).all(-1) & np.isfinite(b0)
+    unverified = exact & (~ok | ~fits.any(-1) | (both & (near[:, 0] == near[:, 1])))
+    return x0, b0, ok, unverified
 
 
 def solve_position(
@@ -136,7 +246,8 @@ def solve_position(
     weights: object = None,
     max_iterations: int = 20,
     tol: float = 1e-4,
-    max_gdop: float = 1e6,
+    max_gdop: float = 100.0,
+    max_residual: float = 1e3,
     ellipsoid: Ellipsoid = WGS84,
 ) -> PositionFix:
     """Receiver position and clock bias from ``m ≥ 4`` satellites, batched over epochs.
@@ -148,13 +259,20 @@ def solve_position(
     pseudorange : array_like, shape (..., m)
         Measured pseudoranges (m).
     x0 : array_like, shape (..., 3), optional
-        Starting position; the Earth's centre by default (fine for receivers on or near Earth).
+        Starting position (clock bias 0), used as given (a prior: with exactly 4 satellites
+        the fix is the exact solution Gauss-Newton reaches from it). By default Bancroft's
+        closed form (see the module docstring for which of its two roots is taken).
     weights : array_like, shape (..., m), optional
         Least-squares weights (e.g. 1/σ²); 0 excludes a satellite in that epoch.
     max_iterations, tol : int, float
         Gauss-Newton stops when the step (position and clock, m) is below ``tol``.
     max_gdop : float
-        Geometry with a larger GDOP counts as degenerate (``success=False``).
+        Geometry with a larger GDOP counts as degenerate (``success=False``). Default 100.
+    max_residual : float
+        Largest accepted weighted RMS residual √(Σ w r² / Σ w) in metres (default 1 km, far
+        above code noise and far below the residuals of a wrong root); beyond it the fix is
+        refused as ``"large residuals"``. With exactly 4 usable satellites the fix is exactly
+        determined (residuals 0) and this cannot fire.
 
     Returns
     -------
@@ -171,36 +289,50 @@ def solve_position(
     finite = np.all(np.isfinite(S), axis=-1) & np.isfinite(rho)
     reason = np.full(rho.shape[0], NOT_CONVERGED, dtype=object)
     reason[np.sum(usable, axis=-1) < 4] = TOO_FEW
-    reason[np.any(usable & ~finite, axis=-1) | ~np.all(np.isfinite(x), axis=-1)] = NON_FINITE
-    # unusable satellites get a harmless dummy row (weight 0), so NaN never enters the algebra
-    S_eff = np.where(usable[..., None], S, x[:, None, :] + np.array([2.0e7, 0.0, 0.0]))
+    bad_x0 = np.zeros(rho.shape[0], bool) if x is None else ~np.all(np.isfinite(x), axis=-1)
+    reason[np.any(usable & ~finite, axis=-1) | bad_x0] = NON_FINITE
+    # unusable satellites get weight 0 and finite dummy values, so NaN never enters the algebra
+    S_eff = np.where(usable[..., None], S, np.array([2.0e7, 0.0, 0.0]))
     rho_eff = np.where(usable, rho, 0.0)
+    W_eff = np.where(usable, W, 0.0)
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-        b, iterations = _gauss_newton(S_eff, rho_eff, np.sqrt(W), x, reason, max_iterations, tol)
-        dop = _dop(S_eff, x, usable, ellipsoid)
+        if x is None:
+            x, b, ok, ambiguous = _bancroft(S_eff, rho_eff, W_eff, max_residual, ellipsoid)
+            x[~ok], b[~ok] = 0.0, 0.0  # Bancroft's system singular: start at the Earth's centre
+            reason[ambiguous & (reason == NOT_CONVERGED)] = AMBIGUOUS
+        else:
+            b = np.zeros(rho.shape[0])
+        iterations = _gauss_newton(S_eff, rho_eff, W_eff, usable, x, b, reason, max_iterations, tol)
+        dop, singular = _dop(S_eff, x, usable, ellipsoid)
+        r = rho_eff - np.sqrt(np.sum((S_eff - x[:, None, :]) ** 2, axis=-1)) - b[:, None]
+        rms = _weighted_rms(r, W_eff)
     # near-singular geometry either "converges" to an ill-determined point or crawls along the
-    # null direction of H: both are reported as degenerate when the GDOP there is too large
+    # null direction of H: both are reported as degenerate (rank test, or GDOP too large)
     iterated = (reason == CONVERGED) | (reason == NOT_CONVERGED)
-    reason[iterated & ~(dop.gdop <= max_gdop)] = DEGENERATE
+    reason[(reason == CONVERGED) & ~(rms <= max_residual)] = LARGE_RESIDUALS
+    reason[iterated & (singular | ~(dop.gdop <= max_gdop))] = DEGENERATE
     return _result(S, rho, x, b, iterations, reason, dop, batch)
 
 
 def _gauss_newton(
     S: np.ndarray,
     rho: np.ndarray,
-    sw: np.ndarray,
+    W: np.ndarray,
+    usable: np.ndarray,
     x: np.ndarray,
+    b: np.ndarray,
     reason: np.ndarray,
     max_iterations: int,
     tol: float,
-) -> tuple[np.ndarray, np.ndarray]:
-    """Iterate the epochs still marked "did not converge"; updates ``x`` and ``reason``.
+) -> np.ndarray:
+    """Iterate the epochs still marked "did not converge"; updates ``x``, ``b`` and ``reason``.
 
     Each step solves ``min ‖√W (H δ − (ρ − ρ̂))‖`` by the normal equations (GPS geometry is
     well conditioned, cond(H) ~ 10..100; degenerate ones are caught) over the active epochs.
-    Returns the clock bias ``(n,)`` and the number of steps ``(n,)``.
+    Rows of unusable satellites are zeroed (a zero range there would give NaN in H).
+    Returns the number of steps ``(n,)``.
     """
-    b = np.zeros(rho.shape[0])
+    sw = np.sqrt(W)
     iterations = np.zeros(rho.shape[0], dtype=np.int64)
     active = reason == NOT_CONVERGED
     for _ in range(max_iterations):
@@ -208,8 +340,9 @@ def _gauss_newton(
         if idx.size == 0:
             break
         r, H = _design(S[idx], x[idx])
-        A = H * sw[idx][..., None]
-        y = (rho[idx] - r - b[idx][:, None]) * sw[idx]
+        use = usable[idx]
+        A = np.where(use[..., None], H * sw[idx][..., None], 0.0)
+        y = np.where(use, (rho[idx] - r - b[idx][:, None]) * sw[idx], 0.0)
         N, singular = _normal(A)  # rank-deficient (or NaN) geometry
         dx = np.linalg.solve(N, (np.swapaxes(A, -1, -2) @ y[..., None]))[..., 0]
         dx[singular] = 0.0
@@ -220,25 +353,28 @@ def _gauss_newton(
         reason[idx[singular]] = DEGENERATE
         reason[idx[done]] = CONVERGED
         active[idx[singular | done]] = False
-    return b, iterations
+    return iterations
 
 
-def _dop(S: np.ndarray, x: np.ndarray, usable: np.ndarray, ellipsoid: Ellipsoid) -> DOP:
-    """Unweighted DOP at ``x`` over the usable satellites; ENU axes at the geodetic fix."""
+def _dop(
+    S: np.ndarray, x: np.ndarray, usable: np.ndarray, ellipsoid: Ellipsoid
+) -> tuple[DOP, np.ndarray]:
+    """Unweighted DOP at ``x`` over the usable satellites (ENU axes at the geodetic fix), and
+    the rank test ``singular (n,)``; DOP is inf where singular."""
     _, H = _design(S, x)
-    N, singular = _normal(H * usable[..., None])
-    Q = np.linalg.inv(N)  # (HᵀH)⁻¹
+    Q, singular = _inverse_normal(np.where(usable[..., None], H, 0.0))  # (HᵀH)⁻¹
     Q[singular] = np.inf
     R_ECEF_ENU = rotation_ecef_enu(geodetic_from_ecef(x, ellipsoid=ellipsoid))
     Q_enu = R_ECEF_ENU.swapaxes(-1, -2) @ Q[:, :3, :3] @ R_ECEF_ENU
     diag = np.diagonal(Q, axis1=-2, axis2=-1)
-    return DOP(
-        gdop=np.sqrt(np.sum(diag, axis=-1)),
-        pdop=np.sqrt(np.sum(diag[:, :3], axis=-1)),
-        hdop=np.sqrt(Q_enu[:, 0, 0] + Q_enu[:, 1, 1]),
-        vdop=np.sqrt(Q_enu[:, 2, 2]),
-        tdop=np.sqrt(diag[:, 3]),
+    dops = (
+        np.sum(diag, axis=-1),
+        np.sum(diag[:, :3], axis=-1),
+        Q_enu[:, 0, 0] + Q_enu[:, 1, 1],
+        Q_enu[:, 2, 2],
+        diag[:, 3],
     )
+    return DOP(*(np.sqrt(np.where(singular, np.inf, d)) for d in dops)), singular
 
 
 def _result(
