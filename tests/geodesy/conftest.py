@@ -3,6 +3,7 @@
 * ``ld_forward``: the forward formula in 80-bit long double (x86-64 Linux; ~1e-19 relative).
 * ``ld_inverse``: Newton's method on (φ, h) in long double, started from a nearby (φ, h); exact
   for the float64 input to ~1e-12 m. Used where the foot point is unique (outside the evolute).
+* ``lat_condition``: the condition number of φ, for tolerances in the ill-conditioned sliver.
 * ``mp_inverse``: the closest point of the meridian ellipse found with mpmath (dense scan of the
   parametric angle, then root refinement at 40 digits); the principal, min-|h| solution by
   construction, valid everywhere including the central region. Slow: a few hundred points.
@@ -52,13 +53,20 @@ def ld_inverse(xyz: np.ndarray, lat0: np.ndarray, h0: np.ndarray, a: float, f: f
     return lat, np.arctan2(x[..., 1], x[..., 0]), h
 
 
-def mp_inverse(xyz: np.ndarray, a: float, f: float, dps: int = 40) -> np.ndarray:
-    """(lat, lon, h) float64 array, the min-|h| foot point, by mpmath (slow, a few hundred)."""
+def mp_inverse(
+    xyz: np.ndarray, a: float, f: float, dps: int = 40, inv_f: str | None = None
+) -> np.ndarray:
+    """(lat, lon, h) float64 array, the min-|h| foot point, by mpmath (slow, a few hundred).
+
+    The ellipsoid is the float64 ``f`` exactly (the one posekit holds), or with ``inv_f`` the
+    decimal definition (e.g. "298.257223563"), to ``dps`` digits.
+    """
     out = np.empty(np.shape(xyz))
     b = a * (1 - f)
     beta = np.linspace(-np.pi / 2, np.pi / 2, 4001)
     with mp.workdps(dps):
-        am, bm = mp.mpf(a), mp.mpf(a) * (1 - mp.mpf(f))
+        fm = mp.mpf(f) if inv_f is None else 1 / mp.mpf(inv_f)
+        am, bm = mp.mpf(a), mp.mpf(a) * (1 - fm)
         for i, (x, y, z) in enumerate(np.asarray(xyz, float).reshape(-1, 3)):
             big_r = mp.sqrt(mp.mpf(x) ** 2 + mp.mpf(y) ** 2)
             zm = mp.mpf(z)
@@ -95,6 +103,18 @@ def mp_inverse(xyz: np.ndarray, a: float, f: float, dps: int = 40) -> np.ndarray
     return out.reshape(np.shape(xyz))
 
 
+def lat_condition(xyz: np.ndarray, llh: np.ndarray, a: float, f: float) -> np.ndarray:
+    """κ = (R|sin φ| + |Z| cos φ) / |M + h|: the change of φ (rad) per unit relative change of
+    the input, from dP = (M + h) t dφ + n dh (M the meridian radius of curvature, t the
+    meridian tangent). Large only near the cusp of the evolute on the equator (M + h → 0)."""
+    x = np.asarray(xyz, float)
+    big_r, z = np.sqrt(x[..., 0] ** 2 + x[..., 1] ** 2), x[..., 2]
+    phi, h = llh[..., 0], llh[..., 2]
+    e2 = f * (2 - f)
+    m = a * (1 - e2) / np.sqrt(1 - e2 * np.sin(phi) ** 2) ** 3
+    return (big_r * np.abs(np.sin(phi)) + np.abs(z) * np.cos(phi)) / np.abs(m + h)
+
+
 def scale(xyz: np.ndarray, a: float) -> np.ndarray:
     """max(1, r/a): the scaled tolerances of the issue (one ulp grows with distance)."""
     return np.maximum(1.0, np.linalg.norm(np.asarray(xyz, float), axis=-1) / a)
@@ -105,5 +125,9 @@ def ref() -> SimpleNamespace:
     if np.finfo(np.longdouble).nmant < 63:
         pytest.skip("needs 80-bit long double (x86-64 Linux) for the bulk references")
     return SimpleNamespace(
-        ld_forward=ld_forward, ld_inverse=ld_inverse, mp_inverse=mp_inverse, scale=scale
+        ld_forward=ld_forward,
+        ld_inverse=ld_inverse,
+        mp_inverse=mp_inverse,
+        scale=scale,
+        lat_condition=lat_condition,
     )

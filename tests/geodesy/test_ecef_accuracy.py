@@ -11,7 +11,7 @@ import pytest
 
 from posekit.geodesy import GRS80, WGS84, Ellipsoid, ecef_from_geodetic, geodetic_from_ecef
 
-BANDS = {  # name: (h_min, h_max) in metres
+BANDS = {  # name: (h_min, h_max) in metres; the seeds below are fixed per band (no hash())
     "deep -6000 km .. -100 km": (-6.0e6, -1.0e5),
     "surface -10 km .. 10 km": (-1.0e4, 1.0e4),
     "LEO 10 km .. 2000 km": (1.0e4, 2.0e6),
@@ -19,6 +19,7 @@ BANDS = {  # name: (h_min, h_max) in metres
 }
 N_LD = 3000  # points per band for the long-double reference
 FWD_TOL, H_TOL, LAT_TOL = 4e-9, 5e-9, 5e-16
+EPS = float(np.finfo(np.float64).eps)
 
 
 def _sample(rng: np.random.Generator, n: int, h_lo: float, h_hi: float) -> np.ndarray:
@@ -42,7 +43,7 @@ def _check_inverse(ref, xyz, got, lat_r, lon_r, h_r, a):
 @pytest.mark.parametrize("band", list(BANDS))
 @pytest.mark.parametrize("ell", [WGS84, GRS80], ids=lambda e: e.name)
 def test_forward_band(ref, band, ell):
-    rng = np.random.default_rng(hash(band) % 2**32)
+    rng = np.random.default_rng(100 + list(BANDS).index(band))
     llh = _sample(rng, N_LD, *BANDS[band])
     got = ecef_from_geodetic(llh, ellipsoid=ell)
     want = ref.ld_forward(llh, ell.a, ell.f)
@@ -52,7 +53,7 @@ def test_forward_band(ref, band, ell):
 
 @pytest.mark.parametrize("band", list(BANDS))
 def test_forward_band_degrees(ref, band):
-    rng = np.random.default_rng(7 + hash(band) % 2**32)
+    rng = np.random.default_rng(200 + list(BANDS).index(band))
     llh = np.degrees(_sample(rng, N_LD, *BANDS[band]))
     llh[:, 2] = rng.uniform(*BANDS[band], N_LD)
     got = ecef_from_geodetic(llh, degrees=True)
@@ -64,7 +65,7 @@ def test_forward_band_degrees(ref, band):
 @pytest.mark.parametrize("band", list(BANDS))
 @pytest.mark.parametrize("ell", [WGS84, GRS80], ids=lambda e: e.name)
 def test_inverse_band(ref, band, ell):
-    rng = np.random.default_rng(11 + hash(band) % 2**32)
+    rng = np.random.default_rng(300 + list(BANDS).index(band))
     llh = _sample(rng, N_LD, *BANDS[band])
     xyz = ecef_from_geodetic(llh, ellipsoid=ell)  # float64 input; the reference is for it
     lat_r, lon_r, h_r = ref.ld_inverse(xyz, llh[:, 0], llh[:, 2], ell.a, ell.f)
@@ -115,11 +116,52 @@ def test_inverse_central_region_principal_solution(ref, ell):
     xyz = _central(rng, 150, 1.0e5)
     xyz[:30] *= [1.0, 1.0, 1e-4]  # close to the equatorial plane
     xyz[30:60] *= [1e-4, 1e-4, 1.0]  # close to the axis
-    want = ref.mp_inverse(xyz, ell.a, ell.f)
+    xyz = np.vstack([xyz, REVIEW_POINT, -REVIEW_POINT])
+    want = ref.mp_inverse(xyz, ell.a, ell.f, dps=50)
     got = geodetic_from_ecef(xyz, ellipsoid=ell)
     assert np.max(np.abs(got[:, 2] - want[:, 2])) <= H_TOL
-    # near Z = 0 inside the evolute φ is ill-conditioned (dφ/dZ ~ 1/distance to the evolute)
-    assert np.max(np.abs(got[:, 0] - want[:, 0])) <= 2 * LAT_TOL
+    _check_lat_within_conditioning(ref, xyz, got, want, ell)
+
+
+REVIEW_POINT = np.array([30000.0, 30000.0, 1e-3])  # inside the evolute, near its cusp
+
+
+def _check_lat_within_conditioning(ref, xyz, got, want, ell):
+    """|Δφ| ≤ 5e-16 where φ is well conditioned (κ ≤ 2), ≤ 5e-16 + ε κ everywhere: the error
+    of a one-ulp relative change of the input, which is all a float64 algorithm can promise
+    near the cusp of the evolute (κ = ref.lat_condition, the change of φ per relative change)."""
+    kappa = ref.lat_condition(xyz, want, ell.a, ell.f)
+    dlat = np.abs(got[:, 0] - want[:, 0])
+    well = kappa <= 2.0
+    assert np.max(dlat[well]) <= LAT_TOL, f"max |dlat| = {np.max(dlat[well]):.3g} rad (κ ≤ 2)"
+    excess = np.max(dlat / (LAT_TOL + EPS * kappa))
+    assert excess <= 1.0, f"|dlat| / (5e-16 + ε κ) reaches {excess:.3g}"
+
+
+def test_inverse_latitude_in_the_ill_conditioned_sliver(ref):
+    """Within 10 m of the equatorial plane and 45 km of the axis: the sliver around the cusp of
+    the evolute (R ≈ a e² = 42.7 km) where κ > 2; plus the review's point (30000, 30000, 1e-3).
+
+    Against the float64 ellipsoid (the one computed with) that point is within 5e-16 (4.6e-16);
+    against the decimal definition 1/f = 298.257223563 it is 1.07e-15 off, because rounding f
+    to float64 alone moves φ there by 6e-16 (κ = 8.9): conditioning, not the algorithm.
+    """
+    rng = np.random.default_rng(17)
+    n = 200
+    big_r, lon = rng.uniform(0.0, 45e3, n), rng.uniform(-np.pi, np.pi, n)
+    z = rng.choice([-1.0, 1.0], n) * 10.0 ** rng.uniform(-6, 1, n)
+    xyz = np.stack([big_r * np.cos(lon), big_r * np.sin(lon), z], -1)
+    xyz = np.vstack([xyz, REVIEW_POINT])
+    want = ref.mp_inverse(xyz, WGS84.a, WGS84.f, dps=50)
+    got = geodetic_from_ecef(xyz)
+    kappa = ref.lat_condition(xyz, want, WGS84.a, WGS84.f)
+    assert np.sum(kappa > 2.0) >= 10  # the sample reaches into the sliver
+    assert np.max(np.abs(got[:, 2] - want[:, 2])) <= H_TOL
+    _check_lat_within_conditioning(ref, xyz, got, want, WGS84)
+    assert abs(got[-1, 0] - want[-1, 0]) <= LAT_TOL
+    decimal = ref.mp_inverse(REVIEW_POINT[None], WGS84.a, WGS84.f, dps=50, inv_f="298.257223563")
+    dlat = abs(got[-1, 0] - decimal[0, 0])
+    assert 8e-16 < dlat <= LAT_TOL + EPS * kappa[-1]  # 1.07e-15 against 2.5e-15
 
 
 def test_inverse_central_region_latitude(ref):
