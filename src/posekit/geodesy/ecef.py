@@ -19,7 +19,9 @@
   h = -a. Longitude is atan2(Y, X), so Y = -0 gives -180°.
 
 Arrays are processed in blocks of ``_BLOCK`` points so temporaries stay in cache and memory
-stays bounded; NaN and inf propagate; inputs are never modified.
+stays bounded; NaN and inf propagate without RuntimeWarnings (an infinite angle gives NaN);
+beyond r = 2a/ε the far field φ = atan2(Z, R), h = r comes from hypot, so no finite input
+overflows; inputs are never modified.
 """
 
 from __future__ import annotations
@@ -121,7 +123,12 @@ def ecef_from_geodetic(
     Returns
     -------
     ndarray, shape (..., 3)
-        ECEF (X, Y, Z) in metres; float64, a new array.
+        ECEF (X, Y, Z) in metres; float64, a new array. Non-finite angles give NaN.
+
+    Raises
+    ------
+    ValueError
+        A finite latitude outside [-90°, 90°].
     """
     g = as_array(llh, (3,), "llh")
     ell = _check_ellipsoid(ellipsoid)
