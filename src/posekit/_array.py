@@ -47,13 +47,28 @@ def as_array(x: Any, trailing: tuple[int, ...], name: str) -> np.ndarray:
         if a.dtype.kind not in "fiub":
             raise TypeError(
                 f"expected {name} as real numbers of shape {shape_str(trailing)}, "
-                f"got dtype {a.dtype}"
+                + (_what_came(x) if a.dtype.kind == "O" else f"got dtype {a.dtype}")
             )
         a = a.astype(np.float64, copy=False)
     k = len(trailing)
     if a.ndim < k or (k and a.shape[-k:] != trailing):
-        raise ValueError(f"expected {name} of shape {shape_str(trailing)}, got {a.shape}")
+        hint = ""
+        if k == 1 and a.ndim >= 2 and a.shape[-2] == trailing[0]:
+            hint = f" (points and vectors are rows; for column vectors pass {name}.T)"
+        raise ValueError(f"expected {name} of shape {shape_str(trailing)}, got {a.shape}{hint}")
     return a
+
+
+def _what_came(x: Any) -> str:
+    """Name a posekit object passed where an array was expected, with the way out."""
+    kind = type(x).__name__
+    if hasattr(x, "_m") and hasattr(x, "as_matrix"):
+        return f"got an {kind} object (use its .as_matrix(), or the {kind} itself where one is accepted)"
+    if hasattr(x, "_xyz"):
+        return f"got {kind} (use .xyz for the coordinates, or a transform's apply() to keep the frame check)"
+    if isinstance(x, list | tuple) and any(hasattr(e, "_m") or hasattr(e, "_xyz") for e in x):
+        return "got a list of posekit objects (stack their .as_matrix() / .xyz, or use the class's stack())"
+    return "got objects that are not numbers"
 
 
 def blocked(

@@ -128,6 +128,12 @@ class FrameGraph:
                 ) from None
         return SE3._unchecked(X.copy() if len(path) == 2 else X, (a, c))
 
+    def __getitem__(self, key: tuple[str, str]) -> SE3:
+        """``graph["A", "C"]`` is ``graph.get("A", "C")``."""
+        if not isinstance(key, tuple) or len(key) != 2:
+            raise TypeError(f'expected graph["reference", "body"], got graph[{key!r}]')
+        return self.get(*key)
+
     def path(self, a: str, c: str) -> list[str]:
         """Frame names from ``a`` to ``c`` along the tree (a new list; cached until the graph changes)."""
         return list(self._path(a, c))

@@ -161,3 +161,10 @@ def test_properties_over_random_trees(tree, data):
     assert (X_AB @ X_BC).allclose(X_AC, atol=1e-12)
     assert g.get(B, A).allclose(X_AB.inv(), atol=1e-12)
     assert g.get(B, A).frames == (B, A)
+
+
+def test_indexing_is_get():
+    g = lecture_scene()
+    assert g["gripper", "object"].allclose(g.get("gripper", "object"), atol=0)
+    with pytest.raises(TypeError, match="reference"):
+        g["gripper"]

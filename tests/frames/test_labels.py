@@ -150,3 +150,13 @@ def test_reversed_order_suggests_swapping():
 def test_single_points_refuse_indexing():
     with pytest.raises(TypeError, match="cannot be indexed"):
         Points([1.0, 2.0, 3.0])[0]
+
+
+def test_points_compare_by_value_and_frame():
+    assert Points([1, 2, 3], "A") == Points([1, 2, 3], "A")
+    assert Points([1, 2, 3], "A") != Points([1, 2, 3], "B")
+    assert Vectors([1, 0, 0]) == Vectors([1, 0, 0])
+    assert Points([1, 0, 0]) != Vectors([1, 0, 0])
+    np.testing.assert_array_equal(
+        Points([[1, 2, 3], [0, 0, 0]]) == Points([[1, 2, 3], [1, 0, 0]]), [True, False]
+    )

@@ -273,3 +273,74 @@ def test_random_rotations_have_the_haar_angle_distribution():
     for a in (np.pi / 4, np.pi / 2, 3 * np.pi / 4):
         expected = (a - np.sin(a)) / np.pi
         assert abs(np.mean(theta < a) - expected) < 0.006
+
+
+def test_round_trips_of_array_forms_for_batches():
+    R = SO3.random(3, rng=0)  # a batch of exactly 3: unpacking (*R.as_ypr()) would be wrong
+    assert np.all(SO3.from_ypr(R.as_ypr()) == R)
+    assert np.all(SO3.from_ypr(*R.as_ypr().T) == R)
+    from posekit import SE2
+
+    T = SE2.from_xytheta([1, 2, 3], [4, 5, 6], [0.1, 0.2, 0.3])
+    assert np.all(SE2.from_xytheta(T.as_xytheta()) == T)
+    with pytest.raises(TypeError, match="yaw, pitch and roll"):
+        SO3.from_ypr(0.1, 0.2)
+
+
+def test_convenience_constructors_stack_reshape_and_repr():
+    assert SO3() == SO3.identity()
+    assert SE3.rx(0.3).allclose(SE3.from_rotation(SO3.rx(0.3)), atol=0)
+    T = SE3.from_euler([0.3, 0.2, 0.1], "zy'x''", [1.0, 2.0, 3.0], frames=("A", "B"))
+    assert T.rotation.allclose(SO3.from_ypr(0.3, 0.2, 0.1).with_frames("A", "B"), atol=0)
+    np.testing.assert_array_equal(T.translation, [1.0, 2.0, 3.0])
+    S = SO3.stack([SO3.rx(0.1), SO3.ry(0.2), SO3.rz(0.3)])
+    assert S.shape == (3,) and S[1] == SO3.ry(0.2)
+    C = SO3.concatenate([S, S[:2]])
+    assert C.shape == (5,)
+    assert C.reshape(5, 1).shape == (5, 1)
+    with pytest.raises(FrameError):
+        SO3.stack([SO3.rx(0.1, frames=("A", "B")), SO3.rx(0.1, frames=("A", "C"))])
+    with pytest.raises(TypeError):
+        SO3.stack([SO3.rx(0.1), SE3.identity()])
+    text = repr(SO3.rx(np.array([0.1, 0.2])))
+    assert "shape=(2,)" in text and "0.995004" in text
+    assert "-0." not in repr(SO3.rx(0.3) @ SO3.rx(0.3).inv())
+
+
+def test_labels_of_a_labelled_rotation_carry_into_se3():
+    R_AB = SO3.rx(0.1, frames=("A", "B"))
+    assert SE3(R_AB, [1, 0, 0]).frames == ("A", "B")
+    assert SE3.from_rotation(R_AB).frames == ("A", "B")
+    with pytest.raises(FrameError, match="relabel"):
+        SE3(R_AB, [1, 0, 0], frames=("C", "D"))
+    with pytest.raises(ValueError, match=r"SE3\.from_matrix"):
+        SE3(np.eye(4))
+
+
+def test_helpful_errors_for_batches_and_objects():
+    with pytest.raises(ValueError, match=r"batch shapes \(4,\) and \(5,\) do not broadcast"):
+        SE3.random(4, rng=0).apply(np.zeros((5, 3)))
+    with pytest.raises(ValueError, match=r"cannot compose: batch shapes \(4,\) and \(5,\)"):
+        SE3.random(4, rng=0) @ SE3.random(5, rng=0)
+    with pytest.raises(ValueError, match=r"pass points\.T"):
+        SE3.identity().apply(np.zeros((3, 2)))
+    with pytest.raises(TypeError, match=r"got an SO3 object"):
+        SE3.from_matrix(SO3.identity())
+    with pytest.raises(ValueError, match="atol="):
+        SO3.from_matrix(np.round(SO3.rz(0.3).as_matrix(), 4))
+    assert SO3.from_matrix(np.round(SO3.rz(0.3).as_matrix(), 4), atol=1e-3).allclose(
+        SO3.rz(0.3), atol=1e-4
+    )
+
+
+def test_comparing_bodies_in_one_reference_frame():
+    A = SO3.identity(frames=("W", "A"))
+    B = SO3.rz(1.0, frames=("W", "B"))
+    np.testing.assert_allclose(A.angle_to(B), 1.0, atol=1e-15)
+    mid = SE3.from_rotation(A).interpolate(SE3.from_rotation(B), 0.5)
+    assert mid.frames is None  # a pose between two bodies: labels not invented
+    assert mid.rotation.allclose(SO3.rz(0.5), atol=1e-15)
+    with pytest.raises(FrameError, match="different frames"):
+        A.angle_to(SO3.identity(frames=("V", "B")))
+    assert bool(SO3.from_ypr(0, np.pi / 2, 0).gimbal_lock("zy'x''")) is True
+    assert isinstance(SO3.from_ypr(0, np.pi / 2, 0).gimbal_lock("zy'x''"), np.bool_)

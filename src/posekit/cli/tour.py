@@ -71,7 +71,7 @@ def _euler() -> None:
     show("  gimbal lock flagged", bool(lock.gimbal_lock("zy'x''")))
     show(
         "  angles reproduce R to",
-        float(np.abs(pk.SO3.from_ypr(*lock.as_ypr()).as_matrix() - lock.as_matrix()).max()),
+        float(np.abs(pk.SO3.from_ypr(lock.as_ypr()).as_matrix() - lock.as_matrix()).max()),
     )
 
 

@@ -75,12 +75,18 @@ def compose_frames(left: Frames | None, right: Frames | None) -> Frames | None:
 
 
 def same_frames(left: Frames | None, right: Frames | None, what: str) -> Frames | None:
-    """Labels of an operation between two poses of the same frames (interpolation, distance)."""
-    if left is not None and right is not None and left != right:
+    """Labels of an operation between two poses in one reference frame (interpolation, distance).
+
+    Both labelled: the reference frames must agree (``X_WA`` and ``X_WB`` may be interpolated or
+    compared; ``X_WA`` and ``X_VB`` may not). The result keeps the labels only where they are the
+    same; otherwise (different bodies, or one unlabelled) it is unlabelled — never invented.
+    """
+    if left is not None and right is not None and left[0] != right[0]:
         raise FrameError(
-            f"cannot {what} {monogram(left)} and {monogram(right)}: their frames differ"
+            f"cannot {what} {monogram(left)} and {monogram(right)}: they are expressed in "
+            f"different frames ({left[0]!r} and {right[0]!r}); express both in one frame first"
         )
-    return left if right is not None else None
+    return left if left == right else None
 
 
 def map_frame(frames: Frames | None, located: _Located) -> str | None:
@@ -120,10 +126,27 @@ def is_point_operand(x: Any) -> bool:
     return isinstance(x, _Located) or (not isinstance(x, MatrixGroup) and np.ndim(x) >= 1)
 
 
+def batch_mismatch(what: str, a: tuple[int, ...], b: tuple[int, ...]) -> ValueError:
+    """The error for batch shapes that do not broadcast (numpy's own message names none)."""
+    return ValueError(f"cannot {what}: batch shapes {a} and {b} do not broadcast")
+
+
 def check_same_group(a: MatrixGroup, b: Any, what: str) -> None:
     """TypeError unless ``b`` is the same group as ``a``."""
     if type(b) is not type(a):
         raise TypeError(f"{what} needs another {type(a).__name__}, got {type(b).__name__}")
+
+
+def frames_from_parts(part: Frames | None, given: Any, what: str) -> Frames | None:
+    """Labels of a transform built from a labelled rotation: the rotation's unless ``frames=``
+    is given; both given and different is a :class:`FrameError` (never silently overridden)."""
+    frames = check_frames(given)
+    if part is not None and frames is not None and part != frames:
+        raise FrameError(
+            f"the {what} is labelled {monogram(part)} but frames={frames!r} was given: "
+            "relabel the rotation first (.with_frames) or leave frames= out"
+        )
+    return frames if frames is not None else part
 
 
 def check_bottom_row(X: np.ndarray, atol: float) -> np.ndarray:
@@ -173,6 +196,41 @@ class MatrixGroup:
         shape = batch_shape(shape)
         eye = np.broadcast_to(np.eye(cls._n), shape + (cls._n, cls._n)).copy()
         return cls._unchecked(eye, check_frames(frames))
+
+    @classmethod
+    def stack(cls: type[G], elements: Any, axis: int = 0) -> G:
+        """Stack elements (or batches) of this group along a new batch axis; labels must agree."""
+        items = list(elements)
+        if not items or not all(type(e) is cls for e in items):
+            raise TypeError(f"{cls.__name__}.stack() needs a non-empty sequence of {cls.__name__}")
+        frames = {e._frames for e in items}
+        if len(frames) > 1:
+            raise FrameError(
+                f"cannot stack elements with different frames: {sorted(map(str, frames))}"
+            )
+        ax = axis if axis >= 0 else axis - 2
+        return cls._unchecked(np.stack([e._m for e in items], axis=ax), items[0]._frames)
+
+    @classmethod
+    def concatenate(cls: type[G], batches: Any, axis: int = 0) -> G:
+        """Join batches of this group along an existing batch axis; labels must agree."""
+        items = list(batches)
+        if not items or not all(type(e) is cls for e in items):
+            raise TypeError(
+                f"{cls.__name__}.concatenate() needs a non-empty sequence of {cls.__name__}"
+            )
+        frames = {e._frames for e in items}
+        if len(frames) > 1:
+            raise FrameError(
+                f"cannot concatenate batches with different frames: {sorted(map(str, frames))}"
+            )
+        ax = axis if axis >= 0 else axis - 2
+        return cls._unchecked(np.concatenate([e._m for e in items], axis=ax), items[0]._frames)
+
+    def reshape(self: G, *shape: Any) -> G:
+        """The same elements in a new batch shape (like ``ndarray.reshape``)."""
+        new = batch_shape(shape[0] if len(shape) == 1 else shape)
+        return type(self)._unchecked(self._m.reshape(new + self._m.shape[-2:]), self._frames)
 
     # --- batch behaviour ---------------------------------------------------------------
     @property
@@ -250,10 +308,12 @@ class MatrixGroup:
         return f"{type(self).__name__}[{self._frames[0]}←{self._frames[1]}]"
 
     def __repr__(self) -> str:
+        body = np.array2string(
+            self._m + 0.0, precision=6, suppress_small=True, separator=", ", threshold=200
+        )
         if self._m.ndim == 2:
-            body = np.array2string(self._m, precision=6, suppress_small=True, separator=", ")
             return f"{self._label()}(\n{body})"
-        return f"{self._label()}(shape={self.shape})"
+        return f"{self._label()}(shape={self.shape},\n{body})"
 
     def __reduce__(self) -> Any:
         return (type(self)._unchecked, (self._m, self._frames))

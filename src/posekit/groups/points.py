@@ -92,6 +92,27 @@ class _Located:
             )
         return self._frame if other._frame is not None else None
 
+    def __eq__(self, other: object) -> Any:
+        """Elementwise ``(...)``: same kind, frames that agree, coordinates equal (exactly)."""
+        if type(other) is not type(self) or not isinstance(other, _Located):
+            return NotImplemented
+        if self._frame is not None and other._frame is not None and self._frame != other._frame:
+            return False if self._xyz.ndim == 1 else np.zeros(self.shape, dtype=bool)
+        eq = np.all(self._xyz == other._xyz, axis=-1)
+        return bool(eq) if eq.ndim == 0 else eq
+
+    def __ne__(self, other: object) -> Any:
+        eq = self.__eq__(other)
+        return (
+            eq
+            if eq is NotImplemented
+            else np.logical_not(eq)
+            if isinstance(eq, np.ndarray)
+            else not eq
+        )
+
+    __hash__ = None  # type: ignore[assignment]
+
     def __repr__(self) -> str:
         where = f", frame={self._frame!r}" if self._frame is not None else ""
         xyz = np.array2string(self._xyz, precision=6, suppress_small=True, separator=", ")

@@ -13,6 +13,7 @@ from posekit.groups._base import (
     check_bottom_row,
     check_frames,
     compose_frames,
+    frames_from_parts,
     is_point_operand,
     map_frame,
 )
@@ -36,17 +37,32 @@ class SE2(MatrixGroup):
             R = np.eye(2)
         elif isinstance(rotation, SO2):
             R = rotation._m
+        elif np.ndim(rotation) == 0 or np.shape(rotation)[-2:] != (2, 2):
+            R = SO2.from_angle(rotation)._m  # an angle (or angles) in radians
         else:
             R = SO2.from_matrix(rotation)._m
         t = np.zeros(2) if translation is None else as_array(translation, (2,), "2D translations")
         self._m = se2.from_rt(R, t)
-        self._frames = check_frames(frames)
+        part = rotation._frames if isinstance(rotation, SO2) else None
+        self._frames = frames_from_parts(part, frames, "rotation")
 
     @classmethod
     def from_xytheta(
-        cls, x: Any, y: Any, theta: Any, *, degrees: bool = False, frames: Frames | None = None
+        cls,
+        x: Any,
+        y: Any = None,
+        theta: Any = None,
+        *,
+        degrees: bool = False,
+        frames: Frames | None = None,
     ) -> SE2:
-        """From position ``(x, y)`` and heading ``θ``, each broadcasting."""
+        """From position ``(x, y)`` and heading ``θ`` (each broadcasting), or from one ``(..., 3)``
+        array of (x, y, θ) as :meth:`as_xytheta` returns it."""
+        if y is None and theta is None:
+            xyt = as_array(x, (3,), "(x, y, theta)")
+            x, y, theta = xyt[..., 0], xyt[..., 1], xyt[..., 2]
+        elif y is None or theta is None:
+            raise TypeError("from_xytheta takes x, y and theta, or one (..., 3) array of all three")
         th = as_array(theta, (), "theta")
         X = se2.from_xytheta(
             as_array(x, (), "x"), as_array(y, (), "y"), np.deg2rad(th) if degrees else th

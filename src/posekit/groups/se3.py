@@ -15,10 +15,12 @@ from posekit._array import as_array
 from posekit.groups._base import (
     Frames,
     MatrixGroup,
+    batch_mismatch,
     check_bottom_row,
     check_frames,
     check_same_group,
     compose_frames,
+    frames_from_parts,
     is_point_operand,
     map_frame,
     same_frames,
@@ -37,6 +39,12 @@ def _rotation_matrix(rotation: Any) -> np.ndarray:
         raise TypeError(
             f"expected an SO3 or (..., 3, 3) rotation matrices, got {type(rotation).__name__}"
         )
+    R = np.asarray(rotation) if not isinstance(rotation, np.ndarray) else rotation
+    if R.dtype.kind in "fiub" and R.shape[-2:] == (4, 4):
+        raise ValueError(
+            "SE3(rotation, translation) takes a (..., 3, 3) rotation; "
+            "for a (..., 4, 4) homogeneous matrix use SE3.from_matrix(M)"
+        )
     return SO3.from_matrix(rotation)._m
 
 
@@ -54,7 +62,8 @@ class SE3(MatrixGroup):
         R = np.eye(3) if rotation is None else _rotation_matrix(rotation)
         t = np.zeros(3) if translation is None else as_array(translation, (3,), "translations")
         self._m = se3.from_rt(R, t)
-        self._frames = check_frames(frames)
+        part = rotation._frames if isinstance(rotation, SO3) else None
+        self._frames = frames_from_parts(part, frames, "rotation")
 
     @classmethod
     def from_matrix(
@@ -79,11 +88,43 @@ class SE3(MatrixGroup):
     @classmethod
     def from_rotation(cls, rotation: Any, *, frames: Frames | None = None) -> SE3:
         """The lecture's homogeneous rotation ``R̃``; an ``SO3``'s labels are kept unless given."""
-        if frames is None and isinstance(rotation, SO3):
-            frames = rotation._frames
+        frames = frames_from_parts(
+            rotation._frames if isinstance(rotation, SO3) else None, frames, "rotation"
+        )
         return cls._unchecked(
             se3.homogeneous_rotation(_rotation_matrix(rotation)), check_frames(frames)
         )
+
+    @classmethod
+    def rx(cls, angle: Any, *, degrees: bool = False, frames: Frames | None = None) -> SE3:
+        """The homogeneous ``R̃(x, θ)`` (a pure rotation)."""
+        return cls.from_rotation(SO3.rx(angle, degrees=degrees), frames=frames)
+
+    @classmethod
+    def ry(cls, angle: Any, *, degrees: bool = False, frames: Frames | None = None) -> SE3:
+        """The homogeneous ``R̃(y, θ)``."""
+        return cls.from_rotation(SO3.ry(angle, degrees=degrees), frames=frames)
+
+    @classmethod
+    def rz(cls, angle: Any, *, degrees: bool = False, frames: Frames | None = None) -> SE3:
+        """The homogeneous ``R̃(z, θ)``."""
+        return cls.from_rotation(SO3.rz(angle, degrees=degrees), frames=frames)
+
+    @classmethod
+    def from_euler(
+        cls,
+        angles: Any,
+        seq: str,
+        translation: Any = None,
+        *,
+        convention: str | None = None,
+        degrees: bool = False,
+        frames: Frames | None = None,
+    ) -> SE3:
+        """The lecture's ``T(zy'x'', ψ, θ, φ, t) = [[R(zy'x'', ψ, θ, φ), t], [0, 1]]`` for any of
+        the 24 Euler conventions (see :meth:`SO3.from_euler`); ``translation (..., 3)``."""
+        R = SO3.from_euler(angles, seq, convention=convention, degrees=degrees)
+        return cls(R, translation, frames=frames)
 
     @classmethod
     def random(
@@ -128,7 +169,11 @@ class SE3(MatrixGroup):
                 frames = (f_AB[0], f_BC[1])
             else:
                 frames = compose_frames(f_AB, f_BC)  # raises FrameError with the fix
-            return SE3._unchecked(np.matmul(X_AB, X_BC), frames)
+            try:
+                X_AC = np.matmul(X_AB, X_BC)
+            except ValueError:
+                raise batch_mismatch("compose", self.shape, other.shape) from None
+            return SE3._unchecked(X_AC, frames)
         if not is_point_operand(other):
             return NotImplemented  # a scalar, another group, ...: `@` only composes or applies
         return self.apply(other)
@@ -144,7 +189,11 @@ class SE3(MatrixGroup):
             if type(points) is Vectors:
                 return Vectors._wrap(se3.apply_vectors(self._m, points.coords(3)), frame)
             return Points._wrap(se3.apply(self._m, points.coords(3)), frame)
-        return se3.apply(self._m, as_array(points, (3,), "points"))
+        p_B = as_array(points, (3,), "points")
+        try:
+            return se3.apply(self._m, p_B)
+        except ValueError:
+            raise batch_mismatch("apply", self.shape, p_B.shape[:-1]) from None
 
     def apply_vectors(self, vectors: Any) -> Any:
         """Free vectors ``(..., 3)`` (directions, velocities): rotated only, ``v_A = R_AB v_B``."""

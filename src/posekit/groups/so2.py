@@ -57,7 +57,7 @@ class SO2(MatrixGroup):
             raise ValueError(
                 f"expected 2D rotation matrices (orthonormal, det +1, |RᵀR − I| ≤ {atol:g}), "
                 f"got |RᵀR − I| = {float(err[i]):.3g}, det = {float(det[i]):.6g}; "
-                "SO2.nearest(M) projects any matrix onto the closest rotation"
+                "pass atol= to accept rounded data, or use SO2.nearest(M) to project any matrix"
             )
         return cls._unchecked(so2.project(R), check_frames(frames))
 

@@ -17,6 +17,7 @@ from posekit._array import EPS, as_array
 from posekit.groups._base import (
     Frames,
     MatrixGroup,
+    batch_mismatch,
     batch_shape,
     check_frames,
     check_same_group,
@@ -45,7 +46,8 @@ def _not_a_rotation(err: float, det: float, atol: float, where: str) -> ValueErr
     return ValueError(
         f"expected a rotation matrix (orthonormal, det +1, |RᵀR − I| ≤ {atol:g}){where}, "
         f"got |RᵀR − I| = {err:.3g}, det = {det:.6g}; "
-        "SO3.nearest(M) projects any matrix onto the closest rotation"
+        "pass atol= to accept rounded data (e.g. atol=1e-3 for 4 printed decimals), or use "
+        "SO3.nearest(M) to project any matrix onto the closest rotation"
     )
 
 
@@ -61,9 +63,9 @@ class SO3(MatrixGroup):
     _n = 3
 
     def __init__(
-        self, matrix: Any, *, frames: Frames | None = None, atol: float = so3.DEFAULT_ATOL
+        self, matrix: Any = None, *, frames: Frames | None = None, atol: float = so3.DEFAULT_ATOL
     ):
-        other = SO3.from_matrix(matrix, frames=frames, atol=atol)
+        other = SO3.from_matrix(np.eye(3) if matrix is None else matrix, frames=frames, atol=atol)
         self._m = other._m
         self._frames = other._frames
 
@@ -193,13 +195,29 @@ class SO3(MatrixGroup):
         pass a larger one (e.g. ``1e-6``) to flag rotations merely near lock.
         """
         t = euler.GIMBAL_LOCK_TOL if tol is None else tol
-        return euler.gimbal_lock_mask(self._m, seq, convention=convention, tol=t)
+        return euler.gimbal_lock_mask(self._m, seq, convention=convention, tol=t)[()]
 
     @classmethod
     def from_ypr(
-        cls, yaw: Any, pitch: Any, roll: Any, *, degrees: bool = False, frames: Frames | None = None
+        cls,
+        yaw: Any,
+        pitch: Any = None,
+        roll: Any = None,
+        *,
+        degrees: bool = False,
+        frames: Frames | None = None,
     ) -> SO3:
-        """Yaw-pitch-roll = the lecture's ``zy'x''``: ``R(z, ψ) R(y, θ) R(x, φ)``; broadcasting."""
+        """Yaw-pitch-roll = the lecture's ``zy'x''``: ``R(z, ψ) R(y, θ) R(x, φ)``.
+
+        Either three angles (each broadcasting) or one ``(..., 3)`` array of (yaw, pitch, roll),
+        as :meth:`as_ypr` returns it: ``SO3.from_ypr(R.as_ypr())`` reproduces ``R``.
+        """
+        if pitch is None and roll is None:
+            return cls.from_euler(yaw, "zy'x''", degrees=degrees, frames=frames)
+        if pitch is None or roll is None:
+            raise TypeError(
+                "from_ypr takes yaw, pitch and roll, or one (..., 3) array of all three"
+            )
         angles = np.stack(
             np.broadcast_arrays(
                 *(as_array(a, (), n) for a, n in ((yaw, "yaw"), (pitch, "pitch"), (roll, "roll")))
@@ -241,14 +259,14 @@ class SO3(MatrixGroup):
         return cls._unchecked(quat.matrix_from_quat(quat.normalize(q)), check_frames(frames))
 
     # --- conversions -------------------------------------------------------------------
-    def as_quat(self, *, canonical: bool = True) -> np.ndarray:
-        """Quaternions ``(..., 4)`` ``(w, x, y, z)``; canonical sign (w > 0, ties broken) by default."""
-        q = quat.quat_from_matrix(self._m)
-        return quat.canonical(q) if canonical else q
+    def as_quat(self) -> np.ndarray:
+        """Quaternions ``(..., 4)`` ``(w, x, y, z)`` with the canonical sign: ``w > 0``; where
+        ``w = 0``, the first non-zero of x, y, z is positive (``q`` and ``−q`` are one rotation)."""
+        return quat.canonical(quat.quat_from_matrix(self._m))
 
-    def as_xyzw(self, *, canonical: bool = True) -> np.ndarray:
-        """Scalar-last quaternions ``(..., 4)`` ``(x, y, z, w)`` (ROS, scipy)."""
-        return self.as_quat(canonical=canonical)[..., (1, 2, 3, 0)]
+    def as_xyzw(self) -> np.ndarray:
+        """Scalar-last quaternions ``(..., 4)`` ``(x, y, z, w)`` (ROS, scipy), canonical sign."""
+        return self.as_quat()[..., (1, 2, 3, 0)]
 
     def as_rotvec(self, *, degrees: bool = False) -> np.ndarray:
         """Rotation vectors ``(..., 3)``, angle in ``[0, π]`` (accurate at 0 and π)."""
@@ -299,7 +317,11 @@ class SO3(MatrixGroup):
                 frames = (f_AB[0], f_BC[1])
             else:
                 frames = compose_frames(f_AB, f_BC)  # raises FrameError with the fix
-            return SO3._unchecked(np.matmul(self._m, other._m), frames)
+            try:
+                R_AC = np.matmul(self._m, other._m)
+            except ValueError:
+                raise batch_mismatch("compose", self.shape, other.shape) from None
+            return SO3._unchecked(R_AC, frames)
         if not is_point_operand(other):
             return NotImplemented  # a scalar, another group, ...: `@` only composes or applies
         return self.apply(other)
@@ -312,7 +334,11 @@ class SO3(MatrixGroup):
         if isinstance(points, _Located):
             frame = map_frame(self._frames, points)
             return type(points)._wrap(so3.apply(self._m, points.coords(3)), frame)
-        return so3.apply(self._m, as_array(points, (3,), "points"))
+        p = as_array(points, (3,), "points")
+        try:
+            return so3.apply(self._m, p)
+        except ValueError:
+            raise batch_mismatch("apply", self.shape, p.shape[:-1]) from None
 
     def angle_to(self, other: SO3) -> np.ndarray:
         """Angle ``(...)`` of the relative rotation ``self⁻¹ other``, in ``[0, π]``."""
