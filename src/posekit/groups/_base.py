@@ -308,8 +308,9 @@ class MatrixGroup:
         return f"{type(self).__name__}[{self._frames[0]}←{self._frames[1]}]"
 
     def __repr__(self) -> str:
+        shown = np.round(self._m, 6) + 0.0  # no "-0." from rounding noise
         body = np.array2string(
-            self._m + 0.0, precision=6, suppress_small=True, separator=", ", threshold=200
+            shown, precision=6, suppress_small=True, separator=", ", threshold=200
         )
         if self._m.ndim == 2:
             return f"{self._label()}(\n{body})"
