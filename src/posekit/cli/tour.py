@@ -66,8 +66,12 @@ def _euler() -> None:
     show("R(zy'x'', 30°, 20°, 10°)", R.as_matrix())
     fixed = pk.SO3.from_euler([phi, theta, psi], "xyz", convention="extrinsic")
     show("equals R(xyz fixed, 10°, 20°, 30°)", R.allclose(fixed))
-    lock = pk.SO3.from_ypr(0.7, np.pi / 2, 0.2)
-    show("at gimbal lock (pitch 90°): yaw, pitch, roll [deg]", lock.as_ypr(degrees=True))
+    lock = pk.SO3.from_ypr(40, 90, 10, degrees=True)
+    show(
+        "built from yaw 40°, pitch 90°, roll 10° (gimbal lock): as_ypr [deg]",
+        lock.as_ypr(degrees=True),
+    )
+    print("    (at lock only yaw − roll = 30° is defined; posekit's rule puts roll = 0)")
     show("  gimbal lock flagged", bool(lock.gimbal_lock("zy'x''")))
     show(
         "  angles reproduce R to",
@@ -102,7 +106,10 @@ def _axis_and_quaternions() -> None:
     from posekit.ops import quat
 
     x = np.array([0.0, 0.0, 1.0])
-    show("q (0 + x) q⁻¹ == R x", bool(np.allclose(quat.rotate_sandwich(q, x), R.apply(x))))
+    show(
+        "q (0 + x) q⁻¹ == R x  (posekit.ops.quat.rotate_sandwich)",
+        bool(np.allclose(quat.rotate_sandwich(q, x), R.apply(x))),
+    )
 
 
 @section("Puma 560: the lecture's DH table, forward kinematics, all eight inverse solutions")
@@ -111,7 +118,9 @@ def _puma() -> None:
     X = robot.fk(robot.qd)
     show("T_6^0 at the drawn pose θ = (0, 0, 90°, 0, 0, 0)", X.as_matrix())
     show("  labelled", X.frames)
-    target = robot.fk(np.deg2rad([20.0, -40.0, 60.0, 10.0, 30.0, 45.0]))
+    q_true = np.array([20.0, -40.0, 60.0, 10.0, 30.0, 45.0])
+    target = robot.fk(np.deg2rad(q_true))
+    show("a target pose: FK of q [deg]", q_true)
     sol = robot.ik(target)
     show(
         "closed form: branches valid / within limits",
@@ -139,7 +148,7 @@ def _geodesy() -> None:
     show("ECEF of (48.137°, 11.575°, 519 m) [m]", p)
     show("  back to geodetic", geodesy.geodetic_from_ecef(p, degrees=True))
     X_ECEF_ENU = geodesy.enu_frame(site, degrees=True)
-    print(f"  {X_ECEF_ENU!r}".replace("\n", "\n  "))
+    print(f"  the ENU frame at that site, X_ECEF_ENU = {X_ECEF_ENU!r}".replace("\n", "\n  "))
     rng = np.random.default_rng(1)
     az = rng.uniform(0, 2 * np.pi, 8)
     el = rng.uniform(np.deg2rad(15), np.deg2rad(85), 8)
@@ -149,8 +158,11 @@ def _geodesy() -> None:
     rho = np.linalg.norm(sats - p, axis=-1) + bias
     fix = geodesy.solve_position(sats, rho)
     show(
-        "GPS fix from 8 satellites: position error [m], clock bias [m]",
-        f"{float(np.linalg.norm(fix.position - p)):.1e}, {float(fix.clock_bias):.1f}",
+        "GPS fix from 8 satellites (4 are the minimum): position error [m]",
+        f"{float(np.linalg.norm(fix.position - p)):.1e}",
+    )
+    show(
+        "  clock bias [m]: solved, true (1.5e-4 s × c)", f"{float(fix.clock_bias):.3f}, {bias:.3f}"
     )
     show(
         "  DOP (G, P, H, V, T)",
