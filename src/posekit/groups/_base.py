@@ -200,32 +200,25 @@ class MatrixGroup:
     @classmethod
     def stack(cls: type[G], elements: Any, axis: int = 0) -> G:
         """Stack elements (or batches) of this group along a new batch axis; labels must agree."""
-        items = list(elements)
-        if not items or not all(type(e) is cls for e in items):
-            raise TypeError(f"{cls.__name__}.stack() needs a non-empty sequence of {cls.__name__}")
-        frames = {e._frames for e in items}
-        if len(frames) > 1:
-            raise FrameError(
-                f"cannot stack elements with different frames: {sorted(map(str, frames))}"
-            )
-        ax = axis if axis >= 0 else axis - 2
-        return cls._unchecked(np.stack([e._m for e in items], axis=ax), items[0]._frames)
+        return cls._join(elements, np.stack, "stack", axis)
 
     @classmethod
     def concatenate(cls: type[G], batches: Any, axis: int = 0) -> G:
         """Join batches of this group along an existing batch axis; labels must agree."""
-        items = list(batches)
+        return cls._join(batches, np.concatenate, "concatenate", axis)
+
+    @classmethod
+    def _join(cls: type[G], elements: Any, join: Any, what: str, axis: int) -> G:
+        items = list(elements)
         if not items or not all(type(e) is cls for e in items):
-            raise TypeError(
-                f"{cls.__name__}.concatenate() needs a non-empty sequence of {cls.__name__}"
-            )
+            raise TypeError(f"{cls.__name__}.{what}() needs a non-empty sequence of {cls.__name__}")
         frames = {e._frames for e in items}
         if len(frames) > 1:
             raise FrameError(
-                f"cannot concatenate batches with different frames: {sorted(map(str, frames))}"
+                f"cannot {what} elements with different frames: {sorted(map(str, frames))}"
             )
-        ax = axis if axis >= 0 else axis - 2
-        return cls._unchecked(np.concatenate([e._m for e in items], axis=ax), items[0]._frames)
+        ax = axis if axis >= 0 else axis - 2  # batch axes only: the matrix axes stay last
+        return cls._unchecked(join([e._m for e in items], axis=ax), items[0]._frames)
 
     def reshape(self: G, *shape: Any) -> G:
         """The same elements in a new batch shape (like ``ndarray.reshape``)."""
