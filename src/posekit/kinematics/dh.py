@@ -18,7 +18,7 @@ A single configuration takes a plain-float path (no small-array overhead).
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
@@ -34,6 +34,7 @@ if TYPE_CHECKING:
 
 __all__ = ["DHLink", "DHRobot"]
 
+_RAD = math.pi / 180.0
 _SNAP = 1e-15  # |cos alpha| or |sin alpha| below this is exactly 0 (alpha a multiple of 90 deg)
 
 
@@ -149,6 +150,41 @@ def _label(x: Any, index: int, default: str) -> str:
     return str(frames[index]) if frames else default
 
 
+_ROW_FORMS = (
+    "expected a row (alpha, a, d), (alpha, a, d, (low, high)) or a mapping with the keys "
+    "alpha, a, d and optionally offset, qlim"
+)
+_TABLE_HEAD = "  i  alpha [deg]     a [m]     d [m]  offset [deg]  limits [deg]"
+
+
+def _link_from_row(row: Any, degrees: bool) -> DHLink:
+    """One :meth:`DHRobot.from_table` row as a :class:`DHLink` (``ValueError`` if unsupported)."""
+    if isinstance(row, Mapping):
+        keys = set(row)
+        if not {"alpha", "a", "d"} <= keys or not keys <= {"alpha", "a", "d", "offset", "qlim"}:
+            raise ValueError(f"{_ROW_FORMS}, got {dict(row)!r}")
+        qlim = row.get("qlim")
+        return DHLink(
+            row["alpha"], row["a"], row["d"], offset=row.get("offset", 0.0),
+            qlim=None if qlim is None else _qlim(qlim, row), degrees=degrees,
+        )  # fmt: skip
+    if isinstance(row, (str, bytes)) or not hasattr(row, "__len__") or len(row) not in (3, 4):
+        raise ValueError(f"{_ROW_FORMS}, got {row!r}")
+    qlim = _qlim(row[3], row) if len(row) == 4 and row[3] is not None else None
+    return DHLink(row[0], row[1], row[2], qlim=qlim, degrees=degrees)
+
+
+def _qlim(value: Any, row: Any) -> tuple[float, float]:
+    """A row's limits as ``(low, high)`` (``ValueError`` naming the row otherwise)."""
+    try:
+        lo, hi = value
+    except (TypeError, ValueError):
+        raise ValueError(
+            f"expected qlim as (low, high), got {value!r} in the row {row!r}"
+        ) from None
+    return lo, hi
+
+
 class DHRobot:
     """A serial chain of revolute standard-DH links, with optional base and tool transforms.
 
@@ -207,33 +243,62 @@ class DHRobot:
         self._lo, self._hi = self.qlim[0].tolist(), self.qlim[1].tolist()
 
     @classmethod
-    def from_table(
-        cls, rows: Sequence[Sequence[Any]], *, degrees: bool = False, **kwargs: Any
-    ) -> DHRobot:
-        """A chain from table rows ``(alpha, a, d)`` or ``(alpha, a, d, (low, high))``.
+    def from_table(cls, rows: Sequence[Any], *, degrees: bool = False, **kwargs: Any) -> DHRobot:
+        """A chain from table rows, one per link, as printed in a DH table.
 
-        ``degrees=True`` reads angles (alpha, limits) as printed in the lecture's table;
-        ``kwargs`` go to the constructor (``name``, ``base``, ``tool``).
+        A row is a sequence ``(alpha, a, d)`` or ``(alpha, a, d, (low, high))`` (limits, or
+        ``None``), or a mapping with the keys ``alpha``, ``a``, ``d`` and optionally
+        ``offset`` and ``qlim`` (the :class:`DHLink` keywords). Anything else raises
+        ``ValueError`` naming the accepted forms. ``degrees=True`` reads the angles (alpha,
+        offset, limits) in degrees, as the lecture prints them; ``kwargs`` go to the
+        constructor (``name``, ``base``, ``tool``).
+
+        Examples
+        --------
+        >>> DHRobot.from_table([(-90, 0, 0, (-160, 160)), dict(alpha=0, a=0.43, d=0.15)],
+        ...                    degrees=True).n
+        2
         """
-        links = []
-        for row in rows:
-            if len(row) not in (3, 4):
-                raise ValueError(f"expected a row (alpha, a, d[, (low, high)]), got {row!r}")
-            qlim = tuple(row[3]) if len(row) == 4 and row[3] is not None else None
-            links.append(DHLink(row[0], row[1], row[2], qlim=qlim, degrees=degrees))
-        return cls(links, **kwargs)
+        return cls([_link_from_row(row, degrees) for row in rows], **kwargs)
+
+    def __str__(self) -> str:
+        """The DH table (angles in degrees, lengths in metres), plus base and tool if set."""
+        deg = 180.0 / math.pi
+        head = f"{type(self).__name__} {self.name!r}: " if self.name else f"{type(self).__name__}: "
+        links = "link" if self.n == 1 else "links"
+        lines = [head + f"{self.n} revolute {links}, standard DH", _TABLE_HEAD]
+        for i, link in enumerate(self.links, 1):
+            lim = (
+                "none" if link.qlim is None else f"{link.qlim[0] * deg:g} .. {link.qlim[1] * deg:g}"
+            )
+            lines.append(
+                f"{i:>3}  {link.alpha * deg:>11.6g}  {link.a:>8.6g}  {link.d:>8.6g}  "
+                f"{link.offset * deg:>12.6g}  {lim}"
+            )
+        for label, m in (("base", self.base), ("tool", self.tool)):
+            if m is not None:
+                rows = np.array2string(m, precision=6, suppress_small=True, prefix="  ")
+                lines.append(f"{label} X_{'W0' if label == 'base' else 'nT'} =\n  {rows}")
+        return "\n".join(lines)
 
     def __repr__(self) -> str:
         return f"DHRobot(name={self.name!r}, n={self.n})"
 
     # ------------------------------------------------------------------ inputs
-    def _q(self, q: Any) -> np.ndarray:
-        """Joint angles as float64 ``(..., n)`` (raises naming the expected shape)."""
-        return as_array(q, (self.n,), "joint angles q")
+    def _q(self, q: Any, degrees: bool = False, name: str = "joint angles q") -> np.ndarray:
+        """Joint angles as float64 radians ``(..., n)`` (raises naming the expected shape);
+        ``degrees=True`` converts (a new array: the input is never modified)."""
+        q = as_array(q, (self.n,), name)
+        return q * _RAD if degrees else q
 
-    def within_limits(self, q: Any, *, tol: float = 0.0) -> np.ndarray:
-        """``(...,)`` bool: every joint of ``q (..., n)`` lies in ``[low - tol, high + tol]``."""
-        q = self._q(q)
+    def within_limits(self, q: Any, *, tol: float = 0.0, degrees: bool = False) -> np.ndarray:
+        """``(...)`` bool: every joint of ``q (..., n)`` lies in ``[low - tol, high + tol]``.
+
+        ``degrees=True``: ``q`` and ``tol`` in degrees (the limits are compared in radians).
+        """
+        q = self._q(q, degrees)
+        if degrees:
+            tol = tol * _RAD
         return np.all((q >= self.qlim[0] - tol) & (q <= self.qlim[1] + tol), axis=-1)
 
     # ------------------------------------------------------------------ kernels
@@ -310,9 +375,10 @@ class DHRobot:
             m = self.base @ m
         return m if self.tool is None else m @ self.tool
 
-    def fk_matrix(self, q: Any) -> np.ndarray:
-        """Tool pose as plain ``(..., 4, 4)`` matrices (the array kernel behind :meth:`fk`)."""
-        q = self._q(q)
+    def fk_matrix(self, q: Any, *, degrees: bool = False) -> np.ndarray:
+        """Tool pose as plain ``(..., 4, 4)`` matrices (the array kernel behind :meth:`fk`);
+        ``degrees=True``: ``q`` in degrees."""
+        q = self._q(q, degrees)
         if q.ndim == 1:
             try:
                 return self._fk_one(q)
@@ -322,22 +388,23 @@ class DHRobot:
             return self._pack(self._apply_tool(self._chain(q)[0]))
 
     # ------------------------------------------------------------------ public
-    def fk(self, q: Any) -> SE3:
+    def fk(self, q: Any, *, degrees: bool = False) -> SE3:
         """Forward kinematics: tool pose ``X_0n`` for joint angles ``q (..., n)``.
 
         Returns an SE3 of batch shape ``(...)`` labelled ``("S0", "Sn")`` (see class doc
-        for base/tool). Source: the lecture's ``T_6^0 = T_1^0 T_2^1 ... T_6^5``.
+        for base/tool). ``degrees=True``: ``q`` in degrees. Source: the lecture's
+        ``T_6^0 = T_1^0 T_2^1 ... T_6^5``.
         """
-        return SE3._unchecked(self.fk_matrix(q), frames=self._frames)
+        return SE3._unchecked(self.fk_matrix(q, degrees=degrees), frames=self._frames)
 
-    def fk_all(self, q: Any) -> list[SE3]:
+    def fk_all(self, q: Any, *, degrees: bool = False) -> list[SE3]:
         """Every link frame: ``[X_01, X_02, ..., X_0n]`` for ``q (..., n)``.
 
         A list of ``n`` SE3 batches of shape ``(...)``, the i-th labelled ``("S0", "Si")``
         (reference ``"world"`` or the base's label when a base is set). The tool is not
-        applied (it is :meth:`fk`'s last step).
+        applied (it is :meth:`fk`'s last step). ``degrees=True``: ``q`` in degrees.
         """
-        q = self._q(q)
+        q = self._q(q, degrees)
         with np.errstate(invalid="ignore"):
             frames = self._chain(q, keep=True)[1:]
         ref = self._frames[0]
@@ -345,13 +412,15 @@ class DHRobot:
             SE3._unchecked(self._pack(F), frames=(ref, f"S{i + 1}")) for i, F in enumerate(frames)
         ]
 
-    def jacobian(self, q: Any) -> np.ndarray:
+    def jacobian(self, q: Any, *, degrees: bool = False) -> np.ndarray:
         """Geometric Jacobian ``(..., 6, n)`` in the base frame at the tool point.
 
         Rows ``0:3`` are linear velocity, ``3:6`` angular velocity (the order of
         roboticstoolbox's ``jacob0``): column ``i`` is ``[z_(i-1) x (p_T - p_(i-1)); z_(i-1)]``.
+        ``degrees=True`` reads ``q`` in degrees; the Jacobian itself stays in SI units
+        (m/s and rad/s per rad/s of joint rate), whatever ``degrees`` is.
         """
-        q = self._q(q)
+        q = self._q(q, degrees)
         with np.errstate(invalid="ignore"):
             J = self._jacobian_cf(self._chain(q, keep=True))[0]
         return np.moveaxis(J, (0, 1), (-2, -1))
@@ -373,8 +442,22 @@ class DHRobot:
             J[3:, i] = z
         return J, F_T
 
-    def ik_numeric(self, X: Any, **kwargs: Any) -> NumericIKResult:
-        """Numeric inverse kinematics; see :func:`posekit.kinematics.numeric.ik_numeric`."""
+    def ik_numeric(
+        self,
+        X: Any,
+        *,
+        q0: Any = None,
+        tol: float = 1e-10,
+        max_iter: int = 30,
+        restarts: int = 50,
+        rng: Any = None,
+        degrees: bool = False,
+    ) -> NumericIKResult:
+        """Numeric inverse kinematics; see :func:`posekit.kinematics.numeric.ik_numeric`
+        (the same parameters and defaults, the robot being ``self``)."""
         from posekit.kinematics.numeric import ik_numeric
 
-        return ik_numeric(self, X, **kwargs)
+        return ik_numeric(
+            self, X, q0=q0, tol=tol, max_iter=max_iter, restarts=restarts, rng=rng,
+            degrees=degrees,
+        )  # fmt: skip

@@ -42,6 +42,12 @@ if TYPE_CHECKING:
 
 __all__ = ["NumericIKResult", "ik_numeric"]
 
+#: A ``(...)`` result field: an array for a batch, a numpy scalar (``str``) for one target.
+BoolOut = np.ndarray | np.bool_
+IntOut = np.ndarray | np.int64
+FloatOut = np.ndarray | np.float64
+StrOut = np.ndarray | str
+
 _LAMBDA0 = 1e-6  # initial damping added to E (m^2, rad^2; the Puma's J^T J is ~0.01 .. 1)
 _LAMBDA_MAX = 1e6  # damping beyond this means a local minimum: restart
 _LAMBDA_MIN = 1e-12
@@ -63,26 +69,38 @@ class NumericIKResult:
     iterations : (...) Newton/LM steps taken, restarts included.
     restarts : (...) random restarts used.
     pos_error : (...) m, ``|p_T - p(q)|``; rot_error : (...) rad, angle of ``R_T R(q)^T``.
-    reason : (...) str: ``""`` on success, ``"beyond_reach"`` (farther from the base than
+    reason : (...) str: ``""`` on success, else a snake_case identifier: ``"beyond_reach"``
+        (farther from the base than
         the chain reaches; not iterated), ``"not_converged"`` (steps and restarts used up:
         unreachable, or outside the limits), ``"not_finite"`` (NaN or inf in the target or
         q0). :meth:`Puma560.ik_numeric` refines ``"not_converged"`` with the closed form's
         reason (``"inside_shoulder_cylinder"``, ``"beyond_reach"``,
         ``"no_branch_within_limits"``) where it has one.
     tol : float used.
+
+    For a single target (batch shape ``()``) the ``(...)`` fields are numpy scalars
+    (``np.bool_``, ``np.int64``, ``np.float64``) and ``reason`` a Python ``str``; ``q`` is
+    ``(n,)``. Batches hold arrays. Angles are radians, whatever ``degrees`` was.
     """
 
     q: np.ndarray
-    success: np.ndarray
-    iterations: np.ndarray
-    restarts: np.ndarray
-    pos_error: np.ndarray
-    rot_error: np.ndarray
-    reason: np.ndarray
+    success: BoolOut
+    iterations: IntOut
+    restarts: IntOut
+    pos_error: FloatOut
+    rot_error: FloatOut
+    reason: StrOut
     tol: float
 
 
 _REASON = "<U24"
+
+
+def unbatch(x: np.ndarray) -> Any:
+    """A 0-d array as its numpy scalar (a ``str`` for strings); other arrays unchanged."""
+    if x.ndim:
+        return x
+    return str(x) if x.dtype.kind == "U" else x[()]
 
 
 def _check_params(tol: Any, max_iter: Any, restarts: Any) -> float:
@@ -257,6 +275,7 @@ def ik_numeric(
     max_iter: int = 30,
     restarts: int = 50,
     rng: Any = None,
+    degrees: bool = False,
 ) -> NumericIKResult:
     """Solve ``fk(q) = X`` numerically for any :class:`DHRobot`, batched over targets.
 
@@ -275,14 +294,18 @@ def ik_numeric(
         first attempt (>= 0). Invalid settings raise ``ValueError``.
     rng : numpy Generator, int or None
         Source of the restart configurations (``np.random.default_rng(rng)``).
+    degrees : bool, keyword-only
+        ``q0`` in degrees. The result stays in radians (``np.degrees(res.q)``), like every
+        result object of posekit.
 
     Returns
     -------
     NumericIKResult
+        Arrays of batch shape ``(...)``; numpy scalars (``reason`` a ``str``) for one target.
     """
     tol = _check_params(tol, max_iter, restarts)
     T = checked_target(X, robot._frames)
-    q_start = np.zeros(robot.n) if q0 is None else robot._q(q0)
+    q_start = np.zeros(robot.n) if q0 is None else robot._q(q0, degrees, "q0")
     if T.ndim == 2 and q_start.ndim == 1:
         return _one(robot, T, q_start, q0 is not None, tol, max_iter, restarts, rng)
     try:
@@ -317,12 +340,12 @@ def ik_numeric(
     nan = np.where(finite, 0.0, np.nan)
     return NumericIKResult(
         q=(q + nan[:, None]).reshape((*shape, robot.n)),
-        success=success.reshape(shape),
-        iterations=steps.reshape(shape),
-        restarts=starts.reshape(shape),
-        pos_error=(ep + nan).reshape(shape),
-        rot_error=(er + nan).reshape(shape),
-        reason=reason.astype(_REASON).reshape(shape),
+        success=unbatch(success.reshape(shape)),
+        iterations=unbatch(steps.reshape(shape)),
+        restarts=unbatch(starts.reshape(shape)),
+        pos_error=unbatch((ep + nan).reshape(shape)),
+        rot_error=unbatch((er + nan).reshape(shape)),
+        reason=unbatch(reason.astype(_REASON).reshape(shape)),
         tol=float(tol),
     )
 
@@ -362,7 +385,6 @@ def _one(
     ok = ep <= tol and er <= tol
     reason = "" if ok else "beyond_reach" if beyond else "not_converged" if finite else "not_finite"
     return NumericIKResult(
-        q=np.array(q), success=np.array(ok), iterations=np.array(it), restarts=np.array(rs),
-        pos_error=np.array(ep), rot_error=np.array(er), reason=np.array(reason, dtype=_REASON),
-        tol=float(tol),
+        q=np.array(q), success=np.bool_(ok), iterations=np.int64(it), restarts=np.int64(rs),
+        pos_error=np.float64(ep), rot_error=np.float64(er), reason=reason, tol=float(tol),
     )  # fmt: skip

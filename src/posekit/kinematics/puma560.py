@@ -41,7 +41,7 @@ import numpy as np
 from posekit._array import as_array
 from posekit.kinematics._puma_one import arm_and_wrist_one
 from posekit.kinematics.dh import DHLink, DHRobot, checked_target
-from posekit.kinematics.numeric import NumericIKResult
+from posekit.kinematics.numeric import BoolOut, FloatOut, NumericIKResult, StrOut, unbatch
 
 __all__ = ["BRANCHES", "Puma560", "PumaIKResult", "puma560"]
 
@@ -91,19 +91,24 @@ class PumaIKResult:
     cond_shoulder : (...) ``|r|`` in m; cond_elbow : (...) ``|cos theta3|``;
     cond_wrist : (..., 8) ``|sin theta5|`` (0 at the singularity; ``det J = a2 d4 c3 r s5``).
     qlim : (2, 6) joint limits used.
+
+    Angles are radians. For a single pose (batch shape ``()``) the ``(...)`` fields are numpy
+    scalars (``np.bool_``, ``np.float64``) and ``reason`` a Python ``str``; batches hold
+    arrays. ``reason`` is ``""`` for a pose with an in-limits solution, else a snake_case
+    identifier (the same style as :class:`NumericIKResult` and the GNSS fix).
     """
 
     q: np.ndarray
     valid: np.ndarray
     within_limits: np.ndarray
-    reachable: np.ndarray
-    reason: np.ndarray
-    distance: np.ndarray
-    singular_shoulder: np.ndarray
-    singular_elbow: np.ndarray
+    reachable: BoolOut
+    reason: StrOut
+    distance: FloatOut
+    singular_shoulder: BoolOut
+    singular_elbow: BoolOut
     singular_wrist: np.ndarray
-    cond_shoulder: np.ndarray
-    cond_elbow: np.ndarray
+    cond_shoulder: FloatOut
+    cond_elbow: FloatOut
     cond_wrist: np.ndarray
     qlim: np.ndarray
 
@@ -112,7 +117,7 @@ class PumaIKResult:
     elbow = _E
     wrist = _W
 
-    def nearest(self, q_ref: Any) -> tuple[np.ndarray, np.ndarray]:
+    def nearest(self, q_ref: Any, *, degrees: bool = False) -> tuple[np.ndarray, Any]:
         """The in-limits solution closest (Euclidean, radians) to ``q_ref (..., 6)``.
 
         Every joint's 2 pi representatives are considered (theta6 has two legal ones when
@@ -120,9 +125,10 @@ class PumaIKResult:
         self-motion: theta4 := ``q_ref``'s theta4 clipped into its limits, theta6 keeps
         theta4 + theta6 (theta4 - theta6 where cos theta5 < 0). The batch shapes of the
         result and of ``q_ref`` broadcast. Returns ``q (..., 6)`` (NaN where none) and
-        ``found (...)``.
+        ``found (...)`` (an ``np.bool_`` for a single pose). ``degrees=True``: ``q_ref`` in
+        degrees and the returned ``q`` in degrees too.
         """
-        ref = _reference(q_ref)
+        ref = _reference(q_ref, degrees)
         shape = _broadcast(self.valid.shape[:-1], ref.shape[:-1], "this result", "q_ref")
         q = np.broadcast_to(self.q, (*shape, 8, 6))
         valid = np.broadcast_to(self.valid, (*shape, 8))
@@ -148,15 +154,17 @@ class PumaIKResult:
         b = np.argmin(d2, axis=-1)[..., None]
         found = np.isfinite(np.take_along_axis(d2, b, axis=-1)[..., 0])
         q = np.take_along_axis(best, b[..., None], axis=-2)[..., 0, :]
-        return np.where(found[..., None], q, np.nan), found
+        q = np.where(found[..., None], q, np.nan)
+        return (np.degrees(q) if degrees else q), unbatch(np.asarray(found))
 
 
-def _reference(q_ref: Any) -> np.ndarray:
-    """``q_ref`` as float64 ``(..., 6)``, finite (``ValueError`` otherwise)."""
+def _reference(q_ref: Any, degrees: bool = False) -> np.ndarray:
+    """``q_ref`` as float64 radians ``(..., 6)``, finite (``ValueError`` otherwise)."""
     ref = as_array(q_ref, (6,), "q_ref")
     if not np.all(np.isfinite(ref)):
-        raise ValueError("expected a finite q_ref (radians), got NaN or inf entries")
-    return ref
+        unit = "degrees" if degrees else "radians"
+        raise ValueError(f"expected a finite q_ref ({unit}), got NaN or inf entries")
+    return ref * (math.pi / 180.0) if degrees else ref
 
 
 def _broadcast(a: tuple[int, ...], b: tuple[int, ...], name_a: str, name_b: str) -> tuple[int, ...]:
@@ -214,7 +222,7 @@ class Puma560(DHRobot):
             m = m @ np.linalg.inv(self.tool)
         return m
 
-    def ik(self, X: Any, *, q_ref: Any = None) -> PumaIKResult:
+    def ik(self, X: Any, *, q_ref: Any = None, degrees: bool = False) -> PumaIKResult:
         """Closed-form inverse kinematics, all eight branches, batched over poses.
 
         Parameters
@@ -227,16 +235,20 @@ class Puma560(DHRobot):
             Finite reference configuration(s), batch shape broadcast against the poses':
             theta4 at the wrist singularity (clipped into its limits; else 0) and the 2 pi
             representative of every angle (else the principal value, when in limits).
+        degrees : bool, keyword-only
+            ``q_ref`` in degrees. The result stays in radians (``nearest(..., degrees=True)``
+            returns degrees).
 
         Returns
         -------
         PumaIKResult
-            ``q (..., 8, 6)`` in branch order ``b = 4 S + 2 E + W`` plus masks and flags.
+            ``q (..., 8, 6)`` in branch order ``b = 4 S + 2 E + W`` plus masks and flags;
+            numpy scalars for the ``(...)`` fields of a single pose.
         """
         T = self._target(X)
         ref = None
         if q_ref is not None:
-            ref = _reference(q_ref)
+            ref = _reference(q_ref, degrees)
             shape = _broadcast(T.shape[:-2], ref.shape[:-1], "target poses X", "q_ref")
             T = np.broadcast_to(T, (*shape, 4, 4))
             ref = np.array(np.broadcast_to(ref, (*shape, 6)))
@@ -254,12 +266,13 @@ class Puma560(DHRobot):
         reason[arm["beyond"]] = "beyond_reach"
         reason[arm["inside"]] = "inside_shoulder_cylinder"
         reason[~arm["finite"]] = "not_finite"
+        u = unbatch
         return PumaIKResult(
-            q=q, valid=valid, within_limits=within, reachable=reachable, reason=reason,
-            distance=arm["distance"], singular_shoulder=arm["snap_r"] & reachable,
-            singular_elbow=arm["snap_k"] & reachable,
+            q=q, valid=valid, within_limits=within, reachable=u(reachable), reason=u(reason),
+            distance=u(arm["distance"]), singular_shoulder=u(arm["snap_r"] & reachable),
+            singular_elbow=u(arm["snap_k"] & reachable),
             singular_wrist=(s5 <= WRIST_TOL) & valid,
-            cond_shoulder=arm["cond_r"], cond_elbow=arm["cond_k"], cond_wrist=s5,
+            cond_shoulder=u(arm["cond_r"]), cond_elbow=u(arm["cond_k"]), cond_wrist=s5,
             qlim=self.qlim,
         )  # fmt: skip
 
@@ -277,12 +290,12 @@ class Puma560(DHRobot):
             "inside_shoulder_cylinder" if info["inside"] else "beyond_reach"
         )  # fmt: skip
         return PumaIKResult(
-            q=q, valid=np.full(8, ok), within_limits=within, reachable=np.array(ok),
-            reason=np.array(reason, dtype="<U24"), distance=np.array(info["distance"]),
-            singular_shoulder=np.array(info["snap_r"] and ok),
-            singular_elbow=np.array(info["snap_k"] and ok),
-            singular_wrist=(s5 <= WRIST_TOL) & ok, cond_shoulder=np.array(info["cond_r"]),
-            cond_elbow=np.array(info["c3_abs"] if info["finite"] else np.nan), cond_wrist=s5,
+            q=q, valid=np.full(8, ok), within_limits=within, reachable=np.bool_(ok),
+            reason=reason, distance=np.float64(info["distance"]),
+            singular_shoulder=np.bool_(info["snap_r"] and ok),
+            singular_elbow=np.bool_(info["snap_k"] and ok),
+            singular_wrist=(s5 <= WRIST_TOL) & ok, cond_shoulder=np.float64(info["cond_r"]),
+            cond_elbow=np.float64(info["c3_abs"] if info["finite"] else np.nan), cond_wrist=s5,
             qlim=self.qlim,
         )  # fmt: skip
 
@@ -365,17 +378,29 @@ class Puma560(DHRobot):
         th6 = np.arctan2(c4 * M2[0] - s4 * M1[0], c4 * M2[1] - s4 * M1[1])
         return [th4, th5, th6], np.repeat(s5, 2, axis=-1).reshape((*s5.shape[:-1], 8))
 
-    def ik_numeric(self, X: Any, **kwargs: Any) -> NumericIKResult:
-        """Numeric IK (:func:`posekit.kinematics.numeric.ik_numeric`); a ``"not_converged"``
-        failure takes the closed form's reason where it has one (``"beyond_reach"``,
-        ``"inside_shoulder_cylinder"``, ``"no_branch_within_limits"``)."""
-        res = super().ik_numeric(X, **kwargs)
-        redo = res.reason == "not_converged"
+    def ik_numeric(
+        self,
+        X: Any,
+        *,
+        q0: Any = None,
+        tol: float = 1e-10,
+        max_iter: int = 30,
+        restarts: int = 50,
+        rng: Any = None,
+        degrees: bool = False,
+    ) -> NumericIKResult:
+        """Numeric IK (:func:`posekit.kinematics.numeric.ik_numeric`, same parameters); a
+        ``"not_converged"`` failure takes the closed form's reason where it has one
+        (``"beyond_reach"``, ``"inside_shoulder_cylinder"``, ``"no_branch_within_limits"``)."""
+        res = super().ik_numeric(
+            X, q0=q0, tol=tol, max_iter=max_iter, restarts=restarts, rng=rng, degrees=degrees
+        )
+        redo = np.asarray(res.reason) == "not_converged"
         if not np.any(redo):
             return res
-        cf = np.broadcast_to(self.ik(X).reason, res.reason.shape)
-        reason = np.where(redo & (cf != ""), cf, res.reason).astype(res.reason.dtype)
-        return dataclasses.replace(res, reason=reason)
+        cf = np.broadcast_to(self.ik(X).reason, redo.shape)
+        reason = np.where(redo & (cf != ""), cf, res.reason).astype("<U24")
+        return dataclasses.replace(res, reason=unbatch(reason))
 
 
 def puma560(*, base: Any = None, tool: Any = None) -> Puma560:
