@@ -59,7 +59,7 @@ def test_exact_recovery_without_noise():
     fix = solve_position(S, rho, weights=w)
     np.testing.assert_array_equal(S, S_before)
     np.testing.assert_array_equal(rho, rho_before)
-    assert fix.success.all() and set(fix.reason.tolist()) == {"converged"}
+    assert fix.success.all() and set(fix.reason.tolist()) == {""}
     assert np.max(np.linalg.norm(fix.position - x, axis=-1)) <= 1e-6
     assert np.max(np.abs(fix.clock_bias - clock)) <= 1e-6
     assert np.max(np.abs(fix.residuals[w > 0])) <= 1e-6
@@ -73,7 +73,7 @@ def test_noise_matches_the_linearised_least_squares_prediction():
     default = solve_position(S, rho + noise, weights=w)
     gdop_ok = default.dop.gdop <= 100.0  # the default max_gdop refuses the rest as degenerate
     assert default.success.tolist() == gdop_ok.tolist()
-    assert set(default.reason[~gdop_ok].tolist()) <= {"degenerate geometry"}
+    assert set(default.reason[~gdop_ok].tolist()) <= {"degenerate_geometry"}
     fix = solve_position(S, rho + noise, weights=w, max_gdop=1e4)  # all, to compare with theory
     assert fix.success.all()
     # independent prediction: δ = (AᵀWA)⁻¹ AᵀW ε with A at the true receiver position
@@ -150,7 +150,7 @@ def test_weight_zero_excludes_an_outlier_and_nan():
     bad[np.arange(20), first_visible] = np.nan
     assert solve_position(S, bad, weights=w_out).success.all()
     nan_fix = solve_position(S, bad, weights=w)
-    assert not nan_fix.success.any() and set(nan_fix.reason.tolist()) == {"non-finite input"}
+    assert not nan_fix.success.any() and set(nan_fix.reason.tolist()) == {"not_finite"}
     assert np.isnan(nan_fix.position).all()
 
 
@@ -163,7 +163,7 @@ def test_too_few_satellites():
     w[1, :3] = 1.0  # epoch 1: only three usable
     fix = solve_position(S, rho, weights=w)
     assert fix.success.tolist() == [True, False, True, True]
-    assert fix.reason[1] == "fewer than 4 usable satellites (weight > 0)"
+    assert fix.reason[1] == "too_few_satellites"
     assert np.isnan(fix.position[1]).all() and np.isfinite(fix.position[[0, 2, 3]]).all()
 
 
@@ -175,7 +175,7 @@ def test_degenerate_geometry_is_refused():
     S = x + enu_from_aer(aer, degrees=True) @ _R(llh0).T
     rho = np.linalg.norm(S - x, axis=-1) + 50.0
     fix = solve_position(S, rho)
-    assert not fix.success and fix.reason == "degenerate geometry"
+    assert not fix.success and fix.reason == "degenerate_geometry"
     assert np.isnan(fix.position).all()
 
 
@@ -196,8 +196,8 @@ def test_batches_broadcast_and_errors():
         solve_position(S, rho[:, :5])
     with pytest.raises(ValueError, match="weights"):
         solve_position(S, rho, weights=-w)
-    slow = solve_position(S, rho, weights=w, max_iterations=1, x0=np.zeros(3))
-    assert set(slow.reason.tolist()) == {"did not converge"} and np.isnan(slow.position).all()
+    slow = solve_position(S, rho, weights=w, max_iter=1, x0=np.zeros(3))
+    assert set(slow.reason.tolist()) == {"not_converged"} and np.isnan(slow.position).all()
     warm = solve_position(S, rho, weights=w, x0=x + 10.0)
     assert np.all(warm.iterations <= 3) and warm.success.all()
 
@@ -241,11 +241,11 @@ def test_review_case_geo_receiver_outside_the_constellation():
     S = np.array([[2.6e7 * np.cos(t), 2.6e7 * np.sin(t), z] for t, z in tz])
     rho = np.linalg.norm(S - rx, axis=1) + 3e4
     fix = solve_position(S, rho)
-    assert fix.success and fix.reason == "converged"
+    assert fix.success and fix.reason == ""
     np.testing.assert_allclose(fix.position, rx, atol=1e-6)
     np.testing.assert_allclose(fix.clock_bias, 3e4, atol=1e-6)
     astray = solve_position(S, rho, x0=np.zeros(3))  # the old start
-    assert not astray.success and astray.reason == "large residuals"
+    assert not astray.success and astray.reason == "large_residuals"
     assert np.isnan(astray.position).all()
 
 
@@ -264,7 +264,7 @@ def test_review_case_four_satellites_mirror_root():
     rx = np.array([3544489.539856484, 4816401.613779764, -2212560.1786495023])
     rho = np.linalg.norm(S - rx, axis=1) + 252406.9877623343
     fix = solve_position(S, rho)
-    assert not fix.success and fix.reason == "degenerate geometry" and 150 < fix.dop.gdop < 170
+    assert not fix.success and fix.reason == "degenerate_geometry" and 150 < fix.dop.gdop < 170
     loose = solve_position(S, rho, max_gdop=1e3)
     assert loose.success
     np.testing.assert_allclose(loose.position, rx, atol=1e-6)
@@ -337,9 +337,9 @@ def test_receivers_at_geo_are_exact_or_flagged(k):
         _exact_or_flagged(fix, x)
         reasons = set(fix.reason.tolist())
         if k == 4:
-            assert "ambiguous: 4 satellites, two exact solutions" in reasons
+            assert "ambiguous_4_satellites" in reasons
         else:
-            assert "ambiguous: 4 satellites, two exact solutions" not in reasons
+            assert "ambiguous_4_satellites" not in reasons
             assert fix.success.mean() > 0.95
     warm = solve_position(S, rho, x0=x + 1e3, max_gdop=1e6)  # a prior resolves the ambiguity
     assert np.all(np.linalg.norm(warm.position - x, axis=-1) <= 1e-3)
@@ -353,7 +353,7 @@ def test_large_residuals_are_refused():
     bad = rho.copy()
     bad[np.arange(len(rho)), first_visible] += 2e4  # one 20 km outlier per epoch
     fix = solve_position(S, bad, weights=w)
-    assert set(fix.reason.tolist()) == {"large residuals"} and np.isnan(fix.position).all()
+    assert set(fix.reason.tolist()) == {"large_residuals"} and np.isnan(fix.position).all()
     assert solve_position(S, bad, weights=w, max_residual=1e5).success.all()  # documented knob
     noisy = solve_position(S, rho + RNG.normal(0, 3.0, rho.shape), weights=w)
     assert noisy.success.all()
@@ -366,7 +366,7 @@ def test_rank_deficient_geometry_has_infinite_dop():
     _, _, _, S, rho, _ = scenario(5)
     fix = solve_position(S[:, :8], rho[:, :8], weights=np.r_[[1.0] * 3, [0.0] * 5])
     assert not fix.success.any()
-    assert set(fix.reason.tolist()) == {"fewer than 4 usable satellites (weight > 0)"}
+    assert set(fix.reason.tolist()) == {"too_few_satellites"}
     for v in vars(fix.dop).values():
         assert np.all(np.isinf(v))
     llh0 = np.array([0.3, 0.5, 0.0])  # six satellites on one elevation cone: singular H
@@ -374,4 +374,4 @@ def test_rank_deficient_geometry_has_infinite_dop():
     x = ecef_from_geodetic(llh0)
     S1 = x + enu_from_aer(aer, degrees=True) @ _R(llh0).T
     cone = solve_position(S1, np.linalg.norm(S1 - x, axis=-1) + 50.0)
-    assert cone.reason == "degenerate geometry" and np.isinf(cone.dop.gdop)
+    assert cone.reason == "degenerate_geometry" and np.isinf(cone.dop.gdop)

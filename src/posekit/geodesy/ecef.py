@@ -149,11 +149,7 @@ def _forward_block(g: np.ndarray, out: np.ndarray, ell: Ellipsoid, degrees: bool
     outside = np.abs(lat) > (90.0 if degrees else 0.5 * math.pi)
     outside &= np.isfinite(lat)  # NaN and ±inf propagate as NaN; a finite |lat| > 90° is refused
     if outside.any():
-        unit = "degrees" if degrees else "radians"
-        bad = float(lat[outside][0])
-        raise ValueError(
-            f"expected latitudes in [-90°, 90°], got {bad!r} ({unit}); non-finite ones give NaN"
-        )
+        raise ValueError(_latitude_message(float(lat[outside][0]), degrees))
     sphi, cphi = _sincos(lat, degrees)
     slam, clam = _sincos(lon, degrees)
     n = ell.a / np.sqrt(1.0 - ell.e2 * (sphi * sphi))
@@ -161,6 +157,16 @@ def _forward_block(g: np.ndarray, out: np.ndarray, ell: Ellipsoid, degrees: bool
     np.multiply(rho, clam, out=out[:, 0])
     np.multiply(rho, slam, out=out[:, 1])
     np.multiply(ell.e2m * n + h, sphi, out=out[:, 2])
+
+
+def _latitude_message(bad: float, degrees: bool) -> str:
+    """The refusal of a finite latitude beyond ±90°; in radians, a hint at ``degrees=True``
+    when the value is a valid latitude in degrees (pymap3d's users pass degrees by default)."""
+    unit = "degrees" if degrees else "radians"
+    msg = f"expected latitudes in [-90°, 90°], got {bad!r} ({unit}); non-finite ones give NaN"
+    if not degrees and abs(bad) <= 90.0:
+        msg += f"; if {bad!r} is in degrees, pass degrees=True"
+    return msg
 
 
 def geodetic_from_ecef(

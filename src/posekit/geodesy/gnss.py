@@ -6,7 +6,7 @@ berechnet". Model: ``ρ_i = ‖s_i − x‖ + b`` with receiver position ``x`` (
 ``b = c·δt`` (m); four unknowns, so at least four satellites. Solved by Gauss-Newton (iterated
 weighted least squares, e.g. Misra & Enge, *Global Positioning System*, §6.1; Kaplan & Hegarty,
 *Understanding GPS*, §2.4), batched over epochs: the loop runs over Newton steps (bounded by
-``max_iterations``), never over epochs. Each step solves the weighted normal equations with a
+``max_iter``), never over epochs. Each step solves the weighted normal equations with a
 rank test, so degenerate geometry is reported instead of raising.
 
 Start: Bancroft's closed form (S. Bancroft, *An algebraic solution of the GPS equations*, IEEE
@@ -21,13 +21,15 @@ the weighted RMS residual of the (unsquared) pseudorange equations, √(Σ w r²
 * exactly 4: the system is exactly determined, so a physical candidate (residual ≤
   ``max_residual``, in fact 0) is an exact solution. One exact: it. Two exact: the receiver is
   taken to be the one near the Earth (``|‖x‖ − a| ≤ 2000 km``: surface, aircraft, LEO) when
-  the other is not; when both or neither are near, or when the closed form fails, the epoch is
-  refused as ``"ambiguous: 4 satellites, two exact solutions"`` (pass ``x0``, a prior, to
-  resolve it: Gauss-Newton then converges to the exact solution nearest ``x0``).
+  the other is not; when both or neither are near, or when the candidates are not finite, the
+  epoch is refused as ``"ambiguous_4_satellites"`` (pass ``x0``, a prior, to resolve it:
+  Gauss-Newton then converges to the exact solution nearest ``x0``). When Bancroft's linear
+  system is singular even after moving the origin, the epoch is refused as
+  ``"degenerate_geometry"`` (as Gauss-Newton from any ``x0`` refuses it), not as ambiguous.
 
-Gauss-Newton refines the start. After convergence a fix is refused as ``"large residuals"``
+Gauss-Newton refines the start. After convergence a fix is refused as ``"large_residuals"``
 when the weighted RMS residual exceeds ``max_residual`` (only possible with more than 4
-satellites) and as ``"degenerate geometry"`` when the normal matrix is rank-deficient
+satellites) and as ``"degenerate_geometry"`` when the normal matrix is rank-deficient
 (condition number) or the GDOP exceeds ``max_gdop``.
 
 DOP (unweighted, geometry only): ``Q = (HᵀH)⁻¹`` with rows ``H_i = [−u_iᵀ, 1]`` (``u_i`` the unit
@@ -41,6 +43,7 @@ flight, ~20 m, is the caller's correction, as are ionosphere, troposphere and sa
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -51,26 +54,32 @@ from posekit.geodesy.local import rotation_ecef_enu
 
 __all__ = ["DOP", "PositionFix", "solve_position"]
 
-CONVERGED = "converged"
-TOO_FEW = "fewer than 4 usable satellites (weight > 0)"
-DEGENERATE = "degenerate geometry"
-NOT_CONVERGED = "did not converge"
-NON_FINITE = "non-finite input"
-LARGE_RESIDUALS = "large residuals"
-AMBIGUOUS = "ambiguous: 4 satellites, two exact solutions"
+FloatOut = np.ndarray | np.float64  # a (...) field: an array, or a scalar for one epoch
+
+# reasons: "" on success, else a snake_case identifier (the style of posekit.kinematics)
+CONVERGED = ""
+TOO_FEW = "too_few_satellites"
+DEGENERATE = "degenerate_geometry"
+NOT_CONVERGED = "not_converged"
+NON_FINITE = "not_finite"
+LARGE_RESIDUALS = "large_residuals"
+AMBIGUOUS = "ambiguous_4_satellites"
 _NEAR_EARTH = 2.0e6  # |‖x‖ − a| (m) of a receiver near the Earth: surface, aircraft, LEO
 _MAX_COND = 1e10  # tr N · tr N⁻¹ (within 16x of λ_max/λ_min for 4x4) above this: singular
 
 
 @dataclass(frozen=True)
 class DOP:
-    """Dilution of precision, each ``(...)``: GDOP, PDOP, HDOP, VDOP (local ENU), TDOP."""
+    """Dilution of precision, each ``(...)``: GDOP, PDOP, HDOP, VDOP (local ENU), TDOP.
 
-    gdop: np.ndarray
-    pdop: np.ndarray
-    hdop: np.ndarray
-    vdop: np.ndarray
-    tdop: np.ndarray
+    ``np.float64`` scalars for a single epoch (batch shape ``()``), arrays for a batch.
+    """
+
+    gdop: FloatOut
+    pdop: FloatOut
+    hdop: FloatOut
+    vdop: FloatOut
+    tdop: FloatOut
 
 
 @dataclass(frozen=True)
@@ -79,19 +88,24 @@ class PositionFix:
 
     ``position (..., 3)`` ECEF m and ``clock_bias (...)`` m (NaN where ``success`` is False);
     ``residuals (..., m)`` = measured − predicted pseudorange at the fix; ``iterations (...)``
-    Gauss-Newton steps taken; ``success (...)`` bool with ``reason (...)`` one of
-    ``"converged"``, ``"fewer than 4 usable satellites (weight > 0)"``,
-    ``"degenerate geometry"``, ``"did not converge"``, ``"non-finite input"``,
-    ``"large residuals"``. ``dop`` is inf where the geometry is rank-deficient (also with fewer
-    than 4 usable satellites) and NaN where no geometry could be evaluated.
+    Gauss-Newton steps taken; ``success (...)`` bool with ``reason (...)``: ``""`` on success,
+    else a snake_case identifier, one of ``"too_few_satellites"`` (fewer than 4 with weight >
+    0), ``"degenerate_geometry"``, ``"not_converged"``, ``"not_finite"`` (in a used satellite,
+    its pseudorange or ``x0``), ``"large_residuals"``, ``"ambiguous_4_satellites"``. ``dop`` is
+    inf where the geometry is rank-deficient (also with fewer than 4 usable satellites) and NaN
+    where no geometry could be evaluated.
+
+    For a single epoch (batch shape ``()``) the ``(...)`` fields are numpy scalars
+    (``np.float64``, ``np.int64``, ``np.bool_``) and ``reason`` a Python ``str``; ``position``
+    is ``(3,)`` and ``residuals`` ``(m,)``. Batches hold arrays.
     """
 
     position: np.ndarray
-    clock_bias: np.ndarray
+    clock_bias: FloatOut
     residuals: np.ndarray
-    iterations: np.ndarray
-    success: np.ndarray
-    reason: np.ndarray
+    iterations: np.ndarray | np.int64
+    success: np.ndarray | np.bool_
+    reason: np.ndarray | str
     dop: DOP
 
 
@@ -205,13 +219,15 @@ def _bancroft_roots(
 
 def _bancroft(
     S: np.ndarray, rho: np.ndarray, W: np.ndarray, max_residual: float, ell: Ellipsoid
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Closed-form start ``x (n, 3)``, ``b (n,)``, flags ``ok (n,)`` and ``unverified (n,)``.
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Closed-form start ``x (n, 3)``, ``b (n,)``, flags ``ok``, ``unverified``, ``singular4``.
 
     First with the origin at the Earth's centre; where that is singular (satellites in one
     plane through the centre: one orbital plane) again with the origin 10,000 km off that plane
-    (along B's null vector). ``unverified``: exactly 4 satellites and the rule of the module
-    docstring cannot tell which exact solution is the receiver.
+    (along B's null vector). ``unverified``: exactly 4 satellites, a regular system, and the
+    rule of the module docstring cannot tell which exact solution is the receiver. ``ok`` is
+    False where the system stays singular (or the start is not finite); ``singular4``:
+    exactly 4 satellites and the system stays singular (degenerate geometry).
     """
     n = S.shape[0]
     x, b, singular = _bancroft_roots(S, rho, W, np.zeros((n, 3)))
@@ -234,8 +250,8 @@ def _bancroft(
     rows = np.arange(n)
     x0, b0 = x[rows, pick], b[rows, pick]
     ok = ~singular & np.isfinite(x0).all(-1) & np.isfinite(b0)
-    unverified = exact & (~ok | ~fits.any(-1) | (both & (near[:, 0] == near[:, 1])))
-    return x0, b0, ok, unverified
+    unverified = exact & ~singular & (~ok | ~fits.any(-1) | (both & (near[:, 0] == near[:, 1])))
+    return x0, b0, ok, unverified, exact & singular
 
 
 def solve_position(
@@ -244,7 +260,7 @@ def solve_position(
     *,
     x0: object = None,
     weights: object = None,
-    max_iterations: int = 20,
+    max_iter: int = 20,
     tol: float = 1e-4,
     max_gdop: float = 100.0,
     max_residual: float = 1e3,
@@ -264,20 +280,23 @@ def solve_position(
         closed form (see the module docstring for which of its two roots is taken).
     weights : array_like, shape (..., m), optional
         Least-squares weights (e.g. 1/σ²); 0 excludes a satellite in that epoch.
-    max_iterations, tol : int, float
+    max_iter, tol : int, float
         Gauss-Newton stops when the step (position and clock, m) is below ``tol``.
     max_gdop : float
         Geometry with a larger GDOP counts as degenerate (``success=False``). Default 100.
     max_residual : float
         Largest accepted weighted RMS residual √(Σ w r² / Σ w) in metres (default 1 km, far
         above code noise and far below the residuals of a wrong root); beyond it the fix is
-        refused as ``"large residuals"``. With exactly 4 usable satellites the fix is exactly
+        refused as ``"large_residuals"``. With exactly 4 usable satellites the fix is exactly
         determined (residuals 0) and this cannot fire.
+    ellipsoid : Ellipsoid
+        For the local ENU axes of HDOP and VDOP, and the near-Earth rule of 4 satellites.
 
     Returns
     -------
     PositionFix
-        Position, clock bias, residuals, iterations, success and reason per epoch, and DOP.
+        Position, clock bias, residuals, iterations, success and reason per epoch, and DOP;
+        numpy scalars (``reason`` a ``str``) for a single epoch.
 
     Raises
     ------
@@ -297,13 +316,17 @@ def solve_position(
     W_eff = np.where(usable, W, 0.0)
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
         if x is None:
-            x, b, ok, ambiguous = _bancroft(S_eff, rho_eff, W_eff, max_residual, ellipsoid)
+            start = _bancroft(S_eff, rho_eff, W_eff, max_residual, ellipsoid)
+            x, b, ok, ambiguous, singular4 = start
             x[~ok], b[~ok] = 0.0, 0.0  # Bancroft's system singular: start at the Earth's centre
             reason[ambiguous & (reason == NOT_CONVERGED)] = AMBIGUOUS
+            reason[singular4 & (reason == NOT_CONVERGED)] = DEGENERATE
         else:
-            b = np.zeros(rho.shape[0])
-        iterations = _gauss_newton(S_eff, rho_eff, W_eff, usable, x, b, reason, max_iterations, tol)
+            b, singular4 = np.zeros(rho.shape[0]), np.zeros(rho.shape[0], bool)
+        iterations = _gauss_newton(S_eff, rho_eff, W_eff, usable, x, b, reason, max_iter, tol)
         dop, singular = _dop(S_eff, x, usable, ellipsoid)
+        for v in vars(dop).values():
+            v[singular4] = np.nan  # refused before any point was reached: nothing to judge
         r = rho_eff - np.sqrt(np.sum((S_eff - x[:, None, :]) ** 2, axis=-1)) - b[:, None]
         rms = _weighted_rms(r, W_eff)
     # near-singular geometry either "converges" to an ill-determined point or crawls along the
@@ -322,10 +345,10 @@ def _gauss_newton(
     x: np.ndarray,
     b: np.ndarray,
     reason: np.ndarray,
-    max_iterations: int,
+    max_iter: int,
     tol: float,
 ) -> np.ndarray:
-    """Iterate the epochs still marked "did not converge"; updates ``x``, ``b`` and ``reason``.
+    """Iterate the epochs still marked ``"not_converged"``; updates ``x``, ``b`` and ``reason``.
 
     Each step solves ``min ‖√W (H δ − (ρ − ρ̂))‖`` by the normal equations (GPS geometry is
     well conditioned, cond(H) ~ 10..100; degenerate ones are caught) over the active epochs.
@@ -335,7 +358,7 @@ def _gauss_newton(
     sw = np.sqrt(W)
     iterations = np.zeros(rho.shape[0], dtype=np.int64)
     active = reason == NOT_CONVERGED
-    for _ in range(max_iterations):
+    for _ in range(max_iter):
         idx = np.flatnonzero(active)
         if idx.size == 0:
             break
@@ -394,13 +417,22 @@ def _result(
     with np.errstate(invalid="ignore"):
         residuals = rho - np.sqrt(np.sum((S - x[:, None, :]) ** 2, axis=-1)) - b[:, None]
     meaningful = success | (reason == DEGENERATE) | (reason == TOO_FEW)  # inf or large there
-    shaped = DOP(*(np.where(meaningful, v, np.nan).reshape(batch) for v in vars(dop).values()))
+    shaped = DOP(
+        *(_unbatch(np.where(meaningful, v, np.nan).reshape(batch)) for v in vars(dop).values())
+    )
     return PositionFix(
         position=x.reshape(batch + (3,)),
-        clock_bias=b.reshape(batch),
+        clock_bias=_unbatch(b.reshape(batch)),
         residuals=residuals.reshape(batch + rho.shape[-1:]),
-        iterations=iterations.reshape(batch),
-        success=success.reshape(batch),
-        reason=reason.astype(str).reshape(batch),
+        iterations=_unbatch(iterations.reshape(batch)),
+        success=_unbatch(success.reshape(batch)),
+        reason=_unbatch(reason.astype(str).reshape(batch)),
         dop=shaped,
     )
+
+
+def _unbatch(x: np.ndarray) -> Any:
+    """A 0-d array (a single epoch) as its numpy scalar, a ``str`` for a reason."""
+    if x.ndim:
+        return x
+    return str(x) if x.dtype.kind == "U" else x[()]

@@ -66,12 +66,17 @@ __all__ = [
 _NED_FROM_ENU = np.array([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])  # R_ENU_NED
 
 
-def rotation_ecef_enu(llh0: object, *, degrees: bool = False) -> np.ndarray:
+def rotation_ecef_enu(
+    llh0: object, *, ellipsoid: Ellipsoid = WGS84, degrees: bool = False
+) -> np.ndarray:
     """``R_ECEF_ENU (..., 3, 3)`` for origins ``llh0 (..., 3)`` (h0 unused): columns E, N, U.
 
     ``v_ECEF = R_ECEF_ENU @ v_ENU``; the transpose maps ECEF vectors to ENU (the notes' §4
-    matrix, whose rows are E, N, U).
+    matrix, whose rows are E, N, U). The rotation depends only on the geodetic latitude and
+    longitude, not on the ellipsoid: ``ellipsoid`` is accepted (and type-checked) so that
+    every local-frame function takes the same keywords.
     """
+    _check_ellipsoid(ellipsoid)
     g = as_array(llh0, (3,), "llh0")
     if g.shape == (3,) and math.isfinite(g[0] + g[1]):  # one origin: math module, ~20x faster
         sp, cp = _sincos_one(float(g[0]), degrees)
@@ -84,9 +89,15 @@ def rotation_ecef_enu(llh0: object, *, degrees: bool = False) -> np.ndarray:
     return np.stack(cols, -1).reshape(g.shape[:-1] + (3, 3)).swapaxes(-1, -2).copy()
 
 
-def rotation_ecef_ned(llh0: object, *, degrees: bool = False) -> np.ndarray:
-    """``R_ECEF_NED (..., 3, 3)`` for origins ``llh0 (..., 3)``: columns N, E, D (D = -U)."""
-    return rotation_ecef_enu(llh0, degrees=degrees) @ _NED_FROM_ENU
+def rotation_ecef_ned(
+    llh0: object, *, ellipsoid: Ellipsoid = WGS84, degrees: bool = False
+) -> np.ndarray:
+    """``R_ECEF_NED (..., 3, 3)`` for origins ``llh0 (..., 3)``: columns N, E, D (D = -U).
+
+    Depends only on the geodetic latitude and longitude; ``ellipsoid`` as in
+    :func:`rotation_ecef_enu`.
+    """
+    return rotation_ecef_enu(llh0, ellipsoid=ellipsoid, degrees=degrees) @ _NED_FROM_ENU
 
 
 def enu_frame(llh0: object, *, ellipsoid: Ellipsoid = WGS84, degrees: bool = False) -> SE3:
@@ -233,24 +244,43 @@ def geodetic_from_ned(
     return geodetic_from_ecef(p_ECEF, ellipsoid=ellipsoid, degrees=degrees)
 
 
-def enu_from_ecef_vector(v_ECEF: object, llh0: object, *, degrees: bool = False) -> np.ndarray:
-    """Rotate free vectors ``(..., 3)`` from ECEF to ENU (no translation): ``R_ECEF_ENUᵀ v``."""
-    return _rotate_t(rotation_ecef_enu(llh0, degrees=degrees), as_array(v_ECEF, (3,), "vectors"))
+def enu_from_ecef_vector(
+    v_ECEF: object, llh0: object, *, ellipsoid: Ellipsoid = WGS84, degrees: bool = False
+) -> np.ndarray:
+    """Rotate free vectors ``(..., 3)`` from ECEF to ENU (no translation): ``R_ECEF_ENUᵀ v``.
+
+    Rotation only, so the result depends on the geodetic latitude and longitude of ``llh0``
+    alone; ``ellipsoid`` is accepted for the same keywords as the point conversions.
+    """
+    R = rotation_ecef_enu(llh0, ellipsoid=ellipsoid, degrees=degrees)
+    return _rotate_t(R, as_array(v_ECEF, (3,), "vectors"))
 
 
-def ecef_from_enu_vector(v_ENU: object, llh0: object, *, degrees: bool = False) -> np.ndarray:
-    """Rotate free vectors ``(..., 3)`` from ENU to ECEF: ``R_ECEF_ENU v``."""
-    return _rotate(rotation_ecef_enu(llh0, degrees=degrees), as_array(v_ENU, (3,), "vectors"))
+def ecef_from_enu_vector(
+    v_ENU: object, llh0: object, *, ellipsoid: Ellipsoid = WGS84, degrees: bool = False
+) -> np.ndarray:
+    """Rotate free vectors ``(..., 3)`` from ENU to ECEF: ``R_ECEF_ENU v`` (``ellipsoid``:
+    see :func:`enu_from_ecef_vector`)."""
+    R = rotation_ecef_enu(llh0, ellipsoid=ellipsoid, degrees=degrees)
+    return _rotate(R, as_array(v_ENU, (3,), "vectors"))
 
 
-def ned_from_ecef_vector(v_ECEF: object, llh0: object, *, degrees: bool = False) -> np.ndarray:
-    """Rotate free vectors ``(..., 3)`` from ECEF to NED: ``R_ECEF_NEDᵀ v``."""
-    return _rotate_t(rotation_ecef_ned(llh0, degrees=degrees), as_array(v_ECEF, (3,), "vectors"))
+def ned_from_ecef_vector(
+    v_ECEF: object, llh0: object, *, ellipsoid: Ellipsoid = WGS84, degrees: bool = False
+) -> np.ndarray:
+    """Rotate free vectors ``(..., 3)`` from ECEF to NED: ``R_ECEF_NEDᵀ v`` (``ellipsoid``:
+    see :func:`enu_from_ecef_vector`)."""
+    R = rotation_ecef_ned(llh0, ellipsoid=ellipsoid, degrees=degrees)
+    return _rotate_t(R, as_array(v_ECEF, (3,), "vectors"))
 
 
-def ecef_from_ned_vector(v_NED: object, llh0: object, *, degrees: bool = False) -> np.ndarray:
-    """Rotate free vectors ``(..., 3)`` from NED to ECEF: ``R_ECEF_NED v``."""
-    return _rotate(rotation_ecef_ned(llh0, degrees=degrees), as_array(v_NED, (3,), "vectors"))
+def ecef_from_ned_vector(
+    v_NED: object, llh0: object, *, ellipsoid: Ellipsoid = WGS84, degrees: bool = False
+) -> np.ndarray:
+    """Rotate free vectors ``(..., 3)`` from NED to ECEF: ``R_ECEF_NED v`` (``ellipsoid``:
+    see :func:`enu_from_ecef_vector`)."""
+    R = rotation_ecef_ned(llh0, ellipsoid=ellipsoid, degrees=degrees)
+    return _rotate(R, as_array(v_NED, (3,), "vectors"))
 
 
 def aer_from_enu(p_ENU: object, *, degrees: bool = False) -> np.ndarray:
