@@ -199,3 +199,19 @@ def test_single_results_are_numpy_scalars_batches_arrays(robot):
     assert nb.success.shape == (2,) and nb.reason.tolist() == ["", ""]
     one_of_batch = robot.ik_numeric(X.as_matrix()[None], rng=0)  # batch shape (1,): arrays
     assert one_of_batch.success.shape == (1,) and one_of_batch.reason.shape == (1,)
+
+
+def test_single_pose_reference_fast_path_leaves_q_ref_alone(robot):
+    """One pose with one q_ref skips broadcasting; theta4 is clipped on a copy."""
+    q = np.radians(Q_DEG)
+    X = robot.fk_matrix(q)
+    ref = q.copy()
+    ref[3] = np.radians(300.0)  # beyond theta4's limit (170 deg)
+    kept = ref.copy()
+    one, batch = robot.ik(X, q_ref=ref), robot.ik(X[None], q_ref=ref[None])
+    np.testing.assert_array_equal(ref, kept)
+    np.testing.assert_allclose(one.q, batch.q[0], atol=1e-12)  # same branches, theta4 clipped
+    ref_deg = np.degrees(ref)
+    kept_deg = ref_deg.copy()
+    robot.ik(X, q_ref=ref_deg, degrees=True)
+    np.testing.assert_array_equal(ref_deg, kept_deg)

@@ -249,10 +249,14 @@ class Puma560(DHRobot):
         ref = None
         if q_ref is not None:
             ref = _reference(q_ref, degrees)
-            shape = _broadcast(T.shape[:-2], ref.shape[:-1], "target poses X", "q_ref")
-            T = np.broadcast_to(T, (*shape, 4, 4))
-            ref = np.array(np.broadcast_to(ref, (*shape, 6)))
-            ref[..., 3] = np.clip(ref[..., 3], self.qlim[0, 3], self.qlim[1, 3])
+            if T.ndim == 2 and ref.ndim == 1:  # one pose, one reference: no broadcasting
+                ref = ref.copy()
+                ref[3] = min(max(float(ref[3]), self._lo[3]), self._hi[3])
+            else:
+                shape = _broadcast(T.shape[:-2], ref.shape[:-1], "target poses X", "q_ref")
+                T = np.broadcast_to(T, (*shape, 4, 4))
+                ref = np.array(np.broadcast_to(ref, (*shape, 6)))
+                ref[..., 3] = np.clip(ref[..., 3], self.qlim[0, 3], self.qlim[1, 3])
         if T.ndim == 2 and np.isfinite(T).all():
             return self._ik_one(T, ref)
         with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
