@@ -191,7 +191,8 @@ class DHRobot:
     ``fk(q) = X_W0 @ X_01(q1) @ ... @ X_(n-1)n(qn) @ X_nT`` where ``base = X_W0`` and
     ``tool = X_nT`` default to the identity. Without base and tool the result is labelled
     ``("S0", "Sn")``; a labelled SE3 base/tool lends its outer frame name (else ``"world"`` /
-    ``"tool"``). Instances are immutable.
+    ``"tool"``). Instances are immutable. ``print(robot)`` shows the DH table (angles in
+    degrees); ``repr`` stays one line. Joint-angle entry points take ``degrees=True``.
 
     Parameters
     ----------
