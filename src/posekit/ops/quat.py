@@ -152,15 +152,16 @@ def write_matrix_from_quat(
     xx, yy, zz = x * x2, y * y2, z * z2
     xy, xz, yz = x * y2, x * z2, y * z2
     wx, wy, wz = w * x2, w * y2, w * z2
-    out[..., 0, 0] = 1.0 - (yy + zz)
-    out[..., 1, 1] = 1.0 - (xx + zz)
-    out[..., 2, 2] = 1.0 - (xx + yy)
-    out[..., 0, 1] = xy - wz
-    out[..., 1, 0] = xy + wz
-    out[..., 0, 2] = xz + wy
-    out[..., 2, 0] = xz - wy
-    out[..., 1, 2] = yz - wx
-    out[..., 2, 1] = yz + wx
+    # written straight into the output (no temporaries for the nine entries)
+    np.subtract(1.0, yy + zz, out=out[..., 0, 0])
+    np.subtract(1.0, xx + zz, out=out[..., 1, 1])
+    np.subtract(1.0, xx + yy, out=out[..., 2, 2])
+    np.subtract(xy, wz, out=out[..., 0, 1])
+    np.add(xy, wz, out=out[..., 1, 0])
+    np.add(xz, wy, out=out[..., 0, 2])
+    np.subtract(xz, wy, out=out[..., 2, 0])
+    np.subtract(yz, wx, out=out[..., 1, 2])
+    np.add(yz, wx, out=out[..., 2, 1])
 
 
 def quat_from_matrix(R: np.ndarray) -> np.ndarray:
