@@ -54,16 +54,16 @@ def compose(X_AB: np.ndarray, X_BC: np.ndarray) -> np.ndarray:
 
 
 def _inverse_one(X_AB: np.ndarray) -> np.ndarray:
-    # One 4×4 in Python floats: ~3× faster than numpy's small-array calls.
+    # One 4×4 in Python floats, built from a flat tuple: ~3× faster than numpy's small-array calls.
     (r00, r01, r02, x), (r10, r11, r12, y), (r20, r21, r22, z), _ = X_AB.tolist()
     return np.array(
-        [
-            [r00, r10, r20, -(r00 * x + r10 * y + r20 * z)],
-            [r01, r11, r21, -(r01 * x + r11 * y + r21 * z)],
-            [r02, r12, r22, -(r02 * x + r12 * y + r22 * z)],
-            [0.0, 0.0, 0.0, 1.0],
-        ]
-    )
+        (
+            *(r00, r10, r20, -(r00 * x + r10 * y + r20 * z)),
+            *(r01, r11, r21, -(r01 * x + r11 * y + r21 * z)),
+            *(r02, r12, r22, -(r02 * x + r12 * y + r22 * z)),
+            *(0.0, 0.0, 0.0, 1.0),
+        )
+    ).reshape(4, 4)
 
 
 def inverse(X_AB: np.ndarray) -> np.ndarray:
