@@ -21,10 +21,17 @@ Frames = tuple[str, str]
 G = TypeVar("G", bound="MatrixGroup")
 
 __all__ = [
+    "EQ_ATOL",
     "Frames",
     "MatrixGroup",
+    "batch_mismatch",
+    "batch_shape",
+    "check_bottom_row",
     "check_frames",
+    "check_same_group",
     "compose_frames",
+    "frames_from_parts",
+    "is_point_operand",
     "map_frame",
     "monogram",
     "same_frames",
