@@ -183,6 +183,7 @@ class MatrixGroup:
 
     __slots__ = ("_frames", "_m")
     _n: ClassVar[int]
+    _rot_n: ClassVar[int]  # size of the rotation block (n for SO, n − 1 for SE)
     _m: np.ndarray
     _frames: Frames | None
     __array_ufunc__ = None  # make ``ndarray @ group`` defer to us (and fail clearly)
@@ -224,13 +225,32 @@ class MatrixGroup:
             raise FrameError(
                 f"cannot {what} elements with different frames: {sorted(map(str, frames))}"
             )
+        nd = items[0]._m.ndim - 2  # batch rank (stack adds one axis, concatenate needs one)
+        rank = nd + 1 if join is np.stack else nd
+        if rank == 0:
+            raise ValueError(f"cannot {what} single elements: use {cls.__name__}.stack()")
+        if not -rank <= axis < rank:
+            raise np.exceptions.AxisError(
+                f"{what}: axis {axis} is out of bounds for {rank} batch axes (the matrix axes do not count)"
+            )
         ax = axis if axis >= 0 else axis - 2  # batch axes only: the matrix axes stay last
-        return cls._unchecked(join([e._m for e in items], axis=ax), items[0]._frames)
+        try:
+            joined = join([e._m for e in items], axis=ax)
+        except ValueError:
+            shapes = ", ".join(str(e.shape) for e in items)
+            raise ValueError(
+                f"cannot {what} batches of shapes {shapes} along axis {axis}"
+            ) from None
+        return cls._unchecked(joined, items[0]._frames)
 
     def reshape(self: G, *shape: Any) -> G:
         """The same elements in a new batch shape (like ``ndarray.reshape``)."""
         new = batch_shape(shape[0] if len(shape) == 1 else shape)
-        return type(self)._unchecked(self._m.reshape(new + self._m.shape[-2:]), self._frames)
+        try:
+            m = self._m.reshape(new + self._m.shape[-2:])
+        except ValueError:
+            raise ValueError(f"cannot reshape a batch of shape {self.shape} into {new}") from None
+        return type(self)._unchecked(m, self._frames)
 
     # --- batch behaviour ---------------------------------------------------------------
     @property
@@ -279,15 +299,26 @@ class MatrixGroup:
         return bool(np.allclose(self._m, other._m, rtol=0.0, atol=atol))
 
     def __eq__(self, other: object) -> Any:
-        """Elementwise ``(...)`` equality within ``EQ_ATOL`` (1e-12) per entry, labels agreeing;
-        ``SO3.from_quat(q) == SO3.from_quat(-q)`` is True. A bool for single elements."""
-        if not isinstance(other, type(self)):
+        """Elementwise ``(...)`` equality, labels agreeing: every rotation entry within ``EQ_ATOL``
+        (1e-12) and every translation entry within ``EQ_ATOL · max(1, |p|)`` (so ECEF-sized
+        translations compare as equal after a round trip). ``SO3.from_quat(q) ==
+        SO3.from_quat(-q)`` is True. A bool for single elements."""
+        if type(other) is not type(self) or not isinstance(other, MatrixGroup):
             return NotImplemented
         f, g = self._frames, other._frames
-        with np.errstate(invalid="ignore"):
-            close = np.all(np.abs(self._m - other._m) <= EQ_ATOL, axis=(-2, -1))
         if f is not None and g is not None and f != g:
-            close = np.zeros_like(close)
+            shape = np.broadcast_shapes(self.shape, other.shape)
+            return False if shape == () else np.zeros(shape, dtype=bool)
+        with np.errstate(invalid="ignore", over="ignore"):
+            diff = np.abs(self._m - other._m)
+            if self._n == self._rot_n:  # a rotation: every entry within EQ_ATOL
+                close = np.all(diff <= EQ_ATOL, axis=(-2, -1))
+            else:  # homogeneous: the translation column within EQ_ATOL · max(1, |p|)
+                p, q = np.abs(self._m[..., :-1, -1]), np.abs(other._m[..., :-1, -1])
+                scale = np.maximum(1.0, np.maximum(p, q))
+                close = np.all(diff[..., :, :-1] <= EQ_ATOL, axis=(-2, -1)) & np.all(
+                    diff[..., :-1, -1] <= EQ_ATOL * scale, axis=-1
+                )
         return bool(close) if close.ndim == 0 else close
 
     def __ne__(self, other: object) -> Any:

@@ -29,6 +29,7 @@ class SE2(MatrixGroup):
 
     __slots__ = ()
     _n = 3
+    _rot_n = 2
 
     def __init__(
         self, rotation: Any = None, translation: Any = None, *, frames: Frames | None = None

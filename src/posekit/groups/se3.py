@@ -55,6 +55,7 @@ class SE3(MatrixGroup):
 
     __slots__ = ()
     _n = 4
+    _rot_n = 3
 
     def __init__(
         self, rotation: Any = None, translation: Any = None, *, frames: Frames | None = None
@@ -208,10 +209,9 @@ class SE3(MatrixGroup):
     def interpolate(self, other: SE3, t: Any) -> SE3:
         """Rotation by slerp, translation linearly, ``t`` broadcasting (0 -> self, 1 -> other)."""
         check_same_group(self, other, "interpolate()")
+        frames = same_frames(self._frames, other._frames, "interpolate")
         tt = as_array(t, (), "t")
-        R = self.rotation.slerp(other.rotation, tt)._m
+        R = SO3._unchecked(self._m[..., :3, :3]).slerp(SO3._unchecked(other._m[..., :3, :3]), tt)._m
         p0, p1 = self._m[..., :3, 3], other._m[..., :3, 3]
         p = p0 + tt[..., None] * (p1 - p0)
-        return SE3._unchecked(
-            se3.from_rt(R, p), same_frames(self._frames, other._frames, "interpolate")
-        )
+        return SE3._unchecked(se3.from_rt(R, p), frames)

@@ -26,6 +26,7 @@ class SO2(MatrixGroup):
 
     __slots__ = ()
     _n = 2
+    _rot_n = 2
 
     def __init__(self, angle: Any = 0.0, *, degrees: bool = False, frames: Frames | None = None):
         other = SO2.from_angle(angle, degrees=degrees, frames=frames)

@@ -61,6 +61,7 @@ class SO3(MatrixGroup):
 
     __slots__ = ()
     _n = 3
+    _rot_n = 3
 
     def __init__(
         self, matrix: Any = None, *, frames: Frames | None = None, atol: float = so3.DEFAULT_ATOL
@@ -83,12 +84,15 @@ class SO3(MatrixGroup):
         R = np.array(as_array(matrix, (3, 3), "rotation matrices"), dtype=np.float64, copy=True)
         frames = check_frames(frames)
         if R.ndim == 2:  # one matrix: the same checks in Python floats (5x faster)
-            e, d = so3.orthonormality_error_and_det_one(R.tolist())
-            if not math.isfinite(e + d):  # NaN or inf anywhere: a NaN rotation, never a finite one
+            m = R.tolist()
+            if not all(math.isfinite(c) for row in m for c in row):  # a NaN rotation, never finite
                 return cls._unchecked(np.full((3, 3), np.nan), frames)
+            e, d = so3.orthonormality_error_and_det_one(m)
             if e > atol or d <= 0:
                 raise _not_a_rotation(e, d, atol, "")
-            return cls._unchecked(so3.project(R) if e > PROJECT_ABOVE else R, frames)
+            if e > PROJECT_ABOVE:
+                R = so3.polar_step(R) if e <= so3.POLAR_STEP_BELOW else so3.project(R)
+            return cls._unchecked(R, frames)
         finite = np.isfinite(R).all(axis=(-2, -1))
         R[~finite] = np.nan
         err = so3.orthonormality_error(R)
@@ -101,8 +105,10 @@ class SO3(MatrixGroup):
             raise _not_a_rotation(
                 float(err[i]), float(det[i]), atol, f" at index {tuple(int(k) for k in i)}"
             )
-        if np.any(drifted):
-            R[drifted] = so3.project(R[drifted])
+        if np.any(drifted):  # rounding drift: one Newton step; anything larger: the SVD projection
+            step = drifted & (err <= so3.POLAR_STEP_BELOW)
+            R[step] = so3.polar_step(R[step])
+            R[drifted & ~step] = so3.project(R[drifted & ~step])
         return cls._unchecked(R, frames)
 
     @classmethod
@@ -115,7 +121,20 @@ class SO3(MatrixGroup):
     @classmethod
     def from_quat(cls, q: Any, *, frames: Frames | None = None) -> SO3:
         """From quaternions ``(..., 4)`` scalar first ``(w, x, y, z)``; normalised; zero refused."""
-        q, n = vec.unit(as_array(q, (4,), "quaternions (w, x, y, z)"))
+        a = as_array(q, (4,), "quaternions (w, x, y, z)")
+        if a.ndim == 1:  # one quaternion in Python floats (math.hypot cannot overflow)
+            c = a.tolist()
+            n1 = math.hypot(*c)
+            if n1 == 0:
+                raise ValueError(
+                    "expected non-zero quaternions (w, x, y, z), got a zero quaternion"
+                )
+            if 0 < n1 < math.inf:
+                w, x, y, z = (v / n1 for v in c)
+                return cls._unchecked(
+                    np.array(quat.matrix_from_quat_one(w, x, y, z)), check_frames(frames)
+                )
+        q, n = vec.unit(a)
         if np.any(n == 0):
             raise ValueError("expected non-zero quaternions (w, x, y, z), got a zero quaternion")
         return cls._unchecked(quat.matrix_from_quat(q), check_frames(frames))
@@ -142,10 +161,13 @@ class SO3(MatrixGroup):
     ) -> SO3:
         """From an axis ``(..., 3)`` (normalised; zero refused) and an angle ``(...)``."""
         n, norm = vec.unit(as_array(axis, (3,), "rotation axes"))
-        if np.any(norm == 0):
+        if (norm == 0).any():
             raise ValueError("expected a non-zero rotation axis, got (0, 0, 0)")
+        theta = _angle(angle, degrees)
+        if n.ndim == 1 and theta.ndim == 0:  # one rotation: Python floats, no warnings to silence
+            return cls._unchecked(so3.matrix_from_rotvec(n * float(theta)), check_frames(frames))
         with np.errstate(invalid="ignore"):  # inf angle: NaN rotation, no warning
-            v = n * _angle(angle, degrees)[..., None]
+            v = n * theta[..., None]
         return cls._unchecked(so3.matrix_from_rotvec(v), check_frames(frames))
 
     @classmethod
@@ -218,6 +240,8 @@ class SO3(MatrixGroup):
             raise TypeError(
                 "from_ypr takes yaw, pitch and roll, or one (..., 3) array of all three"
             )
+        if all(isinstance(a, float | int) for a in (yaw, pitch, roll)):  # three numbers: fast
+            return cls.from_euler([yaw, pitch, roll], "zy'x''", degrees=degrees, frames=frames)
         angles = np.stack(
             np.broadcast_arrays(
                 *(as_array(a, (), n) for a, n in ((yaw, "yaw"), (pitch, "pitch"), (roll, "roll")))

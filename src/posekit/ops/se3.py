@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from posekit.ops.so3 import apply as rotate
+
 __all__ = [
     "Tl",
     "apply",
@@ -96,8 +98,6 @@ def apply(X_AB: np.ndarray, p_B: np.ndarray) -> np.ndarray:
 
 def apply_vectors(X_AB: np.ndarray, v_B: np.ndarray) -> np.ndarray:
     """Free vectors (directions, velocities): rotated only, ``v_A = R_AB v_B``."""
-    from posekit.ops.so3 import apply as rotate
-
     return rotate(X_AB[..., :3, :3], v_B)
 
 

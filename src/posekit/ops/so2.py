@@ -59,4 +59,5 @@ def project(M: np.ndarray) -> np.ndarray:
     For 2×2 matrices the polar factor's angle is exactly this ``atan2`` (the rotation part of
     ``M = R S`` maximises ``tr(Rᵀ M)``); NaN in gives NaN out.
     """
-    return matrix_from_angle(angle_from_matrix(M))
+    R = matrix_from_angle(angle_from_matrix(M))
+    return np.where(np.isfinite(M).all(axis=(-2, -1))[..., None, None], R, np.nan)
