@@ -54,7 +54,7 @@ def as_array(x: Any, trailing: tuple[int, ...], name: str) -> np.ndarray:
     if a.ndim < k or (k and a.shape[-k:] != trailing):
         hint = ""
         if k == 1 and a.ndim >= 2 and a.shape[-2] == trailing[0]:
-            hint = f" (points and vectors are rows; for column vectors pass {name}.T)"
+            hint = " (vectors are rows; for column vectors swap the last two axes: np.swapaxes(x, -1, -2))"
         raise ValueError(f"expected {name} of shape {shape_str(trailing)}, got {a.shape}{hint}")
     return a
 

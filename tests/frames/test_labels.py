@@ -160,3 +160,13 @@ def test_points_compare_by_value_and_frame():
     np.testing.assert_array_equal(
         Points([[1, 2, 3], [0, 0, 0]]) == Points([[1, 2, 3], [1, 0, 0]]), [True, False]
     )
+
+
+def test_points_compare_across_shapes_and_dimensions():
+    np.testing.assert_array_equal(
+        Points(np.zeros((3, 3)), "A") == Points([0, 0, 0], "B"), [False] * 3
+    )
+    np.testing.assert_array_equal(
+        Points([0, 0, 0], "B") == Points(np.zeros((3, 3)), "A"), [False] * 3
+    )
+    assert (Points([0, 0], "A") == Points([0, 0, 0], "A")) is False

@@ -322,7 +322,7 @@ def test_helpful_errors_for_batches_and_objects():
         SE3.random(4, rng=0).apply(np.zeros((5, 3)))
     with pytest.raises(ValueError, match=r"cannot compose: batch shapes \(4,\) and \(5,\)"):
         SE3.random(4, rng=0) @ SE3.random(5, rng=0)
-    with pytest.raises(ValueError, match=r"pass points\.T"):
+    with pytest.raises(ValueError, match=r"np\.swapaxes\(x, -1, -2\)"):
         SE3.identity().apply(np.zeros((3, 2)))
     with pytest.raises(TypeError, match=r"got an SO3 object"):
         SE3.from_matrix(SO3.identity())
@@ -344,3 +344,55 @@ def test_comparing_bodies_in_one_reference_frame():
         A.angle_to(SO3.identity(frames=("V", "B")))
     assert bool(SO3.from_ypr(0, np.pi / 2, 0).gimbal_lock("zy'x''")) is True
     assert isinstance(SO3.from_ypr(0, np.pi / 2, 0).gimbal_lock("zy'x''"), np.bool_)
+
+
+def test_review_round_two_regressions():
+    from posekit import SO2, geodesy
+
+    # a finite non-rotation is refused on the single path too (not turned into NaN)
+    with pytest.raises(ValueError, match="rotation"):
+        SO3.from_matrix(np.eye(3) * 1e200)
+    with pytest.raises(ValueError, match="rotation"):
+        SO3.from_matrix(np.eye(3)[None] * 1e200)
+    # rounding drift of long products: projected cheaply, orthonormal to ~1 ulp
+    R = np.eye(3)
+    for i in range(100):
+        R = R @ SO3.random(rng=i).as_matrix()
+    S = SO3.from_matrix(R).as_matrix()
+    assert np.abs(S.T @ S - np.eye(3)).max() < 5e-16
+    assert np.abs(S - R).max() < 1e-14
+    # stack/concatenate count batch axes only
+    with pytest.raises(ValueError, match=r"use SO3\.stack"):
+        SO3.concatenate([SO3.rx(0.1), SO3.ry(0.2)])
+    with pytest.raises(np.exceptions.AxisError):
+        SO3.stack([SO3.rx(0.1), SO3.ry(0.2)], axis=1)
+    assert SO3.stack([SO3.rx(np.zeros(4))] * 2, axis=-1).shape == (4, 2)
+    with pytest.raises(ValueError, match=r"batch of shape \(3,\) into \(3, 3\)"):
+        SO3.random(3, rng=1).reshape(3, 3)
+    # == at ECEF scale: a round trip compares equal
+    X = geodesy.enu_frame([48.137, 11.575, 519.0], degrees=True)
+    assert X.inv().inv() == X
+    assert SE3(X.rotation, X.translation + 1e-3) != X
+    # inf is never projected to a finite rotation
+    M = np.eye(2)
+    M[0, 0] = np.inf
+    assert np.isnan(SO2.nearest(M).as_matrix()).all()
+    # interpolate names itself
+    with pytest.raises(FrameError, match="cannot interpolate"):
+        SE3.identity(frames=("W", "A")).interpolate(SE3.identity(frames=("V", "B")), 0.5)
+    # the eigenvector method follows the same sign rule at π as the logarithm here
+    ax = np.array([0.0, -1.0, 1.0]) / np.sqrt(2)
+    Rpi = SO3.from_axis_angle(ax, np.pi)
+    np.testing.assert_allclose(
+        Rpi.as_axis_angle(method="eig")[0], Rpi.as_axis_angle()[0], atol=1e-12
+    )
+
+
+def test_single_and_batch_rotation_vectors_agree_on_degenerate_quaternions():
+    from posekit.ops import quat, vec
+
+    for q in ([5e-324, 0, 0, 0], [0, 0, 0, 0], [1, 0, 0, 0], [np.nan, 0, 0, 0]):
+        q = np.array(q, dtype=float)
+        np.testing.assert_array_equal(quat.rotvec_from_quat(q), quat.rotvec_from_quat(q[None])[0])
+    v = np.array([np.inf, np.nan, 0.0])
+    assert np.isnan(vec.norm(v)) and np.isnan(vec.norm(v[None])[0])

@@ -9,6 +9,7 @@ An unlabelled operand is frame-agnostic: composing it with a labelled one gives 
 
 from __future__ import annotations
 
+import math
 import operator
 from typing import Any, ClassVar, TypeVar
 
@@ -162,6 +163,13 @@ def check_bottom_row(X: np.ndarray, atol: float) -> np.ndarray:
     Returns the ``(...)`` mask of elements that are entirely finite; the others are to become NaN.
     """
     n = X.shape[-1]
+    if X.ndim == 2:  # one matrix in Python floats
+        rows = X.tolist()
+        if not all(math.isfinite(c) for row in rows for c in row):
+            return np.asarray(False)
+        last = rows[-1]
+        if all(abs(c - (1.0 if k == n - 1 else 0.0)) <= atol for k, c in enumerate(last)):
+            return np.asarray(True)
     finite = np.isfinite(X).all(axis=(-2, -1))
     expected = np.eye(n)[-1]
     with np.errstate(invalid="ignore"):

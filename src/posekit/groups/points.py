@@ -96,8 +96,17 @@ class _Located:
         """Elementwise ``(...)``: same kind, frames that agree, coordinates equal (exactly)."""
         if type(other) is not type(self) or not isinstance(other, _Located):
             return NotImplemented
-        if self._frame is not None and other._frame is not None and self._frame != other._frame:
-            return False if self._xyz.ndim == 1 else np.zeros(self.shape, dtype=bool)
+        try:
+            shape = np.broadcast_shapes(self.shape, other.shape)
+        except ValueError:
+            raise ValueError(
+                f"cannot compare batches of shapes {self.shape} and {other.shape}"
+            ) from None
+        differ = (
+            self._frame is not None and other._frame is not None and self._frame != other._frame
+        )
+        if differ or self._xyz.shape[-1] != other._xyz.shape[-1]:  # other frame, other dimension
+            return False if shape == () else np.zeros(shape, dtype=bool)
         eq = np.all(self._xyz == other._xyz, axis=-1)
         return bool(eq) if eq.ndim == 0 else eq
 

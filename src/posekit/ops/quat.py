@@ -284,13 +284,15 @@ def _rotvec_from_quat_one(q: list[float]) -> list[float]:
     w, x, y, z = [-c for c in q] if first < 0 else q
     w = abs(w)
     n = math.sqrt(x * x + y * y + z * z)
-    if w > 0 and n < 1e-3 * w:
+    if n == 0:  # the identity (any w ≠ 0) or the zero quaternion (NaN), as the batch path
+        factor = 0.0 if w > 0 else math.nan
+    elif w > 0 and n < 1e-3 * w:
         r = n / w
         factor = 2.0 / w * (1.0 - r * r / 3.0 + r**4 / 5.0)
     elif n > 0:
         factor = 2.0 * math.atan2(n, w) / n
-    else:
-        factor = math.nan if w != w or n != n else 0.0
+    else:  # NaN
+        factor = math.nan
     return [x * factor, y * factor, z * factor]
 
 
@@ -316,6 +318,8 @@ def write_rotvec_from_rows(
     closed = 2.0 * np.arctan2(n, w) / n
     series = 2.0 / w * (1.0 - r * r * (1.0 / 3.0 - r * r / 5.0))
     factor = np.where(r < 1e-3, series, closed) * sign
+    if np.any(n == 0):  # the identity (any w ≠ 0, even subnormal) or the zero quaternion (NaN)
+        factor = np.where(n == 0, np.where(w > 0, 0.0, np.nan), factor)
     o = out.reshape(-1, 3)
     o[:, 0], o[:, 1], o[:, 2] = x * factor, y * factor, z * factor
 

@@ -292,4 +292,8 @@ def axis_angle_from_matrix_eig(R: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     sx, sy, sz = _skew_parts(R)
     s = sx * axis[..., 0] + sy * axis[..., 1] + sz * axis[..., 2]
     axis = np.where((s < -EPS)[..., None], -axis, axis)
+    # at 0 and π the sign is free: the same rule as the logarithm (first clear component > 0)
+    ax0, ax1, ax2 = axis[..., 0], axis[..., 1], axis[..., 2]
+    first = np.where(np.abs(ax0) > 1e-9, ax0, np.where(np.abs(ax1) > 1e-9, ax1, ax2))
+    axis = np.where(((np.abs(s) <= EPS) & (first < 0))[..., None], -axis, axis)
     return np.where(finite[..., None], axis, np.nan), angle

@@ -23,7 +23,10 @@ def norm(v: np.ndarray) -> np.ndarray:
     and 0. NaN propagates; inf (or a norm beyond the float range) gives inf.
     """
     if v.ndim == 1:
-        return np.float64(math.hypot(*v.tolist()))  # scaled internally, correctly rounded
+        c = v.tolist()
+        if any(x != x for x in c):  # NaN wins over inf, as in the batch path
+            return np.float64(math.nan)
+        return np.float64(math.hypot(*c))  # scaled internally, correctly rounded
     big, _, n = _scaled(v)
     with np.errstate(over="ignore", invalid="ignore"):
         return np.where(np.isinf(big), np.inf, big * n)
@@ -34,7 +37,7 @@ def unit(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     ``|v|`` overflows. Zero vectors give a NaN direction and norm 0 (callers refuse them by name)."""
     if v.ndim == 1:  # one vector in Python floats (math.hypot scales internally)
         c = v.tolist()
-        n = math.hypot(*c)
+        n = math.nan if any(x != x for x in c) else math.hypot(*c)  # NaN wins over inf
         if n == 0 or not all(math.isfinite(x) for x in c):
             return np.full(len(c), math.nan), np.float64(n)
         big = max(abs(x) for x in c)
