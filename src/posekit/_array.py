@@ -76,23 +76,22 @@ def blocked(
     x: np.ndarray,
     in_trailing: int,
     out_trailing: tuple[int, ...],
+    block: int = BLOCK,
 ) -> np.ndarray:
     """Run ``kernel(x_block, out_block)`` over blocks of the flattened batch of ``x``.
 
     ``x`` has ``in_trailing`` core dimensions; the result has shape ``batch + out_trailing``.
-    The loop runs over blocks of :data:`BLOCK` elements (about 120 iterations for 1e6), never
-    over single elements: each kernel call is vectorised over its block.
+    The kernel always sees flat blocks ``(m, *core)`` and ``(m, *out_trailing)`` with
+    ``m ≤ block``. The loop runs over blocks (about 250 iterations for 1e6), never over single
+    elements: each kernel call is vectorised over its block. NaN/inf raise no warnings.
     """
     x = np.asarray(x, dtype=np.float64)
     batch = x.shape[: x.ndim - in_trailing]
     out = np.empty(batch + out_trailing)
     n = math.prod(batch)
-    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):  # NaN/inf: no warnings
-        if n <= BLOCK:
-            kernel(x, out)
-            return out
-        xf = x.reshape((n,) + x.shape[x.ndim - in_trailing :])
-        of = out.reshape((n,) + out_trailing)
-        for i in range(0, n, BLOCK):
-            kernel(xf[i : i + BLOCK], of[i : i + BLOCK])
+    xf = x.reshape((n,) + x.shape[x.ndim - in_trailing :])
+    of = out.reshape((n,) + out_trailing)
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        for i in range(0, n, block):
+            kernel(xf[i : i + block], of[i : i + block])
     return out

@@ -30,7 +30,7 @@ import math
 
 import numpy as np
 
-from posekit._array import EPS, as_array
+from posekit._array import EPS, as_array, blocked
 from posekit.geodesy.ellipsoid import WGS84, Ellipsoid
 
 __all__ = ["ecef_from_geodetic", "geodetic_from_ecef"]
@@ -136,12 +136,7 @@ def ecef_from_geodetic(
         lat, lon, h = g.tolist()
         if math.isfinite(lat + lon + h) and abs(lat) <= (90.0 if degrees else 0.5 * math.pi):
             return _forward_one(lat, lon, h, ell, degrees)
-    flat = g.reshape(-1, 3)
-    out = np.empty(flat.shape)
-    with np.errstate(invalid="ignore", over="ignore"):
-        for i in range(0, flat.shape[0], _BLOCK):
-            _forward_block(flat[i : i + _BLOCK], out[i : i + _BLOCK], ell, degrees)
-    return out.reshape(g.shape)
+    return blocked(lambda b, o: _forward_block(b, o, ell, degrees), g, 1, (3,), _BLOCK)
 
 
 def _forward_block(g: np.ndarray, out: np.ndarray, ell: Ellipsoid, degrees: bool) -> None:
@@ -198,13 +193,8 @@ def geodetic_from_ecef(
         one = _inverse_one(x, y, z, ell, 180.0 / math.pi if degrees else 1.0)
         if one is not None:
             return one
-    flat = p.reshape(-1, 3)
-    out = np.empty(flat.shape)
     scale = 180.0 / math.pi if degrees else 1.0
-    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-        for i in range(0, flat.shape[0], _BLOCK):
-            _inverse_block(flat[i : i + _BLOCK], out[i : i + _BLOCK], ell, scale)
-    return out.reshape(p.shape)
+    return blocked(lambda b, o: _inverse_block(b, o, ell, scale), p, 1, (3,), _BLOCK)
 
 
 def _inverse_block(c: np.ndarray, out: np.ndarray, ell: Ellipsoid, scale: float) -> None:

@@ -24,7 +24,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from posekit._array import as_array
+from posekit._array import as_array, blocked
 from posekit.geodesy.ecef import (
     _BLOCK,
     _check_ellipsoid,
@@ -157,17 +157,14 @@ def _local_from_geodetic(
         return _local_from_ecef(p_ECEF, g0, rot, ellipsoid, degrees)
     ell = _check_ellipsoid(ellipsoid)
     R, p0 = rot(g0, degrees=degrees), ecef_from_geodetic(g0, ellipsoid=ell, degrees=degrees)
-    flat = g.reshape(-1, 3)
-    out = np.empty(flat.shape)
-    scratch = np.empty((min(_BLOCK, flat.shape[0]), 3))
-    with np.errstate(invalid="ignore", over="ignore"):
-        for i in range(0, flat.shape[0], _BLOCK):
-            block = flat[i : i + _BLOCK]
-            p_ECEF = scratch[: block.shape[0]]
-            _forward_block(block, p_ECEF, ell, degrees)
-            p_ECEF -= p0
-            np.matmul(p_ECEF, R, out=out[i : i + _BLOCK])  # (p - p0)ᵀ R = (Rᵀ (p - p0))ᵀ
-    return out.reshape(g.shape)
+
+    def fused(block: np.ndarray, out: np.ndarray) -> None:
+        p_ECEF = np.empty(block.shape)
+        _forward_block(block, p_ECEF, ell, degrees)
+        p_ECEF -= p0
+        np.matmul(p_ECEF, R, out=out)  # (p − p0)ᵀ R = (Rᵀ (p − p0))ᵀ
+
+    return blocked(fused, g, 1, (3,), _BLOCK)
 
 
 def _ecef_from_local(
