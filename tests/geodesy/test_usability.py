@@ -110,7 +110,7 @@ def test_four_satellites_singular_bancroft_is_degenerate_not_ambiguous():
     origin move, so the default start now reports the degenerate geometry too."""
     S, rho = CONE4
     W = np.ones((1, 4))
-    *_, ambiguous, singular4 = gnss._bancroft(S[None], rho[None], W, 1e3, WGS84)
+    *_, ambiguous, singular4, _inconsistent = gnss._bancroft(S[None], rho[None], W, 1e3, WGS84)
     assert singular4.tolist() == [True] and ambiguous.tolist() == [False]
     default = solve_position(S, rho)
     prior = solve_position(S, rho, x0=X_TRUE + 100.0)

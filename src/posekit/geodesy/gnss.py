@@ -64,6 +64,7 @@ NOT_CONVERGED = "not_converged"
 NON_FINITE = "not_finite"
 LARGE_RESIDUALS = "large_residuals"
 AMBIGUOUS = "ambiguous_4_satellites"
+INCONSISTENT = "inconsistent_pseudoranges"  # 4 satellites, and no position fits them (a blunder)
 _NEAR_EARTH = 2.0e6  # |‖x‖ − a| (m) of a receiver near the Earth: surface, aircraft, LEO
 _MAX_COND = 1e10  # tr N · tr N⁻¹ (within 16x of λ_max/λ_min for 4x4) above this: singular
 
@@ -128,6 +129,8 @@ def _inputs(
     W = np.ones(rho.shape) if weights is None else as_array(weights, (), "weights")
     if not np.all(np.isfinite(W) & (W >= 0)):
         raise ValueError("expected finite, non-negative weights")
+    top = np.max(W, axis=-1, keepdims=True)  # scale-free: 1e300 and 1e-300 weights work alike
+    W = W / np.where(top > 0, top, 1.0)
     X0 = np.zeros(3) if x0 is None else as_array(x0, (3,), "x0")
     try:
         batch = np.broadcast_shapes(S.shape[:-2], rho.shape[:-1], W.shape[:-1], X0.shape[:-1])
@@ -219,8 +222,9 @@ def _bancroft_roots(
 
 def _bancroft(
     S: np.ndarray, rho: np.ndarray, W: np.ndarray, max_residual: float, ell: Ellipsoid
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Closed-form start ``x (n, 3)``, ``b (n,)``, flags ``ok``, ``unverified``, ``singular4``.
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Closed-form start ``x (n, 3)``, ``b (n,)``, flags ``ok``, ``unverified``, ``singular4``,
+    ``inconsistent`` (exactly 4 satellites and neither root fits their ranges: a blunder).
 
     First with the origin at the Earth's centre; where that is singular (satellites in one
     plane through the centre: one orbital plane) again with the origin 10,000 km off that plane
@@ -250,8 +254,9 @@ def _bancroft(
     rows = np.arange(n)
     x0, b0 = x[rows, pick], b[rows, pick]
     ok = ~singular & np.isfinite(x0).all(-1) & np.isfinite(b0)
-    unverified = exact & ~singular & (~ok | ~fits.any(-1) | (both & (near[:, 0] == near[:, 1])))
-    return x0, b0, ok, unverified, exact & singular
+    inconsistent = exact & ~singular & ok & ~fits.any(-1)
+    unverified = exact & ~singular & ~inconsistent & (~ok | (both & (near[:, 0] == near[:, 1])))
+    return x0, b0, ok, unverified, exact & singular, inconsistent
 
 
 def solve_position(
@@ -303,6 +308,7 @@ def solve_position(
     ValueError
         Wrong shapes, fewer than 4 satellites in the arrays, negative or non-finite weights.
     """
+    _check_settings(max_iter, tol, max_gdop, max_residual)
     S, rho, W, x, batch = _inputs(sat_ecef, pseudorange, weights, x0)
     usable = W > 0
     finite = np.all(np.isfinite(S), axis=-1) & np.isfinite(rho)
@@ -317,9 +323,10 @@ def solve_position(
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
         if x is None:
             start = _bancroft(S_eff, rho_eff, W_eff, max_residual, ellipsoid)
-            x, b, ok, ambiguous, singular4 = start
+            x, b, ok, ambiguous, singular4, inconsistent = start
             x[~ok], b[~ok] = 0.0, 0.0  # Bancroft's system singular: start at the Earth's centre
             reason[ambiguous & (reason == NOT_CONVERGED)] = AMBIGUOUS
+            reason[inconsistent & (reason == NOT_CONVERGED)] = INCONSISTENT
             reason[singular4 & (reason == NOT_CONVERGED)] = DEGENERATE
         else:
             b, singular4 = np.zeros(rho.shape[0]), np.zeros(rho.shape[0], bool)
@@ -335,6 +342,15 @@ def solve_position(
     reason[(reason == CONVERGED) & ~(rms <= max_residual)] = LARGE_RESIDUALS
     reason[iterated & (singular | ~(dop.gdop <= max_gdop))] = DEGENERATE
     return _result(S, rho, x, b, iterations, reason, dop, batch)
+
+
+def _check_settings(max_iter: Any, tol: Any, max_gdop: Any, max_residual: Any) -> None:
+    """The solver's settings, refused with a clear message (as ``ik_numeric`` does)."""
+    if isinstance(max_iter, bool) or not isinstance(max_iter, int | np.integer) or max_iter < 1:
+        raise ValueError(f"expected max_iter as an integer >= 1, got {max_iter!r}")
+    for name, value in (("tol", tol), ("max_gdop", max_gdop), ("max_residual", max_residual)):
+        if not isinstance(value, int | float | np.floating | np.integer) or not value > 0:
+            raise ValueError(f"expected {name} > 0, got {value!r}")
 
 
 def _gauss_newton(
@@ -412,10 +428,14 @@ def _result(
 ) -> PositionFix:
     """Blank failed epochs (no silently wrong fix) and reshape everything to the batch."""
     success = reason == CONVERGED
-    x = np.where(success[:, None], x, np.nan)
-    b = np.where(success, b, np.nan)
+    shown = success | (
+        reason == LARGE_RESIDUALS
+    )  # residuals at the converged point find the outlier
     with np.errstate(invalid="ignore"):
         residuals = rho - np.sqrt(np.sum((S - x[:, None, :]) ** 2, axis=-1)) - b[:, None]
+    residuals = np.where(shown[:, None], residuals, np.nan)
+    x = np.where(success[:, None], x, np.nan)
+    b = np.where(success, b, np.nan)
     meaningful = success | (reason == DEGENERATE) | (reason == TOO_FEW)  # inf or large there
     shaped = DOP(
         *(_unbatch(np.where(meaningful, v, np.nan).reshape(batch)) for v in vars(dop).values())

@@ -29,6 +29,7 @@ from posekit.geodesy.ecef import (
     _BLOCK,
     _check_ellipsoid,
     _forward_block,
+    _latitude_message,
     _sincos,
     _sincos_one,
     ecef_from_geodetic,
@@ -78,6 +79,13 @@ def rotation_ecef_enu(
     """
     _check_ellipsoid(ellipsoid)
     g = as_array(llh0, (3,), "llh0")
+    lat = g[..., 0]
+    with np.errstate(invalid="ignore"):
+        outside = np.isfinite(lat) & (np.abs(lat) > (90.0 if degrees else 0.5 * math.pi))
+    if outside.any():  # the same refusal (and radians hint) as the point conversions
+        raise ValueError(
+            _latitude_message(float(lat[outside].flat[0] if lat.ndim else lat), degrees)
+        )
     if g.shape == (3,) and math.isfinite(g[0] + g[1]):  # one origin: math module, ~20x faster
         sp, cp = _sincos_one(float(g[0]), degrees)
         sl, cl = _sincos_one(float(g[1]), degrees)
@@ -116,16 +124,18 @@ def ned_frame(llh0: object, *, ellipsoid: Ellipsoid = WGS84, degrees: bool = Fal
 
 def _rotate_t(R: np.ndarray, v: np.ndarray) -> np.ndarray:
     """``Rᵀ v`` for ``R (..., 3, 3)``, ``v (..., 3)``; one BLAS call for a single origin."""
-    if R.ndim == 2:
-        return v @ R
-    return np.matmul(R.swapaxes(-1, -2), v[..., None])[..., 0]
+    with np.errstate(invalid="ignore", over="ignore"):  # inf/NaN: NaN out, no warning
+        if R.ndim == 2:
+            return v @ R
+        return np.matmul(R.swapaxes(-1, -2), v[..., None])[..., 0]
 
 
 def _rotate(R: np.ndarray, v: np.ndarray) -> np.ndarray:
     """``R v`` for ``R (..., 3, 3)``, ``v (..., 3)``."""
-    if R.ndim == 2:
-        return v @ R.T
-    return np.matmul(R, v[..., None])[..., 0]
+    with np.errstate(invalid="ignore", over="ignore"):
+        if R.ndim == 2:
+            return v @ R.T
+        return np.matmul(R, v[..., None])[..., 0]
 
 
 def _broadcast(p: np.ndarray, g: np.ndarray, name: str) -> None:

@@ -356,7 +356,7 @@ def _one(
 ) -> NumericIKResult:  # fmt: skip
     """One target through the plain-float solver (same algorithm, ~10x less overhead)."""
     Tc = [tuple(c) for c in T[:3, :].T.tolist()]
-    finite = all(math.isfinite(v) for c in Tc for v in c) and all(math.isfinite(v) for v in q0)
+    finite = bool(np.isfinite(T).all()) and all(math.isfinite(v) for v in q0)  # bottom row too
     q, it, rs = [math.nan] * robot.n, 0, 0
     ep = er = math.nan
     beyond = finite and _beyond_one(robot, Tc[3], tol)

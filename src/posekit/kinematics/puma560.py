@@ -267,8 +267,8 @@ class Puma560(DHRobot):
         valid = np.broadcast_to(reachable[..., None], within.shape)
         reason = np.full(reachable.shape, "", dtype="<U24")
         reason[reachable & ~np.any(within, axis=-1)] = "no_branch_within_limits"
-        reason[arm["beyond"]] = "beyond_reach"
         reason[arm["inside"]] = "inside_shoulder_cylinder"
+        reason[arm["beyond"]] = "beyond_reach"  # beyond the sphere wins (as the numeric solver)
         reason[~arm["finite"]] = "not_finite"
         u = unbatch
         return PumaIKResult(
@@ -291,7 +291,7 @@ class Puma560(DHRobot):
         s5 = np.array(s5s)
         reason = "" if ok and within.any() else "no_branch_within_limits" if ok else (
             "not_finite" if not info["finite"] else
-            "inside_shoulder_cylinder" if info["inside"] else "beyond_reach"
+            "beyond_reach" if info["beyond"] else "inside_shoulder_cylinder"
         )  # fmt: skip
         return PumaIKResult(
             q=q, valid=np.full(8, ok), within_limits=within, reachable=np.bool_(ok),
