@@ -78,12 +78,6 @@ class _Located:
         idx = index if isinstance(index, tuple) else (index,)
         return type(self)._wrap(self._xyz[idx + (slice(None),)], self._frame)
 
-    def in_frame(self: P, frame: str) -> P:
-        """Check that these are expressed in ``frame`` and return them (for readable code)."""
-        if self._frame is not None and self._frame != frame:
-            raise FrameError(f"{self._what} are expressed in {self._frame!r}, not in {frame!r}")
-        return self
-
     def _same_frame(self, other: _Located, op: str) -> str | None:
         if self._frame is not None and other._frame is not None and self._frame != other._frame:
             raise FrameError(
