@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import argparse
 from collections.abc import Callable
+from pathlib import Path
 
 import numpy as np
 
@@ -170,11 +172,26 @@ def _geodesy() -> None:
     )
 
 
-def run() -> int:
-    """Print every section; returns the exit status."""
+def tour(out: Path | None = None) -> int:
+    """Print every section; with ``out``, also write the tour's figures there. Exit status."""
     print("posekit — a guided tour of the lecture 'Position und Orientierung'\n")
     for i, (title, fn) in enumerate(SECTIONS, 1):
         print(f"{i}. {title}")
         fn()
         print()
+    if out is not None:
+        from posekit.cli.figures import write_tour_figures  # type: ignore[import-not-found]
+
+        for path in write_tour_figures(out):
+            print(f"  wrote {path}")
     return 0
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "tour",
+        help="a guided tour through the lecture, computed live",
+        description="Walk through the lecture chapter by chapter with computed numbers.",
+    )
+    p.add_argument("--out", type=Path, metavar="DIR", help="also write the tour's figures to DIR")
+    p.set_defaults(run=lambda args: tour(args.out))
