@@ -1,0 +1,399 @@
+"""Stream rows from a CSV or ``.npy`` file through a kernel into CSV or ``.npy``, in bounded memory.
+
+``convert(source, dest, kernel, in_columns, out_columns)`` reads ``chunk_rows`` rows at a time,
+hands each block ``(n, len(in_columns))`` float64 to ``kernel`` and writes its
+``(n, len(out_columns))`` result. The output file is written to a temporary file next to it and
+renamed only when every row has converted, so a failed job leaves no half file behind (and an
+existing file untouched). Bad data stops the job with a ``DataError`` naming the file, the line
+(CSV, 1-based, header and comments counted) or row (``.npy``, 0-based index) and the column.
+
+CSV: comma separated; blank lines and lines starting with ``#`` are skipped; an optional header
+line names the columns (then they may come in any order, and extra columns are ignored).
+Numbers are written in the shortest form that reads back to the same float64.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import itertools
+import os
+import sys
+import tempfile
+import warnings
+from collections.abc import Callable, Iterator, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import IO, Any
+
+import numpy as np
+
+CHUNK_ROWS = 65_536
+Kernel = Callable[[np.ndarray], np.ndarray]
+
+
+class DataError(Exception):
+    """Bad data in an input file (exit status 1); the message names the file, line and column."""
+
+
+class UsageError(Exception):
+    """A file argument that cannot work, e.g. an unknown suffix (exit status 2)."""
+
+
+@dataclass
+class _Block:
+    """One chunk of input rows and where they came from, to name a bad row."""
+
+    data: np.ndarray  # (n, k) float64
+    where: Callable[[int], str]  # row index in this block -> "line 17" / "row 16"
+
+
+@dataclass
+class _Columns:
+    """Which input fields feed the kernel's columns, in the kernel's order."""
+
+    names: tuple[str, ...]  # the kernel's columns
+    use: tuple[int, ...]  # the field index of each
+    n_fields: int  # fields per line
+    header: tuple[str, ...] | None = None
+
+    @property
+    def usecols(self) -> tuple[int, ...] | None:
+        return None if self.use == tuple(range(self.n_fields)) else self.use
+
+    def layout(self) -> str:
+        return _fmt_names(self.header if self.header is not None else self.names)
+
+
+def _fmt_names(names: Sequence[str]) -> str:
+    return ",".join(names)
+
+
+def _kind(path: str | Path | None, role: str) -> str:
+    if path is None or str(path) == "-":
+        return "csv"
+    suffix = Path(path).suffix.lower()
+    if suffix in (".csv", ".txt"):
+        return "csv"
+    if suffix == ".npy":
+        return "npy"
+    raise UsageError(f"{role} file {str(path)!r}: expected a .csv or .npy file, got {suffix!r}")
+
+
+# ---------------------------------------------------------------------------------------- read
+
+
+def _split(line: str) -> list[str] | None:
+    """The fields of one CSV line, or None for a blank or comment line."""
+    text = line.strip()
+    if not text or text.startswith("#"):
+        return None
+    return [f.strip() for f in text.split(",")]
+
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
+
+
+def _header(fields: list[str], names: Sequence[str], src: str, line: int) -> _Columns:
+    """Map a header line onto the kernel's columns."""
+    missing = [n for n in names if n not in fields]
+    if missing:
+        raise DataError(
+            f"{src}, line {line}: header {_fmt_names(fields)!r} lacks the column(s) "
+            f"{_fmt_names(missing)!r}; expected {_fmt_names(names)!r} (in any order)"
+        )
+    dupes = sorted({n for n in names if fields.count(n) > 1})
+    if dupes:
+        raise DataError(f"{src}, line {line}: header names {_fmt_names(dupes)!r} more than once")
+    use = tuple(fields.index(n) for n in names)
+    return _Columns(tuple(names), use, len(fields), tuple(fields))
+
+
+def _scan(lines: list[str], first_line: int, cols: _Columns, src: str) -> list[int]:
+    """Parse ``lines`` by hand: the line number of every data row, or a DataError at the first
+    bad field. Used only when the fast parser failed or a row must be named."""
+    numbers = []
+    for offset, raw in enumerate(lines):
+        fields = _split(raw)
+        if fields is None:
+            continue
+        line = first_line + offset
+        if len(fields) != cols.n_fields:
+            raise DataError(
+                f"{src}, line {line}: expected {cols.n_fields} comma-separated values "
+                f"({cols.layout()}), found {len(fields)}"
+            )
+        for name, index in zip(cols.names, cols.use, strict=True):
+            if not _is_number(fields[index]):
+                raise DataError(
+                    f"{src}, line {line}, column {index + 1} ({name}): "
+                    f"expected a number, found {fields[index]!r}"
+                )
+        numbers.append(line)
+    return numbers
+
+
+def _csv_blocks(
+    stream: IO[str], src: str, names: Sequence[str], chunk_rows: int, advance: Callable[[int], Any]
+) -> Iterator[_Block]:
+    """Blocks of at most ``chunk_rows`` lines from a CSV stream."""
+    line_no = 0
+    cols: _Columns | None = None
+    pending: list[str] = []
+    for raw in stream:  # the first header or data line decides the layout
+        line_no += 1
+        advance(len(raw))
+        fields = _split(raw)
+        if fields is None:
+            continue
+        if all(_is_number(f) for f in fields):
+            k = len(names)
+            cols, pending, line_no = _Columns(tuple(names), tuple(range(k)), k), [raw], line_no - 1
+        else:
+            cols = _header(fields, names, src, line_no)
+        break
+    if cols is None:
+        return
+    commas = cols.n_fields - 1
+    while True:
+        fresh = list(itertools.islice(stream, chunk_rows - len(pending)))
+        lines, pending = pending + fresh, []
+        if not lines:
+            return
+        advance(sum(len(s) for s in fresh))
+        first, line_no = line_no + 1, line_no + len(lines)
+        if any(s.count(",") != commas for s in lines):
+            _scan(lines, first, cols, src)  # a ragged data row raises here; comments pass
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", UserWarning)  # "input contained no data"
+                data = np.loadtxt(
+                    lines,
+                    delimiter=",",
+                    comments="#",
+                    ndmin=2,
+                    dtype=np.float64,
+                    usecols=cols.usecols,
+                )
+        except ValueError as exc:
+            _scan(lines, first, cols, src)  # raises the precise DataError
+            raise DataError(f"{src}, lines {first}-{line_no}: {exc}") from exc
+        if data.size == 0:
+            continue
+        yield _Block(data, _csv_where(lines, first, cols, src))
+
+
+def _csv_where(lines: list[str], first: int, cols: _Columns, src: str) -> Callable[[int], str]:
+    def where(i: int) -> str:
+        return f"line {_scan(lines, first, cols, src)[i]}"
+
+    return where
+
+
+def _npy_blocks(
+    path: Path, names: Sequence[str], chunk_rows: int, advance: Callable[[int], Any]
+) -> Iterator[_Block]:
+    """Blocks of at most ``chunk_rows`` rows of a memory-mapped (n, k) numeric .npy file."""
+    try:
+        array = np.load(path, mmap_mode="r", allow_pickle=False)
+    except (ValueError, OSError) as exc:
+        raise DataError(f"{path}: not a readable .npy file ({exc})") from exc
+    k = len(names)
+    if array.ndim == 1 and array.shape[0] == k:
+        array = array.reshape(1, k)
+    if array.ndim != 2 or array.shape[1] != k:
+        raise DataError(
+            f"{path}: expected an array of shape (n, {k}) with columns {_fmt_names(names)}, "
+            f"got shape {array.shape}"
+        )
+    if array.dtype.kind not in "fiu":
+        raise DataError(f"{path}: expected a numeric array, got dtype {array.dtype}")
+    for start in range(0, array.shape[0], chunk_rows):
+        data = np.array(array[start : start + chunk_rows], dtype=np.float64)
+        advance(len(data))
+
+        def where(i: int, start: int = start) -> str:
+            return f"row {start + i}"
+
+        yield _Block(data, where)
+
+
+# --------------------------------------------------------------------------------------- write
+
+
+def _npy_header(rows: int, cols: int) -> bytes:
+    """A version 1.0 .npy header of fixed length (128 bytes), so it can be rewritten in place
+    once the number of rows is known. Format: numpy.lib.format (NEP 1)."""
+    text = f"{{'descr': '<f8', 'fortran_order': False, 'shape': ({rows}, {cols}), }}"
+    prefix = b"\x93NUMPY\x01\x00"
+    body = text.ljust(_NPY_HEADER - len(prefix) - 2 - 1) + "\n"
+    return prefix + len(body).to_bytes(2, "little") + body.encode("latin1")
+
+
+_NPY_HEADER = 128
+
+
+class _CsvWriter:
+    def __init__(self, stream: IO[str], names: Sequence[str]) -> None:
+        self.stream = stream
+        stream.write(_fmt_names(names) + "\n")
+
+    def write(self, data: np.ndarray) -> None:
+        # repr(float) is the shortest string that reads back to the same float64
+        self.stream.write("".join(",".join(map(repr, row)) + "\n" for row in data.tolist()))
+
+    def close(self) -> None:
+        self.stream.flush()
+
+
+class _NpyWriter:
+    def __init__(self, stream: IO[bytes], names: Sequence[str]) -> None:
+        self.stream, self.cols, self.rows = stream, len(names), 0
+        stream.write(_npy_header(0, self.cols))
+
+    def write(self, data: np.ndarray) -> None:
+        self.stream.write(np.ascontiguousarray(data, dtype="<f8").tobytes())
+        self.rows += len(data)
+
+    def close(self) -> None:
+        self.stream.seek(0)
+        self.stream.write(_npy_header(self.rows, self.cols))
+        self.stream.flush()
+
+
+@contextlib.contextmanager
+def _atomic(dest: Path, binary: bool) -> Iterator[IO[Any]]:
+    """A temporary file next to ``dest``, renamed onto it only if the block succeeds."""
+    directory = dest.parent if str(dest.parent) else Path(".")
+    if not directory.is_dir():
+        raise DataError(f"output file {str(dest)!r}: the folder {str(directory)!r} does not exist")
+    fd, tmp = tempfile.mkstemp(dir=directory, prefix=f".{dest.name}.", suffix=".part")
+    try:
+        with (
+            os.fdopen(fd, "wb") if binary else os.fdopen(fd, "w", encoding="utf-8", newline="\n")
+        ) as stream:
+            yield stream
+            stream.flush()
+            os.fsync(stream.fileno())
+        os.replace(tmp, dest)
+    except BaseException:
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(tmp)
+        raise
+
+
+# ------------------------------------------------------------------------------------- convert
+
+
+def _apply(kernel: Kernel, block: _Block, n_out: int, src: str) -> np.ndarray:
+    """``kernel(block.data)``; a ValueError becomes a DataError naming the first bad row."""
+    try:
+        out = np.asarray(kernel(block.data))
+    except ValueError:
+        lo, hi = 0, len(block.data)  # bisect to the first row that fails on its own
+        while hi - lo > 1:
+            mid = (lo + hi) // 2
+            try:
+                kernel(block.data[lo:mid])
+            except ValueError:
+                hi = mid
+            else:
+                lo = mid
+        try:
+            kernel(block.data[lo:hi])
+        except ValueError as exc:
+            raise DataError(f"{src}, {block.where(lo)}: {exc}") from exc
+        raise  # fails only as a whole block: not a data error  # pragma: no cover
+    if out.shape != (len(block.data), n_out):
+        raise RuntimeError(
+            f"kernel returned shape {out.shape} for {len(block.data)} rows, "
+            f"expected ({len(block.data)}, {n_out})"
+        )
+    return out
+
+
+def _progress_bar(enabled: bool | None, total: int | None, unit: str) -> Any:
+    """A tqdm bar on stderr, or None. ``enabled=None``: only when stderr is a terminal."""
+    if enabled is False or (enabled is None and not sys.stderr.isatty()):
+        return None
+    try:
+        from tqdm import tqdm
+    except ImportError:
+        if enabled:
+            print("posekit: no progress bar: pip install tqdm (or posekit[cli])", file=sys.stderr)
+        return None
+    return tqdm(total=total, unit=unit, unit_scale=True, file=sys.stderr, leave=False)
+
+
+def convert(
+    source: str | Path,
+    dest: str | Path | None,
+    kernel: Kernel,
+    in_columns: Sequence[str],
+    out_columns: Sequence[str],
+    *,
+    chunk_rows: int = CHUNK_ROWS,
+    progress: bool | None = None,
+) -> int:
+    """Stream rows from ``source`` through ``kernel`` into ``dest``; the number of rows converted.
+
+    source: a .csv file, ``"-"`` for CSV on stdin, or a .npy file of shape (n, len(in_columns)).
+    dest: a .csv or .npy file (written atomically), or None / ``"-"`` for CSV on stdout.
+    kernel: (n, len(in_columns)) float64 -> (n, len(out_columns)); a ValueError it raises
+    becomes a DataError naming the first row that fails.
+    progress: a tqdm bar on stderr; None = when stderr is a terminal.
+    Raises DataError (bad data, unreadable file) or UsageError (unknown file suffix).
+    """
+    if chunk_rows < 1:
+        raise ValueError(f"chunk_rows must be >= 1, got {chunk_rows}")
+    in_kind, out_kind = _kind(source, "input"), _kind(dest, "output")
+    src = "<stdin>" if str(source) == "-" else str(source)
+    with contextlib.ExitStack() as stack:
+        if in_kind == "npy":
+            rows = _npy_rows(Path(source))
+            bar = _progress_bar(progress, rows, "row")
+            blocks = _npy_blocks(Path(source), in_columns, chunk_rows, _advance(bar))
+        else:
+            if str(source) == "-":
+                stream: IO[str] = sys.stdin
+                size = None
+            else:
+                try:
+                    stream = stack.enter_context(open(source, encoding="utf-8", newline=""))
+                except OSError as exc:
+                    raise DataError(f"cannot read input file {src!r}: {exc.strerror}") from exc
+                size = os.fstat(stream.fileno()).st_size
+            bar = _progress_bar(progress, size, "B")
+            blocks = _csv_blocks(stream, src, in_columns, chunk_rows, _advance(bar))
+        if bar is not None:
+            stack.callback(bar.close)
+        if dest is None or str(dest) == "-":
+            out: IO[Any] = sys.stdout
+        else:
+            out = stack.enter_context(_atomic(Path(dest), binary=out_kind == "npy"))
+        writer = _NpyWriter(out, out_columns) if out_kind == "npy" else _CsvWriter(out, out_columns)
+        count = 0
+        for block in blocks:
+            writer.write(_apply(kernel, block, len(out_columns), src))
+            count += len(block.data)
+        writer.close()
+    return count
+
+
+def _npy_rows(path: Path) -> int | None:
+    try:
+        return int(np.load(path, mmap_mode="r", allow_pickle=False).shape[0])
+    except (ValueError, OSError, IndexError):
+        return None  # _npy_blocks reports the problem
+
+
+def _advance(bar: Any) -> Callable[[int], Any]:
+    return bar.update if bar is not None else _ignore
+
+
+def _ignore(_: int) -> None:
+    return None
