@@ -1,0 +1,226 @@
+"""Shared pieces of the subcommands: number parsing, output blocks (text and JSON), batch hand-off.
+
+Output model: a subcommand answers with :class:`Block` s, each a named representation with its
+column names and one row of values per input item, ``(n, k)``. Text output prints a block as one
+labelled line (one row), a labelled matrix (one row with ``shape``) or an aligned table (many
+rows); ``--json`` prints ``{"columns": [...], "values": [[...], ...]}`` per block, rows always
+nested, matrices flattened row-major, non-finite numbers as ``null``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import re
+import sys
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+#: A command-line number (so ``-1e-3``, ``-inf`` and ``-.5`` are values, not options).
+NUMBER = re.compile(r"^[-+]?((\d+\.?\d*|\.\d+)([eE][-+]?\d+)?|inf|infinity|nan)$", re.I)
+
+Kernel = Callable[[np.ndarray], np.ndarray]
+
+
+class UsageError(Exception):
+    """A command line that does not say what to do (exit status 2, usage printed)."""
+
+
+def subparser(sub: Any, name: str, help_text: str, epilog: str) -> argparse.ArgumentParser:
+    """A subcommand parser whose negative numbers are values and whose epilog keeps its layout."""
+    p: argparse.ArgumentParser = sub.add_parser(
+        name,
+        help=help_text,
+        description=help_text,
+        epilog=epilog,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p._negative_number_matcher = NUMBER  # "-30", "-1e-3": values, never options
+    p.set_defaults(parser=p)
+    return p
+
+
+def add_output_options(p: argparse.ArgumentParser, *, batch: bool = True) -> None:
+    """``--radians``, ``--json``, ``--precision`` and, with ``batch``, ``--input``/``--output``."""
+    p.add_argument(
+        "--radians", action="store_true", help="angles in and out in radians (default: degrees)"
+    )
+    p.add_argument("--json", action="store_true", help="machine-readable JSON on stdout")
+    p.add_argument(
+        "--precision",
+        default="6",
+        metavar="N|full",
+        help="decimals in text output (default 6); 'full' prints the shortest round-trip repr",
+    )
+    if batch:
+        p.add_argument(
+            "--input",
+            metavar="FILE",
+            help="batch mode: convert every row of FILE (.csv, .npy, or - for CSV on stdin)",
+        )
+        p.add_argument(
+            "--output",
+            metavar="FILE",
+            help="batch mode: write to FILE (.csv or .npy; default: CSV on stdout)",
+        )
+
+
+def numbers(tokens: Sequence[str], what: str) -> np.ndarray:
+    """``tokens`` as float64 (a :class:`UsageError` naming ``what`` for a non-number)."""
+    out = []
+    for tok in tokens:
+        try:
+            out.append(float(tok))
+        except ValueError:
+            raise UsageError(f"expected numbers for {what}, got {tok!r}") from None
+    return np.array(out, dtype=np.float64)
+
+
+def rows(values: np.ndarray, k: int, what: str) -> np.ndarray:
+    """Flat ``values`` as ``(n, k)`` rows, or a :class:`UsageError` saying how many are needed."""
+    if values.size == 0 or values.size % k:
+        raise UsageError(
+            f"expected {what} as {k} numbers (or a multiple of {k} for several), got {values.size}"
+        )
+    return values.reshape(-1, k)
+
+
+def dedupe(groups: Sequence[tuple[str, list[str]]]) -> list[list[str]]:
+    """Column names made unique across blocks: a clashing block's names get ``KEY.`` in front."""
+    seen: dict[str, int] = {}
+    for _, cols in groups:
+        for c in cols:
+            seen[c] = seen.get(c, 0) + 1
+    return [
+        [f"{key}.{c}" for c in cols] if any(seen[c] > 1 for c in cols) else list(cols)
+        for key, cols in groups
+    ]
+
+
+@dataclass(frozen=True)
+class Block:
+    """One answer: ``values (n, len(columns))``; ``shape`` set for a matrix printed as a grid."""
+
+    key: str
+    label: str
+    columns: list[str]
+    values: np.ndarray
+    shape: tuple[int, int] | None = None
+    extra: dict[str, Any] | None = None  # JSON-only fields (e.g. a gimbal-lock mask)
+
+
+def fmt(x: float, precision: str) -> str:
+    """One number: fixed decimals (``-0`` printed as ``0``) or the shortest round-trip repr."""
+    if not math.isfinite(x):
+        return str(x)
+    if precision == "full":
+        return repr(float(x))
+    text = f"{x:.{int(precision)}f}"
+    return text[1:] if text.startswith("-") and float(text) == 0.0 else text
+
+
+def check_precision(precision: str) -> None:
+    if precision != "full" and not (precision.isdigit() and int(precision) <= 17):
+        raise UsageError(f"expected --precision as 0..17 or 'full', got {precision!r}")
+
+
+def grid(cells: list[list[str]], header: list[str] | None = None, indent: str = "  ") -> str:
+    """Right-aligned columns (a header, if given, aligned with them)."""
+    table = ([header] if header else []) + cells
+    widths = [max(len(r[j]) for r in table) for j in range(len(table[0]))]
+    return "\n".join(
+        indent + "  ".join(c.rjust(w) for c, w in zip(r, widths, strict=True)) for r in table
+    )
+
+
+def render(blocks: Iterable[Block], precision: str) -> str:
+    """The text form of ``blocks``: a label line, then a matrix grid (one row with ``shape``) or
+    the columns' names above one aligned line per row."""
+    parts = []
+    for b in blocks:
+        cells = [[fmt(v, precision) for v in row] for row in b.values.tolist()]
+        if len(cells) == 1 and b.shape is not None:
+            r, c = b.shape
+            parts.append(f"{b.label}:\n" + grid([cells[0][i * c : (i + 1) * c] for i in range(r)]))
+        else:
+            parts.append(f"{b.label}:\n" + grid(cells, b.columns))
+    return "\n".join(parts)
+
+
+def jsonable(x: Any) -> Any:
+    """numpy arrays and scalars as plain lists / floats / bools; NaN and inf as ``None``."""
+    if isinstance(x, np.ndarray):
+        return jsonable(x.tolist())
+    if isinstance(x, dict):
+        return {k: jsonable(v) for k, v in x.items()}
+    if isinstance(x, list | tuple):
+        return [jsonable(v) for v in x]
+    if isinstance(x, np.bool_ | bool):
+        return bool(x)
+    if isinstance(x, np.integer):
+        return int(x)
+    if isinstance(x, float | np.floating):
+        return float(x) if math.isfinite(x) else None
+    return x
+
+
+def block_json(b: Block) -> dict[str, Any]:
+    out: dict[str, Any] = {"columns": b.columns, "values": b.values}
+    out.update(b.extra or {})
+    return out
+
+
+def dumps(obj: Any, indent: str = "") -> str:
+    """JSON with objects indented and lists of numbers on one line (``obj`` already jsonable)."""
+    inner = indent + "  "
+    if isinstance(obj, dict):
+        if not obj:
+            return "{}"
+        items = [f"{inner}{json.dumps(k)}: {dumps(v, inner)}" for k, v in obj.items()]
+        return "{\n" + ",\n".join(items) + "\n" + indent + "}"
+    if isinstance(obj, list) and any(isinstance(v, dict | list) for v in obj):
+        if all(isinstance(v, list) and not any(isinstance(w, dict | list) for w in v) for v in obj):
+            rows_ = [inner + json.dumps(v, allow_nan=False) for v in obj]  # a table: a row a line
+        else:
+            rows_ = [inner + dumps(v, inner) for v in obj]
+        return "[\n" + ",\n".join(rows_) + "\n" + indent + "]"
+    return json.dumps(obj, allow_nan=False, ensure_ascii=False)
+
+
+def emit_json(obj: dict[str, Any]) -> None:
+    print(dumps(jsonable(obj)))
+
+
+def units(args: argparse.Namespace) -> str:
+    return "rad" if args.radians else "deg"
+
+
+def check_batch(args: argparse.Namespace, positional: Sequence[str]) -> bool:
+    """True in batch mode (``--input``); refuses values on the command line alongside it."""
+    if args.output and not args.input:
+        raise UsageError("--output needs --input (batch mode)")
+    if not args.input:
+        return False
+    if positional:
+        raise UsageError(
+            f"give values on the command line or --input FILE, not both (got {list(positional)})"
+        )
+    if args.json:
+        raise UsageError("--json is for single conversions; batch output is CSV or .npy")
+    return True
+
+
+def run_batch(
+    args: argparse.Namespace, kernel: Kernel, in_columns: list[str], out_columns: list[str]
+) -> int:
+    """Stream ``--input`` through ``kernel`` into ``--output`` (posekit.cli.batch); exit status."""
+    from posekit.cli.batch import convert
+
+    n = convert(args.input, args.output, kernel, in_columns, out_columns)
+    if args.output not in (None, "-"):
+        print(f"posekit: {n} rows -> {args.output}", file=sys.stderr)
+    return 0

@@ -1,0 +1,169 @@
+"""``posekit rot``: convert rotations between representations (see :mod:`posekit.cli.rotreps`)."""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+import numpy as np
+
+from posekit.cli import rotreps
+from posekit.cli._common import (
+    Block,
+    Kernel,
+    UsageError,
+    add_output_options,
+    block_json,
+    check_batch,
+    check_precision,
+    dedupe,
+    emit_json,
+    numbers,
+    render,
+    rows,
+    run_batch,
+    subparser,
+    units,
+)
+from posekit.cli.rotreps import RotRep
+from posekit.ops.so3 import DEFAULT_ATOL
+
+DEFAULT_TO = ("matrix", "quat", "ypr", "axis-angle", "rotvec")
+
+EPILOG = """\
+representations (FROM and --to):
+  matrix          r11 r12 r13 r21 ... r33 (row-major)
+  quat            w x y z (scalar first; --xyzw: x y z w in and out)
+  axis-angle      ax ay az angle (the axis is normalised)
+  rotvec          rx ry rz (axis * angle)
+  ypr             yaw pitch roll, the lecture's zy'x''
+  euler SEQ       any of the 24 conventions, also written euler:SEQ[:CONVENTION]:
+                  primes mean rotated axes (intrinsic): "zy'x''", "zx'z''";
+                  unprimed needs a convention: euler:xyz:extrinsic, or --extrinsic/--intrinsic
+Angles are degrees unless --radians. Several rows: give a multiple of the numbers.
+
+examples:
+  posekit rot euler "zy'x''" 30 20 10 --to matrix quat
+  posekit rot quat 0.5 0.5 0.5 0.5 --to euler:zyx:extrinsic axis-angle
+  posekit rot --from quat 0 0 0.7071068 0.7071068 --xyzw --to ypr --json
+  posekit rot axis-angle 1 1 0 120 --to quat rotvec --precision full
+  posekit rot ypr 90 0 0 0 90 0 --to quat
+  posekit rot euler:zxz:intrinsic --input angles.csv --output quats.npy --to quat
+"""
+
+
+def register(sub: Any) -> None:
+    p = subparser(sub, "rot", "Convert rotations between representations.", EPILOG)
+    p.add_argument(
+        "values",
+        nargs="*",
+        metavar="[FROM] NUMBER",
+        help="the representation (unless --from) followed by its numbers",
+    )
+    p.add_argument("--from", dest="source", metavar="FROM", help="the input representation")
+    p.add_argument(
+        "--to", nargs="+", metavar="REPR", help=f"outputs (default: {' '.join(DEFAULT_TO)})"
+    )
+    conv = p.add_mutually_exclusive_group()
+    conv.add_argument(
+        "--intrinsic",
+        dest="convention",
+        action="store_const",
+        const="intrinsic",
+        help="unprimed Euler sequences are about rotated axes",
+    )
+    conv.add_argument(
+        "--extrinsic",
+        dest="convention",
+        action="store_const",
+        const="extrinsic",
+        help="unprimed Euler sequences are about fixed axes",
+    )
+    p.add_argument("--xyzw", action="store_true", help="quaternions scalar last (x, y, z, w)")
+    p.add_argument(
+        "--atol",
+        type=float,
+        default=DEFAULT_ATOL,
+        help=f"tolerance for input matrices, max |RᵀR − I| (default {DEFAULT_ATOL:g})",
+    )
+    add_output_options(p)
+    p.set_defaults(run=run)
+
+
+def _source(args: argparse.Namespace) -> tuple[RotRep, list[str]]:
+    tokens = list(args.values)
+    if args.source is not None:
+        nxt = tokens[0] if tokens else None
+        rep, used = rotreps.parse(args.source, nxt, args.convention)
+        return rep, tokens[used - 1 :]
+    if not tokens:
+        raise UsageError("expected a representation and its numbers, e.g. rot quat 1 0 0 0")
+    nxt = tokens[1] if len(tokens) > 1 else None
+    rep, used = rotreps.parse(tokens[0], nxt, args.convention)
+    return rep, tokens[used:]
+
+
+def _outputs(args: argparse.Namespace) -> list[RotRep]:
+    specs = list(args.to or DEFAULT_TO)
+    out, i = [], 0
+    while i < len(specs):
+        nxt = specs[i + 1] if i + 1 < len(specs) else None
+        rep, used = rotreps.parse(specs[i], nxt, args.convention)
+        out.append(rep)
+        i += used
+    return out
+
+
+def make_kernel(
+    source: RotRep, outputs: list[RotRep], *, degrees: bool, xyzw: bool, atol: float
+) -> Kernel:
+    """``(n, source.size) -> (n, sum of output sizes)``: the rows converted through SO3."""
+
+    def kernel(a: np.ndarray) -> np.ndarray:
+        R = rotreps.to_so3(source, a, degrees=degrees, xyzw=xyzw, atol=atol)
+        parts = [rotreps.from_so3(o, R, degrees=degrees, xyzw=xyzw) for o in outputs]
+        return np.concatenate(parts, axis=-1)
+
+    return kernel
+
+
+def run(args: argparse.Namespace) -> int:
+    check_precision(args.precision)
+    source, tokens = _source(args)
+    outputs = _outputs(args)
+    degrees = not args.radians
+    kernel = make_kernel(source, outputs, degrees=degrees, xyzw=args.xyzw, atol=args.atol)
+    if check_batch(args, tokens):
+        names = dedupe([(o.key, o.columns(args.xyzw)) for o in outputs])
+        flat = [c for cols in names for c in cols]
+        return run_batch(args, kernel, source.columns(args.xyzw), flat)
+    a = rows(numbers(tokens, source.key), source.size, source.key)
+    R = rotreps.to_so3(source, a, degrees=degrees, xyzw=args.xyzw, atol=args.atol)
+    blocks = []
+    for o in outputs:
+        lock = rotreps.gimbal_lock(o, R)
+        blocks.append(
+            Block(
+                key=o.key,
+                label=o.label(args.xyzw, units(args)),
+                columns=o.columns(args.xyzw),
+                values=rotreps.from_so3(o, R, degrees=degrees, xyzw=args.xyzw),
+                shape=(3, 3) if o.name == "matrix" else None,
+                extra=None if lock is None else {"gimbal_lock": lock},
+            )
+        )
+    if args.json:
+        emit_json(
+            {
+                "command": "rot",
+                "units": units(args),
+                "from": {"repr": source.key, "columns": source.columns(args.xyzw), "values": a},
+                "to": {b.key: block_json(b) for b in blocks},
+            }
+        )
+        return 0
+    print(render(blocks, args.precision))
+    locked = [b.key for b in blocks if b.extra and np.any(b.extra["gimbal_lock"])]
+    if locked:
+        print(f"gimbal lock in {', '.join(locked)}: the third angle is set to 0 (it is free)")
+    return 0

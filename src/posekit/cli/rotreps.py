@@ -1,0 +1,157 @@
+"""Rotation representations on the command line: parsing, column names, batched conversions.
+
+A representation is written ``NAME`` or, for Euler angles, ``euler:SEQ[:CONVENTION]``:
+
+==============  ==============================  ==================================================
+name            columns                         meaning
+==============  ==============================  ==================================================
+``matrix``      ``r11 r12 ... r33``             rotation matrix, row-major
+``quat``        ``w x y z`` (``x y z w``)       unit quaternion, scalar first (``--xyzw``: last)
+``axis-angle``  ``ax ay az angle``              axis (normalised) and angle
+``rotvec``      ``rx ry rz``                    rotation vector = axis × angle
+``ypr``         ``yaw pitch roll``              the lecture's yaw-pitch-roll = ``zy'x''``
+``euler:SEQ``   ``z y' x''`` / ``angle1..3``    any of the 24 conventions (primes = rotated axes)
+==============  ==============================  ==================================================
+
+Angles (Euler, yaw-pitch-roll, the axis-angle angle, the rotation vector's length) are in degrees
+unless ``--radians``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from posekit.cli._common import UsageError
+from posekit.groups import SO3
+from posekit.ops import euler
+
+NAMES = ("matrix", "quat", "axis-angle", "rotvec", "ypr", "euler")
+_ALIASES = {"quaternion": "quat", "axisangle": "axis-angle", "rotation-vector": "rotvec"}
+
+
+@dataclass(frozen=True)
+class RotRep:
+    """A parsed representation: ``name`` from :data:`NAMES`; Euler ``seq`` and ``convention``."""
+
+    name: str
+    seq: str | None = None
+    convention: str | None = None
+
+    @property
+    def key(self) -> str:
+        """The spelling used in JSON and prefixed column names (``euler:zy'x''``)."""
+        if self.name != "euler":
+            return self.name
+        conv = f":{self.convention}" if self.convention else ""
+        return f"euler:{self.seq}{conv}"
+
+    @property
+    def size(self) -> int:
+        return {"matrix": 9, "quat": 4, "axis-angle": 4}.get(self.name, 3)
+
+    def columns(self, xyzw: bool) -> list[str]:
+        if self.name == "matrix":
+            return [f"r{i}{j}" for i in (1, 2, 3) for j in (1, 2, 3)]
+        if self.name == "quat":
+            return ["x", "y", "z", "w"] if xyzw else ["w", "x", "y", "z"]
+        if self.name == "axis-angle":
+            return ["ax", "ay", "az", "angle"]
+        if self.name == "rotvec":
+            return ["rx", "ry", "rz"]
+        if self.name == "ypr":
+            return ["yaw", "pitch", "roll"]
+        sq = euler.parse_sequence(str(self.seq), self.convention)
+        if not sq.extrinsic:
+            return [sq.axes[0], sq.axes[1] + "'", sq.axes[2] + "''"]
+        return list(sq.axes) if not sq.proper else ["angle1", "angle2", "angle3"]
+
+    def label(self, xyzw: bool, unit: str) -> str:
+        if self.name == "quat":
+            return "quat"
+        if self.name == "matrix":
+            return "matrix"
+        if self.name == "axis-angle":
+            return f"axis-angle [angle in {unit}]"
+        if self.name == "euler":
+            label = euler.parse_sequence(str(self.seq), self.convention).label
+            return f"euler {label} [{unit}]"
+        return f"{self.name} [{unit}]"
+
+
+def parse(spec: str, next_token: str | None, default_convention: str | None) -> tuple[RotRep, int]:
+    """``spec`` (and, for a bare ``euler``, the sequence in ``next_token``) as a :class:`RotRep`.
+
+    Returns the representation and how many tokens it used (1 or 2). ``default_convention``
+    (``--intrinsic``/``--extrinsic``) applies to unprimed Euler sequences written without one.
+    """
+    name, _, rest = spec.partition(":")
+    name = _ALIASES.get(name.lower(), name.lower())
+    if name not in NAMES:
+        raise UsageError(
+            f"unknown rotation representation {spec!r}; expected one of "
+            "matrix, quat, axis-angle, rotvec, ypr, euler:SEQ (e.g. euler:zy'x'' or euler:zyx)"
+        )
+    if name != "euler":
+        if rest:
+            raise UsageError(f"{name!r} takes no ':...' suffix, got {spec!r}")
+        return RotRep(name), 1
+    used = 1
+    if not rest:
+        if next_token is None:
+            raise UsageError("euler needs a sequence, e.g. euler \"zy'x''\" or euler:zyx")
+        rest, used = next_token, 2
+    seq, _, conv = rest.partition(":")
+    convention = conv.lower() or None
+    if convention is None and "'" not in seq and '"' not in seq:
+        convention = default_convention
+    try:
+        sq = euler.parse_sequence(seq, convention)
+    except ValueError as exc:
+        raise UsageError(f"{exc} (on the command line: --intrinsic, --extrinsic or SEQ:extrinsic)")
+    return RotRep("euler", seq, "extrinsic" if sq.extrinsic else convention), used
+
+
+def to_so3(rep: RotRep, a: np.ndarray, *, degrees: bool, xyzw: bool, atol: float) -> SO3:
+    """Rotations from rows ``a (n, rep.size)``; ``ValueError`` for values the library refuses."""
+    if rep.name == "matrix":
+        try:
+            return SO3.from_matrix(a.reshape(-1, 3, 3), atol=atol)
+        except ValueError as exc:
+            raise ValueError(f"{exc} [command line: --atol TOL accepts rounded matrices]") from None
+    if rep.name == "quat":
+        return SO3.from_xyzw(a) if xyzw else SO3.from_quat(a)
+    if rep.name == "axis-angle":
+        return SO3.from_axis_angle(a[:, :3], a[:, 3], degrees=degrees)
+    if rep.name == "rotvec":
+        return SO3.from_rotvec(a, degrees=degrees)
+    if rep.name == "ypr":
+        return SO3.from_ypr(a, degrees=degrees)
+    return SO3.from_euler(a, str(rep.seq), convention=rep.convention, degrees=degrees)
+
+
+def from_so3(rep: RotRep, R: SO3, *, degrees: bool, xyzw: bool) -> np.ndarray:
+    """Rows ``(n, rep.size)`` of the batch ``R``."""
+    n = len(R)
+    if rep.name == "matrix":
+        return R.as_matrix().reshape(n, 9)
+    if rep.name == "quat":
+        return R.as_xyzw() if xyzw else R.as_quat()
+    if rep.name == "axis-angle":
+        axis, angle = R.as_axis_angle(degrees=degrees)
+        return np.concatenate([axis, np.reshape(angle, (n, 1))], axis=-1)
+    if rep.name == "rotvec":
+        return R.as_rotvec(degrees=degrees)
+    if rep.name == "ypr":
+        return R.as_ypr(degrees=degrees)
+    return R.as_euler(str(rep.seq), convention=rep.convention, degrees=degrees)
+
+
+def gimbal_lock(rep: RotRep, R: SO3) -> np.ndarray | None:
+    """``(n,)`` bool for Euler and yaw-pitch-roll outputs, else ``None``."""
+    if rep.name == "ypr":
+        return np.atleast_1d(R.gimbal_lock("zy'x''"))
+    if rep.name == "euler":
+        return np.atleast_1d(R.gimbal_lock(str(rep.seq), convention=rep.convention))
+    return None
