@@ -164,7 +164,7 @@ def jsonable(x: Any) -> Any:
     if isinstance(x, np.integer):
         return int(x)
     if isinstance(x, float | np.floating):
-        return float(x) if math.isfinite(x) else None
+        return float(x) + 0.0 if math.isfinite(x) else None  # + 0.0: no "-0.0"
     return x
 
 

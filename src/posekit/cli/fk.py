@@ -1,0 +1,114 @@
+"""``posekit fk``: forward kinematics of a named robot (pose, 4×4 matrix, every link frame)."""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+import numpy as np
+
+from posekit.cli._common import (
+    Block,
+    Kernel,
+    add_output_options,
+    block_json,
+    check_batch,
+    check_precision,
+    emit_json,
+    numbers,
+    render,
+    rows,
+    run_batch,
+    subparser,
+    units,
+)
+from posekit.cli.robots import ROBOTS, robot
+from posekit.groups import SE3
+from posekit.kinematics import DHRobot
+
+EPILOG = f"""\
+robots: {", ".join(sorted(ROBOTS))}
+Joint angles are degrees unless --radians; lengths are metres. The pose is X_S0_S6 = T_6^0.
+
+examples:
+  posekit fk puma560 0 0 90 0 0 0
+  posekit fk puma560 20 -40 60 10 30 45 --links --precision 4
+  posekit fk puma560 0 0 0 0 0 0 --json --xyzw
+  posekit fk puma560 --input joints.csv --output poses.csv
+batch mode: columns q1..q6 in, x,y,z,qw,qx,qy,qz out (x,y,z,qx,qy,qz,qw with --xyzw)
+"""
+
+
+def register(sub: Any) -> None:
+    p = subparser(sub, "fk", "Forward kinematics: the tool pose for joint angles.", EPILOG)
+    p.add_argument("robot", help=f"robot name ({', '.join(sorted(ROBOTS))})")
+    p.add_argument("q", nargs="*", metavar="Q", help="joint angles (a multiple for several)")
+    p.add_argument("--links", action="store_true", help="also every link frame T_i^0")
+    p.add_argument("--xyzw", action="store_true", help="quaternions scalar last (x, y, z, w)")
+    add_output_options(p)
+    p.set_defaults(run=run)
+
+
+def joint_columns(r: DHRobot) -> list[str]:
+    return [f"q{i + 1}" for i in range(r.n)]
+
+
+def pose_columns(xyzw: bool) -> list[str]:
+    """Position then quaternion: the pose row of fk's output and ik's input."""
+    return ["x", "y", "z", *(["qx", "qy", "qz", "qw"] if xyzw else ["qw", "qx", "qy", "qz"])]
+
+
+def pose_rows(X: SE3, xyzw: bool) -> np.ndarray:
+    """``(n, 7)`` position and quaternion rows of the batch ``X``."""
+    q = X.rotation.as_xyzw() if xyzw else X.rotation.as_quat()
+    return np.concatenate([X.translation, q], axis=-1)
+
+
+def make_kernel(r: DHRobot, *, degrees: bool, xyzw: bool) -> Kernel:
+    """``(n, robot.n)`` joint angles -> ``(n, 7)`` pose rows."""
+
+    def kernel(q: np.ndarray) -> np.ndarray:
+        return pose_rows(r.fk(q, degrees=degrees), xyzw)
+
+    return kernel
+
+
+def _matrix_block(key: str, label: str, X: SE3) -> Block:
+    cols = [f"m{i}{j}" for i in range(1, 5) for j in range(1, 5)]
+    return Block(key, label, cols, X.as_matrix().reshape(len(X), 16), shape=(4, 4))
+
+
+def run(args: argparse.Namespace) -> int:
+    check_precision(args.precision)
+    r = robot(args.robot)
+    degrees = not args.radians
+    if check_batch(args, args.q):
+        kernel = make_kernel(r, degrees=degrees, xyzw=args.xyzw)
+        return run_batch(args, kernel, joint_columns(r), pose_columns(args.xyzw))
+    q = rows(numbers(args.q, "joint angles"), r.n, f"joint angles q1..q{r.n}")
+    X = r.fk(q, degrees=degrees)
+    u = units(args)
+    blocks = [
+        Block("q", f"joint angles [{u}]", joint_columns(r), q),
+        Block("position", "position [m]", ["x", "y", "z"], X.translation),
+        Block("quat", "quat", pose_columns(args.xyzw)[3:], pose_rows(X, args.xyzw)[:, 3:]),
+        Block("ypr", f"ypr [{u}]", ["yaw", "pitch", "roll"], X.rotation.as_ypr(degrees=degrees)),
+        _matrix_block("matrix", f"T_{r.n}^0", X),
+    ]
+    if args.links:
+        for i, X_0i in enumerate(r.fk_all(q, degrees=degrees), 1):
+            blocks.append(_matrix_block(f"T_{i}^0", f"T_{i}^0", X_0i))
+    if args.json:
+        emit_json(
+            {
+                "command": "fk",
+                "robot": args.robot.lower(),
+                "units": {"angles": u, "lengths": "m"},
+                "frames": list(X.frames or ()),
+                **{b.key: block_json(b) for b in blocks},
+            }
+        )
+        return 0
+    print(f"{r.name}, {len(q)} configuration{'s' if len(q) > 1 else ''}")
+    print(render(blocks, args.precision))
+    return 0

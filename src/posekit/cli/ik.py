@@ -1,0 +1,197 @@
+"""``posekit ik``: the closed-form inverse kinematics, all eight branches or the nearest one."""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+import numpy as np
+
+from posekit.cli._common import (
+    Block,
+    Kernel,
+    UsageError,
+    add_output_options,
+    block_json,
+    check_batch,
+    check_precision,
+    emit_json,
+    fmt,
+    grid,
+    numbers,
+    render,
+    run_batch,
+    subparser,
+    units,
+)
+from posekit.cli.fk import joint_columns, pose_columns
+from posekit.cli.robots import ROBOTS, puma
+from posekit.groups import SE3, SO3
+from posekit.kinematics import Puma560, PumaIKResult
+from posekit.ops.so3 import DEFAULT_ATOL
+
+EPILOG = f"""\
+robots: {", ".join(sorted(ROBOTS))}
+The target pose X_S0_S6 (T_6^0) is given as --matrix (16 numbers, row-major), as --xyz with
+--ypr or --quat (w x y z; x y z w with --xyzw), or as --fk Q1..Q6 (the pose of those angles).
+Angles are degrees unless --radians; lengths metres. Branch b = 4 S + 2 E + W: shoulder r+/r-,
+elbow up/down, wrist noflip/flip. An unreachable pose is an error (exit status 1).
+
+examples:
+  posekit ik puma560 --xyz 0.92 0.15 0 --ypr 0 90 0
+  posekit ik puma560 --fk 20 -40 60 10 30 45
+  posekit ik puma560 --fk 20 -40 60 10 30 45 --nearest 0 0 0 0 0 0
+  posekit ik puma560 --matrix 1 0 0 0.43  0 1 0 0.15  0 0 1 0.49  0 0 0 1 --json
+  posekit ik puma560 --input poses.csv --output joints.csv --nearest 0 -45 90 0 0 0
+batch mode: columns x,y,z,qw,qx,qy,qz in (as posekit fk writes them; x,y,z,qx,qy,qz,qw with
+--xyzw), q1..q6,found out: the in-limits solution nearest --nearest (default: all zeros),
+NaN and found = 0 where there is none.
+"""
+
+
+def register(sub: Any) -> None:
+    p = subparser(sub, "ik", "Inverse kinematics: joint angles for a tool pose.", EPILOG)
+    p.add_argument("robot", help=f"robot name ({', '.join(sorted(ROBOTS))})")
+    target = p.add_argument_group("target pose (one of --matrix, --xyz with a rotation, --fk)")
+    target.add_argument("--matrix", nargs=16, metavar="M", help="4x4 transform, row-major")
+    target.add_argument("--xyz", nargs=3, metavar=("X", "Y", "Z"), help="position [m]")
+    target.add_argument("--ypr", nargs=3, metavar=("YAW", "PITCH", "ROLL"), help="rotation")
+    target.add_argument("--quat", nargs=4, metavar="Q", help="rotation as a quaternion")
+    target.add_argument("--fk", nargs="+", metavar="Q", help="the pose of these joint angles")
+    p.add_argument("--nearest", nargs="+", metavar="Q", help="only the solution nearest Q1..Q6")
+    p.add_argument("--xyzw", action="store_true", help="quaternions scalar last (x, y, z, w)")
+    p.add_argument(
+        "--atol", type=float, default=DEFAULT_ATOL, help="tolerance for a --matrix rotation block"
+    )
+    add_output_options(p)
+    p.set_defaults(run=run)
+
+
+def _joints(r: Puma560, tokens: list[str], what: str) -> np.ndarray:
+    q = numbers(tokens, what)
+    if q.size != r.n:
+        raise UsageError(f"expected {what} as {r.n} numbers, got {q.size}")
+    return q
+
+
+def _target(args: argparse.Namespace, r: Puma560, degrees: bool) -> SE3:
+    given = [n for n in ("matrix", "xyz", "fk") if getattr(args, n) is not None]
+    if len(given) != 1:
+        raise UsageError(
+            "expected one target pose: --matrix (16 numbers), --xyz with --ypr or --quat, "
+            f"or --fk Q1..Q6; got {', '.join('--' + g for g in given) or 'none'}"
+        )
+    rotation = [n for n in ("ypr", "quat") if getattr(args, n) is not None]
+    if given != ["xyz"] and rotation:
+        raise UsageError(f"--{rotation[0]} goes with --xyz")
+    if args.matrix is not None:
+        return SE3.from_matrix(numbers(args.matrix, "--matrix").reshape(4, 4), atol=args.atol)
+    if args.fk is not None:
+        return r.fk(_joints(r, args.fk, "--fk joint angles"), degrees=degrees)
+    if len(rotation) != 1:
+        raise UsageError("--xyz needs the rotation as --ypr YAW PITCH ROLL or --quat W X Y Z")
+    if args.ypr is not None:
+        R = SO3.from_ypr(numbers(args.ypr, "--ypr"), degrees=degrees)
+    else:
+        q = numbers(args.quat, "--quat")
+        R = SO3.from_xyzw(q) if args.xyzw else SO3.from_quat(q)
+    return SE3(R, numbers(args.xyz, "--xyz"))
+
+
+def unreachable(sol: PumaIKResult) -> ValueError:
+    """The error for a pose without solutions, with the reason the library reports."""
+    if sol.reason == "not_finite":
+        return ValueError("target pose unreachable (not_finite): it has NaN or inf entries")
+    return ValueError(
+        f"target pose unreachable ({sol.reason}): the wrist centre lies "
+        f"{float(sol.distance):.6g} m outside the workspace"
+    )
+
+
+def make_kernel(r: Puma560, q_ref: np.ndarray, *, degrees: bool, xyzw: bool) -> Kernel:
+    """``(n, 7)`` pose rows -> ``(n, robot.n + 1)``: the nearest in-limits solution, found."""
+
+    def kernel(a: np.ndarray) -> np.ndarray:
+        R = SO3.from_xyzw(a[:, 3:]) if xyzw else SO3.from_quat(a[:, 3:])
+        sol = r.ik(SE3(R, a[:, :3]), q_ref=q_ref, degrees=degrees)
+        q, found = sol.nearest(q_ref, degrees=degrees)
+        return np.concatenate([q, np.reshape(found, (-1, 1)).astype(np.float64)], axis=-1)
+
+    return kernel
+
+
+def _branch_table(sol: PumaIKResult, q: np.ndarray, precision: str) -> str:
+    head = ["b", "shoulder", "elbow", "wrist"] + [f"q{j + 1}" for j in range(q.shape[-1])]
+    cells = []
+    for b, label in enumerate(sol.branches):
+        flags = ["ok" if sol.within_limits[b] else "OUT", "yes" if sol.singular_wrist[b] else "-"]
+        cells.append([str(b), *label.split(), *(fmt(v, precision) for v in q[b]), *flags])
+    return grid(cells, head + ["limits", "wrist singular"])
+
+
+def _branches_json(sol: PumaIKResult, q: np.ndarray) -> list[dict[str, Any]]:
+    out = []
+    for b, label in enumerate(sol.branches):
+        s, e, w = label.split()
+        out.append(
+            {"index": b, "shoulder": s, "elbow": e, "wrist": w, "q": q[b],
+             "within_limits": sol.within_limits[b], "singular_wrist": sol.singular_wrist[b],
+             "cond_wrist": sol.cond_wrist[b]}
+        )  # fmt: skip
+    return out
+
+
+def run(args: argparse.Namespace) -> int:
+    check_precision(args.precision)
+    r = puma(args.robot)
+    degrees = not args.radians
+    ref = None if args.nearest is None else _joints(r, args.nearest, "--nearest joint angles")
+    if check_batch(args, [a for a in ("matrix", "xyz", "ypr", "quat", "fk") if getattr(args, a)]):
+        q_ref = np.zeros(r.n) if ref is None else ref
+        kernel = make_kernel(r, q_ref, degrees=degrees, xyzw=args.xyzw)
+        return run_batch(args, kernel, pose_columns(args.xyzw), [*joint_columns(r), "found"])
+    X = _target(args, r, degrees)
+    sol = r.ik(X, q_ref=ref, degrees=degrees)
+    if not sol.reachable:
+        raise unreachable(sol)
+    u = units(args)
+    q_all = np.degrees(sol.q) if degrees else sol.q
+    info = {
+        "reachable": sol.reachable, "reason": sol.reason, "distance": sol.distance,
+        "singular_shoulder": sol.singular_shoulder, "singular_elbow": sol.singular_elbow,
+    }  # fmt: skip
+    target = Block("target", "target T_6^0", [f"m{i}{j}" for i in range(1, 5) for j in range(1, 5)],
+                   X.as_matrix().reshape(1, 16), shape=(4, 4))  # fmt: skip
+    nearest = None
+    if ref is not None:
+        q, found = sol.nearest(ref, degrees=degrees)
+        if not found:
+            raise ValueError(
+                f"no solution within the joint limits ({sol.reason or 'no_branch_within_limits'})"
+            )
+        nearest = Block("nearest", f"nearest to q_ref = ({', '.join(args.nearest)}) [{u}]",
+                        joint_columns(r), q.reshape(1, -1))  # fmt: skip
+    if args.json:
+        out: dict[str, Any] = {"command": "ik", "robot": args.robot.lower(),
+                               "units": {"angles": u, "lengths": "m"}, "target": block_json(target),
+                               **info}  # fmt: skip
+        if nearest is not None:
+            out["nearest"] = {"q_ref": ref, **block_json(nearest)}
+        else:
+            out["branches"] = _branches_json(sol, q_all)
+        emit_json(out)
+        return 0
+    print(render([target], args.precision))
+    yes_no = {n: "yes" if info[f"singular_{n}"] else "no" for n in ("shoulder", "elbow")}
+    print(
+        f"reachable, margin to the workspace boundary {fmt(-float(sol.distance), args.precision)}"
+        f" m; singular: shoulder {yes_no['shoulder']}, elbow {yes_no['elbow']}"
+    )
+    if nearest is not None:
+        print(render([nearest], args.precision))
+        return 0
+    print(f"all eight branches [{u}]:")
+    print(_branch_table(sol, q_all, args.precision))
+    if sol.reason:
+        print(f"no branch within the joint limits ({sol.reason})")
+    return 0
