@@ -16,7 +16,7 @@ from posekit.cli import batch
 from posekit.cli._common import UsageError
 
 # subcommand name -> module under posekit.cli (imported only when the command line is parsed)
-COMMANDS = ("rot", "fk", "ik", "tour")
+COMMANDS = ("rot", "fk", "ik", "geo", "tour")
 
 EPILOG = """\
 examples:
