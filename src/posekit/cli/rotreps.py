@@ -109,8 +109,8 @@ def parse(spec: str, next_token: str | None, default_convention: str | None) -> 
     try:
         sq = euler.parse_sequence(seq, convention)
     except ValueError as exc:
-        hint = "on the command line: --intrinsic, --extrinsic or SEQ:extrinsic"
-        raise UsageError(f"{exc} ({hint})") from None
+        hint = " (on the command line: --intrinsic, --extrinsic or SEQ:extrinsic)"
+        raise UsageError(f"{exc}{hint if 'needs convention' in str(exc) else ''}") from None
     return RotRep("euler", seq, "extrinsic" if sq.extrinsic else convention), used
 
 

@@ -1,0 +1,184 @@
+"""posekit fk / ik: the lecture's Puma 560, single poses, JSON, unreachable targets, batch files."""
+
+import json
+
+import numpy as np
+import pytest
+
+import posekit as pk
+from posekit.cli.main import main
+
+# The drawn pose θ = (0, 0, 90°, 0, 0, 0) by hand: d4 and d6 point along x0 (see test_dh.py).
+DRAWN = np.array([[0, 0, 1, 0.92], [0, 1, 0, 0.15], [-1, 0, 0, 0], [0, 0, 0, 1.0]])
+Q = [20.0, -40.0, 60.0, 10.0, 30.0, 45.0]
+
+
+def run(capsys, *argv):
+    rc = main([str(a) for a in argv])
+    out, err = capsys.readouterr()
+    return rc, out, err
+
+
+def run_json(capsys, *argv):
+    rc, out, err = run(capsys, *argv, "--json")
+    assert rc == 0, err
+    return json.loads(out)
+
+
+@pytest.fixture(scope="module")
+def robot():
+    return pk.puma560()
+
+
+def test_fk_drawn_pose_reference(capsys):
+    doc = run_json(capsys, "fk", "puma560", 0, 0, 90, 0, 0, 0)
+    np.testing.assert_allclose(np.reshape(doc["matrix"]["values"], (4, 4)), DRAWN, atol=1e-15)
+    np.testing.assert_allclose(doc["position"]["values"], [[0.92, 0.15, 0.0]], atol=1e-15)
+    q = np.array(doc["quat"]["values"][0])  # R = R(y, 90°)
+    np.testing.assert_allclose(q, [np.sqrt(0.5), 0, np.sqrt(0.5), 0], atol=1e-15)
+    assert doc["frames"] == ["S0", "S6"] and doc["units"] == {"angles": "deg", "lengths": "m"}
+    rc, out, _ = run(capsys, "fk", "puma560", 0, 0, 90, 0, 0, 0)
+    assert rc == 0 and "T_6^0:" in out and "0.920000  0.150000  0.000000" in out
+
+
+def test_fk_links_radians_and_several(capsys, robot):
+    q = np.radians(Q)
+    doc = run_json(capsys, "fk", "puma560", *q, "--radians", "--links")
+    frames = robot.fk_all(q)
+    for i, X in enumerate(frames, 1):
+        np.testing.assert_allclose(np.reshape(doc[f"T_{i}^0"]["values"], (4, 4)), X.as_matrix())
+    np.testing.assert_allclose(doc["T_6^0"]["values"], doc["matrix"]["values"], atol=1e-15)
+    np.testing.assert_allclose(
+        doc["ypr"]["values"][0], robot.fk(q).rotation.as_ypr(), atol=1e-15
+    )  # radians out too
+    two = run_json(capsys, "fk", "puma560", *Q, 0, 0, 90, 0, 0, 0, "--xyzw")
+    assert two["quat"]["columns"] == ["qx", "qy", "qz", "qw"]
+    np.testing.assert_allclose(
+        np.reshape(two["matrix"]["values"], (2, 4, 4)),
+        robot.fk_matrix(np.array([Q, [0, 0, 90, 0, 0, 0]]), degrees=True),
+        atol=1e-15,
+    )
+
+
+def test_ik_all_branches_from_fk(capsys, robot):
+    doc = run_json(capsys, "ik", "puma560", "--fk", *Q)
+    sol = robot.ik(robot.fk(Q, degrees=True))
+    branches = doc["branches"]
+    assert [b["index"] for b in branches] == list(range(8))
+    assert [f"{b['shoulder']} {b['elbow']} {b['wrist']}" for b in branches] == list(sol.branches)
+    np.testing.assert_allclose([b["q"] for b in branches], np.degrees(sol.q), atol=1e-12)
+    assert [b["within_limits"] for b in branches] == sol.within_limits.tolist()
+    assert doc["reachable"] is True and doc["reason"] == ""
+    assert any(np.allclose(b["q"], Q, atol=1e-9) for b in branches)  # the original is one
+    rc, out, _ = run(capsys, "ik", "puma560", "--fk", *Q)
+    table = [r for r in map(str.split, out.splitlines()) if len(r) > 1 and r[1] in ("r+", "r-")]
+    assert len(table) == 8 and table[3][-2] == "OUT" and table[2][-2] == "ok"
+
+
+def test_ik_target_forms_agree_and_singular_flags(capsys):
+    by_matrix = run_json(capsys, "ik", "puma560", "--matrix", *DRAWN.ravel())
+    by_ypr = run_json(capsys, "ik", "puma560", "--xyz", 0.92, 0.15, 0, "--ypr", 0, 90, 0)
+    s = np.sqrt(0.5)
+    by_quat = run_json(capsys, "ik", "puma560", "--xyz", 0.92, 0.15, 0, "--quat", s, 0, s, 0)
+    by_xyzw = run_json(
+        capsys, "ik", "puma560", "--xyz", 0.92, 0.15, 0, "--quat", 0, s, 0, s, "--xyzw"
+    )
+    for other in (by_ypr, by_quat, by_xyzw):
+        np.testing.assert_allclose(
+            [b["q"] for b in other["branches"]], [b["q"] for b in by_matrix["branches"]], atol=1e-9
+        )
+    assert by_matrix["singular_elbow"] is True  # the drawn pose is elbow- and wrist-singular
+    assert by_matrix["branches"][0]["singular_wrist"] is True
+
+
+def test_ik_nearest(capsys, robot):
+    doc = run_json(capsys, "ik", "puma560", "--fk", *Q, "--nearest", 0, 0, 0, 0, 0, 0)
+    np.testing.assert_allclose(doc["nearest"]["values"][0], Q, atol=1e-9)
+    assert "branches" not in doc
+    q, found = robot.ik(robot.fk(Q, degrees=True)).nearest([0, -70, 120, 90, 5, -40], degrees=True)
+    near = run_json(capsys, "ik", "puma560", "--fk", *Q, "--nearest", 0, -70, 120, 90, 5, -40)
+    np.testing.assert_allclose(near["nearest"]["values"][0], q, atol=1e-9)
+    rc, out, _ = run(capsys, "ik", "puma560", "--fk", *Q, "--nearest", *Q)
+    assert rc == 0 and "nearest to q_ref" in out
+
+
+@pytest.mark.parametrize(
+    ("target", "reason"),
+    [
+        (["--xyz", 2, 0, 0, "--ypr", 0, 0, 0], "beyond_reach"),
+        (["--xyz", 0, 0, 0.06, "--ypr", 0, 0, 0], "inside_shoulder_cylinder"),
+    ],
+)
+def test_ik_unreachable_exit_1_with_the_reason(capsys, target, reason):
+    rc, out, err = run(capsys, "ik", "puma560", *target)
+    assert rc == 1 and out == ""
+    assert err.startswith("posekit: error: target pose unreachable") and reason in err
+
+
+def test_ik_no_branch_within_limits(capsys, robot):
+    X = robot.fk([0.0, 0.0, -90.0, 0.0, 0.0, 0.0], degrees=True)  # q3 = -90° < -45°, arm folded
+    sol = robot.ik(X)
+    assert sol.reachable and not sol.within_limits.any()
+    rc, out, _ = run(capsys, "ik", "puma560", "--matrix", *X.as_matrix().ravel().tolist())
+    assert rc == 0 and "no branch within the joint limits" in out
+    rc, _, err = run(
+        capsys, "ik", "puma560", "--matrix", *X.as_matrix().ravel().tolist(), "--nearest", *[0] * 6
+    )
+    assert rc == 1 and "no solution within the joint limits" in err
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["fk", "puma560", 1, 2, 3], "expected joint angles q1..q6 as 6 numbers"),
+        (["fk", "ur5", 0, 0, 0, 0, 0, 0], "unknown robot 'ur5'; known robots: puma560"),
+        (["ik", "puma560"], "expected one target pose"),
+        (["ik", "puma560", "--fk", *[0] * 6, "--xyz", 1, 0, 0], "expected one target pose"),
+        (["ik", "puma560", "--xyz", 1, 0, 0], "--xyz needs the rotation"),
+        (["ik", "puma560", "--fk", *[0] * 6, "--ypr", 0, 0, 0], "--ypr goes with --xyz"),
+        (["ik", "puma560", "--fk", 0, 0], "expected --fk joint angles as 6 numbers"),
+        (["ik", "puma560", "--fk", *[0] * 6, "--nearest", 0], "expected --nearest joint"),
+    ],
+)
+def test_usage_errors_exit_2(capsys, argv, message):
+    with pytest.raises(SystemExit) as exc:
+        main([str(a) for a in argv])
+    assert exc.value.code == 2 and message in capsys.readouterr().err
+
+
+def test_ik_bad_matrix_exit_1(capsys):
+    M = np.eye(4)
+    M[0, 0] = 2.0
+    rc, _, err = run(capsys, "ik", "puma560", "--matrix", *M.ravel())
+    assert rc == 1 and "expected a rotation matrix" in err
+
+
+def test_batch_fk_then_ik_round_trip(capsys, tmp_path, robot):
+    rng = np.random.default_rng(3)
+    lo, hi = np.degrees(robot.qlim)
+    q = rng.uniform(lo * 0.9, hi * 0.9, (40, 6))
+    np.save(tmp_path / "q.npy", q)
+    rc, _, _ = run(
+        capsys, "fk", "puma560", "--input", tmp_path / "q.npy", "--output", tmp_path / "p.csv"
+    )
+    assert rc == 0
+    text = (tmp_path / "p.csv").read_text().splitlines()
+    assert text[0] == "x,y,z,qw,qx,qy,qz"
+    poses = np.array([r.split(",") for r in text[1:]], dtype=float)
+    X = robot.fk(q, degrees=True)
+    np.testing.assert_allclose(poses[:, :3], X.translation, atol=1e-15)
+    np.testing.assert_allclose(poses[:, 3:], X.rotation.as_quat(), atol=1e-15)
+    with (tmp_path / "p.csv").open("a") as f:
+        f.write("3,0,0,1,0,0,0\n")  # unreachable: found = 0, NaN angles
+    rc, _, _ = run(
+        capsys, "ik", "puma560", "--input", tmp_path / "p.csv", "--output", tmp_path / "j.npy"
+    )
+    assert rc == 0
+    out = np.load(tmp_path / "j.npy")
+    assert out.shape == (41, 7)
+    assert np.all(out[:40, 6] == 1.0) and out[40, 6] == 0.0 and np.isnan(out[40, :6]).all()
+    np.testing.assert_allclose(
+        robot.fk(out[:40, :6], degrees=True).as_matrix(), X.as_matrix(), atol=1e-9
+    )
+    ref = robot.ik(X).nearest(np.zeros(6))[0]
+    np.testing.assert_allclose(out[:40, :6], np.degrees(ref), atol=1e-9)

@@ -1,0 +1,68 @@
+"""The posekit command as a whole: help with examples, exit codes in a real process."""
+
+import os
+import shlex
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+import posekit
+from posekit.cli.main import COMMANDS, build_parser, main
+
+SUBCOMMANDS = ("rot", "fk", "ik", "geo")
+
+
+def test_top_level_help_lists_the_subcommands(capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["--help"])
+    assert exc.value.code == 0
+    out = capsys.readouterr().out
+    for name in COMMANDS:
+        assert name in out
+    assert "examples:" in out
+
+
+def _examples(name):
+    sub = build_parser()._subparsers._group_actions[0].choices[name]  # type: ignore[union-attr]
+    lines = sub.epilog.split("examples:")[1].splitlines()
+    return [shlex.split(line) for line in lines if line.strip().startswith("posekit ")]
+
+
+@pytest.mark.parametrize("name", SUBCOMMANDS)
+def test_every_subcommand_help_has_examples_that_run(capsys, name, tmp_path, monkeypatch):
+    with pytest.raises(SystemExit) as exc:
+        main([name, "--help"])
+    assert exc.value.code == 0 and "examples:" in capsys.readouterr().out
+    examples = _examples(name)
+    assert len(examples) >= 3
+    monkeypatch.chdir(tmp_path)
+    for argv in examples:
+        if "--input" in argv:
+            continue  # needs a file; the batch tests cover it
+        assert main(argv[1:]) == 0, argv
+        assert capsys.readouterr().out
+
+
+def _posekit(*argv):
+    env = dict(os.environ, PYTHONPATH=str(Path(posekit.__file__).resolve().parents[1]))
+    return subprocess.run(
+        [sys.executable, "-m", "posekit.cli.main", *argv],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=60,
+    )
+
+
+def test_exit_codes_in_a_real_process():
+    ok = _posekit("rot", "quat", "1", "0", "0", "0", "--to", "ypr")
+    assert ok.returncode == 0 and "yaw" in ok.stdout
+    data = _posekit("rot", "quat", "0", "0", "0", "0")
+    assert data.returncode == 1 and data.stdout == ""
+    assert data.stderr.startswith("posekit: error: expected non-zero quaternions")
+    assert "Traceback" not in data.stderr
+    usage = _posekit("rot", "quat", "1", "0", "0")
+    assert usage.returncode == 2 and "usage: posekit rot" in usage.stderr
+    assert _posekit("frobnicate").returncode == 2
