@@ -72,7 +72,7 @@ def test_ik_all_branches_from_fk(capsys, robot):
     assert any(np.allclose(b["q"], Q, atol=1e-9) for b in branches)  # the original is one
     rc, out, _ = run(capsys, "ik", "puma560", "--fk", *Q)
     table = [r for r in map(str.split, out.splitlines()) if len(r) > 1 and r[1] in ("r+", "r-")]
-    assert len(table) == 8 and table[3][-2] == "OUT" and table[2][-2] == "ok"
+    assert rc == 0 and len(table) == 8 and table[3][-2] == "OUT" and table[2][-2] == "ok"
 
 
 def test_ik_target_forms_agree_and_singular_flags(capsys):
@@ -96,6 +96,7 @@ def test_ik_nearest(capsys, robot):
     np.testing.assert_allclose(doc["nearest"]["values"][0], Q, atol=1e-9)
     assert "branches" not in doc
     q, found = robot.ik(robot.fk(Q, degrees=True)).nearest([0, -70, 120, 90, 5, -40], degrees=True)
+    assert found
     near = run_json(capsys, "ik", "puma560", "--fk", *Q, "--nearest", 0, -70, 120, 90, 5, -40)
     np.testing.assert_allclose(near["nearest"]["values"][0], q, atol=1e-9)
     rc, out, _ = run(capsys, "ik", "puma560", "--fk", *Q, "--nearest", *Q)

@@ -109,7 +109,7 @@ def test_several_rows_and_gimbal_lock_flag(capsys):
     np.testing.assert_allclose(values(doc, "quat"), R.as_quat(), atol=1e-15)
     np.testing.assert_allclose(values(doc, "ypr")[1], [30.0, 90.0, 0.0], atol=1e-9)
     rc, out, _ = run(capsys, "rot", "ypr", 40, 90, 10, "--to", "ypr")
-    assert "gimbal lock in ypr" in out
+    assert rc == 0 and "gimbal lock in ypr" in out
 
 
 @given(st.lists(st.floats(-1, 1), min_size=4, max_size=4).filter(lambda q: np.linalg.norm(q) > 0.1))
