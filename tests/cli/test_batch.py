@@ -231,3 +231,13 @@ def test_progress_bar_counts_the_rows(tmp_path, monkeypatch):
     np.save(tmp_path / "in.npy", np.ones((10, 3)))
     convert(tmp_path / "in.npy", tmp_path / "out.npy", kernel, IN, OUT, chunk_rows=4, progress=True)
     assert updates == [10, 4, 4, 2, "closed"]
+
+
+def test_output_permissions_are_those_of_a_plain_file(tmp_path):
+    src = write_csv(tmp_path / "in.csv", [[1, 2, 3]])
+    (tmp_path / "plain").write_text("")
+    convert(src, tmp_path / "out.csv", kernel, IN, OUT)
+    assert (tmp_path / "out.csv").stat().st_mode == (tmp_path / "plain").stat().st_mode
+    (tmp_path / "out.csv").chmod(0o640)
+    convert(src, tmp_path / "out.csv", kernel, IN, OUT)  # replacing keeps the file's mode
+    assert (tmp_path / "out.csv").stat().st_mode & 0o777 == 0o640

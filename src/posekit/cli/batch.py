@@ -273,6 +273,7 @@ def _atomic(dest: Path, binary: bool) -> Iterator[IO[Any]]:
         raise DataError(f"output file {str(dest)!r}: the folder {str(directory)!r} does not exist")
     fd, tmp = tempfile.mkstemp(dir=directory, prefix=f".{dest.name}.", suffix=".part")
     try:
+        os.chmod(tmp, _mode_for(dest))  # mkstemp makes 0600; give what a plain open() would
         with (
             os.fdopen(fd, "wb") if binary else os.fdopen(fd, "w", encoding="utf-8", newline="\n")
         ) as stream:
@@ -284,6 +285,16 @@ def _atomic(dest: Path, binary: bool) -> Iterator[IO[Any]]:
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp)
         raise
+
+
+def _mode_for(dest: Path) -> int:
+    """The permissions of the file being replaced, or 0666 less the umask for a new one."""
+    try:
+        return dest.stat().st_mode & 0o777
+    except FileNotFoundError:
+        umask = os.umask(0)
+        os.umask(umask)
+        return 0o666 & ~umask
 
 
 # ------------------------------------------------------------------------------------- convert
