@@ -396,3 +396,10 @@ def test_single_and_batch_rotation_vectors_agree_on_degenerate_quaternions():
         np.testing.assert_array_equal(quat.rotvec_from_quat(q), quat.rotvec_from_quat(q[None])[0])
     v = np.array([np.inf, np.nan, 0.0])
     assert np.isnan(vec.norm(v)) and np.isnan(vec.norm(v[None])[0])
+
+
+@pytest.mark.parametrize("angle", [np.inf, -np.inf, np.nan])
+def test_non_finite_angle_on_the_single_path_gives_nan_without_warning(angle):
+    # regression: the one-rotation fast path multiplied (0, 0, 1) by inf and warned
+    M = SO3.from_axis_angle([0.0, 0.0, 1.0], angle).as_matrix()
+    assert M.shape == (3, 3) and np.isnan(M).all()

@@ -164,7 +164,7 @@ class SO3(MatrixGroup):
         if (norm == 0).any():
             raise ValueError("expected a non-zero rotation axis, got (0, 0, 0)")
         theta = _angle(angle, degrees)
-        if n.ndim == 1 and theta.ndim == 0:  # one rotation: Python floats, no warnings to silence
+        if n.ndim == 1 and theta.ndim == 0 and np.isfinite(theta):  # one rotation, fast path
             return cls._unchecked(so3.matrix_from_rotvec(n * float(theta)), check_frames(frames))
         with np.errstate(invalid="ignore"):  # inf angle: NaN rotation, no warning
             v = n * theta[..., None]
