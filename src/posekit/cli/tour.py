@@ -180,7 +180,7 @@ def tour(out: Path | None = None) -> int:
         fn()
         print()
     if out is not None:
-        from posekit.cli.figures import write_tour_figures  # type: ignore[import-not-found]
+        from posekit.cli.figures import write_tour_figures
 
         for path in write_tour_figures(out):
             print(f"  wrote {path}")

@@ -1,0 +1,127 @@
+"""The tour's figures: the lecture's scenes drawn with :mod:`posekit.plot`, written to a folder.
+
+``posekit tour --out DIR`` calls :func:`write_tour_figures`. Everything runs headless (Agg,
+no pyplot) at 100 dpi and takes a few seconds.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+import posekit as pk
+
+__all__ = ["write_tour_figures"]
+
+DPI = 100.0
+#: Munich, as in the tour's geodesy section (degrees, degrees, metres).
+SITE = (48.137, 11.575, 519.0)
+
+
+def robot_scene() -> pk.FrameGraph:
+    """The tour's frames: world, base, gripper, camera (the translations the tour prints)."""
+    g = pk.FrameGraph()
+    g.add(pk.SE3.from_translation([1.0, 0.0, 0.0], frames=("world", "base")))
+    g.add(pk.SE3.from_translation([0.0, 0.0, 0.5], frames=("base", "gripper")))
+    g.add(pk.SE3.from_translation([0.0, 2.0, 1.0], frames=("world", "camera")))
+    return g
+
+
+def _frames_png(out: Path) -> Path:
+    from posekit import plot
+
+    ax = plot.draw_graph(robot_scene(), "world", length=0.3)
+    ax.set_title("FrameGraph: every frame expressed in world", fontsize=9)
+    return plot.save(ax.get_figure(), out / "frames.png", dpi=DPI)
+
+
+def _puma_png(out: Path) -> Path:
+    from posekit import plot
+
+    robot = pk.puma560()
+    ax = plot.draw_robot(robot, robot.qd, frames=True, length=0.08)
+    ax.set_title("Puma 560 at the drawn pose θ = (0, 0, 90°, 0, 0, 0)\nwith its DH frames S0..S6",
+                 fontsize=9)  # fmt: skip
+    return plot.save(ax.get_figure(), out / "puma560.png", dpi=DPI)
+
+
+def _puma_ik_png(out: Path) -> Path:
+    from posekit import plot
+
+    robot = pk.puma560()
+    target = robot.fk(np.deg2rad([20.0, -40.0, 60.0, 10.0, 30.0, 45.0]))  # the tour's target
+    fig = plot.plot_ik_branches(robot, target, figsize=(11.0, 6.0))
+    return plot.save(fig, out / "puma560_ik.png", dpi=DPI)
+
+
+def _euler_png(out: Path) -> Path:
+    from posekit import plot
+
+    psi, theta, phi = 30.0, 20.0, 10.0  # the tour's yaw, pitch, roll
+    steps = [
+        pk.SE3.rz(psi, degrees=True, frames=("A", "A'")),
+        pk.SE3.ry(theta, degrees=True, frames=("A'", "A''")),
+        pk.SE3.rx(phi, degrees=True, frames=("A''", "B")),
+    ]
+    fig = plot.new_figure((9.0, 3.4))
+    names = ["A", "A'", "A''", "B"]
+    titles = ["start: A", f"R(z, ψ={psi:g}°)", f"R(y', θ={theta:g}°)", f"R(x'', φ={phi:g}°)"]
+    X = pk.SE3.identity(frames=("A", "A"))
+    for i, title in enumerate(titles):
+        ax = fig.add_subplot(1, 4, i + 1, projection="3d")
+        if i:  # the frame before this step, faded, then the step applied about its axis
+            plot.draw_frame(X, ax, length=1.0, alpha=0.25, label="", fit=False)
+            X = X @ steps[i - 1]
+        plot.draw_frame(X, ax, label=names[i], length=1.0, fit=False)
+        plot.equal_aspect(ax, [[-1.0, -1.0, -1.0], [1.0, 1.0, 1.0]])
+        ax.set(xlabel="", ylabel="", zlabel="")
+        ax.set_title(title, fontsize=9)
+    fig.suptitle("yaw-pitch-roll zy'x'': rotations about the rotated axes", fontsize=10)
+    return plot.save(fig, out / "euler.png", dpi=DPI)
+
+
+def _enu_png(out: Path) -> Path:
+    from posekit import geodesy, plot
+
+    a = pk.WGS84.a
+    ax = plot.new_axes(figsize=(5.0, 5.0))
+    t = np.linspace(0.0, 2.0 * np.pi, 73)
+    for lat in np.radians([-60.0, -30.0, 0.0, 30.0, 60.0]):  # parallels
+        ax.plot(a * np.cos(lat) * np.cos(t), a * np.cos(lat) * np.sin(t),
+                np.full_like(t, a * np.sin(lat)), color="0.8", lw=0.6)  # fmt: skip
+    for lon in np.radians(np.arange(0.0, 180.0, 30.0)):  # meridians
+        ax.plot(a * np.cos(t) * np.cos(lon), a * np.cos(t) * np.sin(lon), a * np.sin(t),
+                color="0.8", lw=0.6)  # fmt: skip
+    plot.draw_frame(pk.SE3.identity(frames=("ECEF", "ECEF")), ax, length=1.3 * a, fit=False)
+    X_ECEF_ENU = geodesy.enu_frame(np.array(SITE), degrees=True)
+    plot.draw_frame(X_ECEF_ENU, ax, label="ENU (Munich)", length=0.5 * a, linewidth=2.5,
+                    fit=False)  # fmt: skip
+    plot.equal_aspect(ax, [[-1.3 * a] * 3, [1.3 * a] * 3])
+    ax.set(xlabel="x ECEF", ylabel="y ECEF", zlabel="z ECEF")
+    ax.set_title("The ENU frame at 48.137° N, 11.575° E on WGS84 (X_ECEF_ENU)", fontsize=9)
+    return plot.save(ax.get_figure(), out / "enu.png", dpi=DPI)
+
+
+def _puma_gif(out: Path) -> Path:
+    from posekit import plot
+
+    robot = pk.puma560()
+    q_end = np.deg2rad([60.0, -45.0, 150.0, 30.0, 45.0, 90.0])
+    s = (1.0 - np.cos(np.linspace(0.0, np.pi, 20))) / 2.0  # smooth start and stop
+    q = robot.qd + s[:, None] * (q_end - robot.qd)
+    return plot.animate_trajectory(robot, q, out / "puma560.gif", fps=8, dpi=70.0)
+
+
+def write_tour_figures(out: Path) -> list[Path]:
+    """Write the tour's pictures into ``out`` (created, parents too); returns their paths.
+
+    ``frames.png`` (world, base, gripper, camera as a FrameGraph), ``puma560.png`` (the drawn
+    pose with DH frames), ``puma560_ik.png`` (the eight branches for the tour's target),
+    ``euler.png`` (the intermediate frames of zy'x''), ``enu.png`` (an ENU frame on the
+    Earth) and ``puma560.gif`` (a 20-frame joint trajectory). Needs matplotlib.
+    """
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    makers = (_frames_png, _puma_png, _puma_ik_png, _euler_png, _enu_png, _puma_gif)
+    return [make(out) for make in makers]

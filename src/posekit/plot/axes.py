@@ -1,0 +1,88 @@
+"""Axes helpers: a headless 3D axes, equal aspect from the drawn data, saving a figure."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+#: A ``mpl_toolkits.mplot3d.axes3d.Axes3D`` (mplot3d ships no type information).
+Axes3D = Any
+
+__all__ = ["Axes3D", "equal_aspect", "new_axes", "new_figure", "save"]
+
+
+def new_figure(figsize: tuple[float, float] = (5.0, 5.0), dpi: float = 100.0) -> Figure:
+    """A :class:`~matplotlib.figure.Figure` outside pyplot (garbage-collected, no window)."""
+    from matplotlib.figure import Figure
+
+    return Figure(figsize=figsize, dpi=dpi, layout="constrained")
+
+
+def new_axes(ax: Any = None, *, figsize: tuple[float, float] = (5.0, 5.0)) -> Axes3D:
+    """``ax`` itself when it is a 3D axes; ``None`` makes a new figure with one 3D axes.
+
+    Anything else raises ``TypeError`` (a 2D axes cannot show a frame).
+    """
+    import mpl_toolkits.mplot3d  # type: ignore[import-untyped]  # noqa: F401  (the "3d" projection)
+
+    if ax is None:
+        return new_figure(figsize).add_subplot(projection="3d")
+    if getattr(ax, "name", None) != "3d":
+        raise TypeError(
+            "expected a 3D axes (fig.add_subplot(projection='3d')) or None, "
+            f"got {type(ax).__name__}"
+        )
+    return ax
+
+
+def drawn_points(ax: Axes3D) -> np.ndarray:
+    """Every vertex of the axes' lines and the anchor of its texts, ``(k, 3)`` (finite only)."""
+    parts = [np.column_stack(line.get_data_3d()) for line in ax.lines]
+    parts += [np.asarray(t.get_position_3d(), dtype=float)[None] for t in ax.texts]
+    if not parts:
+        return np.zeros((0, 3))
+    pts = np.concatenate([np.asarray(p, dtype=float).reshape(-1, 3) for p in parts])
+    return pts[np.all(np.isfinite(pts), axis=1)]
+
+
+def equal_aspect(ax: Axes3D, points: Any = None, *, margin: float = 0.08) -> Axes3D:
+    """One length unit looks the same along x, y and z, so frames look orthogonal.
+
+    Sets a cube of limits around ``points (k, 3)`` (default: everything drawn so far,
+    see :func:`drawn_points`) with ``margin`` of its side added, and a ``(1, 1, 1)`` box
+    aspect. With nothing finite drawn the cube is ``[-1, 1]^3``. Returns ``ax``.
+    """
+    pts = drawn_points(ax) if points is None else np.asarray(points, dtype=float).reshape(-1, 3)
+    pts = pts[np.all(np.isfinite(pts), axis=1)]
+    if len(pts) == 0:
+        centre, half = np.zeros(3), 1.0
+    else:
+        lo, hi = pts.min(axis=0), pts.max(axis=0)
+        centre, half = (lo + hi) / 2.0, float(np.max(hi - lo)) / 2.0
+        half = half * (1.0 + 2.0 * margin) if half > 0 else 1.0
+    ax.set_xlim(centre[0] - half, centre[0] + half)
+    ax.set_ylim(centre[1] - half, centre[1] + half)
+    ax.set_zlim(centre[2] - half, centre[2] + half)
+    ax.set_box_aspect((1.0, 1.0, 1.0))
+    return ax
+
+
+def label_axes(ax: Axes3D, frame: str | None, unit: str = "m") -> None:
+    """Axis labels ``x [m]`` ..., naming the frame the coordinates are expressed in."""
+    where = f" in {frame}" if frame else ""
+    for axis, name in zip((ax.set_xlabel, ax.set_ylabel, ax.set_zlabel), "xyz", strict=True):
+        axis(f"{name} [{unit}]{where}", fontsize=8)
+    ax.tick_params(labelsize=7)
+
+
+def save(fig: Figure, path: Any, *, dpi: float = 100.0) -> Path:
+    """Write ``fig`` to ``path`` (format from the suffix, parents created); returns the path."""
+    out = Path(path)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out, dpi=dpi)
+    return out

@@ -1,0 +1,229 @@
+"""Frames as triads: one pose, a set, a whole :class:`FrameGraph`, a transform chain.
+
+A triad of ``X_AB`` is drawn in A's coordinates: three segments from the origin ``p_AB``
+along the columns of ``R_AB`` (x red, y green, z blue), labelled with the body frame B.
+Each segment's ``gid`` is ``"frame:<name>:<axis>"`` so a test or a caller can find it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from posekit.errors import FrameError
+from posekit.frames import FrameGraph
+from posekit.groups import SE3, SO3
+from posekit.plot.axes import Axes3D, equal_aspect, label_axes, new_axes
+
+__all__ = ["AXIS_COLORS", "draw_chain", "draw_frame", "draw_frames", "draw_graph"]
+
+#: Colours of the x, y and z axes of a triad (the usual red, green, blue).
+AXIS_COLORS = ("tab:red", "tab:green", "tab:blue")
+
+
+def as_pose(X: Any, what: str = "a pose") -> SE3:
+    """An ``SE3`` (as given) or an ``SO3`` as a pure rotation (origin 0); else ``TypeError``."""
+    if isinstance(X, SE3):
+        return X
+    if isinstance(X, SO3):
+        return SE3.from_rotation(X)
+    raise TypeError(f"expected {what} as an SE3 or SO3, got {type(X).__name__}")
+
+
+def auto_length(origins: np.ndarray) -> float:
+    """Triad length: a quarter of the origins' largest extent, 1 when they coincide."""
+    pts = origins[np.all(np.isfinite(origins), axis=-1)]
+    span = float(np.max(np.ptp(pts, axis=0))) if len(pts) > 1 else 0.0
+    return 0.25 * span if span > 0 else 1.0
+
+
+def _triad(
+    ax: Axes3D, M: np.ndarray, name: str | None, length: float, linewidth: float, alpha: float
+) -> None:
+    """Three segments and a label for one ``(4, 4)`` matrix (read only)."""
+    o = M[:3, 3]
+    for j, (axis, color) in enumerate(zip("xyz", AXIS_COLORS, strict=True)):
+        tip = o + length * M[:3, j]
+        ax.plot(*np.stack([o, tip], axis=1), color=color, lw=linewidth, alpha=alpha,
+                gid=f"frame:{name or ''}:{axis}")  # fmt: skip
+    if name:
+        ax.text(o[0], o[1], o[2], f" {name}", fontsize=8, gid=f"label:{name}")
+
+
+def draw_frame(
+    X: Any,
+    ax: Any = None,
+    *,
+    label: str | None = None,
+    length: float | None = None,
+    linewidth: float = 2.0,
+    alpha: float = 1.0,
+    fit: bool = True,
+) -> Axes3D:
+    """Draw one frame ``X_AB`` (an SE3 or SO3 of batch shape ``()``) as a labelled triad.
+
+    Parameters
+    ----------
+    X : SE3 or SO3, one element; an SO3 is drawn at the origin.
+    ax : 3D axes, optional (a new figure when ``None``).
+    label : the text at the origin; default the body frame name ``X.frames[1]`` (none when
+        unlabelled). ``""`` draws no text.
+    length : axis length in the drawing's units (default 1).
+    fit : rescale the axes to everything drawn (:func:`equal_aspect`).
+
+    Returns the axes.
+    """
+    X = as_pose(X, "the frame")
+    if X.shape != ():
+        raise ValueError(f"draw_frame draws one frame, got a batch of shape {X.shape}: "
+                         "use draw_frames")  # fmt: skip
+    ax = new_axes(ax)
+    name = label if label is not None else (X.frames[1] if X.frames else None)
+    _triad(ax, X.as_matrix(), name, 1.0 if length is None else length, linewidth, alpha)
+    if X.frames and not ax.get_xlabel():
+        label_axes(ax, X.frames[0])
+    return equal_aspect(ax) if fit else ax
+
+
+def _poses(frames: Any) -> tuple[np.ndarray, list[str | None], str | None]:
+    """Matrices ``(k, 4, 4)``, default labels and a common reference from a batch or a list."""
+    if isinstance(frames, (SE3, SO3)):
+        X = as_pose(frames)
+        M = X.as_matrix().reshape(-1, 4, 4)
+        child = X.frames[1] if X.frames else None
+        names: list[str | None] = [child] if X.shape == () else [
+            None if child is None else f"{child}[{i}]" for i in range(len(M))
+        ]  # fmt: skip
+        return M, names, X.frames[0] if X.frames else None
+    if isinstance(frames, (str, bytes)) or not isinstance(frames, Sequence):
+        raise TypeError(f"expected frames as an SE3/SO3 batch or a list of them, "
+                        f"got {type(frames).__name__}")  # fmt: skip
+    poses = [as_pose(X, f"frames[{i}]") for i, X in enumerate(frames)]
+    if any(X.shape != () for X in poses):
+        raise ValueError("expected a list of single frames (batch shape ()), got batches: "
+                         "pass one batched SE3 instead")  # fmt: skip
+    refs = {X.frames[0] for X in poses if X.frames}
+    M = np.stack([X.as_matrix() for X in poses]) if poses else np.zeros((0, 4, 4))
+    names = [X.frames[1] if X.frames else None for X in poses]
+    return M, names, refs.pop() if len(refs) == 1 else None
+
+
+def draw_frames(
+    frames: Any,
+    ax: Any = None,
+    *,
+    labels: Sequence[str] | None = None,
+    length: float | None = None,
+    linewidth: float = 1.5,
+    fit: bool = True,
+) -> Axes3D:
+    """Draw a set of frames: a batched SE3/SO3 (any batch shape) or a list of single ones.
+
+    Labels default to each body frame name (``name[i]`` for the elements of a labelled
+    batch). ``length`` defaults to a quarter of the origins' extent. Returns the axes.
+    """
+    M, names, ref = _poses(frames)
+    if labels is not None:
+        if len(labels) != len(M):
+            raise ValueError(f"expected {len(M)} labels (one per frame), got {len(labels)}")
+        names = list(labels)
+    ax = new_axes(ax)
+    size = auto_length(M[:, :3, 3]) if length is None else length
+    for m, name in zip(M, names, strict=True):
+        _triad(ax, m, name, size, linewidth, 1.0)
+    if ref and not ax.get_xlabel():
+        label_axes(ax, ref)
+    return equal_aspect(ax) if fit else ax
+
+
+def _graph_root(graph: FrameGraph) -> str:
+    bodies = {b for _, b in graph.edges}
+    return next((f for f in graph.frames if f not in bodies), graph.frames[0])
+
+
+def draw_graph(
+    graph: FrameGraph,
+    root: str | None = None,
+    ax: Any = None,
+    *,
+    length: float | None = None,
+    linewidth: float = 1.5,
+    fit: bool = True,
+) -> Axes3D:
+    """Draw every frame of ``graph`` connected to ``root``, expressed in ``root``.
+
+    Each frame ``F`` is the triad of ``graph.get(root, F)``; a thin dashed grey line joins
+    each edge's reference origin to its body origin (``gid`` ``"edge:<A>:<B>"``). ``root``
+    defaults to a frame that is no edge's body. Edges must hold single poses (a batched
+    edge raises ``ValueError``). Returns the axes.
+    """
+    if not isinstance(graph, FrameGraph):
+        raise TypeError(f"expected a FrameGraph, got {type(graph).__name__}")
+    if len(graph) == 0:
+        raise ValueError("the FrameGraph is empty: nothing to draw")
+    root = _graph_root(graph) if root is None else root
+    group = next(g for g in graph.components() if root in g) if root in graph else set()
+    names = [f for f in graph.frames if f in group] or [root]
+    poses = [graph.get(root, f) for f in names]  # raises FrameError for an unknown root
+    batched = [f for f, X in zip(names, poses, strict=True) if X.shape != ()]
+    if batched:
+        raise ValueError(f"draw_graph draws one pose per frame, got batches for {batched}")
+    origins = {f: X.translation for f, X in zip(names, poses, strict=True)}
+    ax = new_axes(ax)
+    for A, B in graph.edges:
+        if A in origins and B in origins:
+            seg = np.stack([origins[A], origins[B]], axis=1)
+            ax.plot(*seg, color="0.5", lw=0.8, ls="--", gid=f"edge:{A}:{B}")
+    draw_frames(poses, ax, length=length, linewidth=linewidth, fit=False)
+    if not ax.get_xlabel():
+        label_axes(ax, root)
+    return equal_aspect(ax) if fit else ax
+
+
+def draw_chain(
+    transforms: Sequence[Any],
+    ax: Any = None,
+    *,
+    labels: Sequence[str] | None = None,
+    length: float | None = None,
+    linewidth: float = 1.5,
+    fit: bool = True,
+) -> Axes3D:
+    """Draw the chain ``X_01, X_12, ..., X_(n-1)n`` composed left to right.
+
+    Draws the start frame and every partial product ``X_0i = X_01 @ ... @ X_(i-1)i`` as a
+    triad, and joins the origins by a black line (``gid`` ``"chain"``). Composition uses
+    ``@``, so labelled transforms must chain (``FrameError`` otherwise). ``labels``: ``n + 1``
+    names, default the labels' frame names (else ``"0"``, ``"1"``, ...). SO3 elements are pure
+    rotations. Returns the axes.
+    """
+    if isinstance(transforms, (SE3, SO3)) or not isinstance(transforms, Sequence):
+        raise TypeError("expected the chain as a sequence of single SE3/SO3 transforms, "
+                        f"got {type(transforms).__name__}")  # fmt: skip
+    steps = [as_pose(X, f"transforms[{i}]") for i, X in enumerate(transforms)]
+    if not steps:
+        raise ValueError("expected at least one transform in the chain, got none")
+    if any(X.shape != () for X in steps):
+        raise ValueError("expected single transforms (batch shape ()) in the chain")
+    first = steps[0].frames[0] if steps[0].frames else None
+    partial = [SE3.identity(frames=(first, first)) if first else SE3.identity()]
+    for X in steps:
+        try:
+            partial.append(partial[-1] @ X)
+        except FrameError as exc:
+            raise FrameError(
+                f"the chain does not compose at step {len(partial) - 1}: {exc}"
+            ) from None
+    names = [X.frames[1] if X.frames else str(i) for i, X in enumerate(partial)]
+    if labels is not None:
+        if len(labels) != len(partial):
+            raise ValueError(f"expected {len(partial)} labels (start frame + one per "
+                             f"transform), got {len(labels)}")  # fmt: skip
+        names = list(labels)
+    ax = new_axes(ax)
+    origins = np.stack([X.translation for X in partial])
+    ax.plot(*origins.T, color="k", lw=1.0, marker="o", ms=3, gid="chain")
+    draw_frames(partial, ax, labels=names, length=length, linewidth=linewidth, fit=False)
+    return equal_aspect(ax) if fit else ax
