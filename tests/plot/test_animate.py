@@ -1,0 +1,56 @@
+"""A joint trajectory written as a GIF with one frame per sample; MP4 only with ffmpeg."""
+
+import numpy as np
+import pytest
+
+pytest.importorskip("matplotlib")
+Image = pytest.importorskip("PIL.Image")
+
+import posekit as pk  # noqa: E402
+from posekit import plot  # noqa: E402
+
+ROBOT = pk.puma560()
+
+
+def test_gif_has_one_frame_per_sample(tmp_path):
+    q = np.linspace(ROBOT.qz, ROBOT.qd, 5)
+    before = q.copy()
+    path = plot.animate_trajectory(
+        ROBOT, q, tmp_path / "deep" / "puma.gif", dpi=30, figsize=(2.0, 2.0)
+    )
+    assert path.exists() and path.stat().st_size > 0
+    with Image.open(path) as img:
+        assert img.format == "GIF"
+        assert img.n_frames == 5
+        assert img.size == (60, 60)
+    np.testing.assert_array_equal(q, before)
+
+
+def test_degrees_and_a_single_sample(tmp_path):
+    path = plot.animate_trajectory(
+        ROBOT, [[0, 0, 90, 0, 0, 0]], tmp_path / "one.gif", degrees=True, dpi=20, frames=False
+    )
+    with Image.open(path) as img:
+        assert img.n_frames == 1
+
+
+def test_mp4_without_ffmpeg_says_so(tmp_path, monkeypatch):
+    from matplotlib import animation
+
+    monkeypatch.setattr(animation.writers, "is_available", lambda name: False)
+    with pytest.raises(RuntimeError, match="ffmpeg"):
+        plot.animate_trajectory(ROBOT, np.zeros((2, 6)), tmp_path / "a.mp4")
+    assert not (tmp_path / "a.mp4").exists()
+
+
+def test_bad_trajectories_and_paths_are_refused(tmp_path):
+    with pytest.raises(ValueError, match=r"\(N, 6\)"):
+        plot.animate_trajectory(ROBOT, np.zeros(6), tmp_path / "a.gif")
+    with pytest.raises(ValueError, match=r"\(N, 6\)"):
+        plot.animate_trajectory(ROBOT, np.zeros((0, 6)), tmp_path / "a.gif")
+    q = np.zeros((3, 6))
+    q[2, 1] = np.nan
+    with pytest.raises(ValueError, match="row 2"):
+        plot.animate_trajectory(ROBOT, q, tmp_path / "a.gif")
+    with pytest.raises(ValueError, match=r"\.gif or \.mp4, got 'a\.avi'"):
+        plot.animate_trajectory(ROBOT, np.zeros((2, 6)), tmp_path / "a.avi")
