@@ -40,7 +40,7 @@ def _puma_png(out: Path) -> Path:
     from posekit import plot
 
     robot = pk.puma560()
-    ax = plot.draw_robot(robot, robot.qd, frames=True, length=0.08)
+    ax = plot.draw_robot(robot, robot.qd, frames=True, length=0.08, alpha=0.5)
     ax.set_title("Puma 560 at the drawn pose θ = (0, 0, 90°, 0, 0, 0)\nwith its DH frames S0..S6",
                  fontsize=9)  # fmt: skip
     return plot.save(ax.get_figure(), out / "puma560.png", dpi=DPI)
