@@ -111,3 +111,13 @@ def test_ik_figure_names_the_singular_flags():
     )
     with pytest.raises(ValueError, match="one target pose"):
         plot.plot_ik_branches(ROBOT, ROBOT.fk(np.zeros((2, 6))))
+
+
+def test_ik_figure_needs_a_closed_form_solver_and_a_generic_chain_still_draws():
+    two = pk.DHRobot.from_table([(0, 0.5, 0), (0, 0.3, 0)])
+    with pytest.raises(TypeError, match="closed-form ik"):
+        plot.plot_ik_branches(two, two.fk([0.1, 0.2]))
+    ax = plot.draw_robot(two, [0.3, -0.6], frames=True)
+    (links,) = lines_by_gid(ax, "links")
+    np.testing.assert_allclose(links[-1], two.fk([0.3, -0.6]).translation, atol=1e-12)
+    assert len(links) == 3  # base, S1, S2
