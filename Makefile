@@ -4,7 +4,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.posekit-installed
 
-.PHONY: tour test lint bench bench-smoke clean
+.PHONY: tour figures test lint bench bench-smoke clean
 
 $(STAMP): pyproject.toml requirements/test.txt requirements/bench.txt
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -14,6 +14,9 @@ $(STAMP): pyproject.toml requirements/test.txt requirements/bench.txt
 
 tour: $(STAMP)            ## the guided tour through the lecture
 	$(BIN)/posekit tour
+
+figures: $(STAMP)         ## regenerate the tour's figures shown in the README (docs/figures)
+	$(BIN)/posekit tour --out docs/figures > /dev/null
 
 test: $(STAMP)            ## the whole test suite
 	$(BIN)/python -m pytest
