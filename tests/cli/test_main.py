@@ -66,3 +66,15 @@ def test_exit_codes_in_a_real_process():
     usage = _posekit("rot", "quat", "1", "0", "0")
     assert usage.returncode == 2 and "usage: posekit rot" in usage.stderr
     assert _posekit("frobnicate").returncode == 2
+
+
+def test_top_level_examples_run(capsys):
+    from posekit.cli.main import EPILOG
+
+    lines = [shlex.split(x) for x in EPILOG.splitlines() if x.strip().startswith("posekit ")]
+    assert {argv[1] for argv in lines} >= set(SUBCOMMANDS)
+    for argv in lines:
+        if argv[1] == "tour":
+            continue  # tests/cli/test_tour.py runs it
+        assert main(argv[1:]) == 0, argv
+        assert capsys.readouterr().out

@@ -210,3 +210,13 @@ def test_batch_bad_row_names_the_line_and_leaves_no_file(capsys, tmp_path):
     rc, _, err = run(capsys, "rot", "quat", "--input", src, "--output", dest)
     assert rc == 1 and "line 3" in err and "non-zero quaternions" in err
     assert not dest.exists()
+
+
+def test_batch_from_stdin_without_header(capsys, monkeypatch):
+    import io
+    import sys
+
+    monkeypatch.setattr(sys, "stdin", io.StringIO("1,0,0,0\n0,0,0,1\n"))
+    rc, out, _ = run(capsys, "rot", "quat", "--input", "-", "--to", "ypr")
+    assert rc == 0
+    assert out.splitlines() == ["yaw,pitch,roll", "0.0,0.0,0.0", "180.0,0.0,0.0"]  # no "-0.0"

@@ -220,7 +220,10 @@ def run_batch(
     """Stream ``--input`` through ``kernel`` into ``--output`` (posekit.cli.batch); exit status."""
     from posekit.cli.batch import convert
 
-    n = convert(args.input, args.output, kernel, in_columns, out_columns)
+    def rows_out(a: np.ndarray) -> np.ndarray:
+        return kernel(a) + 0.0  # + 0.0: no "-0.0" in the file
+
+    n = convert(args.input, args.output, rows_out, in_columns, out_columns)
     if args.output not in (None, "-"):
         print(f"posekit: {n} rows -> {args.output}", file=sys.stderr)
     return 0

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
 
 from posekit.cli import batch
@@ -47,6 +48,17 @@ def build_parser() -> argparse.ArgumentParser:
 DATA_ERRORS = (ValueError, batch.DataError, OSError)
 
 
+def _silence_stdout() -> None:
+    """Point stdout at /dev/null so the interpreter's final flush cannot fail again."""
+    try:
+        fd = sys.stdout.fileno()
+    except (AttributeError, OSError, ValueError):  # a captured or replaced stream
+        return
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(devnull, fd)
+    os.close(devnull)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
@@ -54,6 +66,9 @@ def main(argv: list[str] | None = None) -> int:
         status: int = args.run(args)
     except (UsageError, batch.UsageError) as exc:
         getattr(args, "parser", parser).error(str(exc))  # exits with status 2
+    except BrokenPipeError:  # the reader went away (`posekit ... | head`): stop quietly
+        _silence_stdout()
+        return 1
     except DATA_ERRORS as exc:
         print(f"posekit: error: {exc}", file=sys.stderr)
         return 1
