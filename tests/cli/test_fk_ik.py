@@ -138,6 +138,7 @@ def test_ik_no_branch_within_limits(capsys, robot):
         (["ik", "puma560", "--xyz", 1, 0, 0], "--xyz needs the rotation"),
         (["ik", "puma560", "--fk", *[0] * 6, "--ypr", 0, 0, 0], "--ypr goes with --xyz"),
         (["ik", "puma560", "--fk", 0, 0], "expected --fk joint angles as 6 numbers"),
+        (["ik", "puma560", "--matrix", *[0] * 12], "expected --matrix as 16 numbers"),
         (["ik", "puma560", "--fk", *[0] * 6, "--nearest", 0], "expected --nearest joint"),
     ],
 )

@@ -53,7 +53,9 @@ def register(sub: Any) -> None:
     p = subparser(sub, "ik", "Inverse kinematics: joint angles for a tool pose.", EPILOG)
     p.add_argument("robot", help=f"robot name ({', '.join(sorted(ROBOTS))})")
     target = p.add_argument_group("target pose (one of --matrix, --xyz with a rotation, --fk)")
-    target.add_argument("--matrix", nargs=16, metavar="M", help="4x4 transform, row-major")
+    target.add_argument(
+        "--matrix", nargs="+", metavar="M", help="4x4 transform, 16 numbers row-major"
+    )
     target.add_argument("--xyz", nargs=3, metavar=("X", "Y", "Z"), help="position [m]")
     target.add_argument("--ypr", nargs=3, metavar=("YAW", "PITCH", "ROLL"), help="rotation")
     target.add_argument("--quat", nargs=4, metavar="Q", help="rotation as a quaternion")
@@ -85,7 +87,10 @@ def _target(args: argparse.Namespace, r: Puma560, degrees: bool) -> SE3:
     if given != ["xyz"] and rotation:
         raise UsageError(f"--{rotation[0]} goes with --xyz")
     if args.matrix is not None:
-        return SE3.from_matrix(numbers(args.matrix, "--matrix").reshape(4, 4), atol=args.atol)
+        m = numbers(args.matrix, "--matrix")
+        if m.size != 16:
+            raise UsageError(f"expected --matrix as 16 numbers (4x4, row-major), got {m.size}")
+        return SE3.from_matrix(m.reshape(4, 4), atol=args.atol)
     if args.fk is not None:
         return r.fk(_joints(r, args.fk, "--fk joint angles"), degrees=degrees)
     if len(rotation) != 1:
