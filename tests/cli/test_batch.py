@@ -241,3 +241,10 @@ def test_output_permissions_are_those_of_a_plain_file(tmp_path):
     (tmp_path / "out.csv").chmod(0o640)
     convert(src, tmp_path / "out.csv", kernel, IN, OUT)  # replacing keeps the file's mode
     assert (tmp_path / "out.csv").stat().st_mode & 0o777 == 0o640
+
+
+def test_stdout_gets_nothing_when_the_first_block_fails(monkeypatch, capsys):
+    monkeypatch.setattr(sys, "stdin", io.StringIO("a,b,c\n-1,2,3\n"))
+    with pytest.raises(DataError, match="<stdin>, line 2: a must be >= 0"):
+        convert("-", None, kernel, IN, OUT)
+    assert capsys.readouterr().out == ""

@@ -238,15 +238,20 @@ _NPY_HEADER = 128
 
 
 class _CsvWriter:
+    """CSV rows after a header line; the header goes out with the first converted rows (or at
+    the end), so a job failing on its first block prints nothing to stdout."""
+
     def __init__(self, stream: IO[str], names: Sequence[str]) -> None:
-        self.stream = stream
-        stream.write(_fmt_names(names) + "\n")
+        self.stream, self.header = stream, _fmt_names(names) + "\n"
 
     def write(self, data: np.ndarray) -> None:
         # repr(float) is the shortest string that reads back to the same float64
-        self.stream.write("".join(",".join(map(repr, row)) + "\n" for row in data.tolist()))
+        text = "".join(",".join(map(repr, row)) + "\n" for row in data.tolist())
+        self.stream.write(self.header + text)
+        self.header = ""
 
     def close(self) -> None:
+        self.stream.write(self.header)
         self.stream.flush()
 
 
