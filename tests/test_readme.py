@@ -1,6 +1,7 @@
 """The README's and the docs' examples run as written."""
 
 import re
+import shlex
 from pathlib import Path
 
 README = Path(__file__).resolve().parents[1] / "README.md"
@@ -23,3 +24,14 @@ def test_docs_python_blocks_run(capsys):
         for code in blocks:  # blocks of one page share a namespace, like a notebook
             exec(compile(code, str(page), "exec"), namespace)
     assert "X_CB.inv() gives X_BC" in capsys.readouterr().out
+
+
+def test_readme_command_lines_run(capsys):
+    from posekit.cli.main import main
+
+    blocks = re.findall(r"```sh\n(.*?)```", README.read_text(), flags=re.S)
+    lines = [ln for b in blocks for ln in b.splitlines() if ln.startswith("posekit ")]
+    assert len(lines) >= 4
+    for line in lines:
+        assert main(shlex.split(line)[1:]) == 0, line
+    assert "T_6^0" in capsys.readouterr().out

@@ -248,3 +248,107 @@ def test_stdout_gets_nothing_when_the_first_block_fails(monkeypatch, capsys):
     with pytest.raises(DataError, match="<stdin>, line 2: a must be >= 0"):
         convert("-", None, kernel, IN, OUT)
     assert capsys.readouterr().out == ""
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        "a,b,c\n1,2,3\n   \n4,5,6\n",  # a line of spaces
+        "a,b,c\n1,2,3\n  # note\n4,5,6\n",  # an indented comment
+        "a,b,c\n1,2,3 # inline\n\n4,5,6\n  ",  # an inline comment, trailing spaces
+        "\ufeffa,b,c\r\n1,2,3\r\n4,5,6\r\n",  # Excel: byte-order mark and CRLF
+        "\ufeff1,2,3\n4,5,6\n",  # a byte-order mark before data
+    ],
+)
+def test_white_space_comments_bom_and_crlf_are_read_alike_by_both_parsers(tmp_path, text):
+    # regression: loadtxt and the hand scan disagreed on these, so valid files failed
+    src = tmp_path / "in.csv"
+    src.write_text(text, encoding="utf-8")
+    for chunk_rows in (1, 2, 100):
+        assert convert(src, tmp_path / "out.csv", kernel, IN, OUT, chunk_rows=chunk_rows) == 2
+        np.testing.assert_array_equal(read_csv(tmp_path / "out.csv")[1], [[6, 6], [15, 120]])
+
+
+def test_an_inline_comment_does_not_hide_the_kernel_error(tmp_path):
+    src = tmp_path / "in.csv"
+    src.write_text("a,b,c\n1,2,3 # ok\n-4,5,6\n")
+    with pytest.raises(DataError, match="line 3: a must be >= 0"):
+        convert(src, tmp_path / "out.csv", kernel, IN, OUT)
+
+
+@pytest.mark.parametrize(
+    ("data", "message"),
+    [
+        (
+            b"a,b,c\n1,2,3\n\xe9,2,3\n",
+            "line 3, column 1 (a): expected a number, found bytes that are not UTF-8",
+        ),
+        (b"1,x,3\n4,5,6\n", "line 1, column 2 (b): expected a number, found 'x'"),
+        (b"a,b,c\n1_000,2,3\n", "line 2, column 1 (a): expected a number, found '1_000'"),
+    ],
+)
+def test_bad_bytes_and_numbers_python_reads_but_csv_should_not(tmp_path, data, message):
+    src = tmp_path / "in.csv"
+    src.write_bytes(data)
+    with pytest.raises(DataError, match=re.escape(message)):
+        convert(src, tmp_path / "out.csv", kernel, IN, OUT)
+
+
+def test_non_utf8_on_stdin_is_named(monkeypatch):
+    class Stdin:
+        buffer = io.BytesIO(b"a,b,c\n\xff,2,3\n")
+
+    monkeypatch.setattr(sys, "stdin", Stdin())
+    with pytest.raises(DataError, match=r"<stdin>, line 2, column 1 .*not UTF-8"):
+        convert("-", None, kernel, IN, OUT)
+
+
+def test_output_problems_are_data_errors_naming_the_output(tmp_path):
+    src = write_csv(tmp_path / "in.csv", [[1, 2, 3]])
+    (tmp_path / "folder.csv").mkdir()
+    with pytest.raises(DataError, match=r"output file .*folder.csv' is a folder"):
+        convert(src, tmp_path / "folder.csv", kernel, IN, OUT)
+    locked = tmp_path / "locked.csv"
+    locked.write_text("keep\n")
+    locked.chmod(0o444)
+    import os
+
+    if not os.access(locked, os.W_OK):  # root may write anything
+        with pytest.raises(DataError, match="is read-only"):
+            convert(src, locked, kernel, IN, OUT)
+        assert locked.read_text() == "keep\n"
+
+
+def test_a_symlinked_output_replaces_its_target(tmp_path):
+    src = write_csv(tmp_path / "in.csv", [[1, 2, 3]])
+    target = tmp_path / "real.csv"
+    target.write_text("old\n")
+    (tmp_path / "link.csv").symlink_to(target)
+    convert(src, tmp_path / "link.csv", kernel, IN, OUT)
+    assert (tmp_path / "link.csv").is_symlink()
+    assert target.read_text() == "sum,prod\n6.0,6.0\n"
+
+
+@pytest.mark.parametrize(
+    ("make", "message"),
+    [
+        (lambda p: p.write_bytes(b""), "not a readable .npy file"),
+        (
+            lambda p: (
+                np.savez(p.with_suffix(".npz"), a=np.ones(3)) or p.with_suffix(".npz").rename(p)
+            ),
+            "not a .npy file",
+        ),
+    ],
+)
+def test_empty_and_npz_files_under_a_npy_name(tmp_path, make, message):
+    make(tmp_path / "in.npy")
+    with pytest.raises(DataError, match=message):
+        convert(tmp_path / "in.npy", tmp_path / "out.csv", kernel, IN, OUT)
+
+
+def test_a_kernel_returning_non_real_numbers_is_a_programming_error(tmp_path):
+    src = write_csv(tmp_path / "in.csv", [[1, 2, 3]])
+    with pytest.raises(RuntimeError, match="expected real numbers"):
+        convert(src, tmp_path / "o.csv", lambda x: x[:, :2] > 0, IN, OUT)
+    assert not (tmp_path / "o.csv").exists()

@@ -15,8 +15,10 @@ Numbers are written in the shortest form that reads back to the same float64.
 from __future__ import annotations
 
 import contextlib
+import io
 import itertools
 import os
+import re
 import sys
 import tempfile
 import warnings
@@ -82,20 +84,31 @@ def _kind(path: str | Path | None, role: str) -> str:
 # ---------------------------------------------------------------------------------------- read
 
 
+def _clean(line: str) -> str:
+    """A CSV line without its comment (``#`` to the end) and surrounding white space."""
+    return line.partition("#")[0].strip()
+
+
 def _split(line: str) -> list[str] | None:
-    """The fields of one CSV line, or None for a blank or comment line."""
-    text = line.strip()
-    if not text or text.startswith("#"):
-        return None
-    return [f.strip() for f in text.split(",")]
+    """The fields of one CSV line, or None for a blank or comment-only line."""
+    text = _clean(line)
+    return [f.strip() for f in text.split(",")] if text else None
+
+
+# what numpy.loadtxt reads as a float64 (ASCII digits, no underscores), so both parsers agree
+_NUMBER = re.compile(
+    r"[+-]?(?:(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?|inf(?:inity)?|nan)", re.I | re.A
+)
 
 
 def _is_number(text: str) -> bool:
-    try:
-        float(text)
-    except ValueError:
-        return False
-    return True
+    return _NUMBER.fullmatch(text) is not None
+
+
+def _not_a_number(field: str) -> str:
+    if any("\udc80" <= c <= "\udcff" for c in field):  # surrogate-escaped bytes
+        return f"expected a number, found bytes that are not UTF-8 text: {field!r}"
+    return f"expected a number, found {field!r}"
 
 
 def _header(fields: list[str], names: Sequence[str], src: str, line: int) -> _Columns:
@@ -131,7 +144,7 @@ def _scan(lines: list[str], first_line: int, cols: _Columns, src: str) -> list[i
             if not _is_number(fields[index]):
                 raise DataError(
                     f"{src}, line {line}, column {index + 1} ({name}): "
-                    f"expected a number, found {fields[index]!r}"
+                    + _not_a_number(fields[index])
                 )
         numbers.append(line)
     return numbers
@@ -150,7 +163,7 @@ def _csv_blocks(
         fields = _split(raw)
         if fields is None:
             continue
-        if all(_is_number(f) for f in fields):
+        if any(_is_number(f) for f in fields):  # data; a header has no number in it
             k = len(names)
             cols, pending, line_no = _Columns(tuple(names), tuple(range(k)), k), [raw], line_no - 1
         else:
@@ -166,13 +179,14 @@ def _csv_blocks(
             return
         advance(sum(len(s) for s in fresh))
         first, line_no = line_no + 1, line_no + len(lines)
-        if any(s.count(",") != commas for s in lines):
-            _scan(lines, first, cols, src)  # a ragged data row raises here; comments pass
+        clean = [_clean(s) for s in lines]
+        if any(s.count(",") != commas for s in clean if s):
+            _scan(lines, first, cols, src)  # a ragged data row raises here
         try:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore", UserWarning)  # "input contained no data"
                 data = np.loadtxt(
-                    lines,
+                    clean,
                     delimiter=",",
                     comments="#",
                     ndmin=2,
@@ -198,10 +212,7 @@ def _npy_blocks(
     path: Path, names: Sequence[str], chunk_rows: int, advance: Callable[[int], Any]
 ) -> Iterator[_Block]:
     """Blocks of at most ``chunk_rows`` rows of a memory-mapped (n, k) numeric .npy file."""
-    try:
-        array = np.load(path, mmap_mode="r", allow_pickle=False)
-    except (ValueError, OSError) as exc:
-        raise DataError(f"{path}: not a readable .npy file ({exc})") from exc
+    array = _open_npy(path)
     k = len(names)
     if array.ndim == 1 and array.shape[0] == k:
         array = array.reshape(1, k)
@@ -273,10 +284,20 @@ class _NpyWriter:
 @contextlib.contextmanager
 def _atomic(dest: Path, binary: bool) -> Iterator[IO[Any]]:
     """A temporary file next to ``dest``, renamed onto it only if the block succeeds."""
-    directory = dest.parent if str(dest.parent) else Path(".")
+    name = str(dest)
+    if dest.is_symlink():  # replace the file it points to, not the link
+        dest = Path(os.path.realpath(dest))
+    directory = dest.parent
     if not directory.is_dir():
-        raise DataError(f"output file {str(dest)!r}: the folder {str(directory)!r} does not exist")
-    fd, tmp = tempfile.mkstemp(dir=directory, prefix=f".{dest.name}.", suffix=".part")
+        raise DataError(f"output file {name!r}: the folder {str(directory)!r} does not exist")
+    if dest.is_dir():
+        raise DataError(f"output file {name!r} is a folder")
+    if dest.exists() and not os.access(dest, os.W_OK):
+        raise DataError(f"output file {name!r} is read-only")
+    try:
+        fd, tmp = tempfile.mkstemp(dir=directory, prefix=f".{dest.name}.", suffix=".part")
+    except OSError as exc:
+        raise DataError(f"cannot write output file {name!r}: {exc.strerror}") from exc
     try:
         os.chmod(tmp, _mode_for(dest))  # mkstemp makes 0600; give what a plain open() would
         with (
@@ -286,6 +307,10 @@ def _atomic(dest: Path, binary: bool) -> Iterator[IO[Any]]:
             stream.flush()
             os.fsync(stream.fileno())
         os.replace(tmp, dest)
+    except OSError as exc:
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(tmp)
+        raise DataError(f"cannot write output file {name!r}: {exc.strerror}") from exc
     except BaseException:
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp)
@@ -324,10 +349,10 @@ def _apply(kernel: Kernel, block: _Block, n_out: int, src: str) -> np.ndarray:
         except ValueError as exc:
             raise DataError(f"{src}, {block.where(lo)}: {exc}") from exc
         raise  # fails only as a whole block: not a data error  # pragma: no cover
-    if out.shape != (len(block.data), n_out):
+    if out.shape != (len(block.data), n_out) or out.dtype.kind not in "fiu":
         raise RuntimeError(
-            f"kernel returned shape {out.shape} for {len(block.data)} rows, "
-            f"expected ({len(block.data)}, {n_out})"
+            f"kernel returned {out.dtype} of shape {out.shape} for {len(block.data)} rows, "
+            f"expected real numbers of shape ({len(block.data)}, {n_out})"
         )
     return out
 
@@ -370,16 +395,18 @@ def convert(
     src = "<stdin>" if str(source) == "-" else str(source)
     with contextlib.ExitStack() as stack:
         if in_kind == "npy":
-            rows = _npy_rows(Path(source))
-            bar = _progress_bar(progress, rows, "row")
+            rows = _open_npy(Path(source)).shape[:1]
+            bar = _progress_bar(progress, rows[0] if rows else None, "row")
             blocks = _npy_blocks(Path(source), in_columns, chunk_rows, _advance(bar))
         else:
             if str(source) == "-":
-                stream: IO[str] = sys.stdin
+                stream: IO[str] = _stdin()
                 size = None
             else:
                 try:
-                    stream = stack.enter_context(open(source, encoding="utf-8", newline=""))
+                    stream = stack.enter_context(
+                        open(source, encoding="utf-8-sig", errors="surrogateescape", newline="")
+                    )
                 except OSError as exc:
                     raise DataError(f"cannot read input file {src!r}: {exc.strerror}") from exc
                 size = os.fstat(stream.fileno()).st_size
@@ -400,11 +427,25 @@ def convert(
     return count
 
 
-def _npy_rows(path: Path) -> int | None:
+def _open_npy(path: Path) -> np.ndarray:
+    """The array of a .npy file, memory-mapped, or a DataError saying why not."""
     try:
-        return int(np.load(path, mmap_mode="r", allow_pickle=False).shape[0])
-    except (ValueError, OSError, IndexError):
-        return None  # _npy_blocks reports the problem
+        array = np.load(path, mmap_mode="r", allow_pickle=False)
+    except FileNotFoundError as exc:
+        raise DataError(f"cannot read input file {str(path)!r}: {exc.strerror}") from exc
+    except (ValueError, OSError, EOFError) as exc:
+        raise DataError(f"{path}: not a readable .npy file ({exc})") from exc
+    if not isinstance(array, np.ndarray):  # an .npz archive under a .npy name
+        raise DataError(f"{path}: not a .npy file (a {type(array).__name__})")
+    return array
+
+
+def _stdin() -> IO[str]:
+    """stdin as UTF-8 text (a byte-order mark skipped, bad bytes kept to be named)."""
+    buffer = getattr(sys.stdin, "buffer", None)
+    if buffer is None:  # already text, e.g. io.StringIO in tests
+        return sys.stdin
+    return io.TextIOWrapper(buffer, encoding="utf-8-sig", errors="surrogateescape", newline="")
 
 
 def _advance(bar: Any) -> Callable[[int], Any]:
