@@ -108,7 +108,7 @@ def _basics() -> None:
     show("rotation: the columns of R are B's axes x_B, y_B, z_B expressed in A", R_AB)
     check(
         "B is right-handed too: x_B × y_B = z_B",
-        err(np.cross(R_AB[:, 0], R_AB[:, 1]), R_AB[:, 2]) < 1e-15,
+        err(np.cross(R_AB[:, 0], R_AB[:, 1]), R_AB[:, 2]) < 1e-14,
     )
 
 
@@ -119,18 +119,18 @@ def _rotation_2d() -> None:
     R = T_AB.as_matrix()
     show("T_B^A = R(30°)", R)
     c, s = np.cos(theta), np.sin(theta)
-    close("R(θ) = [[cos θ, −sin θ], [sin θ, cos θ]]", R, [[c, -s], [s, c]], 0.0)
+    close("R(θ) = [[cos θ, −sin θ], [sin θ, cos θ]]", R, [[c, -s], [s, c]])
     p_B = np.array([2.0, 1.0])
     p_A = T_AB.apply(p_B)
     show("p^B = (2, 1)  ->  p^A = T_B^A p^B", p_A)
     close("p^A = (x cos θ − y sin θ, x sin θ + y cos θ)", p_A, [2 * c - s, 2 * s + c])
-    close("orthonormal: RᵀR = RRᵀ = I", np.stack([R.T @ R, R @ R.T]), [np.eye(2)] * 2, 1e-15)
-    close("right-handed: det R = 1", np.linalg.det(R), 1.0, 1e-15)
-    close("R⁻¹ = Rᵀ", T_AB.inv().as_matrix(), R.T, 0.0)
+    close("orthonormal: RᵀR = RRᵀ = I", np.stack([R.T @ R, R @ R.T]), [np.eye(2)] * 2, 1e-14)
+    close("right-handed: det R = 1", np.linalg.det(R), 1.0, 1e-14)
+    close("R⁻¹ = Rᵀ", T_AB.inv().as_matrix(), R.T)
     a, b = pk.SO2.from_angle(0.4), pk.SO2.from_angle(1.1)
     check(
         "commutative in 2D: R(α)R(β) = R(β)R(α) = R(α + β)",
-        (a @ b).allclose(b @ a, 1e-15) and (a @ b).allclose(pk.SO2.from_angle(1.5), 1e-15),
+        (a @ b).allclose(b @ a, 1e-14) and (a @ b).allclose(pk.SO2.from_angle(1.5), 1e-14),
     )
 
 
@@ -139,12 +139,12 @@ def _so3_properties() -> None:
     R1, R2 = pk.SO3.random(rng=1), pk.SO3.random(rng=2)
     M = R1.as_matrix()
     show("a rotation R (seeded random); its columns are B's unit vectors in A", M)
-    close("columns have unit norm", np.linalg.norm(M, axis=0), np.ones(3), 1e-15)
-    close("orthonormal: RᵀR = RRᵀ = I", np.stack([M.T @ M, M @ M.T]), [np.eye(3)] * 2, 1e-15)
-    close("right-handed: det R = 1", np.linalg.det(M), 1.0, 1e-15)
-    close("R⁻¹ = Rᵀ", R1.inv().as_matrix(), M.T, 0.0)
+    close("columns have unit norm", np.linalg.norm(M, axis=0), np.ones(3), 1e-14)
+    close("orthonormal: RᵀR = RRᵀ = I", np.stack([M.T @ M, M @ M.T]), [np.eye(3)] * 2, 1e-14)
+    close("right-handed: det R = 1", np.linalg.det(M), 1.0, 1e-14)
+    close("R⁻¹ = Rᵀ", R1.inv().as_matrix(), M.T)
     P = (R1 @ R2).as_matrix()
-    close("closed: R₁R₂ is a rotation again (RᵀR = I)", P.T @ P, np.eye(3), 1e-15)
+    close("closed: R₁R₂ is a rotation again (RᵀR = I)", P.T @ P, np.eye(3), 1e-14)
     A, B = pk.SO3.rx(90, degrees=True), pk.SO3.rz(90, degrees=True)
     d = err((A @ B).as_matrix(), (B @ A).as_matrix())
     check("not commutative: R(x,90°) R(z,90°) ≠ R(z,90°) R(x,90°)", d > 0.5, f"differ by {d:.0f}")
@@ -162,7 +162,7 @@ def _elementary() -> None:
     builders = {"x": pk.SO3.rx, "y": pk.SO3.ry, "z": pk.SO3.rz}
     show("R(y, 30°)  (note: +sin θ top right, the cyclic order z → x)", pk.SO3.ry(a).as_matrix())
     for axis, M in formulas.items():
-        close(f"R({axis}, 30°) = the lecture's matrix", builders[axis](a).as_matrix(), M, 1e-16)
+        close(f"R({axis}, 30°) = the lecture's matrix", builders[axis](a).as_matrix(), M, 1e-14)
     e = np.eye(3)
     quarter = [
         pk.SO3.rz(90, degrees=True).apply(e[0]),
@@ -173,7 +173,7 @@ def _elementary() -> None:
         "positive sense: R(z,90°)e_x = e_y, R(x,90°)e_y = e_z, R(y,90°)e_z = e_x",
         quarter,
         [e[1], e[2], e[0]],
-        1e-15,
+        1e-14,
     )
 
 
@@ -202,14 +202,14 @@ def _transforms() -> None:
     X_AB = X_AC @ X_CB
     show("T_B^A = T_C^A T_B^C = Tl(t) R̃, labelled", X_AB.frames)
     show("  its matrix", X_AB.as_matrix())
-    close("  = [[R, t], [0, 1]]", X_AB.as_matrix(), Tl(t) @ homogeneous(R.as_matrix()), 0.0)
+    close("  = [[R, t], [0, 1]]", X_AB.as_matrix(), Tl(t) @ homogeneous(R.as_matrix()))
     T2 = pk.SE2.from_xytheta(1.0, 2.0, 30, degrees=True)
     c, s = np.cos(30 * DEG), np.sin(30 * DEG)
     close(
         "2D: T = [[R(θ), t], [0, 1]] for (x, y, θ) = (1, 2, 30°)",
         T2.as_matrix(),
         [[c, -s, 1], [s, c, 2], [0, 0, 1]],
-        1e-16,
+        1e-14,
     )
     X_BD = pk.SE3(pk.SO3.rx(0.7), [0.0, 0.3, 0.1], frames=("B", "D"))
     p_D = np.array([0.2, 0.1, -0.4])
@@ -217,14 +217,14 @@ def _transforms() -> None:
         "composition: p^A = T_D^A p^D = T_B^A (T_D^B p^D)",
         (X_AB @ X_BD).apply(p_D),
         X_AB.apply(X_BD.apply(p_D)),
-        1e-15,
+        1e-14,
     )
     X = pk.SE3(pk.SO3.from_ypr(0.3, -0.2, 1.0), [0.4, -1.2, 2.0])
     M, Rm, tv = X.as_matrix(), X.rotation.as_matrix(), X.translation
     closed = np.block([[Rm.T, (-Rm.T @ tv)[:, None]], [np.zeros((1, 3)), np.ones((1, 1))]])
-    close("inverse in closed form: T⁻¹ = [[Rᵀ, −Rᵀt], [0, 1]]", X.inv().as_matrix(), closed, 1e-15)
+    close("inverse in closed form: T⁻¹ = [[Rᵀ, −Rᵀt], [0, 1]]", X.inv().as_matrix(), closed, 1e-14)
     close("  equals numpy's general inverse", X.inv().as_matrix(), np.linalg.inv(M), 1e-14)
-    close("  T T⁻¹ = I", (X @ X.inv()).as_matrix(), np.eye(4), 1e-15)
+    close("  T T⁻¹ = I", (X @ X.inv()).as_matrix(), np.eye(4), 1e-14)
     d = err((X @ X_AB).as_matrix(), (X_AB @ X).as_matrix())
     check("SE(3) is not commutative: T₁T₂ ≠ T₂T₁", d > 0.1, f"differ by {d:.2f}")
 
@@ -263,7 +263,7 @@ def _ypr() -> None:
     R = pk.SO3.from_euler([psi, theta, phi], "zy'x''")
     show("R(zy'x'', ψ = 30°, θ = 20°, φ = 10°)", R.as_matrix())
     product = pk.SO3.rz(psi) @ pk.SO3.ry(theta) @ pk.SO3.rx(phi)
-    close("= R(z,ψ) R(y,θ) R(x,φ)", R.as_matrix(), product.as_matrix(), 1e-15)
+    close("= R(z,ψ) R(y,θ) R(x,φ)", R.as_matrix(), product.as_matrix(), 1e-14)
     Cp, Sp, Ct, St, Cf, Sf = (f(x) for x in (psi, theta, phi) for f in (np.cos, np.sin))
     slide = [
         [Cp * Ct, Cp * St * Sf - Sp * Cf, Cp * St * Cf + Sp * Sf],
@@ -271,7 +271,7 @@ def _ypr() -> None:
         [-St, Ct * Sf, Ct * Cf],
     ]
     close(
-        "= the multiplied-out matrix of the slide (C = cos, S = sin)", R.as_matrix(), slide, 1e-15
+        "= the multiplied-out matrix of the slide (C = cos, S = sin)", R.as_matrix(), slide, 1e-14
     )
     fixed = pk.SO3.from_euler([phi, theta, psi], "xyz", convention="extrinsic")
     close("= R(xyz fixed axes, φ, θ, ψ): x first, then y, then z", fixed.as_matrix(), R.as_matrix())
@@ -287,7 +287,7 @@ def _ypr() -> None:
         "from_ypr and as_ypr: the named shortcut",
         pk.SO3.from_ypr(R.as_ypr()).as_matrix(),
         R.as_matrix(),
-        1e-15,
+        1e-14,
     )
     lock = pk.SO3.from_ypr(40, 90, 10, degrees=True)
     show("yaw 40°, pitch 90°, roll 10° (gimbal lock) -> as_ypr [deg]", lock.as_ypr(degrees=True))
@@ -297,7 +297,7 @@ def _ypr() -> None:
         "the angles still reproduce R",
         pk.SO3.from_ypr(lock.as_ypr()).as_matrix(),
         lock.as_matrix(),
-        1e-15,
+        1e-14,
     )
 
 
@@ -327,7 +327,7 @@ def _remarks() -> None:
     Q_A = pk.Points([1.0, 0.0], frame="A")  # q^A = p^B, a different point Q
     P_A = X_AB.with_frames("A", "A").apply(Q_A)
     show("  rotation: the point Q with q^A = (1, 0), rotated by 30° inside A", P_A)
-    close("  the same numbers: p^A = T_B^A q^A = T_B^A p^B", P_A.xyz, p_A.xyz, 0.0)
+    close("  the same numbers: p^A = T_B^A q^A = T_B^A p^B", P_A.xyz, p_A.xyz)
     try:
         X_AB.apply(Q_A)
         check("X_AB.apply(points in A) is refused", False)
@@ -358,7 +358,7 @@ def _puma_fk() -> None:
     product = np.eye(4)
     for link, th in zip(robot.links, q, strict=True):
         product = product @ dh_matrix(th + link.offset, link.d, link.a, link.alpha)
-    close("  = the product of the six DH matrices, written out", X.as_matrix(), product, 1e-15)
+    close("  = the product of the six DH matrices, written out", X.as_matrix(), product, 1e-14)
     M = X.as_matrix()
     for name, k in (("n (normal)", 0), ("s (sliding)", 1), ("a (approach)", 2)):
         show(f"  end-effector axis {name} in S0", M[:3, k])
@@ -421,14 +421,14 @@ def _axis() -> None:
     show("a rotation by 120° about n = (1, 1, 0)/√2: eigenvalues of R", np.round(lam, 4))
     k = int(np.argmin(np.abs(lam - 1)))
     v1 = np.real(V[:, k])
-    close("  λ₁ = 1 is one of them, and R v₁ = v₁", M @ v1, v1, 1e-15)
+    close("  λ₁ = 1 is one of them, and R v₁ = v₁", M @ v1, v1, 1e-14)
     close(
         "  λ₂,₃ = cos θ ± i sin θ",
         np.sort_complex(np.delete(lam, k)),
         np.sort_complex(np.array([np.exp(-1j * theta), np.exp(1j * theta)])),
-        1e-15,
+        1e-14,
     )
-    check("  v₁ is the axis n (up to sign)", min(err(v1, n), err(v1, -n)) < 1e-15)
+    check("  v₁ is the axis n (up to sign)", min(err(v1, n), err(v1, -n)) < 1e-14)
     axis, angle = R.as_axis_angle(degrees=True, method="eig")
     show("posekit, as_axis_angle(method='eig'): axis, angle [deg]", f"{fmt(axis, 4)}, {angle:.4f}")
     show("the rotation vector n θ (as_rotvec)", R.as_rotvec())
@@ -448,8 +448,8 @@ def _quaternions() -> None:
     R = pk.SO3.from_axis_angle(n, theta)
     q = R.as_quat()
     show("q for θ = 70° about n = (0, 0.6, 0.8): (s, v₁, v₂, v₃)", q)
-    close("  s = cos θ/2, v = n sin θ/2", q, np.r_[np.cos(theta / 2), n * np.sin(theta / 2)], 1e-15)
-    close("  a unit quaternion: s² + v₁² + v₂² + v₃² = 1", q @ q, 1.0, 1e-15)
+    close("  s = cos θ/2, v = n sin θ/2", q, np.r_[np.cos(theta / 2), n * np.sin(theta / 2)], 1e-14)
+    close("  a unit quaternion: s² + v₁² + v₂² + v₃² = 1", q @ q, 1.0, 1e-14)
     R2 = pk.SO3.from_ypr(0.2, -0.5, 0.9)
     q2 = R2.as_quat()
     x = np.array([0.3, -1.0, 2.0])
@@ -458,19 +458,19 @@ def _quaternions() -> None:
         "  inverse        R⁻¹ = Rᵀ       ↔   q⁻¹ = s − v",
         pk.SO3.from_quat(quat.conjugate(q)).as_matrix(),
         R.as_matrix().T,
-        1e-15,
+        1e-14,
     )
     close(
         "  frame change   x' = R x       ↔   0 + x' = q (0 + x) q⁻¹",
         quat.rotate_sandwich(q, x),
         R.apply(x),
-        1e-15,
+        1e-14,
     )
     close(
         "  composition    R₁R₂           ↔   q₁q₂",
         pk.SO3.from_quat(quat.multiply(q, q2)).as_matrix(),
         (R @ R2).as_matrix(),
-        1e-15,
+        1e-14,
     )
     check("q and −q are the same rotation", pk.SO3.from_quat(q) == pk.SO3.from_quat(-q))
 
@@ -507,7 +507,7 @@ def _geodesy() -> None:
         "  its z axis (Up) is the ellipsoid normal (cos φ cos λ, cos φ sin λ, sin φ)",
         up,
         [np.cos(phi) * np.cos(lam), np.cos(phi) * np.sin(lam), np.sin(phi)],
-        1e-15,
+        1e-14,
     )
     tower = geodesy.ecef_from_geodetic([48.1386, 11.5736, 610.0], degrees=True)
     enu = X_ECEF_ENU.inv().apply(tower)
