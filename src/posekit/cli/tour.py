@@ -18,6 +18,7 @@ from posekit.ops import euler, quat
 
 SECTIONS: list[tuple[str, Callable[[], None]]] = []
 DEG = np.pi / 180
+SITE = np.array([48.137, 11.575, 519.0])  # Munich: latitude, longitude [deg], height [m]
 
 
 def section(title: str) -> Callable[[Callable[[], None]], Callable[[], None]]:
@@ -47,11 +48,12 @@ def check(claim: str, ok: object, detail: str = "") -> None:
 
 
 def err(a: object, b: object) -> float:
-    """Largest absolute entry difference."""
+    """Largest absolute entry difference (of the matrices, for group elements)."""
+    a, b = (x.as_matrix() if hasattr(x, "as_matrix") else x for x in (a, b))
     return float(np.max(np.abs(np.asarray(a) - np.asarray(b))))
 
 
-def close(claim: str, a: object, b: object, tol: float = 1e-12) -> None:
+def close(claim: str, a: object, b: object, tol: float = 1e-14) -> None:
     """Check ``a == b`` entrywise to ``tol`` and print the largest difference."""
     e = err(a, b)
     check(claim, e <= tol, f"max difference {e:.1e}")
@@ -74,23 +76,24 @@ def fmt(values: object, digits: int = 1) -> str:
     )
 
 
-def Rz(g: float) -> np.ndarray:
-    """The lecture's R(z, γ), written out."""
-    c, s = np.cos(g), np.sin(g)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+def R_axis(axis: str, a: float) -> np.ndarray:
+    """The lecture's elementary rotation R(x|y|z, a), written out."""
+    c, s = np.cos(a), np.sin(a)
+    return np.array(
+        {
+            "x": [[1, 0, 0], [0, c, -s], [0, s, c]],
+            "y": [[c, 0, s], [0, 1, 0], [-s, 0, c]],
+            "z": [[c, -s, 0], [s, c, 0], [0, 0, 1]],
+        }[axis],
+        dtype=float,
+    )
 
 
-def Tl(t: ArrayLike) -> np.ndarray:
-    """The lecture's Tl(t) = [[I, t], [0, 1]], written out."""
+def hom(R: ArrayLike | None = None, t: ArrayLike = (0.0, 0.0, 0.0)) -> np.ndarray:
+    """[[R, t], [0, 1]]: the lecture's Tl(t) = hom(t=t) and R̃ = hom(R), written out."""
     T = np.eye(4)
+    T[:3, :3] = np.eye(3) if R is None else R
     T[:3, 3] = t
-    return T
-
-
-def homogeneous(R: np.ndarray) -> np.ndarray:
-    """R̃ = [[R, 0], [0, 1]]."""
-    T = np.eye(4)
-    T[:3, :3] = R
     return T
 
 
@@ -124,13 +127,13 @@ def _rotation_2d() -> None:
     p_A = T_AB.apply(p_B)
     show("p^B = (2, 1)  ->  p^A = T_B^A p^B", p_A)
     close("p^A = (x cos θ − y sin θ, x sin θ + y cos θ)", p_A, [2 * c - s, 2 * s + c])
-    close("orthonormal: RᵀR = RRᵀ = I", np.stack([R.T @ R, R @ R.T]), [np.eye(2)] * 2, 1e-14)
-    close("right-handed: det R = 1", np.linalg.det(R), 1.0, 1e-14)
-    close("R⁻¹ = Rᵀ", T_AB.inv().as_matrix(), R.T)
+    close("orthonormal: RᵀR = RRᵀ = I", np.stack([R.T @ R, R @ R.T]), [np.eye(2)] * 2)
+    close("right-handed: det R = 1", np.linalg.det(R), 1.0)
+    close("R⁻¹ = Rᵀ", T_AB.inv(), R.T)
     a, b = pk.SO2.from_angle(0.4), pk.SO2.from_angle(1.1)
     check(
         "commutative in 2D: R(α)R(β) = R(β)R(α) = R(α + β)",
-        (a @ b).allclose(b @ a, 1e-14) and (a @ b).allclose(pk.SO2.from_angle(1.5), 1e-14),
+        (a @ b).allclose(b @ a) and (a @ b).allclose(pk.SO2.from_angle(1.5)),
     )
 
 
@@ -139,30 +142,24 @@ def _so3_properties() -> None:
     R1, R2 = pk.SO3.random(rng=1), pk.SO3.random(rng=2)
     M = R1.as_matrix()
     show("a rotation R (seeded random); its columns are B's unit vectors in A", M)
-    close("columns have unit norm", np.linalg.norm(M, axis=0), np.ones(3), 1e-14)
-    close("orthonormal: RᵀR = RRᵀ = I", np.stack([M.T @ M, M @ M.T]), [np.eye(3)] * 2, 1e-14)
-    close("right-handed: det R = 1", np.linalg.det(M), 1.0, 1e-14)
-    close("R⁻¹ = Rᵀ", R1.inv().as_matrix(), M.T)
+    close("columns have unit norm", np.linalg.norm(M, axis=0), np.ones(3))
+    close("orthonormal: RᵀR = RRᵀ = I", np.stack([M.T @ M, M @ M.T]), [np.eye(3)] * 2)
+    close("right-handed: det R = 1", np.linalg.det(M), 1.0)
+    close("R⁻¹ = Rᵀ", R1.inv(), M.T)
     P = (R1 @ R2).as_matrix()
-    close("closed: R₁R₂ is a rotation again (RᵀR = I)", P.T @ P, np.eye(3), 1e-14)
+    close("closed: R₁R₂ is a rotation again (RᵀR = I)", P.T @ P, np.eye(3))
     A, B = pk.SO3.rx(90, degrees=True), pk.SO3.rz(90, degrees=True)
-    d = err((A @ B).as_matrix(), (B @ A).as_matrix())
+    d = err(A @ B, B @ A)
     check("not commutative: R(x,90°) R(z,90°) ≠ R(z,90°) R(x,90°)", d > 0.5, f"differ by {d:.0f}")
 
 
 @section("Elementary rotations R(x,α), R(y,β), R(z,γ) (right-hand rule)")
 def _elementary() -> None:
     a = 30 * DEG
-    c, s = np.cos(a), np.sin(a)
-    formulas = {
-        "x": [[1, 0, 0], [0, c, -s], [0, s, c]],
-        "y": [[c, 0, s], [0, 1, 0], [-s, 0, c]],
-        "z": [[c, -s, 0], [s, c, 0], [0, 0, 1]],
-    }
     builders = {"x": pk.SO3.rx, "y": pk.SO3.ry, "z": pk.SO3.rz}
     show("R(y, 30°)  (note: +sin θ top right, the cyclic order z → x)", pk.SO3.ry(a).as_matrix())
-    for axis, M in formulas.items():
-        close(f"R({axis}, 30°) = the lecture's matrix", builders[axis](a).as_matrix(), M, 1e-14)
+    for axis, build in builders.items():
+        close(f"R({axis}, 30°) = the lecture's matrix", build(a), R_axis(axis, a))
     e = np.eye(3)
     quarter = [
         pk.SO3.rz(90, degrees=True).apply(e[0]),
@@ -173,7 +170,6 @@ def _elementary() -> None:
         "positive sense: R(z,90°)e_x = e_y, R(x,90°)e_y = e_z, R(y,90°)e_z = e_x",
         quarter,
         [e[1], e[2], e[0]],
-        1e-14,
     )
 
 
@@ -202,14 +198,13 @@ def _transforms() -> None:
     X_AB = X_AC @ X_CB
     show("T_B^A = T_C^A T_B^C = Tl(t) R̃, labelled", X_AB.frames)
     show("  its matrix", X_AB.as_matrix())
-    close("  = [[R, t], [0, 1]]", X_AB.as_matrix(), Tl(t) @ homogeneous(R.as_matrix()))
+    close("  = [[R, t], [0, 1]]", X_AB, hom(t=t) @ hom(R.as_matrix()))
     T2 = pk.SE2.from_xytheta(1.0, 2.0, 30, degrees=True)
     c, s = np.cos(30 * DEG), np.sin(30 * DEG)
     close(
         "2D: T = [[R(θ), t], [0, 1]] for (x, y, θ) = (1, 2, 30°)",
         T2.as_matrix(),
         [[c, -s, 1], [s, c, 2], [0, 0, 1]],
-        1e-14,
     )
     X_BD = pk.SE3(pk.SO3.rx(0.7), [0.0, 0.3, 0.1], frames=("B", "D"))
     p_D = np.array([0.2, 0.1, -0.4])
@@ -217,15 +212,14 @@ def _transforms() -> None:
         "composition: p^A = T_D^A p^D = T_B^A (T_D^B p^D)",
         (X_AB @ X_BD).apply(p_D),
         X_AB.apply(X_BD.apply(p_D)),
-        1e-14,
     )
     X = pk.SE3(pk.SO3.from_ypr(0.3, -0.2, 1.0), [0.4, -1.2, 2.0])
     M, Rm, tv = X.as_matrix(), X.rotation.as_matrix(), X.translation
     closed = np.block([[Rm.T, (-Rm.T @ tv)[:, None]], [np.zeros((1, 3)), np.ones((1, 1))]])
-    close("inverse in closed form: T⁻¹ = [[Rᵀ, −Rᵀt], [0, 1]]", X.inv().as_matrix(), closed, 1e-14)
-    close("  equals numpy's general inverse", X.inv().as_matrix(), np.linalg.inv(M), 1e-14)
-    close("  T T⁻¹ = I", (X @ X.inv()).as_matrix(), np.eye(4), 1e-14)
-    d = err((X @ X_AB).as_matrix(), (X_AB @ X).as_matrix())
+    close("inverse in closed form: T⁻¹ = [[Rᵀ, −Rᵀt], [0, 1]]", X.inv(), closed)
+    close("  equals numpy's general inverse", X.inv(), np.linalg.inv(M))
+    close("  T T⁻¹ = I", X @ X.inv(), np.eye(4))
+    d = err(X @ X_AB, X_AB @ X)
     check("SE(3) is not commutative: T₁T₂ ≠ T₂T₁", d > 0.1, f"differ by {d:.2f}")
 
 
@@ -242,12 +236,12 @@ def _euler_systems() -> None:
     for axes in euler.SEQUENCES:
         seq = primed(axes)
         angles = R.as_euler(seq)
-        e = err(pk.SO3.from_euler(angles, seq).as_matrix(), R.as_matrix())
+        e = err(pk.SO3.from_euler(angles, seq), R)
         worst = max(worst, e)
         kind = "proper Euler" if axes[0] == axes[2] else "Cardan (Tait–Bryan)"
         rows.append([seq, kind, fmt(np.rad2deg(angles)), f"{e:.0e}"])
         ext = pk.SO3.from_euler(angles[::-1], axes[::-1], convention="extrinsic")
-        fixed = max(fixed, err(ext.as_matrix(), R.as_matrix()))
+        fixed = max(fixed, err(ext, R))
     table(["system", "kind", "angles [deg]", "rebuilt R error"], rows)
     check("all 12 systems reproduce R", worst < 1e-14, f"max error {worst:.1e}")
     check(
@@ -263,42 +257,25 @@ def _ypr() -> None:
     R = pk.SO3.from_euler([psi, theta, phi], "zy'x''")
     show("R(zy'x'', ψ = 30°, θ = 20°, φ = 10°)", R.as_matrix())
     product = pk.SO3.rz(psi) @ pk.SO3.ry(theta) @ pk.SO3.rx(phi)
-    close("= R(z,ψ) R(y,θ) R(x,φ)", R.as_matrix(), product.as_matrix(), 1e-14)
+    close("= R(z,ψ) R(y,θ) R(x,φ)", R, product)
     Cp, Sp, Ct, St, Cf, Sf = (f(x) for x in (psi, theta, phi) for f in (np.cos, np.sin))
     slide = [
         [Cp * Ct, Cp * St * Sf - Sp * Cf, Cp * St * Cf + Sp * Sf],
         [Sp * Ct, Sp * St * Sf + Cp * Cf, Sp * St * Cf - Cp * Sf],
         [-St, Ct * Sf, Ct * Cf],
     ]
-    close(
-        "= the multiplied-out matrix of the slide (C = cos, S = sin)", R.as_matrix(), slide, 1e-14
-    )
+    close("= the multiplied-out matrix of the slide (C = cos, S = sin)", R, slide)
     fixed = pk.SO3.from_euler([phi, theta, psi], "xyz", convention="extrinsic")
-    close("= R(xyz fixed axes, φ, θ, ψ): x first, then y, then z", fixed.as_matrix(), R.as_matrix())
+    close("= R(xyz fixed axes, φ, θ, ψ): x first, then y, then z", fixed, R)
     t = [1.0, 2.0, 3.0]
     X = pk.SE3.from_euler([psi, theta, phi], "zy'x''", t)
-    close(
-        "T(zy'x'', ψ, θ, φ, t) = [[R, t], [0, 1]]",
-        X.as_matrix(),
-        Tl(t) @ homogeneous(R.as_matrix()),
-        0.0,
-    )
-    close(
-        "from_ypr and as_ypr: the named shortcut",
-        pk.SO3.from_ypr(R.as_ypr()).as_matrix(),
-        R.as_matrix(),
-        1e-14,
-    )
+    close("T(zy'x'', ψ, θ, φ, t) = [[R, t], [0, 1]]", X, hom(t=t) @ hom(R.as_matrix()))
+    close("from_ypr and as_ypr: the named shortcut", pk.SO3.from_ypr(R.as_ypr()), R)
     lock = pk.SO3.from_ypr(40, 90, 10, degrees=True)
     show("yaw 40°, pitch 90°, roll 10° (gimbal lock) -> as_ypr [deg]", lock.as_ypr(degrees=True))
     print("    (at lock only yaw − roll is defined; posekit's rule puts roll = 0)")
     check("gimbal lock flagged as data", lock.gimbal_lock("zy'x''"))
-    close(
-        "the angles still reproduce R",
-        pk.SO3.from_ypr(lock.as_ypr()).as_matrix(),
-        lock.as_matrix(),
-        1e-14,
-    )
+    close("the angles still reproduce R", pk.SO3.from_ypr(lock.as_ypr()), lock)
 
 
 @section("Remarks: index cancellation (Merkhilfe Indexlöschung); coordinate change vs rotation")
@@ -335,15 +312,9 @@ def _remarks() -> None:
         check("posekit tells the readings apart: X_AB.apply(points in A) raises FrameError", True)
 
 
-def Rx(a: float) -> np.ndarray:
-    """The lecture's R(x, α), written out."""
-    c, s = np.cos(a), np.sin(a)
-    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
-
-
 def dh_matrix(theta: float, d: float, a: float, alpha: float) -> np.ndarray:
     """T_i^{i-1} = Tl(0,0,d_i) R(z,θ_i) Tl(a_i,0,0) R(x,α_i), written out."""
-    return Tl([0, 0, d]) @ homogeneous(Rz(theta)) @ Tl([a, 0, 0]) @ homogeneous(Rx(alpha))
+    return hom(t=(0, 0, d)) @ hom(R_axis("z", theta)) @ hom(t=(a, 0, 0)) @ hom(R_axis("x", alpha))
 
 
 @section("Puma 560: the lecture's DH table and forward kinematics T_6^0 = T_1^0 ⋯ T_6^5")
@@ -358,7 +329,7 @@ def _puma_fk() -> None:
     product = np.eye(4)
     for link, th in zip(robot.links, q, strict=True):
         product = product @ dh_matrix(th + link.offset, link.d, link.a, link.alpha)
-    close("  = the product of the six DH matrices, written out", X.as_matrix(), product, 1e-14)
+    close("  = the product of the six DH matrices, written out", X, product)
     M = X.as_matrix()
     for name, k in (("n (normal)", 0), ("s (sliding)", 1), ("a (approach)", 2)):
         show(f"  end-effector axis {name} in S0", M[:3, k])
@@ -374,24 +345,15 @@ def _puma_ik() -> None:
     target = robot.fk(q_true, degrees=True)
     show("target pose T = FK(q) for q [deg]", q_true)
     sol = robot.ik(target)
-    rows, worst = [], 0.0
-    for b in range(8):
-        e = err(robot.fk(sol.q[b]).as_matrix(), target.as_matrix())
-        worst = max(worst, e)
-        rows.append(
-            [
-                b,
-                BRANCHES[b],
-                fmt(np.rad2deg(sol.q[b])),
-                bool(sol.valid[b]),
-                bool(sol.within_limits[b]),
-                bool(sol.singular_wrist[b]),
-                f"{e:.0e}",
-            ]
-        )
-    table(
-        ["slot", "branch", "θ1 … θ6 [deg]", "valid", "in limits", "wrist sing.", "FK error"], rows
-    )
+    errors = [err(robot.fk(q), target) for q in sol.q]
+    flags = (sol.valid, sol.within_limits, sol.singular_wrist)
+    rows = [
+        [b, BRANCHES[b], fmt(np.rad2deg(sol.q[b])), *(bool(f[b]) for f in flags), f"{e:.0e}"]
+        for b, e in enumerate(errors)
+    ]
+    header = ["slot", "branch", "θ1 … θ6 [deg]", "valid", "in limits", "wrist sing.", "FK error"]
+    table(header, rows)
+    worst = max(errors)
     check(
         "all eight branches reproduce T",
         bool(sol.valid.all()) and worst < 1e-12,
@@ -421,12 +383,11 @@ def _axis() -> None:
     show("a rotation by 120° about n = (1, 1, 0)/√2: eigenvalues of R", np.round(lam, 4))
     k = int(np.argmin(np.abs(lam - 1)))
     v1 = np.real(V[:, k])
-    close("  λ₁ = 1 is one of them, and R v₁ = v₁", M @ v1, v1, 1e-14)
+    close("  λ₁ = 1 is one of them, and R v₁ = v₁", M @ v1, v1)
     close(
         "  λ₂,₃ = cos θ ± i sin θ",
         np.sort_complex(np.delete(lam, k)),
         np.sort_complex(np.array([np.exp(-1j * theta), np.exp(1j * theta)])),
-        1e-14,
     )
     check("  v₁ is the axis n (up to sign)", min(err(v1, n), err(v1, -n)) < 1e-14)
     axis, angle = R.as_axis_angle(degrees=True, method="eig")
@@ -442,35 +403,29 @@ def _quaternions() -> None:
         "i² = j² = k² = ijk = −1  (wxyz, Hamilton)",
         [quat.multiply(i, i), quat.multiply(j, j), quat.multiply(k, k), ijk],
         [-one] * 4,
-        0.0,
     )
     n, theta = np.array([0.0, 0.6, 0.8]), 70 * DEG
     R = pk.SO3.from_axis_angle(n, theta)
     q = R.as_quat()
     show("q for θ = 70° about n = (0, 0.6, 0.8): (s, v₁, v₂, v₃)", q)
-    close("  s = cos θ/2, v = n sin θ/2", q, np.r_[np.cos(theta / 2), n * np.sin(theta / 2)], 1e-14)
-    close("  a unit quaternion: s² + v₁² + v₂² + v₃² = 1", q @ q, 1.0, 1e-14)
+    close("  s = cos θ/2, v = n sin θ/2", q, np.r_[np.cos(theta / 2), n * np.sin(theta / 2)])
+    close("  a unit quaternion: s² + v₁² + v₂² + v₃² = 1", q @ q, 1.0)
     R2 = pk.SO3.from_ypr(0.2, -0.5, 0.9)
     q2 = R2.as_quat()
     x = np.array([0.3, -1.0, 2.0])
     print("  operation      rotation matrix     unit quaternion")
     close(
         "  inverse        R⁻¹ = Rᵀ       ↔   q⁻¹ = s − v",
-        pk.SO3.from_quat(quat.conjugate(q)).as_matrix(),
+        pk.SO3.from_quat(quat.conjugate(q)),
         R.as_matrix().T,
-        1e-14,
     )
     close(
         "  frame change   x' = R x       ↔   0 + x' = q (0 + x) q⁻¹",
         quat.rotate_sandwich(q, x),
         R.apply(x),
-        1e-14,
     )
     close(
-        "  composition    R₁R₂           ↔   q₁q₂",
-        pk.SO3.from_quat(quat.multiply(q, q2)).as_matrix(),
-        (R @ R2).as_matrix(),
-        1e-14,
+        "  composition    R₁R₂           ↔   q₁q₂", pk.SO3.from_quat(quat.multiply(q, q2)), R @ R2
     )
     check("q and −q are the same rotation", pk.SO3.from_quat(q) == pk.SO3.from_quat(-q))
 
@@ -481,7 +436,7 @@ def _geodesy() -> None:
 
     ell = pk.WGS84
     show("WGS84: a [m], 1/f, b [m], e²", f"{ell.a:.1f}, {1 / ell.f:.9f}, {ell.b:.4f}, {ell.e2:.9e}")
-    llh = np.array([48.137, 11.575, 519.0])  # Munich, degrees and metres
+    llh = SITE
     p = geodesy.ecef_from_geodetic(llh, degrees=True)
     show("ECEF of (φ, λ, h) = (48.137°, 11.575°, 519 m) [m]", p)
     phi, lam, h = llh[0] * DEG, llh[1] * DEG, llh[2]
@@ -491,12 +446,8 @@ def _geodesy() -> None:
         (N + h) * np.cos(phi) * np.sin(lam),
         ((1 - ell.e2) * N + h) * np.sin(phi),
     ]
-    close(
-        "  = ((N+h) cos φ cos λ, (N+h) cos φ sin λ, ((1−e²)N+h) sin φ), N = a/√(1−e² sin²φ)",
-        p,
-        formula,
-        1e-8,
-    )
+    claim = "  = ((N+h) cos φ cos λ, (N+h) cos φ sin λ, ((1−e²)N+h) sin φ), N = a/√(1−e² sin²φ)"
+    close(claim, p, formula, 1e-8)
     back = geodesy.geodetic_from_ecef(p, degrees=True)
     show("  back to (φ, λ, h)", back)
     close("  round trip", back, llh, 1e-9)
@@ -507,13 +458,12 @@ def _geodesy() -> None:
         "  its z axis (Up) is the ellipsoid normal (cos φ cos λ, cos φ sin λ, sin φ)",
         up,
         [np.cos(phi) * np.cos(lam), np.cos(phi) * np.sin(lam), np.sin(phi)],
-        1e-14,
     )
     tower = geodesy.ecef_from_geodetic([48.1386, 11.5736, 610.0], degrees=True)
     enu = X_ECEF_ENU.inv().apply(tower)
     show("a second point (48.1386°, 11.5736°, 610 m) in ENU [m] = X_ECEF_ENU.inv().apply(p)", enu)
     close(
-        "  = enu_from_ecef(p, origin)", enu, geodesy.enu_from_ecef(tower, llh, degrees=True), 1e-9
+        "  = enu_from_ecef(p, origin)", enu, geodesy.enu_from_ecef(tower, SITE, degrees=True), 1e-9
     )
     ned = geodesy.ned_from_ecef(tower, llh, degrees=True)
     show("  in NED [m]", ned)
@@ -525,13 +475,10 @@ def _geodesy() -> None:
 def _gps() -> None:
     from posekit import geodesy
 
-    site = np.array([48.137, 11.575, 519.0])
-    p = geodesy.ecef_from_geodetic(site, degrees=True)
-    X_ECEF_ENU = geodesy.enu_frame(site, degrees=True)
-    rng = np.random.default_rng(1)
+    p = geodesy.ecef_from_geodetic(SITE, degrees=True)
+    X_ECEF_ENU = geodesy.enu_frame(SITE, degrees=True)
     m = 8
-    az = rng.uniform(0, 2 * np.pi, m)
-    el = rng.uniform(15 * DEG, 85 * DEG, m)
+    az, el = np.random.default_rng(1).uniform([0, 15 * DEG], [2 * np.pi, 85 * DEG], (m, 2)).T
     sats = X_ECEF_ENU.apply(geodesy.enu_from_aer(np.stack([az, el, np.full(m, 2.2e7)], -1)))
     show(f"{m} satellites 22,000 km away, elevations [deg]", np.round(np.rad2deg(el), 1))
     bias = 1.5e-4 * 299_792_458.0
@@ -543,14 +490,9 @@ def _gps() -> None:
         bool(fix.success) and e < 1e-6,
         f"position error {e:.1e} m",
     )
-    show(
-        "  clock bias b [m]: solved, true (1.5e-4 s × c)",
-        f"{float(fix.clock_bias):.3f}, {bias:.3f}",
-    )
-    show(
-        "  DOP (G, P, H, V, T)",
-        np.array([fix.dop.gdop, fix.dop.pdop, fix.dop.hdop, fix.dop.vdop, fix.dop.tdop]),
-    )
+    show("  clock bias b [m]: solved, true (1.5e-4 s × c)", f"{fix.clock_bias:.3f}, {bias:.3f}")
+    dop = np.array([getattr(fix.dop, k) for k in ("gdop", "pdop", "hdop", "vdop", "tdop")])
+    show("  DOP (G, P, H, V, T)", dop)
     show("  the fix as (φ, λ, h)", geodesy.geodetic_from_ecef(fix.position, degrees=True))
 
 
