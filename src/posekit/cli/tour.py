@@ -56,17 +56,29 @@ def err(a: object, b: object) -> float:
 def close(claim: str, a: object, b: object, tol: float = 1e-14) -> None:
     """Check ``a == b`` entrywise to ``tol`` and print the largest difference."""
     e = err(a, b)
-    check(claim, e <= tol, f"max difference {e:.1e}")
+    check(claim, e <= tol, "exact" if e == 0 else f"max difference {e:.1e}")
 
 
 def table(headers: Sequence[str], rows: Sequence[Sequence[object]]) -> None:
-    """An aligned text table, indented under the section."""
+    """An aligned text table, indented under the section: numbers right, text left."""
     cells = [list(headers), *[[str(c) for c in r] for r in rows]]
     widths = [max(len(r[k]) for r in cells) for k in range(len(headers))]
+    numeric = [all(_is_number(r[k]) for r in cells[1:]) for k in range(len(headers))]
     for i, r in enumerate(cells):
-        print("    " + "  ".join(c.rjust(w) for c, w in zip(r, widths, strict=True)))
+        line = (
+            c.rjust(w) if num else c.ljust(w) for c, w, num in zip(r, widths, numeric, strict=True)
+        )
+        print("    " + "  ".join(line).rstrip())
         if i == 0:
             print("    " + "  ".join("-" * w for w in widths))
+
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
 
 
 def fmt(values: object, digits: int = 1) -> str:
