@@ -54,3 +54,26 @@ def test_bad_trajectories_and_paths_are_refused(tmp_path):
         plot.animate_trajectory(ROBOT, q, tmp_path / "a.gif")
     with pytest.raises(ValueError, match=r"\.gif or \.mp4, got 'a\.avi'"):
         plot.animate_trajectory(ROBOT, np.zeros((2, 6)), tmp_path / "a.avi")
+
+
+@pytest.mark.parametrize("fps", [0, -1, float("nan"), "10"])
+def test_fps_must_be_positive(tmp_path, fps):
+    with pytest.raises(ValueError, match="fps > 0"):
+        plot.animate_trajectory(ROBOT, np.zeros((2, 6)), tmp_path / "a.gif", fps=fps)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_failed_animation_leaves_no_file(tmp_path, monkeypatch):
+    from matplotlib import animation
+
+    grab = animation.PillowWriter.grab_frame
+
+    def broken(self, **kwargs):  # one frame, then the job fails
+        if self._frames:
+            raise OSError("disk full")
+        grab(self, **kwargs)
+
+    monkeypatch.setattr(animation.PillowWriter, "grab_frame", broken)
+    with pytest.raises(OSError, match="disk full"):
+        plot.animate_trajectory(ROBOT, np.zeros((3, 6)), tmp_path / "a.gif", dpi=20)
+    assert list(tmp_path.iterdir()) == []

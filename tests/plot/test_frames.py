@@ -176,3 +176,30 @@ def test_drawing_into_one_axes_adds_up_and_renders(tmp_path):
     fraction, shape = non_white_fraction(ax.get_figure())
     assert shape == (200, 200)  # 5 x 5 inches at 40 dpi
     assert 0.01 < fraction < 0.9
+
+
+def test_frames_expressed_in_different_references_are_refused():
+    # the plotting form of the index cancellation: one picture, one reference frame
+    A_world = pk.SE3.from_translation([1.0, 0.0, 0.0], frames=("world", "a"))
+    B_camera = pk.SE3.from_translation([0.0, 1.0, 0.0], frames=("camera", "b"))
+    with pytest.raises(pk.FrameError, match=r"one reference frame, got \['camera', 'world'\]"):
+        plot.draw_frames([A_world, B_camera])
+    ax = plot.draw_frame(A_world)
+    drawn = len(ax.lines)
+    with pytest.raises(pk.FrameError, match=r"show coordinates in 'world'.*expressed in 'camera'"):
+        plot.draw_frame(B_camera, ax)
+    assert len(ax.lines) == drawn  # refused before anything was drawn
+    plot.draw_frame(pk.SE3.from_translation([0.0, 0.0, 1.0]), ax)  # unlabelled: accepted
+    X_camera_world = pk.SE3.from_translation([0.0, 0.0, 2.0], frames=("world", "camera"))
+    plot.draw_frame(X_camera_world @ B_camera, ax)  # expressed in world first: fine
+    assert ax.get_xlabel() == "x [m] in world"
+
+
+def test_chain_names_come_from_each_steps_own_labels():
+    X_AB = pk.SE3.from_translation([1.0, 0.0, 0.0], frames=("A", "B"))
+    X_BC = pk.SE3.from_translation([0.0, 1.0, 0.0], frames=("B", "C"))
+    free = pk.SE3.from_translation([0.0, 0.0, 1.0])
+    ax = plot.draw_chain([free, X_BC])  # the product drops labels; the step still names C
+    assert [t.get_text().strip() for t in ax.texts] == ["0", "1", "C"]
+    ax = plot.draw_chain([X_AB, free])
+    assert [t.get_text().strip() for t in ax.texts] == ["A", "B", "2"]

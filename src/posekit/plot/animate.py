@@ -6,13 +6,16 @@ so the cost is one render per sample. Frames = samples: bounded by the trajector
 
 from __future__ import annotations
 
+import contextlib
+import os
+import tempfile
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from posekit.kinematics import DHRobot
-from posekit.plot.axes import equal_aspect, label_axes, new_axes
+from posekit.plot.axes import equal_aspect, express_in, new_axes
 from posekit.plot.frames import AXIS_COLORS
 from posekit.plot.robot import chain_points
 
@@ -70,6 +73,8 @@ def animate_trajectory(
     """
     if not isinstance(robot, DHRobot):
         raise TypeError(f"expected a DHRobot (e.g. posekit.puma560()), got {type(robot).__name__}")
+    if not (isinstance(fps, (int, float)) and fps > 0 and np.isfinite(fps)):
+        raise ValueError(f"expected fps > 0 (frames per second), got {fps!r}")
     traj = _trajectory(robot, q, degrees)
     out = Path(path)
     writer = _writer(out, fps)
@@ -81,13 +86,23 @@ def animate_trajectory(
     triad = [ax.plot([], [], [], color=c, lw=2)[0] for c in AXIS_COLORS] if frames else []
     tips = tools[:, None, :3, 3] + length * np.moveaxis(tools[:, :3, :3], -1, -2)  # (N, 3, 3)
     equal_aspect(ax, np.concatenate([pts.reshape(-1, 3), tips.reshape(-1, 3)]))
-    label_axes(ax, (robot.fk(traj[0]).frames or ("",))[0])
+    express_in(ax, (robot.fk(traj[0]).frames or (None,))[0])
     out.parent.mkdir(parents=True, exist_ok=True)
-    with writer.saving(fig, str(out), dpi):
-        for i in range(len(traj)):
-            links.set_data_3d(*pts[i].T)
-            for j, line in enumerate(triad):
-                line.set_data_3d(*np.stack([tools[i, :3, 3], tips[i, j]], axis=1))
-            ax.set_title(f"{robot.name or 'robot'}: sample {i + 1}/{len(traj)}", fontsize=8)
-            writer.grab_frame()
+    # written next to `out` and renamed when complete: a failed job leaves no half file
+    fd, tmp = tempfile.mkstemp(dir=out.parent, prefix=f".{out.name}.", suffix=out.suffix)
+    os.close(fd)
+    try:
+        with writer.saving(fig, tmp, dpi):
+            for i in range(len(traj)):
+                links.set_data_3d(*pts[i].T)
+                for j, line in enumerate(triad):
+                    line.set_data_3d(*np.stack([tools[i, :3, 3], tips[i, j]], axis=1))
+                ax.set_title(f"{robot.name or 'robot'}: sample {i + 1}/{len(traj)}", fontsize=8)
+                writer.grab_frame()
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, out)
+    except BaseException:
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(tmp)
+        raise
     return out

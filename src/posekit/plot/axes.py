@@ -13,7 +13,7 @@ if TYPE_CHECKING:
 #: A ``mpl_toolkits.mplot3d.axes3d.Axes3D`` (mplot3d ships no type information).
 Axes3D = Any
 
-__all__ = ["Axes3D", "equal_aspect", "new_axes", "new_figure", "save"]
+__all__ = ["Axes3D", "equal_aspect", "express_in", "new_axes", "new_figure", "save"]
 
 
 def new_figure(figsize: tuple[float, float] = (5.0, 5.0), dpi: float = 100.0) -> Figure:
@@ -70,6 +70,29 @@ def equal_aspect(ax: Axes3D, points: Any = None, *, margin: float = 0.08) -> Axe
     ax.set_zlim(centre[2] - half, centre[2] + half)
     ax.set_box_aspect((1.0, 1.0, 1.0))
     return ax
+
+
+def express_in(ax: Axes3D, frame: str | None) -> None:
+    """Claim ``ax`` for coordinates expressed in ``frame`` (labelling its axes the first time).
+
+    The axes remember their frame: drawing something expressed in another named frame raises
+    ``FrameError`` before anything is drawn, the plotting form of the index cancellation.
+    ``None`` (an unlabelled pose) is accepted anywhere.
+    """
+    if frame is None:
+        return
+    shown = getattr(ax, "_posekit_frame", None)
+    if shown is None:
+        ax._posekit_frame = frame
+        label_axes(ax, frame)
+    elif shown != frame:
+        from posekit.errors import FrameError
+
+        raise FrameError(
+            f"these axes show coordinates in {shown!r}, but this pose is expressed in "
+            f"{frame!r}: express it in {shown!r} first (e.g. X_{shown}_{frame} @ X), "
+            "or draw it on new axes"
+        )
 
 
 def label_axes(ax: Axes3D, frame: str | None, unit: str = "m") -> None:

@@ -15,7 +15,7 @@ import numpy as np
 from posekit.errors import FrameError
 from posekit.frames import FrameGraph
 from posekit.groups import SE3, SO3
-from posekit.plot.axes import Axes3D, equal_aspect, label_axes, new_axes
+from posekit.plot.axes import Axes3D, equal_aspect, express_in, new_axes
 
 __all__ = ["AXIS_COLORS", "draw_chain", "draw_frame", "draw_frames", "draw_graph"]
 
@@ -80,10 +80,9 @@ def draw_frame(
         raise ValueError(f"draw_frame draws one frame, got a batch of shape {X.shape}: "
                          "use draw_frames")  # fmt: skip
     ax = new_axes(ax)
+    express_in(ax, X.frames[0] if X.frames else None)
     name = label if label is not None else (X.frames[1] if X.frames else None)
     _triad(ax, X.as_matrix(), name, 1.0 if length is None else length, linewidth, alpha)
-    if X.frames and not ax.get_xlabel():
-        label_axes(ax, X.frames[0])
     return equal_aspect(ax) if fit else ax
 
 
@@ -105,6 +104,11 @@ def _poses(frames: Any) -> tuple[np.ndarray, list[str | None], str | None]:
         raise ValueError("expected a list of single frames (batch shape ()), got batches: "
                          "pass one batched SE3 instead")  # fmt: skip
     refs = {X.frames[0] for X in poses if X.frames}
+    if len(refs) > 1:
+        raise FrameError(
+            f"expected frames expressed in one reference frame, got {sorted(refs)}: express "
+            "them in one frame first (a FrameGraph does this: draw_graph)"
+        )
     M = np.stack([X.as_matrix() for X in poses]) if poses else np.zeros((0, 4, 4))
     names = [X.frames[1] if X.frames else None for X in poses]
     return M, names, refs.pop() if len(refs) == 1 else None
@@ -130,11 +134,10 @@ def draw_frames(
             raise ValueError(f"expected {len(M)} labels (one per frame), got {len(labels)}")
         names = list(labels)
     ax = new_axes(ax)
+    express_in(ax, ref)
     size = auto_length(M[:, :3, 3]) if length is None else length
     for m, name in zip(M, names, strict=True):
         _triad(ax, m, name, size, linewidth, 1.0)
-    if ref and not ax.get_xlabel():
-        label_axes(ax, ref)
     return equal_aspect(ax) if fit else ax
 
 
@@ -172,13 +175,12 @@ def draw_graph(
         raise ValueError(f"draw_graph draws one pose per frame, got batches for {batched}")
     origins = {f: X.translation for f, X in zip(names, poses, strict=True)}
     ax = new_axes(ax)
+    express_in(ax, root)
     for A, B in graph.edges:
         if A in origins and B in origins:
             seg = np.stack([origins[A], origins[B]], axis=1)
             ax.plot(*seg, color="0.5", lw=0.8, ls="--", gid=f"edge:{A}:{B}")
     draw_frames(poses, ax, length=length, linewidth=linewidth, fit=False)
-    if not ax.get_xlabel():
-        label_axes(ax, root)
     return equal_aspect(ax) if fit else ax
 
 
@@ -216,13 +218,17 @@ def draw_chain(
             raise FrameError(
                 f"the chain does not compose at step {len(partial) - 1}: {exc}"
             ) from None
-    names = [X.frames[1] if X.frames else str(i) for i, X in enumerate(partial)]
+    # each frame's name from its own step's labels (partial products of mixed chains lose them)
+    names = [steps[0].frames[0] if steps[0].frames else "0"] + [
+        X.frames[1] if X.frames else str(i) for i, X in enumerate(steps, 1)
+    ]
     if labels is not None:
         if len(labels) != len(partial):
             raise ValueError(f"expected {len(partial)} labels (start frame + one per "
                              f"transform), got {len(labels)}")  # fmt: skip
         names = list(labels)
     ax = new_axes(ax)
+    express_in(ax, first)
     origins = np.stack([X.translation for X in partial])
     ax.plot(*origins.T, color="k", lw=1.0, marker="o", ms=3, gid="chain")
     draw_frames(partial, ax, labels=names, length=length, linewidth=linewidth, fit=False)

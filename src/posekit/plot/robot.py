@@ -13,7 +13,7 @@ import numpy as np
 
 from posekit.groups import SE3
 from posekit.kinematics import DHRobot
-from posekit.plot.axes import Axes3D, equal_aspect, label_axes, new_axes, new_figure
+from posekit.plot.axes import Axes3D, equal_aspect, express_in, new_axes, new_figure
 from posekit.plot.frames import draw_frame, draw_frames
 
 if TYPE_CHECKING:
@@ -82,6 +82,7 @@ def draw_robot(
     robot = _check_robot(robot)
     q = _configuration(robot, q, degrees)
     ax = new_axes(ax)
+    express_in(ax, (robot.fk(q).frames or (None,))[0])
     pts = chain_points(robot, q)
     ax.plot(*pts.T, color=color, lw=linewidth, ls=linestyle, alpha=alpha, solid_capstyle="round",
             marker="o", ms=linewidth, gid="links")  # fmt: skip
@@ -91,8 +92,6 @@ def draw_robot(
         names = None if frame_labels else [""] * len(links)
         draw_frame(base, ax, length=size, label=None if frame_labels else "", fit=False)
         draw_frames(links, ax, labels=names, length=size, fit=False)
-    if not ax.get_xlabel():
-        label_axes(ax, (robot.fk(q).frames or ("",))[0])
     return equal_aspect(ax) if fit else ax
 
 
