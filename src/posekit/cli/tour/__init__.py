@@ -1,0 +1,48 @@
+"""The guided tour: the lecture "Position und Orientierung", chapter by chapter, computed live.
+
+Every number printed is computed from built-in data; every line marked ✓ (or ✗) is a computed
+comparison, usually against the lecture's formula written out with numpy. The chapters live in
+the modules listed in ``CHAPTERS``.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from posekit.cli.tour import axis_quaternion, geodesy, robot, rotations
+from posekit.cli.tour._show import REGISTERED, Section, check, close
+
+#: the chapters in the lecture's order
+CHAPTERS = (rotations, robot, axis_quaternion, geodesy)
+SECTIONS: list[tuple[str, Section]] = [
+    (title, fn) for chapter in CHAPTERS for module, title, fn in REGISTERED
+    if module == chapter.__name__
+]  # fmt: skip
+
+__all__ = ["SECTIONS", "check", "close", "register", "tour"]
+
+
+def tour(out: Path | None = None) -> int:
+    """Print every section; with ``out``, also write the tour's figures there. Exit status."""
+    print("posekit — a guided tour of the lecture 'Position und Orientierung'\n")
+    for i, (title, fn) in enumerate(SECTIONS, 1):
+        print(f"{i}. {title}")
+        fn()
+        print()
+    if out is not None:
+        from posekit.cli.figures import write_tour_figures
+
+        for path in write_tour_figures(out):
+            print(f"  wrote {path}")
+    return 0
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "tour",
+        help="a guided tour through the lecture, computed live",
+        description="Walk through the lecture chapter by chapter with computed numbers.",
+    )
+    p.add_argument("--out", type=Path, metavar="DIR", help="also write the tour's figures to DIR")
+    p.set_defaults(run=lambda args: tour(args.out))
