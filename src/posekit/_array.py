@@ -18,6 +18,17 @@ BLOCK = 4096
 EPS: float = float(np.finfo(np.float64).eps)
 
 
+def check_atol(atol: Any) -> float:
+    """A tolerance as a float, refusing NaN, inf, negative and non-numbers (a NaN tolerance
+    would silently switch every ``err > atol`` check off)."""
+    if isinstance(atol, bool) or not isinstance(atol, int | float | np.integer | np.floating):
+        raise TypeError(f"expected the tolerance atol as a number, got {atol!r}")
+    value = float(atol)
+    if not 0.0 <= value < math.inf:
+        raise ValueError(f"expected a finite tolerance atol >= 0, got {atol!r}")
+    return value
+
+
 def shape_str(trailing: tuple[int, ...]) -> str:
     """``(3, 3)`` -> ``"(..., 3, 3)"``."""
     return "(" + ", ".join(["..."] + [str(n) for n in trailing]) + ")"

@@ -403,3 +403,16 @@ def test_non_finite_angle_on_the_single_path_gives_nan_without_warning(angle):
     # regression: the one-rotation fast path multiplied (0, 0, 1) by inf and warned
     M = SO3.from_axis_angle([0.0, 0.0, 1.0], angle).as_matrix()
     assert M.shape == (3, 3) and np.isnan(M).all()
+
+
+@pytest.mark.parametrize("atol", [np.nan, np.inf, -1e-9, "1e-3"])
+def test_a_tolerance_that_would_switch_the_checks_off_is_refused(atol):
+    # regression: atol=nan made every `err > atol` false, so any matrix passed as a rotation
+    scaled = 2.0 * np.eye(3)
+    error = TypeError if isinstance(atol, str) else ValueError
+    with pytest.raises(error, match="atol"):
+        SO3.from_matrix(scaled, atol=atol)
+    with pytest.raises(error, match="atol"):
+        SE3.from_matrix(np.diag([2.0, 2.0, 2.0, 1.0]), atol=atol)
+    with pytest.raises(error, match="atol"):
+        SO3.identity().allclose(SO3.identity(), atol=atol)

@@ -15,6 +15,7 @@ from typing import Any, ClassVar, TypeVar
 
 import numpy as np
 
+from posekit._array import check_atol
 from posekit.errors import FrameError
 from posekit.groups.points import _Located
 
@@ -162,6 +163,7 @@ def check_bottom_row(X: np.ndarray, atol: float) -> np.ndarray:
 
     Returns the ``(...)`` mask of elements that are entirely finite; the others are to become NaN.
     """
+    atol = check_atol(atol)
     n = X.shape[-1]
     if X.ndim == 2:  # one matrix in Python floats
         rows = X.tolist()
@@ -304,7 +306,7 @@ class MatrixGroup:
         f, g = self._frames, other._frames
         if f is not None and g is not None and f != g:
             return False
-        return bool(np.allclose(self._m, other._m, rtol=0.0, atol=atol))
+        return bool(np.allclose(self._m, other._m, rtol=0.0, atol=check_atol(atol)))
 
     def __eq__(self, other: object) -> Any:
         """Elementwise ``(...)`` equality, labels agreeing: every rotation entry within ``EQ_ATOL``

@@ -6,7 +6,7 @@ from typing import Any
 
 import numpy as np
 
-from posekit._array import as_array
+from posekit._array import as_array, check_atol
 from posekit.groups._base import (
     Frames,
     MatrixGroup,
@@ -46,6 +46,7 @@ class SO2(MatrixGroup):
         cls, matrix: Any, *, frames: Frames | None = None, atol: float = so3.DEFAULT_ATOL
     ) -> SO2:
         """From ``(..., 2, 2)`` rotation matrices, checked to ``atol`` and re-orthonormalised."""
+        atol = check_atol(atol)
         R = np.array(as_array(matrix, (2, 2), "2D rotation matrices"), dtype=np.float64, copy=True)
         finite = np.isfinite(R).all(axis=(-2, -1))
         R[~finite] = np.nan  # NaN/inf anywhere: a NaN rotation

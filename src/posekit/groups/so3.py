@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from posekit._array import EPS, as_array
+from posekit._array import EPS, as_array, check_atol
 from posekit.groups._base import (
     Frames,
     MatrixGroup,
@@ -81,6 +81,7 @@ class SO3(MatrixGroup):
         raise ``ValueError`` (use :meth:`nearest` to project any matrix deliberately). NaN
         entries propagate as NaN rotations.
         """
+        atol = check_atol(atol)
         R = np.array(as_array(matrix, (3, 3), "rotation matrices"), dtype=np.float64, copy=True)
         frames = check_frames(frames)
         if R.ndim == 2:  # one matrix: the same checks in Python floats (5x faster)
