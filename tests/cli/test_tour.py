@@ -119,7 +119,9 @@ def test_the_pumas_eight_branches(out):
         q = np.array(r[2].strip("()").split(", "), dtype=float)
         target = robot.fk([20.0, -40.0, 60.0, 10.0, 30.0, 45.0], degrees=True)
         assert robot.fk(q, degrees=True).allclose(target, atol=5e-3)
-    assert "distinct solutions: 4" in text
+    assert "distinct representatives: 4" in text
+    assert "no solution exists" in text and "beyond_reach" in text
+    assert "the origin of S4   (exact)" in text or "the origin of S4   (max difference" in text
     assert re.search(r"success, steps, position / rotation error: True, \d+,", text)
 
 

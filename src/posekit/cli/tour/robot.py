@@ -40,6 +40,10 @@ def _puma_ik() -> None:
     q_true = np.array([20.0, -40.0, 60.0, 10.0, 30.0, 45.0])
     target = robot.fk(q_true, degrees=True)
     show("target pose T = FK(q) for q [deg]", q_true)
+    M = target.as_matrix()
+    p_4 = M[:3, 3] - robot.links[5].d * M[:3, 2]
+    show("step 1, the wrist centre p_4 = p_t − d6 a [m]", p_4)
+    close("  = the origin of S4", p_4, robot.fk_all(np.deg2rad(q_true))[3].translation)
     sol = robot.ik(target)
     errors = [err(robot.fk(q), target) for q in sol.q]
     flags = (sol.valid, sol.within_limits, sol.singular_wrist)
@@ -61,7 +65,17 @@ def _puma_ik() -> None:
     show(f"the in-limits solution nearest q = 0 [deg] (found: {bool(ok)})", np.rad2deg(q))
     drawn = robot.ik(robot.fk(robot.qd))
     distinct = len({tuple(np.round(r, 9)) for r in drawn.q[drawn.valid]})
-    show("at the drawn pose (elbow stretched): distinct solutions", distinct)
+    show(
+        "at the drawn pose (elbow stretched; for r+ also θ5 = 0, a wrist singularity where only "
+        "θ4 + θ6 is fixed): distinct representatives",
+        distinct,
+    )
+    far = robot.ik(pk.SE3.from_translation([2.0, 0.0, 0.0]))
+    check(
+        "no solution exists (Es existiert keine Lösung) for a target 2 m away: every slot invalid",
+        not far.valid.any() and far.reason == "beyond_reach",
+        f"reason {far.reason!r}, {float(far.distance):.3f} m beyond reach",
+    )
     num = robot.ik_numeric(target, rng=0)
     show(
         "numeric (damped Newton on f(θ) − T = 0): success, steps, position / rotation error",

@@ -14,8 +14,6 @@ from posekit.ops import euler
 def _basics() -> None:
     p_A = np.array([1.0, 2.0, 0.5])
     show("a point P as its position vector in the frame A, p^A = (x_p, y_p, z_p)", p_A)
-    ex, ey, ez = np.eye(3)
-    check("A is right-handed: e_x × e_y = e_z", np.array_equal(np.cross(ex, ey), ez))
     X_AB = pk.SE3(pk.SO3.rz(30, degrees=True), [2.0, 1.0, 0.0], frames=("A", "B"))
     print("  a body carries its own frame B; its pose in A is T_B^A, in code X_AB:")
     print("    " + repr(X_AB).replace("\n", "\n    "))
@@ -42,7 +40,7 @@ def _rotation_2d() -> None:
     close("p^A = (x cos θ − y sin θ, x sin θ + y cos θ)", p_A, [2 * c - s, 2 * s + c])
     close("orthonormal: RᵀR = RRᵀ = I", np.stack([R.T @ R, R @ R.T]), [np.eye(2)] * 2)
     close("right-handed: det R = 1", np.linalg.det(R), 1.0)
-    close("R⁻¹ = Rᵀ", T_AB.inv(), R.T)
+    close("R⁻¹ = Rᵀ  (posekit's inverse against a general one)", T_AB.inv(), np.linalg.inv(R))
     a, b = pk.SO2.from_angle(0.4), pk.SO2.from_angle(1.1)
     check(
         "commutative in 2D: R(α)R(β) = R(β)R(α) = R(α + β)",
@@ -58,7 +56,7 @@ def _so3_properties() -> None:
     close("columns have unit norm", np.linalg.norm(M, axis=0), np.ones(3))
     close("orthonormal: RᵀR = RRᵀ = I", np.stack([M.T @ M, M @ M.T]), [np.eye(3)] * 2)
     close("right-handed: det R = 1", np.linalg.det(M), 1.0)
-    close("R⁻¹ = Rᵀ", R1.inv(), M.T)
+    close("R⁻¹ = Rᵀ  (posekit's inverse against a general one)", R1.inv(), np.linalg.inv(M))
     P = (R1 @ R2).as_matrix()
     close("closed: R₁R₂ is a rotation again (RᵀR = I)", P.T @ P, np.eye(3))
     A, B = pk.SO3.rx(90, degrees=True), pk.SO3.rz(90, degrees=True)
@@ -141,7 +139,7 @@ def primed(axes: str) -> str:
     return f"{axes[0]}{axes[1]}'{axes[2]}''"
 
 
-@section("The 12 Euler systems (rotated axes, the lecture's x'y'z'' notation)")
+@section("The 12 Euler systems (rotated axes, the lecture's zy'x'' notation)")
 def _euler_systems() -> None:
     R = pk.SO3.random(rng=5)
     print("  one rotation R (seeded random) in each system: angles, and R rebuilt from them")
@@ -149,16 +147,25 @@ def _euler_systems() -> None:
     for axes in euler.SEQUENCES:
         seq = primed(axes)
         angles = R.as_euler(seq)
-        e = err(pk.SO3.from_euler(angles, seq), R)
+        # the definition: rotated axes a b' c'' = R(a,α) R(b,β) R(c,γ), written out with numpy
+        product = (
+            R_axis(axes[0], angles[0]) @ R_axis(axes[1], angles[1]) @ R_axis(axes[2], angles[2])
+        )
+        e = max(err(product, R), err(pk.SO3.from_euler(angles, seq), product))
         worst = max(worst, e)
         kind = "proper Euler" if axes[0] == axes[2] else "Cardan (Tait–Bryan)"
         rows.append([seq, kind, fmt(np.rad2deg(angles)), f"{e:.0e}"])
+        # fixed axes c b a (γ, β, α): R(a,α) R(b,β) R(c,γ) again — c turns first, about fixed c
         ext = pk.SO3.from_euler(angles[::-1], axes[::-1], convention="extrinsic")
-        fixed = max(fixed, err(ext, R))
-    table(["system", "kind", "angles [deg]", "rebuilt R error"], rows)
-    check("all 12 systems reproduce R", worst < 1e-14, f"max error {worst:.1e}")
+        fixed = max(fixed, err(ext, product))
+    table(["system", "kind", "angles [deg]", "|R(a)R(b)R(c) − R|"], rows)
     check(
-        "rotated axes abc = fixed axes cba, angles reversed (all 12)",
+        "all 12: R(a,α) R(b,β) R(c,γ) of the angles is R, and from_euler builds exactly that",
+        worst < 1e-14,
+        f"max error {worst:.1e}",
+    )
+    check(
+        "rotated axes abc = fixed axes cba, angles reversed (all 12, against the product)",
         fixed < 1e-14,
         f"max error {fixed:.1e}",
     )
@@ -183,10 +190,14 @@ def _ypr() -> None:
     t = [1.0, 2.0, 3.0]
     X = pk.SE3.from_euler([psi, theta, phi], "zy'x''", t)
     close("T(zy'x'', ψ, θ, φ, t) = [[R, t], [0, 1]]", X, hom(t=t) @ hom(R.as_matrix()))
-    close("from_ypr and as_ypr: the named shortcut", pk.SO3.from_ypr(R.as_ypr()), R)
+    close(
+        "from_ypr(ψ, θ, φ) = from_euler([ψ, θ, φ], \"zy'x''\")", pk.SO3.from_ypr(psi, theta, phi), R
+    )
     lock = pk.SO3.from_ypr(40, 90, 10, degrees=True)
     show("yaw 40°, pitch 90°, roll 10° (gimbal lock) -> as_ypr [deg]", lock.as_ypr(degrees=True))
-    print("    (at lock only yaw − roll is defined; posekit's rule puts roll = 0)")
+    print(
+        "    (at pitch +90° only yaw − roll is defined, at −90° yaw + roll; posekit puts roll = 0)"
+    )
     check("gimbal lock flagged as data", lock.gimbal_lock("zy'x''"))
     close("the angles still reproduce R", pk.SO3.from_ypr(lock.as_ypr()), lock)
 
@@ -217,7 +228,12 @@ def _remarks() -> None:
     Q_A = pk.Points([1.0, 0.0], frame="A")  # q^A = p^B, a different point Q
     P_A = X_AB.with_frames("A", "A").apply(Q_A)
     show("  rotation: the point Q with q^A = (1, 0), rotated by 30° inside A", P_A)
-    close("  the same numbers: p^A = T_B^A q^A = T_B^A p^B", P_A.xyz, p_A.xyz)
+    c, s = np.cos(30 * DEG), np.sin(30 * DEG)
+    close(
+        "  both are (cos 30°, sin 30°), the same numbers",
+        np.stack([p_A.xyz, P_A.xyz]),
+        [[c, s]] * 2,
+    )
     try:
         X_AB.apply(Q_A)
         check("X_AB.apply(points in A) is refused", False)
