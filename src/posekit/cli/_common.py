@@ -20,14 +20,10 @@ from typing import Any
 
 import numpy as np
 
+from posekit.cli.errors import Kernel, UsageError
+
 #: A command-line number (so ``-1e-3``, ``-inf`` and ``-.5`` are values, not options).
 NUMBER = re.compile(r"^[-+]?((\d+\.?\d*|\.\d+)([eE][-+]?\d+)?|inf|infinity|nan)$", re.I)
-
-Kernel = Callable[[np.ndarray], np.ndarray]
-
-
-class UsageError(Exception):
-    """A command line that does not say what to do (exit status 2, usage printed)."""
 
 
 def subparser(sub: Any, name: str, help_text: str, epilog: str) -> argparse.ArgumentParser:
@@ -42,6 +38,54 @@ def subparser(sub: Any, name: str, help_text: str, epilog: str) -> argparse.Argu
     p._negative_number_matcher = NUMBER  # "-30", "-1e-3": values, never options
     p.set_defaults(parser=p)
     return p
+
+
+def spread_to(argv: Sequence[str], width: Callable[[str, str | None], int]) -> list[str]:
+    """``argv`` with each ``--to A B ...`` written ``--to A --to B ...`` (``--to`` then takes one
+    value and may be repeated), so the numbers after the outputs are left as positionals.
+
+    ``width(token, next_token)`` is how many tokens the representation starting at ``token``
+    takes (``euler SEQ``: 2), 0 if ``token`` names none. ``--to`` takes the representations that
+    follow it; if the numbers come right after them and no representation was written before
+    (``rot --to quat ypr 30 20 10``), the last of them is the input representation.
+    """
+    out: list[str] = []
+    argv = list(argv)
+    seen_source = "--from" in argv or any(a.startswith("--from=") for a in argv)
+    i = 0
+    while i < len(argv):
+        tok = argv[i]
+        if tok != "--to" and not tok.startswith("--to="):
+            if not tok.startswith("-") and width(tok, None):
+                seen_source = True
+            out.append(tok)
+            i += 1
+            continue
+        i += 1
+        taken: list[list[str]] = []
+        if tok.startswith("--to="):
+            first = tok.removeprefix("--to=")
+            n = max(width(first, argv[i] if i < len(argv) else None), 1)
+            taken.append([first, *argv[i : i + n - 1]])
+            i += n - 1
+        while i < len(argv):
+            n = width(argv[i], argv[i + 1] if i + 1 < len(argv) else None)
+            if not n:
+                break
+            taken.append(argv[i : i + n])
+            i += n
+        numbers_next = i < len(argv) and NUMBER.match(argv[i]) is not None
+        back: list[str] = []
+        if numbers_next and not seen_source and len(taken) > 1:
+            back = taken.pop()
+            seen_source = True
+        if not taken:
+            out.append("--to")  # argparse says "expected one argument"
+        for rep in taken:
+            for t in rep:
+                out += ["--to", t]
+        out += back
+    return out
 
 
 def add_output_options(p: argparse.ArgumentParser, *, batch: bool = True) -> None:

@@ -29,16 +29,11 @@ from typing import IO, Any
 
 import numpy as np
 
+from posekit.cli.errors import DataError, Kernel, UsageError
+
+__all__ = ["CHUNK_ROWS", "DataError", "UsageError", "convert"]
+
 CHUNK_ROWS = 65_536
-Kernel = Callable[[np.ndarray], np.ndarray]
-
-
-class DataError(Exception):
-    """Bad data in an input file (exit status 1); the message names the file, line and column."""
-
-
-class UsageError(Exception):
-    """A file argument that cannot work, e.g. an unknown suffix (exit status 2)."""
 
 
 @dataclass

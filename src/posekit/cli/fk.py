@@ -9,7 +9,6 @@ import numpy as np
 
 from posekit.cli._common import (
     Block,
-    Kernel,
     add_output_options,
     block_json,
     check_batch,
@@ -22,6 +21,7 @@ from posekit.cli._common import (
     subparser,
     units,
 )
+from posekit.cli.errors import Kernel
 from posekit.cli.robots import ROBOTS, robot
 from posekit.groups import SE3
 from posekit.kinematics import DHRobot

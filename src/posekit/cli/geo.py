@@ -14,8 +14,6 @@ import numpy as np
 from posekit import geodesy
 from posekit.cli._common import (
     Block,
-    Kernel,
-    UsageError,
     add_output_options,
     block_json,
     check_batch,
@@ -26,9 +24,11 @@ from posekit.cli._common import (
     render,
     rows,
     run_batch,
+    spread_to,
     subparser,
     units,
 )
+from posekit.cli.errors import Kernel, UsageError
 from posekit.geodesy import ELLIPSOIDS, Ellipsoid
 
 #: representation -> its columns
@@ -66,7 +66,12 @@ def register(sub: Any) -> None:
     p = subparser(sub, "geo", "Convert points between geodetic, ECEF and local frames.", EPILOG)
     p.add_argument("values", nargs="*", metavar="[FROM] NUMBER", help="representation, numbers")
     p.add_argument("--from", dest="source", metavar="FROM", help="the input representation")
-    p.add_argument("--to", nargs="+", metavar="REPR", help="outputs (default: geodetic ecef)")
+    p.add_argument(
+        "--to",
+        action="append",
+        metavar="REPR",
+        help="outputs, one or more (default: geodetic ecef)",
+    )
     p.add_argument(
         "--origin", nargs=3, metavar=("LAT", "LON", "H"), help="origin of enu / ned / aer"
     )
@@ -75,7 +80,16 @@ def register(sub: Any) -> None:
         metavar="NAME", help="reference ellipsoid (default wgs84)",
     )  # fmt: skip
     add_output_options(p)
-    p.set_defaults(run=run)
+    p.set_defaults(run=run, prepare=prepare)
+
+
+def _width(token: str, next_token: str | None) -> int:
+    return 1 if _ALIASES.get(token.lower(), token.lower()) in COLUMNS else 0
+
+
+def prepare(argv: list[str]) -> list[str]:
+    """``--to`` stops at the first token that is not a representation (see spread_to)."""
+    return spread_to(argv, _width)
 
 
 def rep(spec: str) -> str:
@@ -140,11 +154,12 @@ def _label(name: str, u: str) -> str:
 def run(args: argparse.Namespace) -> int:
     check_precision(args.precision)
     tokens = list(args.values)
-    if args.source is None:
+    spec = args.source
+    if spec is None:
         if not tokens:
             raise UsageError("expected a representation and its numbers, e.g. geo llh 48 11 500")
-        args.source, tokens = tokens[0], tokens[1:]
-    source = rep(args.source)
+        spec, tokens = tokens[0], tokens[1:]
+    source = rep(spec)
     outputs = [rep(s) for s in (args.to or ["geodetic", "ecef"])]
     degrees = not args.radians
     ell = ELLIPSOIDS[args.ellipsoid]

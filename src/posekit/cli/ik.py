@@ -9,8 +9,6 @@ import numpy as np
 
 from posekit.cli._common import (
     Block,
-    Kernel,
-    UsageError,
     add_output_options,
     block_json,
     check_batch,
@@ -24,6 +22,7 @@ from posekit.cli._common import (
     subparser,
     units,
 )
+from posekit.cli.errors import Kernel, UsageError
 from posekit.cli.fk import joint_columns, pose_columns
 from posekit.cli.robots import ROBOTS, puma
 from posekit.groups import SE3, SO3

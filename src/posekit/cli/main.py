@@ -1,9 +1,13 @@
 """The ``posekit`` command: one subcommand per module, registered in ``COMMANDS``.
 
 Each subcommand module provides ``register(sub) -> None`` (adds its parser, with
-``set_defaults(run=...)``) and a ``run(args) -> int``. Exit codes: 0 ok, 1 data error (values
-the library refuses, an unreachable pose, a bad row in a batch file: ``posekit: error: ...`` on
-stderr, no traceback), 2 usage (argparse, or a :class:`~posekit.cli._common.UsageError`).
+``set_defaults(run=...)`` and optionally ``prepare=`` a function rewriting its argument list
+before parsing) and a ``run(args) -> int``. Options may stand anywhere after the subcommand
+(between a representation and its numbers too): the subcommand's arguments are parsed with
+``parse_intermixed_args``. Exit codes: 0 ok, 1 data error (values the library refuses, an
+unreachable pose, a bad row in a batch file: ``posekit: error: ...`` on stderr, no traceback),
+2 usage (argparse, or a :class:`~posekit.cli.errors.UsageError`), 130 interrupted (Ctrl-C).
+``--traceback`` (or ``POSEKIT_TRACEBACK=1``) re-raises every error with its traceback.
 """
 
 from __future__ import annotations
@@ -12,9 +16,12 @@ import argparse
 import importlib
 import os
 import sys
+from collections.abc import Sequence
+from pathlib import Path
+from types import TracebackType
 
-from posekit.cli import batch
-from posekit.cli._common import UsageError
+import posekit
+from posekit.cli.errors import DataError, UsageError
 
 # subcommand name -> module under posekit.cli (imported only when the command line is parsed)
 COMMANDS = ("rot", "fk", "ik", "geo", "tour")
@@ -27,7 +34,11 @@ examples:
   posekit geo llh 48.137 11.575 519 --to ecef enu --origin 48 11 500
   posekit tour --out figures/
 Every subcommand has --help with examples. Angles are degrees unless --radians.
+Options go before the command (--traceback, --version) or anywhere after it.
 """
+
+#: the package folder: a ValueError raised in here is a value posekit refused on purpose
+_PACKAGE = Path(posekit.__file__).resolve().parent
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -37,15 +48,46 @@ def build_parser() -> argparse.ArgumentParser:
         epilog=EPILOG,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    parser.add_argument("--version", action="version", version=f"posekit {posekit.__version__}")
+    parser.add_argument(
+        "--traceback",
+        action="store_true",
+        help="show the full traceback of any error (also: POSEKIT_TRACEBACK=1)",
+    )
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for name in COMMANDS:
         importlib.import_module(f"posekit.cli.{name}").register(sub)
     return parser
 
 
-#: The expected failures that end in exit status 1 (a message, not a traceback): values the
-#: library refuses (ValueError), bad batch files (DataError), unreadable or unwritable files.
-DATA_ERRORS = (ValueError, batch.DataError, OSError)
+def _subparsers(parser: argparse.ArgumentParser) -> dict[str, argparse.ArgumentParser]:
+    """The subcommand parsers of ``parser`` by name."""
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            return dict(action.choices)
+    raise RuntimeError("posekit parser without subcommands")  # pragma: no cover
+
+
+def parse(argv: Sequence[str]) -> argparse.Namespace:
+    """The parsed command line: global options, then the subcommand's, options anywhere."""
+    parser = build_parser()
+    argv = list(argv)
+    at = next((i for i, a in enumerate(argv) if not a.startswith("-")), len(argv))
+    top = parser.parse_args(argv[:at])  # --help, --version exit here
+    if at == len(argv):
+        parser.error(f"expected a command, one of {', '.join(COMMANDS)}")
+    subs = _subparsers(parser)
+    name = argv[at]
+    if name not in subs:
+        parser.error(f"unknown command {name!r}; expected one of {', '.join(COMMANDS)}")
+    sub = subs[name]
+    rest = argv[at + 1 :]
+    prepare = sub.get_default("prepare")
+    if prepare is not None:
+        rest = prepare(rest)
+    args = sub.parse_intermixed_args(rest)
+    args.command, args.traceback = name, top.traceback
+    return args
 
 
 def _silence_stdout() -> None:
@@ -59,17 +101,44 @@ def _silence_stdout() -> None:
     os.close(devnull)
 
 
-def main(argv: list[str] | None = None) -> int:
-    parser = build_parser()
-    args = parser.parse_args(argv)
+def _raised_by_posekit(tb: TracebackType | None) -> bool:
+    """Whether the innermost frame of ``tb`` is posekit's own code (not numpy's, say)."""
+    last = None
+    while tb is not None:
+        last, tb = tb, tb.tb_next
+    if last is None:
+        return False
+    return Path(last.tb_frame.f_code.co_filename).resolve().is_relative_to(_PACKAGE)
+
+
+def is_data_error(exc: BaseException) -> bool:
+    """The expected failures that end in exit status 1 (a message, not a traceback): a bad
+    batch file (DataError), an unreadable or unwritable file (OSError), a value posekit refuses
+    (a ValueError raised by posekit itself; one from deep inside numpy is a bug to show)."""
+    if isinstance(exc, DataError | OSError):
+        return True
+    return isinstance(exc, ValueError) and _raised_by_posekit(exc.__traceback__)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = parse(sys.argv[1:] if argv is None else argv)
+    show = args.traceback or os.environ.get("POSEKIT_TRACEBACK", "") not in ("", "0")
     try:
         status: int = args.run(args)
-    except (UsageError, batch.UsageError) as exc:
-        getattr(args, "parser", parser).error(str(exc))  # exits with status 2
+    except UsageError as exc:
+        if show:
+            raise
+        args.parser.error(str(exc))  # exits with status 2
     except BrokenPipeError:  # the reader went away (`posekit ... | head`): stop quietly
         _silence_stdout()
         return 1
-    except DATA_ERRORS as exc:
+    except KeyboardInterrupt:  # Ctrl-C: a half-written output file is already removed
+        if show:
+            raise
+        return 130
+    except Exception as exc:
+        if show or not is_data_error(exc):
+            raise
         print(f"posekit: error: {exc}", file=sys.stderr)
         return 1
     return status

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-from posekit.cli._common import UsageError
+from posekit.cli.errors import UsageError
 from posekit.kinematics import DHRobot, Puma560, puma560
 
 #: name -> factory. ``ik`` needs a closed-form ``ik`` method (the Puma 560 has one).

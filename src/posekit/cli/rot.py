@@ -10,8 +10,6 @@ import numpy as np
 from posekit.cli import rotreps
 from posekit.cli._common import (
     Block,
-    Kernel,
-    UsageError,
     add_output_options,
     block_json,
     check_batch,
@@ -22,9 +20,11 @@ from posekit.cli._common import (
     render,
     rows,
     run_batch,
+    spread_to,
     subparser,
     units,
 )
+from posekit.cli.errors import Kernel, UsageError
 from posekit.cli.rotreps import RotRep
 from posekit.ops.so3 import DEFAULT_ATOL
 
@@ -62,7 +62,10 @@ def register(sub: Any) -> None:
     )
     p.add_argument("--from", dest="source", metavar="FROM", help="the input representation")
     p.add_argument(
-        "--to", nargs="+", metavar="REPR", help=f"outputs (default: {' '.join(DEFAULT_TO)})"
+        "--to",
+        action="append",
+        metavar="REPR",
+        help=f"outputs, one or more names (default: {' '.join(DEFAULT_TO)})",
     )
     conv = p.add_mutually_exclusive_group()
     conv.add_argument(
@@ -87,7 +90,12 @@ def register(sub: Any) -> None:
         help=f"tolerance for input matrices, max |RᵀR − I| (default {DEFAULT_ATOL:g})",
     )
     add_output_options(p)
-    p.set_defaults(run=run)
+    p.set_defaults(run=run, prepare=prepare)
+
+
+def prepare(argv: list[str]) -> list[str]:
+    """``--to`` stops at the first token that is not a representation (see spread_to)."""
+    return spread_to(argv, rotreps.width)
 
 
 def _source(args: argparse.Namespace) -> tuple[RotRep, list[str]]:

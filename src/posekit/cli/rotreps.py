@@ -23,7 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from posekit.cli._common import UsageError
+from posekit.cli.errors import UsageError
 from posekit.groups import SO3
 from posekit.ops import euler
 
@@ -78,6 +78,16 @@ class RotRep:
             label = euler.parse_sequence(str(self.seq), self.convention).label
             return f"euler {label} [{unit}]"
         return f"{self.name} [{unit}]"
+
+
+def width(token: str, next_token: str | None) -> int:
+    """How many command-line tokens the representation starting at ``token`` takes: 0 (none),
+    1, or 2 for a bare ``euler`` followed by its sequence."""
+    name, _, rest = token.partition(":")
+    name = _ALIASES.get(name.lower(), name.lower())
+    if name not in NAMES:
+        return 0
+    return 2 if name == "euler" and not rest and next_token is not None else 1
 
 
 def parse(spec: str, next_token: str | None, default_convention: str | None) -> tuple[RotRep, int]:

@@ -1,0 +1,101 @@
+"""Options anywhere on the command line; ``--to`` stops at the first non-representation."""
+
+import json
+
+import numpy as np
+import pytest
+
+import posekit as pk
+from posekit.cli._common import spread_to
+from posekit.cli.main import main
+from posekit.cli.rotreps import width
+
+
+def run(capsys, *argv):
+    rc = main([str(a) for a in argv])
+    out, err = capsys.readouterr()
+    return rc, out, err
+
+
+def doc(capsys, *argv):
+    rc, out, err = run(capsys, *argv, "--json")
+    assert rc == 0, err
+    return json.loads(out)
+
+
+@pytest.mark.parametrize(
+    ("mixed", "plain"),
+    [
+        (["rot", "quat", "--xyzw", "0", "0", "0", "1", "--to", "ypr"],
+         ["rot", "quat", "0", "0", "0", "1", "--to", "ypr", "--xyzw"]),
+        (["fk", "puma560", "--links", "0", "0", "90", "0", "0", "0"],
+         ["fk", "puma560", "0", "0", "90", "0", "0", "0", "--links"]),
+        (["rot", "ypr", "--radians", "1", "2", "3"], ["rot", "ypr", "1", "2", "3", "--radians"]),
+        (["geo", "llh", "--ellipsoid", "grs80", "0", "0", "0"],
+         ["geo", "llh", "0", "0", "0", "--ellipsoid", "grs80"]),
+        (["rot", "--to", "quat", "ypr", "30", "20", "10"],
+         ["rot", "ypr", "30", "20", "10", "--to", "quat"]),
+        (["geo", "--to", "ecef", "llh", "48", "11", "500"],
+         ["geo", "llh", "48", "11", "500", "--to", "ecef"]),
+        (["rot", "ypr", "--to", "quat", "1", "2", "3"], ["rot", "ypr", "1", "2", "3", "--to", "quat"]),
+        (["rot", "euler", "zyx", "--extrinsic", "1", "2", "3", "--to", "euler", "zyx", "quat"],
+         ["rot", "euler:zyx:extrinsic", "1", "2", "3", "--to", "euler:zyx:extrinsic", "quat"]),
+    ],
+)  # fmt: skip
+def test_options_between_a_representation_and_its_numbers(capsys, mixed, plain):
+    assert doc(capsys, *mixed) == doc(capsys, *plain)
+
+
+def test_to_keeps_the_numbers_after_it_and_the_answer_is_the_librarys(capsys):
+    d = doc(capsys, "rot", "--to", "quat", "matrix", "ypr", "30", "20", "10")
+    assert list(d["to"]) == ["quat", "matrix"] and d["from"]["repr"] == "ypr"
+    expected = pk.SO3.from_ypr([30.0, 20.0, 10.0], degrees=True).as_quat()
+    np.testing.assert_allclose(d["to"]["quat"]["values"][0], expected, atol=1e-15)
+
+
+def test_to_before_the_numbers_in_batch_mode_writes_the_named_outputs(tmp_path, capsys):
+    src, out = tmp_path / "a.csv", tmp_path / "o.csv"
+    src.write_text("yaw,pitch,roll\n30,20,10\n")
+    rc, _, err = run(capsys, "rot", "ypr", "--input", src, "--output", out, "--to", "quat")
+    assert rc == 0, err
+    header, row = out.read_text().splitlines()
+    assert header == "w,x,y,z"
+    expected = pk.SO3.from_ypr([30.0, 20.0, 10.0], degrees=True).as_quat()
+    np.testing.assert_allclose([float(v) for v in row.split(",")], expected, atol=1e-15)
+
+
+def test_output_without_input_is_named_as_the_problem(capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["rot", "ypr", "--output", "o.csv", "--to", "quat", "1", "2", "3"])
+    assert exc.value.code == 2
+    assert "--output needs --input" in capsys.readouterr().err
+
+
+def test_spread_to_rewrites_only_the_outputs():
+    assert spread_to(["ypr", "1", "--to", "quat", "euler", "zyx", "2"], width) == [
+        "ypr", "1", "--to", "quat", "--to", "euler", "--to", "zyx", "2"
+    ]  # fmt: skip
+    # no representation before: the last name right before the numbers is the input
+    assert spread_to(["--to", "quat", "ypr", "1"], width) == ["--to", "quat", "ypr", "1"]
+    # --from given: every name is an output
+    assert spread_to(["--from", "ypr", "--to", "quat", "matrix", "1"], width) == [
+        "--from", "ypr", "--to", "quat", "--to", "matrix", "1"
+    ]  # fmt: skip
+    assert spread_to(["--to=quat", "matrix"], width) == ["--to", "quat", "--to", "matrix"]
+
+
+def test_negative_numbers_in_every_spelling_are_values_not_options(capsys):
+    d = doc(capsys, "rot", "rotvec", "-1e-3", "-.5", "-0", "--to", "rotvec", "--radians")
+    np.testing.assert_allclose(d["to"]["rotvec"]["values"][0], [-1e-3, -0.5, 0.0], atol=1e-15)
+
+
+def test_version_and_unknown_command(capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["--version"])
+    assert exc.value.code == 0 and capsys.readouterr().out.strip() == f"posekit {pk.__version__}"
+    with pytest.raises(SystemExit) as exc:
+        main(["frobnicate", "1"])
+    assert exc.value.code == 2 and "unknown command 'frobnicate'" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as exc:
+        main([])
+    assert exc.value.code == 2 and "expected a command" in capsys.readouterr().err
