@@ -153,11 +153,11 @@ def test_matrix_atol_accepts_rounded_input(capsys):
 @pytest.mark.parametrize(
     ("argv", "message"),
     [
-        (["euler", "zyx", 1, 2, 3], "needs convention"),
+        (["euler", "zyx", 1, 2, 3], "needs a convention: SEQ:intrinsic"),
         (["euler", "ZYX", 1, 2, 3, "--intrinsic"], "upper-case"),
         (["euler", "zqx", 1, 2, 3], "unknown Euler sequence"),
         (["euler", "zyz'", 1, 2, 3], "must read a b' c''"),
-        (["euler", "zyx", 1, 2, 3], "--intrinsic, --extrinsic or SEQ:extrinsic"),
+        (["euler", "zyx", 1, 2, 3], "or --intrinsic / --extrinsic"),
         (["euler"], "euler needs a sequence"),
         (["quat", 1, 0, 0], "expected quat as 4 numbers"),
         (["quat", 1, 0, 0, "one"], "expected numbers for quat, got 'one'"),
@@ -220,3 +220,26 @@ def test_batch_from_stdin_without_header(capsys, monkeypatch):
     rc, out, _ = run(capsys, "rot", "quat", "--input", "-", "--to", "ypr")
     assert rc == 0
     assert out.splitlines() == ["yaw,pitch,roll", "0.0,0.0,0.0", "180.0,0.0,0.0"]  # no "-0.0"
+
+
+@pytest.mark.parametrize("spelling", ["zy′x″", "zy’x’’", "zy'x\"", "z y' x''"])
+@pytest.mark.parametrize("flag", ["--extrinsic", "--intrinsic"])
+def test_typographic_primes_read_as_the_ascii_spelling_with_a_convention_flag(
+    capsys, spelling, flag
+):
+    # the flag is for the unprimed output; the primed input stays intrinsic
+    tail = ["--to", "euler:xyz", "quat", flag]
+    plain = run_json(capsys, "rot", "euler", "zy'x''", 30, 20, 10, *tail)
+    typo = run_json(capsys, "rot", "euler", spelling, 30, 20, 10, *tail)
+    assert typo["to"] == plain["to"]
+    assert typo["from"]["repr"] == "euler:zy'x''"
+    expected = pk.SO3.from_ypr([30.0, 20.0, 10.0], degrees=True).as_quat()
+    np.testing.assert_allclose(typo["to"]["quat"]["values"][0], expected, atol=1e-15)
+
+
+@pytest.mark.parametrize("spelling", ["zy′x″", "z y' x''", "zy'x''"])
+def test_euler_keys_and_columns_have_one_spelling(capsys, spelling):
+    doc = run_json(capsys, "rot", "ypr", 30, 20, 10, "--to", "euler", spelling)
+    assert list(doc["to"]) == ["euler:zy'x''"]
+    assert doc["to"]["euler:zy'x''"]["columns"] == ["z", "y'", "x''"]
+    np.testing.assert_allclose(doc["to"]["euler:zy'x''"]["values"], [[30.0, 20.0, 10.0]])

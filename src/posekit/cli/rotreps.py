@@ -114,14 +114,37 @@ def parse(spec: str, next_token: str | None, default_convention: str | None) -> 
         rest, used = next_token, 2
     seq, _, conv = rest.partition(":")
     convention = conv.lower() or None
-    if convention is None and "'" not in seq and '"' not in seq:
+    primed = is_primed(seq)
+    if convention is None and not primed:
         convention = default_convention
     try:
         sq = euler.parse_sequence(seq, convention)
     except ValueError as exc:
-        hint = " (on the command line: --intrinsic, --extrinsic or SEQ:extrinsic)"
-        raise UsageError(f"{exc}{hint if 'needs convention' in str(exc) else ''}") from None
-    return RotRep("euler", seq, "extrinsic" if sq.extrinsic else convention), used
+        raise UsageError(cli_message(str(exc))) from None
+    if primed:  # one spelling for the key and columns: zy'x'' (ASCII primes, no spaces)
+        a, b, c = sq.axes
+        return RotRep("euler", f"{a}{b}'{c}''", convention), used
+    return RotRep("euler", sq.axes, "extrinsic" if sq.extrinsic else convention), used
+
+
+def is_primed(seq: str) -> bool:
+    """Whether an Euler sequence carries primes (any mark besides its letters and spaces:
+    ``'`` ``"`` and the typographic ``′ ″ ’``), i.e. names rotated axes."""
+    return any(not (ch.isalpha() or ch.isspace()) for ch in seq)
+
+
+def cli_message(text: str) -> str:
+    """A library message about Euler conventions in command-line terms."""
+    return (
+        text.replace("convention='intrinsic'|'extrinsic'", "SEQ:intrinsic|SEQ:extrinsic")
+        .replace(
+            "needs convention='intrinsic' (rotated axes) or 'extrinsic' (fixed axes)",
+            "needs a convention: SEQ:intrinsic (rotated axes) or SEQ:extrinsic (fixed axes), "
+            "or --intrinsic / --extrinsic",
+        )
+        .replace("with convention='intrinsic' or 'extrinsic'", "with :intrinsic or :extrinsic")
+        .replace("but convention='extrinsic'", "but --extrinsic / :extrinsic was given")
+    )
 
 
 def to_so3(rep: RotRep, a: np.ndarray, *, degrees: bool, xyzw: bool, atol: float) -> SO3:
