@@ -122,7 +122,7 @@ def parse(spec: str, next_token: str | None, default_convention: str | None) -> 
     except ValueError as exc:
         raise UsageError(cli_message(str(exc))) from None
     if primed:  # one spelling for the key and columns: zy'x'' (ASCII primes, no spaces)
-        a, b, c = sq.axes
+        a, b, c = sq.axes[0], sq.axes[1], sq.axes[2]
         return RotRep("euler", f"{a}{b}'{c}''", convention), used
     return RotRep("euler", sq.axes, "extrinsic" if sq.extrinsic else convention), used
 
