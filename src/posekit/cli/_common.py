@@ -40,6 +40,17 @@ def subparser(sub: Any, name: str, help_text: str, epilog: str) -> argparse.Argu
     return p
 
 
+def tolerance(text: str) -> float:
+    """An ``--atol`` value: a finite number >= 0 (argparse turns the error into exit status 2)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number >= 0, got {text!r}") from None
+    if not (math.isfinite(value) and value >= 0.0):
+        raise argparse.ArgumentTypeError(f"expected a finite number >= 0, got {text!r}")
+    return value
+
+
 def spread_to(argv: Sequence[str], width: Callable[[str, str | None], int]) -> list[str]:
     """``argv`` with each ``--to A B ...`` written ``--to A --to B ...`` (``--to`` then takes one
     value and may be repeated), so the numbers after the outputs are left as positionals.

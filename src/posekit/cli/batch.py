@@ -429,7 +429,14 @@ def _open_npy(path: Path) -> np.ndarray:
     except FileNotFoundError as exc:
         raise DataError(f"cannot read input file {str(path)!r}: {exc.strerror}") from exc
     except (ValueError, OSError, EOFError) as exc:
-        raise DataError(f"{path}: not a readable .npy file ({exc})") from exc
+        if "Python objects" in str(exc):  # an object array, which cannot be memory-mapped
+            raise DataError(
+                f"{path}: an array of Python objects (pickled), which posekit does not load; "
+                "expected a numeric array of shape (n, k)"
+            ) from exc
+        # numpy's advice (allow_pickle=) is for Python callers
+        why = "no .npy header" if "allow_pickle" in str(exc) else str(exc)
+        raise DataError(f"{path}: not a readable .npy file ({why})") from exc
     if not isinstance(array, np.ndarray):  # an .npz archive under a .npy name
         raise DataError(f"{path}: not a .npy file (a {type(array).__name__})")
     return array

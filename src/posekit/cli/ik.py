@@ -20,6 +20,7 @@ from posekit.cli._common import (
     render,
     run_batch,
     subparser,
+    tolerance,
     units,
 )
 from posekit.cli.errors import Kernel, UsageError
@@ -62,7 +63,10 @@ def register(sub: Any) -> None:
     p.add_argument("--nearest", nargs="+", metavar="Q", help="only the solution nearest Q1..Q6")
     p.add_argument("--xyzw", action="store_true", help="quaternions scalar last (x, y, z, w)")
     p.add_argument(
-        "--atol", type=float, default=DEFAULT_ATOL, help="tolerance for a --matrix rotation block"
+        "--atol",
+        type=tolerance,
+        default=DEFAULT_ATOL,
+        help="tolerance for a --matrix rotation block",
     )
     add_output_options(p)
     p.set_defaults(run=run)

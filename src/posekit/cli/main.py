@@ -22,6 +22,7 @@ from types import TracebackType
 
 import posekit
 from posekit.cli.errors import DataError, UsageError
+from posekit.cli.messages import cli_terms
 
 # subcommand name -> module under posekit.cli (imported only when the command line is parsed)
 COMMANDS = ("rot", "fk", "ik", "geo", "tour")
@@ -139,7 +140,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except Exception as exc:
         if show or not is_data_error(exc):
             raise
-        print(f"posekit: error: {exc}", file=sys.stderr)
+        print(f"posekit: error: {cli_terms(str(exc))}", file=sys.stderr)
         return 1
     return status
 

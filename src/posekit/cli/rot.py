@@ -22,6 +22,7 @@ from posekit.cli._common import (
     run_batch,
     spread_to,
     subparser,
+    tolerance,
     units,
 )
 from posekit.cli.errors import Kernel, UsageError
@@ -85,7 +86,7 @@ def register(sub: Any) -> None:
     p.add_argument("--xyzw", action="store_true", help="quaternions scalar last (x, y, z, w)")
     p.add_argument(
         "--atol",
-        type=float,
+        type=tolerance,
         default=DEFAULT_ATOL,
         help=f"tolerance for input matrices, max |RᵀR − I| (default {DEFAULT_ATOL:g})",
     )

@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from posekit.cli.errors import UsageError
+from posekit.cli.messages import cli_terms
 from posekit.groups import SO3
 from posekit.ops import euler
 
@@ -120,7 +121,7 @@ def parse(spec: str, next_token: str | None, default_convention: str | None) -> 
     try:
         sq = euler.parse_sequence(seq, convention)
     except ValueError as exc:
-        raise UsageError(cli_message(str(exc))) from None
+        raise UsageError(cli_terms(str(exc))) from None
     if primed:  # one spelling for the key and columns: zy'x'' (ASCII primes, no spaces)
         a, b, c = sq.axes[0], sq.axes[1], sq.axes[2]
         return RotRep("euler", f"{a}{b}'{c}''", convention), used
@@ -133,27 +134,10 @@ def is_primed(seq: str) -> bool:
     return any(not (ch.isalpha() or ch.isspace()) for ch in seq)
 
 
-def cli_message(text: str) -> str:
-    """A library message about Euler conventions in command-line terms."""
-    return (
-        text.replace("convention='intrinsic'|'extrinsic'", "SEQ:intrinsic|SEQ:extrinsic")
-        .replace(
-            "needs convention='intrinsic' (rotated axes) or 'extrinsic' (fixed axes)",
-            "needs a convention: SEQ:intrinsic (rotated axes) or SEQ:extrinsic (fixed axes), "
-            "or --intrinsic / --extrinsic",
-        )
-        .replace("with convention='intrinsic' or 'extrinsic'", "with :intrinsic or :extrinsic")
-        .replace("but convention='extrinsic'", "but --extrinsic / :extrinsic was given")
-    )
-
-
 def to_so3(rep: RotRep, a: np.ndarray, *, degrees: bool, xyzw: bool, atol: float) -> SO3:
     """Rotations from rows ``a (n, rep.size)``; ``ValueError`` for values the library refuses."""
     if rep.name == "matrix":
-        try:
-            return SO3.from_matrix(a.reshape(-1, 3, 3), atol=atol)
-        except ValueError as exc:
-            raise ValueError(f"{exc} [command line: --atol TOL accepts rounded matrices]") from None
+        return SO3.from_matrix(a.reshape(-1, 3, 3), atol=atol)
     if rep.name == "quat":
         return SO3.from_xyzw(a) if xyzw else SO3.from_quat(a)
     if rep.name == "axis-angle":

@@ -1,0 +1,85 @@
+"""Errors in command-line terms: --atol checked, library advice translated, no Python API."""
+
+import numpy as np
+import pytest
+
+from posekit.cli.main import main
+from posekit.cli.messages import cli_terms
+
+PYTHON_ADVICE = ("pass atol=", "SO3.nearest", "degrees=True", "allow_pickle", "convention=")
+
+
+def failing(capsys, *argv, code=1):
+    """stderr of ``posekit argv``, which must end with exit status ``code``."""
+    try:
+        rc = main([str(a) for a in argv])
+    except SystemExit as exc:
+        rc = exc.code
+    err = capsys.readouterr().err
+    assert rc == code, err
+    assert not any(p in err for p in PYTHON_ADVICE), err
+    return err
+
+
+@pytest.mark.parametrize(
+    "command", [["rot", "quat", 1, 0, 0, 0], ["ik", "puma560", "--fk", 0, 0, 0, 0, 0, 0]]
+)
+@pytest.mark.parametrize("atol", ["nan", "-1e-3", "inf", "-inf", "tight"])
+def test_atol_must_be_a_finite_number_at_least_zero(capsys, command, atol):
+    err = failing(capsys, *command, "--atol", atol, code=2)
+    assert "argument --atol: expected a" in err and repr(atol) in err
+
+
+def test_atol_zero_and_positive_are_accepted(capsys):
+    assert main(["rot", "matrix", "1", "0", "0", "0", "1", "0", "0", "0", "1", "--atol", "0"]) == 0
+    capsys.readouterr()
+
+
+ROUNDED = [0.0, -0.7071, 0.7071, 1, 0, 0, 0, 0.7071, 0.7071]  # 4 printed decimals
+
+
+def test_a_rounded_matrix_is_told_about_atol_and_atol_accepts_it(capsys):
+    err = failing(capsys, "rot", "matrix", *ROUNDED, "--to", "quat")
+    assert "--atol TOL accepts rounded matrices" in err
+    assert main(["rot", "matrix", *map(str, ROUNDED), "--to", "quat", "--atol", "1e-3"]) == 0
+    capsys.readouterr()
+
+
+def test_ik_matrix_gets_the_same_atol_hint(capsys):
+    m = [*ROUNDED[:3], 0.4, *ROUNDED[3:6], 0.1, *ROUNDED[6:], 0.4, 0, 0, 0, 1]
+    err = failing(capsys, "ik", "puma560", "--matrix", *m)
+    assert "--atol TOL accepts rounded matrices" in err
+
+
+def test_a_reflection_is_not_told_to_loosen_atol(capsys):
+    err = failing(capsys, "rot", "matrix", 1, 0, 0, 0, 1, 0, 0, 0, -1)
+    assert "det = -1" in err and "reflection" in err and "--atol" not in err
+
+
+def test_radians_advice_names_the_option(capsys):
+    err = failing(capsys, "geo", "llh", 2, 0, 0, "--radians")
+    assert "drop --radians" in err
+
+
+def test_a_pickled_npy_file_is_refused_without_numpy_advice(capsys, tmp_path):
+    path = tmp_path / "objects.npy"
+    np.save(path, np.array([{"a": 1}, None], dtype=object), allow_pickle=True)
+    err = failing(capsys, "rot", "quat", "--input", path, "--to", "ypr")
+    assert "array of Python objects" in err
+
+
+def test_extrinsic_on_a_primed_sequence_names_the_options(capsys):
+    err = failing(capsys, "rot", "euler:zy'x'':extrinsic", 1, 2, 3, code=2)
+    assert "primed" in err and "--extrinsic / :extrinsic" in err
+
+
+def test_unknown_messages_pass_through_unchanged():
+    text = "expected non-zero quaternions (w, x, y, z), got a zero quaternion"
+    assert cli_terms(text) == text
+
+
+def test_a_file_that_is_no_npy_is_named_so_without_numpy_advice(capsys, tmp_path):
+    path = tmp_path / "table.npy"
+    path.write_text("w,x,y,z\n1,0,0,0\n")
+    err = failing(capsys, "rot", "quat", "--input", path, "--to", "ypr")
+    assert "not a readable .npy file (no .npy header)" in err
