@@ -116,6 +116,38 @@ def test_ik_unreachable_exit_1_with_the_reason(capsys, target, reason):
     assert err.startswith("posekit: error: target pose unreachable") and reason in err
 
 
+@pytest.mark.parametrize(
+    ("target", "reason"),
+    [
+        (["--xyz", 2, 0, 0, "--ypr", 0, 0, 0], "beyond_reach"),
+        (["--xyz", 0, 0, 0.06, "--ypr", 0, 0, 0], "inside_shoulder_cylinder"),
+        (["--xyz", "nan", 0, 0, "--ypr", 0, 0, 0], "not_finite"),
+    ],
+)
+def test_ik_json_unreachable_prints_the_reachability_and_exits_1(capsys, robot, target, reason):
+    rc, out, err = run(capsys, "ik", "puma560", *target, "--json")
+    assert rc == 1 and err.startswith("posekit: error: target pose unreachable")
+    doc = json.loads(out)
+    assert doc["reachable"] is False and doc["reason"] == reason
+    assert "branches" not in doc and "nearest" not in doc
+    xyz = np.array(target[1:4], dtype=float)
+    sol = robot.ik(pk.SE3(pk.SO3.identity(), xyz))
+    if reason == "not_finite":
+        assert doc["distance"] is None
+    else:  # > 0: the wrist centre lies that far outside the workspace
+        assert doc["distance"] > 0 and doc["distance"] == pytest.approx(float(sol.distance))
+
+
+def test_ik_json_nearest_without_a_branch_in_limits_exits_1(capsys, robot):
+    X = robot.fk([0.0, 0.0, -90.0, 0.0, 0.0, 0.0], degrees=True)
+    m = X.as_matrix().ravel().tolist()
+    rc, out, err = run(capsys, "ik", "puma560", "--matrix", *m, "--nearest", *[0] * 6, "--json")
+    doc = json.loads(out)
+    assert rc == 1 and doc["reachable"] is True and doc["distance"] <= 0
+    assert doc["reason"] == "no_branch_within_limits" and "nearest" not in doc
+    assert "no solution within the joint limits" in err
+
+
 def test_ik_no_branch_within_limits(capsys, robot):
     X = robot.fk([0.0, 0.0, -90.0, 0.0, 0.0, 0.0], degrees=True)  # q3 = -90° < -45°, arm folded
     sol = robot.ik(X)
@@ -136,6 +168,10 @@ def test_ik_no_branch_within_limits(capsys, robot):
         (["ik", "puma560"], "expected one target pose"),
         (["ik", "puma560", "--fk", *[0] * 6, "--xyz", 1, 0, 0], "expected one target pose"),
         (["ik", "puma560", "--xyz", 1, 0, 0], "--xyz needs the rotation"),
+        (
+            ["ik", "puma560", "--xyz", 1, 0, 0, "--ypr", 0, 0, 0, "--quat", 1, 0, 0, 0],
+            "give one of --ypr or --quat",
+        ),
         (["ik", "puma560", "--fk", *[0] * 6, "--ypr", 0, 0, 0], "--ypr goes with --xyz"),
         (["ik", "puma560", "--fk", 0, 0], "expected --fk joint angles as 6 numbers"),
         (["ik", "puma560", "--matrix", *[0] * 12], "expected --matrix as 16 numbers"),

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 from typing import Any
 
 import numpy as np
@@ -96,7 +97,9 @@ def _target(args: argparse.Namespace, r: Puma560, degrees: bool) -> SE3:
         return SE3.from_matrix(m.reshape(4, 4), atol=args.atol)
     if args.fk is not None:
         return r.fk(_joints(r, args.fk, "--fk joint angles"), degrees=degrees)
-    if len(rotation) != 1:
+    if len(rotation) > 1:
+        raise UsageError("give one of --ypr or --quat for the rotation, not both")
+    if not rotation:
         raise UsageError("--xyz needs the rotation as --ypr YAW PITCH ROLL or --quat W X Y Z")
     if args.ypr is not None:
         R = SO3.from_ypr(numbers(args.ypr, "--ypr"), degrees=degrees)
@@ -149,6 +152,15 @@ def _branches_json(sol: PumaIKResult, q: np.ndarray) -> list[dict[str, Any]]:
     return out
 
 
+def _refuse(args: argparse.Namespace, head: dict[str, Any], message: str) -> int:
+    """No answer (exit status 1): the message on stderr; with --json, also the pose's
+    reachability (``reachable``, ``reason``, ``distance``) as JSON on stdout."""
+    if args.json:
+        emit_json({**head, "error": message})
+    print(f"posekit: error: {message}", file=sys.stderr)
+    return 1
+
+
 def run(args: argparse.Namespace) -> int:
     check_precision(args.precision)
     r = puma(args.robot)
@@ -160,8 +172,6 @@ def run(args: argparse.Namespace) -> int:
         return run_batch(args, kernel, pose_columns(args.xyzw), [*joint_columns(r), "found"])
     X = _target(args, r, degrees)
     sol = r.ik(X, q_ref=ref, degrees=degrees)
-    if not sol.reachable:
-        raise unreachable(sol)
     u = units(args)
     q_all = np.degrees(sol.q) if degrees else sol.q
     info = {
@@ -170,19 +180,21 @@ def run(args: argparse.Namespace) -> int:
     }  # fmt: skip
     target = Block("target", "target T_6^0", [f"m{i}{j}" for i in range(1, 5) for j in range(1, 5)],
                    X.as_matrix().reshape(1, 16), shape=(4, 4))  # fmt: skip
+    head: dict[str, Any] = {"command": "ik", "robot": args.robot.lower(),
+                            "units": {"angles": u, "lengths": "m"}, "target": block_json(target),
+                            **info}  # fmt: skip
+    if not sol.reachable:
+        return _refuse(args, head, str(unreachable(sol)))
     nearest = None
     if ref is not None:
         q, found = sol.nearest(ref, degrees=degrees)
         if not found:
-            raise ValueError(
-                f"no solution within the joint limits ({sol.reason or 'no_branch_within_limits'})"
-            )
+            reason = sol.reason or "no_branch_within_limits"
+            return _refuse(args, head, f"no solution within the joint limits ({reason})")
         nearest = Block("nearest", f"nearest to q_ref = ({', '.join(args.nearest)}) [{u}]",
                         joint_columns(r), q.reshape(1, -1))  # fmt: skip
     if args.json:
-        out: dict[str, Any] = {"command": "ik", "robot": args.robot.lower(),
-                               "units": {"angles": u, "lengths": "m"}, "target": block_json(target),
-                               **info}  # fmt: skip
+        out = dict(head)
         if nearest is not None:
             out["nearest"] = {"q_ref": ref, **block_json(nearest)}
         else:
