@@ -270,7 +270,10 @@ def check_batch(args: argparse.Namespace, positional: Sequence[str]) -> bool:
 
 
 def run_batch(
-    args: argparse.Namespace, kernel: Kernel, in_columns: list[str], out_columns: list[str]
+    args: argparse.Namespace,
+    kernel: Kernel,
+    in_columns: Sequence[str | tuple[str, ...]],
+    out_columns: list[str],
 ) -> int:
     """Stream ``--input`` through ``kernel`` into ``--output`` (posekit.cli.batch); exit status."""
     from posekit.cli.batch import convert

@@ -31,9 +31,12 @@ import numpy as np
 
 from posekit.cli.errors import DataError, Kernel, UsageError
 
-__all__ = ["CHUNK_ROWS", "DataError", "UsageError", "convert"]
+__all__ = ["CHUNK_ROWS", "Column", "DataError", "UsageError", "convert"]
 
 CHUNK_ROWS = 65_536
+
+#: An input column: its name, or the tuple of names a header may give it (the first canonical).
+Column = str | tuple[str, ...]
 
 
 @dataclass
@@ -106,19 +109,26 @@ def _not_a_number(field: str) -> str:
     return f"expected a number, found {field!r}"
 
 
-def _header(fields: list[str], names: Sequence[str], src: str, line: int) -> _Columns:
-    """Map a header line onto the kernel's columns."""
-    missing = [n for n in names if n not in fields]
+def _header(fields: list[str], columns: Sequence[tuple[str, ...]], src: str, line: int) -> _Columns:
+    """Map a header line onto the kernel's columns, each named by any one of its aliases
+    (listed from the canonical name to the most specific; where a header holds several, the
+    most specific is read and the others are extra columns)."""
+    names = tuple(aliases[0] for aliases in columns)
+    found = [[a for a in dict.fromkeys(aliases) if a in fields] for aliases in columns]
+    missing = [n for n, hits in zip(names, found, strict=True) if not hits]
     if missing:
         raise DataError(
             f"{src}, line {line}: header {_fmt_names(fields)!r} lacks the column(s) "
             f"{_fmt_names(missing)!r}; expected {_fmt_names(names)!r} (in any order)"
         )
-    dupes = sorted({n for n in names if fields.count(n) > 1})
+    dupes = sorted({h for hits in found for h in hits if fields.count(h) > 1})
     if dupes:
         raise DataError(f"{src}, line {line}: header names {_fmt_names(dupes)!r} more than once")
-    use = tuple(fields.index(n) for n in names)
-    return _Columns(tuple(names), use, len(fields), tuple(fields))
+    use = tuple(fields.index(hits[-1]) for hits in found)
+    shared = sorted({fields[i] for i in use if use.count(i) > 1})
+    if shared:  # pragma: no cover - no representation gives two columns one name
+        raise DataError(f"{src}, line {line}: header column(s) {_fmt_names(shared)!r} read twice")
+    return _Columns(names, use, len(fields), tuple(fields))
 
 
 def _scan(lines: list[str], first_line: int, cols: _Columns, src: str) -> list[int]:
@@ -146,9 +156,14 @@ def _scan(lines: list[str], first_line: int, cols: _Columns, src: str) -> list[i
 
 
 def _csv_blocks(
-    stream: IO[str], src: str, names: Sequence[str], chunk_rows: int, advance: Callable[[int], Any]
+    stream: IO[str],
+    src: str,
+    columns: Sequence[tuple[str, ...]],
+    chunk_rows: int,
+    advance: Callable[[int], Any],
 ) -> Iterator[_Block]:
     """Blocks of at most ``chunk_rows`` lines from a CSV stream."""
+    names = tuple(aliases[0] for aliases in columns)
     line_no = 0
     cols: _Columns | None = None
     pending: list[str] = []
@@ -160,9 +175,9 @@ def _csv_blocks(
             continue
         if any(_is_number(f) for f in fields):  # data; a header has no number in it
             k = len(names)
-            cols, pending, line_no = _Columns(tuple(names), tuple(range(k)), k), [raw], line_no - 1
+            cols, pending, line_no = _Columns(names, tuple(range(k)), k), [raw], line_no - 1
         else:
-            cols = _header(fields, names, src, line_no)
+            cols = _header(fields, columns, src, line_no)
         break
     if cols is None:
         return
@@ -369,7 +384,7 @@ def convert(
     source: str | Path,
     dest: str | Path | None,
     kernel: Kernel,
-    in_columns: Sequence[str],
+    in_columns: Sequence[Column],
     out_columns: Sequence[str],
     *,
     chunk_rows: int = CHUNK_ROWS,
@@ -378,6 +393,9 @@ def convert(
     """Stream rows from ``source`` through ``kernel`` into ``dest``; the number of rows converted.
 
     source: a .csv file, ``"-"`` for CSV on stdin, or a .npy file of shape (n, len(in_columns)).
+    in_columns: each column's name, or a tuple of the names a header may give it, from the
+    canonical one (used in messages) to the most specific, which wins where a header holds
+    several, e.g. ``("x", "qx", "quat.x")`` reads ``qx`` from ``x,y,z,qw,qx,qy,qz``.
     dest: a .csv or .npy file (written atomically), or None / ``"-"`` for CSV on stdout.
     kernel: (n, len(in_columns)) float64 -> (n, len(out_columns)); a ValueError it raises
     becomes a DataError naming the first row that fails.
@@ -386,13 +404,15 @@ def convert(
     """
     if chunk_rows < 1:
         raise ValueError(f"chunk_rows must be >= 1, got {chunk_rows}")
+    columns = [(c,) if isinstance(c, str) else tuple(c) for c in in_columns]
+    names = [aliases[0] for aliases in columns]
     in_kind, out_kind = _kind(source, "input"), _kind(dest, "output")
     src = "<stdin>" if str(source) == "-" else str(source)
     with contextlib.ExitStack() as stack:
         if in_kind == "npy":
             rows = _open_npy(Path(source)).shape[:1]
             bar = _progress_bar(progress, rows[0] if rows else None, "row")
-            blocks = _npy_blocks(Path(source), in_columns, chunk_rows, _advance(bar))
+            blocks = _npy_blocks(Path(source), names, chunk_rows, _advance(bar))
         else:
             if str(source) == "-":
                 stream: IO[str] = _stdin()
@@ -406,7 +426,7 @@ def convert(
                     raise DataError(f"cannot read input file {src!r}: {exc.strerror}") from exc
                 size = os.fstat(stream.fileno()).st_size
             bar = _progress_bar(progress, size, "B")
-            blocks = _csv_blocks(stream, src, in_columns, chunk_rows, _advance(bar))
+            blocks = _csv_blocks(stream, src, columns, chunk_rows, _advance(bar))
         if bar is not None:
             stack.callback(bar.close)
         if dest is None or str(dest) == "-":

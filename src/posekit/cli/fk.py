@@ -22,6 +22,7 @@ from posekit.cli._common import (
     units,
 )
 from posekit.cli.errors import Kernel
+from posekit.cli.poses import joint_columns, pose_columns
 from posekit.cli.robots import ROBOTS, robot
 from posekit.groups import SE3
 from posekit.kinematics import DHRobot
@@ -47,15 +48,6 @@ def register(sub: Any) -> None:
     p.add_argument("--xyzw", action="store_true", help="quaternions scalar last (x, y, z, w)")
     add_output_options(p)
     p.set_defaults(run=run)
-
-
-def joint_columns(r: DHRobot) -> list[str]:
-    return [f"q{i + 1}" for i in range(r.n)]
-
-
-def pose_columns(xyzw: bool) -> list[str]:
-    """Position then quaternion: the pose row of fk's output and ik's input."""
-    return ["x", "y", "z", *(["qx", "qy", "qz", "qw"] if xyzw else ["qw", "qx", "qy", "qz"])]
 
 
 def pose_rows(X: SE3, xyzw: bool) -> np.ndarray:

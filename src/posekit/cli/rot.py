@@ -145,7 +145,7 @@ def run(args: argparse.Namespace) -> int:
     if check_batch(args, tokens):
         names = dedupe([(o.key, o.columns(args.xyzw)) for o in outputs])
         flat = [c for cols in names for c in cols]
-        return run_batch(args, kernel, source.columns(args.xyzw), flat)
+        return run_batch(args, kernel, source.aliases(args.xyzw), flat)
     a = rows(numbers(tokens, source.key), source.size, source.key)
     R = rotreps.to_so3(source, a, degrees=degrees, xyzw=args.xyzw, atol=args.atol)
     blocks = []

@@ -68,6 +68,20 @@ class RotRep:
             return [sq.axes[0], sq.axes[1] + "'", sq.axes[2] + "''"]
         return list(sq.axes) if not sq.proper else ["angle1", "angle2", "angle3"]
 
+    def aliases(self, xyzw: bool) -> list[tuple[str, ...]]:
+        """Per input column the header names accepted, canonical first: the prefixed name
+        another command writes on a clash (``quat.w``), ``qw`` for ``w`` (``posekit fk``'s
+        pose) and ``angle1..3`` for any Euler sequence."""
+        out = []
+        for i, c in enumerate(self.columns(xyzw)):
+            names = [c, f"{self.key}.{c}"]
+            if self.name == "quat":
+                names += [f"q{c}", f"{self.key}.q{c}"]
+            if self.name == "euler":
+                names += [f"angle{i + 1}", f"{self.key}.angle{i + 1}"]
+            out.append(tuple(dict.fromkeys(names)))
+        return out
+
     def label(self, xyzw: bool, unit: str) -> str:
         if self.name == "quat":
             return "quat"
