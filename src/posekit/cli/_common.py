@@ -107,7 +107,7 @@ def add_output_options(p: argparse.ArgumentParser, *, batch: bool = True) -> Non
     p.add_argument("--json", action="store_true", help="machine-readable JSON on stdout")
     p.add_argument(
         "--precision",
-        default="6",
+        type=precision_arg,
         metavar="N|full",
         help="decimals in text output (default 6); 'full' prints the shortest round-trip repr",
     )
@@ -178,9 +178,19 @@ def fmt(x: float, precision: str) -> str:
     return text[1:] if text.startswith("-") and float(text) == 0.0 else text
 
 
-def check_precision(precision: str) -> None:
-    if precision != "full" and not (precision.isdigit() and int(precision) <= 17):
-        raise UsageError(f"expected --precision as 0..17 or 'full', got {precision!r}")
+DEFAULT_PRECISION = "6"
+
+
+def precision_arg(text: str) -> str:
+    """A ``--precision`` value: ``0``..``17`` decimals or ``full`` (else exit status 2)."""
+    if text != "full" and not (text.isdigit() and int(text) <= 17):
+        raise argparse.ArgumentTypeError(f"expected 0..17 or 'full', got {text!r}")
+    return text
+
+
+def digits(args: argparse.Namespace) -> str:
+    """The text output's precision: ``--precision`` or the default."""
+    return str(args.precision or DEFAULT_PRECISION)
 
 
 def grid(cells: list[list[str]], header: list[str] | None = None, indent: str = "  ") -> str:
@@ -254,8 +264,16 @@ def units(args: argparse.Namespace) -> str:
     return "rad" if args.radians else "deg"
 
 
-def check_batch(args: argparse.Namespace, positional: Sequence[str]) -> bool:
-    """True in batch mode (``--input``); refuses values on the command line alongside it."""
+def given(args: argparse.Namespace, name: str) -> bool:
+    """Whether option ``name`` (its dest) was given: not left at None / False."""
+    return getattr(args, name, None) not in (None, False)
+
+
+def check_batch(
+    args: argparse.Namespace, positional: Sequence[str], single_only: Sequence[str] = ()
+) -> bool:
+    """True in batch mode (``--input``); refuses values on the command line alongside it and
+    the options that only shape a single answer (``--json``, ``--precision``, ``single_only``)."""
     if args.output and not args.input:
         raise UsageError("--output needs --input (batch mode)")
     if not args.input:
@@ -266,6 +284,13 @@ def check_batch(args: argparse.Namespace, positional: Sequence[str]) -> bool:
         )
     if args.json:
         raise UsageError("--json is for single conversions; batch output is CSV or .npy")
+    if given(args, "precision"):
+        raise UsageError(
+            "--precision is for text output; batch files hold every digit (shortest round trip)"
+        )
+    for name in single_only:
+        if given(args, name):
+            raise UsageError(f"--{name.replace('_', '-')} is for single conversions, not --input")
     return True
 
 
@@ -283,5 +308,5 @@ def run_batch(
 
     n = convert(args.input, args.output, rows_out, in_columns, out_columns)
     if args.output not in (None, "-"):
-        print(f"posekit: {n} rows -> {args.output}", file=sys.stderr)
+        print(f"posekit: {n} row{'' if n == 1 else 's'} -> {args.output}", file=sys.stderr)
     return 0

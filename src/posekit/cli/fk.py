@@ -12,7 +12,7 @@ from posekit.cli._common import (
     add_output_options,
     block_json,
     check_batch,
-    check_precision,
+    digits,
     emit_json,
     numbers,
     render,
@@ -71,10 +71,9 @@ def _matrix_block(key: str, label: str, X: SE3) -> Block:
 
 
 def run(args: argparse.Namespace) -> int:
-    check_precision(args.precision)
     r = robot(args.robot)
     degrees = not args.radians
-    if check_batch(args, args.q):
+    if check_batch(args, args.q, single_only=("links",)):
         kernel = make_kernel(r, degrees=degrees, xyzw=args.xyzw)
         return run_batch(args, kernel, joint_columns(r), pose_columns(args.xyzw))
     q = rows(numbers(args.q, "joint angles"), r.n, f"joint angles q1..q{r.n}")
@@ -102,5 +101,5 @@ def run(args: argparse.Namespace) -> int:
         )
         return 0
     print(f"{r.name}, {len(q)} configuration{'s' if len(q) > 1 else ''}")
-    print(render(blocks, args.precision))
+    print(render(blocks, digits(args)))
     return 0

@@ -17,8 +17,8 @@ from posekit.cli._common import (
     add_output_options,
     block_json,
     check_batch,
-    check_precision,
     dedupe,
+    digits,
     emit_json,
     numbers,
     render,
@@ -166,7 +166,6 @@ def _label(name: str, u: str) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    check_precision(args.precision)
     tokens = list(args.values)
     spec = args.source
     if spec is None:
@@ -175,12 +174,18 @@ def run(args: argparse.Namespace) -> int:
         spec, tokens = tokens[0], tokens[1:]
     source = rep(spec)
     outputs = [rep(s) for s in (args.to or ["geodetic", "ecef"])]
+    twice = sorted({o for o in outputs if outputs.count(o) > 1})
+    if twice:
+        raise UsageError(f"--to names {', '.join(twice)} more than once")
     degrees = not args.radians
     ell = ELLIPSOIDS[args.ellipsoid]
     origin = None
+    local = source in LOCAL or any(o in LOCAL for o in outputs)
+    if args.origin is not None and not local:
+        raise UsageError("--origin is for enu, ned and aer; neither FROM nor --to names one")
     if args.origin is not None:
         origin = numbers(args.origin, "--origin")
-    elif source in LOCAL or any(o in LOCAL for o in outputs):
+    elif local:
         raise UsageError("enu, ned and aer need --origin LAT LON H (the local frame's origin)")
     kernel = make_kernel(source, outputs, origin, ell, degrees)
     if check_batch(args, tokens):
@@ -206,5 +211,5 @@ def run(args: argparse.Namespace) -> int:
         return 0
     where = "" if origin is None else f", origin ({', '.join(args.origin)})"
     print(f"ellipsoid {ell.name}{where}")
-    print(render(blocks, args.precision))
+    print(render(blocks, digits(args)))
     return 0

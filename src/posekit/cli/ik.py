@@ -13,7 +13,7 @@ from posekit.cli._common import (
     add_output_options,
     block_json,
     check_batch,
-    check_precision,
+    digits,
     emit_json,
     fmt,
     grid,
@@ -66,8 +66,7 @@ def register(sub: Any) -> None:
     p.add_argument(
         "--atol",
         type=tolerance,
-        default=DEFAULT_ATOL,
-        help="tolerance for a --matrix rotation block",
+        help=f"tolerance for a --matrix rotation block (default {DEFAULT_ATOL:g})",
     )
     add_output_options(p)
     p.set_defaults(run=run)
@@ -88,13 +87,16 @@ def _target(args: argparse.Namespace, r: Puma560, degrees: bool) -> SE3:
             f"or --fk Q1..Q6; got {', '.join('--' + g for g in given) or 'none'}"
         )
     rotation = [n for n in ("ypr", "quat") if getattr(args, n) is not None]
+    if args.atol is not None and given != ["matrix"]:
+        raise UsageError("--atol is for a --matrix target")
     if given != ["xyz"] and rotation:
         raise UsageError(f"--{rotation[0]} goes with --xyz")
     if args.matrix is not None:
         m = numbers(args.matrix, "--matrix")
         if m.size != 16:
             raise UsageError(f"expected --matrix as 16 numbers (4x4, row-major), got {m.size}")
-        return SE3.from_matrix(m.reshape(4, 4), atol=args.atol)
+        atol = DEFAULT_ATOL if args.atol is None else args.atol
+        return SE3.from_matrix(m.reshape(4, 4), atol=atol)
     if args.fk is not None:
         return r.fk(_joints(r, args.fk, "--fk joint angles"), degrees=degrees)
     if len(rotation) > 1:
@@ -162,11 +164,11 @@ def _refuse(args: argparse.Namespace, head: dict[str, Any], message: str) -> int
 
 
 def run(args: argparse.Namespace) -> int:
-    check_precision(args.precision)
     r = puma(args.robot)
     degrees = not args.radians
     ref = None if args.nearest is None else _joints(r, args.nearest, "--nearest joint angles")
-    if check_batch(args, [a for a in ("matrix", "xyz", "ypr", "quat", "fk") if getattr(args, a)]):
+    targets = [a for a in ("matrix", "xyz", "ypr", "quat", "fk") if getattr(args, a)]
+    if check_batch(args, targets, single_only=("atol",)):
         q_ref = np.zeros(r.n) if ref is None else ref
         kernel = make_kernel(r, q_ref, degrees=degrees, xyzw=args.xyzw)
         return run_batch(args, kernel, pose_aliases(args.xyzw), [*joint_columns(r), "found"])
@@ -201,17 +203,17 @@ def run(args: argparse.Namespace) -> int:
             out["branches"] = _branches_json(sol, q_all)
         emit_json(out)
         return 0
-    print(render([target], args.precision))
+    print(render([target], digits(args)))
     yes_no = {n: "yes" if info[f"singular_{n}"] else "no" for n in ("shoulder", "elbow")}
     print(
-        f"reachable, margin to the workspace boundary {fmt(-float(sol.distance), args.precision)}"
+        f"reachable, margin to the workspace boundary {fmt(-float(sol.distance), digits(args))}"
         f" m; singular: shoulder {yes_no['shoulder']}, elbow {yes_no['elbow']}"
     )
     if nearest is not None:
-        print(render([nearest], args.precision))
+        print(render([nearest], digits(args)))
         return 0
     print(f"all eight branches [{u}]:")
-    print(_branch_table(sol, q_all, args.precision))
+    print(_branch_table(sol, q_all, digits(args)))
     if sol.reason:
         print(f"no branch within the joint limits ({sol.reason})")
     return 0

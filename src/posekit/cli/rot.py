@@ -13,8 +13,8 @@ from posekit.cli._common import (
     add_output_options,
     block_json,
     check_batch,
-    check_precision,
     dedupe,
+    digits,
     emit_json,
     numbers,
     render,
@@ -87,8 +87,12 @@ def register(sub: Any) -> None:
     p.add_argument(
         "--atol",
         type=tolerance,
-        default=DEFAULT_ATOL,
-        help=f"tolerance for input matrices, max |RᵀR − I| (default {DEFAULT_ATOL:g})",
+        help=f"tolerance for matrix input, max |RᵀR − I| (default {DEFAULT_ATOL:g})",
+    )
+    p.add_argument(
+        "--lock",
+        action="store_true",
+        help="batch mode: a column 'lock' (1 at gimbal lock, else 0) after each Euler/ypr output",
     )
     add_output_options(p)
     p.set_defaults(run=run, prepare=prepare)
@@ -120,34 +124,81 @@ def _outputs(args: argparse.Namespace) -> list[RotRep]:
         rep, used = rotreps.parse(specs[i], nxt, args.convention)
         out.append(rep)
         i += used
+    twice = sorted({o.key for o in out if out.count(o) > 1})
+    if twice:
+        raise UsageError(f"--to names {', '.join(twice)} more than once")
     return out
 
 
 def make_kernel(
-    source: RotRep, outputs: list[RotRep], *, degrees: bool, xyzw: bool, atol: float
+    source: RotRep,
+    outputs: list[RotRep],
+    *,
+    degrees: bool,
+    xyzw: bool,
+    atol: float,
+    lock: bool = False,
 ) -> Kernel:
-    """``(n, source.size) -> (n, sum of output sizes)``: the rows converted through SO3."""
+    """``(n, source.size) -> (n, sum of output sizes)``: the rows converted through SO3; with
+    ``lock``, each Euler / yaw-pitch-roll output followed by its gimbal-lock flag (1.0 / 0.0)."""
 
     def kernel(a: np.ndarray) -> np.ndarray:
         R = rotreps.to_so3(source, a, degrees=degrees, xyzw=xyzw, atol=atol)
-        parts = [rotreps.from_so3(o, R, degrees=degrees, xyzw=xyzw) for o in outputs]
+        parts = []
+        for o in outputs:
+            parts.append(rotreps.from_so3(o, R, degrees=degrees, xyzw=xyzw))
+            flag = rotreps.gimbal_lock(o, R) if lock else None
+            if flag is not None:
+                parts.append(flag.reshape(-1, 1).astype(np.float64))
         return np.concatenate(parts, axis=-1)
 
     return kernel
 
 
+def _batch_columns(outputs: list[RotRep], xyzw: bool, lock: bool) -> list[str]:
+    """The output file's header: each output's columns (``lock`` after Euler / ypr ones with
+    ``lock``), prefixed with the output's key where names clash."""
+    groups = []
+    for o in outputs:
+        flag = lock and o.name in ("euler", "ypr")
+        groups.append((o.key, o.columns(xyzw) + (["lock"] if flag else [])))
+    return [c for cols in dedupe(groups) for c in cols]
+
+
+def _lock_note(blocks: list[Block]) -> str | None:
+    """The text output's gimbal-lock line, naming the rows (1-based) when there are several."""
+    parts = []
+    for b in blocks:
+        mask = np.asarray(b.extra["gimbal_lock"]) if b.extra else np.zeros(0, bool)
+        if not mask.any():
+            continue
+        rows_ = np.flatnonzero(mask) + 1
+        where = f" (row{'s' if len(rows_) > 1 else ''} {', '.join(map(str, rows_))})"
+        parts.append(b.key + (where if len(mask) > 1 else ""))
+    if not parts:
+        return None
+    return f"gimbal lock in {'; '.join(parts)}: the third angle is set to 0 (it is free)"
+
+
 def run(args: argparse.Namespace) -> int:
-    check_precision(args.precision)
     source, tokens = _source(args)
     outputs = _outputs(args)
     degrees = not args.radians
-    kernel = make_kernel(source, outputs, degrees=degrees, xyzw=args.xyzw, atol=args.atol)
+    if args.atol is not None and source.name != "matrix":
+        raise UsageError(f"--atol is for matrix input, not {source.key}")
+    atol = DEFAULT_ATOL if args.atol is None else args.atol
     if check_batch(args, tokens):
-        names = dedupe([(o.key, o.columns(args.xyzw)) for o in outputs])
-        flat = [c for cols in names for c in cols]
-        return run_batch(args, kernel, source.aliases(args.xyzw), flat)
+        if args.lock and not any(o.name in ("euler", "ypr") for o in outputs):
+            raise UsageError("--lock flags Euler and ypr outputs; --to names none")
+        kernel = make_kernel(
+            source, outputs, degrees=degrees, xyzw=args.xyzw, atol=atol, lock=args.lock
+        )
+        columns = _batch_columns(outputs, args.xyzw, args.lock)
+        return run_batch(args, kernel, source.aliases(args.xyzw), columns)
+    if args.lock:
+        raise UsageError("--lock is for batch files (text and JSON output flag gimbal lock)")
     a = rows(numbers(tokens, source.key), source.size, source.key)
-    R = rotreps.to_so3(source, a, degrees=degrees, xyzw=args.xyzw, atol=args.atol)
+    R = rotreps.to_so3(source, a, degrees=degrees, xyzw=args.xyzw, atol=atol)
     blocks = []
     for o in outputs:
         lock = rotreps.gimbal_lock(o, R)
@@ -171,8 +222,8 @@ def run(args: argparse.Namespace) -> int:
             }
         )
         return 0
-    print(render(blocks, args.precision))
-    locked = [b.key for b in blocks if b.extra and np.any(b.extra["gimbal_lock"])]
-    if locked:
-        print(f"gimbal lock in {', '.join(locked)}: the third angle is set to 0 (it is free)")
+    print(render(blocks, digits(args)))
+    note = _lock_note(blocks)
+    if note:
+        print(note)
     return 0
