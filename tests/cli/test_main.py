@@ -6,6 +6,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 import posekit
@@ -78,3 +79,61 @@ def test_top_level_examples_run(capsys):
             continue  # tests/cli/test_tour.py runs it
         assert main(argv[1:]) == 0, argv
         assert capsys.readouterr().out
+
+
+def _interrupting_kernel(*args, **kwargs):
+    def kernel(a):
+        raise KeyboardInterrupt
+
+    return kernel
+
+
+def test_ctrl_c_in_a_batch_job_exits_130_quietly_and_leaves_no_file(capsys, tmp_path, monkeypatch):
+    import posekit.cli.rot
+
+    src = tmp_path / "ypr.csv"
+    src.write_text("yaw,pitch,roll\n1,2,3\n")
+    monkeypatch.setattr(posekit.cli.rot, "make_kernel", _interrupting_kernel)
+    rc = main(["rot", "ypr", "--input", str(src), "--output", str(tmp_path / "q.npy")])
+    out, err = capsys.readouterr()
+    assert rc == 130 and out == "" and "Traceback" not in err and "KeyboardInterrupt" not in err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["ypr.csv"]  # no part file
+    with pytest.raises(KeyboardInterrupt):  # --traceback shows it
+        main(["--traceback", "rot", "ypr", "--input", str(src)])
+
+
+def test_an_internal_valueerror_is_not_passed_off_as_a_data_error(capsys, monkeypatch):
+    import posekit.cli.rot
+
+    monkeypatch.setattr(posekit.cli.rot.rotreps, "from_so3", _raise_from_numpy)
+    with pytest.raises(ValueError, match="all the input array dimensions"):
+        main(["rot", "ypr", "1", "2", "3", "--to", "quat"])
+
+
+def _raise_from_numpy(*args, **kwargs):
+    return np.concatenate([np.ones((1, 3)), np.ones((2, 1))], axis=-1)
+
+
+def test_traceback_flag_and_environment_reraise_data_errors(capsys, monkeypatch):
+    argv = ["rot", "quat", "0", "0", "0", "0"]
+    assert main(argv) == 1
+    assert capsys.readouterr().err.startswith("posekit: error: expected non-zero quaternions")
+    with pytest.raises(ValueError, match="non-zero quaternions"):
+        main(["--traceback", *argv])
+    monkeypatch.setenv("POSEKIT_TRACEBACK", "1")
+    with pytest.raises(ValueError, match="non-zero quaternions"):
+        main(argv)
+    monkeypatch.setenv("POSEKIT_TRACEBACK", "0")
+    assert main(argv) == 1
+
+
+def test_the_command_line_loads_no_batch_module_for_a_single_conversion():
+    code = (
+        "import sys; from posekit.cli.main import main; main(['rot', 'quat', '1', '0', '0', '0']);"
+        "sys.stdout.flush(); print('posekit.cli.batch' in sys.modules, file=sys.stderr)"
+    )
+    env = dict(os.environ, PYTHONPATH=str(Path(posekit.__file__).resolve().parents[1]))
+    done = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=60
+    )
+    assert done.returncode == 0 and done.stderr.strip() == "False"
