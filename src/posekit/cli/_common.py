@@ -299,14 +299,26 @@ def run_batch(
     kernel: Kernel,
     in_columns: Sequence[str | tuple[str, ...]],
     out_columns: list[str],
+    *,
+    chunk_rows: int | None = None,
 ) -> int:
-    """Stream ``--input`` through ``kernel`` into ``--output`` (posekit.cli.batch); exit status."""
-    from posekit.cli.batch import convert
+    """Stream ``--input`` through ``kernel`` into ``--output`` (posekit.cli.batch); exit status.
+
+    ``chunk_rows``: rows per block (default ``batch.CHUNK_ROWS``); a command whose kernel needs
+    much memory per row passes fewer, which bounds the job's memory."""
+    from posekit.cli.batch import CHUNK_ROWS, convert
 
     def rows_out(a: np.ndarray) -> np.ndarray:
         return kernel(a) + 0.0  # + 0.0: no "-0.0" in the file
 
-    n = convert(args.input, args.output, rows_out, in_columns, out_columns)
+    n = convert(
+        args.input,
+        args.output,
+        rows_out,
+        in_columns,
+        out_columns,
+        chunk_rows=chunk_rows or CHUNK_ROWS,
+    )
     if args.output not in (None, "-"):
         print(f"posekit: {n} row{'' if n == 1 else 's'} -> {args.output}", file=sys.stderr)
     return 0

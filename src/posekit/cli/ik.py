@@ -31,6 +31,10 @@ from posekit.groups import SE3, SO3
 from posekit.kinematics import Puma560, PumaIKResult
 from posekit.ops.so3 import DEFAULT_ATOL
 
+#: Rows per batch block: the 8-branch solution holds ~6 kB a row (all branches, flags,
+#: conditions), so 65,536 rows took ~430 MB (max RSS, 300k rows); 4,096 keep it near 60 MB.
+CHUNK_ROWS = 4_096
+
 EPILOG = f"""\
 robots: {", ".join(sorted(ROBOTS))}
 The target pose X_S0_S6 (T_6^0) is given as --matrix (16 numbers, row-major), as --xyz with
@@ -171,7 +175,10 @@ def run(args: argparse.Namespace) -> int:
     if check_batch(args, targets, single_only=("atol",)):
         q_ref = np.zeros(r.n) if ref is None else ref
         kernel = make_kernel(r, q_ref, degrees=degrees, xyzw=args.xyzw)
-        return run_batch(args, kernel, pose_aliases(args.xyzw), [*joint_columns(r), "found"])
+        return run_batch(
+            args, kernel, pose_aliases(args.xyzw), [*joint_columns(r), "found"],
+            chunk_rows=CHUNK_ROWS,
+        )  # fmt: skip
     X = _target(args, r, degrees)
     sol = r.ik(X, q_ref=ref, degrees=degrees)
     u = units(args)
