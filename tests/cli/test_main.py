@@ -137,3 +137,10 @@ def test_the_command_line_loads_no_batch_module_for_a_single_conversion():
         [sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=60
     )
     assert done.returncode == 0 and done.stderr.strip() == "False"
+
+
+def test_tour_help_has_examples(capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["tour", "--help"])
+    out = capsys.readouterr().out
+    assert exc.value.code == 0 and "examples:" in out and "posekit tour --out" in out

@@ -243,3 +243,11 @@ def test_euler_keys_and_columns_have_one_spelling(capsys, spelling):
     assert list(doc["to"]) == ["euler:zy'x''"]
     assert doc["to"]["euler:zy'x''"]["columns"] == ["z", "y'", "x''"]
     np.testing.assert_allclose(doc["to"]["euler:zy'x''"]["values"], [[30.0, 20.0, 10.0]])
+
+
+@pytest.mark.parametrize("precision", ["full", "3"])
+def test_no_negative_zero_in_text_output(capsys, precision):
+    rc, out, _ = run(capsys, "rot", "ypr", 0, "-0", "-0.0", "--to", "ypr", "--precision", precision)
+    assert rc == 0 and "-0" not in out
+    zero = "0.0" if precision == "full" else "0.000"
+    assert out.splitlines()[-1].split() == [zero] * 3

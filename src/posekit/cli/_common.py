@@ -35,7 +35,11 @@ def subparser(sub: Any, name: str, help_text: str, epilog: str) -> argparse.Argu
         epilog=epilog,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    p._negative_number_matcher = NUMBER  # "-30", "-1e-3": values, never options
+    # "-30", "-1e-3", "-inf": values, never options. argparse has no public switch for this;
+    # its private matcher (3.10 - 3.13) is replaced only where it exists, and the test
+    # test_negative_numbers_in_every_spelling_are_values_not_options guards the behaviour.
+    if isinstance(getattr(p, "_negative_number_matcher", None), re.Pattern):
+        p._negative_number_matcher = NUMBER
     p.set_defaults(parser=p)
     return p
 
@@ -173,7 +177,7 @@ def fmt(x: float, precision: str) -> str:
     if not math.isfinite(x):
         return str(x)
     if precision == "full":
-        return repr(float(x))
+        return repr(float(x) + 0.0)  # + 0.0: no "-0.0"
     text = f"{x:.{int(precision)}f}"
     return text[1:] if text.startswith("-") and float(text) == 0.0 else text
 

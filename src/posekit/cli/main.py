@@ -88,6 +88,8 @@ def parse(argv: Sequence[str]) -> argparse.Namespace:
         rest = prepare(rest)
     args = sub.parse_intermixed_args(rest)
     args.command, args.traceback = name, top.traceback
+    if not hasattr(args, "parser"):  # a subcommand not made by _common.subparser
+        args.parser = sub
     return args
 
 

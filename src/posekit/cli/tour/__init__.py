@@ -43,6 +43,13 @@ def register(sub: argparse._SubParsersAction) -> None:
         "tour",
         help="a guided tour through the lecture, computed live",
         description="Walk through the lecture chapter by chapter with computed numbers.",
+        epilog=(
+            "examples:\n"
+            "  posekit tour                  every chapter, in the lecture's order\n"
+            "  posekit tour --out figures/   also write the tour's figures (needs matplotlib)\n"
+            "  posekit tour | less           page through it"
+        ),
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("--out", type=Path, metavar="DIR", help="also write the tour's figures to DIR")
     p.set_defaults(run=lambda args: tour(args.out))
