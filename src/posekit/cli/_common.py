@@ -20,14 +20,10 @@ from typing import Any
 
 import numpy as np
 
+from posekit.cli.errors import Kernel, UsageError
+
 #: A command-line number (so ``-1e-3``, ``-inf`` and ``-.5`` are values, not options).
 NUMBER = re.compile(r"^[-+]?((\d+\.?\d*|\.\d+)([eE][-+]?\d+)?|inf|infinity|nan)$", re.I)
-
-Kernel = Callable[[np.ndarray], np.ndarray]
-
-
-class UsageError(Exception):
-    """A command line that does not say what to do (exit status 2, usage printed)."""
 
 
 def subparser(sub: Any, name: str, help_text: str, epilog: str) -> argparse.ArgumentParser:
@@ -39,9 +35,72 @@ def subparser(sub: Any, name: str, help_text: str, epilog: str) -> argparse.Argu
         epilog=epilog,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    p._negative_number_matcher = NUMBER  # "-30", "-1e-3": values, never options
+    # "-30", "-1e-3", "-inf": values, never options. argparse has no public switch for this;
+    # its private matcher (3.10 - 3.13) is replaced only where it exists, and the test
+    # test_negative_numbers_in_every_spelling_are_values_not_options guards the behaviour.
+    if isinstance(getattr(p, "_negative_number_matcher", None), re.Pattern):
+        p._negative_number_matcher = NUMBER
     p.set_defaults(parser=p)
     return p
+
+
+def tolerance(text: str) -> float:
+    """An ``--atol`` value: a finite number >= 0 (argparse turns the error into exit status 2)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number >= 0, got {text!r}") from None
+    if not (math.isfinite(value) and value >= 0.0):
+        raise argparse.ArgumentTypeError(f"expected a finite number >= 0, got {text!r}")
+    return value
+
+
+def spread_to(argv: Sequence[str], width: Callable[[str, str | None], int]) -> list[str]:
+    """``argv`` with each ``--to A B ...`` written ``--to A --to B ...`` (``--to`` then takes one
+    value and may be repeated), so the numbers after the outputs are left as positionals.
+
+    ``width(token, next_token)`` is how many tokens the representation starting at ``token``
+    takes (``euler SEQ``: 2), 0 if ``token`` names none. ``--to`` takes the representations that
+    follow it; if the numbers come right after them and no representation was written before
+    (``rot --to quat ypr 30 20 10``), the last of them is the input representation.
+    """
+    out: list[str] = []
+    argv = list(argv)
+    seen_source = "--from" in argv or any(a.startswith("--from=") for a in argv)
+    i = 0
+    while i < len(argv):
+        tok = argv[i]
+        if tok != "--to" and not tok.startswith("--to="):
+            if not tok.startswith("-") and width(tok, None):
+                seen_source = True
+            out.append(tok)
+            i += 1
+            continue
+        i += 1
+        taken: list[list[str]] = []
+        if tok.startswith("--to="):
+            first = tok.removeprefix("--to=")
+            n = max(width(first, argv[i] if i < len(argv) else None), 1)
+            taken.append([first, *argv[i : i + n - 1]])
+            i += n - 1
+        while i < len(argv):
+            n = width(argv[i], argv[i + 1] if i + 1 < len(argv) else None)
+            if not n:
+                break
+            taken.append(argv[i : i + n])
+            i += n
+        numbers_next = i < len(argv) and NUMBER.match(argv[i]) is not None
+        back: list[str] = []
+        if numbers_next and not seen_source and len(taken) > 1:
+            back = taken.pop()
+            seen_source = True
+        if not taken:
+            out.append("--to")  # argparse says "expected one argument"
+        for rep in taken:
+            for t in rep:
+                out += ["--to", t]
+        out += back
+    return out
 
 
 def add_output_options(p: argparse.ArgumentParser, *, batch: bool = True) -> None:
@@ -52,7 +111,7 @@ def add_output_options(p: argparse.ArgumentParser, *, batch: bool = True) -> Non
     p.add_argument("--json", action="store_true", help="machine-readable JSON on stdout")
     p.add_argument(
         "--precision",
-        default="6",
+        type=precision_arg,
         metavar="N|full",
         help="decimals in text output (default 6); 'full' prints the shortest round-trip repr",
     )
@@ -118,14 +177,24 @@ def fmt(x: float, precision: str) -> str:
     if not math.isfinite(x):
         return str(x)
     if precision == "full":
-        return repr(float(x))
+        return repr(float(x) + 0.0)  # + 0.0: no "-0.0"
     text = f"{x:.{int(precision)}f}"
     return text[1:] if text.startswith("-") and float(text) == 0.0 else text
 
 
-def check_precision(precision: str) -> None:
-    if precision != "full" and not (precision.isdigit() and int(precision) <= 17):
-        raise UsageError(f"expected --precision as 0..17 or 'full', got {precision!r}")
+DEFAULT_PRECISION = "6"
+
+
+def precision_arg(text: str) -> str:
+    """A ``--precision`` value: ``0``..``17`` decimals or ``full`` (else exit status 2)."""
+    if text != "full" and not (text.isdigit() and int(text) <= 17):
+        raise argparse.ArgumentTypeError(f"expected 0..17 or 'full', got {text!r}")
+    return text
+
+
+def digits(args: argparse.Namespace) -> str:
+    """The text output's precision: ``--precision`` or the default."""
+    return str(args.precision or DEFAULT_PRECISION)
 
 
 def grid(cells: list[list[str]], header: list[str] | None = None, indent: str = "  ") -> str:
@@ -199,8 +268,16 @@ def units(args: argparse.Namespace) -> str:
     return "rad" if args.radians else "deg"
 
 
-def check_batch(args: argparse.Namespace, positional: Sequence[str]) -> bool:
-    """True in batch mode (``--input``); refuses values on the command line alongside it."""
+def given(args: argparse.Namespace, name: str) -> bool:
+    """Whether option ``name`` (its dest) was given: not left at None / False."""
+    return getattr(args, name, None) not in (None, False)
+
+
+def check_batch(
+    args: argparse.Namespace, positional: Sequence[str], single_only: Sequence[str] = ()
+) -> bool:
+    """True in batch mode (``--input``); refuses values on the command line alongside it and
+    the options that only shape a single answer (``--json``, ``--precision``, ``single_only``)."""
     if args.output and not args.input:
         raise UsageError("--output needs --input (batch mode)")
     if not args.input:
@@ -211,19 +288,41 @@ def check_batch(args: argparse.Namespace, positional: Sequence[str]) -> bool:
         )
     if args.json:
         raise UsageError("--json is for single conversions; batch output is CSV or .npy")
+    if given(args, "precision"):
+        raise UsageError(
+            "--precision is for text output; batch files hold every digit (shortest round trip)"
+        )
+    for name in single_only:
+        if given(args, name):
+            raise UsageError(f"--{name.replace('_', '-')} is for single conversions, not --input")
     return True
 
 
 def run_batch(
-    args: argparse.Namespace, kernel: Kernel, in_columns: list[str], out_columns: list[str]
+    args: argparse.Namespace,
+    kernel: Kernel,
+    in_columns: Sequence[str | tuple[str, ...]],
+    out_columns: list[str],
+    *,
+    chunk_rows: int | None = None,
 ) -> int:
-    """Stream ``--input`` through ``kernel`` into ``--output`` (posekit.cli.batch); exit status."""
-    from posekit.cli.batch import convert
+    """Stream ``--input`` through ``kernel`` into ``--output`` (posekit.cli.batch); exit status.
+
+    ``chunk_rows``: rows per block (default ``batch.CHUNK_ROWS``); a command whose kernel needs
+    much memory per row passes fewer, which bounds the job's memory."""
+    from posekit.cli.batch import CHUNK_ROWS, convert
 
     def rows_out(a: np.ndarray) -> np.ndarray:
         return kernel(a) + 0.0  # + 0.0: no "-0.0" in the file
 
-    n = convert(args.input, args.output, rows_out, in_columns, out_columns)
+    n = convert(
+        args.input,
+        args.output,
+        rows_out,
+        in_columns,
+        out_columns,
+        chunk_rows=chunk_rows or CHUNK_ROWS,
+    )
     if args.output not in (None, "-"):
-        print(f"posekit: {n} rows -> {args.output}", file=sys.stderr)
+        print(f"posekit: {n} row{'' if n == 1 else 's'} -> {args.output}", file=sys.stderr)
     return 0

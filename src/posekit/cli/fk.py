@@ -9,11 +9,10 @@ import numpy as np
 
 from posekit.cli._common import (
     Block,
-    Kernel,
     add_output_options,
     block_json,
     check_batch,
-    check_precision,
+    digits,
     emit_json,
     numbers,
     render,
@@ -22,6 +21,8 @@ from posekit.cli._common import (
     subparser,
     units,
 )
+from posekit.cli.errors import Kernel
+from posekit.cli.poses import joint_columns, pose_columns
 from posekit.cli.robots import ROBOTS, robot
 from posekit.groups import SE3
 from posekit.kinematics import DHRobot
@@ -49,15 +50,6 @@ def register(sub: Any) -> None:
     p.set_defaults(run=run)
 
 
-def joint_columns(r: DHRobot) -> list[str]:
-    return [f"q{i + 1}" for i in range(r.n)]
-
-
-def pose_columns(xyzw: bool) -> list[str]:
-    """Position then quaternion: the pose row of fk's output and ik's input."""
-    return ["x", "y", "z", *(["qx", "qy", "qz", "qw"] if xyzw else ["qw", "qx", "qy", "qz"])]
-
-
 def pose_rows(X: SE3, xyzw: bool) -> np.ndarray:
     """``(n, 7)`` position and quaternion rows of the batch ``X``."""
     q = X.rotation.as_xyzw() if xyzw else X.rotation.as_quat()
@@ -79,10 +71,9 @@ def _matrix_block(key: str, label: str, X: SE3) -> Block:
 
 
 def run(args: argparse.Namespace) -> int:
-    check_precision(args.precision)
     r = robot(args.robot)
     degrees = not args.radians
-    if check_batch(args, args.q):
+    if check_batch(args, args.q, single_only=("links",)):
         kernel = make_kernel(r, degrees=degrees, xyzw=args.xyzw)
         return run_batch(args, kernel, joint_columns(r), pose_columns(args.xyzw))
     q = rows(numbers(args.q, "joint angles"), r.n, f"joint angles q1..q{r.n}")
@@ -110,5 +101,5 @@ def run(args: argparse.Namespace) -> int:
         )
         return 0
     print(f"{r.name}, {len(q)} configuration{'s' if len(q) > 1 else ''}")
-    print(render(blocks, args.precision))
+    print(render(blocks, digits(args)))
     return 0

@@ -14,21 +14,21 @@ import numpy as np
 from posekit import geodesy
 from posekit.cli._common import (
     Block,
-    Kernel,
-    UsageError,
     add_output_options,
     block_json,
     check_batch,
-    check_precision,
     dedupe,
+    digits,
     emit_json,
     numbers,
     render,
     rows,
     run_batch,
+    spread_to,
     subparser,
     units,
 )
+from posekit.cli.errors import Kernel, UsageError
 from posekit.geodesy import ELLIPSOIDS, Ellipsoid
 
 #: representation -> its columns
@@ -40,6 +40,20 @@ COLUMNS: dict[str, list[str]] = {
     "aer": ["az", "el", "range"],
 }
 _ALIASES = {"llh": "geodetic", "lla": "geodetic", "geo": "geodetic"}
+#: more header names a batch file may give a column (besides ``REPR.column``)
+_HEADER_ALIASES = {"lat": ("latitude",), "lon": ("longitude",), "h": ("height", "alt")}
+
+
+def aliases(name: str) -> list[tuple[str, ...]]:
+    """Per input column of ``name`` the header names accepted, canonical first: the prefixed
+    name written on a clash (``enu.e``, also with the spellings ``llh``/``lla``) and a few
+    long forms (``latitude``, ``height``, ``alt``)."""
+    prefixes = [name, *(a for a, n in _ALIASES.items() if n == name)]
+    return [
+        (c, *(f"{p}.{c}" for p in prefixes), *_HEADER_ALIASES.get(c, ())) for c in COLUMNS[name]
+    ]
+
+
 LOCAL = ("enu", "ned", "aer")
 
 EPILOG = f"""\
@@ -66,7 +80,12 @@ def register(sub: Any) -> None:
     p = subparser(sub, "geo", "Convert points between geodetic, ECEF and local frames.", EPILOG)
     p.add_argument("values", nargs="*", metavar="[FROM] NUMBER", help="representation, numbers")
     p.add_argument("--from", dest="source", metavar="FROM", help="the input representation")
-    p.add_argument("--to", nargs="+", metavar="REPR", help="outputs (default: geodetic ecef)")
+    p.add_argument(
+        "--to",
+        action="append",
+        metavar="REPR",
+        help="outputs, one or more (default: geodetic ecef)",
+    )
     p.add_argument(
         "--origin", nargs=3, metavar=("LAT", "LON", "H"), help="origin of enu / ned / aer"
     )
@@ -75,7 +94,16 @@ def register(sub: Any) -> None:
         metavar="NAME", help="reference ellipsoid (default wgs84)",
     )  # fmt: skip
     add_output_options(p)
-    p.set_defaults(run=run)
+    p.set_defaults(run=run, prepare=prepare)
+
+
+def _width(token: str, next_token: str | None) -> int:
+    return 1 if _ALIASES.get(token.lower(), token.lower()) in COLUMNS else 0
+
+
+def prepare(argv: list[str]) -> list[str]:
+    """``--to`` stops at the first token that is not a representation (see spread_to)."""
+    return spread_to(argv, _width)
 
 
 def rep(spec: str) -> str:
@@ -138,25 +166,31 @@ def _label(name: str, u: str) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    check_precision(args.precision)
     tokens = list(args.values)
-    if args.source is None:
+    spec = args.source
+    if spec is None:
         if not tokens:
             raise UsageError("expected a representation and its numbers, e.g. geo llh 48 11 500")
-        args.source, tokens = tokens[0], tokens[1:]
-    source = rep(args.source)
+        spec, tokens = tokens[0], tokens[1:]
+    source = rep(spec)
     outputs = [rep(s) for s in (args.to or ["geodetic", "ecef"])]
+    twice = sorted({o for o in outputs if outputs.count(o) > 1})
+    if twice:
+        raise UsageError(f"--to names {', '.join(twice)} more than once")
     degrees = not args.radians
     ell = ELLIPSOIDS[args.ellipsoid]
     origin = None
+    local = source in LOCAL or any(o in LOCAL for o in outputs)
+    if args.origin is not None and not local:
+        raise UsageError("--origin is for enu, ned and aer; neither FROM nor --to names one")
     if args.origin is not None:
         origin = numbers(args.origin, "--origin")
-    elif source in LOCAL or any(o in LOCAL for o in outputs):
+    elif local:
         raise UsageError("enu, ned and aer need --origin LAT LON H (the local frame's origin)")
     kernel = make_kernel(source, outputs, origin, ell, degrees)
     if check_batch(args, tokens):
         cols = dedupe([(o, COLUMNS[o]) for o in outputs])
-        return run_batch(args, kernel, COLUMNS[source], [c for cs in cols for c in cs])
+        return run_batch(args, kernel, aliases(source), [c for cs in cols for c in cs])
     a = rows(numbers(tokens, source), 3, f"{source} ({', '.join(COLUMNS[source])})")
     p = to_ecef(source, a, origin, ell, degrees)
     u = units(args)
@@ -177,5 +211,5 @@ def run(args: argparse.Namespace) -> int:
         return 0
     where = "" if origin is None else f", origin ({', '.join(args.origin)})"
     print(f"ellipsoid {ell.name}{where}")
-    print(render(blocks, args.precision))
+    print(render(blocks, digits(args)))
     return 0

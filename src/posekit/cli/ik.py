@@ -3,18 +3,17 @@
 from __future__ import annotations
 
 import argparse
+import sys
 from typing import Any
 
 import numpy as np
 
 from posekit.cli._common import (
     Block,
-    Kernel,
-    UsageError,
     add_output_options,
     block_json,
     check_batch,
-    check_precision,
+    digits,
     emit_json,
     fmt,
     grid,
@@ -22,13 +21,19 @@ from posekit.cli._common import (
     render,
     run_batch,
     subparser,
+    tolerance,
     units,
 )
-from posekit.cli.fk import joint_columns, pose_columns
+from posekit.cli.errors import Kernel, UsageError
+from posekit.cli.poses import joint_columns, pose_aliases
 from posekit.cli.robots import ROBOTS, puma
 from posekit.groups import SE3, SO3
 from posekit.kinematics import Puma560, PumaIKResult
 from posekit.ops.so3 import DEFAULT_ATOL
+
+#: Rows per batch block: the 8-branch solution holds ~6 kB a row (all branches, flags,
+#: conditions), so 65,536 rows took ~430 MB (max RSS, 300k rows); 4,096 keep it near 60 MB.
+CHUNK_ROWS = 4_096
 
 EPILOG = f"""\
 robots: {", ".join(sorted(ROBOTS))}
@@ -63,7 +68,9 @@ def register(sub: Any) -> None:
     p.add_argument("--nearest", nargs="+", metavar="Q", help="only the solution nearest Q1..Q6")
     p.add_argument("--xyzw", action="store_true", help="quaternions scalar last (x, y, z, w)")
     p.add_argument(
-        "--atol", type=float, default=DEFAULT_ATOL, help="tolerance for a --matrix rotation block"
+        "--atol",
+        type=tolerance,
+        help=f"tolerance for a --matrix rotation block (default {DEFAULT_ATOL:g})",
     )
     add_output_options(p)
     p.set_defaults(run=run)
@@ -84,16 +91,21 @@ def _target(args: argparse.Namespace, r: Puma560, degrees: bool) -> SE3:
             f"or --fk Q1..Q6; got {', '.join('--' + g for g in given) or 'none'}"
         )
     rotation = [n for n in ("ypr", "quat") if getattr(args, n) is not None]
+    if args.atol is not None and given != ["matrix"]:
+        raise UsageError("--atol is for a --matrix target")
     if given != ["xyz"] and rotation:
         raise UsageError(f"--{rotation[0]} goes with --xyz")
     if args.matrix is not None:
         m = numbers(args.matrix, "--matrix")
         if m.size != 16:
             raise UsageError(f"expected --matrix as 16 numbers (4x4, row-major), got {m.size}")
-        return SE3.from_matrix(m.reshape(4, 4), atol=args.atol)
+        atol = DEFAULT_ATOL if args.atol is None else args.atol
+        return SE3.from_matrix(m.reshape(4, 4), atol=atol)
     if args.fk is not None:
         return r.fk(_joints(r, args.fk, "--fk joint angles"), degrees=degrees)
-    if len(rotation) != 1:
+    if len(rotation) > 1:
+        raise UsageError("give one of --ypr or --quat for the rotation, not both")
+    if not rotation:
         raise UsageError("--xyz needs the rotation as --ypr YAW PITCH ROLL or --quat W X Y Z")
     if args.ypr is not None:
         R = SO3.from_ypr(numbers(args.ypr, "--ypr"), degrees=degrees)
@@ -146,19 +158,29 @@ def _branches_json(sol: PumaIKResult, q: np.ndarray) -> list[dict[str, Any]]:
     return out
 
 
+def _refuse(args: argparse.Namespace, head: dict[str, Any], message: str) -> int:
+    """No answer (exit status 1): the message on stderr; with --json, also the pose's
+    reachability (``reachable``, ``reason``, ``distance``) as JSON on stdout."""
+    if args.json:
+        emit_json({**head, "error": message})
+    print(f"posekit: error: {message}", file=sys.stderr)
+    return 1
+
+
 def run(args: argparse.Namespace) -> int:
-    check_precision(args.precision)
     r = puma(args.robot)
     degrees = not args.radians
     ref = None if args.nearest is None else _joints(r, args.nearest, "--nearest joint angles")
-    if check_batch(args, [a for a in ("matrix", "xyz", "ypr", "quat", "fk") if getattr(args, a)]):
+    targets = [a for a in ("matrix", "xyz", "ypr", "quat", "fk") if getattr(args, a)]
+    if check_batch(args, targets, single_only=("atol",)):
         q_ref = np.zeros(r.n) if ref is None else ref
         kernel = make_kernel(r, q_ref, degrees=degrees, xyzw=args.xyzw)
-        return run_batch(args, kernel, pose_columns(args.xyzw), [*joint_columns(r), "found"])
+        return run_batch(
+            args, kernel, pose_aliases(args.xyzw), [*joint_columns(r), "found"],
+            chunk_rows=CHUNK_ROWS,
+        )  # fmt: skip
     X = _target(args, r, degrees)
     sol = r.ik(X, q_ref=ref, degrees=degrees)
-    if not sol.reachable:
-        raise unreachable(sol)
     u = units(args)
     q_all = np.degrees(sol.q) if degrees else sol.q
     info = {
@@ -167,36 +189,38 @@ def run(args: argparse.Namespace) -> int:
     }  # fmt: skip
     target = Block("target", "target T_6^0", [f"m{i}{j}" for i in range(1, 5) for j in range(1, 5)],
                    X.as_matrix().reshape(1, 16), shape=(4, 4))  # fmt: skip
+    head: dict[str, Any] = {"command": "ik", "robot": args.robot.lower(),
+                            "units": {"angles": u, "lengths": "m"}, "target": block_json(target),
+                            **info}  # fmt: skip
+    if not sol.reachable:
+        return _refuse(args, head, str(unreachable(sol)))
     nearest = None
     if ref is not None:
         q, found = sol.nearest(ref, degrees=degrees)
         if not found:
-            raise ValueError(
-                f"no solution within the joint limits ({sol.reason or 'no_branch_within_limits'})"
-            )
+            reason = sol.reason or "no_branch_within_limits"
+            return _refuse(args, head, f"no solution within the joint limits ({reason})")
         nearest = Block("nearest", f"nearest to q_ref = ({', '.join(args.nearest)}) [{u}]",
                         joint_columns(r), q.reshape(1, -1))  # fmt: skip
     if args.json:
-        out: dict[str, Any] = {"command": "ik", "robot": args.robot.lower(),
-                               "units": {"angles": u, "lengths": "m"}, "target": block_json(target),
-                               **info}  # fmt: skip
+        out = dict(head)
         if nearest is not None:
             out["nearest"] = {"q_ref": ref, **block_json(nearest)}
         else:
             out["branches"] = _branches_json(sol, q_all)
         emit_json(out)
         return 0
-    print(render([target], args.precision))
+    print(render([target], digits(args)))
     yes_no = {n: "yes" if info[f"singular_{n}"] else "no" for n in ("shoulder", "elbow")}
     print(
-        f"reachable, margin to the workspace boundary {fmt(-float(sol.distance), args.precision)}"
+        f"reachable, margin to the workspace boundary {fmt(-float(sol.distance), digits(args))}"
         f" m; singular: shoulder {yes_no['shoulder']}, elbow {yes_no['elbow']}"
     )
     if nearest is not None:
-        print(render([nearest], args.precision))
+        print(render([nearest], digits(args)))
         return 0
     print(f"all eight branches [{u}]:")
-    print(_branch_table(sol, q_all, args.precision))
+    print(_branch_table(sol, q_all, digits(args)))
     if sol.reason:
         print(f"no branch within the joint limits ({sol.reason})")
     return 0

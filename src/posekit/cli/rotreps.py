@@ -23,7 +23,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from posekit.cli._common import UsageError
+from posekit.cli.errors import UsageError
+from posekit.cli.messages import cli_terms
 from posekit.groups import SO3
 from posekit.ops import euler
 
@@ -67,6 +68,20 @@ class RotRep:
             return [sq.axes[0], sq.axes[1] + "'", sq.axes[2] + "''"]
         return list(sq.axes) if not sq.proper else ["angle1", "angle2", "angle3"]
 
+    def aliases(self, xyzw: bool) -> list[tuple[str, ...]]:
+        """Per input column the header names accepted, canonical first: the prefixed name
+        another command writes on a clash (``quat.w``), ``qw`` for ``w`` (``posekit fk``'s
+        pose) and ``angle1..3`` for any Euler sequence."""
+        out = []
+        for i, c in enumerate(self.columns(xyzw)):
+            names = [c, f"{self.key}.{c}"]
+            if self.name == "quat":
+                names += [f"q{c}", f"{self.key}.q{c}"]
+            if self.name == "euler":
+                names += [f"angle{i + 1}", f"{self.key}.angle{i + 1}"]
+            out.append(tuple(dict.fromkeys(names)))
+        return out
+
     def label(self, xyzw: bool, unit: str) -> str:
         if self.name == "quat":
             return "quat"
@@ -78,6 +93,16 @@ class RotRep:
             label = euler.parse_sequence(str(self.seq), self.convention).label
             return f"euler {label} [{unit}]"
         return f"{self.name} [{unit}]"
+
+
+def width(token: str, next_token: str | None) -> int:
+    """How many command-line tokens the representation starting at ``token`` takes: 0 (none),
+    1, or 2 for a bare ``euler`` followed by its sequence."""
+    name, _, rest = token.partition(":")
+    name = _ALIASES.get(name.lower(), name.lower())
+    if name not in NAMES:
+        return 0
+    return 2 if name == "euler" and not rest and next_token is not None else 1
 
 
 def parse(spec: str, next_token: str | None, default_convention: str | None) -> tuple[RotRep, int]:
@@ -104,23 +129,29 @@ def parse(spec: str, next_token: str | None, default_convention: str | None) -> 
         rest, used = next_token, 2
     seq, _, conv = rest.partition(":")
     convention = conv.lower() or None
-    if convention is None and "'" not in seq and '"' not in seq:
+    primed = is_primed(seq)
+    if convention is None and not primed:
         convention = default_convention
     try:
         sq = euler.parse_sequence(seq, convention)
     except ValueError as exc:
-        hint = " (on the command line: --intrinsic, --extrinsic or SEQ:extrinsic)"
-        raise UsageError(f"{exc}{hint if 'needs convention' in str(exc) else ''}") from None
-    return RotRep("euler", seq, "extrinsic" if sq.extrinsic else convention), used
+        raise UsageError(cli_terms(str(exc))) from None
+    if primed:  # one spelling for the key and columns: zy'x'' (ASCII primes, no spaces)
+        a, b, c = sq.axes[0], sq.axes[1], sq.axes[2]
+        return RotRep("euler", f"{a}{b}'{c}''", convention), used
+    return RotRep("euler", sq.axes, "extrinsic" if sq.extrinsic else convention), used
+
+
+def is_primed(seq: str) -> bool:
+    """Whether an Euler sequence carries primes (any mark besides its letters and spaces:
+    ``'`` ``"`` and the typographic ``′ ″ ’``), i.e. names rotated axes."""
+    return any(not (ch.isalpha() or ch.isspace()) for ch in seq)
 
 
 def to_so3(rep: RotRep, a: np.ndarray, *, degrees: bool, xyzw: bool, atol: float) -> SO3:
     """Rotations from rows ``a (n, rep.size)``; ``ValueError`` for values the library refuses."""
     if rep.name == "matrix":
-        try:
-            return SO3.from_matrix(a.reshape(-1, 3, 3), atol=atol)
-        except ValueError as exc:
-            raise ValueError(f"{exc} [command line: --atol TOL accepts rounded matrices]") from None
+        return SO3.from_matrix(a.reshape(-1, 3, 3), atol=atol)
     if rep.name == "quat":
         return SO3.from_xyzw(a) if xyzw else SO3.from_quat(a)
     if rep.name == "axis-angle":
