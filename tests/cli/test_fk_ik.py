@@ -6,23 +6,12 @@ import numpy as np
 import pytest
 
 import posekit as pk
+from cli_helpers import run, run_json
 from posekit.cli.main import main
 
 # The drawn pose θ = (0, 0, 90°, 0, 0, 0) by hand: d4 and d6 point along x0 (see test_dh.py).
 DRAWN = np.array([[0, 0, 1, 0.92], [0, 1, 0, 0.15], [-1, 0, 0, 0], [0, 0, 0, 1.0]])
 Q = [20.0, -40.0, 60.0, 10.0, 30.0, 45.0]
-
-
-def run(capsys, *argv):
-    rc = main([str(a) for a in argv])
-    out, err = capsys.readouterr()
-    return rc, out, err
-
-
-def run_json(capsys, *argv):
-    rc, out, err = run(capsys, *argv, "--json")
-    assert rc == 0, err
-    return json.loads(out)
 
 
 @pytest.fixture(scope="module")

@@ -1,10 +1,9 @@
 """posekit geo: reference points, every representation, ellipsoids, units, errors, batch."""
 
-import json
-
 import numpy as np
 import pytest
 
+from cli_helpers import run, run_json
 from posekit import geodesy
 from posekit.cli.main import main
 
@@ -12,18 +11,6 @@ A, INV_F = 6378137.0, 298.257223563  # WGS84 defining constants
 B = A * (1 - 1 / INV_F)
 MUNICH = [48.137, 11.575, 519.0]
 ORIGIN = [48.0, 11.0, 500.0]
-
-
-def run(capsys, *argv):
-    rc = main([str(a) for a in argv])
-    out, err = capsys.readouterr()
-    return rc, out, err
-
-
-def run_json(capsys, *argv):
-    rc, out, err = run(capsys, *argv, "--json")
-    assert rc == 0, err
-    return json.loads(out)
 
 
 def values(doc, key):

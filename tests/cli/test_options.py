@@ -1,26 +1,14 @@
 """Options anywhere on the command line; ``--to`` stops at the first non-representation."""
 
-import json
-
 import numpy as np
 import pytest
 
 import posekit as pk
+from cli_helpers import run
+from cli_helpers import run_json as doc
 from posekit.cli._common import spread_to
 from posekit.cli.main import main
 from posekit.cli.rotreps import width
-
-
-def run(capsys, *argv):
-    rc = main([str(a) for a in argv])
-    out, err = capsys.readouterr()
-    return rc, out, err
-
-
-def doc(capsys, *argv):
-    rc, out, err = run(capsys, *argv, "--json")
-    assert rc == 0, err
-    return json.loads(out)
 
 
 @pytest.mark.parametrize(

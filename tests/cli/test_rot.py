@@ -8,20 +8,9 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import posekit as pk
+from cli_helpers import run, run_json
 from posekit.cli.main import main
 from posekit.ops.euler import SEQUENCES
-
-
-def run(capsys, *argv):
-    rc = main([str(a) for a in argv])
-    out, err = capsys.readouterr()
-    return rc, out, err
-
-
-def run_json(capsys, *argv):
-    rc, out, err = run(capsys, *argv, "--json")
-    assert rc == 0, err
-    return json.loads(out)
 
 
 def values(doc, key):
