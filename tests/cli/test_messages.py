@@ -83,3 +83,16 @@ def test_a_file_that_is_no_npy_is_named_so_without_numpy_advice(capsys, tmp_path
     path.write_text("w,x,y,z\n1,0,0,0\n")
     err = failing(capsys, "rot", "quat", "--input", path, "--to", "ypr")
     assert "not a readable .npy file (no .npy header)" in err
+
+
+def test_batch_indices_become_item_numbers_counted_from_one(capsys):
+    # regression: one refused matrix read "at index (0,)", the second of two "at index (1,)"
+    good, bad = (
+        ["1", "0", "0", "0", "1", "0", "0", "0", "1"],
+        ["1", "0", "0", "0", "1", "0", "0", "0.01", "1"],
+    )
+    from posekit.cli.main import main
+
+    assert main(["rot", "matrix", *good, *bad, "--to", "quat"]) == 1
+    err = capsys.readouterr().err
+    assert "(item 2)" in err and "index" not in err

@@ -9,6 +9,8 @@ import re
 # the rotation-matrix refusal of SO3.from_matrix: "...det = -1; pass atol= ... rotation"
 _MATRIX_ADVICE = re.compile(r"; pass atol=[^;\]]*")
 _DET = re.compile(r"det = (-?[0-9.eE+-]+|nan)")
+# the library names a batch element by its 0-based index; the command line counts items from 1
+_INDEX = re.compile(r" at index \((\d+),\)")
 
 _CONVENTION = (
     (
@@ -35,4 +37,4 @@ def cli_terms(text: str) -> str:
         text = text[: match.start()] + advice + text[match.end() :]
     for python, cli in _CONVENTION:
         text = text.replace(python, cli)
-    return text
+    return _INDEX.sub(lambda m: f" (item {int(m.group(1)) + 1})", text)
