@@ -2,20 +2,27 @@
 PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
+BASE   := $(VENV)/.posekit-base
 STAMP  := $(VENV)/.posekit-installed
 
 .PHONY: tour figures test lint bench bench-smoke clean
 
-$(STAMP): pyproject.toml requirements/test.txt requirements/bench.txt
+# posekit itself, with its optional pictures and progress bars (all `make tour` needs)
+$(BASE): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install -q --upgrade pip
+	$(BIN)/python -m pip install -q -e ".[plot,cli]"
+	touch $(BASE)
+
+# plus the test tools and the peer libraries for cross-checks and benchmarks
+$(STAMP): $(BASE) requirements/test.txt requirements/bench.txt
 	$(BIN)/python -m pip install -q -e . -r requirements/test.txt -r requirements/bench.txt
 	touch $(STAMP)
 
-tour: $(STAMP)            ## the guided tour through the lecture
+tour: $(BASE)             ## the guided tour through the lecture
 	$(BIN)/posekit tour
 
-figures: $(STAMP)         ## regenerate the tour's figures shown in the README (docs/figures)
+figures: $(BASE)          ## regenerate the tour's figures shown in the README (docs/figures)
 	$(BIN)/posekit tour --out docs/figures > /dev/null
 
 test: $(STAMP)            ## the whole test suite

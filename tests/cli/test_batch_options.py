@@ -28,8 +28,8 @@ def files(tmp_path):
     ("argv", "message"),
     [
         (["fk", "puma560", "--input", "joints.csv", "--links"], "--links is for single"),
-        (["fk", "puma560", "--input", "joints.csv", "--precision", "3"], "--precision is for text"),
-        (["rot", "ypr", "--input", "ypr.csv", "--precision", "full"], "--precision is for text"),
+        (["fk", "puma560", "--input", "joints.csv", "--output", "q.npy", "--precision", "3"],
+         "--precision rounds CSV output"),
         (["ik", "puma560", "--input", "poses.csv", "--atol", "1e-3"], "--atol is for single"),
         (["geo", "llh", "--input", "llh.csv", "--to", "ecef", "--origin", 0, 0, 0], "--origin is for enu"),
         (["rot", "ypr", "--input", "ypr.csv", "--to", "quat", "--lock"], "--lock flags Euler and ypr"),
@@ -79,3 +79,13 @@ def test_gimbal_lock_note_names_the_rows(capsys):
     assert "gimbal lock in ypr (row 2):" in capsys.readouterr().out
     assert main(["rot", "ypr", "40", "90", "10", "--to", "ypr"]) == 0
     assert capsys.readouterr().out.splitlines()[-1].startswith("gimbal lock in ypr: the third")
+
+
+def test_precision_rounds_batch_csv(capsys, files, monkeypatch):
+    monkeypatch.chdir(files)
+    assert main(["rot", "ypr", "--input", "ypr.csv", "--to", "quat", "--precision", "3"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0] == "w,x,y,z"
+    q = pk.SO3.from_ypr([10, 20, 30], degrees=True).as_quat()
+    assert lines[1] == ",".join(f"{v:.3f}" for v in q)
+    assert all("-0.000" not in line for line in lines)

@@ -277,7 +277,8 @@ def check_batch(
     args: argparse.Namespace, positional: Sequence[str], single_only: Sequence[str] = ()
 ) -> bool:
     """True in batch mode (``--input``); refuses values on the command line alongside it and
-    the options that only shape a single answer (``--json``, ``--precision``, ``single_only``)."""
+    the options that only shape a single answer (``--json``, ``single_only``); ``--precision``
+    rounds CSV output (default there: every digit) and is refused for .npy."""
     if args.output and not args.input:
         raise UsageError("--output needs --input (batch mode)")
     if not args.input:
@@ -288,10 +289,8 @@ def check_batch(
         )
     if args.json:
         raise UsageError("--json is for single conversions; batch output is CSV or .npy")
-    if given(args, "precision"):
-        raise UsageError(
-            "--precision is for text output; batch files hold every digit (shortest round trip)"
-        )
+    if given(args, "precision") and str(args.output or "").lower().endswith(".npy"):
+        raise UsageError("--precision rounds CSV output; a .npy file holds every float64 digit")
     for name in single_only:
         if given(args, name):
             raise UsageError(f"--{name.replace('_', '-')} is for single conversions, not --input")
@@ -322,6 +321,7 @@ def run_batch(
         in_columns,
         out_columns,
         chunk_rows=chunk_rows or CHUNK_ROWS,
+        decimals=None if args.precision in (None, "full") else int(args.precision),
     )
     if args.output not in (None, "-"):
         print(f"posekit: {n} row{'' if n == 1 else 's'} -> {args.output}", file=sys.stderr)

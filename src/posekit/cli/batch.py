@@ -262,12 +262,17 @@ class _CsvWriter:
     """CSV rows after a header line; the header goes out with the first converted rows (or at
     the end), so a job failing on its first block prints nothing to stdout."""
 
-    def __init__(self, stream: IO[str], names: Sequence[str]) -> None:
+    def __init__(self, stream: IO[str], names: Sequence[str], decimals: int | None) -> None:
         self.stream, self.header = stream, _fmt_names(names) + "\n"
+        self.row = None if decimals is None else ",".join([f"%.{decimals}f"] * len(names)) + "\n"
+        self.decimals = decimals or 0
 
     def write(self, data: np.ndarray) -> None:
-        # repr(float) is the shortest string that reads back to the same float64
-        text = "".join(",".join(map(repr, row)) + "\n" for row in data.tolist())
+        if self.row is None:  # repr(float): the shortest string that reads back to the same float64
+            text = "".join(",".join(map(repr, row)) + "\n" for row in data.tolist())
+        else:  # rounded first, so -1e-17 prints as 0.000, not -0.000
+            rounded = np.round(data, self.decimals) + 0.0
+            text = "".join([self.row % tuple(row) for row in rounded.tolist()])
         self.stream.write(self.header + text)
         self.header = ""
 
@@ -389,6 +394,7 @@ def convert(
     *,
     chunk_rows: int = CHUNK_ROWS,
     progress: bool | None = None,
+    decimals: int | None = None,
 ) -> int:
     """Stream rows from ``source`` through ``kernel`` into ``dest``; the number of rows converted.
 
@@ -400,6 +406,8 @@ def convert(
     kernel: (n, len(in_columns)) float64 -> (n, len(out_columns)); a ValueError it raises
     becomes a DataError naming the first row that fails.
     progress: a tqdm bar on stderr; None = when stderr is a terminal.
+    decimals: CSV output with this many decimals (default: every digit, exact round trip);
+    refused for .npy output, which holds float64.
     Raises DataError (bad data, unreadable file) or UsageError (unknown file suffix).
     """
     if chunk_rows < 1:
@@ -407,6 +415,8 @@ def convert(
     columns = [(c,) if isinstance(c, str) else tuple(c) for c in in_columns]
     names = [aliases[0] for aliases in columns]
     in_kind, out_kind = _kind(source, "input"), _kind(dest, "output")
+    if decimals is not None and out_kind == "npy":
+        raise UsageError("a rounded output (decimals) needs CSV; .npy files hold float64")
     src = "<stdin>" if str(source) == "-" else str(source)
     with contextlib.ExitStack() as stack:
         if in_kind == "npy":
@@ -433,7 +443,11 @@ def convert(
             out: IO[Any] = sys.stdout
         else:
             out = stack.enter_context(_atomic(Path(dest), binary=out_kind == "npy"))
-        writer = _NpyWriter(out, out_columns) if out_kind == "npy" else _CsvWriter(out, out_columns)
+        writer = (
+            _NpyWriter(out, out_columns)
+            if out_kind == "npy"
+            else _CsvWriter(out, out_columns, decimals)
+        )
         count = 0
         for block in blocks:
             writer.write(_apply(kernel, block, len(out_columns), src))
