@@ -352,3 +352,10 @@ def test_a_kernel_returning_non_real_numbers_is_a_programming_error(tmp_path):
     with pytest.raises(RuntimeError, match="expected real numbers"):
         convert(src, tmp_path / "o.csv", lambda x: x[:, :2] > 0, IN, OUT)
     assert not (tmp_path / "o.csv").exists()
+
+
+def test_a_semicolon_separated_file_gets_a_hint(tmp_path):
+    src = tmp_path / "in.csv"
+    src.write_text("a;b;c\n1;2;3\n")
+    with pytest.raises(DataError, match="comma-separated values; this line is separated by ';'"):
+        convert(src, tmp_path / "out.csv", kernel, IN, OUT)

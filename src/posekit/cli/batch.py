@@ -117,9 +117,12 @@ def _header(fields: list[str], columns: Sequence[tuple[str, ...]], src: str, lin
     found = [[a for a in dict.fromkeys(aliases) if a in fields] for aliases in columns]
     missing = [n for n, hits in zip(names, found, strict=True) if not hits]
     if missing:
+        other = next((c for c in ";\t|" if len(fields) == 1 and c in fields[0]), None)
+        hint = f" (posekit reads comma-separated values; this line is separated by {other!r})"
         raise DataError(
             f"{src}, line {line}: header {_fmt_names(fields)!r} lacks the column(s) "
             f"{_fmt_names(missing)!r}; expected {_fmt_names(names)!r} (in any order)"
+            + (hint if other else "")
         )
     dupes = sorted({h for hits in found for h in hits if fields.count(h) > 1})
     if dupes:
