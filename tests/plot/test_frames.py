@@ -145,7 +145,8 @@ def test_chain_checks_the_labels_and_names_its_frames():
     with pytest.raises(pk.FrameError, match="at step 1"):
         plot.draw_chain([X_01, X_01])
     ax = plot.draw_chain([pk.SO3.rz(0.3), pk.SE3.from_translation([1.0, 0.0, 0.0])])
-    assert sorted(t.get_text().strip() for t in ax.texts) == ["0", "1", "2"]
+    # frame 1 is 0 turned in place: one shared label at the common origin
+    assert sorted(t.get_text().strip() for t in ax.texts) == ["0, 1", "2"]
     with pytest.raises(ValueError, match="at least one"):
         plot.draw_chain([])
     with pytest.raises(TypeError, match="sequence"):
@@ -203,3 +204,20 @@ def test_chain_names_come_from_each_steps_own_labels():
     assert [t.get_text().strip() for t in ax.texts] == ["0", "1", "C"]
     ax = plot.draw_chain([X_AB, free])
     assert [t.get_text().strip() for t in ax.texts] == ["A", "B", "2"]
+
+
+def test_frames_at_one_place_share_one_label_and_keep_their_own_triads():
+    # regression: the Puma's S0/S1, S2/S3 and S4..S6 overprinted each other at the drawn pose
+    robot = pk.puma560()
+    ax = plot.draw_robot(robot, robot.qd, frames=True)
+    texts = sorted(t.get_text().strip() for t in ax.texts)
+    assert "S0, S1" in texts and not {"S0", "S1"} & set(texts)
+    for i, X in enumerate(robot.fk_all(robot.qd), 1):  # every triad is still drawn and findable
+        origin, _ = triad(ax, f"S{i}")
+        np.testing.assert_allclose(origin, X.translation, atol=1e-12)
+    from posekit.plot.frames import shared_labels
+
+    assert shared_labels(np.zeros((2, 3)), ["a", None]) == ["a", None]
+    assert shared_labels(np.zeros((2, 3)), ["", ""]) == ["", ""]
+    unlabelled = plot.draw_robot(robot, robot.qd, frames=True, frame_labels=False)
+    assert [t.get_text() for t in unlabelled.texts] == []

@@ -68,7 +68,7 @@ def equal_aspect(ax: Axes3D, points: Any = None, *, margin: float = 0.08) -> Axe
     ax.set_xlim(centre[0] - half, centre[0] + half)
     ax.set_ylim(centre[1] - half, centre[1] + half)
     ax.set_zlim(centre[2] - half, centre[2] + half)
-    ax.set_box_aspect((1.0, 1.0, 1.0))
+    ax.set_box_aspect((1.0, 1.0, 1.0), zoom=0.9)  # room for the z label inside the figure
     return ax
 
 

@@ -39,17 +39,40 @@ def auto_length(origins: np.ndarray) -> float:
     return 0.25 * span if span > 0 else 1.0
 
 
+def shared_labels(origins: np.ndarray, names: Sequence[str | None]) -> list[str | None]:
+    """One label per place: frames whose origins coincide (to 1e-9 of the drawing's extent)
+    share one text, ``"S0, S1"``, on the first of them, instead of overprinting each other."""
+    merged: list[str | None] = list(names)
+    scale = 1e-9 * max(1.0, float(np.max(np.abs(origins), initial=0.0)))
+    for i in range(len(merged)):
+        if not merged[i]:  # None or "": no label to share
+            continue
+        for j in range(i):
+            if merged[j] and np.all(np.abs(origins[i] - origins[j]) <= scale):
+                merged[j], merged[i] = f"{merged[j]}, {merged[i]}", None
+                break
+    return merged
+
+
 def _triad(
-    ax: Axes3D, M: np.ndarray, name: str | None, length: float, linewidth: float, alpha: float
+    ax: Axes3D,
+    M: np.ndarray,
+    name: str | None,
+    length: float,
+    linewidth: float,
+    alpha: float,
+    text: str | None = None,
 ) -> None:
-    """Three segments and a label for one ``(4, 4)`` matrix (read only)."""
+    """Three segments (gid ``frame:<name>:<axis>``) for one ``(4, 4)`` matrix (read only), and
+    the label ``text`` (default ``name``; ``""`` draws none) at its origin."""
     o = M[:3, 3]
     for j, (axis, color) in enumerate(zip("xyz", AXIS_COLORS, strict=True)):
         tip = o + length * M[:3, j]
         ax.plot(*np.stack([o, tip], axis=1), color=color, lw=linewidth, alpha=alpha,
                 gid=f"frame:{name or ''}:{axis}")  # fmt: skip
-    if name:
-        ax.text(o[0], o[1], o[2], f" {name}", fontsize=8, gid=f"label:{name}")
+    text = name if text is None else text
+    if text:
+        ax.text(o[0], o[1], o[2], f" {text}", fontsize=8, gid=f"label:{name or text}")
 
 
 def draw_frame(
@@ -136,8 +159,9 @@ def draw_frames(
     ax = new_axes(ax)
     express_in(ax, ref)
     size = auto_length(M[:, :3, 3]) if length is None else length
-    for m, name in zip(M, names, strict=True):
-        _triad(ax, m, name, size, linewidth, 1.0)
+    texts = shared_labels(M[:, :3, 3], names)
+    for m, name, text in zip(M, names, texts, strict=True):
+        _triad(ax, m, name, size, linewidth, 1.0, text or "")
     return equal_aspect(ax) if fit else ax
 
 

@@ -88,10 +88,9 @@ def draw_robot(
             marker="o", ms=linewidth, gid="links")  # fmt: skip
     if frames:
         size = 0.1 if length is None else length
-        base, links = _base_frame(robot), robot.fk_all(q)
-        names = None if frame_labels else [""] * len(links)
-        draw_frame(base, ax, length=size, label=None if frame_labels else "", fit=False)
-        draw_frames(links, ax, labels=names, length=size, fit=False)
+        poses = [_base_frame(robot), *robot.fk_all(q)]  # one call: coinciding origins share a label
+        names = None if frame_labels else [""] * len(poses)
+        draw_frames(poses, ax, labels=names, length=size, fit=False)
     return equal_aspect(ax) if fit else ax
 
 
