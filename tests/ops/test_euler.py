@@ -412,3 +412,13 @@ def test_degrees():
     out = euler_from_matrix(R, "yxz", convention="extrinsic", degrees=True)
     np.testing.assert_allclose(out[1], deg[1], atol=1e-12)
     np.testing.assert_allclose(out[0], [-15.0, 90.0, 0.0], atol=1e-12)  # lock: 30 - 45, roll 0
+
+
+@pytest.mark.parametrize("shape", [(), (4,)])
+def test_no_negative_zero_angles(shape):
+    # cosmetic regression: the identity's yaw-pitch-roll printed as [-0. -0.  0.]
+    for degrees in (False, True):
+        a = euler_from_matrix(
+            np.broadcast_to(np.eye(3), (*shape, 3, 3)), "zy'x''", degrees=degrees
+        )
+        assert not np.signbit(a).any()

@@ -353,7 +353,10 @@ def euler_from_matrix(
         finite = np.isfinite(M).all(axis=(-2, -1))
         if not finite.all():
             out = np.where(finite[..., None], out, np.nan)
-    return np.degrees(out) if degrees else out
+    if degrees:
+        out = np.degrees(out)
+    out += 0.0  # -0.0 -> 0.0: atan2(-0, +) angles print as 0, not -0
+    return out
 
 
 def _euler_one(M: np.ndarray, sq: EulerSequence, degrees: bool) -> np.ndarray:
@@ -367,8 +370,8 @@ def _euler_one(M: np.ndarray, sq: EulerSequence, degrees: bool) -> np.ndarray:
         gamma = 0.0
     alpha = _alpha(m, sq, gamma, _MathOps)
     if degrees:
-        return np.array([math.degrees(alpha), math.degrees(beta), math.degrees(gamma)])
-    return np.array([alpha, beta, gamma])
+        alpha, beta, gamma = math.degrees(alpha), math.degrees(beta), math.degrees(gamma)
+    return np.array([alpha + 0.0, beta + 0.0, gamma + 0.0])  # -0.0 -> 0.0
 
 
 def _follow(
