@@ -119,10 +119,10 @@ def test_the_pumas_eight_branches(out):
         q = np.array(r[2].strip("()").split(", "), dtype=float)
         target = robot.fk([20.0, -40.0, 60.0, 10.0, 30.0, 45.0], degrees=True)
         assert robot.fk(q, degrees=True).allclose(target, atol=5e-3)
-    assert "distinct representatives: 4" in text
-    assert "no solution exists" in text and "beyond_reach" in text
+    assert "distinct solutions: 4" in text
+    assert "no solution (Es existiert keine Lösung)" in text and "beyond_reach" in text
     assert "the origin of S4   (exact)" in text or "the origin of S4   (max difference" in text
-    assert re.search(r"success, steps, position / rotation error: True, \d+,", text)
+    assert re.search(r"success, steps, position / rotation error:\s+True, \d+,", text)
 
 
 def test_puma_dh_table_and_drawn_pose(out):
@@ -146,5 +146,5 @@ def test_geodesy_and_gps(out):
 def test_frames_and_the_vorsicht_example(out):
     text = section_text(out, "coordinate change vs rotation")
     assert "('world', 'gripper')" in text
-    assert "Did you mean X_world_base @ X_base_gripper" in text
+    assert "Did you mean X_world_base @ X_base_gripper" in " ".join(text.split())
     assert text.count("Points([0.866025, 0.5     ], frame='A')") == 2

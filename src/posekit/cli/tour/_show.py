@@ -11,6 +11,7 @@ Section = Callable[[], None]
 #: every ``@section`` as (module name, title, function), in definition order
 REGISTERED: list[tuple[str, str, Section]] = []
 DEG = np.pi / 180
+WIDTH = 100  # the tour's line width (tables may be wider)
 SITE = np.array([48.137, 11.575, 519.0])  # Munich: latitude, longitude [deg], height [m]
 
 
@@ -31,7 +32,8 @@ def show(label: str, value: object) -> None:
         if isinstance(value, np.ndarray)
         else str(value)
     )
-    pad = "\n    " if "\n" in text else " "
+    long = "\n" in text or len(label) + len(text) > WIDTH - 4
+    pad = "\n    " if long else " "
     print(f"  {label}:{pad}{text.replace(chr(10), chr(10) + '    ')}")
 
 
@@ -39,7 +41,11 @@ def check(claim: str, ok: object, detail: str = "") -> None:
     """Print a computed comparison: ✓ where it holds, ✗ where it does not."""
     mark = "✓" if bool(ok) else "✗"
     indent = " " * (len(claim) - len(claim.lstrip()))
-    print(f"  {indent}{mark} {claim.lstrip()}" + (f"   ({detail})" if detail else ""))
+    line = f"  {indent}{mark} {claim.lstrip()}"
+    if detail:  # the detail on its own line when the claim is long
+        tail = f"   ({detail})"
+        line += tail if len(line) + len(tail) <= WIDTH else f"\n  {indent}    ({detail})"
+    print(line)
 
 
 def err(a: object, b: object) -> float:

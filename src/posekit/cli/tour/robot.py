@@ -66,13 +66,12 @@ def _puma_ik() -> None:
     drawn = robot.ik(robot.fk(robot.qd))
     distinct = len({tuple(np.round(r, 9)) for r in drawn.q[drawn.valid]})
     show(
-        "at the drawn pose (elbow stretched; for r+ also θ5 = 0, a wrist singularity where only "
-        "θ4 + θ6 is fixed): distinct representatives",
+        "at the drawn pose (elbow stretched; r+: θ5 = 0, only θ4 + θ6 fixed): distinct solutions",
         distinct,
     )
     far = robot.ik(pk.SE3.from_translation([2.0, 0.0, 0.0]))
     check(
-        "no solution exists (Es existiert keine Lösung) for a target 2 m away: every slot invalid",
+        "no solution (Es existiert keine Lösung) for a target 2 m away: every slot invalid",
         not far.valid.any() and far.reason == "beyond_reach",
         f"reason {far.reason!r}, {float(far.distance):.3f} m beyond reach",
     )

@@ -3,10 +3,24 @@ systems and yaw-pitch-roll; index cancellation, coordinate change vs rotation.""
 
 from __future__ import annotations
 
+import textwrap
+
 import numpy as np
 
 import posekit as pk
-from posekit.cli.tour._show import DEG, R_axis, check, close, err, fmt, hom, section, show, table
+from posekit.cli.tour._show import (
+    DEG,
+    WIDTH,
+    R_axis,
+    check,
+    close,
+    err,
+    fmt,
+    hom,
+    section,
+    show,
+    table,
+)
 from posekit.ops import euler
 
 
@@ -212,7 +226,7 @@ def _remarks() -> None:
         check("X_BG @ X_WB is refused", False)
     except pk.FrameError as exc:
         check("X_BG @ X_WB is refused with FrameError", True)
-        print("    " + str(exc).split("; ")[-1])
+        print(textwrap.indent(textwrap.fill(str(exc).split("; ")[-1], WIDTH - 4), "    "))
     g = pk.FrameGraph()
     for X in (X_WB, X_BG, pk.SE3.from_translation([0.0, 2.0, 1.0], frames=("world", "camera"))):
         g.add(X)
