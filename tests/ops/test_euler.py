@@ -418,7 +418,5 @@ def test_degrees():
 def test_no_negative_zero_angles(shape):
     # cosmetic regression: the identity's yaw-pitch-roll printed as [-0. -0.  0.]
     for degrees in (False, True):
-        a = euler_from_matrix(
-            np.broadcast_to(np.eye(3), (*shape, 3, 3)), "zy'x''", degrees=degrees
-        )
+        a = euler_from_matrix(np.broadcast_to(np.eye(3), (*shape, 3, 3)), "zy'x''", degrees=degrees)
         assert not np.signbit(a).any()
