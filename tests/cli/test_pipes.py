@@ -112,14 +112,64 @@ def _double(a):
     return 2 * a
 
 
-def test_convert_aliases_most_specific_wins_and_messages_name_the_canonical(tmp_path):
+def test_convert_reads_one_complete_name_set_and_messages_name_the_canonical(tmp_path):
     src, out = tmp_path / "in.csv", tmp_path / "out.csv"
-    src.write_text("x,qx,w\n1,2,3\n")
-    convert(src, out, _double, [("x", "qx"), "w"], ["a", "b"])
+    src.write_text("x,qx,qw,v\n1,2,3,4\n")  # only the q set is complete
+    convert(src, out, _double, ["x", "w"], ["a", "b"], aliases=[("qx", "qw")])
     assert out.read_text() == "a,b\n4.0,6.0\n"
     src.write_text("qx,v\n1,2\n")
-    with pytest.raises(DataError, match="lacks the column\\(s\\) 'w'; expected 'x,w'"):
-        convert(src, out, _double, [("x", "qx"), ("w", "qw")], ["a", "b"])
-    src.write_text("qx,qx,w\n1,2,3\n")
+    with pytest.raises(DataError, match="lacks the column\\(s\\) 'x,w'; expected 'x,w'"):
+        convert(src, out, _double, ["x", "w"], ["a", "b"], aliases=[("qx", "qw")])
+    src.write_text("qx,qx,qw\n1,2,3\n")
     with pytest.raises(DataError, match="header names 'qx' more than once"):
-        convert(src, out, _double, [("x", "qx"), "w"], ["a", "b"])
+        convert(src, out, _double, ["x", "w"], ["a", "b"], aliases=[("qx", "qw")])
+    src.write_text("x,w,qx,qw\n1,2,3,4\n")
+    with pytest.raises(DataError, match="as 'x,w' and as 'qx,qw'"):
+        convert(src, out, _double, ["x", "w"], ["a", "b"], aliases=[("qx", "qw")])
+
+
+@pytest.mark.parametrize(
+    ("header", "row"),
+    [
+        ("lat,lon,h,latitude", "48,11,500,7"),  # an extra column named like a long form
+        ("h,lon,lat,alt_ref", "500,11,48,1"),
+        ("latitude,longitude,height", "48,11,500"),
+        ("lat,lon,alt", "48,11,500"),
+        ("geodetic.lat,geodetic.lon,geodetic.h,latitude", "48,11,500,7"),
+    ],
+)
+def test_geo_header_reads_one_name_set(capsys, tmp_path, header, row):
+    src = tmp_path / "g.csv"
+    src.write_text(f"{header}\n{row}\n")
+    out = run(capsys, "geo", "llh", "--input", src, "--to", "ecef")
+    expected = pk.geodesy.ecef_from_geodetic([48, 11, 500], degrees=True)
+    np.testing.assert_allclose(np.array(out.splitlines()[1].split(","), float), expected)
+
+
+@pytest.mark.parametrize(
+    ("command", "header", "row", "sets"),
+    [
+        (["geo", "llh"], "lat,lon,h,alt", "48,11,500,452.3", "'lat,lon,h' and as 'lat,lon,alt'"),
+        (
+            ["geo", "llh"],
+            "geodetic.lat,geodetic.lon,geodetic.h,latitude,longitude,height",
+            "48,11,500,1,2,3",
+            "as 'geodetic.lat,geodetic.lon,geodetic.h' and as 'latitude,longitude,height'",
+        ),
+        (["rot", "quat"], "w,x,y,z,qw,qx,qy,qz", "1,0,0,0,1,0,0,0", "'w,x,y,z' and as 'qw,"),
+    ],
+)
+def test_two_complete_name_sets_are_refused(capsys, tmp_path, command, header, row, sets):
+    src = tmp_path / "g.csv"
+    src.write_text(f"{header}\n{row}\n")
+    rc = main([*command, "--input", str(src)])
+    _, err = capsys.readouterr()
+    assert rc == 1
+    assert "names the columns twice" in err and sets in err
+
+
+def test_rot_quat_header_with_a_stray_qw_reads_w(capsys, tmp_path):
+    src = tmp_path / "q.csv"
+    src.write_text("w,x,y,z,qw\n0,0,0,1,1\n")  # qw alone is no complete set: w is read
+    out = run(capsys, "rot", "quat", "--input", src, "--to", "quat")
+    assert out.splitlines()[1] == "0.0,0.0,0.0,1.0"

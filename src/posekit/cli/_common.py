@@ -300,13 +300,15 @@ def check_batch(
 def run_batch(
     args: argparse.Namespace,
     kernel: Kernel,
-    in_columns: Sequence[str | tuple[str, ...]],
+    in_columns: Sequence[str],
     out_columns: list[str],
     *,
+    aliases: Sequence[Sequence[str]] = (),
     chunk_rows: int | None = None,
 ) -> int:
     """Stream ``--input`` through ``kernel`` into ``--output`` (posekit.cli.batch); exit status.
 
+    ``aliases``: other complete header name sets for ``in_columns`` (see ``batch.convert``).
     ``chunk_rows``: rows per block (default ``batch.CHUNK_ROWS``); a command whose kernel needs
     much memory per row passes fewer, which bounds the job's memory."""
     from posekit.cli.batch import CHUNK_ROWS, convert
@@ -320,6 +322,7 @@ def run_batch(
         rows_out,
         in_columns,
         out_columns,
+        aliases=aliases,
         chunk_rows=chunk_rows or CHUNK_ROWS,
         decimals=None if args.precision in (None, "full") else int(args.precision),
     )

@@ -31,13 +31,9 @@ import numpy as np
 
 from posekit.cli.errors import DataError, Kernel, UsageError
 
-__all__ = ["CHUNK_ROWS", "Column", "DataError", "UsageError", "convert"]
+__all__ = ["CHUNK_ROWS", "DataError", "UsageError", "convert"]
 
 CHUNK_ROWS = 65_536
-
-#: An input column: its name, or the tuple of names a header may give it (the first canonical).
-Column = str | tuple[str, ...]
-
 
 @dataclass
 class _Block:
@@ -109,28 +105,33 @@ def _not_a_number(field: str) -> str:
     return f"expected a number, found {field!r}"
 
 
-def _header(fields: list[str], columns: Sequence[tuple[str, ...]], src: str, line: int) -> _Columns:
-    """Map a header line onto the kernel's columns, each named by any one of its aliases
-    (listed from the canonical name to the most specific; where a header holds several, the
-    most specific is read and the others are extra columns)."""
-    names = tuple(aliases[0] for aliases in columns)
-    found = [[a for a in dict.fromkeys(aliases) if a in fields] for aliases in columns]
-    missing = [n for n, hits in zip(names, found, strict=True) if not hits]
-    if missing:
+def _header(fields: list[str], families: Sequence[Sequence[str]], src: str, line: int) -> _Columns:
+    """Map a header line onto the kernel's columns. ``families`` are complete sets of names for
+    the kernel's columns, the canonical first, in order of preference: the first family whose
+    names are all in the header is read (other columns are extra). Two complete families that
+    name different columns are refused rather than guessed between."""
+    names = tuple(families[0])
+    complete = [tuple(f) for f in families if all(n in fields for n in f)]
+    if not complete:
         other = next((c for c in ";\t|" if len(fields) == 1 and c in fields[0]), None)
         hint = f" (posekit reads comma-separated values; this line is separated by {other!r})"
+        missing = [n for n in names if n not in fields]
         raise DataError(
             f"{src}, line {line}: header {_fmt_names(fields)!r} lacks the column(s) "
             f"{_fmt_names(missing)!r}; expected {_fmt_names(names)!r} (in any order)"
             + (hint if other else "")
         )
-    dupes = sorted({h for hits in found for h in hits if fields.count(h) > 1})
+    chosen = complete[0]
+    rival = next((f for f in complete[1:] if set(f) != set(chosen)), None)
+    if rival is not None:
+        raise DataError(
+            f"{src}, line {line}: header {_fmt_names(fields)!r} names the columns twice, as "
+            f"{_fmt_names(chosen)!r} and as {_fmt_names(rival)!r}; keep one set"
+        )
+    dupes = sorted({h for h in chosen if fields.count(h) > 1})
     if dupes:
         raise DataError(f"{src}, line {line}: header names {_fmt_names(dupes)!r} more than once")
-    use = tuple(fields.index(hits[-1]) for hits in found)
-    shared = sorted({fields[i] for i in use if use.count(i) > 1})
-    if shared:  # pragma: no cover - no representation gives two columns one name
-        raise DataError(f"{src}, line {line}: header column(s) {_fmt_names(shared)!r} read twice")
+    use = tuple(fields.index(h) for h in chosen)
     return _Columns(names, use, len(fields), tuple(fields))
 
 
@@ -161,12 +162,12 @@ def _scan(lines: list[str], first_line: int, cols: _Columns, src: str) -> list[i
 def _csv_blocks(
     stream: IO[str],
     src: str,
-    columns: Sequence[tuple[str, ...]],
+    families: Sequence[Sequence[str]],
     chunk_rows: int,
     advance: Callable[[int], Any],
 ) -> Iterator[_Block]:
     """Blocks of at most ``chunk_rows`` lines from a CSV stream."""
-    names = tuple(aliases[0] for aliases in columns)
+    names = tuple(families[0])
     line_no = 0
     cols: _Columns | None = None
     pending: list[str] = []
@@ -180,7 +181,7 @@ def _csv_blocks(
             k = len(names)
             cols, pending, line_no = _Columns(names, tuple(range(k)), k), [raw], line_no - 1
         else:
-            cols = _header(fields, columns, src, line_no)
+            cols = _header(fields, families, src, line_no)
         break
     if cols is None:
         return
@@ -392,9 +393,10 @@ def convert(
     source: str | Path,
     dest: str | Path | None,
     kernel: Kernel,
-    in_columns: Sequence[Column],
+    in_columns: Sequence[str],
     out_columns: Sequence[str],
     *,
+    aliases: Sequence[Sequence[str]] = (),
     chunk_rows: int = CHUNK_ROWS,
     progress: bool | None = None,
     decimals: int | None = None,
@@ -402,9 +404,11 @@ def convert(
     """Stream rows from ``source`` through ``kernel`` into ``dest``; the number of rows converted.
 
     source: a .csv file, ``"-"`` for CSV on stdin, or a .npy file of shape (n, len(in_columns)).
-    in_columns: each column's name, or a tuple of the names a header may give it, from the
-    canonical one (used in messages) to the most specific, which wins where a header holds
-    several, e.g. ``("x", "qx", "quat.x")`` reads ``qx`` from ``x,y,z,qw,qx,qy,qz``.
+    in_columns: the kernel's column names (canonical: a header line names them, in any order).
+    aliases: other complete sets of names a header may give those columns, in order of
+    preference after ``in_columns``, e.g. ``[("qw", "qx", "qy", "qz")]`` reads the quaternion
+    of ``x,y,z,qw,qx,qy,qz`` for ``("w", "x", "y", "z")``; a header holding two complete sets
+    that name different columns is refused (DataError).
     dest: a .csv or .npy file (written atomically), or None / ``"-"`` for CSV on stdout.
     kernel: (n, len(in_columns)) float64 -> (n, len(out_columns)); a ValueError it raises
     becomes a DataError naming the first row that fails.
@@ -415,8 +419,10 @@ def convert(
     """
     if chunk_rows < 1:
         raise ValueError(f"chunk_rows must be >= 1, got {chunk_rows}")
-    columns = [(c,) if isinstance(c, str) else tuple(c) for c in in_columns]
-    names = [aliases[0] for aliases in columns]
+    names = list(in_columns)
+    families = [tuple(names), *(tuple(f) for f in aliases)]
+    if any(len(f) != len(names) for f in families):
+        raise ValueError(f"every alias set needs {len(names)} names, got {list(aliases)}")
     in_kind, out_kind = _kind(source, "input"), _kind(dest, "output")
     if decimals is not None and out_kind == "npy":
         raise UsageError("a rounded output (decimals) needs CSV; .npy files hold float64")
@@ -439,7 +445,7 @@ def convert(
                     raise DataError(f"cannot read input file {src!r}: {exc.strerror}") from exc
                 size = os.fstat(stream.fileno()).st_size
             bar = _progress_bar(progress, size, "B")
-            blocks = _csv_blocks(stream, src, columns, chunk_rows, _advance(bar))
+            blocks = _csv_blocks(stream, src, families, chunk_rows, _advance(bar))
         if bar is not None:
             stack.callback(bar.close)
         if dest is None or str(dest) == "-":

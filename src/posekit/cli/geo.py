@@ -40,18 +40,23 @@ COLUMNS: dict[str, list[str]] = {
     "aer": ["az", "el", "range"],
 }
 _ALIASES = {"llh": "geodetic", "lla": "geodetic", "geo": "geodetic"}
-#: more header names a batch file may give a column (besides ``REPR.column``)
-_HEADER_ALIASES = {"lat": ("latitude",), "lon": ("longitude",), "h": ("height", "alt")}
+#: long-form header names a batch file may give geodetic columns (whole sets, after the prefixed)
+_GEODETIC_LONG = (
+    ("lat", "lon", "alt"),
+    ("lat", "lon", "height"),
+    ("latitude", "longitude", "height"),
+    ("latitude", "longitude", "alt"),
+    ("latitude", "longitude", "h"),
+)
 
 
 def aliases(name: str) -> list[tuple[str, ...]]:
-    """Per input column of ``name`` the header names accepted, canonical first: the prefixed
-    name written on a clash (``enu.e``, also with the spellings ``llh``/``lla``) and a few
-    long forms (``latitude``, ``height``, ``alt``)."""
+    """Other complete header name sets for the columns of ``name``, in order of preference:
+    the prefixed names written on a clash (``enu.e``; for geodetic also ``llh.``/``lla.``/
+    ``geo.``), then for geodetic the long forms (``latitude,longitude,height``, ``alt``)."""
     prefixes = [name, *(a for a, n in _ALIASES.items() if n == name)]
-    return [
-        (c, *(f"{p}.{c}" for p in prefixes), *_HEADER_ALIASES.get(c, ())) for c in COLUMNS[name]
-    ]
+    out = [tuple(f"{p}.{c}" for c in COLUMNS[name]) for p in prefixes]
+    return out + list(_GEODETIC_LONG if name == "geodetic" else ())
 
 
 LOCAL = ("enu", "ned", "aer")
@@ -190,7 +195,8 @@ def run(args: argparse.Namespace) -> int:
     kernel = make_kernel(source, outputs, origin, ell, degrees)
     if check_batch(args, tokens):
         cols = dedupe([(o, COLUMNS[o]) for o in outputs])
-        return run_batch(args, kernel, aliases(source), [c for cs in cols for c in cs])
+        out_cols = [c for cs in cols for c in cs]
+        return run_batch(args, kernel, COLUMNS[source], out_cols, aliases=aliases(source))
     a = rows(numbers(tokens, source), 3, f"{source} ({', '.join(COLUMNS[source])})")
     p = to_ecef(source, a, origin, ell, degrees)
     u = units(args)

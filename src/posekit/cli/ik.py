@@ -25,7 +25,7 @@ from posekit.cli._common import (
     units,
 )
 from posekit.cli.errors import Kernel, UsageError
-from posekit.cli.poses import joint_columns, pose_aliases
+from posekit.cli.poses import joint_columns, pose_aliases, pose_columns
 from posekit.cli.robots import ROBOTS, puma
 from posekit.groups import SE3, SO3
 from posekit.kinematics import Puma560, PumaIKResult
@@ -176,8 +176,8 @@ def run(args: argparse.Namespace) -> int:
         q_ref = np.zeros(r.n) if ref is None else ref
         kernel = make_kernel(r, q_ref, degrees=degrees, xyzw=args.xyzw)
         return run_batch(
-            args, kernel, pose_aliases(args.xyzw), [*joint_columns(r), "found"],
-            chunk_rows=CHUNK_ROWS,
+            args, kernel, pose_columns(args.xyzw), [*joint_columns(r), "found"],
+            aliases=pose_aliases(args.xyzw), chunk_rows=CHUNK_ROWS,
         )  # fmt: skip
     X = _target(args, r, degrees)
     sol = r.ik(X, q_ref=ref, degrees=degrees)

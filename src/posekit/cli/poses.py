@@ -16,9 +16,11 @@ def pose_columns(xyzw: bool) -> list[str]:
 
 
 def pose_aliases(xyzw: bool) -> list[tuple[str, ...]]:
-    """Per pose column the header names ik accepts, canonical first: ``position.x`` and
-    ``quat.qw`` / ``quat.w`` (the block names of fk's JSON)."""
-    out: list[tuple[str, ...]] = [(c, f"position.{c}") for c in ("x", "y", "z")]
-    for c in pose_columns(xyzw)[3:]:
-        out.append((c, f"quat.{c}", f"quat.{c[1]}"))
-    return out
+    """Other complete header name sets for :func:`pose_columns` that ik accepts, in order of
+    preference: the block names of fk's JSON, ``position.x`` with ``quat.qw`` or ``quat.w``."""
+    position = tuple(f"position.{c}" for c in ("x", "y", "z"))
+    quat = pose_columns(xyzw)[3:]
+    return [
+        (*position, *(f"quat.{c}" for c in quat)),
+        (*position, *(f"quat.{c[1]}" for c in quat)),
+    ]

@@ -194,7 +194,9 @@ def run(args: argparse.Namespace) -> int:
             source, outputs, degrees=degrees, xyzw=args.xyzw, atol=atol, lock=args.lock
         )
         columns = _batch_columns(outputs, args.xyzw, args.lock)
-        return run_batch(args, kernel, source.aliases(args.xyzw), columns)
+        return run_batch(
+            args, kernel, source.columns(args.xyzw), columns, aliases=source.aliases(args.xyzw)
+        )
     if args.lock:
         raise UsageError("--lock is for batch files (text and JSON output flag gimbal lock)")
     a = rows(numbers(tokens, source.key), source.size, source.key)

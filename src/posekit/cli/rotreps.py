@@ -69,18 +69,17 @@ class RotRep:
         return list(sq.axes) if not sq.proper else ["angle1", "angle2", "angle3"]
 
     def aliases(self, xyzw: bool) -> list[tuple[str, ...]]:
-        """Per input column the header names accepted, canonical first: the prefixed name
-        another command writes on a clash (``quat.w``), ``qw`` for ``w`` (``posekit fk``'s
-        pose) and ``angle1..3`` for any Euler sequence."""
-        out = []
-        for i, c in enumerate(self.columns(xyzw)):
-            names = [c, f"{self.key}.{c}"]
-            if self.name == "quat":
-                names += [f"q{c}", f"{self.key}.q{c}"]
-            if self.name == "euler":
-                names += [f"angle{i + 1}", f"{self.key}.angle{i + 1}"]
-            out.append(tuple(dict.fromkeys(names)))
-        return out
+        """Other complete header name sets for :meth:`columns`, in order of preference: the
+        prefixed names another command writes on a clash (``quat.w``), ``qw qx qy qz`` (the
+        pose ``posekit fk`` writes) and ``angle1..3`` for any Euler sequence."""
+        cols = self.columns(xyzw)
+        out = [tuple(f"{self.key}.{c}" for c in cols)]
+        if self.name == "quat":
+            out += [tuple(f"q{c}" for c in cols), tuple(f"{self.key}.q{c}" for c in cols)]
+        if self.name == "euler":
+            generic = [f"angle{i + 1}" for i in range(3)]
+            out += [tuple(generic), tuple(f"{self.key}.{c}" for c in generic)]
+        return list(dict.fromkeys(f for f in out if f != tuple(cols)))
 
     def label(self, xyzw: bool, unit: str) -> str:
         if self.name == "quat":
