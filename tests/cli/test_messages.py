@@ -96,3 +96,44 @@ def test_batch_indices_become_item_numbers_counted_from_one(capsys):
     assert main(["rot", "matrix", *good, *bad, "--to", "quat"]) == 1
     err = capsys.readouterr().err
     assert "(item 2)" in err and "index" not in err
+
+
+@pytest.mark.parametrize("zero", ["0", "-0"])
+def test_a_singular_matrix_is_singular_not_told_about_atol(capsys, zero):
+    err = failing(capsys, "rot", "matrix", *[zero] * 9, "--to", "quat", "--atol", "0.1")
+    assert "singular, not a rotation" in err and "--atol" not in err.split("det = 0")[1]
+
+
+def test_a_given_atol_is_not_advised_again_when_the_error_is_far_beyond_it(capsys):
+    skewed = [1, 0.5, 0, 0, 1, 0, 0, 0, 1]  # |RᵀR − I| = 0.5
+    err = failing(capsys, "rot", "matrix", *skewed, "--atol", "0.1")
+    assert "not a rounded rotation matrix" in err and "--atol TOL" not in err
+
+
+def test_a_too_small_atol_is_told_the_one_that_would_do(capsys):
+    err = failing(capsys, "rot", "matrix", *ROUNDED, "--atol", "1e-6")
+    assert "--atol 2e-05 (at most 0.1) would accept it" in err
+
+
+@pytest.mark.parametrize("atol", ["0.11", "3", "1e6"])
+def test_atol_is_capped_so_a_scaled_matrix_is_never_projected(capsys, atol):
+    err = failing(capsys, "rot", "matrix", 2, 0, 0, 0, 2, 0, 0, 0, 2, "--atol", atol, code=2)
+    assert "argument --atol: expected at most 0.1" in err
+
+
+@pytest.mark.parametrize(
+    ("err", "det", "atol", "advice"),
+    [
+        (1.0, 0.0, None, "singular"),
+        (1.0, -0.0, 1e-3, "singular"),
+        (0.0, -1.0, None, "reflection"),
+        (float("nan"), float("nan"), None, "NaN or inf"),
+        (1e-4, 1.0, None, "--atol TOL accepts"),
+        (1e-4, 1.0, 1e-6, "--atol 0.00011 (at most 0.1)"),
+        (0.5, 1.0, None, "no tolerance accepts it"),
+    ],
+)
+def test_matrix_advice_only_suggests_a_tolerance_that_could_help(err, det, atol, advice):
+    from posekit.cli.messages import matrix_advice
+
+    assert advice in matrix_advice(err, det, atol)

@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 
 from posekit.cli.errors import Kernel, UsageError
+from posekit.cli.messages import MAX_ATOL
 
 #: A command-line number (so ``-1e-3``, ``-inf`` and ``-.5`` are values, not options).
 NUMBER = re.compile(r"^[-+]?((\d+\.?\d*|\.\d+)([eE][-+]?\d+)?|inf|infinity|nan)$", re.I)
@@ -45,13 +46,18 @@ def subparser(sub: Any, name: str, help_text: str, epilog: str) -> argparse.Argu
 
 
 def tolerance(text: str) -> float:
-    """An ``--atol`` value: a finite number >= 0 (argparse turns the error into exit status 2)."""
+    """An ``--atol`` value: a number in [0, MAX_ATOL] (argparse turns the error into exit
+    status 2); a larger one would let a scaled or skewed matrix pass as a rotation."""
     try:
         value = float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected a number >= 0, got {text!r}") from None
     if not (math.isfinite(value) and value >= 0.0):
         raise argparse.ArgumentTypeError(f"expected a finite number >= 0, got {text!r}")
+    if value > MAX_ATOL:
+        raise argparse.ArgumentTypeError(
+            f"expected at most {MAX_ATOL:g} (a tolerance for rounded matrices), got {text!r}"
+        )
     return value
 
 

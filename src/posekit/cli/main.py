@@ -142,7 +142,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except Exception as exc:
         if show or not is_data_error(exc):
             raise
-        print(f"posekit: error: {cli_terms(str(exc))}", file=sys.stderr)
+        print(f"posekit: error: {cli_terms(str(exc), getattr(args, 'atol', None))}", file=sys.stderr)
         return 1
     return status
 
