@@ -149,7 +149,7 @@ def test_a_row_the_kernel_rejects_in_npy_is_named_by_its_index(tmp_path):
 def test_bisection_finds_the_first_bad_row(bad, chunk_rows):
     x = np.ones((100, 3))
     x[bad:, 0] = -1  # every row from `bad` on fails; the first must be named
-    block = batch._Block(x, lambda i: f"row {i}")
+    block = batch._Block(x, lambda i: f"row {i}", (1, 2, 3))
     with pytest.raises(DataError, match=f"row {bad}:"):
         batch._apply(kernel, block, 2, "f")
 
@@ -359,3 +359,20 @@ def test_a_semicolon_separated_file_gets_a_hint(tmp_path):
     src.write_text("a;b;c\n1;2;3\n")
     with pytest.raises(DataError, match="comma-separated values; this line is separated by ';'"):
         convert(src, tmp_path / "out.csv", kernel, IN, OUT)
+
+
+@pytest.mark.parametrize("value", ["inf", "-inf", "nan", "NaN", "-Infinity"])
+def test_a_non_finite_value_in_a_csv_file_names_file_line_and_column(tmp_path, value):
+    src = tmp_path / "in.csv"
+    src.write_text(f"c,a,b\n1,2,3\n# note\n4,{value},6\n")
+    with pytest.raises(DataError, match=r"in.csv, line 4, column 2 \(a\): expected a finite"):
+        convert(src, tmp_path / "out.csv", kernel, IN, OUT)
+    assert not (tmp_path / "out.csv").exists()
+
+
+def test_a_non_finite_value_in_a_npy_file_names_row_and_column(tmp_path):
+    x = np.ones((5, 3))
+    x[3, 2] = np.nan
+    np.save(tmp_path / "in.npy", x)
+    with pytest.raises(DataError, match=r"in.npy, row 3, column 3 \(c\): expected a finite"):
+        convert(tmp_path / "in.npy", tmp_path / "out.npy", kernel, IN, OUT)

@@ -110,7 +110,6 @@ def test_ik_unreachable_exit_1_with_the_reason(capsys, target, reason):
     [
         (["--xyz", 2, 0, 0, "--ypr", 0, 0, 0], "beyond_reach"),
         (["--xyz", 0, 0, 0.06, "--ypr", 0, 0, 0], "inside_shoulder_cylinder"),
-        (["--xyz", "nan", 0, 0, "--ypr", 0, 0, 0], "not_finite"),
     ],
 )
 def test_ik_json_unreachable_prints_the_reachability_and_exits_1(capsys, robot, target, reason):
@@ -121,10 +120,7 @@ def test_ik_json_unreachable_prints_the_reachability_and_exits_1(capsys, robot, 
     assert "branches" not in doc and "nearest" not in doc
     xyz = np.array(target[1:4], dtype=float)
     sol = robot.ik(pk.SE3(pk.SO3.identity(), xyz))
-    if reason == "not_finite":
-        assert doc["distance"] is None
-    else:  # > 0: the wrist centre lies that far outside the workspace
-        assert doc["distance"] > 0 and doc["distance"] == pytest.approx(float(sol.distance))
+    assert doc["distance"] > 0 and doc["distance"] == pytest.approx(float(sol.distance))
 
 
 def test_ik_json_nearest_without_a_branch_in_limits_exits_1(capsys, robot):

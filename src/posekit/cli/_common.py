@@ -20,12 +20,9 @@ from typing import Any
 
 import numpy as np
 
-from posekit.cli.errors import Kernel, UsageError
+from posekit.cli.errors import DataError, Kernel, UsageError
+from posekit.cli.grammar import NUMBER
 from posekit.cli.messages import MAX_ATOL
-
-#: A command-line number (so ``-1e-3``, ``-inf`` and ``-.5`` are values, not options).
-NUMBER = re.compile(r"^[-+]?((\d+\.?\d*|\.\d+)([eE][-+]?\d+)?|inf|infinity|nan)$", re.I)
-
 
 def subparser(sub: Any, name: str, help_text: str, epilog: str) -> argparse.ArgumentParser:
     """A subcommand parser whose negative numbers are values and whose epilog keeps its layout."""
@@ -36,7 +33,7 @@ def subparser(sub: Any, name: str, help_text: str, epilog: str) -> argparse.Argu
         epilog=epilog,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    # "-30", "-1e-3", "-inf": values, never options. argparse has no public switch for this;
+    # "-30", "-1e-3", "-inf" (posekit.cli.grammar): values, never options. argparse has no public switch for this;
     # its private matcher (3.10 - 3.13) is replaced only where it exists, and the test
     # test_negative_numbers_in_every_spelling_are_values_not_options guards the behaviour.
     if isinstance(getattr(p, "_negative_number_matcher", None), re.Pattern):
@@ -135,13 +132,17 @@ def add_output_options(p: argparse.ArgumentParser, *, batch: bool = True) -> Non
 
 
 def numbers(tokens: Sequence[str], what: str) -> np.ndarray:
-    """``tokens`` as float64 (a :class:`UsageError` naming ``what`` for a non-number)."""
+    """``tokens`` as float64, read with the batch files' grammar (:mod:`posekit.cli.grammar`):
+    a :class:`UsageError` naming ``what`` for a non-number, a :class:`DataError` (exit status 1)
+    naming the value and its position for ``inf`` or ``nan``."""
     out = []
-    for tok in tokens:
-        try:
-            out.append(float(tok))
-        except ValueError:
-            raise UsageError(f"expected numbers for {what}, got {tok!r}") from None
+    for i, tok in enumerate(tokens, 1):
+        if NUMBER.match(tok) is None:
+            raise UsageError(f"expected numbers for {what}, got {tok!r}")
+        value = float(tok)
+        if not math.isfinite(value):
+            raise DataError(f"{what}: number {i} is {tok!r}; expected a finite number")
+        out.append(value)
     return np.array(out, dtype=np.float64)
 
 

@@ -4,7 +4,7 @@
 hands each block ``(n, len(in_columns))`` float64 to ``kernel`` and writes its
 ``(n, len(out_columns))`` result. The output file is written to a temporary file next to it and
 renamed only when every row has converted, so a failed job leaves no half file behind (and an
-existing file untouched). Bad data stops the job with a ``DataError`` naming the file, the line
+existing file untouched). Bad data (also ``inf`` and ``nan``) stops the job with a ``DataError`` naming the file, the line
 (CSV, 1-based, header and comments counted) or row (``.npy``, 0-based index) and the column.
 
 CSV: comma separated; blank lines and lines starting with ``#`` are skipped; an optional header
@@ -18,7 +18,6 @@ import contextlib
 import io
 import itertools
 import os
-import re
 import sys
 import tempfile
 import warnings
@@ -30,6 +29,7 @@ from typing import IO, Any
 import numpy as np
 
 from posekit.cli.errors import DataError, Kernel, UsageError
+from posekit.cli.grammar import is_number
 
 __all__ = ["CHUNK_ROWS", "DataError", "UsageError", "convert"]
 
@@ -41,6 +41,7 @@ class _Block:
 
     data: np.ndarray  # (n, k) float64
     where: Callable[[int], str]  # row index in this block -> "line 17" / "row 16"
+    fields: tuple[int, ...]  # the 1-based file column of each kernel column
 
 
 @dataclass
@@ -87,16 +88,6 @@ def _split(line: str) -> list[str] | None:
     """The fields of one CSV line, or None for a blank or comment-only line."""
     text = _clean(line)
     return [f.strip() for f in text.split(",")] if text else None
-
-
-# what numpy.loadtxt reads as a float64 (ASCII digits, no underscores), so both parsers agree
-_NUMBER = re.compile(
-    r"[+-]?(?:(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?|inf(?:inity)?|nan)", re.I | re.A
-)
-
-
-def _is_number(text: str) -> bool:
-    return _NUMBER.fullmatch(text) is not None
 
 
 def _not_a_number(field: str) -> str:
@@ -150,7 +141,7 @@ def _scan(lines: list[str], first_line: int, cols: _Columns, src: str) -> list[i
                 f"({cols.layout()}), found {len(fields)}"
             )
         for name, index in zip(cols.names, cols.use, strict=True):
-            if not _is_number(fields[index]):
+            if not is_number(fields[index]):
                 raise DataError(
                     f"{src}, line {line}, column {index + 1} ({name}): "
                     + _not_a_number(fields[index])
@@ -177,7 +168,7 @@ def _csv_blocks(
         fields = _split(raw)
         if fields is None:
             continue
-        if any(_is_number(f) for f in fields):  # data; a header has no number in it
+        if any(is_number(f) for f in fields):  # data; a header has no number in it
             k = len(names)
             cols, pending, line_no = _Columns(names, tuple(range(k)), k), [raw], line_no - 1
         else:
@@ -212,7 +203,7 @@ def _csv_blocks(
             raise DataError(f"{src}, lines {first}-{line_no}: {exc}") from exc
         if data.size == 0:
             continue
-        yield _Block(data, _csv_where(lines, first, cols, src))
+        yield _Block(data, _csv_where(lines, first, cols, src), tuple(i + 1 for i in cols.use))
 
 
 def _csv_where(lines: list[str], first: int, cols: _Columns, src: str) -> Callable[[int], str]:
@@ -244,7 +235,7 @@ def _npy_blocks(
         def where(i: int, start: int = start) -> str:
             return f"row {start + i}"
 
-        yield _Block(data, where)
+        yield _Block(data, where, tuple(range(1, k + 1)))
 
 
 # --------------------------------------------------------------------------------------- write
@@ -347,6 +338,17 @@ def _mode_for(dest: Path) -> int:
 
 
 # ------------------------------------------------------------------------------------- convert
+
+
+def _check_finite(block: _Block, names: Sequence[str], src: str) -> None:
+    """A DataError naming the first inf or NaN of ``block`` (file, line or row, column)."""
+    bad = ~np.isfinite(block.data)
+    if bad.any():
+        i, j = (int(k) for k in np.argwhere(bad)[0])
+        raise DataError(
+            f"{src}, {block.where(i)}, column {block.fields[j]} ({names[j]}): "
+            f"expected a finite number, found {float(block.data[i, j])!r}"
+        )
 
 
 def _apply(kernel: Kernel, block: _Block, n_out: int, src: str) -> np.ndarray:
@@ -459,6 +461,7 @@ def convert(
         )
         count = 0
         for block in blocks:
+            _check_finite(block, names, src)
             writer.write(_apply(kernel, block, len(out_columns), src))
             count += len(block.data)
         writer.close()

@@ -15,4 +15,5 @@ class UsageError(Exception):
 
 
 class DataError(Exception):
-    """Bad data in an input file (exit status 1); the message names the file, line and column."""
+    """Bad data (exit status 1): in an input file, the message names the file, line and column;
+    on the command line (``inf``, ``nan``), the value and its position."""
