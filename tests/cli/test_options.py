@@ -87,3 +87,39 @@ def test_version_and_unknown_command(capsys):
     with pytest.raises(SystemExit) as exc:
         main([])
     assert exc.value.code == 2 and "expected a command" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["geo", "llh", "0", "0", "1", "--t", "enu", "ned", "--origin", "0", "0", "0"],
+        ["rot", "--fr=ypr", "--to", "quat", "matrix", "1", "2", "3"],
+        ["rot", "ypr", "1", "2", "3", "--rad"],
+        ["fk", "puma560", "0", "0", "0", "0", "0", "0", "--li"],
+        [
+            "ik",
+            "puma560",
+            "--fk",
+            "0",
+            "0",
+            "0",
+            "0",
+            "0",
+            "0",
+            "--near",
+            "0",
+            "0",
+            "0",
+            "0",
+            "0",
+            "0",
+        ],
+        ["tour", "--ou", "x"],
+        ["--trace", "rot", "ypr", "1", "2", "3"],
+    ],
+)
+def test_abbreviated_options_are_a_usage_error(capsys, argv):
+    with pytest.raises(SystemExit) as exc:
+        main(argv)
+    assert exc.value.code == 2
+    assert "unrecognized arguments" in capsys.readouterr().err

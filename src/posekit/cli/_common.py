@@ -24,6 +24,7 @@ from posekit.cli.errors import DataError, Kernel, UsageError
 from posekit.cli.grammar import NUMBER
 from posekit.cli.messages import MAX_ATOL
 
+
 def subparser(sub: Any, name: str, help_text: str, epilog: str) -> argparse.ArgumentParser:
     """A subcommand parser whose negative numbers are values and whose epilog keeps its layout."""
     p: argparse.ArgumentParser = sub.add_parser(

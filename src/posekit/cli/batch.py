@@ -35,6 +35,7 @@ __all__ = ["CHUNK_ROWS", "DataError", "UsageError", "convert"]
 
 CHUNK_ROWS = 65_536
 
+
 @dataclass
 class _Block:
     """One chunk of input rows and where they came from, to name a bad row."""

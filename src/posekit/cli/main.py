@@ -19,6 +19,7 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 from types import TracebackType
+from typing import Any
 
 import posekit
 from posekit.cli.errors import DataError, UsageError
@@ -42,8 +43,17 @@ Options go before the command (--traceback, --version) or anywhere after it.
 _PACKAGE = Path(posekit.__file__).resolve().parent
 
 
+class Parser(argparse.ArgumentParser):
+    """An argument parser that takes no abbreviated options (``--t`` for ``--to``): every
+    parser of the command line, the subcommands' too (``add_subparsers(parser_class=...)``)."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        kwargs["allow_abbrev"] = False
+        super().__init__(*args, **kwargs)
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = Parser(
         prog="posekit",
         description="Position and orientation for robotics.",
         epilog=EPILOG,
@@ -55,7 +65,7 @@ def build_parser() -> argparse.ArgumentParser:
         action="store_true",
         help="show the full traceback of any error (also: POSEKIT_TRACEBACK=1)",
     )
-    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=Parser)
     for name in COMMANDS:
         importlib.import_module(f"posekit.cli.{name}").register(sub)
     return parser
@@ -142,7 +152,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except Exception as exc:
         if show or not is_data_error(exc):
             raise
-        print(f"posekit: error: {cli_terms(str(exc), getattr(args, 'atol', None))}", file=sys.stderr)
+        print(
+            f"posekit: error: {cli_terms(str(exc), getattr(args, 'atol', None))}", file=sys.stderr
+        )
         return 1
     return status
 
