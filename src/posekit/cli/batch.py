@@ -4,8 +4,9 @@
 hands each block ``(n, len(in_columns))`` float64 to ``kernel`` and writes its
 ``(n, len(out_columns))`` result. The output file is written to a temporary file next to it and
 renamed only when every row has converted, so a failed job leaves no half file behind (and an
-existing file untouched). Bad data (also ``inf`` and ``nan``) stops the job with a ``DataError`` naming the file, the line
-(CSV, 1-based, header and comments counted) or row (``.npy``, 0-based index) and the column.
+existing file untouched). Bad data (also ``inf`` and ``nan``) stops the job with a
+``DataError`` naming the file, the line (CSV, 1-based, header and comments counted) or row
+(``.npy``, 0-based index) and the column.
 
 CSV: comma separated; blank lines and lines starting with ``#`` are skipped; an optional header
 line names the columns (then they may come in any order, and extra columns are ignored).
