@@ -63,13 +63,53 @@ def test_spread_to_rewrites_only_the_outputs():
     assert spread_to(["ypr", "1", "--to", "quat", "euler", "zyx", "2"], width) == [
         "ypr", "1", "--to", "quat", "--to", "euler", "--to", "zyx", "2"
     ]  # fmt: skip
-    # no representation before: the last name right before the numbers is the input
-    assert spread_to(["--to", "quat", "ypr", "1"], width) == ["--to", "quat", "ypr", "1"]
+    # no input representation: the last --to name is the input, moved to the front
+    assert spread_to(["--to", "quat", "ypr", "1"], width) == ["ypr", "--to", "quat", "1"]
     # --from given: every name is an output
     assert spread_to(["--from", "ypr", "--to", "quat", "matrix", "1"], width) == [
         "--from", "ypr", "--to", "quat", "--to", "matrix", "1"
     ]  # fmt: skip
-    assert spread_to(["--to=quat", "matrix"], width) == ["--to", "quat", "--to", "matrix"]
+    assert spread_to(["--to=quat", "matrix"], width) == ["matrix", "--to", "quat"]
+    assert spread_to(["ypr", "--to=quat", "matrix"], width) == [
+        "ypr", "--to", "quat", "--to", "matrix"
+    ]  # fmt: skip
+
+
+@pytest.mark.parametrize(
+    ("mixed", "plain"),
+    [
+        (["--to", "matrix", "quat", "--xyzw", "0", "0", "0", "1"],
+         ["quat", "0", "0", "0", "1", "--xyzw", "--to", "matrix"]),
+        (["--to", "quat", "ypr", "--radians", "1", "2", "3"],
+         ["ypr", "1", "2", "3", "--radians", "--to", "quat"]),
+        (["1", "2", "3", "--to", "quat", "ypr"], ["ypr", "1", "2", "3", "--to", "quat"]),
+    ],
+)  # fmt: skip
+def test_the_last_to_name_is_the_input_with_options_in_between(capsys, mixed, plain):
+    assert doc(capsys, "rot", *mixed) == doc(capsys, "rot", *plain)
+
+
+def test_the_last_to_name_is_the_input_before_a_double_dash(capsys):
+    rc, out, err = run(capsys, "rot", "--to", "quat", "ypr", "--", "1", "2", "3")
+    assert rc == 0, err
+    assert out == run(capsys, "rot", "ypr", "1", "2", "3", "--to", "quat")[1]
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["rot", "--to", "ypr", "30", "20", "10"], "posekit rot ypr 30 20 10 --to quat"),
+        (["geo", "--to", "ecef", "48", "11", "500"], "posekit geo llh 48 11 500 --to ecef"),
+        (["rot", "ypr", "1", "2", "3", "--to", "euler", "--extrinsic"], "euler needs a sequence"),
+        (["rot", "--to", "euler", "-1", "2", "3"], "euler needs a sequence"),
+        (["rot", "euler", "30", "20", "10"], "euler needs a sequence"),
+    ],
+)
+def test_a_missing_input_or_euler_sequence_is_named(capsys, argv, message):
+    with pytest.raises(SystemExit) as exc:
+        main(argv)
+    err = capsys.readouterr().err
+    assert exc.value.code == 2 and message in err, err
 
 
 def test_negative_numbers_in_every_spelling_are_values_not_options(capsys):

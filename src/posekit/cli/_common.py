@@ -59,52 +59,67 @@ def tolerance(text: str) -> float:
     return value
 
 
-def spread_to(argv: Sequence[str], width: Callable[[str, str | None], int]) -> list[str]:
+Width = Callable[[str, str | None], int]
+
+
+def spread_to(argv: Sequence[str], width: Width) -> list[str]:
     """``argv`` with each ``--to A B ...`` written ``--to A --to B ...`` (``--to`` then takes one
-    value and may be repeated), so the numbers after the outputs are left as positionals.
+    value and may be repeated), so the tokens after the outputs are left as they are.
 
     ``width(token, next_token)`` is how many tokens the representation starting at ``token``
     takes (``euler SEQ``: 2), 0 if ``token`` names none. ``--to`` takes the representations that
-    follow it; if the numbers come right after them and no representation was written before
-    (``rot --to quat ypr 30 20 10``), the last of them is the input representation.
+    follow it. If no input representation is written (no ``--from``, no representation outside
+    ``--to``) and ``--to`` names two or more, the last of them is the input and moves to the
+    front: ``rot --to quat ypr --radians 1 2 3`` is ``rot ypr --to quat --radians 1 2 3``.
     """
     out: list[str] = []
-    argv = list(argv)
-    seen_source = "--from" in argv or any(a.startswith("--from=") for a in argv)
+    groups: list[tuple[int, list[str]]] = []  # (where in out, tokens) per --to representation
+    has_source = any(a == "--from" or a.startswith("--from=") for a in argv)
     i = 0
     while i < len(argv):
         tok = argv[i]
         if tok != "--to" and not tok.startswith("--to="):
-            if not tok.startswith("-") and width(tok, None):
-                seen_source = True
+            has_source = has_source or (not tok.startswith("-") and width(tok, None) > 0)
             out.append(tok)
             i += 1
             continue
-        i += 1
-        taken: list[list[str]] = []
-        if tok.startswith("--to="):
-            first = tok.removeprefix("--to=")
-            n = max(width(first, argv[i] if i < len(argv) else None), 1)
-            taken.append([first, *argv[i : i + n - 1]])
-            i += n - 1
-        while i < len(argv):
-            n = width(argv[i], argv[i + 1] if i + 1 < len(argv) else None)
-            if not n:
-                break
-            taken.append(argv[i : i + n])
-            i += n
-        numbers_next = i < len(argv) and NUMBER.match(argv[i]) is not None
-        back: list[str] = []
-        if numbers_next and not seen_source and len(taken) > 1:
-            back = taken.pop()
-            seen_source = True
+        taken, i = _take_outputs(argv, i, width)
         if not taken:
             out.append("--to")  # argparse says "expected one argument"
         for rep in taken:
-            for t in rep:
-                out += ["--to", t]
-        out += back
+            groups.append((len(out), rep))
+            out += [t for value in rep for t in ("--to", value)]
+    if not has_source and len(groups) > 1:
+        at, rep = groups[-1]
+        del out[at : at + 2 * len(rep)]
+        out = rep + out
     return out
+
+
+def _take_outputs(argv: Sequence[str], i: int, width: Width) -> tuple[list[list[str]], int]:
+    """The representations (each a list of tokens) of the ``--to`` at ``argv[i]``, and the
+    index after them."""
+    tok, i = argv[i], i + 1
+    taken: list[list[str]] = []
+    if tok.startswith("--to="):
+        first = tok.removeprefix("--to=")
+        n = max(width(first, argv[i] if i < len(argv) else None), 1)
+        taken.append([first, *argv[i : i + n - 1]])
+        i += n - 1
+    while i < len(argv):
+        n = width(argv[i], argv[i + 1] if i + 1 < len(argv) else None)
+        if not n:
+            break
+        taken.append(list(argv[i : i + n]))
+        i += n
+    return taken, i
+
+
+def no_source(command: str, example: str, outputs: str) -> UsageError:
+    """The error for numbers without an input representation."""
+    return UsageError(
+        f"no input representation given: write e.g. posekit {command} {example} --to {outputs}"
+    )
 
 
 def add_output_options(p: argparse.ArgumentParser, *, batch: bool = True) -> None:

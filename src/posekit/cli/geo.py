@@ -23,12 +23,14 @@ from posekit.cli._common import (
     numbers,
     render,
     rows,
+    no_source,
     run_batch,
     spread_to,
     subparser,
     units,
 )
 from posekit.cli.errors import Kernel, UsageError
+from posekit.cli.grammar import NUMBER
 from posekit.geodesy import ELLIPSOIDS, Ellipsoid
 
 #: representation -> its columns
@@ -176,6 +178,8 @@ def run(args: argparse.Namespace) -> int:
     if spec is None:
         if not tokens:
             raise UsageError("expected a representation and its numbers, e.g. geo llh 48 11 500")
+        if NUMBER.match(tokens[0]):
+            raise no_source("geo", "llh 48 11 500", "ecef")
         spec, tokens = tokens[0], tokens[1:]
     source = rep(spec)
     outputs = [rep(s) for s in (args.to or ["geodetic", "ecef"])]

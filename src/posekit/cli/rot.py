@@ -19,6 +19,7 @@ from posekit.cli._common import (
     numbers,
     render,
     rows,
+    no_source,
     run_batch,
     spread_to,
     subparser,
@@ -26,6 +27,7 @@ from posekit.cli._common import (
     units,
 )
 from posekit.cli.errors import Kernel, UsageError
+from posekit.cli.grammar import NUMBER
 from posekit.cli.rotreps import RotRep
 from posekit.ops.so3 import DEFAULT_ATOL
 
@@ -111,6 +113,8 @@ def _source(args: argparse.Namespace) -> tuple[RotRep, list[str]]:
         return rep, tokens[used - 1 :]
     if not tokens:
         raise UsageError("expected a representation and its numbers, e.g. rot quat 1 0 0 0")
+    if NUMBER.match(tokens[0]):
+        raise no_source("rot", "ypr 30 20 10", "quat")
     nxt = tokens[1] if len(tokens) > 1 else None
     rep, used = rotreps.parse(tokens[0], nxt, args.convention)
     return rep, tokens[used:]
@@ -181,8 +185,8 @@ def _lock_note(blocks: list[Block]) -> str | None:
 
 
 def run(args: argparse.Namespace) -> int:
-    source, tokens = _source(args)
     outputs = _outputs(args)
+    source, tokens = _source(args)
     degrees = not args.radians
     if args.atol is not None and source.name != "matrix":
         raise UsageError(f"--atol is for matrix input, not {source.key}")

@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from posekit.cli.errors import UsageError
+from posekit.cli.grammar import is_number
 from posekit.cli.messages import cli_terms
 from posekit.groups import SO3
 from posekit.ops import euler
@@ -101,7 +102,12 @@ def width(token: str, next_token: str | None) -> int:
     name = _ALIASES.get(name.lower(), name.lower())
     if name not in NAMES:
         return 0
-    return 2 if name == "euler" and not rest and next_token is not None else 1
+    return 2 if name == "euler" and not rest and _is_sequence(next_token) else 1
+
+
+def _is_sequence(token: str | None) -> bool:
+    """Whether ``token`` may be a bare ``euler``'s sequence: not missing, an option or a number."""
+    return token is not None and not token.startswith("-") and not is_number(token)
 
 
 def parse(spec: str, next_token: str | None, default_convention: str | None) -> tuple[RotRep, int]:
@@ -123,9 +129,9 @@ def parse(spec: str, next_token: str | None, default_convention: str | None) -> 
         return RotRep(name), 1
     used = 1
     if not rest:
-        if next_token is None:
-            raise UsageError("euler needs a sequence, e.g. euler \"zy'x''\" or euler:zyx")
-        rest, used = next_token, 2
+        if not _is_sequence(next_token):
+            raise UsageError("euler needs a sequence, e.g. euler \"zy'x''\" or euler:zyx:extrinsic")
+        rest, used = str(next_token), 2
     seq, _, conv = rest.partition(":")
     convention = conv.lower() or None
     primed = is_primed(seq)
