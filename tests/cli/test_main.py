@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import posekit
-from posekit.cli.main import COMMANDS, build_parser, main
+from posekit.cli.main import COMMANDS, build, main
 
 SUBCOMMANDS = ("rot", "fk", "ik", "geo")
 
@@ -26,7 +26,7 @@ def test_top_level_help_lists_the_subcommands(capsys):
 
 
 def _examples(name):
-    sub = build_parser()._subparsers._group_actions[0].choices[name]  # type: ignore[union-attr]
+    sub = build()[1][name]
     lines = sub.epilog.split("examples:")[1].splitlines()
     return [shlex.split(line) for line in lines if line.strip().startswith("posekit ")]
 
@@ -125,6 +125,33 @@ def test_traceback_flag_and_environment_reraise_data_errors(capsys, monkeypatch)
         main(argv)
     monkeypatch.setenv("POSEKIT_TRACEBACK", "0")
     assert main(argv) == 1
+
+
+@pytest.mark.parametrize("value", ["no", "0", "false", "off", ""])
+def test_posekit_traceback_other_than_1_true_yes_is_off(capsys, monkeypatch, value):
+    monkeypatch.setenv("POSEKIT_TRACEBACK", value)
+    assert main(["rot", "quat", "0", "0", "0", "0"]) == 1
+    assert capsys.readouterr().err.startswith("posekit: error:")
+
+
+@pytest.mark.parametrize("value", ["1", "true", "YES"])
+def test_posekit_traceback_on(monkeypatch, value):
+    monkeypatch.setenv("POSEKIT_TRACEBACK", value)
+    with pytest.raises(ValueError, match="non-zero quaternions"):
+        main(["rot", "quat", "0", "0", "0", "0"])
+
+
+def test_traceback_after_the_command_is_the_global_option():
+    with pytest.raises(ValueError, match="non-zero quaternions"):
+        main(["rot", "quat", "0", "0", "0", "0", "--traceback"])
+
+
+def test_traceback_keeps_a_usage_errors_status_2(capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["--traceback", "rot", "ypr", "1", "2", "3", "--to", "quat", "quat"])
+    err = capsys.readouterr().err
+    assert exc.value.code == 2
+    assert "Traceback (most recent call last)" in err and "more than once" in err
 
 
 def test_the_command_line_loads_no_batch_module_for_a_single_conversion():

@@ -7,7 +7,8 @@ before parsing) and a ``run(args) -> int``. Options may stand anywhere after the
 ``parse_intermixed_args``. Exit codes: 0 ok, 1 data error (values the library refuses, an
 unreachable pose, a bad row in a batch file: ``posekit: error: ...`` on stderr, no traceback),
 2 usage (argparse, or a :class:`~posekit.cli.errors.UsageError`), 130 interrupted (Ctrl-C).
-``--traceback`` (or ``POSEKIT_TRACEBACK=1``) re-raises every error with its traceback.
+``--traceback`` (anywhere; or ``POSEKIT_TRACEBACK=1``/``true``/``yes``) re-raises every error with
+its traceback (a usage error prints it and still exits with status 2).
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ import argparse
 import importlib
 import os
 import sys
+import traceback
 from collections.abc import Sequence
 from pathlib import Path
 from types import TracebackType
@@ -36,7 +38,7 @@ examples:
   posekit geo llh 48.137 11.575 519 --to ecef enu --origin 48 11 500
   posekit tour --out figures/
 Every subcommand has --help with examples. Angles are degrees unless --radians.
-Options go before the command (--traceback, --version) or anywhere after it.
+--version goes before the command; --traceback and the command's options anywhere after.
 """
 
 #: the package folder: a ValueError raised in here is a value posekit refused on purpose
@@ -52,7 +54,8 @@ class Parser(argparse.ArgumentParser):
         super().__init__(*args, **kwargs)
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build() -> tuple[argparse.ArgumentParser, dict[str, argparse.ArgumentParser]]:
+    """The ``posekit`` parser and its subcommand parsers by name."""
     parser = Parser(
         prog="posekit",
         description="Position and orientation for robotics.",
@@ -63,44 +66,55 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument(
         "--traceback",
         action="store_true",
-        help="show the full traceback of any error (also: POSEKIT_TRACEBACK=1)",
+        help="show the full traceback of any error, before or after the command "
+        "(also: POSEKIT_TRACEBACK=1, true or yes)",
     )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=Parser)
     for name in COMMANDS:
         importlib.import_module(f"posekit.cli.{name}").register(sub)
-    return parser
+    return parser, dict(sub.choices)
 
 
-def _subparsers(parser: argparse.ArgumentParser) -> dict[str, argparse.ArgumentParser]:
-    """The subcommand parsers of ``parser`` by name."""
-    for action in parser._actions:
-        if isinstance(action, argparse._SubParsersAction):
-            return dict(action.choices)
-    raise RuntimeError("posekit parser without subcommands")  # pragma: no cover
+def build_parser() -> argparse.ArgumentParser:
+    """The ``posekit`` parser (``--help`` lists the subcommands)."""
+    return build()[0]
+
+
+def _pop_traceback(rest: list[str]) -> tuple[list[str], bool]:
+    """``rest`` without ``--traceback`` (a global option, allowed after the command too; not
+    after ``--``), and whether it was there."""
+    end = rest.index("--") if "--" in rest else len(rest)
+    kept = [a for a in rest[:end] if a != "--traceback"]
+    return kept + rest[end:], len(kept) < end
 
 
 def parse(argv: Sequence[str]) -> argparse.Namespace:
     """The parsed command line: global options, then the subcommand's, options anywhere."""
-    parser = build_parser()
+    parser, subs = build()
     argv = list(argv)
     at = next((i for i, a in enumerate(argv) if not a.startswith("-")), len(argv))
     top = parser.parse_args(argv[:at])  # --help, --version exit here
     if at == len(argv):
         parser.error(f"expected a command, one of {', '.join(COMMANDS)}")
-    subs = _subparsers(parser)
     name = argv[at]
     if name not in subs:
         parser.error(f"unknown command {name!r}; expected one of {', '.join(COMMANDS)}")
     sub = subs[name]
-    rest = argv[at + 1 :]
+    rest, late_traceback = _pop_traceback(argv[at + 1 :])
     prepare = sub.get_default("prepare")
     if prepare is not None:
         rest = prepare(rest)
     args = sub.parse_intermixed_args(rest)
-    args.command, args.traceback = name, top.traceback
+    args.command, args.traceback = name, top.traceback or late_traceback
     if not hasattr(args, "parser"):  # a subcommand not made by _common.subparser
         args.parser = sub
     return args
+
+
+def traceback_wanted(args: argparse.Namespace) -> bool:
+    """``--traceback`` or ``POSEKIT_TRACEBACK`` set to 1, true or yes (any case)."""
+    env = os.environ.get("POSEKIT_TRACEBACK", "").strip().lower()
+    return bool(args.traceback) or env in ("1", "true", "yes")
 
 
 def _silence_stdout() -> None:
@@ -135,12 +149,12 @@ def is_data_error(exc: BaseException) -> bool:
 
 def main(argv: Sequence[str] | None = None) -> int:
     args = parse(sys.argv[1:] if argv is None else argv)
-    show = args.traceback or os.environ.get("POSEKIT_TRACEBACK", "") not in ("", "0")
+    show = traceback_wanted(args)
     try:
         status: int = args.run(args)
     except UsageError as exc:
-        if show:
-            raise
+        if show:  # the traceback, and still the usage error's status 2
+            traceback.print_exc()
         args.parser.error(str(exc))  # exits with status 2
     except BrokenPipeError:  # the reader went away (`posekit ... | head`): stop quietly
         _silence_stdout()
