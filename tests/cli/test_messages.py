@@ -137,3 +137,12 @@ def test_matrix_advice_only_suggests_a_tolerance_that_could_help(err, det, atol,
     from posekit.cli.messages import matrix_advice
 
     assert advice in matrix_advice(err, det, atol)
+
+
+def test_a_batch_message_names_the_line_not_an_item_within_a_block(capsys, tmp_path):
+    src = tmp_path / "m.csv"
+    good, bad = "1,0,0,0,1,0,0,0,1", "1,0,0,0,1,0,0,0.01,1"
+    src.write_text(f"# matrices\n{good}\n{good}\n{bad}\n{good}\n")
+    err = failing(capsys, "rot", "matrix", "--input", src, "--to", "quat")
+    assert "m.csv, line 4: expected a rotation matrix" in err
+    assert "item" not in err and "index" not in err

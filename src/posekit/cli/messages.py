@@ -68,3 +68,8 @@ def cli_terms(text: str, atol: float | None = None) -> str:
     for python, cli in _CONVENTION:
         text = text.replace(python, cli)
     return _INDEX.sub(lambda m: f" (item {int(m.group(1)) + 1})", text)
+
+
+def without_index(text: str) -> str:
+    """``text`` without the library's batch index (a batch file's line or row names the item)."""
+    return _INDEX.sub("", text)
