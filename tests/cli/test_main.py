@@ -1,5 +1,6 @@
 """The posekit command as a whole: help with examples, exit codes in a real process."""
 
+import json
 import os
 import shlex
 import subprocess
@@ -171,3 +172,29 @@ def test_tour_help_has_examples(capsys):
         main(["tour", "--help"])
     out = capsys.readouterr().out
     assert exc.value.code == 0 and "examples:" in out and "posekit tour --out" in out
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["rot", "quat", "0", "0", "0", "0"],
+        ["rot", "matrix", "1", "0", "0", "0", "1", "0", "0", "0", "-1"],
+        ["geo", "llh", "91", "0", "0"],
+        ["fk", "puma560", "0", "0", "0", "0", "0", "nan"],
+        ["ik", "puma560", "--matrix", *["0"] * 16],
+        ["ik", "puma560", "--xyz", "2", "0", "0", "--ypr", "0", "0", "0"],
+    ],
+)
+def test_json_failure_is_an_error_object_on_stdout_and_exit_1(capsys, argv):
+    assert main([*argv, "--json"]) == 1
+    out, err = capsys.readouterr()
+    doc = json.loads(out)
+    assert doc["command"] == argv[0] and err == f"posekit: error: {doc['error']}\n"
+
+
+@pytest.mark.parametrize("command", [["rot", "ypr", "1", "2", "3"], ["fk", "puma560", *"000000"]])
+def test_json_with_precision_is_a_usage_error(capsys, command):
+    with pytest.raises(SystemExit) as exc:
+        main([*command, "--json", "--precision", "2"])
+    assert exc.value.code == 2
+    assert "--json holds every float64 digit" in capsys.readouterr().err

@@ -302,6 +302,8 @@ def check_batch(
     """True in batch mode (``--input``); refuses values on the command line alongside it and
     the options that only shape a single answer (``--json``, ``single_only``); ``--precision``
     rounds CSV output (default there: every digit) and is refused for .npy."""
+    if args.json and given(args, "precision"):
+        raise UsageError("--precision shapes text output; --json holds every float64 digit")
     if args.output and not args.input:
         raise UsageError("--output needs --input (batch mode)")
     if not args.input:

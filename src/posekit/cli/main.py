@@ -7,6 +7,7 @@ before parsing) and a ``run(args) -> int``. Options may stand anywhere after the
 ``parse_intermixed_args``. Exit codes: 0 ok, 1 data error (values the library refuses, an
 unreachable pose, a bad row in a batch file: ``posekit: error: ...`` on stderr, no traceback),
 2 usage (argparse, or a :class:`~posekit.cli.errors.UsageError`), 130 interrupted (Ctrl-C).
+With ``--json`` a data error also prints ``{"command": ..., "error": message}`` on stdout.
 ``--traceback`` (anywhere; or ``POSEKIT_TRACEBACK=1``/``true``/``yes``) re-raises every error with
 its traceback (a usage error prints it and still exits with status 2).
 """
@@ -24,6 +25,7 @@ from types import TracebackType
 from typing import Any
 
 import posekit
+from posekit.cli._common import emit_json
 from posekit.cli.errors import DataError, UsageError
 from posekit.cli.messages import cli_terms
 
@@ -166,9 +168,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     except Exception as exc:
         if show or not is_data_error(exc):
             raise
-        print(
-            f"posekit: error: {cli_terms(str(exc), getattr(args, 'atol', None))}", file=sys.stderr
-        )
+        message = cli_terms(str(exc), getattr(args, "atol", None))
+        if getattr(args, "json", False):  # --json: the answer on stdout is an error object
+            emit_json({"command": args.command, "error": message})
+        print(f"posekit: error: {message}", file=sys.stderr)
         return 1
     return status
 
