@@ -227,3 +227,29 @@ def test_ik_batch_works_in_small_blocks_to_bound_memory(capsys, tmp_path, robot,
     assert rc == 0, err
     assert sizes == [ik_cli.CHUNK_ROWS, 5] and ik_cli.CHUNK_ROWS < 65_536
     np.testing.assert_allclose(np.load(tmp_path / "q.npy")[:, :6], np.tile(Q, (n, 1)), atol=1e-9)
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["--fk", *Q, "puma560"],
+        ["--nearest", *Q, "puma560", "--fk", *Q],
+        ["--precision", "3", "--fk", *Q, "puma560"],
+    ],
+)
+def test_ik_robot_name_after_a_list_option(capsys, argv):
+    rc, out, err = run(capsys, "ik", *argv)
+    assert rc == 0, err
+    tail = [a for a in argv if a != "puma560"]
+    assert out == run(capsys, "ik", "puma560", *tail)[1]
+
+
+@pytest.mark.parametrize("option", ["--fk", "--nearest", "--matrix", "--xyz", "--ypr"])
+def test_ik_repeated_target_option_is_a_usage_error(capsys, option):
+    values = {"--matrix": [*"1000010000100001"], "--xyz": ["0.9", "0.1", "0"]}.get(option, Q[:3])
+    if option in ("--fk", "--nearest"):
+        values = list(Q)
+    with pytest.raises(SystemExit) as exc:
+        main(["ik", "puma560", option, *map(str, values), option, *map(str, values)])
+    assert exc.value.code == 2
+    assert f"{option} given more than once" in capsys.readouterr().err

@@ -25,6 +25,7 @@ from posekit.cli._common import (
     units,
 )
 from posekit.cli.errors import Kernel, UsageError
+from posekit.cli.grammar import is_number
 from posekit.cli.poses import joint_columns, pose_aliases, pose_columns
 from posekit.cli.robots import ROBOTS, puma
 from posekit.groups import SE3, SO3
@@ -73,7 +74,27 @@ def register(sub: Any) -> None:
         help=f"tolerance for a --matrix rotation block (default {DEFAULT_ATOL:g})",
     )
     add_output_options(p)
-    p.set_defaults(run=run)
+    p.set_defaults(run=run, prepare=prepare)
+
+
+#: options given at most once (a repeat would silently replace the first)
+_ONCE = ("--matrix", "--xyz", "--ypr", "--quat", "--fk", "--nearest", "--atol")
+#: options taking one value, which is never the robot name
+_VALUED = ("--atol", "--input", "--output", "--precision")
+
+
+def prepare(argv: list[str]) -> list[str]:
+    """``argv`` with the robot name first, so that a list option (``--fk Q...``) written before
+    it does not take it as a value; a repeated target option is a usage error."""
+    for opt in _ONCE:
+        if sum(a == opt or a.startswith(opt + "=") for a in argv) > 1:
+            raise UsageError(f"{opt} given more than once; give it once")
+    end = argv.index("--") if "--" in argv else len(argv)
+    for i, tok in enumerate(argv[:end]):
+        if tok.startswith("-") or is_number(tok) or (i and argv[i - 1] in _VALUED):
+            continue
+        return [tok, *argv[:i], *argv[i + 1 :]]
+    return argv
 
 
 def _joints(r: Puma560, tokens: list[str], what: str) -> np.ndarray:

@@ -105,7 +105,10 @@ def parse(argv: Sequence[str]) -> argparse.Namespace:
     rest, late_traceback = _pop_traceback(argv[at + 1 :])
     prepare = sub.get_default("prepare")
     if prepare is not None:
-        rest = prepare(rest)
+        try:
+            rest = prepare(rest)
+        except UsageError as exc:
+            sub.error(str(exc))  # exits with status 2
     args = sub.parse_intermixed_args(rest)
     args.command, args.traceback = name, top.traceback or late_traceback
     if not hasattr(args, "parser"):  # a subcommand not made by _common.subparser
