@@ -56,8 +56,8 @@ def test_lock_column_flags_gimbal_lock_rows(capsys, files, monkeypatch):
     head, *rows = (files / "out.csv").read_text().splitlines()
     cols = head.split(",")
     assert cols == ["ypr.yaw", "ypr.pitch", "ypr.roll", "ypr.lock", "rx", "ry", "rz",
-                    "euler:zyz:intrinsic.z", "euler:zyz:intrinsic.y'", "euler:zyz:intrinsic.z''",
-                    "euler:zyz:intrinsic.lock"]  # fmt: skip
+                    "euler:zy'z''.z", "euler:zy'z''.y'", "euler:zy'z''.z''",
+                    "euler:zy'z''.lock"]  # fmt: skip
     table = np.array([r.split(",") for r in rows], dtype=float)
     R = pk.SO3.from_ypr([[10, 20, 30], [40, 90, 10]], degrees=True)
     np.testing.assert_array_equal(table[:, 3], R.gimbal_lock("zy'x''").astype(float))

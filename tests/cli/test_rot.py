@@ -25,16 +25,18 @@ def test_24_conventions_match_the_library_and_round_trip(capsys, seq, convention
     angles = np.array([35.0, 50.0, -70.0])  # away from gimbal lock for every sequence
     spec = f"euler:{seq}:{convention}"
     doc = run_json(capsys, "rot", spec, *angles, "--to", "matrix", spec)
+    key = spec if convention == "extrinsic" else f"euler:{seq[0]}{seq[1]}'{seq[2]}''"
+    assert doc["from"]["repr"] == key and list(doc["to"]) == ["matrix", key]
     R = pk.SO3.from_euler(angles, seq, convention=convention, degrees=True)
     np.testing.assert_allclose(values(doc, "matrix").reshape(3, 3), R.as_matrix(), atol=1e-15)
-    back = values(doc, spec)[0]
+    back = values(doc, key)[0]
     again = pk.SO3.from_euler(back, seq, convention=convention, degrees=True)
     assert again.allclose(R, atol=1e-14)
-    assert doc["to"][spec]["gimbal_lock"] == [False]
+    assert doc["to"][key]["gimbal_lock"] == [False]
     # and back through the CLI: the matrix printed in full precision gives the angles again
     flat = values(doc, "matrix")[0]
     doc2 = run_json(capsys, "rot", "matrix", *flat.tolist(), "--to", spec)
-    np.testing.assert_allclose(values(doc2, spec)[0], back, atol=1e-9)
+    np.testing.assert_allclose(values(doc2, key)[0], back, atol=1e-9)
 
 
 def test_lecture_ypr_matrix_multiplied_out(capsys):
@@ -240,3 +242,12 @@ def test_no_negative_zero_in_text_output(capsys, precision):
     assert rc == 0 and "-0" not in out
     zero = "0.0" if precision == "full" else "0.000"
     assert out.splitlines()[-1].split() == [zero] * 3
+
+
+@pytest.mark.parametrize(
+    "twice", [["euler:xyz:intrinsic", "euler:xy'z''"], ["euler:zyx:intrinsic", "euler", "z y' x''"]]
+)
+def test_one_convention_under_two_spellings_is_one_output_named_twice(capsys, twice):
+    with pytest.raises(SystemExit) as exc:
+        main(["rot", "ypr", "1", "2", "3", "--to", *twice])
+    assert exc.value.code == 2 and "more than once" in capsys.readouterr().err

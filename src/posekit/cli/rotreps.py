@@ -35,7 +35,9 @@ _ALIASES = {"quaternion": "quat", "axisangle": "axis-angle", "rotation-vector": 
 
 @dataclass(frozen=True)
 class RotRep:
-    """A parsed representation: ``name`` from :data:`NAMES`; Euler ``seq`` and ``convention``."""
+    """A parsed representation: ``name`` from :data:`NAMES`; Euler ``seq`` and ``convention``
+    (intrinsic sequences primed with no convention, ``zy'x''``; extrinsic ``zyx`` with
+    ``"extrinsic"``), so that one convention has one key."""
 
     name: str
     seq: str | None = None
@@ -141,10 +143,12 @@ def parse(spec: str, next_token: str | None, default_convention: str | None) -> 
         sq = euler.parse_sequence(seq, convention)
     except ValueError as exc:
         raise UsageError(cli_terms(str(exc))) from None
-    if primed:  # one spelling for the key and columns: zy'x'' (ASCII primes, no spaces)
-        a, b, c = sq.axes[0], sq.axes[1], sq.axes[2]
-        return RotRep("euler", f"{a}{b}'{c}''", convention), used
-    return RotRep("euler", sq.axes, "extrinsic" if sq.extrinsic else convention), used
+    if sq.extrinsic:
+        return RotRep("euler", sq.axes, "extrinsic"), used
+    # one key per convention: an intrinsic sequence is written primed, zy'x'' (ASCII primes,
+    # no spaces), whether given as "zy′x″", "z y' x''" or zyx:intrinsic
+    a, b, c = sq.axes[0], sq.axes[1], sq.axes[2]
+    return RotRep("euler", f"{a}{b}'{c}''"), used
 
 
 def is_primed(seq: str) -> bool:
