@@ -210,7 +210,7 @@ def test_batch_fk_then_ik_round_trip(capsys, tmp_path, robot):
 def test_ik_batch_works_in_small_blocks_to_bound_memory(capsys, tmp_path, robot, monkeypatch):
     import posekit.cli.ik as ik_cli
 
-    n = ik_cli.CHUNK_ROWS + 5
+    n = ik_cli.IK_CHUNK_ROWS + 5
     q = np.tile(np.radians(Q), (n, 1))
     X = robot.fk(q)
     np.save(tmp_path / "poses.npy", np.concatenate([X.translation, X.rotation.as_quat()], axis=-1))
@@ -225,7 +225,7 @@ def test_ik_batch_works_in_small_blocks_to_bound_memory(capsys, tmp_path, robot,
     rc, _, err = run(capsys, "ik", "puma560", "--input", tmp_path / "poses.npy",
                      "--output", tmp_path / "q.npy", "--nearest", *Q)  # fmt: skip
     assert rc == 0, err
-    assert sizes == [ik_cli.CHUNK_ROWS, 5] and ik_cli.CHUNK_ROWS < 65_536
+    assert sizes == [ik_cli.IK_CHUNK_ROWS, 5] and ik_cli.IK_CHUNK_ROWS < 65_536
     np.testing.assert_allclose(np.load(tmp_path / "q.npy")[:, :6], np.tile(Q, (n, 1)), atol=1e-9)
 
 

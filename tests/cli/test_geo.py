@@ -115,3 +115,20 @@ def test_batch_csv_to_npy(capsys, tmp_path):
         capsys, "geo", "llh", "--input", src, "--to", "enu", "ned", "--origin", 0, 0, 0
     )
     assert csv.splitlines()[0] == "enu.e,enu.n,enu.u,ned.n,ned.e,ned.d"
+
+
+def test_the_origin_is_echoed_as_parsed_numbers(capsys):
+    rc, out, err = run(
+        capsys, "geo", "llh", 0, 0, 0, "--to", "enu", "--origin", "-0", "-.5", "-1e-3"
+    )
+    assert rc == 0, err
+    assert out.splitlines()[0] == "ellipsoid WGS84, origin (0, -0.5, -0.001)"
+
+
+def test_huge_numbers_print_with_an_exponent_not_hundreds_of_digits(capsys):
+    rc, out, err = run(capsys, "geo", "ecef", "1e308", "1e308", "1e308", "--to", "ecef")
+    assert rc == 0, err
+    assert out.splitlines()[-1].split() == ["1.000000e+308"] * 3
+    from posekit.cli._common import fmt
+
+    assert fmt(1e15, "2") == "1.00e+15" and fmt(-1e15 + 1, "1") == "-999999999999999.0"

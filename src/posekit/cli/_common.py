@@ -122,6 +122,33 @@ def no_source(command: str, example: str, outputs: str) -> UsageError:
     )
 
 
+def add_xyzw(p: argparse.ArgumentParser) -> None:
+    """``--xyzw``: quaternions scalar last, in and out (rot, fk, ik)."""
+    p.add_argument("--xyzw", action="store_true", help="quaternions scalar last (x, y, z, w)")
+
+
+def once(names: Sequence[str], what: str = "--to") -> None:
+    """A :class:`UsageError` if ``names`` (normalised keys) holds one more than once."""
+    twice = sorted({n for n in names if list(names).count(n) > 1})
+    if twice:
+        raise UsageError(f"{what} names {', '.join(twice)} more than once")
+
+
+def source_and_tokens(
+    args: argparse.Namespace, command: str, example: str
+) -> tuple[str, list[str]]:
+    """The input representation as written (``--from`` or the first value) and the tokens
+    after it; a UsageError for none, or for numbers where it should stand."""
+    tokens = list(args.values)
+    if args.source is not None:
+        return args.source, tokens
+    if not tokens:
+        raise UsageError(f"expected a representation and its numbers, e.g. {command} {example}")
+    if NUMBER.match(tokens[0]):
+        raise no_source(command, example, "quat" if command == "rot" else "ecef")
+    return tokens[0], tokens[1:]
+
+
 def add_output_options(p: argparse.ArgumentParser, *, batch: bool = True) -> None:
     """``--radians``, ``--json``, ``--precision`` and, with ``batch``, ``--input``/``--output``."""
     p.add_argument(
@@ -195,12 +222,19 @@ class Block:
     extra: dict[str, Any] | None = None  # JSON-only fields (e.g. a gimbal-lock mask)
 
 
+#: from this magnitude on, text output writes numbers with an exponent (``1.000000e+308``)
+FIXED_LIMIT = 1e15
+
+
 def fmt(x: float, precision: str) -> str:
-    """One number: fixed decimals (``-0`` printed as ``0``) or the shortest round-trip repr."""
+    """One number: fixed decimals (``-0`` printed as ``0``; with an exponent from
+    :data:`FIXED_LIMIT` on) or the shortest round-trip repr."""
     if not math.isfinite(x):
         return str(x)
     if precision == "full":
         return repr(float(x) + 0.0)  # + 0.0: no "-0.0"
+    if abs(x) >= FIXED_LIMIT:  # 1e308 in fixed point would print 309 digits
+        return f"{x:.{int(precision)}e}"
     text = f"{x:.{int(precision)}f}"
     return text[1:] if text.startswith("-") and float(text) == 0.0 else text
 
@@ -285,6 +319,12 @@ def dumps(obj: Any, indent: str = "") -> str:
 
 def emit_json(obj: dict[str, Any]) -> None:
     print(dumps(jsonable(obj)))
+
+
+def echo(values: np.ndarray) -> str:
+    """Parsed numbers as the command line echoes them, the shortest repr without a trailing
+    ``.0``: ``-0 -.5 -1e-3 48`` -> ``0, -0.5, -0.001, 48``."""
+    return ", ".join(repr(float(v) + 0.0).removesuffix(".0") for v in values)
 
 
 def units(args: argparse.Namespace) -> str:

@@ -10,6 +10,7 @@ import numpy as np
 from posekit.cli._common import (
     Block,
     add_output_options,
+    add_xyzw,
     block_json,
     check_batch,
     digits,
@@ -45,7 +46,7 @@ def register(sub: Any) -> None:
     p.add_argument("robot", help=f"robot name ({', '.join(sorted(ROBOTS))})")
     p.add_argument("q", nargs="*", metavar="Q", help="joint angles (a multiple for several)")
     p.add_argument("--links", action="store_true", help="also every link frame T_i^0")
-    p.add_argument("--xyzw", action="store_true", help="quaternions scalar last (x, y, z, w)")
+    add_xyzw(p)
     add_output_options(p)
     p.set_defaults(run=run)
 

@@ -19,18 +19,19 @@ from posekit.cli._common import (
     check_batch,
     dedupe,
     digits,
+    echo,
     emit_json,
-    no_source,
     numbers,
+    once,
     render,
     rows,
     run_batch,
+    source_and_tokens,
     spread_to,
     subparser,
     units,
 )
 from posekit.cli.errors import Kernel, UsageError
-from posekit.cli.grammar import NUMBER
 from posekit.geodesy import ELLIPSOIDS, Ellipsoid
 
 #: representation -> its columns
@@ -173,19 +174,10 @@ def _label(name: str, u: str) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    tokens = list(args.values)
-    spec = args.source
-    if spec is None:
-        if not tokens:
-            raise UsageError("expected a representation and its numbers, e.g. geo llh 48 11 500")
-        if NUMBER.match(tokens[0]):
-            raise no_source("geo", "llh 48 11 500", "ecef")
-        spec, tokens = tokens[0], tokens[1:]
+    spec, tokens = source_and_tokens(args, "geo", "llh 48 11 500")
     source = rep(spec)
     outputs = [rep(s) for s in (args.to or ["geodetic", "ecef"])]
-    twice = sorted({o for o in outputs if outputs.count(o) > 1})
-    if twice:
-        raise UsageError(f"--to names {', '.join(twice)} more than once")
+    once(outputs)
     degrees = not args.radians
     ell = ELLIPSOIDS[args.ellipsoid]
     origin = None
@@ -219,7 +211,7 @@ def run(args: argparse.Namespace) -> int:
             }
         )
         return 0
-    where = "" if origin is None else f", origin ({', '.join(args.origin)})"
+    where = "" if origin is None else f", origin ({echo(origin)})"
     print(f"ellipsoid {ell.name}{where}")
     print(render(blocks, digits(args)))
     return 0

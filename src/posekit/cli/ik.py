@@ -11,9 +11,11 @@ import numpy as np
 from posekit.cli._common import (
     Block,
     add_output_options,
+    add_xyzw,
     block_json,
     check_batch,
     digits,
+    echo,
     emit_json,
     fmt,
     grid,
@@ -34,7 +36,7 @@ from posekit.ops.so3 import DEFAULT_ATOL
 
 #: Rows per batch block: the 8-branch solution holds ~6 kB a row (all branches, flags,
 #: conditions), so 65,536 rows took ~430 MB (max RSS, 300k rows); 4,096 keep it near 60 MB.
-CHUNK_ROWS = 4_096
+IK_CHUNK_ROWS = 4_096  # batch.CHUNK_ROWS rows at a time would take ~430 MB
 
 EPILOG = f"""\
 robots: {", ".join(sorted(ROBOTS))}
@@ -67,7 +69,7 @@ def register(sub: Any) -> None:
     target.add_argument("--quat", nargs=4, metavar="Q", help="rotation as a quaternion")
     target.add_argument("--fk", nargs="+", metavar="Q", help="the pose of these joint angles")
     p.add_argument("--nearest", nargs="+", metavar="Q", help="only the solution nearest Q1..Q6")
-    p.add_argument("--xyzw", action="store_true", help="quaternions scalar last (x, y, z, w)")
+    add_xyzw(p)
     p.add_argument(
         "--atol",
         type=tolerance,
@@ -198,7 +200,7 @@ def run(args: argparse.Namespace) -> int:
         kernel = make_kernel(r, q_ref, degrees=degrees, xyzw=args.xyzw)
         return run_batch(
             args, kernel, pose_columns(args.xyzw), [*joint_columns(r), "found"],
-            aliases=pose_aliases(args.xyzw), chunk_rows=CHUNK_ROWS,
+            aliases=pose_aliases(args.xyzw), chunk_rows=IK_CHUNK_ROWS,
         )  # fmt: skip
     X = _target(args, r, degrees)
     sol = r.ik(X, q_ref=ref, degrees=degrees)
@@ -221,7 +223,7 @@ def run(args: argparse.Namespace) -> int:
         if not found:
             reason = sol.reason or "no_branch_within_limits"
             return _refuse(args, head, f"no solution within the joint limits ({reason})")
-        nearest = Block("nearest", f"nearest to q_ref = ({', '.join(args.nearest)}) [{u}]",
+        nearest = Block("nearest", f"nearest to q_ref = ({echo(ref)}) [{u}]",
                         joint_columns(r), q.reshape(1, -1))  # fmt: skip
     if args.json:
         out = dict(head)

@@ -11,23 +11,24 @@ from posekit.cli import rotreps
 from posekit.cli._common import (
     Block,
     add_output_options,
+    add_xyzw,
     block_json,
     check_batch,
     dedupe,
     digits,
     emit_json,
-    no_source,
     numbers,
+    once,
     render,
     rows,
     run_batch,
+    source_and_tokens,
     spread_to,
     subparser,
     tolerance,
     units,
 )
 from posekit.cli.errors import Kernel, UsageError
-from posekit.cli.grammar import NUMBER
 from posekit.cli.rotreps import RotRep
 from posekit.ops.so3 import DEFAULT_ATOL
 
@@ -85,7 +86,7 @@ def register(sub: Any) -> None:
         const="extrinsic",
         help="unprimed Euler sequences are about fixed axes",
     )
-    p.add_argument("--xyzw", action="store_true", help="quaternions scalar last (x, y, z, w)")
+    add_xyzw(p)
     p.add_argument(
         "--atol",
         type=tolerance,
@@ -106,18 +107,9 @@ def prepare(argv: list[str]) -> list[str]:
 
 
 def _source(args: argparse.Namespace) -> tuple[RotRep, list[str]]:
-    tokens = list(args.values)
-    if args.source is not None:
-        nxt = tokens[0] if tokens else None
-        rep, used = rotreps.parse(args.source, nxt, args.convention)
-        return rep, tokens[used - 1 :]
-    if not tokens:
-        raise UsageError("expected a representation and its numbers, e.g. rot quat 1 0 0 0")
-    if NUMBER.match(tokens[0]):
-        raise no_source("rot", "ypr 30 20 10", "quat")
-    nxt = tokens[1] if len(tokens) > 1 else None
-    rep, used = rotreps.parse(tokens[0], nxt, args.convention)
-    return rep, tokens[used:]
+    spec, rest = source_and_tokens(args, "rot", "ypr 30 20 10")
+    rep, used = rotreps.parse(spec, rest[0] if rest else None, args.convention)
+    return rep, rest[used - 1 :]
 
 
 def _outputs(args: argparse.Namespace) -> list[RotRep]:
@@ -128,9 +120,7 @@ def _outputs(args: argparse.Namespace) -> list[RotRep]:
         rep, used = rotreps.parse(specs[i], nxt, args.convention)
         out.append(rep)
         i += used
-    twice = sorted({o.key for o in out if out.count(o) > 1})
-    if twice:
-        raise UsageError(f"--to names {', '.join(twice)} more than once")
+    once([o.key for o in out])
     return out
 
 
