@@ -153,6 +153,45 @@ def _scan(lines: list[str], first_line: int, cols: _Columns, src: str) -> list[i
     return numbers
 
 
+def _layout(
+    stream: IO[str], src: str, families: Sequence[Sequence[str]], advance: Callable[[int], Any]
+) -> tuple[_Columns | None, list[str], int]:
+    """Read up to the first header or data line, which decides the layout: the columns (None
+    for an empty file), the data line read (to be converted) and the lines consumed before it."""
+    names = tuple(families[0])
+    line_no = 0
+    for raw in stream:
+        line_no += 1
+        advance(len(raw))
+        fields = _split(raw)
+        if fields is None:
+            continue
+        if any(is_number(f) for f in fields):  # data; a header has no number in it
+            k = len(names)
+            return _Columns(names, tuple(range(k)), k), [raw], line_no - 1
+        return _header(fields, families, src, line_no), [], line_no
+    return None, [], line_no
+
+
+def _load(lines: list[str], first: int, cols: _Columns, src: str) -> np.ndarray:
+    """The data rows of CSV ``lines`` (the first is line ``first``) as (n, k) float64, read by
+    numpy.loadtxt; a DataError naming line and column where it fails."""
+    clean = [_clean(s) for s in lines]
+    if any(s.count(",") != cols.n_fields - 1 for s in clean if s):
+        _scan(lines, first, cols, src)  # a ragged data row raises here
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", UserWarning)  # "input contained no data"
+            return np.loadtxt(
+                clean, delimiter=",", comments="#", ndmin=2, dtype=np.float64,
+                usecols=cols.usecols,
+            )  # fmt: skip
+    except ValueError as exc:
+        _scan(lines, first, cols, src)  # raises the precise DataError
+        last = first + len(lines) - 1
+        raise DataError(f"{src}, lines {first}-{last}: {exc}") from exc
+
+
 def _csv_blocks(
     stream: IO[str],
     src: str,
@@ -161,25 +200,10 @@ def _csv_blocks(
     advance: Callable[[int], Any],
 ) -> Iterator[_Block]:
     """Blocks of at most ``chunk_rows`` lines from a CSV stream."""
-    names = tuple(families[0])
-    line_no = 0
-    cols: _Columns | None = None
-    pending: list[str] = []
-    for raw in stream:  # the first header or data line decides the layout
-        line_no += 1
-        advance(len(raw))
-        fields = _split(raw)
-        if fields is None:
-            continue
-        if any(is_number(f) for f in fields):  # data; a header has no number in it
-            k = len(names)
-            cols, pending, line_no = _Columns(names, tuple(range(k)), k), [raw], line_no - 1
-        else:
-            cols = _header(fields, families, src, line_no)
-        break
+    cols, pending, line_no = _layout(stream, src, families, advance)
     if cols is None:
         return
-    commas = cols.n_fields - 1
+    fields = tuple(i + 1 for i in cols.use)
     while True:
         fresh = list(itertools.islice(stream, chunk_rows - len(pending)))
         lines, pending = pending + fresh, []
@@ -187,26 +211,9 @@ def _csv_blocks(
             return
         advance(sum(len(s) for s in fresh))
         first, line_no = line_no + 1, line_no + len(lines)
-        clean = [_clean(s) for s in lines]
-        if any(s.count(",") != commas for s in clean if s):
-            _scan(lines, first, cols, src)  # a ragged data row raises here
-        try:
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore", UserWarning)  # "input contained no data"
-                data = np.loadtxt(
-                    clean,
-                    delimiter=",",
-                    comments="#",
-                    ndmin=2,
-                    dtype=np.float64,
-                    usecols=cols.usecols,
-                )
-        except ValueError as exc:
-            _scan(lines, first, cols, src)  # raises the precise DataError
-            raise DataError(f"{src}, lines {first}-{line_no}: {exc}") from exc
-        if data.size == 0:
-            continue
-        yield _Block(data, _csv_where(lines, first, cols, src), tuple(i + 1 for i in cols.use))
+        data = _load(lines, first, cols, src)
+        if data.size:
+            yield _Block(data, _csv_where(lines, first, cols, src), fields)
 
 
 def _csv_where(lines: list[str], first: int, cols: _Columns, src: str) -> Callable[[int], str]:
@@ -433,26 +440,7 @@ def convert(
         raise UsageError("a rounded output (decimals) needs CSV; .npy files hold float64")
     src = "<stdin>" if str(source) == "-" else str(source)
     with contextlib.ExitStack() as stack:
-        if in_kind == "npy":
-            rows = _open_npy(Path(source)).shape[:1]
-            bar = _progress_bar(progress, rows[0] if rows else None, "row")
-            blocks = _npy_blocks(Path(source), names, chunk_rows, _advance(bar))
-        else:
-            if str(source) == "-":
-                stream: IO[str] = _stdin()
-                size = None
-            else:
-                try:
-                    stream = stack.enter_context(
-                        open(source, encoding="utf-8-sig", errors="surrogateescape", newline="")
-                    )
-                except OSError as exc:
-                    raise DataError(f"cannot read input file {src!r}: {exc.strerror}") from exc
-                size = os.fstat(stream.fileno()).st_size
-            bar = _progress_bar(progress, size, "B")
-            blocks = _csv_blocks(stream, src, families, chunk_rows, _advance(bar))
-        if bar is not None:
-            stack.callback(bar.close)
+        blocks = _input_blocks(stack, source, in_kind, families, chunk_rows, progress)
         if dest is None or str(dest) == "-":
             out: IO[Any] = sys.stdout
         else:
@@ -469,6 +457,40 @@ def convert(
             count += len(block.data)
         writer.close()
     return count
+
+
+def _input_blocks(
+    stack: contextlib.ExitStack,
+    source: str | Path,
+    kind: str,
+    families: Sequence[Sequence[str]],
+    chunk_rows: int,
+    progress: bool | None,
+) -> Iterator[_Block]:
+    """The blocks of ``source`` (a .npy or CSV file, or ``-``), its file and progress bar
+    closed by ``stack``."""
+    src = "<stdin>" if str(source) == "-" else str(source)
+    if kind == "npy":
+        rows = _open_npy(Path(source)).shape[:1]
+        bar = _progress_bar(progress, rows[0] if rows else None, "row")
+        blocks = _npy_blocks(Path(source), families[0], chunk_rows, _advance(bar))
+    else:
+        if str(source) == "-":
+            stream: IO[str] = _stdin()
+            size = None
+        else:
+            try:  # closed by the caller's stack
+                stream = stack.enter_context(
+                    open(source, encoding="utf-8-sig", errors="surrogateescape", newline="")  # noqa: SIM115
+                )
+            except OSError as exc:
+                raise DataError(f"cannot read input file {src!r}: {exc.strerror}") from exc
+            size = os.fstat(stream.fileno()).st_size
+        bar = _progress_bar(progress, size, "B")
+        blocks = _csv_blocks(stream, src, families, chunk_rows, _advance(bar))
+    if bar is not None:
+        stack.callback(bar.close)
+    return blocks
 
 
 def _open_npy(path: Path) -> np.ndarray:

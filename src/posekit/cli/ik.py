@@ -36,7 +36,7 @@ from posekit.ops.so3 import DEFAULT_ATOL
 
 #: Rows per batch block: the 8-branch solution holds ~6 kB a row (all branches, flags,
 #: conditions), so 65,536 rows took ~430 MB (max RSS, 300k rows); 4,096 keep it near 60 MB.
-IK_CHUNK_ROWS = 4_096  # batch.CHUNK_ROWS rows at a time would take ~430 MB
+IK_CHUNK_ROWS = 4_096
 
 EPILOG = f"""\
 robots: {", ".join(sorted(ROBOTS))}
