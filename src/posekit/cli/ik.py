@@ -190,6 +190,26 @@ def _refuse(args: argparse.Namespace, head: dict[str, Any], message: str) -> int
     return 1
 
 
+def _print_text(
+    args: argparse.Namespace, target: Block, sol: PumaIKResult, nearest: Block | None
+) -> None:
+    """The text answer: the target, the reachability, then the nearest or all branches."""
+    p = digits(args)
+    print(render([target], p))
+    yes_no = {n: "yes" if getattr(sol, f"singular_{n}") else "no" for n in ("shoulder", "elbow")}
+    print(
+        f"reachable, margin to the workspace boundary {fmt(-float(sol.distance), p)}"
+        f" m; singular: shoulder {yes_no['shoulder']}, elbow {yes_no['elbow']}"
+    )
+    if nearest is not None:
+        print(render([nearest], p))
+        return
+    print(f"all eight branches [{units(args)}]:")
+    print(_branch_table(sol, np.degrees(sol.q) if not args.radians else sol.q, p))
+    if sol.reason:
+        print(f"no branch within the joint limits ({sol.reason})")
+
+
 def run(args: argparse.Namespace) -> int:
     r = puma(args.robot)
     degrees = not args.radians
@@ -205,16 +225,14 @@ def run(args: argparse.Namespace) -> int:
     X = _target(args, r, degrees)
     sol = r.ik(X, q_ref=ref, degrees=degrees)
     u = units(args)
-    q_all = np.degrees(sol.q) if degrees else sol.q
-    info = {
-        "reachable": sol.reachable, "reason": sol.reason, "distance": sol.distance,
-        "singular_shoulder": sol.singular_shoulder, "singular_elbow": sol.singular_elbow,
-    }  # fmt: skip
     target = Block("target", "target T_6^0", [f"m{i}{j}" for i in range(1, 5) for j in range(1, 5)],
                    X.as_matrix().reshape(1, 16), shape=(4, 4))  # fmt: skip
-    head: dict[str, Any] = {"command": "ik", "robot": args.robot.lower(),
-                            "units": {"angles": u, "lengths": "m"}, "target": block_json(target),
-                            **info}  # fmt: skip
+    head: dict[str, Any] = {
+        "command": "ik", "robot": args.robot.lower(), "units": {"angles": u, "lengths": "m"},
+        "target": block_json(target), "reachable": sol.reachable, "reason": sol.reason,
+        "distance": sol.distance, "singular_shoulder": sol.singular_shoulder,
+        "singular_elbow": sol.singular_elbow,
+    }  # fmt: skip
     if not sol.reachable:
         return _refuse(args, head, str(unreachable(sol)))
     nearest = None
@@ -225,25 +243,12 @@ def run(args: argparse.Namespace) -> int:
             return _refuse(args, head, f"no solution within the joint limits ({reason})")
         nearest = Block("nearest", f"nearest to q_ref = ({echo(ref)}) [{u}]",
                         joint_columns(r), q.reshape(1, -1))  # fmt: skip
-    if args.json:
-        out = dict(head)
-        if nearest is not None:
-            out["nearest"] = {"q_ref": ref, **block_json(nearest)}
-        else:
-            out["branches"] = _branches_json(sol, q_all)
-        emit_json(out)
-        return 0
-    print(render([target], digits(args)))
-    yes_no = {n: "yes" if info[f"singular_{n}"] else "no" for n in ("shoulder", "elbow")}
-    print(
-        f"reachable, margin to the workspace boundary {fmt(-float(sol.distance), digits(args))}"
-        f" m; singular: shoulder {yes_no['shoulder']}, elbow {yes_no['elbow']}"
-    )
-    if nearest is not None:
-        print(render([nearest], digits(args)))
-        return 0
-    print(f"all eight branches [{u}]:")
-    print(_branch_table(sol, q_all, digits(args)))
-    if sol.reason:
-        print(f"no branch within the joint limits ({sol.reason})")
+    if not args.json:
+        _print_text(args, target, sol, nearest)
+    elif nearest is not None:
+        emit_json({**head, "nearest": {"q_ref": ref, **block_json(nearest)}})
+    else:
+        emit_json(
+            {**head, "branches": _branches_json(sol, np.degrees(sol.q) if degrees else sol.q)}
+        )
     return 0

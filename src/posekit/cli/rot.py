@@ -193,6 +193,14 @@ def run(args: argparse.Namespace) -> int:
         )
     if args.lock:
         raise UsageError("--lock is for batch files (text and JSON output flag gimbal lock)")
+    return _single(args, source, outputs, tokens, atol)
+
+
+def _single(
+    args: argparse.Namespace, source: RotRep, outputs: list[RotRep], tokens: list[str], atol: float
+) -> int:
+    """Convert the numbers on the command line; print text or JSON."""
+    degrees = not args.radians
     a = rows(numbers(tokens, source.key), source.size, source.key)
     R = rotreps.to_so3(source, a, degrees=degrees, xyzw=args.xyzw, atol=atol)
     blocks = []
