@@ -73,7 +73,7 @@ def register(sub: Any) -> None:
     p.add_argument(
         "--atol",
         type=tolerance,
-        help=f"tolerance for a --matrix rotation block (default {DEFAULT_ATOL:g})",
+        help=f"tolerance for a --matrix rotation block, 0..0.1 (default {DEFAULT_ATOL:g})",
     )
     add_output_options(p)
     p.set_defaults(run=run, prepare=prepare)

@@ -90,7 +90,7 @@ def register(sub: Any) -> None:
     p.add_argument(
         "--atol",
         type=tolerance,
-        help=f"tolerance for matrix input, max |RᵀR − I| (default {DEFAULT_ATOL:g})",
+        help=f"tolerance for matrix input, max |RᵀR − I|, 0..0.1 (default {DEFAULT_ATOL:g})",
     )
     p.add_argument(
         "--lock",
