@@ -110,7 +110,6 @@ def test_ik_unreachable_exit_1_with_the_reason(capsys, target, reason):
     [
         (["--xyz", 2, 0, 0, "--ypr", 0, 0, 0], "beyond_reach"),
         (["--xyz", 0, 0, 0.06, "--ypr", 0, 0, 0], "inside_shoulder_cylinder"),
-        (["--xyz", "nan", 0, 0, "--ypr", 0, 0, 0], "not_finite"),
     ],
 )
 def test_ik_json_unreachable_prints_the_reachability_and_exits_1(capsys, robot, target, reason):
@@ -121,10 +120,7 @@ def test_ik_json_unreachable_prints_the_reachability_and_exits_1(capsys, robot, 
     assert "branches" not in doc and "nearest" not in doc
     xyz = np.array(target[1:4], dtype=float)
     sol = robot.ik(pk.SE3(pk.SO3.identity(), xyz))
-    if reason == "not_finite":
-        assert doc["distance"] is None
-    else:  # > 0: the wrist centre lies that far outside the workspace
-        assert doc["distance"] > 0 and doc["distance"] == pytest.approx(float(sol.distance))
+    assert doc["distance"] > 0 and doc["distance"] == pytest.approx(float(sol.distance))
 
 
 def test_ik_json_nearest_without_a_branch_in_limits_exits_1(capsys, robot):
@@ -214,7 +210,7 @@ def test_batch_fk_then_ik_round_trip(capsys, tmp_path, robot):
 def test_ik_batch_works_in_small_blocks_to_bound_memory(capsys, tmp_path, robot, monkeypatch):
     import posekit.cli.ik as ik_cli
 
-    n = ik_cli.CHUNK_ROWS + 5
+    n = ik_cli.IK_CHUNK_ROWS + 5
     q = np.tile(np.radians(Q), (n, 1))
     X = robot.fk(q)
     np.save(tmp_path / "poses.npy", np.concatenate([X.translation, X.rotation.as_quat()], axis=-1))
@@ -229,5 +225,31 @@ def test_ik_batch_works_in_small_blocks_to_bound_memory(capsys, tmp_path, robot,
     rc, _, err = run(capsys, "ik", "puma560", "--input", tmp_path / "poses.npy",
                      "--output", tmp_path / "q.npy", "--nearest", *Q)  # fmt: skip
     assert rc == 0, err
-    assert sizes == [ik_cli.CHUNK_ROWS, 5] and ik_cli.CHUNK_ROWS < 65_536
+    assert sizes == [ik_cli.IK_CHUNK_ROWS, 5] and ik_cli.IK_CHUNK_ROWS < 65_536
     np.testing.assert_allclose(np.load(tmp_path / "q.npy")[:, :6], np.tile(Q, (n, 1)), atol=1e-9)
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["--fk", *Q, "puma560"],
+        ["--nearest", *Q, "puma560", "--fk", *Q],
+        ["--precision", "3", "--fk", *Q, "puma560"],
+    ],
+)
+def test_ik_robot_name_after_a_list_option(capsys, argv):
+    rc, out, err = run(capsys, "ik", *argv)
+    assert rc == 0, err
+    tail = [a for a in argv if a != "puma560"]
+    assert out == run(capsys, "ik", "puma560", *tail)[1]
+
+
+@pytest.mark.parametrize("option", ["--fk", "--nearest", "--matrix", "--xyz", "--ypr"])
+def test_ik_repeated_target_option_is_a_usage_error(capsys, option):
+    values = {"--matrix": [*"1000010000100001"], "--xyz": ["0.9", "0.1", "0"]}.get(option, Q[:3])
+    if option in ("--fk", "--nearest"):
+        values = list(Q)
+    with pytest.raises(SystemExit) as exc:
+        main(["ik", "puma560", option, *map(str, values), option, *map(str, values)])
+    assert exc.value.code == 2
+    assert f"{option} given more than once" in capsys.readouterr().err

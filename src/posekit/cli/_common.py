@@ -20,10 +20,9 @@ from typing import Any
 
 import numpy as np
 
-from posekit.cli.errors import Kernel, UsageError
-
-#: A command-line number (so ``-1e-3``, ``-inf`` and ``-.5`` are values, not options).
-NUMBER = re.compile(r"^[-+]?((\d+\.?\d*|\.\d+)([eE][-+]?\d+)?|inf|infinity|nan)$", re.I)
+from posekit.cli.errors import DataError, Kernel, UsageError
+from posekit.cli.grammar import NUMBER
+from posekit.cli.messages import MAX_ATOL
 
 
 def subparser(sub: Any, name: str, help_text: str, epilog: str) -> argparse.ArgumentParser:
@@ -35,7 +34,7 @@ def subparser(sub: Any, name: str, help_text: str, epilog: str) -> argparse.Argu
         epilog=epilog,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    # "-30", "-1e-3", "-inf": values, never options. argparse has no public switch for this;
+    # "-30", "-1e-3", "-inf" (posekit.cli.grammar): values, never options. argparse has no public switch for this;
     # its private matcher (3.10 - 3.13) is replaced only where it exists, and the test
     # test_negative_numbers_in_every_spelling_are_values_not_options guards the behaviour.
     if isinstance(getattr(p, "_negative_number_matcher", None), re.Pattern):
@@ -45,62 +44,109 @@ def subparser(sub: Any, name: str, help_text: str, epilog: str) -> argparse.Argu
 
 
 def tolerance(text: str) -> float:
-    """An ``--atol`` value: a finite number >= 0 (argparse turns the error into exit status 2)."""
+    """An ``--atol`` value: a number in [0, MAX_ATOL] (argparse turns the error into exit
+    status 2); a larger one would let a scaled or skewed matrix pass as a rotation."""
     try:
         value = float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected a number >= 0, got {text!r}") from None
     if not (math.isfinite(value) and value >= 0.0):
         raise argparse.ArgumentTypeError(f"expected a finite number >= 0, got {text!r}")
+    if value > MAX_ATOL:
+        raise argparse.ArgumentTypeError(
+            f"expected at most {MAX_ATOL:g} (a tolerance for rounded matrices), got {text!r}"
+        )
     return value
 
 
-def spread_to(argv: Sequence[str], width: Callable[[str, str | None], int]) -> list[str]:
+Width = Callable[[str, str | None], int]
+
+
+def spread_to(argv: Sequence[str], width: Width) -> list[str]:
     """``argv`` with each ``--to A B ...`` written ``--to A --to B ...`` (``--to`` then takes one
-    value and may be repeated), so the numbers after the outputs are left as positionals.
+    value and may be repeated), so the tokens after the outputs are left as they are.
 
     ``width(token, next_token)`` is how many tokens the representation starting at ``token``
     takes (``euler SEQ``: 2), 0 if ``token`` names none. ``--to`` takes the representations that
-    follow it; if the numbers come right after them and no representation was written before
-    (``rot --to quat ypr 30 20 10``), the last of them is the input representation.
+    follow it. If no input representation is written (no ``--from``, no representation outside
+    ``--to``) and ``--to`` names two or more, the last of them is the input and moves to the
+    front: ``rot --to quat ypr --radians 1 2 3`` is ``rot ypr --to quat --radians 1 2 3``.
     """
     out: list[str] = []
-    argv = list(argv)
-    seen_source = "--from" in argv or any(a.startswith("--from=") for a in argv)
+    groups: list[tuple[int, list[str]]] = []  # (where in out, tokens) per --to representation
+    has_source = any(a == "--from" or a.startswith("--from=") for a in argv)
     i = 0
     while i < len(argv):
         tok = argv[i]
         if tok != "--to" and not tok.startswith("--to="):
-            if not tok.startswith("-") and width(tok, None):
-                seen_source = True
+            has_source = has_source or (not tok.startswith("-") and width(tok, None) > 0)
             out.append(tok)
             i += 1
             continue
-        i += 1
-        taken: list[list[str]] = []
-        if tok.startswith("--to="):
-            first = tok.removeprefix("--to=")
-            n = max(width(first, argv[i] if i < len(argv) else None), 1)
-            taken.append([first, *argv[i : i + n - 1]])
-            i += n - 1
-        while i < len(argv):
-            n = width(argv[i], argv[i + 1] if i + 1 < len(argv) else None)
-            if not n:
-                break
-            taken.append(argv[i : i + n])
-            i += n
-        numbers_next = i < len(argv) and NUMBER.match(argv[i]) is not None
-        back: list[str] = []
-        if numbers_next and not seen_source and len(taken) > 1:
-            back = taken.pop()
-            seen_source = True
+        taken, i = _take_outputs(argv, i, width)
         if not taken:
             out.append("--to")  # argparse says "expected one argument"
         for rep in taken:
-            for t in rep:
-                out += ["--to", t]
-        out += back
+            groups.append((len(out), rep))
+            out += [t for value in rep for t in ("--to", value)]
+    if not has_source and len(groups) > 1:
+        at, rep = groups[-1]
+        del out[at : at + 2 * len(rep)]
+        out = rep + out
     return out
+
+
+def _take_outputs(argv: Sequence[str], i: int, width: Width) -> tuple[list[list[str]], int]:
+    """The representations (each a list of tokens) of the ``--to`` at ``argv[i]``, and the
+    index after them."""
+    tok, i = argv[i], i + 1
+    taken: list[list[str]] = []
+    if tok.startswith("--to="):
+        first = tok.removeprefix("--to=")
+        n = max(width(first, argv[i] if i < len(argv) else None), 1)
+        taken.append([first, *argv[i : i + n - 1]])
+        i += n - 1
+    while i < len(argv):
+        n = width(argv[i], argv[i + 1] if i + 1 < len(argv) else None)
+        if not n:
+            break
+        taken.append(list(argv[i : i + n]))
+        i += n
+    return taken, i
+
+
+def no_source(command: str, example: str, outputs: str) -> UsageError:
+    """The error for numbers without an input representation."""
+    return UsageError(
+        f"no input representation given: write e.g. posekit {command} {example} --to {outputs}"
+    )
+
+
+def add_xyzw(p: argparse.ArgumentParser) -> None:
+    """``--xyzw``: quaternions scalar last, in and out (rot, fk, ik)."""
+    p.add_argument("--xyzw", action="store_true", help="quaternions scalar last (x, y, z, w)")
+
+
+def once(names: Sequence[str], what: str = "--to") -> None:
+    """A :class:`UsageError` if ``names`` (normalised keys) holds one more than once."""
+    twice = sorted({n for n in names if list(names).count(n) > 1})
+    if twice:
+        raise UsageError(f"{what} names {', '.join(twice)} more than once")
+
+
+def source_and_tokens(
+    args: argparse.Namespace, command: str, example: str
+) -> tuple[str, list[str]]:
+    """The input representation as written (``--from`` or the first value) and the tokens
+    after it; a UsageError for none, or for numbers where it should stand."""
+    tokens = list(args.values)
+    if args.source is not None:
+        return args.source, tokens
+    if not tokens:
+        raise UsageError(f"expected a representation and its numbers, e.g. {command} {example}")
+    if NUMBER.match(tokens[0]):
+        raise no_source(command, example, "quat" if command == "rot" else "ecef")
+    return tokens[0], tokens[1:]
 
 
 def add_output_options(p: argparse.ArgumentParser, *, batch: bool = True) -> None:
@@ -129,13 +175,17 @@ def add_output_options(p: argparse.ArgumentParser, *, batch: bool = True) -> Non
 
 
 def numbers(tokens: Sequence[str], what: str) -> np.ndarray:
-    """``tokens`` as float64 (a :class:`UsageError` naming ``what`` for a non-number)."""
+    """``tokens`` as float64, read with the batch files' grammar (:mod:`posekit.cli.grammar`):
+    a :class:`UsageError` naming ``what`` for a non-number, a :class:`DataError` (exit status 1)
+    naming the value and its position for ``inf`` or ``nan``."""
     out = []
-    for tok in tokens:
-        try:
-            out.append(float(tok))
-        except ValueError:
-            raise UsageError(f"expected numbers for {what}, got {tok!r}") from None
+    for i, tok in enumerate(tokens, 1):
+        if NUMBER.match(tok) is None:
+            raise UsageError(f"expected numbers for {what}, got {tok!r}")
+        value = float(tok)
+        if not math.isfinite(value):
+            raise DataError(f"{what}: number {i} is {tok!r}; expected a finite number")
+        out.append(value)
     return np.array(out, dtype=np.float64)
 
 
@@ -172,12 +222,19 @@ class Block:
     extra: dict[str, Any] | None = None  # JSON-only fields (e.g. a gimbal-lock mask)
 
 
+#: from this magnitude on, text output writes numbers with an exponent (``1.000000e+308``)
+FIXED_LIMIT = 1e15
+
+
 def fmt(x: float, precision: str) -> str:
-    """One number: fixed decimals (``-0`` printed as ``0``) or the shortest round-trip repr."""
+    """One number: fixed decimals (``-0`` printed as ``0``; with an exponent from
+    :data:`FIXED_LIMIT` on) or the shortest round-trip repr."""
     if not math.isfinite(x):
         return str(x)
     if precision == "full":
         return repr(float(x) + 0.0)  # + 0.0: no "-0.0"
+    if abs(x) >= FIXED_LIMIT:  # 1e308 in fixed point would print 309 digits
+        return f"{x:.{int(precision)}e}"
     text = f"{x:.{int(precision)}f}"
     return text[1:] if text.startswith("-") and float(text) == 0.0 else text
 
@@ -264,6 +321,12 @@ def emit_json(obj: dict[str, Any]) -> None:
     print(dumps(jsonable(obj)))
 
 
+def echo(values: np.ndarray) -> str:
+    """Parsed numbers as the command line echoes them, the shortest repr without a trailing
+    ``.0``: ``-0 -.5 -1e-3 48`` -> ``0, -0.5, -0.001, 48``."""
+    return ", ".join(repr(float(v) + 0.0).removesuffix(".0") for v in values)
+
+
 def units(args: argparse.Namespace) -> str:
     return "rad" if args.radians else "deg"
 
@@ -279,6 +342,8 @@ def check_batch(
     """True in batch mode (``--input``); refuses values on the command line alongside it and
     the options that only shape a single answer (``--json``, ``single_only``); ``--precision``
     rounds CSV output (default there: every digit) and is refused for .npy."""
+    if args.json and given(args, "precision"):
+        raise UsageError("--precision shapes text output; --json holds every float64 digit")
     if args.output and not args.input:
         raise UsageError("--output needs --input (batch mode)")
     if not args.input:
@@ -300,13 +365,15 @@ def check_batch(
 def run_batch(
     args: argparse.Namespace,
     kernel: Kernel,
-    in_columns: Sequence[str | tuple[str, ...]],
+    in_columns: Sequence[str],
     out_columns: list[str],
     *,
+    aliases: Sequence[Sequence[str]] = (),
     chunk_rows: int | None = None,
 ) -> int:
     """Stream ``--input`` through ``kernel`` into ``--output`` (posekit.cli.batch); exit status.
 
+    ``aliases``: other complete header name sets for ``in_columns`` (see ``batch.convert``).
     ``chunk_rows``: rows per block (default ``batch.CHUNK_ROWS``); a command whose kernel needs
     much memory per row passes fewer, which bounds the job's memory."""
     from posekit.cli.batch import CHUNK_ROWS, convert
@@ -320,6 +387,7 @@ def run_batch(
         rows_out,
         in_columns,
         out_columns,
+        aliases=aliases,
         chunk_rows=chunk_rows or CHUNK_ROWS,
         decimals=None if args.precision in (None, "full") else int(args.precision),
     )

@@ -4,8 +4,9 @@
 hands each block ``(n, len(in_columns))`` float64 to ``kernel`` and writes its
 ``(n, len(out_columns))`` result. The output file is written to a temporary file next to it and
 renamed only when every row has converted, so a failed job leaves no half file behind (and an
-existing file untouched). Bad data stops the job with a ``DataError`` naming the file, the line
-(CSV, 1-based, header and comments counted) or row (``.npy``, 0-based index) and the column.
+existing file untouched). Bad data (also ``inf`` and ``nan``) stops the job with a
+``DataError`` naming the file, the line (CSV, 1-based, header and comments counted) or row
+(``.npy``, 0-based index) and the column.
 
 CSV: comma separated; blank lines and lines starting with ``#`` are skipped; an optional header
 line names the columns (then they may come in any order, and extra columns are ignored).
@@ -18,7 +19,6 @@ import contextlib
 import io
 import itertools
 import os
-import re
 import sys
 import tempfile
 import warnings
@@ -30,13 +30,12 @@ from typing import IO, Any
 import numpy as np
 
 from posekit.cli.errors import DataError, Kernel, UsageError
+from posekit.cli.grammar import is_number
+from posekit.cli.messages import without_index
 
-__all__ = ["CHUNK_ROWS", "Column", "DataError", "UsageError", "convert"]
+__all__ = ["CHUNK_ROWS", "DataError", "UsageError", "convert"]
 
 CHUNK_ROWS = 65_536
-
-#: An input column: its name, or the tuple of names a header may give it (the first canonical).
-Column = str | tuple[str, ...]
 
 
 @dataclass
@@ -45,6 +44,7 @@ class _Block:
 
     data: np.ndarray  # (n, k) float64
     where: Callable[[int], str]  # row index in this block -> "line 17" / "row 16"
+    fields: tuple[int, ...]  # the 1-based file column of each kernel column
 
 
 @dataclass
@@ -93,44 +93,39 @@ def _split(line: str) -> list[str] | None:
     return [f.strip() for f in text.split(",")] if text else None
 
 
-# what numpy.loadtxt reads as a float64 (ASCII digits, no underscores), so both parsers agree
-_NUMBER = re.compile(
-    r"[+-]?(?:(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?|inf(?:inity)?|nan)", re.I | re.A
-)
-
-
-def _is_number(text: str) -> bool:
-    return _NUMBER.fullmatch(text) is not None
-
-
 def _not_a_number(field: str) -> str:
     if any("\udc80" <= c <= "\udcff" for c in field):  # surrogate-escaped bytes
         return f"expected a number, found bytes that are not UTF-8 text: {field!r}"
     return f"expected a number, found {field!r}"
 
 
-def _header(fields: list[str], columns: Sequence[tuple[str, ...]], src: str, line: int) -> _Columns:
-    """Map a header line onto the kernel's columns, each named by any one of its aliases
-    (listed from the canonical name to the most specific; where a header holds several, the
-    most specific is read and the others are extra columns)."""
-    names = tuple(aliases[0] for aliases in columns)
-    found = [[a for a in dict.fromkeys(aliases) if a in fields] for aliases in columns]
-    missing = [n for n, hits in zip(names, found, strict=True) if not hits]
-    if missing:
+def _header(fields: list[str], families: Sequence[Sequence[str]], src: str, line: int) -> _Columns:
+    """Map a header line onto the kernel's columns. ``families`` are complete sets of names for
+    the kernel's columns, the canonical first, in order of preference: the first family whose
+    names are all in the header is read (other columns are extra). Two complete families that
+    name different columns are refused rather than guessed between."""
+    names = tuple(families[0])
+    complete = [tuple(f) for f in families if all(n in fields for n in f)]
+    if not complete:
         other = next((c for c in ";\t|" if len(fields) == 1 and c in fields[0]), None)
         hint = f" (posekit reads comma-separated values; this line is separated by {other!r})"
+        missing = [n for n in names if n not in fields]
         raise DataError(
             f"{src}, line {line}: header {_fmt_names(fields)!r} lacks the column(s) "
             f"{_fmt_names(missing)!r}; expected {_fmt_names(names)!r} (in any order)"
             + (hint if other else "")
         )
-    dupes = sorted({h for hits in found for h in hits if fields.count(h) > 1})
+    chosen = complete[0]
+    rival = next((f for f in complete[1:] if set(f) != set(chosen)), None)
+    if rival is not None:
+        raise DataError(
+            f"{src}, line {line}: header {_fmt_names(fields)!r} names the columns twice, as "
+            f"{_fmt_names(chosen)!r} and as {_fmt_names(rival)!r}; keep one set"
+        )
+    dupes = sorted({h for h in chosen if fields.count(h) > 1})
     if dupes:
         raise DataError(f"{src}, line {line}: header names {_fmt_names(dupes)!r} more than once")
-    use = tuple(fields.index(hits[-1]) for hits in found)
-    shared = sorted({fields[i] for i in use if use.count(i) > 1})
-    if shared:  # pragma: no cover - no representation gives two columns one name
-        raise DataError(f"{src}, line {line}: header column(s) {_fmt_names(shared)!r} read twice")
+    use = tuple(fields.index(h) for h in chosen)
     return _Columns(names, use, len(fields), tuple(fields))
 
 
@@ -149,7 +144,7 @@ def _scan(lines: list[str], first_line: int, cols: _Columns, src: str) -> list[i
                 f"({cols.layout()}), found {len(fields)}"
             )
         for name, index in zip(cols.names, cols.use, strict=True):
-            if not _is_number(fields[index]):
+            if not is_number(fields[index]):
                 raise DataError(
                     f"{src}, line {line}, column {index + 1} ({name}): "
                     + _not_a_number(fields[index])
@@ -158,33 +153,57 @@ def _scan(lines: list[str], first_line: int, cols: _Columns, src: str) -> list[i
     return numbers
 
 
-def _csv_blocks(
-    stream: IO[str],
-    src: str,
-    columns: Sequence[tuple[str, ...]],
-    chunk_rows: int,
-    advance: Callable[[int], Any],
-) -> Iterator[_Block]:
-    """Blocks of at most ``chunk_rows`` lines from a CSV stream."""
-    names = tuple(aliases[0] for aliases in columns)
+def _layout(
+    stream: IO[str], src: str, families: Sequence[Sequence[str]], advance: Callable[[int], Any]
+) -> tuple[_Columns | None, list[str], int]:
+    """Read up to the first header or data line, which decides the layout: the columns (None
+    for an empty file), the data line read (to be converted) and the lines consumed before it."""
+    names = tuple(families[0])
     line_no = 0
-    cols: _Columns | None = None
-    pending: list[str] = []
-    for raw in stream:  # the first header or data line decides the layout
+    for raw in stream:
         line_no += 1
         advance(len(raw))
         fields = _split(raw)
         if fields is None:
             continue
-        if any(_is_number(f) for f in fields):  # data; a header has no number in it
+        if any(is_number(f) for f in fields):  # data; a header has no number in it
             k = len(names)
-            cols, pending, line_no = _Columns(names, tuple(range(k)), k), [raw], line_no - 1
-        else:
-            cols = _header(fields, columns, src, line_no)
-        break
+            return _Columns(names, tuple(range(k)), k), [raw], line_no - 1
+        return _header(fields, families, src, line_no), [], line_no
+    return None, [], line_no
+
+
+def _load(lines: list[str], first: int, cols: _Columns, src: str) -> np.ndarray:
+    """The data rows of CSV ``lines`` (the first is line ``first``) as (n, k) float64, read by
+    numpy.loadtxt; a DataError naming line and column where it fails."""
+    clean = [_clean(s) for s in lines]
+    if any(s.count(",") != cols.n_fields - 1 for s in clean if s):
+        _scan(lines, first, cols, src)  # a ragged data row raises here
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", UserWarning)  # "input contained no data"
+            return np.loadtxt(
+                clean, delimiter=",", comments="#", ndmin=2, dtype=np.float64,
+                usecols=cols.usecols,
+            )  # fmt: skip
+    except ValueError as exc:
+        _scan(lines, first, cols, src)  # raises the precise DataError
+        last = first + len(lines) - 1
+        raise DataError(f"{src}, lines {first}-{last}: {exc}") from exc
+
+
+def _csv_blocks(
+    stream: IO[str],
+    src: str,
+    families: Sequence[Sequence[str]],
+    chunk_rows: int,
+    advance: Callable[[int], Any],
+) -> Iterator[_Block]:
+    """Blocks of at most ``chunk_rows`` lines from a CSV stream."""
+    cols, pending, line_no = _layout(stream, src, families, advance)
     if cols is None:
         return
-    commas = cols.n_fields - 1
+    fields = tuple(i + 1 for i in cols.use)
     while True:
         fresh = list(itertools.islice(stream, chunk_rows - len(pending)))
         lines, pending = pending + fresh, []
@@ -192,26 +211,9 @@ def _csv_blocks(
             return
         advance(sum(len(s) for s in fresh))
         first, line_no = line_no + 1, line_no + len(lines)
-        clean = [_clean(s) for s in lines]
-        if any(s.count(",") != commas for s in clean if s):
-            _scan(lines, first, cols, src)  # a ragged data row raises here
-        try:
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore", UserWarning)  # "input contained no data"
-                data = np.loadtxt(
-                    clean,
-                    delimiter=",",
-                    comments="#",
-                    ndmin=2,
-                    dtype=np.float64,
-                    usecols=cols.usecols,
-                )
-        except ValueError as exc:
-            _scan(lines, first, cols, src)  # raises the precise DataError
-            raise DataError(f"{src}, lines {first}-{line_no}: {exc}") from exc
-        if data.size == 0:
-            continue
-        yield _Block(data, _csv_where(lines, first, cols, src))
+        data = _load(lines, first, cols, src)
+        if data.size:
+            yield _Block(data, _csv_where(lines, first, cols, src), fields)
 
 
 def _csv_where(lines: list[str], first: int, cols: _Columns, src: str) -> Callable[[int], str]:
@@ -243,7 +245,7 @@ def _npy_blocks(
         def where(i: int, start: int = start) -> str:
             return f"row {start + i}"
 
-        yield _Block(data, where)
+        yield _Block(data, where, tuple(range(1, k + 1)))
 
 
 # --------------------------------------------------------------------------------------- write
@@ -348,6 +350,17 @@ def _mode_for(dest: Path) -> int:
 # ------------------------------------------------------------------------------------- convert
 
 
+def _check_finite(block: _Block, names: Sequence[str], src: str) -> None:
+    """A DataError naming the first inf or NaN of ``block`` (file, line or row, column)."""
+    bad = ~np.isfinite(block.data)
+    if bad.any():
+        i, j = (int(k) for k in np.argwhere(bad)[0])
+        raise DataError(
+            f"{src}, {block.where(i)}, column {block.fields[j]} ({names[j]}): "
+            f"expected a finite number, found {float(block.data[i, j])!r}"
+        )
+
+
 def _apply(kernel: Kernel, block: _Block, n_out: int, src: str) -> np.ndarray:
     """``kernel(block.data)``; a ValueError becomes a DataError naming the first bad row."""
     try:
@@ -365,7 +378,7 @@ def _apply(kernel: Kernel, block: _Block, n_out: int, src: str) -> np.ndarray:
         try:
             kernel(block.data[lo:hi])
         except ValueError as exc:
-            raise DataError(f"{src}, {block.where(lo)}: {exc}") from exc
+            raise DataError(f"{src}, {block.where(lo)}: {without_index(str(exc))}") from exc
         raise  # fails only as a whole block: not a data error  # pragma: no cover
     if out.shape != (len(block.data), n_out) or out.dtype.kind not in "fiu":
         raise RuntimeError(
@@ -392,9 +405,10 @@ def convert(
     source: str | Path,
     dest: str | Path | None,
     kernel: Kernel,
-    in_columns: Sequence[Column],
+    in_columns: Sequence[str],
     out_columns: Sequence[str],
     *,
+    aliases: Sequence[Sequence[str]] = (),
     chunk_rows: int = CHUNK_ROWS,
     progress: bool | None = None,
     decimals: int | None = None,
@@ -402,9 +416,11 @@ def convert(
     """Stream rows from ``source`` through ``kernel`` into ``dest``; the number of rows converted.
 
     source: a .csv file, ``"-"`` for CSV on stdin, or a .npy file of shape (n, len(in_columns)).
-    in_columns: each column's name, or a tuple of the names a header may give it, from the
-    canonical one (used in messages) to the most specific, which wins where a header holds
-    several, e.g. ``("x", "qx", "quat.x")`` reads ``qx`` from ``x,y,z,qw,qx,qy,qz``.
+    in_columns: the kernel's column names (canonical: a header line names them, in any order).
+    aliases: other complete sets of names a header may give those columns, in order of
+    preference after ``in_columns``, e.g. ``[("qw", "qx", "qy", "qz")]`` reads the quaternion
+    of ``x,y,z,qw,qx,qy,qz`` for ``("w", "x", "y", "z")``; a header holding two complete sets
+    that name different columns is refused (DataError).
     dest: a .csv or .npy file (written atomically), or None / ``"-"`` for CSV on stdout.
     kernel: (n, len(in_columns)) float64 -> (n, len(out_columns)); a ValueError it raises
     becomes a DataError naming the first row that fails.
@@ -415,33 +431,16 @@ def convert(
     """
     if chunk_rows < 1:
         raise ValueError(f"chunk_rows must be >= 1, got {chunk_rows}")
-    columns = [(c,) if isinstance(c, str) else tuple(c) for c in in_columns]
-    names = [aliases[0] for aliases in columns]
+    names = list(in_columns)
+    families = [tuple(names), *(tuple(f) for f in aliases)]
+    if any(len(f) != len(names) for f in families):
+        raise ValueError(f"every alias set needs {len(names)} names, got {list(aliases)}")
     in_kind, out_kind = _kind(source, "input"), _kind(dest, "output")
     if decimals is not None and out_kind == "npy":
         raise UsageError("a rounded output (decimals) needs CSV; .npy files hold float64")
     src = "<stdin>" if str(source) == "-" else str(source)
     with contextlib.ExitStack() as stack:
-        if in_kind == "npy":
-            rows = _open_npy(Path(source)).shape[:1]
-            bar = _progress_bar(progress, rows[0] if rows else None, "row")
-            blocks = _npy_blocks(Path(source), names, chunk_rows, _advance(bar))
-        else:
-            if str(source) == "-":
-                stream: IO[str] = _stdin()
-                size = None
-            else:
-                try:
-                    stream = stack.enter_context(
-                        open(source, encoding="utf-8-sig", errors="surrogateescape", newline="")
-                    )
-                except OSError as exc:
-                    raise DataError(f"cannot read input file {src!r}: {exc.strerror}") from exc
-                size = os.fstat(stream.fileno()).st_size
-            bar = _progress_bar(progress, size, "B")
-            blocks = _csv_blocks(stream, src, columns, chunk_rows, _advance(bar))
-        if bar is not None:
-            stack.callback(bar.close)
+        blocks = _input_blocks(stack, source, in_kind, families, chunk_rows, progress)
         if dest is None or str(dest) == "-":
             out: IO[Any] = sys.stdout
         else:
@@ -453,10 +452,45 @@ def convert(
         )
         count = 0
         for block in blocks:
+            _check_finite(block, names, src)
             writer.write(_apply(kernel, block, len(out_columns), src))
             count += len(block.data)
         writer.close()
     return count
+
+
+def _input_blocks(
+    stack: contextlib.ExitStack,
+    source: str | Path,
+    kind: str,
+    families: Sequence[Sequence[str]],
+    chunk_rows: int,
+    progress: bool | None,
+) -> Iterator[_Block]:
+    """The blocks of ``source`` (a .npy or CSV file, or ``-``), its file and progress bar
+    closed by ``stack``."""
+    src = "<stdin>" if str(source) == "-" else str(source)
+    if kind == "npy":
+        rows = _open_npy(Path(source)).shape[:1]
+        bar = _progress_bar(progress, rows[0] if rows else None, "row")
+        blocks = _npy_blocks(Path(source), families[0], chunk_rows, _advance(bar))
+    else:
+        if str(source) == "-":
+            stream: IO[str] = _stdin()
+            size = None
+        else:
+            try:  # closed by the caller's stack
+                stream = stack.enter_context(
+                    open(source, encoding="utf-8-sig", errors="surrogateescape", newline="")  # noqa: SIM115
+                )
+            except OSError as exc:
+                raise DataError(f"cannot read input file {src!r}: {exc.strerror}") from exc
+            size = os.fstat(stream.fileno()).st_size
+        bar = _progress_bar(progress, size, "B")
+        blocks = _csv_blocks(stream, src, families, chunk_rows, _advance(bar))
+    if bar is not None:
+        stack.callback(bar.close)
+    return blocks
 
 
 def _open_npy(path: Path) -> np.ndarray:

@@ -11,9 +11,11 @@ import numpy as np
 from posekit.cli._common import (
     Block,
     add_output_options,
+    add_xyzw,
     block_json,
     check_batch,
     digits,
+    echo,
     emit_json,
     fmt,
     grid,
@@ -25,7 +27,8 @@ from posekit.cli._common import (
     units,
 )
 from posekit.cli.errors import Kernel, UsageError
-from posekit.cli.poses import joint_columns, pose_aliases
+from posekit.cli.grammar import is_number
+from posekit.cli.poses import joint_columns, pose_aliases, pose_columns
 from posekit.cli.robots import ROBOTS, puma
 from posekit.groups import SE3, SO3
 from posekit.kinematics import Puma560, PumaIKResult
@@ -33,7 +36,7 @@ from posekit.ops.so3 import DEFAULT_ATOL
 
 #: Rows per batch block: the 8-branch solution holds ~6 kB a row (all branches, flags,
 #: conditions), so 65,536 rows took ~430 MB (max RSS, 300k rows); 4,096 keep it near 60 MB.
-CHUNK_ROWS = 4_096
+IK_CHUNK_ROWS = 4_096
 
 EPILOG = f"""\
 robots: {", ".join(sorted(ROBOTS))}
@@ -66,14 +69,34 @@ def register(sub: Any) -> None:
     target.add_argument("--quat", nargs=4, metavar="Q", help="rotation as a quaternion")
     target.add_argument("--fk", nargs="+", metavar="Q", help="the pose of these joint angles")
     p.add_argument("--nearest", nargs="+", metavar="Q", help="only the solution nearest Q1..Q6")
-    p.add_argument("--xyzw", action="store_true", help="quaternions scalar last (x, y, z, w)")
+    add_xyzw(p)
     p.add_argument(
         "--atol",
         type=tolerance,
-        help=f"tolerance for a --matrix rotation block (default {DEFAULT_ATOL:g})",
+        help=f"tolerance for a --matrix rotation block, 0..0.1 (default {DEFAULT_ATOL:g})",
     )
     add_output_options(p)
-    p.set_defaults(run=run)
+    p.set_defaults(run=run, prepare=prepare)
+
+
+#: options given at most once (a repeat would silently replace the first)
+_ONCE = ("--matrix", "--xyz", "--ypr", "--quat", "--fk", "--nearest", "--atol")
+#: options taking one value, which is never the robot name
+_VALUED = ("--atol", "--input", "--output", "--precision")
+
+
+def prepare(argv: list[str]) -> list[str]:
+    """``argv`` with the robot name first, so that a list option (``--fk Q...``) written before
+    it does not take it as a value; a repeated target option is a usage error."""
+    for opt in _ONCE:
+        if sum(a == opt or a.startswith(opt + "=") for a in argv) > 1:
+            raise UsageError(f"{opt} given more than once; give it once")
+    end = argv.index("--") if "--" in argv else len(argv)
+    for i, tok in enumerate(argv[:end]):
+        if tok.startswith("-") or is_number(tok) or (i and argv[i - 1] in _VALUED):
+            continue
+        return [tok, *argv[:i], *argv[i + 1 :]]
+    return argv
 
 
 def _joints(r: Puma560, tokens: list[str], what: str) -> np.ndarray:
@@ -167,6 +190,26 @@ def _refuse(args: argparse.Namespace, head: dict[str, Any], message: str) -> int
     return 1
 
 
+def _print_text(
+    args: argparse.Namespace, target: Block, sol: PumaIKResult, nearest: Block | None
+) -> None:
+    """The text answer: the target, the reachability, then the nearest or all branches."""
+    p = digits(args)
+    print(render([target], p))
+    yes_no = {n: "yes" if getattr(sol, f"singular_{n}") else "no" for n in ("shoulder", "elbow")}
+    print(
+        f"reachable, margin to the workspace boundary {fmt(-float(sol.distance), p)}"
+        f" m; singular: shoulder {yes_no['shoulder']}, elbow {yes_no['elbow']}"
+    )
+    if nearest is not None:
+        print(render([nearest], p))
+        return
+    print(f"all eight branches [{units(args)}]:")
+    print(_branch_table(sol, np.degrees(sol.q) if not args.radians else sol.q, p))
+    if sol.reason:
+        print(f"no branch within the joint limits ({sol.reason})")
+
+
 def run(args: argparse.Namespace) -> int:
     r = puma(args.robot)
     degrees = not args.radians
@@ -176,22 +219,20 @@ def run(args: argparse.Namespace) -> int:
         q_ref = np.zeros(r.n) if ref is None else ref
         kernel = make_kernel(r, q_ref, degrees=degrees, xyzw=args.xyzw)
         return run_batch(
-            args, kernel, pose_aliases(args.xyzw), [*joint_columns(r), "found"],
-            chunk_rows=CHUNK_ROWS,
+            args, kernel, pose_columns(args.xyzw), [*joint_columns(r), "found"],
+            aliases=pose_aliases(args.xyzw), chunk_rows=IK_CHUNK_ROWS,
         )  # fmt: skip
     X = _target(args, r, degrees)
     sol = r.ik(X, q_ref=ref, degrees=degrees)
     u = units(args)
-    q_all = np.degrees(sol.q) if degrees else sol.q
-    info = {
-        "reachable": sol.reachable, "reason": sol.reason, "distance": sol.distance,
-        "singular_shoulder": sol.singular_shoulder, "singular_elbow": sol.singular_elbow,
-    }  # fmt: skip
     target = Block("target", "target T_6^0", [f"m{i}{j}" for i in range(1, 5) for j in range(1, 5)],
                    X.as_matrix().reshape(1, 16), shape=(4, 4))  # fmt: skip
-    head: dict[str, Any] = {"command": "ik", "robot": args.robot.lower(),
-                            "units": {"angles": u, "lengths": "m"}, "target": block_json(target),
-                            **info}  # fmt: skip
+    head: dict[str, Any] = {
+        "command": "ik", "robot": args.robot.lower(), "units": {"angles": u, "lengths": "m"},
+        "target": block_json(target), "reachable": sol.reachable, "reason": sol.reason,
+        "distance": sol.distance, "singular_shoulder": sol.singular_shoulder,
+        "singular_elbow": sol.singular_elbow,
+    }  # fmt: skip
     if not sol.reachable:
         return _refuse(args, head, str(unreachable(sol)))
     nearest = None
@@ -200,27 +241,14 @@ def run(args: argparse.Namespace) -> int:
         if not found:
             reason = sol.reason or "no_branch_within_limits"
             return _refuse(args, head, f"no solution within the joint limits ({reason})")
-        nearest = Block("nearest", f"nearest to q_ref = ({', '.join(args.nearest)}) [{u}]",
+        nearest = Block("nearest", f"nearest to q_ref = ({echo(ref)}) [{u}]",
                         joint_columns(r), q.reshape(1, -1))  # fmt: skip
-    if args.json:
-        out = dict(head)
-        if nearest is not None:
-            out["nearest"] = {"q_ref": ref, **block_json(nearest)}
-        else:
-            out["branches"] = _branches_json(sol, q_all)
-        emit_json(out)
-        return 0
-    print(render([target], digits(args)))
-    yes_no = {n: "yes" if info[f"singular_{n}"] else "no" for n in ("shoulder", "elbow")}
-    print(
-        f"reachable, margin to the workspace boundary {fmt(-float(sol.distance), digits(args))}"
-        f" m; singular: shoulder {yes_no['shoulder']}, elbow {yes_no['elbow']}"
-    )
-    if nearest is not None:
-        print(render([nearest], digits(args)))
-        return 0
-    print(f"all eight branches [{u}]:")
-    print(_branch_table(sol, q_all, digits(args)))
-    if sol.reason:
-        print(f"no branch within the joint limits ({sol.reason})")
+    if not args.json:
+        _print_text(args, target, sol, nearest)
+    elif nearest is not None:
+        emit_json({**head, "nearest": {"q_ref": ref, **block_json(nearest)}})
+    else:
+        emit_json(
+            {**head, "branches": _branches_json(sol, np.degrees(sol.q) if degrees else sol.q)}
+        )
     return 0

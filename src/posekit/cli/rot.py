@@ -11,15 +11,18 @@ from posekit.cli import rotreps
 from posekit.cli._common import (
     Block,
     add_output_options,
+    add_xyzw,
     block_json,
     check_batch,
     dedupe,
     digits,
     emit_json,
     numbers,
+    once,
     render,
     rows,
     run_batch,
+    source_and_tokens,
     spread_to,
     subparser,
     tolerance,
@@ -83,11 +86,11 @@ def register(sub: Any) -> None:
         const="extrinsic",
         help="unprimed Euler sequences are about fixed axes",
     )
-    p.add_argument("--xyzw", action="store_true", help="quaternions scalar last (x, y, z, w)")
+    add_xyzw(p)
     p.add_argument(
         "--atol",
         type=tolerance,
-        help=f"tolerance for matrix input, max |RᵀR − I| (default {DEFAULT_ATOL:g})",
+        help=f"tolerance for matrix input, max |RᵀR − I|, 0..0.1 (default {DEFAULT_ATOL:g})",
     )
     p.add_argument(
         "--lock",
@@ -104,16 +107,9 @@ def prepare(argv: list[str]) -> list[str]:
 
 
 def _source(args: argparse.Namespace) -> tuple[RotRep, list[str]]:
-    tokens = list(args.values)
-    if args.source is not None:
-        nxt = tokens[0] if tokens else None
-        rep, used = rotreps.parse(args.source, nxt, args.convention)
-        return rep, tokens[used - 1 :]
-    if not tokens:
-        raise UsageError("expected a representation and its numbers, e.g. rot quat 1 0 0 0")
-    nxt = tokens[1] if len(tokens) > 1 else None
-    rep, used = rotreps.parse(tokens[0], nxt, args.convention)
-    return rep, tokens[used:]
+    spec, rest = source_and_tokens(args, "rot", "ypr 30 20 10")
+    rep, used = rotreps.parse(spec, rest[0] if rest else None, args.convention)
+    return rep, rest[used - 1 :]
 
 
 def _outputs(args: argparse.Namespace) -> list[RotRep]:
@@ -124,9 +120,7 @@ def _outputs(args: argparse.Namespace) -> list[RotRep]:
         rep, used = rotreps.parse(specs[i], nxt, args.convention)
         out.append(rep)
         i += used
-    twice = sorted({o.key for o in out if out.count(o) > 1})
-    if twice:
-        raise UsageError(f"--to names {', '.join(twice)} more than once")
+    once([o.key for o in out])
     return out
 
 
@@ -181,8 +175,8 @@ def _lock_note(blocks: list[Block]) -> str | None:
 
 
 def run(args: argparse.Namespace) -> int:
-    source, tokens = _source(args)
     outputs = _outputs(args)
+    source, tokens = _source(args)
     degrees = not args.radians
     if args.atol is not None and source.name != "matrix":
         raise UsageError(f"--atol is for matrix input, not {source.key}")
@@ -194,9 +188,19 @@ def run(args: argparse.Namespace) -> int:
             source, outputs, degrees=degrees, xyzw=args.xyzw, atol=atol, lock=args.lock
         )
         columns = _batch_columns(outputs, args.xyzw, args.lock)
-        return run_batch(args, kernel, source.aliases(args.xyzw), columns)
+        return run_batch(
+            args, kernel, source.columns(args.xyzw), columns, aliases=source.aliases(args.xyzw)
+        )
     if args.lock:
         raise UsageError("--lock is for batch files (text and JSON output flag gimbal lock)")
+    return _single(args, source, outputs, tokens, atol)
+
+
+def _single(
+    args: argparse.Namespace, source: RotRep, outputs: list[RotRep], tokens: list[str], atol: float
+) -> int:
+    """Convert the numbers on the command line; print text or JSON."""
+    degrees = not args.radians
     a = rows(numbers(tokens, source.key), source.size, source.key)
     R = rotreps.to_so3(source, a, degrees=degrees, xyzw=args.xyzw, atol=atol)
     blocks = []

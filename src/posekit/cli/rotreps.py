@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from posekit.cli.errors import UsageError
+from posekit.cli.grammar import is_number
 from posekit.cli.messages import cli_terms
 from posekit.groups import SO3
 from posekit.ops import euler
@@ -34,7 +35,9 @@ _ALIASES = {"quaternion": "quat", "axisangle": "axis-angle", "rotation-vector": 
 
 @dataclass(frozen=True)
 class RotRep:
-    """A parsed representation: ``name`` from :data:`NAMES`; Euler ``seq`` and ``convention``."""
+    """A parsed representation: ``name`` from :data:`NAMES`; Euler ``seq`` and ``convention``
+    (intrinsic sequences primed with no convention, ``zy'x''``; extrinsic ``zyx`` with
+    ``"extrinsic"``), so that one convention has one key."""
 
     name: str
     seq: str | None = None
@@ -69,18 +72,17 @@ class RotRep:
         return list(sq.axes) if not sq.proper else ["angle1", "angle2", "angle3"]
 
     def aliases(self, xyzw: bool) -> list[tuple[str, ...]]:
-        """Per input column the header names accepted, canonical first: the prefixed name
-        another command writes on a clash (``quat.w``), ``qw`` for ``w`` (``posekit fk``'s
-        pose) and ``angle1..3`` for any Euler sequence."""
-        out = []
-        for i, c in enumerate(self.columns(xyzw)):
-            names = [c, f"{self.key}.{c}"]
-            if self.name == "quat":
-                names += [f"q{c}", f"{self.key}.q{c}"]
-            if self.name == "euler":
-                names += [f"angle{i + 1}", f"{self.key}.angle{i + 1}"]
-            out.append(tuple(dict.fromkeys(names)))
-        return out
+        """Other complete header name sets for :meth:`columns`, in order of preference: the
+        prefixed names another command writes on a clash (``quat.w``), ``qw qx qy qz`` (the
+        pose ``posekit fk`` writes) and ``angle1..3`` for any Euler sequence."""
+        cols = self.columns(xyzw)
+        out = [tuple(f"{self.key}.{c}" for c in cols)]
+        if self.name == "quat":
+            out += [tuple(f"q{c}" for c in cols), tuple(f"{self.key}.q{c}" for c in cols)]
+        if self.name == "euler":
+            generic = [f"angle{i + 1}" for i in range(3)]
+            out += [tuple(generic), tuple(f"{self.key}.{c}" for c in generic)]
+        return list(dict.fromkeys(f for f in out if f != tuple(cols)))
 
     def label(self, xyzw: bool, unit: str) -> str:
         if self.name == "quat":
@@ -102,7 +104,12 @@ def width(token: str, next_token: str | None) -> int:
     name = _ALIASES.get(name.lower(), name.lower())
     if name not in NAMES:
         return 0
-    return 2 if name == "euler" and not rest and next_token is not None else 1
+    return 2 if name == "euler" and not rest and _is_sequence(next_token) else 1
+
+
+def _is_sequence(token: str | None) -> bool:
+    """Whether ``token`` may be a bare ``euler``'s sequence: not missing, an option or a number."""
+    return token is not None and not token.startswith("-") and not is_number(token)
 
 
 def parse(spec: str, next_token: str | None, default_convention: str | None) -> tuple[RotRep, int]:
@@ -124,9 +131,9 @@ def parse(spec: str, next_token: str | None, default_convention: str | None) -> 
         return RotRep(name), 1
     used = 1
     if not rest:
-        if next_token is None:
-            raise UsageError("euler needs a sequence, e.g. euler \"zy'x''\" or euler:zyx")
-        rest, used = next_token, 2
+        if not _is_sequence(next_token):
+            raise UsageError("euler needs a sequence, e.g. euler \"zy'x''\" or euler:zyx:extrinsic")
+        rest, used = str(next_token), 2
     seq, _, conv = rest.partition(":")
     convention = conv.lower() or None
     primed = is_primed(seq)
@@ -136,10 +143,12 @@ def parse(spec: str, next_token: str | None, default_convention: str | None) -> 
         sq = euler.parse_sequence(seq, convention)
     except ValueError as exc:
         raise UsageError(cli_terms(str(exc))) from None
-    if primed:  # one spelling for the key and columns: zy'x'' (ASCII primes, no spaces)
-        a, b, c = sq.axes[0], sq.axes[1], sq.axes[2]
-        return RotRep("euler", f"{a}{b}'{c}''", convention), used
-    return RotRep("euler", sq.axes, "extrinsic" if sq.extrinsic else convention), used
+    if sq.extrinsic:
+        return RotRep("euler", sq.axes, "extrinsic"), used
+    # one key per convention: an intrinsic sequence is written primed, zy'x'' (ASCII primes,
+    # no spaces), whether given as "zy′x″", "z y' x''" or zyx:intrinsic
+    a, b, c = sq.axes[0], sq.axes[1], sq.axes[2]
+    return RotRep("euler", f"{a}{b}'{c}''"), used
 
 
 def is_primed(seq: str) -> bool:
