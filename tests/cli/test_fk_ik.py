@@ -253,3 +253,24 @@ def test_ik_repeated_target_option_is_a_usage_error(capsys, option):
         main(["ik", "puma560", option, *map(str, values), option, *map(str, values)])
     assert exc.value.code == 2
     assert f"{option} given more than once" in capsys.readouterr().err
+
+
+def test_fk_names_joints_outside_the_limits(capsys, robot):
+    # fk computes any configuration, but says which joints a real arm could not reach
+    rc, out, _ = run(capsys, "fk", "puma560", 0, 0, 90, 0, 0, 0, 10, 0, 300, 0, 0, 400)
+    assert rc == 0
+    lo, hi = np.rad2deg(robot.qlim[:, 2])
+    assert f"outside the joint limits: row 2: q3 = 300 (limits {lo:g} .. {hi:g})" in out
+    assert "q6 = 400" in out and "row 1:" not in out
+    doc = run_json(capsys, "fk", "puma560", 0, 0, 300, 0, 0, 0)
+    assert doc["q"]["within_limits"] == [False]
+    assert run_json(capsys, "fk", "puma560", 0, 0, 90, 0, 0, 0)["q"]["within_limits"] == [True]
+
+
+def test_fk_flags_gimbal_lock_of_its_ypr_and_prints_one_grid_per_configuration(capsys):
+    rc, out, _ = run(capsys, "fk", "puma560", 0, 0, 90, 0, 0, 0, 0, 0, 0, 0, 0, 0)
+    assert rc == 0
+    assert "gimbal lock in ypr (row 1): the third angle is set to 0" in out  # pitch 90° at qd
+    assert "T_6^0 [1]:" in out and "T_6^0 [2]:" in out and "m11" not in out
+    doc = run_json(capsys, "fk", "puma560", 0, 0, 90, 0, 0, 0)
+    assert doc["ypr"]["gimbal_lock"] == [True]

@@ -264,14 +264,17 @@ def grid(cells: list[list[str]], header: list[str] | None = None, indent: str = 
 
 
 def render(blocks: Iterable[Block], precision: str) -> str:
-    """The text form of ``blocks``: a label line, then a matrix grid (one row with ``shape``) or
-    the columns' names above one aligned line per row."""
+    """The text form of ``blocks``: a label line, then a matrix grid per row for blocks with a
+    ``shape`` (labelled ``[k]`` when there are several), else the columns' names above one
+    aligned line per row."""
     parts = []
     for b in blocks:
         cells = [[fmt(v, precision) for v in row] for row in b.values.tolist()]
-        if len(cells) == 1 and b.shape is not None:
+        if b.shape is not None:
             r, c = b.shape
-            parts.append(f"{b.label}:\n" + grid([cells[0][i * c : (i + 1) * c] for i in range(r)]))
+            for k, row in enumerate(cells, 1):
+                label = b.label if len(cells) == 1 else f"{b.label} [{k}]"
+                parts.append(f"{label}:\n" + grid([row[i * c : (i + 1) * c] for i in range(r)]))
         else:
             parts.append(f"{b.label}:\n" + grid(cells, b.columns))
     return "\n".join(parts)
@@ -394,3 +397,19 @@ def run_batch(
     if args.output not in (None, "-"):
         print(f"posekit: {n} row{'' if n == 1 else 's'} -> {args.output}", file=sys.stderr)
     return 0
+
+
+def lock_note(blocks: list[Block]) -> str | None:
+    """The text output's gimbal-lock line (blocks whose ``extra`` holds a
+    ``gimbal_lock`` mask), naming the rows (1-based) when there are several."""
+    parts = []
+    for b in blocks:
+        mask = np.asarray((b.extra or {}).get("gimbal_lock", []), dtype=bool)
+        if not mask.any():
+            continue
+        rows_ = np.flatnonzero(mask) + 1
+        where = f" (row{'s' if len(rows_) > 1 else ''} {', '.join(map(str, rows_))})"
+        parts.append(b.key + (where if len(mask) > 1 else ""))
+    if not parts:
+        return None
+    return f"gimbal lock in {'; '.join(parts)}: the third angle is set to 0 (it is free)"

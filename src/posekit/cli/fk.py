@@ -15,6 +15,7 @@ from posekit.cli._common import (
     check_batch,
     digits,
     emit_json,
+    lock_note,
     numbers,
     render,
     rows,
@@ -80,13 +81,16 @@ def run(args: argparse.Namespace) -> int:
     q = rows(numbers(args.q, "joint angles"), r.n, f"joint angles q1..q{r.n}")
     X = r.fk(q, degrees=degrees)
     u = units(args)
+    lock = {"gimbal_lock": np.atleast_1d(X.rotation.gimbal_lock("zy'x''")).tolist()}
+    inside = {"within_limits": np.atleast_1d(r.within_limits(q, degrees=degrees)).tolist()}
     blocks = [
-        Block("q", f"joint angles [{u}]", joint_columns(r), q),
+        Block("q", f"joint angles [{u}]", joint_columns(r), q, extra=inside),
         Block("position", "position [m]", ["x", "y", "z"], X.translation),
         Block("quat", "quat", pose_columns(args.xyzw)[3:], pose_rows(X, args.xyzw)[:, 3:]),
-        Block("ypr", f"ypr [{u}]", ["yaw", "pitch", "roll"], X.rotation.as_ypr(degrees=degrees)),
+        Block("ypr", f"ypr [{u}]", ["yaw", "pitch", "roll"], X.rotation.as_ypr(degrees=degrees),
+              extra=lock),
         _matrix_block("matrix", f"T_{r.n}^0", X),
-    ]
+    ]  # fmt: skip
     if args.links:
         for i, X_0i in enumerate(r.fk_all(q, degrees=degrees), 1):
             blocks.append(_matrix_block(f"T_{i}^0", f"T_{i}^0", X_0i))
@@ -103,4 +107,23 @@ def run(args: argparse.Namespace) -> int:
         return 0
     print(f"{r.name}, {len(q)} configuration{'s' if len(q) > 1 else ''}")
     print(render(blocks, digits(args)))
+    for note in (limits_note(r, q, degrees), lock_note(blocks)):
+        if note:
+            print(note)
     return 0
+
+
+def limits_note(r: DHRobot, q: np.ndarray, degrees: bool) -> str | None:
+    """A line naming every joint outside the robot's limits (rows counted from 1), or None:
+    fk computes any configuration, but a real arm cannot reach one outside its limits."""
+    lo, hi = (np.rad2deg(r.qlim) if degrees else r.qlim).tolist()
+    parts = []
+    for i, row in enumerate(q.tolist(), 1):
+        bad = [
+            f"q{j} = {v:g} (limits {lo[j - 1]:g} .. {hi[j - 1]:g})"
+            for j, v in enumerate(row, 1)
+            if not lo[j - 1] <= v <= hi[j - 1]
+        ]
+        if bad:
+            parts.append((f"row {i}: " if len(q) > 1 else "") + ", ".join(bad))
+    return "outside the joint limits: " + "; ".join(parts) if parts else None

@@ -17,6 +17,7 @@ from posekit.cli._common import (
     dedupe,
     digits,
     emit_json,
+    lock_note,
     numbers,
     once,
     render,
@@ -159,21 +160,6 @@ def _batch_columns(outputs: list[RotRep], xyzw: bool, lock: bool) -> list[str]:
     return [c for cols in dedupe(groups) for c in cols]
 
 
-def _lock_note(blocks: list[Block]) -> str | None:
-    """The text output's gimbal-lock line, naming the rows (1-based) when there are several."""
-    parts = []
-    for b in blocks:
-        mask = np.asarray(b.extra["gimbal_lock"]) if b.extra else np.zeros(0, bool)
-        if not mask.any():
-            continue
-        rows_ = np.flatnonzero(mask) + 1
-        where = f" (row{'s' if len(rows_) > 1 else ''} {', '.join(map(str, rows_))})"
-        parts.append(b.key + (where if len(mask) > 1 else ""))
-    if not parts:
-        return None
-    return f"gimbal lock in {'; '.join(parts)}: the third angle is set to 0 (it is free)"
-
-
 def run(args: argparse.Namespace) -> int:
     outputs = _outputs(args)
     source, tokens = _source(args)
@@ -227,7 +213,7 @@ def _single(
         )
         return 0
     print(render(blocks, digits(args)))
-    note = _lock_note(blocks)
+    note = lock_note(blocks)
     if note:
         print(note)
     return 0
