@@ -100,8 +100,11 @@ def test_rot_outputs_with_clashing_names_feed_rot_again(capsys, tmp_path):
         "--to",
         "quat",
         "euler:xyz:extrinsic",
+        "euler:zyx:extrinsic",
     )
-    assert table(mixed)[0][:5] == ["quat.w", "quat.x", "quat.y", "quat.z", "euler:xyz:extrinsic.x"]
+    head = table(mixed)[0]
+    assert head[:5] == ["w", "x", "y", "z", "euler:xyz:extrinsic.angle1"]  # only clashes prefixed
+    assert head[-1] == "euler:zyx:extrinsic.angle3"
     run(capsys, "rot", "euler:xyz:extrinsic", "--input", mixed, "--output", back, "--to", "quat")
     assert pk.SO3.from_quat(table(back)[1]).allclose(R, atol=1e-12)
     run(capsys, "rot", "quat", "--input", mixed, "--output", back, "--to", "matrix")
@@ -173,3 +176,13 @@ def test_rot_quat_header_with_a_stray_qw_reads_w(capsys, tmp_path):
     src.write_text("w,x,y,z,qw\n0,0,0,1,1\n")  # qw alone is no complete set: w is read
     out = run(capsys, "rot", "quat", "--input", src, "--to", "quat")
     assert out.splitlines()[1] == "0.0,0.0,0.0,1.0"
+
+
+def test_a_pose_file_is_not_read_as_fixed_axis_euler_angles(capsys, tmp_path):
+    # regression: fixed-axis Euler columns were x,y,z, so fk's position (metres) was silently
+    # read as angles (degrees) from `fk ... | rot euler:xyz:extrinsic --input -`
+    joints, poses = tmp_path / "j.csv", tmp_path / "p.csv"
+    joints.write_text("q1,q2,q3,q4,q5,q6\n0,0,90,0,0,0\n")
+    run(capsys, "fk", "puma560", "--input", joints, "--output", poses)
+    assert main(["rot", "euler:xyz:extrinsic", "--input", str(poses), "--to", "quat"]) == 1
+    assert "lacks the column(s) 'angle1,angle2,angle3'" in capsys.readouterr().err

@@ -187,7 +187,7 @@ def test_batch_csv_header_any_order_and_npy(capsys, tmp_path):
         capsys, "rot", "quat", "--input", tmp_path / "q.npy", "--to", "quat", "euler:xyz:extrinsic"
     )
     head, *rows = out_csv.splitlines()
-    assert head.split(",")[:4] == ["quat.w", "quat.x", "quat.y", "quat.z"]
+    assert head.split(",") == ["w", "x", "y", "z", "angle1", "angle2", "angle3"]  # no clash
     table = np.array([r.split(",") for r in rows], dtype=float)
     np.testing.assert_allclose(
         table[:, 4:], R.as_euler("xyz", convention="extrinsic", degrees=True), atol=1e-12

@@ -69,7 +69,9 @@ class RotRep:
         sq = euler.parse_sequence(str(self.seq), self.convention)
         if not sq.extrinsic:
             return [sq.axes[0], sq.axes[1] + "'", sq.axes[2] + "''"]
-        return list(sq.axes) if not sq.proper else ["angle1", "angle2", "angle3"]
+        # fixed axes: not the bare letters x, y, z, which are a position's columns (posekit fk
+        # writes x,y,z,qw,...) and would be read as angles without a word
+        return ["angle1", "angle2", "angle3"]
 
     def aliases(self, xyzw: bool) -> list[tuple[str, ...]]:
         """Other complete header name sets for :meth:`columns`, in order of preference: the
