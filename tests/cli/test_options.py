@@ -163,3 +163,22 @@ def test_abbreviated_options_are_a_usage_error(capsys, argv):
         main(argv)
     assert exc.value.code == 2
     assert "unrecognized arguments" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["geo", "llh", "48.1", "11.5", "500", "--to", "enu", "--origin", "48", "11", "500",
+         "--origin", "0", "0", "0"],
+        ["geo", "llh", "0", "0", "0", "--to", "ecef", "--ellipsoid", "grs80", "--ellipsoid=wgs84"],
+        ["rot", "--from", "ypr", "--from", "quat", "1", "0", "0", "0", "--to", "ypr"],
+        ["rot", "ypr", "1", "2", "3", "--to", "quat", "--precision", "2", "--precision", "3"],
+        ["fk", "puma560", "--input", "a.csv", "--input", "b.csv"],
+    ],
+)  # fmt: skip
+def test_a_repeated_one_value_option_is_refused_not_silently_replaced(capsys, argv):
+    # regression: argparse kept the last --origin, --ellipsoid, --from, --precision, --input
+    with pytest.raises(SystemExit) as exit_:
+        main(argv)
+    assert exit_.value.code == 2
+    assert "given more than once; give it once" in capsys.readouterr().err

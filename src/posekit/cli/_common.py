@@ -39,8 +39,20 @@ def subparser(sub: Any, name: str, help_text: str, epilog: str) -> argparse.Argu
     # test_negative_numbers_in_every_spelling_are_values_not_options guards the behaviour.
     if isinstance(getattr(p, "_negative_number_matcher", None), re.Pattern):
         p._negative_number_matcher = NUMBER
-    p.set_defaults(parser=p)
+    p.set_defaults(parser=p, once=ONCE)
     return p
+
+
+#: options that take one value: given twice, argparse would silently keep the last
+ONCE = ("--from", "--origin", "--ellipsoid", "--precision", "--input", "--output", "--atol")
+
+
+def refuse_repeats(argv: Sequence[str], options: Iterable[str]) -> None:
+    """A :class:`UsageError` when one of ``options`` appears twice in ``argv`` (before ``--``)."""
+    end = list(argv).index("--") if "--" in argv else len(argv)
+    for opt in options:
+        if sum(a == opt or a.startswith(opt + "=") for a in argv[:end]) > 1:
+            raise UsageError(f"{opt} given more than once; give it once")
 
 
 def tolerance(text: str) -> float:

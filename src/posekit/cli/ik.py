@@ -9,6 +9,7 @@ from typing import Any
 import numpy as np
 
 from posekit.cli._common import (
+    ONCE,
     Block,
     add_output_options,
     add_xyzw,
@@ -76,21 +77,18 @@ def register(sub: Any) -> None:
         help=f"tolerance for a --matrix rotation block, 0..0.1 (default {DEFAULT_ATOL:g})",
     )
     add_output_options(p)
-    p.set_defaults(run=run, prepare=prepare)
+    p.set_defaults(run=run, prepare=prepare, once=_ONCE)
 
 
 #: options given at most once (a repeat would silently replace the first)
-_ONCE = ("--matrix", "--xyz", "--ypr", "--quat", "--fk", "--nearest", "--atol")
+_ONCE = (*ONCE, "--matrix", "--xyz", "--ypr", "--quat", "--fk", "--nearest")
 #: options taking one value, which is never the robot name
 _VALUED = ("--atol", "--input", "--output", "--precision")
 
 
 def prepare(argv: list[str]) -> list[str]:
     """``argv`` with the robot name first, so that a list option (``--fk Q...``) written before
-    it does not take it as a value; a repeated target option is a usage error."""
-    for opt in _ONCE:
-        if sum(a == opt or a.startswith(opt + "=") for a in argv) > 1:
-            raise UsageError(f"{opt} given more than once; give it once")
+    it does not take it as a value."""
     end = argv.index("--") if "--" in argv else len(argv)
     for i, tok in enumerate(argv[:end]):
         if tok.startswith("-") or is_number(tok) or (i and argv[i - 1] in _VALUED):

@@ -25,7 +25,7 @@ from types import TracebackType
 from typing import Any
 
 import posekit
-from posekit.cli._common import emit_json
+from posekit.cli._common import emit_json, refuse_repeats
 from posekit.cli.errors import DataError, UsageError
 from posekit.cli.messages import cli_terms
 
@@ -103,12 +103,12 @@ def parse(argv: Sequence[str]) -> argparse.Namespace:
         parser.error(f"unknown command {name!r}; expected one of {', '.join(COMMANDS)}")
     sub = subs[name]
     rest, late_traceback = _pop_traceback(argv[at + 1 :])
-    prepare = sub.get_default("prepare")
-    if prepare is not None:
-        try:
-            rest = prepare(rest)
-        except UsageError as exc:
-            sub.error(str(exc))  # exits with status 2
+    prepare = sub.get_default("prepare") or (lambda argv: argv)
+    try:
+        refuse_repeats(rest, sub.get_default("once") or ())
+        rest = prepare(rest)
+    except UsageError as exc:
+        sub.error(str(exc))  # exits with status 2
     args = sub.parse_intermixed_args(rest)
     args.command, args.traceback = name, top.traceback or late_traceback
     if not hasattr(args, "parser"):  # a subcommand not made by _common.subparser
