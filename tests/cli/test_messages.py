@@ -40,7 +40,7 @@ ROUNDED = [0.0, -0.7071, 0.7071, 1, 0, 0, 0, 0.7071, 0.7071]  # 4 printed decima
 
 def test_a_rounded_matrix_is_told_about_atol_and_atol_accepts_it(capsys):
     err = failing(capsys, "rot", "matrix", *ROUNDED, "--to", "quat")
-    assert "--atol TOL accepts rounded matrices" in err
+    assert "--atol 2e-05 (at most 0.1) accepts it if the matrix is only rounded" in err
     assert main(["rot", "matrix", *map(str, ROUNDED), "--to", "quat", "--atol", "1e-3"]) == 0
     capsys.readouterr()
 
@@ -48,7 +48,7 @@ def test_a_rounded_matrix_is_told_about_atol_and_atol_accepts_it(capsys):
 def test_ik_matrix_gets_the_same_atol_hint(capsys):
     m = [*ROUNDED[:3], 0.4, *ROUNDED[3:6], 0.1, *ROUNDED[6:], 0.4, 0, 0, 0, 1]
     err = failing(capsys, "ik", "puma560", "--matrix", *m)
-    assert "--atol TOL accepts rounded matrices" in err
+    assert "--atol 2e-05 (at most 0.1) accepts it if the matrix is only rounded" in err
 
 
 def test_a_reflection_is_not_told_to_loosen_atol(capsys):
@@ -112,7 +112,7 @@ def test_a_given_atol_is_not_advised_again_when_the_error_is_far_beyond_it(capsy
 
 def test_a_too_small_atol_is_told_the_one_that_would_do(capsys):
     err = failing(capsys, "rot", "matrix", *ROUNDED, "--atol", "1e-6")
-    assert "--atol 2e-05 (at most 0.1) would accept it" in err
+    assert "--atol 2e-05 (at most 0.1) accepts it" in err and "--atol 1e-06 is too small" in err
 
 
 @pytest.mark.parametrize("atol", ["0.11", "3", "1e6"])
@@ -128,7 +128,7 @@ def test_atol_is_capped_so_a_scaled_matrix_is_never_projected(capsys, atol):
         (1.0, -0.0, 1e-3, "singular"),
         (0.0, -1.0, None, "reflection"),
         (float("nan"), float("nan"), None, "NaN or inf"),
-        (1e-4, 1.0, None, "--atol TOL accepts"),
+        (1e-4, 1.0, None, "--atol 0.00011 (at most 0.1) accepts it"),
         (1e-4, 1.0, 1e-6, "--atol 0.00011 (at most 0.1)"),
         (0.5, 1.0, None, "no tolerance accepts it"),
     ],

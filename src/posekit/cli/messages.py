@@ -40,9 +40,11 @@ def matrix_advice(err: float, det: float, atol: float | None) -> str:
         return "; det < 0 is a reflection, not a rotation, and no tolerance accepts it"
     if err > MAX_ATOL:
         return f"; |RᵀR − I| > {MAX_ATOL:g}: not a rounded rotation matrix, no tolerance accepts it"
-    if atol is None:
-        return "; --atol TOL accepts rounded matrices (e.g. --atol 1e-3 for 4 decimals)"
-    return f"; --atol {_round_up(err):g} (at most {MAX_ATOL:g}) would accept it, if only rounded"
+    given = "" if atol is None else f" (--atol {atol:g} is too small)"
+    return (
+        f"; --atol {_round_up(err):g} (at most {MAX_ATOL:g}) accepts it if the matrix is only "
+        f"rounded{given}"
+    )
 
 
 def _round_up(x: float) -> float:

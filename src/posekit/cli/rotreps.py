@@ -162,7 +162,10 @@ def is_primed(seq: str) -> bool:
 def to_so3(rep: RotRep, a: np.ndarray, *, degrees: bool, xyzw: bool, atol: float) -> SO3:
     """Rotations from rows ``a (n, rep.size)``; ``ValueError`` for values the library refuses."""
     if rep.name == "matrix":
-        return SO3.from_matrix(a.reshape(-1, 3, 3), atol=atol)
+        M = a.reshape(-1, 3, 3)
+        return SO3.from_matrix(M[0] if len(M) == 1 else M, atol=atol).reshape(
+            len(M)
+        )  # one: no index
     if rep.name == "quat":
         return SO3.from_xyzw(a) if xyzw else SO3.from_quat(a)
     if rep.name == "axis-angle":
