@@ -132,3 +132,11 @@ def test_huge_numbers_print_with_an_exponent_not_hundreds_of_digits(capsys):
     from posekit.cli._common import fmt
 
     assert fmt(1e15, "2") == "1.00e+15" and fmt(-1e15 + 1, "1") == "-999999999999999.0"
+
+
+def test_a_bad_origin_latitude_is_named_as_the_origin(capsys):
+    rc, _, err = run(capsys, "geo", "llh", 0, 0, 0, "--to", "enu", "--origin", 95, 2, 3)
+    assert rc == 1
+    assert "the --origin latitude in [-90, 90] (degrees), got 95" in err
+    rc, _, err = run(capsys, "geo", "llh", 95, 0, 0, "--to", "ecef")
+    assert rc == 1 and "got 95.0 (degrees)" in err and "NaN" not in err  # CLI: no NaN advice

@@ -31,7 +31,7 @@ from posekit.cli._common import (
     subparser,
     units,
 )
-from posekit.cli.errors import Kernel, UsageError
+from posekit.cli.errors import DataError, Kernel, UsageError
 from posekit.geodesy import ELLIPSOIDS, Ellipsoid
 
 #: representation -> its columns
@@ -186,6 +186,12 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError("--origin is for enu, ned and aer; neither FROM nor --to names one")
     if args.origin is not None:
         origin = numbers(args.origin, "--origin")
+        limit = 90.0 if degrees else np.pi / 2
+        if abs(origin[0]) > limit:
+            raise DataError(
+                f"expected the --origin latitude in [-{limit:g}, {limit:g}] "
+                f"({'degrees' if degrees else 'radians'}), got {origin[0]:g}"
+            )
     elif local:
         raise UsageError("enu, ned and aer need --origin LAT LON H (the local frame's origin)")
     kernel = make_kernel(source, outputs, origin, ell, degrees)

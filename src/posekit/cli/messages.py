@@ -26,6 +26,7 @@ _CONVENTION = (
     ("with convention='intrinsic' or 'extrinsic'", "with :intrinsic or :extrinsic"),
     ("but convention='extrinsic'", "but --extrinsic / :extrinsic was given"),
     ("pass degrees=True", "drop --radians"),
+    ("; non-finite ones give NaN", ""),  # the command line refuses non-finite numbers first
 )
 
 
