@@ -21,6 +21,8 @@ EPS: float = float(np.finfo(np.float64).eps)
 def check_atol(atol: Any) -> float:
     """A tolerance as a float, refusing NaN, inf, negative and non-numbers (a NaN tolerance
     would silently switch every ``err > atol`` check off)."""
+    if type(atol) is float and 0.0 <= atol < math.inf:  # the usual case, fast
+        return atol
     if isinstance(atol, bool) or not isinstance(atol, int | float | np.integer | np.floating):
         raise TypeError(f"expected the tolerance atol as a number, got {atol!r}")
     value = float(atol)
