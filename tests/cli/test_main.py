@@ -198,3 +198,18 @@ def test_json_with_precision_is_a_usage_error(capsys, command):
         main([*command, "--json", "--precision", "2"])
     assert exc.value.code == 2
     assert "--json holds every float64 digit" in capsys.readouterr().err
+
+
+def test_a_reader_that_goes_away_ends_the_job_quietly_with_the_sigpipe_status(tmp_path):
+    # `posekit ... | head -1`: 141 (128 + SIGPIPE) like `yes | head`, and no traceback
+    np.save(tmp_path / "ypr.npy", np.zeros((200_000, 3)))
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "posekit.cli.main", "rot", "ypr", "--input", "ypr.npy", "--to", "quat"],
+        cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+        env={**os.environ, "PYTHONPATH": str(Path(posekit.__file__).parents[1])},
+    )  # fmt: skip
+    assert proc.stdout.readline() == b"w,x,y,z\n"
+    proc.stdout.close()  # the reader goes away with megabytes still to come
+    err = proc.stderr.read()
+    assert proc.wait(timeout=60) == 141
+    assert b"Traceback" not in err and b"BrokenPipe" not in err

@@ -161,9 +161,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         if show:  # the traceback, and still the usage error's status 2
             traceback.print_exc()
         args.parser.error(str(exc))  # exits with status 2
-    except BrokenPipeError:  # the reader went away (`posekit ... | head`): stop quietly
-        _silence_stdout()
-        return 1
+    except BrokenPipeError:  # the reader went away (`posekit ... | head`): stop quietly, with
+        _silence_stdout()  # the status of a process ended by SIGPIPE, 128 + 13, as `yes | head`
+        return 141
     except KeyboardInterrupt:  # Ctrl-C: a half-written output file is already removed
         if show:
             raise
