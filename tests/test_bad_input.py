@@ -135,3 +135,22 @@ def test_non_numeric_is_a_type_error():
         SO3.from_rotvec(np.array(["1", "2", "3"]))
     with pytest.raises(TypeError, match="real numbers"):
         SE3.identity().apply(np.array([1j, 0, 0]))
+
+
+def test_every_refusal_is_an_input_error():
+    # the library's refusals share one type, so callers (and the CLI) can tell them from bugs
+    import posekit as pk
+
+    refusals = [
+        lambda: pk.SO3.from_quat([0.0, 0.0, 0.0, 0.0]),
+        lambda: pk.SO3.from_matrix(2 * np.eye(3)),
+        lambda: pk.SO3.from_euler([0.1, 0.2, 0.3], "xyz"),
+        lambda: pk.SE3.from_translation([1.0, 2.0]),
+        lambda: pk.geodesy.ecef_from_geodetic([95.0, 0.0, 0.0], degrees=True),
+        lambda: pk.puma560().fk([0.0] * 5),
+        lambda: pk.SE3.identity(frames=("A", "B")) @ pk.SE3.identity(frames=("C", "D")),
+    ]
+    for refuse in refusals:
+        with pytest.raises(pk.InputError):
+            refuse()
+    assert issubclass(pk.InputError, ValueError) and issubclass(pk.FrameError, pk.InputError)

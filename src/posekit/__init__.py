@@ -12,7 +12,7 @@ from __future__ import annotations
 import importlib
 from typing import TYPE_CHECKING, Any
 
-from posekit.errors import FrameError
+from posekit.errors import FrameError, InputError
 from posekit.frames import FrameGraph
 from posekit.groups import SE2, SE3, SO2, SO3, Points, Vectors
 
@@ -78,6 +78,7 @@ __all__ = [
     "Ellipsoid",
     "FrameError",
     "FrameGraph",
+    "InputError",
     "NumericIKResult",
     "Points",
     "Puma560",

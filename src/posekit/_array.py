@@ -8,6 +8,8 @@ from typing import Any
 
 import numpy as np
 
+from posekit.errors import InputError
+
 __all__ = ["BLOCK", "EPS", "as_array", "blocked", "shape_str"]
 
 #: Batch elements per block in :func:`blocked`: ~4k elements keep a kernel's temporaries in
@@ -27,7 +29,7 @@ def check_atol(atol: Any) -> float:
         raise TypeError(f"expected the tolerance atol as a number, got {atol!r}")
     value = float(atol)
     if not 0.0 <= value < math.inf:
-        raise ValueError(f"expected a finite tolerance atol >= 0, got {atol!r}")
+        raise InputError(f"expected a finite tolerance atol >= 0, got {atol!r}")
     return value
 
 
@@ -54,7 +56,7 @@ def as_array(x: Any, trailing: tuple[int, ...], name: str) -> np.ndarray:
         try:
             a = np.asarray(x)
         except (TypeError, ValueError) as exc:  # ragged lists
-            raise ValueError(
+            raise InputError(
                 f"expected {name} as an array of shape {shape_str(trailing)}: {exc}"
             ) from None
         if a.dtype.kind not in "fiub":
@@ -68,7 +70,7 @@ def as_array(x: Any, trailing: tuple[int, ...], name: str) -> np.ndarray:
         hint = ""
         if k == 1 and a.ndim >= 2 and a.shape[-2] == trailing[0]:
             hint = " (vectors are rows; for column vectors swap the last two axes: np.swapaxes(x, -1, -2))"
-        raise ValueError(f"expected {name} of shape {shape_str(trailing)}, got {a.shape}{hint}")
+        raise InputError(f"expected {name} of shape {shape_str(trailing)}, got {a.shape}{hint}")
     return a
 
 

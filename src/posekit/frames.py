@@ -17,7 +17,7 @@ from typing import cast
 
 import numpy as np
 
-from posekit.errors import FrameError
+from posekit.errors import FrameError, InputError
 from posekit.groups import SE3
 from posekit.groups._base import check_frames, monogram
 from posekit.ops import se3
@@ -123,7 +123,7 @@ class FrameGraph:
                 shapes = ", ".join(
                     f"{p}->{q} {edges[(p, q)].shape[:-2]}" for p, q in itertools.pairwise(path)
                 )
-                raise ValueError(
+                raise InputError(
                     f"the batches along {' -> '.join(path)} do not broadcast: {shapes}"
                 ) from None
         return SE3._unchecked(X.copy() if len(path) == 2 else X, (a, c))

@@ -9,6 +9,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from posekit import InputError
 from posekit.cli import batch
 from posekit.cli.batch import DataError, UsageError, convert
 
@@ -17,7 +18,7 @@ IN, OUT = ("a", "b", "c"), ("sum", "prod")
 
 def kernel(x):
     if np.any(x[:, 0] < 0):
-        raise ValueError("a must be >= 0")
+        raise InputError("a must be >= 0")  # a refusal, as the library raises them
     return np.stack([x.sum(axis=1), x.prod(axis=1)], axis=1)
 
 
@@ -376,3 +377,15 @@ def test_a_non_finite_value_in_a_npy_file_names_row_and_column(tmp_path):
     np.save(tmp_path / "in.npy", x)
     with pytest.raises(DataError, match=r"in.npy, row 3, column 3 \(c\): expected a finite"):
         convert(tmp_path / "in.npy", tmp_path / "out.npy", kernel, IN, OUT)
+
+
+def test_a_kernel_bug_is_not_blamed_on_a_row(tmp_path):
+    # a plain ValueError (numpy's shape error, say) is the kernel's bug, not bad data
+    def broken(x):
+        return np.concatenate([x, np.ones((len(x) + 1, 1))], axis=1)
+
+    src = write_csv(tmp_path / "in.csv", [[1, 2, 3]] * 3)
+    with pytest.raises(ValueError, match="dimensions") as info:
+        convert(src, tmp_path / "out.csv", broken, IN, OUT)
+    assert not isinstance(info.value, DataError)
+    assert list(tmp_path.iterdir()) == [src]

@@ -115,6 +115,21 @@ def _raise_from_numpy(*args, **kwargs):
     return np.concatenate([np.ones((1, 3)), np.ones((2, 1))], axis=-1)
 
 
+def test_a_plain_valueerror_raised_inside_the_package_is_still_a_bug(monkeypatch):
+    # numpy's C functions add no frame, so a bug in posekit's own code surfaces as a ValueError
+    # "from posekit": only posekit.InputError counts as a refusal of the data
+    import posekit.cli.rot
+
+    namespace: dict = {}
+    code = (
+        "def buggy(*args, **kwargs):\n    raise ValueError('shapes (1,3) and (2,1) do not match')\n"
+    )
+    exec(compile(code, posekit.cli.rot.rotreps.__file__, "exec"), namespace)
+    monkeypatch.setattr(posekit.cli.rot.rotreps, "from_so3", namespace["buggy"])
+    with pytest.raises(ValueError, match="do not match"):
+        main(["rot", "ypr", "1", "2", "3", "--to", "quat"])
+
+
 def test_traceback_flag_and_environment_reraise_data_errors(capsys, monkeypatch):
     argv = ["rot", "quat", "0", "0", "0", "0"]
     assert main(argv) == 1

@@ -32,6 +32,7 @@ import numpy as np
 from posekit.cli.errors import DataError, Kernel, UsageError
 from posekit.cli.grammar import is_number
 from posekit.cli.messages import without_index
+from posekit.errors import InputError
 
 __all__ = ["CHUNK_ROWS", "DataError", "UsageError", "convert"]
 
@@ -362,22 +363,23 @@ def _check_finite(block: _Block, names: Sequence[str], src: str) -> None:
 
 
 def _apply(kernel: Kernel, block: _Block, n_out: int, src: str) -> np.ndarray:
-    """``kernel(block.data)``; a ValueError becomes a DataError naming the first bad row."""
+    """``kernel(block.data)``; a refusal (posekit.InputError) becomes a DataError naming the
+    first bad row; any other error is the kernel's bug and propagates as it is."""
     try:
         out = np.asarray(kernel(block.data))
-    except ValueError:
+    except InputError:
         lo, hi = 0, len(block.data)  # bisect to the first row that fails on its own
         while hi - lo > 1:
             mid = (lo + hi) // 2
             try:
                 kernel(block.data[lo:mid])
-            except ValueError:
+            except InputError:
                 hi = mid
             else:
                 lo = mid
         try:
             kernel(block.data[lo:hi])
-        except ValueError as exc:
+        except InputError as exc:
             raise DataError(f"{src}, {block.where(lo)}: {without_index(str(exc))}") from exc
         raise  # fails only as a whole block: not a data error  # pragma: no cover
     if out.shape != (len(block.data), n_out) or out.dtype.kind not in "fiu":
@@ -422,7 +424,7 @@ def convert(
     of ``x,y,z,qw,qx,qy,qz`` for ``("w", "x", "y", "z")``; a header holding two complete sets
     that name different columns is refused (DataError).
     dest: a .csv or .npy file (written atomically), or None / ``"-"`` for CSV on stdout.
-    kernel: (n, len(in_columns)) float64 -> (n, len(out_columns)); a ValueError it raises
+    kernel: (n, len(in_columns)) float64 -> (n, len(out_columns)); a posekit.InputError it raises
     becomes a DataError naming the first row that fails.
     progress: a tqdm bar on stderr; None = when stderr is a terminal.
     decimals: CSV output with this many decimals (default: every digit, exact round trip);

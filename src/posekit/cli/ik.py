@@ -31,6 +31,7 @@ from posekit.cli.errors import Kernel, UsageError
 from posekit.cli.grammar import is_number
 from posekit.cli.poses import joint_columns, pose_aliases, pose_columns
 from posekit.cli.robots import ROBOTS, puma
+from posekit.errors import InputError
 from posekit.groups import SE3, SO3
 from posekit.kinematics import Puma560, PumaIKResult
 from posekit.ops.so3 import DEFAULT_ATOL
@@ -136,11 +137,10 @@ def _target(args: argparse.Namespace, r: Puma560, degrees: bool) -> SE3:
     return SE3(R, numbers(args.xyz, "--xyz"))
 
 
-def unreachable(sol: PumaIKResult) -> ValueError:
-    """The error for a pose without solutions, with the reason the library reports."""
-    if sol.reason == "not_finite":
-        return ValueError("target pose unreachable (not_finite): it has NaN or inf entries")
-    return ValueError(
+def unreachable(sol: PumaIKResult) -> InputError:
+    """The error for a pose without solutions, with the reason the library reports (NaN and
+    inf are refused before ik runs, so ``not_finite`` does not come here)."""
+    return InputError(
         f"target pose unreachable ({sol.reason}): the wrist centre lies "
         f"{float(sol.distance):.6g} m outside the workspace"
     )

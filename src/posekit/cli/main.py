@@ -20,14 +20,13 @@ import os
 import sys
 import traceback
 from collections.abc import Sequence
-from pathlib import Path
-from types import TracebackType
 from typing import Any
 
 import posekit
 from posekit.cli._common import emit_json, refuse_repeats
 from posekit.cli.errors import DataError, UsageError
 from posekit.cli.messages import cli_terms
+from posekit.errors import InputError
 
 # subcommand name -> module under posekit.cli (imported only when the command line is parsed)
 COMMANDS = ("rot", "fk", "ik", "geo", "tour")
@@ -44,7 +43,6 @@ Every subcommand has --help with examples. Angles are degrees unless --radians.
 """
 
 #: the package folder: a ValueError raised in here is a value posekit refused on purpose
-_PACKAGE = Path(posekit.__file__).resolve().parent
 
 
 class Parser(argparse.ArgumentParser):
@@ -133,23 +131,11 @@ def _silence_stdout() -> None:
     os.close(devnull)
 
 
-def _raised_by_posekit(tb: TracebackType | None) -> bool:
-    """Whether the innermost frame of ``tb`` is posekit's own code (not numpy's, say)."""
-    last = None
-    while tb is not None:
-        last, tb = tb, tb.tb_next
-    if last is None:
-        return False
-    return Path(last.tb_frame.f_code.co_filename).resolve().is_relative_to(_PACKAGE)
-
-
 def is_data_error(exc: BaseException) -> bool:
     """The expected failures that end in exit status 1 (a message, not a traceback): a bad
-    batch file (DataError), an unreadable or unwritable file (OSError), a value posekit refuses
-    (a ValueError raised by posekit itself; one from deep inside numpy is a bug to show)."""
-    if isinstance(exc, DataError | OSError):
-        return True
-    return isinstance(exc, ValueError) and _raised_by_posekit(exc.__traceback__)
+    batch file (DataError), an unreadable or unwritable file (OSError), a value the library
+    refuses (posekit.InputError). Any other ValueError (numpy's, say) is a bug to show."""
+    return isinstance(exc, DataError | OSError | InputError)
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -13,6 +13,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+from posekit.errors import InputError
+
 __all__ = [
     "ELLIPSOIDS",
     "GRS80",
@@ -51,9 +53,9 @@ class Ellipsoid:
     def __post_init__(self) -> None:
         a, f = _real(self.a, "a"), _real(self.f, "f")
         if not (math.isfinite(a) and a > 0):
-            raise ValueError(f"expected a finite semi-major axis a > 0 (metres), got {a!r}")
+            raise InputError(f"expected a finite semi-major axis a > 0 (metres), got {a!r}")
         if not (math.isfinite(f) and f < 1):
-            raise ValueError(f"expected a finite flattening f < 1, got {f!r}")
+            raise InputError(f"expected a finite flattening f < 1, got {f!r}")
         e2 = f * (2 - f)
         for key, value in dict(
             a=a, f=f, b=a * (1 - f), e2=e2, e2m=(1 - f) ** 2, ep2=e2 / (1 - f) ** 2
@@ -65,7 +67,7 @@ class Ellipsoid:
         """Ellipsoid from ``a`` and ``1/f`` (``inv_f = inf`` gives a sphere)."""
         inv_f = _real(inv_f, "inv_f")
         if inv_f == 0 or math.isnan(inv_f):
-            raise ValueError(f"expected a nonzero inverse flattening 1/f, got {inv_f!r}")
+            raise InputError(f"expected a nonzero inverse flattening 1/f, got {inv_f!r}")
         return cls(a, 1.0 / inv_f, name)
 
     @classmethod
@@ -73,7 +75,7 @@ class Ellipsoid:
         """Ellipsoid from its semi-major and semi-minor axes (``b > a`` is prolate)."""
         a, b = _real(a, "a"), _real(b, "b")
         if not (math.isfinite(b) and b > 0):
-            raise ValueError(f"expected a finite semi-minor axis b > 0 (metres), got {b!r}")
+            raise InputError(f"expected a finite semi-minor axis b > 0 (metres), got {b!r}")
         return cls(a, (a - b) / a, name)
 
     @property

@@ -48,6 +48,7 @@ from typing import Any
 import numpy as np
 
 from posekit._array import as_array
+from posekit.errors import InputError
 from posekit.geodesy.ecef import geodetic_from_ecef
 from posekit.geodesy.ellipsoid import WGS84, Ellipsoid
 from posekit.geodesy.local import rotation_ecef_enu
@@ -117,25 +118,25 @@ def _inputs(
     S = as_array(sat_ecef, (3,), "satellite positions sat_ecef")
     rho = as_array(pseudorange, (), "pseudoranges")
     if S.ndim < 2 or rho.ndim < 1 or S.shape[-2] != rho.shape[-1]:
-        raise ValueError(
+        raise InputError(
             "expected sat_ecef of shape (..., m, 3) and pseudorange of shape (..., m), "
             f"got {S.shape} and {rho.shape}"
         )
     m = S.shape[-2]
     if m < 4:
-        raise ValueError(
+        raise InputError(
             f"need at least 4 satellites for position and clock bias (4 unknowns), got {m}"
         )
     W = np.ones(rho.shape) if weights is None else as_array(weights, (), "weights")
     if not np.all(np.isfinite(W) & (W >= 0)):
-        raise ValueError("expected finite, non-negative weights")
+        raise InputError("expected finite, non-negative weights")
     top = np.max(W, axis=-1, keepdims=True)  # scale-free: 1e300 and 1e-300 weights work alike
     W = W / np.where(top > 0, top, 1.0)
     X0 = np.zeros(3) if x0 is None else as_array(x0, (3,), "x0")
     try:
         batch = np.broadcast_shapes(S.shape[:-2], rho.shape[:-1], W.shape[:-1], X0.shape[:-1])
     except ValueError:
-        raise ValueError(
+        raise InputError(
             f"batch shapes do not broadcast: sat_ecef {S.shape}, pseudorange {rho.shape}, "
             f"weights {W.shape}, x0 {X0.shape}"
         ) from None
@@ -347,10 +348,10 @@ def solve_position(
 def _check_settings(max_iter: Any, tol: Any, max_gdop: Any, max_residual: Any) -> None:
     """The solver's settings, refused with a clear message (as ``ik_numeric`` does)."""
     if isinstance(max_iter, bool) or not isinstance(max_iter, int | np.integer) or max_iter < 1:
-        raise ValueError(f"expected max_iter as an integer >= 1, got {max_iter!r}")
+        raise InputError(f"expected max_iter as an integer >= 1, got {max_iter!r}")
     for name, value in (("tol", tol), ("max_gdop", max_gdop), ("max_residual", max_residual)):
         if not isinstance(value, int | float | np.floating | np.integer) or not value > 0:
-            raise ValueError(f"expected {name} > 0, got {value!r}")
+            raise InputError(f"expected {name} > 0, got {value!r}")
 
 
 def _gauss_newton(

@@ -25,6 +25,7 @@ from collections.abc import Callable
 import numpy as np
 
 from posekit._array import as_array, blocked
+from posekit.errors import InputError
 from posekit.geodesy.ecef import (
     _BLOCK,
     _check_ellipsoid,
@@ -83,7 +84,7 @@ def rotation_ecef_enu(
     with np.errstate(invalid="ignore"):
         outside = np.isfinite(lat) & (np.abs(lat) > (90.0 if degrees else 0.5 * math.pi))
     if outside.any():  # the same refusal (and radians hint) as the point conversions
-        raise ValueError(
+        raise InputError(
             _latitude_message(float(lat[outside].flat[0] if lat.ndim else lat), degrees)
         )
     if g.shape == (3,) and math.isfinite(g[0] + g[1]):  # one origin: math module, ~20x faster
@@ -142,7 +143,7 @@ def _broadcast(p: np.ndarray, g: np.ndarray, name: str) -> None:
     try:
         np.broadcast_shapes(p.shape, g.shape)
     except ValueError:
-        raise ValueError(
+        raise InputError(
             f"{name} of shape {p.shape} and origins llh0 of shape {g.shape} do not broadcast"
         ) from None
 

@@ -16,7 +16,7 @@ from typing import Any, ClassVar, TypeVar
 import numpy as np
 
 from posekit._array import check_atol
-from posekit.errors import FrameError
+from posekit.errors import FrameError, InputError
 from posekit.groups.points import _Located
 
 Frames = tuple[str, str]
@@ -135,9 +135,9 @@ def is_point_operand(x: Any) -> bool:
     return isinstance(x, _Located) or (not isinstance(x, MatrixGroup) and np.ndim(x) >= 1)
 
 
-def batch_mismatch(what: str, a: tuple[int, ...], b: tuple[int, ...]) -> ValueError:
+def batch_mismatch(what: str, a: tuple[int, ...], b: tuple[int, ...]) -> InputError:
     """The error for batch shapes that do not broadcast (numpy's own message names none)."""
-    return ValueError(f"cannot {what}: batch shapes {a} and {b} do not broadcast")
+    return InputError(f"cannot {what}: batch shapes {a} and {b} do not broadcast")
 
 
 def check_same_group(a: MatrixGroup, b: Any, what: str) -> None:
@@ -180,7 +180,7 @@ def check_bottom_row(X: np.ndarray, atol: float) -> np.ndarray:
         i = np.unravel_index(np.argmax(err), err.shape) if err.ndim else ()
         row = np.array2string(X[i][-1], precision=6, separator=", ")
         want = "(" + ", ".join(["0"] * (n - 1) + ["1"]) + ")"
-        raise ValueError(f"expected homogeneous transforms with bottom row {want}, got {row}")
+        raise InputError(f"expected homogeneous transforms with bottom row {want}, got {row}")
     return finite
 
 
@@ -238,7 +238,7 @@ class MatrixGroup:
         nd = items[0]._m.ndim - 2  # batch rank (stack adds one axis, concatenate needs one)
         rank = nd + 1 if join is np.stack else nd
         if rank == 0:
-            raise ValueError(f"cannot {what} single elements: use {cls.__name__}.stack()")
+            raise InputError(f"cannot {what} single elements: use {cls.__name__}.stack()")
         if not -rank <= axis < rank:
             raise np.exceptions.AxisError(
                 f"{what}: axis {axis} is out of bounds for {rank} batch axes (the matrix axes do not count)"
@@ -248,7 +248,7 @@ class MatrixGroup:
             joined = join([e._m for e in items], axis=ax)
         except ValueError:
             shapes = ", ".join(str(e.shape) for e in items)
-            raise ValueError(
+            raise InputError(
                 f"cannot {what} batches of shapes {shapes} along axis {axis}"
             ) from None
         return cls._unchecked(joined, items[0]._frames)
@@ -259,7 +259,7 @@ class MatrixGroup:
         try:
             m = self._m.reshape(new + self._m.shape[-2:])
         except ValueError:
-            raise ValueError(f"cannot reshape a batch of shape {self.shape} into {new}") from None
+            raise InputError(f"cannot reshape a batch of shape {self.shape} into {new}") from None
         return type(self)._unchecked(m, self._frames)
 
     # --- batch behaviour ---------------------------------------------------------------

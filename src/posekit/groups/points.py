@@ -15,7 +15,7 @@ from typing import Any, TypeVar
 import numpy as np
 
 from posekit._array import as_array
-from posekit.errors import FrameError
+from posekit.errors import FrameError, InputError
 
 __all__ = ["Points", "Vectors"]
 
@@ -45,7 +45,7 @@ class _Located:
     def coords(self, dim: int) -> np.ndarray:
         """The coordinates, checked to be ``dim``-dimensional (for transforms of that dimension)."""
         if self._xyz.shape[-1] != dim:
-            raise ValueError(
+            raise InputError(
                 f"expected {dim}D {self._what} of shape (..., {dim}), got shape {self._xyz.shape}"
             )
         return self._xyz
@@ -93,7 +93,7 @@ class _Located:
         try:
             shape = np.broadcast_shapes(self.shape, other.shape)
         except ValueError:
-            raise ValueError(
+            raise InputError(
                 f"cannot compare batches of shapes {self.shape} and {other.shape}"
             ) from None
         differ = (

@@ -12,6 +12,7 @@ from typing import Any
 import numpy as np
 
 from posekit._array import as_array
+from posekit.errors import InputError
 from posekit.groups._base import (
     Frames,
     MatrixGroup,
@@ -41,7 +42,7 @@ def _rotation_matrix(rotation: Any) -> np.ndarray:
         )
     R = np.asarray(rotation) if not isinstance(rotation, np.ndarray) else rotation
     if R.dtype.kind in "fiub" and R.shape[-2:] == (4, 4):
-        raise ValueError(
+        raise InputError(
             "SE3(rotation, translation) takes a (..., 3, 3) rotation; "
             "for a (..., 4, 4) homogeneous matrix use SE3.from_matrix(M)"
         )

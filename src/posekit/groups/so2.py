@@ -7,6 +7,7 @@ from typing import Any
 import numpy as np
 
 from posekit._array import as_array, check_atol
+from posekit.errors import InputError
 from posekit.groups._base import (
     Frames,
     MatrixGroup,
@@ -56,7 +57,7 @@ class SO2(MatrixGroup):
             bad = (err > atol) | (det <= 0)
         if np.any(bad):
             i = np.unravel_index(np.argmax(bad), bad.shape) if bad.ndim else ()
-            raise ValueError(
+            raise InputError(
                 f"expected 2D rotation matrices (orthonormal, det +1, |RᵀR − I| ≤ {atol:g}), "
                 f"got |RᵀR − I| = {float(err[i]):.3g}, det = {float(det[i]):.6g}; "
                 "pass atol= to accept rounded data, or use SO2.nearest(M) to project any matrix"

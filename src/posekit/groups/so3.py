@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 
 from posekit._array import EPS, as_array, check_atol
+from posekit.errors import InputError
 from posekit.groups._base import (
     Frames,
     MatrixGroup,
@@ -42,8 +43,8 @@ def _angle(angle: Any, degrees: bool, name: str = "angle") -> np.ndarray:
 PROJECT_ABOVE = 8 * EPS
 
 
-def _not_a_rotation(err: float, det: float, atol: float, where: str) -> ValueError:
-    return ValueError(
+def _not_a_rotation(err: float, det: float, atol: float, where: str) -> InputError:
+    return InputError(
         f"expected a rotation matrix (orthonormal, det +1, |RᵀR − I| ≤ {atol:g}){where}, "
         f"got |RᵀR − I| = {err:.3g}, det = {det:.6g}; "
         "pass atol= to accept rounded data (e.g. atol=1e-3 for 4 printed decimals), or use "
@@ -127,7 +128,7 @@ class SO3(MatrixGroup):
             c = a.tolist()
             n1 = math.hypot(*c)
             if n1 == 0:
-                raise ValueError(
+                raise InputError(
                     "expected non-zero quaternions (w, x, y, z), got a zero quaternion"
                 )
             if 0 < n1 < math.inf:
@@ -137,7 +138,7 @@ class SO3(MatrixGroup):
                 )
         q, n = vec.unit(a)
         if np.any(n == 0):
-            raise ValueError("expected non-zero quaternions (w, x, y, z), got a zero quaternion")
+            raise InputError("expected non-zero quaternions (w, x, y, z), got a zero quaternion")
         return cls._unchecked(quat.matrix_from_quat(q), check_frames(frames))
 
     @classmethod
@@ -163,7 +164,7 @@ class SO3(MatrixGroup):
         """From an axis ``(..., 3)`` (normalised; zero refused) and an angle ``(...)``."""
         n, norm = vec.unit(as_array(axis, (3,), "rotation axes"))
         if (norm == 0).any():
-            raise ValueError("expected a non-zero rotation axis, got (0, 0, 0)")
+            raise InputError("expected a non-zero rotation axis, got (0, 0, 0)")
         theta = _angle(angle, degrees)
         if n.ndim == 1 and theta.ndim == 0 and np.isfinite(theta):  # one rotation, fast path
             return cls._unchecked(so3.matrix_from_rotvec(n * float(theta)), check_frames(frames))
@@ -307,7 +308,7 @@ class SO3(MatrixGroup):
         ``cos θ ± i sin θ`` -> angle); the default is the accurate logarithm.
         """
         if method not in ("log", "eig"):
-            raise ValueError(f"expected method 'log' or 'eig', got {method!r}")
+            raise InputError(f"expected method 'log' or 'eig', got {method!r}")
         fn = so3.axis_angle_from_matrix if method == "log" else so3.axis_angle_from_matrix_eig
         axis, angle = fn(self._m)
         return axis, (np.rad2deg(angle) if degrees else angle)

@@ -25,7 +25,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from posekit._array import as_array
-from posekit.errors import FrameError
+from posekit.errors import FrameError, InputError
 from posekit.groups import SE3
 from posekit.ops import so3
 
@@ -72,7 +72,7 @@ class DHLink:
             if not isinstance(value, (int, float, np.integer, np.floating)) or not math.isfinite(
                 value
             ):
-                raise ValueError(f"expected DHLink.{name} as a finite real number, got {value!r}")
+                raise InputError(f"expected DHLink.{name} as a finite real number, got {value!r}")
         object.__setattr__(self, "alpha", float(self.alpha) * k)
         object.__setattr__(self, "a", float(self.a))
         object.__setattr__(self, "d", float(self.d))
@@ -80,7 +80,7 @@ class DHLink:
         if self.qlim is not None:
             lo, hi = (float(v) * k for v in self.qlim)
             if not lo <= hi:
-                raise ValueError(
+                raise InputError(
                     f"expected qlim as (low, high) with low <= high, got {self.qlim!r}"
                 )
             object.__setattr__(self, "qlim", (lo, hi))
@@ -93,7 +93,7 @@ def _as_matrix(x: Any, name: str) -> np.ndarray | None:
         return None
     m = x.as_matrix() if isinstance(x, SE3) else as_array(x, (4, 4), name)
     if m.shape != (4, 4):
-        raise ValueError(f"expected {name} as a single transform of shape (4, 4), got {m.shape}")
+        raise InputError(f"expected {name} as a single transform of shape (4, 4), got {m.shape}")
     return np.array(m, dtype=np.float64)
 
 
@@ -162,14 +162,14 @@ def _link_from_row(row: Any, degrees: bool) -> DHLink:
     if isinstance(row, Mapping):
         keys = set(row)
         if not {"alpha", "a", "d"} <= keys or not keys <= {"alpha", "a", "d", "offset", "qlim"}:
-            raise ValueError(f"{_ROW_FORMS}, got {dict(row)!r}")
+            raise InputError(f"{_ROW_FORMS}, got {dict(row)!r}")
         qlim = row.get("qlim")
         return DHLink(
             row["alpha"], row["a"], row["d"], offset=row.get("offset", 0.0),
             qlim=None if qlim is None else _qlim(qlim, row), degrees=degrees,
         )  # fmt: skip
     if isinstance(row, (str, bytes)) or not hasattr(row, "__len__") or len(row) not in (3, 4):
-        raise ValueError(f"{_ROW_FORMS}, got {row!r}")
+        raise InputError(f"{_ROW_FORMS}, got {row!r}")
     qlim = _qlim(row[3], row) if len(row) == 4 and row[3] is not None else None
     return DHLink(row[0], row[1], row[2], qlim=qlim, degrees=degrees)
 
@@ -179,7 +179,7 @@ def _qlim(value: Any, row: Any) -> tuple[float, float]:
     try:
         lo, hi = value
     except (TypeError, ValueError):
-        raise ValueError(
+        raise InputError(
             f"expected qlim as (low, high), got {value!r} in the row {row!r}"
         ) from None
     return lo, hi

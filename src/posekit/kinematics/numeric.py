@@ -33,6 +33,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from posekit.errors import InputError
 from posekit.kinematics._numeric_one import _residual as _residual_one
 from posekit.kinematics._numeric_one import near_one, solve_one
 from posekit.kinematics.dh import checked_target
@@ -107,13 +108,13 @@ def _check_params(tol: Any, max_iter: Any, restarts: Any) -> float:
     """Validate the solver settings; returns ``tol`` as a float."""
     for name, value, low in (("max_iter", max_iter, 1), ("restarts", restarts, 0)):
         if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < low:
-            raise ValueError(f"expected {name} as an integer >= {low}, got {value!r}")
+            raise InputError(f"expected {name} as an integer >= {low}, got {value!r}")
     try:
         t = float(tol)
     except (TypeError, ValueError):
         t = math.nan
     if not (math.isfinite(t) and t > 0.0):
-        raise ValueError(f"expected tol as a finite number > 0 (metres and radians), got {tol!r}")
+        raise InputError(f"expected tol as a finite number > 0 (metres and radians), got {tol!r}")
     return t
 
 
@@ -311,7 +312,7 @@ def ik_numeric(
     try:
         shape = np.broadcast_shapes(T.shape[:-2], q_start.shape[:-1])
     except ValueError:
-        raise ValueError(
+        raise InputError(
             f"expected target poses X (..., 4, 4) and q0 (..., {robot.n}) with broadcastable "
             f"batch shapes, got {T.shape} and {q_start.shape}"
         ) from None

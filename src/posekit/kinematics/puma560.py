@@ -39,6 +39,7 @@ from typing import Any
 import numpy as np
 
 from posekit._array import as_array
+from posekit.errors import InputError
 from posekit.kinematics._puma_one import arm_and_wrist_one
 from posekit.kinematics.dh import DHLink, DHRobot, checked_target
 from posekit.kinematics.numeric import BoolOut, FloatOut, NumericIKResult, StrOut, unbatch
@@ -163,7 +164,7 @@ def _reference(q_ref: Any, degrees: bool = False) -> np.ndarray:
     ref = as_array(q_ref, (6,), "q_ref")
     if not np.all(np.isfinite(ref)):
         unit = "degrees" if degrees else "radians"
-        raise ValueError(f"expected a finite q_ref ({unit}), got NaN or inf entries")
+        raise InputError(f"expected a finite q_ref ({unit}), got NaN or inf entries")
     return ref * (math.pi / 180.0) if degrees else ref
 
 
@@ -172,7 +173,7 @@ def _broadcast(a: tuple[int, ...], b: tuple[int, ...], name_a: str, name_b: str)
     try:
         return tuple(np.broadcast_shapes(a, b))
     except ValueError:
-        raise ValueError(
+        raise InputError(
             f"expected batch shapes that broadcast, got {a} for {name_a} and {b} for {name_b}"
         ) from None
 

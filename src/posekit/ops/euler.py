@@ -39,6 +39,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from posekit._array import EPS, as_array, blocked
+from posekit.errors import InputError
 
 __all__ = [
     "GIMBAL_LOCK_TOL",
@@ -128,7 +129,7 @@ def parse_sequence(seq: str | EulerSequence, convention: str | None = None) -> E
 @lru_cache(maxsize=256)
 def _parse(seq: str, convention: str | None) -> EulerSequence:
     if any(ch in "XYZ" for ch in seq):
-        raise ValueError(
+        raise InputError(
             f"Euler sequence {seq!r} has upper-case letters; posekit gives letter case no "
             "meaning because libraries disagree (scipy reads upper case as intrinsic, MuJoCo "
             "as fixed axes, i.e. extrinsic): write lower case with convention='intrinsic' "
@@ -138,22 +139,22 @@ def _parse(seq: str, convention: str | None) -> EulerSequence:
     axes = text.replace("'", "")
     primes = [len(part) for part in _split_primes(text)]
     if axes not in SEQUENCES or len(primes) != 3:
-        raise ValueError(
+        raise InputError(
             f"unknown Euler sequence {seq!r}; valid: {', '.join(SEQUENCES)} (with "
             "convention='intrinsic'|'extrinsic'), or primed like \"zy'x''\", \"zx'z''\""
         )
     if convention not in (None, *_CONVENTIONS):
-        raise ValueError(f"convention must be 'intrinsic' or 'extrinsic', got {convention!r}")
+        raise InputError(f"convention must be 'intrinsic' or 'extrinsic', got {convention!r}")
     if any(primes):
         if primes != [0, 1, 2]:
-            raise ValueError(f"primes in {seq!r} must read a b' c'' (e.g. \"zy'x''\")")
+            raise InputError(f"primes in {seq!r} must read a b' c'' (e.g. \"zy'x''\")")
         if convention == "extrinsic":
-            raise ValueError(
+            raise InputError(
                 f"{seq!r} is primed (rotated axes = intrinsic) but convention='extrinsic'"
             )
         return _build(axes, False)
     if convention is None:
-        raise ValueError(
+        raise InputError(
             f"Euler sequence {seq!r} needs convention='intrinsic' (rotated axes) or "
             "'extrinsic' (fixed axes); posekit has no default"
         )

@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy as np
 
+from posekit.errors import InputError
 from posekit.kinematics import DHRobot
 from posekit.plot.axes import equal_aspect, express_in, new_axes
 from posekit.plot.frames import AXIS_COLORS
@@ -36,18 +37,18 @@ def _writer(path: Path, fps: int) -> Any:
                 "(install ffmpeg, or save as .gif, which needs only Pillow)"
             )
         return animation.FFMpegWriter(fps=fps)
-    raise ValueError(f"expected an animation path ending in .gif or .mp4, got {path.name!r}")
+    raise InputError(f"expected an animation path ending in .gif or .mp4, got {path.name!r}")
 
 
 def _trajectory(robot: DHRobot, q: Any, degrees: bool) -> np.ndarray:
     traj = np.array(q, dtype=np.float64)  # a copy: the caller's array is never touched
     if traj.ndim != 2 or traj.shape[1] != robot.n or traj.shape[0] < 1:
-        raise ValueError(
+        raise InputError(
             f"expected a joint trajectory of shape (N, {robot.n}) with N >= 1, got {traj.shape}"
         )
     if not np.all(np.isfinite(traj)):
         bad = int(np.flatnonzero(~np.all(np.isfinite(traj), axis=1))[0])
-        raise ValueError(f"expected finite joint angles, got NaN or inf in row {bad}")
+        raise InputError(f"expected finite joint angles, got NaN or inf in row {bad}")
     return np.radians(traj) if degrees else traj
 
 
@@ -74,7 +75,7 @@ def animate_trajectory(
     if not isinstance(robot, DHRobot):
         raise TypeError(f"expected a DHRobot (e.g. posekit.puma560()), got {type(robot).__name__}")
     if not (isinstance(fps, (int, float)) and fps > 0 and np.isfinite(fps)):
-        raise ValueError(f"expected fps > 0 (frames per second), got {fps!r}")
+        raise InputError(f"expected fps > 0 (frames per second), got {fps!r}")
     traj = _trajectory(robot, q, degrees)
     out = Path(path)
     writer = _writer(out, fps)

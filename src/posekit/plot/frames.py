@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 
-from posekit.errors import FrameError
+from posekit.errors import FrameError, InputError
 from posekit.frames import FrameGraph
 from posekit.groups import SE3, SO3
 from posekit.plot.axes import Axes3D, equal_aspect, express_in, new_axes
@@ -100,7 +100,7 @@ def draw_frame(
     """
     X = as_pose(X, "the frame")
     if X.shape != ():
-        raise ValueError(f"draw_frame draws one frame, got a batch of shape {X.shape}: "
+        raise InputError(f"draw_frame draws one frame, got a batch of shape {X.shape}: "
                          "use draw_frames")  # fmt: skip
     ax = new_axes(ax)
     express_in(ax, X.frames[0] if X.frames else None)
@@ -124,7 +124,7 @@ def _poses(frames: Any) -> tuple[np.ndarray, list[str | None], str | None]:
                         f"got {type(frames).__name__}")  # fmt: skip
     poses = [as_pose(X, f"frames[{i}]") for i, X in enumerate(frames)]
     if any(X.shape != () for X in poses):
-        raise ValueError("expected a list of single frames (batch shape ()), got batches: "
+        raise InputError("expected a list of single frames (batch shape ()), got batches: "
                          "pass one batched SE3 instead")  # fmt: skip
     refs = {X.frames[0] for X in poses if X.frames}
     if len(refs) > 1:
@@ -154,7 +154,7 @@ def draw_frames(
     M, names, ref = _poses(frames)
     if labels is not None:
         if len(labels) != len(M):
-            raise ValueError(f"expected {len(M)} labels (one per frame), got {len(labels)}")
+            raise InputError(f"expected {len(M)} labels (one per frame), got {len(labels)}")
         names = list(labels)
     ax = new_axes(ax)
     express_in(ax, ref)
@@ -189,14 +189,14 @@ def draw_graph(
     if not isinstance(graph, FrameGraph):
         raise TypeError(f"expected a FrameGraph, got {type(graph).__name__}")
     if len(graph) == 0:
-        raise ValueError("the FrameGraph is empty: nothing to draw")
+        raise InputError("the FrameGraph is empty: nothing to draw")
     root = _graph_root(graph) if root is None else root
     group = next(g for g in graph.components() if root in g) if root in graph else set()
     names = [f for f in graph.frames if f in group] or [root]
     poses = [graph.get(root, f) for f in names]  # raises FrameError for an unknown root
     batched = [f for f, X in zip(names, poses, strict=True) if X.shape != ()]
     if batched:
-        raise ValueError(f"draw_graph draws one pose per frame, got batches for {batched}")
+        raise InputError(f"draw_graph draws one pose per frame, got batches for {batched}")
     origins = {f: X.translation for f, X in zip(names, poses, strict=True)}
     ax = new_axes(ax)
     express_in(ax, root)
@@ -230,9 +230,9 @@ def draw_chain(
                         f"got {type(transforms).__name__}")  # fmt: skip
     steps = [as_pose(X, f"transforms[{i}]") for i, X in enumerate(transforms)]
     if not steps:
-        raise ValueError("expected at least one transform in the chain, got none")
+        raise InputError("expected at least one transform in the chain, got none")
     if any(X.shape != () for X in steps):
-        raise ValueError("expected single transforms (batch shape ()) in the chain")
+        raise InputError("expected single transforms (batch shape ()) in the chain")
     first = steps[0].frames[0] if steps[0].frames else None
     partial = [SE3.identity(frames=(first, first)) if first else SE3.identity()]
     for X in steps:
@@ -248,7 +248,7 @@ def draw_chain(
     ]
     if labels is not None:
         if len(labels) != len(partial):
-            raise ValueError(f"expected {len(partial)} labels (start frame + one per "
+            raise InputError(f"expected {len(partial)} labels (start frame + one per "
                              f"transform), got {len(labels)}")  # fmt: skip
         names = list(labels)
     ax = new_axes(ax)

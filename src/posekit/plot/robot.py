@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from posekit.errors import InputError
 from posekit.groups import SE3
 from posekit.kinematics import DHRobot
 from posekit.plot.axes import Axes3D, equal_aspect, express_in, new_axes, new_figure
@@ -32,7 +33,7 @@ def _configuration(robot: DHRobot, q: Any, degrees: bool) -> np.ndarray:
     """One configuration ``(n,)`` in radians, a new array (``ValueError`` otherwise)."""
     arr = np.array(q, dtype=np.float64)  # a copy: the caller's array is never touched
     if arr.shape != (robot.n,):
-        raise ValueError(f"expected one configuration q of shape ({robot.n},), got {arr.shape}")
+        raise InputError(f"expected one configuration q of shape ({robot.n},), got {arr.shape}")
     return np.radians(arr) if degrees else arr
 
 
@@ -132,7 +133,7 @@ def plot_ik_branches(
         )
     result = robot.ik(X, q_ref=q_ref)
     if result.q.shape != (8, 6):
-        raise ValueError(f"expected one target pose, got a batch of shape {result.q.shape[:-2]}")
+        raise InputError(f"expected one target pose, got a batch of shape {result.q.shape[:-2]}")
     T = X if isinstance(X, SE3) else SE3.from_matrix(X)
     pts = [T.translation[None], np.zeros((1, 3))]
     pts += [chain_points(robot, q) for q, ok in zip(result.q, result.valid, strict=True) if ok]
