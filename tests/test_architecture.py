@@ -10,6 +10,7 @@ SRC = Path(__file__).resolve().parents[1] / "src" / "posekit"
 LAYER = {
     "_array": 0,
     "errors": 0,
+    "_files": 0,
     "ops": 1,
     "groups": 2,
     "frames": 3,

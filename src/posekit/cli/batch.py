@@ -20,7 +20,6 @@ import io
 import itertools
 import os
 import sys
-import tempfile
 import warnings
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
@@ -32,6 +31,7 @@ import numpy as np
 from posekit.cli.errors import DataError, Kernel, UsageError
 from posekit.cli.grammar import is_number
 from posekit.cli.messages import without_index
+from posekit.cli.writers import CsvWriter, NpyWriter, output_file
 from posekit.errors import InputError
 
 __all__ = ["CHUNK_ROWS", "DataError", "UsageError", "convert"]
@@ -249,105 +249,6 @@ def _npy_blocks(
         yield _Block(data, where, tuple(range(1, k + 1)))
 
 
-# --------------------------------------------------------------------------------------- write
-
-
-def _npy_header(rows: int, cols: int) -> bytes:
-    """A version 1.0 .npy header of fixed length (128 bytes), so it can be rewritten in place
-    once the number of rows is known. Format: numpy.lib.format (NEP 1)."""
-    text = f"{{'descr': '<f8', 'fortran_order': False, 'shape': ({rows}, {cols}), }}"
-    prefix = b"\x93NUMPY\x01\x00"
-    body = text.ljust(_NPY_HEADER - len(prefix) - 2 - 1) + "\n"
-    return prefix + len(body).to_bytes(2, "little") + body.encode("latin1")
-
-
-_NPY_HEADER = 128
-
-
-class _CsvWriter:
-    """CSV rows after a header line; the header goes out with the first converted rows (or at
-    the end), so a job failing on its first block prints nothing to stdout."""
-
-    def __init__(self, stream: IO[str], names: Sequence[str], decimals: int | None) -> None:
-        self.stream, self.header = stream, _fmt_names(names) + "\n"
-        self.row = None if decimals is None else ",".join([f"%.{decimals}f"] * len(names)) + "\n"
-        self.decimals = decimals or 0
-
-    def write(self, data: np.ndarray) -> None:
-        if self.row is None:  # repr(float): the shortest string that reads back to the same float64
-            text = "".join(",".join(map(repr, row)) + "\n" for row in data.tolist())
-        else:  # rounded first, so -1e-17 prints as 0.000, not -0.000
-            rounded = np.round(data, self.decimals) + 0.0
-            text = "".join([self.row % tuple(row) for row in rounded.tolist()])
-        self.stream.write(self.header + text)
-        self.header = ""
-
-    def close(self) -> None:
-        self.stream.write(self.header)
-        self.stream.flush()
-
-
-class _NpyWriter:
-    def __init__(self, stream: IO[bytes], names: Sequence[str]) -> None:
-        self.stream, self.cols, self.rows = stream, len(names), 0
-        stream.write(_npy_header(0, self.cols))
-
-    def write(self, data: np.ndarray) -> None:
-        self.stream.write(np.ascontiguousarray(data, dtype="<f8").tobytes())
-        self.rows += len(data)
-
-    def close(self) -> None:
-        self.stream.seek(0)
-        self.stream.write(_npy_header(self.rows, self.cols))
-        self.stream.flush()
-
-
-@contextlib.contextmanager
-def _atomic(dest: Path, binary: bool) -> Iterator[IO[Any]]:
-    """A temporary file next to ``dest``, renamed onto it only if the block succeeds."""
-    name = str(dest)
-    if dest.is_symlink():  # replace the file it points to, not the link
-        dest = Path(os.path.realpath(dest))
-    directory = dest.parent
-    if not directory.is_dir():
-        raise DataError(f"output file {name!r}: the folder {str(directory)!r} does not exist")
-    if dest.is_dir():
-        raise DataError(f"output file {name!r} is a folder")
-    if dest.exists() and not os.access(dest, os.W_OK):
-        raise DataError(f"output file {name!r} is read-only")
-    try:
-        fd, tmp = tempfile.mkstemp(dir=directory, prefix=f".{dest.name}.", suffix=".part")
-    except OSError as exc:
-        raise DataError(f"cannot write output file {name!r}: {exc.strerror}") from exc
-    try:
-        os.chmod(tmp, _mode_for(dest))  # mkstemp makes 0600; give what a plain open() would
-        with (
-            os.fdopen(fd, "wb") if binary else os.fdopen(fd, "w", encoding="utf-8", newline="\n")
-        ) as stream:
-            yield stream
-            stream.flush()
-            os.fsync(stream.fileno())
-        os.replace(tmp, dest)
-    except OSError as exc:
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(tmp)
-        raise DataError(f"cannot write output file {name!r}: {exc.strerror}") from exc
-    except BaseException:
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(tmp)
-        raise
-
-
-def _mode_for(dest: Path) -> int:
-    """The permissions of the file being replaced, or 0666 less the umask for a new one."""
-    try:
-        return dest.stat().st_mode & 0o777
-    except FileNotFoundError:
-        umask = os.umask(0)
-        os.umask(umask)
-        return 0o666 & ~umask
-
-
 # ------------------------------------------------------------------------------------- convert
 
 
@@ -446,11 +347,11 @@ def convert(
         if dest is None or str(dest) == "-":
             out: IO[Any] = sys.stdout
         else:
-            out = stack.enter_context(_atomic(Path(dest), binary=out_kind == "npy"))
+            out = stack.enter_context(output_file(Path(dest), binary=out_kind == "npy"))
         writer = (
-            _NpyWriter(out, out_columns)
+            NpyWriter(out, out_columns)
             if out_kind == "npy"
-            else _CsvWriter(out, out_columns, decimals)
+            else CsvWriter(out, out_columns, decimals)
         )
         count = 0
         for block in blocks:

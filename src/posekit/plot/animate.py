@@ -6,14 +6,12 @@ so the cost is one render per sample. Frames = samples: bounded by the trajector
 
 from __future__ import annotations
 
-import contextlib
-import os
-import tempfile
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from posekit._files import replaced_atomically
 from posekit.errors import InputError
 from posekit.kinematics import DHRobot
 from posekit.plot.axes import equal_aspect, express_in, new_axes
@@ -89,21 +87,12 @@ def animate_trajectory(
     equal_aspect(ax, np.concatenate([pts.reshape(-1, 3), tips.reshape(-1, 3)]))
     express_in(ax, (robot.fk(traj[0]).frames or (None,))[0])
     out.parent.mkdir(parents=True, exist_ok=True)
-    # written next to `out` and renamed when complete: a failed job leaves no half file
-    fd, tmp = tempfile.mkstemp(dir=out.parent, prefix=f".{out.name}.", suffix=out.suffix)
-    os.close(fd)
-    try:
-        with writer.saving(fig, tmp, dpi):
-            for i in range(len(traj)):
-                links.set_data_3d(*pts[i].T)
-                for j, line in enumerate(triad):
-                    line.set_data_3d(*np.stack([tools[i, :3, 3], tips[i, j]], axis=1))
-                ax.set_title(f"{robot.name or 'robot'}: sample {i + 1}/{len(traj)}", fontsize=8)
-                writer.grab_frame()
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, out)
-    except BaseException:
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(tmp)
-        raise
+    # a failed job leaves no half file (the writer picks its format from the suffix)
+    with replaced_atomically(out, suffix=out.suffix) as tmp, writer.saving(fig, str(tmp), dpi):
+        for i in range(len(traj)):
+            links.set_data_3d(*pts[i].T)
+            for j, line in enumerate(triad):
+                line.set_data_3d(*np.stack([tools[i, :3, 3], tips[i, j]], axis=1))
+            ax.set_title(f"{robot.name or 'robot'}: sample {i + 1}/{len(traj)}", fontsize=8)
+            writer.grab_frame()
     return out

@@ -1,0 +1,47 @@
+"""Writing a file so that it appears whole or not at all (the bottom layer, like ``_array``)."""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import tempfile
+from collections.abc import Iterator
+from pathlib import Path
+
+__all__ = ["replaced_atomically"]
+
+
+@contextlib.contextmanager
+def replaced_atomically(dest: Path, *, suffix: str = ".part") -> Iterator[Path]:
+    """A temporary path next to ``dest`` to write to; renamed onto ``dest`` when the block
+    succeeds, removed when it fails (any exception, Ctrl-C included), so ``dest`` is never
+    half written and an existing one stays untouched on failure.
+
+    The file gets the permissions of the file it replaces (0666 less the umask for a new one,
+    as a plain ``open`` would give); a symlinked ``dest`` replaces the file it points to.
+    ``suffix`` ends the temporary name (a writer that picks its format from it needs ``dest``'s).
+    OSErrors (no permission, a full disk) propagate.
+    """
+    if dest.is_symlink():
+        dest = Path(os.path.realpath(dest))
+    fd, name = tempfile.mkstemp(dir=dest.parent, prefix=f".{dest.name}.", suffix=suffix)
+    os.close(fd)
+    tmp = Path(name)
+    try:
+        os.chmod(tmp, _mode_for(dest))  # mkstemp makes 0600
+        yield tmp
+        os.replace(tmp, dest)
+    except BaseException:
+        with contextlib.suppress(FileNotFoundError):
+            tmp.unlink()
+        raise
+
+
+def _mode_for(dest: Path) -> int:
+    """The permissions of the file being replaced, or 0666 less the umask for a new one."""
+    try:
+        return dest.stat().st_mode & 0o777
+    except FileNotFoundError:
+        umask = os.umask(0)
+        os.umask(umask)
+        return 0o666 & ~umask

@@ -1,0 +1,96 @@
+"""Writing batch output: CSV rows and .npy blocks as they come, into a file that appears whole
+or not at all (``output_file``: a temporary file renamed when the job succeeds)."""
+
+from __future__ import annotations
+
+import contextlib
+import os
+from collections.abc import Iterator, Sequence
+from pathlib import Path
+from typing import IO, Any
+
+import numpy as np
+
+from posekit._files import replaced_atomically
+from posekit.cli.errors import DataError
+
+__all__ = ["CsvWriter", "NpyWriter", "npy_header", "output_file"]
+
+
+def _fmt_names(names: Sequence[str]) -> str:
+    return ",".join(names)
+
+
+def npy_header(rows: int, cols: int) -> bytes:
+    """A version 1.0 .npy header of fixed length (128 bytes), so it can be rewritten in place
+    once the number of rows is known. Format: numpy.lib.format (NEP 1)."""
+    text = f"{{'descr': '<f8', 'fortran_order': False, 'shape': ({rows}, {cols}), }}"
+    prefix = b"\x93NUMPY\x01\x00"
+    body = text.ljust(_NPY_HEADER - len(prefix) - 2 - 1) + "\n"
+    return prefix + len(body).to_bytes(2, "little") + body.encode("latin1")
+
+
+_NPY_HEADER = 128
+
+
+class CsvWriter:
+    """CSV rows after a header line; the header goes out with the first converted rows (or at
+    the end), so a job failing on its first block prints nothing to stdout."""
+
+    def __init__(self, stream: IO[str], names: Sequence[str], decimals: int | None) -> None:
+        self.stream, self.header = stream, _fmt_names(names) + "\n"
+        self.row = None if decimals is None else ",".join([f"%.{decimals}f"] * len(names)) + "\n"
+        self.decimals = decimals or 0
+
+    def write(self, data: np.ndarray) -> None:
+        if self.row is None:  # repr(float): the shortest string that reads back to the same float64
+            text = "".join(",".join(map(repr, row)) + "\n" for row in data.tolist())
+        else:  # rounded first, so -1e-17 prints as 0.000, not -0.000
+            rounded = np.round(data, self.decimals) + 0.0
+            text = "".join([self.row % tuple(row) for row in rounded.tolist()])
+        self.stream.write(self.header + text)
+        self.header = ""
+
+    def close(self) -> None:
+        self.stream.write(self.header)
+        self.stream.flush()
+
+
+class NpyWriter:
+    def __init__(self, stream: IO[bytes], names: Sequence[str]) -> None:
+        self.stream, self.cols, self.rows = stream, len(names), 0
+        stream.write(npy_header(0, self.cols))
+
+    def write(self, data: np.ndarray) -> None:
+        self.stream.write(np.ascontiguousarray(data, dtype="<f8").tobytes())
+        self.rows += len(data)
+
+    def close(self) -> None:
+        self.stream.seek(0)
+        self.stream.write(npy_header(self.rows, self.cols))
+        self.stream.flush()
+
+
+@contextlib.contextmanager
+def output_file(dest: Path, binary: bool) -> Iterator[IO[Any]]:
+    """A temporary file next to ``dest``, renamed onto it only if the block succeeds."""
+    name = str(dest)
+    if dest.is_symlink():  # replace the file it points to, not the link
+        dest = Path(os.path.realpath(dest))
+    directory = dest.parent
+    if not directory.is_dir():
+        raise DataError(f"output file {name!r}: the folder {str(directory)!r} does not exist")
+    if dest.is_dir():
+        raise DataError(f"output file {name!r} is a folder")
+    if dest.exists() and not os.access(dest, os.W_OK):
+        raise DataError(f"output file {name!r} is read-only")
+    try:
+        with (
+            replaced_atomically(dest) as tmp,
+            open(tmp, "wb") if binary else open(tmp, "w", encoding="utf-8", newline="\n") as f,
+        ):
+            yield f
+            f.flush()
+            os.fsync(f.fileno())
+    except OSError as exc:
+        raise DataError(f"cannot write output file {name!r}: {exc.strerror}") from exc
