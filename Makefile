@@ -28,7 +28,7 @@ figures: $(BASE)          ## regenerate the tour's figures shown in the README (
 test: $(STAMP)            ## the whole test suite
 	$(BIN)/python -m pytest
 
-lint: $(STAMP)            ## ruff + mypy on src/
+lint: $(STAMP)            ## ruff on src, tests, benchmarks; strict mypy on src
 	$(BIN)/ruff check src tests benchmarks
 	$(BIN)/ruff format --check src tests benchmarks
 	$(BIN)/mypy

@@ -30,3 +30,22 @@ def test_tour_out_returns_0_and_lists_the_files(tmp_path, capsys):
     for name in NAMES:
         assert f"wrote {tmp_path / name}" in out
         assert (tmp_path / name).stat().st_size > 0
+
+
+def test_tour_out_without_matplotlib_says_so_before_printing_anything(
+    capsys, monkeypatch, tmp_path
+):
+    import importlib.util
+
+    real = importlib.util.find_spec
+    monkeypatch.setattr(
+        importlib.util,
+        "find_spec",
+        lambda name, *a: None if name == "matplotlib" else real(name, *a),
+    )
+    with pytest.raises(SystemExit) as exit_:
+        main(["tour", "--out", str(tmp_path / "figs")])
+    assert exit_.value.code == 2
+    out, err = capsys.readouterr()
+    assert out == "" and "pip install 'posekit[plot]'" in err
+    assert not (tmp_path / "figs").exists()

@@ -139,7 +139,7 @@ def add_xyzw(p: argparse.ArgumentParser) -> None:
     p.add_argument("--xyzw", action="store_true", help="quaternions scalar last (x, y, z, w)")
 
 
-def once(names: Sequence[str], what: str = "--to") -> None:
+def refuse_duplicate_outputs(names: Sequence[str], what: str = "--to") -> None:
     """A :class:`UsageError` if ``names`` (normalised keys) holds one more than once."""
     twice = sorted({n for n in names if list(names).count(n) > 1})
     if twice:

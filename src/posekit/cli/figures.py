@@ -11,27 +11,25 @@ from pathlib import Path
 import numpy as np
 
 import posekit as pk
+from posekit.cli.tour._show import SITE, robot_scene
 
 __all__ = ["write_tour_figures"]
 
 DPI = 100.0
-#: Munich, as in the tour's geodesy section (degrees, degrees, metres).
-SITE = (48.137, 11.575, 519.0)
 
 
-def robot_scene() -> pk.FrameGraph:
-    """The tour's frames: world, base, gripper, camera (the translations the tour prints)."""
+def robot_scene_graph() -> pk.FrameGraph:
+    """The tour's robot scene (world, base, gripper, camera) as a FrameGraph."""
     g = pk.FrameGraph()
-    g.add(pk.SE3.from_translation([1.0, 0.0, 0.0], frames=("world", "base")))
-    g.add(pk.SE3.from_translation([0.0, 0.0, 0.5], frames=("base", "gripper")))
-    g.add(pk.SE3.from_translation([0.0, 2.0, 1.0], frames=("world", "camera")))
+    for X in robot_scene():
+        g.add(X)
     return g
 
 
 def _frames_png(out: Path) -> Path:
     from posekit import plot
 
-    ax = plot.draw_graph(robot_scene(), "world", length=0.3)
+    ax = plot.draw_graph(robot_scene_graph(), "world", length=0.3)
     ax.set_title("FrameGraph: every frame expressed in world", fontsize=9)
     return plot.save(ax.get_figure(), out / "frames.png", dpi=DPI)
 
@@ -94,7 +92,7 @@ def _enu_png(out: Path) -> Path:
         ax.plot(a * np.cos(t) * np.cos(lon), a * np.cos(t) * np.sin(lon), a * np.sin(t),
                 color="0.8", lw=0.6)  # fmt: skip
     plot.draw_frame(pk.SE3.identity(frames=("ECEF", "ECEF")), ax, length=1.3 * a, fit=False)
-    X_ECEF_ENU = geodesy.enu_frame(np.array(SITE), degrees=True)
+    X_ECEF_ENU = geodesy.enu_frame(SITE, degrees=True)
     plot.draw_frame(X_ECEF_ENU, ax, label="ENU (Munich)", length=0.5 * a, linewidth=2.5,
                     fit=False)  # fmt: skip
     plot.equal_aspect(ax, [[-1.3 * a] * 3, [1.3 * a] * 3])

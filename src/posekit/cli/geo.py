@@ -22,7 +22,7 @@ from posekit.cli._common import (
     echo,
     emit_json,
     numbers,
-    once,
+    refuse_duplicate_outputs,
     render,
     rows,
     run_batch,
@@ -177,7 +177,7 @@ def run(args: argparse.Namespace) -> int:
     spec, tokens = source_and_tokens(args, "geo", "llh 48 11 500")
     source = rep(spec)
     outputs = [rep(s) for s in (args.to or ["geodetic", "ecef"])]
-    once(outputs)
+    refuse_duplicate_outputs(outputs)
     degrees = not args.radians
     ell = ELLIPSOIDS[args.ellipsoid]
     origin = None

@@ -6,7 +6,8 @@ before parsing) and a ``run(args) -> int``. Options may stand anywhere after the
 (between a representation and its numbers too): the subcommand's arguments are parsed with
 ``parse_intermixed_args``. Exit codes: 0 ok, 1 data error (values the library refuses, an
 unreachable pose, a bad row in a batch file: ``posekit: error: ...`` on stderr, no traceback),
-2 usage (argparse, or a :class:`~posekit.cli.errors.UsageError`), 130 interrupted (Ctrl-C).
+2 usage (argparse, or a :class:`~posekit.cli.errors.UsageError`), 130 interrupted (Ctrl-C),
+141 when the reader of the output went away (``posekit ... | head``, as for SIGPIPE).
 With ``--json`` a data error also prints ``{"command": ..., "error": message}`` on stdout.
 ``--traceback`` (anywhere; or ``POSEKIT_TRACEBACK=1``/``true``/``yes``) re-raises every error with
 its traceback (a usage error prints it and still exits with status 2).
@@ -73,11 +74,6 @@ def build() -> tuple[argparse.ArgumentParser, dict[str, argparse.ArgumentParser]
     for name in COMMANDS:
         importlib.import_module(f"posekit.cli.{name}").register(sub)
     return parser, dict(sub.choices)
-
-
-def build_parser() -> argparse.ArgumentParser:
-    """The ``posekit`` parser (``--help`` lists the subcommands)."""
-    return build()[0]
 
 
 def _pop_traceback(rest: list[str]) -> tuple[list[str], bool]:

@@ -19,7 +19,7 @@ from posekit.cli._common import (
     emit_json,
     lock_note,
     numbers,
-    once,
+    refuse_duplicate_outputs,
     render,
     rows,
     run_batch,
@@ -121,7 +121,7 @@ def _outputs(args: argparse.Namespace) -> list[RotRep]:
         rep, used = rotreps.parse(specs[i], nxt, args.convention)
         out.append(rep)
         i += used
-    once([o.key for o in out])
+    refuse_duplicate_outputs([o.key for o in out])
     return out
 
 

@@ -163,9 +163,8 @@ def to_so3(rep: RotRep, a: np.ndarray, *, degrees: bool, xyzw: bool, atol: float
     """Rotations from rows ``a (n, rep.size)``; ``ValueError`` for values the library refuses."""
     if rep.name == "matrix":
         M = a.reshape(-1, 3, 3)
-        return SO3.from_matrix(M[0] if len(M) == 1 else M, atol=atol).reshape(
-            len(M)
-        )  # one: no index
+        one = len(M) == 1  # one matrix alone, so that a refusal names no batch index
+        return SO3.from_matrix(M[0] if one else M, atol=atol).reshape(len(M))
     if rep.name == "quat":
         return SO3.from_xyzw(a) if xyzw else SO3.from_quat(a)
     if rep.name == "axis-angle":

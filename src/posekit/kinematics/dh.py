@@ -398,6 +398,12 @@ class DHRobot:
         """
         return SE3._unchecked(self.fk_matrix(q, degrees=degrees), frames=self._frames)
 
+    @property
+    def frames(self) -> tuple[str, str]:
+        """The labels of ``fk``'s pose: (reference, tool), e.g. ``("S0", "S6")``; the base's
+        and tool's own labels when given as labelled SE3s."""
+        return self._frames
+
     def fk_all(self, q: Any, *, degrees: bool = False) -> list[SE3]:
         """Every link frame: ``[X_01, X_02, ..., X_0n]`` for ``q (..., n)``.
 

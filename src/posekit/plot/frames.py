@@ -40,8 +40,9 @@ def auto_length(origins: np.ndarray) -> float:
 
 
 def shared_labels(origins: np.ndarray, names: Sequence[str | None]) -> list[str | None]:
-    """One label per place: frames whose origins coincide (to 1e-9 of the drawing's extent)
-    share one text, ``"S0, S1"``, on the first of them, instead of overprinting each other."""
+    """One label per place: frames whose origins coincide (to 1e-9 of the largest coordinate,
+    at least 1e-9) share one text, ``"S0, S1"``, on the first of them, instead of overprinting
+    each other."""
     merged: list[str | None] = list(names)
     scale = 1e-9 * max(1.0, float(np.max(np.abs(origins), initial=0.0)))
     for i in range(len(merged)):

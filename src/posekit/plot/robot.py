@@ -52,9 +52,8 @@ def chain_points(robot: DHRobot, q: Any, *, degrees: bool = False) -> np.ndarray
 
 
 def _base_frame(robot: DHRobot) -> SE3:
-    ref = robot.fk_all(np.zeros(robot.n))[0].frames
     M = np.eye(4) if robot.base is None else robot.base
-    return SE3._unchecked(M.copy(), (ref[0], "S0") if ref else None)
+    return SE3.from_matrix(M, frames=(robot.frames[0], "S0"))
 
 
 def draw_robot(

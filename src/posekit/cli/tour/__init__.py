@@ -8,8 +8,10 @@ the modules listed in ``CHAPTERS``.
 from __future__ import annotations
 
 import argparse
+import importlib.util
 from pathlib import Path
 
+from posekit.cli.errors import UsageError
 from posekit.cli.tour import axis_quaternion, geodesy, robot, rotations
 from posekit.cli.tour._show import REGISTERED, Section, check, close
 
@@ -25,6 +27,9 @@ __all__ = ["SECTIONS", "check", "close", "register", "tour"]
 
 def tour(out: Path | None = None) -> int:
     """Print every section; with ``out``, also write the tour's figures there. Exit status."""
+    if out is not None and importlib.util.find_spec("matplotlib") is None:  # before any output
+        raise UsageError("--out DIR draws with matplotlib, which is not installed: "
+                         "pip install 'posekit[plot]'")  # fmt: skip
     print("posekit — a guided tour of the lecture 'Position und Orientierung'\n")
     for i, (title, fn) in enumerate(SECTIONS, 1):
         print(f"{i}. {title}")

@@ -7,6 +7,9 @@ from collections.abc import Callable, Sequence
 import numpy as np
 from numpy.typing import ArrayLike
 
+import posekit as pk
+from posekit.cli.grammar import is_number
+
 Section = Callable[[], None]
 #: every ``@section`` as (module name, title, function), in definition order
 REGISTERED: list[tuple[str, str, Section]] = []
@@ -64,7 +67,7 @@ def table(headers: Sequence[str], rows: Sequence[Sequence[object]]) -> None:
     """An aligned text table, indented under the section: numbers right, text left."""
     cells = [list(headers), *[[str(c) for c in r] for r in rows]]
     widths = [max(len(r[k]) for r in cells) for k in range(len(headers))]
-    numeric = [all(_is_number(r[k]) for r in cells[1:]) for k in range(len(headers))]
+    numeric = [all(is_number(r[k]) for r in cells[1:]) for k in range(len(headers))]
     for i, r in enumerate(cells):
         line = (
             c.rjust(w) if num else c.ljust(w) for c, w, num in zip(r, widths, numeric, strict=True)
@@ -72,14 +75,6 @@ def table(headers: Sequence[str], rows: Sequence[Sequence[object]]) -> None:
         print("    " + "  ".join(line).rstrip())
         if i == 0:
             print("    " + "  ".join("-" * w for w in widths))
-
-
-def _is_number(text: str) -> bool:
-    try:
-        float(text)
-    except ValueError:
-        return False
-    return True
 
 
 def fmt(values: object, digits: int = 1) -> str:
@@ -108,3 +103,12 @@ def hom(R: ArrayLike | None = None, t: ArrayLike = (0.0, 0.0, 0.0)) -> np.ndarra
     T[:3, :3] = np.eye(3) if R is None else R
     T[:3, 3] = t
     return T
+
+
+def robot_scene() -> tuple[pk.SE3, pk.SE3, pk.SE3]:
+    """The tour's robot scene (and its figure's): X_world_base, X_base_gripper, X_world_camera."""
+    return (
+        pk.SE3.from_translation([1.0, 0.0, 0.0], frames=("world", "base")),
+        pk.SE3.from_translation([0.0, 0.0, 0.5], frames=("base", "gripper")),
+        pk.SE3.from_translation([0.0, 2.0, 1.0], frames=("world", "camera")),
+    )

@@ -17,6 +17,7 @@ from posekit.cli.tour._show import (
     err,
     fmt,
     hom,
+    robot_scene,
     section,
     show,
     table,
@@ -218,8 +219,7 @@ def _ypr() -> None:
 
 @section("Remarks: index cancellation (Merkhilfe Indexlöschung); coordinate change vs rotation")
 def _remarks() -> None:
-    X_WB = pk.SE3.from_translation([1.0, 0.0, 0.0], frames=("world", "base"))
-    X_BG = pk.SE3.from_translation([0.0, 0.0, 0.5], frames=("base", "gripper"))
+    X_WB, X_BG, X_WC = robot_scene()
     show("X_WB @ X_BG (T_B^W T_G^B) is labelled", (X_WB @ X_BG).frames)
     try:
         X_BG @ X_WB
@@ -228,7 +228,7 @@ def _remarks() -> None:
         check("X_BG @ X_WB is refused with FrameError", True)
         print(textwrap.indent(textwrap.fill(str(exc).split("; ")[-1], WIDTH - 4), "    "))
     g = pk.FrameGraph()
-    for X in (X_WB, X_BG, pk.SE3.from_translation([0.0, 2.0, 1.0], frames=("world", "camera"))):
+    for X in (X_WB, X_BG, X_WC):
         g.add(X)
     print("  a FrameGraph of the scene:\n    " + str(g).replace("\n", "\n    "))
     show(
