@@ -425,3 +425,9 @@ def lock_note(blocks: list[Block]) -> str | None:
     if not parts:
         return None
     return f"gimbal lock in {'; '.join(parts)}: the third angle is set to 0 (it is free)"
+
+
+def matrix_block(key: str, label: str, X: Any) -> Block:
+    """A batch of 4×4 transforms (an SE3) as one block: columns ``m11 .. m44``, printed as grids."""
+    cols = [f"m{i}{j}" for i in range(1, 5) for j in range(1, 5)]
+    return Block(key, label, cols, X.as_matrix().reshape(len(X), 16), shape=(4, 4))

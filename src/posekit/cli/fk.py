@@ -16,6 +16,7 @@ from posekit.cli._common import (
     digits,
     emit_json,
     lock_note,
+    matrix_block,
     numbers,
     render,
     rows,
@@ -67,11 +68,6 @@ def make_kernel(r: DHRobot, *, degrees: bool, xyzw: bool) -> Kernel:
     return kernel
 
 
-def _matrix_block(key: str, label: str, X: SE3) -> Block:
-    cols = [f"m{i}{j}" for i in range(1, 5) for j in range(1, 5)]
-    return Block(key, label, cols, X.as_matrix().reshape(len(X), 16), shape=(4, 4))
-
-
 def run(args: argparse.Namespace) -> int:
     r = robot(args.robot)
     degrees = not args.radians
@@ -89,11 +85,11 @@ def run(args: argparse.Namespace) -> int:
         Block("quat", "quat", pose_columns(args.xyzw)[3:], pose_rows(X, args.xyzw)[:, 3:]),
         Block("ypr", f"ypr [{u}]", ["yaw", "pitch", "roll"], X.rotation.as_ypr(degrees=degrees),
               extra=lock),
-        _matrix_block("matrix", f"T_{r.n}^0", X),
+        matrix_block("matrix", f"T_{r.n}^0", X),
     ]  # fmt: skip
     if args.links:
         for i, X_0i in enumerate(r.fk_all(q, degrees=degrees), 1):
-            blocks.append(_matrix_block(f"T_{i}^0", f"T_{i}^0", X_0i))
+            blocks.append(matrix_block(f"T_{i}^0", f"T_{i}^0", X_0i))
     if args.json:
         emit_json(
             {

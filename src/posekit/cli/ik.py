@@ -20,6 +20,7 @@ from posekit.cli._common import (
     emit_json,
     fmt,
     grid,
+    matrix_block,
     numbers,
     render,
     run_batch,
@@ -223,8 +224,7 @@ def run(args: argparse.Namespace) -> int:
     X = _target(args, r, degrees)
     sol = r.ik(X, q_ref=ref, degrees=degrees)
     u = units(args)
-    target = Block("target", "target T_6^0", [f"m{i}{j}" for i in range(1, 5) for j in range(1, 5)],
-                   X.as_matrix().reshape(1, 16), shape=(4, 4))  # fmt: skip
+    target = matrix_block("target", "target T_6^0", X.reshape(1))
     head: dict[str, Any] = {
         "command": "ik", "robot": args.robot.lower(), "units": {"angles": u, "lengths": "m"},
         "target": block_json(target), "reachable": sol.reachable, "reason": sol.reason,
