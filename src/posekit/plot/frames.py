@@ -7,6 +7,7 @@ Each segment's ``gid`` is ``"frame:<name>:<axis>"`` so a test or a caller can fi
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from typing import Any
 
@@ -42,16 +43,18 @@ def auto_length(origins: np.ndarray) -> float:
 def shared_labels(origins: np.ndarray, names: Sequence[str | None]) -> list[str | None]:
     """One label per place: frames whose origins coincide (to 1e-9 of the largest coordinate,
     at least 1e-9) share one text, ``"S0, S1"``, on the first of them, instead of overprinting
-    each other."""
+    each other. Linear in the number of frames (origins are binned, not compared pairwise)."""
     merged: list[str | None] = list(names)
-    scale = 1e-9 * max(1.0, float(np.max(np.abs(origins), initial=0.0)))
-    for i in range(len(merged)):
-        if not merged[i]:  # None or "": no label to share
+    scale = 1e-9 * max(1.0, float(np.max(np.abs(origins), initial=0.0, where=np.isfinite(origins))))
+    with np.errstate(invalid="ignore"):
+        cells = np.round(np.asarray(origins, dtype=float) / scale)
+    first: dict[tuple[float, ...], int] = {}
+    for i, cell in enumerate(cells.tolist()):
+        if not merged[i] or not all(map(math.isfinite, cell)):  # no label, or nowhere to share
             continue
-        for j in range(i):
-            if merged[j] and np.all(np.abs(origins[i] - origins[j]) <= scale):
-                merged[j], merged[i] = f"{merged[j]}, {merged[i]}", None
-                break
+        j = first.setdefault(tuple(cell), i)
+        if j != i:
+            merged[j], merged[i] = f"{merged[j]}, {merged[i]}", None
     return merged
 
 
