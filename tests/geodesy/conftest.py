@@ -54,14 +54,22 @@ def ld_inverse(xyz: np.ndarray, lat0: np.ndarray, h0: np.ndarray, a: float, f: f
 
 
 def mp_inverse(
-    xyz: np.ndarray, a: float, f: float, dps: int = 40, inv_f: str | None = None
+    xyz: np.ndarray,
+    a: float,
+    f: float,
+    dps: int = 40,
+    inv_f: str | None = None,
+    dtype: type = np.float64,
 ) -> np.ndarray:
-    """(lat, lon, h) float64 array, the min-|h| foot point, by mpmath (slow, a few hundred).
+    """(lat, lon, h), the min-|h| foot point, by mpmath (slow, a few hundred points).
 
     The ellipsoid is the float64 ``f`` exactly (the one posekit holds), or with ``inv_f`` the
-    decimal definition (e.g. "298.257223563"), to ``dps`` digits.
+    decimal definition (e.g. "298.257223563"), to ``dps`` digits. ``dtype=np.longdouble``
+    keeps 64 bits of the result (to compare with another reference without rounding both to
+    float64, which alone can differ by one float64 ulp).
     """
-    out = np.empty(np.shape(xyz))
+    out = np.empty(np.shape(xyz), dtype=dtype)
+    conv = float if dtype is np.float64 else (lambda v: dtype(mp.nstr(v, 30)))
     b = a * (1 - f)
     beta = np.linspace(-np.pi / 2, np.pi / 2, 4001)
     with mp.workdps(dps):
@@ -96,9 +104,9 @@ def mp_inverse(
             dist = mp.sqrt((big_r - am * mp.cos(best)) ** 2 + (zm - bm * mp.sin(best)) ** 2)
             inside = (big_r / am) ** 2 + (zm / bm) ** 2 < 1
             out[i] = (
-                float(mp.atan2(am * mp.sin(best), bm * mp.cos(best))),
-                float(mp.atan2(mp.mpf(y), mp.mpf(x))),
-                float(-dist if inside else dist),
+                conv(mp.atan2(am * mp.sin(best), bm * mp.cos(best))),
+                conv(mp.atan2(mp.mpf(y), mp.mpf(x))),
+                conv(-dist if inside else dist),
             )
     return out.reshape(np.shape(xyz))
 

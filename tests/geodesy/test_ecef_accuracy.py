@@ -85,14 +85,21 @@ def test_inverse_poles_and_axis(ref):
 
 
 def test_long_double_reference_agrees_with_mpmath(ref):
-    """The bulk reference is itself checked on a subset against the mpmath foot point."""
+    """The bulk reference is itself checked on a subset against the mpmath foot point.
+
+    Both compared in long double: rounding each to float64 first can make two agreeing
+    references differ by one float64 ulp (1.2e-10 m at h = 1e6 m, 2.2e-16 rad at φ ≈ 1.5),
+    which would be a test of the rounding, not of the reference (issue #10 §1).
+    """
     rng = np.random.default_rng(5)
     llh = np.concatenate([_sample(rng, 25, *band) for band in BANDS.values()])
     xyz = ecef_from_geodetic(llh)
     lat_r, _, h_r = ref.ld_inverse(xyz, llh[:, 0], llh[:, 2], WGS84.a, WGS84.f)
-    mp = ref.mp_inverse(xyz, WGS84.a, WGS84.f)
-    assert np.max(np.abs(mp[:, 2] - h_r.astype(float)) / ref.scale(xyz, WGS84.a)) < 1e-10
-    assert np.max(np.abs(mp[:, 0] - lat_r.astype(float))) < 1e-16
+    mp = ref.mp_inverse(xyz, WGS84.a, WGS84.f, dtype=np.longdouble)
+    # the long-double Newton reference is exact to ~1e-12 m and ~1e-19 rad (its docstring)
+    dh = np.abs(mp[:, 2] - h_r).astype(float) / ref.scale(xyz, WGS84.a)
+    assert np.max(dh) < 1e-11
+    assert np.max(np.abs(mp[:, 0] - lat_r).astype(float)) < 1e-18
 
 
 def _central(rng, n, radius):

@@ -22,7 +22,7 @@ def test_so2_change_of_frame_and_composition():
     R = SO2.from_angle(90, degrees=True)
     np.testing.assert_allclose(R @ np.array([1.0, 0.0]), [0.0, 1.0], atol=1e-16)
     np.testing.assert_allclose((SO2(0.3) @ SO2(0.4)).as_angle(), 0.7, atol=1e-15)
-    np.testing.assert_allclose((SO2(0.3) @ SO2(0.3).inv()).as_matrix(), np.eye(2), atol=1e-16)
+    np.testing.assert_allclose((SO2(0.3) @ SO2(0.3).inv()).as_matrix(), np.eye(2), atol=5e-16)
 
 
 def test_se2_lecture_form_and_inverse():

@@ -103,7 +103,8 @@ def test_single_angle_is_the_elementary_rotation(axis):
     seq = {"x": "xyz", "y": "yzx", "z": "zxy"}[axis]
     for t in (0.0, 0.5, -2.0, PI):
         got = matrix_from_euler([t, 0.0, 0.0], seq, convention="intrinsic")
-        np.testing.assert_allclose(got, ELEMENTARY[axis](t), atol=1e-16)
+        # 2 ulp of 1: a sin or cos may differ in its last bit between code paths and CPUs
+        np.testing.assert_allclose(got, ELEMENTARY[axis](t), atol=5e-16)
 
 
 # ----------------------------------------------------------------------------- properties

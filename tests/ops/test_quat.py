@@ -39,7 +39,8 @@ def test_lecture_table_inverse_change_of_frame_composition(rng):
 
 def test_axis_angle_is_the_lecture_formula():
     q = quat.quat_from_axis_angle(np.array([0.0, 0.0, 2.0]), np.pi / 3)
-    np.testing.assert_allclose(q, [np.cos(np.pi / 6), 0, 0, np.sin(np.pi / 6)], atol=1e-16)
+    # tolerances: a few ulp of the magnitude (one ulp of 0.87 is 1.1e-16), never under one
+    np.testing.assert_allclose(q, [np.cos(np.pi / 6), 0, 0, np.sin(np.pi / 6)], atol=4e-16)
 
 
 @given(unit_quat)

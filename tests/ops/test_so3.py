@@ -117,10 +117,10 @@ def test_huge_and_tiny_vectors():
     R = so3.matrix_from_rotvec(np.array([1e160, 0.0, 0.0]))
     assert np.isfinite(R).all() and so3.is_rotation(R)
     np.testing.assert_allclose(
-        so3.matrix_from_axis_angle(np.array([1e-200, 0, 0]), 0.3), so3.rx(0.3), atol=1e-16
+        so3.matrix_from_axis_angle(np.array([1e-200, 0, 0]), 0.3), so3.rx(0.3), atol=5e-16
     )
     np.testing.assert_allclose(
-        so3.matrix_from_axis_angle(np.array([1e200, 0, 0]), 0.3), so3.rx(0.3), atol=1e-16
+        so3.matrix_from_axis_angle(np.array([1e200, 0, 0]), 0.3), so3.rx(0.3), atol=5e-16
     )
 
 

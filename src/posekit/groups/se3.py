@@ -27,8 +27,8 @@ from posekit.groups._base import (
     same_frames,
 )
 from posekit.groups.points import Points, Vectors, _Located
-from posekit.groups.so3 import SO3
-from posekit.ops import se3, so3
+from posekit.groups.so3 import SO3, _aligned
+from posekit.ops import align, se3, so3
 
 __all__ = ["SE3"]
 
@@ -216,3 +216,19 @@ class SE3(MatrixGroup):
         p0, p1 = self._m[..., :3, 3], other._m[..., :3, 3]
         p = p0 + tt[..., None] * (p1 - p0)
         return SE3._unchecked(se3.from_rt(R, p), frames)
+
+    # --- alignment (kernels in posekit.ops.align) --------------------------------------
+    @classmethod
+    def align_points(cls, a: Any, b: Any, weights: Any = None, with_scale: bool = False) -> Any:
+        """``X_AB`` minimising ``Σ wᵢ |aᵢ − X bᵢ|²`` (Kabsch), or with a scale (Umeyama 1991).
+
+        ``a``, ``b``: ``(N, 3)`` arrays or :class:`Points` (labelled A and B: the result is
+        labelled ``(A, B)``, so ``a ≈ X.apply(b)``). ``with_scale=True`` returns ``(X, s)``
+        with ``a ≈ X.apply(s * b)`` = ``s R b + t``. Weights finite, non-negative. Fewer than
+        two distinct points: rotation identity; collinear points: the shortest rotation
+        between the lines. Not batched.
+        """
+        (a, b), frames = _aligned(a, b)
+        R, t, s = align.align_points(a, b, weights, with_scale)
+        X = cls._unchecked(se3.from_rt(R, t), frames)
+        return (X, s) if with_scale else X

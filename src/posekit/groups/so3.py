@@ -28,7 +28,7 @@ from posekit.groups._base import (
     same_frames,
 )
 from posekit.groups.points import _Located
-from posekit.ops import euler, quat, so3, vec
+from posekit.ops import align, euler, quat, so3, vec
 
 __all__ = ["SO3"]
 
@@ -383,3 +383,41 @@ class SO3(MatrixGroup):
         return SO3._unchecked(
             quat.matrix_from_quat(q), same_frames(self._frames, other._frames, "slerp")
         )
+
+    # --- alignment and averaging (kernels in posekit.ops.align) ------------------------
+    @classmethod
+    def align_vectors(cls, a: Any, b: Any, weights: Any = None) -> tuple[SO3, float]:
+        """``R_AB`` minimising ``½ Σ wᵢ |aᵢ − R bᵢ|²`` (Wahba; Kabsch via SVD), and the RSSD.
+
+        ``a``, ``b``: ``(N, 3)`` or ``(3,)`` arrays or :class:`Vectors`; labelled A and B, the
+        result is labelled ``(A, B)``, so ``a ≈ R.apply(b)``. One pair: the shortest rotation;
+        one infinite weight: that pair exactly, the others fix the turn about it (scipy's
+        special cases); collinear sets: the shortest rotation between the lines. RSSD =
+        ``sqrt(Σ wᵢ |aᵢ − R bᵢ|²)`` (the infinite-weight pair adds 0). Not batched.
+        """
+        (a, b), frames = _aligned(a, b)
+        R, rssd = align.align_vectors(a, b, weights)
+        return cls._unchecked(R, frames), rssd
+
+    def mean(self, weights: Any = None, axis: Any = None) -> SO3:
+        """Chordal L2 mean ``argmin_M Σ wᵢ |Rᵢ − M|²_F`` (scipy's ``Rotation.mean``).
+
+        Over the batch axes ``axis`` (``None``: all, giving one rotation); ``weights``
+        broadcast to the batch shape, finite and non-negative with a positive sum per mean.
+        Exact for one element; labels kept. Not unique where the rotations spread too far
+        (e.g. two half turns apart); for the geodesic mean start from this one.
+        """
+        axes = align.mean_axes(self.shape, axis)
+        w = None if weights is None else align.mean_weights(weights, self.shape, axes)
+        if all(self.shape[k] == 1 for k in axes):  # one element per mean: itself, exactly
+            return SO3._unchecked(np.squeeze(self._m, axis=axes).copy(), self._frames)
+        return SO3._unchecked(align.chordal_mean(self._m, w, axes), self._frames)
+
+
+def _aligned(a: Any, b: Any) -> tuple[tuple[Any, Any], Frames | None]:
+    """Coordinates of ``a`` and ``b`` and the frames ``(A, B)`` of a result ``X_AB`` (None
+    unless both are labelled)."""
+    fa = a.frame if isinstance(a, _Located) else None
+    fb = b.frame if isinstance(b, _Located) else None
+    coords = tuple(x.coords(3) if isinstance(x, _Located) else x for x in (a, b))
+    return (coords[0], coords[1]), None if fa is None or fb is None else (fa, fb)

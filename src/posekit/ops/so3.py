@@ -26,6 +26,7 @@ from posekit.ops.vec import unit
 __all__ = [
     "DEFAULT_ATOL",
     "POLAR_STEP_BELOW",
+    "ROUNDOFF_ZERO",
     "apply",
     "axis_angle_from_matrix",
     "axis_angle_from_matrix_eig",
@@ -275,12 +276,21 @@ def axis_angle_from_matrix(R: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return axis, angle
 
 
+#: Components of unit-size results below this (4 ulp of 1) that come from LAPACK (the
+#: eigenvector method) are round-off and returned as exact zeros (docs/conventions.md).
+ROUNDOFF_ZERO = 4 * EPS
+
+
 def axis_angle_from_matrix_eig(R: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The lecture's eigenvector method: axis from eigenvalue 1, angle from ``cos θ ± i sin θ``.
 
     ``R v₁ = v₁`` gives the axis; the complex pair's argument gives ``θ ∈ [0, π]``; the axis
     sign is chosen so the rotation is positive about it (``vee(R − Rᵀ) · v₁ ≥ 0``). Slower and
     less accurate near 0 than :func:`axis_angle_from_matrix`; kept as the lecture's method.
+
+    Round-off zeros (docs/conventions.md): LAPACK's eigenvectors carry an absolute error of a
+    few ulp, whose sign differs between machines, so axis components and angles with
+    ``|x| ≤ ROUNDOFF_ZERO`` are returned as an exact ``+0.0``.
     """
     finite = np.isfinite(R).all(axis=(-2, -1))
     w, V = np.linalg.eig(np.where(finite[..., None, None], R, np.eye(3)))
@@ -296,4 +306,6 @@ def axis_angle_from_matrix_eig(R: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     ax0, ax1, ax2 = axis[..., 0], axis[..., 1], axis[..., 2]
     first = np.where(np.abs(ax0) > 1e-9, ax0, np.where(np.abs(ax1) > 1e-9, ax1, ax2))
     axis = np.where(((np.abs(s) <= EPS) & (first < 0))[..., None], -axis, axis)
+    axis = np.where(np.abs(axis) <= ROUNDOFF_ZERO, 0.0, axis)  # exact +0, never -0
+    angle = np.where(angle <= ROUNDOFF_ZERO, 0.0, angle)
     return np.where(finite[..., None], axis, np.nan), angle

@@ -31,7 +31,7 @@ def section(title: str) -> Callable[[Section], Section]:
 def show(label: str, value: object) -> None:
     """``label: value``; arrays with 4 digits, matrices indented below the label."""
     text = (
-        np.array2string(value, precision=4, suppress_small=True)
+        np.array2string(_unsigned_zeros(value, 4), precision=4, suppress_small=True)
         if isinstance(value, np.ndarray)
         else str(value)
     )
@@ -77,11 +77,23 @@ def table(headers: Sequence[str], rows: Sequence[Sequence[object]]) -> None:
             print("    " + "  ".join("-" * w for w in widths))
 
 
+def _unsigned_zeros(values: np.ndarray, digits: int) -> np.ndarray:
+    """``values`` with everything that prints as zero at ``digits`` decimals set to +0.0: the
+    sign of a round-off zero differs between machines (LAPACK, CPU) and is not printed."""
+    if values.dtype.kind == "c":
+        out = np.empty_like(values)
+        out.real = _unsigned_zeros(values.real, digits)
+        out.imag = _unsigned_zeros(values.imag, digits)
+        return out
+    if values.dtype.kind != "f":
+        return values
+    return np.where(np.abs(values) < 0.5 * 10.0**-digits, 0.0, values)
+
+
 def fmt(values: object, digits: int = 1) -> str:
-    """Numbers as a compact tuple, e.g. ``(20.0, -40.0)``."""
-    return (
-        "(" + ", ".join(f"{v:.{digits}f}" for v in np.ravel(np.asarray(values, dtype=float))) + ")"
-    )
+    """Numbers as a compact tuple, e.g. ``(20.0, -40.0)``; never ``-0.0``."""
+    v = _unsigned_zeros(np.ravel(np.asarray(values, dtype=float)), digits)
+    return "(" + ", ".join(f"{x:.{digits}f}" for x in v) + ")"
 
 
 def R_axis(axis: str, a: float) -> np.ndarray:

@@ -1,0 +1,239 @@
+"""Alignment and averaging kernels: Wahba / Kabsch, Umeyama, and the chordal L2 mean of rotations.
+
+Convention: ``a ≈ R b`` (``a ≈ s R b + t`` for points), so ``R = R_AB`` when the rows of ``a``
+are coordinates in frame A and the rows of ``b`` the same vectors in frame B.
+
+Sources: Wahba's problem solved by the SVD (Kabsch 1976; Markley 1988), the similarity
+alignment of Umeyama (1991, IEEE PAMI 13(4)), and the chordal L2 mean ``project(Σ wᵢ Rᵢ)``
+(Hartley et al., "Rotation Averaging", IJCV 103, 2013, §5.3), which equals the quaternion
+eigenvector mean scipy's ``Rotation.mean`` computes, since ``tr(RᵀRᵢ) = 4 (q·qᵢ)² − 1``.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from posekit._array import EPS, as_array
+from posekit.errors import InputError
+from posekit.ops import quat, vec
+from posekit.ops.so3 import project
+
+__all__ = ["align_points", "align_vectors", "chordal_mean", "shortest_rotation"]
+
+#: Sets whose second singular value is below this fraction of the first are treated as
+#: collinear: the rotation about their common line is not determined by the data.
+COLLINEAR_BELOW = 64 * EPS
+
+_NAN3 = np.full((3, 3), np.nan)
+
+
+def _pairs(a: object, b: object, what: str) -> tuple[np.ndarray, np.ndarray]:
+    """``a``, ``b`` as ``(N, 3)`` arrays of the same shape (a single ``(3,)`` is N = 1)."""
+    A = as_array(a, (3,), f"{what} a")
+    B = as_array(b, (3,), f"{what} b")
+    if A.ndim > 2 or B.ndim > 2 or A.shape != B.shape:
+        raise InputError(
+            f"expected {what} a and b of one shape (N, 3) or (3,), got {A.shape} and {B.shape}"
+        )
+    A, B = A.reshape(-1, 3), B.reshape(-1, 3)
+    if len(A) == 0:
+        raise InputError(f"expected at least one pair of {what}, got none")
+    return A, B
+
+
+def _weights(weights: object, n: int, allow_inf: bool) -> np.ndarray:
+    """Weights ``(N,)`` checked: non-negative, not all zero, at most one inf (where allowed)."""
+    if weights is None:
+        return np.ones(n)
+    w = as_array(weights, (), "weights")
+    if w.shape != (n,):
+        raise InputError(f"expected weights of shape ({n},), one per pair, got {w.shape}")
+    bad = w < 0
+    if bad.any():
+        i = int(np.argmax(bad))
+        raise InputError(f"expected non-negative weights, got {float(w[i])!r} at index {i}")
+    inf = np.isinf(w)
+    if inf.sum() > (1 if allow_inf else 0):
+        raise InputError(
+            "expected at most one infinite weight (the primary pair), "
+            f"got {int(inf.sum())} at indices {np.flatnonzero(inf).tolist()}"
+            if allow_inf
+            else "expected finite weights, got inf at index " + str(int(np.argmax(inf)))
+        )
+    if not (w > 0).any() and not np.isnan(w).any():
+        raise InputError("expected at least one positive weight, got all zero")
+    return w
+
+
+def shortest_rotation(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """The rotation ``(3, 3)`` by the smallest angle taking the direction of ``u`` to that of ``v``.
+
+    Quaternion ``(1 + û·v̂, û × v̂)`` normalised, written with the half vector ``h = û + v̂`` as
+    ``(û·h, û × h)``. Opposite directions: the half turn about ``û × eₖ`` (``eₖ`` the basis
+    vector of ``û``'s smallest component, the first one on a tie). Zero vectors are refused.
+    """
+    uh, nu = vec.unit(np.asarray(u, dtype=np.float64))
+    vh, nv = vec.unit(np.asarray(v, dtype=np.float64))
+    if nu == 0 or nv == 0:
+        raise InputError("expected non-zero vectors to align a single pair, got a zero vector")
+    h = uh + vh
+    q = np.concatenate([[uh @ h], np.cross(uh, h)])
+    if not q.any():  # exactly opposite (or underflow of h): a half turn about a perpendicular
+        e = np.zeros(3)
+        e[int(np.argmin(np.abs(uh)))] = 1.0
+        q = np.concatenate([[0.0], np.cross(uh, e)])
+    return quat.matrix_from_quat(q / vec.norm(q))
+
+
+def _kabsch(H: np.ndarray) -> np.ndarray:
+    """``argmax_R tr(Rᵀ H)`` over rotations: ``U diag(1, 1, det(U Vᵀ)) Vᵀ``; collinear data
+    (rank ≤ 1): the shortest rotation taking ``v₁`` onto ``u₁`` (the rest is undetermined)."""
+    U, S, Vt = np.linalg.svd(H)
+    if S[1] <= COLLINEAR_BELOW * S[0]:
+        if S[0] == 0:  # no information at all (zero vectors, one point): the identity
+            return np.eye(3)
+        return shortest_rotation(Vt[0], U[:, 0])
+    d = 1.0 if np.linalg.det(U @ Vt) > 0 else -1.0
+    U[:, 2] *= d
+    return U @ Vt
+
+
+def _about_axis(n: np.ndarray, theta: float) -> np.ndarray:
+    """``R(n, θ)`` for a unit axis ``n``: Rodrigues, ``I + sin θ [n]× + (1 − cos θ) [n]×²``."""
+    K = np.array([[0.0, -n[2], n[1]], [n[2], 0.0, -n[0]], [-n[1], n[0], 0.0]])
+    return np.eye(3) + math.sin(theta) * K + (1.0 - math.cos(theta)) * (K @ K)
+
+
+def _constrained(A: np.ndarray, B: np.ndarray, w: np.ndarray, k: int) -> np.ndarray:
+    """Primary pair ``k`` aligned exactly (shortest rotation), then the turn about it that best
+    aligns the others (the align-constrain solution): ``θ = atan2(Σ w n·(c × a), Σ w (a·c −
+    (n·a)(n·c)))`` for ``c = R₁ b`` (Rodrigues' formula in the loss, maximised over θ)."""
+    R1 = shortest_rotation(B[k], A[k])
+    n = vec.unit(A[k])[0]
+    rest = np.arange(len(A)) != k
+    a, c, ws = A[rest], B[rest] @ R1.T, w[rest]
+    s = ws @ (np.cross(c, a) @ n)
+    cc = ws @ (np.einsum("ij,ij->i", a, c) - (a @ n) * (c @ n))
+    return _about_axis(n, math.atan2(s, cc)) @ R1
+
+
+def _rssd(A: np.ndarray, B: np.ndarray, w: np.ndarray, R: np.ndarray) -> float:
+    """``sqrt(Σ wᵢ |aᵢ − R bᵢ|²)`` evaluated directly (no cancellation at a perfect fit)."""
+    r = A - B @ R.T
+    return math.sqrt(max(0.0, float(w @ np.einsum("ij,ij->i", r, r))))
+
+
+def align_vectors(a: object, b: object, weights: object = None) -> tuple[np.ndarray, float]:
+    """Wahba's problem: ``R (3, 3)`` minimising ``½ Σ wᵢ |aᵢ − R bᵢ|²``, and the RSSD.
+
+    ``a``, ``b``: ``(N, 3)`` or ``(3,)``. One pair: the shortest rotation taking ``b`` onto
+    ``a``'s direction. One infinite weight: that pair is aligned exactly, the others decide
+    the turn about it, and the primary pair adds 0 to the RSSD. Collinear sets: the shortest
+    rotation between the two lines. Pairs of weight 0 are ignored. NaN or inf in the data
+    (with a non-zero weight) or NaN weights: a NaN rotation and RSSD.
+    """
+    A, B = _pairs(a, b, "vectors")
+    w = _weights(weights, len(A), allow_inf=True)
+    if np.isnan(w).any() or not np.isfinite(A[w != 0]).all() or not np.isfinite(B[w != 0]).all():
+        return _NAN3.copy(), math.nan
+    live = w != 0
+    A, B, w = A[live], B[live], w[live]
+    inf = np.isinf(w)
+    if inf.any():
+        k = int(np.argmax(inf))
+        R = shortest_rotation(B[0], A[0]) if len(A) == 1 else _constrained(A, B, w, k)
+        rest = ~inf
+        return R, _rssd(A[rest], B[rest], w[rest], R)
+    R = shortest_rotation(B[0], A[0]) if len(A) == 1 else _kabsch((A * w[:, None]).T @ B)
+    return R, _rssd(A, B, w, R)
+
+
+def align_points(
+    a: object, b: object, weights: object = None, with_scale: bool = False
+) -> tuple[np.ndarray, np.ndarray, float]:
+    """Rigid (Kabsch) or similarity (Umeyama 1991) alignment: ``a ≈ s R b + t``.
+
+    Returns ``R (3, 3)``, ``t (3,)``, ``s`` (1 unless ``with_scale``) minimising
+    ``Σ wᵢ |aᵢ − (s R bᵢ + t)|²``. Fewer than two distinct points leave the rotation free
+    (the identity is returned); collinear points: the shortest rotation between the lines.
+    The scale needs a spread of ``b``; NaN or inf data (non-zero weight): NaN results.
+    """
+    A, B = _pairs(a, b, "points")
+    w = _weights(weights, len(A), allow_inf=False)
+    if np.isnan(w).any() or not np.isfinite(A[w != 0]).all() or not np.isfinite(B[w != 0]).all():
+        return _NAN3.copy(), np.full(3, np.nan), math.nan
+    w = w / w.sum()
+    mean_a, mean_b = w @ A, w @ B
+    A0, B0 = A - mean_a, B - mean_b
+    H = (A0 * w[:, None]).T @ B0
+    R = _kabsch(H)
+    s = 1.0
+    if with_scale:
+        var_b = float(w @ np.einsum("ij,ij->i", B0, B0))
+        if var_b == 0:
+            raise InputError("expected points b with a spread to fit a scale, got one point")
+        s = float(np.einsum("ij,ij->", R, H)) / var_b  # tr(Rᵀ H) / σ_b² (Umeyama eq. 42)
+    return R, mean_a - s * (R @ mean_b), s
+
+
+def chordal_mean(R: np.ndarray, weights: np.ndarray | None, axis: tuple[int, ...]) -> np.ndarray:
+    """Chordal L2 mean over the batch axes ``axis`` of ``R (..., 3, 3)``: ``project(Σ wᵢ Rᵢ)``.
+
+    ``weights`` broadcast to the batch shape (checked by the caller). The projection is the
+    SVD polar factor; the mean is not unique where the sum is rank-deficient (e.g. two
+    rotations a half turn apart), as for every chordal mean.
+    """
+    batch = R.shape[:-2]
+    if weights is None:
+        M = R.sum(axis=axis)
+    elif sorted(axis) == list(range(len(batch))):  # over everything: one BLAS product
+        w = np.broadcast_to(weights, batch).ravel()
+        M = (w @ R.reshape(-1, 9)).reshape(3, 3)
+    else:
+        M = (R * weights[..., None, None]).sum(axis=axis)
+    return project(M)
+
+
+def mean_axes(shape: tuple[int, ...], axis: Any) -> tuple[int, ...]:
+    """The batch axes a mean reduces: ``None`` = all; ints may be negative (numpy rules)."""
+    if axis is None:
+        return tuple(range(len(shape)))
+    axes: Any = (axis,) if isinstance(axis, int | np.integer) else axis
+    n = len(shape)
+    try:
+        out = tuple(int(k) % n for k in axes if -n <= int(k) < n)
+        if len(out) != len(axes):
+            raise ValueError
+    except (TypeError, ValueError, ZeroDivisionError):
+        raise InputError(
+            f"expected axis None, an int or a tuple of ints within batch shape {shape}, "
+            f"got {axis!r}"
+        ) from None
+    if len(set(out)) != len(out):
+        raise InputError(f"expected distinct axes, got {axis!r}")
+    return out
+
+
+def mean_weights(weights: object, shape: tuple[int, ...], axes: tuple[int, ...]) -> np.ndarray:
+    """Weights broadcast to the batch ``shape``: finite, non-negative, a positive sum per mean."""
+    w = as_array(weights, (), "weights")
+    try:
+        w = np.broadcast_to(w, shape)
+    except ValueError:
+        raise InputError(
+            f"expected weights that broadcast to the batch shape {shape}, got {w.shape}"
+        ) from None
+    bad = (w < 0) | np.isinf(w)
+    if bad.any():
+        i = np.unravel_index(int(np.argmax(bad)), shape)
+        raise InputError(
+            f"expected finite non-negative weights, got {float(w[i])!r} at index "
+            f"{tuple(int(k) for k in i)}"
+        )
+    total = w.sum(axis=axes)
+    if np.any(total == 0):
+        raise InputError("expected a positive sum of weights for every mean, got all zero")
+    return w
