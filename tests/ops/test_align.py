@@ -48,7 +48,8 @@ def test_kabsch_matches_scipy(seed, weighted):
     np.testing.assert_allclose(R.as_matrix(), ref.as_matrix(), atol=1e-12)
     np.testing.assert_allclose(rssd, ref_rssd, rtol=1e-9)  # scipy's rssd has a cancellation
     np.testing.assert_allclose(rssd, _rssd(a, b, R.as_matrix(), w), rtol=1e-12)
-    assert SO3.from_matrix(R.as_matrix(), atol=1e-14) == R  # a valid rotation to ~1e-15
+    M = R.as_matrix()  # a valid rotation to ~1e-15
+    assert np.abs(M.T @ M - np.eye(3)).max() <= 1e-14 and abs(np.linalg.det(M) - 1) <= 1e-14
 
 
 @pytest.mark.parametrize("seed", range(4))

@@ -9,9 +9,11 @@ from posekit.geodesy.ecef import ecef_from_geodetic, geodetic_from_ecef
 from posekit.geodesy.ellipsoid import ELLIPSOIDS, GRS80, MARS, MOON, SPHERE, WGS72, WGS84, Ellipsoid
 from posekit.geodesy.gnss import DOP, PositionFix, solve_position
 from posekit.geodesy.local import (
+    aer_from_ecef,
     aer_from_enu,
     aer_from_geodetic,
     aer_from_ned,
+    ecef_from_aer,
     ecef_from_enu,
     ecef_from_enu_vector,
     ecef_from_ned,
@@ -44,9 +46,11 @@ __all__ = [
     "WGS84",
     "Ellipsoid",
     "PositionFix",
+    "aer_from_ecef",
     "aer_from_enu",
     "aer_from_geodetic",
     "aer_from_ned",
+    "ecef_from_aer",
     "ecef_from_enu",
     "ecef_from_enu_vector",
     "ecef_from_geodetic",

@@ -41,9 +41,11 @@ from posekit.groups import SE3
 from posekit.ops import se3
 
 __all__ = [
+    "aer_from_ecef",
     "aer_from_enu",
     "aer_from_geodetic",
     "aer_from_ned",
+    "ecef_from_aer",
     "ecef_from_enu",
     "ecef_from_enu_vector",
     "ecef_from_ned",
@@ -303,19 +305,59 @@ def aer_from_enu(p_ENU: object, *, degrees: bool = False) -> np.ndarray:
     horizontal = np.sqrt(e * e + n * n)
     az = np.arctan2(e, n) * scale
     az = np.where(az < 0, az + full, az + 0.0)  # + 0.0: -0 -> +0
-    az = np.where(az >= full, 0.0, az)  # a tiny negative azimuth rounds up to 2π
+    # a tiny negative azimuth rounds up to 2π; straight above or below (E = N = 0, whatever
+    # the signs of the zeros: atan2(±0, -0) = ±π) the azimuth is 0 by convention
+    az = np.where((az >= full) | ((e == 0) & (n == 0)), 0.0, az)
     el = np.arctan2(u, horizontal) * scale
     return np.stack([az, el, np.sqrt(horizontal * horizontal + u * u)], -1)
 
 
+def _index(mask: np.ndarray) -> str:
+    """The index of the first true entry, as numpy would write it (``3`` or ``(1, 2)``)."""
+    i = tuple(int(k) for k in np.unravel_index(int(np.argmax(mask)), mask.shape))
+    return str(i[0]) if len(i) == 1 else str(i)
+
+
+def _check_aer(a: np.ndarray, degrees: bool) -> np.ndarray:
+    """Refuse a finite negative slant range or an elevation beyond ±90° (as latitudes are
+    refused, with the value and its index); return the mask of points with a non-finite
+    component, which come out NaN."""
+    el, rho = a[..., 1], a[..., 2]
+    with np.errstate(invalid="ignore"):
+        steep = np.isfinite(el) & (np.abs(el) > (90.0 if degrees else 0.5 * math.pi))
+        behind = np.isfinite(rho) & (rho < 0)
+    if behind.any():
+        raise InputError(
+            f"expected slant ranges ≥ 0, got {float(rho[behind].flat[0])!r} at index "
+            f"{_index(behind)} (a negative range would mirror the point through the observer)"
+        )
+    if steep.any():
+        bad = float(el[steep].flat[0])
+        unit = "degrees" if degrees else "radians"
+        msg = f"expected elevations in [-90°, 90°], got {bad!r} ({unit}) at index {_index(steep)}"
+        if not degrees and abs(bad) <= 90.0:
+            msg += f"; if {bad!r} is in degrees, pass degrees=True"
+        raise InputError(msg + "; non-finite ones give NaN")
+    return ~np.isfinite(a).all(axis=-1)
+
+
 def enu_from_aer(aer: object, *, degrees: bool = False) -> np.ndarray:
-    """ENU ``(..., 3)`` of AER: E = ρ cos el sin az, N = ρ cos el cos az, U = ρ sin el."""
+    """ENU ``(..., 3)`` of AER: E = ρ cos el sin az, N = ρ cos el cos az, U = ρ sin el.
+
+    A negative range or an elevation beyond ±90° raises ``InputError`` (with the value and its
+    index); a point with a non-finite component is NaN.
+    """
     a = as_array(aer, (3,), "aer")
+    nonfinite = _check_aer(a, degrees)
     s_az, c_az = _sincos(a[..., 0], degrees)
     s_el, c_el = _sincos(a[..., 1], degrees)
     rho = a[..., 2]
-    horizontal = rho * c_el
-    return np.stack([horizontal * s_az, horizontal * c_az, rho * s_el], -1)
+    with np.errstate(invalid="ignore"):
+        horizontal = rho * c_el
+        out = np.stack([horizontal * s_az, horizontal * c_az, rho * s_el], -1)
+    if nonfinite.any():
+        out[nonfinite] = np.nan
+    return out
 
 
 def aer_from_ned(p_NED: object, *, degrees: bool = False) -> np.ndarray:
@@ -335,6 +377,23 @@ def aer_from_geodetic(
     """AER ``(..., 3)`` of geodetic targets ``llh`` seen from the observer ``llh0``."""
     p_ENU = enu_from_geodetic(llh, llh0, ellipsoid=ellipsoid, degrees=degrees)
     return aer_from_enu(p_ENU, degrees=degrees)
+
+
+def aer_from_ecef(
+    p_ECEF: object, llh0: object, *, ellipsoid: Ellipsoid = WGS84, degrees: bool = False
+) -> np.ndarray:
+    """AER ``(..., 3)`` of ECEF targets seen from the observer ``llh0``."""
+    p_ENU = enu_from_ecef(p_ECEF, llh0, ellipsoid=ellipsoid, degrees=degrees)
+    return aer_from_enu(p_ENU, degrees=degrees)
+
+
+def ecef_from_aer(
+    aer: object, llh0: object, *, ellipsoid: Ellipsoid = WGS84, degrees: bool = False
+) -> np.ndarray:
+    """ECEF ``(..., 3)`` of the targets at ``aer`` from the observer ``llh0``:
+    ``enu_frame(llh0).apply(enu_from_aer(aer))``."""
+    p_ENU = enu_from_aer(aer, degrees=degrees)
+    return ecef_from_enu(p_ENU, llh0, ellipsoid=ellipsoid, degrees=degrees)
 
 
 def geodetic_from_aer(
