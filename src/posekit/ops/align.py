@@ -120,10 +120,12 @@ def _constrained(A: np.ndarray, B: np.ndarray, w: np.ndarray, k: int) -> np.ndar
     return _about_axis(n, math.atan2(s, cc)) @ R1
 
 
-def _rssd(A: np.ndarray, B: np.ndarray, w: np.ndarray, R: np.ndarray) -> float:
+def _rssd(A: np.ndarray, B: np.ndarray, w: np.ndarray | None, R: np.ndarray) -> float:
     """``sqrt(Σ wᵢ |aᵢ − R bᵢ|²)`` evaluated directly (no cancellation at a perfect fit)."""
-    r = A - B @ R.T
-    return math.sqrt(max(0.0, float(w @ np.einsum("ij,ij->i", r, r))))
+    r = B @ np.ascontiguousarray(R.T)
+    r -= A
+    ss = np.einsum("ij,ij->", r, r) if w is None else w @ np.einsum("ij,ij->i", r, r)
+    return math.sqrt(float(ss))
 
 
 def align_vectors(a: object, b: object, weights: object = None) -> tuple[np.ndarray, float]:
@@ -136,19 +138,31 @@ def align_vectors(a: object, b: object, weights: object = None) -> tuple[np.ndar
     (with a non-zero weight) or NaN weights: a NaN rotation and RSSD.
     """
     A, B = _pairs(a, b, "vectors")
-    w = _weights(weights, len(A), allow_inf=True)
-    if np.isnan(w).any() or not np.isfinite(A[w != 0]).all() or not np.isfinite(B[w != 0]).all():
-        return _NAN3.copy(), math.nan
+    w = None if weights is None else _weights(weights, len(A), allow_inf=True)
+    if w is not None and (np.isinf(w).any() or np.isnan(w).any()):
+        return _align_special(A, B, w)
+    H = A.T @ B if w is None else (A * w[:, None]).T @ B  # Σ wᵢ aᵢ bᵢᵀ: one BLAS product
+    if not np.isfinite(H).all():  # NaN or inf data (perhaps only where the weight is 0)
+        return _align_special(A, B, np.ones(len(A)) if w is None else w)
+    R = shortest_rotation(B[0], A[0]) if len(A) == 1 else _kabsch(H)
+    return R, _rssd(A, B, w, R)
+
+
+def _align_special(A: np.ndarray, B: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, float]:
+    """The slow path: NaN weights or data, pairs of weight 0 dropped, an infinite weight."""
     live = w != 0
+    if np.isnan(w).any() or not (np.isfinite(A[live]).all() and np.isfinite(B[live]).all()):
+        return _NAN3.copy(), math.nan
     A, B, w = A[live], B[live], w[live]
     inf = np.isinf(w)
-    if inf.any():
-        k = int(np.argmax(inf))
-        R = shortest_rotation(B[0], A[0]) if len(A) == 1 else _constrained(A, B, w, k)
-        rest = ~inf
-        return R, _rssd(A[rest], B[rest], w[rest], R)
-    R = shortest_rotation(B[0], A[0]) if len(A) == 1 else _kabsch((A * w[:, None]).T @ B)
-    return R, _rssd(A, B, w, R)
+    if len(A) == 1:
+        R = shortest_rotation(B[0], A[0])
+    elif inf.any():
+        R = _constrained(A, B, w, int(np.argmax(inf)))
+    else:
+        R = _kabsch((A * w[:, None]).T @ B)
+    rest = ~inf
+    return R, _rssd(A[rest], B[rest], w[rest], R)
 
 
 def align_points(
@@ -187,14 +201,23 @@ def chordal_mean(R: np.ndarray, weights: np.ndarray | None, axis: tuple[int, ...
     rotations a half turn apart), as for every chordal mean.
     """
     batch = R.shape[:-2]
-    if weights is None:
-        M = R.sum(axis=axis)
-    elif sorted(axis) == list(range(len(batch))):  # over everything: one BLAS product
-        w = np.broadcast_to(weights, batch).ravel()
-        M = (w @ R.reshape(-1, 9)).reshape(3, 3)
-    else:
-        M = (R * weights[..., None, None]).sum(axis=axis)
-    return project(M)
+    if sorted(axis) != list(range(len(batch))):  # some axes: numpy's reductions
+        M = R.sum(axis=axis) if weights is None else (R * weights[..., None, None]).sum(axis=axis)
+        return project(M)
+    R9 = np.ascontiguousarray(R).reshape(-1, 9)
+    if weights is not None:
+        return project(
+            np.einsum("i,ij->j", np.broadcast_to(weights, batch).ravel(), R9).reshape(3, 3)
+        )
+    return project(_sum_rows(R9).reshape(3, 3))
+
+
+def _sum_rows(X: np.ndarray) -> np.ndarray:
+    """``X.sum(axis=0)`` for ``(N, 9)``, 4x faster: rows folded 64 at a time into long rows, so
+    numpy's reduction runs over 576 contiguous columns instead of 9."""
+    k = len(X) // 64
+    head = X[: 64 * k].reshape(k, 64 * 9).sum(axis=0).reshape(64, 9).sum(axis=0)
+    return head + X[64 * k :].sum(axis=0)
 
 
 def mean_axes(shape: tuple[int, ...], axis: Any) -> tuple[int, ...]:
