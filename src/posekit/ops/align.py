@@ -176,21 +176,38 @@ def align_points(
     The scale needs a spread of ``b``; NaN or inf data (non-zero weight): NaN results.
     """
     A, B = _pairs(a, b, "points")
-    w = _weights(weights, len(A), allow_inf=False)
-    if np.isnan(w).any() or not np.isfinite(A[w != 0]).all() or not np.isfinite(B[w != 0]).all():
+    w = None if weights is None else _weights(weights, len(A), allow_inf=False)
+    moments = _moments(A, B, w)
+    if not all(np.isfinite(m).all() for m in moments) and w is not None:
+        live = w != 0  # NaN or inf only in pairs of weight 0: they take no part
+        moments = _moments(A[live], B[live], w[live])
+    mean_a, mean_b, H, var_b = moments
+    if not all(np.isfinite(m).all() for m in moments):
         return _NAN3.copy(), np.full(3, np.nan), math.nan
-    w = w / w.sum()
-    mean_a, mean_b = w @ A, w @ B
-    A0, B0 = A - mean_a, B - mean_b
-    H = (A0 * w[:, None]).T @ B0
     R = _kabsch(H)
     s = 1.0
     if with_scale:
-        var_b = float(w @ np.einsum("ij,ij->i", B0, B0))
         if var_b == 0:
             raise InputError("expected points b with a spread to fit a scale, got one point")
         s = float(np.einsum("ij,ij->", R, H)) / var_b  # tr(Rᵀ H) / σ_b² (Umeyama eq. 42)
     return R, mean_a - s * (R @ mean_b), s
+
+
+def _moments(
+    A: np.ndarray, B: np.ndarray, w: np.ndarray | None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+    """Weighted centroids of ``a`` and ``b``, the cross-covariance ``H = Σ wᵢ a₀ᵢ b₀ᵢᵀ / Σ w``
+    of the centred points and the variance ``σ_b² = Σ wᵢ |b₀ᵢ|² / Σ w``."""
+    with np.errstate(invalid="ignore", over="ignore"):
+        if w is None:
+            mean_a, mean_b = _sum_rows(A) / len(A), _sum_rows(B) / len(B)
+            A0, B0 = A - mean_a, B - mean_b
+            return mean_a, mean_b, (A0.T @ B0) / len(A), float(np.vdot(B0, B0)) / len(B)
+        w = w / w.sum()
+        mean_a, mean_b = w @ A, w @ B
+        A0, B0 = A - mean_a, B - mean_b
+        H = (A0 * w[:, None]).T @ B0
+        return mean_a, mean_b, H, float(w @ np.einsum("ij,ij->i", B0, B0))
 
 
 def chordal_mean(R: np.ndarray, weights: np.ndarray | None, axis: tuple[int, ...]) -> np.ndarray:
@@ -213,10 +230,10 @@ def chordal_mean(R: np.ndarray, weights: np.ndarray | None, axis: tuple[int, ...
 
 
 def _sum_rows(X: np.ndarray) -> np.ndarray:
-    """``X.sum(axis=0)`` for ``(N, 9)``, 4x faster: rows folded 64 at a time into long rows, so
-    numpy's reduction runs over 576 contiguous columns instead of 9."""
-    k = len(X) // 64
-    head = X[: 64 * k].reshape(k, 64 * 9).sum(axis=0).reshape(64, 9).sum(axis=0)
+    """``X.sum(axis=0)`` for a contiguous ``(N, c)``, ~4x faster for small ``c``: rows folded 64
+    at a time into long rows, so numpy's reduction runs over ``64 c`` contiguous columns."""
+    k, c = len(X) // 64, X.shape[1]
+    head = X[: 64 * k].reshape(k, 64 * c).sum(axis=0).reshape(64, c).sum(axis=0)
     return head + X[64 * k :].sum(axis=0)
 
 
