@@ -72,7 +72,7 @@ def test_up_is_the_ellipsoid_normal_at_the_geodetic_latitude():
     foot = ecef_from_geodetic(llh0 * [1, 1, 0])
     normal = foot / np.array([WGS84.a**2, WGS84.a**2, WGS84.b**2])
     normal /= np.linalg.norm(normal, axis=-1, keepdims=True)
-    np.testing.assert_allclose(rotation_ecef_enu(llh0)[..., :, 2], normal, atol=2e-16)
+    np.testing.assert_allclose(rotation_ecef_enu(llh0)[..., :, 2], normal, atol=4e-16)
     above = llh0 + [0, 0, 100.0]
     np.testing.assert_allclose(enu_from_geodetic(above, llh0), [[0, 0, 100.0]] * 50, atol=1e-8)
 

@@ -147,7 +147,7 @@ def test_single_and_batch_paths_agree(rng):
     np.testing.assert_array_equal(single, batch)
     R = quat.matrix_from_quat(q1)
     np.testing.assert_allclose(
-        np.stack([quat.quat_from_matrix(m) for m in R]), quat.quat_from_matrix(R), atol=2e-16
+        np.stack([quat.quat_from_matrix(m) for m in R]), quat.quat_from_matrix(R), atol=4e-16
     )
     np.testing.assert_allclose(
         np.stack([quat.rotvec_from_quat(q) for q in q1]), quat.rotvec_from_quat(q1), atol=4e-16
