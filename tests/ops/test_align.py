@@ -288,5 +288,7 @@ def test_mean_weights_and_axes_are_checked():
             R.mean(w)
     with pytest.raises(InputError, match="axis"):
         R.mean(axis=1)
+    with pytest.raises(InputError, match="at least one rotation"):
+        SO3.identity((0,)).mean()
     nan = SO3.from_matrix(np.full((2, 3, 3), np.nan))
     assert np.isnan(nan.mean().as_matrix()).all()

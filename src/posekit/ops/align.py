@@ -239,6 +239,8 @@ def _sum_rows(X: np.ndarray) -> np.ndarray:
 
 def mean_axes(shape: tuple[int, ...], axis: Any) -> tuple[int, ...]:
     """The batch axes a mean reduces: ``None`` = all; ints may be negative (numpy rules)."""
+    if 0 in shape:
+        raise InputError(f"expected at least one rotation to average, got batch shape {shape}")
     if axis is None:
         return tuple(range(len(shape)))
     axes: Any = (axis,) if isinstance(axis, int | np.integer) else axis
