@@ -362,8 +362,11 @@ def test_review_round_two_regressions():
     assert np.abs(S.T @ S - np.eye(3)).max() < 5e-16
     assert np.abs(S - R).max() < 1e-14
     # stack/concatenate count batch axes only
+    # single elements are stacked (scipy's concatenate does so); a mix is refused
+    both = SO3.concatenate([SO3.rx(0.1), SO3.ry(0.2)])
+    assert both.shape == (2,) and both[1] == SO3.ry(0.2)
     with pytest.raises(ValueError, match=r"use SO3\.stack"):
-        SO3.concatenate([SO3.rx(0.1), SO3.ry(0.2)])
+        SO3.concatenate([SO3.rx(0.1), SO3.ry([0.2, 0.3])])
     with pytest.raises(np.exceptions.AxisError):
         SO3.stack([SO3.rx(0.1), SO3.ry(0.2)], axis=1)
     assert SO3.stack([SO3.rx(np.zeros(4))] * 2, axis=-1).shape == (4, 2)

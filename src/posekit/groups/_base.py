@@ -184,26 +184,127 @@ def check_bottom_row(X: np.ndarray, atol: float) -> np.ndarray:
     return finite
 
 
+def _check_broadcast(what: str, a: tuple[int, ...], b: tuple[int, ...]) -> None:
+    """InputError naming both batch shapes when they do not broadcast."""
+    if a == b or a == () or b == ():
+        return
+    try:
+        np.broadcast_shapes(a, b)
+    except ValueError:
+        raise InputError(
+            f"cannot {what}: batch shapes {a} and {b} do not broadcast; compare batches of "
+            "one shape (or one of shape ()), or index/reshape one first (e.g. x[:n], x.reshape(...))"
+        ) from None
+
+
 #: Per-entry tolerance of ``==`` between group elements.
 EQ_ATOL = 1e-12
 
 
-class MatrixGroup:
-    """Base of SO2, SO3, SE2, SE3: a batch of ``(n, n)`` matrices, immutable, optionally labelled."""
+#: Drift bookkeeping (issue #10 §2). Every element carries ``_drift``, an upper estimate of
+#: ``max |RᵀR − I|`` of its rotation block in units of EPS. Fresh elements (from a kernel, or
+#: accepted by ``from_matrix`` below ``PROJECT_ABOVE`` = 8 EPS) start at FRESH_DRIFT; a product
+#: adds both operands' drift plus PRODUCT_DRIFT (first order: ``(AB)ᵀAB − I = Bᵀ(AᵀA − I)B +
+#: (BᵀB − I)``, plus the rounding of one matmul); above DRIFT_LIMIT (256 EPS ≈ 5.7e-14) the
+#: product's rotation block is re-orthonormalised (one Newton step, error ``e → ~e²``) and its
+#: drift reset. So a stored rotation stays within ~6e-14 of orthonormal after any sequence of
+#: products, at the price of one correction every ~20 sequential products or every 5th squaring
+#: (docs/performance.md).
+FRESH_DRIFT = 8
+PRODUCT_DRIFT = 4
+DRIFT_LIMIT = 256
 
-    __slots__ = ("_frames", "_m")
+
+def transpose(R: np.ndarray) -> np.ndarray:
+    """``Rᵀ (..., n, n)`` as a fresh contiguous array (the inverse of a rotation)."""
+    return np.swapaxes(R, -1, -2).copy()
+
+
+class MatrixGroup:
+    """Base of SO2, SO3, SE2, SE3: a batch of ``(n, n)`` matrices, immutable, optionally labelled.
+
+    Each group supplies its minimum as ``ops`` kernels in class attributes; the base writes the
+    derived API once (``@``, :meth:`inv`, :meth:`apply`, frame labels, :meth:`angle_to`,
+    :meth:`interpolate`, drift control). Kernels (all on plain ndarrays, broadcasting):
+
+    - ``_compose(a, b) -> ab``, ``_inverse(a) -> a⁻¹`` (fresh array), ``_act(a, p) -> a·p``
+      on ``(..., _rot_n)`` points, ``_act_vectors`` (free vectors: rotated only; rigid groups);
+    - ``_renormalize(m) -> m`` with the rotation block re-orthonormalised (may write in place);
+    - ``_slerp(R0, R1, t)`` (geodesic of the rotation blocks), ``_angle(R) -> (...)`` angle;
+    - Lie hooks for the exp/log step (NotImplementedError until then; the methods on top of
+      them): ``_exp``, ``_log``, ``_hat``, ``_vee``, ``_adjoint``; ``_dof`` is the tangent size.
+    """
+
+    __slots__ = ("_drift", "_frames", "_m")
     _n: ClassVar[int]
     _rot_n: ClassVar[int]  # size of the rotation block (n for SO, n − 1 for SE)
+    _dof: ClassVar[int]  # tangent dimension: SO2 1, SE2 3, SO3 3, SE3 6
+    _point_name: ClassVar[str]  # what apply() calls its argument in errors
     _m: np.ndarray
     _frames: Frames | None
+    _drift: int
     __array_ufunc__ = None  # make ``ndarray @ group`` defer to us (and fail clearly)
 
+    # --- each group's minimum: ops kernels, assigned as staticmethods by the subclasses ---
+    @staticmethod
+    def _compose(a: np.ndarray, b: np.ndarray, /) -> np.ndarray:
+        raise NotImplementedError
+
+    @staticmethod
+    def _inverse(a: np.ndarray, /) -> np.ndarray:
+        raise NotImplementedError
+
+    @staticmethod
+    def _act(a: np.ndarray, p: np.ndarray, /) -> np.ndarray:
+        raise NotImplementedError
+
+    @staticmethod
+    def _act_vectors(a: np.ndarray, v: np.ndarray, /) -> np.ndarray:
+        raise NotImplementedError  # rigid groups only (rotations act on vectors as on points)
+
+    @staticmethod
+    def _renormalize(m: np.ndarray, /) -> np.ndarray:
+        raise NotImplementedError
+
+    @staticmethod
+    def _slerp(R0: np.ndarray, R1: np.ndarray, t: np.ndarray, /) -> np.ndarray:
+        raise NotImplementedError
+
+    @staticmethod
+    def _angle(R: np.ndarray, /) -> np.ndarray:
+        raise NotImplementedError
+
+    # --- Lie hooks, filled in by the exp/log step (the methods on them go in _derived.py) ---
+    @staticmethod
+    def _exp(xi: np.ndarray, /) -> np.ndarray:
+        raise NotImplementedError("exp comes with the Lie-group step (issue #11)")
+
+    @staticmethod
+    def _log(m: np.ndarray, /) -> np.ndarray:
+        raise NotImplementedError("log comes with the Lie-group step (issue #11)")
+
+    @staticmethod
+    def _hat(xi: np.ndarray, /) -> np.ndarray:
+        raise NotImplementedError("hat comes with the Lie-group step (issue #11)")
+
+    @staticmethod
+    def _vee(m: np.ndarray, /) -> np.ndarray:
+        raise NotImplementedError("vee comes with the Lie-group step (issue #11)")
+
+    @staticmethod
+    def _adjoint(m: np.ndarray, /) -> np.ndarray:
+        raise NotImplementedError("adjoint comes with the Lie-group step (issue #11)")
+
     @classmethod
-    def _unchecked(cls: type[G], m: np.ndarray, frames: Frames | None = None) -> G:
-        """Wrap a fresh float64 ``(..., n, n)`` array without validation (library internals)."""
+    def _unchecked(
+        cls: type[G], m: np.ndarray, frames: Frames | None = None, drift: int = FRESH_DRIFT
+    ) -> G:
+        """Wrap a fresh float64 ``(..., n, n)`` array without validation (library internals);
+        ``drift``: the bound on its orthonormality error in EPS (see :data:`DRIFT_LIMIT`)."""
         obj = object.__new__(cls)
         obj._m = m
         obj._frames = frames
+        obj._drift = drift
         return obj
 
     @classmethod
@@ -213,7 +314,7 @@ class MatrixGroup:
         """Identity elements of batch ``shape`` (``()`` for one)."""
         shape = batch_shape(shape)
         eye = np.broadcast_to(np.eye(cls._n), shape + (cls._n, cls._n)).copy()
-        return cls._unchecked(eye, check_frames(frames))
+        return cls._unchecked(eye, check_frames(frames), 0)
 
     @classmethod
     def stack(cls: type[G], elements: Any, axis: int = 0) -> G:
@@ -222,8 +323,15 @@ class MatrixGroup:
 
     @classmethod
     def concatenate(cls: type[G], batches: Any, axis: int = 0) -> G:
-        """Join batches of this group along an existing batch axis; labels must agree."""
-        return cls._join(batches, np.concatenate, "concatenate", axis)
+        """Join batches of this group along an existing batch axis; labels must agree.
+
+        Single elements (batch shape ``()``) are stacked, as scipy's ``concatenate`` does:
+        ``SO3.concatenate([a, b])`` has shape ``(2,)``; a mix of elements and batches is refused.
+        """
+        items = list(batches) if not isinstance(batches, MatrixGroup) else [batches]
+        if items and all(isinstance(e, MatrixGroup) and e._m.ndim == 2 for e in items):
+            return cls._join(items, np.stack, "concatenate", axis)
+        return cls._join(items, np.concatenate, "concatenate", axis)
 
     @classmethod
     def _join(cls: type[G], elements: Any, join: Any, what: str, axis: int) -> G:
@@ -238,7 +346,10 @@ class MatrixGroup:
         nd = items[0]._m.ndim - 2  # batch rank (stack adds one axis, concatenate needs one)
         rank = nd + 1 if join is np.stack else nd
         if rank == 0:
-            raise InputError(f"cannot {what} single elements: use {cls.__name__}.stack()")
+            raise InputError(
+                f"cannot {what} single elements with batches: use {cls.__name__}.stack() "
+                "for elements, or reshape the elements to batch shape (1,) first"
+            )
         if not -rank <= axis < rank:
             raise np.exceptions.AxisError(
                 f"{what}: axis {axis} is out of bounds for {rank} batch axes (the matrix axes do not count)"
@@ -251,7 +362,7 @@ class MatrixGroup:
             raise InputError(
                 f"cannot {what} batches of shapes {shapes} along axis {axis}"
             ) from None
-        return cls._unchecked(joined, items[0]._frames)
+        return cls._unchecked(joined, items[0]._frames, max(e._drift for e in items))
 
     def reshape(self: G, *shape: Any) -> G:
         """The same elements in a new batch shape (like ``ndarray.reshape``)."""
@@ -260,7 +371,7 @@ class MatrixGroup:
             m = self._m.reshape(new + self._m.shape[-2:])
         except ValueError:
             raise InputError(f"cannot reshape a batch of shape {self.shape} into {new}") from None
-        return type(self)._unchecked(m, self._frames)
+        return type(self)._unchecked(m, self._frames, self._drift)
 
     # --- batch behaviour ---------------------------------------------------------------
     @property
@@ -277,7 +388,8 @@ class MatrixGroup:
         if self._m.ndim == 2:
             raise TypeError(f"a single {type(self).__name__} cannot be indexed (batch shape ())")
         idx = index if isinstance(index, tuple) else (index,)
-        return type(self)._unchecked(self._m[idx + (slice(None), slice(None))], self._frames)
+        m = self._m[idx + (slice(None), slice(None))]
+        return type(self)._unchecked(m, self._frames, self._drift)
 
     def __iter__(self: G) -> Any:
         for i in range(len(self)):
@@ -292,7 +404,7 @@ class MatrixGroup:
     def with_frames(self: G, reference: str | None, body: str | None = None) -> G:
         """The same transform labelled ``(reference, body)``; ``with_frames(None)`` drops labels."""
         frames = None if reference is None and body is None else check_frames((reference, body))
-        return type(self)._unchecked(self._m, frames)
+        return type(self)._unchecked(self._m, frames, self._drift)
 
     # --- matrices ----------------------------------------------------------------------
     def as_matrix(self) -> np.ndarray:
@@ -306,7 +418,9 @@ class MatrixGroup:
         f, g = self._frames, other._frames
         if f is not None and g is not None and f != g:
             return False
-        return bool(np.allclose(self._m, other._m, rtol=0.0, atol=check_atol(atol)))
+        atol = check_atol(atol)
+        _check_broadcast("compare with allclose()", self.shape, other.shape)
+        return bool(np.allclose(self._m, other._m, rtol=0.0, atol=atol))
 
     def __eq__(self, other: object) -> Any:
         """Elementwise ``(...)`` equality, labels agreeing: every rotation entry within ``EQ_ATOL``
@@ -316,6 +430,7 @@ class MatrixGroup:
         if type(other) is not type(self) or not isinstance(other, MatrixGroup):
             return NotImplemented
         f, g = self._frames, other._frames
+        _check_broadcast("compare with ==", self.shape, other.shape)
         if f is not None and g is not None and f != g:
             shape = np.broadcast_shapes(self.shape, other.shape)
             return False if shape == () else np.zeros(shape, dtype=bool)
@@ -358,4 +473,4 @@ class MatrixGroup:
         return f"{self._label()}(shape={self.shape},\n{body})"
 
     def __reduce__(self) -> Any:
-        return (type(self)._unchecked, (self._m, self._frames))
+        return (type(self)._unchecked, (self._m, self._frames, self._drift))

@@ -7,29 +7,38 @@ from typing import Any
 import numpy as np
 
 from posekit._array import as_array
-from posekit.groups._base import (
-    Frames,
-    MatrixGroup,
-    check_bottom_row,
-    check_frames,
-    compose_frames,
-    frames_from_parts,
-    is_point_operand,
-    map_frame,
-)
-from posekit.groups.points import Points, Vectors, _Located
-from posekit.groups.so2 import SO2
-from posekit.ops import se2, so3
+from posekit.groups._base import FRESH_DRIFT, Frames, check_frames, frames_from_parts
+from posekit.groups._checks import validated_copy
+from posekit.groups._derived import RigidGroup
+from posekit.groups.so2 import SO2, _not_a_rotation
+from posekit.ops import se2, so2, so3
 
 __all__ = ["SE2"]
 
 
-class SE2(MatrixGroup):
+def _renormalize(X: np.ndarray) -> np.ndarray:
+    """Re-orthonormalise the rotation blocks of a fresh ``(..., 3, 3)`` product in place."""
+    X[..., :2, :2] = so2.renormalize(X[..., :2, :2])
+    return X
+
+
+class SE2(RigidGroup):
     """``X_AB = Tl(t) R̃(θ) = [[R(θ), t], [0, 1]]`` (lecture, 2D), batched."""
 
     __slots__ = ()
     _n = 3
     _rot_n = 2
+    _dof = 3
+    _point_name = "2D points"
+    _rotation_cls = SO2
+    # the group's minimum (kernels; the derived API is in groups/_derived.py)
+    _compose = staticmethod(se2.compose)
+    _inverse = staticmethod(se2.inverse)
+    _act = staticmethod(se2.apply)
+    _act_vectors = staticmethod(se2.apply_vectors)
+    _renormalize = staticmethod(_renormalize)
+    _slerp = staticmethod(so2.slerp)
+    _angle = staticmethod(SO2._angle)
 
     def __init__(
         self, rotation: Any = None, translation: Any = None, *, frames: Frames | None = None
@@ -46,6 +55,7 @@ class SE2(MatrixGroup):
         self._m = se2.from_rt(R, t)
         part = rotation._frames if isinstance(rotation, SO2) else None
         self._frames = frames_from_parts(part, frames, "rotation")
+        self._drift = rotation._drift if isinstance(rotation, SO2) else FRESH_DRIFT
 
     @classmethod
     def from_xytheta(
@@ -75,12 +85,8 @@ class SE2(MatrixGroup):
         cls, matrix: Any, *, frames: Frames | None = None, atol: float = so3.DEFAULT_ATOL
     ) -> SE2:
         """From homogeneous ``(..., 3, 3)``; bottom row ``(0, 0, 1)`` and rotation block checked."""
-        X = as_array(matrix, (3, 3), "2D homogeneous transforms")
-        finite = check_bottom_row(X, atol)
-        R = SO2.from_matrix(X[..., :2, :2], atol=atol)._m
-        out = se2.from_rt(R, X[..., :2, 2])
-        out[~finite] = np.nan
-        return cls._unchecked(out, check_frames(frames))
+        X = validated_copy(matrix, 3, 2, atol, "2D homogeneous transforms", _not_a_rotation)
+        return cls._unchecked(X, check_frames(frames))
 
     @classmethod
     def from_translation(cls, translation: Any, *, frames: Frames | None = None) -> SE2:
@@ -97,48 +103,9 @@ class SE2(MatrixGroup):
     @property
     def rotation(self) -> SO2:
         """``R_AB`` as an ``SO2`` with the same labels."""
-        return SO2._unchecked(self._m[..., :2, :2].copy(), self._frames)
-
-    @property
-    def translation(self) -> np.ndarray:
-        """``t (..., 2)``."""
-        return self._m[..., :2, 2].copy()
+        return SO2._unchecked(self._m[..., :2, :2].copy(), self._frames, self._drift)
 
     def as_xytheta(self, *, degrees: bool = False) -> np.ndarray:
         """``(..., 3)``: x, y and heading θ in ``(−π, π]``."""
         th = self.rotation.as_angle(degrees=degrees)
         return np.concatenate([self._m[..., :2, 2], th[..., None]], axis=-1)
-
-    def inv(self) -> SE2:
-        """Closed form ``[[Rᵀ, −Rᵀt], [0, 1]]``; labels swap."""
-        f = self._frames
-        return SE2._unchecked(se2.inverse(self._m), None if f is None else (f[1], f[0]))
-
-    def __matmul__(self, other: Any) -> Any:
-        if type(other) is SE2:
-            return SE2._unchecked(
-                np.matmul(self._m, other._m), compose_frames(self._frames, other._frames)
-            )
-        if not is_point_operand(other):
-            return NotImplemented  # a scalar, another group, ...: `@` only composes or applies
-        return self.apply(other)
-
-    def apply(self, points: Any) -> Any:
-        """Points ``(..., 2)``: rotated and translated; :class:`Points`/:class:`Vectors` (2D) are
-        frame-checked, and vectors are only rotated."""
-        if isinstance(points, _Located):
-            frame = map_frame(self._frames, points)
-            if type(points) is Vectors:
-                return Vectors._wrap(se2.apply_vectors(self._m, points.coords(2)), frame)
-            return Points._wrap(se2.apply(self._m, points.coords(2)), frame)
-        return se2.apply(self._m, as_array(points, (2,), "2D points"))
-
-    def apply_vectors(self, vectors: Any) -> Any:
-        """Free vectors ``(..., 2)``: rotated only."""
-        if isinstance(vectors, Points):
-            raise TypeError(
-                "apply_vectors() rotates free vectors, got Points: use apply() for positions"
-            )
-        if isinstance(vectors, Vectors):
-            return self.apply(vectors)
-        return se2.apply_vectors(self._m, as_array(vectors, (2,), "2D vectors"))

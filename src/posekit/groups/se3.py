@@ -14,20 +14,16 @@ import numpy as np
 from posekit._array import as_array
 from posekit.errors import InputError
 from posekit.groups._base import (
+    FRESH_DRIFT,
     Frames,
     MatrixGroup,
-    batch_mismatch,
     check_bottom_row,
     check_frames,
-    check_same_group,
-    compose_frames,
     frames_from_parts,
-    is_point_operand,
-    map_frame,
-    same_frames,
 )
-from posekit.groups.points import Points, Vectors, _Located
-from posekit.groups.so3 import SO3
+from posekit.groups._checks import validated_copy
+from posekit.groups._derived import RigidGroup
+from posekit.groups.so3 import SO3, _not_a_rotation
 from posekit.ops import se3, so3
 
 __all__ = ["SE3"]
@@ -49,7 +45,13 @@ def _rotation_matrix(rotation: Any) -> np.ndarray:
     return SO3.from_matrix(rotation)._m
 
 
-class SE3(MatrixGroup):
+def _renormalize(X: np.ndarray) -> np.ndarray:
+    """Re-orthonormalise the rotation blocks of a fresh ``(..., 4, 4)`` product in place."""
+    X[..., :3, :3] = so3.polar_step(X[..., :3, :3])
+    return X
+
+
+class SE3(RigidGroup):
     """Rigid transforms ``X_AB = [[R_AB, p_AB], [0, 1]]``, batched; ``a @ b`` composes (frames
     checked), ``X @ points`` / ``apply`` maps points (rotated and translated), ``apply_vectors``
     maps free vectors (rotated only)."""
@@ -57,6 +59,17 @@ class SE3(MatrixGroup):
     __slots__ = ()
     _n = 4
     _rot_n = 3
+    _dof = 6
+    _point_name = "points"
+    _rotation_cls = SO3
+    # the group's minimum (kernels; the derived API is in groups/_derived.py)
+    _compose = staticmethod(se3.compose)
+    _inverse = staticmethod(se3.inverse)
+    _act = staticmethod(se3.apply)
+    _act_vectors = staticmethod(se3.apply_vectors)
+    _renormalize = staticmethod(_renormalize)
+    _slerp = staticmethod(SO3._slerp)
+    _angle = staticmethod(SO3._angle)
 
     def __init__(
         self, rotation: Any = None, translation: Any = None, *, frames: Frames | None = None
@@ -66,6 +79,7 @@ class SE3(MatrixGroup):
         self._m = se3.from_rt(R, t)
         part = rotation._frames if isinstance(rotation, SO3) else None
         self._frames = frames_from_parts(part, frames, "rotation")
+        self._drift = rotation._drift if isinstance(rotation, SO3) else FRESH_DRIFT
 
     @classmethod
     def from_matrix(
@@ -74,6 +88,9 @@ class SE3(MatrixGroup):
         """From homogeneous ``(..., 4, 4)``: bottom row ``(0, 0, 0, 1)``, rotation block checked
         (and projected) as in :meth:`SO3.from_matrix`."""
         X = as_array(matrix, (4, 4), "homogeneous transforms")
+        if X.ndim != 2:  # a batch: one elementwise pass (posekit.ops.checks)
+            M = validated_copy(X, 4, 3, atol, "homogeneous transforms", _not_a_rotation)
+            return cls._unchecked(M, check_frames(frames))
         finite = check_bottom_row(X, atol)
         R = SO3.from_matrix(X[..., :3, :3], atol=atol)._m
         out = se3.from_rt(R, X[..., :3, 3])
@@ -98,19 +115,26 @@ class SE3(MatrixGroup):
         )
 
     @classmethod
+    def _elementary(cls, axis: int, angle: Any, degrees: bool, frames: Frames | None) -> SE3:
+        R = SO3._elementary(axis, angle, degrees, None)._m
+        X = se3.homogeneous_rotation(R)
+        X[np.isnan(R[..., 0, 0])] = np.nan  # an inf/NaN angle: the whole transform NaN
+        return cls._unchecked(X, check_frames(frames))
+
+    @classmethod
     def rx(cls, angle: Any, *, degrees: bool = False, frames: Frames | None = None) -> SE3:
         """The homogeneous ``R̃(x, θ)`` (a pure rotation)."""
-        return cls.from_rotation(SO3.rx(angle, degrees=degrees), frames=frames)
+        return cls._elementary(0, angle, degrees, frames)
 
     @classmethod
     def ry(cls, angle: Any, *, degrees: bool = False, frames: Frames | None = None) -> SE3:
         """The homogeneous ``R̃(y, θ)``."""
-        return cls.from_rotation(SO3.ry(angle, degrees=degrees), frames=frames)
+        return cls._elementary(1, angle, degrees, frames)
 
     @classmethod
     def rz(cls, angle: Any, *, degrees: bool = False, frames: Frames | None = None) -> SE3:
         """The homogeneous ``R̃(z, θ)``."""
-        return cls.from_rotation(SO3.rz(angle, degrees=degrees), frames=frames)
+        return cls._elementary(2, angle, degrees, frames)
 
     @classmethod
     def from_euler(
@@ -144,75 +168,13 @@ class SE3(MatrixGroup):
             se3.from_rt(R, scale * gen.standard_normal(R.shape[:-2] + (3,))), check_frames(frames)
         )
 
-    # --- parts -------------------------------------------------------------------------
+    # --- parts (typed views of RigidGroup's) ------------------------------------------
     @property
     def rotation(self) -> SO3:
         """``R_AB`` as an ``SO3`` with the same labels."""
-        return SO3._unchecked(self._m[..., :3, :3].copy(), self._frames)
+        return SO3._unchecked(self._m[..., :3, :3].copy(), self._frames, self._drift)
 
     @property
     def translation(self) -> np.ndarray:
         """``p_AB (..., 3)``: B's origin expressed in A."""
         return self._m[..., :3, 3].copy()
-
-    # --- group operations --------------------------------------------------------------
-    def inv(self) -> SE3:
-        """Closed form ``X_BA = [[Rᵀ, −Rᵀ p], [0, 1]]``; labels swap."""
-        f = self._frames
-        return SE3._unchecked(se3.inverse(self._m), None if f is None else (f[1], f[0]))
-
-    def __matmul__(self, other: Any) -> Any:
-        if type(other) is SE3:
-            X_AB, X_BC = self._m, other._m
-            f_AB, f_BC = self._frames, other._frames
-            if f_AB is None or f_BC is None:
-                frames = None  # an unlabelled operand: labels dropped, never invented
-            elif f_AB[1] == f_BC[0]:
-                frames = (f_AB[0], f_BC[1])
-            else:
-                frames = compose_frames(f_AB, f_BC)  # raises FrameError with the fix
-            try:
-                X_AC = np.matmul(X_AB, X_BC)
-            except ValueError:
-                raise batch_mismatch("compose", self.shape, other.shape) from None
-            return SE3._unchecked(X_AC, frames)
-        if not is_point_operand(other):
-            return NotImplemented  # a scalar, another group, ...: `@` only composes or applies
-        return self.apply(other)
-
-    def apply(self, points: Any) -> Any:
-        """Points in B -> in A: ``p_A = R_AB p_B + p_AB``.
-
-        ``(..., 3)`` arrays are points; :class:`Points` are checked to be expressed in B and
-        come back expressed in A; :class:`Vectors` are only rotated.
-        """
-        if isinstance(points, _Located):
-            frame = map_frame(self._frames, points)
-            if type(points) is Vectors:
-                return Vectors._wrap(se3.apply_vectors(self._m, points.coords(3)), frame)
-            return Points._wrap(se3.apply(self._m, points.coords(3)), frame)
-        p_B = as_array(points, (3,), "points")
-        try:
-            return se3.apply(self._m, p_B)
-        except ValueError:
-            raise batch_mismatch("apply", self.shape, p_B.shape[:-1]) from None
-
-    def apply_vectors(self, vectors: Any) -> Any:
-        """Free vectors ``(..., 3)`` (directions, velocities): rotated only, ``v_A = R_AB v_B``."""
-        if isinstance(vectors, Points):
-            raise TypeError(
-                "apply_vectors() rotates free vectors, got Points: use apply() for positions"
-            )
-        if isinstance(vectors, Vectors):
-            return self.apply(vectors)
-        return se3.apply_vectors(self._m, as_array(vectors, (3,), "vectors"))
-
-    def interpolate(self, other: SE3, t: Any) -> SE3:
-        """Rotation by slerp, translation linearly, ``t`` broadcasting (0 -> self, 1 -> other)."""
-        check_same_group(self, other, "interpolate()")
-        frames = same_frames(self._frames, other._frames, "interpolate")
-        tt = as_array(t, (), "t")
-        R = SO3._unchecked(self._m[..., :3, :3]).slerp(SO3._unchecked(other._m[..., :3, :3]), tt)._m
-        p0, p1 = self._m[..., :3, 3], other._m[..., :3, 3]
-        p = p0 + tt[..., None] * (p1 - p0)
-        return SE3._unchecked(se3.from_rt(R, p), frames)

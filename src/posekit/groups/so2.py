@@ -6,33 +6,49 @@ from typing import Any
 
 import numpy as np
 
-from posekit._array import as_array, check_atol
+from posekit._array import as_array
 from posekit.errors import InputError
-from posekit.groups._base import (
-    Frames,
-    MatrixGroup,
-    check_frames,
-    compose_frames,
-    is_point_operand,
-    map_frame,
-)
-from posekit.groups.points import _Located
+from posekit.groups._base import Frames, check_frames, transpose
+from posekit.groups._checks import validated_copy
+from posekit.groups._derived import RotationGroup
 from posekit.ops import so2, so3
 
 __all__ = ["SO2"]
 
 
-class SO2(MatrixGroup):
+def _not_a_rotation(err: float, det: float, atol: float, where: str) -> InputError:
+    return InputError(
+        f"expected 2D rotation matrices (orthonormal, det +1, |RᵀR − I| ≤ {atol:g}){where}, "
+        f"got |RᵀR − I| = {err:.3g}, det = {det:.6g}; "
+        "pass atol= to accept rounded data, or use SO2.nearest(M) to project any matrix"
+    )
+
+
+def _abs_angle(R: np.ndarray) -> np.ndarray:
+    return np.abs(so2.angle_from_matrix(R))
+
+
+class SO2(RotationGroup):
     """Planar rotations (counter-clockwise positive, lecture "2D-Rotationsmatrix"), batched."""
 
     __slots__ = ()
     _n = 2
     _rot_n = 2
+    _dof = 1
+    _point_name = "2D points"
+    # the group's minimum (kernels; the derived API is in groups/_derived.py)
+    _compose = staticmethod(so2.compose)
+    _inverse = staticmethod(transpose)
+    _act = staticmethod(so2.apply)
+    _renormalize = staticmethod(so2.renormalize)
+    _slerp = staticmethod(so2.slerp)
+    _angle = staticmethod(_abs_angle)
 
     def __init__(self, angle: Any = 0.0, *, degrees: bool = False, frames: Frames | None = None):
         other = SO2.from_angle(angle, degrees=degrees, frames=frames)
         self._m = other._m
         self._frames = other._frames
+        self._drift = other._drift
 
     @classmethod
     def from_angle(cls, angle: Any, *, degrees: bool = False, frames: Frames | None = None) -> SO2:
@@ -47,22 +63,8 @@ class SO2(MatrixGroup):
         cls, matrix: Any, *, frames: Frames | None = None, atol: float = so3.DEFAULT_ATOL
     ) -> SO2:
         """From ``(..., 2, 2)`` rotation matrices, checked to ``atol`` and re-orthonormalised."""
-        atol = check_atol(atol)
-        R = np.array(as_array(matrix, (2, 2), "2D rotation matrices"), dtype=np.float64, copy=True)
-        finite = np.isfinite(R).all(axis=(-2, -1))
-        R[~finite] = np.nan  # NaN/inf anywhere: a NaN rotation
-        err = so2.orthonormality_error(R)
-        with np.errstate(invalid="ignore", over="ignore"):
-            det = np.linalg.det(R)
-            bad = (err > atol) | (det <= 0)
-        if np.any(bad):
-            i = np.unravel_index(np.argmax(bad), bad.shape) if bad.ndim else ()
-            raise InputError(
-                f"expected 2D rotation matrices (orthonormal, det +1, |RᵀR − I| ≤ {atol:g}), "
-                f"got |RᵀR − I| = {float(err[i]):.3g}, det = {float(det[i]):.6g}; "
-                "pass atol= to accept rounded data, or use SO2.nearest(M) to project any matrix"
-            )
-        return cls._unchecked(so2.project(R), check_frames(frames))
+        R = validated_copy(matrix, 2, 2, atol, "2D rotation matrices", _not_a_rotation)
+        return cls._unchecked(R, check_frames(frames))
 
     @classmethod
     def nearest(cls, matrix: Any, *, frames: Frames | None = None) -> SO2:
@@ -75,26 +77,3 @@ class SO2(MatrixGroup):
         """Angles ``(...)`` in ``(−π, π]``."""
         a = so2.angle_from_matrix(self._m)
         return np.rad2deg(a) if degrees else a
-
-    def inv(self) -> SO2:
-        """Transpose; labels swap."""
-        f = self._frames
-        return SO2._unchecked(
-            np.swapaxes(self._m, -1, -2).copy(), None if f is None else (f[1], f[0])
-        )
-
-    def __matmul__(self, other: Any) -> Any:
-        if type(other) is SO2:
-            return SO2._unchecked(
-                np.matmul(self._m, other._m), compose_frames(self._frames, other._frames)
-            )
-        if not is_point_operand(other):
-            return NotImplemented  # a scalar, another group, ...: `@` only composes or applies
-        return self.apply(other)
-
-    def apply(self, points: Any) -> Any:
-        """Rotate ``(..., 2)`` points or vectors; :class:`Points`/:class:`Vectors` frame-checked."""
-        if isinstance(points, _Located):
-            frame = map_frame(self._frames, points)
-            return type(points)._wrap(so2.apply(self._m, points.coords(2)), frame)
-        return so2.apply(self._m, as_array(points, (2,), "2D points"))

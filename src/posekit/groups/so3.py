@@ -13,21 +13,11 @@ from typing import Any
 
 import numpy as np
 
-from posekit._array import EPS, as_array, check_atol
+from posekit._array import as_array, check_atol
 from posekit.errors import InputError
-from posekit.groups._base import (
-    Frames,
-    MatrixGroup,
-    batch_mismatch,
-    batch_shape,
-    check_frames,
-    check_same_group,
-    compose_frames,
-    is_point_operand,
-    map_frame,
-    same_frames,
-)
-from posekit.groups.points import _Located
+from posekit.groups._base import Frames, batch_shape, check_frames, transpose
+from posekit.groups._checks import PROJECT_ABOVE, validated_copy
+from posekit.groups._derived import RotationGroup
 from posekit.ops import euler, quat, so3, vec
 
 __all__ = ["SO3"]
@@ -36,11 +26,6 @@ __all__ = ["SO3"]
 def _angle(angle: Any, degrees: bool, name: str = "angle") -> np.ndarray:
     a = as_array(angle, (), name)
     return np.deg2rad(a) if degrees else a
-
-
-#: Matrices farther than this from orthonormal (max |RᵀR − I|) are projected on input, so every
-#: stored matrix is orthonormal to ~2e-15.
-PROJECT_ABOVE = 8 * EPS
 
 
 def _not_a_rotation(err: float, det: float, atol: float, where: str) -> InputError:
@@ -52,7 +37,7 @@ def _not_a_rotation(err: float, det: float, atol: float, where: str) -> InputErr
     )
 
 
-class SO3(MatrixGroup):
+class SO3(RotationGroup):
     """Rotations ``R_AB`` (frame B's axes expressed in A; ``p_A = R_AB p_B``), batched.
 
     Build with ``from_matrix``, ``from_quat`` (wxyz), ``from_xyzw``, ``from_euler``,
@@ -63,6 +48,8 @@ class SO3(MatrixGroup):
     __slots__ = ()
     _n = 3
     _rot_n = 3
+    _dof = 3
+    _point_name = "points"
 
     def __init__(
         self, matrix: Any = None, *, frames: Frames | None = None, atol: float = so3.DEFAULT_ATOL
@@ -70,6 +57,7 @@ class SO3(MatrixGroup):
         other = SO3.from_matrix(np.eye(3) if matrix is None else matrix, frames=frames, atol=atol)
         self._m = other._m
         self._frames = other._frames
+        self._drift = other._drift
 
     # --- constructors ------------------------------------------------------------------
     @classmethod
@@ -82,35 +70,22 @@ class SO3(MatrixGroup):
         raise ``ValueError`` (use :meth:`nearest` to project any matrix deliberately). NaN
         entries propagate as NaN rotations.
         """
-        atol = check_atol(atol)
-        R = np.array(as_array(matrix, (3, 3), "rotation matrices"), dtype=np.float64, copy=True)
         frames = check_frames(frames)
-        if R.ndim == 2:  # one matrix: the same checks in Python floats (5x faster)
-            m = R.tolist()
-            if not all(math.isfinite(c) for row in m for c in row):  # a NaN rotation, never finite
-                return cls._unchecked(np.full((3, 3), np.nan), frames)
-            e, d = so3.orthonormality_error_and_det_one(m)
-            if e > atol or d <= 0:
-                raise _not_a_rotation(e, d, atol, "")
-            if e > PROJECT_ABOVE:
-                R = so3.polar_step(R) if e <= so3.POLAR_STEP_BELOW else so3.project(R)
-            return cls._unchecked(R, frames)
-        finite = np.isfinite(R).all(axis=(-2, -1))
-        R[~finite] = np.nan
-        err = so3.orthonormality_error(R)
-        with np.errstate(invalid="ignore", over="ignore"):
-            det = np.linalg.det(R)
-            bad = (err > atol) | (det <= 0)
-            drifted = err > PROJECT_ABOVE
-        if np.any(bad):
-            i = np.unravel_index(np.argmax(bad), bad.shape)
-            raise _not_a_rotation(
-                float(err[i]), float(det[i]), atol, f" at index {tuple(int(k) for k in i)}"
+        A = as_array(matrix, (3, 3), "rotation matrices")
+        if A.ndim != 2:  # a batch: one elementwise pass (posekit.ops.checks)
+            return cls._unchecked(
+                validated_copy(A, 3, 3, atol, "rotation matrices", _not_a_rotation), frames
             )
-        if np.any(drifted):  # rounding drift: one Newton step; anything larger: the SVD projection
-            step = drifted & (err <= so3.POLAR_STEP_BELOW)
-            R[step] = so3.polar_step(R[step])
-            R[drifted & ~step] = so3.project(R[drifted & ~step])
+        atol = check_atol(atol)
+        m = A.tolist()  # one matrix: the same checks in Python floats (5x faster)
+        if not all(math.isfinite(c) for row in m for c in row):  # a NaN rotation, never finite
+            return cls._unchecked(np.full((3, 3), np.nan), frames)
+        e, d = so3.orthonormality_error_and_det_one(m)
+        if e > atol or d <= 0:
+            raise _not_a_rotation(e, d, atol, "")
+        R = np.array(m)
+        if e > PROJECT_ABOVE:
+            R = so3.polar_step(R) if e <= so3.POLAR_STEP_BELOW else so3.project(R)
         return cls._unchecked(R, frames)
 
     @classmethod
@@ -326,60 +301,18 @@ class SO3(MatrixGroup):
             raise ImportError("SO3.as_scipy() needs scipy: pip install scipy") from exc
         return Rotation.from_quat(self.as_xyzw())
 
-    # --- group operations --------------------------------------------------------------
-    def inv(self) -> SO3:
-        """``R_BA = R_ABᵀ``; labels swap."""
-        f = self._frames
-        return SO3._unchecked(
-            np.swapaxes(self._m, -1, -2).copy(), None if f is None else (f[1], f[0])
-        )
+    # --- the group's minimum (kernels; the derived API is in groups/_derived.py) ---------
+    _compose = staticmethod(so3.compose)
+    _inverse = staticmethod(transpose)
+    _act = staticmethod(so3.apply)
+    _renormalize = staticmethod(so3.polar_step)
 
-    def __matmul__(self, other: Any) -> Any:
-        if type(other) is SO3:
-            f_AB, f_BC = self._frames, other._frames
-            if f_AB is None or f_BC is None:
-                frames = None  # an unlabelled operand: labels dropped, never invented
-            elif f_AB[1] == f_BC[0]:
-                frames = (f_AB[0], f_BC[1])
-            else:
-                frames = compose_frames(f_AB, f_BC)  # raises FrameError with the fix
-            try:
-                R_AC = np.matmul(self._m, other._m)
-            except ValueError:
-                raise batch_mismatch("compose", self.shape, other.shape) from None
-            return SO3._unchecked(R_AC, frames)
-        if not is_point_operand(other):
-            return NotImplemented  # a scalar, another group, ...: `@` only composes or applies
-        return self.apply(other)
+    @staticmethod
+    def _slerp(R0: np.ndarray, R1: np.ndarray, t: np.ndarray) -> np.ndarray:
+        """Slerp of the quaternions of ``R0`` and ``R1`` (shortest arc), back to matrices."""
+        q = quat.slerp(quat.quat_from_matrix(R0), quat.quat_from_matrix(R1), t)
+        return quat.matrix_from_quat(q)
 
-    def apply(self, points: Any) -> Any:
-        """Rotate ``(..., 3)`` points or vectors: ``p_A = R_AB p_B`` (broadcasting).
-
-        :class:`Points` / :class:`Vectors` are checked to be expressed in B and come back in A.
-        """
-        if isinstance(points, _Located):
-            frame = map_frame(self._frames, points)
-            return type(points)._wrap(so3.apply(self._m, points.coords(3)), frame)
-        p = as_array(points, (3,), "points")
-        try:
-            return so3.apply(self._m, p)
-        except ValueError:
-            raise batch_mismatch("apply", self.shape, p.shape[:-1]) from None
-
-    def angle_to(self, other: SO3) -> np.ndarray:
-        """Angle ``(...)`` of the relative rotation ``self⁻¹ other``, in ``[0, π]``."""
-        check_same_group(self, other, "angle_to()")
-        same_frames(self._frames, other._frames, "measure the angle between")
-        return np.linalg.norm(
-            so3.rotvec_from_matrix(np.matmul(np.swapaxes(self._m, -1, -2), other._m)), axis=-1
-        )
-
-    def slerp(self, other: SO3, t: Any) -> SO3:
-        """Geodesic interpolation ``self → other`` on the shortest arc; ``t`` broadcasts."""
-        check_same_group(self, other, "slerp()")
-        q0, q1 = quat.quat_from_matrix(self._m), quat.quat_from_matrix(other._m)
-        tt = as_array(t, (), "t")
-        q = quat.slerp(q0, q1, tt)
-        return SO3._unchecked(
-            quat.matrix_from_quat(q), same_frames(self._frames, other._frames, "slerp")
-        )
+    @staticmethod
+    def _angle(R: np.ndarray) -> np.ndarray:
+        return np.linalg.norm(so3.rotvec_from_matrix(R), axis=-1)

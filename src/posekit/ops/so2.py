@@ -10,10 +10,13 @@ import numpy as np
 __all__ = [
     "angle_from_matrix",
     "apply",
+    "compose",
     "is_rotation",
     "matrix_from_angle",
     "orthonormality_error",
     "project",
+    "renormalize",
+    "slerp",
 ]
 
 
@@ -32,6 +35,38 @@ def matrix_from_angle(theta: np.ndarray) -> np.ndarray:
 def angle_from_matrix(R: np.ndarray) -> np.ndarray:
     """``(..., 2, 2)`` -> angle in ``(−π, π]`` via ``atan2(r10 − r01, r00 + r11)`` (uses all four)."""
     return np.arctan2(R[..., 1, 0] - R[..., 0, 1], R[..., 0, 0] + R[..., 1, 1])
+
+
+def compose(R_AB: np.ndarray, R_BC: np.ndarray) -> np.ndarray:
+    """``R_AC = R_AB R_BC`` (broadcasting)."""
+    return np.matmul(R_AB, R_BC)
+
+
+def slerp(R0: np.ndarray, R1: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """The shortest arc ``R0 → R1`` at ``t``: ``R(θ0 + t δ)`` with ``δ = angle(R0ᵀ R1)`` in
+    ``(−π, π]`` (so opposite rotations turn counter-clockwise). ``(..., 2, 2)``, broadcasting."""
+    delta = angle_from_matrix(np.matmul(np.swapaxes(R0, -1, -2), R1))
+    with np.errstate(invalid="ignore"):
+        return matrix_from_angle(angle_from_matrix(R0) + t * delta)
+
+
+def renormalize(R: np.ndarray) -> np.ndarray:
+    """Rescale near-rotations ``(..., 2, 2)`` (rounding drift) to exactly ``c² + s² = 1``.
+
+    ``c = (r00 + r11)/2``, ``s = (r10 − r01)/2`` divided by ``hypot(c, s)``: the rotation part of
+    the polar factor, to 1 ulp, in one elementwise pass (no transcendental functions).
+    """
+    c = 0.5 * (R[..., 0, 0] + R[..., 1, 1])
+    s = 0.5 * (R[..., 1, 0] - R[..., 0, 1])
+    with np.errstate(invalid="ignore", divide="ignore"):
+        n = np.hypot(c, s)
+        c, s = c / n, s / n
+    out = np.empty(R.shape)
+    out[..., 0, 0] = c
+    out[..., 0, 1] = -s
+    out[..., 1, 0] = s
+    out[..., 1, 1] = c
+    return out
 
 
 def apply(R_AB: np.ndarray, p_B: np.ndarray) -> np.ndarray:

@@ -65,6 +65,9 @@ def elementary(axis: int, angle: np.ndarray) -> np.ndarray:
     out[..., k, k] = c
     out[..., k, j] = s
     out[..., j, k] = -s
+    bad = ~np.isfinite(angle)  # an inf or NaN angle: the whole matrix NaN (not just the j, k block)
+    if bad.any():
+        out[bad] = np.nan
     return out
 
 
@@ -152,8 +155,25 @@ def polar_step(R: np.ndarray) -> np.ndarray:
     ~1e-16 (Higham, *Functions of Matrices*, 8.3, the Newton–Schulz iteration). 10x cheaper
     than the SVD for the rounding drift of long products of rotations.
     """
+    if R.ndim == 2:  # one matrix in Python floats: 3x faster than four small numpy calls
+        return np.array(_polar_step_one(R.tolist()))
     RtR = np.matmul(np.swapaxes(R, -1, -2), R)
     return np.matmul(R, 1.5 * np.eye(3) - 0.5 * RtR)
+
+
+def _polar_step_one(m: list[list[float]]) -> list[list[float]]:
+    """:func:`polar_step` of one matrix: ``R N`` with ``N = (3I − RᵀR)/2`` (symmetric)."""
+    (a, b, c), (d, e, f), (g, h, i) = m
+    n00 = 1.5 - 0.5 * (a * a + d * d + g * g)
+    n11 = 1.5 - 0.5 * (b * b + e * e + h * h)
+    n22 = 1.5 - 0.5 * (c * c + f * f + i * i)
+    n01 = -0.5 * (a * b + d * e + g * h)
+    n02 = -0.5 * (a * c + d * f + g * i)
+    n12 = -0.5 * (b * c + e * f + h * i)
+    return [
+        [x * n00 + y * n01 + z * n02, x * n01 + y * n11 + z * n12, x * n02 + y * n12 + z * n22]
+        for x, y, z in m
+    ]
 
 
 def project(M: np.ndarray) -> np.ndarray:

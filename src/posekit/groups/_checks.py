@@ -1,0 +1,81 @@
+"""The batch path of every validating constructor (``from_matrix`` of all four groups): one
+elementwise pass (:func:`posekit.ops.checks.matrix_errors`), then NaN elements, refusals and the
+projection of rounding drift, so every stored rotation block is orthonormal to ~2e-15."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from posekit._array import EPS, as_array, check_atol
+from posekit.errors import InputError
+from posekit.ops import checks, so2, so3
+
+__all__ = ["PROJECT_ABOVE", "validated_copy"]
+
+#: Matrices farther than this from orthonormal (max |RᵀR − I|) are projected on input, so every
+#: stored matrix is orthonormal to ~2e-15.
+PROJECT_ABOVE = 8 * EPS
+
+#: ``refuse(err, det, atol, where)`` builds the group's own "not a rotation" error.
+Refuse = Callable[[float, float, float, str], InputError]
+
+
+def _project3(R: np.ndarray) -> np.ndarray:
+    """Rounding drift: one Newton step; anything larger: the SVD polar factor."""
+    err = so3.orthonormality_error(R)
+    step = err <= so3.POLAR_STEP_BELOW
+    out = np.empty_like(R)
+    out[step] = so3.polar_step(R[step])
+    out[~step] = so3.project(R[~step])
+    return out
+
+
+def _first(mask: np.ndarray) -> tuple[int, ...]:
+    return tuple(int(i) for i in np.unravel_index(np.argmax(mask), mask.shape))
+
+
+def validated_copy(
+    matrix: Any, n: int, k: int, atol: float, name: str, refuse: Refuse
+) -> np.ndarray:
+    """A float64 copy of ``matrix (..., n, n)`` with a ``k × k`` rotation block, checked.
+
+    Elements with a NaN or inf entry become all-NaN; a rotation block farther than ``atol``
+    from orthonormal (or with ``det ≤ 0``) raises ``refuse(...)``; a bottom row farther than
+    ``atol`` from ``(0, …, 0, 1)`` raises :class:`InputError`; blocks within ``atol`` but
+    beyond :data:`PROJECT_ABOVE` are projected onto the nearest rotation.
+    """
+    atol = check_atol(atol)
+    M = np.array(as_array(matrix, (n, n), name), dtype=np.float64, copy=True)
+    single = M.ndim == 2
+    if single:
+        M = M[None]
+    e = checks.matrix_errors(M, k)
+    err, det, hom = e[..., 0], e[..., 1], e[..., 2]
+    nan_el = ~(np.isfinite(err) & np.isfinite(hom))
+    if nan_el.any():  # non-finite entries (NaN elements) or an overflow (refused below)
+        nan_el[nan_el] = ~np.isfinite(M[nan_el]).all(axis=(-2, -1))
+    with np.errstate(invalid="ignore"):
+        bad_hom = (hom > atol) & ~nan_el
+        bad_rot = ((err > atol) | (det <= 0)) & ~nan_el
+    where = "" if single else " at index {}"
+    if n > k and bad_hom.any():
+        i = _first(bad_hom)
+        row = np.array2string(M[i][-1], precision=6, separator=", ")
+        want = "(" + ", ".join(["0"] * k + ["1"]) + ")"
+        raise InputError(
+            f"expected homogeneous transforms with bottom row {want}, got {row}"
+            + where.format(i[int(single) :])
+        )
+    if bad_rot.any():
+        i = _first(bad_rot)
+        raise refuse(float(err[i]), float(det[i]), atol, where.format(i[int(single) :]))
+    M[nan_el] = np.nan
+    with np.errstate(invalid="ignore"):
+        drifted = err > PROJECT_ABOVE
+    if drifted.any():
+        R = M[drifted][:, :k, :k]
+        M[drifted, :k, :k] = _project3(R) if k == 3 else so2.renormalize(R)
+    return M[0] if single else M
