@@ -420,3 +420,58 @@ def test_no_negative_zero_angles(shape):
     for degrees in (False, True):
         a = euler_from_matrix(np.broadcast_to(np.eye(3), (*shape, 3, 3)), "zy'x''", degrees=degrees)
         assert not np.signbit(a).any()
+
+
+# --- one- and two-axis sequences (scipy's from_euler accepts them; issue #10 §3) --------------
+@pytest.mark.parametrize("axes", ["x", "y", "z"])
+def test_one_axis_sequence_is_the_elementary_rotation(axes):
+    from posekit import SO3
+
+    theta = np.array([-3.0, -0.4, 0.0, 1e-9, 2.5])
+    want = {"x": SO3.rx, "y": SO3.ry, "z": SO3.rz}[axes](theta)
+    for conv in (None, "intrinsic", "extrinsic"):
+        got = SO3.from_euler(theta, axes, convention=conv)
+        np.testing.assert_array_equal(got.as_matrix(), want.as_matrix())
+    np.testing.assert_array_equal(
+        SO3.from_euler(30.0, axes, degrees=True).as_matrix(),
+        {"x": SO3.rx, "y": SO3.ry, "z": SO3.rz}[axes](30.0, degrees=True).as_matrix(),
+    )
+
+
+@pytest.mark.parametrize("axes", ["xy", "xz", "yx", "yz", "zx", "zy"])
+def test_two_axis_sequences_agree_with_scipy_and_the_lecture_products(axes, rng):
+    from scipy.spatial.transform import Rotation
+
+    from posekit import SO3
+
+    ang = rng.uniform(-np.pi, np.pi, (20, 2))
+    elem = {"x": SO3.rx, "y": SO3.ry, "z": SO3.rz}
+    Ra, Rb = elem[axes[0]](ang[:, 0]), elem[axes[1]](ang[:, 1])
+    intr = SO3.from_euler(ang, axes, convention="intrinsic")
+    extr = SO3.from_euler(ang, axes, convention="extrinsic")
+    assert intr.allclose(Ra @ Rb, atol=1e-15)  # rotated axes: R_a(α) R_b(β)
+    assert extr.allclose(Rb @ Ra, atol=1e-15)  # fixed axes: R_b(β) R_a(α)
+    primed = SO3.from_euler(ang, f"{axes[0]}{axes[1]}'")
+    np.testing.assert_array_equal(primed.as_matrix(), intr.as_matrix())
+    ref_i = Rotation.from_euler(axes.upper(), ang).as_matrix()
+    ref_e = Rotation.from_euler(axes, ang).as_matrix()
+    np.testing.assert_allclose(intr.as_matrix(), ref_i, atol=1e-15)
+    np.testing.assert_allclose(extr.as_matrix(), ref_e, atol=1e-15)
+
+
+def test_short_sequences_refuse_what_is_unclear():
+    from posekit import SO3, InputError
+
+    with pytest.raises(InputError, match="needs convention="):
+        SO3.from_euler([0.1, 0.2], "zx")
+    with pytest.raises(InputError, match="repeats an axis"):
+        SO3.from_euler([0.1, 0.2], "zz", convention="intrinsic")
+    with pytest.raises(InputError, match="primed.*extrinsic"):
+        SO3.from_euler([0.1, 0.2], "zx'", convention="extrinsic")
+    with pytest.raises(InputError, match=r"\(\.\.\., 2\)"):
+        SO3.from_euler([0.1, 0.2, 0.3], "zx", convention="intrinsic")
+    with pytest.raises(InputError, match="upper-case"):
+        SO3.from_euler([0.1, 0.2], "ZX")
+    assert np.isnan(SO3.from_euler([np.nan, 0.2], "zx'").as_matrix()).all()
+    with pytest.raises(InputError, match="unknown Euler sequence"):  # as_euler stays 3-axis
+        SO3.rz(0.3).as_euler("z", convention="intrinsic")

@@ -58,8 +58,8 @@ def validated_copy(
     if nan_el.any():  # non-finite entries (NaN elements) or an overflow (refused below)
         nan_el[nan_el] = ~np.isfinite(M[nan_el]).all(axis=(-2, -1))
     with np.errstate(invalid="ignore"):
-        bad_hom = (hom > atol) & ~nan_el
-        bad_rot = ((err > atol) | (det <= 0)) & ~nan_el
+        bad_hom = ~(hom <= atol) & ~nan_el  # NaN from finite entries (an overflow): refused
+        bad_rot = ~((err <= atol) & (det > 0)) & ~nan_el
     where = "" if single else " at index {}"
     if n > k and bad_hom.any():
         i = _first(bad_hom)

@@ -157,12 +157,14 @@ class SO3(RotationGroup):
         degrees: bool = False,
         frames: Frames | None = None,
     ) -> SO3:
-        """From Euler angles ``(..., 3)`` in one of the 24 conventions.
+        """From Euler angles ``(..., 3)`` in one of the 24 conventions (or a shorter sequence).
 
         ``seq`` as the lecture writes it (``"zy'x''"``, ``"zx'z''"``: primes = rotated axes =
         intrinsic) or unprimed (``"xyz"``) with ``convention="intrinsic"|"extrinsic"`` (no
         default; letter case is refused — scipy and MuJoCo read it in opposite ways).
         Angles belong to the letters in the order written. See ``docs/conventions.md``.
+        One- and two-axis sequences are accepted as scipy accepts them: ``"z"`` with angles
+        ``(...)``, ``"zx"`` (with ``convention=``) or ``"zx'"`` with angles ``(..., 2)``.
         """
         R = euler.matrix_from_euler(angles, seq, convention=convention, degrees=degrees)
         return cls._unchecked(R, check_frames(frames))

@@ -161,6 +161,38 @@ def _parse(seq: str, convention: str | None) -> EulerSequence:
     return _build(axes, convention == "extrinsic")
 
 
+def _short_sequence(seq: Any, convention: str | None) -> tuple[EulerSequence, int] | None:
+    """A one- or two-axis sequence as ``(three-axis sequence, k)``; None for anything else."""
+    if not isinstance(seq, str) or any(ch in "XYZ" for ch in seq):
+        return None  # EulerSequence objects, upper case: parse_sequence says what is wrong
+    text = seq.translate(_PRIMES).replace(" ", "")
+    axes = text.replace("'", "")
+    primes = [len(part) for part in _split_primes(text)]
+    if len(axes) not in (1, 2) or len(primes) != len(axes) or set(axes) - set("xyz"):
+        return None
+    if len(axes) == 2 and axes[0] == axes[1]:
+        raise InputError(f"Euler sequence {seq!r} repeats an axis; consecutive axes must differ")
+    if convention not in (None, *_CONVENTIONS):
+        raise InputError(f"convention must be 'intrinsic' or 'extrinsic', got {convention!r}")
+    if len(axes) == 1:  # one axis: intrinsic and extrinsic coincide
+        other = "xyz"[("xyz".index(axes) + 1) % 3]
+        return _build(axes + other + axes, False), 1
+    if any(primes):
+        if primes != [0, 1]:
+            raise InputError(f"primes in {seq!r} must read a b' (e.g. \"zx'\")")
+        if convention == "extrinsic":
+            raise InputError(
+                f"{seq!r} is primed (rotated axes = intrinsic) but convention='extrinsic'"
+            )
+        return _build(axes + axes[0], False), 2
+    if convention is None:
+        raise InputError(
+            f"Euler sequence {seq!r} needs convention='intrinsic' (rotated axes) or "
+            "'extrinsic' (fixed axes); posekit has no default"
+        )
+    return _build(axes + axes[0], convention == "extrinsic"), 2
+
+
 def _split_primes(text: str) -> list[str]:
     """``"zy'x''"`` -> ``["", "'", "''"]``: the primes after each letter."""
     parts: list[str] = []
@@ -186,9 +218,21 @@ def matrix_from_euler(
     Intrinsic ``abc``: ``R = R_a(α) R_b(β) R_c(γ)``; extrinsic: ``R = R_c(γ) R_b(β) R_a(α)``
     (lecture, "12 Euler-Drehsysteme", "Drehung um raumfeste Achsen"). See :func:`parse_sequence`
     for ``seq`` and ``convention``. NaN or inf angles give NaN matrices.
+
+    One- and two-axis sequences (as scipy accepts them) build rotations too: ``"z"`` with
+    angles ``(...)`` (one angle per element; any or no ``convention``), ``"zx"`` with
+    ``convention=`` or primed ``"zx'"``, angles ``(..., 2)``; consecutive axes must differ.
+    :func:`euler_from_matrix` stays three-axis.
     """
-    sq = parse_sequence(seq, convention)
-    a = as_array(angles, (3,), "Euler angles")
+    short = _short_sequence(seq, convention)
+    if short is not None:  # "z", "zx", "zy'": padded to a three-axis sequence, zero angles
+        sq, k = short
+        a = as_array(angles, (k,) if k == 2 else (), "Euler angles")
+        a = a[..., None] if k == 1 else a
+        a = np.concatenate([a, np.zeros(a.shape[:-1] + (3 - k,))], axis=-1)
+    else:
+        sq = parse_sequence(seq, convention)
+        a = as_array(angles, (3,), "Euler angles")
     if a.ndim == 1:
         x, y, z = a.tolist()
         if math.isfinite(x + y + z):
