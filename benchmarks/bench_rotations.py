@@ -11,8 +11,8 @@ import time
 import numpy as np
 
 from benchmarks.harness import Row, optional
-from posekit import SE3, SO3
-from posekit.ops import quat, se3, so3
+from posekit import SE2, SE3, SO2, SO3
+from posekit.ops import quat, se2, se3, so2, so3
 
 
 def _batch_rows(n: int) -> list[Row]:
@@ -85,7 +85,7 @@ def _batch_rows(n: int) -> list[Row]:
         a1, a2 = nq.from_float_array(q), nq.from_float_array(q2)
         peers["numpy-quaternion"] = lambda: a1 * a2
     rows.append(
-        Row(g, "compose rotations (SO3 @ SO3)", lambda: S1 @ S2, peers, {"scipy": 0.5}, unit="ms")
+        Row(g, "compose rotations (SO3 @ SO3)", lambda: S1 @ S2, peers, {"scipy": 0.2}, unit="ms")
     )
     rows.append(
         Row(
@@ -122,7 +122,7 @@ def _batch_rows(n: int) -> list[Row]:
     if ptt:
         peers["pytransform3d"] = lambda: ptt.concat_many_to_many(X1, X2)
     rows.append(
-        Row(g, "SE(3) compose (SE3 @ SE3)", lambda: T1 @ T2, peers, {"scipy": 0.5}, unit="ms")
+        Row(g, "SE(3) compose (SE3 @ SE3)", lambda: T1 @ T2, peers, {"scipy": 0.2}, unit="ms")
     )
     peers = {}
     if ptt:
@@ -160,6 +160,56 @@ def _batch_rows(n: int) -> list[Row]:
         )
     )
     return rows
+
+
+def _squarings(X: object, times: int, scipy: bool = False) -> object:
+    for _ in range(times):
+        X = X * X if scipy else X @ X  # type: ignore[operator]
+    return X
+
+
+def _drift_rows(n: int) -> list[Row]:
+    """Products where the drift control works: 6 squarings (one correction) vs scipy's."""
+    q = quat.normalize(np.random.default_rng(3).standard_normal((n, 4)))
+    S = SO3.from_quat(q)
+    peers = {}
+    sp = optional("scipy.spatial.transform")
+    if sp:
+        r = sp.Rotation.from_quat(q[:, [1, 2, 3, 0]])
+        peers["scipy"] = lambda: _squarings(r, 6, scipy=True)
+    g = f"batch N={n:,}"
+    row = Row(g, "6 squarings (SO3 @ SO3, one drift correction)", lambda: _squarings(S, 6), peers)
+    row.targets, row.unit = {"scipy": 0.2}, "ms"
+    return [row]
+
+
+def _validation_rows(n: int) -> list[Row]:
+    """Validated batch constructors (issue #10 §3: <= 0.3x scipy's from_matrix)."""
+    rng = np.random.default_rng(1)
+    R = quat.matrix_from_quat(quat.normalize(rng.standard_normal((n, 4))))
+    X = se3.from_rt(R, rng.standard_normal((n, 3)))
+    th = rng.uniform(-3, 3, n)
+    R2, X2 = so2.matrix_from_angle(th), se2.from_xytheta(th, th[::-1], th)
+    sp = optional("scipy.spatial.transform")
+    g = f"validated constructors, N={n:,}"
+    rot: dict = {"scipy": lambda: sp.Rotation.from_matrix(R)} if sp else {}
+    rigid: dict = {}
+    if sp and hasattr(sp, "RigidTransform"):
+        rigid["scipy RigidTransform"] = lambda: sp.RigidTransform.from_matrix(X)
+    # scipy has no planar groups: its 3D from_matrix on N matrices is the closest peer
+    t3, tr = {"scipy": 0.3}, {"scipy RigidTransform": 0.3}
+    return [
+        Row(g, "SO3.from_matrix", lambda: SO3.from_matrix(R), rot, t3, unit="ms"),
+        Row(g, "SE3.from_matrix", lambda: SE3.from_matrix(X), rigid, tr, unit="ms"),
+        Row(g, "SO2.from_matrix (peer: scipy 3D)", lambda: SO2.from_matrix(R2), rot, t3, unit="ms"),
+        Row(g, "SE2.from_matrix (peer: scipy 3D)", lambda: SE2.from_matrix(X2), rot, t3, unit="ms"),
+    ]
+
+
+def _chain(X: object, step: object, times: int) -> object:
+    for _ in range(times):
+        X = X @ step  # type: ignore[operator]
+    return X
 
 
 def _single_rows() -> list[Row]:
@@ -214,6 +264,25 @@ def _single_rows() -> list[Row]:
         return out
 
     rows.append(Row(g, "SO3 compose", lambda: A @ B, peers_for("so3"), targets))
+    sm_chain = {}
+    if sm:
+        sA, sB = sm.SO3(A.as_matrix()), sm.SO3(B.as_matrix())
+        sm_chain["spatialmath"] = lambda: _chain(sA, sB, 64)
+    rows.append(
+        Row(
+            g,
+            "64 sequential SO3 composes (drift control included)",
+            lambda: _chain(A, B, 64),
+            sm_chain,
+            {"spatialmath": 0.5},
+        )
+    )
+    planar = {}
+    if sm:
+        s2a, s2b = sm.SO2(0.3), sm.SO2(-0.4)
+        planar["spatialmath"] = lambda: s2a * s2b
+    a2, b2 = SO2(0.3), SO2(-0.4)
+    rows.append(Row(g, "SO2 compose", lambda: a2 @ b2, planar, {"spatialmath": 0.5}))
     rows.append(Row(g, "SE3 compose", lambda: X @ Y, peers_for("se3"), targets))
     rows.append(Row(g, "SE3 inverse", lambda: X.inv(), peers_for("inv"), targets))
     rows.append(Row(g, "SE3 apply to a point", lambda: X.apply(p), peers_for("apply"), targets))
@@ -282,7 +351,10 @@ def import_times(smoke: bool) -> list[str]:
 
 
 def rows(smoke: bool) -> list[Row]:
-    return _batch_rows(1000 if smoke else 1_000_000) + _single_rows()
+    n = 1000 if smoke else 1_000_000
+    sizes = (1000,) if smoke else (200_000, 1_000_000)
+    validation = [r for m in sizes for r in _validation_rows(m)]
+    return _batch_rows(n) + _drift_rows(n) + validation + _single_rows()
 
 
 def extra(smoke: bool) -> list[str]:

@@ -94,9 +94,7 @@ def test_interpolation_end_points_midpoint_and_angle(cls, rng):
     want = np.arccos(np.clip((tr - 1) / 2 if k == 3 else tr / 2, -1, 1))
     np.testing.assert_allclose(theta, want, atol=1e-7)  # arccos loses digits near 0 and π
     if cls in (SE2, SE3):  # translation linearly
-        np.testing.assert_allclose(
-            mid.translation, (a.translation + b.translation) / 2, atol=1e-15
-        )
+        np.testing.assert_allclose(mid.translation, (a.translation + b.translation) / 2, atol=1e-15)
     # t broadcasts: every t on every element with t[:, None]
     t = np.linspace(0, 1, 7)
     assert a.interpolate(b, t[:, None]).shape == (7, 5)
@@ -119,7 +117,9 @@ def test_so2_slerp_is_the_shortest_arc():
 @pytest.mark.parametrize("cls", GROUPS, ids=lambda c: c.__name__)
 def test_t_outside_unit_interval_refused_unless_extrapolate(cls, rng):
     a, b = sample(cls, (3,), rng), sample(cls, (3,), rng)
-    with pytest.raises(InputError, match=r"t in \[0, 1\], got t = 1\.5 at index \(1,\).*extrapolate=True"):
+    with pytest.raises(
+        InputError, match=r"t in \[0, 1\], got t = 1\.5 at index \(1,\).*extrapolate=True"
+    ):
         a.interpolate(b, np.array([0.5, 1.5, 0.2]))
     with pytest.raises(InputError, match=r"t in \[0, 1\]"):
         a.interpolate(b, -1e-9)
@@ -141,7 +141,9 @@ def test_t_outside_unit_interval_refused_unless_extrapolate(cls, rng):
 @pytest.mark.parametrize("cls", GROUPS, ids=lambda c: c.__name__)
 def test_t_that_does_not_broadcast_names_shapes_and_the_fix(cls, rng):
     a, b = sample(cls, (5,), rng), sample(cls, (5,), rng)
-    with pytest.raises(InputError, match=r"t of shape \(7,\).*batch shape \(5,\).*t\[\.\.\., None\]"):
+    with pytest.raises(
+        InputError, match=r"t of shape \(7,\).*batch shape \(5,\).*t\[\.\.\., None\]"
+    ):
         a.interpolate(b, np.linspace(0, 1, 7))
     with pytest.raises(InputError, match="unknown interpolation method 'screwy'"):
         a.interpolate(b, 0.5, method="screwy")

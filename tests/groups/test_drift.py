@@ -4,6 +4,8 @@ Reference: ``max |RᵀR − I|`` and ``det R`` written out in numpy on the store
 ``test_multiplication_stability`` (50 squarings of 1000 random rotations) side by side.
 """
 
+import itertools
+
 import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
@@ -58,7 +60,9 @@ def test_fifty_squarings_of_a_batch_stay_orthonormal(cls, rng):
     assert orthonormality(X._m, k) <= BOUND
     assert det_error(X._m, k) <= BOUND
     if cls in (SE3, SE2):
-        assert np.array_equal(X._m[..., k, :], np.broadcast_to(np.eye(k + 1)[k], X.shape + (k + 1,)))
+        assert np.array_equal(
+            X._m[..., k, :], np.broadcast_to(np.eye(k + 1)[k], X.shape + (k + 1,))
+        )
 
 
 def test_fifty_squarings_side_by_side_with_scipy(rng):
@@ -114,7 +118,7 @@ def test_chains_built_on_products_stay_orthonormal(rng):
     assert orthonormality(X._m, 3) <= BOUND
     g = FrameGraph()
     names = [f"F{i}" for i in range(12)]
-    for a, b in zip(names, names[1:]):
+    for a, b in itertools.pairwise(names):
         g.add(SE3.random(rng=rng, frames=(a, b)))
     P = g.get("F0", "F11")
     for _ in range(30):

@@ -15,10 +15,8 @@ IDS = [c[0].__name__ for c in CASES]
 
 def near_rotations(n, k, noise, rng):
     """Random rotations (k × k) plus entrywise noise of size ``noise``."""
-    if k == 3:
-        R = SO3.random(n, rng=rng).as_matrix()
-    else:
-        R = SO2.from_angle(rng.uniform(-np.pi, np.pi, n)).as_matrix()
+    rotations = SO3.random(n, rng=rng) if k == 3 else SO2(rng.uniform(-np.pi, np.pi, n))
+    R = rotations.as_matrix()
     return R + noise * rng.standard_normal(R.shape)
 
 

@@ -466,7 +466,7 @@ def test_short_sequences_refuse_what_is_unclear():
         SO3.from_euler([0.1, 0.2], "zx")
     with pytest.raises(InputError, match="repeats an axis"):
         SO3.from_euler([0.1, 0.2], "zz", convention="intrinsic")
-    with pytest.raises(InputError, match="primed.*extrinsic"):
+    with pytest.raises(InputError, match=r"primed.*extrinsic"):
         SO3.from_euler([0.1, 0.2], "zx'", convention="extrinsic")
     with pytest.raises(InputError, match=r"\(\.\.\., 2\)"):
         SO3.from_euler([0.1, 0.2, 0.3], "zx", convention="intrinsic")

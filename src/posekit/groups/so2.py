@@ -37,7 +37,7 @@ class SO2(RotationGroup):
     _dof = 1
     _point_name = "2D points"
     # the group's minimum (kernels; the derived API is in groups/_derived.py)
-    _compose = staticmethod(so2.compose)
+    _compose = staticmethod(np.matmul)  # = ops.so2.compose, without its Python call (~0.1 µs)
     _inverse = staticmethod(transpose)
     _act = staticmethod(so2.apply)
     _renormalize = staticmethod(so2.renormalize)

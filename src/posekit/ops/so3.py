@@ -157,8 +157,25 @@ def polar_step(R: np.ndarray) -> np.ndarray:
     """
     if R.ndim == 2:  # one matrix in Python floats: 3x faster than four small numpy calls
         return np.array(_polar_step_one(R.tolist()))
-    RtR = np.matmul(np.swapaxes(R, -1, -2), R)
-    return np.matmul(R, 1.5 * np.eye(3) - 0.5 * RtR)
+    # entry by entry over contiguous rows, blocked: 3-4x faster than two stacked 3x3 matmuls
+    return blocked(_polar_step_block, R, 2, (3, 3))
+
+
+def _polar_step_block(R: np.ndarray, out: np.ndarray) -> None:
+    c = np.ascontiguousarray(R.reshape(-1, 9).T)
+    a, b, cc, d, e, f, g, h, i = c
+    n00 = 1.5 - 0.5 * (a * a + d * d + g * g)  # N = (3I − RᵀR)/2, symmetric
+    n11 = 1.5 - 0.5 * (b * b + e * e + h * h)
+    n22 = 1.5 - 0.5 * (cc * cc + f * f + i * i)
+    n01 = -0.5 * (a * b + d * e + g * h)
+    n02 = -0.5 * (a * cc + d * f + g * i)
+    n12 = -0.5 * (b * cc + e * f + h * i)
+    o = np.empty_like(c)
+    for r, (x, y, z) in enumerate(((a, b, cc), (d, e, f), (g, h, i))):
+        o[3 * r] = x * n00 + y * n01 + z * n02
+        o[3 * r + 1] = x * n01 + y * n11 + z * n12
+        o[3 * r + 2] = x * n02 + y * n12 + z * n22
+    out[...] = o.T.reshape(out.shape)
 
 
 def _polar_step_one(m: list[list[float]]) -> list[list[float]]:

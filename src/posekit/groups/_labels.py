@@ -1,0 +1,114 @@
+"""Frame labels ``(reference, body)`` of group elements: the monogram rule and its errors.
+
+Frame policy (lecture "Merkhilfe Indexlöschung"): an object labelled ``(A, B)`` is ``X_AB`` =
+``T_B^A``. ``X_AB @ X_BC`` is labelled ``(A, C)``; ``X_AB @ X_CB`` raises :class:`FrameError`.
+An unlabelled operand is frame-agnostic: composing it with a labelled one gives an
+*unlabelled* result (labels are dropped, never invented).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from posekit.errors import FrameError
+from posekit.groups.points import _Located
+
+Frames = tuple[str, str]
+
+__all__ = [
+    "Frames",
+    "check_frames",
+    "compose_frames",
+    "frames_from_parts",
+    "map_frame",
+    "monogram",
+    "same_frames",
+]
+
+
+def monogram(frames: Frames) -> str:
+    """``("A", "B")`` -> ``"X_AB"``; longer names are separated: ``X_world_base``."""
+    a, b = frames
+    return f"X_{a}{b}" if len(a) == 1 and len(b) == 1 else f"X_{a}_{b}"
+
+
+def check_frames(frames: Any) -> Frames | None:
+    """Validate a ``frames=(reference, body)`` argument (two non-empty strings, or None)."""
+    if frames is None:
+        return None
+    if (
+        not isinstance(frames, tuple | list)
+        or len(frames) != 2
+        or not all(isinstance(f, str) and f for f in frames)
+    ):
+        raise TypeError(
+            f"expected frames=(reference, body) as two non-empty strings, got {frames!r}"
+        )
+    return (frames[0], frames[1])
+
+
+def compose_frames(left: Frames | None, right: Frames | None) -> Frames | None:
+    """Labels of ``left @ right``; raises :class:`FrameError` when the inner labels differ."""
+    if left is None or right is None:
+        return None
+    a, b = left
+    c, d = right
+    if b == c:
+        return (a, d)
+    hint = ""
+    if b == d:
+        hint = f" {monogram(right)}.inv() gives {monogram((d, c))}: use {monogram(left)} @ {monogram(right)}.inv()."
+    elif a == c:
+        hint = f" {monogram(left)}.inv() gives {monogram((b, a))}: use {monogram(left)}.inv() @ {monogram(right)}."
+    elif d == a:
+        hint = f" Did you mean {monogram(right)} @ {monogram(left)} (= {monogram((c, b))})?"
+    raise FrameError(
+        f"cannot compose {monogram(left)} @ {monogram(right)}: frames {a!r}<-{b!r} then "
+        f"{c!r}<-{d!r}; the inner frames {b!r} and {c!r} must be the same "
+        f"(X_AB @ X_BC = X_AC).{hint}"
+    )
+
+
+def same_frames(left: Frames | None, right: Frames | None, what: str) -> Frames | None:
+    """Labels of an operation between two poses in one reference frame (interpolation, distance).
+
+    Both labelled: the reference frames must agree (``X_WA`` and ``X_WB`` may be interpolated or
+    compared; ``X_WA`` and ``X_VB`` may not). The result keeps the labels only where they are the
+    same; otherwise (different bodies, or one unlabelled) it is unlabelled — never invented.
+    """
+    if left is not None and right is not None and left[0] != right[0]:
+        raise FrameError(
+            f"cannot {what} {monogram(left)} and {monogram(right)}: they are expressed in "
+            f"different frames ({left[0]!r} and {right[0]!r}); express both in one frame first"
+        )
+    return left if left == right else None
+
+
+def map_frame(frames: Frames | None, located: _Located) -> str | None:
+    """Frame of ``X_AB.apply(p)``: checks that ``p`` is expressed in B, returns A."""
+    f = located._frame
+    if frames is None or f is None:
+        return None
+    if f != frames[1]:
+        hint = (
+            f"; {monogram(frames)}.inv() maps {frames[0]!r} to {frames[1]!r}"
+            if f == frames[0]
+            else ""
+        )
+        raise FrameError(
+            f"{monogram(frames)} maps coordinates in {frames[1]!r} to {frames[0]!r}, "
+            f"got {located._what} expressed in {f!r}{hint}"
+        )
+    return frames[0]
+
+
+def frames_from_parts(part: Frames | None, given: Any, what: str) -> Frames | None:
+    """Labels of a transform built from a labelled rotation: the rotation's unless ``frames=``
+    is given; both given and different is a :class:`FrameError` (never silently overridden)."""
+    frames = check_frames(given)
+    if part is not None and frames is not None and part != frames:
+        raise FrameError(
+            f"the {what} is labelled {monogram(part)} but frames={frames!r} was given: "
+            "relabel the rotation first (.with_frames) or leave frames= out"
+        )
+    return frames if frames is not None else part
