@@ -123,6 +123,9 @@ def test_t_outside_unit_interval_refused_unless_extrapolate(cls, rng):
         a.interpolate(b, np.array([0.5, 1.5, 0.2]))
     with pytest.raises(InputError, match=r"t in \[0, 1\]"):
         a.interpolate(b, -1e-9)
+    # rounding of a normalised time is not extrapolation: 1 + 1 ulp and -1 ulp are accepted
+    assert a.interpolate(b, np.nextafter(1.0, 2.0)).allclose(b, atol=1e-13)
+    assert a.interpolate(b, -np.finfo(float).eps).allclose(a, atol=1e-13)
     # extrapolate=True continues the geodesic: t = 2 is a @ step @ step (step under π/2)
     step = sample(cls, (3,), rng).interpolate(cls.identity(3), 0.9)  # at most 0.1·π from I
     two = a.interpolate(a @ step, 2.0, extrapolate=True)
@@ -169,4 +172,5 @@ def test_elementary_rotations_with_inf_or_nan_are_all_nan():
         assert np.isnan(batch[1]).all() and np.isfinite(batch[0]).all()
     for bad in (np.inf, np.nan):
         assert np.isnan(SO2(bad).as_matrix()).all()
-        assert np.isnan(SE2.from_xytheta(0.0, 0.0, bad).as_matrix()[:2, :2]).all()
+        assert np.isnan(SE2.from_xytheta(0.0, 0.0, bad).as_matrix()).all()
+        assert np.isnan(SE2.from_xytheta(bad, 0.0, 0.3).as_matrix()).all()

@@ -13,7 +13,7 @@ from typing import Any, ClassVar, TypeVar
 
 import numpy as np
 
-from posekit._array import as_array
+from posekit._array import EPS, as_array
 from posekit.errors import InputError
 from posekit.groups._base import (
     DRIFT_LIMIT,
@@ -41,9 +41,15 @@ def _broadcast(what: str, a: tuple[int, ...], b: tuple[int, ...]) -> tuple[int, 
         raise batch_mismatch(what, a, b) from None
 
 
+#: ``t`` this far outside ``[0, 1]`` is rounding (e.g. ``(s - s0) / (s1 - s0)``), not a request
+#: to extrapolate: accepted.
+T_SLACK = 8 * EPS
+
+
 def interpolation_t(t: Any, batch: tuple[int, ...], extrapolate: bool, what: str) -> np.ndarray:
-    """``t`` as a float64 array that broadcasts against ``batch``; in ``[0, 1]`` unless
-    ``extrapolate`` (NaN passes: NaN in, NaN out). InputError naming the shapes otherwise."""
+    """``t`` as a float64 array that broadcasts against ``batch``; in ``[0, 1]`` (give or take
+    :data:`T_SLACK`) unless ``extrapolate`` (NaN passes: NaN in, NaN out). InputError naming the
+    shapes or the value otherwise."""
     tt = as_array(t, (), "t")
     try:
         np.broadcast_shapes(batch, tt.shape)
@@ -55,8 +61,8 @@ def interpolation_t(t: Any, batch: tuple[int, ...], extrapolate: bool, what: str
             f"{every} for every t on every element (result shape {tt.shape + batch})"
         ) from None
     if not extrapolate:
-        with np.errstate(invalid="ignore"):
-            outside = (tt < 0.0) | (tt > 1.0)
+        with np.errstate(invalid="ignore"):  # a t of 1 + 1 ulp from (s - s0)/(s1 - s0) is fine
+            outside = (tt < -T_SLACK) | (tt > 1.0 + T_SLACK)
         if outside.any():
             i = np.unravel_index(np.argmax(outside), outside.shape) if outside.ndim else ()
             at = f" at index {tuple(int(k) for k in i)}" if i else ""

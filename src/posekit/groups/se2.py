@@ -78,6 +78,9 @@ class SE2(RigidGroup):
         X = se2.from_xytheta(
             as_array(x, (), "x"), as_array(y, (), "y"), np.deg2rad(th) if degrees else th
         )
+        bad = ~np.isfinite(X[..., :2, :]).all(axis=(-2, -1))
+        if bad.any():  # an inf/NaN x, y or θ: the whole transform NaN (as from_matrix does)
+            X[bad] = np.nan
         return cls._unchecked(X, check_frames(frames))
 
     @classmethod
