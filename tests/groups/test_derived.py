@@ -174,3 +174,26 @@ def test_elementary_rotations_with_inf_or_nan_are_all_nan():
         assert np.isnan(SO2(bad).as_matrix()).all()
         assert np.isnan(SE2.from_xytheta(0.0, 0.0, bad).as_matrix()).all()
         assert np.isnan(SE2.from_xytheta(bad, 0.0, 0.3).as_matrix()).all()
+
+
+@pytest.mark.parametrize("cls", GROUPS, ids=lambda c: c.__name__)
+@pytest.mark.parametrize(("sa", "sb"), [((), ()), ((), (4,)), ((2, 1), (1, 3)), ((5,), (5,))])
+def test_batch_shapes_broadcast_like_numpy(cls, sa, sb, rng):
+    a, b = sample(cls, sa, rng), sample(cls, sb, rng)
+    shape = np.broadcast_shapes(sa, sb)
+    ab = a @ b
+    assert ab.shape == shape and (a.inv() @ b).shape == shape
+    np.testing.assert_allclose(ab.as_matrix(), a.as_matrix() @ b.as_matrix(), atol=1e-15)
+    assert a.angle_to(b).shape == shape
+    assert a.interpolate(b, 0.25).shape == shape
+    t = rng.uniform(0, 1, shape)
+    mid = a.interpolate(b, t)
+    assert mid.shape == shape
+    for idx in np.ndindex(*shape):  # one element = the matching batch row
+        ia = tuple(i if n > 1 else 0 for i, n in zip(idx[len(idx) - len(sa) :], sa, strict=True))
+        ib = tuple(i if n > 1 else 0 for i, n in zip(idx[len(idx) - len(sb) :], sb, strict=True))
+        ea = a[ia] if sa else a
+        eb = b[ib] if sb else b
+        assert (ea @ eb).allclose(ab[idx] if shape else ab, atol=1e-15)
+        one = ea.interpolate(eb, float(t[idx]))
+        assert one.allclose(mid[idx] if shape else mid, atol=1e-14)
