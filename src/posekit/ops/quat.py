@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 
 from posekit._array import blocked
-from posekit.ops.vec import unit
+from posekit.ops.vec import norm, unit
 
 __all__ = [
     "angle_between",
@@ -283,7 +283,7 @@ def _rotvec_from_quat_one(q: list[float]) -> list[float]:
     first = next((c for c in q if c != 0), 0.0)  # canonical sign (w > 0, or at w = 0 ...)
     w, x, y, z = [-c for c in q] if first < 0 else q
     w = abs(w)
-    n = math.sqrt(x * x + y * y + z * z)
+    n = math.hypot(x, y, z)  # scaled: |v| = 1e-300 does not underflow to 0
     if n == 0:  # the identity (any w ≠ 0) or the zero quaternion (NaN), as the batch path
         factor = 0.0 if w > 0 else math.nan
     elif w > 0 and n < 1e-3 * w:
@@ -304,8 +304,12 @@ def write_rotvec_from_quat(q: np.ndarray, out: np.ndarray) -> None:
 
 def write_rotvec_from_rows(
     w: np.ndarray, x: np.ndarray, y: np.ndarray, z: np.ndarray, out: np.ndarray
-) -> None:
-    """Rotation vectors of quaternion rows (any sign) into ``out (..., 3)``; see :func:`rotvec_from_quat`."""
+) -> tuple[np.ndarray, np.ndarray]:
+    """Rotation vectors of quaternion rows (any sign) into ``out (..., 3)``; see :func:`rotvec_from_quat`.
+
+    Returns the unsigned factor ``2 atan2(|v|, |w|)/|v|`` (``θ/sin(θ/2)`` for a unit ``q``) and
+    ``|w|``: their product over 2 is ``(θ/2) cot(θ/2)``, which the SE(3) logarithm reuses.
+    """
     flip = w < 0
     at_pi = w == 0
     if np.any(at_pi):  # canonical sign at π: the first non-zero of x, y, z positive
@@ -314,14 +318,19 @@ def write_rotvec_from_rows(
     sign = np.where(flip, -1.0, 1.0)
     w = np.abs(w)  # also turns −0.0 into +0.0, so r below is +inf, not −inf
     n = np.sqrt(x * x + y * y + z * z)
+    tiny = n < 1e-146  # the squares underflowed (|v| < ~1e-154): the scaled norm there
+    if tiny.any():
+        n = np.where(tiny, np.hypot(np.hypot(x, y), z), n)
     r = n / w
     closed = 2.0 * np.arctan2(n, w) / n
     series = 2.0 / w * (1.0 - r * r * (1.0 / 3.0 - r * r / 5.0))
-    factor = np.where(r < 1e-3, series, closed) * sign
+    factor = np.where(r < 1e-3, series, closed)
     if np.any(n == 0):  # the identity (any w ≠ 0, even subnormal) or the zero quaternion (NaN)
         factor = np.where(n == 0, np.where(w > 0, 0.0, np.nan), factor)
+    signed = factor * sign
     o = out.reshape(-1, 3)
-    o[:, 0], o[:, 1], o[:, 2] = x * factor, y * factor, z * factor
+    o[:, 0], o[:, 1], o[:, 2] = x * signed, y * signed, z * signed
+    return factor, w
 
 
 def angle_between(q1: np.ndarray, q2: np.ndarray) -> np.ndarray:
@@ -331,7 +340,7 @@ def angle_between(q1: np.ndarray, q2: np.ndarray) -> np.ndarray:
     """
     d = np.sum(q1 * q2, axis=-1, keepdims=True)
     q2 = np.where(d < 0, -q2, q2)
-    return 4.0 * np.arctan2(np.linalg.norm(q1 - q2, axis=-1), np.linalg.norm(q1 + q2, axis=-1))
+    return 4.0 * np.arctan2(norm(q1 - q2), norm(q1 + q2))
 
 
 def slerp(q0: np.ndarray, q1: np.ndarray, t: np.ndarray) -> np.ndarray:

@@ -21,7 +21,7 @@ from posekit.ops.quat import (
     write_matrix_from_quat,
     write_rotvec_from_rows,
 )
-from posekit.ops.vec import unit
+from posekit.ops.vec import norm, unit
 
 __all__ = [
     "DEFAULT_ATOL",
@@ -31,8 +31,10 @@ __all__ = [
     "axis_angle_from_matrix_eig",
     "compose",
     "elementary",
+    "exp",
     "inverse",
     "is_rotation",
+    "log",
     "matrix_from_axis_angle",
     "matrix_from_rotvec",
     "orthonormality_error",
@@ -40,6 +42,7 @@ __all__ = [
     "polar_step",
     "project",
     "rotvec_from_matrix",
+    "rotvec_from_matrix_one",
     "rx",
     "ry",
     "rz",
@@ -205,7 +208,8 @@ def _matrix_from_rotvec_one(x: float, y: float, z: float) -> list[list[float]]:
     return matrix_from_quat_one(w, kx, ky, kz, 2.0 / (w * w + kx * kx + ky * ky + kz * kz))
 
 
-def _matrix_from_rotvec_block(v: np.ndarray, out: np.ndarray) -> None:
+def _matrix_from_rotvec_block(v: np.ndarray, out: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Writes the matrices into ``out``; returns ``θ²`` and ``τ = tan(θ/4)`` (for SE(3) exp)."""
     # One tan instead of sin and cos (2.5x cheaper): with τ = tan(θ/4) the quaternion is
     # proportional to (1 − τ², 2τ/θ · v) (half-angle tangent formulas); normalising by its own
     # computed squared norm keeps the matrix orthonormal to ~1 ulp for every θ.
@@ -236,6 +240,7 @@ def _matrix_from_rotvec_block(v: np.ndarray, out: np.ndarray) -> None:
     scale += kv2
     np.divide(2.0, scale, out=scale)
     write_matrix_from_quat(w, k * x, k * y, k * z, out, scale)
+    return theta2, tau
 
 
 def matrix_from_axis_angle(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
@@ -254,12 +259,28 @@ def rotvec_from_matrix(R: np.ndarray) -> np.ndarray:
     """
     R = np.asarray(R, dtype=np.float64)
     if R.ndim == 2:
-        return np.array(_rotvec_from_quat_one(_quat_from_matrix_one(R.tolist())))
+        return np.array(rotvec_from_matrix_one(R.tolist()))
     return blocked(_rotvec_from_matrix_block, R, 2, (3,))
 
 
-def _rotvec_from_matrix_block(R: np.ndarray, out: np.ndarray) -> None:
-    write_rotvec_from_rows(*quat_rows_from_matrix(R), out)
+def rotvec_from_matrix_one(m: list[list[float]]) -> list[float]:
+    """:func:`rotvec_from_matrix` of one matrix given as nested Python floats (the fast path
+    for per-element loops such as numeric IK's residual); same formulas, same results."""
+    return _rotvec_from_quat_one(_quat_from_matrix_one(m))
+
+
+def _rotvec_from_matrix_block(R: np.ndarray, out: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Writes the vectors into ``out``; returns ``θ/sin(θ/2)`` and ``|cos(θ/2)|`` (see
+    :func:`posekit.ops.quat.write_rotvec_from_rows`)."""
+    return write_rotvec_from_rows(*quat_rows_from_matrix(R), out)
+
+
+#: The exponential map of SO(3): rotation vector ``ω (..., 3)`` -> ``R (..., 3, 3)`` (the one
+#: owner; the other Lie kernels are in :mod:`posekit.ops.so3_lie`).
+exp = matrix_from_rotvec
+
+#: The logarithm of SO(3): ``R (..., 3, 3)`` -> ``ω (..., 3)``, ``|ω| ∈ [0, π]``.
+log = rotvec_from_matrix
 
 
 def axis_angle_from_matrix(R: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -268,7 +289,7 @@ def axis_angle_from_matrix(R: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     At angle 0 the axis is undefined; posekit returns ``(1, 0, 0)`` there (documented rule).
     """
     v = rotvec_from_matrix(R)
-    angle = np.linalg.norm(v, axis=-1)
+    angle = norm(v)  # scaled: |v| = 1e-300 keeps its angle
     with np.errstate(invalid="ignore", divide="ignore"):
         axis = v / angle[..., None]
     axis = np.where((angle == 0)[..., None], np.array([1.0, 0.0, 0.0]), axis)

@@ -27,9 +27,15 @@ def norm(v: np.ndarray) -> np.ndarray:
         if any(x != x for x in c):  # NaN wins over inf, as in the batch path
             return np.float64(math.nan)
         return np.float64(math.hypot(*c))  # scaled internally, correctly rounded
-    big, _, n = _scaled(v)
     with np.errstate(over="ignore", invalid="ignore"):
-        return np.where(np.isinf(big), np.inf, big * n)
+        n = np.sqrt(np.einsum("...i,...i->...", v, v))
+        # the plain sum of squares is exact enough in [1e-146, 1e146]; outside it (or at 0, inf,
+        # NaN) the scaled form decides, on that part of the batch only
+        bad = ~((n > 1e-146) & (n < 1e146))
+        if bad.any():
+            big, _, m = _scaled(v[bad])
+            n[bad] = np.where(np.isinf(big), np.inf, big * m)
+    return n
 
 
 def unit(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -1,0 +1,138 @@
+"""The scalar coefficients of the Lie kernels as functions of ``s = θ²`` ``(...)``, exact near 0.
+
+Each is a closed form evaluated on a safe ``θ`` and, where ``s`` is below a threshold, its Taylor
+series (Horner in ``s``) chosen by ``np.where`` -- never a 0/0. Series thresholds and lengths keep
+the truncation below 1e-17 relative; above them the closed forms lose at most a few ulp (the
+cancellation in ``θ − sin θ`` and friends is ``~eps/θ²``, ``~eps/θ⁴`` relative at ``θ ≥ 1``).
+Sources: Barfoot, *State Estimation for Robotics* (2017), §7.1.5 (SO(3)/SE(3) Jacobians);
+the Bernoulli series of ``x cot x`` (Abramowitz & Stegun 4.3.70).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from typing import Any
+
+import numpy as np
+
+__all__ = [
+    "cosc",
+    "cotc",
+    "floats",
+    "half_cot",
+    "horner",
+    "inv_floats",
+    "q2",
+    "q3",
+    "sinc",
+    "sinc3",
+]
+
+_TINY = 1e-6  # series of the benign coefficients (sin θ/θ, (1−cos θ)/θ²): 3 terms suffice
+_SMALL = 1.0  # series of the cancelling ones: 10 terms at s < 1
+
+
+def _fact(n: int) -> float:
+    return float(math.factorial(n))
+
+
+_SINC = [(-1) ** j / _fact(2 * j + 1) for j in range(3)]
+_COSC = [(-1) ** j / _fact(2 * j + 2) for j in range(3)]
+_SINC3 = [(-1) ** j / _fact(2 * j + 3) for j in range(10)]
+_Q2 = [(-1) ** j / _fact(2 * j + 4) for j in range(10)]
+_Q3 = [(-1) ** j * (j + 1) / _fact(2 * j + 5) for j in range(10)]
+# |B_2n| / (2n)!, n = 1..10: the series of (1 − (θ/2) cot(θ/2)) / θ² in s = θ²
+_COTC = [
+    1 / 12,
+    1 / 720,
+    1 / 30240,
+    1 / 1209600,
+    1 / 47900160,
+    691 / 1307674368000,
+    1 / 74724249600,
+    3617 / 10670622842880000,
+    43867 / 5109094217170944000,
+    174611 / 802857662698291200000,
+]
+_HALF_COT = [1.0] + [-c for c in _COTC]
+
+
+def horner(s: np.ndarray | float, coeffs: Sequence[float]) -> np.ndarray | float:
+    """``Σ coeffs[j] s^j`` by Horner's rule (works on arrays and on Python floats)."""
+    acc: np.ndarray | float = coeffs[-1]
+    for c in reversed(coeffs[:-1]):
+        acc = acc * s + c
+    return acc
+
+
+def _branch(
+    s: np.ndarray, threshold: float, coeffs: Sequence[float], closed: Callable[[np.ndarray], Any]
+) -> np.ndarray:
+    s = np.asarray(s, dtype=np.float64)
+    small = s < threshold
+    theta = np.sqrt(np.where(small, 1.0, s))  # safe θ: the closed form never sees 0
+    with np.errstate(invalid="ignore", over="ignore", divide="ignore"):
+        out = closed(theta)
+    if small.any():
+        out = np.where(small, horner(s, coeffs), out)
+    return np.asarray(out)
+
+
+def sinc(s: np.ndarray) -> np.ndarray:
+    """``sin θ / θ``."""
+    return _branch(s, _TINY, _SINC, lambda t: np.sin(t) / t)
+
+
+def cosc(s: np.ndarray) -> np.ndarray:
+    """``(1 − cos θ) / θ² = 2 (sin(θ/2)/θ)²`` (the half-angle form has no cancellation)."""
+    return _branch(s, _TINY, _COSC, lambda t: 2.0 * (np.sin(0.5 * t) / t) ** 2)
+
+
+def sinc3(s: np.ndarray) -> np.ndarray:
+    """``(θ − sin θ) / θ³``."""
+    return _branch(s, _SMALL, _SINC3, lambda t: (t - np.sin(t)) / t**3)
+
+
+def half_cot(s: np.ndarray) -> np.ndarray:
+    """``(θ/2) cot(θ/2)``; 0 at θ = π, a pole at θ = 2π (the inverse Jacobians' singularity)."""
+    return _branch(s, _SMALL, _HALF_COT, lambda t: 0.5 * t / np.tan(0.5 * t))
+
+
+def cotc(s: np.ndarray) -> np.ndarray:
+    """``(1 − (θ/2) cot(θ/2)) / θ²`` (pole at θ = 2π)."""
+    return _branch(s, _SMALL, _COTC, lambda t: (1.0 - 0.5 * t / np.tan(0.5 * t)) / (t * t))
+
+
+def q2(s: np.ndarray) -> np.ndarray:
+    """``(θ² + 2 cos θ − 2) / (2θ⁴)`` (Barfoot's second Q coefficient)."""
+    return _branch(s, _SMALL, _Q2, lambda t: (t * t + 2.0 * np.cos(t) - 2.0) / (2.0 * t**4))
+
+
+def q3(s: np.ndarray) -> np.ndarray:
+    """``(2θ − 3 sin θ + θ cos θ) / (2θ⁵)`` (Barfoot's third Q coefficient)."""
+    return _branch(
+        s, _SMALL, _Q3, lambda t: (2.0 * t - 3.0 * np.sin(t) + t * np.cos(t)) / (2.0 * t**5)
+    )
+
+
+def floats(theta2: float) -> tuple[float, float, float]:
+    """``sin θ/θ``, ``(1 − cos θ)/θ²``, ``(θ − sin θ)/θ³`` of one angle in Python floats."""
+    if theta2 < _TINY:
+        a, b = horner(theta2, _SINC), horner(theta2, _COSC)
+    else:
+        t = math.sqrt(theta2)
+        a, b = math.sin(t) / t, 2.0 * (math.sin(0.5 * t) / t) ** 2
+    if theta2 < _SMALL:
+        return float(a), float(b), float(horner(theta2, _SINC3))
+    t = math.sqrt(theta2)
+    return float(a), float(b), (t - math.sin(t)) / (t * theta2)
+
+
+def inv_floats(theta2: float) -> tuple[float, float]:
+    """``(θ/2) cot(θ/2)`` and ``(1 − (θ/2) cot(θ/2))/θ²`` of one angle in Python floats."""
+    if theta2 < _SMALL:
+        return float(horner(theta2, _HALF_COT)), float(horner(theta2, _COTC))
+    t = 0.5 * math.sqrt(theta2)
+    e = t / math.tan(t)
+    return e, (1.0 - e) / theta2

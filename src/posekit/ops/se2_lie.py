@@ -1,0 +1,134 @@
+"""SE(2) Lie kernels: hat/vee, exp/log, adjoint, left/right Jacobians and their inverses.
+
+Tangent convention: ``ξ (..., 3) = (ω, vx, vy)`` -- rotation first, as for SE(3). Elements are
+homogeneous ``X (..., 3, 3)``. ``hat(ξ) = [[0, −ω, vx], [ω, 0, vy], [0, 0, 0]]``;
+``exp(ξ) = [[R(ω), V(ω) v], [0, 1]]`` with ``V = [[A, −B], [B, A]]``, ``A = sin ω/ω``,
+``B = (1 − cos ω)/ω``; ``log`` returns ``ω ∈ (−π, π]`` and ``v = V⁻¹ t`` with
+``V⁻¹ = [[c, ω/2], [−ω/2, c]]``, ``c = (ω/2) cot(ω/2)`` (finite at π; singular at 2π).
+
+``Ad(X) = [[1, 0], [(t_y, −t_x)ᵀ, R]]`` ``(..., 3, 3)``: ``Ad(X) ξ = vee(X hat(ξ) X⁻¹)``.
+Jacobians (Solà et al. 2018, eqs. 163-164, reordered to (ω, v)):
+``J_l(ξ) = [[1, 0], [q, V]]`` with ``q = ((ω − sin ω)/ω²) v + ((1 − cos ω)/ω²) (v_y, −v_x)``,
+``J_r(ξ) = J_l(−ξ)``, ``J_l⁻¹ = [[1, 0], [−V⁻¹ q, V⁻¹]]`` (undefined at ``|ω| = 2πk``, k ≥ 1).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from posekit.ops import _lie_coeffs as cf
+from posekit.ops.so2 import angle_from_matrix, matrix_from_angle
+
+__all__ = [
+    "adjoint",
+    "exp",
+    "hat",
+    "jac_left",
+    "jac_left_inv",
+    "jac_right",
+    "jac_right_inv",
+    "log",
+    "vee",
+]
+
+
+def hat(xi: np.ndarray) -> np.ndarray:
+    """``(ω, vx, vy) (..., 3)`` -> ``(..., 3, 3)``."""
+    xi = np.asarray(xi, dtype=np.float64)
+    X = np.zeros(xi.shape[:-1] + (3, 3))
+    X[..., 1, 0] = xi[..., 0]
+    X[..., 0, 1] = -xi[..., 0]
+    X[..., :2, 2] = xi[..., 1:]
+    return X
+
+
+def vee(X: np.ndarray) -> np.ndarray:
+    """``(..., 3, 3)`` -> ``(ω, vx, vy) (..., 3)`` (ω from the skew part of the 2×2 block)."""
+    X = np.asarray(X, dtype=np.float64)
+    w = 0.5 * (X[..., 1, 0] - X[..., 0, 1])
+    return np.stack([w, X[..., 0, 2], X[..., 1, 2]], axis=-1)
+
+
+def _v(w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``A = sin ω/ω`` and ``B = (1 − cos ω)/ω`` of ``V(ω)``."""
+    s = w * w
+    return cf.sinc(s), w * cf.cosc(s)
+
+
+def exp(xi: np.ndarray) -> np.ndarray:
+    """``exp(ξ)``: ``(ω, vx, vy) (..., 3)`` -> ``(..., 3, 3)``."""
+    xi = np.asarray(xi, dtype=np.float64)
+    w, vx, vy = xi[..., 0], xi[..., 1], xi[..., 2]
+    a, b = _v(w)
+    X = np.zeros(xi.shape[:-1] + (3, 3))
+    X[..., :2, :2] = matrix_from_angle(w)
+    X[..., 0, 2] = a * vx - b * vy
+    X[..., 1, 2] = b * vx + a * vy
+    X[..., 2, 2] = 1.0
+    bad = ~np.isfinite(xi).all(axis=-1)
+    if bad.any():
+        X[bad] = np.nan
+    return X
+
+
+def _v_inv(w: np.ndarray) -> np.ndarray:
+    return cf.half_cot(w * w)
+
+
+def log(X: np.ndarray) -> np.ndarray:
+    """``log(X)``: ``(..., 3, 3)`` -> ``(ω, vx, vy) (..., 3)``, ``ω ∈ (−π, π]``."""
+    X = np.asarray(X, dtype=np.float64)
+    w = np.asarray(angle_from_matrix(X[..., :2, :2]))
+    c, h = _v_inv(w), 0.5 * w
+    tx, ty = X[..., 0, 2], X[..., 1, 2]
+    return np.stack([w, c * tx + h * ty, c * ty - h * tx], axis=-1)
+
+
+def adjoint(X: np.ndarray) -> np.ndarray:
+    """``Ad(X) = [[1, 0, 0], [t_y, R₀₀, R₀₁], [−t_x, R₁₀, R₁₁]]`` ``(..., 3, 3)``."""
+    X = np.asarray(X, dtype=np.float64)
+    A = np.zeros(X.shape[:-2] + (3, 3))
+    A[..., 0, 0] = 1.0
+    A[..., 1:, 1:] = X[..., :2, :2]
+    A[..., 1, 0] = X[..., 1, 2]
+    A[..., 2, 0] = -X[..., 0, 2]
+    return A
+
+
+def _jac(xi: np.ndarray, inverse: bool) -> np.ndarray:
+    w, vx, vy = xi[..., 0], xi[..., 1], xi[..., 2]
+    s = w * w
+    g1, g2 = w * cf.sinc3(s), cf.cosc(s)  # (ω − sin ω)/ω², (1 − cos ω)/ω²
+    qx, qy = g1 * vx + g2 * vy, g1 * vy - g2 * vx
+    J = np.zeros(xi.shape[:-1] + (3, 3))
+    J[..., 0, 0] = 1.0
+    if inverse:
+        c, h = _v_inv(w), 0.5 * w
+        J[..., 1, 1], J[..., 1, 2], J[..., 2, 1], J[..., 2, 2] = c, h, -h, c
+        J[..., 1, 0] = -(c * qx + h * qy)
+        J[..., 2, 0] = -(c * qy - h * qx)
+    else:
+        a, b = _v(w)
+        J[..., 1, 1], J[..., 1, 2], J[..., 2, 1], J[..., 2, 2] = a, -b, b, a
+        J[..., 1, 0], J[..., 2, 0] = qx, qy
+    return J
+
+
+def jac_left(xi: np.ndarray) -> np.ndarray:
+    """``J_l(ξ)`` ``(..., 3, 3)``: ``exp(ξ + δ) ≈ exp(J_l(ξ) δ) exp(ξ)``."""
+    return _jac(np.asarray(xi, dtype=np.float64), inverse=False)
+
+
+def jac_right(xi: np.ndarray) -> np.ndarray:
+    """``J_r(ξ) = J_l(−ξ)`` ``(..., 3, 3)``: ``exp(ξ + δ) ≈ exp(ξ) exp(J_r(ξ) δ)``."""
+    return _jac(-np.asarray(xi, dtype=np.float64), inverse=False)
+
+
+def jac_left_inv(xi: np.ndarray) -> np.ndarray:
+    """``J_l(ξ)⁻¹`` ``(..., 3, 3)``; undefined at ``|ω| = 2πk``, k ≥ 1."""
+    return _jac(np.asarray(xi, dtype=np.float64), inverse=True)
+
+
+def jac_right_inv(xi: np.ndarray) -> np.ndarray:
+    """``J_r(ξ)⁻¹ = J_l(−ξ)⁻¹`` ``(..., 3, 3)``; undefined at ``|ω| = 2πk``, k ≥ 1."""
+    return _jac(-np.asarray(xi, dtype=np.float64), inverse=True)

@@ -1,0 +1,267 @@
+"""SE(3) Lie kernels: hat/vee, exp/log, adjoint, left/right Jacobians and their inverses.
+
+Tangent convention: a twist ``ξ (..., 6)`` is ordered **(ω, v)** -- rotation vector first, as
+scipy's exponential coordinates, Modern Robotics, GTSAM and pytransform3d (manif, Sophus, jaxlie
+and spatialmath order (v, ω): convert with ``xi[..., [3, 4, 5, 0, 1, 2]]``). Group elements are
+homogeneous ``X (..., 4, 4)``. ``hat(ξ) = [[hat(ω), v], [0, 0]]``;
+``exp(ξ) = [[exp(ω), J_l(ω) v], [0, 1]]`` with the SO(3) left Jacobian ``J_l`` (Barfoot's ``V``);
+``log`` inverts it with ``ω = log R`` (``|ω| ∈ [0, π]``) and ``v = J_l(ω)⁻¹ t``, finite at
+``|ω| = π`` (``J_l⁻¹`` is singular only at ``2π``), so ``exp(log X) = X`` for every ``X``.
+
+``Ad(X) = [[R, 0], [hat(t) R, R]]`` ``(..., 6, 6)``: ``Ad(X) ξ = vee(X hat(ξ) X⁻¹)``.
+Jacobians (Barfoot 2017, eqs. 7.85-7.86, reordered to (ω, v)):
+``J_l(ξ) = [[J_l(ω), 0], [Q(ω, v), J_l(ω)]]``, ``J_r(ξ) = J_l(−ξ)``, with
+``exp(ξ + δ) ≈ exp(J_l(ξ) δ) exp(ξ) ≈ exp(ξ) exp(J_r(ξ) δ)``;
+``J_l(ξ)⁻¹ = [[J_l⁻¹, 0], [−J_l⁻¹ Q J_l⁻¹, J_l⁻¹]]``, undefined at ``|ω| = 2πk`` (k ≥ 1).
+One element (``(6,)`` / ``(4, 4)``) of exp, log and adjoint runs in Python floats.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+from posekit._array import blocked
+from posekit.ops import _lie_coeffs as cf
+from posekit.ops import so3, so3_lie
+from posekit.ops.so3 import _matrix_from_rotvec_block, _matrix_from_rotvec_one
+
+__all__ = [
+    "adjoint",
+    "exp",
+    "hat",
+    "jac_left",
+    "jac_left_inv",
+    "jac_right",
+    "jac_right_inv",
+    "log",
+    "vee",
+]
+
+
+def hat(xi: np.ndarray) -> np.ndarray:
+    """``ξ = (ω, v) (..., 6)`` -> ``[[hat(ω), v], [0, 0]] (..., 4, 4)``."""
+    xi = np.asarray(xi, dtype=np.float64)
+    X = np.zeros(xi.shape[:-1] + (4, 4))
+    X[..., :3, :3] = so3_lie.hat(xi[..., :3])
+    X[..., :3, 3] = xi[..., 3:]
+    return X
+
+
+def vee(X: np.ndarray) -> np.ndarray:
+    """``(..., 4, 4)`` -> ``(ω, v) (..., 6)`` (ω from the skew part of the 3×3 block)."""
+    X = np.asarray(X, dtype=np.float64)
+    return np.concatenate([so3_lie.vee(X[..., :3, :3]), X[..., :3, 3]], axis=-1)
+
+
+def _cross(a: Sequence[np.ndarray], b: Sequence[np.ndarray]) -> tuple[np.ndarray, ...]:
+    return (
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    )
+
+
+# Series of sin θ/θ, (1 − cos θ)/θ², (θ − sin θ)/θ³ for θ² < 1e-6 (truncation < 1e-21). Above,
+# the closed forms' cancellation in θ − sin θ is ~eps/θ² in the coefficient but only ~eps|v| in
+# t = J_l(ω) v, where it multiplies |ω|² (the Jacobian kernels use the long series instead).
+_A3, _B3, _C3 = (1.0, -1 / 6, 1 / 120), (0.5, -1 / 24, 1 / 720), (1 / 6, -1 / 120, 1 / 5040)
+_E3, _D3 = (1.0, -1 / 12, -1 / 720), (1 / 12, 1 / 720, 1 / 30240)
+
+
+def _exp_block(xi: np.ndarray, out: np.ndarray) -> None:
+    s, tau = _matrix_from_rotvec_block(xi[:, :3], out[:, :3, :3])  # s = θ², τ = tan(θ/4)
+    w, v = np.ascontiguousarray(xi.T).reshape(2, 3, -1)
+    inv_t = np.sqrt(s)
+    np.divide(1.0, inv_t, out=inv_t)  # 1/θ (inf at 0: replaced by the series below)
+    t2 = tau * tau
+    inv_u = 1.0 + t2
+    np.divide(1.0, inv_u, out=inv_u)  # 1/(1 + τ²)
+    sh = tau + tau
+    sh *= inv_u  # sin(θ/2)
+    a = sh + sh
+    a *= inv_u
+    np.subtract(1.0, t2, out=t2)
+    a *= t2  # sin θ = 2 sin(θ/2) cos(θ/2), cos(θ/2) = (1 − τ²)/(1 + τ²)
+    c = s * inv_t  # θ
+    c -= a
+    c *= inv_t
+    c /= s  # (θ − sin θ)/θ³
+    a *= inv_t  # sin θ / θ
+    b = sh * inv_t
+    b *= b
+    b += b  # (1 − cos θ)/θ² = 2 (sin(θ/2)/θ)²
+    small = s < 1e-6
+    if small.any():
+        a, b, c = (np.where(small, cf.horner(s, k), x) for k, x in ((_A3, a), (_B3, b), (_C3, c)))
+    c *= w[0] * v[0] + w[1] * v[1] + w[2] * v[2]  # (θ − sin θ)/θ³ (ω·v)
+    for k, (i, j) in enumerate(((1, 2), (2, 0), (0, 1))):  # t = a v + b ω × v + c (ω·v) ω
+        tk = w[i] * v[j]
+        tk -= w[j] * v[i]
+        tk *= b
+        tk += a * v[k]
+        tk += c * w[k]
+        out[:, k, 3] = tk
+    out[:, 3, :3] = 0.0
+    out[:, 3, 3] = 1.0
+
+
+def _exp_one(xi: list[float]) -> np.ndarray:
+    x, y, z, u, v, w = xi
+    R = _matrix_from_rotvec_one(x, y, z)
+    a, b, c = cf.floats(x * x + y * y + z * z)
+    c *= x * u + y * v + z * w
+    t = (
+        a * u + b * (y * w - z * v) + c * x,
+        a * v + b * (z * u - x * w) + c * y,
+        a * w + b * (x * v - y * u) + c * z,
+    )
+    return np.array((*R[0], t[0], *R[1], t[1], *R[2], t[2], 0.0, 0.0, 0.0, 1.0)).reshape(4, 4)
+
+
+def exp(xi: np.ndarray) -> np.ndarray:
+    """``exp(ξ)``: twists ``(ω, v) (..., 6)`` -> transforms ``(..., 4, 4)``; NaN in, NaN out."""
+    xi = np.asarray(xi, dtype=np.float64)
+    if xi.ndim == 1:
+        c = xi.tolist()
+        return _exp_one(c) if all(math.isfinite(e) for e in c) else np.full((4, 4), np.nan)
+    out = blocked(_exp_block, xi, 1, (4, 4))
+    bad = ~np.isfinite(xi).all(axis=-1)
+    if bad.any():
+        out[bad] = np.nan
+    return out
+
+
+def _log_block(X: np.ndarray, out: np.ndarray) -> None:
+    wr = np.empty((len(X), 3))
+    e, cos_half = so3._rotvec_from_matrix_block(X[:, :3, :3], wr)
+    out[:, :3] = wr
+    w, t = wr.T, np.ascontiguousarray(X[:, :3, 3].T)
+    s = w[0] * w[0]
+    s += w[1] * w[1]
+    s += w[2] * w[2]
+    e *= cos_half
+    e *= 0.5  # (θ/2) cot(θ/2) = atan2(|q_v|, |w|) |w| / |q_v|: no extra trigonometry
+    d = 1.0 - e
+    d /= s
+    small = s < 1e-6
+    if small.any():
+        e, d = np.where(small, cf.horner(s, _E3), e), np.where(small, cf.horner(s, _D3), d)
+    dot = w[0] * t[0]
+    dot += w[1] * t[1]
+    dot += w[2] * t[2]
+    d *= dot
+    for k, (i, j) in enumerate(((1, 2), (2, 0), (0, 1))):  # v = e t − ω × t / 2 + d (ω·t) ω
+        vk = w[j] * t[i]
+        vk -= w[i] * t[j]
+        vk *= 0.5
+        vk += e * t[k]
+        vk += d * w[k]
+        out[:, 3 + k] = vk
+
+
+def _log_one(X: list[list[float]]) -> np.ndarray:
+    (r00, r01, r02, p), (r10, r11, r12, q), (r20, r21, r22, r), _ = X
+    x, y, z = so3.rotvec_from_matrix_one([[r00, r01, r02], [r10, r11, r12], [r20, r21, r22]])
+    e, d = cf.inv_floats(x * x + y * y + z * z)
+    d *= x * p + y * q + z * r
+    return np.array(
+        (
+            x,
+            y,
+            z,
+            e * p - 0.5 * (y * r - z * q) + d * x,
+            e * q - 0.5 * (z * p - x * r) + d * y,
+            e * r - 0.5 * (x * q - y * p) + d * z,
+        )
+    )
+
+
+def log(X: np.ndarray) -> np.ndarray:
+    """``log(X)``: transforms ``(..., 4, 4)`` -> twists ``(ω, v) (..., 6)``, ``|ω| ∈ [0, π]``."""
+    X = np.asarray(X, dtype=np.float64)
+    if X.ndim == 2:
+        return _log_one(X.tolist())
+    return blocked(_log_block, X, 2, (6,))
+
+
+def _adjoint_one(X: list[list[float]]) -> np.ndarray:
+    (a, b, c, x), (d, e, f, y), (g, h, i, z), _ = X
+    # rows of hat(t) R: (y R[2] − z R[1], z R[0] − x R[2], x R[1] − y R[0])
+    return np.array(
+        (
+            *(a, b, c, 0.0, 0.0, 0.0),
+            *(d, e, f, 0.0, 0.0, 0.0),
+            *(g, h, i, 0.0, 0.0, 0.0),
+            *(y * g - z * d, y * h - z * e, y * i - z * f, a, b, c),
+            *(z * a - x * g, z * b - x * h, z * c - x * i, d, e, f),
+            *(x * d - y * a, x * e - y * b, x * f - y * c, g, h, i),
+        )
+    ).reshape(6, 6)
+
+
+def adjoint(X: np.ndarray) -> np.ndarray:
+    """``Ad(X) = [[R, 0], [hat(t) R, R]]`` ``(..., 6, 6)`` in the (ω, v) order."""
+    X = np.asarray(X, dtype=np.float64)
+    if X.ndim == 2:
+        return _adjoint_one(X.tolist())
+    R, t = X[..., :3, :3], X[..., :3, 3]
+    A = np.zeros(X.shape[:-2] + (6, 6))
+    A[..., :3, :3] = R
+    A[..., 3:, 3:] = R
+    A[..., 3:, :3] = np.matmul(so3_lie.hat(t), R)
+    return A
+
+
+def _q(w: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Barfoot's ``Q(ρ = v, φ = ω)`` ``(..., 3, 3)`` (eq. 7.86), coefficients exact near 0."""
+    P, V = so3_lie.hat(w), so3_lie.hat(v)
+    s = np.einsum("...i,...i->...", w, w)
+    c1, c2, c3 = (c[..., None, None] for c in (cf.sinc3(s), cf.q2(s), cf.q3(s)))
+    PV, VP = P @ V, V @ P
+    PVP = PV @ P
+    return (
+        0.5 * V
+        + c1 * (PV + VP + PVP)
+        + c2 * (P @ PV + VP @ P - 3.0 * PVP)
+        + c3 * (PVP @ P + P @ PVP)
+    )
+
+
+def _jac(xi: np.ndarray, inverse: bool) -> np.ndarray:
+    """The left Jacobian of ``ξ`` (or its inverse), ``(..., 6, 6)``."""
+    w, v = xi[..., :3], xi[..., 3:]
+    J = np.zeros(xi.shape[:-1] + (6, 6))
+    Q = _q(w, v)
+    if inverse:
+        Ji = so3_lie.jac_left_inv(w)
+        J[..., 3:, :3] = -(Ji @ Q @ Ji)
+        Jw = Ji
+    else:
+        J[..., 3:, :3] = Q
+        Jw = so3_lie.jac_left(w)
+    J[..., :3, :3] = Jw
+    J[..., 3:, 3:] = Jw
+    return J
+
+
+def jac_left(xi: np.ndarray) -> np.ndarray:
+    """``J_l(ξ)`` ``(..., 6, 6)``: ``exp(ξ + δ) ≈ exp(J_l(ξ) δ) exp(ξ)``."""
+    return _jac(np.asarray(xi, dtype=np.float64), inverse=False)
+
+
+def jac_right(xi: np.ndarray) -> np.ndarray:
+    """``J_r(ξ) = J_l(−ξ)`` ``(..., 6, 6)``: ``exp(ξ + δ) ≈ exp(ξ) exp(J_r(ξ) δ)``."""
+    return _jac(-np.asarray(xi, dtype=np.float64), inverse=False)
+
+
+def jac_left_inv(xi: np.ndarray) -> np.ndarray:
+    """``J_l(ξ)⁻¹`` ``(..., 6, 6)`` in closed form; undefined at ``|ω| = 2πk``, k ≥ 1."""
+    return _jac(np.asarray(xi, dtype=np.float64), inverse=True)
+
+
+def jac_right_inv(xi: np.ndarray) -> np.ndarray:
+    """``J_r(ξ)⁻¹ = J_l(−ξ)⁻¹`` ``(..., 6, 6)``; undefined at ``|ω| = 2πk``, k ≥ 1."""
+    return _jac(-np.asarray(xi, dtype=np.float64), inverse=True)

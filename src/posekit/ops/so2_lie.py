@@ -1,0 +1,85 @@
+"""SO(2) Lie kernels: hat/vee, exp/log, adjoint and Jacobians (all trivial: SO(2) is abelian).
+
+Tangent convention: an angle as a 1-vector ``θ (..., 1)`` (rad, counter-clockwise), so every
+group's tangent is ``(..., k)`` and its Jacobians and adjoint ``(..., k, k)`` (here ``k = 1``;
+from plain angles ``(...)`` use ``theta[..., None]``). Group elements: ``R (..., 2, 2)``.
+``log`` returns ``θ ∈ (−π, π]``; ``Ad(R) = J_l = J_r = J_l⁻¹ = J_r⁻¹ = 1``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from posekit.ops.so2 import angle_from_matrix, matrix_from_angle
+
+__all__ = [
+    "adjoint",
+    "exp",
+    "hat",
+    "jac_left",
+    "jac_left_inv",
+    "jac_right",
+    "jac_right_inv",
+    "log",
+    "vee",
+]
+
+
+def hat(theta: np.ndarray) -> np.ndarray:
+    """``θ (..., 1)`` -> ``[[0, −θ], [θ, 0]] (..., 2, 2)``."""
+    t = np.asarray(theta, dtype=np.float64)[..., 0]
+    W = np.zeros(t.shape + (2, 2))
+    W[..., 1, 0] = t
+    W[..., 0, 1] = -t
+    return W
+
+
+def vee(W: np.ndarray) -> np.ndarray:
+    """``(..., 2, 2)`` -> ``(..., 1)``: ``(W₁₀ − W₀₁)/2``."""
+    W = np.asarray(W, dtype=np.float64)
+    return (0.5 * (W[..., 1, 0] - W[..., 0, 1]))[..., None]
+
+
+def exp(theta: np.ndarray) -> np.ndarray:
+    """``θ (..., 1)`` -> ``R(θ) (..., 2, 2)``."""
+    return matrix_from_angle(np.asarray(theta, dtype=np.float64)[..., 0])
+
+
+def log(R: np.ndarray) -> np.ndarray:
+    """``R (..., 2, 2)`` -> ``θ (..., 1)`` in ``(−π, π]``."""
+    return np.asarray(angle_from_matrix(np.asarray(R, dtype=np.float64)))[..., None]
+
+
+def _ones(batch: tuple[int, ...]) -> np.ndarray:
+    return np.ones(batch + (1, 1))
+
+
+def adjoint(R: np.ndarray) -> np.ndarray:
+    """``Ad(R) = 1`` ``(..., 1, 1)``; NaN where ``R`` has NaN."""
+    R = np.asarray(R, dtype=np.float64)
+    return np.where(np.isnan(R).any(axis=(-2, -1))[..., None, None], np.nan, _ones(R.shape[:-2]))
+
+
+def _jac(theta: np.ndarray) -> np.ndarray:
+    t = np.asarray(theta, dtype=np.float64)
+    return np.where(np.isnan(t)[..., None], np.nan, _ones(t.shape[:-1]))
+
+
+def jac_left(theta: np.ndarray) -> np.ndarray:
+    """``J_l(θ) = 1`` ``(..., 1, 1)``."""
+    return _jac(theta)
+
+
+def jac_right(theta: np.ndarray) -> np.ndarray:
+    """``J_r(θ) = 1`` ``(..., 1, 1)``."""
+    return _jac(theta)
+
+
+def jac_left_inv(theta: np.ndarray) -> np.ndarray:
+    """``J_l(θ)⁻¹ = 1`` ``(..., 1, 1)``."""
+    return _jac(theta)
+
+
+def jac_right_inv(theta: np.ndarray) -> np.ndarray:
+    """``J_r(θ)⁻¹ = 1`` ``(..., 1, 1)``."""
+    return _jac(theta)

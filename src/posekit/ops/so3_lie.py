@@ -1,0 +1,111 @@
+"""SO(3) Lie kernels: hat/vee, exp/log, adjoint, left/right Jacobians and their inverses.
+
+Tangent vectors are rotation vectors ``ω (..., 3)`` (axis × angle, rad, ``θ = |ω|``); group
+elements are matrices ``R (..., 3, 3)``. ``exp``/``log`` are :func:`posekit.ops.so3.exp` /
+:func:`posekit.ops.so3.log` (the rotation-vector kernels; ``log`` returns ``θ ∈ [0, π]`` and at
+``θ = π`` the representative with the first non-zero component positive).
+
+Jacobians (Barfoot 2017, §7.1.5; Solà et al. 2018, eqs. 143-146), ``W = hat(ω)``:
+
+- ``exp(ω + δ) ≈ exp(ω) exp(J_r(ω) δ)`` and ``exp(ω + δ) ≈ exp(J_l(ω) δ) exp(ω)``;
+- ``J_l(ω) = (sin θ/θ) I + ((1 − cos θ)/θ²) W + ((θ − sin θ)/θ³) ωωᵀ``, ``J_r(ω) = J_l(−ω) = J_l(ω)ᵀ``;
+- ``J_l⁻¹(ω) = (θ/2)cot(θ/2) I − W/2 + ((1 − (θ/2)cot(θ/2))/θ²) ωωᵀ``, ``J_r⁻¹(ω) = J_l⁻¹(−ω)``.
+
+The inverses are undefined at ``θ = 2πk`` (k ≥ 1), where ``J`` is singular: there they return
+huge or non-finite entries, growing like ``1/|θ − 2πk|`` nearby. Inside ``θ < 2π`` (in particular
+for every ``log`` output, ``θ ≤ π``) they are exact to a few ulp. Exact near 0 by series.
+``adjoint(R) = R`` (``Ad(R) ω = vee(R hat(ω) Rᵀ) = R ω``).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from posekit.ops import _lie_coeffs as cf
+from posekit.ops.so3 import exp, log
+
+__all__ = [
+    "adjoint",
+    "exp",
+    "hat",
+    "jac_left",
+    "jac_left_inv",
+    "jac_right",
+    "jac_right_inv",
+    "log",
+    "vee",
+]
+
+
+def hat(w: np.ndarray) -> np.ndarray:
+    """``ω (..., 3)`` -> skew ``W (..., 3, 3)`` with ``W p = ω × p``."""
+    w = np.asarray(w, dtype=np.float64)
+    x, y, z = w[..., 0], w[..., 1], w[..., 2]
+    W = np.zeros(w.shape[:-1] + (3, 3))
+    W[..., 0, 1], W[..., 0, 2], W[..., 1, 2] = -z, y, -x
+    W[..., 1, 0], W[..., 2, 0], W[..., 2, 1] = z, -y, x
+    return W
+
+
+def vee(W: np.ndarray) -> np.ndarray:
+    """``(..., 3, 3)`` -> ``(..., 3)``: the vector of the skew part ``(W − Wᵀ)/2``."""
+    W = np.asarray(W, dtype=np.float64)
+    return 0.5 * np.stack(
+        [W[..., 2, 1] - W[..., 1, 2], W[..., 0, 2] - W[..., 2, 0], W[..., 1, 0] - W[..., 0, 1]],
+        axis=-1,
+    )
+
+
+def adjoint(R: np.ndarray) -> np.ndarray:
+    """``Ad(R) = R`` ``(..., 3, 3)`` (a copy)."""
+    return np.array(R, dtype=np.float64)
+
+
+def _assemble(w: np.ndarray, diag: np.ndarray, skew: np.ndarray, outer: np.ndarray) -> np.ndarray:
+    """``diag I + skew W + outer ωωᵀ`` ``(..., 3, 3)`` for per-element coefficients ``(...)``."""
+    x, y, z = w[..., 0], w[..., 1], w[..., 2]
+    J = np.empty(w.shape[:-1] + (3, 3))
+    ox, oy, oz = outer * x, outer * y, outer * z
+    J[..., 0, 0] = diag + ox * x
+    J[..., 1, 1] = diag + oy * y
+    J[..., 2, 2] = diag + oz * z
+    J[..., 0, 1] = ox * y - skew * z
+    J[..., 1, 0] = ox * y + skew * z
+    J[..., 0, 2] = ox * z + skew * y
+    J[..., 2, 0] = ox * z - skew * y
+    J[..., 1, 2] = oy * z - skew * x
+    J[..., 2, 1] = oy * z + skew * x
+    return J
+
+
+def _s(w: np.ndarray) -> np.ndarray:
+    w = np.asarray(w, dtype=np.float64)
+    return np.einsum("...i,...i->...", w, w)
+
+
+def jac_left(w: np.ndarray) -> np.ndarray:
+    """``J_l(ω)`` ``(..., 3, 3)``: ``exp(ω + δ) ≈ exp(J_l(ω) δ) exp(ω)``."""
+    w = np.asarray(w, dtype=np.float64)
+    s = _s(w)
+    return _assemble(w, cf.sinc(s), cf.cosc(s), cf.sinc3(s))
+
+
+def jac_right(w: np.ndarray) -> np.ndarray:
+    """``J_r(ω) = J_l(−ω) = J_l(ω)ᵀ`` ``(..., 3, 3)``: ``exp(ω + δ) ≈ exp(ω) exp(J_r(ω) δ)``."""
+    w = np.asarray(w, dtype=np.float64)
+    s = _s(w)
+    return _assemble(w, cf.sinc(s), -cf.cosc(s), cf.sinc3(s))
+
+
+def jac_left_inv(w: np.ndarray) -> np.ndarray:
+    """``J_l(ω)⁻¹`` ``(..., 3, 3)`` in closed form; undefined at ``|ω| = 2πk``, k ≥ 1."""
+    w = np.asarray(w, dtype=np.float64)
+    s = _s(w)
+    return _assemble(w, cf.half_cot(s), np.full(s.shape, -0.5), cf.cotc(s))
+
+
+def jac_right_inv(w: np.ndarray) -> np.ndarray:
+    """``J_r(ω)⁻¹ = J_l(−ω)⁻¹`` ``(..., 3, 3)``; undefined at ``|ω| = 2πk``, k ≥ 1."""
+    w = np.asarray(w, dtype=np.float64)
+    s = _s(w)
+    return _assemble(w, cf.half_cot(s), np.full(s.shape, 0.5), cf.cotc(s))
