@@ -206,13 +206,22 @@ def adjoint(X: np.ndarray) -> np.ndarray:
     """``Ad(X) = [[R, 0], [hat(t) R, R]]`` ``(..., 6, 6)`` in the (ω, v) order."""
     X = np.asarray(X, dtype=np.float64)
     if X.ndim == 2:
-        return _adjoint_one(X.tolist())
+        A = _adjoint_one(X.tolist())
+        return A if not np.isnan(A).any() else np.full((6, 6), np.nan)
     R, t = X[..., :3, :3], X[..., :3, 3]
     A = np.zeros(X.shape[:-2] + (6, 6))
     A[..., :3, :3] = R
     A[..., 3:, 3:] = R
     A[..., 3:, :3] = np.matmul(so3_lie.hat(t), R)
-    return A
+    return _nan_where(X, 2, A)
+
+
+def _nan_where(x: np.ndarray, core: int, out: np.ndarray) -> np.ndarray:
+    """``out`` with every element whose input ``x`` has a NaN set wholly to NaN."""
+    bad = np.isnan(x).any(axis=tuple(range(-core, 0)))
+    if bad.any():
+        out[bad] = np.nan
+    return out
 
 
 def _q(w: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -234,17 +243,19 @@ def _jac(xi: np.ndarray, inverse: bool) -> np.ndarray:
     """The left Jacobian of ``ξ`` (or its inverse), ``(..., 6, 6)``."""
     w, v = xi[..., :3], xi[..., 3:]
     J = np.zeros(xi.shape[:-1] + (6, 6))
-    Q = _q(w, v)
+    with np.errstate(invalid="ignore", over="ignore"):
+        Q = _q(w, v)
     if inverse:
         Ji = so3_lie.jac_left_inv(w)
-        J[..., 3:, :3] = -(Ji @ Q @ Ji)
+        with np.errstate(invalid="ignore", over="ignore"):
+            J[..., 3:, :3] = -(Ji @ Q @ Ji)
         Jw = Ji
     else:
         J[..., 3:, :3] = Q
         Jw = so3_lie.jac_left(w)
     J[..., :3, :3] = Jw
     J[..., 3:, 3:] = Jw
-    return J
+    return _nan_where(xi, 1, J)
 
 
 def jac_left(xi: np.ndarray) -> np.ndarray:

@@ -65,7 +65,7 @@ def _assemble(w: np.ndarray, diag: np.ndarray, skew: np.ndarray, outer: np.ndarr
     """``diag I + skew W + outer ωωᵀ`` ``(..., 3, 3)`` for per-element coefficients ``(...)``."""
     x, y, z = w[..., 0], w[..., 1], w[..., 2]
     J = np.empty(w.shape[:-1] + (3, 3))
-    ox, oy, oz = outer * x, outer * y, outer * z
+    ox, oy, oz = outer * x, outer * y, outer * z  # NaN anywhere in ω: NaN everywhere
     J[..., 0, 0] = diag + ox * x
     J[..., 1, 1] = diag + oy * y
     J[..., 2, 2] = diag + oz * z
