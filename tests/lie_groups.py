@@ -6,7 +6,6 @@ over a matrix), the measure the accuracy targets of issue #11 are stated in.
 
 from dataclasses import dataclass
 from types import ModuleType
-from typing import Callable
 
 import numpy as np
 
@@ -21,7 +20,9 @@ class Group:
     n: int  # matrix size: elements (..., n, n)
     rot: slice  # where ω sits in the tangent vector
 
-    def sample(self, rng: np.random.Generator, shape: tuple[int, ...], max_angle: float = 0.999 * np.pi):
+    def sample(
+        self, rng: np.random.Generator, shape: tuple[int, ...], max_angle: float = 0.999 * np.pi
+    ):
         """Tangent vectors with rotation angle uniform in [0, max_angle), random axis/sign."""
         if self.name in ("SO2", "SE2"):
             w = rng.uniform(-max_angle, max_angle, shape + (1,))
@@ -73,18 +74,17 @@ def rel(a: np.ndarray, b: np.ndarray, axes: int = 1) -> np.ndarray:
     scale = np.where(scale == 0, 1.0, scale)
     num = np.sqrt(np.sum(((a - b) / scale) ** 2, axis=ax))
     den = np.sqrt(np.sum((b / scale) ** 2, axis=ax))
-    return num / den
+    return num / np.where(den == 0, 1.0, den)  # 0 against 0 is no error
 
 
 def fd_jacobian(g: Group, xi: np.ndarray, side: str, h: float = 1e-6) -> np.ndarray:
     """Central differences of ``log(exp(ξ+δ) exp(ξ)⁻¹)`` (left) / ``log(exp(ξ)⁻¹ exp(ξ+δ))`` (right)."""
     L = g.lie
     Xi = g.inv(L.exp(xi))
-    f: Callable[[np.ndarray], np.ndarray]
-    if side == "left":
-        f = lambda d: L.log(L.exp(xi + d) @ Xi)  # noqa: E731
-    else:
-        f = lambda d: L.log(Xi @ L.exp(xi + d))  # noqa: E731
+
+    def f(d: np.ndarray) -> np.ndarray:
+        return L.log(L.exp(xi + d) @ Xi) if side == "left" else L.log(Xi @ L.exp(xi + d))
+
     cols = []
     for e in np.eye(g.dof) * h:
         cols.append((f(e) - f(-e)) / (2 * h))

@@ -7,6 +7,7 @@ import pytest
 import scipy.linalg
 from hypothesis import given
 from hypothesis import strategies as st
+
 from lie_groups import GROUPS, IDS, fd_jacobian, rel
 
 PARAMS = pytest.mark.parametrize("g", GROUPS, ids=IDS)
@@ -88,7 +89,7 @@ def test_adjoint_is_left_jacobian_times_inverse_right_jacobian(g, rng):
     Ad = g.lie.adjoint(g.lie.exp(xi))
     assert np.abs(Ad - g.lie.jac_left(xi) @ g.lie.jac_right_inv(xi)).max() < 1e-14
     # and the Jacobians of the series definitions: J_l = Σ ad^k/(k+1)!, Ad(exp ξ) = exp(ad ξ)
-    for x, A in zip(xi[:10], Ad[:10]):
+    for x, A in zip(xi[:10], Ad[:10], strict=True):
         np.testing.assert_allclose(A, scipy.linalg.expm(g.ad(x)), atol=1e-14)
 
 

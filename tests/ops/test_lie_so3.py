@@ -4,9 +4,9 @@ issue #10 through the SO3 object API."""
 
 import numpy as np
 import pytest
+
 from lie_groups import BY_NAME, rel
 from lie_mp import expm, jacobians
-
 from posekit import SO3
 from posekit.ops import so3, so3_lie
 
@@ -40,9 +40,11 @@ def test_log_exp_round_trip_at_curated_angles(theta, rng):
         np.testing.assert_array_equal(back, 0.0)
     else:
         assert rel(back, w).max() <= 1e-15
-    for one, row in zip(w[:8], back[:8]):  # the one-element path agrees
+    for one, row in zip(w[:8], back[:8], strict=True):  # the one-element path agrees
         b1 = so3_lie.log(so3_lie.exp(one))
-        assert np.allclose(b1, row, rtol=1e-15, atol=0) or theta == np.pi
+        assert rel(so3_lie.exp(b1), so3_lie.exp(one), 2) <= 1e-15
+        if theta != np.pi:
+            assert rel(b1, row) <= 1e-15
 
 
 def test_tiny_rotation_vectors_survive_the_object_api():
@@ -53,12 +55,18 @@ def test_tiny_rotation_vectors_survive_the_object_api():
         np.testing.assert_array_equal(SO3.from_rotvec(v[None]).as_rotvec(), v[None])
         axis, angle = SO3.from_rotvec(v).as_axis_angle()
         np.testing.assert_allclose(angle, np.linalg.norm(v * 1e300) / 1e300, rtol=1e-15)
-        np.testing.assert_allclose(axis, v / np.max(np.abs(v)) / np.linalg.norm(v / np.max(np.abs(v))), rtol=1e-15)
+        np.testing.assert_allclose(
+            axis, v / np.max(np.abs(v)) / np.linalg.norm(v / np.max(np.abs(v))), rtol=1e-15
+        )
         batch_axis, batch_angle = SO3.from_rotvec(np.stack([v, v])).as_axis_angle()
         np.testing.assert_allclose(batch_angle, [angle, angle], rtol=1e-15)
-    sp = pytest.importorskip("scipy.spatial.transform")
+        np.testing.assert_allclose(batch_axis, [axis, axis], rtol=1e-15)
+    import scipy.spatial.transform as sp
+
     v = np.array([1e-300, 2e-300, -3e-300])
-    np.testing.assert_array_equal(SO3.from_rotvec(v).as_rotvec(), sp.Rotation.from_rotvec(v).as_rotvec())
+    np.testing.assert_array_equal(
+        SO3.from_rotvec(v).as_rotvec(), sp.Rotation.from_rotvec(v).as_rotvec()
+    )
 
 
 @pytest.mark.parametrize(
@@ -91,18 +99,23 @@ def test_jacobians_closed_forms_written_out(rng):
 
 
 def test_against_pytransform3d_and_scipy(rng):
-    pr = pytest.importorskip("pytransform3d.rotations")
-    sp = pytest.importorskip("scipy.spatial.transform")
+    import pytransform3d.rotations as pr
+    import scipy.spatial.transform as sp
+
     w = G.sample(rng, (50,))
     for x in w:
         np.testing.assert_allclose(so3_lie.jac_left(x), pr.left_jacobian_SO3(x), atol=1e-14)
         np.testing.assert_allclose(so3_lie.jac_left_inv(x), pr.left_jacobian_SO3_inv(x), atol=1e-13)
     np.testing.assert_allclose(so3_lie.exp(w), sp.Rotation.from_rotvec(w).as_matrix(), atol=1e-15)
-    np.testing.assert_allclose(so3_lie.log(so3_lie.exp(w)), sp.Rotation.from_rotvec(w).as_rotvec(), atol=1e-14)
+    np.testing.assert_allclose(
+        so3_lie.log(so3_lie.exp(w)), sp.Rotation.from_rotvec(w).as_rotvec(), atol=1e-14
+    )
 
 
 def test_hat_is_the_cross_product(rng):
     w, p = rng.standard_normal((2, 30, 3))
-    np.testing.assert_allclose(np.einsum("...ij,...j->...i", so3_lie.hat(w), p), np.cross(w, p), atol=1e-15)
+    np.testing.assert_allclose(
+        np.einsum("...ij,...j->...i", so3_lie.hat(w), p), np.cross(w, p), atol=1e-15
+    )
     R = so3_lie.exp(w)
     np.testing.assert_array_equal(so3_lie.adjoint(R), R)
