@@ -1,7 +1,7 @@
 """Numeric IK for ONE target in plain floats: the algorithm of ``numeric.py`` without the
 per-call overhead of small numpy arrays (one step costs ~20 us instead of ~250 us).
 
-Same residual (position; log of ``R_T R^T``), damping (``lambda + E``), acceptance rule,
+Same residual (position; ``so3.log`` of ``R_T R^T``), damping (``lambda + E``), acceptance rule,
 restarts and limit handling as the batched solver; the tests hold both to the same results.
 """
 
@@ -11,6 +11,8 @@ import math
 from typing import Any
 
 import numpy as np
+
+from posekit.ops.so3 import rotvec_from_matrix_one
 
 __all__ = ["solve_one"]
 
@@ -54,25 +56,24 @@ def _frames(robot: Any, q: list[float]) -> tuple[list[Vec], tuple[Vec, Vec, Vec,
 
 
 def _residual(robot: Any, q: list[float], T: list[tuple[float, ...]]) -> tuple[Any, ...]:
-    """``e`` (6), Jacobian columns (n x 6), position error (m), rotation angle (rad)."""
+    """``e`` (6), Jacobian columns (n x 6), position error (m), rotation angle (rad).
+
+    The rotation part is ``log(R_T Rᵀ)`` by the SO(3) logarithm of ``posekit.ops.so3``
+    (through the quaternion: full accuracy near 0 and near π, unlike the trace formula).
+    """
     axes, (x, y, z, p) = _frames(robot, q)
     ep = [T[3][k] - p[k] for k in range(3)]
-    v = [0.0, 0.0, 0.0]
-    tr = 0.0
-    for r, t in ((x, T[0]), (y, T[1]), (z, T[2])):
-        v[0] += r[1] * t[2] - r[2] * t[1]
-        v[1] += r[2] * t[0] - r[0] * t[2]
-        v[2] += r[0] * t[1] - r[1] * t[0]
-        tr += r[0] * t[0] + r[1] * t[1] + r[2] * t[2]
-    s = 0.5 * math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
-    angle = math.atan2(s, 0.5 * (tr - 1.0))
-    k = 0.5 * (angle / s if s > 1e-300 else 1.0)
-    e = [*ep, k * v[0], k * v[1], k * v[2]]
+    t0, t1, t2 = T[0], T[1], T[2]
+    M = [  # R_T Rᵀ = Σ_k t_k r_kᵀ over the columns r_k of R and t_k of R_T
+        [t0[i] * x[j] + t1[i] * y[j] + t2[i] * z[j] for j in range(3)] for i in range(3)
+    ]
+    w = rotvec_from_matrix_one(M)
+    e = [*ep, *w]
     cols = []
     for z0, z1, z2, p0, p1, p2 in axes:
         r0, r1, r2 = p[0] - p0, p[1] - p1, p[2] - p2
         cols.append((z1 * r2 - z2 * r1, z2 * r0 - z0 * r2, z0 * r1 - z1 * r0, z0, z1, z2))
-    return e, cols, math.hypot(ep[0], ep[1], ep[2]), angle
+    return e, cols, math.hypot(ep[0], ep[1], ep[2]), math.hypot(w[0], w[1], w[2])
 
 
 def _step(cols: list[tuple[float, ...]], e: list[float], damp: float) -> list[float]:

@@ -2,7 +2,7 @@
 
 The lecture ("Rückwärtskinematik Puma 560 (2)") proposes Newton's method on
 ``f(theta) - T = 0``. Here the residual is the 6-vector ``e = [p_T - p(q); log(R_T R(q)^T)]``
-(metres, radians; both in the base frame) and each step solves
+(metres, radians; both in the base frame; ``log`` is ``posekit.ops.so3.log``) and each step solves
 ``(J^T J + lambda I) dq = J^T e`` with the geometric Jacobian ``J`` (Levenberg 1944,
 Marquardt 1963); ``lambda`` shrinks after a successful step and grows after a failed one,
 element by element, so singular starts such as ``q0 = 0`` on the Puma (theta5 = 0) are safe.
@@ -37,6 +37,7 @@ from posekit.errors import InputError
 from posekit.kinematics._numeric_one import _residual as _residual_one
 from posekit.kinematics._numeric_one import near_one, solve_one
 from posekit.kinematics.dh import checked_target
+from posekit.ops import so3, vec
 
 if TYPE_CHECKING:
     from posekit.kinematics.dh import DHRobot
@@ -151,18 +152,16 @@ def _residual(
     """Residual ``e (M, 6)``, Jacobian ``(M, 6, n)``, position and angle errors ``(M,)``.
 
     ``q (M, n)``; ``Tc (4, 3, M)``: the target's columns ``n, o, a, p``. The rotation part is
-    ``log(R_T R^T)`` from ``sin(theta) u = 1/2 sum_k r_k x t_k`` and ``cos(theta) =
-    (sum_k r_k . t_k - 1) / 2`` over the columns ``r_k`` of ``R`` and ``t_k`` of ``R_T``.
+    ``log(R_T R^T)`` by :func:`posekit.ops.so3.log` (through the quaternion: accurate near 0
+    and near π, where the trace formula loses half the digits), with
+    ``R_T R^T = sum_k t_k r_k^T`` over the columns ``r_k`` of ``R`` and ``t_k`` of ``R_T``.
     """
     J, (x, y, z, p) = robot._jacobian_cf(robot._chain(q, keep=True))
     e_p = Tc[3] - p
-    v = np.cross(x, Tc[0], axis=0) + np.cross(y, Tc[1], axis=0) + np.cross(z, Tc[2], axis=0)
-    tr = np.sum(x * Tc[0] + y * Tc[1] + z * Tc[2], axis=0)
-    s = 0.5 * np.sqrt(np.sum(v * v, axis=0))
-    angle = np.arctan2(s, 0.5 * (tr - 1.0))
-    k = np.where(s > 1e-300, angle / np.where(s > 1e-300, s, 1.0), 1.0)
-    e = np.concatenate([e_p, 0.5 * k * v], axis=0).T
-    return e, np.moveaxis(J, -1, 0), np.hypot(np.hypot(e_p[0], e_p[1]), e_p[2]), angle
+    R_err = np.einsum("kim,kjm->mij", Tc[:3], np.stack([x, y, z]))
+    w = so3.log(R_err)
+    e = np.concatenate([e_p.T, w], axis=-1)
+    return e, np.moveaxis(J, -1, 0), vec.norm(e_p.T), vec.norm(w)
 
 
 def _wrap_near(q: np.ndarray, qlim: np.ndarray, ref: np.ndarray | None) -> np.ndarray:
