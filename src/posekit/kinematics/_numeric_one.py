@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 
-from posekit.ops.so3 import rotvec_from_matrix_one
+from posekit.ops.so3 import rotvec_from_entries
 
 __all__ = ["solve_one"]
 
@@ -63,11 +63,13 @@ def _residual(robot: Any, q: list[float], T: list[tuple[float, ...]]) -> tuple[A
     """
     axes, (x, y, z, p) = _frames(robot, q)
     ep = [T[3][k] - p[k] for k in range(3)]
-    t0, t1, t2 = T[0], T[1], T[2]
-    M = [  # R_T Rᵀ = Σ_k t_k r_kᵀ over the columns r_k of R and t_k of R_T
-        [t0[i] * x[j] + t1[i] * y[j] + t2[i] * z[j] for j in range(3)] for i in range(3)
-    ]
-    w = rotvec_from_matrix_one(M)
+    (a0, a1, a2), (b0, b1, b2), (c0, c1, c2) = T[0], T[1], T[2]
+    (x0, x1, x2), (y0, y1, y2), (z0, z1, z2) = x, y, z
+    w = rotvec_from_entries(  # R_T Rᵀ = Σ_k t_k r_kᵀ over the columns r_k of R, t_k of R_T
+        a0 * x0 + b0 * y0 + c0 * z0, a0 * x1 + b0 * y1 + c0 * z1, a0 * x2 + b0 * y2 + c0 * z2,
+        a1 * x0 + b1 * y0 + c1 * z0, a1 * x1 + b1 * y1 + c1 * z1, a1 * x2 + b1 * y2 + c1 * z2,
+        a2 * x0 + b2 * y0 + c2 * z0, a2 * x1 + b2 * y1 + c2 * z1, a2 * x2 + b2 * y2 + c2 * z2,
+    )  # fmt: skip
     e = [*ep, *w]
     cols = []
     for z0, z1, z2, p0, p1, p2 in axes:

@@ -14,8 +14,6 @@ import numpy as np
 
 from posekit._array import EPS, blocked
 from posekit.ops.quat import (
-    _quat_from_matrix_one,
-    _rotvec_from_quat_one,
     matrix_from_quat_one,
     quat_rows_from_matrix,
     write_matrix_from_quat,
@@ -41,6 +39,7 @@ __all__ = [
     "orthonormality_error_and_det_one",
     "polar_step",
     "project",
+    "rotvec_from_entries",
     "rotvec_from_matrix",
     "rotvec_from_matrix_one",
     "rx",
@@ -265,8 +264,42 @@ def rotvec_from_matrix(R: np.ndarray) -> np.ndarray:
 
 def rotvec_from_matrix_one(m: list[list[float]]) -> list[float]:
     """:func:`rotvec_from_matrix` of one matrix given as nested Python floats (the fast path
-    for per-element loops such as numeric IK's residual); same formulas, same results."""
-    return _rotvec_from_quat_one(_quat_from_matrix_one(m))
+    for per-element loops such as numeric IK's residual); the batch kernel's formulas."""
+    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = m
+    return rotvec_from_entries(r00, r01, r02, r10, r11, r12, r20, r21, r22)
+
+
+def rotvec_from_entries(
+    r00: float, r01: float, r02: float, r10: float, r11: float, r12: float,
+    r20: float, r21: float, r22: float,
+) -> list[float]:  # fmt: skip
+    """The logarithm of one matrix from its nine entries in Python floats (~1 µs): the
+    quaternion row of the largest diagonal entry (as :func:`posekit.ops.quat.quat_rows_from_matrix`),
+    then ``2 atan2(|v|, w) v/|v|`` with the series near 0 and the canonical sign at π."""
+    t, u, p, n = r11 + r22, r11 - r22, 1.0 + r00, 1.0 - r00
+    d0, d1, d2, d3 = p + t, p - t, n + u, n - u  # 4w², 4x², 4y², 4z²
+    if d0 >= d1 and d0 >= d2 and d0 >= d3:  # ties: the first, as the batch kernel
+        w, x, y, z = d0, r21 - r12, r02 - r20, r10 - r01
+    elif d1 >= d2 and d1 >= d3:
+        w, x, y, z = r21 - r12, d1, r01 + r10, r02 + r20
+    elif d2 >= d3:
+        w, x, y, z = r02 - r20, r01 + r10, d2, r12 + r21
+    else:
+        w, x, y, z = r10 - r01, r02 + r20, r12 + r21, d3
+    s = math.sqrt(w * w + x * x + y * y + z * z)
+    s = -s if w < 0 else s
+    w, x, y, z = w / s, x / s, y / s, z / s
+    if w == 0 and (x if x != 0 else y if y != 0 else z) < 0:  # canonical sign at π
+        x, y, z = -x, -y, -z
+    nv = math.hypot(x, y, z)  # scaled: no underflow for |ω| ~ 1e-300
+    if nv == 0:
+        f = 0.0 if w > 0 else math.nan
+    elif nv < 1e-3 * w:
+        r = nv / w
+        f = 2.0 / w * (1.0 - r * r * (1.0 / 3.0 - r * r / 5.0))
+    else:
+        f = 2.0 * math.atan2(nv, w) / nv
+    return [x * f, y * f, z * f]
 
 
 def _rotvec_from_matrix_block(R: np.ndarray, out: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
