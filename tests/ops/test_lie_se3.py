@@ -12,10 +12,11 @@ from posekit.ops import se3, se3_lie, so3_lie
 
 G = BY_NAME["SE3"]
 ANGLES = [0.0, 1e-300, 1e-12, 1e-6, np.pi - 1e-9, np.pi]
+BRANCHES = [0.999e-3, 1.001e-3, 0.999, 1.001]  # either side of the kernels' series thresholds
 VW = [3, 4, 5, 0, 1, 2]  # (ω, v) <-> (v, ω): the same permutation both ways
 
 
-@pytest.mark.parametrize("theta", ANGLES)
+@pytest.mark.parametrize("theta", ANGLES + BRANCHES)
 def test_round_trips_at_curated_angles(theta, rng):
     xi = G.with_angle(rng, 300, theta)
     X = se3_lie.exp(xi)

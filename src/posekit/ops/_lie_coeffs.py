@@ -58,6 +58,15 @@ _COTC = [
 _HALF_COT = [1.0] + [-c for c in _COTC]
 
 
+def nan_where(x: np.ndarray, core: int, out: np.ndarray) -> np.ndarray:
+    """``out`` with every element whose input ``x`` (``core`` trailing axes) has a NaN set
+    wholly to NaN (NaN in, NaN out -- not a half-finite Jacobian); modifies ``out``."""
+    bad = np.isnan(x).any(axis=tuple(range(-core, 0)))
+    if bad.any():
+        out[bad] = np.nan
+    return out
+
+
 def horner(s: np.ndarray | float, coeffs: Sequence[float]) -> np.ndarray | float:
     """``Σ coeffs[j] s^j`` by Horner's rule (works on arrays and on Python floats)."""
     acc: np.ndarray | float = coeffs[-1]

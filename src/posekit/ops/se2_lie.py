@@ -17,7 +17,6 @@ from __future__ import annotations
 import numpy as np
 
 from posekit.ops import _lie_coeffs as cf
-from posekit.ops.se3_lie import _nan_where as nan_where
 from posekit.ops.so2 import angle_from_matrix, matrix_from_angle
 
 __all__ = [
@@ -93,7 +92,7 @@ def adjoint(X: np.ndarray) -> np.ndarray:
     A[..., 1:, 1:] = X[..., :2, :2]
     A[..., 1, 0] = X[..., 1, 2]
     A[..., 2, 0] = -X[..., 0, 2]
-    return nan_where(X, 2, A)
+    return cf.nan_where(X, 2, A)
 
 
 def _jac(xi: np.ndarray, inverse: bool) -> np.ndarray:
@@ -112,7 +111,7 @@ def _jac(xi: np.ndarray, inverse: bool) -> np.ndarray:
         a, b = _v(w)
         J[..., 1, 1], J[..., 1, 2], J[..., 2, 1], J[..., 2, 2] = a, -b, b, a
         J[..., 1, 0], J[..., 2, 0] = qx, qy
-    return nan_where(xi, 1, J)
+    return cf.nan_where(xi, 1, J)
 
 
 def jac_left(xi: np.ndarray) -> np.ndarray:

@@ -213,15 +213,7 @@ def adjoint(X: np.ndarray) -> np.ndarray:
     A[..., :3, :3] = R
     A[..., 3:, 3:] = R
     A[..., 3:, :3] = np.matmul(so3_lie.hat(t), R)
-    return _nan_where(X, 2, A)
-
-
-def _nan_where(x: np.ndarray, core: int, out: np.ndarray) -> np.ndarray:
-    """``out`` with every element whose input ``x`` has a NaN set wholly to NaN."""
-    bad = np.isnan(x).any(axis=tuple(range(-core, 0)))
-    if bad.any():
-        out[bad] = np.nan
-    return out
+    return cf.nan_where(X, 2, A)
 
 
 def _q(w: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -255,7 +247,7 @@ def _jac(xi: np.ndarray, inverse: bool) -> np.ndarray:
         Jw = so3_lie.jac_left(w)
     J[..., :3, :3] = Jw
     J[..., 3:, 3:] = Jw
-    return _nan_where(xi, 1, J)
+    return cf.nan_where(xi, 1, J)
 
 
 def jac_left(xi: np.ndarray) -> np.ndarray:
