@@ -128,7 +128,8 @@ def exp(xi: np.ndarray) -> np.ndarray:
         c = xi.tolist()
         return _exp_one(c) if all(math.isfinite(e) for e in c) else np.full((4, 4), np.nan)
     out = blocked(_exp_block, xi, 1, (4, 4))
-    bad = ~np.isfinite(xi).all(axis=-1)
+    # non-finite input, or |ω| > 1e154 where θ² overflows (R is right there, t is not): all NaN
+    bad = ~np.isfinite(xi).all(axis=-1) | np.isnan(out[..., :3, 3]).any(axis=-1)
     if bad.any():
         out[bad] = np.nan
     return out
@@ -188,6 +189,7 @@ def log(X: np.ndarray) -> np.ndarray:
 
 
 def _adjoint_one(X: list[list[float]]) -> np.ndarray:
+    """One 6×6 built from a flat tuple of Python floats (~3 µs; numpy's blocks cost ~15 µs)."""
     (a, b, c, x), (d, e, f, y), (g, h, i, z), _ = X
     # rows of hat(t) R: (y R[2] − z R[1], z R[0] − x R[2], x R[1] − y R[0])
     return np.array(
@@ -206,8 +208,9 @@ def adjoint(X: np.ndarray) -> np.ndarray:
     """``Ad(X) = [[R, 0], [hat(t) R, R]]`` ``(..., 6, 6)`` in the (ω, v) order."""
     X = np.asarray(X, dtype=np.float64)
     if X.ndim == 2:
-        A = _adjoint_one(X.tolist())
-        return A if not np.isnan(A).any() else np.full((6, 6), np.nan)
+        m = X.tolist()
+        total = sum(m[0][:4]) + sum(m[1][:4]) + sum(m[2][:4])  # NaN anywhere: NaN here
+        return _adjoint_one(m) if total == total else np.full((6, 6), np.nan)
     R, t = X[..., :3, :3], X[..., :3, 3]
     A = np.zeros(X.shape[:-2] + (6, 6))
     A[..., :3, :3] = R
@@ -216,23 +219,66 @@ def adjoint(X: np.ndarray) -> np.ndarray:
     return cf.nan_where(X, 2, A)
 
 
+def _outer(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    return a[..., :, None] * b[..., None, :]
+
+
 def _q(w: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """Barfoot's ``Q(ρ = v, φ = ω)`` ``(..., 3, 3)`` (eq. 7.86), coefficients exact near 0."""
-    P, V = so3_lie.hat(w), so3_lie.hat(v)
+    """Barfoot's ``Q(ρ = v, φ = ω)`` ``(..., 3, 3)`` (eq. 7.86), coefficients exact near 0.
+
+    Written without matrix products through the skew identities ``a^b^ = b aᵀ − (a·b) I``,
+    ``a^b^a^ = −(a·b) a^`` and ``a^a^ = a aᵀ − |a|² I``: with ``d = ω·v``, ``c = ω × v``,
+    ``Q = V/2 + c₁ (v ωᵀ + ω vᵀ − 2d I − d P) + c₂ (ω cᵀ − c ωᵀ − 2θ² V + 3d P)
+    − 2 c₃ d (ω ωᵀ − θ² I)`` where ``P = hat(ω)``, ``V = hat(v)``.
+    """
     s = np.einsum("...i,...i->...", w, w)
-    c1, c2, c3 = (c[..., None, None] for c in (cf.sinc3(s), cf.q2(s), cf.q3(s)))
-    PV, VP = P @ V, V @ P
-    PVP = PV @ P
+    d = np.einsum("...i,...i->...", w, v)[..., None, None]
+    c = np.cross(w, v)
+    c1, c2, c3 = (k[..., None, None] for k in (cf.sinc3(s), cf.q2(s), cf.q3(s)))
+    P, V = so3_lie.hat(w), so3_lie.hat(v)
+    eye, s3 = np.eye(3), s[..., None, None]
     return (
         0.5 * V
-        + c1 * (PV + VP + PVP)
-        + c2 * (P @ PV + VP @ P - 3.0 * PVP)
-        + c3 * (PVP @ P + P @ PVP)
+        + c1 * (_outer(v, w) + _outer(w, v) - 2.0 * d * eye - d * P)
+        + c2 * (_outer(w, c) - _outer(c, w) - 2.0 * s3 * V + 3.0 * d * P)
+        - (2.0 * d) * c3 * (_outer(w, w) - s3 * eye)
     )
+
+
+def _mul3(A: list[list[float]], B: list[list[float]]) -> list[list[float]]:
+    return [[sum(A[i][k] * B[k][j] for k in range(3)) for j in range(3)] for i in range(3)]
+
+
+def _jac_one(xi: list[float], inverse: bool) -> np.ndarray:
+    """:func:`_jac` of one twist in Python floats (the same formulas, ~10x faster)."""
+    x, y, z, p, q, r = xi
+    s = x * x + y * y + z * z
+    _, _, c1, c2, c3, _, _ = cf.all_floats(s)
+    d = x * p + y * q + z * r
+    w, v, c = (x, y, z), (p, q, r), (y * r - z * q, z * p - x * r, x * q - y * p)
+    P = ((0.0, -z, y), (z, 0.0, -x), (-y, x, 0.0))
+    V = ((0.0, -r, q), (r, 0.0, -p), (-q, p, 0.0))
+    Q = [
+        [
+            0.5 * V[i][j]
+            + c1 * (v[i] * w[j] + w[i] * v[j] - d * P[i][j] - (2.0 * d if i == j else 0.0))
+            + c2 * (w[i] * c[j] - c[i] * w[j] - 2.0 * s * V[i][j] + 3.0 * d * P[i][j])
+            - 2.0 * d * c3 * (w[i] * w[j] - (s if i == j else 0.0))
+            for j in range(3)
+        ]
+        for i in range(3)
+    ]
+    J = so3_lie.jac_one([x, y, z], inverse, 1.0)
+    low = [[-e for e in row] for row in _mul3(_mul3(J, Q), J)] if inverse else Q
+    z3 = (0.0, 0.0, 0.0)
+    return np.array([(*J[i], *z3) for i in range(3)] + [(*low[i], *J[i]) for i in range(3)])
 
 
 def _jac(xi: np.ndarray, inverse: bool) -> np.ndarray:
     """The left Jacobian of ``ξ`` (or its inverse), ``(..., 6, 6)``."""
+    if xi.ndim == 1:
+        c = xi.tolist()
+        return _jac_one(c, inverse) if all(map(math.isfinite, c)) else np.full((6, 6), np.nan)
     w, v = xi[..., :3], xi[..., 3:]
     J = np.zeros(xi.shape[:-1] + (6, 6))
     with np.errstate(invalid="ignore", over="ignore"):

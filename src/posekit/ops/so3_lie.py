@@ -19,6 +19,8 @@ for every ``log`` output, ``θ ≤ π``) they are exact to a few ulp. Exact near
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from posekit.ops import _lie_coeffs as cf
@@ -83,29 +85,50 @@ def _s(w: np.ndarray) -> np.ndarray:
     return np.einsum("...i,...i->...", w, w)
 
 
+Mat3 = list[list[float]]
+
+
+def jac_one(w: list[float], inverse: bool, sign: float) -> Mat3:
+    """One ``J_l`` (``sign = 1``) or ``J_r`` (``sign = −1``), or its inverse, in Python floats."""
+    x, y, z = w
+    a, b, c, _, _, h, d = cf.all_floats(x * x + y * y + z * z)
+    diag, skew, outer = (h, -0.5 * sign, d) if inverse else (a, b * sign, c)
+    ox, oy, oz = outer * x, outer * y, outer * z
+    return [
+        [diag + ox * x, ox * y - skew * z, ox * z + skew * y],
+        [ox * y + skew * z, diag + oy * y, oy * z - skew * x],
+        [ox * z - skew * y, oy * z + skew * x, diag + oz * z],
+    ]
+
+
+def _jac(w: np.ndarray, inverse: bool, sign: float) -> np.ndarray:
+    w = np.asarray(w, dtype=np.float64)
+    if w.ndim == 1:  # one element in Python floats: ~10x faster than the array path
+        c = w.tolist()
+        ok = all(map(math.isfinite, c))  # NaN or inf: NaN, as the array path
+        return np.array(jac_one(c, inverse, sign)) if ok else np.full((3, 3), np.nan)
+    s = _s(w)
+    with np.errstate(invalid="ignore", over="ignore"):
+        if inverse:
+            return _assemble(w, cf.half_cot(s), np.full(s.shape, -0.5 * sign), cf.cotc(s))
+        return _assemble(w, cf.sinc(s), sign * cf.cosc(s), cf.sinc3(s))
+
+
 def jac_left(w: np.ndarray) -> np.ndarray:
     """``J_l(ω)`` ``(..., 3, 3)``: ``exp(ω + δ) ≈ exp(J_l(ω) δ) exp(ω)``."""
-    w = np.asarray(w, dtype=np.float64)
-    s = _s(w)
-    return _assemble(w, cf.sinc(s), cf.cosc(s), cf.sinc3(s))
+    return _jac(w, False, 1.0)
 
 
 def jac_right(w: np.ndarray) -> np.ndarray:
     """``J_r(ω) = J_l(−ω) = J_l(ω)ᵀ`` ``(..., 3, 3)``: ``exp(ω + δ) ≈ exp(ω) exp(J_r(ω) δ)``."""
-    w = np.asarray(w, dtype=np.float64)
-    s = _s(w)
-    return _assemble(w, cf.sinc(s), -cf.cosc(s), cf.sinc3(s))
+    return _jac(w, False, -1.0)
 
 
 def jac_left_inv(w: np.ndarray) -> np.ndarray:
     """``J_l(ω)⁻¹`` ``(..., 3, 3)`` in closed form; undefined at ``|ω| = 2πk``, k ≥ 1."""
-    w = np.asarray(w, dtype=np.float64)
-    s = _s(w)
-    return _assemble(w, cf.half_cot(s), np.full(s.shape, -0.5), cf.cotc(s))
+    return _jac(w, True, 1.0)
 
 
 def jac_right_inv(w: np.ndarray) -> np.ndarray:
     """``J_r(ω)⁻¹ = J_l(−ω)⁻¹`` ``(..., 3, 3)``; undefined at ``|ω| = 2πk``, k ≥ 1."""
-    w = np.asarray(w, dtype=np.float64)
-    s = _s(w)
-    return _assemble(w, cf.half_cot(s), np.full(s.shape, 0.5), cf.cotc(s))
+    return _jac(w, True, -1.0)
