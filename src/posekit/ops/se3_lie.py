@@ -274,26 +274,29 @@ def _jac_one(xi: list[float], inverse: bool) -> np.ndarray:
     return np.array([(*J[i], *z3) for i in range(3)] + [(*low[i], *J[i]) for i in range(3)])
 
 
+def _jac_block(xi: np.ndarray, J: np.ndarray, inverse: bool) -> None:
+    """The left Jacobians of a block ``(m, 6)`` (or their inverses) into ``J (m, 6, 6)``."""
+    w, v = xi[:, :3], xi[:, 3:]
+    Q = _q(w, v)
+    if inverse:
+        Jw = so3_lie.jac_left_inv(w)
+        J[:, 3:, :3] = -(Jw @ Q @ Jw)
+    else:
+        J[:, 3:, :3] = Q
+        Jw = so3_lie.jac_left(w)
+    J[:, :3, :3] = Jw
+    J[:, 3:, 3:] = Jw
+    J[:, :3, 3:] = 0.0
+    cf.nan_where(xi, 1, J)
+
+
 def _jac(xi: np.ndarray, inverse: bool) -> np.ndarray:
-    """The left Jacobian of ``ξ`` (or its inverse), ``(..., 6, 6)``."""
+    """The left Jacobian of ``ξ`` (or its inverse), ``(..., 6, 6)``; blocked over the batch so
+    the ~15 intermediate (m, 3, 3) arrays stay block-sized (72 MB each at N = 1e6 otherwise)."""
     if xi.ndim == 1:
         c = xi.tolist()
         return _jac_one(c, inverse) if all(map(math.isfinite, c)) else np.full((6, 6), np.nan)
-    w, v = xi[..., :3], xi[..., 3:]
-    J = np.zeros(xi.shape[:-1] + (6, 6))
-    with np.errstate(invalid="ignore", over="ignore"):
-        Q = _q(w, v)
-    if inverse:
-        Ji = so3_lie.jac_left_inv(w)
-        with np.errstate(invalid="ignore", over="ignore"):
-            J[..., 3:, :3] = -(Ji @ Q @ Ji)
-        Jw = Ji
-    else:
-        J[..., 3:, :3] = Q
-        Jw = so3_lie.jac_left(w)
-    J[..., :3, :3] = Jw
-    J[..., 3:, 3:] = Jw
-    return cf.nan_where(xi, 1, J)
+    return blocked(lambda b, o: _jac_block(b, o, inverse), xi, 1, (6, 6))
 
 
 def jac_left(xi: np.ndarray) -> np.ndarray:
