@@ -27,6 +27,18 @@ def test_hat_vee_round_trip_and_hat_is_linear(g, rng):
 
 
 @PARAMS
+def test_algebra_adjoint_is_the_commutator(g, rng):
+    xi = g.sample(rng, (30,))
+    A = g.lie.ad(xi)
+    assert A.shape == (30, g.dof, g.dof)
+    for x, a in zip(xi, A, strict=True):
+        np.testing.assert_allclose(a, g.ad(x), rtol=0, atol=1e-15)
+    np.testing.assert_allclose(
+        g.lie.adjoint(g.lie.exp(xi[:5])), [scipy.linalg.expm(a) for a in A[:5]], atol=1e-14
+    )
+
+
+@PARAMS
 def test_exp_is_the_matrix_exponential_of_hat(g, rng):
     xi = g.sample(rng, (40,))
     ref = np.stack([scipy.linalg.expm(h) for h in g.lie.hat(xi)])  # Padé, independent

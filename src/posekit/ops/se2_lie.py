@@ -20,6 +20,7 @@ from posekit.ops import _lie_coeffs as cf
 from posekit.ops.so2 import angle_from_matrix, matrix_from_angle
 
 __all__ = [
+    "ad",
     "adjoint",
     "exp",
     "hat",
@@ -93,6 +94,16 @@ def adjoint(X: np.ndarray) -> np.ndarray:
     A[..., 1, 0] = X[..., 1, 2]
     A[..., 2, 0] = -X[..., 0, 2]
     return cf.nan_where(X, 2, A)
+
+
+def ad(xi: np.ndarray) -> np.ndarray:
+    """The algebra adjoint ``ad(ξ) = [[0, 0, 0], [v_y, 0, −ω], [−v_x, ω, 0]]`` ``(..., 3, 3)``:
+    ``ad(ξ) η = vee([hat ξ, hat η])``, ``Ad(exp ξ) = exp(ad ξ)``."""
+    xi = np.asarray(xi, dtype=np.float64)
+    A = np.zeros(xi.shape[:-1] + (3, 3))
+    A[..., 1, 0], A[..., 2, 0] = xi[..., 2], -xi[..., 1]
+    A[..., 1, 2], A[..., 2, 1] = -xi[..., 0], xi[..., 0]
+    return A
 
 
 def _jac(xi: np.ndarray, inverse: bool) -> np.ndarray:

@@ -29,6 +29,7 @@ from posekit.ops import so3, so3_lie
 from posekit.ops.so3 import _matrix_from_rotvec_block, _matrix_from_rotvec_one
 
 __all__ = [
+    "ad",
     "adjoint",
     "exp",
     "hat",
@@ -217,6 +218,18 @@ def adjoint(X: np.ndarray) -> np.ndarray:
     A[..., 3:, 3:] = R
     A[..., 3:, :3] = np.matmul(so3_lie.hat(t), R)
     return cf.nan_where(X, 2, A)
+
+
+def ad(xi: np.ndarray) -> np.ndarray:
+    """The algebra adjoint ``ad(ξ) = [[hat ω, 0], [hat v, hat ω]]`` ``(..., 6, 6)``:
+    ``ad(ξ) η = vee([hat ξ, hat η])``, ``Ad(exp ξ) = exp(ad ξ)``, ``J_l(ξ) = Σ ad(ξ)ᵏ/(k+1)!``."""
+    xi = np.asarray(xi, dtype=np.float64)
+    A = np.zeros(xi.shape[:-1] + (6, 6))
+    W = so3_lie.hat(xi[..., :3])
+    A[..., :3, :3] = W
+    A[..., 3:, 3:] = W
+    A[..., 3:, :3] = so3_lie.hat(xi[..., 3:])
+    return A
 
 
 def _outer(a: np.ndarray, b: np.ndarray) -> np.ndarray:

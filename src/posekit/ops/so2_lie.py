@@ -13,6 +13,7 @@ import numpy as np
 from posekit.ops.so2 import angle_from_matrix, matrix_from_angle
 
 __all__ = [
+    "ad",
     "adjoint",
     "exp",
     "hat",
@@ -58,6 +59,12 @@ def adjoint(R: np.ndarray) -> np.ndarray:
     """``Ad(R) = 1`` ``(..., 1, 1)``; NaN where ``R`` has NaN."""
     R = np.asarray(R, dtype=np.float64)
     return np.where(np.isnan(R).any(axis=(-2, -1))[..., None, None], np.nan, _ones(R.shape[:-2]))
+
+
+def ad(theta: np.ndarray) -> np.ndarray:
+    """The algebra adjoint ``ad(θ) = 0`` ``(..., 1, 1)`` (SO(2) is abelian); NaN/inf give NaN."""
+    t = np.asarray(theta, dtype=np.float64)
+    return np.where(np.isfinite(t)[..., None], 0.0, np.nan)
 
 
 def _jac(theta: np.ndarray) -> np.ndarray:

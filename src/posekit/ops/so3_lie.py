@@ -27,6 +27,7 @@ from posekit.ops import _lie_coeffs as cf
 from posekit.ops.so3 import exp, log
 
 __all__ = [
+    "ad",
     "adjoint",
     "exp",
     "hat",
@@ -61,6 +62,11 @@ def vee(W: np.ndarray) -> np.ndarray:
 def adjoint(R: np.ndarray) -> np.ndarray:
     """``Ad(R) = R`` ``(..., 3, 3)`` (a copy)."""
     return np.array(R, dtype=np.float64)
+
+
+def ad(w: np.ndarray) -> np.ndarray:
+    """The algebra adjoint ``ad(ω) = hat(ω)`` ``(..., 3, 3)``: ``ad(ω) η = ω × η``."""
+    return hat(w)
 
 
 def _assemble(w: np.ndarray, diag: np.ndarray, skew: np.ndarray, outer: np.ndarray) -> np.ndarray:
