@@ -117,3 +117,12 @@ def test_against_spatialmath(rng):
         assert rel(se3_lie.log(X), sm.SE3(X, check=False).log(twist=True)[VW]) < 1e-13
         Ad_sm = sm.SE3(X, check=False).Ad()
         assert rel(se3_lie.adjoint(X), Ad_sm[np.ix_(VW, VW)], 2) < 1e-15
+
+
+def test_overflowing_rotation_vector_gives_a_whole_nan_element():
+    # |ω| = 1e200: θ² overflows; R alone would be computable, t is not -- never half a transform
+    xi = np.array([1e200, 0.0, 0.0, 1.0, 2.0, 3.0])
+    assert np.isnan(se3_lie.exp(xi)).all()
+    batch = se3_lie.exp(np.stack([xi, np.zeros(6)]))
+    assert np.isnan(batch[0]).all()
+    np.testing.assert_array_equal(batch[1], np.eye(4))

@@ -1,4 +1,4 @@
-"""SE(3) Lie kernels: hat/vee, exp/log, adjoint, left/right Jacobians and their inverses.
+"""SE(3) Lie kernels: hat/vee, exp/log, adjoint and ad, left/right Jacobians and inverses.
 
 Tangent convention: a twist ``ξ (..., 6)`` is ordered **(ω, v)** -- rotation vector first, as
 scipy's exponential coordinates, Modern Robotics, GTSAM and pytransform3d (manif, Sophus, jaxlie
@@ -19,7 +19,6 @@ One element (``(6,)`` / ``(4, 4)``) of exp, log and adjoint runs in Python float
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
 
 import numpy as np
 
@@ -55,14 +54,6 @@ def vee(X: np.ndarray) -> np.ndarray:
     """``(..., 4, 4)`` -> ``(ω, v) (..., 6)`` (ω from the skew part of the 3×3 block)."""
     X = np.asarray(X, dtype=np.float64)
     return np.concatenate([so3_lie.vee(X[..., :3, :3]), X[..., :3, 3]], axis=-1)
-
-
-def _cross(a: Sequence[np.ndarray], b: Sequence[np.ndarray]) -> tuple[np.ndarray, ...]:
-    return (
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    )
 
 
 # Series of sin θ/θ, (1 − cos θ)/θ², (θ − sin θ)/θ³ for θ² < 1e-6 (truncation < 1e-21). Above,
@@ -119,6 +110,8 @@ def _exp_one(xi: list[float]) -> np.ndarray:
         a * v + b * (z * u - x * w) + c * y,
         a * w + b * (x * v - y * u) + c * z,
     )
+    if t[0] + t[1] + t[2] != t[0] + t[1] + t[2]:  # |ω| > 1e154: θ² overflowed, as the batch
+        return np.full((4, 4), np.nan)
     return np.array((*R[0], t[0], *R[1], t[1], *R[2], t[2], 0.0, 0.0, 0.0, 1.0)).reshape(4, 4)
 
 
