@@ -37,7 +37,7 @@ from posekit.errors import InputError
 from posekit.kinematics._numeric_one import _residual as _residual_one
 from posekit.kinematics._numeric_one import near_one, solve_one
 from posekit.kinematics.dh import checked_target
-from posekit.ops import so3, vec
+from posekit.ops import so3
 
 if TYPE_CHECKING:
     from posekit.kinematics.dh import DHRobot
@@ -159,9 +159,17 @@ def _residual(
     J, (x, y, z, p) = robot._jacobian_cf(robot._chain(q, keep=True))
     e_p = Tc[3] - p
     R_err = np.einsum("kim,kjm->mij", Tc[:3], np.stack([x, y, z]))
-    w = so3.log(R_err)
-    e = np.concatenate([e_p.T, w], axis=-1)
-    return e, np.moveaxis(J, -1, 0), vec.norm(e_p.T), vec.norm(w)
+    e = np.empty((R_err.shape[0], 6))
+    e[:, :3] = e_p.T
+    w = so3.log(R_err)  # callers hold errstate(ignore): NaN candidates stay quiet
+    e[:, 3:] = w
+    w0, w1, w2 = w.T
+    return (
+        e,
+        np.moveaxis(J, -1, 0),
+        np.hypot(np.hypot(e_p[0], e_p[1]), e_p[2]),
+        np.hypot(np.hypot(w0, w1), w2),
+    )
 
 
 def _wrap_near(q: np.ndarray, qlim: np.ndarray, ref: np.ndarray | None) -> np.ndarray:
