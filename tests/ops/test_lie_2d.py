@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 import spatialmath as sm
 
-from lie_groups import BY_NAME, rel
+from lie_groups import BY_NAME, assert_round_trip, rel
 from lie_mp import jacobians
 from posekit.ops import se2, se2_lie, so2, so2_lie
 
@@ -31,7 +31,7 @@ def test_se2_round_trips_at_curated_angles(theta, rng):
     xi = G.with_angle(rng, 300, theta)
     X = se2_lie.exp(xi)
     back = se2_lie.log(X)
-    assert rel(se2_lie.exp(back), X, 2).max() <= 1e-15
+    assert_round_trip(rel(se2_lie.exp(back), X, 2))
     # at ±π_float both signs round-trip: |π_float| < π, inside (−π, π]
     assert rel(back, xi).max() <= 1e-15
 

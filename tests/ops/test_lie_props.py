@@ -8,7 +8,7 @@ import scipy.linalg
 from hypothesis import given
 from hypothesis import strategies as st
 
-from lie_groups import GROUPS, IDS, fd_jacobian, rel
+from lie_groups import GROUPS, IDS, assert_round_trip, fd_jacobian, rel
 
 PARAMS = pytest.mark.parametrize("g", GROUPS, ids=IDS)
 JACS = ("jac_left", "jac_right", "jac_left_inv", "jac_right_inv")
@@ -53,8 +53,8 @@ def test_log_of_exp_is_identity_below_pi(g, rng):
 
 @PARAMS
 def test_exp_of_log_is_identity(g, rng):
-    X = g.lie.exp(g.sample(rng, (2000,), max_angle=np.pi))
-    assert rel(g.lie.exp(g.lie.log(X)), X, 2).max() <= 1e-15
+    X = g.lie.exp(g.sample(rng, (20000,), max_angle=np.pi))
+    assert_round_trip(rel(g.lie.exp(g.lie.log(X)), X, 2))  # see lie_groups.ROUND_TRIP
 
 
 @PARAMS
@@ -128,7 +128,7 @@ def test_single_element_equals_its_batch_row(g, fn, rng):
     axes = batch.ndim - 2
     for i in range(2):
         for j in range(3):  # the one-element paths run in Python floats: equal up to rounding
-            assert rel(getattr(g.lie, fn)(arg[i, j]), batch[i, j], axes) <= 1e-15
+            assert rel(getattr(g.lie, fn)(arg[i, j]), batch[i, j], axes) <= 2e-15
 
 
 @PARAMS

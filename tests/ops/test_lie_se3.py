@@ -6,7 +6,7 @@ Ad -- with their conventions converted explicitly."""
 import numpy as np
 import pytest
 
-from lie_groups import BY_NAME, rel
+from lie_groups import BY_NAME, assert_round_trip, rel
 from lie_mp import expm, jacobians
 from posekit.ops import se3, se3_lie, so3_lie
 
@@ -21,7 +21,7 @@ def test_round_trips_at_curated_angles(theta, rng):
     xi = G.with_angle(rng, 300, theta)
     X = se3_lie.exp(xi)
     back = se3_lie.log(X)
-    assert rel(se3_lie.exp(back), X, 2).max() <= 1e-15  # exp(log X) = X, every X
+    assert_round_trip(rel(se3_lie.exp(back), X, 2))  # exp(log X) = X, every X
     assert np.isfinite(back).all()
     if theta == np.pi:  # log picks one of ±ω; the other representative maps to the same X
         w, wb = xi[:, :3], back[:, :3]
@@ -30,14 +30,14 @@ def test_round_trips_at_curated_angles(theta, rng):
         assert rel(back[same], xi[same]).max() <= 1e-15
         flipped = np.concatenate([-w, xi[:, 3:]], axis=-1)  # (−ω, v): another twist, same R
         Xf = se3_lie.exp(flipped)
-        assert rel(se3_lie.exp(se3_lie.log(Xf)), Xf, 2).max() <= 1e-15
+        assert_round_trip(rel(se3_lie.exp(se3_lie.log(Xf)), Xf, 2))
     else:
         assert rel(back, xi).max() <= 1e-15
     for one, X1 in zip(
         xi[:5], X[:5], strict=True
     ):  # one element (Python floats) agrees with the batch
-        assert rel(se3_lie.exp(one), X1, 2) <= 1e-15
-        assert rel(se3_lie.exp(se3_lie.log(X1)), X1, 2) <= 1e-15
+        assert rel(se3_lie.exp(one), X1, 2) <= 2e-15  # other formulas: equal up to rounding
+        assert rel(se3_lie.exp(se3_lie.log(X1)), X1, 2) <= 2e-15
 
 
 def test_log_of_a_pure_translation_and_of_the_identity():

@@ -5,7 +5,7 @@ issue #10 through the SO3 object API."""
 import numpy as np
 import pytest
 
-from lie_groups import BY_NAME, rel
+from lie_groups import BY_NAME, assert_round_trip, rel
 from lie_mp import expm, jacobians
 from posekit import SO3
 from posekit.ops import so3, so3_lie
@@ -30,19 +30,19 @@ def test_log_exp_round_trip_at_curated_angles(theta, rng):
     w = _axes(rng) * theta
     R = so3_lie.exp(w)
     back = so3_lie.log(R)
-    assert rel(so3_lie.exp(back), R, 2).max() <= 1e-15
+    assert_round_trip(rel(so3_lie.exp(back), R, 2))
     if theta == np.pi:  # both representatives are valid: log picks one, exp maps both to R
         flip = np.sum(back * w, axis=-1) < 0
         np.testing.assert_array_less(np.abs(np.linalg.norm(back, axis=-1) - np.pi), 1e-15)
         back = np.where(flip[:, None], -back, back)
-        np.testing.assert_allclose(so3_lie.exp(-w), R, atol=1e-15)
+        assert rel(so3_lie.exp(-w), R, 2).max() <= 2e-15  # two roundings of one rotation
     if theta == 0.0:
         np.testing.assert_array_equal(back, 0.0)
     else:
         assert rel(back, w).max() <= 1e-15
     for one, row in zip(w[:8], back[:8], strict=True):  # the one-element path agrees
         b1 = so3_lie.log(so3_lie.exp(one))
-        assert rel(so3_lie.exp(b1), so3_lie.exp(one), 2) <= 1e-15
+        assert rel(so3_lie.exp(b1), so3_lie.exp(one), 2) <= 2e-15
         if theta != np.pi:
             assert rel(b1, row) <= 1e-15
 
@@ -106,7 +106,7 @@ def test_against_pytransform3d_and_scipy(rng):
     for x in w:
         np.testing.assert_allclose(so3_lie.jac_left(x), pr.left_jacobian_SO3(x), atol=1e-14)
         np.testing.assert_allclose(so3_lie.jac_left_inv(x), pr.left_jacobian_SO3_inv(x), atol=1e-13)
-    np.testing.assert_allclose(so3_lie.exp(w), sp.Rotation.from_rotvec(w).as_matrix(), atol=1e-15)
+    assert rel(so3_lie.exp(w), sp.Rotation.from_rotvec(w).as_matrix(), 2).max() <= 2e-15
     np.testing.assert_allclose(
         so3_lie.log(so3_lie.exp(w)), sp.Rotation.from_rotvec(w).as_rotvec(), atol=1e-14
     )
