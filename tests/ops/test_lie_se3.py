@@ -51,7 +51,7 @@ def test_log_of_a_pure_translation_and_of_the_identity():
 
 
 def test_exp_written_out(rng):
-    # Barfoot eq. 7.83 / Modern Robotics 3.88 literally: t = J_l(ω) v
+    # the SE(3) exponential of Barfoot (ch. 7) and Modern Robotics (ch. 3) literally: t = J_l(ω) v
     for xi in G.sample(rng, (20,)):
         X = se3_lie.exp(xi)
         np.testing.assert_allclose(X[:3, :3], so3_lie.exp(xi[:3]), atol=1e-15)

@@ -89,7 +89,7 @@ def test_inverse_jacobians_blow_up_only_towards_two_pi(rng):
 
 
 def test_jacobians_closed_forms_written_out(rng):
-    # Barfoot eq. 7.77 literally in numpy, at random (not tiny) angles
+    # the SO(3) left Jacobian of Barfoot (ch. 7) literally in numpy, at random (not tiny) angles
     for w in rng.uniform(-2, 2, (20, 3)):
         t = np.linalg.norm(w)
         W = so3_lie.hat(w)

@@ -4,7 +4,7 @@ Each is a closed form evaluated on a safe ``θ`` and, where ``s`` is below a thr
 series (Horner in ``s``) chosen by ``np.where`` -- never a 0/0. Series thresholds and lengths keep
 the truncation below 1e-17 relative; above them the closed forms lose at most a few ulp (the
 cancellation in ``θ − sin θ`` and friends is ``~eps/θ²``, ``~eps/θ⁴`` relative at ``θ ≥ 1``).
-Sources: Barfoot, *State Estimation for Robotics* (2017), §7.1.5 (SO(3)/SE(3) Jacobians);
+Sources: Barfoot, *State Estimation for Robotics* (2017), ch. 7 (SO(3)/SE(3) Jacobians, Q);
 the Bernoulli series of ``x cot x`` (Abramowitz & Stegun 4.3.70).
 """
 

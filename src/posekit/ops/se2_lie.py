@@ -7,7 +7,7 @@ homogeneous ``X (..., 3, 3)``. ``hat(ξ) = [[0, −ω, vx], [ω, 0, vy], [0, 0, 
 ``V⁻¹ = [[c, ω/2], [−ω/2, c]]``, ``c = (ω/2) cot(ω/2)`` (finite at π; singular at 2π).
 
 ``Ad(X) = [[1, 0], [(t_y, −t_x)ᵀ, R]]`` ``(..., 3, 3)``: ``Ad(X) ξ = vee(X hat(ξ) X⁻¹)``.
-Jacobians (Solà et al. 2018, eqs. 163-164, reordered to (ω, v)):
+Jacobians (Solà, Deray, Atchuthan 2018, *A micro Lie theory*, SE(2) appendix, reordered to (ω, v)):
 ``J_l(ξ) = [[1, 0], [q, V]]`` with ``q = ((ω − sin ω)/ω²) v + ((1 − cos ω)/ω²) (v_y, −v_x)``,
 ``J_r(ξ) = J_l(−ξ)``, ``J_l⁻¹ = [[1, 0], [−V⁻¹ q, V⁻¹]]`` (undefined at ``|ω| = 2πk``, k ≥ 1).
 """

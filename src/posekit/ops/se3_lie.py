@@ -9,7 +9,7 @@ homogeneous ``X (..., 4, 4)``. ``hat(ξ) = [[hat(ω), v], [0, 0]]``;
 ``|ω| = π`` (``J_l⁻¹`` is singular only at ``2π``), so ``exp(log X) = X`` for every ``X``.
 
 ``Ad(X) = [[R, 0], [hat(t) R, R]]`` ``(..., 6, 6)``: ``Ad(X) ξ = vee(X hat(ξ) X⁻¹)``.
-Jacobians (Barfoot 2017, eqs. 7.85-7.86, reordered to (ω, v)):
+Jacobians (Barfoot 2017, ch. 7, the SE(3) Jacobian and its Q block, reordered to (ω, v)):
 ``J_l(ξ) = [[J_l(ω), 0], [Q(ω, v), J_l(ω)]]``, ``J_r(ξ) = J_l(−ξ)``, with
 ``exp(ξ + δ) ≈ exp(J_l(ξ) δ) exp(ξ) ≈ exp(ξ) exp(J_r(ξ) δ)``;
 ``J_l(ξ)⁻¹ = [[J_l⁻¹, 0], [−J_l⁻¹ Q J_l⁻¹, J_l⁻¹]]``, undefined at ``|ω| = 2πk`` (k ≥ 1).
@@ -230,7 +230,7 @@ def _outer(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 def _q(w: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """Barfoot's ``Q(ρ = v, φ = ω)`` ``(..., 3, 3)`` (eq. 7.86), coefficients exact near 0.
+    """Barfoot's ``Q(ρ = v, φ = ω)`` ``(..., 3, 3)`` (Barfoot 2017, ch. 7), coefficients exact near 0.
 
     Written without matrix products through the skew identities ``a^b^ = b aᵀ − (a·b) I``,
     ``a^b^a^ = −(a·b) a^`` and ``a^a^ = a aᵀ − |a|² I``: with ``d = ω·v``, ``c = ω × v``,

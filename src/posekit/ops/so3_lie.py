@@ -5,7 +5,7 @@ elements are matrices ``R (..., 3, 3)``. ``exp``/``log`` are :func:`posekit.ops.
 :func:`posekit.ops.so3.log` (the rotation-vector kernels; ``log`` returns ``θ ∈ [0, π]`` and at
 ``θ = π`` the representative with the first non-zero component positive).
 
-Jacobians (Barfoot 2017, §7.1.5; Solà et al. 2018, eqs. 143-146), ``W = hat(ω)``:
+Jacobians (Barfoot 2017, ch. 7; Solà et al. 2018, SO(3) appendix), ``W = hat(ω)``:
 
 - ``exp(ω + δ) ≈ exp(ω) exp(J_r(ω) δ)`` and ``exp(ω + δ) ≈ exp(J_l(ω) δ) exp(ω)``;
 - ``J_l(ω) = (sin θ/θ) I + ((1 − cos θ)/θ²) W + ((θ − sin θ)/θ³) ωωᵀ``, ``J_r(ω) = J_l(−ω) = J_l(ω)ᵀ``;
