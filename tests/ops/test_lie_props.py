@@ -15,6 +15,14 @@ JACS = ("jac_left", "jac_right", "jac_left_inv", "jac_right_inv")
 
 
 @PARAMS
+def test_modules_state_their_dimensions_and_share_one_interface(g):
+    assert (g.dof, g.n) == (g.lie.DOF, g.lie.N)
+    names = {"hat", "vee", "exp", "log", "adjoint", "ad", "jac_left", "jac_right"}
+    names |= {"jac_left_inv", "jac_right_inv", "DOF", "N"}
+    assert names == set(g.lie.__all__)
+
+
+@PARAMS
 def test_hat_vee_round_trip_and_hat_is_linear(g, rng):
     xi = g.sample(rng, (50,))
     H = g.lie.hat(xi)

@@ -20,6 +20,8 @@ from posekit.ops import _lie_coeffs as cf
 from posekit.ops.so2 import angle_from_matrix, matrix_from_angle
 
 __all__ = [
+    "DOF",
+    "N",
     "ad",
     "adjoint",
     "exp",
@@ -31,6 +33,12 @@ __all__ = [
     "log",
     "vee",
 ]
+
+
+#: Tangent dimension k: vectors ``(..., 3)``, adjoints and Jacobians ``(..., 3, 3)``.
+DOF = 3
+#: Matrix size n of the group elements ``(..., 3, 3)``.
+N = 3
 
 
 def hat(xi: np.ndarray) -> np.ndarray:

@@ -28,6 +28,8 @@ from posekit.ops import so3, so3_lie
 from posekit.ops.so3 import _matrix_from_rotvec_block, _matrix_from_rotvec_one
 
 __all__ = [
+    "DOF",
+    "N",
     "ad",
     "adjoint",
     "exp",
@@ -39,6 +41,12 @@ __all__ = [
     "log",
     "vee",
 ]
+
+
+#: Tangent dimension k: vectors ``(..., 6)``, adjoints and Jacobians ``(..., 6, 6)``.
+DOF = 6
+#: Matrix size n of the group elements ``(..., 4, 4)``.
+N = 4
 
 
 def hat(xi: np.ndarray) -> np.ndarray:

@@ -13,6 +13,8 @@ import numpy as np
 from posekit.ops.so2 import angle_from_matrix, matrix_from_angle
 
 __all__ = [
+    "DOF",
+    "N",
     "ad",
     "adjoint",
     "exp",
@@ -24,6 +26,12 @@ __all__ = [
     "log",
     "vee",
 ]
+
+
+#: Tangent dimension k: vectors ``(..., 1)``, adjoints and Jacobians ``(..., 1, 1)``.
+DOF = 1
+#: Matrix size n of the group elements ``(..., 2, 2)``.
+N = 2
 
 
 def hat(theta: np.ndarray) -> np.ndarray:

@@ -27,6 +27,8 @@ from posekit.ops import _lie_coeffs as cf
 from posekit.ops.so3 import exp, log
 
 __all__ = [
+    "DOF",
+    "N",
     "ad",
     "adjoint",
     "exp",
@@ -38,6 +40,12 @@ __all__ = [
     "log",
     "vee",
 ]
+
+
+#: Tangent dimension k: vectors ``(..., 3)``, adjoints and Jacobians ``(..., 3, 3)``.
+DOF = 3
+#: Matrix size n of the group elements ``(..., 3, 3)``.
+N = 3
 
 
 def hat(w: np.ndarray) -> np.ndarray:
