@@ -14,14 +14,12 @@ import numpy as np
 
 from posekit._array import EPS, blocked
 from posekit.ops.quat import (
-    _quat_from_matrix_one,
-    _rotvec_from_quat_one,
     matrix_from_quat_one,
     quat_rows_from_matrix,
     write_matrix_from_quat,
     write_rotvec_from_rows,
 )
-from posekit.ops.vec import unit
+from posekit.ops.vec import norm, unit
 
 __all__ = [
     "DEFAULT_ATOL",
@@ -32,15 +30,19 @@ __all__ = [
     "axis_angle_from_matrix_eig",
     "compose",
     "elementary",
+    "exp",
     "inverse",
     "is_rotation",
+    "log",
     "matrix_from_axis_angle",
     "matrix_from_rotvec",
     "orthonormality_error",
     "orthonormality_error_and_det_one",
     "polar_step",
     "project",
+    "rotvec_from_entries",
     "rotvec_from_matrix",
+    "rotvec_from_matrix_one",
     "rx",
     "ry",
     "rz",
@@ -243,7 +245,8 @@ def _matrix_from_rotvec_one(x: float, y: float, z: float) -> list[list[float]]:
     return matrix_from_quat_one(w, kx, ky, kz, 2.0 / (w * w + kx * kx + ky * ky + kz * kz))
 
 
-def _matrix_from_rotvec_block(v: np.ndarray, out: np.ndarray) -> None:
+def _matrix_from_rotvec_block(v: np.ndarray, out: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Writes the matrices into ``out``; returns ``θ²`` and ``τ = tan(θ/4)`` (for SE(3) exp)."""
     # One tan instead of sin and cos (2.5x cheaper): with τ = tan(θ/4) the quaternion is
     # proportional to (1 − τ², 2τ/θ · v) (half-angle tangent formulas); normalising by its own
     # computed squared norm keeps the matrix orthonormal to ~1 ulp for every θ.
@@ -274,6 +277,7 @@ def _matrix_from_rotvec_block(v: np.ndarray, out: np.ndarray) -> None:
     scale += kv2
     np.divide(2.0, scale, out=scale)
     write_matrix_from_quat(w, k * x, k * y, k * z, out, scale)
+    return theta2, tau
 
 
 def matrix_from_axis_angle(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
@@ -292,12 +296,62 @@ def rotvec_from_matrix(R: np.ndarray) -> np.ndarray:
     """
     R = np.asarray(R, dtype=np.float64)
     if R.ndim == 2:
-        return np.array(_rotvec_from_quat_one(_quat_from_matrix_one(R.tolist())))
+        return np.array(rotvec_from_matrix_one(R.tolist()))
     return blocked(_rotvec_from_matrix_block, R, 2, (3,))
 
 
-def _rotvec_from_matrix_block(R: np.ndarray, out: np.ndarray) -> None:
-    write_rotvec_from_rows(*quat_rows_from_matrix(R), out)
+def rotvec_from_matrix_one(m: list[list[float]]) -> list[float]:
+    """:func:`rotvec_from_matrix` of one matrix given as nested Python floats (the fast path
+    for per-element loops such as numeric IK's residual); the batch kernel's formulas."""
+    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = m
+    return rotvec_from_entries(r00, r01, r02, r10, r11, r12, r20, r21, r22)
+
+
+def rotvec_from_entries(
+    r00: float, r01: float, r02: float, r10: float, r11: float, r12: float,
+    r20: float, r21: float, r22: float,
+) -> list[float]:  # fmt: skip
+    """The logarithm of one matrix from its nine entries in Python floats (~1 µs): the
+    quaternion row of the largest diagonal entry (as :func:`posekit.ops.quat.quat_rows_from_matrix`),
+    then ``2 atan2(|v|, w) v/|v|`` with the series near 0 and the canonical sign at π."""
+    t, u, p, n = r11 + r22, r11 - r22, 1.0 + r00, 1.0 - r00
+    d0, d1, d2, d3 = p + t, p - t, n + u, n - u  # 4w², 4x², 4y², 4z²
+    if d0 >= d1 and d0 >= d2 and d0 >= d3:  # ties: the first, as the batch kernel
+        w, x, y, z = d0, r21 - r12, r02 - r20, r10 - r01
+    elif d1 >= d2 and d1 >= d3:
+        w, x, y, z = r21 - r12, d1, r01 + r10, r02 + r20
+    elif d2 >= d3:
+        w, x, y, z = r02 - r20, r01 + r10, d2, r12 + r21
+    else:
+        w, x, y, z = r10 - r01, r02 + r20, r12 + r21, d3
+    s = math.sqrt(w * w + x * x + y * y + z * z)
+    s = -s if w < 0 else s
+    w, x, y, z = w / s, x / s, y / s, z / s
+    if w == 0 and (x if x != 0 else y if y != 0 else z) < 0:  # canonical sign at π
+        x, y, z = -x, -y, -z
+    nv = math.hypot(x, y, z)  # scaled: no underflow for |ω| ~ 1e-300
+    if nv == 0:
+        f = 0.0 if w > 0 else math.nan
+    elif nv < 1e-3 * w:
+        r = nv / w
+        f = 2.0 / w * (1.0 - r * r * (1.0 / 3.0 - r * r / 5.0))
+    else:
+        f = 2.0 * math.atan2(nv, w) / nv
+    return [x * f, y * f, z * f]
+
+
+def _rotvec_from_matrix_block(R: np.ndarray, out: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Writes the vectors into ``out``; returns ``θ/sin(θ/2)`` and ``|cos(θ/2)|`` (see
+    :func:`posekit.ops.quat.write_rotvec_from_rows`)."""
+    return write_rotvec_from_rows(*quat_rows_from_matrix(R), out)
+
+
+#: The exponential map of SO(3): rotation vector ``ω (..., 3)`` -> ``R (..., 3, 3)`` (the one
+#: owner; the other Lie kernels are in :mod:`posekit.ops.so3_lie`).
+exp = matrix_from_rotvec
+
+#: The logarithm of SO(3): ``R (..., 3, 3)`` -> ``ω (..., 3)``, ``|ω| ∈ [0, π]``.
+log = rotvec_from_matrix
 
 
 def axis_angle_from_matrix(R: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -306,7 +360,7 @@ def axis_angle_from_matrix(R: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     At angle 0 the axis is undefined; posekit returns ``(1, 0, 0)`` there (documented rule).
     """
     v = rotvec_from_matrix(R)
-    angle = np.linalg.norm(v, axis=-1)
+    angle = norm(v)  # scaled: |v| = 1e-300 keeps its angle
     with np.errstate(invalid="ignore", divide="ignore"):
         axis = v / angle[..., None]
     axis = np.where((angle == 0)[..., None], np.array([1.0, 0.0, 0.0]), axis)
