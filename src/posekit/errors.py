@@ -1,8 +1,22 @@
-"""Exception types of posekit (the bottom layer: every module may raise them)."""
+"""Exception types of posekit (the bottom layer: every module may raise them).
+
+Refusals that a caller may want to act on carry their facts as attributes, so that a program
+(the command line, say) reads the field rather than parsing the English message:
+:class:`NotARotationError` (``err``, ``det``, ``atol``, ``index``),
+:class:`EulerSequenceError` (``seq``, ``problem``, ``convention``) and
+:class:`LatitudeError` (``value``, ``degrees``, ``index``). The message stays the library's
+advice in Python terms.
+"""
 
 from __future__ import annotations
 
-__all__ = ["FrameError", "InputError"]
+__all__ = [
+    "EulerSequenceError",
+    "FrameError",
+    "InputError",
+    "LatitudeError",
+    "NotARotationError",
+]
 
 
 class InputError(ValueError):
@@ -18,3 +32,76 @@ class FrameError(InputError):
     The lecture's *Merkhilfe Indexlöschung*: in ``p^A = T_B^A p^B`` the lower index of
     ``T`` cancels the upper index that follows it. posekit writes ``T_B^A`` as ``X_AB``.
     """
+
+
+def _where(index: tuple[int, ...] | None) -> str:
+    return "" if index is None else f" at index {index}"
+
+
+class NotARotationError(InputError):
+    """A matrix refused as a rotation: ``err`` = max ``|RᵀR − I|``, ``det`` its determinant,
+    ``atol`` the tolerance it exceeded, ``index`` the batch index of the first refused matrix
+    (None for a single one). NaN ``err``/``det`` mean the matrix had NaN or inf entries."""
+
+    def __init__(
+        self, err: float, det: float, atol: float, index: tuple[int, ...] | None = None
+    ) -> None:
+        self.err, self.det, self.atol, self.index = float(err), float(det), float(atol), index
+        super().__init__(
+            f"expected a rotation matrix (orthonormal, det +1, |RᵀR − I| ≤ {atol:g})"
+            f"{_where(index)}, got |RᵀR − I| = {err:.3g}, det = {det:.6g}; "
+            "pass atol= to accept rounded data (e.g. atol=1e-3 for 4 printed decimals), or use "
+            "SO3.nearest(M) to project any matrix onto the closest rotation"
+        )
+
+    def __reduce__(self) -> tuple[type, tuple[float, float, float, tuple[int, ...] | None]]:
+        return type(self), (self.err, self.det, self.atol, self.index)
+
+
+class EulerSequenceError(InputError):
+    """An Euler sequence (with its convention) posekit cannot read: ``seq`` as given,
+    ``convention`` as given, ``problem`` one of :data:`PROBLEMS`."""
+
+    #: ``upper_case``: upper-case letters (case carries no meaning); ``unknown``: not one of the
+    #: 12 sequences; ``bad_convention``: neither 'intrinsic' nor 'extrinsic'; ``bad_primes``:
+    #: primes other than a b' c''; ``primed_extrinsic``: primes with convention='extrinsic';
+    #: ``no_convention``: an unprimed sequence without a convention.
+    PROBLEMS = (
+        "upper_case",
+        "unknown",
+        "bad_convention",
+        "bad_primes",
+        "primed_extrinsic",
+        "no_convention",
+    )
+
+    def __init__(self, message: str, *, seq: str, problem: str, convention: str | None) -> None:
+        if problem not in self.PROBLEMS:
+            raise ValueError(f"unknown problem {problem!r}; expected one of {self.PROBLEMS}")
+        self.seq, self.problem, self.convention = seq, problem, convention
+        super().__init__(message)
+
+    def __reduce__(self) -> tuple[object, ...]:
+        return _rebuild, (type(self), str(self), self.__dict__)
+
+
+class LatitudeError(InputError):
+    """A finite latitude outside [-90°, 90°]: ``value`` as given, in degrees if ``degrees``,
+    else radians; ``index`` the batch index of the first one (None when not known)."""
+
+    def __init__(
+        self, message: str, *, value: float, degrees: bool, index: tuple[int, ...] | None = None
+    ) -> None:
+        self.value, self.degrees, self.index = float(value), bool(degrees), index
+        super().__init__(message)
+
+    def __reduce__(self) -> tuple[object, ...]:
+        return _rebuild, (type(self), str(self), self.__dict__)
+
+
+def _rebuild(cls: type[InputError], message: str, fields: dict[str, object]) -> InputError:
+    """Unpickle a keyword-built error (``copy``, ``multiprocessing``)."""
+    exc = cls.__new__(cls)
+    InputError.__init__(exc, message)
+    exc.__dict__.update(fields)
+    return exc

@@ -79,7 +79,7 @@ def test_text_output(capsys):
         (["llh", 91, 0, 0], 1, "expected latitudes in [-90°, 90°], got 91.0"),
         (["llh", 48, 11, 0, "--to", "enu"], 2, "need --origin LAT LON H"),
         (["llh", 48, 11], 2, "expected geodetic (lat, lon, h) as 3 numbers"),
-        (["xyz", 1, 2, 3], 2, "unknown point representation 'xyz'"),
+        (["xyz", 1, 2, 3], 2, "unknown representation 'xyz'"),
         (["llh", 0, 0, 0, "--ellipsoid", "pluto"], 2, "invalid choice: 'pluto'"),
     ],
 )

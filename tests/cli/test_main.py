@@ -106,7 +106,7 @@ def test_ctrl_c_in_a_batch_job_exits_130_quietly_and_leaves_no_file(capsys, tmp_
 def test_an_internal_valueerror_is_not_passed_off_as_a_data_error(capsys, monkeypatch):
     import posekit.cli.rot
 
-    monkeypatch.setattr(posekit.cli.rot.rotreps, "from_so3", _raise_from_numpy)
+    monkeypatch.setattr(posekit.SO3, "as_quat", _raise_from_numpy)
     with pytest.raises(ValueError, match="all the input array dimensions"):
         main(["rot", "ypr", "1", "2", "3", "--to", "quat"])
 
@@ -118,14 +118,14 @@ def _raise_from_numpy(*args, **kwargs):
 def test_a_plain_valueerror_raised_inside_the_package_is_still_a_bug(monkeypatch):
     # numpy's C functions add no frame, so a bug in posekit's own code surfaces as a ValueError
     # "from posekit": only posekit.InputError counts as a refusal of the data
-    import posekit.cli.rot
+    import posekit.cli.rotreps
 
     namespace: dict = {}
     code = (
         "def buggy(*args, **kwargs):\n    raise ValueError('shapes (1,3) and (2,1) do not match')\n"
     )
-    exec(compile(code, posekit.cli.rot.rotreps.__file__, "exec"), namespace)
-    monkeypatch.setattr(posekit.cli.rot.rotreps, "from_so3", namespace["buggy"])
+    exec(compile(code, posekit.cli.rotreps.__file__, "exec"), namespace)
+    monkeypatch.setattr(posekit.SO3, "as_quat", namespace["buggy"])
     with pytest.raises(ValueError, match="do not match"):
         main(["rot", "ypr", "1", "2", "3", "--to", "quat"])
 

@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 from posekit.cli.main import main
-from posekit.cli.messages import cli_terms
+from posekit.cli.messages import cli_message
+from posekit.errors import InputError
 
 PYTHON_ADVICE = ("pass atol=", "SO3.nearest", "degrees=True", "allow_pickle", "convention=")
 
@@ -75,7 +76,7 @@ def test_extrinsic_on_a_primed_sequence_names_the_options(capsys):
 
 def test_unknown_messages_pass_through_unchanged():
     text = "expected non-zero quaternions (w, x, y, z), got a zero quaternion"
-    assert cli_terms(text) == text
+    assert cli_message(InputError(text)) == text
 
 
 def test_a_file_that_is_no_npy_is_named_so_without_numpy_advice(capsys, tmp_path):

@@ -1,14 +1,18 @@
 """Options anywhere on the command line; ``--to`` stops at the first non-representation."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
 import posekit as pk
 from cli_helpers import run
 from cli_helpers import run_json as doc
-from posekit.cli._common import spread_to
+from posekit.cli import _common
+from posekit.cli.errors import UsageError
 from posekit.cli.main import main
-from posekit.cli.rotreps import width
+from posekit.cli.parsing import split_names
+from posekit.cli.rotreps import ROTATIONS
 
 
 @pytest.mark.parametrize(
@@ -59,20 +63,30 @@ def test_output_without_input_is_named_as_the_problem(capsys):
     assert "--output needs --input" in capsys.readouterr().err
 
 
-def test_spread_to_rewrites_only_the_outputs():
-    assert spread_to(["ypr", "1", "--to", "quat", "euler", "zyx", "2"], width) == [
-        "ypr", "1", "--to", "quat", "--to", "euler", "--to", "zyx", "2"
-    ]  # fmt: skip
-    # no input representation: the last --to name is the input, moved to the front
-    assert spread_to(["--to", "quat", "ypr", "1"], width) == ["ypr", "--to", "quat", "1"]
-    # --from given: every name is an output
-    assert spread_to(["--from", "ypr", "--to", "quat", "matrix", "1"], width) == [
-        "--from", "ypr", "--to", "quat", "--to", "matrix", "1"
-    ]  # fmt: skip
-    assert spread_to(["--to=quat", "matrix"], width) == ["matrix", "--to", "quat"]
-    assert spread_to(["ypr", "--to=quat", "matrix"], width) == [
-        "ypr", "--to", "quat", "--to", "matrix"
-    ]  # fmt: skip
+def test_split_names_reads_the_to_list_up_to_the_first_number():
+    def split(*tokens):
+        return split_names(tokens, ROTATIONS.width, ROTATIONS.unknown)
+
+    assert split("quat", "euler", "zyx", "2") == ([["quat"], ["euler", "zyx"]], ["2"])
+    assert split("quat", "ypr", "-1", "x") == ([["quat"], ["ypr"]], ["-1", "x"])
+    assert split("euler", "-1", "2") == ([["euler"]], ["-1", "2"])  # no sequence: a number
+    with pytest.raises(UsageError, match=r"unknown representation 'rotvek'; did you mean 'rotvec'"):
+        split("quat", "rotvek", "1")
+
+
+def test_the_argument_list_is_parsed_without_private_argparse_hooks():
+    # regression: argparse's private _negative_number_matcher was patched, and argv rewritten
+    # up to four times; now negative numbers are marked once (protect) and nothing else changes
+    import argparse
+
+    from posekit.cli import parsing
+
+    source = Path(parsing.__file__).read_text() + Path(_common.__file__).read_text()
+    assert "_negative_number_matcher" not in source
+    assert parsing.protect(["-1e-3", "--to", "-inf", "x-1"])[1:] == ["--to", "\0-inf", "x-1"]
+    assert parsing.restore(argparse.Namespace(v=["\0-1", "2"], s="\0-.5")) == argparse.Namespace(
+        v=["-1", "2"], s="-.5"
+    )
 
 
 @pytest.mark.parametrize(

@@ -90,7 +90,7 @@ def test_degrees_and_radians(capsys):
     np.testing.assert_allclose(values(deg, "matrix"), values(rad, "matrix"), atol=1e-15)
     np.testing.assert_allclose(values(deg, "rotvec")[0], [0, 0, 90.0], atol=1e-12)
     np.testing.assert_allclose(values(rad, "ypr")[0], [np.pi / 2, 0, 0], atol=1e-15)
-    assert deg["units"] == "deg" and rad["units"] == "rad"
+    assert deg["units"]["angles"] == "deg" and rad["units"]["angles"] == "rad"
 
 
 def test_several_rows_and_gimbal_lock_flag(capsys):
@@ -152,7 +152,7 @@ def test_matrix_atol_accepts_rounded_input(capsys):
         (["euler"], "euler needs a sequence"),
         (["quat", 1, 0, 0], "expected quat as 4 numbers"),
         (["quat", 1, 0, 0, "one"], "expected numbers for quat, got 'one'"),
-        (["spin", 1, 2, 3], "unknown rotation representation 'spin'"),
+        (["spin", 1, 2, 3], "unknown representation 'spin'"),
         ([], "expected a representation"),
         (["quat", 1, 0, 0, 0, "--to", "euler:xyz:sideways"], "convention must be"),
         (["quat", 1, 0, 0, 0, "--precision", "many"], "--precision"),

@@ -12,21 +12,23 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import re
 import sys
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from posekit.cli.errors import DataError, Kernel, UsageError
-from posekit.cli.grammar import NUMBER
+from posekit.cli.grammar import NUMBER, is_number
 from posekit.cli.messages import MAX_ATOL
+from posekit.cli.parsing import Once, split_names, unmark
+from posekit.cli.reps import Registry, Rep
 
 
 def subparser(sub: Any, name: str, help_text: str, epilog: str) -> argparse.ArgumentParser:
-    """A subcommand parser whose negative numbers are values and whose epilog keeps its layout."""
+    """A subcommand parser whose epilog keeps its layout, with ``--traceback`` (the global
+    option, also taken after the command)."""
     p: argparse.ArgumentParser = sub.add_parser(
         name,
         help=help_text,
@@ -34,30 +36,23 @@ def subparser(sub: Any, name: str, help_text: str, epilog: str) -> argparse.Argu
         epilog=epilog,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    # "-30", "-1e-3", "-inf" (posekit.cli.grammar): values, never options. argparse has no public switch for this;
-    # its private matcher (3.10 - 3.13) is replaced only where it exists, and the test
-    # test_negative_numbers_in_every_spelling_are_values_not_options guards the behaviour.
-    if isinstance(getattr(p, "_negative_number_matcher", None), re.Pattern):
-        p._negative_number_matcher = NUMBER
-    p.set_defaults(parser=p, once=ONCE)
+    add_traceback(p)
+    p.set_defaults(parser=p)
     return p
 
 
-#: options that take one value: given twice, argparse would silently keep the last
-ONCE = ("--from", "--origin", "--ellipsoid", "--precision", "--input", "--output", "--atol")
-
-
-def refuse_repeats(argv: Sequence[str], options: Iterable[str]) -> None:
-    """A :class:`UsageError` when one of ``options`` appears twice in ``argv`` (before ``--``)."""
-    end = list(argv).index("--") if "--" in argv else len(argv)
-    for opt in options:
-        if sum(a == opt or a.startswith(opt + "=") for a in argv[:end]) > 1:
-            raise UsageError(f"{opt} given more than once; give it once")
+def add_traceback(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--traceback",
+        action="store_true",
+        help="show the full traceback of any error (also: POSEKIT_TRACEBACK=1, true or yes)",
+    )
 
 
 def tolerance(text: str) -> float:
     """An ``--atol`` value: a number in [0, MAX_ATOL] (argparse turns the error into exit
     status 2); a larger one would let a scaled or skewed matrix pass as a rotation."""
+    text = unmark(text)
     try:
         value = float(text)
     except ValueError:
@@ -71,94 +66,64 @@ def tolerance(text: str) -> float:
     return value
 
 
-Width = Callable[[str, str | None], int]
+def add_to(p: argparse.ArgumentParser, default: Sequence[str]) -> None:
+    """``--to NAME ...``: the outputs, one or more names (repeatable); the numbers may follow."""
+    p.add_argument(
+        "--to",
+        nargs="+",
+        action="extend",
+        metavar="REPR",
+        help=f"outputs, one or more names (default: {' '.join(default)})",
+    )
 
 
-def spread_to(argv: Sequence[str], width: Width) -> list[str]:
-    """``argv`` with each ``--to A B ...`` written ``--to A --to B ...`` (``--to`` then takes one
-    value and may be repeated), so the tokens after the outputs are left as they are.
+def names_and_values(
+    args: argparse.Namespace,
+    registry: Registry,
+    settings: Any,
+    example: str,
+    default: Sequence[str],
+) -> tuple[Rep, list[Rep], list[str]]:
+    """The input representation, the outputs (``--to``, else ``default``) and the numbers.
 
-    ``width(token, next_token)`` is how many tokens the representation starting at ``token``
-    takes (``euler SEQ``: 2), 0 if ``token`` names none. ``--to`` takes the representations that
-    follow it. If no input representation is written (no ``--from``, no representation outside
-    ``--to``) and ``--to`` names two or more, the last of them is the input and moves to the
-    front: ``rot --to quat ypr --radians 1 2 3`` is ``rot ypr --to quat --radians 1 2 3``.
+    ``--to`` takes the names that follow it; from its first number on the tokens are values
+    (``rot ypr --to quat 30 20 10``). The input is ``--from``, else the first value; where
+    neither names one and ``--to`` names two or more, the last of them is the input
+    (``rot --to quat ypr 1 2 3``). A word after ``--to`` that names no representation is
+    refused as an unknown representation, with the closest name.
     """
-    out: list[str] = []
-    groups: list[tuple[int, list[str]]] = []  # (where in out, tokens) per --to representation
-    has_source = any(a == "--from" or a.startswith("--from=") for a in argv)
-    i = 0
-    while i < len(argv):
-        tok = argv[i]
-        if tok != "--to" and not tok.startswith("--to="):
-            has_source = has_source or (not tok.startswith("-") and width(tok, None) > 0)
-            out.append(tok)
-            i += 1
-            continue
-        taken, i = _take_outputs(argv, i, width)
-        if not taken:
-            out.append("--to")  # argparse says "expected one argument"
-        for rep in taken:
-            groups.append((len(out), rep))
-            out += [t for value in rep for t in ("--to", value)]
-    if not has_source and len(groups) > 1:
-        at, rep = groups[-1]
-        del out[at : at + 2 * len(rep)]
-        out = rep + out
-    return out
-
-
-def _take_outputs(argv: Sequence[str], i: int, width: Width) -> tuple[list[list[str]], int]:
-    """The representations (each a list of tokens) of the ``--to`` at ``argv[i]``, and the
-    index after them."""
-    tok, i = argv[i], i + 1
-    taken: list[list[str]] = []
-    if tok.startswith("--to="):
-        first = tok.removeprefix("--to=")
-        n = max(width(first, argv[i] if i < len(argv) else None), 1)
-        taken.append([first, *argv[i : i + n - 1]])
-        i += n - 1
-    while i < len(argv):
-        n = width(argv[i], argv[i + 1] if i + 1 < len(argv) else None)
-        if not n:
-            break
-        taken.append(list(argv[i : i + n]))
-        i += n
-    return taken, i
-
-
-def no_source(command: str, example: str, outputs: str) -> UsageError:
-    """The error for numbers without an input representation."""
-    return UsageError(
-        f"no input representation given: write e.g. posekit {command} {example} --to {outputs}"
+    names, values = [[d] for d in default], list(args.values)
+    if args.to:
+        names, rest = split_names(args.to, registry.width, registry.unknown)
+        if not names:
+            raise UsageError(f"--to needs a representation name, e.g. --to {default[0]}")
+        values += rest
+    source: list[str] | None = None
+    if args.source is not None:
+        n = registry.width(args.source, values[0] if values else None) or 1
+        source, values = [args.source, *values[: n - 1]], values[n - 1 :]
+    elif values and not is_number(values[0]):
+        n = registry.width(values[0], values[1] if len(values) > 1 else None)
+        if n == 0:
+            raise registry.unknown(values[0])
+        source, values = values[:n], values[n:]
+    elif args.to and len(names) > 1:
+        source, names = names[-1], names[:-1]
+    outputs = registry.parse_names(names, settings, "--to")
+    if source is not None:
+        return registry.parse(source, settings), outputs, values
+    command = args.command
+    if not values:
+        raise UsageError(f"expected a representation and its numbers, e.g. {command} {example}")
+    raise UsageError(
+        f"no input representation given: write e.g. posekit {command} {example} "
+        f"--to {default[-1] if command == 'geo' else 'quat'}"
     )
 
 
 def add_xyzw(p: argparse.ArgumentParser) -> None:
     """``--xyzw``: quaternions scalar last, in and out (rot, fk, ik)."""
     p.add_argument("--xyzw", action="store_true", help="quaternions scalar last (x, y, z, w)")
-
-
-def refuse_duplicate_outputs(names: Sequence[str], what: str = "--to") -> None:
-    """A :class:`UsageError` if ``names`` (normalised keys) holds one more than once."""
-    twice = sorted({n for n in names if list(names).count(n) > 1})
-    if twice:
-        raise UsageError(f"{what} names {', '.join(twice)} more than once")
-
-
-def source_and_tokens(
-    args: argparse.Namespace, command: str, example: str
-) -> tuple[str, list[str]]:
-    """The input representation as written (``--from`` or the first value) and the tokens
-    after it; a UsageError for none, or for numbers where it should stand."""
-    tokens = list(args.values)
-    if args.source is not None:
-        return args.source, tokens
-    if not tokens:
-        raise UsageError(f"expected a representation and its numbers, e.g. {command} {example}")
-    if NUMBER.match(tokens[0]):
-        raise no_source(command, example, "quat" if command == "rot" else "ecef")
-    return tokens[0], tokens[1:]
 
 
 def add_output_options(p: argparse.ArgumentParser, *, batch: bool = True) -> None:
@@ -170,17 +135,21 @@ def add_output_options(p: argparse.ArgumentParser, *, batch: bool = True) -> Non
     p.add_argument(
         "--precision",
         type=precision_arg,
+        action=Once,
         metavar="N|full",
         help="decimals in text output (default 6); 'full' prints the shortest round-trip repr",
     )
     if batch:
         p.add_argument(
             "--input",
+            action=Once,
             metavar="FILE",
-            help="batch mode: convert every row of FILE (.csv, .npy, or - for CSV on stdin)",
+            help="batch mode: convert every row of FILE (.csv or .txt: CSV; .npy; - for CSV "
+            "on stdin)",
         )
         p.add_argument(
             "--output",
+            action=Once,
             metavar="FILE",
             help="batch mode: write to FILE (.csv or .npy; default: CSV on stdout)",
         )
@@ -256,6 +225,7 @@ DEFAULT_PRECISION = "6"
 
 def precision_arg(text: str) -> str:
     """A ``--precision`` value: ``0``..``17`` decimals or ``full`` (else exit status 2)."""
+    text = unmark(text)
     if text != "full" and not (text.isdigit() and int(text) <= 17):
         raise argparse.ArgumentTypeError(f"expected 0..17 or 'full', got {text!r}")
     return text
@@ -313,6 +283,29 @@ def block_json(b: Block) -> dict[str, Any]:
     out: dict[str, Any] = {"columns": b.columns, "values": b.values}
     out.update(b.extra or {})
     return out
+
+
+def rep_block(rep: Rep, base: Any, values: np.ndarray | None = None, flags: bool = True) -> Block:
+    """The block of representation ``rep``: ``values`` (default: ``rep`` of ``base``), its
+    per-row flags (a gimbal-lock mask) unless ``flags`` is False."""
+    extra = rep.flags(base) if flags and rep.flags is not None else None
+    rows_ = rep.from_base(base) if values is None else values
+    return Block(rep.key, rep.label, list(rep.columns), rows_, rep.shape, extra)
+
+
+def answer(
+    args: argparse.Namespace, command: str, source: Block, blocks: Iterable[Block], **context: Any
+) -> dict[str, Any]:
+    """The one JSON layout of every subcommand (docs/cli.md): ``command``, ``units``, the
+    command's context (robot, ellipsoid, origin, ...), ``from`` (the input as a block with its
+    ``repr``) and ``to`` (the answers, one block per key)."""
+    return {
+        "command": command,
+        "units": {"angles": units(args), "lengths": "m"},
+        **context,
+        "from": {"repr": source.key, **block_json(source)},
+        "to": {b.key: block_json(b) for b in blocks},
+    }
 
 
 def dumps(obj: Any, indent: str = "") -> str:

@@ -30,7 +30,6 @@ import numpy as np
 
 from posekit.cli.errors import DataError, Kernel, UsageError
 from posekit.cli.grammar import is_number
-from posekit.cli.messages import without_index
 from posekit.cli.writers import CsvWriter, NpyWriter, output_file
 from posekit.errors import InputError
 
@@ -281,7 +280,7 @@ def _apply(kernel: Kernel, block: _Block, n_out: int, src: str) -> np.ndarray:
         try:
             kernel(block.data[lo:hi])
         except InputError as exc:
-            raise DataError(f"{src}, {block.where(lo)}: {without_index(str(exc))}") from exc
+            raise DataError(f"{src}, {block.where(lo)}", refused=exc) from exc
         raise  # fails only as a whole block: not a data error  # pragma: no cover
     if out.shape != (len(block.data), n_out) or out.dtype.kind not in "fiu":
         raise RuntimeError(

@@ -7,42 +7,48 @@ AER) are those of ``--origin lat lon h`` (``posekit.geodesy.enu_frame``).
 from __future__ import annotations
 
 import argparse
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from posekit import geodesy
 from posekit.cli._common import (
-    Block,
     add_output_options,
-    block_json,
+    add_to,
+    answer,
     check_batch,
     dedupe,
     digits,
     echo,
     emit_json,
+    names_and_values,
     numbers,
-    refuse_duplicate_outputs,
     render,
+    rep_block,
     rows,
     run_batch,
-    source_and_tokens,
-    spread_to,
     subparser,
-    units,
 )
 from posekit.cli.errors import DataError, Kernel, UsageError
+from posekit.cli.parsing import Once
+from posekit.cli.reps import Entry, Registry, Rep
 from posekit.geodesy import ELLIPSOIDS, Ellipsoid
 
-#: representation -> its columns
-COLUMNS: dict[str, list[str]] = {
-    "geodetic": ["lat", "lon", "h"],
-    "ecef": ["x", "y", "z"],
-    "enu": ["e", "n", "u"],
-    "ned": ["n", "e", "d"],
-    "aer": ["az", "el", "range"],
-}
-_ALIASES = {"llh": "geodetic", "lla": "geodetic", "geo": "geodetic"}
+
+@dataclass(frozen=True)
+class GeoSettings:
+    """What the command line says about every point representation."""
+
+    degrees: bool = True
+    origin: np.ndarray | None = None  # lat lon h of the local frames (enu, ned, aer)
+    ellipsoid: Ellipsoid = geodesy.WGS84
+
+    @property
+    def unit(self) -> str:
+        return "deg" if self.degrees else "rad"
+
+
 #: long-form header names a batch file may give geodetic columns (whole sets, after the prefixed)
 _GEODETIC_LONG = (
     ("lat", "lon", "alt"),
@@ -51,16 +57,68 @@ _GEODETIC_LONG = (
     ("latitude", "longitude", "alt"),
     ("latitude", "longitude", "h"),
 )
+_GEODETIC_SPELLINGS = ("llh", "lla", "geo")
 
 
-def aliases(name: str) -> list[tuple[str, ...]]:
-    """Other complete header name sets for the columns of ``name``, in order of preference:
-    the prefixed names written on a clash (``enu.e``; for geodetic also ``llh.``/``lla.``/
-    ``geo.``), then for geodetic the long forms (``latitude,longitude,height``, ``alt``)."""
-    prefixes = [name, *(a for a, n in _ALIASES.items() if n == name)]
-    out = [tuple(f"{p}.{c}" for c in COLUMNS[name]) for p in prefixes]
-    return out + list(_GEODETIC_LONG if name == "geodetic" else ())
+def _point(
+    key: str, cols: tuple[str, ...], label: str, to_ecef: Any, from_ecef: Any, extra: Any = ()
+) -> Rep:
+    aliases = (tuple(f"{key}.{c}" for c in cols), *extra)
+    return Rep(key, key, cols, label, to_ecef, from_ecef, aliases)
 
+
+def _kw(s: GeoSettings) -> dict[str, Any]:
+    return {"ellipsoid": s.ellipsoid, "degrees": s.degrees}
+
+
+def _geodetic(_: str, s: GeoSettings) -> Rep:
+    cols = ("lat", "lon", "h")
+    prefixed = tuple(tuple(f"{p}.{c}" for c in cols) for p in _GEODETIC_SPELLINGS)
+    kw = _kw(s)
+    return _point("geodetic", cols, f"geodetic [{s.unit}, m]",
+                  lambda a: geodesy.ecef_from_geodetic(a, **kw),
+                  lambda p: geodesy.geodetic_from_ecef(p, **kw), (*prefixed, *_GEODETIC_LONG))  # fmt: skip
+
+
+def _ecef(_: str, s: GeoSettings) -> Rep:
+    return _point("ecef", ("x", "y", "z"), "ecef [m]", lambda a: a,
+                  lambda p: np.array(p, dtype=np.float64))  # fmt: skip
+
+
+def _enu(_: str, s: GeoSettings) -> Rep:
+    kw = _kw(s)
+    return _point("enu", ("e", "n", "u"), "enu [m]",
+                  lambda a: geodesy.ecef_from_enu(a, s.origin, **kw),
+                  lambda p: geodesy.enu_from_ecef(p, s.origin, **kw))  # fmt: skip
+
+
+def _ned(_: str, s: GeoSettings) -> Rep:
+    kw = _kw(s)
+    return _point("ned", ("n", "e", "d"), "ned [m]",
+                  lambda a: geodesy.ecef_from_ned(a, s.origin, **kw),
+                  lambda p: geodesy.ned_from_ecef(p, s.origin, **kw))  # fmt: skip
+
+
+def _aer(_: str, s: GeoSettings) -> Rep:
+    kw = _kw(s)
+    return _point("aer", ("az", "el", "range"), f"aer [{s.unit}, {s.unit}, m]",
+                  lambda a: geodesy.ecef_from_enu(
+                      geodesy.enu_from_aer(a, degrees=s.degrees), s.origin, **kw),
+                  lambda p: geodesy.aer_from_enu(
+                      geodesy.enu_from_ecef(p, s.origin, **kw), degrees=s.degrees))  # fmt: skip
+
+
+POINTS = Registry(
+    "point",
+    [
+        Entry("geodetic", _geodetic, _GEODETIC_SPELLINGS),
+        Entry("ecef", _ecef),
+        Entry("enu", _enu),
+        Entry("ned", _ned),
+        Entry("aer", _aer),
+    ],
+)
+DEFAULT_TO = ("geodetic", "ecef")
 
 LOCAL = ("enu", "ned", "aer")
 
@@ -87,137 +145,72 @@ examples:
 def register(sub: Any) -> None:
     p = subparser(sub, "geo", "Convert points between geodetic, ECEF and local frames.", EPILOG)
     p.add_argument("values", nargs="*", metavar="[FROM] NUMBER", help="representation, numbers")
-    p.add_argument("--from", dest="source", metavar="FROM", help="the input representation")
     p.add_argument(
-        "--to",
-        action="append",
-        metavar="REPR",
-        help="outputs, one or more (default: geodetic ecef)",
+        "--from", dest="source", action=Once, metavar="FROM", help="the input representation"
     )
+    add_to(p, DEFAULT_TO)
     p.add_argument(
-        "--origin", nargs=3, metavar=("LAT", "LON", "H"), help="origin of enu / ned / aer"
-    )
+        "--origin", nargs=3, action=Once, metavar=("LAT", "LON", "H"),
+        help="origin of enu / ned / aer",
+    )  # fmt: skip
     p.add_argument(
         "--ellipsoid", default="wgs84", type=str.lower, choices=sorted(ELLIPSOIDS),
-        metavar="NAME", help="reference ellipsoid (default wgs84)",
+        action=Once, metavar="NAME", help="reference ellipsoid (default wgs84)",
     )  # fmt: skip
     add_output_options(p)
-    p.set_defaults(run=run, prepare=prepare)
+    p.set_defaults(run=run)
 
 
-def _width(token: str, next_token: str | None) -> int:
-    return 1 if _ALIASES.get(token.lower(), token.lower()) in COLUMNS else 0
-
-
-def prepare(argv: list[str]) -> list[str]:
-    """``--to`` stops at the first token that is not a representation (see spread_to)."""
-    return spread_to(argv, _width)
-
-
-def rep(spec: str) -> str:
-    name = _ALIASES.get(spec.lower(), spec.lower())
-    if name not in COLUMNS:
-        raise UsageError(
-            f"unknown point representation {spec!r}; expected one of "
-            "geodetic (llh), ecef, enu, ned, aer"
-        )
-    return name
-
-
-def to_ecef(name: str, a: np.ndarray, origin: Any, ell: Ellipsoid, degrees: bool) -> np.ndarray:
-    """ECEF ``(n, 3)`` of rows ``a (n, 3)`` in representation ``name``."""
-    if name == "geodetic":
-        return geodesy.ecef_from_geodetic(a, ellipsoid=ell, degrees=degrees)
-    if name == "ecef":
-        return a
-    if name == "enu":
-        return geodesy.ecef_from_enu(a, origin, ellipsoid=ell, degrees=degrees)
-    if name == "ned":
-        return geodesy.ecef_from_ned(a, origin, ellipsoid=ell, degrees=degrees)
-    return geodesy.ecef_from_enu(
-        geodesy.enu_from_aer(a, degrees=degrees), origin, ellipsoid=ell, degrees=degrees
-    )
-
-
-def from_ecef(name: str, p: np.ndarray, origin: Any, ell: Ellipsoid, degrees: bool) -> np.ndarray:
-    """Rows ``(n, 3)`` in representation ``name`` of ECEF points ``p (n, 3)``."""
-    if name == "geodetic":
-        return geodesy.geodetic_from_ecef(p, ellipsoid=ell, degrees=degrees)
-    if name == "ecef":
-        return np.array(p, dtype=np.float64)
-    if name == "enu":
-        return geodesy.enu_from_ecef(p, origin, ellipsoid=ell, degrees=degrees)
-    if name == "ned":
-        return geodesy.ned_from_ecef(p, origin, ellipsoid=ell, degrees=degrees)
-    return geodesy.aer_from_enu(
-        geodesy.enu_from_ecef(p, origin, ellipsoid=ell, degrees=degrees), degrees=degrees
-    )
-
-
-def make_kernel(
-    source: str, outputs: list[str], origin: Any, ell: Ellipsoid, degrees: bool
-) -> Kernel:
-    """``(n, 3)`` rows of ``source`` -> ``(n, 3 * len(outputs))``."""
+def make_kernel(source: Rep, outputs: list[Rep]) -> Kernel:
+    """``(n, 3)`` rows of ``source`` -> ``(n, 3 * len(outputs))``, through ECEF."""
 
     def kernel(a: np.ndarray) -> np.ndarray:
-        p = to_ecef(source, a, origin, ell, degrees)
-        return np.concatenate([from_ecef(o, p, origin, ell, degrees) for o in outputs], axis=-1)
+        p = source.to_base(a)
+        return np.concatenate([o.from_base(p) for o in outputs], axis=-1)
 
     return kernel
 
 
-def _label(name: str, u: str) -> str:
-    return {
-        "geodetic": f"geodetic [{u}, m]", "ecef": "ecef [m]", "enu": "enu [m]",
-        "ned": "ned [m]", "aer": f"aer [{u}, {u}, m]",
-    }[name]  # fmt: skip
+def _origin(args: argparse.Namespace) -> np.ndarray | None:
+    """``--origin`` as numbers, its latitude checked (a data error beyond ±90°)."""
+    if args.origin is None:
+        return None
+    origin = numbers(args.origin, "--origin")
+    limit = 90.0 if not args.radians else np.pi / 2
+    if abs(origin[0]) > limit:
+        raise DataError(
+            f"expected the --origin latitude in [-{limit:g}, {limit:g}] "
+            f"({'radians' if args.radians else 'degrees'}), got {origin[0]:g}"
+        )
+    return origin
 
 
 def run(args: argparse.Namespace) -> int:
-    spec, tokens = source_and_tokens(args, "geo", "llh 48 11 500")
-    source = rep(spec)
-    outputs = [rep(s) for s in (args.to or ["geodetic", "ecef"])]
-    refuse_duplicate_outputs(outputs)
-    degrees = not args.radians
     ell = ELLIPSOIDS[args.ellipsoid]
-    origin = None
-    local = source in LOCAL or any(o in LOCAL for o in outputs)
+    s = GeoSettings(not args.radians, _origin(args), ell)
+    source, outputs, tokens = names_and_values(args, POINTS, s, "llh 48 11 500", DEFAULT_TO)
+    local = any(r.family in LOCAL for r in (source, *outputs))
     if args.origin is not None and not local:
         raise UsageError("--origin is for enu, ned and aer; neither FROM nor --to names one")
-    if args.origin is not None:
-        origin = numbers(args.origin, "--origin")
-        limit = 90.0 if degrees else np.pi / 2
-        if abs(origin[0]) > limit:
-            raise DataError(
-                f"expected the --origin latitude in [-{limit:g}, {limit:g}] "
-                f"({'degrees' if degrees else 'radians'}), got {origin[0]:g}"
-            )
-    elif local:
+    if args.origin is None and local:
         raise UsageError("enu, ned and aer need --origin LAT LON H (the local frame's origin)")
-    kernel = make_kernel(source, outputs, origin, ell, degrees)
+    kernel = make_kernel(source, outputs)
     if check_batch(args, tokens):
-        cols = dedupe([(o, COLUMNS[o]) for o in outputs])
+        cols = dedupe([(o.key, list(o.columns)) for o in outputs])
         out_cols = [c for cs in cols for c in cs]
-        return run_batch(args, kernel, COLUMNS[source], out_cols, aliases=aliases(source))
-    a = rows(numbers(tokens, source), 3, f"{source} ({', '.join(COLUMNS[source])})")
-    p = to_ecef(source, a, origin, ell, degrees)
-    u = units(args)
-    blocks = [
-        Block(o, _label(o, u), COLUMNS[o], from_ecef(o, p, origin, ell, degrees)) for o in outputs
-    ]
-    if args.json:
-        emit_json(
-            {
-                "command": "geo",
-                "units": {"angles": u, "lengths": "m"},
-                "ellipsoid": {"name": args.ellipsoid, "a": ell.a, "f": ell.f},
-                "origin": origin,
-                "from": {"repr": source, "columns": COLUMNS[source], "values": a},
-                "to": {b.key: block_json(b) for b in blocks},
-            }
+        return run_batch(
+            args, kernel, list(source.columns), out_cols, aliases=source.header_aliases
         )
+    what = f"{source.key} ({', '.join(source.columns)})"
+    a = rows(numbers(tokens, source.key), 3, what)
+    p = source.to_base(a)
+    blocks = [rep_block(o, p) for o in outputs]
+    if args.json:
+        ellipsoid = {"name": args.ellipsoid, "a": ell.a, "f": ell.f}
+        emit_json(answer(args, "geo", rep_block(source, p, a), blocks, ellipsoid=ellipsoid,
+                         origin=s.origin))  # fmt: skip
         return 0
-    where = "" if origin is None else f", origin ({echo(origin)})"
+    where = "" if s.origin is None else f", origin ({echo(s.origin)})"
     print(f"ellipsoid {ell.name}{where}")
     print(render(blocks, digits(args)))
     return 0

@@ -9,7 +9,6 @@ from typing import Any
 import numpy as np
 
 from posekit.cli._common import (
-    ONCE,
     Block,
     add_output_options,
     add_xyzw,
@@ -30,6 +29,7 @@ from posekit.cli._common import (
 )
 from posekit.cli.errors import Kernel, UsageError
 from posekit.cli.grammar import is_number
+from posekit.cli.parsing import Once
 from posekit.cli.poses import joint_columns, pose_aliases, pose_columns
 from posekit.cli.robots import ROBOTS, puma
 from posekit.errors import InputError
@@ -62,41 +62,47 @@ NaN and found = 0 where there is none.
 
 def register(sub: Any) -> None:
     p = subparser(sub, "ik", "Inverse kinematics: joint angles for a tool pose.", EPILOG)
-    p.add_argument("robot", help=f"robot name ({', '.join(sorted(ROBOTS))})")
+    p.add_argument("robot", nargs="?", help=f"robot name ({', '.join(sorted(ROBOTS))})")
     target = p.add_argument_group("target pose (one of --matrix, --xyz with a rotation, --fk)")
+    once: dict[str, Any] = {"action": Once}
     target.add_argument(
-        "--matrix", nargs="+", metavar="M", help="4x4 transform, 16 numbers row-major"
+        "--matrix", nargs="+", metavar="M", help="4x4 transform, 16 numbers row-major", **once
     )
-    target.add_argument("--xyz", nargs=3, metavar=("X", "Y", "Z"), help="position [m]")
-    target.add_argument("--ypr", nargs=3, metavar=("YAW", "PITCH", "ROLL"), help="rotation")
-    target.add_argument("--quat", nargs=4, metavar="Q", help="rotation as a quaternion")
-    target.add_argument("--fk", nargs="+", metavar="Q", help="the pose of these joint angles")
-    p.add_argument("--nearest", nargs="+", metavar="Q", help="only the solution nearest Q1..Q6")
+    target.add_argument("--xyz", nargs=3, metavar=("X", "Y", "Z"), help="position [m]", **once)
+    target.add_argument("--ypr", nargs=3, metavar=("YAW", "PITCH", "ROLL"), help="rotation", **once)
+    target.add_argument("--quat", nargs=4, metavar="Q", help="rotation as a quaternion", **once)
+    target.add_argument(
+        "--fk", nargs="+", metavar="Q", help="the pose of these joint angles", **once
+    )
+    p.add_argument(
+        "--nearest", nargs="+", metavar="Q", help="only the solution nearest Q1..Q6", **once
+    )
     add_xyzw(p)
     p.add_argument(
         "--atol",
         type=tolerance,
         help=f"tolerance for a --matrix rotation block, 0..0.1 (default {DEFAULT_ATOL:g})",
+        **once,
     )
     add_output_options(p)
-    p.set_defaults(run=run, prepare=prepare, once=_ONCE)
+    p.set_defaults(run=run)
 
 
-#: options given at most once (a repeat would silently replace the first)
-_ONCE = (*ONCE, "--matrix", "--xyz", "--ypr", "--quat", "--fk", "--nearest")
-#: options taking one value, which is never the robot name
-_VALUED = ("--atol", "--input", "--output", "--precision")
+#: the options taking a list of numbers, which may end in the robot name written after them
+_LISTS = ("matrix", "fk", "nearest")
 
 
-def prepare(argv: list[str]) -> list[str]:
-    """``argv`` with the robot name first, so that a list option (``--fk Q...``) written before
-    it does not take it as a value."""
-    end = argv.index("--") if "--" in argv else len(argv)
-    for i, tok in enumerate(argv[:end]):
-        if tok.startswith("-") or is_number(tok) or (i and argv[i - 1] in _VALUED):
-            continue
-        return [tok, *argv[:i], *argv[i + 1 :]]
-    return argv
+def robot_name(args: argparse.Namespace) -> str:
+    """The robot: the positional name, or (``ik --fk 0 0 0 0 0 0 puma560``) the word ending a
+    list option written before it."""
+    for name in _LISTS:
+        values = getattr(args, name)
+        if args.robot is None and values and not is_number(values[-1]):
+            args.robot = values[-1]
+            setattr(args, name, values[:-1])
+    if args.robot is None:
+        raise UsageError(f"expected a robot name ({', '.join(sorted(ROBOTS))})")
+    return str(args.robot)
 
 
 def _joints(r: Puma560, tokens: list[str], what: str) -> np.ndarray:
@@ -210,7 +216,7 @@ def _print_text(
 
 
 def run(args: argparse.Namespace) -> int:
-    r = puma(args.robot)
+    r = puma(robot_name(args))
     degrees = not args.radians
     ref = None if args.nearest is None else _joints(r, args.nearest, "--nearest joint angles")
     targets = [a for a in ("matrix", "xyz", "ypr", "quat", "fk") if getattr(args, a)]

@@ -1,13 +1,13 @@
 """The ``posekit`` command: one subcommand per module, registered in ``COMMANDS``.
 
 Each subcommand module provides ``register(sub) -> None`` (adds its parser, with
-``set_defaults(run=...)`` and optionally ``prepare=`` a function rewriting its argument list
-before parsing) and a ``run(args) -> int``. Options may stand anywhere after the subcommand
-(between a representation and its numbers too): the subcommand's arguments are parsed with
-``parse_intermixed_args``. Exit codes: 0 ok, 1 data error (values the library refuses, an
-unreachable pose, a bad row in a batch file: ``posekit: error: ...`` on stderr, no traceback),
-2 usage (argparse, or a :class:`~posekit.cli.errors.UsageError`), 130 interrupted (Ctrl-C),
-141 when the reader of the output went away (``posekit ... | head``, as for SIGPIPE).
+``set_defaults(run=...)``) and a ``run(args) -> int``. Options may stand anywhere after the
+subcommand (see :mod:`posekit.cli.parsing`). Exit codes: 0 ok, 1 data error (values the
+library refuses, an unreachable pose, a bad row in a batch file, an answer that cannot be
+written: ``posekit: error: ...`` on stderr, no traceback), 2 usage (argparse, or a
+:class:`~posekit.cli.errors.UsageError`), 130 interrupted (Ctrl-C), 143 terminated (SIGTERM),
+129 hung up (SIGHUP), 141 when the reader of the output went away (``posekit ... | head``, as
+for SIGPIPE); no half-written output file is left by any of them.
 With ``--json`` a data error also prints ``{"command": ..., "error": message}`` on stdout.
 ``--traceback`` (anywhere; or ``POSEKIT_TRACEBACK=1``/``true``/``yes``) re-raises every error with
 its traceback (a usage error prints it and still exits with status 2).
@@ -16,17 +16,22 @@ its traceback (a usage error prints it and still exits with status 2).
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
 import os
+import signal
 import sys
+import threading
 import traceback
-from collections.abc import Sequence
-from typing import Any
+from collections.abc import Iterator, Sequence
+from types import FrameType
 
 import posekit
-from posekit.cli._common import emit_json, refuse_repeats
+from posekit.cli._common import add_traceback, emit_json
 from posekit.cli.errors import DataError, UsageError
-from posekit.cli.messages import cli_terms
+from posekit.cli.messages import cli_message
+from posekit.cli.parsing import Parser, protect, restore
+from posekit.cli.streams import OutputError, ascii_fallback, guarded_stdout, silence_stdout
 from posekit.errors import InputError
 
 # subcommand name -> module under posekit.cli (imported only when the command line is parsed)
@@ -43,17 +48,6 @@ Every subcommand has --help with examples. Angles are degrees unless --radians.
 --version goes before the command; --traceback and the command's options anywhere after.
 """
 
-#: the package folder: a ValueError raised in here is a value posekit refused on purpose
-
-
-class Parser(argparse.ArgumentParser):
-    """An argument parser that takes no abbreviated options (``--t`` for ``--to``): every
-    parser of the command line, the subcommands' too (``add_subparsers(parser_class=...)``)."""
-
-    def __init__(self, *args: Any, **kwargs: Any) -> None:
-        kwargs["allow_abbrev"] = False
-        super().__init__(*args, **kwargs)
-
 
 def build() -> tuple[argparse.ArgumentParser, dict[str, argparse.ArgumentParser]]:
     """The ``posekit`` parser and its subcommand parsers by name."""
@@ -64,30 +58,17 @@ def build() -> tuple[argparse.ArgumentParser, dict[str, argparse.ArgumentParser]
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument("--version", action="version", version=f"posekit {posekit.__version__}")
-    parser.add_argument(
-        "--traceback",
-        action="store_true",
-        help="show the full traceback of any error, before or after the command "
-        "(also: POSEKIT_TRACEBACK=1, true or yes)",
-    )
+    add_traceback(parser)
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=Parser)
     for name in COMMANDS:
         importlib.import_module(f"posekit.cli.{name}").register(sub)
     return parser, dict(sub.choices)
 
 
-def _pop_traceback(rest: list[str]) -> tuple[list[str], bool]:
-    """``rest`` without ``--traceback`` (a global option, allowed after the command too; not
-    after ``--``), and whether it was there."""
-    end = rest.index("--") if "--" in rest else len(rest)
-    kept = [a for a in rest[:end] if a != "--traceback"]
-    return kept + rest[end:], len(kept) < end
-
-
 def parse(argv: Sequence[str]) -> argparse.Namespace:
     """The parsed command line: global options, then the subcommand's, options anywhere."""
     parser, subs = build()
-    argv = list(argv)
+    argv = protect(argv)
     at = next((i for i, a in enumerate(argv) if not a.startswith("-")), len(argv))
     top = parser.parse_args(argv[:at])  # --help, --version exit here
     if at == len(argv):
@@ -96,15 +77,8 @@ def parse(argv: Sequence[str]) -> argparse.Namespace:
     if name not in subs:
         parser.error(f"unknown command {name!r}; expected one of {', '.join(COMMANDS)}")
     sub = subs[name]
-    rest, late_traceback = _pop_traceback(argv[at + 1 :])
-    prepare = sub.get_default("prepare") or (lambda argv: argv)
-    try:
-        refuse_repeats(rest, sub.get_default("once") or ())
-        rest = prepare(rest)
-    except UsageError as exc:
-        sub.error(str(exc))  # exits with status 2
-    args = sub.parse_intermixed_args(rest)
-    args.command, args.traceback = name, top.traceback or late_traceback
+    args = restore(sub.parse_intermixed_args(argv[at + 1 :]))
+    args.command, args.traceback = name, top.traceback or args.traceback
     if not hasattr(args, "parser"):  # a subcommand not made by _common.subparser
         args.parser = sub
     return args
@@ -116,47 +90,85 @@ def traceback_wanted(args: argparse.Namespace) -> bool:
     return bool(args.traceback) or env in ("1", "true", "yes")
 
 
-def _silence_stdout() -> None:
-    """Point stdout at /dev/null so the interpreter's final flush cannot fail again."""
-    try:
-        fd = sys.stdout.fileno()
-    except (AttributeError, OSError, ValueError):  # a captured or replaced stream
-        return
-    devnull = os.open(os.devnull, os.O_WRONLY)
-    os.dup2(devnull, fd)
-    os.close(devnull)
-
-
 def is_data_error(exc: BaseException) -> bool:
     """The expected failures that end in exit status 1 (a message, not a traceback): a bad
     batch file (DataError), an unreadable or unwritable file (OSError), a value the library
-    refuses (posekit.InputError). Any other ValueError (numpy's, say) is a bug to show."""
-    return isinstance(exc, DataError | OSError | InputError)
+    refuses (posekit.InputError), an answer stdout cannot take (OutputError). Any other
+    ValueError (numpy's, say) is a bug to show."""
+    return isinstance(exc, DataError | OSError | InputError | OutputError)
+
+
+class Terminated(BaseException):
+    """SIGTERM or SIGHUP arrived: unwinds like Ctrl-C (removing a half-written output file)."""
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signum)
+        self.signum = signum
+
+
+def _terminate(signum: int, frame: FrameType | None) -> None:
+    raise Terminated(signum)
+
+
+@contextlib.contextmanager
+def signals_unwind() -> Iterator[None]:
+    """SIGTERM and SIGHUP raise :class:`Terminated` inside the block (main thread only)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    wanted = [getattr(signal, n) for n in ("SIGTERM", "SIGHUP") if hasattr(signal, n)]
+    before = {s: signal.signal(s, _terminate) for s in wanted}
+    try:
+        yield
+    finally:
+        for s, handler in before.items():
+            signal.signal(s, handler)
+
+
+def message(exc: BaseException, args: argparse.Namespace) -> str:
+    """A data error's one line, the library's advice in command-line terms."""
+    atol = getattr(args, "atol", None)
+    if isinstance(exc, DataError) and exc.refused is not None:
+        return f"{exc.where}: {cli_message(exc.refused, atol, with_index=False)}"
+    return cli_message(exc, atol)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    for stream in (sys.stdout, sys.stderr):
+        ascii_fallback(stream)
     args = parse(sys.argv[1:] if argv is None else argv)
-    show = traceback_wanted(args)
+    with signals_unwind(), guarded_stdout():
+        return _run(args, traceback_wanted(args))
+
+
+def _run(args: argparse.Namespace, show: bool) -> int:
     try:
         status: int = args.run(args)
+        sys.stdout.flush()  # a full disk or a closed stdout fails here, not at exit
     except UsageError as exc:
         if show:  # the traceback, and still the usage error's status 2
             traceback.print_exc()
         args.parser.error(str(exc))  # exits with status 2
     except BrokenPipeError:  # the reader went away (`posekit ... | head`): stop quietly, with
-        _silence_stdout()  # the status of a process ended by SIGPIPE, 128 + 13, as `yes | head`
+        silence_stdout()  # the status of a process ended by SIGPIPE, 128 + 13, as `yes | head`
         return 141
     except KeyboardInterrupt:  # Ctrl-C: a half-written output file is already removed
         if show:
             raise
         return 130
+    except Terminated as exc:  # SIGTERM / SIGHUP: likewise, with the shell's status 128 + N
+        return 128 + exc.signum
     except Exception as exc:
         if show or not is_data_error(exc):
             raise
-        message = cli_terms(str(exc), getattr(args, "atol", None))
-        if getattr(args, "json", False):  # --json: the answer on stdout is an error object
-            emit_json({"command": args.command, "error": message})
-        print(f"posekit: error: {message}", file=sys.stderr)
+        text = message(exc, args)
+        if isinstance(exc, OutputError):
+            silence_stdout()  # what is left in stdout's buffer cannot fail again at exit
+        elif getattr(args, "json", False):  # --json: the answer on stdout is an error object
+            with contextlib.suppress(OutputError):
+                emit_json({"command": args.command, "error": text})
+                sys.stdout.flush()
+        print(f"posekit: error: {text}", file=sys.stderr)
         return 1
     return status
 

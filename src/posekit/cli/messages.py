@@ -1,33 +1,23 @@
-"""Library messages in command-line terms: the Python advice (``pass atol=``, ``degrees=True``,
+"""Library refusals in command-line terms: the Python advice (``pass atol=``, ``degrees=True``,
 ``convention='extrinsic'``, ``SO3.nearest(M)``) becomes the option that does it on the command
-line. A message that matches none of these is shown as the library wrote it."""
+line. The structured errors of :mod:`posekit.errors` are read by field
+(:class:`~posekit.errors.NotARotationError`, :class:`~posekit.errors.EulerSequenceError`,
+:class:`~posekit.errors.LatitudeError`), so rewording the library's English changes nothing
+here; any other refusal is shown as the library wrote it (a batch index counted from 1).
+"""
 
 from __future__ import annotations
 
 import math
 import re
 
-# the rotation-matrix refusal of SO3.from_matrix: "...det = -1; pass atol= ... rotation"
-_MATRIX_ADVICE = re.compile(r"; pass atol=[^;\]]*")
-_DET = re.compile(r"det = ([-+]?(?:[0-9.eE+-]+|nan|inf))")
-_ERR = re.compile(r"\|RᵀR − I\| = ([-+]?(?:[0-9.eE+-]+|nan|inf))")
+from posekit.errors import EulerSequenceError, LatitudeError, NotARotationError
+
 #: the largest --atol the command line takes: beyond it a scaled or skewed matrix would pass
 MAX_ATOL = 0.1
-# the library names a batch element by its 0-based index; the command line counts items from 1
+# an unstructured refusal names a batch element by its 0-based index; the command line
+# counts items from 1 (the library's index format, ``at index (i,)``, of posekit._array)
 _INDEX = re.compile(r" at index \((\d+),\)")
-
-_CONVENTION = (
-    (
-        "needs convention='intrinsic' (rotated axes) or 'extrinsic' (fixed axes)",
-        "needs a convention: SEQ:intrinsic (rotated axes) or SEQ:extrinsic (fixed axes), "
-        "or --intrinsic / --extrinsic",
-    ),
-    ("convention='intrinsic'|'extrinsic'", "SEQ:intrinsic|SEQ:extrinsic"),
-    ("with convention='intrinsic' or 'extrinsic'", "with :intrinsic or :extrinsic"),
-    ("but convention='extrinsic'", "but --extrinsic / :extrinsic was given"),
-    ("pass degrees=True", "drop --radians"),
-    ("; non-finite ones give NaN", ""),  # the command line refuses non-finite numbers first
-)
 
 
 def matrix_advice(err: float, det: float, atol: float | None) -> str:
@@ -49,30 +39,82 @@ def matrix_advice(err: float, det: float, atol: float | None) -> str:
 
 
 def _round_up(x: float) -> float:
-    """``x`` (a message's 3-digit value) rounded up to 2 significant digits, with a margin."""
+    """``x`` rounded up to 2 significant digits, with a margin (read to 3 digits first, as
+    the message prints it, so the advice matches the number shown)."""
+    x = float(f"{x:.3g}")
     if x <= 0.0:
         return 1e-12
     scale = 10.0 ** (math.floor(math.log10(x)) - 1)
     return math.ceil(x * 1.01 / scale) * scale
 
 
-def _number(pattern: re.Pattern[str], text: str) -> float:
-    match = pattern.search(text)
-    return math.nan if match is None else float(match.group(1))
+def _item(index: tuple[int, ...] | None, with_index: bool) -> str:
+    if not with_index or index is None or len(index) != 1:
+        return "" if not with_index or index is None else f" (item {index})"
+    return f" (item {index[0] + 1})"
 
 
-def cli_terms(text: str, atol: float | None = None) -> str:
-    """``text`` with the library's Python advice replaced by the command line's (``atol``: the
-    ``--atol`` given, if any, so that a too-small one is not advised again)."""
-    match = _MATRIX_ADVICE.search(text)
-    if match is not None:
-        advice = matrix_advice(_number(_ERR, text), _number(_DET, text), atol)
-        text = text[: match.start()] + advice + text[match.end() :]
-    for python, cli in _CONVENTION:
-        text = text.replace(python, cli)
-    return _INDEX.sub(lambda m: f" (item {int(m.group(1)) + 1})", text)
+def _not_a_rotation(exc: NotARotationError, atol: float | None, with_index: bool) -> str:
+    return (
+        f"expected a rotation matrix (orthonormal, det +1, |RᵀR − I| ≤ {exc.atol:g})"
+        f"{_item(exc.index, with_index)}, got |RᵀR − I| = {exc.err:.3g}, det = {exc.det:.6g}"
+        + matrix_advice(exc.err, exc.det, atol)
+    )
 
 
-def without_index(text: str) -> str:
-    """``text`` without the library's batch index (a batch file's line or row names the item)."""
-    return _INDEX.sub("", text)
+_PRIMED = "primed like \"zy'x''\" for rotated axes"
+_CONVENTION = (
+    "SEQ:intrinsic (rotated axes) or SEQ:extrinsic (fixed axes), or --intrinsic / --extrinsic"
+)
+
+
+def _euler(exc: EulerSequenceError) -> str:
+    seq = exc.seq
+    if exc.problem == "no_convention":
+        return f"Euler sequence {seq!r} needs a convention: {_CONVENTION}; posekit has no default"
+    if exc.problem == "upper_case":
+        return (
+            f"Euler sequence {seq!r} has upper-case letters; posekit gives letter case no "
+            "meaning because libraries disagree (scipy reads upper case as intrinsic, MuJoCo as "
+            f"fixed axes): write lower case with :intrinsic or :extrinsic, or {_PRIMED}"
+        )
+    if exc.problem == "unknown":
+        from posekit.ops.euler import SEQUENCES
+
+        return (
+            f"unknown Euler sequence {seq!r}; valid: {', '.join(SEQUENCES)} (as "
+            f"SEQ:intrinsic|SEQ:extrinsic), or {_PRIMED}"
+        )
+    if exc.problem == "primed_extrinsic":
+        return (
+            f"{seq!r} is primed (rotated axes = intrinsic) but --extrinsic / :extrinsic was given"
+        )
+    if exc.problem == "bad_convention":
+        return f"convention must be intrinsic or extrinsic, got {exc.convention!r}"
+    return f"primes in {seq!r} must read a b' c'' (e.g. \"zy'x''\")"
+
+
+def _latitude(exc: LatitudeError, with_index: bool) -> str:
+    unit = "degrees" if exc.degrees else "radians"
+    text = (
+        f"expected latitudes in [-90°, 90°]{_item(exc.index, with_index)}, "
+        f"got {exc.value!r} ({unit})"
+    )
+    if not exc.degrees and abs(exc.value) <= 90.0:
+        text += f"; if {exc.value!r} is in degrees, drop --radians"
+    return text
+
+
+def cli_message(exc: BaseException, atol: float | None = None, *, with_index: bool = True) -> str:
+    """The message of ``exc`` in command-line terms. ``atol``: the ``--atol`` given, if any (a
+    too-small one is not advised again); ``with_index=False`` drops the batch item (a batch
+    file's line or row names it)."""
+    if isinstance(exc, NotARotationError):
+        return _not_a_rotation(exc, atol, with_index)
+    if isinstance(exc, EulerSequenceError):
+        return _euler(exc)
+    if isinstance(exc, LatitudeError):
+        return _latitude(exc, with_index)
+    if not with_index:
+        return _INDEX.sub("", str(exc))
+    return _INDEX.sub(lambda m: f" (item {int(m.group(1)) + 1})", str(exc))

@@ -1,6 +1,6 @@
-"""Rotation representations on the command line: parsing, column names, batched conversions.
+"""Rotation representations on the command line (the :data:`ROTATIONS` registry of ``rot``).
 
-A representation is written ``NAME`` or, for Euler angles, ``euler:SEQ[:CONVENTION]``:
+A representation is written ``NAME`` or, for Euler angles, ``euler SEQ`` / ``euler:SEQ[:CONV]``:
 
 ==============  ==============================  ==================================================
 name            columns                         meaning
@@ -14,7 +14,7 @@ name            columns                         meaning
 ==============  ==============================  ==================================================
 
 Angles (Euler, yaw-pitch-roll, the axis-angle angle, the rotation vector's length) are in degrees
-unless ``--radians``.
+unless ``--radians``. Every representation converts through an :class:`~posekit.SO3` batch.
 """
 
 from __future__ import annotations
@@ -25,132 +25,112 @@ import numpy as np
 
 from posekit.cli.errors import UsageError
 from posekit.cli.grammar import is_number
-from posekit.cli.messages import cli_terms
+from posekit.cli.messages import cli_message
+from posekit.cli.reps import Entry, Registry, Rep
+from posekit.errors import EulerSequenceError
 from posekit.groups import SO3
 from posekit.ops import euler
-
-NAMES = ("matrix", "quat", "axis-angle", "rotvec", "ypr", "euler")
-_ALIASES = {"quaternion": "quat", "axisangle": "axis-angle", "rotation-vector": "rotvec"}
+from posekit.ops.so3 import DEFAULT_ATOL
 
 
 @dataclass(frozen=True)
-class RotRep:
-    """A parsed representation: ``name`` from :data:`NAMES`; Euler ``seq`` and ``convention``
-    (intrinsic sequences primed with no convention, ``zy'x''``; extrinsic ``zyx`` with
-    ``"extrinsic"``), so that one convention has one key."""
+class RotSettings:
+    """What the command line says about every rotation representation."""
 
-    name: str
-    seq: str | None = None
-    convention: str | None = None
-
-    @property
-    def key(self) -> str:
-        """The spelling used in JSON and prefixed column names (``euler:zy'x''``)."""
-        if self.name != "euler":
-            return self.name
-        conv = f":{self.convention}" if self.convention else ""
-        return f"euler:{self.seq}{conv}"
+    degrees: bool = True
+    xyzw: bool = False
+    atol: float = DEFAULT_ATOL
+    convention: str | None = None  # --intrinsic / --extrinsic for unprimed Euler sequences
 
     @property
-    def size(self) -> int:
-        return {"matrix": 9, "quat": 4, "axis-angle": 4}.get(self.name, 3)
-
-    def columns(self, xyzw: bool) -> list[str]:
-        if self.name == "matrix":
-            return [f"r{i}{j}" for i in (1, 2, 3) for j in (1, 2, 3)]
-        if self.name == "quat":
-            return ["x", "y", "z", "w"] if xyzw else ["w", "x", "y", "z"]
-        if self.name == "axis-angle":
-            return ["ax", "ay", "az", "angle"]
-        if self.name == "rotvec":
-            return ["rx", "ry", "rz"]
-        if self.name == "ypr":
-            return ["yaw", "pitch", "roll"]
-        sq = euler.parse_sequence(str(self.seq), self.convention)
-        if not sq.extrinsic:
-            return [sq.axes[0], sq.axes[1] + "'", sq.axes[2] + "''"]
-        # fixed axes: not the bare letters x, y, z, which are a position's columns (posekit fk
-        # writes x,y,z,qw,...) and would be read as angles without a word
-        return ["angle1", "angle2", "angle3"]
-
-    def aliases(self, xyzw: bool) -> list[tuple[str, ...]]:
-        """Other complete header name sets for :meth:`columns`, in order of preference: the
-        prefixed names another command writes on a clash (``quat.w``), ``qw qx qy qz`` (the
-        pose ``posekit fk`` writes) and ``angle1..3`` for any Euler sequence."""
-        cols = self.columns(xyzw)
-        out = [tuple(f"{self.key}.{c}" for c in cols)]
-        if self.name == "quat":
-            out += [tuple(f"q{c}" for c in cols), tuple(f"{self.key}.q{c}" for c in cols)]
-        if self.name == "euler":
-            generic = [f"angle{i + 1}" for i in range(3)]
-            out += [tuple(generic), tuple(f"{self.key}.{c}" for c in generic)]
-        return list(dict.fromkeys(f for f in out if f != tuple(cols)))
-
-    def label(self, xyzw: bool, unit: str) -> str:
-        if self.name == "quat":
-            return "quat"
-        if self.name == "matrix":
-            return "matrix"
-        if self.name == "axis-angle":
-            return f"axis-angle [angle in {unit}]"
-        if self.name == "euler":
-            label = euler.parse_sequence(str(self.seq), self.convention).label
-            return f"euler {label} [{unit}]"
-        return f"{self.name} [{unit}]"
+    def unit(self) -> str:
+        return "deg" if self.degrees else "rad"
 
 
-def width(token: str, next_token: str | None) -> int:
-    """How many command-line tokens the representation starting at ``token`` takes: 0 (none),
-    1, or 2 for a bare ``euler`` followed by its sequence."""
-    name, _, rest = token.partition(":")
-    name = _ALIASES.get(name.lower(), name.lower())
-    if name not in NAMES:
-        return 0
-    return 2 if name == "euler" and not rest and _is_sequence(next_token) else 1
+def _matrix(_: str, s: RotSettings) -> Rep:
+    def to_so3(a: np.ndarray) -> SO3:
+        M = a.reshape(-1, 3, 3)
+        one = len(M) == 1  # one matrix alone, so that a refusal names no batch index
+        return SO3.from_matrix(M[0] if one else M, atol=s.atol).reshape(len(M))
+
+    cols = tuple(f"r{i}{j}" for i in (1, 2, 3) for j in (1, 2, 3))
+    return Rep("matrix", "matrix", cols, "matrix", to_so3,
+               lambda R: R.as_matrix().reshape(len(R), 9), _prefixed("matrix", cols), shape=(3, 3))  # fmt: skip
 
 
-def _is_sequence(token: str | None) -> bool:
-    """Whether ``token`` may be a bare ``euler``'s sequence: not missing, an option or a number."""
-    return token is not None and not token.startswith("-") and not is_number(token)
+def _quat(_: str, s: RotSettings) -> Rep:
+    cols = ("x", "y", "z", "w") if s.xyzw else ("w", "x", "y", "z")
+    aliases = (
+        *_prefixed("quat", cols),
+        tuple(f"q{c}" for c in cols),  # the pose posekit fk writes: x,y,z,qw,qx,qy,qz
+        tuple(f"quat.q{c}" for c in cols),
+    )
+    if s.xyzw:
+        return Rep("quat", "quat", cols, "quat", SO3.from_xyzw, lambda R: R.as_xyzw(), aliases)
+    return Rep("quat", "quat", cols, "quat", SO3.from_quat, lambda R: R.as_quat(), aliases)
 
 
-def parse(spec: str, next_token: str | None, default_convention: str | None) -> tuple[RotRep, int]:
-    """``spec`` (and, for a bare ``euler``, the sequence in ``next_token``) as a :class:`RotRep`.
+def _axis_angle(_: str, s: RotSettings) -> Rep:
+    def from_so3(R: SO3) -> np.ndarray:
+        axis, angle = R.as_axis_angle(degrees=s.degrees)
+        return np.concatenate([axis, np.reshape(angle, (len(R), 1))], axis=-1)
 
-    Returns the representation and how many tokens it used (1 or 2). ``default_convention``
-    (``--intrinsic``/``--extrinsic``) applies to unprimed Euler sequences written without one.
-    """
-    name, _, rest = spec.partition(":")
-    name = _ALIASES.get(name.lower(), name.lower())
-    if name not in NAMES:
-        raise UsageError(
-            f"unknown rotation representation {spec!r}; expected one of "
-            "matrix, quat, axis-angle, rotvec, ypr, euler:SEQ (e.g. euler:zy'x'' or euler:zyx)"
-        )
-    if name != "euler":
-        if rest:
-            raise UsageError(f"{name!r} takes no ':...' suffix, got {spec!r}")
-        return RotRep(name), 1
-    used = 1
-    if not rest:
-        if not _is_sequence(next_token):
-            raise UsageError("euler needs a sequence, e.g. euler \"zy'x''\" or euler:zyx:extrinsic")
-        rest, used = str(next_token), 2
-    seq, _, conv = rest.partition(":")
-    convention = conv.lower() or None
-    primed = is_primed(seq)
-    if convention is None and not primed:
-        convention = default_convention
+    cols = ("ax", "ay", "az", "angle")
+    return Rep("axis-angle", "axis-angle", cols, f"axis-angle [angle in {s.unit}]",
+               lambda a: SO3.from_axis_angle(a[:, :3], a[:, 3], degrees=s.degrees), from_so3,
+               _prefixed("axis-angle", cols))  # fmt: skip
+
+
+def _rotvec(_: str, s: RotSettings) -> Rep:
+    cols = ("rx", "ry", "rz")
+    return Rep("rotvec", "rotvec", cols, f"rotvec [{s.unit}]",
+               lambda a: SO3.from_rotvec(a, degrees=s.degrees),
+               lambda R: R.as_rotvec(degrees=s.degrees), _prefixed("rotvec", cols))  # fmt: skip
+
+
+def _ypr(_: str, s: RotSettings) -> Rep:
+    cols = ("yaw", "pitch", "roll")
+    return Rep("ypr", "ypr", cols, f"ypr [{s.unit}]",
+               lambda a: SO3.from_ypr(a, degrees=s.degrees),
+               lambda R: R.as_ypr(degrees=s.degrees), _prefixed("ypr", cols),
+               flags=lambda R: {"gimbal_lock": np.atleast_1d(R.gimbal_lock("zy'x''"))})  # fmt: skip
+
+
+def _euler(argument: str, s: RotSettings) -> Rep:
+    if not argument:
+        raise UsageError("euler needs a sequence, e.g. euler \"zy'x''\" or euler:zyx:extrinsic")
+    seq, _, conv = argument.partition(":")
+    convention = conv.lower() or (None if is_primed(seq) else s.convention)
     try:
         sq = euler.parse_sequence(seq, convention)
-    except ValueError as exc:
-        raise UsageError(cli_terms(str(exc))) from None
+    except EulerSequenceError as exc:
+        raise UsageError(cli_message(exc)) from None
     if sq.extrinsic:
-        return RotRep("euler", sq.axes, "extrinsic"), used
-    # one key per convention: an intrinsic sequence is written primed, zy'x'' (ASCII primes,
-    # no spaces), whether given as "zy′x″", "z y' x''" or zyx:intrinsic
-    a, b, c = sq.axes[0], sq.axes[1], sq.axes[2]
-    return RotRep("euler", f"{a}{b}'{c}''"), used
+        # fixed axes: not the bare letters x, y, z, which are a position's columns (posekit fk
+        # writes x,y,z,qw,...) and would be read as angles without a word
+        seq, convention, key = sq.axes, "extrinsic", f"euler:{sq.axes}:extrinsic"
+        cols: tuple[str, ...] = ("angle1", "angle2", "angle3")
+    else:  # one key per convention: intrinsic is written primed, zy'x'' (ASCII, no spaces)
+        a, b, c = sq.axes[0], sq.axes[1], sq.axes[2]
+        seq, convention, key = f"{a}{b}'{c}''", None, f"euler:{a}{b}'{c}''"
+        cols = (a, b + "'", c + "''")
+    generic = ("angle1", "angle2", "angle3")
+    aliases = (*_prefixed(key, cols), generic, *_prefixed(key, generic))
+    return Rep(key, "euler", cols, f"euler {sq.label} [{s.unit}]",
+               lambda a: SO3.from_euler(a, seq, convention=convention, degrees=s.degrees),
+               lambda R: R.as_euler(seq, convention=convention, degrees=s.degrees),
+               tuple(dict.fromkeys(f for f in aliases if f != cols)),
+               flags=lambda R: {"gimbal_lock": np.atleast_1d(R.gimbal_lock(seq, convention=convention))})  # fmt: skip
+
+
+def _prefixed(key: str, cols: tuple[str, ...]) -> tuple[tuple[str, ...]]:
+    """The column names another command writes on a clash: ``quat.w ...``."""
+    return (tuple(f"{key}.{c}" for c in cols),)
+
+
+def _is_sequence(token: str) -> bool:
+    """Whether ``token`` may be a bare ``euler``'s sequence: not an option or a number."""
+    return not token.startswith("-") and not is_number(token)
 
 
 def is_primed(seq: str) -> bool:
@@ -159,44 +139,14 @@ def is_primed(seq: str) -> bool:
     return any(not (ch.isalpha() or ch.isspace()) for ch in seq)
 
 
-def to_so3(rep: RotRep, a: np.ndarray, *, degrees: bool, xyzw: bool, atol: float) -> SO3:
-    """Rotations from rows ``a (n, rep.size)``; ``ValueError`` for values the library refuses."""
-    if rep.name == "matrix":
-        M = a.reshape(-1, 3, 3)
-        one = len(M) == 1  # one matrix alone, so that a refusal names no batch index
-        return SO3.from_matrix(M[0] if one else M, atol=atol).reshape(len(M))
-    if rep.name == "quat":
-        return SO3.from_xyzw(a) if xyzw else SO3.from_quat(a)
-    if rep.name == "axis-angle":
-        return SO3.from_axis_angle(a[:, :3], a[:, 3], degrees=degrees)
-    if rep.name == "rotvec":
-        return SO3.from_rotvec(a, degrees=degrees)
-    if rep.name == "ypr":
-        return SO3.from_ypr(a, degrees=degrees)
-    return SO3.from_euler(a, str(rep.seq), convention=rep.convention, degrees=degrees)
-
-
-def from_so3(rep: RotRep, R: SO3, *, degrees: bool, xyzw: bool) -> np.ndarray:
-    """Rows ``(n, rep.size)`` of the batch ``R``."""
-    n = len(R)
-    if rep.name == "matrix":
-        return R.as_matrix().reshape(n, 9)
-    if rep.name == "quat":
-        return R.as_xyzw() if xyzw else R.as_quat()
-    if rep.name == "axis-angle":
-        axis, angle = R.as_axis_angle(degrees=degrees)
-        return np.concatenate([axis, np.reshape(angle, (n, 1))], axis=-1)
-    if rep.name == "rotvec":
-        return R.as_rotvec(degrees=degrees)
-    if rep.name == "ypr":
-        return R.as_ypr(degrees=degrees)
-    return R.as_euler(str(rep.seq), convention=rep.convention, degrees=degrees)
-
-
-def gimbal_lock(rep: RotRep, R: SO3) -> np.ndarray | None:
-    """``(n,)`` bool for Euler and yaw-pitch-roll outputs, else ``None``."""
-    if rep.name == "ypr":
-        return np.atleast_1d(R.gimbal_lock("zy'x''"))
-    if rep.name == "euler":
-        return np.atleast_1d(R.gimbal_lock(str(rep.seq), convention=rep.convention))
-    return None
+ROTATIONS = Registry(
+    "rotation",
+    [
+        Entry("matrix", _matrix),
+        Entry("quat", _quat, ("quaternion",)),
+        Entry("axis-angle", _axis_angle, ("axisangle",)),
+        Entry("rotvec", _rotvec, ("rotation-vector",)),
+        Entry("ypr", _ypr),
+        Entry("euler", _euler, argument="SEQ", is_argument=_is_sequence),
+    ],
+)

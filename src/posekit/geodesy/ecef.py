@@ -31,7 +31,7 @@ import math
 import numpy as np
 
 from posekit._array import EPS, as_array, blocked
-from posekit.errors import InputError
+from posekit.errors import LatitudeError
 from posekit.geodesy.ellipsoid import WGS84, Ellipsoid
 
 __all__ = ["ecef_from_geodetic", "geodetic_from_ecef"]
@@ -145,7 +145,8 @@ def _forward_block(g: np.ndarray, out: np.ndarray, ell: Ellipsoid, degrees: bool
     outside = np.abs(lat) > (90.0 if degrees else 0.5 * math.pi)
     outside &= np.isfinite(lat)  # NaN and ±inf propagate as NaN; a finite |lat| > 90° is refused
     if outside.any():
-        raise InputError(_latitude_message(float(lat[outside][0]), degrees))
+        bad = float(lat[outside][0])
+        raise LatitudeError(_latitude_message(bad, degrees), value=bad, degrees=degrees)
     sphi, cphi = _sincos(lat, degrees)
     slam, clam = _sincos(lon, degrees)
     n = ell.a / np.sqrt(1.0 - ell.e2 * (sphi * sphi))

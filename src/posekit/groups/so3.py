@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 
 from posekit._array import EPS, as_array, check_atol
-from posekit.errors import InputError
+from posekit.errors import InputError, NotARotationError
 from posekit.groups._base import (
     Frames,
     MatrixGroup,
@@ -43,13 +43,10 @@ def _angle(angle: Any, degrees: bool, name: str = "angle") -> np.ndarray:
 PROJECT_ABOVE = 8 * EPS
 
 
-def _not_a_rotation(err: float, det: float, atol: float, where: str) -> InputError:
-    return InputError(
-        f"expected a rotation matrix (orthonormal, det +1, |RᵀR − I| ≤ {atol:g}){where}, "
-        f"got |RᵀR − I| = {err:.3g}, det = {det:.6g}; "
-        "pass atol= to accept rounded data (e.g. atol=1e-3 for 4 printed decimals), or use "
-        "SO3.nearest(M) to project any matrix onto the closest rotation"
-    )
+def _not_a_rotation(
+    err: float, det: float, atol: float, index: tuple[int, ...] | None
+) -> NotARotationError:
+    return NotARotationError(err, det, atol, index)
 
 
 class SO3(MatrixGroup):
@@ -91,7 +88,7 @@ class SO3(MatrixGroup):
                 return cls._unchecked(np.full((3, 3), np.nan), frames)
             e, d = so3.orthonormality_error_and_det_one(m)
             if e > atol or d <= 0:
-                raise _not_a_rotation(e, d, atol, "")
+                raise _not_a_rotation(e, d, atol, None)
             if e > PROJECT_ABOVE:
                 R = so3.polar_step(R) if e <= so3.POLAR_STEP_BELOW else so3.project(R)
             return cls._unchecked(R, frames)
@@ -104,9 +101,7 @@ class SO3(MatrixGroup):
             drifted = err > PROJECT_ABOVE
         if np.any(bad):
             i = np.unravel_index(np.argmax(bad), bad.shape)
-            raise _not_a_rotation(
-                float(err[i]), float(det[i]), atol, f" at index {tuple(int(k) for k in i)}"
-            )
+            raise _not_a_rotation(float(err[i]), float(det[i]), atol, tuple(int(k) for k in i))
         if np.any(drifted):  # rounding drift: one Newton step; anything larger: the SVD projection
             step = drifted & (err <= so3.POLAR_STEP_BELOW)
             R[step] = so3.polar_step(R[step])

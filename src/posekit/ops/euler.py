@@ -39,7 +39,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from posekit._array import EPS, as_array, blocked
-from posekit.errors import InputError
+from posekit.errors import EulerSequenceError
 
 __all__ = [
     "GIMBAL_LOCK_TOL",
@@ -129,36 +129,51 @@ def parse_sequence(seq: str | EulerSequence, convention: str | None = None) -> E
 @lru_cache(maxsize=256)
 def _parse(seq: str, convention: str | None) -> EulerSequence:
     if any(ch in "XYZ" for ch in seq):
-        raise InputError(
+        raise EulerSequenceError(
             f"Euler sequence {seq!r} has upper-case letters; posekit gives letter case no "
             "meaning because libraries disagree (scipy reads upper case as intrinsic, MuJoCo "
             "as fixed axes, i.e. extrinsic): write lower case with convention='intrinsic' "
-            "or 'extrinsic', or use primes (\"zy'x''\") for rotated axes"
+            "or 'extrinsic', or use primes (\"zy'x''\") for rotated axes",
+            **_fields(seq, convention, "upper_case"),
         )
     text = seq.translate(_PRIMES).replace(" ", "")
     axes = text.replace("'", "")
     primes = [len(part) for part in _split_primes(text)]
     if axes not in SEQUENCES or len(primes) != 3:
-        raise InputError(
+        raise EulerSequenceError(
             f"unknown Euler sequence {seq!r}; valid: {', '.join(SEQUENCES)} (with "
-            "convention='intrinsic'|'extrinsic'), or primed like \"zy'x''\", \"zx'z''\""
+            "convention='intrinsic'|'extrinsic'), or primed like \"zy'x''\", \"zx'z''\"",
+            **_fields(seq, convention, "unknown"),
         )
     if convention not in (None, *_CONVENTIONS):
-        raise InputError(f"convention must be 'intrinsic' or 'extrinsic', got {convention!r}")
+        raise EulerSequenceError(
+            f"convention must be 'intrinsic' or 'extrinsic', got {convention!r}",
+            **_fields(seq, convention, "bad_convention"),
+        )
     if any(primes):
         if primes != [0, 1, 2]:
-            raise InputError(f"primes in {seq!r} must read a b' c'' (e.g. \"zy'x''\")")
+            raise EulerSequenceError(
+                f"primes in {seq!r} must read a b' c'' (e.g. \"zy'x''\")",
+                **_fields(seq, convention, "bad_primes"),
+            )
         if convention == "extrinsic":
-            raise InputError(
-                f"{seq!r} is primed (rotated axes = intrinsic) but convention='extrinsic'"
+            raise EulerSequenceError(
+                f"{seq!r} is primed (rotated axes = intrinsic) but convention='extrinsic'",
+                **_fields(seq, convention, "primed_extrinsic"),
             )
         return _build(axes, False)
     if convention is None:
-        raise InputError(
+        raise EulerSequenceError(
             f"Euler sequence {seq!r} needs convention='intrinsic' (rotated axes) or "
-            "'extrinsic' (fixed axes); posekit has no default"
+            "'extrinsic' (fixed axes); posekit has no default",
+            **_fields(seq, convention, "no_convention"),
         )
     return _build(axes, convention == "extrinsic")
+
+
+def _fields(seq: str, convention: str | None, problem: str) -> dict[str, Any]:
+    """The facts of an Euler refusal (:class:`~posekit.errors.EulerSequenceError`)."""
+    return {"seq": seq, "convention": convention, "problem": problem}
 
 
 def _split_primes(text: str) -> list[str]:

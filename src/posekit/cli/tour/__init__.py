@@ -9,8 +9,10 @@ from __future__ import annotations
 
 import argparse
 import importlib.util
+import os
 from pathlib import Path
 
+from posekit.cli._common import add_traceback
 from posekit.cli.errors import UsageError
 from posekit.cli.tour import axis_quaternion, geodesy, robot, rotations
 from posekit.cli.tour._show import REGISTERED, Section, check, close
@@ -56,5 +58,26 @@ def register(sub: argparse._SubParsersAction) -> None:
         ),
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    p.add_argument("--out", type=Path, metavar="DIR", help="also write the tour's figures to DIR")
+    p.add_argument(
+        "--out", type=out_dir, metavar="DIR", help="also write the tour's figures to DIR"
+    )
+    add_traceback(p)
     p.set_defaults(run=lambda args: tour(args.out))
+
+
+def out_dir(text: str) -> Path:
+    """A ``--out`` folder, checked before the tour prints anything (argparse makes a refusal
+    exit status 2): not empty, not a file, writable where it exists (created otherwise)."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError("expected a folder for the figures, got ''")
+    path = Path(text)
+    if path.exists() and not path.is_dir():
+        raise argparse.ArgumentTypeError(f"{text!r} is a file; expected a folder for the figures")
+    existing = next(p for p in (path, *path.absolute().parents) if p.exists())
+    if not existing.is_dir():
+        raise argparse.ArgumentTypeError(
+            f"{str(existing)!r} is a file, so {text!r} cannot be a folder"
+        )
+    if not os.access(existing, os.W_OK | os.X_OK):
+        raise argparse.ArgumentTypeError(f"cannot write into {str(existing)!r} (no permission)")
+    return path
