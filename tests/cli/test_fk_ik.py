@@ -21,9 +21,9 @@ def robot():
 
 def test_fk_drawn_pose_reference(capsys):
     doc = run_json(capsys, "fk", "puma560", 0, 0, 90, 0, 0, 0)
-    np.testing.assert_allclose(np.reshape(doc["matrix"]["values"], (4, 4)), DRAWN, atol=1e-15)
-    np.testing.assert_allclose(doc["position"]["values"], [[0.92, 0.15, 0.0]], atol=1e-15)
-    q = np.array(doc["quat"]["values"][0])  # R = R(y, 90°)
+    np.testing.assert_allclose(np.reshape(doc["to"]["matrix"]["values"], (4, 4)), DRAWN, atol=1e-15)
+    np.testing.assert_allclose(doc["to"]["position"]["values"], [[0.92, 0.15, 0.0]], atol=1e-15)
+    q = np.array(doc["to"]["quat"]["values"][0])  # R = R(y, 90°)
     np.testing.assert_allclose(q, [np.sqrt(0.5), 0, np.sqrt(0.5), 0], atol=1e-15)
     assert doc["frames"] == ["S0", "S6"] and doc["units"] == {"angles": "deg", "lengths": "m"}
     rc, out, _ = run(capsys, "fk", "puma560", 0, 0, 90, 0, 0, 0)
@@ -35,15 +35,19 @@ def test_fk_links_radians_and_several(capsys, robot):
     doc = run_json(capsys, "fk", "puma560", *q, "--radians", "--links")
     frames = robot.fk_all(q)
     for i, X in enumerate(frames, 1):
-        np.testing.assert_allclose(np.reshape(doc[f"T_{i}^0"]["values"], (4, 4)), X.as_matrix())
-    np.testing.assert_allclose(doc["T_6^0"]["values"], doc["matrix"]["values"], atol=1e-15)
+        np.testing.assert_allclose(
+            np.reshape(doc["to"][f"T_{i}^0"]["values"], (4, 4)), X.as_matrix()
+        )
     np.testing.assert_allclose(
-        doc["ypr"]["values"][0], robot.fk(q).rotation.as_ypr(), atol=1e-15
+        doc["to"]["T_6^0"]["values"], doc["to"]["matrix"]["values"], atol=1e-15
+    )
+    np.testing.assert_allclose(
+        doc["to"]["ypr"]["values"][0], robot.fk(q).rotation.as_ypr(), atol=1e-15
     )  # radians out too
     two = run_json(capsys, "fk", "puma560", *Q, 0, 0, 90, 0, 0, 0, "--xyzw")
-    assert two["quat"]["columns"] == ["qx", "qy", "qz", "qw"]
+    assert two["to"]["quat"]["columns"] == ["x", "y", "z", "w"]  # rot's quat, as everywhere
     np.testing.assert_allclose(
-        np.reshape(two["matrix"]["values"], (2, 4, 4)),
+        np.reshape(two["to"]["matrix"]["values"], (2, 4, 4)),
         robot.fk_matrix(np.array([Q, [0, 0, 90, 0, 0, 0]]), degrees=True),
         atol=1e-15,
     )
@@ -52,13 +56,14 @@ def test_fk_links_radians_and_several(capsys, robot):
 def test_ik_all_branches_from_fk(capsys, robot):
     doc = run_json(capsys, "ik", "puma560", "--fk", *Q)
     sol = robot.ik(robot.fk(Q, degrees=True))
-    branches = doc["branches"]
-    assert [b["index"] for b in branches] == list(range(8))
-    assert [f"{b['shoulder']} {b['elbow']} {b['wrist']}" for b in branches] == list(sol.branches)
-    np.testing.assert_allclose([b["q"] for b in branches], np.degrees(sol.q), atol=1e-12)
-    assert [b["within_limits"] for b in branches] == sol.within_limits.tolist()
+    branches = doc["to"]["branches"]
+    assert branches["columns"] == [f"q{j}" for j in range(1, 7)] and len(branches["values"]) == 8
+    labels = zip(branches["shoulder"], branches["elbow"], branches["wrist"], strict=True)
+    assert [" ".join(b) for b in labels] == list(sol.branches)
+    np.testing.assert_allclose(branches["values"], np.degrees(sol.q), atol=1e-12)
+    assert branches["within_limits"] == sol.within_limits.tolist()
     assert doc["reachable"] is True and doc["reason"] == ""
-    assert any(np.allclose(b["q"], Q, atol=1e-9) for b in branches)  # the original is one
+    assert any(np.allclose(q, Q, atol=1e-9) for q in branches["values"])  # the original is one
     rc, out, _ = run(capsys, "ik", "puma560", "--fk", *Q)
     table = [r for r in map(str.split, out.splitlines()) if len(r) > 1 and r[1] in ("r+", "r-")]
     assert rc == 0 and len(table) == 8 and table[3][-2] == "OUT" and table[2][-2] == "ok"
@@ -74,20 +79,20 @@ def test_ik_target_forms_agree_and_singular_flags(capsys):
     )
     for other in (by_ypr, by_quat, by_xyzw):
         np.testing.assert_allclose(
-            [b["q"] for b in other["branches"]], [b["q"] for b in by_matrix["branches"]], atol=1e-9
+            other["to"]["branches"]["values"], by_matrix["to"]["branches"]["values"], atol=1e-9
         )
     assert by_matrix["singular_elbow"] is True  # the drawn pose is elbow- and wrist-singular
-    assert by_matrix["branches"][0]["singular_wrist"] is True
+    assert by_matrix["to"]["branches"]["singular_wrist"][0] is True
 
 
 def test_ik_nearest(capsys, robot):
     doc = run_json(capsys, "ik", "puma560", "--fk", *Q, "--nearest", 0, 0, 0, 0, 0, 0)
-    np.testing.assert_allclose(doc["nearest"]["values"][0], Q, atol=1e-9)
-    assert "branches" not in doc
+    np.testing.assert_allclose(doc["to"]["nearest"]["values"][0], Q, atol=1e-9)
+    assert list(doc["to"]) == ["nearest"] and doc["q_ref"] == [0.0] * 6
     q, found = robot.ik(robot.fk(Q, degrees=True)).nearest([0, -70, 120, 90, 5, -40], degrees=True)
     assert found
     near = run_json(capsys, "ik", "puma560", "--fk", *Q, "--nearest", 0, -70, 120, 90, 5, -40)
-    np.testing.assert_allclose(near["nearest"]["values"][0], q, atol=1e-9)
+    np.testing.assert_allclose(near["to"]["nearest"]["values"][0], q, atol=1e-9)
     rc, out, _ = run(capsys, "ik", "puma560", "--fk", *Q, "--nearest", *Q)
     assert rc == 0 and "nearest to q_ref" in out
 
@@ -117,7 +122,7 @@ def test_ik_json_unreachable_prints_the_reachability_and_exits_1(capsys, robot, 
     assert rc == 1 and err.startswith("posekit: error: target pose unreachable")
     doc = json.loads(out)
     assert doc["reachable"] is False and doc["reason"] == reason
-    assert "branches" not in doc and "nearest" not in doc
+    assert "to" not in doc and doc["error"] == err.removeprefix("posekit: error: ").strip()
     xyz = np.array(target[1:4], dtype=float)
     sol = robot.ik(pk.SE3(pk.SO3.identity(), xyz))
     assert doc["distance"] > 0 and doc["distance"] == pytest.approx(float(sol.distance))
@@ -263,8 +268,8 @@ def test_fk_names_joints_outside_the_limits(capsys, robot):
     assert f"outside the joint limits: row 2: q3 = 300 (limits {lo:g} .. {hi:g})" in out
     assert "q6 = 400" in out and "row 1:" not in out
     doc = run_json(capsys, "fk", "puma560", 0, 0, 300, 0, 0, 0)
-    assert doc["q"]["within_limits"] == [False]
-    assert run_json(capsys, "fk", "puma560", 0, 0, 90, 0, 0, 0)["q"]["within_limits"] == [True]
+    assert doc["from"]["within_limits"] == [False]
+    assert run_json(capsys, "fk", "puma560", 0, 0, 90, 0, 0, 0)["from"]["within_limits"] == [True]
 
 
 def test_fk_flags_gimbal_lock_of_its_ypr_and_prints_one_grid_per_configuration(capsys):
@@ -273,4 +278,4 @@ def test_fk_flags_gimbal_lock_of_its_ypr_and_prints_one_grid_per_configuration(c
     assert "gimbal lock in ypr (row 1): the third angle is set to 0" in out  # pitch 90° at qd
     assert "T_6^0 [1]:" in out and "T_6^0 [2]:" in out and "m11" not in out
     doc = run_json(capsys, "fk", "puma560", 0, 0, 90, 0, 0, 0)
-    assert doc["ypr"]["gimbal_lock"] == [True]
+    assert doc["to"]["ypr"]["gimbal_lock"] == [True]

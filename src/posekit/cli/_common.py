@@ -399,6 +399,9 @@ def run_batch(
         chunk_rows=chunk_rows or CHUNK_ROWS,
         decimals=None if args.precision in (None, "full") else int(args.precision),
     )
+    if n == 0:  # an empty or header-only input: say so, the output holds no row
+        src = "<stdin>" if args.input == "-" else args.input
+        print(f"posekit: note: {src} holds no data rows; the output has none", file=sys.stderr)
     if args.output not in (None, "-"):
         print(f"posekit: {n} row{'' if n == 1 else 's'} -> {args.output}", file=sys.stderr)
     return 0

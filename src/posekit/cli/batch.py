@@ -45,6 +45,7 @@ class _Block:
     data: np.ndarray  # (n, k) float64
     where: Callable[[int], str]  # row index in this block -> "line 17" / "row 16"
     fields: tuple[int, ...]  # the 1-based file column of each kernel column
+    text: Callable[[int, int], str] | None = None  # (row, kernel column) -> the field as written
 
 
 @dataclass
@@ -76,7 +77,10 @@ def _kind(path: str | Path | None, role: str) -> str:
         return "csv"
     if suffix == ".npy":
         return "npy"
-    raise UsageError(f"{role} file {str(path)!r}: expected a .csv or .npy file, got {suffix!r}")
+    got = f"got {suffix!r}" if suffix else "got a name without a suffix"
+    raise UsageError(
+        f"{role} file {str(path)!r}: expected .csv or .txt (comma-separated text) or .npy; {got}"
+    )
 
 
 # ---------------------------------------------------------------------------------------- read
@@ -213,14 +217,23 @@ def _csv_blocks(
         first, line_no = line_no + 1, line_no + len(lines)
         data = _load(lines, first, cols, src)
         if data.size:
-            yield _Block(data, _csv_where(lines, first, cols, src), fields)
+            where, text = _csv_where(lines, first, cols, src)
+            yield _Block(data, where, fields, text)
 
 
-def _csv_where(lines: list[str], first: int, cols: _Columns, src: str) -> Callable[[int], str]:
+def _csv_where(
+    lines: list[str], first: int, cols: _Columns, src: str
+) -> tuple[Callable[[int], str], Callable[[int, int], str]]:
+    """Where data row ``i`` of a block is (``line 17``), and the text of its field ``j``."""
+
     def where(i: int) -> str:
         return f"line {_scan(lines, first, cols, src)[i]}"
 
-    return where
+    def text(i: int, j: int) -> str:
+        fields = _split(lines[_scan(lines, first, cols, src)[i] - first]) or []
+        return fields[cols.use[j]]
+
+    return where, text
 
 
 def _npy_blocks(
@@ -229,12 +242,17 @@ def _npy_blocks(
     """Blocks of at most ``chunk_rows`` rows of a memory-mapped (n, k) numeric .npy file."""
     array = _open_npy(path)
     k = len(names)
-    if array.ndim == 1 and array.shape[0] == k:
+    if array.ndim == 1 and array.shape[0] == k:  # one row, as np.save(f, row) writes it
         array = array.reshape(1, k)
+    if array.ndim == 1:
+        raise DataError(
+            f"{path}: a 1-D array is one row of {k} ({_fmt_names(names)}), got shape "
+            f"{array.shape}; for several rows save shape (n, {k}), e.g. a.reshape(-1, {k})"
+        )
     if array.ndim != 2 or array.shape[1] != k:
         raise DataError(
-            f"{path}: expected an array of shape (n, {k}) with columns {_fmt_names(names)}, "
-            f"got shape {array.shape}"
+            f"{path}: expected an array of shape (n, {k}) with columns {_fmt_names(names)} "
+            f"(or ({k},) for one row), got shape {array.shape}"
         )
     if array.dtype.kind not in "fiu":
         raise DataError(f"{path}: expected a numeric array, got dtype {array.dtype}")
@@ -256,9 +274,14 @@ def _check_finite(block: _Block, names: Sequence[str], src: str) -> None:
     bad = ~np.isfinite(block.data)
     if bad.any():
         i, j = (int(k) for k in np.argwhere(bad)[0])
+        found = repr(float(block.data[i, j]))
+        if block.text is not None:  # the text as written: 1e400 overflows to inf
+            written = block.text(i, j)
+            overflow = written.lstrip("+-").lower() not in ("inf", "infinity", "nan")
+            found = repr(written) + (" (beyond the float64 range)" if overflow else "")
         raise DataError(
             f"{src}, {block.where(i)}, column {block.fields[j]} ({names[j]}): "
-            f"expected a finite number, found {float(block.data[i, j])!r}"
+            f"expected a finite number, found {found}"
         )
 
 

@@ -11,7 +11,7 @@ from posekit.cli._common import (
     Block,
     add_output_options,
     add_xyzw,
-    block_json,
+    answer,
     check_batch,
     digits,
     emit_json,
@@ -19,6 +19,7 @@ from posekit.cli._common import (
     matrix_block,
     numbers,
     render,
+    rep_block,
     rows,
     run_batch,
     subparser,
@@ -27,6 +28,7 @@ from posekit.cli._common import (
 from posekit.cli.errors import Kernel
 from posekit.cli.poses import joint_columns, pose_columns
 from posekit.cli.robots import ROBOTS, robot
+from posekit.cli.rotreps import ROTATIONS, RotSettings
 from posekit.groups import SE3
 from posekit.kinematics import DHRobot
 
@@ -77,32 +79,23 @@ def run(args: argparse.Namespace) -> int:
     q = rows(numbers(args.q, "joint angles"), r.n, f"joint angles q1..q{r.n}")
     X = r.fk(q, degrees=degrees)
     u = units(args)
-    lock = {"gimbal_lock": np.atleast_1d(X.rotation.gimbal_lock("zy'x''")).tolist()}
     inside = {"within_limits": np.atleast_1d(r.within_limits(q, degrees=degrees)).tolist()}
+    joints = Block("q", f"joint angles [{u}]", joint_columns(r), q, extra=inside)
+    rs = RotSettings(degrees, args.xyzw)
     blocks = [
-        Block("q", f"joint angles [{u}]", joint_columns(r), q, extra=inside),
         Block("position", "position [m]", ["x", "y", "z"], X.translation),
-        Block("quat", "quat", pose_columns(args.xyzw)[3:], pose_rows(X, args.xyzw)[:, 3:]),
-        Block("ypr", f"ypr [{u}]", ["yaw", "pitch", "roll"], X.rotation.as_ypr(degrees=degrees),
-              extra=lock),
+        *(rep_block(ROTATIONS.parse([name], rs), X.rotation) for name in ("quat", "ypr")),
         matrix_block("matrix", f"T_{r.n}^0", X),
-    ]  # fmt: skip
+    ]
     if args.links:
         for i, X_0i in enumerate(r.fk_all(q, degrees=degrees), 1):
             blocks.append(matrix_block(f"T_{i}^0", f"T_{i}^0", X_0i))
     if args.json:
-        emit_json(
-            {
-                "command": "fk",
-                "robot": args.robot.lower(),
-                "units": {"angles": u, "lengths": "m"},
-                "frames": list(X.frames or ()),
-                **{b.key: block_json(b) for b in blocks},
-            }
-        )
+        frames = list(X.frames or ())
+        emit_json(answer(args, "fk", joints, blocks, robot=args.robot.lower(), frames=frames))
         return 0
     print(f"{r.name}, {len(q)} configuration{'s' if len(q) > 1 else ''}")
-    print(render(blocks, digits(args)))
+    print(render([joints, *blocks], digits(args)))
     for note in (limits_note(r, q, degrees), lock_note(blocks)):
         if note:
             print(note)

@@ -12,7 +12,7 @@ from posekit.cli._common import (
     Block,
     add_output_options,
     add_xyzw,
-    block_json,
+    answer,
     check_batch,
     digits,
     echo,
@@ -174,22 +174,22 @@ def _branch_table(sol: PumaIKResult, q: np.ndarray, precision: str) -> str:
     return grid(cells, head + ["limits", "wrist singular"])
 
 
-def _branches_json(sol: PumaIKResult, q: np.ndarray) -> list[dict[str, Any]]:
-    out = []
-    for b, label in enumerate(sol.branches):
-        s, e, w = label.split()
-        out.append(
-            {"index": b, "shoulder": s, "elbow": e, "wrist": w, "q": q[b],
-             "within_limits": sol.within_limits[b], "singular_wrist": sol.singular_wrist[b],
-             "cond_wrist": sol.cond_wrist[b]}
-        )  # fmt: skip
-    return out
+def _branches_block(sol: PumaIKResult, q: np.ndarray, r: Puma560) -> Block:
+    """All eight branches as one block, a row per branch ``b``, with its per-row facts."""
+    labels = [label.split() for label in sol.branches]
+    extra = {
+        "shoulder": [s for s, _, _ in labels], "elbow": [e for _, e, _ in labels],
+        "wrist": [w for _, _, w in labels], "within_limits": sol.within_limits,
+        "singular_wrist": sol.singular_wrist, "cond_wrist": sol.cond_wrist,
+    }  # fmt: skip
+    return Block("branches", "all eight branches", joint_columns(r), q, extra=extra)
 
 
 def _refuse(args: argparse.Namespace, head: dict[str, Any], message: str) -> int:
     """No answer (exit status 1): the message on stderr; with --json, also the pose's
     reachability (``reachable``, ``reason``, ``distance``) as JSON on stdout."""
     if args.json:
+        head.pop("to", None)  # no answer
         emit_json({**head, "error": message})
     print(f"posekit: error: {message}", file=sys.stderr)
     return 1
@@ -229,30 +229,26 @@ def run(args: argparse.Namespace) -> int:
         )  # fmt: skip
     X = _target(args, r, degrees)
     sol = r.ik(X, q_ref=ref, degrees=degrees)
-    u = units(args)
-    target = matrix_block("target", "target T_6^0", X.reshape(1))
+    target = matrix_block("matrix", "target T_6^0", X.reshape(1))
     head: dict[str, Any] = {
-        "command": "ik", "robot": args.robot.lower(), "units": {"angles": u, "lengths": "m"},
-        "target": block_json(target), "reachable": sol.reachable, "reason": sol.reason,
+        "robot": args.robot.lower(), "reachable": sol.reachable, "reason": sol.reason,
         "distance": sol.distance, "singular_shoulder": sol.singular_shoulder,
-        "singular_elbow": sol.singular_elbow,
+        "singular_elbow": sol.singular_elbow, "q_ref": ref,
     }  # fmt: skip
     if not sol.reachable:
-        return _refuse(args, head, str(unreachable(sol)))
-    nearest = None
+        return _refuse(args, answer(args, "ik", target, [], **head), str(unreachable(sol)))
+    q = np.degrees(sol.q) if degrees else sol.q
+    to = [_branches_block(sol, q, r)]
     if ref is not None:
-        q, found = sol.nearest(ref, degrees=degrees)
+        q_near, found = sol.nearest(ref, degrees=degrees)
         if not found:
             reason = sol.reason or "no_branch_within_limits"
-            return _refuse(args, head, f"no solution within the joint limits ({reason})")
-        nearest = Block("nearest", f"nearest to q_ref = ({echo(ref)}) [{u}]",
-                        joint_columns(r), q.reshape(1, -1))  # fmt: skip
-    if not args.json:
-        _print_text(args, target, sol, nearest)
-    elif nearest is not None:
-        emit_json({**head, "nearest": {"q_ref": ref, **block_json(nearest)}})
+            message = f"no solution within the joint limits ({reason})"
+            return _refuse(args, answer(args, "ik", target, [], **head), message)
+        label = f"nearest to q_ref = ({echo(ref)}) [{units(args)}]"
+        to = [Block("nearest", label, joint_columns(r), q_near.reshape(1, -1))]
+    if args.json:
+        emit_json(answer(args, "ik", target, to, **head))
     else:
-        emit_json(
-            {**head, "branches": _branches_json(sol, np.degrees(sol.q) if degrees else sol.q)}
-        )
+        _print_text(args, target, sol, to[0] if ref is not None else None)
     return 0

@@ -18,35 +18,52 @@ __all__ = ["OutputError", "ascii_spelling", "guarded_stdout", "silence_stdout"]
 _ASCII = {
     "←": "<-", "→": "->", "↔": "<->", "⇄": "<->", "✓": "OK", "✗": "X", "−": "-", "–": "-",
     "—": "--", "‖": "||", "…": "...", "⋯": "...", "√": "sqrt", "≠": "!=", "≤": "<=", "≥": ">=",
-    "±": "+-", "×": "x", "·": "*", "°": " deg", "′": "'", "″": "''", "’": "'", "ᵀ": "^T",
-    "⁻": "^-", "⁺": "^+", "─": "-", "│": "|", "└": "`-", "├": "|-", "⟨": "<", "⟩": ">", "\u0303": "~",
-    "ö": "oe", "ä": "ae", "ü": "ue", "ß": "ss", "½": "1/2", "§": "S",
+    "±": "+-", "×": "x", "·": "*", "°": " deg", "′": "'", "″": "''", "’": "'", "─": "-",
+    "│": "|", "└": "`-", "├": "|-", "⟨": "<", "⟩": ">", "\u0303": "~", "ö": "oe", "ä": "ae",
+    "ü": "ue", "ß": "ss", "½": "1/2", "§": "S",
 }  # fmt: skip
+#: superscripts and subscripts without an ASCII decomposition
+_RAISED = {"ᵀ": "T", "⁻": "-", "⁺": "+"}
 _GREEK = "GREEK SMALL LETTER ", "GREEK CAPITAL LETTER "
 
 
-def ascii_spelling(ch: str) -> str:
-    """An ASCII stand-in for one character: a table, Greek letter names (``theta``),
-    super- and subscript digits (``^2``, ``_1``), a decomposition (``é`` -> ``e``), else ``?``."""
+def _spelling(ch: str) -> tuple[str, str]:
+    """An ASCII stand-in for one character and its place: ``"^"`` raised, ``"_"`` lowered,
+    ``""`` on the line."""
+    if ch in _RAISED:
+        return _RAISED[ch], "^"
     if ch in _ASCII:
-        return _ASCII[ch]
+        return _ASCII[ch], ""
     name = unicodedata.name(ch, "")
     for prefix in _GREEK:
         if name.startswith(prefix):
             word = name.removeprefix(prefix).lower()
-            return word.capitalize() if prefix.startswith("GREEK CAPITAL") else word
-    plain = unicodedata.normalize("NFKD", ch)
-    plain = "".join(c for c in plain if c.isascii())
-    if plain:
-        return ("^" if "SUPERSCRIPT" in name else "_" if "SUBSCRIPT" in name else "") + plain
-    return "?"
+            return (word.capitalize() if prefix.startswith("GREEK CAPITAL") else word), ""
+    plain = "".join(c for c in unicodedata.normalize("NFKD", ch) if c.isascii())
+    place = "^" if "SUPERSCRIPT" in name else "_" if "SUBSCRIPT" in name else ""
+    return (plain, place) if plain else ("?", "")
+
+
+def ascii_spelling(text: str) -> str:
+    """``text`` in ASCII: a table (``←`` ``<-``, ``✓`` ``OK``), Greek letter names
+    (``theta``), raised and lowered runs (``R⁻¹`` ``R^-1``, ``x₁₂`` ``x_12``), a decomposition
+    (``é`` ``e``), else ``?``."""
+    out, place = [], ""
+    for ch in text:
+        if ch.isascii():
+            out.append(ch)
+            place = ""
+            continue
+        spelled, where = _spelling(ch)
+        out.append(spelled if where == place or not where else where + spelled)
+        place = where
+    return "".join(out)
 
 
 def _replace(exc: UnicodeError) -> tuple[str, int]:
     if not isinstance(exc, UnicodeEncodeError):
         raise exc
-    text = exc.object[exc.start : exc.end]
-    return "".join(ascii_spelling(c) for c in text), exc.end
+    return ascii_spelling(exc.object[exc.start : exc.end]), exc.end
 
 
 codecs.register_error("posekit-ascii", _replace)
@@ -121,7 +138,7 @@ def silence_stdout() -> None:
     stream = sys.stdout
     try:
         fd = stream.fileno()
-    except (AttributeError, OSError, ValueError):  # closed, captured or replaced
+    except (AttributeError, OSError, ValueError, OutputError):  # closed, captured, replaced
         return
     devnull = os.open(os.devnull, os.O_WRONLY)
     os.dup2(devnull, fd)
