@@ -192,7 +192,9 @@ def test_bad_npy_inputs(tmp_path, make, message):
 def test_file_problems(tmp_path):
     with pytest.raises(DataError, match="cannot read input file"):
         convert(tmp_path / "missing.csv", None, kernel, IN, OUT)
-    with pytest.raises(UsageError, match=r"expected .csv or .txt \(comma-separated text\) or .npy; got '.xlsx'"):
+    with pytest.raises(
+        UsageError, match=r"expected .csv or .txt \(comma-separated text\) or .npy; got '.xlsx'"
+    ):
         convert(tmp_path / "in.xlsx", None, kernel, IN, OUT)
     src = write_csv(tmp_path / "in.csv", [[1, 2, 3]])
     with pytest.raises(DataError, match="does not exist"):

@@ -7,6 +7,7 @@ no pyplot) at 100 dpi and takes a few seconds.
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -26,34 +27,43 @@ def robot_scene_graph() -> pk.FrameGraph:
     return g
 
 
-def _frames_png(out: Path) -> Path:
+#: the Euler figure's viewpoint: from mplot3d's default (elev 30°, azim -60°) the rotated y'
+#: axis of R(z, 30°) lies exactly behind z; from here every axis of every panel shows
+EULER_VIEW = {"elev": 22.0, "azim": -38.0}
+#: the ENU figure's viewpoint: from the default, the ECEF y axis ended on Munich on screen;
+#: from here the ENU frame stands clear of every ECEF axis
+ENU_VIEW = {"elev": 18.0, "azim": -20.0}
+
+
+def frames_figure() -> Any:
     from posekit import plot
 
     ax = plot.draw_graph(robot_scene_graph(), "world", length=0.3)
     ax.set_title("FrameGraph: every frame expressed in world", fontsize=9)
-    return plot.save(ax.get_figure(), out / "frames.png", dpi=DPI)
+    plot.color_key(ax)
+    return ax.get_figure()
 
 
-def _puma_png(out: Path) -> Path:
+def puma_figure() -> Any:
     from posekit import plot
 
     robot = pk.puma560()
     ax = plot.draw_robot(robot, robot.qd, frames=True, length=0.08, alpha=0.5)
     ax.set_title("Puma 560 at the drawn pose θ = (0, 0, 90°, 0, 0, 0)\nwith its DH frames S0..S6",
                  fontsize=9)  # fmt: skip
-    return plot.save(ax.get_figure(), out / "puma560.png", dpi=DPI)
+    plot.color_key(ax)
+    return ax.get_figure()
 
 
-def _puma_ik_png(out: Path) -> Path:
+def puma_ik_figure() -> Any:
     from posekit import plot
 
     robot = pk.puma560()
     target = robot.fk(np.deg2rad([20.0, -40.0, 60.0, 10.0, 30.0, 45.0]))  # the tour's target
-    fig = plot.plot_ik_branches(robot, target, figsize=(11.0, 6.0))
-    return plot.save(fig, out / "puma560_ik.png", dpi=DPI)
+    return plot.plot_ik_branches(robot, target, figsize=(12.0, 7.0))
 
 
-def _euler_png(out: Path) -> Path:
+def euler_figure() -> Any:
     from posekit import plot
 
     psi, theta, phi = 30.0, 20.0, 10.0  # the tour's yaw, pitch, roll
@@ -62,7 +72,7 @@ def _euler_png(out: Path) -> Path:
         pk.SE3.ry(theta, degrees=True, frames=("A'", "A''")),
         pk.SE3.rx(phi, degrees=True, frames=("A''", "B")),
     ]
-    fig = plot.new_figure((9.0, 3.4))
+    fig = plot.new_figure((9.0, 3.6))
     names = ["A", "A'", "A''", "B"]
     titles = ["start: A", f"R(z, ψ={psi:g}°)", f"R(y', θ={theta:g}°)", f"R(x'', φ={phi:g}°)"]
     X = pk.SE3.identity(frames=("A", "A"))
@@ -73,13 +83,17 @@ def _euler_png(out: Path) -> Path:
             X = X @ steps[i - 1]
         plot.draw_frame(X, ax, label=names[i], length=1.0, fit=False)
         plot.equal_aspect(ax, [[-1.0, -1.0, -1.0], [1.0, 1.0, 1.0]])
+        ax.view_init(**EULER_VIEW)
         ax.set(xlabel="", ylabel="", zlabel="")
+        ax.tick_params(labelsize=7)
         ax.set_title(title, fontsize=9)
-    fig.suptitle("yaw-pitch-roll zy'x'': rotations about the rotated axes", fontsize=10)
-    return plot.save(fig, out / "euler.png", dpi=DPI)
+    fig.suptitle("yaw-pitch-roll zy'x'': rotations about the rotated axes "
+                 "(faded: the frame before the step)", fontsize=10)  # fmt: skip
+    plot.color_key(fig)
+    return fig
 
 
-def _enu_png(out: Path) -> Path:
+def enu_figure() -> Any:
     from posekit import geodesy, plot
 
     a = pk.WGS84.a
@@ -96,9 +110,17 @@ def _enu_png(out: Path) -> Path:
     plot.draw_frame(X_ECEF_ENU, ax, label="ENU (Munich)", length=0.5 * a, linewidth=2.5,
                     fit=False)  # fmt: skip
     plot.equal_aspect(ax, [[-1.3 * a] * 3, [1.3 * a] * 3])
-    ax.set(xlabel="x ECEF", ylabel="y ECEF", zlabel="z ECEF")
+    ax.view_init(**ENU_VIEW)
+    from matplotlib.ticker import FuncFormatter
+
+    megametres = FuncFormatter(lambda v, _: f"{v / 1e6:g}")  # no "1e6" offset over the labels
+    for axis, name in ((ax.xaxis, "x"), (ax.yaxis, "y"), (ax.zaxis, "z")):
+        axis.set_major_formatter(megametres)
+        axis.set_label_text(f"{name} ECEF [1000 km]", fontsize=8)
+    ax.tick_params(labelsize=7)
     ax.set_title("The ENU frame at 48.137° N, 11.575° E on WGS84 (X_ECEF_ENU)", fontsize=9)
-    return plot.save(ax.get_figure(), out / "enu.png", dpi=DPI)
+    plot.color_key(ax)
+    return ax.get_figure()
 
 
 def _puma_gif(out: Path) -> Path:
@@ -119,7 +141,19 @@ def write_tour_figures(out: Path) -> list[Path]:
     ``euler.png`` (the intermediate frames of zy'x''), ``enu.png`` (an ENU frame on the
     Earth) and ``puma560.gif`` (a 20-frame joint trajectory). Needs matplotlib.
     """
+    from posekit import plot
+
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    makers = (_frames_png, _puma_png, _puma_ik_png, _euler_png, _enu_png, _puma_gif)
-    return [make(out) for make in makers]
+    paths = [plot.save(make(), out / name, dpi=DPI) for name, make in FIGURES.items()]
+    return [*paths, _puma_gif(out)]
+
+
+#: the tour's still figures by file name
+FIGURES = {
+    "frames.png": frames_figure,
+    "puma560.png": puma_figure,
+    "puma560_ik.png": puma_ik_figure,
+    "euler.png": euler_figure,
+    "enu.png": enu_figure,
+}

@@ -19,12 +19,13 @@ except ImportError as exc:  # pragma: no cover - exercised in a subprocess test
     ) from exc
 
 from posekit.plot.animate import animate_trajectory
-from posekit.plot.axes import equal_aspect, new_axes, new_figure, save
+from posekit.plot.axes import color_key, equal_aspect, new_axes, new_figure, save
 from posekit.plot.frames import draw_chain, draw_frame, draw_frames, draw_graph
 from posekit.plot.robot import draw_robot, plot_ik_branches
 
 __all__ = [
     "animate_trajectory",
+    "color_key",
     "draw_chain",
     "draw_frame",
     "draw_frames",

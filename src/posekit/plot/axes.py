@@ -13,7 +13,16 @@ if TYPE_CHECKING:
 #: A ``mpl_toolkits.mplot3d.axes3d.Axes3D`` (mplot3d ships no type information).
 Axes3D = Any
 
-__all__ = ["Axes3D", "equal_aspect", "express_in", "new_axes", "new_figure", "save"]
+__all__ = [
+    "Axes3D",
+    "color_key",
+    "equal_aspect",
+    "express_in",
+    "new_axes",
+    "new_figure",
+    "save",
+    "screen_points",
+]
 
 
 def new_figure(figsize: tuple[float, float] = (5.0, 5.0), dpi: float = 100.0) -> Figure:
@@ -101,6 +110,37 @@ def label_axes(ax: Axes3D, frame: str | None, unit: str = "m") -> None:
     for axis, name in zip((ax.set_xlabel, ax.set_ylabel, ax.set_zlabel), "xyz", strict=True):
         axis(f"{name} [{unit}]{where}", fontsize=8)
     ax.tick_params(labelsize=7)
+
+
+def color_key(target: Any, *, fontsize: float = 7.0) -> Any:
+    """A legend saying what the triads' colours mean: x red, y green, z blue.
+
+    ``target``: a 3D axes (the key in its upper left corner) or a ``Figure`` with several
+    panels (one key along the bottom). Returns the legend.
+    """
+    from matplotlib.lines import Line2D
+
+    from posekit.plot.frames import AXIS_COLORS
+
+    handles = [
+        Line2D([], [], color=c, lw=2.0, label=f"{n} axis")
+        for n, c in zip("xyz", AXIS_COLORS, strict=True)
+    ]
+    if hasattr(target, "get_proj"):  # one 3D axes
+        return target.legend(handles=handles, loc="upper left", fontsize=fontsize, frameon=False)
+    return target.legend(handles=handles, loc="lower center", ncol=3, fontsize=fontsize,
+                         frameon=False)  # fmt: skip
+
+
+def screen_points(ax: Axes3D, points: Any) -> np.ndarray:
+    """Where the 3D ``points (k, 3)`` land on the axes' picture, ``(k, 2)`` in the projection's
+    normalised units (after the limits and view are set): to check that two drawn things do
+    not fall onto one another from the viewpoint."""
+    from mpl_toolkits.mplot3d import proj3d
+
+    p = np.asarray(points, dtype=float).reshape(-1, 3)
+    x, y, _ = proj3d.proj_transform(p[:, 0], p[:, 1], p[:, 2], ax.get_proj())
+    return np.column_stack([x, y])
 
 
 def save(fig: Figure, path: Any, *, dpi: float = 100.0) -> Path:

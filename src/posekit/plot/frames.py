@@ -58,6 +58,25 @@ def shared_labels(origins: np.ndarray, names: Sequence[str | None]) -> list[str 
     return merged
 
 
+def crowded_labels(
+    origins: np.ndarray, texts: Sequence[str | None], near: float = 0.12
+) -> list[bool]:
+    """Which labels go below their origin: a label whose origin lies within ``near`` of the
+    origins' extent of the previous label's (``S6`` next to ``S4, S5``) goes under it, on
+    the other side, so the two never overprint."""
+    pts = np.asarray(origins, dtype=float).reshape(-1, 3)
+    finite = np.all(np.isfinite(pts), axis=1)
+    span = float(np.max(np.ptp(pts[finite], axis=0))) if finite.sum() > 1 else 0.0
+    below, last, last_below = [False] * len(pts), None, False
+    for i, text in enumerate(texts):
+        if not text or not finite[i]:
+            continue
+        if last is not None and np.linalg.norm(pts[i] - pts[last]) <= near * span:
+            below[i] = not last_below
+        last, last_below = i, below[i]
+    return below
+
+
 def _triad(
     ax: Axes3D,
     M: np.ndarray,
@@ -66,9 +85,11 @@ def _triad(
     linewidth: float,
     alpha: float,
     text: str | None = None,
+    below: bool = False,
 ) -> None:
     """Three segments (gid ``frame:<name>:<axis>``) for one ``(4, 4)`` matrix (read only), and
-    the label ``text`` (default ``name``; ``""`` draws none) at its origin."""
+    the label ``text`` (default ``name``; ``""`` draws none) at its origin, above it or, with
+    ``below``, under it."""
     o = M[:3, 3]
     for j, (axis, color) in enumerate(zip("xyz", AXIS_COLORS, strict=True)):
         tip = o + length * M[:3, j]
@@ -76,7 +97,8 @@ def _triad(
                 gid=f"frame:{name or ''}:{axis}")  # fmt: skip
     text = name if text is None else text
     if text:
-        ax.text(o[0], o[1], o[2], f" {text}", fontsize=8, gid=f"label:{name or text}")
+        ax.text(o[0], o[1], o[2], f" {text}", fontsize=8, gid=f"label:{name or text}",
+                va="top" if below else "bottom")  # fmt: skip
 
 
 def draw_frame(
@@ -164,8 +186,9 @@ def draw_frames(
     express_in(ax, ref)
     size = auto_length(M[:, :3, 3]) if length is None else length
     texts = shared_labels(M[:, :3, 3], names)
-    for m, name, text in zip(M, names, texts, strict=True):
-        _triad(ax, m, name, size, linewidth, 1.0, text or "")
+    below = crowded_labels(M[:, :3, 3], texts)
+    for m, name, text, low in zip(M, names, texts, below, strict=True):
+        _triad(ax, m, name, size, linewidth, 1.0, text or "", low)
     return equal_aspect(ax) if fit else ax
 
 

@@ -14,7 +14,14 @@ import numpy as np
 from posekit.errors import InputError
 from posekit.groups import SE3
 from posekit.kinematics import DHRobot
-from posekit.plot.axes import Axes3D, equal_aspect, express_in, new_axes, new_figure
+from posekit.plot.axes import (
+    Axes3D,
+    color_key,
+    equal_aspect,
+    express_in,
+    new_axes,
+    new_figure,
+)
 from posekit.plot.frames import draw_frame, draw_frames
 
 if TYPE_CHECKING:
@@ -107,6 +114,17 @@ def _branch_title(result: Any, b: int) -> str:
     return f"{b}: {result.branches[b]}\n{status}{sing}"
 
 
+def _small_axes(ax: Axes3D) -> None:
+    """A panel's axis names (``x [m]``...) and three readable ticks per axis (7 pt)."""
+    from matplotlib.ticker import MaxNLocator
+
+    for axis, name in ((ax.xaxis, "x"), (ax.yaxis, "y"), (ax.zaxis, "z")):
+        axis.set_major_locator(MaxNLocator(3))
+        axis.set_label_text(f"{name} [m]", fontsize=7)
+        axis.labelpad = -4
+    ax.tick_params(labelsize=7, pad=-1)
+
+
 def plot_ik_branches(
     robot: Any,
     X: Any,
@@ -148,9 +166,9 @@ def plot_ik_branches(
             ax.text2D(0.5, 0.5, "no solution", transform=ax.transAxes, ha="center", color="tab:red")
         draw_frame(T, ax, label="target", length=0.12, linewidth=1.2, fit=False)
         ax.set_title(_branch_title(result, b), fontsize=8)
-        ax.set(xlabel="", ylabel="", zlabel="")
-        ax.tick_params(labelsize=5)
+        _small_axes(ax)
         equal_aspect(ax, box)
+    color_key(fig)
     n_valid, n_within = int(np.sum(result.valid)), int(np.sum(result.within_limits))
     fig.suptitle(f"{robot.name or 'robot'}: the eight IK branches of one target "
                  f"({n_valid} valid, {n_within} within limits)", fontsize=10)  # fmt: skip
