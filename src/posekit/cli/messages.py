@@ -3,21 +3,18 @@
 line. The structured errors of :mod:`posekit.errors` are read by field
 (:class:`~posekit.errors.NotARotationError`, :class:`~posekit.errors.EulerSequenceError`,
 :class:`~posekit.errors.LatitudeError`), so rewording the library's English changes nothing
-here; any other refusal is shown as the library wrote it (a batch index counted from 1).
+here (a batch index becomes an item counted from 1); any other refusal is shown as the
+library wrote it.
 """
 
 from __future__ import annotations
 
 import math
-import re
 
 from posekit.errors import EulerSequenceError, LatitudeError, NotARotationError
 
 #: the largest --atol the command line takes: beyond it a scaled or skewed matrix would pass
 MAX_ATOL = 0.1
-# an unstructured refusal names a batch element by its 0-based index; the command line
-# counts items from 1 (the library's index format, ``at index (i,)``, of posekit._array)
-_INDEX = re.compile(r" at index \((\d+),\)")
 
 
 def matrix_advice(err: float, det: float, atol: float | None) -> str:
@@ -115,6 +112,4 @@ def cli_message(exc: BaseException, atol: float | None = None, *, with_index: bo
         return _euler(exc)
     if isinstance(exc, LatitudeError):
         return _latitude(exc, with_index)
-    if not with_index:
-        return _INDEX.sub("", str(exc))
-    return _INDEX.sub(lambda m: f" (item {int(m.group(1)) + 1})", str(exc))
+    return str(exc)
