@@ -81,8 +81,10 @@ def test_the_argument_list_is_parsed_without_private_argparse_hooks():
 
     from posekit.cli import parsing
 
-    source = Path(parsing.__file__).read_text() + Path(_common.__file__).read_text()
-    assert "_negative_number_matcher" not in source
+    for path in Path(_common.__file__).parent.rglob("*.py"):
+        source = path.read_text()
+        for private in ("_negative_number_matcher", "argparse._", "._actions", "_option_string"):
+            assert private not in source, (path.name, private)
     assert parsing.protect(["-1e-3", "--to", "-inf", "x-1"])[1:] == ["--to", "\0-inf", "x-1"]
     assert parsing.restore(argparse.Namespace(v=["\0-1", "2"], s="\0-.5")) == argparse.Namespace(
         v=["-1", "2"], s="-.5"

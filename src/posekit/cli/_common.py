@@ -83,6 +83,7 @@ def names_and_values(
     settings: Any,
     example: str,
     default: Sequence[str],
+    example_to: str | None = None,
 ) -> tuple[Rep, list[Rep], list[str]]:
     """The input representation, the outputs (``--to``, else ``default``) and the numbers.
 
@@ -90,7 +91,8 @@ def names_and_values(
     (``rot ypr --to quat 30 20 10``). The input is ``--from``, else the first value; where
     neither names one and ``--to`` names two or more, the last of them is the input
     (``rot --to quat ypr 1 2 3``). A word after ``--to`` that names no representation is
-    refused as an unknown representation, with the closest name.
+    refused as an unknown representation, with the closest name. ``example`` (``ypr 30 20
+    10``) and ``example_to`` (default: the last default output) shape the usage errors.
     """
     names, values = [[d] for d in default], list(args.values)
     if args.to:
@@ -117,7 +119,7 @@ def names_and_values(
         raise UsageError(f"expected a representation and its numbers, e.g. {command} {example}")
     raise UsageError(
         f"no input representation given: write e.g. posekit {command} {example} "
-        f"--to {default[-1] if command == 'geo' else 'quat'}"
+        f"--to {example_to or default[-1]}"
     )
 
 

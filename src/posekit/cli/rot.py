@@ -132,7 +132,9 @@ def settings(args: argparse.Namespace) -> RotSettings:
 
 def run(args: argparse.Namespace) -> int:
     s = settings(args)
-    source, outputs, tokens = names_and_values(args, ROTATIONS, s, "ypr 30 20 10", DEFAULT_TO)
+    source, outputs, tokens = names_and_values(
+        args, ROTATIONS, s, "ypr 30 20 10", DEFAULT_TO, example_to="quat"
+    )
     if args.atol is not None and source.family != "matrix":
         raise UsageError(f"--atol is for matrix input, not {source.key}")
     if check_batch(args, tokens):

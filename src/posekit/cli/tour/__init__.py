@@ -11,6 +11,7 @@ import argparse
 import importlib.util
 import os
 from pathlib import Path
+from typing import Any
 
 from posekit.cli._common import add_traceback
 from posekit.cli.errors import UsageError
@@ -45,7 +46,7 @@ def tour(out: Path | None = None) -> int:
     return 0
 
 
-def register(sub: argparse._SubParsersAction) -> None:
+def register(sub: Any) -> None:
     p = sub.add_parser(
         "tour",
         help="a guided tour through the lecture, computed live",
