@@ -43,6 +43,7 @@ JSON_COMMANDS = [
     ["geo", "llh", 48, 11, 500, "--to", "ecef", "--json"],
     ["rot", "quat", 0, 0, 0, 0, "--json"],  # a data error with --json
     ["rot", "ypr", 1, 2, 3, "--to", "quat"],
+    ["tour"],
 ]
 
 
@@ -140,6 +141,7 @@ def test_tour_out_is_checked_before_any_output(tmp_path, make, message):
         ["rot", "matrix", 1, 0, 0, 0, 1, 0, 0, 0, 2],  # "|RᵀR − I|" in the error
         ["rot", "ypr", 30, 20, 10, "--to", "euler", "zyx", "--intrinsic", "--json"],  # z y' x''
         ["geo", "--help"],
+        ["rot", "--help"],  # "max |RᵀR − I|" in --atol's help
     ],
 )
 def test_every_output_survives_a_stream_that_is_not_utf8(argv, encoding):

@@ -30,7 +30,7 @@ import posekit
 from posekit.cli._common import add_traceback, emit_json
 from posekit.cli.errors import DataError, UsageError
 from posekit.cli.messages import cli_message
-from posekit.cli.parsing import Parser, protect, restore
+from posekit.cli.parsing import Parser, protect, restore, unmark
 from posekit.cli.streams import OutputError, ascii_fallback, guarded_stdout, silence_stdout
 from posekit.errors import InputError
 
@@ -75,7 +75,7 @@ def parse(argv: Sequence[str]) -> argparse.Namespace:
         parser.error(f"expected a command, one of {', '.join(COMMANDS)}")
     name = argv[at]
     if name not in subs:
-        parser.error(f"unknown command {name!r}; expected one of {', '.join(COMMANDS)}")
+        parser.error(f"unknown command {unmark(name)!r}; expected one of {', '.join(COMMANDS)}")
     sub = subs[name]
     args = restore(sub.parse_intermixed_args(argv[at + 1 :]))
     args.command, args.traceback = name, top.traceback or args.traceback
