@@ -14,18 +14,15 @@ from cli_helpers import run, run_json
 from posekit.cli._common import (
     add_output_options,
     add_to,
-    answer,
     check_batch,
     digits,
-    emit_json,
     names_and_values,
     numbers,
-    render,
-    rep_block,
     rows,
     run_batch,
     subparser,
 )
+from posekit.cli.output import answer, emit_json, render, rep_block
 from posekit.cli.parsing import Once
 from posekit.cli.reps import Entry, Registry, Rep
 

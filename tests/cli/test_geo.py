@@ -129,7 +129,7 @@ def test_huge_numbers_print_with_an_exponent_not_hundreds_of_digits(capsys):
     rc, out, err = run(capsys, "geo", "ecef", "1e308", "1e308", "1e308", "--to", "ecef")
     assert rc == 0, err
     assert out.splitlines()[-1].split() == ["1.000000e+308"] * 3
-    from posekit.cli._common import fmt
+    from posekit.cli.output import fmt
 
     assert fmt(1e15, "2") == "1.00e+15" and fmt(-1e15 + 1, "1") == "-999999999999999.0"
 

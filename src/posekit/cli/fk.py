@@ -8,24 +8,26 @@ from typing import Any
 import numpy as np
 
 from posekit.cli._common import (
-    Block,
     add_output_options,
     add_xyzw,
-    answer,
     check_batch,
     digits,
-    emit_json,
-    lock_note,
-    matrix_block,
     numbers,
-    render,
-    rep_block,
     rows,
     run_batch,
     subparser,
-    units,
 )
 from posekit.cli.errors import Kernel
+from posekit.cli.output import (
+    Block,
+    answer,
+    emit_json,
+    lock_note,
+    matrix_block,
+    render,
+    rep_block,
+    units,
+)
 from posekit.cli.poses import joint_columns, pose_columns
 from posekit.cli.robots import ROBOTS, robot
 from posekit.cli.rotreps import ROTATIONS, RotSettings

@@ -16,21 +16,17 @@ from posekit import geodesy
 from posekit.cli._common import (
     add_output_options,
     add_to,
-    answer,
     check_batch,
     dedupe,
     digits,
-    echo,
-    emit_json,
     names_and_values,
     numbers,
-    render,
-    rep_block,
     rows,
     run_batch,
     subparser,
 )
 from posekit.cli.errors import DataError, Kernel, UsageError
+from posekit.cli.output import answer, echo, emit_json, render, rep_block
 from posekit.cli.parsing import Once
 from posekit.cli.reps import Entry, Registry, Rep
 from posekit.geodesy import ELLIPSOIDS, Ellipsoid

@@ -9,26 +9,28 @@ from typing import Any
 import numpy as np
 
 from posekit.cli._common import (
-    Block,
     add_output_options,
     add_xyzw,
-    answer,
     check_batch,
     digits,
+    numbers,
+    run_batch,
+    subparser,
+    tolerance,
+)
+from posekit.cli.errors import Kernel, UsageError
+from posekit.cli.grammar import is_number
+from posekit.cli.output import (
+    Block,
+    answer,
     echo,
     emit_json,
     fmt,
     grid,
     matrix_block,
-    numbers,
     render,
-    run_batch,
-    subparser,
-    tolerance,
     units,
 )
-from posekit.cli.errors import Kernel, UsageError
-from posekit.cli.grammar import is_number
 from posekit.cli.parsing import Once
 from posekit.cli.poses import joint_columns, pose_aliases, pose_columns
 from posekit.cli.robots import ROBOTS, puma

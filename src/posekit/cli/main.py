@@ -27,9 +27,10 @@ from collections.abc import Iterator, Sequence
 from types import FrameType
 
 import posekit
-from posekit.cli._common import add_traceback, emit_json
+from posekit.cli._common import add_traceback
 from posekit.cli.errors import DataError, UsageError
 from posekit.cli.messages import cli_message
+from posekit.cli.output import emit_json
 from posekit.cli.parsing import Parser, protect, restore, unmark
 from posekit.cli.streams import OutputError, ascii_fallback, guarded_stdout, silence_stdout
 from posekit.errors import InputError

@@ -11,22 +11,18 @@ from posekit.cli._common import (
     add_output_options,
     add_to,
     add_xyzw,
-    answer,
     check_batch,
     dedupe,
     digits,
-    emit_json,
-    lock_note,
     names_and_values,
     numbers,
-    render,
-    rep_block,
     rows,
     run_batch,
     subparser,
     tolerance,
 )
 from posekit.cli.errors import Kernel, UsageError
+from posekit.cli.output import answer, emit_json, lock_note, render, rep_block
 from posekit.cli.parsing import Once
 from posekit.cli.reps import Rep
 from posekit.cli.rotreps import ROTATIONS, RotSettings
