@@ -172,3 +172,14 @@ def test_the_real_process_reads_the_numbers_of_every_spelling():
     assert ok.returncode == 0, ok.stderr
     values = json.loads(ok.stdout)["to"]["rotvec"]["values"]
     np.testing.assert_allclose(values, [[-1e-3, -0.5, 0.0]], atol=1e-15)
+
+
+def test_a_closed_stdin_or_stderr_is_refused_or_quiet_not_a_crash(tmp_path):
+    proc = posekit_process("rot", "ypr", "--input", "-", "--to", "quat",
+                           preexec_fn=lambda: os.close(0))  # fmt: skip
+    assert "stdin is closed" in one_line_error(proc)
+    proc = subprocess.run(
+        [*POSEKIT, "rot", "quat", "0", "0", "0", "0"], stdout=subprocess.PIPE, env=ENV,
+        preexec_fn=lambda: os.close(2), timeout=120,
+    )  # fmt: skip
+    assert proc.returncode == 1 and proc.stdout == b""  # the message is not put on stdout

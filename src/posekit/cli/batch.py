@@ -440,6 +440,8 @@ def _open_npy(path: Path) -> np.ndarray:
 
 def _stdin() -> IO[str]:
     """stdin as UTF-8 text (a byte-order mark skipped, bad bytes kept to be named)."""
+    if sys.stdin is None:  # the process started with stdin closed (`<&-`)
+        raise DataError("cannot read input '-': stdin is closed")
     buffer = getattr(sys.stdin, "buffer", None)
     if buffer is None:  # already text, e.g. io.StringIO in tests
         return sys.stdin

@@ -135,6 +135,8 @@ def message(exc: BaseException, args: argparse.Namespace) -> str:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    if sys.stderr is None:  # started with stderr closed: messages must not land on stdout
+        sys.stderr = open(os.devnull, "w")  # noqa: SIM115 (the process's stream until exit)
     for stream in (sys.stdout, sys.stderr):
         ascii_fallback(stream)
     args = parse(sys.argv[1:] if argv is None else argv)
