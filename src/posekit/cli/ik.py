@@ -9,27 +9,29 @@ from typing import Any
 import numpy as np
 
 from posekit.cli._common import (
-    ONCE,
-    Block,
     add_output_options,
     add_xyzw,
-    block_json,
     check_batch,
     digits,
+    numbers,
+    run_batch,
+    subparser,
+    tolerance,
+)
+from posekit.cli.errors import Kernel, UsageError
+from posekit.cli.grammar import is_number
+from posekit.cli.output import (
+    Block,
+    answer,
     echo,
     emit_json,
     fmt,
     grid,
     matrix_block,
-    numbers,
     render,
-    run_batch,
-    subparser,
-    tolerance,
     units,
 )
-from posekit.cli.errors import Kernel, UsageError
-from posekit.cli.grammar import is_number
+from posekit.cli.parsing import Once
 from posekit.cli.poses import joint_columns, pose_aliases, pose_columns
 from posekit.cli.robots import ROBOTS, puma
 from posekit.errors import InputError
@@ -62,41 +64,47 @@ NaN and found = 0 where there is none.
 
 def register(sub: Any) -> None:
     p = subparser(sub, "ik", "Inverse kinematics: joint angles for a tool pose.", EPILOG)
-    p.add_argument("robot", help=f"robot name ({', '.join(sorted(ROBOTS))})")
+    p.add_argument("robot", nargs="?", help=f"robot name ({', '.join(sorted(ROBOTS))})")
     target = p.add_argument_group("target pose (one of --matrix, --xyz with a rotation, --fk)")
+    once: dict[str, Any] = {"action": Once}
     target.add_argument(
-        "--matrix", nargs="+", metavar="M", help="4x4 transform, 16 numbers row-major"
+        "--matrix", nargs="+", metavar="M", help="4x4 transform, 16 numbers row-major", **once
     )
-    target.add_argument("--xyz", nargs=3, metavar=("X", "Y", "Z"), help="position [m]")
-    target.add_argument("--ypr", nargs=3, metavar=("YAW", "PITCH", "ROLL"), help="rotation")
-    target.add_argument("--quat", nargs=4, metavar="Q", help="rotation as a quaternion")
-    target.add_argument("--fk", nargs="+", metavar="Q", help="the pose of these joint angles")
-    p.add_argument("--nearest", nargs="+", metavar="Q", help="only the solution nearest Q1..Q6")
+    target.add_argument("--xyz", nargs=3, metavar=("X", "Y", "Z"), help="position [m]", **once)
+    target.add_argument("--ypr", nargs=3, metavar=("YAW", "PITCH", "ROLL"), help="rotation", **once)
+    target.add_argument("--quat", nargs=4, metavar="Q", help="rotation as a quaternion", **once)
+    target.add_argument(
+        "--fk", nargs="+", metavar="Q", help="the pose of these joint angles", **once
+    )
+    p.add_argument(
+        "--nearest", nargs="+", metavar="Q", help="only the solution nearest Q1..Q6", **once
+    )
     add_xyzw(p)
     p.add_argument(
         "--atol",
         type=tolerance,
         help=f"tolerance for a --matrix rotation block, 0..0.1 (default {DEFAULT_ATOL:g})",
+        **once,
     )
     add_output_options(p)
-    p.set_defaults(run=run, prepare=prepare, once=_ONCE)
+    p.set_defaults(run=run)
 
 
-#: options given at most once (a repeat would silently replace the first)
-_ONCE = (*ONCE, "--matrix", "--xyz", "--ypr", "--quat", "--fk", "--nearest")
-#: options taking one value, which is never the robot name
-_VALUED = ("--atol", "--input", "--output", "--precision")
+#: the options taking a list of numbers, which may end in the robot name written after them
+_LISTS = ("matrix", "fk", "nearest")
 
 
-def prepare(argv: list[str]) -> list[str]:
-    """``argv`` with the robot name first, so that a list option (``--fk Q...``) written before
-    it does not take it as a value."""
-    end = argv.index("--") if "--" in argv else len(argv)
-    for i, tok in enumerate(argv[:end]):
-        if tok.startswith("-") or is_number(tok) or (i and argv[i - 1] in _VALUED):
-            continue
-        return [tok, *argv[:i], *argv[i + 1 :]]
-    return argv
+def robot_name(args: argparse.Namespace) -> str:
+    """The robot: the positional name, or (``ik --fk 0 0 0 0 0 0 puma560``) the word ending a
+    list option written before it."""
+    for name in _LISTS:
+        values = getattr(args, name)
+        if args.robot is None and values and not is_number(values[-1]):
+            args.robot = values[-1]
+            setattr(args, name, values[:-1])
+    if args.robot is None:
+        raise UsageError(f"expected a robot name ({', '.join(sorted(ROBOTS))})")
+    return str(args.robot)
 
 
 def _joints(r: Puma560, tokens: list[str], what: str) -> np.ndarray:
@@ -168,22 +176,22 @@ def _branch_table(sol: PumaIKResult, q: np.ndarray, precision: str) -> str:
     return grid(cells, head + ["limits", "wrist singular"])
 
 
-def _branches_json(sol: PumaIKResult, q: np.ndarray) -> list[dict[str, Any]]:
-    out = []
-    for b, label in enumerate(sol.branches):
-        s, e, w = label.split()
-        out.append(
-            {"index": b, "shoulder": s, "elbow": e, "wrist": w, "q": q[b],
-             "within_limits": sol.within_limits[b], "singular_wrist": sol.singular_wrist[b],
-             "cond_wrist": sol.cond_wrist[b]}
-        )  # fmt: skip
-    return out
+def _branches_block(sol: PumaIKResult, q: np.ndarray, r: Puma560) -> Block:
+    """All eight branches as one block, a row per branch ``b``, with its per-row facts."""
+    labels = [label.split() for label in sol.branches]
+    extra = {
+        "shoulder": [s for s, _, _ in labels], "elbow": [e for _, e, _ in labels],
+        "wrist": [w for _, _, w in labels], "within_limits": sol.within_limits,
+        "singular_wrist": sol.singular_wrist, "cond_wrist": sol.cond_wrist,
+    }  # fmt: skip
+    return Block("branches", "all eight branches", joint_columns(r), q, extra=extra)
 
 
 def _refuse(args: argparse.Namespace, head: dict[str, Any], message: str) -> int:
     """No answer (exit status 1): the message on stderr; with --json, also the pose's
     reachability (``reachable``, ``reason``, ``distance``) as JSON on stdout."""
     if args.json:
+        head.pop("to", None)  # no answer
         emit_json({**head, "error": message})
     print(f"posekit: error: {message}", file=sys.stderr)
     return 1
@@ -210,7 +218,7 @@ def _print_text(
 
 
 def run(args: argparse.Namespace) -> int:
-    r = puma(args.robot)
+    r = puma(robot_name(args))
     degrees = not args.radians
     ref = None if args.nearest is None else _joints(r, args.nearest, "--nearest joint angles")
     targets = [a for a in ("matrix", "xyz", "ypr", "quat", "fk") if getattr(args, a)]
@@ -223,30 +231,26 @@ def run(args: argparse.Namespace) -> int:
         )  # fmt: skip
     X = _target(args, r, degrees)
     sol = r.ik(X, q_ref=ref, degrees=degrees)
-    u = units(args)
-    target = matrix_block("target", "target T_6^0", X.reshape(1))
+    target = matrix_block("matrix", "target T_6^0", X.reshape(1))
     head: dict[str, Any] = {
-        "command": "ik", "robot": args.robot.lower(), "units": {"angles": u, "lengths": "m"},
-        "target": block_json(target), "reachable": sol.reachable, "reason": sol.reason,
+        "robot": args.robot.lower(), "reachable": sol.reachable, "reason": sol.reason,
         "distance": sol.distance, "singular_shoulder": sol.singular_shoulder,
-        "singular_elbow": sol.singular_elbow,
+        "singular_elbow": sol.singular_elbow, "q_ref": ref,
     }  # fmt: skip
     if not sol.reachable:
-        return _refuse(args, head, str(unreachable(sol)))
-    nearest = None
+        return _refuse(args, answer(args, "ik", target, [], **head), str(unreachable(sol)))
+    q = np.degrees(sol.q) if degrees else sol.q
+    to = [_branches_block(sol, q, r)]
     if ref is not None:
-        q, found = sol.nearest(ref, degrees=degrees)
+        q_near, found = sol.nearest(ref, degrees=degrees)
         if not found:
             reason = sol.reason or "no_branch_within_limits"
-            return _refuse(args, head, f"no solution within the joint limits ({reason})")
-        nearest = Block("nearest", f"nearest to q_ref = ({echo(ref)}) [{u}]",
-                        joint_columns(r), q.reshape(1, -1))  # fmt: skip
-    if not args.json:
-        _print_text(args, target, sol, nearest)
-    elif nearest is not None:
-        emit_json({**head, "nearest": {"q_ref": ref, **block_json(nearest)}})
+            message = f"no solution within the joint limits ({reason})"
+            return _refuse(args, answer(args, "ik", target, [], **head), message)
+        label = f"nearest to q_ref = ({echo(ref)}) [{units(args)}]"
+        to = [Block("nearest", label, joint_columns(r), q_near.reshape(1, -1))]
+    if args.json:
+        emit_json(answer(args, "ik", target, to, **head))
     else:
-        emit_json(
-            {**head, "branches": _branches_json(sol, np.degrees(sol.q) if degrees else sol.q)}
-        )
+        _print_text(args, target, sol, to[0] if ref is not None else None)
     return 0

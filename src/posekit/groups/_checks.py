@@ -19,8 +19,9 @@ __all__ = ["PROJECT_ABOVE", "validated_copy"]
 #: stored matrix is orthonormal to ~2e-15.
 PROJECT_ABOVE = 8 * EPS
 
-#: ``refuse(err, det, atol, where)`` builds the group's own "not a rotation" error.
-Refuse = Callable[[float, float, float, str], InputError]
+#: ``refuse(err, det, atol, index)`` builds the group's own "not a rotation" error
+#: (``index``: the batch index of the first refused element, None for a single matrix).
+Refuse = Callable[[float, float, float, "tuple[int, ...] | None"], InputError]
 
 
 def _project3(R: np.ndarray) -> np.ndarray:
@@ -71,7 +72,7 @@ def validated_copy(
         )
     if bad_rot.any():
         i = _first(bad_rot)
-        raise refuse(float(err[i]), float(det[i]), atol, where.format(i[int(single) :]))
+        raise refuse(float(err[i]), float(det[i]), atol, None if single else i)
     M[nan_el] = np.nan
     with np.errstate(invalid="ignore"):
         drifted = err > PROJECT_ABOVE

@@ -7,7 +7,7 @@ from typing import Any
 import numpy as np
 
 from posekit._array import as_array
-from posekit.errors import InputError
+from posekit.errors import NotARotationError
 from posekit.groups._base import Frames, check_frames, transpose
 from posekit.groups._checks import validated_copy
 from posekit.groups._derived import RotationGroup
@@ -16,12 +16,10 @@ from posekit.ops import so2, so3
 __all__ = ["SO2"]
 
 
-def _not_a_rotation(err: float, det: float, atol: float, where: str) -> InputError:
-    return InputError(
-        f"expected 2D rotation matrices (orthonormal, det +1, |RᵀR − I| ≤ {atol:g}){where}, "
-        f"got |RᵀR − I| = {err:.3g}, det = {det:.6g}; "
-        "pass atol= to accept rounded data, or use SO2.nearest(M) to project any matrix"
-    )
+def _not_a_rotation(
+    err: float, det: float, atol: float, index: tuple[int, ...] | None
+) -> NotARotationError:
+    return NotARotationError(err, det, atol, index, group="SO2")
 
 
 def _abs_angle(R: np.ndarray) -> np.ndarray:

@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 
 from posekit._array import as_array, check_atol
-from posekit.errors import InputError
+from posekit.errors import InputError, NotARotationError
 from posekit.groups._base import Frames, batch_shape, check_frames, transpose
 from posekit.groups._checks import PROJECT_ABOVE, validated_copy
 from posekit.groups._derived import RotationGroup
@@ -29,13 +29,10 @@ def _angle(angle: Any, degrees: bool, name: str = "angle") -> np.ndarray:
     return np.deg2rad(a) if degrees else a
 
 
-def _not_a_rotation(err: float, det: float, atol: float, where: str) -> InputError:
-    return InputError(
-        f"expected a rotation matrix (orthonormal, det +1, |RᵀR − I| ≤ {atol:g}){where}, "
-        f"got |RᵀR − I| = {err:.3g}, det = {det:.6g}; "
-        "pass atol= to accept rounded data (e.g. atol=1e-3 for 4 printed decimals), or use "
-        "SO3.nearest(M) to project any matrix onto the closest rotation"
-    )
+def _not_a_rotation(
+    err: float, det: float, atol: float, index: tuple[int, ...] | None
+) -> NotARotationError:
+    return NotARotationError(err, det, atol, index)
 
 
 class SO3(RotationGroup):
@@ -83,7 +80,7 @@ class SO3(RotationGroup):
             return cls._unchecked(np.full((3, 3), np.nan), frames)
         e, d = so3.orthonormality_error_and_det_one(m)
         if e > atol or d <= 0:
-            raise _not_a_rotation(e, d, atol, "")
+            raise _not_a_rotation(e, d, atol, None)
         R = np.array(m)
         if e > PROJECT_ABOVE:
             R = so3.polar_step(R) if e <= so3.POLAR_STEP_BELOW else so3.project(R)
