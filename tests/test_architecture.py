@@ -16,6 +16,7 @@ LAYER = {
     "frames": 3,
     "kinematics": 4,
     "geodesy": 4,
+    "trajectory": 4.5,  # above kinematics/geodesy, below plot
     "plot": 5,
     "cli": 6,
 }

@@ -1,0 +1,237 @@
+"""Joint-space trajectories: quintic ``jtraj``, trapezoidal (LSPB) and multi-segment ``mstraj``.
+
+Every function is batched over the ``n`` joints and returns a :class:`JointTrajectory` whose
+``q``, ``qd``, ``qdd`` are ``(T, n)`` (a scalar ``q0`` counts as one joint). Times ``t`` are
+either a number of samples (over ``[0, 1]``, as roboticstoolbox's ``jtraj``) or an increasing
+array ``(T,)``; the motion spans ``t[0] .. t[-1]``.
+
+Sources: quintic with boundary velocities and zero accelerations (Corke, *Robotics, Vision
+and Control*, 3rd ed., sect. 3.3.1); linear segment with parabolic blends (Spong, Hutchinson
+and Vidyasagar, *Robot Modeling and Control*, sect. 5.6; Craig, *Introduction to Robotics*,
+sect. 7.3 for the via-point blends).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from posekit._array import as_array
+from posekit.errors import InputError
+from posekit.trajectory._time import times
+
+__all__ = ["JointTrajectory", "jtraj", "mstraj", "trapezoidal"]
+
+
+@dataclass(frozen=True)
+class JointTrajectory:
+    """Samples of a joint motion: ``t (T,)`` and ``q``, ``qd``, ``qdd`` ``(T, n)`` (rad, rad/s,
+    rad/s² for revolute joints)."""
+
+    t: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    qdd: np.ndarray
+
+    @property
+    def n(self) -> int:
+        """Number of joints."""
+        return int(self.q.shape[1])
+
+    @property
+    def duration(self) -> float:
+        """``t[-1] − t[0]`` in seconds."""
+        return float(self.t[-1] - self.t[0])
+
+    def __len__(self) -> int:
+        return len(self.t)
+
+
+def _joints(x: Any, name: str, n: int | None = None) -> np.ndarray:
+    a = as_array(x, (), name)
+    a = a.reshape(1) if a.ndim == 0 else a
+    if a.ndim != 1 or (n is not None and a.shape[0] not in (1, n)):
+        want = "(n,)" if n is None else f"() or ({n},)"
+        raise InputError(f"expected {name} of shape {want}, got shape {a.shape}")
+    if not np.all(np.isfinite(a)):
+        raise InputError(f"expected finite {name}, got NaN or inf entries")
+    return a if n is None else np.broadcast_to(a, (n,))
+
+
+def _limit(x: Any, name: str, n: int) -> np.ndarray | None:
+    if x is None:
+        return None
+    a = _joints(x, name, n)
+    if np.any(a <= 0):
+        raise InputError(f"expected {name} > 0 (per joint), got {a.tolist()}")
+    return a
+
+
+def jtraj(q0: Any, q1: Any, t: Any, qd0: Any = None, qd1: Any = None) -> JointTrajectory:
+    """Quintic from ``q0`` to ``q1`` ``(n,)``: boundary velocities ``qd0``, ``qd1`` (default 0,
+    per second of ``t``) and zero boundary accelerations.
+
+    With ``u = (t − t₀)/T`` and ``Δ = q1 − q0``: ``q = q0 + E u + C u³ + B u⁴ + A u⁵`` where
+    ``E = T qd0``, ``C = 10Δ − (6 qd0 + 4 qd1) T``, ``B = −15Δ + (8 qd0 + 7 qd1) T``,
+    ``A = 6Δ − 3 (qd0 + qd1) T`` (Corke, RVC 3rd ed., sect. 3.3.1).
+    """
+    q0 = _joints(q0, "q0")
+    n = q0.shape[0]
+    q1 = _joints(q1, "q1", n)
+    v0 = np.zeros(n) if qd0 is None else _joints(qd0, "qd0", n)
+    v1 = np.zeros(n) if qd1 is None else _joints(qd1, "qd1", n)
+    tv = times(t)
+    T = tv[-1] - tv[0]
+    u = ((tv - tv[0]) / T)[:, None]
+    d = q1 - q0
+    E, C = T * v0, 10.0 * d - (6.0 * v0 + 4.0 * v1) * T
+    B, A = -15.0 * d + (8.0 * v0 + 7.0 * v1) * T, 6.0 * d - 3.0 * (v0 + v1) * T
+    q = q0 + u * (E + u * u * (C + u * (B + u * A)))
+    qd = (E + u * u * (3.0 * C + u * (4.0 * B + u * 5.0 * A))) / T
+    qdd = u * (6.0 * C + u * (12.0 * B + u * 20.0 * A)) / (T * T)
+    return JointTrajectory(tv, q, qd, qdd)
+
+
+def _fastest(D: np.ndarray, vmax: np.ndarray, amax: np.ndarray) -> np.ndarray:
+    """Shortest rest-to-rest duration per joint for distance ``D`` under ``vmax``, ``amax``."""
+    triangle = vmax * vmax / amax >= D
+    return np.where(triangle, 2.0 * np.sqrt(D / amax), D / vmax + vmax / amax)
+
+
+def _cruise(
+    D: np.ndarray, T: float, vmax: np.ndarray | None, amax: np.ndarray | None
+) -> np.ndarray:
+    """Cruise speed per joint for distance ``D ≥ 0`` over duration ``T``: 1.5 D/T (as
+    roboticstoolbox's default) moved into the interval the limits allow, or InputError."""
+    hi = 2.0 * D / T  # a triangle: the lowest acceleration for this duration
+    if vmax is not None:
+        if np.any(bad := vmax * T <= D * (1.0 + 1e-12)):
+            j = int(np.flatnonzero(bad & (D > 0))[0])
+            raise InputError(
+                f"duration {T:g} s is too short for vmax: joint {j} moves {D[j]:g} and needs "
+                f"more than {D[j] / vmax[j]:g} s at vmax = {vmax[j]:g}"
+            )
+        hi = np.minimum(hi, vmax)
+    lo = D / T
+    if amax is not None:
+        disc = amax * amax * T * T - 4.0 * amax * D
+        if np.any(bad := disc < -1e-12 * amax * amax * T * T):
+            j = int(np.flatnonzero(bad)[0])
+            need = 2.0 * np.sqrt(D[j] / amax[j])
+            raise InputError(
+                f"duration {T:g} s is too short for amax: joint {j} moves {D[j]:g} and needs "
+                f"at least {need:g} s at amax = {amax[j]:g}"
+            )
+        lo = 0.5 * (amax * T - np.sqrt(np.maximum(disc, 0.0)))  # a(V) = amax
+        if np.any(bad := lo > hi * (1.0 + 1e-9)):
+            j = int(np.flatnonzero(bad)[0])
+            vm = np.full_like(D, np.inf) if vmax is None else vmax
+            need = float(_fastest(D[j : j + 1], vm[j : j + 1], amax[j : j + 1])[0])
+            raise InputError(
+                f"duration {T:g} s is too short for vmax and amax: joint {j} moves {D[j]:g} "
+                f"and needs at least {need:g} s"
+            )
+    return np.clip(1.5 * D / T, lo, hi)
+
+
+def trapezoidal(q0: Any, q1: Any, t: Any, *, vmax: Any = None, amax: Any = None) -> JointTrajectory:
+    """Linear segment with parabolic blends from rest ``q0`` to rest ``q1`` ``(n,)``.
+
+    ``t`` an array of times: each joint takes the whole duration at cruise speed
+    ``V = 1.5 |Δ|/T`` (roboticstoolbox's default), moved into what ``vmax``/``amax`` allow;
+    ``InputError`` naming the shortest feasible duration when none does. ``t`` an int and
+    both limits given: the time-optimal duration (the slowest joint at its limits, the
+    others synchronised to it), sampled at ``t`` points. Limits are per joint or scalar.
+    Blend time ``t_b = T − |Δ|/V``, acceleration ``V/t_b``.
+    """
+    q0 = _joints(q0, "q0")
+    n = q0.shape[0]
+    q1 = _joints(q1, "q1", n)
+    vm, am = _limit(vmax, "vmax", n), _limit(amax, "amax", n)
+    D = np.abs(q1 - q0)
+    if isinstance(t, int | np.integer) and vm is not None and am is not None:
+        T = float(np.max(_fastest(D, vm, am)))
+        if T == 0:
+            raise InputError("q0 equals q1: no time-optimal duration; give t as times")
+        tv = times(t) * T
+    else:
+        tv = times(t)
+    T = float(tv[-1] - tv[0])
+    V = _cruise(D, T, vm, am)
+    moving = D > 0
+    tb = np.where(moving, T - np.divide(D, V, out=np.zeros(n), where=moving), 0.5 * T)
+    a = np.where(moving, np.divide(V, tb, out=np.zeros(n), where=moving), 0.0)
+    sgn = np.sign(q1 - q0)
+    tau = (tv - tv[0])[:, None]
+    rest = T - tau
+    first, last = tau <= tb, tau >= T - tb
+    s = np.where(first, 0.5 * a * tau * tau, 0.5 * a * tb * tb + V * (tau - tb))
+    sd = np.where(first, a * tau, np.where(last, a * rest, V))
+    sdd = np.where(first, a, np.where(last, -a, 0.0))
+    q = np.where(last & ~first, q1 - sgn * 0.5 * a * rest * rest, q0 + sgn * s)
+    return JointTrajectory(tv, q, sgn * sd, sgn * sdd)
+
+
+def _steps(x: np.ndarray, dt: float) -> np.ndarray:
+    """Round durations up to whole steps of ``dt`` (never down: limits stay honoured)."""
+    return np.ceil(x / dt - 1e-9) * dt
+
+
+def mstraj(
+    via: Any, dt: float, tacc: float, *, qdmax: Any = None, tsegment: Any = None,
+    q0: Any = None,
+) -> JointTrajectory:  # fmt: skip
+    """Multi-segment path through via points ``(m, n)`` with parabolic blends of ``tacc`` s.
+
+    Straight joint-space segments at constant velocity, each lasting ``tsegment[k]`` or the
+    time the slowest joint needs at ``qdmax`` (per joint), at least ``tacc``; around every via
+    point the velocity changes linearly over ``tacc`` (Craig, sect. 7.3), so the path starts
+    and ends at rest and passes *near* interior via points (it cuts the corner by
+    ``|Δv| tacc / 8``). Durations and ``tacc`` are rounded up to whole ``dt``; samples every
+    ``dt`` from 0. ``q0`` (optional) is prepended to the via points.
+    """
+    pts = as_array(via, (), "via points")
+    if pts.ndim == 1:
+        pts = pts[:, None]
+    if q0 is not None:
+        pts = np.vstack([_joints(q0, "q0", pts.shape[1])[None], pts])
+    if pts.ndim != 2 or len(pts) < 2 or not np.all(np.isfinite(pts)):
+        raise InputError(f"expected at least two finite via points (m, n), got shape {pts.shape}")
+    dt, tacc = float(dt), float(tacc)
+    if not (dt > 0 and tacc > 0 and np.isfinite(dt) and np.isfinite(tacc)):
+        raise InputError(f"expected dt > 0 and tacc > 0, got dt = {dt:g}, tacc = {tacc:g}")
+    tacc = float(_steps(np.array(tacc), dt))
+    step = np.diff(pts, axis=0)
+    if (qdmax is None) == (tsegment is None):
+        raise InputError("give exactly one of qdmax= (per-joint speed) or tsegment= (durations)")
+    if tsegment is not None:
+        Tk = _joints(tsegment, "tsegment")
+        if Tk.shape[0] != len(step) or np.any(Tk < tacc - 1e-12):
+            raise InputError(
+                f"expected {len(step)} segment durations ≥ tacc = {tacc:g}, got {Tk.tolist()}"
+            )
+    else:
+        vm = _limit(qdmax, "qdmax", pts.shape[1])
+        Tk = np.maximum(np.max(np.abs(step) / vm, axis=1), tacc)
+    Tk = _steps(Tk, dt)
+    h = 0.5 * tacc
+    knots = h + np.concatenate([[0.0], np.cumsum(Tk)])
+    v = np.vstack([np.zeros((1, pts.shape[1])), step / Tk[:, None], np.zeros((1, pts.shape[1]))])
+    total = knots[-1] + h
+    tv = np.arange(round(total / dt) + 1) * dt
+    k = np.clip(np.searchsorted(knots, tv, side="left"), 1, len(knots) - 1)
+    k = np.where(tv - knots[k - 1] < knots[k] - tv, k - 1, k)  # the nearest via point
+    r = (tv - knots[k])[:, None]
+    in_blend = np.abs(r) < h
+    vin, vout = v[k], v[k + 1]
+    # linear: p_k + v_out r after the knot, p_k + v_in r before; blend: the tangent parabola
+    lin = pts[k] + np.where(r >= 0, vout, vin) * r
+    acc = (vout - vin) / tacc
+    x = r + h
+    blend = pts[k] - vin * h + vin * x + 0.5 * acc * x * x
+    q = np.where(in_blend, blend, lin)
+    qd = np.where(in_blend, vin + acc * x, np.where(r >= 0, vout, vin))
+    qdd = np.where(in_blend, acc, 0.0)
+    return JointTrajectory(tv, q, qd, qdd)
