@@ -125,7 +125,7 @@ def _cruise(
                 f"at least {need:g} s at amax = {amax[j]:g}"
             )
         lo = 0.5 * (amax * T - np.sqrt(np.maximum(disc, 0.0)))  # a(V) = amax
-        if np.any(bad := lo > hi * (1.0 + 1e-9)):
+        if np.any(bad := (lo > hi * (1.0 + 1e-9)) & (D > 0)):
             j = int(np.flatnonzero(bad)[0])
             vm = np.full_like(D, np.inf) if vmax is None else vmax
             need = float(_fastest(D[j : j + 1], vm[j : j + 1], amax[j : j + 1])[0])
