@@ -124,7 +124,8 @@ def _cruise(
                 f"duration {T:g} s is too short for amax: joint {j} moves {D[j]:g} and needs "
                 f"at least {need:g} s at amax = {amax[j]:g}"
             )
-        lo = 0.5 * (amax * T - np.sqrt(np.maximum(disc, 0.0)))  # a(V) = amax
+        # the smaller root of V² − amax T V + amax D (a(V) = amax), without cancellation
+        lo = 2.0 * amax * D / (amax * T + np.sqrt(np.maximum(disc, 0.0)))
         if np.any(bad := (lo > hi * (1.0 + 1e-9)) & (D > 0)):
             j = int(np.flatnonzero(bad)[0])
             vm = np.full_like(D, np.inf) if vmax is None else vmax
