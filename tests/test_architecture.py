@@ -14,6 +14,7 @@ LAYER = {
     "ops": 1,
     "groups": 2,
     "frames": 3,
+    "_stamped": 3,
     "kinematics": 4,
     "geodesy": 4,
     "trajectory": 4.5,  # above kinematics/geodesy, below plot

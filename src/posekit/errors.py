@@ -12,6 +12,7 @@ from __future__ import annotations
 
 __all__ = [
     "EulerSequenceError",
+    "ExtrapolationError",
     "FrameError",
     "InputError",
     "LatitudeError",
@@ -113,3 +114,30 @@ def _rebuild(cls: type[InputError], message: str, fields: dict[str, object]) -> 
     InputError.__init__(exc, message)
     exc.__dict__.update(fields)
     return exc
+
+
+class ExtrapolationError(FrameError):
+    """A stamped lookup outside an edge's stamps (tf2's ExtrapolationException): ``edge`` the
+    ``(reference, body)`` pair as stored, ``time`` asked, ``first``/``last`` its range,
+    ``count`` its stamps, ``extrapolate`` the margin (s) that was allowed."""
+
+    def __init__(
+        self, edge: tuple[str, str], time: float, first: float, last: float, count: int,
+        extrapolate: float = 0.0,
+    ) -> None:  # fmt: skip
+        self.edge, self.time, self.first, self.last = edge, time, first, last
+        self.count, self.extrapolate = count, extrapolate
+        side = "before" if time < first else "after"
+        margin = f" (with extrapolate={extrapolate:g} s)" if extrapolate else ""
+        a, b = edge
+        name = f"X_{a}{b}" if len(a) == 1 and len(b) == 1 else f"X_{a}_{b}"  # as monogram()
+        super().__init__(
+            f"{name} has {count} stamps in [{first:.9g}, {last:.9g}]; "
+            f"t = {time:.9g} is {side} them{margin}: posekit does not extrapolate unless asked "
+            "(pass extrapolate=seconds for a margin, or add samples that cover t)"
+        )
+
+    def __reduce__(self) -> tuple[object, ...]:
+        return type(self), (
+            self.edge, self.time, self.first, self.last, self.count, self.extrapolate,
+        )  # fmt: skip

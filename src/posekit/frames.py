@@ -5,6 +5,15 @@ so a lookup is a chain of matrix products. ``get("A", "C")`` returns ``X_AC`` la
 ``("A", "C")``, composed along the unique path. The graph is a tree: an edge that would close a
 loop is refused (replace or remove an edge instead), so every answer is unambiguous.
 Edges may hold batches (a pose per time step); lookups broadcast.
+
+Edges may also be **stamped** (dynamic, tf2's buffer): ``add(X, stamps=t)`` merges samples
+(in pieces, out of order; ``FrameGraph(buffer=n)`` keeps the newest ``n`` per edge) and
+``get(a, c, at=t)`` interpolates every dynamic edge on the path at ``t`` (``method="slerp"``:
+rotation geodesic and linear translation, as tf2; ``"screw"``: the SE(3) geodesic, as
+pytransform3d), batched over ``t``. ``get(a, c, at=t, source_at=s, fixed=f)`` is tf2's time
+travel ``X_af(t) X_fc(s)``. A time outside an edge's stamps raises
+:class:`~posekit.errors.ExtrapolationError` unless ``extrapolate=`` seconds allow it
+(:mod:`posekit._stamped`). Static edges hold at every time.
 """
 
 from __future__ import annotations
@@ -17,6 +26,15 @@ from typing import cast
 
 import numpy as np
 
+from posekit._stamped import (
+    METHODS,
+    Flat,
+    StampedEdge,
+    compose_flat,
+    flat,
+    inverse_flat,
+    matrix_flat,
+)
 from posekit.errors import FrameError, InputError
 from posekit.groups import SE3
 from posekit.groups._base import check_frames, monogram
@@ -34,23 +52,40 @@ class FrameGraph:
     ('base', 'world')
     """
 
-    def __init__(self) -> None:
+    def __init__(self, *, buffer: int | None = None) -> None:
+        if buffer is not None and (not isinstance(buffer, int) or buffer < 1):
+            raise InputError(f"expected buffer as a number of stamps ≥ 1 or None, got {buffer!r}")
         self._edges: dict[tuple[str, str], np.ndarray] = {}  # (A, B) -> X_AB, both directions
         self._stored: dict[frozenset[str], tuple[str, str]] = {}  # edge -> direction as given
+        self._dynamic: dict[frozenset[str], StampedEdge] = {}  # stamped edges (not in _edges)
+        self._flat: dict[tuple[str, str], Flat] = {}  # static single edges as Python floats
         self._adjacent: dict[str, list[str]] = {}
         self._paths: dict[tuple[str, str], tuple[str, ...]] = {}
+        self._buffer = buffer
 
     # --- building ----------------------------------------------------------------------
-    def add(self, X: SE3, reference: str | None = None, body: str | None = None) -> None:
+    def add(
+        self, X: SE3, reference: str | None = None, body: str | None = None, *,
+        stamps: object = None,
+    ) -> None:  # fmt: skip
         """Add ``X_AB`` between ``reference`` A and ``body`` B (its own labels by default).
 
-        Raises :class:`FrameError` when the edge exists already (use :meth:`replace`) or would
-        close a loop (the graph stays a tree).
+        Without ``stamps`` a static edge; raises :class:`FrameError` when the edge exists
+        already (use :meth:`replace`) or would close a loop (the graph stays a tree).
+        With ``stamps (K,)`` (``X`` of batch shape ``(K,)``, or one pose and one stamp) a
+        dynamic edge, or more samples for an existing one (either direction; a repeated
+        stamp takes the new pose; beyond the graph's ``buffer`` the oldest are dropped).
         """
         A, B = self._names(X, reference, body)
         if A == B:
             raise FrameError(f"an edge needs two different frames, got {A!r} twice")
-        if frozenset((A, B)) in self._stored:
+        key = frozenset((A, B))
+        if stamps is not None and key in self._dynamic:
+            edge = self._dynamic[key]
+            m = X._m if edge.frames == (A, B) else se3.inverse(X._m)
+            edge.add(m, stamps)
+            return
+        if key in self._stored:
             raise FrameError(
                 f"{monogram((A, B))} is in the graph already: use replace() to move it"
             )
@@ -60,23 +95,46 @@ class FrameGraph:
                 f"adding {monogram((A, B))} would close the loop {loop} -> {A}; the graph is a tree "
                 "(remove or replace an edge on that path instead)"
             )
-        self._put(A, B, X)
+        if stamps is None:
+            self._put(A, B, X)
+        else:
+            edge = StampedEdge((A, B), self._buffer)
+            edge.add(X._m, stamps)
+            self._dynamic[key] = edge
+            self._stored[key] = (A, B)
         self._adjacent.setdefault(A, []).append(B)
         self._adjacent.setdefault(B, []).append(A)
         self._paths.clear()
 
-    def replace(self, X: SE3, reference: str | None = None, body: str | None = None) -> None:
-        """Replace the transform of an existing edge (a joint moved); either direction may be given."""
+    def replace(
+        self, X: SE3, reference: str | None = None, body: str | None = None, *,
+        stamps: object = None,
+    ) -> None:  # fmt: skip
+        """Replace the transform of an existing edge (a joint moved); either direction may be
+        given. With ``stamps`` the edge becomes dynamic with only these samples; without,
+        static."""
         A, B = self._names(X, reference, body)
-        if frozenset((A, B)) not in self._stored:
+        key = frozenset((A, B))
+        if key not in self._stored:
             raise FrameError(f"there is no edge between {A!r} and {B!r} to replace: use add()")
-        self._put(A, B, X)  # paths are unchanged: no cache to clear
+        if stamps is None:
+            self._dynamic.pop(key, None)
+            self._put(A, B, X)  # paths are unchanged: no cache to clear
+            return
+        edge = StampedEdge((A, B), self._buffer)
+        edge.add(X._m, stamps)
+        self._drop_static(key)
+        self._dynamic[key] = edge
+        self._stored[key] = (A, B)
 
     def remove(self, a: str, b: str) -> None:
         """Remove the edge between frames ``a`` and ``b``; frames left without edges disappear."""
-        if frozenset((a, b)) not in self._stored:
+        key = frozenset((a, b))
+        if key not in self._stored:
             raise FrameError(f"there is no edge between {a!r} and {b!r} to remove")
-        del self._stored[frozenset((a, b))], self._edges[(a, b)], self._edges[(b, a)]
+        self._drop_static(key)
+        self._dynamic.pop(key, None)
+        del self._stored[key]
         for u, v in ((a, b), (b, a)):
             self._adjacent[u].remove(v)
             if not self._adjacent[u]:
@@ -99,21 +157,67 @@ class FrameGraph:
             )
         return names
 
-    def _put(self, A: str, B: str, X: SE3) -> None:
-        old = self._stored.pop(frozenset((A, B)), None)
-        if old is not None:
+    def _drop_static(self, key: frozenset[str]) -> None:
+        old = self._stored.get(key)
+        if old is not None and old in self._edges:
             del self._edges[old], self._edges[(old[1], old[0])]
+            self._flat.pop(old, None)
+            self._flat.pop((old[1], old[0]), None)
+
+    def _put(self, A: str, B: str, X: SE3) -> None:
+        self._drop_static(frozenset((A, B)))
+        self._stored.pop(frozenset((A, B)), None)
         X_AB = X._m
         self._edges[(A, B)] = X_AB
         self._edges[(B, A)] = se3.inverse(X_AB)
         self._stored[frozenset((A, B))] = (A, B)
 
     # --- queries -----------------------------------------------------------------------
-    def get(self, a: str, c: str) -> SE3:
-        """``X_ac`` labelled ``(a, c)``: the pose of frame c expressed in frame a."""
+    def get(
+        self, a: str, c: str, at: object = None, *, source_at: object = None,
+        fixed: str | None = None, method: str = "slerp", extrapolate: float = 0.0,
+    ) -> SE3:  # fmt: skip
+        """``X_ac`` labelled ``(a, c)``: the pose of frame c expressed in frame a.
+
+        ``at``: time(s) ``(...)`` for the dynamic edges on the path (required when there are
+        any); the result has batch shape ``(...)`` broadcast with the static edges'.
+        ``source_at`` with ``fixed``: tf2's time travel, ``X_a,fixed(at) @ X_fixed,c(source_at)``.
+        ``method``: ``"slerp"`` or ``"screw"`` between stamps; ``extrapolate``: seconds
+        beyond an edge's stamps still answered (continuing its first or last interval).
+        """
+        if method not in METHODS:
+            raise InputError(f"expected method='slerp' or 'screw', got {method!r}")
+        ex = float(extrapolate)
+        if not ex >= 0:
+            raise InputError(f"expected extrapolate ≥ 0 seconds, got {extrapolate!r}")
+        if source_at is not None or fixed is not None:
+            if source_at is None or fixed is None or at is None:
+                raise InputError("time travel needs at=, source_at= and fixed= together")
+            X_af = self.get(a, fixed, at, method=method, extrapolate=ex)
+            X_fc = self.get(fixed, c, source_at, method=method, extrapolate=ex)
+            return X_af @ X_fc
         path = self._path(a, c)
         if len(path) == 1:
             return SE3._unchecked(np.eye(4), (a, c))
+        if at is not None:
+            t = np.asarray(at, dtype=np.float64)
+            if t.ndim == 0:
+                one = self._chain_one(path, float(t), method, ex)
+                if one is not None:
+                    m = matrix_flat(one) if t == t else np.full((4, 4), np.nan)
+                    return SE3._unchecked(m, (a, c))
+            return SE3._unchecked(self._chain(path, t, method, ex), (a, c))
+        for u, v in itertools.pairwise(path):
+            edge = self._dynamic.get(frozenset((u, v)))
+            if edge is not None:
+                raise FrameError(
+                    f"{monogram(edge.frames)} on the path {' -> '.join(path)} is dynamic "
+                    f"(stamps {edge.stamps[0]:.9g} .. {edge.stamps[-1]:.9g}): give at=time"
+                )
+        X = self._static_chain(path)
+        return SE3._unchecked(X.copy() if len(path) == 2 else X, (a, c))
+
+    def _static_chain(self, path: tuple[str, ...]) -> np.ndarray:
         edges = self._edges
         X = edges[(path[0], path[1])]
         for u, v in itertools.pairwise(path[1:]):
@@ -126,7 +230,57 @@ class FrameGraph:
                 raise InputError(
                     f"the batches along {' -> '.join(path)} do not broadcast: {shapes}"
                 ) from None
-        return SE3._unchecked(X.copy() if len(path) == 2 else X, (a, c))
+        return X
+
+    def _chain_one(self, path: tuple[str, ...], t: float, method: str, ex: float) -> Flat | None:
+        """The composition at one time in Python floats; None if a static edge is a batch."""
+        out: Flat | None = None
+        for u, v in itertools.pairwise(path):
+            edge = self._dynamic.get(frozenset((u, v)))
+            if edge is not None:
+                X = edge.at_one(t, method, ex)
+                X = X if edge.frames == (u, v) else inverse_flat(X)
+            else:
+                X = self._flat.get((u, v))  # type: ignore[assignment]
+                if X is None:
+                    m = self._edges[(u, v)]
+                    if m.ndim != 2:
+                        return None
+                    X = self._flat[(u, v)] = flat(m)
+            out = X if out is None else compose_flat(out, X)
+        return out
+
+    def _chain(self, path: tuple[str, ...], t: np.ndarray, method: str, ex: float) -> np.ndarray:
+        X: np.ndarray | None = None
+        for u, v in itertools.pairwise(path):
+            edge = self._dynamic.get(frozenset((u, v)))
+            if edge is not None:
+                m = edge.at(t, method, ex)
+                m = m if edge.frames == (u, v) else se3.inverse(m)
+            else:
+                m = self._edges[(u, v)]
+            try:
+                X = m if X is None else np.matmul(X, m)
+            except ValueError:
+                raise InputError(
+                    f"the batches along {' -> '.join(path)} do not broadcast with times of "
+                    f"shape {t.shape}"
+                ) from None
+        X = cast(np.ndarray, X)  # a path of two or more frames has an edge
+        return np.array(np.broadcast_to(X, t.shape + X.shape[-2:]) if X.ndim == 2 else X)
+
+    def stamps(self, a: str, b: str) -> np.ndarray:
+        """The sorted stamps ``(K,)`` of the dynamic edge between ``a`` and ``b`` (a copy)."""
+        edge = self._dynamic.get(frozenset((a, b)))
+        if edge is None:
+            kind = "static" if frozenset((a, b)) in self._stored else "missing"
+            raise FrameError(f"the edge between {a!r} and {b!r} is {kind}, not dynamic")
+        return edge.stamps.copy()
+
+    @property
+    def dynamic_edges(self) -> list[tuple[str, str]]:
+        """Dynamic (stamped) edges as ``(reference, body)`` pairs."""
+        return [e.frames for e in self._dynamic.values()]
 
     def __getitem__(self, key: tuple[str, str]) -> SE3:
         """``graph["A", "C"]`` is ``graph.get("A", "C")``."""
@@ -244,9 +398,16 @@ class FrameGraph:
         push_children(root, None, "")
         while stack:
             v, u, indent, last = stack.pop()
-            stored = self._stored[frozenset((u, v))]
-            shape = self._edges[stored].shape[:-2]
+            key = frozenset((u, v))
+            stored = self._stored[key]
             note = "" if stored == (u, v) else f"  (stored as {monogram(stored)})"
-            note += f"  [batch {shape}]" if shape else ""
+            edge = self._dynamic.get(key)
+            if edge is not None:
+                t = edge.stamps
+                note += f"  [dynamic: {len(t)} stamps, {t[0]:.6g} .. {t[-1]:.6g}]"
+            else:
+                shape = self._edges[stored].shape[:-2]
+                note += "  [static]" if self._dynamic else ""
+                note += f"  [batch {shape}]" if shape else ""
             lines.append(f"{indent}{'└── ' if last else '├── '}{v}{note}")
             push_children(v, u, indent + ("    " if last else "│   "))

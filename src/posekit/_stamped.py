@@ -1,0 +1,211 @@
+"""One time-stamped edge of a :class:`posekit.frames.FrameGraph`: samples ``X_AB(t_k)``.
+
+Samples arrive in pieces and out of order; they are merged sorted by stamp (a repeated stamp
+takes the newest pose), and a buffer length keeps only the newest stamps. Between stamps a
+pose is interpolated on the interval ``[t_k, t_{k+1}]`` with ``u = (t − t_k)/(t_{k+1} − t_k)``:
+
+- ``"slerp"`` (tf2's choice): ``R = R_k exp(u φ_k)``, ``φ_k = log(R_kᵀ R_{k+1})`` (the
+  quaternion slerp), and ``p = p_k + u (p_{k+1} − p_k)``;
+- ``"screw"`` (pytransform3d's ScLERP): ``X = X_k exp(u ξ_k)``, ``ξ_k = log(X_k⁻¹ X_{k+1})``.
+
+An exact stamp returns the stored pose exactly. Outside ``[t_0, t_K]`` an
+:class:`~posekit.errors.ExtrapolationError` names the edge and its range, unless the time is
+within ``extrapolate`` seconds of it (then the first or last interval is continued; a single
+sample is held).
+"""
+
+from __future__ import annotations
+
+import bisect
+import math
+
+import numpy as np
+
+from posekit._array import as_array
+from posekit.errors import ExtrapolationError, InputError
+from posekit.ops import se3, se3_lie, so3
+
+__all__ = ["METHODS", "StampedEdge"]
+
+METHODS = ("slerp", "screw")
+
+Flat = tuple[float, ...]  # r00 r01 r02 r10 r11 r12 r20 r21 r22 px py pz
+
+
+def flat(X: np.ndarray) -> Flat:
+    """A ``(4, 4)`` transform as 12 Python floats (rotation rows, then translation)."""
+    r = X.tolist()
+    return (*r[0][:3], *r[1][:3], *r[2][:3], r[0][3], r[1][3], r[2][3])
+
+
+def compose_flat(a: Flat, b: Flat) -> Flat:
+    """``a @ b`` on flat transforms, in Python floats (~1 µs)."""
+    a0, a1, a2, a3, a4, a5, a6, a7, a8, ax, ay, az = a
+    b0, b1, b2, b3, b4, b5, b6, b7, b8, bx, by, bz = b
+    return (
+        a0 * b0 + a1 * b3 + a2 * b6, a0 * b1 + a1 * b4 + a2 * b7, a0 * b2 + a1 * b5 + a2 * b8,
+        a3 * b0 + a4 * b3 + a5 * b6, a3 * b1 + a4 * b4 + a5 * b7, a3 * b2 + a4 * b5 + a5 * b8,
+        a6 * b0 + a7 * b3 + a8 * b6, a6 * b1 + a7 * b4 + a8 * b7, a6 * b2 + a7 * b5 + a8 * b8,
+        a0 * bx + a1 * by + a2 * bz + ax, a3 * bx + a4 * by + a5 * bz + ay,
+        a6 * bx + a7 * by + a8 * bz + az,
+    )  # fmt: skip
+
+
+def inverse_flat(a: Flat) -> Flat:
+    """``a⁻¹ = (Rᵀ, −Rᵀ p)`` on a flat transform."""
+    a0, a1, a2, a3, a4, a5, a6, a7, a8, x, y, z = a
+    return (
+        a0, a3, a6, a1, a4, a7, a2, a5, a8,
+        -(a0 * x + a3 * y + a6 * z), -(a1 * x + a4 * y + a7 * z), -(a2 * x + a5 * y + a8 * z),
+    )  # fmt: skip
+
+
+def matrix_flat(a: Flat) -> np.ndarray:
+    r0, r1, r2, r3, r4, r5, r6, r7, r8, x, y, z = a
+    return np.array(((r0, r1, r2, x), (r3, r4, r5, y), (r6, r7, r8, z), (0.0, 0.0, 0.0, 1.0)))
+
+
+def _slerp_flat(r: Flat, d: list[float], u: float) -> Flat:
+    """``(R exp(u φ), p + u Δp)`` with ``d = (φ, Δp)``, in Python floats (Rodrigues with
+    ``exp(ψ) = I + a hat(ψ) + b hat(ψ)²``, ``a = sin θ/θ``, ``b = (1 − cos θ)/θ²``; series
+    below ``θ² = 1e-8``, truncation < 1e-17)."""
+    x, y, z = u * d[0], u * d[1], u * d[2]
+    s = x * x + y * y + z * z
+    if s < 1e-8:
+        a, b = 1.0 - s / 6.0, 0.5 - s / 24.0
+    else:
+        th = math.sqrt(s)
+        a, b = math.sin(th) / th, (1.0 - math.cos(th)) / s
+    bxy, bxz, byz = b * x * y, b * x * z, b * y * z
+    ax, ay, az = a * x, a * y, a * z
+    e0, e4, e8 = 1.0 - b * (y * y + z * z), 1.0 - b * (x * x + z * z), 1.0 - b * (x * x + y * y)
+    e1, e3, e2, e6, e5, e7 = bxy - az, bxy + az, bxz + ay, bxz - ay, byz - ax, byz + ax
+    r0, r1, r2, r3, r4, r5, r6, r7, r8, px, py, pz = r
+    return (
+        r0 * e0 + r1 * e3 + r2 * e6, r0 * e1 + r1 * e4 + r2 * e7, r0 * e2 + r1 * e5 + r2 * e8,
+        r3 * e0 + r4 * e3 + r5 * e6, r3 * e1 + r4 * e4 + r5 * e7, r3 * e2 + r4 * e5 + r5 * e8,
+        r6 * e0 + r7 * e3 + r8 * e6, r6 * e1 + r7 * e4 + r8 * e7, r6 * e2 + r7 * e5 + r8 * e8,
+        px + u * d[3], py + u * d[4], pz + u * d[5],
+    )  # fmt: skip
+
+
+class StampedEdge:
+    """Samples ``X_AB (K, 4, 4)`` at sorted ``stamps (K,)`` of one edge ``(A, B)``."""
+
+    def __init__(self, frames: tuple[str, str], buffer: int | None) -> None:
+        self.frames = frames
+        self.buffer = buffer
+        self.stamps = np.empty(0)
+        self.X = np.empty((0, 4, 4))
+        self._cache: dict[str, object] = {}
+
+    # --- building ----------------------------------------------------------------------
+    def add(self, X: np.ndarray, stamps: object) -> None:
+        """Merge samples ``X (K, 4, 4)`` (or one ``(4, 4)``) at ``stamps (K,)`` (or a scalar)."""
+        t = as_array(stamps, (), "stamps")
+        if X.ndim == 2:
+            X = X[None]
+        t = t.reshape(-1) if t.ndim == 0 else t
+        if t.ndim != 1 or X.ndim != 3 or len(t) != len(X):
+            raise InputError(
+                f"expected one stamp per pose: poses of batch shape (K,) and stamps (K,), "
+                f"got poses {X.shape[:-2]} and stamps {t.shape}"
+            )
+        if not np.all(np.isfinite(t)):
+            raise InputError("expected finite stamps, got NaN or inf entries")
+        if not np.all(np.isfinite(X)):
+            raise InputError("expected finite poses for a stamped edge, got NaN or inf entries")
+        stamps_all = np.concatenate([self.stamps, t])
+        X_all = np.concatenate([self.X, X])
+        # newest wins on a repeated stamp: unique over the reversed order keeps the last one
+        rev = stamps_all[::-1]
+        _, first = np.unique(rev, return_index=True)
+        keep = len(stamps_all) - 1 - first  # sorted by stamp
+        if self.buffer is not None and len(keep) > self.buffer:
+            keep = keep[-self.buffer :]  # oldest stamps dropped
+        self.stamps, self.X = stamps_all[keep], X_all[keep]
+        self._cache.clear()
+
+    # --- precomputed intervals ---------------------------------------------------------
+    def _tables(self, method: str) -> dict[str, np.ndarray]:
+        key = "tables_" + method
+        tab = self._cache.get(key)
+        if tab is None:
+            X, t = self.X, self.stamps
+            h = np.append(np.diff(t), 1.0)  # padding for the last stamp (u = 0 there)
+            d = np.zeros((len(t), 6))
+            if len(t) > 1:
+                rel = se3.inverse(X[:-1]) @ X[1:]
+                if method == "screw":
+                    d[:-1] = se3_lie.log(rel)
+                else:
+                    d[:-1, :3] = so3.log(rel[:, :3, :3])
+                    d[:-1, 3:] = X[1:, :3, 3] - X[:-1, :3, 3]
+            tab = {"h": h, "d": d}
+            self._cache[key] = tab
+        return tab  # type: ignore[return-value]
+
+    def _lists(self, method: str) -> tuple[list[float], list[Flat], list[list[float]], list[float]]:
+        key = "lists_" + method
+        got = self._cache.get(key)
+        if got is None:
+            tab = self._tables(method)
+            got = (self.stamps.tolist(), [flat(x) for x in self.X], tab["d"].tolist(),
+                   tab["h"].tolist())  # fmt: skip
+            self._cache[key] = got
+        return got  # type: ignore[return-value]
+
+    # --- lookups -----------------------------------------------------------------------
+    def _refuse(self, t: float, extrapolate: float) -> ExtrapolationError:
+        return ExtrapolationError(
+            self.frames, float(t), float(self.stamps[0]), float(self.stamps[-1]),
+            len(self.stamps), extrapolate,
+        )  # fmt: skip
+
+    def at_one(self, t: float, method: str, extrapolate: float) -> Flat:
+        """``X_AB(t)`` for one time, in Python floats (the fast path of a single lookup)."""
+        stamps, Xs, ds, hs = self._lists(method)
+        if not stamps[0] - extrapolate <= t <= stamps[-1] + extrapolate:
+            if t != t:
+                return (math.nan,) * 12
+            raise self._refuse(t, extrapolate)
+        i = bisect.bisect_right(stamps, t) - 1
+        n = len(stamps)
+        if i < 0:
+            i = 0
+        elif i == n - 1 and t > stamps[-1]:
+            i = max(n - 2, 0)
+        u = (t - stamps[i]) / hs[i] if n > 1 else 0.0
+        if u == 0.0:
+            return Xs[i]
+        d = ds[i]
+        if method == "screw":
+            E = se3_lie._exp_one([u * e for e in d])
+            return compose_flat(Xs[i], flat(E))
+        return _slerp_flat(Xs[i], d, u)
+
+    def at(self, t: np.ndarray, method: str, extrapolate: float) -> np.ndarray:
+        """``X_AB(t)`` ``(..., 4, 4)`` for times ``t (...)``; NaN times give NaN poses."""
+        tab = self._tables(method)
+        stamps = self.stamps
+        flat_t = t.ravel()
+        lo, hi = stamps[0] - extrapolate, stamps[-1] + extrapolate
+        outside = (flat_t < lo) | (flat_t > hi)
+        if outside.any():
+            raise self._refuse(float(flat_t[outside][0]), extrapolate)
+        n = len(stamps)
+        i = np.searchsorted(stamps, flat_t, side="right") - 1
+        i = np.where((i == n - 1) & (flat_t > stamps[-1]), max(n - 2, 0), np.maximum(i, 0))
+        u = (flat_t - stamps[i]) / tab["h"][i] if n > 1 else np.where(np.isnan(flat_t), np.nan, 0.0)
+        d = tab["d"][i] * u[:, None]
+        Xi = self.X[i]
+        if method == "screw":
+            out = Xi @ se3_lie.exp(d)
+        else:
+            out = Xi.copy()
+            out[:, :3, :3] = Xi[:, :3, :3] @ so3.exp(d[:, :3])
+            out[:, :3, 3] += d[:, 3:]
+        exact = u == 0.0
+        out[exact] = Xi[exact]
+        out[np.isnan(flat_t)] = np.nan
+        return out.reshape(t.shape + (4, 4))
