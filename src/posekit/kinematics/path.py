@@ -1,0 +1,238 @@
+"""Inverse kinematics along a Cartesian path: one continuous joint trajectory, with a report.
+
+For a robot with a closed form (a ``robot.ik(X)`` that returns every branch with masks, as
+:meth:`Puma560.ik`), all branches of all samples are solved in one batch; the walk then keeps
+the current branch while it stays inside the limits and moves less than ``max_step`` (rad,
+any joint) per sample, and elsewhere takes the in-limits branch nearest (wrapped, max over
+joints) to the previous configuration. A change of branch with a small step is a continuous
+crossing (through a singularity: the branch labels swap there); a larger step is a jump, and
+it is *unavoidable* where the previous branch has no in-limits solution. Angles are
+unwrapped along the path (no 2π jumps), then shifted per joint by a multiple of 2π to start
+nearest ``q_start`` (else to fit the joint limits on the most samples); samples whose
+unwrapped angles leave the limits are reported as ``"joint_limit"``.
+
+Other robots use ``robot.ik_numeric`` sample by sample, each warm-started from the previous
+solution (``restarts=0`` first, the solver's default restarts only where that fails).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from posekit.errors import InputError
+from posekit.groups import SE3
+
+__all__ = ["IKPathResult", "ik_path"]
+
+_TWO_PI = 2.0 * math.pi
+
+
+@dataclass(frozen=True)
+class IKPathResult:
+    """IK along ``T`` samples.
+
+    Attributes
+    ----------
+    q : (T, n) joint angles, unwrapped along the path; NaN where no solution.
+    success : (T,) a solution within the joint limits was found.
+    branch : (T,) closed-form branch slot (``robot.ik`` order), -1 for none or numeric IK.
+    reason : (T,) str: ``""``, the IK's reason (``"beyond_reach"``, ...), or
+        ``"joint_limit"`` (the unwrapped angle left the limits).
+    crossings : indices k where the branch changed between k−1 and k continuously.
+    jumps : indices k where some joint moved more than ``max_step`` between k−1 and k.
+    unavoidable : indices k of jumps where the previous branch had no in-limits solution.
+    singular : (T,) the chosen solution is near a singularity (closed form: any
+        ``cond_*`` below ``singular_tol``; numeric: unknown, False).
+    """
+
+    q: np.ndarray
+    success: np.ndarray
+    branch: np.ndarray
+    reason: np.ndarray
+    crossings: np.ndarray
+    jumps: np.ndarray
+    unavoidable: np.ndarray
+    singular: np.ndarray
+
+
+def _dist(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Largest wrapped joint difference ``|a − b|`` (rad) over the last axis."""
+    d = np.abs(np.remainder(a - b + math.pi, _TWO_PI) - math.pi)
+    return np.max(d, axis=-1)
+
+
+def _targets(robot: Any, X: Any) -> Any:
+    m = X._m if isinstance(X, SE3) else np.asarray(X, dtype=np.float64)
+    if m.ndim != 3 or m.shape[-2:] != (4, 4) or len(m) < 1:
+        raise InputError(
+            f"expected a path of poses (T, 4, 4) or an SE3 of shape (T,), got {m.shape}"
+        )
+    return X if isinstance(X, SE3) else m
+
+
+def _walk(q: np.ndarray, ok: np.ndarray, start: np.ndarray | None, max_step: float) -> np.ndarray:
+    """Branch slot per sample (-1: none); loops only over samples where a choice is needed."""
+    T = len(q)
+    step = np.full(ok.shape, np.inf)
+    with np.errstate(invalid="ignore"):
+        step[1:] = _dist(q[1:], q[:-1])
+    bad = ~ok
+    bad[1:] |= ~(step[1:] <= max_step)
+    bad_at = [np.flatnonzero(bad[:, b]) for b in range(ok.shape[1])]
+    choice = np.full(T, -1)
+    b, prev, t = -1, start, 0
+    while t < T:
+        if b >= 0:
+            j = bad_at[b]
+            k = int(np.searchsorted(j, t))
+            s = int(j[k]) if k < len(j) else T
+            choice[t:s] = b
+            if s > t:
+                prev, t = q[s - 1, b], s
+            if t >= T:
+                break
+        cand = ok[t]
+        if not cand.any():
+            choice[t], b, t = -1, -1, t + 1
+            continue
+        if prev is None:
+            b = int(np.argmax(cand))  # the first in-limits branch
+        else:
+            d = np.where(cand, _dist(q[t], prev), np.inf)
+            b = int(np.argmin(d))
+        choice[t], prev, t = b, q[t, b], t + 1
+    return choice
+
+
+def _unwrap(q: np.ndarray, robot: Any, q_start: np.ndarray | None) -> np.ndarray:
+    """Unwrap the valid rows along the path, then shift each joint by 2πk (k ∈ −1, 0, 1):
+    to start nearest ``q_start`` if given, else to fit the limits on the most samples."""
+    good = ~np.isnan(q).any(axis=1)
+    if not good.any():
+        return q
+    out = q.copy()
+    u = np.unwrap(q[good], axis=0)
+    lo, hi = robot.qlim[0] - 1e-12, robot.qlim[1] + 1e-12
+    for j in range(q.shape[1]):
+        best, score = 0.0, (-1, 0.0)
+        for k in (0.0, -1.0, 1.0):
+            v = u[:, j] + _TWO_PI * k
+            fit = int(np.sum((v >= lo[j]) & (v <= hi[j])))
+            near = -abs(v[0] - q_start[j]) if q_start is not None else -abs(k)
+            if q_start is not None:  # the robot is at q_start: start nearest it
+                fit = 0
+            if (fit, near) > score:
+                best, score = k, (fit, near)
+        u[:, j] += _TWO_PI * best
+    out[good] = u
+    return out
+
+
+def _indices(mask: np.ndarray) -> np.ndarray:
+    return np.flatnonzero(mask)
+
+
+def _closed_form(
+    robot: Any, X: Any, q_start: np.ndarray | None, max_step: float, tol: float
+) -> IKPathResult:
+    res = robot.ik(X)
+    q, ok = np.asarray(res.q), np.asarray(res.within_limits)
+    choice = _walk(q, ok, q_start, max_step)
+    T = len(q)
+    rows = np.arange(T)
+    found = choice >= 0
+    sel = np.where(found[:, None], q[rows, np.maximum(choice, 0)], np.nan)
+    qu = _unwrap(sel, robot, q_start)
+    within = np.asarray(robot.within_limits(np.where(found[:, None], qu, 0.0)))
+    reason = np.asarray(np.broadcast_to(res.reason, (T,))).astype("<U24")
+    reason[found & ~within] = "joint_limit"
+    prev, cur = choice[:-1], choice[1:]
+    both = (prev >= 0) & (cur >= 0)
+    with np.errstate(invalid="ignore"):
+        step = _dist(sel[1:], sel[:-1])
+    jump = both & (step > max_step)
+    change = both & (prev != cur)
+    prev_ok = ok[rows[1:], np.maximum(prev, 0)]
+    cw = np.asarray(res.cond_wrist)[rows, np.maximum(choice, 0)]
+    ce = np.broadcast_to(np.asarray(res.cond_elbow), (T,))
+    cs = np.broadcast_to(np.asarray(res.cond_shoulder), (T,))
+    singular = found & ((cw < tol) | (ce < tol) | (cs < tol))
+    return IKPathResult(
+        q=qu, success=found & within, branch=choice, reason=reason,
+        crossings=_indices(change & ~jump) + 1, jumps=_indices(jump) + 1,
+        unavoidable=_indices(jump & ~prev_ok) + 1, singular=singular,
+    )  # fmt: skip
+
+
+def _numeric(robot: Any, X: Any, q_start: np.ndarray | None, max_step: float) -> IKPathResult:
+    m = X._m if isinstance(X, SE3) else X
+    T, n = len(m), len(robot.qlim[0])
+    q = np.full((T, n), np.nan)
+    reason = np.full(T, "", dtype="<U24")
+    prev = np.zeros(n) if q_start is None else q_start
+    for k in range(T):
+        target = SE3._unchecked(m[k], X.frames) if isinstance(X, SE3) else m[k]
+        r = robot.ik_numeric(target, q0=prev, restarts=0)
+        if not r.success:
+            r = robot.ik_numeric(target, q0=prev)
+        if r.success:
+            q[k] = prev = r.q
+        reason[k] = r.reason
+    found = ~np.isnan(q).any(axis=1)
+    qu = _unwrap(q, robot, q_start)
+    within = np.asarray(robot.within_limits(np.where(found[:, None], qu, 0.0)))
+    reason[found & ~within] = "joint_limit"
+    with np.errstate(invalid="ignore"):
+        jump = _dist(q[1:], q[:-1]) > max_step
+    return IKPathResult(
+        q=qu, success=found & within, branch=np.full(T, -1), reason=reason,
+        crossings=np.zeros(0, dtype=int), jumps=_indices(jump) + 1,
+        unavoidable=_indices(jump) + 1, singular=np.zeros(T, dtype=bool),
+    )  # fmt: skip
+
+
+def ik_path(
+    robot: Any, X: Any, q_start: Any = None, *, max_step: float = 0.5,
+    singular_tol: float = 1e-3, degrees: bool = False,
+) -> IKPathResult:  # fmt: skip
+    """Joint angles ``(T, n)`` along poses ``X (T,)``, continuous where the path allows.
+
+    Parameters
+    ----------
+    robot : a robot with ``fk``, ``qlim``, ``within_limits`` and ``ik`` (closed form, all
+        branches) or ``ik_numeric``.
+    X : SE3 of shape (T,) or array (T, 4, 4)
+        Target tool poses along the path (e.g. :func:`posekit.trajectory.ctraj`).
+    q_start : (n,), optional
+        Configuration to start nearest to (else the first in-limits branch at the start).
+    max_step : float
+        Largest joint motion (rad) between samples that counts as continuous.
+    singular_tol : float
+        ``cond_*`` threshold of the closed-form result below which a sample is singular.
+    degrees : bool
+        ``q_start`` in degrees (the result is in radians).
+
+    Returns
+    -------
+    IKPathResult (module doc for the rules and the report).
+    """
+    m = _targets(robot, X)
+    start = None
+    if q_start is not None:
+        start = np.asarray(q_start, dtype=np.float64).reshape(-1)
+        if start.shape != (len(robot.qlim[0]),) or not np.all(np.isfinite(start)):
+            raise InputError(
+                f"expected a finite q_start of shape ({len(robot.qlim[0])},), got {start.shape}"
+            )
+        start = np.radians(start) if degrees else start
+    if not (max_step > 0 and singular_tol >= 0):
+        raise InputError(
+            f"expected max_step > 0 and singular_tol ≥ 0, got {max_step}, {singular_tol}"
+        )
+    if callable(getattr(robot, "ik", None)):
+        return _closed_form(robot, m, start, float(max_step), float(singular_tol))
+    return _numeric(robot, m, start, float(max_step))

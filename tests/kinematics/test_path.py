@@ -1,0 +1,124 @@
+"""IK along a Cartesian path: exact FK, continuous branches, reports, unwrapping, numeric."""
+
+import numpy as np
+import pytest
+
+from posekit.errors import InputError
+from posekit.groups import SE3
+from posekit.kinematics import DHRobot, puma560
+from posekit.kinematics.path import ik_path
+from posekit.trajectory import ctraj
+
+ROBOT = puma560()
+QA = np.radians([0.0, -40.0, 60.0, 10.0, 30.0, 45.0])
+QB = np.radians([20.0, -60.0, 100.0, -30.0, 60.0, -45.0])
+
+
+def line(qa, qb, n):
+    return ctraj(ROBOT.fk(qa), ROBOT.fk(qb), n, method="decoupled")
+
+
+def test_straight_line_exact_fk_one_branch_no_flips():
+    X = line(QA, QB, 2001)
+    p = X.as_matrix()[:, :3, 3]
+    np.testing.assert_allclose(  # it is a straight line
+        np.cross(p - p[0], p[-1] - p[0]), 0.0, atol=1e-15
+    )
+    res = ik_path(ROBOT, X, QA)
+    assert res.success.all() and (res.reason == "").all()
+    np.testing.assert_allclose(ROBOT.fk_matrix(res.q), X.as_matrix(), rtol=0, atol=1e-12)
+    np.testing.assert_allclose(res.q[0], QA, atol=1e-12)
+    assert len(np.unique(res.branch)) == 1
+    assert res.jumps.size == res.crossings.size == res.unavoidable.size == 0
+    assert np.max(np.abs(np.diff(res.q, axis=0))) < 0.01
+
+
+def test_start_branch_follows_q_start():
+    X = line(QA, QB, 101)
+    sols = ROBOT.ik(X[0]).q
+    for b in range(8):
+        if not ROBOT.ik(X[0]).within_limits[b]:
+            continue
+        res = ik_path(ROBOT, X, sols[b])
+        assert res.branch[0] == b
+        np.testing.assert_allclose(
+            ROBOT.fk_matrix(res.q[res.success]), X.as_matrix()[res.success], atol=1e-12
+        )
+
+
+def test_angles_are_unwrapped_along_a_long_wrist_turn():
+    # the tool spins 200 degrees about its axis: theta6 passes 180 degrees without a 2π jump
+    X0 = ROBOT.fk(QA)
+    turn = SE3.rz(np.linspace(0, np.radians(200.0), 201))
+    X = SE3._unchecked(X0.as_matrix() @ turn.as_matrix(), X0.frames)
+    res = ik_path(ROBOT, X, QA)
+    assert res.success.all()
+    assert np.max(np.abs(np.diff(res.q, axis=0))) < 0.05
+    assert res.q[-1, 5] - res.q[0, 5] == pytest.approx(np.radians(200.0), abs=1e-9)
+    np.testing.assert_allclose(ROBOT.fk_matrix(res.q), X.as_matrix(), atol=1e-12)
+    # a 300 degree spin from 45 degrees needs theta6 = 345 > 266: reported, not wrapped back
+    turn = SE3.rz(np.linspace(0, np.radians(300.0), 301))
+    X = SE3._unchecked(X0.as_matrix() @ turn.as_matrix(), X0.frames)
+    res = ik_path(ROBOT, X, QA)
+    assert res.success[0] and not res.success[-1] and res.reason[-1] == "joint_limit"
+    assert np.max(np.abs(np.diff(res.q, axis=0))) < 0.05
+
+
+def test_leaving_the_workspace_is_reported():
+    X0 = ROBOT.fk(QA)
+    far = SE3.from_translation([1.5, 0.0, 0.0]) @ X0.with_frames(None)
+    X = ctraj(X0.with_frames(None), far, 201, method="decoupled")
+    res = ik_path(ROBOT, X.with_frames(*X0.frames), QA)
+    out = ~res.success
+    assert out.any() and res.success[0]
+    assert set(res.reason[out]) <= {"beyond_reach", "no_branch_within_limits"}
+    assert np.isnan(res.q[out]).all()
+    np.testing.assert_allclose(ROBOT.fk_matrix(res.q[~out]), X.as_matrix()[~out], atol=1e-12)
+
+
+def test_jumps_and_unavoidable_branch_changes_are_reported():
+    X = line(QA, QB, 401)
+    res = ik_path(ROBOT, X, QA, max_step=1e-4)  # every step is a "jump" at this threshold
+    assert res.jumps.size > 0 and res.unavoidable.size == 0
+    # a path that leaves the workspace and comes back re-enters with a jump from nowhere:
+    # no previous branch, so no unavoidable change is claimed, and the gap is NaN
+    X0 = ROBOT.fk(QA).with_frames(None)
+    far = SE3.from_translation([1.5, 0.0, 0.0]) @ X0
+    out_and_back = np.concatenate(
+        [
+            ctraj(X0, far, 101, method="decoupled").as_matrix(),
+            ctraj(far, X0, 101, method="decoupled").as_matrix(),
+        ]
+    )
+    res = ik_path(ROBOT, out_and_back, QA)
+    assert res.success[0] and res.success[-1] and not res.success.all()
+    np.testing.assert_allclose(res.q[-1], QA, atol=1e-9)  # back on the same branch
+
+
+def test_numeric_robot_is_warm_started_and_continuous():
+    chain = DHRobot(ROBOT.links, name="Puma without closed form")
+    assert not callable(getattr(chain, "ik", None))
+    X = line(QA, QB, 15)
+    res = ik_path(chain, X, QA)
+    assert res.success.all() and (res.branch == -1).all()
+    np.testing.assert_allclose(chain.fk_matrix(res.q), X.as_matrix(), atol=1e-9)
+    assert res.jumps.size == 0
+    # warm starts keep the numeric solver on the closed form's continuous branch
+    np.testing.assert_allclose(res.q, ik_path(ROBOT, X, QA).q, atol=1e-8)
+
+
+def test_refusals():
+    X = line(QA, QB, 5)
+    with pytest.raises(InputError, match=r"q_start of shape \(6,\)"):
+        ik_path(ROBOT, X, [0.0, 1.0])
+    with pytest.raises(InputError, match=r"path of poses"):
+        ik_path(ROBOT, np.eye(4))
+    with pytest.raises(InputError, match="max_step > 0"):
+        ik_path(ROBOT, X, max_step=0)
+    res = ik_path(ROBOT, X, np.degrees(QA), degrees=True)
+    np.testing.assert_allclose(res.q[0], QA, atol=1e-12)
+
+
+def test_the_puma_method_is_the_function():
+    X = line(QA, QB, 11)
+    np.testing.assert_array_equal(ROBOT.ik_path(X, QA).q, ik_path(ROBOT, X, QA).q)
