@@ -151,3 +151,17 @@ def test_se3_translation_is_scipys_natural_cubic_spline(rng):
     np.testing.assert_allclose(
         clamped(tq).as_matrix()[:, :3, 3], CubicSpline(t, p, bc_type=bc)(tq), atol=1e-12
     )
+
+
+def test_slerp_matches_scipy_and_is_exact_at_keyframes(rng):
+    from scipy.spatial.transform import Slerp as ScipySlerp
+
+    from posekit.trajectory import Slerp
+
+    t, R = keyframes(rng, K=20, step=0.6)
+    ours = Slerp(t, R)
+    theirs = ScipySlerp(t, Rotation.from_matrix(R.as_matrix()))
+    tq = np.linspace(t[0], t[-1], 1001)
+    np.testing.assert_allclose(ours(tq).as_matrix(), theirs(tq).as_matrix(), atol=1e-12)
+    np.testing.assert_array_equal(ours(t).as_matrix(), R.as_matrix())
+    assert ours(t[3]).frames == ("W", "B")

@@ -6,12 +6,13 @@ stamped frames are :class:`posekit.frames.FrameGraph` with ``stamps=``.
 
 from posekit.trajectory.cartesian import ctraj, time_scaling
 from posekit.trajectory.joint import JointTrajectory, jtraj, mstraj, trapezoidal
-from posekit.trajectory.spline import RotationSpline, SE3Spline
+from posekit.trajectory.spline import RotationSpline, SE3Spline, Slerp
 
 __all__ = [
     "JointTrajectory",
     "RotationSpline",
     "SE3Spline",
+    "Slerp",
     "ctraj",
     "jtraj",
     "mstraj",

@@ -28,7 +28,7 @@ from posekit.errors import InputError
 from posekit.groups import SE3, SO3
 from posekit.ops import so3, so3_lie
 
-__all__ = ["MAX_ITER", "TOL", "RotationSpline", "SE3Spline"]
+__all__ = ["MAX_ITER", "TOL", "RotationSpline", "SE3Spline", "Slerp"]
 
 #: Fixed-point iterations allowed for the knot angular velocities.
 MAX_ITER = 200
@@ -363,3 +363,27 @@ class SE3Spline:
         """``d²p/dt² (..., 3)`` in the reference frame."""
         shape, _, tau, k = self._cubic.locate(t, 2)
         return _vectors(_Cubic.value(tau, k, 2), shape)
+
+
+class Slerp:
+    """Piecewise slerp through keyframes ``rotations (K,)`` at ``times (K,)``: on
+    ``[t_k, t_{k+1}]``, ``R = R_k exp(u φ_k)`` with ``u = (t − t_k)/h_k`` (scipy's ``Slerp``);
+    C⁰ only (the angular velocity jumps at the keyframes). Exact at every keyframe."""
+
+    def __init__(self, times: Any, rotations: SO3) -> None:
+        if not isinstance(rotations, SO3) or len(rotations.shape) != 1:
+            raise InputError("expected rotations as an SO3 batch of shape (K,)")
+        self.times = _knot_times(times, len(rotations))
+        self.frames = rotations.frames
+        R = np.concatenate([rotations._m, rotations._m[-1:]])
+        self._Rt = np.ascontiguousarray(R.reshape(-1, 9).T)
+        phi = so3.log(np.swapaxes(rotations._m[:-1], -1, -2) @ rotations._m[1:])
+        h = np.diff(self.times)[:, None]
+        coef = np.zeros((len(h), 3, 3))
+        coef[:, 0] = phi / h  # a linear "cubic": θ = (φ/h) τ
+        self._cubic = _Cubic(self.times, coef)
+
+    def __call__(self, t: Any) -> SO3:
+        shape, i, tau, k = self._cubic.locate(t)
+        R = _rotate_exp(np.take(self._Rt, i, axis=1), k[0:3] * tau)
+        return SO3._unchecked(R.reshape(shape + (3, 3)), self.frames)
