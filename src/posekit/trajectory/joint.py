@@ -84,13 +84,16 @@ def jtraj(q0: Any, q1: Any, t: Any, qd0: Any = None, qd1: Any = None) -> JointTr
     v1 = np.zeros(n) if qd1 is None else _joints(qd1, "qd1", n)
     tv = times(t)
     T = tv[-1] - tv[0]
-    u = ((tv - tv[0]) / T)[:, None]
+    u = (tv - tv[0]) / T
     d = q1 - q0
     E, C = T * v0, 10.0 * d - (6.0 * v0 + 4.0 * v1) * T
     B, A = -15.0 * d + (8.0 * v0 + 7.0 * v1) * T, 6.0 * d - 3.0 * (v0 + v1) * T
-    q = q0 + u * (E + u * u * (C + u * (B + u * A)))
-    qd = (E + u * u * (3.0 * C + u * (4.0 * B + u * 5.0 * A))) / T
-    qdd = u * (6.0 * C + u * (12.0 * B + u * 20.0 * A)) / (T * T)
+    # powers of u times the coefficient rows: one small matmul per derivative
+    P = np.stack([np.ones_like(u), u, u * u, u**3, u**4, u**5], axis=1)  # (T, 6)
+    zero = np.zeros_like(q0)
+    q = P @ np.stack([q0, E, zero, C, B, A])
+    qd = P[:, :5] @ np.stack([E, zero, 3.0 * C, 4.0 * B, 5.0 * A]) / T
+    qdd = P[:, :4] @ np.stack([zero, 6.0 * C, 12.0 * B, 20.0 * A]) / (T * T)
     return JointTrajectory(tv, q, qd, qdd)
 
 
@@ -106,6 +109,14 @@ def _cruise(
     """Cruise speed per joint for distance ``D ≥ 0`` over duration ``T``: 1.5 D/T (as
     roboticstoolbox's default) moved into the interval the limits allow, or InputError."""
     hi = 2.0 * D / T  # a triangle: the lowest acceleration for this duration
+    if vmax is not None and amax is not None:
+        need = _fastest(D, vmax, amax)
+        if np.any(bad := need > T * (1.0 + 1e-12)):
+            j = int(np.flatnonzero(bad)[0])
+            raise InputError(
+                f"duration {T:g} s is too short for vmax and amax: joint {j} moves {D[j]:g} "
+                f"and needs at least {need[j]:g} s (vmax = {vmax[j]:g}, amax = {amax[j]:g})"
+            )
     if vmax is not None:
         if np.any(bad := vmax * T <= D * (1.0 + 1e-12)):
             j = int(np.flatnonzero(bad & (D > 0))[0])
