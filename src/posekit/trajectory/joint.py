@@ -137,14 +137,6 @@ def _cruise(
             )
         # the smaller root of V² − amax T V + amax D (a(V) = amax), without cancellation
         lo = 2.0 * amax * D / (amax * T + np.sqrt(np.maximum(disc, 0.0)))
-        if np.any(bad := (lo > hi * (1.0 + 1e-9)) & (D > 0)):
-            j = int(np.flatnonzero(bad)[0])
-            vm = np.full_like(D, np.inf) if vmax is None else vmax
-            need = float(_fastest(D[j : j + 1], vm[j : j + 1], amax[j : j + 1])[0])
-            raise InputError(
-                f"duration {T:g} s is too short for vmax and amax: joint {j} moves {D[j]:g} "
-                f"and needs at least {need:g} s"
-            )
     return np.clip(1.5 * D / T, lo, hi)
 
 
