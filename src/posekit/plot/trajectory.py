@@ -1,0 +1,96 @@
+"""Pictures of motion: a joint trajectory against time with its limits, a Cartesian path
+with frames along it.
+
+Lines carry ``gid`` names for tests and callers: ``"joint:<q|qd|qdd>:<j>"`` for the curves,
+``"limit:<q|qd|qdd>:<j>:<lo|hi>"`` for the dashed limits, ``"path"`` for the Cartesian
+polyline, and the triads the ``"frame:..."`` gids of :func:`posekit.plot.draw_frames`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from posekit.errors import InputError
+from posekit.groups import SE3
+from posekit.plot.axes import Axes3D, equal_aspect, new_axes, new_figure
+from posekit.plot.frames import auto_length, draw_frames
+from posekit.trajectory import JointTrajectory
+
+__all__ = ["plot_cartesian_path", "plot_joint_trajectory"]
+
+_ROWS = (("q", "position", ""), ("qd", "velocity", "/s"), ("qdd", "acceleration", "/s²"))
+
+
+def _limit_rows(qlim: Any, vmax: Any, amax: Any, n: int) -> dict[str, np.ndarray | None]:
+    out: dict[str, np.ndarray | None] = {"q": None, "qd": None, "qdd": None}
+    if qlim is not None:
+        lim = np.asarray(qlim, dtype=float)
+        if lim.shape != (2, n):
+            raise InputError(f"expected qlim of shape (2, {n}), got {lim.shape}")
+        out["q"] = lim
+    for key, v in (("qd", vmax), ("qdd", amax)):
+        if v is not None:
+            m = np.broadcast_to(np.asarray(v, dtype=float), (n,))
+            out[key] = np.stack([-m, m])
+    return out
+
+
+def plot_joint_trajectory(
+    traj: JointTrajectory, *, qlim: Any = None, vmax: Any = None, amax: Any = None,
+    degrees: bool = False, names: Sequence[str] | None = None,
+) -> Any:  # fmt: skip
+    """``q``, ``q̇``, ``q̈`` against time (three rows), one colour per joint, the limits
+    (``qlim (2, n)``, ``vmax``, ``amax``, radians) dashed in the joint's colour.
+    ``degrees=True`` shows degrees. Returns the Figure."""
+    if not isinstance(traj, JointTrajectory):
+        raise TypeError(f"expected a JointTrajectory, got {type(traj).__name__}")
+    n = traj.n
+    labels = list(names) if names is not None else [f"q{j + 1}" for j in range(n)]
+    if len(labels) != n:
+        raise InputError(f"expected {n} joint names, got {len(labels)}")
+    limits = _limit_rows(qlim, vmax, amax, n)
+    scale = 180.0 / np.pi if degrees else 1.0
+    unit = "deg" if degrees else "rad"
+    fig = new_figure(figsize=(7.0, 7.0))
+    fig.set_layout_engine("constrained")
+    axes = fig.subplots(3, 1, sharex=True)
+    colors = [f"C{j % 10}" for j in range(n)]
+    for ax, (key, title, per) in zip(axes, _ROWS, strict=True):
+        data = getattr(traj, key) * scale
+        for j in range(n):
+            ax.plot(traj.t, data[:, j], color=colors[j], label=labels[j], gid=f"joint:{key}:{j}")
+            lim = limits[key]
+            if lim is not None:
+                for side, val in zip(("lo", "hi"), lim[:, j] * scale, strict=True):
+                    ax.axhline(val, color=colors[j], linestyle="--", linewidth=0.8,
+                               gid=f"limit:{key}:{j}:{side}")  # fmt: skip
+        ax.set_ylabel(f"{title} [{unit}{per}]")
+        ax.grid(True, alpha=0.3)
+    axes[0].legend(loc="best", fontsize="small", ncol=min(n, 6))
+    axes[-1].set_xlabel("t [s]")
+    return fig
+
+
+def plot_cartesian_path(
+    X: Any, ax: Any = None, *, frames: int = 8, length: float | None = None,
+    color: str = "k",
+) -> Axes3D:  # fmt: skip
+    """The origin's path of poses ``X (T,)`` as a line and ``frames`` triads along it
+    (evenly spaced, both ends included, the ends labelled). Returns the 3D axes."""
+    if not isinstance(X, SE3) or len(X.shape) != 1 or len(X) < 1:
+        raise InputError("expected the path as an SE3 of shape (T,)")
+    if frames < 0:
+        raise InputError(f"expected frames ≥ 0, got {frames}")
+    ax = new_axes(ax)
+    p = X.as_matrix()[:, :3, 3]
+    ax.plot(p[:, 0], p[:, 1], p[:, 2], color=color, linewidth=2.0, gid="path")
+    if frames:
+        k = np.unique(np.linspace(0, len(X) - 1, frames).round().astype(int))
+        L = auto_length(p) * 0.5 if length is None else length
+        body = X.frames[1] if X.frames else "X"
+        labels = [f"{body}[{i}]" if i in (k[0], k[-1]) else "" for i in k]  # ends only
+        draw_frames(X[k], ax, labels=labels, length=L, fit=False)
+    return equal_aspect(ax)

@@ -1,0 +1,45 @@
+"""plot/trajectory.py: what is drawn is the data (read back by gid), and it renders."""
+
+import numpy as np
+import pytest
+
+from plot_helpers import lines_by_gid, non_white_fraction, triad
+from posekit.errors import InputError
+from posekit.groups import SE3, SO3
+from posekit.plot.trajectory import plot_cartesian_path, plot_joint_trajectory
+from posekit.trajectory import ctraj, trapezoidal
+
+
+def test_joint_trajectory_curves_and_limits():
+    tr = trapezoidal([0.0, 0.0], [2.0, -1.0], 101, vmax=[1.0, 0.8], amax=[2.0, 2.0])
+    qlim = np.array([[-1.0, -2.0], [2.5, 1.0]])
+    fig = plot_joint_trajectory(tr, qlim=qlim, vmax=[1.0, 0.8], amax=2.0, degrees=True)
+    top, mid, bottom = fig.axes
+    line = next(ln for ln in top.lines if ln.get_gid() == "joint:q:1")
+    np.testing.assert_array_equal(line.get_xdata(), tr.t)
+    np.testing.assert_allclose(line.get_ydata(), np.degrees(tr.q[:, 1]))
+    hi = next(ln for ln in mid.lines if ln.get_gid() == "limit:qd:1:hi")
+    np.testing.assert_allclose(hi.get_ydata(), np.degrees(0.8))
+    assert {ln.get_gid() for ln in bottom.lines} >= {"joint:qdd:0", "limit:qdd:0:lo"}
+    frac, _ = non_white_fraction(fig)
+    assert frac > 0.02
+    with pytest.raises(InputError, match=r"qlim of shape \(2, 2\)"):
+        plot_joint_trajectory(tr, qlim=[1.0, 2.0])
+    with pytest.raises(TypeError):
+        plot_joint_trajectory(tr.q)
+
+
+def test_cartesian_path_line_and_frames():
+    X0 = SE3.from_translation([0.0, 0.0, 0.0], frames=("world", "tool"))
+    X1 = SE3(SO3.rz(90, degrees=True), [1.0, 1.0, 0.5], frames=("world", "tool"))
+    X = ctraj(X0, X1, 50)
+    ax = plot_cartesian_path(X, frames=5, length=0.2)
+    (path,) = lines_by_gid(ax, "path")
+    np.testing.assert_allclose(path, X.as_matrix()[:, :3, 3])
+    origin, axes = triad(ax, "tool[49]")
+    np.testing.assert_allclose(origin, [1.0, 1.0, 0.5])
+    np.testing.assert_allclose(axes, 0.2 * X1.as_matrix()[:3, :3], atol=1e-12)
+    frac, _ = non_white_fraction(ax.figure)
+    assert frac > 0.01
+    with pytest.raises(InputError, match=r"shape \(T,\)"):
+        plot_cartesian_path(X0)
