@@ -36,7 +36,7 @@ from posekit.cli.streams import OutputError, ascii_fallback, guarded_stdout, sil
 from posekit.errors import InputError
 
 # subcommand name -> module under posekit.cli (imported only when the command line is parsed)
-COMMANDS = ("rot", "fk", "ik", "geo", "tour")
+COMMANDS = ("rot", "fk", "ik", "geo", "tour", "traj")
 
 EPILOG = """\
 examples:

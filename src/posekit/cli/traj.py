@@ -1,0 +1,132 @@
+"""``posekit traj``: a joint or Cartesian trajectory of a named robot, as CSV or .npy."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from posekit.cli._common import numbers, precision_arg, rows, subparser
+from posekit.cli.errors import UsageError
+from posekit.cli.parsing import Once
+from posekit.cli.poses import joint_columns
+from posekit.cli.robots import ROBOTS, robot
+from posekit.cli.writers import CsvWriter, NpyWriter, output_file
+
+EPILOG = f"""\
+robots: {", ".join(sorted(ROBOTS))}
+Joint angles are degrees unless --radians; the trajectory starts at rest and ends at rest.
+
+examples:
+  posekit traj puma560 --from 0 0 90 0 0 0 --to 20 -40 60 10 30 45 --duration 2 --rate 100
+  posekit traj puma560 --from 0 0 90 0 0 0 --to 20 -40 60 10 30 45 --duration 2 --rate 100 --output q.csv
+  posekit traj puma560 --from 0 0 90 0 0 0 --to 20 -40 60 10 30 45 --duration 2 --rate 50 --profile trapezoidal
+  posekit traj puma560 --from 0 -40 60 10 30 45 --to 20 -60 100 -30 60 -45 --duration 1 --rate 20 --cartesian screw
+columns: joint mode t, q1.., qd1.., qdd1..; --cartesian t, x,y,z,qw,qx,qy,qz, q1.. (IK along the path)
+"""
+
+
+def register(sub: Any) -> None:
+    p = subparser(sub, "traj", "A trajectory from one configuration to another.", EPILOG)
+    p.add_argument("robot", help=f"robot name ({', '.join(sorted(ROBOTS))})")
+    p.add_argument("--from", dest="q_from", nargs="+", required=True, metavar="Q",
+                   help="start joint angles")  # fmt: skip
+    p.add_argument("--to", dest="q_to", nargs="+", required=True, metavar="Q",
+                   help="end joint angles")  # fmt: skip
+    p.add_argument("--duration", required=True, action=Once, metavar="S",
+                   help="seconds")  # fmt: skip
+    p.add_argument("--rate", default="100", action=Once, metavar="HZ",
+                   help="samples per second (default 100)")  # fmt: skip
+    p.add_argument("--profile", choices=("quintic", "trapezoidal"), default="quintic",
+                   help="time scaling (default quintic)")  # fmt: skip
+    p.add_argument("--cartesian", choices=("screw", "decoupled"), default=None,
+                   help="move the tool on this Cartesian path (IK along it) instead of in joint space")  # fmt: skip
+    p.add_argument("--radians", action="store_true", help="angles in and out in radians")
+    p.add_argument("--precision", type=precision_arg, action=Once, metavar="N|full",
+                   help="decimals in CSV (default: every digit)")  # fmt: skip
+    p.add_argument("--output", action=Once, metavar="FILE",
+                   help="write to FILE (.csv or .npy; default: CSV on stdout)")  # fmt: skip
+    p.set_defaults(run=run)
+
+
+def _times(duration: float, rate: float) -> np.ndarray:
+    if not (np.isfinite(duration) and duration > 0 and np.isfinite(rate) and rate > 0):
+        raise UsageError(f"expected --duration > 0 and --rate > 0, got {duration:g} and {rate:g}")
+    n = round(duration * rate) + 1
+    if n < 2 or n > 10**8:
+        raise UsageError(f"expected 2 .. 1e8 samples, got {n} (duration × rate + 1)")
+    return np.linspace(0.0, duration, n)
+
+
+def _joint(args: argparse.Namespace, q0: np.ndarray, q1: np.ndarray, t: np.ndarray) -> Any:
+    from posekit.trajectory import jtraj, trapezoidal
+
+    tr = jtraj(q0, q1, t) if args.profile == "quintic" else trapezoidal(q0, q1, t)
+    k = 1.0 if args.radians else 180.0 / np.pi
+    return np.column_stack([tr.t, tr.q * k, tr.qd * k, tr.qdd * k])
+
+
+def _cartesian(
+    args: argparse.Namespace, r: Any, q0: np.ndarray, q1: np.ndarray, t: np.ndarray
+) -> Any:
+    from posekit.kinematics.path import ik_path
+    from posekit.trajectory import ctraj
+
+    X = ctraj(r.fk(q0), r.fk(q1), t, method=args.cartesian, scaling=args.profile)
+    res = ik_path(r, X, q0)
+    k = 1.0 if args.radians else 180.0 / np.pi
+    if not res.success.all():
+        bad = int(np.flatnonzero(~res.success)[0])
+        print(f"posekit: note: no IK solution within the limits from sample {bad} "
+              f"({res.reason[bad]}); those rows hold NaN joint angles", file=sys.stderr)  # fmt: skip
+    if res.jumps.size:
+        print(
+            f"posekit: note: the joints jump at samples {res.jumps.tolist()[:10]}", file=sys.stderr
+        )
+    pose = np.column_stack([X.translation, X.rotation.as_quat()])
+    return np.column_stack([t, pose, res.q * k])
+
+
+def run(args: argparse.Namespace) -> int:
+    r = robot(args.robot)
+    q0 = rows(numbers(args.q_from, "--from"), r.n, f"--from q1..q{r.n}")
+    q1 = rows(numbers(args.q_to, "--to"), r.n, f"--to q1..q{r.n}")
+    if len(q0) != 1 or len(q1) != 1:
+        raise UsageError(f"expected one configuration each for --from and --to ({r.n} numbers)")
+    if not args.radians:
+        q0, q1 = np.radians(q0), np.radians(q1)
+    t = _times(
+        float(numbers([args.duration], "--duration")[0]), float(numbers([args.rate], "--rate")[0])
+    )
+    joints = joint_columns(r)
+    if args.cartesian:
+        data = _cartesian(args, r, q0[0], q1[0], t)
+        names = ["t", "x", "y", "z", "qw", "qx", "qy", "qz", *joints]
+    else:
+        data = _joint(args, q0[0], q1[0], t)
+        names = ["t", *joints, *(f"qd{j[1:]}" for j in joints), *(f"qdd{j[1:]}" for j in joints)]
+    _write(args, names, data + 0.0)
+    return 0
+
+
+def _write(args: argparse.Namespace, names: list[str], data: np.ndarray) -> None:
+    decimals = None if args.precision in (None, "full") else int(args.precision)
+    out = args.output
+    if out in (None, "-"):
+        w = CsvWriter(sys.stdout, names, decimals)
+        w.write(data)
+        w.close()
+        return
+    binary = str(out).lower().endswith(".npy")
+    if binary and decimals is not None:
+        raise UsageError("--precision rounds CSV output; a .npy file holds every float64 digit")
+    with output_file(Path(out), binary) as f:
+        writer: CsvWriter | NpyWriter = (
+            NpyWriter(f, names) if binary else CsvWriter(f, names, decimals)
+        )
+        writer.write(data)
+        writer.close()
+    print(f"posekit: {len(data)} rows -> {out}", file=sys.stderr)

@@ -1,0 +1,73 @@
+"""``posekit traj``: the trajectory functions' numbers, in CSV and .npy, and usage errors."""
+
+import io
+
+import numpy as np
+import pytest
+
+from cli_helpers import run
+from posekit.kinematics import puma560
+from posekit.trajectory import jtraj, trapezoidal
+
+FROM = ["--from", 0, 0, 90, 0, 0, 0]
+TO = ["--to", 20, -40, 60, 10, 30, 45]
+
+
+def csv(text):
+    return np.loadtxt(io.StringIO(text), delimiter=",", skiprows=1, ndmin=2)
+
+
+def test_joint_quintic_csv_is_jtraj_in_degrees(capsys):
+    rc, out, _ = run(capsys, "traj", "puma560", *FROM, *TO, "--duration", 2, "--rate", 100)
+    assert rc == 0
+    header = out.splitlines()[0].split(",")
+    assert header[:2] == ["t", "q1"] and header[7] == "qd1" and header[-1] == "qdd6"
+    data = csv(out)
+    assert data.shape == (201, 19)
+    t = np.linspace(0, 2, 201)
+    ref = jtraj(np.radians(FROM[1:]), np.radians(TO[1:]), t)
+    np.testing.assert_allclose(data[:, 0], t, atol=0)
+    np.testing.assert_allclose(data[:, 1:7], np.degrees(ref.q), atol=1e-12)
+    np.testing.assert_allclose(data[:, 7:13], np.degrees(ref.qd), atol=1e-12)
+    np.testing.assert_allclose(data[:, 13:], np.degrees(ref.qdd), atol=1e-12)
+
+
+def test_trapezoidal_npy_output(capsys, tmp_path):
+    dest = tmp_path / "q.npy"
+    rc, out, err = run(capsys, "traj", "puma560", *FROM, *TO, "--duration", 1, "--rate", 50,
+                       "--profile", "trapezoidal", "--radians", "--output", dest)  # fmt: skip
+    assert rc == 0 and out == "" and "51 rows" in err
+    data = np.load(dest)
+    ref = trapezoidal(FROM[1:], TO[1:], np.linspace(0, 1, 51))
+    np.testing.assert_allclose(data[:, 1:7], ref.q, atol=1e-12)
+
+
+def test_cartesian_rows_are_poses_and_their_ik(capsys):
+    q_a, q_b = ["--from", 0, -40, 60, 10, 30, 45], ["--to", 20, -60, 100, -30, 60, -45]
+    rc, out, _ = run(capsys, "traj", "puma560", *q_a, *q_b, "--duration", 1, "--rate", 20,
+                     "--cartesian", "decoupled")  # fmt: skip
+    assert rc == 0
+    data = csv(out)
+    assert data.shape == (21, 14)
+    r = puma560()
+    X = r.fk(np.radians(data[:, 8:]))
+    np.testing.assert_allclose(X.translation, data[:, 1:4], atol=1e-12)
+    np.testing.assert_allclose(
+        np.abs(np.sum(X.rotation.as_quat() * data[:, 4:8], axis=1)), 1, atol=1e-12
+    )
+    np.testing.assert_allclose(data[0, 8:], q_a[1:], atol=1e-9)
+
+
+@pytest.mark.parametrize(
+    ("extra", "message"),
+    [
+        (["--duration", 0], "--duration > 0"),
+        (["--duration", 1, "--rate", -5], "--rate > 0"),
+        (["--duration", 1, "--profile", "cubic"], "invalid choice"),
+    ],
+)
+def test_usage_errors(capsys, extra, message):
+    with pytest.raises(SystemExit) as exc:
+        run(capsys, "traj", "puma560", *FROM, *TO, *extra)
+    assert exc.value.code == 2
+    assert message in capsys.readouterr().err
