@@ -43,3 +43,19 @@ def test_cartesian_path_line_and_frames():
     assert frac > 0.01
     with pytest.raises(InputError, match=r"shape \(T,\)"):
         plot_cartesian_path(X0)
+
+
+def test_animate_ik_path_writes_a_gif(tmp_path):
+    from PIL import Image
+
+    from posekit.kinematics import puma560
+    from posekit.plot.trajectory import animate_ik_path
+
+    r = puma560()
+    qa, qb = np.radians([[0, -40, 60, 10, 30, 45], [20, -60, 100, -30, 60, -45]])
+    X = ctraj(r.fk(qa), r.fk(qb), 6, method="decoupled")
+    out = animate_ik_path(r, X, tmp_path / "a" / "puma.gif", q_start=qa, fps=5)
+    with Image.open(out) as img:
+        assert img.n_frames >= 2
+    with pytest.raises(InputError, match=r"\.gif or \.mp4"):
+        animate_ik_path(r, X, tmp_path / "puma.txt")

@@ -9,17 +9,19 @@ polyline, and the triads the ``"frame:..."`` gids of :func:`posekit.plot.draw_fr
 from __future__ import annotations
 
 from collections.abc import Sequence
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from posekit._files import replaced_atomically
 from posekit.errors import InputError
 from posekit.groups import SE3
 from posekit.plot.axes import Axes3D, equal_aspect, new_axes, new_figure
 from posekit.plot.frames import auto_length, draw_frames
 from posekit.trajectory import JointTrajectory
 
-__all__ = ["plot_cartesian_path", "plot_joint_trajectory"]
+__all__ = ["animate_ik_path", "plot_cartesian_path", "plot_joint_trajectory"]
 
 _ROWS = (("q", "position", ""), ("qd", "velocity", "/s"), ("qdd", "acceleration", "/s²"))
 
@@ -94,3 +96,46 @@ def plot_cartesian_path(
         labels = [f"{body}[{i}]" if i in (k[0], k[-1]) else "" for i in k]  # ends only
         draw_frames(X[k], ax, labels=labels, length=L, fit=False)
     return equal_aspect(ax)
+
+
+def animate_ik_path(
+    robot: Any, X: Any, path: Any, *, q_start: Any = None, fps: int = 10, dpi: float = 80.0,
+    figsize: tuple[float, float] = (4.0, 4.0),
+) -> Path:  # fmt: skip
+    """Animate ``robot`` following the Cartesian path ``X (T,)`` (IK along it,
+    :func:`posekit.kinematics.path.ik_path`) to ``path`` (.gif or .mp4): the tool's path
+    drawn whole, the arm per sample, the title naming the IK branch (``BRANCHES``) and
+    marking samples without a solution. Returns the path."""
+    from posekit.kinematics.path import ik_path
+    from posekit.kinematics.puma560 import BRANCHES
+    from posekit.plot.animate import _writer
+    from posekit.plot.robot import chain_points
+
+    if not isinstance(X, SE3) or len(X.shape) != 1 or len(X) < 1:
+        raise InputError("expected the path as an SE3 of shape (T,)")
+    res = ik_path(robot, X, q_start)
+    out = Path(path)
+    writer = _writer(out, fps)
+    good = res.success
+    q = np.where(good[:, None], res.q, np.nan)
+    q_ok = np.where(good[:, None], q, q[np.argmax(good)] if good.any() else 0.0)
+    pts = chain_points(robot, q_ok)  # (T, k, 3)
+    ax = new_axes(figsize=figsize)
+    fig = ax.get_figure()
+    p = X.as_matrix()[:, :3, 3]
+    ax.plot(p[:, 0], p[:, 1], p[:, 2], color="tab:orange", lw=1.5, gid="path")
+    (links,) = ax.plot(*pts[0].T, color="0.3", lw=4, marker="o", ms=4, gid="links")
+    equal_aspect(ax, np.concatenate([pts.reshape(-1, 3), p]))
+    out.parent.mkdir(parents=True, exist_ok=True)
+    with replaced_atomically(out, suffix=out.suffix) as tmp, writer.saving(fig, str(tmp), dpi):
+        for i in range(len(q)):
+            links.set_data_3d(*pts[i].T)
+            b = int(res.branch[i])
+            what = (
+                BRANCHES[b]
+                if good[i] and 0 <= b < len(BRANCHES)
+                else f"no solution ({res.reason[i]})"
+            )
+            ax.set_title(f"sample {i + 1}/{len(q)}: {what}", fontsize=8)
+            writer.grab_frame()
+    return out
