@@ -200,3 +200,13 @@ def test_replace_and_remove_switch_between_static_and_dynamic(scene, rng):
     assert "cam" not in g and g.dynamic_edges == [("world", "base")]
     with pytest.raises(FrameError, match="already"):
         g.add(SE3.identity(frames=("world", "base")))
+
+
+def test_extrapolation_error_pickles_with_its_fields(scene):
+    import pickle
+
+    g, _, _ = scene
+    with pytest.raises(ExtrapolationError) as err:
+        g.get("base", "arm", at=-3.0)
+    back = pickle.loads(pickle.dumps(err.value))
+    assert str(back) == str(err.value) and back.edge == ("base", "arm") and back.time == -3.0

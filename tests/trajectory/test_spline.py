@@ -165,3 +165,15 @@ def test_slerp_matches_scipy_and_is_exact_at_keyframes(rng):
     np.testing.assert_allclose(ours(tq).as_matrix(), theirs(tq).as_matrix(), atol=1e-12)
     np.testing.assert_array_equal(ours(t).as_matrix(), R.as_matrix())
     assert ours(t[3]).frames == ("W", "B")
+
+
+def test_non_finite_keyframes_are_refused(rng):
+    from posekit.trajectory import Slerp
+
+    t, R = keyframes(rng, K=5)
+    bad = SO3.from_rotvec(np.vstack([R.as_rotvec()[:2], [[np.nan, 0, 0]], R.as_rotvec()[3:]]))
+    for cls in (RotationSpline, Slerp):
+        with pytest.raises(InputError, match="keyframe 2"):
+            cls(t, bad)
+    with pytest.raises(InputError, match="keyframe 2"):
+        SE3Spline(t, SE3(bad, np.zeros((5, 3))))

@@ -105,6 +105,12 @@ def _block_solve(L: np.ndarray, Dg: np.ndarray, U: np.ndarray, r: np.ndarray) ->
     return x
 
 
+def _finite(m: np.ndarray) -> None:
+    if not np.all(np.isfinite(m)):
+        k = int(np.flatnonzero(~np.isfinite(m.reshape(len(m), -1)).all(axis=1))[0])
+        raise InputError(f"expected finite keyframes, got NaN or inf in keyframe {k}")
+
+
 def _knot_times(times: Any, count: int) -> np.ndarray:
     t = as_array(times, (), "times")
     if t.ndim != 1 or t.shape[0] != count or count < 2:
@@ -277,6 +283,7 @@ class RotationSpline:
     def __init__(self, times: Any, rotations: SO3, *, boundary: str = "natural") -> None:
         if not isinstance(rotations, SO3) or len(rotations.shape) != 1:
             raise InputError("expected rotations as an SO3 batch of shape (K,)")
+        _finite(rotations._m)
         self.times = _knot_times(times, len(rotations))
         self.frames = rotations.frames
         self._R = np.concatenate([rotations._m, rotations._m[-1:]])
@@ -329,6 +336,7 @@ class SE3Spline:
     def __init__(self, times: Any, poses: SE3, *, boundary: str = "natural") -> None:
         if not isinstance(poses, SE3) or len(poses.shape) != 1:
             raise InputError("expected poses as an SE3 batch of shape (K,)")
+        _finite(poses._m)
         R = SO3._unchecked(np.ascontiguousarray(poses._m[:, :3, :3]), poses.frames)
         self.rotation = RotationSpline(times, R, boundary=boundary)
         self.times, self.frames = self.rotation.times, poses.frames
@@ -373,6 +381,7 @@ class Slerp:
     def __init__(self, times: Any, rotations: SO3) -> None:
         if not isinstance(rotations, SO3) or len(rotations.shape) != 1:
             raise InputError("expected rotations as an SO3 batch of shape (K,)")
+        _finite(rotations._m)
         self.times = _knot_times(times, len(rotations))
         self.frames = rotations.frames
         R = np.concatenate([rotations._m, rotations._m[-1:]])
