@@ -122,3 +122,13 @@ def test_refusals():
 def test_the_puma_method_is_the_function():
     X = line(QA, QB, 11)
     np.testing.assert_array_equal(ROBOT.ik_path(X, QA).q, ik_path(ROBOT, X, QA).q)
+
+
+def test_wrapped_distance_equals_the_remainder_formula(rng):
+    from posekit.kinematics.path import _dist
+
+    for half in (7.8, 12.0):  # |a − b| < 5π (the fast path); some beyond (the fallback)
+        a, b = rng.uniform(-half, half, (2, 20000, 6))
+        ref = np.max(np.abs(np.remainder(a - b + np.pi, 2 * np.pi) - np.pi), axis=-1)
+        np.testing.assert_allclose(_dist(a, b), ref, rtol=0, atol=1e-14)
+    assert _dist(np.zeros(6), np.full(6, 2 * np.pi)) < 1e-15

@@ -60,8 +60,19 @@ class IKPathResult:
 
 
 def _dist(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Largest wrapped joint difference ``|a − b|`` (rad) over the last axis."""
-    d = np.abs(np.remainder(a - b + math.pi, _TWO_PI) - math.pi)
+    """Largest wrapped joint difference ``|a − b|`` (rad) over the last axis (exact for
+    ``|a − b| ≤ 5π``, as for angles within limits narrower than 5π: in place, no remainder;
+    wider differences take the remainder formula)."""
+    d = np.subtract(a, b)
+    np.abs(d, out=d)
+    if d.size and np.max(d) > 5.0 * math.pi:
+        return np.max(np.abs(np.remainder(a - b + math.pi, _TWO_PI) - math.pi), axis=-1)
+    e = d - _TWO_PI
+    np.abs(e, out=e)
+    np.minimum(d, e, out=d)
+    e -= _TWO_PI  # |(|a−b| − 2π)| − 2π: the 4π representative, where |a − b| ≥ 2π
+    np.abs(e, out=e)
+    np.minimum(d, e, out=d)
     return np.max(d, axis=-1)
 
 
