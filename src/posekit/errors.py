@@ -4,7 +4,8 @@ Refusals that a caller may want to act on carry their facts as attributes, so th
 (the command line, say) reads the field rather than parsing the English message:
 :class:`NotARotationError` (``err``, ``det``, ``atol``, ``index``),
 :class:`EulerSequenceError` (``seq``, ``problem``, ``convention``) and
-:class:`LatitudeError` (``value``, ``degrees``, ``index``). The message stays the library's
+:class:`OutOfRangeError` (``quantity``, ``value``, ``allowed``, ``degrees``, ``index``; a
+latitude, elevation or slant range; :class:`LatitudeError` is one). The message stays the library's
 advice in Python terms.
 """
 
@@ -16,6 +17,7 @@ __all__ = [
     "InputError",
     "LatitudeError",
     "NotARotationError",
+    "OutOfRangeError",
 ]
 
 
@@ -93,18 +95,51 @@ class EulerSequenceError(InputError):
         return _rebuild, (type(self), str(self), self.__dict__)
 
 
-class LatitudeError(InputError):
-    """A finite latitude outside [-90°, 90°]: ``value`` as given, in degrees if ``degrees``,
-    else radians; ``index`` the batch index of the first one (None when not known)."""
+class OutOfRangeError(InputError):
+    """A finite value outside its valid range: ``quantity`` names it (``"latitude"``,
+    ``"elevation"``, ``"slant range"``), ``value`` as given (in degrees if ``degrees`` and the
+    quantity is an angle, else radians or metres), ``allowed`` the range in words
+    (``"[-90°, 90°]"``, ``"≥ 0"``), ``index`` the batch index of the first one (None when not
+    known)."""
+
+    def __init__(
+        self,
+        message: str,
+        *,
+        quantity: str,
+        value: float,
+        allowed: str,
+        degrees: bool = False,
+        index: tuple[int, ...] | None = None,
+    ) -> None:
+        self.quantity, self.value, self.allowed = quantity, float(value), allowed
+        self.degrees, self.index = bool(degrees), index
+        super().__init__(message)
+
+    @property
+    def is_angle(self) -> bool:
+        """True for angles (latitude, elevation), whose unit follows ``degrees``."""
+        return self.quantity != "slant range"
+
+    def __reduce__(self) -> tuple[object, ...]:
+        return _rebuild, (type(self), str(self), self.__dict__)
+
+
+class LatitudeError(OutOfRangeError):
+    """A finite latitude outside [-90°, 90°] (an :class:`OutOfRangeError` with ``quantity``
+    ``"latitude"``)."""
 
     def __init__(
         self, message: str, *, value: float, degrees: bool, index: tuple[int, ...] | None = None
     ) -> None:
-        self.value, self.degrees, self.index = float(value), bool(degrees), index
-        super().__init__(message)
-
-    def __reduce__(self) -> tuple[object, ...]:
-        return _rebuild, (type(self), str(self), self.__dict__)
+        super().__init__(
+            message,
+            quantity="latitude",
+            value=value,
+            allowed="[-90°, 90°]",
+            degrees=degrees,
+            index=index,
+        )
 
 
 def _rebuild(cls: type[InputError], message: str, fields: dict[str, object]) -> InputError:

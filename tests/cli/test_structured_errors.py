@@ -122,3 +122,73 @@ def test_the_cli_messages_module_parses_no_library_english():
                and isinstance(n.value, str) and id(n.value) not in docstrings]  # fmt: skip
     for phrase in ("pass atol=", "degrees=True", "convention='", "RᵀR − I| = ("):
         assert not any(phrase in text for text in strings), phrase
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (
+            ["geo", "aer", "10", "95", "5", "--to", "enu", "--origin", "48", "11", "500"],
+            "expected elevations in [-90°, 90°], got 95.0 (degrees)",
+        ),
+        (
+            [
+                "geo",
+                "aer",
+                "0.1",
+                "1.2",
+                "-5",
+                "--radians",
+                "--to",
+                "enu",
+                "--origin",
+                "0.8",
+                "0",
+                "0",
+            ],
+            "expected slant ranges ≥ 0, got -5.0 (metres)",
+        ),
+        (
+            [
+                "geo",
+                "aer",
+                "10",
+                "20",
+                "5",
+                "10",
+                "20",
+                "-5",
+                "--to",
+                "enu",
+                "--origin",
+                "48",
+                "11",
+                "0",
+            ],
+            "expected slant ranges ≥ 0 (item 2), got -5.0 (metres)",
+        ),
+        (
+            [
+                "geo",
+                "aer",
+                "0.1",
+                "2",
+                "5",
+                "--radians",
+                "--to",
+                "enu",
+                "--origin",
+                "0.8",
+                "0",
+                "0",
+            ],
+            "got 2.0 (radians); if 2.0 is in degrees, drop --radians",
+        ),
+    ],
+)
+def test_aer_refusals_in_command_line_terms(capsys, argv, message):
+    """Elevation and slant range are read by field like latitudes: no Python advice, no index
+    for one point, the item counted from 1 for several."""
+    rc, out, err = run(capsys, *argv)
+    assert rc == 1 and out == ""
+    assert message in err and "degrees=True" not in err and "non-finite" not in err

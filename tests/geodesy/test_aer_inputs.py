@@ -9,7 +9,7 @@ import numpy as np
 import pymap3d
 import pytest
 
-from posekit import InputError
+from posekit import InputError, enu_frame
 from posekit.geodesy import (
     aer_from_ecef,
     aer_from_enu,
@@ -88,3 +88,22 @@ def test_ecef_aer_pair_against_pymap3d():
     np.testing.assert_allclose(back, aer, atol=1e-7)
     p0 = ecef_from_geodetic(LLH0, degrees=True)
     np.testing.assert_allclose(ecef_from_aer([0.0, 0.0, 0.0], LLH0, degrees=True), p0)
+
+
+def test_aer_refusals_carry_quantity_value_and_index_as_fields():
+    """Structured like latitudes (posekit.errors.OutOfRangeError): a program reads the field."""
+    from posekit.errors import LatitudeError, OutOfRangeError
+
+    with pytest.raises(OutOfRangeError) as one:
+        enu_from_aer([0.1, 0.2, -5.0])
+    e = one.value
+    assert (e.quantity, e.value, e.allowed, e.index) == ("slant range", -5.0, "≥ 0", None)
+    assert not e.is_angle and "at index" not in str(e)
+    with pytest.raises(OutOfRangeError) as batch:
+        ned_from_aer([[10.0, 20.0, 5.0], [10.0, 95.0, 5.0]], degrees=True)
+    e = batch.value
+    assert (e.quantity, e.value, e.degrees, e.index) == ("elevation", 95.0, True, (1,))
+    assert e.is_angle and "at index 1" in str(e)
+    with pytest.raises(LatitudeError) as origin:  # the local frame's origin, too
+        enu_frame([[0.0, 0.0, 0.0], [2.0, 0.0, 0.0]])
+    assert origin.value.index == (1,) and origin.value.quantity == "latitude"

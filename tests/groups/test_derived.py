@@ -197,3 +197,10 @@ def test_batch_shapes_broadcast_like_numpy(cls, sa, sb, rng):
         assert (ea @ eb).allclose(ab[idx] if shape else ab, atol=1e-15)
         one = ea.interpolate(eb, float(t[idx]))
         assert one.allclose(mid[idx] if shape else mid, atol=1e-14)
+
+
+def test_angle_to_does_not_underflow_for_tiny_rotations():
+    """Issue #10 §3's scaled norm reaches angle_to: 1e-300 rad is not 0."""
+    for angle in (1e-300, 1e-200, 1e-160):
+        R = SO3.from_rotvec([angle, 0.0, 0.0])
+        assert SO3.identity().angle_to(R) == pytest.approx(angle, rel=1e-15)

@@ -199,7 +199,8 @@ def run(args: argparse.Namespace) -> int:
         )
     what = f"{source.key} ({', '.join(source.columns)})"
     a = rows(numbers(tokens, source.key), 3, what)
-    p = source.to_base(a)
+    # one point goes in as (3,): a refusal then names no item (as for one matrix)
+    p = source.to_base(a) if len(a) > 1 else source.to_base(a[0])[None]
     blocks = [rep_block(o, p) for o in outputs]
     if args.json:
         ellipsoid = {"name": args.ellipsoid, "a": ell.a, "f": ell.f}

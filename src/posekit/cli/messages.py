@@ -2,7 +2,7 @@
 ``convention='extrinsic'``, ``SO3.nearest(M)``) becomes the option that does it on the command
 line. The structured errors of :mod:`posekit.errors` are read by field
 (:class:`~posekit.errors.NotARotationError`, :class:`~posekit.errors.EulerSequenceError`,
-:class:`~posekit.errors.LatitudeError`), so rewording the library's English changes nothing
+:class:`~posekit.errors.OutOfRangeError`), so rewording the library's English changes nothing
 here (a batch index becomes an item counted from 1); any other refusal is shown as the
 library wrote it.
 """
@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 
-from posekit.errors import EulerSequenceError, LatitudeError, NotARotationError
+from posekit.errors import EulerSequenceError, NotARotationError, OutOfRangeError
 
 #: the largest --atol the command line takes: beyond it a scaled or skewed matrix would pass
 MAX_ATOL = 0.1
@@ -91,13 +91,14 @@ def _euler(exc: EulerSequenceError) -> str:
     return f"primes in {seq!r} must read a b' c'' (e.g. \"zy'x''\")"
 
 
-def _latitude(exc: LatitudeError, with_index: bool) -> str:
-    unit = "degrees" if exc.degrees else "radians"
+def _out_of_range(exc: OutOfRangeError, with_index: bool) -> str:
+    unit = ("degrees" if exc.degrees else "radians") if exc.is_angle else "metres"
     text = (
-        f"expected latitudes in [-90°, 90°]{_item(exc.index, with_index)}, "
+        f"expected {exc.quantity}s {'in ' * exc.allowed.startswith('[')}{exc.allowed}"
+        f"{_item(exc.index, with_index)}, "
         f"got {exc.value!r} ({unit})"
     )
-    if not exc.degrees and abs(exc.value) <= 90.0:
+    if exc.is_angle and not exc.degrees and abs(exc.value) <= 90.0:
         text += f"; if {exc.value!r} is in degrees, drop --radians"
     return text
 
@@ -110,6 +111,6 @@ def cli_message(exc: BaseException, atol: float | None = None, *, with_index: bo
         return _not_a_rotation(exc, atol, with_index)
     if isinstance(exc, EulerSequenceError):
         return _euler(exc)
-    if isinstance(exc, LatitudeError):
-        return _latitude(exc, with_index)
+    if isinstance(exc, OutOfRangeError):
+        return _out_of_range(exc, with_index)
     return str(exc)

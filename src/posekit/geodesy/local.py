@@ -25,7 +25,7 @@ from collections.abc import Callable
 import numpy as np
 
 from posekit._array import as_array, blocked
-from posekit.errors import InputError
+from posekit.errors import InputError, LatitudeError, OutOfRangeError
 from posekit.geodesy.ecef import (
     _BLOCK,
     _check_ellipsoid,
@@ -86,8 +86,10 @@ def rotation_ecef_enu(
     with np.errstate(invalid="ignore"):
         outside = np.isfinite(lat) & (np.abs(lat) > (90.0 if degrees else 0.5 * math.pi))
     if outside.any():  # the same refusal (and radians hint) as the point conversions
-        raise InputError(
-            _latitude_message(float(lat[outside].flat[0] if lat.ndim else lat), degrees)
+        bad = float(lat[outside].flat[0] if lat.ndim else lat)
+        index = _index(outside) if lat.ndim else None
+        raise LatitudeError(
+            _latitude_message(bad, degrees), value=bad, degrees=degrees, index=index
         )
     if g.shape == (3,) and math.isfinite(g[0] + g[1]):  # one origin: math module, ~20x faster
         sp, cp = _sincos_one(float(g[0]), degrees)
@@ -312,10 +314,16 @@ def aer_from_enu(p_ENU: object, *, degrees: bool = False) -> np.ndarray:
     return np.stack([az, el, np.sqrt(horizontal * horizontal + u * u)], -1)
 
 
-def _index(mask: np.ndarray) -> str:
-    """The index of the first true entry, as numpy would write it (``3`` or ``(1, 2)``)."""
-    i = tuple(int(k) for k in np.unravel_index(int(np.argmax(mask)), mask.shape))
-    return str(i[0]) if len(i) == 1 else str(i)
+def _index(mask: np.ndarray) -> tuple[int, ...]:
+    """The index of the first true entry of ``mask``."""
+    return tuple(int(k) for k in np.unravel_index(int(np.argmax(mask)), mask.shape))
+
+
+def _shown(index: tuple[int, ...] | None) -> str:
+    """`` at index 3`` or `` at index (1, 2)`` as numpy writes it; nothing for one point."""
+    if index is None:
+        return ""
+    return f" at index {index[0] if len(index) == 1 else index}"
 
 
 def _check_aer(a: np.ndarray, degrees: bool) -> np.ndarray:
@@ -327,17 +335,29 @@ def _check_aer(a: np.ndarray, degrees: bool) -> np.ndarray:
         steep = np.isfinite(el) & (np.abs(el) > (90.0 if degrees else 0.5 * math.pi))
         behind = np.isfinite(rho) & (rho < 0)
     if behind.any():
-        raise InputError(
-            f"expected slant ranges ≥ 0, got {float(rho[behind].flat[0])!r} at index "
-            f"{_index(behind)} (a negative range would mirror the point through the observer)"
+        bad, index = float(rho[behind].flat[0]), _index(behind) if behind.ndim else None
+        raise OutOfRangeError(
+            f"expected slant ranges ≥ 0, got {bad!r}{_shown(index)} (a negative range would "
+            "mirror the point through the observer)",
+            quantity="slant range",
+            value=bad,
+            allowed="≥ 0",
+            index=index,
         )
     if steep.any():
-        bad = float(el[steep].flat[0])
+        bad, index = float(el[steep].flat[0]), _index(steep) if steep.ndim else None
         unit = "degrees" if degrees else "radians"
-        msg = f"expected elevations in [-90°, 90°], got {bad!r} ({unit}) at index {_index(steep)}"
+        msg = f"expected elevations in [-90°, 90°], got {bad!r} ({unit}){_shown(index)}"
         if not degrees and abs(bad) <= 90.0:
             msg += f"; if {bad!r} is in degrees, pass degrees=True"
-        raise InputError(msg + "; non-finite ones give NaN")
+        raise OutOfRangeError(
+            msg + "; non-finite ones give NaN",
+            quantity="elevation",
+            value=bad,
+            allowed="[-90°, 90°]",
+            degrees=degrees,
+            index=index,
+        )
     return ~np.isfinite(a).all(axis=-1)
 
 

@@ -315,7 +315,7 @@ class SO3(RotationGroup):
 
     @staticmethod
     def _angle(R: np.ndarray) -> np.ndarray:
-        return np.linalg.norm(so3.rotvec_from_matrix(R), axis=-1)
+        return vec.norm(so3.rotvec_from_matrix(R))  # scaled: no underflow below 1e-154
 
     # --- alignment and averaging (kernels in posekit.ops.align) ------------------------
     @classmethod
