@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, Any
 
 from posekit.errors import FrameError, InputError
 from posekit.frames import FrameGraph
-from posekit.groups import SE2, SE3, SO2, SO3, Points, Vectors
+from posekit.groups import SE2, SE3, SO2, SO3, Points, Twist, Vectors
 
 if TYPE_CHECKING:  # pragma: no cover - for type checkers and IDEs only
     from posekit import geodesy, kinematics
@@ -83,6 +83,7 @@ __all__ = [
     "Points",
     "Puma560",
     "PumaIKResult",
+    "Twist",
     "Vectors",
     "__version__",
     "enu_frame",

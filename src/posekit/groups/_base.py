@@ -147,8 +147,9 @@ class MatrixGroup:
       on ``(..., _rot_n)`` points, ``_act_vectors`` (free vectors: rotated only; rigid groups);
     - ``_renormalize(m) -> m`` with the rotation block re-orthonormalised (may write in place);
     - ``_slerp(R0, R1, t)`` (geodesic of the rotation blocks), ``_angle(R) -> (...)`` angle;
-    - Lie hooks for the exp/log step (NotImplementedError until then; the methods on top of
-      them): ``_exp``, ``_log``, ``_hat``, ``_vee``, ``_adjoint``; ``_dof`` is the tangent size.
+    - Lie hooks (the ``posekit.ops.*_lie`` kernels; the methods on them are in ``_lie.py``):
+      ``_exp``, ``_log``, ``_hat``, ``_vee``, ``_adjoint``, ``_jac_left``, ``_jac_right``,
+      ``_jac_left_inv``, ``_jac_right_inv``; ``_dof`` is the tangent size.
     """
 
     __slots__ = ("_drift", "_frames", "_m")
@@ -190,26 +191,42 @@ class MatrixGroup:
     def _angle(R: np.ndarray, /) -> np.ndarray:
         raise NotImplementedError
 
-    # --- Lie hooks, filled in by the exp/log step (the methods on them go in _derived.py) ---
+    # --- Lie hooks (each group assigns its ops.*_lie kernels; the methods are in _lie.py) ---
     @staticmethod
     def _exp(xi: np.ndarray, /) -> np.ndarray:
-        raise NotImplementedError("exp comes with the Lie-group step (issue #11)")
+        raise NotImplementedError
 
     @staticmethod
     def _log(m: np.ndarray, /) -> np.ndarray:
-        raise NotImplementedError("log comes with the Lie-group step (issue #11)")
+        raise NotImplementedError
 
     @staticmethod
     def _hat(xi: np.ndarray, /) -> np.ndarray:
-        raise NotImplementedError("hat comes with the Lie-group step (issue #11)")
+        raise NotImplementedError
 
     @staticmethod
     def _vee(m: np.ndarray, /) -> np.ndarray:
-        raise NotImplementedError("vee comes with the Lie-group step (issue #11)")
+        raise NotImplementedError
 
     @staticmethod
     def _adjoint(m: np.ndarray, /) -> np.ndarray:
-        raise NotImplementedError("adjoint comes with the Lie-group step (issue #11)")
+        raise NotImplementedError
+
+    @staticmethod
+    def _jac_left(xi: np.ndarray, /) -> np.ndarray:
+        raise NotImplementedError
+
+    @staticmethod
+    def _jac_right(xi: np.ndarray, /) -> np.ndarray:
+        raise NotImplementedError
+
+    @staticmethod
+    def _jac_left_inv(xi: np.ndarray, /) -> np.ndarray:
+        raise NotImplementedError
+
+    @staticmethod
+    def _jac_right_inv(xi: np.ndarray, /) -> np.ndarray:
+        raise NotImplementedError
 
     @classmethod
     def _unchecked(

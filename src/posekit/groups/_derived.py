@@ -1,9 +1,8 @@
 """The derived API, written once for SO2, SO3, SE2 and SE3 on top of each group's kernels
 (:class:`~posekit.groups._base.MatrixGroup` names them): ``@``, ``inv``, ``apply``, frame labels,
-``angle_to``, ``interpolate`` / ``slerp`` with their checks of ``t``, and drift control.
-
-Later steps add ``exp``, ``log``, ``plus``, ``minus``, ``adjoint`` here, on the ``_exp``,
-``_log``, ``_hat``, ``_vee``, ``_adjoint`` kernel hooks every group will fill in.
+``angle_to``, ``interpolate`` / ``slerp`` with their checks of ``t``, and drift control; the Lie
+calculus (``exp``, ``log``, ``plus``, ``minus``, ``adjoint``, Jacobians) comes from
+:class:`~posekit.groups._lie.Lie`, on the same per-group hooks.
 """
 
 from __future__ import annotations
@@ -19,7 +18,6 @@ from posekit.groups._base import (
     DRIFT_LIMIT,
     FRESH_DRIFT,
     PRODUCT_DRIFT,
-    MatrixGroup,
     batch_mismatch,
     check_same_group,
     compose_frames,
@@ -27,6 +25,7 @@ from posekit.groups._base import (
     map_frame,
     same_frames,
 )
+from posekit.groups._lie import Lie
 from posekit.groups.points import Points, Vectors, _Located
 
 __all__ = ["Group", "RigidGroup", "RotationGroup", "interpolation_t"]
@@ -74,12 +73,12 @@ def interpolation_t(t: Any, batch: tuple[int, ...], extrapolate: bool, what: str
     return tt
 
 
-class Group(MatrixGroup):
+class Group(Lie):
     """The derived API on top of a group's kernels (see :class:`MatrixGroup`)."""
 
     __slots__ = ()
-    #: ``interpolate(method=...)`` values this group accepts (the screw motion comes later).
-    _interpolation_methods: ClassVar[tuple[str, ...]] = ("decoupled",)
+    #: ``interpolate(method=...)`` values this group accepts.
+    _interpolation_methods: ClassVar[tuple[str, ...]] = ("decoupled", "screw")
 
     def inv(self: G) -> G:
         """The inverse element (closed form: transpose, or ``[[Rᵀ, −Rᵀp], [0, 1]]``); labels swap."""
@@ -150,6 +149,8 @@ class Group(MatrixGroup):
         """The path ``self → other`` at ``t (...)`` (0 → self, 1 → other), broadcasting.
 
         ``method="decoupled"``: the rotation by slerp (shortest arc), a translation linearly.
+        ``method="screw"``: the group's geodesic ``X0 exp(t log(X0⁻¹ X1))`` (ScLERP for SE3: one
+        constant twist, the origin moves on a helix); for SO2/SO3 the two are the same slerp.
         ``t`` outside ``[0, 1]`` is refused unless ``extrapolate=True`` (as scipy's ``Slerp``
         refuses it); NaN ``t`` gives NaN elements. Labels: same reference frame required.
         """
@@ -159,14 +160,20 @@ class Group(MatrixGroup):
                 f"unknown interpolation method {method!r}; valid: "
                 + ", ".join(map(repr, self._interpolation_methods))
             )
-        return self._interpolate(other, t, extrapolate, "interpolate")
+        screw = method == "screw" and self._n != self._rot_n
+        return self._interpolate(other, t, extrapolate, "interpolate", screw)
 
-    def _interpolate(self: G, other: G, t: Any, extrapolate: bool, what: str) -> G:
+    def _interpolate(
+        self: G, other: G, t: Any, extrapolate: bool, what: str, screw: bool = False
+    ) -> G:
         frames = same_frames(self._frames, other._frames, what)
         batch = _broadcast(what, self.shape, other.shape)
         tt = interpolation_t(t, batch, extrapolate, what)
         cls = type(self)
         k, n = self._rot_n, self._n
+        if screw:  # X0 exp(t log(X0⁻¹ X1)): |ω| ≤ π, the shortest screw (as slerp's arc)
+            d = cls._log(cls._compose(cls._inverse(self._m), other._m))
+            return cls._unchecked(cls._compose(self._m, cls._exp(tt[..., None] * d)), frames)
         R = cls._slerp(self._rot(), other._rot(), tt)
         if n == k:
             return cls._unchecked(R, frames)

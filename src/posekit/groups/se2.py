@@ -11,7 +11,7 @@ from posekit.groups._base import FRESH_DRIFT, Frames, check_frames, frames_from_
 from posekit.groups._checks import validated_copy
 from posekit.groups._derived import RigidGroup
 from posekit.groups.so2 import SO2, _not_a_rotation
-from posekit.ops import se2, so2, so3
+from posekit.ops import se2, se2_lie, so2, so3
 
 __all__ = ["SE2"]
 
@@ -39,6 +39,16 @@ class SE2(RigidGroup):
     _renormalize = staticmethod(_renormalize)
     _slerp = staticmethod(so2.slerp)
     _angle = staticmethod(SO2._angle)
+    # Lie hooks (the methods on them: groups/_lie.py)
+    _exp = staticmethod(se2_lie.exp)
+    _log = staticmethod(se2_lie.log)
+    _hat = staticmethod(se2_lie.hat)
+    _vee = staticmethod(se2_lie.vee)
+    _adjoint = staticmethod(se2_lie.adjoint)
+    _jac_left = staticmethod(se2_lie.jac_left)
+    _jac_right = staticmethod(se2_lie.jac_right)
+    _jac_left_inv = staticmethod(se2_lie.jac_left_inv)
+    _jac_right_inv = staticmethod(se2_lie.jac_right_inv)
 
     def __init__(
         self, rotation: Any = None, translation: Any = None, *, frames: Frames | None = None

@@ -19,12 +19,14 @@ from posekit.groups._base import (
     MatrixGroup,
     check_bottom_row,
     check_frames,
+    check_same_group,
     frames_from_parts,
 )
 from posekit.groups._checks import validated_copy
 from posekit.groups._derived import RigidGroup
+from posekit.groups._mean import GeodesicMean, geodesic_mean
 from posekit.groups.so3 import SO3, _aligned, _not_a_rotation
-from posekit.ops import align, se3, so3
+from posekit.ops import align, se3, se3_lie, so3, uncertainty
 
 __all__ = ["SE3"]
 
@@ -70,6 +72,16 @@ class SE3(RigidGroup):
     _renormalize = staticmethod(_renormalize)
     _slerp = staticmethod(SO3._slerp)
     _angle = staticmethod(SO3._angle)
+    # Lie hooks (the methods on them: groups/_lie.py)
+    _exp = staticmethod(se3_lie.exp)
+    _log = staticmethod(se3_lie.log)
+    _hat = staticmethod(se3_lie.hat)
+    _vee = staticmethod(se3_lie.vee)
+    _adjoint = staticmethod(se3_lie.adjoint)
+    _jac_left = staticmethod(se3_lie.jac_left)
+    _jac_right = staticmethod(se3_lie.jac_right)
+    _jac_left_inv = staticmethod(se3_lie.jac_left_inv)
+    _jac_right_inv = staticmethod(se3_lie.jac_right_inv)
 
     def __init__(
         self, rotation: Any = None, translation: Any = None, *, frames: Frames | None = None
@@ -194,3 +206,35 @@ class SE3(RigidGroup):
         R, t, s = align.align_points(a, b, weights, with_scale)
         X = cls._unchecked(se3.from_rt(R, t), frames)
         return (X, s) if with_scale else X
+
+    def geodesic_mean(
+        self, weights: Any = None, axis: Any = None, *, max_iterations: int = 50, tol: float = 1e-12
+    ) -> GeodesicMean[SE3]:
+        """Geodesic (Karcher) mean ``argmin Σ wᵢ |Xᵢ ⊖ M|²`` by Gauss–Newton from the chordal
+        mean; ``axis``/``weights`` as in :meth:`SO3.mean`. Returns a :class:`GeodesicMean` (``mean``,
+        ``iterations``, ``converged``, ``step``); unique within a ball of rotation radius π/2."""
+        return geodesic_mean(self, weights, axis, max_iterations, tol)
+
+    # --- uncertain poses (kernels in posekit.ops.uncertainty) ---------------------------
+    def compose_uncertain(
+        self, cov: Any, other: SE3, cov_other: Any, *, second_order: bool = True
+    ) -> tuple[SE3, np.ndarray]:
+        """``X_AC = X_AB @ X_BC`` and its covariance ``(..., 6, 6)`` for independent poses
+        ``X = exp(ε) X̄``, ``ε ~ N(0, Σ)`` (left perturbations, (ω, v), in the reference frame).
+
+        ``second_order=True``: Barfoot & Furgale 2014's fourth-order compound (as pytransform3d's
+        ``concat_globally_uncertain_transforms``); ``False``: ``Σ_AB + Ad Σ_BC Adᵀ``.
+        """
+        check_same_group(self, other, "compose_uncertain()")
+        S1 = as_array(cov, (6, 6), "covariances")
+        S2 = as_array(cov_other, (6, 6), "covariances")
+        X_AC = self @ other  # labels checked, batch shapes too
+        _, S = uncertainty.compose(self._m, S1, other._m, S2, second_order)
+        return X_AC, S
+
+    def inv_uncertain(self, cov: Any) -> tuple[SE3, np.ndarray]:
+        """``X_BA`` and its covariance ``Ad(X_BA) Σ Ad(X_BA)ᵀ`` (exact for left perturbations)."""
+        S = as_array(cov, (6, 6), "covariances")
+        X_BA = self.inv()
+        _, S_BA = uncertainty.inverse(self._m, S)
+        return X_BA, S_BA

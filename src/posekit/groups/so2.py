@@ -11,7 +11,7 @@ from posekit.errors import NotARotationError
 from posekit.groups._base import Frames, check_frames, transpose
 from posekit.groups._checks import validated_copy
 from posekit.groups._derived import RotationGroup
-from posekit.ops import so2, so3
+from posekit.ops import so2, so2_lie, so3
 
 __all__ = ["SO2"]
 
@@ -41,6 +41,16 @@ class SO2(RotationGroup):
     _renormalize = staticmethod(so2.renormalize)
     _slerp = staticmethod(so2.slerp)
     _angle = staticmethod(_abs_angle)
+    # Lie hooks (the methods on them: groups/_lie.py)
+    _exp = staticmethod(so2_lie.exp)
+    _log = staticmethod(so2_lie.log)
+    _hat = staticmethod(so2_lie.hat)
+    _vee = staticmethod(so2_lie.vee)
+    _adjoint = staticmethod(so2_lie.adjoint)
+    _jac_left = staticmethod(so2_lie.jac_left)
+    _jac_right = staticmethod(so2_lie.jac_right)
+    _jac_left_inv = staticmethod(so2_lie.jac_left_inv)
+    _jac_right_inv = staticmethod(so2_lie.jac_right_inv)
 
     def __init__(self, angle: Any = 0.0, *, degrees: bool = False, frames: Frames | None = None):
         other = SO2.from_angle(angle, degrees=degrees, frames=frames)

@@ -18,8 +18,9 @@ from posekit.errors import InputError, NotARotationError
 from posekit.groups._base import Frames, batch_shape, check_frames, transpose
 from posekit.groups._checks import PROJECT_ABOVE, validated_copy
 from posekit.groups._derived import RotationGroup
+from posekit.groups._mean import GeodesicMean, geodesic_mean
 from posekit.groups.points import _Located
-from posekit.ops import align, euler, quat, so3, vec
+from posekit.ops import align, euler, quat, so3, so3_lie, vec
 
 __all__ = ["SO3"]
 
@@ -317,6 +318,17 @@ class SO3(RotationGroup):
     def _angle(R: np.ndarray) -> np.ndarray:
         return np.linalg.norm(so3.rotvec_from_matrix(R), axis=-1)
 
+    # Lie hooks (the methods on them: groups/_lie.py)
+    _exp = staticmethod(so3_lie.exp)
+    _log = staticmethod(so3_lie.log)
+    _hat = staticmethod(so3_lie.hat)
+    _vee = staticmethod(so3_lie.vee)
+    _adjoint = staticmethod(so3_lie.adjoint)
+    _jac_left = staticmethod(so3_lie.jac_left)
+    _jac_right = staticmethod(so3_lie.jac_right)
+    _jac_left_inv = staticmethod(so3_lie.jac_left_inv)
+    _jac_right_inv = staticmethod(so3_lie.jac_right_inv)
+
     # --- alignment and averaging (kernels in posekit.ops.align) ------------------------
     @classmethod
     def align_vectors(cls, a: Any, b: Any, weights: Any = None) -> tuple[SO3, float]:
@@ -345,6 +357,14 @@ class SO3(RotationGroup):
         if all(self.shape[k] == 1 for k in axes):  # one element per mean: itself, exactly
             return SO3._unchecked(np.squeeze(self._m, axis=axes).copy(), self._frames, self._drift)
         return SO3._unchecked(align.chordal_mean(self._m, w, axes), self._frames)
+
+    def geodesic_mean(
+        self, weights: Any = None, axis: Any = None, *, max_iterations: int = 50, tol: float = 1e-12
+    ) -> GeodesicMean[SO3]:
+        """Geodesic (Karcher) mean ``argmin Σ wᵢ |Xᵢ ⊖ M|²`` by Gauss–Newton from the chordal
+        mean; ``axis``/``weights`` as in :meth:`mean`. Returns a :class:`GeodesicMean` (``mean``,
+        ``iterations``, ``converged``, ``step``); unique within a ball of rotation radius π/2."""
+        return geodesic_mean(self, weights, axis, max_iterations, tol)
 
 
 def _aligned(a: Any, b: Any) -> tuple[tuple[Any, Any], Frames | None]:

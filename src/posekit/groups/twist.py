@@ -1,0 +1,81 @@
+"""``Twist``: tangent vectors (spatial velocities, small pose changes) that know their frame.
+
+A twist of SE(3) is ``ξ (..., 6) = (ω, v)`` -- angular part first (docs/conventions.md,
+"Tangent vectors"); of SE(2) ``(ω, vx, vy) (..., 3)``. ``frame`` names the frame whose
+coordinates it is written in: ``X_AB.adjoint(Twist(xi_B, "B"))`` gives ``Twist(xi_A, "A")``
+with ``xi_A = Ad(X_AB) xi_B``, and a twist in another frame raises
+:class:`~posekit.errors.FrameError`. Plain arrays work everywhere too (unchecked frames).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from posekit._array import as_array
+from posekit.errors import FrameError
+
+__all__ = ["Twist"]
+
+
+class Twist:
+    """Tangent vectors ``(..., k)`` (k = 6 for SE3, 3 for SE2 / SO3, 1 for SO2) in ``frame``."""
+
+    __slots__ = ("_frame", "_xi")
+    __array_ufunc__ = None
+
+    def __init__(self, xi: Any, frame: str | None = None):
+        if frame is not None and (not isinstance(frame, str) or not frame):
+            raise TypeError(f"expected frame as a non-empty string or None, got {frame!r}")
+        a = np.asarray(xi)
+        k = a.shape[-1] if a.ndim else 1
+        self._xi = np.array(as_array(a, (k,), "twists"), dtype=np.float64, copy=True)
+        self._frame = frame
+
+    @classmethod
+    def _wrap(cls, xi: np.ndarray, frame: str | None) -> Twist:
+        obj = object.__new__(cls)
+        obj._xi, obj._frame = xi, frame
+        return obj
+
+    @property
+    def xi(self) -> np.ndarray:
+        """A copy of the coordinates ``(..., k)``."""
+        return self._xi.copy()
+
+    @property
+    def frame(self) -> str | None:
+        """The frame the coordinates are expressed in (None: unlabelled)."""
+        return self._frame
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        """Batch shape (``()`` for one twist)."""
+        return self._xi.shape[:-1]
+
+    def expressed_in(self, frames: tuple[str, str] | None) -> str | None:
+        """The frame ``X_AB.adjoint`` maps this twist to: A (checked to be in B when both
+        are labelled; FrameError otherwise)."""
+        if frames is None or self._frame is None:
+            return None
+        if self._frame != frames[1]:
+            raise FrameError(
+                f"cannot move a twist expressed in {self._frame!r} with Ad(X_{frames[0]}"
+                f"{frames[1]}): it takes twists in {frames[1]!r} to {frames[0]!r}"
+            )
+        return frames[0]
+
+    def __eq__(self, other: object) -> Any:
+        if not isinstance(other, Twist):
+            return NotImplemented
+        if self._frame != other._frame or self._xi.shape[-1] != other._xi.shape[-1]:
+            return False
+        return bool(np.allclose(self._xi, other._xi, rtol=0.0, atol=1e-12))
+
+    __hash__ = None  # type: ignore[assignment]
+
+    def __repr__(self) -> str:
+        where = "" if self._frame is None else f", frame={self._frame!r}"
+        body = np.array2string(np.round(self._xi, 6) + 0.0, precision=6, separator=", ")
+        return f"Twist({body}{where})"
