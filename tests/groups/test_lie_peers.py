@@ -7,9 +7,9 @@ import numpy as np
 import pytransform3d.transformations as pt
 import pytransform3d.uncertainty as pu
 import spatialmath as sm
-from lie_groups import BY_NAME
 from scipy.spatial.transform import RigidTransform, Rotation
 
+from lie_groups import BY_NAME
 from posekit import SE3, SO3
 
 VW = [3, 4, 5, 0, 1, 2]  # (ω, v) <-> (v, ω): the same permutation both ways

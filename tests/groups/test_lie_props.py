@@ -7,8 +7,8 @@ import pytest
 import scipy.linalg
 from hypothesis import given
 from hypothesis import strategies as st
-from lie_groups import BY_NAME, rel
 
+from lie_groups import BY_NAME, rel
 from posekit import SE2, SE3, SO2, SO3, FrameError, InputError, Twist
 
 CLASSES = [SO2, SE2, SO3, SE3]
@@ -98,11 +98,19 @@ def test_jacobians_of_exp_against_finite_differences(cls, rng):
 
 def _fd_plus(X, d, side):
     """Finite-difference Jacobians of ``X ⊕ d`` w.r.t. X and d (right perturbations, manif)."""
-    cls, k = type(X), type(X)._dof
+    k = type(X)._dof
     Y = X.plus(d, side)
     J_X = fd(lambda e: X.plus(e).plus(d, side).minus(Y), d, k)
     J_d = fd(lambda e: X.plus(d + e, side).minus(Y), d, k)
     return J_X, J_d
+
+
+def _fd_minus(Y, X, side, at):
+    """Finite-difference Jacobians of ``Y ⊖ X`` w.r.t. Y and X (right perturbations)."""
+    k = type(X)._dof
+    return fd(lambda e: Y.plus(e).minus(X, side), at, k), fd(
+        lambda e: Y.minus(X.plus(e), side), at, k
+    )
 
 
 @pytest.mark.parametrize("side", ["right", "left"])
@@ -119,9 +127,7 @@ def test_plus_minus_and_their_jacobians(cls, side, rng):
         tau, K_Y, K_X = Y.minus(X, side, jacobians=True)
         np.testing.assert_allclose(tau, d, atol=1e-13)
         assert X.plus(Y.minus(X, side), side).allclose(Y, atol=1e-14)
-        k = cls._dof
-        want_Y = fd(lambda e: Y.plus(e).minus(X, side), d, k)
-        want_X = fd(lambda e: Y.minus(X.plus(e), side), d, k)
+        want_Y, want_X = _fd_minus(Y, X, side, d)
         assert rel(K_Y, want_Y, axes=2) < 1e-7 and rel(K_X, want_X, axes=2) < 1e-7
 
 
