@@ -125,3 +125,28 @@ def test_uncertain_inversion_matches_pytransform3d_and_is_exact(rng):
     X2, S2 = Xi.inv_uncertain(Si)  # and back
     assert X2.allclose(X, atol=1e-15)
     np.testing.assert_allclose(S2, S, atol=1e-15)
+
+
+def test_geodesic_means_match_pytransform3d_frechet_mean(rng):
+    """pytransform3d's Fréchet mean with its own (SE3) and scipy's (SO3) exp/log, differences
+    ``log(M⁻¹ Xᵢ)`` on the right as posekit's, run to convergence from the same start."""
+    import pytransform3d.trajectories as ptt
+
+    def one_to_many(a, B):
+        return a @ B
+
+    def one_to_one(a, b):
+        return a @ b
+
+    R = SO3.exp([0.2, 0.1, -0.3]) @ SO3.exp(0.4 * rng.standard_normal((30, 3)))
+    M, _ = pu.frechet_mean(R.as_matrix(), R.mean().as_matrix(),
+                           lambda v: Rotation.from_rotvec(v).as_matrix(),
+                           lambda m: Rotation.from_matrix(m).as_rotvec(),
+                           lambda m: m.T, one_to_one, one_to_many, n_iter=60)  # fmt: skip
+    np.testing.assert_allclose(R.geodesic_mean().mean.as_matrix(), M, atol=1e-13)
+    X = SE3.exp([0.2, 0.1, -0.3, 1, 2, 3]) @ SE3.exp(0.4 * rng.standard_normal((30, 6)))
+    M, _ = pu.frechet_mean(X.as_matrix(), X[0].as_matrix(),
+                           ptt.transforms_from_exponential_coordinates,
+                           ptt.exponential_coordinates_from_transforms,
+                           np.linalg.inv, one_to_one, one_to_many, n_iter=60)  # fmt: skip
+    np.testing.assert_allclose(X.geodesic_mean().mean.as_matrix(), M, atol=1e-12)

@@ -60,9 +60,11 @@ class Lie(MatrixGroup):
     def _tangent(cls, xi: Any) -> np.ndarray:
         """``xi`` as float64 ``(..., k)``; SO2 also takes one angle as a number."""
         k = cls._dof
+        if type(xi) is np.ndarray and xi.dtype == np.float64 and xi.shape[-1:] == (k,):
+            return xi  # the common case, without building the error message's name
         if k == 1 and isinstance(xi, float | int):
             return np.array([float(xi)])
-        return as_array(xi, (k,), f"{cls.__name__} tangent vectors of shape (..., {k})")
+        return as_array(xi, (k,), f"{cls.__name__} tangent vectors")
 
     def _twist(self, delta: Any, frame: str | None) -> np.ndarray:
         """The coordinates of ``delta``; a :class:`Twist` is checked to be in ``frame``."""
@@ -78,7 +80,8 @@ class Lie(MatrixGroup):
     @classmethod
     def exp(cls: type[L], xi: Any, *, frames: Frames | None = None) -> L:
         """``exp(ξ)``: tangent vectors ``(..., k)`` -> elements (exact near 0 and π)."""
-        return cls._unchecked(cls._exp(cls._tangent(xi)), check_frames(frames))
+        m = cls._exp(cls._tangent(xi))
+        return cls._unchecked(m, None if frames is None else check_frames(frames))
 
     def log(self) -> np.ndarray:
         """``log(X)`` ``(..., k)``: rotation angle in ``[0, π]`` (SO2/SE2: ``(−π, π]``);
