@@ -60,9 +60,7 @@ def plot_interpolation(
     Returns the ``Figure``."""
     X0, X1 = as_pose(X0, "X0"), as_pose(X1, "X1")
     if X0.shape != () or X1.shape != ():
-        raise InputError(
-            f"expected two single poses, got batch shapes {X0.shape} and {X1.shape}"
-        )
+        raise InputError(f"expected two single poses, got batch shapes {X0.shape} and {X1.shape}")
     if not (isinstance(steps, int) and steps >= 2):
         raise InputError(f"expected steps as an int >= 2, got {steps!r}")
     fig = new_figure(figsize)
