@@ -173,7 +173,7 @@ class Group(Lie):
         k, n = self._rot_n, self._n
         if screw:  # X0 exp(t log(X0⁻¹ X1)): |ω| ≤ π, the shortest screw (as slerp's arc)
             d = cls._log(cls._compose(cls._inverse(self._m), other._m))
-            return cls._unchecked(cls._compose(self._m, cls._exp(tt[..., None] * d)), frames)
+            return self._product(cls._compose(self._m, cls._exp(tt[..., None] * d)), frames)
         R = cls._slerp(self._rot(), other._rot(), tt)
         if n == k:
             return cls._unchecked(R, frames)
