@@ -120,3 +120,17 @@ def test_geodesic_mean_bad_input_and_bounded_iterations(rng):
     Y[2] = np.nan
     m = SE3.from_matrix(Y).geodesic_mean()
     assert np.isnan(m.mean.as_matrix()).all()  # NaN in, NaN out
+
+
+def test_screw_results_stay_valid_elements_after_long_chains(rng):
+    steps = SE3.exp(0.3 * rng.standard_normal((400, 6)))
+    X0 = SE3.identity()
+    for s in steps:  # a long product: the drift bookkeeping re-orthonormalises on the way
+        X0 = X0 @ s
+    S = X0.interpolate(X0 @ steps[0], np.linspace(0, 1, 50), method="screw")
+    for _ in range(3):
+        S = S @ S  # and the results keep being tracked through further products
+    R = S.rotation.as_matrix()
+    err = np.abs(np.swapaxes(R, -1, -2) @ R - np.eye(3)).max()
+    assert err <= 1e-13, err
+    np.testing.assert_allclose(np.linalg.det(R), 1.0, atol=1e-13)

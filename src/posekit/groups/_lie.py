@@ -164,7 +164,7 @@ class Lie(MatrixGroup):
             return Y
         batch, k = m.shape[:-2], cls._dof
         if right:
-            J_X = cls._adjoint(cls._exp(-d))  # Ad(exp δ)⁻¹ = Ad(exp(−δ))
+            J_X = cls._adjoint(cls._inverse(E))  # Ad(exp δ)⁻¹ = Ad(exp(δ)⁻¹)
             J_d = cls._jac_right(d)
         else:
             J_X = np.eye(k)
@@ -192,8 +192,8 @@ class Lie(MatrixGroup):
         if not jacobians:
             return tau
         Jinv = cls._jac_right_inv(tau)
-        if right:
-            J_X, J_Y = Jinv, -cls._jac_left_inv(tau)
+        if right:  # J_l⁻¹(τ) = J_r⁻¹(τ) Ad(exp τ)⁻¹ and exp τ = D: one Jacobian, not two
+            J_X, J_Y = Jinv, -np.matmul(Jinv, cls._adjoint(cls._inverse(D)))
         else:
             J_X = np.matmul(Jinv, cls._adjoint(Y))
             J_Y = -J_X
