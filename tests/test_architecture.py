@@ -16,14 +16,15 @@ LAYER = {
     "frames": 3,
     "kinematics": 4,
     "geodesy": 4,
-    "plot": 5,
-    "cli": 6,
+    "gnss": 5,
+    "plot": 6,
+    "cli": 7,
 }
 OPTIONAL = {"matplotlib", "scipy", "rich", "tqdm", "dask", "pyproj", "pymap3d", "roboticstoolbox"}
 
 
 def _layer(parts):
-    return LAYER.get(parts[0], 7 if parts[0] == "__init__" else None)
+    return LAYER.get(parts[0], 8 if parts[0] == "__init__" else None)
 
 
 def _imports(path):

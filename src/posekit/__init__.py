@@ -10,6 +10,9 @@ Conventions: ``docs/conventions.md``.
 from __future__ import annotations
 
 import importlib
+import importlib.machinery
+import sys
+from types import ModuleType
 from typing import TYPE_CHECKING, Any
 
 from posekit.errors import FrameError, InputError
@@ -17,8 +20,9 @@ from posekit.frames import FrameGraph
 from posekit.groups import SE2, SE3, SO2, SO3, Points, Vectors
 
 if TYPE_CHECKING:  # pragma: no cover - for type checkers and IDEs only
-    from posekit import geodesy, kinematics
-    from posekit.geodesy import WGS84, Ellipsoid, enu_frame, ned_frame, solve_position
+    from posekit import geodesy, gnss, kinematics
+    from posekit.geodesy import WGS84, Ellipsoid, enu_frame, ned_frame
+    from posekit.gnss import solve_position
     from posekit.kinematics import (
         DHLink,
         DHRobot,
@@ -34,10 +38,9 @@ __version__ = "0.1.0"
 _LAZY = {
     "geodesy": ("posekit.geodesy", None),
     "kinematics": ("posekit.kinematics", None),
-    **{
-        n: ("posekit.geodesy", n)
-        for n in ("WGS84", "Ellipsoid", "enu_frame", "ned_frame", "solve_position")
-    },
+    "gnss": ("posekit.gnss", None),
+    "solve_position": ("posekit.gnss", "solve_position"),
+    **{n: ("posekit.geodesy", n) for n in ("WGS84", "Ellipsoid", "enu_frame", "ned_frame")},
     **{
         n: ("posekit.kinematics", n)
         for n in (
@@ -51,6 +54,35 @@ _LAZY = {
         )
     },
 }
+
+
+class _Moved:
+    """Old module names served by the module that moved up a layer (a meta path finder).
+
+    ``posekit.geodesy.gnss`` is ``posekit.gnss.solve`` (the same module object), so geodesy keeps
+    its old name without importing upward; only this root, above every layer, knows both.
+    """
+
+    MOVED = {"posekit.geodesy.gnss": "posekit.gnss.solve"}
+
+    @classmethod
+    def find_spec(cls, name: str, path: object = None, target: object = None) -> Any:
+        if name not in cls.MOVED:
+            return None
+        return importlib.machinery.ModuleSpec(name, cls())  # type: ignore[arg-type]
+
+    def create_module(self, spec: importlib.machinery.ModuleSpec) -> ModuleType:
+        module = importlib.import_module(self.MOVED[spec.name])
+        self.own = (module.__spec__, module.__loader__)
+        return module
+
+    def exec_module(self, module: ModuleType) -> None:
+        """Nothing to run (the target is imported); give it back its own spec and loader."""
+        module.__spec__, module.__loader__ = self.own
+
+
+if not any(getattr(f, "__qualname__", "") == "_Moved" for f in sys.meta_path):
+    sys.meta_path.append(_Moved)  # type: ignore[arg-type]
 
 
 def __getattr__(name: str) -> Any:
@@ -87,6 +119,7 @@ __all__ = [
     "__version__",
     "enu_frame",
     "geodesy",
+    "gnss",
     "ik_numeric",
     "kinematics",
     "ned_frame",

@@ -1,13 +1,21 @@
-"""Geodesy: ellipsoids, geodetic <-> ECEF, local ENU/NED/AER frames as SE3, GNSS positioning.
+"""Geodesy: ellipsoids, geodetic <-> ECEF, local ENU/NED/AER frames as SE3.
 
 Conventions: ``llh`` = (lat, lon, h) on the last axis, radians unless ``degrees=True``, metres;
 ECEF metres; ENU = (east, north, up), NED = (north, east, down); AER = (azimuth clockwise from
 north in [0, 2π), elevation, slant range). ``enu_frame(llh0)`` is ``X_ECEF_ENU``.
+
+GNSS positioning moved up a layer to :mod:`posekit.gnss`. Its old names here
+(``posekit.geodesy.solve_position``, ``DOP``, ``PositionFix`` and the module
+``posekit.geodesy.gnss``) keep working without this package importing upward: the package root
+(the one layer allowed to import everything) maps the module name ``posekit.geodesy.gnss`` to
+``posekit.gnss.solve``, and ``__getattr__`` below only imports that name of its own.
 """
+
+import importlib
+from typing import Any
 
 from posekit.geodesy.ecef import ecef_from_geodetic, geodetic_from_ecef
 from posekit.geodesy.ellipsoid import ELLIPSOIDS, GRS80, MARS, MOON, SPHERE, WGS72, WGS84, Ellipsoid
-from posekit.geodesy.gnss import DOP, PositionFix, solve_position
 from posekit.geodesy.local import (
     aer_from_enu,
     aer_from_geodetic,
@@ -33,8 +41,17 @@ from posekit.geodesy.local import (
     rotation_ecef_ned,
 )
 
+_MOVED = ("DOP", "PositionFix", "solve_position")  # now in posekit.gnss
+
+
+def __getattr__(name: str) -> Any:
+    if name in _MOVED or name == "gnss":
+        module = importlib.import_module(f"{__name__}.gnss")  # mapped by posekit/__init__.py
+        return module if name == "gnss" else getattr(module, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
 __all__ = [
-    "DOP",
     "ELLIPSOIDS",
     "GRS80",
     "MARS",
@@ -43,7 +60,6 @@ __all__ = [
     "WGS72",
     "WGS84",
     "Ellipsoid",
-    "PositionFix",
     "aer_from_enu",
     "aer_from_geodetic",
     "aer_from_ned",
@@ -68,5 +84,4 @@ __all__ = [
     "ned_from_geodetic",
     "rotation_ecef_enu",
     "rotation_ecef_ned",
-    "solve_position",
 ]
