@@ -1,0 +1,179 @@
+"""Satellites from broadcast ephemerides: selection, ECEF position / velocity, clock correction.
+
+The IS-GPS-200 user algorithm (IS-GPS-200N, Table 20-IV "Elements of Coordinate Systems"):
+``A = √A²``, ``n = √(μ/A³) + Δn``, ``tk = t − toe`` (half-week crossover), ``M = M0 + n tk``,
+Kepler's equation ``E − e sin E = M`` (Newton's method to round-off), true anomaly ``ν``,
+argument of latitude ``Φ = ν + ω`` with the second-harmonic corrections (Cus, Cuc, Crs, Crc,
+Cis, Cic), ``Ω = Ω0 + (Ω̇ − Ω̇e) tk − Ω̇e toe``, and the rotation of the orbital plane into
+WGS84 ECEF. Velocity: the time derivative of the same expressions (IS-GPS-200N Table 20-IV
+continued). Clock (20.3.3.3.3.1): ``Δt = af0 + af1 (t − toc) + af2 (t − toc)² + F e √A sin E``
+with ``F = −2√μ / c²``; the L1 C/A user subtracts ``TGD`` (20.3.3.3.3.2), the L1/L2
+ionosphere-free user does not. Everything is batched over any leading shape; no loop over
+satellites or epochs except the per-PRN search of :func:`select`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from posekit.gnss.rinex_nav import Ephemerides
+from posekit.gnss.time import SECONDS_PER_WEEK, wrap_half_week
+
+__all__ = [
+    "C",
+    "MU",
+    "OMEGA_E",
+    "SatelliteState",
+    "kepler",
+    "satellite_state",
+    "select",
+]
+
+C = 299792458.0  # speed of light, m/s (IS-GPS-200)
+MU = 3.986005e14  # WGS84 gravitational constant for GPS, m³/s² (IS-GPS-200 20.3.3.4.3)
+OMEGA_E = 7.2921151467e-5  # WGS84 Earth rotation rate, rad/s (IS-GPS-200)
+F_REL = -2.0 * np.sqrt(MU) / C**2  # relativistic clock constant, s/√m (= −4.442807633e-10)
+MAX_AGE = 7200.0  # |t − toe| accepted, s (the 4 h fit interval's half, RTKLIB's MAXDTOE)
+
+
+@dataclass(frozen=True)
+class SatelliteState:
+    """Satellites at the given times (...): ``position, velocity (..., 3)`` ECEF m, m/s (the
+    ECEF frame at that time); ``clock, clock_rate (...)`` s, s/s (af polynomial + relativity,
+    TGD not applied); ``tgd (...)`` s; ``accuracy (...)`` m (URA); NaN where no ephemeris."""
+
+    position: np.ndarray
+    velocity: np.ndarray
+    clock: np.ndarray
+    clock_rate: np.ndarray
+    tgd: np.ndarray
+    accuracy: np.ndarray
+
+
+def select(
+    nav: Ephemerides,
+    prn: object,
+    week: object,
+    tow: object,
+    *,
+    max_age: float = MAX_AGE,
+) -> np.ndarray:
+    """Index ``(T, S)`` of each satellite's ephemeris at each time, -1 where none is valid.
+
+    Among the healthy records (health 0) of that PRN, the one with ``toe`` nearest the time,
+    within ``max_age`` seconds (on a tie the later ``toe``). ``prn (S,)``, ``week, tow (T,)``.
+    """
+    prn = np.atleast_1d(np.asarray(prn, dtype=np.int64))
+    t = np.asarray(week, dtype=np.int64) * SECONDS_PER_WEEK + np.asarray(tow, dtype=float)
+    t = np.atleast_1d(t)
+    toe_abs = nav["week"] * SECONDS_PER_WEEK + nav["toe"]
+    healthy = nav["health"] == 0
+    out = np.full((t.shape[0], prn.shape[0]), -1, dtype=np.int64)
+    for j, p in enumerate(prn):  # a loop over satellites (<= 32), never over epochs
+        cand = np.flatnonzero(healthy & (nav.prn == p))
+        if cand.size == 0:
+            continue
+        cand = cand[np.argsort(toe_abs[cand], kind="stable")]
+        toes = toe_abs[cand]
+        k = np.clip(np.searchsorted(toes, t), 1, max(cand.size - 1, 1))
+        lo, hi = np.maximum(k - 1, 0), np.minimum(k, cand.size - 1)
+        d_lo, d_hi = np.abs(t - toes[lo]), np.abs(toes[hi] - t)
+        best = np.where(d_hi <= d_lo, hi, lo)
+        age = np.minimum(d_lo, d_hi)
+        out[:, j] = np.where(age <= max_age, cand[best], -1)
+    return out
+
+
+def kepler(M: np.ndarray, e: np.ndarray) -> np.ndarray:
+    """Eccentric anomaly ``E`` with ``E − e sin E = M`` (rad), Newton's method to round-off.
+
+    Start ``E = M + e sin M``; Newton converges quadratically for GPS eccentricities (< 0.03)
+    and in general for e < 1 from this start. Iterates until the step is below 1e-15·(1+|E|),
+    then takes one more step (at most 30); NaN in, NaN out.
+    """
+    E = M + e * np.sin(M)
+    for _ in range(30):
+        step = (E - e * np.sin(E) - M) / (1.0 - e * np.cos(E))
+        E = E - step
+        if not np.any(np.abs(step) > 1e-15 * (1.0 + np.abs(E))):
+            break
+    return E
+
+
+def _gather(nav: Ephemerides, index: np.ndarray, names: tuple[str, ...]) -> list[np.ndarray]:
+    ok = index >= 0
+    safe = np.where(ok, index, 0)
+    return [np.where(ok, nav[n][safe], np.nan) for n in names]
+
+
+_ORBIT = (
+    "sqrt_a", "delta_n", "m0", "e", "omega", "cus", "cuc", "crs", "crc", "cis", "cic",
+    "i0", "idot", "omega0", "omega_dot", "toe", "week",
+)  # fmt: skip
+
+
+def satellite_state(nav: Ephemerides, index: object, week: object, tow: object) -> SatelliteState:
+    """Satellite ECEF position, velocity and clock at GPS times ``(week, tow)`` (...).
+
+    ``index (...)``: the ephemeris of each (from :func:`select`; -1 gives NaN). The position
+    is in the ECEF frame *at that time* (the Sagnac rotation to the receive time is the
+    caller's, see :func:`posekit.gnss.corrections.sagnac_rotate`).
+    """
+    idx = np.asarray(index, dtype=np.int64)
+    w = np.asarray(week, dtype=np.int64)
+    s = np.asarray(tow, dtype=float)
+    position, velocity, E, Edot = _orbit(nav, idx, w, s)
+    ok = idx >= 0
+    safe = np.where(ok, idx, 0)
+    af0, af1, af2, e, sqrt_a, tgd, acc = _gather(
+        nav, idx, ("af0", "af1", "af2", "e", "sqrt_a", "tgd", "accuracy")
+    )
+    toc = np.where(ok, nav.toc[safe], np.nan)
+    dt = wrap_half_week((w - nav.toc_week[safe]) * SECONDS_PER_WEEK + (s - toc))
+    rel = F_REL * e * sqrt_a
+    return SatelliteState(
+        position=position,
+        velocity=velocity,
+        clock=af0 + dt * (af1 + dt * af2) + rel * np.sin(E),
+        clock_rate=af1 + 2.0 * af2 * dt + rel * np.cos(E) * Edot,
+        tgd=tgd,
+        accuracy=acc,
+    )
+
+
+def _orbit(
+    nav: Ephemerides, idx: np.ndarray, w: np.ndarray, s: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Position, velocity ``(..., 3)``, eccentric anomaly and its rate (IS-GPS-200 Table 20-IV)."""
+    (sqrt_a, dn, m0, e, omega, cus, cuc, crs, crc, cis, cic, i0, idot, om0, omdot, toe, wk) = (
+        _gather(nav, idx, _ORBIT)
+    )
+    A = sqrt_a * sqrt_a
+    n = np.sqrt(MU / (A * A * A)) + dn
+    tk = wrap_half_week((w - wk) * SECONDS_PER_WEEK + (s - toe))
+    E = kepler(m0 + n * tk, e)
+    sinE, cosE = np.sin(E), np.cos(E)
+    q = np.sqrt(1.0 - e * e)
+    phi = np.arctan2(q * sinE, cosE - e) + omega
+    s2, c2 = np.sin(2.0 * phi), np.cos(2.0 * phi)
+    u = phi + cus * s2 + cuc * c2
+    r = A * (1.0 - e * cosE) + crs * s2 + crc * c2
+    inc = i0 + idot * tk + cis * s2 + cic * c2
+    Om = om0 + (omdot - OMEGA_E) * tk - OMEGA_E * toe
+    # rates: the chain rule through the same steps
+    Edot = n / (1.0 - e * cosE)
+    phidot = q * Edot / (1.0 - e * cosE)
+    udot = phidot * (1.0 + 2.0 * (cus * c2 - cuc * s2))
+    rdot = A * e * sinE * Edot + 2.0 * phidot * (crs * c2 - crc * s2)
+    idt = idot + 2.0 * phidot * (cis * c2 - cic * s2)
+    Omdot = omdot - OMEGA_E
+    xp, yp = r * np.cos(u), r * np.sin(u)
+    xpd, ypd = rdot * np.cos(u) - yp * udot, rdot * np.sin(u) + xp * udot
+    cO, sO, ci, si = np.cos(Om), np.sin(Om), np.cos(inc), np.sin(inc)
+    x, y, z = xp * cO - yp * ci * sO, xp * sO + yp * ci * cO, yp * si
+    vx = xpd * cO - ypd * ci * sO + yp * si * idt * sO - y * Omdot
+    vy = xpd * sO + ypd * ci * cO - yp * si * idt * cO + x * Omdot
+    vz = ypd * si + yp * ci * idt
+    return np.stack([x, y, z], axis=-1), np.stack([vx, vy, vz], axis=-1), E, Edot

@@ -1,0 +1,261 @@
+"""RINEX 2.x / 3.x observation files -> :class:`Observations` (GPS; arrays over epochs × satellites).
+
+Streamed line by line. Header: approximate position, antenna offsets (H/E/N), observation
+types (``# / TYPES OF OBSERV`` in 2.x, ``SYS / # / OBS TYPES`` in 3.x), interval, leap seconds,
+time system. Epochs with flag 0 or 1 are read; event records (flags 2-5) are skipped with their
+header lines, flag 6 (cycle slips) too. Other constellations (GLONASS, Galileo, ...) are read
+past and counted in ``skipped``. Missing values are NaN. Observation epochs are taken on the
+GPS time scale (the GPS receivers' RINEX default, ``TIME OF FIRST OBS`` says ``GPS``).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from posekit.errors import InputError
+from posekit.gnss._rinex import Lines, integer, label, number, optional_number, version_and_type
+from posekit.gnss.time import gps_from_calendar
+
+__all__ = ["ObsHeader", "Observations", "read_obs"]
+
+
+@dataclass(frozen=True)
+class ObsHeader:
+    """Header of an observation file. ``approx_position (3,)`` ECEF m and ``antenna_delta``
+    ``(3,)`` (height, east, north) m are NaN when absent; ``obs_types`` maps a system letter
+    (``"G"``) to its observation codes in file order; ``interval`` s (NaN when absent)."""
+
+    version: float
+    marker: str
+    approx_position: np.ndarray
+    antenna_delta: np.ndarray
+    obs_types: dict[str, tuple[str, ...]]
+    interval: float
+    leap_seconds: int | None
+    time_system: str
+
+
+@dataclass(frozen=True)
+class Observations:
+    """GPS observations ``(T epochs, S satellites)``.
+
+    ``week (T,)``, ``tow (T,)`` GPS time of each epoch (receiver clock); ``satellites (S,)``
+    ids such as ``"G03"`` and ``prn (S,)``; ``data[code] (T, S)`` the values of each
+    observation code (m for pseudoranges, cycles for phases; NaN where missing); ``flags
+    (T,)`` epoch flags; ``skipped`` counts satellite records of other systems by letter.
+    """
+
+    header: ObsHeader
+    week: np.ndarray
+    tow: np.ndarray
+    satellites: tuple[str, ...]
+    prn: np.ndarray
+    data: dict[str, np.ndarray]
+    flags: np.ndarray
+    skipped: dict[str, int] = field(default_factory=dict)
+    source: str = ""
+
+    def __len__(self) -> int:
+        return int(self.tow.shape[0])
+
+
+def read_obs(path: str | os.PathLike[str]) -> Observations:
+    """Read a RINEX 2.x or 3.x observation file (GPS satellites kept, others counted)."""
+    with Lines(path) as lines:
+        header = _header(lines)
+        epochs = _epochs_v2(lines, header) if header.version < 3 else _epochs_v3(lines, header)
+        return _assemble(header, epochs, lines.name)
+
+
+def _header(lines: Lines) -> ObsHeader:
+    first = lines.next("the RINEX VERSION / TYPE line")
+    version, kind, _system = version_and_type(first, lines)
+    if kind != "O":
+        raise lines.error("expected an observation file (type 'O')", first[20:21])
+    info: dict[str, object] = {
+        "marker": "",
+        "approx": np.full(3, np.nan),
+        "delta": np.full(3, np.nan),
+        "interval": math.nan,
+        "leap": None,
+        "tsys": "GPS",
+    }
+    types: dict[str, list[str]] = {}
+    pending: tuple[str, int] | None = None  # (system, count) while type lines continue
+    for line in lines:
+        lab = label(line)
+        if lab == "END OF HEADER":
+            break
+        if lab in ("# / TYPES OF OBSERV", "SYS / # / OBS TYPES"):
+            pending = _obs_types(line, lines, version, types, pending)
+        elif lab == "MARKER NAME":
+            info["marker"] = line[:60].strip()
+        elif lab == "APPROX POSITION XYZ":
+            info["approx"] = np.array([number(line[i : i + 14], lines, lab) for i in (0, 14, 28)])
+        elif lab == "ANTENNA: DELTA H/E/N":
+            info["delta"] = np.array([number(line[i : i + 14], lines, lab) for i in (0, 14, 28)])
+        elif lab == "INTERVAL":
+            info["interval"] = number(line[0:10], lines, lab)
+        elif lab == "LEAP SECONDS":
+            info["leap"] = integer(line[0:6], lines, lab)
+        elif lab == "TIME OF FIRST OBS":
+            info["tsys"] = line[48:51].strip() or "GPS"
+    else:
+        raise lines.error("file ends early: expected END OF HEADER", "end of file")
+    if not types:
+        raise lines.error("expected observation types in the header", "none")
+    if info["tsys"] != "GPS":
+        raise InputError(f"{lines.name}: expected GPS time, got time system {info['tsys']!r}")
+    return ObsHeader(
+        version,
+        str(info["marker"]),
+        info["approx"],  # type: ignore[arg-type]
+        info["delta"],  # type: ignore[arg-type]
+        {k: tuple(v) for k, v in types.items()},
+        float(info["interval"]),  # type: ignore[arg-type]
+        info["leap"],  # type: ignore[arg-type]
+        str(info["tsys"]),
+    )
+
+
+def _obs_types(
+    line: str,
+    lines: Lines,
+    version: float,
+    types: dict[str, list[str]],
+    pending: tuple[str, int] | None,
+) -> tuple[str, int] | None:
+    """One observation-types header line (2.x: 9 codes of 6 columns; 3.x: 13 of 4)."""
+    if version < 3:
+        system, start, width, per = "G", 6, 6, 9
+    else:
+        system, start, width, per = line[0:1], 7, 4, 13
+    if pending is None or line[:6].strip():
+        count = integer(line[1:6] if version < 3 else line[3:6], lines, "the number of types")
+        if version >= 3 and not system.strip():
+            raise lines.error("expected a system letter in 'SYS / # / OBS TYPES'", line[0:1])
+        pending = (system, count)
+        types[system] = []
+    system, count = pending
+    codes = [line[start + i * width : start + (i + 1) * width].strip() for i in range(per)]
+    types[system] += [c for c in codes if c][: count - len(types[system])]
+    return pending if len(types[system]) < count else None
+
+
+def _epochs_v2(lines: Lines, header: ObsHeader) -> list[tuple[int, float, int, dict]]:
+    codes = header.obs_types["G"]
+    per_sat_lines = -(-len(codes) // 5)
+    out = []
+    for line in lines:
+        if not line.strip():
+            continue
+        flag = integer(line[26:29] or "0", lines, "the epoch flag")
+        n = integer(line[29:32], lines, "the number of satellites")
+        if flag > 1:  # event: n header lines follow (flag 6: n cycle-slip records)
+            for _ in range(n):
+                lines.next("the lines of an event record")
+            continue
+        sats = _sat_list_v2(line, lines, n)
+        week, tow = _epoch_time(line[0:26], lines, 2)
+        values = {}
+        for sat in sats:
+            fields: list[float] = []
+            for _ in range(per_sat_lines):
+                text = lines.next(f"the observations of {sat}")
+                fields += [_value(text[i : i + 14], lines) for i in range(0, 80, 16)]
+            values[sat] = fields[: len(codes)]
+        out.append((week, tow, flag, values))
+    return out
+
+
+def _sat_list_v2(line: str, lines: Lines, n: int) -> list[str]:
+    sats = []
+    while True:
+        body = line[32:68]
+        sats += [body[i : i + 3] for i in range(0, len(body), 3) if body[i : i + 3].strip()]
+        if len(sats) >= n:
+            break
+        line = lines.next("the continued satellite list of an epoch")
+    if len(sats) != n:
+        raise lines.error(f"expected {n} satellites in the epoch line", line)
+    return [("G" if s[0] == " " else s[0].upper()) + s[1:].replace(" ", "0") for s in sats]
+
+
+def _epochs_v3(lines: Lines, header: ObsHeader) -> list[tuple[int, float, int, dict]]:
+    out = []
+    for line in lines:
+        if not line.strip():
+            continue
+        if line[0] != ">":
+            raise lines.error("expected an epoch line starting with '>'", line)
+        flag = integer(line[31:32] or "0", lines, "the epoch flag")
+        n = integer(line[32:35], lines, "the number of satellites")
+        if flag > 1:
+            for _ in range(n):
+                lines.next("the lines of an event record")
+            continue
+        week, tow = _epoch_time(line[1:29], lines, 3)
+        values = {}
+        for _ in range(n):
+            text = lines.next("a satellite's observations")
+            sat = text[0:3].replace(" ", "0")
+            count = len(header.obs_types.get(sat[0], ()))
+            values[sat] = [_value(text[3 + 16 * i : 17 + 16 * i], lines) for i in range(count)]
+        out.append((week, tow, flag, values))
+    return out
+
+
+def _epoch_time(text: str, lines: Lines, version: int) -> tuple[int, float]:
+    parts = text.split()
+    if len(parts) < 6:
+        raise lines.error("expected an epoch time 'yy mm dd hh mm ss.sss'", text)
+    try:
+        ymdhm = [int(p) for p in parts[:5]]
+        second = float(parts[5])
+    except ValueError:
+        raise lines.error("expected an epoch time 'yy mm dd hh mm ss.sss'", text) from None
+    if version >= 3 and ymdhm[0] < 100:
+        raise lines.error("expected a four-digit year", text)
+    try:
+        week, tow = gps_from_calendar(*ymdhm, second)
+    except InputError:
+        raise lines.error("expected a valid calendar date", text) from None
+    return int(week), float(tow)
+
+
+def _value(field: str, lines: Lines) -> float:
+    return optional_number(field, lines, "an observation")
+
+
+def _assemble(header: ObsHeader, epochs: list, source: str) -> Observations:
+    skipped: dict[str, int] = {}
+    gps: set[str] = set()
+    for _, _, _, values in epochs:
+        for sat in values:
+            if sat[0] == "G":
+                gps.add(sat)
+            else:
+                skipped[sat[0]] = skipped.get(sat[0], 0) + 1
+    sats = tuple(sorted(gps))
+    column = {s: j for j, s in enumerate(sats)}
+    codes = header.obs_types.get("G", ())
+    cube = np.full((len(epochs), len(sats), len(codes)), np.nan)
+    for t, (_, _, _, values) in enumerate(epochs):
+        for sat, v in values.items():
+            if sat in column:
+                cube[t, column[sat], : len(v)] = v
+    return Observations(
+        header=header,
+        week=np.array([e[0] for e in epochs], dtype=np.int64),
+        tow=np.array([e[1] for e in epochs], dtype=float),
+        satellites=sats,
+        prn=np.array([int(s[1:]) for s in sats], dtype=np.int64),
+        data={c: cube[:, :, k] for k, c in enumerate(codes)},
+        flags=np.array([e[2] for e in epochs], dtype=np.int64),
+        skipped=skipped,
+        source=source,
+    )

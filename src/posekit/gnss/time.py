@@ -1,0 +1,103 @@
+"""GPS time: week number and seconds of week, rollover, and the half-week crossover.
+
+GPS time counts from 1980-01-06 00:00:00 (a Sunday) without leap seconds; it is written as a
+week number and seconds of week ``tow`` in [0, 604800). A time is kept as the pair
+``(week, tow)`` (int64, float64), so a tow's resolution stays ~1e-10 s (a single float of
+seconds since 1980 would resolve only ~1e-7 s). Differences ``t − toe`` between a time and an
+ephemeris reference time are wrapped into [−302400, 302400] s (IS-GPS-200, 20.3.3.4.3: "if tk
+is greater than 302,400 seconds, subtract 604,800 seconds ...").
+The broadcast week is 10 bits (mod 1024: rollovers 1999-08-22 and 2019-04-07);
+:func:`full_week` resolves it with a reference week. RINEX navigation files already carry the
+continuous week.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from posekit._array import as_array
+from posekit.errors import InputError
+
+__all__ = [
+    "SECONDS_PER_WEEK",
+    "full_week",
+    "gps_from_calendar",
+    "seconds_between",
+    "wrap_half_week",
+]
+
+SECONDS_PER_WEEK = 604800.0
+HALF_WEEK = 302400.0
+_GPS_EPOCH_DAYS = 3657  # days from 1970-01-01 to 1980-01-06
+
+
+def _days_from_civil(year: np.ndarray, month: np.ndarray, day: np.ndarray) -> np.ndarray:
+    """Days since 1970-01-01 of a proleptic Gregorian date (integer arithmetic, batched).
+
+    The era-based formula of H. Hinnant, "chrono-compatible low-level date algorithms" (2013).
+    """
+    y = year - (month <= 2)
+    era = np.floor_divide(y, 400)
+    yoe = y - era * 400
+    mp = (month + 9) % 12
+    doy = (153 * mp + 2) // 5 + day - 1
+    doe = yoe * 365 + yoe // 4 - yoe // 100 + doy
+    return era * 146097 + doe - 719468
+
+
+def gps_from_calendar(
+    year: object, month: object, day: object, hour: object = 0, minute: object = 0, second: object = 0.0
+) -> tuple[np.ndarray, np.ndarray]:
+    """GPS ``(week, tow)`` of a calendar time on the GPS time scale, batched.
+
+    Parameters
+    ----------
+    year, month, day, hour, minute : array_like of int, broadcast together
+        A two-digit year (RINEX 2) means 1980–2079.
+    second : array_like of float
+
+    Returns
+    -------
+    week : ndarray of int64, tow : ndarray of float64 (seconds of week)
+    """
+    ints = [np.asarray(v) for v in (year, month, day, hour, minute)]
+    for name, v in zip(("year", "month", "day", "hour", "minute"), ints, strict=True):
+        if v.dtype.kind not in "iu" and not np.all(np.mod(v, 1) == 0):
+            raise InputError(f"expected an integer {name}, got {v!r}")
+    y, mo, d, h, mi = (v.astype(np.int64) for v in ints)
+    y = np.where(y < 80, y + 2000, np.where(y < 100, y + 1900, y))
+    if np.any((mo < 1) | (mo > 12) | (d < 1) | (d > 31)):
+        raise InputError(f"expected month 1..12 and day 1..31, got {mo!r}, {d!r}")
+    days = _days_from_civil(y, mo, d) - _GPS_EPOCH_DAYS
+    week = np.floor_divide(days, 7)
+    s = as_array(second, (), "second")
+    tow = (days - 7 * week) * 86400.0 + h * 3600.0 + mi * 60.0 + s
+    return np.broadcast_arrays(week, tow)  # type: ignore[return-value]
+
+
+def seconds_between(week: object, tow: object, week0: object, tow0: object) -> np.ndarray:
+    """``t − t0`` in seconds for GPS times given as (week, tow), without loss of precision."""
+    dw = np.asarray(week, dtype=np.int64) - np.asarray(week0, dtype=np.int64)
+    return dw * SECONDS_PER_WEEK + (np.asarray(tow, float) - np.asarray(tow0, float))
+
+
+def wrap_half_week(dt: object) -> np.ndarray:
+    """A time difference (s) brought into [−302400, 302400] by whole weeks (week crossover).
+
+    IS-GPS-200 20.3.3.4.3: ``tk = t − toe`` is "corrected" by ±604800 s when it leaves that
+    interval; the same holds for ``t − toc`` of the clock polynomial.
+    """
+    d = np.asarray(dt, dtype=float)
+    return d - SECONDS_PER_WEEK * np.round(d / SECONDS_PER_WEEK)
+
+
+def full_week(week10: object, reference_week: object) -> np.ndarray:
+    """The continuous GPS week of a 10-bit broadcast week (0..1023) nearest ``reference_week``.
+
+    E.g. broadcast week 37 with reference 2083 (2019-12) is week 2085 (37 + 2·1024).
+    """
+    w = np.asarray(week10)
+    if w.dtype.kind not in "iu" or np.any((w < 0) | (w > 1023)):
+        raise InputError(f"expected a 10-bit week number 0..1023, got {week10!r}")
+    ref = np.asarray(reference_week, dtype=np.int64)
+    return w + 1024 * np.round((ref - w) / 1024.0).astype(np.int64)
