@@ -13,7 +13,7 @@ import importlib
 import importlib.machinery
 import sys
 from types import ModuleType
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, ClassVar
 
 from posekit.errors import FrameError, InputError
 from posekit.frames import FrameGraph
@@ -63,7 +63,7 @@ class _Moved:
     its old name without importing upward; only this root, above every layer, knows both.
     """
 
-    MOVED = {"posekit.geodesy.gnss": "posekit.gnss.solve"}
+    MOVED: ClassVar[dict[str, str]] = {"posekit.geodesy.gnss": "posekit.gnss.solve"}
 
     @classmethod
     def find_spec(cls, name: str, path: object = None, target: object = None) -> Any:
@@ -82,7 +82,7 @@ class _Moved:
 
 
 if not any(getattr(f, "__qualname__", "") == "_Moved" for f in sys.meta_path):
-    sys.meta_path.append(_Moved)  # type: ignore[arg-type]
+    sys.meta_path.append(_Moved)
 
 
 def __getattr__(name: str) -> Any:

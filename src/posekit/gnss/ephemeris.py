@@ -22,9 +22,9 @@ from posekit.gnss.rinex_nav import Ephemerides
 from posekit.gnss.time import SECONDS_PER_WEEK, wrap_half_week
 
 __all__ = [
-    "C",
     "MU",
     "OMEGA_E",
+    "C",
     "SatelliteState",
     "kepler",
     "satellite_state",

@@ -84,7 +84,9 @@ def read_nav(path: str | os.PathLike[str]) -> Ephemerides:
                 text = lines.next(f"broadcast orbit line {k + 1} of G{prn:02d}")
                 for i in range(4):
                     what = ORBIT_FIELDS[4 * k + i]
-                    value = optional_number(text[start + 19 * i : start + 19 * (i + 1)], lines, what)
+                    value = optional_number(
+                        text[start + 19 * i : start + 19 * (i + 1)], lines, what
+                    )
                     if value != value and what not in _OPTIONAL:
                         raise lines.error(f"expected a number for {what} of G{prn:02d}", text)
                     values.append(value)
@@ -145,7 +147,9 @@ def _clock_line(
         raise lines.error("expected the clock line 'PRN yy mm dd hh mm ss'", line)
     try:
         ymdhm = [int(p) for p in parts[:5]]
-        week, tow = gps_from_calendar(*ymdhm, float(parts[5]))
+        week, tow = gps_from_calendar(
+            ymdhm[0], ymdhm[1], ymdhm[2], ymdhm[3], ymdhm[4], float(parts[5])
+        )
     except Exception:
         raise lines.error("expected the clock line 'PRN yy mm dd hh mm ss'", line) from None
     clock = tuple(number(line[start + 19 * i : start + 19 * (i + 1)], lines, n)

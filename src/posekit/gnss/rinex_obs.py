@@ -221,7 +221,7 @@ def _epoch_time(text: str, lines: Lines, version: int) -> tuple[int, float]:
     if version >= 3 and ymdhm[0] < 100:
         raise lines.error("expected a four-digit year", text)
     try:
-        week, tow = gps_from_calendar(*ymdhm, second)
+        week, tow = gps_from_calendar(ymdhm[0], ymdhm[1], ymdhm[2], ymdhm[3], ymdhm[4], second)
     except InputError:
         raise lines.error("expected a valid calendar date", text) from None
     return int(week), float(tow)

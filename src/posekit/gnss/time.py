@@ -46,7 +46,12 @@ def _days_from_civil(year: np.ndarray, month: np.ndarray, day: np.ndarray) -> np
 
 
 def gps_from_calendar(
-    year: object, month: object, day: object, hour: object = 0, minute: object = 0, second: object = 0.0
+    year: object,
+    month: object,
+    day: object,
+    hour: object = 0,
+    minute: object = 0,
+    second: object = 0.0,
 ) -> tuple[np.ndarray, np.ndarray]:
     """GPS ``(week, tow)`` of a calendar time on the GPS time scale, batched.
 

@@ -1,0 +1,135 @@
+"""Signal-path corrections: Klobuchar ionosphere, Saastamoinen troposphere, iono-free, Sagnac.
+
+All batched over leading dimensions, angles in radians unless ``degrees=True``, delays in metres.
+Outside a model's domain the delay is NaN (RTKLIB's ``ionmodel``/``tropmodel`` return 0
+there; posekit refuses to invent a number): elevation below 0 (Klobuchar) or at/below 0
+(Saastamoinen), a receiver height outside [−100 m, 10 km] for Saastamoinen's standard
+atmosphere.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from posekit._array import as_array
+from posekit.errors import InputError
+from posekit.gnss.ephemeris import OMEGA_E, C
+from posekit.ops import so3
+
+__all__ = [
+    "F_L1",
+    "F_L2",
+    "iono_free",
+    "klobuchar_delay",
+    "saastamoinen_delay",
+    "sagnac_rotate",
+]
+
+F_L1 = 1575.42e6  # Hz
+F_L2 = 1227.60e6  # Hz
+
+
+def _radians(x: np.ndarray, degrees: bool) -> np.ndarray:
+    return np.deg2rad(x) if degrees else x
+
+
+def klobuchar_delay(
+    ion: object, tow: object, llh: object, azel: object, *, degrees: bool = False
+) -> np.ndarray:
+    """L1 ionospheric delay (m) of the GPS broadcast model (Klobuchar 1987).
+
+    IS-GPS-200N 20.3.3.5.2.5 and Figure 20-4, computed in semicircles:
+    ψ = 0.0137/(E + 0.11) − 0.022, the pierce point φi = φ + ψ cos A (clamped to ±0.416),
+    λi = λ + ψ sin A / cos φi, geomagnetic φm = φi + 0.064 cos(λi − 1.617), local time
+    t = 43200 λi + tow (mod 86400), slant factor F = 1 + 16 (0.53 − E)³, amplitude
+    Σ αn φmⁿ ≥ 0, period Σ βn φmⁿ ≥ 72000 s, x = 2π(t − 50400)/period and
+    ``T = F·(5e-9 + AMP (1 − x²/2 + x⁴/24))`` for |x| < 1.57, else ``F·5e-9`` s; times c.
+
+    Parameters
+    ----------
+    ion : array_like, shape (8,)
+        α0..α3, β0..β3 of the navigation message (RINEX ``ION ALPHA``/``ION BETA``).
+    tow : array_like, shape (...)
+        GPS seconds of week of the signal.
+    llh : array_like, shape (..., 3)
+        Receiver (lat, lon, h); only lat and lon enter.
+    azel : array_like, shape (..., 2)
+        Azimuth (clockwise from north) and elevation of the satellite.
+    """
+    coef = as_array(ion, (8,), "Klobuchar coefficients ion")
+    if coef.ndim != 1:
+        raise InputError(f"expected ion of shape (8,), got {coef.shape}")
+    g = as_array(llh, (3,), "llh")
+    ae = as_array(azel, (2,), "azel")
+    t = as_array(tow, (), "tow")
+    lat, lon = _radians(g[..., 0], degrees) / np.pi, _radians(g[..., 1], degrees) / np.pi
+    az, el = _radians(ae[..., 0], degrees), _radians(ae[..., 1], degrees) / np.pi
+    psi = 0.0137 / (el + 0.11) - 0.022
+    phi_i = np.clip(lat + psi * np.cos(az), -0.416, 0.416)
+    lam_i = lon + psi * np.sin(az) / np.cos(phi_i * np.pi)
+    phi_m = phi_i + 0.064 * np.cos((lam_i - 1.617) * np.pi)
+    local = np.mod(43200.0 * lam_i + t, 86400.0)
+    slant = 1.0 + 16.0 * (0.53 - el) ** 3
+    a, b = coef[:4], coef[4:]
+    amp = np.maximum(a[0] + phi_m * (a[1] + phi_m * (a[2] + phi_m * a[3])), 0.0)
+    per = np.maximum(b[0] + phi_m * (b[1] + phi_m * (b[2] + phi_m * b[3])), 72000.0)
+    x = 2.0 * np.pi * (local - 50400.0) / per
+    x2 = x * x
+    day = np.where(np.abs(x) < 1.57, amp * (1.0 - x2 * (0.5 - x2 / 24.0)), 0.0)
+    delay = C * slant * (5e-9 + day)
+    return np.where(el >= 0.0, delay, np.nan)
+
+
+def saastamoinen_delay(
+    llh: object, elevation: object, *, humidity: float = 0.5, degrees: bool = False
+) -> np.ndarray:
+    """Tropospheric delay (m): Saastamoinen's model with a standard atmosphere.
+
+    Saastamoinen (1972), as in RTKLIB's ``tropmodel``: pressure
+    ``P = 1013.25 (1 − 2.2557e-5 h)^5.2568`` hPa, temperature ``T = 15 − 6.5e-3 h + 273.16`` K,
+    water-vapour pressure ``e = 6.108 RH exp((17.15 T − 4684)/(T − 38.45))`` hPa, zenith angle
+    z; hydrostatic ``0.0022768 P / (1 − 0.00266 cos 2φ − 0.00028 h/km) / cos z`` and wet
+    ``0.002277 (1255/T + 0.05) e / cos z``. Heights below 0 count as 0.
+
+    Parameters
+    ----------
+    llh : array_like, shape (..., 3)
+        Receiver (lat, lon, h), h in [−100, 10000] m (else NaN).
+    elevation : array_like, shape (...)
+        Satellite elevation, > 0 (else NaN).
+    humidity : float
+        Relative humidity 0..1.
+    """
+    if not isinstance(humidity, int | float | np.floating) or not 0.0 <= humidity <= 1.0:
+        raise InputError(f"expected humidity in [0, 1], got {humidity!r}")
+    g = as_array(llh, (3,), "llh")
+    el = _radians(as_array(elevation, (), "elevation"), degrees)
+    lat, h_in = _radians(g[..., 0], degrees), g[..., 2]
+    h = np.maximum(h_in, 0.0)
+    pressure = 1013.25 * (1.0 - 2.2557e-5 * h) ** 5.2568
+    temp = 15.0 - 6.5e-3 * h + 273.16
+    e = 6.108 * humidity * np.exp((17.15 * temp - 4684.0) / (temp - 38.45))
+    cos_z = np.sin(el)
+    dry = 0.0022768 * pressure / (1.0 - 0.00266 * np.cos(2.0 * lat) - 0.00028 * h / 1e3)
+    wet = 0.002277 * (1255.0 / temp + 0.05) * e
+    ok = (el > 0.0) & (h_in >= -100.0) & (h_in <= 1e4)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(ok, (dry + wet) / cos_z, np.nan)
+
+
+def iono_free(p1: object, p2: object, f1: float = F_L1, f2: float = F_L2) -> np.ndarray:
+    """The first-order ionosphere-free combination ``(f1² P1 − f2² P2)/(f1² − f2²)`` (m)."""
+    a = as_array(p1, (), "p1")
+    b = as_array(p2, (), "p2")
+    g = (f1 / f2) ** 2
+    return (g * a - b) / (g - 1.0)
+
+
+def sagnac_rotate(sat_ecef: object, travel_time: object) -> np.ndarray:
+    """Satellite positions ``(..., 3)`` from the ECEF frame at transmission into the one at
+    reception, ``travel_time (...)`` s later: ``R_z(−Ω̇e τ) s`` (the Earth turned by Ω̇e τ
+    under the signal; ~20-30 m at GPS ranges). IS-GPS-200N 20.3.3.4.3.4."""
+    s = as_array(sat_ecef, (3,), "satellite positions")
+    tau = as_array(travel_time, (), "travel time")
+    R = so3.rz(-OMEGA_E * tau)
+    return (R @ s[..., None])[..., 0]

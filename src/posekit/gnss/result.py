@@ -1,0 +1,97 @@
+"""What :func:`posekit.gnss.spp` returns: per-epoch arrays, geodetic and ENU views, a summary."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from posekit._array import as_array
+from posekit.geodesy import enu_frame, geodetic_from_ecef
+from posekit.gnss.solve import DOP
+
+__all__ = ["ErrorSummary", "SppResult", "error_summary"]
+
+
+@dataclass(frozen=True)
+class SppResult:
+    """Single point positioning over ``T`` epochs and ``S`` satellites.
+
+    ``week, tow (T,)`` GPS time of each epoch and ``time (T,)`` the same as seconds since the
+    GPS epoch (1980-01-06); ``position (T, 3)`` ECEF m and ``clock_bias (T,)`` m (receiver
+    clock × c), NaN where ``success (T,)`` is False, with ``reason (T,)`` (``""`` on success,
+    else e.g. ``"too_few_satellites"``, ``"no_ephemeris"``, ``"residual_test"``); ``dop``
+    (each ``(T,)``); ``satellites (S,)`` ids; ``used (T, S)`` the satellites of each fix,
+    ``excluded (T, S)`` those removed by the residual test (RAIM-FDE); ``residuals (T, S)``
+    m (NaN where not used); ``azimuth, elevation (T, S)`` rad seen from the fix (from the last
+    iterate where the fix failed); ``iono_delay, tropo_delay (T, S)`` m, the modelled delays.
+    """
+
+    week: np.ndarray
+    tow: np.ndarray
+    time: np.ndarray
+    position: np.ndarray
+    clock_bias: np.ndarray
+    success: np.ndarray
+    reason: np.ndarray
+    dop: DOP
+    satellites: tuple[str, ...]
+    used: np.ndarray
+    excluded: np.ndarray
+    residuals: np.ndarray
+    azimuth: np.ndarray
+    elevation: np.ndarray
+    iono_delay: np.ndarray
+    tropo_delay: np.ndarray
+
+    def __len__(self) -> int:
+        return int(self.tow.shape[0])
+
+    def geodetic(self, *, degrees: bool = False) -> np.ndarray:
+        """The fixes as (lat, lon, h) ``(T, 3)``."""
+        return geodetic_from_ecef(self.position, degrees=degrees)
+
+    def enu(self, reference: object) -> np.ndarray:
+        """The fixes in the ENU frame at ``reference`` (ECEF ``(3,)``) ``(T, 3)`` m:
+        ``enu_frame(llh_ref).inv().apply(position)`` — errors are a frame lookup."""
+        ref = as_array(reference, (3,), "reference position")
+        X_ECEF_ENU = enu_frame(geodetic_from_ecef(ref))
+        return X_ECEF_ENU.inv().apply(self.position)
+
+
+@dataclass(frozen=True)
+class ErrorSummary:
+    """Distances of the fixes from a reference, m, over the successful epochs: 3D and
+    horizontal median, 95th percentile and worst; ``epochs`` fixed of ``total``."""
+
+    median_3d: float
+    p95_3d: float
+    max_3d: float
+    median_h: float
+    p95_h: float
+    max_h: float
+    epochs: int
+    total: int
+
+
+def error_summary(result: SppResult, reference: object) -> ErrorSummary:
+    """Median / 95th percentile / worst distance from ``reference`` (ECEF ``(3,)``).
+
+    Percentiles use numpy's default (linear interpolation between order statistics).
+    """
+    enu = result.enu(reference)[result.success]
+    d3 = np.sqrt(np.sum(enu * enu, axis=-1))
+    dh = np.sqrt(enu[:, 0] ** 2 + enu[:, 1] ** 2)
+    if d3.size == 0:
+        nan = float("nan")
+        return ErrorSummary(nan, nan, nan, nan, nan, nan, 0, len(result))
+    return ErrorSummary(
+        float(np.median(d3)),
+        float(np.percentile(d3, 95)),
+        float(np.max(d3)),
+        float(np.median(dh)),
+        float(np.percentile(dh, 95)),
+        float(np.max(dh)),
+        int(d3.size),
+        len(result),
+    )

@@ -1,0 +1,291 @@
+"""Single point positioning from RINEX observations and broadcast ephemerides, batched over epochs.
+
+The signal path, per epoch and satellite (the loops run over iterations and, for RAIM, over
+satellite columns; never over epochs):
+
+1. Transmit time from the pseudorange's own definition, ``t_tx = t_rx − P/c`` in satellite
+   time, then ``− Δt_sv`` (the satellite clock, evaluated twice: it depends on its own time).
+2. Satellite position, clock (with relativity) at ``t_tx``; ``P + c·Δt_sv`` (L1: − c·TGD).
+3. A first fix (Bancroft + Gauss-Newton, :func:`solve_position`) without atmosphere and Earth
+   rotation; then, from the current fix, iterated: travel time ``τ = ‖s − x‖/c``; the satellite
+   rotated into the receive-time ECEF frame (Sagnac); elevation mask; Klobuchar or the L1/L2
+   ionosphere-free combination; Saastamoinen; weights ``1/σ²`` of RTKLIB's default error model
+   (σ² = 0.09 (1 + 1/sin el) [×9 iono-free] + URA² + 0.3² + (0.5 I)² + (0.3/(sin el + 0.1))²),
+   and a weighted Gauss-Newton fix started from the previous one, until it moves < 0.1 mm.
+4. Validation as RTKLIB's ``valsol``: χ² test of the normalised residuals at 0.1 % (reason
+   ``"residual_test"``) and GDOP ≤ 30; with ``raim=True`` a failing epoch with ≥ 6 satellites
+   is solved again without each satellite in turn and the best passing exclusion is kept.
+"""
+
+from __future__ import annotations
+
+import os
+from typing import Any
+
+import numpy as np
+
+from posekit.errors import InputError
+from posekit.geodesy import aer_from_enu, geodetic_from_ecef, rotation_ecef_enu
+from posekit.gnss.corrections import iono_free, klobuchar_delay, saastamoinen_delay, sagnac_rotate
+from posekit.gnss.ephemeris import C, SatelliteState, satellite_state, select
+from posekit.gnss.result import SppResult
+from posekit.gnss.rinex_nav import Ephemerides, read_nav
+from posekit.gnss.rinex_obs import Observations, read_obs
+from posekit.gnss.solve import DOP, solve_position
+
+__all__ = ["spp"]
+
+L1_CODES = ("C1", "C1C", "P1", "C1P", "C1W", "C1X")  # first present is used (2.x, then 3.x)
+L2_CODES = ("P2", "C2W", "C2P", "C2", "C2L", "C2X", "C2S")
+_URA = np.array([2.4, 3.4, 4.85, 6.85, 9.65, 13.65, 24.0, 48.0, 96.0, 192.0, 384.0, 768.0,
+                 1536.0, 3072.0, 6144.0])  # fmt: skip  # IS-GPS-200 20.3.3.3.1.3, m
+# χ²(0.999, k), k = 1..30 (checked against scipy in the tests); Wilson-Hilferty beyond
+_CHI2 = np.array([10.8276, 13.8155, 16.2662, 18.4668, 20.5150, 22.4577, 24.3219, 26.1245,
+                  27.8772, 29.5883, 31.2641, 32.9095, 34.5282, 36.1233, 37.6973, 39.2524,
+                  40.7902, 42.3124, 43.8202, 45.3147, 46.7970, 48.2679, 49.7282, 51.1786,
+                  52.6197, 54.0520, 55.4760, 56.8923, 58.3012, 59.7031])  # fmt: skip
+NO_EPHEMERIS = "no_ephemeris"
+RESIDUAL_TEST = "residual_test"
+_IONO = ("klobuchar", "iono-free", None)
+_TROPO = ("saastamoinen", None)
+
+
+def chi2_999(dof: np.ndarray) -> np.ndarray:
+    """The 99.9 % quantile of χ² with ``dof`` degrees of freedom (NaN for dof < 1)."""
+    k = np.asarray(dof, dtype=float)
+    z = 3.090232306167813  # the normal 99.9 % quantile
+    wh = k * (1.0 - 2.0 / (9.0 * k) + z * np.sqrt(2.0 / (9.0 * np.maximum(k, 1.0)))) ** 3
+    table = _CHI2[np.clip(k, 1, 30).astype(np.int64) - 1]
+    return np.where(k < 1, np.nan, np.where(k <= 30, table, wh))
+
+
+def spp(
+    obs: Observations | str | os.PathLike[str],
+    nav: Ephemerides | str | os.PathLike[str],
+    *,
+    elevation_mask: float = np.deg2rad(10.0),
+    iono: str | None = "klobuchar",
+    tropo: str | None = "saastamoinen",
+    sagnac: bool = True,
+    raim: bool = False,
+    humidity: float = 0.7,
+    max_age: float = 7200.0,
+    max_gdop: float = 30.0,
+    degrees: bool = False,
+) -> SppResult:
+    """GPS single point positioning at every epoch of ``obs``.
+
+    Parameters
+    ----------
+    obs, nav : Observations, Ephemerides, or paths of RINEX files
+    elevation_mask : float
+        Satellites below it are not used (radians, or degrees with ``degrees=True``).
+    iono : "klobuchar", "iono-free" or None
+        Klobuchar from the navigation header's coefficients on L1 C/A, or the L1/L2
+        ionosphere-free combination, or no correction.
+    tropo : "saastamoinen" or None
+    sagnac : bool
+        Rotate satellites into the receive-time frame (False only to measure its effect).
+    raim : bool
+        Exclude one satellite of an epoch that fails the residual test (RAIM-FDE).
+    humidity : float
+        Relative humidity of Saastamoinen's standard atmosphere (RTKLIB's pntpos: 0.7).
+    max_age : float
+        Largest ``|t − toe|`` of a usable ephemeris, s.
+    max_gdop : float
+        Epochs with a larger GDOP fail as ``"degenerate_geometry"``.
+
+    Returns
+    -------
+    SppResult
+    """
+    if iono not in _IONO or tropo not in _TROPO:
+        raise InputError(
+            f"expected iono in {_IONO} and tropo in {_TROPO}, got {iono!r} and {tropo!r}"
+        )
+    mask = float(np.deg2rad(elevation_mask) if degrees else elevation_mask)
+    o = obs if isinstance(obs, Observations) else read_obs(obs)
+    n = nav if isinstance(nav, Ephemerides) else read_nav(nav)
+    if iono == "klobuchar" and n.ion is None:
+        raise InputError(f"{n.source or 'nav'}: no ION ALPHA / ION BETA for iono='klobuchar'")
+    return _solve(o, n, mask, iono, tropo, sagnac, raim, humidity, max_age, max_gdop)
+
+
+def _code(obs: Observations, names: tuple[str, ...], band: str) -> np.ndarray:
+    for name in names:
+        if name in obs.data:
+            return obs.data[name]
+    raise InputError(f"{obs.source}: no {band} pseudorange; expected one of {names}")
+
+
+def _solve(
+    o: Observations, n: Ephemerides, mask: float, iono: str | None, tropo: str | None,
+    sagnac: bool, raim: bool, humidity: float, max_age: float, max_gdop: float,
+) -> SppResult:  # fmt: skip
+    P = _code(o, L1_CODES, "L1")
+    if iono == "iono-free":
+        P = iono_free(P, _code(o, L2_CODES, "L2"))
+    idx = select(n, o.prn, o.week, o.tow, max_age=max_age)
+    has_obs = np.isfinite(P)
+    state, rho = _satellites(n, idx, o.week[:, None], o.tow[:, None], P, iono != "iono-free")
+    valid = has_obs & (idx >= 0) & np.isfinite(rho)
+    sig = _URA[np.minimum(np.searchsorted(_URA, state.accuracy), _URA.size - 1)]
+    sig = np.where(np.isfinite(state.accuracy), sig, _URA[-1])
+    model = _Model(state.position, rho, valid, sig, o.tow, n.ion, iono, tropo, sagnac, humidity)
+    everything = np.arange(P.shape[0])
+    fix = model.iterate(mask, max_gdop, everything, None)
+    fix["excluded"] = np.zeros(P.shape, bool)
+    bad = _chi2_fails(fix)
+    fix["reason"][bad] = RESIDUAL_TEST
+    if raim and bad.any():
+        _raim(model, fix, np.flatnonzero(bad & (np.sum(fix["w"] > 0, -1) >= 6)), mask, max_gdop)
+    reason = fix["reason"]
+    reason[(np.sum(has_obs, -1) >= 4) & (np.sum(valid, -1) < 4)] = NO_EPHEMERIS
+    ok = reason == ""
+    used = ok[:, None] & (fix["w"] > 0)
+    dop = DOP(
+        *(np.where(ok, fix["dop"][k], np.nan) for k in ("gdop", "pdop", "hdop", "vdop", "tdop"))
+    )
+    return SppResult(
+        week=o.week, tow=o.tow, time=o.week * 604800.0 + o.tow,
+        position=np.where(ok[:, None], fix["position"], np.nan),
+        clock_bias=np.where(ok, fix["clock_bias"], np.nan),
+        success=ok, reason=reason.astype(str), dop=dop, satellites=o.satellites,
+        used=used, excluded=fix["excluded"], residuals=np.where(used, fix["residuals"], np.nan),
+        azimuth=fix["az"], elevation=fix["el"], iono_delay=fix["iono"], tropo_delay=fix["tropo"],
+    )  # fmt: skip
+
+
+def _satellites(
+    n: Ephemerides, idx: np.ndarray, week: np.ndarray, tow: np.ndarray, P: np.ndarray, l1: bool
+) -> tuple[SatelliteState, np.ndarray]:
+    """Satellite states at transmission and the clock-corrected pseudoranges ``(T, S)``."""
+    t_sv = tow - np.where(np.isfinite(P), P, 0.0) / C  # satellite time of transmission
+    dt = np.zeros(P.shape)
+    for _ in range(2):  # the clock at its own (corrected) time; 2 passes reach < 1e-15 s
+        dt = satellite_state(n, idx, week, t_sv - dt).clock
+        dt = np.where(np.isfinite(dt), dt, 0.0)
+    state = satellite_state(n, idx, week, t_sv - dt)
+    clock = state.clock - state.tgd if l1 else state.clock
+    return state, P + C * clock
+
+
+def _padded(sat: np.ndarray, rho: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, ...]:
+    """At least 4 satellite columns (solve_position's shape rule), extra ones unused."""
+    extra = max(0, 4 - rho.shape[-1])
+    if extra:
+        sat = np.concatenate([sat, np.full(sat.shape[:-2] + (extra, 3), np.nan)], axis=-2)
+        rho = np.concatenate([rho, np.full(rho.shape[:-1] + (extra,), np.nan)], axis=-1)
+        w = np.concatenate([w, np.zeros(w.shape[:-1] + (extra,))], axis=-1)
+    return sat, rho, w
+
+
+class _Model:
+    """The measurement model at a receiver position: corrected ranges, weights, geometry."""
+
+    def __init__(
+        self, sat: np.ndarray, rho: np.ndarray, valid: np.ndarray, sig_ura: np.ndarray,
+        tow: np.ndarray, ion: np.ndarray | None, iono: str | None, tropo: str | None,
+        sagnac: bool, humidity: float,
+    ) -> None:  # fmt: skip
+        self.sat, self.rho, self.valid, self.sig_ura = sat, rho, valid, sig_ura
+        self.tow, self.ion, self.iono, self.tropo = tow, ion, iono, tropo
+        self.sagnac, self.humidity = sagnac, humidity
+
+    def at(self, rows: np.ndarray, x: np.ndarray, mask: float) -> dict[str, np.ndarray]:
+        """Rotated satellites ``(n, S, 3)``, corrected ranges, weights ``(n, S)`` at ``x (n, 3)``."""
+        sat0, tow = self.sat[rows], self.tow[rows]
+        tau = np.sqrt(np.sum((sat0 - x[:, None, :]) ** 2, axis=-1)) / C
+        sat = sagnac_rotate(sat0, np.where(np.isfinite(tau), tau, 0.0)) if self.sagnac else sat0
+        llh = geodetic_from_ecef(x)
+        enu = np.einsum("tji,tsj->tsi", rotation_ecef_enu(llh), sat - x[:, None, :])
+        aer = aer_from_enu(np.where(np.isfinite(enu), enu, 1.0))
+        az, el = aer[..., 0], aer[..., 1]
+        se = np.sin(np.maximum(el, 1e-3))
+        g = np.broadcast_to(llh[:, None, :], el.shape + (3,))
+        iono = np.zeros(el.shape)
+        if self.iono == "klobuchar":
+            iono = klobuchar_delay(self.ion, tow[:, None], g, np.stack([az, el], -1))
+        tropo = np.zeros(el.shape)
+        if self.tropo == "saastamoinen":
+            tropo = saastamoinen_delay(g, el, humidity=self.humidity)
+        var = 0.09 * (1.0 + 1.0 / se) * (9.0 if self.iono == "iono-free" else 1.0)
+        var += self.sig_ura[rows] ** 2 + 0.09  # ephemeris (URA) and code bias
+        var += (0.5 * iono) ** 2 if self.iono == "klobuchar" else (0.0 if self.iono else 25.0)
+        var += (0.3 / (se + 0.1)) ** 2 if self.tropo else 9.0
+        use = self.valid[rows] & (el >= mask) & np.isfinite(iono) & np.isfinite(tropo)
+        return {
+            "sat": sat, "rho": np.where(use, self.rho[rows] - iono - tropo, np.nan),
+            "w": np.where(use, 1.0 / var, 0.0), "az": az, "el": el, "iono": iono, "tropo": tropo,
+        }  # fmt: skip
+
+    def iterate(
+        self, mask: float, max_gdop: float, rows: np.ndarray, keep: np.ndarray | None
+    ) -> dict[str, Any]:
+        """Fix the epochs ``rows``: a bare first fix, then re-linearise until < 0.1 mm moves.
+
+        ``keep (n, S)`` multiplies the weights (0 drops a satellite, for RAIM)."""
+        w0 = self.valid[rows].astype(float) * (1.0 if keep is None else keep)
+        sat, rho, w = _padded(self.sat[rows], self.rho[rows], w0)
+        fix = solve_position(sat, rho, weights=w, max_gdop=max_gdop)
+        alive = np.asarray(fix.success)
+        x = np.where(alive[:, None], fix.position, 0.0)
+        S = self.rho.shape[-1]
+        for _ in range(10):
+            m = self.at(rows, x, mask)
+            w = m["w"] if keep is None else m["w"] * keep
+            sat, rho, w_pad = _padded(m["sat"], m["rho"], w)
+            fix = solve_position(sat, rho, weights=w_pad, x0=x, max_gdop=max_gdop)
+            new = np.where(alive[:, None] & np.asarray(fix.success)[:, None], fix.position, x)
+            step = np.sqrt(np.sum((new - x) ** 2, axis=-1))
+            x = new
+            if not np.any(alive & fix.success & ~(step < 1e-4)):
+                break
+        reason = np.where(alive, fix.reason, np.asarray(fix.reason)).astype(object)
+        return {
+            "position": fix.position, "clock_bias": fix.clock_bias, "residuals": fix.residuals[:, :S],
+            "reason": reason, "w": w, "dop": dict(vars(fix.dop)), **m,
+        }  # fmt: skip
+
+
+def _chi2_fails(fix: dict[str, Any]) -> np.ndarray:
+    """RTKLIB's ``valsol`` χ² test: Σ w r² over the used satellites > χ²(0.999, n − 4)."""
+    w = fix["w"]
+    used = (w > 0) & (fix["reason"] == "")[:, None]
+    r = np.where(used, fix["residuals"], 0.0)
+    nv = np.sum(used, axis=-1)
+    with np.errstate(invalid="ignore"):
+        return (nv > 4) & ~(np.sum(w * r * r, axis=-1) <= chi2_999(nv - 4))
+
+
+def _raim(model: _Model, fix: dict[str, Any], rows: np.ndarray, mask: float, gdop: float) -> None:
+    """RAIM-FDE on the failing epochs ``rows``: solve without each satellite in turn (a loop
+    over satellite columns), keep the passing exclusion with the smallest χ²/dof."""
+    S = fix["w"].shape[-1]
+    best = np.full(rows.size, np.inf)
+    for j in range(S):
+        keep = np.ones((rows.size, S))
+        keep[:, j] = 0.0
+        f = model.iterate(mask, gdop, rows, keep)
+        r = np.where(f["w"] > 0, f["residuals"], 0.0)
+        dof = np.sum(f["w"] > 0, -1) - 4
+        score = np.sum(f["w"] * r * r, -1) / np.maximum(dof, 1)
+        ok = (f["reason"] == "") & ~_chi2_fails(f) & (fix["w"][rows, j] > 0) & (score < best)
+        best[ok] = score[ok]
+        at = rows[ok]
+        for key in (
+            "position",
+            "clock_bias",
+            "residuals",
+            "w",
+            "reason",
+            "az",
+            "el",
+            "iono",
+            "tropo",
+        ):
+            fix[key][at] = f[key][ok]
+        for key in fix["dop"]:
+            fix["dop"][key][at] = f["dop"][key][ok]
+        fix["excluded"][at] = False
+        fix["excluded"][at, j] = True
