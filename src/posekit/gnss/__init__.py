@@ -17,11 +17,11 @@ from posekit.gnss.corrections import (
     sagnac_rotate,
 )
 from posekit.gnss.ephemeris import SatelliteState, kepler, satellite_state, select
+from posekit.gnss.positioning import spp
 from posekit.gnss.result import ErrorSummary, SppResult, error_summary
 from posekit.gnss.rinex_nav import Ephemerides, read_nav
 from posekit.gnss.rinex_obs import Observations, ObsHeader, read_obs
 from posekit.gnss.solve import DOP, PositionFix, solve_position
-from posekit.gnss.spp import spp
 from posekit.gnss.time import full_week, gps_from_calendar, seconds_between, wrap_half_week
 
 __all__ = [

@@ -105,7 +105,7 @@ def saastamoinen_delay(
     g = as_array(llh, (3,), "llh")
     el = _radians(as_array(elevation, (), "elevation"), degrees)
     lat, h_in = _radians(g[..., 0], degrees), g[..., 2]
-    h = np.maximum(h_in, 0.0)
+    h = np.clip(h_in, 0.0, 1e4)  # safe values; outside the domain is NaN below
     pressure = 1013.25 * (1.0 - 2.2557e-5 * h) ** 5.2568
     temp = 15.0 - 6.5e-3 * h + 273.16
     e = 6.108 * humidity * np.exp((17.15 * temp - 4684.0) / (temp - 38.45))

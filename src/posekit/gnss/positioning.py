@@ -54,7 +54,8 @@ def chi2_999(dof: np.ndarray) -> np.ndarray:
     """The 99.9 % quantile of χ² with ``dof`` degrees of freedom (NaN for dof < 1)."""
     k = np.asarray(dof, dtype=float)
     z = 3.090232306167813  # the normal 99.9 % quantile
-    wh = k * (1.0 - 2.0 / (9.0 * k) + z * np.sqrt(2.0 / (9.0 * np.maximum(k, 1.0)))) ** 3
+    kk = np.maximum(k, 1.0)
+    wh = kk * (1.0 - 2.0 / (9.0 * kk) + z * np.sqrt(2.0 / (9.0 * kk))) ** 3
     table = _CHI2[np.clip(k, 1, 30).astype(np.int64) - 1]
     return np.where(k < 1, np.nan, np.where(k <= 30, table, wh))
 
@@ -229,6 +230,7 @@ class _Model:
         sat, rho, w = _padded(self.sat[rows], self.rho[rows], w0)
         fix = solve_position(sat, rho, weights=w, max_gdop=max_gdop)
         alive = np.asarray(fix.success)
+        first = np.asarray(fix.reason, dtype=object)  # why an epoch failed from the start
         x = np.where(alive[:, None], fix.position, 0.0)
         S = self.rho.shape[-1]
         for _ in range(10):
@@ -241,10 +243,10 @@ class _Model:
             x = new
             if not np.any(alive & fix.success & ~(step < 1e-4)):
                 break
-        reason = np.where(alive, fix.reason, np.asarray(fix.reason)).astype(object)
+        reason = np.where(alive, np.asarray(fix.reason, dtype=object), first)
         return {
-            "position": fix.position, "clock_bias": fix.clock_bias, "residuals": fix.residuals[:, :S],
-            "reason": reason, "w": w, "dop": dict(vars(fix.dop)), **m,
+            **m, "position": fix.position, "clock_bias": fix.clock_bias,
+            "residuals": fix.residuals[:, :S], "reason": reason, "w": w, "dop": dict(vars(fix.dop)),
         }  # fmt: skip
 
 
