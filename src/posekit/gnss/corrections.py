@@ -14,7 +14,6 @@ import numpy as np
 from posekit._array import as_array
 from posekit.errors import InputError
 from posekit.gnss.ephemeris import OMEGA_E, C
-from posekit.ops import so3
 
 __all__ = [
     "F_L1",
@@ -131,5 +130,7 @@ def sagnac_rotate(sat_ecef: object, travel_time: object) -> np.ndarray:
     under the signal; ~20-30 m at GPS ranges). IS-GPS-200N 20.3.3.4.3.4."""
     s = as_array(sat_ecef, (3,), "satellite positions")
     tau = as_array(travel_time, (), "travel time")
-    R = so3.rz(-OMEGA_E * tau)
-    return (R @ s[..., None])[..., 0]
+    theta = OMEGA_E * tau
+    c, sn = np.cos(theta), np.sin(theta)
+    x, y = s[..., 0], s[..., 1]  # R_z(−θ) written out: 3 of its 9 entries are not 0 or 1
+    return np.stack([c * x + sn * y, c * y - sn * x, s[..., 2]], axis=-1)

@@ -26,6 +26,7 @@ __all__ = [
     "OMEGA_E",
     "C",
     "SatelliteState",
+    "clock_polynomial",
     "kepler",
     "satellite_state",
     "select",
@@ -112,6 +113,20 @@ _ORBIT = (
     "sqrt_a", "delta_n", "m0", "e", "omega", "cus", "cuc", "crs", "crc", "cis", "cic",
     "i0", "idot", "omega0", "omega_dot", "toe", "week",
 )  # fmt: skip
+
+
+def clock_polynomial(nav: Ephemerides, index: object, week: object, tow: object) -> np.ndarray:
+    """The clock polynomial ``af0 + af1 (t − toc) + af2 (t − toc)²`` (s) alone, no relativity."""
+    idx = np.asarray(index, dtype=np.int64)
+    ok = idx >= 0
+    safe = np.where(ok, idx, 0)
+    af0, af1, af2 = _gather(nav, idx, ("af0", "af1", "af2"))
+    toc = np.where(ok, nav.toc[safe], np.nan)
+    w = np.asarray(week, dtype=np.int64)
+    dt = wrap_half_week(
+        (w - nav.toc_week[safe]) * SECONDS_PER_WEEK + (np.asarray(tow, float) - toc)
+    )
+    return af0 + dt * (af1 + dt * af2)
 
 
 def satellite_state(nav: Ephemerides, index: object, week: object, tow: object) -> SatelliteState:

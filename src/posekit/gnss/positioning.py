@@ -25,13 +25,23 @@ from typing import Any
 import numpy as np
 
 from posekit.errors import InputError
-from posekit.geodesy import aer_from_enu, geodetic_from_ecef, rotation_ecef_enu
+from posekit.geodesy import WGS84, aer_from_enu, geodetic_from_ecef, rotation_ecef_enu
 from posekit.gnss.corrections import iono_free, klobuchar_delay, saastamoinen_delay, sagnac_rotate
-from posekit.gnss.ephemeris import C, SatelliteState, satellite_state, select
+from posekit.gnss.ephemeris import C, SatelliteState, clock_polynomial, satellite_state, select
 from posekit.gnss.result import SppResult
 from posekit.gnss.rinex_nav import Ephemerides, read_nav
 from posekit.gnss.rinex_obs import Observations, read_obs
-from posekit.gnss.solve import DOP, solve_position
+from posekit.gnss.solve import (
+    AMBIGUOUS,
+    DEGENERATE,
+    DOP,
+    INCONSISTENT,
+    TOO_FEW,
+    _bancroft,
+    _design,
+    _normal,
+    solve_position,
+)
 
 __all__ = ["spp"]
 
@@ -44,6 +54,11 @@ _CHI2 = np.array([10.8276, 13.8155, 16.2662, 18.4668, 20.5150, 22.4577, 24.3219,
                   27.8772, 29.5883, 31.2641, 32.9095, 34.5282, 36.1233, 37.6973, 39.2524,
                   40.7902, 42.3124, 43.8202, 45.3147, 46.7970, 48.2679, 49.7282, 51.1786,
                   52.6197, 54.0520, 55.4760, 56.8923, 58.3012, 59.7031])  # fmt: skip
+# The model changes by up to ~1e-2 m per metre of receiver position (measured: Saastamoinen
+# through the height, ~9e-3 at 5° elevation; Sagnac and Klobuchar < 1e-5): once a step moves the
+# fix by less than this, the model at the previous iterate is kept (error < 0.1 mm) and
+# solve_position converges the geometry to its 0.1 mm.
+_MODEL_TOL = 1e-2
 NO_EPHEMERIS = "no_ephemeris"
 RESIDUAL_TEST = "residual_test"
 _IONO = ("klobuchar", "iono-free", None)
@@ -133,8 +148,7 @@ def _solve(
     sig = _URA[np.minimum(np.searchsorted(_URA, state.accuracy), _URA.size - 1)]
     sig = np.where(np.isfinite(state.accuracy), sig, _URA[-1])
     model = _Model(state.position, rho, valid, sig, o.tow, n.ion, iono, tropo, sagnac, humidity)
-    everything = np.arange(P.shape[0])
-    fix = model.iterate(mask, max_gdop, everything, None)
+    fix = model.iterate(mask, max_gdop, np.arange(P.shape[0]), None)
     fix["excluded"] = np.zeros(P.shape, bool)
     bad = _chi2_fails(fix)
     fix["reason"][bad] = RESIDUAL_TEST
@@ -162,10 +176,10 @@ def _satellites(
 ) -> tuple[SatelliteState, np.ndarray]:
     """Satellite states at transmission and the clock-corrected pseudoranges ``(T, S)``."""
     t_sv = tow - np.where(np.isfinite(P), P, 0.0) / C  # satellite time of transmission
-    dt = np.zeros(P.shape)
-    for _ in range(2):  # the clock at its own (corrected) time; 2 passes reach < 1e-15 s
-        dt = satellite_state(n, idx, week, t_sv - dt).clock
-        dt = np.where(np.isfinite(dt), dt, 0.0)
+    dt = np.nan_to_num(clock_polynomial(n, idx, week, t_sv))
+    dt = np.nan_to_num(clock_polynomial(n, idx, week, t_sv - dt))  # at its own time: < 1e-15 s
+    # the relativistic term (< 50 ns) is left out of the time argument only (< 0.2 mm of orbit),
+    # as RTKLIB's ephclk; the clock correction below includes it
     state = satellite_state(n, idx, week, t_sv - dt)
     clock = state.clock - state.tgd if l1 else state.clock
     return state, P + C * clock
@@ -199,11 +213,11 @@ class _Model:
         tau = np.sqrt(np.sum((sat0 - x[:, None, :]) ** 2, axis=-1)) / C
         sat = sagnac_rotate(sat0, np.where(np.isfinite(tau), tau, 0.0)) if self.sagnac else sat0
         llh = geodetic_from_ecef(x)
-        enu = np.einsum("tji,tsj->tsi", rotation_ecef_enu(llh), sat - x[:, None, :])
+        enu = (sat - x[:, None, :]) @ rotation_ecef_enu(llh)  # R_ECEF_ENUᵀ d, row-wise
         aer = aer_from_enu(np.where(np.isfinite(enu), enu, 1.0))
         az, el = aer[..., 0], aer[..., 1]
         se = np.sin(np.maximum(el, 1e-3))
-        g = np.broadcast_to(llh[:, None, :], el.shape + (3,))
+        g = llh[:, None, :]  # per epoch; broadcast against the satellites inside the models
         iono = np.zeros(el.shape)
         if self.iono == "klobuchar":
             iono = klobuchar_delay(self.ion, tow[:, None], g, np.stack([az, el], -1))
@@ -223,31 +237,74 @@ class _Model:
     def iterate(
         self, mask: float, max_gdop: float, rows: np.ndarray, keep: np.ndarray | None
     ) -> dict[str, Any]:
-        """Fix the epochs ``rows``: a bare first fix, then re-linearise until < 0.1 mm moves.
+        """Fix the epochs ``rows``: Bancroft's start, weighted Gauss-Newton steps with the model
+        re-evaluated until a step is below ``_MODEL_TOL``, then :func:`solve_position`.
 
         ``keep (n, S)`` multiplies the weights (0 drops a satellite, for RAIM)."""
         w0 = self.valid[rows].astype(float) * (1.0 if keep is None else keep)
-        sat, rho, w = _padded(self.sat[rows], self.rho[rows], w0)
-        fix = solve_position(sat, rho, weights=w, max_gdop=max_gdop)
-        alive = np.asarray(fix.success)
-        first = np.asarray(fix.reason, dtype=object)  # why an epoch failed from the start
-        x = np.where(alive[:, None], fix.position, 0.0)
-        S = self.rho.shape[-1]
-        for _ in range(10):
-            m = self.at(rows, x, mask)
-            w = m["w"] if keep is None else m["w"] * keep
-            sat, rho, w_pad = _padded(m["sat"], m["rho"], w)
-            fix = solve_position(sat, rho, weights=w_pad, x0=x, max_gdop=max_gdop)
-            new = np.where(alive[:, None] & np.asarray(fix.success)[:, None], fix.position, x)
-            step = np.sqrt(np.sum((new - x) ** 2, axis=-1))
-            x = new
-            if not np.any(alive & fix.success & ~(step < 1e-4)):
+        x, b, first = _start(self.sat[rows], self.rho[rows], w0)
+        alive = first == ""
+        m = self.at(rows, x, mask)
+        active = alive.copy()
+        for _ in range(10):  # Gauss-Newton steps, the model re-evaluated while the fix moves
+            a = np.flatnonzero(active)
+            if a.size == 0:
                 break
+            w = m["w"][a] if keep is None else m["w"][a] * keep[a]
+            dx = _step(m["sat"][a], m["rho"][a], w, x[a], b[a])
+            ok = np.all(np.isfinite(dx), axis=-1)
+            x[a[ok]] += dx[ok, :3]
+            b[a[ok]] += dx[ok, 3]
+            active[a] = ok & ~(np.sqrt(np.sum(dx * dx, axis=-1)) < _MODEL_TOL)
+            again = np.flatnonzero(active)
+            if again.size:
+                for k, v in self.at(rows[again], x[again], mask).items():
+                    m[k][again] = v
+        w = m["w"] if keep is None else m["w"] * keep
+        sat, rho, w_pad = _padded(m["sat"], m["rho"], w)
+        fix = solve_position(sat, rho, weights=w_pad, x0=x, max_gdop=max_gdop)
         reason = np.where(alive, np.asarray(fix.reason, dtype=object), first)
+        S = self.rho.shape[-1]
         return {
             **m, "position": fix.position, "clock_bias": fix.clock_bias,
             "residuals": fix.residuals[:, :S], "reason": reason, "w": w, "dop": dict(vars(fix.dop)),
         }  # fmt: skip
+
+
+def _start(sat: np.ndarray, rho: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Bancroft's closed form on the clock-corrected ranges (nothing else modelled): the start
+    ``x (n, 3)``, ``b (n,)`` and ``reason (n,)`` ("" or why no start exists)."""
+    use = (w > 0) & np.isfinite(rho) & np.isfinite(sat).all(-1)
+    S = np.where(use[..., None], sat, np.array([2.0e7, 0.0, 0.0]))
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+        x, b, ok, ambiguous, singular4, inconsistent = _bancroft(
+            S, np.where(use, rho, 0.0), use.astype(float), 1e3, WGS84
+        )
+    reason = np.full(rho.shape[0], "", dtype=object)
+    reason[~ok] = DEGENERATE
+    reason[ambiguous] = AMBIGUOUS
+    reason[inconsistent] = INCONSISTENT
+    reason[singular4] = DEGENERATE
+    reason[np.sum(use, axis=-1) < 4] = TOO_FEW
+    good = reason == ""
+    return np.where(good[:, None], x, 0.0), np.where(good, b, 0.0), reason
+
+
+def _step(
+    sat: np.ndarray, rho: np.ndarray, w: np.ndarray, x: np.ndarray, b: np.ndarray
+) -> np.ndarray:
+    """One weighted Gauss-Newton step ``(n, 4)`` (position, clock) at ``x (n, 3)``, ``b (n,)``;
+    NaN where the normal equations are singular (fewer than 4 usable satellites)."""
+    use = w > 0
+    S = np.where(use[..., None], sat, np.array([2.0e7, 0.0, 0.0]))  # finite dummies, unused
+    r, H = _design(S, x)
+    sw = np.sqrt(w)
+    A = np.where(use[..., None], H * sw[..., None], 0.0)
+    y = np.where(use, (rho - r - b[:, None]) * sw, 0.0)
+    N, singular = _normal(A)
+    dx = np.linalg.solve(N, np.swapaxes(A, -1, -2) @ y[..., None])[..., 0]
+    dx[singular] = np.nan
+    return dx
 
 
 def _chi2_fails(fix: dict[str, Any]) -> np.ndarray:
