@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import numpy as np
-from gnss_helpers import REFERENCE
 
+from gnss_helpers import REFERENCE
 from posekit.gnss import spp
 from posekit.gnss.simulate import simulate
 
