@@ -1,0 +1,86 @@
+"""GNSS pictures: a sky plot of the satellites, the ENU error of the fixes over time.
+
+``sky_plot(result)`` draws each satellite's track (azimuth clockwise from north, elevation
+from the horizon at the rim to the zenith at the centre) from an :class:`~posekit.gnss.SppResult`;
+``enu_error_plot(result, reference)`` the east / north / up error of each fix in the ENU frame
+at the reference, and the 3D distance with its median, 95th percentile and worst (the numbers
+RTKLIB comparisons quote). Both return matplotlib objects outside pyplot (headless).
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from posekit.gnss.result import SppResult, error_summary
+from posekit.plot.axes import new_figure
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+__all__ = ["enu_error_plot", "sky_plot"]
+
+
+def sky_plot(result: SppResult, *, ax: Any = None, mask_deg: float | None = 10.0) -> Any:
+    """Satellite tracks seen from the fixes (polar axes; returns it).
+
+    Each satellite is one line (gid ``"sky:G03"``), solid where used in a fix and labelled at
+    its last point; ``mask_deg`` draws the elevation mask as a dashed circle (None: none).
+    """
+    if ax is None:
+        ax = new_figure((5.0, 5.0)).add_subplot(projection="polar")
+    if getattr(ax, "name", None) != "polar":
+        raise TypeError(f"expected a polar axes or None, got {type(ax).__name__}")
+    ax.set_theta_zero_location("N")
+    ax.set_theta_direction(-1)  # azimuth clockwise from north
+    az, zen = result.azimuth, 90.0 - np.rad2deg(result.elevation)
+    for j, sat in enumerate(result.satellites):
+        seen = np.isfinite(az[:, j]) & (zen[:, j] <= 90.0) & np.isfinite(zen[:, j])
+        if not seen.any():
+            continue
+        (line,) = ax.plot(az[seen, j], zen[seen, j], lw=1.0, alpha=0.5, gid=f"sky:{sat}")
+        used = np.where(result.used[:, j], zen[:, j], np.nan)
+        ax.plot(az[:, j], used, lw=2.5, color=line.get_color(), gid=f"sky-used:{sat}")
+        last = np.flatnonzero(seen)[-1]
+        ax.annotate(sat, (az[last, j], zen[last, j]), fontsize=8, color=line.get_color())
+    if mask_deg is not None:
+        th = np.linspace(0.0, 2.0 * np.pi, 181)
+        ax.plot(th, np.full_like(th, 90.0 - mask_deg), "k--", lw=0.8, gid="sky:mask")
+    ax.set_rlim(0.0, 90.0)
+    ax.set_rticks([0, 30, 60, 90], labels=["90°", "60°", "30°", "0°"])
+    ax.set_rlabel_position(157.5)  # elevation labels off the north axis
+    ax.set_title("sky plot (elevation, azimuth from north)")
+    return ax
+
+
+def enu_error_plot(result: SppResult, reference: object, *, label: str = "posekit") -> Figure:
+    """East / north / up error (m) over time and the 3D error with its summary (a Figure).
+
+    Time axis: minutes since the first epoch. Lines carry gids ``"enu:e"``, ``"enu:n"``,
+    ``"enu:u"`` and ``"err:3d"``; the summary (median / 95 % / worst, as in
+    :func:`~posekit.gnss.error_summary`) is drawn as horizontal lines and in the title.
+    """
+    enu = result.enu(reference)
+    minutes = (result.time - result.time[0]) / 60.0
+    fig = new_figure((7.0, 5.0))
+    top, bottom = fig.subplots(2, 1, sharex=True)
+    for k, name in enumerate("enu"):
+        top.plot(minutes, enu[:, k], lw=1.2, label=f"{'ENU'[k]}", gid=f"enu:{name}")
+    top.axhline(0.0, color="k", lw=0.5)
+    top.set_ylabel("error (m)")
+    top.legend(loc="upper right", ncols=3, fontsize=8)
+    top.set_title("fix minus reference, in the ENU frame at the reference")
+    d3 = np.sqrt(np.sum(enu * enu, axis=-1))
+    bottom.plot(minutes, d3, "k", lw=1.2, gid="err:3d")
+    s = error_summary(result, reference)
+    for value, style, what in ((s.median_3d, ":", "median"), (s.p95_3d, "--", "95%")):
+        bottom.axhline(value, ls=style, color="tab:red", lw=1.0, gid=f"err:{what}")
+    bottom.set_ylabel("3D error (m)")
+    bottom.set_xlabel("minutes")
+    bottom.set_title(
+        f"{label}: median {s.median_3d:.2f} m, 95% {s.p95_3d:.2f} m, worst {s.max_3d:.2f} m "
+        f"({s.epochs}/{s.total} epochs)",
+        fontsize=9,
+    )
+    return fig
