@@ -3,8 +3,8 @@
 Rows: reading the 0759 files (georinex, if installed, as the peer: it loads the same RINEX 2.10
 files into xarray); satellites from ephemerides for 10⁵ (epoch, satellite) pairs; ``spp`` on the
 0759 files (120 epochs) and on 10⁴ synthetic epochs × 10 satellites (target ≤ 0.25 s, files
-already read, batched). ``extra`` times the whole job in a fresh process (import, read, fix,
-summary; target ≤ 1 s wall; RTKLIB's ``rnx2rtkp`` took 31 ms for it on this machine).
+already read, batched). ``extra`` times the whole ``posekit gnss`` command in a fresh process
+(import, read, fix, print; target ≤ 1 s wall; RTKLIB's ``rnx2rtkp``: 31 ms on this machine).
 """
 
 from __future__ import annotations
@@ -77,17 +77,17 @@ def rows(smoke: bool) -> list[Row]:
     ]
 
 
-_JOB = (
-    "import numpy as np, posekit.gnss as g;"
-    "r = g.spp({obs!r}, {nav!r});"
-    "s = g.error_summary(r, np.array([-3976219.5082, 3382372.5671, 3652512.9849]));"
-    "print(s.median_3d, s.p95_3d, s.max_3d)"
-)
-
-
 def extra(smoke: bool) -> list[str]:
-    """The whole job in a fresh interpreter (what ``posekit gnss OBS NAV`` costs), wall time."""
-    cmd = [sys.executable, "-c", _JOB.format(obs=str(OBS), nav=str(NAV))]
+    """The whole ``posekit gnss OBS NAV --reference-from-header`` in a fresh process, wall."""
+    cmd = [
+        sys.executable,
+        "-m",
+        "posekit.cli.main",
+        "gnss",
+        str(OBS),
+        str(NAV),
+        "--reference-from-header",
+    ]
     env = dict(os.environ, PYTHONWARNINGS="ignore")
     times = []
     for _ in range(1 if smoke else 5):
@@ -99,6 +99,6 @@ def extra(smoke: bool) -> list[str]:
     med = statistics.median(times)
     verdict = "ok" if med <= 1.0 else "MISS"
     return [
-        f"fresh process: import + read + spp + summary on 0759: {med * 1e3:.0f} ms wall "
+        f"posekit gnss on 0759 (fresh process, 120 fixes printed): {med * 1e3:.0f} ms wall "
         f"(median of 5) -> {med / RNX2RTKP_S:.1f}x RTKLIB rnx2rtkp's 31 ms   [{verdict} <=1000ms]"
     ]

@@ -7,11 +7,10 @@ import pytest
 
 pytest.importorskip("matplotlib")
 
-from gnss_helpers import REFERENCE  # noqa: E402
-from plot_helpers import non_white_fraction  # noqa: E402
-
-from posekit.gnss import error_summary, spp  # noqa: E402
-from posekit.plot.gnss import enu_error_plot, sky_plot  # noqa: E402
+from gnss_helpers import REFERENCE
+from plot_helpers import non_white_fraction
+from posekit.gnss import error_summary, spp
+from posekit.plot.gnss import enu_error_plot, sky_plot
 
 
 @pytest.fixture(scope="module")

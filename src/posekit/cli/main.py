@@ -30,7 +30,7 @@ from posekit.cli.messages import cli_terms
 from posekit.errors import InputError
 
 # subcommand name -> module under posekit.cli (imported only when the command line is parsed)
-COMMANDS = ("rot", "fk", "ik", "geo", "tour")
+COMMANDS = ("rot", "fk", "ik", "geo", "gnss", "tour")
 
 EPILOG = """\
 examples:

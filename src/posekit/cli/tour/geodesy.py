@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 
 import posekit as pk
-from posekit.cli.tour._show import DEG, SITE, check, close, section, show
+from posekit.cli.tour._show import DEG, SITE, check, close, section, show, table
 
 
 @section("Geodesy: WGS84, a GPS point in ECEF and in local ENU / NED frames")
@@ -72,3 +74,43 @@ def _gps() -> None:
     dop = np.array([getattr(fix.dop, k) for k in ("gdop", "pdop", "hdop", "vdop", "tdop")])
     show("  DOP (G, P, H, V, T)", dop)
     show("  the fix as (φ, λ, h)", geodesy.geodetic_from_ecef(fix.position, degrees=True))
+    _real_station()
+
+
+def _station_files() -> tuple[Path, Path] | None:
+    """The 0759 RINEX files of a source checkout (tests/data/gnss), or None when installed."""
+    for folder in Path(__file__).resolve().parents:
+        data = folder / "tests" / "data" / "gnss"
+        if (data / "07590920.05o").is_file() and (data / "07590920.05n").is_file():
+            return data / "07590920.05o", data / "07590920.05n"
+    return None
+
+
+def _real_station() -> None:
+    """The chapter's end: a real receiver (GEONET 0759, RINEX 2.10), as RTKLIB measures it."""
+    from posekit import gnss
+
+    files = _station_files()
+    if files is None:
+        show("a real station (GEONET 0759)", "its RINEX files come with a source checkout")
+        return
+    obs, nav = gnss.read_obs(files[0]), gnss.read_nav(files[1])
+    show(
+        "a real receiver: GEONET 0759, RINEX observations + broadcast ephemerides",
+        f"{len(obs)} epochs, {len(obs.satellites)} GPS satellites, {len(nav)} ephemerides",
+    )
+    ref = obs.header.approx_position
+    rows = []
+    for label, kw in (("everything", {}), ("without Earth rotation", {"sagnac": False}),
+                      ("without ionosphere", {"iono": None}), ("without troposphere", {"tropo": None}),
+                      ("L1/L2 iono-free", {"iono": "iono-free"})):  # fmt: skip
+        s = gnss.error_summary(gnss.spp(obs, nav, **kw), ref)
+        rows.append((label, f"{s.median_3d:.2f}", f"{s.p95_3d:.2f}", f"{s.max_3d:.2f}"))
+    table(["spp (mask 10°), 3D error [m]", "median", "95 %", "worst"], rows)
+    s = gnss.error_summary(gnss.spp(obs, nav), ref)
+    gap = np.abs(np.array([s.median_3d, s.p95_3d, s.max_3d]) - [0.70, 2.72, 3.22])
+    check(
+        "RTKLIB's rnx2rtkp on the same files: 0.70 / 2.72 / 3.22 m, equal to its printed cm",
+        np.all(gap <= 0.005),
+        f"largest gap {gap.max() * 1e3:.1f} mm",
+    )
