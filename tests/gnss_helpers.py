@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import datetime as dt
 from pathlib import Path
 
 import numpy as np
@@ -71,9 +72,10 @@ def rinex3_nav(nav, records: int) -> str:
     lines += ["E11 2005 04 02 00 10 00" + _d19(1e-5) + _d19(0.0) + _d19(0.0)]
     lines += ["    " + _d19(1.0) * 4] * 7
     for k in range(records):
-        tow = nav.toc[k] - 518400.0
-        hh, mm, ss = int(tow // 3600), int(tow % 3600 // 60), int(tow % 60)
-        head = f"G{nav.prn[k]:02d} 2005 04 02 {hh:02d} {mm:02d} {ss:02d}"
+        t = dt.datetime(1980, 1, 6) + dt.timedelta(
+            weeks=int(nav.toc_week[k]), seconds=float(nav.toc[k])
+        )
+        head = f"G{nav.prn[k]:02d} {t:%Y %m %d %H %M %S}"
         lines.append(head + "".join(_d19(nav[f][k]) for f in ("af0", "af1", "af2")))
         for row in range(7):
             fields = ORBIT_FIELDS[4 * row : 4 * row + 4]

@@ -140,3 +140,15 @@ def test_event_records_and_other_systems_in_rinex2(tmp_path):
     o = read_obs(path)
     assert o.skipped == {"R": 1} and len(o) == 120
     np.testing.assert_array_equal(o.data["C1"], read_obs(OBS).data["C1"])
+
+
+def test_rinex3_files_give_the_same_fixes(obs, nav, tmp_path):
+    from posekit.gnss import spp
+
+    o3, n3 = tmp_path / "x.obs", tmp_path / "x.nav"
+    o3.write_text(rinex3_obs(obs, 6))
+    n3.write_text(rinex3_nav(nav, len(nav)))
+    fix3 = spp(o3, n3)
+    fix2 = spp(obs, nav)
+    assert fix3.success.all()
+    np.testing.assert_allclose(fix3.position, fix2.position[:6], rtol=0, atol=1e-6)
