@@ -79,7 +79,7 @@ def test_text_output(capsys):
         (["llh", 91, 0, 0], 1, "expected latitudes in [-90°, 90°], got 91.0"),
         (["llh", 48, 11, 0, "--to", "enu"], 2, "need --origin LAT LON H"),
         (["llh", 48, 11], 2, "expected geodetic (lat, lon, h) as 3 numbers"),
-        (["xyz", 1, 2, 3], 2, "unknown point representation 'xyz'"),
+        (["xyz", 1, 2, 3], 2, "unknown representation 'xyz'"),
         (["llh", 0, 0, 0, "--ellipsoid", "pluto"], 2, "invalid choice: 'pluto'"),
     ],
 )
@@ -129,7 +129,7 @@ def test_huge_numbers_print_with_an_exponent_not_hundreds_of_digits(capsys):
     rc, out, err = run(capsys, "geo", "ecef", "1e308", "1e308", "1e308", "--to", "ecef")
     assert rc == 0, err
     assert out.splitlines()[-1].split() == ["1.000000e+308"] * 3
-    from posekit.cli._common import fmt
+    from posekit.cli.output import fmt
 
     assert fmt(1e15, "2") == "1.00e+15" and fmt(-1e15 + 1, "1") == "-999999999999999.0"
 

@@ -135,6 +135,10 @@ def test_a_blunder_fails_the_residual_test_and_raim_removes_it(obs, nav, l1):
 def test_bad_options_and_missing_codes(obs, nav):
     with pytest.raises(InputError, match="expected iono in"):
         spp(obs, nav, iono="sbas")
+    with pytest.raises(InputError, match="elevation_mask as a number"):
+        spp(obs, nav, elevation_mask="10")
+    with pytest.raises(InputError, match=r"elevation_mask in \[-90°, 90°\)"):
+        spp(obs, nav, elevation_mask=95, degrees=True)
     with pytest.raises(InputError, match="no L2 pseudorange"):
         spp(replace(obs, data={"C1": obs.data["C1"]}), nav, iono="iono-free")
     with pytest.raises(InputError, match="ION ALPHA"):

@@ -39,7 +39,8 @@ def test_lecture_table_inverse_change_of_frame_composition(rng):
 
 def test_axis_angle_is_the_lecture_formula():
     q = quat.quat_from_axis_angle(np.array([0.0, 0.0, 2.0]), np.pi / 3)
-    np.testing.assert_allclose(q, [np.cos(np.pi / 6), 0, 0, np.sin(np.pi / 6)], atol=1e-16)
+    # tolerances: a few ulp of the magnitude (one ulp of 0.87 is 1.1e-16), never under one
+    np.testing.assert_allclose(q, [np.cos(np.pi / 6), 0, 0, np.sin(np.pi / 6)], atol=4e-16)
 
 
 @given(unit_quat)
@@ -146,7 +147,7 @@ def test_single_and_batch_paths_agree(rng):
     np.testing.assert_array_equal(single, batch)
     R = quat.matrix_from_quat(q1)
     np.testing.assert_allclose(
-        np.stack([quat.quat_from_matrix(m) for m in R]), quat.quat_from_matrix(R), atol=2e-16
+        np.stack([quat.quat_from_matrix(m) for m in R]), quat.quat_from_matrix(R), atol=4e-16
     )
     np.testing.assert_allclose(
         np.stack([quat.rotvec_from_quat(q) for q in q1]), quat.rotvec_from_quat(q1), atol=4e-16

@@ -18,8 +18,9 @@ from typing import Any
 import numpy as np
 
 from posekit._files import replaced_atomically
-from posekit.cli._common import subparser
+from posekit.cli._common import numbers, subparser
 from posekit.cli.errors import UsageError
+from posekit.cli.parsing import Once
 
 EPILOG = """\
 examples:
@@ -51,15 +52,17 @@ def register(sub: Any) -> None:
     p.add_argument("obs", help="RINEX 2.x/3.x observation file")
     p.add_argument("nav", help="RINEX 2.x/3.x GPS navigation file (same day)")
     ref = p.add_mutually_exclusive_group()
-    ref.add_argument("--reference", nargs=3, type=float, metavar=("X", "Y", "Z"),
+    ref.add_argument("--reference", nargs=3, action=Once, metavar=("X", "Y", "Z"),
                      help="known ECEF position (m) for the ENU errors and the summary")  # fmt: skip
     ref.add_argument("--reference-from-header", action="store_true",
                      help="use the observation header's APPROX POSITION XYZ as the reference")  # fmt: skip
-    p.add_argument("--iono", choices=("klobuchar", "iono-free", "none"), default="klobuchar")
-    p.add_argument("--tropo", choices=("saastamoinen", "none"), default="saastamoinen")
-    p.add_argument("--mask", type=float, default=10.0, help="elevation mask, degrees (10)")
+    p.add_argument("--iono", choices=("klobuchar", "iono-free", "none"), default="klobuchar",
+                   action=Once)  # fmt: skip
+    p.add_argument("--tropo", choices=("saastamoinen", "none"), default="saastamoinen",
+                   action=Once)  # fmt: skip
+    p.add_argument("--mask", default="10", action=Once, help="elevation mask, degrees (10)")
     p.add_argument("--raim", action="store_true", help="exclude one bad satellite (RAIM-FDE)")
-    p.add_argument("--output", type=Path, help="write the per-epoch fixes as CSV (atomically)")
+    p.add_argument("--output", action=Once, help="write the per-epoch fixes as CSV (atomically)")
     p.add_argument("--json", action="store_true", help="print the fixes and summary as JSON")
     p.set_defaults(run=run)
 
@@ -67,19 +70,18 @@ def register(sub: Any) -> None:
 def run(args: argparse.Namespace) -> int:
     from posekit.gnss import error_summary, read_nav, read_obs, spp
 
-    if not 0.0 <= args.mask < 90.0:
+    mask = float(numbers([args.mask], "--mask")[0])
+    if not 0.0 <= mask < 90.0:
         raise UsageError(f"expected --mask in [0, 90) degrees, got {args.mask}")
     obs, nav = read_obs(args.obs), read_nav(args.nav)
     reference = _reference(args, obs)
     iono = None if args.iono == "none" else args.iono
     tropo = None if args.tropo == "none" else args.tropo
-    fix = spp(
-        obs, nav, elevation_mask=args.mask, degrees=True, iono=iono, tropo=tropo, raim=args.raim
-    )
+    fix = spp(obs, nav, elevation_mask=mask, degrees=True, iono=iono, tropo=tropo, raim=args.raim)
     table = _table(fix, reference)
     summary = _summary(fix, reference, error_summary)
     if args.output is not None:
-        with replaced_atomically(args.output, suffix=".csv") as tmp:
+        with replaced_atomically(Path(args.output), suffix=".csv") as tmp:
             tmp.write_text(_csv(table))
     if args.json:
         doc: dict[str, Any] = {"command": "gnss", "summary": summary}
@@ -95,10 +97,7 @@ def run(args: argparse.Namespace) -> int:
 
 def _reference(args: argparse.Namespace, obs: Any) -> np.ndarray | None:
     if args.reference is not None:
-        ref = np.array(args.reference, dtype=float)
-        if not np.all(np.isfinite(ref)):
-            raise UsageError(f"expected a finite --reference X Y Z, got {args.reference}")
-        return ref
+        return numbers(args.reference, "--reference X Y Z")
     if args.reference_from_header:
         ref = obs.header.approx_position
         if not np.all(np.isfinite(ref)):

@@ -17,9 +17,11 @@ from typing import Any
 from posekit.geodesy.ecef import ecef_from_geodetic, geodetic_from_ecef
 from posekit.geodesy.ellipsoid import ELLIPSOIDS, GRS80, MARS, MOON, SPHERE, WGS72, WGS84, Ellipsoid
 from posekit.geodesy.local import (
+    aer_from_ecef,
     aer_from_enu,
     aer_from_geodetic,
     aer_from_ned,
+    ecef_from_aer,
     ecef_from_enu,
     ecef_from_enu_vector,
     ecef_from_ned,
@@ -60,9 +62,11 @@ __all__ = [
     "WGS72",
     "WGS84",
     "Ellipsoid",
+    "aer_from_ecef",
     "aer_from_enu",
     "aer_from_geodetic",
     "aer_from_ned",
+    "ecef_from_aer",
     "ecef_from_enu",
     "ecef_from_enu_vector",
     "ecef_from_geodetic",

@@ -119,7 +119,11 @@ def spp(
         raise InputError(
             f"expected iono in {_IONO} and tropo in {_TROPO}, got {iono!r} and {tropo!r}"
         )
+    if isinstance(elevation_mask, bool) or not isinstance(elevation_mask, int | float | np.number):
+        raise InputError(f"expected elevation_mask as a number, got {elevation_mask!r}")
     mask = float(np.deg2rad(elevation_mask) if degrees else elevation_mask)
+    if not -np.pi / 2 <= mask < np.pi / 2:  # NaN too
+        raise InputError(f"expected elevation_mask in [-90°, 90°), got {elevation_mask!r}")
     o = obs if isinstance(obs, Observations) else read_obs(obs)
     n = nav if isinstance(nav, Ephemerides) else read_nav(nav)
     if iono == "klobuchar" and n.ion is None:

@@ -13,22 +13,13 @@ from typing import Any
 
 import numpy as np
 
-from posekit._array import EPS, as_array, check_atol
-from posekit.errors import InputError
-from posekit.groups._base import (
-    Frames,
-    MatrixGroup,
-    batch_mismatch,
-    batch_shape,
-    check_frames,
-    check_same_group,
-    compose_frames,
-    is_point_operand,
-    map_frame,
-    same_frames,
-)
+from posekit._array import as_array, check_atol
+from posekit.errors import InputError, NotARotationError
+from posekit.groups._base import Frames, batch_shape, check_frames, transpose
+from posekit.groups._checks import PROJECT_ABOVE, validated_copy
+from posekit.groups._derived import RotationGroup
 from posekit.groups.points import _Located
-from posekit.ops import euler, quat, so3, vec
+from posekit.ops import align, euler, quat, so3, vec
 
 __all__ = ["SO3"]
 
@@ -38,21 +29,13 @@ def _angle(angle: Any, degrees: bool, name: str = "angle") -> np.ndarray:
     return np.deg2rad(a) if degrees else a
 
 
-#: Matrices farther than this from orthonormal (max |RᵀR − I|) are projected on input, so every
-#: stored matrix is orthonormal to ~2e-15.
-PROJECT_ABOVE = 8 * EPS
+def _not_a_rotation(
+    err: float, det: float, atol: float, index: tuple[int, ...] | None
+) -> NotARotationError:
+    return NotARotationError(err, det, atol, index)
 
 
-def _not_a_rotation(err: float, det: float, atol: float, where: str) -> InputError:
-    return InputError(
-        f"expected a rotation matrix (orthonormal, det +1, |RᵀR − I| ≤ {atol:g}){where}, "
-        f"got |RᵀR − I| = {err:.3g}, det = {det:.6g}; "
-        "pass atol= to accept rounded data (e.g. atol=1e-3 for 4 printed decimals), or use "
-        "SO3.nearest(M) to project any matrix onto the closest rotation"
-    )
-
-
-class SO3(MatrixGroup):
+class SO3(RotationGroup):
     """Rotations ``R_AB`` (frame B's axes expressed in A; ``p_A = R_AB p_B``), batched.
 
     Build with ``from_matrix``, ``from_quat`` (wxyz), ``from_xyzw``, ``from_euler``,
@@ -63,6 +46,8 @@ class SO3(MatrixGroup):
     __slots__ = ()
     _n = 3
     _rot_n = 3
+    _dof = 3
+    _point_name = "points"
 
     def __init__(
         self, matrix: Any = None, *, frames: Frames | None = None, atol: float = so3.DEFAULT_ATOL
@@ -70,6 +55,7 @@ class SO3(MatrixGroup):
         other = SO3.from_matrix(np.eye(3) if matrix is None else matrix, frames=frames, atol=atol)
         self._m = other._m
         self._frames = other._frames
+        self._drift = other._drift
 
     # --- constructors ------------------------------------------------------------------
     @classmethod
@@ -82,35 +68,22 @@ class SO3(MatrixGroup):
         raise ``ValueError`` (use :meth:`nearest` to project any matrix deliberately). NaN
         entries propagate as NaN rotations.
         """
-        atol = check_atol(atol)
-        R = np.array(as_array(matrix, (3, 3), "rotation matrices"), dtype=np.float64, copy=True)
         frames = check_frames(frames)
-        if R.ndim == 2:  # one matrix: the same checks in Python floats (5x faster)
-            m = R.tolist()
-            if not all(math.isfinite(c) for row in m for c in row):  # a NaN rotation, never finite
-                return cls._unchecked(np.full((3, 3), np.nan), frames)
-            e, d = so3.orthonormality_error_and_det_one(m)
-            if e > atol or d <= 0:
-                raise _not_a_rotation(e, d, atol, "")
-            if e > PROJECT_ABOVE:
-                R = so3.polar_step(R) if e <= so3.POLAR_STEP_BELOW else so3.project(R)
-            return cls._unchecked(R, frames)
-        finite = np.isfinite(R).all(axis=(-2, -1))
-        R[~finite] = np.nan
-        err = so3.orthonormality_error(R)
-        with np.errstate(invalid="ignore", over="ignore"):
-            det = np.linalg.det(R)
-            bad = (err > atol) | (det <= 0)
-            drifted = err > PROJECT_ABOVE
-        if np.any(bad):
-            i = np.unravel_index(np.argmax(bad), bad.shape)
-            raise _not_a_rotation(
-                float(err[i]), float(det[i]), atol, f" at index {tuple(int(k) for k in i)}"
+        A = as_array(matrix, (3, 3), "rotation matrices")
+        if A.ndim != 2:  # a batch: one elementwise pass (posekit.ops.checks)
+            return cls._unchecked(
+                validated_copy(A, 3, 3, atol, "rotation matrices", _not_a_rotation), frames
             )
-        if np.any(drifted):  # rounding drift: one Newton step; anything larger: the SVD projection
-            step = drifted & (err <= so3.POLAR_STEP_BELOW)
-            R[step] = so3.polar_step(R[step])
-            R[drifted & ~step] = so3.project(R[drifted & ~step])
+        atol = check_atol(atol)
+        m = A.tolist()  # one matrix: the same checks in Python floats (5x faster)
+        if not all(math.isfinite(c) for row in m for c in row):  # a NaN rotation, never finite
+            return cls._unchecked(np.full((3, 3), np.nan), frames)
+        e, d = so3.orthonormality_error_and_det_one(m)
+        if e > atol or d <= 0:
+            raise _not_a_rotation(e, d, atol, None)
+        R = np.array(m)
+        if e > PROJECT_ABOVE:
+            R = so3.polar_step(R) if e <= so3.POLAR_STEP_BELOW else so3.project(R)
         return cls._unchecked(R, frames)
 
     @classmethod
@@ -182,12 +155,14 @@ class SO3(MatrixGroup):
         degrees: bool = False,
         frames: Frames | None = None,
     ) -> SO3:
-        """From Euler angles ``(..., 3)`` in one of the 24 conventions.
+        """From Euler angles ``(..., 3)`` in one of the 24 conventions (or a shorter sequence).
 
         ``seq`` as the lecture writes it (``"zy'x''"``, ``"zx'z''"``: primes = rotated axes =
         intrinsic) or unprimed (``"xyz"``) with ``convention="intrinsic"|"extrinsic"`` (no
         default; letter case is refused — scipy and MuJoCo read it in opposite ways).
         Angles belong to the letters in the order written. See ``docs/conventions.md``.
+        One- and two-axis sequences are accepted as scipy accepts them: ``"z"`` with angles
+        ``(...)``, ``"zx"`` (with ``convention=``) or ``"zx'"`` with angles ``(..., 2)``.
         """
         R = euler.matrix_from_euler(angles, seq, convention=convention, degrees=degrees)
         return cls._unchecked(R, check_frames(frames))
@@ -326,60 +301,56 @@ class SO3(MatrixGroup):
             raise ImportError("SO3.as_scipy() needs scipy: pip install scipy") from exc
         return Rotation.from_quat(self.as_xyzw())
 
-    # --- group operations --------------------------------------------------------------
-    def inv(self) -> SO3:
-        """``R_BA = R_ABᵀ``; labels swap."""
-        f = self._frames
-        return SO3._unchecked(
-            np.swapaxes(self._m, -1, -2).copy(), None if f is None else (f[1], f[0])
-        )
+    # --- the group's minimum (kernels; the derived API is in groups/_derived.py) ---------
+    _compose = staticmethod(np.matmul)  # = ops.so3.compose, without its Python call (~0.1 µs)
+    _inverse = staticmethod(transpose)
+    _act = staticmethod(so3.apply)
+    _renormalize = staticmethod(so3.polar_step)
 
-    def __matmul__(self, other: Any) -> Any:
-        if type(other) is SO3:
-            f_AB, f_BC = self._frames, other._frames
-            if f_AB is None or f_BC is None:
-                frames = None  # an unlabelled operand: labels dropped, never invented
-            elif f_AB[1] == f_BC[0]:
-                frames = (f_AB[0], f_BC[1])
-            else:
-                frames = compose_frames(f_AB, f_BC)  # raises FrameError with the fix
-            try:
-                R_AC = np.matmul(self._m, other._m)
-            except ValueError:
-                raise batch_mismatch("compose", self.shape, other.shape) from None
-            return SO3._unchecked(R_AC, frames)
-        if not is_point_operand(other):
-            return NotImplemented  # a scalar, another group, ...: `@` only composes or applies
-        return self.apply(other)
+    @staticmethod
+    def _slerp(R0: np.ndarray, R1: np.ndarray, t: np.ndarray) -> np.ndarray:
+        """Slerp of the quaternions of ``R0`` and ``R1`` (shortest arc), back to matrices."""
+        q = quat.slerp(quat.quat_from_matrix(R0), quat.quat_from_matrix(R1), t)
+        return quat.matrix_from_quat(q)
 
-    def apply(self, points: Any) -> Any:
-        """Rotate ``(..., 3)`` points or vectors: ``p_A = R_AB p_B`` (broadcasting).
+    @staticmethod
+    def _angle(R: np.ndarray) -> np.ndarray:
+        return vec.norm(so3.rotvec_from_matrix(R))  # scaled: no underflow below 1e-154
 
-        :class:`Points` / :class:`Vectors` are checked to be expressed in B and come back in A.
+    # --- alignment and averaging (kernels in posekit.ops.align) ------------------------
+    @classmethod
+    def align_vectors(cls, a: Any, b: Any, weights: Any = None) -> tuple[SO3, float]:
+        """``R_AB`` minimising ``½ Σ wᵢ |aᵢ − R bᵢ|²`` (Wahba; Kabsch via SVD), and the RSSD.
+
+        ``a``, ``b``: ``(N, 3)`` or ``(3,)`` arrays or :class:`Vectors`; labelled A and B, the
+        result is labelled ``(A, B)``, so ``a ≈ R.apply(b)``. One pair: the shortest rotation;
+        one infinite weight: that pair exactly, the others fix the turn about it (scipy's
+        special cases); collinear sets: the shortest rotation between the lines. RSSD =
+        ``sqrt(Σ wᵢ |aᵢ − R bᵢ|²)`` (the infinite-weight pair adds 0). Not batched.
         """
-        if isinstance(points, _Located):
-            frame = map_frame(self._frames, points)
-            return type(points)._wrap(so3.apply(self._m, points.coords(3)), frame)
-        p = as_array(points, (3,), "points")
-        try:
-            return so3.apply(self._m, p)
-        except ValueError:
-            raise batch_mismatch("apply", self.shape, p.shape[:-1]) from None
+        (a, b), frames = _aligned(a, b)
+        R, rssd = align.align_vectors(a, b, weights)
+        return cls._unchecked(R, frames), rssd
 
-    def angle_to(self, other: SO3) -> np.ndarray:
-        """Angle ``(...)`` of the relative rotation ``self⁻¹ other``, in ``[0, π]``."""
-        check_same_group(self, other, "angle_to()")
-        same_frames(self._frames, other._frames, "measure the angle between")
-        return np.linalg.norm(
-            so3.rotvec_from_matrix(np.matmul(np.swapaxes(self._m, -1, -2), other._m)), axis=-1
-        )
+    def mean(self, weights: Any = None, axis: Any = None) -> SO3:
+        """Chordal L2 mean ``argmin_M Σ wᵢ |Rᵢ − M|²_F`` (scipy's ``Rotation.mean``).
 
-    def slerp(self, other: SO3, t: Any) -> SO3:
-        """Geodesic interpolation ``self → other`` on the shortest arc; ``t`` broadcasts."""
-        check_same_group(self, other, "slerp()")
-        q0, q1 = quat.quat_from_matrix(self._m), quat.quat_from_matrix(other._m)
-        tt = as_array(t, (), "t")
-        q = quat.slerp(q0, q1, tt)
-        return SO3._unchecked(
-            quat.matrix_from_quat(q), same_frames(self._frames, other._frames, "slerp")
-        )
+        Over the batch axes ``axis`` (``None``: all, giving one rotation); ``weights``
+        broadcast to the batch shape, finite and non-negative with a positive sum per mean.
+        Exact for one element; labels kept. Not unique where the rotations spread too far
+        (e.g. two half turns apart); for the geodesic mean start from this one.
+        """
+        axes = align.mean_axes(self.shape, axis)
+        w = None if weights is None else align.mean_weights(weights, self.shape, axes)
+        if all(self.shape[k] == 1 for k in axes):  # one element per mean: itself, exactly
+            return SO3._unchecked(np.squeeze(self._m, axis=axes).copy(), self._frames, self._drift)
+        return SO3._unchecked(align.chordal_mean(self._m, w, axes), self._frames)
+
+
+def _aligned(a: Any, b: Any) -> tuple[tuple[Any, Any], Frames | None]:
+    """Coordinates of ``a`` and ``b`` and the frames ``(A, B)`` of a result ``X_AB`` (None
+    unless both are labelled)."""
+    fa = a.frame if isinstance(a, _Located) else None
+    fb = b.frame if isinstance(b, _Located) else None
+    coords = tuple(x.coords(3) if isinstance(x, _Located) else x for x in (a, b))
+    return (coords[0], coords[1]), None if fa is None or fb is None else (fa, fb)

@@ -14,32 +14,35 @@ import numpy as np
 
 from posekit._array import EPS, blocked
 from posekit.ops.quat import (
-    _quat_from_matrix_one,
-    _rotvec_from_quat_one,
     matrix_from_quat_one,
     quat_rows_from_matrix,
     write_matrix_from_quat,
     write_rotvec_from_rows,
 )
-from posekit.ops.vec import unit
+from posekit.ops.vec import norm, unit
 
 __all__ = [
     "DEFAULT_ATOL",
     "POLAR_STEP_BELOW",
+    "ROUNDOFF_ZERO",
     "apply",
     "axis_angle_from_matrix",
     "axis_angle_from_matrix_eig",
     "compose",
     "elementary",
+    "exp",
     "inverse",
     "is_rotation",
+    "log",
     "matrix_from_axis_angle",
     "matrix_from_rotvec",
     "orthonormality_error",
     "orthonormality_error_and_det_one",
     "polar_step",
     "project",
+    "rotvec_from_entries",
     "rotvec_from_matrix",
+    "rotvec_from_matrix_one",
     "rx",
     "ry",
     "rz",
@@ -65,6 +68,9 @@ def elementary(axis: int, angle: np.ndarray) -> np.ndarray:
     out[..., k, k] = c
     out[..., k, j] = s
     out[..., j, k] = -s
+    bad = ~np.isfinite(angle)  # an inf or NaN angle: the whole matrix NaN (not just the j, k block)
+    if bad.any():
+        out[bad] = np.nan
     return out
 
 
@@ -152,8 +158,42 @@ def polar_step(R: np.ndarray) -> np.ndarray:
     ~1e-16 (Higham, *Functions of Matrices*, 8.3, the Newton–Schulz iteration). 10x cheaper
     than the SVD for the rounding drift of long products of rotations.
     """
-    RtR = np.matmul(np.swapaxes(R, -1, -2), R)
-    return np.matmul(R, 1.5 * np.eye(3) - 0.5 * RtR)
+    if R.ndim == 2:  # one matrix in Python floats: 3x faster than four small numpy calls
+        return np.array(_polar_step_one(R.tolist()))
+    # entry by entry over contiguous rows, blocked: 3-4x faster than two stacked 3x3 matmuls
+    return blocked(_polar_step_block, R, 2, (3, 3))
+
+
+def _polar_step_block(R: np.ndarray, out: np.ndarray) -> None:
+    c = np.ascontiguousarray(R.reshape(-1, 9).T)
+    a, b, cc, d, e, f, g, h, i = c
+    n00 = 1.5 - 0.5 * (a * a + d * d + g * g)  # N = (3I − RᵀR)/2, symmetric
+    n11 = 1.5 - 0.5 * (b * b + e * e + h * h)
+    n22 = 1.5 - 0.5 * (cc * cc + f * f + i * i)
+    n01 = -0.5 * (a * b + d * e + g * h)
+    n02 = -0.5 * (a * cc + d * f + g * i)
+    n12 = -0.5 * (b * cc + e * f + h * i)
+    o = np.empty_like(c)
+    for r, (x, y, z) in enumerate(((a, b, cc), (d, e, f), (g, h, i))):
+        o[3 * r] = x * n00 + y * n01 + z * n02
+        o[3 * r + 1] = x * n01 + y * n11 + z * n12
+        o[3 * r + 2] = x * n02 + y * n12 + z * n22
+    out[...] = o.T.reshape(out.shape)
+
+
+def _polar_step_one(m: list[list[float]]) -> list[list[float]]:
+    """:func:`polar_step` of one matrix: ``R N`` with ``N = (3I − RᵀR)/2`` (symmetric)."""
+    (a, b, c), (d, e, f), (g, h, i) = m
+    n00 = 1.5 - 0.5 * (a * a + d * d + g * g)
+    n11 = 1.5 - 0.5 * (b * b + e * e + h * h)
+    n22 = 1.5 - 0.5 * (c * c + f * f + i * i)
+    n01 = -0.5 * (a * b + d * e + g * h)
+    n02 = -0.5 * (a * c + d * f + g * i)
+    n12 = -0.5 * (b * c + e * f + h * i)
+    return [
+        [x * n00 + y * n01 + z * n02, x * n01 + y * n11 + z * n12, x * n02 + y * n12 + z * n22]
+        for x, y, z in m
+    ]
 
 
 def project(M: np.ndarray) -> np.ndarray:
@@ -205,7 +245,8 @@ def _matrix_from_rotvec_one(x: float, y: float, z: float) -> list[list[float]]:
     return matrix_from_quat_one(w, kx, ky, kz, 2.0 / (w * w + kx * kx + ky * ky + kz * kz))
 
 
-def _matrix_from_rotvec_block(v: np.ndarray, out: np.ndarray) -> None:
+def _matrix_from_rotvec_block(v: np.ndarray, out: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Writes the matrices into ``out``; returns ``θ²`` and ``τ = tan(θ/4)`` (for SE(3) exp)."""
     # One tan instead of sin and cos (2.5x cheaper): with τ = tan(θ/4) the quaternion is
     # proportional to (1 − τ², 2τ/θ · v) (half-angle tangent formulas); normalising by its own
     # computed squared norm keeps the matrix orthonormal to ~1 ulp for every θ.
@@ -236,6 +277,7 @@ def _matrix_from_rotvec_block(v: np.ndarray, out: np.ndarray) -> None:
     scale += kv2
     np.divide(2.0, scale, out=scale)
     write_matrix_from_quat(w, k * x, k * y, k * z, out, scale)
+    return theta2, tau
 
 
 def matrix_from_axis_angle(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
@@ -254,12 +296,62 @@ def rotvec_from_matrix(R: np.ndarray) -> np.ndarray:
     """
     R = np.asarray(R, dtype=np.float64)
     if R.ndim == 2:
-        return np.array(_rotvec_from_quat_one(_quat_from_matrix_one(R.tolist())))
+        return np.array(rotvec_from_matrix_one(R.tolist()))
     return blocked(_rotvec_from_matrix_block, R, 2, (3,))
 
 
-def _rotvec_from_matrix_block(R: np.ndarray, out: np.ndarray) -> None:
-    write_rotvec_from_rows(*quat_rows_from_matrix(R), out)
+def rotvec_from_matrix_one(m: list[list[float]]) -> list[float]:
+    """:func:`rotvec_from_matrix` of one matrix given as nested Python floats (the fast path
+    for per-element loops such as numeric IK's residual); the batch kernel's formulas."""
+    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = m
+    return rotvec_from_entries(r00, r01, r02, r10, r11, r12, r20, r21, r22)
+
+
+def rotvec_from_entries(
+    r00: float, r01: float, r02: float, r10: float, r11: float, r12: float,
+    r20: float, r21: float, r22: float,
+) -> list[float]:  # fmt: skip
+    """The logarithm of one matrix from its nine entries in Python floats (~1 µs): the
+    quaternion row of the largest diagonal entry (as :func:`posekit.ops.quat.quat_rows_from_matrix`),
+    then ``2 atan2(|v|, w) v/|v|`` with the series near 0 and the canonical sign at π."""
+    t, u, p, n = r11 + r22, r11 - r22, 1.0 + r00, 1.0 - r00
+    d0, d1, d2, d3 = p + t, p - t, n + u, n - u  # 4w², 4x², 4y², 4z²
+    if d0 >= d1 and d0 >= d2 and d0 >= d3:  # ties: the first, as the batch kernel
+        w, x, y, z = d0, r21 - r12, r02 - r20, r10 - r01
+    elif d1 >= d2 and d1 >= d3:
+        w, x, y, z = r21 - r12, d1, r01 + r10, r02 + r20
+    elif d2 >= d3:
+        w, x, y, z = r02 - r20, r01 + r10, d2, r12 + r21
+    else:
+        w, x, y, z = r10 - r01, r02 + r20, r12 + r21, d3
+    s = math.sqrt(w * w + x * x + y * y + z * z)
+    s = -s if w < 0 else s
+    w, x, y, z = w / s, x / s, y / s, z / s
+    if w == 0 and (x if x != 0 else y if y != 0 else z) < 0:  # canonical sign at π
+        x, y, z = -x, -y, -z
+    nv = math.hypot(x, y, z)  # scaled: no underflow for |ω| ~ 1e-300
+    if nv == 0:
+        f = 0.0 if w > 0 else math.nan
+    elif nv < 1e-3 * w:
+        r = nv / w
+        f = 2.0 / w * (1.0 - r * r * (1.0 / 3.0 - r * r / 5.0))
+    else:
+        f = 2.0 * math.atan2(nv, w) / nv
+    return [x * f, y * f, z * f]
+
+
+def _rotvec_from_matrix_block(R: np.ndarray, out: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Writes the vectors into ``out``; returns ``θ/sin(θ/2)`` and ``|cos(θ/2)|`` (see
+    :func:`posekit.ops.quat.write_rotvec_from_rows`)."""
+    return write_rotvec_from_rows(*quat_rows_from_matrix(R), out)
+
+
+#: The exponential map of SO(3): rotation vector ``ω (..., 3)`` -> ``R (..., 3, 3)`` (the one
+#: owner; the other Lie kernels are in :mod:`posekit.ops.so3_lie`).
+exp = matrix_from_rotvec
+
+#: The logarithm of SO(3): ``R (..., 3, 3)`` -> ``ω (..., 3)``, ``|ω| ∈ [0, π]``.
+log = rotvec_from_matrix
 
 
 def axis_angle_from_matrix(R: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -268,11 +360,16 @@ def axis_angle_from_matrix(R: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     At angle 0 the axis is undefined; posekit returns ``(1, 0, 0)`` there (documented rule).
     """
     v = rotvec_from_matrix(R)
-    angle = np.linalg.norm(v, axis=-1)
+    angle = norm(v)  # scaled: |v| = 1e-300 keeps its angle
     with np.errstate(invalid="ignore", divide="ignore"):
         axis = v / angle[..., None]
     axis = np.where((angle == 0)[..., None], np.array([1.0, 0.0, 0.0]), axis)
     return axis, angle
+
+
+#: Components of unit-size results below this (4 ulp of 1) that come from LAPACK (the
+#: eigenvector method) are round-off and returned as exact zeros (docs/conventions.md).
+ROUNDOFF_ZERO = 4 * EPS
 
 
 def axis_angle_from_matrix_eig(R: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -281,6 +378,10 @@ def axis_angle_from_matrix_eig(R: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     ``R v₁ = v₁`` gives the axis; the complex pair's argument gives ``θ ∈ [0, π]``; the axis
     sign is chosen so the rotation is positive about it (``vee(R − Rᵀ) · v₁ ≥ 0``). Slower and
     less accurate near 0 than :func:`axis_angle_from_matrix`; kept as the lecture's method.
+
+    Round-off zeros (docs/conventions.md): LAPACK's eigenvectors carry an absolute error of a
+    few ulp, whose sign differs between machines, so axis components and angles with
+    ``|x| ≤ ROUNDOFF_ZERO`` are returned as an exact ``+0.0``.
     """
     finite = np.isfinite(R).all(axis=(-2, -1))
     w, V = np.linalg.eig(np.where(finite[..., None, None], R, np.eye(3)))
@@ -296,4 +397,6 @@ def axis_angle_from_matrix_eig(R: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     ax0, ax1, ax2 = axis[..., 0], axis[..., 1], axis[..., 2]
     first = np.where(np.abs(ax0) > 1e-9, ax0, np.where(np.abs(ax1) > 1e-9, ax1, ax2))
     axis = np.where(((np.abs(s) <= EPS) & (first < 0))[..., None], -axis, axis)
+    axis = np.where(np.abs(axis) <= ROUNDOFF_ZERO, 0.0, axis)  # exact +0, never -0
+    angle = np.where(angle <= ROUNDOFF_ZERO, 0.0, angle)
     return np.where(finite[..., None], axis, np.nan), angle
