@@ -105,14 +105,21 @@ def test_week_crossover_gives_the_same_satellite(nav):
 
 
 def test_selection_nearest_healthy_within_age(nav):
-    prn = np.array([3])
     cand = np.flatnonzero(nav.prn == 3)
     toes = nav["toe"][cand]
-    idx = select(nav, prn, [1316, 1316, 1316], [toes[0] + 10.0, toes[0] + 7200.0, toes[0] - 7201.0])
-    assert idx[0, 0] == cand[0]
-    assert nav["toe"][idx[1, 0]] == toes[0] + 7200.0 or idx[1, 0] == cand[0]
-    assert idx[2, 0] == -1  # older than 2 h: none
+    assert list(toes[:2]) == [518400.0, 525600.0]  # G03: 00:00 and 02:00
+    t = [
+        518400.0 + 10.0,
+        518400.0 + 3599.0,
+        518400.0 + 3600.0,
+        518400.0 - 7200.0,
+        518400.0 - 7201.0,
+    ]
+    idx = select(nav, [3], [1316] * 5, t)[:, 0]
+    assert list(idx[:3]) == [cand[0], cand[0], cand[1]]  # nearest; a tie takes the later toe
+    assert idx[3] == cand[0] and idx[4] == -1  # 2 h old is the limit
     assert (select(nav, [33], [1316], [518400.0]) == -1).all()  # no such PRN
+    assert (select(nav, [3], [1316], [518400.0 + 3600.0], max_age=1000.0) == -1).all()
 
 
 def test_selection_skips_unhealthy_records(nav):

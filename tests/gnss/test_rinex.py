@@ -152,3 +152,30 @@ def test_rinex3_files_give_the_same_fixes(obs, nav, tmp_path):
     fix2 = spp(obs, nav)
     assert fix3.success.all()
     np.testing.assert_allclose(fix3.position, fix2.position[:6], rtol=0, atol=1e-6)
+
+
+def test_rinex2_continuation_lines(tmp_path):
+    """More than 9 observation types and 12 satellites: both continue on further lines."""
+    codes = ["C1", "P1", "P2", "L1", "L2", "D1", "D2", "S1", "S2", "C2", "C5"]
+    sats = [f"G{p:02d}" for p in range(1, 15)]
+    head = [
+        f"{'2.11':>9}{'':11}{'OBSERVATION DATA':20}{'G':20}RINEX VERSION / TYPE",
+        (f"{len(codes):6d}" + "".join(f"{c:>6}" for c in codes[:9])).ljust(60)
+        + "# / TYPES OF OBSERV",
+        (" " * 6 + "".join(f"{c:>6}" for c in codes[9:])).ljust(60) + "# / TYPES OF OBSERV",
+        f"{'':60}END OF HEADER",
+    ]
+    epoch = " 21  3  4  5  6  7.5000000  0" + f"{len(sats):3d}" + "".join(sats[:12])
+    body = [epoch, " " * 32 + "".join(sats[12:])]
+    for j in range(len(sats)):
+        vals = [1000.0 * (j + 1) + k for k in range(len(codes))]
+        fields = [f"{v:14.3f}  " for v in vals]
+        body += ["".join(fields[i : i + 5]).rstrip() for i in range(0, len(fields), 5)]
+    path = tmp_path / "long.21o"
+    path.write_text("\n".join(head + body) + "\n")
+    o = read_obs(path)
+    assert o.header.obs_types["G"] == tuple(codes)
+    assert o.satellites == tuple(sats)
+    for k, c in enumerate(codes):
+        np.testing.assert_array_equal(o.data[c][0], 1000.0 * np.arange(1, 15) + k)
+    assert o.tow[0] == 4 * 86400 + 5 * 3600 + 6 * 60 + 7.5  # 2021-03-04 is a Thursday

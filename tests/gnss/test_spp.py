@@ -161,3 +161,16 @@ def test_chi_square_table_matches_scipy():
     big = np.array([31, 40, 80, 200])
     np.testing.assert_allclose(chi2_999(big), chi2.ppf(0.999, big), rtol=2e-3)
     assert np.isnan(chi2_999(0))
+
+
+def test_satellite_order_does_not_matter(obs, nav, l1):
+    perm = np.random.default_rng(7).permutation(len(obs.satellites))
+    shuffled = replace(
+        obs,
+        satellites=tuple(obs.satellites[k] for k in perm),
+        prn=obs.prn[perm],
+        data={k: v[:, perm] for k, v in obs.data.items()},
+    )
+    r = spp(shuffled, nav)
+    np.testing.assert_allclose(r.position, l1.position, rtol=0, atol=1e-6)
+    np.testing.assert_array_equal(r.used, l1.used[:, perm])
