@@ -6,12 +6,14 @@ satellite columns; never over epochs):
 1. Transmit time from the pseudorange's own definition, ``t_tx = t_rx − P/c`` in satellite
    time, then ``− Δt_sv`` (the satellite clock, evaluated twice: it depends on its own time).
 2. Satellite position, clock (with relativity) at ``t_tx``; ``P + c·Δt_sv`` (L1: − c·TGD).
-3. A first fix (Bancroft + Gauss-Newton, :func:`solve_position`) without atmosphere and Earth
-   rotation; then, from the current fix, iterated: travel time ``τ = ‖s − x‖/c``; the satellite
-   rotated into the receive-time ECEF frame (Sagnac); elevation mask; Klobuchar or the L1/L2
+3. A start from Bancroft's closed form on these ranges (no atmosphere, no Earth rotation);
+   then the model at the current iterate: travel time ``τ = ‖s − x‖/c``; the satellite rotated
+   into the receive-time ECEF frame (Sagnac); elevation mask; Klobuchar or the L1/L2
    ionosphere-free combination; Saastamoinen; weights ``1/σ²`` of RTKLIB's default error model
    (σ² = 0.09 (1 + 1/sin el) [×9 iono-free] + URA² + 0.3² + (0.5 I)² + (0.3/(sin el + 0.1))²),
-   and a weighted Gauss-Newton fix started from the previous one, until it moves < 0.1 mm.
+   and one weighted Gauss-Newton step (as RTKLIB's ``pntpos``), repeated until a step is below
+   1 cm; :func:`solve_position` (the existing machinery) then converges the geometry to 0.1 mm
+   with the last model and gives DOP, residuals and the verdict.
 4. Validation as RTKLIB's ``valsol``: χ² test of the normalised residuals at 0.1 % (reason
    ``"residual_test"``) and GDOP ≤ 30; with ``raim=True`` a failing epoch with ≥ 6 satellites
    is solved again without each satellite in turn and the best passing exclusion is kept.
@@ -59,6 +61,7 @@ _CHI2 = np.array([10.8276, 13.8155, 16.2662, 18.4668, 20.5150, 22.4577, 24.3219,
 # fix by less than this, the model at the previous iterate is kept (error < 0.1 mm) and
 # solve_position converges the geometry to its 0.1 mm.
 _MODEL_TOL = 1e-2
+_PER_EPOCH = ("position", "clock_bias", "residuals", "w", "reason", "az", "el", "iono", "tropo")
 NO_EPHEMERIS = "no_ephemeris"
 RESIDUAL_TEST = "residual_test"
 _IONO = ("klobuchar", "iono-free", None)
@@ -336,17 +339,7 @@ def _raim(model: _Model, fix: dict[str, Any], rows: np.ndarray, mask: float, gdo
         ok = (f["reason"] == "") & ~_chi2_fails(f) & (fix["w"][rows, j] > 0) & (score < best)
         best[ok] = score[ok]
         at = rows[ok]
-        for key in (
-            "position",
-            "clock_bias",
-            "residuals",
-            "w",
-            "reason",
-            "az",
-            "el",
-            "iono",
-            "tropo",
-        ):
+        for key in _PER_EPOCH:
             fix[key][at] = f[key][ok]
         for key in fix["dop"]:
             fix["dop"][key][at] = f["dop"][key][ok]
