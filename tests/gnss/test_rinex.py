@@ -133,8 +133,9 @@ def test_header_without_end(tmp_path):
 def test_event_records_and_other_systems_in_rinex2(tmp_path):
     lines = _lines(OBS)
     event = " 05  4  2  0  0 15.0000000  4  1\n" + f"{'a comment':60}COMMENT\n"
+    slips = " 05  4  2  0  0 15.0000000  6  2G 3G 7\n" + "  55923622.160    24767686.375\n" * 2
     glo = lines[17].replace("  8G 3G", "  9R 5G 3G", 1)
-    body = lines[:17] + [event, glo, "  21000000.000    21000000.000\n"] + lines[18:]
+    body = lines[:17] + [event, slips, glo, "  21000000.000    21000000.000\n"] + lines[18:]
     path = tmp_path / "mixed.05o"
     path.write_text("".join(body))
     o = read_obs(path)

@@ -3,7 +3,7 @@
 Streamed line by line. Header: approximate position, antenna offsets (H/E/N), observation
 types (``# / TYPES OF OBSERV`` in 2.x, ``SYS / # / OBS TYPES`` in 3.x), interval, leap seconds,
 time system. Epochs with flag 0 or 1 are read; event records (flags 2-5) are skipped with their
-header lines, flag 6 (cycle slips) too. Other constellations (GLONASS, Galileo, ...) are read
+header lines, flag 6 (cycle-slip records, laid out like observations) is read past. Other constellations (GLONASS, Galileo, ...) are read
 past and counted in ``skipped``. Missing values are NaN. Observation epochs are taken on the
 GPS time scale (the GPS receivers' RINEX default, ``TIME OF FIRST OBS`` says ``GPS``).
 """
@@ -155,7 +155,7 @@ def _epochs_v2(lines: Lines, header: ObsHeader) -> list[tuple[int, float, int, d
             continue
         flag = integer(line[26:29] or "0", lines, "the epoch flag")
         n = integer(line[29:32], lines, "the number of satellites")
-        if flag > 1:  # event: n header lines follow (flag 6: n cycle-slip records)
+        if 1 < flag < 6:  # an event: n header lines follow
             for _ in range(n):
                 lines.next("the lines of an event record")
             continue
@@ -168,7 +168,8 @@ def _epochs_v2(lines: Lines, header: ObsHeader) -> list[tuple[int, float, int, d
                 text = lines.next(f"the observations of {sat}")
                 fields += [_value(text[i : i + 14], lines) for i in range(0, 80, 16)]
             values[sat] = fields[: len(codes)]
-        out.append((week, tow, flag, values))
+        if flag <= 1:  # flag 6: cycle-slip records, laid out as observations; read past
+            out.append((week, tow, flag, values))
     return out
 
 
