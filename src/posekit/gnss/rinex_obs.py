@@ -4,8 +4,9 @@ Streamed line by line. Header: approximate position, antenna offsets (H/E/N), ob
 types (``# / TYPES OF OBSERV`` in 2.x, ``SYS / # / OBS TYPES`` in 3.x), interval, leap seconds,
 time system. Epochs with flag 0 or 1 are read; event records (flags 2-5) are skipped with their
 header lines, and flag 6 (cycle-slip records, laid out like observations) is read past. Other
-constellations (GLONASS, Galileo, ...) are read past and counted in ``skipped``. Missing values are NaN. Observation epochs are taken on the
-GPS time scale (the GPS receivers' RINEX default, ``TIME OF FIRST OBS`` says ``GPS``).
+constellations (GLONASS, Galileo, ...) are read past and counted in ``skipped``. Missing values
+are NaN. Observation epochs are taken on the GPS time scale (the GPS receivers' RINEX default;
+``TIME OF FIRST OBS`` must say ``GPS``).
 """
 
 from __future__ import annotations
