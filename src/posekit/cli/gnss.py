@@ -57,12 +57,24 @@ def register(sub: Any) -> None:
     ref.add_argument("--reference-from-header", action="store_true",
                      help="use the observation header's APPROX POSITION XYZ as the reference")  # fmt: skip
     p.add_argument("--iono", choices=("klobuchar", "iono-free", "none"), default="klobuchar",
-                   action=Once)  # fmt: skip
+                   action=Once, help="ionosphere: broadcast Klobuchar on L1 (default), the L1/L2 "
+                   "ionosphere-free combination, or none")  # fmt: skip
     p.add_argument("--tropo", choices=("saastamoinen", "none"), default="saastamoinen",
-                   action=Once)  # fmt: skip
-    p.add_argument("--mask", default="10", action=Once, help="elevation mask, degrees (10)")
+                   action=Once, help="troposphere: Saastamoinen (default) or none")  # fmt: skip
+    p.add_argument(
+        "--mask",
+        default="10",
+        action=Once,
+        metavar="DEG",
+        help="elevation mask, degrees (default 10)",
+    )
     p.add_argument("--raim", action="store_true", help="exclude one bad satellite (RAIM-FDE)")
-    p.add_argument("--output", action=Once, help="write the per-epoch fixes as CSV (atomically)")
+    p.add_argument(
+        "--output",
+        action=Once,
+        metavar="FILE",
+        help="write the per-epoch fixes as CSV (atomically)",
+    )
     p.add_argument("--json", action="store_true", help="print the fixes and summary as JSON")
     p.set_defaults(run=run)
 
