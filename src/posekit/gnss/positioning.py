@@ -12,7 +12,7 @@ satellite columns; never over epochs):
    ionosphere-free combination; Saastamoinen; weights ``1/σ²`` of RTKLIB's default error model
    (σ² = 0.09 (1 + 1/sin el) [×9 iono-free] + URA² + 0.3² + (0.5 I)² + (0.3/(sin el + 0.1))²),
    and one weighted Gauss-Newton step (as RTKLIB's ``pntpos``), repeated until a step is below
-   1 cm; :func:`solve_position` (the existing machinery) then converges the geometry to 0.1 mm
+   1 cm (after a step below 1 m only Saastamoinen is re-evaluated); :func:`solve_position` (the existing machinery) then converges the geometry to 0.1 mm
    with the last model and gives DOP, residuals and the verdict.
 4. Validation as RTKLIB's ``valsol``: χ² test of the normalised residuals at 0.1 % (reason
    ``"residual_test"``) and GDOP ≤ 30; with ``raim=True`` a failing epoch with ≥ 6 satellites
@@ -61,6 +61,9 @@ _CHI2 = np.array([10.8276, 13.8155, 16.2662, 18.4668, 20.5150, 22.4577, 24.3219,
 # fix by less than this, the model at the previous iterate is kept (error < 0.1 mm) and
 # solve_position converges the geometry to its 0.1 mm.
 _MODEL_TOL = 1e-2
+# below this step (m) only the troposphere is re-evaluated: Sagnac and Klobuchar move < 1e-5 m
+# per metre, so after a step under 1 m they err < 1e-5 m
+_LIGHT_TOL = 1.0
 _PER_EPOCH = ("position", "clock_bias", "residuals", "w", "reason", "az", "el", "iono", "tropo")
 NO_EPHEMERIS = "no_ephemeris"
 RESIDUAL_TEST = "residual_test"
@@ -241,6 +244,18 @@ class _Model:
             "w": np.where(use, 1.0 / var, 0.0), "az": az, "el": el, "iono": iono, "tropo": tropo,
         }  # fmt: skip
 
+    def refresh_tropo(self, rows: np.ndarray, x: np.ndarray, m: dict, at: np.ndarray) -> None:
+        """After a step below ``_LIGHT_TOL``: only Saastamoinen (through the height) is updated
+        in ``m[...][at]``; the rest of the model moves < 1e-5 m per metre (``_MODEL_TOL``)."""
+        if self.tropo != "saastamoinen":
+            return
+        llh = geodetic_from_ecef(x)
+        tropo = saastamoinen_delay(llh[:, None, :], m["el"][at], humidity=self.humidity)
+        use = m["w"][at] > 0
+        m["rho"][at] = np.where(use, self.rho[rows] - m["iono"][at] - tropo, np.nan)
+        m["w"][at] = np.where(use & np.isfinite(tropo), m["w"][at], 0.0)
+        m["tropo"][at] = tropo
+
     def iterate(
         self, mask: float, max_gdop: float, rows: np.ndarray, keep: np.ndarray | None
     ) -> dict[str, Any]:
@@ -262,11 +277,14 @@ class _Model:
             ok = np.all(np.isfinite(dx), axis=-1)
             x[a[ok]] += dx[ok, :3]
             b[a[ok]] += dx[ok, 3]
-            active[a] = ok & ~(np.sqrt(np.sum(dx * dx, axis=-1)) < _MODEL_TOL)
-            again = np.flatnonzero(active)
+            step = np.sqrt(np.sum(dx * dx, axis=-1))
+            active[a] = ok & ~(step < _MODEL_TOL)
+            again, light = a[active[a] & (step >= _LIGHT_TOL)], a[active[a] & (step < _LIGHT_TOL)]
             if again.size:
                 for k, v in self.at(rows[again], x[again], mask).items():
                     m[k][again] = v
+            if light.size:
+                self.refresh_tropo(rows[light], x[light], m, light)
         w = m["w"] if keep is None else m["w"] * keep
         sat, rho, w_pad = _padded(m["sat"], m["rho"], w)
         fix = solve_position(sat, rho, weights=w_pad, x0=x, max_gdop=max_gdop)
