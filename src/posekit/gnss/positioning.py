@@ -12,8 +12,9 @@ satellite columns; never over epochs):
    ionosphere-free combination; Saastamoinen; weights ``1/σ²`` of RTKLIB's default error model
    (σ² = 0.09 (1 + 1/sin el) [×9 iono-free] + URA² + 0.3² + (0.5 I)² + (0.3/(sin el + 0.1))²),
    and one weighted Gauss-Newton step (as RTKLIB's ``pntpos``), repeated until a step is below
-   1 cm (after a step below 1 m only Saastamoinen is re-evaluated); :func:`solve_position` (the existing machinery) then converges the geometry to 0.1 mm
-   with the last model and gives DOP, residuals and the verdict.
+   1 cm (after a step below 1 m only Saastamoinen is re-evaluated); :func:`solve_position`
+   (the existing machinery) then converges the geometry to 0.1 mm with the last model and
+   gives DOP, residuals and the verdict.
 4. Validation as RTKLIB's ``valsol``: χ² test of the normalised residuals at 0.1 % (reason
    ``"residual_test"``) and GDOP ≤ 30; with ``raim=True`` a failing epoch with ≥ 6 satellites
    is solved again without each satellite in turn and the best passing exclusion is kept.
