@@ -8,7 +8,16 @@ pytest.importorskip("matplotlib")
 from posekit.cli.figures import write_tour_figures
 from posekit.cli.main import main
 
-NAMES = {"frames.png", "puma560.png", "puma560_ik.png", "euler.png", "enu.png", "puma560.gif"}
+NAMES = {
+    "frames.png",
+    "puma560.png",
+    "puma560_ik.png",
+    "euler.png",
+    "enu.png",
+    "puma560.gif",
+    "gnss_sky.png",  # the real station's, from tests/data/gnss in a source checkout
+    "gnss_enu.png",
+}
 
 
 def test_write_tour_figures_creates_the_folder_and_non_empty_files(tmp_path):

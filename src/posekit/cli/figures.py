@@ -133,19 +133,39 @@ def _puma_gif(out: Path) -> Path:
     return plot.animate_trajectory(robot, q, out / "puma560.gif", fps=8, dpi=70.0)
 
 
+def gnss_figures() -> dict[str, Any]:
+    """The real station's pictures (GEONET 0759: sky plot, ENU error over the hour), or none
+    when its RINEX files are absent (an installed package ships no test data)."""
+    from posekit import gnss
+    from posekit.cli.tour.geodesy import station_files
+    from posekit.plot.gnss import enu_error_plot, sky_plot
+
+    files = station_files()
+    if files is None:
+        return {}
+    fixes = gnss.spp(*files)
+    reference = gnss.read_obs(files[0]).header.approx_position
+    return {
+        "gnss_sky.png": sky_plot(fixes).figure,
+        "gnss_enu.png": enu_error_plot(fixes, reference),
+    }
+
+
 def write_tour_figures(out: Path) -> list[Path]:
     """Write the tour's pictures into ``out`` (created, parents too); returns their paths.
 
     ``frames.png`` (world, base, gripper, camera as a FrameGraph), ``puma560.png`` (the drawn
     pose with DH frames), ``puma560_ik.png`` (the eight branches for the tour's target),
     ``euler.png`` (the intermediate frames of zy'x''), ``enu.png`` (an ENU frame on the
-    Earth) and ``puma560.gif`` (a 20-frame joint trajectory). Needs matplotlib.
+    Earth), ``puma560.gif`` (a 20-frame joint trajectory) and, in a source checkout, the real
+    GPS station's ``gnss_sky.png`` and ``gnss_enu.png``. Needs matplotlib.
     """
     from posekit import plot
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     paths = [plot.save(make(), out / name, dpi=DPI) for name, make in FIGURES.items()]
+    paths += [plot.save(fig, out / name, dpi=DPI) for name, fig in gnss_figures().items()]
     return [*paths, _puma_gif(out)]
 
 

@@ -77,7 +77,7 @@ def _gps() -> None:
     _real_station()
 
 
-def _station_files() -> tuple[Path, Path] | None:
+def station_files() -> tuple[Path, Path] | None:
     """The 0759 RINEX files of a source checkout (tests/data/gnss), or None when installed."""
     for folder in Path(__file__).resolve().parents:
         data = folder / "tests" / "data" / "gnss"
@@ -90,7 +90,7 @@ def _real_station() -> None:
     """The chapter's end: a real receiver (GEONET 0759, RINEX 2.10), as RTKLIB measures it."""
     from posekit import gnss
 
-    files = _station_files()
+    files = station_files()
     if files is None:
         show("a real station (GEONET 0759)", "its RINEX files come with a source checkout")
         return
