@@ -17,15 +17,16 @@ LAYER = {
     "_stamped": 3,
     "kinematics": 4,
     "geodesy": 4,
-    "trajectory": 4.5,  # above kinematics/geodesy, below plot
-    "plot": 5,
-    "cli": 6,
+    "gnss": 5,
+    "trajectory": 5,  # beside gnss: above kinematics/geodesy, below plot
+    "plot": 6,
+    "cli": 7,
 }
 OPTIONAL = {"matplotlib", "scipy", "rich", "tqdm", "dask", "pyproj", "pymap3d", "roboticstoolbox"}
 
 
 def _layer(parts):
-    return LAYER.get(parts[0], 7 if parts[0] == "__init__" else None)
+    return LAYER.get(parts[0], 8 if parts[0] == "__init__" else None)
 
 
 def _imports(path):
