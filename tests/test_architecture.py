@@ -14,9 +14,11 @@ LAYER = {
     "ops": 1,
     "groups": 2,
     "frames": 3,
+    "_stamped": 3,
     "kinematics": 4,
     "geodesy": 4,
     "gnss": 5,
+    "trajectory": 5,  # beside gnss: above kinematics/geodesy, below plot
     "plot": 6,
     "cli": 7,
 }
