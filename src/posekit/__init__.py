@@ -15,12 +15,12 @@ import sys
 from types import ModuleType
 from typing import TYPE_CHECKING, Any, ClassVar
 
-from posekit.errors import FrameError, InputError
+from posekit.errors import ExtrapolationError, FrameError, InputError
 from posekit.frames import FrameGraph
 from posekit.groups import SE2, SE3, SO2, SO3, Points, Twist, Vectors
 
 if TYPE_CHECKING:  # pragma: no cover - for type checkers and IDEs only
-    from posekit import geodesy, gnss, kinematics
+    from posekit import geodesy, gnss, kinematics, trajectory
     from posekit.geodesy import WGS84, Ellipsoid, enu_frame, ned_frame
     from posekit.gnss import solve_position
     from posekit.kinematics import (
@@ -37,6 +37,7 @@ __version__ = "0.1.0"
 
 _LAZY = {
     "geodesy": ("posekit.geodesy", None),
+    "trajectory": ("posekit.trajectory", None),
     "kinematics": ("posekit.kinematics", None),
     "gnss": ("posekit.gnss", None),
     "solve_position": ("posekit.gnss", "solve_position"),
@@ -108,6 +109,7 @@ __all__ = [
     "DHLink",
     "DHRobot",
     "Ellipsoid",
+    "ExtrapolationError",
     "FrameError",
     "FrameGraph",
     "InputError",
@@ -126,4 +128,5 @@ __all__ = [
     "ned_frame",
     "puma560",
     "solve_position",
+    "trajectory",
 ]
