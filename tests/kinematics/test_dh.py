@@ -132,26 +132,26 @@ def test_base_tool_and_offset():
     assert X.frames == ("W", "tool")
     np.testing.assert_allclose(X.as_matrix(), expected, atol=1e-14)
     np.testing.assert_allclose(r.fk(q[None]).as_matrix()[0], expected, atol=1e-14)
-    J = r.jacobian(q)
+    J = r.jacobian(q, frame="base_aligned")
     np.testing.assert_allclose(J, _numeric_jacobian(r, q), atol=1e-7)
 
 
 def _numeric_jacobian(r: DHRobot, q: np.ndarray, h: float = 1e-6) -> np.ndarray:
-    """Central differences: linear rows from the tool point, angular rows from dR R^T."""
+    """Central differences, twist order: angular rows from dR R^T, linear from the tool point."""
     J = np.zeros((6, r.n))
     for i in range(r.n):
         dq = np.zeros(r.n)
         dq[i] = h
         Xp, Xm = r.fk_matrix(q + dq), r.fk_matrix(q - dq)
-        J[:3, i] = (Xp[:3, 3] - Xm[:3, 3]) / (2 * h)
+        J[3:, i] = (Xp[:3, 3] - Xm[:3, 3]) / (2 * h)
         W = (Xp[:3, :3] - Xm[:3, :3]) / (2 * h) @ r.fk_matrix(q)[:3, :3].T
-        J[3:, i] = [W[2, 1], W[0, 2], W[1, 0]]
+        J[:3, i] = [W[2, 1], W[0, 2], W[1, 0]]
     return J
 
 
 def test_jacobian_numeric_and_determinant(robot, q_random):
     q = q_random[:20]
-    J = robot.jacobian(q)
+    J = robot.jacobian(q, frame="base_aligned")
     assert J.shape == (20, 6, 6)
     for k in range(3):
         np.testing.assert_allclose(J[k], _numeric_jacobian(robot, q[k]), atol=1e-7)
@@ -159,7 +159,8 @@ def test_jacobian_numeric_and_determinant(robot, q_random):
     c2, c3, s5 = np.cos(q[:, 1]), np.cos(q[:, 2]), np.sin(q[:, 4])
     s23 = np.sin(q[:, 1] + q[:, 2])
     det = 0.43 * 0.43 * c3 * (0.43 * c2 + 0.43 * s23) * s5
-    np.testing.assert_allclose(np.linalg.det(J), det, atol=1e-14)
+    # (the formula is for rows (v, omega): swapping the two row blocks flips the sign)
+    np.testing.assert_allclose(np.linalg.det(J), -det, atol=1e-14)
 
 
 def test_within_limits(robot):

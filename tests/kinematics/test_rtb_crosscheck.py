@@ -38,8 +38,8 @@ def test_fk_matches_rtb(robot, rtb_puma, q_random):
 
 def test_jacobian_matches_rtb_jacob0(robot, rtb_puma, q_random):
     q = q_random[:50]
-    ours = robot.jacobian(q)
-    theirs = np.stack([rtb_puma.jacob0(qi) for qi in q])
+    ours = robot.jacobian(q, frame="base_aligned")  # rows (omega, v); jacob0's are (v, omega)
+    theirs = np.stack([rtb_puma.jacob0(qi) for qi in q])[:, [3, 4, 5, 0, 1, 2]]
     assert np.abs(ours - theirs).max() < 1e-13
 
 

@@ -1,16 +1,22 @@
-"""Robot kinematics: standard DH chains, the lecture's Puma 560, numeric inverse kinematics."""
+"""Robot kinematics: one serial-chain model (DH tables, URDF), numeric IK, closed forms."""
 
+from posekit.kinematics.chain import Robot
 from posekit.kinematics.dh import DHLink, DHRobot
-from posekit.kinematics.numeric import NumericIKResult, ik_numeric
-from posekit.kinematics.puma560 import BRANCHES, Puma560, PumaIKResult, puma560
+from posekit.kinematics.joints import Joint
+from posekit.kinematics.numeric import ik_numeric
+from posekit.kinematics.puma560 import Puma560, puma560
+from posekit.kinematics.results import BRANCHES, ClosedFormIKResult, NumericIKResult, PumaIKResult
 
 __all__ = [
     "BRANCHES",
+    "ClosedFormIKResult",
     "DHLink",
     "DHRobot",
+    "Joint",
     "NumericIKResult",
     "Puma560",
     "PumaIKResult",
+    "Robot",
     "ik_numeric",
     "puma560",
 ]

@@ -33,16 +33,24 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from posekit._array import as_array
-from posekit.errors import InputError
-from posekit.kinematics._puma_one import arm_and_wrist_one
-from posekit.kinematics.dh import DHLink, DHRobot, checked_target
-from posekit.kinematics.numeric import BoolOut, FloatOut, NumericIKResult, StrOut, unbatch
+from posekit.kinematics.chain import wrap_to_limits
+from posekit.kinematics.dh import DHLink, DHRobot
+from posekit.kinematics.results import (
+    BRANCHES,
+    LIMIT_TOL,
+    NumericIKResult,
+    PumaIKResult,
+    broadcast_shapes,
+    reference,
+    unbatch,
+)
+from posekit.kinematics.targets import checked_target
+
+_TWO_PI = 2.0 * math.pi
 
 __all__ = ["BRANCHES", "Puma560", "PumaIKResult", "puma560"]
 
@@ -56,141 +64,6 @@ REACH_TOL2 = 1e-13
 #: 99.9 % of the time (measured; the rest lie near the elbow or shoulder singularity, where
 #: the arm's round-off reaches the wrist) and are still reproduced exactly either way.
 WRIST_TOL = 1e-13
-#: Angle tolerance (rad) of the joint-limit tests in the IK.
-LIMIT_TOL = 1e-12
-
-_S = np.array([0, 0, 0, 0, 1, 1, 1, 1])
-_E = np.array([0, 0, 1, 1, 0, 0, 1, 1])
-_W = np.array([0, 1, 0, 1, 0, 1, 0, 1])
-#: Branch labels in slot order ``b = 4 S + 2 E + W``.
-BRANCHES: tuple[str, ...] = tuple(
-    f"{'r+' if s == 0 else 'r-'} {'up' if e == 0 else 'down'} {'noflip' if w == 0 else 'flip'}"
-    for s, e, w in zip(_S, _E, _W, strict=True)
-)
-_TWO_PI = 2.0 * math.pi
-
-
-@dataclass(frozen=True)
-class PumaIKResult:
-    """All eight closed-form solutions for poses of batch shape ``(...)``.
-
-    Attributes
-    ----------
-    q : (..., 8, 6) joint angles, slot ``b = 4 S + 2 E + W`` (see ``BRANCHES``); each angle
-        shifted by 2 pi into its limits where possible (nearest ``q_ref`` if given). NaN where
-        the pose is unreachable.
-    valid : (..., 8) the slot holds an exact solution (the pose is reachable).
-    within_limits : (..., 8) valid and inside the joint limits.
-    reachable : (...) the wrist centre is inside the workspace.
-    reason : (...) str: ``""``, ``"inside_shoulder_cylinder"``, ``"beyond_reach"``,
-        ``"not_finite"`` or, for a reachable pose, ``"no_branch_within_limits"``.
-    distance : (...) m, signed distance of the wrist centre outside the workspace (> 0:
-        unreachable by that much; <= 0: margin to the nearer boundary).
-    singular_shoulder, singular_elbow : (...) bool; singular_wrist : (..., 8) bool: ``|s5| <=
-        WRIST_TOL``, theta4 free on the self-motion (taken from ``q_ref`` clipped into the
-        limits, else 0; theta4 + theta6 fixed, or theta4 - theta6 where cos theta5 < 0).
-    cond_shoulder : (...) ``|r|`` in m; cond_elbow : (...) ``|cos theta3|``;
-    cond_wrist : (..., 8) ``|sin theta5|`` (0 at the singularity; ``det J = a2 d4 c3 r s5``).
-    qlim : (2, 6) joint limits used.
-
-    Angles are radians. For a single pose (batch shape ``()``) the ``(...)`` fields are numpy
-    scalars (``np.bool_``, ``np.float64``) and ``reason`` a Python ``str``; batches hold
-    arrays. ``reason`` is ``""`` for a pose with an in-limits solution, else a snake_case
-    identifier (the same style as :class:`NumericIKResult` and the GNSS fix).
-    """
-
-    q: np.ndarray
-    valid: np.ndarray
-    within_limits: np.ndarray
-    reachable: BoolOut
-    reason: StrOut
-    distance: FloatOut
-    singular_shoulder: BoolOut
-    singular_elbow: BoolOut
-    singular_wrist: np.ndarray
-    cond_shoulder: FloatOut
-    cond_elbow: FloatOut
-    cond_wrist: np.ndarray
-    qlim: np.ndarray
-
-    branches = BRANCHES
-    shoulder = _S
-    elbow = _E
-    wrist = _W
-
-    def nearest(self, q_ref: Any, *, degrees: bool = False) -> tuple[np.ndarray, Any]:
-        """The in-limits solution closest (Euclidean, radians) to ``q_ref (..., 6)``.
-
-        Every joint's 2 pi representatives are considered (theta6 has two legal ones when
-        ``|theta6| >= 94 deg``). In wrist-singular slots the solution first moves along the
-        self-motion: theta4 := ``q_ref``'s theta4 clipped into its limits, theta6 keeps
-        theta4 + theta6 (theta4 - theta6 where cos theta5 < 0). The batch shapes of the
-        result and of ``q_ref`` broadcast. Returns ``q (..., 6)`` (NaN where none) and
-        ``found (...)`` (an ``np.bool_`` for a single pose). ``degrees=True``: ``q_ref`` in
-        degrees and the returned ``q`` in degrees too.
-        """
-        ref = _reference(q_ref, degrees)
-        shape = _broadcast(self.valid.shape[:-1], ref.shape[:-1], "this result", "q_ref")
-        q = np.broadcast_to(self.q, (*shape, 8, 6))
-        valid = np.broadcast_to(self.valid, (*shape, 8))
-        ref = np.broadcast_to(ref, (*shape, 6))
-        sing = np.broadcast_to(self.singular_wrist, (*shape, 8))
-        if np.any(sing):
-            lo, hi = self.qlim[0, 3], self.qlim[1, 3]
-            t4 = np.broadcast_to(np.clip(ref[..., None, 3], lo, hi), (*shape, 8))
-            sign = np.where(np.cos(q[..., 4]) >= 0.0, 1.0, -1.0)
-            t6 = q[..., 5] - sign * (t4 - q[..., 3])
-            t6 = t6 - _TWO_PI * np.round(t6 / _TWO_PI)
-            q = q.copy()
-            q[..., 3] = np.where(sing, t4, q[..., 3])
-            q[..., 5] = np.where(sing, t6, q[..., 5])
-        cand = q[..., None] + _TWO_PI * np.array([-1.0, 0.0, 1.0])  # (..., 8, 6, 3)
-        lo, hi = self.qlim[0][:, None] - LIMIT_TOL, self.qlim[1][:, None] + LIMIT_TOL
-        ok = (cand >= lo) & (cand <= hi)
-        dist = np.where(ok, np.abs(cand - ref[..., None, :, None]), np.inf)
-        j = np.argmin(dist, axis=-1)[..., None]
-        best = np.take_along_axis(cand, j, axis=-1)[..., 0]
-        d2 = np.sum(np.take_along_axis(dist, j, axis=-1)[..., 0] ** 2, axis=-1)
-        d2 = np.where(valid, d2, np.inf)
-        b = np.argmin(d2, axis=-1)[..., None]
-        found = np.isfinite(np.take_along_axis(d2, b, axis=-1)[..., 0])
-        q = np.take_along_axis(best, b[..., None], axis=-2)[..., 0, :]
-        q = np.where(found[..., None], q, np.nan)
-        return (np.degrees(q) if degrees else q), unbatch(np.asarray(found))
-
-
-def _reference(q_ref: Any, degrees: bool = False) -> np.ndarray:
-    """``q_ref`` as float64 radians ``(..., 6)``, finite (``ValueError`` otherwise)."""
-    ref = as_array(q_ref, (6,), "q_ref")
-    if not np.all(np.isfinite(ref)):
-        unit = "degrees" if degrees else "radians"
-        raise InputError(f"expected a finite q_ref ({unit}), got NaN or inf entries")
-    return ref * (math.pi / 180.0) if degrees else ref
-
-
-def _broadcast(a: tuple[int, ...], b: tuple[int, ...], name_a: str, name_b: str) -> tuple[int, ...]:
-    """Broadcast two batch shapes (numpy rules) or raise ``ValueError`` naming both."""
-    try:
-        return tuple(np.broadcast_shapes(a, b))
-    except ValueError:
-        raise InputError(
-            f"expected batch shapes that broadcast, got {a} for {name_a} and {b} for {name_b}"
-        ) from None
-
-
-def _wrap(q: np.ndarray, lo: np.ndarray, hi: np.ndarray, ref: np.ndarray | None) -> np.ndarray:
-    """Shift each angle by a multiple of 2 pi into ``[lo, hi]``, the one nearest ``ref``.
-
-    ``ref=None`` prefers the principal value; principal value when none lies in the limits.
-    Each joint has at most two representatives in a range narrower than 4 pi.
-    """
-    w = q - _TWO_PI * np.round(q / _TWO_PI)
-    ref = w if ref is None else ref
-    first = w + _TWO_PI * np.ceil((lo - LIMIT_TOL - w) / _TWO_PI)  # smallest rep >= lo
-    second = first + _TWO_PI
-    ok1, ok2 = first <= hi + LIMIT_TOL, second <= hi + LIMIT_TOL
-    use2 = ok2 & (np.abs(second - ref) < np.abs(first - ref))
-    return np.where(use2, second, np.where(ok1, first, w))
 
 
 class Puma560(DHRobot):
@@ -249,17 +122,15 @@ class Puma560(DHRobot):
         T = self._target(X)
         ref = None
         if q_ref is not None:
-            ref = _reference(q_ref, degrees)
+            ref = reference(q_ref, degrees)
             if T.ndim == 2 and ref.ndim == 1:  # one pose, one reference: no broadcasting
                 ref = ref.copy()
-                ref[3] = min(max(float(ref[3]), self._lo[3]), self._hi[3])
+                ref[3] = min(max(float(ref[3]), float(self.qlim[0, 3])), float(self.qlim[1, 3]))
             else:
-                shape = _broadcast(T.shape[:-2], ref.shape[:-1], "target poses X", "q_ref")
+                shape = broadcast_shapes(T.shape[:-2], ref.shape[:-1], "target poses X", "q_ref")
                 T = np.broadcast_to(T, (*shape, 4, 4))
                 ref = np.array(np.broadcast_to(ref, (*shape, 6)))
                 ref[..., 3] = np.clip(ref[..., 3], self.qlim[0, 3], self.qlim[1, 3])
-        if T.ndim == 2 and np.isfinite(T).all():
-            return self._ik_one(T, ref)
         with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
             arm = self._arm(T)
             wrist, s5 = self._wrist(T, arm, ref)
@@ -281,29 +152,6 @@ class Puma560(DHRobot):
             qlim=self.qlim,
         )  # fmt: skip
 
-    def _ik_one(self, T: np.ndarray, ref: np.ndarray | None) -> PumaIKResult:
-        """:meth:`ik` for one pose through the plain-float kernel (same results)."""
-        th4_ref = 0.0 if ref is None else float(ref[3])
-        info, sols, s5s = arm_and_wrist_one(T.tolist(), self, REACH_TOL2, WRIST_TOL, th4_ref)
-        ok = info["reachable"]
-        q = _wrap(np.array(sols), self.qlim[0], self.qlim[1], ref)
-        in_box = (q >= self._lo_tol) & (q <= self._hi_tol)  # within_limits, no input handling
-        within = np.all(in_box, axis=-1) & ok
-        s5 = np.array(s5s)
-        reason = "" if ok and within.any() else "no_branch_within_limits" if ok else (
-            "not_finite" if not info["finite"] else
-            "beyond_reach" if info["beyond"] else "inside_shoulder_cylinder"
-        )  # fmt: skip
-        return PumaIKResult(
-            q=q, valid=np.full(8, ok), within_limits=within, reachable=np.bool_(ok),
-            reason=reason, distance=np.float64(info["distance"]),
-            singular_shoulder=np.bool_(info["snap_r"] and ok),
-            singular_elbow=np.bool_(info["snap_k"] and ok),
-            singular_wrist=(s5 <= WRIST_TOL) & ok, cond_shoulder=np.float64(info["cond_r"]),
-            cond_elbow=np.float64(info["c3_abs"] if info["finite"] else np.nan), cond_wrist=s5,
-            qlim=self.qlim,
-        )  # fmt: skip
-
     def _assemble(
         self, angles: list[np.ndarray], reachable: np.ndarray, ref: np.ndarray | None
     ) -> tuple[np.ndarray, np.ndarray]:
@@ -318,7 +166,9 @@ class Puma560(DHRobot):
         for j, t in enumerate(angles):
             t = t[..., None] if j < 3 else t
             lo, hi = self.qlim[0, j], self.qlim[1, j]
-            t = _wrap(t, lo, hi, None if ref is None else ref[..., None, None, j])
+            r = None if ref is None else ref[..., None, None, j]
+            t = t - _TWO_PI * np.round(t / _TWO_PI)  # principal value where none is legal
+            t = wrap_to_limits(t, self.qlim[:, j], np.True_, r, tol=LIMIT_TOL)
             within = within & (t >= lo - LIMIT_TOL) & (t <= hi + LIMIT_TOL)
             q[..., j] = t
         q[~reachable] = np.nan
@@ -384,23 +234,23 @@ class Puma560(DHRobot):
         return [th4, th5, th6], np.repeat(s5, 2, axis=-1).reshape((*s5.shape[:-1], 8))
 
     def ik_numeric(
-        self,
-        X: Any,
-        *,
-        q0: Any = None,
-        tol: float = 1e-10,
-        max_iter: int = 30,
-        restarts: int = 50,
-        rng: Any = None,
-        degrees: bool = False,
-    ) -> NumericIKResult:
+        self, X: Any, *, q0: Any = None, mask: Any = None, tol: float = 1e-10,
+        max_iter: int = 30, restarts: int = 50, rng: Any = None, degrees: bool = False,
+    ) -> NumericIKResult:  # fmt: skip
         """Numeric IK (:func:`posekit.kinematics.numeric.ik_numeric`, same parameters); a
         ``"not_converged"`` failure takes the closed form's reason where it has one
         (``"beyond_reach"``, ``"inside_shoulder_cylinder"``, ``"no_branch_within_limits"``)."""
         res = super().ik_numeric(
-            X, q0=q0, tol=tol, max_iter=max_iter, restarts=restarts, rng=rng, degrees=degrees
+            X,
+            q0=q0,
+            mask=mask,
+            tol=tol,
+            max_iter=max_iter,
+            restarts=restarts,
+            rng=rng,
+            degrees=degrees,
         )
-        redo = np.asarray(res.reason) == "not_converged"
+        redo = (np.asarray(res.reason) == "not_converged") & (mask is None)
         if not np.any(redo):
             return res
         cf = np.broadcast_to(self.ik(X).reason, redo.shape)

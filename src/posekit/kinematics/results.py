@@ -1,0 +1,202 @@
+"""The result types of posekit's solvers: numeric IK, closed-form IK (all branches).
+
+One style for every solver (GNSS's fix too): arrays of batch shape ``(...)``, numpy scalars
+(``np.bool_``, ``np.int64``, ``np.float64``) and a Python ``str`` ``reason`` for a single
+problem, ``reason`` ``""`` on success else a snake_case identifier.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from posekit._array import as_array
+from posekit.errors import InputError
+
+__all__ = [
+    "BRANCHES", "ClosedFormIKResult", "NumericIKResult", "PumaIKResult", "broadcast_shapes",
+    "reference", "unbatch",
+]  # fmt: skip
+
+#: Angle tolerance (rad) of the joint-limit tests of the closed forms.
+LIMIT_TOL = 1e-12
+_TWO_PI = 2.0 * math.pi
+_S = np.array([0, 0, 0, 0, 1, 1, 1, 1])
+_E = np.array([0, 0, 1, 1, 0, 0, 1, 1])
+_W = np.array([0, 1, 0, 1, 0, 1, 0, 1])
+#: Branch labels of the 8-branch closed forms in slot order ``b = 4 S + 2 E + W``.
+BRANCHES: tuple[str, ...] = tuple(
+    f"{'r+' if s == 0 else 'r-'} {'up' if e == 0 else 'down'} {'noflip' if w == 0 else 'flip'}"
+    for s, e, w in zip(_S, _E, _W, strict=True)
+)
+
+#: A ``(...)`` result field: an array for a batch, a numpy scalar (``str``) for one target.
+BoolOut = np.ndarray | np.bool_
+IntOut = np.ndarray | np.int64
+FloatOut = np.ndarray | np.float64
+StrOut = np.ndarray | str
+
+
+@dataclass(frozen=True)
+class NumericIKResult:
+    """Numeric IK outcome for targets of batch shape ``(...)``.
+
+    Attributes
+    ----------
+    q : (..., n) the solution, within the joint limits (each angle the legal 2 pi
+        representative nearest ``q0``, or nearest the unshifted value without ``q0``); on
+        failure the best attempt, clipped into the limits (its errors are those of the
+        clipped configuration); for ``"beyond_reach"`` targets ``q0`` shifted and clipped.
+    success : (...) FK of ``q`` is within ``tol`` of the target in m and rad.
+    iterations : (...) Newton/LM steps taken, restarts included.
+    restarts : (...) random restarts used.
+    pos_error : (...) m, ``|p_T - p(q)|``; rot_error : (...) rad, angle of ``R_T R(q)^T``.
+    reason : (...) str: ``""`` on success, else a snake_case identifier: ``"beyond_reach"``
+        (farther from the base than
+        the chain reaches; not iterated), ``"not_converged"`` (steps and restarts used up:
+        unreachable, or outside the limits), ``"not_finite"`` (NaN or inf in the target or
+        q0). :meth:`Puma560.ik_numeric` refines ``"not_converged"`` with the closed form's
+        reason (``"inside_shoulder_cylinder"``, ``"beyond_reach"``,
+        ``"no_branch_within_limits"``) where it has one.
+    tol : float used.
+
+    For a single target (batch shape ``()``) the ``(...)`` fields are numpy scalars
+    (``np.bool_``, ``np.int64``, ``np.float64``) and ``reason`` a Python ``str``; ``q`` is
+    ``(n,)``. Batches hold arrays. Angles are radians, whatever ``degrees`` was.
+    """
+
+    q: np.ndarray
+    success: BoolOut
+    iterations: IntOut
+    restarts: IntOut
+    pos_error: FloatOut
+    rot_error: FloatOut
+    reason: StrOut
+    tol: float
+
+
+_REASON = "<U24"
+
+
+def unbatch(x: np.ndarray) -> Any:
+    """A 0-d array as its numpy scalar (a ``str`` for strings); other arrays unchanged."""
+    if x.ndim:
+        return x
+    return str(x) if x.dtype.kind == "U" else x[()]
+
+
+@dataclass(frozen=True)
+class ClosedFormIKResult:
+    """All eight closed-form solutions for poses of batch shape ``(...)``.
+
+    Attributes
+    ----------
+    q : (..., 8, 6) joint angles, slot ``b = 4 S + 2 E + W`` (see ``BRANCHES``); each angle
+        shifted by 2 pi into its limits where possible (nearest ``q_ref`` if given). NaN where
+        the pose is unreachable.
+    valid : (..., 8) the slot holds an exact solution (the pose is reachable).
+    within_limits : (..., 8) valid and inside the joint limits.
+    reachable : (...) the wrist centre is inside the workspace.
+    reason : (...) str: ``""``, ``"inside_shoulder_cylinder"``, ``"beyond_reach"``,
+        ``"not_finite"`` or, for a reachable pose, ``"no_branch_within_limits"``.
+    distance : (...) m, signed distance of the wrist centre outside the workspace (> 0:
+        unreachable by that much; <= 0: margin to the nearer boundary).
+    singular_shoulder, singular_elbow : (...) bool; singular_wrist : (..., 8) bool: ``|s5| <=
+        WRIST_TOL``, theta4 free on the self-motion (taken from ``q_ref`` clipped into the
+        limits, else 0; theta4 + theta6 fixed, or theta4 - theta6 where cos theta5 < 0).
+    cond_shoulder : (...) ``|r|`` in m; cond_elbow : (...) ``|cos theta3|``;
+    cond_wrist : (..., 8) ``|sin theta5|`` (0 at the singularity; ``det J = a2 d4 c3 r s5``).
+    qlim : (2, 6) joint limits used.
+
+    Angles are radians. For a single pose (batch shape ``()``) the ``(...)`` fields are numpy
+    scalars (``np.bool_``, ``np.float64``) and ``reason`` a Python ``str``; batches hold
+    arrays. ``reason`` is ``""`` for a pose with an in-limits solution, else a snake_case
+    identifier (the same style as :class:`NumericIKResult` and the GNSS fix).
+    """
+
+    q: np.ndarray
+    valid: np.ndarray
+    within_limits: np.ndarray
+    reachable: BoolOut
+    reason: StrOut
+    distance: FloatOut
+    singular_shoulder: BoolOut
+    singular_elbow: BoolOut
+    singular_wrist: np.ndarray
+    cond_shoulder: FloatOut
+    cond_elbow: FloatOut
+    cond_wrist: np.ndarray
+    qlim: np.ndarray
+
+    branches = BRANCHES
+    shoulder = _S
+    elbow = _E
+    wrist = _W
+
+    def nearest(self, q_ref: Any, *, degrees: bool = False) -> tuple[np.ndarray, Any]:
+        """The in-limits solution closest (Euclidean, radians) to ``q_ref (..., 6)``.
+
+        Every joint's 2 pi representatives are considered (theta6 has two legal ones when
+        ``|theta6| >= 94 deg``). In wrist-singular slots the solution first moves along the
+        self-motion: theta4 := ``q_ref``'s theta4 clipped into its limits, theta6 keeps
+        theta4 + theta6 (theta4 - theta6 where cos theta5 < 0). The batch shapes of the
+        result and of ``q_ref`` broadcast. Returns ``q (..., 6)`` (NaN where none) and
+        ``found (...)`` (an ``np.bool_`` for a single pose). ``degrees=True``: ``q_ref`` in
+        degrees and the returned ``q`` in degrees too.
+        """
+        ref = reference(q_ref, degrees)
+        shape = broadcast_shapes(self.valid.shape[:-1], ref.shape[:-1], "this result", "q_ref")
+        q = np.broadcast_to(self.q, (*shape, 8, 6))
+        valid = np.broadcast_to(self.valid, (*shape, 8))
+        ref = np.broadcast_to(ref, (*shape, 6))
+        sing = np.broadcast_to(self.singular_wrist, (*shape, 8))
+        if np.any(sing):
+            lo, hi = self.qlim[0, 3], self.qlim[1, 3]
+            t4 = np.broadcast_to(np.clip(ref[..., None, 3], lo, hi), (*shape, 8))
+            sign = np.where(np.cos(q[..., 4]) >= 0.0, 1.0, -1.0)
+            t6 = q[..., 5] - sign * (t4 - q[..., 3])
+            t6 = t6 - _TWO_PI * np.round(t6 / _TWO_PI)
+            q = q.copy()
+            q[..., 3] = np.where(sing, t4, q[..., 3])
+            q[..., 5] = np.where(sing, t6, q[..., 5])
+        cand = q[..., None] + _TWO_PI * np.array([-1.0, 0.0, 1.0])  # (..., 8, 6, 3)
+        lo, hi = self.qlim[0][:, None] - LIMIT_TOL, self.qlim[1][:, None] + LIMIT_TOL
+        ok = (cand >= lo) & (cand <= hi)
+        dist = np.where(ok, np.abs(cand - ref[..., None, :, None]), np.inf)
+        j = np.argmin(dist, axis=-1)[..., None]
+        best = np.take_along_axis(cand, j, axis=-1)[..., 0]
+        d2 = np.sum(np.take_along_axis(dist, j, axis=-1)[..., 0] ** 2, axis=-1)
+        d2 = np.where(valid, d2, np.inf)
+        b = np.argmin(d2, axis=-1)[..., None]
+        found = np.isfinite(np.take_along_axis(d2, b, axis=-1)[..., 0])
+        q = np.take_along_axis(best, b[..., None], axis=-2)[..., 0, :]
+        q = np.where(found[..., None], q, np.nan)
+        return (np.degrees(q) if degrees else q), unbatch(np.asarray(found))
+
+
+def reference(q_ref: Any, degrees: bool = False) -> np.ndarray:
+    """``q_ref`` as float64 radians ``(..., 6)``, finite (``ValueError`` otherwise)."""
+    ref = as_array(q_ref, (6,), "q_ref")
+    if not np.all(np.isfinite(ref)):
+        unit = "degrees" if degrees else "radians"
+        raise InputError(f"expected a finite q_ref ({unit}), got NaN or inf entries")
+    return ref * (math.pi / 180.0) if degrees else ref
+
+
+def broadcast_shapes(
+    a: tuple[int, ...], b: tuple[int, ...], name_a: str, name_b: str
+) -> tuple[int, ...]:
+    """Broadcast two batch shapes (numpy rules) or raise ``ValueError`` naming both."""
+    try:
+        return tuple(np.broadcast_shapes(a, b))
+    except ValueError:
+        raise InputError(
+            f"expected batch shapes that broadcast, got {a} for {name_a} and {b} for {name_b}"
+        ) from None
+
+
+#: The Puma 560's (and every 8-branch arm's) closed-form result.
+PumaIKResult = ClosedFormIKResult
