@@ -25,8 +25,10 @@ if TYPE_CHECKING:  # pragma: no cover - for type checkers and IDEs only
         NumericIKResult,
         Puma560,
         PumaIKResult,
+        Robot,
         ik_numeric,
         puma560,
+        robots,
     )
 
 __version__ = "0.1.0"
@@ -34,6 +36,8 @@ __version__ = "0.1.0"
 _LAZY = {
     "geodesy": ("posekit.geodesy", None),
     "kinematics": ("posekit.kinematics", None),
+    "robots": ("posekit.kinematics.robots", None),
+    "Robot": ("posekit.kinematics", "Robot"),
     **{
         n: ("posekit.geodesy", n)
         for n in ("WGS84", "Ellipsoid", "enu_frame", "ned_frame", "solve_position")
@@ -83,6 +87,7 @@ __all__ = [
     "Points",
     "Puma560",
     "PumaIKResult",
+    "Robot",
     "Vectors",
     "__version__",
     "enu_frame",
@@ -91,5 +96,6 @@ __all__ = [
     "kinematics",
     "ned_frame",
     "puma560",
+    "robots",
     "solve_position",
 ]

@@ -138,6 +138,8 @@ class Robot:
         )
         #: Mesh file names per link (from a URDF; for drawing only).
         self.meshes: dict[str, tuple[str, ...]] = {}
+        #: Named configurations (``qz``, ``qr``, ...) where the robot has them.
+        self.configurations: dict[str, np.ndarray] = {}
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}(name={self.name!r}, n={self.n})"
@@ -213,6 +215,11 @@ class Robot:
     @staticmethod
     def _pack(F: Frame, shape: tuple[int, ...]) -> np.ndarray:
         """Component columns -> ``(*shape, 4, 4)`` homogeneous matrices."""
+        if not shape and all(type(c) is float for col in F for c in col):
+            (x0, x1, x2), (y0, y1, y2), (z0, z1, z2), (p0, p1, p2) = F
+            return np.array(
+                [[x0, y0, z0, p0], [x1, y1, z1, p1], [x2, y2, z2, p2], [0.0, 0.0, 0.0, 1.0]]
+            )
         m = np.zeros((*shape, 4, 4))
         for j, col in enumerate(F):
             for k in range(3):
@@ -230,9 +237,10 @@ class Robot:
         """Tool pose ``X_WT`` as plain ``(..., 4, 4)`` matrices for ``q (..., n)``."""
         q = self.joint_array(q, degrees)
         one = self._one(q) if q.ndim == 1 else None
+        if one is not None:  # plain floats: no warnings to silence
+            return self._pack(self._kernel(one)[2], ())
         with np.errstate(invalid="ignore"):
-            T = self._kernel(q if one is None else one)[2]
-            return self._pack(T, q.shape[:-1])
+            return self._pack(self._kernel(q)[2], q.shape[:-1])
 
     def fk(self, q: Any, *, degrees: bool = False) -> SE3:
         """Forward kinematics: the tool pose, an SE3 of batch shape ``(...)`` labelled

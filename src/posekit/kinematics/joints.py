@@ -98,6 +98,7 @@ class Joint:
     qlim: tuple[float, float] | None = None
     offset: float = 0.0
     terms: tuple[Terms, Terms] = field(init=False, repr=False)
+    motion: tuple[Any, ...] = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         if self.kind not in KINDS:
@@ -117,6 +118,13 @@ class Joint:
                 )
             set_(self, "qlim", (lo, hi))
         set_(self, "terms", (constant_terms(self.pre), constant_terms(self.post)))
+        u = [float(v) for v in self.axis]
+        nz = [k for k in range(3) if u[k] != 0.0]
+        # (axis terms, index of the coordinate axis or -1, its sign, the axis as floats)
+        coord = nz[0] if len(nz) == 1 else -1
+        set_(
+            self, "motion", (tuple((k, u[k]) for k in nz), coord, 1.0 if u[nz[0]] > 0 else -1.0, u)
+        )
 
     @property
     def limits(self) -> tuple[float, float]:
@@ -167,24 +175,21 @@ def apply_motion(F: Frame, joint: Joint, q: Any, cos: Any, sin: Any) -> tuple[Fr
     Revolute about a coordinate axis rotates two columns; about a general axis
     ``R = c I + s [u]x + (1 - c) u u^T`` (Rodrigues); prismatic moves ``p`` along the axis.
     """
-    u = joint.axis
+    terms, a, sign, (u0, u1, u2) = joint.motion
     x, y, z, p = F
     cols = [x, y, z]
-    w = _combine([(k, float(u[k])) for k in range(3) if u[k] != 0.0], cols)
+    w = _combine(terms, cols)
     t = q + joint.offset if joint.offset else q
     if joint.kind == "prismatic":
         return (x, y, z, (p[0] + t * w[0], p[1] + t * w[1], p[2] + t * w[2])), w
     c, s = cos(t), sin(t)
-    nz = [k for k in range(3) if u[k] != 0.0]
-    if len(nz) == 1:
-        a = nz[0]
+    if a >= 0:
         b, e = (a + 1) % 3, (a + 2) % 3
-        s = s if u[a] > 0 else -s
+        s = s if sign > 0 else -s
         vb, ve = cols[b], cols[e]
         cols[b] = (c * vb[0] + s * ve[0], c * vb[1] + s * ve[1], c * vb[2] + s * ve[2])
         cols[e] = (c * ve[0] - s * vb[0], c * ve[1] - s * vb[1], c * ve[2] - s * vb[2])
         return (cols[0], cols[1], cols[2], p), w
-    u0, u1, u2 = (float(v) for v in u)
     v = 1.0 - c
     R = (
         (c + v * u0 * u0, v * u0 * u1 - s * u2, v * u0 * u2 + s * u1),
