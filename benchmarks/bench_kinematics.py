@@ -1,4 +1,5 @@
-"""Kinematics: DH forward kinematics, Puma 560 closed-form and numeric IK, against peers.
+"""Kinematics: DH forward kinematics, Puma 560 closed-form and numeric IK, the Panda
+(7 joints, URDF-equal modified DH) FK, Jacobians and numeric IK, against peers.
 
 Peers get the SAME robot (the lecture's DH table), never Corke's Puma560:
 roboticstoolbox ``DHRobot`` (``fkine`` in Python, ``ets().eval`` in C++, batched where it
@@ -17,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from benchmarks.harness import Row, optional
-from posekit.kinematics import puma560
+from posekit.kinematics import puma560, robots
 
 _TABLE = [
     (-90, 0.0, 0.0),
@@ -94,7 +95,7 @@ def rows(smoke: bool) -> list[Row]:
         fk_one["pinocchio (C++)"] = lambda: pfk(q_one)
         fk_many["pinocchio loop"] = lambda: [pfk(q) for q in q_many]
 
-    return [
+    return _panda_rows(smoke, rtb, pin) + [
         Row("FK (Puma 560, lecture table)", "fk, one configuration (SE3)",
             lambda: robot.fk(q_one), fk_one, targets={"rtb DHRobot.fkine": 0.2},
             abs_target_s=15e-6),
@@ -110,6 +111,82 @@ def rows(smoke: bool) -> list[Row]:
             targets={"rtb C++ ik_LM tol=1e-14": 1.0}, unit="ms"),
         Row("numeric IK (posekit tol=1e-9 m/rad, verified; q0 = 0)", "ik_numeric, one target (mean over targets)",
             _cycle(lambda X: robot.ik_numeric(X, tol=1e-9, rng=0), X_num), num_one),
+    ]  # fmt: skip
+
+
+def _panda_peers(rtb: Any, pin: Any, robot: Any) -> tuple[Any, Any]:
+    """roboticstoolbox's DHRobot of the same modified-DH table, and pinocchio on
+    example-robot-data's panda.urdf (frame ``panda_link8``); ``None`` where missing."""
+    ets = model = None
+    if rtb is not None:
+        links = [
+            rtb.RevoluteMDH(alpha=lk.alpha, a=lk.a, d=lk.d, qlim=robot.qlim[:, i])
+            for i, lk in enumerate(robot.links)
+        ]
+        import spatialmath as sm
+
+        ets = rtb.DHRobot(links, tool=sm.SE3.Tz(0.107)).ets()
+    if pin is not None:
+        import sysconfig
+        from pathlib import Path
+
+        share = Path(sysconfig.get_paths()["purelib"]) / "cmeel.prefix/share/example-robot-data"
+        urdf = share / "robots/panda_description/urdf/panda.urdf"
+        if urdf.is_file():
+            model = pin.buildModelFromUrdf(str(urdf))
+    return ets, model
+
+
+def _panda_rows(smoke: bool, rtb: Any, pin: Any) -> list[Row]:
+    robot = robots.panda()
+    n_fk, n_num = (200, 10) if smoke else (100_000, 1_000)
+    q_many = robot.random_q(2027, n_fk)
+    q_one = q_many[0].copy()
+    X_num = robot.fk_matrix(q_many[:n_num])
+    ets, model = _panda_peers(rtb, pin, robot)
+    fk_one: dict[str, Callable[[], Any]] = {}
+    fk_many: dict[str, Callable[[], Any]] = {}
+    jac_many: dict[str, Callable[[], Any]] = {}
+    num_one: dict[str, Callable[[], Any]] = {}
+    num_batch: dict[str, Callable[[], Any]] = {}
+    if ets is not None:
+        assert np.abs(ets.eval(q_one) - robot.fk_matrix(q_one)).max() < 1e-12  # same robot
+        fk_one["rtb C++ ets.eval"] = lambda: ets.eval(q_one)
+        fk_many["rtb C++ ets.eval (batched)"] = lambda: ets.eval(q_many)
+        jac_many["rtb C++ jacob0 loop"] = lambda: [ets.jacob0(q) for q in q_many]
+        num_one["rtb C++ ik_LM tol=1e-14"] = _cycle(lambda X: ets.ik_LM(X, tol=1e-14), X_num)
+        num_batch["rtb C++ ik_LM tol=1e-14"] = lambda: [ets.ik_LM(X, tol=1e-14) for X in X_num]
+    if model is not None:
+        data, fid = model.createData(), model.getFrameId("panda_link8")
+        full = np.zeros((n_fk, model.nq))
+        full[:, :7] = q_many
+
+        def pfk(q: np.ndarray) -> np.ndarray:
+            pin.framesForwardKinematics(model, data, q)
+            return np.asarray(data.oMf[fid].homogeneous)
+
+        def pjac(q: np.ndarray) -> np.ndarray:
+            return np.asarray(pin.computeFrameJacobian(model, data, q, fid, pin.WORLD))
+
+        assert np.abs(pfk(full[0]) - robot.fk_matrix(q_one)).max() < 1e-12
+        fk_one["pinocchio (C++)"] = lambda: pfk(full[0])
+        fk_many["pinocchio loop"] = lambda: [pfk(q) for q in full]
+        jac_many["pinocchio computeFrameJacobian loop"] = lambda: [pjac(q) for q in full]
+    g = "Panda (7 joints; URDF-equal modified DH)"
+    return [
+        Row(g, "fk, one configuration (4x4)", lambda: robot.fk_matrix(q_one), fk_one,
+            abs_target_s=15e-6),
+        Row(g, f"fk, {n_fk:,} configurations", lambda: robot.fk_matrix(q_many), fk_many,
+            targets={"pinocchio loop": 0.5, "rtb C++ ets.eval (batched)": 1.0}, unit="ms"),
+        Row(g, f"jacobian (base), {n_fk:,} configurations",
+            lambda: robot.jacobian(q_many), jac_many,
+            targets={"pinocchio computeFrameJacobian loop": 0.5}, unit="ms"),
+        Row(g, "ik_numeric, one target (tol=1e-9, q0 = qz, verified)",
+            _cycle(lambda X: robot.ik_numeric(X, q0=robot.qz, tol=1e-9, rng=0), X_num),
+            num_one, targets={"rtb C++ ik_LM tol=1e-14": 1.0}),
+        Row(g, f"ik_numeric, {n_num:,} targets batched",
+            lambda: robot.ik_numeric(X_num, q0=robot.qz, tol=1e-9, rng=0), num_batch,
+            targets={"rtb C++ ik_LM tol=1e-14": 0.5}, unit="ms"),
     ]  # fmt: skip
 
 

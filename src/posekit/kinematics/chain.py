@@ -304,9 +304,12 @@ class Robot:
         if frame not in JACOBIAN_FRAMES:
             raise InputError(f"expected frame in {JACOBIAN_FRAMES}, got {frame!r}")
         q = self.joint_array(q, degrees)
-        one = self._one(q) if q.ndim == 1 else None
+        one = self._one(q.reshape(-1)) if q.size == self.n else None  # (n,) or (1, ..., n)
         with np.errstate(invalid="ignore"):
             _, axes, T = self._kernel(q if one is None else one)
+            if one is not None:  # plain floats, reshaped to the batch shape of q
+                X, J = self._pack(T, ()), self._jacobian(axes, T, frame, ())
+                return X.reshape((*q.shape[:-1], 4, 4)), J.reshape((*q.shape[:-1], 6, self.n))
             return self._pack(T, q.shape[:-1]), self._jacobian(axes, T, frame, q.shape[:-1])
 
     def manipulability(

@@ -107,7 +107,8 @@ def _residual(
     position and rotation errors ``(M,)`` (m, rad) of ``q (M, n)`` against ``T (M, 4, 4)``."""
     X, J = robot.pose_and_jacobian(q, frame="base_aligned")
     e = np.empty((len(q), 6))
-    e[:, :3] = so3.log(T[:, :3, :3] @ np.swapaxes(X[:, :3, :3], -1, -2))  # R_T R^T
+    R_err = T[:, :3, :3] @ np.swapaxes(X[:, :3, :3], -1, -2)  # R_T R^T
+    e[:, :3] = so3.log(R_err[0] if len(q) == 1 else R_err)  # one: the ops plain-float path
     e[:, 3:] = T[:, :3, 3] - X[:, :3, 3]
     used = e * (W > 0)
     ep = np.hypot(np.hypot(used[:, 3], used[:, 4]), used[:, 5])  # no overflow for huge p
@@ -136,11 +137,12 @@ def _attempt(
     for it in range(max_iter + 1):
         conv = (ep[idx] <= tol) & (er[idx] <= tol)
         c_idx = idx[conv]
-        w = robot.wrap(q[c_idx], ref=None if ref is None else ref[tid[c_idx]])
-        legal = robot.within_limits(w)
-        good = c_idx[legal]
-        q[good], ok[good] = w[legal], True
-        won[tid[good]] = True
+        if c_idx.size:
+            w = robot.wrap(q[c_idx], ref=None if ref is None else ref[tid[c_idx]])
+            legal = robot.within_limits(w)
+            good = c_idx[legal]
+            q[good], ok[good] = w[legal], True
+            won[tid[good]] = True
         idx = idx[~conv & (lam[idx] <= _LAMBDA_MAX) & ~won[tid[idx]]]
         if not idx.size or it == max_iter:
             break
