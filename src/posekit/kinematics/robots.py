@@ -17,19 +17,23 @@ pinocchio (Panda, UR5, UR10; example-robot-data ships no iiwa).
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 
 from posekit.kinematics.dh import DHLink, DHRobot
 from posekit.kinematics.puma560 import Puma560, puma560
+from posekit.kinematics.ur import UR
 
 __all__ = ["iiwa14", "panda", "puma560", "ur5", "ur10"]
 
 _H = math.pi / 2
 
 
-def _named(robot: DHRobot, **configurations: Any) -> DHRobot:
+_R = TypeVar("_R", bound=DHRobot)
+
+
+def _named(robot: _R, **configurations: Any) -> _R:
     robot.configurations = {"qz": np.zeros(robot.n)}
     robot.configurations.update({k: np.array(v, dtype=float) for k, v in configurations.items()})
     for name, q in robot.configurations.items():
@@ -66,21 +70,21 @@ def _matrix(x: Any) -> np.ndarray:
 
 
 def _ur(name: str, d1: float, a2: float, a3: float, d4: float, d5: float, d6: float,
-        base: Any, tool: Any) -> DHRobot:  # fmt: skip
+        base: Any, tool: Any) -> UR:  # fmt: skip
     rows = [(_H, 0.0, d1), (0.0, a2, 0.0), (0.0, a3, 0.0), (_H, 0.0, d4), (-_H, 0.0, d5),
             (0.0, 0.0, d6)]  # fmt: skip
     lim = (-2 * math.pi, 2 * math.pi)
     links = [DHLink(al, a, d, qlim=lim) for al, a, d in rows]
-    r = DHRobot(links, name=name, base=base, tool=tool)
+    r = UR(links, name=name, base=base, tool=tool)
     return _named(r, qr=[0.0, -_H, _H, -_H, -_H, 0.0])
 
 
-def ur5(*, base: Any = None, tool: Any = None) -> DHRobot:
+def ur5(*, base: Any = None, tool: Any = None) -> UR:
     """Universal Robots UR5 (CB series), standard DH, ``base`` to ``tool0``."""
     return _ur("UR5", 0.089159, -0.425, -0.39225, 0.10915, 0.09465, 0.0823, base, tool)
 
 
-def ur10(*, base: Any = None, tool: Any = None) -> DHRobot:
+def ur10(*, base: Any = None, tool: Any = None) -> UR:
     """Universal Robots UR10 (CB series), standard DH, ``base`` to ``tool0``."""
     return _ur("UR10", 0.1273, -0.612, -0.5723, 0.163941, 0.1157, 0.0922, base, tool)
 
@@ -100,4 +104,4 @@ def iiwa14(*, base: Any = None, tool: Any = None) -> DHRobot:
 
 #: The named robots by name (the command line's list).
 NAMED = {"puma560": puma560, "panda": panda, "ur5": ur5, "ur10": ur10, "iiwa14": iiwa14}
-__all__ += ["NAMED", "Puma560"]
+__all__ += ["NAMED", "UR", "Puma560"]

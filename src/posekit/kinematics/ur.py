@@ -1,0 +1,183 @@
+"""Closed-form inverse kinematics of the Universal Robots family (UR3/5/10...), 8 branches.
+
+Standard DH with ``alpha = (pi/2, 0, 0, pi/2, -pi/2, 0)``, ``a = (0, a2, a3, 0, 0, 0)``,
+``d = (d1, 0, 0, d4, d5, d6)``: joints 2, 3, 4 are parallel (after Hawkins 2013, "Analytic
+inverse kinematics for the Universal Robots UR-5/UR-10 arms"; derived again here with frame 1's
+axes ``x1 = (c1, s1, 0)``, ``y1 = z0``, ``z1 = (s1, -c1, 0)``):
+
+* shoulder: ``o5 = p - d6 a`` satisfies ``o5 . z1 = d4``, so with ``rho = |o5_xy|``,
+  ``theta1 = atan2(o5y, o5x) + atan2(d4, +-sqrt(rho^2 - d4^2))`` (none if ``rho < |d4|``);
+* wrist: ``M = R01^T R = Rz(theta234) Ry(-theta5) Rz(theta6)``, so ``cos theta5 = M22 = a . z1``,
+  ``|sin theta5| = |(a . x1, a . z0)|``, ``theta6 = atan2(-W M21, W M20)`` (``W = sign s5``; free
+  where ``s5 = 0``: taken from ``q_ref`` or 0), then sequentially ``theta234`` from
+  ``N = M Rz(-theta6) Ry(theta5) = Rz(theta234)``, exact for whatever theta6 was chosen;
+* elbow: the planar arm in frame 1, ``o4 = o5 - d5 z4`` with ``z4 = R01 (s234, -c234, 0)``:
+  ``cos theta3 = (x^2 + y^2 - a2^2 - a3^2) / (2 a2 a3)``, ``theta3 = atan2(+-s3, c3)``,
+  ``theta2 = atan2(y, x) - atan2(a3 s3, a2 + a3 c3)``, ``theta4 = theta234 - theta2 - theta3``.
+
+Branch slot ``b = 4 S + 2 E + W`` (0/1): ``S = 0`` the ``+sqrt`` shoulder root, ``E = 0``
+``sin theta3 >= 0``, ``W = 0`` ``theta5 >= 0``. Every branch is verified by the tests through FK.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from posekit.kinematics.chain import wrap_to_limits
+from posekit.kinematics.dh import DHRobot
+from posekit.kinematics.results import ClosedFormIKResult, broadcast_shapes, reference, unbatch
+from posekit.kinematics.targets import checked_target
+
+__all__ = ["UR"]
+
+#: Tolerance of the reachability tests (squared lengths, m^2, and cos theta3); inside it the
+#: pose is snapped onto the boundary and flagged singular.
+REACH_TOL = 1e-13
+#: |sin theta5| at or below which the wrist is singular (theta6 free).
+WRIST_TOL = 1e-13
+LIMIT_TOL = 1e-12
+_TWO_PI = 2.0 * math.pi
+
+
+class UR(DHRobot):
+    """A Universal Robots arm (standard DH, see the module doc) with closed-form :meth:`ik`."""
+
+    def __init__(self, links: Any, **kwargs: Any) -> None:
+        super().__init__(links, **kwargs)
+        al = [lk.alpha for lk in self.links]
+        a = [lk.a for lk in self.links]
+        d = [lk.d for lk in self.links]
+        h = math.pi / 2
+        ok = np.allclose(al, [h, 0, 0, h, -h, 0], atol=1e-15) and a[0] == a[3] == a[4] == a[5] == 0
+        if not ok or d[1] != 0 or d[2] != 0 or np.any(self.offset != 0) or self.n != 6:
+            raise ValueError("expected a UR-type DH table (see posekit.kinematics.ur)")
+        self.a2, self.a3 = a[1], a[2]
+        self.d1, self.d4, self.d5, self.d6 = d[0], d[3], d[4], d[5]
+
+    def _target(self, X: Any) -> np.ndarray:
+        m = checked_target(X, self.frames)
+        if self.base is not None:
+            m = np.linalg.inv(self.base) @ m
+        if self.tool is not None:
+            m = m @ np.linalg.inv(self.tool)
+        return m
+
+    def ik(self, X: Any, *, q_ref: Any = None, degrees: bool = False) -> ClosedFormIKResult:
+        """All eight closed-form solutions ``q (..., 8, 6)`` for poses ``X (..., 4, 4)``.
+
+        ``q_ref (..., 6)``: theta6 at the wrist singularity and the 2 pi representative of
+        every angle (else the principal value). Same result type as :meth:`Puma560.ik`.
+        """
+        T = self._target(X)
+        ref = None
+        if q_ref is not None:
+            ref = reference(q_ref, degrees)
+            shape = broadcast_shapes(T.shape[:-2], ref.shape[:-1], "target poses X", "q_ref")
+            T = np.broadcast_to(T, (*shape, 4, 4))
+            ref = np.broadcast_to(ref, (*shape, 6))
+        with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+            return self._solve(T, ref)
+
+    def _solve(self, T: np.ndarray, ref: np.ndarray | None) -> ClosedFormIKResult:
+        a2, a3, d1, d4, d5, d6 = self.a2, self.a3, self.d1, self.d4, self.d5, self.d6
+        finite = np.all(np.isfinite(T), axis=(-2, -1))
+        T = np.where(finite[..., None, None], T, np.eye(4))
+        R, p = T[..., :3, :3], T[..., :3, 3]
+        o5 = p - d6 * R[..., :, 2]
+        h2 = o5[..., 0] ** 2 + o5[..., 1] ** 2 - d4 * d4
+        inside = finite & (h2 < -REACH_TOL)
+        snap_s = np.abs(h2) <= REACH_TOL
+        r = np.sqrt(np.where(snap_s, 0.0, np.maximum(h2, 0.0)))
+        th1 = np.arctan2(o5[..., 1], o5[..., 0])[..., None] + np.arctan2(d4, r[..., None] * [1, -1])
+        c1, s1 = np.cos(th1), np.sin(th1)  # (..., 2): S
+        a = R[..., None, :, 2]
+        c5 = a[..., 0] * s1 - a[..., 1] * c1
+        s5 = np.hypot(a[..., 0] * c1 + a[..., 1] * s1, a[..., 2])
+        W = np.array([1.0, -1.0])
+        th5 = np.arctan2(s5[..., None] * W, c5[..., None])  # (..., 2, 2): S, W
+        # M = R01^T R, rows x1, y1 = z0, z1 (each (..., 2, 3) over the columns of R)
+        cols = [R[..., None, :, j] for j in range(3)]
+        M0 = [v[..., 0] * c1 + v[..., 1] * s1 for v in cols]
+        M2 = [v[..., 0] * s1 - v[..., 1] * c1 for v in cols]
+        sing = s5 <= WRIST_TOL
+        t6_ref = 0.0 if ref is None else ref[..., None, None, 5]
+        th6 = np.arctan2(-W * M2[1][..., None], W * M2[0][..., None])
+        th6 = np.where(sing[..., None], t6_ref, th6)
+        M1 = [v[..., 2] for v in cols]  # y1 = z0
+        th234 = self._theta234(M0, M1, M2, th5, th6)
+        c234, s234 = np.cos(th234), np.sin(th234)
+        # o4 - o1 in frame 1: (x, y, d4); z4 in frame 1 = (s234, -c234, 0)
+        q_o5 = o5[..., None, None, :] - [0.0, 0.0, d1]
+        x5 = q_o5[..., 0] * c1[..., None] + q_o5[..., 1] * s1[..., None]
+        y5 = q_o5[..., 2]
+        x, y = x5 - d5 * s234, y5 + d5 * c234
+        K = (x * x + y * y - a2 * a2 - a3 * a3) / (2.0 * a2 * a3)
+        bad = np.abs(K) > 1.0 + REACH_TOL
+        snap_e = (np.abs(K) >= 1.0 - REACH_TOL) & ~bad
+        K = np.clip(np.where(snap_e, np.sign(K), K), -1.0, 1.0)
+        s3 = np.sqrt((1.0 - K) * (1.0 + K))[..., None, :] * np.array([1.0, -1.0])[:, None]
+        th3 = np.arctan2(s3, K[..., None, :])  # (..., S, E, W)
+        x_, y_ = x[..., None, :], y[..., None, :]
+        th2 = np.arctan2(y_, x_) - np.arctan2(a3 * s3, a2 + a3 * K[..., None, :])
+        th4 = th234[..., None, :] - th2 - th3
+        shape = th3.shape
+        angles = [np.broadcast_to(t, shape) for t in (
+            th1[..., None, None], th2, th3, th4, th5[..., None, :], th6[..., None, :]
+        )]  # fmt: skip
+        valid = np.broadcast_to(
+            (finite & ~inside)[..., None, None, None] & ~bad[..., None, :], shape
+        )
+        rho = np.sqrt(h2 + d4 * d4)
+        excess = np.min(np.hypot(x, y), axis=(-2, -1)) - (abs(a2) + abs(a3))
+        distance = np.where(inside, abs(d4) - rho, excess)
+        return self._result(angles, valid, ref, finite, inside, snap_s, snap_e, s5, s3, r, distance)
+
+    @staticmethod
+    def _theta234(M0: list[Any], M1: list[Any], M2: list[Any], th5: Any, th6: Any) -> Any:
+        """``theta234`` from ``N = M Rz(-theta6) Ry(theta5)``: ``atan2(N10, N00)``."""
+        c6, s6, c5, s5 = np.cos(th6), np.sin(th6), np.cos(th5), np.sin(th5)
+        rows = [[m[..., None] for m in row] for row in (M0, M1)]
+        n0 = [row[0] * c6 - row[1] * s6 for row in rows]  # column 0 of M Rz(-theta6)
+        n2 = [row[2] for row in rows]  # column 2
+        # Ry(theta5) column 0 = (c5, 0, -s5): N[:, 0] = n0 c5 - n2 s5
+        N00, N10 = (n0[k] * c5 - n2[k] * s5 for k in range(2))
+        return np.arctan2(N10, N00)
+
+    def _result(
+        self, angles: list[np.ndarray], valid: np.ndarray, ref: np.ndarray | None,
+        finite: np.ndarray, inside: np.ndarray, snap_s: np.ndarray, snap_e: np.ndarray,
+        s5: np.ndarray, s3: np.ndarray, r: np.ndarray, distance: np.ndarray,
+    ) -> ClosedFormIKResult:  # fmt: skip
+        lead = valid.shape[:-3]
+        q = np.empty((*lead, 8, 6))
+        within = valid.reshape((*lead, 8)).copy()
+        for j, t in enumerate(angles):
+            t = t - _TWO_PI * np.round(t / _TWO_PI)
+            t = t.reshape((*lead, 8))
+            rj = None if ref is None else ref[..., None, j]
+            t = wrap_to_limits(t, self.qlim[:, j], np.True_, rj, tol=LIMIT_TOL)
+            within &= (t >= self.qlim[0, j] - LIMIT_TOL) & (t <= self.qlim[1, j] + LIMIT_TOL)
+            q[..., j] = t
+        v8 = valid.reshape((*lead, 8))
+        q[~v8] = np.nan
+        reachable = np.any(v8, axis=-1)
+        reason = np.full(lead, "", dtype="<U24")
+        reason[reachable & ~np.any(within, axis=-1)] = "no_branch_within_limits"
+        reason[finite & ~reachable] = "beyond_reach"
+        reason[inside] = "inside_shoulder_cylinder"
+        reason[~finite] = "not_finite"
+        sw = np.broadcast_to(s5[..., :, None, None], (*lead, 2, 2, 2)).reshape((*lead, 8))
+        cond_e = np.where(valid, np.abs(s3), np.inf).reshape((*lead, 8)).min(axis=-1)
+        u = unbatch
+        return ClosedFormIKResult(
+            q=q, valid=v8, within_limits=within, reachable=u(reachable), reason=u(reason),
+            distance=u(np.where(finite, distance, np.nan)),
+            singular_shoulder=u(snap_s & reachable),
+            singular_elbow=u(np.any(snap_e[..., None, :] & valid, axis=(-3, -2, -1))),
+            singular_wrist=(sw <= WRIST_TOL) & v8, cond_shoulder=u(np.where(finite, r, np.nan)),
+            cond_elbow=u(np.where(reachable, cond_e, np.nan)), cond_wrist=np.where(v8, sw, np.nan),
+            qlim=self.qlim,
+        )  # fmt: skip
