@@ -85,3 +85,20 @@ def test_mask_forms_and_errors():
     for bad in ("xyz", [1, 1, 1], [0] * 6, [1, 1, 1, 1, 1, -1], [np.nan] * 6, "abc"[0:0]):
         with pytest.raises(InputError, match="mask"):
             mask_weights(bad)
+
+
+def test_one_target_path_same_rules_as_the_batch(panda):
+    """One target runs restarts one at a time on the plain-float kernel; same verification."""
+    q = panda.random_q(np.random.default_rng(31), 30)
+    X = panda.fk_matrix(q)
+    batch = panda.ik_numeric(X, q0=panda.qz, tol=1e-9, rng=5)
+    for k in range(30):
+        one = panda.ik_numeric(X[k], q0=panda.qz, tol=1e-9, rng=5)
+        assert one.q.shape == (7,) and type(one.success) is np.bool_
+        assert one.success == batch.success[k] or one.success  # never worse than the batch
+        pos, ang = _errors(panda, one.q, X[k])
+        assert one.pos_error == pytest.approx(pos, abs=1e-13) and (pos <= 1e-9) == one.success
+        if one.restarts == 0:  # the same LM steps from q0: the same answer
+            np.testing.assert_allclose(one.q, batch.q[k], atol=1e-8)
+    masked = panda.ik_numeric(X[0], q0=panda.qz, mask="position", tol=1e-9, rng=5)
+    assert masked.success and masked.rot_error == 0.0

@@ -196,6 +196,45 @@ def _solve_batch(
     return q_out, steps, starts
 
 
+def _solve_one(
+    robot: Robot, T: np.ndarray, q0: np.ndarray, tol: float, max_iter: int, restarts: int,
+    gen: np.random.Generator, ref: np.ndarray | None, W: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
+    """:func:`_solve_batch` for ONE target: the same steps, damping, acceptance and limit
+    rules, restarts one at a time (a single start usually suffices: no parallel siblings to
+    pay for); one configuration runs the chain's plain-float kernel."""
+    T1 = T[None]
+    q = q0
+    e, J, ep, er = (v[0] for v in _residual(robot, q[None], T1, W))
+    best, best_err = q, np.inf
+    lam, att, steps, starts = _LAMBDA0, 0, 0, 0
+    eye = np.eye(robot.n)
+    while True:
+        if ep <= tol and er <= tol:
+            w = robot.wrap(q, ref=ref)
+            if robot.within_limits(w):
+                return w[None], np.array([steps]), np.array([starts])
+            att = max_iter  # a solution outside the limits: restart
+        if att >= max_iter or lam > _LAMBDA_MAX:
+            if ep * ep + er * er < best_err:
+                best, best_err = q, ep * ep + er * er
+            if starts >= restarts:
+                return best[None], np.array([steps]), np.array([starts])
+            q = robot.random_q(gen)
+            e, J, ep, er = (v[0] for v in _residual(robot, q[None], T1, W))
+            lam, att, starts = _LAMBDA0, 0, starts + 1
+            continue
+        E2 = float(e @ e)
+        A = J.T @ J + (lam + _W_E * 0.5 * E2) * eye
+        q_new = q + np.linalg.solve(A, J.T @ e)
+        e_n, J_n, ep_n, er_n = (v[0] for v in _residual(robot, q_new[None], T1, W))
+        if float(e_n @ e_n) < E2:
+            q, e, J, ep, er, lam = q_new, e_n, J_n, ep_n, er_n, max(lam * 0.1, _LAMBDA_MIN)
+        else:
+            lam *= 10.0
+        steps, att = steps + 1, att + 1
+
+
 def ik_numeric(
     robot: Robot,
     X: Any,
@@ -255,9 +294,15 @@ def ik_numeric(
     gen = np.random.default_rng(rng)
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
         live = finite & ~beyond
-        q, steps, starts = _solve_batch(
-            robot, T, q_start, live, tol, max_iter, restarts, gen, ref, W
-        )  # fmt: skip
+        if len(T) == 1 and live[0]:
+            q, steps, starts = _solve_one(
+                robot, T[0], q_start[0], tol, max_iter, restarts, gen,
+                None if ref is None else ref[0], W,
+            )  # fmt: skip
+        else:
+            q, steps, starts = _solve_batch(
+                robot, T, q_start, live, tol, max_iter, restarts, gen, ref, W
+            )  # fmt: skip
         q = np.clip(robot.wrap(q, ref=ref), robot.qlim[0], robot.qlim[1])
         _, _, ep, er = _residual(robot, q, T, W)  # verify what is returned
     success = finite & (ep <= tol) & (er <= tol)
