@@ -96,7 +96,7 @@ def test_one_target_path_same_rules_as_the_batch(panda):
         one = panda.ik_numeric(X[k], q0=panda.qz, tol=1e-9, rng=5)
         assert one.q.shape == (7,) and type(one.success) is np.bool_
         assert one.success == batch.success[k] or one.success  # never worse than the batch
-        pos, ang = _errors(panda, one.q, X[k])
+        pos, _ = _errors(panda, one.q, X[k])
         assert one.pos_error == pytest.approx(pos, abs=1e-13) and (pos <= 1e-9) == one.success
         if one.restarts == 0:  # the same LM steps from q0: the same answer
             np.testing.assert_allclose(one.q, batch.q[k], atol=1e-8)
