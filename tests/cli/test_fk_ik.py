@@ -154,7 +154,7 @@ def test_ik_no_branch_within_limits(capsys, robot):
     ("argv", "message"),
     [
         (["fk", "puma560", 1, 2, 3], "expected joint angles q1..q6 as 6 numbers"),
-        (["fk", "ur5", 0, 0, 0, 0, 0, 0], "unknown robot 'ur5'; known robots: puma560"),
+        (["fk", "ur3", 0, 0, 0, 0, 0, 0], "unknown robot 'ur3'; known robots: iiwa14, panda, puma"),
         (["ik", "puma560"], "expected one target pose"),
         (["ik", "puma560", "--fk", *[0] * 6, "--xyz", 1, 0, 0], "expected one target pose"),
         (["ik", "puma560", "--xyz", 1, 0, 0], "--xyz needs the rotation"),

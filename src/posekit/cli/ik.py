@@ -33,10 +33,10 @@ from posekit.cli.output import (
 )
 from posekit.cli.parsing import Once
 from posekit.cli.poses import joint_columns, pose_aliases, pose_columns
-from posekit.cli.robots import ROBOTS, puma
+from posekit.cli.robots import ROBOTS, ClosedForm, puma
 from posekit.errors import InputError
 from posekit.groups import SE3, SO3
-from posekit.kinematics import Puma560, PumaIKResult
+from posekit.kinematics import PumaIKResult
 from posekit.ops.so3 import DEFAULT_ATOL
 
 #: Rows per batch block: the 8-branch solution holds ~6 kB a row (all branches, flags,
@@ -107,14 +107,14 @@ def robot_name(args: argparse.Namespace) -> str:
     return str(args.robot)
 
 
-def _joints(r: Puma560, tokens: list[str], what: str) -> np.ndarray:
+def _joints(r: ClosedForm, tokens: list[str], what: str) -> np.ndarray:
     q = numbers(tokens, what)
     if q.size != r.n:
         raise UsageError(f"expected {what} as {r.n} numbers, got {q.size}")
     return q
 
 
-def _target(args: argparse.Namespace, r: Puma560, degrees: bool) -> SE3:
+def _target(args: argparse.Namespace, r: ClosedForm, degrees: bool) -> SE3:
     given = [n for n in ("matrix", "xyz", "fk") if getattr(args, n) is not None]
     if len(given) != 1:
         raise UsageError(
@@ -155,7 +155,7 @@ def unreachable(sol: PumaIKResult) -> InputError:
     )
 
 
-def make_kernel(r: Puma560, q_ref: np.ndarray, *, degrees: bool, xyzw: bool) -> Kernel:
+def make_kernel(r: ClosedForm, q_ref: np.ndarray, *, degrees: bool, xyzw: bool) -> Kernel:
     """``(n, 7)`` pose rows -> ``(n, robot.n + 1)``: the nearest in-limits solution, found."""
 
     def kernel(a: np.ndarray) -> np.ndarray:
@@ -176,7 +176,7 @@ def _branch_table(sol: PumaIKResult, q: np.ndarray, precision: str) -> str:
     return grid(cells, head + ["limits", "wrist singular"])
 
 
-def _branches_block(sol: PumaIKResult, q: np.ndarray, r: Puma560) -> Block:
+def _branches_block(sol: PumaIKResult, q: np.ndarray, r: ClosedForm) -> Block:
     """All eight branches as one block, a row per branch ``b``, with its per-row facts."""
     labels = [label.split() for label in sol.branches]
     extra = {

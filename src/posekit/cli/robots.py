@@ -5,10 +5,14 @@ from __future__ import annotations
 from collections.abc import Callable
 
 from posekit.cli.errors import UsageError
-from posekit.kinematics import DHRobot, Puma560, puma560
+from posekit.kinematics import DHRobot, Puma560
+from posekit.kinematics.robots import NAMED, UR
 
-#: name -> factory. ``ik`` needs a closed-form ``ik`` method (the Puma 560 has one).
-ROBOTS: dict[str, Callable[[], DHRobot]] = {"puma560": puma560}
+#: name -> factory (``posekit.robots``). ``ik`` needs a closed-form ``ik`` method (the Puma
+#: 560 and the UR arms have one, with the same 8-branch result type).
+ROBOTS: dict[str, Callable[[], DHRobot]] = dict(NAMED)
+#: A robot with the closed-form 8-branch IK.
+ClosedForm = Puma560 | UR
 
 
 def robot(name: str) -> DHRobot:
@@ -21,9 +25,13 @@ def robot(name: str) -> DHRobot:
         ) from None
 
 
-def puma(name: str) -> Puma560:
-    """A robot with the closed-form 8-branch IK (only the Puma 560 today)."""
+def puma(name: str) -> ClosedForm:
+    """A robot with the closed-form 8-branch IK (the Puma 560, UR5, UR10)."""
     r = robot(name)
-    if not isinstance(r, Puma560):  # pragma: no cover - every registered robot is a Puma today
-        raise UsageError(f"robot {name!r} has no closed-form inverse kinematics")
+    if not isinstance(r, (Puma560, UR)):
+        closed = sorted(k for k in ROBOTS if isinstance(ROBOTS[k](), (Puma560, UR)))
+        raise UsageError(
+            f"robot {name!r} has no closed-form inverse kinematics (robots with one: "
+            f"{', '.join(closed)})"
+        )
     return r
