@@ -136,6 +136,8 @@ class Robot:
             _label(base, 0, "world") if base is not None else root,
             _label(tool, 1, "tool") if tool is not None else last or self.link_names[-1],
         )
+        #: Label of the chain's first frame (``"S0"`` for DH, the URDF's base link).
+        self.root = root
         #: Mesh file names per link (from a URDF; for drawing only).
         self.meshes: dict[str, tuple[str, ...]] = {}
         #: Named configurations (``qz``, ``qr``, ...) where the robot has them.

@@ -1,8 +1,9 @@
-"""The Puma 560 (any :class:`DHRobot`) at a configuration, and its eight IK branches.
+"""Any serial chain (:class:`Robot`: DH tables, URDFs, the Puma 560) at a configuration, and
+the eight IK branches of a closed form.
 
-Links are thick lines through the DH frame origins ``S0, S1, ..., Sn`` (from
-:meth:`DHRobot.fk_all`) and, with a tool, on to the tool point (:meth:`DHRobot.fk`); the
-line's ``gid`` is ``"links"``, so its last vertex is the drawn end-effector.
+Links are thick lines through the link frame origins (``S0, S1, ..., Sn`` for DH; the URDF's
+link names) from :meth:`Robot.fk_all` and, with a tool, on to the tool point (:meth:`Robot.fk`);
+the line's ``gid`` is ``"links"``, so its last vertex is the drawn end-effector.
 """
 
 from __future__ import annotations
@@ -13,7 +14,7 @@ import numpy as np
 
 from posekit.errors import InputError
 from posekit.groups import SE3
-from posekit.kinematics import DHRobot
+from posekit.kinematics import Robot
 from posekit.plot.axes import (
     Axes3D,
     color_key,
@@ -30,21 +31,23 @@ if TYPE_CHECKING:
 __all__ = ["chain_points", "draw_robot", "plot_ik_branches"]
 
 
-def _check_robot(robot: Any) -> DHRobot:
-    if not isinstance(robot, DHRobot):
-        raise TypeError(f"expected a DHRobot (e.g. posekit.puma560()), got {type(robot).__name__}")
+def _check_robot(robot: Any) -> Robot:
+    if not isinstance(robot, Robot):
+        raise TypeError(
+            f"expected a Robot or DHRobot (e.g. posekit.puma560()), got {type(robot).__name__}"
+        )
     return robot
 
 
-def _configuration(robot: DHRobot, q: Any, degrees: bool) -> np.ndarray:
-    """One configuration ``(n,)`` in radians, a new array (``ValueError`` otherwise)."""
+def _configuration(robot: Robot, q: Any, degrees: bool) -> np.ndarray:
+    """One configuration ``(n,)`` in radians (revolute joints), a new array."""
     arr = np.array(q, dtype=np.float64)  # a copy: the caller's array is never touched
     if arr.shape != (robot.n,):
         raise InputError(f"expected one configuration q of shape ({robot.n},), got {arr.shape}")
-    return np.radians(arr) if degrees else arr
+    return robot.joint_array(arr, degrees)
 
 
-def chain_points(robot: DHRobot, q: Any, *, degrees: bool = False) -> np.ndarray:
+def chain_points(robot: Robot, q: Any, *, degrees: bool = False) -> np.ndarray:
     """The drawn link vertices ``(..., n + 1 [+ 1], 3)``: base origin, ``S1 .. Sn``, tool point.
 
     ``q (..., n)`` batches; the tool point is added only when the robot has a tool.
@@ -58,13 +61,13 @@ def chain_points(robot: DHRobot, q: Any, *, degrees: bool = False) -> np.ndarray
     return np.stack(pts, axis=-2)
 
 
-def _base_frame(robot: DHRobot) -> SE3:
+def _base_frame(robot: Robot) -> SE3:
     M = np.eye(4) if robot.base is None else robot.base
-    return SE3.from_matrix(M, frames=(robot.frames[0], "S0"))
+    return SE3.from_matrix(M, frames=(robot.frames[0], robot.root))
 
 
 def draw_robot(
-    robot: DHRobot,
+    robot: Robot,
     q: Any,
     ax: Any = None,
     *,
