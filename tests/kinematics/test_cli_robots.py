@@ -29,3 +29,17 @@ def test_ik_ur5_lists_eight_branches_and_finds_the_original(capsys):
         run(capsys, "ik", "panda", "--fk", 0, 0, 0, -90, 0, 90, 0)
     err = capsys.readouterr().err
     assert exit_.value.code == 2 and "no closed-form inverse kinematics" in err and "ur5" in err
+
+
+def test_fk_urdf_file(capsys):
+    from .peers import URDF
+
+    q = [0, -90, 90, 0, 0, 0]
+    data = run_json(capsys, "fk", "--urdf", URDF["ur5"], "--tip", "tool0", *q)
+    from posekit.kinematics import Robot
+
+    X = Robot.from_urdf(URDF["ur5"], tip="tool0").fk_matrix(np.radians(q))
+    assert data["frames"] == ["world", "tool0"]
+    np.testing.assert_allclose(data["to"]["position"]["values"][0], X[:3, 3], atol=1e-15)
+    rc, out, err = run(capsys, "fk", "--urdf", URDF["ur5"], 0, 0)
+    assert rc != 0 and "leaf links" in err

@@ -29,10 +29,10 @@ from posekit.cli.output import (
     units,
 )
 from posekit.cli.poses import joint_columns, pose_columns
-from posekit.cli.robots import ROBOTS, robot
+from posekit.cli.robots import ROBOTS, robot, urdf_robot
 from posekit.cli.rotreps import ROTATIONS, RotSettings
 from posekit.groups import SE3
-from posekit.kinematics import DHRobot
+from posekit.kinematics import Robot
 
 EPILOG = f"""\
 robots: {", ".join(sorted(ROBOTS))}
@@ -43,13 +43,17 @@ examples:
   posekit fk puma560 20 -40 60 10 30 45 --links --precision 4
   posekit fk puma560 0 0 0 0 0 0 --json --xyzw
   posekit fk puma560 --input joints.csv --output poses.csv
+  posekit fk panda 0 -17 0 -126 0 115 45
+  posekit fk --urdf arm.urdf --tip tool0 0 -90 90 0 0 0
 batch mode: columns q1..q6 in, x,y,z,qw,qx,qy,qz out (x,y,z,qx,qy,qz,qw with --xyzw)
 """
 
 
 def register(sub: Any) -> None:
     p = subparser(sub, "fk", "Forward kinematics: the tool pose for joint angles.", EPILOG)
-    p.add_argument("robot", help=f"robot name ({', '.join(sorted(ROBOTS))})")
+    p.add_argument("robot", nargs="?", help=f"robot name ({', '.join(sorted(ROBOTS))})")
+    p.add_argument("--urdf", metavar="FILE", help="a URDF file instead of a named robot")
+    p.add_argument("--tip", metavar="LINK", help="with --urdf: the chain's last link")
     p.add_argument("q", nargs="*", metavar="Q", help="joint angles (a multiple for several)")
     p.add_argument("--links", action="store_true", help="also every link frame T_i^0")
     add_xyzw(p)
@@ -63,7 +67,7 @@ def pose_rows(X: SE3, xyzw: bool) -> np.ndarray:
     return np.concatenate([X.translation, q], axis=-1)
 
 
-def make_kernel(r: DHRobot, *, degrees: bool, xyzw: bool) -> Kernel:
+def make_kernel(r: Robot, *, degrees: bool, xyzw: bool) -> Kernel:
     """``(n, robot.n)`` joint angles -> ``(n, 7)`` pose rows."""
 
     def kernel(q: np.ndarray) -> np.ndarray:
@@ -73,7 +77,12 @@ def make_kernel(r: DHRobot, *, degrees: bool, xyzw: bool) -> Kernel:
 
 
 def run(args: argparse.Namespace) -> int:
-    r = robot(args.robot)
+    if args.urdf:  # no name: a first positional value is a joint angle
+        r = urdf_robot(args.urdf, args.tip)
+        args.q = [args.robot, *args.q] if args.robot is not None else args.q
+        args.robot = r.name or "urdf"
+    else:
+        r = robot(args.robot)
     degrees = not args.radians
     if check_batch(args, args.q, single_only=("links",)):
         kernel = make_kernel(r, degrees=degrees, xyzw=args.xyzw)
@@ -104,10 +113,10 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def limits_note(r: DHRobot, q: np.ndarray, degrees: bool) -> str | None:
+def limits_note(r: Robot, q: np.ndarray, degrees: bool) -> str | None:
     """A line naming every joint outside the robot's limits (rows counted from 1), or None:
     fk computes any configuration, but a real arm cannot reach one outside its limits."""
-    lo, hi = (np.rad2deg(r.qlim) if degrees else r.qlim).tolist()
+    lo, hi = (np.where(r.revolute, np.rad2deg(r.qlim), r.qlim) if degrees else r.qlim).tolist()
     parts = []
     for i, row in enumerate(q.tolist(), 1):
         bad = [

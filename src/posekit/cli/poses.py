@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-from posekit.kinematics import DHRobot
+from posekit.kinematics import Robot
 
 
-def joint_columns(r: DHRobot) -> list[str]:
+def joint_columns(r: Robot) -> list[str]:
     """``q1 .. qn``: fk's input, ik's output."""
     return [f"q{i + 1}" for i in range(r.n)]
 

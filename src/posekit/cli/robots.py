@@ -5,7 +5,7 @@ from __future__ import annotations
 from collections.abc import Callable
 
 from posekit.cli.errors import UsageError
-from posekit.kinematics import DHRobot, Puma560
+from posekit.kinematics import DHRobot, Puma560, Robot
 from posekit.kinematics.robots import NAMED, UR
 
 #: name -> factory (``posekit.robots``). ``ik`` needs a closed-form ``ik`` method (the Puma
@@ -15,8 +15,15 @@ ROBOTS: dict[str, Callable[[], DHRobot]] = dict(NAMED)
 ClosedForm = Puma560 | UR
 
 
-def robot(name: str) -> DHRobot:
+def urdf_robot(path: str, tip: str | None) -> Robot:
+    """The chain of a URDF file (root to ``tip``, default its single leaf)."""
+    return Robot.from_urdf(path, tip=tip)
+
+
+def robot(name: str | None) -> DHRobot:
     """The robot called ``name`` (a :class:`UsageError` listing the known ones otherwise)."""
+    if name is None:
+        raise UsageError(f"expected a robot name ({', '.join(sorted(ROBOTS))}) or --urdf FILE")
     try:
         return ROBOTS[name.lower()]()
     except KeyError:
