@@ -41,5 +41,5 @@ def test_fk_urdf_file(capsys):
     X = Robot.from_urdf(URDF["ur5"], tip="tool0").fk_matrix(np.radians(q))
     assert data["frames"] == ["world", "tool0"]
     np.testing.assert_allclose(data["to"]["position"]["values"][0], X[:3, 3], atol=1e-15)
-    rc, out, err = run(capsys, "fk", "--urdf", URDF["ur5"], 0, 0)
+    rc, _, err = run(capsys, "fk", "--urdf", URDF["ur5"], 0, 0)
     assert rc != 0 and "leaf links" in err
