@@ -102,3 +102,26 @@ def test_one_target_path_same_rules_as_the_batch(panda):
             np.testing.assert_allclose(one.q, batch.q[k], atol=1e-8)
     masked = panda.ik_numeric(X[0], q0=panda.qz, mask="position", tol=1e-9, rng=5)
     assert masked.success and masked.rot_error == 0.0
+
+
+def test_redundancy_toward_q_ref(panda):
+    """With q_ref the solved 7-joint configuration moves in the null space toward it and
+    stays verified and within the limits; a 6-joint arm has no null space to move in."""
+    rng = np.random.default_rng(41)
+    q = panda.random_q(rng, 100)
+    X = panda.fk_matrix(q)
+    q_ref = panda.qr
+    plain = panda.ik_numeric(X, q0=panda.qz, tol=1e-9, rng=1)
+    toward = panda.ik_numeric(X, q0=panda.qz, q_ref=q_ref, tol=1e-9, rng=1)
+    assert toward.success.mean() >= plain.success.mean()
+    both = plain.success & toward.success
+    d_plain = np.linalg.norm(plain.q - q_ref, axis=-1)[both]
+    d_toward = np.linalg.norm(toward.q - q_ref, axis=-1)[both]
+    assert (d_toward <= d_plain + 1e-12).all() and np.median(d_plain - d_toward) > 0.05
+    pos, ang = _errors(panda, toward.q, X)
+    assert (pos[toward.success] <= 1e-9).all() and (ang[toward.success] <= 1e-9).all()
+    assert panda.within_limits(toward.q[toward.success]).all()
+    one = panda.ik_numeric(X[0], q0=panda.qz, q_ref=q_ref, tol=1e-9, rng=1)
+    assert (
+        one.success and np.linalg.norm(one.q - q_ref) <= np.linalg.norm(plain.q[0] - q_ref) + 1e-12
+    )

@@ -345,7 +345,7 @@ class Robot:
         return chain_reach(self)
 
     def ik_numeric(
-        self, X: Any, *, q0: Any = None, mask: Any = None, tol: float = 1e-10,
+        self, X: Any, *, q0: Any = None, q_ref: Any = None, mask: Any = None, tol: float = 1e-10,
         max_iter: int = 30, restarts: int = 50, rng: Any = None, degrees: bool = False,
     ) -> NumericIKResult:  # fmt: skip
         """Numeric inverse kinematics; see :func:`posekit.kinematics.numeric.ik_numeric`
@@ -353,7 +353,7 @@ class Robot:
         from posekit.kinematics.numeric import ik_numeric
 
         return ik_numeric(
-            self, X, q0=q0, mask=mask, tol=tol, max_iter=max_iter, restarts=restarts, rng=rng,
+            self, X, q0=q0, q_ref=q_ref, mask=mask, tol=tol, max_iter=max_iter, restarts=restarts, rng=rng,
             degrees=degrees,
         )  # fmt: skip
 

@@ -235,11 +235,48 @@ def _solve_one(
         steps, att = steps + 1, att + 1
 
 
+def _toward(
+    robot: Robot, T: np.ndarray, q: np.ndarray, q_ref: np.ndarray, W: np.ndarray, tol: float,
+    rounds: int = 12,
+) -> np.ndarray:  # fmt: skip
+    """Move solved configurations toward ``q_ref`` inside the task's null space.
+
+    Each round tries ``q + alpha N (q_ref - q)`` with ``N = I - J^+ J`` (the joint motions that
+    leave the weighted task unchanged to first order; Liegeois 1977), pulls it back onto the
+    task with three Gauss-Newton steps ``J^+ e``, and keeps it only if it is still verified
+    within ``tol``, within the limits and nearer ``q_ref``; otherwise ``alpha`` halves.
+    """
+    q = q.copy()
+    _, _, ep, er = _residual(robot, q, T, W)
+    active = (ep <= tol) & (er <= tol) & robot.within_limits(q)
+    alpha = np.where(active, 1.0, 0.0)
+    eye = np.eye(robot.n)
+    for _ in range(rounds):
+        idx = np.flatnonzero(alpha > 1e-3)
+        if not idx.size:
+            break
+        _, J, _, _ = _residual(robot, q[idx], T[idx], W)
+        N = eye - np.linalg.pinv(J) @ J
+        c = q[idx] + alpha[idx, None] * (N @ (q_ref[idx] - q[idx])[..., None])[..., 0]
+        for _ in range(3):
+            e_c, J_c, _, _ = _residual(robot, c, T[idx], W)
+            c = c + (np.linalg.pinv(J_c) @ e_c[..., None])[..., 0]
+        _, _, ep_c, er_c = _residual(robot, c, T[idx], W)
+        nearer = np.linalg.norm(c - q_ref[idx], axis=-1) < np.linalg.norm(
+            q[idx] - q_ref[idx], axis=-1
+        )
+        good = (ep_c <= tol) & (er_c <= tol) & robot.within_limits(c) & nearer
+        q[idx[good]] = c[good]
+        alpha[idx[~good]] *= 0.5
+    return q
+
+
 def ik_numeric(
     robot: Robot,
     X: Any,
     *,
     q0: Any = None,
+    q_ref: Any = None,
     mask: Any = None,
     tol: float = 1e-10,
     max_iter: int = 30,
@@ -257,6 +294,10 @@ def ik_numeric(
     q0 : array_like (..., n), optional
         Start configuration(s), broadcast against the targets; default zeros. A converged
         answer takes, joint by joint, the legal 2 pi representative nearest ``q0``.
+    q_ref : array_like (..., n), optional
+        Redundancy: a solved configuration then moves inside the task's null space toward
+        ``q_ref`` (:func:`_toward`), staying verified and within the limits. Without it the
+        damped steps already end near ``q0``.
     mask : {"position", "orientation"} or array_like (6,), optional
         Weights of the error in the twist order (omega, v); see :func:`mask_weights`.
     tol : float
@@ -304,6 +345,10 @@ def ik_numeric(
                 robot, T, q_start, live, tol, max_iter, restarts, gen, ref, W
             )  # fmt: skip
         q = np.clip(robot.wrap(q, ref=ref), robot.qlim[0], robot.qlim[1])
+        if q_ref is not None:
+            goal = robot.joint_array(q_ref, degrees, "q_ref")
+            goal = np.broadcast_to(goal, (*shape, robot.n)).reshape(-1, robot.n)
+            q = _toward(robot, T, q, goal, W, tol)
         _, _, ep, er = _residual(robot, q, T, W)  # verify what is returned
     success = finite & (ep <= tol) & (er <= tol)
     reason = np.where(

@@ -234,7 +234,7 @@ class Puma560(DHRobot):
         return [th4, th5, th6], np.repeat(s5, 2, axis=-1).reshape((*s5.shape[:-1], 8))
 
     def ik_numeric(
-        self, X: Any, *, q0: Any = None, mask: Any = None, tol: float = 1e-10,
+        self, X: Any, *, q0: Any = None, q_ref: Any = None, mask: Any = None, tol: float = 1e-10,
         max_iter: int = 30, restarts: int = 50, rng: Any = None, degrees: bool = False,
     ) -> NumericIKResult:  # fmt: skip
         """Numeric IK (:func:`posekit.kinematics.numeric.ik_numeric`, same parameters); a
@@ -243,6 +243,7 @@ class Puma560(DHRobot):
         res = super().ik_numeric(
             X,
             q0=q0,
+            q_ref=q_ref,
             mask=mask,
             tol=tol,
             max_iter=max_iter,
