@@ -172,8 +172,14 @@ def _panda_rows(smoke: bool, rtb: Any, pin: Any) -> list[Row]:
         fk_one["pinocchio (C++)"] = lambda: pfk(full[0])
         fk_many["pinocchio loop"] = lambda: [pfk(q) for q in full]
         jac_many["pinocchio computeFrameJacobian loop"] = lambda: [pjac(q) for q in full]
+    ur = robots.ur5()
+    X_ur = ur.fk_matrix(ur.random_q(2028, 200 if smoke else 100_000))
     g = "Panda (7 joints; URDF-equal modified DH)"
     return [
+        Row("UR5 closed-form IK, all 8 branches", f"ik, {len(X_ur):,} poses",
+            lambda: ur.ik(X_ur), {}, abs_target_s=len(X_ur) / 300_000, unit="ms"),
+        Row("UR5 closed-form IK, all 8 branches", "ik, one pose",
+            _cycle(ur.ik, X_ur[:1000]), {}, abs_target_s=50e-6),
         Row(g, "fk, one configuration (4x4)", lambda: robot.fk_matrix(q_one), fk_one,
             abs_target_s=15e-6),
         Row(g, f"fk, {n_fk:,} configurations", lambda: robot.fk_matrix(q_many), fk_many,
