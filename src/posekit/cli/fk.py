@@ -44,7 +44,6 @@ examples:
   posekit fk puma560 0 0 0 0 0 0 --json --xyzw
   posekit fk puma560 --input joints.csv --output poses.csv
   posekit fk panda 0 -17 0 -126 0 115 45
-  posekit fk --urdf arm.urdf --tip tool0 0 -90 90 0 0 0
 batch mode: columns q1..q6 in, x,y,z,qw,qx,qy,qz out (x,y,z,qx,qy,qz,qw with --xyzw)
 """
 
