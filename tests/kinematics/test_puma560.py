@@ -346,3 +346,15 @@ def test_non_rigid_pose_refused_rigid_ones_unchanged(robot):
             robot.ik(arg)
     # the FK output passes through bit for bit (no projection below round-off)
     np.testing.assert_array_equal(robot._target(X), X)
+
+
+def test_small_and_large_batches_wrap_alike(robot, q_random):
+    """Small batches wrap all joints in one call, large ones joint by joint: the same answers."""
+    X = robot.fk_matrix(q_random[:5000])  # 40,000 branches: the joint-by-joint path
+    ref = q_random[5000:10000]
+    for q_ref in (None, ref):
+        big = robot.ik(X, q_ref=q_ref)
+        for k in range(0, 5000, 1250):
+            part = robot.ik(X[k : k + 1250], q_ref=None if q_ref is None else ref[k : k + 1250])
+            np.testing.assert_array_equal(part.q, big.q[k : k + 1250])
+            np.testing.assert_array_equal(part.within_limits, big.within_limits[k : k + 1250])

@@ -51,6 +51,7 @@ from posekit.kinematics.results import (
 from posekit.kinematics.targets import checked_target
 
 _TWO_PI = 2.0 * math.pi
+_SMALL = 8 * 4096  # branches up to which _assemble wraps all joints at once
 
 __all__ = ["BRANCHES", "Puma560", "PumaIKResult", "puma560"]
 
@@ -158,13 +159,23 @@ class Puma560(DHRobot):
         """Wrap each joint into its limits and pack ``q (..., 8, 6)`` and ``within (..., 8)``.
 
         ``angles``: theta1..3 of shape ``(..., 4)`` (arm branch), theta4..6 ``(..., 4, 2)``.
-        Works joint by joint so no ``(..., 8, 6)`` temporaries are made (large batches).
+        Large batches go joint by joint (no ``(..., 8, 6)`` temporaries); small ones wrap all
+        joints in one call (the same rule, fewer numpy calls).
         """
         shape = angles[3].shape
+        full = [t[..., None] if j < 3 else t for j, t in enumerate(angles)]
+        if math.prod(shape) <= _SMALL:
+            q = np.stack(np.broadcast_arrays(*full), axis=-1)
+            r = None if ref is None else ref[..., None, None, :]
+            q = wrap_to_limits(q - _TWO_PI * np.round(q / _TWO_PI), self.qlim, np.True_, r,
+                               tol=LIMIT_TOL)  # fmt: skip
+            inside = (q >= self.qlim[0] - LIMIT_TOL) & (q <= self.qlim[1] + LIMIT_TOL)
+            within = reachable[..., None, None] & np.all(inside, axis=-1)
+            q[~reachable] = np.nan
+            return q.reshape((*shape[:-2], 8, 6)), within.reshape((*shape[:-2], 8))
         q = np.empty((*shape, 6))
         within = np.broadcast_to(reachable[..., None, None], shape)
-        for j, t in enumerate(angles):
-            t = t[..., None] if j < 3 else t
+        for j, t in enumerate(full):
             lo, hi = self.qlim[0, j], self.qlim[1, j]
             r = None if ref is None else ref[..., None, None, j]
             t = t - _TWO_PI * np.round(t / _TWO_PI)  # principal value where none is legal
