@@ -29,8 +29,10 @@ if TYPE_CHECKING:  # pragma: no cover - for type checkers and IDEs only
         NumericIKResult,
         Puma560,
         PumaIKResult,
+        Robot,
         ik_numeric,
         puma560,
+        robots,
     )
 
 __version__ = "0.1.0"
@@ -42,6 +44,8 @@ _LAZY = {
     "gnss": ("posekit.gnss", None),
     "solve_position": ("posekit.gnss", "solve_position"),
     **{n: ("posekit.geodesy", n) for n in ("WGS84", "Ellipsoid", "enu_frame", "ned_frame")},
+    "robots": ("posekit.kinematics.robots", None),
+    "Robot": ("posekit.kinematics", "Robot"),
     **{
         n: ("posekit.kinematics", n)
         for n in (
@@ -117,6 +121,7 @@ __all__ = [
     "Points",
     "Puma560",
     "PumaIKResult",
+    "Robot",
     "Twist",
     "Vectors",
     "__version__",
@@ -127,6 +132,7 @@ __all__ = [
     "kinematics",
     "ned_frame",
     "puma560",
+    "robots",
     "solve_position",
     "trajectory",
 ]
