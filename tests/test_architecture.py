@@ -12,6 +12,7 @@ LAYER = {
     "errors": 0,
     "_files": 0,
     "ops": 1,
+    "_fast": 1,  # the compiled twins of ops kernels (numba, optional), dispatched from ops
     "groups": 2,
     "frames": 3,
     "kinematics": 4,
@@ -20,6 +21,10 @@ LAYER = {
     "cli": 6,
 }
 OPTIONAL = {"matplotlib", "scipy", "rich", "tqdm", "dask", "pyproj", "pymap3d", "roboticstoolbox"}
+OPTIONAL |= {"numba"}
+# modules imported only lazily (inside a function of their parent) that may import an optional
+# library at their top: posekit._fast loads _kernels (numba) on the first large batch call
+LAZY_MODULES = {("_fast", "_kernels.py")}
 
 
 def _layer(parts):
@@ -70,7 +75,7 @@ def test_optional_libraries_only_inside_functions_below_plot_and_cli():
     problems = []
     for path in SRC.rglob("*.py"):
         rel = path.relative_to(SRC).parts
-        if rel[0] in ("plot", "cli"):
+        if rel[0] in ("plot", "cli") or rel in LAZY_MODULES:
             continue
         for node in _module_level(ast.parse(path.read_text())):
             names = []

@@ -7,12 +7,13 @@ change of frame ``0 + x' = q (0 + x) q⁻¹``, composition ``q₁ q₂``.
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import numpy as np
 
 from posekit._array import blocked
+from posekit._fast import kernel
+from posekit.ops._scalar import matrix_from_quat9, quat_from_matrix9, rotvec_from_quat4
 from posekit.ops.vec import norm, unit
 
 __all__ = [
@@ -50,8 +51,17 @@ def multiply(q1: np.ndarray, q2: np.ndarray) -> np.ndarray:
                 w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2,
             ]
         )
+    fast = kernel("quat_multiply", q1.size + q2.size)
+    if fast is not None and (out := fast(q1, q2)) is not None:
+        return out
     w1, x1, y1, z1 = np.moveaxis(q1, -1, 0)
     w2, x2, y2, z2 = np.moveaxis(q2, -1, 0)
+    with np.errstate(invalid="ignore", over="ignore"):  # inf/NaN: NaN out, no warning
+        return _product(w1, x1, y1, z1, w2, x2, y2, z2)
+
+
+def _product(*c: np.ndarray) -> np.ndarray:
+    w1, x1, y1, z1, w2, x2, y2, z2 = c
     return np.stack(
         [
             w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2,
@@ -115,6 +125,9 @@ def matrix_from_quat(q: np.ndarray) -> np.ndarray:
     q = np.asarray(q, dtype=np.float64)
     if q.ndim == 1:
         return np.array(matrix_from_quat_one(*q.tolist()))
+    fast = kernel("matrix_from_quat", q.size)
+    if fast is not None:
+        return fast(q)
     return blocked(
         lambda qb, out: write_matrix_from_quat(qb[..., 0], qb[..., 1], qb[..., 2], qb[..., 3], out),
         q,
@@ -126,16 +139,10 @@ def matrix_from_quat(q: np.ndarray) -> np.ndarray:
 def matrix_from_quat_one(
     w: float, x: float, y: float, z: float, scale: float = 2.0
 ) -> list[list[float]]:
-    """One matrix in Python floats, the same formulas as :func:`write_matrix_from_quat`."""
-    x2, y2, z2 = x * scale, y * scale, z * scale
-    xx, yy, zz = x * x2, y * y2, z * z2
-    xy, xz, yz = x * y2, x * z2, y * z2
-    wx, wy, wz = w * x2, w * y2, w * z2
-    return [
-        [1.0 - (yy + zz), xy - wz, xz + wy],
-        [xy + wz, 1.0 - (xx + zz), yz - wx],
-        [xz - wy, yz + wx, 1.0 - (xx + yy)],
-    ]
+    """One matrix in Python floats (:func:`posekit.ops._scalar.matrix_from_quat9`, the formulas
+    of :func:`write_matrix_from_quat`)."""
+    m = matrix_from_quat9(w, x, y, z, scale)
+    return [list(m[0:3]), list(m[3:6]), list(m[6:9])]
 
 
 def write_matrix_from_quat(
@@ -175,30 +182,17 @@ def quat_from_matrix(R: np.ndarray) -> np.ndarray:
     R = np.asarray(R, dtype=np.float64)
     if R.ndim == 2:
         return np.array(_quat_from_matrix_one(R.tolist()))
+    fast = kernel("quat_from_matrix", R.size)
+    if fast is not None:
+        return fast(R)
     return blocked(write_quat_from_matrix, R, 2, (4,))
 
 
 def _quat_from_matrix_one(m: list[list[float]]) -> list[float]:
-    """One matrix in Python floats (same method as the kernel; ~10x faster than numpy for one)."""
+    """One matrix in Python floats (:func:`posekit.ops._scalar.quat_from_matrix9`, the method
+    of the kernel; ~10x faster than numpy for one)."""
     (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = m
-    diag = (
-        1.0 + r00 + r11 + r22,
-        1.0 + r00 - r11 - r22,
-        1.0 - r00 + r11 - r22,
-        1.0 - r00 - r11 + r22,
-    )
-    k = max(range(4), key=diag.__getitem__)
-    if k == 0:
-        row = [diag[0], r21 - r12, r02 - r20, r10 - r01]
-    elif k == 1:
-        row = [r21 - r12, diag[1], r01 + r10, r02 + r20]
-    elif k == 2:
-        row = [r02 - r20, r01 + r10, diag[2], r12 + r21]
-    else:
-        row = [r10 - r01, r02 + r20, r12 + r21, diag[3]]
-    n = math.sqrt(row[0] * row[0] + row[1] * row[1] + row[2] * row[2] + row[3] * row[3])
-    n = -n if row[0] < 0 else n
-    return [c / n for c in row] if n == n and n != 0 else [math.nan] * 4
+    return list(quat_from_matrix9(r00, r01, r02, r10, r11, r12, r20, r21, r22))
 
 
 def write_quat_from_matrix(R: np.ndarray, out: np.ndarray) -> None:
@@ -280,20 +274,9 @@ def rotvec_from_quat(q: np.ndarray) -> np.ndarray:
 
 
 def _rotvec_from_quat_one(q: list[float]) -> list[float]:
-    first = next((c for c in q if c != 0), 0.0)  # canonical sign (w > 0, or at w = 0 ...)
-    w, x, y, z = [-c for c in q] if first < 0 else q
-    w = abs(w)
-    n = math.hypot(x, y, z)  # scaled: |v| = 1e-300 does not underflow to 0
-    if n == 0:  # the identity (any w ≠ 0) or the zero quaternion (NaN), as the batch path
-        factor = 0.0 if w > 0 else math.nan
-    elif w > 0 and n < 1e-3 * w:
-        r = n / w
-        factor = 2.0 / w * (1.0 - r * r / 3.0 + r**4 / 5.0)
-    elif n > 0:
-        factor = 2.0 * math.atan2(n, w) / n
-    else:  # NaN
-        factor = math.nan
-    return [x * factor, y * factor, z * factor]
+    """One quaternion in Python floats (:func:`posekit.ops._scalar.rotvec_from_quat4`)."""
+    w, x, y, z = q
+    return list(rotvec_from_quat4(w, x, y, z))
 
 
 def write_rotvec_from_quat(q: np.ndarray, out: np.ndarray) -> None:

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from posekit._fast import kernel
 from posekit.ops.so3 import apply as rotate
 
 __all__ = [
@@ -52,6 +53,12 @@ def homogeneous_rotation(R: np.ndarray) -> np.ndarray:
 
 def compose(X_AB: np.ndarray, X_BC: np.ndarray) -> np.ndarray:
     """``X_AC = X_AB X_BC`` (lecture: ``T_C^A = T_B^A T_C^B``), broadcasting."""
+    if X_AB.ndim > 2 or X_BC.ndim > 2:
+        fast = kernel("compose", X_AB.size + X_BC.size)
+        if fast is not None and (out := fast(X_AB, X_BC)) is not None:
+            return out
+        with np.errstate(invalid="ignore", over="ignore"):  # inf/NaN: NaN out, no warning
+            return np.matmul(X_AB, X_BC)
     return np.matmul(X_AB, X_BC)
 
 
@@ -73,10 +80,14 @@ def inverse(X_AB: np.ndarray) -> np.ndarray:
     X_AB = np.asarray(X_AB, dtype=np.float64)
     if X_AB.ndim == 2:
         return _inverse_one(X_AB)
+    fast = kernel("se3_inverse", X_AB.size)
+    if fast is not None:
+        return fast(X_AB)
     R_BA = np.swapaxes(X_AB[..., :3, :3], -1, -2)
     X_BA = np.empty(X_AB.shape)
     X_BA[..., :3, :3] = R_BA
-    X_BA[..., :3, 3] = -np.matmul(R_BA, X_AB[..., :3, 3:])[..., 0]
+    with np.errstate(invalid="ignore", over="ignore"):  # inf/NaN: NaN out, no warning
+        X_BA[..., :3, 3] = -np.matmul(R_BA, X_AB[..., :3, 3:])[..., 0]
     X_BA[..., 3, :] = _BOTTOM
     return X_BA
 
@@ -92,12 +103,19 @@ def apply(X_AB: np.ndarray, p_B: np.ndarray) -> np.ndarray:
                 r2[0] * x + r2[1] * y + r2[2] * z + r2[3],
             ]
         )
+    fast = kernel("rotate", X_AB.size + p_B.size)
+    if fast is not None and (out := fast(X_AB, p_B, True)) is not None:
+        return out
     with np.errstate(invalid="ignore", over="ignore"):  # inf/NaN points: NaN out, no warning
         return np.matmul(X_AB[..., :3, :3], p_B[..., None])[..., 0] + X_AB[..., :3, 3]
 
 
 def apply_vectors(X_AB: np.ndarray, v_B: np.ndarray) -> np.ndarray:
     """Free vectors (directions, velocities): rotated only, ``v_A = R_AB v_B``."""
+    if X_AB.ndim > 2 or v_B.ndim > 1:
+        fast = kernel("rotate", X_AB.size + v_B.size)
+        if fast is not None and (out := fast(X_AB, v_B)) is not None:
+            return out
     return rotate(X_AB[..., :3, :3], v_B)
 
 

@@ -13,6 +13,13 @@ import math
 import numpy as np
 
 from posekit._array import EPS, blocked
+from posekit._fast import kernel
+from posekit.ops._scalar import (
+    det9,
+    orthonormality_error9,
+    quat_from_rotvec_scaled,
+    rotvec_from_matrix9,
+)
 from posekit.ops.quat import (
     matrix_from_quat_one,
     quat_rows_from_matrix,
@@ -91,6 +98,12 @@ def rz(angle: np.ndarray) -> np.ndarray:
 
 def compose(R_AB: np.ndarray, R_BC: np.ndarray) -> np.ndarray:
     """``R_AC = R_AB R_BC`` (broadcasting)."""
+    if R_AB.ndim > 2 or R_BC.ndim > 2:
+        fast = kernel("compose", R_AB.size + R_BC.size)
+        if fast is not None and (out := fast(R_AB, R_BC)) is not None:
+            return out
+        with np.errstate(invalid="ignore", over="ignore"):  # inf/NaN: NaN out, no warning
+            return np.matmul(R_AB, R_BC)
     return np.matmul(R_AB, R_BC)
 
 
@@ -110,6 +123,9 @@ def apply(R_AB: np.ndarray, p_B: np.ndarray) -> np.ndarray:
                 r2[0] * x + r2[1] * y + r2[2] * z,
             ]
         )
+    fast = kernel("rotate", R_AB.size + p_B.size)
+    if fast is not None and (out := fast(R_AB, p_B)) is not None:
+        return out
     with np.errstate(invalid="ignore", over="ignore"):  # inf/NaN: NaN out, no warning
         return np.matmul(R_AB, p_B[..., None])[..., 0]
 
@@ -119,6 +135,9 @@ def orthonormality_error(R: np.ndarray) -> np.ndarray:
     R = np.asarray(R, dtype=np.float64)
     if R.ndim == 2:
         return np.float64(orthonormality_error_and_det_one(R.tolist())[0])
+    fast = kernel("orthonormality", R.size)
+    if fast is not None:
+        return fast(R, 0.0)[0]
     with np.errstate(over="ignore", invalid="ignore"):
         E = np.matmul(np.swapaxes(R, -1, -2), R)
         E[..., (0, 1, 2), (0, 1, 2)] -= 1.0
@@ -128,20 +147,16 @@ def orthonormality_error(R: np.ndarray) -> np.ndarray:
 def orthonormality_error_and_det_one(m: list[list[float]]) -> tuple[float, float]:
     """``max |RᵀR − I|`` and ``det R`` of one matrix in Python floats (NaN propagates)."""
     (a, b, c), (d, e, f), (g, h, i) = m
-    terms = (
-        abs(a * a + d * d + g * g - 1.0),
-        abs(b * b + e * e + h * h - 1.0),
-        abs(c * c + f * f + i * i - 1.0),
-        abs(a * b + d * e + g * h),
-        abs(a * c + d * f + g * i),
-        abs(b * c + e * f + h * i),
-    )
-    worst = math.nan if math.isnan(sum(terms)) else max(terms)
-    return worst, a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
+    return orthonormality_error9(a, b, c, d, e, f, g, h, i), det9(a, b, c, d, e, f, g, h, i)
 
 
 def is_rotation(R: np.ndarray, atol: float = DEFAULT_ATOL) -> np.ndarray:
     """``(...)`` bool: ``|RᵀR − I| ≤ atol`` entrywise and ``det R > 0`` (lecture: RᵀR = I, det R = 1)."""
+    R = np.asarray(R, dtype=np.float64)
+    if R.ndim > 2:
+        fast = kernel("orthonormality", R.size)
+        if fast is not None:
+            return fast(R, float(atol))[1]
     with np.errstate(invalid="ignore"):
         return (orthonormality_error(R) <= atol) & (np.linalg.det(R) > 0)
 
@@ -225,6 +240,9 @@ def matrix_from_rotvec(v: np.ndarray) -> np.ndarray:
     v = np.asarray(v, dtype=np.float64)
     if v.ndim == 1:
         return np.array(_matrix_from_rotvec_one(*v.tolist()))
+    fast = kernel("matrix_from_rotvec", v.size)
+    if fast is not None:
+        return fast(v)
     return blocked(_matrix_from_rotvec_block, v, 1, (3, 3))
 
 
@@ -232,17 +250,7 @@ def _matrix_from_rotvec_one(x: float, y: float, z: float) -> list[list[float]]:
     """One matrix in Python floats, the same formulas as the block kernel."""
     if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(z)):
         return [[math.nan] * 3 for _ in range(3)]
-    theta = math.hypot(x, y, z)  # no overflow, even for |v| > 1e154
-    theta2 = theta * theta
-    tau = math.tan(0.25 * theta)
-    w = 1.0 - tau * tau
-    k = (
-        0.5 * (1.0 + theta2 / 48.0 * (1.0 + theta2 / 40.0))
-        if theta2 < 1e-6
-        else (tau + tau) / theta
-    )
-    kx, ky, kz = k * x, k * y, k * z
-    return matrix_from_quat_one(w, kx, ky, kz, 2.0 / (w * w + kx * kx + ky * ky + kz * kz))
+    return matrix_from_quat_one(*quat_from_rotvec_scaled(x, y, z))
 
 
 def _matrix_from_rotvec_block(v: np.ndarray, out: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -297,6 +305,9 @@ def rotvec_from_matrix(R: np.ndarray) -> np.ndarray:
     R = np.asarray(R, dtype=np.float64)
     if R.ndim == 2:
         return np.array(rotvec_from_matrix_one(R.tolist()))
+    fast = kernel("rotvec_from_matrix", R.size)
+    if fast is not None:
+        return fast(R)
     return blocked(_rotvec_from_matrix_block, R, 2, (3,))
 
 
@@ -314,30 +325,7 @@ def rotvec_from_entries(
     """The logarithm of one matrix from its nine entries in Python floats (~1 µs): the
     quaternion row of the largest diagonal entry (as :func:`posekit.ops.quat.quat_rows_from_matrix`),
     then ``2 atan2(|v|, w) v/|v|`` with the series near 0 and the canonical sign at π."""
-    t, u, p, n = r11 + r22, r11 - r22, 1.0 + r00, 1.0 - r00
-    d0, d1, d2, d3 = p + t, p - t, n + u, n - u  # 4w², 4x², 4y², 4z²
-    if d0 >= d1 and d0 >= d2 and d0 >= d3:  # ties: the first, as the batch kernel
-        w, x, y, z = d0, r21 - r12, r02 - r20, r10 - r01
-    elif d1 >= d2 and d1 >= d3:
-        w, x, y, z = r21 - r12, d1, r01 + r10, r02 + r20
-    elif d2 >= d3:
-        w, x, y, z = r02 - r20, r01 + r10, d2, r12 + r21
-    else:
-        w, x, y, z = r10 - r01, r02 + r20, r12 + r21, d3
-    s = math.sqrt(w * w + x * x + y * y + z * z)
-    s = -s if w < 0 else s
-    w, x, y, z = w / s, x / s, y / s, z / s
-    if w == 0 and (x if x != 0 else y if y != 0 else z) < 0:  # canonical sign at π
-        x, y, z = -x, -y, -z
-    nv = math.hypot(x, y, z)  # scaled: no underflow for |ω| ~ 1e-300
-    if nv == 0:
-        f = 0.0 if w > 0 else math.nan
-    elif nv < 1e-3 * w:
-        r = nv / w
-        f = 2.0 / w * (1.0 - r * r * (1.0 / 3.0 - r * r / 5.0))
-    else:
-        f = 2.0 * math.atan2(nv, w) / nv
-    return [x * f, y * f, z * f]
+    return list(rotvec_from_matrix9(r00, r01, r02, r10, r11, r12, r20, r21, r22))
 
 
 def _rotvec_from_matrix_block(R: np.ndarray, out: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

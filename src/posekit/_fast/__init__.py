@@ -1,0 +1,69 @@
+"""Dispatch to the optional compiled batch kernels (``pip install posekit[fast]``, numba).
+
+``kernel(name)`` returns the compiled batch kernel of that name, or None when the numpy path
+must serve: numba is not installed, ``POSEKIT_NO_COMPILE=1`` is set in the environment, or
+:func:`disable` was called. Nothing here imports numba: :mod:`posekit._fast._kernels` (which
+does) is imported on the first batch call that asks, and its compiled code is cached on disk
+(numba ``cache=True``), so a new process loads it instead of compiling.
+
+The kernels compile the per-element formulas of :mod:`posekit.ops._scalar` (the single-element
+path's own source) inside plain loops; single-element calls never come here.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable
+from typing import Any
+
+__all__ = ["LOAD_AT", "available", "disable", "enable", "kernel", "load"]
+
+#: Batches of at least this many floats load the compiled module (importing numba and the
+#: cached kernels costs ~1-3 s once per process, measured in docs/performance.md); once loaded,
+#: the kernels serve every batch size. Smaller batches before that keep to numpy, so a short
+#: script or a CLI call on a few rows never pays the load.
+LOAD_AT = 1 << 15
+
+#: name -> compiled kernel (filled on first use); None while not loaded.
+_KERNELS: dict[str, Callable[..., Any]] | None = None
+_STATE = {"enabled": os.environ.get("POSEKIT_NO_COMPILE", "") in ("", "0"), "failed": False}
+
+
+def kernel(name: str, size: int = LOAD_AT) -> Callable[..., Any] | None:
+    """The compiled kernel ``name`` or None (numpy path); ``size``: the input's float count,
+    which decides whether the compiled module is worth loading now (:data:`LOAD_AT`)."""
+    if _KERNELS is not None:
+        return _KERNELS.get(name) if _STATE["enabled"] else None
+    if size < LOAD_AT or not _STATE["enabled"] or _STATE["failed"]:
+        return None
+    return load().get(name)
+
+
+def load() -> dict[str, Callable[..., Any]]:
+    """Import the compiled kernels now (numba's disk cache; a compile only on the first run
+    after an install or a change); ``{}`` where numba is missing."""
+    global _KERNELS
+    if _KERNELS is not None:
+        return _KERNELS
+    try:
+        from posekit._fast import _kernels
+    except ImportError:  # numba missing (or too old for this numpy): the numpy path
+        _STATE["failed"] = True
+        return {}
+    _KERNELS = _kernels.KERNELS
+    return _KERNELS
+
+
+def available() -> bool:
+    """True when the compiled kernels are in use (numba importable and not switched off)."""
+    return _STATE["enabled"] and bool(load())
+
+
+def disable() -> None:
+    """Use the numpy path from now on in this process (as ``POSEKIT_NO_COMPILE=1``)."""
+    _STATE["enabled"] = False
+
+
+def enable() -> None:
+    """Use the compiled kernels again when they are installed (undoes :func:`disable`)."""
+    _STATE["enabled"] = True

@@ -1,0 +1,274 @@
+"""The compiled batch kernels (numba, ``cache=True``): plain loops over the per-element formulas
+of :mod:`posekit.ops._scalar`, which numba compiles from the same source the single-element
+path runs as Python. Imported only by :func:`posekit._fast.kernel`, on the first batch call.
+
+Each public wrapper takes float64 arrays already checked by the ops function and returns the
+result array, or None for a broadcasting pattern it does not loop over (the numpy path then
+serves). ``error_model="numpy"``: division by zero gives inf/NaN as in numpy, never an
+exception; no ``fastmath``, so NaN and inf propagate and rounding follows IEEE.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable
+from typing import Any
+
+import numba
+import numpy as np
+from numba.extending import register_jitable
+
+from posekit.ops import _scalar
+from posekit.ops._scalar import (
+    det9,
+    matrix_from_quat9,
+    orthonormality_error9,
+    quat_from_matrix9,
+    quat_from_rotvec_scaled,
+    quat_multiply,
+    rotvec_from_matrix9,
+)
+
+__all__ = ["KERNELS"]
+
+for _f in (
+    _scalar.quat_rows9,
+    _scalar.rotvec_from_quat4,
+    det9,
+    matrix_from_quat9,
+    orthonormality_error9,
+    quat_from_matrix9,
+    quat_from_rotvec_scaled,
+    quat_multiply,
+    rotvec_from_matrix9,
+):
+    register_jitable(error_model="numpy")(_f)  # callable from the compiled loops below
+
+
+def _formula_aware_cache() -> None:
+    """numba's disk cache checks only the file of the compiled function; these loops also
+    compile the formulas of ops/_scalar.py, so their cache stamp includes that file too."""
+    try:
+        from numba.core import caching
+    except ImportError:  # pragma: no cover - numba internals moved: plain caching
+        return
+    mixin = getattr(caching, "_SourceFileBackedLocatorMixin", None)
+    classes = getattr(getattr(caching, "CacheImpl", None), "_locator_classes", None)
+    if mixin is None or not isinstance(classes, list):  # pragma: no cover
+        return
+    here, formulas = os.path.abspath(__file__), os.path.abspath(_scalar.__file__)
+
+    def stamped(base: type) -> type:
+        class Locator(base):  # type: ignore[misc]
+            @classmethod
+            def from_function(cls, py_func: Any, py_file: str) -> Any:
+                if os.path.abspath(py_file) != here:
+                    return None  # every other numba function: numba's own locators
+                return super().from_function(py_func, py_file)
+
+            def get_source_stamp(self) -> Any:
+                st = os.stat(formulas)
+                return (super().get_source_stamp(), st.st_mtime, st.st_size)
+
+        return Locator
+
+    ours = [stamped(c) for c in classes if isinstance(c, type) and issubclass(c, mixin)]
+    classes[:0] = ours
+
+
+_formula_aware_cache()
+_jit = numba.njit(cache=True, nogil=True, error_model="numpy")
+
+
+@_jit
+def _matrix_from_quat(q: Any, out: Any) -> None:
+    for i in range(q.shape[0]):
+        r = matrix_from_quat9(q[i, 0], q[i, 1], q[i, 2], q[i, 3], 2.0)
+        for j in range(9):
+            out[i, j] = r[j]
+
+
+@_jit
+def _quat_from_matrix(R: Any, out: Any) -> None:
+    for i in range(R.shape[0]):
+        m = R[i]
+        q = quat_from_matrix9(m[0], m[1], m[2], m[3], m[4], m[5], m[6], m[7], m[8])
+        for j in range(4):
+            out[i, j] = q[j]
+
+
+@_jit
+def _matrix_from_rotvec(v: Any, out: Any) -> None:
+    for i in range(v.shape[0]):
+        x, y, z = v[i, 0], v[i, 1], v[i, 2]
+        if np.isfinite(x) and np.isfinite(y) and np.isfinite(z):
+            w, kx, ky, kz, s = quat_from_rotvec_scaled(x, y, z)
+            r = matrix_from_quat9(w, kx, ky, kz, s)
+            for j in range(9):
+                out[i, j] = r[j]
+        else:
+            for j in range(9):
+                out[i, j] = np.nan
+
+
+@_jit
+def _rotvec_from_matrix(R: Any, out: Any) -> None:
+    for i in range(R.shape[0]):
+        m = R[i]
+        v = rotvec_from_matrix9(m[0], m[1], m[2], m[3], m[4], m[5], m[6], m[7], m[8])
+        out[i, 0], out[i, 1], out[i, 2] = v
+
+
+@_jit
+def _quat_multiply(a: Any, b: Any, out: Any) -> None:
+    sa, sb = a.shape[0] > 1, b.shape[0] > 1  # a row of one broadcasts
+    for i in range(out.shape[0]):
+        p, q = a[i if sa else 0], b[i if sb else 0]
+        r = quat_multiply(p[0], p[1], p[2], p[3], q[0], q[1], q[2], q[3])
+        out[i, 0], out[i, 1], out[i, 2], out[i, 3] = r
+
+
+@_jit
+def _rotate(R: Any, p: Any, add: bool, out: Any) -> None:
+    """``out = R p (+ t)`` with ``R (n|1, 3, 3+)``: the first three columns of 3x3 or 4x4 rows."""
+    sr, sp = R.shape[0] > 1, p.shape[0] > 1
+    for i in range(out.shape[0]):
+        m, v = R[i if sr else 0], p[i if sp else 0]
+        x, y, z = v[0], v[1], v[2]
+        for r in range(3):
+            acc = m[r, 0] * x + m[r, 1] * y + m[r, 2] * z
+            out[i, r] = acc + m[r, 3] if add else acc
+
+
+@_jit
+def _compose(A: Any, B: Any, out: Any) -> None:
+    """``out = A B`` for stacks of k x k (k = 3 or 4), a stack of one broadcasting; the sums in
+    numpy's matmul order (left to right)."""
+    sa, sb, k = A.shape[0] > 1, B.shape[0] > 1, A.shape[1]
+    for i in range(out.shape[0]):
+        a, b = A[i if sa else 0], B[i if sb else 0]
+        for r in range(k):
+            for c in range(k):
+                acc = a[r, 0] * b[0, c]
+                for j in range(1, k):
+                    acc += a[r, j] * b[j, c]
+                out[i, r, c] = acc
+
+
+@_jit
+def _se3_inverse(X: Any, out: Any) -> None:
+    for i in range(X.shape[0]):
+        m, o = X[i], out[i]
+        x, y, z = m[0, 3], m[1, 3], m[2, 3]
+        for r in range(3):
+            o[r, 0], o[r, 1], o[r, 2] = m[0, r], m[1, r], m[2, r]
+            o[r, 3] = -(m[0, r] * x + m[1, r] * y + m[2, r] * z)
+        o[3, 0], o[3, 1], o[3, 2], o[3, 3] = 0.0, 0.0, 0.0, 1.0
+
+
+@_jit
+def _orthonormality(R: Any, atol: float, err: Any, ok: Any) -> None:
+    for i in range(R.shape[0]):
+        m = R[i]
+        e = orthonormality_error9(m[0], m[1], m[2], m[3], m[4], m[5], m[6], m[7], m[8])
+        err[i] = e
+        ok[i] = e <= atol and det9(m[0], m[1], m[2], m[3], m[4], m[5], m[6], m[7], m[8]) > 0.0
+
+
+def _rows(x: np.ndarray, k: int) -> np.ndarray:
+    return np.ascontiguousarray(x, dtype=np.float64).reshape(-1, k)
+
+
+def matrix_from_quat(q: np.ndarray) -> np.ndarray:
+    out = np.empty(q.shape[:-1] + (3, 3))
+    _matrix_from_quat(_rows(q, 4), out.reshape(-1, 9))
+    return out
+
+
+def quat_from_matrix(R: np.ndarray) -> np.ndarray:
+    out = np.empty(R.shape[:-2] + (4,))
+    _quat_from_matrix(_rows(R, 9), out.reshape(-1, 4))
+    return out
+
+
+def matrix_from_rotvec(v: np.ndarray) -> np.ndarray:
+    out = np.empty(v.shape[:-1] + (3, 3))
+    _matrix_from_rotvec(_rows(v, 3), out.reshape(-1, 9))
+    return out
+
+
+def rotvec_from_matrix(R: np.ndarray) -> np.ndarray:
+    out = np.empty(R.shape[:-2] + (3,))
+    _rotvec_from_matrix(_rows(R, 9), out.reshape(-1, 3))
+    return out
+
+
+def _pair(a: np.ndarray, b: np.ndarray, ka: int, kb: int) -> tuple[int, ...] | None:
+    """The common batch shape when ``a`` and ``b`` (core dims ``ka``, ``kb``) have equal batch
+    shapes or one is a single element; None otherwise (numpy broadcasts those)."""
+    sa, sb = a.shape[: a.ndim - ka], b.shape[: b.ndim - kb]
+    if sa == sb or not sb:
+        return sa
+    return sb if not sa else None
+
+
+def quat_multiply_(a: np.ndarray, b: np.ndarray) -> np.ndarray | None:
+    batch = _pair(a, b, 1, 1)
+    if batch is None:
+        return None
+    out = np.empty(batch + (4,))
+    _quat_multiply(_rows(a, 4), _rows(b, 4), out.reshape(-1, 4))
+    return out
+
+
+def rotate(R: np.ndarray, p: np.ndarray, translate: bool = False) -> np.ndarray | None:
+    """``R p`` for ``R (..., 3, 3)``, or ``R p + t`` for ``X (..., 4, 4)`` with ``translate``."""
+    batch = _pair(R, p, 2, 1)
+    if batch is None:
+        return None
+    k = R.shape[-1]
+    out = np.empty(batch + (3,))
+    Rf = np.ascontiguousarray(R, dtype=np.float64).reshape(-1, k, k)
+    _rotate(Rf, _rows(p, 3), translate, out.reshape(-1, 3))
+    return out
+
+
+def compose(A: np.ndarray, B: np.ndarray) -> np.ndarray | None:
+    batch = _pair(A, B, 2, 2)
+    if batch is None or A.shape[-2:] != B.shape[-2:]:
+        return None
+    k = A.shape[-1]
+    out = np.empty(batch + (k, k))
+    _compose(
+        np.ascontiguousarray(A, dtype=np.float64).reshape(-1, k, k),
+        np.ascontiguousarray(B, dtype=np.float64).reshape(-1, k, k),
+        out.reshape(-1, k, k),
+    )
+    return out
+
+
+def se3_inverse(X: np.ndarray) -> np.ndarray:
+    out = np.empty(X.shape)
+    _se3_inverse(np.ascontiguousarray(X, dtype=np.float64).reshape(-1, 4, 4), out.reshape(-1, 4, 4))
+    return out
+
+
+def orthonormality(R: np.ndarray, atol: float) -> tuple[np.ndarray, np.ndarray]:
+    """``max |RᵀR − I|`` and ``(error ≤ atol) & (det R > 0)``, both ``(...)``."""
+    err = np.empty(R.shape[:-2])
+    ok = np.empty(R.shape[:-2], dtype=np.bool_)
+    _orthonormality(_rows(R, 9), atol, err.reshape(-1), ok.reshape(-1))
+    return err, ok
+
+
+KERNELS: dict[str, Callable[..., Any]] = {
+    "matrix_from_quat": matrix_from_quat,
+    "quat_from_matrix": quat_from_matrix,
+    "matrix_from_rotvec": matrix_from_rotvec,
+    "rotvec_from_matrix": rotvec_from_matrix,
+    "quat_multiply": quat_multiply_,
+    "rotate": rotate,
+    "compose": compose,
+    "se3_inverse": se3_inverse,
+    "orthonormality": orthonormality,
+}

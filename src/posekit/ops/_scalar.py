@@ -1,0 +1,164 @@
+"""The per-element formulas of the hot kernels, written once in plain Python floats.
+
+Each function takes and returns floats (tuples for several results) and uses only arithmetic,
+comparisons and the ``math`` module, so the same source serves two paths: the single-element
+fast path of :mod:`posekit.ops` (called as Python) and the optional compiled batch loops of
+:mod:`posekit._fast` (the same functions compiled by numba, ``posekit[fast]``). The numpy
+batch kernels beside them compute the same expressions on whole arrays; the tests hold all
+three equal to a few ulp (tests/ops/test_fast.py). Keep these leaf functions: no calls into
+posekit, no lists, no keyword arguments (what numba's nopython mode compiles).
+"""
+
+from __future__ import annotations
+
+import math
+
+__all__ = [
+    "det9",
+    "matrix_from_quat9",
+    "orthonormality_error9",
+    "quat_from_matrix9",
+    "quat_from_rotvec_scaled",
+    "quat_multiply",
+    "rotvec_from_matrix9",
+]
+
+F9 = tuple[float, float, float, float, float, float, float, float, float]
+
+
+def matrix_from_quat9(w: float, x: float, y: float, z: float, scale: float) -> F9:
+    """The nine entries (row-major) of the rotation of ``(w, x, y, z)``; ``scale = 2/|q|²``
+    (2 for a unit quaternion). The standard expansion of ``q (0 + p) q⁻¹``."""
+    x2, y2, z2 = x * scale, y * scale, z * scale
+    xx, yy, zz = x * x2, y * y2, z * z2
+    xy, xz, yz = x * y2, x * z2, y * z2
+    wx, wy, wz = w * x2, w * y2, w * z2
+    return (
+        1.0 - (yy + zz), xy - wz, xz + wy,
+        xy + wz, 1.0 - (xx + zz), yz - wx,
+        xz - wy, yz + wx, 1.0 - (xx + yy),
+    )  # fmt: skip
+
+
+def quat_rows9(
+    r00: float, r01: float, r02: float, r10: float, r11: float, r12: float,
+    r20: float, r21: float, r22: float,
+) -> tuple[float, float, float, float]:  # fmt: skip
+    """Row of ``K`` (``4 q_k q``) for the largest diagonal entry, ties to the first (Shepperd
+    1978; as :func:`posekit.ops.quat.quat_rows_from_matrix` selects it), not normalised."""
+    t, u, p, n = r11 + r22, r11 - r22, 1.0 + r00, 1.0 - r00
+    d0, d1, d2, d3 = p + t, p - t, n + u, n - u  # 4w², 4x², 4y², 4z²
+    c1 = d1 > d0
+    c3 = d3 > d2
+    hi = (d3 if c3 else d2) > (d1 if c1 else d0)
+    if hi and c3:
+        return r10 - r01, r02 + r20, r12 + r21, d3
+    if hi:
+        return r02 - r20, r01 + r10, d2, r12 + r21
+    if c1:
+        return r21 - r12, d1, r01 + r10, r02 + r20
+    return d0, r21 - r12, r02 - r20, r10 - r01
+
+
+def quat_from_matrix9(
+    r00: float, r01: float, r02: float, r10: float, r11: float, r12: float,
+    r20: float, r21: float, r22: float,
+) -> tuple[float, float, float, float]:  # fmt: skip
+    """Unit quaternion ``(w, x, y, z)``, ``w ≥ 0``, of a rotation given by its nine entries."""
+    w, x, y, z = quat_rows9(r00, r01, r02, r10, r11, r12, r20, r21, r22)
+    n = math.sqrt(w * w + x * x + y * y + z * z)
+    if w < 0:
+        n = -n  # w ≥ 0 on return; w = ±0 keeps the largest component > 0
+    return w / n, x / n, y / n, z / n
+
+
+def quat_from_rotvec_scaled(
+    x: float, y: float, z: float
+) -> tuple[float, float, float, float, float]:
+    """``(w, kx, ky, kz, 2/|q|²)``: a quaternion proportional to the rotation of the vector.
+
+    With ``τ = tan(θ/4)`` the quaternion is proportional to ``(1 − τ², 2τ/θ · v)`` (half-angle
+    tangent formulas: one tan instead of sin and cos); normalising by its own squared norm keeps
+    the matrix orthonormal to ~1 ulp. ``2τ/θ`` by its series where ``θ² < 1e-6`` (truncation
+    < 1e-19). |v| > 1e154 overflows θ²: θ then comes unsquared.
+    """
+    theta2 = x * x + y * y + z * z
+    theta = math.hypot(math.hypot(x, y), z) if theta2 == math.inf else math.sqrt(theta2)
+    tau = math.tan(0.25 * theta) if math.isfinite(theta) else math.nan
+    w = 1.0 - tau * tau
+    k = (
+        0.5 * (1.0 + theta2 / 48.0 * (1.0 + theta2 / 40.0))
+        if theta2 < 1e-06
+        else (tau + tau) / theta
+    )
+    kv2 = (k * theta) ** 2 if theta2 == math.inf else k * k * theta2
+    return w, k * x, k * y, k * z, 2.0 / (w * w + kv2)
+
+
+def rotvec_from_quat4(w: float, x: float, y: float, z: float) -> tuple[float, float, float]:
+    """Rotation vector of a quaternion of any sign and norm: ``2 atan2(|v|, |w|) v/|v|``, series
+    where ``|v| < 1e-3 |w|``, canonical sign at π (first non-zero of x, y, z positive)."""
+    flip = w < 0
+    if w == 0:
+        first = x if x != 0 else (y if y != 0 else z)
+        flip = first < 0
+    w = abs(w)
+    n = math.sqrt(x * x + y * y + z * z)
+    if n < 1e-146:  # the squares underflowed: the scaled norm
+        n = math.hypot(math.hypot(x, y), z)
+    if n == 0:
+        f = 0.0 if w > 0 else math.nan
+    else:
+        r = n / w if w != 0 else math.inf
+        f = (
+            2.0 / w * (1.0 - r * r * (1.0 / 3.0 - r * r / 5.0))
+            if r < 0.001
+            else 2.0 * math.atan2(n, w) / n
+        )
+    if flip:
+        f = -f
+    return x * f, y * f, z * f
+
+
+def rotvec_from_matrix9(
+    r00: float, r01: float, r02: float, r10: float, r11: float, r12: float,
+    r20: float, r21: float, r22: float,
+) -> tuple[float, float, float]:  # fmt: skip
+    """The logarithm of SO(3) from the nine entries: through the quaternion, angle in [0, π]."""
+    w, x, y, z = quat_from_matrix9(r00, r01, r02, r10, r11, r12, r20, r21, r22)
+    return rotvec_from_quat4(w, x, y, z)
+
+
+def quat_multiply(
+    w1: float, x1: float, y1: float, z1: float, w2: float, x2: float, y2: float, z2: float
+) -> tuple[float, float, float, float]:
+    """Hamilton product ``q₁ q₂``."""
+    return (
+        w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2,
+        w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+        w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
+        w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2,
+    )
+
+
+def orthonormality_error9(
+    a: float, b: float, c: float, d: float, e: float, f: float, g: float, h: float, i: float
+) -> float:
+    """``max |RᵀR − I|`` over the six distinct entries; NaN propagates."""
+    t0 = abs(a * a + d * d + g * g - 1.0)
+    t1 = abs(b * b + e * e + h * h - 1.0)
+    t2 = abs(c * c + f * f + i * i - 1.0)
+    t3 = abs(a * b + d * e + g * h)
+    t4 = abs(a * c + d * f + g * i)
+    t5 = abs(b * c + e * f + h * i)
+    s = t0 + t1 + t2 + t3 + t4 + t5
+    if s != s:
+        return math.nan
+    return max(max(t0, t1, t2), max(t3, t4, t5))
+
+
+def det9(
+    a: float, b: float, c: float, d: float, e: float, f: float, g: float, h: float, i: float
+) -> float:
+    """``det R`` by cofactors along the first row."""
+    return a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
