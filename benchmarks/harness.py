@@ -9,15 +9,16 @@ left out of its row. ``target`` states the ratio an issue asks for, checked in t
 from __future__ import annotations
 
 import importlib
+import math
 import pkgutil
 import statistics
 import sys
 import timeit
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from typing import Any
 
-__all__ = ["Row", "measure", "optional", "run"]
+__all__ = ["SIZES", "Row", "SweepCase", "measure", "memcpy", "optional", "run", "sweep"]
 
 
 @dataclass
@@ -31,6 +32,7 @@ class Row:
     targets: dict[str, float] = field(default_factory=dict)  # peer -> max ratio
     abs_target_s: float | None = None  # an absolute ceiling for posekit, seconds
     unit: str = "us"  # "us" or "ms"
+    floor: Callable[[], Any] | None = None  # a memcpy of input + output (see memcpy): ratio shown
 
 
 def optional(module: str) -> Any:
@@ -77,6 +79,9 @@ def _run_row(row: Row, smoke: bool) -> str:
         if peer in row.targets:
             ok = ratio <= row.targets[peer]
             verdicts.append(f"{'ok' if ok else 'MISS'} <={row.targets[peer]:.3g}x {peer}")
+    if row.floor is not None and not smoke:
+        t_floor = measure(row.floor, smoke=smoke)
+        cells.append(f"memcpy floor {_fmt(t_floor, row.unit)} -> {t_pk / t_floor:.2f}x")
     if row.abs_target_s is not None and not smoke:
         ok = t_pk <= row.abs_target_s
         verdicts.append(f"{'ok' if ok else 'MISS'} <={_fmt(row.abs_target_s, row.unit)}{row.unit}")
@@ -106,6 +111,64 @@ def run(argv: list[str]) -> int:
         for line in getattr(module, "extra", lambda smoke: [])(smoke):
             print(line, flush=True)
     return 0
+
+
+def memcpy(*arrays: Any) -> Callable[[], Any]:
+    """A copy of as many bytes as ``arrays`` hold together (an operation's input and output):
+    the memory-bandwidth floor of a memory-bound kernel on this machine (it reads and writes
+    that many bytes, the kernel reads its input and writes its output once)."""
+    import numpy as np
+
+    nbytes = sum(int(np.asarray(a).nbytes) for a in arrays)
+    src, dst = np.ones(nbytes // 8 + 1), np.empty(nbytes // 8 + 1)
+    return lambda: np.copyto(dst, src)
+
+
+#: The batch sizes of the sweep (issue #16): a thousand to a million elements.
+SIZES = (1_000, 10_000, 100_000, 1_000_000)
+
+
+@dataclass
+class SweepCase:
+    """One batch operation across sizes: ``make(n)`` returns ``(callables, floor)``.
+
+    ``callables`` maps a label to a zero-argument callable on inputs of batch size ``n``: the
+    first is posekit as a user calls it, ``"numpy path"`` (optional) posekit with the compiled
+    extra switched off, the others are peers (``"scipy"`` first when it has the operation).
+    ``floor`` is None or a :func:`memcpy` of the input + output (memory-bound operations).
+    """
+
+    name: str
+    make: Callable[[int], tuple[dict[str, Callable[[], Any]], Callable[[], Any] | None]]
+
+
+def sweep(cases: list[SweepCase], sizes: tuple[int, ...], smoke: bool) -> Iterator[str]:
+    """Markdown lines, case by case: one table each, a row per size, medians (ms) and the ratios
+    of the first callable (posekit) to each other one; a column a size lacks shows ``-``."""
+    for case in cases:
+        lines: list[str] = []
+        results: list[tuple[int, dict[str, float]]] = []
+        labels: list[str] = []
+        for n in sizes:
+            fns, floor = case.make(n)
+            if floor is not None:
+                fns = {**fns, "memcpy": floor}
+            times = {k: measure(f, smoke=smoke, budget_s=0.25) for k, f in fns.items()}
+            labels += [k for k in times if k not in labels]
+            results.append((n, times))
+        lines.append(f"\n#### {case.name}  (ms; ratio = posekit / other, < 1: posekit faster)")
+        lines.append("| N | " + " | ".join(labels + [f"vs {k}" for k in labels[1:]]) + " |")
+        lines.append("|---" * (2 * len(labels)) + "|")
+        for n, times in results:
+            t0 = times[labels[0]]
+            cells = [f"{times[k] * 1e3:.3g}" if times.get(k, math.nan) == times.get(k) else "-"
+                     for k in labels]  # fmt: skip
+            ratios = [f"{t0 / times[k]:.2f}x" if k in times and not smoke else "-"
+                      for k in labels[1:]]  # fmt: skip
+            lines.append(
+                f"| {'1 (single)' if n == 1 else f'{n:,}'} | " + " | ".join(cells + ratios) + " |"
+            )
+    return lines
 
 
 if __name__ == "__main__":

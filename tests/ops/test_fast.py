@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 from posekit import _fast
-from posekit.ops import euler, quat, se3, so3
+from posekit.ops import euler, quat, se3, so3, vec
 
 EPS = np.finfo(np.float64).eps
 
@@ -114,6 +114,22 @@ def test_quat_from_matrix_and_back(rng):
     assert_ulp(*both(quat.quat_from_matrix, R), core=1)
     q = quats(rng)
     assert_ulp(*both(quat.matrix_from_quat, q), core=2)
+
+
+def test_canonical_sign_and_unit_vectors(rng):
+    q = quats(rng)
+    assert_ulp(*both(quat.canonical, q), core=1, n=0)  # a sign flip: exact
+    qz = q.copy()
+    qz[:50, 0] = 0.0  # half turns: the first non-zero of x, y, z decides
+    qz[50:60, :2] = -0.0
+    assert_ulp(*both(quat.canonical, qz), core=1, n=0)
+    for k in (2, 3, 4):
+        v = rng.standard_normal((3000, k)) * 10.0 ** rng.integers(-300, 300, (3000, 1))
+        v[:4] = [[0.0] * k, [np.nan] + [1.0] * (k - 1), [np.inf] + [1.0] * (k - 1), [1e308] * k]
+        (d_ref, n_ref), (d_got, n_got) = both(vec.unit, v)
+        assert_ulp(d_ref, d_got, core=1)
+        assert_ulp(n_ref, n_got, core=0)
+        assert n_got[3] == pytest.approx(1e308 * math.sqrt(k)) and n_got[0] == 0.0
 
 
 def test_quaternion_product_broadcasts_one_and_many(rng):

@@ -22,7 +22,7 @@ __all__ = ["LOAD_AT", "available", "disable", "enable", "kernel", "load"]
 #: cached kernels costs ~1-3 s once per process, measured in docs/performance.md); once loaded,
 #: the kernels serve every batch size. Smaller batches before that keep to numpy, so a short
 #: script or a CLI call on a few rows never pays the load.
-LOAD_AT = 1 << 15
+LOAD_AT = 2048
 
 #: name -> compiled kernel (filled on first use); None while not loaded.
 _KERNELS: dict[str, Callable[..., Any]] | None = None

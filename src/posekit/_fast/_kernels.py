@@ -20,6 +20,7 @@ from numba.extending import register_jitable
 
 from posekit.ops import _scalar
 from posekit.ops._scalar import (
+    canonical_sign,
     det9,
     matrix_from_quat9,
     orthonormality_error9,
@@ -27,11 +28,14 @@ from posekit.ops._scalar import (
     quat_from_rotvec_scaled,
     quat_multiply,
     rotvec_from_matrix9,
+    scaled_unit,
 )
 
 __all__ = ["KERNELS"]
 
 for _f in (
+    canonical_sign,
+    scaled_unit,
     _scalar.quat_rows9,
     _scalar.rotvec_from_quat4,
     det9,
@@ -175,6 +179,21 @@ def _orthonormality(R: Any, atol: float, err: Any, ok: Any) -> None:
         ok[i] = e <= atol and det9(m[0], m[1], m[2], m[3], m[4], m[5], m[6], m[7], m[8]) > 0.0
 
 
+@_jit
+def _canonical(q: Any, out: Any) -> None:
+    for i in range(q.shape[0]):
+        p = q[i]
+        s = canonical_sign(p[0], p[1], p[2], p[3])
+        for j in range(4):
+            out[i, j] = p[j] * s
+
+
+@_jit
+def _unit(v: Any, out: Any, norms: Any) -> None:
+    for i in range(v.shape[0]):
+        norms[i] = scaled_unit(v[i], out[i])
+
+
 def _rows(x: np.ndarray, k: int) -> np.ndarray:
     return np.ascontiguousarray(x, dtype=np.float64).reshape(-1, k)
 
@@ -261,6 +280,19 @@ def orthonormality(R: np.ndarray, atol: float) -> tuple[np.ndarray, np.ndarray]:
     return err, ok
 
 
+def canonical(q: np.ndarray) -> np.ndarray:
+    out = np.empty(q.shape)
+    _canonical(_rows(q, 4), out.reshape(-1, 4))
+    return out
+
+
+def unit(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    k = v.shape[-1]
+    out, norms = np.empty(v.shape), np.empty(v.shape[:-1])
+    _unit(_rows(v, k), out.reshape(-1, k), norms.reshape(-1))
+    return out, norms
+
+
 KERNELS: dict[str, Callable[..., Any]] = {
     "matrix_from_quat": matrix_from_quat,
     "quat_from_matrix": quat_from_matrix,
@@ -271,4 +303,6 @@ KERNELS: dict[str, Callable[..., Any]] = {
     "compose": compose,
     "se3_inverse": se3_inverse,
     "orthonormality": orthonormality,
+    "canonical": canonical,
+    "unit": unit,
 }

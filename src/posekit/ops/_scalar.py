@@ -12,8 +12,10 @@ posekit, no lists, no keyword arguments (what numba's nopython mode compiles).
 from __future__ import annotations
 
 import math
+from typing import Any
 
 __all__ = [
+    "canonical_sign",
     "det9",
     "matrix_from_quat9",
     "orthonormality_error9",
@@ -21,6 +23,7 @@ __all__ = [
     "quat_from_rotvec_scaled",
     "quat_multiply",
     "rotvec_from_matrix9",
+    "scaled_unit",
 ]
 
 F9 = tuple[float, float, float, float, float, float, float, float, float]
@@ -162,3 +165,32 @@ def det9(
 ) -> float:
     """``det R`` by cofactors along the first row."""
     return a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
+
+
+def canonical_sign(w: float, x: float, y: float, z: float) -> float:
+    """−1 where the first non-zero of ``(w, x, y, z)`` is negative, else 1 (NaN: 1)."""
+    first = w if w != 0 else (x if x != 0 else (y if y != 0 else z))
+    return -1.0 if first < 0 else 1.0
+
+
+def scaled_unit(v: Any, out: Any) -> float:
+    """Write ``v / |v|`` into ``out`` and return ``|v|``, both through ``v / max |vᵢ|`` (no
+    overflow or underflow); ``v``, ``out``: one vector (a row of an array, or a list). NaN
+    anywhere: NaN; zero: NaN direction, norm 0; inf: NaN direction, norm inf."""
+    k = len(v)
+    big = 0.0
+    for j in range(k):
+        a = abs(v[j])
+        if a != a:
+            big = a
+            break
+        big = max(big, a)
+    d = big if big != 0 else 1.0
+    ss = 0.0
+    for j in range(k):
+        sj = v[j] / d
+        ss += sj * sj
+    m = math.sqrt(ss)
+    for j in range(k):
+        out[j] = (v[j] / d) / m
+    return math.inf if big == math.inf else big * m

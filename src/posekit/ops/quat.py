@@ -97,6 +97,12 @@ def canonical(q: np.ndarray) -> np.ndarray:
     if q.ndim == 1:
         first = next((c for c in q.tolist() if c != 0), 0.0)
         return -q if first < 0 else q.copy()
+    fast = kernel("canonical", q.size)
+    if fast is not None:
+        return fast(q)
+    w = q[..., 0]
+    if not (w == 0).any():  # the usual case: the sign of w decides (NaN: kept)
+        return q * np.where(w < 0, -1.0, 1.0)[..., None]
     sign = np.ones(q.shape[:-1])
     undecided = np.ones(q.shape[:-1], dtype=bool)
     for c in range(4):

@@ -6,6 +6,8 @@ import math
 
 import numpy as np
 
+from posekit._fast import kernel
+
 __all__ = ["norm", "unit"]
 
 
@@ -50,6 +52,9 @@ def unit(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         s1 = [x / big for x in c]
         m = math.hypot(*s1)
         return np.array([x / m for x in s1]), np.float64(n)
+    fast = kernel("unit", v.size)
+    if fast is not None:
+        return fast(v)
     big_b, s_b, n_b = _scaled(v)
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
         return s_b / n_b[..., None], np.where(np.isinf(big_b), np.inf, big_b * n_b)
