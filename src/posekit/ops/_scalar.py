@@ -174,10 +174,19 @@ def canonical_sign(w: float, x: float, y: float, z: float) -> float:
 
 
 def scaled_unit(v: Any, out: Any) -> float:
-    """Write ``v / |v|`` into ``out`` and return ``|v|``, both through ``v / max |vᵢ|`` (no
-    overflow or underflow); ``v``, ``out``: one vector (a row of an array, or a list). NaN
-    anywhere: NaN; zero: NaN direction, norm 0; inf: NaN direction, norm inf."""
+    """Write ``v / |v|`` into ``out`` and return ``|v|``; ``v``, ``out``: one vector (a row of an
+    array, or a list). The plain ``√Σvᵢ²`` where it is in [1e-146, 1e146] (exact enough there);
+    elsewhere through ``v / max |vᵢ|`` (no overflow or underflow). NaN anywhere: NaN; zero: NaN
+    direction, norm 0; inf: NaN direction, norm inf."""
     k = len(v)
+    ss = 0.0
+    for j in range(k):
+        ss += v[j] * v[j]
+    n = math.sqrt(ss)
+    if 1e-146 < n < 1e146:
+        for j in range(k):
+            out[j] = v[j] / n
+        return n
     big = 0.0
     for j in range(k):
         a = abs(v[j])

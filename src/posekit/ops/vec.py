@@ -55,6 +55,14 @@ def unit(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     fast = kernel("unit", v.size)
     if fast is not None:
         return fast(v)
-    big_b, s_b, n_b = _scaled(v)
-    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-        return s_b / n_b[..., None], np.where(np.isinf(big_b), np.inf, big_b * n_b)
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        n = np.sqrt(np.einsum("...i,...i->...", v, v))
+        d = v / n[..., None]
+        # the plain norm is exact enough in [1e-146, 1e146] (as in norm); the scaled form
+        # serves the rest (0, inf, NaN, huge or tiny vectors), on that part of the batch only
+        bad = ~((n > 1e-146) & (n < 1e146))
+        if bad.any():
+            big_b, s_b, n_b = _scaled(v[bad])
+            d[bad] = s_b / n_b[..., None]
+            n[bad] = np.where(np.isinf(big_b), np.inf, big_b * n_b)
+    return d, n
