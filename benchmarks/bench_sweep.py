@@ -14,6 +14,7 @@ import subprocess
 import sys
 import time
 from collections.abc import Callable, Iterator
+from functools import lru_cache
 from typing import Any
 
 import numpy as np
@@ -41,6 +42,7 @@ def _numpy_path(fn: Callable[[], Any]) -> Callable[[], Any]:
     return run
 
 
+@lru_cache(maxsize=8)  # every case at one size shares its inputs (~0.5 GB at 1e6)
 def _data(n: int) -> dict[str, Any]:
     rng = np.random.default_rng(0)
     m = max(n, 1)

@@ -168,7 +168,7 @@ def sweep(cases: list[SweepCase], sizes: tuple[int, ...], smoke: bool) -> Iterat
             lines.append(
                 f"| {'1 (single)' if n == 1 else f'{n:,}'} | " + " | ".join(cells + ratios) + " |"
             )
-    return lines
+        yield from lines
 
 
 if __name__ == "__main__":

@@ -191,7 +191,7 @@ def test_rotvec_formulas_agree_with_the_lecture_at_reference_angles():
 
 
 def _run(code, **env):
-    full = {**os.environ, **env}
+    full = {k: v for k, v in os.environ.items() if k != "POSEKIT_NO_COMPILE"} | env
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=full)
     assert out.returncode == 0, out.stderr
     return out.stdout.strip()
