@@ -16,6 +16,7 @@ LAYER = {
     "frames": 3,
     "kinematics": 4,
     "geodesy": 4,
+    "dask": 4.5,  # above geodesy/kinematics (and gnss/trajectory), below plot and cli
     "plot": 5,
     "cli": 6,
 }

@@ -34,6 +34,7 @@ __version__ = "0.1.0"
 _LAZY = {
     "geodesy": ("posekit.geodesy", None),
     "kinematics": ("posekit.kinematics", None),
+    "dask": ("posekit.dask", None),  # needs posekit[dask]; imports dask when first used
     **{
         n: ("posekit.geodesy", n)
         for n in ("WGS84", "Ellipsoid", "enu_frame", "ned_frame", "solve_position")

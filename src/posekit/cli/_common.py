@@ -149,6 +149,16 @@ def add_output_options(p: argparse.ArgumentParser, *, batch: bool = True) -> Non
             metavar="FILE",
             help="batch mode: write to FILE (.csv or .npy; default: CSV on stdout)",
         )
+        from posekit.cli.dask_batch import dask_address
+
+        p.add_argument(
+            "--dask",
+            type=dask_address,
+            action=Once,
+            metavar="ADDRESS|local[:N]",
+            help="batch mode on Dask (.npy in and out): a scheduler address, or local[:N] for a "
+            "LocalCluster of N worker processes (default one per core); see docs/scale.md",
+        )
 
 
 def numbers(tokens: Sequence[str], what: str) -> np.ndarray:
@@ -218,6 +228,8 @@ def check_batch(
         raise UsageError("--precision shapes text output; --json holds every float64 digit")
     if args.output and not args.input:
         raise UsageError("--output needs --input (batch mode)")
+    if getattr(args, "dask", None) is not None and not args.input:
+        raise UsageError("--dask needs --input FILE.npy (batch mode)")
     if not args.input:
         return False
     if positional:
@@ -253,16 +265,24 @@ def run_batch(
     def rows_out(a: np.ndarray) -> np.ndarray:
         return kernel(a) + 0.0  # + 0.0: no "-0.0" in the file
 
-    n = convert(
-        args.input,
-        args.output,
-        rows_out,
-        in_columns,
-        out_columns,
-        aliases=aliases,
-        chunk_rows=chunk_rows or CHUNK_ROWS,
-        decimals=None if args.precision in (None, "full") else int(args.precision),
-    )
+    if getattr(args, "dask", None) is not None:
+        from posekit.cli import dask_batch
+
+        n = dask_batch.convert(
+            args.dask, args.input, args.output, rows_out, in_columns, out_columns,
+            chunk_rows=chunk_rows or CHUNK_ROWS,
+        )  # fmt: skip
+    else:
+        n = convert(
+            args.input,
+            args.output,
+            rows_out,
+            in_columns,
+            out_columns,
+            aliases=aliases,
+            chunk_rows=chunk_rows or CHUNK_ROWS,
+            decimals=None if args.precision in (None, "full") else int(args.precision),
+        )
     if n == 0:  # an empty or header-only input: say so, the output holds no row
         src = "<stdin>" if args.input == "-" else args.input
         print(f"posekit: note: {src} holds no data rows; the output has none", file=sys.stderr)

@@ -240,6 +240,21 @@ def _npy_blocks(
     path: Path, names: Sequence[str], chunk_rows: int, advance: Callable[[int], Any]
 ) -> Iterator[_Block]:
     """Blocks of at most ``chunk_rows`` rows of a memory-mapped (n, k) numeric .npy file."""
+    array = npy_rows(path, names)
+    k = len(names)
+    for start in range(0, array.shape[0], chunk_rows):
+        data = np.array(array[start : start + chunk_rows], dtype=np.float64)
+        advance(len(data))
+
+        def where(i: int, start: int = start) -> str:
+            return f"row {start + i}"
+
+        yield _Block(data, where, tuple(range(1, k + 1)))
+
+
+def npy_rows(path: Path, names: Sequence[str]) -> np.ndarray:
+    """The (n, k) numeric array of a .npy file, memory-mapped (one row saved as (k,) is read
+    as (1, k)), or a DataError saying what shape or dtype was expected and what came."""
     array = _open_npy(path)
     k = len(names)
     if array.ndim == 1 and array.shape[0] == k:  # one row, as np.save(f, row) writes it
@@ -256,14 +271,7 @@ def _npy_blocks(
         )
     if array.dtype.kind not in "fiu":
         raise DataError(f"{path}: expected a numeric array, got dtype {array.dtype}")
-    for start in range(0, array.shape[0], chunk_rows):
-        data = np.array(array[start : start + chunk_rows], dtype=np.float64)
-        advance(len(data))
-
-        def where(i: int, start: int = start) -> str:
-            return f"row {start + i}"
-
-        yield _Block(data, where, tuple(range(1, k + 1)))
+    return array
 
 
 # ------------------------------------------------------------------------------------- convert

@@ -1,0 +1,404 @@
+"""posekit's batch kernels on Dask arrays: the same job on a laptop's cores, a ``LocalCluster``
+or a remote scheduler (``pip install posekit[dask]``; dask is imported only here).
+
+posekit's array functions are batched over any leading shape and elementwise along it, so a
+dask array partitioned by rows (leading axis) converts block by block:
+:func:`map` applies any of them, lazily, with the output shape and dtype inferred by calling the
+function on the first row only. Every block runs the very numpy code of a single-process call,
+so results are bit-for-bit equal to it. A refusal (:class:`posekit.InputError`) in a block
+becomes a :class:`RowError` naming the row of the whole array (not of the block).
+
+    >>> import dask.array as da, posekit as pk
+    >>> p = da.from_array(points, chunks=(1_000_000, 3))          # (n, 3) ECEF, metres
+    >>> enu = pk.dask.enu_from_ecef(p, [48.0, 11.0, 500.0], degrees=True)
+    >>> enu.to_zarr("enu.zarr")   # or enu.compute(); runs on the active dask scheduler
+
+Which engine runs it is Dask's choice (threads, ``dask.distributed.Client(...)``), see
+``docs/scale.md``.
+"""
+
+from __future__ import annotations
+
+import importlib
+from collections.abc import Callable, Sequence
+from typing import Any
+
+import numpy as np
+
+from posekit.errors import InputError
+from posekit.geodesy import WGS84, Ellipsoid
+from posekit.geodesy import ecef as _ecef
+from posekit.geodesy import local as _local
+from posekit.groups import SO3
+from posekit.ops import so3 as _so3
+
+__all__ = [
+    "DEFAULT_CHUNK_ROWS",
+    "RowError",
+    "ecef_from_enu",
+    "ecef_from_geodetic",
+    "ecef_from_ned",
+    "enu_from_ecef",
+    "euler_from_matrix",
+    "fk",
+    "geodetic_from_ecef",
+    "ik",
+    "map",
+    "matrix_from_euler",
+    "matrix_from_quat",
+    "matrix_from_rotvec",
+    "ned_from_ecef",
+    "quat_from_matrix",
+    "rotvec_from_matrix",
+]
+
+#: rows per block when a numpy array is handed in (dask arrays keep their own chunks)
+DEFAULT_CHUNK_ROWS = 1 << 20
+
+
+class RowError(InputError):
+    """posekit refused row ``row`` (0-based, of the whole leading axis) of a partitioned job.
+
+    ``cause`` is the library's refusal of that row alone (its own type and fields, e.g. a
+    :class:`~posekit.errors.NotARotationError`); the message is ``"row N: " + str(cause)``.
+    """
+
+    def __init__(self, row: int, cause: BaseException) -> None:
+        self.row, self.cause = int(row), cause
+        super().__init__(f"row {self.row}: {cause}")
+
+    def __reduce__(self) -> tuple[type, tuple[int, BaseException]]:
+        return type(self), (self.row, self.cause)
+
+
+def _import_dask() -> Any:
+    """``dask.array`` (typed Any: dask's own annotations are partial)."""
+    try:
+        da: Any = importlib.import_module("dask.array")
+    except ImportError as exc:  # pragma: no cover - the test environment has dask
+        raise ImportError(
+            "posekit.dask needs dask: pip install 'posekit[dask]' (or 'dask[array,distributed]')"
+        ) from exc
+    return da
+
+
+def _first_bad_row(func: Callable[..., Any], blocks: Sequence[np.ndarray], kw: dict) -> int:
+    """The first row of ``blocks`` that ``func`` refuses on its own, by bisection (the
+    refusal of a block is that of one of its rows: the kernels are elementwise)."""
+    lo, hi = 0, len(blocks[0])
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        try:
+            func(*(b[lo:mid] for b in blocks), **kw)
+        except InputError:
+            hi = mid
+        else:
+            lo = mid
+    return lo
+
+
+def run_block(func: Callable[..., Any], start: int, kw: dict, *blocks: np.ndarray) -> Any:
+    """``func(*blocks, **kw)`` for the block starting at global row ``start``; a refusal
+    becomes a :class:`RowError` naming the global row (the task every block runs)."""
+    try:
+        return func(*blocks, **kw)
+    except RowError:
+        raise
+    except InputError as exc:
+        lo = _first_bad_row(func, blocks, kw)
+        cause: BaseException = exc
+        for one in ([b[lo] for b in blocks], [b[lo : lo + 1] for b in blocks]):
+            try:  # the refusal of that row alone, batch shape () first (no batch index)
+                func(*one, **kw)
+            except InputError as single:
+                cause = single
+                break
+        raise RowError(start + lo, cause) from None
+
+
+def _leading(arrays: Sequence[Any], chunk_rows: int | None) -> tuple[int, tuple[int, ...]]:
+    """The common leading length and its row chunks (the first dask array's, else uniform)."""
+    n = {int(a.shape[0]) for a in arrays}
+    if len(n) != 1:
+        shapes = ", ".join(str(tuple(a.shape)) for a in arrays)
+        raise InputError(f"expected arrays with the same number of rows (axis 0), got {shapes}")
+    rows = n.pop()
+    if chunk_rows is None:
+        first = next((a for a in arrays if hasattr(a, "chunks")), None)
+        if first is not None:
+            return rows, tuple(first.chunks[0])
+        chunk_rows = DEFAULT_CHUNK_ROWS
+    if chunk_rows < 1:
+        raise InputError(f"expected chunk_rows >= 1, got {chunk_rows}")
+    full, rest = divmod(rows, chunk_rows)
+    return rows, (chunk_rows,) * full + ((rest,) if rest else ())
+
+
+def _as_partitioned(da: Any, arrays: Sequence[Any], chunks: tuple[int, ...]) -> list[Any]:
+    """Every input as a dask array with row chunks ``chunks`` and whole trailing axes."""
+    out = []
+    for i, a in enumerate(arrays):
+        if getattr(a, "ndim", 0) < 1:
+            raise InputError(
+                f"expected array {i} with a leading (row) axis, got shape {np.shape(a)}; "
+                "pass constants as keyword arguments"
+            )
+        if not hasattr(a, "dask"):
+            a = da.from_array(np.asarray(a), chunks=(chunks, *a.shape[1:]))
+        out.append(a.rechunk((chunks, *(-1,) * (a.ndim - 1))))
+    return out
+
+
+def map(
+    func: Callable[..., Any], *arrays: Any, chunk_rows: int | None = None, **kwargs: Any
+) -> Any:
+    """Apply ``func`` block by block along the leading axis of ``arrays``; lazy dask arrays.
+
+    Parameters
+    ----------
+    func : callable
+        Any posekit array function (or a function of them) that is elementwise along the
+        leading axis: ``func(*blocks, **kwargs)`` with blocks ``(m, ...)`` returns an array
+        ``(m, ...)``, or a tuple or dict of such arrays.
+    *arrays : dask or numpy arrays, shape (n, ...)
+        The same ``n`` rows each; they are rechunked to the first dask array's row chunks
+        (numpy arrays: ``chunk_rows``), trailing axes whole.
+    chunk_rows : int, optional
+        Rows per block instead (bounds the memory of one task).
+    **kwargs
+        Passed to every call of ``func`` (constants: an origin, a robot, ``degrees=True``).
+
+    Returns
+    -------
+    dask array (n, ...), or a tuple / dict of them, mirroring ``func``'s result; shape and dtype
+    from ``func`` on the first row (computed now: one block of the inputs' graph).
+
+    Raises
+    ------
+    InputError
+        Inputs of different lengths or without a leading axis, a ``func`` that is not elementwise.
+    RowError
+        When computed (or now, for row 0): posekit refused that row of the whole array.
+    """
+    da = _import_dask()
+    if not arrays:
+        raise InputError("expected at least one array to partition by rows, got none")
+    n, chunks = _leading(arrays, chunk_rows)
+    parts = _as_partitioned(da, arrays, chunks)
+    sample = run_block(func, 0, kwargs, *_sample(parts))
+    leaves, rebuild = _flatten(sample)
+    for leaf in leaves:
+        if leaf.ndim < 1 or leaf.shape[0] != min(n, 1):
+            raise InputError(
+                f"expected func to keep the leading axis (one row in, one row out), got an "
+                f"output of shape {leaf.shape} for input rows of shapes "
+                f"{[tuple(p.shape[1:]) for p in parts]}"
+            )
+    if n == 0:
+        return rebuild([da.from_array(leaf) for leaf in leaves])
+    return rebuild(_blocks(da, func, kwargs, parts, chunks, leaves))
+
+
+def _sample(parts: Sequence[Any]) -> list[np.ndarray]:
+    dask: Any = importlib.import_module("dask")
+    return list(dask.compute(*(p[:1] for p in parts)))
+
+
+def _flatten(result: Any) -> tuple[list[np.ndarray], Callable[[list[Any]], Any]]:
+    """The arrays of a result (an array, tuple or dict) and how to put lazy ones back."""
+    if isinstance(result, dict):
+        keys = list(result)
+        return [np.asarray(result[k]) for k in keys], lambda xs: dict(zip(keys, xs, strict=True))
+    if isinstance(result, tuple):
+        return [np.asarray(r) for r in result], tuple
+    return [np.asarray(result)], lambda xs: xs[0]
+
+
+def _blocks(
+    da: Any,
+    func: Callable[..., Any],
+    kw: dict,
+    parts: Sequence[Any],
+    chunks: tuple[int, ...],
+    leaves: Sequence[np.ndarray],
+) -> list[Any]:
+    """One delayed task per row block; each output concatenated from its blocks' parts."""
+    delayed = importlib.import_module("dask").delayed
+    task, leaf_of = delayed(run_block, pure=False), delayed(_leaf, pure=False)
+    inputs = [p.to_delayed().ravel() for p in parts]
+    starts = np.concatenate([[0], np.cumsum(chunks)[:-1]]).tolist()
+    single = len(leaves) == 1
+    columns: list[list[Any]] = [[] for _ in leaves]
+    for i, (start, rows) in enumerate(zip(starts, chunks, strict=True)):
+        out = task(func, int(start), kw, *(x[i] for x in inputs))
+        pieces = [out] if single else [leaf_of(out, j) for j in range(len(leaves))]
+        for column, piece, leaf in zip(columns, pieces, leaves, strict=True):
+            shape = (int(rows), *leaf.shape[1:])
+            column.append(da.from_delayed(piece, shape=shape, dtype=leaf.dtype))
+    return [da.concatenate(c, axis=0) if len(c) > 1 else c[0] for c in columns]
+
+
+def _leaf(result: Any, j: int) -> np.ndarray:
+    """Output ``j`` of a block task's tuple or dict result."""
+    return np.asarray(list(result.values())[j] if isinstance(result, dict) else result[j])
+
+
+# ------------------------------------------------------------------------- named wrappers
+
+
+def ecef_from_geodetic(
+    llh: Any, *, ellipsoid: Ellipsoid = WGS84, degrees: bool = False, **opts: Any
+) -> Any:
+    """ECEF ``(n, 3)`` of geodetic rows ``(n, 3)``: ``posekit.geodesy.ecef_from_geodetic``."""
+    return map(_ecef.ecef_from_geodetic, llh, ellipsoid=ellipsoid, degrees=degrees, **opts)
+
+
+def geodetic_from_ecef(
+    xyz: Any, *, ellipsoid: Ellipsoid = WGS84, degrees: bool = False, **opts: Any
+) -> Any:
+    """Geodetic ``(n, 3)`` of ECEF rows ``(n, 3)``: ``posekit.geodesy.geodetic_from_ecef``."""
+    return map(_ecef.geodetic_from_ecef, xyz, ellipsoid=ellipsoid, degrees=degrees, **opts)
+
+
+def enu_from_ecef(
+    p_ECEF: Any, llh0: Any, *, ellipsoid: Ellipsoid = WGS84, degrees: bool = False, **opts: Any
+) -> Any:
+    """ENU ``(n, 3)`` at origin ``llh0`` of ECEF rows: ``posekit.geodesy.enu_from_ecef``."""
+    kw: dict[str, Any] = {
+        "llh0": np.asarray(llh0, dtype=np.float64),
+        "ellipsoid": ellipsoid,
+        "degrees": degrees,
+    }
+    return map(_local.enu_from_ecef, p_ECEF, **kw, **opts)
+
+
+def ecef_from_enu(
+    p_ENU: Any, llh0: Any, *, ellipsoid: Ellipsoid = WGS84, degrees: bool = False, **opts: Any
+) -> Any:
+    """ECEF ``(n, 3)`` of ENU rows at origin ``llh0``: ``posekit.geodesy.ecef_from_enu``."""
+    kw: dict[str, Any] = {
+        "llh0": np.asarray(llh0, dtype=np.float64),
+        "ellipsoid": ellipsoid,
+        "degrees": degrees,
+    }
+    return map(_local.ecef_from_enu, p_ENU, **kw, **opts)
+
+
+def ned_from_ecef(
+    p_ECEF: Any, llh0: Any, *, ellipsoid: Ellipsoid = WGS84, degrees: bool = False, **opts: Any
+) -> Any:
+    """NED ``(n, 3)`` at origin ``llh0`` of ECEF rows: ``posekit.geodesy.ned_from_ecef``."""
+    kw: dict[str, Any] = {
+        "llh0": np.asarray(llh0, dtype=np.float64),
+        "ellipsoid": ellipsoid,
+        "degrees": degrees,
+    }
+    return map(_local.ned_from_ecef, p_ECEF, **kw, **opts)
+
+
+def ecef_from_ned(
+    p_NED: Any, llh0: Any, *, ellipsoid: Ellipsoid = WGS84, degrees: bool = False, **opts: Any
+) -> Any:
+    """ECEF ``(n, 3)`` of NED rows at origin ``llh0``: ``posekit.geodesy.ecef_from_ned``."""
+    kw: dict[str, Any] = {
+        "llh0": np.asarray(llh0, dtype=np.float64),
+        "ellipsoid": ellipsoid,
+        "degrees": degrees,
+    }
+    return map(_local.ecef_from_ned, p_NED, **kw, **opts)
+
+
+def _quat_from_matrix(R: np.ndarray, atol: float) -> np.ndarray:
+    return SO3.from_matrix(R, atol=atol).as_quat()
+
+
+def _matrix_from_quat(q: np.ndarray) -> np.ndarray:
+    return SO3.from_quat(q).as_matrix()
+
+
+def _rotvec_from_matrix(R: np.ndarray, atol: float, degrees: bool) -> np.ndarray:
+    return SO3.from_matrix(R, atol=atol).as_rotvec(degrees=degrees)
+
+
+def _matrix_from_rotvec(v: np.ndarray, degrees: bool) -> np.ndarray:
+    return SO3.from_rotvec(v, degrees=degrees).as_matrix()
+
+
+def _euler_from_matrix(R: np.ndarray, seq: str, **kw: Any) -> np.ndarray:
+    atol = kw.pop("atol")
+    return SO3.from_matrix(R, atol=atol).as_euler(seq, **kw)
+
+
+def _matrix_from_euler(angles: np.ndarray, seq: str, **kw: Any) -> np.ndarray:
+    return SO3.from_euler(angles, seq, **kw).as_matrix()
+
+
+def quat_from_matrix(R: Any, *, atol: float = _so3.DEFAULT_ATOL, **opts: Any) -> Any:
+    """Quaternions ``(n, 4)`` wxyz of rotation matrices ``(n, 3, 3)``, checked (SO3.from_matrix)."""
+    return map(_quat_from_matrix, R, atol=atol, **opts)
+
+
+def matrix_from_quat(q: Any, **opts: Any) -> Any:
+    """Rotation matrices ``(n, 3, 3)`` of quaternions ``(n, 4)`` wxyz (SO3.from_quat)."""
+    return map(_matrix_from_quat, q, **opts)
+
+
+def rotvec_from_matrix(
+    R: Any, *, atol: float = _so3.DEFAULT_ATOL, degrees: bool = False, **opts: Any
+) -> Any:
+    """Rotation vectors ``(n, 3)`` of rotation matrices ``(n, 3, 3)`` (SO3.as_rotvec)."""
+    return map(_rotvec_from_matrix, R, atol=atol, degrees=degrees, **opts)
+
+
+def matrix_from_rotvec(v: Any, *, degrees: bool = False, **opts: Any) -> Any:
+    """Rotation matrices ``(n, 3, 3)`` of rotation vectors ``(n, 3)`` (SO3.from_rotvec)."""
+    return map(_matrix_from_rotvec, v, degrees=degrees, **opts)
+
+
+def euler_from_matrix(
+    R: Any,
+    seq: str,
+    *,
+    convention: str | None = None,
+    degrees: bool = False,
+    atol: float = _so3.DEFAULT_ATOL,
+    **opts: Any,
+) -> Any:
+    """Euler angles ``(n, 3)`` of rotation matrices ``(n, 3, 3)`` (SO3.as_euler)."""
+    kw: dict[str, Any] = {"seq": seq, "convention": convention, "degrees": degrees, "atol": atol}
+    return map(_euler_from_matrix, R, **kw, **opts)
+
+
+def matrix_from_euler(
+    angles: Any, seq: str, *, convention: str | None = None, degrees: bool = False, **opts: Any
+) -> Any:
+    """Rotation matrices ``(n, 3, 3)`` of Euler angles ``(n, 3)`` (SO3.from_euler)."""
+    kw: dict[str, Any] = {"seq": seq, "convention": convention, "degrees": degrees}
+    return map(_matrix_from_euler, angles, **kw, **opts)
+
+
+def _fk(q: np.ndarray, robot: Any, degrees: bool) -> np.ndarray:
+    return robot.fk_matrix(q, degrees=degrees)
+
+
+def _ik(X: np.ndarray, robot: Any, q_ref: Any, degrees: bool) -> dict[str, np.ndarray]:
+    sol = robot.ik(X, q_ref=q_ref, degrees=degrees)
+    return {name: np.asarray(getattr(sol, name)) for name in _IK_FIELDS}
+
+
+_IK_FIELDS = (
+    "q", "valid", "within_limits", "reachable", "reason", "distance", "singular_shoulder",
+    "singular_elbow", "singular_wrist", "cond_shoulder", "cond_elbow", "cond_wrist",
+)  # fmt: skip
+
+
+def fk(robot: Any, q: Any, *, degrees: bool = False, **opts: Any) -> Any:
+    """Tool poses ``(n, 4, 4)`` of joint rows ``(n, dof)``: ``robot.fk_matrix(q)``."""
+    return map(_fk, q, robot=robot, degrees=degrees, **opts)
+
+
+def ik(robot: Any, X: Any, *, q_ref: Any = None, degrees: bool = False, **opts: Any) -> Any:
+    """Closed-form IK of target poses ``(n, 4, 4)`` (e.g. the Puma 560's ``robot.ik``): a dict
+    of lazy arrays with the fields of its result (``q (n, 8, 6)``, ``valid (n, 8)``,
+    ``reachable (n,)``, ``reason (n,)``, ...). ``q_ref``: one reference ``(6,)`` for all rows."""
+    return map(_ik, X, robot=robot, q_ref=q_ref, degrees=degrees, **opts)
