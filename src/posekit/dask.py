@@ -131,20 +131,15 @@ def _leading(arrays: Sequence[Any], chunk_rows: int | None) -> tuple[int, tuple[
     if chunk_rows < 1:
         raise InputError(f"expected chunk_rows >= 1, got {chunk_rows}")
     full, rest = divmod(rows, chunk_rows)
-    return rows, (chunk_rows,) * full + ((rest,) if rest else ())
+    return rows, (chunk_rows,) * full + ((rest,) if rest or not rows else ())
 
 
 def _as_partitioned(da: Any, arrays: Sequence[Any], chunks: tuple[int, ...]) -> list[Any]:
     """Every input as a dask array with row chunks ``chunks`` and whole trailing axes."""
     out = []
-    for i, a in enumerate(arrays):
-        if getattr(a, "ndim", 0) < 1:
-            raise InputError(
-                f"expected array {i} with a leading (row) axis, got shape {np.shape(a)}; "
-                "pass constants as keyword arguments"
-            )
+    for a in arrays:
         if not hasattr(a, "dask"):
-            a = da.from_array(np.asarray(a), chunks=(chunks, *a.shape[1:]))
+            a = da.from_array(a, chunks=(chunks, *a.shape[1:]))
         out.append(a.rechunk((chunks, *(-1,) * (a.ndim - 1))))
     return out
 
@@ -171,7 +166,9 @@ def map(
     Returns
     -------
     dask array (n, ...), or a tuple / dict of them, mirroring ``func``'s result; shape and dtype
-    from ``func`` on the first row (computed now: one block of the inputs' graph).
+    from ``func`` on the first row (computed now: one block of the inputs' graph). Text
+    outputs (``reason`` of an IK result) come as ``object`` arrays of str, since their width
+    may differ from block to block.
 
     Raises
     ------
@@ -183,8 +180,15 @@ def map(
     da = _import_dask()
     if not arrays:
         raise InputError("expected at least one array to partition by rows, got none")
-    n, chunks = _leading(arrays, chunk_rows)
-    parts = _as_partitioned(da, arrays, chunks)
+    inputs = [a if hasattr(a, "dask") else np.asarray(a) for a in arrays]
+    for i, a in enumerate(inputs):
+        if a.ndim < 1:
+            raise InputError(
+                f"expected array {i} with a leading (row) axis, got shape {a.shape}; "
+                "pass constants as keyword arguments"
+            )
+    n, chunks = _leading(inputs, chunk_rows)
+    parts = _as_partitioned(da, inputs, chunks)
     sample = run_block(func, 0, kwargs, *_sample(parts))
     leaves, rebuild = _flatten(sample)
     for leaf in leaves:
@@ -225,6 +229,7 @@ def _blocks(
     """One delayed task per row block; each output concatenated from its blocks' parts."""
     delayed = importlib.import_module("dask").delayed
     task, leaf_of = delayed(run_block, pure=False), delayed(_leaf, pure=False)
+    as_object = delayed(_as_object, pure=False)
     inputs = [p.to_delayed().ravel() for p in parts]
     starts = np.concatenate([[0], np.cumsum(chunks)[:-1]]).tolist()
     single = len(leaves) == 1
@@ -233,9 +238,15 @@ def _blocks(
         out = task(func, int(start), kw, *(x[i] for x in inputs))
         pieces = [out] if single else [leaf_of(out, j) for j in range(len(leaves))]
         for column, piece, leaf in zip(columns, pieces, leaves, strict=True):
-            shape = (int(rows), *leaf.shape[1:])
-            column.append(da.from_delayed(piece, shape=shape, dtype=leaf.dtype))
+            shape, dtype = (int(rows), *leaf.shape[1:]), leaf.dtype
+            if dtype.kind in "USO":  # text: its width varies by block, one row cannot tell it
+                piece, dtype = as_object(piece), np.dtype(object)
+            column.append(da.from_delayed(piece, shape=shape, dtype=dtype))
     return [da.concatenate(c, axis=0) if len(c) > 1 else c[0] for c in columns]
+
+
+def _as_object(a: np.ndarray) -> np.ndarray:
+    return np.asarray(a).astype(object)
 
 
 def _leaf(result: Any, j: int) -> np.ndarray:
