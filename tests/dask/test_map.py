@@ -8,13 +8,13 @@ sits in the block it is handed.
 
 import itertools
 
+import dask
 import dask.array as da
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-import dask
 import posekit as pk
 import posekit.dask as pkd
 from posekit import geodesy

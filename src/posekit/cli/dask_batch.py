@@ -134,7 +134,7 @@ def client_for(address: str) -> Iterator[Any]:
         n = int(address.partition(":")[2] or (os.cpu_count() or 1))
         with (
             LocalCluster(
-                n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+                n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
                 silence_logs=logging.ERROR,
             ) as cluster,
             Client(cluster) as client,
