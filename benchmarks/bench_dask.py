@@ -1,0 +1,157 @@
+"""``--dask``: batch jobs (.npy -> .npy) on a LocalCluster of 1 and 2 worker processes against
+the in-process streaming CLI, in one run (issue #14's speed rows).
+
+Rows (full run): ECEF -> ENU on 10^8 points (2 workers vs 1: throughput ratio, target >= 1.6;
+one worker's peak memory at 10^7 and 10^8 points: bounded by the chunk, not the data) and on
+10^7 points (1 worker vs the in-process CLI: target <= 1.3); the same for the Puma's batch IK
+on 10^7 poses (10^6 for the memory row's small size). Each job runs once (they take seconds to
+minutes); clusters are started before the clock runs (as a running scheduler is used), and the
+cost of ``--dask local`` starting one is shown apart. ``--smoke``: 2e4 points / 2e3 poses, one
+worker, nothing checked. Peak memory: ``ru_maxrss`` of the worker processes (fresh per row).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import logging
+import os
+import resource
+import shutil
+import tempfile
+import time
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+import posekit as pk
+from benchmarks.harness import Row
+from posekit.cli.main import main
+
+ORIGIN = ["--origin", "48", "11", "500"]
+
+
+def rows(smoke: bool) -> list[Row]:
+    return []  # each job runs once: printed by extra()
+
+
+def _peak_mb() -> float:
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0  # Linux: KiB
+
+
+@contextlib.contextmanager
+def _cluster(workers: int) -> Iterator[Any]:
+    from dask.distributed import Client, LocalCluster
+
+    with (
+        LocalCluster(
+            n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0",
+            silence_logs=logging.ERROR,
+        ) as cluster,
+        Client(cluster) as client,
+    ):  # fmt: skip
+        yield client
+
+
+def _job(argv: list[str]) -> float:
+    """Seconds of one ``posekit`` command run in this process (stderr silenced)."""
+    start = time.perf_counter()
+    with contextlib.redirect_stderr(io.StringIO()):
+        status = main(argv)
+    if status != 0:
+        raise RuntimeError(f"posekit {' '.join(argv)} failed with status {status}")
+    return time.perf_counter() - start
+
+
+def _on(workers: int, argv: list[str]) -> tuple[float, float]:
+    """Job seconds on a fresh cluster of ``workers`` and the workers' peak memory (MB)."""
+    with _cluster(workers) as client:
+        seconds = _job([*argv, "--dask", client.scheduler.address])
+        peak = max(client.run(_peak_mb).values())
+    return seconds, peak
+
+
+def _enu_input(work: Path, n: int) -> Path:
+    path = work / f"ecef_{n}.npy"
+    out = np.lib.format.open_memmap(path, mode="w+", dtype=np.float64, shape=(n, 3))
+    rng = np.random.default_rng(0)
+    for lo in range(0, n, 1 << 22):  # written in pieces: 10^8 points are 2.4 GB
+        hi = min(lo + (1 << 22), n)
+        out[lo:hi] = rng.normal(size=(hi - lo, 3)) * 6.4e6
+    out.flush()
+    return path
+
+
+def _ik_input(work: Path, n: int) -> Path:
+    r = pk.puma560()
+    path = work / f"poses_{n}.npy"
+    out = np.lib.format.open_memmap(path, mode="w+", dtype=np.float64, shape=(n, 7))
+    rng = np.random.default_rng(1)
+    for lo in range(0, n, 1 << 18):
+        hi = min(lo + (1 << 18), n)
+        X = pk.SE3.from_matrix(r.fk_matrix(rng.uniform(r.qlim[0], r.qlim[1], (hi - lo, 6))))
+        out[lo:hi] = np.column_stack([X.translation, X.rotation.as_quat()])
+    out.flush()
+    return path
+
+
+def _compare(name: str, argv: list[str], big: int, small: int, work: Path) -> list[str]:
+    """The rows of one job: scaling at ``big``, overhead and memory at ``small``."""
+    out = [f"\n### {name}  (one run each; seconds, throughput ratios)"]
+    src_big = argv[argv.index("--input") + 1]
+    t1, m1 = _on(1, argv)
+    t2, m2 = _on(2, argv)
+    speedup = t1 / t2
+    verdict = "ok" if speedup >= 1.6 else "MISS"
+    out.append(
+        f"{big:.0e} rows ({Path(src_big).name}): 1 worker {t1:.1f} s, 2 workers {t2:.1f} s -> "
+        f"{speedup:.2f}x throughput   [{verdict} >=1.6x]"
+    )
+    small_argv = [a.replace(f"_{big}.npy", f"_{small}.npy") for a in argv]
+    t_in = _job(small_argv)
+    t_d, m_small = _on(1, small_argv)
+    t_local = _job([*small_argv, "--dask", "local:1"])
+    ratio = t_d / t_in
+    verdict = "ok" if ratio <= 1.3 else "MISS"
+    out.append(
+        f"{small:.0e} rows: in-process CLI {t_in:.1f} s, 1 worker {t_d:.1f} s -> {ratio:.2f}x "
+        f"  [{verdict} <=1.3x]; --dask local:1 incl. starting it {t_local:.1f} s"
+    )
+    out.append(
+        f"peak memory per worker (ru_maxrss): {m_small:.0f} MB at {small:.0e} rows, "
+        f"{m1:.0f} MB at {big:.0e} (1 worker), {m2:.0f} MB at {big:.0e} (2 workers)"
+    )
+    return out
+
+
+def extra(smoke: bool) -> list[str]:
+    try:
+        import dask.distributed  # noqa: F401
+    except ImportError:
+        return ["dask not installed: pip install 'posekit[dask]'"]
+    work = Path(tempfile.mkdtemp(prefix="posekit-bench-dask-"))
+    try:
+        n_enu, n_ik = (20_000, 2_000) if smoke else (10**8, 10**7)
+        s_enu, s_ik = (10_000, 1_000) if smoke else (10**7, 10**6)
+        for n in (n_enu, s_enu):
+            _enu_input(work, n)
+        for n in (n_ik, s_ik):
+            _ik_input(work, n)
+        enu = ["geo", "ecef", "--to", "enu", *ORIGIN, "--input", str(work / f"ecef_{n_enu}.npy"),
+               "--output", str(work / "enu.npy")]  # fmt: skip
+        ik = ["ik", "puma560", "--radians", "--input", str(work / f"poses_{n_ik}.npy"),
+              "--output", str(work / "q.npy")]  # fmt: skip
+        if smoke:
+            with _cluster(1) as client:
+                for argv in (enu, ik):
+                    _job([*argv, "--dask", client.scheduler.address])
+            return ["ecef -> enu and puma560 ik on a LocalCluster of 1: ran"]
+        lines = [f"machine: {os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f}"]
+        lines += _compare("ecef -> enu, .npy -> .npy", enu, n_enu, s_enu, work)
+        lines += _compare("puma560 ik (nearest to 0), .npy -> .npy", ik, n_ik, s_ik, work)
+        lines.append(f"load average after: {os.getloadavg()[0]:.1f}")
+        return lines
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
