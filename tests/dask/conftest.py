@@ -17,7 +17,7 @@ def cluster():
         threads_per_worker=1,
         processes=True,
         dashboard_address=":0",
-        silence_logs=logging.ERROR,
+        silence_logs=logging.CRITICAL,
     ) as c:
         yield c
 

@@ -102,6 +102,7 @@ def test_an_unreachable_scheduler_fails_within_seconds(capsys, points, tmp_path)
     ("extra", "message"),
     [
         (("--input", "rows.csv", "--output", "o.npy"), "convert it to .npy first"),
+        (("--input", "-", "--output", "o.npy"), "not CSV on stdin: convert it to .npy first"),
         (("--input", "in.npy"), "give --output FILE.npy"),
         (("--input", "in.npy", "--output", "o.csv"), "give --output FILE.npy"),
         (("--input", "in.npy", "--output", "o.zarr"), "expected .npy"),
@@ -115,12 +116,17 @@ def test_what_dask_refuses_is_a_usage_error(capsys, extra, message):
     assert message in capsys.readouterr().err
 
 
-@pytest.mark.parametrize("value", ["local:0", "local:x", "localhost-typo:", "local:"])
+@pytest.mark.parametrize("value", ["local:0", "local:x", "local:-1", "local:", ""])
 def test_a_bad_dask_value_is_refused(capsys, value):
     with pytest.raises(SystemExit) as info:
         run(capsys, *ENU, "--input", "in.npy", "--output", "o.npy", "--dask", value)
     assert info.value.code == 2
     assert "expected local, local:N" in capsys.readouterr().err
+
+
+def test_a_host_named_local_something_is_an_address():
+    assert dask_batch.dask_address("localhost:8786") == "localhost:8786"
+    assert dask_batch.dask_address("local:3") == "local:3"
 
 
 def test_progress_is_fed_by_completed_tasks(capsys, client, points, tmp_path):

@@ -202,3 +202,19 @@ def test_any_partition_gives_the_per_block_numpy_result(chunks):
     lazy = pkd.geodetic_from_ecef(da.from_array(x, chunks=(tuple(chunks), 3)))
     got = lazy.compute(scheduler="sync")
     np.testing.assert_array_equal(got, per_block(geodesy.geodetic_from_ecef, x, chunks))
+
+
+def test_local_frame_wrappers_invert_each_other(ecef):
+    x = da.from_array(ecef[:5_000], chunks=(2_000, 3))
+    ned = pkd.ned_from_ecef(x, ORIGIN, degrees=True)
+    enu = pkd.enu_from_ecef(x, ORIGIN, degrees=True)
+    got_ned, got_enu = dask.compute(ned, enu, scheduler="sync")
+    ned_of_enu = got_enu[:, [1, 0, 2]] * [1, 1, -1]  # NED = (n, e, -u)
+    np.testing.assert_allclose(got_ned, ned_of_enu, rtol=0, atol=1e-15 * 8e7)
+    back = dask.compute(
+        pkd.ecef_from_ned(got_ned, ORIGIN, degrees=True, chunk_rows=1_500),
+        pkd.ecef_from_enu(got_enu, ORIGIN, degrees=True, chunk_rows=1_500),
+        scheduler="sync",
+    )
+    for b in back:
+        np.testing.assert_allclose(b, ecef[:5_000], rtol=0, atol=1e-15 * 8e7)

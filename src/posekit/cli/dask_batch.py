@@ -49,13 +49,13 @@ _ADVICE = (
 
 def dask_address(text: str) -> str:
     """A ``--dask`` value: ``local``, ``local:N`` (N >= 1 worker processes) or a scheduler
-    address (``tcp://host:8786``, ``host:8786``); else exit status 2."""
-    if text == "local" or not text.startswith("local"):
-        if not text.strip():
-            raise argparse.ArgumentTypeError("expected local, local:N or a scheduler address")
+    address (``tcp://host:8786``, ``localhost:8786``); else exit status 2."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError("expected local, local:N or a scheduler address, got ''")
+    if text == "local" or not text.startswith("local:"):
         return text
     count = text.removeprefix("local:")
-    if not (text.startswith("local:") and count.isdigit() and int(count) >= 1):
+    if not (count.isdigit() and int(count) >= 1):
         raise argparse.ArgumentTypeError(
             f"expected local, local:N (N >= 1 worker processes) or a scheduler address, "
             f"got {text!r}"
@@ -110,14 +110,16 @@ def _rows_from(start: int) -> Callable[[int], str]:
 
 
 def _npy(path: str | Path | None, role: str) -> Path:
+    """``path`` as a .npy file for ``--dask``, or a UsageError with advice."""
+    if role == "input" and str(path) == "-":
+        raise UsageError(f"--dask reads .npy files, not CSV on stdin: {_ADVICE}")
     if path is None or str(path) == "-":
-        raise UsageError(f"--dask writes .npy files: give --output FILE.npy, not {role} on stdout")
+        raise UsageError("--dask writes .npy files: give --output FILE.npy, not CSV on stdout")
     suffix = Path(path).suffix.lower()
     if suffix in (".csv", ".txt"):
-        what = "input" if role == "input" else "output"
         advice = _ADVICE if role == "input" else "give --output FILE.npy"
         raise UsageError(
-            f"--dask reads and writes .npy files, got the CSV {what} {path!r}: {advice}"
+            f"--dask reads and writes .npy files, got the CSV {role} {str(path)!r}: {advice}"
         )
     if suffix != ".npy":
         raise UsageError(f"--dask {role} file {str(path)!r}: expected .npy, got {suffix!r}")
@@ -130,12 +132,12 @@ def client_for(address: str) -> Iterator[Any]:
     one thread each; default one per core) or of the scheduler at ``address``."""
     distributed = _distributed()
     Client, LocalCluster = distributed.Client, distributed.LocalCluster
-    if address.startswith("local"):
+    if address == "local" or address.startswith("local:"):
         n = int(address.partition(":")[2] or (os.cpu_count() or 1))
         with (
             LocalCluster(
                 n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
-                silence_logs=logging.ERROR,
+                silence_logs=logging.CRITICAL,
             ) as cluster,
             Client(cluster) as client,
         ):  # fmt: skip
