@@ -7,7 +7,7 @@ one worker's peak memory at 10^7 and 10^8 points: bounded by the chunk, not the 
 on 10^7 poses (10^6 for the memory row's small size). Each job runs once (they take seconds to
 minutes); clusters are started before the clock runs (as a running scheduler is used), and the
 cost of ``--dask local`` starting one is shown apart. ``--smoke``: 2e4 points / 2e3 poses, one
-worker, nothing checked. Peak memory: ``ru_maxrss`` of the worker processes (fresh per row).
+worker, nothing checked. Peak memory: VmHWM of the worker processes (Linux; fresh workers per row).
 """
 
 from __future__ import annotations
@@ -16,7 +16,6 @@ import contextlib
 import io
 import logging
 import os
-import resource
 import shutil
 import tempfile
 import time
@@ -38,7 +37,11 @@ def rows(smoke: bool) -> list[Row]:
 
 
 def _peak_mb() -> float:
-    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0  # Linux: KiB
+    """This process's peak resident memory since it started (VmHWM; ``ru_maxrss`` would
+    carry over the benchmark process's own peak into the workers it spawns)."""
+    with open("/proc/self/status") as f:
+        line = next(x for x in f if x.startswith("VmHWM:"))
+    return int(line.split()[1]) / 1024.0  # kB
 
 
 @contextlib.contextmanager
@@ -120,7 +123,7 @@ def _compare(name: str, argv: list[str], big: int, small: int, work: Path) -> li
         f"  [{verdict} <=1.3x]; --dask local:1 incl. starting it {t_local:.1f} s"
     )
     out.append(
-        f"peak memory per worker (ru_maxrss): {m_small:.0f} MB at {small:.0e} rows, "
+        f"peak memory per worker (VmHWM): {m_small:.0f} MB at {small:.0e} rows, "
         f"{m1:.0f} MB at {big:.0e} (1 worker), {m2:.0f} MB at {big:.0e} (2 workers)"
     )
     return out

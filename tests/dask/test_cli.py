@@ -9,7 +9,7 @@ import pytest
 
 import posekit as pk
 from cli_helpers import run
-from posekit.cli import dask_batch
+from posekit.cli import dask_batch, dask_option
 
 ENU = ("geo", "ecef", "--to", "enu", "--origin", "48", "11", "500")
 
@@ -125,15 +125,26 @@ def test_a_bad_dask_value_is_refused(capsys, value):
 
 
 def test_a_host_named_local_something_is_an_address():
-    assert dask_batch.dask_address("localhost:8786") == "localhost:8786"
-    assert dask_batch.dask_address("local:3") == "local:3"
+    assert dask_option.dask_address("localhost:8786") == "localhost:8786"
+    assert dask_option.dask_address("local:3") == "local:3"
 
 
-def test_progress_is_fed_by_completed_tasks(capsys, client, points, tmp_path):
+def test_progress_is_fed_by_completed_tasks(capsys, client, points, tmp_path, monkeypatch):
+    fed = []
+    real = dask_batch._progress_bar
+
+    def recording(enabled, total, unit):  # the real tqdm bar, its updates recorded
+        bar = real(enabled, total, unit)
+        update = bar.update
+        bar.update = lambda n: (fed.append(n), update(n))
+        return bar
+
+    monkeypatch.setattr(dask_batch, "_progress_bar", recording)
     n = dask_batch.convert(
         client.scheduler.address, points, tmp_path / "o.npy", lambda a: a * 2.0,
         ["x", "y", "z"], ["x", "y", "z"], chunk_rows=65_536, progress=True,
     )  # fmt: skip
     assert n == 250_000
     np.testing.assert_array_equal(np.load(tmp_path / "o.npy"), np.load(points) * 2.0)
-    assert "250k/250k" in capsys.readouterr().err
+    assert sorted(fed) == [250_000 - 3 * 65_536, 65_536, 65_536, 65_536]  # one per task
+    assert "/250k" in capsys.readouterr().err  # tqdm drew on stderr

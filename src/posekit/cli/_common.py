@@ -13,6 +13,7 @@ from typing import Any
 
 import numpy as np
 
+from posekit.cli.dask_option import add_dask
 from posekit.cli.errors import DataError, Kernel, UsageError
 from posekit.cli.grammar import NUMBER, is_number
 from posekit.cli.messages import MAX_ATOL
@@ -149,16 +150,7 @@ def add_output_options(p: argparse.ArgumentParser, *, batch: bool = True) -> Non
             metavar="FILE",
             help="batch mode: write to FILE (.csv or .npy; default: CSV on stdout)",
         )
-        from posekit.cli.dask_batch import dask_address
-
-        p.add_argument(
-            "--dask",
-            type=dask_address,
-            action=Once,
-            metavar="ADDRESS|local[:N]",
-            help="batch mode on Dask (.npy in and out): a scheduler address, or local[:N] for a "
-            "LocalCluster of N worker processes (default one per core); see docs/scale.md",
-        )
+        add_dask(p)
 
 
 def numbers(tokens: Sequence[str], what: str) -> np.ndarray:

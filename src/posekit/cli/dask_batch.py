@@ -16,7 +16,6 @@ output paths (one machine, or a shared file system).
 
 from __future__ import annotations
 
-import argparse
 import contextlib
 import importlib
 import logging
@@ -34,7 +33,7 @@ from posekit.cli.errors import DataError, Kernel, UsageError
 from posekit.cli.writers import npy_header, output_file
 from posekit.errors import InputError
 
-__all__ = ["CONNECT_TIMEOUT_S", "TASK_CHUNKS", "convert", "dask_address"]
+__all__ = ["CONNECT_TIMEOUT_S", "TASK_CHUNKS", "client_for", "convert"]
 
 #: seconds to reach a scheduler before the job fails (exit status 1), not a hang
 CONNECT_TIMEOUT_S = 3.0
@@ -45,22 +44,6 @@ _ADVICE = (
     "convert it to .npy first (numpy: np.save('rows.npy', np.loadtxt('rows.csv', "
     "delimiter=',', skiprows=1))) or drop --dask"
 )
-
-
-def dask_address(text: str) -> str:
-    """A ``--dask`` value: ``local``, ``local:N`` (N >= 1 worker processes) or a scheduler
-    address (``tcp://host:8786``, ``localhost:8786``); else exit status 2."""
-    if not text.strip():
-        raise argparse.ArgumentTypeError("expected local, local:N or a scheduler address, got ''")
-    if text == "local" or not text.startswith("local:"):
-        return text
-    count = text.removeprefix("local:")
-    if not (count.isdigit() and int(count) >= 1):
-        raise argparse.ArgumentTypeError(
-            f"expected local, local:N (N >= 1 worker processes) or a scheduler address, "
-            f"got {text!r}"
-        )
-    return text
 
 
 @dataclass(frozen=True)
@@ -85,23 +68,36 @@ class _Failure:
 
 
 def _run_task(job: _Job, start: int, stop: int) -> int | _Failure:
-    """Convert rows ``start:stop`` of the input into the output file; rows done or the failure."""
+    """Convert rows ``start:stop`` of the input into the output file; rows done or the failure.
+
+    The output is written with ``os.pwrite`` at the rows' offset (no mapping of it), and the
+    input's mapping ends with the task, so a worker's memory is a task's, not the file's."""
     array = npy_rows(Path(job.source), job.names)
-    out = np.memmap(job.dest, dtype="<f8", mode="r+", offset=_HEADER, shape=(job.rows, job.n_out))
-    k = len(job.names)
+    k, row_bytes = len(job.names), 8 * job.n_out
+    fd = os.open(job.dest, os.O_WRONLY)
     try:
         for lo in range(start, stop, job.chunk_rows):
             hi = min(lo + job.chunk_rows, stop)
             data = np.array(array[lo:hi], dtype=np.float64)
             block = _Block(data, _rows_from(lo), tuple(range(1, k + 1)))
             _check_finite(block, job.names, job.source)
-            out[lo:hi] = _apply(job.kernel, block, job.n_out, job.source)
-        out.flush()
+            out = _apply(job.kernel, block, job.n_out, job.source)
+            _write_all(
+                fd, np.ascontiguousarray(out, dtype="<f8").tobytes(), _HEADER + lo * row_bytes
+            )
+        os.fsync(fd)
     except DataError as exc:
         return _Failure(exc.where, exc.refused)
     finally:
-        del out
+        os.close(fd)
     return stop - start
+
+
+def _write_all(fd: int, data: bytes, offset: int) -> None:
+    view = memoryview(data)
+    while view:
+        done = os.pwrite(fd, view, offset)
+        view, offset = view[done:], offset + done
 
 
 def _rows_from(start: int) -> Callable[[int], str]:
