@@ -71,7 +71,8 @@ def _run_task(job: _Job, start: int, stop: int) -> int | _Failure:
     """Convert rows ``start:stop`` of the input into the output file; rows done or the failure.
 
     The output is written with ``os.pwrite`` at the rows' offset (no mapping of it), and the
-    input's mapping ends with the task, so a worker's memory is a task's, not the file's."""
+    input's mapping ends with the task, so a worker's memory is a task's, not the file's. The
+    client syncs the whole file to disk once every task has succeeded (``output_file``)."""
     array = npy_rows(Path(job.source), job.names)
     k, row_bytes = len(job.names), 8 * job.n_out
     fd = os.open(job.dest, os.O_WRONLY)
@@ -85,7 +86,6 @@ def _run_task(job: _Job, start: int, stop: int) -> int | _Failure:
             _write_all(
                 fd, np.ascontiguousarray(out, dtype="<f8").tobytes(), _HEADER + lo * row_bytes
             )
-        os.fsync(fd)
     except DataError as exc:
         return _Failure(exc.where, exc.refused)
     finally:
