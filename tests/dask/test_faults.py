@@ -78,3 +78,32 @@ def test_cli_job_survives_a_killed_worker(capsys, client, tmp_path, monkeypatch)
     assert not job.is_alive() and status["rc"] == 0
     assert victim is not None, "the job ended before a worker could be killed"
     assert (tmp_path / "spread.npy").read_bytes() == (tmp_path / "alone.npy").read_bytes()
+
+
+def test_a_task_that_keeps_killing_its_worker_fails_the_job_cleanly(capsys, tmp_path):
+    """Past ``allowed-failures`` (0 here: the first death) the job ends with a data error naming
+    the rows, and no output file; an existing one stays."""
+    import logging
+
+    import dask
+    from dask.distributed import LocalCluster
+
+    def deadly(a):  # kills the worker process that runs it
+        os.kill(os.getpid(), signal.SIGKILL)
+        return a
+
+    src, out = tmp_path / "in.npy", tmp_path / "out.npy"
+    np.save(src, np.ones((10, 3)))
+    out.write_bytes(b"keep me")
+    with (
+        dask.config.set({"distributed.scheduler.allowed-failures": 0}),
+        LocalCluster(n_workers=1, threads_per_worker=1, dashboard_address=":0",
+                     silence_logs=logging.CRITICAL) as cluster,
+        pytest.raises(dask_batch.DataError, match=r"died each time it ran rows 0-9"),
+    ):  # fmt: skip
+        dask_batch.convert(
+            cluster.scheduler_address, src, out, deadly, ["x", "y", "z"], ["x", "y", "z"],
+            chunk_rows=100,
+        )  # fmt: skip
+    assert out.read_bytes() == b"keep me"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["in.npy", "out.npy"]
