@@ -20,6 +20,7 @@ LAYER = {
     "geodesy": 4,
     "gnss": 5,
     "trajectory": 5,  # beside gnss: above kinematics/geodesy, below plot
+    "dask": 5.5,  # above gnss/trajectory, below plot and cli
     "plot": 6,
     "cli": 7,
 }

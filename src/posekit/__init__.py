@@ -46,6 +46,7 @@ _LAZY = {
     **{n: ("posekit.geodesy", n) for n in ("WGS84", "Ellipsoid", "enu_frame", "ned_frame")},
     "robots": ("posekit.kinematics.robots", None),
     "Robot": ("posekit.kinematics", "Robot"),
+    "dask": ("posekit.dask", None),  # needs posekit[dask]; imports dask when first used
     **{
         n: ("posekit.kinematics", n)
         for n in (
