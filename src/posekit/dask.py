@@ -271,52 +271,25 @@ def geodetic_from_ecef(
     return map(_ecef.geodetic_from_ecef, xyz, ellipsoid=ellipsoid, degrees=degrees, **opts)
 
 
-def enu_from_ecef(
-    p_ECEF: Any, llh0: Any, *, ellipsoid: Ellipsoid = WGS84, degrees: bool = False, **opts: Any
-) -> Any:
-    """ENU ``(n, 3)`` at origin ``llh0`` of ECEF rows: ``posekit.geodesy.enu_from_ecef``."""
-    kw: dict[str, Any] = {
-        "llh0": np.asarray(llh0, dtype=np.float64),
-        "ellipsoid": ellipsoid,
-        "degrees": degrees,
-    }
-    return map(_local.enu_from_ecef, p_ECEF, **kw, **opts)
+def _at_origin(kernel: Any, doc: str) -> Any:
+    """A wrapper of a local-frame conversion ``kernel(points, llh0, *, ellipsoid, degrees)``:
+    the origin travels to every block as a small array, the points are partitioned."""
+
+    def wrapper(
+        points: Any, llh0: Any, *, ellipsoid: Ellipsoid = WGS84, degrees: bool = False, **opts: Any
+    ) -> Any:
+        origin = np.asarray(llh0, dtype=np.float64)
+        return map(kernel, points, llh0=origin, ellipsoid=ellipsoid, degrees=degrees, **opts)
+
+    wrapper.__name__ = wrapper.__qualname__ = kernel.__name__
+    wrapper.__doc__ = f"{doc}: ``posekit.geodesy.{kernel.__name__}``."
+    return wrapper
 
 
-def ecef_from_enu(
-    p_ENU: Any, llh0: Any, *, ellipsoid: Ellipsoid = WGS84, degrees: bool = False, **opts: Any
-) -> Any:
-    """ECEF ``(n, 3)`` of ENU rows at origin ``llh0``: ``posekit.geodesy.ecef_from_enu``."""
-    kw: dict[str, Any] = {
-        "llh0": np.asarray(llh0, dtype=np.float64),
-        "ellipsoid": ellipsoid,
-        "degrees": degrees,
-    }
-    return map(_local.ecef_from_enu, p_ENU, **kw, **opts)
-
-
-def ned_from_ecef(
-    p_ECEF: Any, llh0: Any, *, ellipsoid: Ellipsoid = WGS84, degrees: bool = False, **opts: Any
-) -> Any:
-    """NED ``(n, 3)`` at origin ``llh0`` of ECEF rows: ``posekit.geodesy.ned_from_ecef``."""
-    kw: dict[str, Any] = {
-        "llh0": np.asarray(llh0, dtype=np.float64),
-        "ellipsoid": ellipsoid,
-        "degrees": degrees,
-    }
-    return map(_local.ned_from_ecef, p_ECEF, **kw, **opts)
-
-
-def ecef_from_ned(
-    p_NED: Any, llh0: Any, *, ellipsoid: Ellipsoid = WGS84, degrees: bool = False, **opts: Any
-) -> Any:
-    """ECEF ``(n, 3)`` of NED rows at origin ``llh0``: ``posekit.geodesy.ecef_from_ned``."""
-    kw: dict[str, Any] = {
-        "llh0": np.asarray(llh0, dtype=np.float64),
-        "ellipsoid": ellipsoid,
-        "degrees": degrees,
-    }
-    return map(_local.ecef_from_ned, p_NED, **kw, **opts)
+enu_from_ecef = _at_origin(_local.enu_from_ecef, "ENU ``(n, 3)`` at origin ``llh0`` of ECEF rows")
+ecef_from_enu = _at_origin(_local.ecef_from_enu, "ECEF ``(n, 3)`` of ENU rows at origin ``llh0``")
+ned_from_ecef = _at_origin(_local.ned_from_ecef, "NED ``(n, 3)`` at origin ``llh0`` of ECEF rows")
+ecef_from_ned = _at_origin(_local.ecef_from_ned, "ECEF ``(n, 3)`` of NED rows at origin ``llh0``")
 
 
 def _quat_from_matrix(R: np.ndarray, atol: float) -> np.ndarray:
