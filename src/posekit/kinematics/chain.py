@@ -128,8 +128,11 @@ class Robot:
         self.joint_names = tuple(j.name or f"q{i + 1}" for i, j in enumerate(moving))
         self.link_names = tuple(j.child or f"S{i + 1}" for i, j in enumerate(moving))
         self.revolute = np.array([j.kind == "revolute" for j in moving])
+        self._revolute = tuple(j.kind == "revolute" for j in moving)
         self.qlim = np.array([j.limits for j in moving], dtype=np.float64).T
         self.offset = np.array([j.offset for j in moving])
+        self._q_name = "joint angles q" if self.revolute.all() else "joint values q"
+        self._reach: float | None = None
         for arr in (self.revolute, self.qlim, self.offset):
             arr.flags.writeable = False
         self._frames = (
@@ -155,9 +158,7 @@ class Robot:
     def joint_array(self, q: Any, degrees: bool = False, name: str | None = None) -> np.ndarray:
         """``q`` as float64 ``(..., n)`` (``InputError`` naming the expected shape; a new
         array, never the caller's); ``degrees=True`` converts the revolute joints only."""
-        if name is None:
-            name = "joint angles q" if self.revolute.all() else "joint values q"
-        q = as_array(q, (self.n,), name)
+        q = as_array(q, (self.n,), self._q_name if name is None else name)
         return np.where(self.revolute, q * _RAD, q) if degrees else q
 
     def within_limits(self, q: Any, *, tol: float = 0.0, degrees: bool = False) -> np.ndarray:
@@ -215,9 +216,10 @@ class Robot:
         return links, axes, T
 
     @staticmethod
-    def _pack(F: Frame, shape: tuple[int, ...]) -> np.ndarray:
-        """Component columns -> ``(*shape, 4, 4)`` homogeneous matrices."""
-        if not shape and all(type(c) is float for col in F for c in col):
+    def _pack(F: Frame, shape: tuple[int, ...], one: bool = False) -> np.ndarray:
+        """Component columns -> ``(*shape, 4, 4)`` homogeneous matrices (``one``: the
+        components are plain floats, ``shape == ()``)."""
+        if one:
             (x0, x1, x2), (y0, y1, y2), (z0, z1, z2), (p0, p1, p2) = F
             return np.array(
                 [[x0, y0, z0, p0], [x1, y1, z1, p1], [x2, y2, z2, p2], [0.0, 0.0, 0.0, 1.0]]
@@ -240,7 +242,7 @@ class Robot:
         q = self.joint_array(q, degrees)
         one = self._one(q) if q.ndim == 1 else None
         if one is not None:  # plain floats: no warnings to silence
-            return self._pack(self._kernel(one)[2], ())
+            return self._pack(self._kernel(one)[2], (), True)
         with np.errstate(invalid="ignore"):
             return self._pack(self._kernel(q)[2], q.shape[:-1])
 
@@ -258,7 +260,7 @@ class Robot:
             links = self._kernel(q if one is None else one, keep=True)[0]
             ref = self._frames[0]
             return [
-                SE3._unchecked(self._pack(F, q.shape[:-1]), frames=(ref, name))
+                SE3._unchecked(self._pack(F, q.shape[:-1], one is not None), frames=(ref, name))
                 for F, name in zip(links, self.link_names, strict=True)
             ]
 
@@ -276,25 +278,36 @@ class Robot:
         one = self._one(q) if q.ndim == 1 else None
         with np.errstate(invalid="ignore"):
             _, axes, T = self._kernel(q if one is None else one)
-            return self._jacobian(axes, T, frame, q.shape[:-1])
+            return self._jacobian(axes, T, frame, q.shape[:-1], one is not None)
 
-    def _jacobian(
-        self, axes: list[tuple[Any, Any]], T: Frame, frame: str, shape: tuple[int, ...]
-    ) -> np.ndarray:
-        J = np.zeros((*shape, 6, self.n))
+    def _columns(self, axes: list[tuple[Any, Any]], T: Frame, frame: str) -> list[tuple[Any, ...]]:
+        """The Jacobian's ``n`` columns ``(omega, v)`` as 6-tuples of components."""
+        cols: list[tuple[Any, ...]] = []
         pT = T[3]
-        for i, ((w0, w1, w2), o) in enumerate(axes):
-            if not self.revolute[i]:
-                J[..., 3, i], J[..., 4, i], J[..., 5, i] = w0, w1, w2
+        for rev, ((w0, w1, w2), o) in zip(self._revolute, axes, strict=True):
+            if not rev:
+                cols.append((0.0, 0.0, 0.0, w0, w1, w2))
                 continue
-            J[..., 0, i], J[..., 1, i], J[..., 2, i] = w0, w1, w2
             r = o if frame == "base" else (pT[0] - o[0], pT[1] - o[1], pT[2] - o[2])
             a, b = (r, (w0, w1, w2)) if frame == "base" else ((w0, w1, w2), r)
-            J[..., 3, i] = a[1] * b[2] - a[2] * b[1]
-            J[..., 4, i] = a[2] * b[0] - a[0] * b[2]
-            J[..., 5, i] = a[0] * b[1] - a[1] * b[0]
+            v = (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+            cols.append((w0, w1, w2, *v))
+        return cols
+
+    def _jacobian(
+        self, axes: list[tuple[Any, Any]], T: Frame, frame: str, shape: tuple[int, ...],
+        one: bool = False,
+    ) -> np.ndarray:  # fmt: skip
+        cols = self._columns(axes, T, frame)
+        if one:  # plain floats: one array from nested lists
+            J = np.array(cols).T
+        else:
+            J = np.zeros((*shape, 6, self.n))
+            for i, col in enumerate(cols):
+                for k in range(6):
+                    J[..., k, i] = col[k]
         if frame == "tool":
-            R = self._pack(T, shape)[..., :3, :3]
+            R = self._pack(T, shape, one)[..., :3, :3]
             Rt = np.swapaxes(R, -1, -2)
             J = np.concatenate([Rt @ J[..., :3, :], Rt @ J[..., 3:, :]], axis=-2)
         return J
@@ -310,7 +323,7 @@ class Robot:
         with np.errstate(invalid="ignore"):
             _, axes, T = self._kernel(q if one is None else one)
             if one is not None:  # plain floats, reshaped to the batch shape of q
-                X, J = self._pack(T, ()), self._jacobian(axes, T, frame, ())
+                X, J = self._pack(T, (), True), self._jacobian(axes, T, frame, (), True)
                 return X.reshape((*q.shape[:-1], 4, 4)), J.reshape((*q.shape[:-1], 6, self.n))
             return self._pack(T, q.shape[:-1]), self._jacobian(axes, T, frame, q.shape[:-1])
 
@@ -342,7 +355,9 @@ class Robot:
     def reach(self) -> float:
         """An upper bound (m) of the tool origin's distance from the chain's base origin
         (``inf`` with an unbounded prismatic joint); see :func:`chain_reach`."""
-        return chain_reach(self)
+        if self._reach is None:  # immutable robot: computed once
+            self._reach = chain_reach(self)
+        return self._reach
 
     def ik_numeric(
         self, X: Any, *, q0: Any = None, q_ref: Any = None, mask: Any = None, tol: float = 1e-10,
