@@ -132,10 +132,18 @@ class Joint:
         return (-math.inf, math.inf) if self.qlim is None else self.qlim
 
 
+_ROT_ID: tuple[tuple[tuple[int, float], ...], ...] = (((0, 1.0),), ((1, 1.0),), ((2, 1.0),))
+_ID: Terms = (_ROT_ID, ())
+
+
 def constant_terms(m: np.ndarray) -> Terms:
-    """The sparse form of a constant transform ``m (4, 4)`` (see :data:`Terms`)."""
+    """The sparse form of a constant transform ``m (4, 4)`` (see :data:`Terms`); an identity
+    rotation (and transform) is the shared object ``_ROT_ID`` (``_ID``), tested by ``is``."""
     rot = tuple(tuple((k, float(m[k, j])) for k in range(3) if m[k, j] != 0.0) for j in range(3))
-    return rot, tuple((k, float(m[k, 3])) for k in range(3) if m[k, 3] != 0.0)
+    trans = tuple((k, float(m[k, 3])) for k in range(3) if m[k, 3] != 0.0)
+    if rot == _ROT_ID:
+        return _ID if not trans else (_ROT_ID, trans)
+    return rot, trans
 
 
 def _combine(terms: Sequence[tuple[int, float]], cols: Sequence[Col]) -> Col:
@@ -156,10 +164,12 @@ def _combine(terms: Sequence[tuple[int, float]], cols: Sequence[Col]) -> Col:
 
 def apply_constant(F: Frame, terms: Terms) -> Frame:
     """``F @ M`` for a constant transform ``M`` given by :func:`constant_terms`."""
+    if terms is _ID:
+        return F
     rot, trans = terms
     x, y, z, p = F
     cols = (x, y, z)
-    if rot == (((0, 1.0),), ((1, 1.0),), ((2, 1.0),)):
+    if rot is _ROT_ID:
         R = cols
     else:
         R = (_combine(rot[0], cols), _combine(rot[1], cols), _combine(rot[2], cols))
