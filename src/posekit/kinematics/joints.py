@@ -169,10 +169,11 @@ def apply_constant(F: Frame, terms: Terms) -> Frame:
     rot, trans = terms
     x, y, z, p = F
     cols = (x, y, z)
-    if rot is _ROT_ID:
-        R = cols
-    else:
-        R = (_combine(rot[0], cols), _combine(rot[1], cols), _combine(rot[2], cols))
+    R = (
+        cols
+        if rot is _ROT_ID
+        else (_combine(rot[0], cols), _combine(rot[1], cols), _combine(rot[2], cols))
+    )
     if trans:
         d = _combine(trans, cols)
         p = (p[0] + d[0], p[1] + d[1], p[2] + d[2])

@@ -51,6 +51,10 @@ from posekit.kinematics.results import (
 from posekit.kinematics.targets import checked_target
 
 _TWO_PI = 2.0 * math.pi
+#: Arm branch signs: shoulder S (r = S |r|) and, elbow up/down/up/down, the sign of c3.
+_S = np.array([1.0, 1.0, -1.0, -1.0])
+_C3_SIGN = np.where(np.array([True, False, True, False]), -_S, _S)
+_FLIP = np.array([0.0, math.pi])  # theta4 and its wrist-flip partner
 _SMALL = 8 * 4096  # branches up to which _assemble wraps all joints at once
 
 __all__ = ["BRANCHES", "Puma560", "PumaIKResult", "puma560"]
@@ -165,7 +169,9 @@ class Puma560(DHRobot):
         shape = angles[3].shape
         full = [t[..., None] if j < 3 else t for j, t in enumerate(angles)]
         if math.prod(shape) <= _SMALL:
-            q = np.stack(np.broadcast_arrays(*full), axis=-1)
+            q = np.empty((*shape, 6))
+            for j, t in enumerate(full):  # broadcast by assignment (cheaper than broadcast_arrays)
+                q[..., j] = t
             r = None if ref is None else ref[..., None, None, :]
             q = wrap_to_limits(q - _TWO_PI * np.round(q / _TWO_PI), self.qlim, np.True_, r,
                                tol=LIMIT_TOL)  # fmt: skip
@@ -206,10 +212,8 @@ class Puma560(DHRobot):
         c3_abs = np.sqrt((1.0 - K) * (1.0 + K))
         rho = np.hypot(px, py)
         distance = np.maximum(abs(d2) - rho, np.hypot(rho, pz) - math.sqrt(reach2))
-        S = np.array([1.0, 1.0, -1.0, -1.0])
-        up = np.array([True, False, True, False])
-        r = S * r_abs[..., None]
-        c3 = np.where(up, -S, S) * c3_abs[..., None]
+        r = _S * r_abs[..., None]
+        c3 = _C3_SIGN * c3_abs[..., None]
         th1 = np.arctan2(py, px)[..., None] - np.arctan2(d2, r)
         th3 = np.arctan2(K[..., None], c3)
         u, v, Z = a2 + d4 * K[..., None], d4 * c3, pz[..., None]
@@ -236,7 +240,7 @@ class Puma560(DHRobot):
         s5 = np.hypot(M1[2], M2[2])
         th4_ref = 0.0 if ref is None else ref[..., None, 3]
         th4 = np.where(s5 <= WRIST_TOL, th4_ref, np.arctan2(M2[2], M1[2]))
-        th4 = th4[..., None] + np.array([0.0, math.pi])  # (..., 4, 2): W = 0, 1
+        th4 = th4[..., None] + _FLIP  # (..., 4, 2): W = 0, 1
         c4, s4 = np.cos(th4), np.sin(th4)
         M1 = [m[..., None] for m in M1]
         M2 = [m[..., None] for m in M2]
