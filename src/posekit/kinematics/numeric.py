@@ -198,11 +198,13 @@ def _solve_batch(
 
 def _solve_one(
     robot: Robot, T: np.ndarray, q0: np.ndarray, tol: float, max_iter: int, restarts: int,
-    gen: np.random.Generator, ref: np.ndarray | None, W: np.ndarray,
+    rng: Any, ref: np.ndarray | None, W: np.ndarray,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
     """:func:`_solve_batch` for ONE target: the same steps, damping, acceptance and limit
     rules, restarts one at a time (a single start usually suffices: no parallel siblings to
-    pay for); one configuration runs the chain's plain-float kernel."""
+    pay for); one configuration runs the chain's plain-float kernel. The generator
+    ``np.random.default_rng(rng)`` is made at the first restart (entropy costs ~50 us)."""
+    gen: np.random.Generator | None = None
     T1 = T[None]
     q = q0
     e, J, ep, er = (v[0] for v in _residual(robot, q[None], T1, W))
@@ -220,6 +222,7 @@ def _solve_one(
                 best, best_err = q, ep * ep + er * er
             if starts >= restarts:
                 return best[None], np.array([steps]), np.array([starts])
+            gen = np.random.default_rng(rng) if gen is None else gen
             q = robot.random_q(gen)
             e, J, ep, er = (v[0] for v in _residual(robot, q[None], T1, W))
             lam, att, starts = _LAMBDA0, 0, starts + 1
@@ -332,17 +335,18 @@ def ik_numeric(
     beyond = finite & _beyond(robot, T, tol) & bool(np.any(W[3:] > 0))
     q_start = np.where(finite[:, None], q_start, 0.0)
     ref = None if q0 is None else q_start
-    gen = np.random.default_rng(rng)
+    if not (rng is None or isinstance(rng, np.random.Generator)):
+        rng = np.random.default_rng(rng)  # a seed is checked now (None: entropy when needed)
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
         live = finite & ~beyond
         if len(T) == 1 and live[0]:
             q, steps, starts = _solve_one(
-                robot, T[0], q_start[0], tol, max_iter, restarts, gen,
+                robot, T[0], q_start[0], tol, max_iter, restarts, rng,
                 None if ref is None else ref[0], W,
             )  # fmt: skip
         else:
             q, steps, starts = _solve_batch(
-                robot, T, q_start, live, tol, max_iter, restarts, gen, ref, W
+                robot, T, q_start, live, tol, max_iter, restarts, np.random.default_rng(rng), ref, W
             )  # fmt: skip
         q = np.clip(robot.wrap(q, ref=ref), robot.qlim[0], robot.qlim[1])
         if q_ref is not None:
