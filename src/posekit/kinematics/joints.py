@@ -120,11 +120,13 @@ class Joint:
         set_(self, "terms", (constant_terms(self.pre), constant_terms(self.post)))
         u = [float(v) for v in self.axis]
         nz = [k for k in range(3) if u[k] != 0.0]
-        # (axis terms, index of the coordinate axis or -1, its sign, the axis as floats)
+        # (axis terms, index of the coordinate axis or -1, its sign, the axis as floats,
+        #  the two columns a coordinate rotation turns, prismatic?)
         coord = nz[0] if len(nz) == 1 else -1
-        set_(
-            self, "motion", (tuple((k, u[k]) for k in nz), coord, 1.0 if u[nz[0]] > 0 else -1.0, u)
-        )
+        sign = 1.0 if u[nz[0]] > 0 else -1.0
+        turned = ((coord + 1) % 3, (coord + 2) % 3)
+        terms = tuple((k, u[k]) for k in nz)
+        set_(self, "motion", (terms, coord, sign, u, turned, self.kind == "prismatic"))
 
     @property
     def limits(self) -> tuple[float, float]:
@@ -186,16 +188,15 @@ def apply_motion(F: Frame, joint: Joint, q: Any, cos: Any, sin: Any) -> tuple[Fr
     Revolute about a coordinate axis rotates two columns; about a general axis
     ``R = c I + s [u]x + (1 - c) u u^T`` (Rodrigues); prismatic moves ``p`` along the axis.
     """
-    terms, a, sign, (u0, u1, u2) = joint.motion
+    terms, a, sign, (u0, u1, u2), (b, e), prismatic = joint.motion
     x, y, z, p = F
     cols = [x, y, z]
-    w = _combine(terms, cols)
+    w = cols[a] if a >= 0 and sign > 0 else _combine(terms, cols)
     t = q + joint.offset if joint.offset else q
-    if joint.kind == "prismatic":
+    if prismatic:
         return (x, y, z, (p[0] + t * w[0], p[1] + t * w[1], p[2] + t * w[2])), w
     c, s = cos(t), sin(t)
     if a >= 0:
-        b, e = (a + 1) % 3, (a + 2) % 3
         s = s if sign > 0 else -s
         vb, ve = cols[b], cols[e]
         cols[b] = (c * vb[0] + s * ve[0], c * vb[1] + s * ve[1], c * vb[2] + s * ve[2])
