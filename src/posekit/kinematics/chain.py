@@ -234,7 +234,7 @@ class Robot:
     def _one(self, q: np.ndarray) -> list[float] | None:
         """``q (n,)`` as floats for the plain-float path, ``None`` if not all finite."""
         v: list[float] = q.tolist()
-        return v if all(math.isfinite(t) for t in v) else None
+        return v if math.isfinite(sum(v)) else None  # a finite sum: every entry finite
 
     # ------------------------------------------------------------------ forward
     def fk_matrix(self, q: Any, *, degrees: bool = False) -> np.ndarray:
