@@ -10,7 +10,7 @@ import numpy as np
 
 from posekit.errors import InputError
 
-__all__ = ["BLOCK", "EPS", "as_array", "blocked", "shape_str"]
+__all__ = ["BLOCK", "EPS", "as_array", "blocked", "first_index", "shape_str"]
 
 #: Batch elements per block in :func:`blocked`: ~4k elements keep a kernel's temporaries in
 #: the L2 cache; measured 3x faster than whole-array passes at N = 1e6 (benchmarks/).
@@ -31,6 +31,11 @@ def check_atol(atol: Any) -> float:
     if not 0.0 <= value < math.inf:
         raise InputError(f"expected a finite tolerance atol >= 0, got {atol!r}")
     return value
+
+
+def first_index(mask: np.ndarray) -> tuple[int, ...]:
+    """The index of the first true entry of a boolean ``mask`` (for naming a refused element)."""
+    return tuple(int(k) for k in np.unravel_index(int(np.argmax(mask)), mask.shape))
 
 
 def shape_str(trailing: tuple[int, ...]) -> str:

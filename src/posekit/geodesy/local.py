@@ -24,7 +24,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from posekit._array import as_array, blocked
+from posekit._array import as_array, blocked, first_index
 from posekit.errors import InputError, LatitudeError, OutOfRangeError
 from posekit.geodesy.ecef import (
     _BLOCK,
@@ -87,7 +87,7 @@ def rotation_ecef_enu(
         outside = np.isfinite(lat) & (np.abs(lat) > (90.0 if degrees else 0.5 * math.pi))
     if outside.any():  # the same refusal (and radians hint) as the point conversions
         bad = float(lat[outside].flat[0] if lat.ndim else lat)
-        index = _index(outside) if lat.ndim else None
+        index = first_index(outside) if lat.ndim else None
         raise LatitudeError(
             _latitude_message(bad, degrees), value=bad, degrees=degrees, index=index
         )
@@ -314,11 +314,6 @@ def aer_from_enu(p_ENU: object, *, degrees: bool = False) -> np.ndarray:
     return np.stack([az, el, np.sqrt(horizontal * horizontal + u * u)], -1)
 
 
-def _index(mask: np.ndarray) -> tuple[int, ...]:
-    """The index of the first true entry of ``mask``."""
-    return tuple(int(k) for k in np.unravel_index(int(np.argmax(mask)), mask.shape))
-
-
 def _shown(index: tuple[int, ...] | None) -> str:
     """`` at index 3`` or `` at index (1, 2)`` as numpy writes it; nothing for one point."""
     if index is None:
@@ -335,7 +330,7 @@ def _check_aer(a: np.ndarray, degrees: bool) -> np.ndarray:
         steep = np.isfinite(el) & (np.abs(el) > (90.0 if degrees else 0.5 * math.pi))
         behind = np.isfinite(rho) & (rho < 0)
     if behind.any():
-        bad, index = float(rho[behind].flat[0]), _index(behind) if behind.ndim else None
+        bad, index = float(rho[behind].flat[0]), first_index(behind) if behind.ndim else None
         raise OutOfRangeError(
             f"expected slant ranges ≥ 0, got {bad!r}{_shown(index)} (a negative range would "
             "mirror the point through the observer)",
@@ -345,7 +340,7 @@ def _check_aer(a: np.ndarray, degrees: bool) -> np.ndarray:
             index=index,
         )
     if steep.any():
-        bad, index = float(el[steep].flat[0]), _index(steep) if steep.ndim else None
+        bad, index = float(el[steep].flat[0]), first_index(steep) if steep.ndim else None
         unit = "degrees" if degrees else "radians"
         msg = f"expected elevations in [-90°, 90°], got {bad!r} ({unit}){_shown(index)}"
         if not degrees and abs(bad) <= 90.0:

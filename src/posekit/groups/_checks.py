@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from posekit._array import EPS, as_array, check_atol
+from posekit._array import EPS, as_array, check_atol, first_index
 from posekit.errors import InputError
 from posekit.ops import checks, so2, so3
 
@@ -32,10 +32,6 @@ def _project3(R: np.ndarray) -> np.ndarray:
     out[step] = so3.polar_step(R[step])
     out[~step] = so3.project(R[~step])
     return out
-
-
-def _first(mask: np.ndarray) -> tuple[int, ...]:
-    return tuple(int(i) for i in np.unravel_index(np.argmax(mask), mask.shape))
 
 
 def validated_copy(
@@ -63,7 +59,7 @@ def validated_copy(
         bad_rot = ~((err <= atol) & (det > 0)) & ~nan_el
     where = "" if single else " at index {}"
     if n > k and bad_hom.any():
-        i = _first(bad_hom)
+        i = first_index(bad_hom)
         row = np.array2string(M[i][-1], precision=6, separator=", ")
         want = "(" + ", ".join(["0"] * k + ["1"]) + ")"
         raise InputError(
@@ -71,7 +67,7 @@ def validated_copy(
             + where.format(i[int(single) :])
         )
     if bad_rot.any():
-        i = _first(bad_rot)
+        i = first_index(bad_rot)
         raise refuse(float(err[i]), float(det[i]), atol, None if single else i)
     M[nan_el] = np.nan
     with np.errstate(invalid="ignore"):
