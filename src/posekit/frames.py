@@ -18,7 +18,6 @@ travel ``X_af(t) X_fc(s)``. A time outside an edge's stamps raises
 
 from __future__ import annotations
 
-import difflib
 import itertools
 from collections import deque
 from collections.abc import Iterator
@@ -328,6 +327,8 @@ class FrameGraph:
         if not isinstance(name, str):
             raise TypeError(f"expected a frame name (str), got {name!r}")
         if name not in self._adjacent:
+            import difflib  # only for this error message
+
             close = difflib.get_close_matches(name, list(self._adjacent), n=3, cutoff=0.5)
             hint = f"; did you mean {', '.join(repr(c) for c in close)}?" if close else ""
             known = ", ".join(sorted(self._adjacent)) or "none yet"

@@ -7,7 +7,7 @@ stacked matmul composes it fastest and every extra small-array call costs ~1 µs
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -24,9 +24,11 @@ from posekit.groups._base import (
 )
 from posekit.groups._checks import validated_copy
 from posekit.groups._derived import RigidGroup
-from posekit.groups._mean import GeodesicMean, geodesic_mean
 from posekit.groups.so3 import SO3, _aligned, _not_a_rotation
-from posekit.ops import align, se3, se3_lie, so3, uncertainty
+from posekit.ops import se3, se3_lie, so3
+
+if TYPE_CHECKING:  # loaded on first use: alignment, means, uncertainty
+    from posekit.groups._mean import GeodesicMean
 
 __all__ = ["SE3"]
 
@@ -202,6 +204,8 @@ class SE3(RigidGroup):
         two distinct points: rotation identity; collinear points: the shortest rotation
         between the lines. Not batched.
         """
+        from posekit.ops import align
+
         (a, b), frames = _aligned(a, b)
         R, t, s = align.align_points(a, b, weights, with_scale)
         X = cls._unchecked(se3.from_rt(R, t), frames)
@@ -213,6 +217,8 @@ class SE3(RigidGroup):
         """Geodesic (Karcher) mean ``argmin Σ wᵢ |Xᵢ ⊖ M|²`` by Gauss–Newton from the chordal
         mean; ``axis``/``weights`` as in :meth:`SO3.mean`. Returns a :class:`GeodesicMean` (``mean``,
         ``iterations``, ``converged``, ``step``); unique within a ball of rotation radius π/2."""
+        from posekit.groups._mean import geodesic_mean
+
         return geodesic_mean(self, weights, axis, max_iterations, tol)
 
     # --- uncertain poses (kernels in posekit.ops.uncertainty) ---------------------------
@@ -228,6 +234,8 @@ class SE3(RigidGroup):
         check_same_group(self, other, "compose_uncertain()")
         S1 = as_array(cov, (6, 6), "covariances")
         S2 = as_array(cov_other, (6, 6), "covariances")
+        from posekit.ops import uncertainty
+
         X_AC = self @ other  # labels checked, batch shapes too
         _, S = uncertainty.compose(self._m, S1, other._m, S2, second_order)
         return X_AC, S
@@ -235,6 +243,8 @@ class SE3(RigidGroup):
     def inv_uncertain(self, cov: Any) -> tuple[SE3, np.ndarray]:
         """``X_BA`` and its covariance ``Ad(X_BA) Σ Ad(X_BA)ᵀ`` (exact for left perturbations)."""
         S = as_array(cov, (6, 6), "covariances")
+        from posekit.ops import uncertainty
+
         X_BA = self.inv()
         _, S_BA = uncertainty.inverse(self._m, S)
         return X_BA, S_BA

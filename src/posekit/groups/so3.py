@@ -9,7 +9,7 @@ formulas (measured in ``benchmarks/``); quaternions are computed on request.
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -18,9 +18,11 @@ from posekit.errors import InputError, NotARotationError
 from posekit.groups._base import Frames, batch_shape, check_frames, transpose
 from posekit.groups._checks import PROJECT_ABOVE, validated_copy
 from posekit.groups._derived import RotationGroup
-from posekit.groups._mean import GeodesicMean, geodesic_mean
 from posekit.groups.points import _Located
-from posekit.ops import align, euler, quat, so3, so3_lie, vec
+from posekit.ops import euler, quat, so3, so3_lie, vec
+
+if TYPE_CHECKING:  # loaded on first use: alignment and means are not needed to import posekit
+    from posekit.groups._mean import GeodesicMean
 
 __all__ = ["SO3"]
 
@@ -340,6 +342,8 @@ class SO3(RotationGroup):
         special cases); collinear sets: the shortest rotation between the lines. RSSD =
         ``sqrt(Σ wᵢ |aᵢ − R bᵢ|²)`` (the infinite-weight pair adds 0). Not batched.
         """
+        from posekit.ops import align
+
         (a, b), frames = _aligned(a, b)
         R, rssd = align.align_vectors(a, b, weights)
         return cls._unchecked(R, frames), rssd
@@ -352,6 +356,8 @@ class SO3(RotationGroup):
         Exact for one element; labels kept. Not unique where the rotations spread too far
         (e.g. two half turns apart); for the geodesic mean start from this one.
         """
+        from posekit.ops import align
+
         axes = align.mean_axes(self.shape, axis)
         w = None if weights is None else align.mean_weights(weights, self.shape, axes)
         if all(self.shape[k] == 1 for k in axes):  # one element per mean: itself, exactly
@@ -364,6 +370,8 @@ class SO3(RotationGroup):
         """Geodesic (Karcher) mean ``argmin Σ wᵢ |Xᵢ ⊖ M|²`` by Gauss–Newton from the chordal
         mean; ``axis``/``weights`` as in :meth:`mean`. Returns a :class:`GeodesicMean` (``mean``,
         ``iterations``, ``converged``, ``step``); unique within a ball of rotation radius π/2."""
+        from posekit.groups._mean import geodesic_mean
+
         return geodesic_mean(self, weights, axis, max_iterations, tol)
 
 
