@@ -45,6 +45,47 @@ def test_iiwa14_is_the_published_standard_dh_table():
     np.testing.assert_allclose(np.degrees(r.qlim[1]), [170, 120, 170, 120, 170, 120, 175])
 
 
+def _iiwa_urdf() -> str:
+    """ROS-Industrial's LBR iiwa 14 R820 URDF, as shipped in roboticstoolbox's rtb-data
+    (example-robot-data has no iiwa: the closest available, a test dependency through RTB)."""
+    from pathlib import Path
+
+    import rtbdata
+
+    path = Path(rtbdata.__file__).parent / "xacro/kuka_description/kuka_lbr_iiwa/urdf"
+    path = path / "lbr_iiwa_14_r820.urdf"
+    assert path.is_file(), f"rtb-data's {path} is missing (roboticstoolbox-python)"
+    return path.read_text()
+
+
+def test_iiwa14_equals_the_ros_industrial_urdf_through_pinocchio(tmp_path):
+    """That URDF differs from KUKA's data sheet only by an x offset of 0.43624 mm at joints 2
+    and 4 (-x, then +x): without it, pinocchio's FK equals iiwa14() to 1e-12 m over 1000
+    random in-limit configurations; with it, the tool moves by at most the two offsets."""
+    import pinocchio as pin
+
+    text = _iiwa_urdf()
+    assert text.count("0.00043624") == 2
+    robot = robots.iiwa14()
+    q = robot.random_q(np.random.default_rng(8), 1000)
+    X = robot.fk_matrix(q)
+    for urdf, tol in ((text.replace("0.00043624", "0"), 1e-12), (text, 2 * 0.43624e-3)):
+        path = tmp_path / "iiwa14.urdf"
+        path.write_text(urdf)
+        model = pin.buildModelFromUrdf(str(path))
+        data, tool = model.createData(), model.getFrameId("tool0")
+        err = 0.0
+        for qk, Xk in zip(q, X, strict=True):
+            pin.framesForwardKinematics(model, data, qk)
+            err = max(err, float(np.abs(np.array(data.oMf[tool].homogeneous) - Xk).max()))
+        assert err <= tol, err
+    # the same file read by posekit itself, offsets included: equal to pinocchio above
+    mine = pk.Robot.from_urdf(text, tip="tool0")
+    assert np.abs(mine.fk_matrix(q) - X).max() <= 2 * 0.43624e-3
+    # the URDF's limits are KUKA's rounded to 1e-4 rad
+    np.testing.assert_allclose(mine.qlim, robot.qlim, atol=3e-4)
+
+
 def test_puma560_is_the_lecture_robot():
     assert isinstance(pk.robots.puma560(), pk.Puma560)
     assert set(robots.NAMED) == {"puma560", "panda", "ur5", "ur10", "iiwa14"}

@@ -11,7 +11,9 @@
 
 Each has ``qz`` (zeros) and, where a common ready pose exists, ``qr``; both in
 ``configurations``. The tests hold these tables equal to example-robot-data's URDFs through
-pinocchio (Panda, UR5, UR10; example-robot-data ships no iiwa).
+pinocchio (Panda, UR5, UR10) to 1e-12 m (3e-11 for the UR files' rounded pi); example-robot-data
+ships no iiwa, so iiwa14 is held to ROS-Industrial's URDF (in roboticstoolbox's rtb-data): equal
+to 1e-12 m once that file's 0.436 mm offsets at joints 2 and 4 are removed, within them else.
 """
 
 from __future__ import annotations
