@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import contextlib
 import os
+import signal
 import tempfile
+import threading
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -24,17 +26,45 @@ def replaced_atomically(dest: Path, *, suffix: str = ".part") -> Iterator[Path]:
     """
     if dest.is_symlink():
         dest = Path(os.path.realpath(dest))
-    fd, name = tempfile.mkstemp(dir=dest.parent, prefix=f".{dest.name}.", suffix=suffix)
-    os.close(fd)
-    tmp = Path(name)
+    tmp: Path | None = None
     try:
+        with _signals_held():  # no Ctrl-C / SIGTERM between creating the file and naming it
+            fd, name = tempfile.mkstemp(dir=dest.parent, prefix=f".{dest.name}.", suffix=suffix)
+            tmp = Path(name)
+        os.close(fd)
         os.chmod(tmp, _mode_for(dest))  # mkstemp makes 0600
         yield tmp
         os.replace(tmp, dest)
     except BaseException:
-        with contextlib.suppress(FileNotFoundError):
-            tmp.unlink()
+        if tmp is not None:
+            with contextlib.suppress(FileNotFoundError):
+                tmp.unlink()
         raise
+
+
+_HELD = [getattr(signal, n) for n in ("SIGINT", "SIGTERM", "SIGHUP") if hasattr(signal, n)]
+
+
+@contextlib.contextmanager
+def _signals_held() -> Iterator[None]:
+    """Interrupting signals that arrive in the block are recorded and raised again when it
+    is left, so their handlers run in the caller's ``try`` (which removes the file). Only the
+    main thread sets handlers (elsewhere a no-op); ignored signals stay ignored."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    caught: list[int] = []
+    before = {}
+    for s in _HELD:
+        if signal.getsignal(s) is not signal.SIG_IGN:
+            before[s] = signal.signal(s, lambda signum, frame: caught.append(signum))
+    try:
+        yield
+    finally:
+        for s, handler in before.items():
+            signal.signal(s, handler)
+        for s in caught:
+            signal.raise_signal(s)
 
 
 def _mode_for(dest: Path) -> int:
