@@ -1,0 +1,122 @@
+"""spp stays what it was: fixes within 1e-9 m of the recorded ones (issue 15's speed work).
+
+``tests/data/gnss/spp_reference.npz`` holds the output of ``spp`` as of commit aa3c089 (before
+the speed work on the positioning path), written by running this file as a script
+(``python tests/gnss/test_spp_regression.py``), for the 0759 files in six configurations
+(L1 Klobuchar + Saastamoinen, iono-free, each correction off, a 150 m blunder without and with RAIM) and
+for 300 synthetic epochs × 10 satellites (noise-free, and with 1 m of noise, blunders and RAIM). The speed work
+may reorder floating-point operations, so positions, clocks and residuals are held to 1e-9 m
+(about one ulp of an ECEF coordinate), DOP to 1e-9 relative, masks and reasons exactly.
+"""
+
+from __future__ import annotations
+
+import sys
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+from gnss_helpers import DATA, NAV, OBS, REFERENCE
+from posekit.gnss import read_nav, read_obs, spp
+from posekit.gnss.simulate import simulate
+
+FILE = DATA / "spp_reference.npz"
+CASES = (
+    "l1",
+    "iono_free",
+    "no_iono",
+    "no_tropo",
+    "no_sagnac",
+    "blunder",
+    "raim_blunder",
+    "synth",
+    "noisy",
+)
+METRES = ("position", "clock_bias", "residuals", "tropo_delay")
+EXACT = ("success", "reason", "used", "excluded")
+
+
+def _blunder(obs):
+    c1 = obs.data["C1"].copy()
+    c1[10, np.flatnonzero(np.isfinite(c1[10]))[2]] += 150.0
+    return replace(obs, data={**obs.data, "C1": c1})
+
+
+def _synthetic(nav, epochs: int, noise: float):
+    """``epochs`` × 10 satellites at 0759 (as benchmarks/bench_gnss.py), with noise: blunders
+    of 60-200 m in every 25th epoch for RAIM."""
+    tow = 518400.0 + np.arange(epochs) * (3600.0 / epochs)
+    obs = simulate(
+        nav, REFERENCE, 1316, tow, clock_bias=np.linspace(0, 3e4, epochs), noise=noise, seed=3
+    )
+    keep = np.argsort(-np.isfinite(obs.data["C1"]).sum(0), kind="stable")[:10]
+    data = {k: v[:, keep] for k, v in obs.data.items()}
+    if noise:
+        rows = np.arange(0, epochs, 25)
+        data["C1"][rows, rows % 10] += np.linspace(60.0, 200.0, rows.size)
+    prns = obs.prn[keep]
+    return replace(obs, satellites=tuple(f"G{p:02d}" for p in prns), prn=prns, data=data)
+
+
+def _run(case: str, obs, nav):
+    if case == "synth":
+        return spp(_synthetic(nav, 300, 0.0), nav)
+    if case == "noisy":
+        return spp(_synthetic(nav, 300, 1.0), nav, raim=True)
+    kw = {
+        "l1": {},
+        "iono_free": {"iono": "iono-free"},
+        "no_iono": {"iono": None},
+        "no_tropo": {"tropo": None},
+        "no_sagnac": {"sagnac": False},
+        "blunder": {},
+        "raim_blunder": {"raim": True},
+    }[case]
+    return spp(_blunder(obs) if "blunder" in case else obs, nav, **kw)
+
+
+def _fields(r) -> dict[str, np.ndarray]:
+    out = {k: np.asarray(getattr(r, k)) for k in METRES + EXACT}
+    out.update({f"dop_{k}": np.asarray(v) for k, v in vars(r.dop).items()})
+    return out
+
+
+@pytest.fixture(scope="module")
+def reference():
+    with np.load(FILE) as z:
+        return {k: z[k] for k in z.files}
+
+
+@pytest.mark.parametrize("case", CASES)
+def test_spp_equals_the_recorded_fixes(case, obs, nav, reference):
+    got = _fields(_run(case, obs, nav))
+    for key, value in got.items():
+        want = reference[f"{case}/{key}"]
+        assert value.shape == want.shape, key
+        if key in EXACT:
+            np.testing.assert_array_equal(value, want, err_msg=f"{case} {key}")
+        elif key in METRES:
+            np.testing.assert_allclose(value, want, rtol=0, atol=1e-9, err_msg=f"{case} {key}")
+        else:  # DOP: relative
+            np.testing.assert_allclose(value, want, rtol=1e-9, atol=1e-12, err_msg=f"{case} {key}")
+    if case == "blunder":
+        assert (reference[f"{case}/reason"] == "residual_test").sum() == 1
+    if case in ("raim_blunder", "noisy"):  # the recorded cases do exercise the exclusion
+        assert reference[f"{case}/excluded"].sum() >= 1
+
+
+def _write() -> None:
+    obs, nav = read_obs(OBS), read_nav(NAV)
+    data = {}
+    for case in CASES:
+        for key, value in _fields(_run(case, obs, nav)).items():
+            data[f"{case}/{key}"] = value.astype(str) if key == "reason" else value
+    np.savez_compressed(FILE, **data)
+    print(f"wrote {FILE} ({FILE.stat().st_size} bytes)")
+
+
+if __name__ == "__main__":
+    _write()
