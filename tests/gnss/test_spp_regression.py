@@ -1,12 +1,16 @@
-"""spp stays what it was: fixes within 1e-9 m of the recorded ones (issue 15's speed work).
+"""spp stays what it was: fixes within 5e-8 m of the recorded ones (issue 15's speed work).
 
 ``tests/data/gnss/spp_reference.npz`` holds the output of ``spp`` as of commit aa3c089 (before
 the speed work on the positioning path), written by running this file as a script
 (``python tests/gnss/test_spp_regression.py``), for the 0759 files in six configurations
 (L1 Klobuchar + Saastamoinen, iono-free, each correction off, a 150 m blunder without and with RAIM) and
 for 300 synthetic epochs × 10 satellites (noise-free, and with 1 m of noise, blunders and RAIM). The speed work
-may reorder floating-point operations, so positions, clocks and residuals are held to 1e-9 m
-(about one ulp of an ECEF coordinate), DOP to 1e-9 relative, masks and reasons exactly.
+may reorder floating-point operations. The fixes are only defined to the round-off floor of
+the pseudorange arithmetic (ulp(2e7 m) = 3.7e-9 m per range; measured on the recorded code: a
+1-ulp nudge of the start moves the 0759 fixes by up to 1.1e-8 m, the clock by 0.9e-8 m), so a
+tolerance of 1e-9 m would test the last bits of one machine's LAPACK; positions, clocks,
+residuals and delays are held to FLOOR = 5e-8 m (~4x that floor, 1e-14 of the coordinates),
+DOP to 1e-9 relative, masks and reasons exactly.
 """
 
 from __future__ import annotations
@@ -37,6 +41,7 @@ CASES = (
 )
 METRES = ("position", "clock_bias", "residuals", "tropo_delay")
 EXACT = ("success", "reason", "used", "excluded")
+FLOOR = 5e-8  # m, see the module docstring
 
 
 def _blunder(obs):
@@ -99,7 +104,7 @@ def test_spp_equals_the_recorded_fixes(case, obs, nav, reference):
         if key in EXACT:
             np.testing.assert_array_equal(value, want, err_msg=f"{case} {key}")
         elif key in METRES:
-            np.testing.assert_allclose(value, want, rtol=0, atol=1e-9, err_msg=f"{case} {key}")
+            np.testing.assert_allclose(value, want, rtol=0, atol=FLOOR, err_msg=f"{case} {key}")
         else:  # DOP: relative
             np.testing.assert_allclose(value, want, rtol=1e-9, atol=1e-12, err_msg=f"{case} {key}")
     if case == "blunder":

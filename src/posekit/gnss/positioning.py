@@ -29,6 +29,7 @@ import numpy as np
 
 from posekit.errors import InputError
 from posekit.geodesy import WGS84, aer_from_enu, geodetic_from_ecef, rotation_ecef_enu
+from posekit.gnss import _lsq4 as lsq4
 from posekit.gnss.corrections import iono_free, klobuchar_delay, saastamoinen_delay, sagnac_rotate
 from posekit.gnss.ephemeris import C, SatelliteState, clock_polynomial, satellite_state, select
 from posekit.gnss.result import SppResult
@@ -42,6 +43,7 @@ from posekit.gnss.solve import (
     TOO_FEW,
     _bancroft,
     _design,
+    _norm,
     _normal,
     solve_position,
 )
@@ -221,7 +223,7 @@ class _Model:
     def at(self, rows: np.ndarray, x: np.ndarray, mask: float) -> dict[str, np.ndarray]:
         """Rotated satellites ``(n, S, 3)``, corrected ranges, weights ``(n, S)`` at ``x (n, 3)``."""
         sat0, tow = self.sat[rows], self.tow[rows]
-        tau = np.sqrt(np.sum((sat0 - x[:, None, :]) ** 2, axis=-1)) / C
+        tau = _norm(sat0 - x[:, None, :]) / C
         sat = sagnac_rotate(sat0, np.where(np.isfinite(tau), tau, 0.0)) if self.sagnac else sat0
         llh = geodetic_from_ecef(x)
         enu = (sat - x[:, None, :]) @ rotation_ecef_enu(llh)  # R_ECEF_ENUᵀ d, row-wise
@@ -278,7 +280,7 @@ class _Model:
             ok = np.all(np.isfinite(dx), axis=-1)
             x[a[ok]] += dx[ok, :3]
             b[a[ok]] += dx[ok, 3]
-            step = np.sqrt(np.sum(dx * dx, axis=-1))
+            step = _norm(dx)
             active[a] = ok & ~(step < _MODEL_TOL)
             again, light = a[active[a] & (step >= _LIGHT_TOL)], a[active[a] & (step < _LIGHT_TOL)]
             if again.size:
@@ -327,9 +329,9 @@ def _step(
     sw = np.sqrt(w)
     A = np.where(use[..., None], H * sw[..., None], 0.0)
     y = np.where(use, (rho - r - b[:, None]) * sw, 0.0)
-    N, singular = _normal(A)
-    dx = np.linalg.solve(N, np.swapaxes(A, -1, -2) @ y[..., None])[..., 0]
-    dx[singular] = np.nan
+    f = _normal(A)
+    dx = lsq4.solve(f, (np.swapaxes(A, -1, -2) @ y[..., None])[..., 0])
+    dx[f.singular] = np.nan
     return dx
 
 

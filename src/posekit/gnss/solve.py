@@ -52,6 +52,7 @@ from posekit.errors import InputError
 from posekit.geodesy.ecef import geodetic_from_ecef
 from posekit.geodesy.ellipsoid import WGS84, Ellipsoid
 from posekit.geodesy.local import rotation_ecef_enu
+from posekit.gnss import _lsq4 as lsq4
 
 __all__ = ["DOP", "PositionFix", "solve_position"]
 
@@ -150,28 +151,42 @@ def _inputs(
     )
 
 
+def _norm(d: np.ndarray) -> np.ndarray:
+    """‖d‖ over a last axis of 3 or 4, written out: ~10x faster than ``np.sum(d * d, -1)`` on
+    a short axis, and the same sum in the same order (bit for bit)."""
+    s = d[..., 0] * d[..., 0] + d[..., 1] * d[..., 1] + d[..., 2] * d[..., 2]
+    return np.sqrt(s + d[..., 3] * d[..., 3] if d.shape[-1] == 4 else s)
+
+
+def _lorentz(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The Lorentz product ⟨a, b⟩ = a·b (space) − a₄b₄ over the last axis (4), written out."""
+    return (
+        a[..., 0] * b[..., 0]
+        + a[..., 1] * b[..., 1]
+        + a[..., 2] * b[..., 2]
+        - a[..., 3] * b[..., 3]
+    )
+
+
 def _design(S: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Ranges ``(n, m)`` and Jacobian rows ``H (n, m, 4)`` = [−u, 1] at receiver ``x (n, 3)``."""
     d = S - x[:, None, :]
-    r = np.sqrt(np.sum(d * d, axis=-1))
+    r = _norm(d)
     H = np.empty(d.shape[:-1] + (4,))
     H[..., :3] = -d / r[..., None]
     H[..., 3] = 1.0
     return r, H
 
 
-def _normal(A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """``AᵀA (n, 4, 4)`` and a cheap screen; singular ones are replaced by I so LAPACK never raises.
+def _normal(A: np.ndarray) -> lsq4.Factor:
+    """``AᵀA (n, 4, 4)`` factored (:mod:`posekit.gnss._lsq4`) with a cheap screen; singular
+    ones are factored as I, so the algebra never sees inf or NaN from them.
 
     Screened out: det(AᵀA) / ∏ diag(AᵀA) ≤ 1e-24 (Hadamard's ratio: 1 for orthogonal columns,
     0 for dependent ones), or NaN. It only protects the solver; the geometry itself is judged
     by :func:`_inverse_normal`'s condition number.
     """
-    N = np.swapaxes(A, -1, -2) @ A
-    diag = np.diagonal(N, axis1=-2, axis2=-1)
-    singular = ~(np.linalg.det(N) > 1e-24 * np.prod(diag, axis=-1))
-    N[singular] = np.eye(4)
-    return N, singular
+    return lsq4.factor(A)
 
 
 def _inverse_normal(A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -181,19 +196,15 @@ def _inverse_normal(A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     and exceeds it at most 16-fold for 4×4, so it fires for cond(A) beyond ~1e5 and is blind to
     the scale of the weights. Rows of singular ones are left as the inverse of I.
     """
-    N, singular = _normal(A)
-    Q = np.linalg.inv(N)
-    cond = np.trace(N, axis1=-2, axis2=-1) * np.trace(Q, axis1=-2, axis2=-1)
-    singular |= ~(cond <= _MAX_COND)
-    return Q, singular
+    f = _normal(A)
+    Q = lsq4.inverse(f)
+    cond = np.trace(f.N, axis1=-2, axis2=-1) * np.trace(Q, axis1=-2, axis2=-1)
+    return Q, f.singular | ~(cond <= _MAX_COND)
 
 
 def _weighted_rms(res: np.ndarray, W: np.ndarray) -> np.ndarray:
     """√(Σ w r² / Σ w) over the satellites: metres, whatever the scale of the weights."""
     return np.sqrt(np.sum(W * res * res, axis=-1) / np.sum(W, axis=-1))
-
-
-_LORENTZ = np.array([1.0, 1.0, 1.0, -1.0])  # ⟨a, y⟩ = a·(_LORENTZ y), M = diag(_LORENTZ)
 
 
 def _bancroft_roots(
@@ -207,14 +218,14 @@ def _bancroft_roots(
     (a negative discriminant, from noise, is clamped to 0; the stable pair of roots).
     """
     B = np.concatenate([S - c[:, None, :], rho[..., None]], -1)  # (n, m, 4)
-    alpha = 0.5 * np.sum(B * B * _LORENTZ, axis=-1)
+    alpha = 0.5 * _lorentz(B, B)
     Q, singular = _inverse_normal(B * np.sqrt(W)[..., None])
     BtW = np.swapaxes(B * W[..., None], -1, -2)
     uv = Q @ (BtW @ np.stack([alpha, np.ones_like(alpha)], -1))  # (n, 4, 2)
     u, v = uv[..., 0], uv[..., 1]
-    a2 = np.sum(v * v * _LORENTZ, axis=-1)
-    b2 = np.sum(u * v * _LORENTZ, axis=-1) - 1.0
-    c2 = np.sum(u * u * _LORENTZ, axis=-1)
+    a2 = _lorentz(v, v)
+    b2 = _lorentz(u, v) - 1.0
+    c2 = _lorentz(u, u)
     q = -(b2 + np.copysign(np.sqrt(np.maximum(b2 * b2 - a2 * c2, 0.0)), b2))
     lam = np.stack([q / a2, c2 / q], -1)  # (n, 2)
     w = u[:, None, :] + lam[..., None] * v[:, None, :]  # (n, 2, 4) = M y for each root
@@ -243,10 +254,10 @@ def _bancroft(
         norm = np.sqrt(np.sum(g * g, axis=-1, keepdims=True))
         c = np.where(norm > 1e-3, 1e7 * g / norm, np.array([1e7, 0.0, 0.0]))
         x[redo], b[redo], singular[redo] = _bancroft_roots(S[redo], rho[redo], W[redo], c)
-    ranges = np.sqrt(np.sum((S[:, None] - x[:, :, None]) ** 2, axis=-1))  # (n, 2, m)
+    ranges = _norm(S[:, None] - x[:, :, None])  # (n, 2, m)
     rms = _weighted_rms(rho[:, None] - ranges - b[..., None], W[:, None])
     fits = rms <= max_residual
-    off_surface = np.abs(np.sqrt(np.sum(x * x, axis=-1)) - ell.a)
+    off_surface = np.abs(_norm(x) - ell.a)
     both = fits.all(-1)  # with 4 satellites: two exact solutions, the prior decides
     near = off_surface <= _NEAR_EARTH
     pick = np.argmin(np.where(rms >= 0, rms, np.inf), -1)  # more than 4: the better fit
@@ -335,7 +346,7 @@ def solve_position(
         dop, singular = _dop(S_eff, x, usable, ellipsoid)
         for v in vars(dop).values():
             v[singular4] = np.nan  # refused before any point was reached: nothing to judge
-        r = rho_eff - np.sqrt(np.sum((S_eff - x[:, None, :]) ** 2, axis=-1)) - b[:, None]
+        r = rho_eff - _norm(S_eff - x[:, None, :]) - b[:, None]
         rms = _weighted_rms(r, W_eff)
     # near-singular geometry either "converges" to an ill-determined point or crawls along the
     # null direction of H: both are reported as degenerate (rank test, or GDOP too large)
@@ -383,13 +394,14 @@ def _gauss_newton(
         use = usable[idx]
         A = np.where(use[..., None], H * sw[idx][..., None], 0.0)
         y = np.where(use, (rho[idx] - r - b[idx][:, None]) * sw[idx], 0.0)
-        N, singular = _normal(A)  # rank-deficient (or NaN) geometry
-        dx = np.linalg.solve(N, (np.swapaxes(A, -1, -2) @ y[..., None]))[..., 0]
+        f = _normal(A)  # rank-deficient (or NaN) geometry: f.singular
+        singular = f.singular
+        dx = lsq4.solve(f, (np.swapaxes(A, -1, -2) @ y[..., None])[..., 0])
         dx[singular] = 0.0
         x[idx] += dx[:, :3]
         b[idx] += dx[:, 3]
         iterations[idx[~singular]] += 1
-        done = (np.sqrt(np.sum(dx * dx, axis=-1)) <= tol) & ~singular
+        done = (_norm(dx) <= tol) & ~singular
         reason[idx[singular]] = DEGENERATE
         reason[idx[done]] = CONVERGED
         active[idx[singular | done]] = False
@@ -433,7 +445,7 @@ def _result(
         reason == LARGE_RESIDUALS
     )  # residuals at the converged point find the outlier
     with np.errstate(invalid="ignore"):
-        residuals = rho - np.sqrt(np.sum((S - x[:, None, :]) ** 2, axis=-1)) - b[:, None]
+        residuals = rho - _norm(S - x[:, None, :]) - b[:, None]
     residuals = np.where(shown[:, None], residuals, np.nan)
     x = np.where(success[:, None], x, np.nan)
     b = np.where(success, b, np.nan)
