@@ -104,9 +104,12 @@ def kepler(M: np.ndarray, e: np.ndarray) -> np.ndarray:
 
 
 def _gather(nav: Ephemerides, index: np.ndarray, names: tuple[str, ...]) -> list[np.ndarray]:
-    ok = index >= 0
-    safe = np.where(ok, index, 0)
-    return [np.where(ok, nav[n][safe], np.nan) for n in names]
+    """The fields ``names`` of the records ``index (...)``, NaN where -1: one take from a
+    ``(k, N + 1)`` table whose last column is NaN (so index -1 lands there)."""
+    table = np.full((len(names), len(nav) + 1), np.nan)
+    for k, name in enumerate(names):
+        table[k, :-1] = nav[name]
+    return list(table[:, np.where(index >= 0, index, len(nav))])
 
 
 _ORBIT = (
@@ -139,32 +142,40 @@ def satellite_state(nav: Ephemerides, index: object, week: object, tow: object) 
     idx = np.asarray(index, dtype=np.int64)
     w = np.asarray(week, dtype=np.int64)
     s = np.asarray(tow, dtype=float)
-    position, velocity, E, Edot = _orbit(nav, idx, w, s)
+    return _state(nav, idx, w, s, rates=True)
+
+
+def _state(
+    nav: Ephemerides, idx: np.ndarray, w: np.ndarray, s: np.ndarray, *, rates: bool
+) -> SatelliteState:
+    """:func:`satellite_state`; without ``rates`` velocity and clock rate are NaN (not
+    computed: single point positioning needs neither)."""
+    orbit = _gather(nav, idx, _ORBIT + ("af0", "af1", "af2", "tgd", "accuracy"))
+    position, velocity, E, Edot = _orbit(orbit[: len(_ORBIT)], w, s, rates)
+    af0, af1, af2, tgd, acc = orbit[len(_ORBIT) :]
+    e, sqrt_a = orbit[3], orbit[0]
     ok = idx >= 0
     safe = np.where(ok, idx, 0)
-    af0, af1, af2, e, sqrt_a, tgd, acc = _gather(
-        nav, idx, ("af0", "af1", "af2", "e", "sqrt_a", "tgd", "accuracy")
-    )
     toc = np.where(ok, nav.toc[safe], np.nan)
     dt = wrap_half_week((w - nav.toc_week[safe]) * SECONDS_PER_WEEK + (s - toc))
     rel = F_REL * e * sqrt_a
+    clock = af0 + dt * (af1 + dt * af2) + rel * np.sin(E)
     return SatelliteState(
         position=position,
         velocity=velocity,
-        clock=af0 + dt * (af1 + dt * af2) + rel * np.sin(E),
-        clock_rate=af1 + 2.0 * af2 * dt + rel * np.cos(E) * Edot,
+        clock=clock,
+        clock_rate=af1 + 2.0 * af2 * dt + rel * np.cos(E) * Edot,  # NaN without rates
         tgd=tgd,
         accuracy=acc,
     )
 
 
 def _orbit(
-    nav: Ephemerides, idx: np.ndarray, w: np.ndarray, s: np.ndarray
+    fields: list[np.ndarray], w: np.ndarray, s: np.ndarray, rates: bool
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Position, velocity ``(..., 3)``, eccentric anomaly and its rate (IS-GPS-200 Table 20-IV)."""
-    (sqrt_a, dn, m0, e, omega, cus, cuc, crs, crc, cis, cic, i0, idot, om0, omdot, toe, wk) = (
-        _gather(nav, idx, _ORBIT)
-    )
+    """Position, velocity ``(..., 3)``, eccentric anomaly and its rate (IS-GPS-200 Table 20-IV)
+    from the gathered ``_ORBIT`` fields; velocity and rate NaN unless ``rates``."""
+    (sqrt_a, dn, m0, e, omega, cus, cuc, crs, crc, cis, cic, i0, idot, om0, omdot, toe, wk) = fields
     A = sqrt_a * sqrt_a
     n = np.sqrt(MU / (A * A * A)) + dn
     tk = wrap_half_week((w - wk) * SECONDS_PER_WEEK + (s - toe))
@@ -177,6 +188,13 @@ def _orbit(
     r = A * (1.0 - e * cosE) + crs * s2 + crc * c2
     inc = i0 + idot * tk + cis * s2 + cic * c2
     Om = om0 + (omdot - OMEGA_E) * tk - OMEGA_E * toe
+    cu, su = np.cos(u), np.sin(u)
+    xp, yp = r * cu, r * su
+    cO, sO, ci, si = np.cos(Om), np.sin(Om), np.cos(inc), np.sin(inc)
+    x, y, z = xp * cO - yp * ci * sO, xp * sO + yp * ci * cO, yp * si
+    position = np.stack([x, y, z], axis=-1)
+    if not rates:
+        return position, np.full(position.shape, np.nan), E, np.full(E.shape, np.nan)
     # rates: the chain rule through the same steps
     Edot = n / (1.0 - e * cosE)
     phidot = q * Edot / (1.0 - e * cosE)
@@ -184,11 +202,8 @@ def _orbit(
     rdot = A * e * sinE * Edot + 2.0 * phidot * (crs * c2 - crc * s2)
     idt = idot + 2.0 * phidot * (cis * c2 - cic * s2)
     Omdot = omdot - OMEGA_E
-    xp, yp = r * np.cos(u), r * np.sin(u)
-    xpd, ypd = rdot * np.cos(u) - yp * udot, rdot * np.sin(u) + xp * udot
-    cO, sO, ci, si = np.cos(Om), np.sin(Om), np.cos(inc), np.sin(inc)
-    x, y, z = xp * cO - yp * ci * sO, xp * sO + yp * ci * cO, yp * si
+    xpd, ypd = rdot * cu - yp * udot, rdot * su + xp * udot
     vx = xpd * cO - ypd * ci * sO + yp * si * idt * sO - y * Omdot
     vy = xpd * sO + ypd * ci * cO - yp * si * idt * cO + x * Omdot
     vz = ypd * si + yp * ci * idt
-    return np.stack([x, y, z], axis=-1), np.stack([vx, vy, vz], axis=-1), E, Edot
+    return position, np.stack([vx, vy, vz], axis=-1), E, Edot

@@ -31,7 +31,7 @@ from posekit.errors import InputError
 from posekit.geodesy import WGS84, aer_from_enu, geodetic_from_ecef, rotation_ecef_enu
 from posekit.gnss import _lsq4 as lsq4
 from posekit.gnss.corrections import iono_free, klobuchar_delay, saastamoinen_delay, sagnac_rotate
-from posekit.gnss.ephemeris import C, SatelliteState, clock_polynomial, satellite_state, select
+from posekit.gnss.ephemeris import C, SatelliteState, _state, clock_polynomial, select
 from posekit.gnss.result import SppResult
 from posekit.gnss.rinex_nav import Ephemerides, read_nav
 from posekit.gnss.rinex_obs import Observations, read_obs
@@ -193,7 +193,7 @@ def _satellites(
     dt = np.nan_to_num(clock_polynomial(n, idx, week, t_sv - dt))  # at its own time: < 1e-15 s
     # the relativistic term (< 50 ns) is left out of the time argument only (< 0.2 mm of orbit),
     # as RTKLIB's ephclk; the clock correction below includes it
-    state = satellite_state(n, idx, week, t_sv - dt)
+    state = _state(n, idx, week, t_sv - dt, rates=False)  # no velocity: not needed here
     clock = state.clock - state.tgd if l1 else state.clock
     return state, P + C * clock
 
