@@ -29,7 +29,6 @@ import numpy as np
 
 from posekit.errors import InputError
 from posekit.geodesy import WGS84, aer_from_enu, geodetic_from_ecef, rotation_ecef_enu
-from posekit.gnss import _lsq4 as lsq4
 from posekit.gnss.corrections import iono_free, klobuchar_delay, saastamoinen_delay, sagnac_rotate
 from posekit.gnss.ephemeris import C, SatelliteState, _state, clock_polynomial, select
 from posekit.gnss.result import SppResult
@@ -42,9 +41,9 @@ from posekit.gnss.solve import (
     INCONSISTENT,
     TOO_FEW,
     _bancroft,
-    _design,
     _norm,
-    _normal,
+    _rows,
+    _wls_step,
     solve_position,
 )
 
@@ -275,8 +274,9 @@ class _Model:
             a = np.flatnonzero(active)
             if a.size == 0:
                 break
-            w = m["w"][a] if keep is None else m["w"][a] * keep[a]
-            dx = _step(m["sat"][a], m["rho"][a], w, x[a], b[a])
+            at = _rows(a, x.shape[0])  # every epoch: views, not copies
+            w = m["w"][at] if keep is None else m["w"][at] * keep[at]
+            dx = _step(m["sat"][at], m["rho"][at], w, x[at], b[at])
             ok = np.all(np.isfinite(dx), axis=-1)
             x[a[ok]] += dx[ok, :3]
             b[a[ok]] += dx[ok, 3]
@@ -324,14 +324,8 @@ def _step(
     """One weighted Gauss-Newton step ``(n, 4)`` (position, clock) at ``x (n, 3)``, ``b (n,)``;
     NaN where the normal equations are singular (fewer than 4 usable satellites)."""
     use = w > 0
-    S = np.where(use[..., None], sat, np.array([2.0e7, 0.0, 0.0]))  # finite dummies, unused
-    r, H = _design(S, x)
-    sw = np.sqrt(w)
-    A = np.where(use[..., None], H * sw[..., None], 0.0)
-    y = np.where(use, (rho - r - b[:, None]) * sw, 0.0)
-    f = _normal(A)
-    dx = lsq4.solve(f, (np.swapaxes(A, -1, -2) @ y[..., None])[..., 0])
-    dx[f.singular] = np.nan
+    dx, singular = _wls_step(sat, rho, np.sqrt(w), use, x, b)
+    dx[singular] = np.nan
     return dx
 
 

@@ -390,13 +390,8 @@ def _gauss_newton(
         idx = np.flatnonzero(active)
         if idx.size == 0:
             break
-        r, H = _design(S[idx], x[idx])
-        use = usable[idx]
-        A = np.where(use[..., None], H * sw[idx][..., None], 0.0)
-        y = np.where(use, (rho[idx] - r - b[idx][:, None]) * sw[idx], 0.0)
-        f = _normal(A)  # rank-deficient (or NaN) geometry: f.singular
-        singular = f.singular
-        dx = lsq4.solve(f, (np.swapaxes(A, -1, -2) @ y[..., None])[..., 0])
+        at = _rows(idx, rho.shape[0])
+        dx, singular = _wls_step(S[at], rho[at], sw[at], usable[at], x[at], b[at])
         dx[singular] = 0.0
         x[idx] += dx[:, :3]
         b[idx] += dx[:, 3]
@@ -406,6 +401,32 @@ def _gauss_newton(
         reason[idx[done]] = CONVERGED
         active[idx[singular | done]] = False
     return iterations
+
+
+def _rows(idx: np.ndarray, n: int) -> np.ndarray | slice:
+    """``idx`` as an index, or ``slice(None)`` when it is every row (a view, not a copy)."""
+    return slice(None) if idx.size == n else idx
+
+
+def _wls_step(
+    S: np.ndarray, rho: np.ndarray, sw: np.ndarray, use: np.ndarray, x: np.ndarray, b: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """One weighted Gauss-Newton step ``(n, 4)`` and the singular screen ``(n,)``.
+
+    Rows ``A = √w [−u, 1]`` (``u`` the unit line of sight from ``x (n, 3)`` to ``S (n, m, 3)``)
+    and ``y = √w (ρ − ‖S − x‖ − b)``, both 0 where not ``use`` (``sw = √w`` must be 0 there);
+    the step solves ``AᵀA δ = Aᵀy`` (:mod:`posekit.gnss._lsq4`). Written per component: no
+    ``(n, m, 3)`` temporaries and no masked copies of the satellites.
+    """
+    d = [S[..., k] - x[:, k, None] for k in range(3)]
+    r = np.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
+    A = np.empty(rho.shape + (4,))
+    for k in range(3):
+        A[..., k] = np.where(use, -d[k] / r * sw, 0.0)
+    A[..., 3] = sw
+    y = np.where(use, (rho - r - b[:, None]) * sw, 0.0)
+    f = _normal(A)  # rank-deficient (or NaN) geometry: f.singular
+    return lsq4.solve(f, (np.swapaxes(A, -1, -2) @ y[..., None])[..., 0]), f.singular
 
 
 def _dop(
