@@ -30,7 +30,7 @@ import numpy as np
 from posekit.errors import InputError
 from posekit.geodesy import WGS84, aer_from_enu, geodetic_from_ecef, rotation_ecef_enu
 from posekit.gnss.corrections import iono_free, klobuchar_delay, saastamoinen_delay, sagnac_rotate
-from posekit.gnss.ephemeris import C, SatelliteState, clock_polynomial, satellite_state, select
+from posekit.gnss.ephemeris import C, SatelliteState, _state, clock_polynomial, select
 from posekit.gnss.result import SppResult
 from posekit.gnss.rinex_nav import Ephemerides, read_nav
 from posekit.gnss.rinex_obs import Observations, read_obs
@@ -41,8 +41,9 @@ from posekit.gnss.solve import (
     INCONSISTENT,
     TOO_FEW,
     _bancroft,
-    _design,
-    _normal,
+    _norm,
+    _rows,
+    _wls_step,
     solve_position,
 )
 
@@ -191,7 +192,7 @@ def _satellites(
     dt = np.nan_to_num(clock_polynomial(n, idx, week, t_sv - dt))  # at its own time: < 1e-15 s
     # the relativistic term (< 50 ns) is left out of the time argument only (< 0.2 mm of orbit),
     # as RTKLIB's ephclk; the clock correction below includes it
-    state = satellite_state(n, idx, week, t_sv - dt)
+    state = _state(n, idx, week, t_sv - dt, rates=False)  # no velocity: not needed here
     clock = state.clock - state.tgd if l1 else state.clock
     return state, P + C * clock
 
@@ -221,7 +222,7 @@ class _Model:
     def at(self, rows: np.ndarray, x: np.ndarray, mask: float) -> dict[str, np.ndarray]:
         """Rotated satellites ``(n, S, 3)``, corrected ranges, weights ``(n, S)`` at ``x (n, 3)``."""
         sat0, tow = self.sat[rows], self.tow[rows]
-        tau = np.sqrt(np.sum((sat0 - x[:, None, :]) ** 2, axis=-1)) / C
+        tau = _norm(sat0 - x[:, None, :]) / C
         sat = sagnac_rotate(sat0, np.where(np.isfinite(tau), tau, 0.0)) if self.sagnac else sat0
         llh = geodetic_from_ecef(x)
         enu = (sat - x[:, None, :]) @ rotation_ecef_enu(llh)  # R_ECEF_ENUᵀ d, row-wise
@@ -273,12 +274,13 @@ class _Model:
             a = np.flatnonzero(active)
             if a.size == 0:
                 break
-            w = m["w"][a] if keep is None else m["w"][a] * keep[a]
-            dx = _step(m["sat"][a], m["rho"][a], w, x[a], b[a])
+            at = _rows(a, x.shape[0])  # every epoch: views, not copies
+            w = m["w"][at] if keep is None else m["w"][at] * keep[at]
+            dx = _step(m["sat"][at], m["rho"][at], w, x[at], b[at])
             ok = np.all(np.isfinite(dx), axis=-1)
             x[a[ok]] += dx[ok, :3]
             b[a[ok]] += dx[ok, 3]
-            step = np.sqrt(np.sum(dx * dx, axis=-1))
+            step = _norm(dx)
             active[a] = ok & ~(step < _MODEL_TOL)
             again, light = a[active[a] & (step >= _LIGHT_TOL)], a[active[a] & (step < _LIGHT_TOL)]
             if again.size:
@@ -322,13 +324,7 @@ def _step(
     """One weighted Gauss-Newton step ``(n, 4)`` (position, clock) at ``x (n, 3)``, ``b (n,)``;
     NaN where the normal equations are singular (fewer than 4 usable satellites)."""
     use = w > 0
-    S = np.where(use[..., None], sat, np.array([2.0e7, 0.0, 0.0]))  # finite dummies, unused
-    r, H = _design(S, x)
-    sw = np.sqrt(w)
-    A = np.where(use[..., None], H * sw[..., None], 0.0)
-    y = np.where(use, (rho - r - b[:, None]) * sw, 0.0)
-    N, singular = _normal(A)
-    dx = np.linalg.solve(N, np.swapaxes(A, -1, -2) @ y[..., None])[..., 0]
+    dx, singular = _wls_step(sat, rho, np.sqrt(w), use, x, b)
     dx[singular] = np.nan
     return dx
 
