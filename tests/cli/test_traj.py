@@ -71,3 +71,30 @@ def test_usage_errors(capsys, extra, message):
         run(capsys, "traj", "puma560", *FROM, *TO, *extra)
     assert exc.value.code == 2
     assert message in capsys.readouterr().err
+
+
+def test_traj_is_listed_in_the_top_level_help_and_in_docs_cli(capsys):
+    from pathlib import Path
+
+    from posekit.cli.main import main
+
+    with pytest.raises(SystemExit):
+        main(["--help"])
+    out = capsys.readouterr().out
+    assert "traj       A trajectory" in out  # the command list
+    example = next(x for x in out.splitlines() if x.strip().startswith("posekit traj "))
+    rc, out, _ = run(capsys, *example.split()[1:])  # the example runs
+    assert rc == 0 and out.startswith("t,q1,")
+    page = (Path(__file__).resolve().parents[2] / "docs" / "cli.md").read_text()
+    assert "## `posekit traj`" in page and "`traj`" in page.split("##")[0]
+
+
+def test_the_cartesian_path_may_end_on_another_branch_with_the_same_pose(capsys):
+    q_a, q_b = ["--from", 0, -40, 60, 10, 30, 45], ["--to", 20, -60, 100, -30, 60, -45]
+    rc, out, err = run(capsys, "traj", "puma560", *q_a, *q_b, "--duration", 1, "--rate", 20,
+                       "--cartesian", "decoupled")  # fmt: skip
+    assert rc == 0 and "jump" not in err
+    q_end = np.radians(csv(out)[-1, 8:])
+    r = puma560()
+    np.testing.assert_allclose(r.fk_matrix(q_end), r.fk_matrix(np.radians(q_b[1:])), atol=1e-12)
+    assert np.abs(q_end[2] - np.radians(q_b[3])) > 0.1  # the elbow twin (a2 = d4: θ3 ↔ π − θ3)

@@ -44,6 +44,7 @@ examples:
   posekit fk puma560 0 0 90 0 0 0 --links
   posekit ik puma560 --xyz 0.92 0.15 0 --ypr 0 90 0
   posekit geo llh 48.137 11.575 519 --to ecef enu --origin 48 11 500
+  posekit traj puma560 --from 0 0 90 0 0 0 --to 20 -40 60 10 30 45 --duration 2 --rate 100
   posekit tour --out figures/
 Every subcommand has --help with examples. Angles are degrees unless --radians.
 --version goes before the command; --traceback and the command's options anywhere after.
