@@ -66,6 +66,7 @@ _MODEL_TOL = 1e-2
 # below this step (m) only the troposphere is re-evaluated: Sagnac and Klobuchar move < 1e-5 m
 # per metre, so after a step under 1 m they err < 1e-5 m
 _LIGHT_TOL = 1.0
+Rows = np.ndarray | slice  # epochs of the model: an index array, or slice(None) for all
 _PER_EPOCH = ("position", "clock_bias", "residuals", "w", "reason", "az", "el", "iono", "tropo")
 NO_EPHEMERIS = "no_ephemeris"
 RESIDUAL_TEST = "residual_test"
@@ -160,7 +161,7 @@ def _solve(
     sig = _URA[np.minimum(np.searchsorted(_URA, state.accuracy), _URA.size - 1)]
     sig = np.where(np.isfinite(state.accuracy), sig, _URA[-1])
     model = _Model(state.position, rho, valid, sig, o.tow, n.ion, iono, tropo, sagnac, humidity)
-    fix = model.iterate(mask, max_gdop, np.arange(P.shape[0]), None)
+    fix = model.iterate(mask, max_gdop, slice(None), None)
     fix["excluded"] = np.zeros(P.shape, bool)
     bad = _chi2_fails(fix)
     fix["reason"][bad] = RESIDUAL_TEST
@@ -219,7 +220,7 @@ class _Model:
         self.tow, self.ion, self.iono, self.tropo = tow, ion, iono, tropo
         self.sagnac, self.humidity = sagnac, humidity
 
-    def at(self, rows: np.ndarray, x: np.ndarray, mask: float) -> dict[str, np.ndarray]:
+    def at(self, rows: Rows, x: np.ndarray, mask: float) -> dict[str, np.ndarray]:
         """Rotated satellites ``(n, S, 3)``, corrected ranges, weights ``(n, S)`` at ``x (n, 3)``."""
         sat0, tow = self.sat[rows], self.tow[rows]
         tau = _norm(sat0 - x[:, None, :]) / C
@@ -246,7 +247,7 @@ class _Model:
             "w": np.where(use, 1.0 / var, 0.0), "az": az, "el": el, "iono": iono, "tropo": tropo,
         }  # fmt: skip
 
-    def refresh_tropo(self, rows: np.ndarray, x: np.ndarray, m: dict, at: np.ndarray) -> None:
+    def refresh_tropo(self, rows: Rows, x: np.ndarray, m: dict, at: Rows) -> None:
         """After a step below ``_LIGHT_TOL``: only Saastamoinen (through the height) is updated
         in ``m[...][at]``; the rest of the model moves < 1e-5 m per metre (``_MODEL_TOL``)."""
         if self.tropo != "saastamoinen":
@@ -259,7 +260,7 @@ class _Model:
         m["tropo"][at] = tropo
 
     def iterate(
-        self, mask: float, max_gdop: float, rows: np.ndarray, keep: np.ndarray | None
+        self, mask: float, max_gdop: float, rows: Rows, keep: np.ndarray | None
     ) -> dict[str, Any]:
         """Fix the epochs ``rows``: Bancroft's start, weighted Gauss-Newton steps with the model
         re-evaluated until a step is below ``_MODEL_TOL``, then :func:`solve_position`.
@@ -283,11 +284,15 @@ class _Model:
             step = _norm(dx)
             active[a] = ok & ~(step < _MODEL_TOL)
             again, light = a[active[a] & (step >= _LIGHT_TOL)], a[active[a] & (step < _LIGHT_TOL)]
-            if again.size:
-                for k, v in self.at(rows[again], x[again], mask).items():
+            n = x.shape[0]
+            if again.size == n:  # every epoch: a new model, no scatter
+                m.update(self.at(rows, x, mask))
+            elif again.size:
+                for k, v in self.at(_sub(rows, again), x[again], mask).items():
                     m[k][again] = v
             if light.size:
-                self.refresh_tropo(rows[light], x[light], m, light)
+                at = _rows(light, n)
+                self.refresh_tropo(_sub(rows, light) if light.size < n else rows, x[at], m, at)
         w = m["w"] if keep is None else m["w"] * keep
         sat, rho, w_pad = _padded(m["sat"], m["rho"], w)
         fix = solve_position(sat, rho, weights=w_pad, x0=x, max_gdop=max_gdop)
@@ -297,6 +302,11 @@ class _Model:
             **m, "position": fix.position, "clock_bias": fix.clock_bias,
             "residuals": fix.residuals[:, :S], "reason": reason, "w": w, "dop": dict(vars(fix.dop)),
         }  # fmt: skip
+
+
+def _sub(rows: Rows, a: np.ndarray) -> np.ndarray:
+    """The model rows of the local epochs ``a`` (``rows`` an index array or ``slice(None)``)."""
+    return a if isinstance(rows, slice) else rows[a]
 
 
 def _start(sat: np.ndarray, rho: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, ...]:
