@@ -63,9 +63,18 @@ def klobuchar_delay(
     t = as_array(tow, (), "tow")
     lat, lon = _radians(g[..., 0], degrees) / np.pi, _radians(g[..., 1], degrees) / np.pi
     az, el = _radians(ae[..., 0], degrees), _radians(ae[..., 1], degrees) / np.pi
+    return _klobuchar(coef, t, lat, lon, np.cos(az), np.sin(az), el)
+
+
+def _klobuchar(
+    coef: np.ndarray, t: np.ndarray, lat: np.ndarray, lon: np.ndarray,
+    cos_az: np.ndarray, sin_az: np.ndarray, el: np.ndarray,
+) -> np.ndarray:  # fmt: skip
+    """:func:`klobuchar_delay` on checked arrays: ``lat, lon, el`` in semicircles and the
+    azimuth as its cosine and sine (spp has them from the ENU vector, without trigonometry)."""
     psi = 0.0137 / (el + 0.11) - 0.022
-    phi_i = np.clip(lat + psi * np.cos(az), -0.416, 0.416)
-    lam_i = lon + psi * np.sin(az) / np.cos(phi_i * np.pi)
+    phi_i = np.clip(lat + psi * cos_az, -0.416, 0.416)
+    lam_i = lon + psi * sin_az / np.cos(phi_i * np.pi)
     phi_m = phi_i + 0.064 * np.cos((lam_i - 1.617) * np.pi)
     local = np.mod(43200.0 * lam_i + t, 86400.0)
     slant = 1.0 + 16.0 * (0.53 - el) ** 3
@@ -103,12 +112,18 @@ def saastamoinen_delay(
         raise InputError(f"expected humidity in [0, 1], got {humidity!r}")
     g = as_array(llh, (3,), "llh")
     el = _radians(as_array(elevation, (), "elevation"), degrees)
-    lat, h_in = _radians(g[..., 0], degrees), g[..., 2]
+    return _saastamoinen(_radians(g[..., 0], degrees), g[..., 2], el, np.sin(el), humidity)
+
+
+def _saastamoinen(
+    lat: np.ndarray, h_in: np.ndarray, el: np.ndarray, sin_el: np.ndarray, humidity: float
+) -> np.ndarray:
+    """:func:`saastamoinen_delay` on checked arrays (radians), with ``sin_el`` given."""
     h = np.clip(h_in, 0.0, 1e4)  # safe values; outside the domain is NaN below
     pressure = 1013.25 * (1.0 - 2.2557e-5 * h) ** 5.2568
     temp = 15.0 - 6.5e-3 * h + 273.16
     e = 6.108 * humidity * np.exp((17.15 * temp - 4684.0) / (temp - 38.45))
-    cos_z = np.sin(el)
+    cos_z = sin_el
     dry = 0.0022768 * pressure / (1.0 - 0.00266 * np.cos(2.0 * lat) - 0.00028 * h / 1e3)
     wet = 0.002277 * (1255.0 / temp + 0.05) * e
     ok = (el > 0.0) & (h_in >= -100.0) & (h_in <= 1e4)
@@ -131,6 +146,10 @@ def sagnac_rotate(sat_ecef: object, travel_time: object) -> np.ndarray:
     s = as_array(sat_ecef, (3,), "satellite positions")
     tau = as_array(travel_time, (), "travel time")
     theta = OMEGA_E * tau
-    c, sn = np.cos(theta), np.sin(theta)
+    if np.all(np.abs(theta) < 1e-3):  # always for GPS (θ ~ 5e-6): Taylor, exact to round-off
+        t2 = theta * theta  # (the next terms, θ⁶/720 and θ⁷/5040, are below 1e-21)
+        c, sn = 1.0 - t2 * (0.5 - t2 / 24.0), theta * (1.0 - t2 * (1.0 / 6.0 - t2 / 120.0))
+    else:
+        c, sn = np.cos(theta), np.sin(theta)
     x, y = s[..., 0], s[..., 1]  # R_z(−θ) written out: 3 of its 9 entries are not 0 or 1
     return np.stack([c * x + sn * y, c * y - sn * x, s[..., 2]], axis=-1)

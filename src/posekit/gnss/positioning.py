@@ -29,7 +29,13 @@ import numpy as np
 
 from posekit.errors import InputError
 from posekit.geodesy import WGS84, aer_from_enu, geodetic_from_ecef, rotation_ecef_enu
-from posekit.gnss.corrections import iono_free, klobuchar_delay, saastamoinen_delay, sagnac_rotate
+from posekit.gnss.corrections import (
+    _klobuchar,
+    _saastamoinen,
+    iono_free,
+    saastamoinen_delay,
+    sagnac_rotate,
+)
 from posekit.gnss.ephemeris import C, SatelliteState, _state, clock_polynomial, select
 from posekit.gnss.result import SppResult
 from posekit.gnss.rinex_nav import Ephemerides, read_nav
@@ -66,6 +72,7 @@ _MODEL_TOL = 1e-2
 # below this step (m) only the troposphere is re-evaluated: Sagnac and Klobuchar move < 1e-5 m
 # per metre, so after a step under 1 m they err < 1e-5 m
 _LIGHT_TOL = 1.0
+_SIN_1MRAD = np.sin(1e-3)
 Rows = np.ndarray | slice  # epochs of the model: an index array, or slice(None) for all
 _PER_EPOCH = ("position", "clock_bias", "residuals", "w", "reason", "az", "el", "iono", "tropo")
 NO_EPHEMERIS = "no_ephemeris"
@@ -227,16 +234,28 @@ class _Model:
         sat = sagnac_rotate(sat0, np.where(np.isfinite(tau), tau, 0.0)) if self.sagnac else sat0
         llh = geodetic_from_ecef(x)
         enu = (sat - x[:, None, :]) @ rotation_ecef_enu(llh)  # R_ECEF_ENUᵀ d, row-wise
-        aer = aer_from_enu(np.where(np.isfinite(enu), enu, 1.0))
+        enu = np.where(np.isfinite(enu), enu, 1.0)
+        aer = aer_from_enu(enu)
         az, el = aer[..., 0], aer[..., 1]
-        se = np.sin(np.maximum(el, 1e-3))
-        g = llh[:, None, :]  # per epoch; broadcast against the satellites inside the models
+        # the trigonometry of az and el from the ENU vector itself (a few ulp from cos/sin of
+        # the angles, and 6 fewer transcendental functions per satellite)
+        e, n, u = enu[..., 0], enu[..., 1], enu[..., 2]
+        hor2 = e * e + n * n
+        hor, sin_el = np.sqrt(hor2), u / np.sqrt(hor2 + u * u)
+        flat = hor > 0.0  # at the zenith the azimuth is 0, as aer_from_enu's
+        cos_az = np.where(flat, n / np.where(flat, hor, 1.0), 1.0)
+        sin_az = np.where(flat, e / np.where(flat, hor, 1.0), 0.0)
+        se = np.maximum(sin_el, _SIN_1MRAD)  # sin(max(el, 1e-3))
+        lat, h = llh[:, None, 0], llh[:, None, 2]  # per epoch, broadcast over the satellites
         iono = np.zeros(el.shape)
         if self.iono == "klobuchar":
-            iono = klobuchar_delay(self.ion, tow[:, None], g, np.stack([az, el], -1))
+            coef, pi = np.asarray(self.ion, dtype=float), np.pi  # semicircles as klobuchar_delay
+            iono = _klobuchar(
+                coef, tow[:, None], lat / pi, llh[:, None, 1] / pi, cos_az, sin_az, el / pi
+            )
         tropo = np.zeros(el.shape)
         if self.tropo == "saastamoinen":
-            tropo = saastamoinen_delay(g, el, humidity=self.humidity)
+            tropo = _saastamoinen(lat, h, el, sin_el, self.humidity)
         var = 0.09 * (1.0 + 1.0 / se) * (9.0 if self.iono == "iono-free" else 1.0)
         var += self.sig_ura[rows] ** 2 + 0.09  # ephemeris (URA) and code bias
         var += (0.5 * iono) ** 2 if self.iono == "klobuchar" else (0.0 if self.iono else 25.0)
