@@ -151,7 +151,7 @@ def _state(
     """:func:`satellite_state`; without ``rates`` velocity and clock rate are NaN (not
     computed: single point positioning needs neither)."""
     orbit = _gather(nav, idx, _ORBIT + ("af0", "af1", "af2", "tgd", "accuracy"))
-    position, velocity, E, Edot = _orbit(orbit[: len(_ORBIT)], w, s, rates)
+    position, velocity, sinE, cosE, Edot = _orbit(orbit[: len(_ORBIT)], w, s, rates)
     af0, af1, af2, tgd, acc = orbit[len(_ORBIT) :]
     e, sqrt_a = orbit[3], orbit[0]
     ok = idx >= 0
@@ -159,12 +159,12 @@ def _state(
     toc = np.where(ok, nav.toc[safe], np.nan)
     dt = wrap_half_week((w - nav.toc_week[safe]) * SECONDS_PER_WEEK + (s - toc))
     rel = F_REL * e * sqrt_a
-    clock = af0 + dt * (af1 + dt * af2) + rel * np.sin(E)
+    clock = af0 + dt * (af1 + dt * af2) + rel * sinE
     return SatelliteState(
         position=position,
         velocity=velocity,
         clock=clock,
-        clock_rate=af1 + 2.0 * af2 * dt + rel * np.cos(E) * Edot,  # NaN without rates
+        clock_rate=af1 + 2.0 * af2 * dt + rel * cosE * Edot,  # NaN without rates
         tgd=tgd,
         accuracy=acc,
     )
@@ -172,9 +172,10 @@ def _state(
 
 def _orbit(
     fields: list[np.ndarray], w: np.ndarray, s: np.ndarray, rates: bool
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Position, velocity ``(..., 3)``, eccentric anomaly and its rate (IS-GPS-200 Table 20-IV)
-    from the gathered ``_ORBIT`` fields; velocity and rate NaN unless ``rates``."""
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Position, velocity ``(..., 3)``, sin and cos of the eccentric anomaly and its rate
+    (IS-GPS-200 Table 20-IV) from the gathered ``_ORBIT`` fields; velocity and rate NaN
+    unless ``rates``."""
     (sqrt_a, dn, m0, e, omega, cus, cuc, crs, crc, cis, cic, i0, idot, om0, omdot, toe, wk) = fields
     A = sqrt_a * sqrt_a
     n = np.sqrt(MU / (A * A * A)) + dn
@@ -194,7 +195,7 @@ def _orbit(
     x, y, z = xp * cO - yp * ci * sO, xp * sO + yp * ci * cO, yp * si
     position = np.stack([x, y, z], axis=-1)
     if not rates:
-        return position, np.full(position.shape, np.nan), E, np.full(E.shape, np.nan)
+        return position, np.full(position.shape, np.nan), sinE, cosE, np.full(E.shape, np.nan)
     # rates: the chain rule through the same steps
     Edot = n / (1.0 - e * cosE)
     phidot = q * Edot / (1.0 - e * cosE)
@@ -206,4 +207,4 @@ def _orbit(
     vx = xpd * cO - ypd * ci * sO + yp * si * idt * sO - y * Omdot
     vy = xpd * sO + ypd * ci * cO - yp * si * idt * cO + x * Omdot
     vz = ypd * si + yp * ci * idt
-    return position, np.stack([vx, vy, vz], axis=-1), E, Edot
+    return position, np.stack([vx, vy, vz], axis=-1), sinE, cosE, Edot
