@@ -104,11 +104,12 @@ def kepler(M: np.ndarray, e: np.ndarray) -> np.ndarray:
 
 
 def _gather(nav: Ephemerides, index: np.ndarray, names: tuple[str, ...]) -> list[np.ndarray]:
-    """The fields ``names`` of the records ``index (...)``, NaN where -1: one take from a
-    ``(k, N + 1)`` table whose last column is NaN (so index -1 lands there)."""
+    """The fields ``names`` of the records ``index (...)`` (``nav.data`` or ``toc``,
+    ``toc_week``), NaN where -1: one take from a ``(k, N + 1)`` table whose last column is NaN
+    (so index -1 lands there)."""
     table = np.full((len(names), len(nav) + 1), np.nan)
     for k, name in enumerate(names):
-        table[k, :-1] = nav[name]
+        table[k, :-1] = getattr(nav, name) if name in ("toc", "toc_week") else nav[name]
     return list(table[:, np.where(index >= 0, index, len(nav))])
 
 
@@ -116,20 +117,21 @@ _ORBIT = (
     "sqrt_a", "delta_n", "m0", "e", "omega", "cus", "cuc", "crs", "crc", "cis", "cic",
     "i0", "idot", "omega0", "omega_dot", "toe", "week",
 )  # fmt: skip
+_CLOCK = ("af0", "af1", "af2", "toc", "toc_week")
+_ALL = _ORBIT + _CLOCK + ("tgd", "accuracy")  # what a satellite state needs, in this order
+
+
+def _polynomial(clock: list[np.ndarray], w: np.ndarray, s: np.ndarray) -> np.ndarray:
+    """The clock polynomial of the gathered ``_CLOCK`` fields at ``(w, s)``."""
+    af0, af1, af2, toc, toc_week = clock
+    dt = wrap_half_week((w - toc_week) * SECONDS_PER_WEEK + (s - toc))
+    return af0 + dt * (af1 + dt * af2)
 
 
 def clock_polynomial(nav: Ephemerides, index: object, week: object, tow: object) -> np.ndarray:
     """The clock polynomial ``af0 + af1 (t − toc) + af2 (t − toc)²`` (s) alone, no relativity."""
-    idx = np.asarray(index, dtype=np.int64)
-    ok = idx >= 0
-    safe = np.where(ok, idx, 0)
-    af0, af1, af2 = _gather(nav, idx, ("af0", "af1", "af2"))
-    toc = np.where(ok, nav.toc[safe], np.nan)
-    w = np.asarray(week, dtype=np.int64)
-    dt = wrap_half_week(
-        (w - nav.toc_week[safe]) * SECONDS_PER_WEEK + (np.asarray(tow, float) - toc)
-    )
-    return af0 + dt * (af1 + dt * af2)
+    clock = _gather(nav, np.asarray(index, dtype=np.int64), _CLOCK)
+    return _polynomial(clock, np.asarray(week, dtype=np.int64), np.asarray(tow, float))
 
 
 def satellite_state(nav: Ephemerides, index: object, week: object, tow: object) -> SatelliteState:
@@ -142,22 +144,20 @@ def satellite_state(nav: Ephemerides, index: object, week: object, tow: object) 
     idx = np.asarray(index, dtype=np.int64)
     w = np.asarray(week, dtype=np.int64)
     s = np.asarray(tow, dtype=float)
-    return _state(nav, idx, w, s, rates=True)
+    return _state(_gather(nav, idx, _ALL), w, s, rates=True)
 
 
 def _state(
-    nav: Ephemerides, idx: np.ndarray, w: np.ndarray, s: np.ndarray, *, rates: bool
+    fields: list[np.ndarray], w: np.ndarray, s: np.ndarray, *, rates: bool
 ) -> SatelliteState:
-    """:func:`satellite_state`; without ``rates`` velocity and clock rate are NaN (not
-    computed: single point positioning needs neither)."""
-    orbit = _gather(nav, idx, _ORBIT + ("af0", "af1", "af2", "tgd", "accuracy"))
-    position, velocity, sinE, cosE, Edot = _orbit(orbit[: len(_ORBIT)], w, s, rates)
-    af0, af1, af2, tgd, acc = orbit[len(_ORBIT) :]
-    e, sqrt_a = orbit[3], orbit[0]
-    ok = idx >= 0
-    safe = np.where(ok, idx, 0)
-    toc = np.where(ok, nav.toc[safe], np.nan)
-    dt = wrap_half_week((w - nav.toc_week[safe]) * SECONDS_PER_WEEK + (s - toc))
+    """:func:`satellite_state` from the gathered ``_ALL`` fields; without ``rates`` velocity
+    and clock rate are NaN (not computed: single point positioning needs neither)."""
+    k = len(_ORBIT)
+    position, velocity, sinE, cosE, Edot = _orbit(fields[:k], w, s, rates)
+    af0, af1, af2, toc, toc_week = fields[k : k + len(_CLOCK)]
+    tgd, acc = fields[k + len(_CLOCK) :]
+    e, sqrt_a = fields[3], fields[0]
+    dt = wrap_half_week((w - toc_week) * SECONDS_PER_WEEK + (s - toc))
     rel = F_REL * e * sqrt_a
     clock = af0 + dt * (af1 + dt * af2) + rel * sinE
     return SatelliteState(

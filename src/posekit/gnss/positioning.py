@@ -36,7 +36,17 @@ from posekit.gnss.corrections import (
     saastamoinen_delay,
     sagnac_rotate,
 )
-from posekit.gnss.ephemeris import C, SatelliteState, _state, clock_polynomial, select
+from posekit.gnss.ephemeris import (
+    _ALL,
+    _CLOCK,
+    _ORBIT,
+    C,
+    SatelliteState,
+    _gather,
+    _polynomial,
+    _state,
+    select,
+)
 from posekit.gnss.result import SppResult
 from posekit.gnss.rinex_nav import Ephemerides, read_nav
 from posekit.gnss.rinex_obs import Observations, read_obs
@@ -196,11 +206,13 @@ def _satellites(
 ) -> tuple[SatelliteState, np.ndarray]:
     """Satellite states at transmission and the clock-corrected pseudoranges ``(T, S)``."""
     t_sv = tow - np.where(np.isfinite(P), P, 0.0) / C  # satellite time of transmission
-    dt = np.nan_to_num(clock_polynomial(n, idx, week, t_sv))
-    dt = np.nan_to_num(clock_polynomial(n, idx, week, t_sv - dt))  # at its own time: < 1e-15 s
+    fields = _gather(n, idx, _ALL)  # every ephemeris field, gathered once
+    poly = fields[len(_ORBIT) : len(_ORBIT) + len(_CLOCK)]
+    dt = np.nan_to_num(_polynomial(poly, week, t_sv))
+    dt = np.nan_to_num(_polynomial(poly, week, t_sv - dt))  # at its own time: < 1e-15 s
     # the relativistic term (< 50 ns) is left out of the time argument only (< 0.2 mm of orbit),
     # as RTKLIB's ephclk; the clock correction below includes it
-    state = _state(n, idx, week, t_sv - dt, rates=False)  # no velocity: not needed here
+    state = _state(fields, week, t_sv - dt, rates=False)  # no velocity: not needed here
     clock = state.clock - state.tgd if l1 else state.clock
     return state, P + C * clock
 
