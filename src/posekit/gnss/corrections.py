@@ -77,7 +77,8 @@ def _klobuchar(
     lam_i = lon + psi * sin_az / np.cos(phi_i * np.pi)
     phi_m = phi_i + 0.064 * np.cos((lam_i - 1.617) * np.pi)
     local = np.mod(43200.0 * lam_i + t, 86400.0)
-    slant = 1.0 + 16.0 * (0.53 - el) ** 3
+    s = 0.53 - el
+    slant = 1.0 + 16.0 * (s * s * s)  # (a cube by multiplication: pow costs ~20x more)
     a, b = coef[:4], coef[4:]
     amp = np.maximum(a[0] + phi_m * (a[1] + phi_m * (a[2] + phi_m * a[3])), 0.0)
     per = np.maximum(b[0] + phi_m * (b[1] + phi_m * (b[2] + phi_m * b[3])), 72000.0)

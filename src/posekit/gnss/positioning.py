@@ -57,6 +57,7 @@ from posekit.gnss.solve import (
     INCONSISTENT,
     TOO_FEW,
     _bancroft,
+    _finite3,
     _norm,
     _rows,
     _wls_step,
@@ -343,7 +344,7 @@ def _sub(rows: Rows, a: np.ndarray) -> np.ndarray:
 def _start(sat: np.ndarray, rho: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, ...]:
     """Bancroft's closed form on the clock-corrected ranges (nothing else modelled): the start
     ``x (n, 3)``, ``b (n,)`` and ``reason (n,)`` ("" or why no start exists)."""
-    use = (w > 0) & np.isfinite(rho) & np.isfinite(sat).all(-1)
+    use = (w > 0) & np.isfinite(rho) & _finite3(sat)
     S = np.where(use[..., None], sat, np.array([2.0e7, 0.0, 0.0]))
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
         x, b, ok, ambiguous, singular4, inconsistent = _bancroft(

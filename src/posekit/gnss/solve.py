@@ -158,6 +158,11 @@ def _norm(d: np.ndarray) -> np.ndarray:
     return np.sqrt(s + d[..., 3] * d[..., 3] if d.shape[-1] == 4 else s)
 
 
+def _finite3(S: np.ndarray) -> np.ndarray:
+    """``np.isfinite(S).all(-1)`` for a last axis of 3, written out (no short-axis reduction)."""
+    return np.isfinite(S[..., 0]) & np.isfinite(S[..., 1]) & np.isfinite(S[..., 2])
+
+
 def _lorentz(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """The Lorentz product ⟨a, b⟩ = a·b (space) − a₄b₄ over the last axis (4), written out."""
     return (
@@ -247,7 +252,7 @@ def _bancroft(
     """
     n = S.shape[0]
     x, b, singular = _bancroft_roots(S, rho, W, np.zeros((n, 3)))
-    redo = np.flatnonzero(singular & np.isfinite(rho).all(-1) & np.isfinite(S).all((-1, -2)))
+    redo = np.flatnonzero(singular & np.isfinite(rho).all(-1) & _finite3(S).all(-1))
     if redo.size:
         B = np.concatenate([S[redo], rho[redo][..., None]], -1) * np.sqrt(W[redo])[..., None]
         g = np.linalg.eigh(np.swapaxes(B, -1, -2) @ B)[1][:, :3, 0]  # null vector, space part
@@ -323,7 +328,7 @@ def solve_position(
     _check_settings(max_iter, tol, max_gdop, max_residual)
     S, rho, W, x, batch = _inputs(sat_ecef, pseudorange, weights, x0)
     usable = W > 0
-    finite = np.all(np.isfinite(S), axis=-1) & np.isfinite(rho)
+    finite = _finite3(S) & np.isfinite(rho)
     reason = np.full(rho.shape[0], NOT_CONVERGED, dtype=object)
     reason[np.sum(usable, axis=-1) < 4] = TOO_FEW
     bad_x0 = np.zeros(rho.shape[0], bool) if x is None else ~np.all(np.isfinite(x), axis=-1)
