@@ -2,7 +2,7 @@
 
 The positioning unknowns are always four (position and clock), so the normal matrix
 ``N = AᵀA (n, 4, 4)`` is factored entry by entry (the LDLᵀ form of Cholesky's method, no square
-roots; Golub & Van Loan, *Matrix Computations*, 4th ed., Alg. 4.1.2) with every operation a
+roots; Golub & Van Loan, *Matrix Computations*, 4th ed., §4.1-4.2) with every operation a
 vector operation over the ``n`` epochs. For thousands of 4×4 systems this is ~10× faster than
 ``np.linalg.solve``/``inv``/``det``, which call LAPACK once per matrix. ``N`` is symmetric
 positive semi-definite (a Gram matrix), where LDLᵀ without pivoting is backward stable.
