@@ -46,7 +46,8 @@ def test_solve_and_inverse_equal_lapack():
         -2,
     )
     LDLt = L @ (np.stack(f.d, -1)[:, :, None] * np.swapaxes(L, -1, -2))
-    # backward stable: |L D Lᵀ − N| ≤ c ε √(N_ii N_jj) (Higham, *Accuracy and Stability of Numerical Algorithms*, ch. 10)
+    # backward stable: |L D Lᵀ − N| ≤ c ε √(N_ii N_jj)
+    # (Higham, *Accuracy and Stability of Numerical Algorithms*, ch. 10)
     dn = np.diagonal(N, axis1=-2, axis2=-1)
     assert np.all(np.abs(LDLt - N) <= 1e-14 * np.sqrt(dn[:, :, None] * dn[:, None, :]))
 
