@@ -104,11 +104,12 @@ def kepler(M: np.ndarray, e: np.ndarray) -> np.ndarray:
 
 
 def _gather(nav: Ephemerides, index: np.ndarray, names: tuple[str, ...]) -> list[np.ndarray]:
-    """The fields ``names`` of the records ``index (...)``, NaN where -1: one take from a
-    ``(k, N + 1)`` table whose last column is NaN (so index -1 lands there)."""
+    """The fields ``names`` of the records ``index (...)`` (``nav.data`` or ``toc``,
+    ``toc_week``), NaN where -1: one take from a ``(k, N + 1)`` table whose last column is NaN
+    (so index -1 lands there)."""
     table = np.full((len(names), len(nav) + 1), np.nan)
     for k, name in enumerate(names):
-        table[k, :-1] = nav[name]
+        table[k, :-1] = getattr(nav, name) if name in ("toc", "toc_week") else nav[name]
     return list(table[:, np.where(index >= 0, index, len(nav))])
 
 
@@ -116,20 +117,21 @@ _ORBIT = (
     "sqrt_a", "delta_n", "m0", "e", "omega", "cus", "cuc", "crs", "crc", "cis", "cic",
     "i0", "idot", "omega0", "omega_dot", "toe", "week",
 )  # fmt: skip
+_CLOCK = ("af0", "af1", "af2", "toc", "toc_week")
+_ALL = _ORBIT + _CLOCK + ("tgd", "accuracy")  # what a satellite state needs, in this order
+
+
+def _polynomial(clock: list[np.ndarray], w: np.ndarray, s: np.ndarray) -> np.ndarray:
+    """The clock polynomial of the gathered ``_CLOCK`` fields at ``(w, s)``."""
+    af0, af1, af2, toc, toc_week = clock
+    dt = wrap_half_week((w - toc_week) * SECONDS_PER_WEEK + (s - toc))
+    return af0 + dt * (af1 + dt * af2)
 
 
 def clock_polynomial(nav: Ephemerides, index: object, week: object, tow: object) -> np.ndarray:
     """The clock polynomial ``af0 + af1 (t − toc) + af2 (t − toc)²`` (s) alone, no relativity."""
-    idx = np.asarray(index, dtype=np.int64)
-    ok = idx >= 0
-    safe = np.where(ok, idx, 0)
-    af0, af1, af2 = _gather(nav, idx, ("af0", "af1", "af2"))
-    toc = np.where(ok, nav.toc[safe], np.nan)
-    w = np.asarray(week, dtype=np.int64)
-    dt = wrap_half_week(
-        (w - nav.toc_week[safe]) * SECONDS_PER_WEEK + (np.asarray(tow, float) - toc)
-    )
-    return af0 + dt * (af1 + dt * af2)
+    clock = _gather(nav, np.asarray(index, dtype=np.int64), _CLOCK)
+    return _polynomial(clock, np.asarray(week, dtype=np.int64), np.asarray(tow, float))
 
 
 def satellite_state(nav: Ephemerides, index: object, week: object, tow: object) -> SatelliteState:
@@ -142,29 +144,27 @@ def satellite_state(nav: Ephemerides, index: object, week: object, tow: object) 
     idx = np.asarray(index, dtype=np.int64)
     w = np.asarray(week, dtype=np.int64)
     s = np.asarray(tow, dtype=float)
-    return _state(nav, idx, w, s, rates=True)
+    return _state(_gather(nav, idx, _ALL), w, s, rates=True)
 
 
 def _state(
-    nav: Ephemerides, idx: np.ndarray, w: np.ndarray, s: np.ndarray, *, rates: bool
+    fields: list[np.ndarray], w: np.ndarray, s: np.ndarray, *, rates: bool
 ) -> SatelliteState:
-    """:func:`satellite_state`; without ``rates`` velocity and clock rate are NaN (not
-    computed: single point positioning needs neither)."""
-    orbit = _gather(nav, idx, _ORBIT + ("af0", "af1", "af2", "tgd", "accuracy"))
-    position, velocity, E, Edot = _orbit(orbit[: len(_ORBIT)], w, s, rates)
-    af0, af1, af2, tgd, acc = orbit[len(_ORBIT) :]
-    e, sqrt_a = orbit[3], orbit[0]
-    ok = idx >= 0
-    safe = np.where(ok, idx, 0)
-    toc = np.where(ok, nav.toc[safe], np.nan)
-    dt = wrap_half_week((w - nav.toc_week[safe]) * SECONDS_PER_WEEK + (s - toc))
+    """:func:`satellite_state` from the gathered ``_ALL`` fields; without ``rates`` velocity
+    and clock rate are NaN (not computed: single point positioning needs neither)."""
+    k = len(_ORBIT)
+    position, velocity, sinE, cosE, Edot = _orbit(fields[:k], w, s, rates)
+    af0, af1, af2, toc, toc_week = fields[k : k + len(_CLOCK)]
+    tgd, acc = fields[k + len(_CLOCK) :]
+    e, sqrt_a = fields[3], fields[0]
+    dt = wrap_half_week((w - toc_week) * SECONDS_PER_WEEK + (s - toc))
     rel = F_REL * e * sqrt_a
-    clock = af0 + dt * (af1 + dt * af2) + rel * np.sin(E)
+    clock = af0 + dt * (af1 + dt * af2) + rel * sinE
     return SatelliteState(
         position=position,
         velocity=velocity,
         clock=clock,
-        clock_rate=af1 + 2.0 * af2 * dt + rel * np.cos(E) * Edot,  # NaN without rates
+        clock_rate=af1 + 2.0 * af2 * dt + rel * cosE * Edot,  # NaN without rates
         tgd=tgd,
         accuracy=acc,
     )
@@ -172,9 +172,10 @@ def _state(
 
 def _orbit(
     fields: list[np.ndarray], w: np.ndarray, s: np.ndarray, rates: bool
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Position, velocity ``(..., 3)``, eccentric anomaly and its rate (IS-GPS-200 Table 20-IV)
-    from the gathered ``_ORBIT`` fields; velocity and rate NaN unless ``rates``."""
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Position, velocity ``(..., 3)``, sin and cos of the eccentric anomaly and its rate
+    (IS-GPS-200 Table 20-IV) from the gathered ``_ORBIT`` fields; velocity and rate NaN
+    unless ``rates``."""
     (sqrt_a, dn, m0, e, omega, cus, cuc, crs, crc, cis, cic, i0, idot, om0, omdot, toe, wk) = fields
     A = sqrt_a * sqrt_a
     n = np.sqrt(MU / (A * A * A)) + dn
@@ -194,7 +195,7 @@ def _orbit(
     x, y, z = xp * cO - yp * ci * sO, xp * sO + yp * ci * cO, yp * si
     position = np.stack([x, y, z], axis=-1)
     if not rates:
-        return position, np.full(position.shape, np.nan), E, np.full(E.shape, np.nan)
+        return position, np.full(position.shape, np.nan), sinE, cosE, np.full(E.shape, np.nan)
     # rates: the chain rule through the same steps
     Edot = n / (1.0 - e * cosE)
     phidot = q * Edot / (1.0 - e * cosE)
@@ -206,4 +207,4 @@ def _orbit(
     vx = xpd * cO - ypd * ci * sO + yp * si * idt * sO - y * Omdot
     vy = xpd * sO + ypd * ci * cO - yp * si * idt * cO + x * Omdot
     vz = ypd * si + yp * ci * idt
-    return position, np.stack([vx, vy, vz], axis=-1), E, Edot
+    return position, np.stack([vx, vy, vz], axis=-1), sinE, cosE, Edot

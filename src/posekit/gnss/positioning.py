@@ -29,8 +29,24 @@ import numpy as np
 
 from posekit.errors import InputError
 from posekit.geodesy import WGS84, aer_from_enu, geodetic_from_ecef, rotation_ecef_enu
-from posekit.gnss.corrections import iono_free, klobuchar_delay, saastamoinen_delay, sagnac_rotate
-from posekit.gnss.ephemeris import C, SatelliteState, _state, clock_polynomial, select
+from posekit.gnss.corrections import (
+    _klobuchar,
+    _saastamoinen,
+    iono_free,
+    saastamoinen_delay,
+    sagnac_rotate,
+)
+from posekit.gnss.ephemeris import (
+    _ALL,
+    _CLOCK,
+    _ORBIT,
+    C,
+    SatelliteState,
+    _gather,
+    _polynomial,
+    _state,
+    select,
+)
 from posekit.gnss.result import SppResult
 from posekit.gnss.rinex_nav import Ephemerides, read_nav
 from posekit.gnss.rinex_obs import Observations, read_obs
@@ -41,6 +57,7 @@ from posekit.gnss.solve import (
     INCONSISTENT,
     TOO_FEW,
     _bancroft,
+    _finite3,
     _norm,
     _rows,
     _wls_step,
@@ -66,6 +83,8 @@ _MODEL_TOL = 1e-2
 # below this step (m) only the troposphere is re-evaluated: Sagnac and Klobuchar move < 1e-5 m
 # per metre, so after a step under 1 m they err < 1e-5 m
 _LIGHT_TOL = 1.0
+_SIN_1MRAD = np.sin(1e-3)
+Rows = np.ndarray | slice  # epochs of the model: an index array, or slice(None) for all
 _PER_EPOCH = ("position", "clock_bias", "residuals", "w", "reason", "az", "el", "iono", "tropo")
 NO_EPHEMERIS = "no_ephemeris"
 RESIDUAL_TEST = "residual_test"
@@ -160,7 +179,7 @@ def _solve(
     sig = _URA[np.minimum(np.searchsorted(_URA, state.accuracy), _URA.size - 1)]
     sig = np.where(np.isfinite(state.accuracy), sig, _URA[-1])
     model = _Model(state.position, rho, valid, sig, o.tow, n.ion, iono, tropo, sagnac, humidity)
-    fix = model.iterate(mask, max_gdop, np.arange(P.shape[0]), None)
+    fix = model.iterate(mask, max_gdop, slice(None), None)
     fix["excluded"] = np.zeros(P.shape, bool)
     bad = _chi2_fails(fix)
     fix["reason"][bad] = RESIDUAL_TEST
@@ -188,11 +207,13 @@ def _satellites(
 ) -> tuple[SatelliteState, np.ndarray]:
     """Satellite states at transmission and the clock-corrected pseudoranges ``(T, S)``."""
     t_sv = tow - np.where(np.isfinite(P), P, 0.0) / C  # satellite time of transmission
-    dt = np.nan_to_num(clock_polynomial(n, idx, week, t_sv))
-    dt = np.nan_to_num(clock_polynomial(n, idx, week, t_sv - dt))  # at its own time: < 1e-15 s
+    fields = _gather(n, idx, _ALL)  # every ephemeris field, gathered once
+    poly = fields[len(_ORBIT) : len(_ORBIT) + len(_CLOCK)]
+    dt = np.nan_to_num(_polynomial(poly, week, t_sv))
+    dt = np.nan_to_num(_polynomial(poly, week, t_sv - dt))  # at its own time: < 1e-15 s
     # the relativistic term (< 50 ns) is left out of the time argument only (< 0.2 mm of orbit),
     # as RTKLIB's ephclk; the clock correction below includes it
-    state = _state(n, idx, week, t_sv - dt, rates=False)  # no velocity: not needed here
+    state = _state(fields, week, t_sv - dt, rates=False)  # no velocity: not needed here
     clock = state.clock - state.tgd if l1 else state.clock
     return state, P + C * clock
 
@@ -219,23 +240,35 @@ class _Model:
         self.tow, self.ion, self.iono, self.tropo = tow, ion, iono, tropo
         self.sagnac, self.humidity = sagnac, humidity
 
-    def at(self, rows: np.ndarray, x: np.ndarray, mask: float) -> dict[str, np.ndarray]:
+    def at(self, rows: Rows, x: np.ndarray, mask: float) -> dict[str, np.ndarray]:
         """Rotated satellites ``(n, S, 3)``, corrected ranges, weights ``(n, S)`` at ``x (n, 3)``."""
         sat0, tow = self.sat[rows], self.tow[rows]
         tau = _norm(sat0 - x[:, None, :]) / C
         sat = sagnac_rotate(sat0, np.where(np.isfinite(tau), tau, 0.0)) if self.sagnac else sat0
         llh = geodetic_from_ecef(x)
         enu = (sat - x[:, None, :]) @ rotation_ecef_enu(llh)  # R_ECEF_ENUᵀ d, row-wise
-        aer = aer_from_enu(np.where(np.isfinite(enu), enu, 1.0))
+        enu = np.where(np.isfinite(enu), enu, 1.0)
+        aer = aer_from_enu(enu)
         az, el = aer[..., 0], aer[..., 1]
-        se = np.sin(np.maximum(el, 1e-3))
-        g = llh[:, None, :]  # per epoch; broadcast against the satellites inside the models
+        # the trigonometry of az and el from the ENU vector itself (a few ulp from cos/sin of
+        # the angles, and 6 fewer transcendental functions per satellite)
+        e, n, u = enu[..., 0], enu[..., 1], enu[..., 2]
+        hor2 = e * e + n * n
+        hor, sin_el = np.sqrt(hor2), u / np.sqrt(hor2 + u * u)
+        flat = hor > 0.0  # at the zenith the azimuth is 0, as aer_from_enu's
+        cos_az = np.where(flat, n / np.where(flat, hor, 1.0), 1.0)
+        sin_az = np.where(flat, e / np.where(flat, hor, 1.0), 0.0)
+        se = np.maximum(sin_el, _SIN_1MRAD)  # sin(max(el, 1e-3))
+        lat, h = llh[:, None, 0], llh[:, None, 2]  # per epoch, broadcast over the satellites
         iono = np.zeros(el.shape)
         if self.iono == "klobuchar":
-            iono = klobuchar_delay(self.ion, tow[:, None], g, np.stack([az, el], -1))
+            coef, pi = np.asarray(self.ion, dtype=float), np.pi  # semicircles as klobuchar_delay
+            iono = _klobuchar(
+                coef, tow[:, None], lat / pi, llh[:, None, 1] / pi, cos_az, sin_az, el / pi
+            )
         tropo = np.zeros(el.shape)
         if self.tropo == "saastamoinen":
-            tropo = saastamoinen_delay(g, el, humidity=self.humidity)
+            tropo = _saastamoinen(lat, h, el, sin_el, self.humidity)
         var = 0.09 * (1.0 + 1.0 / se) * (9.0 if self.iono == "iono-free" else 1.0)
         var += self.sig_ura[rows] ** 2 + 0.09  # ephemeris (URA) and code bias
         var += (0.5 * iono) ** 2 if self.iono == "klobuchar" else (0.0 if self.iono else 25.0)
@@ -246,7 +279,7 @@ class _Model:
             "w": np.where(use, 1.0 / var, 0.0), "az": az, "el": el, "iono": iono, "tropo": tropo,
         }  # fmt: skip
 
-    def refresh_tropo(self, rows: np.ndarray, x: np.ndarray, m: dict, at: np.ndarray) -> None:
+    def refresh_tropo(self, rows: Rows, x: np.ndarray, m: dict, at: Rows) -> None:
         """After a step below ``_LIGHT_TOL``: only Saastamoinen (through the height) is updated
         in ``m[...][at]``; the rest of the model moves < 1e-5 m per metre (``_MODEL_TOL``)."""
         if self.tropo != "saastamoinen":
@@ -259,7 +292,7 @@ class _Model:
         m["tropo"][at] = tropo
 
     def iterate(
-        self, mask: float, max_gdop: float, rows: np.ndarray, keep: np.ndarray | None
+        self, mask: float, max_gdop: float, rows: Rows, keep: np.ndarray | None
     ) -> dict[str, Any]:
         """Fix the epochs ``rows``: Bancroft's start, weighted Gauss-Newton steps with the model
         re-evaluated until a step is below ``_MODEL_TOL``, then :func:`solve_position`.
@@ -283,11 +316,15 @@ class _Model:
             step = _norm(dx)
             active[a] = ok & ~(step < _MODEL_TOL)
             again, light = a[active[a] & (step >= _LIGHT_TOL)], a[active[a] & (step < _LIGHT_TOL)]
-            if again.size:
-                for k, v in self.at(rows[again], x[again], mask).items():
+            n = x.shape[0]
+            if again.size == n:  # every epoch: a new model, no scatter
+                m.update(self.at(rows, x, mask))
+            elif again.size:
+                for k, v in self.at(_sub(rows, again), x[again], mask).items():
                     m[k][again] = v
             if light.size:
-                self.refresh_tropo(rows[light], x[light], m, light)
+                at = _rows(light, n)
+                self.refresh_tropo(_sub(rows, light) if light.size < n else rows, x[at], m, at)
         w = m["w"] if keep is None else m["w"] * keep
         sat, rho, w_pad = _padded(m["sat"], m["rho"], w)
         fix = solve_position(sat, rho, weights=w_pad, x0=x, max_gdop=max_gdop)
@@ -299,10 +336,15 @@ class _Model:
         }  # fmt: skip
 
 
+def _sub(rows: Rows, a: np.ndarray) -> np.ndarray:
+    """The model rows of the local epochs ``a`` (``rows`` an index array or ``slice(None)``)."""
+    return a if isinstance(rows, slice) else rows[a]
+
+
 def _start(sat: np.ndarray, rho: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, ...]:
     """Bancroft's closed form on the clock-corrected ranges (nothing else modelled): the start
     ``x (n, 3)``, ``b (n,)`` and ``reason (n,)`` ("" or why no start exists)."""
-    use = (w > 0) & np.isfinite(rho) & np.isfinite(sat).all(-1)
+    use = (w > 0) & np.isfinite(rho) & _finite3(sat)
     S = np.where(use[..., None], sat, np.array([2.0e7, 0.0, 0.0]))
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
         x, b, ok, ambiguous, singular4, inconsistent = _bancroft(
