@@ -12,20 +12,29 @@ An exact stamp returns the stored pose exactly. Outside ``[t_0, t_K]`` an
 :class:`~posekit.errors.ExtrapolationError` names the edge and its range, unless the time is
 within ``extrapolate`` seconds of it (then the first or last interval is continued; a single
 sample is held).
+
+One time through a chain (:func:`chain_one`) runs in Python floats over a cached plan of the
+path's edges (:class:`Step`): per dynamic edge a bisection in the stamps list, the
+interpolation and the product with the chain so far, fused in one function; no small arrays.
+The batched path (:meth:`StampedEdge.at`) is numpy over the times.
 """
 
 from __future__ import annotations
 
 import bisect
 import math
+from collections.abc import Sequence
+from typing import NamedTuple, cast
 
 import numpy as np
 
 from posekit._array import as_array
 from posekit.errors import ExtrapolationError, InputError
+from posekit.ops import _lie_coeffs as cf
 from posekit.ops import se3, se3_lie, so3
+from posekit.ops.so3 import _matrix_from_rotvec_one
 
-__all__ = ["METHODS", "StampedEdge"]
+__all__ = ["METHODS", "StampedEdge", "Step", "chain_one"]
 
 METHODS = ("slerp", "screw")
 
@@ -65,10 +74,11 @@ def matrix_flat(a: Flat) -> np.ndarray:
     return np.array(((r0, r1, r2, x), (r3, r4, r5, y), (r6, r7, r8, z), (0.0, 0.0, 0.0, 1.0)))
 
 
-def _slerp_flat(r: Flat, d: list[float], u: float) -> Flat:
-    """``(R exp(u φ), p + u Δp)`` with ``d = (φ, Δp)``, in Python floats (Rodrigues with
-    ``exp(ψ) = I + a hat(ψ) + b hat(ψ)²``, ``a = sin θ/θ``, ``b = (1 − cos θ)/θ²``; series
-    below ``θ² = 1e-8``, truncation < 1e-17)."""
+def _slerp_flat(r: Flat, d: list[float], u: float, left: Flat | None = None) -> Flat:
+    """``left @ (R exp(u φ), p + u Δp)`` with ``d = (φ, Δp)`` (``left`` None: the pose itself),
+    in Python floats (Rodrigues with ``exp(ψ) = I + a hat(ψ) + b hat(ψ)²``, ``a = sin θ/θ``,
+    ``b = (1 − cos θ)/θ²``; series below ``θ² = 1e-8``, truncation < 1e-17). The product
+    with ``left`` is :func:`compose_flat`'s, operation for operation."""
     x, y, z = u * d[0], u * d[1], u * d[2]
     s = x * x + y * y + z * z
     if s < 1e-8:
@@ -81,12 +91,87 @@ def _slerp_flat(r: Flat, d: list[float], u: float) -> Flat:
     e0, e4, e8 = 1.0 - b * (y * y + z * z), 1.0 - b * (x * x + z * z), 1.0 - b * (x * x + y * y)
     e1, e3, e2, e6, e5, e7 = bxy - az, bxy + az, bxz + ay, bxz - ay, byz - ax, byz + ax
     r0, r1, r2, r3, r4, r5, r6, r7, r8, px, py, pz = r
+    b0, b1, b2 = (
+        r0 * e0 + r1 * e3 + r2 * e6,
+        r0 * e1 + r1 * e4 + r2 * e7,
+        r0 * e2 + r1 * e5 + r2 * e8,
+    )
+    b3, b4, b5 = (
+        r3 * e0 + r4 * e3 + r5 * e6,
+        r3 * e1 + r4 * e4 + r5 * e7,
+        r3 * e2 + r4 * e5 + r5 * e8,
+    )
+    b6, b7, b8 = (
+        r6 * e0 + r7 * e3 + r8 * e6,
+        r6 * e1 + r7 * e4 + r8 * e7,
+        r6 * e2 + r7 * e5 + r8 * e8,
+    )
+    bx, by, bz = px + u * d[3], py + u * d[4], pz + u * d[5]
+    if left is None:
+        return (b0, b1, b2, b3, b4, b5, b6, b7, b8, bx, by, bz)
+    a0, a1, a2, a3, a4, a5, a6, a7, a8, qx, qy, qz = left
     return (
-        r0 * e0 + r1 * e3 + r2 * e6, r0 * e1 + r1 * e4 + r2 * e7, r0 * e2 + r1 * e5 + r2 * e8,
-        r3 * e0 + r4 * e3 + r5 * e6, r3 * e1 + r4 * e4 + r5 * e7, r3 * e2 + r4 * e5 + r5 * e8,
-        r6 * e0 + r7 * e3 + r8 * e6, r6 * e1 + r7 * e4 + r8 * e7, r6 * e2 + r7 * e5 + r8 * e8,
-        px + u * d[3], py + u * d[4], pz + u * d[5],
+        a0 * b0 + a1 * b3 + a2 * b6, a0 * b1 + a1 * b4 + a2 * b7, a0 * b2 + a1 * b5 + a2 * b8,
+        a3 * b0 + a4 * b3 + a5 * b6, a3 * b1 + a4 * b4 + a5 * b7, a3 * b2 + a4 * b5 + a5 * b8,
+        a6 * b0 + a7 * b3 + a8 * b6, a6 * b1 + a7 * b4 + a8 * b7, a6 * b2 + a7 * b5 + a8 * b8,
+        a0 * bx + a1 * by + a2 * bz + qx, a3 * bx + a4 * by + a5 * bz + qy,
+        a6 * bx + a7 * by + a8 * bz + qz,
     )  # fmt: skip
+
+
+def _screw_flat(r: Flat, d: list[float], u: float) -> Flat:
+    """``X exp(u ξ)`` with ``d = ξ = (ω, v)``, in Python floats: the SE(3) exponential of
+    :func:`posekit.ops.se3_lie.exp` (its one-element formulas, without the array round trip)."""
+    x, y, z, p, q, w = (u * e for e in d)
+    R = _matrix_from_rotvec_one(x, y, z)
+    a, b, c = cf.floats(x * x + y * y + z * z)
+    c *= x * p + y * q + z * w
+    t0 = a * p + b * (y * w - z * q) + c * x
+    t1 = a * q + b * (z * p - x * w) + c * y
+    t2 = a * w + b * (x * q - y * p) + c * z
+    if t0 + t1 + t2 != t0 + t1 + t2:  # |ω| > 1e154: θ² overflowed (as se3_lie.exp)
+        return (math.nan,) * 12
+    return compose_flat(r, (*R[0], *R[1], *R[2], t0, t1, t2))
+
+
+class Step(NamedTuple):
+    """One edge of a path, for :func:`chain_one`: a dynamic ``edge`` (``forward``: stored in
+    the path's direction), or a static one as ``fixed`` flat floats (``edge`` None)."""
+
+    edge: StampedEdge | None
+    forward: bool
+    fixed: Flat
+
+
+def chain_one(steps: Sequence[Step], t: float, method: str, extrapolate: float) -> Flat:
+    """The composition along ``steps`` at one finite time ``t`` in Python floats (left to
+    right, the same products as one :func:`compose_flat` per edge)."""
+    out: Flat | None = None
+    for edge, forward, X in steps:
+        if edge is not None:
+            stamps, Xs, ds, hs = edge.lists(method)
+            if not stamps[0] - extrapolate <= t <= stamps[-1] + extrapolate:
+                raise edge.refuse(t, extrapolate)
+            i = bisect.bisect_right(stamps, t) - 1
+            n = len(stamps)
+            if i < 0:
+                i = 0
+            elif i == n - 1 and t > stamps[-1]:
+                i = max(n - 2, 0)
+            u = (t - stamps[i]) / hs[i] if n > 1 else 0.0
+            if u == 0.0:
+                X = Xs[i]
+            elif method == "screw":
+                X = _screw_flat(Xs[i], ds[i], u)
+            elif forward:  # the interpolation and the product in one go
+                out = _slerp_flat(Xs[i], ds[i], u, out)
+                continue
+            else:
+                X = _slerp_flat(Xs[i], ds[i], u)
+            if not forward:
+                X = inverse_flat(X)
+        out = X if out is None else compose_flat(out, X)
+    return cast(Flat, out)  # a path of two or more frames has an edge
 
 
 class StampedEdge:
@@ -98,6 +183,7 @@ class StampedEdge:
         self.stamps = np.empty(0)
         self.X = np.empty((0, 4, 4))
         self._cache: dict[str, object] = {}
+        self._one: dict[str, tuple[list[float], list[Flat], list[list[float]], list[float]]] = {}
 
     # --- building ----------------------------------------------------------------------
     def add(self, X: np.ndarray, stamps: object) -> None:
@@ -125,6 +211,7 @@ class StampedEdge:
             keep = keep[-self.buffer :]  # oldest stamps dropped
         self.stamps, self.X = stamps_all[keep], X_all[keep]
         self._cache.clear()
+        self._one.clear()
 
     # --- precomputed intervals ---------------------------------------------------------
     def _tables(self, method: str) -> dict[str, np.ndarray]:
@@ -145,44 +232,29 @@ class StampedEdge:
             self._cache[key] = tab
         return tab  # type: ignore[return-value]
 
-    def _lists(self, method: str) -> tuple[list[float], list[Flat], list[list[float]], list[float]]:
-        key = "lists_" + method
-        got = self._cache.get(key)
+    def lists(self, method: str) -> tuple[list[float], list[Flat], list[list[float]], list[float]]:
+        """Stamps, poses, interval tables and lengths as Python lists (the single-time path)."""
+        got = self._one.get(method)
         if got is None:
             tab = self._tables(method)
             got = (self.stamps.tolist(), [flat(x) for x in self.X], tab["d"].tolist(),
                    tab["h"].tolist())  # fmt: skip
-            self._cache[key] = got
-        return got  # type: ignore[return-value]
+            self._one[method] = got
+        return got
 
     # --- lookups -----------------------------------------------------------------------
-    def _refuse(self, t: float, extrapolate: float) -> ExtrapolationError:
+    def refuse(self, t: float, extrapolate: float) -> ExtrapolationError:
+        """The error for a time ``t`` outside the stamps (beyond ``extrapolate`` seconds)."""
         return ExtrapolationError(
             self.frames, float(t), float(self.stamps[0]), float(self.stamps[-1]),
             len(self.stamps), extrapolate,
         )  # fmt: skip
 
     def at_one(self, t: float, method: str, extrapolate: float) -> Flat:
-        """``X_AB(t)`` for one time, in Python floats (the fast path of a single lookup)."""
-        stamps, Xs, ds, hs = self._lists(method)
-        if not stamps[0] - extrapolate <= t <= stamps[-1] + extrapolate:
-            if t != t:
-                return (math.nan,) * 12
-            raise self._refuse(t, extrapolate)
-        i = bisect.bisect_right(stamps, t) - 1
-        n = len(stamps)
-        if i < 0:
-            i = 0
-        elif i == n - 1 and t > stamps[-1]:
-            i = max(n - 2, 0)
-        u = (t - stamps[i]) / hs[i] if n > 1 else 0.0
-        if u == 0.0:
-            return Xs[i]
-        d = ds[i]
-        if method == "screw":
-            E = se3_lie._exp_one([u * e for e in d])
-            return compose_flat(Xs[i], flat(E))
-        return _slerp_flat(Xs[i], d, u)
+        """``X_AB(t)`` for one time, in Python floats; NaN for a NaN time."""
+        if t != t:
+            return (math.nan,) * 12
+        return chain_one((Step(self, True, ()),), t, method, extrapolate)
 
     def at(self, t: np.ndarray, method: str, extrapolate: float) -> np.ndarray:
         """``X_AB(t)`` ``(..., 4, 4)`` for times ``t (...)``; NaN times give NaN poses."""
@@ -192,7 +264,7 @@ class StampedEdge:
         lo, hi = stamps[0] - extrapolate, stamps[-1] + extrapolate
         outside = (flat_t < lo) | (flat_t > hi)
         if outside.any():
-            raise self._refuse(float(flat_t[outside][0]), extrapolate)
+            raise self.refuse(float(flat_t[outside][0]), extrapolate)
         n = len(stamps)
         i = np.searchsorted(stamps, flat_t, side="right") - 1
         i = np.where((i == n - 1) & (flat_t > stamps[-1]), max(n - 2, 0), np.maximum(i, 0))

@@ -26,15 +26,7 @@ from typing import cast
 
 import numpy as np
 
-from posekit._stamped import (
-    METHODS,
-    Flat,
-    StampedEdge,
-    compose_flat,
-    flat,
-    inverse_flat,
-    matrix_flat,
-)
+from posekit._stamped import METHODS, StampedEdge, Step, chain_one, flat, matrix_flat
 from posekit.errors import FrameError, InputError
 from posekit.groups import SE3
 from posekit.groups._base import check_frames, monogram
@@ -58,9 +50,11 @@ class FrameGraph:
         self._edges: dict[tuple[str, str], np.ndarray] = {}  # (A, B) -> X_AB, both directions
         self._stored: dict[frozenset[str], tuple[str, str]] = {}  # edge -> direction as given
         self._dynamic: dict[frozenset[str], StampedEdge] = {}  # stamped edges (not in _edges)
-        self._flat: dict[tuple[str, str], Flat] = {}  # static single edges as Python floats
         self._adjacent: dict[str, list[str]] = {}
         self._paths: dict[tuple[str, str], tuple[str, ...]] = {}
+        # (a, c) -> the path's edges for one time in Python floats (None: a static batch
+        # edge, numpy then); cleared with any edge change but new samples of a dynamic edge
+        self._plans: dict[tuple[str, str], tuple[Step, ...] | None] = {}
         self._buffer = buffer
 
     # --- building ----------------------------------------------------------------------
@@ -105,6 +99,7 @@ class FrameGraph:
         self._adjacent.setdefault(A, []).append(B)
         self._adjacent.setdefault(B, []).append(A)
         self._paths.clear()
+        self._plans.clear()
 
     def replace(
         self, X: SE3, reference: str | None = None, body: str | None = None, *,
@@ -140,6 +135,7 @@ class FrameGraph:
             if not self._adjacent[u]:
                 del self._adjacent[u]
         self._paths.clear()
+        self._plans.clear()
 
     def _names(self, X: SE3, reference: str | None, body: str | None) -> tuple[str, str]:
         if not isinstance(X, SE3):
@@ -161,8 +157,7 @@ class FrameGraph:
         old = self._stored.get(key)
         if old is not None and old in self._edges:
             del self._edges[old], self._edges[(old[1], old[0])]
-            self._flat.pop(old, None)
-            self._flat.pop((old[1], old[0]), None)
+        self._plans.clear()
 
     def _put(self, A: str, B: str, X: SE3) -> None:
         self._drop_static(frozenset((A, B)))
@@ -196,16 +191,19 @@ class FrameGraph:
             X_af = self.get(a, fixed, at, method=method, extrapolate=ex)
             X_fc = self.get(fixed, c, source_at, method=method, extrapolate=ex)
             return X_af @ X_fc
+        if at.__class__ in (float, int, np.float64):  # one time: the float path
+            plan = self._plans.get((a, c), ()) or self._plan(a, c)
+            if plan is not None:
+                return self._one(plan, float(at), a, c, method, ex)
         path = self._path(a, c)
         if len(path) == 1:
             return SE3._unchecked(np.eye(4), (a, c))
         if at is not None:
             t = np.asarray(at, dtype=np.float64)
             if t.ndim == 0:
-                one = self._chain_one(path, float(t), method, ex)
-                if one is not None:
-                    m = matrix_flat(one) if t == t else np.full((4, 4), np.nan)
-                    return SE3._unchecked(m, (a, c))
+                plan = self._plan(a, c)
+                if plan is not None:
+                    return self._one(plan, float(t), a, c, method, ex)
             return SE3._unchecked(self._chain(path, t, method, ex), (a, c))
         for u, v in itertools.pairwise(path):
             edge = self._dynamic.get(frozenset((u, v)))
@@ -232,23 +230,33 @@ class FrameGraph:
                 ) from None
         return X
 
-    def _chain_one(self, path: tuple[str, ...], t: float, method: str, ex: float) -> Flat | None:
-        """The composition at one time in Python floats; None if a static edge is a batch."""
-        out: Flat | None = None
+    def _plan(self, a: str, c: str) -> tuple[Step, ...] | None:
+        """The cached steps from ``a`` to ``c`` for one time; None (numpy) where the path is
+        one frame or a static edge holds a batch."""
+        key = (a, c)
+        if key in self._plans:
+            return self._plans[key]
+        path = self._path(a, c)
+        steps: list[Step] | None = [] if len(path) > 1 else None
         for u, v in itertools.pairwise(path):
             edge = self._dynamic.get(frozenset((u, v)))
             if edge is not None:
-                X = edge.at_one(t, method, ex)
-                X = X if edge.frames == (u, v) else inverse_flat(X)
-            else:
-                X = self._flat.get((u, v))  # type: ignore[assignment]
-                if X is None:
-                    m = self._edges[(u, v)]
-                    if m.ndim != 2:
-                        return None
-                    X = self._flat[(u, v)] = flat(m)
-            out = X if out is None else compose_flat(out, X)
-        return out
+                steps.append(Step(edge, edge.frames == (u, v), ()))  # type: ignore[union-attr]
+                continue
+            m = self._edges[(u, v)]
+            if m.ndim != 2:
+                steps = None
+                break
+            steps.append(Step(None, True, flat(m)))  # type: ignore[union-attr]
+        plan = None if steps is None else tuple(steps)
+        self._plans[key] = plan
+        return plan
+
+    def _one(self, plan: tuple[Step, ...], t: float, a: str, c: str, method: str, ex: float) -> SE3:
+        """``X_ac`` at one time ``t`` along ``plan`` (NaN time: a NaN pose)."""
+        if t != t:
+            return SE3._unchecked(np.full((4, 4), np.nan), (a, c))
+        return SE3._unchecked(matrix_flat(chain_one(plan, t, method, ex)), (a, c))
 
     def _chain(self, path: tuple[str, ...], t: np.ndarray, method: str, ex: float) -> np.ndarray:
         X: np.ndarray | None = None

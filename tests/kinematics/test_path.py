@@ -132,3 +132,53 @@ def test_wrapped_distance_equals_the_remainder_formula(rng):
         ref = np.max(np.abs(np.remainder(a - b + np.pi, 2 * np.pi) - np.pi), axis=-1)
         np.testing.assert_allclose(_dist(a, b), ref, rtol=0, atol=1e-14)
     assert _dist(np.zeros(6), np.full(6, 2 * np.pi)) < 1e-15
+
+
+def test_step_filter_equals_the_wrapped_distance_test(rng):
+    from posekit.kinematics.path import _dist, _over, _rowmax
+
+    a, b = rng.uniform(-9.0, 9.0, (2, 5000, 6))
+    b[::7] = a[::7] + rng.normal(0.0, 0.1, (len(b[::7]), 6))  # small steps
+    b[::11] = a[::11] + 2 * np.pi * rng.integers(-2, 3, (len(b[::11]), 6))  # whole turns
+    a[3, 2] = np.nan
+    for max_step in (0.05, 0.5, 3.0):
+        with np.errstate(invalid="ignore"):
+            ref = ~(_dist(a, b) <= max_step)
+        np.testing.assert_array_equal(_over(a, b, max_step), ref)
+    assert _over(a, b, 0.5)[3]  # NaN counts as over, as before
+    d = np.abs(a - b)
+    np.testing.assert_array_equal(_rowmax(d), np.max(d, axis=-1))  # NaN row included
+    np.testing.assert_array_equal(_rowmax(d[:, :1]), d[:, 0])
+
+
+def test_unwrap_shift_rules_written_out(rng):
+    from posekit.kinematics.path import _unwrap
+
+    lo, hi = ROBOT.qlim
+    for trial in range(20):
+        q = np.cumsum(rng.normal(0.0, 0.3, (50, 6)), axis=0) + rng.uniform(lo, hi)
+        q[rng.integers(0, 50, 3)] = np.nan  # rows without a solution stay NaN
+        start = None if trial % 2 else rng.uniform(lo, hi)
+        got = _unwrap(q, ROBOT, start)
+        good = ~np.isnan(q).any(axis=1)
+        assert np.isnan(got[~good]).all()
+        u = np.unwrap(q[good], axis=0)
+        for j in range(6):
+            shifts = [u[:, j] + 2 * np.pi * k for k in (0, -1, 1)]
+            if start is not None:  # start nearest q_start
+                want = min(shifts, key=lambda v: abs(v[0] - start[j]))
+            else:  # most samples within the limits, then the smallest shift
+                fit = [np.sum((v >= lo[j] - 1e-12) & (v <= hi[j] + 1e-12)) for v in shifts]
+                want = shifts[max(range(3), key=lambda i: (fit[i], -abs((0, -1, 1)[i])))]
+            np.testing.assert_array_equal(got[good, j], want)
+    q = np.full((4, 6), np.nan)
+    assert np.isnan(_unwrap(q, ROBOT, None)).all()
+
+
+def test_no_start_picks_the_first_in_limits_branch_and_is_continuous():
+    X = line(QA, QB, 301)
+    res = ik_path(ROBOT, X)
+    first = int(np.flatnonzero(ROBOT.ik(X[0]).within_limits)[0])
+    assert res.branch[0] == first and res.success.all()
+    np.testing.assert_allclose(ROBOT.fk_matrix(res.q), X.as_matrix(), rtol=0, atol=1e-12)
+    assert res.jumps.size == 0 and np.max(np.abs(np.diff(res.q, axis=0))) < 0.05

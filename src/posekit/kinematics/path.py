@@ -76,6 +76,29 @@ def _dist(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.max(d, axis=-1)
 
 
+def _rowmax(d: np.ndarray) -> np.ndarray:
+    """``max(d, axis=-1)`` of ``d (N, n)`` as n − 1 column maxima (numpy's reduction over a
+    short last axis is ~6x slower); NaN propagates as in ``np.max``."""
+    r = np.maximum(d[:, 0], d[:, 1]) if d.shape[1] > 1 else d[:, 0].copy()
+    for j in range(2, d.shape[1]):
+        np.maximum(r, d[:, j], out=r)
+    return r
+
+
+def _over(a: np.ndarray, b: np.ndarray, max_step: float) -> np.ndarray:
+    """``(N,)`` bool: the wrapped step ``_dist(a, b)`` exceeds ``max_step`` (or is NaN), for
+    ``a, b (N, n)``. The raw ``max |a − b|`` bounds the wrapped one from above, so only rows
+    where it is over ``max_step`` need the wrapped distance (the same answer as ``_dist``)."""
+    d = np.subtract(a, b)
+    np.abs(d, out=d)
+    with np.errstate(invalid="ignore"):
+        over = ~(_rowmax(d) <= max_step)
+        rows = np.flatnonzero(over)
+        if rows.size:
+            over[rows] = ~(_dist(a[rows], b[rows]) <= max_step)
+    return over
+
+
 def _targets(robot: Any, X: Any) -> Any:
     m = X._m if isinstance(X, SE3) else np.asarray(X, dtype=np.float64)
     if m.ndim != 3 or m.shape[-2:] != (4, 4) or len(m) < 1:
@@ -86,19 +109,26 @@ def _targets(robot: Any, X: Any) -> Any:
 
 
 def _walk(q: np.ndarray, ok: np.ndarray, start: np.ndarray | None, max_step: float) -> np.ndarray:
-    """Branch slot per sample (-1: none); loops only over samples where a choice is needed."""
+    """Branch slot per sample (-1: none); loops only over samples where a choice is needed.
+    A branch's breaks (out of limits, or a step over ``max_step``) are found only for the
+    branches the walk takes (usually one of eight)."""
     T = len(q)
-    step = np.full(ok.shape, np.inf)
-    with np.errstate(invalid="ignore"):
-        step[1:] = _dist(q[1:], q[:-1])
-    bad = ~ok
-    bad[1:] |= ~(step[1:] <= max_step)
-    bad_at = [np.flatnonzero(bad[:, b]) for b in range(ok.shape[1])]
+    breaks: dict[int, np.ndarray] = {}
+
+    def bad_at(b: int) -> np.ndarray:
+        got = breaks.get(b)
+        if got is None:
+            bad = ~ok[:, b]
+            qb = np.ascontiguousarray(q[:, b])  # one strided copy, then contiguous passes
+            bad[1:] |= _over(qb[1:], qb[:-1], max_step)
+            got = breaks[b] = np.flatnonzero(bad)
+        return got
+
     choice = np.full(T, -1)
     b, prev, t = -1, start, 0
     while t < T:
         if b >= 0:
-            j = bad_at[b]
+            j = bad_at(b)
             k = int(np.searchsorted(j, t))
             s = int(j[k]) if k < len(j) else T
             choice[t:s] = b
@@ -125,20 +155,22 @@ def _unwrap(q: np.ndarray, robot: Any, q_start: np.ndarray | None) -> np.ndarray
     good = ~np.isnan(q).any(axis=1)
     if not good.any():
         return q
+    u = q[good]  # a copy
+    if len(u) > 1 and np.max(np.abs(np.diff(u, axis=0))) >= math.pi:  # else unwrap adds 0
+        u = np.unwrap(u, axis=0)
+    k = np.array([0.0, -1.0, 1.0])  # preferred in this order on a tie
+    if q_start is not None:  # the robot is at q_start: start nearest it
+        pick = np.argmin(np.abs(u[0][:, None] + _TWO_PI * k - q_start[:, None]), axis=1)
+    else:  # the most samples within the limits, then the smallest shift
+        lo, hi = robot.qlim[0] - 1e-12, robot.qlim[1] + 1e-12
+        fit = np.stack(
+            [np.sum((v >= lo) & (v <= hi), axis=0) for v in (u + _TWO_PI * x for x in k)]
+        )
+        pick = np.argmax(2 * fit - np.abs(k)[:, None], axis=0)
+    u += _TWO_PI * k[pick]
+    if good.all():
+        return u
     out = q.copy()
-    u = np.unwrap(q[good], axis=0)
-    lo, hi = robot.qlim[0] - 1e-12, robot.qlim[1] + 1e-12
-    for j in range(q.shape[1]):
-        best, score = 0.0, (-1, 0.0)
-        for k in (0.0, -1.0, 1.0):
-            v = u[:, j] + _TWO_PI * k
-            fit = int(np.sum((v >= lo[j]) & (v <= hi[j])))
-            near = -abs(v[0] - q_start[j]) if q_start is not None else -abs(k)
-            if q_start is not None:  # the robot is at q_start: start nearest it
-                fit = 0
-            if (fit, near) > score:
-                best, score = k, (fit, near)
-        u[:, j] += _TWO_PI * best
     out[good] = u
     return out
 
@@ -163,9 +195,7 @@ def _closed_form(
     reason[found & ~within] = "joint_limit"
     prev, cur = choice[:-1], choice[1:]
     both = (prev >= 0) & (cur >= 0)
-    with np.errstate(invalid="ignore"):
-        step = _dist(sel[1:], sel[:-1])
-    jump = both & (step > max_step)
+    jump = both & _over(sel[1:], sel[:-1], max_step)
     change = both & (prev != cur)
     prev_ok = ok[rows[1:], np.maximum(prev, 0)]
     cw = np.asarray(res.cond_wrist)[rows, np.maximum(choice, 0)]
