@@ -182,3 +182,15 @@ def test_no_start_picks_the_first_in_limits_branch_and_is_continuous():
     assert res.branch[0] == first and res.success.all()
     np.testing.assert_allclose(ROBOT.fk_matrix(res.q), X.as_matrix(), rtol=0, atol=1e-12)
     assert res.jumps.size == 0 and np.max(np.abs(np.diff(res.q, axis=0))) < 0.05
+
+
+def test_any_closed_form_robot_ur5():
+    from posekit.kinematics.robots import ur5
+
+    r = ur5()
+    qa, qb = np.radians([[10, -60, 80, -100, -90, 20], [40, -80, 100, -110, -80, 60]])
+    X = ctraj(r.fk(qa), r.fk(qb), 200, method="decoupled")
+    res = ik_path(r, X, qa)
+    assert res.success.all() and res.jumps.size == 0 and len(set(res.branch.tolist())) == 1
+    np.testing.assert_allclose(r.fk_matrix(res.q), X.as_matrix(), rtol=0, atol=1e-12)
+    np.testing.assert_allclose(res.q[0], qa, atol=1e-12)
