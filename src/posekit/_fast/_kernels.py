@@ -306,3 +306,13 @@ KERNELS: dict[str, Callable[..., Any]] = {
     "canonical": canonical,
     "unit": unit,
 }
+
+
+def _closed_form(loop: Callable[..., None], leaves: Any) -> Callable[..., None]:
+    """The closed-form IK loops of posekit.kinematics, compiled (posekit._fast._closed_form)."""
+    from posekit._fast._closed_form import compiled
+
+    return compiled(loop, leaves)
+
+
+KERNELS["closed_form"] = _closed_form

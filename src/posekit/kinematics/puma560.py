@@ -37,6 +37,8 @@ from typing import Any
 
 import numpy as np
 
+from posekit.kinematics import _closed_form
+from posekit.kinematics._closed_dispatch import solve
 from posekit.kinematics.chain import wrap_to_limits
 from posekit.kinematics.dh import DHLink, DHRobot
 from posekit.kinematics.results import (
@@ -90,6 +92,8 @@ class Puma560(DHRobot):
         self.qd = np.radians([0.0, 0.0, 90.0, 0.0, 0.0, 0.0])
         self.configurations = {"qz": self.qz, "qd": self.qd}
         self._lo_tol, self._hi_tol = self.qlim[0] - LIMIT_TOL, self.qlim[1] + LIMIT_TOL
+        a2, d2, d4 = self.a2, self.d2, self.d4
+        self._cf = (a2, d2, d4, self.d6, d2 * d2 + (a2 + d4) ** 2)  # as _arm's reach2
 
     def _target(self, X: Any) -> np.ndarray:
         """Target as ``X_06 (..., 4, 4)``: checked (as ``SE3.from_matrix``), labels checked,
@@ -136,6 +140,9 @@ class Puma560(DHRobot):
                 T = np.broadcast_to(T, (*shape, 4, 4))
                 ref = np.array(np.broadcast_to(ref, (*shape, 6)))
                 ref[..., 3] = np.clip(ref[..., 3], self.qlim[0, 3], self.qlim[1, 3])
+        fast = solve(_closed_form.puma_pose, _closed_form.puma_rows, T, self._cf, self.qlim, ref)
+        if fast is not None:  # one pose in floats, or a batch compiled: the same formula
+            return fast
         with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
             arm = self._arm(T)
             wrist, s5 = self._wrist(T, arm, ref)

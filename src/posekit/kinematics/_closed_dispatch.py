@@ -1,0 +1,88 @@
+"""Which path solves a closed form: one pose in Python floats, a batch compiled, else numpy.
+
+:func:`solve` runs the per-pose formulas of :mod:`posekit.kinematics._closed_form` directly
+for a single pose (no numpy call per field), and their compiled loop for a batch when the
+compiled extra is in use (``posekit._fast.kernel("closed_form", size)``); it returns None
+where the numpy batch kernel (the reference) must serve.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from posekit._fast import kernel
+from posekit.kinematics import _closed_form as cf
+from posekit.kinematics.results import ClosedFormIKResult, unbatch
+
+__all__ = ["solve"]
+
+_REASONS = np.array(cf.REASONS, dtype="<U24")
+
+
+def solve(
+    pose: Callable[..., Any], rows: Callable[..., None], T: np.ndarray, consts: tuple[float, ...],
+    qlim: np.ndarray, ref: np.ndarray | None,
+) -> ClosedFormIKResult | None:  # fmt: skip
+    """``T (..., 4, 4)`` checked targets (base and tool removed), ``ref`` None or of the
+    batch shape of ``T`` (or ``(6,)`` for one pose), prepared as the numpy path prepares it."""
+    if T.ndim == 2:
+        return _one(pose, T, consts, qlim, ref)
+    loop = kernel("closed_form", T.size)
+    if loop is None:
+        return None
+    return _batch(loop(rows, cf.LEAVES), T, consts, qlim, ref)
+
+
+def _one(
+    pose: Callable[..., Any], T: np.ndarray, consts: tuple[float, ...], qlim: np.ndarray,
+    ref: np.ndarray | None,
+) -> ClosedFormIKResult:  # fmt: skip
+    q, valid, within = [0.0] * 48, [False] * 8, [False] * 8
+    singw, condw = [False] * 8, [0.0] * 8
+    lo, hi = qlim.tolist()
+    r = None if ref is None else ref.tolist()
+    out = pose(T.ravel().tolist(), consts, lo, hi, r, r is not None, q, valid, within, singw,
+               condw)  # fmt: skip
+    reach, code, dist, sing_s, sing_e, cond_s, cond_e = out
+    f, b = np.float64, np.bool_
+    return ClosedFormIKResult(
+        q=np.array(q).reshape(8, 6), valid=np.array(valid), within_limits=np.array(within),
+        reachable=b(reach), reason=cf.REASONS[code], distance=f(dist),
+        singular_shoulder=b(sing_s), singular_elbow=b(sing_e), singular_wrist=np.array(singw),
+        cond_shoulder=f(cond_s), cond_elbow=f(cond_e), cond_wrist=np.array(condw), qlim=qlim,
+    )  # fmt: skip
+
+
+def _batch(
+    loop: Callable[..., None], T: np.ndarray, consts: tuple[float, ...], qlim: np.ndarray,
+    ref: np.ndarray | None,
+) -> ClosedFormIKResult:  # fmt: skip
+    lead = T.shape[:-2]
+    n = int(np.prod(lead))
+    rows = np.ascontiguousarray(T, dtype=np.float64).reshape(n, 16)
+    r = np.zeros((1, 6)) if ref is None else np.ascontiguousarray(ref).reshape(-1, 6)
+    q = np.empty((n, 48))
+    valid, within, singw = (np.empty((n, 8), dtype=np.bool_) for _ in range(3))
+    condw, vals = np.empty((n, 8)), np.empty((n, 3))
+    code, flags = np.empty(n, dtype=np.int64), np.empty((n, 3), dtype=np.bool_)
+    lo, hi = np.ascontiguousarray(qlim[0]), np.ascontiguousarray(qlim[1])
+    loop(rows, consts, lo, hi, r, ref is not None, q, valid, within, singw, condw, code, flags,
+         vals)  # fmt: skip
+    u = unbatch
+
+    def v(x: np.ndarray) -> Any:
+        return u(x.reshape(lead))
+
+    def b8(x: np.ndarray) -> np.ndarray:
+        return x.reshape((*lead, 8))
+
+    return ClosedFormIKResult(
+        q=q.reshape((*lead, 8, 6)), valid=b8(valid), within_limits=b8(within),
+        reachable=v(flags[:, 0]), reason=v(_REASONS[code]), distance=v(vals[:, 0]),
+        singular_shoulder=v(flags[:, 1]), singular_elbow=v(flags[:, 2]),
+        singular_wrist=b8(singw), cond_shoulder=v(vals[:, 1]), cond_elbow=v(vals[:, 2]),
+        cond_wrist=b8(condw), qlim=qlim,
+    )  # fmt: skip
