@@ -15,50 +15,59 @@ import numpy as np
 
 from posekit._fast import kernel
 from posekit.kinematics import _closed_form as cf
-from posekit.kinematics.results import ClosedFormIKResult, unbatch
+from posekit.kinematics.results import LIMIT_TOL, ClosedFormIKResult, unbatch
 
-__all__ = ["solve"]
+__all__ = ["limits", "solve"]
 
 _REASONS = np.array(cf.REASONS, dtype="<U24")
 
 
+def limits(qlim: np.ndarray) -> tuple[np.ndarray, ...]:
+    """The joint limits as the formulas take them: widened by ``LIMIT_TOL``, and those cut to
+    [-pi, pi] (``lo, hi, flo, fhi``, contiguous)."""
+    lo, hi = np.ascontiguousarray(qlim[0] - LIMIT_TOL), np.ascontiguousarray(qlim[1] + LIMIT_TOL)
+    return lo, hi, np.maximum(lo, -np.pi), np.minimum(hi, np.pi)
+
+
 def solve(
     pose: Callable[..., Any], rows: Callable[..., None], T: np.ndarray, consts: tuple[float, ...],
-    qlim: np.ndarray, ref: np.ndarray | None,
+    qlim: np.ndarray, lim: tuple[np.ndarray, ...], ref: np.ndarray | None,
 ) -> ClosedFormIKResult | None:  # fmt: skip
     """``T (..., 4, 4)`` checked targets (base and tool removed), ``ref`` None or of the
-    batch shape of ``T`` (or ``(6,)`` for one pose), prepared as the numpy path prepares it."""
+    batch shape of ``T`` (or ``(6,)`` for one pose), prepared as the numpy path prepares it;
+    ``lim`` from :func:`limits`."""
     if T.ndim == 2:
-        return _one(pose, T, consts, qlim, ref)
+        return _one(pose, T, consts, qlim, lim, ref)
     loop = kernel("closed_form", T.size)
     if loop is None:
         return None
-    return _batch(loop(rows, cf.LEAVES), T, consts, qlim, ref)
+    return _batch(loop(rows, cf.LEAVES), T, consts, qlim, lim, ref)
 
 
 def _one(
     pose: Callable[..., Any], T: np.ndarray, consts: tuple[float, ...], qlim: np.ndarray,
-    ref: np.ndarray | None,
+    lim: tuple[np.ndarray, ...], ref: np.ndarray | None,
 ) -> ClosedFormIKResult:  # fmt: skip
     q, valid, within = [0.0] * 48, [False] * 8, [False] * 8
     singw, condw = [False] * 8, [0.0] * 8
-    lo, hi = qlim.tolist()
+    lo, hi, flo, fhi = (x.tolist() for x in lim)
     r = None if ref is None else ref.tolist()
-    out = pose(T.ravel().tolist(), consts, lo, hi, r, r is not None, q, valid, within, singw,
-               condw)  # fmt: skip
+    out = pose(T.ravel().tolist(), consts, lo, hi, flo, fhi, r, r is not None, q, valid, within,
+               singw, condw)  # fmt: skip
     reach, code, dist, sing_s, sing_e, cond_s, cond_e = out
+    fl, bo = np.array(q + condw), np.array(valid + within + singw)  # two arrays, views of them
     f, b = np.float64, np.bool_
-    return ClosedFormIKResult(
-        q=np.array(q).reshape(8, 6), valid=np.array(valid), within_limits=np.array(within),
-        reachable=b(reach), reason=cf.REASONS[code], distance=f(dist),
-        singular_shoulder=b(sing_s), singular_elbow=b(sing_e), singular_wrist=np.array(singw),
-        cond_shoulder=f(cond_s), cond_elbow=f(cond_e), cond_wrist=np.array(condw), qlim=qlim,
+    return ClosedFormIKResult.of(
+        q=fl[:48].reshape(8, 6), valid=bo[:8], within_limits=bo[8:16], reachable=b(reach),
+        reason=cf.REASONS[code], distance=f(dist), singular_shoulder=b(sing_s),
+        singular_elbow=b(sing_e), singular_wrist=bo[16:], cond_shoulder=f(cond_s),
+        cond_elbow=f(cond_e), cond_wrist=fl[48:], qlim=qlim,
     )  # fmt: skip
 
 
 def _batch(
     loop: Callable[..., None], T: np.ndarray, consts: tuple[float, ...], qlim: np.ndarray,
-    ref: np.ndarray | None,
+    lim: tuple[np.ndarray, ...], ref: np.ndarray | None,
 ) -> ClosedFormIKResult:  # fmt: skip
     lead = T.shape[:-2]
     n = int(np.prod(lead))
@@ -68,8 +77,8 @@ def _batch(
     valid, within, singw = (np.empty((n, 8), dtype=np.bool_) for _ in range(3))
     condw, vals = np.empty((n, 8)), np.empty((n, 3))
     code, flags = np.empty(n, dtype=np.int64), np.empty((n, 3), dtype=np.bool_)
-    lo, hi = np.ascontiguousarray(qlim[0]), np.ascontiguousarray(qlim[1])
-    loop(rows, consts, lo, hi, r, ref is not None, q, valid, within, singw, condw, code, flags,
+    lo, hi, flo, fhi = lim
+    loop(rows, consts, lo, hi, flo, fhi, r, ref is not None, q, valid, within, singw, condw, code, flags,
          vals)  # fmt: skip
     u = unbatch
 

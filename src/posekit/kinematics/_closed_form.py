@@ -18,6 +18,7 @@ numba's nopython mode compiles).
 from __future__ import annotations
 
 import math
+from math import atan2, cos, hypot, sin, sqrt
 from typing import Any
 
 __all__ = ["REASONS", "puma_pose", "puma_rows", "ur_pose", "ur_rows"]
@@ -32,16 +33,14 @@ _INF = math.inf
 _PUMA_REACH_TOL2 = 1e-13
 _UR_REACH_TOL = 1e-13
 _WRIST_TOL = 1e-13
-_LIMIT_TOL = 1e-12
 
 
 def wrap(t: float, lo: float, hi: float, r: float, has_ref: bool) -> float:
     """One angle as ``puma560._assemble`` / ``ur._result`` wrap it: the principal value, then
-    :func:`posekit.kinematics.chain.wrap_to_limits` (finite limits ``lo``, ``hi`` widened by
-    the limit tolerance, reference ``r`` if ``has_ref``). ``t`` finite."""
+    :func:`posekit.kinematics.chain.wrap_to_limits` (finite limits ``lo``, ``hi`` already
+    widened by the limit tolerance, reference ``r`` if ``has_ref``). ``t`` finite."""
     if not -_PI <= t <= _PI:  # |t / 2 pi| <= 1/2 rounds (half to even) to 0: nothing to do
         t = t - _TWO_PI * round(t / _TWO_PI)
-    lo, hi = lo - _LIMIT_TOL, hi + _LIMIT_TOL
     if not has_ref:
         if lo <= t <= hi:
             return t + 0.0
@@ -76,14 +75,17 @@ def finite16(t: Any) -> bool:  # a loop, not all(): numba compiles it
 
 
 def puma_pose(
-    t: Any, c: Any, lo: Any, hi: Any, ref: Any, has_ref: bool,
+    t: Any, c: Any, lo: Any, hi: Any, flo: Any, fhi: Any, ref: Any, has_ref: bool,
     q: Any, valid: Any, within: Any, singw: Any, condw: Any,
 ) -> tuple[bool, int, float, bool, bool, float, float]:  # fmt: skip
     """The lecture's Puma 560, all eight branches of one pose (``Puma560._arm``, ``_wrist``,
-    ``_assemble``); ``c = (a2, d2, d4, d6, reach2)``; ``ref[3]`` already clipped into its limits."""
+    ``_assemble``); ``c = (a2, d2, d4, d6, reach2)``; ``lo``, ``hi`` the joint limits widened
+    by the limit tolerance, ``flo``, ``fhi`` those cut to [-pi, pi] (where an angle needs no
+    wrapping); ``ref[3]`` already clipped into its limits."""
     a2, d2, d4, d6, reach2 = c[0], c[1], c[2], c[3], c[4]
     finite = finite16(t)
-    px, py, pz = t[3] - d6 * t[2], t[7] - d6 * t[6], t[11] - d6 * t[10]
+    n0, o0, a0, n1, o1, a1, n2, o2, a2_ = t[0], t[1], t[2], t[4], t[5], t[6], t[8], t[9], t[10]
+    px, py, pz = t[3] - d6 * a0, t[7] - d6 * a1, t[11] - d6 * a2_
     rho2 = px * px + py * py
     h2 = rho2 - d2 * d2
     w2 = rho2 + pz * pz
@@ -92,60 +94,77 @@ def puma_pose(
     reachable = finite and not inside and not beyond
     snap_r = abs(h2) <= _PUMA_REACH_TOL2
     snap_k = abs(w2 - reach2) <= _PUMA_REACH_TOL2
-    r_abs = 0.0 if snap_r or not reachable else math.sqrt(clip(h2, 0.0, _INF))
+    r_abs = 0.0 if snap_r or not reachable else sqrt(clip(h2, 0.0, _INF))
     K = (w2 - d2 * d2 - a2 * a2 - d4 * d4) / (2.0 * a2 * d4)
     K = 1.0 if snap_k else clip(K, -1.0, 1.0)
-    c3_abs = math.sqrt((1.0 - K) * (1.0 + K))
-    rho = math.hypot(px, py)
-    distance = nanmax(abs(d2) - rho, math.hypot(rho, pz) - math.sqrt(reach2))
-    phi = math.atan2(py, px)
+    c3_abs = sqrt((1.0 - K) * (1.0 + K))
+    rho = hypot(px, py)
+    distance = nanmax(abs(d2) - rho, hypot(rho, pz) - sqrt(reach2))
+    phi = atan2(py, px)
     th4_ref = ref[3] if has_ref else 0.0
     any_within = False
+    th1, c1, s1 = 0.0, 1.0, 0.0
+    f0, f1, f2, f3, f4, f5 = flo[0], flo[1], flo[2], flo[3], flo[4], flo[5]
+    g0, g1, g2, g3, g4, g5 = fhi[0], fhi[1], fhi[2], fhi[3], fhi[4], fhi[5]
+    arm, arm_in = (0.0, 0.0, 0.0), False
     for i in range(4):  # arm branch 2 S + E: r = S |r|, c3 = -S |c3| (up), +S |c3| (down)
         S = 1.0 if i < 2 else -1.0
         r = S * r_abs
         c3 = (-S if i % 2 == 0 else S) * c3_abs
-        th1 = phi - math.atan2(d2, r)
-        th3 = math.atan2(K, c3)
+        if i % 2 == 0:  # theta1 depends on S only
+            th1 = phi - atan2(d2, r)
+            c1, s1 = cos(th1), sin(th1)
+        th3 = atan2(K, c3)
         u, v = a2 + d4 * K, d4 * c3
-        th2 = math.atan2(v * r - u * pz, u * r + v * pz)
-        c1, s1 = math.cos(th1), math.sin(th1)
-        c23, s23 = math.cos(th2 + th3), math.sin(th2 + th3)
+        th2 = atan2(v * r - u * pz, u * r + v * pz)
+        c23, s23 = cos(th2 + th3), sin(th2 + th3)
         x0, x1, x2 = c1 * c23, s1 * c23, -s23
-        m10 = x0 * t[0] + x1 * t[4] + x2 * t[8]  # row 1 of R03^T R
-        m11 = x0 * t[1] + x1 * t[5] + x2 * t[9]
-        m12 = x0 * t[2] + x1 * t[6] + x2 * t[10]
-        m20, m21, m22 = c1 * t[4] - s1 * t[0], c1 * t[5] - s1 * t[1], c1 * t[6] - s1 * t[2]
-        m33 = c1 * s23 * t[2] + s1 * s23 * t[6] + c23 * t[10]
-        s5 = math.hypot(m12, m22)
-        th4 = th4_ref if s5 <= _WRIST_TOL else math.atan2(m22, m12)
-        arm = (th1, th2, th3)
-        if reachable:
-            arm = (wrap(th1, lo[0], hi[0], ref[0] if has_ref else 0.0, has_ref),
-                   wrap(th2, lo[1], hi[1], ref[1] if has_ref else 0.0, has_ref),
-                   wrap(th3, lo[2], hi[2], ref[2] if has_ref else 0.0, has_ref))  # fmt: skip
-        arm_in = True
-        for j in range(3):
-            arm_in = arm_in and lo[j] - _LIMIT_TOL <= arm[j] <= hi[j] + _LIMIT_TOL
+        m10 = x0 * n0 + x1 * n1 + x2 * n2  # row 1 of R03^T R (columns n, o, a of R)
+        m11 = x0 * o0 + x1 * o1 + x2 * o2
+        m12 = x0 * a0 + x1 * a1 + x2 * a2_
+        m20, m21, m22 = c1 * n1 - s1 * n0, c1 * o1 - s1 * o0, c1 * a1 - s1 * a0  # row 2
+        m33 = c1 * s23 * a0 + s1 * s23 * a1 + c23 * a2_
+        s5 = hypot(m12, m22)
+        th4 = th4_ref if s5 <= _WRIST_TOL else atan2(m22, m12)
+        c4, s4 = cos(th4), sin(th4)
         for w in range(2):
-            b = 2 * i + w
-            t4 = th4 + (0.0 if w == 0 else _PI)
-            c4, s4 = math.cos(t4), math.sin(t4)
-            th5 = math.atan2(c4 * m12 + s4 * m22, m33)
-            th6 = math.atan2(c4 * m20 - s4 * m10, c4 * m21 - s4 * m11)
-            valid[b] = reachable
-            condw[b] = s5
-            singw[b] = s5 <= _WRIST_TOL and reachable
-            ok = reachable and arm_in
-            wr = (t4, th5, th6)
-            for j in range(3):
-                a = _NAN
-                if reachable:
-                    a = wrap(wr[j], lo[3 + j], hi[3 + j], ref[3 + j] if has_ref else 0.0, has_ref)
-                    ok = ok and lo[3 + j] - _LIMIT_TOL <= a <= hi[3 + j] + _LIMIT_TOL
-                q[6 * b + 3 + j] = a
-            for j in range(3):
-                q[6 * b + j] = arm[j] if reachable else _NAN
+            b, o = 2 * i + w, 12 * i + 6 * w
+            valid[b], condw[b], singw[b] = reachable, s5, s5 <= _WRIST_TOL and reachable
+            if not reachable:
+                within[b] = False
+                for j in range(6):
+                    q[o + j] = _NAN
+                continue
+            if w == 0:  # the arm joints, wrapped once for both wrist branches
+                x0, x1, x2 = th1, th2, th3
+                arm_in = True
+                if has_ref or not f0 <= x0 <= g0:
+                    x0 = wrap(x0, lo[0], hi[0], ref[0] if has_ref else 0.0, has_ref)
+                    arm_in = lo[0] <= x0 <= hi[0]
+                if has_ref or not f1 <= x1 <= g1:
+                    x1 = wrap(x1, lo[1], hi[1], ref[1] if has_ref else 0.0, has_ref)
+                    arm_in = arm_in and lo[1] <= x1 <= hi[1]
+                if has_ref or not f2 <= x2 <= g2:
+                    x2 = wrap(x2, lo[2], hi[2], ref[2] if has_ref else 0.0, has_ref)
+                    arm_in = arm_in and lo[2] <= x2 <= hi[2]
+                arm = (x0 + 0.0, x1 + 0.0, x2 + 0.0)
+            else:  # the flip: theta4 + pi; cos, sin (theta4 + pi) = -cos, -sin theta4 (exact)
+                c4, s4 = -c4, -s4
+            x3 = th4 + (0.0 if w == 0 else _PI)
+            x4 = atan2(c4 * m12 + s4 * m22, m33)
+            x5 = atan2(c4 * m20 - s4 * m10, c4 * m21 - s4 * m11)
+            ok = arm_in
+            if has_ref or not f3 <= x3 <= g3:
+                x3 = wrap(x3, lo[3], hi[3], ref[3] if has_ref else 0.0, has_ref)
+                ok = ok and lo[3] <= x3 <= hi[3]
+            if has_ref or not f4 <= x4 <= g4:
+                x4 = wrap(x4, lo[4], hi[4], ref[4] if has_ref else 0.0, has_ref)
+                ok = ok and lo[4] <= x4 <= hi[4]
+            if has_ref or not f5 <= x5 <= g5:
+                x5 = wrap(x5, lo[5], hi[5], ref[5] if has_ref else 0.0, has_ref)
+                ok = ok and lo[5] <= x5 <= hi[5]
+            q[o], q[o + 1], q[o + 2] = arm
+            q[o + 3], q[o + 4], q[o + 5] = x3 + 0.0, x4 + 0.0, x5 + 0.0
             within[b] = ok
             any_within = any_within or ok
     code = 0 if any_within or not reachable else 1
@@ -156,15 +175,15 @@ def puma_pose(
     if not finite:
         code = 4
     return (reachable, code, distance, snap_r and reachable, snap_k and reachable,
-            math.sqrt(clip(h2, 0.0, _INF)), c3_abs)  # fmt: skip
+            sqrt(clip(h2, 0.0, _INF)), c3_abs)  # fmt: skip
 
 
 def ur_pose(
-    t: Any, c: Any, lo: Any, hi: Any, ref: Any, has_ref: bool,
+    t: Any, c: Any, lo: Any, hi: Any, flo: Any, fhi: Any, ref: Any, has_ref: bool,
     q: Any, valid: Any, within: Any, singw: Any, condw: Any,
 ) -> tuple[bool, int, float, bool, bool, float, float]:  # fmt: skip
     """A UR arm, all eight branches of one pose (``UR._solve``, ``_theta234``, ``_result``);
-    ``c = (a2, a3, d1, d4, d5, d6)``."""
+    ``c = (a2, a3, d1, d4, d5, d6)``; ``lo``, ``hi`` as for :func:`puma_pose`."""
     a2, a3, d1, d4, d5, d6 = c[0], c[1], c[2], c[3], c[4], c[5]
     finite = finite16(t)
     R = (t[0], t[1], t[2], t[4], t[5], t[6], t[8], t[9], t[10]) if finite else (
@@ -174,15 +193,15 @@ def ur_pose(
     h2 = ox * ox + oy * oy - d4 * d4
     inside = finite and h2 < -_UR_REACH_TOL
     snap_s = abs(h2) <= _UR_REACH_TOL
-    r = math.sqrt(0.0 if snap_s else clip(h2, 0.0, _INF))
-    phi = math.atan2(oy, ox)
+    r = sqrt(0.0 if snap_s else clip(h2, 0.0, _INF))
+    phi = atan2(oy, ox)
     t6_ref = ref[5] if has_ref else 0.0
     excess, cond_e, any_valid, any_within, sing_e = _INF, _INF, False, False, False
     for s in range(2):
-        th1 = phi + math.atan2(d4, r * (1.0 if s == 0 else -1.0))
-        c1, s1 = math.cos(th1), math.sin(th1)
+        th1 = phi + atan2(d4, r * (1.0 if s == 0 else -1.0))
+        c1, s1 = cos(th1), sin(th1)
         c5 = R[2] * s1 - R[5] * c1
-        s5 = math.hypot(R[2] * c1 + R[5] * s1, R[8])
+        s5 = hypot(R[2] * c1 + R[5] * s1, R[8])
         m00, m01, m02 = R[0] * c1 + R[3] * s1, R[1] * c1 + R[4] * s1, R[2] * c1 + R[5] * s1
         m10, m11, m12 = R[6], R[7], R[8]  # y1 = z0
         m20, m21 = R[0] * s1 - R[3] * c1, R[1] * s1 - R[4] * c1
@@ -190,34 +209,37 @@ def ur_pose(
         y5 = oz - d1
         for w in range(2):
             W = 1.0 if w == 0 else -1.0
-            th5 = math.atan2(s5 * W, c5)
-            th6 = t6_ref if s5 <= _WRIST_TOL else math.atan2(-W * m21, W * m20)
-            c6, s6, cc5, ss5 = math.cos(th6), math.sin(th6), math.cos(th5), math.sin(th5)
+            th5 = atan2(s5 * W, c5)
+            th6 = t6_ref if s5 <= _WRIST_TOL else atan2(-W * m21, W * m20)
+            c6, s6, cc5, ss5 = cos(th6), sin(th6), cos(th5), sin(th5)
             n00 = (m00 * c6 - m01 * s6) * cc5 - m02 * ss5  # N = M Rz(-theta6) Ry(theta5)
             n10 = (m10 * c6 - m11 * s6) * cc5 - m12 * ss5
-            th234 = math.atan2(n10, n00)
-            x, y = x5 - d5 * math.sin(th234), y5 + d5 * math.cos(th234)
+            th234 = atan2(n10, n00)
+            x, y = x5 - d5 * sin(th234), y5 + d5 * cos(th234)
             K = (x * x + y * y - a2 * a2 - a3 * a3) / (2.0 * a2 * a3)
             bad = abs(K) > 1.0 + _UR_REACH_TOL
             snap_e = abs(K) >= 1.0 - _UR_REACH_TOL and not bad
             if snap_e:
                 K = 1.0 if K > 0.0 else -1.0
             K = clip(K, -1.0, 1.0)
-            excess = nanmin(excess, math.hypot(x, y))
+            excess = nanmin(excess, hypot(x, y))
             ok_sw = finite and not inside and not bad
             for e in range(2):
                 b = 4 * s + 2 * e + w
-                s3 = math.sqrt((1.0 - K) * (1.0 + K)) * (1.0 if e == 0 else -1.0)
-                th3 = math.atan2(s3, K)
-                th2 = math.atan2(y, x) - math.atan2(a3 * s3, a2 + a3 * K)
+                s3 = sqrt((1.0 - K) * (1.0 + K)) * (1.0 if e == 0 else -1.0)
+                th3 = atan2(s3, K)
+                th2 = atan2(y, x) - atan2(a3 * s3, a2 + a3 * K)
                 th4 = th234 - th2 - th3
                 angles = (th1, th2, th3, th4, th5, th6)
                 ok = ok_sw
                 for j in range(6):
                     a = _NAN
                     if ok_sw:
-                        a = wrap(angles[j], lo[j], hi[j], ref[j] if has_ref else 0.0, has_ref)
-                        ok = ok and lo[j] - _LIMIT_TOL <= a <= hi[j] + _LIMIT_TOL
+                        a = angles[j]
+                        if has_ref or not flo[j] <= a <= fhi[j]:
+                            a = wrap(a, lo[j], hi[j], ref[j] if has_ref else 0.0, has_ref)
+                            ok = ok and lo[j] <= a <= hi[j]
+                        a += 0.0
                     q[6 * b + j] = a
                 valid[b], within[b] = ok_sw, ok
                 singw[b] = s5 <= _WRIST_TOL and ok_sw
@@ -228,7 +250,7 @@ def ur_pose(
                 any_within = any_within or ok
                 sing_e = sing_e or (snap_e and ok_sw)
     excess = excess - (abs(a2) + abs(a3))
-    distance = abs(d4) - math.sqrt(h2 + d4 * d4) if inside else excess
+    distance = abs(d4) - sqrt(h2 + d4 * d4) if inside else excess
     code = 0 if any_within or not any_valid else 1
     if finite and not any_valid:
         code = 3
@@ -248,7 +270,7 @@ def nanmin(a: float, b: float) -> float:
 
 
 def puma_rows(
-    T: Any, c: Any, lo: Any, hi: Any, ref: Any, has_ref: bool, q: Any, valid: Any,
+    T: Any, c: Any, lo: Any, hi: Any, flo: Any, fhi: Any, ref: Any, has_ref: bool, q: Any, valid: Any,
     within: Any, singw: Any, condw: Any, code: Any, flags: Any, vals: Any,
 ) -> None:  # fmt: skip
     """:func:`puma_pose` over rows ``T (n, 16)``, ``ref (n | 1, 6)``; per pose ``flags`` =
@@ -256,21 +278,21 @@ def puma_rows(
     elbow), ``code`` the reason's index. The loop the compiled path runs."""
     one = ref.shape[0] == 1
     for i in range(T.shape[0]):
-        out = puma_pose(T[i], c, lo, hi, ref[0 if one else i], has_ref, q[i], valid[i],
-                        within[i], singw[i], condw[i])  # fmt: skip
+        out = puma_pose(T[i], c, lo, hi, flo, fhi, ref[0 if one else i], has_ref, q[i],
+                        valid[i], within[i], singw[i], condw[i])  # fmt: skip
         flags[i, 0], code[i], vals[i, 0], flags[i, 1], flags[i, 2] = out[:5]
         vals[i, 1], vals[i, 2] = out[5], out[6]
 
 
 def ur_rows(
-    T: Any, c: Any, lo: Any, hi: Any, ref: Any, has_ref: bool, q: Any, valid: Any,
+    T: Any, c: Any, lo: Any, hi: Any, flo: Any, fhi: Any, ref: Any, has_ref: bool, q: Any, valid: Any,
     within: Any, singw: Any, condw: Any, code: Any, flags: Any, vals: Any,
 ) -> None:  # fmt: skip
     """:func:`ur_pose` over rows, as :func:`puma_rows`."""
     one = ref.shape[0] == 1
     for i in range(T.shape[0]):
-        out = ur_pose(T[i], c, lo, hi, ref[0 if one else i], has_ref, q[i], valid[i],
-                      within[i], singw[i], condw[i])  # fmt: skip
+        out = ur_pose(T[i], c, lo, hi, flo, fhi, ref[0 if one else i], has_ref, q[i],
+                      valid[i], within[i], singw[i], condw[i])  # fmt: skip
         flags[i, 0], code[i], vals[i, 0], flags[i, 1], flags[i, 2] = out[:5]
         vals[i, 1], vals[i, 2] = out[5], out[6]
 

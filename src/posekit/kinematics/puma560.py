@@ -38,7 +38,7 @@ from typing import Any
 import numpy as np
 
 from posekit.kinematics import _closed_form
-from posekit.kinematics._closed_dispatch import solve
+from posekit.kinematics._closed_dispatch import limits, solve
 from posekit.kinematics.chain import wrap_to_limits
 from posekit.kinematics.dh import DHLink, DHRobot
 from posekit.kinematics.results import (
@@ -57,6 +57,7 @@ _TWO_PI = 2.0 * math.pi
 _S = np.array([1.0, 1.0, -1.0, -1.0])
 _C3_SIGN = np.where(np.array([True, False, True, False]), -_S, _S)
 _FLIP = np.array([0.0, math.pi])  # theta4 and its wrist-flip partner
+_FLIP_SIGN = np.array([1.0, -1.0])  # cos, sin (theta4 + pi) = -cos, -sin theta4 (exact)
 _SMALL = 8 * 4096  # branches up to which _assemble wraps all joints at once
 
 __all__ = ["BRANCHES", "Puma560", "PumaIKResult", "puma560"]
@@ -94,6 +95,7 @@ class Puma560(DHRobot):
         self._lo_tol, self._hi_tol = self.qlim[0] - LIMIT_TOL, self.qlim[1] + LIMIT_TOL
         a2, d2, d4 = self.a2, self.d2, self.d4
         self._cf = (a2, d2, d4, self.d6, d2 * d2 + (a2 + d4) ** 2)  # as _arm's reach2
+        self._cf_lim = limits(self.qlim)
 
     def _target(self, X: Any) -> np.ndarray:
         """Target as ``X_06 (..., 4, 4)``: checked (as ``SE3.from_matrix``), labels checked,
@@ -140,7 +142,15 @@ class Puma560(DHRobot):
                 T = np.broadcast_to(T, (*shape, 4, 4))
                 ref = np.array(np.broadcast_to(ref, (*shape, 6)))
                 ref[..., 3] = np.clip(ref[..., 3], self.qlim[0, 3], self.qlim[1, 3])
-        fast = solve(_closed_form.puma_pose, _closed_form.puma_rows, T, self._cf, self.qlim, ref)
+        fast = solve(
+            _closed_form.puma_pose,
+            _closed_form.puma_rows,
+            T,
+            self._cf,
+            self.qlim,
+            self._cf_lim,
+            ref,
+        )
         if fast is not None:  # one pose in floats, or a batch compiled: the same formula
             return fast
         with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
@@ -247,8 +257,8 @@ class Puma560(DHRobot):
         s5 = np.hypot(M1[2], M2[2])
         th4_ref = 0.0 if ref is None else ref[..., None, 3]
         th4 = np.where(s5 <= WRIST_TOL, th4_ref, np.arctan2(M2[2], M1[2]))
+        c4, s4 = np.cos(th4)[..., None] * _FLIP_SIGN, np.sin(th4)[..., None] * _FLIP_SIGN
         th4 = th4[..., None] + _FLIP  # (..., 4, 2): W = 0, 1
-        c4, s4 = np.cos(th4), np.sin(th4)
         M1 = [m[..., None] for m in M1]
         M2 = [m[..., None] for m in M2]
         th5 = np.arctan2(c4 * M1[2] + s4 * M2[2], M33[..., None])

@@ -8,7 +8,7 @@ problem, ``reason`` ``""`` on success else a snake_case identifier.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from typing import Any
 
 import numpy as np
@@ -136,6 +136,16 @@ class ClosedFormIKResult:
     elbow = _E
     wrist = _W
 
+    @classmethod
+    def of(cls, **values: Any) -> ClosedFormIKResult:
+        """The result from all its fields, without the frozen ``__init__``'s per-field
+        ``object.__setattr__`` (a few us for one pose); the solvers' constructor."""
+        if values.keys() != _CF_FIELDS:
+            raise TypeError(f"expected the fields {sorted(_CF_FIELDS)}, got {sorted(values)}")
+        obj = object.__new__(cls)
+        obj.__dict__.update(values)
+        return obj
+
     def nearest(self, q_ref: Any, *, degrees: bool = False) -> tuple[np.ndarray, Any]:
         """The in-limits solution closest (Euclidean, radians) to ``q_ref (..., 6)``.
 
@@ -175,6 +185,9 @@ class ClosedFormIKResult:
         q = np.take_along_axis(best, b[..., None], axis=-2)[..., 0, :]
         q = np.where(found[..., None], q, np.nan)
         return (np.degrees(q) if degrees else q), unbatch(np.asarray(found))
+
+
+_CF_FIELDS = {f.name for f in fields(ClosedFormIKResult)}
 
 
 def reference(q_ref: Any, degrees: bool = False) -> np.ndarray:

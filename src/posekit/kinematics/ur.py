@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 
 from posekit.kinematics import _closed_form
-from posekit.kinematics._closed_dispatch import solve
+from posekit.kinematics._closed_dispatch import limits, solve
 from posekit.kinematics.chain import wrap_to_limits
 from posekit.kinematics.dh import DHRobot
 from posekit.kinematics.results import ClosedFormIKResult, broadcast_shapes, reference, unbatch
@@ -59,6 +59,7 @@ class UR(DHRobot):
         self.a2, self.a3 = a[1], a[2]
         self.d1, self.d4, self.d5, self.d6 = d[0], d[3], d[4], d[5]
         self._cf = (self.a2, self.a3, self.d1, self.d4, self.d5, self.d6)
+        self._cf_lim = limits(self.qlim)
 
     def _target(self, X: Any) -> np.ndarray:
         m = checked_target(X, self.frames)
@@ -81,7 +82,9 @@ class UR(DHRobot):
             shape = broadcast_shapes(T.shape[:-2], ref.shape[:-1], "target poses X", "q_ref")
             T = np.broadcast_to(T, (*shape, 4, 4))
             ref = np.broadcast_to(ref, (*shape, 6))
-        fast = solve(_closed_form.ur_pose, _closed_form.ur_rows, T, self._cf, self.qlim, ref)
+        fast = solve(
+            _closed_form.ur_pose, _closed_form.ur_rows, T, self._cf, self.qlim, self._cf_lim, ref
+        )
         if fast is not None:  # one pose in floats, or a batch compiled: the same formula
             return fast
         with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
