@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from benchmarks.harness import Row, optional
+from posekit import _fast
 from posekit.kinematics import puma560, robots
 
 _TABLE = [
@@ -102,15 +103,57 @@ def rows(smoke: bool) -> list[Row]:
         Row("FK (Puma 560, lecture table)", f"fk, {n_fk:,} configurations",
             lambda: robot.fk(q_many), fk_many, targets={"rtb C++ ets.eval (batched)": 1.0},
             unit="ms"),
-        Row("closed-form IK, all 8 branches", f"ik, {n_ik:,} poses",
-            lambda: robot.ik(X_ik), {}, abs_target_s=n_ik / 300_000, unit="ms"),
-        Row("closed-form IK, all 8 branches", "ik, one pose",
-            _cycle(robot.ik, X_ik[:1000]), {}, abs_target_s=50e-6),
+        *_closed_form_rows("Puma 560 closed-form IK, all 8 branches", robot, X_ik,
+                           _rtb_ikine_a(rtb, smoke), one_target_s=30e-6),
         Row("numeric IK (posekit tol=1e-9 m/rad, verified; q0 = 0)", f"ik_numeric, {n_num:,} targets batched",
             lambda: robot.ik_numeric(X_num, tol=1e-9, rng=0), num_batch,
             targets={"rtb C++ ik_LM tol=1e-14": 1.0}, unit="ms"),
         Row("numeric IK (posekit tol=1e-9 m/rad, verified; q0 = 0)", "ik_numeric, one target (mean over targets)",
             _cycle(lambda X: robot.ik_numeric(X, tol=1e-9, rng=0), X_num), num_one),
+    ]  # fmt: skip
+
+
+def _numpy_path(fn: Callable[[], Any]) -> Callable[[], Any]:
+    """``fn`` on the numpy path (the compiled extra switched off for the call)."""
+
+    def run() -> Any:
+        _fast.disable()
+        try:
+            return fn()
+        finally:
+            _fast.enable()
+
+    return run
+
+
+def _rtb_ikine_a(rtb: Any, smoke: bool) -> dict[str, Callable[[], Any]]:
+    """roboticstoolbox's analytic ``ikine_a`` exists for Corke's Puma560 only (another table:
+    a speed reference, not the same robot): all eight configurations of one pose."""
+    if rtb is None:
+        return {}
+    P = rtb.models.DH.Puma560()
+    poses = [P.fkine(q) for q in np.random.default_rng(7).uniform(-1, 1, (5 if smoke else 50, 6))]
+    configs = [a + b + c for a in "lr" for b in "ud" for c in "nf"]
+
+    def eight(T: Any) -> Any:
+        return [P.ikine_a(T, config=c) for c in configs]
+
+    return {"rtb ikine_a x 8 configs (Corke's Puma)": _cycle(eight, np.array(poses, dtype=object))}
+
+
+def _closed_form_rows(
+    group: str, robot: Any, X: np.ndarray, one_peers: dict[str, Callable[[], Any]],
+    one_target_s: float,
+) -> list[Row]:  # fmt: skip
+    """Batch (compiled extra, and the numpy path) and one pose (the plain-float path)."""
+    n = len(X)
+    return [
+        Row(group, f"ik, {n:,} poses (compiled extra where installed)", lambda: robot.ik(X), {},
+            abs_target_s=n / 300_000, unit="ms"),
+        Row(group, f"ik, {n:,} poses (numpy path)", _numpy_path(lambda: robot.ik(X)), {},
+            unit="ms"),
+        Row(group, "ik, one pose (4x4; mean over poses)", _cycle(robot.ik, X[:1000]), one_peers,
+            abs_target_s=one_target_s),
     ]  # fmt: skip
 
 
@@ -176,10 +219,7 @@ def _panda_rows(smoke: bool, rtb: Any, pin: Any) -> list[Row]:
     X_ur = ur.fk_matrix(ur.random_q(2028, 200 if smoke else 100_000))
     g = "Panda (7 joints; URDF-equal modified DH)"
     return [
-        Row("UR5 closed-form IK, all 8 branches", f"ik, {len(X_ur):,} poses",
-            lambda: ur.ik(X_ur), {}, abs_target_s=len(X_ur) / 300_000, unit="ms"),
-        Row("UR5 closed-form IK, all 8 branches", "ik, one pose",
-            _cycle(ur.ik, X_ur[:1000]), {}, abs_target_s=50e-6),
+        *_closed_form_rows("UR5 closed-form IK, all 8 branches", ur, X_ur, {}, one_target_s=50e-6),
         Row(g, "fk, one configuration (4x4)", lambda: robot.fk_matrix(q_one), fk_one,
             abs_target_s=15e-6),
         Row(g, f"fk, {n_fk:,} configurations", lambda: robot.fk_matrix(q_many), fk_many,
