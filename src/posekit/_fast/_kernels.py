@@ -306,3 +306,8 @@ KERNELS: dict[str, Callable[..., Any]] = {
     "canonical": canonical,
     "unit": unit,
 }
+
+# the Lie kernels (their own module, compiled after the registrations above)
+from posekit._fast._lie import KERNELS as _LIE  # noqa: E402
+
+KERNELS.update(_LIE)

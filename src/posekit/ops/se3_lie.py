@@ -13,7 +13,9 @@ Jacobians (Barfoot 2017, ch. 7, the SE(3) Jacobian and its Q block, reordered to
 ``J_l(ξ) = [[J_l(ω), 0], [Q(ω, v), J_l(ω)]]``, ``J_r(ξ) = J_l(−ξ)``, with
 ``exp(ξ + δ) ≈ exp(J_l(ξ) δ) exp(ξ) ≈ exp(ξ) exp(J_r(ξ) δ)``;
 ``J_l(ξ)⁻¹ = [[J_l⁻¹, 0], [−J_l⁻¹ Q J_l⁻¹, J_l⁻¹]]``, undefined at ``|ω| = 2πk`` (k ≥ 1).
-One element (``(6,)`` / ``(4, 4)``) of exp, log and adjoint runs in Python floats.
+One element (``(6,)`` / ``(4, 4)``) of exp, log and adjoint runs in Python floats; batches of
+exp and log run compiled where ``posekit[fast]`` is installed (:mod:`posekit.ops._scalar_lie`,
+the same formulas; the numpy blocks here are the reference).
 """
 
 from __future__ import annotations
@@ -23,9 +25,11 @@ import math
 import numpy as np
 
 from posekit._array import blocked
+from posekit._fast import kernel
 from posekit.ops import _lie_coeffs as cf
 from posekit.ops import so3, so3_lie
-from posekit.ops.so3 import _matrix_from_rotvec_block, _matrix_from_rotvec_one
+from posekit.ops._scalar_lie import se3_exp12, se3_log6
+from posekit.ops.so3 import _matrix_from_rotvec_block
 
 __all__ = [
     "DOF",
@@ -109,26 +113,22 @@ def _exp_block(xi: np.ndarray, out: np.ndarray) -> None:
 
 
 def _exp_one(xi: list[float]) -> np.ndarray:
-    x, y, z, u, v, w = xi
-    R = _matrix_from_rotvec_one(x, y, z)
-    a, b, c = cf.floats(x * x + y * y + z * z)
-    c *= x * u + y * v + z * w
-    t = (
-        a * u + b * (y * w - z * v) + c * x,
-        a * v + b * (z * u - x * w) + c * y,
-        a * w + b * (x * v - y * u) + c * z,
-    )
-    if t[0] + t[1] + t[2] != t[0] + t[1] + t[2]:  # |ω| > 1e154: θ² overflowed, as the batch
+    """One twist in Python floats (:func:`posekit.ops._scalar_lie.se3_exp12`, what the compiled
+    batch kernel runs)."""
+    m = se3_exp12(*xi)
+    if m[0] != m[0]:  # non-finite ξ or |ω| > 1e154: the whole element NaN, as the batch
         return np.full((4, 4), np.nan)
-    return np.array((*R[0], t[0], *R[1], t[1], *R[2], t[2], 0.0, 0.0, 0.0, 1.0)).reshape(4, 4)
+    return np.array((*m, 0.0, 0.0, 0.0, 1.0)).reshape(4, 4)
 
 
 def exp(xi: np.ndarray) -> np.ndarray:
     """``exp(ξ)``: twists ``(ω, v) (..., 6)`` -> transforms ``(..., 4, 4)``; NaN in, NaN out."""
     xi = np.asarray(xi, dtype=np.float64)
     if xi.ndim == 1:
-        c = xi.tolist()
-        return _exp_one(c) if all(math.isfinite(e) for e in c) else np.full((4, 4), np.nan)
+        return _exp_one(xi.tolist())
+    fast = kernel("se3_exp", xi.size)
+    if fast is not None:
+        return fast(xi)
     out = blocked(_exp_block, xi, 1, (4, 4))
     # non-finite input, or |ω| > 1e154 where θ² overflows (R is right there, t is not): all NaN
     bad = ~np.isfinite(xi).all(axis=-1) | np.isnan(out[..., :3, 3]).any(axis=-1)
@@ -166,20 +166,9 @@ def _log_block(X: np.ndarray, out: np.ndarray) -> None:
 
 
 def _log_one(X: list[list[float]]) -> np.ndarray:
-    (r00, r01, r02, p), (r10, r11, r12, q), (r20, r21, r22, r), _ = X
-    x, y, z = so3.rotvec_from_matrix_one([[r00, r01, r02], [r10, r11, r12], [r20, r21, r22]])
-    e, d = cf.inv_floats(x * x + y * y + z * z)
-    d *= x * p + y * q + z * r
-    return np.array(
-        (
-            x,
-            y,
-            z,
-            e * p - 0.5 * (y * r - z * q) + d * x,
-            e * q - 0.5 * (z * p - x * r) + d * y,
-            e * r - 0.5 * (x * q - y * p) + d * z,
-        )
-    )
+    """One transform in Python floats (:func:`posekit.ops._scalar_lie.se3_log6`, what the
+    compiled batch kernel runs)."""
+    return np.array(se3_log6(*X[0], *X[1], *X[2]))
 
 
 def log(X: np.ndarray) -> np.ndarray:
@@ -187,6 +176,9 @@ def log(X: np.ndarray) -> np.ndarray:
     X = np.asarray(X, dtype=np.float64)
     if X.ndim == 2:
         return _log_one(X.tolist())
+    fast = kernel("se3_log", X.size)
+    if fast is not None:
+        return fast(X)
     return blocked(_log_block, X, 2, (6,))
 
 

@@ -1,0 +1,101 @@
+"""The compiled SE(3) exp and log (numba, ``cache=True``): plain loops over the per-element
+formulas of :mod:`posekit.ops._scalar_lie`, the source the single-element path runs as Python.
+
+Loaded by :mod:`posekit._fast._kernels` (which registers the ``_scalar`` leaf formulas with
+numba first) and merged into its ``KERNELS``; reached only through :func:`posekit._fast.kernel`.
+The disk cache is stamped with the formula files as well as this one, so an edit of
+``_scalar_lie.py`` or ``_scalar.py`` recompiles (numba alone stamps only this file).
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable
+from typing import Any
+
+import numba
+import numpy as np
+from numba.extending import register_jitable
+
+from posekit.ops import _scalar, _scalar_lie
+from posekit.ops._scalar_lie import se3_exp12, se3_log6
+
+__all__ = ["KERNELS"]
+
+for _f in (se3_exp12, se3_log6):
+    register_jitable(error_model="numpy")(_f)
+
+
+def _stamp_formulas() -> None:
+    """Add the formula files' mtime and size to the cache stamp of this file's functions."""
+    try:
+        from numba.core import caching
+    except ImportError:  # pragma: no cover - numba internals moved: plain caching
+        return
+    mixin = getattr(caching, "_SourceFileBackedLocatorMixin", None)
+    classes = getattr(getattr(caching, "CacheImpl", None), "_locator_classes", None)
+    if mixin is None or not isinstance(classes, list):  # pragma: no cover
+        return
+    here = os.path.abspath(__file__)
+    files = [os.path.abspath(m.__file__ or "") for m in (_scalar, _scalar_lie)]
+
+    def stamped(base: type) -> type:
+        class Locator(base):  # type: ignore[misc]
+            @classmethod
+            def from_function(cls, py_func: Any, py_file: str) -> Any:
+                if os.path.abspath(py_file) != here:
+                    return None
+                return super().from_function(py_func, py_file)
+
+            def get_source_stamp(self) -> Any:
+                extra = tuple((os.stat(f).st_mtime, os.stat(f).st_size) for f in files)
+                return (super().get_source_stamp(), extra)
+
+        return Locator
+
+    classes[:0] = [stamped(c) for c in classes if isinstance(c, type) and issubclass(c, mixin)]
+
+
+_stamp_formulas()
+_jit = numba.njit(cache=True, nogil=True, error_model="numpy")
+
+
+@_jit
+def _se3_exp(xi: Any, out: Any) -> None:
+    for i in range(xi.shape[0]):
+        e = xi[i]
+        m = se3_exp12(e[0], e[1], e[2], e[3], e[4], e[5])
+        o = out[i]
+        for j in range(12):
+            o[j] = m[j]
+        if m[0] != m[0]:  # a non-finite twist: the whole element NaN, as the numpy path
+            o[12], o[13], o[14], o[15] = m[0], m[0], m[0], m[0]
+        else:
+            o[12], o[13], o[14], o[15] = 0.0, 0.0, 0.0, 1.0
+
+
+@_jit
+def _se3_log(X: Any, out: Any) -> None:
+    for i in range(X.shape[0]):
+        m = X[i]
+        v = se3_log6(m[0], m[1], m[2], m[3], m[4], m[5], m[6], m[7], m[8], m[9], m[10], m[11])
+        o = out[i]
+        for j in range(6):
+            o[j] = v[j]
+
+
+def se3_exp(xi: np.ndarray) -> np.ndarray:
+    """``exp`` of twists ``(..., 6)`` -> ``(..., 4, 4)``."""
+    out = np.empty(xi.shape[:-1] + (4, 4))
+    _se3_exp(np.ascontiguousarray(xi, dtype=np.float64).reshape(-1, 6), out.reshape(-1, 16))
+    return out
+
+
+def se3_log(X: np.ndarray) -> np.ndarray:
+    """``log`` of transforms ``(..., 4, 4)`` -> twists ``(..., 6)``."""
+    out = np.empty(X.shape[:-2] + (6,))
+    _se3_log(np.ascontiguousarray(X, dtype=np.float64).reshape(-1, 16), out.reshape(-1, 6))
+    return out
+
+
+KERNELS: dict[str, Callable[..., Any]] = {"se3_exp": se3_exp, "se3_log": se3_log}
