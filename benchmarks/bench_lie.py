@@ -7,6 +7,10 @@ interpolation and the geodesic mean.
 Kernel level (posekit.ops): arrays in, arrays out. scipy's batch rows are timed both ways where
 it matters: building its object only, and through to the same matrices / vectors posekit returns.
 Twists are (ω, v) for posekit, scipy and pytransform3d; spatialmath's are (v, ω).
+Where ``posekit[fast]`` (numba) is installed the batch exp/log run compiled; the "numpy path"
+peer is the same call with the compiled kernels switched off (the reference implementation).
+The fair scipy peer of ``SO3.exp`` (a matrix-backed object) is ``from_rotvec(...).as_matrix()``;
+``from_rotvec`` alone builds scipy's quaternion-backed object and is shown beside it.
 """
 
 from __future__ import annotations
@@ -17,7 +21,7 @@ from typing import Any
 import numpy as np
 
 from benchmarks.harness import Row, optional
-from posekit import SE3, SO3
+from posekit import SE3, SO3, _fast
 from posekit.ops import se3_lie, so3
 
 _VW = [3, 4, 5, 0, 1, 2]
@@ -28,6 +32,19 @@ def _twists(rng: np.random.Generator, n: int) -> np.ndarray:
     u /= np.linalg.norm(u, axis=-1, keepdims=True)
     w = u * rng.uniform(0, np.pi, (n, 1))
     return np.concatenate([w, rng.standard_normal((n, 3))], axis=-1)
+
+
+def _numpy_path(fn: Callable[[], Any]) -> Callable[[], Any]:
+    """``fn`` with the compiled kernels switched off (the numpy reference path)."""
+
+    def run() -> Any:
+        _fast.disable()
+        try:
+            return fn()
+        finally:
+            _fast.enable()
+
+    return run
 
 
 def _batch_rows(n: int) -> list[Row]:
@@ -41,7 +58,7 @@ def _batch_rows(n: int) -> list[Row]:
     peers: dict[str, Callable[[], Any]]
     rows = []
 
-    peers = {}
+    peers = {"numpy path": _numpy_path(lambda: se3_lie.exp(xi))}
     if sp is not None and hasattr(sp, "RigidTransform"):
         T = sp.RigidTransform.from_matrix(X)
         peers["scipy from_exp_coords"] = lambda: sp.RigidTransform.from_exp_coords(xi)
@@ -49,31 +66,31 @@ def _batch_rows(n: int) -> list[Row]:
     if ptt is not None:
         peers["pytransform3d"] = lambda: ptt.transforms_from_exponential_coordinates(xi)
     rows.append(Row(g, "SE3 exp: twists -> 4x4", lambda: se3_lie.exp(xi), peers,
-                    {k: 0.5 for k in peers}, unit="ms"))  # fmt: skip
+                    {k: 0.5 for k in peers if k != "numpy path"}, unit="ms"))  # fmt: skip
 
-    peers = {}
+    peers = {"numpy path": _numpy_path(lambda: se3_lie.log(X))}
     if sp is not None and hasattr(sp, "RigidTransform"):
         peers["scipy as_exp_coords"] = lambda: T.as_exp_coords()
         peers["scipy from_matrix ->"] = lambda: sp.RigidTransform.from_matrix(X).as_exp_coords()
     if ptt is not None:
         peers["pytransform3d"] = lambda: ptt.exponential_coordinates_from_transforms(X)
     rows.append(Row(g, "SE3 log: 4x4 -> twists", lambda: se3_lie.log(X), peers,
-                    {k: 0.5 for k in peers}, unit="ms"))  # fmt: skip
+                    {k: 0.5 for k in peers if k != "numpy path"}, unit="ms"))  # fmt: skip
 
-    peers = {}
+    peers = {"numpy path": _numpy_path(lambda: so3.exp(rv))}
     if sp is not None:
         r = sp.Rotation.from_matrix(R)
         peers["scipy from_rotvec"] = lambda: sp.Rotation.from_rotvec(rv)
         peers["scipy -> as_matrix"] = lambda: sp.Rotation.from_rotvec(rv).as_matrix()
     rows.append(Row(g, "SO3 exp: rotation vectors -> 3x3", lambda: so3.exp(rv), peers,
-                    {k: 0.5 for k in peers}, unit="ms"))  # fmt: skip
+                    {k: 0.5 for k in peers if k != "numpy path"}, unit="ms"))  # fmt: skip
 
-    peers = {}
+    peers = {"numpy path": _numpy_path(lambda: so3.log(R))}
     if sp is not None:
         peers["scipy as_rotvec"] = lambda: r.as_rotvec()
         peers["scipy from_matrix ->"] = lambda: sp.Rotation.from_matrix(R).as_rotvec()
     rows.append(Row(g, "SO3 log: 3x3 -> rotation vectors", lambda: so3.log(R), peers,
-                    {k: 0.5 for k in peers}, unit="ms"))  # fmt: skip
+                    {k: 0.5 for k in peers if k != "numpy path"}, unit="ms"))  # fmt: skip
 
     peers = {}
     if ptt is not None:
