@@ -159,9 +159,10 @@ def _object_batch_rows(n: int) -> list[Row]:
     if sp is not None:
         r = sp.Rotation.from_matrix(Rm)
         sex["scipy from_rotvec"] = lambda: sp.Rotation.from_rotvec(rv)
+        sex["scipy -> as_matrix"] = lambda: sp.Rotation.from_rotvec(rv).as_matrix()
         slg["scipy as_rotvec"] = lambda: r.as_rotvec()
     half = {k: 0.5 for k in ("scipy from_exp_coords", "scipy as_exp_coords", "pytransform3d",
-                             "scipy from_rotvec", "scipy as_rotvec")}  # fmt: skip
+                             "scipy from_rotvec", "scipy -> as_matrix", "scipy as_rotvec")}  # fmt: skip
     d = 0.1 * xi
     return [
         Row(g, "SE3.exp(xi)", lambda: SE3.exp(xi), ex, half, unit="ms"),

@@ -22,10 +22,13 @@ ANGLES = [0.0, 1e-300, 1e-12, 1e-7, 1e-3, 1.0, np.pi - 1e-9, np.pi, 2 * np.pi, 3
 
 @pytest.fixture(autouse=True, scope="module")
 def compiled():
+    """The compiled path on for this module (also under POSEKIT_NO_COMPILE=1), then as before."""
     assert _fast.load(), "numba is part of the test environment (requirements/test.txt)"
     assert {"se3_exp", "se3_log"} <= set(_fast.load())
-    yield
+    was = _fast._STATE["enabled"]
     _fast.enable()
+    yield
+    _fast._STATE["enabled"] = was
 
 
 def numpy_exp(xi):

@@ -20,10 +20,8 @@ __all__ = [
     "all_floats",
     "cosc",
     "cotc",
-    "floats",
     "half_cot",
     "horner",
-    "inv_floats",
     "q2",
     "q3",
     "sinc",
@@ -126,21 +124,6 @@ def q3(s: np.ndarray) -> np.ndarray:
     )
 
 
-def floats(theta2: float) -> tuple[float, float, float]:
-    """``sin θ/θ``, ``(1 − cos θ)/θ²``, ``(θ − sin θ)/θ³`` of one angle in Python floats."""
-    if not math.isfinite(theta2):
-        return math.nan, math.nan, math.nan
-    if theta2 < _TINY:
-        a, b = horner(theta2, _SINC), horner(theta2, _COSC)
-    else:
-        t = math.sqrt(theta2)
-        a, b = math.sin(t) / t, 2.0 * (math.sin(0.5 * t) / t) ** 2
-    if theta2 < _SMALL:
-        return float(a), float(b), float(horner(theta2, _SINC3))
-    t = math.sqrt(theta2)
-    return float(a), float(b), (t - math.sin(t)) / (t * theta2)
-
-
 def all_floats(s: float) -> tuple[float, float, float, float, float, float, float]:
     """The seven coefficients of one ``s = θ²`` in Python floats, same branches as the arrays:
     ``sinc, cosc, sinc3, q2, q3, half_cot, cotc``; all NaN for a NaN or infinite ``s``."""
@@ -161,14 +144,3 @@ def all_floats(s: float) -> tuple[float, float, float, float, float, float, floa
         a, b, (t - sn) / (t * s), (s + 2.0 * cs - 2.0) / (2.0 * s * s),
         (2.0 * t - 3.0 * sn + t * cs) / (2.0 * s * s * t), h, (1.0 - h) / s,
     )  # fmt: skip
-
-
-def inv_floats(theta2: float) -> tuple[float, float]:
-    """``(θ/2) cot(θ/2)`` and ``(1 − (θ/2) cot(θ/2))/θ²`` of one angle in Python floats."""
-    if not math.isfinite(theta2):
-        return math.nan, math.nan
-    if theta2 < _SMALL:
-        return float(horner(theta2, _HALF_COT)), float(horner(theta2, _COTC))
-    t = 0.5 * math.sqrt(theta2)
-    e = t / math.tan(t)
-    return e, (1.0 - e) / theta2
