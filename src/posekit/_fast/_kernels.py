@@ -316,3 +316,8 @@ def _closed_form(loop: Callable[..., None], leaves: Any) -> Callable[..., None]:
 
 
 KERNELS["closed_form"] = _closed_form
+
+# the Lie kernels (their own module, compiled after the registrations above)
+from posekit._fast._lie import KERNELS as _LIE  # noqa: E402
+
+KERNELS.update(_LIE)
