@@ -43,7 +43,10 @@ def test_group_axioms_and_matrix_reference(cls, rng):
     want = np.einsum("...ij,...j->...i", a.as_matrix(), ph)[..., :k]
     np.testing.assert_allclose(a.apply(p), want, atol=1e-14)
     np.testing.assert_allclose(a[1, 2].apply(p[1, 2]), want[1, 2], atol=1e-14)
-    np.testing.assert_array_equal((a[1, 2] @ b[1, 2]).as_matrix(), (a @ b)[1, 2].as_matrix())
+    # one element: numpy's matmul (BLAS, may fuse multiply-adds); a batch: the compiled compose
+    # when posekit[fast] is loaded (plain sums): equal to the rounding of a 3-term dot product
+    one, row = (a[1, 2] @ b[1, 2]).as_matrix(), (a @ b)[1, 2].as_matrix()
+    np.testing.assert_allclose(one, row, rtol=0, atol=4 * np.finfo(float).eps * np.abs(row).max())
 
 
 @pytest.mark.parametrize("cls", GROUPS, ids=lambda c: c.__name__)

@@ -210,3 +210,39 @@ def test_small_batches_never_load_numba_and_large_ones_do():
 def test_posekit_no_compile_forces_numpy():
     large = "import numpy as np, posekit; posekit.SO3.from_rotvec(np.ones((20000, 3))).as_quat();"
     assert _run(large + LOADED, POSEKIT_NO_COMPILE="1") == "False False"
+
+
+def test_unit4_is_scaled_unit_on_four_floats(rng):
+    """The quaternion loop's normalisation (``unit4``) repeats ``scaled_unit`` operation for
+    operation: both compiled loops give the same bits, zero, NaN, inf and extremes included."""
+    from posekit._fast import _kernels
+
+    v = rng.standard_normal((3000, 4)) * 10.0 ** rng.integers(-300, 300, (3000, 1))
+    special = [[0.0] * 4, [np.nan, 1, 1, 1], [np.inf, 1, 1, 1], [1e308] * 4, [-0.0, 0, 0, 1e-320],
+               [1e-160, -1e-160, 0, 0], [np.inf, np.nan, 0, 0]]  # fmt: skip
+    v = np.concatenate([v, special])
+    d1, n1, d2, n2 = np.empty(v.shape), np.empty(len(v)), np.empty(v.shape), np.empty(len(v))
+    _kernels._unit(v, d1, n1)
+    _kernels._unit4(v, d2, n2)
+    assert np.array_equal(d1, d2, equal_nan=True) and np.array_equal(n1, n2, equal_nan=True)
+
+
+def test_group_products_use_the_compiled_compose_and_keep_the_drift_bound(rng):
+    from posekit import SE3, SO3
+    from posekit.groups._base import DRIFT_LIMIT, FRESH_DRIFT, PRODUCT_DRIFT
+
+    R = matrices(rng)[:4000]
+    a, b = SO3._unchecked(R), SO3._unchecked(R[::-1].copy())
+    ref, got = both(lambda: (a @ b).as_matrix())
+    assert_ulp(ref, got, core=2)
+    X = SE3._unchecked(se3.from_rt(R, rng.standard_normal((4000, 3))))
+    ref, got = both(lambda: (X @ X.inv()).as_matrix())
+    assert_ulp(ref, got, core=2)
+    assert np.allclose(got, np.eye(4), atol=1e-14)
+    # drift bookkeeping: each product adds PRODUCT_DRIFT; past DRIFT_LIMIT one correction
+    c = a
+    for _ in range(DRIFT_LIMIT // PRODUCT_DRIFT + 2):
+        c = c @ b
+        assert c._drift <= DRIFT_LIMIT
+    assert c._drift < DRIFT_LIMIT and so3.orthonormality_error(c.as_matrix()).max() < 1e-14
+    assert c._drift >= FRESH_DRIFT

@@ -10,7 +10,6 @@ exception; no ``fastmath``, so NaN and inf propagate and rounding follows IEEE.
 
 from __future__ import annotations
 
-import os
 from collections.abc import Callable
 from typing import Any
 
@@ -18,6 +17,8 @@ import numba
 import numpy as np
 from numba.extending import register_jitable
 
+from posekit._fast import _geodesy
+from posekit._fast._cache import formula_aware_cache
 from posekit.ops import _scalar
 from posekit.ops._scalar import (
     canonical_sign,
@@ -29,6 +30,7 @@ from posekit.ops._scalar import (
     quat_multiply,
     rotvec_from_matrix9,
     scaled_unit,
+    unit4,
 )
 
 __all__ = ["KERNELS"]
@@ -45,42 +47,12 @@ for _f in (
     quat_from_rotvec_scaled,
     quat_multiply,
     rotvec_from_matrix9,
+    unit4,
 ):
     register_jitable(error_model="numpy")(_f)  # callable from the compiled loops below
 
 
-def _formula_aware_cache() -> None:
-    """numba's disk cache checks only the file of the compiled function; these loops also
-    compile the formulas of ops/_scalar.py, so their cache stamp includes that file too."""
-    try:
-        from numba.core import caching
-    except ImportError:  # pragma: no cover - numba internals moved: plain caching
-        return
-    mixin = getattr(caching, "_SourceFileBackedLocatorMixin", None)
-    classes = getattr(getattr(caching, "CacheImpl", None), "_locator_classes", None)
-    if mixin is None or not isinstance(classes, list):  # pragma: no cover
-        return
-    here, formulas = os.path.abspath(__file__), os.path.abspath(_scalar.__file__)
-
-    def stamped(base: type) -> type:
-        class Locator(base):  # type: ignore[misc]
-            @classmethod
-            def from_function(cls, py_func: Any, py_file: str) -> Any:
-                if os.path.abspath(py_file) != here:
-                    return None  # every other numba function: numba's own locators
-                return super().from_function(py_func, py_file)
-
-            def get_source_stamp(self) -> Any:
-                st = os.stat(formulas)
-                return (super().get_source_stamp(), st.st_mtime, st.st_size)
-
-        return Locator
-
-    ours = [stamped(c) for c in classes if isinstance(c, type) and issubclass(c, mixin)]
-    classes[:0] = ours
-
-
-_formula_aware_cache()
+formula_aware_cache(__file__, _scalar.__file__)
 _jit = numba.njit(cache=True, nogil=True, error_model="numpy")
 
 
@@ -125,11 +97,24 @@ def _rotvec_from_matrix(R: Any, out: Any) -> None:
 
 @_jit
 def _quat_multiply(a: Any, b: Any, out: Any) -> None:
-    sa, sb = a.shape[0] > 1, b.shape[0] > 1  # a row of one broadcasts
-    for i in range(out.shape[0]):
-        p, q = a[i if sa else 0], b[i if sb else 0]
-        r = quat_multiply(p[0], p[1], p[2], p[3], q[0], q[1], q[2], q[3])
-        out[i, 0], out[i, 1], out[i, 2], out[i, 3] = r
+    """Rows of ``a`` times rows of ``b``, a row of one broadcasting; three loops, so the common
+    equal-shape loop indexes both directly (no per-row views: 2x faster at 10³)."""
+    if a.shape[0] == b.shape[0]:
+        for i in range(out.shape[0]):
+            r = quat_multiply(
+                a[i, 0], a[i, 1], a[i, 2], a[i, 3], b[i, 0], b[i, 1], b[i, 2], b[i, 3]
+            )
+            out[i, 0], out[i, 1], out[i, 2], out[i, 3] = r
+    elif a.shape[0] == 1:
+        w, x, y, z = a[0, 0], a[0, 1], a[0, 2], a[0, 3]
+        for i in range(out.shape[0]):
+            r = quat_multiply(w, x, y, z, b[i, 0], b[i, 1], b[i, 2], b[i, 3])
+            out[i, 0], out[i, 1], out[i, 2], out[i, 3] = r
+    else:
+        w, x, y, z = b[0, 0], b[0, 1], b[0, 2], b[0, 3]
+        for i in range(out.shape[0]):
+            r = quat_multiply(a[i, 0], a[i, 1], a[i, 2], a[i, 3], w, x, y, z)
+            out[i, 0], out[i, 1], out[i, 2], out[i, 3] = r
 
 
 @_jit
@@ -194,8 +179,24 @@ def _unit(v: Any, out: Any, norms: Any) -> None:
         norms[i] = scaled_unit(v[i], out[i])
 
 
+@_jit
+def _unit4(v: Any, out: Any, norms: Any) -> None:
+    for i in range(v.shape[0]):
+        w, x, y, z, n = unit4(v[i, 0], v[i, 1], v[i, 2], v[i, 3])
+        out[i, 0], out[i, 1], out[i, 2], out[i, 3], norms[i] = w, x, y, z, n
+
+
 def _rows(x: np.ndarray, k: int) -> np.ndarray:
+    """``x`` as C-contiguous float64 rows ``(m, k)``: the array itself when it is one already
+    (each numpy call saved is ~0.3 µs of a 10³-element batch's ~5 µs)."""
+    if x.ndim == 2 and x.shape[1] == k and x.dtype == np.float64 and x.flags.c_contiguous:
+        return x
     return np.ascontiguousarray(x, dtype=np.float64).reshape(-1, k)
+
+
+def _flat(out: np.ndarray, k: int) -> np.ndarray:
+    """A fresh output as rows ``(m, k)`` (a view)."""
+    return out if out.ndim == 2 else out.reshape(-1, k)
 
 
 def matrix_from_quat(q: np.ndarray) -> np.ndarray:
@@ -206,7 +207,7 @@ def matrix_from_quat(q: np.ndarray) -> np.ndarray:
 
 def quat_from_matrix(R: np.ndarray) -> np.ndarray:
     out = np.empty(R.shape[:-2] + (4,))
-    _quat_from_matrix(_rows(R, 9), out.reshape(-1, 4))
+    _quat_from_matrix(_rows(R, 9), _flat(out, 4))
     return out
 
 
@@ -218,7 +219,7 @@ def matrix_from_rotvec(v: np.ndarray) -> np.ndarray:
 
 def rotvec_from_matrix(R: np.ndarray) -> np.ndarray:
     out = np.empty(R.shape[:-2] + (3,))
-    _rotvec_from_matrix(_rows(R, 9), out.reshape(-1, 3))
+    _rotvec_from_matrix(_rows(R, 9), _flat(out, 3))
     return out
 
 
@@ -236,7 +237,7 @@ def quat_multiply_(a: np.ndarray, b: np.ndarray) -> np.ndarray | None:
     if batch is None:
         return None
     out = np.empty(batch + (4,))
-    _quat_multiply(_rows(a, 4), _rows(b, 4), out.reshape(-1, 4))
+    _quat_multiply(_rows(a, 4), _rows(b, 4), _flat(out, 4))
     return out
 
 
@@ -248,7 +249,7 @@ def rotate(R: np.ndarray, p: np.ndarray, translate: bool = False) -> np.ndarray 
     k = R.shape[-1]
     out = np.empty(batch + (3,))
     Rf = np.ascontiguousarray(R, dtype=np.float64).reshape(-1, k, k)
-    _rotate(Rf, _rows(p, 3), translate, out.reshape(-1, 3))
+    _rotate(Rf, _rows(p, 3), translate, _flat(out, 3))
     return out
 
 
@@ -282,18 +283,19 @@ def orthonormality(R: np.ndarray, atol: float) -> tuple[np.ndarray, np.ndarray]:
 
 def canonical(q: np.ndarray) -> np.ndarray:
     out = np.empty(q.shape)
-    _canonical(_rows(q, 4), out.reshape(-1, 4))
+    _canonical(_rows(q, 4), _flat(out, 4))
     return out
 
 
 def unit(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     k = v.shape[-1]
     out, norms = np.empty(v.shape), np.empty(v.shape[:-1])
-    _unit(_rows(v, k), out.reshape(-1, k), norms.reshape(-1))
+    (_unit4 if k == 4 else _unit)(_rows(v, k), _flat(out, k), norms.reshape(-1))
     return out, norms
 
 
 KERNELS: dict[str, Callable[..., Any]] = {
+    **_geodesy.KERNELS,
     "matrix_from_quat": matrix_from_quat,
     "quat_from_matrix": quat_from_matrix,
     "matrix_from_rotvec": matrix_from_rotvec,

@@ -31,6 +31,7 @@ import math
 import numpy as np
 
 from posekit._array import EPS, as_array, blocked
+from posekit._fast import kernel
 from posekit.errors import LatitudeError
 from posekit.geodesy.ellipsoid import WGS84, Ellipsoid
 
@@ -137,7 +138,13 @@ def ecef_from_geodetic(
         lat, lon, h = g.tolist()
         if math.isfinite(lat + lon + h) and abs(lat) <= (90.0 if degrees else 0.5 * math.pi):
             return _forward_one(lat, lon, h, ell, degrees)
-    return blocked(lambda b, o: _forward_block(b, o, ell, degrees), g, 1, (3,), _BLOCK)
+    fast = kernel("ecef_from_geodetic", g.size)
+    if fast is None:
+        return blocked(lambda b, o: _forward_block(b, o, ell, degrees), g, 1, (3,), _BLOCK)
+    out, left = fast(g, ell.a, ell.e2, ell.e2m, degrees)
+    if left is not None:  # huge or non-finite angles, refused latitudes: the numpy path
+        out[left] = blocked(lambda b, o: _forward_block(b, o, ell, degrees), g[left], 1, (3,))
+    return out
 
 
 def _forward_block(g: np.ndarray, out: np.ndarray, ell: Ellipsoid, degrees: bool) -> None:
@@ -196,7 +203,13 @@ def geodetic_from_ecef(
         if one is not None:
             return one
     scale = 180.0 / math.pi if degrees else 1.0
-    return blocked(lambda b, o: _inverse_block(b, o, ell, scale), p, 1, (3,), _BLOCK)
+    fast = kernel("geodetic_from_ecef", p.size) if ell.f >= 0 else None
+    if fast is None:
+        return blocked(lambda b, o: _inverse_block(b, o, ell, scale), p, 1, (3,), _BLOCK)
+    out, left = fast(p, ell.a, ell.e2, ell.e2m, _near(ell), scale)
+    if left is not None:  # the central region, the far field, inf and NaN: the numpy path
+        out[left] = blocked(lambda b, o: _inverse_block(b, o, ell, scale), p[left], 1, (3,))
+    return out
 
 
 def _inverse_block(c: np.ndarray, out: np.ndarray, ell: Ellipsoid, scale: float) -> None:

@@ -65,7 +65,7 @@ class SE3(RigidGroup):
     _point_name = "points"
     _rotation_cls = SO3
     # the group's minimum (kernels; the derived API is in groups/_derived.py)
-    _compose = staticmethod(np.matmul)  # = ops.se3.compose, without its Python call (~0.1 µs)
+    _compose = staticmethod(se3.compose)  # the compiled compose on batches (2.5-3.5x matmul)
     _inverse = staticmethod(se3.inverse)
     _act = staticmethod(se3.apply)
     _act_vectors = staticmethod(se3.apply_vectors)

@@ -303,7 +303,7 @@ class SO3(RotationGroup):
         return Rotation.from_quat(self.as_xyzw())
 
     # --- the group's minimum (kernels; the derived API is in groups/_derived.py) ---------
-    _compose = staticmethod(np.matmul)  # = ops.so3.compose, without its Python call (~0.1 µs)
+    _compose = staticmethod(so3.compose)  # the compiled compose on batches (2.5-3.5x matmul)
     _inverse = staticmethod(transpose)
     _act = staticmethod(so3.apply)
     _renormalize = staticmethod(so3.polar_step)

@@ -24,6 +24,7 @@ __all__ = [
     "quat_multiply",
     "rotvec_from_matrix9",
     "scaled_unit",
+    "unit4",
 ]
 
 F9 = tuple[float, float, float, float, float, float, float, float, float]
@@ -203,3 +204,18 @@ def scaled_unit(v: Any, out: Any) -> float:
     for j in range(k):
         out[j] = (v[j] / d) / m
     return math.inf if big == math.inf else big * m
+
+
+def unit4(w: float, x: float, y: float, z: float) -> tuple[float, float, float, float, float]:
+    """``(q / |q|, |q|)`` of one 4-vector: :func:`scaled_unit`'s arithmetic, operation for
+    operation, on four floats (the compiled quaternion loops need no row views)."""
+    n = math.sqrt(w * w + x * x + y * y + z * z)
+    if 1e-146 < n < 1e146:
+        return w / n, x / n, y / n, z / n, n
+    aw, ax, ay, az = abs(w), abs(x), abs(y), abs(z)
+    nan = aw != aw or ax != ax or ay != ay or az != az
+    big = math.nan if nan else max(max(aw, ax), max(ay, az))
+    d = big if big != 0 else 1.0
+    sw, sx, sy, sz = w / d, x / d, y / d, z / d
+    m = math.sqrt(sw * sw + sx * sx + sy * sy + sz * sz)
+    return sw / m, sx / m, sy / m, sz / m, (math.inf if big == math.inf else big * m)

@@ -1,0 +1,110 @@
+"""The per-point geodesy formulas in plain Python floats, compiled by numba for batches.
+
+The twins of the numpy block kernels of :mod:`posekit.geodesy.ecef` (which stay the reference),
+operation for operation in the same order, so the compiled loops of
+:mod:`posekit._fast._geodesy` agree with them to an ulp or two (tests/geodesy/test_fast.py).
+Leaf functions only: arithmetic, comparisons, ``math`` (what numba's nopython mode compiles).
+Each returns a flag where the lean formula does not serve the point (huge or non-finite
+angles, a finite latitude beyond ±90°, the central region or far field of the inverse); the
+caller redoes those few points on the numpy path, which handles (or refuses) every case.
+"""
+
+from __future__ import annotations
+
+import math
+
+__all__ = ["cbrt", "ecef_from_geodetic3", "geodetic_from_ecef3", "sincos_reduced"]
+
+_ROUND = 1.5 * 2.0**52  # (v + _ROUND) - _ROUND rounds |v| < 2^51 to an integer (half to even)
+_PIO2_HI = 1.5707963267341256  # π/2 to 33 bits (Cody & Waite 1980), as in ecef._sincos
+_PIO2_LO = 6.077100506506192e-11
+_FAR = (2.0 / 2.220446049250313e-16) ** 2  # ecef._FAR: (r/a)² of Karney's far field
+_CBRT = getattr(math, "cbrt", None)
+
+
+def cbrt(v: float) -> float:
+    """Real cube root of ``v > 0`` (``math.cbrt`` from Python 3.11; compiled as libm's cbrt,
+    ``np.cbrt``, the one the numpy path calls)."""
+    return _CBRT(v) if _CBRT is not None else math.exp(math.log(v) / 3.0)
+
+
+def sincos_reduced(x: float, degrees: bool) -> tuple[float, float]:
+    """sin and cos of a finite ``x`` with ``|x| ≤ 1e14`` degrees or ``1e5`` rad: reduction about
+    ``k · 90°`` and ``t = tan(d/2)``, ``sin d = 2t/(1+t²)``, ``cos d = 1 − 2t²/(1+t²)`` (the
+    formulas and rounding order of :func:`posekit.geodesy.ecef._sincos`)."""
+    ax = abs(x) if degrees else x
+    m = ax * (1.0 / 90.0 if degrees else 2.0 / math.pi)
+    m = (m + _ROUND) - _ROUND
+    k = int(m) & 3
+    half_deg = (m * -90.0 + ax) * (math.pi / 360.0)  # half the reduced angle, exact reduction
+    half_rad = ((ax - m * _PIO2_HI) - m * _PIO2_LO) * 0.5  # Cody-Waite two-part π/2
+    t = math.tan(half_deg if degrees else half_rad)
+    s = t / (t * t + 1.0)
+    s = s + s
+    c = 1.0 - s * t
+    # sin(k 90° + d) = S[k] sin d + C[k] cos d, cos(k 90° + d) = S[k] cos d − C[k] sin d
+    if k == 0:
+        sk, ck = 1.0, 0.0
+    elif k == 1:
+        sk, ck = 0.0, 1.0
+    elif k == 2:
+        sk, ck = -1.0, 0.0
+    else:
+        sk, ck = 0.0, -1.0
+    sin_x = s * sk + c * ck
+    cos_x = c * sk - s * ck
+    if degrees:
+        sin_x = sin_x * math.copysign(1.0, x)
+    return sin_x, cos_x
+
+
+def ecef_from_geodetic3(
+    lat: float, lon: float, h: float, a: float, e2: float, e2m: float, degrees: bool
+) -> tuple[float, float, float, bool]:
+    """``(X, Y, Z, ok)``: ECEF of one geodetic point; ``ok`` False where the numpy path must
+    serve (an angle beyond the reduction's range, inf or NaN, a latitude beyond ±90°)."""
+    lim = 1e14 if degrees else 1e5  # ecef._sincos reduces exactly below these
+    pole = 90.0 if degrees else 0.5 * math.pi
+    if not (abs(lat) <= pole and abs(lon) <= lim):
+        return math.nan, math.nan, math.nan, False
+    sphi, cphi = sincos_reduced(lat, degrees)
+    slam, clam = sincos_reduced(lon, degrees)
+    n = a / math.sqrt(1.0 - e2 * (sphi * sphi))
+    rho = (n + h) * cphi
+    return rho * clam, rho * slam, (e2m * n + h) * sphi, True
+
+
+def geodetic_from_ecef3(
+    X: float, Y: float, Z: float, a: float, e2: float, e2m: float, near: float, scale: float
+) -> tuple[float, float, float, bool]:
+    """``(lat, lon, h, ok)``: Vermeille's closed form (Karney 2011, App. B) for one point, the
+    operations of :func:`posekit.geodesy.ecef._inverse_lean`; ``ok`` False inside the central
+    region (``(r/a)² ≤ near``), in the far field, for inf and NaN. Oblate or spherical
+    ellipsoids (``e2 ≥ 0``); ``scale``: 1 (radians) or 180/π (degrees)."""
+    inv_a = 1.0 / a
+    x, y, z = X * inv_a, Y * inv_a, Z * inv_a
+    pp = x * x + y * y
+    zz = z * z
+    r2 = pp + zz
+    if not (r2 > near and r2 < _FAR):
+        return math.nan, math.nan, math.nan, False
+    lon = math.atan2(Y, X)
+    e4 = e2 * e2
+    qq = e2m * zz
+    r = ((pp + qq) - e4) * (1.0 / 6.0)
+    s = (pp * qq) * (0.25 * e4)
+    rr2 = r * r
+    r3 = rr2 * r
+    disc = ((r3 + r3) + s) * s
+    t = cbrt((math.sqrt(disc) + s) + r3)
+    u = ((rr2 / t) + r) + t
+    v = math.sqrt(u * u + e4 * qq)
+    uv = u + v
+    w = max(((uv - qq) * (abs(e2) * 0.5)) / v, 0.0)
+    k = uv / (math.sqrt(w * w + uv) + w)
+    k1, k2 = k, k + e2
+    rr = math.sqrt(pp) / k2
+    lat = math.atan2(z / k1, rr)
+    d = rr * k1
+    h = (1.0 - e2m / k1) * math.sqrt(d * d + zz)
+    return lat * scale, lon * scale, h * a, True

@@ -1,0 +1,189 @@
+"""The compiled geodesy kernels (posekit[fast], numba) against the numpy block kernels: equal to
+2 ulp of each point's magnitude (measured: bit for bit here) on seeded random samples from
+Earth's centre to beyond geostationary height, and on the edge cases: poles, λ = ±180°, the
+equatorial plane, the central region, the far field, huge angles, NaN/inf, refused latitudes.
+The points the lean compiled formula leaves out go to the numpy path: tested through the API.
+
+numba is installed by ``make test`` (requirements/test.txt): these tests run, never skip.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from posekit import _fast
+from posekit.errors import LatitudeError
+from posekit.geodesy import (
+    WGS84,
+    Ellipsoid,
+    aer_from_geodetic,
+    ecef_from_geodetic,
+    enu_from_geodetic,
+    geodetic_from_ecef,
+    ned_from_geodetic,
+)
+from posekit.geodesy.ellipsoid import SPHERE
+
+PROLATE = Ellipsoid.from_axes(6356752.0, 6378137.0, "prolate test body")
+
+
+@pytest.fixture(autouse=True, scope="module")
+def compiled():
+    assert _fast.load(), "numba is part of the test environment (requirements/test.txt)"
+    assert "ecef_from_geodetic" in _fast.load() and "geodetic_from_ecef" in _fast.load()
+    yield
+    _fast.enable()
+
+
+def both(fn, *args, **kw):
+    """``fn(*args, **kw)`` on the numpy path and on the compiled path."""
+    _fast.disable()
+    try:
+        ref = fn(*args, **kw)
+    finally:
+        _fast.enable()
+    return ref, fn(*args, **kw)
+
+
+def assert_ulp(ref, got, scale, n=2.0):
+    """Same NaNs and infinities; elsewhere |got − ref| ≤ n ulp of ``scale`` (per point)."""
+    assert ref.shape == got.shape
+    assert np.array_equal(np.isnan(ref), np.isnan(got))
+    fin = np.isfinite(ref)
+    assert np.array_equal(fin, np.isfinite(got))
+    tol = n * np.spacing(np.broadcast_to(np.abs(scale), ref.shape))
+    assert np.all(np.abs(got[fin] - ref[fin]) <= tol[fin])
+    assert np.array_equal(ref[~fin & ~np.isnan(ref)], got[~fin & ~np.isnan(ref)])
+
+
+def _norm(xyz):
+    """Per-point |xyz| without overflow (inf and NaN count as 0)."""
+    finite = np.where(np.isfinite(xyz), xyz, 0.0) / 1e100
+    return np.linalg.norm(finite, axis=-1, keepdims=True) * 1e100
+
+
+def geodetic_points(rng, degrees: bool) -> np.ndarray:
+    """Random points from h = -6e6 m (near the centre) to 3.6e7 m (geostationary) and the
+    curated ones: poles, the antimeridian, signed zeros, huge angles, NaN, inf."""
+    n = 20000
+    lat = rng.uniform(-90, 90, n)
+    lon = rng.uniform(-540, 540, n)
+    h = np.concatenate([rng.uniform(-6e6, 3.6e7, n - 2000), rng.uniform(-100, 1e4, 2000)])
+    curated = [[90, 0, 0], [-90, 180, 0], [0, 180, 0], [0, -180, 0], [-0.0, -0.0, 0],
+               [45, 90, -6e6], [45, -90, 3.6e7], [90, 1e13, 10], [1e-300, 1e-300, 0],
+               [30, 1e15, 0], [30, 1e200, 1], [np.nan, 0, 0], [0, np.inf, 0], [0, 0, np.inf],
+               [10, 20, np.nan]]  # fmt: skip
+    g = np.concatenate([np.stack([lat, lon, h], -1), np.array(curated, dtype=float)])
+    if not degrees:
+        g[:, :2] = np.deg2rad(g[:, :2])
+    return g
+
+
+@pytest.mark.parametrize("degrees", [True, False])
+def test_ecef_from_geodetic_compiled_equals_numpy(rng, degrees):
+    g = geodetic_points(rng, degrees)
+    before = g.copy()
+    ref, got = both(ecef_from_geodetic, g, degrees=degrees)
+    assert np.array_equal(g, before, equal_nan=True)  # inputs untouched
+    assert_ulp(ref, got, _norm(ref))
+    # the compiled loop serves every point but those with huge (beyond 1e14° or 1e5 rad) or
+    # non-finite angles (the numpy path then reduces them with fmod or np.sin / np.cos)
+    _, left = _fast.kernel("ecef_from_geodetic")(g, WGS84.a, WGS84.e2, WGS84.e2m, degrees)
+    huge = [9, 10, 11, 12] if degrees else [7, 9, 10, 11, 12]
+    assert left is not None and np.flatnonzero(left).tolist() == [20000 + i for i in huge]
+    # the poles and λ = ±90°, ±180° in degrees: exact zeros stay exact on both paths
+    if degrees:
+        pole = ecef_from_geodetic(np.tile([90.0, 0.0, 0.0], (3000, 1)), degrees=True)
+        assert (pole[:, :2] == 0).all() and pole[0, 2] == pytest.approx(WGS84.b, abs=1e-9)
+    ref, got = both(ecef_from_geodetic, g[:4200].reshape(6, 700, 3), degrees=degrees)
+    assert got.shape == (6, 700, 3)
+    assert_ulp(ref, got, _norm(ref))
+
+
+def test_ecef_from_geodetic_refuses_a_latitude_beyond_90_on_both_paths(rng):
+    g = geodetic_points(rng, True)[:5000]
+    g[1234, 0], g[2000, 0] = 90.5, -91.0  # the first one is named
+    for enabled in (False, True):
+        (_fast.enable if enabled else _fast.disable)()
+        with pytest.raises(LatitudeError, match=r"got 90\.5"):
+            ecef_from_geodetic(g, degrees=True)
+    _fast.enable()
+
+
+def ecef_points(rng) -> np.ndarray:
+    """Surface to geostationary, the central region (|r| < 43 km), the axis, the equatorial plane
+    inside the evolute, the centre with ±0, the far field and overflowing squares, NaN/inf."""
+    g = geodetic_points(rng, True)[:20000]
+    xyz = ecef_from_geodetic(g, degrees=True)
+    centre = rng.standard_normal((500, 3)) * 2e4
+    curated = [[0, 0, 0], [0, 0, -0.0], [1e3, 0, 0], [0, -0.0, 6356752.314245],
+               [0, 0, -6356752.314245], [-6378137.0, -0.0, 0], [6378137.0, 0, 1e-300],
+               [1e-300, 0, 0], [3e23, 4e23, 1e23], [1e200, 1e200, 1e200], [np.inf, 0, 0],
+               [0, 0, -np.inf], [np.nan, 1, 1], [4.2e7, 0, 0]]  # fmt: skip
+    return np.concatenate([xyz, centre, np.array(curated, dtype=float)])
+
+
+@pytest.mark.parametrize("degrees", [True, False])
+def test_geodetic_from_ecef_compiled_equals_numpy(rng, degrees):
+    xyz = ecef_points(rng)
+    before = xyz.copy()
+    ref, got = both(geodetic_from_ecef, xyz, degrees=degrees)
+    assert np.array_equal(xyz, before, equal_nan=True)
+    ang = 180.0 if degrees else math.pi
+    kern = _fast.kernel("geodetic_from_ecef")
+    _, left = kern(xyz, WGS84.a, WGS84.e2, WGS84.e2m, 4 * WGS84.e2**2 / WGS84.e2m, 1.0)
+    assert left is not None and left[:20000].sum() < 10  # all but the central region, the far field
+    assert_ulp(ref[:, :2], got[:, :2], ang)  # lat, lon: 2 ulp of 180° (π)
+    r = _norm(xyz)[:, 0]
+    assert_ulp(ref[:, 2], got[:, 2], np.maximum(r, WGS84.a))  # h: 2 ulp of max(r, a)
+    # the centre: φ follows the sign of Z (±0), h = -b, on the compiled call as on numpy's
+    assert got[-14 + 0, 0] == ang / 2 and got[-14 + 1, 0] == -ang / 2
+    assert got[-14, 2] == pytest.approx(-WGS84.b, abs=1e-6)
+    ref, got = both(geodetic_from_ecef, xyz[:9000].reshape(3, 3000, 3), degrees=degrees)
+    assert got.shape == (3, 3000, 3)
+    assert_ulp(ref[..., :2], got[..., :2], ang)
+
+
+@pytest.mark.parametrize("ell", [SPHERE, PROLATE], ids=["sphere", "prolate"])
+def test_other_ellipsoids_agree_and_round_trip(rng, ell):
+    g = geodetic_points(rng, True)[:19985]  # finite points only
+    g[:, 2] = rng.uniform(-1e4, 1e5, g.shape[0])
+    g[:, 1] = np.clip(g[:, 1], -180, 180)
+    ref, got = both(ecef_from_geodetic, g, ellipsoid=ell, degrees=True)
+    assert_ulp(ref, got, _norm(ref))
+    ref, back = both(geodetic_from_ecef, got, ellipsoid=ell, degrees=True)
+    assert_ulp(ref[:, :2], back[:, :2], 180.0)
+    ok = np.abs(g[:, 0]) < 89.9  # longitude is free at the poles
+    assert np.allclose(back[ok, 1], g[ok, 1], atol=1e-9)
+    assert np.allclose(back[:, 0], g[:, 0], atol=1e-9)
+    assert np.allclose(back[:, 2], g[:, 2], atol=1e-6)
+
+
+def test_round_trip_with_the_compiled_kernels_reaches_round_off(rng):
+    g = geodetic_points(rng, True)[:18000]
+    g[:, 1] = np.clip(g[:, 1], -180, 180)
+    g[:, 2] = rng.uniform(-5e3, 3.6e7, g.shape[0])
+    back = geodetic_from_ecef(ecef_from_geodetic(g, degrees=True), degrees=True)
+    ok = np.abs(g[:, 0]) < 89.99
+    assert np.max(np.abs(back[:, 0] - g[:, 0])) < 1e-12
+    assert np.max(np.abs(back[ok, 1] - g[ok, 1])) < 1e-11
+    assert np.max(np.abs(back[:, 2] - g[:, 2]) / np.maximum(1.0, np.abs(g[:, 2]))) < 1e-8
+
+
+@pytest.mark.parametrize("fn", [enu_from_geodetic, ned_from_geodetic, aer_from_geodetic])
+def test_local_frames_on_the_compiled_forward_equal_numpy(rng, fn):
+    g = geodetic_points(rng, True)[:19985]
+    g[:, 2] = rng.uniform(-1e3, 3.6e7, g.shape[0])
+    g0 = np.array([48.1, 11.6, 520.0])
+    ref, got = both(fn, g, g0, degrees=True)
+    if fn is aer_from_geodetic:
+        assert_ulp(ref[:, :2], got[:, :2], 360.0, n=4)  # angles from nearly equal vectors
+        assert np.allclose(ref[:, 2], got[:, 2], rtol=4e-16, atol=0)
+    else:
+        scale = np.linalg.norm(ref, axis=-1, keepdims=True) + np.linalg.norm(
+            ecef_from_geodetic(g0, degrees=True)
+        )
+        assert_ulp(ref, got, scale, n=4)  # p − p0 cancels: ulp of |p| + |p0|
