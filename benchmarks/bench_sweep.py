@@ -21,7 +21,7 @@ import numpy as np
 
 from benchmarks.harness import SIZES, Row, SweepCase, memcpy, optional, sweep
 from posekit import SE3, SO3, _fast
-from posekit.geodesy import ecef_from_geodetic, geodetic_from_ecef
+from posekit.geodesy import ecef_from_geodetic, enu_from_geodetic, geodetic_from_ecef
 from posekit.ops import euler, quat, se3, so3
 
 Fns = dict[str, Callable[[], Any]]
@@ -102,6 +102,17 @@ def _compose(d: dict[str, Any], sp: Any, nq: Any) -> tuple[Fns, Any]:
         fns["scipy"] = lambda: r1 * r2
     fns["numpy matmul"] = lambda: np.matmul(d["R"], d["R2"])
     return fns, memcpy(d["R"], d["R2"], d["R"])
+
+
+def _se3_compose(d: dict[str, Any], sp: Any, nq: Any) -> tuple[Fns, Any]:
+    X1 = SE3._unchecked(d["X"])
+    X2 = X1.inv()
+    fns: Fns = {"posekit": lambda: X1 @ X2}
+    if sp and hasattr(sp, "RigidTransform"):
+        t1, t2 = sp.RigidTransform.from_matrix(d["X"]), sp.RigidTransform.from_matrix(X2._m)
+        fns["scipy"] = lambda: t1 * t2
+    fns["numpy matmul"] = lambda: np.matmul(d["X"], X2._m)
+    return fns, memcpy(d["X"], d["X"], d["X"])
 
 
 def _quat_mul(d: dict[str, Any], sp: Any, nq: Any) -> tuple[Fns, Any]:
@@ -223,9 +234,20 @@ def _ecef_to_geodetic(d: dict[str, Any], sp: Any, nq: Any) -> tuple[Fns, Any]:
     return fns, None
 
 
+def _geodetic_to_enu(d: dict[str, Any], sp: Any, nq: Any) -> tuple[Fns, Any]:
+    llh, llh0 = d["llh"], np.array([48.1, 11.6, 520.0])
+    fns: Fns = {"posekit": lambda: enu_from_geodetic(llh, llh0, degrees=True)}
+    pm = optional("pymap3d")
+    if pm:
+        lat, lon, h = np.moveaxis(llh, -1, 0)
+        fns["pymap3d"] = lambda: pm.geodetic2enu(lat, lon, h, *llh0)
+    return fns, None
+
+
 CASES = [
     _case("SO3.apply(points), one rotation per point", _apply),
     _case("SO3 @ SO3", _compose),
+    _case("SE3 @ SE3", _se3_compose),
     _case("quaternion product (ops.quat.multiply)", _quat_mul),
     _case("SE3.inv()", _inverse),
     _case("rotation vector -> matrix (SO3.from_rotvec().as_matrix())", _rotvec_to_matrix),
@@ -237,6 +259,7 @@ CASES = [
     _case("matrix -> Euler zy'x''", _matrix_to_euler),
     _case("geodetic -> ECEF (degrees)", _geodetic_to_ecef),
     _case("ECEF -> geodetic (degrees)", _ecef_to_geodetic),
+    _case("geodetic -> ENU, one origin (degrees)", _geodetic_to_enu),
 ]
 
 

@@ -10,9 +10,11 @@ from __future__ import annotations
 
 import importlib
 import math
+import os
 import pkgutil
 import statistics
 import sys
+import time
 import timeit
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
@@ -43,12 +45,19 @@ def optional(module: str) -> Any:
         return None
 
 
+#: ``POSEKIT_BENCH_CPU=1``: time by the process's CPU clock instead of the wall clock, for a
+#: machine shared with other work (load above its cores): a single-threaded call's CPU time
+#: does not count the time it waited for a core. Each table says which clock it used.
+CPU_CLOCK = os.environ.get("POSEKIT_BENCH_CPU", "") not in ("", "0")
+
+
 def measure(fn: Callable[[], Any], *, smoke: bool, budget_s: float = 0.4) -> float:
-    """Median seconds per call over several repeats, the loop count sized to ``budget_s``."""
+    """Median seconds per call over several repeats, the loop count sized to ``budget_s``
+    (wall clock, or CPU time with :data:`CPU_CLOCK`)."""
     if smoke:
         fn()
         return float("nan")
-    timer = timeit.Timer(fn)
+    timer = timeit.Timer(fn, timer=time.process_time if CPU_CLOCK else time.perf_counter)
     number, elapsed = timer.autorange()
     repeats = max(3, min(15, int(budget_s / max(elapsed, 1e-9))))
     per_call = [t / number for t in timer.repeat(repeat=repeats, number=number)]
@@ -156,7 +165,8 @@ def sweep(cases: list[SweepCase], sizes: tuple[int, ...], smoke: bool) -> Iterat
             times = {k: measure(f, smoke=smoke, budget_s=0.25) for k, f in fns.items()}
             labels += [k for k in times if k not in labels]
             results.append((n, times))
-        lines.append(f"\n#### {case.name}  (ms; ratio = posekit / other, < 1: posekit faster)")
+        clock = "CPU time" if CPU_CLOCK else "wall clock"
+        lines.append(f"\n#### {case.name}  (ms, {clock}; ratio = posekit / other, < 1: faster)")
         lines.append("| N | " + " | ".join(labels + [f"vs {k}" for k in labels[1:]]) + " |")
         lines.append("|---" * (2 * len(labels)) + "|")
         for n, times in results:
