@@ -181,9 +181,16 @@ def _unit(v: Any, out: Any, norms: Any) -> None:
 
 @_jit
 def _unit4(v: Any, out: Any, norms: Any) -> None:
+    """Two passes: the plain ``q / √Σq²`` of :func:`unit4` with no branch (vectorised), then
+    :func:`unit4` itself on the rows whose norm left [1e-146, 1e146] (the same bits)."""
     for i in range(v.shape[0]):
-        w, x, y, z, n = unit4(v[i, 0], v[i, 1], v[i, 2], v[i, 3])
-        out[i, 0], out[i, 1], out[i, 2], out[i, 3], norms[i] = w, x, y, z, n
+        w, x, y, z = v[i, 0], v[i, 1], v[i, 2], v[i, 3]
+        n = np.sqrt(w * w + x * x + y * y + z * z)
+        out[i, 0], out[i, 1], out[i, 2], out[i, 3], norms[i] = w / n, x / n, y / n, z / n, n
+    for i in range(v.shape[0]):
+        if not 1e-146 < norms[i] < 1e146:
+            w, x, y, z, n = unit4(v[i, 0], v[i, 1], v[i, 2], v[i, 3])
+            out[i, 0], out[i, 1], out[i, 2], out[i, 3], norms[i] = w, x, y, z, n
 
 
 def _rows(x: np.ndarray, k: int) -> np.ndarray:
