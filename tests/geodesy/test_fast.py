@@ -134,7 +134,7 @@ def test_geodetic_from_ecef_compiled_equals_numpy(rng, degrees):
     assert np.array_equal(xyz, before, equal_nan=True)
     ang = 180.0 if degrees else math.pi
     kern = _fast.kernel("geodetic_from_ecef")
-    _, left = kern(xyz, WGS84.a, WGS84.e2, WGS84.e2m, 4 * WGS84.e2**2 / WGS84.e2m, 1.0)
+    _, left = kern(xyz, WGS84.a, WGS84.e2, WGS84.e2m, 4 * WGS84.e2**2 / WGS84.e2m, 1.0, False)
     assert left is not None and left[:20000].sum() < 10  # all but the central region, the far field
     assert_ulp(ref[:, :2], got[:, :2], ang)  # lat, lon: 2 ulp of 180° (π)
     r = _norm(xyz)[:, 0]
@@ -187,3 +187,14 @@ def test_local_frames_on_the_compiled_forward_equal_numpy(rng, fn):
             ecef_from_geodetic(g0, degrees=True)
         )
         assert_ulp(ref, got, scale, n=4)  # p − p0 cancels: ulp of |p| + |p0|
+
+
+@pytest.mark.parametrize("ell", [WGS84, SPHERE, PROLATE], ids=["wgs84", "sphere", "prolate"])
+def test_one_point_is_its_compiled_batch_row_bit_for_bit(rng, ell):
+    """The single-point path runs the compiled loop's formula as Python: the same bits."""
+    g = geodetic_points(rng, True)[:3000]
+    g[:, 2] = rng.uniform(-1e4, 3.6e7, g.shape[0])
+    xyz = ecef_from_geodetic(g, ellipsoid=ell, degrees=True)
+    batch = geodetic_from_ecef(xyz, ellipsoid=ell, degrees=True)
+    for i in range(0, 3000, 97):
+        assert np.array_equal(geodetic_from_ecef(xyz[i], ellipsoid=ell, degrees=True), batch[i])

@@ -51,11 +51,13 @@ def _forward(g: Any, a: float, e2: float, e2m: float, degrees: bool, out: Any, b
 
 @_jit
 def _inverse(
-    c: Any, a: float, e2: float, e2m: float, near: float, scale: float, out: Any, bad: Any
-) -> int:
+    c: Any, a: float, e2: float, e2m: float, near: float, scale: float, prolate: bool,
+    out: Any, bad: Any,
+) -> int:  # fmt: skip
     nbad = 0
     for i in range(c.shape[0]):
-        lat, lon, h, ok = geodetic_from_ecef3(c[i, 0], c[i, 1], c[i, 2], a, e2, e2m, near, scale)
+        x, y, z = c[i, 0], c[i, 1], c[i, 2]
+        lat, lon, h, ok = geodetic_from_ecef3(x, y, z, a, e2, e2m, near, scale, prolate)
         out[i, 0], out[i, 1], out[i, 2] = lat, lon, h
         bad[i] = not ok
         nbad += not ok
@@ -78,10 +80,10 @@ def ecef_from_geodetic(
 
 
 def geodetic_from_ecef(
-    c: np.ndarray, a: float, e2: float, e2m: float, near: float, scale: float
+    c: np.ndarray, a: float, e2: float, e2m: float, near: float, scale: float, prolate: bool
 ) -> tuple[np.ndarray, np.ndarray | None]:
-    """Geodetic of ECEF ``c (..., 3)`` (oblate ellipsoids) and the mask left to numpy."""
-    return _run(_inverse, c, a, e2, e2m, near, scale)
+    """Geodetic of ECEF ``c (..., 3)`` and the mask of points left to the numpy path."""
+    return _run(_inverse, c, a, e2, e2m, near, scale, prolate)
 
 
 KERNELS: dict[str, Callable[..., Any]] = {

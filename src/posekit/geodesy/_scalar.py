@@ -75,12 +75,13 @@ def ecef_from_geodetic3(
 
 
 def geodetic_from_ecef3(
-    X: float, Y: float, Z: float, a: float, e2: float, e2m: float, near: float, scale: float
-) -> tuple[float, float, float, bool]:
+    X: float, Y: float, Z: float, a: float, e2: float, e2m: float, near: float, scale: float,
+    prolate: bool,
+) -> tuple[float, float, float, bool]:  # fmt: skip
     """``(lat, lon, h, ok)``: Vermeille's closed form (Karney 2011, App. B) for one point, the
     operations of :func:`posekit.geodesy.ecef._inverse_lean`; ``ok`` False inside the central
-    region (``(r/a)² ≤ near``), in the far field, for inf and NaN. Oblate or spherical
-    ellipsoids (``e2 ≥ 0``); ``scale``: 1 (radians) or 180/π (degrees)."""
+    region (``(r/a)² ≤ near``), in the far field, for inf and NaN. ``prolate`` (f < 0) swaps
+    the roles of the axes; ``scale``: 1 (radians) or 180/π (degrees)."""
     inv_a = 1.0 / a
     x, y, z = X * inv_a, Y * inv_a, Z * inv_a
     pp = x * x + y * y
@@ -92,17 +93,18 @@ def geodetic_from_ecef3(
     e4 = e2 * e2
     qq = e2m * zz
     r = ((pp + qq) - e4) * (1.0 / 6.0)
-    s = (pp * qq) * (0.25 * e4)
+    p, q = (qq, pp) if prolate else (pp, qq)
+    s = (p * q) * (0.25 * e4)
     rr2 = r * r
     r3 = rr2 * r
     disc = ((r3 + r3) + s) * s
     t = cbrt((math.sqrt(disc) + s) + r3)
     u = ((rr2 / t) + r) + t
-    v = math.sqrt(u * u + e4 * qq)
+    v = math.sqrt(u * u + e4 * q)
     uv = u + v
-    w = max(((uv - qq) * (abs(e2) * 0.5)) / v, 0.0)
+    w = max(((uv - q) * (abs(e2) * 0.5)) / v, 0.0)
     k = uv / (math.sqrt(w * w + uv) + w)
-    k1, k2 = k, k + e2
+    k1, k2 = (k - e2, k) if prolate else (k, k + e2)
     rr = math.sqrt(pp) / k2
     lat = math.atan2(z / k1, rr)
     d = rr * k1

@@ -33,6 +33,7 @@ import numpy as np
 from posekit._array import EPS, as_array, blocked
 from posekit._fast import kernel
 from posekit.errors import LatitudeError
+from posekit.geodesy._scalar import geodetic_from_ecef3
 from posekit.geodesy.ellipsoid import WGS84, Ellipsoid
 
 __all__ = ["ecef_from_geodetic", "geodetic_from_ecef"]
@@ -203,10 +204,10 @@ def geodetic_from_ecef(
         if one is not None:
             return one
     scale = 180.0 / math.pi if degrees else 1.0
-    fast = kernel("geodetic_from_ecef", p.size) if ell.f >= 0 else None
+    fast = kernel("geodetic_from_ecef", p.size)
     if fast is None:
         return blocked(lambda b, o: _inverse_block(b, o, ell, scale), p, 1, (3,), _BLOCK)
-    out, left = fast(p, ell.a, ell.e2, ell.e2m, _near(ell), scale)
+    out, left = fast(p, ell.a, ell.e2, ell.e2m, _near(ell), scale, ell.f < 0)
     if left is not None:  # the central region, the far field, inf and NaN: the numpy path
         out[left] = blocked(lambda b, o: _inverse_block(b, o, ell, scale), p[left], 1, (3,))
     return out
@@ -335,34 +336,13 @@ def _forward_one(lat: float, lon: float, h: float, ell: Ellipsoid, degrees: bool
     return np.array([rho * clam, rho * slam, (ell.e2m * n + h) * sphi])
 
 
-_cbrt = getattr(math, "cbrt", lambda v: v ** (1.0 / 3.0))  # v > 0 here; math.cbrt: 3.11+
-
-
 def _inverse_one(x: float, y: float, z: float, ell: Ellipsoid, scale: float) -> np.ndarray | None:
-    """Scalar twin of :func:`_inverse_lean`, or None where the careful path is needed."""
-    inv_a = 1.0 / ell.a
-    xa, ya, za = x * inv_a, y * inv_a, z * inv_a
-    pp, zz = xa * xa + ya * ya, za * za
-    if not (_near(ell) < pp + zz < _FAR):  # also false for nan and inf
-        return None
-    e2, e2m = ell.e2, ell.e2m
-    e4 = e2 * e2
-    qq = e2m * zz
-    r = (pp + qq - e4) / 6.0
-    p, q = (qq, pp) if ell.f < 0 else (pp, qq)
-    s = 0.25 * e4 * p * q
-    r3 = r * r * r
-    t = _cbrt(s + r3 + math.sqrt(s * (s + 2.0 * r3)))
-    u = r + t + r * r / t
-    v = math.sqrt(u * u + e4 * q)
-    uv = u + v
-    w = max(0.0, abs(e2) * (uv - q) / (2.0 * v))
-    k = uv / (math.sqrt(uv + w * w) + w)
-    k1, k2 = (k - e2, k) if ell.f < 0 else (k, k + e2)
-    rr = math.sqrt(pp) / k2
-    d = k1 * rr
-    h = (1.0 - e2m / k1) * math.sqrt(d * d + zz) * ell.a
-    return np.array([math.atan2(za / k1, rr) * scale, math.atan2(y, x) * scale, h])
+    """One point by the compiled loops' own formula (:mod:`posekit.geodesy._scalar`), or None
+    where the careful path is needed."""
+    lat, lon, h, ok = geodetic_from_ecef3(
+        x, y, z, ell.a, ell.e2, ell.e2m, _near(ell), scale, ell.f < 0
+    )
+    return np.array([lat, lon, h]) if ok else None
 
 
 def _near(ell: Ellipsoid) -> float:
