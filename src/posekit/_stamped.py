@@ -30,9 +30,8 @@ import numpy as np
 
 from posekit._array import as_array
 from posekit.errors import ExtrapolationError, InputError
-from posekit.ops import _lie_coeffs as cf
 from posekit.ops import se3, se3_lie, so3
-from posekit.ops.so3 import _matrix_from_rotvec_one
+from posekit.ops._scalar_lie import se3_exp12
 
 __all__ = ["METHODS", "StampedEdge", "Step", "chain_one"]
 
@@ -120,18 +119,12 @@ def _slerp_flat(r: Flat, d: list[float], u: float, left: Flat | None = None) -> 
 
 
 def _screw_flat(r: Flat, d: list[float], u: float) -> Flat:
-    """``X exp(u ξ)`` with ``d = ξ = (ω, v)``, in Python floats: the SE(3) exponential of
-    :func:`posekit.ops.se3_lie.exp` (its one-element formulas, without the array round trip)."""
-    x, y, z, p, q, w = (u * e for e in d)
-    R = _matrix_from_rotvec_one(x, y, z)
-    a, b, c = cf.floats(x * x + y * y + z * z)
-    c *= x * p + y * q + z * w
-    t0 = a * p + b * (y * w - z * q) + c * x
-    t1 = a * q + b * (z * p - x * w) + c * y
-    t2 = a * w + b * (x * q - y * p) + c * z
-    if t0 + t1 + t2 != t0 + t1 + t2:  # |ω| > 1e154: θ² overflowed (as se3_lie.exp)
-        return (math.nan,) * 12
-    return compose_flat(r, (*R[0], *R[1], *R[2], t0, t1, t2))
+    """``X exp(u ξ)`` with ``d = ξ = (ω, v)``, in Python floats: the SE(3) exponential's
+    one-element formula (:func:`posekit.ops._scalar_lie.se3_exp12`, NaN where it overflows)."""
+    e = se3_exp12(*(u * k for k in d))
+    return compose_flat(
+        r, (e[0], e[1], e[2], e[4], e[5], e[6], e[8], e[9], e[10], e[3], e[7], e[11])
+    )
 
 
 class Step(NamedTuple):
