@@ -29,6 +29,7 @@ OPTIONAL |= {"numba"}
 # modules imported only lazily (inside a function of their parent) that may import an optional
 # library at their top: posekit._fast loads _kernels (numba) on the first large batch call
 LAZY_MODULES = {("_fast", "_kernels.py")}
+LAZY_MODULES |= {("_fast", "_lie.py")}  # the Lie kernels: imported by _kernels only
 
 
 def _layer(parts):
