@@ -25,12 +25,10 @@ from collections.abc import Callable
 import numpy as np
 
 from posekit._array import as_array, blocked, first_index
-from posekit._fast import kernel
 from posekit.errors import InputError, LatitudeError, OutOfRangeError
 from posekit.geodesy.ecef import (
     _BLOCK,
     _check_ellipsoid,
-    _forward_block,
     _latitude_message,
     _sincos,
     _sincos_one,
@@ -173,15 +171,10 @@ def _local_from_geodetic(
         return _local_from_ecef(p_ECEF, g0, rot, ellipsoid, degrees)
     ell = _check_ellipsoid(ellipsoid)
     R, p0 = rot(g0, degrees=degrees), ecef_from_geodetic(g0, ellipsoid=ell, degrees=degrees)
-    if kernel("ecef_from_geodetic", g.size) is not None:  # the compiled forward, then one BLAS
-        p_ECEF = ecef_from_geodetic(g, ellipsoid=ell, degrees=degrees)
-        p_ECEF -= p0
-        with np.errstate(invalid="ignore", over="ignore"):
-            return np.matmul(p_ECEF, R)
 
     def fused(block: np.ndarray, out: np.ndarray) -> None:
-        p_ECEF = np.empty(block.shape)
-        _forward_block(block, p_ECEF, ell, degrees)
+        # the forward by block (compiled with posekit[fast]): p − p0 and R stay in cache
+        p_ECEF = ecef_from_geodetic(block, ellipsoid=ell, degrees=degrees)
         p_ECEF -= p0
         np.matmul(p_ECEF, R, out=out)  # (p − p0)ᵀ R = (Rᵀ (p − p0))ᵀ
 
