@@ -1,5 +1,5 @@
 """Compiled geodesy batch kernels (numba): loops over the per-point formulas of
-:mod:`posekit.geodesy._scalar`, registered in :data:`posekit._fast._kernels.KERNELS`.
+:mod:`posekit.ops._geodetic`, registered in :data:`posekit._fast._kernels.KERNELS`.
 
 Each wrapper takes the checked float64 ``(..., 3)`` input and returns the result and a boolean
 mask of the points the lean formula left out (``None`` when there are none); the caller redoes
@@ -16,8 +16,8 @@ import numpy as np
 from numba.extending import overload, register_jitable
 
 from posekit._fast._cache import formula_aware_cache
-from posekit.geodesy import _scalar
-from posekit.geodesy._scalar import ecef_from_geodetic3, geodetic_from_ecef3
+from posekit.ops import _geodetic as _scalar
+from posekit.ops._geodetic import ecef_from_geodetic3, geodetic_from_ecef3
 
 __all__ = ["KERNELS"]
 

@@ -33,8 +33,8 @@ import numpy as np
 from posekit._array import EPS, as_array, blocked
 from posekit._fast import kernel
 from posekit.errors import LatitudeError
-from posekit.geodesy._scalar import geodetic_from_ecef3
 from posekit.geodesy.ellipsoid import WGS84, Ellipsoid
+from posekit.ops._geodetic import geodetic_from_ecef3
 
 __all__ = ["ecef_from_geodetic", "geodetic_from_ecef"]
 
@@ -337,7 +337,7 @@ def _forward_one(lat: float, lon: float, h: float, ell: Ellipsoid, degrees: bool
 
 
 def _inverse_one(x: float, y: float, z: float, ell: Ellipsoid, scale: float) -> np.ndarray | None:
-    """One point by the compiled loops' own formula (:mod:`posekit.geodesy._scalar`), or None
+    """One point by the compiled loops' own formula (:mod:`posekit.ops._geodetic`), or None
     where the careful path is needed."""
     lat, lon, h, ok = geodetic_from_ecef3(
         x, y, z, ell.a, ell.e2, ell.e2m, _near(ell), scale, ell.f < 0

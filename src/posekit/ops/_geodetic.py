@@ -1,4 +1,4 @@
-"""The per-point geodesy formulas in plain Python floats, compiled by numba for batches.
+"""The per-point geodesy formulas in plain Python floats (geodetic <-> ECEF), compiled by numba.
 
 The twins of the numpy block kernels of :mod:`posekit.geodesy.ecef` (which stay the reference),
 operation for operation in the same order, so the compiled loops of
