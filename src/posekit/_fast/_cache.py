@@ -1,6 +1,6 @@
 """numba's disk cache, aware of the formula files: a compiled loop's cache entry is stamped
-with its own source file and with the ``_scalar.py`` whose formulas it inlines, so editing a
-formula recompiles (numba alone checks only the file of the decorated function)."""
+with its own source file and with the formula files (``ops/_scalar*.py``) it inlines, so editing
+a formula recompiles (numba alone checks only the file of the decorated function)."""
 
 from __future__ import annotations
 
@@ -10,10 +10,10 @@ from typing import Any
 __all__ = ["formula_aware_cache"]
 
 
-def formula_aware_cache(module_file: str, formulas_file: str) -> None:
+def formula_aware_cache(module_file: str, *formulas_files: str) -> None:
     """numba's disk cache checks only the file of the compiled function; the loops of
-    ``module_file`` also compile the formulas of ``formulas_file`` (a ``_scalar.py``), so their
-    cache stamp includes that file too."""
+    ``module_file`` also compile the formulas of ``formulas_files`` (``ops/_scalar*.py``), so
+    their cache stamp includes those files' mtimes and sizes too."""
     try:
         from numba.core import caching
     except ImportError:  # pragma: no cover - numba internals moved: plain caching
@@ -22,7 +22,8 @@ def formula_aware_cache(module_file: str, formulas_file: str) -> None:
     classes = getattr(getattr(caching, "CacheImpl", None), "_locator_classes", None)
     if mixin is None or not isinstance(classes, list):  # pragma: no cover
         return
-    here, formulas = os.path.abspath(module_file), os.path.abspath(formulas_file)
+    here = os.path.abspath(module_file)
+    formulas = [os.path.abspath(f) for f in formulas_files]
 
     def stamped(base: type) -> type:
         class Locator(base):  # type: ignore[misc]
@@ -33,8 +34,8 @@ def formula_aware_cache(module_file: str, formulas_file: str) -> None:
                 return super().from_function(py_func, py_file)
 
             def get_source_stamp(self) -> Any:
-                st = os.stat(formulas)
-                return (super().get_source_stamp(), st.st_mtime, st.st_size)
+                extra = tuple((os.stat(f).st_mtime, os.stat(f).st_size) for f in formulas)
+                return (super().get_source_stamp(), extra)
 
         return Locator
 

@@ -9,7 +9,6 @@ The disk cache is stamped with the formula files as well as this one, so an edit
 
 from __future__ import annotations
 
-import os
 from collections.abc import Callable
 from typing import Any
 
@@ -17,6 +16,7 @@ import numba
 import numpy as np
 from numba.extending import register_jitable
 
+from posekit._fast._cache import formula_aware_cache
 from posekit.ops import _scalar, _scalar_lie
 from posekit.ops._scalar_lie import se3_exp12, se3_log6
 
@@ -26,37 +26,7 @@ for _f in (se3_exp12, se3_log6):
     register_jitable(error_model="numpy")(_f)
 
 
-def _stamp_formulas() -> None:
-    """Add the formula files' mtime and size to the cache stamp of this file's functions."""
-    try:
-        from numba.core import caching
-    except ImportError:  # pragma: no cover - numba internals moved: plain caching
-        return
-    mixin = getattr(caching, "_SourceFileBackedLocatorMixin", None)
-    classes = getattr(getattr(caching, "CacheImpl", None), "_locator_classes", None)
-    if mixin is None or not isinstance(classes, list):  # pragma: no cover
-        return
-    here = os.path.abspath(__file__)
-    files = [os.path.abspath(m.__file__ or "") for m in (_scalar, _scalar_lie)]
-
-    def stamped(base: type) -> type:
-        class Locator(base):  # type: ignore[misc]
-            @classmethod
-            def from_function(cls, py_func: Any, py_file: str) -> Any:
-                if os.path.abspath(py_file) != here:
-                    return None
-                return super().from_function(py_func, py_file)
-
-            def get_source_stamp(self) -> Any:
-                extra = tuple((os.stat(f).st_mtime, os.stat(f).st_size) for f in files)
-                return (super().get_source_stamp(), extra)
-
-        return Locator
-
-    classes[:0] = [stamped(c) for c in classes if isinstance(c, type) and issubclass(c, mixin)]
-
-
-_stamp_formulas()
+formula_aware_cache(__file__, _scalar.__file__ or "", _scalar_lie.__file__ or "")
 _jit = numba.njit(cache=True, nogil=True, error_model="numpy")
 
 
