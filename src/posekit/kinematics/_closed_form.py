@@ -101,12 +101,13 @@ def puma_pose(
     rho = hypot(px, py)
     distance = nanmax(abs(d2) - rho, hypot(rho, pz) - sqrt(reach2))
     phi = atan2(py, px)
+    th3_up, th3_down = atan2(K, -c3_abs), atan2(K, c3_abs)
     th4_ref = ref[3] if has_ref else 0.0
     any_within = False
     th1, c1, s1 = 0.0, 1.0, 0.0
     f0, f1, f2, f3, f4, f5 = flo[0], flo[1], flo[2], flo[3], flo[4], flo[5]
     g0, g1, g2, g3, g4, g5 = fhi[0], fhi[1], fhi[2], fhi[3], fhi[4], fhi[5]
-    arm, arm_in = (0.0, 0.0, 0.0), False
+    arm, arm_in, th5 = (0.0, 0.0, 0.0), False, 0.0
     for i in range(4):  # arm branch 2 S + E: r = S |r|, c3 = -S |c3| (up), +S |c3| (down)
         S = 1.0 if i < 2 else -1.0
         r = S * r_abs
@@ -114,7 +115,7 @@ def puma_pose(
         if i % 2 == 0:  # theta1 depends on S only
             th1 = phi - atan2(d2, r)
             c1, s1 = cos(th1), sin(th1)
-        th3 = atan2(K, c3)
+        th3 = th3_up if i == 0 or i == 3 else th3_down  # c3 = -|c3| or +|c3|
         u, v = a2 + d4 * K, d4 * c3
         th2 = atan2(v * r - u * pz, u * r + v * pz)
         c23, s23 = cos(th2 + th3), sin(th2 + th3)
@@ -151,7 +152,8 @@ def puma_pose(
             else:  # the flip: theta4 + pi; cos, sin (theta4 + pi) = -cos, -sin theta4 (exact)
                 c4, s4 = -c4, -s4
             x3 = th4 + (0.0 if w == 0 else _PI)
-            x4 = atan2(c4 * m12 + s4 * m22, m33)
+            x4 = atan2(c4 * m12 + s4 * m22, m33) if w == 0 else -th5  # atan2 is odd in y
+            th5 = x4
             x5 = atan2(c4 * m20 - s4 * m10, c4 * m21 - s4 * m11)
             ok = arm_in
             if has_ref or not f3 <= x3 <= g3:

@@ -261,7 +261,9 @@ class Puma560(DHRobot):
         th4 = th4[..., None] + _FLIP  # (..., 4, 2): W = 0, 1
         M1 = [m[..., None] for m in M1]
         M2 = [m[..., None] for m in M2]
-        th5 = np.arctan2(c4 * M1[2] + s4 * M2[2], M33[..., None])
+        # the flip's theta5 = atan2(-y, M33) = -theta5 (atan2 is odd in y): one atan2 per arm
+        th5 = np.arctan2(c4[..., 0] * M1[2][..., 0] + s4[..., 0] * M2[2][..., 0], M33)
+        th5 = th5[..., None] * _FLIP_SIGN
         th6 = np.arctan2(c4 * M2[0] - s4 * M1[0], c4 * M2[1] - s4 * M1[1])
         return [th4, th5, th6], np.repeat(s5, 2, axis=-1).reshape((*s5.shape[:-1], 8))
 
