@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import os
 
 import numpy as np
 import pytest
@@ -31,8 +32,10 @@ FIELDS = [f.name for f in dataclasses.fields(ClosedFormIKResult)]
 @pytest.fixture(autouse=True, scope="module")
 def compiled():
     assert _fast.load(), "numba is part of the test environment (requirements/test.txt)"
+    _fast.enable()  # these tests compare both paths, whatever POSEKIT_NO_COMPILE says
     yield
-    _fast.enable()
+    if os.environ.get("POSEKIT_NO_COMPILE", "") not in ("", "0"):
+        _fast.disable()
 
 
 def _numpy(r, X, q_ref=None):
