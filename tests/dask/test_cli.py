@@ -105,7 +105,8 @@ def test_an_unreachable_scheduler_fails_within_seconds(capsys, points, tmp_path)
         (("--input", "-", "--output", "o.npy"), "not CSV on stdin: convert it to .npy first"),
         (("--input", "in.npy"), "give --output FILE.npy"),
         (("--input", "in.npy", "--output", "o.csv"), "give --output FILE.npy"),
-        (("--input", "in.npy", "--output", "o.zarr"), "expected .npy"),
+        (("--input", "in.npy", "--output", "o.h5"), "expected a .npy file or a .zarr store"),
+        (("--input", "in.h5", "--output", "o.zarr"), "got '.h5'"),
         ((), "--dask needs --input"),
     ],
 )

@@ -80,6 +80,33 @@ def test_cli_job_survives_a_killed_worker(capsys, client, tmp_path, monkeypatch)
     assert (tmp_path / "spread.npy").read_bytes() == (tmp_path / "alone.npy").read_bytes()
 
 
+def test_zarr_job_survives_a_killed_worker(capsys, client, tmp_path, monkeypatch):
+    """Zarr in and out: the rerun task rewrites its own whole chunks, the store is complete."""
+    import zarr
+
+    monkeypatch.setattr(dask_batch, "TASK_CHUNKS", 1)  # 4096 poses per task: 11 tasks
+    r = pk.puma560()
+    q = np.random.default_rng(8).uniform(r.qlim[0], r.qlim[1], size=(45_000, 6))
+    X = pk.SE3.from_matrix(r.fk_matrix(q))
+    poses = np.column_stack([X.translation, X.rotation.as_quat()])
+    zarr.create_array(store=str(tmp_path / "poses.zarr"), shape=poses.shape, chunks=(10_000, 7),
+                      dtype="f8")[:] = poses  # fmt: skip
+    cmd = ("ik", "puma560", "--input", tmp_path / "poses.zarr", "--radians", "--output")
+    assert run(capsys, *cmd, tmp_path / "alone.npy")[0] == 0
+    status = {}
+    spread = (*cmd, tmp_path / "q.zarr", "--dask", client.scheduler.address)
+    job = threading.Thread(target=lambda: status.update(rc=run(capsys, *spread)[0]))
+    job.start()
+    victim = _kill_one_worker_when_busy(client, lambda: not job.is_alive(), min_finished=2)
+    job.join(WAIT_S)
+    assert not job.is_alive() and status["rc"] == 0
+    assert victim is not None, "the job ended before a worker could be killed"
+    got = zarr.open_array(str(tmp_path / "q.zarr"), mode="r")
+    assert got.chunks == (4_096, 7)
+    assert got[:].tobytes() == np.load(tmp_path / "alone.npy").tobytes()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["alone.npy", "poses.zarr", "q.zarr"]
+
+
 def test_a_task_that_keeps_killing_its_worker_fails_the_job_cleanly(capsys, tmp_path):
     """Past ``allowed-failures`` (0 here: the first death) the job ends with a data error naming
     the rows, and no output file; an existing one stays."""

@@ -141,14 +141,14 @@ def add_output_options(p: argparse.ArgumentParser, *, batch: bool = True) -> Non
             "--input",
             action=Once,
             metavar="FILE",
-            help="batch mode: convert every row of FILE (.csv or .txt: CSV; .npy; - for CSV "
-            "on stdin)",
+            help="batch mode: convert every row of FILE (.csv or .txt: CSV; .npy; .zarr: a Zarr "
+            "array; - for CSV on stdin)",
         )
         p.add_argument(
             "--output",
             action=Once,
             metavar="FILE",
-            help="batch mode: write to FILE (.csv or .npy; default: CSV on stdout)",
+            help="batch mode: write to FILE (.csv, .npy or .zarr; default: CSV on stdout)",
         )
         add_dask(p)
 
@@ -221,7 +221,7 @@ def check_batch(
     if args.output and not args.input:
         raise UsageError("--output needs --input (batch mode)")
     if getattr(args, "dask", None) is not None and not args.input:
-        raise UsageError("--dask needs --input FILE.npy (batch mode)")
+        raise UsageError("--dask needs --input FILE.npy or STORE.zarr (batch mode)")
     if not args.input:
         return False
     if positional:
@@ -230,8 +230,8 @@ def check_batch(
         )
     if args.json:
         raise UsageError("--json is for single conversions; batch output is CSV or .npy")
-    if given(args, "precision") and str(args.output or "").lower().endswith(".npy"):
-        raise UsageError("--precision rounds CSV output; a .npy file holds every float64 digit")
+    if given(args, "precision") and str(args.output or "").lower().endswith((".npy", ".zarr")):
+        raise UsageError("--precision rounds CSV output; .npy and Zarr hold every float64 digit")
     for name in single_only:
         if given(args, name):
             raise UsageError(f"--{name.replace('_', '-')} is for single conversions, not --input")

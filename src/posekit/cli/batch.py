@@ -31,6 +31,7 @@ import numpy as np
 from posekit.cli.errors import DataError, Kernel, UsageError
 from posekit.cli.grammar import is_number
 from posekit.cli.writers import CsvWriter, NpyWriter, output_file
+from posekit.cli.zarr_files import ZarrWriter, is_zarr, zarr_output, zarr_rows
 from posekit.errors import InputError
 
 __all__ = ["CHUNK_ROWS", "DataError", "UsageError", "convert"]
@@ -77,9 +78,12 @@ def _kind(path: str | Path | None, role: str) -> str:
         return "csv"
     if suffix == ".npy":
         return "npy"
+    if is_zarr(path):
+        return "zarr"
     got = f"got {suffix!r}" if suffix else "got a name without a suffix"
     raise UsageError(
-        f"{role} file {str(path)!r}: expected .csv or .txt (comma-separated text) or .npy; {got}"
+        f"{role} file {str(path)!r}: expected .csv or .txt (comma-separated text) or .npy; "
+        f"{got} (or a Zarr store, named .zarr)"
     )
 
 
@@ -236,12 +240,11 @@ def _csv_where(
     return where, text
 
 
-def _npy_blocks(
-    path: Path, names: Sequence[str], chunk_rows: int, advance: Callable[[int], Any]
+def _array_blocks(
+    array: Any, k: int, chunk_rows: int, advance: Callable[[int], Any]
 ) -> Iterator[_Block]:
-    """Blocks of at most ``chunk_rows`` rows of a memory-mapped (n, k) numeric .npy file."""
-    array = npy_rows(path, names)
-    k = len(names)
+    """Blocks of at most ``chunk_rows`` rows of an (n, k) numeric array (a memory-mapped .npy
+    file, a Zarr array)."""
     for start in range(0, array.shape[0], chunk_rows):
         data = np.array(array[start : start + chunk_rows], dtype=np.float64)
         advance(len(data))
@@ -369,20 +372,12 @@ def convert(
     if any(len(f) != len(names) for f in families):
         raise ValueError(f"every alias set needs {len(names)} names, got {list(aliases)}")
     in_kind, out_kind = _kind(source, "input"), _kind(dest, "output")
-    if decimals is not None and out_kind == "npy":
-        raise UsageError("a rounded output (decimals) needs CSV; .npy files hold float64")
+    if decimals is not None and out_kind != "csv":
+        raise UsageError("a rounded output (decimals) needs CSV; .npy and Zarr hold float64")
     src = "<stdin>" if str(source) == "-" else str(source)
     with contextlib.ExitStack() as stack:
         blocks = _input_blocks(stack, source, in_kind, families, chunk_rows, progress)
-        if dest is None or str(dest) == "-":
-            out: IO[Any] = sys.stdout
-        else:
-            out = stack.enter_context(output_file(Path(dest), binary=out_kind == "npy"))
-        writer = (
-            NpyWriter(out, out_columns)
-            if out_kind == "npy"
-            else CsvWriter(out, out_columns, decimals)
-        )
+        writer = _writer(stack, dest, out_kind, out_columns, chunk_rows, decimals)
         count = 0
         for block in blocks:
             _check_finite(block, names, src)
@@ -390,6 +385,27 @@ def convert(
             count += len(block.data)
         writer.close()
     return count
+
+
+def _writer(
+    stack: contextlib.ExitStack,
+    dest: str | Path | None,
+    kind: str,
+    out_columns: Sequence[str],
+    chunk_rows: int,
+    decimals: int | None,
+) -> CsvWriter | NpyWriter | ZarrWriter:
+    """The writer of ``dest`` (its temporary file or store renamed into place by ``stack``)."""
+    if kind == "zarr":
+        _, array = stack.enter_context(
+            zarr_output(Path(str(dest)), 0, len(out_columns), chunk_rows)
+        )
+        return ZarrWriter(array)
+    if dest is None or str(dest) == "-":
+        out: IO[Any] = sys.stdout
+    else:
+        out = stack.enter_context(output_file(Path(dest), binary=kind == "npy"))
+    return NpyWriter(out, out_columns) if kind == "npy" else CsvWriter(out, out_columns, decimals)
 
 
 def _input_blocks(
@@ -403,10 +419,10 @@ def _input_blocks(
     """The blocks of ``source`` (a .npy or CSV file, or ``-``), its file and progress bar
     closed by ``stack``."""
     src = "<stdin>" if str(source) == "-" else str(source)
-    if kind == "npy":
-        rows = _open_npy(Path(source)).shape[:1]
-        bar = _progress_bar(progress, rows[0] if rows else None, "row")
-        blocks = _npy_blocks(Path(source), families[0], chunk_rows, _advance(bar))
+    if kind in ("npy", "zarr"):
+        array = (npy_rows if kind == "npy" else zarr_rows)(Path(source), families[0])
+        bar = _progress_bar(progress, array.shape[0], "row")
+        blocks = _array_blocks(array, len(families[0]), chunk_rows, _advance(bar))
     else:
         if str(source) == "-":
             stream: IO[str] = _stdin()

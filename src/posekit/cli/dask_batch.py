@@ -1,13 +1,14 @@
 """``--dask ADDRESS`` / ``--dask local[:N]``: a batch conversion partitioned over Dask workers.
 
-The input ``.npy`` file is memory-mapped by every worker and cut into row ranges of
-``TASK_CHUNKS * chunk_rows`` rows, one task each; a task converts its range in blocks of
-``chunk_rows`` rows (the in-process job's memory bound) through the same kernel and checks as
-:func:`posekit.cli.batch.convert` and writes the rows into its slice of the output ``.npy``, a
-temporary file next to the destination renamed when every task has succeeded (a failed job
-leaves no partial output, an existing file untouched). A task is idempotent, so Dask may rerun
-it on another worker when one dies. A bad row fails the job with the same message as in one
-process (the first bad row of the file: tasks before the failing one are waited for).
+The input (a ``.npy`` file, memory-mapped by every worker, or a Zarr array) is cut into row
+ranges of ``TASK_CHUNKS * chunk_rows`` rows, one task each; a task converts its range in blocks
+of ``chunk_rows`` rows (the in-process job's blocks) through the same kernel and checks as
+:func:`posekit.cli.batch.convert` and writes the rows into its slice of the output: a ``.npy``
+file, or a Zarr array chunked by ``chunk_rows`` rows (so a task writes whole chunks of its own),
+in a temporary file or store next to the destination renamed when every task has succeeded (a
+failed job leaves no partial output, an existing one untouched). A task is idempotent, so Dask
+may rerun it on another worker when one dies. A bad row fails the job with the same message as
+in one process (the first bad row of the input: tasks before the failing one are waited for).
 
 CSV is refused with ``--dask`` (its rows are found by reading every line before them, which does
 not partition; the advice is to convert to ``.npy`` first). Workers must see the input and
@@ -20,6 +21,7 @@ import contextlib
 import importlib
 import logging
 import os
+import time
 import uuid
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
@@ -28,6 +30,7 @@ from typing import Any
 
 import numpy as np
 
+from posekit.cli import zarr_files
 from posekit.cli.batch import _apply, _Block, _check_finite, _progress_bar, npy_rows
 from posekit.cli.errors import DataError, Kernel, UsageError
 from posekit.cli.writers import npy_header, output_file
@@ -37,6 +40,8 @@ __all__ = ["CONNECT_TIMEOUT_S", "TASK_CHUNKS", "client_for", "convert"]
 
 #: seconds to reach a scheduler before the job fails (exit status 1), not a hang
 CONNECT_TIMEOUT_S = 3.0
+#: seconds a failed job waits for its cancelled tasks that still run, before removing its output
+DRAIN_S = 60.0
 #: blocks of ``chunk_rows`` per task (a task's range: big enough that scheduling is cheap)
 TASK_CHUNKS = 16
 _HEADER = len(npy_header(0, 1))
@@ -51,7 +56,9 @@ class _Job:
     """What every task needs (pickled to the workers)."""
 
     source: str
-    dest: str  # the temporary output file
+    source_kind: str  # "npy" or "zarr"
+    dest: str  # the temporary output file or store
+    dest_kind: str  # "npy" or "zarr"
     kernel: Kernel
     names: tuple[str, ...]
     n_out: int
@@ -68,29 +75,50 @@ class _Failure:
 
 
 def _run_task(job: _Job, start: int, stop: int) -> int | _Failure:
-    """Convert rows ``start:stop`` of the input into the output file; rows done or the failure.
+    """Convert rows ``start:stop`` of the input into the output; rows done or the failure.
 
-    The output is written with ``os.pwrite`` at the rows' offset (no mapping of it), and the
-    input's mapping ends with the task, so a worker's memory is a task's, not the file's. The
-    client syncs the whole file to disk once every task has succeeded (``output_file``)."""
-    array = npy_rows(Path(job.source), job.names)
-    k, row_bytes = len(job.names), 8 * job.n_out
-    fd = os.open(job.dest, os.O_WRONLY)
+    A ``.npy`` output is written with ``os.pwrite`` at the rows' offset (no mapping of it), and
+    the input's mapping ends with the task, so a worker's memory is a task's, not the file's.
+    A Zarr input is read a task's range at once (each of its chunks decoded once), a Zarr
+    output written a block (one chunk) at a time. The client syncs the output to disk once
+    every task has succeeded."""
+    if job.source_kind == "zarr":
+        array: Any = zarr_files.zarr_rows(Path(job.source), job.names)[start:stop]
+        first = start
+    else:
+        array, first = npy_rows(Path(job.source), job.names), 0
+    k = len(job.names)
+    with _sink(job) as write:
+        try:
+            for lo in range(start, stop, job.chunk_rows):
+                hi = min(lo + job.chunk_rows, stop)
+                data = np.array(array[lo - first : hi - first], dtype=np.float64)
+                block = _Block(data, _rows_from(lo), tuple(range(1, k + 1)))
+                _check_finite(block, job.names, job.source)
+                write(lo, _apply(job.kernel, block, job.n_out, job.source))
+        except DataError as exc:
+            return _Failure(exc.where, exc.refused)
+    return stop - start
+
+
+@contextlib.contextmanager
+def _sink(job: _Job) -> Iterator[Callable[[int, np.ndarray], None]]:
+    """``write(first_row, rows)`` into the job's temporary output."""
+    if job.dest_kind == "zarr":
+        target = zarr_files.open_for_writing(job.dest)
+
+        def put(lo: int, out: np.ndarray) -> None:
+            target[lo : lo + len(out)] = np.ascontiguousarray(out, dtype="<f8")
+
+        yield put
+        return
+    fd, row_bytes = os.open(job.dest, os.O_WRONLY), 8 * job.n_out
     try:
-        for lo in range(start, stop, job.chunk_rows):
-            hi = min(lo + job.chunk_rows, stop)
-            data = np.array(array[lo:hi], dtype=np.float64)
-            block = _Block(data, _rows_from(lo), tuple(range(1, k + 1)))
-            _check_finite(block, job.names, job.source)
-            out = _apply(job.kernel, block, job.n_out, job.source)
-            _write_all(
-                fd, np.ascontiguousarray(out, dtype="<f8").tobytes(), _HEADER + lo * row_bytes
-            )
-    except DataError as exc:
-        return _Failure(exc.where, exc.refused)
+        yield lambda lo, out: _write_all(
+            fd, np.ascontiguousarray(out, dtype="<f8").tobytes(), _HEADER + lo * row_bytes
+        )
     finally:
         os.close(fd)
-    return stop - start
 
 
 def _write_all(fd: int, data: bytes, offset: int) -> None:
@@ -105,21 +133,30 @@ def _rows_from(start: int) -> Callable[[int], str]:
     return lambda i: f"row {start + i}"
 
 
-def _npy(path: str | Path | None, role: str) -> Path:
-    """``path`` as a .npy file for ``--dask``, or a UsageError with advice."""
+def _kind(path: str | Path | None, role: str) -> str:
+    """``"npy"`` or ``"zarr"`` for a ``--dask`` input or output, or a UsageError with advice."""
     if role == "input" and str(path) == "-":
-        raise UsageError(f"--dask reads .npy files, not CSV on stdin: {_ADVICE}")
+        raise UsageError(f"--dask reads .npy files or Zarr, not CSV on stdin: {_ADVICE}")
     if path is None or str(path) == "-":
-        raise UsageError("--dask writes .npy files: give --output FILE.npy, not CSV on stdout")
+        raise UsageError(
+            "--dask writes .npy files or Zarr: give --output FILE.npy or STORE.zarr, not CSV "
+            "on stdout"
+        )
     suffix = Path(path).suffix.lower()
     if suffix in (".csv", ".txt"):
-        advice = _ADVICE if role == "input" else "give --output FILE.npy"
+        advice = _ADVICE if role == "input" else "give --output FILE.npy or STORE.zarr"
         raise UsageError(
-            f"--dask reads and writes .npy files, got the CSV {role} {str(path)!r}: {advice}"
+            f"--dask reads and writes .npy files and Zarr, got the CSV {role} {str(path)!r}: "
+            f"{advice}"
         )
-    if suffix != ".npy":
-        raise UsageError(f"--dask {role} file {str(path)!r}: expected .npy, got {suffix!r}")
-    return Path(path)
+    if suffix == ".npy":
+        return "npy"
+    if zarr_files.is_zarr(path):
+        return "zarr"
+    raise UsageError(
+        f"--dask {role} {str(path)!r}: expected a .npy file or a .zarr store, got "
+        + (repr(suffix) if suffix else "a name without a suffix")
+    )
 
 
 @contextlib.contextmanager
@@ -162,19 +199,32 @@ def convert(
     chunk_rows: int,
     progress: bool | None = None,
 ) -> int:
-    """:func:`posekit.cli.batch.convert` for ``.npy`` in and out, partitioned over the Dask
-    workers of ``address``; the number of rows converted."""
-    src, out = _npy(source, "input"), _npy(dest, "output")
-    names = tuple(in_columns)
-    rows = npy_rows(src, names).shape[0]
-    with output_file(out, binary=True) as f:
-        f.write(npy_header(rows, len(out_columns)))
-        f.truncate(_HEADER + 8 * rows * len(out_columns))
-        f.flush()
-        job = _Job(str(source), f.name, kernel, names, len(out_columns), rows, chunk_rows)
+    """:func:`posekit.cli.batch.convert` for ``.npy`` files and Zarr arrays in and out,
+    partitioned over the Dask workers of ``address``; the number of rows converted."""
+    src_kind, out_kind = _kind(source, "input"), _kind(dest, "output")
+    names, n_out = tuple(in_columns), len(out_columns)
+    rows = (npy_rows if src_kind == "npy" else zarr_files.zarr_rows)(Path(str(source)), names)
+    n = int(rows.shape[0])
+    with _output(Path(str(dest)), out_kind, n, n_out, chunk_rows) as target:
+        job = _Job(str(source), src_kind, target, out_kind, kernel, names, n_out, n, chunk_rows)
         with client_for(address) as client:
             _run(client, job, progress)
-    return rows
+    return n
+
+
+@contextlib.contextmanager
+def _output(dest: Path, kind: str, rows: int, n_out: int, chunk_rows: int) -> Iterator[str]:
+    """The temporary output (``rows`` by ``n_out``) the tasks write into; renamed onto
+    ``dest`` when the block succeeds, removed when it fails."""
+    if kind == "zarr":
+        with zarr_files.zarr_output(dest, rows, n_out, chunk_rows) as (tmp, _):
+            yield str(tmp)
+        return
+    with output_file(dest, binary=True) as f:
+        f.write(npy_header(rows, n_out))
+        f.truncate(_HEADER + 8 * rows * n_out)
+        f.flush()
+        yield f.name
 
 
 def _distributed() -> Any:
@@ -222,9 +272,31 @@ def _run(client: Any, job: _Job, progress: bool | None) -> None:
         if bar is not None:
             bar.close()
         client.cancel(futures)
+        if not all(f.status == "finished" for f in futures):
+            _drain(client, tag)
     if failures:
         failure = failures[min(failures)]
         raise DataError(failure.where, refused=failure.refused)
+
+
+def _drain(client: Any, tag: str) -> None:
+    """Wait (at most ``DRAIN_S``) until no worker holds a task of the job tagged ``tag``: a
+    cancelled task that is running goes on to its end (a thread is not interrupted), and its
+    writes must not land after the caller has removed the temporary output."""
+    deadline = time.monotonic() + DRAIN_S
+    while time.monotonic() < deadline:
+        try:
+            held = client.run(_held, tag, on_error="ignore")
+        except Exception:  # the cluster is going away: nothing more to wait for
+            return
+        if not any(held.values()):
+            return
+        time.sleep(0.05)
+
+
+def _held(tag: str, dask_worker: Any = None) -> int:
+    """How many tasks tagged ``tag`` this worker still holds (run on each worker)."""
+    return sum(1 for key in dask_worker.state.tasks if tag in str(key))
 
 
 def _result(future: Any, rows: tuple[int, int]) -> int | _Failure:

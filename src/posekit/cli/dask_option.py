@@ -17,7 +17,7 @@ def add_dask(p: argparse.ArgumentParser) -> None:
         type=dask_address,
         action=Once,
         metavar="ADDRESS|local[:N]",
-        help="batch mode on Dask (.npy in and out): a scheduler address, or local[:N] for a "
+        help="batch mode on Dask (.npy or Zarr in and out): a scheduler address, or local[:N] for a "
         "LocalCluster of N worker processes (default one per core); see docs/scale.md",
     )
 

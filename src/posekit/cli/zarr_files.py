@@ -1,0 +1,232 @@
+"""Zarr stores for the batch command line (in process and ``--dask``): an ``(n, k)`` numeric
+array read in row blocks, and an output store that appears whole or not at all.
+
+A Zarr store is a folder. The output is written into a temporary sibling folder
+(``.NAME.XXXX.part``) and renamed onto the destination only when every row has converted; an
+existing store is swapped out in one ``renameat2(RENAME_EXCHANGE)`` where Linux has it (else two
+renames), then removed. A failed job leaves no partial output and an existing store untouched. A
+folder that is not a Zarr store is never replaced. Output chunks are ``chunk_rows`` rows by all
+columns (one block of the job each, so ``--dask`` tasks write whole chunks of their own and
+``da.from_zarr`` partitions the result as the job did). Format: Zarr v3, zarr's default codecs
+(zarr-python >= 3; https://zarr-specs.readthedocs.io).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import ctypes
+import ctypes.util
+import importlib
+import os
+import shutil
+import tempfile
+import uuid
+from collections.abc import Iterator, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from posekit.cli.errors import DataError, UsageError
+
+__all__ = ["ZarrWriter", "is_zarr", "zarr_output", "zarr_rows"]
+
+_META = ("zarr.json", ".zarray", ".zgroup")  # v3, v2 array, v2 group
+#: every chunk written, also one equal to the fill value (else -0.0 would read back as 0.0)
+_CONFIG = {"write_empty_chunks": True}
+
+
+def _zarr() -> Any:
+    """The ``zarr`` package (typed Any), or a UsageError saying how to get it."""
+    try:
+        return importlib.import_module("zarr")
+    except ImportError as exc:
+        raise UsageError(
+            "Zarr files need the zarr package: pip install 'posekit[dask]' (or pip install zarr)"
+        ) from exc
+
+
+def is_zarr(path: str | Path) -> bool:
+    """Whether ``path`` names a Zarr store: a ``.zarr`` suffix, or a folder holding Zarr
+    metadata (an array inside a store, ``survey.zarr/points``)."""
+    p = Path(path)
+    return p.suffix.lower() == ".zarr" or (p.is_dir() and _is_store(p))
+
+
+def _is_store(p: Path) -> bool:
+    return any((p / m).is_file() for m in _META)
+
+
+def zarr_rows(path: Path, names: Sequence[str]) -> Any:
+    """The ``(n, k)`` numeric array of a Zarr store (read lazily; one row stored as ``(k,)`` is
+    read as ``(1, k)``), or a DataError saying what was expected and what came."""
+    if not path.is_dir():
+        why = "not a folder" if path.exists() else "no such store"
+        raise DataError(f"cannot read input Zarr store {str(path)!r}: {why}")
+    if not _is_store(path):
+        raise DataError(f"{path}: not a Zarr store (no zarr.json or .zarray in the folder)")
+    zarr = _zarr()
+    try:
+        node = zarr.open(store=str(path), mode="r")
+    except Exception as exc:  # zarr's errors for a damaged store have no common base
+        raise DataError(f"{path}: not a readable Zarr store ({exc})") from exc
+    if not hasattr(node, "shape"):  # a group
+        inside = sorted(str(name) for name in node.array_keys())
+        hint = f"; it holds the arrays {', '.join(inside)}" if inside else " with no arrays"
+        raise DataError(
+            f"{path}: a Zarr group, expected an array: give the array's path ({path}/NAME){hint}"
+        )
+    k = len(names)
+    shape, dtype = tuple(node.shape), np.dtype(node.dtype)
+    if shape == (k,):
+        return _OneRow(node)
+    if len(shape) != 2 or shape[1] != k:
+        raise DataError(
+            f"{path}: expected a Zarr array of shape (n, {k}) with columns {','.join(names)} "
+            f"(or ({k},) for one row), got shape {shape}"
+        )
+    if dtype.kind not in "fiu":
+        raise DataError(f"{path}: expected a numeric Zarr array, got dtype {dtype}")
+    return node
+
+
+class _OneRow:
+    """A ``(k,)`` Zarr array read as ``(1, k)``."""
+
+    def __init__(self, node: Any) -> None:
+        self._node = node
+        self.shape = (1, int(node.shape[0]))
+
+    def __getitem__(self, rows: slice) -> np.ndarray:
+        return np.asarray(self._node[:]).reshape(self.shape)[rows]
+
+
+def create(path: Path, rows: int, cols: int, chunk_rows: int) -> Any:
+    """A new float64 Zarr array ``(rows, cols)`` at ``path`` in chunks of ``chunk_rows`` rows."""
+    return _zarr().create_array(
+        store=str(path), shape=(rows, cols), chunks=(max(1, chunk_rows), cols), dtype="<f8",
+        fill_value=0.0, zarr_format=3, config=_CONFIG,
+    )  # fmt: skip
+
+
+def open_for_writing(path: str) -> Any:
+    """The Zarr array at ``path``, open to write rows into (a ``--dask`` task's part)."""
+    return _zarr().open_array(store=path, mode="r+", config=_CONFIG)
+
+
+class ZarrWriter:
+    """Rows appended block by block to a Zarr array (the in-process job: the number of rows of
+    a CSV input is known only at its end)."""
+
+    def __init__(self, array: Any) -> None:
+        self._array = array
+        self._rows = 0
+
+    def write(self, block: np.ndarray) -> None:
+        n = len(block)
+        if n:
+            self._array.resize((self._rows + n, self._array.shape[1]))
+            self._array[self._rows : self._rows + n] = np.ascontiguousarray(block, "<f8")
+            self._rows += n
+
+    def close(self) -> None:
+        return None
+
+
+@contextlib.contextmanager
+def zarr_output(dest: Path, rows: int, cols: int, chunk_rows: int) -> Iterator[tuple[Path, Any]]:
+    """A temporary Zarr array ``(rows, cols)`` beside ``dest`` and its path; swapped onto
+    ``dest`` when the block succeeds (synced to disk first), removed when it fails."""
+    _zarr()  # refuse before anything is made
+    name = str(dest)
+    if dest.is_symlink():  # replace the store it points to, not the link
+        dest = Path(os.path.realpath(dest))
+    if not dest.parent.is_dir():
+        raise DataError(f"output store {name!r}: the folder {str(dest.parent)!r} does not exist")
+    if dest.is_dir() and not _is_store(dest):
+        raise DataError(
+            f"output store {name!r} is a folder that is not a Zarr store; posekit replaces "
+            "only a Zarr store: remove it or choose another name"
+        )
+    try:
+        tmp = Path(tempfile.mkdtemp(dir=dest.parent, prefix=f".{dest.name}.", suffix=".part"))
+    except OSError as exc:
+        raise DataError(f"cannot write output store {name!r}: {exc.strerror}") from exc
+    try:
+        os.chmod(tmp, 0o777 & ~_umask())  # mkdtemp makes 0700
+        array = create(tmp, rows, cols, chunk_rows)
+        yield tmp, array
+        _sync_tree(tmp)
+        _swap_in(tmp, dest)
+    except OSError as exc:
+        raise DataError(f"cannot write output store {name!r}: {exc.strerror or exc}") from exc
+    finally:
+        _remove(tmp)  # gone once renamed into place
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def _sync_tree(root: Path) -> None:
+    """fsync every file and folder under ``root`` (as the .npy output is synced)."""
+    for folder, _, files in os.walk(root):
+        for f in files:
+            fd = os.open(os.path.join(folder, f), os.O_RDONLY)
+            try:
+                os.fsync(fd)
+            finally:
+                os.close(fd)
+        _sync_dir(Path(folder))
+
+
+def _sync_dir(folder: Path) -> None:
+    fd = os.open(folder, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+def _swap_in(tmp: Path, dest: Path) -> None:
+    """Put the folder ``tmp`` at ``dest``; an existing ``dest`` (a store or a file) is
+    removed once the new one is in place."""
+    if not (dest.exists() or dest.is_symlink()):
+        os.rename(tmp, dest)
+    elif _exchange(tmp, dest):
+        _remove(tmp)  # the old store, swapped out
+    else:
+        old = dest.with_name(f".{dest.name}.{uuid.uuid4().hex}.old")
+        os.rename(dest, old)
+        try:
+            os.rename(tmp, dest)
+        except OSError:
+            os.rename(old, dest)
+            raise
+        _remove(old)
+    _sync_dir(dest.parent)
+
+
+def _remove(path: Path) -> None:
+    if path.is_dir() and not path.is_symlink():
+        shutil.rmtree(path, ignore_errors=True)
+    else:
+        with contextlib.suppress(FileNotFoundError):
+            path.unlink()
+
+
+def _exchange(a: Path, b: Path) -> bool:
+    """Swap ``a`` and ``b`` in one step (Linux renameat2 RENAME_EXCHANGE); False where the
+    system or the file system lacks it."""
+    libc_name = ctypes.util.find_library("c")
+    if libc_name is None:
+        return False
+    libc = ctypes.CDLL(libc_name, use_errno=True)
+    renameat2 = getattr(libc, "renameat2", None)
+    if renameat2 is None:
+        return False
+    at_fdcwd, rename_exchange = -100, 2
+    done = renameat2(at_fdcwd, os.fsencode(a), at_fdcwd, os.fsencode(b), rename_exchange)
+    return bool(done == 0)
