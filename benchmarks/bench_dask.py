@@ -8,6 +8,12 @@ on 10^7 poses (10^6 for the memory row's small size). Each job runs once (they t
 minutes); clusters are started before the clock runs (as a running scheduler is used), and the
 cost of ``--dask local`` starting one is shown apart. ``--smoke``: 2e4 points / 2e3 poses, one
 worker, nothing checked. Peak memory: VmHWM of the worker processes (Linux; fresh workers per row).
+
+Environment: ``POSEKIT_BENCH_DIR`` the folder for the data files (default: the system's temporary
+folder; ``/dev/shm`` takes the disk out of the measurement: 10^8 points are 2.4 GB in and 2.4 GB
+out), ``POSEKIT_BENCH_DASK`` ``enu`` or ``ik`` for one job only, ``POSEKIT_BENCH_REPEATS`` runs of
+the 1- and 2-worker rows, interleaved, the fastest of each kept (default 1; on a shared machine
+the neighbours' load changes from one minute to the next).
 """
 
 from __future__ import annotations
@@ -16,6 +22,7 @@ import contextlib
 import io
 import logging
 import os
+import resource
 import shutil
 import tempfile
 import time
@@ -68,12 +75,21 @@ def _job(argv: list[str]) -> float:
     return time.perf_counter() - start
 
 
-def _on(workers: int, argv: list[str]) -> tuple[float, float]:
-    """Job seconds on a fresh cluster of ``workers`` and the workers' peak memory (MB)."""
+def _cpu_s() -> float:
+    """This process's CPU seconds (user + system, all threads)."""
+    usage = resource.getrusage(resource.RUSAGE_SELF)
+    return usage.ru_utime + usage.ru_stime
+
+
+def _on(workers: int, argv: list[str]) -> tuple[float, float, float]:
+    """Job seconds on a fresh cluster of ``workers``, the workers' peak memory (MB) and their
+    CPU seconds for the job, summed (the work done, whatever the neighbours' load)."""
     with _cluster(workers) as client:
+        before = sum(client.run(_cpu_s).values())
         seconds = _job([*argv, "--dask", client.scheduler.address])
+        cpu = sum(client.run(_cpu_s).values()) - before
         peak = max(client.run(_peak_mb).values())
-    return seconds, peak
+    return seconds, peak, cpu
 
 
 def _enu_input(work: Path, n: int) -> Path:
@@ -100,12 +116,31 @@ def _ik_input(work: Path, n: int) -> Path:
     return path
 
 
+def _load() -> str:
+    return f"{os.getloadavg()[0]:.1f}"
+
+
 def _compare(name: str, argv: list[str], big: int, small: int, work: Path) -> list[str]:
     """The rows of one job: scaling at ``big``, overhead and memory at ``small``."""
-    out = [f"\n### {name}  (one run each; seconds, throughput ratios)"]
+    repeats = int(os.environ.get("POSEKIT_BENCH_REPEATS", "1"))
+    out = [f"\n### {name}  (seconds, throughput ratios; fastest of {repeats})"]
     src_big = argv[argv.index("--input") + 1]
-    t1, m1 = _on(1, argv)
-    t2, m2 = _on(2, argv)
+    runs: dict[int, list[tuple[float, float, float]]] = {1: [], 2: []}
+    loads = [_load()]
+    for _ in range(repeats):
+        for workers in (1, 2):
+            runs[workers].append(_on(workers, argv))
+            loads.append(_load())
+    (t1, m1, c1), (t2, m2, c2) = min(runs[1]), min(runs[2])
+    out.append(
+        "runs (s): 1 worker " + ", ".join(f"{t:.1f}" for t, _, _ in runs[1]) + "; 2 workers "
+        + ", ".join(f"{t:.1f}" for t, _, _ in runs[2]) + f"; load average {' '.join(loads)}"
+    )  # fmt: skip
+    out.append(
+        f"worker CPU for the job: 1 worker {c1:.1f} s, 2 workers {c2:.1f} s together "
+        f"({c2 / c1:.2f}x the work); 2 workers' CPU {c2 / t2:.2f} cores of the wall time, "
+        f"1 worker's {c1 / t1:.2f}"
+    )
     speedup = t1 / t2
     verdict = "ok" if speedup >= 1.6 else "MISS"
     out.append(
@@ -114,13 +149,15 @@ def _compare(name: str, argv: list[str], big: int, small: int, work: Path) -> li
     )
     small_argv = [a.replace(f"_{big}.npy", f"_{small}.npy") for a in argv]
     t_in = _job(small_argv)
-    t_d, m_small = _on(1, small_argv)
+    t_d, m_small, _ = _on(1, small_argv)
     t_local = _job([*small_argv, "--dask", "local:1"])
+    loads.append(_load())
     ratio = t_d / t_in
     verdict = "ok" if ratio <= 1.3 else "MISS"
     out.append(
         f"{small:.0e} rows: in-process CLI {t_in:.1f} s, 1 worker {t_d:.1f} s -> {ratio:.2f}x "
-        f"  [{verdict} <=1.3x]; --dask local:1 incl. starting it {t_local:.1f} s"
+        f"  [{verdict} <=1.3x]; --dask local:1 incl. starting it {t_local:.1f} s; "
+        f"load average {loads[-1]}"
     )
     out.append(
         f"peak memory per worker (VmHWM): {m_small:.0f} MB at {small:.0e} rows, "
@@ -134,13 +171,16 @@ def extra(smoke: bool) -> list[str]:
         import dask.distributed  # noqa: F401
     except ImportError:
         return ["dask not installed: pip install 'posekit[dask]'"]
-    work = Path(tempfile.mkdtemp(prefix="posekit-bench-dask-"))
+    work = Path(
+        tempfile.mkdtemp(prefix="posekit-bench-dask-", dir=os.environ.get("POSEKIT_BENCH_DIR"))
+    )
+    jobs = os.environ.get("POSEKIT_BENCH_DASK", "enu,ik").split(",")
     try:
         n_enu, n_ik = (20_000, 2_000) if smoke else (10**8, 10**7)
         s_enu, s_ik = (10_000, 1_000) if smoke else (10**7, 10**6)
-        for n in (n_enu, s_enu):
+        for n in (n_enu, s_enu) if "enu" in jobs or smoke else ():
             _enu_input(work, n)
-        for n in (n_ik, s_ik):
+        for n in (n_ik, s_ik) if "ik" in jobs or smoke else ():
             _ik_input(work, n)
         enu = ["geo", "ecef", "--to", "enu", *ORIGIN, "--input", str(work / f"ecef_{n_enu}.npy"),
                "--output", str(work / "enu.npy")]  # fmt: skip
@@ -151,9 +191,11 @@ def extra(smoke: bool) -> list[str]:
                 for argv in (enu, ik):
                     _job([*argv, "--dask", client.scheduler.address])
             return ["ecef -> enu and puma560 ik on a LocalCluster of 1: ran"]
-        lines = [f"machine: {os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f}"]
-        lines += _compare("ecef -> enu, .npy -> .npy", enu, n_enu, s_enu, work)
-        lines += _compare("puma560 ik (nearest to 0), .npy -> .npy", ik, n_ik, s_ik, work)
+        lines = [f"machine: {os.cpu_count()} cores, load average {_load()}; files in {work.parent}"]
+        if "enu" in jobs:
+            lines += _compare("ecef -> enu, .npy -> .npy", enu, n_enu, s_enu, work)
+        if "ik" in jobs:
+            lines += _compare("puma560 ik (nearest to 0), .npy -> .npy", ik, n_ik, s_ik, work)
         lines.append(f"load average after: {os.getloadavg()[0]:.1f}")
         return lines
     finally:
