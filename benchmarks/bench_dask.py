@@ -11,7 +11,8 @@ worker, nothing checked. Peak memory: VmHWM of the worker processes (Linux; fres
 
 Environment: ``POSEKIT_BENCH_DIR`` the folder for the data files (default: the system's temporary
 folder; ``/dev/shm`` takes the disk out of the measurement: 10^8 points are 2.4 GB in and 2.4 GB
-out), ``POSEKIT_BENCH_DASK`` ``enu`` or ``ik`` for one job only, ``POSEKIT_BENCH_REPEATS`` runs of
+out), ``POSEKIT_BENCH_DASK`` ``enu`` or ``ik`` for one job only, ``POSEKIT_BENCH_IK_POSES`` the
+IK job's size (default 10^7; its overhead row runs a tenth of it), ``POSEKIT_BENCH_REPEATS`` runs of
 the 1- and 2-worker rows, interleaved, the fastest of each kept (default 1; on a shared machine
 the neighbours' load changes from one minute to the next).
 """
@@ -81,10 +82,29 @@ def _cpu_s() -> float:
     return usage.ru_utime + usage.ru_stime
 
 
+def _warm(argv: list[str]) -> None:
+    """Run the command in this process (a worker, or the benchmark's) on a small input, so
+    imports and compiled kernels are loaded before the clock runs, as on a running cluster."""
+    argv = list(argv)
+    out = Path(argv[argv.index("--output") + 1])
+    mine = out.with_name(f"warm_{os.getpid()}_{out.name}")
+    argv[argv.index("--output") + 1] = str(mine)
+    _job(argv)
+    mine.unlink()
+
+
+def _warm_argv(argv: list[str]) -> list[str]:
+    """``argv`` on the small warm-up input beside its input (``*_warm.npy``)."""
+    i = argv.index("--input") + 1
+    src = Path(argv[i])
+    return [*argv[:i], str(src.with_name(src.name.split("_")[0] + "_warm.npy")), *argv[i + 1 :]]
+
+
 def _on(workers: int, argv: list[str]) -> tuple[float, float, float]:
-    """Job seconds on a fresh cluster of ``workers``, the workers' peak memory (MB) and their
-    CPU seconds for the job, summed (the work done, whatever the neighbours' load)."""
+    """Job seconds on a fresh cluster of ``workers`` (each warmed up), the workers' peak memory
+    (MB) and their CPU seconds for the job, summed (the work done, whatever the load)."""
     with _cluster(workers) as client:
+        client.run(_warm, _warm_argv(argv))
         before = sum(client.run(_cpu_s).values())
         seconds = _job([*argv, "--dask", client.scheduler.address])
         cpu = sum(client.run(_cpu_s).values()) - before
@@ -148,6 +168,7 @@ def _compare(name: str, argv: list[str], big: int, small: int, work: Path) -> li
         f"{speedup:.2f}x throughput   [{verdict} >=1.6x]"
     )
     small_argv = [a.replace(f"_{big}.npy", f"_{small}.npy") for a in argv]
+    _warm(_warm_argv(small_argv))
     t_in = _job(small_argv)
     t_d, m_small, _ = _on(1, small_argv)
     t_local = _job([*small_argv, "--dask", "local:1"])
@@ -166,6 +187,12 @@ def _compare(name: str, argv: list[str], big: int, small: int, work: Path) -> li
     return out
 
 
+def _ik_poses() -> int:
+    """The IK job's size: 10^7 poses, or ``POSEKIT_BENCH_IK_POSES`` (an hour of one core at
+    10^7 on a loaded machine)."""
+    return int(float(os.environ.get("POSEKIT_BENCH_IK_POSES", "1e7")))
+
+
 def extra(smoke: bool) -> list[str]:
     try:
         import dask.distributed  # noqa: F401
@@ -176,12 +203,15 @@ def extra(smoke: bool) -> list[str]:
     )
     jobs = os.environ.get("POSEKIT_BENCH_DASK", "enu,ik").split(",")
     try:
-        n_enu, n_ik = (20_000, 2_000) if smoke else (10**8, 10**7)
-        s_enu, s_ik = (10_000, 1_000) if smoke else (10**7, 10**6)
+        n_enu, n_ik = (20_000, 2_000) if smoke else (10**8, _ik_poses())
+        s_enu, s_ik = (10_000, 1_000) if smoke else (10**7, n_ik // 10)
         for n in (n_enu, s_enu) if "enu" in jobs or smoke else ():
             _enu_input(work, n)
         for n in (n_ik, s_ik) if "ik" in jobs or smoke else ():
             _ik_input(work, n)
+        for name, n, rows in (("ecef", s_enu, 1 << 16), ("poses", s_ik, 1 << 12)):
+            if (work / f"{name}_{n}.npy").exists():  # one block of the job: warm-up input
+                np.save(work / f"{name}_warm.npy", np.load(work / f"{name}_{n}.npy")[:rows])
         enu = ["geo", "ecef", "--to", "enu", *ORIGIN, "--input", str(work / f"ecef_{n_enu}.npy"),
                "--output", str(work / "enu.npy")]  # fmt: skip
         ik = ["ik", "puma560", "--radians", "--input", str(work / f"poses_{n_ik}.npy"),

@@ -115,14 +115,15 @@ def _sink(job: _Job) -> Iterator[Callable[[int, np.ndarray], None]]:
     fd, row_bytes = os.open(job.dest, os.O_WRONLY), 8 * job.n_out
     try:
         yield lambda lo, out: _write_all(
-            fd, np.ascontiguousarray(out, dtype="<f8").tobytes(), _HEADER + lo * row_bytes
+            fd, np.ascontiguousarray(out, dtype="<f8"), _HEADER + lo * row_bytes
         )
     finally:
         os.close(fd)
 
 
-def _write_all(fd: int, data: bytes, offset: int) -> None:
-    view = memoryview(data)
+def _write_all(fd: int, data: np.ndarray, offset: int) -> None:
+    """All bytes of the C-contiguous ``data`` at ``offset`` (no copy of them)."""
+    view = data.data.cast("B")
     while view:
         done = os.pwrite(fd, view, offset)
         view, offset = view[done:], offset + done
