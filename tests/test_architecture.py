@@ -28,7 +28,7 @@ OPTIONAL = {"matplotlib", "scipy", "rich", "tqdm", "dask", "pyproj", "pymap3d", 
 OPTIONAL |= {"numba"}
 # modules imported only lazily (inside a function of their parent) that may import an optional
 # library at their top: posekit._fast loads _kernels (numba) on the first large batch call
-LAZY_MODULES = {("_fast", "_kernels.py")}
+LAZY_MODULES = {("_fast", "_kernels.py"), ("_fast", "_chain.py")}
 
 
 def _layer(parts):

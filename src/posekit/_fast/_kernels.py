@@ -306,3 +306,9 @@ KERNELS: dict[str, Callable[..., Any]] = {
     "canonical": canonical,
     "unit": unit,
 }
+
+# The serial-chain kernels (kinematics FK, Jacobians, numeric IK): they call the formulas
+# registered above, so they are imported after them.
+from posekit._fast import _chain  # noqa: E402
+
+KERNELS.update(_chain.KERNELS)

@@ -29,6 +29,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from posekit._array import as_array
+from posekit._fast import kernel
 from posekit.errors import InputError
 from posekit.groups import SE3
 from posekit.kinematics import joints as jt
@@ -40,6 +41,7 @@ if TYPE_CHECKING:
 __all__ = ["JACOBIAN_FRAMES", "MANIPULABILITY", "Robot", "wrap_to_limits"]
 
 JACOBIAN_FRAMES = ("base", "base_aligned", "tool")
+_FRAME_CODE = {"base": 0, "base_aligned": 1, "tool": 2}  # the compiled kernel's frame codes
 MANIPULABILITY = ("yoshikawa", "condition", "min_singular")
 _RAD = math.pi / 180.0
 _TWO_PI = 2.0 * math.pi
@@ -133,6 +135,7 @@ class Robot:
         self.offset = np.array([j.offset for j in moving])
         self._q_name = "joint angles q" if self.revolute.all() else "joint values q"
         self._reach: float | None = None
+        self._packed_arrays: tuple[np.ndarray, ...] | None = None
         for arr in (self.revolute, self.qlim, self.offset):
             arr.flags.writeable = False
         self._frames = (
@@ -231,6 +234,33 @@ class Robot:
         m[..., 3, 3] = 1.0
         return m
 
+    def _packed(self) -> tuple[np.ndarray, ...]:
+        """The chain as the compiled kernels' three arrays (see :mod:`posekit._fast._chain`):
+        ``mats (2 n + 2, 3, 4)`` base, ``pre_i``, ``post_i``, tool; ``jp (n, 7)``; ``lim (3, n)``."""
+        if self._packed_arrays is None:
+            tool = np.eye(4) if self.tool is None else self.tool
+            mats = [np.eye(4) if self.base is None else self.base]
+            jp = np.zeros((self.n, 7))
+            for i, j in enumerate(self.joints):
+                mats += [j.pre, j.post]
+                _, coord, sign, u, _, prismatic = j.motion
+                jp[i] = (*u, j.offset, float(prismatic), float(coord), sign)
+            lim = np.vstack([self.qlim, self.revolute.astype(np.float64)])
+            packed = (np.array([m[:3] for m in [*mats, tool]]), jp, lim)
+            self._packed_arrays = tuple(np.ascontiguousarray(a) for a in packed)
+        return self._packed_arrays
+
+    def _compiled_fk(self, q: np.ndarray, frame: int, one: bool) -> Any:
+        """``(X, J)`` from the compiled kernel (``J`` None for ``frame = -1``), or None where
+        the numpy path serves: not loaded (one configuration never loads it; a batch of at
+        least :data:`posekit._fast.LOAD_AT` floats does), switched off, or a non-finite ``q``."""
+        fast = kernel("chain_fk", 0 if one else q.size)
+        if fast is None or not (one or np.isfinite(q).all()):
+            return None
+        X, J = fast(self._packed(), q.reshape(-1, self.n), frame)
+        shape = q.shape[:-1]
+        return X.reshape((*shape, 4, 4)), None if J is None else J.reshape((*shape, 6, self.n))
+
     def _one(self, q: np.ndarray) -> list[float] | None:
         """``q (n,)`` as floats for the plain-float path, ``None`` if not all finite."""
         v: list[float] = q.tolist()
@@ -241,6 +271,9 @@ class Robot:
         """Tool pose ``X_WT`` as plain ``(..., 4, 4)`` matrices for ``q (..., n)``."""
         q = self.joint_array(q, degrees)
         one = self._one(q) if q.ndim == 1 else None
+        fast = self._compiled_fk(q, -1, one is not None) if one or q.ndim > 1 else None
+        if fast is not None:
+            return np.asarray(fast[0])
         if one is not None:  # plain floats: no warnings to silence
             return self._pack(self._kernel(one)[2], (), True)
         with np.errstate(invalid="ignore"):
@@ -276,6 +309,11 @@ class Robot:
             raise InputError(f"expected frame in {JACOBIAN_FRAMES}, got {frame!r}")
         q = self.joint_array(q, degrees)
         one = self._one(q) if q.ndim == 1 else None
+        fast = (
+            self._compiled_fk(q, _FRAME_CODE[frame], one is not None) if one or q.ndim > 1 else None
+        )
+        if fast is not None:
+            return np.asarray(fast[1])
         with np.errstate(invalid="ignore"):
             _, axes, T = self._kernel(q if one is None else one)
             return self._jacobian(axes, T, frame, q.shape[:-1], one is not None)
@@ -320,6 +358,11 @@ class Robot:
             raise InputError(f"expected frame in {JACOBIAN_FRAMES}, got {frame!r}")
         q = self.joint_array(q, degrees)
         one = self._one(q.reshape(-1)) if q.size == self.n else None  # (n,) or (1, ..., n)
+        fast = (
+            self._compiled_fk(q, _FRAME_CODE[frame], one is not None) if one or q.ndim > 1 else None
+        )
+        if fast is not None:
+            return fast[0], fast[1]
         with np.errstate(invalid="ignore"):
             _, axes, T = self._kernel(q if one is None else one)
             if one is not None:  # plain floats, reshaped to the batch shape of q

@@ -32,6 +32,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from posekit._fast import kernel
 from posekit.errors import InputError
 from posekit.kinematics.results import _REASON, NumericIKResult, unbatch
 from posekit.kinematics.targets import checked_target
@@ -47,6 +48,7 @@ _LAMBDA_MAX = 1e6  # damping beyond this means a local minimum: restart
 _LAMBDA_MIN = 1e-12
 _CAPACITY, _K_MAX = 2048, 16  # parallel random starts per round (see _solve_batch)
 _W_E = 0.3  # weight of E in the damping (measured: fewest steps on the Puma)
+_CONSTS = np.array([_LAMBDA0, _LAMBDA_MAX, _LAMBDA_MIN, _W_E])  # for the compiled solver
 #: Named masks, twist order (omega, v).
 MASKS = {
     "pose": (1.0, 1.0, 1.0, 1.0, 1.0, 1.0),
@@ -238,6 +240,34 @@ def _solve_one(
         steps, att = steps + 1, att + 1
 
 
+def _solve_compiled(
+    robot: Robot, solve: Any, T: np.ndarray, q0: np.ndarray, live: np.ndarray, tol: float,
+    max_iter: int, restarts: int, rng: Any, ref: np.ndarray | None, W: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
+    """:func:`_solve_one` and the finish (wrap, clip, verify) for every target, compiled
+    (:func:`posekit._fast._chain._solve`): q0 first; then, for the targets still unsolved,
+    their ``restarts`` random starts drawn at once (target by target, as :func:`_solve_one`
+    draws them: one target gets exactly its restarts) and tried in turn until one succeeds.
+    Returns ``q (N, n)``, steps, starts used, verified position and rotation errors."""
+    mats, jp, lim = robot._packed()
+    N = len(T)
+    q, q0 = q0.copy(), q0.copy()  # writable C arrays: the kernel's one compiled signature
+    info = np.zeros((N, 8))
+    info[:, 3], info[:, 7] = np.inf, live
+    par = np.array([_LAMBDA0, _LAMBDA_MAX, _LAMBDA_MIN, _W_E, tol, max_iter, ref is not None,
+                    restarts == 0])  # fmt: skip
+    R = q0 if ref is None else ref.copy()
+    solve(mats, jp, lim, T, W, np.arange(N), q0[:, None], R, par, q, info)
+    starts = np.zeros(N, dtype=np.int64)
+    tid = np.flatnonzero(info[:, 4] == 0)
+    if tid.size:  # q0 failed: the restarts
+        par[7] = 1.0
+        gen = np.random.default_rng(rng)
+        solve(mats, jp, lim, T, W, tid, robot.random_q(gen, (tid.size, restarts)), R, par, q, info)
+        starts[tid] = info[tid, 2]
+    return q, info[:, 1].astype(np.int64), starts, info[:, 5], info[:, 6]
+
+
 def _toward(
     robot: Robot, T: np.ndarray, q: np.ndarray, q_ref: np.ndarray, W: np.ndarray, tol: float,
     rounds: int = 12,
@@ -272,6 +302,105 @@ def _toward(
         q[idx[good]] = c[good]
         alpha[idx[~good]] *= 0.5
     return q
+
+
+def _solve(
+    robot: Robot, T: np.ndarray, q0: np.ndarray, live: np.ndarray, tol: float, max_iter: int,
+    restarts: int, rng: Any, ref: np.ndarray | None, W: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
+    """The numpy solver for ``T (N, 4, 4)`` (one target: :func:`_solve_one`). Returns
+    ``q (N, n)``, steps, starts."""
+    if len(T) == 1 and live[0]:
+        r = None if ref is None else ref[0]
+        return _solve_one(robot, T[0], q0[0], tol, max_iter, restarts, rng, r, W)
+    gen = np.random.default_rng(rng)
+    return _solve_batch(robot, T, q0, live, tol, max_iter, restarts, gen, ref, W)
+
+
+def _finish(
+    robot: Robot, T: np.ndarray, q: np.ndarray, ref: np.ndarray | None, q_ref: Any,
+    degrees: bool, shape: tuple[int, ...], W: np.ndarray, tol: float,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
+    """``q (N, n)`` wrapped into the limits nearest ``ref`` and clipped, moved toward
+    ``q_ref`` (:func:`_toward`) if given; returns it and its verified errors ``ep, er``."""
+    q = np.clip(robot.wrap(q, ref=ref), robot.qlim[0], robot.qlim[1])
+    if q_ref is not None:
+        return _toward_verified(robot, T, q, q_ref, degrees, shape, W, tol)
+    _, _, ep, er = _residual(robot, q, T, W)  # verify what is returned
+    return q, ep, er
+
+
+def _toward_verified(
+    robot: Robot, T: np.ndarray, q: np.ndarray, q_ref: Any, degrees: bool,
+    shape: tuple[int, ...], W: np.ndarray, tol: float,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
+    """:func:`_toward` ``q_ref`` (numpy, after either solver), then the verified errors."""
+    goal = robot.joint_array(q_ref, degrees, "q_ref")
+    goal = np.broadcast_to(goal, (*shape, robot.n)).reshape(-1, robot.n)
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+        q = _toward(robot, T, q, goal, W, tol)
+        _, _, ep, er = _residual(robot, q, T, W)  # verify what is returned
+    return q, ep, er
+
+
+def _ik_one(
+    robot: Robot, T: np.ndarray, q0: np.ndarray, given: bool, q_ref: Any, W: np.ndarray,
+    tol: float, max_iter: int, restarts: int, rng: Any, degrees: bool,
+) -> NumericIKResult:  # fmt: skip
+    """:func:`ik_numeric` for one target ``T (4, 4)`` from ``q0 (n,)`` (``given``: q0 was
+    passed): the batch rules on a batch of one, without its small-array calls."""
+    finite = all(map(math.isfinite, T.ravel().tolist())) and all(map(math.isfinite, q0.tolist()))
+    if not finite:
+        T, q0 = np.eye(4), np.zeros(robot.n)
+    beyond = finite and bool(W[3] or W[4] or W[5]) and _beyond_one(robot, T, tol)
+    live = finite and not beyond
+    T1 = np.array(T[None])  # contiguous and writable: the compiled kernels' one layout
+    fast = kernel("chain_solve", 0)  # only once loaded
+    if fast is not None:
+        ref = q0[None] if given else None
+        qs, st, ss, ep, er = _solve_compiled(
+            robot, fast, T1, q0[None], np.array([live]), tol, max_iter, restarts, rng, ref, W
+        )
+        if q_ref is not None:
+            qs, ep, er = _toward_verified(robot, T1, qs, q_ref, degrees, (1,), W, tol)
+        q, steps, starts, e_p, e_r = qs[0], int(st[0]), int(ss[0]), float(ep[0]), float(er[0])
+    else:
+        ref = q0[None] if given else None
+        with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+            qs, st, ss = _solve(robot, T1, q0[None], np.array([live]), tol, max_iter, restarts,
+                                rng, ref, W)  # fmt: skip
+            qs, ep, er = _finish(robot, T1, qs, ref, q_ref, degrees, (1,), W, tol)
+        q, steps, starts, e_p, e_r = qs[0], int(st[0]), int(ss[0]), float(ep[0]), float(er[0])
+    success = finite and e_p <= tol and e_r <= tol
+    reason = (
+        "" if success else "beyond_reach" if beyond else "not_converged" if finite else "not_finite"
+    )
+    nan = 0.0 if finite else math.nan
+    return NumericIKResult(
+        q=q + nan, success=np.bool_(success), iterations=np.int64(steps),
+        restarts=np.int64(starts), pos_error=np.float64(e_p + nan),
+        rot_error=np.float64(e_r + nan), reason=reason, tol=float(tol),
+    )  # fmt: skip
+
+
+def _seed(rng: Any) -> bool:
+    """``rng`` is an integer seed >= 0 (valid for ``np.random.default_rng``, which is then
+    called only where a restart needs it: making a generator costs ~20 us)."""
+    return isinstance(rng, (int, np.integer)) and not isinstance(rng, bool) and bool(rng >= 0)
+
+
+def _beyond_one(robot: Robot, T: np.ndarray, tol: float) -> bool:
+    """:func:`_beyond` of one target in Python floats."""
+    (_, _, _, p0), (_, _, _, p1), (_, _, _, p2) = T[:3].tolist()
+    if robot.base is not None:
+        (r00, r01, r02, b0), (r10, r11, r12, b1), (r20, r21, r22, b2) = robot.base[:3].tolist()
+        d0, d1, d2 = p0 - b0, p1 - b1, p2 - b2
+        p0, p1, p2 = (
+            d0 * r00 + d1 * r10 + d2 * r20,
+            d0 * r01 + d1 * r11 + d2 * r21,
+            d0 * r02 + d1 * r12 + d2 * r22,
+        )
+    return math.hypot(math.hypot(p0, p1), p2) > robot.reach() + tol
 
 
 def ik_numeric(
@@ -322,12 +451,20 @@ def ik_numeric(
     T = checked_target(X, robot.frames)
     q_start = np.zeros(robot.n) if q0 is None else robot.joint_array(q0, degrees, "q0")
     try:
-        shape = np.broadcast_shapes(T.shape[:-2], q_start.shape[:-1])
+        shape = (
+            () if T.ndim == 2 and q_start.ndim == 1
+            else np.broadcast_shapes(T.shape[:-2], q_start.shape[:-1])
+        )  # fmt: skip
     except ValueError:
         raise InputError(
             f"expected target poses X (..., 4, 4) and q0 (..., {robot.n}) with broadcastable "
             f"batch shapes, got {T.shape} and {q_start.shape}"
         ) from None
+    if not (rng is None or isinstance(rng, np.random.Generator) or _seed(rng)):
+        rng = np.random.default_rng(rng)  # an odd seed is checked now (None: entropy when needed)
+    if not shape:
+        return _ik_one(robot, T, q_start, q0 is not None, q_ref, W, tol, max_iter, restarts, rng,
+                       degrees)  # fmt: skip
     T = np.broadcast_to(T, (*shape, 4, 4)).reshape(-1, 4, 4)
     q_start = np.broadcast_to(q_start, (*shape, robot.n)).reshape(-1, robot.n)
     finite = np.all(np.isfinite(T), axis=(-2, -1)) & np.all(np.isfinite(q_start), axis=-1)
@@ -335,25 +472,18 @@ def ik_numeric(
     beyond = finite & _beyond(robot, T, tol) & bool(np.any(W[3:] > 0))
     q_start = np.where(finite[:, None], q_start, 0.0)
     ref = None if q0 is None else q_start
-    if not (rng is None or isinstance(rng, np.random.Generator)):
-        rng = np.random.default_rng(rng)  # a seed is checked now (None: entropy when needed)
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
         live = finite & ~beyond
-        if len(T) == 1 and live[0]:
-            q, steps, starts = _solve_one(
-                robot, T[0], q_start[0], tol, max_iter, restarts, rng,
-                None if ref is None else ref[0], W,
-            )  # fmt: skip
+        solve = kernel("chain_solve", T.size)  # batches >= 128 targets load it
+        if solve is not None:
+            q, steps, starts, ep, er = _solve_compiled(
+                robot, solve, T, q_start, live, tol, max_iter, restarts, rng, ref, W
+            )
+            if q_ref is not None:
+                q, ep, er = _toward_verified(robot, T, q, q_ref, degrees, shape, W, tol)
         else:
-            q, steps, starts = _solve_batch(
-                robot, T, q_start, live, tol, max_iter, restarts, np.random.default_rng(rng), ref, W
-            )  # fmt: skip
-        q = np.clip(robot.wrap(q, ref=ref), robot.qlim[0], robot.qlim[1])
-        if q_ref is not None:
-            goal = robot.joint_array(q_ref, degrees, "q_ref")
-            goal = np.broadcast_to(goal, (*shape, robot.n)).reshape(-1, robot.n)
-            q = _toward(robot, T, q, goal, W, tol)
-        _, _, ep, er = _residual(robot, q, T, W)  # verify what is returned
+            q, steps, starts = _solve(robot, T, q_start, live, tol, max_iter, restarts, rng, ref, W)
+            q, ep, er = _finish(robot, T, q, ref, q_ref, degrees, shape, W, tol)
     success = finite & (ep <= tol) & (er <= tol)
     reason = np.where(
         success,

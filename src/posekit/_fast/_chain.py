@@ -1,0 +1,355 @@
+"""Compiled serial-chain kernels (numba, ``cache=True``): FK, Jacobians and the damped LM solver.
+
+The twins of :mod:`posekit.kinematics.joints` / ``chain.py`` (FK and Jacobians) and of
+:func:`posekit.kinematics.numeric._solve_one` (the Levenberg-Marquardt attempt: the same
+residual, damping ``lambda + 0.3 E``, acceptance, 2 pi wrap into the limits and restart rule),
+loaded by :func:`posekit._fast.kernel` through :mod:`posekit._fast._kernels` (whose
+registrations of :mod:`posekit.ops._scalar` make the rotation logarithm callable here: the one
+formula of ``so3.log``). Imported only there (never directly): numba loads with it.
+
+A chain is three float64 arrays (:meth:`posekit.kinematics.Robot._packed`):
+
+* ``mats (2 n + 2, 3, 4)``: the base, then ``pre_i``, ``post_i`` of each joint, then the tool
+  (rotation | translation of each constant transform);
+* ``jp (n, 7)``: axis ``u0 u1 u2``, offset, prismatic (1.0 / 0.0), index of the coordinate axis
+  (-1.0 for a general axis), its sign;
+* ``lim (3, n)``: lower and upper limit, revolute (1.0 / 0.0).
+
+Constant transforms are applied densely in the order of the sparse numpy kernel (``x c0 + y c1
++ z c2`` with exact zeros and +-1), so FK equals the plain-float path to the rounding of
+``cos``/``sin``; coordinate-axis rotations turn two columns exactly as ``joints.apply_motion``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from typing import Any
+
+import numba
+import numpy as np
+
+from posekit.ops._scalar import rotvec_from_matrix9
+
+__all__ = ["KERNELS"]
+
+_jit = numba.njit(cache=True, nogil=True, error_model="numpy")
+# helpers inlined into their callers (numba IR): no call, no array-view reference counting
+_inline = _jit
+_TWO_PI = 2.0 * math.pi
+# The numpy reference's constants (posekit.kinematics.numeric), passed in by the caller.
+
+
+@_inline
+def _constant(F: Any, mats: Any, k: int) -> None:
+    """``F <- F @ mats[k]`` for frames held as ``(3, 4)`` columns ``x y z p``."""
+    for r in range(3):
+        a, b, c = F[r, 0], F[r, 1], F[r, 2]
+        x = a * mats[k, 0, 0] + b * mats[k, 1, 0] + c * mats[k, 2, 0]
+        y = a * mats[k, 0, 1] + b * mats[k, 1, 1] + c * mats[k, 2, 1]
+        z = a * mats[k, 0, 2] + b * mats[k, 1, 2] + c * mats[k, 2, 2]
+        d = a * mats[k, 0, 3] + b * mats[k, 1, 3] + c * mats[k, 2, 3]
+        F[r, 0], F[r, 1], F[r, 2], F[r, 3] = x, y, z, F[r, 3] + d
+
+
+@_inline
+def _motion(F: Any, jp: Any, i: int, q: float, Wa: Any) -> None:
+    """``F <- F @ motion_i(q)``; ``Wa[i]``: the joint axis in the base frame."""
+    u0, u1, u2 = jp[i, 0], jp[i, 1], jp[i, 2]
+    a = int(jp[i, 5])
+    for r in range(3):
+        Wa[i, r] = (
+            F[r, a] if a >= 0 and jp[i, 6] > 0 else F[r, 0] * u0 + F[r, 1] * u1 + F[r, 2] * u2
+        )
+    t = q + jp[i, 3] if jp[i, 3] != 0.0 else q
+    if jp[i, 4] > 0:  # prismatic
+        for r in range(3):
+            F[r, 3] = F[r, 3] + t * Wa[i, r]
+        return
+    c, s = math.cos(t), math.sin(t)
+    if a >= 0:
+        s = s if jp[i, 6] > 0 else -s
+        b, e = (a + 1) % 3, (a + 2) % 3
+        for r in range(3):
+            vb, ve = F[r, b], F[r, e]
+            F[r, b] = c * vb + s * ve
+            F[r, e] = c * ve - s * vb
+        return
+    v = 1.0 - c
+    R00, R01, R02 = c + v * u0 * u0, v * u0 * u1 - s * u2, v * u0 * u2 + s * u1
+    R10, R11, R12 = v * u1 * u0 + s * u2, c + v * u1 * u1, v * u1 * u2 - s * u0
+    R20, R21, R22 = v * u2 * u0 - s * u1, v * u2 * u1 + s * u0, c + v * u2 * u2
+    for r in range(3):
+        x, y, z = F[r, 0], F[r, 1], F[r, 2]
+        F[r, 0] = R00 * x + R10 * y + R20 * z
+        F[r, 1] = R01 * x + R11 * y + R21 * z
+        F[r, 2] = R02 * x + R12 * y + R22 * z
+
+
+@_inline
+def _forward(mats: Any, jp: Any, q: Any, m: int, F: Any, O: Any, Wa: Any) -> None:
+    """Tool frame ``F (3, 4)`` of ``q[m]``; joint points ``O (n, 3)`` and axes ``Wa (n, 3)``
+    (base frame)."""
+    n = jp.shape[0]
+    for r in range(3):
+        for c in range(4):
+            F[r, c] = mats[0, r, c]
+    for i in range(n):
+        _constant(F, mats, 1 + 2 * i)
+        for r in range(3):
+            O[i, r] = F[r, 3]
+        _motion(F, jp, i, q[m, i], Wa)
+        _constant(F, mats, 2 + 2 * i)
+    _constant(F, mats, 2 * n + 1)
+
+
+@_inline
+def _jacobian(jp: Any, F: Any, O: Any, Wa: Any, frame: int, J: Any, m: int) -> None:
+    """``J[m] (6, n)``, rows (omega, v); ``frame`` 0 base, 1 base_aligned, 2 tool."""
+    for i in range(jp.shape[0]):
+        w0, w1, w2 = Wa[i, 0], Wa[i, 1], Wa[i, 2]
+        if jp[i, 4] > 0:
+            v0, v1, v2, w0, w1, w2 = w0, w1, w2, 0.0, 0.0, 0.0
+        else:
+            if frame == 0:  # o x w
+                a0, a1, a2, b0, b1, b2 = O[i, 0], O[i, 1], O[i, 2], w0, w1, w2
+            else:  # w x (p_T - o)
+                a0, a1, a2 = w0, w1, w2
+                b0, b1, b2 = F[0, 3] - O[i, 0], F[1, 3] - O[i, 1], F[2, 3] - O[i, 2]
+            v0, v1, v2 = a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
+        if frame == 2:  # R_T^T on both halves
+            w0, w1, w2 = (
+                F[0, 0] * w0 + F[1, 0] * w1 + F[2, 0] * w2,
+                F[0, 1] * w0 + F[1, 1] * w1 + F[2, 1] * w2,
+                F[0, 2] * w0 + F[1, 2] * w1 + F[2, 2] * w2,
+            )
+            v0, v1, v2 = (
+                F[0, 0] * v0 + F[1, 0] * v1 + F[2, 0] * v2,
+                F[0, 1] * v0 + F[1, 1] * v1 + F[2, 1] * v2,
+                F[0, 2] * v0 + F[1, 2] * v1 + F[2, 2] * v2,
+            )
+        J[m, 0, i], J[m, 1, i], J[m, 2, i] = w0, w1, w2
+        J[m, 3, i], J[m, 4, i], J[m, 5, i] = v0, v1, v2
+
+
+@_jit
+def _fk_loop(mats: Any, jp: Any, q: Any, X: Any, J: Any, frame: int) -> None:
+    """Rows of ``q (M, n)`` -> ``X (M, 4, 4)`` and (``frame >= 0``) ``J (M, 6, n)``."""
+    n = jp.shape[0]
+    F, O, Wa = np.empty((3, 4)), np.empty((n, 3)), np.empty((n, 3))
+    for m in range(q.shape[0]):
+        _forward(mats, jp, q, m, F, O, Wa)
+        for r in range(3):
+            for c in range(4):
+                X[m, r, c] = F[r, c]
+        X[m, 3, 0], X[m, 3, 1], X[m, 3, 2], X[m, 3, 3] = 0.0, 0.0, 0.0, 1.0
+        if frame >= 0:
+            _jacobian(jp, F, O, Wa, frame, J, m)
+
+
+@_inline
+def _row_dot(T: Any, t: int, F: Any, i: int, j: int) -> float:
+    """Entry ``(i, j)`` of ``R_T R^T``: row ``i`` of ``T[t]`` times row ``j`` of ``F``."""
+    return T[t, i, 0] * F[j, 0] + T[t, i, 1] * F[j, 1] + T[t, i, 2] * F[j, 2]
+
+
+@_inline
+def _residual(
+    mats: Any, jp: Any, q: Any, m: int, T: Any, t: int, W: Any, F: Any, O: Any, Wa: Any,
+    e: Any, J: Any,
+) -> tuple[float, float]:  # fmt: skip
+    """Weighted residual ``e (6)`` and Jacobian ``J[0] (6, n)`` (base_aligned, rows times
+    ``W``) of ``q[m]`` against ``T[t]``; returns the masked position and rotation errors."""
+    _forward(mats, jp, q, m, F, O, Wa)
+    e[0], e[1], e[2] = rotvec_from_matrix9(  # log(R_T R^T)
+        _row_dot(T, t, F, 0, 0), _row_dot(T, t, F, 0, 1), _row_dot(T, t, F, 0, 2),
+        _row_dot(T, t, F, 1, 0), _row_dot(T, t, F, 1, 1), _row_dot(T, t, F, 1, 2),
+        _row_dot(T, t, F, 2, 0), _row_dot(T, t, F, 2, 1), _row_dot(T, t, F, 2, 2),
+    )  # fmt: skip
+    for k in range(3):
+        e[3 + k] = T[t, k, 3] - F[k, 3]
+    u0, u1, u2 = (
+        (e[0] if W[0] > 0 else 0.0),
+        (e[1] if W[1] > 0 else 0.0),
+        (e[2] if W[2] > 0 else 0.0),
+    )
+    u3, u4, u5 = (
+        (e[3] if W[3] > 0 else 0.0),
+        (e[4] if W[4] > 0 else 0.0),
+        (e[5] if W[5] > 0 else 0.0),
+    )
+    ep = math.hypot(math.hypot(u3, u4), u5)
+    er = math.hypot(math.hypot(u0, u1), u2)
+    _jacobian(jp, F, O, Wa, 1, J, 0)
+    for k in range(6):
+        e[k] *= W[k]
+        for i in range(jp.shape[0]):
+            J[0, k, i] *= W[k]
+    return ep, er
+
+
+@_inline
+def _step(J: Any, e: Any, damp: float, q: Any, out: Any, A: Any, g: Any) -> None:
+    """``out[0] = q[0] + (J^T J + damp I)^-1 J^T e`` (``J = J[0]``) by Cholesky (``damp > 0``:
+    positive definite); ``A (n, n)``, ``g (n,)``: scratch."""
+    n = J.shape[2]
+    for i in range(n):
+        s = 0.0
+        for k in range(6):
+            s += J[0, k, i] * e[k]
+        g[i] = s
+        for j in range(i + 1):
+            s = 0.0
+            for k in range(6):
+                s += J[0, k, i] * J[0, k, j]
+            A[i, j] = s + damp if i == j else s
+    for j in range(n):  # lower Cholesky factor in place
+        s = A[j, j]
+        for k in range(j):
+            s -= A[j, k] * A[j, k]
+        d = math.sqrt(s)
+        A[j, j] = d
+        for i in range(j + 1, n):
+            s = A[i, j]
+            for k in range(j):
+                s -= A[i, k] * A[j, k]
+            A[i, j] = s / d
+    for i in range(n):  # L y = g
+        s = g[i]
+        for k in range(i):
+            s -= A[i, k] * g[k]
+        g[i] = s / A[i, i]
+    for i in range(n - 1, -1, -1):  # L^T x = y
+        s = g[i]
+        for k in range(i + 1, n):
+            s -= A[k, i] * g[k]
+        g[i] = s / A[i, i]
+    for i in range(n):
+        out[0, i] = q[0, i] + g[i]
+
+
+@_inline
+def _round_even(x: float) -> float:
+    """``np.round``: nearest integer, halves to even."""
+    r = np.floor(x + 0.5)  # a float (math.floor gives an integer in numba)
+    if r - x == 0.5 and r % 2.0 != 0.0:
+        r -= 1.0
+    return r
+
+
+@_jit
+def _wrap(q: Any, ref: Any, has_ref: bool, lim: Any, out: Any) -> bool:
+    """:func:`posekit.kinematics.chain.wrap_to_limits` of one ``q`` into ``out``; returns
+    whether ``out`` lies within the limits."""
+    inside = True
+    for i in range(q.shape[0]):
+        lo, hi, x = lim[0, i], lim[1, i], q[i]
+        out[i] = x
+        if lim[2, i] > 0 and (math.isfinite(lo) or math.isfinite(hi)):
+            r = ref[i] if has_ref else x
+            c = x + _TWO_PI * _round_even((r - x) / _TWO_PI)
+            if c > hi:
+                c = c - _TWO_PI * np.ceil((c - hi) / _TWO_PI)
+            if c < lo:
+                c = c + _TWO_PI * np.ceil((lo - c) / _TWO_PI)
+            if c >= lo and c <= hi:
+                out[i] = c
+        if not (out[i] >= lo and out[i] <= hi):
+            inside = False
+    return inside
+
+
+@_jit
+def _attempt(
+    mats: Any, jp: Any, lim: Any, T: Any, t: int, W: Any, q0: Any, ref: Any, has_ref: bool,
+    tol: float, max_iter: int, consts: Any, q_out: Any,
+) -> tuple[bool, float, int]:  # fmt: skip
+    """One LM attempt for ``T[t]`` from ``q0 (n,)`` (``_solve_one``'s rules): ``q_out`` gets the
+    wrapped solution (success) or the last iterate; returns success, squared error, steps."""
+    lam0, lam_max, lam_min, w_e = consts[0], consts[1], consts[2], consts[3]
+    n = jp.shape[0]
+    F, O, Wa = np.empty((3, 4)), np.empty((n, 3)), np.empty((n, 3))
+    e, J, e_n, J_n = np.empty(6), np.empty((1, 6, n)), np.empty(6), np.empty((1, 6, n))
+    q, q_new, A, g = np.empty((1, n)), np.empty((1, n)), np.empty((n, n)), np.empty(n)
+    for i in range(n):
+        q[0, i] = q0[i]
+    ep, er = _residual(mats, jp, q, 0, T, t, W, F, O, Wa, e, J)
+    lam, steps = lam0, 0
+    while True:
+        if ep <= tol and er <= tol:
+            if _wrap(q[0], ref, has_ref, lim, q_out):
+                return True, ep * ep + er * er, steps
+            break  # a solution outside the limits: restart
+        if steps >= max_iter or lam > lam_max:
+            break
+        E2 = 0.0
+        for k in range(6):
+            E2 += e[k] * e[k]
+        _step(J, e, lam + w_e * 0.5 * E2, q, q_new, A, g)
+        ep_n, er_n = _residual(mats, jp, q_new, 0, T, t, W, F, O, Wa, e_n, J_n)
+        E2_n = 0.0
+        for k in range(6):
+            E2_n += e_n[k] * e_n[k]
+        if E2_n < E2:
+            q, q_new, e, e_n, J, J_n = q_new, q, e_n, e, J_n, J  # swap buffers
+            ep, er, lam = ep_n, er_n, max(lam * 0.1, lam_min)
+        else:
+            lam *= 10.0
+        steps += 1
+    for i in range(n):
+        q_out[i] = q[0, i]
+    return False, ep * ep + er * er, steps
+
+
+@_jit
+def _solve(
+    mats: Any, jp: Any, lim: Any, T: Any, W: Any, tid: Any, starts: Any, ref: Any, par: Any,
+    q_out: Any, info: Any,
+) -> None:  # fmt: skip
+    """Attempts for each target ``t = tid[m]`` from ``starts[m, 0]``, ``starts[m, 1]``, ... until
+    one succeeds (``_solve_one``'s rules; a success, or a failure with a smaller error than
+    the best so far, replaces ``q_out[t]``), then its finish (wrap nearest ``ref[t]``, clip,
+    verify) where it succeeded, is not live or this is the last round.
+
+    ``par``: ``lambda0, lambda_max, lambda_min, w_E, tol, max_iter, has_ref, last``. ``info
+    (N, 8)`` per target, in and out: solved, steps, attempts made in this call, best squared
+    error, finished, verified position and rotation error, live."""
+    n = jp.shape[0]
+    q, w = np.empty(n), np.empty(n)
+    F, O, Wa = np.empty((3, 4)), np.empty((n, 3)), np.empty((n, 3))
+    e, J = np.empty(6), np.empty((1, 6, n))
+    tol, max_iter, has_ref = par[4], int(par[5]), par[6] > 0
+    for m in range(tid.shape[0]):
+        t = tid[m]
+        for a in range(starts.shape[1] if info[t, 7] > 0 else 0):
+            ok, err, k = _attempt(
+                mats, jp, lim, T, t, W, starts[m, a], ref[t], has_ref, tol, max_iter, par, q
+            )
+            info[t, 1] += k
+            info[t, 2] = a + 1
+            if ok or err < info[t, 3]:
+                for i in range(n):
+                    q_out[t, i] = q[i]
+                info[t, 3] = -1.0 if ok else err
+            if ok:
+                info[t, 0] = 1.0
+                break
+        if info[t, 0] > 0 or par[7] > 0 or info[t, 7] == 0:
+            _wrap(q_out[t], ref[t], has_ref, lim, w)
+            for i in range(n):
+                q_out[t, i] = min(max(w[i], lim[0, i]), lim[1, i])
+            ep, er = _residual(mats, jp, q_out, t, T, t, W, F, O, Wa, e, J)
+            info[t, 4], info[t, 5], info[t, 6] = 1.0, ep, er
+
+
+def fk(chain: tuple[np.ndarray, ...], q: np.ndarray, frame: int) -> tuple[np.ndarray, Any]:
+    """``q (M, n)`` finite -> ``X (M, 4, 4)`` and, for ``frame`` 0/1/2 (base, base_aligned,
+    tool), ``J (M, 6, n)`` (``frame = -1``: no Jacobian, ``None``)."""
+    mats, jp, _ = chain
+    X = np.empty((q.shape[0], 4, 4))
+    J = np.empty((q.shape[0] if frame >= 0 else 0, 6, jp.shape[0]))
+    _fk_loop(mats, jp, q, X, J, frame)
+    return X, (J if frame >= 0 else None)
+
+
+KERNELS: dict[str, Callable[..., Any]] = {"chain_fk": fk, "chain_solve": _solve}
