@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from benchmarks.harness import Row, optional
+from posekit import _fast
 from posekit.kinematics import puma560, robots
 
 _TABLE = [
@@ -60,6 +61,19 @@ def _pinocchio_fk(pin: Any) -> Callable[[np.ndarray], np.ndarray]:
     return fk
 
 
+def _numpy(fn: Callable[[], Any]) -> Callable[[], Any]:
+    """``fn`` on the numpy reference path (the compiled extra switched off for the call)."""
+
+    def run() -> Any:
+        _fast.disable()
+        try:
+            return fn()
+        finally:
+            _fast.enable()
+
+    return run
+
+
 def _cycle(fn: Callable[[Any], Any], items: np.ndarray) -> Callable[[], Any]:
     """Each call handles the next item: the timing averages over many different inputs."""
     it = itertools.cycle(items)
@@ -67,6 +81,9 @@ def _cycle(fn: Callable[[Any], Any], items: np.ndarray) -> Callable[[], Any]:
 
 
 def rows(smoke: bool) -> list[Row]:
+    """The unmarked posekit rows run with the compiled extra loaded (posekit[fast]; numba is
+    in the bench requirements); rows marked "numpy path" switch it off for the call."""
+    _fast.load()
     robot = puma560()
     rng = np.random.default_rng(2026)
     n_fk, n_ik, n_num = (200, 50, 10) if smoke else (100_000, 100_000, 1_000)
@@ -99,6 +116,8 @@ def rows(smoke: bool) -> list[Row]:
         Row("FK (Puma 560, lecture table)", "fk, one configuration (SE3)",
             lambda: robot.fk(q_one), fk_one, targets={"rtb DHRobot.fkine": 0.2},
             abs_target_s=15e-6),
+        Row("FK (Puma 560, lecture table)", "fk, one configuration (SE3), numpy path",
+            _numpy(lambda: robot.fk(q_one)), fk_one, abs_target_s=15e-6),
         Row("FK (Puma 560, lecture table)", f"fk, {n_fk:,} configurations",
             lambda: robot.fk(q_many), fk_many, targets={"rtb C++ ets.eval (batched)": 1.0},
             unit="ms"),
@@ -109,8 +128,15 @@ def rows(smoke: bool) -> list[Row]:
         Row("numeric IK (posekit tol=1e-9 m/rad, verified; q0 = 0)", f"ik_numeric, {n_num:,} targets batched",
             lambda: robot.ik_numeric(X_num, tol=1e-9, rng=0), num_batch,
             targets={"rtb C++ ik_LM tol=1e-14": 1.0}, unit="ms"),
-        Row("numeric IK (posekit tol=1e-9 m/rad, verified; q0 = 0)", "ik_numeric, one target (mean over targets)",
-            _cycle(lambda X: robot.ik_numeric(X, tol=1e-9, rng=0), X_num), num_one),
+        Row("numeric IK (posekit tol=1e-9 m/rad, verified; q0 = 0)",
+            f"ik_numeric, {n_num:,} targets batched, numpy path",
+            _numpy(lambda: robot.ik_numeric(X_num, tol=1e-9, rng=0)), num_batch, unit="ms"),
+        Row("numeric IK (posekit tol=1e-9 m/rad, verified; q0 = 0)",
+            "ik_numeric, one target (mean over targets)",
+            _cycle(lambda X: robot.ik_numeric(X, tol=1e-9, rng=0), X_num), num_one,
+            targets={"rtb C++ ik_LM tol=1e-14": 1.0}),
+        Row("numeric IK (posekit tol=1e-9 m/rad, verified; q0 = 0)", "ik_numeric, one target (mean), numpy path",
+            _numpy(_cycle(lambda X: robot.ik_numeric(X, tol=1e-9, rng=0), X_num)), num_one),
     ]  # fmt: skip
 
 
@@ -147,6 +173,7 @@ def _panda_rows(smoke: bool, rtb: Any, pin: Any) -> list[Row]:
     fk_one: dict[str, Callable[[], Any]] = {}
     fk_many: dict[str, Callable[[], Any]] = {}
     jac_many: dict[str, Callable[[], Any]] = {}
+    jac_one: dict[str, Callable[[], Any]] = {}
     num_one: dict[str, Callable[[], Any]] = {}
     num_batch: dict[str, Callable[[], Any]] = {}
     if ets is not None:
@@ -154,6 +181,7 @@ def _panda_rows(smoke: bool, rtb: Any, pin: Any) -> list[Row]:
         fk_one["rtb C++ ets.eval"] = lambda: ets.eval(q_one)
         fk_many["rtb C++ ets.eval (batched)"] = lambda: ets.eval(q_many)
         jac_many["rtb C++ jacob0 loop"] = lambda: [ets.jacob0(q) for q in q_many]
+        jac_one["rtb C++ jacob0"] = lambda: ets.jacob0(q_one)
         num_one["rtb C++ ik_LM tol=1e-14"] = _cycle(lambda X: ets.ik_LM(X, tol=1e-14), X_num)
         num_batch["rtb C++ ik_LM tol=1e-14"] = lambda: [ets.ik_LM(X, tol=1e-14) for X in X_num]
     if model is not None:
@@ -172,6 +200,7 @@ def _panda_rows(smoke: bool, rtb: Any, pin: Any) -> list[Row]:
         fk_one["pinocchio (C++)"] = lambda: pfk(full[0])
         fk_many["pinocchio loop"] = lambda: [pfk(q) for q in full]
         jac_many["pinocchio computeFrameJacobian loop"] = lambda: [pjac(q) for q in full]
+        jac_one["pinocchio computeFrameJacobian"] = lambda: pjac(full[0])
     ur = robots.ur5()
     X_ur = ur.fk_matrix(ur.random_q(2028, 200 if smoke else 100_000))
     g = "Panda (7 joints; URDF-equal modified DH)"
@@ -182,36 +211,87 @@ def _panda_rows(smoke: bool, rtb: Any, pin: Any) -> list[Row]:
             _cycle(ur.ik, X_ur[:1000]), {}, abs_target_s=50e-6),
         Row(g, "fk, one configuration (4x4)", lambda: robot.fk_matrix(q_one), fk_one,
             abs_target_s=15e-6),
+        Row(g, "fk, one configuration (4x4), numpy path", _numpy(lambda: robot.fk_matrix(q_one)),
+            fk_one, abs_target_s=15e-6),
+        Row(g, "jacobian (base), one configuration", lambda: robot.jacobian(q_one), jac_one,
+            abs_target_s=15e-6),
+        Row(g, "jacobian (base), one configuration, numpy path",
+            _numpy(lambda: robot.jacobian(q_one)), jac_one, abs_target_s=15e-6),
         Row(g, f"fk, {n_fk:,} configurations", lambda: robot.fk_matrix(q_many), fk_many,
             targets={"pinocchio loop": 0.5, "rtb C++ ets.eval (batched)": 1.0}, unit="ms"),
+        Row(g, f"fk, {n_fk:,} configurations, numpy path", _numpy(lambda: robot.fk_matrix(q_many)),
+            fk_many, targets={"pinocchio loop": 0.5, "rtb C++ ets.eval (batched)": 1.0}, unit="ms"),
         Row(g, f"jacobian (base), {n_fk:,} configurations",
             lambda: robot.jacobian(q_many), jac_many,
+            targets={"pinocchio computeFrameJacobian loop": 0.5}, unit="ms"),
+        Row(g, f"jacobian (base), {n_fk:,} configurations, numpy path",
+            _numpy(lambda: robot.jacobian(q_many)), jac_many,
             targets={"pinocchio computeFrameJacobian loop": 0.5}, unit="ms"),
         Row(g, "ik_numeric, one target (tol=1e-9, q0 = qz, verified)",
             _cycle(lambda X: robot.ik_numeric(X, q0=robot.qz, tol=1e-9, rng=0), X_num),
             num_one, targets={"rtb C++ ik_LM tol=1e-14": 1.0}),
+        Row(g, "ik_numeric, one target (tol=1e-9, q0 = qz, verified), numpy path",
+            _numpy(_cycle(lambda X: robot.ik_numeric(X, q0=robot.qz, tol=1e-9, rng=0), X_num)),
+            num_one, targets={"rtb C++ ik_LM tol=1e-14": 1.0}),
         Row(g, f"ik_numeric, {n_num:,} targets batched",
             lambda: robot.ik_numeric(X_num, q0=robot.qz, tol=1e-9, rng=0), num_batch,
+            targets={"rtb C++ ik_LM tol=1e-14": 0.5}, unit="ms"),
+        Row(g, f"ik_numeric, {n_num:,} targets batched, numpy path",
+            _numpy(lambda: robot.ik_numeric(X_num, q0=robot.qz, tol=1e-9, rng=0)), num_batch,
             targets={"rtb C++ ik_LM tol=1e-14": 0.5}, unit="ms"),
     ]  # fmt: skip
 
 
-def extra(smoke: bool) -> list[str]:
-    """The issue's single-solve target is a median over targets; the harness rows are means."""
+def _medians(X: np.ndarray, solve: Callable[[Any], Any]) -> tuple[float, float]:
+    """Median seconds per target of ``solve(X[i])`` over the targets, and the success rate."""
     import statistics
     import time
 
-    robot = puma560()
-    rng = np.random.default_rng(7)
-    lo, hi = robot.qlim
-    X = robot.fk(rng.uniform(lo, hi, (20 if smoke else 300, 6)))
-    times = []
-    for i in range(len(X)):
+    times, ok = [], 0
+    for Xi in X:
         t0 = time.perf_counter()
-        robot.ik_numeric(X[i], tol=1e-9, rng=0)
+        r = solve(Xi)
         times.append(time.perf_counter() - t0)
-    med = statistics.median(times)
-    ok = "ok" if med <= 0.5e-3 else "MISS"
-    return [
-        f"ik_numeric, one target: median {med * 1e3:.3f} ms over {len(X)} targets   [{ok} <= 0.5 ms]"
-    ]
+        ok += bool(r.success)  # posekit: verified by FK; rtb: its own flag
+    return statistics.median(times), ok / len(X)
+
+
+def extra(smoke: bool) -> list[str]:
+    """The issues' single-solve targets are medians over targets (the harness rows are
+    means): posekit compiled and numpy paths and roboticstoolbox's C++ ik_LM, one run."""
+    _fast.load()
+    rtb = optional("roboticstoolbox")
+    lines = []
+    n = 20 if smoke else 300
+    for name, robot, q0 in (("Puma 560", puma560(), None), ("Panda", robots.panda(), "qz")):
+        start = None if q0 is None else robot.configurations[q0]
+        X = robot.fk_matrix(robot.random_q(7, n))
+        runs = {
+            "compiled": lambda Xi, r=robot, s=start: r.ik_numeric(Xi, q0=s, tol=1e-9, rng=0),
+            "numpy path": _numpy_arg(lambda Xi, r=robot, s=start: r.ik_numeric(Xi, q0=s, tol=1e-9, rng=0)),
+        }  # fmt: skip
+        if rtb is not None:
+            ets = (
+                _rtb_robot(rtb, robot.qlim).ets()
+                if name == "Puma 560"
+                else _panda_peers(rtb, None, robot)[0]
+            )
+            runs["rtb C++ ik_LM tol=1e-14"] = lambda Xi, e=ets: e.ik_LM(Xi, tol=1e-14)
+        med = {k: _medians(X, fn) for k, fn in runs.items()}
+        base = med.get("rtb C++ ik_LM tol=1e-14", (float("nan"), 0.0))[0]
+        for k, (m, ok) in med.items():
+            ratio = "" if k.startswith("rtb") else f"  {m / base:.2f}x rtb"
+            lines.append(
+                f"{name} ik_numeric one target, {k}: median {m * 1e6:.0f} us over {n} targets, "
+                f"success {ok:.1%}{ratio}"
+            )
+    return lines
+
+
+def _numpy_arg(fn: Callable[[Any], Any]) -> Callable[[Any], Any]:
+    """:func:`_numpy` for a one-argument callable."""
+
+    def run(x: Any) -> Any:
+        return _numpy(lambda: fn(x))()
+
+    return run
