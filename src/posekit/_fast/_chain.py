@@ -9,8 +9,9 @@ formula of ``so3.log``). Imported only there (never directly): numba loads with 
 
 A chain is three float64 arrays (:meth:`posekit.kinematics.Robot._packed`):
 
-* ``mats (2 n + 2, 3, 4)``: the base, then ``pre_i``, ``post_i`` of each joint, then the tool
-  (rotation | translation of each constant transform);
+* ``mats (2 n + 2, 4, 4)``: the base, then ``pre_i``, ``post_i`` of each joint, then the tool
+  (rotation | translation in rows 0-2; ``[3, 0]`` its kind: 0 general, 1 identity, 2 a pure
+  translation, which the kernel skips or shortens as the numpy kernel skips exact zeros);
 * ``jp (n, 7)``: axis ``u0 u1 u2``, offset, prismatic (1.0 / 0.0), index of the coordinate axis
   (-1.0 for a general axis), its sign;
 * ``lim (3, n)``: lower and upper limit, revolute (1.0 / 0.0).
@@ -42,7 +43,16 @@ _TWO_PI = 2.0 * math.pi
 
 @_inline
 def _constant(F: Any, mats: Any, k: int) -> None:
-    """``F <- F @ mats[k]`` for frames held as ``(3, 4)`` columns ``x y z p``."""
+    """``F <- F @ mats[k]`` for frames held as ``(3, 4)`` columns ``x y z p``; ``mats[k, 3, 0]``
+    marks an identity (1: nothing to do) or a pure translation (2: ``p`` only)."""
+    kind = mats[k, 3, 0]
+    if kind == 1.0:
+        return
+    if kind == 2.0:
+        for r in range(3):
+            d = F[r, 0] * mats[k, 0, 3] + F[r, 1] * mats[k, 1, 3] + F[r, 2] * mats[k, 2, 3]
+            F[r, 3] = F[r, 3] + d
+        return
     for r in range(3):
         a, b, c = F[r, 0], F[r, 1], F[r, 2]
         x = a * mats[k, 0, 0] + b * mats[k, 1, 0] + c * mats[k, 2, 0]
@@ -156,10 +166,10 @@ def _row_dot(T: Any, t: int, F: Any, i: int, j: int) -> float:
 @_inline
 def _residual(
     mats: Any, jp: Any, q: Any, m: int, T: Any, t: int, W: Any, F: Any, O: Any, Wa: Any,
-    e: Any, J: Any,
+    e: Any, J: Any, jac: bool,
 ) -> tuple[float, float]:  # fmt: skip
-    """Weighted residual ``e (6)`` and Jacobian ``J[0] (6, n)`` (base_aligned, rows times
-    ``W``) of ``q[m]`` against ``T[t]``; returns the masked position and rotation errors."""
+    """Weighted residual ``e (6)`` and (``jac``) Jacobian ``J[0] (6, n)`` (base_aligned, rows
+    times ``W``) of ``q[m]`` against ``T[t]``; returns the masked position and rotation errors."""
     _forward(mats, jp, q, m, F, O, Wa)
     e[0], e[1], e[2] = rotvec_from_matrix9(  # log(R_T R^T)
         _row_dot(T, t, F, 0, 0), _row_dot(T, t, F, 0, 1), _row_dot(T, t, F, 0, 2),
@@ -180,12 +190,20 @@ def _residual(
     )
     ep = math.hypot(math.hypot(u3, u4), u5)
     er = math.hypot(math.hypot(u0, u1), u2)
-    _jacobian(jp, F, O, Wa, 1, J, 0)
     for k in range(6):
         e[k] *= W[k]
+    if jac:
+        _weighted_jacobian(jp, F, O, Wa, W, J)
+    return ep, er
+
+
+@_inline
+def _weighted_jacobian(jp: Any, F: Any, O: Any, Wa: Any, W: Any, J: Any) -> None:
+    """``J[0]``: the base_aligned Jacobian of the last :func:`_forward`, rows times ``W``."""
+    _jacobian(jp, F, O, Wa, 1, J, 0)
+    for k in range(6):
         for i in range(jp.shape[0]):
             J[0, k, i] *= W[k]
-    return ep, er
 
 
 @_inline
@@ -269,11 +287,11 @@ def _attempt(
     lam0, lam_max, lam_min, w_e = consts[0], consts[1], consts[2], consts[3]
     n = jp.shape[0]
     F, O, Wa = np.empty((3, 4)), np.empty((n, 3)), np.empty((n, 3))
-    e, J, e_n, J_n = np.empty(6), np.empty((1, 6, n)), np.empty(6), np.empty((1, 6, n))
+    e, J, e_n = np.empty(6), np.empty((1, 6, n)), np.empty(6)
     q, q_new, A, g = np.empty((1, n)), np.empty((1, n)), np.empty((n, n)), np.empty(n)
     for i in range(n):
         q[0, i] = q0[i]
-    ep, er = _residual(mats, jp, q, 0, T, t, W, F, O, Wa, e, J)
+    ep, er = _residual(mats, jp, q, 0, T, t, W, F, O, Wa, e, J, True)
     lam, steps = lam0, 0
     while True:
         if ep <= tol and er <= tol:
@@ -286,12 +304,13 @@ def _attempt(
         for k in range(6):
             E2 += e[k] * e[k]
         _step(J, e, lam + w_e * 0.5 * E2, q, q_new, A, g)
-        ep_n, er_n = _residual(mats, jp, q_new, 0, T, t, W, F, O, Wa, e_n, J_n)
+        ep_n, er_n = _residual(mats, jp, q_new, 0, T, t, W, F, O, Wa, e_n, J, False)
         E2_n = 0.0
         for k in range(6):
             E2_n += e_n[k] * e_n[k]
-        if E2_n < E2:
-            q, q_new, e, e_n, J, J_n = q_new, q, e_n, e, J_n, J  # swap buffers
+        if E2_n < E2:  # accepted: its Jacobian (from the FK just done; a rejected step needs none)
+            _weighted_jacobian(jp, F, O, Wa, W, J)
+            q, q_new, e, e_n = q_new, q, e_n, e  # swap buffers
             ep, er, lam = ep_n, er_n, max(lam * 0.1, lam_min)
         else:
             lam *= 10.0
@@ -338,7 +357,7 @@ def _solve(
             _wrap(q_out[t], ref[t], has_ref, lim, w)
             for i in range(n):
                 q_out[t, i] = min(max(w[i], lim[0, i]), lim[1, i])
-            ep, er = _residual(mats, jp, q_out, t, T, t, W, F, O, Wa, e, J)
+            ep, er = _residual(mats, jp, q_out, t, T, t, W, F, O, Wa, e, J, False)
             info[t, 4], info[t, 5], info[t, 6] = 1.0, ep, er
 
 

@@ -136,6 +136,7 @@ class Robot:
         self._q_name = "joint angles q" if self.revolute.all() else "joint values q"
         self._reach: float | None = None
         self._packed_arrays: tuple[np.ndarray, ...] | None = None
+        self._box: tuple[np.ndarray, np.ndarray] | None = None
         for arr in (self.revolute, self.qlim, self.offset):
             arr.flags.writeable = False
         self._frames = (
@@ -181,12 +182,17 @@ class Robot:
     def random_q(self, rng: Any = None, size: int | tuple[int, ...] = ()) -> np.ndarray:
         """Uniform configurations ``(*size, n)`` in the limits; unbounded revolute joints in
         ``[-pi, pi]``, unbounded prismatic ones in ``[-PRISMATIC_BOX, PRISMATIC_BOX]``."""
-        box = np.where(self.revolute, math.pi, PRISMATIC_BOX)
-        lo = np.where(np.isfinite(self.qlim[0]), self.qlim[0], -box)
-        hi = np.where(np.isfinite(self.qlim[1]), self.qlim[1], box)
-        hi = np.maximum(hi, lo)
+        if self._box is None:  # immutable robot: the box is computed once
+            box = np.where(self.revolute, math.pi, PRISMATIC_BOX)
+            lo = np.where(np.isfinite(self.qlim[0]), self.qlim[0], -box)
+            hi = np.where(np.isfinite(self.qlim[1]), self.qlim[1], box)
+            self._box = (lo, np.maximum(hi, lo) - lo)
         shape = (size,) if isinstance(size, int) else tuple(size)
-        return np.random.default_rng(rng).uniform(lo, hi, size=(*shape, self.n))
+        gen = rng if isinstance(rng, np.random.Generator) else np.random.default_rng(rng)
+        # = gen.uniform(lo, hi, size), bit for bit (numpy computes low + (high - low) * u), 4x
+        # faster than its broadcasting of array bounds
+        lo, width = self._box
+        return lo + width * gen.random((*shape, self.n))
 
     # ------------------------------------------------------------------ kernel
     def _kernel(
@@ -236,7 +242,8 @@ class Robot:
 
     def _packed(self) -> tuple[np.ndarray, ...]:
         """The chain as the compiled kernels' three arrays (see :mod:`posekit._fast._chain`):
-        ``mats (2 n + 2, 3, 4)`` base, ``pre_i``, ``post_i``, tool; ``jp (n, 7)``; ``lim (3, n)``."""
+        ``mats (2 n + 2, 4, 4)`` base, ``pre_i``, ``post_i``, tool (row 3: the kind); ``jp (n, 7)``;
+        ``lim (3, n)``."""
         if self._packed_arrays is None:
             tool = np.eye(4) if self.tool is None else self.tool
             mats = [np.eye(4) if self.base is None else self.base]
@@ -246,7 +253,12 @@ class Robot:
                 _, coord, sign, u, _, prismatic = j.motion
                 jp[i] = (*u, j.offset, float(prismatic), float(coord), sign)
             lim = np.vstack([self.qlim, self.revolute.astype(np.float64)])
-            packed = (np.array([m[:3] for m in [*mats, tool]]), jp, lim)
+            M = np.zeros((2 * self.n + 2, 4, 4))
+            for k, m in enumerate([*mats, tool]):
+                M[k, :3] = m[:3]
+                eye = np.array_equal(m[:3, :3], np.eye(3))
+                M[k, 3, 0] = (1.0 if not m[:3, 3].any() else 2.0) if eye else 0.0
+            packed = (M, jp, lim)
             self._packed_arrays = tuple(np.ascontiguousarray(a) for a in packed)
         return self._packed_arrays
 
