@@ -35,13 +35,11 @@ from posekit.ops._scalar import rotvec_from_matrix9
 __all__ = ["KERNELS"]
 
 _jit = numba.njit(cache=True, nogil=True, error_model="numpy")
-# helpers inlined into their callers (numba IR): no call, no array-view reference counting
-_inline = _jit
 _TWO_PI = 2.0 * math.pi
 # The numpy reference's constants (posekit.kinematics.numeric), passed in by the caller.
 
 
-@_inline
+@_jit
 def _constant(F: Any, mats: Any, k: int) -> None:
     """``F <- F @ mats[k]`` for frames held as ``(3, 4)`` columns ``x y z p``; ``mats[k, 3, 0]``
     marks an identity (1: nothing to do) or a pure translation (2: ``p`` only)."""
@@ -62,7 +60,7 @@ def _constant(F: Any, mats: Any, k: int) -> None:
         F[r, 0], F[r, 1], F[r, 2], F[r, 3] = x, y, z, F[r, 3] + d
 
 
-@_inline
+@_jit
 def _motion(F: Any, jp: Any, i: int, q: float, Wa: Any) -> None:
     """``F <- F @ motion_i(q)``; ``Wa[i]``: the joint axis in the base frame."""
     u0, u1, u2 = jp[i, 0], jp[i, 1], jp[i, 2]
@@ -96,7 +94,7 @@ def _motion(F: Any, jp: Any, i: int, q: float, Wa: Any) -> None:
         F[r, 2] = R02 * x + R12 * y + R22 * z
 
 
-@_inline
+@_jit
 def _forward(mats: Any, jp: Any, q: Any, m: int, F: Any, O: Any, Wa: Any) -> None:
     """Tool frame ``F (3, 4)`` of ``q[m]``; joint points ``O (n, 3)`` and axes ``Wa (n, 3)``
     (base frame)."""
@@ -113,7 +111,7 @@ def _forward(mats: Any, jp: Any, q: Any, m: int, F: Any, O: Any, Wa: Any) -> Non
     _constant(F, mats, 2 * n + 1)
 
 
-@_inline
+@_jit
 def _jacobian(jp: Any, F: Any, O: Any, Wa: Any, frame: int, J: Any, m: int) -> None:
     """``J[m] (6, n)``, rows (omega, v); ``frame`` 0 base, 1 base_aligned, 2 tool."""
     for i in range(jp.shape[0]):
@@ -157,13 +155,13 @@ def _fk_loop(mats: Any, jp: Any, q: Any, X: Any, J: Any, frame: int) -> None:
             _jacobian(jp, F, O, Wa, frame, J, m)
 
 
-@_inline
+@_jit
 def _row_dot(T: Any, t: int, F: Any, i: int, j: int) -> float:
     """Entry ``(i, j)`` of ``R_T R^T``: row ``i`` of ``T[t]`` times row ``j`` of ``F``."""
     return T[t, i, 0] * F[j, 0] + T[t, i, 1] * F[j, 1] + T[t, i, 2] * F[j, 2]
 
 
-@_inline
+@_jit
 def _residual(
     mats: Any, jp: Any, q: Any, m: int, T: Any, t: int, W: Any, F: Any, O: Any, Wa: Any,
     e: Any, J: Any, jac: bool,
@@ -197,7 +195,7 @@ def _residual(
     return ep, er
 
 
-@_inline
+@_jit
 def _weighted_jacobian(jp: Any, F: Any, O: Any, Wa: Any, W: Any, J: Any) -> None:
     """``J[0]``: the base_aligned Jacobian of the last :func:`_forward`, rows times ``W``."""
     _jacobian(jp, F, O, Wa, 1, J, 0)
@@ -206,7 +204,7 @@ def _weighted_jacobian(jp: Any, F: Any, O: Any, Wa: Any, W: Any, J: Any) -> None
             J[0, k, i] *= W[k]
 
 
-@_inline
+@_jit
 def _step(J: Any, e: Any, damp: float, q: Any, out: Any, A: Any, g: Any) -> None:
     """``out[0] = q[0] + (J^T J + damp I)^-1 J^T e`` (``J = J[0]``) by Cholesky (``damp > 0``:
     positive definite); ``A (n, n)``, ``g (n,)``: scratch."""
@@ -246,7 +244,7 @@ def _step(J: Any, e: Any, damp: float, q: Any, out: Any, A: Any, g: Any) -> None
         out[0, i] = q[0, i] + g[i]
 
 
-@_inline
+@_jit
 def _round_even(x: float) -> float:
     """``np.round``: nearest integer, halves to even."""
     r = np.floor(x + 0.5)  # a float (math.floor gives an integer in numba)

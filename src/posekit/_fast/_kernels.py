@@ -61,12 +61,13 @@ def _formula_aware_cache() -> None:
     if mixin is None or not isinstance(classes, list):  # pragma: no cover
         return
     here, formulas = os.path.abspath(__file__), os.path.abspath(_scalar.__file__)
+    files = {here, os.path.join(os.path.dirname(here), "_chain.py")}  # both compile _scalar
 
     def stamped(base: type) -> type:
         class Locator(base):  # type: ignore[misc]
             @classmethod
             def from_function(cls, py_func: Any, py_file: str) -> Any:
-                if os.path.abspath(py_file) != here:
+                if os.path.abspath(py_file) not in files:
                     return None  # every other numba function: numba's own locators
                 return super().from_function(py_func, py_file)
 
