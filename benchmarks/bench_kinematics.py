@@ -61,6 +61,14 @@ def _pinocchio_fk(pin: Any) -> Callable[[np.ndarray], np.ndarray]:
     return fk
 
 
+def _warm() -> None:
+    """Load the compiled extra and run its chain kernels once (one element uses them only
+    after a batch has: the first run compiles or loads the disk cache)."""
+    _fast.load()
+    puma = puma560()
+    puma.ik_numeric(puma.fk_matrix(puma.random_q(0, 130)), tol=1e-9, rng=0)
+
+
 def _numpy(fn: Callable[[], Any]) -> Callable[[], Any]:
     """``fn`` on the numpy reference path (the compiled extra switched off for the call)."""
 
@@ -83,7 +91,7 @@ def _cycle(fn: Callable[[Any], Any], items: np.ndarray) -> Callable[[], Any]:
 def rows(smoke: bool) -> list[Row]:
     """The unmarked posekit rows run with the compiled extra loaded (posekit[fast]; numba is
     in the bench requirements); rows marked "numpy path" switch it off for the call."""
-    _fast.load()
+    _warm()
     robot = puma560()
     rng = np.random.default_rng(2026)
     n_fk, n_ik, n_num = (200, 50, 10) if smoke else (100_000, 100_000, 1_000)
@@ -259,7 +267,7 @@ def _medians(X: np.ndarray, solve: Callable[[Any], Any]) -> tuple[float, float]:
 def extra(smoke: bool) -> list[str]:
     """The issues' single-solve targets are medians over targets (the harness rows are
     means): posekit compiled and numpy paths and roboticstoolbox's C++ ik_LM, one run."""
-    _fast.load()
+    _warm()
     rtb = optional("roboticstoolbox")
     lines = []
     n = 20 if smoke else 300

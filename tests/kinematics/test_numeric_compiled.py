@@ -19,6 +19,7 @@ import pytest
 import posekit as pk
 from posekit import _fast
 from posekit.kinematics import Joint, Robot
+from posekit.kinematics.chain import _ready
 from posekit.ops import so3
 
 EPS = np.finfo(np.float64).eps
@@ -75,6 +76,9 @@ ROBOTS = {
 def compiled():
     assert _fast.load(), "numba is part of the test environment (requirements/test.txt)"
     _fast.enable()
+    puma = pk.puma560()  # one batch each: from then on one element uses the compiled kernels
+    puma.ik_numeric(puma.fk_matrix(puma.random_q(0, 130)), tol=1e-9, rng=0)
+    assert _ready("chain_fk") and _ready("chain_solve")
     yield
     _fast.enable()
 
@@ -221,6 +225,20 @@ def _run(code, **env):
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=full)
     assert out.returncode == 0, out.stderr
     return out.stdout.strip()
+
+
+def test_one_element_waits_for_a_batch_to_run_the_kernel():
+    """Loaded but not yet run in this process (compile or disk-cache load): one element keeps
+    to numpy and never pays that first cost; after a batch has run, it uses the kernel."""
+    code = (
+        "import numpy as np, posekit as pk; from posekit import _fast;"
+        "from posekit.kinematics.chain import _ready; _fast.load(); r = pk.robots.panda();"
+        "r.ik_numeric(r.fk_matrix(r.qr), q0=r.qr); r.fk_matrix(r.qr);"
+        "a = (_ready('chain_fk'), _ready('chain_solve'));"
+        "r.ik_numeric(r.fk_matrix(r.random_q(0, 130)), q0=r.qr, restarts=0);"
+        "print(a, (_ready('chain_fk'), _ready('chain_solve')))"
+    )
+    assert _run(code) == "(False, False) (True, True)"
 
 
 def test_one_target_never_loads_numba_and_a_large_batch_does():

@@ -369,4 +369,15 @@ def fk(chain: tuple[np.ndarray, ...], q: np.ndarray, frame: int) -> tuple[np.nda
     return X, (J if frame >= 0 else None)
 
 
-KERNELS: dict[str, Callable[..., Any]] = {"chain_fk": fk, "chain_solve": _solve}
+def ready(name: str) -> bool:
+    """The kernel ``name`` has run in this process (compiled, or loaded from numba's disk
+    cache): one element uses it only then, never paying that first cost itself."""
+    dispatcher: Any = {"chain_fk": _fk_loop, "chain_solve": _solve}[name]
+    return bool(dispatcher.signatures)
+
+
+KERNELS: dict[str, Callable[..., Any]] = {
+    "chain_fk": fk,
+    "chain_solve": _solve,
+    "chain_ready": ready,
+}

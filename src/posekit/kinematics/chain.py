@@ -264,10 +264,11 @@ class Robot:
 
     def _compiled_fk(self, q: np.ndarray, frame: int, one: bool) -> Any:
         """``(X, J)`` from the compiled kernel (``J`` None for ``frame = -1``), or None where
-        the numpy path serves: not loaded (one configuration never loads it; a batch of at
-        least :data:`posekit._fast.LOAD_AT` floats does), switched off, or a non-finite ``q``."""
+        the numpy path serves: not loaded (a batch of at least :data:`posekit._fast.LOAD_AT`
+        floats loads it), not yet run by a batch (one configuration), switched off, or a
+        non-finite ``q``."""
         fast = kernel("chain_fk", 0 if one else q.size)
-        if fast is None or not (one or np.isfinite(q).all()):
+        if fast is None or not (one or np.isfinite(q).all()) or (one and not _ready("chain_fk")):
             return None
         X, J = fast(self._packed(), q.reshape(-1, self.n), frame)
         shape = q.shape[:-1]
@@ -434,6 +435,13 @@ class Robot:
         from posekit.kinematics.urdf import robot_from_urdf
 
         return robot_from_urdf(source, base=base, tip=tip)
+
+
+def _ready(name: str) -> bool:
+    """The compiled kernel ``name`` has already run in this process (a batch compiled or
+    loaded it): only then does one element use it (see :func:`posekit._fast._chain.ready`)."""
+    ready = kernel("chain_ready", 0)
+    return ready is not None and bool(ready(name))
 
 
 def _singular_values(J: np.ndarray) -> np.ndarray:

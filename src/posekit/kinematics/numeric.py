@@ -34,6 +34,7 @@ import numpy as np
 
 from posekit._fast import kernel
 from posekit.errors import InputError
+from posekit.kinematics.chain import _ready
 from posekit.kinematics.results import _REASON, NumericIKResult, unbatch
 from posekit.kinematics.targets import checked_target
 from posekit.ops import so3
@@ -355,7 +356,8 @@ def _ik_one(
     beyond = finite and bool(W[3] or W[4] or W[5]) and _beyond_one(robot, T, tol)
     live = finite and not beyond
     T1 = np.array(T[None])  # contiguous and writable: the compiled kernels' one layout
-    fast = kernel("chain_solve", 0)  # only once loaded
+    fast = kernel("chain_solve", 0)  # only once loaded and run by a batch (chain._ready)
+    fast = fast if fast is not None and _ready("chain_solve") else None
     if fast is not None:
         ref = q0[None] if given else None
         qs, st, ss, ep, er = _solve_compiled(
