@@ -330,3 +330,9 @@ KERNELS["closed_form"] = _closed_form
 from posekit._fast._lie import KERNELS as _LIE  # noqa: E402
 
 KERNELS.update(_LIE)
+
+# The serial-chain kernels (kinematics FK, Jacobians, numeric IK): they call the formulas
+# registered above, so they are imported after them.
+from posekit._fast import _chain  # noqa: E402
+
+KERNELS.update(_chain.KERNELS)

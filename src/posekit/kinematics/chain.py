@@ -29,6 +29,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from posekit._array import as_array
+from posekit._fast import kernel
 from posekit.errors import InputError
 from posekit.groups import SE3
 from posekit.kinematics import joints as jt
@@ -40,6 +41,7 @@ if TYPE_CHECKING:
 __all__ = ["JACOBIAN_FRAMES", "MANIPULABILITY", "Robot", "wrap_to_limits"]
 
 JACOBIAN_FRAMES = ("base", "base_aligned", "tool")
+_FRAME_CODE = {"base": 0, "base_aligned": 1, "tool": 2}  # the compiled kernel's frame codes
 MANIPULABILITY = ("yoshikawa", "condition", "min_singular")
 _RAD = math.pi / 180.0
 _TWO_PI = 2.0 * math.pi
@@ -133,6 +135,8 @@ class Robot:
         self.offset = np.array([j.offset for j in moving])
         self._q_name = "joint angles q" if self.revolute.all() else "joint values q"
         self._reach: float | None = None
+        self._packed_arrays: tuple[np.ndarray, ...] | None = None
+        self._box: tuple[np.ndarray, np.ndarray] | None = None
         for arr in (self.revolute, self.qlim, self.offset):
             arr.flags.writeable = False
         self._frames = (
@@ -178,12 +182,17 @@ class Robot:
     def random_q(self, rng: Any = None, size: int | tuple[int, ...] = ()) -> np.ndarray:
         """Uniform configurations ``(*size, n)`` in the limits; unbounded revolute joints in
         ``[-pi, pi]``, unbounded prismatic ones in ``[-PRISMATIC_BOX, PRISMATIC_BOX]``."""
-        box = np.where(self.revolute, math.pi, PRISMATIC_BOX)
-        lo = np.where(np.isfinite(self.qlim[0]), self.qlim[0], -box)
-        hi = np.where(np.isfinite(self.qlim[1]), self.qlim[1], box)
-        hi = np.maximum(hi, lo)
+        if self._box is None:  # immutable robot: the box is computed once
+            box = np.where(self.revolute, math.pi, PRISMATIC_BOX)
+            lo = np.where(np.isfinite(self.qlim[0]), self.qlim[0], -box)
+            hi = np.where(np.isfinite(self.qlim[1]), self.qlim[1], box)
+            self._box = (lo, np.maximum(hi, lo) - lo)
         shape = (size,) if isinstance(size, int) else tuple(size)
-        return np.random.default_rng(rng).uniform(lo, hi, size=(*shape, self.n))
+        gen = rng if isinstance(rng, np.random.Generator) else np.random.default_rng(rng)
+        # = gen.uniform(lo, hi, size), bit for bit (numpy computes low + (high - low) * u), 4x
+        # faster than its broadcasting of array bounds
+        lo, width = self._box
+        return lo + width * gen.random((*shape, self.n))
 
     # ------------------------------------------------------------------ kernel
     def _kernel(
@@ -231,6 +240,40 @@ class Robot:
         m[..., 3, 3] = 1.0
         return m
 
+    def _packed(self) -> tuple[np.ndarray, ...]:
+        """The chain as the compiled kernels' three arrays (see :mod:`posekit._fast._chain`):
+        ``mats (2 n + 2, 4, 4)`` base, ``pre_i``, ``post_i``, tool (row 3: the kind); ``jp (n, 7)``;
+        ``lim (3, n)``."""
+        if self._packed_arrays is None:
+            tool = np.eye(4) if self.tool is None else self.tool
+            mats = [np.eye(4) if self.base is None else self.base]
+            jp = np.zeros((self.n, 7))
+            for i, j in enumerate(self.joints):
+                mats += [j.pre, j.post]
+                _, coord, sign, u, _, prismatic = j.motion
+                jp[i] = (*u, j.offset, float(prismatic), float(coord), sign)
+            lim = np.vstack([self.qlim, self.revolute.astype(np.float64)])
+            M = np.zeros((2 * self.n + 2, 4, 4))
+            for k, m in enumerate([*mats, tool]):
+                M[k, :3] = m[:3]
+                eye = np.array_equal(m[:3, :3], np.eye(3))
+                M[k, 3, 0] = (1.0 if not m[:3, 3].any() else 2.0) if eye else 0.0
+            packed = (M, jp, lim)
+            self._packed_arrays = tuple(np.ascontiguousarray(a) for a in packed)
+        return self._packed_arrays
+
+    def _compiled_fk(self, q: np.ndarray, frame: int, one: bool) -> Any:
+        """``(X, J)`` from the compiled kernel (``J`` None for ``frame = -1``), or None where
+        the numpy path serves: not loaded (a batch of at least :data:`posekit._fast.LOAD_AT`
+        floats loads it), not yet run by a batch (one configuration), switched off, or a
+        non-finite ``q``."""
+        fast = kernel("chain_fk", 0 if one else q.size)
+        if fast is None or not (one or np.isfinite(q).all()) or (one and not _ready("chain_fk")):
+            return None
+        X, J = fast(self._packed(), q.reshape(-1, self.n), frame)
+        shape = q.shape[:-1]
+        return X.reshape((*shape, 4, 4)), None if J is None else J.reshape((*shape, 6, self.n))
+
     def _one(self, q: np.ndarray) -> list[float] | None:
         """``q (n,)`` as floats for the plain-float path, ``None`` if not all finite."""
         v: list[float] = q.tolist()
@@ -241,6 +284,9 @@ class Robot:
         """Tool pose ``X_WT`` as plain ``(..., 4, 4)`` matrices for ``q (..., n)``."""
         q = self.joint_array(q, degrees)
         one = self._one(q) if q.ndim == 1 else None
+        fast = self._compiled_fk(q, -1, one is not None) if one or q.ndim > 1 else None
+        if fast is not None:
+            return np.asarray(fast[0])
         if one is not None:  # plain floats: no warnings to silence
             return self._pack(self._kernel(one)[2], (), True)
         with np.errstate(invalid="ignore"):
@@ -276,6 +322,11 @@ class Robot:
             raise InputError(f"expected frame in {JACOBIAN_FRAMES}, got {frame!r}")
         q = self.joint_array(q, degrees)
         one = self._one(q) if q.ndim == 1 else None
+        fast = (
+            self._compiled_fk(q, _FRAME_CODE[frame], one is not None) if one or q.ndim > 1 else None
+        )
+        if fast is not None:
+            return np.asarray(fast[1])
         with np.errstate(invalid="ignore"):
             _, axes, T = self._kernel(q if one is None else one)
             return self._jacobian(axes, T, frame, q.shape[:-1], one is not None)
@@ -320,6 +371,11 @@ class Robot:
             raise InputError(f"expected frame in {JACOBIAN_FRAMES}, got {frame!r}")
         q = self.joint_array(q, degrees)
         one = self._one(q.reshape(-1)) if q.size == self.n else None  # (n,) or (1, ..., n)
+        fast = (
+            self._compiled_fk(q, _FRAME_CODE[frame], one is not None) if one or q.ndim > 1 else None
+        )
+        if fast is not None:
+            return fast[0], fast[1]
         with np.errstate(invalid="ignore"):
             _, axes, T = self._kernel(q if one is None else one)
             if one is not None:  # plain floats, reshaped to the batch shape of q
@@ -379,6 +435,13 @@ class Robot:
         from posekit.kinematics.urdf import robot_from_urdf
 
         return robot_from_urdf(source, base=base, tip=tip)
+
+
+def _ready(name: str) -> bool:
+    """The compiled kernel ``name`` has already run in this process (a batch compiled or
+    loaded it): only then does one element use it (see :func:`posekit._fast._chain.ready`)."""
+    ready = kernel("chain_ready", 0)
+    return ready is not None and bool(ready(name))
 
 
 def _singular_values(J: np.ndarray) -> np.ndarray:
