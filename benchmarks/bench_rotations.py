@@ -3,6 +3,7 @@ numpy-quaternion, transforms3d and pinocchio, batch (N = 1,000,000) and single e
 
 from __future__ import annotations
 
+import os
 import statistics
 import subprocess
 import sys
@@ -332,22 +333,49 @@ def _single_rows() -> list[Row]:
 
 
 def import_times(smoke: bool) -> list[str]:
-    """``import posekit`` against ``import numpy`` (fresh interpreters, medians of 7)."""
+    """``import posekit`` against ``import numpy`` (fresh interpreters, medians of 7).
 
-    def med(stmt: str) -> float:
+    As a user's installed copy imports: from bytecode (pip writes numpy's ``.pyc`` at install;
+    an editable posekit writes its own on the first import, so one warm-up run first, with
+    ``PYTHONDONTWRITEBYTECODE`` cleared). The cost of compiling posekit's sources, paid once
+    after a checkout or where bytecode may not be written, is printed beside it.
+    """
+    cached = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+
+    def med(stmt: str, env: dict[str, str]) -> float:
+        subprocess.run([sys.executable, "-c", stmt], check=True, env=env)  # warm-up
         runs = []
         for _ in range(1 if smoke else 7):
             t0 = time.perf_counter()
-            subprocess.run([sys.executable, "-c", stmt], check=True)
+            subprocess.run([sys.executable, "-c", stmt], check=True, env=env)
             runs.append(time.perf_counter() - t0)
         return statistics.median(runs)
 
-    base = med("pass")
-    t_np, t_pk = med("import numpy") - base, med("import posekit") - base
+    base = med("pass", cached)
+    t_np, t_pk = med("import numpy", cached) - base, med("import posekit", cached) - base
+    compile_s = _compile_time()
     ok = "ok" if t_pk <= t_np + 0.050 else "MISS"
     return [
-        f"import numpy {t_np * 1e3:.0f} ms | import posekit {t_pk * 1e3:.0f} ms   [{ok} <= numpy + 50 ms]"
+        f"import numpy {t_np * 1e3:.0f} ms | import posekit {t_pk * 1e3:.0f} ms"
+        f"   [{ok} <= numpy + 50 ms]   (no bytecode yet: + {compile_s * 1e3:.0f} ms to compile"
+        " posekit's imported sources once)"
     ]
+
+
+def _compile_time() -> float:
+    """Seconds to compile the sources ``import posekit`` loads (what a run without bytecode
+    pays on every import)."""
+    import posekit
+
+    names = [m for m in sys.modules if m == "posekit" or m.startswith("posekit.")]
+    files = [getattr(sys.modules[m], "__file__", None) for m in names]
+    t0 = time.perf_counter()
+    for f in files:
+        if f and f.endswith(".py"):
+            with open(f, encoding="utf-8") as fh:
+                compile(fh.read(), f, "exec")
+    del posekit
+    return time.perf_counter() - t0
 
 
 def rows(smoke: bool) -> list[Row]:
