@@ -80,3 +80,89 @@ def test_unreachable_and_not_finite():
     batch = r.ik(np.stack([r.fk_matrix(r.qr), bad]))
     assert batch.reason.tolist() == ["", "not_finite"]
     assert isinstance(pk.robots.ur10(), pk.robots.UR)
+
+
+# -- the singular wrist: theta6 trades against theta234, so it must be one whose planar arm reaches
+
+WRIST_CASES = [0.0, np.pi, -np.pi, 1e-12, -1e-12, np.pi - 1e-12]
+
+
+def wrist_singular_q(r, th5: float, n: int, seed: int) -> np.ndarray:
+    """Random configurations with ``theta5 = th5``; a third of them stretched (theta3 near 0)
+    and a third folded (theta3 near +-pi), where the circle of the self-motion leaves the
+    annulus the planar arm reaches."""
+    rng = np.random.default_rng(seed)
+    q = r.random_q(rng, n)
+    q[:, 4] = th5
+    k = n // 3
+    q[:k, 2] = rng.uniform(-0.3, 0.3, k)
+    q[k : 2 * k, 2] = np.pi + rng.uniform(-0.25, 0.25, k)
+    return q
+
+
+def self_motion_reach(r, q: np.ndarray, delta: np.ndarray) -> np.ndarray:
+    """``(n, m)``: does the planar arm reach when theta6 of ``q (n, 6)`` moves by ``delta (m,)``
+    along the singular wrist's self-motion? Independent geometry from FK: the wrist centre o5
+    stays, z4 turns about z1 by ``-sign(cos theta5) delta``, the arm's end ``o3`` follows as
+    ``o3 + d5 (z4 - z4')``; it is reachable iff ``|o3' - o1|`` lies in the annulus."""
+    frames = [X.as_matrix() for X in r.fk_all(q)]
+    o1, z1 = frames[0][:, :3, 3], frames[0][:, :3, 2]
+    o3, z4 = frames[2][:, :3, 3], frames[3][:, :3, 2]
+    ang = -np.sign(np.cos(q[:, 4]))[:, None] * delta  # (n, m)
+    c, s = np.cos(ang)[..., None], np.sin(ang)[..., None]
+    zc = np.cross(z1, z4)[:, None]  # Rodrigues, z4 perpendicular to z1
+    z4r = z4[:, None] * c + zc * s
+    end = o3[:, None] + r.d5 * (z4[:, None] - z4r) - o1[:, None]
+    rho = np.linalg.norm(end, axis=-1)
+    lo, hi = abs(abs(r.a2) - abs(r.a3)), abs(r.a2) + abs(r.a3)
+    return (rho >= lo) & (rho <= hi)
+
+
+def _shoulder_slots(res, q):
+    """Slot index 0 or 1 of the original shoulder (theta1 as the original's)."""
+    d = np.where(res.valid, _angle(res.q[..., 0] - q[:, None, 0]), np.inf)
+    return np.argmin(d, axis=-1) // 4
+
+
+@pytest.mark.parametrize("make", [robots.ur5, robots.ur10])
+@pytest.mark.parametrize("th5", WRIST_CASES)
+@pytest.mark.parametrize("ref", ["none", "original", "unreachable"])
+def test_singular_wrist_the_original_shoulder_reaches(make, th5, ref):
+    r = make()
+    q = wrist_singular_q(r, th5, 150, 41)
+    X = r.fk_matrix(q)
+    delta = np.linspace(-np.pi, np.pi, 20_001)
+    step = delta[1] - delta[0]
+    ok = self_motion_reach(r, q, delta)
+    assert ok[:, 10_000].all()  # the original itself reaches
+    q_ref = None if ref == "none" else q.copy()
+    if ref == "unreachable":  # theta6 moved (at random) to where the planar arm misses
+        keep = (~ok).any(axis=-1)
+        assert keep.sum() >= 50
+        q, X, ok, q_ref = q[keep], X[keep], ok[keep], q_ref[keep]
+        rng = np.random.default_rng(7)
+        q_ref[:, 5] += [delta[rng.choice(np.flatnonzero(~row))] for row in ok]
+    res = r.ik(X, q_ref=q_ref)
+    F = r.fk_matrix(np.where(res.valid[..., None], res.q, 0.0))
+    assert np.abs(F - X[:, None]).max(axis=(-2, -1))[res.valid].max() <= 1e-12
+    S = _shoulder_slots(res, q)
+    mine = np.stack([res.valid[k, 4 * s : 4 * s + 4] for k, s in enumerate(S)])
+    exact = abs(np.sin(th5)) < 1e-13
+    # the original shoulder: both elbows of the original's wrist (at s5 = 0 both wrists, equal)
+    assert mine.all() if exact else mine[:, int(th5 < 0) :: 2].all()
+    dist = np.where(res.valid, _angle(res.q - q[:, None, :]).max(axis=-1), np.inf)
+    if ref == "original" and exact:  # the original itself
+        assert dist.min(axis=-1).max() <= 1e-9
+    elif ref == "original":  # 1e-12 off: theta6 alone is ill-conditioned (rounding / s5),
+        best = res.q[np.arange(len(q)), np.argmin(dist, axis=-1)]  # theta1, theta5 and
+        sg = np.sign(np.cos(th5))  # theta234 + sign(c5) theta6 are not, and a branch has them
+        for got, want in ((best[:, 0], q[:, 0]), (best[:, 4], q[:, 4]),
+                          (best[:, 1:4].sum(-1) + sg * best[:, 5], q[:, 1:4].sum(-1) + sg * q[:, 5])):  # fmt: skip
+            assert _angle(got - want).max() <= 1e-9
+    if ref == "unreachable" and exact:  # the nearest theta6 that reaches: on the annulus edge
+        got = np.stack([res.q[k, 4 * s, 5] for k, s in enumerate(S)])
+        moved = _angle(got - q_ref[:, 5])
+        d0 = np.angle(np.exp(1j * (q_ref[:, 5] - q[:, 5])))  # the reference's delta
+        near = np.min(np.where(ok, np.abs(np.angle(np.exp(1j * (delta - d0[:, None])))), 9), -1)
+        assert (moved <= near + 1e-9).all() and (moved >= near - step - 1e-9).all()
+        assert res.singular_elbow.all()

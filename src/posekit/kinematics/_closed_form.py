@@ -18,7 +18,7 @@ numba's nopython mode compiles).
 from __future__ import annotations
 
 import math
-from math import atan2, cos, hypot, sin, sqrt
+from math import acos, atan2, cos, hypot, sin, sqrt
 from typing import Any
 
 __all__ = ["REASONS", "puma_pose", "puma_rows", "ur_pose", "ur_rows"]
@@ -27,6 +27,7 @@ __all__ = ["REASONS", "puma_pose", "puma_rows", "ur_pose", "ur_rows"]
 REASONS = ("", "no_branch_within_limits", "inside_shoulder_cylinder", "beyond_reach", "not_finite")
 _PI = math.pi
 _TWO_PI = 2.0 * math.pi
+_HALF_PI = 0.5 * math.pi
 _NAN = math.nan
 _INF = math.inf
 # the tolerances of puma560.py / ur.py / results.py (numba freezes module floats as constants)
@@ -219,6 +220,15 @@ def ur_pose(
             th234 = atan2(n10, n00)
             x, y = x5 - d5 * sin(th234), y5 + d5 * cos(th234)
             K = (x * x + y * y - a2 * a2 - a3 * a3) / (2.0 * a2 * a3)
+            if abs(K) > 1.0 + _UR_REACH_TOL:  # a (near-)singular wrist: a theta6 that reaches?
+                t6 = ur_free_theta6(th6, th234, K, x5, y5, c5, s5, a2, a3, d5)
+                if t6 != th6:
+                    th6, c6, s6 = t6, cos(t6), sin(t6)
+                    n00 = (m00 * c6 - m01 * s6) * cc5 - m02 * ss5
+                    n10 = (m10 * c6 - m11 * s6) * cc5 - m12 * ss5
+                    th234 = atan2(n10, n00)
+                    x, y = x5 - d5 * sin(th234), y5 + d5 * cos(th234)
+                    K = (x * x + y * y - a2 * a2 - a3 * a3) / (2.0 * a2 * a3)
             bad = abs(K) > 1.0 + _UR_REACH_TOL
             snap_e = abs(K) >= 1.0 - _UR_REACH_TOL and not bad
             if snap_e:
@@ -264,6 +274,30 @@ def ur_pose(
             r if finite else _NAN, cond_e if any_valid else _NAN)  # fmt: skip
 
 
+def ur_free_theta6(
+    t6: float, t234: float, K: float, x5: float, y5: float, c5: float, s5: float, a2: float,
+    a3: float, d5: float,
+) -> float:  # fmt: skip
+    """theta6 of a (near-)singular UR wrist whose planar arm misses (``|K| > 1``), as
+    ``UR._free_theta6`` (see there): the nearest theta6 whose arm reaches the annulus
+    boundary, where that move is allowed, else ``t6`` itself; ``t234`` theta234 for ``t6``,
+    ``(x5, y5)`` the circle's centre in frame 1, ``c5``, ``s5`` cos and ``|sin|`` theta5."""
+    K0 = (x5 * x5 + y5 * y5 + d5 * d5 - a2 * a2 - a3 * a3) / (2.0 * a2 * a3)
+    K1 = d5 * hypot(x5, y5) / (a2 * a3)
+    edge = 1.0 if K > 0.0 else -1.0
+    if K1 == 0.0 or K0 - abs(K1) > 1.0 + _UR_REACH_TOL or K0 + abs(K1) < -1.0 - _UR_REACH_TOL:
+        return t6
+    b = acos(clip((edge - K0) / K1, -1.0, 1.0))
+    beta = t234 + _HALF_PI - atan2(y5, x5)
+    dp, dm = b - beta, -b - beta
+    dp = dp - _TWO_PI * round(dp / _TWO_PI)
+    dm = dm - _TWO_PI * round(dm / _TWO_PI)
+    d = dp if abs(dp) <= abs(dm) else dm
+    if s5 > _WRIST_TOL and s5 * abs(d) > _WRIST_TOL:
+        return t6
+    return t6 - d if c5 > 0.0 else t6 + d
+
+
 def nanmin(a: float, b: float) -> float:
     """``np.minimum``: NaN if either is NaN."""
     if a != a or b != b:
@@ -300,4 +334,4 @@ def ur_rows(
 
 
 #: The functions the compiled loops call (compiled with them).
-LEAVES = (wrap, nanmax, nanmin, clip, finite16, puma_pose, ur_pose)
+LEAVES = (wrap, nanmax, nanmin, clip, finite16, puma_pose, ur_free_theta6, ur_pose)

@@ -9,11 +9,18 @@ axes ``x1 = (c1, s1, 0)``, ``y1 = z0``, ``z1 = (s1, -c1, 0)``):
   ``theta1 = atan2(o5y, o5x) + atan2(d4, +-sqrt(rho^2 - d4^2))`` (none if ``rho < |d4|``);
 * wrist: ``M = R01^T R = Rz(theta234) Ry(-theta5) Rz(theta6)``, so ``cos theta5 = M22 = a . z1``,
   ``|sin theta5| = |(a . x1, a . z0)|``, ``theta6 = atan2(-W M21, W M20)`` (``W = sign s5``; free
-  where ``s5 = 0``: taken from ``q_ref`` or 0), then sequentially ``theta234`` from
+  where ``s5 = 0``: see below), then sequentially ``theta234`` from
   ``N = M Rz(-theta6) Ry(theta5) = Rz(theta234)``, exact for whatever theta6 was chosen;
 * elbow: the planar arm in frame 1, ``o4 = o5 - d5 z4`` with ``z4 = R01 (s234, -c234, 0)``:
   ``cos theta3 = (x^2 + y^2 - a2^2 - a3^2) / (2 a2 a3)``, ``theta3 = atan2(+-s3, c3)``,
   ``theta2 = atan2(y, x) - atan2(a3 s3, a2 + a3 c3)``, ``theta4 = theta234 - theta2 - theta3``.
+
+At the singular wrist (``s5 = 0``) axes 2, 3, 4, 6 are parallel: ``theta234 = phi -+ theta6``
+(``c5 = +-1``) and the planar arm's end runs on a circle of radius ``d5`` as theta6 varies.
+theta6 is the reference's (``q_ref``, else 0) where that arm reaches (``|cos theta3| <= 1``
+with the reach tolerance); else the theta6 nearest to it whose end lies on the annulus
+``[||a2| - |a3||, |a2| + |a3|]`` (its boundary: the elbow is then singular); only where the
+circle misses the annulus is the branch unreachable.
 
 Branch slot ``b = 4 S + 2 E + W`` (0/1): ``S = 0`` the ``+sqrt`` shoulder root, ``E = 0``
 ``sin theta3 >= 0``, ``W = 0`` ``theta5 >= 0``. Every branch is verified by the tests through FK.
@@ -42,6 +49,7 @@ REACH_TOL = 1e-13
 WRIST_TOL = 1e-13
 LIMIT_TOL = 1e-12
 _TWO_PI = 2.0 * math.pi
+_HALF_PI = 0.5 * math.pi
 
 
 class UR(DHRobot):
@@ -117,13 +125,20 @@ class UR(DHRobot):
         th6 = np.where(sing[..., None], t6_ref, th6)
         M1 = [v[..., 2] for v in cols]  # y1 = z0
         th234 = self._theta234(M0, M1, M2, th5, th6)
-        c234, s234 = np.cos(th234), np.sin(th234)
         # o4 - o1 in frame 1: (x, y, d4); z4 in frame 1 = (s234, -c234, 0)
         q_o5 = o5[..., None, None, :] - [0.0, 0.0, d1]
         x5 = q_o5[..., 0] * c1[..., None] + q_o5[..., 1] * s1[..., None]
         y5 = q_o5[..., 2]
+        c234, s234 = np.cos(th234), np.sin(th234)
         x, y = x5 - d5 * s234, y5 + d5 * c234
         K = (x * x + y * y - a2 * a2 - a3 * a3) / (2.0 * a2 * a3)
+        fixed = self._free_theta6(th6, th234, K, x5, y5, c5[..., None], s5[..., None])
+        if fixed is not None:  # a (near-)singular wrist whose theta6 leaves the arm short
+            changed, th6 = fixed
+            th234 = np.where(changed, self._theta234(M0, M1, M2, th5, th6), th234)
+            x = np.where(changed, x5 - d5 * np.sin(th234), x)
+            y = np.where(changed, y5 + d5 * np.cos(th234), y)
+            K = np.where(changed, (x * x + y * y - a2 * a2 - a3 * a3) / (2.0 * a2 * a3), K)
         bad = np.abs(K) > 1.0 + REACH_TOL
         snap_e = (np.abs(K) >= 1.0 - REACH_TOL) & ~bad
         K = np.clip(np.where(snap_e, np.sign(K), K), -1.0, 1.0)
@@ -143,6 +158,39 @@ class UR(DHRobot):
         excess = np.min(np.hypot(x, y), axis=(-2, -1)) - (abs(a2) + abs(a3))
         distance = np.where(inside, abs(d4) - rho, excess)
         return self._result(angles, valid, ref, finite, inside, snap_s, snap_e, s5, s3, r, distance)
+
+    def _free_theta6(
+        self, th6: Any, th234: Any, K: Any, x5: Any, y5: Any, c5: Any, s5: Any
+    ) -> tuple[np.ndarray, np.ndarray] | None:
+        """theta6 of a (near-)singular wrist whose planar arm misses (``|K| > 1``).
+
+        At ``s5 = 0`` theta234 = phi -+ theta6 (``c5 = +-1``), so the arm's end ``(x, y) =
+        (x5, y5) + d5 (-sin theta234, cos theta234)`` runs on a circle of radius d5, on which
+        ``K = K0 + K1 cos beta``, ``beta = theta234 + pi/2 - atan2(y5, x5)``. The nearest
+        ``beta`` (so theta6, moved by ``delta``) with ``K = +-1`` (the annulus boundary first
+        met) replaces it where the circle meets the annulus and the move costs at most
+        ``s5 |delta| <= WRIST_TOL`` rad of orientation (any move where ``s5 <= WRIST_TOL``).
+        Returns ``(changed, theta6)``, or None where nothing changes.
+        """
+        a2, a3, d5 = self.a2, self.a3, self.d5
+        fix = np.abs(K) > 1.0 + REACH_TOL
+        if not fix.any():
+            return None
+        K0 = (x5 * x5 + y5 * y5 + d5 * d5 - a2 * a2 - a3 * a3) / (2.0 * a2 * a3)
+        K1 = d5 * np.hypot(x5, y5) / (a2 * a3)
+        edge = np.where(K > 0.0, 1.0, -1.0)
+        fix &= (K1 != 0.0) & (K0 - np.abs(K1) <= 1.0 + REACH_TOL)
+        fix &= K0 + np.abs(K1) >= -1.0 - REACH_TOL
+        b = np.arccos(np.clip((edge - K0) / np.where(K1 != 0.0, K1, 1.0), -1.0, 1.0))
+        beta = th234 + _HALF_PI - np.arctan2(y5, x5)
+        dp, dm = b - beta, -b - beta
+        dp = dp - _TWO_PI * np.round(dp / _TWO_PI)
+        dm = dm - _TWO_PI * np.round(dm / _TWO_PI)
+        d = np.where(np.abs(dp) <= np.abs(dm), dp, dm)
+        fix &= (s5 <= WRIST_TOL) | (s5 * np.abs(d) <= WRIST_TOL)
+        if not fix.any():
+            return None
+        return fix, np.where(fix, np.where(c5 > 0.0, th6 - d, th6 + d), th6)
 
     @staticmethod
     def _theta234(M0: list[Any], M1: list[Any], M2: list[Any], th5: Any, th6: Any) -> Any:
