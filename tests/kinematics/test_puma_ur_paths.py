@@ -25,6 +25,8 @@ from posekit.kinematics.dh import DHLink
 from posekit.kinematics.puma560 import Puma560
 from posekit.kinematics.ur import UR
 
+from .test_ur import WRIST_CASES, wrist_singular_q
+
 ATOL = 4e-15  # rad: 4.5 ulp of 2 pi; and for the lengths and conditions (<= 1.5 m)
 FIELDS = [f.name for f in dataclasses.fields(ClosedFormIKResult)]
 
@@ -243,3 +245,34 @@ def test_result_constructor_checks_its_fields():
     del kw["q"]
     with pytest.raises(TypeError, match="expected the fields"):
         ClosedFormIKResult.of(**kw)
+
+
+def _circle_misses(r, q):
+    """Poses with theta5 = 0 whose wrist centre moved 2 m away from o1 in the plane normal to
+    z1 (o5 . z1 and the tool axis kept): the self-motion's circle misses the annulus."""
+    X = r.fk_matrix(q)
+    X01 = r.fk_all(q)[0].as_matrix()
+    o1, z1 = X01[:, :3, 3], X01[:, :3, 2]
+    v = X[:, :3, 3] - r.d6 * X[:, :3, 2] - o1
+    v -= np.sum(v * z1, axis=-1, keepdims=True) * z1
+    X[:, :3, 3] += 2.0 * v / np.linalg.norm(v, axis=-1, keepdims=True)
+    return X
+
+
+@pytest.mark.parametrize("name", ["ur5", "ur10", "ur5_pi"])
+def test_singular_wrist_free_theta6_three_paths_equal(name):
+    r = ROBOTS[name]()
+    qs = [wrist_singular_q(r, th5, 60, 13 + k) for k, th5 in enumerate(WRIST_CASES)]
+    q = np.concatenate(qs)
+    q = np.clip(q, *r.qlim)  # ur5_pi: theta3 = pi + ... folded back into the limits
+    X = r.fk_matrix(q)
+    rng = np.random.default_rng(21)
+    moved = q.copy()
+    moved[:, 5] += rng.uniform(-np.pi, np.pi, len(q))  # often a theta6 whose arm misses
+    plain = _three_paths(r, X)
+    _three_paths(r, X, q)
+    res = _three_paths(r, X, moved)
+    assert plain.reachable.all() and res.reachable.all()
+    assert res.singular_elbow.any() and plain.singular_elbow.any()  # pushed onto the edge
+    far = _three_paths(r, _circle_misses(r, q[:60]))
+    assert not far.reachable.any() and set(far.reason.tolist()) == {"beyond_reach"}

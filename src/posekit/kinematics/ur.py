@@ -20,7 +20,9 @@ At the singular wrist (``s5 = 0``) axes 2, 3, 4, 6 are parallel: ``theta234 = ph
 theta6 is the reference's (``q_ref``, else 0) where that arm reaches (``|cos theta3| <= 1``
 with the reach tolerance); else the theta6 nearest to it whose end lies on the annulus
 ``[||a2| - |a3||, |a2| + |a3|]`` (its boundary: the elbow is then singular); only where the
-circle misses the annulus is the branch unreachable.
+circle misses the annulus is the branch unreachable. Just off the singularity (theta6 from
+atan2 good to ~1e-16 / s5 rad) the same move is made where it costs ``s5 |delta theta6| <=
+WRIST_TOL`` rad of orientation.
 
 Branch slot ``b = 4 S + 2 E + W`` (0/1): ``S = 0`` the ``+sqrt`` shoulder root, ``E = 0``
 ``sin theta3 >= 0``, ``W = 0`` ``theta5 >= 0``. Every branch is verified by the tests through FK.
