@@ -210,6 +210,7 @@ def ur_pose(
         m20, m21 = R[0] * s1 - R[3] * c1, R[1] * s1 - R[4] * c1
         x5 = (ox - 0.0) * c1 + (oy - 0.0) * s1
         y5 = oz - d1
+        K1 = d5 * hypot(x5, y5) / (a2 * a3)  # cos theta3 = K0 + K1 cos beta (ur_free_theta6)
         for w in range(2):
             W = 1.0 if w == 0 else -1.0
             th5 = atan2(s5 * W, c5)
@@ -220,8 +221,10 @@ def ur_pose(
             th234 = atan2(n10, n00)
             x, y = x5 - d5 * sin(th234), y5 + d5 * cos(th234)
             K = (x * x + y * y - a2 * a2 - a3 * a3) / (2.0 * a2 * a3)
-            if abs(K) > 1.0 + _UR_REACH_TOL:  # a (near-)singular wrist: a theta6 that reaches?
-                t6 = ur_free_theta6(th6, th234, K, x5, y5, c5, s5, a2, a3, d5)
+            if abs(K) > 1.0 + _UR_REACH_TOL and (  # a (near-)singular wrist: a theta6 that
+                s5 <= _WRIST_TOL or s5 * (abs(K) - 1.0) <= 2.0 * _WRIST_TOL * abs(K1)  # reaches?
+            ):
+                t6 = ur_free_theta6(th6, th234, K, K1, x5, y5, c5, s5, a2, a3, d5)
                 if t6 != th6:
                     th6, c6, s6 = t6, cos(t6), sin(t6)
                     n00 = (m00 * c6 - m01 * s6) * cc5 - m02 * ss5
@@ -275,15 +278,14 @@ def ur_pose(
 
 
 def ur_free_theta6(
-    t6: float, t234: float, K: float, x5: float, y5: float, c5: float, s5: float, a2: float,
-    a3: float, d5: float,
+    t6: float, t234: float, K: float, K1: float, x5: float, y5: float, c5: float, s5: float,
+    a2: float, a3: float, d5: float,
 ) -> float:  # fmt: skip
     """theta6 of a (near-)singular UR wrist whose planar arm misses (``|K| > 1``), as
     ``UR._free_theta6`` (see there): the nearest theta6 whose arm reaches the annulus
     boundary, where that move is allowed, else ``t6`` itself; ``t234`` theta234 for ``t6``,
     ``(x5, y5)`` the circle's centre in frame 1, ``c5``, ``s5`` cos and ``|sin|`` theta5."""
     K0 = (x5 * x5 + y5 * y5 + d5 * d5 - a2 * a2 - a3 * a3) / (2.0 * a2 * a3)
-    K1 = d5 * hypot(x5, y5) / (a2 * a3)
     edge = 1.0 if K > 0.0 else -1.0
     if K1 == 0.0 or K0 - abs(K1) > 1.0 + _UR_REACH_TOL or K0 + abs(K1) < -1.0 - _UR_REACH_TOL:
         return t6

@@ -178,8 +178,12 @@ class UR(DHRobot):
         fix = np.abs(K) > 1.0 + REACH_TOL
         if not fix.any():
             return None
-        K0 = (x5 * x5 + y5 * y5 + d5 * d5 - a2 * a2 - a3 * a3) / (2.0 * a2 * a3)
         K1 = d5 * np.hypot(x5, y5) / (a2 * a3)
+        # |delta| >= (|K| - 1) / |K1| (|dK / dbeta| <= |K1|): the moves too costly, ruled out first
+        fix &= (s5 <= WRIST_TOL) | (s5 * (np.abs(K) - 1.0) <= 2.0 * WRIST_TOL * np.abs(K1))
+        if not fix.any():
+            return None
+        K0 = (x5 * x5 + y5 * y5 + d5 * d5 - a2 * a2 - a3 * a3) / (2.0 * a2 * a3)
         edge = np.where(K > 0.0, 1.0, -1.0)
         fix &= (K1 != 0.0) & (K0 - np.abs(K1) <= 1.0 + REACH_TOL)
         fix &= K0 + np.abs(K1) >= -1.0 - REACH_TOL
