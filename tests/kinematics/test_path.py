@@ -194,3 +194,18 @@ def test_any_closed_form_robot_ur5():
     assert res.success.all() and res.jumps.size == 0 and len(set(res.branch.tolist())) == 1
     np.testing.assert_allclose(r.fk_matrix(res.q), X.as_matrix(), rtol=0, atol=1e-12)
     np.testing.assert_allclose(res.q[0], qa, atol=1e-12)
+
+
+def test_every_robot_has_the_method_closed_form_or_numeric():
+    # regression: only Puma560 had robot.ik_path; the UR family and numeric-only chains now too
+    from posekit.kinematics.robots import ur5
+
+    r = ur5()
+    qa, qb = np.radians([[10, -60, 80, -100, -90, 20], [40, -80, 100, -110, -80, 60]])
+    X = ctraj(r.fk(qa), r.fk(qb), 50, method="decoupled")
+    np.testing.assert_array_equal(r.ik_path(X, qa).q, ik_path(r, X, qa).q)
+    chain = DHRobot(ROBOT.links, name="Puma without closed form")
+    Xp = line(QA, QB, 8)
+    mine, ref = chain.ik_path(Xp, QA), ik_path(chain, Xp, QA)
+    assert mine.success.all() and (mine.branch == -1).all()
+    np.testing.assert_array_equal(mine.q, ref.q)

@@ -428,6 +428,14 @@ class Robot:
             degrees=degrees,
         )  # fmt: skip
 
+    def ik_path(self, X: Any, q_start: Any = None, **kwargs: Any) -> Any:
+        """IK along a path of poses ``X (T, 4, 4)``: the continuous branch of a closed form
+        (``self.ik`` with all branches: the Puma, the UR family), else numeric IK warm-started
+        sample by sample; see :func:`posekit.kinematics.path.ik_path`."""
+        from posekit.kinematics.path import ik_path
+
+        return ik_path(self, X, q_start, **kwargs)
+
     @classmethod
     def from_urdf(cls, source: Any, *, base: str | None = None, tip: str | None = None) -> Robot:
         """The chain from ``base`` to ``tip`` of a URDF (path or XML text); see

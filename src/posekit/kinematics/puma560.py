@@ -292,12 +292,6 @@ class Puma560(DHRobot):
         reason = np.where(redo & (cf != ""), cf, res.reason).astype("<U24")
         return dataclasses.replace(res, reason=unbatch(reason))
 
-    def ik_path(self, X: Any, q_start: Any = None, **kwargs: Any) -> Any:
-        """IK along a path of poses: :func:`posekit.kinematics.path.ik_path`."""
-        from posekit.kinematics.path import ik_path
-
-        return ik_path(self, X, q_start, **kwargs)
-
 
 def puma560(*, base: Any = None, tool: Any = None) -> Puma560:
     """The lecture's Puma 560 (not Corke's): DH table and joint limits in the module doc."""
