@@ -166,3 +166,34 @@ def test_singular_wrist_the_original_shoulder_reaches(make, th5, ref):
         near = np.min(np.where(ok, np.abs(np.angle(np.exp(1j * (delta - d0[:, None])))), 9), -1)
         assert (moved <= near + 1e-9).all() and (moved >= near - step - 1e-9).all()
         assert res.singular_elbow.all()
+
+
+@pytest.mark.parametrize("compiled", [False, True])
+def test_ur_results_carry_ur_branch_labels_that_match_the_angles(compiled):
+    # regression: UR branches were labelled with the Puma's words (r+ up noflip) on the CLI
+    import posekit._fast as fast
+    from posekit.kinematics import URIKResult
+    from posekit.kinematics.results import BRANCHES, UR_BRANCHES
+
+    r = robots.ur5()
+    q = r.random_q(np.random.default_rng(23), 300)
+    X = r.fk_matrix(q)
+    was = fast.available()
+    (fast.enable if compiled else fast.disable)()
+    try:
+        results = [r.ik(X), r.ik(X[0]), pk.puma560().ik(np.eye(4))]
+    finally:
+        (fast.enable if was else fast.disable)()
+    batch, one, puma = results
+    assert type(batch) is URIKResult and type(one) is URIKResult
+    assert type(puma) is ClosedFormIKResult and puma.branches == BRANCHES
+    assert batch.branches == one.branches == UR_BRANCHES and len(set(UR_BRANCHES)) == 8
+    np.testing.assert_array_equal(one.q, batch.q[0])
+    for b, label in enumerate(UR_BRANCHES):
+        _, elbow, wrist = label.split()
+        qb = batch.q[batch.valid[:, b], b]
+        s3, s5 = np.sin(qb[:, 2]), np.sin(qb[:, 4])
+        clear = (np.abs(s3) > 1e-9) & (np.abs(s5) > 1e-9)  # signs of round-off zeros excluded
+        assert clear.sum() > 100
+        assert np.all((s3[clear] > 0) == (elbow == "sin3+"))
+        assert np.all((s5[clear] > 0) == (wrist == "sin5+"))

@@ -48,7 +48,8 @@ robots: {", ".join(sorted(ROBOTS))}
 The target pose X_S0_S6 (T_6^0) is given as --matrix (16 numbers, row-major), as --xyz with
 --ypr or --quat (w x y z; x y z w with --xyzw), or as --fk Q1..Q6 (the pose of those angles).
 Angles are degrees unless --radians; lengths metres. Branch b = 4 S + 2 E + W: shoulder r+/r-,
-elbow up/down, wrist noflip/flip. An unreachable pose is an error (exit status 1).
+elbow up/down, wrist noflip/flip (UR arms: the shoulder root+/root-, the signs of sin q3 and
+sin q5). An unreachable pose is an error (exit status 1).
 
 examples:
   posekit ik puma560 --xyz 0.92 0.15 0 --ypr 0 90 0

@@ -5,7 +5,13 @@ from posekit.kinematics.dh import DHLink, DHRobot
 from posekit.kinematics.joints import Joint
 from posekit.kinematics.numeric import ik_numeric
 from posekit.kinematics.puma560 import Puma560, puma560
-from posekit.kinematics.results import BRANCHES, ClosedFormIKResult, NumericIKResult, PumaIKResult
+from posekit.kinematics.results import (
+    BRANCHES,
+    ClosedFormIKResult,
+    NumericIKResult,
+    PumaIKResult,
+    URIKResult,
+)
 
 __all__ = [
     "BRANCHES",
@@ -17,6 +23,7 @@ __all__ = [
     "Puma560",
     "PumaIKResult",
     "Robot",
+    "URIKResult",
     "ik_numeric",
     "puma560",
 ]

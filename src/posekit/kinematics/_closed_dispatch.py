@@ -32,21 +32,22 @@ def limits(qlim: np.ndarray) -> tuple[np.ndarray, ...]:
 def solve(
     pose: Callable[..., Any], rows: Callable[..., None], T: np.ndarray, consts: tuple[float, ...],
     qlim: np.ndarray, lim: tuple[np.ndarray, ...], ref: np.ndarray | None,
+    result: type[ClosedFormIKResult] = ClosedFormIKResult,
 ) -> ClosedFormIKResult | None:  # fmt: skip
     """``T (..., 4, 4)`` checked targets (base and tool removed), ``ref`` None or of the
     batch shape of ``T`` (or ``(6,)`` for one pose), prepared as the numpy path prepares it;
-    ``lim`` from :func:`limits`."""
+    ``lim`` from :func:`limits`; ``result`` the robot's result type (its branch labels)."""
     if T.ndim == 2:
-        return _one(pose, T, consts, qlim, lim, ref)
+        return _one(pose, T, consts, qlim, lim, ref, result)
     loop = kernel("closed_form", T.size)
     if loop is None:
         return None
-    return _batch(loop(rows, cf.LEAVES), T, consts, qlim, lim, ref)
+    return _batch(loop(rows, cf.LEAVES), T, consts, qlim, lim, ref, result)
 
 
 def _one(
     pose: Callable[..., Any], T: np.ndarray, consts: tuple[float, ...], qlim: np.ndarray,
-    lim: tuple[np.ndarray, ...], ref: np.ndarray | None,
+    lim: tuple[np.ndarray, ...], ref: np.ndarray | None, result: type[ClosedFormIKResult],
 ) -> ClosedFormIKResult:  # fmt: skip
     q, valid, within = [0.0] * 48, [False] * 8, [False] * 8
     singw, condw = [False] * 8, [0.0] * 8
@@ -57,7 +58,7 @@ def _one(
     reach, code, dist, sing_s, sing_e, cond_s, cond_e = out
     fl, bo = np.array(q + condw), np.array(valid + within + singw)  # two arrays, views of them
     f, b = np.float64, np.bool_
-    return ClosedFormIKResult.of(
+    return result.of(
         q=fl[:48].reshape(8, 6), valid=bo[:8], within_limits=bo[8:16], reachable=b(reach),
         reason=cf.REASONS[code], distance=f(dist), singular_shoulder=b(sing_s),
         singular_elbow=b(sing_e), singular_wrist=bo[16:], cond_shoulder=f(cond_s),
@@ -67,7 +68,7 @@ def _one(
 
 def _batch(
     loop: Callable[..., None], T: np.ndarray, consts: tuple[float, ...], qlim: np.ndarray,
-    lim: tuple[np.ndarray, ...], ref: np.ndarray | None,
+    lim: tuple[np.ndarray, ...], ref: np.ndarray | None, result: type[ClosedFormIKResult],
 ) -> ClosedFormIKResult:  # fmt: skip
     lead = T.shape[:-2]
     n = int(np.prod(lead))
@@ -88,7 +89,7 @@ def _batch(
     def b8(x: np.ndarray) -> np.ndarray:
         return x.reshape((*lead, 8))
 
-    return ClosedFormIKResult(
+    return result(
         q=q.reshape((*lead, 8, 6)), valid=b8(valid), within_limits=b8(within),
         reachable=v(flags[:, 0]), reason=v(_REASONS[code]), distance=v(vals[:, 0]),
         singular_shoulder=v(flags[:, 1]), singular_elbow=v(flags[:, 2]),

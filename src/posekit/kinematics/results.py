@@ -17,8 +17,15 @@ from posekit._array import as_array
 from posekit.errors import InputError
 
 __all__ = [
-    "BRANCHES", "ClosedFormIKResult", "NumericIKResult", "PumaIKResult", "broadcast_shapes",
-    "reference", "unbatch",
+    "BRANCHES",
+    "UR_BRANCHES",
+    "ClosedFormIKResult",
+    "NumericIKResult",
+    "PumaIKResult",
+    "URIKResult",
+    "broadcast_shapes",
+    "reference",
+    "unbatch",
 ]  # fmt: skip
 
 #: Angle tolerance (rad) of the joint-limit tests of the closed forms.
@@ -30,6 +37,13 @@ _W = np.array([0, 1, 0, 1, 0, 1, 0, 1])
 #: Branch labels of the 8-branch closed forms in slot order ``b = 4 S + 2 E + W``.
 BRANCHES: tuple[str, ...] = tuple(
     f"{'r+' if s == 0 else 'r-'} {'up' if e == 0 else 'down'} {'noflip' if w == 0 else 'flip'}"
+    for s, e, w in zip(_S, _E, _W, strict=True)
+)
+#: The UR family's labels of the same slots (:mod:`posekit.kinematics.ur`): ``S`` the
+#: shoulder equation's ``+``/``-`` root, ``E`` the sign of ``sin theta3``, ``W`` of
+#: ``sin theta5`` (the wrist flip).
+UR_BRANCHES: tuple[str, ...] = tuple(
+    f"{'root+' if s == 0 else 'root-'} {'sin3+' if e == 0 else 'sin3-'} {'sin5+' if w == 0 else 'sin5-'}"
     for s, e, w in zip(_S, _E, _W, strict=True)
 )
 
@@ -188,6 +202,15 @@ class ClosedFormIKResult:
 
 
 _CF_FIELDS = {f.name for f in fields(ClosedFormIKResult)}
+
+
+@dataclass(frozen=True)
+class URIKResult(ClosedFormIKResult):
+    """:class:`ClosedFormIKResult` of the UR family: the same fields and slots, labelled
+    :data:`UR_BRANCHES`; at a singular wrist theta6 (not theta4) is the free joint, taken
+    nearest ``q_ref`` among those whose planar arm reaches."""
+
+    branches = UR_BRANCHES
 
 
 def reference(q_ref: Any, degrees: bool = False) -> np.ndarray:

@@ -39,7 +39,13 @@ from posekit.kinematics import _closed_form
 from posekit.kinematics._closed_dispatch import limits, solve
 from posekit.kinematics.chain import wrap_to_limits
 from posekit.kinematics.dh import DHRobot
-from posekit.kinematics.results import ClosedFormIKResult, broadcast_shapes, reference, unbatch
+from posekit.kinematics.results import (
+    ClosedFormIKResult,
+    URIKResult,
+    broadcast_shapes,
+    reference,
+    unbatch,
+)
 from posekit.kinematics.targets import checked_target
 
 __all__ = ["UR"]
@@ -93,7 +99,14 @@ class UR(DHRobot):
             T = np.broadcast_to(T, (*shape, 4, 4))
             ref = np.broadcast_to(ref, (*shape, 6))
         fast = solve(
-            _closed_form.ur_pose, _closed_form.ur_rows, T, self._cf, self.qlim, self._cf_lim, ref
+            _closed_form.ur_pose,
+            _closed_form.ur_rows,
+            T,
+            self._cf,
+            self.qlim,
+            self._cf_lim,
+            ref,
+            URIKResult,
         )
         if fast is not None:  # one pose in floats, or a batch compiled: the same formula
             return fast
@@ -235,7 +248,7 @@ class UR(DHRobot):
         sw = np.broadcast_to(s5[..., :, None, None], (*lead, 2, 2, 2)).reshape((*lead, 8))
         cond_e = np.where(valid, np.abs(s3), np.inf).reshape((*lead, 8)).min(axis=-1)
         u = unbatch
-        return ClosedFormIKResult(
+        return URIKResult(
             q=q, valid=v8, within_limits=within, reachable=u(reachable), reason=u(reason),
             distance=u(np.where(finite, distance, np.nan)),
             singular_shoulder=u(snap_s & reachable),
