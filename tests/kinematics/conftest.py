@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from posekit.kinematics import DHRobot, puma560
+from posekit.kinematics import DHRobot, Joint, Robot, puma560
 
 # The lecture's table, typed again here independently of the library (deg, m, m, deg limits).
 TABLE = [
@@ -48,3 +48,21 @@ def q_random(robot) -> np.ndarray:
     """10,000 uniform configurations inside the joint limits (seeded)."""
     rng = np.random.default_rng(20261213)
     return rng.uniform(robot.qlim[0], robot.qlim[1], size=(10_000, 6))
+
+
+def mixed_chain() -> Robot:
+    """Revolute about +z, -y and a general axis, prismatic along a general axis, a fixed joint."""
+    Tx = np.eye(4)
+    Tx[:3, 3] = (0.3, 0.0, 0.1)
+    Rx = np.eye(4)
+    Rx[1:3, 1:3] = [[0.0, -1.0], [1.0, 0.0]]
+    return Robot(
+        [
+            Joint("revolute", (0, 0, 1), post=Tx),
+            Joint("revolute", (0, -1, 0), pre=Rx, post=Tx, qlim=(-2.0, 2.0)),
+            Joint("fixed", pre=Tx),
+            Joint("revolute", (1, 1, 0.5), post=Tx, offset=0.3),
+            Joint("prismatic", (0.2, 0.0, 1.0), qlim=(-0.5, 0.5)),
+        ],
+        tool=Tx,
+    )

@@ -22,6 +22,8 @@ from posekit.kinematics import Joint, Robot
 from posekit.kinematics.chain import _ready
 from posekit.ops import so3
 
+from .conftest import mixed_chain
+
 EPS = np.finfo(np.float64).eps
 
 
@@ -45,30 +47,12 @@ def _gantry() -> Robot:
     )
 
 
-def _mixed() -> Robot:
-    """Revolute about +z, -y and a general axis, prismatic along a general axis, a fixed joint."""
-    Tx = np.eye(4)
-    Tx[:3, 3] = (0.3, 0.0, 0.1)
-    Rx = np.eye(4)
-    Rx[1:3, 1:3] = [[0.0, -1.0], [1.0, 0.0]]
-    return Robot(
-        [
-            Joint("revolute", (0, 0, 1), post=Tx),
-            Joint("revolute", (0, -1, 0), pre=Rx, post=Tx, qlim=(-2.0, 2.0)),
-            Joint("fixed", pre=Tx),
-            Joint("revolute", (1, 1, 0.5), post=Tx, offset=0.3),
-            Joint("prismatic", (0.2, 0.0, 1.0), qlim=(-0.5, 0.5)),
-        ],
-        tool=Tx,
-    )
-
-
 ROBOTS = {
     "puma560": pk.puma560,
     "panda": pk.robots.panda,
     "ur5": pk.robots.ur5,
     "gantry": _gantry,
-    "mixed": _mixed,
+    "mixed": mixed_chain,
 }
 
 

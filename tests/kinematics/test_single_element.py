@@ -11,34 +11,17 @@ import numpy as np
 import pytest
 
 import posekit as pk
-from posekit.kinematics import Joint, Robot
+
+from .conftest import mixed_chain
 
 ATOL = 1e-13
-
-
-def _mixed_chain() -> Robot:
-    """Revolute about +z, -y and a general axis, prismatic along a general axis, a fixed joint."""
-    Tx = np.eye(4)
-    Tx[:3, 3] = (0.3, 0.0, 0.1)
-    Rx = np.eye(4)
-    Rx[1:3, 1:3] = [[0.0, -1.0], [1.0, 0.0]]
-    return Robot(
-        [
-            Joint("revolute", (0, 0, 1), post=Tx),
-            Joint("revolute", (0, -1, 0), pre=Rx, post=Tx, qlim=(-2.0, 2.0)),
-            Joint("fixed", pre=Tx),
-            Joint("revolute", (1, 1, 0.5), post=Tx, offset=0.3),
-            Joint("prismatic", (0.2, 0.0, 1.0), qlim=(-0.5, 0.5)),
-        ],
-        tool=Tx,
-    )
 
 
 ROBOTS = {
     "puma560": pk.puma560,
     "panda": pk.robots.panda,
     "ur5": pk.robots.ur5,
-    "mixed": _mixed_chain,
+    "mixed": mixed_chain,
 }
 
 
@@ -69,7 +52,7 @@ def test_one_configuration_equals_batch_row(name: str) -> None:
 
 def test_one_configuration_jacobian_matches_finite_differences() -> None:
     """Independent reference: the base_aligned linear rows are d p_T / d q (central differences)."""
-    robot = _mixed_chain()
+    robot = mixed_chain()
     q = robot.random_q(np.random.default_rng(3))
     J = robot.jacobian(q, frame="base_aligned")
     h = 1e-6
