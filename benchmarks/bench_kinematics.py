@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from benchmarks.harness import Row, optional
+from benchmarks.harness import Row, numpy_path, optional
 from posekit import _fast
 from posekit.kinematics import puma560, robots
 
@@ -69,19 +69,6 @@ def _warm() -> None:
     puma.ik_numeric(puma.fk_matrix(puma.random_q(0, 130)), tol=1e-9, rng=0)
 
 
-def _numpy(fn: Callable[[], Any]) -> Callable[[], Any]:
-    """``fn`` on the numpy reference path (the compiled extra switched off for the call)."""
-
-    def run() -> Any:
-        _fast.disable()
-        try:
-            return fn()
-        finally:
-            _fast.enable()
-
-    return run
-
-
 def _cycle(fn: Callable[[Any], Any], items: np.ndarray) -> Callable[[], Any]:
     """Each call handles the next item: the timing averages over many different inputs."""
     it = itertools.cycle(items)
@@ -125,7 +112,7 @@ def rows(smoke: bool) -> list[Row]:
             lambda: robot.fk(q_one), fk_one, targets={"rtb DHRobot.fkine": 0.2},
             abs_target_s=15e-6),
         Row("FK (Puma 560, lecture table)", "fk, one configuration (SE3), numpy path",
-            _numpy(lambda: robot.fk(q_one)), fk_one, abs_target_s=15e-6),
+            numpy_path(lambda: robot.fk(q_one)), fk_one, abs_target_s=15e-6),
         Row("FK (Puma 560, lecture table)", f"fk, {n_fk:,} configurations",
             lambda: robot.fk(q_many), fk_many, targets={"rtb C++ ets.eval (batched)": 1.0},
             unit="ms"),
@@ -136,27 +123,14 @@ def rows(smoke: bool) -> list[Row]:
             targets={"rtb C++ ik_LM tol=1e-14": 1.0}, unit="ms"),
         Row("numeric IK (posekit tol=1e-9 m/rad, verified; q0 = 0)",
             f"ik_numeric, {n_num:,} targets batched, numpy path",
-            _numpy(lambda: robot.ik_numeric(X_num, tol=1e-9, rng=0)), num_batch, unit="ms"),
+            numpy_path(lambda: robot.ik_numeric(X_num, tol=1e-9, rng=0)), num_batch, unit="ms"),
         Row("numeric IK (posekit tol=1e-9 m/rad, verified; q0 = 0)",
             "ik_numeric, one target (mean over targets)",
             _cycle(lambda X: robot.ik_numeric(X, tol=1e-9, rng=0), X_num), num_one,
             targets={"rtb C++ ik_LM tol=1e-14": 1.0}),
         Row("numeric IK (posekit tol=1e-9 m/rad, verified; q0 = 0)", "ik_numeric, one target (mean), numpy path",
-            _numpy(_cycle(lambda X: robot.ik_numeric(X, tol=1e-9, rng=0), X_num)), num_one),
+            numpy_path(_cycle(lambda X: robot.ik_numeric(X, tol=1e-9, rng=0), X_num)), num_one),
     ]  # fmt: skip
-
-
-def _numpy_path(fn: Callable[[], Any]) -> Callable[[], Any]:
-    """``fn`` on the numpy path (the compiled extra switched off for the call)."""
-
-    def run() -> Any:
-        _fast.disable()
-        try:
-            return fn()
-        finally:
-            _fast.enable()
-
-    return run
 
 
 def _rtb_ikine_a(rtb: Any, smoke: bool) -> dict[str, Callable[[], Any]]:
@@ -183,7 +157,7 @@ def _closed_form_rows(
     return [
         Row(group, f"ik, {n:,} poses (compiled extra where installed)", lambda: robot.ik(X), {},
             abs_target_s=n / 300_000, unit="ms"),
-        Row(group, f"ik, {n:,} poses (numpy path)", _numpy_path(lambda: robot.ik(X)), {},
+        Row(group, f"ik, {n:,} poses (numpy path)", numpy_path(lambda: robot.ik(X)), {},
             unit="ms"),
         Row(group, "ik, one pose (4x4; mean over poses)", _cycle(robot.ik, X[:1000]), one_peers,
             abs_target_s=one_target_s),
@@ -258,33 +232,33 @@ def _panda_rows(smoke: bool, rtb: Any, pin: Any) -> list[Row]:
         *_closed_form_rows("UR5 closed-form IK, all 8 branches", ur, X_ur, {}, one_target_s=50e-6),
         Row(g, "fk, one configuration (4x4)", lambda: robot.fk_matrix(q_one), fk_one,
             abs_target_s=15e-6),
-        Row(g, "fk, one configuration (4x4), numpy path", _numpy(lambda: robot.fk_matrix(q_one)),
+        Row(g, "fk, one configuration (4x4), numpy path", numpy_path(lambda: robot.fk_matrix(q_one)),
             fk_one, abs_target_s=15e-6),
         Row(g, "jacobian (base), one configuration", lambda: robot.jacobian(q_one), jac_one,
             abs_target_s=15e-6),
         Row(g, "jacobian (base), one configuration, numpy path",
-            _numpy(lambda: robot.jacobian(q_one)), jac_one, abs_target_s=15e-6),
+            numpy_path(lambda: robot.jacobian(q_one)), jac_one, abs_target_s=15e-6),
         Row(g, f"fk, {n_fk:,} configurations", lambda: robot.fk_matrix(q_many), fk_many,
             targets={"pinocchio loop": 0.5, "rtb C++ ets.eval (batched)": 1.0}, unit="ms"),
-        Row(g, f"fk, {n_fk:,} configurations, numpy path", _numpy(lambda: robot.fk_matrix(q_many)),
+        Row(g, f"fk, {n_fk:,} configurations, numpy path", numpy_path(lambda: robot.fk_matrix(q_many)),
             fk_many, targets={"pinocchio loop": 0.5, "rtb C++ ets.eval (batched)": 1.0}, unit="ms"),
         Row(g, f"jacobian (base), {n_fk:,} configurations",
             lambda: robot.jacobian(q_many), jac_many,
             targets={"pinocchio computeFrameJacobian loop": 0.5}, unit="ms"),
         Row(g, f"jacobian (base), {n_fk:,} configurations, numpy path",
-            _numpy(lambda: robot.jacobian(q_many)), jac_many,
+            numpy_path(lambda: robot.jacobian(q_many)), jac_many,
             targets={"pinocchio computeFrameJacobian loop": 0.5}, unit="ms"),
         Row(g, "ik_numeric, one target (tol=1e-9, q0 = qz, verified)",
             _cycle(lambda X: robot.ik_numeric(X, q0=robot.qz, tol=1e-9, rng=0), X_num),
             num_one, targets={"rtb C++ ik_LM tol=1e-14": 1.0}),
         Row(g, "ik_numeric, one target (tol=1e-9, q0 = qz, verified), numpy path",
-            _numpy(_cycle(lambda X: robot.ik_numeric(X, q0=robot.qz, tol=1e-9, rng=0), X_num)),
+            numpy_path(_cycle(lambda X: robot.ik_numeric(X, q0=robot.qz, tol=1e-9, rng=0), X_num)),
             num_one, targets={"rtb C++ ik_LM tol=1e-14": 1.0}),
         Row(g, f"ik_numeric, {n_num:,} targets batched",
             lambda: robot.ik_numeric(X_num, q0=robot.qz, tol=1e-9, rng=0), num_batch,
             targets={"rtb C++ ik_LM tol=1e-14": 0.5}, unit="ms"),
         Row(g, f"ik_numeric, {n_num:,} targets batched, numpy path",
-            _numpy(lambda: robot.ik_numeric(X_num, q0=robot.qz, tol=1e-9, rng=0)), num_batch,
+            numpy_path(lambda: robot.ik_numeric(X_num, q0=robot.qz, tol=1e-9, rng=0)), num_batch,
             targets={"rtb C++ ik_LM tol=1e-14": 0.5}, unit="ms"),
     ]  # fmt: skip
 
@@ -339,6 +313,6 @@ def _numpy_arg(fn: Callable[[Any], Any]) -> Callable[[Any], Any]:
     """:func:`_numpy` for a one-argument callable."""
 
     def run(x: Any) -> Any:
-        return _numpy(lambda: fn(x))()
+        return numpy_path(lambda: fn(x))()
 
     return run

@@ -20,8 +20,8 @@ from typing import Any
 
 import numpy as np
 
-from benchmarks.harness import Row, optional
-from posekit import SE3, SO3, _fast
+from benchmarks.harness import Row, numpy_path, optional
+from posekit import SE3, SO3
 from posekit.ops import se3_lie, so3
 
 _VW = [3, 4, 5, 0, 1, 2]
@@ -32,19 +32,6 @@ def _twists(rng: np.random.Generator, n: int) -> np.ndarray:
     u /= np.linalg.norm(u, axis=-1, keepdims=True)
     w = u * rng.uniform(0, np.pi, (n, 1))
     return np.concatenate([w, rng.standard_normal((n, 3))], axis=-1)
-
-
-def _numpy_path(fn: Callable[[], Any]) -> Callable[[], Any]:
-    """``fn`` with the compiled kernels switched off (the numpy reference path)."""
-
-    def run() -> Any:
-        _fast.disable()
-        try:
-            return fn()
-        finally:
-            _fast.enable()
-
-    return run
 
 
 def _batch_rows(n: int) -> list[Row]:
@@ -58,7 +45,7 @@ def _batch_rows(n: int) -> list[Row]:
     peers: dict[str, Callable[[], Any]]
     rows = []
 
-    peers = {"numpy path": _numpy_path(lambda: se3_lie.exp(xi))}
+    peers = {"numpy path": numpy_path(lambda: se3_lie.exp(xi))}
     if sp is not None and hasattr(sp, "RigidTransform"):
         T = sp.RigidTransform.from_matrix(X)
         peers["scipy from_exp_coords"] = lambda: sp.RigidTransform.from_exp_coords(xi)
@@ -68,7 +55,7 @@ def _batch_rows(n: int) -> list[Row]:
     rows.append(Row(g, "SE3 exp: twists -> 4x4", lambda: se3_lie.exp(xi), peers,
                     {k: 0.5 for k in peers if k != "numpy path"}, unit="ms"))  # fmt: skip
 
-    peers = {"numpy path": _numpy_path(lambda: se3_lie.log(X))}
+    peers = {"numpy path": numpy_path(lambda: se3_lie.log(X))}
     if sp is not None and hasattr(sp, "RigidTransform"):
         peers["scipy as_exp_coords"] = lambda: T.as_exp_coords()
         peers["scipy from_matrix ->"] = lambda: sp.RigidTransform.from_matrix(X).as_exp_coords()
@@ -77,7 +64,7 @@ def _batch_rows(n: int) -> list[Row]:
     rows.append(Row(g, "SE3 log: 4x4 -> twists", lambda: se3_lie.log(X), peers,
                     {k: 0.5 for k in peers if k != "numpy path"}, unit="ms"))  # fmt: skip
 
-    peers = {"numpy path": _numpy_path(lambda: so3.exp(rv))}
+    peers = {"numpy path": numpy_path(lambda: so3.exp(rv))}
     if sp is not None:
         r = sp.Rotation.from_matrix(R)
         peers["scipy from_rotvec"] = lambda: sp.Rotation.from_rotvec(rv)
@@ -85,7 +72,7 @@ def _batch_rows(n: int) -> list[Row]:
     rows.append(Row(g, "SO3 exp: rotation vectors -> 3x3", lambda: so3.exp(rv), peers,
                     {k: 0.5 for k in peers if k != "numpy path"}, unit="ms"))  # fmt: skip
 
-    peers = {"numpy path": _numpy_path(lambda: so3.log(R))}
+    peers = {"numpy path": numpy_path(lambda: so3.log(R))}
     if sp is not None:
         peers["scipy as_rotvec"] = lambda: r.as_rotvec()
         peers["scipy from_matrix ->"] = lambda: sp.Rotation.from_matrix(R).as_rotvec()

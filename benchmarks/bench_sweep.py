@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from benchmarks.harness import SIZES, Row, SweepCase, memcpy, optional, sweep
+from benchmarks.harness import SIZES, Row, SweepCase, memcpy, numpy_path, optional, sweep
 from posekit import SE3, SO3, _fast
 from posekit.geodesy import ecef_from_geodetic, enu_from_geodetic, geodetic_from_ecef
 from posekit.ops import euler, quat, se3, so3
@@ -29,17 +29,6 @@ Fns = dict[str, Callable[[], Any]]
 
 def rows(smoke: bool) -> list[Row]:
     return []  # the sweep prints its own tables (extra)
-
-
-def _numpy_path(fn: Callable[[], Any]) -> Callable[[], Any]:
-    def run() -> Any:
-        _fast.disable()
-        try:
-            return fn()
-        finally:
-            _fast.enable()
-
-    return run
 
 
 @lru_cache(maxsize=8)  # every case at one size shares its inputs (~0.5 GB at 1e6)
@@ -76,7 +65,7 @@ def _case(name: str, build: Callable[[dict[str, Any], Any, Any], tuple[Fns, Any]
         first = next(iter(fns))
         fns = {
             first: fns[first],
-            "numpy path": _numpy_path(fns[first]),
+            "numpy path": numpy_path(fns[first]),
             **dict(list(fns.items())[1:]),
         }
         return fns, floor if n > 1 else None

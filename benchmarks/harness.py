@@ -122,6 +122,21 @@ def run(argv: list[str]) -> int:
     return 0
 
 
+def numpy_path(fn: Callable[[], Any]) -> Callable[[], Any]:
+    """``fn`` with posekit's compiled kernels switched off for the call (the numpy reference
+    path, a row's "numpy path" column beside the compiled one)."""
+    from posekit import _fast
+
+    def run() -> Any:
+        _fast.disable()
+        try:
+            return fn()
+        finally:
+            _fast.enable()
+
+    return run
+
+
 def memcpy(*arrays: Any) -> Callable[[], Any]:
     """A copy of as many bytes as ``arrays`` hold together (an operation's input and output):
     the memory-bandwidth floor of a memory-bound kernel on this machine (it reads and writes
