@@ -1,26 +1,14 @@
 """docs/lie.md runs as a doctest, and its figure (screw vs decoupled) draws what it says."""
 
-import doctest
-from pathlib import Path
-
 import numpy as np
 import pytest
 
 import posekit as pk
-
-LIE = Path(__file__).resolve().parents[2] / "docs" / "lie.md"
+from doc_helpers import run_page
 
 
 def test_lie_chapter_doctests_pass():
-    with np.printoptions(precision=8, suppress=False, linewidth=75, legacy=False):
-        result = doctest.testfile(
-            str(LIE),
-            module_relative=False,
-            optionflags=doctest.NORMALIZE_WHITESPACE | doctest.ELLIPSIS,
-            raise_on_error=False,
-            report=True,
-            verbose=False,
-        )
+    result = run_page("lie.md")
     assert result.attempted > 30  # the whole page ran, not an empty parse
     assert result.failed == 0, f"{result.failed} of {result.attempted} lie.md examples failed"
 
