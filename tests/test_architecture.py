@@ -30,6 +30,7 @@ OPTIONAL |= {"numba"}
 # library at their top: posekit._fast loads _kernels (numba) on the first large batch call
 LAZY_MODULES = {("_fast", "_kernels.py"), ("_fast", "_geodesy.py"), ("_fast", "_chain.py")}
 LAZY_MODULES |= {("_fast", "_lie.py")}  # the Lie kernels: imported by _kernels only
+LAZY_MODULES |= {("_fast", "_gnss.py")}  # the GNSS kernels: imported by _kernels on first use
 
 
 def _layer(parts):

@@ -336,3 +336,19 @@ KERNELS.update(_LIE)
 from posekit._fast import _chain  # noqa: E402
 
 KERNELS.update(_chain.KERNELS)
+
+
+def _gnss(name: str) -> Callable[..., Any]:
+    """A ``gnss_*`` kernel of :mod:`posekit._fast._gnss`, imported on its first call (so the
+    other kernels' load does not pay for it)."""
+
+    def call(*args: Any) -> Any:
+        from posekit._fast._gnss import KERNELS as _GNSS
+
+        return _GNSS[name](*args)
+
+    return call
+
+
+GNSS = ("gnss_satellites", "gnss_model", "gnss_wls_step", "gnss_bancroft_roots", "gnss_dop")
+KERNELS.update({k: _gnss(k) for k in GNSS})

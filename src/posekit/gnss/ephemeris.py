@@ -107,10 +107,15 @@ def _gather(nav: Ephemerides, index: np.ndarray, names: tuple[str, ...]) -> list
     """The fields ``names`` of the records ``index (...)`` (``nav.data`` or ``toc``,
     ``toc_week``), NaN where -1: one take from a ``(k, N + 1)`` table whose last column is NaN
     (so index -1 lands there)."""
+    return list(_table(nav, names)[:, np.where(index >= 0, index, len(nav))])
+
+
+def _table(nav: Ephemerides, names: tuple[str, ...]) -> np.ndarray:
+    """The fields ``names`` of every record, ``(k, N + 1)`` with a NaN last column."""
     table = np.full((len(names), len(nav) + 1), np.nan)
     for k, name in enumerate(names):
         table[k, :-1] = getattr(nav, name) if name in ("toc", "toc_week") else nav[name]
-    return list(table[:, np.where(index >= 0, index, len(nav))])
+    return table
 
 
 _ORBIT = (

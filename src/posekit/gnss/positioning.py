@@ -27,6 +27,7 @@ from typing import Any
 
 import numpy as np
 
+from posekit._fast import kernel
 from posekit.errors import InputError
 from posekit.geodesy import WGS84, aer_from_enu, geodetic_from_ecef, rotation_ecef_enu
 from posekit.gnss.corrections import (
@@ -45,6 +46,7 @@ from posekit.gnss.ephemeris import (
     _gather,
     _polynomial,
     _state,
+    _table,
     select,
 )
 from posekit.gnss.result import SppResult
@@ -174,11 +176,11 @@ def _solve(
         P = iono_free(P, _code(o, L2_CODES, "L2"))
     idx = select(n, o.prn, o.week, o.tow, max_age=max_age)
     has_obs = np.isfinite(P)
-    state, rho = _satellites(n, idx, o.week[:, None], o.tow[:, None], P, iono != "iono-free")
+    sat, rho, acc = _satellites(n, idx, o.week[:, None], o.tow[:, None], P, iono != "iono-free")
     valid = has_obs & (idx >= 0) & np.isfinite(rho)
-    sig = _URA[np.minimum(np.searchsorted(_URA, state.accuracy), _URA.size - 1)]
-    sig = np.where(np.isfinite(state.accuracy), sig, _URA[-1])
-    model = _Model(state.position, rho, valid, sig, o.tow, n.ion, iono, tropo, sagnac, humidity)
+    sig = _URA[np.minimum(np.searchsorted(_URA, acc), _URA.size - 1)]
+    sig = np.where(np.isfinite(acc), sig, _URA[-1])
+    model = _Model(sat, rho, valid, sig, o.tow, n.ion, iono, tropo, sagnac, humidity)
     fix = model.iterate(mask, max_gdop, slice(None), None)
     fix["excluded"] = np.zeros(P.shape, bool)
     bad = _chi2_fails(fix)
@@ -203,6 +205,27 @@ def _solve(
 
 
 def _satellites(
+    n: Ephemerides, idx: np.ndarray, week: np.ndarray, tow: np.ndarray, P: np.ndarray, l1: bool
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Satellites at transmission ``(T, S, 3)``, the clock-corrected pseudoranges and the
+    URA ``(T, S)`` (compiled where :func:`_compiled` says so, else :func:`_satellites_np`)."""
+    fast = _compiled("gnss_satellites", P.shape[0])
+    if fast is None:
+        state, rho = _satellites_np(n, idx, week, tow, P, l1)
+        return state.position, rho, state.accuracy
+    table = _table(n, _ALL)
+    pos, rho = fast(table, idx, week, tow, P, l1)
+    return pos, rho, table[-1, np.where(idx >= 0, idx, len(n))]
+
+
+def _compiled(name: str, epochs: int) -> Any:
+    """The compiled kernel ``name`` (:mod:`posekit._fast._gnss`) or None for the numpy path.
+    The size given to :func:`posekit._fast.kernel` is the ``(epochs, 4)`` solution's: jobs
+    below 512 epochs (the 0759 file's 120) never pay numba's load, unless it is loaded."""
+    return kernel(name, 4 * epochs)
+
+
+def _satellites_np(
     n: Ephemerides, idx: np.ndarray, week: np.ndarray, tow: np.ndarray, P: np.ndarray, l1: bool
 ) -> tuple[SatelliteState, np.ndarray]:
     """Satellite states at transmission and the clock-corrected pseudoranges ``(T, S)``."""
@@ -243,6 +266,16 @@ class _Model:
     def at(self, rows: Rows, x: np.ndarray, mask: float) -> dict[str, np.ndarray]:
         """Rotated satellites ``(n, S, 3)``, corrected ranges, weights ``(n, S)`` at ``x (n, 3)``."""
         sat0, tow = self.sat[rows], self.tow[rows]
+        fast = _compiled("gnss_model", x.shape[0])
+        if fast is not None:
+            llh = geodetic_from_ecef(x)
+            ion = np.zeros(8) if self.ion is None else np.asarray(self.ion, dtype=float)
+            code = {None: 0, "klobuchar": 1, "iono-free": 2}[self.iono]
+            return fast(
+                sat0, x, rotation_ecef_enu(llh), llh, tow, self.rho[rows], self.valid[rows],
+                self.sig_ura[rows], ion, code, self.tropo is not None, self.sagnac,
+                self.humidity, mask,
+            )  # fmt: skip
         tau = _norm(sat0 - x[:, None, :]) / C
         sat = sagnac_rotate(sat0, np.where(np.isfinite(tau), tau, 0.0)) if self.sagnac else sat0
         llh = geodetic_from_ecef(x)

@@ -48,6 +48,7 @@ from typing import Any
 import numpy as np
 
 from posekit._array import as_array
+from posekit._fast import kernel
 from posekit.errors import InputError
 from posekit.geodesy.ecef import geodetic_from_ecef
 from posekit.geodesy.ellipsoid import WGS84, Ellipsoid
@@ -221,7 +222,11 @@ def _bancroft_roots(
     and ``α_i = ½⟨a_i, a_i⟩``; weighted least squares gives ``M y = u + Λ v`` with
     ``u = B⁺α``, ``v = B⁺1``, and ``Λ = ½⟨y, y⟩`` solves ``⟨v,v⟩Λ² + 2(⟨u,v⟩ − 1)Λ + ⟨u,u⟩ = 0``
     (a negative discriminant, from noise, is clamped to 0; the stable pair of roots).
+    Compiled (:mod:`posekit._fast._gnss`) as :func:`_wls_step`.
     """
+    fast = kernel("gnss_bancroft_roots", 4 * rho.shape[0])
+    if fast is not None:
+        return fast(S, rho, W, c)
     B = np.concatenate([S - c[:, None, :], rho[..., None]], -1)  # (n, m, 4)
     alpha = 0.5 * _lorentz(B, B)
     Q, singular = _inverse_normal(B * np.sqrt(W)[..., None])
@@ -421,8 +426,12 @@ def _wls_step(
     Rows ``A = √w [−u, 1]`` (``u`` the unit line of sight from ``x (n, 3)`` to ``S (n, m, 3)``)
     and ``y = √w (ρ − ‖S − x‖ − b)``, both 0 where not ``use`` (``sw = √w`` must be 0 there);
     the step solves ``AᵀA δ = Aᵀy`` (:mod:`posekit.gnss._lsq4`). Written per component: no
-    ``(n, m, 3)`` temporaries and no masked copies of the satellites.
+    ``(n, m, 3)`` temporaries and no masked copies of the satellites. Compiled
+    (:mod:`posekit._fast._gnss`) for 512 epochs and more, or whenever numba is loaded.
     """
+    fast = kernel("gnss_wls_step", 4 * rho.shape[0])
+    if fast is not None:
+        return fast(S, rho, sw, use, x, b)
     d = [S[..., k] - x[:, k, None] for k in range(3)]
     r = np.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
     A = np.empty(rho.shape + (4,))
@@ -438,7 +447,13 @@ def _dop(
     S: np.ndarray, x: np.ndarray, usable: np.ndarray, ellipsoid: Ellipsoid
 ) -> tuple[DOP, np.ndarray]:
     """Unweighted DOP at ``x`` over the usable satellites (ENU axes at the geodetic fix), and
-    the rank test ``singular (n,)``; DOP is inf where singular."""
+    the rank test ``singular (n,)``; DOP is inf where singular. Compiled as :func:`_wls_step`
+    (the ENU axes from the numpy path)."""
+    fast = kernel("gnss_dop", 4 * x.shape[0])
+    if fast is not None:
+        R = rotation_ecef_enu(geodetic_from_ecef(x, ellipsoid=ellipsoid))
+        dops, sing = fast(S, x, usable, R)
+        return DOP(*dops), sing
     _, H = _design(S, x)
     Q, singular = _inverse_normal(np.where(usable[..., None], H, 0.0))  # (HᵀH)⁻¹
     Q[singular] = np.inf
