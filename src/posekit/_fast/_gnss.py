@@ -1,5 +1,5 @@
 """Compiled GNSS kernels (numba, ``cache=True``): loops over the formulas of
-:mod:`posekit.gnss._formulas`, loaded lazily through :func:`posekit._fast.kernel` (the
+:mod:`posekit.ops._gnss`, loaded lazily through :func:`posekit._fast.kernel` (the
 ``gnss_*`` names of :data:`posekit._fast._kernels.KERNELS` import this module on first use).
 
 * ``gnss_satellites``: per (epoch, satellite), the satellite at transmit time (clock iterated,
@@ -26,7 +26,7 @@ import numpy as np
 from numba.extending import register_jitable
 
 from posekit._fast._cache import formula_aware_cache
-from posekit.gnss import _formulas as _f
+from posekit.ops import _gnss as _f
 
 __all__ = ["KERNELS"]
 

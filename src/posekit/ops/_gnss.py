@@ -7,6 +7,8 @@ equations of :mod:`posekit.gnss._lsq4`, operation for operation in the same orde
 code stays the reference; tests/gnss/test_fast.py holds the compiled loops of
 :mod:`posekit._fast._gnss` to it). Leaf functions only: arithmetic, comparisons and ``math``,
 what numba's nopython mode compiles; they also run as plain Python (the tests call them).
+They live in the ops layer, beside :mod:`posekit.ops._geodetic`, because the compiled loops
+(:mod:`posekit._fast`, the ops layer) may not import upward from ``posekit.gnss``.
 """
 
 from __future__ import annotations
