@@ -3,9 +3,13 @@
 from __future__ import annotations
 
 import datetime as dt
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
+
+from posekit.gnss import spp
+from posekit.gnss.simulate import simulate
 
 DATA = Path(__file__).resolve().parent / "data" / "gnss"
 OBS = DATA / "07590920.05o"
@@ -82,3 +86,56 @@ def rinex3_nav(nav, records: int) -> str:
             vals = [nav[f][k] for f in fields]
             lines.append("    " + "".join(_d19(v) if np.isfinite(v) else " " * 19 for v in vals))
     return "\n".join(lines) + "\n"
+
+
+# the spp configurations of tests/gnss/test_spp_regression.py (and test_fast.py)
+CASES = (
+    "l1",
+    "iono_free",
+    "no_iono",
+    "no_tropo",
+    "no_sagnac",
+    "blunder",
+    "raim_blunder",
+    "synth",
+    "noisy",
+)
+
+
+def _blunder(obs):
+    c1 = obs.data["C1"].copy()
+    c1[10, np.flatnonzero(np.isfinite(c1[10]))[2]] += 150.0
+    return replace(obs, data={**obs.data, "C1": c1})
+
+
+def _synthetic(nav, epochs: int, noise: float):
+    """``epochs`` × 10 satellites at 0759 (as benchmarks/bench_gnss.py), with noise: blunders
+    of 60-200 m in every 25th epoch for RAIM."""
+    tow = 518400.0 + np.arange(epochs) * (3600.0 / epochs)
+    obs = simulate(
+        nav, REFERENCE, 1316, tow, clock_bias=np.linspace(0, 3e4, epochs), noise=noise, seed=3
+    )
+    keep = np.argsort(-np.isfinite(obs.data["C1"]).sum(0), kind="stable")[:10]
+    data = {k: v[:, keep] for k, v in obs.data.items()}
+    if noise:
+        rows = np.arange(0, epochs, 25)
+        data["C1"][rows, rows % 10] += np.linspace(60.0, 200.0, rows.size)
+    prns = obs.prn[keep]
+    return replace(obs, satellites=tuple(f"G{p:02d}" for p in prns), prn=prns, data=data)
+
+
+def _run(case: str, obs, nav):
+    if case == "synth":
+        return spp(_synthetic(nav, 300, 0.0), nav)
+    if case == "noisy":
+        return spp(_synthetic(nav, 300, 1.0), nav, raim=True)
+    kw = {
+        "l1": {},
+        "iono_free": {"iono": "iono-free"},
+        "no_iono": {"iono": None},
+        "no_tropo": {"tropo": None},
+        "no_sagnac": {"sagnac": False},
+        "blunder": {},
+        "raim_blunder": {"raim": True},
+    }[case]
+    return spp(_blunder(obs) if "blunder" in case else obs, nav, **kw)

@@ -16,71 +16,19 @@ DOP to 1e-9 relative, masks and reasons exactly.
 from __future__ import annotations
 
 import sys
-from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from gnss_helpers import DATA, NAV, OBS, REFERENCE
-from posekit.gnss import read_nav, read_obs, spp
-from posekit.gnss.simulate import simulate
+from gnss_helpers import CASES, DATA, NAV, OBS, _run
+from posekit.gnss import read_nav, read_obs
 
 FILE = DATA / "spp_reference.npz"
-CASES = (
-    "l1",
-    "iono_free",
-    "no_iono",
-    "no_tropo",
-    "no_sagnac",
-    "blunder",
-    "raim_blunder",
-    "synth",
-    "noisy",
-)
 METRES = ("position", "clock_bias", "residuals", "tropo_delay")
 EXACT = ("success", "reason", "used", "excluded")
 FLOOR = 5e-8  # m, see the module docstring
-
-
-def _blunder(obs):
-    c1 = obs.data["C1"].copy()
-    c1[10, np.flatnonzero(np.isfinite(c1[10]))[2]] += 150.0
-    return replace(obs, data={**obs.data, "C1": c1})
-
-
-def _synthetic(nav, epochs: int, noise: float):
-    """``epochs`` × 10 satellites at 0759 (as benchmarks/bench_gnss.py), with noise: blunders
-    of 60-200 m in every 25th epoch for RAIM."""
-    tow = 518400.0 + np.arange(epochs) * (3600.0 / epochs)
-    obs = simulate(
-        nav, REFERENCE, 1316, tow, clock_bias=np.linspace(0, 3e4, epochs), noise=noise, seed=3
-    )
-    keep = np.argsort(-np.isfinite(obs.data["C1"]).sum(0), kind="stable")[:10]
-    data = {k: v[:, keep] for k, v in obs.data.items()}
-    if noise:
-        rows = np.arange(0, epochs, 25)
-        data["C1"][rows, rows % 10] += np.linspace(60.0, 200.0, rows.size)
-    prns = obs.prn[keep]
-    return replace(obs, satellites=tuple(f"G{p:02d}" for p in prns), prn=prns, data=data)
-
-
-def _run(case: str, obs, nav):
-    if case == "synth":
-        return spp(_synthetic(nav, 300, 0.0), nav)
-    if case == "noisy":
-        return spp(_synthetic(nav, 300, 1.0), nav, raim=True)
-    kw = {
-        "l1": {},
-        "iono_free": {"iono": "iono-free"},
-        "no_iono": {"iono": None},
-        "no_tropo": {"tropo": None},
-        "no_sagnac": {"sagnac": False},
-        "blunder": {},
-        "raim_blunder": {"raim": True},
-    }[case]
-    return spp(_blunder(obs) if "blunder" in case else obs, nav, **kw)
 
 
 def _fields(r) -> dict[str, np.ndarray]:
