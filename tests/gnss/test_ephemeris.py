@@ -131,3 +131,34 @@ def test_selection_skips_unhealthy_records(nav):
     assert (select(sick, [3], [1316], [518400.0]) == -1).all()
     st_ = satellite_state(sick, np.array([-1]), np.array([1316]), np.array([518400.0]))
     assert np.isnan(st_.position).all() and np.isnan(st_.clock).all()
+
+
+def test_selection_uses_each_records_fit_interval(nav):
+    """RINEX "fit interval" (hours; 0 or absent: 4 h, IS-GPS-200): valid within half of it."""
+    from posekit.gnss import Ephemerides
+    from posekit.gnss.ephemeris import fit_half_width
+
+    assert np.isnan(nav["fit_interval"]).all()  # 0759 gives none: 2 h, as before
+    np.testing.assert_array_equal(fit_half_width(nav), 7200.0)
+    cand = np.flatnonzero(nav.prn == 3)
+    last = cand[np.argmax(nav["week"][cand] * 604800.0 + nav["toe"][cand])]
+    t = nav["toe"][last] + np.array([7200.0, 7201.0, 10800.0, 10801.0])
+    w = [int(nav["week"][last])] * 4
+    assert list(select(nav, [3], w, t)[:, 0]) == [last, -1, -1, -1]
+    for hours, valid in ((6.0, [True, True, True, False]), (0.0, [True, False, False, False])):
+        data = {k: v.copy() for k, v in nav.data.items()}
+        data["fit_interval"][last] = hours
+        six = Ephemerides(nav.prn, nav.toc_week, nav.toc, data, nav.ion)
+        assert list(select(six, [3], w, t)[:, 0] == last) == valid
+        assert (select(six, [3], w, t, max_age=7200.0)[:, 0] == [last, -1, -1, -1]).all()
+    # the nearest record past its fit interval gives way to a valid neighbour
+    data = {k: v.copy() for k, v in nav.data.items()}
+    first, second = cand[np.argsort(nav["week"][cand] * 604800.0 + nav["toe"][cand])[:2]]
+    data["fit_interval"][first] = 6.0
+    data["fit_interval"][second] = 1.0  # valid 30 min around its toe only
+    mixed = Ephemerides(nav.prn, nav.toc_week, nav.toc, data, nav.ion)
+    at = nav["toe"][second] - 2400.0  # 40 min before the second toe: nearer to it, but only
+    assert select(mixed, [3], [int(nav["week"][second])], [at])[0, 0] == first  # first valid
+    del data["fit_interval"]
+    bare = Ephemerides(nav.prn, nav.toc_week, nav.toc, data, nav.ion)
+    np.testing.assert_array_equal(fit_half_width(bare), 7200.0)

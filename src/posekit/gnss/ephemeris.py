@@ -27,6 +27,7 @@ __all__ = [
     "C",
     "SatelliteState",
     "clock_polynomial",
+    "fit_half_width",
     "kepler",
     "satellite_state",
     "select",
@@ -36,7 +37,7 @@ C = 299792458.0  # speed of light, m/s (IS-GPS-200)
 MU = 3.986005e14  # WGS84 gravitational constant for GPS, m³/s² (IS-GPS-200 20.3.3.4.3)
 OMEGA_E = 7.2921151467e-5  # WGS84 Earth rotation rate, rad/s (IS-GPS-200)
 F_REL = -2.0 * np.sqrt(MU) / C**2  # relativistic clock constant, s/√m (= −4.442807633e-10)
-MAX_AGE = 7200.0  # |t − toe| accepted, s (the 4 h fit interval's half, RTKLIB's MAXDTOE)
+MAX_AGE = 7200.0  # |t − toe| of a 4 h fit interval, s (its half; RTKLIB's MAXDTOE)
 
 
 @dataclass(frozen=True)
@@ -59,17 +60,22 @@ def select(
     week: object,
     tow: object,
     *,
-    max_age: float = MAX_AGE,
+    max_age: float | None = None,
 ) -> np.ndarray:
     """Index ``(T, S)`` of each satellite's ephemeris at each time, -1 where none is valid.
 
-    Among the healthy records (health 0) of that PRN, the one with ``toe`` nearest the time,
-    within ``max_age`` seconds (on a tie the later ``toe``). ``prn (S,)``, ``week, tow (T,)``.
+    Among the healthy records (health 0) of that PRN, the one with ``toe`` nearest the time
+    (on a tie the later ``toe``) that is valid then: ``|t − toe|`` within half its fit
+    interval (:func:`fit_half_width`: the RINEX field in hours, 0 or absent meaning 4 h, so
+    2 h as RTKLIB's MAXDTOE), or within ``max_age`` seconds for every record when given.
+    Where the nearest is not valid and the other neighbour is, the other.
+    ``prn (S,)``, ``week, tow (T,)``.
     """
     prn = np.atleast_1d(np.asarray(prn, dtype=np.int64))
     t = np.asarray(week, dtype=np.int64) * SECONDS_PER_WEEK + np.asarray(tow, dtype=float)
     t = np.atleast_1d(t)
     toe_abs = nav["week"] * SECONDS_PER_WEEK + nav["toe"]
+    limit = fit_half_width(nav) if max_age is None else np.full(len(nav), float(max_age))
     healthy = nav["health"] == 0
     out = np.full((t.shape[0], prn.shape[0]), -1, dtype=np.int64)
     for j, p in enumerate(prn):  # a loop over satellites (<= 32), never over epochs
@@ -81,10 +87,19 @@ def select(
         k = np.clip(np.searchsorted(toes, t), 1, max(cand.size - 1, 1))
         lo, hi = np.maximum(k - 1, 0), np.minimum(k, cand.size - 1)
         d_lo, d_hi = np.abs(t - toes[lo]), np.abs(toes[hi] - t)
-        best = np.where(d_hi <= d_lo, hi, lo)
-        age = np.minimum(d_lo, d_hi)
-        out[:, j] = np.where(age <= max_age, cand[best], -1)
+        ok_lo, ok_hi = d_lo <= limit[cand[lo]], d_hi <= limit[cand[hi]]
+        best = np.where((d_hi <= d_lo) & ok_hi | ~ok_lo, hi, lo)
+        out[:, j] = np.where(ok_lo | ok_hi, cand[best], -1)
     return out
+
+
+def fit_half_width(nav: Ephemerides) -> np.ndarray:
+    """Half the fit interval of each record ``(N,)``, s: the RINEX "fit interval" in hours
+    (IS-GPS-200N 20.3.3.4.3.1: the curve fit interval, 4 h for the fit interval flag 0; RINEX
+    2.11 Table A4 writes 0 where unknown), 0, NaN (absent) or negative meaning 4 h."""
+    hours = nav.data.get("fit_interval", np.full(len(nav), np.nan))
+    with np.errstate(invalid="ignore"):
+        return np.where(hours > 0, hours, 4.0) * 1800.0
 
 
 def kepler(M: np.ndarray, e: np.ndarray) -> np.ndarray:

@@ -114,7 +114,7 @@ def spp(
     sagnac: bool = True,
     raim: bool = False,
     humidity: float = 0.7,
-    max_age: float = 7200.0,
+    max_age: float | None = None,
     max_gdop: float = 30.0,
     degrees: bool = False,
 ) -> SppResult:
@@ -135,8 +135,9 @@ def spp(
         Exclude one satellite of an epoch that fails the residual test (RAIM-FDE).
     humidity : float
         Relative humidity of Saastamoinen's standard atmosphere (RTKLIB's pntpos: 0.7).
-    max_age : float
-        Largest ``|t − toe|`` of a usable ephemeris, s.
+    max_age : float, optional
+        Largest ``|t − toe|`` of a usable ephemeris, s; by default half of each record's fit
+        interval (4 h where the file gives 0 or nothing: 2 h, RTKLIB's limit).
     max_gdop : float
         Epochs with a larger GDOP fail as ``"degenerate_geometry"``.
 
@@ -169,7 +170,7 @@ def _code(obs: Observations, names: tuple[str, ...], band: str) -> np.ndarray:
 
 def _solve(
     o: Observations, n: Ephemerides, mask: float, iono: str | None, tropo: str | None,
-    sagnac: bool, raim: bool, humidity: float, max_age: float, max_gdop: float,
+    sagnac: bool, raim: bool, humidity: float, max_age: float | None, max_gdop: float,
 ) -> SppResult:  # fmt: skip
     P = _code(o, L1_CODES, "L1")
     if iono == "iono-free":
