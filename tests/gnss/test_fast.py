@@ -80,7 +80,8 @@ def test_accuracy_on_0759_is_unchanged_on_both_paths(obs, nav):
     ref, got = both(spp, obs, nav)
     for r in (ref, got):
         s = error_summary(r, REFERENCE)
-        assert (round(s.median_3d, 3), round(s.p95_3d, 3), round(s.max_3d, 3)) == (0.696, 2.718, 3.22)
+        got3 = (round(s.median_3d, 3), round(s.p95_3d, 3), round(s.max_3d, 3))
+        assert got3 == (0.696, 2.718, 3.22)
 
 
 def _epochs(obs, rows, **data):
