@@ -1,7 +1,7 @@
 """Compiled serial-chain kernels (numba, ``cache=True``): FK, Jacobians and the damped LM solver.
 
 The twins of :mod:`posekit.kinematics.joints` / ``chain.py`` (FK and Jacobians) and of
-:func:`posekit.kinematics.numeric._solve_one` (the Levenberg-Marquardt attempt: the same
+:func:`posekit.kinematics._numeric_lm._solve_one` (the Levenberg-Marquardt attempt: the same
 residual, damping ``lambda + 0.3 E``, acceptance, 2 pi wrap into the limits and restart rule),
 loaded by :func:`posekit._fast.kernel` through :mod:`posekit._fast._kernels` (whose
 registrations of :mod:`posekit.ops._scalar` make the rotation logarithm callable here: the one

@@ -1,0 +1,91 @@
+"""Numeric IK: the masks and the weighted residual (numpy), and the reach test.
+
+The residual is the twist-order 6-vector ``e = [log(R_T R(q)^T); p_T - p(q)]`` (radians, metres,
+base axes; ``log`` is ``posekit.ops.so3.log``), weighted by the mask ``W`` (6 weights in the
+order (omega, v)), with the ``base_aligned`` Jacobian weighted alike. Success is measured on
+the masked-in components only: the position error ``ep`` (m) and the rotation angle ``er``
+(rad).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from posekit.errors import InputError
+from posekit.ops import so3
+
+if TYPE_CHECKING:
+    from posekit.kinematics.chain import Robot
+
+__all__ = ["MASKS", "mask_weights"]
+
+#: Named masks, twist order (omega, v).
+MASKS = {
+    "pose": (1.0, 1.0, 1.0, 1.0, 1.0, 1.0),
+    "position": (0.0, 0.0, 0.0, 1.0, 1.0, 1.0),
+    "orientation": (1.0, 1.0, 1.0, 0.0, 0.0, 0.0),
+}
+
+
+def mask_weights(mask: Any) -> np.ndarray:
+    """``mask`` (``None``, a name of :data:`MASKS` or 6 weights >= 0 in the order (omega, v))
+    as a float64 ``(6,)``; roboticstoolbox's ``(x, y, z, rx, ry, rz)`` is ``m[[3, 4, 5, 0, 1, 2]]``."""
+    if mask is None:
+        return np.ones(6)
+    if isinstance(mask, str):
+        if mask not in MASKS:
+            raise InputError(f"expected mask in {tuple(MASKS)} or 6 weights, got {mask!r}")
+        return np.array(MASKS[mask])
+    try:
+        w = np.array(mask, dtype=np.float64)
+    except (TypeError, ValueError):
+        w = np.full(0, np.nan)
+    if w.shape != (6,) or not np.all(np.isfinite(w) & (w >= 0)) or not np.any(w > 0):
+        raise InputError(
+            "expected mask as 'position', 'orientation' or 6 finite weights >= 0, not all 0, "
+            f"in the twist order (wx, wy, wz, vx, vy, vz), got {mask!r}"
+        )
+    return w
+
+
+def _residual(
+    robot: Robot, q: np.ndarray, T: np.ndarray, W: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Weighted residual ``W e (M, 6)``, weighted Jacobian ``(M, 6, n)``, and the masked
+    position and rotation errors ``(M,)`` (m, rad) of ``q (M, n)`` against ``T (M, 4, 4)``."""
+    X, J = robot.pose_and_jacobian(q, frame="base_aligned")
+    e = np.empty((len(q), 6))
+    R_err = T[:, :3, :3] @ np.swapaxes(X[:, :3, :3], -1, -2)  # R_T R^T
+    e[:, :3] = so3.log(R_err[0] if len(q) == 1 else R_err)  # one: the ops plain-float path
+    e[:, 3:] = T[:, :3, 3] - X[:, :3, 3]
+    used = e * (W > 0)
+    ep = np.hypot(np.hypot(used[:, 3], used[:, 4]), used[:, 5])  # no overflow for huge p
+    er = np.hypot(np.hypot(used[:, 0], used[:, 1]), used[:, 2])
+    return e * W, J * W[:, None], ep, er
+
+
+def _beyond(robot: Robot, T: np.ndarray, tol: float) -> np.ndarray:
+    """``(N,)`` bool: the target positions lie beyond the chain's reach (+ tol)."""
+    p = T[..., :3, 3]
+    if robot.base is not None:
+        p = (p - robot.base[:3, 3]) @ robot.base[:3, :3]
+    with np.errstate(over="ignore", invalid="ignore"):
+        dist = np.hypot(np.hypot(p[..., 0], p[..., 1]), p[..., 2])
+        return np.asarray(dist > robot.reach() + tol)
+
+
+def _beyond_one(robot: Robot, T: np.ndarray, tol: float) -> bool:
+    """:func:`_beyond` of one target in Python floats."""
+    (_, _, _, p0), (_, _, _, p1), (_, _, _, p2) = T[:3].tolist()
+    if robot.base is not None:
+        (r00, r01, r02, b0), (r10, r11, r12, b1), (r20, r21, r22, b2) = robot.base[:3].tolist()
+        d0, d1, d2 = p0 - b0, p1 - b1, p2 - b2
+        p0, p1, p2 = (
+            d0 * r00 + d1 * r10 + d2 * r20,
+            d0 * r01 + d1 * r11 + d2 * r21,
+            d0 * r02 + d1 * r12 + d2 * r22,
+        )
+    return math.hypot(math.hypot(p0, p1), p2) > robot.reach() + tol
