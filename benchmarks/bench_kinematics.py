@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from benchmarks.harness import Row, numpy_path, optional
+from benchmarks.harness import CPU_CLOCK, Row, numpy_path, optional
 from posekit import _fast
 from posekit.kinematics import puma560, robots
 
@@ -263,26 +263,34 @@ def _panda_rows(smoke: bool, rtb: Any, pin: Any) -> list[Row]:
     ]  # fmt: skip
 
 
-def _medians(X: np.ndarray, solve: Callable[[Any], Any]) -> tuple[float, float]:
-    """Median seconds per target of ``solve(X[i])`` over the targets, and the success rate."""
+def _medians(
+    X: np.ndarray, runs: dict[str, Callable[[Any], Any]]
+) -> dict[str, tuple[float, float]]:
+    """Median seconds per target of each ``runs[k](X[i])`` and its success rate; the solvers
+    take turns target by target (one process: the machine's load hits them alike), timed by
+    the wall clock or, with ``POSEKIT_BENCH_CPU=1``, the process's CPU clock."""
     import statistics
     import time
 
-    times, ok = [], 0
+    clock = time.process_time if CPU_CLOCK else time.perf_counter
+    times: dict[str, list[float]] = {k: [] for k in runs}
+    ok = dict.fromkeys(runs, 0)
     for Xi in X:
-        t0 = time.perf_counter()
-        r = solve(Xi)
-        times.append(time.perf_counter() - t0)
-        ok += bool(r.success)  # posekit: verified by FK; rtb: its own flag
-    return statistics.median(times), ok / len(X)
+        for k, solve in runs.items():
+            t0 = clock()
+            r = solve(Xi)
+            times[k].append(clock() - t0)
+            ok[k] += bool(r.success)  # posekit: verified by FK; rtb: its own flag
+    return {k: (statistics.median(times[k]), ok[k] / len(X)) for k in runs}
 
 
 def extra(smoke: bool) -> list[str]:
     """The issues' single-solve targets are medians over targets (the harness rows are
-    means): posekit compiled and numpy paths and roboticstoolbox's C++ ik_LM, one run."""
+    means): posekit compiled and numpy paths and roboticstoolbox's C++ ik_LM (30 steps per
+    search as posekit's ``max_iter``), interleaved in one run."""
     _warm()
     rtb = optional("roboticstoolbox")
-    lines = []
+    lines = [f"numeric IK one target: {'CPU time' if CPU_CLOCK else 'wall clock'}"]
     n = 20 if smoke else 300
     for name, robot, q0 in (("Puma 560", puma560(), None), ("Panda", robots.panda(), "qz")):
         start = None if q0 is None else robot.configurations[q0]
@@ -298,7 +306,7 @@ def extra(smoke: bool) -> list[str]:
                 else _panda_peers(rtb, None, robot)[0]
             )
             runs["rtb C++ ik_LM tol=1e-14"] = lambda Xi, e=ets: e.ik_LM(Xi, tol=1e-14)
-        med = {k: _medians(X, fn) for k, fn in runs.items()}
+        med = _medians(X, runs)
         base = med.get("rtb C++ ik_LM tol=1e-14", (float("nan"), 0.0))[0]
         for k, (m, ok) in med.items():
             ratio = "" if k.startswith("rtb") else f"  {m / base:.2f}x rtb"

@@ -1,8 +1,9 @@
 """The compiled serial-chain kernels (posekit[fast], ``posekit/_fast/_chain.py``) against the
 numpy reference: FK and the three Jacobian frames to a few ulp; numeric IK on the same seeded
-targets with the same verified successes, steps and restarts (one target: the same random
-restarts), answers verified again here by the numpy FK; masks, q_ref, unreachable targets (no
-false success), iteration bounds, NaN/inf; the dispatch rules (one target never loads numba).
+targets with the same verified successes, steps, restarts and answers (the restart
+configurations are a function of target and restart number: test_numeric_restarts.py),
+answers verified again here by the numpy FK; masks, q_ref, unreachable targets (no false
+success), iteration bounds, NaN/inf; the dispatch rules (one target never loads numba).
 
 numba is installed by ``make test`` (requirements/test.txt): these tests run, never skip.
 """
@@ -126,7 +127,7 @@ def _targets(robot, n, seed):
 @pytest.mark.parametrize("name", sorted(ROBOTS))
 def test_one_target_same_steps_restarts_and_answers(name):
     """One target: the compiled solver takes the numpy reference's steps, with the same
-    random restarts (drawn from the same seeded generator in the same order)."""
+    random restarts (``restart_q(robot, key, 0, r)`` on both paths)."""
     robot = ROBOTS[name]()
     mask = "position" if name == "mixed" else None
     q0 = robot.configurations.get("qr")
@@ -147,17 +148,17 @@ def test_batch_same_verified_successes(name):
     X = _targets(robot, 300, 8)
     ref, got = both(lambda: robot.ik_numeric(X, tol=1e-9, rng=5))
     assert got.success.mean() >= 0.99 and ref.success.mean() >= 0.99
-    assert (got.success == ref.success).mean() >= 0.99
+    assert np.array_equal(got.success, ref.success)
     pos, ang = _errors(robot, got.q, X)
     s = got.success
     assert (pos[s] <= 1e-9).all() and (ang[s] <= 1e-9).all()
     assert np.allclose(got.pos_error, pos, rtol=0, atol=1e-12)
     assert robot.within_limits(got.q).all()
     assert (got.iterations <= (got.restarts + 1) * 30).all()  # iteration bound
-    first = got.restarts == 0  # answered from q0: the same steps as the numpy reference
-    assert first.mean() > 0.1
-    same = first & (ref.restarts == 0)
-    assert np.array_equal(got.iterations[same], ref.iterations[same])
+    assert (got.restarts == 0).mean() > 0.1 and (got.restarts > 0).any()
+    assert np.array_equal(got.restarts[s], ref.restarts[s])  # the same restarts, in parallel
+    assert np.array_equal(got.iterations[s], ref.iterations[s])  # rounds or in turn
+    assert np.abs(got.q - ref.q)[s].max() <= (2e-8 if robot.n > 6 else 1e-10)
 
 
 def test_panda_accuracy_requirements_compiled():

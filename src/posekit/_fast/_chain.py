@@ -29,14 +29,19 @@ from typing import Any
 
 import numba
 import numpy as np
+from numba.extending import register_jitable
 
+from posekit._fast import _seeds
 from posekit._fast._cache import formula_aware_cache
+from posekit._fast._seeds import stream, unit
 from posekit.ops import _scalar
 from posekit.ops._scalar import rotvec_from_matrix9
 
 __all__ = ["KERNELS"]
 
-formula_aware_cache(__file__, _scalar.__file__)  # an edit of the formulas recompiles
+for _f in (_seeds.mix, _seeds.stream, _seeds.unit):  # the restarts' one formula, compiled
+    register_jitable(_f)
+formula_aware_cache(__file__, _scalar.__file__, _seeds.__file__)  # an edit recompiles
 _jit = numba.njit(cache=True, nogil=True, error_model="numpy")
 _TWO_PI = 2.0 * math.pi
 # The numpy reference's constants (posekit.kinematics.numeric), passed in by the caller.
@@ -322,31 +327,45 @@ def _attempt(
 
 
 @_jit
+def _restart(box: Any, key: Any, t: int, r: int, out: Any) -> Any:
+    """``out (n,)``: restart ``r`` of target ``t``, ``box[0] + box[1] * u`` with the uniforms of
+    :mod:`posekit._fast._seeds` (``kinematics._numeric_seeds.restart_q``, compiled)."""
+    s = stream(key[0], np.uint64(t), np.uint64(r))
+    for i in range(out.shape[0]):
+        out[i] = box[0, i] + box[1, i] * unit(s, np.uint64(i + 1))
+    return out
+
+
+@_jit
 def _solve(
     mats: Any, jp: Any, lim: Any, T: Any, W: Any, tid: Any, starts: Any, ref: Any, par: Any,
-    q_out: Any, info: Any,
+    q_out: Any, info: Any, box: Any, key: Any,
 ) -> None:  # fmt: skip
-    """Attempts for each target ``t = tid[m]`` from ``starts[m, 0]``, ``starts[m, 1]``, ... until
-    one succeeds (``_solve_one``'s rules; a success, or a failure with a smaller error than
-    the best so far, replaces ``q_out[t]``), then its finish (wrap nearest ``ref[t]``, clip,
-    verify) where it succeeded, is not live or this is the last round.
+    """Attempts for each target ``t = tid[m]`` from ``starts[m, 0]``, ``starts[m, 1]``, ...,
+    then from its restarts ``r = 1 .. par[8]`` (:func:`_restart` in ``box (2, n)``: lower
+    bound, width; ``key (1,)`` uint64) until one succeeds (``_solve_one``'s rules; a success,
+    or a failure with a smaller error than the best so far, replaces ``q_out[t]``), then its
+    finish (wrap nearest ``ref[t]``, clip, verify) where it succeeded, is not live or this is
+    the last round.
 
-    ``par``: ``lambda0, lambda_max, lambda_min, w_E, tol, max_iter, has_ref, last``. ``info
-    (N, 8)`` per target, in and out: solved, steps, attempts made in this call, best squared
-    error, finished, verified position and rotation error, live."""
+    ``par``: ``lambda0, lambda_max, lambda_min, w_E, tol, max_iter, has_ref, last, restarts``.
+    ``info (N, 8)`` per target, in and out: solved, steps, attempts made (all calls), best
+    squared error, finished, verified position and rotation error, live."""
     n = jp.shape[0]
-    q, w = np.empty(n), np.empty(n)
+    q, w, s = np.empty(n), np.empty(n), np.empty(n)
     F, O, Wa = np.empty((3, 4)), np.empty((n, 3)), np.empty((n, 3))
     e, J = np.empty(6), np.empty((1, 6, n))
     tol, max_iter, has_ref = par[4], int(par[5]), par[6] > 0
+    given = starts.shape[1]
     for m in range(tid.shape[0]):
         t = tid[m]
-        for a in range(starts.shape[1] if info[t, 7] > 0 else 0):
+        for a in range(given + int(par[8]) if info[t, 7] > 0 else 0):
+            q_a = starts[m, a] if a < given else _restart(box, key, t, a - given + 1, s)
             ok, err, k = _attempt(
-                mats, jp, lim, T, t, W, starts[m, a], ref[t], has_ref, tol, max_iter, par, q
+                mats, jp, lim, T, t, W, q_a, ref[t], has_ref, tol, max_iter, par, q
             )
             info[t, 1] += k
-            info[t, 2] = a + 1
+            info[t, 2] += 1.0
             if ok or err < info[t, 3]:
                 for i in range(n):
                     q_out[t, i] = q[i]
@@ -375,8 +394,15 @@ def fk(chain: tuple[np.ndarray, ...], q: np.ndarray, frame: int) -> tuple[np.nda
 def ready(name: str) -> bool:
     """The kernel ``name`` has run in this process (compiled, or loaded from numba's disk
     cache): one element uses it only then, never paying that first cost itself."""
+    if name in _READY:
+        return True
     dispatcher: Any = {"chain_fk": _fk_loop, "chain_solve": _solve}[name]
-    return bool(dispatcher.signatures)
+    if dispatcher.signatures:  # costs ~10 us: asked once, remembered
+        _READY.add(name)
+    return name in _READY
+
+
+_READY: set[str] = set()
 
 
 KERNELS: dict[str, Callable[..., Any]] = {

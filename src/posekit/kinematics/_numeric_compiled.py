@@ -7,6 +7,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from posekit.kinematics._numeric_lm import _LAMBDA0, _LAMBDA_MAX, _LAMBDA_MIN, _W_E
+from posekit.kinematics._numeric_seeds import restart_key
 
 if TYPE_CHECKING:
     from posekit.kinematics.chain import Robot
@@ -17,24 +18,54 @@ def _solve_compiled(
     max_iter: int, restarts: int, rng: Any, ref: np.ndarray | None, W: np.ndarray,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
     """The numpy solver's rules and the finish (wrap, clip, verify) for every target,
-    compiled: q0 first; then, for the targets still unsolved, their ``restarts`` random starts
-    drawn at once (target by target, as the one-target path draws them: one target gets exactly
-    its restarts) and tried in turn until one succeeds. Returns ``q (N, n)``, steps, starts
-    used, verified position and rotation errors."""
+    compiled: q0 first; then the targets still unsolved try their restarts in turn
+    (``restart_q(robot, key, t, r)``, drawn inside the kernel by the same formula), until one
+    succeeds. Returns ``q (N, n)``, steps, starts used, verified position and rotation
+    errors."""
     mats, jp, lim = robot._packed()
     N = len(T)
     q, q0 = q0.copy(), q0.copy()  # writable C arrays: the kernel's one compiled signature
     info = np.zeros((N, 8))
     info[:, 3], info[:, 7] = np.inf, live
     par = np.array([_LAMBDA0, _LAMBDA_MAX, _LAMBDA_MIN, _W_E, tol, max_iter, ref is not None,
-                    restarts == 0])  # fmt: skip
+                    restarts == 0, 0.0])  # fmt: skip
     R = q0 if ref is None else ref.copy()
-    solve(mats, jp, lim, T, W, np.arange(N), q0[:, None], R, par, q, info)
-    starts = np.zeros(N, dtype=np.int64)
-    tid = np.flatnonzero(info[:, 4] == 0)
-    if tid.size:  # q0 failed: the restarts
-        par[7] = 1.0
-        gen = np.random.default_rng(rng)
-        solve(mats, jp, lim, T, W, tid, robot.random_q(gen, (tid.size, restarts)), R, par, q, info)
-        starts[tid] = info[tid, 2]
+    box, key = robot._sample_box(), np.zeros(1, dtype=np.uint64)
+    solve(mats, jp, lim, T, W, np.arange(N), q0[:, None], R, par, q, info, box, key)
+    tid = np.flatnonzero(info[:, 4] == 0)  # q0 failed: the restarts
+    if tid.size:
+        key[0] = restart_key(rng)  # made only where a restart needs it (as the numpy path)
+        par[7], par[8] = 1.0, restarts
+        solve(mats, jp, lim, T, W, tid, np.empty((tid.size, 0, robot.n)), R, par, q, info, box,
+              key)  # fmt: skip
+    starts = np.maximum(info[:, 2] - 1.0, 0.0).astype(np.int64)  # attempts after q0
     return q, info[:, 1].astype(np.int64), starts, info[:, 5], info[:, 6]
+
+
+def _solve_compiled_one(
+    robot: Robot, solve: Any, T1: np.ndarray, q0: np.ndarray, live: bool, tol: float,
+    max_iter: int, restarts: int, rng: Any, ref: np.ndarray | None, W: np.ndarray,
+) -> tuple[np.ndarray, int, int, float, float]:  # fmt: skip
+    """:func:`_solve_compiled` for one target ``T1 (1, 4, 4)`` from ``q0 (n,)``, with fewer
+    small-array calls (they cost as much as the solve). Returns ``q (n,)``, steps, starts,
+    verified position and rotation errors."""
+    mats, jp, lim = robot._packed()
+    S = q0.reshape(1, 1, robot.n).copy()
+    q = S[0].copy()
+    info = np.array([[0.0, 0.0, 0.0, np.inf, 0.0, 0.0, 0.0, live]])
+    par = np.array([_LAMBDA0, _LAMBDA_MAX, _LAMBDA_MIN, _W_E, tol, max_iter, ref is not None,
+                    restarts == 0, 0.0])  # fmt: skip
+    R = S[0] if ref is None else ref.reshape(1, robot.n).copy()
+    box, key = robot._sample_box(), np.zeros(1, dtype=np.uint64)
+    solve(mats, jp, lim, T1, W, _TID0, S, R, par, q, info, box, key)
+    if info[0, 4] == 0.0:  # q0 failed: the restarts
+        key[0] = restart_key(rng)
+        par[7], par[8] = 1.0, restarts
+        solve(mats, jp, lim, T1, W, _TID0, np.empty((1, 0, robot.n)), R, par, q, info, box, key)
+    _, steps, attempts, _, _, ep, er, _ = info[0].tolist()
+    return q[0], int(steps), max(int(attempts) - 1, 0), ep, er
+
+
+# The target index of one target (the kernel only reads it; writable like the batch's arrays:
+# numba compiles one signature, for writable C arrays).
+_TID0 = np.zeros(1, dtype=np.int64)

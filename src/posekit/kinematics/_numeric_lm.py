@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from posekit.kinematics._numeric_residual import _residual
+from posekit.kinematics._numeric_seeds import restart_key, restart_q
 
 if TYPE_CHECKING:
     from posekit.kinematics.chain import Robot
@@ -23,24 +24,28 @@ _LAMBDA0 = 1e-6  # initial damping added to E (m^2, rad^2; a Puma's J^T J is ~0.
 _LAMBDA_MAX = 1e6  # damping beyond this means a local minimum: restart
 _LAMBDA_MIN = 1e-12
 _W_E = 0.3  # weight of E in the damping (measured: fewest steps on the Puma)
+_ZERO = np.zeros(1, dtype=np.int64)  # the target index of a single target
 
 
 def _attempt(
-    robot: Robot, T: np.ndarray, q: np.ndarray, tid: np.ndarray, tol: float, max_iter: int,
-    ref: np.ndarray | None, W: np.ndarray,
+    robot: Robot, T: np.ndarray, q: np.ndarray, tid: np.ndarray, rix: np.ndarray, tol: float,
+    max_iter: int, ref: np.ndarray | None, W: np.ndarray,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
-    """At most ``max_iter`` LM steps for candidates ``q (M, n)`` aiming at targets ``tid``.
+    """At most ``max_iter`` LM steps for candidates ``q (M, n)`` aiming at targets ``tid``,
+    ``rix (M,)`` their restart numbers (0: ``q0``).
 
     A candidate stops when it converges (then wrapped into the limits nearest ``ref[tid]``;
     ``ok`` if that is legal), when its damping blows up, or when a sibling candidate of the
-    same target has succeeded. Returns ``q``, ``ok (M,)``, squared error, steps taken.
+    same target with a lower restart number has succeeded (a sequential solver, trying the
+    restarts in turn, would never have run it). Returns ``q``, ``ok (M,)``, squared error,
+    steps taken.
     """
     q = q.copy()
     e, J, ep, er = _residual(robot, q, T[tid], W)
     lam = np.full(len(q), _LAMBDA0)
     ok = np.zeros(len(q), dtype=bool)
     steps = np.zeros(len(q), dtype=np.int64)
-    won = np.zeros(len(T), dtype=bool)
+    won_at = np.full(len(T), np.iinfo(np.int64).max)  # lowest restart number solved
     idx = np.arange(len(q))
     eye = np.eye(robot.n)
     for it in range(max_iter + 1):
@@ -51,8 +56,8 @@ def _attempt(
             legal = robot.within_limits(w)
             good = c_idx[legal]
             q[good], ok[good] = w[legal], True
-            won[tid[good]] = True
-        idx = idx[~conv & (lam[idx] <= _LAMBDA_MAX) & ~won[tid[idx]]]
+            np.minimum.at(won_at, tid[good], rix[good])
+        idx = idx[~conv & (lam[idx] <= _LAMBDA_MAX) & (rix[idx] < won_at[tid[idx]])]
         if not idx.size or it == max_iter:
             break
         Jt = np.swapaxes(J[idx], -1, -2)
@@ -76,9 +81,10 @@ def _solve_one(
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
     """The batch solver's rules for ONE target: the same steps, damping, acceptance and limit
     rules, restarts one at a time (a single start usually suffices: no parallel siblings to
-    pay for); one configuration runs the chain's plain-float kernel. The generator
-    ``np.random.default_rng(rng)`` is made at the first restart (entropy costs ~50 us)."""
-    gen: np.random.Generator | None = None
+    pay for); one configuration runs the chain's plain-float kernel. Restart ``r`` starts
+    from ``restart_q(robot, key, 0, r)`` (target index 0), the key made from ``rng`` at the
+    first restart (entropy costs ~20 us)."""
+    key: np.uint64 | None = None
     T1 = T[None]
     q = q0
     e, J, ep, er = (v[0] for v in _residual(robot, q[None], T1, W))
@@ -96,10 +102,10 @@ def _solve_one(
                 best, best_err = q, ep * ep + er * er
             if starts >= restarts:
                 return best[None], np.array([steps]), np.array([starts])
-            gen = np.random.default_rng(rng) if gen is None else gen
-            q = robot.random_q(gen)
-            e, J, ep, er = (v[0] for v in _residual(robot, q[None], T1, W))
+            key = restart_key(rng) if key is None else key
             lam, att, starts = _LAMBDA0, 0, starts + 1
+            q = restart_q(robot, key, _ZERO, np.array([starts]))[0]
+            e, J, ep, er = (v[0] for v in _residual(robot, q[None], T1, W))
             continue
         E2 = float(e @ e)
         A = J.T @ J + (lam + _W_E * 0.5 * E2) * eye

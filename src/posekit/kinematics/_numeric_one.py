@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from posekit._fast import kernel
-from posekit.kinematics._numeric_compiled import _solve_compiled
+from posekit.kinematics._numeric_compiled import _solve_compiled, _solve_compiled_one
 from posekit.kinematics._numeric_finish import _finish, _toward_verified
 from posekit.kinematics._numeric_residual import _beyond_one
 from posekit.kinematics._numeric_restarts import _solve
@@ -36,18 +36,23 @@ def _ik_one(
     fast = kernel("chain_solve", 0)  # only once loaded and run by a batch (chain._ready)
     fast = fast if fast is not None and _ready("chain_solve") else None
     ref = q0[None] if given else None
-    if fast is not None:
-        qs, st, ss, ep, er = _solve_compiled(
-            robot, fast, T1, q0[None], np.array([live]), tol, max_iter, restarts, rng, ref, W
+    if fast is not None and q_ref is None:
+        q, steps, starts, e_p, e_r = _solve_compiled_one(
+            robot, fast, T1, q0, live, tol, max_iter, restarts, rng, ref, W
         )
-        if q_ref is not None:
-            qs, ep, er = _toward_verified(robot, T1, qs, q_ref, degrees, (1,), W, tol)
     else:
         with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-            qs, st, ss = _solve(robot, T1, q0[None], np.array([live]), tol, max_iter, restarts,
-                                rng, ref, W)  # fmt: skip
-            qs, ep, er = _finish(robot, T1, qs, ref, q_ref, degrees, (1,), W, tol)
-    q, steps, starts, e_p, e_r = qs[0], int(st[0]), int(ss[0]), float(ep[0]), float(er[0])
+            if fast is not None:
+                qs, st, ss, ep, er = _solve_compiled(
+                    robot, fast, T1, q0[None], np.array([live]), tol, max_iter, restarts, rng,
+                    ref, W,
+                )  # fmt: skip
+                qs, ep, er = _toward_verified(robot, T1, qs, q_ref, degrees, (1,), W, tol)
+            else:
+                qs, st, ss = _solve(robot, T1, q0[None], np.array([live]), tol, max_iter,
+                                    restarts, rng, ref, W)  # fmt: skip
+                qs, ep, er = _finish(robot, T1, qs, ref, q_ref, degrees, (1,), W, tol)
+        q, steps, starts, e_p, e_r = qs[0], int(st[0]), int(ss[0]), float(ep[0]), float(er[0])
     success = finite and e_p <= tol and e_r <= tol
     reason = (
         "" if success else "beyond_reach" if beyond else "not_converged" if finite else "not_finite"

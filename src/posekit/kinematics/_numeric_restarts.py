@@ -2,7 +2,10 @@
 
 A round gives each unsolved target ``k`` parallel random starts, ``k`` growing as fewer targets
 remain (``_CAPACITY`` candidates per round, at most ``_K_MAX`` each); one target runs its
-restarts one at a time (:func:`posekit.kinematics._numeric_lm._solve_one`).
+restarts one at a time (:func:`posekit.kinematics._numeric_lm._solve_one`). The restart
+configurations are a function of (target, restart number) only
+(:mod:`posekit.kinematics._numeric_seeds`), so the rounds return what trying the restarts in
+turn returns.
 """
 
 from __future__ import annotations
@@ -12,6 +15,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from posekit.kinematics._numeric_lm import _attempt, _solve_one
+from posekit.kinematics._numeric_seeds import restart_key, restart_q
 
 if TYPE_CHECKING:
     from posekit.kinematics.chain import Robot
@@ -21,32 +25,46 @@ _CAPACITY, _K_MAX = 2048, 16  # parallel random starts per round (see _solve_bat
 
 def _solve_batch(
     robot: Robot, T: np.ndarray, q0: np.ndarray, live: np.ndarray, tol: float,
-    max_iter: int, restarts: int, gen: np.random.Generator, ref: np.ndarray | None,
-    W: np.ndarray,
+    max_iter: int, restarts: int, rng: Any, ref: np.ndarray | None, W: np.ndarray,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
     """Attempts in rounds: q0 first, then random starts for the targets still unsolved.
-    Returns ``q``, steps, starts used."""
+
+    Restart ``r`` of target ``t`` starts from ``restart_q(robot, key, t, r)``; a target ends on
+    its lowest-numbered successful restart, counting the steps and restarts of those up to it,
+    or (all failed) on the attempt with the smallest error, the first of equals: what trying
+    them in turn gives (the compiled path and one target). Returns ``q``, steps, starts used.
+    """
     N = q0.shape[0]
     q_out, best = q0.copy(), np.full(N, np.inf)
     steps, starts = np.zeros(N, dtype=np.int64), np.zeros(N, dtype=np.int64)
     solved = ~live
     tid, q = np.flatnonzero(live), q0[live]
+    rix = np.zeros(tid.size, dtype=np.int64)
+    key: np.uint64 | None = None
     while tid.size:
-        q, ok, err, n = _attempt(robot, T, q, tid, tol, max_iter, ref, W)
-        np.add.at(steps, tid, n)
+        q, ok, err, n = _attempt(robot, T, q, tid, rix, tol, max_iter, ref, W)
+        win = np.full(N, np.iinfo(np.int64).max)
+        np.minimum.at(win, tid[ok], rix[ok])
+        run = np.flatnonzero(rix <= win[tid])  # the attempts a solver trying in turn makes
+        np.add.at(steps, tid[run], n[run])
         err = np.where(ok, -1.0, err)  # a success beats any failure
-        order = np.lexsort((err, tid))
+        order = run[np.lexsort((rix[run], err[run], tid[run]))]
         t_first, i_first = np.unique(tid[order], return_index=True)
         pick = order[i_first]
         better = err[pick] < best[t_first]
         q_out[t_first[better]], best[t_first[better]] = q[pick[better]], err[pick[better]]
-        solved[t_first[ok[pick]]] = True
+        won = ok[pick]
+        solved[t_first[won]], starts[t_first[won]] = True, rix[pick[won]]
         left = t_first[~solved[t_first] & (starts[t_first] < restarts)]
         k = np.clip(_CAPACITY // max(left.size, 1), 1, _K_MAX)
         k = np.minimum(k, restarts - starts[left])
-        starts[left] += k
         tid = np.repeat(left, k)
-        q = robot.random_q(gen, tid.size)
+        first = np.repeat(np.cumsum(k) - k, k)  # each target's first slot in tid
+        rix = starts[tid] + 1 + np.arange(tid.size) - first
+        starts[left] += k
+        if tid.size:
+            key = restart_key(rng) if key is None else key
+            q = restart_q(robot, key, tid, rix)
     return q_out, steps, starts
 
 
@@ -59,5 +77,4 @@ def _solve(
     if len(T) == 1 and live[0]:
         r = None if ref is None else ref[0]
         return _solve_one(robot, T[0], q0[0], tol, max_iter, restarts, rng, r, W)
-    gen = np.random.default_rng(rng)
-    return _solve_batch(robot, T, q0, live, tol, max_iter, restarts, gen, ref, W)
+    return _solve_batch(robot, T, q0, live, tol, max_iter, restarts, rng, ref, W)

@@ -136,7 +136,7 @@ class Robot:
         self._q_name = "joint angles q" if self.revolute.all() else "joint values q"
         self._reach: float | None = None
         self._packed_arrays: tuple[np.ndarray, ...] | None = None
-        self._box: tuple[np.ndarray, np.ndarray] | None = None
+        self._box: np.ndarray | None = None
         for arr in (self.revolute, self.qlim, self.offset):
             arr.flags.writeable = False
         self._frames = (
@@ -182,17 +182,22 @@ class Robot:
     def random_q(self, rng: Any = None, size: int | tuple[int, ...] = ()) -> np.ndarray:
         """Uniform configurations ``(*size, n)`` in the limits; unbounded revolute joints in
         ``[-pi, pi]``, unbounded prismatic ones in ``[-PRISMATIC_BOX, PRISMATIC_BOX]``."""
-        if self._box is None:  # immutable robot: the box is computed once
-            box = np.where(self.revolute, math.pi, PRISMATIC_BOX)
-            lo = np.where(np.isfinite(self.qlim[0]), self.qlim[0], -box)
-            hi = np.where(np.isfinite(self.qlim[1]), self.qlim[1], box)
-            self._box = (lo, np.maximum(hi, lo) - lo)
         shape = (size,) if isinstance(size, int) else tuple(size)
         gen = rng if isinstance(rng, np.random.Generator) else np.random.default_rng(rng)
         # = gen.uniform(lo, hi, size), bit for bit (numpy computes low + (high - low) * u), 4x
         # faster than its broadcasting of array bounds
-        lo, width = self._box
+        lo, width = self._sample_box()
         return lo + width * gen.random((*shape, self.n))
+
+    def _sample_box(self) -> np.ndarray:
+        """``(2, n)``: lower bound and width of :meth:`random_q`'s box (numeric IK's restarts
+        draw from it; not to be modified)."""
+        if self._box is None:  # immutable robot: the box is computed once
+            box = np.where(self.revolute, math.pi, PRISMATIC_BOX)
+            lo = np.where(np.isfinite(self.qlim[0]), self.qlim[0], -box)
+            hi = np.where(np.isfinite(self.qlim[1]), self.qlim[1], box)
+            self._box = np.array([lo, np.maximum(hi, lo) - lo])
+        return self._box
 
     # ------------------------------------------------------------------ kernel
     def _kernel(

@@ -285,6 +285,8 @@ class Puma560(DHRobot):
             rng=rng,
             degrees=degrees,
         )
+        if isinstance(res.reason, str) and res.reason != "not_converged":
+            return res  # one target with its reason (or solved): nothing to look up
         redo = (np.asarray(res.reason) == "not_converged") & (mask is None)
         if not np.any(redo):
             return res
