@@ -158,7 +158,7 @@ def test_batch_same_verified_successes(name):
     assert (got.restarts == 0).mean() > 0.1 and (got.restarts > 0).any()
     assert np.array_equal(got.restarts[s], ref.restarts[s])  # the same restarts, in parallel
     assert np.array_equal(got.iterations[s], ref.iterations[s])  # rounds or in turn
-    assert np.abs(got.q - ref.q)[s].max() <= (2e-8 if robot.n > 6 else 1e-10)
+    assert np.abs(got.q - ref.q)[s].max() <= (1e-6 if robot.n > 6 else 1e-10)  # self-motion
 
 
 def test_panda_accuracy_requirements_compiled():

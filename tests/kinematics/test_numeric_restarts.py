@@ -97,6 +97,18 @@ def test_restart_q_lies_in_the_random_q_box():
         assert robot.within_limits(q).all()
 
 
+def test_compiled_kernel_draws_the_same_restarts():
+    """The compiled solver's in-loop draw (``_chain._restart``) is ``restart_q``, bit for bit."""
+    from posekit._fast import _chain  # loaded by the fixture (numba)
+
+    key = restart_key(3)
+    for robot in (pk.robots.panda(), _gantry()):
+        box = robot._sample_box()
+        for t, r in ((0, 1), (5, 17), (123_456, 49), (2**40, 2**31)):
+            got = _chain._restart(box, np.array([key]), t, r, np.empty(robot.n))
+            assert np.array_equal(got, restart_q(robot, key, np.array([t]), np.array([r]))[0])
+
+
 def _hard(robot, n, seed):
     """Targets of configurations near the limits, and q0 at the opposite corner."""
     rng = np.random.default_rng(seed)
@@ -107,14 +119,14 @@ def _hard(robot, n, seed):
 
 # (robot, steps per attempt that make restarts common, mask, q agreement of the successes).
 # The q agreement: round-off through the iterations (Cholesky vs LU, the FK's operation order);
-# a redundant task keeps it along its self-motion (measured 1.2e-9 on the Panda, 5e-10 on the
-# 5-joint chain with a position mask; 6 joints: 7e-15), the task itself converges.
+# a redundant task keeps it along its self-motion, where nothing pulls it back (measured up to
+# 4e-8 on 1,000 random Panda targets, 1.2e-9 here; 6 joints: 7e-14), the task itself converges.
 ROBOTS = {
     "puma560": (pk.puma560, 15, None, 1e-10),
     "ur5": (pk.robots.ur5, 6, None, 1e-10),
     "gantry": (_gantry, 6, None, 1e-10),
-    "panda": (pk.robots.panda, 15, None, 2e-8),
-    "mixed": (mixed_chain, 15, "position", 2e-8),
+    "panda": (pk.robots.panda, 15, None, 1e-6),
+    "mixed": (mixed_chain, 15, "position", 1e-6),
 }
 
 
