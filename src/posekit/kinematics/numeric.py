@@ -17,8 +17,10 @@ Joint limits: steps are unconstrained (clipping to the box creates spurious mini
 measured 99.89 % instead of 99.99 % success on the Puma); a converged solution is shifted by
 2 pi into the limits (revolute joints only, nearest ``q0``) and accepted only if it then lies
 inside them. An attempt that has not converged in ``max_iter`` steps, whose damping blew up, or
-whose solution lies outside the limits restarts from a random configuration in the limits
-(:meth:`Robot.random_q`), at most ``restarts`` times. Targets farther than the chain reaches
+whose solution lies outside the limits restarts from a random configuration in the box of
+:meth:`Robot.random_q`, at most ``restarts`` times; restart ``r`` of target ``t`` is a function
+of ``(t, r)`` and the call's key only (:mod:`._numeric_seeds`), so every path (numpy rounds,
+compiled, one target) returns the same solution. Targets farther than the chain reaches
 (:meth:`Robot.reach`, position masked in) are not iterated: ``"beyond_reach"``.
 
 **Success is verified**: true only where the FK of the returned ``q`` is within ``tol`` of the
@@ -70,8 +72,8 @@ def _check_params(tol: Any, max_iter: Any, restarts: Any) -> float:
 
 
 def _seed(rng: Any) -> bool:
-    """``rng`` is an integer seed >= 0 (valid for ``np.random.default_rng``, which is then
-    called only where a restart needs it: making a generator costs ~20 us)."""
+    """``rng`` is an integer seed >= 0 (its restart key is then made only where a restart
+    needs it: :func:`._numeric_seeds.restart_key`)."""
     return isinstance(rng, (int, np.integer)) and not isinstance(rng, bool) and bool(rng >= 0)
 
 
@@ -109,7 +111,9 @@ def ik_numeric(
     max_iter : int
         Steps per attempt (>= 1); restarts : int, random restarts per target (>= 0).
     rng : numpy Generator, int or None
-        Source of the restart configurations (``np.random.default_rng(rng)``).
+        Key of the restart configurations: an integer seed (its ``SeedSequence``), a
+        Generator (one draw, only when a restart is needed) or None (fresh entropy); any
+        other ``np.random.default_rng`` argument is turned into a Generator.
     degrees : bool, keyword-only
         Revolute joints of ``q0`` in degrees. The result stays in radians.
 
