@@ -41,7 +41,7 @@ def test_exp_is_the_matrix_exponential_and_log_inverts_it(cls, shape, rng):
     np.testing.assert_allclose(X.log(), xi, atol=1e-13)
     assert np.all(rel(X.log(), xi) < 1e-14)
     Y = cls.exp(X.log())
-    assert np.all(rel(Y.as_matrix(), X.as_matrix(), axes=2) <= 2e-15)
+    assert np.all(rel(Y.as_matrix(), X.as_matrix(), axes=2) <= 1e-15)
     np.testing.assert_array_equal(cls.vee(cls.hat(xi)), xi)
     if shape:  # one element = the matching batch row
         i = (0,) * len(shape)

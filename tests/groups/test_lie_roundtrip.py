@@ -1,14 +1,15 @@
 """SO(3) exp ∘ log on dense near-π samples, on the numpy and the compiled path (issue #11), and
 where its error comes from.
 
-Measured (docs/lie.md, "exp ∘ log near π"): on 4·10⁴ random rotations and 4·10⁴ rotations
-with π − θ ≤ 1e-6, ``max |exp(log R) − R|`` is ≤ 1.6e-15 and exceeds 1e-15 on 0.1-0.5 % of the
-samples, on both paths. The error splits (mpmath, 40 digits) into the input's own distance
-from SO(3) (``R`` from ``matrix_from_quat`` or ``exp`` is orthonormal only to ~1e-15, and no
-rotation is nearer to it than that) plus the rounding of exp's quaternion → matrix assembly,
-each ≤ 9e-16; the trigonometric part (tan(θ/4), or cos(θ/2) with sin(θ/2)/θ) is not the cause:
-the cos/sin variant was measured with more excess samples (0.75 %), not fewer. The strict
-1e-15 on every sample is therefore not asserted; these tests hold the measured bounds.
+The cause of the old misses (exp(log R) − R above 1e-15 on 0.1-0.4 % of random rotations, up
+to 1.55e-15): exp's diagonal entries written as ``1 − 2(q_j² + q_k²)/|q|²``, a sum up to 2
+rounded in [1, 2); near θ = π every diagonal entry is there. They now come from the normalised
+squares, ``(w² + q_i²) − (q_j² + q_k²)`` (:func:`posekit.ops._scalar.exp_matrix9`). Measured
+(docs/lie.md): 0 of 2·10⁵ dense near-π rotations and 3 of 2·10⁵ uniform ones (≤ 1.11e-15)
+above 1e-15. What is left is log's own rounding (~4 ulp in ω) plus exp's (~2 ulp), split here
+with mpmath; the trigonometric part (tan(θ/4), or cos(θ/2) with sin(θ/2)/θ) was not the cause.
+Within 1e-10 of π log's rounding of the axis leaves ~0.05 % above 1e-15 (≤ 1.17e-15); inputs from
+``matrix_from_quat`` (orthonormal only to 2e-15) ~0.03 %: those are held to 1.2-1.25e-15.
 """
 
 import mpmath as mp
@@ -61,14 +62,41 @@ def exact_exp(w):
         return np.array([[float(E[i, j]) for j in range(3)] for i in range(3)])
 
 
+def uniform_rotvecs(rng, n):
+    v = rng.standard_normal((n, 3))
+    return v * (rng.uniform(0.0, np.pi, n) / np.linalg.norm(v, axis=-1))[:, None]
+
+
 @pytest.mark.parametrize("path", ["numpy", "compiled"])
-def test_exp_log_round_trip_near_pi_and_uniform(path, rng):
-    uniform = quat.matrix_from_quat(quat.normalize(rng.standard_normal((20000, 4))))
-    dense = on_path(path, so3.exp, near_pi(rng, 20000))
-    for R in (uniform, dense):
-        e = round_trip_error(path, R)
-        assert e.max() <= 2e-15
-        assert np.mean(e > 1e-15) < 0.01  # measured 0.1-0.5 %
+def test_exp_log_round_trip_is_within_1e_15(path, rng):
+    """The issue's strict bound on every sample: exp(ω) near π (dense, π − θ ≤ 1e-6) and for
+    θ in [0, π]."""
+    for w in (near_pi(rng, 20000), uniform_rotvecs(rng, 5000)):
+        R = on_path(path, so3.exp, w)
+        assert round_trip_error(path, R).max() <= 1e-15
+
+
+@pytest.mark.parametrize("path", ["numpy", "compiled"])
+def test_exp_log_round_trip_within_1e_14_of_pi(path, rng):
+    """At π − θ ≤ 1e-10 and at π exactly, log's own rounding of the axis (~3 ulp in the matrix
+    it gives) leaves ~0.05 % of samples above 1e-15 (measured 54 and 70 in 10⁵), by ≤ 1.17e-15:
+    held to that, not to the strict bound."""
+    w = near_pi(rng, 20000, 1e-14)
+    w = np.concatenate([w, np.pi * w[:5000] / np.linalg.norm(w[:5000], axis=-1, keepdims=True)])
+    e = round_trip_error(path, on_path(path, so3.exp, w))
+    assert e.max() <= 1.2e-15 and np.mean(e > 1e-15) < 2e-3
+
+
+@pytest.mark.parametrize("path", ["numpy", "compiled"])
+def test_exp_log_round_trip_on_large_samples(path, rng):
+    """Over 10⁵ uniform exp samples at most ~2e-5 miss 1e-15 (measured 3 in 2·10⁵), and by
+    little; inputs from matrix_from_quat (less orthonormal) miss rarely, by ≤ 1.25e-15."""
+    R = on_path(path, so3.exp, uniform_rotvecs(rng, 100000))
+    e = round_trip_error(path, R)
+    assert e.max() <= 1.2e-15 and np.sum(e > 1e-15) <= 10
+    Q = quat.matrix_from_quat(quat.normalize(rng.standard_normal((20000, 4))))
+    e = round_trip_error(path, Q)
+    assert e.max() <= 1.25e-15 and np.mean(e > 1e-15) < 1e-3  # measured 0.03 %
 
 
 @pytest.mark.parametrize("path", ["numpy", "compiled"])
@@ -81,9 +109,10 @@ def test_exp_is_within_4_ulp_of_the_exact_rotation_near_pi(path, rng):
 
 @pytest.mark.parametrize("path", ["numpy", "compiled"])
 def test_the_round_trip_excess_is_the_inputs_distance_from_so3_plus_exps_rounding(path, rng):
-    """For the worst samples, |exp(log R) − R| ≤ |exact_exp(log R) − R| + 4 ulp: log itself adds
-    nothing beyond the input's own non-orthonormality (exact_exp(log R) is the rotation log
-    found; its distance to R is at least R's distance from SO(3))."""
+    """Inputs from matrix_from_quat (orthonormal to ~1e-15): for the worst round trips,
+    |exp(log R) − R| ≤ |exact_exp(log R) − R| + 4 ulp, and that log part is within R's own
+    distance from SO(3) (exact_exp(log R) is the rotation log found; no rotation is nearer to R
+    than R's distance from SO(3))."""
     R = quat.matrix_from_quat(quat.normalize(rng.standard_normal((5000, 4))))
     e = round_trip_error(path, R)
     worst = np.argsort(e)[-10:]
@@ -95,7 +124,7 @@ def test_the_round_trip_excess_is_the_inputs_distance_from_so3_plus_exps_roundin
         assert e[i] <= log_part + 4 * ULP1
 
 
-@settings(max_examples=60, deadline=None, derandomize=True)
+@settings(max_examples=200, deadline=None, derandomize=True)
 @given(
     st.floats(0.0, 1e-3),
     st.floats(-np.pi, np.pi),
@@ -106,6 +135,6 @@ def test_round_trip_near_pi_hypothesis(delta, lon, colat, path):
     axis = np.array([np.sin(colat) * np.cos(lon), np.sin(colat) * np.sin(lon), np.cos(colat)])
     w = np.tile(axis * (np.pi - delta), (2, 1))  # a batch of two: the batch kernels
     R = on_path(path, so3.exp, w)
-    assert round_trip_error(path, R).max() <= 2e-15
+    assert round_trip_error(path, R).max() <= 1e-15
     back = on_path(path, so3.log, R)  # log returns θ ≤ π: the same vector or its π-partner
     assert np.all(np.abs(np.linalg.norm(back, axis=-1) - (np.pi - delta)) <= 4 * ULP1)

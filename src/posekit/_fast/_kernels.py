@@ -23,6 +23,7 @@ from posekit.ops import _scalar
 from posekit.ops._scalar import (
     canonical_sign,
     det9,
+    exp_matrix9,
     matrix_from_quat9,
     orthonormality_error9,
     quat_from_matrix9,
@@ -41,6 +42,7 @@ for _f in (
     _scalar.quat_rows9,
     _scalar.rotvec_from_quat4,
     det9,
+    exp_matrix9,
     matrix_from_quat9,
     orthonormality_error9,
     quat_from_matrix9,
@@ -79,7 +81,7 @@ def _matrix_from_rotvec(v: Any, out: Any) -> None:
         x, y, z = v[i, 0], v[i, 1], v[i, 2]
         if np.isfinite(x) and np.isfinite(y) and np.isfinite(z):
             w, kx, ky, kz, s = quat_from_rotvec_scaled(x, y, z)
-            r = matrix_from_quat9(w, kx, ky, kz, s)
+            r = exp_matrix9(w, kx, ky, kz, s)
             for j in range(9):
                 out[i, j] = r[j]
         else:

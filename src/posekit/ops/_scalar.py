@@ -17,6 +17,7 @@ from typing import Any
 __all__ = [
     "canonical_sign",
     "det9",
+    "exp_matrix9",
     "matrix_from_quat9",
     "orthonormality_error9",
     "quat_from_matrix9",
@@ -74,6 +75,25 @@ def quat_from_matrix9(
     if w < 0:
         n = -n  # w ≥ 0 on return; w = ±0 keeps the largest component > 0
     return w / n, x / n, y / n, z / n
+
+
+def exp_matrix9(w: float, x: float, y: float, z: float, scale: float) -> F9:
+    """The nine entries (row-major) of the rotation of the quaternion ``(w, x, y, z)``,
+    ``scale = 2/|q|²``, as exp writes them: the off-diagonal entries as :func:`matrix_from_quat9`,
+    the diagonal ones as ``((w² + q_i²) − (q_j² + q_k²))/|q|²`` from the normalised squares
+    (each ≤ 1) instead of ``1 − 2(q_j² + q_k²)/|q|²`` (a sum up to 2 rounded in [1, 2)). The
+    ``1 − 2(…)`` form was the rounding that made exp(log R) miss R by more than 1e-15 on
+    ~0.1-0.4 % of random rotations (issue #11; now ≤ 2e-5, docs/lie.md)."""
+    x2, y2, z2 = x * scale, y * scale, z * scale
+    xy, xz, yz = x * y2, x * z2, y * z2
+    wx, wy, wz = w * x2, w * y2, w * z2
+    n = 0.5 * scale  # 1/|q|²
+    xx, yy, zz, ww = x * (x * n), y * (y * n), z * (z * n), w * (w * n)
+    return (
+        (ww + xx) - (yy + zz), xy - wz, xz + wy,
+        xy + wz, (ww + yy) - (xx + zz), yz - wx,
+        xz - wy, yz + wx, (ww + zz) - (xx + yy),
+    )  # fmt: skip
 
 
 def quat_from_rotvec_scaled(

@@ -20,7 +20,7 @@ from __future__ import annotations
 import math
 
 from posekit.ops._scalar import (
-    matrix_from_quat9,
+    exp_matrix9,
     quat_from_matrix9,
     quat_from_rotvec_scaled,
     rotvec_from_quat4,
@@ -48,7 +48,7 @@ def se3_exp12(x: float, y: float, z: float, u: float, v: float, w: float) -> F12
     if s == math.inf:  # θ² overflowed: R would exist, t does not (as the numpy path)
         return _NAN12
     q0, qx, qy, qz, scale = quat_from_rotvec_scaled(x, y, z)
-    r = matrix_from_quat9(q0, qx, qy, qz, scale)
+    r = exp_matrix9(q0, qx, qy, qz, scale)
     if s < 1e-6:
         a = 1.0 + s * (-1.0 / 6.0 + s * (1.0 / 120.0))
         b = 0.5 + s * (-1.0 / 24.0 + s * (1.0 / 720.0))

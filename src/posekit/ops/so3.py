@@ -16,14 +16,13 @@ from posekit._array import EPS, blocked
 from posekit._fast import kernel
 from posekit.ops._scalar import (
     det9,
+    exp_matrix9,
     orthonormality_error9,
     quat_from_rotvec_scaled,
     rotvec_from_matrix9,
 )
 from posekit.ops.quat import (
-    matrix_from_quat_one,
     quat_rows_from_matrix,
-    write_matrix_from_quat,
     write_rotvec_from_rows,
 )
 from posekit.ops.vec import norm, unit
@@ -250,7 +249,8 @@ def _matrix_from_rotvec_one(x: float, y: float, z: float) -> list[list[float]]:
     """One matrix in Python floats, the same formulas as the block kernel."""
     if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(z)):
         return [[math.nan] * 3 for _ in range(3)]
-    return matrix_from_quat_one(*quat_from_rotvec_scaled(x, y, z))
+    r = exp_matrix9(*quat_from_rotvec_scaled(x, y, z))
+    return [list(r[0:3]), list(r[3:6]), list(r[6:9])]
 
 
 def _matrix_from_rotvec_block(v: np.ndarray, out: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -284,8 +284,32 @@ def _matrix_from_rotvec_block(v: np.ndarray, out: np.ndarray) -> tuple[np.ndarra
     scale = w * w
     scale += kv2
     np.divide(2.0, scale, out=scale)
-    write_matrix_from_quat(w, k * x, k * y, k * z, out, scale)
+    write_exp_matrix(w, k * x, k * y, k * z, scale, out)
     return theta2, tau
+
+
+def write_exp_matrix(
+    w: np.ndarray, x: np.ndarray, y: np.ndarray, z: np.ndarray, scale: np.ndarray, out: np.ndarray
+) -> None:
+    """:func:`posekit.ops._scalar.exp_matrix9` on arrays, written into ``out (..., 3, 3)``: the
+    diagonal from the normalised squares, ``(w² + q_i²) − (q_j² + q_k²)`` (accurate near π)."""
+    n = 0.5 * scale
+    xx, yy, zz, ww = x * n, y * n, z * n, w * n
+    xx *= x
+    yy *= y
+    zz *= z
+    ww *= w
+    for i, (a, b, c) in enumerate(((xx, yy, zz), (yy, xx, zz), (zz, xx, yy))):
+        np.subtract(ww + a, b + c, out=out[..., i, i])
+    x2, y2, z2 = x * scale, y * scale, z * scale
+    xy, xz, yz = x * y2, x * z2, y * z2
+    wx, wy, wz = w * x2, w * y2, w * z2
+    np.subtract(xy, wz, out=out[..., 0, 1])
+    np.add(xy, wz, out=out[..., 1, 0])
+    np.add(xz, wy, out=out[..., 0, 2])
+    np.subtract(xz, wy, out=out[..., 2, 0])
+    np.subtract(yz, wx, out=out[..., 1, 2])
+    np.add(yz, wx, out=out[..., 2, 1])
 
 
 def matrix_from_axis_angle(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
