@@ -96,9 +96,16 @@ def matrices(rng):
 
 
 def test_matrix_from_rotvec_and_so3_exp(rng):
+    """The documented bound of 3 ulp: the compiled loop takes cos(θ/2) and sin(θ/2)/θ from
+    polynomials (``_scalar.half_angle_poly``, ≤ 1.6 ulp against mpmath) where numpy takes libm's
+    (≤ 1.2 ulp); the matrix moves by up to twice that (measured 2.25 ulp on 4.6e3 samples).
+    Outside θ² ≤ 22 and for NaN/inf both run libm: 2 ulp."""
     v = rotvecs(rng)
-    assert_ulp(*both(so3.matrix_from_rotvec, v), core=2)
-    assert_ulp(*both(so3.exp, v[:4200].reshape(-1, 7, 3)), core=2)  # batch shape kept
+    assert_ulp(*both(so3.matrix_from_rotvec, v), core=2, n=3.0)
+    assert_ulp(*both(so3.exp, v[:4200].reshape(-1, 7, 3)), core=2, n=3.0)  # batch shape kept
+    far = v[~(np.sum(np.minimum(np.abs(v), 1e100) ** 2, axis=-1) <= 22.0)]  # incl. NaN, inf
+    assert len(far) > 100
+    assert_ulp(*both(so3.matrix_from_rotvec, far), core=2)
 
 
 def test_rotvec_from_matrix_and_so3_log(rng):

@@ -24,8 +24,10 @@ from posekit.ops._scalar import (
     canonical_sign,
     det9,
     exp_matrix9,
+    half_angle_poly,
     matrix_from_quat9,
     orthonormality_error9,
+    quat_from_half_angle,
     quat_from_matrix9,
     quat_from_rotvec_scaled,
     quat_multiply,
@@ -43,12 +45,16 @@ for _f in (
     _scalar.rotvec_from_quat4,
     det9,
     exp_matrix9,
+    half_angle_poly,
     matrix_from_quat9,
     orthonormality_error9,
+    quat_from_half_angle,
     quat_from_matrix9,
     quat_from_rotvec_scaled,
     quat_multiply,
     rotvec_from_matrix9,
+    _scalar.half_angle_libm,
+    _scalar.rotvec_half_angle,
     unit4,
 ):
     register_jitable(error_model="numpy")(_f)  # callable from the compiled loops below
@@ -75,18 +81,38 @@ def _quat_from_matrix(R: Any, out: Any) -> None:
             out[i, j] = q[j]
 
 
+_POLY_MAX = _scalar.HALF_ANGLE_POLY_MAX
+_ROTVEC_BLOCK = 256  # rows per block: the polynomial pass, then (rarely) the libm fix-up
+
+
 @_jit
 def _matrix_from_rotvec(v: Any, out: Any) -> None:
-    for i in range(v.shape[0]):
-        x, y, z = v[i, 0], v[i, 1], v[i, 2]
-        if np.isfinite(x) and np.isfinite(y) and np.isfinite(z):
-            w, kx, ky, kz, s = quat_from_rotvec_scaled(x, y, z)
+    """Blocks of rows: a pass with no libm call (cos(θ/2), sin(θ/2)/θ from the polynomials of
+    :func:`half_angle_poly`), then the rows it could not take (θ² > 22, NaN, inf) again through
+    :func:`quat_from_rotvec_scaled` (libm), as the one-element path."""
+    n = v.shape[0]
+    for b in range(0, n, _ROTVEC_BLOCK):
+        e = min(b + _ROTVEC_BLOCK, n)
+        far = 0
+        for i in range(b, e):
+            x, y, z = v[i, 0], v[i, 1], v[i, 2]
+            t2 = x * x + y * y + z * z
+            ok = t2 <= _POLY_MAX  # False for NaN
+            far += not ok
+            t2 = t2 if ok else 0.0
+            c, k = half_angle_poly(t2)
+            w, kx, ky, kz, s = quat_from_half_angle(c, k, x, y, z, np.sqrt(t2))
             r = exp_matrix9(w, kx, ky, kz, s)
             for j in range(9):
                 out[i, j] = r[j]
-        else:
-            for j in range(9):
-                out[i, j] = np.nan
+        if far:
+            for i in range(b, e):
+                x, y, z = v[i, 0], v[i, 1], v[i, 2]
+                if not x * x + y * y + z * z <= _POLY_MAX:
+                    w, kx, ky, kz, s = quat_from_rotvec_scaled(x, y, z)
+                    r = exp_matrix9(w, kx, ky, kz, s)
+                    for j in range(9):
+                        out[i, j] = r[j]
 
 
 @_jit

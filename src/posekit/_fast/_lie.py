@@ -18,11 +18,12 @@ from numba.extending import register_jitable
 
 from posekit._fast._cache import formula_aware_cache
 from posekit.ops import _scalar, _scalar_lie
-from posekit.ops._scalar_lie import se3_exp12, se3_log6
+from posekit.ops._scalar import HALF_ANGLE_POLY_MAX, half_angle_poly
+from posekit.ops._scalar_lie import se3_exp12, se3_exp12_half, se3_log6
 
 __all__ = ["KERNELS"]
 
-for _f in (se3_exp12, se3_log6):
+for _f in (se3_exp12_half, se3_exp12, se3_log6):
     register_jitable(error_model="numpy")(_f)
 
 
@@ -34,7 +35,13 @@ _jit = numba.njit(cache=True, nogil=True, error_model="numpy")
 def _se3_exp(xi: Any, out: Any) -> None:
     for i in range(xi.shape[0]):
         e = xi[i]
-        m = se3_exp12(e[0], e[1], e[2], e[3], e[4], e[5])
+        x, y, z = e[0], e[1], e[2]
+        s = x * x + y * y + z * z
+        if s <= HALF_ANGLE_POLY_MAX and np.isfinite(e[3] + e[4] + e[5]):
+            ch, k = half_angle_poly(s)  # no libm call (as the SO(3) loop)
+            m = se3_exp12_half(x, y, z, e[3], e[4], e[5], s, np.sqrt(s), ch, k)
+        else:  # large angles, NaN, inf: libm, as the one-element path
+            m = se3_exp12(x, y, z, e[3], e[4], e[5])
         o = out[i]
         for j in range(12):
             o[j] = m[j]

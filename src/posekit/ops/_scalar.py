@@ -15,15 +15,20 @@ import math
 from typing import Any
 
 __all__ = [
+    "HALF_ANGLE_POLY_MAX",
     "canonical_sign",
     "det9",
     "exp_matrix9",
+    "half_angle_libm",
+    "half_angle_poly",
     "matrix_from_quat9",
     "orthonormality_error9",
+    "quat_from_half_angle",
     "quat_from_matrix9",
     "quat_from_rotvec_scaled",
     "quat_multiply",
     "rotvec_from_matrix9",
+    "rotvec_half_angle",
     "scaled_unit",
     "unit4",
 ]
@@ -83,7 +88,7 @@ def exp_matrix9(w: float, x: float, y: float, z: float, scale: float) -> F9:
     the diagonal ones as ``((w² + q_i²) − (q_j² + q_k²))/|q|²`` from the normalised squares
     (each ≤ 1) instead of ``1 − 2(q_j² + q_k²)/|q|²`` (a sum up to 2 rounded in [1, 2)). The
     ``1 − 2(…)`` form was the rounding that made exp(log R) miss R by more than 1e-15 on
-    ~0.1-0.4 % of random rotations (issue #11; now ≤ 2e-5, docs/lie.md)."""
+    ~0.1-0.4 % of random rotations (issue #11; now a few in 10⁵, docs/lie.md)."""
     x2, y2, z2 = x * scale, y * scale, z * scale
     xy, xz, yz = x * y2, x * z2, y * z2
     wx, wy, wz = w * x2, w * y2, w * z2
@@ -96,27 +101,117 @@ def exp_matrix9(w: float, x: float, y: float, z: float, scale: float) -> F9:
     )  # fmt: skip
 
 
+#: θ² up to which :func:`half_angle_poly` holds (θ ≤ 3π/2 − 0.02: the reduced argument of
+#: its far branch stays within π/4). Every logarithm (θ ≤ π) is inside.
+HALF_ANGLE_POLY_MAX = 22.0
+
+_PIO4 = 0.7853981633974483  # π/4
+_PIO2_HI = 1.5707963267948966  # π/2 in two parts (Cody & Waite): hi + lo = π/2 to ~1e-33
+_PIO2_LO = 6.123233995736766e-17
+
+
+def half_angle_poly(theta2: float) -> tuple[float, float]:
+    """``(cos(θ/2), sin(θ/2)/θ)`` from ``θ²`` for ``0 ≤ θ² ≤`` :data:`HALF_ANGLE_POLY_MAX` with
+    no libm call (the compiled batch loop; branch-free, ready for SIMD): with ``h = θ/2``, the
+    Taylor polynomials of ``cos r`` and ``sin r / r`` in ``u = r²`` on ``|r| ≤ π/4`` (truncation
+    < 3e-18), at ``r = h`` below π/4, else at ``r = π/2 − h`` (exact by Sterbenz, π/2 in two
+    parts), where ``cos h = sin r`` and ``sin h = cos r``. Within 2 ulp of the exact values
+    (measured 1.3 and 1.6 ulp against mpmath, tests/ops/test_rotvec_poly.py)."""
+    theta = math.sqrt(theta2)
+    h = 0.5 * theta
+    near = h <= _PIO4
+    r = (_PIO2_HI - h) + _PIO2_LO
+    u = h * h if near else r * r
+    # cos r = 1 − u/2 + u² P(u), the 1 − u/2 compensated (as fdlibm's __kernel_cos);
+    # sin r / r = 1 + u S(u): rounded once at the end, within 1 ulp
+    p = 1.0 / 24.0 + u * (
+        -1.0 / 720.0
+        + u
+        * (
+            1.0 / 40320.0
+            + u
+            * (
+                -1.0 / 3628800.0
+                + u
+                * (1.0 / 479001600.0 + u * (-1.0 / 87178291200.0 + u * (1.0 / 20922789888000.0)))
+            )
+        )
+    )
+    hz = 0.5 * u
+    one = 1.0 - hz
+    c = one + (((1.0 - one) - hz) + u * u * p)
+    q = u * (
+        -1.0 / 6.0
+        + u
+        * (
+            1.0 / 120.0
+            + u
+            * (
+                -1.0 / 5040.0
+                + u
+                * (
+                    1.0 / 362880.0
+                    + u
+                    * (
+                        -1.0 / 39916800.0
+                        + u
+                        * (
+                            1.0 / 6227020800.0
+                            + u * (-1.0 / 1307674368000.0 + u * (1.0 / 355687428096000.0))
+                        )
+                    )
+                )
+            )
+        )
+    )
+    if near:
+        return c, 0.5 + 0.5 * q  # cos h, (sin h / h) / 2
+    return r + r * q, c / theta  # sin r, cos r / θ
+
+
+def half_angle_libm(theta2: float, theta: float) -> tuple[float, float]:
+    """``(cos(θ/2), sin(θ/2)/θ)`` by libm for any finite ``θ`` (``θ² = θ·θ`` or inf); the
+    series ``(1 − θ²/24 (1 − θ²/80))/2`` where ``θ² < 1e-6`` (truncation < 1e-20)."""
+    h = 0.5 * theta
+    if theta2 < 1e-06:
+        return math.cos(h), 0.5 - theta2 / 48.0 * (1.0 - theta2 / 80.0)
+    return math.cos(h), math.sin(h) / theta
+
+
+def quat_from_half_angle(
+    c: float, k: float, x: float, y: float, z: float, theta: float
+) -> tuple[float, float, float, float, float]:
+    """``(w, kx, ky, kz, 2/|q|²)`` from ``c = cos(θ/2)`` and ``k = sin(θ/2)/θ``: the quaternion
+    ``(cos(θ/2), sin(θ/2)/θ · v)`` with the ``2/|q|²`` of its own computed norm (so the matrix is
+    orthonormal to ~1 ulp whatever the rounding of ``c`` and ``k``)."""
+    kt = k * theta
+    return c, k * x, k * y, k * z, 2.0 / (c * c + kt * kt)
+
+
+def rotvec_half_angle(x: float, y: float, z: float) -> tuple[float, float, float, float]:
+    """``(θ², θ, cos(θ/2), sin(θ/2)/θ)`` of the rotation vector ``v = (x, y, z)``, ``θ = |v|``,
+    by libm (:func:`half_angle_libm`); |v| > 1e154 overflows θ² (inf): θ then comes unsquared.
+    A non-finite ``v``: θ and the two values NaN."""
+    theta2 = x * x + y * y + z * z
+    theta = math.hypot(math.hypot(x, y), z) if theta2 == math.inf else math.sqrt(theta2)
+    if not math.isfinite(theta):
+        return theta2, math.nan, math.nan, math.nan
+    c, k = half_angle_libm(theta2, theta)
+    return theta2, theta, c, k
+
+
 def quat_from_rotvec_scaled(
     x: float, y: float, z: float
 ) -> tuple[float, float, float, float, float]:
-    """``(w, kx, ky, kz, 2/|q|²)``: a quaternion proportional to the rotation of the vector.
-
-    With ``τ = tan(θ/4)`` the quaternion is proportional to ``(1 − τ², 2τ/θ · v)`` (half-angle
-    tangent formulas: one tan instead of sin and cos); normalising by its own squared norm keeps
-    the matrix orthonormal to ~1 ulp. ``2τ/θ`` by its series where ``θ² < 1e-6`` (truncation
-    < 1e-19). |v| > 1e154 overflows θ²: θ then comes unsquared.
+    """``(w, kx, ky, kz, 2/|q|²)``: the half-angle quaternion ``(cos(θ/2), sin(θ/2)/θ · v)`` of
+    the rotation vector ``v``, ``θ = |v|`` (:func:`rotvec_half_angle`, :func:`quat_from_half_angle`);
+    a non-finite ``v`` gives NaN. The compiled batch loops take cos(θ/2) and sin(θ/2)/θ from
+    :func:`half_angle_poly` for θ² ≤ 22 (the same values to 2 ulp), libm here. Unlike the former
+    ``(1 − tan²(θ/4), 2 tan(θ/4)/θ · v)``, cos(θ/2) keeps its relative accuracy near θ = π, so
+    the two ways agree near π too (a 1-ulp change of tan(θ/4) moved the matrix by 4 ulp there).
     """
-    theta2 = x * x + y * y + z * z
-    theta = math.hypot(math.hypot(x, y), z) if theta2 == math.inf else math.sqrt(theta2)
-    tau = math.tan(0.25 * theta) if math.isfinite(theta) else math.nan
-    w = 1.0 - tau * tau
-    k = (
-        0.5 * (1.0 + theta2 / 48.0 * (1.0 + theta2 / 40.0))
-        if theta2 < 1e-06
-        else (tau + tau) / theta
-    )
-    kv2 = (k * theta) ** 2 if theta2 == math.inf else k * k * theta2
-    return w, k * x, k * y, k * z, 2.0 / (w * w + kv2)
+    _, theta, c, k = rotvec_half_angle(x, y, z)
+    return quat_from_half_angle(c, k, x, y, z, theta)
 
 
 def rotvec_from_quat4(w: float, x: float, y: float, z: float) -> tuple[float, float, float]:

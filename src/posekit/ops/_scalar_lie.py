@@ -6,11 +6,11 @@ beyond ``_scalar``'s leaf formulas, tuples out): the single-element path of
 batches (``posekit[fast]``, numba). The numpy block kernels of ``se3_lie`` are the reference;
 the tests hold the three paths equal to a few ulp (tests/groups/test_lie_fast.py).
 
-``exp``: ``R`` through the half-angle quaternion of :func:`~posekit.ops._scalar.quat_from_rotvec_scaled`
-(one ``tan``), ``t = J_l(ω) v = a v + b ω × v + c (ω·v) ω`` with ``a = sin θ/θ``,
-``b = (1 − cos θ)/θ²``, ``c = (θ − sin θ)/θ³`` read off the same quaternion (with ``τ = tan(θ/4)``:
-``k = 2τ/θ``, ``w = 1 − τ²``, ``2/|q|² = 2/(1 + τ²)²``, so ``a = k w (2/|q|²)``, ``b = k² (2/|q|²)``),
-no second trigonometric call. ``log``: ``ω`` through the quaternion (Shepperd's largest-diagonal
+``exp``: ``R`` through the half-angle quaternion ``(w, k v)`` of
+:func:`~posekit.ops._scalar.rotvec_half_angle` (``w = cos(θ/2)``, ``k = sin(θ/2)/θ``),
+``t = J_l(ω) v = a v + b ω × v + c (ω·v) ω`` with ``a = sin θ/θ = k w (2/|q|²)``,
+``b = (1 − cos θ)/θ² = k² (2/|q|²)``, ``c = (θ − sin θ)/θ³ = (1 − a)/θ²`` read off the same
+quaternion, no further trigonometric call. ``log``: ``ω`` through the quaternion (Shepperd's largest-diagonal
 row), ``v = J_l(ω)⁻¹ t = e t − ω × t/2 + d (ω·t) ω`` with ``e = (θ/2) cot(θ/2) = (θ/2) w/|q_v|``
 and ``d = (1 − e)/θ²`` (Barfoot 2017, ch. 7). Series below ``θ² = 1e-6`` (truncation < 1e-21).
 """
@@ -21,12 +21,13 @@ import math
 
 from posekit.ops._scalar import (
     exp_matrix9,
+    quat_from_half_angle,
     quat_from_matrix9,
-    quat_from_rotvec_scaled,
     rotvec_from_quat4,
+    rotvec_half_angle,
 )
 
-__all__ = ["se3_exp12", "se3_log6"]
+__all__ = ["se3_exp12", "se3_exp12_half", "se3_log6"]
 
 F6 = tuple[float, float, float, float, float, float]
 F12 = tuple[
@@ -47,15 +48,23 @@ def se3_exp12(x: float, y: float, z: float, u: float, v: float, w: float) -> F12
     s = x * x + y * y + z * z
     if s == math.inf:  # θ² overflowed: R would exist, t does not (as the numpy path)
         return _NAN12
-    q0, qx, qy, qz, scale = quat_from_rotvec_scaled(x, y, z)
+    _, theta, ch, k = rotvec_half_angle(x, y, z)  # cos(θ/2), sin(θ/2)/θ
+    return se3_exp12_half(x, y, z, u, v, w, s, theta, ch, k)
+
+
+def se3_exp12_half(
+    x: float, y: float, z: float, u: float, v: float, w: float,
+    s: float, theta: float, ch: float, k: float,
+) -> F12:  # fmt: skip
+    """:func:`se3_exp12` of a finite twist from ``s = θ²``, ``θ``, ``ch = cos(θ/2)`` and
+    ``k = sin(θ/2)/θ`` (libm's, or the compiled loop's polynomials)."""
+    q0, qx, qy, qz, scale = quat_from_half_angle(ch, k, x, y, z, theta)
     r = exp_matrix9(q0, qx, qy, qz, scale)
     if s < 1e-6:
         a = 1.0 + s * (-1.0 / 6.0 + s * (1.0 / 120.0))
         b = 0.5 + s * (-1.0 / 24.0 + s * (1.0 / 720.0))
         c = 1.0 / 6.0 + s * (-1.0 / 120.0 + s * (1.0 / 5040.0))
     else:
-        ax, ay, az = abs(x), abs(y), abs(z)  # k = 2τ/θ back from the largest component
-        k = (qx / x if ax >= az else qz / z) if ax >= ay else (qy / y if ay >= az else qz / z)
         a = k * q0 * scale  # sin θ/θ
         b = k * k * scale  # (1 − cos θ)/θ²
         c = (1.0 - a) / s  # (θ − sin θ)/θ³

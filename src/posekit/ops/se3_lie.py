@@ -76,27 +76,17 @@ _E3, _D3 = (1.0, -1 / 12, -1 / 720), (1 / 12, 1 / 720, 1 / 30240)
 
 
 def _exp_block(xi: np.ndarray, out: np.ndarray) -> None:
-    s, tau = _matrix_from_rotvec_block(xi[:, :3], out[:, :3, :3])  # s = θ², τ = tan(θ/4)
+    # R and its half-angle quaternion (cos(θ/2), k ω), k = sin(θ/2)/θ, normalised by 2/|q|²
+    s, ch, kh, scale = _matrix_from_rotvec_block(xi[:, :3], out[:, :3, :3])
     w, v = np.ascontiguousarray(xi.T).reshape(2, 3, -1)
-    inv_t = np.sqrt(s)
-    np.divide(1.0, inv_t, out=inv_t)  # 1/θ (inf at 0: replaced by the series below)
-    t2 = tau * tau
-    inv_u = 1.0 + t2
-    np.divide(1.0, inv_u, out=inv_u)  # 1/(1 + τ²)
-    sh = tau + tau
-    sh *= inv_u  # sin(θ/2)
-    a = sh + sh
-    a *= inv_u
-    np.subtract(1.0, t2, out=t2)
-    a *= t2  # sin θ = 2 sin(θ/2) cos(θ/2), cos(θ/2) = (1 − τ²)/(1 + τ²)
-    c = s * inv_t  # θ
-    c -= a
-    c *= inv_t
-    c /= s  # (θ − sin θ)/θ³
-    a *= inv_t  # sin θ / θ
-    b = sh * inv_t
-    b *= b
-    b += b  # (1 − cos θ)/θ² = 2 (sin(θ/2)/θ)²
+    b = kh * scale
+    a = b * ch  # sin θ/θ = 2 k cos(θ/2)
+    b *= kh  # (1 − cos θ)/θ² = 2 k²
+    c = np.subtract(1.0, a)
+    c /= s  # (θ − sin θ)/θ³ = (1 − sin θ/θ)/θ²
+    over = s == np.inf
+    if over.any():  # |ω| > 1e154: θ² overflowed, t does not exist (NaN, as the scalar path)
+        c[over] = np.nan
     small = s < 1e-6
     if small.any():
         a, b, c = (np.where(small, cf.horner(s, k), x) for k, x in ((_A3, a), (_B3, b), (_C3, c)))

@@ -234,7 +234,10 @@ def matrix_from_rotvec(v: np.ndarray) -> np.ndarray:
 
     Through the half-angle quaternion ``(cos θ/2, sin(θ/2)/θ · v)`` written out as a matrix
     (no ``1 − cos θ`` cancellation); ``sin(θ/2)/θ`` by its Taylor series where ``θ² < 1e-6``.
-    Blocked over the batch (see :func:`posekit._array.blocked`).
+    Blocked over the batch (see :func:`posekit._array.blocked`). The diagonal comes from the
+    normalised squares (:func:`posekit.ops._scalar.exp_matrix9`, accurate near π). The compiled
+    path (``posekit[fast]``) takes cos(θ/2) and sin(θ/2)/θ from polynomials where θ² ≤ 22
+    (:func:`posekit.ops._scalar.half_angle_poly`; the same matrices to 3 ulp).
     """
     v = np.asarray(v, dtype=np.float64)
     if v.ndim == 1:
@@ -253,39 +256,35 @@ def _matrix_from_rotvec_one(x: float, y: float, z: float) -> list[list[float]]:
     return [list(r[0:3]), list(r[3:6]), list(r[6:9])]
 
 
-def _matrix_from_rotvec_block(v: np.ndarray, out: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Writes the matrices into ``out``; returns ``θ²`` and ``τ = tan(θ/4)`` (for SE(3) exp)."""
-    # One tan instead of sin and cos (2.5x cheaper): with τ = tan(θ/4) the quaternion is
-    # proportional to (1 − τ², 2τ/θ · v) (half-angle tangent formulas); normalising by its own
-    # computed squared norm keeps the matrix orthonormal to ~1 ulp for every θ.
-    # In-place arithmetic where possible: fewer temporaries, 15-20% faster at N = 1e6.
+def _matrix_from_rotvec_block(
+    v: np.ndarray, out: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Writes the matrices into ``out``; returns ``θ²``, ``w = cos(θ/2)``, ``k = sin(θ/2)/θ`` and
+    ``2/|q|²`` (for SE(3) exp): :func:`posekit.ops._scalar.quat_from_rotvec_scaled` on arrays,
+    then :func:`write_exp_matrix`. The quaternion is normalised by its own computed squared norm
+    (orthonormal to ~1 ulp); in-place arithmetic where possible (fewer temporaries)."""
     x, y, z = v[..., 0], v[..., 1], v[..., 2]
     theta2 = x * x
     theta2 += y * y
     theta2 += z * z
     over = theta2 == np.inf
-    any_over = bool(over.any())
     theta = np.sqrt(theta2)
-    if any_over:  # |v| > 1e154 overflows θ²: take θ without squaring
+    if over.any():  # |v| > 1e154 overflows θ²: take θ without squaring
         theta = np.where(over, np.hypot(np.hypot(x, y), z), theta)
-    tau = np.tan(0.25 * theta)
-    w = tau * tau
-    np.subtract(1.0, w, out=w)
-    k = tau + tau
-    with np.errstate(invalid="ignore", divide="ignore"):
-        k /= theta
+    h = 0.5 * theta
+    w = np.cos(h)
+    k = np.sin(h, out=h)
+    k /= theta
     small = theta2 < 1e-6
-    if small.any():  # 2 tan(θ/4)/θ = (1 + θ²/48 + θ⁴/1920 + …)/2; truncation < 1e-19
-        k = np.where(small, 0.5 * (1.0 + theta2 / 48.0 * (1.0 + theta2 / 40.0)), k)
-    kv2 = k * k  # |k v|² from the components themselves: orthonormal to ~1 ulp
-    kv2 *= theta2
-    if any_over:
-        kv2 = np.where(over, (k * theta) ** 2, kv2)
+    if small.any():  # sin(θ/2)/θ = (1 − θ²/24 + θ⁴/1920 − …)/2; truncation < 1e-20
+        k = np.where(small, 0.5 - theta2 / 48.0 * (1.0 - theta2 / 80.0), k)
+    kt = k * theta
+    kt *= kt
     scale = w * w
-    scale += kv2
+    scale += kt
     np.divide(2.0, scale, out=scale)
     write_exp_matrix(w, k * x, k * y, k * z, scale, out)
-    return theta2, tau
+    return theta2, w, k, scale
 
 
 def write_exp_matrix(
