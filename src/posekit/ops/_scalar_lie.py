@@ -21,10 +21,9 @@ import math
 
 from posekit.ops._scalar import (
     exp_matrix9,
-    quat_from_half_angle,
+    half_angle_libm,
     quat_from_matrix9,
     rotvec_from_quat4,
-    rotvec_half_angle,
 )
 
 __all__ = ["se3_exp12", "se3_exp12_half", "se3_log6"]
@@ -48,7 +47,8 @@ def se3_exp12(x: float, y: float, z: float, u: float, v: float, w: float) -> F12
     s = x * x + y * y + z * z
     if s == math.inf:  # θ² overflowed: R would exist, t does not (as the numpy path)
         return _NAN12
-    _, theta, ch, k = rotvec_half_angle(x, y, z)  # cos(θ/2), sin(θ/2)/θ
+    theta = math.sqrt(s)
+    ch, k = half_angle_libm(s, theta)  # cos(θ/2), sin(θ/2)/θ
     return se3_exp12_half(x, y, z, u, v, w, s, theta, ch, k)
 
 
@@ -58,8 +58,9 @@ def se3_exp12_half(
 ) -> F12:  # fmt: skip
     """:func:`se3_exp12` of a finite twist from ``s = θ²``, ``θ``, ``ch = cos(θ/2)`` and
     ``k = sin(θ/2)/θ`` (libm's, or the compiled loop's polynomials)."""
-    q0, qx, qy, qz, scale = quat_from_half_angle(ch, k, x, y, z, theta)
-    r = exp_matrix9(q0, qx, qy, qz, scale)
+    kt = k * theta  # quat_from_half_angle inlined
+    q0, scale = ch, 2.0 / (ch * ch + kt * kt)
+    r = exp_matrix9(q0, k * x, k * y, k * z, scale)
     if s < 1e-6:
         a = 1.0 + s * (-1.0 / 6.0 + s * (1.0 / 120.0))
         b = 0.5 + s * (-1.0 / 24.0 + s * (1.0 / 720.0))

@@ -8,8 +8,6 @@ Conventions: vectors are columns, ``R_AB`` maps coordinates in B to coordinates 
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from posekit._array import EPS, blocked
@@ -241,19 +239,17 @@ def matrix_from_rotvec(v: np.ndarray) -> np.ndarray:
     """
     v = np.asarray(v, dtype=np.float64)
     if v.ndim == 1:
-        return np.array(_matrix_from_rotvec_one(*v.tolist()))
+        return np.array(_matrix_from_rotvec_one(*v.tolist())).reshape(3, 3)
     fast = kernel("matrix_from_rotvec", v.size)
     if fast is not None:
         return fast(v)
     return blocked(_matrix_from_rotvec_block, v, 1, (3, 3))
 
 
-def _matrix_from_rotvec_one(x: float, y: float, z: float) -> list[list[float]]:
-    """One matrix in Python floats, the same formulas as the block kernel."""
-    if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(z)):
-        return [[math.nan] * 3 for _ in range(3)]
-    r = exp_matrix9(*quat_from_rotvec_scaled(x, y, z))
-    return [list(r[0:3]), list(r[3:6]), list(r[6:9])]
+def _matrix_from_rotvec_one(x: float, y: float, z: float) -> tuple[float, ...]:
+    """One matrix (nine entries, row-major) in Python floats, the block kernel's formulas; a
+    non-finite vector gives NaN (through :func:`posekit.ops._scalar.quat_from_rotvec_scaled`)."""
+    return exp_matrix9(*quat_from_rotvec_scaled(x, y, z))
 
 
 def _matrix_from_rotvec_block(
