@@ -8,22 +8,19 @@ Conventions: vectors are columns, ``R_AB`` maps coordinates in B to coordinates 
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from posekit._array import EPS, blocked
 from posekit._fast import kernel
 from posekit.ops._scalar import (
     det9,
+    exp_matrix9,
     orthonormality_error9,
     quat_from_rotvec_scaled,
     rotvec_from_matrix9,
 )
 from posekit.ops.quat import (
-    matrix_from_quat_one,
     quat_rows_from_matrix,
-    write_matrix_from_quat,
     write_rotvec_from_rows,
 )
 from posekit.ops.vec import norm, unit
@@ -235,57 +232,79 @@ def matrix_from_rotvec(v: np.ndarray) -> np.ndarray:
 
     Through the half-angle quaternion ``(cos θ/2, sin(θ/2)/θ · v)`` written out as a matrix
     (no ``1 − cos θ`` cancellation); ``sin(θ/2)/θ`` by its Taylor series where ``θ² < 1e-6``.
-    Blocked over the batch (see :func:`posekit._array.blocked`).
+    Blocked over the batch (see :func:`posekit._array.blocked`). The diagonal comes from the
+    normalised squares (:func:`posekit.ops._scalar.exp_matrix9`, accurate near π). The compiled
+    path (``posekit[fast]``) takes cos(θ/2) and sin(θ/2)/θ from polynomials where θ² ≤ 22
+    (:func:`posekit.ops._scalar.half_angle_poly`; the same matrices to 3 ulp).
     """
     v = np.asarray(v, dtype=np.float64)
     if v.ndim == 1:
-        return np.array(_matrix_from_rotvec_one(*v.tolist()))
+        return np.array(_matrix_from_rotvec_one(*v.tolist())).reshape(3, 3)
     fast = kernel("matrix_from_rotvec", v.size)
     if fast is not None:
         return fast(v)
     return blocked(_matrix_from_rotvec_block, v, 1, (3, 3))
 
 
-def _matrix_from_rotvec_one(x: float, y: float, z: float) -> list[list[float]]:
-    """One matrix in Python floats, the same formulas as the block kernel."""
-    if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(z)):
-        return [[math.nan] * 3 for _ in range(3)]
-    return matrix_from_quat_one(*quat_from_rotvec_scaled(x, y, z))
+def _matrix_from_rotvec_one(x: float, y: float, z: float) -> tuple[float, ...]:
+    """One matrix (nine entries, row-major) in Python floats, the block kernel's formulas; a
+    non-finite vector gives NaN (through :func:`posekit.ops._scalar.quat_from_rotvec_scaled`)."""
+    return exp_matrix9(*quat_from_rotvec_scaled(x, y, z))
 
 
-def _matrix_from_rotvec_block(v: np.ndarray, out: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Writes the matrices into ``out``; returns ``θ²`` and ``τ = tan(θ/4)`` (for SE(3) exp)."""
-    # One tan instead of sin and cos (2.5x cheaper): with τ = tan(θ/4) the quaternion is
-    # proportional to (1 − τ², 2τ/θ · v) (half-angle tangent formulas); normalising by its own
-    # computed squared norm keeps the matrix orthonormal to ~1 ulp for every θ.
-    # In-place arithmetic where possible: fewer temporaries, 15-20% faster at N = 1e6.
+def _matrix_from_rotvec_block(
+    v: np.ndarray, out: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Writes the matrices into ``out``; returns ``θ²``, ``w = cos(θ/2)``, ``k = sin(θ/2)/θ`` and
+    ``2/|q|²`` (for SE(3) exp): :func:`posekit.ops._scalar.quat_from_rotvec_scaled` on arrays,
+    then :func:`write_exp_matrix`. The quaternion is normalised by its own computed squared norm
+    (orthonormal to ~1 ulp); in-place arithmetic where possible (fewer temporaries)."""
     x, y, z = v[..., 0], v[..., 1], v[..., 2]
     theta2 = x * x
     theta2 += y * y
     theta2 += z * z
     over = theta2 == np.inf
-    any_over = bool(over.any())
     theta = np.sqrt(theta2)
-    if any_over:  # |v| > 1e154 overflows θ²: take θ without squaring
+    if over.any():  # |v| > 1e154 overflows θ²: take θ without squaring
         theta = np.where(over, np.hypot(np.hypot(x, y), z), theta)
-    tau = np.tan(0.25 * theta)
-    w = tau * tau
-    np.subtract(1.0, w, out=w)
-    k = tau + tau
-    with np.errstate(invalid="ignore", divide="ignore"):
-        k /= theta
+    h = 0.5 * theta
+    w = np.cos(h)
+    k = np.sin(h, out=h)
+    k /= theta
     small = theta2 < 1e-6
-    if small.any():  # 2 tan(θ/4)/θ = (1 + θ²/48 + θ⁴/1920 + …)/2; truncation < 1e-19
-        k = np.where(small, 0.5 * (1.0 + theta2 / 48.0 * (1.0 + theta2 / 40.0)), k)
-    kv2 = k * k  # |k v|² from the components themselves: orthonormal to ~1 ulp
-    kv2 *= theta2
-    if any_over:
-        kv2 = np.where(over, (k * theta) ** 2, kv2)
+    if small.any():  # sin(θ/2)/θ = (1 − θ²/24 + θ⁴/1920 − …)/2; truncation < 1e-20
+        k = np.where(small, 0.5 - theta2 / 48.0 * (1.0 - theta2 / 80.0), k)
+    kt = k * theta
+    kt *= kt
     scale = w * w
-    scale += kv2
+    scale += kt
     np.divide(2.0, scale, out=scale)
-    write_matrix_from_quat(w, k * x, k * y, k * z, out, scale)
-    return theta2, tau
+    write_exp_matrix(w, k * x, k * y, k * z, scale, out)
+    return theta2, w, k, scale
+
+
+def write_exp_matrix(
+    w: np.ndarray, x: np.ndarray, y: np.ndarray, z: np.ndarray, scale: np.ndarray, out: np.ndarray
+) -> None:
+    """:func:`posekit.ops._scalar.exp_matrix9` on arrays, written into ``out (..., 3, 3)``: the
+    diagonal from the normalised squares, ``(w² + q_i²) − (q_j² + q_k²)`` (accurate near π)."""
+    n = 0.5 * scale
+    xx, yy, zz, ww = x * n, y * n, z * n, w * n
+    xx *= x
+    yy *= y
+    zz *= z
+    ww *= w
+    for i, (a, b, c) in enumerate(((xx, yy, zz), (yy, xx, zz), (zz, xx, yy))):
+        np.subtract(ww + a, b + c, out=out[..., i, i])
+    x2, y2, z2 = x * scale, y * scale, z * scale
+    xy, xz, yz = x * y2, x * z2, y * z2
+    wx, wy, wz = w * x2, w * y2, w * z2
+    np.subtract(xy, wz, out=out[..., 0, 1])
+    np.add(xy, wz, out=out[..., 1, 0])
+    np.add(xz, wy, out=out[..., 0, 2])
+    np.subtract(xz, wy, out=out[..., 2, 0])
+    np.subtract(yz, wx, out=out[..., 1, 2])
+    np.add(yz, wx, out=out[..., 2, 1])
 
 
 def matrix_from_axis_angle(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
