@@ -28,6 +28,7 @@ from posekit.ops._scalar import (
     quat_from_matrix9,
     quat_from_rotvec_scaled,
     quat_multiply,
+    quat_scale,
     rotvec_from_matrix9,
     scaled_unit,
     unit4,
@@ -46,6 +47,7 @@ for _f in (
     quat_from_matrix9,
     quat_from_rotvec_scaled,
     quat_multiply,
+    quat_scale,
     rotvec_from_matrix9,
     unit4,
 ):
@@ -62,6 +64,31 @@ def _matrix_from_quat(q: Any, out: Any) -> None:
         r = matrix_from_quat9(q[i, 0], q[i, 1], q[i, 2], q[i, 3], 2.0)
         for j in range(9):
             out[i, j] = r[j]
+
+
+@_jit
+def _matrix_from_any_quat(q: Any, out: Any) -> int:
+    """Matrices of quaternions of any norm, ``scale = 2/|q|²`` (:func:`quat_scale`); returns the
+    count of zero quaternions (NaN rows). Two passes: the plain formula with no branch on every
+    row, then :func:`quat_scale` itself on the rows whose ``|q|²`` left its range (same bits)."""
+    slow = False
+    for i in range(q.shape[0]):
+        w, x, y, z = q[i, 0], q[i, 1], q[i, 2], q[i, 3]
+        ss = w * w + x * x + y * y + z * z
+        r = matrix_from_quat9(w, x, y, z, 2.0 / ss)
+        for j in range(9):
+            out[i, j] = r[j]
+        slow |= not _scalar.SS_LOW < ss < _scalar.SS_HIGH
+    zeros = 0
+    for i in range(q.shape[0] if slow else 0):
+        w, x, y, z = q[i, 0], q[i, 1], q[i, 2], q[i, 3]
+        if not _scalar.SS_LOW < w * w + x * x + y * y + z * z < _scalar.SS_HIGH:
+            a, b, c, d, s = quat_scale(w, x, y, z)
+            r = matrix_from_quat9(a, b, c, d, s)
+            for j in range(9):
+                out[i, j] = r[j]
+            zeros += s != s and w == 0.0 and x == 0.0 and y == 0.0 and z == 0.0
+    return zeros
 
 
 @_jit
@@ -212,6 +239,12 @@ def matrix_from_quat(q: np.ndarray) -> np.ndarray:
     return out
 
 
+def matrix_from_any_quat(q: np.ndarray) -> tuple[np.ndarray, int]:
+    out = np.empty(q.shape[:-1] + (3, 3))
+    zeros = _matrix_from_any_quat(_rows(q, 4), out.reshape(-1, 9))
+    return out, zeros
+
+
 def quat_from_matrix(R: np.ndarray) -> np.ndarray:
     out = np.empty(R.shape[:-2] + (4,))
     _quat_from_matrix(_rows(R, 9), _flat(out, 4))
@@ -304,6 +337,7 @@ def unit(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 KERNELS: dict[str, Callable[..., Any]] = {
     **_geodesy.KERNELS,
     "matrix_from_quat": matrix_from_quat,
+    "matrix_from_any_quat": matrix_from_any_quat,
     "quat_from_matrix": quat_from_matrix,
     "matrix_from_rotvec": matrix_from_rotvec,
     "rotvec_from_matrix": rotvec_from_matrix,

@@ -100,22 +100,10 @@ class SO3(RotationGroup):
     def from_quat(cls, q: Any, *, frames: Frames | None = None) -> SO3:
         """From quaternions ``(..., 4)`` scalar first ``(w, x, y, z)``; normalised; zero refused."""
         a = as_array(q, (4,), "quaternions (w, x, y, z)")
-        if a.ndim == 1:  # one quaternion in Python floats (math.hypot cannot overflow)
-            c = a.tolist()
-            n1 = math.hypot(*c)
-            if n1 == 0:
-                raise InputError(
-                    "expected non-zero quaternions (w, x, y, z), got a zero quaternion"
-                )
-            if 0 < n1 < math.inf:
-                w, x, y, z = (v / n1 for v in c)
-                return cls._unchecked(
-                    np.array(quat.matrix_from_quat_one(w, x, y, z)), check_frames(frames)
-                )
-        q, n = vec.unit(a)
-        if np.any(n == 0):
+        R, zeros = quat.matrix_from_any_quat(a)  # one pass: 2/|q|² in place of normalising
+        if zeros:
             raise InputError("expected non-zero quaternions (w, x, y, z), got a zero quaternion")
-        return cls._unchecked(quat.matrix_from_quat(q), check_frames(frames))
+        return cls._unchecked(R, check_frames(frames))
 
     @classmethod
     def from_xyzw(cls, q: Any, *, frames: Frames | None = None) -> SO3:

@@ -22,6 +22,7 @@ __all__ = [
     "quat_from_matrix9",
     "quat_from_rotvec_scaled",
     "quat_multiply",
+    "quat_scale",
     "rotvec_from_matrix9",
     "scaled_unit",
     "unit4",
@@ -42,6 +43,30 @@ def matrix_from_quat9(w: float, x: float, y: float, z: float, scale: float) -> F
         xy + wz, 1.0 - (xx + zz), yz - wx,
         xz - wy, yz + wx, 1.0 - (xx + yy),
     )  # fmt: skip
+
+
+#: ``|q|²`` where the plain ``2/|q|²`` of :func:`quat_scale` is exact enough (no overflow or
+#: underflow of the squares): ``|q|`` in ``[1e-146, 1e146]``, as in :func:`unit4`.
+SS_LOW, SS_HIGH = 1e-292, 1e292
+
+
+def quat_scale(w: float, x: float, y: float, z: float) -> tuple[float, float, float, float, float]:
+    """``(w, x, y, z, 2/|q|²)``: a quaternion of any non-zero norm and the ``scale`` that makes
+    :func:`matrix_from_quat9` its rotation (no separate normalisation: one division).
+
+    Where ``|q|²`` leaves ``[SS_LOW, SS_HIGH]`` (``|q| < 1e-146`` or ``> 1e146``) the quaternion
+    comes back divided by ``max |qᵢ|`` first, so the squares neither overflow nor underflow.
+    NaN, inf and the zero quaternion: scale NaN (a NaN matrix; callers refuse zero by name).
+    """
+    ss = w * w + x * x + y * y + z * z
+    if SS_LOW < ss < SS_HIGH:
+        return w, x, y, z, 2.0 / ss
+    aw, ax, ay, az = abs(w), abs(x), abs(y), abs(z)
+    big = max(max(aw, ax), max(ay, az))
+    if aw != aw or ax != ax or ay != ay or az != az or big == 0 or big == math.inf:
+        return w, x, y, z, math.nan
+    w, x, y, z = w / big, x / big, y / big, z / big
+    return w, x, y, z, 2.0 / (w * w + x * x + y * y + z * z)
 
 
 def quat_rows9(

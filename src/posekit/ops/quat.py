@@ -13,7 +13,8 @@ import numpy as np
 
 from posekit._array import blocked
 from posekit._fast import kernel
-from posekit.ops._scalar import matrix_from_quat9, quat_from_matrix9, rotvec_from_quat4
+from posekit.ops import _scalar
+from posekit.ops._scalar import matrix_from_quat9, quat_from_matrix9, quat_scale, rotvec_from_quat4
 from posekit.ops.vec import norm, unit
 
 __all__ = [
@@ -21,6 +22,7 @@ __all__ = [
     "canonical",
     "conjugate",
     "inverse",
+    "matrix_from_any_quat",
     "matrix_from_quat",
     "multiply",
     "normalize",
@@ -140,6 +142,58 @@ def matrix_from_quat(q: np.ndarray) -> np.ndarray:
         1,
         (3, 3),
     )
+
+
+def matrix_from_any_quat(q: np.ndarray) -> tuple[np.ndarray, int]:
+    """Quaternions of any non-zero norm ``(..., 4)`` -> ``(..., 3, 3)`` in one pass, and the
+    number of zero quaternions among them (their matrices are NaN; callers refuse them by name).
+
+    No separate normalisation: the expansion of :func:`matrix_from_quat` with ``2/|q|²`` in
+    place of 2 (:func:`posekit.ops._scalar.quat_scale`; rescaled by ``max |qᵢ|`` first where
+    ``|q|`` leaves ``[1e-146, 1e146]``). NaN or inf in: a NaN matrix.
+    """
+    q = np.asarray(q, dtype=np.float64)
+    if q.ndim == 1:
+        w, x, y, z, s = quat_scale(*q.tolist())
+        m = matrix_from_quat9(w, x, y, z, s)
+        zero = s != s and not (w or x or y or z)
+        return np.array(m).reshape(3, 3), int(zero)
+    fast = kernel("matrix_from_any_quat", q.size)
+    if fast is not None:
+        out: tuple[np.ndarray, int] = fast(q)
+        return out
+    zeros = [0]
+
+    def block(qb: np.ndarray, out: np.ndarray) -> None:
+        zeros[0] += _write_matrix_from_any_quat(qb, out)
+
+    return blocked(block, q, 1, (3, 3)), zeros[0]
+
+
+def _write_matrix_from_any_quat(q: np.ndarray, out: np.ndarray) -> int:
+    """Kernel of :func:`matrix_from_any_quat` on a block ``(m, 4)``; returns the zero count."""
+    w, x, y, z = np.ascontiguousarray(q.T)
+    ss = w * w
+    ss += x * x
+    ss += y * y
+    ss += z * z
+    bad = ~((ss > _scalar.SS_LOW) & (ss < _scalar.SS_HIGH))
+    scale = np.divide(2.0, ss, out=ss)
+    zeros = 0
+    if bad.any():  # NaN, inf, zero, huge or tiny norms: quat_scale's slow branch on those rows
+        qb = q[bad]
+        a = np.abs(qb)
+        big = np.max(a, axis=-1)  # NaN propagates
+        qs = qb / big[:, None]
+        sw, sx, sy, sz = qs.T
+        s = 2.0 / (sw * sw + sx * sx + sy * sy + sz * sz)
+        nan = np.isnan(big) | (big == 0) | (big == np.inf)
+        s[nan] = np.nan
+        w[bad], x[bad], y[bad], z[bad] = qs.T
+        scale[bad] = s
+        zeros = int(np.count_nonzero(big == 0))
+    write_matrix_from_quat(w, x, y, z, out, scale)
+    return zeros
 
 
 def matrix_from_quat_one(
