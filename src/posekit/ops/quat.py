@@ -7,11 +7,12 @@ change of frame ``0 + x' = q (0 + x) q⁻¹``, composition ``q₁ q₂``.
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
 
-from posekit._array import blocked
+from posekit._array import BLOCK, blocked
 from posekit._fast import kernel
 from posekit.ops import _scalar
 from posekit.ops._scalar import matrix_from_quat9, quat_from_matrix9, quat_scale, rotvec_from_quat4
@@ -163,37 +164,74 @@ def matrix_from_any_quat(q: np.ndarray) -> tuple[np.ndarray, int]:
         out: tuple[np.ndarray, int] = fast(q)
         return out
     zeros = [0]
+    ws = np.empty((27, min(BLOCK, math.prod(q.shape[:-1]))))  # one workspace for every block
 
     def block(qb: np.ndarray, out: np.ndarray) -> None:
-        zeros[0] += _write_matrix_from_any_quat(qb, out)
+        zeros[0] += _write_matrix_from_any_quat(qb, out, ws[:, : qb.shape[0]])
 
     return blocked(block, q, 1, (3, 3)), zeros[0]
 
 
-def _write_matrix_from_any_quat(q: np.ndarray, out: np.ndarray) -> int:
-    """Kernel of :func:`matrix_from_any_quat` on a block ``(m, 4)``; returns the zero count."""
-    w, x, y, z = np.ascontiguousarray(q.T)
-    ss = w * w
-    ss += x * x
-    ss += y * y
-    ss += z * z
-    bad = ~((ss > _scalar.SS_LOW) & (ss < _scalar.SS_HIGH))
-    scale = np.divide(2.0, ss, out=ss)
+def _write_matrix_from_any_quat(q: np.ndarray, out: np.ndarray, ws: np.ndarray) -> int:
+    """Kernel of :func:`matrix_from_any_quat` on a block ``q (m, 4)``, ``out (m, 3, 3)``,
+    workspace ``ws (27, m)``; returns the zero count. Whole-row passes on contiguous rows of the
+    workspace (no temporaries: fresh memory costs page faults), stacked so that one call serves
+    three entries where it can; the formula of :func:`posekit.ops._scalar.matrix_from_quat9`,
+    operation for operation (so equal to the compiled loop bit for bit)."""
+    q6, sq, ss, v2, s5, u, wv = (
+        ws[0:6],
+        ws[6:10],
+        ws[10],
+        ws[11:16],
+        ws[16:21],
+        ws[21:24],
+        ws[24:27],
+    )
+    np.copyto(q6[0:4], q.T)  # w, x, y, z (then x, y again: cyclic stacks below)
+    np.multiply(q6[0:4], q6[0:4], out=sq)
+    np.add(sq[0], sq[1], out=ss)  # ((w² + x²) + y²) + z², as the formula sums
+    ss += sq[2]
+    ss += sq[3]
     zeros = 0
-    if bad.any():  # NaN, inf, zero, huge or tiny norms: quat_scale's slow branch on those rows
-        qb = q[bad]
-        a = np.abs(qb)
-        big = np.max(a, axis=-1)  # NaN propagates
-        qs = qb / big[:, None]
-        sw, sx, sy, sz = qs.T
-        s = 2.0 / (sw * sw + sx * sx + sy * sy + sz * sz)
-        nan = np.isnan(big) | (big == 0) | (big == np.inf)
-        s[nan] = np.nan
-        w[bad], x[bad], y[bad], z[bad] = qs.T
-        scale[bad] = s
-        zeros = int(np.count_nonzero(big == 0))
-    write_matrix_from_quat(w, x, y, z, out, scale)
+    if not (ss.min(initial=np.inf) > _scalar.SS_LOW and ss.max(initial=0.0) < _scalar.SS_HIGH):
+        zeros = _rescale_rows(q6[0:4], ss)  # NaN, inf, zero, huge or tiny norms
+    np.copyto(q6[4:6], q6[1:3])
+    np.divide(2.0, ss, out=ss)  # the scale 2/|q|²
+    w, x, y = q6[0], q6[1], q6[2]
+    np.multiply(q6[1:6], ss, out=v2)  # x2, y2, z2, x2, y2
+    np.multiply(q6[1:6], v2, out=s5)  # xx, yy, zz, xx, yy
+    o = out.reshape(-1, 9)
+    diag = np.add(s5[1:4], s5[2:5], out=sq[0:3])  # yy + zz, zz + xx, xx + yy
+    for k in range(3):  # (one call on the transposed stack is 3x slower: a length-3 inner loop)
+        np.subtract(1.0, diag[k], out=o[:, 4 * k])
+    np.multiply(x, v2[1:3], out=u[0:2])  # xy, xz
+    np.multiply(y, v2[2], out=u[2])  # yz
+    np.multiply(w, v2[0:3], out=wv)  # wx, wy, wz
+    xy, xz, yz = u
+    wx, wy, wz = wv
+    np.subtract(xy, wz, out=o[:, 1])
+    np.add(xz, wy, out=o[:, 2])
+    np.add(xy, wz, out=o[:, 3])
+    np.subtract(yz, wx, out=o[:, 5])
+    np.subtract(xz, wy, out=o[:, 6])
+    np.add(yz, wx, out=o[:, 7])
     return zeros
+
+
+def _rescale_rows(q4: np.ndarray, ss: np.ndarray) -> int:
+    """:func:`posekit.ops._scalar.quat_scale`'s slow branch on the rows ``(4, m)`` whose ``ss``
+    left its range, in place: ``q / max |qᵢ|`` and its ``|q|²``, NaN ``ss`` for NaN, inf and
+    zero quaternions; returns the zero count."""
+    bad = ~((ss > _scalar.SS_LOW) & (ss < _scalar.SS_HIGH))
+    qb = q4[:, bad]
+    big = np.max(np.abs(qb), axis=0)  # NaN propagates
+    qs = qb / big
+    sw, sx, sy, sz = qs
+    sb = sw * sw + sx * sx + sy * sy + sz * sz
+    sb[np.isnan(big) | (big == 0) | (big == np.inf)] = np.nan
+    q4[:, bad] = qs
+    ss[bad] = sb
+    return int(np.count_nonzero(big == 0))
 
 
 def matrix_from_quat_one(
