@@ -101,6 +101,16 @@ def _quat_from_matrix(R: Any, out: Any) -> None:
 
 
 @_jit
+def _canonical_quat_from_matrix(R: Any, out: Any) -> None:
+    """:func:`quat_from_matrix9` and :func:`canonical_sign` in one pass (``SO3.as_quat``)."""
+    for i in range(R.shape[0]):
+        m = R[i]
+        w, x, y, z = quat_from_matrix9(m[0], m[1], m[2], m[3], m[4], m[5], m[6], m[7], m[8])
+        s = canonical_sign(w, x, y, z)
+        out[i, 0], out[i, 1], out[i, 2], out[i, 3] = w * s, x * s, y * s, z * s
+
+
+@_jit
 def _matrix_from_rotvec(v: Any, out: Any) -> None:
     for i in range(v.shape[0]):
         x, y, z = v[i, 0], v[i, 1], v[i, 2]
@@ -159,16 +169,55 @@ def _rotate(R: Any, p: Any, add: bool, out: Any) -> None:
 @_jit
 def _compose(A: Any, B: Any, out: Any) -> None:
     """``out = A B`` for stacks of k x k (k = 3 or 4), a stack of one broadcasting; the sums in
-    numpy's matmul order (left to right)."""
-    sa, sb, k = A.shape[0] > 1, B.shape[0] > 1, A.shape[1]
+    numpy's matmul order (left to right). Unrolled per k, ``B``'s entries in registers: 4x
+    faster than the generic triple loop (kept for other k)."""
+    k = A.shape[1]
+    if k == 3:
+        _compose3(A, B, out)
+    elif k == 4:
+        _compose4(A, B, out)
+    else:
+        sa, sb = A.shape[0] > 1, B.shape[0] > 1
+        for i in range(out.shape[0]):
+            a, b = A[i if sa else 0], B[i if sb else 0]
+            for r in range(k):
+                for c in range(k):
+                    acc = a[r, 0] * b[0, c]
+                    for j in range(1, k):
+                        acc += a[r, j] * b[j, c]
+                    out[i, r, c] = acc
+
+
+@_jit
+def _compose3(A: Any, B: Any, out: Any) -> None:
+    sa, sb = A.shape[0] > 1, B.shape[0] > 1
     for i in range(out.shape[0]):
-        a, b = A[i if sa else 0], B[i if sb else 0]
-        for r in range(k):
-            for c in range(k):
-                acc = a[r, 0] * b[0, c]
-                for j in range(1, k):
-                    acc += a[r, j] * b[j, c]
-                out[i, r, c] = acc
+        a, b, o = A[i if sa else 0], B[i if sb else 0], out[i]
+        b00, b01, b02 = b[0, 0], b[0, 1], b[0, 2]
+        b10, b11, b12 = b[1, 0], b[1, 1], b[1, 2]
+        b20, b21, b22 = b[2, 0], b[2, 1], b[2, 2]
+        for r in range(3):
+            a0, a1, a2 = a[r, 0], a[r, 1], a[r, 2]
+            o[r, 0] = a0 * b00 + a1 * b10 + a2 * b20
+            o[r, 1] = a0 * b01 + a1 * b11 + a2 * b21
+            o[r, 2] = a0 * b02 + a1 * b12 + a2 * b22
+
+
+@_jit
+def _compose4(A: Any, B: Any, out: Any) -> None:
+    sa, sb = A.shape[0] > 1, B.shape[0] > 1
+    for i in range(out.shape[0]):
+        a, b, o = A[i if sa else 0], B[i if sb else 0], out[i]
+        b00, b01, b02, b03 = b[0, 0], b[0, 1], b[0, 2], b[0, 3]
+        b10, b11, b12, b13 = b[1, 0], b[1, 1], b[1, 2], b[1, 3]
+        b20, b21, b22, b23 = b[2, 0], b[2, 1], b[2, 2], b[2, 3]
+        b30, b31, b32, b33 = b[3, 0], b[3, 1], b[3, 2], b[3, 3]
+        for r in range(4):
+            a0, a1, a2, a3 = a[r, 0], a[r, 1], a[r, 2], a[r, 3]
+            o[r, 0] = a0 * b00 + a1 * b10 + a2 * b20 + a3 * b30
+            o[r, 1] = a0 * b01 + a1 * b11 + a2 * b21 + a3 * b31
+            o[r, 2] = a0 * b02 + a1 * b12 + a2 * b22 + a3 * b32
+            o[r, 3] = a0 * b03 + a1 * b13 + a2 * b23 + a3 * b33
 
 
 @_jit
@@ -251,6 +300,12 @@ def quat_from_matrix(R: np.ndarray) -> np.ndarray:
     return out
 
 
+def canonical_quat_from_matrix(R: np.ndarray) -> np.ndarray:
+    out = np.empty(R.shape[:-2] + (4,))
+    _canonical_quat_from_matrix(_rows(R, 9), _flat(out, 4))
+    return out
+
+
 def matrix_from_rotvec(v: np.ndarray) -> np.ndarray:
     out = np.empty(v.shape[:-1] + (3, 3))
     _matrix_from_rotvec(_rows(v, 3), out.reshape(-1, 9))
@@ -273,6 +328,10 @@ def _pair(a: np.ndarray, b: np.ndarray, ka: int, kb: int) -> tuple[int, ...] | N
 
 
 def quat_multiply_(a: np.ndarray, b: np.ndarray) -> np.ndarray | None:
+    if a.shape == b.shape and a.ndim == 2 and a.flags.c_contiguous and b.flags.c_contiguous:
+        out = np.empty(a.shape)  # the common (n, 4) x (n, 4): no reshaping (~1 µs of ~5 at 10³)
+        _quat_multiply(a, b, out)
+        return out
     batch = _pair(a, b, 1, 1)
     if batch is None:
         return None
@@ -339,6 +398,7 @@ KERNELS: dict[str, Callable[..., Any]] = {
     "matrix_from_quat": matrix_from_quat,
     "matrix_from_any_quat": matrix_from_any_quat,
     "quat_from_matrix": quat_from_matrix,
+    "canonical_quat_from_matrix": canonical_quat_from_matrix,
     "matrix_from_rotvec": matrix_from_rotvec,
     "rotvec_from_matrix": rotvec_from_matrix,
     "quat_multiply": quat_multiply_,

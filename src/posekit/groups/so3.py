@@ -254,7 +254,7 @@ class SO3(RotationGroup):
     def as_quat(self) -> np.ndarray:
         """Quaternions ``(..., 4)`` ``(w, x, y, z)`` with the canonical sign: ``w > 0``; where
         ``w = 0``, the first non-zero of x, y, z is positive (``q`` and ``−q`` are one rotation)."""
-        return quat.canonical(quat.quat_from_matrix(self._m))
+        return quat.canonical_quat_from_matrix(self._m)
 
     def as_xyzw(self) -> np.ndarray:
         """Scalar-last quaternions ``(..., 4)`` ``(x, y, z, w)`` (ROS, scipy), canonical sign."""

@@ -21,6 +21,7 @@ from posekit.ops.vec import norm, unit
 __all__ = [
     "angle_between",
     "canonical",
+    "canonical_quat_from_matrix",
     "conjugate",
     "inverse",
     "matrix_from_any_quat",
@@ -43,7 +44,10 @@ __all__ = [
 
 def multiply(q1: np.ndarray, q2: np.ndarray) -> np.ndarray:
     """Hamilton product ``q₁ q₂`` (apply q₂ first, then q₁), ``(..., 4)``."""
-    q1, q2 = np.asarray(q1, dtype=np.float64), np.asarray(q2, dtype=np.float64)
+    if type(q1) is not np.ndarray or q1.dtype != np.float64:
+        q1 = np.asarray(q1, dtype=np.float64)
+    if type(q2) is not np.ndarray or q2.dtype != np.float64:
+        q2 = np.asarray(q2, dtype=np.float64)
     if q1.ndim == 1 and q2.ndim == 1:  # one product in Python floats: ~8x faster
         (w1, x1, y1, z1), (w2, x2, y2, z2) = q1.tolist(), q2.tolist()
         return np.array(
@@ -284,6 +288,17 @@ def quat_from_matrix(R: np.ndarray) -> np.ndarray:
     if fast is not None:
         return fast(R)
     return blocked(write_quat_from_matrix, R, 2, (4,))
+
+
+def canonical_quat_from_matrix(R: np.ndarray) -> np.ndarray:
+    """``canonical(quat_from_matrix(R))`` in one pass where compiled (``SO3.as_quat``):
+    ``(..., 3, 3)`` -> ``(..., 4)``, ``w > 0``; at ``w = 0`` the first non-zero of x, y, z > 0."""
+    R = np.asarray(R, dtype=np.float64)
+    fast = kernel("canonical_quat_from_matrix", R.size) if R.ndim > 2 else None
+    if fast is not None:
+        out: np.ndarray = fast(R)
+        return out
+    return canonical(quat_from_matrix(R))
 
 
 def _quat_from_matrix_one(m: list[list[float]]) -> list[float]:
