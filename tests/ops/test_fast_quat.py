@@ -206,3 +206,17 @@ def test_multiply_fast_path_and_the_others_agree(rng):
     hamilton = np.stack([w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2, w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
                          w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2, w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2], -1)  # fmt: skip
     assert_ulp(hamilton, got)
+
+
+def test_as_matrix_hands_over_only_a_temporary_s_own_array(rng):
+    q = rng.standard_normal((3000, 4))
+    S = SO3.from_quat(q)
+    m = S.as_matrix()
+    m[0] = 7.0  # a named object's state is never the caller's array
+    assert not np.shares_memory(m, S._m) and np.isfinite(S._m).all() and S._m[0, 0, 0] != 7.0
+    views = (S.inv().as_matrix(), SO3._unchecked(S._m).as_matrix(), [S][0].as_matrix())
+    assert not any(np.shares_memory(v, S._m) for v in views)  # views and shared arrays: copies
+    assert not np.shares_memory(next(map(SO3.as_matrix, [S])), S._m)
+    fresh = SO3.from_quat(q).as_matrix()  # a temporary: its array itself (where CPython says so)
+    assert np.array_equal(fresh, quat.matrix_from_any_quat(q)[0])
+    assert fresh.flags.writeable and fresh.base is None
