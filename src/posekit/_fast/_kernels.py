@@ -31,6 +31,7 @@ from posekit.ops._scalar import (
     quat_from_matrix9,
     quat_from_rotvec_scaled,
     quat_multiply,
+    quat_scale,
     rotvec_from_matrix9,
     scaled_unit,
     unit4,
@@ -52,6 +53,7 @@ for _f in (
     quat_from_matrix9,
     quat_from_rotvec_scaled,
     quat_multiply,
+    quat_scale,
     rotvec_from_matrix9,
     _scalar.half_angle_libm,
     _scalar.rotvec_half_angle,
@@ -73,6 +75,31 @@ def _matrix_from_quat(q: Any, out: Any) -> None:
 
 
 @_jit
+def _matrix_from_any_quat(q: Any, out: Any) -> int:
+    """Matrices of quaternions of any norm, ``scale = 2/|q|²`` (:func:`quat_scale`); returns the
+    count of zero quaternions (NaN rows). Two passes: the plain formula with no branch on every
+    row, then :func:`quat_scale` itself on the rows whose ``|q|²`` left its range (same bits)."""
+    slow = False
+    for i in range(q.shape[0]):
+        w, x, y, z = q[i, 0], q[i, 1], q[i, 2], q[i, 3]
+        ss = w * w + x * x + y * y + z * z
+        r = matrix_from_quat9(w, x, y, z, 2.0 / ss)
+        for j in range(9):
+            out[i, j] = r[j]
+        slow |= not _scalar.SS_LOW < ss < _scalar.SS_HIGH
+    zeros = 0
+    for i in range(q.shape[0] if slow else 0):
+        w, x, y, z = q[i, 0], q[i, 1], q[i, 2], q[i, 3]
+        if not _scalar.SS_LOW < w * w + x * x + y * y + z * z < _scalar.SS_HIGH:
+            a, b, c, d, s = quat_scale(w, x, y, z)
+            r = matrix_from_quat9(a, b, c, d, s)
+            for j in range(9):
+                out[i, j] = r[j]
+            zeros += s != s and w == 0.0 and x == 0.0 and y == 0.0 and z == 0.0
+    return zeros
+
+
+@_jit
 def _quat_from_matrix(R: Any, out: Any) -> None:
     for i in range(R.shape[0]):
         m = R[i]
@@ -83,6 +110,16 @@ def _quat_from_matrix(R: Any, out: Any) -> None:
 
 _POLY_MAX = _scalar.HALF_ANGLE_POLY_MAX
 _ROTVEC_BLOCK = 256  # rows per block: the polynomial pass, then (rarely) the libm fix-up
+
+
+@_jit
+def _canonical_quat_from_matrix(R: Any, out: Any) -> None:
+    """:func:`quat_from_matrix9` and :func:`canonical_sign` in one pass (``SO3.as_quat``)."""
+    for i in range(R.shape[0]):
+        m = R[i]
+        w, x, y, z = quat_from_matrix9(m[0], m[1], m[2], m[3], m[4], m[5], m[6], m[7], m[8])
+        s = canonical_sign(w, x, y, z)
+        out[i, 0], out[i, 1], out[i, 2], out[i, 3] = w * s, x * s, y * s, z * s
 
 
 @_jit
@@ -160,16 +197,55 @@ def _rotate(R: Any, p: Any, add: bool, out: Any) -> None:
 @_jit
 def _compose(A: Any, B: Any, out: Any) -> None:
     """``out = A B`` for stacks of k x k (k = 3 or 4), a stack of one broadcasting; the sums in
-    numpy's matmul order (left to right)."""
-    sa, sb, k = A.shape[0] > 1, B.shape[0] > 1, A.shape[1]
+    numpy's matmul order (left to right). Unrolled per k, ``B``'s entries in registers: 4x
+    faster than the generic triple loop (kept for other k)."""
+    k = A.shape[1]
+    if k == 3:
+        _compose3(A, B, out)
+    elif k == 4:
+        _compose4(A, B, out)
+    else:
+        sa, sb = A.shape[0] > 1, B.shape[0] > 1
+        for i in range(out.shape[0]):
+            a, b = A[i if sa else 0], B[i if sb else 0]
+            for r in range(k):
+                for c in range(k):
+                    acc = a[r, 0] * b[0, c]
+                    for j in range(1, k):
+                        acc += a[r, j] * b[j, c]
+                    out[i, r, c] = acc
+
+
+@_jit
+def _compose3(A: Any, B: Any, out: Any) -> None:
+    sa, sb = A.shape[0] > 1, B.shape[0] > 1
     for i in range(out.shape[0]):
-        a, b = A[i if sa else 0], B[i if sb else 0]
-        for r in range(k):
-            for c in range(k):
-                acc = a[r, 0] * b[0, c]
-                for j in range(1, k):
-                    acc += a[r, j] * b[j, c]
-                out[i, r, c] = acc
+        a, b, o = A[i if sa else 0], B[i if sb else 0], out[i]
+        b00, b01, b02 = b[0, 0], b[0, 1], b[0, 2]
+        b10, b11, b12 = b[1, 0], b[1, 1], b[1, 2]
+        b20, b21, b22 = b[2, 0], b[2, 1], b[2, 2]
+        for r in range(3):
+            a0, a1, a2 = a[r, 0], a[r, 1], a[r, 2]
+            o[r, 0] = a0 * b00 + a1 * b10 + a2 * b20
+            o[r, 1] = a0 * b01 + a1 * b11 + a2 * b21
+            o[r, 2] = a0 * b02 + a1 * b12 + a2 * b22
+
+
+@_jit
+def _compose4(A: Any, B: Any, out: Any) -> None:
+    sa, sb = A.shape[0] > 1, B.shape[0] > 1
+    for i in range(out.shape[0]):
+        a, b, o = A[i if sa else 0], B[i if sb else 0], out[i]
+        b00, b01, b02, b03 = b[0, 0], b[0, 1], b[0, 2], b[0, 3]
+        b10, b11, b12, b13 = b[1, 0], b[1, 1], b[1, 2], b[1, 3]
+        b20, b21, b22, b23 = b[2, 0], b[2, 1], b[2, 2], b[2, 3]
+        b30, b31, b32, b33 = b[3, 0], b[3, 1], b[3, 2], b[3, 3]
+        for r in range(4):
+            a0, a1, a2, a3 = a[r, 0], a[r, 1], a[r, 2], a[r, 3]
+            o[r, 0] = a0 * b00 + a1 * b10 + a2 * b20 + a3 * b30
+            o[r, 1] = a0 * b01 + a1 * b11 + a2 * b21 + a3 * b31
+            o[r, 2] = a0 * b02 + a1 * b12 + a2 * b22 + a3 * b32
+            o[r, 3] = a0 * b03 + a1 * b13 + a2 * b23 + a3 * b33
 
 
 @_jit
@@ -240,9 +316,21 @@ def matrix_from_quat(q: np.ndarray) -> np.ndarray:
     return out
 
 
+def matrix_from_any_quat(q: np.ndarray) -> tuple[np.ndarray, int]:
+    out = np.empty(q.shape[:-1] + (3, 3))
+    zeros = _matrix_from_any_quat(_rows(q, 4), out.reshape(-1, 9))
+    return out, zeros
+
+
 def quat_from_matrix(R: np.ndarray) -> np.ndarray:
     out = np.empty(R.shape[:-2] + (4,))
     _quat_from_matrix(_rows(R, 9), _flat(out, 4))
+    return out
+
+
+def canonical_quat_from_matrix(R: np.ndarray) -> np.ndarray:
+    out = np.empty(R.shape[:-2] + (4,))
+    _canonical_quat_from_matrix(_rows(R, 9), _flat(out, 4))
     return out
 
 
@@ -268,6 +356,10 @@ def _pair(a: np.ndarray, b: np.ndarray, ka: int, kb: int) -> tuple[int, ...] | N
 
 
 def quat_multiply_(a: np.ndarray, b: np.ndarray) -> np.ndarray | None:
+    if a.shape == b.shape and a.ndim == 2 and a.flags.c_contiguous and b.flags.c_contiguous:
+        out = np.empty(a.shape)  # the common (n, 4) x (n, 4): no reshaping (~1 µs of ~5 at 10³)
+        _quat_multiply(a, b, out)
+        return out
     batch = _pair(a, b, 1, 1)
     if batch is None:
         return None
@@ -332,7 +424,9 @@ def unit(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 KERNELS: dict[str, Callable[..., Any]] = {
     **_geodesy.KERNELS,
     "matrix_from_quat": matrix_from_quat,
+    "matrix_from_any_quat": matrix_from_any_quat,
     "quat_from_matrix": quat_from_matrix,
+    "canonical_quat_from_matrix": canonical_quat_from_matrix,
     "matrix_from_rotvec": matrix_from_rotvec,
     "rotvec_from_matrix": rotvec_from_matrix,
     "quat_multiply": quat_multiply_,

@@ -9,6 +9,7 @@ formulas (measured in ``benchmarks/``); quaternions are computed on request.
 from __future__ import annotations
 
 import math
+import sys
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -30,6 +31,34 @@ __all__ = ["SO3"]
 def _angle(angle: Any, degrees: bool, name: str = "angle") -> np.ndarray:
     a = as_array(angle, (), name)
     return np.deg2rad(a) if degrees else a
+
+
+class _Probe:
+    """Calibrates :func:`_handover_counts` (the reference counts this interpreter shows)."""
+
+    __slots__ = ("_m",)
+
+    def __init__(self) -> None:
+        self._m = np.empty(1)
+
+    def counts(self) -> tuple[int, int]:
+        m = self._m
+        return sys.getrefcount(self), sys.getrefcount(m)
+
+
+def _handover_counts() -> tuple[int, int] | None:
+    """``(object, array)`` reference counts inside a method when the object is a temporary
+    (``SO3.from_quat(q).as_matrix()``) and nothing else holds its array; None where a named
+    object could show the same counts (then :meth:`SO3.as_matrix` always copies)."""
+    if not hasattr(sys, "getrefcount"):  # pragma: no cover - not CPython
+        return None
+    temp = _Probe().counts()
+    named = _Probe()
+    held = named.counts()
+    return temp if temp[0] < held[0] else None
+
+
+_HANDOVER = _handover_counts()
 
 
 def _not_a_rotation(
@@ -100,22 +129,10 @@ class SO3(RotationGroup):
     def from_quat(cls, q: Any, *, frames: Frames | None = None) -> SO3:
         """From quaternions ``(..., 4)`` scalar first ``(w, x, y, z)``; normalised; zero refused."""
         a = as_array(q, (4,), "quaternions (w, x, y, z)")
-        if a.ndim == 1:  # one quaternion in Python floats (math.hypot cannot overflow)
-            c = a.tolist()
-            n1 = math.hypot(*c)
-            if n1 == 0:
-                raise InputError(
-                    "expected non-zero quaternions (w, x, y, z), got a zero quaternion"
-                )
-            if 0 < n1 < math.inf:
-                w, x, y, z = (v / n1 for v in c)
-                return cls._unchecked(
-                    np.array(quat.matrix_from_quat_one(w, x, y, z)), check_frames(frames)
-                )
-        q, n = vec.unit(a)
-        if np.any(n == 0):
+        R, zeros = quat.matrix_from_any_quat(a)  # one pass: 2/|q|² in place of normalising
+        if zeros:
             raise InputError("expected non-zero quaternions (w, x, y, z), got a zero quaternion")
-        return cls._unchecked(quat.matrix_from_quat(q), check_frames(frames))
+        return cls._unchecked(R, check_frames(frames))
 
     @classmethod
     def from_xyzw(cls, q: Any, *, frames: Frames | None = None) -> SO3:
@@ -266,7 +283,22 @@ class SO3(RotationGroup):
     def as_quat(self) -> np.ndarray:
         """Quaternions ``(..., 4)`` ``(w, x, y, z)`` with the canonical sign: ``w > 0``; where
         ``w = 0``, the first non-zero of x, y, z is positive (``q`` and ``−q`` are one rotation)."""
-        return quat.canonical(quat.quat_from_matrix(self._m))
+        return quat.canonical_quat_from_matrix(self._m)
+
+    def as_matrix(self) -> np.ndarray:
+        """The ``(..., 3, 3)`` matrices: a copy, or (CPython) the array itself where this object
+        is a temporary that owns it alone (``SO3.from_quat(q).as_matrix()``: no object is left
+        whose state the caller could change, and a copy of fresh memory costs page faults)."""
+        m = self._m
+        if (
+            _HANDOVER is not None
+            and sys.getrefcount(self) == _HANDOVER[0]
+            and sys.getrefcount(m) == _HANDOVER[1]
+            and m.base is None
+            and m.flags.writeable
+        ):
+            return m
+        return m.copy()
 
     def as_xyzw(self) -> np.ndarray:
         """Scalar-last quaternions ``(..., 4)`` ``(x, y, z, w)`` (ROS, scipy), canonical sign."""

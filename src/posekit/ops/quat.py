@@ -7,20 +7,24 @@ change of frame ``0 + x' = q (0 + x) q⁻¹``, composition ``q₁ q₂``.
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
 
-from posekit._array import blocked
+from posekit._array import BLOCK, blocked
 from posekit._fast import kernel
-from posekit.ops._scalar import matrix_from_quat9, quat_from_matrix9, rotvec_from_quat4
+from posekit.ops import _scalar
+from posekit.ops._scalar import matrix_from_quat9, quat_from_matrix9, quat_scale, rotvec_from_quat4
 from posekit.ops.vec import norm, unit
 
 __all__ = [
     "angle_between",
     "canonical",
+    "canonical_quat_from_matrix",
     "conjugate",
     "inverse",
+    "matrix_from_any_quat",
     "matrix_from_quat",
     "multiply",
     "normalize",
@@ -40,7 +44,10 @@ __all__ = [
 
 def multiply(q1: np.ndarray, q2: np.ndarray) -> np.ndarray:
     """Hamilton product ``q₁ q₂`` (apply q₂ first, then q₁), ``(..., 4)``."""
-    q1, q2 = np.asarray(q1, dtype=np.float64), np.asarray(q2, dtype=np.float64)
+    if type(q1) is not np.ndarray or q1.dtype != np.float64:
+        q1 = np.asarray(q1, dtype=np.float64)
+    if type(q2) is not np.ndarray or q2.dtype != np.float64:
+        q2 = np.asarray(q2, dtype=np.float64)
     if q1.ndim == 1 and q2.ndim == 1:  # one product in Python floats: ~8x faster
         (w1, x1, y1, z1), (w2, x2, y2, z2) = q1.tolist(), q2.tolist()
         return np.array(
@@ -142,6 +149,95 @@ def matrix_from_quat(q: np.ndarray) -> np.ndarray:
     )
 
 
+def matrix_from_any_quat(q: np.ndarray) -> tuple[np.ndarray, int]:
+    """Quaternions of any non-zero norm ``(..., 4)`` -> ``(..., 3, 3)`` in one pass, and the
+    number of zero quaternions among them (their matrices are NaN; callers refuse them by name).
+
+    No separate normalisation: the expansion of :func:`matrix_from_quat` with ``2/|q|²`` in
+    place of 2 (:func:`posekit.ops._scalar.quat_scale`; rescaled by ``max |qᵢ|`` first where
+    ``|q|`` leaves ``[1e-146, 1e146]``). NaN or inf in: a NaN matrix.
+    """
+    q = np.asarray(q, dtype=np.float64)
+    if q.ndim == 1:
+        w, x, y, z, s = quat_scale(*q.tolist())
+        m = matrix_from_quat9(w, x, y, z, s)
+        zero = s != s and not (w or x or y or z)
+        return np.array(m).reshape(3, 3), int(zero)
+    fast = kernel("matrix_from_any_quat", q.size)
+    if fast is not None:
+        out: tuple[np.ndarray, int] = fast(q)
+        return out
+    zeros = [0]
+    ws = np.empty((27, min(BLOCK, math.prod(q.shape[:-1]))))  # one workspace for every block
+
+    def block(qb: np.ndarray, out: np.ndarray) -> None:
+        zeros[0] += _write_matrix_from_any_quat(qb, out, ws[:, : qb.shape[0]])
+
+    return blocked(block, q, 1, (3, 3)), zeros[0]
+
+
+def _write_matrix_from_any_quat(q: np.ndarray, out: np.ndarray, ws: np.ndarray) -> int:
+    """Kernel of :func:`matrix_from_any_quat` on a block ``q (m, 4)``, ``out (m, 3, 3)``,
+    workspace ``ws (27, m)``; returns the zero count. Whole-row passes on contiguous rows of the
+    workspace (no temporaries: fresh memory costs page faults), stacked so that one call serves
+    three entries where it can; the formula of :func:`posekit.ops._scalar.matrix_from_quat9`,
+    operation for operation (so equal to the compiled loop bit for bit)."""
+    q6, sq, ss, v2, s5, u, wv = (
+        ws[0:6],
+        ws[6:10],
+        ws[10],
+        ws[11:16],
+        ws[16:21],
+        ws[21:24],
+        ws[24:27],
+    )
+    np.copyto(q6[0:4], q.T)  # w, x, y, z (then x, y again: cyclic stacks below)
+    np.multiply(q6[0:4], q6[0:4], out=sq)
+    np.add(sq[0], sq[1], out=ss)  # ((w² + x²) + y²) + z², as the formula sums
+    ss += sq[2]
+    ss += sq[3]
+    zeros = 0
+    if not (ss.min(initial=np.inf) > _scalar.SS_LOW and ss.max(initial=0.0) < _scalar.SS_HIGH):
+        zeros = _rescale_rows(q6[0:4], ss)  # NaN, inf, zero, huge or tiny norms
+    np.copyto(q6[4:6], q6[1:3])
+    np.divide(2.0, ss, out=ss)  # the scale 2/|q|²
+    w, x, y = q6[0], q6[1], q6[2]
+    np.multiply(q6[1:6], ss, out=v2)  # x2, y2, z2, x2, y2
+    np.multiply(q6[1:6], v2, out=s5)  # xx, yy, zz, xx, yy
+    o = out.reshape(-1, 9)
+    diag = np.add(s5[1:4], s5[2:5], out=sq[0:3])  # yy + zz, zz + xx, xx + yy
+    for k in range(3):  # (one call on the transposed stack is 3x slower: a length-3 inner loop)
+        np.subtract(1.0, diag[k], out=o[:, 4 * k])
+    np.multiply(x, v2[1:3], out=u[0:2])  # xy, xz
+    np.multiply(y, v2[2], out=u[2])  # yz
+    np.multiply(w, v2[0:3], out=wv)  # wx, wy, wz
+    xy, xz, yz = u
+    wx, wy, wz = wv
+    np.subtract(xy, wz, out=o[:, 1])
+    np.add(xz, wy, out=o[:, 2])
+    np.add(xy, wz, out=o[:, 3])
+    np.subtract(yz, wx, out=o[:, 5])
+    np.subtract(xz, wy, out=o[:, 6])
+    np.add(yz, wx, out=o[:, 7])
+    return zeros
+
+
+def _rescale_rows(q4: np.ndarray, ss: np.ndarray) -> int:
+    """:func:`posekit.ops._scalar.quat_scale`'s slow branch on the rows ``(4, m)`` whose ``ss``
+    left its range, in place: ``q / max |qᵢ|`` and its ``|q|²``, NaN ``ss`` for NaN, inf and
+    zero quaternions; returns the zero count."""
+    bad = ~((ss > _scalar.SS_LOW) & (ss < _scalar.SS_HIGH))
+    qb = q4[:, bad]
+    big = np.max(np.abs(qb), axis=0)  # NaN propagates
+    qs = qb / big
+    sw, sx, sy, sz = qs
+    sb = sw * sw + sx * sx + sy * sy + sz * sz
+    sb[np.isnan(big) | (big == 0) | (big == np.inf)] = np.nan
+    q4[:, bad] = qs
+    ss[bad] = sb
+    return int(np.count_nonzero(big == 0))
+
+
 def matrix_from_quat_one(
     w: float, x: float, y: float, z: float, scale: float = 2.0
 ) -> list[list[float]]:
@@ -192,6 +288,17 @@ def quat_from_matrix(R: np.ndarray) -> np.ndarray:
     if fast is not None:
         return fast(R)
     return blocked(write_quat_from_matrix, R, 2, (4,))
+
+
+def canonical_quat_from_matrix(R: np.ndarray) -> np.ndarray:
+    """``canonical(quat_from_matrix(R))`` in one pass where compiled (``SO3.as_quat``):
+    ``(..., 3, 3)`` -> ``(..., 4)``, ``w > 0``; at ``w = 0`` the first non-zero of x, y, z > 0."""
+    R = np.asarray(R, dtype=np.float64)
+    fast = kernel("canonical_quat_from_matrix", R.size) if R.ndim > 2 else None
+    if fast is not None:
+        out: np.ndarray = fast(R)
+        return out
+    return canonical(quat_from_matrix(R))
 
 
 def _quat_from_matrix_one(m: list[list[float]]) -> list[float]:
