@@ -208,7 +208,7 @@ def test_multiply_fast_path_and_the_others_agree(rng):
     assert_ulp(hamilton, got)
 
 
-def test_as_matrix_hands_over_only_a_temporary_s_own_array(rng):
+def test_as_matrix_is_always_the_caller_s_own_copy(rng):
     q = rng.standard_normal((3000, 4))
     S = SO3.from_quat(q)
     m = S.as_matrix()
@@ -217,6 +217,6 @@ def test_as_matrix_hands_over_only_a_temporary_s_own_array(rng):
     views = (S.inv().as_matrix(), SO3._unchecked(S._m).as_matrix(), [S][0].as_matrix())
     assert not any(np.shares_memory(v, S._m) for v in views)  # views and shared arrays: copies
     assert not np.shares_memory(next(map(SO3.as_matrix, [S])), S._m)
-    fresh = SO3.from_quat(q).as_matrix()  # a temporary: its array itself (where CPython says so)
+    fresh = SO3.from_quat(q).as_matrix()  # a temporary too (no reference-count tricks)
     assert np.array_equal(fresh, quat.matrix_from_any_quat(q)[0])
-    assert fresh.flags.writeable and fresh.base is None
+    assert fresh.flags.writeable

@@ -9,7 +9,6 @@ formulas (measured in ``benchmarks/``); quaternions are computed on request.
 from __future__ import annotations
 
 import math
-import sys
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -31,34 +30,6 @@ __all__ = ["SO3"]
 def _angle(angle: Any, degrees: bool, name: str = "angle") -> np.ndarray:
     a = as_array(angle, (), name)
     return np.deg2rad(a) if degrees else a
-
-
-class _Probe:
-    """Calibrates :func:`_handover_counts` (the reference counts this interpreter shows)."""
-
-    __slots__ = ("_m",)
-
-    def __init__(self) -> None:
-        self._m = np.empty(1)
-
-    def counts(self) -> tuple[int, int]:
-        m = self._m
-        return sys.getrefcount(self), sys.getrefcount(m)
-
-
-def _handover_counts() -> tuple[int, int] | None:
-    """``(object, array)`` reference counts inside a method when the object is a temporary
-    (``SO3.from_quat(q).as_matrix()``) and nothing else holds its array; None where a named
-    object could show the same counts (then :meth:`SO3.as_matrix` always copies)."""
-    if not hasattr(sys, "getrefcount"):  # pragma: no cover - not CPython
-        return None
-    temp = _Probe().counts()
-    named = _Probe()
-    held = named.counts()
-    return temp if temp[0] < held[0] else None
-
-
-_HANDOVER = _handover_counts()
 
 
 def _not_a_rotation(
@@ -284,21 +255,6 @@ class SO3(RotationGroup):
         """Quaternions ``(..., 4)`` ``(w, x, y, z)`` with the canonical sign: ``w > 0``; where
         ``w = 0``, the first non-zero of x, y, z is positive (``q`` and ``−q`` are one rotation)."""
         return quat.canonical_quat_from_matrix(self._m)
-
-    def as_matrix(self) -> np.ndarray:
-        """The ``(..., 3, 3)`` matrices: a copy, or (CPython) the array itself where this object
-        is a temporary that owns it alone (``SO3.from_quat(q).as_matrix()``: no object is left
-        whose state the caller could change, and a copy of fresh memory costs page faults)."""
-        m = self._m
-        if (
-            _HANDOVER is not None
-            and sys.getrefcount(self) == _HANDOVER[0]
-            and sys.getrefcount(m) == _HANDOVER[1]
-            and m.base is None
-            and m.flags.writeable
-        ):
-            return m
-        return m.copy()
 
     def as_xyzw(self) -> np.ndarray:
         """Scalar-last quaternions ``(..., 4)`` ``(x, y, z, w)`` (ROS, scipy), canonical sign."""
