@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from posekit._array import EPS, blocked
+from posekit._array import BLOCK, EPS, blocked
 from posekit._fast import kernel
 from posekit.ops._scalar import (
     det9,
@@ -47,6 +47,7 @@ __all__ = [
     "orthonormality_error_and_det_one",
     "polar_step",
     "project",
+    "rotate_rows",
     "rotvec_from_entries",
     "rotvec_from_matrix",
     "rotvec_from_matrix_one",
@@ -126,8 +127,41 @@ def apply(R_AB: np.ndarray, p_B: np.ndarray) -> np.ndarray:
     fast = kernel("rotate", R_AB.size + p_B.size)
     if fast is not None and (out := fast(R_AB, p_B)) is not None:
         return out
+    if R_AB.ndim == 2 or R_AB.shape[:-2] == p_B.shape[:-1]:  # one rotation, or one per point
+        return rotate_rows(R_AB, p_B)
     with np.errstate(invalid="ignore", over="ignore"):  # inf/NaN: NaN out, no warning
         return np.matmul(R_AB, p_B[..., None])[..., 0]
+
+
+def rotate_rows(M: np.ndarray, p: np.ndarray, translate: bool = False) -> np.ndarray:
+    """``R p`` (``+ t`` with ``translate``) for one ``M (..., k, k)`` per point ``p (..., 3)``,
+    or one ``M (k, k)`` for all points.
+
+    ``M`` is a rotation (k = 3) or a homogeneous transform (k = 4; its first three columns
+    are used, so no strided copy of ``R`` is made). The numpy path of a batch of rotations:
+    one ``einsum`` per block of :data:`posekit._array.BLOCK` rows written into the output
+    (no ``(..., 3, 1)`` temporaries, the block in cache); 2x faster than the stacked matmul
+    and ahead of scipy's ``Rotation.apply`` at 10³-10⁵ rows, about even at 10⁶ (see/bench_sweep.py).
+    """
+    if M.ndim == 2:  # one matrix for all points: one BLAS product (p Rᵀ), 7x the einsum
+        with np.errstate(invalid="ignore", over="ignore"):  # inf/NaN: NaN out, no warning
+            out: np.ndarray = np.matmul(p, M[:3, :3].T)
+            if translate:
+                out += M[:3, 3]
+        return out
+    batch, k = p.shape[:-1], M.shape[-1]
+    n = math.prod(batch)
+    Mf, pf = M.reshape(n, k, k), p.reshape(n, 3)
+    out = np.empty(batch + (3,))
+    of = out.reshape(n, 3)
+    with np.errstate(invalid="ignore", over="ignore"):  # inf/NaN: NaN out, no warning
+        for i in range(0, n, BLOCK):
+            j = i + BLOCK
+            o = of[i:j]
+            np.einsum("nij,nj->ni", Mf[i:j, :3, :3], pf[i:j], out=o)
+            if translate:
+                o += Mf[i:j, :3, 3]
+    return out
 
 
 def orthonormality_error(R: np.ndarray) -> np.ndarray:
