@@ -8,6 +8,7 @@ those on the numpy path (which also refuses a latitude beyond ±90° with its me
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from typing import Any
 
@@ -17,7 +18,17 @@ from numba.extending import overload, register_jitable
 
 from posekit._fast._cache import formula_aware_cache
 from posekit.ops import _geodetic as _scalar
-from posekit.ops._geodetic import ecef_from_geodetic3, geodetic_from_ecef3
+from posekit.ops._geodetic import (
+    cbrt,
+    ecef_from_geodetic3,
+    forward_finish,
+    forward_ok,
+    geodetic_from_ecef3,
+    inverse_finish,
+    inverse_start,
+    reduce_half,
+    sincos_from_tan,
+)
 
 __all__ = ["KERNELS"]
 
@@ -32,20 +43,54 @@ def _cbrt(v: Any) -> Any:
     return impl
 
 
-for _f in (_scalar.sincos_reduced, ecef_from_geodetic3, geodetic_from_ecef3):
+for _f in (
+    _scalar.reduce_half,
+    _scalar.sincos_from_tan,
+    _scalar.sincos_reduced,
+    _scalar.forward_ok,
+    _scalar.forward_finish,
+    _scalar.inverse_start,
+    _scalar.inverse_finish,
+    ecef_from_geodetic3,
+    geodetic_from_ecef3,
+):
     register_jitable(error_model="numpy")(_f)
 
 _jit = numba.njit(cache=True, nogil=True, error_model="numpy")
 
+#: Points per pass: the per-point formula runs as separate loops over a block (loop fission),
+#: so the arithmetic and sqrt stages vectorise (SIMD) and only the library calls (tan, cbrt,
+#: atan2) stay scalar; 256 points keep the block's temporaries in L1. The operations and their
+#: order are those of the one-point formula: the results are bit for bit the same.
+_LANES = 256
+
 
 @_jit
 def _forward(g: Any, a: float, e2: float, e2m: float, degrees: bool, out: Any, bad: Any) -> int:
-    nbad = 0
-    for i in range(g.shape[0]):
-        x, y, z, ok = ecef_from_geodetic3(g[i, 0], g[i, 1], g[i, 2], a, e2, e2m, degrees)
-        out[i, 0], out[i, 1], out[i, 2] = x, y, z
-        bad[i] = not ok
-        nbad += not ok
+    n, nbad = g.shape[0], 0
+    t_lat, t_lon = np.empty(_LANES), np.empty(_LANES)
+    k_lat, k_lon = np.empty(_LANES, np.int64), np.empty(_LANES, np.int64)
+    for i0 in range(0, n, _LANES):
+        m = min(_LANES, n - i0)
+        for j in range(m):  # vectorised: range check and reduction (NaN-free on left-out points)
+            lat, lon = g[i0 + j, 0], g[i0 + j, 1]
+            ok = forward_ok(lat, lon, degrees)
+            bad[i0 + j] = not ok
+            t_lat[j], k_lat[j] = reduce_half(lat if ok else 0.0, degrees)
+            t_lon[j], k_lon[j] = reduce_half(lon if ok else 0.0, degrees)
+        for j in range(m):  # the library calls
+            t_lat[j] = math.tan(t_lat[j])
+            t_lon[j] = math.tan(t_lon[j])
+        for j in range(m):  # vectorised: sin/cos from the tangents, the ellipsoid
+            i = i0 + j
+            sphi, cphi = sincos_from_tan(t_lat[j], k_lat[j], g[i, 0], degrees)
+            slam, clam = sincos_from_tan(t_lon[j], k_lon[j], g[i, 1], degrees)
+            x, y, z = forward_finish(sphi, cphi, slam, clam, g[i, 2], a, e2, e2m)
+            left = bad[i]
+            nbad += left
+            out[i, 0] = math.nan if left else x
+            out[i, 1] = math.nan if left else y
+            out[i, 2] = math.nan if left else z
     return nbad
 
 
@@ -54,13 +99,30 @@ def _inverse(
     c: Any, a: float, e2: float, e2m: float, near: float, scale: float, prolate: bool,
     out: Any, bad: Any,
 ) -> int:  # fmt: skip
-    nbad = 0
-    for i in range(c.shape[0]):
-        x, y, z = c[i, 0], c[i, 1], c[i, 2]
-        lat, lon, h, ok = geodetic_from_ecef3(x, y, z, a, e2, e2m, near, scale, prolate)
-        out[i, 0], out[i, 1], out[i, 2] = lat, lon, h
-        bad[i] = not ok
-        nbad += not ok
+    n, nbad = c.shape[0], 0
+    cu, rs, pps = np.empty(_LANES), np.empty(_LANES), np.empty(_LANES)
+    zzs, zs = np.empty(_LANES), np.empty(_LANES)
+    for i0 in range(0, n, _LANES):
+        m = min(_LANES, n - i0)
+        for j in range(m):  # vectorised: up to the cube root's argument
+            i = i0 + j
+            cc, r, pp, zz, z, ok = inverse_start(
+                c[i, 0], c[i, 1], c[i, 2], a, e2, e2m, near, prolate
+            )
+            cu[j], rs[j], pps[j], zzs[j], zs[j] = cc, r, pp, zz, z
+            bad[i] = not ok
+        for j in range(m):
+            cu[j] = cbrt(cu[j])
+        for j in range(m):  # vectorised: from the cube root to atan2's arguments and h
+            zk, rr, h = inverse_finish(cu[j], rs[j], pps[j], zzs[j], zs[j], e2, e2m, prolate)
+            cu[j], rs[j], pps[j] = zk, rr, h
+        for j in range(m):  # the library calls; left-out points NaN
+            i = i0 + j
+            left = bad[i]
+            nbad += left
+            out[i, 0] = math.nan if left else math.atan2(cu[j], rs[j]) * scale
+            out[i, 1] = math.nan if left else math.atan2(c[i, 1], c[i, 0]) * scale
+            out[i, 2] = math.nan if left else pps[j] * a
     return nbad
 
 
