@@ -198,3 +198,38 @@ def test_one_point_is_its_compiled_batch_row_bit_for_bit(rng, ell):
     batch = geodetic_from_ecef(xyz, ellipsoid=ell, degrees=True)
     for i in range(0, 3000, 97):
         assert np.array_equal(geodetic_from_ecef(xyz[i], ellipsoid=ell, degrees=True), batch[i])
+
+
+@pytest.mark.parametrize("degrees", [True, False])
+def test_left_out_points_at_the_pass_block_edges(rng, degrees):
+    """The compiled loops run in passes over blocks of ``_LANES`` points: left-out points
+    (NaN, inf, huge angles, the centre, the far field) on the first and
+    last row of blocks and of the batch; every other row equals the numpy path bit for bit."""
+    from posekit._fast._geodesy import _LANES
+
+    n = 3 * _LANES + 5
+    edges = [0, _LANES - 1, _LANES, 2 * _LANES + 1, n - 1]
+    unit = 180.0 if degrees else math.pi
+    g = np.stack(
+        [rng.uniform(-0.5, 0.5, n) * unit, rng.uniform(-1, 1, n) * unit, rng.uniform(-1e4, 4e7, n)],
+        -1,
+    )
+    g[edges, 1] = [np.nan, np.inf, 1e20, -np.inf, np.nan]
+    ref_f, got_f = both(ecef_from_geodetic, g, degrees=degrees)
+    assert np.array_equal(ref_f, got_f, equal_nan=True)
+    nan_rows = [0, _LANES - 1, 2 * _LANES + 1, n - 1]  # 1e20 is reduced on the numpy path
+    assert np.isnan(got_f[nan_rows, :2]).all() and np.isfinite(got_f[_LANES]).all()  # Z: lat, h
+    assert np.isfinite(np.delete(got_f, edges, 0)).all()
+    xyz = ecef_from_geodetic(np.stack([g[:, 0], np.full(n, 0.1), g[:, 2]], -1), degrees=degrees)
+    xyz[edges] = [
+        [0.0, 0.0, 0.0],
+        [np.nan, 1.0, 1.0],
+        [1e3, -2e3, 5e2],
+        [1e170, 0, 0],
+        [np.inf] * 3,
+    ]
+    ref_i, got_i = both(geodetic_from_ecef, xyz, degrees=degrees)
+    assert np.array_equal(ref_i, got_i, equal_nan=True)
+    assert np.isfinite(got_i[[0, _LANES, 2 * _LANES + 1]]).all()  # centre, near centre, far
+    assert np.isnan(got_i[_LANES - 1]).all() and np.isinf(got_i[n - 1, 2])
+    assert np.isfinite(np.delete(got_i, edges, 0)).all()
