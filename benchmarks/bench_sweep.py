@@ -5,11 +5,13 @@ process; memory-bound rows also against a ``memcpy`` of their input + output.
 
 The compiled kernels are loaded before timing (as in any process that has run one batch of
 2048 floats or more; the one-off load is measured by :func:`extra`'s first line).
-``python -m benchmarks --only=sweep`` prints the tables; ``--smoke`` runs each once at N = 10.
+``python -m benchmarks --only=sweep`` prints the tables; ``--smoke`` runs each once at N = 10;
+``POSEKIT_SWEEP_ONLY=apply,inv`` keeps the cases whose name contains one of the words.
 """
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 import time
@@ -81,6 +83,34 @@ def _apply(d: dict[str, Any], sp: Any, nq: Any) -> tuple[Fns, Any]:
         fns["scipy"] = lambda: r.apply(pts)
     fns["numpy einsum"] = lambda: np.einsum("...ij,...j->...i", d["R"], pts)
     return fns, memcpy(d["R"], pts, pts)
+
+
+def _apply_one(d: dict[str, Any], sp: Any, nq: Any) -> tuple[Fns, Any]:
+    R0 = d["R"] if np.ndim(d["R"]) == 2 else d["R"][0]
+    S, pts = SO3._unchecked(R0), d["pts"]
+    fns: Fns = {"posekit": lambda: S.apply(pts)}
+    if sp:
+        r = sp.Rotation.from_matrix(R0)
+        fns["scipy"] = lambda: r.apply(pts)
+    return fns, memcpy(pts, pts)
+
+
+def _se3_apply(d: dict[str, Any], sp: Any, nq: Any) -> tuple[Fns, Any]:
+    T, pts = SE3._unchecked(d["X"]), d["pts"]
+    fns: Fns = {"posekit": lambda: T.apply(pts)}
+    if sp and hasattr(sp, "RigidTransform"):
+        rt = sp.RigidTransform.from_matrix(d["X"])
+        fns["scipy"] = lambda: rt.apply(pts)
+    return fns, memcpy(d["X"], pts, pts)
+
+
+def _se3_apply_vectors(d: dict[str, Any], sp: Any, nq: Any) -> tuple[Fns, Any]:
+    T, pts = SE3._unchecked(d["X"]), d["pts"]
+    fns: Fns = {"posekit": lambda: T.apply_vectors(pts)}
+    if sp:
+        r = sp.Rotation.from_matrix(d["R"])  # scipy: the rotation part
+        fns["scipy"] = lambda: r.apply(pts)
+    return fns, memcpy(d["X"], pts, pts)
 
 
 def _compose(d: dict[str, Any], sp: Any, nq: Any) -> tuple[Fns, Any]:
@@ -235,6 +265,9 @@ def _geodetic_to_enu(d: dict[str, Any], sp: Any, nq: Any) -> tuple[Fns, Any]:
 
 CASES = [
     _case("SO3.apply(points), one rotation per point", _apply),
+    _case("SO3.apply(points), one rotation for all points", _apply_one),
+    _case("SE3.apply(points), one transform per point", _se3_apply),
+    _case("SE3.apply_vectors, one transform per vector", _se3_apply_vectors),
     _case("SO3 @ SO3", _compose),
     _case("SE3 @ SE3", _se3_compose),
     _case("quaternion product (ops.quat.multiply)", _quat_mul),
@@ -280,4 +313,6 @@ def extra(smoke: bool) -> Iterator[str]:
     ]
     sizes = (1, 10) if smoke else (1, *SIZES)
     yield from lines
-    yield from sweep(CASES, sizes, smoke)
+    only = os.environ.get("POSEKIT_SWEEP_ONLY", "")  # e.g. "apply,inv": cases whose name has one
+    cases = [c for c in CASES if not only or any(o in c.name for o in only.split(","))]
+    yield from sweep(cases, sizes, smoke)
