@@ -143,24 +143,23 @@ def rotate_rows(M: np.ndarray, p: np.ndarray, translate: bool = False) -> np.nda
     (no ``(..., 3, 1)`` temporaries, the block in cache); 2x faster than the stacked matmul
     and ahead of scipy's ``Rotation.apply`` at 10³-10⁵ rows, about even at 10⁶ (see/bench_sweep.py).
     """
-    if M.ndim == 2:  # one matrix for all points: one BLAS product (p Rᵀ), 7x the einsum
-        with np.errstate(invalid="ignore", over="ignore"):  # inf/NaN: NaN out, no warning
-            out: np.ndarray = np.matmul(p, M[:3, :3].T)
-            if translate:
-                out += M[:3, 3]
-        return out
     batch, k = p.shape[:-1], M.shape[-1]
     n = math.prod(batch)
-    Mf, pf = M.reshape(n, k, k), p.reshape(n, 3)
+    one = M.ndim == 2  # one matrix for all points: BLAS products p Rᵀ, 7x the einsum
+    Mf, pf = M if one else M.reshape(n, k, k), p.reshape(n, 3)
+    Rt = M[:3, :3].T if one else M
     out = np.empty(batch + (3,))
     of = out.reshape(n, 3)
     with np.errstate(invalid="ignore", over="ignore"):  # inf/NaN: NaN out, no warning
-        for i in range(0, n, BLOCK):
+        for i in range(0, n, BLOCK):  # blocks also keep BLAS on one thread (no spinning)
             j = i + BLOCK
             o = of[i:j]
-            np.einsum("nij,nj->ni", Mf[i:j, :3, :3], pf[i:j], out=o)
+            if one:
+                np.matmul(pf[i:j], Rt, out=o)
+            else:
+                np.einsum("nij,nj->ni", Mf[i:j, :3, :3], pf[i:j], out=o)
             if translate:
-                o += Mf[i:j, :3, 3]
+                o += Mf[..., :3, 3] if one else Mf[i:j, :3, 3]
     return out
 
 
