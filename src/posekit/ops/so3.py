@@ -8,6 +8,8 @@ Conventions: vectors are columns, ``R_AB`` maps coordinates in B to coordinates 
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from posekit._array import BLOCK, EPS, blocked
@@ -138,7 +140,7 @@ def rotate_rows(M: np.ndarray, p: np.ndarray, translate: bool = False) -> np.nda
     are used, so no strided copy of ``R`` is made). The numpy path of a batch of rotations:
     one ``einsum`` per block of :data:`posekit._array.BLOCK` rows written into the output
     (no ``(..., 3, 1)`` temporaries, the block in cache); 2x faster than the stacked matmul
-    and ahead of scipy's ``Rotation.apply`` at 10³-10⁵ rows, about even at 10⁶ (see/bench_sweep.py).
+    and ahead of scipy's ``Rotation.apply`` at 10³-10⁵ rows, about even at 10⁶ (benchmarks/bench_sweep.py).
     """
     batch, k = p.shape[:-1], M.shape[-1]
     n = math.prod(batch)
