@@ -34,6 +34,7 @@ from posekit.cli import zarr_files
 from posekit.cli.batch import _apply, _Block, _check_finite, _progress_bar, npy_rows
 from posekit.cli.errors import DataError, Kernel, UsageError
 from posekit.cli.writers import npy_header, output_file
+from posekit.dask import heap_kept
 from posekit.errors import InputError
 
 __all__ = ["CONNECT_TIMEOUT_S", "TASK_CHUNKS", "client_for", "convert"]
@@ -81,14 +82,15 @@ def _run_task(job: _Job, start: int, stop: int) -> int | _Failure:
     the input's mapping ends with the task, so a worker's memory is a task's, not the file's.
     A Zarr input is read a task's range at once (each of its chunks decoded once), a Zarr
     output written a block (one chunk) at a time. The client syncs the output to disk once
-    every task has succeeded."""
+    every task has succeeded. The blocks' temporaries reuse the worker's heap
+    (:func:`posekit.dask.heap_kept`: not a fresh mmap per array under Dask's malloc settings)."""
     if job.source_kind == "zarr":
         array: Any = zarr_files.zarr_rows(Path(job.source), job.names)[start:stop]
         first = start
     else:
         array, first = npy_rows(Path(job.source), job.names), 0
     k = len(job.names)
-    with _sink(job) as write:
+    with heap_kept(), _sink(job) as write:
         try:
             for lo in range(start, stop, job.chunk_rows):
                 hi = min(lo + job.chunk_rows, stop)

@@ -14,7 +14,9 @@ from typing import Any
 import numpy as np
 
 from posekit._array import as_array
+from posekit._fast import kernel
 from posekit.errors import InputError
+from posekit.kinematics import _nearest
 
 __all__ = [
     "BRANCHES",
@@ -173,32 +175,69 @@ class ClosedFormIKResult:
         """
         ref = reference(q_ref, degrees)
         shape = broadcast_shapes(self.valid.shape[:-1], ref.shape[:-1], "this result", "q_ref")
-        q = np.broadcast_to(self.q, (*shape, 8, 6))
-        valid = np.broadcast_to(self.valid, (*shape, 8))
-        ref = np.broadcast_to(ref, (*shape, 6))
-        sing = np.broadcast_to(self.singular_wrist, (*shape, 8))
-        if np.any(sing):
-            lo, hi = self.qlim[0, 3], self.qlim[1, 3]
-            t4 = np.broadcast_to(np.clip(ref[..., None, 3], lo, hi), (*shape, 8))
-            sign = np.where(np.cos(q[..., 4]) >= 0.0, 1.0, -1.0)
-            t6 = q[..., 5] - sign * (t4 - q[..., 3])
-            t6 = t6 - _TWO_PI * np.round(t6 / _TWO_PI)
-            q = q.copy()
-            q[..., 3] = np.where(sing, t4, q[..., 3])
-            q[..., 5] = np.where(sing, t6, q[..., 5])
-        cand = q[..., None] + _TWO_PI * np.array([-1.0, 0.0, 1.0])  # (..., 8, 6, 3)
-        lo, hi = self.qlim[0][:, None] - LIMIT_TOL, self.qlim[1][:, None] + LIMIT_TOL
-        ok = (cand >= lo) & (cand <= hi)
-        dist = np.where(ok, np.abs(cand - ref[..., None, :, None]), np.inf)
-        j = np.argmin(dist, axis=-1)[..., None]
-        best = np.take_along_axis(cand, j, axis=-1)[..., 0]
-        d2 = np.sum(np.take_along_axis(dist, j, axis=-1)[..., 0] ** 2, axis=-1)
-        d2 = np.where(valid, d2, np.inf)
-        b = np.argmin(d2, axis=-1)[..., None]
-        found = np.isfinite(np.take_along_axis(d2, b, axis=-1)[..., 0])
-        q = np.take_along_axis(best, b[..., None], axis=-2)[..., 0, :]
-        q = np.where(found[..., None], q, np.nan)
+        q, found = _nearest_compiled(self, ref, shape) or _nearest_numpy(self, ref, shape)
         return (np.degrees(q) if degrees else q), unbatch(np.asarray(found))
+
+
+def _nearest_numpy(
+    sol: ClosedFormIKResult, ref: np.ndarray, shape: tuple[int, ...]
+) -> tuple[np.ndarray, np.ndarray]:
+    """:meth:`ClosedFormIKResult.nearest` in numpy (the reference): ``q (*shape, 6)`` radians,
+    ``found (*shape)``; the squared distances summed joint 1 to 6 in that order."""
+    q = np.broadcast_to(sol.q, (*shape, 8, 6))
+    valid = np.broadcast_to(sol.valid, (*shape, 8))
+    ref = np.broadcast_to(ref, (*shape, 6))
+    sing = np.broadcast_to(sol.singular_wrist, (*shape, 8))
+    if np.any(sing):
+        lo, hi = sol.qlim[0, 3], sol.qlim[1, 3]
+        t4 = np.broadcast_to(np.clip(ref[..., None, 3], lo, hi), (*shape, 8))
+        sign = np.where(np.cos(q[..., 4]) >= 0.0, 1.0, -1.0)
+        t6 = q[..., 5] - sign * (t4 - q[..., 3])
+        t6 = t6 - _TWO_PI * np.round(t6 / _TWO_PI)
+        q = q.copy()
+        q[..., 3] = np.where(sing, t4, q[..., 3])
+        q[..., 5] = np.where(sing, t6, q[..., 5])
+    cand = q[..., None] + _TWO_PI * np.array([-1.0, 0.0, 1.0])  # (..., 8, 6, 3)
+    lo, hi = sol.qlim[0][:, None] - LIMIT_TOL, sol.qlim[1][:, None] + LIMIT_TOL
+    ok = (cand >= lo) & (cand <= hi)
+    dist = np.where(ok, np.abs(cand - ref[..., None, :, None]), np.inf)
+    j = np.argmin(dist, axis=-1)[..., None]
+    best = np.take_along_axis(cand, j, axis=-1)[..., 0]
+    dd = np.take_along_axis(dist, j, axis=-1)[..., 0] ** 2
+    d2 = dd[..., 0]
+    for k in range(1, 6):  # in joint order, as the compiled loop (no reduction's own order)
+        d2 = d2 + dd[..., k]
+    d2 = np.where(valid, d2, np.inf)
+    b = np.argmin(d2, axis=-1)[..., None]
+    found = np.isfinite(np.take_along_axis(d2, b, axis=-1)[..., 0])
+    q = np.take_along_axis(best, b[..., None], axis=-2)[..., 0, :]
+    return np.where(found[..., None], q, np.nan), found
+
+
+def _nearest_compiled(
+    sol: ClosedFormIKResult, ref: np.ndarray, shape: tuple[int, ...]
+) -> tuple[np.ndarray, np.ndarray] | None:
+    """:func:`_nearest_numpy` through the compiled loop of :mod:`posekit.kinematics._nearest`
+    for a batch (None: one pose, or the compiled extra not in use)."""
+    if not shape:
+        return None
+    n = math.prod(shape)
+    loop = kernel("closed_form", 48 * n)
+    if loop is None:
+        return None
+    q = np.ascontiguousarray(np.broadcast_to(sol.q, (*shape, 8, 6)), dtype=np.float64)
+    valid = np.ascontiguousarray(np.broadcast_to(sol.valid, (*shape, 8)), dtype=np.bool_)
+    sing = np.ascontiguousarray(np.broadcast_to(sol.singular_wrist, (*shape, 8)), dtype=np.bool_)
+    one = ref.ndim == 1 or math.prod(ref.shape[:-1]) == 1
+    r = np.ascontiguousarray(ref.reshape(1, 6) if one else np.broadcast_to(ref, (*shape, 6)))
+    lo = np.ascontiguousarray(sol.qlim[0] - LIMIT_TOL)
+    hi = np.ascontiguousarray(sol.qlim[1] + LIMIT_TOL)
+    out, found = np.empty((n, 6)), np.empty(n, dtype=np.bool_)
+    loop(_nearest.nearest_rows, _nearest.LEAVES)(
+        q.reshape(n, 48), valid.reshape(n, 8), sing.reshape(n, 8), r.reshape(-1, 6), lo, hi,
+        float(sol.qlim[0, 3]), float(sol.qlim[1, 3]), out, found,
+    )  # fmt: skip
+    return out.reshape((*shape, 6)), found.reshape(shape)
 
 
 _CF_FIELDS = {f.name for f in fields(ClosedFormIKResult)}
