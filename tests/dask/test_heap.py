@@ -52,5 +52,6 @@ def test_dask_worker_setting_faults_per_block_but_not_within():
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="glibc's malloc (Linux)")
 def test_without_the_setting_nothing_changes():
     before, kept, after, users, libc = _run({})
+    assert int(kept) < 50 * 300
     assert int(before) < 50 * 300 and int(after) < 50 * 300  # glibc's own adjustment
     assert users == "0" and libc == "False"  # the C library was not even looked up
