@@ -20,6 +20,7 @@ the neighbours' load changes from one minute to the next).
 from __future__ import annotations
 
 import contextlib
+import importlib
 import io
 import logging
 import os
@@ -76,10 +77,15 @@ def _job(argv: list[str]) -> float:
     return time.perf_counter() - start
 
 
-def _cpu_s() -> float:
-    """This process's CPU seconds (user + system, all threads)."""
+def _usage() -> tuple[float, float, int]:
+    """This process's user and system CPU seconds (all threads) and minor page faults."""
     usage = resource.getrusage(resource.RUSAGE_SELF)
-    return usage.ru_utime + usage.ru_stime
+    return usage.ru_utime, usage.ru_stime, usage.ru_minflt
+
+
+def _work(client: Any) -> np.ndarray:
+    """The workers' ``_usage`` summed: ``[user s, system s, page faults]``."""
+    return np.sum([np.array(u, dtype=float) for u in client.run(_usage).values()], axis=0)
 
 
 def _warm(argv: list[str]) -> None:
@@ -93,6 +99,11 @@ def _warm(argv: list[str]) -> None:
     mine.unlink()
 
 
+def _import_tasks() -> None:
+    """Import the module of the CLI's Dask tasks (a running cluster has run one before)."""
+    importlib.import_module("posekit.cli.dask_batch")
+
+
 def _warm_argv(argv: list[str]) -> list[str]:
     """``argv`` on the small warm-up input beside its input (``*_warm.npy``)."""
     i = argv.index("--input") + 1
@@ -100,16 +111,19 @@ def _warm_argv(argv: list[str]) -> list[str]:
     return [*argv[:i], str(src.with_name(src.name.split("_")[0] + "_warm.npy")), *argv[i + 1 :]]
 
 
-def _on(workers: int, argv: list[str]) -> tuple[float, float, float]:
+def _on(workers: int, argv: list[str]) -> tuple[float, float, np.ndarray]:
     """Job seconds on a fresh cluster of ``workers`` (each warmed up), the workers' peak memory
-    (MB) and their CPU seconds for the job, summed (the work done, whatever the load)."""
+    (MB) and their user and system CPU seconds and page faults for the job, summed (the work
+    done, whatever the load)."""
     with _cluster(workers) as client:
-        client.run(_warm, _warm_argv(argv))
-        before = sum(client.run(_cpu_s).values())
+        client.run(_warm, _warm_argv(argv))  # each worker: imports, compiled kernels, the task
+        client.run(_import_tasks)
+        _job([*_warm_argv(argv), "--dask", client.scheduler.address])  # the client's side
+        before = _work(client)
         seconds = _job([*argv, "--dask", client.scheduler.address])
-        cpu = sum(client.run(_cpu_s).values()) - before
+        work = _work(client) - before
         peak = max(client.run(_peak_mb).values())
-    return seconds, peak, cpu
+    return seconds, peak, work
 
 
 def _enu_input(work: Path, n: int) -> Path:
@@ -145,13 +159,14 @@ def _compare(name: str, argv: list[str], big: int, small: int, work: Path) -> li
     repeats = int(os.environ.get("POSEKIT_BENCH_REPEATS", "1"))
     out = [f"\n### {name}  (seconds, throughput ratios; fastest of {repeats})"]
     src_big = argv[argv.index("--input") + 1]
-    runs: dict[int, list[tuple[float, float, float]]] = {1: [], 2: []}
+    runs: dict[int, list[tuple[float, float, np.ndarray]]] = {1: [], 2: []}
     loads = [_load()]
     for _ in range(repeats):
         for workers in (1, 2):
             runs[workers].append(_on(workers, argv))
             loads.append(_load())
-    (t1, m1, c1), (t2, m2, c2) = min(runs[1]), min(runs[2])
+    (t1, m1, w1), (t2, m2, w2) = (min(runs[k], key=lambda r: r[0]) for k in (1, 2))
+    c1, c2 = w1[0] + w1[1], w2[0] + w2[1]
     out.append(
         "runs (s): 1 worker " + ", ".join(f"{t:.1f}" for t, _, _ in runs[1]) + "; 2 workers "
         + ", ".join(f"{t:.1f}" for t, _, _ in runs[2]) + f"; load average {' '.join(loads)}"
@@ -159,7 +174,8 @@ def _compare(name: str, argv: list[str], big: int, small: int, work: Path) -> li
     out.append(
         f"worker CPU for the job: 1 worker {c1:.1f} s, 2 workers {c2:.1f} s together "
         f"({c2 / c1:.2f}x the work); 2 workers' CPU {c2 / t2:.2f} cores of the wall time, "
-        f"1 worker's {c1 / t1:.2f}"
+        f"1 worker's {c1 / t1:.2f}; user + system: 1 worker {w1[0]:.1f} + {w1[1]:.1f} s, "
+        f"2 workers {w2[0]:.1f} + {w2[1]:.1f} s; page faults {w1[2]:.0f} and {w2[2]:.0f}"
     )
     speedup = t1 / t2
     verdict = "ok" if speedup >= 1.6 else "MISS"
@@ -169,8 +185,10 @@ def _compare(name: str, argv: list[str], big: int, small: int, work: Path) -> li
     )
     small_argv = [a.replace(f"_{big}.npy", f"_{small}.npy") for a in argv]
     _warm(_warm_argv(small_argv))
+    u_in = np.array(_usage(), dtype=float)
     t_in = _job(small_argv)
-    t_d, m_small, _ = _on(1, small_argv)
+    u_in = np.array(_usage(), dtype=float) - u_in
+    t_d, m_small, w_d = _on(1, small_argv)
     t_local = _job([*small_argv, "--dask", "local:1"])
     loads.append(_load())
     ratio = t_d / t_in
@@ -179,6 +197,11 @@ def _compare(name: str, argv: list[str], big: int, small: int, work: Path) -> li
         f"{small:.0e} rows: in-process CLI {t_in:.1f} s, 1 worker {t_d:.1f} s -> {ratio:.2f}x "
         f"  [{verdict} <=1.3x]; --dask local:1 incl. starting it {t_local:.1f} s; "
         f"load average {loads[-1]}"
+    )
+    out.append(
+        f"{small:.0e} rows, CPU user + system: in-process {u_in[0]:.2f} + {u_in[1]:.2f} s "
+        f"(this process: the job and any BLAS threads), 1 worker {w_d[0]:.2f} + {w_d[1]:.2f} s "
+        f"-> {(w_d[0] + w_d[1]) / (u_in[0] + u_in[1]):.2f}x the work"
     )
     out.append(
         f"peak memory per worker (VmHWM): {m_small:.0f} MB at {small:.0e} rows, "
