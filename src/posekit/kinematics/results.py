@@ -171,7 +171,9 @@ class ClosedFormIKResult:
         theta4 + theta6 (theta4 - theta6 where cos theta5 < 0). The batch shapes of the
         result and of ``q_ref`` broadcast. Returns ``q (..., 6)`` (NaN where none) and
         ``found (...)`` (an ``np.bool_`` for a single pose). ``degrees=True``: ``q_ref`` in
-        degrees and the returned ``q`` in degrees too.
+        degrees and the returned ``q`` in degrees too. A batch runs the compiled loop of
+        :mod:`posekit.kinematics._nearest` where ``posekit[fast]`` is in use (the numpy kernel
+        otherwise, and for one pose).
         """
         ref = reference(q_ref, degrees)
         shape = broadcast_shapes(self.valid.shape[:-1], ref.shape[:-1], "this result", "q_ref")
