@@ -38,6 +38,7 @@ from posekit.geodesy.ecef import (
 from posekit.geodesy.ellipsoid import WGS84, Ellipsoid
 from posekit.groups import SE3
 from posekit.ops import se3
+from posekit.ops.so3 import rotate_rows
 
 __all__ = [
     "aer_from_ecef",
@@ -127,7 +128,10 @@ def ned_frame(llh0: object, *, ellipsoid: Ellipsoid = WGS84, degrees: bool = Fal
 
 
 def _rotate_t(R: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """``Rᵀ v`` for ``R (..., 3, 3)``, ``v (..., 3)``; one BLAS call for a single origin."""
+    """``Rᵀ v`` for ``R (..., 3, 3)``, ``v (..., 3)``; a single origin by BLAS in blocks
+    (:func:`posekit.ops.so3.rotate_rows`: one product over 10⁷ rows spins OpenBLAS threads)."""
+    if R.ndim == 2 and v.ndim >= 2:
+        return rotate_rows(R.T, v)
     with np.errstate(invalid="ignore", over="ignore"):  # inf/NaN: NaN out, no warning
         if R.ndim == 2:
             return v @ R
@@ -136,6 +140,8 @@ def _rotate_t(R: np.ndarray, v: np.ndarray) -> np.ndarray:
 
 def _rotate(R: np.ndarray, v: np.ndarray) -> np.ndarray:
     """``R v`` for ``R (..., 3, 3)``, ``v (..., 3)``."""
+    if R.ndim == 2 and v.ndim >= 2:
+        return rotate_rows(R, v)
     with np.errstate(invalid="ignore", over="ignore"):
         if R.ndim == 2:
             return v @ R.T
