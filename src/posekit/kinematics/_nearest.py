@@ -35,14 +35,7 @@ def nearest_pose(
             continue
         d2 = 0.0
         for j in range(6):
-            x = q[6 * b + j]
-            if sing[b] and j == 3:
-                x = t4
-            elif sing[b] and j == 5:
-                sign = 1.0 if math.cos(q[6 * b + 4]) >= 0.0 else -1.0
-                x = x - sign * (t4 - q[6 * b + 3])
-                x = x - _TWO_PI * round(x / _TWO_PI)
-            d = _nearest_turn(x, lo[j], hi[j], r[j])[1]
+            d = _nearest_turn(_slot_angle(q, b, j, sing[b], t4), lo[j], hi[j], r[j])[1]
             d2 = d * d if j == 0 else d2 + d * d
         if d2 < best_d2:
             best_d2, best_b = d2, b
@@ -51,15 +44,22 @@ def nearest_pose(
             out[j] = math.nan
         return False
     for j in range(6):
-        x = q[6 * best_b + j]
-        if sing[best_b] and j == 3:
-            x = t4
-        elif sing[best_b] and j == 5:
-            sign = 1.0 if math.cos(q[6 * best_b + 4]) >= 0.0 else -1.0
-            x = x - sign * (t4 - q[6 * best_b + 3])
-            x = x - _TWO_PI * round(x / _TWO_PI)
+        x = _slot_angle(q, best_b, j, sing[best_b], t4)
         out[j] = _nearest_turn(x, lo[j], hi[j], r[j])[0]
     return True
+
+
+def _slot_angle(q: Any, b: int, j: int, singular: bool, t4: float) -> float:
+    """Joint ``j`` of slot ``b``; in a wrist-singular slot theta4 is ``t4`` and theta6 moves
+    with it along the self-motion (wrapped to one turn)."""
+    x = q[6 * b + j]
+    if singular and j == 3:
+        x = t4
+    elif singular and j == 5:
+        sign = 1.0 if math.cos(q[6 * b + 4]) >= 0.0 else -1.0
+        x = x - sign * (t4 - q[6 * b + 3])
+        x = x - _TWO_PI * round(x / _TWO_PI)
+    return x
 
 
 def _nearest_turn(x: float, lo: float, hi: float, r: float) -> tuple[float, float]:
@@ -89,4 +89,4 @@ def nearest_rows(
 
 
 #: The functions :func:`nearest_rows` calls (compiled with it).
-LEAVES = (_nearest_turn, nearest_pose)
+LEAVES = (_slot_angle, _nearest_turn, nearest_pose)
