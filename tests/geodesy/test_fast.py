@@ -14,6 +14,7 @@ import math
 import numpy as np
 import pytest
 
+from fast_helpers import both, compiled_kernels
 from posekit import _fast
 from posekit.errors import LatitudeError
 from posekit.geodesy import (
@@ -30,22 +31,7 @@ from posekit.geodesy.ellipsoid import SPHERE
 PROLATE = Ellipsoid.from_axes(6356752.0, 6378137.0, "prolate test body")
 
 
-@pytest.fixture(autouse=True, scope="module")
-def compiled():
-    assert _fast.load(), "numba is part of the test environment (requirements/test.txt)"
-    assert "ecef_from_geodetic" in _fast.load() and "geodetic_from_ecef" in _fast.load()
-    yield
-    _fast.enable()
-
-
-def both(fn, *args, **kw):
-    """``fn(*args, **kw)`` on the numpy path and on the compiled path."""
-    _fast.disable()
-    try:
-        ref = fn(*args, **kw)
-    finally:
-        _fast.enable()
-    return ref, fn(*args, **kw)
+compiled = compiled_kernels("ecef_from_geodetic", "geodetic_from_ecef")
 
 
 def assert_ulp(ref, got, scale, n=2.0):

@@ -22,8 +22,8 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from fast_helpers import both, compiled_kernels
 from gnss_helpers import CASES, NAV, OBS, REFERENCE, _run
-from posekit import _fast
 from posekit.gnss import Ephemerides, error_summary, solve_position, spp
 from posekit.gnss import _lsq4 as lsq4
 from posekit.gnss.corrections import klobuchar_delay, saastamoinen_delay, sagnac_rotate
@@ -37,22 +37,7 @@ EXACT = ("success", "reason", "used", "excluded")
 METRES = ("position", "clock_bias", "residuals", "iono_delay", "tropo_delay")
 
 
-@pytest.fixture(autouse=True, scope="module")
-def compiled():
-    assert _fast.load(), "numba is part of the test environment (requirements/test.txt)"
-    assert "gnss_satellites" in _fast.load() and "gnss_wls_step" in _fast.load()
-    yield
-    _fast.enable()
-
-
-def both(fn, *args, **kw):
-    """``fn(*args, **kw)`` on the numpy path and on the compiled path."""
-    _fast.disable()
-    try:
-        ref = fn(*args, **kw)
-    finally:
-        _fast.enable()
-    return ref, fn(*args, **kw)
+compiled = compiled_kernels("gnss_satellites", "gnss_wls_step")
 
 
 def assert_same_fixes(ref, got):

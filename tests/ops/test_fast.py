@@ -14,27 +14,13 @@ import sys
 import numpy as np
 import pytest
 
-from posekit import _fast
+from fast_helpers import both, compiled_kernels
 from posekit.ops import euler, quat, se3, so3, vec
 
 EPS = np.finfo(np.float64).eps
 
 
-@pytest.fixture(autouse=True, scope="module")
-def compiled():
-    assert _fast.load(), "numba is part of the test environment (requirements/test.txt)"
-    yield
-    _fast.enable()
-
-
-def both(fn, *args):
-    """``fn(*args)`` on the numpy path and on the compiled path."""
-    _fast.disable()
-    try:
-        ref = fn(*args)
-    finally:
-        _fast.enable()
-    return ref, fn(*args)
+compiled = compiled_kernels()
 
 
 def assert_ulp(ref, got, core, n=2.0, scale=None):

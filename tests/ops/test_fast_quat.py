@@ -12,6 +12,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
+from fast_helpers import both, compiled_kernels
 from posekit import SO3, InputError, _fast
 from posekit.ops import quat, so3
 from posekit.ops._scalar import quat_scale
@@ -19,21 +20,7 @@ from posekit.ops._scalar import quat_scale
 EPS = np.finfo(np.float64).eps
 
 
-@pytest.fixture(autouse=True, scope="module")
-def compiled():
-    assert _fast.load(), "numba is part of the test environment (requirements/test.txt)"
-    yield
-    _fast.enable()
-
-
-def both(fn, *args):
-    """``fn(*args)`` on the numpy path, then on the compiled path."""
-    _fast.disable()
-    try:
-        ref = fn(*args)
-    finally:
-        _fast.enable()
-    return ref, fn(*args)
+compiled = compiled_kernels()
 
 
 def assert_ulp(ref, got, n=2.0):
