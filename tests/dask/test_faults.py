@@ -60,6 +60,18 @@ def test_library_job_survives_a_killed_worker(client):
     assert victim not in client.run(os.getpid).values()
 
 
+def _run_killing_a_worker(capsys, client, argv):
+    """Run the command ``argv`` on ``client``'s cluster, kill a worker mid-job; it succeeds."""
+    status = {}
+    spread = (*argv, "--dask", client.scheduler.address)
+    job = threading.Thread(target=lambda: status.update(rc=run(capsys, *spread)[0]))
+    job.start()
+    victim = _kill_one_worker_when_busy(client, lambda: not job.is_alive(), min_finished=2)
+    job.join(WAIT_S)
+    assert not job.is_alive() and status["rc"] == 0
+    assert victim is not None, "the job ended before a worker could be killed"
+
+
 def test_cli_job_survives_a_killed_worker(capsys, client, tmp_path, monkeypatch):
     monkeypatch.setattr(dask_batch, "TASK_CHUNKS", 1)  # 4096 poses per task: 11 tasks
     r = pk.puma560()
@@ -69,14 +81,7 @@ def test_cli_job_survives_a_killed_worker(capsys, client, tmp_path, monkeypatch)
     np.save(poses, np.column_stack([X.translation, X.rotation.as_quat()]))
     cmd = ("ik", "puma560", "--input", poses, "--radians", "--output")
     assert run(capsys, *cmd, tmp_path / "alone.npy")[0] == 0
-    status = {}
-    spread = (*cmd, tmp_path / "spread.npy", "--dask", client.scheduler.address)
-    job = threading.Thread(target=lambda: status.update(rc=run(capsys, *spread)[0]))
-    job.start()
-    victim = _kill_one_worker_when_busy(client, lambda: not job.is_alive(), min_finished=2)
-    job.join(WAIT_S)
-    assert not job.is_alive() and status["rc"] == 0
-    assert victim is not None, "the job ended before a worker could be killed"
+    _run_killing_a_worker(capsys, client, (*cmd, tmp_path / "spread.npy"))
     assert (tmp_path / "spread.npy").read_bytes() == (tmp_path / "alone.npy").read_bytes()
 
 
@@ -93,14 +98,7 @@ def test_zarr_job_survives_a_killed_worker(capsys, client, tmp_path, monkeypatch
                       dtype="f8")[:] = poses  # fmt: skip
     cmd = ("ik", "puma560", "--input", tmp_path / "poses.zarr", "--radians", "--output")
     assert run(capsys, *cmd, tmp_path / "alone.npy")[0] == 0
-    status = {}
-    spread = (*cmd, tmp_path / "q.zarr", "--dask", client.scheduler.address)
-    job = threading.Thread(target=lambda: status.update(rc=run(capsys, *spread)[0]))
-    job.start()
-    victim = _kill_one_worker_when_busy(client, lambda: not job.is_alive(), min_finished=2)
-    job.join(WAIT_S)
-    assert not job.is_alive() and status["rc"] == 0
-    assert victim is not None, "the job ended before a worker could be killed"
+    _run_killing_a_worker(capsys, client, (*cmd, tmp_path / "q.zarr"))
     got = zarr.open_array(str(tmp_path / "q.zarr"), mode="r")
     assert got.chunks == (4_096, 7)
     assert got[:].tobytes() == np.load(tmp_path / "alone.npy").tobytes()
