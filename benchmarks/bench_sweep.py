@@ -165,7 +165,7 @@ def _rotvec_to_matrix(d: dict[str, Any], sp: Any, nq: Any) -> tuple[Fns, Any]:
         fns["scipy"] = lambda: sp.Rotation.from_rotvec(rv).as_matrix()
     if nq:
         fns["numpy-quaternion"] = lambda: nq.as_rotation_matrix(nq.from_rotation_vector(rv))
-    return fns, None
+    return fns, memcpy(rv, d["R"])  # reads 24 B, writes 72 B per element (the SIMD loop: #16)
 
 
 def _matrix_to_rotvec(d: dict[str, Any], sp: Any, nq: Any) -> tuple[Fns, Any]:
