@@ -71,7 +71,10 @@ def table_rows(text: str) -> list[list[str]]:
 def test_tour_succeeds_quickly(run):
     status, _, seconds = run
     assert status == 0
-    assert seconds < 10  # "finishes in seconds" (measured ~0.3 s on the 2-core VM)
+    # A guard against a hang, not a speed claim (benchmarks measure speed): the tour takes
+    # ~0.3 s on the 2-core VM, but a first process after a kernel change compiles numba's
+    # cache, and a loaded CI machine may be 50x slower than that.
+    assert seconds < 120
 
 
 def test_sections_follow_the_lecture(out):
