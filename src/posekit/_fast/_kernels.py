@@ -183,6 +183,33 @@ def _quat_multiply(a: Any, b: Any, out: Any) -> None:
 
 
 @_jit
+def _rotate_one(m: Any, p: Any, add: bool, out: Any) -> None:
+    """``out = m p (+ t)`` for ONE matrix ``m (3|4, 3|4)`` and all points, ``p`` and ``out``
+    flat ``(3 n,)``: the nine entries (and ``t``) in registers, the ``add`` branch outside the
+    loop, the rows found by ``3 i`` (LLVM packs this form into SIMD pairs, ``inspect_asm``; a
+    ``range(0, 3 n, 3)`` loop stays scalar). Sums in :func:`_rotate`'s order: the same bits."""
+    a, b, c = m[0, 0], m[0, 1], m[0, 2]
+    d, e, f = m[1, 0], m[1, 1], m[1, 2]
+    g, h, k = m[2, 0], m[2, 1], m[2, 2]
+    n = out.shape[0] // 3
+    if add:
+        t0, t1, t2 = m[0, 3], m[1, 3], m[2, 3]
+        for i in range(n):
+            j = 3 * i
+            x, y, z = p[j], p[j + 1], p[j + 2]
+            out[j] = (a * x + b * y + c * z) + t0
+            out[j + 1] = (d * x + e * y + f * z) + t1
+            out[j + 2] = (g * x + h * y + k * z) + t2
+    else:
+        for i in range(n):
+            j = 3 * i
+            x, y, z = p[j], p[j + 1], p[j + 2]
+            out[j] = a * x + b * y + c * z
+            out[j + 1] = d * x + e * y + f * z
+            out[j + 2] = g * x + h * y + k * z
+
+
+@_jit
 def _rotate(R: Any, p: Any, add: bool, out: Any) -> None:
     """``out = R p (+ t)`` with ``R (n|1, 3, 3+)``: the first three columns of 3x3 or 4x4 rows."""
     sr, sp = R.shape[0] > 1, p.shape[0] > 1
@@ -305,6 +332,13 @@ def _rows(x: np.ndarray, k: int) -> np.ndarray:
     return np.ascontiguousarray(x, dtype=np.float64).reshape(-1, k)
 
 
+def _flat_rows(x: np.ndarray) -> np.ndarray:
+    """``x`` as one flat C-contiguous float64 array (a view when it is one already)."""
+    if x.dtype == np.float64 and x.flags.c_contiguous:
+        return x.reshape(-1)
+    return np.ascontiguousarray(x, dtype=np.float64).reshape(-1)
+
+
 def _flat(out: np.ndarray, k: int) -> np.ndarray:
     """A fresh output as rows ``(m, k)`` (a view)."""
     return out if out.ndim == 2 else out.reshape(-1, k)
@@ -370,6 +404,11 @@ def quat_multiply_(a: np.ndarray, b: np.ndarray) -> np.ndarray | None:
 
 def rotate(R: np.ndarray, p: np.ndarray, translate: bool = False) -> np.ndarray | None:
     """``R p`` for ``R (..., 3, 3)``, or ``R p + t`` for ``X (..., 4, 4)`` with ``translate``."""
+    if R.ndim == 2:  # one matrix for all points: the specialised loop, no reshaping of R
+        out = np.empty(p.shape)
+        m = R if R.flags.c_contiguous and R.dtype == np.float64 else np.ascontiguousarray(R, float)
+        _rotate_one(m, _flat_rows(p), translate, out.reshape(-1))
+        return out
     batch = _pair(R, p, 2, 1)
     if batch is None:
         return None

@@ -132,15 +132,22 @@ def apply(R_AB: np.ndarray, p_B: np.ndarray) -> np.ndarray:
         return np.matmul(R_AB, p_B[..., None])[..., 0]
 
 
+#: Rows per block of :func:`rotate_rows`: large enough that the BLAS call overhead is spread
+#: (16k rows measured 10-20% faster than 4k at 10⁴-10⁶), small enough that OpenBLAS stays on
+#: one thread (it threads a product when M·N·K > 4·65536; 16384·3·3 = 147456), whose spinning
+#: threads cost 5-20x on a loaded machine (an unblocked 10⁶-row product: 140 ms against 10).
+APPLY_BLOCK = 4 * BLOCK  # 16384 rows
+
+
 def rotate_rows(M: np.ndarray, p: np.ndarray, translate: bool = False) -> np.ndarray:
     """``R p`` (``+ t`` with ``translate``) for one ``M (..., k, k)`` per point ``p (..., 3)``,
     or one ``M (k, k)`` for all points.
 
     ``M`` is a rotation (k = 3) or a homogeneous transform (k = 4; its first three columns
-    are used, so no strided copy of ``R`` is made). The numpy path of a batch of rotations:
-    one ``einsum`` per block of :data:`posekit._array.BLOCK` rows written into the output
-    (no ``(..., 3, 1)`` temporaries, the block in cache); 2x faster than the stacked matmul
-    and ahead of scipy's ``Rotation.apply`` at 10³-10⁵ rows, about even at 10⁶ (benchmarks/bench_sweep.py).
+    are used, so no strided copy of ``R`` is made). The numpy path, in blocks of
+    :data:`APPLY_BLOCK` rows written into the output (no ``(..., 3, 1)`` temporaries): one BLAS
+    product ``p Rᵀ`` per block for one matrix, one ``einsum`` per block for a matrix per point
+    (2x faster than the stacked matmul). Speed against scipy: benchmarks/bench_sweep.py.
     """
     batch, k = p.shape[:-1], M.shape[-1]
     n = math.prod(batch)
@@ -150,8 +157,8 @@ def rotate_rows(M: np.ndarray, p: np.ndarray, translate: bool = False) -> np.nda
     out = np.empty(batch + (3,))
     of = out.reshape(n, 3)
     with np.errstate(invalid="ignore", over="ignore"):  # inf/NaN: NaN out, no warning
-        for i in range(0, n, BLOCK):  # blocks also keep BLAS on one thread (no spinning)
-            j = i + BLOCK
+        for i in range(0, n, APPLY_BLOCK):  # blocks also keep BLAS on one thread (no spinning)
+            j = i + APPLY_BLOCK
             o = of[i:j]
             if one:
                 np.matmul(pf[i:j], Rt, out=o)
