@@ -104,6 +104,16 @@ def _se3_apply(d: dict[str, Any], sp: Any, nq: Any) -> tuple[Fns, Any]:
     return fns, memcpy(d["X"], pts, pts)
 
 
+def _se3_apply_one(d: dict[str, Any], sp: Any, nq: Any) -> tuple[Fns, Any]:
+    X0 = d["X"] if np.ndim(d["X"]) == 2 else d["X"][0]
+    T, pts = SE3._unchecked(X0), d["pts"]
+    fns: Fns = {"posekit": lambda: T.apply(pts)}
+    if sp and hasattr(sp, "RigidTransform"):
+        rt = sp.RigidTransform.from_matrix(X0)
+        fns["scipy"] = lambda: rt.apply(pts)
+    return fns, memcpy(pts, pts)
+
+
 def _se3_apply_vectors(d: dict[str, Any], sp: Any, nq: Any) -> tuple[Fns, Any]:
     T, pts = SE3._unchecked(d["X"]), d["pts"]
     fns: Fns = {"posekit": lambda: T.apply_vectors(pts)}
@@ -267,6 +277,7 @@ CASES = [
     _case("SO3.apply(points), one rotation per point", _apply),
     _case("SO3.apply(points), one rotation for all points", _apply_one),
     _case("SE3.apply(points), one transform per point", _se3_apply),
+    _case("SE3.apply(points), one transform for all points", _se3_apply_one),
     _case("SE3.apply_vectors, one transform per vector", _se3_apply_vectors),
     _case("SO3 @ SO3", _compose),
     _case("SE3 @ SE3", _se3_compose),
