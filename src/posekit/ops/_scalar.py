@@ -29,8 +29,11 @@ __all__ = [
     "quat_multiply",
     "quat_scale",
     "rotvec_from_matrix9",
+    "rotvec_from_row4",
     "rotvec_half_angle",
     "scaled_unit",
+    "two_prod",
+    "two_sum",
     "unit4",
 ]
 
@@ -264,13 +267,81 @@ def rotvec_from_quat4(w: float, x: float, y: float, z: float) -> tuple[float, fl
     return x * f, y * f, z * f
 
 
+#: Veltkamp's splitting constant 2²⁷ + 1: ``a = hi + lo`` with 26-bit halves (Dekker 1971).
+SPLIT = 134217729.0
+
+
+def two_prod(a: float, b: float) -> tuple[float, float]:
+    """``(p, e)`` with ``p = fl(a b)`` and ``p + e = a b`` exactly (Dekker 1971, no fma; exact
+    for ``|a|, |b|`` in about [1e-140, 1e140])."""
+    p = a * b
+    c = SPLIT * a
+    ah = c - (c - a)
+    al = a - ah
+    c = SPLIT * b
+    bh = c - (c - b)
+    bl = b - bh
+    return p, ((ah * bh - p) + ah * bl + al * bh) + al * bl
+
+
+def two_sum(a: float, b: float) -> tuple[float, float]:
+    """``(s, e)`` with ``s = fl(a + b)`` and ``s + e = a + b`` exactly (Knuth)."""
+    s = a + b
+    bb = s - a
+    return s, (a - (s - bb)) + (b - bb)
+
+
+#: The compensated logarithm of :func:`rotvec_from_row4` holds where ``|v|²`` (and ``w``) lie
+#: inside ``(LOG_SS_LOW, LOG_SS_HIGH)``: there the products of :func:`two_prod` are exact.
+LOG_SS_LOW, LOG_SS_HIGH = 1e-270, 1e270
+
+
+def rotvec_from_row4(w: float, x: float, y: float, z: float) -> tuple[float, float, float]:
+    """Rotation vector ``2 atan2(|v|, |w|) v/|v|`` of an unnormalised quaternion row (any
+    sign and norm, e.g. a row of ``K``), compensated: ``|v|²``, ``|v|``, the correction of
+    ``atan2`` for the rounding of ``|v|`` and the factor ``atan2/|v|`` are carried in
+    double-double (:func:`two_prod`, :func:`two_sum`), so the result is rounded about once
+    after ``atan2`` (measured ≤ 1.8 ulp of ``|ω|`` against an exact log, mean 0.36, where the
+    plain :func:`rotvec_from_quat4` gives 3.1, 0.52; docs/lie.md). Sign as
+    :func:`rotvec_from_quat4` (canonical at π); tiny, huge and non-finite rows go to it."""
+    flip = w < 0
+    if w == 0:
+        first = x if x != 0 else (y if y != 0 else z)
+        flip = first < 0
+    aw = abs(w)
+    px, ex = two_prod(x, x)
+    py, ey = two_prod(y, y)
+    pz, ez = two_prod(z, z)
+    s, e1 = two_sum(px, py)
+    s, e2 = two_sum(s, pz)
+    if not (LOG_SS_LOW < s < LOG_SS_HIGH and aw < 1e135):  # NaN too: the plain formula
+        return rotvec_from_quat4(w, x, y, z)
+    s_lo = (ex + ey + ez) + (e1 + e2)
+    n = math.sqrt(s)  # |v| = n + n_lo
+    p, e = two_prod(n, n)
+    n_lo = (((s - p) - e) + s_lo) / (2.0 * n)
+    a = math.atan2(n, aw)  # θ/2 = a + a_lo: atan2(n + n_lo, |w|) to first order
+    a_lo = aw * n_lo / (s + aw * aw)
+    f = a / n  # a/|v| = f + f_lo
+    p, e = two_prod(f, n)
+    f_lo = (((a - p) - e) + a_lo - f * n_lo) / n
+    if flip:
+        f, f_lo = -f, -f_lo
+    px, ex = two_prod(x, f)
+    py, ey = two_prod(y, f)
+    pz, ez = two_prod(z, f)
+    return 2.0 * (px + (ex + x * f_lo)), 2.0 * (py + (ey + y * f_lo)), 2.0 * (pz + (ez + z * f_lo))
+
+
 def rotvec_from_matrix9(
     r00: float, r01: float, r02: float, r10: float, r11: float, r12: float,
     r20: float, r21: float, r22: float,
 ) -> tuple[float, float, float]:  # fmt: skip
-    """The logarithm of SO(3) from the nine entries: through the quaternion, angle in [0, π]."""
-    w, x, y, z = quat_from_matrix9(r00, r01, r02, r10, r11, r12, r20, r21, r22)
-    return rotvec_from_quat4(w, x, y, z)
+    """The logarithm of SO(3) from the nine entries, angle in [0, π]: the row of ``K`` of the
+    largest diagonal entry (:func:`quat_rows9`, not normalised: the norm cancels), then the
+    compensated :func:`rotvec_from_row4`."""
+    w, x, y, z = quat_rows9(r00, r01, r02, r10, r11, r12, r20, r21, r22)
+    return rotvec_from_row4(w, x, y, z)
 
 
 def quat_multiply(

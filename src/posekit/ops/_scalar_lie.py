@@ -10,8 +10,9 @@ the tests hold the three paths equal to a few ulp (tests/groups/test_lie_fast.py
 :func:`~posekit.ops._scalar.rotvec_half_angle` (``w = cos(θ/2)``, ``k = sin(θ/2)/θ``),
 ``t = J_l(ω) v = a v + b ω × v + c (ω·v) ω`` with ``a = sin θ/θ = k w (2/|q|²)``,
 ``b = (1 − cos θ)/θ² = k² (2/|q|²)``, ``c = (θ − sin θ)/θ³ = (1 − a)/θ²`` read off the same
-quaternion, no further trigonometric call. ``log``: ``ω`` through the quaternion (Shepperd's largest-diagonal
-row), ``v = J_l(ω)⁻¹ t = e t − ω × t/2 + d (ω·t) ω`` with ``e = (θ/2) cot(θ/2) = (θ/2) w/|q_v|``
+quaternion, no further trigonometric call. ``log``: ``ω`` through the quaternion (Shepperd's
+largest-diagonal row, not normalised, compensated: :func:`~posekit.ops._scalar.rotvec_from_row4`),
+``v = J_l(ω)⁻¹ t = e t − ω × t/2 + d (ω·t) ω`` with ``e = (θ/2) cot(θ/2) = (θ/2) w/|q_v|``
 and ``d = (1 − e)/θ²`` (Barfoot 2017, ch. 7). Series below ``θ² = 1e-6`` (truncation < 1e-21).
 """
 
@@ -22,8 +23,8 @@ import math
 from posekit.ops._scalar import (
     exp_matrix9,
     half_angle_libm,
-    quat_from_matrix9,
-    rotvec_from_quat4,
+    quat_rows9,
+    rotvec_from_row4,
 )
 
 __all__ = ["se3_exp12", "se3_exp12_half", "se3_log6"]
@@ -83,9 +84,9 @@ def se3_log6(
     r20: float, r21: float, r22: float, r: float,
 ) -> F6:  # fmt: skip
     """``log(X) = (ω, v)`` from the top three rows of ``X`` (row-major), ``|ω| ∈ [0, π]``, the
-    canonical sign at π (:func:`~posekit.ops._scalar.rotvec_from_quat4`)."""
-    q0, qx, qy, qz = quat_from_matrix9(r00, r01, r02, r10, r11, r12, r20, r21, r22)
-    x, y, z = rotvec_from_quat4(q0, qx, qy, qz)
+    canonical sign at π (:func:`~posekit.ops._scalar.rotvec_from_row4`, compensated)."""
+    q0, qx, qy, qz = quat_rows9(r00, r01, r02, r10, r11, r12, r20, r21, r22)  # not normalised
+    x, y, z = rotvec_from_row4(q0, qx, qy, qz)
     s = x * x + y * y + z * z
     if s < 1e-6:
         e = 1.0 + s * (-1.0 / 12.0 + s * (-1.0 / 720.0))

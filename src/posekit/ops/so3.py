@@ -21,10 +21,7 @@ from posekit.ops._scalar import (
     quat_from_rotvec_scaled,
     rotvec_from_matrix9,
 )
-from posekit.ops.quat import (
-    quat_rows_from_matrix,
-    write_rotvec_from_rows,
-)
+from posekit.ops._so3_log import raw_rows_from_matrix, write_rotvec_compensated
 from posekit.ops.vec import norm, unit
 
 __all__ = [
@@ -352,9 +349,12 @@ def matrix_from_axis_angle(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
 def rotvec_from_matrix(R: np.ndarray) -> np.ndarray:
     """Logarithm: ``(..., 3, 3)`` -> rotation vector ``(..., 3)``, angle in ``[0, π]``.
 
-    Through the quaternion (robust for every rotation), then ``2 atan2(|v|, w) v/|v|``: accurate
-    to ~1e-16 rad near 0 and at π, where the trace formula loses half the digits. At exactly π
-    the sign follows :func:`posekit.ops.quat.canonical` (first non-zero of x, y, z positive).
+    Through the quaternion (robust for every rotation; the row of ``K`` of the largest diagonal
+    entry, not normalised), then ``2 atan2(|v|, w) v/|v|`` compensated in double-double
+    (:func:`posekit.ops._scalar.rotvec_from_row4`): within ~2 ulp of ``|ω|`` of the exact log
+    (near 0 and at π too, where the trace formula loses half the digits), so that
+    ``exp(log R) = R`` to 1e-15 (docs/lie.md). At exactly π the sign follows
+    :func:`posekit.ops.quat.canonical` (first non-zero of x, y, z positive).
     """
     R = np.asarray(R, dtype=np.float64)
     if R.ndim == 2:
@@ -383,9 +383,10 @@ def rotvec_from_entries(
 
 
 def _rotvec_from_matrix_block(R: np.ndarray, out: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Writes the vectors into ``out``; returns ``θ/sin(θ/2)`` and ``|cos(θ/2)|`` (see
-    :func:`posekit.ops.quat.write_rotvec_from_rows`)."""
-    return write_rotvec_from_rows(*quat_rows_from_matrix(R), out)
+    """Writes the vectors into ``out``; returns ``2 atan2(|v|, |w|)/|v|`` and ``|w|`` of the
+    row of ``K`` (their product over 2 is ``(θ/2) cot(θ/2)``; see
+    :func:`posekit.ops._so3_log.write_rotvec_compensated`)."""
+    return write_rotvec_compensated(*raw_rows_from_matrix(R), out)
 
 
 #: The exponential map of SO(3): rotation vector ``ω (..., 3)`` -> ``R (..., 3, 3)`` (the one
