@@ -8,9 +8,12 @@ normalised squares, ``(w² + q_i²) − (q_j² + q_k²)`` (:func:`posekit.ops._s
 (2) ``w = 1 − tan²(θ/4)``, which cancels near π (58 misses in 10⁵ rotations within 1e-14 of
 π); ``w = cos(θ/2)`` keeps its relative accuracy there (4 in 10⁵). Measured after both
 (docs/lie.md): 1 in 10⁵ dense near-π rotations, 0-1 in 2·10⁵ uniform ones above 1e-15, all
-≤ 1.11e-15; what is left is log's rounding of the axis (~3 ulp in the matrix) plus exp's, split
-here with mpmath. Inputs from ``matrix_from_quat`` (orthonormal only to 2e-15: no rotation is
-nearer to them than ~1e-15) miss on ~0.05 %, by ≤ 1.33e-15.
+≤ 1.11e-15; what was left then was log's rounding of the axis (~3 ulp in the matrix) plus
+exp's, split here with mpmath. The compensated log (:func:`posekit.ops._scalar.rotvec_from_row4`)
+removed that part: the strict bound now holds here except where R itself is orthonormal to no
+better than 1.1e-15 (tests/ops/test_log_accuracy.py counts those on 10⁶). Inputs from
+``matrix_from_quat`` (orthonormal only to 2e-15: no rotation is nearer to them than ~1e-15)
+miss on ~0.05 %, by ≤ 1.33e-15.
 """
 
 import mpmath as mp
