@@ -162,24 +162,30 @@ def _rotvec_from_matrix(R: Any, out: Any) -> None:
 
 @_jit
 def _quat_multiply(a: Any, b: Any, out: Any) -> None:
-    """Rows of ``a`` times rows of ``b``, a row of one broadcasting; three loops, so the common
-    equal-shape loop indexes both directly (no per-row views: 2x faster at 10³)."""
+    """Rows of ``a (n|1, 4)`` times rows of ``b``, a row of one broadcasting. The rows are read
+    through flat views at ``4 i + k``: a constant row stride, so LLVM vectorises the loop (four
+    rows per AVX2 step, the same operations in the same order: the same bits). Indexed
+    ``a[i, k]`` the row stride is a run-time value and the loop stays scalar (1.2x slower)."""
+    af, bf, of = a.reshape(a.size), b.reshape(b.size), out.reshape(out.size)
     if a.shape[0] == b.shape[0]:
         for i in range(out.shape[0]):
+            j = 4 * i
             r = quat_multiply(
-                a[i, 0], a[i, 1], a[i, 2], a[i, 3], b[i, 0], b[i, 1], b[i, 2], b[i, 3]
+                af[j], af[j + 1], af[j + 2], af[j + 3], bf[j], bf[j + 1], bf[j + 2], bf[j + 3]
             )
-            out[i, 0], out[i, 1], out[i, 2], out[i, 3] = r
+            of[j], of[j + 1], of[j + 2], of[j + 3] = r
     elif a.shape[0] == 1:
-        w, x, y, z = a[0, 0], a[0, 1], a[0, 2], a[0, 3]
+        w, x, y, z = af[0], af[1], af[2], af[3]
         for i in range(out.shape[0]):
-            r = quat_multiply(w, x, y, z, b[i, 0], b[i, 1], b[i, 2], b[i, 3])
-            out[i, 0], out[i, 1], out[i, 2], out[i, 3] = r
+            j = 4 * i
+            r = quat_multiply(w, x, y, z, bf[j], bf[j + 1], bf[j + 2], bf[j + 3])
+            of[j], of[j + 1], of[j + 2], of[j + 3] = r
     else:
-        w, x, y, z = b[0, 0], b[0, 1], b[0, 2], b[0, 3]
+        w, x, y, z = bf[0], bf[1], bf[2], bf[3]
         for i in range(out.shape[0]):
-            r = quat_multiply(a[i, 0], a[i, 1], a[i, 2], a[i, 3], w, x, y, z)
-            out[i, 0], out[i, 1], out[i, 2], out[i, 3] = r
+            j = 4 * i
+            r = quat_multiply(af[j], af[j + 1], af[j + 2], af[j + 3], w, x, y, z)
+            of[j], of[j + 1], of[j + 2], of[j + 3] = r
 
 
 @_jit
@@ -355,11 +361,44 @@ def _pair(a: np.ndarray, b: np.ndarray, ka: int, kb: int) -> tuple[int, ...] | N
     return sb if not sa else None
 
 
-def quat_multiply_(a: np.ndarray, b: np.ndarray) -> np.ndarray | None:
-    if a.shape == b.shape and a.ndim == 2 and a.flags.c_contiguous and b.flags.c_contiguous:
-        out = np.empty(a.shape)  # the common (n, 4) x (n, 4): no reshaping (~1 µs of ~5 at 10³)
-        _quat_multiply(a, b, out)
+def _overload(dispatcher: Any, *examples: np.ndarray) -> Callable[..., Any]:
+    """The compiled overload of ``dispatcher`` (already called) for the types of ``examples``,
+    to call without the dispatcher's type resolution (~0.6 µs a call, of ~5 µs at 10³ rows);
+    the dispatcher itself where numba keeps its overloads elsewhere. Callers pass only arrays
+    of exactly those types (here: C-contiguous, aligned, writeable float64 of that ndim)."""
+    try:
+        sig = tuple(numba.typeof(x) for x in examples)  # type: ignore[no-untyped-call]
+        entry: Callable[..., Any] = dispatcher.overloads[sig].entry_point
+    except (AttributeError, KeyError, TypeError):  # pragma: no cover - numba internals moved
+        fallback: Callable[..., Any] = dispatcher
+        return fallback
+    return entry
+
+
+#: name -> the resolved overload of a kernel's common case (filled on its first call)
+_RESOLVED: dict[str, Callable[..., Any]] = {}
+_F64 = np.dtype(np.float64)
+
+
+def quat_multiply_rows(a: np.ndarray, b: np.ndarray) -> np.ndarray | None:
+    """``a b`` for ``a``, ``b`` of one shape ``(n, 4)`` (the caller checked the shapes): no
+    reshaping and the resolved overload where both are C-contiguous aligned writeable float64
+    (the ~0.3 µs of checks each saved count at 10³ rows: ~5 µs a call)."""
+    if a.dtype is _F64 and b.dtype is _F64 and a.flags.carray and b.flags.carray:
+        out = np.empty(a.shape)
+        call = _RESOLVED.get("quat_multiply")
+        if call is None:
+            _quat_multiply(a, b, out)
+            _RESOLVED["quat_multiply"] = _overload(_quat_multiply, a, b, out)
+        else:
+            call(a, b, out)
         return out
+    return quat_multiply_(a, b)
+
+
+def quat_multiply_(a: np.ndarray, b: np.ndarray) -> np.ndarray | None:
+    """``a b`` for ``(..., 4)`` float64 arrays of equal batch shapes or one a single element;
+    None for other broadcasting (numpy serves)."""
     batch = _pair(a, b, 1, 1)
     if batch is None:
         return None
@@ -430,6 +469,7 @@ KERNELS: dict[str, Callable[..., Any]] = {
     "matrix_from_rotvec": matrix_from_rotvec,
     "rotvec_from_matrix": rotvec_from_matrix,
     "quat_multiply": quat_multiply_,
+    "quat_multiply_rows": quat_multiply_rows,
     "rotate": rotate,
     "compose": compose,
     "se3_inverse": se3_inverse,
