@@ -68,24 +68,29 @@ _jit = numba.njit(cache=True, nogil=True, error_model="numpy")
 
 @_jit
 def _matrix_from_quat(q: Any, out: Any) -> None:
+    """Flat rows ``4 i + k`` in, ``9 i + j`` out: constant strides, so LLVM vectorises the loop
+    (see :func:`_quat_multiply`; 2D indexing keeps it scalar, 1.3x slower)."""
+    qf, of = q.reshape(q.size), out.reshape(out.size)
     for i in range(q.shape[0]):
-        r = matrix_from_quat9(q[i, 0], q[i, 1], q[i, 2], q[i, 3], 2.0)
+        r = matrix_from_quat9(qf[4 * i], qf[4 * i + 1], qf[4 * i + 2], qf[4 * i + 3], 2.0)
         for j in range(9):
-            out[i, j] = r[j]
+            of[9 * i + j] = r[j]
 
 
 @_jit
 def _matrix_from_any_quat(q: Any, out: Any) -> int:
     """Matrices of quaternions of any norm, ``scale = 2/|q|²`` (:func:`quat_scale`); returns the
     count of zero quaternions (NaN rows). Two passes: the plain formula with no branch on every
-    row, then :func:`quat_scale` itself on the rows whose ``|q|²`` left its range (same bits)."""
+    row (flat rows, vectorised as :func:`_matrix_from_quat`), then :func:`quat_scale` itself on
+    the rows whose ``|q|²`` left its range (same bits)."""
+    qf, of = q.reshape(q.size), out.reshape(out.size)
     slow = False
     for i in range(q.shape[0]):
-        w, x, y, z = q[i, 0], q[i, 1], q[i, 2], q[i, 3]
+        w, x, y, z = qf[4 * i], qf[4 * i + 1], qf[4 * i + 2], qf[4 * i + 3]
         ss = w * w + x * x + y * y + z * z
         r = matrix_from_quat9(w, x, y, z, 2.0 / ss)
         for j in range(9):
-            out[i, j] = r[j]
+            of[9 * i + j] = r[j]
         slow |= not _scalar.SS_LOW < ss < _scalar.SS_HIGH
     zeros = 0
     for i in range(q.shape[0] if slow else 0):
