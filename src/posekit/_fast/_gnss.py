@@ -8,7 +8,7 @@
   masks and weights at the current fixes (positioning._Model.at; the geodetic position and
   ``R_ECEF_ENU`` of each fix come from the numpy path, per epoch);
 * ``gnss_wls_step``: per epoch, one weighted Gauss-Newton step through the closed-form 4x4
-  normal equations (solve._wls_step with _lsq4).
+  normal equations (gnss.wls.wls_step with _lsq4).
 
 The loops over iterations, RAIM and every mask and failure reason stay in numpy, shared by
 both paths, so the verdicts are the numpy path's by construction. ``error_model="numpy"``,
@@ -160,7 +160,7 @@ def wls_step(
     S: np.ndarray, rho: np.ndarray, sw: np.ndarray, use: np.ndarray, x: np.ndarray,
     b: np.ndarray,
 ) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
-    """solve._wls_step compiled: the step ``(n, 4)`` and the singular screen ``(n,)``."""
+    """gnss.wls.wls_step compiled: the step ``(n, 4)`` and the singular screen ``(n,)``."""
     n = rho.shape[0]
     dx, sing = np.empty((n, 4)), np.empty(n, dtype=np.bool_)
     c = np.ascontiguousarray
@@ -214,7 +214,7 @@ def _bancroft(S: Any, rho: Any, W: Any, c: Any, x: Any, b: Any, sing: Any) -> No
 def bancroft_roots(
     S: np.ndarray, rho: np.ndarray, W: np.ndarray, c: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """solve._bancroft_roots compiled: ``x (n, 2, 3)``, ``b (n, 2)``, ``singular (n,)``."""
+    """gnss.bancroft.bancroft_roots compiled: ``x (n, 2, 3)``, ``b (n, 2)``, ``singular (n,)``."""
     n = rho.shape[0]
     x, b, sing = np.empty((n, 2, 3)), np.empty((n, 2)), np.empty(n, dtype=np.bool_)
     k = np.ascontiguousarray

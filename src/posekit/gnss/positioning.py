@@ -30,6 +30,7 @@ import numpy as np
 from posekit._fast import kernel
 from posekit.errors import InputError
 from posekit.geodesy import WGS84, aer_from_enu, geodetic_from_ecef, rotation_ecef_enu
+from posekit.gnss.bancroft import bancroft
 from posekit.gnss.corrections import (
     _klobuchar,
     _saastamoinen,
@@ -52,19 +53,8 @@ from posekit.gnss.ephemeris import (
 from posekit.gnss.result import SppResult
 from posekit.gnss.rinex_nav import Ephemerides, read_nav
 from posekit.gnss.rinex_obs import Observations, read_obs
-from posekit.gnss.solve import (
-    AMBIGUOUS,
-    DEGENERATE,
-    DOP,
-    INCONSISTENT,
-    TOO_FEW,
-    _bancroft,
-    _finite3,
-    _norm,
-    _rows,
-    _wls_step,
-    solve_position,
-)
+from posekit.gnss.solve import AMBIGUOUS, DEGENERATE, DOP, INCONSISTENT, TOO_FEW, solve_position
+from posekit.gnss.wls import finite3, norm, row_index, wls_step
 
 __all__ = ["spp"]
 
@@ -277,7 +267,7 @@ class _Model:
                 self.sig_ura[rows], ion, code, self.tropo is not None, self.sagnac,
                 self.humidity, mask,
             )  # fmt: skip
-        tau = _norm(sat0 - x[:, None, :]) / C
+        tau = norm(sat0 - x[:, None, :]) / C
         sat = sagnac_rotate(sat0, np.where(np.isfinite(tau), tau, 0.0)) if self.sagnac else sat0
         llh = geodetic_from_ecef(x)
         enu = (sat - x[:, None, :]) @ rotation_ecef_enu(llh)  # R_ECEF_ENUᵀ d, row-wise
@@ -341,13 +331,13 @@ class _Model:
             a = np.flatnonzero(active)
             if a.size == 0:
                 break
-            at = _rows(a, x.shape[0])  # every epoch: views, not copies
+            at = row_index(a, x.shape[0])  # every epoch: views, not copies
             w = m["w"][at] if keep is None else m["w"][at] * keep[at]
             dx = _step(m["sat"][at], m["rho"][at], w, x[at], b[at])
             ok = np.all(np.isfinite(dx), axis=-1)
             x[a[ok]] += dx[ok, :3]
             b[a[ok]] += dx[ok, 3]
-            step = _norm(dx)
+            step = norm(dx)
             active[a] = ok & ~(step < _MODEL_TOL)
             again, light = a[active[a] & (step >= _LIGHT_TOL)], a[active[a] & (step < _LIGHT_TOL)]
             n = x.shape[0]
@@ -357,7 +347,7 @@ class _Model:
                 for k, v in self.at(_sub(rows, again), x[again], mask).items():
                     m[k][again] = v
             if light.size:
-                at = _rows(light, n)
+                at = row_index(light, n)
                 self.refresh_tropo(_sub(rows, light) if light.size < n else rows, x[at], m, at)
         w = m["w"] if keep is None else m["w"] * keep
         sat, rho, w_pad = _padded(m["sat"], m["rho"], w)
@@ -378,10 +368,10 @@ def _sub(rows: Rows, a: np.ndarray) -> np.ndarray:
 def _start(sat: np.ndarray, rho: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, ...]:
     """Bancroft's closed form on the clock-corrected ranges (nothing else modelled): the start
     ``x (n, 3)``, ``b (n,)`` and ``reason (n,)`` ("" or why no start exists)."""
-    use = (w > 0) & np.isfinite(rho) & _finite3(sat)
+    use = (w > 0) & np.isfinite(rho) & finite3(sat)
     S = np.where(use[..., None], sat, np.array([2.0e7, 0.0, 0.0]))
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-        x, b, ok, ambiguous, singular4, inconsistent = _bancroft(
+        x, b, ok, ambiguous, singular4, inconsistent = bancroft(
             S, np.where(use, rho, 0.0), use.astype(float), 1e3, WGS84
         )
     reason = np.full(rho.shape[0], "", dtype=object)
@@ -400,7 +390,7 @@ def _step(
     """One weighted Gauss-Newton step ``(n, 4)`` (position, clock) at ``x (n, 3)``, ``b (n,)``;
     NaN where the normal equations are singular (fewer than 4 usable satellites)."""
     use = w > 0
-    dx, singular = _wls_step(sat, rho, np.sqrt(w), use, x, b)
+    dx, singular = wls_step(sat, rho, np.sqrt(w), use, x, b)
     dx[singular] = np.nan
     return dx
 

@@ -9,23 +9,14 @@ weighted least squares, e.g. Misra & Enge, *Global Positioning System*, §6.1; K
 ``max_iter``), never over epochs. Each step solves the weighted normal equations with a
 rank test, so degenerate geometry is reported instead of raising.
 
-Start: Bancroft's closed form (S. Bancroft, *An algebraic solution of the GPS equations*, IEEE
-Trans. AES 21, 1985; Kaplan & Hegarty §2.4.2): with ``a_i = (s_i, ρ_i)``, ``y = (x, b)`` and the
-Lorentz product ``⟨a, y⟩ = a·y (space) − a₄y₄``, the squared equations read
-``½⟨a_i, a_i⟩ − ⟨a_i, y⟩ + ½⟨y, y⟩ = 0``: linear in ``y`` given ``Λ = ½⟨y, y⟩``, then a
-quadratic in ``Λ``. Its two roots are two candidate fixes; the start is chosen among them by
-the weighted RMS residual of the (unsquared) pseudorange equations, √(Σ w r² / Σ w):
-
-* more than 4 usable satellites: the candidate with the smaller residual (the wrong root does
-  not fit the redundant equations);
-* exactly 4: the system is exactly determined, so a physical candidate (residual ≤
-  ``max_residual``, in fact 0) is an exact solution. One exact: it. Two exact: the receiver is
-  taken to be the one near the Earth (``|‖x‖ − a| ≤ 2000 km``: surface, aircraft, LEO) when
-  the other is not; when both or neither are near, or when the candidates are not finite, the
-  epoch is refused as ``"ambiguous_4_satellites"`` (pass ``x0``, a prior, to resolve it:
-  Gauss-Newton then converges to the exact solution nearest ``x0``). When Bancroft's linear
-  system is singular even after moving the origin, the epoch is refused as
-  ``"degenerate_geometry"`` (as Gauss-Newton from any ``x0`` refuses it), not as ambiguous.
+Start: Bancroft's closed form (:mod:`posekit.gnss.bancroft`, where the rule that picks one of
+its two roots is written down): with more than 4 usable satellites the root that fits the
+redundant equations; with exactly 4 both may be exact, and when the near-Earth rule cannot
+decide the epoch is refused as ``"ambiguous_4_satellites"`` (pass ``x0``, a prior, to resolve
+it: Gauss-Newton then converges to the exact solution nearest ``x0``). When Bancroft's linear
+system is singular even after moving the origin, the epoch is refused as
+``"degenerate_geometry"`` (as Gauss-Newton from any ``x0`` refuses it), not as ambiguous. The
+steps and the normal equations: :mod:`posekit.gnss.wls`.
 
 Gauss-Newton refines the start. After convergence a fix is refused as ``"large_residuals"``
 when the weighted RMS residual exceeds ``max_residual`` (only possible with more than 4
@@ -53,7 +44,16 @@ from posekit.errors import InputError
 from posekit.geodesy.ecef import geodetic_from_ecef
 from posekit.geodesy.ellipsoid import WGS84, Ellipsoid
 from posekit.geodesy.local import rotation_ecef_enu
-from posekit.gnss import _lsq4 as lsq4
+from posekit.gnss.bancroft import bancroft
+from posekit.gnss.wls import (
+    design,
+    finite3,
+    inverse_normal,
+    norm,
+    row_index,
+    weighted_rms,
+    wls_step,
+)
 
 __all__ = ["DOP", "PositionFix", "solve_position"]
 
@@ -68,8 +68,6 @@ NON_FINITE = "not_finite"
 LARGE_RESIDUALS = "large_residuals"
 AMBIGUOUS = "ambiguous_4_satellites"
 INCONSISTENT = "inconsistent_pseudoranges"  # 4 satellites, and no position fits them (a blunder)
-_NEAR_EARTH = 2.0e6  # |‖x‖ − a| (m) of a receiver near the Earth: surface, aircraft, LEO
-_MAX_COND = 1e10  # tr N · tr N⁻¹ (within 16x of λ_max/λ_min for 4x4) above this: singular
 
 
 @dataclass(frozen=True)
@@ -152,135 +150,6 @@ def _inputs(
     )
 
 
-def _norm(d: np.ndarray) -> np.ndarray:
-    """‖d‖ over a last axis of 3 or 4, written out: ~10x faster than ``np.sum(d * d, -1)`` on
-    a short axis, and the same sum in the same order (bit for bit)."""
-    s = d[..., 0] * d[..., 0] + d[..., 1] * d[..., 1] + d[..., 2] * d[..., 2]
-    return np.sqrt(s + d[..., 3] * d[..., 3] if d.shape[-1] == 4 else s)
-
-
-def _finite3(S: np.ndarray) -> np.ndarray:
-    """``np.isfinite(S).all(-1)`` for a last axis of 3, written out (no short-axis reduction)."""
-    return np.isfinite(S[..., 0]) & np.isfinite(S[..., 1]) & np.isfinite(S[..., 2])
-
-
-def _lorentz(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """The Lorentz product ⟨a, b⟩ = a·b (space) − a₄b₄ over the last axis (4), written out."""
-    return (
-        a[..., 0] * b[..., 0]
-        + a[..., 1] * b[..., 1]
-        + a[..., 2] * b[..., 2]
-        - a[..., 3] * b[..., 3]
-    )
-
-
-def _design(S: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Ranges ``(n, m)`` and Jacobian rows ``H (n, m, 4)`` = [−u, 1] at receiver ``x (n, 3)``."""
-    d = S - x[:, None, :]
-    r = _norm(d)
-    H = np.empty(d.shape[:-1] + (4,))
-    H[..., :3] = -d / r[..., None]
-    H[..., 3] = 1.0
-    return r, H
-
-
-def _normal(A: np.ndarray) -> lsq4.Factor:
-    """``AᵀA (n, 4, 4)`` factored (:mod:`posekit.gnss._lsq4`) with a cheap screen; singular
-    ones are factored as I, so the algebra never sees inf or NaN from them.
-
-    Screened out: det(AᵀA) / ∏ diag(AᵀA) ≤ 1e-24 (Hadamard's ratio: 1 for orthogonal columns,
-    0 for dependent ones), or NaN. It only protects the solver; the geometry itself is judged
-    by :func:`_inverse_normal`'s condition number.
-    """
-    return lsq4.factor(A)
-
-
-def _inverse_normal(A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """``(AᵀA)⁻¹ (n, 4, 4)`` and a condition-number rank test ``singular (n,)``.
-
-    Singular means κ = tr(AᵀA) · tr((AᵀA)⁻¹) > 1e10 (or NaN): κ bounds λ_max/λ_min from above
-    and exceeds it at most 16-fold for 4×4, so it fires for cond(A) beyond ~1e5 and is blind to
-    the scale of the weights. Rows of singular ones are left as the inverse of I.
-    """
-    f = _normal(A)
-    Q = lsq4.inverse(f)
-    cond = np.trace(f.N, axis1=-2, axis2=-1) * np.trace(Q, axis1=-2, axis2=-1)
-    return Q, f.singular | ~(cond <= _MAX_COND)
-
-
-def _weighted_rms(res: np.ndarray, W: np.ndarray) -> np.ndarray:
-    """√(Σ w r² / Σ w) over the satellites: metres, whatever the scale of the weights."""
-    return np.sqrt(np.sum(W * res * res, axis=-1) / np.sum(W, axis=-1))
-
-
-def _bancroft_roots(
-    S: np.ndarray, rho: np.ndarray, W: np.ndarray, c: np.ndarray
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Both closed-form candidates ``x (n, 2, 3)``, ``b (n, 2)`` and ``singular (n,)``.
-
-    ``B = [s_i − c, ρ_i]`` (the equations are invariant under moving the origin to ``c``)
-    and ``α_i = ½⟨a_i, a_i⟩``; weighted least squares gives ``M y = u + Λ v`` with
-    ``u = B⁺α``, ``v = B⁺1``, and ``Λ = ½⟨y, y⟩`` solves ``⟨v,v⟩Λ² + 2(⟨u,v⟩ − 1)Λ + ⟨u,u⟩ = 0``
-    (a negative discriminant, from noise, is clamped to 0; the stable pair of roots).
-    Compiled (:mod:`posekit._fast._gnss`) as :func:`_wls_step`.
-    """
-    fast = kernel("gnss_bancroft_roots", 4 * rho.shape[0])
-    if fast is not None:
-        return fast(S, rho, W, c)
-    B = np.concatenate([S - c[:, None, :], rho[..., None]], -1)  # (n, m, 4)
-    alpha = 0.5 * _lorentz(B, B)
-    Q, singular = _inverse_normal(B * np.sqrt(W)[..., None])
-    BtW = np.swapaxes(B * W[..., None], -1, -2)
-    uv = Q @ (BtW @ np.stack([alpha, np.ones_like(alpha)], -1))  # (n, 4, 2)
-    u, v = uv[..., 0], uv[..., 1]
-    a2 = _lorentz(v, v)
-    b2 = _lorentz(u, v) - 1.0
-    c2 = _lorentz(u, u)
-    q = -(b2 + np.copysign(np.sqrt(np.maximum(b2 * b2 - a2 * c2, 0.0)), b2))
-    lam = np.stack([q / a2, c2 / q], -1)  # (n, 2)
-    w = u[:, None, :] + lam[..., None] * v[:, None, :]  # (n, 2, 4) = M y for each root
-    return w[..., :3] + c[:, None, :], -w[..., 3], singular
-
-
-def _bancroft(
-    S: np.ndarray, rho: np.ndarray, W: np.ndarray, max_residual: float, ell: Ellipsoid
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Closed-form start ``x (n, 3)``, ``b (n,)``, flags ``ok``, ``unverified``, ``singular4``,
-    ``inconsistent`` (exactly 4 satellites and neither root fits their ranges: a blunder).
-
-    First with the origin at the Earth's centre; where that is singular (satellites in one
-    plane through the centre: one orbital plane) again with the origin 10,000 km off that plane
-    (along B's null vector). ``unverified``: exactly 4 satellites, a regular system, and the
-    rule of the module docstring cannot tell which exact solution is the receiver. ``ok`` is
-    False where the system stays singular (or the start is not finite); ``singular4``:
-    exactly 4 satellites and the system stays singular (degenerate geometry).
-    """
-    n = S.shape[0]
-    x, b, singular = _bancroft_roots(S, rho, W, np.zeros((n, 3)))
-    redo = np.flatnonzero(singular & np.isfinite(rho).all(-1) & _finite3(S).all(-1))
-    if redo.size:
-        B = np.concatenate([S[redo], rho[redo][..., None]], -1) * np.sqrt(W[redo])[..., None]
-        g = np.linalg.eigh(np.swapaxes(B, -1, -2) @ B)[1][:, :3, 0]  # null vector, space part
-        norm = np.sqrt(np.sum(g * g, axis=-1, keepdims=True))
-        c = np.where(norm > 1e-3, 1e7 * g / norm, np.array([1e7, 0.0, 0.0]))
-        x[redo], b[redo], singular[redo] = _bancroft_roots(S[redo], rho[redo], W[redo], c)
-    ranges = _norm(S[:, None] - x[:, :, None])  # (n, 2, m)
-    rms = _weighted_rms(rho[:, None] - ranges - b[..., None], W[:, None])
-    fits = rms <= max_residual
-    off_surface = np.abs(_norm(x) - ell.a)
-    both = fits.all(-1)  # with 4 satellites: two exact solutions, the prior decides
-    near = off_surface <= _NEAR_EARTH
-    pick = np.argmin(np.where(rms >= 0, rms, np.inf), -1)  # more than 4: the better fit
-    exact = np.sum(W > 0, axis=-1) == 4
-    pick = np.where(exact & both, np.argmin(off_surface, -1), pick)
-    rows = np.arange(n)
-    x0, b0 = x[rows, pick], b[rows, pick]
-    ok = ~singular & np.isfinite(x0).all(-1) & np.isfinite(b0)
-    inconsistent = exact & ~singular & ok & ~fits.any(-1)
-    unverified = exact & ~singular & ~inconsistent & (~ok | (both & (near[:, 0] == near[:, 1])))
-    return x0, b0, ok, unverified, exact & singular, inconsistent
-
-
 def solve_position(
     sat_ecef: object,
     pseudorange: object,
@@ -304,7 +173,7 @@ def solve_position(
     x0 : array_like, shape (..., 3), optional
         Starting position (clock bias 0), used as given (a prior: with exactly 4 satellites
         the fix is the exact solution Gauss-Newton reaches from it). By default Bancroft's
-        closed form (see the module docstring for which of its two roots is taken).
+        closed form (:mod:`posekit.gnss.bancroft` says which of its two roots is taken).
     weights : array_like, shape (..., m), optional
         Least-squares weights (e.g. 1/σ²); 0 excludes a satellite in that epoch.
     max_iter, tol : int, float
@@ -333,7 +202,7 @@ def solve_position(
     _check_settings(max_iter, tol, max_gdop, max_residual)
     S, rho, W, x, batch = _inputs(sat_ecef, pseudorange, weights, x0)
     usable = W > 0
-    finite = _finite3(S) & np.isfinite(rho)
+    finite = finite3(S) & np.isfinite(rho)
     reason = np.full(rho.shape[0], NOT_CONVERGED, dtype=object)
     reason[np.sum(usable, axis=-1) < 4] = TOO_FEW
     bad_x0 = np.zeros(rho.shape[0], bool) if x is None else ~np.all(np.isfinite(x), axis=-1)
@@ -344,7 +213,7 @@ def solve_position(
     W_eff = np.where(usable, W, 0.0)
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
         if x is None:
-            start = _bancroft(S_eff, rho_eff, W_eff, max_residual, ellipsoid)
+            start = bancroft(S_eff, rho_eff, W_eff, max_residual, ellipsoid)
             x, b, ok, ambiguous, singular4, inconsistent = start
             x[~ok], b[~ok] = 0.0, 0.0  # Bancroft's system singular: start at the Earth's centre
             reason[ambiguous & (reason == NOT_CONVERGED)] = AMBIGUOUS
@@ -356,8 +225,8 @@ def solve_position(
         dop, singular = _dop(S_eff, x, usable, ellipsoid)
         for v in vars(dop).values():
             v[singular4] = np.nan  # refused before any point was reached: nothing to judge
-        r = rho_eff - _norm(S_eff - x[:, None, :]) - b[:, None]
-        rms = _weighted_rms(r, W_eff)
+        r = rho_eff - norm(S_eff - x[:, None, :]) - b[:, None]
+        rms = weighted_rms(r, W_eff)
     # near-singular geometry either "converges" to an ill-determined point or crawls along the
     # null direction of H: both are reported as degenerate (rank test, or GDOP too large)
     iterated = (reason == CONVERGED) | (reason == NOT_CONVERGED)
@@ -400,62 +269,32 @@ def _gauss_newton(
         idx = np.flatnonzero(active)
         if idx.size == 0:
             break
-        at = _rows(idx, rho.shape[0])
-        dx, singular = _wls_step(S[at], rho[at], sw[at], usable[at], x[at], b[at])
+        at = row_index(idx, rho.shape[0])
+        dx, singular = wls_step(S[at], rho[at], sw[at], usable[at], x[at], b[at])
         dx[singular] = 0.0
         x[idx] += dx[:, :3]
         b[idx] += dx[:, 3]
         iterations[idx[~singular]] += 1
-        done = (_norm(dx) <= tol) & ~singular
+        done = (norm(dx) <= tol) & ~singular
         reason[idx[singular]] = DEGENERATE
         reason[idx[done]] = CONVERGED
         active[idx[singular | done]] = False
     return iterations
 
 
-def _rows(idx: np.ndarray, n: int) -> np.ndarray | slice:
-    """``idx`` as an index, or ``slice(None)`` when it is every row (a view, not a copy)."""
-    return slice(None) if idx.size == n else idx
-
-
-def _wls_step(
-    S: np.ndarray, rho: np.ndarray, sw: np.ndarray, use: np.ndarray, x: np.ndarray, b: np.ndarray
-) -> tuple[np.ndarray, np.ndarray]:
-    """One weighted Gauss-Newton step ``(n, 4)`` and the singular screen ``(n,)``.
-
-    Rows ``A = √w [−u, 1]`` (``u`` the unit line of sight from ``x (n, 3)`` to ``S (n, m, 3)``)
-    and ``y = √w (ρ − ‖S − x‖ − b)``, both 0 where not ``use`` (``sw = √w`` must be 0 there);
-    the step solves ``AᵀA δ = Aᵀy`` (:mod:`posekit.gnss._lsq4`). Written per component: no
-    ``(n, m, 3)`` temporaries and no masked copies of the satellites. Compiled
-    (:mod:`posekit._fast._gnss`) for 512 epochs and more, or whenever numba is loaded.
-    """
-    fast = kernel("gnss_wls_step", 4 * rho.shape[0])
-    if fast is not None:
-        return fast(S, rho, sw, use, x, b)
-    d = [S[..., k] - x[:, k, None] for k in range(3)]
-    r = np.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
-    A = np.empty(rho.shape + (4,))
-    for k in range(3):
-        A[..., k] = np.where(use, -d[k] / r * sw, 0.0)
-    A[..., 3] = sw
-    y = np.where(use, (rho - r - b[:, None]) * sw, 0.0)
-    f = _normal(A)  # rank-deficient (or NaN) geometry: f.singular
-    return lsq4.solve(f, (np.swapaxes(A, -1, -2) @ y[..., None])[..., 0]), f.singular
-
-
 def _dop(
     S: np.ndarray, x: np.ndarray, usable: np.ndarray, ellipsoid: Ellipsoid
 ) -> tuple[DOP, np.ndarray]:
     """Unweighted DOP at ``x`` over the usable satellites (ENU axes at the geodetic fix), and
-    the rank test ``singular (n,)``; DOP is inf where singular. Compiled as :func:`_wls_step`
+    the rank test ``singular (n,)``; DOP is inf where singular. Compiled as :func:`posekit.gnss.wls.wls_step`
     (the ENU axes from the numpy path)."""
     fast = kernel("gnss_dop", 4 * x.shape[0])
     if fast is not None:
         R = rotation_ecef_enu(geodetic_from_ecef(x, ellipsoid=ellipsoid))
         dops, sing = fast(S, x, usable, R)
         return DOP(*dops), sing
-    _, H = _design(S, x)
-    Q, singular = _inverse_normal(np.where(usable[..., None], H, 0.0))  # (HᵀH)⁻¹
+    _, H = design(S, x)
+    Q, singular = inverse_normal(np.where(usable[..., None], H, 0.0))  # (HᵀH)⁻¹
     Q[singular] = np.inf
     R_ECEF_ENU = rotation_ecef_enu(geodetic_from_ecef(x, ellipsoid=ellipsoid))
     Q_enu = R_ECEF_ENU.swapaxes(-1, -2) @ Q[:, :3, :3] @ R_ECEF_ENU
@@ -486,7 +325,7 @@ def _result(
         reason == LARGE_RESIDUALS
     )  # residuals at the converged point find the outlier
     with np.errstate(invalid="ignore"):
-        residuals = rho - _norm(S - x[:, None, :]) - b[:, None]
+        residuals = rho - norm(S - x[:, None, :]) - b[:, None]
     residuals = np.where(shown[:, None], residuals, np.nan)
     x = np.where(success[:, None], x, np.nan)
     b = np.where(success, b, np.nan)

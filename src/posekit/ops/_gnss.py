@@ -213,7 +213,7 @@ def ldl_solve4(
 
 def inverse4(n: tuple[float, ...], max_cond: float) -> tuple[tuple[float, ...], bool]:
     """``N⁻¹`` (the same 10 entries, order of ``n``) through :func:`ldl4` (_lsq4.inverse) and
-    solve._inverse_normal's rank test: singular, or ``tr N · tr N⁻¹`` not ≤ ``max_cond``
+    gnss.wls.inverse_normal's rank test: singular, or ``tr N · tr N⁻¹`` not ≤ ``max_cond``
     (with a singular ``N`` counted as I, as there)."""
     d0, d1, d2, d3, l10, l20, l30, l21, l31, l32, singular = ldl4(n)
     m10, m21, m32 = -l10, -l21, -l32
@@ -287,7 +287,7 @@ def model1(
 
 
 def lorentz(a: tuple[float, ...], b: tuple[float, ...]) -> float:
-    """``⟨a, b⟩ = a·b (space) − a₃b₃`` (solve._lorentz)."""
+    """``⟨a, b⟩ = a·b (space) − a₃b₃`` (gnss.bancroft.lorentz)."""
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2] - a[3] * b[3]
 
 
@@ -306,7 +306,7 @@ def bancroft_roots1(
     q: tuple[float, ...], g: tuple[float, ...], h: tuple[float, ...]
 ) -> tuple[float, float, float, float, float, float, float, float]:
     """Both of Bancroft's candidates ``w = u + Λ v`` (4 values each) from ``Q = (BᵀWB)⁻¹``,
-    ``g = BᵀW α`` and ``h = BᵀW 1`` (solve._bancroft_roots: ``u = Q g``, ``v = Q h``, the
+    ``g = BᵀW α`` and ``h = BᵀW 1`` (gnss.bancroft.bancroft_roots: ``u = Q g``, ``v = Q h``, the
     stable pair of roots of ``⟨v,v⟩Λ² + 2(⟨u,v⟩ − 1)Λ + ⟨u,u⟩ = 0``)."""
     u, v = qmul4(q, g), qmul4(q, h)
     a2 = lorentz(v, v)
