@@ -10,10 +10,7 @@ Conventions: ``docs/conventions.md``.
 from __future__ import annotations
 
 import importlib
-import importlib.machinery
-import sys
-from types import ModuleType
-from typing import TYPE_CHECKING, Any, ClassVar
+from typing import TYPE_CHECKING, Any
 
 from posekit.errors import ExtrapolationError, FrameError, InputError
 from posekit.frames import FrameGraph
@@ -60,35 +57,6 @@ _LAZY = {
         )
     },
 }
-
-
-class _Moved:
-    """Old module names served by the module that moved up a layer (a meta path finder).
-
-    ``posekit.geodesy.gnss`` is ``posekit.gnss.solve`` (the same module object), so geodesy keeps
-    its old name without importing upward; only this root, above every layer, knows both.
-    """
-
-    MOVED: ClassVar[dict[str, str]] = {"posekit.geodesy.gnss": "posekit.gnss.solve"}
-
-    @classmethod
-    def find_spec(cls, name: str, path: object = None, target: object = None) -> Any:
-        if name not in cls.MOVED:
-            return None
-        return importlib.machinery.ModuleSpec(name, cls())  # type: ignore[arg-type]
-
-    def create_module(self, spec: importlib.machinery.ModuleSpec) -> ModuleType:
-        module = importlib.import_module(self.MOVED[spec.name])
-        self.own = (module.__spec__, module.__loader__)
-        return module
-
-    def exec_module(self, module: ModuleType) -> None:
-        """Nothing to run (the target is imported); give it back its own spec and loader."""
-        module.__spec__, module.__loader__ = self.own
-
-
-if not any(getattr(f, "__qualname__", "") == "_Moved" for f in sys.meta_path):
-    sys.meta_path.append(_Moved)
 
 
 def __getattr__(name: str) -> Any:

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from posekit.geodesy.gnss import solve_position
 
 from posekit.geodesy import (
     aer_from_enu,
@@ -13,6 +12,7 @@ from posekit.geodesy import (
     enu_from_ecef,
     geodetic_from_ecef,
 )
+from posekit.gnss import solve_position
 
 ORBIT_RADIUS = 26_560e3  # GPS semi-major axis: ~20,200 km altitude
 RNG = np.random.default_rng(20)

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from posekit import geodesy as gd
+from posekit.gnss import solve_position
 
 
 def _constellation(rng, n_sat):
@@ -20,7 +21,7 @@ def _constellation(rng, n_sat):
 def test_weights_are_scale_free():
     sats, rho, rx = _constellation(np.random.default_rng(1), 7)
     for scale in (1e-300, 1.0, 1e100, 1e300):
-        fix = gd.solve_position(sats, rho, weights=np.full(7, scale))
+        fix = solve_position(sats, rho, weights=np.full(7, scale))
         assert fix.success and np.linalg.norm(fix.position - rx) < 1e-6
 
 
@@ -35,14 +36,14 @@ def test_settings_are_validated():
         {"max_residual": -1},
     ):
         with pytest.raises(ValueError):
-            gd.solve_position(sats, rho, **kw)
+            solve_position(sats, rho, **kw)
 
 
 def test_large_residuals_keep_the_residuals_that_find_the_outlier():
     sats, rho, _ = _constellation(np.random.default_rng(3), 6)
     rho = rho.copy()
     rho[2] += 5e4
-    fix = gd.solve_position(sats, rho)
+    fix = solve_position(sats, rho)
     assert not fix.success and fix.reason == "large_residuals"
     assert np.isfinite(fix.residuals).all()
     assert np.isnan(fix.position).all()
@@ -51,7 +52,7 @@ def test_large_residuals_keep_the_residuals_that_find_the_outlier():
     assert worst == 2
     w = np.ones(6)
     w[worst] = 0.0
-    assert gd.solve_position(sats, rho, weights=w).success
+    assert solve_position(sats, rho, weights=w).success
 
 
 def test_four_satellites_with_a_blunder_say_so():
@@ -61,7 +62,7 @@ def test_four_satellites_with_a_blunder_say_so():
         sats, rho, _ = _constellation(rng, 4)
         rho = rho.copy()
         rho[0] += 3e6
-        reasons.append(gd.solve_position(sats, rho).reason)
+        reasons.append(solve_position(sats, rho).reason)
     assert "inconsistent_pseudoranges" in reasons
     assert all(r != "" for r in reasons if r == "inconsistent_pseudoranges")
 

@@ -18,12 +18,13 @@ from posekit.geodesy import (
     enu_frame,
     enu_from_aer,
     enu_from_ecef_vector,
-    gnss,
     ned_from_ecef_vector,
     rotation_ecef_enu,
     rotation_ecef_ned,
-    solve_position,
 )
+from posekit.gnss import solve as gnss
+from posekit.gnss import solve_position
+from posekit.gnss.bancroft import bancroft
 
 LLH0 = np.array([0.3, 0.5, 0.0])
 X_TRUE = ecef_from_geodetic(LLH0)
@@ -110,7 +111,7 @@ def test_four_satellites_singular_bancroft_is_degenerate_not_ambiguous():
     origin move, so the default start now reports the degenerate geometry too."""
     S, rho = CONE4
     W = np.ones((1, 4))
-    *_, ambiguous, singular4, _inconsistent = gnss._bancroft(S[None], rho[None], W, 1e3, WGS84)
+    *_, ambiguous, singular4, _inconsistent = bancroft(S[None], rho[None], W, 1e3, WGS84)
     assert singular4.tolist() == [True] and ambiguous.tolist() == [False]
     default = solve_position(S, rho)
     prior = solve_position(S, rho, x0=X_TRUE + 100.0)

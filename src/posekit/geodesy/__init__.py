@@ -4,14 +4,11 @@ Conventions: ``llh`` = (lat, lon, h) on the last axis, radians unless ``degrees=
 ECEF metres; ENU = (east, north, up), NED = (north, east, down); AER = (azimuth clockwise from
 north in [0, 2π), elevation, slant range). ``enu_frame(llh0)`` is ``X_ECEF_ENU``.
 
-GNSS positioning moved up a layer to :mod:`posekit.gnss`. Its old names here
-(``posekit.geodesy.solve_position``, ``DOP``, ``PositionFix`` and the module
-``posekit.geodesy.gnss``) keep working without this package importing upward: the package root
-(the one layer allowed to import everything) maps the module name ``posekit.geodesy.gnss`` to
-``posekit.gnss.solve``, and ``__getattr__`` below only imports that name of its own.
+GNSS positioning lives one layer up, in :mod:`posekit.gnss` (``posekit.gnss.solve_position``,
+also ``posekit.solve_position``); its old names here are gone (they could only be served by an
+import upward), and ``__getattr__`` below says where they went.
 """
 
-import importlib
 from typing import Any
 
 from posekit.geodesy.ecef import ecef_from_geodetic, geodetic_from_ecef
@@ -43,14 +40,19 @@ from posekit.geodesy.local import (
     rotation_ecef_ned,
 )
 
-_MOVED = ("DOP", "PositionFix", "solve_position")  # now in posekit.gnss
+_MOVED = {  # moved up to posekit.gnss (layer 5): refused here with their new place
+    "gnss": "posekit.gnss",
+    "DOP": "posekit.gnss.DOP",
+    "PositionFix": "posekit.gnss.PositionFix",
+    "solve_position": "posekit.gnss.solve_position (or posekit.solve_position)",
+}
 
 
 def __getattr__(name: str) -> Any:
-    if name in _MOVED or name == "gnss":
-        module = importlib.import_module(f"{__name__}.gnss")  # mapped by posekit/__init__.py
-        return module if name == "gnss" else getattr(module, name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    where = (
+        f": GNSS positioning moved to posekit.gnss; use {_MOVED[name]}" if name in _MOVED else ""
+    )
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}{where}")
 
 
 __all__ = [

@@ -63,7 +63,7 @@ def _gps() -> None:
     show(f"{m} satellites 22,000 km away, elevations [deg]", np.round(np.rad2deg(el), 1))
     bias = 1.5e-4 * 299_792_458.0
     rho = np.linalg.norm(sats - p, axis=-1) + bias
-    fix = geodesy.solve_position(sats, rho)
+    fix = pk.gnss.solve_position(sats, rho)
     e = float(np.linalg.norm(fix.position - p))
     check(
         "fix from the pseudoranges ρ_i = ‖s_i − x‖ + b (4 satellites are the minimum)",
