@@ -105,7 +105,7 @@ def test_compiled_kernel_draws_the_same_restarts():
     for robot in (pk.robots.panda(), _gantry()):
         box = robot._sample_box()
         for t, r in ((0, 1), (5, 17), (123_456, 49), (2**40, 2**31)):
-            got = _chain._restart(box, np.array([key]), t, r, np.empty(robot.n))
+            got = _chain._restart(box, np.array([key, 0], np.uint64), t, r, np.empty(robot.n))
             assert np.array_equal(got, restart_q(robot, key, np.array([t]), np.array([r]))[0])
 
 

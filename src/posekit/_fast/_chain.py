@@ -329,8 +329,9 @@ def _attempt(
 @_jit
 def _restart(box: Any, key: Any, t: int, r: int, out: Any) -> Any:
     """``out (n,)``: restart ``r`` of target ``t``, ``box[0] + box[1] * u`` with the uniforms of
-    :mod:`posekit._fast._seeds` (``kinematics._numeric_seeds.restart_q``, compiled)."""
-    s = stream(key[0], np.uint64(t), np.uint64(r))
+    :mod:`posekit._fast._seeds` (``kinematics._numeric_seeds.restart_q``, compiled) for the
+    global target index ``t + key[1]`` (``key (2,)``: the call's key, the first index)."""
+    s = stream(key[0], np.uint64(t) + key[1], np.uint64(r))
     for i in range(out.shape[0]):
         out[i] = box[0, i] + box[1, i] * unit(s, np.uint64(i + 1))
     return out
@@ -343,8 +344,9 @@ def _solve(
 ) -> None:  # fmt: skip
     """Attempts for each target ``t = tid[m]`` from ``starts[m, 0]``, ``starts[m, 1]``, ...,
     then from its restarts ``r = 1 .. par[8]`` (:func:`_restart` in ``box (2, n)``: lower
-    bound, width; ``key (1,)`` uint64) until one succeeds (``_solve_one``'s rules; a success,
-    or a failure with a smaller error than the best so far, replaces ``q_out[t]``), then its
+    bound, width; ``key (2,)`` uint64: the call's key, the global index of target 0) until
+    one succeeds (``_solve_one``'s rules; a success, or a failure with a smaller error than
+    the best so far, replaces ``q_out[t]``), then its
     finish (wrap nearest ``ref[t]``, clip, verify) where it succeeded, is not live or this is
     the last round.
 

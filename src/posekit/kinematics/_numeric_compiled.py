@@ -16,10 +16,12 @@ if TYPE_CHECKING:
 def _solve_compiled(
     robot: Robot, solve: Any, T: np.ndarray, q0: np.ndarray, live: np.ndarray, tol: float,
     max_iter: int, restarts: int, rng: Any, ref: np.ndarray | None, W: np.ndarray,
+    first: int = 0,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
     """The numpy solver's rules and the finish (wrap, clip, verify) for every target,
     compiled: q0 first; then the targets still unsolved try their restarts in turn
-    (``restart_q(robot, key, t, r)``, drawn inside the kernel by the same formula), until one
+    (``restart_q(robot, key, first + t, r)``, drawn inside the kernel by the same formula:
+    ``key = [restart key, first]``), until one
     succeeds. Returns ``q (N, n)``, steps, starts used, verified position and rotation
     errors."""
     mats, jp, lim = robot._packed()
@@ -30,7 +32,7 @@ def _solve_compiled(
     par = np.array([_LAMBDA0, _LAMBDA_MAX, _LAMBDA_MIN, _W_E, tol, max_iter, ref is not None,
                     restarts == 0, 0.0])  # fmt: skip
     R = q0 if ref is None else ref.copy()
-    box, key = robot._sample_box(), np.zeros(1, dtype=np.uint64)
+    box, key = robot._sample_box(), np.array([0, first], dtype=np.uint64)
     solve(mats, jp, lim, T, W, np.arange(N), q0[:, None], R, par, q, info, box, key)
     tid = np.flatnonzero(info[:, 4] == 0)  # q0 failed: the restarts
     if tid.size:
@@ -45,6 +47,7 @@ def _solve_compiled(
 def _solve_compiled_one(
     robot: Robot, solve: Any, T1: np.ndarray, q0: np.ndarray, live: bool, tol: float,
     max_iter: int, restarts: int, rng: Any, ref: np.ndarray | None, W: np.ndarray,
+    first: int = 0,
 ) -> tuple[np.ndarray, int, int, float, float]:  # fmt: skip
     """:func:`_solve_compiled` for one target ``T1 (1, 4, 4)`` from ``q0 (n,)``, with fewer
     small-array calls (they cost as much as the solve). Returns ``q (n,)``, steps, starts,
@@ -56,7 +59,7 @@ def _solve_compiled_one(
     par = np.array([_LAMBDA0, _LAMBDA_MAX, _LAMBDA_MIN, _W_E, tol, max_iter, ref is not None,
                     restarts == 0, 0.0])  # fmt: skip
     R = S[0] if ref is None else ref.reshape(1, robot.n).copy()
-    box, key = robot._sample_box(), np.zeros(1, dtype=np.uint64)
+    box, key = robot._sample_box(), np.array([0, first], dtype=np.uint64)
     solve(mats, jp, lim, T1, W, _TID0, S, R, par, q, info, box, key)
     if info[0, 4] == 0.0:  # q0 failed: the restarts
         key[0] = restart_key(rng)

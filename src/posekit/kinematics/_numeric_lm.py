@@ -24,7 +24,6 @@ _LAMBDA0 = 1e-6  # initial damping added to E (m^2, rad^2; a Puma's J^T J is ~0.
 _LAMBDA_MAX = 1e6  # damping beyond this means a local minimum: restart
 _LAMBDA_MIN = 1e-12
 _W_E = 0.3  # weight of E in the damping (measured: fewest steps on the Puma)
-_ZERO = np.zeros(1, dtype=np.int64)  # the target index of a single target
 
 
 def _attempt(
@@ -77,12 +76,12 @@ def _attempt(
 
 def _solve_one(
     robot: Robot, T: np.ndarray, q0: np.ndarray, tol: float, max_iter: int, restarts: int,
-    rng: Any, ref: np.ndarray | None, W: np.ndarray,
+    rng: Any, ref: np.ndarray | None, W: np.ndarray, first: int = 0,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
     """The batch solver's rules for ONE target: the same steps, damping, acceptance and limit
     rules, restarts one at a time (a single start usually suffices: no parallel siblings to
     pay for); one configuration runs the chain's plain-float kernel. Restart ``r`` starts
-    from ``restart_q(robot, key, 0, r)`` (target index 0), the key made from ``rng`` at the
+    from ``restart_q(robot, key, first, r)`` (target index ``first``), the key made from ``rng`` at the
     first restart (entropy costs ~20 us)."""
     key: np.uint64 | None = None
     T1 = T[None]
@@ -104,7 +103,7 @@ def _solve_one(
                 return best[None], np.array([steps]), np.array([starts])
             key = restart_key(rng) if key is None else key
             lam, att, starts = _LAMBDA0, 0, starts + 1
-            q = restart_q(robot, key, _ZERO, np.array([starts]))[0]
+            q = restart_q(robot, key, np.array([first]), np.array([starts]))[0]
             e, J, ep, er = (v[0] for v in _residual(robot, q[None], T1, W))
             continue
         E2 = float(e @ e)

@@ -23,10 +23,10 @@ if TYPE_CHECKING:
 
 def _ik_one(
     robot: Robot, T: np.ndarray, q0: np.ndarray, given: bool, q_ref: Any, W: np.ndarray,
-    tol: float, max_iter: int, restarts: int, rng: Any, degrees: bool,
+    tol: float, max_iter: int, restarts: int, rng: Any, degrees: bool, first: int = 0,
 ) -> NumericIKResult:  # fmt: skip
     """:func:`posekit.kinematics.numeric.ik_numeric` for one target ``T (4, 4)`` from
-    ``q0 (n,)`` (``given``: q0 was passed)."""
+    ``q0 (n,)`` (``given``: q0 was passed), global target index ``first``."""
     finite = all(map(math.isfinite, T.ravel().tolist())) and all(map(math.isfinite, q0.tolist()))
     if not finite:
         T, q0 = np.eye(4), np.zeros(robot.n)
@@ -38,19 +38,19 @@ def _ik_one(
     ref = q0[None] if given else None
     if fast is not None and q_ref is None:
         q, steps, starts, e_p, e_r = _solve_compiled_one(
-            robot, fast, T1, q0, live, tol, max_iter, restarts, rng, ref, W
+            robot, fast, T1, q0, live, tol, max_iter, restarts, rng, ref, W, first
         )
     else:
         with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
             if fast is not None:
                 qs, st, ss, ep, er = _solve_compiled(
                     robot, fast, T1, q0[None], np.array([live]), tol, max_iter, restarts, rng,
-                    ref, W,
+                    ref, W, first,
                 )  # fmt: skip
                 qs, ep, er = _toward_verified(robot, T1, qs, q_ref, degrees, (1,), W, tol)
             else:
                 qs, st, ss = _solve(robot, T1, q0[None], np.array([live]), tol, max_iter,
-                                    restarts, rng, ref, W)  # fmt: skip
+                                    restarts, rng, ref, W, first)  # fmt: skip
                 qs, ep, er = _finish(robot, T1, qs, ref, q_ref, degrees, (1,), W, tol)
         q, steps, starts, e_p, e_r = qs[0], int(st[0]), int(ss[0]), float(ep[0]), float(er[0])
     success = finite and e_p <= tol and e_r <= tol

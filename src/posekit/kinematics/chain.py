@@ -422,7 +422,8 @@ class Robot:
 
     def ik_numeric(
         self, X: Any, *, q0: Any = None, q_ref: Any = None, mask: Any = None, tol: float = 1e-10,
-        max_iter: int = 30, restarts: int = 50, rng: Any = None, degrees: bool = False,
+        max_iter: int = 30, restarts: int = 50, rng: Any = None, first_index: int = 0,
+        degrees: bool = False,
     ) -> NumericIKResult:  # fmt: skip
         """Numeric inverse kinematics; see :func:`posekit.kinematics.numeric.ik_numeric`
         (the same parameters and defaults, the robot being ``self``)."""
@@ -430,7 +431,7 @@ class Robot:
 
         return ik_numeric(
             self, X, q0=q0, q_ref=q_ref, mask=mask, tol=tol, max_iter=max_iter, restarts=restarts, rng=rng,
-            degrees=degrees,
+            first_index=first_index, degrees=degrees,
         )  # fmt: skip
 
     def ik_path(self, X: Any, q_start: Any = None, **kwargs: Any) -> Any:

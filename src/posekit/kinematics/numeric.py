@@ -19,8 +19,9 @@ measured 99.89 % instead of 99.99 % success on the Puma); a converged solution i
 inside them. An attempt that has not converged in ``max_iter`` steps, whose damping blew up, or
 whose solution lies outside the limits restarts from a random configuration in the box of
 :meth:`Robot.random_q`, at most ``restarts`` times; restart ``r`` of target ``t`` is a function
-of ``(t, r)`` and the call's key only (:mod:`._numeric_seeds`), so every path (numpy rounds,
-compiled, one target) returns the same solution. Targets farther than the chain reaches
+of ``(first_index + t, r)`` and the call's key only (:mod:`._numeric_seeds`), so every path
+(numpy rounds, compiled, one target) returns the same solution, and so does a batch cut into
+chunks, each called with its ``first_index`` (:func:`posekit.dask.ik`). Targets farther than the chain reaches
 (:meth:`Robot.reach`, position masked in) are not iterated: ``"beyond_reach"``.
 
 **Success is verified**: true only where the FK of the returned ``q`` is within ``tol`` of the
@@ -57,11 +58,18 @@ if TYPE_CHECKING:
 __all__ = ["MASKS", "NumericIKResult", "ik_numeric", "mask_weights"]
 
 
-def _check_params(tol: Any, max_iter: Any, restarts: Any) -> float:
+def _check_params(tol: Any, max_iter: Any, restarts: Any, first_index: Any) -> float:
     """Validate the solver settings; returns ``tol`` as a float."""
-    for name, value, low in (("max_iter", max_iter, 1), ("restarts", restarts, 0)):
+    settings = (
+        ("max_iter", max_iter, 1),
+        ("restarts", restarts, 0),
+        ("first_index", first_index, 0),
+    )
+    for name, value, low in settings:
         if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < low:
             raise InputError(f"expected {name} as an integer >= {low}, got {value!r}")
+    if first_index >= 2**62:  # target indices are 64-bit counters (first_index + t)
+        raise InputError(f"expected first_index < 2**62, got {first_index!r}")
     try:
         t = float(tol)
     except (TypeError, ValueError):
@@ -88,6 +96,7 @@ def ik_numeric(
     max_iter: int = 30,
     restarts: int = 50,
     rng: Any = None,
+    first_index: int = 0,
     degrees: bool = False,
 ) -> NumericIKResult:
     """Solve ``fk(q) = X`` numerically for any :class:`Robot`, batched over targets.
@@ -114,6 +123,11 @@ def ik_numeric(
         Key of the restart configurations: an integer seed (its ``SeedSequence``), a
         Generator (one draw, only when a restart is needed) or None (fresh entropy); any
         other ``np.random.default_rng`` argument is turned into a Generator.
+    first_index : int
+        The global index of the first target (>= 0; targets are counted in the flattened
+        batch), so that a chunked call returns what one call over all targets returns: a chunk
+        starting at row ``k`` of the whole, called with ``first_index=k`` and the same integer
+        ``rng``, draws the same restarts for each target as the one call. Default 0.
     degrees : bool, keyword-only
         Revolute joints of ``q0`` in degrees. The result stays in radians.
 
@@ -122,7 +136,8 @@ def ik_numeric(
     NumericIKResult
         Arrays of batch shape ``(...)``; numpy scalars (``reason`` a ``str``) for one target.
     """
-    tol = _check_params(tol, max_iter, restarts)
+    tol = _check_params(tol, max_iter, restarts, first_index)
+    first = int(first_index)
     W = mask_weights(mask)
     T = checked_target(X, robot.frames)
     q_start = np.zeros(robot.n) if q0 is None else robot.joint_array(q0, degrees, "q0")
@@ -140,7 +155,7 @@ def ik_numeric(
         rng = np.random.default_rng(rng)  # an odd seed is checked now (None: entropy when needed)
     if not shape:
         return _ik_one(robot, T, q_start, q0 is not None, q_ref, W, tol, max_iter, restarts, rng,
-                       degrees)  # fmt: skip
+                       degrees, first)  # fmt: skip
     T = np.broadcast_to(T, (*shape, 4, 4)).reshape(-1, 4, 4)
     q_start = np.broadcast_to(q_start, (*shape, robot.n)).reshape(-1, robot.n)
     finite = np.all(np.isfinite(T), axis=(-2, -1)) & np.all(np.isfinite(q_start), axis=-1)
@@ -153,11 +168,13 @@ def ik_numeric(
         solve = kernel("chain_solve", T.size)  # batches >= 128 targets load it
         if solve is not None:
             q, steps, starts, ep, er = _solve_compiled(
-                robot, solve, T, q_start, live, tol, max_iter, restarts, rng, ref, W
+                robot, solve, T, q_start, live, tol, max_iter, restarts, rng, ref, W, first
             )
             if q_ref is not None:
                 q, ep, er = _toward_verified(robot, T, q, q_ref, degrees, shape, W, tol)
         else:
-            q, steps, starts = _solve(robot, T, q_start, live, tol, max_iter, restarts, rng, ref, W)
+            q, steps, starts = _solve(
+                robot, T, q_start, live, tol, max_iter, restarts, rng, ref, W, first
+            )
             q, ep, er = _finish(robot, T, q, ref, q_ref, degrees, shape, W, tol)
     return _batch_result(robot, shape, q, steps, starts, ep, er, finite, beyond, tol)

@@ -269,7 +269,8 @@ class Puma560(DHRobot):
 
     def ik_numeric(
         self, X: Any, *, q0: Any = None, q_ref: Any = None, mask: Any = None, tol: float = 1e-10,
-        max_iter: int = 30, restarts: int = 50, rng: Any = None, degrees: bool = False,
+        max_iter: int = 30, restarts: int = 50, rng: Any = None, first_index: int = 0,
+        degrees: bool = False,
     ) -> NumericIKResult:  # fmt: skip
         """Numeric IK (:func:`posekit.kinematics.numeric.ik_numeric`, same parameters); a
         ``"not_converged"`` failure takes the closed form's reason where it has one
@@ -283,6 +284,7 @@ class Puma560(DHRobot):
             max_iter=max_iter,
             restarts=restarts,
             rng=rng,
+            first_index=first_index,
             degrees=degrees,
         )
         if isinstance(res.reason, str) and res.reason != "not_converged":
