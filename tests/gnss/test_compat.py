@@ -45,8 +45,8 @@ def test_other_missing_names_are_a_plain_attribute_error():
 def test_old_module_path_is_gone_and_no_finder_is_installed():
     code = (
         "import sys, posekit\n"
-        "assert not [f for f in sys.meta_path if type(f).__module__.startswith('posekit')]\n"
-        "assert not [f for f in sys.meta_path if getattr(f, '__module__', '').startswith('posekit')]\n"
+        "mods = [getattr(f, '__module__', '') or type(f).__module__ for f in sys.meta_path]\n"
+        "assert not [m for m in mods if m.startswith('posekit')], mods\n"
         "try:\n    import posekit.geodesy.gnss\nexcept ModuleNotFoundError as e:\n"
         "    print(e.name)\n"
     )

@@ -69,7 +69,7 @@ def test_ik_numeric_methods_show_the_full_signature():
     ref = inspect.signature(ik_numeric).parameters
     expected = [(p.name, p.kind, p.default) for p in list(ref.values())[1:]]  # drop robot
     assert [e[0] for e in expected] == [
-        "X", "q0", "q_ref", "mask", "tol", "max_iter", "restarts", "rng", "degrees"
+        "X", "q0", "q_ref", "mask", "tol", "max_iter", "restarts", "rng", "first_index", "degrees"
     ]  # fmt: skip
     for method in (DHRobot.ik_numeric, Puma560.ik_numeric):
         params = list(inspect.signature(method).parameters.values())[1:]  # drop self

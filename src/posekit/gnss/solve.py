@@ -286,8 +286,8 @@ def _dop(
     S: np.ndarray, x: np.ndarray, usable: np.ndarray, ellipsoid: Ellipsoid
 ) -> tuple[DOP, np.ndarray]:
     """Unweighted DOP at ``x`` over the usable satellites (ENU axes at the geodetic fix), and
-    the rank test ``singular (n,)``; DOP is inf where singular. Compiled as :func:`posekit.gnss.wls.wls_step`
-    (the ENU axes from the numpy path)."""
+    the rank test ``singular (n,)``; DOP is inf where singular. Compiled as
+    :func:`posekit.gnss.wls.wls_step` is (the ENU axes from the numpy path)."""
     fast = kernel("gnss_dop", 4 * x.shape[0])
     if fast is not None:
         R = rotation_ecef_enu(geodetic_from_ecef(x, ellipsoid=ellipsoid))

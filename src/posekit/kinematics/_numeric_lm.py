@@ -84,7 +84,7 @@ def _solve_one(
     from ``restart_q(robot, key, first, r)`` (target index ``first``), the key made from ``rng`` at the
     first restart (entropy costs ~20 us)."""
     key: np.uint64 | None = None
-    T1 = T[None]
+    T1, t1 = T[None], np.array([first], dtype=np.int64)  # t1: the global target index
     q = q0
     e, J, ep, er = (v[0] for v in _residual(robot, q[None], T1, W))
     best, best_err = q, np.inf
@@ -103,7 +103,7 @@ def _solve_one(
                 return best[None], np.array([steps]), np.array([starts])
             key = restart_key(rng) if key is None else key
             lam, att, starts = _LAMBDA0, 0, starts + 1
-            q = restart_q(robot, key, np.array([first]), np.array([starts]))[0]
+            q = restart_q(robot, key, t1, np.array([starts]))[0]
             e, J, ep, er = (v[0] for v in _residual(robot, q[None], T1, W))
             continue
         E2 = float(e @ e)

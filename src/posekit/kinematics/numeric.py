@@ -21,8 +21,9 @@ whose solution lies outside the limits restarts from a random configuration in t
 :meth:`Robot.random_q`, at most ``restarts`` times; restart ``r`` of target ``t`` is a function
 of ``(first_index + t, r)`` and the call's key only (:mod:`._numeric_seeds`), so every path
 (numpy rounds, compiled, one target) returns the same solution, and so does a batch cut into
-chunks, each called with its ``first_index`` (:func:`posekit.dask.ik`). Targets farther than the chain reaches
-(:meth:`Robot.reach`, position masked in) are not iterated: ``"beyond_reach"``.
+chunks, each called with its ``first_index`` (:func:`posekit.dask.ik`). Targets farther than
+the chain reaches (:meth:`Robot.reach`, position masked in) are not iterated:
+``"beyond_reach"``.
 
 **Success is verified**: true only where the FK of the returned ``q`` is within ``tol`` of the
 target in the masked components (metres for position, radians for rotation).
