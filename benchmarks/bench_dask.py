@@ -22,7 +22,6 @@ from __future__ import annotations
 import contextlib
 import importlib
 import io
-import logging
 import os
 import resource
 import shutil
@@ -55,15 +54,10 @@ def _peak_mb() -> float:
 
 @contextlib.contextmanager
 def _cluster(workers: int) -> Iterator[Any]:
-    from dask.distributed import Client, LocalCluster
+    """A running cluster of ``workers`` processes, as ``--dask local:N`` starts it."""
+    from posekit.cli.dask_batch import local_cluster
 
-    with (
-        LocalCluster(
-            n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0",
-            silence_logs=logging.CRITICAL,
-        ) as cluster,
-        Client(cluster) as client,
-    ):  # fmt: skip
+    with local_cluster(workers) as client:
         yield client
 
 

@@ -37,7 +37,14 @@ from posekit.cli.writers import npy_header, output_file
 from posekit.dask import heap_kept
 from posekit.errors import InputError
 
-__all__ = ["CONNECT_TIMEOUT_S", "TASK_CHUNKS", "client_for", "convert"]
+__all__ = [
+    "CONNECT_TIMEOUT_S",
+    "LOCAL_WORKER_CONFIG",
+    "TASK_CHUNKS",
+    "client_for",
+    "convert",
+    "local_cluster",
+]
 
 #: seconds to reach a scheduler before the job fails (exit status 1), not a hang
 CONNECT_TIMEOUT_S = 3.0
@@ -162,23 +169,37 @@ def _kind(path: str | Path | None, role: str) -> str:
     )
 
 
+#: the workers of ``--dask local`` leave out Dask's statistical profiler, which samples the
+#: task's thread every 10 ms on the worker's event loop (its profile is seen only on the
+#: dashboard, which such a cluster does not show): 3-4 % of a worker's CPU, docs/scale.md
+#: (dotted keys: each worker process sets them with ``dask.config.set``)
+LOCAL_WORKER_CONFIG: dict[str, Any] = {"distributed.worker.profile.enabled": False}
+
+
+@contextlib.contextmanager
+def local_cluster(workers: int) -> Iterator[Any]:
+    """A ``dask.distributed.Client`` of a new LocalCluster of ``workers`` processes, one
+    thread each (:data:`LOCAL_WORKER_CONFIG`), closed at the end."""
+    distributed = _distributed()
+    with (
+        distributed.LocalCluster(
+            n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0",
+            silence_logs=logging.CRITICAL, config=LOCAL_WORKER_CONFIG,
+        ) as cluster,
+        distributed.Client(cluster) as client,
+    ):  # fmt: skip
+        yield client
+
+
 @contextlib.contextmanager
 def client_for(address: str) -> Iterator[Any]:
     """A ``dask.distributed.Client``: of a new LocalCluster (``local[:N]``: N worker processes,
     one thread each; default one per core) or of the scheduler at ``address``."""
-    distributed = _distributed()
-    Client, LocalCluster = distributed.Client, distributed.LocalCluster
     if address == "local" or address.startswith("local:"):
-        n = int(address.partition(":")[2] or (os.cpu_count() or 1))
-        with (
-            LocalCluster(
-                n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
-                silence_logs=logging.CRITICAL,
-            ) as cluster,
-            Client(cluster) as client,
-        ):  # fmt: skip
+        with local_cluster(int(address.partition(":")[2] or (os.cpu_count() or 1))) as client:
             yield client
         return
+    Client = _distributed().Client
     try:
         client = Client(address, timeout=CONNECT_TIMEOUT_S)
     except (OSError, TimeoutError, ValueError) as exc:
@@ -245,10 +266,10 @@ def _run(client: Any, job: _Job, progress: bool | None) -> None:
     step = job.chunk_rows * TASK_CHUNKS
     ranges = [(lo, min(lo + step, job.rows)) for lo in range(0, job.rows, step)]
     tag = uuid.uuid4().hex
-    futures = [
-        client.submit(_run_task, job, lo, hi, key=f"posekit-rows-{lo}-{tag}", pure=False)
-        for lo, hi in ranges
-    ]
+    futures = client.map(  # one graph: the job pickled once, one message to the scheduler
+        _run_task, [job] * len(ranges), [lo for lo, _ in ranges], [hi for _, hi in ranges],
+        key=[f"posekit-rows-{lo}-{tag}" for lo, _ in ranges], pure=False,
+    )  # fmt: skip
     position = {f.key: i for i, f in enumerate(futures)}
     bar = _progress_bar(progress, job.rows, "row")
     failures: dict[int, _Failure] = {}
