@@ -71,14 +71,24 @@ def _job(argv: list[str]) -> float:
     return time.perf_counter() - start
 
 
-def _usage() -> tuple[float, float, int]:
-    """This process's user and system CPU seconds (all threads) and minor page faults."""
+def _usage() -> tuple[float, float, int, float]:
+    """This process's user and system CPU seconds (all threads), minor page faults, and the
+    seconds its threads were ready to run but waited for a core (Linux ``schedstat``: time
+    the machine's other processes took; 0 elsewhere)."""
     usage = resource.getrusage(resource.RUSAGE_SELF)
-    return usage.ru_utime, usage.ru_stime, usage.ru_minflt
+    return usage.ru_utime, usage.ru_stime, usage.ru_minflt, _run_queue_s()
+
+
+def _run_queue_s() -> float:
+    waited = 0
+    for stat in Path("/proc/self/task").glob("*/schedstat"):
+        with contextlib.suppress(OSError, ValueError, IndexError):
+            waited += int(stat.read_text().split()[1])  # ns on the run queue
+    return waited / 1e9
 
 
 def _work(client: Any) -> np.ndarray:
-    """The workers' ``_usage`` summed: ``[user s, system s, page faults]``."""
+    """The workers' ``_usage`` summed: ``[user s, system s, page faults, run-queue s]``."""
     return np.sum([np.array(u, dtype=float) for u in client.run(_usage).values()], axis=0)
 
 
@@ -107,15 +117,17 @@ def _warm_argv(argv: list[str]) -> list[str]:
 
 def _on(workers: int, argv: list[str]) -> tuple[float, float, np.ndarray]:
     """Job seconds on a fresh cluster of ``workers`` (each warmed up), the workers' peak memory
-    (MB) and their user and system CPU seconds and page faults for the job, summed (the work
-    done, whatever the load)."""
+    (MB) and their user and system CPU seconds, page faults and run-queue seconds for the job,
+    summed (the work done, whatever the load), and this process's CPU seconds."""
     with _cluster(workers) as client:
         client.run(_warm, _warm_argv(argv))  # each worker: imports, compiled kernels, the task
         client.run(_import_tasks)
         _job([*_warm_argv(argv), "--dask", client.scheduler.address])  # the client's side
-        before = _work(client)
+        before, mine = _work(client), np.array(_usage(), dtype=float)
         seconds = _job([*argv, "--dask", client.scheduler.address])
         work = _work(client) - before
+        mine = np.array(_usage(), dtype=float) - mine  # the client, scheduler and nannies
+        work = np.append(work, mine[0] + mine[1])
         peak = max(client.run(_peak_mb).values())
     return seconds, peak, work
 
@@ -170,6 +182,11 @@ def _compare(name: str, argv: list[str], big: int, small: int, work: Path) -> li
         f"({c2 / c1:.2f}x the work); 2 workers' CPU {c2 / t2:.2f} cores of the wall time, "
         f"1 worker's {c1 / t1:.2f}; user + system: 1 worker {w1[0]:.1f} + {w1[1]:.1f} s, "
         f"2 workers {w2[0]:.1f} + {w2[1]:.1f} s; page faults {w1[2]:.0f} and {w2[2]:.0f}"
+    )
+    out.append(
+        f"the workers' threads waited for a core (run queue: others' load) {w1[3]:.1f} s "
+        f"(1 worker) and {w2[3]:.1f} s (2 workers together); the client's process (client, "
+        f"scheduler, nannies) used {w1[4]:.1f} s and {w2[4]:.1f} s of CPU"
     )
     speedup = t1 / t2
     verdict = "ok" if speedup >= 1.6 else "MISS"
