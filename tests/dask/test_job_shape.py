@@ -58,3 +58,14 @@ def test_local_workers_run_without_the_statistical_profiler():
 def test_the_shared_cluster_profiles_as_dask_does_by_default(client):
     """The control: a cluster started with Dask's defaults has the profiler on."""
     assert set(client.run(_profiling).values()) == {True}
+
+
+def test_an_empty_input_writes_an_empty_output(capsys, client, tmp_path):
+    np.save(tmp_path / "none.npy", np.empty((0, 3)))
+    out, alone = tmp_path / "enu.npy", tmp_path / "alone.npy"
+    rc, _, err = run(capsys, *ENU, "--input", tmp_path / "none.npy", "--output", out,
+                     "--dask", client.scheduler.address)  # fmt: skip
+    assert rc == 0, err
+    assert run(capsys, *ENU, "--input", tmp_path / "none.npy", "--output", alone)[0] == 0
+    assert out.read_bytes() == alone.read_bytes()
+    assert np.load(out).shape == (0, 3)

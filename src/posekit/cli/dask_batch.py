@@ -265,6 +265,8 @@ def _run(client: Any, job: _Job, progress: bool | None) -> None:
 
     step = job.chunk_rows * TASK_CHUNKS
     ranges = [(lo, min(lo + step, job.rows)) for lo in range(0, job.rows, step)]
+    if not ranges:  # no rows: the header is the whole output
+        return
     tag = uuid.uuid4().hex
     futures = client.map(  # one graph: the job pickled once, one message to the scheduler
         _run_task, [job] * len(ranges), [lo for lo, _ in ranges], [hi for _, hi in ranges],
