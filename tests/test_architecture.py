@@ -31,6 +31,7 @@ OPTIONAL |= {"numba"}
 LAZY_MODULES = {("_fast", "_kernels.py"), ("_fast", "_geodesy.py"), ("_fast", "_chain.py")}
 LAZY_MODULES |= {("_fast", "_lie.py")}  # the Lie kernels: imported by _kernels only
 LAZY_MODULES |= {("_fast", "_gnss.py")}  # the GNSS kernels: imported by _kernels on first use
+LAZY_MODULES |= {("_fast", "_parallel.py")}  # the two-core kernels: on the first big batch
 
 
 def _layer(parts):

@@ -10,6 +10,8 @@ exception; no ``fastmath``, so NaN and inf propagate and rounding follows IEEE.
 
 from __future__ import annotations
 
+import os
+import threading
 from collections.abc import Callable
 from typing import Any
 
@@ -408,6 +410,10 @@ def canonical_quat_from_matrix(R: np.ndarray) -> np.ndarray:
 
 def matrix_from_rotvec(v: np.ndarray) -> np.ndarray:
     out = np.empty(v.shape[:-1] + (3, 3))
+    par = parallel(v.size // 3)
+    if par is not None:
+        par.matrix_from_rotvec(_flat_rows(v), out.reshape(-1))
+        return out
     _matrix_from_rotvec(_rows(v, 3), out.reshape(-1, 9))
     return out
 
@@ -441,6 +447,30 @@ def _overload(dispatcher: Any, *examples: np.ndarray) -> Callable[..., Any]:
     return entry
 
 
+#: Rows from which ``rotate`` (one matrix), ``matrix_from_rotvec`` and ``quat_multiply`` run
+#: on all of numba's threads (:mod:`posekit._fast._parallel`, measured in docs/performance.md).
+PARALLEL_AT = 1 << 16
+#: ``POSEKIT_THREADS=1`` keeps the serial kernels (as does ``NUMBA_NUM_THREADS=1``); ``pid``:
+#: the process that imported this module (a forked child keeps the serial kernels: numba's
+#: ``omp`` layer, GNU OpenMP, is not fork-safe and would terminate the child).
+_THREADS = {"on": os.environ.get("POSEKIT_THREADS", "").strip() != "1", "pid": os.getpid()}
+
+
+def parallel(rows: int) -> Any:
+    """The module of two-core kernels (:mod:`posekit._fast._parallel`, imported on the first
+    call that wants it) for a batch of ``rows`` rows, or None for the serial kernels: fewer than
+    :data:`PARALLEL_AT` rows, ``POSEKIT_THREADS=1``, one numba thread, a forked child, or a
+    thread other than the main thread (numba's ``workqueue`` layer aborts the process when two
+    threads launch parallel kernels at once: Dask's and thread pools' threads stay serial)."""
+    if rows < PARALLEL_AT or not _THREADS["on"] or os.getpid() != _THREADS["pid"]:
+        return None
+    if threading.current_thread() is not threading.main_thread() or numba.get_num_threads() < 2:
+        return None
+    from posekit._fast import _parallel
+
+    return _parallel
+
+
 #: name -> the resolved overload of a kernel's common case (filled on its first call)
 _RESOLVED: dict[str, Callable[..., Any]] = {}
 _F64 = np.dtype(np.float64)
@@ -452,6 +482,10 @@ def quat_multiply_rows(a: np.ndarray, b: np.ndarray) -> np.ndarray | None:
     (the ~0.3 µs of checks each saved count at 10³ rows: ~5 µs a call)."""
     if a.dtype is _F64 and b.dtype is _F64 and a.flags.carray and b.flags.carray:
         out = np.empty(a.shape)
+        par = parallel(a.shape[0])
+        if par is not None:
+            par.quat_multiply(a, b, out)
+            return out
         call = _RESOLVED.get("quat_multiply")
         if call is None:
             _quat_multiply(a, b, out)
@@ -469,7 +503,9 @@ def quat_multiply_(a: np.ndarray, b: np.ndarray) -> np.ndarray | None:
     if batch is None:
         return None
     out = np.empty(batch + (4,))
-    _quat_multiply(_rows(a, 4), _rows(b, 4), _flat(out, 4))
+    ra, rb, ro = _rows(a, 4), _rows(b, 4), _flat(out, 4)
+    par = parallel(ro.shape[0])
+    (_quat_multiply if par is None else par.quat_multiply)(ra, rb, ro)
     return out
 
 
@@ -478,7 +514,10 @@ def rotate(R: np.ndarray, p: np.ndarray, translate: bool = False) -> np.ndarray 
     if R.ndim == 2:  # one matrix for all points: the specialised loop, no reshaping of R
         out = np.empty(p.shape)
         m = R if R.flags.c_contiguous and R.dtype == np.float64 else np.ascontiguousarray(R, float)
-        _rotate_one(m, _flat_rows(p), translate, out.reshape(-1))
+        par = parallel(out.size // 3)
+        (_rotate_one if par is None else par.rotate_one)(
+            m, _flat_rows(p), translate, out.reshape(-1)
+        )
         return out
     batch = _pair(R, p, 2, 1)
     if batch is None:

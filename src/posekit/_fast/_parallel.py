@@ -1,0 +1,81 @@
+"""Two-core versions of the memory-bound batch kernels (numba ``parallel=True``, ``cache=True``).
+
+Each kernel splits the rows into blocks of :data:`BLOCK` rows and runs the serial kernel of
+:mod:`posekit._fast._kernels` on every block (``prange`` over blocks, not rows): each row goes
+through exactly the serial code, so the results are the serial kernel's bits. Imported by
+:func:`posekit._fast._kernels.parallel` only, on the first call of at least
+:data:`~posekit._fast._kernels.PARALLEL_AT` rows from the main thread (numba's default
+``workqueue`` threading layer aborts the process when two threads launch parallel kernels at
+once, so other threads keep the serial kernels).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numba
+import numpy as np
+from numba import prange
+
+from posekit._fast import _kernels
+from posekit._fast._cache import formula_aware_cache
+from posekit._fast._kernels import _matrix_from_rotvec, _quat_multiply, _rotate_one
+from posekit.ops import _scalar
+
+__all__ = ["BLOCK", "matrix_from_rotvec", "quat_multiply", "rotate_one"]
+
+#: Rows per block: 2^14 rows is 0.4-0.6 MB of input and output (an L2's worth), a multiple of
+#: the rotation-vector kernel's own 256-row blocks, so its blocks fall where the serial ones do.
+BLOCK = 1 << 14
+
+# the loops below inline _kernels.py's loops and _scalar.py's formulas: stamped with both
+formula_aware_cache(__file__, _kernels.__file__, _scalar.__file__)
+_pjit = numba.njit(cache=True, nogil=True, error_model="numpy", parallel=True)
+
+
+@_pjit
+def _rotate_one_par(m: Any, p: Any, add: bool, out: Any) -> None:
+    """:func:`~posekit._fast._kernels._rotate_one` over blocks of flat rows ``p``, ``out``."""
+    n = out.shape[0] // 3
+    for t in prange((n + BLOCK - 1) // BLOCK):
+        b, e = t * BLOCK, min(t * BLOCK + BLOCK, n)
+        _rotate_one(m, p[3 * b : 3 * e], add, out[3 * b : 3 * e])
+
+
+@_pjit
+def _matrix_from_rotvec_par(v: Any, out: Any) -> None:
+    """:func:`~posekit._fast._kernels._matrix_from_rotvec` over blocks of flat rows."""
+    n = v.shape[0] // 3
+    for t in prange((n + BLOCK - 1) // BLOCK):
+        b, e = t * BLOCK, min(t * BLOCK + BLOCK, n)
+        rows, mats = v[3 * b : 3 * e].reshape((e - b, 3)), out[9 * b : 9 * e].reshape((e - b, 9))
+        _matrix_from_rotvec(rows, mats)
+
+
+@_pjit
+def _quat_multiply_par(a: Any, b: Any, out: Any) -> None:
+    """:func:`~posekit._fast._kernels._quat_multiply` over blocks of rows; a row of one in
+    ``a`` or ``b`` broadcasts (it is passed whole to every block)."""
+    n = out.shape[0]
+    af, bf, of = a.reshape(a.size), b.reshape(b.size), out.reshape(out.size)
+    for t in prange((n + BLOCK - 1) // BLOCK):
+        lo, hi = t * BLOCK, min(t * BLOCK + BLOCK, n)
+        m = hi - lo
+        ab = af[4 * lo : 4 * hi].reshape((m, 4)) if a.shape[0] > 1 else a
+        bb = bf[4 * lo : 4 * hi].reshape((m, 4)) if b.shape[0] > 1 else b
+        _quat_multiply(ab, bb, of[4 * lo : 4 * hi].reshape((m, 4)))
+
+
+def rotate_one(m: np.ndarray, p: np.ndarray, add: bool, out: np.ndarray) -> None:
+    """``out = m p (+ t)``: one C-contiguous matrix, flat float64 rows ``p`` and ``out``."""
+    _rotate_one_par(m, p, add, out)
+
+
+def matrix_from_rotvec(v: np.ndarray, out: np.ndarray) -> None:
+    """Rotation vectors, flat ``(3 n,)``, to matrices, flat ``(9 n,)``."""
+    _matrix_from_rotvec_par(v, out)
+
+
+def quat_multiply(a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:
+    """Rows ``a (n|1, 4)`` times rows ``b (n|1, 4)`` into ``out (n, 4)`` (C-contiguous)."""
+    _quat_multiply_par(a, b, out)
