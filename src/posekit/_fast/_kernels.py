@@ -410,7 +410,7 @@ def canonical_quat_from_matrix(R: np.ndarray) -> np.ndarray:
 
 def matrix_from_rotvec(v: np.ndarray) -> np.ndarray:
     out = np.empty(v.shape[:-1] + (3, 3))
-    par = parallel(v.size // 3)
+    par = None if v.size < 3 * PARALLEL_AT else parallel(v.size // 3)
     if par is not None:
         par.matrix_from_rotvec(_flat_rows(v), out.reshape(-1))
         return out
@@ -482,7 +482,7 @@ def quat_multiply_rows(a: np.ndarray, b: np.ndarray) -> np.ndarray | None:
     (the ~0.3 µs of checks each saved count at 10³ rows: ~5 µs a call)."""
     if a.dtype is _F64 and b.dtype is _F64 and a.flags.carray and b.flags.carray:
         out = np.empty(a.shape)
-        par = parallel(a.shape[0])
+        par = None if a.shape[0] < PARALLEL_AT else parallel(a.shape[0])
         if par is not None:
             par.quat_multiply(a, b, out)
             return out
@@ -504,7 +504,7 @@ def quat_multiply_(a: np.ndarray, b: np.ndarray) -> np.ndarray | None:
         return None
     out = np.empty(batch + (4,))
     ra, rb, ro = _rows(a, 4), _rows(b, 4), _flat(out, 4)
-    par = parallel(ro.shape[0])
+    par = None if ro.shape[0] < PARALLEL_AT else parallel(ro.shape[0])
     (_quat_multiply if par is None else par.quat_multiply)(ra, rb, ro)
     return out
 
@@ -514,7 +514,7 @@ def rotate(R: np.ndarray, p: np.ndarray, translate: bool = False) -> np.ndarray 
     if R.ndim == 2:  # one matrix for all points: the specialised loop, no reshaping of R
         out = np.empty(p.shape)
         m = R if R.flags.c_contiguous and R.dtype == np.float64 else np.ascontiguousarray(R, float)
-        par = parallel(out.size // 3)
+        par = None if out.size < 3 * PARALLEL_AT else parallel(out.size // 3)
         (_rotate_one if par is None else par.rotate_one)(
             m, _flat_rows(p), translate, out.reshape(-1)
         )
