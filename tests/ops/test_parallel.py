@@ -22,7 +22,7 @@ from hypothesis import strategies as st
 
 from fast_helpers import compiled_kernels
 from posekit._fast import _kernels
-from posekit.ops import quat, se3, so3
+from posekit.ops import quat, se3, se3_lie, so3
 
 compiled = compiled_kernels("rotate", "matrix_from_rotvec", "quat_multiply")
 
@@ -105,6 +105,17 @@ def test_quat_multiply_blocks_equal_serial_bits(par):
             same(ref, got)
 
 
+def test_compose_blocks_equal_serial_bits(par):
+    for n in _sizes(par):
+        for k in (3, 4):
+            A, B = rows(n, k * k, n).reshape(n, k, k), rows(n, k * k, n + 3).reshape(n, k, k)
+            for x, y in ((A, B), (A[:1], B), (A, B[:1])):
+                ref, got = np.empty((n, k, k)), np.empty((n, k, k))
+                _kernels._compose(x, y, ref)
+                par.compose(x, y, got)
+                same(ref, got)
+
+
 @settings(max_examples=25, deadline=None)
 @given(n=st.integers(1, 70_000), seed=st.integers(0, 2**32 - 1))
 def test_random_sizes_equal_serial_bits(par, n, seed):
@@ -122,6 +133,7 @@ def test_random_sizes_equal_serial_bits(par, n, seed):
 def test_ops_around_threshold_equal_serial_bits(n):
     p, w = rows(n, 3, 1, scale=5.0), rows(n, 3, 2, scale=3.0)
     q1, q2 = rows(n, 4, 3), rows(n, 4, 4)
+    Rs, Xs = so3.exp(rows(n, 3, 5, special=False)), se3_lie.exp(rows(n, 6, 6, special=False))
     R = so3.exp(np.array([0.1, 0.2, -0.3]))
     cases = [
         (so3.apply, R, p),
@@ -131,6 +143,9 @@ def test_ops_around_threshold_equal_serial_bits(n):
         (quat.multiply, q1[:1], q2),
         (quat.multiply, q1, q2[3]),
         (quat.multiply, q1[::2], q2[::2]),  # not contiguous: the general wrapper
+        (so3.compose, Rs, Rs[::-1]),
+        (so3.compose, R, Rs),
+        (se3.compose, Xs, X_AB),
     ]
     for fn, *args in cases:
         same(serial(fn, *args), fn(*args))
@@ -157,14 +172,15 @@ def test_concurrent_threads_at_a_million_give_serial_bits():
     n = 10**6
     p, w, q1, q2 = rows(n, 3, 5), rows(n, 3, 6, 3.0), rows(n, 4, 7), rows(n, 4, 8)
     R = so3.exp(np.array([0.7, 0.1, -0.4]))
-    jobs = [(so3.apply, R, p), (so3.exp, w), (quat.multiply, q1, q2)]
+    Rs = so3.exp(w)
+    jobs = [(so3.apply, R, p), (so3.exp, w), (quat.multiply, q1, q2), (so3.compose, Rs, Rs)]
     refs = [serial(fn, *a) for fn, *a in jobs]
     with ThreadPoolExecutor(4) as pool:
         futures = [pool.submit(fn, *a) for _ in range(4) for fn, *a in jobs]
         mine = [fn(*a) for fn, *a in jobs]  # meanwhile the main thread, on two cores
         got = [f.result() for f in futures]
     for i, g in enumerate(got):
-        same(refs[i % 3], g)
+        same(refs[i % len(jobs)], g)
     for r, g in zip(refs, mine, strict=True):
         same(r, g)
 

@@ -447,8 +447,9 @@ def _overload(dispatcher: Any, *examples: np.ndarray) -> Callable[..., Any]:
     return entry
 
 
-#: Rows from which ``rotate`` (one matrix), ``matrix_from_rotvec`` and ``quat_multiply`` run
-#: on all of numba's threads (:mod:`posekit._fast._parallel`, measured in docs/performance.md).
+#: Rows from which ``rotate`` (one matrix), ``matrix_from_rotvec``, ``quat_multiply`` and
+#: ``compose`` run on all of numba's threads (:mod:`posekit._fast._parallel`, measured in
+#: docs/performance.md).
 PARALLEL_AT = 1 << 16
 #: ``POSEKIT_THREADS=1`` keeps the serial kernels (as does ``NUMBA_NUM_THREADS=1``); ``pid``:
 #: the process that imported this module (a forked child keeps the serial kernels: numba's
@@ -535,11 +536,11 @@ def compose(A: np.ndarray, B: np.ndarray) -> np.ndarray | None:
         return None
     k = A.shape[-1]
     out = np.empty(batch + (k, k))
-    _compose(
-        np.ascontiguousarray(A, dtype=np.float64).reshape(-1, k, k),
-        np.ascontiguousarray(B, dtype=np.float64).reshape(-1, k, k),
-        out.reshape(-1, k, k),
-    )
+    Af = np.ascontiguousarray(A, dtype=np.float64).reshape(-1, k, k)
+    Bf = np.ascontiguousarray(B, dtype=np.float64).reshape(-1, k, k)
+    of = out.reshape(-1, k, k)
+    par = None if of.shape[0] < PARALLEL_AT else parallel(of.shape[0])
+    (_compose if par is None else par.compose)(Af, Bf, of)
     return out
 
 

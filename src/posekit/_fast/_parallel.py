@@ -19,10 +19,10 @@ from numba import prange
 
 from posekit._fast import _kernels
 from posekit._fast._cache import formula_aware_cache
-from posekit._fast._kernels import _matrix_from_rotvec, _quat_multiply, _rotate_one
+from posekit._fast._kernels import _compose, _matrix_from_rotvec, _quat_multiply, _rotate_one
 from posekit.ops import _scalar
 
-__all__ = ["BLOCK", "matrix_from_rotvec", "quat_multiply", "rotate_one"]
+__all__ = ["BLOCK", "compose", "matrix_from_rotvec", "quat_multiply", "rotate_one"]
 
 #: Rows per block: 2^14 rows is 0.4-0.6 MB of input and output (an L2's worth), a multiple of
 #: the rotation-vector kernel's own 256-row blocks, so its blocks fall where the serial ones do.
@@ -66,6 +66,21 @@ def _quat_multiply_par(a: Any, b: Any, out: Any) -> None:
         _quat_multiply(ab, bb, of[4 * lo : 4 * hi].reshape((m, 4)))
 
 
+@_pjit
+def _compose_par(A: Any, B: Any, out: Any) -> None:
+    """:func:`~posekit._fast._kernels._compose` over blocks of ``(n, k, k)`` stacks; a stack
+    of one in ``A`` or ``B`` broadcasts."""
+    n, k = out.shape[0], out.shape[1]
+    kk = k * k
+    af, bf, of = A.reshape(A.size), B.reshape(B.size), out.reshape(out.size)
+    for t in prange((n + BLOCK - 1) // BLOCK):
+        lo, hi = t * BLOCK, min(t * BLOCK + BLOCK, n)
+        m = hi - lo
+        ab = af[kk * lo : kk * hi].reshape((m, k, k)) if A.shape[0] > 1 else A
+        bb = bf[kk * lo : kk * hi].reshape((m, k, k)) if B.shape[0] > 1 else B
+        _compose(ab, bb, of[kk * lo : kk * hi].reshape((m, k, k)))
+
+
 def rotate_one(m: np.ndarray, p: np.ndarray, add: bool, out: np.ndarray) -> None:
     """``out = m p (+ t)``: one C-contiguous matrix, flat float64 rows ``p`` and ``out``."""
     _rotate_one_par(m, p, add, out)
@@ -79,3 +94,8 @@ def matrix_from_rotvec(v: np.ndarray, out: np.ndarray) -> None:
 def quat_multiply(a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:
     """Rows ``a (n|1, 4)`` times rows ``b (n|1, 4)`` into ``out (n, 4)`` (C-contiguous)."""
     _quat_multiply_par(a, b, out)
+
+
+def compose(A: np.ndarray, B: np.ndarray, out: np.ndarray) -> None:
+    """``out = A B`` for C-contiguous stacks ``A, B (n|1, k, k)``, ``out (n, k, k)``."""
+    _compose_par(A, B, out)
