@@ -1,12 +1,15 @@
-"""Two-core versions of the memory-bound batch kernels (numba ``parallel=True``, ``cache=True``).
+"""Multi-core versions (numba ``parallel=True``, ``cache=True``; all of numba's threads, two on
+the project VM) of four batch kernels: one matrix applied to all points, the rotation-vector
+exp, the quaternion product and the composition of stacks.
 
 Each kernel splits the rows into blocks of :data:`BLOCK` rows and runs the serial kernel of
 :mod:`posekit._fast._kernels` on every block (``prange`` over blocks, not rows): each row goes
 through exactly the serial code, so the results are the serial kernel's bits. Imported by
 :func:`posekit._fast._kernels.parallel` only, on the first call of at least
-:data:`~posekit._fast._kernels.PARALLEL_AT` rows from the main thread (numba's default
-``workqueue`` threading layer aborts the process when two threads launch parallel kernels at
-once, so other threads keep the serial kernels).
+:data:`~posekit._fast._kernels.PARALLEL_AT` rows from the main thread of the process that
+loaded the kernels: numba's ``workqueue`` threading layer aborts the process when two threads
+launch parallel kernels at once, and its ``omp`` layer (GNU OpenMP) terminates a forked child
+that launches one, so other threads and forked children keep the serial kernels.
 """
 
 from __future__ import annotations
