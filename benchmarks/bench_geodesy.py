@@ -14,12 +14,8 @@ from typing import Any
 import numpy as np
 
 from benchmarks.harness import Row, optional
-from posekit.geodesy import (
-    ecef_from_geodetic,
-    enu_from_geodetic,
-    geodetic_from_ecef,
-    solve_position,
-)
+from posekit.geodesy import ecef_from_geodetic, enu_from_geodetic, geodetic_from_ecef
+from posekit.gnss import solve_position
 
 
 def _data(n: int) -> tuple[np.ndarray, np.ndarray]:
