@@ -16,30 +16,9 @@ import numpy as np
 from posekit.ops._scalar import LOG_SS_HIGH, LOG_SS_LOW, SPLIT
 from posekit.ops.quat import write_rotvec_from_rows
 
-__all__ = ["raw_rows_from_matrix", "write_rotvec_compensated"]
+__all__ = ["write_rotvec_compensated"]
 
 Arr = np.ndarray
-
-
-def raw_rows_from_matrix(R: Arr) -> tuple[Arr, Arr, Arr, Arr]:
-    """``R (..., 3, 3)`` -> the row ``(w, x, y, z)`` of ``K`` of the largest diagonal entry,
-    flattened, not normalised (:func:`posekit.ops._scalar.quat_rows9` on arrays; ties to the
-    first, as :func:`posekit.ops.quat.quat_rows_from_matrix` selects)."""
-    r00, r01, r02, r10, r11, r12, r20, r21, r22 = np.ascontiguousarray(R.reshape(-1, 9).T)
-    t, u = r11 + r22, r11 - r22
-    p, m = 1.0 + r00, 1.0 - r00
-    d0, d1, d2, d3 = p + t, p - t, m + u, m - u  # 4w², 4x², 4y², 4z²
-    s01, s02, s03 = r21 - r12, r02 - r20, r10 - r01  # 4wx, 4wy, 4wz
-    s12, s13, s23 = r01 + r10, r02 + r20, r12 + r21  # 4xy, 4xz, 4yz
-    c1 = d1 > d0
-    c3 = d3 > d2
-    hi = np.where(c3, d3, d2) > np.where(c1, d1, d0)
-    k1, k2, k3 = c1 & ~hi, hi & ~c3, hi & c3
-    w = np.where(k3, s03, np.where(k2, s02, np.where(k1, s01, d0)))
-    x = np.where(k3, s13, np.where(k2, s12, np.where(k1, d1, s01)))
-    y = np.where(k3, s23, np.where(k2, d2, np.where(k1, s12, s02)))
-    z = np.where(k3, d3, np.where(k2, s23, np.where(k1, s13, s03)))
-    return w, x, y, z
 
 
 def _split(a: Arr) -> tuple[Arr, Arr]:

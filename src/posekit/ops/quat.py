@@ -324,8 +324,10 @@ def write_quat_from_matrix(R: np.ndarray, out: np.ndarray) -> None:
     o[:, 0], o[:, 1], o[:, 2], o[:, 3] = quat_rows_from_matrix(R)
 
 
-def quat_rows_from_matrix(R: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Unit quaternions of ``R (..., 3, 3)`` as four contiguous rows ``w, x, y, z`` (flattened), w ≥ 0.
+def raw_rows_from_matrix(R: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """``R (..., 3, 3)`` -> the row ``(w, x, y, z)`` of ``K`` (``4 q_k q``, Shepperd 1978) of the
+    largest diagonal entry, flattened, not normalised (:func:`posekit.ops._scalar.quat_rows9`
+    on arrays).
 
     Works on the nine entries as contiguous rows (one transposing copy), picks the largest
     diagonal entry of ``K`` by comparisons (ties: the first, like ``argmax``) and selects that
@@ -341,22 +343,17 @@ def quat_rows_from_matrix(R: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.nda
     c3 = d3 > d2
     hi = np.where(c3, d3, d2) > np.where(c1, d1, d0)
     k1, k2, k3 = c1 & ~hi, hi & ~c3, hi & c3
-    w = np.where(k1, s01, d0)
-    x = np.where(k1, d1, s01)
-    y = np.where(k1, s12, s02)
-    z = np.where(k1, s13, s03)
-    w, x, y, z = (
-        np.where(k2, s02, w),
-        np.where(k2, s12, x),
-        np.where(k2, d2, y),
-        np.where(k2, s23, z),
-    )
-    w, x, y, z = (
-        np.where(k3, s03, w),
-        np.where(k3, s13, x),
-        np.where(k3, s23, y),
-        np.where(k3, d3, z),
-    )
+    w = np.where(k3, s03, np.where(k2, s02, np.where(k1, s01, d0)))
+    x = np.where(k3, s13, np.where(k2, s12, np.where(k1, d1, s01)))
+    y = np.where(k3, s23, np.where(k2, d2, np.where(k1, s12, s02)))
+    z = np.where(k3, d3, np.where(k2, s23, np.where(k1, s13, s03)))
+    return w, x, y, z
+
+
+def quat_rows_from_matrix(R: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Unit quaternions of ``R (..., 3, 3)`` as four contiguous rows ``w, x, y, z`` (flattened),
+    w ≥ 0: the row of :func:`raw_rows_from_matrix`, normalised."""
+    w, x, y, z = raw_rows_from_matrix(R)
     n = np.sqrt(w * w + x * x + y * y + z * z)
     n = np.where(w < 0, -n, n)  # w ≥ 0 on return; w = ±0 keeps the largest component > 0
     return w / n, x / n, y / n, z / n

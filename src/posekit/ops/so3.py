@@ -21,7 +21,8 @@ from posekit.ops._scalar import (
     quat_from_rotvec_scaled,
     rotvec_from_matrix9,
 )
-from posekit.ops._so3_log import raw_rows_from_matrix, write_rotvec_compensated
+from posekit.ops._so3_log import write_rotvec_compensated
+from posekit.ops.quat import raw_rows_from_matrix
 from posekit.ops.vec import norm, unit
 
 __all__ = [
