@@ -269,12 +269,18 @@ def write_matrix_from_quat(
     else:
         x2, y2, z2 = x * scale, y * scale, z * scale
     xx, yy, zz = x * x2, y * y2, z * z2
-    xy, xz, yz = x * y2, x * z2, y * z2
-    wx, wy, wz = w * x2, w * y2, w * z2
     # written straight into the output (no temporaries for the nine entries)
     np.subtract(1.0, yy + zz, out=out[..., 0, 0])
     np.subtract(1.0, xx + zz, out=out[..., 1, 1])
     np.subtract(1.0, xx + yy, out=out[..., 2, 2])
+    write_off_diagonal(w, x, y, x2, y2, z2, out)
+
+
+def write_off_diagonal(w: Any, x: Any, y: Any, x2: Any, y2: Any, z2: Any, out: np.ndarray) -> None:
+    """The six off-diagonal entries of the rotation matrix of ``(w, x, y, z)`` into
+    ``out (..., 3, 3)``, from ``x2, y2, z2`` = ``(x, y, z)`` times ``2/|q|²``."""
+    xy, xz, yz = x * y2, x * z2, y * z2
+    wx, wy, wz = w * x2, w * y2, w * z2
     np.subtract(xy, wz, out=out[..., 0, 1])
     np.add(xy, wz, out=out[..., 1, 0])
     np.add(xz, wy, out=out[..., 0, 2])

@@ -22,7 +22,7 @@ from posekit.ops._scalar import (
     rotvec_from_matrix9,
 )
 from posekit.ops._so3_log import write_rotvec_compensated
-from posekit.ops.quat import raw_rows_from_matrix
+from posekit.ops.quat import raw_rows_from_matrix, write_off_diagonal
 from posekit.ops.vec import norm, unit
 
 __all__ = [
@@ -336,15 +336,7 @@ def write_exp_matrix(
     ww *= w
     for i, (a, b, c) in enumerate(((xx, yy, zz), (yy, xx, zz), (zz, xx, yy))):
         np.subtract(ww + a, b + c, out=out[..., i, i])
-    x2, y2, z2 = x * scale, y * scale, z * scale
-    xy, xz, yz = x * y2, x * z2, y * z2
-    wx, wy, wz = w * x2, w * y2, w * z2
-    np.subtract(xy, wz, out=out[..., 0, 1])
-    np.add(xy, wz, out=out[..., 1, 0])
-    np.add(xz, wy, out=out[..., 0, 2])
-    np.subtract(xz, wy, out=out[..., 2, 0])
-    np.subtract(yz, wx, out=out[..., 1, 2])
-    np.add(yz, wx, out=out[..., 2, 1])
+    write_off_diagonal(w, x, y, x * scale, y * scale, z * scale, out)
 
 
 def matrix_from_axis_angle(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
