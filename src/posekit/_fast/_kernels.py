@@ -478,21 +478,18 @@ _F64 = np.dtype(np.float64)
 
 
 def quat_multiply_rows(a: np.ndarray, b: np.ndarray) -> np.ndarray | None:
-    """``a b`` for ``a``, ``b`` of one shape ``(n, 4)`` (the caller checked the shapes): no
-    reshaping and the resolved overload where both are C-contiguous aligned writeable float64
-    (the ~0.3 µs of checks each saved count at 10³ rows: ~5 µs a call)."""
-    if a.dtype is _F64 and b.dtype is _F64 and a.flags.carray and b.flags.carray:
+    """``a b`` for float64 ``a``, ``b`` of one shape ``(n, 4)`` (the caller checked dtypes and
+    shapes): no reshaping and the resolved overload where both are C-contiguous, aligned and
+    writeable. At 10³ rows the loop takes ~2 µs and every ~0.1 µs of checks counts."""
+    if a.flags.carray and b.flags.carray:
         out = np.empty(a.shape)
-        par = None if a.shape[0] < PARALLEL_AT else parallel(a.shape[0])
-        if par is not None:
+        if a.shape[0] >= PARALLEL_AT and (par := parallel(a.shape[0])) is not None:
             par.quat_multiply(a, b, out)
-            return out
-        call = _RESOLVED.get("quat_multiply")
-        if call is None:
+        elif (call := _RESOLVED.get("quat_multiply")) is not None:
+            call(a, b, out)
+        else:
             _quat_multiply(a, b, out)
             _RESOLVED["quat_multiply"] = _overload(_quat_multiply, a, b, out)
-        else:
-            call(a, b, out)
         return out
     return quat_multiply_(a, b)
 

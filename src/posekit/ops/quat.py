@@ -50,10 +50,14 @@ def multiply(q1: np.ndarray, q2: np.ndarray) -> np.ndarray:
 
     Raises ``InputError`` for arrays whose last axis is not 4 (NaN and inf give NaN entries).
     """
-    if type(q1) is not np.ndarray or q1.dtype is not _F64:
-        q1 = np.asarray(q1, dtype=np.float64)
-    if type(q2) is not np.ndarray or q2.dtype is not _F64:
-        q2 = np.asarray(q2, dtype=np.float64)
+    if type(q1) is np.ndarray and type(q2) is np.ndarray and q1.dtype is _F64 is q2.dtype:
+        s = q1.shape
+        if s == q2.shape and len(s) == 2 and s[1] == 4:  # the common call: (n, 4) x (n, 4)
+            rows = kernel("quat_multiply_rows", 8 * s[0])  # its fixed cost counts at 10³ rows
+            if rows is not None and (out := rows(q1, q2)) is not None:
+                return out
+    else:
+        q1, q2 = np.asarray(q1, dtype=np.float64), np.asarray(q2, dtype=np.float64)
     if q1.ndim == 1 and q2.ndim == 1 and q1.size == 4 == q2.size:  # one: Python floats, 8x faster
         (w1, x1, y1, z1), (w2, x2, y2, z2) = q1.tolist(), q2.tolist()
         return np.array(
@@ -64,11 +68,9 @@ def multiply(q1: np.ndarray, q2: np.ndarray) -> np.ndarray:
                 w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2,
             ]
         )  # (posekit.ops._scalar.quat_multiply written out: a call costs ~0.2 µs of ~2)
-    s1 = q1.shape
-    common = s1 == q2.shape and len(s1) == 2 and s1[1] == 4  # (n, 4) x (n, 4)
-    if not common and (q1.shape[-1:] != (4,) or q2.shape[-1:] != (4,)):
+    if q1.shape[-1:] != (4,) or q2.shape[-1:] != (4,):
         raise InputError(f"expected quaternions of shape (..., 4), got {q1.shape} and {q2.shape}")
-    fast = kernel("quat_multiply_rows" if common else "quat_multiply", q1.size + q2.size)
+    fast = kernel("quat_multiply", q1.size + q2.size)
     if fast is not None and (out := fast(q1, q2)) is not None:
         return out
     w1, x1, y1, z1 = np.moveaxis(q1, -1, 0)
