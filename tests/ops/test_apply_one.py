@@ -1,5 +1,5 @@
 """``R.apply(points)`` with one rotation (or transform) for all points: the compiled loop
-specialised for one matrix (``_fast._kernels._rotate_one``), the numpy path (BLAS ``p Rᵀ`` in
+specialised for one matrix (``_fast._apply._rotate_one``), the numpy path (BLAS ``p Rᵀ`` in
 blocks of ``so3.APPLY_BLOCK`` rows) and the single-element Python path, against the formula
 written out in numpy, against scipy, and against each other.
 
@@ -29,9 +29,9 @@ compiled = compiled_kernels("rotate")
 
 
 def _kernels():
-    from posekit._fast import _kernels
+    from posekit._fast import _apply
 
-    return _kernels
+    return _apply
 
 
 def reference(M, p, translate=False):

@@ -208,15 +208,15 @@ def test_posekit_no_compile_forces_numpy():
 def test_unit4_is_scaled_unit_on_four_floats(rng):
     """The quaternion loop's normalisation (``unit4``) repeats ``scaled_unit`` operation for
     operation: both compiled loops give the same bits, zero, NaN, inf and extremes included."""
-    from posekit._fast import _kernels
+    from posekit._fast import _quat
 
     v = rng.standard_normal((3000, 4)) * 10.0 ** rng.integers(-300, 300, (3000, 1))
     special = [[0.0] * 4, [np.nan, 1, 1, 1], [np.inf, 1, 1, 1], [1e308] * 4, [-0.0, 0, 0, 1e-320],
                [1e-160, -1e-160, 0, 0], [np.inf, np.nan, 0, 0]]  # fmt: skip
     v = np.concatenate([v, special])
     d1, n1, d2, n2 = np.empty(v.shape), np.empty(len(v)), np.empty(v.shape), np.empty(len(v))
-    _kernels._unit(v, d1, n1)
-    _kernels._unit4(v, d2, n2)
+    _quat._unit(v, d1, n1)
+    _quat._unit4(v, d2, n2)
     assert np.array_equal(d1, d2, equal_nan=True) and np.array_equal(n1, n2, equal_nan=True)
 
 

@@ -21,12 +21,12 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from fast_helpers import compiled_kernels
-from posekit._fast import _kernels
+from posekit._fast import _apply, _quat, _rotvec, _shared
 from posekit.ops import quat, se3, se3_lie, so3
 
 compiled = compiled_kernels("rotate", "matrix_from_rotvec", "quat_multiply")
 
-AT = _kernels.PARALLEL_AT
+AT = _shared.PARALLEL_AT
 X_AB = se3.from_rt(so3.exp(np.array([1.0, -0.5, 0.2])), np.array([4.0, 5.0, -6.0]))
 
 
@@ -60,12 +60,12 @@ def rows(n, k, seed, scale=1.0, special=True):
 
 def serial(fn, *args):
     """``fn(*args)`` with the parallel kernels switched off (as ``POSEKIT_THREADS=1``)."""
-    on = _kernels._THREADS["on"]
-    _kernels._THREADS["on"] = False
+    on = _shared.THREADS["on"]
+    _shared.THREADS["on"] = False
     try:
         return fn(*args)
     finally:
-        _kernels._THREADS["on"] = on
+        _shared.THREADS["on"] = on
 
 
 # --- the kernels themselves: any size, every block boundary --------------------------------
@@ -81,7 +81,7 @@ def test_rotate_one_blocks_equal_serial_bits(par):
         p = rows(n, 3, n, scale=10.0)
         for m, add in ((so3.exp(np.array([0.3, -1.2, 2.0])), False), (X_AB, True)):
             ref, got = np.empty(3 * n), np.empty(3 * n)
-            _kernels._rotate_one(m, p.reshape(-1), add, ref)
+            _apply._rotate_one(m, p.reshape(-1), add, ref)
             par.rotate_one(m, p.reshape(-1), add, got)
             same(ref, got)
 
@@ -90,7 +90,7 @@ def test_matrix_from_rotvec_blocks_equal_serial_bits(par):
     for n in _sizes(par):
         v = rows(n, 3, n, scale=3.0)  # θ² > 22 (the libm redo) in about 1 row in 10
         ref, got = np.empty((n, 9)), np.empty(9 * n)
-        _kernels._matrix_from_rotvec(v, ref)
+        _rotvec._matrix_from_rotvec(v, ref)
         par.matrix_from_rotvec(v.reshape(-1), got)
         same(ref.reshape(-1), got)
 
@@ -100,7 +100,7 @@ def test_quat_multiply_blocks_equal_serial_bits(par):
         a, b = rows(n, 4, n), rows(n, 4, n + 7)
         for x, y in ((a, b), (a[:1], b), (a, b[:1])):
             ref, got = np.empty((n, 4)), np.empty((n, 4))
-            _kernels._quat_multiply(x, y, ref)
+            _quat._quat_multiply(x, y, ref)
             par.quat_multiply(x, y, got)
             same(ref, got)
 
@@ -111,7 +111,7 @@ def test_compose_blocks_equal_serial_bits(par):
             A, B = rows(n, k * k, n).reshape(n, k, k), rows(n, k * k, n + 3).reshape(n, k, k)
             for x, y in ((A, B), (A[:1], B), (A, B[:1])):
                 ref, got = np.empty((n, k, k)), np.empty((n, k, k))
-                _kernels._compose(x, y, ref)
+                _apply._compose(x, y, ref)
                 par.compose(x, y, got)
                 same(ref, got)
 
@@ -121,7 +121,7 @@ def test_compose_blocks_equal_serial_bits(par):
 def test_random_sizes_equal_serial_bits(par, n, seed):
     v = rows(n, 3, seed, scale=4.0)
     ref, got = np.empty((n, 9)), np.empty(9 * n)
-    _kernels._matrix_from_rotvec(v, ref)
+    _rotvec._matrix_from_rotvec(v, ref)
     par.matrix_from_rotvec(v.reshape(-1), got)
     same(ref.reshape(-1), got)
 
@@ -152,16 +152,16 @@ def test_ops_around_threshold_equal_serial_bits(n):
 
 
 def test_dispatch_threshold_switch_and_threads(monkeypatch, par):
-    assert _kernels.parallel(AT - 1) is None
-    assert _kernels.parallel(AT) is par
-    monkeypatch.setitem(_kernels._THREADS, "on", False)
-    assert _kernels.parallel(10 * AT) is None
-    monkeypatch.setitem(_kernels._THREADS, "on", True)
-    monkeypatch.setitem(_kernels._THREADS, "pid", -1)  # as in a forked child
-    assert _kernels.parallel(10 * AT) is None
-    monkeypatch.setitem(_kernels._THREADS, "pid", os.getpid())
+    assert _shared.parallel(AT - 1) is None
+    assert _shared.parallel(AT) is par
+    monkeypatch.setitem(_shared.THREADS, "on", False)
+    assert _shared.parallel(10 * AT) is None
+    monkeypatch.setitem(_shared.THREADS, "on", True)
+    monkeypatch.setitem(_shared.THREADS, "pid", -1)  # as in a forked child
+    assert _shared.parallel(10 * AT) is None
+    monkeypatch.setitem(_shared.THREADS, "pid", os.getpid())
     seen = []
-    t = threading.Thread(target=lambda: seen.append(_kernels.parallel(10 * AT)))
+    t = threading.Thread(target=lambda: seen.append(_shared.parallel(10 * AT)))
     t.start()
     t.join()
     assert seen == [None]

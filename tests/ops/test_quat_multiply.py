@@ -16,7 +16,7 @@ from hypothesis.extra.numpy import arrays
 
 from fast_helpers import both, compiled_kernels
 from posekit import InputError
-from posekit._fast import _kernels
+from posekit._fast import _quat
 from posekit.ops import quat
 
 compiled = compiled_kernels("quat_multiply", "quat_multiply_rows")
@@ -49,7 +49,7 @@ def test_compiled_equals_numpy_bit_for_bit_at_every_tail(rng, n):
     np.testing.assert_array_equal(got, ref)  # NaN where NaN; the same bits elsewhere
     second = quat.multiply(q1, q2)  # the resolved overload (the first call resolves it)
     np.testing.assert_array_equal(second, ref)
-    assert "quat_multiply" in _kernels._RESOLVED
+    assert "quat_multiply" in _quat._RESOLVED
 
 
 def test_against_the_written_out_product_and_numpy_quaternion(rng):

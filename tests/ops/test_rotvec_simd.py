@@ -1,4 +1,4 @@
-"""The two-pass (SIMD) compiled rotation-vector loop (``posekit._fast._kernels._matrix_from_rotvec``)
+"""The two-pass (SIMD) compiled rotation-vector loop (``posekit._fast._rotvec._matrix_from_rotvec``)
 against the per-element formula it vectorises, evaluated row by row in Python floats
 (``half_angle_poly`` -> ``quat_from_half_angle`` -> ``exp_matrix9`` where θ² ≤ 22, else the
 one-element path's libm chain): the same IEEE operations in the same order (no fastmath, no
@@ -12,12 +12,12 @@ import numpy as np
 import pytest
 
 from fast_helpers import both, compiled_kernels
-from posekit._fast import _kernels
+from posekit._fast import _rotvec
 from posekit.ops import _scalar, so3
 
 compiled = compiled_kernels("matrix_from_rotvec")
 
-BLOCK = _kernels._ROTVEC_BLOCK
+BLOCK = _rotvec._ROTVEC_BLOCK
 
 
 def formula_rows(v):
@@ -54,7 +54,7 @@ def samples(rng, n):
 @pytest.mark.parametrize("n", [1, 2, 5, BLOCK - 1, BLOCK, BLOCK + 1, 2 * BLOCK + 3, 3000])
 def test_every_block_size_matches_the_formula_row_by_row(n, rng):
     v = samples(rng, n)
-    assert_within_1_ulp(formula_rows(v), _kernels.matrix_from_rotvec(v))
+    assert_within_1_ulp(formula_rows(v), _rotvec.matrix_from_rotvec(v))
 
 
 def test_far_rows_at_block_edges_and_alone():
@@ -65,7 +65,7 @@ def test_far_rows_at_block_edges_and_alone():
            [1e200, 0, 0], [5.0, 0, 0], [np.nan, np.nan, np.nan]]  # fmt: skip
     at = [0, BLOCK - 1, BLOCK, BLOCK + 7, 2 * BLOCK - 1, 2 * BLOCK, 3 * BLOCK - 2, 3 * BLOCK - 1]
     v[at] = bad
-    got = _kernels.matrix_from_rotvec(v)
+    got = _rotvec.matrix_from_rotvec(v)
     assert_within_1_ulp(formula_rows(v), got)
     assert np.isnan(got[[0, BLOCK - 1, BLOCK, 3 * BLOCK - 1]]).all()
     one = so3.matrix_from_rotvec(np.array([0.3, -0.2, 0.1]))
@@ -102,7 +102,7 @@ def test_layouts_and_batch_shapes_match_the_numpy_path(rng):
 
 def test_empty_batches_and_inputs_left_alone(rng):
     assert so3.matrix_from_rotvec(np.empty((0, 3))).shape == (0, 3, 3)
-    assert _kernels.matrix_from_rotvec(np.empty((2, 0, 3))).shape == (2, 0, 3, 3)
+    assert _rotvec.matrix_from_rotvec(np.empty((2, 0, 3))).shape == (2, 0, 3, 3)
     v = samples(rng, 5000)
     keep = v.copy()
     so3.matrix_from_rotvec(v)

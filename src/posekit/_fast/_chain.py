@@ -3,9 +3,10 @@
 The twins of :mod:`posekit.kinematics.joints` / ``chain.py`` (FK and Jacobians) and of
 :func:`posekit.kinematics._numeric_lm._solve_one` (the Levenberg-Marquardt attempt: the same
 residual, damping ``lambda + 0.3 E``, acceptance, 2 pi wrap into the limits and restart rule),
-loaded by :func:`posekit._fast.kernel` through :mod:`posekit._fast._kernels` (whose
-registrations of :mod:`posekit.ops._scalar` make the rotation logarithm callable here: the one
-formula of ``so3.log``). Imported only there (never directly): numba loads with it.
+loaded by :func:`posekit._fast.kernel` through :mod:`posekit._fast._kernels` (the
+registrations of :mod:`posekit.ops._scalar` in :mod:`posekit._fast._shared`, imported first,
+make the rotation logarithm callable here: the one formula of ``so3.log``). Imported only there
+(never directly): numba loads with it.
 
 A chain is three float64 arrays (:meth:`posekit.kinematics.Robot._packed`):
 
@@ -31,7 +32,7 @@ import numba
 import numpy as np
 from numba.extending import register_jitable
 
-from posekit._fast import _seeds
+from posekit._fast import _seeds, _shared  # noqa: F401  (_shared: the _scalar formulas)
 from posekit._fast._cache import formula_aware_cache
 from posekit._fast._seeds import stream, unit
 from posekit.ops import _scalar

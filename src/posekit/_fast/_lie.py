@@ -1,8 +1,9 @@
 """The compiled SE(3) exp and log (numba, ``cache=True``): plain loops over the per-element
 formulas of :mod:`posekit.ops._scalar_lie`, the source the single-element path runs as Python.
 
-Loaded by :mod:`posekit._fast._kernels` (which registers the ``_scalar`` leaf formulas with
-numba first) and merged into its ``KERNELS``; reached only through :func:`posekit._fast.kernel`.
+Loaded by :mod:`posekit._fast._kernels` and merged into its ``KERNELS`` (the ``_scalar`` leaf
+formulas are registered with numba by :mod:`posekit._fast._shared`, imported first); reached
+only through :func:`posekit._fast.kernel`.
 The disk cache is stamped with the formula files as well as this one, so an edit of
 ``_scalar_lie.py`` or ``_scalar.py`` recompiles (numba alone stamps only this file).
 """
@@ -16,6 +17,7 @@ import numba
 import numpy as np
 from numba.extending import register_jitable
 
+from posekit._fast import _shared  # noqa: F401  (registers the _scalar formulas first)
 from posekit._fast._cache import formula_aware_cache
 from posekit.ops import _scalar, _scalar_lie
 from posekit.ops._scalar import HALF_ANGLE_POLY_MAX, half_angle_poly

@@ -2,11 +2,11 @@
 the project VM) of four batch kernels: one matrix applied to all points, the rotation-vector
 exp, the quaternion product and the composition of stacks.
 
-Each kernel splits the rows into blocks of :data:`BLOCK` rows and runs the serial kernel of
-:mod:`posekit._fast._kernels` on every block (``prange`` over blocks, not rows): each row goes
+Each kernel splits the rows into blocks of :data:`BLOCK` rows and runs the serial kernel (of
+:mod:`posekit._fast._apply`, ``_rotvec`` or ``_quat``) on every block (``prange`` over blocks, not rows): each row goes
 through exactly the serial code, so the results are the serial kernel's bits. Imported by
-:func:`posekit._fast._kernels.parallel` only, on the first call of at least
-:data:`~posekit._fast._kernels.PARALLEL_AT` rows from the main thread of the process that
+:func:`posekit._fast._shared.parallel` only, on the first call of at least
+:data:`~posekit._fast._shared.PARALLEL_AT` rows from the main thread of the process that
 loaded the kernels: numba's ``workqueue`` threading layer aborts the process when two threads
 launch parallel kernels at once, and its ``omp`` layer (GNU OpenMP) terminates a forked child
 that launches one, so other threads and forked children keep the serial kernels.
@@ -20,9 +20,11 @@ import numba
 import numpy as np
 from numba import prange
 
-from posekit._fast import _kernels
+from posekit._fast import _apply, _quat, _rotvec
+from posekit._fast._apply import _compose, _rotate_one
 from posekit._fast._cache import formula_aware_cache
-from posekit._fast._kernels import _compose, _matrix_from_rotvec, _quat_multiply, _rotate_one
+from posekit._fast._quat import _quat_multiply
+from posekit._fast._rotvec import _matrix_from_rotvec
 from posekit.ops import _scalar
 
 __all__ = ["BLOCK", "compose", "matrix_from_rotvec", "quat_multiply", "rotate_one"]
@@ -31,14 +33,14 @@ __all__ = ["BLOCK", "compose", "matrix_from_rotvec", "quat_multiply", "rotate_on
 #: the rotation-vector kernel's own 256-row blocks, so its blocks fall where the serial ones do.
 BLOCK = 1 << 14
 
-# the loops below inline _kernels.py's loops and _scalar.py's formulas: stamped with both
-formula_aware_cache(__file__, _kernels.__file__, _scalar.__file__)
+# the loops below inline the serial loops and _scalar.py's formulas: stamped with all their files
+formula_aware_cache(__file__, _apply.__file__, _quat.__file__, _rotvec.__file__, _scalar.__file__)
 _pjit = numba.njit(cache=True, nogil=True, error_model="numpy", parallel=True)
 
 
 @_pjit
 def _rotate_one_par(m: Any, p: Any, add: bool, out: Any) -> None:
-    """:func:`~posekit._fast._kernels._rotate_one` over blocks of flat rows ``p``, ``out``."""
+    """:func:`~posekit._fast._apply._rotate_one` over blocks of flat rows ``p``, ``out``."""
     n = out.shape[0] // 3
     for t in prange((n + BLOCK - 1) // BLOCK):
         b, e = t * BLOCK, min(t * BLOCK + BLOCK, n)
@@ -47,7 +49,7 @@ def _rotate_one_par(m: Any, p: Any, add: bool, out: Any) -> None:
 
 @_pjit
 def _matrix_from_rotvec_par(v: Any, out: Any) -> None:
-    """:func:`~posekit._fast._kernels._matrix_from_rotvec` over blocks of flat rows."""
+    """:func:`~posekit._fast._rotvec._matrix_from_rotvec` over blocks of flat rows."""
     n = v.shape[0] // 3
     for t in prange((n + BLOCK - 1) // BLOCK):
         b, e = t * BLOCK, min(t * BLOCK + BLOCK, n)
@@ -57,7 +59,7 @@ def _matrix_from_rotvec_par(v: Any, out: Any) -> None:
 
 @_pjit
 def _quat_multiply_par(a: Any, b: Any, out: Any) -> None:
-    """:func:`~posekit._fast._kernels._quat_multiply` over blocks of rows; a row of one in
+    """:func:`~posekit._fast._quat._quat_multiply` over blocks of rows; a row of one in
     ``a`` or ``b`` broadcasts (it is passed whole to every block)."""
     n = out.shape[0]
     af, bf, of = a.reshape(a.size), b.reshape(b.size), out.reshape(out.size)
@@ -71,7 +73,7 @@ def _quat_multiply_par(a: Any, b: Any, out: Any) -> None:
 
 @_pjit
 def _compose_par(A: Any, B: Any, out: Any) -> None:
-    """:func:`~posekit._fast._kernels._compose` over blocks of ``(n, k, k)`` stacks; a stack
+    """:func:`~posekit._fast._apply._compose` over blocks of ``(n, k, k)`` stacks; a stack
     of one in ``A`` or ``B`` broadcasts."""
     n, k = out.shape[0], out.shape[1]
     kk = k * k
