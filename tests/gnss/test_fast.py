@@ -27,7 +27,7 @@ from gnss_helpers import CASES, NAV, OBS, REFERENCE, _run
 from posekit.gnss import Ephemerides, error_summary, solve_position, spp
 from posekit.gnss import _lsq4 as lsq4
 from posekit.gnss.corrections import klobuchar_delay, saastamoinen_delay, sagnac_rotate
-from posekit.gnss.ephemeris import _ALL, _gather, kepler
+from posekit.gnss.ephemeris import STATE_FIELDS, gather_fields, kepler
 from posekit.gnss.positioning import _satellites_np
 from posekit.gnss.simulate import simulate
 from posekit.ops import _gnss as f
@@ -155,7 +155,7 @@ def test_satellite_formula_equals_the_numpy_path(nav):
     P = np.linspace(2.0e7, 2.5e7, k.size)
     P[3] = np.nan
     state, rho = _satellites_np(nav, k[:, None], w[:, None], tow[:, None], P[:, None], True)
-    fields = _gather(nav, k, _ALL)
+    fields = gather_fields(nav, k, STATE_FIELDS)
     for i in k:
         x, y, z, r = f.satellite1(tuple(float(v[i]) for v in fields[:-1]), float(w[i]),
                                   float(tow[i]), float(P[i]), True)  # fmt: skip

@@ -64,7 +64,7 @@ def satellites(
     l1: bool,
 ) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
     """Satellites at transmission ``(T, S, 3)`` and corrected pseudoranges ``(T, S)``;
-    ``table (23+, N + 1)``: the ``ephemeris._ALL`` fields of each record, a NaN last column."""
+    ``table (23+, N + 1)``: the fields ``ephemeris.STATE_FIELDS`` of each record, a NaN last column."""
     T, S = idx.shape
     pos, rho = np.empty((T, S, 3)), np.empty((T, S))
     _satellites(

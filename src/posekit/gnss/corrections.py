@@ -20,7 +20,9 @@ __all__ = [
     "F_L2",
     "iono_free",
     "klobuchar_delay",
+    "klobuchar_semicircles",
     "saastamoinen_delay",
+    "saastamoinen_radians",
     "sagnac_rotate",
 ]
 
@@ -63,10 +65,10 @@ def klobuchar_delay(
     t = as_array(tow, (), "tow")
     lat, lon = _radians(g[..., 0], degrees) / np.pi, _radians(g[..., 1], degrees) / np.pi
     az, el = _radians(ae[..., 0], degrees), _radians(ae[..., 1], degrees) / np.pi
-    return _klobuchar(coef, t, lat, lon, np.cos(az), np.sin(az), el)
+    return klobuchar_semicircles(coef, t, lat, lon, np.cos(az), np.sin(az), el)
 
 
-def _klobuchar(
+def klobuchar_semicircles(
     coef: np.ndarray, t: np.ndarray, lat: np.ndarray, lon: np.ndarray,
     cos_az: np.ndarray, sin_az: np.ndarray, el: np.ndarray,
 ) -> np.ndarray:  # fmt: skip
@@ -113,10 +115,10 @@ def saastamoinen_delay(
         raise InputError(f"expected humidity in [0, 1], got {humidity!r}")
     g = as_array(llh, (3,), "llh")
     el = _radians(as_array(elevation, (), "elevation"), degrees)
-    return _saastamoinen(_radians(g[..., 0], degrees), g[..., 2], el, np.sin(el), humidity)
+    return saastamoinen_radians(_radians(g[..., 0], degrees), g[..., 2], el, np.sin(el), humidity)
 
 
-def _saastamoinen(
+def saastamoinen_radians(
     lat: np.ndarray, h_in: np.ndarray, el: np.ndarray, sin_el: np.ndarray, humidity: float
 ) -> np.ndarray:
     """:func:`saastamoinen_delay` on checked arrays (radians), with ``sin_el`` given."""

@@ -22,15 +22,22 @@ from posekit.gnss.rinex_nav import Ephemerides
 from posekit.gnss.time import SECONDS_PER_WEEK, wrap_half_week
 
 __all__ = [
+    "CLOCK_FIELDS",
     "MU",
     "OMEGA_E",
+    "ORBIT_FIELDS",
+    "STATE_FIELDS",
     "C",
     "SatelliteState",
+    "clock_from_fields",
     "clock_polynomial",
+    "field_table",
     "fit_half_width",
+    "gather_fields",
     "kepler",
     "satellite_state",
     "select",
+    "state_from_fields",
 ]
 
 C = 299792458.0  # speed of light, m/s (IS-GPS-200)
@@ -118,14 +125,14 @@ def kepler(M: np.ndarray, e: np.ndarray) -> np.ndarray:
     return E
 
 
-def _gather(nav: Ephemerides, index: np.ndarray, names: tuple[str, ...]) -> list[np.ndarray]:
+def gather_fields(nav: Ephemerides, index: np.ndarray, names: tuple[str, ...]) -> list[np.ndarray]:
     """The fields ``names`` of the records ``index (...)`` (``nav.data`` or ``toc``,
     ``toc_week``), NaN where -1: one take from a ``(k, N + 1)`` table whose last column is NaN
     (so index -1 lands there)."""
-    return list(_table(nav, names)[:, np.where(index >= 0, index, len(nav))])
+    return list(field_table(nav, names)[:, np.where(index >= 0, index, len(nav))])
 
 
-def _table(nav: Ephemerides, names: tuple[str, ...]) -> np.ndarray:
+def field_table(nav: Ephemerides, names: tuple[str, ...]) -> np.ndarray:
     """The fields ``names`` of every record, ``(k, N + 1)`` with a NaN last column."""
     table = np.full((len(names), len(nav) + 1), np.nan)
     for k, name in enumerate(names):
@@ -133,16 +140,17 @@ def _table(nav: Ephemerides, names: tuple[str, ...]) -> np.ndarray:
     return table
 
 
-_ORBIT = (
+ORBIT_FIELDS = (
     "sqrt_a", "delta_n", "m0", "e", "omega", "cus", "cuc", "crs", "crc", "cis", "cic",
     "i0", "idot", "omega0", "omega_dot", "toe", "week",
 )  # fmt: skip
-_CLOCK = ("af0", "af1", "af2", "toc", "toc_week")
-_ALL = _ORBIT + _CLOCK + ("tgd", "accuracy")  # what a satellite state needs, in this order
+CLOCK_FIELDS = ("af0", "af1", "af2", "toc", "toc_week")
+#: what a satellite state needs, in this order (the rows of :func:`field_table`)
+STATE_FIELDS = ORBIT_FIELDS + CLOCK_FIELDS + ("tgd", "accuracy")
 
 
-def _polynomial(clock: list[np.ndarray], w: np.ndarray, s: np.ndarray) -> np.ndarray:
-    """The clock polynomial of the gathered ``_CLOCK`` fields at ``(w, s)``."""
+def clock_from_fields(clock: list[np.ndarray], w: np.ndarray, s: np.ndarray) -> np.ndarray:
+    """The clock polynomial of the gathered fields ``CLOCK_FIELDS`` at ``(w, s)``."""
     af0, af1, af2, toc, toc_week = clock
     dt = wrap_half_week((w - toc_week) * SECONDS_PER_WEEK + (s - toc))
     return af0 + dt * (af1 + dt * af2)
@@ -150,8 +158,8 @@ def _polynomial(clock: list[np.ndarray], w: np.ndarray, s: np.ndarray) -> np.nda
 
 def clock_polynomial(nav: Ephemerides, index: object, week: object, tow: object) -> np.ndarray:
     """The clock polynomial ``af0 + af1 (t − toc) + af2 (t − toc)²`` (s) alone, no relativity."""
-    clock = _gather(nav, np.asarray(index, dtype=np.int64), _CLOCK)
-    return _polynomial(clock, np.asarray(week, dtype=np.int64), np.asarray(tow, float))
+    clock = gather_fields(nav, np.asarray(index, dtype=np.int64), CLOCK_FIELDS)
+    return clock_from_fields(clock, np.asarray(week, dtype=np.int64), np.asarray(tow, float))
 
 
 def satellite_state(nav: Ephemerides, index: object, week: object, tow: object) -> SatelliteState:
@@ -164,18 +172,18 @@ def satellite_state(nav: Ephemerides, index: object, week: object, tow: object) 
     idx = np.asarray(index, dtype=np.int64)
     w = np.asarray(week, dtype=np.int64)
     s = np.asarray(tow, dtype=float)
-    return _state(_gather(nav, idx, _ALL), w, s, rates=True)
+    return state_from_fields(gather_fields(nav, idx, STATE_FIELDS), w, s, rates=True)
 
 
-def _state(
+def state_from_fields(
     fields: list[np.ndarray], w: np.ndarray, s: np.ndarray, *, rates: bool
 ) -> SatelliteState:
-    """:func:`satellite_state` from the gathered ``_ALL`` fields; without ``rates`` velocity
+    """:func:`satellite_state` from the gathered fields ``STATE_FIELDS``; without ``rates`` velocity
     and clock rate are NaN (not computed: single point positioning needs neither)."""
-    k = len(_ORBIT)
+    k = len(ORBIT_FIELDS)
     position, velocity, sinE, cosE, Edot = _orbit(fields[:k], w, s, rates)
-    af0, af1, af2, toc, toc_week = fields[k : k + len(_CLOCK)]
-    tgd, acc = fields[k + len(_CLOCK) :]
+    af0, af1, af2, toc, toc_week = fields[k : k + len(CLOCK_FIELDS)]
+    tgd, acc = fields[k + len(CLOCK_FIELDS) :]
     e, sqrt_a = fields[3], fields[0]
     dt = wrap_half_week((w - toc_week) * SECONDS_PER_WEEK + (s - toc))
     rel = F_REL * e * sqrt_a
@@ -194,7 +202,7 @@ def _orbit(
     fields: list[np.ndarray], w: np.ndarray, s: np.ndarray, rates: bool
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Position, velocity ``(..., 3)``, sin and cos of the eccentric anomaly and its rate
-    (IS-GPS-200 Table 20-IV) from the gathered ``_ORBIT`` fields; velocity and rate NaN
+    (IS-GPS-200 Table 20-IV) from the gathered fields ``ORBIT_FIELDS``; velocity and rate NaN
     unless ``rates``."""
     (sqrt_a, dn, m0, e, omega, cus, cuc, crs, crc, cis, cic, i0, idot, om0, omdot, toe, wk) = fields
     A = sqrt_a * sqrt_a

@@ -32,23 +32,23 @@ from posekit.errors import InputError
 from posekit.geodesy import WGS84, aer_from_enu, geodetic_from_ecef, rotation_ecef_enu
 from posekit.gnss.bancroft import bancroft
 from posekit.gnss.corrections import (
-    _klobuchar,
-    _saastamoinen,
     iono_free,
+    klobuchar_semicircles,
     saastamoinen_delay,
+    saastamoinen_radians,
     sagnac_rotate,
 )
 from posekit.gnss.ephemeris import (
-    _ALL,
-    _CLOCK,
-    _ORBIT,
+    CLOCK_FIELDS,
+    ORBIT_FIELDS,
+    STATE_FIELDS,
     C,
     SatelliteState,
-    _gather,
-    _polynomial,
-    _state,
-    _table,
+    clock_from_fields,
+    field_table,
+    gather_fields,
     select,
+    state_from_fields,
 )
 from posekit.gnss.result import SppResult
 from posekit.gnss.rinex_nav import Ephemerides, read_nav
@@ -204,7 +204,7 @@ def _satellites(
     if fast is None:
         state, rho = _satellites_np(n, idx, week, tow, P, l1)
         return state.position, rho, state.accuracy
-    table = _table(n, _ALL)
+    table = field_table(n, STATE_FIELDS)
     pos, rho = fast(table, idx, week, tow, P, l1)
     return pos, rho, table[-1, np.where(idx >= 0, idx, len(n))]
 
@@ -221,13 +221,13 @@ def _satellites_np(
 ) -> tuple[SatelliteState, np.ndarray]:
     """Satellite states at transmission and the clock-corrected pseudoranges ``(T, S)``."""
     t_sv = tow - np.where(np.isfinite(P), P, 0.0) / C  # satellite time of transmission
-    fields = _gather(n, idx, _ALL)  # every ephemeris field, gathered once
-    poly = fields[len(_ORBIT) : len(_ORBIT) + len(_CLOCK)]
-    dt = np.nan_to_num(_polynomial(poly, week, t_sv))
-    dt = np.nan_to_num(_polynomial(poly, week, t_sv - dt))  # at its own time: < 1e-15 s
+    fields = gather_fields(n, idx, STATE_FIELDS)  # every ephemeris field, gathered once
+    poly = fields[len(ORBIT_FIELDS) : len(ORBIT_FIELDS) + len(CLOCK_FIELDS)]
+    dt = np.nan_to_num(clock_from_fields(poly, week, t_sv))
+    dt = np.nan_to_num(clock_from_fields(poly, week, t_sv - dt))  # at its own time: < 1e-15 s
     # the relativistic term (< 50 ns) is left out of the time argument only (< 0.2 mm of orbit),
     # as RTKLIB's ephclk; the clock correction below includes it
-    state = _state(fields, week, t_sv - dt, rates=False)  # no velocity: not needed here
+    state = state_from_fields(fields, week, t_sv - dt, rates=False)  # no velocity: not needed here
     clock = state.clock - state.tgd if l1 else state.clock
     return state, P + C * clock
 
@@ -287,12 +287,12 @@ class _Model:
         iono = np.zeros(el.shape)
         if self.iono == "klobuchar":
             coef, pi = np.asarray(self.ion, dtype=float), np.pi  # semicircles as klobuchar_delay
-            iono = _klobuchar(
+            iono = klobuchar_semicircles(
                 coef, tow[:, None], lat / pi, llh[:, None, 1] / pi, cos_az, sin_az, el / pi
             )
         tropo = np.zeros(el.shape)
         if self.tropo == "saastamoinen":
-            tropo = _saastamoinen(lat, h, el, sin_el, self.humidity)
+            tropo = saastamoinen_radians(lat, h, el, sin_el, self.humidity)
         var = 0.09 * (1.0 + 1.0 / se) * (9.0 if self.iono == "iono-free" else 1.0)
         var += self.sig_ura[rows] ** 2 + 0.09  # ephemeris (URA) and code bias
         var += (0.5 * iono) ** 2 if self.iono == "klobuchar" else (0.0 if self.iono else 25.0)

@@ -63,7 +63,7 @@ def nan_to_num1(v: float) -> float:
 def clock_poly(af0: float, af1: float, af2: float, toc: float, toc_week: float,
                w: float, s: float) -> float:  # fmt: skip
     """``af0 + dt (af1 + dt af2)`` at ``dt = t − toc`` (half-week wrapped), s
-    (ephemeris._polynomial)."""
+    (ephemeris.clock_from_fields)."""
     dt = wrap_half_week1((w - toc_week) * WEEK + (s - toc))
     return af0 + dt * (af1 + dt * af2)
 
@@ -86,7 +86,7 @@ def satellite1(
     """One satellite at transmission (positioning._satellites): ECEF ``x, y, z`` (m, the frame
     at transmit time) and the clock-corrected pseudorange ``p + c (Δt_sv [− TGD])``.
 
-    ``f``: the fields of ``ephemeris._ALL`` in that order (NaN without an ephemeris); ``w``
+    ``f``: the fields of ``ephemeris.STATE_FIELDS`` in that order (NaN without an ephemeris); ``w``
     the week (as a float), ``tow`` the epoch's receive time, ``p`` the pseudorange.
     """
     (sqrt_a, dn, m0, e, omega, cus, cuc, crs, crc, cis, cic, i0, idot, om0, omdot, toe, wk,
@@ -134,7 +134,7 @@ def klobuchar1(
     a0: float, a1: float, a2: float, a3: float, b0: float, b1: float, b2: float, b3: float,
     t: float, lat: float, lon: float, cos_az: float, sin_az: float, el: float,
 ) -> float:  # fmt: skip
-    """L1 delay (m), ``lat, lon, el`` in semicircles (corrections._klobuchar)."""
+    """L1 delay (m), ``lat, lon, el`` in semicircles (corrections.klobuchar_semicircles)."""
     psi = 0.0137 / (el + 0.11) - 0.022
     phi_i = lat + psi * cos_az
     phi_i = -0.416 if phi_i < -0.416 else (0.416 if phi_i > 0.416 else phi_i)
@@ -156,7 +156,7 @@ def klobuchar1(
 
 def saastamoinen_zenith(lat: float, h_in: float, humidity: float) -> float:
     """Zenith delay ``dry + wet`` (m) of the standard atmosphere at the receiver, NaN outside
-    its heights (corrections._saastamoinen before the division by cos z; per epoch, as the
+    its heights (corrections.saastamoinen_radians before the division by cos z; per epoch, as the
     numpy path's broadcast computes it once per epoch)."""
     h = 0.0 if h_in < 0.0 else (1e4 if h_in > 1e4 else h_in)
     pressure = 1013.25 * (1.0 - 2.2557e-5 * h) ** 5.2568
