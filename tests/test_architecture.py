@@ -1,6 +1,7 @@
 """The layering of design.md, held by walking the imports; and a light `import posekit`."""
 
 import ast
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -115,3 +116,16 @@ def test_import_posekit_loads_numpy_and_nothing_heavy():
     loaded = set(out.strip().split(","))
     assert "numpy" in loaded
     assert not (loaded & OPTIONAL), loaded & OPTIONAL
+
+
+def test_every_dispatched_kernel_is_registered_and_every_registered_one_dispatched():
+    """The names ``kernel("name", ...)`` (``_compiled("name", ...)`` in gnss) asks for anywhere
+    in the library are exactly the compiled registry's (``_fast/_kernels.py`` builds it from the
+    family modules): a kernel lost in a reorganisation would silently leave its op on numpy."""
+    from posekit import _fast
+
+    pattern = re.compile(r"(?:\bkernel|\b_compiled)\(\"(\w+)\"")
+    asked = {name for path in SRC.rglob("*.py") for name in pattern.findall(path.read_text())}
+    registered = set(_fast.load())
+    assert registered, "numba is part of the test environment (requirements/test.txt)"
+    assert asked == registered, (sorted(asked - registered), sorted(registered - asked))
