@@ -158,6 +158,8 @@ def rotate(R: np.ndarray, p: np.ndarray, translate: bool = False) -> np.ndarray 
 
 
 def compose(A: np.ndarray, B: np.ndarray) -> np.ndarray | None:
+    """``A B`` for stacks ``(..., k, k)`` of equal batch shapes or one a single element;
+    None for other broadcasting (numpy serves)."""
     batch = common_batch(A, B, 2, 2)
     if batch is None or A.shape[-2:] != B.shape[-2:]:
         return None
@@ -172,6 +174,7 @@ def compose(A: np.ndarray, B: np.ndarray) -> np.ndarray | None:
 
 
 def se3_inverse(X: np.ndarray) -> np.ndarray:
+    """The inverses of rigid transforms ``(..., 4, 4)``."""
     out = np.empty(X.shape)
     _se3_inverse(np.ascontiguousarray(X, dtype=np.float64).reshape(-1, 4, 4), out.reshape(-1, 4, 4))
     return out

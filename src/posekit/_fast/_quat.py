@@ -166,24 +166,29 @@ def _unit4(v: Any, out: Any, norms: Any) -> None:
 
 
 def matrix_from_quat(q: np.ndarray) -> np.ndarray:
+    """Unit quaternions ``(..., 4)`` -> matrices ``(..., 3, 3)``."""
     out = np.empty(q.shape[:-1] + (3, 3))
     _matrix_from_quat(as_rows(q, 4), out.reshape(-1, 9))
     return out
 
 
 def matrix_from_any_quat(q: np.ndarray) -> tuple[np.ndarray, int]:
+    """Quaternions of any norm ``(..., 4)`` -> matrices ``(..., 3, 3)`` and the count of zero
+    quaternions (their rows NaN)."""
     out = np.empty(q.shape[:-1] + (3, 3))
     zeros = _matrix_from_any_quat(as_rows(q, 4), out.reshape(-1, 9))
     return out, zeros
 
 
 def quat_from_matrix(R: np.ndarray) -> np.ndarray:
+    """Rotation matrices ``(..., 3, 3)`` -> quaternions ``(..., 4)``."""
     out = np.empty(R.shape[:-2] + (4,))
     _quat_from_matrix(as_rows(R, 9), out_rows(out, 4))
     return out
 
 
 def canonical_quat_from_matrix(R: np.ndarray) -> np.ndarray:
+    """Rotation matrices ``(..., 3, 3)`` -> quaternions of canonical sign ``(..., 4)``."""
     out = np.empty(R.shape[:-2] + (4,))
     _canonical_quat_from_matrix(as_rows(R, 9), out_rows(out, 4))
     return out
@@ -224,12 +229,14 @@ def quat_multiply_(a: np.ndarray, b: np.ndarray) -> np.ndarray | None:
 
 
 def canonical(q: np.ndarray) -> np.ndarray:
+    """Quaternions ``(..., 4)`` times their canonical sign."""
     out = np.empty(q.shape)
     _canonical(as_rows(q, 4), out_rows(out, 4))
     return out
 
 
 def unit(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Rows ``(..., k)`` over their norms, and the norms ``(...)``."""
     k = v.shape[-1]
     out, norms = np.empty(v.shape), np.empty(v.shape[:-1])
     (_unit4 if k == 4 else _unit)(as_rows(v, k), out_rows(out, k), norms.reshape(-1))

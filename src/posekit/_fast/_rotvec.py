@@ -95,6 +95,7 @@ def _rotvec_from_matrix(R: Any, out: Any) -> None:
 
 
 def matrix_from_rotvec(v: np.ndarray) -> np.ndarray:
+    """Rotation vectors ``(..., 3)`` -> matrices ``(..., 3, 3)`` (the exponential)."""
     out = np.empty(v.shape[:-1] + (3, 3))
     par = None if v.size < 3 * PARALLEL_AT else parallel(v.size // 3)
     if par is not None:
@@ -105,6 +106,7 @@ def matrix_from_rotvec(v: np.ndarray) -> np.ndarray:
 
 
 def rotvec_from_matrix(R: np.ndarray) -> np.ndarray:
+    """Rotation matrices ``(..., 3, 3)`` -> rotation vectors ``(..., 3)`` (the logarithm)."""
     out = np.empty(R.shape[:-2] + (3,))
     _rotvec_from_matrix(as_rows(R, 9), out_rows(out, 3))
     return out
