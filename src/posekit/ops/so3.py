@@ -152,6 +152,7 @@ def rotate_rows(M: np.ndarray, p: np.ndarray, translate: bool = False) -> np.nda
     one = M.ndim == 2  # one matrix for all points: BLAS products p Rᵀ, 7x the einsum
     Mf, pf = M if one else M.reshape(n, k, k), p.reshape(n, 3)
     Rt = M[:3, :3].T if one else M
+    t = M[:3, 3:4] if one and translate else None  # the translation as a column (3, 1)
     out = np.empty(batch + (3,))
     of = out.reshape(n, 3)
     with np.errstate(invalid="ignore", over="ignore"):  # inf/NaN: NaN out, no warning
@@ -162,8 +163,10 @@ def rotate_rows(M: np.ndarray, p: np.ndarray, translate: bool = False) -> np.nda
                 np.matmul(pf[i:j], Rt, out=o)
             else:
                 np.einsum("nij,nj->ni", Mf[i:j, :3, :3], pf[i:j], out=o)
-            if translate:
-                o += Mf[..., :3, 3] if one else Mf[i:j, :3, 3]
+            if t is not None:  # o += t on oᵀ in C order: 3 loops over the rows, not rows loops
+                np.add(o.T, t, out=o.T, order="C")  # of 3 (2x faster from 10⁴ rows, same sums)
+            elif translate:
+                o += Mf[i:j, :3, 3]
     return out
 
 
