@@ -92,6 +92,9 @@ def _apply_one(d: dict[str, Any], sp: Any, nq: Any) -> tuple[Fns, Any]:
     if sp:
         r = sp.Rotation.from_matrix(R0)
         fns["scipy"] = lambda: r.apply(pts)
+    # scipy's time here tracks numpy's unblocked product (threaded OpenBLAS: two cores when the
+    # machine is quiet, spinning threads when it is loaded); posekit's numpy path keeps one
+    fns["numpy R @ pᵀ (BLAS threads)"] = lambda: (R0 @ pts.T).T
     return fns, memcpy(pts, pts)
 
 
