@@ -10,10 +10,12 @@ import pytest
 from fast_helpers import both, compiled_kernels
 from posekit import SO3
 from posekit.ops import quat
+from posekit.ops._scalar import matrix_from_quat9, quat_scale
 
 compiled = compiled_kernels("matrix_from_quat", "matrix_from_any_quat")
 
 EPS = np.finfo(np.float64).eps
+B = quat.QUAT_BLOCK
 SPECIAL = [np.nan, np.inf, -np.inf, 0.0, -0.0, 1e200, 1e-300, 5e-324, 1e154, 1.0, -1.0]
 
 
@@ -65,3 +67,28 @@ def test_batch_shapes_and_strided_input(rng):
     assert R_got.shape == (3, 3, 4, 3, 3)
     np.testing.assert_array_equal(R_got, R_ref)
     np.testing.assert_array_equal(R_got, quat.matrix_from_any_quat(q.copy())[0])
+
+
+def scalar_reference(q):
+    """Each quaternion through the plain-float formula (``quat_scale``, ``matrix_from_quat9``)."""
+    rows = [matrix_from_quat9(*quat_scale(*map(float, r))) for r in q.reshape(-1, 4)]
+    return np.array(rows).reshape(q.shape[:-1] + (3, 3))
+
+
+@pytest.mark.parametrize("n", [1, B - 1, B, B + 1, 2 * B + 3])
+def test_numpy_blocks_equal_the_scalar_formula_and_the_compiled_loop(rng, n):
+    """At the block edges of the numpy path: every row the plain-float formula, bit for bit;
+    the unit path the same with scale 2; the caller's (strided) array untouched."""
+    base = any_norm(rng, 2 * n).reshape(n, 2, 4)
+    q = base[:, 1]  # not contiguous
+    keep = q.copy()
+    (R_ref, z_ref), (R_got, z_got) = both(quat.matrix_from_any_quat, q)
+    np.testing.assert_array_equal(R_ref, scalar_reference(q))
+    np.testing.assert_array_equal(R_got, R_ref)
+    assert z_ref == z_got == int(np.sum(~np.any(q, axis=-1)))
+    np.testing.assert_array_equal(q, keep)
+    u = quat.normalize(rng.standard_normal((n, 4)))
+    U_ref, U_got = both(quat.matrix_from_quat, u)
+    unit = [matrix_from_quat9(*map(float, r), 2.0) for r in u]
+    np.testing.assert_array_equal(U_ref, np.array(unit).reshape(n, 3, 3))
+    np.testing.assert_array_equal(U_got, U_ref)

@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 
-from posekit._array import BLOCK, blocked
+from posekit._array import blocked
 from posekit._fast import kernel
 from posekit.errors import InputError
 from posekit.ops import _scalar
@@ -151,12 +151,7 @@ def matrix_from_quat(q: np.ndarray) -> np.ndarray:
     fast = kernel("matrix_from_quat", q.size)
     if fast is not None:
         return fast(q)
-    return blocked(
-        lambda qb, out: write_matrix_from_quat(qb[..., 0], qb[..., 1], qb[..., 2], qb[..., 3], out),
-        q,
-        1,
-        (3, 3),
-    )
+    return _planar(q, unit=True)[0]
 
 
 def matrix_from_any_quat(q: np.ndarray) -> tuple[np.ndarray, int]:
@@ -177,58 +172,64 @@ def matrix_from_any_quat(q: np.ndarray) -> tuple[np.ndarray, int]:
     if fast is not None:
         out: tuple[np.ndarray, int] = fast(q)
         return out
+    return _planar(q, unit=False)
+
+
+#: Rows per block of :func:`_planar`: its workspace is 32 rows of this (2 MiB); measured 10-20%
+#: faster than :data:`posekit._array.BLOCK` here (half the blocks: the ~20 numpy calls per
+#: block cost about as much as a block's arithmetic at 4096 rows).
+QUAT_BLOCK = 8192
+
+
+def _planar(q: np.ndarray, unit: bool) -> tuple[np.ndarray, int]:
+    """The numpy path of :func:`matrix_from_quat` (``unit``: scale 2) and
+    :func:`matrix_from_any_quat` (scale ``2/|q|²``): blocks of :data:`QUAT_BLOCK` rows, one
+    workspace for every block; returns the matrices and the zero count."""
     zeros = [0]
-    ws = np.empty((27, min(BLOCK, math.prod(q.shape[:-1]))))  # one workspace for every block
+    ws = np.empty((32, min(QUAT_BLOCK, math.prod(q.shape[:-1]))))
 
     def block(qb: np.ndarray, out: np.ndarray) -> None:
-        zeros[0] += _write_matrix_from_any_quat(qb, out, ws[:, : qb.shape[0]])
+        zeros[0] += _write_planar(qb, out, ws[:, : qb.shape[0]], unit)
 
-    return blocked(block, q, 1, (3, 3)), zeros[0]
+    return blocked(block, q, 1, (3, 3), QUAT_BLOCK), zeros[0]
 
 
-def _write_matrix_from_any_quat(q: np.ndarray, out: np.ndarray, ws: np.ndarray) -> int:
-    """Kernel of :func:`matrix_from_any_quat` on a block ``q (m, 4)``, ``out (m, 3, 3)``,
-    workspace ``ws (27, m)``; returns the zero count. Whole-row passes on contiguous rows of the
-    workspace (no temporaries: fresh memory costs page faults), stacked so that one call serves
-    three entries where it can; the formula of :func:`posekit.ops._scalar.matrix_from_quat9`,
-    operation for operation (so equal to the compiled loop bit for bit)."""
-    q6, sq, ss, v2, s5, u, wv = (
-        ws[0:6],
-        ws[6:10],
-        ws[10],
-        ws[11:16],
-        ws[16:21],
-        ws[21:24],
-        ws[24:27],
-    )
-    np.copyto(q6[0:4], q.T)  # w, x, y, z (then x, y again: cyclic stacks below)
-    np.multiply(q6[0:4], q6[0:4], out=sq)
-    np.add(sq[0], sq[1], out=ss)  # ((w² + x²) + y²) + z², as the formula sums
-    ss += sq[2]
-    ss += sq[3]
+def _write_planar(q: np.ndarray, out: np.ndarray, ws: np.ndarray, unit: bool) -> int:
+    """Kernel of :func:`_planar` on a block ``q (m, 4)``, ``out (m, 3, 3)``, workspace
+    ``ws (32, m)``; returns the zero count. The formula of
+    :func:`posekit.ops._scalar.matrix_from_quat9`, operation for operation (so equal to the
+    compiled loop bit for bit), in whole-row passes on contiguous rows of the workspace (stacked
+    so that one call serves two to six entries), the nine entries into contiguous rows ``W`` and
+    one transposing copy into ``out`` at the end (9 strided writes cost more: measured)."""
+    V, V2, T, W = ws[0:7], ws[7:13], ws[13:23], ws[23:32]
+    sq, ss, S = T[0:4], T[4], T[5:10]
+    np.copyto(V[0:4], q.T)  # w, x, y, z (then x, y, z again: cyclic stacks below)
     zeros = 0
-    if not (ss.min(initial=np.inf) > _scalar.SS_LOW and ss.max(initial=0.0) < _scalar.SS_HIGH):
-        zeros = _rescale_rows(q6[0:4], ss)  # NaN, inf, zero, huge or tiny norms
-    np.copyto(q6[4:6], q6[1:3])
-    np.divide(2.0, ss, out=ss)  # the scale 2/|q|²
-    w, x, y = q6[0], q6[1], q6[2]
-    np.multiply(q6[1:6], ss, out=v2)  # x2, y2, z2, x2, y2
-    np.multiply(q6[1:6], v2, out=s5)  # xx, yy, zz, xx, yy
-    o = out.reshape(-1, 9)
-    diag = np.add(s5[1:4], s5[2:5], out=sq[0:3])  # yy + zz, zz + xx, xx + yy
-    for k in range(3):  # (one call on the transposed stack is 3x slower: a length-3 inner loop)
-        np.subtract(1.0, diag[k], out=o[:, 4 * k])
-    np.multiply(x, v2[1:3], out=u[0:2])  # xy, xz
-    np.multiply(y, v2[2], out=u[2])  # yz
-    np.multiply(w, v2[0:3], out=wv)  # wx, wy, wz
-    xy, xz, yz = u
-    wx, wy, wz = wv
-    np.subtract(xy, wz, out=o[:, 1])
-    np.add(xz, wy, out=o[:, 2])
-    np.add(xy, wz, out=o[:, 3])
-    np.subtract(yz, wx, out=o[:, 5])
-    np.subtract(xz, wy, out=o[:, 6])
-    np.add(yz, wx, out=o[:, 7])
+    if unit:
+        ss.fill(2.0)
+    else:
+        np.multiply(V[0:4], V[0:4], out=sq)
+        np.add(sq[0], sq[1], out=ss)  # ((w² + x²) + y²) + z², as the formula sums
+        ss += sq[2]
+        ss += sq[3]
+        if not (ss.min(initial=np.inf) > _scalar.SS_LOW and ss.max(initial=0.0) < _scalar.SS_HIGH):
+            zeros = _rescale_rows(V[0:4], ss)  # NaN, inf, zero, huge or tiny norms
+        np.divide(2.0, ss, out=ss)  # the scale 2/|q|²
+    np.copyto(V[4:7], V[1:4])
+    w, v = V[0], V[1:7]
+    np.multiply(v, ss, out=V2)  # x2, y2, z2, x2, y2, z2
+    np.multiply(v[0:5], V2[0:5], out=S)  # xx, yy, zz, xx, yy
+    diag = np.add(S[1:4], S[2:5], out=sq[0:3])  # yy + zz, zz + xx, xx + yy
+    np.subtract(1.0, diag, out=W[0::4])  # entries 0, 4, 8
+    P, Q = T[0:4], T[4:8]  # (S and sq are spent)
+    np.multiply(v[0:2], V2[1:3], out=P[0:2])  # xy, yz
+    np.multiply(v[0], V2[2:0:-1], out=P[2:4])  # xz, xy
+    np.multiply(w, V2[2:6], out=Q)  # wz, wx, wy, wz
+    np.subtract(P[0], Q[0], out=W[1])  # xy − wz
+    np.subtract(P[1:3], Q[1:3], out=W[5:7])  # yz − wx, xz − wy
+    np.add(P[2:4], Q[2:4], out=W[2:4])  # xz + wy, xy + wz
+    np.add(P[1], Q[1], out=W[7])  # yz + wx
+    np.copyto(out.reshape(-1, 9), W.T)
     return zeros
 
 
