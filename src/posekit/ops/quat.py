@@ -7,7 +7,6 @@ change of frame ``0 + x' = q (0 + x) q⁻¹``, composition ``q₁ q₂``.
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import numpy as np
@@ -180,35 +179,33 @@ def matrix_from_any_quat(q: np.ndarray) -> tuple[np.ndarray, int]:
     return _any_quat_blocks(q)
 
 
-#: Rows per block of :func:`_any_quat_blocks` (workspace 9 rows of this, 576 KiB): measured
-#: 5-10% faster than :data:`posekit._array.BLOCK` at 1e4-1e6 here (half the numpy calls).
+#: Rows per block of :func:`_any_quat_blocks`: its temporaries are 64 KiB (8192 floats), under
+#: glibc's 128 KiB mmap threshold, so they come from the heap and never cost page faults (a
+#: workspace of several rows per block did, on every call, at 1e4: measured 380-480 faults and
+#: 5-7x the time); half the numpy calls of :data:`posekit._array.BLOCK` (faster at 1e4-1e6).
 QUAT_BLOCK = 8192
 
 
 def _any_quat_blocks(q: np.ndarray) -> tuple[np.ndarray, int]:
-    """The numpy path of :func:`matrix_from_any_quat`: blocks of :data:`QUAT_BLOCK` rows, one
-    ``(3, 3, m)`` workspace for all; returns the matrices and the zero count."""
+    """The numpy path of :func:`matrix_from_any_quat`: blocks of :data:`QUAT_BLOCK` rows;
+    returns the matrices and the zero count."""
     zeros = [0]
-    ws = np.empty((3, 3, min(QUAT_BLOCK, math.prod(q.shape[:-1]))))
 
     def block(qb: np.ndarray, out: np.ndarray) -> None:
-        zeros[0] += _write_matrix_from_any_quat(qb, out, ws[..., : qb.shape[0]])
+        zeros[0] += _write_matrix_from_any_quat(qb, out)
 
     return blocked(block, q, 1, (3, 3), QUAT_BLOCK), zeros[0]
 
 
-def _write_matrix_from_any_quat(q: np.ndarray, out: np.ndarray, ws: np.ndarray) -> int:
-    """Kernel of :func:`matrix_from_any_quat` on a block ``q (m, 4)``, ``out (m, 3, 3)``,
-    workspace ``ws (3, 3, m)``; returns the zero count. :func:`write_matrix_from_quat` with
-    ``2/|q|²`` (so the formula of :func:`posekit.ops._scalar.matrix_from_quat9`, operation for
-    operation: equal to the compiled loop bit for bit) on the strided columns of ``q`` (no
-    transposed copy), the nine entries into contiguous rows of ``ws``, then one transposing copy
-    into ``out``. Measured against the former version (the quaternion transposed into a
-    27-row workspace, stacked passes, strided writes into ``out``): 7-10% faster at 1e3 and
-    1e4, 35-40% at 1e5 (fewer passes; a 576 KiB workspace), 10-20% at 1e6."""
+def _write_matrix_from_any_quat(q: np.ndarray, out: np.ndarray) -> int:
+    """Kernel of :func:`matrix_from_any_quat` on a block ``q (m, 4)``, ``out (m, 3, 3)``;
+    returns the zero count. ``2/|q|²`` (summed as the formula sums), then
+    :func:`write_matrix_from_quat` on the strided columns of ``q`` (no transposed copy): the
+    formula of :func:`posekit.ops._scalar.matrix_from_quat9` operation for operation, so equal
+    to the compiled loop bit for bit."""
     w, x, y, z = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
     ss = w * w
-    ss += x * x  # ((w² + x²) + y²) + z², as the formula sums
+    ss += x * x  # ((w² + x²) + y²) + z²
     ss += y * y
     ss += z * z
     zeros = 0
@@ -217,9 +214,7 @@ def _write_matrix_from_any_quat(q: np.ndarray, out: np.ndarray, ws: np.ndarray) 
         zeros = _rescale_rows(q4, ss)  # NaN, inf, zero, huge or tiny norms
         w, x, y, z = q4
     np.divide(2.0, ss, out=ss)  # the scale 2/|q|²
-    rows = ws.transpose(2, 0, 1)  # (m, 3, 3) on contiguous rows
-    write_matrix_from_quat(w, x, y, z, rows, ss)
-    np.copyto(out, rows)
+    write_matrix_from_quat(w, x, y, z, out, ss)
     return zeros
 
 
