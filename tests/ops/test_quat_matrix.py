@@ -79,8 +79,10 @@ def scalar_reference(q):
 def test_numpy_blocks_equal_the_scalar_formula_and_the_compiled_loop(rng, n):
     """At the block edges of the numpy path: every row the plain-float formula, bit for bit;
     the unit path the same with scale 2; the caller's (strided) array untouched."""
-    base = any_norm(rng, 2 * n).reshape(n, 2, 4)
+    base = any_norm(rng, 2 * n).reshape(n, 2, 4)[::-1]  # the special rows last
     q = base[:, 1]  # not contiguous
+    q[n // 2] = [0.0, 0.0, 0.0, 0.0]
+    q[min(B, n - 1)] = [1e200, -1e200, 0.0, 3e199]  # a block's first row: rescaled
     keep = q.copy()
     (R_ref, z_ref), (R_got, z_got) = both(quat.matrix_from_any_quat, q)
     np.testing.assert_array_equal(R_ref, scalar_reference(q))
