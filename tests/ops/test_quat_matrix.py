@@ -9,13 +9,14 @@ import pytest
 
 from fast_helpers import both, compiled_kernels
 from posekit import SO3
+from posekit._array import BLOCK
 from posekit.ops import quat
 from posekit.ops._scalar import matrix_from_quat9, quat_scale
 
 compiled = compiled_kernels("matrix_from_quat", "matrix_from_any_quat")
 
 EPS = np.finfo(np.float64).eps
-B = quat.QUAT_BLOCK
+B = BLOCK
 SPECIAL = [np.nan, np.inf, -np.inf, 0.0, -0.0, 1e200, 1e-300, 5e-324, 1e154, 1.0, -1.0]
 
 

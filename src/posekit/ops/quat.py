@@ -179,22 +179,20 @@ def matrix_from_any_quat(q: np.ndarray) -> tuple[np.ndarray, int]:
     return _any_quat_blocks(q)
 
 
-#: Rows per block of :func:`_any_quat_blocks`: its temporaries are 64 KiB (8192 floats), under
-#: glibc's 128 KiB mmap threshold, so they come from the heap and never cost page faults (a
-#: workspace of several rows per block did, on every call, at 1e4: measured 380-480 faults and
-#: 5-7x the time); half the numpy calls of :data:`posekit._array.BLOCK` (faster at 1e4-1e6).
-QUAT_BLOCK = 8192
-
-
 def _any_quat_blocks(q: np.ndarray) -> tuple[np.ndarray, int]:
-    """The numpy path of :func:`matrix_from_any_quat`: blocks of :data:`QUAT_BLOCK` rows;
-    returns the matrices and the zero count."""
+    """The numpy path of :func:`matrix_from_any_quat` in blocks of
+    :data:`posekit._array.BLOCK` rows; returns the matrices and the zero count.
+
+    No workspace: a per-call workspace of several rows cost 300-480 fresh pages (page faults)
+    a call at 1e4 (measured, glibc). The kernel's temporaries are 32 KiB, well under glibc's
+    mmap threshold (128 KiB) and its trim trigger (64 KiB frees), so they come from and return
+    to the heap (blocks of 8192 rows, 64 KiB temporaries: measured 40-350 faults a call)."""
     zeros = [0]
 
     def block(qb: np.ndarray, out: np.ndarray) -> None:
         zeros[0] += _write_matrix_from_any_quat(qb, out)
 
-    return blocked(block, q, 1, (3, 3), QUAT_BLOCK), zeros[0]
+    return blocked(block, q, 1, (3, 3)), zeros[0]
 
 
 def _write_matrix_from_any_quat(q: np.ndarray, out: np.ndarray) -> int:
