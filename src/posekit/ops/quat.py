@@ -7,12 +7,11 @@ change of frame ``0 + x' = q (0 + x) q⁻¹``, composition ``q₁ q₂``.
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import numpy as np
 
-from posekit._array import BLOCK, blocked
+from posekit._array import blocked
 from posekit._fast import kernel
 from posekit.errors import InputError
 from posekit.ops import _scalar
@@ -179,58 +178,43 @@ def matrix_from_any_quat(q: np.ndarray) -> tuple[np.ndarray, int]:
     if fast is not None:
         out: tuple[np.ndarray, int] = fast(q)
         return out
+    return _any_quat_blocks(q)
+
+
+def _any_quat_blocks(q: np.ndarray) -> tuple[np.ndarray, int]:
+    """The numpy path of :func:`matrix_from_any_quat` in blocks of
+    :data:`posekit._array.BLOCK` rows; returns the matrices and the zero count.
+
+    No workspace: a per-call workspace of several rows cost 300-480 fresh pages (page faults)
+    a call at 1e4 (measured, glibc). The kernel's temporaries are 32 KiB, well under glibc's
+    mmap threshold (128 KiB) and its trim trigger (64 KiB frees), so they come from and return
+    to the heap (blocks of 8192 rows, 64 KiB temporaries: measured 40-350 faults a call)."""
     zeros = [0]
-    ws = np.empty((27, min(BLOCK, math.prod(q.shape[:-1]))))  # one workspace for every block
 
     def block(qb: np.ndarray, out: np.ndarray) -> None:
-        zeros[0] += _write_matrix_from_any_quat(qb, out, ws[:, : qb.shape[0]])
+        zeros[0] += _write_matrix_from_any_quat(qb, out)
 
     return blocked(block, q, 1, (3, 3)), zeros[0]
 
 
-def _write_matrix_from_any_quat(q: np.ndarray, out: np.ndarray, ws: np.ndarray) -> int:
-    """Kernel of :func:`matrix_from_any_quat` on a block ``q (m, 4)``, ``out (m, 3, 3)``,
-    workspace ``ws (27, m)``; returns the zero count. Whole-row passes on contiguous rows of the
-    workspace (no temporaries: fresh memory costs page faults), stacked so that one call serves
-    three entries where it can; the formula of :func:`posekit.ops._scalar.matrix_from_quat9`,
-    operation for operation (so equal to the compiled loop bit for bit)."""
-    q6, sq, ss, v2, s5, u, wv = (
-        ws[0:6],
-        ws[6:10],
-        ws[10],
-        ws[11:16],
-        ws[16:21],
-        ws[21:24],
-        ws[24:27],
-    )
-    np.copyto(q6[0:4], q.T)  # w, x, y, z (then x, y again: cyclic stacks below)
-    np.multiply(q6[0:4], q6[0:4], out=sq)
-    np.add(sq[0], sq[1], out=ss)  # ((w² + x²) + y²) + z², as the formula sums
-    ss += sq[2]
-    ss += sq[3]
+def _write_matrix_from_any_quat(q: np.ndarray, out: np.ndarray) -> int:
+    """Kernel of :func:`matrix_from_any_quat` on a block ``q (m, 4)``, ``out (m, 3, 3)``;
+    returns the zero count. ``2/|q|²`` (summed as the formula sums), then
+    :func:`write_matrix_from_quat` on the strided columns of ``q`` (no transposed copy): the
+    formula of :func:`posekit.ops._scalar.matrix_from_quat9` operation for operation, so equal
+    to the compiled loop bit for bit."""
+    w, x, y, z = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
+    ss = w * w
+    ss += x * x  # ((w² + x²) + y²) + z²
+    ss += y * y
+    ss += z * z
     zeros = 0
     if not (ss.min(initial=np.inf) > _scalar.SS_LOW and ss.max(initial=0.0) < _scalar.SS_HIGH):
-        zeros = _rescale_rows(q6[0:4], ss)  # NaN, inf, zero, huge or tiny norms
-    np.copyto(q6[4:6], q6[1:3])
+        q4 = q.T.copy()
+        zeros = _rescale_rows(q4, ss)  # NaN, inf, zero, huge or tiny norms
+        w, x, y, z = q4
     np.divide(2.0, ss, out=ss)  # the scale 2/|q|²
-    w, x, y = q6[0], q6[1], q6[2]
-    np.multiply(q6[1:6], ss, out=v2)  # x2, y2, z2, x2, y2
-    np.multiply(q6[1:6], v2, out=s5)  # xx, yy, zz, xx, yy
-    o = out.reshape(-1, 9)
-    diag = np.add(s5[1:4], s5[2:5], out=sq[0:3])  # yy + zz, zz + xx, xx + yy
-    for k in range(3):  # (one call on the transposed stack is 3x slower: a length-3 inner loop)
-        np.subtract(1.0, diag[k], out=o[:, 4 * k])
-    np.multiply(x, v2[1:3], out=u[0:2])  # xy, xz
-    np.multiply(y, v2[2], out=u[2])  # yz
-    np.multiply(w, v2[0:3], out=wv)  # wx, wy, wz
-    xy, xz, yz = u
-    wx, wy, wz = wv
-    np.subtract(xy, wz, out=o[:, 1])
-    np.add(xz, wy, out=o[:, 2])
-    np.add(xy, wz, out=o[:, 3])
-    np.subtract(yz, wx, out=o[:, 5])
-    np.subtract(xz, wy, out=o[:, 6])
-    np.add(yz, wx, out=o[:, 7])
+    write_matrix_from_quat(w, x, y, z, out, ss)
     return zeros
 
 
