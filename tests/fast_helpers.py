@@ -24,6 +24,36 @@ def compiled_kernels(*names: str) -> Any:
     return compiled
 
 
+def compiled_solver(*ready: str) -> Any:
+    """A module-scoped autouse fixture for the serial-chain tests: the compiled kernels loaded
+    and on, one Puma batch solved so that from then on every batch size (one target too) uses
+    the compiled solver, the chain kernels ``ready`` (e.g. ``"chain_solve"``) compiled."""
+
+    @pytest.fixture(autouse=True, scope="module")
+    def compiled() -> Any:
+        import posekit as pk
+        from posekit.kinematics.chain import _ready
+
+        assert _fast.load(), "numba is part of the test environment (requirements/test.txt)"
+        _fast.enable()
+        puma = pk.puma560()
+        puma.ik_numeric(puma.fk_matrix(puma.random_q(0, 130)), tol=1e-9, rng=0)
+        assert all(_ready(name) for name in ready)
+        yield
+        _fast.enable()
+
+    return compiled
+
+
+def on_path(path: str, fn: Callable[..., Any], *args: Any) -> Any:
+    """``fn(*args)`` on the ``"numpy"`` or the ``"compiled"`` path (compiled on afterwards)."""
+    (_fast.disable if path == "numpy" else _fast.enable)()
+    try:
+        return fn(*args)
+    finally:
+        _fast.enable()
+
+
 def both(fn: Callable[..., Any], *args: Any, **kw: Any) -> tuple[Any, Any]:
     """``fn(*args, **kw)`` on the numpy path, then on the compiled path."""
     _fast.disable()

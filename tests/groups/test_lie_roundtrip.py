@@ -22,6 +22,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from fast_helpers import on_path
 from posekit import _fast
 from posekit.ops import quat, so3
 
@@ -34,14 +35,6 @@ def compiled():
     was = _fast._STATE["enabled"]
     yield
     _fast._STATE["enabled"] = was
-
-
-def on_path(path, fn, *args):
-    (_fast.disable if path == "numpy" else _fast.enable)()
-    try:
-        return fn(*args)
-    finally:
-        _fast.enable()
 
 
 def near_pi(rng, n, width=1e-6):

@@ -18,9 +18,9 @@ import numpy as np
 import pytest
 
 import posekit as pk
+from fast_helpers import compiled_solver
 from posekit import _fast
 from posekit.kinematics import Joint, Robot
-from posekit.kinematics.chain import _ready
 from posekit.ops import so3
 
 from .conftest import mixed_chain
@@ -57,15 +57,7 @@ ROBOTS = {
 }
 
 
-@pytest.fixture(autouse=True, scope="module")
-def compiled():
-    assert _fast.load(), "numba is part of the test environment (requirements/test.txt)"
-    _fast.enable()
-    puma = pk.puma560()  # one batch each: from then on one element uses the compiled kernels
-    puma.ik_numeric(puma.fk_matrix(puma.random_q(0, 130)), tol=1e-9, rng=0)
-    assert _ready("chain_fk") and _ready("chain_solve")
-    yield
-    _fast.enable()
+compiled = compiled_solver("chain_fk", "chain_solve")  # one element compiled too
 
 
 def both(fn):

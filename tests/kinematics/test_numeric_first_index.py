@@ -15,9 +15,8 @@ import numpy as np
 import pytest
 
 import posekit as pk
-from posekit import _fast
+from fast_helpers import compiled_solver
 from posekit.kinematics._numeric_seeds import restart_key, restart_q
-from posekit.kinematics.chain import _ready
 
 from .test_numeric_restarts import _hard, numpy_path
 
@@ -25,15 +24,7 @@ FIELDS = ("q", "success", "iterations", "restarts", "pos_error", "rot_error", "r
 KW = dict(tol=1e-10, max_iter=15, restarts=20, rng=11)
 
 
-@pytest.fixture(autouse=True, scope="module")
-def compiled():
-    assert _fast.load(), "numba is part of the test environment (requirements/test.txt)"
-    _fast.enable()
-    puma = pk.puma560()  # one batch: from then on every batch size uses the compiled solver
-    puma.ik_numeric(puma.fk_matrix(puma.random_q(0, 130)), tol=1e-9, rng=0)
-    assert _ready("chain_solve")
-    yield
-    _fast.enable()
+compiled = compiled_solver("chain_solve")  # every batch size uses the compiled solver
 
 
 def _chunked(robot, X, q0, cuts, with_index=True, **kw):

@@ -13,10 +13,10 @@ import numpy as np
 import pytest
 
 import posekit as pk
+from fast_helpers import compiled_solver
 from posekit import _fast
 from posekit._fast._seeds import mix
 from posekit.kinematics._numeric_seeds import restart_key, restart_q, uniforms
-from posekit.kinematics.chain import _ready
 from posekit.ops import so3
 
 from .conftest import mixed_chain
@@ -25,15 +25,7 @@ from .test_numeric_compiled import _gantry
 MASK64 = (1 << 64) - 1
 
 
-@pytest.fixture(autouse=True, scope="module")
-def compiled():
-    assert _fast.load(), "numba is part of the test environment (requirements/test.txt)"
-    _fast.enable()
-    puma = pk.puma560()  # one batch: from then on one target uses the compiled solver too
-    puma.ik_numeric(puma.fk_matrix(puma.random_q(0, 130)), tol=1e-9, rng=0)
-    assert _ready("chain_solve")
-    yield
-    _fast.enable()
+compiled = compiled_solver("chain_solve")  # one target uses the compiled solver too
 
 
 def numpy_path(fn):

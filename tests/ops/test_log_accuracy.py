@@ -13,21 +13,12 @@ import mpmath as mp
 import numpy as np
 import pytest
 
-from fast_helpers import compiled_kernels
-from posekit import _fast
+from fast_helpers import compiled_kernels, on_path
 from posekit.ops import quat, se3_lie, so3
 
 compiled = compiled_kernels("rotvec_from_matrix", "se3_log")
 
 PATHS = ["numpy", "compiled"]
-
-
-def on_path(path, fn, *args):
-    (_fast.disable if path == "numpy" else _fast.enable)()
-    try:
-        return fn(*args)
-    finally:
-        _fast.enable()
 
 
 def axes(rng, n):
