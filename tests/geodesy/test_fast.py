@@ -31,7 +31,7 @@ from posekit.geodesy.ellipsoid import SPHERE
 PROLATE = Ellipsoid.from_axes(6356752.0, 6378137.0, "prolate test body")
 
 
-compiled = compiled_kernels("ecef_from_geodetic", "geodetic_from_ecef")
+compiled = compiled_kernels("ecef_from_geodetic", "geodetic_from_ecef", "local_from_geodetic")
 
 
 def assert_ulp(ref, got, scale, n=2.0):
@@ -96,6 +96,43 @@ def test_ecef_from_geodetic_refuses_a_latitude_beyond_90_on_both_paths(rng):
         (_fast.enable if enabled else _fast.disable)()
         with pytest.raises(LatitudeError, match=r"got 90\.5"):
             ecef_from_geodetic(g, degrees=True)
+    _fast.enable()
+
+
+@pytest.mark.parametrize("fn", [enu_from_geodetic, ned_from_geodetic])
+def test_local_frames_of_one_origin_in_the_compiled_pass(rng, fn):
+    """ENU/NED of one origin run inside the compiled forward loop (``local_from_geodetic``):
+    the points it leaves out (NaN, inf, huge angles) on lane and batch edges come back from the
+    numpy path; a refused latitude is refused on both paths with the same message."""
+    from posekit._fast._geodesy import _LANES
+
+    n = 2 * _LANES + 3
+    g = np.stack(
+        [rng.uniform(-89, 89, n), rng.uniform(-180, 180, n), rng.uniform(-1e3, 4e7, n)], -1
+    )
+    edges = [0, _LANES - 1, _LANES, n - 1]
+    g[edges, 1] = [np.nan, 1e20, np.inf, 1e15]
+    g0 = np.array([-33.9, 151.2, 40.0])
+    ref, got = both(fn, g, g0, degrees=True)
+    scale = np.linalg.norm(ref, axis=-1, keepdims=True) + np.linalg.norm(
+        ecef_from_geodetic(g0, degrees=True)
+    )
+    assert_ulp(ref, got, scale, n=4)
+    assert np.isnan(got[[0, _LANES]]).all() and np.isfinite(np.delete(got, [0, _LANES], 0)).all()
+    # the reference: R_ECEF_Lᵀ (p − p0) written out from the ECEF points
+    p = ecef_from_geodetic(g, degrees=True) - ecef_from_geodetic(g0, degrees=True)
+    lat, lon = np.radians(g0[:2])
+    e = [-np.sin(lon), np.cos(lon), 0.0]
+    nn = [-np.sin(lat) * np.cos(lon), -np.sin(lat) * np.sin(lon), np.cos(lat)]
+    u = [np.cos(lat) * np.cos(lon), np.cos(lat) * np.sin(lon), np.sin(lat)]
+    rows = [e, nn, u] if fn is enu_from_geodetic else [nn, e, [-c for c in u]]
+    fin = np.isfinite(got).all(-1)
+    assert np.allclose(got[fin], p[fin] @ np.array(rows).T, rtol=0, atol=1e-15 * 5e7)
+    g[5, 0] = 90.25
+    for enabled in (False, True):
+        (_fast.enable if enabled else _fast.disable)()
+        with pytest.raises(LatitudeError, match=r"got 90\.25"):
+            fn(g, g0, degrees=True)
     _fast.enable()
 
 
@@ -165,13 +202,12 @@ def test_local_frames_on_the_compiled_forward_equal_numpy(rng, fn):
     g[:, 2] = rng.uniform(-1e3, 3.6e7, g.shape[0])
     g0 = np.array([48.1, 11.6, 520.0])
     ref, got = both(fn, g, g0, degrees=True)
+    p0 = np.linalg.norm(ecef_from_geodetic(g0, degrees=True))
     if fn is aer_from_geodetic:
         assert_ulp(ref[:, :2], got[:, :2], 360.0, n=4)  # angles from nearly equal vectors
-        assert np.allclose(ref[:, 2], got[:, 2], rtol=4e-16, atol=0)
-    else:
-        scale = np.linalg.norm(ref, axis=-1, keepdims=True) + np.linalg.norm(
-            ecef_from_geodetic(g0, degrees=True)
-        )
+        assert_ulp(ref[:, 2:], got[:, 2:], ref[:, 2:] + p0, n=4)  # the range: as ENU below
+    else:  # the compiled loop sums R's rows in order, numpy's BLAS product may fuse (fma)
+        scale = np.linalg.norm(ref, axis=-1, keepdims=True) + p0
         assert_ulp(ref, got, scale, n=4)  # p − p0 cancels: ulp of |p| + |p0|
 
 

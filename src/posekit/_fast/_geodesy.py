@@ -1,7 +1,9 @@
 """Compiled geodesy batch kernels (numba): loops over the per-point formulas of
 :mod:`posekit.ops._geodetic`, registered in :data:`posekit._fast._kernels.KERNELS`.
 
-Each wrapper takes the checked float64 ``(..., 3)`` input and returns the result and a boolean
+The forward loop also serves ENU/NED of one origin (``local_from_geodetic``: ``R_ECEF_Lᵀ (p −
+p0)`` in the same pass, no ECEF temporaries). Each wrapper takes the checked float64
+``(..., 3)`` input and returns the result and a boolean
 mask of the points the lean formula left out (``None`` when there are none); the caller redoes
 those on the numpy path (which also refuses a latitude beyond ±90° with its message).
 """
@@ -66,8 +68,17 @@ _LANES = 256
 
 
 @_jit
-def _forward(g: Any, a: float, e2: float, e2m: float, degrees: bool, out: Any, bad: Any) -> int:
+def _forward(
+    g: Any, a: float, e2: float, e2m: float, degrees: bool, local: bool, m: Any, c: Any,
+    out: Any, bad: Any,
+) -> int:  # fmt: skip
+    """ECEF of the points ``g``, or with ``local`` their local coordinates ``m (p − c)``
+    (``m = R_ECEF_Lᵀ``, ``c = p0``: ENU/NED of one origin, in the same pass)."""
     n, nbad = g.shape[0], 0
+    m0, m1, m2, m3, m4, m5, m6, m7, m8 = (
+        m[0, 0], m[0, 1], m[0, 2], m[1, 0], m[1, 1], m[1, 2], m[2, 0], m[2, 1], m[2, 2]
+    )  # fmt: skip
+    c0, c1, c2 = c[0], c[1], c[2]
     t_lat, t_lon = np.empty(_LANES), np.empty(_LANES)
     k_lat, k_lon = np.empty(_LANES, np.int64), np.empty(_LANES, np.int64)
     for i0 in range(0, n, _LANES):
@@ -91,6 +102,12 @@ def _forward(g: Any, a: float, e2: float, e2m: float, degrees: bool, out: Any, b
             out[i, 0] = math.nan if left else x
             out[i, 1] = math.nan if left else y
             out[i, 2] = math.nan if left else z
+        for j in range(m if local else 0):  # m (p − p0), the difference first (no cancellation)
+            i = i0 + j
+            dx, dy, dz = out[i, 0] - c0, out[i, 1] - c1, out[i, 2] - c2
+            out[i, 0] = m0 * dx + m1 * dy + m2 * dz
+            out[i, 1] = m3 * dx + m4 * dy + m5 * dz
+            out[i, 2] = m6 * dx + m7 * dy + m8 * dz
     return nbad
 
 
@@ -134,11 +151,23 @@ def _run(kern: Any, x: np.ndarray, *consts: Any) -> tuple[np.ndarray, np.ndarray
     return out, (bad.reshape(x.shape[:-1]) if nbad else None)
 
 
+_EYE, _ZERO = np.eye(3), np.zeros(3)
+
+
 def ecef_from_geodetic(
     g: np.ndarray, a: float, e2: float, e2m: float, degrees: bool
 ) -> tuple[np.ndarray, np.ndarray | None]:
     """ECEF of geodetic ``g (..., 3)`` and the mask of points left to the numpy path."""
-    return _run(_forward, g, a, e2, e2m, degrees)
+    return _run(_forward, g, a, e2, e2m, degrees, False, _EYE, _ZERO)
+
+
+def local_from_geodetic(
+    g: np.ndarray, a: float, e2: float, e2m: float, degrees: bool, m: np.ndarray, p0: np.ndarray
+) -> tuple[np.ndarray, np.ndarray | None]:
+    """``m (ecef(g) − p0)`` for geodetic ``g (..., 3)``, ``m (3, 3)`` (``R_ECEF_Lᵀ`` of one
+    origin), ``p0 (3,)``, and the mask of points left to the numpy path; one pass, no ECEF
+    temporaries. The sums in ``m``'s row order, as the numpy path's product."""
+    return _run(_forward, g, a, e2, e2m, degrees, True, m, p0)
 
 
 def geodetic_from_ecef(
@@ -151,4 +180,5 @@ def geodetic_from_ecef(
 KERNELS: dict[str, Callable[..., Any]] = {
     "ecef_from_geodetic": ecef_from_geodetic,
     "geodetic_from_ecef": geodetic_from_ecef,
+    "local_from_geodetic": local_from_geodetic,
 }

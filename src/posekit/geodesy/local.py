@@ -25,6 +25,7 @@ from collections.abc import Callable
 import numpy as np
 
 from posekit._array import as_array, blocked, first_index
+from posekit._fast import kernel
 from posekit.errors import InputError, LatitudeError, OutOfRangeError
 from posekit.geodesy.ecef import (
     _BLOCK,
@@ -37,8 +38,7 @@ from posekit.geodesy.ecef import (
 )
 from posekit.geodesy.ellipsoid import WGS84, Ellipsoid
 from posekit.groups import SE3
-from posekit.ops import se3
-from posekit.ops.so3 import rotate_rows
+from posekit.ops import se3, so3
 
 __all__ = [
     "aer_from_ecef",
@@ -82,6 +82,12 @@ def rotation_ecef_enu(
     """
     _check_ellipsoid(ellipsoid)
     g = as_array(llh0, (3,), "llh0")
+    if g.shape == (3,):  # one origin: math module, ~20x faster (refusals and NaN: below)
+        phi, lam = float(g[0]), float(g[1])
+        if math.isfinite(phi + lam) and abs(phi) <= (90.0 if degrees else 0.5 * math.pi):
+            sp, cp = _sincos_one(phi, degrees)
+            sl, cl = _sincos_one(lam, degrees)
+            return np.array([[-sl, -sp * cl, cp * cl], [cl, -sp * sl, cp * sl], [0.0, cp, sp]])
     lat = g[..., 0]
     with np.errstate(invalid="ignore"):
         outside = np.isfinite(lat) & (np.abs(lat) > (90.0 if degrees else 0.5 * math.pi))
@@ -91,10 +97,6 @@ def rotation_ecef_enu(
         raise LatitudeError(
             _latitude_message(bad, degrees), value=bad, degrees=degrees, index=index
         )
-    if g.shape == (3,) and math.isfinite(g[0] + g[1]):  # one origin: math module, ~20x faster
-        sp, cp = _sincos_one(float(g[0]), degrees)
-        sl, cl = _sincos_one(float(g[1]), degrees)
-        return np.array([[-sl, -sp * cl, cp * cl], [cl, -sp * sl, cp * sl], [0.0, cp, sp]])
     sphi, cphi = _sincos(g[..., 0], degrees)
     slam, clam = _sincos(g[..., 1], degrees)
     zero = np.zeros_like(sphi)
@@ -127,25 +129,24 @@ def ned_frame(llh0: object, *, ellipsoid: Ellipsoid = WGS84, degrees: bool = Fal
     return SE3._unchecked(se3.from_rt(R_ECEF_NED, p_ECEF_NED), ("ECEF", "NED"))
 
 
+def _shift(
+    op: np.ufunc, p: np.ndarray, p0: np.ndarray, out: np.ndarray | None = None
+) -> np.ndarray:
+    """``op(p, p0)`` (``np.add`` or ``np.subtract``; into ``out``, else a new array) for points
+    ``p (..., 3)`` and origins ``p0``. One origin ``(3,)`` goes column by column in three long
+    loops: numpy's broadcast runs one 3-element loop per row, 5x slower at 10³ rows."""
+    if p0.shape != (3,) or p.ndim < 2:
+        return op(p, p0, out=out)
+    d = np.empty(p.shape) if out is None else out
+    op(p.T, p0[:, None], out=d.T, order="C")
+    return d
+
+
 def _rotate_t(R: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """``Rᵀ v`` for ``R (..., 3, 3)``, ``v (..., 3)``; a single origin by BLAS in blocks
-    (:func:`posekit.ops.so3.rotate_rows`: one product over 10⁷ rows spins OpenBLAS threads)."""
-    if R.ndim == 2 and v.ndim >= 2:
-        return rotate_rows(R.T, v)
-    with np.errstate(invalid="ignore", over="ignore"):  # inf/NaN: NaN out, no warning
-        if R.ndim == 2:
-            return v @ R
-        return np.matmul(R.swapaxes(-1, -2), v[..., None])[..., 0]
-
-
-def _rotate(R: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """``R v`` for ``R (..., 3, 3)``, ``v (..., 3)``."""
-    if R.ndim == 2 and v.ndim >= 2:
-        return rotate_rows(R, v)
-    with np.errstate(invalid="ignore", over="ignore"):
-        if R.ndim == 2:
-            return v @ R.T
-        return np.matmul(R, v[..., None])[..., 0]
+    """``Rᵀ v`` for ``R (..., 3, 3)``, ``v (..., 3)`` (:func:`posekit.ops.so3.apply`: compiled
+    with ``posekit[fast]``; on numpy, one origin's product by BLAS in blocks, as
+    :func:`posekit.ops.so3.rotate_rows`: one product over 10⁷ rows spins OpenBLAS threads)."""
+    return so3.apply(np.swapaxes(R, -1, -2), v)
 
 
 def _broadcast(p: np.ndarray, g: np.ndarray, name: str) -> None:
@@ -164,7 +165,7 @@ def _local_from_ecef(
     g = as_array(llh0, (3,), "llh0")
     _broadcast(p_ECEF, g, "ECEF points")
     p0 = ecef_from_geodetic(g, ellipsoid=ellipsoid, degrees=degrees)
-    return _rotate_t(rot(g, degrees=degrees), p_ECEF - p0)
+    return _rotate_t(rot(g, degrees=degrees), _shift(np.subtract, p_ECEF, p0))
 
 
 def _local_from_geodetic(
@@ -179,12 +180,18 @@ def _local_from_geodetic(
     R, p0 = rot(g0, degrees=degrees), ecef_from_geodetic(g0, ellipsoid=ell, degrees=degrees)
 
     def fused(block: np.ndarray, out: np.ndarray) -> None:
-        # the forward by block (compiled with posekit[fast]): p − p0 and R stay in cache
+        # the forward by block: p − p0 and R stay in cache
         p_ECEF = ecef_from_geodetic(block, ellipsoid=ell, degrees=degrees)
-        p_ECEF -= p0
+        _shift(np.subtract, p_ECEF, p0, out=p_ECEF)
         np.matmul(p_ECEF, R, out=out)  # (p − p0)ᵀ R = (Rᵀ (p − p0))ᵀ
 
-    return blocked(fused, g, 1, (3,), _BLOCK)
+    fast = kernel("local_from_geodetic", g.size)
+    if fast is None:
+        return blocked(fused, g, 1, (3,), _BLOCK)
+    out, left = fast(g, ell.a, ell.e2, ell.e2m, degrees, np.ascontiguousarray(R.T), p0)
+    if left is not None:  # huge or non-finite angles, refused latitudes: the numpy path
+        out[left] = blocked(fused, g[left], 1, (3,), _BLOCK)
+    return out
 
 
 def _ecef_from_local(
@@ -194,7 +201,7 @@ def _ecef_from_local(
     g = as_array(llh0, (3,), "llh0")
     _broadcast(p_L, g, "local points")
     p0 = ecef_from_geodetic(g, ellipsoid=ellipsoid, degrees=degrees)
-    return _rotate(rot(g, degrees=degrees), p_L) + p0
+    return _shift(np.add, so3.apply(rot(g, degrees=degrees), p_L), p0)
 
 
 def enu_from_ecef(
@@ -279,7 +286,7 @@ def ecef_from_enu_vector(
     """Rotate free vectors ``(..., 3)`` from ENU to ECEF: ``R_ECEF_ENU v`` (``ellipsoid``:
     see :func:`enu_from_ecef_vector`)."""
     R = rotation_ecef_enu(llh0, ellipsoid=ellipsoid, degrees=degrees)
-    return _rotate(R, as_array(v_ENU, (3,), "vectors"))
+    return so3.apply(R, as_array(v_ENU, (3,), "vectors"))
 
 
 def ned_from_ecef_vector(
@@ -297,7 +304,7 @@ def ecef_from_ned_vector(
     """Rotate free vectors ``(..., 3)`` from NED to ECEF: ``R_ECEF_NED v`` (``ellipsoid``:
     see :func:`enu_from_ecef_vector`)."""
     R = rotation_ecef_ned(llh0, ellipsoid=ellipsoid, degrees=degrees)
-    return _rotate(R, as_array(v_NED, (3,), "vectors"))
+    return so3.apply(R, as_array(v_NED, (3,), "vectors"))
 
 
 def aer_from_enu(p_ENU: object, *, degrees: bool = False) -> np.ndarray:
