@@ -20,10 +20,15 @@ from posekit.errors import LatitudeError
 from posekit.geodesy import (
     WGS84,
     Ellipsoid,
+    aer_from_ecef,
     aer_from_geodetic,
+    ecef_from_enu,
     ecef_from_geodetic,
+    ecef_from_ned,
+    enu_from_ecef,
     enu_from_geodetic,
     geodetic_from_ecef,
+    ned_from_ecef,
     ned_from_geodetic,
 )
 from posekit.geodesy.ellipsoid import SPHERE
@@ -31,7 +36,9 @@ from posekit.geodesy.ellipsoid import SPHERE
 PROLATE = Ellipsoid.from_axes(6356752.0, 6378137.0, "prolate test body")
 
 
-compiled = compiled_kernels("ecef_from_geodetic", "geodetic_from_ecef", "local_from_geodetic")
+compiled = compiled_kernels(
+    "ecef_from_geodetic", "geodetic_from_ecef", "local_from_geodetic", "rotate_offset"
+)
 
 
 def assert_ulp(ref, got, scale, n=2.0):
@@ -134,6 +141,32 @@ def test_local_frames_of_one_origin_in_the_compiled_pass(rng, fn):
         with pytest.raises(LatitudeError, match=r"got 90\.25"):
             fn(g, g0, degrees=True)
     _fast.enable()
+
+
+@pytest.mark.parametrize("fn", [enu_from_ecef, ned_from_ecef, aer_from_ecef])
+def test_local_frames_of_ecef_points_in_one_compiled_loop(rng, fn):
+    """ECEF points to ENU/NED/AER of one origin: ``R_ECEF_Lᵀ (p − p0)`` in one compiled loop
+    (``rotate_offset``) against the numpy path (the difference, then BLAS): 4 ulp of
+    ``|p| + |p0|``; NaN and inf rows stay NaN; batch shapes kept; the round trip closes."""
+    g = geodetic_points(rng, True)[:4000]
+    g[:, 2] = rng.uniform(-1e3, 3.6e7, g.shape[0])
+    p = ecef_from_geodetic(g, degrees=True).reshape(8, 500, 3)
+    p[0, :3] = [[np.nan, 0, 0], [np.inf, 1, 1], [0, 0, 0]]
+    g0 = np.array([35.7, 139.8, 30.0])
+    ref, got = both(fn, p, g0, degrees=True)
+    assert got.shape == (8, 500, 3)
+    p0 = np.linalg.norm(ecef_from_geodetic(g0, degrees=True))
+    if fn is aer_from_ecef:
+        fin = np.isfinite(ref[..., 2])
+        assert_ulp(ref[fin][:, :2], got[fin][:, :2], 360.0, n=4)
+        assert_ulp(ref[..., 2:], got[..., 2:], ref[..., 2:] + p0, n=4)
+        return
+    assert_ulp(ref, got, _norm(ref) + p0, n=4)
+    assert np.isnan(got[0, 0]).all() and not np.isfinite(got[0, 1]).any()  # NaN; inf · R
+    assert np.isfinite(got.reshape(-1, 3)[2:]).all()
+    back = (ecef_from_enu if fn is enu_from_ecef else ecef_from_ned)(got, g0, degrees=True)
+    fin = np.isfinite(p).all(-1)
+    assert np.allclose(back[fin], p[fin], rtol=0, atol=1e-15 * 9e7)
 
 
 def ecef_points(rng) -> np.ndarray:

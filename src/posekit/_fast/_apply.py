@@ -20,7 +20,7 @@ from posekit._fast._shared import PARALLEL_AT, as_flat, as_rows, common_batch, o
 from posekit.ops import _scalar
 from posekit.ops._scalar import det9, orthonormality_error9
 
-__all__ = ["compose", "orthonormality", "rotate", "se3_inverse"]
+__all__ = ["compose", "orthonormality", "rotate", "rotate_offset", "se3_inverse"]
 
 formula_aware_cache(__file__, _scalar.__file__)
 _jit = numba.njit(cache=True, nogil=True, error_model="numpy")
@@ -51,6 +51,23 @@ def _rotate_one(m: Any, p: Any, add: bool, out: Any) -> None:
             out[j] = a * x + b * y + c * z
             out[j + 1] = d * x + e * y + f * z
             out[j + 2] = g * x + h * y + k * z
+
+
+@_jit
+def _rotate_one_offset(m: Any, c: Any, p: Any, out: Any) -> None:
+    """``out = m (p − c)`` for ONE matrix ``m (3, 3)``, one point ``c (3,)`` and all points,
+    ``p`` and ``out`` flat ``(3 n,)`` (as :func:`_rotate_one`): the difference first, so points
+    near ``c`` keep their digits (ENU of ECEF points: ``|c| ≈ 6.4e6`` m)."""
+    a, b, cc = m[0, 0], m[0, 1], m[0, 2]
+    d, e, f = m[1, 0], m[1, 1], m[1, 2]
+    g, h, k = m[2, 0], m[2, 1], m[2, 2]
+    c0, c1, c2 = c[0], c[1], c[2]
+    for i in range(out.shape[0] // 3):
+        j = 3 * i
+        x, y, z = p[j] - c0, p[j + 1] - c1, p[j + 2] - c2
+        out[j] = a * x + b * y + cc * z
+        out[j + 1] = d * x + e * y + f * z
+        out[j + 2] = g * x + h * y + k * z
 
 
 @_jit
@@ -154,6 +171,14 @@ def rotate(R: np.ndarray, p: np.ndarray, translate: bool = False) -> np.ndarray 
     out = np.empty(batch + (3,))
     Rf = np.ascontiguousarray(R, dtype=np.float64).reshape(-1, k, k)
     _rotate(Rf, as_rows(p, 3), translate, out_rows(out, 3))
+    return out
+
+
+def rotate_offset(R: np.ndarray, c: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """``R (p − c)`` for one ``R (3, 3)``, one ``c (3,)`` and points ``p (..., 3)``, float64."""
+    out = np.empty(p.shape)
+    m = R if R.flags.c_contiguous else np.ascontiguousarray(R)
+    _rotate_one_offset(m, as_flat(c), as_flat(p), out.reshape(-1))
     return out
 
 

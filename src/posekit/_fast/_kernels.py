@@ -37,6 +37,7 @@ KERNELS: dict[str, Callable[..., Any]] = {
     "quat_multiply": _quat.quat_multiply_,
     "quat_multiply_rows": _quat.quat_multiply_rows,
     "rotate": _apply.rotate,
+    "rotate_offset": _apply.rotate_offset,
     "compose": _apply.compose,
     "se3_inverse": _apply.se3_inverse,
     "orthonormality": _apply.orthonormality,

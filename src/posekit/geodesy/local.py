@@ -129,16 +129,14 @@ def ned_frame(llh0: object, *, ellipsoid: Ellipsoid = WGS84, degrees: bool = Fal
     return SE3._unchecked(se3.from_rt(R_ECEF_NED, p_ECEF_NED), ("ECEF", "NED"))
 
 
-def _shift(
-    op: np.ufunc, p: np.ndarray, p0: np.ndarray, out: np.ndarray | None = None
-) -> np.ndarray:
-    """``op(p, p0)`` (``np.add`` or ``np.subtract``; into ``out``, else a new array) for points
-    ``p (..., 3)`` and origins ``p0``. One origin ``(3,)`` goes column by column in three long
-    loops: numpy's broadcast runs one 3-element loop per row, 5x slower at 10³ rows."""
+def _minus(p: np.ndarray, p0: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+    """``p − p0`` (into ``out``, else a new array) for points ``p (..., 3)`` and origins ``p0``.
+    One origin ``(3,)`` goes column by column in three long loops: numpy's broadcast runs one
+    3-element loop per row, 2.5-5x slower from 10³ rows."""
     if p0.shape != (3,) or p.ndim < 2:
-        return op(p, p0, out=out)
+        return np.subtract(p, p0, out=out)
     d = np.empty(p.shape) if out is None else out
-    op(p.T, p0[:, None], out=d.T, order="C")
+    np.subtract(p.reshape(-1, 3).T, p0[:, None], out=d.reshape(-1, 3).T, order="C")
     return d
 
 
@@ -163,9 +161,15 @@ def _local_from_ecef(
 ) -> np.ndarray:
     p_ECEF = as_array(p, (3,), "ECEF points")
     g = as_array(llh0, (3,), "llh0")
-    _broadcast(p_ECEF, g, "ECEF points")
+    if g.shape != (3,):  # one origin broadcasts with any points
+        _broadcast(p_ECEF, g, "ECEF points")
     p0 = ecef_from_geodetic(g, ellipsoid=ellipsoid, degrees=degrees)
-    return _rotate_t(rot(g, degrees=degrees), _shift(np.subtract, p_ECEF, p0))
+    R = rot(g, degrees=degrees)
+    if g.shape == (3,) and p_ECEF.ndim >= 2:
+        fast = kernel("rotate_offset", p_ECEF.size)
+        if fast is not None:  # Rᵀ (p − p0) in one compiled loop
+            return fast(R.T, p0, p_ECEF)
+    return _rotate_t(R, _minus(p_ECEF, p0))
 
 
 def _local_from_geodetic(
@@ -182,7 +186,7 @@ def _local_from_geodetic(
     def fused(block: np.ndarray, out: np.ndarray) -> None:
         # the forward by block: p − p0 and R stay in cache
         p_ECEF = ecef_from_geodetic(block, ellipsoid=ell, degrees=degrees)
-        _shift(np.subtract, p_ECEF, p0, out=p_ECEF)
+        _minus(p_ECEF, p0, out=p_ECEF)
         np.matmul(p_ECEF, R, out=out)  # (p − p0)ᵀ R = (Rᵀ (p − p0))ᵀ
 
     fast = kernel("local_from_geodetic", g.size)
@@ -199,9 +203,13 @@ def _ecef_from_local(
 ) -> np.ndarray:
     p_L = as_array(p, (3,), "local points")
     g = as_array(llh0, (3,), "llh0")
-    _broadcast(p_L, g, "local points")
+    if g.shape != (3,):
+        _broadcast(p_L, g, "local points")
     p0 = ecef_from_geodetic(g, ellipsoid=ellipsoid, degrees=degrees)
-    return _shift(np.add, so3.apply(rot(g, degrees=degrees), p_L), p0)
+    R = rot(g, degrees=degrees)
+    if g.shape != (3,) or p_L.ndim == 1:  # a point, or an origin per point: no broadcast
+        return so3.apply(R, p_L) + p0
+    return se3.apply(se3.from_rt(R, p0), p_L)  # R p + p0 in one pass, as SE3.apply
 
 
 def enu_from_ecef(
