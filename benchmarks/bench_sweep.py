@@ -23,7 +23,7 @@ import numpy as np
 
 from benchmarks.harness import SIZES, Row, SweepCase, memcpy, numpy_path, optional, sweep
 from posekit import SE3, SO3, _fast
-from posekit.geodesy import ecef_from_geodetic, enu_from_geodetic, geodetic_from_ecef
+from posekit.geodesy import ecef_from_geodetic, enu_from_ecef, enu_from_geodetic, geodetic_from_ecef
 from posekit.ops import euler, quat, se3, so3
 
 Fns = dict[str, Callable[[], Any]]
@@ -276,6 +276,16 @@ def _geodetic_to_enu(d: dict[str, Any], sp: Any, nq: Any) -> tuple[Fns, Any]:
     return fns, None
 
 
+def _ecef_to_enu(d: dict[str, Any], sp: Any, nq: Any) -> tuple[Fns, Any]:
+    xyz, llh0 = d["xyz"], np.array([48.1, 11.6, 520.0])
+    fns: Fns = {"posekit": lambda: enu_from_ecef(xyz, llh0, degrees=True)}
+    pm = optional("pymap3d")
+    if pm:
+        x, y, z = np.moveaxis(xyz, -1, 0)
+        fns["pymap3d"] = lambda: pm.ecef2enu(x, y, z, *llh0)
+    return fns, None
+
+
 CASES = [
     _case("SO3.apply(points), one rotation per point", _apply),
     _case("SO3.apply(points), one rotation for all points", _apply_one),
@@ -296,6 +306,7 @@ CASES = [
     _case("geodetic -> ECEF (degrees)", _geodetic_to_ecef),
     _case("ECEF -> geodetic (degrees)", _ecef_to_geodetic),
     _case("geodetic -> ENU, one origin (degrees)", _geodetic_to_enu),
+    _case("ECEF -> ENU, one origin (degrees)", _ecef_to_enu),
 ]
 
 
