@@ -255,6 +255,41 @@ def test_one_point_is_its_compiled_batch_row_bit_for_bit(rng, ell):
         assert np.array_equal(geodetic_from_ecef(xyz[i], ellipsoid=ell, degrees=True), batch[i])
 
 
+@pytest.mark.parametrize(
+    "fn", [enu_from_ecef, ned_from_ecef, aer_from_ecef, ecef_from_enu, ecef_from_ned]
+)
+def test_one_local_point_is_its_compiled_batch_row_bit_for_bit(rng, fn):
+    """One point and one origin (ECEF to local, and back) run in Python floats with the
+    batch's entries of R and the compiled loop's sums: the same bits as its row of the batch
+    (AER's angles: within 2 ulp, numpy's atan2 may be a SIMD one in a batch); the numpy path
+    (BLAS) within 4 ulp of |p| + |p0|. A refused or non-finite origin takes the array path."""
+    g = geodetic_points(rng, True)[:600]
+    g[:, 2] = rng.uniform(-1e3, 3.6e7, g.shape[0])
+    p = ecef_from_geodetic(g, degrees=True)
+    if fn in (ecef_from_enu, ecef_from_ned):  # local points: up to 4e7 m from the origin
+        p = rng.uniform(-4e7, 4e7, p.shape)
+    p[:3] = [[np.nan, 0, 0], [np.inf, 1, 1], [0, 0, 0]]
+    for g0 in (np.array([-12.5, -77.0, 150.0]), np.array([90.0, 0.0, 0.0])):
+        batch = fn(p, g0, degrees=True)
+        one = np.array([fn(x, g0, degrees=True) for x in p])
+        if fn is aer_from_ecef:
+            assert_ulp(batch[:, :2], one[:, :2], 360.0, n=2)
+            assert np.array_equal(one[:, 2], batch[:, 2], equal_nan=True)
+        else:
+            assert np.array_equal(one, batch, equal_nan=True)
+        if fn is not aer_from_ecef:
+            _fast.disable()
+            try:
+                ref = fn(p, g0, degrees=True)
+            finally:
+                _fast.enable()
+            scale = _norm(ref) + np.linalg.norm(ecef_from_geodetic(g0, degrees=True))
+            assert_ulp(ref, one, scale, n=4)  # BLAS may fuse (fma): measured 1 ulp here
+    assert np.isnan(fn(p[5], [np.nan, 0.0, 0.0])).all()
+    with pytest.raises(LatitudeError, match="got 91"):
+        fn(p[5], [91.0, 0.0, 0.0], degrees=True)
+
+
 @pytest.mark.parametrize("degrees", [True, False])
 def test_left_out_points_at_the_pass_block_edges(rng, degrees):
     """The compiled loops run in passes over blocks of ``_LANES`` points: left-out points

@@ -331,9 +331,16 @@ def _sincos_one(x: float, degrees: bool) -> tuple[float, float]:
 def _forward_one(lat: float, lon: float, h: float, ell: Ellipsoid, degrees: bool) -> np.ndarray:
     sphi, cphi = _sincos_one(lat, degrees)
     slam, clam = _sincos_one(lon, degrees)
+    return np.array(ecef_of_sincos(sphi, cphi, slam, clam, h, ell))
+
+
+def ecef_of_sincos(
+    sphi: float, cphi: float, slam: float, clam: float, h: float, ell: Ellipsoid
+) -> tuple[float, float, float]:
+    """ECEF in Python floats from the sines and cosines of φ and λ (the batch formula)."""
     n = ell.a / math.sqrt(1.0 - ell.e2 * (sphi * sphi))
     rho = (n + h) * cphi
-    return np.array([rho * clam, rho * slam, (ell.e2m * n + h) * sphi])
+    return rho * clam, rho * slam, (ell.e2m * n + h) * sphi
 
 
 def _inverse_one(x: float, y: float, z: float, ell: Ellipsoid, scale: float) -> np.ndarray | None:

@@ -34,6 +34,7 @@ from posekit.geodesy.ecef import (
     _sincos,
     _sincos_one,
     ecef_from_geodetic,
+    ecef_of_sincos,
     geodetic_from_ecef,
 )
 from posekit.geodesy.ellipsoid import WGS84, Ellipsoid
@@ -156,11 +157,50 @@ def _broadcast(p: np.ndarray, g: np.ndarray, name: str) -> None:
         ) from None
 
 
+def _one_origin(
+    g0: list[float], ned: bool, ell: Ellipsoid, degrees: bool
+) -> tuple[tuple[float, ...], tuple[float, float, float]] | None:
+    """``R_ECEF_L`` (nine floats, row-major; ENU, or NED) and ``p0`` of one origin in Python
+    floats, the entries the batch path has (:func:`rotation_ecef_enu`, its NED columns N, E,
+    −U); None where the array path is needed (an origin not finite or not a latitude)."""
+    lat, lon, h = g0
+    if not (math.isfinite(lat + lon + h) and abs(lat) <= (90.0 if degrees else 0.5 * math.pi)):
+        return None
+    sp, cp = _sincos_one(lat, degrees)
+    sl, cl = _sincos_one(lon, degrees)
+    if ned:
+        R = (-sp * cl, -sl, -(cp * cl), -sp * sl, cl, -(cp * sl), cp, 0.0, -sp)
+    else:
+        R = (-sl, -sp * cl, cp * cl, cl, -sp * sl, cp * sl, 0.0, cp, sp)
+    return R, ecef_of_sincos(sp, cp, sl, cl, h, ell)
+
+
+def _one_local(p: list[float], origin: tuple[tuple[float, ...], tuple[float, ...]]) -> np.ndarray:
+    """``R_ECEF_Lᵀ (p − p0)`` of one point, the sums in the compiled loop's order."""
+    R, (x0, y0, z0) = origin
+    dx, dy, dz = p[0] - x0, p[1] - y0, p[2] - z0
+    return np.array([R[k] * dx + R[3 + k] * dy + R[6 + k] * dz for k in range(3)])
+
+
+def _one_ecef(p: list[float], origin: tuple[tuple[float, ...], tuple[float, ...]]) -> np.ndarray:
+    """``R_ECEF_L p + p0`` of one point, the sums in the compiled loop's order."""
+    R, p0 = origin
+    x, y, z = p
+    return np.array(
+        [(R[3 * k] * x + R[3 * k + 1] * y + R[3 * k + 2] * z) + p0[k] for k in range(3)]
+    )
+
+
 def _local_from_ecef(
     p: object, llh0: object, rot: Callable[..., np.ndarray], ellipsoid: Ellipsoid, degrees: bool
 ) -> np.ndarray:
     p_ECEF = as_array(p, (3,), "ECEF points")
     g = as_array(llh0, (3,), "llh0")
+    if p_ECEF.shape == (3,) == g.shape:  # one point, one origin: Python floats, ~5x faster
+        ell = _check_ellipsoid(ellipsoid)
+        origin = _one_origin(g.tolist(), rot is rotation_ecef_ned, ell, degrees)
+        if origin is not None:
+            return _one_local(p_ECEF.tolist(), origin)
     if g.shape != (3,):  # one origin broadcasts with any points
         _broadcast(p_ECEF, g, "ECEF points")
     p0 = ecef_from_geodetic(g, ellipsoid=ellipsoid, degrees=degrees)
@@ -203,6 +243,11 @@ def _ecef_from_local(
 ) -> np.ndarray:
     p_L = as_array(p, (3,), "local points")
     g = as_array(llh0, (3,), "llh0")
+    if p_L.shape == (3,) == g.shape:  # one point, one origin: Python floats
+        ell = _check_ellipsoid(ellipsoid)
+        origin = _one_origin(g.tolist(), rot is rotation_ecef_ned, ell, degrees)
+        if origin is not None:
+            return _one_ecef(p_L.tolist(), origin)
     if g.shape != (3,):
         _broadcast(p_L, g, "local points")
     p0 = ecef_from_geodetic(g, ellipsoid=ellipsoid, degrees=degrees)
