@@ -30,7 +30,7 @@ def _ik_one(
     finite = all(map(math.isfinite, T.ravel().tolist())) and all(map(math.isfinite, q0.tolist()))
     if not finite:
         T, q0 = np.eye(4), np.zeros(robot.n)
-    beyond = finite and bool(W[3] or W[4] or W[5]) and _beyond_one(robot, T, tol)
+    beyond = finite and bool(W[3] or W[4] or W[5]) and _beyond_one(robot, T, tol, W)
     live = finite and not beyond
     T1 = np.array(T[None])  # contiguous and writable: the compiled kernels' one layout
     fast = kernel("chain_solve", 0)  # only once loaded and run by a batch (chain._ready)

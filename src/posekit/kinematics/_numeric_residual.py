@@ -67,25 +67,23 @@ def _residual(
     return e * W, J * W[:, None], ep, er
 
 
-def _beyond(robot: Robot, T: np.ndarray, tol: float) -> np.ndarray:
-    """``(N,)`` bool: the target positions lie beyond the chain's reach (+ tol)."""
-    p = T[..., :3, 3]
-    if robot.base is not None:
-        p = (p - robot.base[:3, 3]) @ robot.base[:3, :3]
+def _beyond(robot: Robot, T: np.ndarray, tol: float, W: np.ndarray) -> np.ndarray:
+    """``(N,)`` bool: the target positions lie beyond the chain's reach (+ tol) in the
+    masked-in position axes (reference-frame axes, as the residual's: the reach ball around
+    the base origin projects onto them as a ball of the same radius)."""
+    d = T[..., :3, 3] - (0.0 if robot.base is None else robot.base[:3, 3])
+    d = d * (W[3:] > 0)
     with np.errstate(over="ignore", invalid="ignore"):
-        dist = np.hypot(np.hypot(p[..., 0], p[..., 1]), p[..., 2])
+        dist = np.hypot(np.hypot(d[..., 0], d[..., 1]), d[..., 2])
         return np.asarray(dist > robot.reach() + tol)
 
 
-def _beyond_one(robot: Robot, T: np.ndarray, tol: float) -> bool:
+def _beyond_one(robot: Robot, T: np.ndarray, tol: float, W: np.ndarray) -> bool:
     """:func:`_beyond` of one target in Python floats."""
     (_, _, _, p0), (_, _, _, p1), (_, _, _, p2) = T[:3].tolist()
     if robot.base is not None:
-        (r00, r01, r02, b0), (r10, r11, r12, b1), (r20, r21, r22, b2) = robot.base[:3].tolist()
-        d0, d1, d2 = p0 - b0, p1 - b1, p2 - b2
-        p0, p1, p2 = (
-            d0 * r00 + d1 * r10 + d2 * r20,
-            d0 * r01 + d1 * r11 + d2 * r21,
-            d0 * r02 + d1 * r12 + d2 * r22,
-        )
+        (_, _, _, b0), (_, _, _, b1), (_, _, _, b2) = robot.base[:3].tolist()
+        p0, p1, p2 = p0 - b0, p1 - b1, p2 - b2
+    w0, w1, w2 = (float(w) > 0 for w in W[3:])
+    p0, p1, p2 = (p0 if w0 else 0.0), (p1 if w1 else 0.0), (p2 if w2 else 0.0)
     return math.hypot(math.hypot(p0, p1), p2) > robot.reach() + tol

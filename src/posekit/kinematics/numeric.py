@@ -161,7 +161,7 @@ def ik_numeric(
     q_start = np.broadcast_to(q_start, (*shape, robot.n)).reshape(-1, robot.n)
     finite = np.all(np.isfinite(T), axis=(-2, -1)) & np.all(np.isfinite(q_start), axis=-1)
     T = np.where(finite[:, None, None], T, np.eye(4))
-    beyond = finite & _beyond(robot, T, tol) & bool(np.any(W[3:] > 0))
+    beyond = finite & _beyond(robot, T, tol, W) & bool(np.any(W[3:] > 0))
     q_start = np.where(finite[:, None], q_start, 0.0)
     ref = None if q0 is None else q_start
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
