@@ -29,3 +29,47 @@ def test_a_partial_position_mask_ignores_the_masked_out_axis_in_the_reach_test(b
     far = SE3.from_translation(p + np.array([100.0, 0.0, 0.0]), frames=r.frames)
     res = r.ik_numeric(SE3.stack([far, far]) if batch else far, mask=mask, rng=0)
     assert np.all(res.reason == "beyond_reach")
+
+
+_LOOP = """<robot name="r"><link name="root"/><link name="a"/><link name="b"/>
+<joint name="j1" type="revolute"><parent link="b"/><child link="a"/></joint>
+<joint name="j2" type="revolute"><parent link="a"/><child link="b"/></joint>
+</robot>"""
+
+
+@pytest.mark.parametrize("tip", [None, "a"])
+def test_a_urdf_loop_beside_the_root_is_refused_not_walked_forever(tip):
+    from posekit.errors import InputError
+    from posekit.kinematics import Robot
+
+    with pytest.raises(InputError, match="loop"):
+        Robot.from_urdf(_LOOP, tip=tip)
+
+
+_LATIN1 = (
+    '<?xml version="1.0" encoding="ISO-8859-1"?>\n<robot name="bras \xe9">'
+    '<link name="root"/><link name="a"/>'
+    '<joint name="j" type="continuous"><parent link="root"/><child link="a"/></joint></robot>'
+).encode("latin-1")
+
+
+def test_a_urdf_in_its_declared_encoding_is_read_from_bytes_and_files(tmp_path):
+    from posekit.kinematics import Robot
+
+    path = tmp_path / "r.urdf"
+    path.write_bytes(_LATIN1)
+    for source in (_LATIN1, path, str(path)):
+        r = Robot.from_urdf(source)
+        assert r.n == 1 and r.name == "bras \xe9"
+
+
+def test_a_urdf_with_undecodable_bytes_is_an_input_error(tmp_path):
+    from posekit.errors import InputError
+    from posekit.kinematics import Robot
+
+    bad = _LATIN1.replace(b"ISO-8859-1", b"UTF-8")
+    path = tmp_path / "bad.urdf"
+    path.write_bytes(bad)
+    for source in (bad, path):
+        with pytest.raises(InputError, match="well-formed"):
+            Robot.from_urdf(source)

@@ -45,8 +45,9 @@ class _Element:
         return next((c for c in self.children if c.tag == tag), None)
 
 
-def _parse(text: str) -> _Element:
-    """The XML as a tree of elements with line numbers (expat: stdlib, no DTD fetching)."""
+def _parse(text: str | bytes) -> _Element:
+    """The XML as a tree of elements with line numbers (expat: stdlib, no DTD fetching;
+    bytes are decoded by expat as the XML declaration or a BOM says, UTF-8 by default)."""
     parser = expat.ParserCreate()
     stack: list[_Element] = []
     root: list[_Element] = []
@@ -144,19 +145,35 @@ def _meshes(link: _Element) -> tuple[str, ...]:
     return tuple(out)
 
 
-def _read(source: Any) -> str:
+def _read(source: Any) -> str | bytes:
     if isinstance(source, os.PathLike) or (isinstance(source, str) and "<" not in source):
         try:
-            with open(source, encoding="utf-8") as f:
+            with open(source, "rb") as f:  # bytes: expat honours the declared encoding
                 return f.read()
         except OSError as exc:
             msg = f"expected a URDF file or XML text, could not read {source!r}: {exc}"
             raise InputError(msg) from None
-    if isinstance(source, bytes):
-        return source.decode("utf-8")
-    if isinstance(source, str):
+    if isinstance(source, bytes | str):
         return source
     raise InputError(f"expected a URDF path or XML text, got {type(source).__name__}")
+
+
+def _check_tree(up: dict[str, tuple[str, Joint, _Element]], root: str) -> None:
+    """Every link reaches ``root`` through its parents (InputError naming a loop otherwise)."""
+    reached = {root}
+    for start in up:
+        seen: list[str] = []
+        link = start
+        while link not in reached:
+            if link in seen:
+                loop = seen[seen.index(link) :]
+                raise InputError(
+                    f"expected the links to form a tree, got the loop {' -> '.join(loop + [link])} "
+                    f"(child -> parent; {up[link][2].where()})"
+                )
+            seen.append(link)
+            link = up[link][0]
+        reached.update(seen)
 
 
 def robot_from_urdf(source: Any, *, base: str | None = None, tip: str | None = None) -> Robot:
@@ -182,6 +199,7 @@ def robot_from_urdf(source: Any, *, base: str | None = None, tip: str | None = N
     roots = sorted(names - set(up))
     if len(roots) != 1:
         raise InputError(f"expected one root link (a tree), got {roots or 'none (a loop)'}")
+    _check_tree(up, roots[0])
     parents = {p for p, _, _ in up.values()}
     leaves = sorted(names - parents)
     base = roots[0] if base is None else base
