@@ -73,3 +73,30 @@ def test_a_urdf_with_undecodable_bytes_is_an_input_error(tmp_path):
     for source in (bad, path):
         with pytest.raises(InputError, match="well-formed"):
             Robot.from_urdf(source)
+
+
+def _gantry():
+    from posekit.kinematics import Joint, Robot
+
+    slide = Joint("prismatic", (1, 0, 0), name="x", qlim=(-10.0, 10.0))
+    turn = Joint("revolute", (0, 0, 1), SE3.from_translation([0, 0, 0.5]), name="t")
+    return Robot([slide, turn])
+
+
+@pytest.mark.parametrize("q_start", [None, [0.0, 0.0], [-4.0, 0.0]])
+def test_ik_path_never_shifts_a_prismatic_joint_by_2_pi(q_start):
+    r = _gantry()
+    q = np.array([[5.0, 0.1], [5.1, 0.2], [5.2, 0.3], [1.0, 0.4]])  # a 4.2 m move at the end
+    X = r.fk(q)
+    res = r.ik_path(X, q_start=q_start)
+    assert np.all(res.success)
+    assert np.allclose(res.q[:, 0], q[:, 0], atol=1e-9)  # metres: not shifted, not unwrapped
+    assert np.allclose(r.fk(res.q).as_matrix(), X.as_matrix(), atol=1e-9)
+    assert list(res.jumps) == [3]  # the 4.2 m step is a jump (wrapped by 2 pi it was not)
+
+
+def test_ik_path_degrees_converts_only_the_revolute_joints_of_q_start():
+    r = _gantry()
+    q = np.array([[5.0, 0.1], [5.1, 0.2]])
+    res = r.ik_path(r.fk(q), q_start=[5.0, np.degrees(0.1) + 360.0], degrees=True)
+    assert np.allclose(res.q, q + [0.0, 2 * np.pi], atol=1e-9)  # revolute: nearest q_start

@@ -149,15 +149,23 @@ def _walk(q: np.ndarray, ok: np.ndarray, start: np.ndarray | None, max_step: flo
     return choice
 
 
+def _revolute(robot: Any) -> np.ndarray:
+    """``(n,)`` bool: the revolute joints (all of them for a robot that does not say)."""
+    rev = getattr(robot, "revolute", None)
+    return np.ones(len(robot.qlim[0]), dtype=bool) if rev is None else np.asarray(rev, dtype=bool)
+
+
 def _unwrap(q: np.ndarray, robot: Any, q_start: np.ndarray | None) -> np.ndarray:
-    """Unwrap the valid rows along the path, then shift each joint by 2πk (k ∈ −1, 0, 1):
-    to start nearest ``q_start`` if given, else to fit the limits on the most samples."""
+    """Unwrap the revolute joints of the valid rows along the path, then shift each by 2πk
+    (k ∈ −1, 0, 1): to start nearest ``q_start`` if given, else to fit the limits on the most
+    samples. Prismatic joints (metres) are left as they are."""
     good = ~np.isnan(q).any(axis=1)
     if not good.any():
         return q
+    rev = _revolute(robot)
     u = q[good]  # a copy
-    if len(u) > 1 and np.max(np.abs(np.diff(u, axis=0))) >= math.pi:  # else unwrap adds 0
-        u = np.unwrap(u, axis=0)
+    if len(u) > 1 and np.max(np.abs(np.diff(u[:, rev], axis=0)), initial=0.0) >= math.pi:
+        u[:, rev] = np.unwrap(u[:, rev], axis=0)  # else unwrap adds 0
     k = np.array([0.0, -1.0, 1.0])  # preferred in this order on a tie
     if q_start is not None:  # the robot is at q_start: start nearest it
         pick = np.argmin(np.abs(u[0][:, None] + _TWO_PI * k - q_start[:, None]), axis=1)
@@ -167,7 +175,7 @@ def _unwrap(q: np.ndarray, robot: Any, q_start: np.ndarray | None) -> np.ndarray
             [np.sum((v >= lo) & (v <= hi), axis=0) for v in (u + _TWO_PI * x for x in k)]
         )
         pick = np.argmax(2 * fit - np.abs(k)[:, None], axis=0)
-    u += _TWO_PI * k[pick]
+    u += np.where(rev, _TWO_PI * k[pick], 0.0)
     if good.all():
         return u
     out = q.copy()
@@ -227,8 +235,8 @@ def _numeric(robot: Any, X: Any, q_start: np.ndarray | None, max_step: float) ->
     qu = _unwrap(q, robot, q_start)
     within = np.asarray(robot.within_limits(np.where(found[:, None], qu, 0.0)))
     reason[found & ~within] = "joint_limit"
-    with np.errstate(invalid="ignore"):
-        jump = _dist(q[1:], q[:-1]) > max_step
+    with np.errstate(invalid="ignore"):  # unwrapped: the plain step (metres for prismatic)
+        jump = np.max(np.abs(np.diff(qu, axis=0)), axis=-1, initial=0.0) > max_step
     return IKPathResult(
         q=qu, success=found & within, branch=np.full(T, -1), reason=reason,
         crossings=np.zeros(0, dtype=int), jumps=_indices(jump) + 1,
@@ -269,7 +277,7 @@ def ik_path(
             raise InputError(
                 f"expected a finite q_start of shape ({len(robot.qlim[0])},), got {start.shape}"
             )
-        start = np.radians(start) if degrees else start
+        start = np.where(_revolute(robot), np.radians(start), start) if degrees else start
     if not (max_step > 0 and singular_tol >= 0):
         raise InputError(
             f"expected max_step > 0 and singular_tol ≥ 0, got {max_step}, {singular_tol}"
