@@ -25,6 +25,7 @@ from typing import cast
 
 import numpy as np
 
+from posekit._array import as_array
 from posekit._stamped import METHODS, StampedEdge, Step, chain_one, flat, matrix_flat
 from posekit.errors import FrameError, InputError
 from posekit.groups import SE3
@@ -195,10 +196,11 @@ class FrameGraph:
             if plan is not None:
                 return self._one(plan, float(at), a, c, method, ex)
         path = self._path(a, c)
-        if len(path) == 1:
-            return SE3._unchecked(np.eye(4), (a, c))
-        if at is not None:
-            t = np.asarray(at, dtype=np.float64)
+        t = None if at is None else as_array(at, (), "times at")
+        if len(path) == 1:  # the identity, at every time of `at`
+            eye = np.eye(4) if t is None else np.broadcast_to(np.eye(4), t.shape + (4, 4)).copy()
+            return SE3._unchecked(eye, (a, c))
+        if t is not None:
             if t.ndim == 0:
                 plan = self._plan(a, c)
                 if plan is not None:

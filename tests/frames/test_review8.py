@@ -1,0 +1,34 @@
+"""Regressions found by the session-8 review of frames (each failed before its fix)."""
+
+import numpy as np
+import pytest
+
+from posekit import SE3
+from posekit.errors import InputError
+from posekit.frames import FrameGraph
+
+
+def _graph():
+    g = FrameGraph()
+    g.add(SE3.random(3, rng=1).with_frames("w", "b"), stamps=[0.0, 1.0, 2.0])
+    g.add(SE3.from_translation([1, 2, 3], frames=("b", "c")))
+    return g
+
+
+@pytest.mark.parametrize("at", [np.array([0.5, 1.5]), [[0.5], [1.5]], np.zeros((0,))])
+def test_a_frame_to_itself_at_times_has_the_batch_shape_of_the_times(at):
+    g = _graph()
+    shape = np.shape(at)
+    for a in ("w", "c"):
+        X = g.get(a, a, at=at)
+        assert X.shape == shape == g.get("w", "c", at=at).shape
+        assert X.frames == (a, a)
+        assert np.array_equal(X.as_matrix(), np.broadcast_to(np.eye(4), shape + (4, 4)))
+    assert g.get("w", "w", at=0.5).shape == ()
+
+
+@pytest.mark.parametrize("at", ["soon", ["0.5"], [1.0, None]])
+def test_times_that_are_not_numbers_are_refused_clearly(at):
+    g = _graph()
+    with pytest.raises((InputError, TypeError), match="times at"):
+        g.get("w", "c", at=at)
