@@ -7,7 +7,13 @@ from typing import Any
 import numpy as np
 
 from posekit._array import as_array
-from posekit.groups._base import FRESH_DRIFT, Frames, check_frames, frames_from_parts
+from posekit.groups._base import (
+    FRESH_DRIFT,
+    Frames,
+    batch_mismatch,
+    check_frames,
+    frames_from_parts,
+)
 from posekit.groups._checks import validated_copy
 from posekit.groups._derived import RigidGroup
 from posekit.groups.so2 import SO2, _not_a_rotation
@@ -62,7 +68,12 @@ class SE2(RigidGroup):
         else:
             R = SO2.from_matrix(rotation)._m
         t = np.zeros(2) if translation is None else as_array(translation, (2,), "2D translations")
-        self._m = se2.from_rt(R, t)
+        try:
+            self._m = se2.from_rt(R, t)
+        except ValueError:
+            raise batch_mismatch(
+                "build SE2(rotation, translation)", R.shape[:-2], t.shape[:-1]
+            ) from None
         part = rotation._frames if isinstance(rotation, SO2) else None
         self._frames = frames_from_parts(part, frames, "rotation")
         self._drift = rotation._drift if isinstance(rotation, SO2) else FRESH_DRIFT

@@ -17,6 +17,7 @@ from posekit.groups._base import (
     FRESH_DRIFT,
     Frames,
     MatrixGroup,
+    batch_mismatch,
     check_bottom_row,
     check_frames,
     check_same_group,
@@ -90,7 +91,12 @@ class SE3(RigidGroup):
     ):
         R = np.eye(3) if rotation is None else _rotation_matrix(rotation)
         t = np.zeros(3) if translation is None else as_array(translation, (3,), "translations")
-        self._m = se3.from_rt(R, t)
+        try:
+            self._m = se3.from_rt(R, t)
+        except ValueError:
+            raise batch_mismatch(
+                "build SE3(rotation, translation)", R.shape[:-2], t.shape[:-1]
+            ) from None
         part = rotation._frames if isinstance(rotation, SO3) else None
         self._frames = frames_from_parts(part, frames, "rotation")
         self._drift = rotation._drift if isinstance(rotation, SO3) else FRESH_DRIFT
