@@ -100,3 +100,21 @@ def test_ik_path_degrees_converts_only_the_revolute_joints_of_q_start():
     q = np.array([[5.0, 0.1], [5.1, 0.2]])
     res = r.ik_path(r.fk(q), q_start=[5.0, np.degrees(0.1) + 360.0], degrees=True)
     assert np.allclose(res.q, q + [0.0, 2 * np.pi], atol=1e-9)  # revolute: nearest q_start
+
+
+def test_ik_numeric_q_ref_batch_broadcasts_or_is_refused_before_solving():
+    from posekit.errors import InputError
+
+    r = puma560()
+    q = r.random_q(0, 3)
+    X = r.fk(q)
+    with pytest.raises(InputError, match=r"q_ref .*\(2, 6\)"):
+        r.ik_numeric(X, q_ref=np.zeros((2, 6)), rng=0)
+    with pytest.raises(InputError, match=r"q_ref .*\(2, 6\)"):
+        r.ik_numeric(X[0], q0=np.zeros((3, 6)), q_ref=np.zeros((2, 6)), rng=0)
+    # a q_ref batch over the targets' batch: one solution per (reference, target)
+    res = r.ik_numeric(X, q_ref=np.broadcast_to(q[None], (2, 3, 6)), rng=0)
+    assert res.q.shape == (2, 3, 6) and np.all(res.success)
+    assert np.allclose(r.fk_matrix(res.q), np.broadcast_to(X.as_matrix(), (2, 3, 4, 4)), atol=1e-9)
+    one = r.ik_numeric(X[0], q_ref=np.zeros((2, 6)), rng=0)
+    assert one.q.shape == (2, 6) and np.all(one.success)

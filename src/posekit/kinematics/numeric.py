@@ -142,15 +142,17 @@ def ik_numeric(
     W = mask_weights(mask)
     T = checked_target(X, robot.frames)
     q_start = np.zeros(robot.n) if q0 is None else robot.joint_array(q0, degrees, "q0")
+    goal = (robot.n,) if q_ref is None else robot.joint_array(q_ref, degrees, "q_ref").shape
     try:
         shape = (
-            () if T.ndim == 2 and q_start.ndim == 1
-            else np.broadcast_shapes(T.shape[:-2], q_start.shape[:-1])
+            () if T.ndim == 2 and q_start.ndim == 1 and len(goal) == 1
+            else np.broadcast_shapes(T.shape[:-2], q_start.shape[:-1], goal[:-1])
         )  # fmt: skip
     except ValueError:
         raise InputError(
-            f"expected target poses X (..., 4, 4) and q0 (..., {robot.n}) with broadcastable "
-            f"batch shapes, got {T.shape} and {q_start.shape}"
+            f"expected target poses X (..., 4, 4), q0 (..., {robot.n}) and q_ref (..., "
+            f"{robot.n}) with broadcastable batch shapes, got {T.shape}, {q_start.shape} and "
+            f"{goal if q_ref is not None else 'none'}"
         ) from None
     if not (rng is None or isinstance(rng, np.random.Generator) or _seed(rng)):
         rng = np.random.default_rng(rng)  # an odd seed is checked now (None: entropy when needed)
