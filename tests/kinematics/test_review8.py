@@ -118,3 +118,13 @@ def test_ik_numeric_q_ref_batch_broadcasts_or_is_refused_before_solving():
     assert np.allclose(r.fk_matrix(res.q), np.broadcast_to(X.as_matrix(), (2, 3, 4, 4)), atol=1e-9)
     one = r.ik_numeric(X[0], q_ref=np.zeros((2, 6)), rng=0)
     assert one.q.shape == (2, 6) and np.all(one.success)
+
+
+def test_wrap_with_a_ref_batch_that_does_not_broadcast_names_both_shapes():
+    from posekit.errors import InputError
+
+    r = puma560()
+    with pytest.raises(InputError, match=r"\(3,\) for q and \(2,\) for ref"):
+        r.wrap(np.zeros((3, 6)), ref=np.zeros((2, 6)))
+    q = np.full((3, 6), 7.0)
+    assert r.wrap(q, ref=np.zeros((2, 1, 6))).shape == (2, 3, 6)

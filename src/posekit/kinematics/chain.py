@@ -34,6 +34,7 @@ from posekit.errors import InputError
 from posekit.groups import SE3
 from posekit.kinematics import joints as jt
 from posekit.kinematics.joints import Frame, Joint
+from posekit.kinematics.results import broadcast_shapes
 
 if TYPE_CHECKING:
     from posekit.kinematics.results import NumericIKResult
@@ -177,6 +178,8 @@ class Robot:
         prismatic joints never. See :func:`wrap_to_limits`."""
         q = self.joint_array(q)
         r = None if ref is None else self.joint_array(ref, name="ref")
+        if r is not None and q.shape != r.shape:
+            broadcast_shapes(q.shape[:-1], r.shape[:-1], "q", "ref")  # InputError naming both
         return wrap_to_limits(q, self.qlim, self.revolute, r)
 
     def random_q(self, rng: Any = None, size: int | tuple[int, ...] = ()) -> np.ndarray:
