@@ -321,7 +321,13 @@ class MatrixGroup:
         if self._m.ndim == 2:
             raise TypeError(f"a single {type(self).__name__} cannot be indexed (batch shape ())")
         idx = index if isinstance(index, tuple) else (index,)
-        m = self._m[idx + (slice(None), slice(None))]
+        try:
+            m = self._m[idx + (slice(None), slice(None))]
+        except IndexError as exc:  # numpy counts the matrix axes in its message
+            raise IndexError(
+                f"cannot index a {type(self).__name__} batch of shape {self.shape} with "
+                f"{index!r} ({len(self.shape)} batch axes; the matrix axes are not indexable)"
+            ) from exc
         return type(self)._unchecked(m, self._frames, self._drift)
 
     def __iter__(self: G) -> Any:
