@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from posekit import SE2, SE3, SO2, SO3
+from posekit import SE2, SE3, SO2, SO3, Points, Vectors
 from posekit.errors import InputError
 
 
@@ -39,3 +39,34 @@ def test_indexing_the_batch_still_works_with_ellipsis_none_and_masks():
     assert R[..., 0].shape == (2,) and R[None].shape == (1, 2, 3)
     assert R[np.array([True, False])].shape == (1, 3)
     assert np.array_equal(R[1, 2].as_matrix(), R.as_matrix()[1, 2])
+
+
+@pytest.mark.parametrize(
+    "op",
+    [
+        lambda: Points(np.zeros((2, 3)), "B") - Points(np.zeros((3, 3)), "B"),
+        lambda: Points(np.zeros((2, 3))) + Vectors(np.zeros((3, 3))),
+        lambda: Vectors(np.zeros((2, 3))) + Points(np.zeros((3, 3))),
+        lambda: Vectors(np.zeros((2, 3))) - Vectors(np.zeros((3, 3))),
+        lambda: Points(np.zeros(2)) - Points(np.zeros(3)),  # 2D and 3D
+    ],
+)
+def test_point_and_vector_arithmetic_refuses_mismatched_shapes_clearly(op):
+    with pytest.raises(InputError, match=r"cannot (add|subtract) .* of shape"):
+        op()
+
+
+def test_point_and_vector_arithmetic_broadcasts_and_keeps_frames():
+    p = Points(np.arange(6.0).reshape(2, 3), "B")
+    v = Vectors([1.0, 0.0, 0.0], "B")
+    assert np.array_equal((p + v).xyz, p.xyz + [1.0, 0.0, 0.0]) and (p + v).frame == "B"
+    d = p - Points(np.zeros((3, 1, 3)), "B")
+    assert isinstance(d, Vectors) and d.shape == (3, 2) and d.frame == "B"
+
+
+def test_twists_of_batch_shapes_that_do_not_broadcast_are_refused_by_eq():
+    from posekit import Twist
+
+    with pytest.raises(InputError, match=r"\(2,\) and \(3,\)"):
+        Twist(np.zeros((2, 6))) == Twist(np.zeros((3, 6)))  # noqa: B015
+    assert Twist(np.zeros((2, 6)), "A") == Twist(np.zeros(6), "A")

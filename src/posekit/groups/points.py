@@ -86,6 +86,20 @@ class _Located:
             )
         return self._frame if other._frame is not None else None
 
+    def _op(self, other: _Located, what: str, sub: bool) -> tuple[np.ndarray, str | None]:
+        """``self ∓ other`` coordinates (dimensions and batch shapes checked) and the frame."""
+        frame = self._same_frame(other, what)
+        a, b = self._xyz, other._xyz
+        try:
+            if a.shape[-1] != b.shape[-1]:
+                raise ValueError
+            return (a - b if sub else a + b), frame
+        except ValueError:
+            raise InputError(
+                f"cannot {what} {other._what} of shape {b.shape} and {self._what} of shape "
+                f"{a.shape}: the batch shapes must broadcast and the dimensions (2 or 3) agree"
+            ) from None
+
     def __eq__(self, other: object) -> Any:
         """Elementwise ``(...)``: same kind, frames that agree, coordinates equal (exactly)."""
         if type(other) is not type(self) or not isinstance(other, _Located):
@@ -130,14 +144,14 @@ class Points(_Located):
 
     def __sub__(self, other: Any) -> Any:
         if isinstance(other, Points):
-            return Vectors._wrap(self._xyz - other._xyz, self._same_frame(other, "subtract"))
+            return Vectors._wrap(*self._op(other, "subtract", True))
         if isinstance(other, Vectors):
-            return Points._wrap(self._xyz - other._xyz, self._same_frame(other, "subtract"))
+            return Points._wrap(*self._op(other, "subtract", True))
         return NotImplemented
 
     def __add__(self, other: Any) -> Any:
         if isinstance(other, Vectors):
-            return Points._wrap(self._xyz + other._xyz, self._same_frame(other, "add"))
+            return Points._wrap(*self._op(other, "add", False))
         return NotImplemented
 
 
@@ -149,14 +163,14 @@ class Vectors(_Located):
 
     def __add__(self, other: Any) -> Any:
         if isinstance(other, Vectors):
-            return Vectors._wrap(self._xyz + other._xyz, self._same_frame(other, "add"))
+            return Vectors._wrap(*self._op(other, "add", False))
         if isinstance(other, Points):
-            return Points._wrap(self._xyz + other._xyz, self._same_frame(other, "add"))
+            return Points._wrap(*self._op(other, "add", False))
         return NotImplemented
 
     def __sub__(self, other: Any) -> Any:
         if isinstance(other, Vectors):
-            return Vectors._wrap(self._xyz - other._xyz, self._same_frame(other, "subtract"))
+            return Vectors._wrap(*self._op(other, "subtract", True))
         return NotImplemented
 
     def __neg__(self) -> Vectors:

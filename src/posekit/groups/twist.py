@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 
 from posekit._array import as_array
-from posekit.errors import FrameError
+from posekit.errors import FrameError, InputError
 
 __all__ = ["Twist"]
 
@@ -71,7 +71,12 @@ class Twist:
             return NotImplemented
         if self._frame != other._frame or self._xi.shape[-1] != other._xi.shape[-1]:
             return False
-        return bool(np.allclose(self._xi, other._xi, rtol=0.0, atol=1e-12))
+        try:
+            return bool(np.allclose(self._xi, other._xi, rtol=0.0, atol=1e-12))
+        except ValueError:
+            raise InputError(
+                f"cannot compare twists of batch shapes {self.shape} and {other.shape}"
+            ) from None
 
     __hash__ = None  # type: ignore[assignment]
 
