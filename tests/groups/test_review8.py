@@ -70,3 +70,10 @@ def test_twists_of_batch_shapes_that_do_not_broadcast_are_refused_by_eq():
     with pytest.raises(InputError, match=r"\(2,\) and \(3,\)"):
         Twist(np.zeros((2, 6))) == Twist(np.zeros((3, 6)))  # noqa: B015
     assert Twist(np.zeros((2, 6)), "A") == Twist(np.zeros(6), "A")
+
+
+def test_an_index_beyond_a_points_batch_names_its_batch_shape():
+    p = Points(np.zeros((2, 3)), "B")
+    with pytest.raises(IndexError, match=r"Points of batch shape \(2,\)"):
+        p[0, 1]
+    assert p[1].shape == () and p[None].shape == (1, 2)

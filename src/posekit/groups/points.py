@@ -76,7 +76,14 @@ class _Located:
                 f"a single {type(self).__name__[:-1].lower()} cannot be indexed (batch shape ())"
             )
         idx = index if isinstance(index, tuple) else (index,)
-        return type(self)._wrap(self._xyz[idx + (slice(None),)], self._frame)
+        try:
+            xyz = self._xyz[idx + (slice(None),)]
+        except IndexError as exc:  # numpy counts the coordinate axis in its message
+            raise IndexError(
+                f"cannot index {type(self).__name__} of batch shape {self.shape} with {index!r} "
+                f"({len(self.shape)} batch axes; the coordinate axis is not indexable)"
+            ) from exc
+        return type(self)._wrap(xyz, self._frame)
 
     def _same_frame(self, other: _Located, op: str) -> str | None:
         if self._frame is not None and other._frame is not None and self._frame != other._frame:
