@@ -198,7 +198,7 @@ class _Cubic:
         """Shape of ``tq``, flat interval index and ``τ``, gathered coefficients ``(9, M)``;
         the last knot belongs to the padding column for values (exact keyframe) and to the
         last interval for derivatives. Times outside the knots: InputError; NaN: NaN."""
-        tq = np.asarray(tq, dtype=np.float64)
+        tq = as_array(tq, (), "times t")
         flat = tq.ravel()
         lo, hi = self.t[0], self.t[-1]
         if flat.size and not (flat.min() >= lo and flat.max() <= hi):
