@@ -77,3 +77,15 @@ def test_an_index_beyond_a_points_batch_names_its_batch_shape():
     with pytest.raises(IndexError, match=r"Points of batch shape \(2,\)"):
         p[0, 1]
     assert p[1].shape == () and p[None].shape == (1, 2)
+
+
+def test_uncertain_poses_with_covariance_batches_that_do_not_broadcast_are_refused():
+    X = SE3.random(3, rng=0)
+    S = 0.01 * np.eye(6)
+    S2 = np.broadcast_to(S, (2, 6, 6))
+    with pytest.raises(InputError, match=r"\(3,\) and \(\) and \(3,\) and \(2,\)"):
+        X.compose_uncertain(S, X, S2)
+    with pytest.raises(InputError, match=r"\(3,\) and \(2,\)"):
+        X.inv_uncertain(S2)
+    Y, C = X.compose_uncertain(S, X, np.broadcast_to(S, (3, 6, 6)))
+    assert Y.shape == (3,) and C.shape == (3, 6, 6)

@@ -56,6 +56,19 @@ def _renormalize(X: np.ndarray) -> np.ndarray:
     return X
 
 
+def _cov_batches(what: str, *parts: Any) -> None:
+    """InputError unless the batch shapes of poses and covariances ``(..., 6, 6)`` broadcast."""
+    shapes = [p if isinstance(p, tuple) else p.shape[:-2] for p in parts]
+    try:
+        np.broadcast_shapes(*shapes)
+    except ValueError:
+        raise InputError(
+            f"cannot {what}: batch shapes of poses and covariances "
+            + " and ".join(map(str, shapes))
+            + " do not broadcast"
+        ) from None
+
+
 class SE3(RigidGroup):
     """Rigid transforms ``X_AB = [[R_AB, p_AB], [0, 1]]``, batched; ``a @ b`` composes (frames
     checked), ``X @ points`` / ``apply`` maps points (rotated and translated), ``apply_vectors``
@@ -243,6 +256,7 @@ class SE3(RigidGroup):
         from posekit.ops import uncertainty
 
         X_AC = self @ other  # labels checked, batch shapes too
+        _cov_batches("compose uncertain poses", self.shape, S1, other.shape, S2)
         _, S = uncertainty.compose(self._m, S1, other._m, S2, second_order)
         return X_AC, S
 
@@ -252,5 +266,6 @@ class SE3(RigidGroup):
         from posekit.ops import uncertainty
 
         X_BA = self.inv()
+        _cov_batches("invert an uncertain pose", self.shape, S)
         _, S_BA = uncertainty.inverse(self._m, S)
         return X_BA, S_BA
