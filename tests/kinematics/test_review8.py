@@ -128,3 +128,15 @@ def test_wrap_with_a_ref_batch_that_does_not_broadcast_names_both_shapes():
         r.wrap(np.zeros((3, 6)), ref=np.zeros((2, 6)))
     q = np.full((3, 6), 7.0)
     assert r.wrap(q, ref=np.zeros((2, 1, 6))).shape == (2, 3, 6)
+
+
+def test_panda_with_a_labelled_tool_takes_its_name_as_every_named_robot_does():
+    from posekit.kinematics.robots import iiwa14, panda, ur5
+
+    T = SE3.from_translation([0.0, 0.0, 0.1], frames=("flange", "gripper"))
+    for make in (panda, ur5, iiwa14):
+        assert make(tool=T).frames[1] == "gripper"
+    p, bare = panda(tool=T), panda()
+    assert p.fk(p.qr).frames == (p.frames[0], "gripper")
+    assert np.allclose(p.fk_matrix(p.qr), bare.fk_matrix(bare.qr) @ T.as_matrix(), atol=1e-15)
+    assert bare.frames == ("S0", "tool")

@@ -71,9 +71,9 @@ class NumericIKResult:
     restarts : (...) random restarts used.
     pos_error : (...) m, ``|p_T - p(q)|``; rot_error : (...) rad, angle of ``R_T R(q)^T``.
     reason : (...) str: ``""`` on success, else a snake_case identifier: ``"beyond_reach"``
-        (farther from the base than
-        the chain reaches, in the masked-in position axes; not iterated), ``"not_converged"`` (steps and restarts used up:
-        unreachable, or outside the limits), ``"not_finite"`` (NaN or inf in the target or
+        (farther from the base than the chain reaches, in the masked-in position axes; not
+        iterated), ``"not_converged"`` (steps and restarts used up: unreachable, or outside
+        the limits), ``"not_finite"`` (NaN or inf in the target or
         q0). :meth:`Puma560.ik_numeric` refines ``"not_converged"`` with the closed form's
         reason (``"inside_shoulder_cylinder"``, ``"beyond_reach"``,
         ``"no_branch_within_limits"``) where it has one.

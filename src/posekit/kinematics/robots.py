@@ -23,6 +23,7 @@ from typing import Any, TypeVar
 
 import numpy as np
 
+from posekit.groups import SE3
 from posekit.kinematics.dh import DHLink, DHRobot
 from posekit.kinematics.puma560 import Puma560, puma560
 from posekit.kinematics.ur import UR
@@ -62,7 +63,10 @@ def panda(*, base: Any = None, tool: Any = None) -> DHRobot:
     links = [DHLink(al, a, d, qlim=lim) for al, a, d, lim in rows]
     flange = np.eye(4)
     flange[2, 3] = 0.107
-    X = flange if tool is None else flange @ _matrix(tool)
+    X: Any = flange if tool is None else flange @ _matrix(tool)
+    frames = getattr(tool, "frames", None)
+    if frames:  # a labelled tool lends its outer frame name, as for every other robot
+        X = SE3.from_matrix(X, frames=("panda_link8", frames[1]))
     r = DHRobot(links, name="Franka Panda", base=base, tool=X, convention="modified")
     return _named(r, qr=[0.0, -0.3, 0.0, -2.2, 0.0, 2.0, math.pi / 4])
 
