@@ -140,3 +140,16 @@ def test_panda_with_a_labelled_tool_takes_its_name_as_every_named_robot_does():
     assert p.fk(p.qr).frames == (p.frames[0], "gripper")
     assert np.allclose(p.fk_matrix(p.qr), bare.fk_matrix(bare.qr) @ T.as_matrix(), atol=1e-15)
     assert bare.frames == ("S0", "tool")
+
+
+@pytest.mark.parametrize("qlim", [(1.0,), (1.0, 2.0, 3.0), 5.0, ("low", "high")])
+def test_joint_and_dh_limits_that_are_not_a_pair_of_numbers_are_refused_clearly(qlim):
+    from posekit.errors import InputError
+    from posekit.kinematics import DHLink, Joint
+
+    with pytest.raises(InputError, match=r"qlim as \(low, high\)"):
+        Joint("revolute", qlim=qlim, name="j")
+    with pytest.raises(InputError, match=r"qlim as \(low, high\)"):
+        DHLink(0.0, 0.0, 0.0, qlim=qlim)
+    assert DHLink(0.0, 0.0, 0.0, qlim=[-90, 90], degrees=True).qlim == (-np.pi / 2, np.pi / 2)
+    assert Joint("prismatic", qlim=np.array([0, 1]), name="j").limits == (0.0, 1.0)

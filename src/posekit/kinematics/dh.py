@@ -26,7 +26,7 @@ import numpy as np
 
 from posekit.errors import InputError
 from posekit.kinematics.chain import Robot
-from posekit.kinematics.joints import Joint
+from posekit.kinematics.joints import Joint, limit_pair
 
 __all__ = ["CONVENTIONS", "DHLink", "DHRobot"]
 
@@ -89,7 +89,7 @@ class DHLink:
         set_(self, "theta", float(self.theta) * k)
         set_(self, "offset", float(self.offset) * kq)
         if self.qlim is not None:
-            lo, hi = (float(v) * kq for v in self.qlim)
+            lo, hi = (v * kq for v in limit_pair(self.qlim, "DHLink.qlim"))
             if not lo <= hi:
                 raise InputError(
                     f"expected qlim as (low, high) with low <= high, got {self.qlim!r}"

@@ -27,7 +27,7 @@ from posekit._array import as_array
 from posekit.errors import InputError
 from posekit.ops import so3
 
-__all__ = ["KINDS", "Joint", "apply_constant", "apply_motion", "constant_terms"]
+__all__ = ["KINDS", "Joint", "apply_constant", "apply_motion", "constant_terms", "limit_pair"]
 
 #: The joint kinds of a chain.
 KINDS = ("revolute", "prismatic", "fixed")
@@ -57,6 +57,15 @@ def _matrix(x: Any, name: str) -> np.ndarray:
         m[:3, :3][np.abs(m[:3, :3]) < _SNAP] = 0.0
     m.flags.writeable = False
     return m
+
+
+def limit_pair(qlim: Any, name: str) -> tuple[float, float]:
+    """``qlim`` as two floats ``(low, high)`` (InputError naming ``name`` otherwise)."""
+    try:
+        lo, hi = qlim
+        return float(lo), float(hi)
+    except (TypeError, ValueError):
+        raise InputError(f"expected {name} as (low, high), two numbers, got {qlim!r}") from None
 
 
 def _axis(axis: Any, name: str) -> np.ndarray:
@@ -111,7 +120,7 @@ class Joint:
             raise InputError(f"expected joint {self.name!r} offset finite, got {self.offset!r}")
         set_(self, "offset", float(self.offset))
         if self.qlim is not None:
-            lo, hi = (float(v) for v in self.qlim)
+            lo, hi = limit_pair(self.qlim, f"joint {self.name!r} qlim")
             if math.isnan(lo) or math.isnan(hi) or not lo <= hi:
                 raise InputError(
                     f"expected qlim as (low, high) with low <= high, got {self.qlim!r}"
