@@ -276,7 +276,14 @@ class FrameGraph:
                     f"shape {t.shape}"
                 ) from None
         X = cast(np.ndarray, X)  # a path of two or more frames has an edge
-        return np.array(np.broadcast_to(X, t.shape + X.shape[-2:]) if X.ndim == 2 else X)
+        try:  # static edges only: still the batch shape of the times (broadcast)
+            shape = np.broadcast_shapes(t.shape, X.shape[:-2])
+        except ValueError:
+            raise InputError(
+                f"the batches along {' -> '.join(path)} {X.shape[:-2]} do not broadcast with "
+                f"times of shape {t.shape}"
+            ) from None
+        return np.array(np.broadcast_to(X, shape + X.shape[-2:]))  # a copy, never an edge's
 
     def stamps(self, a: str, b: str) -> np.ndarray:
         """The sorted stamps ``(K,)`` of the dynamic edge between ``a`` and ``b`` (a copy)."""

@@ -32,3 +32,18 @@ def test_times_that_are_not_numbers_are_refused_clearly(at):
     g = _graph()
     with pytest.raises((InputError, TypeError), match="times at"):
         g.get("w", "c", at=at)
+
+
+def test_a_static_batch_path_at_times_broadcasts_with_the_times_or_is_refused():
+    g = FrameGraph()
+    X_ab = SE3.random(4, rng=0).with_frames("a", "b")
+    g.add(X_ab)
+    g.add(SE3.random(rng=1).with_frames("b", "c"))
+    want = g.get("a", "c").as_matrix()  # (4, 4, 4)
+    got = g.get("a", "c", at=np.zeros((2, 1)))
+    assert got.shape == (2, 4)
+    assert np.array_equal(got.as_matrix(), np.broadcast_to(want, (2, 4, 4, 4)))
+    assert g.get("a", "c", at=np.zeros(4)).shape == (4,)
+    assert g.get("a", "c", at=0.0).shape == (4,)
+    with pytest.raises(InputError, match=r"\(4,\) do not broadcast with times of shape \(3,\)"):
+        g.get("a", "c", at=np.zeros(3))
