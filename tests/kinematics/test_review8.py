@@ -13,7 +13,7 @@ def _base():
 
 
 @pytest.mark.parametrize("base", [None, "rotated"])
-@pytest.mark.parametrize("batch", [False, True])
+@pytest.mark.parametrize("batch", [False, True, 130])  # 130 targets: the compiled solver
 def test_a_partial_position_mask_ignores_the_masked_out_axis_in_the_reach_test(base, batch):
     r = puma560(base=None if base is None else _base())
     # x, y of a reachable tool point, z far beyond the chain's reach: solvable in x, y
@@ -21,13 +21,15 @@ def test_a_partial_position_mask_ignores_the_masked_out_axis_in_the_reach_test(b
     p = r.fk(q).translation + np.array([0.0, 0.0, 100.0])
     X = SE3.from_translation(p, frames=r.frames)
     mask = (0, 0, 0, 1, 1, 0)
-    res = r.ik_numeric(SE3.stack([X, X]) if batch else X, mask=mask, rng=0)
+    many = SE3.stack([X] * (2 if batch is True else int(batch))) if batch else X
+    res = r.ik_numeric(many, mask=mask, rng=0)
     assert np.all(res.success), res.reason
     got = r.fk(res.q).translation
     assert np.allclose(got[..., :2], p[:2], atol=1e-9)
     # a target beyond reach in the masked-in axes is still refused without iterating
     far = SE3.from_translation(p + np.array([100.0, 0.0, 0.0]), frames=r.frames)
-    res = r.ik_numeric(SE3.stack([far, far]) if batch else far, mask=mask, rng=0)
+    many = SE3.stack([far] * (2 if batch is True else int(batch))) if batch else far
+    res = r.ik_numeric(many, mask=mask, rng=0)
     assert np.all(res.reason == "beyond_reach")
 
 
