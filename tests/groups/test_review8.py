@@ -89,3 +89,14 @@ def test_uncertain_poses_with_covariance_batches_that_do_not_broadcast_are_refus
         X.inv_uncertain(S2)
     Y, C = X.compose_uncertain(S, X, np.broadcast_to(S, (3, 6, 6)))
     assert Y.shape == (3,) and C.shape == (3, 6, 6)
+
+
+def test_se2_given_a_homogeneous_matrix_as_its_rotation_is_refused_not_read_as_angles():
+    with pytest.raises(InputError, match=r"SE2.from_matrix"):
+        SE2(np.eye(3))
+    with pytest.raises(InputError, match=r"SE2.from_matrix"):
+        SE2(np.broadcast_to(np.eye(3), (5, 3, 3)), [1.0, 2.0])
+    a = np.zeros((3, 3))  # angles of that batch shape: the documented route
+    assert SE2(SO2.from_angle(a), [1.0, 2.0]).shape == (3, 3)
+    assert SE2(0.5, [1.0, 2.0]).allclose(SE2.from_xytheta(1.0, 2.0, 0.5))
+    assert SE2(np.eye(2)).allclose(SE2())

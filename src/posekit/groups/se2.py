@@ -7,6 +7,7 @@ from typing import Any
 import numpy as np
 
 from posekit._array import as_array
+from posekit.errors import InputError
 from posekit.groups._base import (
     FRESH_DRIFT,
     Frames,
@@ -63,6 +64,12 @@ class SE2(RigidGroup):
             R = np.eye(2)
         elif isinstance(rotation, SO2):
             R = rotation._m
+        elif np.ndim(rotation) >= 2 and np.shape(rotation)[-2:] == (3, 3):
+            raise InputError(
+                "SE2(rotation, translation) takes an angle, an SO2 or (..., 2, 2) rotations; "
+                "for a (..., 3, 3) homogeneous matrix use SE2.from_matrix(M) (angles of that "
+                "batch shape: SE2(SO2.from_angle(a), t))"
+            )
         elif np.ndim(rotation) == 0 or np.shape(rotation)[-2:] != (2, 2):
             R = SO2.from_angle(rotation)._m  # an angle (or angles) in radians
         else:
