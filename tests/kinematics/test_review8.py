@@ -155,3 +155,12 @@ def test_joint_and_dh_limits_that_are_not_a_pair_of_numbers_are_refused_clearly(
         DHLink(0.0, 0.0, 0.0, qlim=qlim)
     assert DHLink(0.0, 0.0, 0.0, qlim=[-90, 90], degrees=True).qlim == (-np.pi / 2, np.pi / 2)
     assert Joint("prismatic", qlim=np.array([0, 1]), name="j").limits == (0.0, 1.0)
+
+
+def test_random_q_takes_numpy_integer_sizes_and_names_a_bad_one():
+    r = puma560()
+    assert r.random_q(0, np.int64(3)).shape == (3, 6)
+    assert np.array_equal(r.random_q(0, np.int64(3)), r.random_q(0, 3))
+    assert r.random_q(0, (np.int64(2), 3)).shape == (2, 3, 6)
+    with pytest.raises(TypeError, match="batch shape"):
+        r.random_q(0, 3.0)

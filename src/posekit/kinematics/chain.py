@@ -32,6 +32,7 @@ from posekit._array import as_array
 from posekit._fast import kernel
 from posekit.errors import InputError
 from posekit.groups import SE3
+from posekit.groups._base import batch_shape
 from posekit.kinematics import joints as jt
 from posekit.kinematics.joints import Frame, Joint
 from posekit.kinematics.results import broadcast_shapes
@@ -185,7 +186,7 @@ class Robot:
     def random_q(self, rng: Any = None, size: int | tuple[int, ...] = ()) -> np.ndarray:
         """Uniform configurations ``(*size, n)`` in the limits; unbounded revolute joints in
         ``[-pi, pi]``, unbounded prismatic ones in ``[-PRISMATIC_BOX, PRISMATIC_BOX]``."""
-        shape = (size,) if isinstance(size, int) else tuple(size)
+        shape = batch_shape(size)  # an int (numpy's too) or a tuple of ints
         gen = rng if isinstance(rng, np.random.Generator) else np.random.default_rng(rng)
         # = gen.uniform(lo, hi, size), bit for bit (numpy computes low + (high - low) * u), 4x
         # faster than its broadcasting of array bounds
