@@ -100,3 +100,28 @@ def test_se2_given_a_homogeneous_matrix_as_its_rotation_is_refused_not_read_as_a
     assert SE2(SO2.from_angle(a), [1.0, 2.0]).shape == (3, 3)
     assert SE2(0.5, [1.0, 2.0]).allclose(SE2.from_xytheta(1.0, 2.0, 0.5))
     assert SE2(np.eye(2)).allclose(SE2())
+
+
+@pytest.mark.parametrize(
+    "build",
+    [
+        lambda: SO3.from_ypr([0.0, 1.0], [0.0, 1.0, 2.0], 0.0),
+        lambda: SO3.from_axis_angle(np.ones((2, 3)), np.ones(3)),
+        lambda: SO3.random(3, rng=0).as_euler(
+            "xyz", convention="intrinsic", previous=np.zeros((2, 3))
+        ),
+    ],
+)
+def test_so3_builders_with_batches_that_do_not_broadcast_name_the_shapes(build):
+    with pytest.raises(InputError, match=r"\(2,\) and \(3,\)|\(3,\) and \(2,\)"):
+        build()
+
+
+def test_so3_builders_still_broadcast():
+    assert SO3.from_ypr([0.0, 1.0], [[0.0], [1.0], [2.0]], 0.0).shape == (3, 2)
+    assert SO3.from_axis_angle(np.ones((2, 1, 3)), np.ones(3)).shape == (2, 3)
+    R = SO3.random(3, rng=0)
+    prev = R.as_euler("xyz", convention="intrinsic")[0]  # one previous for every element
+    got = R.as_euler("xyz", convention="intrinsic", previous=prev)
+    assert got.shape == (3, 3)
+    assert SO3.from_euler(got, "xyz", convention="intrinsic").allclose(R, atol=1e-12)

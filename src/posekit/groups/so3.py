@@ -32,6 +32,15 @@ def _angle(angle: Any, degrees: bool, name: str = "angle") -> np.ndarray:
     return np.deg2rad(a) if degrees else a
 
 
+def _broadcast(what: str, *shapes: tuple[int, ...]) -> None:
+    """InputError naming the batch shapes unless they broadcast."""
+    try:
+        np.broadcast_shapes(*shapes)
+    except ValueError:
+        listed = " and ".join(map(str, shapes))
+        raise InputError(f"cannot {what}: batch shapes {listed} do not broadcast") from None
+
+
 def _not_a_rotation(
     err: float, det: float, atol: float, index: tuple[int, ...] | None
 ) -> NotARotationError:
@@ -132,6 +141,7 @@ class SO3(RotationGroup):
         theta = _angle(angle, degrees)
         if n.ndim == 1 and theta.ndim == 0 and np.isfinite(theta):  # one rotation, fast path
             return cls._unchecked(so3.matrix_from_rotvec(n * float(theta)), check_frames(frames))
+        _broadcast("build rotations from axes and angles", n.shape[:-1], theta.shape)
         with np.errstate(invalid="ignore"):  # inf angle: NaN rotation, no warning
             v = n * theta[..., None]
         return cls._unchecked(so3.matrix_from_rotvec(v), check_frames(frames))
@@ -172,6 +182,8 @@ class SO3(RotationGroup):
         rotation about the locked axis. ``previous (..., 3)`` keeps a trajectory continuous:
         nearest branch, free angle from ``previous``, unwrapped (may leave ``[-π, π]``).
         """
+        if previous is not None:
+            _broadcast("continue Euler angles from previous", self.shape, np.shape(previous)[:-1])
         return euler.euler_from_matrix(
             self._m, seq, convention=convention, degrees=degrees, previous=previous
         )
@@ -210,12 +222,9 @@ class SO3(RotationGroup):
             )
         if all(isinstance(a, float | int) for a in (yaw, pitch, roll)):  # three numbers: fast
             return cls.from_euler([yaw, pitch, roll], "zy'x''", degrees=degrees, frames=frames)
-        angles = np.stack(
-            np.broadcast_arrays(
-                *(as_array(a, (), n) for a, n in ((yaw, "yaw"), (pitch, "pitch"), (roll, "roll")))
-            ),
-            axis=-1,
-        )
+        parts = [as_array(a, (), n) for a, n in ((yaw, "yaw"), (pitch, "pitch"), (roll, "roll"))]
+        _broadcast("build rotations from yaw, pitch and roll", *(a.shape for a in parts))
+        angles = np.stack(np.broadcast_arrays(*parts), axis=-1)
         return cls.from_euler(angles, "zy'x''", degrees=degrees, frames=frames)
 
     def as_ypr(self, *, degrees: bool = False, previous: Any = None) -> np.ndarray:
