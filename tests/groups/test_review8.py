@@ -125,3 +125,21 @@ def test_so3_builders_still_broadcast():
     got = R.as_euler("xyz", convention="intrinsic", previous=prev)
     assert got.shape == (3, 3)
     assert SO3.from_euler(got, "xyz", convention="intrinsic").allclose(R, atol=1e-12)
+
+
+@pytest.mark.parametrize("batch", [False, True])
+@pytest.mark.parametrize("G, n", [(SE3, 4), (SE2, 3)])
+def test_a_bottom_row_accepted_within_atol_is_stored_exactly(G, n, batch):
+    M = np.eye(n)
+    M[0, n - 1] = 1.0
+    M[n - 1, 0], M[n - 1, n - 1] = 5e-7, 1.0 + 5e-7  # within the default atol 1e-6
+    X = G.from_matrix(np.stack([M, M]) if batch else M)
+    m = X.as_matrix()
+    assert np.array_equal(m[..., n - 1, :], np.broadcast_to(np.eye(n)[-1], m.shape[:-1]))
+    assert np.array_equal(
+        m[..., : n - 1, :], np.broadcast_to(M[: n - 1], m.shape[:-2] + (n - 1, n))
+    )
+    assert np.allclose((X.inv() @ X).as_matrix(), np.eye(n), atol=1e-15)
+    bad = M.copy()
+    bad[0, 0] = np.nan
+    assert np.isnan(G.from_matrix(np.stack([bad, M])).as_matrix()[0]).all()

@@ -41,8 +41,9 @@ def validated_copy(
 
     Elements with a NaN or inf entry become all-NaN; a rotation block farther than ``atol``
     from orthonormal (or with ``det ≤ 0``) raises ``refuse(...)``; a bottom row farther than
-    ``atol`` from ``(0, …, 0, 1)`` raises :class:`InputError`; blocks within ``atol`` but
-    beyond :data:`PROJECT_ABOVE` are projected onto the nearest rotation.
+    ``atol`` from ``(0, …, 0, 1)`` raises :class:`InputError` (a nearer one is stored as
+    exactly ``(0, …, 0, 1)``); blocks within ``atol`` but beyond :data:`PROJECT_ABOVE` are
+    projected onto the nearest rotation.
     """
     atol = check_atol(atol)
     M = np.array(as_array(matrix, (n, n), name), dtype=np.float64, copy=True)
@@ -69,6 +70,9 @@ def validated_copy(
     if bad_rot.any():
         i = first_index(bad_rot)
         raise refuse(float(err[i]), float(det[i]), atol, None if single else i)
+    if n > k:  # accepted within atol: stored exactly, as the one-matrix path of SE3 stores it
+        M[..., k, :k] = 0.0
+        M[..., k, k] = 1.0
     M[nan_el] = np.nan
     with np.errstate(invalid="ignore"):
         drifted = err > PROJECT_ABOVE
