@@ -19,6 +19,7 @@ travel ``X_af(t) X_fc(s)``. A time outside an edge's stamps raises
 from __future__ import annotations
 
 import itertools
+import math
 from collections import deque
 from collections.abc import Iterator
 from typing import cast
@@ -182,9 +183,14 @@ class FrameGraph:
         """
         if method not in METHODS:
             raise InputError(f"expected method='slerp' or 'screw', got {method!r}")
-        ex = float(extrapolate)
+        try:  # seconds; a bool (as SE3.interpolate takes) would silently mean 1 s
+            ex = math.nan if isinstance(extrapolate, bool | str) else float(extrapolate)
+        except (TypeError, ValueError):
+            ex = math.nan
         if not ex >= 0:
-            raise InputError(f"expected extrapolate ≥ 0 seconds, got {extrapolate!r}")
+            raise InputError(
+                f"expected extrapolate as seconds ≥ 0 (a number, not a bool), got {extrapolate!r}"
+            )
         if source_at is not None or fixed is not None:
             if source_at is None or fixed is None or at is None:
                 raise InputError("time travel needs at=, source_at= and fixed= together")

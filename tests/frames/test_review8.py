@@ -47,3 +47,17 @@ def test_a_static_batch_path_at_times_broadcasts_with_the_times_or_is_refused():
     assert g.get("a", "c", at=0.0).shape == (4,)
     with pytest.raises(InputError, match=r"\(4,\) do not broadcast with times of shape \(3,\)"):
         g.get("a", "c", at=np.zeros(3))
+
+
+@pytest.mark.parametrize("extrapolate", [True, False, "1", None, -1.0, float("nan")])
+def test_extrapolate_must_be_seconds_not_a_bool(extrapolate):
+    g = _graph()
+    with pytest.raises(InputError, match="extrapolate as seconds"):
+        g.get("w", "c", at=2.5, extrapolate=extrapolate)
+
+
+def test_extrapolate_in_seconds_still_continues_the_last_interval():
+    g = _graph()
+    X = g.get("w", "c", at=2.5, extrapolate=0.5)
+    assert X.allclose(g.get("w", "c", at=[2.5], extrapolate=np.float64(0.5))[0], atol=1e-15)
+    assert g.get("w", "c", at=2.0, extrapolate=0).shape == ()
