@@ -164,3 +164,17 @@ def test_random_q_takes_numpy_integer_sizes_and_names_a_bad_one():
     assert r.random_q(0, (np.int64(2), 3)).shape == (2, 3, 6)
     with pytest.raises(TypeError, match="batch shape"):
         r.random_q(0, 3.0)
+
+
+def test_ik_path_takes_a_list_of_poses_and_names_bad_input():
+    from posekit.errors import InputError
+
+    r = puma560()
+    q = np.radians([[0, -40, 60, 10, 30, 45], [2, -42, 62, 9, 31, 44]])
+    poses = [r.fk(qq) for qq in q]
+    res = r.ik_path(poses, q[0])
+    assert np.all(res.success) and np.allclose(res.q, q, atol=1e-9)
+    with pytest.raises((InputError, TypeError), match="path of poses"):
+        r.ik_path("abc")
+    with pytest.raises(InputError, match="path of poses"):
+        r.ik_path([[1.0, 2.0], [3.0]])
