@@ -178,3 +178,24 @@ def test_ik_path_takes_a_list_of_poses_and_names_bad_input():
         r.ik_path("abc")
     with pytest.raises(InputError, match="path of poses"):
         r.ik_path([[1.0, 2.0], [3.0]])
+
+
+@pytest.mark.parametrize("change", ["modified", "five_rows", "prismatic", "alpha"])
+def test_ur_refuses_a_table_its_closed_form_does_not_solve(change):
+    from posekit.errors import InputError
+    from posekit.kinematics import DHLink
+    from posekit.kinematics.robots import ur5
+    from posekit.kinematics.ur import UR
+
+    links, kw = list(ur5().links), {}
+    if change == "modified":
+        kw["convention"] = "modified"  # FK modified, closed form standard: wrong q, valid True
+    elif change == "five_rows":
+        links = links[:5]
+    elif change == "prismatic":
+        links[1] = DHLink(links[1].alpha, links[1].a, links[1].d, joint="prismatic")
+    else:
+        links[0] = DHLink(0.0, 0.0, links[0].d)
+    with pytest.raises(InputError, match="UR-type standard DH table"):
+        UR(links, **kw)
+    assert UR(ur5().links).n == 6

@@ -35,6 +35,7 @@ from typing import Any
 
 import numpy as np
 
+from posekit.errors import InputError
 from posekit.kinematics import _closed_form
 from posekit.kinematics._closed_dispatch import limits, solve
 from posekit.kinematics.chain import wrap_to_limits
@@ -69,9 +70,17 @@ class UR(DHRobot):
         a = [lk.a for lk in self.links]
         d = [lk.d for lk in self.links]
         h = math.pi / 2
-        ok = np.allclose(al, [h, 0, 0, h, -h, 0], atol=1e-15) and a[0] == a[3] == a[4] == a[5] == 0
-        if not ok or d[1] != 0 or d[2] != 0 or np.any(self.offset != 0) or self.n != 6:
-            raise ValueError("expected a UR-type DH table (see posekit.kinematics.ur)")
+        ok = self.n == 6 and self.convention == "standard" and bool(self.revolute.all())
+        ok = ok and np.allclose(al, [h, 0, 0, h, -h, 0], atol=1e-15)
+        ok = ok and a[0] == a[3] == a[4] == a[5] == 0 and d[1] == d[2] == 0
+        if not ok or np.any(self.offset != 0):
+            raise InputError(
+                f"expected a UR-type standard DH table (got {self.n} {self.convention} rows; "
+                "6 revolute rows, alpha = (90, 0, 0, 90, "
+                "-90, 0) deg, a = (0, a2, a3, 0, 0, 0), d = (d1, 0, 0, d4, d5, d6), no offsets; "
+                f"see posekit.kinematics.ur), got alpha = {np.round(np.degrees(al), 6).tolist()} "
+                f"deg, a = {a}, d = {d}, offsets = {self.offset.tolist()}"
+            )
         self.a2, self.a3 = a[1], a[2]
         self.d1, self.d4, self.d5, self.d6 = d[0], d[3], d[4], d[5]
         self._cf = (self.a2, self.a3, self.d1, self.d4, self.d5, self.d6)
