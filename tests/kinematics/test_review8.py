@@ -199,3 +199,31 @@ def test_ur_refuses_a_table_its_closed_form_does_not_solve(change):
     with pytest.raises(InputError, match="UR-type standard DH table"):
         UR(links, **kw)
     assert UR(ur5().links).n == 6
+
+
+@pytest.mark.parametrize("n", [None, 2, 200])  # one pose, a numpy batch, the compiled loop
+def test_ur_nearest_at_a_singular_wrist_reproduces_the_pose(n):
+    from posekit.kinematics.robots import ur5
+
+    r = ur5()
+    q = np.array([0.3, -1.0, 1.2, -0.7, 0.0, 0.4])  # theta5 = 0: the wrist is singular
+    X = r.fk_matrix(q)
+    res = r.ik(X if n is None else np.broadcast_to(X, (n, 4, 4)))
+    assert np.any(res.singular_wrist)
+    for ref in (q, q + [0.0, 0.0, 0.0, 0.5, 0.0, 0.0], q + [0.0, 0.0, 0.0, 0.0, 0.0, 0.5]):
+        qn, found = res.nearest(ref)
+        assert np.all(found)
+        # moving theta4 with theta6 is no self-motion of the UR wrist: it moved the tool 4 cm
+        assert np.allclose(r.fk_matrix(qn), X, atol=1e-12)
+    # with q_ref the closed form itself picks theta6 nearest the reference
+    qn, found = r.ik(X, q_ref=q).nearest(q)
+    assert found and np.allclose(r.fk_matrix(qn), X, atol=1e-12)
+
+
+def test_puma_nearest_still_follows_its_wrist_self_motion():
+    r = puma560()
+    q = np.array([0.3, -1.0, 1.2, -0.7, 0.0, 0.4])
+    X = r.fk_matrix(q)
+    qn, found = r.ik(X).nearest(q + [0.0, 0.0, 0.0, 0.5, 0.0, 0.0])
+    assert found and np.isclose(qn[3], -0.2) and np.isclose(qn[3] + qn[5], q[3] + q[5])
+    assert np.allclose(r.fk_matrix(qn), X, atol=1e-12)

@@ -148,6 +148,9 @@ class ClosedFormIKResult:
     qlim: np.ndarray
 
     branches = BRANCHES
+    #: ``nearest`` moves wrist-singular slots along the wrist's self-motion (theta4 free,
+    #: theta6 compensating: the Puma's spherical wrist); False where that is not a self-motion.
+    wrist_self_motion = True
     shoulder = _S
     elbow = _E
     wrist = _W
@@ -166,9 +169,11 @@ class ClosedFormIKResult:
         """The in-limits solution closest (Euclidean, radians) to ``q_ref (..., 6)``.
 
         Every joint's 2 pi representatives are considered (theta6 has two legal ones when
-        ``|theta6| >= 94 deg``). In wrist-singular slots the solution first moves along the
-        self-motion: theta4 := ``q_ref``'s theta4 clipped into its limits, theta6 keeps
-        theta4 + theta6 (theta4 - theta6 where cos theta5 < 0). The batch shapes of the
+        ``|theta6| >= 94 deg``). In wrist-singular slots of the Puma the solution first moves
+        along the self-motion: theta4 := ``q_ref``'s theta4 clipped into its limits, theta6
+        keeps theta4 + theta6 (theta4 - theta6 where cos theta5 < 0); the UR family has no
+        such self-motion (``wrist_self_motion``): its slots are taken as solved (give
+        ``q_ref`` to :meth:`UR.ik` to choose theta6). The batch shapes of the
         result and of ``q_ref`` broadcast. Returns ``q (..., 6)`` (NaN where none) and
         ``found (...)`` (an ``np.bool_`` for a single pose). ``degrees=True``: ``q_ref`` in
         degrees and the returned ``q`` in degrees too. A batch runs the compiled loop of
@@ -189,7 +194,7 @@ def _nearest_numpy(
     q = np.broadcast_to(sol.q, (*shape, 8, 6))
     valid = np.broadcast_to(sol.valid, (*shape, 8))
     ref = np.broadcast_to(ref, (*shape, 6))
-    sing = np.broadcast_to(sol.singular_wrist, (*shape, 8))
+    sing = np.broadcast_to(sol.singular_wrist & sol.wrist_self_motion, (*shape, 8))
     if np.any(sing):
         lo, hi = sol.qlim[0, 3], sol.qlim[1, 3]
         t4 = np.broadcast_to(np.clip(ref[..., None, 3], lo, hi), (*shape, 8))
@@ -229,7 +234,9 @@ def _nearest_compiled(
         return None
     q = np.ascontiguousarray(np.broadcast_to(sol.q, (*shape, 8, 6)), dtype=np.float64)
     valid = np.ascontiguousarray(np.broadcast_to(sol.valid, (*shape, 8)), dtype=np.bool_)
-    sing = np.ascontiguousarray(np.broadcast_to(sol.singular_wrist, (*shape, 8)), dtype=np.bool_)
+    sing = np.ascontiguousarray(
+        np.broadcast_to(sol.singular_wrist & sol.wrist_self_motion, (*shape, 8)), dtype=np.bool_
+    )
     one = ref.ndim == 1 or math.prod(ref.shape[:-1]) == 1
     r = np.ascontiguousarray(ref.reshape(1, 6) if one else np.broadcast_to(ref, (*shape, 6)))
     lo = np.ascontiguousarray(sol.qlim[0] - LIMIT_TOL)
@@ -252,6 +259,9 @@ class URIKResult(ClosedFormIKResult):
     nearest ``q_ref`` among those whose planar arm reaches."""
 
     branches = UR_BRANCHES
+    #: theta4 and theta6 are not a self-motion of the UR wrist (moving theta4 moves the tool):
+    #: ``nearest`` takes the slots as solved; ``UR.ik(X, q_ref=...)`` chooses theta6.
+    wrist_self_motion = False
 
 
 def reference(q_ref: Any, degrees: bool = False) -> np.ndarray:
