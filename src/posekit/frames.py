@@ -19,12 +19,14 @@ travel ``X_af(t) X_fc(s)``. A time outside an edge's stamps raises
 from __future__ import annotations
 
 import itertools
+import math
 from collections import deque
 from collections.abc import Iterator
 from typing import cast
 
 import numpy as np
 
+from posekit._array import as_array
 from posekit._stamped import METHODS, StampedEdge, Step, chain_one, flat, matrix_flat
 from posekit.errors import FrameError, InputError
 from posekit.groups import SE3
@@ -181,9 +183,14 @@ class FrameGraph:
         """
         if method not in METHODS:
             raise InputError(f"expected method='slerp' or 'screw', got {method!r}")
-        ex = float(extrapolate)
+        try:  # seconds; a bool (as SE3.interpolate takes) would silently mean 1 s
+            ex = math.nan if isinstance(extrapolate, bool | str) else float(extrapolate)
+        except (TypeError, ValueError):
+            ex = math.nan
         if not ex >= 0:
-            raise InputError(f"expected extrapolate ≥ 0 seconds, got {extrapolate!r}")
+            raise InputError(
+                f"expected extrapolate as seconds ≥ 0 (a number, not a bool), got {extrapolate!r}"
+            )
         if source_at is not None or fixed is not None:
             if source_at is None or fixed is None or at is None:
                 raise InputError("time travel needs at=, source_at= and fixed= together")
@@ -195,10 +202,11 @@ class FrameGraph:
             if plan is not None:
                 return self._one(plan, float(at), a, c, method, ex)
         path = self._path(a, c)
-        if len(path) == 1:
-            return SE3._unchecked(np.eye(4), (a, c))
-        if at is not None:
-            t = np.asarray(at, dtype=np.float64)
+        t = None if at is None else as_array(at, (), "times at")
+        if len(path) == 1:  # the identity, at every time of `at`
+            eye = np.eye(4) if t is None else np.broadcast_to(np.eye(4), t.shape + (4, 4)).copy()
+            return SE3._unchecked(eye, (a, c))
+        if t is not None:
             if t.ndim == 0:
                 plan = self._plan(a, c)
                 if plan is not None:
@@ -274,7 +282,14 @@ class FrameGraph:
                     f"shape {t.shape}"
                 ) from None
         X = cast(np.ndarray, X)  # a path of two or more frames has an edge
-        return np.array(np.broadcast_to(X, t.shape + X.shape[-2:]) if X.ndim == 2 else X)
+        try:  # static edges only: still the batch shape of the times (broadcast)
+            shape = np.broadcast_shapes(t.shape, X.shape[:-2])
+        except ValueError:
+            raise InputError(
+                f"the batches along {' -> '.join(path)} {X.shape[:-2]} do not broadcast with "
+                f"times of shape {t.shape}"
+            ) from None
+        return np.array(np.broadcast_to(X, shape + X.shape[-2:]))  # a copy, never an edge's
 
     def stamps(self, a: str, b: str) -> np.ndarray:
         """The sorted stamps ``(K,)`` of the dynamic edge between ``a`` and ``b`` (a copy)."""

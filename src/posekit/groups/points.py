@@ -76,7 +76,14 @@ class _Located:
                 f"a single {type(self).__name__[:-1].lower()} cannot be indexed (batch shape ())"
             )
         idx = index if isinstance(index, tuple) else (index,)
-        return type(self)._wrap(self._xyz[idx + (slice(None),)], self._frame)
+        try:
+            xyz = self._xyz[idx + (slice(None),)]
+        except IndexError as exc:  # numpy counts the coordinate axis in its message
+            raise IndexError(
+                f"cannot index {type(self).__name__} of batch shape {self.shape} with {index!r} "
+                f"({len(self.shape)} batch axes; the coordinate axis is not indexable)"
+            ) from exc
+        return type(self)._wrap(xyz, self._frame)
 
     def _same_frame(self, other: _Located, op: str) -> str | None:
         if self._frame is not None and other._frame is not None and self._frame != other._frame:
@@ -85,6 +92,20 @@ class _Located:
                 "express both in one frame first"
             )
         return self._frame if other._frame is not None else None
+
+    def _op(self, other: _Located, what: str, sub: bool) -> tuple[np.ndarray, str | None]:
+        """``self ∓ other`` coordinates (dimensions and batch shapes checked) and the frame."""
+        frame = self._same_frame(other, what)
+        a, b = self._xyz, other._xyz
+        try:
+            if a.shape[-1] != b.shape[-1]:
+                raise ValueError
+            return (a - b if sub else a + b), frame
+        except ValueError:
+            raise InputError(
+                f"cannot {what} {other._what} of shape {b.shape} and {self._what} of shape "
+                f"{a.shape}: the batch shapes must broadcast and the dimensions (2 or 3) agree"
+            ) from None
 
     def __eq__(self, other: object) -> Any:
         """Elementwise ``(...)``: same kind, frames that agree, coordinates equal (exactly)."""
@@ -130,14 +151,14 @@ class Points(_Located):
 
     def __sub__(self, other: Any) -> Any:
         if isinstance(other, Points):
-            return Vectors._wrap(self._xyz - other._xyz, self._same_frame(other, "subtract"))
+            return Vectors._wrap(*self._op(other, "subtract", True))
         if isinstance(other, Vectors):
-            return Points._wrap(self._xyz - other._xyz, self._same_frame(other, "subtract"))
+            return Points._wrap(*self._op(other, "subtract", True))
         return NotImplemented
 
     def __add__(self, other: Any) -> Any:
         if isinstance(other, Vectors):
-            return Points._wrap(self._xyz + other._xyz, self._same_frame(other, "add"))
+            return Points._wrap(*self._op(other, "add", False))
         return NotImplemented
 
 
@@ -149,14 +170,14 @@ class Vectors(_Located):
 
     def __add__(self, other: Any) -> Any:
         if isinstance(other, Vectors):
-            return Vectors._wrap(self._xyz + other._xyz, self._same_frame(other, "add"))
+            return Vectors._wrap(*self._op(other, "add", False))
         if isinstance(other, Points):
-            return Points._wrap(self._xyz + other._xyz, self._same_frame(other, "add"))
+            return Points._wrap(*self._op(other, "add", False))
         return NotImplemented
 
     def __sub__(self, other: Any) -> Any:
         if isinstance(other, Vectors):
-            return Vectors._wrap(self._xyz - other._xyz, self._same_frame(other, "subtract"))
+            return Vectors._wrap(*self._op(other, "subtract", True))
         return NotImplemented
 
     def __neg__(self) -> Vectors:

@@ -17,6 +17,7 @@ from posekit.groups._base import (
     FRESH_DRIFT,
     Frames,
     MatrixGroup,
+    batch_mismatch,
     check_bottom_row,
     check_frames,
     check_same_group,
@@ -55,6 +56,19 @@ def _renormalize(X: np.ndarray) -> np.ndarray:
     return X
 
 
+def _cov_batches(what: str, *parts: Any) -> None:
+    """InputError unless the batch shapes of poses and covariances ``(..., 6, 6)`` broadcast."""
+    shapes = [p if isinstance(p, tuple) else p.shape[:-2] for p in parts]
+    try:
+        np.broadcast_shapes(*shapes)
+    except ValueError:
+        raise InputError(
+            f"cannot {what}: batch shapes of poses and covariances "
+            + " and ".join(map(str, shapes))
+            + " do not broadcast"
+        ) from None
+
+
 class SE3(RigidGroup):
     """Rigid transforms ``X_AB = [[R_AB, p_AB], [0, 1]]``, batched; ``a @ b`` composes (frames
     checked), ``X @ points`` / ``apply`` maps points (rotated and translated), ``apply_vectors``
@@ -90,7 +104,12 @@ class SE3(RigidGroup):
     ):
         R = np.eye(3) if rotation is None else _rotation_matrix(rotation)
         t = np.zeros(3) if translation is None else as_array(translation, (3,), "translations")
-        self._m = se3.from_rt(R, t)
+        try:
+            self._m = se3.from_rt(R, t)
+        except ValueError:
+            raise batch_mismatch(
+                "build SE3(rotation, translation)", R.shape[:-2], t.shape[:-1]
+            ) from None
         part = rotation._frames if isinstance(rotation, SO3) else None
         self._frames = frames_from_parts(part, frames, "rotation")
         self._drift = rotation._drift if isinstance(rotation, SO3) else FRESH_DRIFT
@@ -237,6 +256,7 @@ class SE3(RigidGroup):
         from posekit.ops import uncertainty
 
         X_AC = self @ other  # labels checked, batch shapes too
+        _cov_batches("compose uncertain poses", self.shape, S1, other.shape, S2)
         _, S = uncertainty.compose(self._m, S1, other._m, S2, second_order)
         return X_AC, S
 
@@ -246,5 +266,6 @@ class SE3(RigidGroup):
         from posekit.ops import uncertainty
 
         X_BA = self.inv()
+        _cov_batches("invert an uncertain pose", self.shape, S)
         _, S_BA = uncertainty.inverse(self._m, S)
         return X_BA, S_BA
