@@ -8,6 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
+from posekit.errors import InputError
 from posekit.ops.euler import (
     GIMBAL_LOCK_TOL,
     SEQUENCES,
@@ -287,6 +288,8 @@ def test_previous_unwraps_beyond_pi_and_broadcasts():
     assert shared.shape == (3, 3)
     deg = euler_from_matrix(R[5], "zy'x''", degrees=True, previous=np.degrees(true[4]))
     np.testing.assert_allclose(deg, np.degrees(true[5]), atol=1e-10)
+    with pytest.raises(InputError, match=r"shape \(4, 3\) do not broadcast .* \(50, 3, 3\)"):
+        euler_from_matrix(R, "zy'x''", previous=true[:4])  # before: numpy's bare ValueError
 
 
 # ----------------------------------------------------------------------------- notation & bad input

@@ -39,7 +39,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from posekit._array import EPS, as_array, blocked
-from posekit.errors import EulerSequenceError
+from posekit.errors import EulerSequenceError, InputError
 
 __all__ = [
     "GIMBAL_LOCK_TOL",
@@ -418,6 +418,14 @@ def euler_from_matrix(
             alpha = _alpha(m, sq, gamma, _NumpyOps)
         else:
             prev = as_array(previous, (3,), "previous Euler angles")
+            try:
+                np.broadcast_shapes(M.shape[:-2], prev.shape[:-1])
+            except ValueError:
+                raise InputError(
+                    f"previous Euler angles of shape {prev.shape} do not broadcast with "
+                    f"rotation matrices of shape {M.shape} (batch shapes "
+                    f"{prev.shape[:-1]} and {M.shape[:-2]})"
+                ) from None
             prev = np.radians(prev) if degrees else prev
             alpha, beta, gamma = _follow(m, sq, beta, gamma, lock, prev)
         out = np.stack(np.broadcast_arrays(alpha, beta, gamma), axis=-1)
