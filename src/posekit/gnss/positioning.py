@@ -152,9 +152,13 @@ def spp(
 
 
 def _code(obs: Observations, names: tuple[str, ...], band: str) -> np.ndarray:
+    """The first present code of ``names``, NaN where not a range (a zero, RINEX's "missing",
+    or negative)."""
     for name in names:
         if name in obs.data:
-            return obs.data[name]
+            P = np.asarray(obs.data[name], dtype=float)
+            with np.errstate(invalid="ignore"):
+                return np.where(P > 0.0, P, np.nan)
     raise InputError(f"{obs.source}: no {band} pseudorange; expected one of {names}")
 
 

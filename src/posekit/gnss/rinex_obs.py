@@ -5,8 +5,10 @@ types (``# / TYPES OF OBSERV`` in 2.x, ``SYS / # / OBS TYPES`` in 3.x), interval
 time system. Epochs with flag 0 or 1 are read; event records (flags 2-5) are skipped with their
 header lines, and flag 6 (cycle-slip records, laid out like observations) is read past. Other
 constellations (GLONASS, Galileo, ...) are read past and counted in ``skipped``. Missing values
-are NaN. Observation epochs are taken on the GPS time scale (the GPS receivers' RINEX default;
-``TIME OF FIRST OBS`` must say ``GPS``).
+are NaN: blank fields and values written as 0.0 ("missing observations are written as 0.0 or
+blanks", RINEX 2.11 Table A2; the 3.0x documents say the same). Observation epochs are taken
+on the GPS time scale (the GPS receivers' RINEX default; ``TIME OF FIRST OBS`` must say
+``GPS``).
 """
 
 from __future__ import annotations
@@ -230,7 +232,9 @@ def _epoch_time(text: str, lines: Lines, version: int) -> tuple[int, float]:
 
 
 def _value(field: str, lines: Lines) -> float:
-    return optional_number(field, lines, "an observation")
+    """One observation; blank or 0.0 (RINEX's two spellings of "missing") is NaN."""
+    value = optional_number(field, lines, "an observation")
+    return value if value != 0.0 else math.nan
 
 
 def _assemble(header: ObsHeader, epochs: list, source: str) -> Observations:

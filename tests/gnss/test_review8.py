@@ -1,0 +1,47 @@
+"""Session 8's defect hunt in posekit.gnss and `posekit gnss`: one regression test per defect."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from gnss_helpers import NAV, OBS, REFERENCE
+from posekit.gnss import error_summary, read_obs, spp
+
+
+def _zero_c1_of_g03(tmp_path):
+    """The 0759 file with the first epoch's C1 of G03 written as 0.000 (RINEX: missing)."""
+    lines = OBS.read_text().split("\n")
+    first = next(i for i, line in enumerate(lines) if line.startswith(" 05  4  2  0  0  0.0"))
+    g03 = lines[first + 1]  # the first satellite of the epoch line is G03
+    assert lines[first][32:35] == "G 3"
+    lines[first + 1] = g03[:16] + f"{0.0:14.3f}  " + g03[32:]
+    path = tmp_path / "zero.05o"
+    path.write_text("\n".join(lines))
+    return path
+
+
+def test_a_written_zero_observation_is_missing(tmp_path):
+    # RINEX 2.11 Table A2 and 3.0x: "missing observations are written as 0.0 or blanks"
+    obs = read_obs(_zero_c1_of_g03(tmp_path))
+    j = obs.satellites.index("G03")
+    assert np.isnan(obs.data["C1"][0, j])
+    assert obs.data["P2"][0, j] == pytest.approx(24767684.822)  # its other values are kept
+    fix = spp(obs, NAV)
+    assert fix.success.all()  # the epoch is fixed from the other 7 satellites
+    assert not fix.used[0, j] and fix.used[0].sum() == 7
+    assert np.linalg.norm(fix.position[0] - REFERENCE) < 5.0
+
+
+def test_spp_drops_a_zero_pseudorange_given_in_memory(obs, nav):
+    data = {k: v.copy() for k, v in obs.data.items()}
+    data["C1"][0, obs.satellites.index("G03")] = 0.0  # not a range: no satellite is at 0 m
+    from dataclasses import replace
+
+    fix = spp(replace(obs, data=data), nav)
+    assert fix.success[0] and fix.used[0].sum() == 7
+
+
+def test_error_summary_unchanged_on_the_real_file(obs, nav):
+    s = error_summary(spp(obs, nav), REFERENCE)  # the fixes above changed no real epoch
+    assert s.median_3d == pytest.approx(0.696, abs=1e-3) and s.epochs == 120
