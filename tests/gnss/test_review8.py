@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from gnss_helpers import NAV, OBS, REFERENCE
+from posekit.errors import InputError
 from posekit.gnss import error_summary, read_obs, spp
 
 
@@ -42,6 +43,39 @@ def test_spp_drops_a_zero_pseudorange_given_in_memory(obs, nav):
     assert fix.success[0] and fix.used[0].sum() == 7
 
 
+@pytest.mark.parametrize(
+    ("kw", "word"),
+    [
+        ({"humidity": float("nan")}, "humidity"),
+        ({"humidity": 1.5}, "humidity"),
+        ({"max_age": -5.0}, "max_age"),
+        ({"max_age": float("nan")}, "max_age"),
+    ],
+)
+def test_spp_refuses_bad_settings_up_front(obs, nav, kw, word):
+    # before: NaN humidity failed every epoch as "too_few_satellites", a negative or NaN
+    # max_age every epoch as "no_ephemeris", without saying why
+    with pytest.raises(InputError, match=word):
+        spp(obs, nav, **kw)
+
+
 def test_error_summary_unchanged_on_the_real_file(obs, nav):
     s = error_summary(spp(obs, nav), REFERENCE)  # the fixes above changed no real epoch
     assert s.median_3d == pytest.approx(0.696, abs=1e-3) and s.epochs == 120
+
+
+def test_saastamoinen_refuses_a_bool_and_accepts_numpy_numbers():
+    from posekit.gnss import saastamoinen_delay
+
+    with pytest.raises(InputError, match="humidity"):
+        saastamoinen_delay([0.6, 2.4, 0.0], 0.5, humidity=True)
+    one = saastamoinen_delay([0.6, 2.4, 0.0], 0.5, humidity=1.0)
+    assert saastamoinen_delay([0.6, 2.4, 0.0], 0.5, humidity=np.int64(1)) == one
+
+
+def test_select_refuses_a_negative_max_age(nav, obs):
+    from posekit.gnss import select
+
+    with pytest.raises(InputError, match="max_age"):
+        select(nav, obs.prn, obs.week, obs.tow, max_age=-1.0)
+    assert (select(nav, obs.prn, obs.week, obs.tow, max_age=0) == -1).sum() > 0  # 0 is valid

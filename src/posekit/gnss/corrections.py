@@ -18,6 +18,7 @@ from posekit.gnss.ephemeris import OMEGA_E, C
 __all__ = [
     "F_L1",
     "F_L2",
+    "check_humidity",
     "iono_free",
     "klobuchar_delay",
     "klobuchar_semicircles",
@@ -111,11 +112,17 @@ def saastamoinen_delay(
     humidity : float
         Relative humidity 0..1.
     """
-    if not isinstance(humidity, int | float | np.floating) or not 0.0 <= humidity <= 1.0:
-        raise InputError(f"expected humidity in [0, 1], got {humidity!r}")
+    check_humidity(humidity)
     g = as_array(llh, (3,), "llh")
     el = _radians(as_array(elevation, (), "elevation"), degrees)
     return saastamoinen_radians(_radians(g[..., 0], degrees), g[..., 2], el, np.sin(el), humidity)
+
+
+def check_humidity(humidity: object) -> None:
+    """A relative humidity in [0, 1] (a number, not a bool; NaN refused), else InputError."""
+    number = isinstance(humidity, int | float | np.integer | np.floating)
+    if isinstance(humidity, bool) or not number or not 0.0 <= float(humidity) <= 1.0:
+        raise InputError(f"expected humidity in [0, 1], got {humidity!r}")
 
 
 def saastamoinen_radians(

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from posekit.errors import InputError
 from posekit.gnss.rinex_nav import Ephemerides
 from posekit.gnss.time import SECONDS_PER_WEEK, wrap_half_week
 
@@ -29,6 +30,7 @@ __all__ = [
     "STATE_FIELDS",
     "C",
     "SatelliteState",
+    "check_max_age",
     "clock_from_fields",
     "clock_polynomial",
     "field_table",
@@ -78,6 +80,7 @@ def select(
     Where the nearest is not valid and the other neighbour is, the other.
     ``prn (S,)``, ``week, tow (T,)``.
     """
+    check_max_age(max_age)
     prn = np.atleast_1d(np.asarray(prn, dtype=np.int64))
     t = np.asarray(week, dtype=np.int64) * SECONDS_PER_WEEK + np.asarray(tow, dtype=float)
     t = np.atleast_1d(t)
@@ -98,6 +101,15 @@ def select(
         best = np.where((d_hi <= d_lo) & ok_hi | ~ok_lo, hi, lo)
         out[:, j] = np.where(ok_lo | ok_hi, cand[best], -1)
     return out
+
+
+def check_max_age(max_age: object) -> None:
+    """``max_age`` is None or a finite number of seconds ≥ 0, else :class:`InputError`."""
+    if max_age is None:
+        return
+    number = isinstance(max_age, int | float | np.integer | np.floating)
+    if isinstance(max_age, bool) or not number or not 0.0 <= float(max_age) < np.inf:
+        raise InputError(f"expected max_age as a finite number of seconds >= 0, got {max_age!r}")
 
 
 def fit_half_width(nav: Ephemerides) -> np.ndarray:

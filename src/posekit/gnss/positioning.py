@@ -32,6 +32,7 @@ from posekit.errors import InputError
 from posekit.geodesy import WGS84, aer_from_enu, geodetic_from_ecef, rotation_ecef_enu
 from posekit.gnss.bancroft import bancroft
 from posekit.gnss.corrections import (
+    check_humidity,
     iono_free,
     klobuchar_semicircles,
     saastamoinen_delay,
@@ -44,6 +45,7 @@ from posekit.gnss.ephemeris import (
     STATE_FIELDS,
     C,
     SatelliteState,
+    check_max_age,
     clock_from_fields,
     field_table,
     gather_fields,
@@ -144,6 +146,8 @@ def spp(
     mask = float(np.deg2rad(elevation_mask) if degrees else elevation_mask)
     if not -np.pi / 2 <= mask < np.pi / 2:  # NaN too
         raise InputError(f"expected elevation_mask in [-90°, 90°), got {elevation_mask!r}")
+    check_humidity(humidity)
+    check_max_age(max_age)
     o = obs if isinstance(obs, Observations) else read_obs(obs)
     n = nav if isinstance(nav, Ephemerides) else read_nav(nav)
     if iono == "klobuchar" and n.ion is None:
