@@ -120,8 +120,11 @@ def saastamoinen_delay(
 
 def check_humidity(humidity: object) -> None:
     """A relative humidity in [0, 1] (a number, not a bool; NaN refused), else InputError."""
-    number = isinstance(humidity, int | float | np.integer | np.floating)
-    if isinstance(humidity, bool) or not number or not 0.0 <= float(humidity) <= 1.0:
+    if (
+        isinstance(humidity, bool)
+        or not isinstance(humidity, int | float | np.integer | np.floating)
+        or not 0.0 <= float(humidity) <= 1.0
+    ):
         raise InputError(f"expected humidity in [0, 1], got {humidity!r}")
 
 

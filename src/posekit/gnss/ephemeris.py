@@ -107,8 +107,11 @@ def check_max_age(max_age: object) -> None:
     """``max_age`` is None or a finite number of seconds ≥ 0, else :class:`InputError`."""
     if max_age is None:
         return
-    number = isinstance(max_age, int | float | np.integer | np.floating)
-    if isinstance(max_age, bool) or not number or not 0.0 <= float(max_age) < np.inf:
+    if (
+        isinstance(max_age, bool)
+        or not isinstance(max_age, int | float | np.integer | np.floating)
+        or not 0.0 <= float(max_age) < np.inf
+    ):
         raise InputError(f"expected max_age as a finite number of seconds >= 0, got {max_age!r}")
 
 
