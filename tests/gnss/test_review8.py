@@ -7,7 +7,8 @@ import pytest
 
 from gnss_helpers import NAV, OBS, REFERENCE
 from posekit.errors import InputError
-from posekit.gnss import error_summary, read_obs, spp
+from posekit.gnss import error_summary, read_obs, sagnac_rotate, spp
+from posekit.gnss.ephemeris import OMEGA_E
 
 
 def _zero_c1_of_g03(tmp_path):
@@ -79,3 +80,21 @@ def test_select_refuses_a_negative_max_age(nav, obs):
     with pytest.raises(InputError, match="max_age"):
         select(nav, obs.prn, obs.week, obs.tow, max_age=-1.0)
     assert (select(nav, obs.prn, obs.week, obs.tow, max_age=0) == -1).sum() > 0  # 0 is valid
+
+
+def test_sagnac_rotate_broadcasts_its_batch_shapes():
+    s = np.array([[2.0e7, 1.0e7, 5.0e6]])  # (1, 3) against travel times (2,)
+    tau = np.array([0.07, 0.08])
+    got = sagnac_rotate(s, tau)
+    th = OMEGA_E * tau
+    x, y, z = s[0]
+    want = np.stack(
+        [np.cos(th) * x + np.sin(th) * y, np.cos(th) * y - np.sin(th) * x, np.full(2, z)], -1
+    )
+    assert got.shape == (2, 3)
+    np.testing.assert_allclose(got, want, rtol=0, atol=1e-8)
+
+
+def test_sagnac_rotate_names_shapes_that_do_not_broadcast():
+    with pytest.raises(InputError, match=r"\(2, 3\) and \(3,\)"):
+        sagnac_rotate(np.ones((2, 3)), np.ones(3))

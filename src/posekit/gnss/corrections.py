@@ -158,6 +158,13 @@ def sagnac_rotate(sat_ecef: object, travel_time: object) -> np.ndarray:
     under the signal; ~20-30 m at GPS ranges). IS-GPS-200N 20.3.3.4.3.4."""
     s = as_array(sat_ecef, (3,), "satellite positions")
     tau = as_array(travel_time, (), "travel time")
+    try:
+        batch = np.broadcast_shapes(s.shape[:-1], tau.shape)
+    except ValueError:
+        raise InputError(
+            "expected satellite positions (..., 3) and travel times (...) whose batch shapes "
+            f"broadcast, got {s.shape} and {tau.shape}"
+        ) from None
     theta = OMEGA_E * tau
     if np.all(np.abs(theta) < 1e-3):  # always for GPS (θ ~ 5e-6): Taylor, exact to round-off
         t2 = theta * theta  # (the next terms, θ⁶/720 and θ⁷/5040, are below 1e-21)
@@ -165,4 +172,5 @@ def sagnac_rotate(sat_ecef: object, travel_time: object) -> np.ndarray:
     else:
         c, sn = np.cos(theta), np.sin(theta)
     x, y = s[..., 0], s[..., 1]  # R_z(−θ) written out: 3 of its 9 entries are not 0 or 1
-    return np.stack([c * x + sn * y, c * y - sn * x, s[..., 2]], axis=-1)
+    z = np.broadcast_to(s[..., 2], batch)
+    return np.stack([c * x + sn * y, c * y - sn * x, z], axis=-1)
