@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from gnss_helpers import NAV, OBS, REFERENCE
+from posekit.cli.main import main
 from posekit.errors import InputError
 from posekit.gnss import error_summary, read_obs, sagnac_rotate, spp
 from posekit.gnss.ephemeris import OMEGA_E
@@ -98,3 +99,17 @@ def test_sagnac_rotate_broadcasts_its_batch_shapes():
 def test_sagnac_rotate_names_shapes_that_do_not_broadcast():
     with pytest.raises(InputError, match=r"\(2, 3\) and \(3,\)"):
         sagnac_rotate(np.ones((2, 3)), np.ones(3))
+
+
+def test_cli_output_into_a_missing_folder_names_the_users_path(tmp_path, capsys):
+    dest = tmp_path / "nowhere" / "fixes.csv"
+    assert main(["gnss", str(OBS), str(NAV), "--output", str(dest)]) == 1
+    err = capsys.readouterr().err
+    assert str(dest) in err and "does not exist" in err
+    assert ".part" not in err and ".fixes.csv." not in err  # not the temporary's name
+
+
+def test_cli_output_onto_a_folder_is_a_clear_error(tmp_path, capsys):
+    assert main(["gnss", str(OBS), str(NAV), "--output", str(tmp_path)]) == 1
+    assert "is a folder" in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []

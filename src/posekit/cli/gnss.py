@@ -17,10 +17,10 @@ from typing import Any
 
 import numpy as np
 
-from posekit._files import replaced_atomically
 from posekit.cli._common import numbers, subparser
 from posekit.cli.errors import UsageError
 from posekit.cli.parsing import Once
+from posekit.cli.writers import output_file
 
 EPILOG = """\
 examples:
@@ -93,8 +93,8 @@ def run(args: argparse.Namespace) -> int:
     table = _table(fix, reference)
     summary = _summary(fix, reference, error_summary)
     if args.output is not None:
-        with replaced_atomically(Path(args.output), suffix=".csv") as tmp:
-            tmp.write_text(_csv(table))
+        with output_file(Path(args.output), binary=False) as f:  # folder checked, fsynced
+            f.write(_csv(table))
     if args.json:
         doc: dict[str, Any] = {"command": "gnss", "summary": summary}
         if args.output is None:
