@@ -66,14 +66,18 @@ class Ellipsoid:
     def from_inverse_flattening(cls, a: float, inv_f: float, name: str = "") -> Ellipsoid:
         """Ellipsoid from ``a`` and ``1/f`` (``inv_f = inf`` gives a sphere)."""
         inv_f = _real(inv_f, "inv_f")
-        if inv_f == 0 or math.isnan(inv_f):
-            raise InputError(f"expected a nonzero inverse flattening 1/f, got {inv_f!r}")
+        if not (inv_f > 1 or inv_f < 0):  # f = 1/inv_f < 1; NaN and 0 too
+            raise InputError(
+                f"expected an inverse flattening 1/f > 1 (or < 0, prolate), got {inv_f!r}"
+            )
         return cls(a, 1.0 / inv_f, name)
 
     @classmethod
     def from_axes(cls, a: float, b: float, name: str = "") -> Ellipsoid:
         """Ellipsoid from its semi-major and semi-minor axes (``b > a`` is prolate)."""
         a, b = _real(a, "a"), _real(b, "b")
+        if not (math.isfinite(a) and a > 0):
+            raise InputError(f"expected a finite semi-major axis a > 0 (metres), got {a!r}")
         if not (math.isfinite(b) and b > 0):
             raise InputError(f"expected a finite semi-minor axis b > 0 (metres), got {b!r}")
         return cls(a, (a - b) / a, name)
