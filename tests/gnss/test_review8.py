@@ -8,7 +8,7 @@ import pytest
 from gnss_helpers import NAV, OBS, REFERENCE
 from posekit.cli.main import main
 from posekit.errors import InputError
-from posekit.gnss import error_summary, read_obs, sagnac_rotate, spp
+from posekit.gnss import error_summary, gps_from_calendar, read_obs, sagnac_rotate, spp
 from posekit.gnss.ephemeris import OMEGA_E
 
 
@@ -113,3 +113,26 @@ def test_cli_output_onto_a_folder_is_a_clear_error(tmp_path, capsys):
     assert main(["gnss", str(OBS), str(NAV), "--output", str(tmp_path)]) == 1
     assert "is a folder" in capsys.readouterr().err
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize(
+    ("hms", "want"),
+    [
+        ((23, 59, 60.0), (1317, 0.0)),  # Saturday 23:59:60 is the next week's start
+        ((23, 59, 60.5), (1317, 0.5)),
+        ((24, 0, 0.0), (1317, 0.0)),
+        ((0, 0, -1.0), (1316, 518399.0)),  # a negative second stays in the week
+        ((0, 0, 1e6), (1318, 1e6 - 86400.0 - 604800.0)),
+    ],
+)
+def test_tow_is_brought_into_the_week(hms, want):
+    # documented: tow in [0, 604800); before, (2005-04-02, 23:59:60) gave tow = 604800 of week 1316
+    week, tow = gps_from_calendar(2005, 4, 2, *hms)
+    assert (int(week), float(tow)) == want
+    assert 0.0 <= tow < 604800.0
+
+
+def test_tow_carry_keeps_non_finite_seconds_in_their_week():
+    week, tow = gps_from_calendar(2005, 4, 2, 0, 0, [np.nan, np.inf, -1e-20])
+    assert list(week) == [1316, 1316, 1316] and np.isnan(tow[0]) and tow[1] == np.inf
+    assert gps_from_calendar(1980, 1, 6, 0, 0, -1e-20) == (0, 0.0)  # rounds to the week start

@@ -64,6 +64,8 @@ def gps_from_calendar(
     Returns
     -------
     week : ndarray of int64, tow : ndarray of float64 (seconds of week)
+        ``tow`` in [0, 604800): a second 60, an hour 24 or a negative second carries into
+        the neighbouring week.
     """
     ints = [np.asarray(v) for v in (year, month, day, hour, minute)]
     for name, v in zip(("year", "month", "day", "hour", "minute"), ints, strict=True):
@@ -77,7 +79,20 @@ def gps_from_calendar(
     week = np.floor_divide(days, 7)
     s = as_array(second, (), "second")
     tow = (days - 7 * week) * 86400.0 + h * 3600.0 + mi * 60.0 + s
+    week, tow = _into_week(week, tow)
     return np.broadcast_arrays(week, tow)  # type: ignore[return-value]
+
+
+def _into_week(week: np.ndarray, tow: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(week, tow)`` with ``tow`` carried into [0, 604800) (second 60, hour 24, ...)."""
+    with np.errstate(invalid="ignore"):
+        carry = np.floor(tow / SECONDS_PER_WEEK)
+        carry = np.where(np.isfinite(carry), carry, 0.0)
+        tow = tow - carry * SECONDS_PER_WEEK
+        up = np.isfinite(tow) & (tow >= SECONDS_PER_WEEK)  # -1e-20 + 604800 rounds to 604800
+        carry = carry + up
+        tow = np.where(up, tow - SECONDS_PER_WEEK, tow)
+    return week + carry.astype(np.int64), tow
 
 
 def seconds_between(week: object, tow: object, week0: object, tow0: object) -> np.ndarray:
