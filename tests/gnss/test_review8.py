@@ -136,3 +136,26 @@ def test_tow_carry_keeps_non_finite_seconds_in_their_week():
     week, tow = gps_from_calendar(2005, 4, 2, 0, 0, [np.nan, np.inf, -1e-20])
     assert list(week) == [1316, 1316, 1316] and np.isnan(tow[0]) and tow[1] == np.inf
     assert gps_from_calendar(1980, 1, 6, 0, 0, -1e-20) == (0, 0.0)  # rounds to the week start
+
+
+@pytest.mark.parametrize("blunder", [5.0e6, -2.0e6])
+def test_raim_also_acts_when_a_gross_blunder_leaves_too_few_satellites(obs, nav, blunder):
+    # documented: "a failing epoch with >= 6 satellites is solved again without each satellite";
+    # before, only epochs failing the chi-square test were: a 5000 km blunder dragged the iterate
+    # until fewer than 4 satellites stayed above the mask ("too_few_satellites") and RAIM left it
+    from dataclasses import replace
+
+    j = obs.satellites.index("G07")
+    data = {k: v.copy() for k, v in obs.data.items()}
+    data["C1"][0, j] += blunder
+    bad = replace(obs, data=data)
+    plain = spp(bad, nav)
+    assert not plain.success[0] and plain.success[1:].all()
+    fde = spp(bad, nav, raim=True)
+    assert fde.success.all()
+    assert fde.excluded[0, j] and fde.excluded[0].sum() == 1 and not fde.excluded[1:].any()
+    good = spp(obs, nav)
+    assert good.used[0, j] and not fde.used[0, j]
+    np.testing.assert_array_equal(fde.used[0], good.used[0] & (np.arange(len(obs.prn)) != j))
+    assert np.linalg.norm(fde.position[0] - REFERENCE) < 5.0
+    np.testing.assert_array_equal(fde.position[1:], good.position[1:])

@@ -16,8 +16,9 @@ satellite columns; never over epochs):
    (the existing machinery) then converges the geometry to 0.1 mm with the last model and
    gives DOP, residuals and the verdict.
 4. Validation as RTKLIB's ``valsol``: χ² test of the normalised residuals at 0.1 % (reason
-   ``"residual_test"``) and GDOP ≤ 30; with ``raim=True`` a failing epoch with ≥ 6 satellites
-   is solved again without each satellite in turn and the best passing exclusion is kept.
+   ``"residual_test"``) and GDOP ≤ 30; with ``raim=True`` a failing epoch (any reason) with
+   ≥ 6 observed satellites is solved again without each satellite in turn and the best
+   passing exclusion is kept.
 """
 
 from __future__ import annotations
@@ -124,7 +125,8 @@ def spp(
     sagnac : bool
         Rotate satellites into the receive-time frame (False only to measure its effect).
     raim : bool
-        Exclude one satellite of an epoch that fails the residual test (RAIM-FDE).
+        Exclude one satellite of a failing epoch with >= 6 observed satellites (RAIM-FDE):
+        the failure may be the residual test or any other (a gross blunder).
     humidity : float
         Relative humidity of Saastamoinen's standard atmosphere (RTKLIB's pntpos: 0.7).
     max_age : float, optional
@@ -184,8 +186,9 @@ def _solve(
     fix["excluded"] = np.zeros(P.shape, bool)
     bad = _chi2_fails(fix)
     fix["reason"][bad] = RESIDUAL_TEST
-    if raim and bad.any():
-        _raim(model, fix, np.flatnonzero(bad & (np.sum(fix["w"] > 0, -1) >= 6)), mask, max_gdop)
+    failed = fix["reason"] != ""  # any failure, as RTKLIB's pntpos (not only the χ² test)
+    if raim and failed.any():
+        _raim(model, fix, np.flatnonzero(failed & (np.sum(valid, -1) >= 6)), mask, max_gdop)
     reason = fix["reason"]
     reason[(np.sum(has_obs, -1) >= 4) & (np.sum(valid, -1) < 4)] = NO_EPHEMERIS
     ok = reason == ""
@@ -414,8 +417,10 @@ def _chi2_fails(fix: dict[str, Any]) -> np.ndarray:
 
 
 def _raim(model: _Model, fix: dict[str, Any], rows: np.ndarray, mask: float, gdop: float) -> None:
-    """RAIM-FDE on the failing epochs ``rows``: solve without each satellite in turn (a loop
-    over satellite columns), keep the passing exclusion with the smallest χ²/dof."""
+    """RAIM-FDE on the failing epochs ``rows`` (whatever the reason: a gross blunder can drag
+    the iterate so far that too few satellites stay above the mask): solve without each
+    observed satellite in turn (a loop over satellite columns), keep the passing exclusion
+    with the smallest χ²/dof."""
     S = fix["w"].shape[-1]
     best = np.full(rows.size, np.inf)
     for j in range(S):
@@ -425,7 +430,7 @@ def _raim(model: _Model, fix: dict[str, Any], rows: np.ndarray, mask: float, gdo
         r = np.where(f["w"] > 0, f["residuals"], 0.0)
         dof = np.sum(f["w"] > 0, -1) - 4
         score = np.sum(f["w"] * r * r, -1) / np.maximum(dof, 1)
-        ok = (f["reason"] == "") & ~_chi2_fails(f) & (fix["w"][rows, j] > 0) & (score < best)
+        ok = (f["reason"] == "") & ~_chi2_fails(f) & model.valid[rows, j] & (score < best)
         best[ok] = score[ok]
         at = rows[ok]
         for key in _PER_EPOCH:
