@@ -159,3 +159,25 @@ def test_raim_also_acts_when_a_gross_blunder_leaves_too_few_satellites(obs, nav,
     np.testing.assert_array_equal(fde.used[0], good.used[0] & (np.arange(len(obs.prn)) != j))
     assert np.linalg.norm(fde.position[0] - REFERENCE) < 5.0
     np.testing.assert_array_equal(fde.position[1:], good.position[1:])
+
+
+def test_a_utf8_bom_and_utf8_header_text_are_read(tmp_path, obs):
+    # before: a BOM made line 1 unreadable ("expected a RINEX file starting with ..."), and a
+    # UTF-8 letter in a header line shifted its label (2 replacement characters for 1 letter),
+    # so MARKER NAME 'Zürich' was silently dropped
+    text = OBS.read_text().replace(f"{'0759':60}MARKER NAME", f"{'Zürich 0759':60}MARKER NAME")
+    path = tmp_path / "bom.05o"
+    path.write_bytes(b"\xef\xbb\xbf" + text.encode("utf-8"))
+    got = read_obs(path)
+    assert got.header.marker == "Zürich 0759"
+    assert got.header.version == 2.10 and len(got) == 120
+    np.testing.assert_array_equal(got.data["C1"], obs.data["C1"])
+
+
+def test_bytes_that_are_not_utf8_still_read_as_one_character_each(tmp_path, obs):
+    text = OBS.read_bytes().replace(
+        b"0759" + b" " * 56 + b"MARKER NAME", b"Z\xfcrich" + b" " * 54 + b"MARKER NAME"
+    )
+    path = tmp_path / "latin1.05o"
+    path.write_bytes(text)
+    assert read_obs(path).header.marker == "Z\ufffdrich"  # Latin-1 ü: one byte, one column

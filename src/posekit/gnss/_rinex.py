@@ -23,7 +23,9 @@ class Lines:
         self.name = os.fspath(path)
         self.number = 0
         try:
-            self._file: IO[str] = open(self.name, encoding="ascii", errors="replace")  # noqa: SIM115
+            # RINEX is ASCII; UTF-8 (with or without a BOM) keeps a header's columns where a
+            # writer put a letter such as 'ü', any other byte is one replacement character
+            self._file: IO[str] = open(self.name, encoding="utf-8-sig", errors="replace")  # noqa: SIM115
         except OSError as exc:
             raise InputError(f"cannot read RINEX file {self.name!r}: {exc.strerror}") from None
 
