@@ -29,7 +29,7 @@ def replaced_atomically(dest: Path, *, suffix: str = ".part") -> Iterator[Path]:
     tmp: Path | None = None
     try:
         with _signals_held():  # no Ctrl-C / SIGTERM between creating the file and naming it
-            fd, name = tempfile.mkstemp(dir=dest.parent, prefix=f".{dest.name}.", suffix=suffix)
+            fd, name = _mkstemp(dest, suffix)
             tmp = Path(name)
         os.close(fd)
         os.chmod(tmp, _mode_for(dest))  # mkstemp makes 0600
@@ -40,6 +40,15 @@ def replaced_atomically(dest: Path, *, suffix: str = ".part") -> Iterator[Path]:
             with contextlib.suppress(FileNotFoundError):
                 tmp.unlink()
         raise
+
+
+def _mkstemp(dest: Path, suffix: str) -> tuple[int, str]:
+    """The temporary next to ``dest``; an OSError (no folder, no permission) names ``dest``,
+    the path the caller knows, not the temporary's."""
+    try:
+        return tempfile.mkstemp(dir=dest.parent, prefix=f".{dest.name}.", suffix=suffix)
+    except OSError as exc:
+        raise type(exc)(exc.errno, exc.strerror, str(dest)) from None
 
 
 _HELD = [getattr(signal, n) for n in ("SIGINT", "SIGTERM", "SIGHUP") if hasattr(signal, n)]
