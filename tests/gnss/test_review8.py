@@ -181,3 +181,41 @@ def test_bytes_that_are_not_utf8_still_read_as_one_character_each(tmp_path, obs)
     path = tmp_path / "latin1.05o"
     path.write_bytes(text)
     assert read_obs(path).header.marker == "Z\ufffdrich"  # Latin-1 ü: one byte, one column
+
+
+def _rinex3_with_first_satellite_line(obs, tmp_path, replace_with):
+    from gnss_helpers import rinex3_obs
+
+    lines = rinex3_obs(obs, 3).split("\n")
+    i = next(k for k, line in enumerate(lines) if line.startswith(">"))
+    lines[i + 1] = replace_with(lines[i + 1])
+    path = tmp_path / "v3.rnx"
+    path.write_text("\n".join(lines))
+    return path, i + 2  # the file's line number of that satellite line
+
+
+@pytest.mark.parametrize(
+    "replace_with",
+    [lambda s: "", lambda s: "G", lambda s: "   " + s[3:], lambda s: "G1x" + s[3:]],
+    ids=["blank", "letter-only", "no-id", "not-digits"],
+)
+def test_rinex3_bad_satellite_id_names_the_line(obs, tmp_path, replace_with):
+    # before: IndexError (a blank line), ValueError from int('') (a bare 'G'), or the
+    # satellite silently counted as another system ('0') in skipped
+    path, number = _rinex3_with_first_satellite_line(obs, tmp_path, replace_with)
+    with pytest.raises(InputError, match=rf"line {number}: expected a satellite id"):
+        read_obs(path)
+
+
+def test_rinex3_lower_case_system_letter_is_gps(obs, tmp_path):
+    path, _ = _rinex3_with_first_satellite_line(obs, tmp_path, lambda s: "g" + s[1:])
+    got = read_obs(path)  # as the RINEX 2 reader already did: before, counted as system 'g'
+    assert "G03" in got.satellites and "g" not in got.skipped
+
+
+def test_rinex2_bad_satellite_id_names_the_epoch_line(tmp_path):
+    text = OBS.read_text().replace("0  8G 3G 7G 8G11", "0  8G 3GX7G 8G11", 1)
+    path = tmp_path / "bad.05o"
+    path.write_text(text)
+    with pytest.raises(InputError, match=r"line 18: expected a satellite id"):
+        read_obs(path)

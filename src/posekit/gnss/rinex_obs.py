@@ -186,7 +186,15 @@ def _sat_list_v2(line: str, lines: Lines, n: int) -> list[str]:
         line = lines.next("the continued satellite list of an epoch")
     if len(sats) != n:
         raise lines.error(f"expected {n} satellites in the epoch line", line)
-    return [("G" if s[0] == " " else s[0].upper()) + s[1:].replace(" ", "0") for s in sats]
+    return [_sat_id(s if s[0] != " " else "G" + s[1:], lines, line) for s in sats]
+
+
+def _sat_id(raw: str, lines: Lines, line: str) -> str:
+    """A satellite id ``'G03'`` from its 3 columns (``'G 3'``, ``'g03'``), or a clear error."""
+    sat = raw[:1].upper() + raw[1:3].replace(" ", "0")
+    if len(sat) != 3 or not sat[0].isalpha() or not (sat[1:].isdigit() and sat[1:].isascii()):
+        raise lines.error("expected a satellite id such as 'G03'", line)
+    return sat
 
 
 def _epochs_v3(lines: Lines, header: ObsHeader) -> list[tuple[int, float, int, dict]]:
@@ -206,7 +214,7 @@ def _epochs_v3(lines: Lines, header: ObsHeader) -> list[tuple[int, float, int, d
         values = {}
         for _ in range(n):
             text = lines.next("a satellite's observations")
-            sat = text[0:3].replace(" ", "0")
+            sat = _sat_id(text[0:3], lines, text)
             count = len(header.obs_types.get(sat[0], ()))
             values[sat] = [_value(text[3 + 16 * i : 17 + 16 * i], lines) for i in range(count)]
         out.append((week, tow, flag, values))
