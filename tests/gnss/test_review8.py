@@ -219,3 +219,20 @@ def test_rinex2_bad_satellite_id_names_the_epoch_line(tmp_path):
     path.write_text(text)
     with pytest.raises(InputError, match=r"line 18: expected a satellite id"):
         read_obs(path)
+
+
+def test_select_names_shapes_it_cannot_take(nav, obs):
+    # before: numpy's "could not broadcast input array from shape (2,2) into shape (2,)"
+    from posekit.gnss import select
+
+    with pytest.raises(InputError, match=r"\(T,\), got \(2,\) and \(2, 2\)"):
+        select(nav, [3, 7], obs.week[:4].reshape(2, 2), obs.tow[:4].reshape(2, 2))
+
+
+def test_satellite_state_refuses_an_index_beyond_the_records(nav, obs):
+    # before: IndexError "index 10000 is out of bounds for axis 1 with size 163"
+    from posekit.gnss import satellite_state
+
+    with pytest.raises(InputError, match=rf"-1 \.\. {len(nav) - 1} .*got 10000"):
+        satellite_state(nav, 10000, obs.week[0], obs.tow[0])
+    assert np.isnan(satellite_state(nav, -1, obs.week[0], obs.tow[0]).position).all()

@@ -84,6 +84,10 @@ def select(
     prn = np.atleast_1d(np.asarray(prn, dtype=np.int64))
     t = np.asarray(week, dtype=np.int64) * SECONDS_PER_WEEK + np.asarray(tow, dtype=float)
     t = np.atleast_1d(t)
+    if prn.ndim != 1 or t.ndim != 1:
+        raise InputError(
+            f"expected prn of shape (S,) and week, tow of shape (T,), got {prn.shape} and {t.shape}"
+        )
     toe_abs = nav["week"] * SECONDS_PER_WEEK + nav["toe"]
     limit = fit_half_width(nav) if max_age is None else np.full(len(nav), float(max_age))
     healthy = nav["health"] == 0
@@ -144,6 +148,10 @@ def gather_fields(nav: Ephemerides, index: np.ndarray, names: tuple[str, ...]) -
     """The fields ``names`` of the records ``index (...)`` (``nav.data`` or ``toc``,
     ``toc_week``), NaN where -1: one take from a ``(k, N + 1)`` table whose last column is NaN
     (so index -1 lands there)."""
+    if index.size and index.max() >= len(nav):
+        raise InputError(
+            f"expected ephemeris indices -1 .. {len(nav) - 1} (from select), got {int(index.max())}"
+        )
     return list(field_table(nav, names)[:, np.where(index >= 0, index, len(nav))])
 
 
