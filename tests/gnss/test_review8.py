@@ -236,3 +236,16 @@ def test_satellite_state_refuses_an_index_beyond_the_records(nav, obs):
     with pytest.raises(InputError, match=rf"-1 \.\. {len(nav) - 1} .*got 10000"):
         satellite_state(nav, 10000, obs.week[0], obs.tow[0])
     assert np.isnan(satellite_state(nav, -1, obs.week[0], obs.tow[0]).position).all()
+
+
+def test_cli_refuses_a_header_position_of_zeros_as_the_reference(tmp_path, capsys):
+    # RINEX writers put 0 0 0 where the position is unknown; before, the summary reported
+    # errors of 6371 km from the Earth's centre
+    x, y, z = (f"{v:14.4f}" for v in REFERENCE)
+    text = OBS.read_text().replace(f"{x}{y}{z}", f"{0.0:14.4f}" * 3, 1)
+    path = tmp_path / "zeros.05o"
+    path.write_text(text)
+    with pytest.raises(SystemExit) as info:
+        main(["gnss", str(path), str(NAV), "--reference-from-header"])
+    assert info.value.code == 2
+    assert "0 0 0 (unknown)" in capsys.readouterr().err

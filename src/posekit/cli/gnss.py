@@ -114,6 +114,11 @@ def _reference(args: argparse.Namespace, obs: Any) -> np.ndarray | None:
         ref = obs.header.approx_position
         if not np.all(np.isfinite(ref)):
             raise UsageError(f"{args.obs}: no APPROX POSITION XYZ in the header")
+        if not np.any(ref):  # writers put 0 0 0 where the position is unknown
+            raise UsageError(
+                f"{args.obs}: APPROX POSITION XYZ is 0 0 0 (unknown), not a reference; "
+                "give --reference X Y Z"
+            )
         return np.asarray(ref, dtype=float)
     return None
 
