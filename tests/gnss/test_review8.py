@@ -249,3 +249,13 @@ def test_cli_refuses_a_header_position_of_zeros_as_the_reference(tmp_path, capsy
         main(["gnss", str(path), str(NAV), "--reference-from-header"])
     assert info.value.code == 2
     assert "0 0 0 (unknown)" in capsys.readouterr().err
+
+
+def test_cli_output_onto_an_input_file_is_refused(tmp_path, capsys):
+    # before: `posekit gnss copy.o NAV --output copy.o` replaced the RINEX file with the CSV
+    copy = tmp_path / "copy.05o"
+    copy.write_bytes(OBS.read_bytes())
+    with pytest.raises(SystemExit) as info:
+        main(["gnss", str(copy), str(NAV), "--output", str(tmp_path / "." / copy.name)])
+    assert info.value.code == 2 and "is an input file" in capsys.readouterr().err
+    assert copy.read_bytes() == OBS.read_bytes()

@@ -85,6 +85,7 @@ def run(args: argparse.Namespace) -> int:
     mask = float(numbers([args.mask], "--mask")[0])
     if not 0.0 <= mask < 90.0:
         raise UsageError(f"expected --mask in [0, 90) degrees, got {args.mask}")
+    _check_output_is_not_an_input(args)
     obs, nav = read_obs(args.obs), read_nav(args.nav)
     reference = _reference(args, obs)
     iono = None if args.iono == "none" else args.iono
@@ -105,6 +106,16 @@ def run(args: argparse.Namespace) -> int:
         sys.stdout.write(_text(table))
     sys.stdout.write(_summary_text(summary))
     return 0
+
+
+def _check_output_is_not_an_input(args: argparse.Namespace) -> None:
+    """``--output`` naming the observation or navigation file would replace it with the CSV."""
+    if args.output is None:
+        return
+    out = Path(args.output).resolve()
+    for name in (args.obs, args.nav):
+        if Path(name).resolve() == out:
+            raise UsageError(f"--output {args.output} is an input file; it would be replaced")
 
 
 def _reference(args: argparse.Namespace, obs: Any) -> np.ndarray | None:
