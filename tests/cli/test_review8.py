@@ -17,3 +17,17 @@ def test_a_missing_folder_is_reported_with_the_destination_not_the_temporary(tmp
     assert info.value.filename == str(dest)
     assert ".part" not in str(info.value) and str(dest) in str(info.value)
     assert os.listdir(tmp_path) == []
+
+
+def test_a_structured_npy_is_named_as_such(tmp_path, capsys):
+    # before: "a 1-D array is one row of 3 (lat,lon,h), got shape (2,)": about the shape,
+    # while the array had the three columns as named fields
+    import numpy as np
+
+    from posekit.cli.main import main
+
+    path = tmp_path / "track.npy"
+    np.save(path, np.zeros(2, dtype=[("lat", "f8"), ("lon", "f8"), ("h", "f8")]))
+    assert main(["geo", "llh", "--input", str(path), "--to", "ecef"]) == 1
+    err = capsys.readouterr().err
+    assert "structured array with fields lat,lon,h" in err and "shape (n, 3)" in err

@@ -260,6 +260,11 @@ def npy_rows(path: Path, names: Sequence[str]) -> np.ndarray:
     as (1, k)), or a DataError saying what shape or dtype was expected and what came."""
     array = _open_npy(path)
     k = len(names)
+    if array.dtype.names is not None:  # a record array (e.g. pandas' to_records)
+        raise DataError(
+            f"{path}: a structured array with fields {','.join(array.dtype.names)}; expected "
+            f"a plain numeric array of shape (n, {k}) with columns {_fmt_names(names)}"
+        )
     if array.ndim == 1 and array.shape[0] == k:  # one row, as np.save(f, row) writes it
         array = array.reshape(1, k)
     if array.ndim == 1:
