@@ -259,3 +259,14 @@ def test_cli_output_onto_an_input_file_is_refused(tmp_path, capsys):
         main(["gnss", str(copy), str(NAV), "--output", str(tmp_path / "." / copy.name)])
     assert info.value.code == 2 and "is an input file" in capsys.readouterr().err
     assert copy.read_bytes() == OBS.read_bytes()
+
+
+def test_cli_names_its_own_option_when_the_nav_file_has_no_klobuchar(tmp_path, capsys):
+    # before: "no ION ALPHA / ION BETA for iono='klobuchar'", the library's keyword
+    nav = tmp_path / "noion.05n"
+    lines = NAV.read_text().splitlines(True)
+    nav.write_text("".join(x for x in lines if not x[60:].startswith(("ION ALPHA", "ION BETA"))))
+    assert main(["gnss", str(OBS), str(nav)]) == 1
+    err = capsys.readouterr().err
+    assert "--iono klobuchar" in err and "--iono none" in err and "iono='" not in err
+    assert main(["gnss", str(OBS), str(nav), "--iono", "none"]) == 0

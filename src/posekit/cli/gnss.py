@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from posekit.cli._common import numbers, subparser
-from posekit.cli.errors import UsageError
+from posekit.cli.errors import DataError, UsageError
 from posekit.cli.parsing import Once
 from posekit.cli.writers import output_file
 
@@ -90,6 +90,11 @@ def run(args: argparse.Namespace) -> int:
     reference = _reference(args, obs)
     iono = None if args.iono == "none" else args.iono
     tropo = None if args.tropo == "none" else args.tropo
+    if iono == "klobuchar" and nav.ion is None:  # the library's message names iono='klobuchar'
+        raise DataError(
+            f"{args.nav}: no ION ALPHA / ION BETA in the header for --iono klobuchar (the "
+            "default); give --iono iono-free or --iono none"
+        )
     fix = spp(obs, nav, elevation_mask=mask, degrees=True, iono=iono, tropo=tropo, raim=args.raim)
     table = _table(fix, reference)
     summary = _summary(fix, reference, error_summary)
