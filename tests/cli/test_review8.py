@@ -31,3 +31,17 @@ def test_a_structured_npy_is_named_as_such(tmp_path, capsys):
     assert main(["geo", "llh", "--input", str(path), "--to", "ecef"]) == 1
     err = capsys.readouterr().err
     assert "structured array with fields lat,lon,h" in err and "shape (n, 3)" in err
+
+
+def test_traj_says_when_the_rate_had_to_round(capsys):
+    # before: --duration 1 --rate 1.5 gave samples 0.5 s apart (2 Hz) without a word
+    from posekit.cli.main import main
+
+    q = ["0", "0", "90", "0", "0", "0"]
+    argv = ["traj", "puma560", "--from", *q, "--to", *q, "--duration", "1"]
+    assert main([*argv, "--rate", "1.5"]) == 0
+    out, err = capsys.readouterr()
+    assert [line.split(",")[0] for line in out.splitlines()[1:]] == ["0.0", "0.5", "1.0"]
+    assert "3 samples 0.5 s apart (2 Hz)" in err
+    assert main([*argv, "--rate", "2"]) == 0
+    assert capsys.readouterr().err == ""  # a whole number of steps: no note

@@ -58,6 +58,13 @@ def _times(duration: float, rate: float) -> np.ndarray:
     n = round(duration * rate) + 1
     if n < 2 or n > 10**8:
         raise UsageError(f"expected 2 .. 1e8 samples, got {n} (duration × rate + 1)")
+    if abs((n - 1) - duration * rate) > 1e-9 * duration * rate:  # the rate had to round
+        step = duration / (n - 1)
+        print(
+            f"posekit: note: --duration × --rate = {duration * rate:g} is not a whole number of "
+            f"steps: {n} samples {step:g} s apart ({1 / step:g} Hz), the last at --duration",
+            file=sys.stderr,
+        )
     return np.linspace(0.0, duration, n)
 
 
