@@ -145,20 +145,27 @@ def test_selection_uses_each_records_fit_interval(nav):
     t = nav["toe"][last] + np.array([7200.0, 7201.0, 10800.0, 10801.0])
     w = [int(nav["week"][last])] * 4
     assert list(select(nav, [3], w, t)[:, 0]) == [last, -1, -1, -1]
-    for hours, valid in ((6.0, [True, True, True, False]), (0.0, [True, False, False, False])):
+    # 1 h is the fit interval *flag* some writers put in this field (GPS fits are >= 4 h)
+    four = [True, False, False, False]
+    for hours, valid in ((6.0, [True, True, True, False]), (0.0, four), (1.0, four), (3.9, four)):
         data = {k: v.copy() for k, v in nav.data.items()}
         data["fit_interval"][last] = hours
         six = Ephemerides(nav.prn, nav.toc_week, nav.toc, data, nav.ion)
         assert list(select(six, [3], w, t)[:, 0] == last) == valid
         assert (select(six, [3], w, t, max_age=7200.0)[:, 0] == [last, -1, -1, -1]).all()
-    # the nearest record past its fit interval gives way to a valid neighbour
-    data = {k: v.copy() for k, v in nav.data.items()}
+    # the nearest record past its fit interval gives way to a valid neighbour: of G03's first
+    # two records (2 h apart) the first fits 14 h, the second 4 h; 2 h 20 min after the second
+    # toe it is the nearer one, but only the first is valid then
     first, second = cand[np.argsort(nav["week"][cand] * 604800.0 + nav["toe"][cand])[:2]]
-    data["fit_interval"][first] = 6.0
-    data["fit_interval"][second] = 1.0  # valid 30 min around its toe only
-    mixed = Ephemerides(nav.prn, nav.toc_week, nav.toc, data, nav.ion)
-    at = nav["toe"][second] - 2400.0  # 40 min before the second toe: nearer to it, but only
-    assert select(mixed, [3], [int(nav["week"][second])], [at])[0, 0] == first  # first valid
-    del data["fit_interval"]
+    pair = np.array([first, second])
+    data = {k: v[pair].copy() for k, v in nav.data.items()}
+    data["fit_interval"][:] = [14.0, 4.0]
+    mixed = Ephemerides(nav.prn[pair], nav.toc_week[pair], nav.toc[pair], data, nav.ion)
+    assert nav["toe"][second] - nav["toe"][first] == 7200.0
+    at = nav["toe"][second] + 8400.0
+    assert select(mixed, [3], [int(nav["week"][second])], [at])[0, 0] == 0  # the first
+    data["fit_interval"][:] = [4.0, 4.0]
+    assert select(mixed, [3], [int(nav["week"][second])], [at])[0, 0] == -1  # neither
+    data = {k: v for k, v in nav.data.items() if k != "fit_interval"}
     bare = Ephemerides(nav.prn, nav.toc_week, nav.toc, data, nav.ion)
     np.testing.assert_array_equal(fit_half_width(bare), 7200.0)

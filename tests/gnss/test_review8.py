@@ -270,3 +270,16 @@ def test_cli_names_its_own_option_when_the_nav_file_has_no_klobuchar(tmp_path, c
     err = capsys.readouterr().err
     assert "--iono klobuchar" in err and "--iono none" in err and "iono='" not in err
     assert main(["gnss", str(OBS), str(nav), "--iono", "none"]) == 0
+
+
+def test_a_fit_interval_flag_written_as_hours_does_not_halve_the_fixes(obs, nav):
+    # some writers put the fit interval flag (1: "more than 4 h") in RINEX's hours field;
+    # before, 1 was taken as a 1 h fit, every record valid 30 min around its toe only, and
+    # 60 of the 120 epochs failed as no_ephemeris
+    from dataclasses import replace
+
+    data = dict(nav.data)
+    data["fit_interval"] = np.ones(len(nav))
+    fix = spp(obs, replace(nav, data=data))
+    assert fix.success.all()
+    np.testing.assert_array_equal(fix.position, spp(obs, nav).position)

@@ -75,8 +75,8 @@ def select(
 
     Among the healthy records (health 0) of that PRN, the one with ``toe`` nearest the time
     (on a tie the later ``toe``) that is valid then: ``|t − toe|`` within half its fit
-    interval (:func:`fit_half_width`: the RINEX field in hours, 0 or absent meaning 4 h, so
-    2 h as RTKLIB's MAXDTOE), or within ``max_age`` seconds for every record when given.
+    interval (:func:`fit_half_width`: the RINEX field in hours, 0, absent or below 4 h
+    meaning 4 h, so 2 h as RTKLIB's MAXDTOE), or within ``max_age`` seconds for every record when given.
     Where the nearest is not valid and the other neighbour is, the other.
     ``prn (S,)``, ``week, tow (T,)``.
     """
@@ -121,11 +121,13 @@ def check_max_age(max_age: object) -> None:
 
 def fit_half_width(nav: Ephemerides) -> np.ndarray:
     """Half the fit interval of each record ``(N,)``, s: the RINEX "fit interval" in hours
-    (IS-GPS-200N 20.3.3.4.3.1: the curve fit interval, 4 h for the fit interval flag 0; RINEX
-    2.11 Table A4 writes 0 where unknown), 0, NaN (absent) or negative meaning 4 h."""
+    (IS-GPS-200N 20.3.3.4.3.1: the curve fit interval, 4 h for the fit interval flag 0 and
+    longer for flag 1; RINEX 2.11 Table A4 writes 0 where unknown). A GPS fit interval is never
+    shorter than 4 h, so anything below (0, the flag 1 that some writers put in this field,
+    NaN for absent, negative) means 4 h."""
     hours = nav.data.get("fit_interval", np.full(len(nav), np.nan))
     with np.errstate(invalid="ignore"):
-        return np.where(hours > 0, hours, 4.0) * 1800.0
+        return np.where(hours >= 4.0, hours, 4.0) * 1800.0
 
 
 def kepler(M: np.ndarray, e: np.ndarray) -> np.ndarray:
