@@ -283,3 +283,18 @@ def test_a_fit_interval_flag_written_as_hours_does_not_halve_the_fixes(obs, nav)
     fix = spp(obs, replace(nav, data=data))
     assert fix.success.all()
     np.testing.assert_array_equal(fix.position, spp(obs, nav).position)
+
+
+@pytest.mark.parametrize("shape", [(2, 3), (1, 1, 3), (121, 3)])
+def test_error_summary_names_a_reference_of_the_wrong_shape(obs, nav, shape):
+    # before: IndexError for (1, 1, 3), "cannot apply: batch shapes ..." for (2, 3)
+    fix = spp(obs, nav)
+    with pytest.raises(InputError, match=r"\(3,\) or \(T, 3\) = \(120, 3\), got"):
+        error_summary(fix, np.broadcast_to(REFERENCE, shape))
+
+
+def test_error_summary_takes_a_reference_per_epoch(obs, nav):
+    fix = spp(obs, nav)
+    one = error_summary(fix, REFERENCE)
+    per_epoch = error_summary(fix, np.tile(REFERENCE, (len(fix), 1)))
+    assert per_epoch.median_3d == pytest.approx(one.median_3d, abs=1e-9)

@@ -7,6 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from posekit._array import as_array
+from posekit.errors import InputError
 from posekit.geodesy import enu_frame, geodetic_from_ecef
 from posekit.gnss.solve import DOP
 
@@ -52,9 +53,15 @@ class SppResult:
         return geodetic_from_ecef(self.position, degrees=degrees)
 
     def enu(self, reference: object) -> np.ndarray:
-        """The fixes in the ENU frame at ``reference`` (ECEF ``(3,)``) ``(T, 3)`` m:
-        ``enu_frame(llh_ref).inv().apply(position)`` — errors are a frame lookup."""
+        """The fixes in the ENU frame at ``reference`` (ECEF ``(3,)``, or ``(T, 3)`` for a
+        reference per epoch) ``(T, 3)`` m: ``enu_frame(llh_ref).inv().apply(position)`` —
+        errors are a frame lookup."""
         ref = as_array(reference, (3,), "reference position")
+        if ref.shape[:-1] not in ((), (1,), (len(self),)):  # one reference, or one per epoch
+            raise InputError(
+                f"expected a reference position of shape (3,) or (T, 3) = ({len(self)}, 3), "
+                f"got {ref.shape}"
+            )
         X_ECEF_ENU = enu_frame(geodetic_from_ecef(ref))
         return X_ECEF_ENU.inv().apply(self.position)
 
@@ -75,7 +82,8 @@ class ErrorSummary:
 
 
 def error_summary(result: SppResult, reference: object) -> ErrorSummary:
-    """Median / 95th percentile / worst distance from ``reference`` (ECEF ``(3,)``).
+    """Median / 95th percentile / worst distance from ``reference`` (ECEF ``(3,)`` or
+    ``(T, 3)``).
 
     Percentiles use numpy's default (linear interpolation between order statistics).
     """
