@@ -28,3 +28,33 @@ def test_from_axes_and_inverse_flattening_still_agree():
     a, b = 3396190.0, 3376200.0  # Mars (IAU 2015): 1/f = 169.8944472236118
     assert Ellipsoid.from_axes(a, b).f == pytest.approx(1 / 169.8944472236118, rel=1e-13)
     assert Ellipsoid.from_inverse_flattening(a, math.inf).f == 0.0
+
+
+@pytest.mark.parametrize("n", [3, 40_000])  # one block, and a refusal in the second block
+def test_a_refused_latitude_names_its_point(n):
+    # before: ecef_from_geodetic's LatitudeError had index None (the local frames' had it), so
+    # `posekit geo llh 0 0 0 91 0 0` could not say which point
+    import numpy as np
+
+    from posekit.errors import LatitudeError
+    from posekit.geodesy import ecef_from_geodetic
+
+    llh = np.zeros((n, 3))
+    bad = n - 2
+    llh[bad, 0], llh[-1, 0] = 95.0, 96.0
+    with pytest.raises(LatitudeError) as info:
+        ecef_from_geodetic(llh, degrees=True)
+    assert info.value.index == (bad,) and info.value.value == 95.0
+    with pytest.raises(LatitudeError) as info:
+        ecef_from_geodetic(llh.reshape(-1, 1, 3)[-3:].reshape(1, 3, 3), degrees=True)
+    assert info.value.index == (0, 1)
+    with pytest.raises(LatitudeError) as info:
+        ecef_from_geodetic([95.0, 0.0, 0.0], degrees=True)
+    assert info.value.index is None  # one point: nothing to name
+
+
+def test_cli_names_the_refused_item(capsys):
+    from posekit.cli.main import main
+
+    assert main(["geo", "llh", "0", "0", "0", "91", "0", "0", "--to", "ecef"]) == 1
+    assert "(item 2)" in capsys.readouterr().err

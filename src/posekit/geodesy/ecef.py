@@ -30,7 +30,7 @@ import math
 
 import numpy as np
 
-from posekit._array import EPS, as_array, blocked
+from posekit._array import EPS, as_array, blocked, first_index
 from posekit._fast import kernel
 from posekit.errors import LatitudeError
 from posekit.geodesy.ellipsoid import WGS84, Ellipsoid
@@ -139,6 +139,19 @@ def ecef_from_geodetic(
         lat, lon, h = g.tolist()
         if math.isfinite(lat + lon + h) and abs(lat) <= (90.0 if degrees else 0.5 * math.pi):
             return _forward_one(lat, lon, h, ell, degrees)
+    try:
+        return _forward_many(g, ell, degrees)
+    except LatitudeError as exc:  # say which point (the blocks do not know their offset)
+        if g.ndim < 2 or exc.index is not None:
+            raise
+        outside = np.isfinite(g[..., 0]) & (
+            np.abs(g[..., 0]) > (90.0 if degrees else 0.5 * math.pi)
+        )
+        index = first_index(outside)
+        raise LatitudeError(str(exc), value=exc.value, degrees=degrees, index=index) from None
+
+
+def _forward_many(g: np.ndarray, ell: Ellipsoid, degrees: bool) -> np.ndarray:
     fast = kernel("ecef_from_geodetic", g.size)
     if fast is None:
         return blocked(lambda b, o: _forward_block(b, o, ell, degrees), g, 1, (3,), _BLOCK)
