@@ -298,3 +298,33 @@ def test_error_summary_takes_a_reference_per_epoch(obs, nav):
     one = error_summary(fix, REFERENCE)
     per_epoch = error_summary(fix, np.tile(REFERENCE, (len(fix), 1)))
     assert per_epoch.median_3d == pytest.approx(one.median_3d, abs=1e-9)
+
+
+_TYPES = "     4    L1    C1    L2    P2                              # / TYPES OF OBSERV"
+
+
+@pytest.mark.parametrize(
+    ("types", "message"),
+    [
+        (f"{'     6    L1    C1    L2    P2    S1':60}# / TYPES OF OBSERV", "line 13: expected 6"),
+        (_TYPES.replace("     4", "     3"), "line 12: expected 3 observation types in all"),
+    ],
+)
+def test_an_observation_type_count_that_disagrees_with_the_list_is_refused(
+    tmp_path, types, message
+):
+    # before: 6 declared and 5 listed read as 5 (the data lines of a 6-type file would then
+    # misalign: 1 line per satellite instead of 2); 3 declared and 4 listed silently dropped P2
+    assert len(types) == len(_TYPES)
+    path = tmp_path / "types.05o"
+    path.write_text(OBS.read_text().replace(_TYPES, types, 1))
+    with pytest.raises(InputError, match=message):
+        read_obs(path)
+
+
+def test_rinex3_type_count_across_continuation_lines_still_reads(obs, nav, tmp_path):
+    from gnss_helpers import rinex3_obs
+
+    path = tmp_path / "v3.rnx"
+    path.write_text(rinex3_obs(obs, 5))
+    assert read_obs(path).header.obs_types["G"] == ("L1C", "C1C", "L2W", "C2W")

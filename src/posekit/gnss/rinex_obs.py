@@ -95,6 +95,13 @@ def _header(lines: Lines) -> ObsHeader:
             break
         if lab in ("# / TYPES OF OBSERV", "SYS / # / OBS TYPES"):
             pending = _obs_types(line, lines, version, types, pending)
+        elif pending is not None:  # the declared count not reached: the data would misalign
+            system, count = pending
+            raise lines.error(
+                f"expected {count} observation types for system {system} as declared, the "
+                f"type lines end after {len(types[system])}",
+                line,
+            )
         elif lab == "MARKER NAME":
             info["marker"] = line[:60].strip()
         elif lab == "APPROX POSITION XYZ":
@@ -145,7 +152,10 @@ def _obs_types(
         types[system] = []
     system, count = pending
     codes = [line[start + i * width : start + (i + 1) * width].strip() for i in range(per)]
-    types[system] += [c for c in codes if c][: count - len(types[system])]
+    codes = [c for c in codes if c]
+    if len(types[system]) + len(codes) > count:
+        raise lines.error(f"expected {count} observation types in all for system {system}", line)
+    types[system] += codes
     return pending if len(types[system]) < count else None
 
 
