@@ -328,3 +328,23 @@ def test_rinex3_type_count_across_continuation_lines_still_reads(obs, nav, tmp_p
     path = tmp_path / "v3.rnx"
     path.write_text(rinex3_obs(obs, 5))
     assert read_obs(path).header.obs_types["G"] == ("L1C", "C1C", "L2W", "C2W")
+
+
+@pytest.mark.parametrize(("ymd", "shown"), [((2005, 2, 29), "2005-02-29"),
+                                             ((1900, 2, 29), "1900-02-29"),
+                                             ((5, 4, 31), "2005-04-31")])  # fmt: skip
+def test_a_day_beyond_its_month_is_refused(ymd, shown):
+    # before: 2005-02-31 was read as 2005-03-03 (a RINEX epoch line with a corrupted date too)
+    with pytest.raises(InputError, match=f"day within its month, got {shown}"):
+        gps_from_calendar(*ymd)
+
+
+def test_leap_days_and_month_ends_are_days():
+    import datetime as dt
+
+    for y, m, d in ((2004, 2, 29), (2000, 2, 29), (2005, 12, 31), (2005, 4, 30)):
+        week, tow = gps_from_calendar(y, m, d)
+        days = (dt.date(y, m, d) - dt.date(1980, 1, 6)).days
+        assert (int(week), float(tow)) == (days // 7, (days % 7) * 86400.0)
+    week, tow = gps_from_calendar([2005, 2004], 2, [28, 29])  # batched: both valid
+    assert list(week) == [1312, 1260]

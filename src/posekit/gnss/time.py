@@ -75,6 +75,14 @@ def gps_from_calendar(
     y = np.where(y < 80, y + 2000, np.where(y < 100, y + 1900, y))
     if np.any((mo < 1) | (mo > 12) | (d < 1) | (d > 31)):
         raise InputError(f"expected month 1..12 and day 1..31, got {mo!r}, {d!r}")
+    yb, mb, db = np.broadcast_arrays(y, mo, d)
+    first = _days_from_civil(yb, mb, np.ones_like(db))
+    length = _days_from_civil(yb + (mb == 12), mb % 12 + 1, np.ones_like(db)) - first
+    short = db > length  # 31 April, 29 February of a common year
+    if np.any(short):
+        k = int(np.flatnonzero(short)[0])
+        when = f"{yb.flat[k]:04d}-{mb.flat[k]:02d}-{db.flat[k]:02d}"
+        raise InputError(f"expected a day within its month, got {when}")
     days = _days_from_civil(y, mo, d) - _GPS_EPOCH_DAYS
     week = np.floor_divide(days, 7)
     s = as_array(second, (), "second")
