@@ -348,3 +348,24 @@ def test_leap_days_and_month_ends_are_days():
         assert (int(week), float(tow)) == (days // 7, (days % 7) * 86400.0)
     week, tow = gps_from_calendar([2005, 2004], 2, [28, 29])  # batched: both valid
     assert list(week) == [1312, 1260]
+
+
+def test_the_readers_scalar_calendar_equals_the_batched_one():
+    # the readers convert each epoch line with gps_from_calendar_one (the numpy version costs
+    # ~50 µs a call); the same rules, errors and carries
+    from posekit.gnss.time import gps_from_calendar_one
+
+    rng = np.random.default_rng(8)
+    for _ in range(3000):
+        y = int(rng.choice([rng.integers(0, 100), rng.integers(1980, 2200)]))
+        mo, d = int(rng.integers(1, 13)), int(rng.integers(1, 32))
+        h, mi = int(rng.integers(0, 25)), int(rng.integers(0, 60))
+        s = float(rng.choice([rng.uniform(-1.0, 61.0), 0.0, 60.0, 30.001]))
+        try:
+            want = gps_from_calendar(y, mo, d, h, mi, s)
+        except InputError as exc:
+            with pytest.raises(InputError, match=str(exc)):
+                gps_from_calendar_one(y, mo, d, h, mi, s)
+            continue
+        got = gps_from_calendar_one(y, mo, d, h, mi, s)
+        assert got == (int(want[0]), float(want[1])) and isinstance(got[0], int)

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from posekit.gnss._rinex import Lines, integer, label, number, optional_number, version_and_type
-from posekit.gnss.time import gps_from_calendar
+from posekit.gnss.time import gps_from_calendar_one
 
 __all__ = ["ORBIT_FIELDS", "Ephemerides", "read_nav"]
 
@@ -147,9 +147,8 @@ def _clock_line(
         raise lines.error("expected the clock line 'PRN yy mm dd hh mm ss'", line)
     try:
         ymdhm = [int(p) for p in parts[:5]]
-        week, tow = gps_from_calendar(
-            ymdhm[0], ymdhm[1], ymdhm[2], ymdhm[3], ymdhm[4], float(parts[5])
-        )
+        y, mo, d, h, mi = ymdhm
+        week, tow = gps_from_calendar_one(y, mo, d, h, mi, float(parts[5]))
     except Exception:
         raise lines.error("expected the clock line 'PRN yy mm dd hh mm ss'", line) from None
     clock = tuple(number(line[start + 19 * i : start + 19 * (i + 1)], lines, n)

@@ -21,7 +21,7 @@ import numpy as np
 
 from posekit.errors import InputError
 from posekit.gnss._rinex import Lines, integer, label, number, optional_number, version_and_type
-from posekit.gnss.time import gps_from_calendar
+from posekit.gnss.time import gps_from_calendar_one
 
 __all__ = ["ObsHeader", "Observations", "read_obs"]
 
@@ -243,7 +243,8 @@ def _epoch_time(text: str, lines: Lines, version: int) -> tuple[int, float]:
     if version >= 3 and ymdhm[0] < 100:
         raise lines.error("expected a four-digit year", text)
     try:
-        week, tow = gps_from_calendar(ymdhm[0], ymdhm[1], ymdhm[2], ymdhm[3], ymdhm[4], second)
+        y, mo, d, h, mi = ymdhm
+        week, tow = gps_from_calendar_one(y, mo, d, h, mi, second)
     except InputError:
         raise lines.error("expected a valid calendar date", text) from None
     return int(week), float(tow)
