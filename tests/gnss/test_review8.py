@@ -110,9 +110,11 @@ def test_cli_output_into_a_missing_folder_names_the_users_path(tmp_path, capsys)
 
 
 def test_cli_output_onto_a_folder_is_a_clear_error(tmp_path, capsys):
-    assert main(["gnss", str(OBS), str(NAV), "--output", str(tmp_path)]) == 1
+    folder = tmp_path / "fixes.csv"
+    folder.mkdir()
+    assert main(["gnss", str(OBS), str(NAV), "--output", str(folder)]) == 1
     assert "is a folder" in capsys.readouterr().err
-    assert list(tmp_path.iterdir()) == []
+    assert list(tmp_path.iterdir()) == [folder] and list(folder.iterdir()) == []
 
 
 @pytest.mark.parametrize(
@@ -369,3 +371,12 @@ def test_the_readers_scalar_calendar_equals_the_batched_one():
             continue
         got = gps_from_calendar_one(y, mo, d, h, mi, s)
         assert got == (int(want[0]), float(want[1])) and isinstance(got[0], int)
+
+
+@pytest.mark.parametrize("name", ["fixes.npy", "fixes", "fixes.zarr"])
+def test_cli_output_suffix_must_say_csv(tmp_path, capsys, name):
+    # before: --output fixes.npy wrote CSV text under a .npy name (np.load then fails)
+    with pytest.raises(SystemExit) as info:
+        main(["gnss", str(OBS), str(NAV), "--output", str(tmp_path / name)])
+    assert info.value.code == 2 and "expected a .csv or .txt file" in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []

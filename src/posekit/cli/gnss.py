@@ -114,13 +114,18 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _check_output_is_not_an_input(args: argparse.Namespace) -> None:
-    """``--output`` naming the observation or navigation file would replace it with the CSV."""
+    """``--output`` naming the observation or navigation file would replace it with the CSV;
+    its suffix must say CSV (``.csv``, ``.txt``), as for the batch commands."""
     if args.output is None:
         return
     out = Path(args.output).resolve()
     for name in (args.obs, args.nav):
         if Path(name).resolve() == out:
             raise UsageError(f"--output {args.output} is an input file; it would be replaced")
+    if Path(args.output).suffix.lower() not in (".csv", ".txt"):  # as the batch commands
+        raise UsageError(
+            f"--output {args.output}: expected a .csv or .txt file (the fixes are CSV text)"
+        )
 
 
 def _reference(args: argparse.Namespace, obs: Any) -> np.ndarray | None:
