@@ -17,10 +17,10 @@ from typing import Any
 
 import numpy as np
 
-from posekit._files import replaced_atomically
 from posekit.cli._common import numbers, subparser
-from posekit.cli.errors import UsageError
+from posekit.cli.errors import DataError, UsageError
 from posekit.cli.parsing import Once
+from posekit.cli.writers import output_file
 
 EPILOG = """\
 examples:
@@ -85,16 +85,22 @@ def run(args: argparse.Namespace) -> int:
     mask = float(numbers([args.mask], "--mask")[0])
     if not 0.0 <= mask < 90.0:
         raise UsageError(f"expected --mask in [0, 90) degrees, got {args.mask}")
+    _check_output_is_not_an_input(args)
     obs, nav = read_obs(args.obs), read_nav(args.nav)
     reference = _reference(args, obs)
     iono = None if args.iono == "none" else args.iono
     tropo = None if args.tropo == "none" else args.tropo
+    if iono == "klobuchar" and nav.ion is None:  # the library's message names iono='klobuchar'
+        raise DataError(
+            f"{args.nav}: no ION ALPHA / ION BETA in the header for --iono klobuchar (the "
+            "default); give --iono iono-free or --iono none"
+        )
     fix = spp(obs, nav, elevation_mask=mask, degrees=True, iono=iono, tropo=tropo, raim=args.raim)
     table = _table(fix, reference)
     summary = _summary(fix, reference, error_summary)
     if args.output is not None:
-        with replaced_atomically(Path(args.output), suffix=".csv") as tmp:
-            tmp.write_text(_csv(table))
+        with output_file(Path(args.output), binary=False) as f:  # folder checked, fsynced
+            f.write(_csv(table))
     if args.json:
         doc: dict[str, Any] = {"command": "gnss", "summary": summary}
         if args.output is None:
@@ -107,6 +113,21 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
+def _check_output_is_not_an_input(args: argparse.Namespace) -> None:
+    """``--output`` naming the observation or navigation file would replace it with the CSV;
+    its suffix must say CSV (``.csv``, ``.txt``), as for the batch commands."""
+    if args.output is None:
+        return
+    out = Path(args.output).resolve()
+    for name in (args.obs, args.nav):
+        if Path(name).resolve() == out:
+            raise UsageError(f"--output {args.output} is an input file; it would be replaced")
+    if Path(args.output).suffix.lower() not in (".csv", ".txt"):  # as the batch commands
+        raise UsageError(
+            f"--output {args.output}: expected a .csv or .txt file (the fixes are CSV text)"
+        )
+
+
 def _reference(args: argparse.Namespace, obs: Any) -> np.ndarray | None:
     if args.reference is not None:
         return numbers(args.reference, "--reference X Y Z")
@@ -114,6 +135,11 @@ def _reference(args: argparse.Namespace, obs: Any) -> np.ndarray | None:
         ref = obs.header.approx_position
         if not np.all(np.isfinite(ref)):
             raise UsageError(f"{args.obs}: no APPROX POSITION XYZ in the header")
+        if not np.any(ref):  # writers put 0 0 0 where the position is unknown
+            raise UsageError(
+                f"{args.obs}: APPROX POSITION XYZ is 0 0 0 (unknown), not a reference; "
+                "give --reference X Y Z"
+            )
         return np.asarray(ref, dtype=float)
     return None
 

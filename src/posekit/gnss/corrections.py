@@ -18,6 +18,7 @@ from posekit.gnss.ephemeris import OMEGA_E, C
 __all__ = [
     "F_L1",
     "F_L2",
+    "check_humidity",
     "iono_free",
     "klobuchar_delay",
     "klobuchar_semicircles",
@@ -111,11 +112,20 @@ def saastamoinen_delay(
     humidity : float
         Relative humidity 0..1.
     """
-    if not isinstance(humidity, int | float | np.floating) or not 0.0 <= humidity <= 1.0:
-        raise InputError(f"expected humidity in [0, 1], got {humidity!r}")
+    check_humidity(humidity)
     g = as_array(llh, (3,), "llh")
     el = _radians(as_array(elevation, (), "elevation"), degrees)
     return saastamoinen_radians(_radians(g[..., 0], degrees), g[..., 2], el, np.sin(el), humidity)
+
+
+def check_humidity(humidity: object) -> None:
+    """A relative humidity in [0, 1] (a number, not a bool; NaN refused), else InputError."""
+    if (
+        isinstance(humidity, bool)
+        or not isinstance(humidity, int | float | np.integer | np.floating)
+        or not 0.0 <= float(humidity) <= 1.0
+    ):
+        raise InputError(f"expected humidity in [0, 1], got {humidity!r}")
 
 
 def saastamoinen_radians(
@@ -148,6 +158,13 @@ def sagnac_rotate(sat_ecef: object, travel_time: object) -> np.ndarray:
     under the signal; ~20-30 m at GPS ranges). IS-GPS-200N 20.3.3.4.3.4."""
     s = as_array(sat_ecef, (3,), "satellite positions")
     tau = as_array(travel_time, (), "travel time")
+    try:
+        batch = np.broadcast_shapes(s.shape[:-1], tau.shape)
+    except ValueError:
+        raise InputError(
+            "expected satellite positions (..., 3) and travel times (...) whose batch shapes "
+            f"broadcast, got {s.shape} and {tau.shape}"
+        ) from None
     theta = OMEGA_E * tau
     if np.all(np.abs(theta) < 1e-3):  # always for GPS (θ ~ 5e-6): Taylor, exact to round-off
         t2 = theta * theta  # (the next terms, θ⁶/720 and θ⁷/5040, are below 1e-21)
@@ -155,4 +172,5 @@ def sagnac_rotate(sat_ecef: object, travel_time: object) -> np.ndarray:
     else:
         c, sn = np.cos(theta), np.sin(theta)
     x, y = s[..., 0], s[..., 1]  # R_z(−θ) written out: 3 of its 9 entries are not 0 or 1
-    return np.stack([c * x + sn * y, c * y - sn * x, s[..., 2]], axis=-1)
+    z = np.broadcast_to(s[..., 2], batch)
+    return np.stack([c * x + sn * y, c * y - sn * x, z], axis=-1)

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from posekit.errors import InputError
 from posekit.gnss.rinex_nav import Ephemerides
 from posekit.gnss.time import SECONDS_PER_WEEK, wrap_half_week
 
@@ -29,6 +30,7 @@ __all__ = [
     "STATE_FIELDS",
     "C",
     "SatelliteState",
+    "check_max_age",
     "clock_from_fields",
     "clock_polynomial",
     "field_table",
@@ -73,14 +75,19 @@ def select(
 
     Among the healthy records (health 0) of that PRN, the one with ``toe`` nearest the time
     (on a tie the later ``toe``) that is valid then: ``|t − toe|`` within half its fit
-    interval (:func:`fit_half_width`: the RINEX field in hours, 0 or absent meaning 4 h, so
-    2 h as RTKLIB's MAXDTOE), or within ``max_age`` seconds for every record when given.
+    interval (:func:`fit_half_width`: the RINEX field in hours, 0, absent or below 4 h
+    meaning 4 h, so 2 h as RTKLIB's MAXDTOE), or within ``max_age`` seconds for every record when given.
     Where the nearest is not valid and the other neighbour is, the other.
     ``prn (S,)``, ``week, tow (T,)``.
     """
+    check_max_age(max_age)
     prn = np.atleast_1d(np.asarray(prn, dtype=np.int64))
     t = np.asarray(week, dtype=np.int64) * SECONDS_PER_WEEK + np.asarray(tow, dtype=float)
     t = np.atleast_1d(t)
+    if prn.ndim != 1 or t.ndim != 1:
+        raise InputError(
+            f"expected prn of shape (S,) and week, tow of shape (T,), got {prn.shape} and {t.shape}"
+        )
     toe_abs = nav["week"] * SECONDS_PER_WEEK + nav["toe"]
     limit = fit_half_width(nav) if max_age is None else np.full(len(nav), float(max_age))
     healthy = nav["health"] == 0
@@ -100,13 +107,27 @@ def select(
     return out
 
 
+def check_max_age(max_age: object) -> None:
+    """``max_age`` is None or a finite number of seconds ≥ 0, else :class:`InputError`."""
+    if max_age is None:
+        return
+    if (
+        isinstance(max_age, bool)
+        or not isinstance(max_age, int | float | np.integer | np.floating)
+        or not 0.0 <= float(max_age) < np.inf
+    ):
+        raise InputError(f"expected max_age as a finite number of seconds >= 0, got {max_age!r}")
+
+
 def fit_half_width(nav: Ephemerides) -> np.ndarray:
     """Half the fit interval of each record ``(N,)``, s: the RINEX "fit interval" in hours
-    (IS-GPS-200N 20.3.3.4.3.1: the curve fit interval, 4 h for the fit interval flag 0; RINEX
-    2.11 Table A4 writes 0 where unknown), 0, NaN (absent) or negative meaning 4 h."""
+    (IS-GPS-200N 20.3.3.4.3.1: the curve fit interval, 4 h for the fit interval flag 0 and
+    longer for flag 1; RINEX 2.11 Table A4 writes 0 where unknown). A GPS fit interval is never
+    shorter than 4 h, so anything below (0, the flag 1 that some writers put in this field,
+    NaN for absent, negative) means 4 h."""
     hours = nav.data.get("fit_interval", np.full(len(nav), np.nan))
     with np.errstate(invalid="ignore"):
-        return np.where(hours > 0, hours, 4.0) * 1800.0
+        return np.where(hours >= 4.0, hours, 4.0) * 1800.0
 
 
 def kepler(M: np.ndarray, e: np.ndarray) -> np.ndarray:
@@ -129,6 +150,10 @@ def gather_fields(nav: Ephemerides, index: np.ndarray, names: tuple[str, ...]) -
     """The fields ``names`` of the records ``index (...)`` (``nav.data`` or ``toc``,
     ``toc_week``), NaN where -1: one take from a ``(k, N + 1)`` table whose last column is NaN
     (so index -1 lands there)."""
+    if index.size and index.max() >= len(nav):
+        raise InputError(
+            f"expected ephemeris indices -1 .. {len(nav) - 1} (from select), got {int(index.max())}"
+        )
     return list(field_table(nav, names)[:, np.where(index >= 0, index, len(nav))])
 
 

@@ -5,8 +5,10 @@ types (``# / TYPES OF OBSERV`` in 2.x, ``SYS / # / OBS TYPES`` in 3.x), interval
 time system. Epochs with flag 0 or 1 are read; event records (flags 2-5) are skipped with their
 header lines, and flag 6 (cycle-slip records, laid out like observations) is read past. Other
 constellations (GLONASS, Galileo, ...) are read past and counted in ``skipped``. Missing values
-are NaN. Observation epochs are taken on the GPS time scale (the GPS receivers' RINEX default;
-``TIME OF FIRST OBS`` must say ``GPS``).
+are NaN: blank fields and values written as 0.0 ("missing observations are written as 0.0 or
+blanks", RINEX 2.11 Table A2; the 3.0x documents say the same). Observation epochs are taken
+on the GPS time scale (the GPS receivers' RINEX default; ``TIME OF FIRST OBS`` must say
+``GPS``).
 """
 
 from __future__ import annotations
@@ -19,7 +21,7 @@ import numpy as np
 
 from posekit.errors import InputError
 from posekit.gnss._rinex import Lines, integer, label, number, optional_number, version_and_type
-from posekit.gnss.time import gps_from_calendar
+from posekit.gnss.time import gps_from_calendar_one
 
 __all__ = ["ObsHeader", "Observations", "read_obs"]
 
@@ -93,6 +95,13 @@ def _header(lines: Lines) -> ObsHeader:
             break
         if lab in ("# / TYPES OF OBSERV", "SYS / # / OBS TYPES"):
             pending = _obs_types(line, lines, version, types, pending)
+        elif pending is not None:  # the declared count not reached: the data would misalign
+            system, count = pending
+            raise lines.error(
+                f"expected {count} observation types for system {system} as declared, the "
+                f"type lines end after {len(types[system])}",
+                line,
+            )
         elif lab == "MARKER NAME":
             info["marker"] = line[:60].strip()
         elif lab == "APPROX POSITION XYZ":
@@ -143,7 +152,10 @@ def _obs_types(
         types[system] = []
     system, count = pending
     codes = [line[start + i * width : start + (i + 1) * width].strip() for i in range(per)]
-    types[system] += [c for c in codes if c][: count - len(types[system])]
+    codes = [c for c in codes if c]
+    if len(types[system]) + len(codes) > count:
+        raise lines.error(f"expected {count} observation types in all for system {system}", line)
+    types[system] += codes
     return pending if len(types[system]) < count else None
 
 
@@ -184,7 +196,15 @@ def _sat_list_v2(line: str, lines: Lines, n: int) -> list[str]:
         line = lines.next("the continued satellite list of an epoch")
     if len(sats) != n:
         raise lines.error(f"expected {n} satellites in the epoch line", line)
-    return [("G" if s[0] == " " else s[0].upper()) + s[1:].replace(" ", "0") for s in sats]
+    return [_sat_id(s if s[0] != " " else "G" + s[1:], lines, line) for s in sats]
+
+
+def _sat_id(raw: str, lines: Lines, line: str) -> str:
+    """A satellite id ``'G03'`` from its 3 columns (``'G 3'``, ``'g03'``), or a clear error."""
+    sat = raw[:1].upper() + raw[1:3].replace(" ", "0")
+    if len(sat) != 3 or not sat[0].isalpha() or not (sat[1:].isdigit() and sat[1:].isascii()):
+        raise lines.error("expected a satellite id such as 'G03'", line)
+    return sat
 
 
 def _epochs_v3(lines: Lines, header: ObsHeader) -> list[tuple[int, float, int, dict]]:
@@ -204,7 +224,7 @@ def _epochs_v3(lines: Lines, header: ObsHeader) -> list[tuple[int, float, int, d
         values = {}
         for _ in range(n):
             text = lines.next("a satellite's observations")
-            sat = text[0:3].replace(" ", "0")
+            sat = _sat_id(text[0:3], lines, text)
             count = len(header.obs_types.get(sat[0], ()))
             values[sat] = [_value(text[3 + 16 * i : 17 + 16 * i], lines) for i in range(count)]
         out.append((week, tow, flag, values))
@@ -223,14 +243,17 @@ def _epoch_time(text: str, lines: Lines, version: int) -> tuple[int, float]:
     if version >= 3 and ymdhm[0] < 100:
         raise lines.error("expected a four-digit year", text)
     try:
-        week, tow = gps_from_calendar(ymdhm[0], ymdhm[1], ymdhm[2], ymdhm[3], ymdhm[4], second)
+        y, mo, d, h, mi = ymdhm
+        week, tow = gps_from_calendar_one(y, mo, d, h, mi, second)
     except InputError:
         raise lines.error("expected a valid calendar date", text) from None
     return int(week), float(tow)
 
 
 def _value(field: str, lines: Lines) -> float:
-    return optional_number(field, lines, "an observation")
+    """One observation; blank or 0.0 (RINEX's two spellings of "missing") is NaN."""
+    value = optional_number(field, lines, "an observation")
+    return value if value != 0.0 else math.nan
 
 
 def _assemble(header: ObsHeader, epochs: list, source: str) -> Observations:
