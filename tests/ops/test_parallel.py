@@ -2,7 +2,8 @@
 block the serial kernel) give the serial kernels' bits — at sizes around the dispatch threshold
 and the block boundaries, with NaN, inf and far (θ² > 22) rows, broadcasting a single
 quaternion or matrix — and are used only where safe: at least ``PARALLEL_AT`` rows, from the
-main thread of the process that loaded the kernels, unless ``POSEKIT_THREADS=1``; thread pools
+main thread of the process that loaded the kernels, on cores the load average leaves idle
+(unless ``POSEKIT_THREADS`` says a count), never with ``POSEKIT_THREADS=1``; thread pools
 calling at 10^6 concurrently (under numba's ``workqueue`` layer too) neither crash nor change a
 bit; a forked child keeps the serial kernels; small batches never import the module.
 
@@ -35,6 +36,15 @@ def par():
     from posekit._fast import _parallel
 
     return _parallel
+
+
+@pytest.fixture(autouse=True)
+def idle_machine(monkeypatch):
+    """Every call sees idle cores, whatever the load of the machine running the tests (the
+    load gate has its own test below)."""
+    monkeypatch.setattr(
+        _shared, "_IDLE", {"at": float("inf"), "cores": float(max(2, _shared.CORES))}
+    )
 
 
 def bits(x):
@@ -167,6 +177,24 @@ def test_dispatch_threshold_switch_and_threads(monkeypatch, par):
     assert seen == [None]
 
 
+def test_a_busy_machine_keeps_the_serial_kernels(monkeypatch, par):
+    """The 1-minute load average (this process counts as one) decides: cores busy with other
+    work keep the serial kernels (OpenMP's spinning threads would wait for them), unless
+    ``POSEKIT_THREADS`` names a thread count; the bits are the serial kernel's either way."""
+    cores = max(2, _shared.CORES)
+    monkeypatch.setattr(_shared, "CORES", cores)
+    p, R = rows(4 * AT, 3, 9), so3.exp(np.array([0.2, -0.1, 0.4]))
+    ref = serial(so3.apply, R, p)
+    for load, idle in [(0.0, cores), (1.0, cores), (cores - 0.5, 2), (cores - 0.4, 1), (50.0, 1)]:
+        monkeypatch.setattr(_shared, "_IDLE", {"at": -1.0, "cores": 0.0})
+        monkeypatch.setattr(_shared.os, "getloadavg", lambda load=load: (load, load, load))
+        assert _shared.idle_cores() == idle
+        assert (_shared.parallel(10 * AT) is par) == (idle >= 2)
+        same(ref, so3.apply(R, p))
+    monkeypatch.setitem(_shared.THREADS, "force", True)  # POSEKIT_THREADS=2
+    assert _shared.parallel(10 * AT) is par
+
+
 def test_concurrent_threads_at_a_million_give_serial_bits():
     """Four pool threads (serial kernels) and the main thread (parallel) at 10^6 at once."""
     n = 10**6
@@ -206,7 +234,7 @@ print(loaded())
 
 
 def test_module_loads_lazily_and_switches():
-    assert _run(_LAZY) == ["False", "True", "True"]
+    assert _run(_LAZY, POSEKIT_THREADS="2") == ["False", "True", "True"]  # 2: whatever the load
     assert _run(_LAZY, POSEKIT_THREADS="1") == ["False", "True", "False"]
     assert _run(_LAZY, POSEKIT_NO_COMPILE="1") == ["False", "False", "False"]
 
@@ -229,7 +257,8 @@ print(numba.threading_layer())
 def test_workqueue_layer_with_a_thread_pool_does_not_abort():
     """numba's ``workqueue`` layer aborts on concurrent parallel launches; only the main
     thread launches, so a pool beside it is safe."""
-    assert _run(_WORKQUEUE, NUMBA_THREADING_LAYER="workqueue") == ["True", "True", "workqueue"]
+    got = _run(_WORKQUEUE, NUMBA_THREADING_LAYER="workqueue", POSEKIT_THREADS="2")
+    assert got == ["True", "True", "workqueue"]
 
 
 _FORK = f"""
@@ -253,4 +282,4 @@ print(got.decode() or "-", os.waitstatus_to_exitcode(status))
 
 @pytest.mark.skipif(not hasattr(os, "fork"), reason="fork(2) is POSIX only")
 def test_forked_child_keeps_serial_kernels():
-    assert _run(_FORK) == ["1", "0"]
+    assert _run(_FORK, POSEKIT_THREADS="2") == ["1", "0"]
