@@ -7,7 +7,7 @@ import warnings
 import numpy as np
 import pytest
 
-from posekit.errors import FrameError
+from posekit.errors import FrameError, InputError
 from posekit.geodesy import (
     WGS84,
     aer_from_enu,
@@ -158,6 +158,15 @@ def test_batched_origins_broadcast_and_match_single_calls():
         enu_from_ecef(np.zeros((5, 3)), llh0)
     with pytest.raises(ValueError, match=r"\(\.\.\., 3\)"):
         enu_from_ecef(np.zeros((5, 2)), llh0)
+    for fn in (
+        enu_from_ecef_vector,
+        ecef_from_enu_vector,
+        ned_from_ecef_vector,
+        ecef_from_ned_vector,
+    ):
+        assert fn(np.ones((3, 4, 3)), llh0).shape == (3, 4, 3)
+        with pytest.raises(InputError, match=r"vectors of shape \(5, 3\) and origins .* \(4, 3\)"):
+            fn(np.zeros((5, 3)), llh0)  # before: numpy's bare ValueError (the review's find)
 
 
 def test_degree_origins_at_cardinal_points_are_exact():

@@ -321,6 +321,14 @@ def geodetic_from_ned(
     return geodetic_from_ecef(p_ECEF, ellipsoid=ellipsoid, degrees=degrees)
 
 
+def _vectors(v: object, R: np.ndarray) -> np.ndarray:
+    """Free vectors ``(..., 3)`` as float64, their batch checked against the origins' (``R``)."""
+    a = as_array(v, (3,), "vectors")
+    if R.ndim > 2:
+        _broadcast(a, R[..., 0], "vectors")  # R[..., 0]: the origins' batch shape + (3,)
+    return a
+
+
 def enu_from_ecef_vector(
     v_ECEF: object, llh0: object, *, ellipsoid: Ellipsoid = WGS84, degrees: bool = False
 ) -> np.ndarray:
@@ -330,7 +338,7 @@ def enu_from_ecef_vector(
     alone; ``ellipsoid`` is accepted for the same keywords as the point conversions.
     """
     R = rotation_ecef_enu(llh0, ellipsoid=ellipsoid, degrees=degrees)
-    return _rotate_t(R, as_array(v_ECEF, (3,), "vectors"))
+    return _rotate_t(R, _vectors(v_ECEF, R))
 
 
 def ecef_from_enu_vector(
@@ -339,7 +347,7 @@ def ecef_from_enu_vector(
     """Rotate free vectors ``(..., 3)`` from ENU to ECEF: ``R_ECEF_ENU v`` (``ellipsoid``:
     see :func:`enu_from_ecef_vector`)."""
     R = rotation_ecef_enu(llh0, ellipsoid=ellipsoid, degrees=degrees)
-    return so3.apply(R, as_array(v_ENU, (3,), "vectors"))
+    return so3.apply(R, _vectors(v_ENU, R))
 
 
 def ned_from_ecef_vector(
@@ -348,7 +356,7 @@ def ned_from_ecef_vector(
     """Rotate free vectors ``(..., 3)`` from ECEF to NED: ``R_ECEF_NEDᵀ v`` (``ellipsoid``:
     see :func:`enu_from_ecef_vector`)."""
     R = rotation_ecef_ned(llh0, ellipsoid=ellipsoid, degrees=degrees)
-    return _rotate_t(R, as_array(v_ECEF, (3,), "vectors"))
+    return _rotate_t(R, _vectors(v_ECEF, R))
 
 
 def ecef_from_ned_vector(
@@ -357,7 +365,7 @@ def ecef_from_ned_vector(
     """Rotate free vectors ``(..., 3)`` from NED to ECEF: ``R_ECEF_NED v`` (``ellipsoid``:
     see :func:`enu_from_ecef_vector`)."""
     R = rotation_ecef_ned(llh0, ellipsoid=ellipsoid, degrees=degrees)
-    return so3.apply(R, as_array(v_NED, (3,), "vectors"))
+    return so3.apply(R, _vectors(v_NED, R))
 
 
 def aer_from_enu(p_ENU: object, *, degrees: bool = False) -> np.ndarray:
