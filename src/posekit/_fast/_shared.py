@@ -126,7 +126,7 @@ def idle_cores() -> int:
     counts as one; read at most twice a second), between 1 and :data:`CORES`. On 2 cores: 2
     up to a load of 1.5. OpenMP's waiting threads spin: with the cores already busy, one
     10⁵-point rotation on two threads took 30x the serial kernel's time here (at load 3.6 on
-    2 cores; at load 1.3-1.9 it still took 0.6-0.95x)."""
+    2 cores; at load 1.3-1.9 it took 0.54-0.95x)."""
     now = time.monotonic()
     if now - _IDLE["at"] > 0.5:
         try:
