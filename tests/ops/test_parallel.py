@@ -195,6 +195,29 @@ def test_a_busy_machine_keeps_the_serial_kernels(monkeypatch, par):
     assert _shared.parallel(10 * AT) is par
 
 
+def test_only_the_idle_cores_threads(monkeypatch, par):
+    """On a machine with more cores than idle ones, a call uses as many of numba's threads as
+    there are idle cores and restores numba's own count (it is per thread); forced, all."""
+    calls = []
+    monkeypatch.setattr(par.numba, "get_num_threads", lambda: 8)
+    monkeypatch.setattr(par.numba, "set_num_threads", calls.append)
+    monkeypatch.setattr(_shared, "CORES", 8)
+    q1, q2 = rows(AT, 4, 1), rows(AT, 4, 2)
+    ref = serial(quat.multiply, q1, q2)
+    for load, expect in [(0.5, []), (6.0, [3, 8]), (7.5, [2, 8])]:
+        monkeypatch.setattr(_shared, "_IDLE", {"at": -1.0, "cores": 0.0})
+        monkeypatch.setattr(_shared.os, "getloadavg", lambda load=load: (load, load, load))
+        calls.clear()
+        out = np.empty((AT, 4))
+        par.quat_multiply(q1, q2, out)
+        same(ref, out)
+        assert calls == expect
+    monkeypatch.setitem(_shared.THREADS, "force", True)
+    calls.clear()
+    par.quat_multiply(q1, q2, np.empty((AT, 4)))
+    assert calls == []
+
+
 def test_concurrent_threads_at_a_million_give_serial_bits():
     """Four pool threads (serial kernels) and the main thread (parallel) at 10^6 at once."""
     n = 10**6

@@ -14,6 +14,7 @@ that launches one, so other threads and forked children keep the serial kernels.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 import numba
@@ -25,6 +26,7 @@ from posekit._fast._apply import _compose, _rotate_one
 from posekit._fast._cache import formula_aware_cache
 from posekit._fast._quat import _quat_multiply
 from posekit._fast._rotvec import _matrix_from_rotvec
+from posekit._fast._shared import THREADS, idle_cores
 from posekit.ops import _scalar
 
 __all__ = ["BLOCK", "compose", "matrix_from_rotvec", "quat_multiply", "rotate_one"]
@@ -86,21 +88,37 @@ def _compose_par(A: Any, B: Any, out: Any) -> None:
         _compose(ab, bb, of[kk * lo : kk * hi].reshape((m, k, k)))
 
 
+def _on_idle_cores(kernel: Callable[..., None], *args: Any) -> None:
+    """``kernel(*args)`` on as many of numba's threads as there are idle cores
+    (:func:`~posekit._fast._shared.idle_cores`; numba's own count is restored afterwards, it is
+    per thread). On 2 cores the load gate already decided: both."""
+    have = numba.get_num_threads()
+    want = have if THREADS["force"] else min(have, idle_cores())
+    if want >= have:
+        kernel(*args)
+        return
+    numba.set_num_threads(max(1, want))
+    try:
+        kernel(*args)
+    finally:
+        numba.set_num_threads(have)
+
+
 def rotate_one(m: np.ndarray, p: np.ndarray, add: bool, out: np.ndarray) -> None:
     """``out = m p (+ t)``: one C-contiguous matrix, flat float64 rows ``p`` and ``out``."""
-    _rotate_one_par(m, p, add, out)
+    _on_idle_cores(_rotate_one_par, m, p, add, out)
 
 
 def matrix_from_rotvec(v: np.ndarray, out: np.ndarray) -> None:
     """Rotation vectors, flat ``(3 n,)``, to matrices, flat ``(9 n,)``."""
-    _matrix_from_rotvec_par(v, out)
+    _on_idle_cores(_matrix_from_rotvec_par, v, out)
 
 
 def quat_multiply(a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:
     """Rows ``a (n|1, 4)`` times rows ``b (n|1, 4)`` into ``out (n, 4)`` (C-contiguous)."""
-    _quat_multiply_par(a, b, out)
+    _on_idle_cores(_quat_multiply_par, a, b, out)
 
 
 def compose(A: np.ndarray, B: np.ndarray, out: np.ndarray) -> None:
     """``out = A B`` for C-contiguous stacks ``A, B (n|1, k, k)``, ``out (n, k, k)``."""
-    _compose_par(A, B, out)
+    _on_idle_cores(_compose_par, A, B, out)
