@@ -176,6 +176,17 @@ def _first_bad_row(func: Callable[..., Any], blocks: Sequence[np.ndarray], kw: d
     return lo
 
 
+def _refuses_no_rows(func: Callable[..., Any], blocks: Sequence[np.ndarray], kw: dict) -> bool:
+    """Whether ``func`` refuses even the empty block: then no row is to blame."""
+    try:
+        func(*(b[:0] for b in blocks), **kw)
+    except InputError:
+        return True
+    except Exception:  # an empty block the function cannot take: leave the blame to a row
+        return False
+    return False
+
+
 def run_block(func: Callable[..., Any], start: int, kw: dict, *blocks: np.ndarray) -> Any:
     """``func(*blocks, **kw)`` for the block starting at global row ``start``; a refusal
     becomes a :class:`RowError` naming the global row (the task every block runs)."""
@@ -185,6 +196,8 @@ def run_block(func: Callable[..., Any], start: int, kw: dict, *blocks: np.ndarra
     except RowError:
         raise
     except InputError as exc:
+        if _refuses_no_rows(func, blocks, kw):
+            raise  # the call itself is refused (a constant, a sequence), not one of its rows
         lo = _first_bad_row(func, blocks, kw)
         cause: BaseException = exc
         for one in ([b[lo] for b in blocks], [b[lo : lo + 1] for b in blocks]):
@@ -208,8 +221,11 @@ def _leading(arrays: Sequence[Any], chunk_rows: int | None) -> tuple[int, tuple[
         if first is not None:
             return rows, tuple(first.chunks[0])
         chunk_rows = DEFAULT_CHUNK_ROWS
+    if isinstance(chunk_rows, bool) or not isinstance(chunk_rows, int | np.integer):
+        raise InputError(f"expected chunk_rows as an integer >= 1, got {chunk_rows!r}")
+    chunk_rows = int(chunk_rows)
     if chunk_rows < 1:
-        raise InputError(f"expected chunk_rows >= 1, got {chunk_rows}")
+        raise InputError(f"expected chunk_rows as an integer >= 1, got {chunk_rows}")
     full, rest = divmod(rows, chunk_rows)
     return rows, (chunk_rows,) * full + ((rest,) if rest or not rows else ())
 
@@ -253,7 +269,9 @@ def map(
     Raises
     ------
     InputError
-        Inputs of different lengths or without a leading axis, a ``func`` that is not elementwise.
+        Inputs of different lengths or without a leading axis, a ``func`` that is not elementwise,
+        a bad ``chunk_rows``; a refusal of the call itself (``func`` refuses even an empty
+        block: a bad constant such as an origin or an Euler sequence), raised as it came.
     RowError
         When computed (or now, for row 0): posekit refused that row of the whole array.
     """
