@@ -38,6 +38,13 @@ def _writer(path: Path, fps: int) -> Any:
     raise InputError(f"expected an animation path ending in .gif or .mp4, got {path.name!r}")
 
 
+def check_fps(fps: Any) -> None:
+    """Refuse anything but a finite number of frames per second > 0 (numpy numbers included)."""
+    number = isinstance(fps, int | float | np.integer | np.floating) and not isinstance(fps, bool)
+    if not (number and fps > 0 and np.isfinite(fps)):
+        raise InputError(f"expected fps > 0 (frames per second), got {fps!r}")
+
+
 def _trajectory(robot: DHRobot, q: Any, degrees: bool) -> np.ndarray:
     traj = np.array(q, dtype=np.float64)  # a copy: the caller's array is never touched
     if traj.ndim != 2 or traj.shape[1] != robot.n or traj.shape[0] < 1:
@@ -72,8 +79,7 @@ def animate_trajectory(
     """
     if not isinstance(robot, DHRobot):
         raise TypeError(f"expected a DHRobot (e.g. posekit.puma560()), got {type(robot).__name__}")
-    if not (isinstance(fps, (int, float)) and fps > 0 and np.isfinite(fps)):
-        raise InputError(f"expected fps > 0 (frames per second), got {fps!r}")
+    check_fps(fps)
     traj = _trajectory(robot, q, degrees)
     out = Path(path)
     writer = _writer(out, fps)

@@ -104,16 +104,19 @@ def animate_ik_path(
 ) -> Path:  # fmt: skip
     """Animate ``robot`` following the Cartesian path ``X (T,)`` (IK along it,
     :func:`posekit.kinematics.path.ik_path`) to ``path`` (.gif or .mp4): the tool's path
-    drawn whole, the arm per sample, the title naming the IK branch (``BRANCHES``) and
-    marking samples without a solution. Returns the path."""
+    drawn whole, the arm per sample, the title naming the IK branch (the robot's own names:
+    ``BRANCHES`` for the Puma 560, ``UR_BRANCHES`` for a UR; "solved (numeric IK)" for a robot
+    without a closed form) and marking samples without a solution. ``fps`` > 0. Returns the
+    path."""
     from posekit.kinematics.path import ik_path
-    from posekit.kinematics.puma560 import BRANCHES
-    from posekit.plot.animate import _writer
+    from posekit.plot.animate import _writer, check_fps
     from posekit.plot.robot import chain_points
 
+    check_fps(fps)
     if not isinstance(X, SE3) or len(X.shape) != 1 or len(X) < 1:
         raise InputError("expected the path as an SE3 of shape (T,)")
     res = ik_path(robot, X, q_start)
+    labels = _branch_labels(robot, X)
     out = Path(path)
     writer = _writer(out, fps)
     good = res.success
@@ -131,11 +134,18 @@ def animate_ik_path(
         for i in range(len(q)):
             links.set_data_3d(*pts[i].T)
             b = int(res.branch[i])
-            what = (
-                BRANCHES[b]
-                if good[i] and 0 <= b < len(BRANCHES)
-                else f"no solution ({res.reason[i]})"
-            )
+            if not good[i]:
+                what = f"no solution ({res.reason[i]})"
+            else:  # numeric IK has no branches (-1)
+                what = labels[b] if 0 <= b < len(labels) else "solved (numeric IK)"
             ax.set_title(f"sample {i + 1}/{len(q)}: {what}", fontsize=8)
             writer.grab_frame()
     return out
+
+
+def _branch_labels(robot: Any, X: SE3) -> tuple[str, ...]:
+    """The names of ``robot``'s closed-form branch slots (Puma 560 and UR name them apart),
+    from the result type of its ``ik`` (none for numeric IK)."""
+    if not callable(getattr(robot, "ik", None)):
+        return ()
+    return tuple(getattr(robot.ik(X[0].as_matrix()), "branches", ()))

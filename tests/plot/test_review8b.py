@@ -1,0 +1,59 @@
+"""Session 8's ops/dask/plot review: animation titles name the robot's own branches, fps checked."""
+
+import numpy as np
+import pytest
+
+pytest.importorskip("matplotlib")
+pytest.importorskip("PIL.Image")
+
+from mpl_toolkits.mplot3d import Axes3D  # noqa: E402
+
+import posekit as pk  # noqa: E402
+from posekit import plot  # noqa: E402
+from posekit.errors import InputError  # noqa: E402
+from posekit.kinematics import robots  # noqa: E402
+from posekit.kinematics.results import BRANCHES, UR_BRANCHES  # noqa: E402
+from posekit.plot.trajectory import animate_ik_path  # noqa: E402
+
+
+def _titles(monkeypatch, robot, tmp_path):
+    seen: list[str] = []
+    old = Axes3D.set_title
+
+    def record(self, label, *args, **kwargs):
+        seen.append(label)
+        return old(self, label, *args, **kwargs)
+
+    monkeypatch.setattr(Axes3D, "set_title", record)
+    q = np.full(robot.n, 0.3)
+    X = pk.SE3.from_matrix(robot.fk_matrix(np.linspace(q, q + 0.05, 3)))
+    animate_ik_path(robot, X, tmp_path / "a.gif", q_start=q, dpi=20, figsize=(1.0, 1.0))
+    return seen
+
+
+def test_numeric_ik_samples_that_succeed_are_not_titled_no_solution(monkeypatch, tmp_path):
+    seen = _titles(monkeypatch, robots.panda(), tmp_path)
+    assert len(seen) == 3
+    assert not any("no solution" in s for s in seen), seen
+
+
+def test_ur_samples_are_titled_with_the_ur_branch_names(monkeypatch, tmp_path):
+    seen = _titles(monkeypatch, robots.ur5(), tmp_path)
+    assert all(s.split(": ", 1)[1] in UR_BRANCHES for s in seen), seen
+    seen = _titles(monkeypatch, pk.puma560(), tmp_path)
+    assert all(s.split(": ", 1)[1] in BRANCHES for s in seen), seen
+
+
+@pytest.mark.parametrize("fps", [0, -1, float("nan"), "5"])
+def test_animate_ik_path_checks_fps(tmp_path, fps):
+    r = pk.puma560()
+    X = pk.SE3.from_matrix(r.fk_matrix(np.linspace(r.qz, r.qz + 0.1, 2)))
+    with pytest.raises(InputError, match="expected fps > 0"):
+        animate_ik_path(r, X, tmp_path / "b.gif", fps=fps)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_numpy_integer_fps_is_accepted(tmp_path):
+    r = pk.puma560()
+    out = plot.animate_trajectory(r, np.zeros((2, 6)), tmp_path / "c.gif", fps=np.int64(5), dpi=20)
+    assert out.stat().st_size > 0
