@@ -13,7 +13,9 @@ def test_a_bad_constant_is_not_blamed_on_row_0():
     with pytest.raises(EulerSequenceError, match="upper-case") as info:
         pkd.euler_from_matrix(R, "XYZ", chunk_rows=7)
     assert not isinstance(info.value, pkd.RowError)
-    with pytest.raises(InputError, match=r"^expected llh0 of shape \(\.\.\., 3\), got \(2,\)") as e2:
+    with pytest.raises(
+        InputError, match=r"^expected llh0 of shape \(\.\.\., 3\), got \(2,\)"
+    ) as e2:
         pkd.enu_from_ecef(np.zeros((5, 3)), [48.0, 11.0], chunk_rows=2)
     assert not isinstance(e2.value, pkd.RowError)
 

@@ -6,14 +6,14 @@ import pytest
 pytest.importorskip("matplotlib")
 pytest.importorskip("PIL.Image")
 
-from mpl_toolkits.mplot3d import Axes3D  # noqa: E402
+from mpl_toolkits.mplot3d import Axes3D
 
-import posekit as pk  # noqa: E402
-from posekit import plot  # noqa: E402
-from posekit.errors import InputError  # noqa: E402
-from posekit.kinematics import robots  # noqa: E402
-from posekit.kinematics.results import BRANCHES, UR_BRANCHES  # noqa: E402
-from posekit.plot.trajectory import animate_ik_path  # noqa: E402
+import posekit as pk
+from posekit import plot
+from posekit.errors import InputError
+from posekit.kinematics import robots
+from posekit.kinematics.results import BRANCHES, UR_BRANCHES
+from posekit.plot.trajectory import animate_ik_path
 
 
 def _titles(monkeypatch, robot, tmp_path):
