@@ -491,11 +491,24 @@ def gimbal_lock_mask(
     True where ``|cos β|`` (Tait–Bryan) or ``|sin β|`` (proper), read from the same matrix
     entries :func:`euler_from_matrix` uses, is ``<= tol``. With the default ``tol`` the mask
     marks exactly where the free-angle rule (γ = 0) was applied; pass a larger ``tol`` to
-    flag near-singular samples. NaN entries give False.
+    flag near-singular samples. NaN entries give False. ``tol`` must be a finite number
+    ``>= 0`` (a NaN one would silently mark nothing): else ``InputError`` (``TypeError`` for
+    a non-number).
     """
     sq = parse_sequence(seq, convention)
+    tol = _check_tol(tol)
     M = as_array(R, (3, 3), "rotation matrices")
     i, j = (sq.slots[1], sq.slots[2]) if sq.proper else (sq.slots[0], sq.slots[1])
     with np.errstate(invalid="ignore"):
         h = np.hypot(M[..., i // 3, i % 3], M[..., j // 3, j % 3])
         return np.asarray(h <= tol)
+
+
+def _check_tol(tol: Any) -> float:
+    """``tol`` as a float; NaN, inf, negative (InputError) and non-numbers (TypeError) refused."""
+    if isinstance(tol, bool) or not isinstance(tol, int | float | np.integer | np.floating):
+        raise TypeError(f"expected the tolerance tol as a number, got {tol!r}")
+    value = float(tol)
+    if not 0.0 <= value < math.inf:
+        raise InputError(f"expected a finite tolerance tol >= 0, got {tol!r}")
+    return value
