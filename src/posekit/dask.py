@@ -211,6 +211,12 @@ def run_block(func: Callable[..., Any], start: int, kw: dict, *blocks: np.ndarra
 
 def _leading(arrays: Sequence[Any], chunk_rows: int | None) -> tuple[int, tuple[int, ...]]:
     """The common leading length and its row chunks (the first dask array's, else uniform)."""
+    for a in arrays:
+        if not np.isfinite(a.shape[0]):
+            raise InputError(
+                "expected arrays with a known number of rows, got a dask array of unknown number "
+                "of rows (e.g. after boolean indexing): call its .compute_chunk_sizes() first"
+            )
     n = {int(a.shape[0]) for a in arrays}
     if len(n) != 1:
         shapes = ", ".join(str(tuple(a.shape)) for a in arrays)
@@ -355,18 +361,41 @@ def _leaf(result: Any, j: int) -> np.ndarray:
 # ------------------------------------------------------------------------- named wrappers
 
 
+def _rows_of(x: Any, trailing: tuple[int, ...], what: str) -> Any:
+    """``x`` unchanged when its shape is ``(n, ..., *trailing)``; else an InputError naming the
+    caller's shape (a block's refusal would name the shape of one row or of a sample block)."""
+    shape = tuple(x.shape) if hasattr(x, "shape") else np.shape(x)
+    k = len(trailing)
+    if len(shape) < k + 1 or tuple(shape[len(shape) - k :]) != trailing:
+        want = ", ".join(["n", "...", *(str(d) for d in trailing)])
+        raise InputError(f"expected {what} of shape ({want}), got {shape}")
+    return x
+
+
 def ecef_from_geodetic(
     llh: Any, *, ellipsoid: Ellipsoid = WGS84, degrees: bool = False, **opts: Any
 ) -> Any:
     """ECEF ``(n, 3)`` of geodetic rows ``(n, 3)``: ``posekit.geodesy.ecef_from_geodetic``."""
-    return map(_ecef.ecef_from_geodetic, llh, ellipsoid=ellipsoid, degrees=degrees, **opts)
+    return map(
+        _ecef.ecef_from_geodetic,
+        _rows_of(llh, (3,), "geodetic rows (lat, lon, h)"),
+        ellipsoid=ellipsoid,
+        degrees=degrees,
+        **opts,
+    )
 
 
 def geodetic_from_ecef(
     xyz: Any, *, ellipsoid: Ellipsoid = WGS84, degrees: bool = False, **opts: Any
 ) -> Any:
     """Geodetic ``(n, 3)`` of ECEF rows ``(n, 3)``: ``posekit.geodesy.geodetic_from_ecef``."""
-    return map(_ecef.geodetic_from_ecef, xyz, ellipsoid=ellipsoid, degrees=degrees, **opts)
+    return map(
+        _ecef.geodetic_from_ecef,
+        _rows_of(xyz, (3,), "ECEF rows"),
+        ellipsoid=ellipsoid,
+        degrees=degrees,
+        **opts,
+    )
 
 
 def _at_origin(kernel: Any, doc: str) -> Any:
@@ -377,7 +406,14 @@ def _at_origin(kernel: Any, doc: str) -> Any:
         points: Any, llh0: Any, *, ellipsoid: Ellipsoid = WGS84, degrees: bool = False, **opts: Any
     ) -> Any:
         origin = np.asarray(llh0, dtype=np.float64)
-        return map(kernel, points, llh0=origin, ellipsoid=ellipsoid, degrees=degrees, **opts)
+        return map(
+            kernel,
+            _rows_of(points, (3,), "points"),
+            llh0=origin,
+            ellipsoid=ellipsoid,
+            degrees=degrees,
+            **opts,
+        )
 
     wrapper.__name__ = wrapper.__qualname__ = kernel.__name__
     wrapper.__doc__ = f"{doc}: ``posekit.geodesy.{kernel.__name__}``."
@@ -417,24 +453,30 @@ def _matrix_from_euler(angles: np.ndarray, seq: str, **kw: Any) -> np.ndarray:
 
 def quat_from_matrix(R: Any, *, atol: float = _so3.DEFAULT_ATOL, **opts: Any) -> Any:
     """Quaternions ``(n, 4)`` wxyz of rotation matrices ``(n, 3, 3)``, checked (SO3.from_matrix)."""
-    return map(_quat_from_matrix, R, atol=atol, **opts)
+    return map(_quat_from_matrix, _rows_of(R, (3, 3), "rotation matrices"), atol=atol, **opts)
 
 
 def matrix_from_quat(q: Any, **opts: Any) -> Any:
     """Rotation matrices ``(n, 3, 3)`` of quaternions ``(n, 4)`` wxyz (SO3.from_quat)."""
-    return map(_matrix_from_quat, q, **opts)
+    return map(_matrix_from_quat, _rows_of(q, (4,), "quaternions (w, x, y, z)"), **opts)
 
 
 def rotvec_from_matrix(
     R: Any, *, atol: float = _so3.DEFAULT_ATOL, degrees: bool = False, **opts: Any
 ) -> Any:
     """Rotation vectors ``(n, 3)`` of rotation matrices ``(n, 3, 3)`` (SO3.as_rotvec)."""
-    return map(_rotvec_from_matrix, R, atol=atol, degrees=degrees, **opts)
+    return map(
+        _rotvec_from_matrix,
+        _rows_of(R, (3, 3), "rotation matrices"),
+        atol=atol,
+        degrees=degrees,
+        **opts,
+    )
 
 
 def matrix_from_rotvec(v: Any, *, degrees: bool = False, **opts: Any) -> Any:
     """Rotation matrices ``(n, 3, 3)`` of rotation vectors ``(n, 3)`` (SO3.from_rotvec)."""
-    return map(_matrix_from_rotvec, v, degrees=degrees, **opts)
+    return map(_matrix_from_rotvec, _rows_of(v, (3,), "rotation vectors"), degrees=degrees, **opts)
 
 
 def euler_from_matrix(
@@ -448,7 +490,7 @@ def euler_from_matrix(
 ) -> Any:
     """Euler angles ``(n, 3)`` of rotation matrices ``(n, 3, 3)`` (SO3.as_euler)."""
     kw: dict[str, Any] = {"seq": seq, "convention": convention, "degrees": degrees, "atol": atol}
-    return map(_euler_from_matrix, R, **kw, **opts)
+    return map(_euler_from_matrix, _rows_of(R, (3, 3), "rotation matrices"), **kw, **opts)
 
 
 def matrix_from_euler(
@@ -456,7 +498,9 @@ def matrix_from_euler(
 ) -> Any:
     """Rotation matrices ``(n, 3, 3)`` of Euler angles ``(n, 3)`` (SO3.from_euler)."""
     kw: dict[str, Any] = {"seq": seq, "convention": convention, "degrees": degrees}
-    return map(_matrix_from_euler, angles, **kw, **opts)
+    letters = sum(ch in "xyz" for ch in seq) if isinstance(seq, str) else 3
+    trailing = (letters,) if letters in (2, 3) else ()  # "z": one angle per row
+    return map(_matrix_from_euler, _rows_of(angles, trailing, "Euler angles"), **kw, **opts)
 
 
 def _fk(q: np.ndarray, robot: Any, degrees: bool) -> np.ndarray:

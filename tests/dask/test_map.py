@@ -181,7 +181,7 @@ def test_bad_calls_are_refused_clearly():
         pkd.map(np.negative)
     with pytest.raises(InputError, match="chunk_rows"):
         pkd.map(np.negative, p, chunk_rows=0)
-    with pytest.raises(InputError, match=r"shape \(\.\.\., 3\)"):
+    with pytest.raises(InputError, match=r"shape \(n, \.\.\., 3\), got \(10, 2\)"):
         pkd.enu_from_ecef(np.zeros((10, 2)), ORIGIN)
 
 

@@ -36,3 +36,36 @@ def test_chunk_rows_must_be_an_integer(rows):
 def test_chunk_rows_numpy_integer_is_accepted():
     got = pkd.matrix_from_rotvec(np.zeros((5, 3)), chunk_rows=np.int64(2)).compute()
     np.testing.assert_array_equal(got, np.broadcast_to(np.eye(3), (5, 3, 3)))
+
+
+def test_unknown_chunk_sizes_are_refused_clearly():
+    da = pytest.importorskip("dask.array")
+    x = da.from_array(np.random.default_rng(0).normal(size=(100, 3)), chunks=(30, 3))
+    y = x[x[:, 0] > 0]  # boolean indexing: row counts unknown until computed
+    with pytest.raises(InputError, match=r"unknown number of rows.*compute_chunk_sizes"):
+        pkd.matrix_from_rotvec(y)
+    got = pkd.matrix_from_rotvec(y.compute_chunk_sizes()).compute()
+    np.testing.assert_array_equal(got, pk.SO3.from_rotvec(y.compute()).as_matrix())
+
+
+@pytest.mark.parametrize(
+    ("call", "shape", "want"),
+    [
+        (pkd.matrix_from_quat, (4,), r"\(n, \.\.\., 4\), got \(4,\)"),
+        (pkd.quat_from_matrix, (3, 3), r"\(n, \.\.\., 3, 3\), got \(3, 3\)"),
+        (pkd.matrix_from_rotvec, (5, 4), r"\(n, \.\.\., 3\), got \(5, 4\)"),
+        (pkd.ecef_from_geodetic, (3,), r"\(n, \.\.\., 3\), got \(3,\)"),
+    ],
+)
+def test_a_wrongly_shaped_input_is_named_with_the_callers_shape(call, shape, want):
+    x = np.zeros(shape)
+    with pytest.raises(InputError, match=want) as info:
+        call(x)
+    assert not isinstance(info.value, pkd.RowError)
+
+
+def test_a_wrongly_shaped_input_of_the_local_frames_and_euler():
+    with pytest.raises(InputError, match=r"\(n, \.\.\., 3\), got \(3,\)"):
+        pkd.enu_from_ecef(np.zeros(3), [48.0, 11.0, 0.0])
+    with pytest.raises(InputError, match=r"\(n, \.\.\., 3\), got \(2, 2\)"):
+        pkd.matrix_from_euler(np.zeros((2, 2)), "xyz", convention="extrinsic")
