@@ -57,3 +57,23 @@ def test_numpy_integer_fps_is_accepted(tmp_path):
     r = pk.puma560()
     out = plot.animate_trajectory(r, np.zeros((2, 6)), tmp_path / "c.gif", fps=np.int64(5), dpi=20)
     assert out.stat().st_size > 0
+
+
+def test_animate_trajectory_in_degrees_leaves_prismatic_joints_in_metres(monkeypatch, tmp_path):
+    from posekit.kinematics import DHLink, DHRobot
+    from posekit.plot import animate
+    from posekit.plot.robot import chain_points
+
+    robot = DHRobot(
+        [DHLink(0, 0, 0.0), DHLink(-np.pi / 2, 0, 0.2, joint="prismatic"), DHLink(0, 0.3, 0)]
+    )
+    q = np.array([[30.0, 0.5, 45.0], [40.0, 0.6, 50.0]])  # degrees, metres, degrees
+    drawn = []
+    real = animate.chain_points
+    monkeypatch.setattr(animate, "chain_points", lambda r, t: drawn.append(t) or real(r, t))
+    plot.animate_trajectory(robot, q, tmp_path / "p.gif", degrees=True, dpi=20)
+    want = np.array([np.radians(q[:, 0]), q[:, 1], np.radians(q[:, 2])]).T
+    np.testing.assert_allclose(drawn[0], want, rtol=1e-15)
+    np.testing.assert_allclose(
+        real(robot, drawn[0]), chain_points(robot, q, degrees=True), rtol=0, atol=1e-15
+    )

@@ -54,7 +54,7 @@ def _trajectory(robot: DHRobot, q: Any, degrees: bool) -> np.ndarray:
     if not np.all(np.isfinite(traj)):
         bad = int(np.flatnonzero(~np.all(np.isfinite(traj), axis=1))[0])
         raise InputError(f"expected finite joint angles, got NaN or inf in row {bad}")
-    return np.radians(traj) if degrees else traj
+    return robot.joint_array(traj, degrees)  # degrees: revolute joints only (prismatic in m)
 
 
 def animate_trajectory(
@@ -74,6 +74,7 @@ def animate_trajectory(
     ``.gif`` is written with Pillow (``matplotlib.animation.PillowWriter``); ``.mp4`` needs an
     ffmpeg writer (``RuntimeError`` naming the fix when there is none); another suffix raises
     ``ValueError``. The axes cover the whole trajectory (fixed limits, equal aspect).
+    ``degrees=True``: revolute joints in degrees (prismatic ones stay in metres).
     ``frames=True`` draws the tool frame as a triad. Parent folders are created. Note that
     Pillow merges identical consecutive frames of a GIF. Returns the path.
     """
