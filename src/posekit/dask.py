@@ -520,6 +520,7 @@ _IK_FIELDS = (
 
 def fk(robot: Any, q: Any, *, degrees: bool = False, **opts: Any) -> Any:
     """Tool poses ``(n, 4, 4)`` of joint rows ``(n, dof)``: ``robot.fk_matrix(q)``."""
+    q = _rows_of(q, (int(robot.n),), "joint rows q") if hasattr(robot, "n") else q
     return map(_fk, q, robot=robot, degrees=degrees, **opts)
 
 
@@ -551,6 +552,7 @@ def ik(
     for all rows. ``opts``: ``chunk_rows`` (:func:`map`) and, for numeric IK, its settings
     (``q0`` one start ``(dof,)``, ``mask``, ``tol``, ``max_iter``, ``restarts``, ``rng``).
     """
+    X = _rows_of(X, (4, 4), "target poses X")
     if numeric or (numeric is None and not hasattr(robot, "ik")):
         n = np.shape(X)[0]
         rows = _import_dask().arange(n, chunks=X.chunks[0]) if hasattr(X, "dask") else np.arange(n)

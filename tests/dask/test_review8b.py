@@ -69,3 +69,15 @@ def test_a_wrongly_shaped_input_of_the_local_frames_and_euler():
         pkd.enu_from_ecef(np.zeros(3), [48.0, 11.0, 0.0])
     with pytest.raises(InputError, match=r"\(n, \.\.\., 3\), got \(2, 2\)"):
         pkd.matrix_from_euler(np.zeros((2, 2)), "xyz", convention="extrinsic")
+
+
+def test_fk_and_ik_name_the_callers_shape():
+    r = pk.puma560()
+    with pytest.raises(InputError, match=r"joint rows q of shape \(n, \.\.\., 6\), got \(10, 5\)"):
+        pkd.fk(r, np.zeros((10, 5)))
+    with pytest.raises(
+        InputError, match=r"target poses X of shape \(n, \.\.\., 4, 4\), got \(4, 4\)"
+    ):
+        pkd.ik(r, np.eye(4))
+    with pytest.raises(InputError, match=r"got \(3, 3, 3\)"):
+        pkd.ik(r, np.zeros((3, 3, 3)), numeric=True)
