@@ -77,3 +77,35 @@ def test_animate_trajectory_in_degrees_leaves_prismatic_joints_in_metres(monkeyp
     np.testing.assert_allclose(
         real(robot, drawn[0]), chain_points(robot, q, degrees=True), rtol=0, atol=1e-15
     )
+
+
+BAD_LENGTHS = [-0.1, 0.0, float("nan"), float("inf"), "0.1", True]
+
+
+@pytest.mark.parametrize("length", BAD_LENGTHS)
+def test_a_triad_length_must_be_a_positive_number(tmp_path, length):
+    # a negative length drew every axis reversed (a silently wrong picture), NaN drew nothing
+    X = pk.SE3.from_matrix(np.eye(4))
+    kind = TypeError if isinstance(length, str | bool) else InputError
+    ax = plot.new_axes()
+    with pytest.raises(kind, match="triad length"):
+        plot.draw_frame(X, ax, length=length)
+    with pytest.raises(kind, match="triad length"):
+        plot.draw_frames([X, X], ax, length=length)
+    with pytest.raises(kind, match="triad length"):
+        plot.draw_chain([X, X], ax, length=length)
+    assert not ax.lines  # refused before anything was drawn
+    with pytest.raises(kind, match="triad length"):
+        plot.draw_robot(pk.puma560(), np.zeros(6), length=length)
+    with pytest.raises(kind, match="triad length"):
+        plot.animate_trajectory(pk.puma560(), np.zeros((2, 6)), tmp_path / "t.gif", length=length)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_plot_interpolation_checks_its_triad_length():
+    from posekit.plot.interpolation import plot_interpolation
+
+    X0, X1 = pk.SE3.from_matrix(np.eye(4)), pk.SE3.from_matrix(np.eye(4))
+    with pytest.raises(InputError, match="triad length"):
+        plot_interpolation(X0, X1, length=-1.0)
+    assert plot_interpolation(X0, X1, length=np.float32(0.5)) is not None

@@ -15,7 +15,7 @@ from posekit._files import replaced_atomically
 from posekit.errors import InputError
 from posekit.kinematics import DHRobot
 from posekit.plot.axes import equal_aspect, express_in, new_axes
-from posekit.plot.frames import AXIS_COLORS
+from posekit.plot.frames import AXIS_COLORS, check_length
 from posekit.plot.robot import chain_points
 
 __all__ = ["animate_trajectory"]
@@ -81,6 +81,7 @@ def animate_trajectory(
     if not isinstance(robot, DHRobot):
         raise TypeError(f"expected a DHRobot (e.g. posekit.puma560()), got {type(robot).__name__}")
     check_fps(fps)
+    check_length(length)
     traj = _trajectory(robot, q, degrees)
     out = Path(path)
     writer = _writer(out, fps)

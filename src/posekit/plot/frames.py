@@ -33,6 +33,17 @@ def as_pose(X: Any, what: str = "a pose") -> SE3:
     raise TypeError(f"expected {what} as an SE3 or SO3, got {type(X).__name__}")
 
 
+def check_length(length: Any) -> None:
+    """Refuse a triad length that is not a finite number > 0 (``None``: the default applies);
+    a negative one would draw every axis reversed, NaN nothing at all."""
+    if length is None:
+        return
+    if isinstance(length, bool) or not isinstance(length, int | float | np.integer | np.floating):
+        raise TypeError(f"expected the triad length as a number, got {length!r}")
+    if not (np.isfinite(length) and length > 0):
+        raise InputError(f"expected a finite triad length > 0, got {length!r}")
+
+
 def auto_length(origins: np.ndarray) -> float:
     """Triad length: a quarter of the origins' largest extent, 1 when they coincide."""
     pts = origins[np.all(np.isfinite(origins), axis=-1)]
@@ -125,6 +136,7 @@ def draw_frame(
     Returns the axes.
     """
     X = as_pose(X, "the frame")
+    check_length(length)
     if X.shape != ():
         raise InputError(f"draw_frame draws one frame, got a batch of shape {X.shape}: "
                          "use draw_frames")  # fmt: skip
@@ -178,6 +190,7 @@ def draw_frames(
     batch). ``length`` defaults to a quarter of the origins' extent. Returns the axes.
     """
     M, names, ref = _poses(frames)
+    check_length(length)
     if labels is not None:
         if len(labels) != len(M):
             raise InputError(f"expected {len(M)} labels (one per frame), got {len(labels)}")
@@ -256,6 +269,7 @@ def draw_chain(
         raise TypeError("expected the chain as a sequence of single SE3/SO3 transforms, "
                         f"got {type(transforms).__name__}")  # fmt: skip
     steps = [as_pose(X, f"transforms[{i}]") for i, X in enumerate(transforms)]
+    check_length(length)
     if not steps:
         raise InputError("expected at least one transform in the chain, got none")
     if any(X.shape != () for X in steps):

@@ -14,7 +14,7 @@ import numpy as np
 from posekit.errors import InputError
 from posekit.groups import SE3
 from posekit.plot.axes import equal_aspect, new_figure
-from posekit.plot.frames import _triad, as_pose, auto_length
+from posekit.plot.frames import _triad, as_pose, auto_length, check_length
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -63,6 +63,7 @@ def plot_interpolation(
         raise InputError(f"expected two single poses, got batch shapes {X0.shape} and {X1.shape}")
     if not (isinstance(steps, int) and steps >= 2):
         raise InputError(f"expected steps as an int >= 2, got {steps!r}")
+    check_length(length)
     fig = new_figure(figsize)
     paths = [_path(X0, X1, m, steps) for m, _ in _METHODS]
     fine = [_path(X0, X1, m, 80)[:, :3, 3] for m, _ in _METHODS]

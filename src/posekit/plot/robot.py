@@ -23,7 +23,7 @@ from posekit.plot.axes import (
     new_axes,
     new_figure,
 )
-from posekit.plot.frames import draw_frame, draw_frames
+from posekit.plot.frames import check_length, draw_frame, draw_frames
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -91,6 +91,7 @@ def draw_robot(
     """
     robot = _check_robot(robot)
     q = _configuration(robot, q, degrees)
+    check_length(length)
     ax = new_axes(ax)
     express_in(ax, (robot.fk(q).frames or (None,))[0])
     pts = chain_points(robot, q)
