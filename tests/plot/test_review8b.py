@@ -109,3 +109,27 @@ def test_plot_interpolation_checks_its_triad_length():
     with pytest.raises(InputError, match="triad length"):
         plot_interpolation(X0, X1, length=-1.0)
     assert plot_interpolation(X0, X1, length=np.float32(0.5)) is not None
+
+
+@pytest.mark.parametrize(("kw", "want"), [
+    ({"vmax": [1.0, 2.0]}, r"vmax of shape \(\) or \(3,\), got \(2,\)"),
+    ({"amax": np.ones((2, 3))}, r"amax of shape \(\) or \(3,\), got \(2, 3\)"),
+    ({"vmax": "fast"}, r"vmax as numbers"),
+    ({"qlim": "wide"}, r"qlim as numbers"),
+])  # fmt: skip
+def test_plot_joint_trajectory_names_a_bad_limit(kw, want):
+    from posekit.plot.trajectory import plot_joint_trajectory
+    from posekit.trajectory import jtraj
+
+    with pytest.raises(InputError, match=want):
+        plot_joint_trajectory(jtraj(np.zeros(3), np.ones(3), 5), **kw)
+
+
+@pytest.mark.parametrize("frames", [2.5, "8", True])
+def test_plot_cartesian_path_wants_an_integer_count_of_frames(frames):
+    from posekit.plot.trajectory import plot_cartesian_path
+
+    X = pk.SE3.from_matrix(np.tile(np.eye(4), (5, 1, 1)))
+    with pytest.raises(InputError, match=r"expected frames as an integer ≥ 0"):
+        plot_cartesian_path(X, frames=frames)
+    assert plot_cartesian_path(X, frames=np.int64(3)) is not None

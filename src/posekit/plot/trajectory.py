@@ -29,15 +29,25 @@ _ROWS = (("q", "position", ""), ("qd", "velocity", "/s"), ("qdd", "acceleration"
 def _limit_rows(qlim: Any, vmax: Any, amax: Any, n: int) -> dict[str, np.ndarray | None]:
     out: dict[str, np.ndarray | None] = {"q": None, "qd": None, "qdd": None}
     if qlim is not None:
-        lim = np.asarray(qlim, dtype=float)
+        lim = _numbers(qlim, "qlim")
         if lim.shape != (2, n):
             raise InputError(f"expected qlim of shape (2, {n}), got {lim.shape}")
         out["q"] = lim
-    for key, v in (("qd", vmax), ("qdd", amax)):
+    for key, name, v in (("qd", "vmax", vmax), ("qdd", "amax", amax)):
         if v is not None:
-            m = np.broadcast_to(np.asarray(v, dtype=float), (n,))
+            m = _numbers(v, name)
+            if m.shape not in ((), (n,)):
+                raise InputError(f"expected {name} of shape () or ({n},), got {m.shape}")
+            m = np.broadcast_to(m, (n,))
             out[key] = np.stack([-m, m])
     return out
+
+
+def _numbers(x: Any, name: str) -> np.ndarray:
+    try:
+        return np.asarray(x, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(f"expected {name} as numbers, got {x!r}") from None
 
 
 def plot_joint_trajectory(
@@ -84,8 +94,8 @@ def plot_cartesian_path(
     (evenly spaced, both ends included, the ends labelled). Returns the 3D axes."""
     if not isinstance(X, SE3) or len(X.shape) != 1 or len(X) < 1:
         raise InputError("expected the path as an SE3 of shape (T,)")
-    if frames < 0:
-        raise InputError(f"expected frames ≥ 0, got {frames}")
+    if isinstance(frames, bool) or not isinstance(frames, int | np.integer) or frames < 0:
+        raise InputError(f"expected frames as an integer ≥ 0 (triads drawn), got {frames!r}")
     ax = new_axes(ax)
     p = X.as_matrix()[:, :3, 3]
     ax.plot(p[:, 0], p[:, 1], p[:, 2], color=color, linewidth=2.0, gid="path")
