@@ -94,6 +94,10 @@ def test_a_triad_length_must_be_a_positive_number(tmp_path, length):
         plot.draw_frames([X, X], ax, length=length)
     with pytest.raises(kind, match="triad length"):
         plot.draw_chain([X, X], ax, length=length)
+    g = pk.FrameGraph()
+    g.add(X, "world", "a")
+    with pytest.raises(kind, match="triad length"):
+        plot.draw_graph(g, ax=ax, length=length)
     assert not ax.lines  # refused before anything was drawn
     with pytest.raises(kind, match="triad length"):
         plot.draw_robot(pk.puma560(), np.zeros(6), length=length)

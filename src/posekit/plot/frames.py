@@ -230,6 +230,7 @@ def draw_graph(
         raise TypeError(f"expected a FrameGraph, got {type(graph).__name__}")
     if len(graph) == 0:
         raise InputError("the FrameGraph is empty: nothing to draw")
+    check_length(length)
     root = _graph_root(graph) if root is None else root
     group = next(g for g in graph.components() if root in g) if root in graph else set()
     names = [f for f in graph.frames if f in group] or [root]
