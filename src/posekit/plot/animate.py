@@ -15,7 +15,7 @@ from posekit._files import replaced_atomically
 from posekit.errors import InputError
 from posekit.kinematics import DHRobot
 from posekit.plot.axes import equal_aspect, express_in, new_axes
-from posekit.plot.frames import AXIS_COLORS
+from posekit.plot.frames import AXIS_COLORS, check_length
 from posekit.plot.robot import chain_points
 
 __all__ = ["animate_trajectory"]
@@ -38,6 +38,13 @@ def _writer(path: Path, fps: int) -> Any:
     raise InputError(f"expected an animation path ending in .gif or .mp4, got {path.name!r}")
 
 
+def check_fps(fps: Any) -> None:
+    """Refuse anything but a finite number of frames per second > 0 (numpy numbers included)."""
+    number = isinstance(fps, int | float | np.integer | np.floating) and not isinstance(fps, bool)
+    if not (number and fps > 0 and np.isfinite(fps)):
+        raise InputError(f"expected fps > 0 (frames per second), got {fps!r}")
+
+
 def _trajectory(robot: DHRobot, q: Any, degrees: bool) -> np.ndarray:
     traj = np.array(q, dtype=np.float64)  # a copy: the caller's array is never touched
     if traj.ndim != 2 or traj.shape[1] != robot.n or traj.shape[0] < 1:
@@ -47,7 +54,7 @@ def _trajectory(robot: DHRobot, q: Any, degrees: bool) -> np.ndarray:
     if not np.all(np.isfinite(traj)):
         bad = int(np.flatnonzero(~np.all(np.isfinite(traj), axis=1))[0])
         raise InputError(f"expected finite joint angles, got NaN or inf in row {bad}")
-    return np.radians(traj) if degrees else traj
+    return robot.joint_array(traj, degrees)  # degrees: revolute joints only (prismatic in m)
 
 
 def animate_trajectory(
@@ -67,13 +74,14 @@ def animate_trajectory(
     ``.gif`` is written with Pillow (``matplotlib.animation.PillowWriter``); ``.mp4`` needs an
     ffmpeg writer (``RuntimeError`` naming the fix when there is none); another suffix raises
     ``ValueError``. The axes cover the whole trajectory (fixed limits, equal aspect).
+    ``degrees=True``: revolute joints in degrees (prismatic ones stay in metres).
     ``frames=True`` draws the tool frame as a triad. Parent folders are created. Note that
     Pillow merges identical consecutive frames of a GIF. Returns the path.
     """
     if not isinstance(robot, DHRobot):
         raise TypeError(f"expected a DHRobot (e.g. posekit.puma560()), got {type(robot).__name__}")
-    if not (isinstance(fps, (int, float)) and fps > 0 and np.isfinite(fps)):
-        raise InputError(f"expected fps > 0 (frames per second), got {fps!r}")
+    check_fps(fps)
+    check_length(length)
     traj = _trajectory(robot, q, degrees)
     out = Path(path)
     writer = _writer(out, fps)

@@ -29,15 +29,25 @@ _ROWS = (("q", "position", ""), ("qd", "velocity", "/s"), ("qdd", "acceleration"
 def _limit_rows(qlim: Any, vmax: Any, amax: Any, n: int) -> dict[str, np.ndarray | None]:
     out: dict[str, np.ndarray | None] = {"q": None, "qd": None, "qdd": None}
     if qlim is not None:
-        lim = np.asarray(qlim, dtype=float)
+        lim = _numbers(qlim, "qlim")
         if lim.shape != (2, n):
             raise InputError(f"expected qlim of shape (2, {n}), got {lim.shape}")
         out["q"] = lim
-    for key, v in (("qd", vmax), ("qdd", amax)):
+    for key, name, v in (("qd", "vmax", vmax), ("qdd", "amax", amax)):
         if v is not None:
-            m = np.broadcast_to(np.asarray(v, dtype=float), (n,))
+            m = _numbers(v, name)
+            if m.shape not in ((), (n,)):
+                raise InputError(f"expected {name} of shape () or ({n},), got {m.shape}")
+            m = np.broadcast_to(m, (n,))
             out[key] = np.stack([-m, m])
     return out
+
+
+def _numbers(x: Any, name: str) -> np.ndarray:
+    try:
+        return np.asarray(x, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(f"expected {name} as numbers, got {x!r}") from None
 
 
 def plot_joint_trajectory(
@@ -84,8 +94,8 @@ def plot_cartesian_path(
     (evenly spaced, both ends included, the ends labelled). Returns the 3D axes."""
     if not isinstance(X, SE3) or len(X.shape) != 1 or len(X) < 1:
         raise InputError("expected the path as an SE3 of shape (T,)")
-    if frames < 0:
-        raise InputError(f"expected frames ≥ 0, got {frames}")
+    if isinstance(frames, bool) or not isinstance(frames, int | np.integer) or frames < 0:
+        raise InputError(f"expected frames as an integer ≥ 0 (triads drawn), got {frames!r}")
     ax = new_axes(ax)
     p = X.as_matrix()[:, :3, 3]
     ax.plot(p[:, 0], p[:, 1], p[:, 2], color=color, linewidth=2.0, gid="path")
@@ -104,16 +114,19 @@ def animate_ik_path(
 ) -> Path:  # fmt: skip
     """Animate ``robot`` following the Cartesian path ``X (T,)`` (IK along it,
     :func:`posekit.kinematics.path.ik_path`) to ``path`` (.gif or .mp4): the tool's path
-    drawn whole, the arm per sample, the title naming the IK branch (``BRANCHES``) and
-    marking samples without a solution. Returns the path."""
+    drawn whole, the arm per sample, the title naming the IK branch (the robot's own names:
+    ``BRANCHES`` for the Puma 560, ``UR_BRANCHES`` for a UR; "solved (numeric IK)" for a robot
+    without a closed form) and marking samples without a solution. ``fps`` > 0. Returns the
+    path."""
     from posekit.kinematics.path import ik_path
-    from posekit.kinematics.puma560 import BRANCHES
-    from posekit.plot.animate import _writer
+    from posekit.plot.animate import _writer, check_fps
     from posekit.plot.robot import chain_points
 
+    check_fps(fps)
     if not isinstance(X, SE3) or len(X.shape) != 1 or len(X) < 1:
         raise InputError("expected the path as an SE3 of shape (T,)")
     res = ik_path(robot, X, q_start)
+    labels = _branch_labels(robot, X)
     out = Path(path)
     writer = _writer(out, fps)
     good = res.success
@@ -131,11 +144,18 @@ def animate_ik_path(
         for i in range(len(q)):
             links.set_data_3d(*pts[i].T)
             b = int(res.branch[i])
-            what = (
-                BRANCHES[b]
-                if good[i] and 0 <= b < len(BRANCHES)
-                else f"no solution ({res.reason[i]})"
-            )
+            if not good[i]:
+                what = f"no solution ({res.reason[i]})"
+            else:  # numeric IK has no branches (-1)
+                what = labels[b] if 0 <= b < len(labels) else "solved (numeric IK)"
             ax.set_title(f"sample {i + 1}/{len(q)}: {what}", fontsize=8)
             writer.grab_frame()
     return out
+
+
+def _branch_labels(robot: Any, X: SE3) -> tuple[str, ...]:
+    """The names of ``robot``'s closed-form branch slots (Puma 560 and UR name them apart),
+    from the result type of its ``ik`` (none for numeric IK)."""
+    if not callable(getattr(robot, "ik", None)):
+        return ()
+    return tuple(getattr(robot.ik(X[0].as_matrix()), "branches", ()))
