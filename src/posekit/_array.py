@@ -20,16 +20,16 @@ BLOCK = 4096
 EPS: float = float(np.finfo(np.float64).eps)
 
 
-def check_atol(atol: Any) -> float:
+def check_atol(atol: Any, name: str = "atol") -> float:
     """A tolerance as a float, refusing NaN, inf, negative and non-numbers (a NaN tolerance
-    would silently switch every ``err > atol`` check off)."""
+    would silently switch every ``err > atol`` check off); ``name``: the argument's name."""
     if type(atol) is float and 0.0 <= atol < math.inf:  # the usual case, fast
         return atol
     if isinstance(atol, bool) or not isinstance(atol, int | float | np.integer | np.floating):
-        raise TypeError(f"expected the tolerance atol as a number, got {atol!r}")
+        raise TypeError(f"expected the tolerance {name} as a number, got {atol!r}")
     value = float(atol)
     if not 0.0 <= value < math.inf:
-        raise InputError(f"expected a finite tolerance atol >= 0, got {atol!r}")
+        raise InputError(f"expected a finite tolerance {name} >= 0, got {atol!r}")
     return value
 
 

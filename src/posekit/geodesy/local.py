@@ -88,7 +88,7 @@ def rotation_ecef_enu(
         if math.isfinite(phi + lam) and abs(phi) <= (90.0 if degrees else 0.5 * math.pi):
             sp, cp = _sincos_one(phi, degrees)
             sl, cl = _sincos_one(lam, degrees)
-            return np.array([[-sl, -sp * cl, cp * cl], [cl, -sp * sl, cp * sl], [0.0, cp, sp]])
+            return np.array(_enu9(sp, cp, sl, cl)).reshape(3, 3)
     lat = g[..., 0]
     with np.errstate(invalid="ignore"):
         outside = np.isfinite(lat) & (np.abs(lat) > (90.0 if degrees else 0.5 * math.pi))
@@ -103,6 +103,11 @@ def rotation_ecef_enu(
     zero = np.zeros_like(sphi)
     cols = [-slam, clam, zero, -sphi * clam, -sphi * slam, cphi, cphi * clam, cphi * slam, sphi]
     return np.stack(cols, -1).reshape(g.shape[:-1] + (3, 3)).swapaxes(-1, -2).copy()
+
+
+def _enu9(sp: float, cp: float, sl: float, cl: float) -> tuple[float, ...]:
+    """``R_ECEF_ENU`` row-major in Python floats (columns E, N, U) from sin/cos of φ and λ."""
+    return (-sl, -sp * cl, cp * cl, cl, -sp * sl, cp * sl, 0.0, cp, sp)
 
 
 def rotation_ecef_ned(
@@ -168,10 +173,9 @@ def _one_origin(
         return None
     sp, cp = _sincos_one(lat, degrees)
     sl, cl = _sincos_one(lon, degrees)
-    if ned:
-        R = (-sp * cl, -sl, -(cp * cl), -sp * sl, cl, -(cp * sl), cp, 0.0, -sp)
-    else:
-        R = (-sl, -sp * cl, cp * cl, cl, -sp * sl, cp * sl, 0.0, cp, sp)
+    R = _enu9(sp, cp, sl, cl)
+    if ned:  # columns N, E, −U
+        R = tuple(v for r in range(0, 9, 3) for v in (R[r + 1], R[r], -R[r + 2]))
     return R, ecef_of_sincos(sp, cp, sl, cl, h, ell)
 
 

@@ -38,7 +38,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from posekit._array import EPS, as_array, blocked
+from posekit._array import EPS, as_array, blocked, check_atol
 from posekit.errors import EulerSequenceError, InputError
 
 __all__ = [
@@ -496,19 +496,9 @@ def gimbal_lock_mask(
     a non-number).
     """
     sq = parse_sequence(seq, convention)
-    tol = _check_tol(tol)
+    tol = check_atol(tol, "tol")
     M = as_array(R, (3, 3), "rotation matrices")
     i, j = (sq.slots[1], sq.slots[2]) if sq.proper else (sq.slots[0], sq.slots[1])
     with np.errstate(invalid="ignore"):
         h = np.hypot(M[..., i // 3, i % 3], M[..., j // 3, j % 3])
         return np.asarray(h <= tol)
-
-
-def _check_tol(tol: Any) -> float:
-    """``tol`` as a float; NaN, inf, negative (InputError) and non-numbers (TypeError) refused."""
-    if isinstance(tol, bool) or not isinstance(tol, int | float | np.integer | np.floating):
-        raise TypeError(f"expected the tolerance tol as a number, got {tol!r}")
-    value = float(tol)
-    if not 0.0 <= value < math.inf:
-        raise InputError(f"expected a finite tolerance tol >= 0, got {tol!r}")
-    return value
