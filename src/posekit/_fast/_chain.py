@@ -48,76 +48,127 @@ _TWO_PI = 2.0 * math.pi
 # The numpy reference's constants (posekit.kinematics.numeric), passed in by the caller.
 
 
-@_jit
-def _constant(F: Any, mats: Any, k: int) -> None:
-    """``F <- F @ mats[k]`` for frames held as ``(3, 4)`` columns ``x y z p``; ``mats[k, 3, 0]``
-    marks an identity (1: nothing to do) or a pure translation (2: ``p`` only)."""
-    kind = mats[k, 3, 0]
+#: The frame ``F`` of the loops below as twelve floats, rows of ``(3, 4)``: ``x y z p`` of row 0,
+#: then rows 1 and 2. Held in registers: numba inlines these helpers into the loops
+#: (``inline="always"``), so no frame goes through memory between two joints (1.8x faster FK
+#: than the frame in a ``(3, 4)`` scratch array, whose stores LLVM could not keep in registers
+#: because the scratch may alias the chain's arrays; the same operations, the same bits).
+
+
+def _inline(fn: Callable[..., Any]) -> Callable[..., Any]:
+    """``fn`` compiled into its callers (numba IR inlining). A fresh decorator each time:
+    ``register_jitable(inline=...)`` pops the option on its first use."""
+    return register_jitable(inline="always")(fn)
+
+
+@_inline
+def _row_times(a: float, b: float, c: float, p: float, M: Any, k: int) -> tuple[float, ...]:
+    """Row ``(a b c | p)`` of a frame times the general constant transform ``M[k]``."""
+    x = a * M[k, 0, 0] + b * M[k, 1, 0] + c * M[k, 2, 0]
+    y = a * M[k, 0, 1] + b * M[k, 1, 1] + c * M[k, 2, 1]
+    z = a * M[k, 0, 2] + b * M[k, 1, 2] + c * M[k, 2, 2]
+    d = a * M[k, 0, 3] + b * M[k, 1, 3] + c * M[k, 2, 3]
+    return x, y, z, p + d
+
+
+@_inline
+def _constant(F: Any, M: Any, k: int) -> Any:
+    """``F @ M[k]`` for a frame of twelve floats; ``M[k, 3, 0]`` marks an identity (1: ``F``
+    itself) or a pure translation (2: ``p`` only)."""
+    kind = M[k, 3, 0]
     if kind == 1.0:
-        return
+        return F
+    a0, b0, c0, p0, a1, b1, c1, p1, a2, b2, c2, p2 = F
     if kind == 2.0:
-        for r in range(3):
-            d = F[r, 0] * mats[k, 0, 3] + F[r, 1] * mats[k, 1, 3] + F[r, 2] * mats[k, 2, 3]
-            F[r, 3] = F[r, 3] + d
-        return
-    for r in range(3):
-        a, b, c = F[r, 0], F[r, 1], F[r, 2]
-        x = a * mats[k, 0, 0] + b * mats[k, 1, 0] + c * mats[k, 2, 0]
-        y = a * mats[k, 0, 1] + b * mats[k, 1, 1] + c * mats[k, 2, 1]
-        z = a * mats[k, 0, 2] + b * mats[k, 1, 2] + c * mats[k, 2, 2]
-        d = a * mats[k, 0, 3] + b * mats[k, 1, 3] + c * mats[k, 2, 3]
-        F[r, 0], F[r, 1], F[r, 2], F[r, 3] = x, y, z, F[r, 3] + d
+        t0, t1, t2 = M[k, 0, 3], M[k, 1, 3], M[k, 2, 3]
+        return (
+            a0, b0, c0, p0 + (a0 * t0 + b0 * t1 + c0 * t2),
+            a1, b1, c1, p1 + (a1 * t0 + b1 * t1 + c1 * t2),
+            a2, b2, c2, p2 + (a2 * t0 + b2 * t1 + c2 * t2),
+        )  # fmt: skip
+    x0, y0, z0, q0 = _row_times(a0, b0, c0, p0, M, k)
+    x1, y1, z1, q1 = _row_times(a1, b1, c1, p1, M, k)
+    x2, y2, z2, q2 = _row_times(a2, b2, c2, p2, M, k)
+    return (x0, y0, z0, q0, x1, y1, z1, q1, x2, y2, z2, q2)
 
 
-@_jit
-def _motion(F: Any, jp: Any, i: int, q: float, Wa: Any) -> None:
-    """``F <- F @ motion_i(q)``; ``Wa[i]``: the joint axis in the base frame."""
+@_inline
+def _turn(vb: float, ve: float, c: float, s: float) -> tuple[float, float]:
+    """Two entries of a row turned by a coordinate-axis rotation (``joints.apply_motion``)."""
+    return c * vb + s * ve, c * ve - s * vb
+
+
+@_inline
+def _motion(F: Any, jp: Any, i: int, q: float, Wa: Any) -> Any:
+    """``F @ motion_i(q)`` for a frame of twelve floats; ``Wa[i]``: the joint axis in the
+    base frame."""
+    a0, b0, c0, p0, a1, b1, c1, p1, a2, b2, c2, p2 = F
     u0, u1, u2 = jp[i, 0], jp[i, 1], jp[i, 2]
     a = int(jp[i, 5])
-    for r in range(3):
-        Wa[i, r] = (
-            F[r, a] if a >= 0 and jp[i, 6] > 0 else F[r, 0] * u0 + F[r, 1] * u1 + F[r, 2] * u2
-        )
+    if a >= 0 and jp[i, 6] > 0:  # the axis is a column of F
+        if a == 0:
+            w0, w1, w2 = a0, a1, a2
+        elif a == 1:
+            w0, w1, w2 = b0, b1, b2
+        else:
+            w0, w1, w2 = c0, c1, c2
+    else:
+        w0 = a0 * u0 + b0 * u1 + c0 * u2
+        w1 = a1 * u0 + b1 * u1 + c1 * u2
+        w2 = a2 * u0 + b2 * u1 + c2 * u2
+    Wa[i, 0], Wa[i, 1], Wa[i, 2] = w0, w1, w2
     t = q + jp[i, 3] if jp[i, 3] != 0.0 else q
     if jp[i, 4] > 0:  # prismatic
-        for r in range(3):
-            F[r, 3] = F[r, 3] + t * Wa[i, r]
-        return
+        return (a0, b0, c0, p0 + t * w0, a1, b1, c1, p1 + t * w1, a2, b2, c2, p2 + t * w2)
     c, s = math.cos(t), math.sin(t)
-    if a >= 0:
+    if a >= 0:  # columns (a + 1) % 3 and (a + 2) % 3 turn
         s = s if jp[i, 6] > 0 else -s
-        b, e = (a + 1) % 3, (a + 2) % 3
-        for r in range(3):
-            vb, ve = F[r, b], F[r, e]
-            F[r, b] = c * vb + s * ve
-            F[r, e] = c * ve - s * vb
-        return
+        if a == 0:
+            b0, c0 = _turn(b0, c0, c, s)
+            b1, c1 = _turn(b1, c1, c, s)
+            b2, c2 = _turn(b2, c2, c, s)
+        elif a == 1:
+            c0, a0 = _turn(c0, a0, c, s)
+            c1, a1 = _turn(c1, a1, c, s)
+            c2, a2 = _turn(c2, a2, c, s)
+        else:
+            a0, b0 = _turn(a0, b0, c, s)
+            a1, b1 = _turn(a1, b1, c, s)
+            a2, b2 = _turn(a2, b2, c, s)
+        return (a0, b0, c0, p0, a1, b1, c1, p1, a2, b2, c2, p2)
     v = 1.0 - c
     R00, R01, R02 = c + v * u0 * u0, v * u0 * u1 - s * u2, v * u0 * u2 + s * u1
     R10, R11, R12 = v * u1 * u0 + s * u2, c + v * u1 * u1, v * u1 * u2 - s * u0
     R20, R21, R22 = v * u2 * u0 - s * u1, v * u2 * u1 + s * u0, c + v * u2 * u2
-    for r in range(3):
-        x, y, z = F[r, 0], F[r, 1], F[r, 2]
-        F[r, 0] = R00 * x + R10 * y + R20 * z
-        F[r, 1] = R01 * x + R11 * y + R21 * z
-        F[r, 2] = R02 * x + R12 * y + R22 * z
+    return (
+        R00 * a0 + R10 * b0 + R20 * c0, R01 * a0 + R11 * b0 + R21 * c0,
+        R02 * a0 + R12 * b0 + R22 * c0, p0,
+        R00 * a1 + R10 * b1 + R20 * c1, R01 * a1 + R11 * b1 + R21 * c1,
+        R02 * a1 + R12 * b1 + R22 * c1, p1,
+        R00 * a2 + R10 * b2 + R20 * c2, R01 * a2 + R11 * b2 + R21 * c2,
+        R02 * a2 + R12 * b2 + R22 * c2, p2,
+    )  # fmt: skip
 
 
-@_jit
+@_inline
 def _forward(mats: Any, jp: Any, q: Any, m: int, F: Any, O: Any, Wa: Any) -> None:
     """Tool frame ``F (3, 4)`` of ``q[m]``; joint points ``O (n, 3)`` and axes ``Wa (n, 3)``
     (base frame)."""
-    n = jp.shape[0]
-    for r in range(3):
-        for c in range(4):
-            F[r, c] = mats[0, r, c]
-    for i in range(n):
-        _constant(F, mats, 1 + 2 * i)
-        for r in range(3):
-            O[i, r] = F[r, 3]
-        _motion(F, jp, i, q[m, i], Wa)
-        _constant(F, mats, 2 + 2 * i)
-    _constant(F, mats, 2 * n + 1)
+    M = mats
+    G = (
+        M[0, 0, 0], M[0, 0, 1], M[0, 0, 2], M[0, 0, 3],
+        M[0, 1, 0], M[0, 1, 1], M[0, 1, 2], M[0, 1, 3],
+        M[0, 2, 0], M[0, 2, 1], M[0, 2, 2], M[0, 2, 3],
+    )  # fmt: skip
+    for i in range(jp.shape[0]):
+        G = _constant(G, M, 1 + 2 * i)
+        O[i, 0], O[i, 1], O[i, 2] = G[3], G[7], G[11]
+        G = _motion(G, jp, i, q[m, i], Wa)
+        G = _constant(G, M, 2 + 2 * i)
+    G = _constant(G, M, 2 * jp.shape[0] + 1)
+    F[0, 0], F[0, 1], F[0, 2], F[0, 3] = G[0], G[1], G[2], G[3]
+    F[1, 0], F[1, 1], F[1, 2], F[1, 3] = G[4], G[5], G[6], G[7]
+    F[2, 0], F[2, 1], F[2, 2], F[2, 3] = G[8], G[9], G[10], G[11]
 
 
 @_jit
