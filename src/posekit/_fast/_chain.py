@@ -35,6 +35,7 @@ from numba.extending import register_jitable
 from posekit._fast import _seeds, _shared  # noqa: F401  (_shared: the _scalar formulas)
 from posekit._fast._cache import formula_aware_cache
 from posekit._fast._seeds import stream, unit
+from posekit._fast._shared import in_parts
 from posekit.ops import _scalar
 from posekit.ops._scalar import rotvec_from_matrix9
 
@@ -441,8 +442,17 @@ def fk(chain: tuple[np.ndarray, ...], q: np.ndarray, frame: int) -> tuple[np.nda
     mats, jp, _ = chain
     X = np.empty((q.shape[0], 4, 4))
     J = np.empty((q.shape[0] if frame >= 0 else 0, 6, jp.shape[0]))
-    _fk_loop(mats, jp, q, X, J, frame)
+
+    def rows(lo: int, hi: int) -> None:
+        _fk_loop(mats, jp, q[lo:hi], X[lo:hi], J[lo:hi] if frame >= 0 else J, frame)
+
+    in_parts(q.shape[0], rows, FK_PART)
     return X, (J if frame >= 0 else None)
+
+
+#: Rows per thread, at least, of :func:`fk` on idle cores (:func:`~posekit._fast._shared.in_parts`):
+#: ~2.5 ms of a 6-joint chain's FK, ~4 with the Jacobian (a thread's start: ~0.1 ms).
+FK_PART = 1 << 13
 
 
 def ready(name: str) -> bool:

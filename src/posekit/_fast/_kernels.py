@@ -23,6 +23,7 @@ from collections.abc import Callable
 from typing import Any
 
 from posekit._fast import _apply, _chain, _geodesy, _lie, _quat, _rotvec
+from posekit._fast._shared import in_parts
 
 __all__ = ["KERNELS"]
 
@@ -43,6 +44,7 @@ KERNELS: dict[str, Callable[..., Any]] = {
     "orthonormality": _apply.orthonormality,
     "canonical": _quat.canonical,
     "unit": _quat.unit,
+    "in_parts": in_parts,  # rows of a long nogil loop on idle cores (Python threads)
 }
 
 

@@ -30,6 +30,7 @@ __all__ = [
     "as_rows",
     "common_batch",
     "idle_cores",
+    "in_parts",
     "out_rows",
     "overload_of",
     "parallel",
@@ -154,3 +155,45 @@ def parallel(rows: int) -> Any:
     from posekit._fast import _parallel
 
     return _parallel
+
+
+def in_parts(n: int, run: Callable[[int, int], None], part: int) -> None:
+    """``run(0, n)``, or ``run`` on contiguous parts ``[lo, hi)`` of at least ``part`` rows on
+    Python threads, one per idle core (:func:`idle_cores`; all cores with
+    ``POSEKIT_THREADS=2``), the first part on the calling thread.
+
+    For compiled loops that release the GIL (``nogil``) and take milliseconds a part, where a
+    thread's start (~0.1 ms) is noise: the closed-form IK and the chain's FK and Jacobians of
+    large batches. Blocked threads wait without spinning, so a busy machine costs no cliff
+    (unlike OpenMP's, :func:`parallel`); each row is the serial loop's, so are its bits.
+    Serial with ``POSEKIT_THREADS=1`` and off the main thread (Dask's and pools' threads are
+    their own parallelism). An exception in any part is raised after all parts have ended.
+    """
+    parts = 1
+    if THREADS["on"] and threading.current_thread() is threading.main_thread():
+        parts = min(CORES if THREADS["force"] else idle_cores(), n // max(part, 1))
+    if parts < 2:
+        run(0, n)
+        return
+    edges = [n * k // parts for k in range(parts + 1)]
+    errors: list[BaseException] = []
+
+    def guarded(lo: int, hi: int) -> None:
+        try:
+            run(lo, hi)
+        except BaseException as exc:  # re-raised on the calling thread below
+            errors.append(exc)
+
+    helpers = [
+        threading.Thread(target=guarded, args=(edges[k], edges[k + 1]), daemon=True)
+        for k in range(1, parts)
+    ]
+    for t in helpers:
+        t.start()
+    try:
+        run(edges[0], edges[1])
+    finally:
+        for t in helpers:
+            t.join()
+    if errors:
+        raise errors[0]

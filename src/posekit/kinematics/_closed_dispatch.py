@@ -2,8 +2,9 @@
 
 :func:`solve` runs the per-pose formulas of :mod:`posekit.kinematics._closed_form` directly
 for a single pose (no numpy call per field), and their compiled loop for a batch when the
-compiled extra is in use (``posekit._fast.kernel("closed_form", size)``); it returns None
-where the numpy batch kernel (the reference) must serve.
+compiled extra is in use (``posekit._fast.kernel("closed_form", size)``; a large batch in
+parts on the idle cores, each part the same loop); it returns None where the numpy batch
+kernel (the reference) must serve.
 """
 
 from __future__ import annotations
@@ -20,6 +21,9 @@ from posekit.kinematics.results import LIMIT_TOL, ClosedFormIKResult, unbatch
 __all__ = ["limits", "solve"]
 
 _REASONS = np.array(cf.REASONS, dtype="<U24")
+#: Poses per thread, at least, of a compiled batch on idle cores (``posekit._fast``'s
+#: ``in_parts``): ~3.5 ms of the Puma's 8 branches (a thread's start: ~0.1 ms).
+PART = 2048
 
 
 def limits(qlim: np.ndarray) -> tuple[np.ndarray, ...]:
@@ -79,8 +83,18 @@ def _batch(
     condw, vals = np.empty((n, 8)), np.empty((n, 3))
     code, flags = np.empty(n, dtype=np.int64), np.empty((n, 3), dtype=np.bool_)
     lo, hi, flo, fhi = lim
-    loop(rows, consts, lo, hi, flo, fhi, r, ref is not None, q, valid, within, singw, condw, code, flags,
-         vals)  # fmt: skip
+    one = r.shape[0] == 1
+
+    def part(a: int, b: int) -> None:  # rows [a, b): one thread's share on idle cores
+        loop(rows[a:b], consts, lo, hi, flo, fhi, r if one else r[a:b], ref is not None, q[a:b],
+             valid[a:b], within[a:b], singw[a:b], condw[a:b], code[a:b], flags[a:b],
+             vals[a:b])  # fmt: skip
+
+    split = kernel("in_parts")
+    if split is None:
+        part(0, n)
+    else:
+        split(n, part, PART)
     u = unbatch
 
     def v(x: np.ndarray) -> Any:
