@@ -139,3 +139,22 @@ def test_closed_form_in_parts_equal_serial_bits(idle, name, n):
             if x.dtype == np.float64:
                 np.testing.assert_array_equal(bits(x), bits(y), err_msg=field)
         assert not a.reachable[5] and not a.reachable[6]
+
+
+@pytest.mark.parametrize("name", ["puma", "panda"])
+def test_numeric_ik_in_parts_equal_serial_bits(idle, name):
+    from posekit.kinematics import _numeric_compiled
+
+    robot = pk.puma560() if name == "puma" else robots.panda()
+    n = 2 * _numeric_compiled.PART + 5
+    T = robot.fk_matrix(robot.random_q(1, n))
+    T[3, :3, 3] *= 10.0  # out of reach: every restart fails
+    for kwargs in ({}, {"q_ref": robot.random_q(2, n)}):
+        a = robot.ik_numeric(T, rng=7, restarts=5, **kwargs)
+        b = serial(robot.ik_numeric, T, rng=7, restarts=5, **kwargs)
+        for field in ("q", "success", "iterations", "restarts", "pos_error", "rot_error", "reason"):
+            x, y = np.asarray(getattr(a, field)), np.asarray(getattr(b, field))
+            np.testing.assert_array_equal(x, y, err_msg=field)
+            if x.dtype == np.float64:
+                np.testing.assert_array_equal(bits(x), bits(y), err_msg=field)
+        assert not a.success[3] and a.success.sum() > n // 2

@@ -6,11 +6,16 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from posekit._fast import kernel
 from posekit.kinematics._numeric_lm import _LAMBDA0, _LAMBDA_MAX, _LAMBDA_MIN, _W_E
 from posekit.kinematics._numeric_seeds import restart_key
 
 if TYPE_CHECKING:
     from posekit.kinematics.chain import Robot
+
+#: Targets per thread, at least, of a compiled batch on idle cores (``posekit._fast``'s
+#: ``in_parts``): ~3-10 ms of LM steps for a 6- or 7-joint arm (a thread's start: ~0.1 ms).
+PART = 32
 
 
 def _solve_compiled(
@@ -33,13 +38,26 @@ def _solve_compiled(
                     restarts == 0, 0.0])  # fmt: skip
     R = q0 if ref is None else ref.copy()
     box, key = robot._sample_box(), np.array([0, first], dtype=np.uint64)
-    solve(mats, jp, lim, T, W, np.arange(N), q0[:, None], R, par, q, info, box, key)
+
+    def targets(tid: np.ndarray, starts: np.ndarray) -> None:
+        """The targets ``tid`` from ``starts``; each target's rows of ``q`` and ``info`` are
+        its own, so parts on idle cores give the serial loop's bits."""
+
+        def part(a: int, b: int) -> None:
+            solve(mats, jp, lim, T, W, tid[a:b], starts[a:b], R, par, q, info, box, key)
+
+        split = kernel("in_parts")
+        if split is None:
+            part(0, tid.size)
+        else:
+            split(tid.size, part, PART)
+
+    targets(np.arange(N), q0[:, None])
     tid = np.flatnonzero(info[:, 4] == 0)  # q0 failed: the restarts
     if tid.size:
         key[0] = restart_key(rng)  # made only where a restart needs it (as the numpy path)
         par[7], par[8] = 1.0, restarts
-        solve(mats, jp, lim, T, W, tid, np.empty((tid.size, 0, robot.n)), R, par, q, info, box,
-              key)  # fmt: skip
+        targets(tid, np.empty((tid.size, 0, robot.n)))
     starts = np.maximum(info[:, 2] - 1.0, 0.0).astype(np.int64)  # attempts after q0
     return q, info[:, 1].astype(np.int64), starts, info[:, 5], info[:, 6]
 
