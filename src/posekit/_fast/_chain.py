@@ -443,6 +443,10 @@ def fk(chain: tuple[np.ndarray, ...], q: np.ndarray, frame: int) -> tuple[np.nda
     X = np.empty((q.shape[0], 4, 4))
     J = np.empty((q.shape[0] if frame >= 0 else 0, 6, jp.shape[0]))
 
+    if q.shape[0] < 2 * FK_PART:  # one configuration: no closure, no slices (~1 us of ~9)
+        _fk_loop(mats, jp, q, X, J, frame)
+        return X, (J if frame >= 0 else None)
+
     def rows(lo: int, hi: int) -> None:
         _fk_loop(mats, jp, q[lo:hi], X[lo:hi], J[lo:hi] if frame >= 0 else J, frame)
 

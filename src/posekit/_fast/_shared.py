@@ -170,7 +170,8 @@ def in_parts(n: int, run: Callable[[int, int], None], part: int) -> None:
     their own parallelism). An exception in any part is raised after all parts have ended.
     """
     parts = 1
-    if THREADS["on"] and threading.current_thread() is threading.main_thread():
+    main = n >= 2 * part and threading.current_thread() is threading.main_thread()
+    if main and THREADS["on"]:
         parts = min(CORES if THREADS["force"] else idle_cores(), n // max(part, 1))
     if parts < 2:
         run(0, n)
