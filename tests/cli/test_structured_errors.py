@@ -81,7 +81,7 @@ def test_rewording_the_library_keeps_the_cli_hints(capsys, monkeypatch):
     # regression: cli/messages.py regex-parsed groups/so3.py's English; a rewording there
     # silently dropped the --atol hint. The fields carry it now.
     import posekit.groups.so3 as so3_module
-    import posekit.ops.euler as euler_module
+    import posekit.ops._euler_sequence as euler_module  # where the sequences are parsed
 
     rot = _reworded(NotARotationError)
     monkeypatch.setattr(so3_module, "NotARotationError", rot)
@@ -92,6 +92,8 @@ def test_rewording_the_library_keeps_the_cli_hints(capsys, monkeypatch):
     monkeypatch.setattr(euler_module, "EulerSequenceError", _reworded(EulerSequenceError))
     euler_module._parse.cache_clear()
     try:
+        with pytest.raises(EulerSequenceError, match="Sorry"):  # the rewording is in effect
+            pk.SO3.from_euler([1, 2, 3], "zyx")
         with pytest.raises(SystemExit):
             run(capsys, "rot", "euler", "zyx", 1, 2, 3, "--to", "quat")
     finally:

@@ -138,9 +138,16 @@ def test_batch_round_trip_recovers_angles(seq, conv):
     assert out.shape == (4, 250, 3)
     np.testing.assert_allclose(out, a, atol=1e-12)
     assert repro_error(out, R, seq, conv) <= REPRO
-    # the single-element fast path computes the same numbers as the batch path
-    assert np.array_equal(matrix_from_euler(a[1, 7], seq, convention=conv), R[1, 7])
-    assert np.array_equal(euler_from_matrix(R[2, 9], seq, convention=conv), out[2, 9])
+    # the single-element path (math) runs the batch path's formulas: equal where numpy's
+    # sin/cos/atan2 round as libm does, a few ulp apart where they do not (AVX-512 builds use
+    # SVML, numpy#23523), so the comparison allows 16 ulp of the magnitudes (1 and pi)
+    tol = 16 * np.finfo(float).eps
+    np.testing.assert_allclose(
+        matrix_from_euler(a[1, 7], seq, convention=conv), R[1, 7], rtol=0, atol=tol
+    )
+    np.testing.assert_allclose(
+        euler_from_matrix(R[2, 9], seq, convention=conv), out[2, 9], rtol=0, atol=tol * PI
+    )
 
 
 @pytest.mark.parametrize("seq, conv", CONVENTIONS, ids=IDS)
