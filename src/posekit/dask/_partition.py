@@ -1,0 +1,180 @@
+"""Partitioning by rows: :func:`map` cuts the inputs into row blocks and builds one lazy task
+per block (:func:`~posekit.dask._refusals.run_block`), its outputs' shapes and dtypes taken from
+a call on the first row. Public through :mod:`posekit.dask`.
+"""
+
+from __future__ import annotations
+
+import importlib
+from collections.abc import Callable, Sequence
+from typing import Any
+
+import numpy as np
+
+from posekit.dask._refusals import run_block
+from posekit.errors import InputError
+
+__all__ = ["DEFAULT_CHUNK_ROWS", "import_dask", "map"]
+
+#: rows per block when a numpy array is handed in (dask arrays keep their own chunks)
+DEFAULT_CHUNK_ROWS = 1 << 20
+
+
+def import_dask() -> Any:
+    """``dask.array`` (typed Any: dask's own annotations are partial)."""
+    try:
+        da: Any = importlib.import_module("dask.array")
+    except ImportError as exc:  # pragma: no cover - the test environment has dask
+        raise ImportError(
+            "posekit.dask needs dask: pip install 'posekit[dask]' (or 'dask[array,distributed]')"
+        ) from exc
+    return da
+
+
+def _leading(arrays: Sequence[Any], chunk_rows: int | None) -> tuple[int, tuple[int, ...]]:
+    """The common leading length and its row chunks (the first dask array's, else uniform)."""
+    for a in arrays:
+        if not np.isfinite(a.shape[0]):
+            raise InputError(
+                "expected arrays with a known number of rows, got a dask array of unknown number "
+                "of rows (e.g. after boolean indexing): call its .compute_chunk_sizes() first"
+            )
+    n = {int(a.shape[0]) for a in arrays}
+    if len(n) != 1:
+        shapes = ", ".join(str(tuple(a.shape)) for a in arrays)
+        raise InputError(f"expected arrays with the same number of rows (axis 0), got {shapes}")
+    rows = n.pop()
+    if chunk_rows is None:
+        first = next((a for a in arrays if hasattr(a, "chunks")), None)
+        if first is not None:
+            return rows, tuple(first.chunks[0])
+        chunk_rows = DEFAULT_CHUNK_ROWS
+    if isinstance(chunk_rows, bool) or not isinstance(chunk_rows, int | np.integer):
+        raise InputError(f"expected chunk_rows as an integer >= 1, got {chunk_rows!r}")
+    chunk_rows = int(chunk_rows)
+    if chunk_rows < 1:
+        raise InputError(f"expected chunk_rows as an integer >= 1, got {chunk_rows}")
+    full, rest = divmod(rows, chunk_rows)
+    return rows, (chunk_rows,) * full + ((rest,) if rest or not rows else ())
+
+
+def _as_partitioned(da: Any, arrays: Sequence[Any], chunks: tuple[int, ...]) -> list[Any]:
+    """Every input as a dask array with row chunks ``chunks`` and whole trailing axes."""
+    out = []
+    for a in arrays:
+        if not hasattr(a, "dask"):
+            a = da.from_array(a, chunks=(chunks, *a.shape[1:]))
+        out.append(a.rechunk((chunks, *(-1,) * (a.ndim - 1))))
+    return out
+
+
+def map(
+    func: Callable[..., Any], *arrays: Any, chunk_rows: int | None = None, **kwargs: Any
+) -> Any:
+    """Apply ``func`` block by block along the leading axis of ``arrays``; lazy dask arrays.
+
+    Parameters
+    ----------
+    func : callable
+        Any posekit array function (or a function of them) that is elementwise along the
+        leading axis: ``func(*blocks, **kwargs)`` with blocks ``(m, ...)`` returns an array
+        ``(m, ...)``, or a tuple or dict of such arrays.
+    *arrays : dask or numpy arrays, shape (n, ...)
+        The same ``n`` rows each; they are rechunked to the first dask array's row chunks
+        (numpy arrays: ``chunk_rows``), trailing axes whole.
+    chunk_rows : int, optional
+        Rows per block instead (bounds the memory of one task).
+    **kwargs
+        Passed to every call of ``func`` (constants: an origin, a robot, ``degrees=True``).
+
+    Returns
+    -------
+    dask array (n, ...), or a tuple / dict of them, mirroring ``func``'s result; shape and dtype
+    from ``func`` on the first row (computed now: one block of the inputs' graph). Text
+    outputs (``reason`` of an IK result) come as ``object`` arrays of str, since their width
+    may differ from block to block.
+
+    Raises
+    ------
+    InputError
+        Inputs of different lengths or without a leading axis, a ``func`` that is not elementwise,
+        a bad ``chunk_rows``; a refusal of the call itself (``func`` refuses even an empty
+        block: a bad constant such as an origin or an Euler sequence), raised as it came.
+    RowError
+        When computed (or now, for row 0): posekit refused that row of the whole array.
+    """
+    da = import_dask()
+    if not arrays:
+        raise InputError("expected at least one array to partition by rows, got none")
+    inputs = [a if hasattr(a, "dask") else np.asarray(a) for a in arrays]
+    for i, a in enumerate(inputs):
+        if a.ndim < 1:
+            raise InputError(
+                f"expected array {i} with a leading (row) axis, got shape {a.shape}; "
+                "pass constants as keyword arguments"
+            )
+    n, chunks = _leading(inputs, chunk_rows)
+    parts = _as_partitioned(da, inputs, chunks)
+    sample = run_block(func, 0, kwargs, *_sample(parts))
+    leaves, rebuild = _flatten(sample)
+    for leaf in leaves:
+        if leaf.ndim < 1 or leaf.shape[0] != min(n, 1):
+            raise InputError(
+                f"expected func to keep the leading axis (one row in, one row out), got an "
+                f"output of shape {leaf.shape} for input rows of shapes "
+                f"{[tuple(p.shape[1:]) for p in parts]}"
+            )
+    if n == 0:
+        return rebuild([da.from_array(leaf) for leaf in leaves])
+    return rebuild(_blocks(da, func, kwargs, parts, chunks, leaves))
+
+
+def _sample(parts: Sequence[Any]) -> list[np.ndarray]:
+    dask: Any = importlib.import_module("dask")
+    return list(dask.compute(*(p[:1] for p in parts)))
+
+
+def _flatten(result: Any) -> tuple[list[np.ndarray], Callable[[list[Any]], Any]]:
+    """The arrays of a result (an array, tuple or dict) and how to put lazy ones back."""
+    if isinstance(result, dict):
+        keys = list(result)
+        return [np.asarray(result[k]) for k in keys], lambda xs: dict(zip(keys, xs, strict=True))
+    if isinstance(result, tuple):
+        return [np.asarray(r) for r in result], tuple
+    return [np.asarray(result)], lambda xs: xs[0]
+
+
+def _blocks(
+    da: Any,
+    func: Callable[..., Any],
+    kw: dict,
+    parts: Sequence[Any],
+    chunks: tuple[int, ...],
+    leaves: Sequence[np.ndarray],
+) -> list[Any]:
+    """One delayed task per row block; each output concatenated from its blocks' parts."""
+    delayed = importlib.import_module("dask").delayed
+    task, leaf_of = delayed(run_block, pure=False), delayed(_leaf, pure=False)
+    as_object = delayed(_as_object, pure=False)
+    inputs = [p.to_delayed().ravel() for p in parts]
+    starts = np.concatenate([[0], np.cumsum(chunks)[:-1]]).tolist()
+    single = len(leaves) == 1
+    columns: list[list[Any]] = [[] for _ in leaves]
+    for i, (start, rows) in enumerate(zip(starts, chunks, strict=True)):
+        out = task(func, int(start), kw, *(x[i] for x in inputs))
+        pieces = [out] if single else [leaf_of(out, j) for j in range(len(leaves))]
+        for column, piece, leaf in zip(columns, pieces, leaves, strict=True):
+            shape, dtype = (int(rows), *leaf.shape[1:]), leaf.dtype
+            if dtype.kind in "USO":  # text: its width varies by block, one row cannot tell it
+                piece, dtype = as_object(piece), np.dtype(object)
+            column.append(da.from_delayed(piece, shape=shape, dtype=dtype))
+    return [da.concatenate(c, axis=0) if len(c) > 1 else c[0] for c in columns]
+
+
+def _as_object(a: np.ndarray) -> np.ndarray:
+    return np.asarray(a).astype(object)
+
+
+def _leaf(result: Any, j: int) -> np.ndarray:
+    """Output ``j`` of a block task's tuple or dict result."""
+    return np.asarray(list(result.values())[j] if isinstance(result, dict) else result[j])

@@ -1,0 +1,74 @@
+"""Robots on row-partitioned arrays: forward kinematics (:func:`fk`) and inverse kinematics
+(:func:`ik`, closed form or numeric with the restarts of one call over all rows), each
+:func:`~posekit.dask._partition.map` over the robot's own methods. Public through
+:mod:`posekit.dask`.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from posekit.dask._partition import import_dask, map
+from posekit.dask._refusals import rows_of
+
+__all__ = ["fk", "ik"]
+
+
+def _fk(q: np.ndarray, robot: Any, degrees: bool) -> np.ndarray:
+    return robot.fk_matrix(q, degrees=degrees)
+
+
+def _ik(X: np.ndarray, robot: Any, q_ref: Any, degrees: bool) -> dict[str, np.ndarray]:
+    sol = robot.ik(X, q_ref=q_ref, degrees=degrees)
+    return {name: np.asarray(getattr(sol, name)) for name in _IK_FIELDS}
+
+
+_IK_FIELDS = (
+    "q", "valid", "within_limits", "reachable", "reason", "distance", "singular_shoulder",
+    "singular_elbow", "singular_wrist", "cond_shoulder", "cond_elbow", "cond_wrist",
+)  # fmt: skip
+
+
+def fk(robot: Any, q: Any, *, degrees: bool = False, **opts: Any) -> Any:
+    """Tool poses ``(n, 4, 4)`` of joint rows ``(n, dof)``: ``robot.fk_matrix(q)``."""
+    q = rows_of(q, (int(robot.n),), "joint rows q") if hasattr(robot, "n") else q
+    return map(_fk, q, robot=robot, degrees=degrees, **opts)
+
+
+def _ik_numeric(X: np.ndarray, row: np.ndarray, robot: Any, **kw: Any) -> dict[str, np.ndarray]:
+    """``robot.ik_numeric`` of one block; ``row``: the block's global row numbers, the first of
+    them its ``first_index`` (so the restarts are those of one call over all rows)."""
+    first = int(row.reshape(-1)[0]) if row.size else 0
+    sol = robot.ik_numeric(X, first_index=first, **kw)
+    return {name: np.asarray(getattr(sol, name)) for name in _NUMERIC_IK_FIELDS}
+
+
+_NUMERIC_IK_FIELDS = ("q", "success", "iterations", "restarts", "pos_error", "rot_error", "reason")
+
+
+def ik(
+    robot: Any, X: Any, *, q_ref: Any = None, degrees: bool = False, numeric: bool | None = None,
+    **opts: Any,
+) -> Any:  # fmt: skip
+    """IK of target poses ``(n, 4, 4)``: a dict of lazy arrays with the fields of the result.
+
+    Closed form (``robot.ik``, e.g. the Puma 560 or a UR: ``q (n, 8, 6)``, ``valid (n, 8)``,
+    ``reachable (n,)``, ``reason (n,)``, ...) where the robot has one, else (or with
+    ``numeric=True``) numeric IK (``robot.ik_numeric``: ``q (n, dof)``, ``success``,
+    ``iterations``, ``restarts``, ``pos_error``, ``rot_error``, ``reason``), each block called
+    with its global start row as ``first_index``: with an integer ``rng`` the result equals one
+    ``ik_numeric`` call over all rows, restarts included (bit for bit where the blocks take the
+    same path as that call: numba loaded in the workers or not; a fresh worker runs blocks
+    under 128 rows on numpy, equal to round-off). ``q_ref``: one reference ``(dof,)``
+    for all rows. ``opts``: ``chunk_rows`` (:func:`map`) and, for numeric IK, its settings
+    (``q0`` one start ``(dof,)``, ``mask``, ``tol``, ``max_iter``, ``restarts``, ``rng``).
+    """
+    X = rows_of(X, (4, 4), "target poses X")
+    if numeric or (numeric is None and not hasattr(robot, "ik")):
+        n = np.shape(X)[0]
+        rows = import_dask().arange(n, chunks=X.chunks[0]) if hasattr(X, "dask") else np.arange(n)
+        kw = {"robot": robot, "q_ref": q_ref, "degrees": degrees}
+        return map(_ik_numeric, X, rows, **kw, **opts)
+    return map(_ik, X, robot=robot, q_ref=q_ref, degrees=degrees, **opts)
