@@ -32,10 +32,12 @@ def test_row_error_is_named_posekit_dask_row_error():
     assert err.row == 4 and isinstance(err.cause, NotARotationError)
     shown = traceback.format_exception_only(type(err), err)[-1]
     assert shown == f"posekit.dask.RowError: row 4: {err.cause}\n"
+    assert (type(err).__module__, type(err).__qualname__) == ("posekit.dask", "RowError")
+    # protocol 2 spells the class's global as "module\nname"; the cause may carry tracebacks
+    # (distributed installs tblib's pickling), so only the class reference is checked
+    assert b"cposekit.dask\nRowError\n" in pickle.dumps(err, protocol=2)
     for protocol in range(2, pickle.HIGHEST_PROTOCOL + 1):
-        data = pickle.dumps(err, protocol=protocol)
-        assert b"posekit.dask._" not in data  # pickled by its public name
-        back = pickle.loads(data)
+        back = pickle.loads(pickle.dumps(err, protocol=protocol))  # found by that name
         assert type(back) is pkd.RowError and back.row == 4 and str(back) == str(err)
         assert type(back.cause) is NotARotationError and back.cause.det == err.cause.det == 8.0
 
