@@ -398,7 +398,8 @@ class Robot:
         """``(...)`` manipulability of the ``base_aligned`` Jacobian.
 
         ``method``: ``"yoshikawa"`` ``sqrt(det(J J^T))`` (Yoshikawa 1985), ``"condition"``
-        ``s_max / s_min`` (inf at a singularity), ``"min_singular"`` ``s_min``. ``part``:
+        ``s_max / s_min`` (inf where ``s_min`` is exactly 0; ~1e16 at a singularity, where
+        ``s_min`` is round-off), ``"min_singular"`` ``s_min``. ``part``:
         ``"all"`` (6 rows, mixed units), ``"angular"`` or ``"linear"`` (3 rows).
         """
         if method not in MANIPULABILITY:
