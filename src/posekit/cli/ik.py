@@ -33,7 +33,7 @@ from posekit.cli.output import (
 )
 from posekit.cli.parsing import Once
 from posekit.cli.poses import joint_columns, pose_aliases, pose_columns
-from posekit.cli.robots import ROBOTS, ClosedForm, puma
+from posekit.cli.robots import CLOSED_FORM_NAMES, ClosedForm, puma
 from posekit.errors import InputError
 from posekit.groups import SE3, SO3
 from posekit.kinematics import PumaIKResult
@@ -44,7 +44,7 @@ from posekit.ops.so3 import DEFAULT_ATOL
 IK_CHUNK_ROWS = 4_096
 
 EPILOG = f"""\
-robots: {", ".join(sorted(ROBOTS))}
+robots: {", ".join(CLOSED_FORM_NAMES)}
 The target pose X_S0_S6 (T_6^0) is given as --matrix (16 numbers, row-major), as --xyz with
 --ypr or --quat (w x y z; x y z w with --xyzw), or as --fk Q1..Q6 (the pose of those angles).
 Angles are degrees unless --radians; lengths metres. Branch b = 4 S + 2 E + W: shoulder r+/r-,
@@ -65,7 +65,7 @@ NaN and found = 0 where there is none.
 
 def register(sub: Any) -> None:
     p = subparser(sub, "ik", "Inverse kinematics: joint angles for a tool pose.", EPILOG)
-    p.add_argument("robot", nargs="?", help=f"robot name ({', '.join(sorted(ROBOTS))})")
+    p.add_argument("robot", nargs="?", help=f"robot name ({', '.join(CLOSED_FORM_NAMES)})")
     target = p.add_argument_group("target pose (one of --matrix, --xyz with a rotation, --fk)")
     once: dict[str, Any] = {"action": Once}
     target.add_argument(
@@ -104,7 +104,7 @@ def robot_name(args: argparse.Namespace) -> str:
             args.robot = values[-1]
             setattr(args, name, values[:-1])
     if args.robot is None:
-        raise UsageError(f"expected a robot name ({', '.join(sorted(ROBOTS))})")
+        raise UsageError(f"expected a robot name ({', '.join(CLOSED_FORM_NAMES)})")
     return str(args.robot)
 
 

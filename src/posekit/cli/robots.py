@@ -13,6 +13,8 @@ from posekit.kinematics.robots import NAMED, UR
 ROBOTS: dict[str, Callable[[], DHRobot]] = dict(NAMED)
 #: A robot with the closed-form 8-branch IK.
 ClosedForm = Puma560 | UR
+#: The names of the robots with it, the only ones ``posekit ik`` takes (tests hold it to ROBOTS).
+CLOSED_FORM_NAMES: tuple[str, ...] = ("puma560", "ur10", "ur5")
 
 
 def urdf_robot(path: str, tip: str | None) -> Robot:
@@ -36,9 +38,8 @@ def puma(name: str) -> ClosedForm:
     """A robot with the closed-form 8-branch IK (the Puma 560, UR5, UR10)."""
     r = robot(name)
     if not isinstance(r, (Puma560, UR)):
-        closed = sorted(k for k in ROBOTS if isinstance(ROBOTS[k](), (Puma560, UR)))
         raise UsageError(
             f"robot {name!r} has no closed-form inverse kinematics (robots with one: "
-            f"{', '.join(closed)})"
+            f"{', '.join(CLOSED_FORM_NAMES)})"
         )
     return r
