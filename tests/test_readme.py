@@ -54,3 +54,30 @@ def test_ik_help_lists_only_the_robots_ik_accepts(capsys):
     assert closed == list(CLOSED_FORM_NAMES) == ["puma560", "ur10", "ur5"]
     assert f"robots: {', '.join(closed)}\n" in text
     assert f"robot name ({', '.join(closed)})" in " ".join(text.split())
+
+
+def _slug(heading: str) -> str:
+    """GitHub's anchor of a heading: lower case, punctuation dropped, spaces as hyphens."""
+    text = re.sub(r"[`*]|\[|\]\([^)]*\)", "", heading).strip().lower()
+    return re.sub(r"[^\w\- ]", "", text).replace(" ", "-")
+
+
+def test_links_between_pages_resolve():
+    """Every relative link of the README and docs/ names a file that exists, and every
+    `#anchor` a heading of that page."""
+    pages = [README, *sorted((README.parent / "docs").glob("*.md"))]
+    bad = []
+    for page in pages:
+        text = re.sub(r"```.*?```|`[^`\n]*`", "", page.read_text(), flags=re.S)
+        for target in re.findall(r"\]\(([^)\s]+)\)", text):
+            if re.match(r"[a-z]+:", target):
+                continue
+            path, _, anchor = target.partition("#")
+            file = (page.parent / path).resolve() if path else page
+            if not file.exists():
+                bad.append(f"{page.name}: {target} (no such file)")
+            elif anchor and file.suffix == ".md":
+                heads = re.findall(r"^#+ (.*)$", file.read_text(), flags=re.M)
+                if anchor not in {_slug(h) for h in heads}:
+                    bad.append(f"{page.name}: {target} (no such heading)")
+    assert not bad, bad
