@@ -81,3 +81,24 @@ def test_links_between_pages_resolve():
                 if anchor not in {_slug(h) for h in heads}:
                     bad.append(f"{page.name}: {target} (no such heading)")
     assert not bad, bad
+
+
+def test_every_public_name_is_documented():
+    """Each name in `posekit.__all__` and the subpackages' `__all__` appears in the README or
+    a docs page (performance.md aside), spelled as exported."""
+    import importlib
+
+    text = "\n".join(
+        p.read_text()
+        for p in [README, *sorted((README.parent / "docs").glob("*.md"))]
+        if p.name != "performance.md"
+    )
+    packages = ["posekit", "posekit.errors", "posekit.groups", "posekit.geodesy", "posekit.gnss"]
+    packages += ["posekit.kinematics", "posekit.trajectory", "posekit.plot", "posekit.dask"]
+    missing = [
+        f"{name}.{attr}"
+        for name in packages
+        for attr in importlib.import_module(name).__all__
+        if not re.search(rf"(?<![\w.]){re.escape(attr)}\b|\.{re.escape(attr)}\b", text)
+    ]
+    assert not missing, missing
