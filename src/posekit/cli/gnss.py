@@ -48,7 +48,7 @@ _GPS_EPOCH = np.datetime64("1980-01-06T00:00:00", "ms")
 
 
 def register(sub: Any) -> None:
-    p = subparser(sub, "gnss", "GPS fixes from a RINEX observation and navigation file", EPILOG)
+    p = subparser(sub, "gnss", "GPS fixes from a RINEX observation and navigation file.", EPILOG)
     p.add_argument("obs", help="RINEX 2.x/3.x observation file")
     p.add_argument("nav", help="RINEX 2.x/3.x GPS navigation file (same day)")
     ref = p.add_mutually_exclusive_group()

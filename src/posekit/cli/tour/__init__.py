@@ -49,7 +49,7 @@ def tour(out: Path | None = None) -> int:
 def register(sub: Any) -> None:
     p = sub.add_parser(
         "tour",
-        help="a guided tour through the lecture, computed live",
+        help="A guided tour through the lecture, computed live.",
         description="Walk through the lecture chapter by chapter with computed numbers.",
         epilog=(
             "examples:\n"
