@@ -36,7 +36,8 @@ from posekit.kinematics import Robot
 
 EPILOG = f"""\
 robots: {", ".join(sorted(ROBOTS))}
-Joint angles are degrees unless --radians; lengths are metres. The pose is X_S0_S6 = T_6^0.
+Joint angles are degrees unless --radians; lengths are metres. The pose is the tool's in the
+base frame, T_n^0 (the Puma 560: X_S0_S6 = T_6^0); --urdf FILE [--tip LINK] for any URDF chain.
 
 examples:
   posekit fk puma560 0 0 90 0 0 0
@@ -44,7 +45,8 @@ examples:
   posekit fk puma560 0 0 0 0 0 0 --json --xyzw
   posekit fk puma560 --input joints.csv --output poses.csv
   posekit fk panda 0 -17 0 -126 0 115 45
-batch mode: columns q1..q6 in, x,y,z,qw,qx,qy,qz out (x,y,z,qx,qy,qz,qw with --xyzw)
+batch mode: columns q1..qn in (one per joint), x,y,z,qw,qx,qy,qz out (x,y,z,qx,qy,qz,qw with
+--xyzw)
 """
 
 
