@@ -102,3 +102,21 @@ def test_every_public_name_is_documented():
         if not re.search(rf"(?<![\w.]){re.escape(attr)}\b|\.{re.escape(attr)}\b", text)
     ]
     assert not missing, missing
+
+
+def test_jacobian_rows_are_omega_then_v_as_the_conventions_say():
+    """docs/conventions.md said "linear velocity, then angular"; the rows are (ω, v). Joint 1 of
+    the Puma at q = 0 turns about z0 through the origin; the tool point is p = (0.43, 0.15, 0.49)
+    (kinematics.md): base column (w, o × w) = (0, 0, 1, 0, 0, 0), base_aligned (w, w × p)."""
+    import numpy as np
+
+    import posekit as pk
+
+    text = (README.parent / "docs" / "conventions.md").read_text()
+    assert "rows `(ω, v)`" in text and "linear velocity, then angular" not in text
+    robot = pk.puma560()
+    w, p = np.array([0.0, 0.0, 1.0]), np.array([0.43, 0.15, 0.49])
+    np.testing.assert_allclose(robot.jacobian(robot.qz)[:, 0], [0, 0, 1, 0, 0, 0], atol=1e-15)
+    np.testing.assert_allclose(
+        robot.jacobian(robot.qz, frame="base_aligned")[:, 0], [*w, *np.cross(w, p)], atol=1e-15
+    )
