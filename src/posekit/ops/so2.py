@@ -33,8 +33,12 @@ def matrix_from_angle(theta: np.ndarray) -> np.ndarray:
 
 
 def angle_from_matrix(R: np.ndarray) -> np.ndarray:
-    """``(..., 2, 2)`` -> angle in ``(−π, π]`` via ``atan2(r10 − r01, r00 + r11)`` (uses all four)."""
-    return np.arctan2(R[..., 1, 0] - R[..., 0, 1], R[..., 0, 0] + R[..., 1, 1])
+    """``(..., 2, 2)`` -> angle in ``(−π, π]`` via ``atan2(r10 − r01, r00 + r11)`` (uses all four).
+
+    ``+ 0.0`` turns a ``−0`` sine into ``+0``, so an exact half turn is ``+π`` and the identity
+    ``+0`` whatever the signs of the matrix's zeros (``atan2(−0, −1) = −π``).
+    """
+    return np.arctan2((R[..., 1, 0] - R[..., 0, 1]) + 0.0, R[..., 0, 0] + R[..., 1, 1])
 
 
 def compose(R_AB: np.ndarray, R_BC: np.ndarray) -> np.ndarray:
