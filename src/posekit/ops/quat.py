@@ -91,13 +91,36 @@ def _product(*c: np.ndarray) -> np.ndarray:
     )
 
 
+def _quats(q: Any, name: str = "quaternions") -> np.ndarray:
+    """``q`` as float64 ``(..., 4)``; ``InputError`` saying what came otherwise."""
+    try:
+        a = np.asarray(q, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise InputError(f"expected {name} of shape (..., 4), got {type(q).__name__}") from exc
+    if a.shape[-1:] != (4,):
+        raise InputError(f"expected {name} of shape (..., 4), got shape {a.shape}")
+    return a
+
+
+def _points(p: Any) -> np.ndarray:
+    """``p`` as float64 ``(..., 3)``; ``InputError`` saying what came otherwise."""
+    try:
+        a = np.asarray(p, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise InputError(f"expected points of shape (..., 3), got {type(p).__name__}") from exc
+    if a.shape[-1:] != (3,):
+        raise InputError(f"expected points of shape (..., 3), got shape {a.shape}")
+    return a
+
+
 def conjugate(q: np.ndarray) -> np.ndarray:
-    """``s − v``: the inverse of a unit quaternion."""
-    return q * np.array([1.0, -1.0, -1.0, -1.0])
+    """``s − v``: the inverse of a unit quaternion, ``(..., 4)``."""
+    return _quats(q) * np.array([1.0, -1.0, -1.0, -1.0])
 
 
 def inverse(q: np.ndarray) -> np.ndarray:
-    """``q⁻¹ = (s − v) / |q|²`` for any non-zero quaternion."""
+    """``q⁻¹ = (s − v) / |q|²`` for any non-zero quaternion, ``(..., 4)``."""
+    q = _quats(q)
     return conjugate(q) / np.sum(q * q, axis=-1, keepdims=True)
 
 
@@ -132,12 +155,14 @@ def canonical(q: np.ndarray) -> np.ndarray:
 
 def rotate_sandwich(q: np.ndarray, p: np.ndarray) -> np.ndarray:
     """The lecture's ``0 + p' = q (0 + p) q⁻¹`` literally, ``(..., 4)``, ``(..., 3)`` -> ``(..., 3)``."""
+    q, p = _quats(q), _points(p)
     p0 = np.concatenate([np.zeros(p.shape[:-1] + (1,)), p], axis=-1)
     return multiply(multiply(q, p0), inverse(q))[..., 1:]
 
 
 def rotate(q: np.ndarray, p: np.ndarray) -> np.ndarray:
     """Fast equivalent of :func:`rotate_sandwich` for unit q: ``p + w t + v × t``, ``t = 2 v × p``."""
+    q, p = _quats(q), _points(p)
     w = q[..., :1]
     v = q[..., 1:]
     t = 2.0 * np.cross(v, p)
