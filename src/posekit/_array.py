@@ -38,6 +38,13 @@ def first_index(mask: np.ndarray) -> tuple[int, ...]:
     return tuple(int(k) for k in np.unravel_index(int(np.argmax(mask)), mask.shape))
 
 
+def index_text(index: tuple[int, ...] | None) -> str:
+    """`` at index 3`` or `` at index (1, 2)`` as numpy writes it; nothing for one element."""
+    if index is None:
+        return ""
+    return f" at index {index[0] if len(index) == 1 else index}"
+
+
 def shape_str(trailing: tuple[int, ...]) -> str:
     """``(3, 3)`` -> ``"(..., 3, 3)"``."""
     return "(" + ", ".join(["..."] + [str(n) for n in trailing]) + ")"

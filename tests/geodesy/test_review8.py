@@ -45,12 +45,15 @@ def test_a_refused_latitude_names_its_point(n):
     with pytest.raises(LatitudeError) as info:
         ecef_from_geodetic(llh, degrees=True)
     assert info.value.index == (bad,) and info.value.value == 95.0
+    assert f"got 95.0 (degrees) at index {bad};" in str(info.value)  # as the local frames say
     with pytest.raises(LatitudeError) as info:
         ecef_from_geodetic(llh.reshape(-1, 1, 3)[-3:].reshape(1, 3, 3), degrees=True)
     assert info.value.index == (0, 1)
+    assert "at index (0, 1);" in str(info.value)
     with pytest.raises(LatitudeError) as info:
         ecef_from_geodetic([95.0, 0.0, 0.0], degrees=True)
     assert info.value.index is None  # one point: nothing to name
+    assert "at index" not in str(info.value)
 
 
 def test_cli_names_the_refused_item(capsys):

@@ -30,7 +30,7 @@ import math
 
 import numpy as np
 
-from posekit._array import EPS, as_array, blocked, first_index
+from posekit._array import EPS, as_array, blocked, first_index, index_text
 from posekit._fast import kernel
 from posekit.errors import LatitudeError
 from posekit.geodesy.ellipsoid import WGS84, Ellipsoid
@@ -148,7 +148,8 @@ def ecef_from_geodetic(
             np.abs(g[..., 0]) > (90.0 if degrees else 0.5 * math.pi)
         )
         index = first_index(outside)
-        raise LatitudeError(str(exc), value=exc.value, degrees=degrees, index=index) from None
+        msg = _latitude_message(exc.value, degrees, index)
+        raise LatitudeError(msg, value=exc.value, degrees=degrees, index=index) from None
 
 
 def _forward_many(g: np.ndarray, ell: Ellipsoid, degrees: bool) -> np.ndarray:
@@ -177,11 +178,15 @@ def _forward_block(g: np.ndarray, out: np.ndarray, ell: Ellipsoid, degrees: bool
     np.multiply(ell.e2m * n + h, sphi, out=out[:, 2])
 
 
-def _latitude_message(bad: float, degrees: bool) -> str:
-    """The refusal of a finite latitude beyond ±90°; in radians, a hint at ``degrees=True``
-    when the value is a valid latitude in degrees (pymap3d's users pass degrees by default)."""
+def _latitude_message(bad: float, degrees: bool, index: tuple[int, ...] | None = None) -> str:
+    """The refusal of a finite latitude beyond ±90° (of the point at ``index`` of a batch); in
+    radians, a hint at ``degrees=True`` when the value is a valid latitude in degrees
+    (pymap3d's users pass degrees by default)."""
     unit = "degrees" if degrees else "radians"
-    msg = f"expected latitudes in [-90°, 90°], got {bad!r} ({unit}); non-finite ones give NaN"
+    msg = (
+        f"expected latitudes in [-90°, 90°], got {bad!r} ({unit}){index_text(index)}; "
+        "non-finite ones give NaN"
+    )
     if not degrees and abs(bad) <= 90.0:
         msg += f"; if {bad!r} is in degrees, pass degrees=True"
     return msg
