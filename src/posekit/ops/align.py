@@ -28,6 +28,7 @@ __all__ = ["align_points", "align_vectors", "chordal_mean", "shortest_rotation"]
 COLLINEAR_BELOW = 64 * EPS
 
 _NAN3 = np.full((3, 3), np.nan)
+_TINY = 2.0**-960  # moments below this (53 bits above the subnormals) may have lost digits
 
 
 def _pairs(a: object, b: object, what: str) -> tuple[np.ndarray, np.ndarray]:
@@ -121,11 +122,37 @@ def _constrained(A: np.ndarray, B: np.ndarray, w: np.ndarray, k: int) -> np.ndar
 
 
 def _rssd(A: np.ndarray, B: np.ndarray, w: np.ndarray | None, R: np.ndarray) -> float:
-    """``sqrt(Σ wᵢ |aᵢ − R bᵢ|²)`` evaluated directly (no cancellation at a perfect fit)."""
+    """``sqrt(Σ wᵢ |aᵢ − R bᵢ|²)`` evaluated directly (no cancellation at a perfect fit); where
+    the squares overflow or underflow, again on the data scaled by powers of two (exact).
+    Called under ``np.errstate(over="ignore", invalid="ignore")``."""
     r = B @ np.ascontiguousarray(R.T)
     r -= A
-    ss = np.einsum("ij,ij->", r, r) if w is None else w @ np.einsum("ij,ij->i", r, r)
-    return math.sqrt(float(ss))
+    ss = float(np.einsum("ij,ij->", r, r) if w is None else w @ np.einsum("ij,ij->i", r, r))
+    if _TINY <= ss < math.inf or len(A) == 0:
+        return math.sqrt(ss)
+    k = max(_exponent(A), _exponent(B))  # one scale for both: r is their difference
+    kw = 0 if w is None else 2 * ((_exponent(w) + 1) // 2)  # even: its square root is exact
+    r = np.ldexp(B, -k) @ np.ascontiguousarray(R.T)
+    r -= np.ldexp(A, -k)
+    d = np.einsum("ij,ij->i", r, r)
+    ss = float(d.sum() if w is None else np.ldexp(w, -kw) @ d)
+    return float(np.ldexp(math.sqrt(ss), k + kw // 2))  # inf only if the RSSD itself is
+
+
+def _exponent(X: np.ndarray) -> int:
+    """``k`` with ``max |X| < 2**k`` (0 for zeros): ``X * 2**-k`` is at most 1 in magnitude, and
+    scaling by a power of two is exact (finite ``X``)."""
+    return math.frexp(float(np.max(np.abs(X), initial=0.0)))[1]
+
+
+def _safe(H: np.ndarray) -> bool:
+    """``H`` finite (nothing overflowed) and at least ``2**-960`` in its largest magnitude
+    (nothing lost to underflow); else the data are scaled by powers of two first. The sum of
+    squares decides the common case in one BLAS call (``np.vdot`` raises no warnings)."""
+    hh = float(np.vdot(H, H))
+    if 2.0**-1000 <= hh < math.inf:
+        return True
+    return bool(np.isfinite(H).all()) and float(np.abs(H).max()) >= _TINY
 
 
 def align_vectors(a: object, b: object, weights: object = None) -> tuple[np.ndarray, float]:
@@ -135,32 +162,37 @@ def align_vectors(a: object, b: object, weights: object = None) -> tuple[np.ndar
     ``a``'s direction. One infinite weight: that pair is aligned exactly, the others decide
     the turn about it, and the primary pair adds 0 to the RSSD. Collinear sets: the shortest
     rotation between the two lines. Pairs of weight 0 are ignored. NaN or inf in the data
-    (with a non-zero weight) or NaN weights: a NaN rotation and RSSD.
+    (with a non-zero weight) or NaN weights: a NaN rotation and RSSD. Data or weights whose
+    products would overflow or underflow (beyond ~1e±150) are scaled by powers of two first.
     """
     A, B = _pairs(a, b, "vectors")
     w = None if weights is None else _weights(weights, len(A), allow_inf=True)
-    if w is not None and (np.isinf(w).any() or np.isnan(w).any()):
-        return _align_special(A, B, w)
-    H = A.T @ B if w is None else (A * w[:, None]).T @ B  # Σ wᵢ aᵢ bᵢᵀ: one BLAS product
-    if not np.isfinite(H).all():  # NaN or inf data (perhaps only where the weight is 0)
+    with np.errstate(over="ignore", invalid="ignore"):  # overflow is detected, then avoided
+        if w is None or np.isfinite(w).all():
+            H = A.T @ B if w is None else (A * w[:, None]).T @ B  # Σ wᵢ aᵢ bᵢᵀ: one BLAS product
+            if _safe(H):
+                R = shortest_rotation(B[0], A[0]) if len(A) == 1 else _kabsch(H)
+                return R, _rssd(A, B, w, R)
         return _align_special(A, B, np.ones(len(A)) if w is None else w)
-    R = shortest_rotation(B[0], A[0]) if len(A) == 1 else _kabsch(H)
-    return R, _rssd(A, B, w, R)
 
 
 def _align_special(A: np.ndarray, B: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, float]:
-    """The slow path: NaN weights or data, pairs of weight 0 dropped, an infinite weight."""
+    """The slow path: NaN weights or data, pairs of weight 0 dropped, an infinite weight, or
+    moments that over- or underflow: ``a``, ``b`` and the finite weights scaled by powers of
+    two to at most 1 (exact; ``R`` does not change with a positive scale of either)."""
     live = w != 0
     if np.isnan(w).any() or not (np.isfinite(A[live]).all() and np.isfinite(B[live]).all()):
         return _NAN3.copy(), math.nan
     A, B, w = A[live], B[live], w[live]
     inf = np.isinf(w)
+    A1, B1 = np.ldexp(A, -_exponent(A)), np.ldexp(B, -_exponent(B))
+    w1 = np.ldexp(w, -_exponent(w[~inf]))
     if len(A) == 1:
-        R = shortest_rotation(B[0], A[0])
+        R = shortest_rotation(B1[0], A1[0])
     elif inf.any():
-        R = _constrained(A, B, w, int(np.argmax(inf)))
+        R = _constrained(A1, B1, w1, int(np.argmax(inf)))
     else:
-        R = _kabsch((A * w[:, None]).T @ B)
+        R = _kabsch((A1 * w1[:, None]).T @ B1)
     rest = ~inf
     return R, _rssd(A[rest], B[rest], w[rest], R)
 
@@ -173,24 +205,35 @@ def align_points(
     Returns ``R (3, 3)``, ``t (3,)``, ``s`` (1 unless ``with_scale``) minimising
     ``Σ wᵢ |aᵢ − (s R bᵢ + t)|²``. Fewer than two distinct points leave the rotation free
     (the identity is returned); collinear points: the shortest rotation between the lines.
-    The scale needs a spread of ``b``; NaN or inf data (non-zero weight): NaN results.
+    The scale needs a spread of ``b``; NaN or inf data (non-zero weight): NaN results. Data or
+    weights whose moments would overflow or underflow are scaled by powers of two first.
     """
     A, B = _pairs(a, b, "points")
     w = None if weights is None else _weights(weights, len(A), allow_inf=False)
+    ka = kb = 0
     moments = _moments(A, B, w)
-    if not all(np.isfinite(m).all() for m in moments) and w is not None:
-        live = w != 0  # NaN or inf only in pairs of weight 0: they take no part
-        moments = _moments(A[live], B[live], w[live])
+    if not (_safe(moments[2]) and _TINY <= moments[3] < math.inf):  # overflow, underflow, NaN
+        if w is not None:
+            live = w != 0  # NaN or inf only in pairs of weight 0: they take no part
+            A, B, w = A[live], B[live], np.ldexp(w[live], -_exponent(w))
+        if not (np.isfinite(A).all() and np.isfinite(B).all()) or (
+            w is not None and np.isnan(w).any()
+        ):
+            return _NAN3.copy(), np.full(3, np.nan), math.nan
+        ka, kb = _exponent(A), _exponent(B)  # a ≈ s R b + t holds as a' ≈ s' R b' + t'
+        moments = _moments(np.ldexp(A, -ka), np.ldexp(B, -kb), w)
     mean_a, mean_b, H, var_b = moments
-    if not all(np.isfinite(m).all() for m in moments):
-        return _NAN3.copy(), np.full(3, np.nan), math.nan
     R = _kabsch(H)
     s = 1.0
     if with_scale:
         if var_b == 0:
             raise InputError("expected points b with a spread to fit a scale, got one point")
         s = float(np.einsum("ij,ij->", R, H)) / var_b  # tr(Rᵀ H) / σ_b² (Umeyama eq. 42)
-    return R, mean_a - s * (R @ mean_b), s
+    if ka == kb == 0:
+        return R, mean_a - s * (R @ mean_b), s
+    with np.errstate(over="ignore", invalid="ignore"):  # inf only where s or t itself is
+        s = float(np.ldexp(s, ka - kb)) if with_scale else 1.0  # a, b units: s' 2^(ka − kb)
+        return R, np.ldexp(mean_a, ka) - s * (R @ np.ldexp(mean_b, kb)), s
 
 
 def _moments(
