@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from posekit.errors import InputError
 from posekit.gnss.result import SppResult, error_summary
 from posekit.plot.axes import new_figure
 
@@ -26,8 +27,11 @@ def sky_plot(result: SppResult, *, ax: Any = None, mask_deg: float | None = 10.0
     """Satellite tracks seen from the fixes (polar axes; returns it).
 
     Each satellite is one line (gid ``"sky:G03"``), solid where used in a fix and labelled at
-    its last point; ``mask_deg`` draws the elevation mask as a dashed circle (None: none).
+    its last point; ``mask_deg`` draws the elevation mask as a dashed circle (None: none), a
+    number of degrees in [0, 90] (the rim is the horizon: a lower mask could not be seen).
     """
+    check_result(result)
+    check_mask_deg(mask_deg)
     if ax is None:
         ax = new_figure((5.0, 5.0)).add_subplot(projection="polar")
     if getattr(ax, "name", None) != "polar":
@@ -59,8 +63,11 @@ def enu_error_plot(result: SppResult, reference: object, *, label: str = "poseki
 
     Time axis: minutes since the first epoch. Lines carry gids ``"enu:e"``, ``"enu:n"``,
     ``"enu:u"`` and ``"err:3d"``; the summary (median / 95 % / worst, as in
-    :func:`~posekit.gnss.error_summary`) is drawn as horizontal lines and in the title.
+    :func:`~posekit.gnss.error_summary`) is drawn as horizontal lines and in the title. A
+    result without epochs is refused (there is no first epoch to count minutes from); one
+    whose epochs all failed draws NaN lines and "0/T epochs".
     """
+    check_result(result)
     enu = result.enu(reference)
     minutes = (result.time - result.time[0]) / 60.0
     fig = new_figure((7.0, 5.0))
@@ -84,3 +91,25 @@ def enu_error_plot(result: SppResult, reference: object, *, label: str = "poseki
         fontsize=9,
     )
     return fig
+
+
+def check_result(result: Any) -> None:
+    """Refuse anything but an :class:`~posekit.gnss.SppResult` with at least one epoch."""
+    if not isinstance(result, SppResult):
+        raise TypeError(
+            f"expected an SppResult (from posekit.gnss.spp), got {type(result).__name__}"
+        )
+    if len(result) == 0:
+        raise InputError("expected an SppResult with at least one epoch, got 0 epochs")
+
+
+def check_mask_deg(mask_deg: Any) -> None:
+    """Refuse an elevation mask that is not None or a finite number of degrees in [0, 90]."""
+    if mask_deg is None:
+        return
+    number = isinstance(mask_deg, int | float | np.integer | np.floating)
+    if isinstance(mask_deg, bool) or not number or not 0.0 <= mask_deg <= 90.0:
+        raise InputError(
+            "expected mask_deg as None or a number of degrees in [0, 90] (the rim of the sky "
+            f"plot is the horizon), got {mask_deg!r}"
+        )
