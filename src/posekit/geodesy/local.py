@@ -69,6 +69,7 @@ __all__ = [
 ]
 
 _NED_FROM_ENU = np.array([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])  # R_ENU_NED
+_ENU_FROM_NED_SIGNS = np.array([1.0, 1.0, -1.0])  # after swapping N and E
 
 
 def rotation_ecef_enu(
@@ -375,20 +376,54 @@ def ecef_from_ned_vector(
 def aer_from_enu(p_ENU: object, *, degrees: bool = False) -> np.ndarray:
     """AER ``(..., 3)`` of ENU points: az = atan2(E, N) in [0, 2π), el = atan2(U, √(E²+N²)).
 
-    The zenith (E = N = 0) gets azimuth 0; nothing is trimmed; the input is not modified.
+    The zenith (E = N = 0) gets azimuth 0; nothing is trimmed; the input is not modified. A
+    point with a NaN or inf component is NaN in all three (as :func:`enu_from_aer`'s; pymap3d
+    keeps the azimuth of ``(1, 2, NaN)``, which hides that the point is unknown). Points beyond
+    ~1e±150 m, whose squares would overflow or underflow, take ``hypot``.
     """
     p = as_array(p_ENU, (3,), "ENU points")
-    e, n, u = p[..., 0], p[..., 1], p[..., 2]
     full = 360.0 if degrees else 2.0 * math.pi
     scale = 180.0 / math.pi if degrees else 1.0
-    horizontal = np.sqrt(e * e + n * n)
+    if p.shape == (3,):  # one point: the same steps in Python floats, ~5x faster
+        e, n, u = p.tolist()
+        return np.array(_aer_one(e, n, u, full, scale))
+    q = p.reshape(-1, 3)
+    e, n, u = q[:, 0], q[:, 1], q[:, 2]
+    with np.errstate(over="ignore", invalid="ignore"):
+        horizontal = np.sqrt(e * e + n * n)
+        rho = np.sqrt(horizontal * horizontal + u * u)
+    unknown = None
+    if q.shape[0] and not (rho.min() >= 2.0**-480 and rho.max() < math.inf):
+        odd = ~((rho >= 2.0**-480) & (rho < math.inf))  # squares over/underflowed, 0, NaN, inf
+        eo, no, uo = e[odd], n[odd], u[odd]  # on that part only: np.hypot is ~3x slower
+        horizontal[odd] = ho = np.hypot(eo, no)
+        rho[odd] = np.hypot(ho, uo)
+        unknown = np.flatnonzero(odd)[~(np.isfinite(eo) & np.isfinite(no) & np.isfinite(uo))]
     az = np.arctan2(e, n) * scale
     az = np.where(az < 0, az + full, az + 0.0)  # + 0.0: -0 -> +0
     # a tiny negative azimuth rounds up to 2π; straight above or below (E = N = 0, whatever
     # the signs of the zeros: atan2(±0, -0) = ±π) the azimuth is 0 by convention
     az = np.where((az >= full) | ((e == 0) & (n == 0)), 0.0, az)
-    el = np.arctan2(u, horizontal) * scale
-    return np.stack([az, el, np.sqrt(horizontal * horizontal + u * u)], -1)
+    out = np.stack([az, np.arctan2(u, horizontal) * scale, rho], -1)
+    if unknown is not None:
+        out[unknown] = np.nan
+    return out.reshape(p.shape)
+
+
+def _aer_one(e: float, n: float, u: float, full: float, scale: float) -> list[float]:
+    """:func:`aer_from_enu` of one point in Python floats (IEEE operations, as numpy's)."""
+    if not (math.isfinite(e) and math.isfinite(n) and math.isfinite(u)):
+        return [math.nan, math.nan, math.nan]
+    horizontal = math.sqrt(e * e + n * n)  # Python floats overflow to inf, silently
+    rho = math.sqrt(horizontal * horizontal + u * u)
+    if not 2.0**-480 <= rho < math.inf:
+        horizontal = math.hypot(e, n)
+        rho = math.hypot(horizontal, u)
+    az = math.atan2(e, n) * scale
+    az = az + full if az < 0 else az + 0.0
+    if az >= full or (e == 0 and n == 0):
+        az = 0.0
+    return [az, math.atan2(u, horizontal) * scale, rho]
 
 
 def _shown(index: tuple[int, ...] | None) -> str:
@@ -454,8 +489,8 @@ def enu_from_aer(aer: object, *, degrees: bool = False) -> np.ndarray:
 
 def aer_from_ned(p_NED: object, *, degrees: bool = False) -> np.ndarray:
     """AER ``(..., 3)`` of NED points (el = atan2(-D, √(N²+E²)))."""
-    p = as_array(p_NED, (3,), "NED points")
-    return aer_from_enu(p @ _NED_FROM_ENU.T, degrees=degrees)
+    p = as_array(p_NED, (3,), "NED points")  # (E, N, U) = (E, N, -D): exact, no 0 * inf
+    return aer_from_enu(p[..., [1, 0, 2]] * _ENU_FROM_NED_SIGNS, degrees=degrees)
 
 
 def ned_from_aer(aer: object, *, degrees: bool = False) -> np.ndarray:
