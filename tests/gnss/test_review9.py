@@ -81,3 +81,59 @@ def test_enu_error_plot_of_failed_epochs_is_a_picture_of_nothing_fixed(result):
     failed = dataclasses.replace(result, success=np.zeros(len(result), bool))
     title = enu_error_plot(failed, REFERENCE).axes[1].get_title()
     assert f"(0/{len(result)} epochs)" in title and "median nan m" in title
+
+
+# --- ephemeris selection at a week rollover -------------------------------------------------
+WEEK = 604800.0
+
+
+def _one_record(nav, toe: float, week_field: float, toc_week: int, toc: float):
+    """G03's first record moved to ``toe`` / ``toc`` with the week field as a writer put it (a
+    self-consistent record: the orbit is defined relative to its own toe)."""
+    from posekit.gnss import Ephemerides
+
+    k = np.flatnonzero(nav.prn == 3)[:1]
+    data = {name: v[k].copy() for name, v in nav.data.items()}
+    data["toe"][:] = toe
+    data["week"][:] = week_field
+    return Ephemerides(nav.prn[k], np.array([toc_week]), np.array([toc]), data, nav.ion)
+
+
+def test_select_takes_toe_in_the_week_nearest_toc_as_rtklib(nav):
+    """A record with toe = toc = Sunday 00:00 of week 1317 whose week field is 1316 (the week of
+    transmission, as receivers write the broadcast WN). Before: select read toe a week early,
+    refused the record all Sunday morning and took it a week too early instead."""
+    from posekit.gnss.ephemeris import satellite_state, select, toe_time
+
+    right = _one_record(nav, 0.0, 1317.0, 1317, 0.0)
+    written = _one_record(nav, 0.0, 1316.0, 1317, 0.0)
+    np.testing.assert_array_equal(toe_time(written), toe_time(right))
+    assert toe_time(right)[0] == 1317 * WEEK
+    weeks, tows = [1317, 1317, 1316, 1316, 1317], [100.0, 7200.0, 604700.0, 100.0, 7201.0]
+    want = [0, 0, 0, -1, -1]  # within 2 h of toe on either side of the rollover, else none
+    for nav1 in (right, written):
+        assert list(select(nav1, [3], weeks, tows)[:, 0]) == want
+    # the state is the same whichever week was written (t - toe wraps by half a week)
+    idx = np.zeros(3, np.int64)
+    w, s = np.array([1317, 1317, 1316]), np.array([100.0, 7200.0, 604700.0])
+    a, b = satellite_state(right, idx, w, s), satellite_state(written, idx, w, s)
+    np.testing.assert_array_equal(a.position, b.position)
+    np.testing.assert_array_equal(a.clock, b.clock)
+
+
+def test_select_takes_a_toe_before_the_rollover_written_with_the_toc_week(nav):
+    """toe 16 s before the rollover (Saturday 23:59:44 of week 1316) written with week 1317, the
+    week of its toc (Sunday 00:00): before, toe was read a week late and the record refused."""
+    from posekit.gnss.ephemeris import select, toe_time
+
+    rec = _one_record(nav, WEEK - 16.0, 1317.0, 1317, 0.0)
+    assert toe_time(rec)[0] == 1317 * WEEK - 16.0
+    got = select(rec, [3], [1316, 1317, 1317, 1318], [WEEK - 7216.0, 7184.0, 7185.0, 604700.0])
+    assert list(got[:, 0]) == [0, 0, -1, -1]
+
+
+def test_select_is_unchanged_where_toe_and_toc_share_their_week(nav):
+    """Every record of the 0759 file: toe_time is the written week and toe exactly."""
+    from posekit.gnss.ephemeris import toe_time
+
+    np.testing.assert_array_equal(toe_time(nav), nav["week"] * WEEK + nav["toe"])

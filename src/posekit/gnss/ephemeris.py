@@ -40,6 +40,7 @@ __all__ = [
     "satellite_state",
     "select",
     "state_from_fields",
+    "toe_time",
 ]
 
 C = 299792458.0  # speed of light, m/s (IS-GPS-200)
@@ -77,8 +78,8 @@ def select(
     (on a tie the later ``toe``) that is valid then: ``|t − toe|`` within half its fit
     interval (:func:`fit_half_width`: the RINEX field in hours, 0, absent or below 4 h
     meaning 4 h, so 2 h as RTKLIB's MAXDTOE), or within ``max_age`` seconds for every record when given.
-    Where the nearest is not valid and the other neighbour is, the other.
-    ``prn (S,)``, ``week, tow (T,)``.
+    Where the nearest is not valid and the other neighbour is, the other. ``toe`` is taken in
+    the week that puts it nearest ``toc`` (:func:`toe_time`). ``prn (S,)``, ``week, tow (T,)``.
     """
     check_max_age(max_age)
     prn = np.atleast_1d(np.asarray(prn, dtype=np.int64))
@@ -88,7 +89,7 @@ def select(
         raise InputError(
             f"expected prn of shape (S,) and week, tow of shape (T,), got {prn.shape} and {t.shape}"
         )
-    toe_abs = nav["week"] * SECONDS_PER_WEEK + nav["toe"]
+    toe_abs = toe_time(nav)
     limit = fit_half_width(nav) if max_age is None else np.full(len(nav), float(max_age))
     healthy = nav["health"] == 0
     out = np.full((t.shape[0], prn.shape[0]), -1, dtype=np.int64)
@@ -105,6 +106,16 @@ def select(
         best = np.where((d_hi <= d_lo) & ok_hi | ~ok_lo, hi, lo)
         out[:, j] = np.where(ok_lo | ok_hi, cand[best], -1)
     return out
+
+
+def toe_time(nav: Ephemerides) -> np.ndarray:
+    """``toe`` of each record ``(N,)`` as seconds since the GPS epoch, in the week that puts it
+    within half a week of ``toc`` (RTKLIB's ``adjweek``): the week field as written may be the
+    week of transmission (the navigation message's WN), one less than the week of a ``toe``
+    just past a rollover; :func:`satellite_state` is unaffected (it wraps ``t − toe``).
+    """
+    toc_abs = nav.toc_week * SECONDS_PER_WEEK + nav.toc
+    return toc_abs + wrap_half_week(nav["week"] * SECONDS_PER_WEEK + nav["toe"] - toc_abs)
 
 
 def check_max_age(max_age: object) -> None:
