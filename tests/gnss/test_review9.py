@@ -137,3 +137,38 @@ def test_select_is_unchanged_where_toe_and_toc_share_their_week(nav):
     from posekit.gnss.ephemeris import toe_time
 
     np.testing.assert_array_equal(toe_time(nav), nav["week"] * WEEK + nav["toe"])
+
+
+# --- the reason of an epoch a gross blunder drags off ---------------------------------------
+def _with_blunder(obs, sat: str, metres: float, epochs=slice(0, 3)):
+    j = obs.satellites.index(sat)
+    data = {k: v.copy() for k, v in obs.data.items()}
+    data["C1"][epochs, j] += metres
+    return dataclasses.replace(obs, data=data), j
+
+
+@pytest.mark.parametrize("blunder", [-1.0e4, 1.0e5, -2.0e6, 5.0e6])
+def test_a_gross_blunder_is_named_by_the_residual_test_not_too_few_satellites(obs, nav, blunder):
+    # before: "too_few_satellites" with 8 satellites observed: the closed-form start fitted to
+    # the blunder lies 7 km below the ellipsoid (-10 km on G07), where Saastamoinen is undefined,
+    # so every satellite left the model; now the start's residuals are tested (σ = 100 m)
+    bad, j = _with_blunder(obs, "G07", blunder)
+    plain = spp(bad, nav)
+    assert list(plain.reason[:3]) == ["residual_test"] * 3
+    assert plain.success[3:].all() and np.isnan(plain.position[:3]).all()
+    fde = spp(bad, nav, raim=True)  # RAIM still finds and removes it
+    assert fde.success.all() and fde.excluded[:3, j].all() and fde.excluded.sum() == 3
+    assert np.linalg.norm(fde.position[:3] - REFERENCE, axis=-1).max() < 10.0
+
+
+def test_truly_too_few_satellites_above_the_mask_stay_too_few(obs, nav):
+    """Kept: ranges that fit one position but leave fewer than 4 satellites above the mask."""
+    r = spp(obs, nav, elevation_mask=40.0, degrees=True)
+    seen = np.rad2deg(r.elevation) >= 40.0
+    few = seen.sum(-1) < 4
+    assert few.any() and (~few).any()
+    assert set(r.reason[few]) == {"too_few_satellites"}
+    assert set(r.reason[~few]) <= {"", "degenerate_geometry"}  # 4 high satellites: GDOP > 30
+    # and the 150 m blunder of the existing test is the fix's own chi-square test, as before
+    bad, _ = _with_blunder(obs, "G07", 150.0)
+    assert list(spp(bad, nav).reason[:3]) == ["residual_test"] * 3

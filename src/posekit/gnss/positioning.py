@@ -18,7 +18,11 @@ satellite columns; never over epochs):
 4. Validation as RTKLIB's ``valsol``: χ² test of the normalised residuals at 0.1 % (reason
    ``"residual_test"``) and GDOP ≤ 30; with ``raim=True`` a failing epoch (any reason) with
    ≥ 6 observed satellites is solved again without each satellite in turn and the best
-   passing exclusion is kept.
+   passing exclusion is kept. An epoch left with fewer than 4 satellites by the iterate
+   (below the mask, or where the atmosphere models are undefined, e.g. a height of −7 km)
+   although ≥ 5 have ranges and ephemerides is tested at the closed-form start instead: all
+   of them, σ = 100 m (what the unmodelled atmosphere could explain), χ² at 0.1 %; a gross
+   blunder fails it as ``"residual_test"`` rather than ``"too_few_satellites"``.
 """
 
 from __future__ import annotations
@@ -83,6 +87,7 @@ Rows = np.ndarray | slice  # epochs of the model: an index array, or slice(None)
 _PER_EPOCH = ("position", "clock_bias", "residuals", "w", "reason", "az", "el", "iono", "tropo")
 NO_EPHEMERIS = "no_ephemeris"
 RESIDUAL_TEST = "residual_test"
+_START_SIGMA = 100.0  # m: the closed-form start models no atmosphere (tropo + iono < ~100 m)
 _IONO = ("klobuchar", "iono-free", None)
 _TROPO = ("saastamoinen", None)
 
@@ -190,6 +195,9 @@ def _solve(
     if raim and failed.any():
         _raim(model, fix, np.flatnonzero(failed & (np.sum(valid, -1) >= 6)), mask, max_gdop)
     reason = fix["reason"]
+    lost = np.flatnonzero((reason == TOO_FEW) & (np.sum(valid, -1) >= 5))  # lost on the way
+    if lost.size:
+        reason[lost[_start_fails(sat[lost], rho[lost], valid[lost])]] = RESIDUAL_TEST
     reason[(np.sum(has_obs, -1) >= 4) & (np.sum(valid, -1) < 4)] = NO_EPHEMERIS
     ok = reason == ""
     used = ok[:, None] & (fix["w"] > 0)
@@ -414,6 +422,16 @@ def _chi2_fails(fix: dict[str, Any]) -> np.ndarray:
     nv = np.sum(used, axis=-1)
     with np.errstate(invalid="ignore"):
         return (nv > 4) & ~(np.sum(w * r * r, axis=-1) <= chi2_999(nv - 4))
+
+
+def _start_fails(sat: np.ndarray, rho: np.ndarray, valid: np.ndarray) -> np.ndarray:
+    """χ² test (0.1 %) of the closed-form start's residuals over every valid satellite at
+    ``σ = _START_SIGMA``: True ``(n,)`` where the ranges fit no single position (a blunder)."""
+    x, b, first = _start(sat, rho, valid.astype(float))
+    r = np.where(valid, rho - norm(sat - x[:, None, :]) - b[:, None], 0.0)
+    chi2 = np.sum(r * r, axis=-1) / _START_SIGMA**2
+    with np.errstate(invalid="ignore"):
+        return (first == "") & ~(chi2 <= chi2_999(np.sum(valid, axis=-1) - 4))
 
 
 def _raim(model: _Model, fix: dict[str, Any], rows: np.ndarray, mask: float, gdop: float) -> None:

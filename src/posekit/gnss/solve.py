@@ -93,7 +93,8 @@ class PositionFix:
     Gauss-Newton steps taken; ``success (...)`` bool with ``reason (...)``: ``""`` on success,
     else a snake_case identifier, one of ``"too_few_satellites"`` (fewer than 4 with weight >
     0), ``"degenerate_geometry"``, ``"not_converged"``, ``"not_finite"`` (in a used satellite,
-    its pseudorange or ``x0``), ``"large_residuals"``, ``"ambiguous_4_satellites"``. ``dop`` is
+    its pseudorange or ``x0``), ``"large_residuals"``, ``"ambiguous_4_satellites"``,
+    ``"inconsistent_pseudoranges"`` (4 satellites that no position fits). ``dop`` is
     inf where the geometry is rank-deficient (also with fewer than 4 usable satellites) and NaN
     where no geometry could be evaluated.
 
