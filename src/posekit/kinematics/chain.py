@@ -185,7 +185,9 @@ class Robot:
 
     def random_q(self, rng: Any = None, size: int | tuple[int, ...] = ()) -> np.ndarray:
         """Uniform configurations ``(*size, n)`` in the limits; unbounded revolute joints in
-        ``[-pi, pi]``, unbounded prismatic ones in ``[-PRISMATIC_BOX, PRISMATIC_BOX]``."""
+        ``[-pi, pi]``, unbounded prismatic ones in ``[-PRISMATIC_BOX, PRISMATIC_BOX]``; a joint
+        bounded on one side only takes that width from its bound (one turn ``[lo, lo + 2π]``
+        or ``[hi − 2π, hi]`` for a revolute one: every pose it can reach, once)."""
         shape = batch_shape(size)  # an int (numpy's too) or a tuple of ints
         gen = rng if isinstance(rng, np.random.Generator) else np.random.default_rng(rng)
         # = gen.uniform(lo, hi, size), bit for bit (numpy computes low + (high - low) * u), 4x
@@ -198,9 +200,12 @@ class Robot:
         draw from it; not to be modified)."""
         if self._box is None:  # immutable robot: the box is computed once
             box = np.where(self.revolute, math.pi, PRISMATIC_BOX)
-            lo = np.where(np.isfinite(self.qlim[0]), self.qlim[0], -box)
-            hi = np.where(np.isfinite(self.qlim[1]), self.qlim[1], box)
-            self._box = np.array([lo, np.maximum(hi, lo) - lo])
+            has_lo, has_hi = np.isfinite(self.qlim[0]), np.isfinite(self.qlim[1])
+            # one bound: the default width from it (before: the default box cut at the bound,
+            # zero wide, or outside the limit, where the bound lay outside that box)
+            lo = np.where(has_lo, self.qlim[0], np.where(has_hi, self.qlim[1] - 2.0 * box, -box))
+            hi = np.where(has_hi, self.qlim[1], np.where(has_lo, self.qlim[0] + 2.0 * box, box))
+            self._box = np.array([lo, hi - lo])
         return self._box
 
     # ------------------------------------------------------------------ kernel

@@ -12,7 +12,8 @@ nearest ``q_start`` (else to fit the joint limits on the most samples); samples 
 unwrapped angles leave the limits are reported as ``"joint_limit"``.
 
 Other robots use ``robot.ik_numeric`` sample by sample, each warm-started from the previous
-solution (``restarts=0`` first, the solver's default restarts only where that fails).
+solution (``restarts=0`` first, the solver's default restarts only where that fails, drawn
+from ``rng``: by default the seed 0, so that a path comes out the same on every run).
 """
 
 from __future__ import annotations
@@ -220,7 +221,9 @@ def _closed_form(
     )  # fmt: skip
 
 
-def _numeric(robot: Any, X: Any, q_start: np.ndarray | None, max_step: float) -> IKPathResult:
+def _numeric(
+    robot: Any, X: Any, q_start: np.ndarray | None, max_step: float, rng: Any
+) -> IKPathResult:
     m = X._m if isinstance(X, SE3) else X
     T, n = len(m), len(robot.qlim[0])
     q = np.full((T, n), np.nan)
@@ -229,8 +232,8 @@ def _numeric(robot: Any, X: Any, q_start: np.ndarray | None, max_step: float) ->
     for k in range(T):
         target = SE3._unchecked(m[k], X.frames) if isinstance(X, SE3) else m[k]
         r = robot.ik_numeric(target, q0=prev, restarts=0)
-        if not r.success:
-            r = robot.ik_numeric(target, q0=prev)
+        if not r.success:  # sample k draws the restarts of target k of one call with rng
+            r = robot.ik_numeric(target, q0=prev, rng=rng, first_index=k)
         if r.success:
             q[k] = prev = r.q
         reason[k] = r.reason
@@ -249,7 +252,7 @@ def _numeric(robot: Any, X: Any, q_start: np.ndarray | None, max_step: float) ->
 
 def ik_path(
     robot: Any, X: Any, q_start: Any = None, *, max_step: float = 0.5,
-    singular_tol: float = 1e-3, degrees: bool = False,
+    singular_tol: float = 1e-3, degrees: bool = False, rng: Any = 0,
 ) -> IKPathResult:  # fmt: skip
     """Joint angles ``(T, n)`` along poses ``X (T,)``, continuous where the path allows.
 
@@ -267,6 +270,9 @@ def ik_path(
         ``cond_*`` threshold of the closed-form result below which a sample is singular.
     degrees : bool
         ``q_start`` in degrees (the result is in radians).
+    rng : int, numpy Generator or None
+        Restart key of the numeric fallback (``ik_numeric``'s ``rng``); the default 0 gives
+        the same path on every run, None fresh entropy. Unused by a closed form.
 
     Returns
     -------
@@ -287,4 +293,20 @@ def ik_path(
         )
     if callable(getattr(robot, "ik", None)):
         return _closed_form(robot, m, start, float(max_step), float(singular_tol))
-    return _numeric(robot, m, start, float(max_step))
+    return _numeric(robot, m, start, float(max_step), _restart_rng(rng))
+
+
+def _restart_rng(rng: Any) -> Any:
+    """``rng`` as ``ik_numeric`` takes it: None, a Generator or a seed >= 0 as given; any
+    other ``np.random.default_rng`` argument as one Generator for the whole path."""
+    seed = isinstance(rng, int | np.integer) and not isinstance(rng, bool) and rng >= 0
+    if rng is None or seed or isinstance(rng, np.random.Generator):
+        return rng
+    try:
+        if isinstance(rng, bool):
+            raise TypeError
+        return np.random.default_rng(rng)
+    except (TypeError, ValueError):
+        raise InputError(
+            f"expected rng as None, a seed >= 0 or a numpy Generator, got {rng!r}"
+        ) from None
