@@ -88,3 +88,19 @@ def test_random_q_and_numeric_restarts_share_the_box():
     g = np.random.default_rng(2)
     np.testing.assert_array_equal(r.random_q(np.random.default_rng(2), 5),
                                   lo + width * g.random((5, 2)))  # fmt: skip
+
+
+def test_ik_path_names_non_numeric_settings():
+    # before: max_step="1" was Python's bare "'>' not supported" and q_start="abc" numpy's
+    # "could not convert string to float"; True passed as max_step 1
+    q, X = _path(0, 3)
+    puma = puma560()
+    for robot in (puma, CHAIN):
+        for kw in ({"max_step": "1"}, {"max_step": True}, {"singular_tol": None}):
+            with pytest.raises(TypeError, match=f"expected {next(iter(kw))} as a number"):
+                ik_path(robot, X, q[0], **kw)
+        with pytest.raises(TypeError, match="expected q_start as real numbers"):
+            ik_path(robot, X, "abc")
+        with pytest.raises(InputError, match=r"q_start of shape \(6,\)"):
+            ik_path(robot, X, [0.0, 1.0])
+    assert ik_path(puma, X, q[0], max_step=np.float64(np.inf)).jumps.size == 0  # never a jump

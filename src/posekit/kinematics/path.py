@@ -280,13 +280,16 @@ def ik_path(
     """
     m = _targets(robot, X)
     start = None
-    if q_start is not None:
-        start = np.asarray(q_start, dtype=np.float64).reshape(-1)
+    if q_start is not None:  # non-numbers: as_array's TypeError naming q_start
+        start = as_array(q_start, (), "q_start").reshape(-1)
         if start.shape != (len(robot.qlim[0]),) or not np.all(np.isfinite(start)):
             raise InputError(
                 f"expected a finite q_start of shape ({len(robot.qlim[0])},), got {start.shape}"
             )
         start = np.where(_revolute(robot), np.radians(start), start) if degrees else start
+    for name, v in (("max_step", max_step), ("singular_tol", singular_tol)):
+        if isinstance(v, bool) or not isinstance(v, int | float | np.integer | np.floating):
+            raise TypeError(f"expected {name} as a number, got {v!r}")
     if not (max_step > 0 and singular_tol >= 0):
         raise InputError(
             f"expected max_step > 0 and singular_tol ≥ 0, got {max_step}, {singular_tol}"
