@@ -172,3 +172,19 @@ def test_truly_too_few_satellites_above_the_mask_stay_too_few(obs, nav):
     # and the 150 m blunder of the existing test is the fix's own chi-square test, as before
     bad, _ = _with_blunder(obs, "G07", 150.0)
     assert list(spp(bad, nav).reason[:3]) == ["residual_test"] * 3
+
+
+def test_select_refuses_fractional_weeks_and_non_numeric_prns(nav):
+    from posekit.gnss.ephemeris import satellite_state, select
+
+    # before: week 1316.5 was truncated to 1316 (a silently shifted time), "G03" int()'s error
+    with pytest.raises(InputError, match=r"expected week as whole numbers, got \[1316\.5\]"):
+        select(nav, [3], [1316.5], [518400.0])
+    for bad in (["G03"], [3.5], [np.nan]):
+        with pytest.raises(InputError, match="expected prn as whole numbers"):
+            select(nav, bad, [1316], [518400.0])
+    whole = select(nav, np.array([3.0]), np.array([1316.0]), [518400.0])
+    np.testing.assert_array_equal(whole, select(nav, [3], [1316], [518400.0]))
+    # -1 is "none"; -2 was read as "none" too, silently
+    with pytest.raises(InputError, match=r"indices -1 \.\. 161 \(from select\), got -2"):
+        satellite_state(nav, np.array([0, -2]), np.array([1316, 1316]), np.array([5e5, 5e5]))

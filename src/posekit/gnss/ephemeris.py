@@ -82,9 +82,8 @@ def select(
     the week that puts it nearest ``toc`` (:func:`toe_time`). ``prn (S,)``, ``week, tow (T,)``.
     """
     check_max_age(max_age)
-    prn = np.atleast_1d(np.asarray(prn, dtype=np.int64))
-    t = np.asarray(week, dtype=np.int64) * SECONDS_PER_WEEK + np.asarray(tow, dtype=float)
-    t = np.atleast_1d(t)
+    prn = np.atleast_1d(_integers(prn, "prn"))
+    t = np.atleast_1d(_integers(week, "week") * SECONDS_PER_WEEK + np.asarray(tow, dtype=float))
     if prn.ndim != 1 or t.ndim != 1:
         raise InputError(
             f"expected prn of shape (S,) and week, tow of shape (T,), got {prn.shape} and {t.shape}"
@@ -106,6 +105,17 @@ def select(
         best = np.where((d_hi <= d_lo) & ok_hi | ~ok_lo, hi, lo)
         out[:, j] = np.where(ok_lo | ok_hi, cand[best], -1)
     return out
+
+
+def _integers(x: object, name: str) -> np.ndarray:
+    """``x`` as int64 where every value is a whole number, else :class:`InputError` (a week of
+    1316.5 was truncated to 1316, a PRN "G03" was int()'s bare ValueError)."""
+    a = np.asarray(x)
+    if a.dtype.kind in "iu":
+        return a.astype(np.int64)
+    if a.dtype.kind != "f" or not np.all(np.isfinite(a) & (a == np.round(a))):
+        raise InputError(f"expected {name} as whole numbers, got {x!r}")
+    return a.astype(np.int64)
 
 
 def toe_time(nav: Ephemerides) -> np.ndarray:
@@ -161,9 +171,10 @@ def gather_fields(nav: Ephemerides, index: np.ndarray, names: tuple[str, ...]) -
     """The fields ``names`` of the records ``index (...)`` (``nav.data`` or ``toc``,
     ``toc_week``), NaN where -1: one take from a ``(k, N + 1)`` table whose last column is NaN
     (so index -1 lands there)."""
-    if index.size and index.max() >= len(nav):
+    if index.size and (index.max() >= len(nav) or index.min() < -1):
+        bad = int(index.max() if index.max() >= len(nav) else index.min())
         raise InputError(
-            f"expected ephemeris indices -1 .. {len(nav) - 1} (from select), got {int(index.max())}"
+            f"expected ephemeris indices -1 .. {len(nav) - 1} (from select), got {bad}"
         )
     return list(field_table(nav, names)[:, np.where(index >= 0, index, len(nav))])
 
