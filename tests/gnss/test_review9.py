@@ -147,11 +147,12 @@ def _with_blunder(obs, sat: str, metres: float, epochs=slice(0, 3)):
     return dataclasses.replace(obs, data=data), j
 
 
-@pytest.mark.parametrize("blunder", [-1.0e4, 1.0e5, -2.0e6, 5.0e6])
+@pytest.mark.parametrize("blunder", [-1.0e4, 1.0e4, 1.0e5, -2.0e6, 5.0e6])
 def test_a_gross_blunder_is_named_by_the_residual_test_not_too_few_satellites(obs, nav, blunder):
     # before: "too_few_satellites" with 8 satellites observed: the closed-form start fitted to
     # the blunder lies 7 km below the ellipsoid (-10 km on G07), where Saastamoinen is undefined,
-    # so every satellite left the model; now the start's residuals are tested (σ = 100 m)
+    # so every satellite left the model; now the start's residuals are tested (σ = 100 m).
+    # +10 km was solve_position's "large_residuals": the same verdict, now one name
     bad, j = _with_blunder(obs, "G07", blunder)
     plain = spp(bad, nav)
     assert list(plain.reason[:3]) == ["residual_test"] * 3

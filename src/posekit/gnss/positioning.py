@@ -16,7 +16,8 @@ satellite columns; never over epochs):
    (the existing machinery) then converges the geometry to 0.1 mm with the last model and
    gives DOP, residuals and the verdict.
 4. Validation as RTKLIB's ``valsol``: χ² test of the normalised residuals at 0.1 % (reason
-   ``"residual_test"``) and GDOP ≤ 30; with ``raim=True`` a failing epoch (any reason) with
+   ``"residual_test"``, as for a weighted RMS residual beyond :func:`solve_position`'s
+   ``max_residual``, its ``"large_residuals"``) and GDOP ≤ 30; with ``raim=True`` a failing epoch (any reason) with
    ≥ 6 observed satellites is solved again without each satellite in turn and the best
    passing exclusion is kept. An epoch left with fewer than 4 satellites by the iterate
    (below the mask, or where the atmosphere models are undefined, e.g. a height of −7 km)
@@ -60,7 +61,15 @@ from posekit.gnss.ephemeris import (
 from posekit.gnss.result import SppResult
 from posekit.gnss.rinex_nav import Ephemerides, read_nav
 from posekit.gnss.rinex_obs import Observations, read_obs
-from posekit.gnss.solve import AMBIGUOUS, DEGENERATE, DOP, INCONSISTENT, TOO_FEW, solve_position
+from posekit.gnss.solve import (
+    AMBIGUOUS,
+    DEGENERATE,
+    DOP,
+    INCONSISTENT,
+    LARGE_RESIDUALS,
+    TOO_FEW,
+    solve_position,
+)
 from posekit.gnss.wls import finite3, norm, row_index, wls_step
 
 __all__ = ["spp"]
@@ -189,7 +198,7 @@ def _solve(
     model = _Model(sat, rho, valid, sig, o.tow, n.ion, iono, tropo, sagnac, humidity)
     fix = model.iterate(mask, max_gdop, slice(None), None)
     fix["excluded"] = np.zeros(P.shape, bool)
-    bad = _chi2_fails(fix)
+    bad = _chi2_fails(fix) | (fix["reason"] == LARGE_RESIDUALS)  # two tests, one verdict
     fix["reason"][bad] = RESIDUAL_TEST
     failed = fix["reason"] != ""  # any failure, as RTKLIB's pntpos (not only the χ² test)
     if raim and failed.any():
