@@ -24,9 +24,9 @@ class SppResult:
     else e.g. ``"too_few_satellites"`` (fewer than 4 above the mask, in ranges that fit one
     position), ``"no_ephemeris"``, ``"residual_test"`` (the fix's χ² test or RMS residual, or the
     closed-form start's where a blunder dragged the iterate off every satellite; see
-    :func:`spp`)); ``dop`` (each ``(T,)``); ``satellites (S,)`` ids; ``used (T, S)`` the satellites of each fix,
-    ``excluded (T, S)`` those removed by the residual test (RAIM-FDE); ``residuals (T, S)``
-    m (NaN where not used); ``azimuth, elevation (T, S)`` rad seen from the fix (from the last
+    :func:`spp`)); ``dop`` (each ``(T,)``); ``satellites (S,)`` ids; ``used (T, S)`` the
+    satellites of each fix, ``excluded (T, S)`` those removed by the residual test (RAIM-FDE);
+    ``residuals (T, S)`` m (NaN where not used); ``azimuth, elevation (T, S)`` rad seen from the fix (from the last
     iterate where the fix failed); ``iono_delay, tropo_delay (T, S)`` m, the modelled delays.
     """
 
