@@ -189,3 +189,40 @@ def test_select_refuses_fractional_weeks_and_non_numeric_prns(nav):
     # -1 is "none"; -2 was read as "none" too, silently
     with pytest.raises(InputError, match=r"indices -1 \.\. 161 \(from select\), got -2"):
         satellite_state(nav, np.array([0, -2]), np.array([1316, 1316]), np.array([5e5, 5e5]))
+
+
+# --- GPS time: calendar fields and the half-week wrap ---------------------------------------
+def test_calendar_hours_and_minutes_out_of_range_are_refused(tmp_path):
+    from gnss_helpers import NAV, OBS
+    from posekit.gnss import read_nav, read_obs
+    from posekit.gnss.time import gps_from_calendar, gps_from_calendar_one
+
+    # before: hour 25 was 01:00 of the next day and minute 75 an hour later, silently; a
+    # string year was numpy's "ufunc 'remainder' not supported"
+    for hm in ((25, 0), (-1, 0), (3, 60), (3, -1)):
+        with pytest.raises(InputError, match=r"expected hour 0\.\.24 and minute 0\.\.59"):
+            gps_from_calendar(2005, 4, 2, *hm, 0.0)
+        with pytest.raises(InputError, match=r"expected hour 0\.\.24 and minute 0\.\.59"):
+            gps_from_calendar_one(2005, 4, 2, *hm, 0.0)
+    with pytest.raises(InputError, match="expected an integer year"):
+        gps_from_calendar("2005", 4, 2)
+    # kept (documented): an hour 24 and a second 60 carry, here into the next week
+    assert gps_from_calendar_one(2005, 4, 2, 24, 0, 0.0) == (1317, 0.0)
+    assert tuple(map(float, gps_from_calendar(2005, 4, 2, 23, 59, 60.0))) == (1317.0, 0.0)
+    # a corrupt epoch line of a file is named with its line
+    text = OBS.read_text().replace(" 05  4  2  0  0  0.0000000", " 05  4  2 25  0  0.0000000", 1)
+    (tmp_path / "bad.05o").write_text(text)
+    with pytest.raises(InputError, match="valid calendar date"):
+        read_obs(tmp_path / "bad.05o")
+    text = NAV.read_text().replace(" 1 05  4  2  2  0  0.0", " 1 05  4  2 26  0  0.0", 1)
+    (tmp_path / "bad.05n").write_text(text)
+    with pytest.raises(InputError, match="clock line"):
+        read_nav(tmp_path / "bad.05n")
+
+
+def test_wrap_half_week_of_inf_is_nan_without_a_warning():
+    from posekit.gnss.time import wrap_half_week
+
+    # before: RuntimeWarning "invalid value encountered in subtract" (an error under -W error)
+    got = wrap_half_week([np.inf, -np.inf, np.nan, 302401.0, -302401.0])
+    np.testing.assert_array_equal(got, [np.nan, np.nan, np.nan, -302399.0, 302399.0])

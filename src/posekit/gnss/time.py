@@ -72,12 +72,14 @@ def gps_from_calendar(
     """
     ints = [np.asarray(v) for v in (year, month, day, hour, minute)]
     for name, v in zip(("year", "month", "day", "hour", "minute"), ints, strict=True):
-        if v.dtype.kind not in "iu" and not np.all(np.mod(v, 1) == 0):
+        if v.dtype.kind not in "iuf" or (v.dtype.kind == "f" and not np.all(np.mod(v, 1) == 0)):
             raise InputError(f"expected an integer {name}, got {v!r}")
     y, mo, d, h, mi = (v.astype(np.int64) for v in ints)
     y = np.where(y < 80, y + 2000, np.where(y < 100, y + 1900, y))
     if np.any((mo < 1) | (mo > 12) | (d < 1) | (d > 31)):
         raise InputError(f"expected month 1..12 and day 1..31, got {mo!r}, {d!r}")
+    if np.any((h < 0) | (h > 24) | (mi < 0) | (mi > 59)):  # hour 25 was the next day, silently
+        raise InputError(f"expected hour 0..24 and minute 0..59, got {h!r}, {mi!r}")
     yb, mb, db = np.broadcast_arrays(y, mo, d)
     first = _days_from_civil(yb, mb, np.ones_like(db))
     length = _days_from_civil(yb + (mb == 12), mb % 12 + 1, np.ones_like(db)) - first
@@ -102,6 +104,8 @@ def gps_from_calendar_one(
     y = year + 2000 if year < 80 else year + 1900 if year < 100 else year
     if not (1 <= month <= 12 and 1 <= day <= 31):
         raise InputError(f"expected month 1..12 and day 1..31, got {month!r}, {day!r}")
+    if not (0 <= hour <= 24 and 0 <= minute <= 59):
+        raise InputError(f"expected hour 0..24 and minute 0..59, got {hour!r}, {minute!r}")
     nxt = (y + 1, 1) if month == 12 else (y, month + 1)
     if day > _days_one(*nxt, 1) - _days_one(y, month, 1):
         raise InputError(f"expected a day within its month, got {y:04d}-{month:02d}-{day:02d}")
@@ -149,7 +153,8 @@ def wrap_half_week(dt: object) -> np.ndarray:
     interval; the same holds for ``t − toc`` of the clock polynomial.
     """
     d = np.asarray(dt, dtype=float)
-    return d - SECONDS_PER_WEEK * np.round(d / SECONDS_PER_WEEK)
+    with np.errstate(invalid="ignore"):  # ±inf: NaN (no week brings it into range)
+        return d - SECONDS_PER_WEEK * np.round(d / SECONDS_PER_WEEK)
 
 
 def full_week(week10: object, reference_week: object) -> np.ndarray:
