@@ -104,3 +104,16 @@ def test_ik_path_names_non_numeric_settings():
         with pytest.raises(InputError, match=r"q_start of shape \(6,\)"):
             ik_path(robot, X, [0.0, 1.0])
     assert ik_path(puma, X, q[0], max_step=np.float64(np.inf)).jumps.size == 0  # never a jump
+
+
+def test_random_q_refuses_a_bad_rng_or_a_negative_size_by_name():
+    # before: numpy's ValueError "expected non-negative integer" (seed -1), "negative
+    # dimensions are not allowed" (size -1), SeedSequence's TypeError ("x"); True was seed 1
+    for bad in (-1, "x", 1.5, True):
+        with pytest.raises(InputError, match="expected rng as None, a seed >= 0 or a numpy"):
+            CHAIN.random_q(bad)
+    for size in (-1, (2, -1)):
+        with pytest.raises(InputError, match="expected a batch shape of sizes >= 0"):
+            CHAIN.random_q(0, size)
+    assert CHAIN.random_q(0, (3, 0)).shape == (3, 0, 6)
+    np.testing.assert_array_equal(CHAIN.random_q(4), CHAIN.random_q(np.random.default_rng(4)))

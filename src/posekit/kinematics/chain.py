@@ -189,7 +189,9 @@ class Robot:
         bounded on one side only takes that width from its bound (one turn ``[lo, lo + 2π]``
         or ``[hi − 2π, hi]`` for a revolute one: every pose it can reach, once)."""
         shape = batch_shape(size)  # an int (numpy's too) or a tuple of ints
-        gen = rng if isinstance(rng, np.random.Generator) else np.random.default_rng(rng)
+        if any(k < 0 for k in shape):  # numpy's "negative dimensions are not allowed"
+            raise InputError(f"expected a batch shape of sizes >= 0, got {size!r}")
+        gen = rng if isinstance(rng, np.random.Generator) else _generator(rng)
         # = gen.uniform(lo, hi, size), bit for bit (numpy computes low + (high - low) * u), 4x
         # faster than its broadcasting of array bounds
         lo, width = self._sample_box()
@@ -458,6 +460,18 @@ class Robot:
         from posekit.kinematics.urdf import robot_from_urdf
 
         return robot_from_urdf(source, base=base, tip=tip)
+
+
+def _generator(rng: Any) -> np.random.Generator:
+    """``np.random.default_rng(rng)``, its refusals (a seed -1, "x", True) as InputError."""
+    try:
+        if isinstance(rng, bool):
+            raise TypeError
+        return np.random.default_rng(rng)
+    except (TypeError, ValueError):
+        raise InputError(
+            f"expected rng as None, a seed >= 0 or a numpy Generator, got {rng!r}"
+        ) from None
 
 
 def _ready(name: str) -> bool:
