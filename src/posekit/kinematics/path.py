@@ -302,14 +302,9 @@ def ik_path(
 def _restart_rng(rng: Any) -> Any:
     """``rng`` as ``ik_numeric`` takes it: None, a Generator or a seed >= 0 as given; any
     other ``np.random.default_rng`` argument as one Generator for the whole path."""
+    from posekit.kinematics.chain import _generator
+
     seed = isinstance(rng, int | np.integer) and not isinstance(rng, bool) and rng >= 0
     if rng is None or seed or isinstance(rng, np.random.Generator):
         return rng
-    try:
-        if isinstance(rng, bool):
-            raise TypeError
-        return np.random.default_rng(rng)
-    except (TypeError, ValueError):
-        raise InputError(
-            f"expected rng as None, a seed >= 0 or a numpy Generator, got {rng!r}"
-        ) from None
+    return _generator(rng)  # refusals as InputError
