@@ -19,11 +19,11 @@ satellite columns; never over epochs):
    ``"residual_test"``, as for a weighted RMS residual beyond :func:`solve_position`'s
    ``max_residual``, its ``"large_residuals"``) and GDOP ≤ 30; with ``raim=True`` a failing
    epoch (any reason) with ≥ 6 observed satellites is solved again without each satellite in
-   turn and the best passing exclusion is kept. An epoch left with fewer than 4 satellites by the iterate
-   (below the mask, or where the atmosphere models are undefined, e.g. a height of −7 km)
-   although ≥ 5 have ranges and ephemerides is tested at the closed-form start instead: all
-   of them, σ = 100 m (what the unmodelled atmosphere could explain), χ² at 0.1 %; a gross
-   blunder fails it as ``"residual_test"`` rather than ``"too_few_satellites"``.
+   turn and the best passing exclusion is kept. An epoch left with fewer than 4 satellites
+   by the iterate (below the mask, or where the atmosphere models are undefined, e.g. a
+   height of −7 km) although ≥ 5 have ranges and ephemerides is tested at the closed-form
+   start instead: all of them, σ = 100 m (what the unmodelled atmosphere could explain), χ²
+   at 0.1 %; a gross blunder fails it as ``"residual_test"``, not ``"too_few_satellites"``.
 """
 
 from __future__ import annotations
