@@ -16,9 +16,14 @@ satellite columns; never over epochs):
    (the existing machinery) then converges the geometry to 0.1 mm with the last model and
    gives DOP, residuals and the verdict.
 4. Validation as RTKLIB's ``valsol``: χ² test of the normalised residuals at 0.1 % (reason
-   ``"residual_test"``) and GDOP ≤ 30; with ``raim=True`` a failing epoch (any reason) with
-   ≥ 6 observed satellites is solved again without each satellite in turn and the best
-   passing exclusion is kept.
+   ``"residual_test"``, as for a weighted RMS residual beyond :func:`solve_position`'s
+   ``max_residual``, its ``"large_residuals"``) and GDOP ≤ 30; with ``raim=True`` a failing
+   epoch (any reason) with ≥ 6 observed satellites is solved again without each satellite in
+   turn and the best passing exclusion is kept. An epoch left with fewer than 4 satellites
+   by the iterate (below the mask, or where the atmosphere models are undefined, e.g. a
+   height of −7 km) although ≥ 5 have ranges and ephemerides is tested at the closed-form
+   start instead: all of them, σ = 100 m (what the unmodelled atmosphere could explain), χ²
+   at 0.1 %; a gross blunder fails it as ``"residual_test"``, not ``"too_few_satellites"``.
 """
 
 from __future__ import annotations
@@ -56,7 +61,15 @@ from posekit.gnss.ephemeris import (
 from posekit.gnss.result import SppResult
 from posekit.gnss.rinex_nav import Ephemerides, read_nav
 from posekit.gnss.rinex_obs import Observations, read_obs
-from posekit.gnss.solve import AMBIGUOUS, DEGENERATE, DOP, INCONSISTENT, TOO_FEW, solve_position
+from posekit.gnss.solve import (
+    AMBIGUOUS,
+    DEGENERATE,
+    DOP,
+    INCONSISTENT,
+    LARGE_RESIDUALS,
+    TOO_FEW,
+    solve_position,
+)
 from posekit.gnss.wls import finite3, norm, row_index, wls_step
 
 __all__ = ["spp"]
@@ -83,6 +96,7 @@ Rows = np.ndarray | slice  # epochs of the model: an index array, or slice(None)
 _PER_EPOCH = ("position", "clock_bias", "residuals", "w", "reason", "az", "el", "iono", "tropo")
 NO_EPHEMERIS = "no_ephemeris"
 RESIDUAL_TEST = "residual_test"
+_START_SIGMA = 100.0  # m: the closed-form start models no atmosphere (tropo + iono < ~100 m)
 _IONO = ("klobuchar", "iono-free", None)
 _TROPO = ("saastamoinen", None)
 
@@ -184,12 +198,15 @@ def _solve(
     model = _Model(sat, rho, valid, sig, o.tow, n.ion, iono, tropo, sagnac, humidity)
     fix = model.iterate(mask, max_gdop, slice(None), None)
     fix["excluded"] = np.zeros(P.shape, bool)
-    bad = _chi2_fails(fix)
+    bad = _chi2_fails(fix) | (fix["reason"] == LARGE_RESIDUALS)  # two tests, one verdict
     fix["reason"][bad] = RESIDUAL_TEST
     failed = fix["reason"] != ""  # any failure, as RTKLIB's pntpos (not only the χ² test)
     if raim and failed.any():
         _raim(model, fix, np.flatnonzero(failed & (np.sum(valid, -1) >= 6)), mask, max_gdop)
     reason = fix["reason"]
+    lost = np.flatnonzero((reason == TOO_FEW) & (np.sum(valid, -1) >= 5))  # lost on the way
+    if lost.size:
+        reason[lost[_start_fails(sat[lost], rho[lost], valid[lost])]] = RESIDUAL_TEST
     reason[(np.sum(has_obs, -1) >= 4) & (np.sum(valid, -1) < 4)] = NO_EPHEMERIS
     ok = reason == ""
     used = ok[:, None] & (fix["w"] > 0)
@@ -414,6 +431,16 @@ def _chi2_fails(fix: dict[str, Any]) -> np.ndarray:
     nv = np.sum(used, axis=-1)
     with np.errstate(invalid="ignore"):
         return (nv > 4) & ~(np.sum(w * r * r, axis=-1) <= chi2_999(nv - 4))
+
+
+def _start_fails(sat: np.ndarray, rho: np.ndarray, valid: np.ndarray) -> np.ndarray:
+    """χ² test (0.1 %) of the closed-form start's residuals over every valid satellite at
+    ``σ = _START_SIGMA``: True ``(n,)`` where the ranges fit no single position (a blunder)."""
+    x, b, first = _start(sat, rho, valid.astype(float))
+    r = np.where(valid, rho - norm(sat - x[:, None, :]) - b[:, None], 0.0)
+    chi2 = np.sum(r * r, axis=-1) / _START_SIGMA**2
+    with np.errstate(invalid="ignore"):
+        return (first == "") & ~(chi2 <= chi2_999(np.sum(valid, axis=-1) - 4))
 
 
 def _raim(model: _Model, fix: dict[str, Any], rows: np.ndarray, mask: float, gdop: float) -> None:
