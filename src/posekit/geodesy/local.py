@@ -24,7 +24,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from posekit._array import as_array, blocked, first_index
+from posekit._array import as_array, blocked, first_index, index_text
 from posekit._fast import kernel
 from posekit.errors import InputError, LatitudeError, OutOfRangeError
 from posekit.geodesy.ecef import (
@@ -426,13 +426,6 @@ def _aer_one(e: float, n: float, u: float, full: float, scale: float) -> list[fl
     return [az, math.atan2(u, horizontal) * scale, rho]
 
 
-def _shown(index: tuple[int, ...] | None) -> str:
-    """`` at index 3`` or `` at index (1, 2)`` as numpy writes it; nothing for one point."""
-    if index is None:
-        return ""
-    return f" at index {index[0] if len(index) == 1 else index}"
-
-
 def _check_aer(a: np.ndarray, degrees: bool) -> np.ndarray:
     """Refuse a finite negative slant range or an elevation beyond ±90° (as latitudes are
     refused, with the value and its index); return the mask of points with a non-finite
@@ -444,7 +437,7 @@ def _check_aer(a: np.ndarray, degrees: bool) -> np.ndarray:
     if behind.any():
         bad, index = float(rho[behind].flat[0]), first_index(behind) if behind.ndim else None
         raise OutOfRangeError(
-            f"expected slant ranges ≥ 0, got {bad!r}{_shown(index)} (a negative range would "
+            f"expected slant ranges ≥ 0, got {bad!r}{index_text(index)} (a negative range would "
             "mirror the point through the observer)",
             quantity="slant range",
             value=bad,
@@ -454,7 +447,7 @@ def _check_aer(a: np.ndarray, degrees: bool) -> np.ndarray:
     if steep.any():
         bad, index = float(el[steep].flat[0]), first_index(steep) if steep.ndim else None
         unit = "degrees" if degrees else "radians"
-        msg = f"expected elevations in [-90°, 90°], got {bad!r} ({unit}){_shown(index)}"
+        msg = f"expected elevations in [-90°, 90°], got {bad!r} ({unit}){index_text(index)}"
         if not degrees and abs(bad) <= 90.0:
             msg += f"; if {bad!r} is in degrees, pass degrees=True"
         raise OutOfRangeError(
