@@ -10,7 +10,7 @@ import numpy as np
 
 from posekit.errors import InputError
 
-__all__ = ["BLOCK", "EPS", "as_array", "blocked", "first_index", "shape_str"]
+__all__ = ["BLOCK", "EPS", "as_array", "blocked", "first_index", "generator", "shape_str"]
 
 #: Batch elements per block in :func:`blocked`: ~4k elements keep a kernel's temporaries in
 #: the L2 cache; measured 3x faster than whole-array passes at N = 1e6 (benchmarks/).
@@ -31,6 +31,19 @@ def check_atol(atol: Any, name: str = "atol") -> float:
     if not 0.0 <= value < math.inf:
         raise InputError(f"expected a finite tolerance {name} >= 0, got {atol!r}")
     return value
+
+
+def generator(rng: Any) -> np.random.Generator:
+    """``np.random.default_rng(rng)``, its refusals (a seed -1, "x", 1.5) and a bool (numpy's
+    seed 1 for ``True``: a mistaken flag) as :class:`InputError` naming ``rng``."""
+    try:
+        if isinstance(rng, bool | np.bool_):
+            raise TypeError
+        return np.random.default_rng(rng)
+    except (TypeError, ValueError):
+        raise InputError(
+            f"expected rng as None, a seed >= 0 or a numpy Generator, got {rng!r}"
+        ) from None
 
 
 def first_index(mask: np.ndarray) -> tuple[int, ...]:

@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from posekit._array import as_array
+from posekit._array import as_array, generator
 from posekit.errors import InputError
 from posekit.groups._base import (
     FRESH_DRIFT,
@@ -194,8 +194,9 @@ class SE3(RigidGroup):
         scale: float = 1.0,
         frames: Frames | None = None,
     ) -> SE3:
-        """Uniform random rotations with standard-normal translations times ``scale``."""
-        gen = np.random.default_rng(rng)
+        """Uniform random rotations with standard-normal translations times ``scale``; ``shape``
+        and ``rng`` as :meth:`SO3.random`'s (one generator draws both)."""
+        gen = generator(rng)
         R = SO3.random(shape, rng=gen)._m
         return cls._unchecked(
             se3.from_rt(R, scale * gen.standard_normal(R.shape[:-2] + (3,))), check_frames(frames)

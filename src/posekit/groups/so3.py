@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from posekit._array import as_array, check_atol
+from posekit._array import as_array, check_atol, generator
 from posekit.errors import InputError, NotARotationError
 from posekit.groups._base import Frames, batch_shape, check_frames, transpose
 from posekit.groups._checks import PROJECT_ABOVE, validated_copy
@@ -254,9 +254,11 @@ class SO3(RotationGroup):
     def random(
         cls, shape: int | tuple[int, ...] = (), *, rng: Any = None, frames: Frames | None = None
     ) -> SO3:
-        """Uniform (Haar) random rotations: normalised 4D Gaussians (Shoemake 1992)."""
-        shape = batch_shape(shape)
-        q = np.random.default_rng(rng).standard_normal(shape + (4,))
+        """Uniform (Haar) random rotations of batch ``shape``: normalised 4D Gaussians (Shoemake
+        1992). ``rng``: None (fresh entropy), a seed >= 0 or anything else
+        ``np.random.default_rng`` takes (a Generator is drawn from); else InputError."""
+        shape, gen = batch_shape(shape), generator(rng)
+        q = gen.standard_normal(shape + (4,))
         return cls._unchecked(quat.matrix_from_quat(quat.normalize(q)), check_frames(frames))
 
     # --- conversions -------------------------------------------------------------------

@@ -42,6 +42,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from posekit._array import generator
 from posekit._fast import kernel
 from posekit.errors import InputError
 from posekit.kinematics._numeric_compiled import _solve_compiled
@@ -123,7 +124,8 @@ def ik_numeric(
     rng : numpy Generator, int or None
         Key of the restart configurations: an integer seed (its ``SeedSequence``), a
         Generator (one draw, only when a restart is needed) or None (fresh entropy); any
-        other ``np.random.default_rng`` argument is turned into a Generator.
+        other ``np.random.default_rng`` argument is turned into a Generator (what numpy
+        refuses, a negative seed, and a bool: InputError naming ``rng``).
     first_index : int
         The global index of the first target (>= 0; targets are counted in the flattened
         batch), so that a chunked call returns what one call over all targets returns: a chunk
@@ -155,7 +157,7 @@ def ik_numeric(
             f"{goal if q_ref is not None else 'none'}"
         ) from None
     if not (rng is None or isinstance(rng, np.random.Generator) or _seed(rng)):
-        rng = np.random.default_rng(rng)  # an odd seed is checked now (None: entropy when needed)
+        rng = generator(rng)  # an odd seed is refused now by name (None: entropy when needed)
     if not shape:
         return _ik_one(robot, T, q_start, q0 is not None, q_ref, W, tol, max_iter, restarts, rng,
                        degrees, first)  # fmt: skip
