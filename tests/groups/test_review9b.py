@@ -5,7 +5,9 @@ refuses (-1, "x", 1.5) and a bool (numpy takes ``True`` as the seed 1, which hid
 flag) with posekit's InputError naming ``rng`` and what came; before, numpy's bare
 ValueError/TypeError came through ("expected non-negative integer"). (2) Every size that
 builds a batch (``random``, ``identity`` of all four groups) refuses a negative size with
-InputError (below, once fixed).
+InputError; before, numpy's "negative dimensions are not allowed" ValueError came through.
+``reshape`` keeps numpy's -1 (one unknown size) and refuses other negatives (numpy read
+``reshape(-2, 3)`` as -1, silently).
 """
 
 from __future__ import annotations
@@ -13,7 +15,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from posekit import SE3, SO3, InputError
+from posekit import SE2, SE3, SO2, SO3, InputError
 
 RANDOM = [SO3.random, SE3.random]
 BAD_RNG = [-1, "x", True, False, 1.5, np.float64(2.0), [-3]]
@@ -51,3 +53,43 @@ def test_a_generator_is_used_not_copied(random, draws):
     for shape in draws:  # what random draws: quaternions, then translations
         h.standard_normal(shape)
     assert g.standard_normal() == h.standard_normal()
+
+
+GROUPS = [SO2, SE2, SO3, SE3]
+
+
+@pytest.mark.parametrize("group", GROUPS)
+@pytest.mark.parametrize("size", [-3, (2, -1), np.int64(-1), (-2,)], ids=repr)
+def test_identity_refuses_a_negative_size(group, size):
+    with pytest.raises(InputError, match="expected a batch shape of sizes >= 0") as e:
+        group.identity(size)
+    assert repr(size) in str(e.value)
+
+
+@pytest.mark.parametrize("random", RANDOM)
+@pytest.mark.parametrize("size", [-3, (2, -1), np.int64(-1)], ids=repr)
+def test_random_refuses_a_negative_size(random, size):
+    with pytest.raises(InputError, match="expected a batch shape of sizes >= 0"):
+        random(size, rng=0)
+
+
+@pytest.mark.parametrize("group", GROUPS)
+def test_zero_sizes_and_non_integer_sizes_as_before(group):
+    assert group.identity(0).shape == (0,)
+    assert group.identity((2, 0)).shape == (2, 0)
+    assert len(group.identity((3,))) == 3
+    with pytest.raises(TypeError, match="expected a batch shape"):
+        group.identity(1.5)
+    with pytest.raises(TypeError, match="expected a batch shape"):
+        group.identity("3")
+
+
+def test_random_of_size_zero_is_empty_and_reshape_keeps_minus_one():
+    assert SO3.random(0, rng=0).shape == (0,)
+    assert SE3.random((0, 2), rng=0).shape == (0, 2)
+    R = SO3.random(6, rng=1)
+    np.testing.assert_array_equal(R.reshape(2, -1).as_matrix(), R.as_matrix().reshape(2, 3, 3, 3))
+    np.testing.assert_array_equal(R.reshape(-1).as_matrix(), R.as_matrix())
+    for bad in [(-2, 3), (-1, -1), (4, -1)]:
+        with pytest.raises(InputError, match=r"or one -1\), got|cannot reshape"):
+            R.reshape(*bad)

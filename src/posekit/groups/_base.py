@@ -44,18 +44,24 @@ __all__ = [
 ]
 
 
-def batch_shape(shape: Any) -> tuple[int, ...]:
-    """``3``, ``np.int64(3)`` or ``(2, 3)`` -> a tuple of ints (a clear TypeError otherwise)."""
+def batch_shape(shape: Any, *, unknown: bool = False) -> tuple[int, ...]:
+    """``3``, ``np.int64(3)`` or ``(2, 3)`` -> a tuple of ints >= 0 (a TypeError for what is no
+    int, an InputError for a negative size; ``unknown``: -1 is allowed, as in ``reshape``)."""
     try:
-        return (operator.index(shape),)
+        out: tuple[int, ...] = (operator.index(shape),)
     except TypeError:
-        pass
-    try:
-        return tuple(operator.index(n) for n in shape)
-    except TypeError:
-        raise TypeError(
-            f"expected a batch shape (an int or a tuple of ints), got {shape!r}"
-        ) from None
+        try:
+            out = tuple(operator.index(n) for n in shape)
+        except TypeError:
+            raise TypeError(
+                f"expected a batch shape (an int or a tuple of ints), got {shape!r}"
+            ) from None
+    if any(k < 0 for k in out) and not (unknown and all(k >= -1 for k in out)):
+        raise InputError(
+            f"expected a batch shape of sizes >= 0{' (or one -1)' if unknown else ''}, "
+            f"got {shape!r}"
+        )
+    return out
 
 
 def is_point_operand(x: Any) -> bool:
@@ -299,7 +305,7 @@ class MatrixGroup:
 
     def reshape(self: G, *shape: Any) -> G:
         """The same elements in a new batch shape (like ``ndarray.reshape``)."""
-        new = batch_shape(shape[0] if len(shape) == 1 else shape)
+        new = batch_shape(shape[0] if len(shape) == 1 else shape, unknown=True)
         try:
             m = self._m.reshape(new + self._m.shape[-2:])
         except ValueError:
