@@ -6,6 +6,12 @@ default). Fixed joints are folded into their neighbours' constant transforms, so
 entry per revolute or prismatic joint. One kernel computes every frame: a batch runs it on
 arrays, one configuration on Python floats (the same code; see ``joints.py``).
 
+:class:`Robot` holds the chain and its thin methods; the parts live beside it: ``_chain_build``
+(folding fixed joints, frame labels, :func:`chain_reach`), ``_chain_limits``
+(:func:`wrap_to_limits`, the random-configuration box, :data:`PRISMATIC_BOX`), ``_chain_fk``
+(the FK kernel, packing, the compiled path) and ``_chain_jacobian`` (Jacobian columns,
+singular values, manipulability). Their public names are re-exported here.
+
 Jacobians (twist order ``(omega, v)`` as ``posekit.ops.se3_lie``, rows 0:3 angular, 3:6
 linear; pinocchio orders ``(v, omega)``)::
 
@@ -29,11 +35,18 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from posekit._array import as_array
-from posekit._fast import kernel
 from posekit.errors import InputError
 from posekit.groups import SE3
 from posekit.groups._base import batch_shape
+from posekit.kinematics import _chain_jacobian as jac
 from posekit.kinematics import joints as jt
+from posekit.kinematics._chain_build import chain_reach as chain_reach
+from posekit.kinematics._chain_build import fold, label
+from posekit.kinematics._chain_fk import _ready as _ready
+from posekit.kinematics._chain_fk import compiled_fk, forward, pack, packed_arrays
+from posekit.kinematics._chain_jacobian import FRAME_CODE, JACOBIAN_FRAMES, MANIPULABILITY
+from posekit.kinematics._chain_limits import PRISMATIC_BOX as PRISMATIC_BOX
+from posekit.kinematics._chain_limits import _generator, sample_box, wrap_to_limits
 from posekit.kinematics.joints import Frame, Joint
 from posekit.kinematics.results import broadcast_shapes
 
@@ -42,56 +55,7 @@ if TYPE_CHECKING:
 
 __all__ = ["JACOBIAN_FRAMES", "MANIPULABILITY", "Robot", "wrap_to_limits"]
 
-JACOBIAN_FRAMES = ("base", "base_aligned", "tool")
-_FRAME_CODE = {"base": 0, "base_aligned": 1, "tool": 2}  # the compiled kernel's frame codes
-MANIPULABILITY = ("yoshikawa", "condition", "min_singular")
 _RAD = math.pi / 180.0
-_TWO_PI = 2.0 * math.pi
-#: Half-width (m) of the box that restarts draw unbounded prismatic joints from.
-PRISMATIC_BOX = 1.0
-
-
-def wrap_to_limits(
-    q: np.ndarray, qlim: np.ndarray, revolute: Any, ref: np.ndarray | None = None,
-    tol: float = 0.0,
-) -> np.ndarray:  # fmt: skip
-    """Shift revolute angles by multiples of 2 pi into their limits, nearest ``ref``.
-
-    ``q (..., n)``, ``qlim (2, n)``, ``revolute (n,)`` bool. ``ref=None`` keeps an angle that is
-    already inside (else the first legal representative). Prismatic joints and revolute
-    joints without any finite limit are never shifted; where no representative is legal the
-    angle is returned unshifted (outside); ``tol`` widens the limits. The one 2 pi rule of
-    posekit.kinematics.
-    """
-    lo, hi = qlim[0] - tol, qlim[1] + tol
-    r = q if ref is None else ref
-    with np.errstate(invalid="ignore", over="ignore"):
-        c = q + _TWO_PI * np.round((r - q) / _TWO_PI)
-        c = np.where(c > hi, c - _TWO_PI * np.ceil((c - hi) / _TWO_PI), c)
-        c = np.where(c < lo, c + _TWO_PI * np.ceil((lo - c) / _TWO_PI), c)
-        legal = (c >= lo) & (c <= hi)
-    shift = revolute & (np.isfinite(lo) | np.isfinite(hi)) & legal
-    return np.where(shift, c, q)
-
-
-def _fold(joints: Sequence[Joint], tool: np.ndarray) -> tuple[list[Joint], np.ndarray, str]:
-    """Fixed joints merged into the next moving joint's ``pre`` (or into the tool); returns
-    the moving joints, the tool and the name of the last link (``""`` if unnamed)."""
-    out: list[Joint] = []
-    carry = np.eye(4)
-    last = ""
-    for j in joints:
-        if not isinstance(j, Joint):
-            raise InputError(f"expected joints as a sequence of Joint, got {j!r}")
-        last = j.child
-        if j.kind == "fixed":
-            carry = carry @ j.pre @ j.post
-            continue
-        if not np.array_equal(carry, np.eye(4)):
-            j = Joint(j.kind, j.axis, carry @ j.pre, j.post, j.name, j.child, j.qlim, j.offset)
-        carry = np.eye(4)
-        out.append(j)
-    return out, carry @ tool, last
 
 
 class Robot:
@@ -120,7 +84,7 @@ class Robot:
         self.name = name
         self.base = None if base is None else np.array(jt._matrix(base, "base"))
         tool_m = np.array(jt._matrix(tool, "tool"))
-        moving, tail, last = _fold(tuple(joints), tool_m)
+        moving, tail, last = fold(tuple(joints), tool_m)
         if not moving:
             raise InputError("expected a chain with at least one revolute or prismatic joint")
         self.joints: tuple[Joint, ...] = tuple(moving)
@@ -142,8 +106,8 @@ class Robot:
         for arr in (self.revolute, self.qlim, self.offset):
             arr.flags.writeable = False
         self._frames = (
-            _label(base, 0, "world") if base is not None else root,
-            _label(tool, 1, "tool") if tool is not None else last or self.link_names[-1],
+            label(base, 0, "world") if base is not None else root,
+            label(tool, 1, "tool") if tool is not None else last or self.link_names[-1],
         )
         #: Label of the chain's first frame (``"S0"`` for DH, the URDF's base link).
         self.root = root
@@ -201,94 +165,18 @@ class Robot:
         """``(2, n)``: lower bound and width of :meth:`random_q`'s box (numeric IK's restarts
         draw from it; not to be modified)."""
         if self._box is None:  # immutable robot: the box is computed once
-            box = np.where(self.revolute, math.pi, PRISMATIC_BOX)
-            has_lo, has_hi = np.isfinite(self.qlim[0]), np.isfinite(self.qlim[1])
-            # one bound: the default width from it (before: the default box cut at the bound,
-            # zero wide, or outside the limit, where the bound lay outside that box)
-            lo = np.where(has_lo, self.qlim[0], np.where(has_hi, self.qlim[1] - 2.0 * box, -box))
-            hi = np.where(has_hi, self.qlim[1], np.where(has_lo, self.qlim[0] + 2.0 * box, box))
-            self._box = np.array([lo, hi - lo])
+            self._box = sample_box(self.revolute, self.qlim)
         return self._box
 
     # ------------------------------------------------------------------ kernel
-    def _kernel(
-        self, q: Any, keep: bool = False
-    ) -> tuple[list[Frame], list[tuple[Any, Any]], Frame]:
-        """Link frames (if ``keep``), joint ``(axis, point)`` pairs and the tool frame.
-
-        ``q``: a list of ``n`` floats or an array ``(..., n)``; components follow.
-        """
-        cos: Any
-        sin: Any
-        if isinstance(q, np.ndarray):
-            qs: list[Any] = [q[..., i] for i in range(self.n)]
-            cos, sin = np.cos, np.sin
-        else:
-            qs, cos, sin = q, math.cos, math.sin
-        F = self._base_frame
-        links: list[Frame] = []
-        axes: list[tuple[Any, Any]] = []
-        for joint, qi in zip(self.joints, qs, strict=True):
-            pre, post = joint.terms
-            F = jt.apply_constant(F, pre)
-            o = F[3]
-            F, w = jt.apply_motion(F, joint, qi, cos, sin)
-            axes.append((w, o))
-            F = jt.apply_constant(F, post)
-            if keep:
-                links.append(F)
-        T = F if self._tool_terms is None else jt.apply_constant(F, self._tool_terms)
-        return links, axes, T
-
-    @staticmethod
-    def _pack(F: Frame, shape: tuple[int, ...], one: bool = False) -> np.ndarray:
-        """Component columns -> ``(*shape, 4, 4)`` homogeneous matrices (``one``: the
-        components are plain floats, ``shape == ()``)."""
-        if one:
-            (x0, x1, x2), (y0, y1, y2), (z0, z1, z2), (p0, p1, p2) = F
-            return np.array(
-                [[x0, y0, z0, p0], [x1, y1, z1, p1], [x2, y2, z2, p2], [0.0, 0.0, 0.0, 1.0]]
-            )
-        m = np.zeros((*shape, 4, 4))
-        for j, col in enumerate(F):
-            for k in range(3):
-                m[..., k, j] = col[k]
-        m[..., 3, 3] = 1.0
-        return m
-
     def _packed(self) -> tuple[np.ndarray, ...]:
-        """The chain as the compiled kernels' three arrays (see :mod:`posekit._fast._chain`):
-        ``mats (2 n + 2, 4, 4)`` base, ``pre_i``, ``post_i``, tool (row 3: the kind); ``jp (n, 7)``;
-        ``lim (3, n)``."""
+        """The chain as the compiled kernels' three arrays (computed once; see
+        :func:`posekit.kinematics._chain_fk.packed_arrays`)."""
         if self._packed_arrays is None:
-            tool = np.eye(4) if self.tool is None else self.tool
-            mats = [np.eye(4) if self.base is None else self.base]
-            jp = np.zeros((self.n, 7))
-            for i, j in enumerate(self.joints):
-                mats += [j.pre, j.post]
-                _, coord, sign, u, _, prismatic = j.motion
-                jp[i] = (*u, j.offset, float(prismatic), float(coord), sign)
-            lim = np.vstack([self.qlim, self.revolute.astype(np.float64)])
-            M = np.zeros((2 * self.n + 2, 4, 4))
-            for k, m in enumerate([*mats, tool]):
-                M[k, :3] = m[:3]
-                eye = np.array_equal(m[:3, :3], np.eye(3))
-                M[k, 3, 0] = (1.0 if not m[:3, 3].any() else 2.0) if eye else 0.0
-            packed = (M, jp, lim)
-            self._packed_arrays = tuple(np.ascontiguousarray(a) for a in packed)
+            self._packed_arrays = packed_arrays(
+                self.joints, self.base, self.tool, self.qlim, self.revolute
+            )
         return self._packed_arrays
-
-    def _compiled_fk(self, q: np.ndarray, frame: int, one: bool) -> Any:
-        """``(X, J)`` from the compiled kernel (``J`` None for ``frame = -1``), or None where
-        the numpy path serves: not loaded (a batch of at least :data:`posekit._fast.LOAD_AT`
-        floats loads it), not yet run by a batch (one configuration), switched off, or a
-        non-finite ``q``."""
-        fast = kernel("chain_fk", 0 if one else q.size)
-        if fast is None or not (one or np.isfinite(q).all()) or (one and not _ready("chain_fk")):
-            return None
-        X, J = fast(self._packed(), q.reshape(-1, self.n), frame)
-        shape = q.shape[:-1]
-        return X.reshape((*shape, 4, 4)), None if J is None else J.reshape((*shape, 6, self.n))
 
     def _one(self, q: np.ndarray) -> list[float] | None:
         """``q (n,)`` as floats for the plain-float path, ``None`` if not all finite."""
@@ -300,13 +188,15 @@ class Robot:
         """Tool pose ``X_WT`` as plain ``(..., 4, 4)`` matrices for ``q (..., n)``."""
         q = self.joint_array(q, degrees)
         one = self._one(q) if q.ndim == 1 else None
-        fast = self._compiled_fk(q, -1, one is not None) if one or q.ndim > 1 else None
+        fast = compiled_fk(self, q, -1, one is not None) if one or q.ndim > 1 else None
         if fast is not None:
             return np.asarray(fast[0])
         if one is not None:  # plain floats: no warnings to silence
-            return self._pack(self._kernel(one)[2], (), True)
+            return pack(forward(self.joints, self._base_frame, self._tool_terms, one)[2], (), True)
         with np.errstate(invalid="ignore"):
-            return self._pack(self._kernel(q)[2], q.shape[:-1])
+            return pack(
+                forward(self.joints, self._base_frame, self._tool_terms, q)[2], q.shape[:-1]
+            )
 
     def fk(self, q: Any, *, degrees: bool = False) -> SE3:
         """Forward kinematics: the tool pose, an SE3 of batch shape ``(...)`` labelled
@@ -319,10 +209,12 @@ class Robot:
         q = self.joint_array(q, degrees)
         one = self._one(q) if q.ndim == 1 else None
         with np.errstate(invalid="ignore"):
-            links = self._kernel(q if one is None else one, keep=True)[0]
+            links = forward(
+                self.joints, self._base_frame, self._tool_terms, q if one is None else one, True
+            )[0]
             ref = self._frames[0]
             return [
-                SE3._unchecked(self._pack(F, q.shape[:-1], one is not None), frames=(ref, name))
+                SE3._unchecked(pack(F, q.shape[:-1], one is not None), frames=(ref, name))
                 for F, name in zip(links, self.link_names, strict=True)
             ]
 
@@ -339,45 +231,15 @@ class Robot:
         q = self.joint_array(q, degrees)
         one = self._one(q) if q.ndim == 1 else None
         fast = (
-            self._compiled_fk(q, _FRAME_CODE[frame], one is not None) if one or q.ndim > 1 else None
+            compiled_fk(self, q, FRAME_CODE[frame], one is not None) if one or q.ndim > 1 else None
         )
         if fast is not None:
             return np.asarray(fast[1])
         with np.errstate(invalid="ignore"):
-            _, axes, T = self._kernel(q if one is None else one)
-            return self._jacobian(axes, T, frame, q.shape[:-1], one is not None)
-
-    def _columns(self, axes: list[tuple[Any, Any]], T: Frame, frame: str) -> list[tuple[Any, ...]]:
-        """The Jacobian's ``n`` columns ``(omega, v)`` as 6-tuples of components."""
-        cols: list[tuple[Any, ...]] = []
-        pT = T[3]
-        for rev, ((w0, w1, w2), o) in zip(self._revolute, axes, strict=True):
-            if not rev:
-                cols.append((0.0, 0.0, 0.0, w0, w1, w2))
-                continue
-            r = o if frame == "base" else (pT[0] - o[0], pT[1] - o[1], pT[2] - o[2])
-            a, b = (r, (w0, w1, w2)) if frame == "base" else ((w0, w1, w2), r)
-            v = (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
-            cols.append((w0, w1, w2, *v))
-        return cols
-
-    def _jacobian(
-        self, axes: list[tuple[Any, Any]], T: Frame, frame: str, shape: tuple[int, ...],
-        one: bool = False,
-    ) -> np.ndarray:  # fmt: skip
-        cols = self._columns(axes, T, frame)
-        if one:  # plain floats: one array from nested lists
-            J = np.array(cols).T
-        else:
-            J = np.zeros((*shape, 6, self.n))
-            for i, col in enumerate(cols):
-                for k in range(6):
-                    J[..., k, i] = col[k]
-        if frame == "tool":
-            R = self._pack(T, shape, one)[..., :3, :3]
-            Rt = np.swapaxes(R, -1, -2)
-            J = np.concatenate([Rt @ J[..., :3, :], Rt @ J[..., 3:, :]], axis=-2)
-        return J
+            _, axes, T = forward(
+                self.joints, self._base_frame, self._tool_terms, q if one is None else one
+            )
+            return jac.jacobian(self._revolute, axes, T, frame, q.shape[:-1], one is not None)
 
     def pose_and_jacobian(
         self, q: Any, *, frame: str = "base", degrees: bool = False
@@ -388,16 +250,18 @@ class Robot:
         q = self.joint_array(q, degrees)
         one = self._one(q.reshape(-1)) if q.size == self.n else None  # (n,) or (1, ..., n)
         fast = (
-            self._compiled_fk(q, _FRAME_CODE[frame], one is not None) if one or q.ndim > 1 else None
+            compiled_fk(self, q, FRAME_CODE[frame], one is not None) if one or q.ndim > 1 else None
         )
         if fast is not None:
             return fast[0], fast[1]
         with np.errstate(invalid="ignore"):
-            _, axes, T = self._kernel(q if one is None else one)
+            _, axes, T = forward(
+                self.joints, self._base_frame, self._tool_terms, q if one is None else one
+            )
             if one is not None:  # plain floats, reshaped to the batch shape of q
-                X, J = self._pack(T, (), True), self._jacobian(axes, T, frame, (), True)
+                X, J = pack(T, (), True), jac.jacobian(self._revolute, axes, T, frame, (), True)
                 return X.reshape((*q.shape[:-1], 4, 4)), J.reshape((*q.shape[:-1], 6, self.n))
-            return self._pack(T, q.shape[:-1]), self._jacobian(axes, T, frame, q.shape[:-1])
+            return pack(T, q.shape[:-1]), jac.jacobian(self._revolute, axes, T, frame, q.shape[:-1])
 
     def manipulability(
         self, q: Any, *, method: str = "yoshikawa", part: str = "all", degrees: bool = False
@@ -409,20 +273,9 @@ class Robot:
         ``s_min`` is round-off), ``"min_singular"`` ``s_min``. ``part``:
         ``"all"`` (6 rows, mixed units), ``"angular"`` or ``"linear"`` (3 rows).
         """
-        if method not in MANIPULABILITY:
-            raise InputError(f"expected method in {MANIPULABILITY}, got {method!r}")
-        rows = {"all": slice(0, 6), "angular": slice(0, 3), "linear": slice(3, 6)}
-        if part not in rows:
-            raise InputError(f"expected part in {tuple(rows)}, got {part!r}")
-        J = self.jacobian(q, frame="base_aligned", degrees=degrees)[..., rows[part], :]
-        with np.errstate(invalid="ignore", divide="ignore"):
-            s = _singular_values(J)
-            if method == "yoshikawa":  # sqrt(det(J J^T)) = prod(s); 0 with more rows than joints
-                full = J.shape[-2] <= J.shape[-1]
-                return np.asarray(np.prod(s, axis=-1) if full else 0.0 * s[..., 0])
-            if method == "min_singular":
-                return np.asarray(s[..., -1])
-            return np.asarray(np.where(s[..., -1] > 0, s[..., 0] / s[..., -1], np.inf))
+        rows = jac.manipulability_rows(method, part)
+        J = self.jacobian(q, frame="base_aligned", degrees=degrees)[..., rows, :]
+        return jac.manipulability(J, method)
 
     # ------------------------------------------------------------------ numeric IK
     def reach(self) -> float:
@@ -461,62 +314,3 @@ class Robot:
         from posekit.kinematics.urdf import robot_from_urdf
 
         return robot_from_urdf(source, base=base, tip=tip)
-
-
-def _generator(rng: Any) -> np.random.Generator:
-    """``np.random.default_rng(rng)``, its refusals (a seed -1, "x", True) as InputError."""
-    try:
-        if isinstance(rng, bool):
-            raise TypeError
-        return np.random.default_rng(rng)
-    except (TypeError, ValueError):
-        raise InputError(
-            f"expected rng as None, a seed >= 0 or a numpy Generator, got {rng!r}"
-        ) from None
-
-
-def _ready(name: str) -> bool:
-    """The compiled kernel ``name`` has already run in this process (a batch compiled or
-    loaded it): only then does one element use it (see :func:`posekit._fast._chain.ready`)."""
-    ready = kernel("chain_ready", 0)
-    return ready is not None and bool(ready(name))
-
-
-def _singular_values(J: np.ndarray) -> np.ndarray:
-    """Singular values ``(..., min(6, n))`` descending; NaN rows give NaN (no LAPACK error)."""
-    finite = np.all(np.isfinite(J), axis=(-2, -1))
-    s = np.linalg.svd(np.where(finite[..., None, None], J, 0.0), compute_uv=False)
-    return np.where(finite[..., None], s, np.nan)
-
-
-def _label(x: Any, index: int, default: str) -> str:
-    frames = getattr(x, "frames", None)
-    return str(frames[index]) if frames else default
-
-
-def chain_reach(robot: Robot) -> float:
-    """Sum of the constant distances between successive joint points (plus prismatic travel).
-
-    A revolute joint fixes every point on its axis, so the translation of ``pre`` along the
-    axis is moved past the motion; the distance from one joint point to the next is then
-    the same in every configuration, and the triangle inequality bounds the chain.
-    """
-    total = 0.0
-    seg = np.zeros(3)  # from the previous joint point, in the frame after its motion
-    R = np.eye(3)  # the current frame's axes in that frame
-    for j in robot.joints:
-        t = j.pre[:3, 3]
-        t_par = np.zeros(3)
-        if j.kind == "revolute":
-            a = j.pre[:3, :3] @ j.axis
-            t_par = a * float(a @ t)
-        seg = seg + R @ (t - t_par)
-        total += float(np.linalg.norm(seg))
-        if j.kind == "prismatic":
-            lo, hi = j.limits
-            total += max(abs(lo + j.offset), abs(hi + j.offset))
-        seg = j.pre[:3, :3].T @ t_par + j.post[:3, 3]  # now in the joint frame after motion
-        R = j.post[:3, :3]
-    if robot.tool is not None:
-        seg = seg + R @ robot.tool[:3, 3]
-    return (total + float(np.linalg.norm(seg))) * (1.0 + 1e-12)

@@ -302,7 +302,7 @@ def ik_path(
 def _restart_rng(rng: Any) -> Any:
     """``rng`` as ``ik_numeric`` takes it: None, a Generator or a seed >= 0 as given; any
     other ``np.random.default_rng`` argument as one Generator for the whole path."""
-    from posekit.kinematics.chain import _generator
+    from posekit.kinematics._chain_limits import _generator
 
     seed = isinstance(rng, int | np.integer) and not isinstance(rng, bool) and rng >= 0
     if rng is None or seed or isinstance(rng, np.random.Generator):
