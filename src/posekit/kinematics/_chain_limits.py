@@ -1,6 +1,6 @@
 """Joint limits of a chain: the one 2 pi rule (:func:`wrap_to_limits`), and the box that random
 configurations (:meth:`posekit.kinematics.chain.Robot.random_q`, numeric IK's restarts) are
-drawn from, with its seed checks."""
+drawn from."""
 
 from __future__ import annotations
 
@@ -8,8 +8,6 @@ import math
 from typing import Any
 
 import numpy as np
-
-from posekit.errors import InputError
 
 __all__ = ["PRISMATIC_BOX", "sample_box", "wrap_to_limits"]
 
@@ -53,15 +51,3 @@ def sample_box(revolute: np.ndarray, qlim: np.ndarray) -> np.ndarray:
     lo = np.where(has_lo, qlim[0], np.where(has_hi, qlim[1] - 2.0 * box, -box))
     hi = np.where(has_hi, qlim[1], np.where(has_lo, qlim[0] + 2.0 * box, box))
     return np.array([lo, hi - lo])
-
-
-def _generator(rng: Any) -> np.random.Generator:
-    """``np.random.default_rng(rng)``, its refusals (a seed -1, "x", True) as InputError."""
-    try:
-        if isinstance(rng, bool):
-            raise TypeError
-        return np.random.default_rng(rng)
-    except (TypeError, ValueError):
-        raise InputError(
-            f"expected rng as None, a seed >= 0 or a numpy Generator, got {rng!r}"
-        ) from None

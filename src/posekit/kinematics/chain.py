@@ -34,7 +34,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from posekit._array import as_array
+from posekit._array import as_array, generator
 from posekit.errors import InputError
 from posekit.groups import SE3
 from posekit.groups._base import batch_shape
@@ -46,7 +46,7 @@ from posekit.kinematics._chain_fk import _ready as _ready
 from posekit.kinematics._chain_fk import compiled_fk, forward, pack, packed_arrays
 from posekit.kinematics._chain_jacobian import FRAME_CODE, JACOBIAN_FRAMES, MANIPULABILITY
 from posekit.kinematics._chain_limits import PRISMATIC_BOX as PRISMATIC_BOX
-from posekit.kinematics._chain_limits import _generator, sample_box, wrap_to_limits
+from posekit.kinematics._chain_limits import sample_box, wrap_to_limits
 from posekit.kinematics.joints import Frame, Joint
 from posekit.kinematics.results import broadcast_shapes
 
@@ -155,7 +155,7 @@ class Robot:
         shape = batch_shape(size)  # an int (numpy's too) or a tuple of ints
         if any(k < 0 for k in shape):  # numpy's "negative dimensions are not allowed"
             raise InputError(f"expected a batch shape of sizes >= 0, got {size!r}")
-        gen = rng if isinstance(rng, np.random.Generator) else _generator(rng)
+        gen = rng if isinstance(rng, np.random.Generator) else generator(rng)
         # = gen.uniform(lo, hi, size), bit for bit (numpy computes low + (high - low) * u), 4x
         # faster than its broadcasting of array bounds
         lo, width = self._sample_box()

@@ -24,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-from posekit._array import as_array
+from posekit._array import as_array, generator
 from posekit.errors import InputError
 from posekit.groups import SE3
 
@@ -302,9 +302,7 @@ def ik_path(
 def _restart_rng(rng: Any) -> Any:
     """``rng`` as ``ik_numeric`` takes it: None, a Generator or a seed >= 0 as given; any
     other ``np.random.default_rng`` argument as one Generator for the whole path."""
-    from posekit.kinematics._chain_limits import _generator
-
     seed = isinstance(rng, int | np.integer) and not isinstance(rng, bool) and rng >= 0
     if rng is None or seed or isinstance(rng, np.random.Generator):
         return rng
-    return _generator(rng)  # refusals as InputError
+    return generator(rng)  # refusals as InputError
