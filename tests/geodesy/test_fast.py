@@ -1,8 +1,15 @@
 """The compiled geodesy kernels (posekit[fast], numba) against the numpy block kernels: equal to
-2 ulp of each point's magnitude (measured: bit for bit here) on seeded random samples from
-Earth's centre to beyond geostationary height, and on the edge cases: poles, λ = ±180°, the
-equatorial plane, the central region, the far field, huge angles, NaN/inf, refused latitudes.
-The points the lean compiled formula leaves out go to the numpy path: tested through the API.
+8 ulp of each point's magnitude on seeded random samples from Earth's centre to beyond
+geostationary height, and on the edge cases: poles, λ = ±180°, the equatorial plane, the central
+region, the far field, huge angles, NaN/inf, refused latitudes. The points the lean compiled
+formula leaves out go to the numpy path: tested through the API.
+
+Why 8 ulp (bit for bit on an AVX2 CPU): the compiled loops call libm's tan, cbrt and atan2;
+numpy calls them too, except on x86 CPUs with AVX-512, where its float64 tan, cbrt, arctan2
+are SVML kernels, within 1 ulp of the correctly rounded value (2 for cbrt: numpy's
+umath-validation-set-*.csv), as glibc's are. Through the half-angle tangent and the
+Bowring/atan2 chain that grows to 6 ulp of |p| (3.5 of the angles' 180°) when each numpy
+result is moved by 1 ulp (tests/simd_sim.py, seeds 0 and 1).
 
 numba is installed by ``make test`` (requirements/test.txt): these tests run, never skip.
 """
@@ -41,14 +48,15 @@ compiled = compiled_kernels(
 )
 
 
-def assert_ulp(ref, got, scale, n=2.0):
+def assert_ulp(ref, got, scale, n=8.0):
     """Same NaNs and infinities; elsewhere |got − ref| ≤ n ulp of ``scale`` (per point)."""
     assert ref.shape == got.shape
     assert np.array_equal(np.isnan(ref), np.isnan(got))
     fin = np.isfinite(ref)
     assert np.array_equal(fin, np.isfinite(got))
-    tol = n * np.spacing(np.broadcast_to(np.abs(scale), ref.shape))
-    assert np.all(np.abs(got[fin] - ref[fin]) <= tol[fin])
+    unit = np.spacing(np.broadcast_to(np.abs(scale), ref.shape))
+    ulps = np.abs(got[fin] - ref[fin]) / unit[fin]
+    assert np.all(ulps <= n), f"{ulps.max():.3g} ulp > {n}"
     assert np.array_equal(ref[~fin & ~np.isnan(ref)], got[~fin & ~np.isnan(ref)])
 
 
@@ -192,9 +200,9 @@ def test_geodetic_from_ecef_compiled_equals_numpy(rng, degrees):
     kern = _fast.kernel("geodetic_from_ecef")
     _, left = kern(xyz, WGS84.a, WGS84.e2, WGS84.e2m, 4 * WGS84.e2**2 / WGS84.e2m, 1.0, False)
     assert left is not None and left[:20000].sum() < 10  # all but the central region, the far field
-    assert_ulp(ref[:, :2], got[:, :2], ang)  # lat, lon: 2 ulp of 180° (π)
+    assert_ulp(ref[:, :2], got[:, :2], ang)  # lat, lon: 8 ulp of 180° (π)
     r = _norm(xyz)[:, 0]
-    assert_ulp(ref[:, 2], got[:, 2], np.maximum(r, WGS84.a))  # h: 2 ulp of max(r, a)
+    assert_ulp(ref[:, 2], got[:, 2], np.maximum(r, WGS84.a))  # h: 8 ulp of max(r, a)
     # the centre: φ follows the sign of Z (±0), h = -b, on the compiled call as on numpy's
     assert got[-14 + 0, 0] == ang / 2 and got[-14 + 1, 0] == -ang / 2
     assert got[-14, 2] == pytest.approx(-WGS84.b, abs=1e-6)
@@ -237,7 +245,9 @@ def test_local_frames_on_the_compiled_forward_equal_numpy(rng, fn):
     ref, got = both(fn, g, g0, degrees=True)
     p0 = np.linalg.norm(ecef_from_geodetic(g0, degrees=True))
     if fn is aer_from_geodetic:
-        assert_ulp(ref[:, :2], got[:, :2], 360.0, n=4)  # angles from nearly equal vectors
+        # angles from nearly equal vectors: 9.5 ulp (26) with numpy's atan2 and tan moved by
+        # 1 (2) ulp: the direction of a short ENU difference amplifies its inputs' last bits
+        assert_ulp(ref[:, :2], got[:, :2], 360.0, n=32)
         assert_ulp(ref[:, 2:], got[:, 2:], ref[:, 2:] + p0, n=4)  # the range: as ENU below
     else:  # the compiled loop sums R's rows in order, numpy's BLAS product may fuse (fma)
         scale = np.linalg.norm(ref, axis=-1, keepdims=True) + p0
@@ -294,7 +304,8 @@ def test_one_local_point_is_its_compiled_batch_row_bit_for_bit(rng, fn):
 def test_left_out_points_at_the_pass_block_edges(rng, degrees):
     """The compiled loops run in passes over blocks of ``_LANES`` points: left-out points
     (NaN, inf, huge angles, the centre, the far field) on the first and
-    last row of blocks and of the batch; every other row equals the numpy path bit for bit."""
+    last row of blocks and of the batch; every other row equals the numpy path to 8 ulp (bit
+    for bit where numpy's tan is libm's: not on AVX-512, see the module docstring)."""
     from posekit._fast._geodesy import _LANES
 
     n = 3 * _LANES + 5
@@ -306,7 +317,7 @@ def test_left_out_points_at_the_pass_block_edges(rng, degrees):
     )
     g[edges, 1] = [np.nan, np.inf, 1e20, -np.inf, np.nan]
     ref_f, got_f = both(ecef_from_geodetic, g, degrees=degrees)
-    assert np.array_equal(ref_f, got_f, equal_nan=True)
+    assert_ulp(ref_f, got_f, _norm(ref_f))
     nan_rows = [0, _LANES - 1, 2 * _LANES + 1, n - 1]  # 1e20 is reduced on the numpy path
     assert np.isnan(got_f[nan_rows, :2]).all() and np.isfinite(got_f[_LANES]).all()  # Z: lat, h
     assert np.isfinite(np.delete(got_f, edges, 0)).all()
@@ -319,7 +330,8 @@ def test_left_out_points_at_the_pass_block_edges(rng, degrees):
         [np.inf] * 3,
     ]
     ref_i, got_i = both(geodetic_from_ecef, xyz, degrees=degrees)
-    assert np.array_equal(ref_i, got_i, equal_nan=True)
+    assert_ulp(ref_i[:, :2], got_i[:, :2], unit)
+    assert_ulp(ref_i[:, 2], got_i[:, 2], np.maximum(_norm(xyz)[:, 0], WGS84.a))
     assert np.isfinite(got_i[[0, _LANES, 2 * _LANES + 1]]).all()  # centre, near centre, far
     assert np.isnan(got_i[_LANES - 1]).all() and np.isinf(got_i[n - 1, 2])
     assert np.isfinite(np.delete(got_i, edges, 0)).all()
