@@ -2,9 +2,9 @@
 (the reference), the plain-float formulas of kinematics/_closed_form.py run as Python for one
 pose, and the same formulas compiled by numba for batches (posekit[fast]).
 
-Equal means: q to a few ulp of 2 pi (the paths differ only in the last bits of atan2/sin/cos/
-hypot between numpy's and the C library's), and the same valid / within / singular masks and
-reasons, on random poses and on the singular and boundary cases: wrist s5 = 0, shoulder r = 0,
+Equal means: q to Q_TOL modulo 2 pi (a joint at +-pi may come out as -pi on another path), the
+lengths and conditions to ATOL, and the same valid / within / singular masks and reasons, on
+random poses and on the singular and boundary cases: wrist s5 = 0, shoulder r = 0,
 elbow at full reach, unreachable (beyond, inside the shoulder cylinder), NaN/inf targets,
 q_ref none / per pose / broadcast, joint limits at +-pi.
 """
@@ -27,7 +27,16 @@ from posekit.kinematics.ur import UR
 
 from .test_ur import WRIST_CASES, wrist_singular_q
 
-ATOL = 4e-15  # rad: 4.5 ulp of 2 pi; and for the lengths and conditions (<= 1.5 m)
+#: The lengths and conditions (<= 1.5 m): 4e-15 measured on AVX2; 6.6e-14 (2.6e-13) with each
+#: of numpy's atan2/arccos results moved by 1 (2) ulp, as on AVX-512 (below).
+ATOL = 1e-12
+#: rad. The paths differ in the last bits of atan2/arccos/hypot: numpy's and the C library's
+#: agree on AVX2 (measured there: 4e-15), but on x86 with AVX-512 numpy's float64 arctan2 and
+#: arccos are SVML kernels (within 1 ulp of the correctly rounded value, as glibc's: numpy's
+#: umath-validation-set-*.csv), and the chain amplifies a 1-ulp change near the wrist and
+#: shoulder singularities: up to 3.2e-14 with each numpy result moved by 1 ulp, 1e-12 by
+#: 2 ulp (tests/simd_sim.py).
+Q_TOL = 1e-11
 FIELDS = [f.name for f in dataclasses.fields(ClosedFormIKResult)]
 
 
@@ -64,6 +73,13 @@ def _one_by_one(r, X, q_ref=None):
     return {f: np.stack([np.asarray(getattr(o, f)) for o in out]) for f in FIELDS if f != "qlim"}
 
 
+def _assert_q(x, y, where=""):
+    """Joint angles: the same NaNs, elsewhere equal to Q_TOL modulo 2 pi."""
+    assert np.array_equal(np.isnan(x), np.isnan(y)), where
+    d = np.abs(np.remainder(x - y + np.pi, 2 * np.pi) - np.pi)  # -pi and pi: the same angle
+    assert np.nanmax(d, initial=0.0) <= Q_TOL, (where, np.nanmax(d, initial=0.0))
+
+
 def _assert_equal(a, b, where):
     for f in FIELDS:
         if f == "qlim":
@@ -71,7 +87,9 @@ def _assert_equal(a, b, where):
         x = np.asarray(a[f] if isinstance(a, dict) else getattr(a, f))
         y = np.asarray(b[f] if isinstance(b, dict) else getattr(b, f))
         assert x.shape == y.shape, (where, f, x.shape, y.shape)
-        if x.dtype.kind == "f":
+        if f == "q":
+            _assert_q(x, y, where)
+        elif x.dtype.kind == "f":
             np.testing.assert_allclose(
                 x, y, rtol=0, atol=ATOL, equal_nan=True, err_msg=f"{where} {f}"
             )
@@ -202,7 +220,7 @@ def test_one_pose_against_a_batch_of_references(name):
     assert a.q.shape == (5, 8, 6) and a.reachable.shape == (5,)
     for i in range(5):
         one = r.ik(X, q_ref=refs[i])
-        np.testing.assert_allclose(one.q, a.q[i], rtol=0, atol=ATOL, equal_nan=True)
+        _assert_q(one.q, a.q[i], "one pose")
         np.testing.assert_array_equal(one.within_limits, a.within_limits[i])
 
 

@@ -188,7 +188,8 @@ def test_ur_results_carry_ur_branch_labels_that_match_the_angles(compiled):
     assert type(batch) is URIKResult and type(one) is URIKResult
     assert type(puma) is ClosedFormIKResult and puma.branches == BRANCHES
     assert batch.branches == one.branches == UR_BRANCHES and len(set(UR_BRANCHES)) == 8
-    np.testing.assert_array_equal(one.q, batch.q[0])
+    # one pose (Python floats, libm) against the batch (numpy: SVML atan2/arccos on AVX-512)
+    np.testing.assert_allclose(one.q, batch.q[0], rtol=0, atol=1e-11)
     for b, label in enumerate(UR_BRANCHES):
         _, elbow, wrist = label.split()
         qb = batch.q[batch.valid[:, b], b]
