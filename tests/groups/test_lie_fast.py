@@ -57,7 +57,8 @@ def assert_close(ref, got, core, n=4.0):
     assert np.array_equal(ref[~fin & ~np.isnan(ref)], got[~fin & ~np.isnan(ref)])
     r, g = np.where(fin, ref, 0.0), np.where(fin, got, 0.0)
     scale = np.sqrt(np.sum(r * r, axis=tuple(range(-core, 0)), keepdims=True))
-    assert np.all(np.abs(g - r) <= n * np.spacing(np.maximum(scale, 1e-300)))
+    ulps = np.abs(g - r) / np.spacing(np.maximum(scale, 1e-300))
+    assert np.all(ulps <= n), f"{ulps.max():.3g} ulp > {n}"
 
 
 def twists(rng, n, angles=None):
@@ -81,7 +82,10 @@ def test_exp_compiled_equals_numpy_and_one_element(rng):
 def test_log_compiled_equals_numpy_and_one_element(rng):
     X = numpy_exp(np.concatenate([twists(rng, 20000), twists(rng, 4000, ANGLES)]))
     got = se3_lie.log(X)
-    assert_close(numpy_log(X), got, 1)
+    # 8 ulp, not 4: on x86 with AVX-512 numpy's arctan2 is SVML's (within 1 ulp of the correctly
+    # rounded value, as libm's, which the compiled loop calls): 5 ulp (6) of |ξ| with each
+    # numpy atan2 moved by 1 (2) ulp (tests/simd_sim.py); bit for bit where both are libm's
+    assert_close(numpy_log(X), got, 1, n=8.0)
     for i in range(0, len(X), 997):
         assert_close(got[i], se3_lie.log(X[i]), 1)
     R_pi = np.zeros((3, 4, 4))  # rotations by π about x, y, z: the canonical representative
@@ -91,7 +95,7 @@ def test_log_compiled_equals_numpy_and_one_element(rng):
     R_pi[:, :3, 3] = [1.0, -2.0, 0.5]
     w = se3_lie.log(np.concatenate([R_pi] * 200))[:3, :3]
     np.testing.assert_array_equal(w, np.pi * np.eye(3))
-    assert_close(numpy_log(R_pi), se3_lie.log(np.concatenate([R_pi] * 200))[:3], 1)
+    assert_close(numpy_log(R_pi), se3_lie.log(np.concatenate([R_pi] * 200))[:3], 1, n=8.0)
 
 
 def test_round_trip_on_the_compiled_path(rng):
@@ -122,7 +126,10 @@ def test_non_finite_transforms_propagate_as_numpy(rng):
     X[2, 2, 2] = np.inf
     X[3, 0, 3] = np.nan
     got = se3_lie.log(X)
-    assert_close(numpy_log(X), got, 1)
+    # 8 ulp, not 4: on x86 with AVX-512 numpy's arctan2 is SVML's (within 1 ulp of the correctly
+    # rounded value, as libm's, which the compiled loop calls): 5 ulp (6) of |ξ| with each
+    # numpy atan2 moved by 1 (2) ulp (tests/simd_sim.py); bit for bit where both are libm's
+    assert_close(numpy_log(X), got, 1, n=8.0)
     assert np.isnan(got[0]).all() and np.isnan(got[3, 3:]).all() and np.isfinite(got[3, :3]).all()
 
 
