@@ -18,12 +18,14 @@ def test_so2_tangent_is_a_one_vector_and_everything_else_is_one():
     R = so2_lie.exp(theta)
     np.testing.assert_array_equal(R, so2.matrix_from_angle(theta[:, 0]))
     np.testing.assert_allclose(so2_lie.log(R), [[0.0], [1.0], [-3.0], [np.pi]], rtol=1e-15)
-    # float π is below π, so R(±π_float) are two rotations and each keeps its sign
-    np.testing.assert_array_equal(so2_lie.log(so2_lie.exp(-theta[3])), [-np.pi])
+    # float π is below π, so R(±π_float) are two rotations and each keeps its sign; the value
+    # to 2 ulp, not bit for bit: numpy's arctan2 is SVML's on AVX-512 (within 1 ulp, not libm's)
+    back = so2_lie.log(so2_lie.exp(-theta[3]))
+    assert back[0] < 0 and abs(back[0] + np.pi) <= 2 * np.spacing(np.pi)
     for fn in ("adjoint", "jac_left", "jac_right", "jac_left_inv", "jac_right_inv"):
         arg = R if fn == "adjoint" else theta
         np.testing.assert_array_equal(getattr(so2_lie, fn)(arg), np.ones((4, 1, 1)))
-    np.testing.assert_array_equal(so2_lie.log(so2_lie.exp(np.array([2.5]))), [2.5])
+    np.testing.assert_allclose(so2_lie.log(so2_lie.exp(np.array([2.5]))), [2.5], rtol=0, atol=1e-15)
 
 
 @pytest.mark.parametrize("theta", ANGLES)
