@@ -96,7 +96,9 @@ def test_log_is_within_2_ulp_of_the_exact_log(path, rng):
 
 def test_the_three_paths_agree(rng):
     """numpy, compiled and one element: the same operations in the same order (bitwise equal
-    here, where numpy's and libm's atan2 agree); held to 1 ulp of |ω|."""
+    where numpy's and libm's atan2 agree); held to 2 ulp of |ω|: on x86 with AVX-512 numpy's
+    float64 arctan2 is SVML's, within 1 ulp of the correctly rounded value as libm's is, so the
+    two may differ by 2 ulp (2.0 with each numpy atan2 moved by 2 ulp: tests/simd_sim.py)."""
     w = np.concatenate(list(angle_sets(rng, 2000).values()))
     tiny = axes(rng, 20) * np.array([0.0, 1e-300, 1e-200, 1e-160, 1e-12])[:, None, None]
     w = np.concatenate([w, tiny.reshape(-1, 3)])
@@ -104,8 +106,8 @@ def test_the_three_paths_agree(rng):
     a, b = on_path("numpy", so3.log, R), on_path("compiled", so3.log, R)
     one = np.stack([so3.log(r) for r in R[::50]])
     scale = np.spacing(np.maximum(np.linalg.norm(a, axis=-1, keepdims=True), 1e-300))
-    assert (np.abs(a - b) / scale).max() <= 1.0
-    assert (np.abs(one - a[::50]) / scale[::50]).max() <= 1.0
+    assert (np.abs(a - b) / scale).max() <= 2.0
+    assert (np.abs(one - a[::50]) / scale[::50]).max() <= 2.0
 
 
 @pytest.mark.parametrize("path", PATHS)
