@@ -2,9 +2,9 @@
 (the reference), the plain-float formulas of kinematics/_closed_form.py run as Python for one
 pose, and the same formulas compiled by numba for batches (posekit[fast]).
 
-Equal means: q to a few ulp of 2 pi (the paths differ only in the last bits of atan2/sin/cos/
-hypot between numpy's and the C library's), and the same valid / within / singular masks and
-reasons, on random poses and on the singular and boundary cases: wrist s5 = 0, shoulder r = 0,
+Equal means: q to Q_TOL modulo 2 pi (a joint at +-pi may come out as -pi on another path), the
+lengths and conditions to ATOL, and the same valid / within / singular masks and reasons, on
+random poses and on the singular and boundary cases: wrist s5 = 0, shoulder r = 0,
 elbow at full reach, unreachable (beyond, inside the shoulder cylinder), NaN/inf targets,
 q_ref none / per pose / broadcast, joint limits at +-pi.
 """
@@ -27,7 +27,16 @@ from posekit.kinematics.ur import UR
 
 from .test_ur import WRIST_CASES, wrist_singular_q
 
-ATOL = 4e-15  # rad: 4.5 ulp of 2 pi; and for the lengths and conditions (<= 1.5 m)
+#: The lengths and conditions (<= 1.5 m): 4e-15 measured on AVX2; 6.6e-14 (2.6e-13) with each
+#: of numpy's atan2/arccos results moved by 1 (2) ulp, as on AVX-512 (below).
+ATOL = 1e-12
+#: rad. The paths differ in the last bits of atan2/arccos/hypot: numpy's and the C library's
+#: agree on AVX2 (measured there: 4e-15), but on x86 with AVX-512 numpy's float64 arctan2 and
+#: arccos are SVML kernels (within 1 ulp of the correctly rounded value, as glibc's: numpy's
+#: umath-validation-set-*.csv), and the chain amplifies a 1-ulp change near the wrist and
+#: shoulder singularities: up to 3.2e-14 with each numpy result moved by 1 ulp, 1e-12 by
+#: 2 ulp (tests/simd_sim.py).
+Q_TOL = 1e-11
 FIELDS = [f.name for f in dataclasses.fields(ClosedFormIKResult)]
 
 
@@ -64,14 +73,34 @@ def _one_by_one(r, X, q_ref=None):
     return {f: np.stack([np.asarray(getattr(o, f)) for o in out]) for f in FIELDS if f != "qlim"}
 
 
-def _assert_equal(a, b, where):
+def _assert_q(x, y, where=""):
+    """Joint angles: the same NaNs, elsewhere equal to Q_TOL modulo 2 pi."""
+    assert np.array_equal(np.isnan(x), np.isnan(y)), where
+    d = np.abs(np.remainder(x - y + np.pi, 2 * np.pi) - np.pi)  # -pi and pi: the same angle
+    assert np.nanmax(d, initial=0.0) <= Q_TOL, (where, np.nanmax(d, initial=0.0))
+
+
+def _assert_equal(a, b, where, loose=None, robot=None):
+    """Field by field; on the poses ``loose`` (a wrist within 1e-12 of singular: theta4 and theta6
+    alone are ill-conditioned there, a 1-ulp change of one atan2 moves them by up to 0.06 rad)
+    the joint angles are held to the pose they reach instead."""
+    if loose is not None:
+        qa, qb = (np.asarray(c["q"] if isinstance(c, dict) else c.q)[loose] for c in (a, b))
+        assert np.array_equal(np.isnan(qa), np.isnan(qb)), where
+        ok = ~np.isnan(qa).any(axis=-1)
+        Fa, Fb = (robot.fk_matrix(np.where(ok[..., None], c, 0.0)) for c in (qa, qb))
+        assert np.abs(Fa - Fb)[ok].max(initial=0.0) <= 1e-12, where
+        a, b = ({f: np.asarray(c[f] if isinstance(c, dict) else getattr(c, f))[~loose]
+                 for f in FIELDS if f != "qlim"} for c in (a, b))  # fmt: skip
     for f in FIELDS:
         if f == "qlim":
             continue
         x = np.asarray(a[f] if isinstance(a, dict) else getattr(a, f))
         y = np.asarray(b[f] if isinstance(b, dict) else getattr(b, f))
         assert x.shape == y.shape, (where, f, x.shape, y.shape)
-        if x.dtype.kind == "f":
+        if f == "q":
+            _assert_q(x, y, where)
+        elif x.dtype.kind == "f":
             np.testing.assert_allclose(
                 x, y, rtol=0, atol=ATOL, equal_nan=True, err_msg=f"{where} {f}"
             )
@@ -79,12 +108,12 @@ def _assert_equal(a, b, where):
             np.testing.assert_array_equal(x, y, err_msg=f"{where} {f}")
 
 
-def _three_paths(r, X, q_ref=None):
+def _three_paths(r, X, q_ref=None, loose=None):
     X0 = X.copy()
     ref0 = None if q_ref is None else np.array(q_ref, copy=True)
     ref = _numpy(r, X, q_ref)
-    _assert_equal(ref, _compiled(r, X, q_ref), "compiled")
-    _assert_equal(ref, _one_by_one(r, X, q_ref), "one pose")
+    _assert_equal(ref, _compiled(r, X, q_ref), "compiled", loose, r)
+    _assert_equal(ref, _one_by_one(r, X, q_ref), "one pose", loose, r)
     np.testing.assert_array_equal(X, X0)  # inputs never modified
     if q_ref is not None:
         np.testing.assert_array_equal(q_ref, ref0)
@@ -202,7 +231,7 @@ def test_one_pose_against_a_batch_of_references(name):
     assert a.q.shape == (5, 8, 6) and a.reachable.shape == (5,)
     for i in range(5):
         one = r.ik(X, q_ref=refs[i])
-        np.testing.assert_allclose(one.q, a.q[i], rtol=0, atol=ATOL, equal_nan=True)
+        _assert_q(one.q, a.q[i], "one pose")
         np.testing.assert_array_equal(one.within_limits, a.within_limits[i])
 
 
@@ -269,9 +298,10 @@ def test_singular_wrist_free_theta6_three_paths_equal(name):
     rng = np.random.default_rng(21)
     moved = q.copy()
     moved[:, 5] += rng.uniform(-np.pi, np.pi, len(q))  # often a theta6 whose arm misses
-    plain = _three_paths(r, X)
-    _three_paths(r, X, q)
-    res = _three_paths(r, X, moved)
+    loose = np.repeat([th5 not in (0.0, np.pi, -np.pi) for th5 in WRIST_CASES], 60)
+    plain = _three_paths(r, X, loose=loose)
+    _three_paths(r, X, q, loose=loose)
+    res = _three_paths(r, X, moved, loose=loose)
     assert plain.reachable.all() and res.reachable.all()
     assert res.singular_elbow.any() and plain.singular_elbow.any()  # pushed onto the edge
     far = _three_paths(r, _circle_misses(r, q[:60]))
