@@ -40,6 +40,7 @@ __all__ = ["ecef_from_geodetic", "geodetic_from_ecef"]
 
 _BLOCK = 16384
 _FAR = (2.0 / EPS) ** 2  # (r/a)^2 beyond which φ = atan2(Z, R), h = r (Karney's far field)
+_HALF_PI = 0.5 * math.pi  # the largest latitude, rad (the float nearest pi/2)
 
 
 def _check_ellipsoid(ellipsoid: object) -> Ellipsoid:
@@ -253,6 +254,10 @@ def _inverse_block(c: np.ndarray, out: np.ndarray, ell: Ellipsoid, scale: float)
         far = ~(r2 < _FAR)  # far field, overflowed squares (|X| > ~8e160 m), inf and nan
         if far.any():
             lat[far], r_far = _far_field(c[far])
+    # numpy's SIMD arctan2 (SVML, on AVX-512 CPUs) may round 1 ulp past pi/2 or pi, where
+    # libm's stops at them: held to the documented ranges, so a round trip is never refused
+    np.clip(lat, -_HALF_PI, _HALF_PI, out=lat)
+    np.clip(lon, -math.pi, math.pi, out=lon)
     np.multiply(lat, scale, out=out[:, 0])
     np.multiply(lon, scale, out=out[:, 1])
     np.multiply(h, ell.a, out=out[:, 2])
