@@ -40,7 +40,7 @@ formula_aware_cache(__file__, _scalar.__file__)
 @overload(_scalar.cbrt)
 def _cbrt(v: Any) -> Any:
     def impl(v: Any) -> Any:
-        return np.cbrt(v)  # libm's cbrt, as numpy's
+        return np.cbrt(v)  # libm's cbrt (numpy's too, except its SVML code on AVX-512 CPUs)
 
     return impl
 
