@@ -124,10 +124,9 @@ def enu_from_aer(aer: object, *, degrees: bool = False) -> np.ndarray:
         az, el, rho = a.tolist()
         top = 90.0 if degrees else 0.5 * math.pi
         if math.isfinite(az + el + rho) and rho >= 0.0 and abs(el) <= top:
-            s_az, c_az = _sincos_one(az, degrees)
-            s_el, c_el = _sincos_one(el, degrees)
-            horizontal = rho * c_el
-            return np.array([horizontal * s_az, horizontal * c_az, rho * s_el])
+            sa, ca = _sincos_one(az, degrees)
+            se, ce = _sincos_one(el, degrees)
+            return np.array([rho * ce * sa, rho * ce * ca, rho * se])
     nonfinite = _check_aer(a, degrees)  # refusals, NaN points: the batch path
     s_az, c_az = _sincos(a[..., 0], degrees)
     s_el, c_el = _sincos(a[..., 1], degrees)
