@@ -93,3 +93,17 @@ def test_random_of_size_zero_is_empty_and_reshape_keeps_minus_one():
     for bad in [(-2, 3), (-1, -1), (4, -1)]:
         with pytest.raises(InputError, match=r"or one -1\), got|cannot reshape"):
             R.reshape(*bad)
+
+
+@pytest.mark.parametrize("bad", ["x", True, -1.0, float("nan"), float("inf"), None, [1.0]])
+def test_se3_random_scale_checked(bad):
+    """A bad ``scale`` was numpy's error, or (NaN, inf) an SE3 with a non-finite translation
+    made unchecked: now InputError naming it."""
+    with pytest.raises(InputError, match="expected scale as a finite number >= 0"):
+        SE3.random(3, rng=0, scale=bad)
+
+
+def test_se3_random_scale_values():
+    a, b = SE3.random(4, rng=1, scale=2.0), SE3.random(4, rng=1, scale=1)
+    np.testing.assert_array_equal(a.translation, 2.0 * b.translation)
+    assert np.all(SE3.random(2, rng=1, scale=0).translation == 0.0)

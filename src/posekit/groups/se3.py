@@ -7,6 +7,7 @@ stacked matmul composes it fastest and every extra small-array call costs ~1 µs
 
 from __future__ import annotations
 
+import math
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -195,7 +196,11 @@ class SE3(RigidGroup):
         frames: Frames | None = None,
     ) -> SE3:
         """Uniform random rotations with standard-normal translations times ``scale``; ``shape``
-        and ``rng`` as :meth:`SO3.random`'s (one generator draws both)."""
+        and ``rng`` as :meth:`SO3.random`'s (one generator draws both); ``scale`` a finite
+        length >= 0 (m)."""
+        number = isinstance(scale, int | float | np.integer | np.floating)
+        if isinstance(scale, bool) or not number or not 0.0 <= float(scale) < math.inf:
+            raise InputError(f"expected scale as a finite number >= 0, got {scale!r}")
         gen = generator(rng)
         R = SO3.random(shape, rng=gen)._m
         return cls._unchecked(
