@@ -15,6 +15,7 @@ import pytest
 
 import posekit as pk
 from fast_helpers import compiled_kernels
+from posekit import _cores
 from posekit._fast import _chain, _shared
 from posekit.kinematics import _closed_dispatch, robots
 
@@ -24,7 +25,7 @@ compiled = compiled_kernels("chain_fk", "closed_form", "in_parts")
 @pytest.fixture()
 def idle(monkeypatch):
     """Two idle cores, whatever the load of the machine running the tests."""
-    monkeypatch.setattr(_shared, "_IDLE", {"at": float("inf"), "cores": 2.0})
+    monkeypatch.setattr(_cores, "_IDLE", {"at": float("inf"), "cores": 2.0})
     monkeypatch.setitem(_shared.THREADS, "on", True)
     monkeypatch.setitem(_shared.THREADS, "force", False)
 
@@ -65,10 +66,10 @@ def test_every_row_once_in_contiguous_parts(idle, n):
 
 def test_serial_where_it_should_be(idle, monkeypatch):
     assert len(parts_seen(10**5, 2048)) == 2
-    monkeypatch.setattr(_shared, "_IDLE", {"at": float("inf"), "cores": 1.0})  # busy machine
+    monkeypatch.setattr(_cores, "_IDLE", {"at": float("inf"), "cores": 1.0})  # busy machine
     assert parts_seen(10**5, 2048) == [(0, 10**5, True)]
     monkeypatch.setitem(_shared.THREADS, "force", True)  # POSEKIT_THREADS=2: whatever the load
-    assert len(parts_seen(10**5, 2048)) == min(_shared.CORES, 10**5 // 2048)
+    assert len(parts_seen(10**5, 2048)) == min(_cores.CORES, 10**5 // 2048)
     monkeypatch.setitem(_shared.THREADS, "on", False)  # POSEKIT_THREADS=1
     assert parts_seen(10**5, 2048) == [(0, 10**5, True)]
 

@@ -106,8 +106,11 @@ def test_object_api_numpy_path_matches(rng):
 
 
 def test_no_blas_product_over_the_threading_threshold(rng, monkeypatch):
-    """Every product of the one-matrix path stays under OpenBLAS's threading threshold, at any
-    batch size (one unblocked 10⁶-row product spun threads at 14x the blocked time here)."""
+    """Unless every core is idle, every product of the one-matrix path stays under OpenBLAS's
+    threading threshold, at any batch size (one unblocked 10⁶-row product spun threads at 14x
+    the blocked time here, with the other core busy); on idle cores one rotation for all
+    points is one product (OpenBLAS's threads, as scipy's)."""
+    monkeypatch.setattr(so3, "all_idle", lambda: False)
     shapes = []
     real = np.matmul
 
@@ -125,6 +128,10 @@ def test_no_blas_product_over_the_threading_threshold(rng, monkeypatch):
     assert len(shapes) >= 15  # five blocks each
     for (m, k), (k2, n) in shapes:
         assert k == k2 == n == 3 and m * k * n <= 4 * 65536
+    monkeypatch.setattr(so3, "all_idle", lambda: True)
+    shapes.clear()
+    so3.apply(R, p)
+    assert shapes == [(p.shape, (3, 3))]
 
 
 @settings(max_examples=40, deadline=None)

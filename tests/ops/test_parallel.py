@@ -22,6 +22,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from fast_helpers import compiled_kernels
+from posekit import _cores
 from posekit._fast import _apply, _quat, _rotvec, _shared
 from posekit.ops import quat, se3, se3_lie, so3
 
@@ -42,9 +43,7 @@ def par():
 def idle_machine(monkeypatch):
     """Every call sees idle cores, whatever the load of the machine running the tests (the
     load gate has its own test below)."""
-    monkeypatch.setattr(
-        _shared, "_IDLE", {"at": float("inf"), "cores": float(max(2, _shared.CORES))}
-    )
+    monkeypatch.setattr(_cores, "_IDLE", {"at": float("inf"), "cores": float(max(2, _cores.CORES))})
 
 
 def bits(x):
@@ -181,12 +180,12 @@ def test_a_busy_machine_keeps_the_serial_kernels(monkeypatch, par):
     """The 1-minute load average (this process counts as one) decides: cores busy with other
     work keep the serial kernels (OpenMP's spinning threads would wait for them), unless
     ``POSEKIT_THREADS`` names a thread count; the bits are the serial kernel's either way."""
-    cores = max(2, _shared.CORES)
-    monkeypatch.setattr(_shared, "CORES", cores)
+    cores = max(2, _cores.CORES)
+    monkeypatch.setattr(_cores, "CORES", cores)
     p, R = rows(4 * AT, 3, 9), so3.exp(np.array([0.2, -0.1, 0.4]))
     ref = serial(so3.apply, R, p)
     for load, idle in [(0.0, cores), (1.0, cores), (cores - 0.5, 2), (cores - 0.4, 1), (50.0, 1)]:
-        monkeypatch.setattr(_shared, "_IDLE", {"at": -1.0, "cores": 0.0})
+        monkeypatch.setattr(_cores, "_IDLE", {"at": -1.0, "cores": 0.0})
         monkeypatch.setattr(_shared.os, "getloadavg", lambda load=load: (load, load, load))
         assert _shared.idle_cores() == idle
         assert (_shared.parallel(10 * AT) is par) == (idle >= 2)
@@ -201,11 +200,11 @@ def test_only_the_idle_cores_threads(monkeypatch, par):
     calls = []
     monkeypatch.setattr(par.numba, "get_num_threads", lambda: 8)
     monkeypatch.setattr(par.numba, "set_num_threads", calls.append)
-    monkeypatch.setattr(_shared, "CORES", 8)
+    monkeypatch.setattr(_cores, "CORES", 8)
     q1, q2 = rows(AT, 4, 1), rows(AT, 4, 2)
     ref = serial(quat.multiply, q1, q2)
     for load, expect in [(0.5, []), (6.0, [3, 8]), (7.5, [2, 8])]:
-        monkeypatch.setattr(_shared, "_IDLE", {"at": -1.0, "cores": 0.0})
+        monkeypatch.setattr(_cores, "_IDLE", {"at": -1.0, "cores": 0.0})
         monkeypatch.setattr(_shared.os, "getloadavg", lambda load=load: (load, load, load))
         calls.clear()
         out = np.empty((AT, 4))

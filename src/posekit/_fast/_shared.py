@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import os
 import threading
-import time
 from collections.abc import Callable
 from typing import Any
 
@@ -20,6 +19,7 @@ import numba
 import numpy as np
 from numba.extending import register_jitable
 
+from posekit._cores import CORES, THREADS, idle_cores
 from posekit.ops import _scalar
 
 __all__ = [
@@ -109,34 +109,9 @@ def overload_of(dispatcher: Any, *examples: np.ndarray) -> Callable[..., Any]:
 #: ``compose`` run on all of numba's threads (:mod:`posekit._fast._parallel`, measured in
 #: docs/performance.md).
 PARALLEL_AT = 1 << 16
-#: ``POSEKIT_THREADS=1`` keeps the serial kernels (as does ``NUMBA_NUM_THREADS=1``); any
-#: other value (e.g. ``2``: a machine known to be free) runs them on numba's threads whatever
-#: the load (``force``); ``pid``: the process that imported this module (a forked child keeps
-#: the serial kernels: numba's ``omp`` layer, GNU OpenMP, is not fork-safe and would terminate
-#: the child).
-_SETTING = os.environ.get("POSEKIT_THREADS", "").strip()
-THREADS = {"on": _SETTING != "1", "force": _SETTING not in ("", "1"), "pid": os.getpid()}
-#: The cores this process may run on, and when the load average was last read
-#: (``time.monotonic()``) with the number of idle cores it gave.
-CORES = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
-_IDLE: dict[str, float] = {"at": -1.0, "cores": float(CORES)}
-
-
-def idle_cores() -> int:
-    """The cores not busy with other work, from the 1-minute load average (this process
-    counts as one; read at most twice a second), between 1 and :data:`CORES`. On 2 cores: 2
-    up to a load of 1.5. OpenMP's waiting threads spin: with the cores already busy, one
-    10⁵-point rotation on two threads took 30x the serial kernel's time here (at load 3.6 on
-    2 cores; at load 1.3-1.9 it took 0.54-0.95x)."""
-    now = time.monotonic()
-    if now - _IDLE["at"] > 0.5:
-        try:
-            load = os.getloadavg()[0]
-        except (AttributeError, OSError):  # no load average (Windows): all cores
-            load = 0.0
-        _IDLE["cores"] = float(max(1, min(CORES, int(CORES - load + 1.5))))
-        _IDLE["at"] = now
-    return int(_IDLE["cores"])
+# the threads policy (POSEKIT_THREADS, CORES, idle_cores: the load gate) lives in
+# posekit._cores, which the numpy path uses too (one rotation for all points on OpenBLAS's
+# threads); re-exported here for the compiled kernels' modules
 
 
 def parallel(rows: int) -> Any:

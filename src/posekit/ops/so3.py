@@ -13,6 +13,7 @@ import math
 import numpy as np
 
 from posekit._array import BLOCK, EPS, blocked
+from posekit._cores import all_idle
 from posekit._fast import kernel
 from posekit.ops._scalar import (
     det9,
@@ -135,6 +136,10 @@ def apply(R_AB: np.ndarray, p_B: np.ndarray) -> np.ndarray:
 #: one thread (it threads a product when M·N·K > 4·65536; 16384·3·3 = 147456), whose spinning
 #: threads cost 5-20x on a loaded machine (an unblocked 10⁶-row product: 140 ms against 10).
 APPLY_BLOCK = 4 * BLOCK  # 16384 rows
+#: Rows from which one matrix for all points is one unblocked BLAS product when every core is
+#: idle (:func:`posekit._cores.all_idle`): OpenBLAS then runs it on all cores, as scipy's
+#: ``Rotation.apply`` does (it threads from M·N·K > 262144, 29128 rows).
+BLAS_THREADS_AT = 1 << 15
 
 
 def rotate_rows(M: np.ndarray, p: np.ndarray, translate: bool = False) -> np.ndarray:
@@ -155,6 +160,10 @@ def rotate_rows(M: np.ndarray, p: np.ndarray, translate: bool = False) -> np.nda
     t = M[:3, 3:4] if one and translate else None  # the translation as a column (3, 1)
     out = np.empty(batch + (3,))
     of = out.reshape(n, 3)
+    if one and t is None and not translate and n >= BLAS_THREADS_AT and all_idle():
+        with np.errstate(invalid="ignore", over="ignore"):  # one product: OpenBLAS's threads
+            np.matmul(pf, Rt, out=of)
+        return out
     with np.errstate(invalid="ignore", over="ignore"):  # inf/NaN: NaN out, no warning
         for i in range(0, n, APPLY_BLOCK):  # blocks also keep BLAS on one thread (no spinning)
             j = i + APPLY_BLOCK

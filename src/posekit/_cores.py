@@ -1,0 +1,55 @@
+"""How many cores a batch may use: ``POSEKIT_THREADS``, the cores this process may run on, and
+the load gate (numpy only; the compiled kernels' threads and the numpy path's BLAS threads
+follow the same rule).
+
+Waiting OpenMP and OpenBLAS threads spin, so on a machine whose cores are already busy extra
+threads turn a speed-up into a cliff (measured in docs/performance.md: one 10⁵-point rotation
+on two OpenMP threads took 30x the serial kernel's time at load 3.6 on 2 cores; OpenBLAS's
+two-thread product took 17x its one-thread time at load 1.7). Threads are used only on cores
+the 1-minute load average leaves idle.
+"""
+
+from __future__ import annotations
+
+import os
+import threading
+import time
+
+__all__ = ["CORES", "THREADS", "all_idle", "idle_cores"]
+
+#: ``POSEKIT_THREADS=1`` keeps one core everywhere (as does ``NUMBA_NUM_THREADS=1`` for the
+#: compiled kernels); any other value (e.g. ``2``: a machine known to be free) uses the cores
+#: whatever the load (``force``); ``pid``: the process that imported this module (a forked
+#: child keeps the serial kernels: numba's ``omp`` layer, GNU OpenMP, is not fork-safe and
+#: would terminate the child).
+_SETTING = os.environ.get("POSEKIT_THREADS", "").strip()
+THREADS = {"on": _SETTING != "1", "force": _SETTING not in ("", "1"), "pid": os.getpid()}
+#: The cores this process may run on, and when the load average was last read
+#: (``time.monotonic()``) with the number of idle cores it gave.
+CORES = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+_IDLE: dict[str, float] = {"at": -1.0, "cores": float(CORES)}
+
+
+def idle_cores() -> int:
+    """The cores not busy with other work, from the 1-minute load average (this process
+    counts as one; read at most twice a second), between 1 and :data:`CORES`. On 2 cores: 2
+    up to a load of 1.5."""
+    now = time.monotonic()
+    if now - _IDLE["at"] > 0.5:
+        try:
+            load = os.getloadavg()[0]
+        except (AttributeError, OSError):  # no load average (Windows): all cores
+            load = 0.0
+        _IDLE["cores"] = float(max(1, min(CORES, int(CORES - load + 1.5))))
+        _IDLE["at"] = now
+    return int(_IDLE["cores"])
+
+
+def all_idle() -> bool:
+    """A library call on every core is welcome: more than one core, not ``POSEKIT_THREADS=1``,
+    the main thread (Dask's and pools' threads are their own parallelism) and every core idle
+    (or ``POSEKIT_THREADS=2``). OpenBLAS runs a large product on all cores, so that is the
+    rule for the numpy path's BLAS threads."""
+    if CORES < 2 or not THREADS["on"] or threading.current_thread() is not threading.main_thread():
+        return False
+    return bool(THREADS["force"]) or idle_cores() >= CORES
