@@ -91,26 +91,23 @@ def _product(*c: np.ndarray) -> np.ndarray:
     )
 
 
-def _quats(q: Any, name: str = "quaternions") -> np.ndarray:
-    """``q`` as float64 ``(..., 4)``; ``InputError`` saying what came otherwise."""
+def _rows(x: Any, k: int, name: str) -> np.ndarray:
+    """``x`` as float64 ``(..., k)``; ``InputError`` saying what came otherwise."""
     try:
-        a = np.asarray(q, dtype=np.float64)
+        a = np.asarray(x, dtype=np.float64)
     except (TypeError, ValueError) as exc:
-        raise InputError(f"expected {name} of shape (..., 4), got {type(q).__name__}") from exc
-    if a.shape[-1:] != (4,):
-        raise InputError(f"expected {name} of shape (..., 4), got shape {a.shape}")
+        raise InputError(f"expected {name} of shape (..., {k}), got {type(x).__name__}") from exc
+    if a.shape[-1:] != (k,):
+        raise InputError(f"expected {name} of shape (..., {k}), got shape {a.shape}")
     return a
+
+
+def _quats(q: Any) -> np.ndarray:
+    return _rows(q, 4, "quaternions")
 
 
 def _points(p: Any) -> np.ndarray:
-    """``p`` as float64 ``(..., 3)``; ``InputError`` saying what came otherwise."""
-    try:
-        a = np.asarray(p, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise InputError(f"expected points of shape (..., 3), got {type(p).__name__}") from exc
-    if a.shape[-1:] != (3,):
-        raise InputError(f"expected points of shape (..., 3), got shape {a.shape}")
-    return a
+    return _rows(p, 3, "points")
 
 
 def conjugate(q: np.ndarray) -> np.ndarray:

@@ -160,7 +160,7 @@ def rotate_rows(M: np.ndarray, p: np.ndarray, translate: bool = False) -> np.nda
     t = M[:3, 3:4] if one and translate else None  # the translation as a column (3, 1)
     out = np.empty(batch + (3,))
     of = out.reshape(n, 3)
-    if one and t is None and not translate and n >= BLAS_THREADS_AT and all_idle():
+    if one and not translate and n >= BLAS_THREADS_AT and all_idle():
         with np.errstate(invalid="ignore", over="ignore"):  # one product: OpenBLAS's threads
             np.matmul(pf, Rt, out=of)
         return out
