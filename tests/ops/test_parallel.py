@@ -305,3 +305,21 @@ print(got.decode() or "-", os.waitstatus_to_exitcode(status))
 @pytest.mark.skipif(not hasattr(os, "fork"), reason="fork(2) is POSIX only")
 def test_forked_child_keeps_serial_kernels():
     assert _run(_FORK, POSEKIT_THREADS="2") == ["1", "0"]
+
+
+@pytest.mark.parametrize("threads", [1, 2, 3, 8])
+@pytest.mark.parametrize("n", [1, 255, 256, 2**14, 2**16 - 1, 2**16, 2**16 + 1, 100_000, 10**6])
+def test_blocks_cover_the_rows_evenly_over_the_threads(par, threads, n):
+    """Blocks cover the rows once, in multiples of 256 rows of one size (about BLOCK at most),
+    and every thread of numba's static schedule gets as many blocks."""
+    count, size = par.blocks(n, threads)
+    assert size % par.UNIT == 0 and size <= par.BLOCK + par.UNIT
+    assert (count - 1) * size < n <= count * size
+    assert count >= -(-n // par.BLOCK)
+    if n >= 2**16:  # the sizes that run in parallel: as many blocks for every thread
+        assert count % threads == 0
+
+
+def test_blocks_of_1e5_rows_on_two_threads_are_balanced(par):
+    count, size = par.blocks(100_000, 2)
+    assert (count, size) == (8, 12544)  # 50176 and 49824 rows a thread

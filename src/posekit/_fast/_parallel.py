@@ -2,9 +2,10 @@
 the project VM) of four batch kernels: one matrix applied to all points, the rotation-vector
 exp, the quaternion product and the composition of stacks.
 
-Each kernel splits the rows into blocks of :data:`BLOCK` rows and runs the serial kernel (of
-:mod:`posekit._fast._apply`, ``_rotvec`` or ``_quat``) on every block (``prange`` over blocks, not rows): each row goes
-through exactly the serial code, so the results are the serial kernel's bits. Imported by
+Each kernel splits the rows into blocks (:func:`blocks`: up to about :data:`BLOCK` rows, as many
+per thread) and runs the serial kernel (of :mod:`posekit._fast._apply`, ``_rotvec`` or
+``_quat``) on every block (``prange`` over blocks, not rows): each row goes through exactly the
+serial code, so the results are the serial kernel's bits. Imported by
 :func:`posekit._fast._shared.parallel` only, on the first call of at least
 :data:`~posekit._fast._shared.PARALLEL_AT` rows from the main thread of the process that
 loaded the kernels: numba's ``workqueue`` threading layer aborts the process when two threads
@@ -20,6 +21,7 @@ from typing import Any
 import numba
 import numpy as np
 from numba import prange
+from numba.extending import register_jitable
 
 from posekit._fast import _apply, _quat, _rotvec
 from posekit._fast._apply import _compose, _rotate_one
@@ -29,23 +31,40 @@ from posekit._fast._rotvec import _matrix_from_rotvec
 from posekit._fast._shared import THREADS, idle_cores
 from posekit.ops import _scalar
 
-__all__ = ["BLOCK", "compose", "matrix_from_rotvec", "quat_multiply", "rotate_one"]
+__all__ = ["BLOCK", "blocks", "compose", "matrix_from_rotvec", "quat_multiply", "rotate_one"]
 
 #: Rows per block: 2^14 rows is 0.4-0.6 MB of input and output (an L2's worth), a multiple of
 #: the rotation-vector kernel's own 256-row blocks, so its blocks fall where the serial ones do.
 BLOCK = 1 << 14
+#: Block sizes are multiples of this many rows (the rotation-vector kernel's blocks).
+UNIT = 256
+
 
 # the loops below inline the serial loops and _scalar.py's formulas: stamped with all their files
 formula_aware_cache(__file__, _apply.__file__, _quat.__file__, _rotvec.__file__, _scalar.__file__)
 _pjit = numba.njit(cache=True, nogil=True, error_model="numpy", parallel=True)
 
 
+@register_jitable
+def blocks(n: int, threads: int) -> tuple[int, int]:
+    """``(count, size)`` of the blocks of ``n`` rows for ``threads`` threads: at least
+    ``ceil(n / BLOCK)`` blocks, rounded up to a multiple of ``threads`` (numba's static
+    schedule then gives every thread as many), of one size in multiples of :data:`UNIT` rows
+    (the last block shorter). 10⁵ rows on two threads: 8 blocks of 12544 rows, ~50000 rows a
+    thread (fixed 2^14-row blocks gave one thread 65536 and the other 34464)."""
+    k = (n + BLOCK - 1) // BLOCK
+    k = (k + threads - 1) // threads * threads
+    size = ((n + k - 1) // k + UNIT - 1) // UNIT * UNIT
+    return (n + size - 1) // size, size
+
+
 @_pjit
 def _rotate_one_par(m: Any, p: Any, add: bool, out: Any) -> None:
     """:func:`~posekit._fast._apply._rotate_one` over blocks of flat rows ``p``, ``out``."""
     n = out.shape[0] // 3
-    for t in prange((n + BLOCK - 1) // BLOCK):
-        b, e = t * BLOCK, min(t * BLOCK + BLOCK, n)
+    count, size = blocks(n, numba.get_num_threads())
+    for t in prange(count):
+        b, e = t * size, min(t * size + size, n)
         _rotate_one(m, p[3 * b : 3 * e], add, out[3 * b : 3 * e])
 
 
@@ -53,8 +72,9 @@ def _rotate_one_par(m: Any, p: Any, add: bool, out: Any) -> None:
 def _matrix_from_rotvec_par(v: Any, out: Any) -> None:
     """:func:`~posekit._fast._rotvec._matrix_from_rotvec` over blocks of flat rows."""
     n = v.shape[0] // 3
-    for t in prange((n + BLOCK - 1) // BLOCK):
-        b, e = t * BLOCK, min(t * BLOCK + BLOCK, n)
+    count, size = blocks(n, numba.get_num_threads())
+    for t in prange(count):
+        b, e = t * size, min(t * size + size, n)
         rows, mats = v[3 * b : 3 * e].reshape((e - b, 3)), out[9 * b : 9 * e].reshape((e - b, 9))
         _matrix_from_rotvec(rows, mats)
 
@@ -65,8 +85,9 @@ def _quat_multiply_par(a: Any, b: Any, out: Any) -> None:
     ``a`` or ``b`` broadcasts (it is passed whole to every block)."""
     n = out.shape[0]
     af, bf, of = a.reshape(a.size), b.reshape(b.size), out.reshape(out.size)
-    for t in prange((n + BLOCK - 1) // BLOCK):
-        lo, hi = t * BLOCK, min(t * BLOCK + BLOCK, n)
+    count, size = blocks(n, numba.get_num_threads())
+    for t in prange(count):
+        lo, hi = t * size, min(t * size + size, n)
         m = hi - lo
         ab = af[4 * lo : 4 * hi].reshape((m, 4)) if a.shape[0] > 1 else a
         bb = bf[4 * lo : 4 * hi].reshape((m, 4)) if b.shape[0] > 1 else b
@@ -80,8 +101,9 @@ def _compose_par(A: Any, B: Any, out: Any) -> None:
     n, k = out.shape[0], out.shape[1]
     kk = k * k
     af, bf, of = A.reshape(A.size), B.reshape(B.size), out.reshape(out.size)
-    for t in prange((n + BLOCK - 1) // BLOCK):
-        lo, hi = t * BLOCK, min(t * BLOCK + BLOCK, n)
+    count, size = blocks(n, numba.get_num_threads())
+    for t in prange(count):
+        lo, hi = t * size, min(t * size + size, n)
         m = hi - lo
         ab = af[kk * lo : kk * hi].reshape((m, k, k)) if A.shape[0] > 1 else A
         bb = bf[kk * lo : kk * hi].reshape((m, k, k)) if B.shape[0] > 1 else B
