@@ -20,6 +20,11 @@ A chain is three float64 arrays (:meth:`posekit.kinematics.Robot._packed`):
 Constant transforms are applied densely in the order of the sparse numpy kernel (``x c0 + y c1
 + z c2`` with exact zeros and +-1), so FK equals the plain-float path to the rounding of
 ``cos``/``sin``; coordinate-axis rotations turn two columns exactly as ``joints.apply_motion``.
+The FK and Jacobian loop of a batch (:func:`_fk_blocks`) takes its sines and cosines from
+:func:`posekit.ops._scalar_trig.sincos_poly` over blocks of configurations (SIMD, within 1 ulp;
+libm's ``sincos`` was 60 % of the Puma's FK), so its frames are within a few ulp of the numpy
+path's; one configuration (:func:`_fk_loop`) and the LM solver keep libm's: the numpy path's
+bits, and the numpy solver's steps.
 """
 
 from __future__ import annotations
@@ -36,16 +41,20 @@ from posekit._fast import _seeds, _shared  # noqa: F401  (_shared: the _scalar f
 from posekit._fast._cache import formula_aware_cache
 from posekit._fast._seeds import stream, unit
 from posekit._fast._shared import in_parts
-from posekit.ops import _scalar
+from posekit.ops import _scalar, _scalar_trig
 from posekit.ops._scalar import rotvec_from_matrix9
+from posekit.ops._scalar_trig import SINCOS_POLY_MAX, sincos_poly
 
 __all__ = ["KERNELS"]
 
-for _f in (_seeds.mix, _seeds.stream, _seeds.unit):  # the restarts' one formula, compiled
+for _f in (_seeds.mix, _seeds.stream, _seeds.unit, sincos_poly):  # one formula, compiled
     register_jitable(_f)
-formula_aware_cache(__file__, _scalar.__file__, _seeds.__file__)  # an edit recompiles
+formula_aware_cache(__file__, _scalar.__file__, _seeds.__file__, _scalar_trig.__file__)
 _jit = numba.njit(cache=True, nogil=True, error_model="numpy")
 _TWO_PI = 2.0 * math.pi
+#: Configurations per block of the FK loop: their joints' sines and cosines first, four angles
+#: per SIMD step (:func:`_block_sincos`), then the frames.
+_FK_BLOCK = 256
 # The numpy reference's constants (posekit.kinematics.numeric), passed in by the caller.
 
 
@@ -101,8 +110,16 @@ def _turn(vb: float, ve: float, c: float, s: float) -> tuple[float, float]:
 
 @_inline
 def _motion(F: Any, jp: Any, i: int, q: float, Wa: Any) -> Any:
-    """``F @ motion_i(q)`` for a frame of twelve floats; ``Wa[i]``: the joint axis in the
-    base frame."""
+    """``F @ motion_i(q)`` for a frame of twelve floats (libm's ``cos``, ``sin``); ``Wa[i]``:
+    the joint axis in the base frame."""
+    t = q + jp[i, 3] if jp[i, 3] != 0.0 else q
+    c, s = (1.0, 0.0) if jp[i, 4] > 0 else (math.cos(t), math.sin(t))  # prismatic: unused
+    return _motion_cs(F, jp, i, t, c, s, Wa)
+
+
+@_inline
+def _motion_cs(F: Any, jp: Any, i: int, t: float, c: float, s: float, Wa: Any) -> Any:
+    """:func:`_motion` of the joint variable plus offset ``t``, ``c, s = cos t, sin t``."""
     a0, b0, c0, p0, a1, b1, c1, p1, a2, b2, c2, p2 = F
     u0, u1, u2 = jp[i, 0], jp[i, 1], jp[i, 2]
     a = int(jp[i, 5])
@@ -118,10 +135,8 @@ def _motion(F: Any, jp: Any, i: int, q: float, Wa: Any) -> Any:
         w1 = a1 * u0 + b1 * u1 + c1 * u2
         w2 = a2 * u0 + b2 * u1 + c2 * u2
     Wa[i, 0], Wa[i, 1], Wa[i, 2] = w0, w1, w2
-    t = q + jp[i, 3] if jp[i, 3] != 0.0 else q
     if jp[i, 4] > 0:  # prismatic
         return (a0, b0, c0, p0 + t * w0, a1, b1, c1, p1 + t * w1, a2, b2, c2, p2 + t * w2)
-    c, s = math.cos(t), math.sin(t)
     if a >= 0:  # columns (a + 1) % 3 and (a + 2) % 3 turn
         s = s if jp[i, 6] > 0 else -s
         if a == 0:
@@ -152,24 +167,85 @@ def _motion(F: Any, jp: Any, i: int, q: float, Wa: Any) -> Any:
 
 
 @_inline
-def _forward(mats: Any, jp: Any, q: Any, m: int, F: Any, O: Any, Wa: Any) -> None:
-    """Tool frame ``F (3, 4)`` of ``q[m]``; joint points ``O (n, 3)`` and axes ``Wa (n, 3)``
-    (base frame)."""
-    M = mats
-    G = (
+def _base(M: Any) -> Any:
+    """The base transform ``M[0]`` as a frame of twelve floats."""
+    return (
         M[0, 0, 0], M[0, 0, 1], M[0, 0, 2], M[0, 0, 3],
         M[0, 1, 0], M[0, 1, 1], M[0, 1, 2], M[0, 1, 3],
         M[0, 2, 0], M[0, 2, 1], M[0, 2, 2], M[0, 2, 3],
     )  # fmt: skip
+
+
+@_inline
+def _store(G: Any, F: Any) -> None:
+    """The frame ``G`` (twelve floats) into ``F (3, 4)``."""
+    F[0, 0], F[0, 1], F[0, 2], F[0, 3] = G[0], G[1], G[2], G[3]
+    F[1, 0], F[1, 1], F[1, 2], F[1, 3] = G[4], G[5], G[6], G[7]
+    F[2, 0], F[2, 1], F[2, 2], F[2, 3] = G[8], G[9], G[10], G[11]
+
+
+@_inline
+def _forward_cs(
+    mats: Any, jp: Any, q: Any, m: int, S: Any, C: Any, o: int, F: Any, O: Any, Wa: Any
+) -> None:
+    """:func:`_forward` with joint ``i``'s sine and cosine read from ``S[i B + o]``, ``C[...]``
+    (``B = len(S) // n``: the block of :func:`_block_sincos`)."""
+    M, B = mats, S.shape[0] // jp.shape[0]
+    G = _base(M)
+    for i in range(jp.shape[0]):
+        G = _constant(G, M, 1 + 2 * i)
+        O[i, 0], O[i, 1], O[i, 2] = G[3], G[7], G[11]
+        x = q[m, i]
+        t = x + jp[i, 3] if jp[i, 3] != 0.0 else x
+        G = _motion_cs(G, jp, i, t, C[i * B + o], S[i * B + o], Wa)
+        G = _constant(G, M, 2 + 2 * i)
+    _store(_constant(G, M, 2 * jp.shape[0] + 1), F)
+
+
+@_jit
+def _sincos_rows(t: Any, s: Any, c: Any) -> int:
+    """``s, c = sin t, cos t`` by :func:`~posekit.ops._scalar_trig.sincos_poly` (SIMD, no libm
+    call) for 1-D arrays; returns how many angles it could not take (``|t|`` > 1e4, NaN)."""
+    far = 0
+    for j in range(t.shape[0]):
+        sn, cs, ok = sincos_poly(t[j])
+        s[j], c[j] = sn, cs
+        far += not ok
+    return far
+
+
+@_jit
+def _block_sincos(jp: Any, q: Any, b: int, e: int, T: Any, S: Any, C: Any) -> None:
+    """Sine and cosine of every revolute joint's ``q[m, i] +`` offset for the rows ``m`` in
+    ``[b, e)`` into ``S[i B + m − b]``, ``C[...]`` (``B = len(T)``): the polynomial over the
+    block, then libm for the angles it cannot take."""
+    B = T.shape[0]
+    for i in range(jp.shape[0]):
+        if jp[i, 4] > 0:  # prismatic: no angle
+            continue
+        off = jp[i, 3]
+        for j in range(e - b):
+            x = q[b + j, i]
+            T[j] = x + off if off != 0.0 else x
+        o = i * B
+        if _sincos_rows(T[: e - b], S[o : o + e - b], C[o : o + e - b]):
+            for j in range(e - b):
+                if not abs(T[j]) <= SINCOS_POLY_MAX:
+                    S[o + j], C[o + j] = math.sin(T[j]), math.cos(T[j])
+
+
+@_inline
+def _forward(mats: Any, jp: Any, q: Any, m: int, F: Any, O: Any, Wa: Any) -> None:
+    """Tool frame ``F (3, 4)`` of ``q[m]``; joint points ``O (n, 3)`` and axes ``Wa (n, 3)``
+    (base frame); libm's sines and cosines (the LM solver, one configuration's FK)."""
+    M = mats
+    G = _base(M)
     for i in range(jp.shape[0]):
         G = _constant(G, M, 1 + 2 * i)
         O[i, 0], O[i, 1], O[i, 2] = G[3], G[7], G[11]
         G = _motion(G, jp, i, q[m, i], Wa)
         G = _constant(G, M, 2 + 2 * i)
-    G = _constant(G, M, 2 * jp.shape[0] + 1)
-    F[0, 0], F[0, 1], F[0, 2], F[0, 3] = G[0], G[1], G[2], G[3]
-    F[1, 0], F[1, 1], F[1, 2], F[1, 3] = G[4], G[5], G[6], G[7]
-    F[2, 0], F[2, 1], F[2, 2], F[2, 3] = G[8], G[9], G[10], G[11]
+    _store(_constant(G, M, 2 * jp.shape[0] + 1), F)
 
 
 @_jit
@@ -203,11 +279,33 @@ def _jacobian(jp: Any, F: Any, O: Any, Wa: Any, frame: int, J: Any, m: int) -> N
 
 @_jit
 def _fk_loop(mats: Any, jp: Any, q: Any, X: Any, J: Any, frame: int) -> None:
-    """Rows of ``q (M, n)`` -> ``X (M, 4, 4)`` and (``frame >= 0``) ``J (M, 6, n)``."""
+    """Rows of ``q (M, n)`` -> ``X (M, 4, 4)`` and (``frame >= 0``) ``J (M, 6, n)``, libm's
+    sines and cosines: one configuration (a block's set-up costs ~0.1 us of its ~1)."""
     n = jp.shape[0]
     F, O, Wa = np.empty((3, 4)), np.empty((n, 3)), np.empty((n, 3))
     for m in range(q.shape[0]):
         _forward(mats, jp, q, m, F, O, Wa)
+        for r in range(3):  # written out, as in _fk_blocks (an inlined helper cost 25 %)
+            for c in range(4):
+                X[m, r, c] = F[r, c]
+        X[m, 3, 0], X[m, 3, 1], X[m, 3, 2], X[m, 3, 3] = 0.0, 0.0, 0.0, 1.0
+        if frame >= 0:
+            _jacobian(jp, F, O, Wa, frame, J, m)
+
+
+@_jit
+def _fk_blocks(mats: Any, jp: Any, q: Any, X: Any, J: Any, frame: int) -> None:
+    """:func:`_fk_loop` over blocks of :data:`_FK_BLOCK` configurations, their sines and
+    cosines first (:func:`_block_sincos`: the polynomial, SIMD; 2x faster FK at 10³-10⁵)."""
+    n, M = jp.shape[0], q.shape[0]
+    B = min(_FK_BLOCK, M)
+    F, O, Wa = np.empty((3, 4)), np.empty((n, 3)), np.empty((n, 3))
+    W = np.empty((2 * n + 1) * B)  # the block's angles T, sines S and cosines C
+    T, S, C = W[:B], W[B : (n + 1) * B], W[(n + 1) * B :]
+    for m in range(M):
+        if m % B == 0:
+            _block_sincos(jp, q, m, min(m + B, M), T, S, C)
+        _forward_cs(mats, jp, q, m, S, C, m % B, F, O, Wa)
         for r in range(3):
             for c in range(4):
                 X[m, r, c] = F[r, c]
@@ -443,12 +541,18 @@ def fk(chain: tuple[np.ndarray, ...], q: np.ndarray, frame: int) -> tuple[np.nda
     X = np.empty((q.shape[0], 4, 4))
     J = np.empty((q.shape[0] if frame >= 0 else 0, 6, jp.shape[0]))
 
-    if q.shape[0] < 2 * FK_PART:  # one configuration: no closure, no slices (~1 us of ~9)
+    if q.shape[0] == 1:  # one configuration: no closure, no slices (~1 us of ~9)
         _fk_loop(mats, jp, q, X, J, frame)
+        return X, (J if frame >= 0 else None)
+    if "chain_fk" not in _READY:  # the first batch loads one configuration's kernel too
+        _fk_loop(mats, jp, q[:1], X[:1], J[:1] if frame >= 0 else J, frame)
+        _READY.add("chain_fk")
+    if q.shape[0] < 2 * FK_PART:
+        _fk_blocks(mats, jp, q, X, J, frame)
         return X, (J if frame >= 0 else None)
 
     def rows(lo: int, hi: int) -> None:
-        _fk_loop(mats, jp, q[lo:hi], X[lo:hi], J[lo:hi] if frame >= 0 else J, frame)
+        _fk_blocks(mats, jp, q[lo:hi], X[lo:hi], J[lo:hi] if frame >= 0 else J, frame)
 
     in_parts(q.shape[0], rows, FK_PART)
     return X, (J if frame >= 0 else None)
