@@ -7,16 +7,32 @@ The row of ``K`` (``4 q_k q``, Shepperd 1978) of the largest diagonal entry, not
 formula, so the numpy, compiled and one-element paths agree to the last bit wherever their
 ``atan2`` does. Rows outside the exact range (``|v|² ∉ (1e-270, 1e270)``, huge ``w``, NaN)
 take the plain formula (:func:`posekit.ops.quat.write_rotvec_from_rows`).
+
+The half angle ``φ = θ/2 = a + a_lo`` trusts ``a = atan2(|v|, |w|)`` to be correctly rounded
+(glibc's is, and numba's and ``math``'s are glibc's). On x86 CPUs with AVX512_SKX numpy 2.x
+computes float64 ``np.arctan2`` with SVML (within ~1 ulp, not correctly rounded): the first-order
+``a_lo`` then keeps ``a``'s extra error and the log's mean error doubles (3.2 ulp worst where 2
+held). There :func:`arctan2_is_libm` (a probe, once, on the first batch) turns on
+:func:`_newton`: one Newton step on ``φ`` that ignores ``a``'s last bits. Measured (10⁶
+uniform rotations against 64-bit extended arithmetic, ulp of ``|ω|``): max 1.66, mean 0.183
+with any ``atan2`` within 2 ulp; today's formula with glibc's ``atan2`` 1.71, 0.189; with
+each ``atan2`` moved by up to 1 ulp 2.66, 0.399 (tests/simd_sim.py). Only the numpy path
+and only where the probe fails, because the step costs two libm sines and ~40 array
+operations per row (numpy path 1.3-1.4x at 10⁵-10⁶ rows, compiled loop ~1.3x, measured):
+elsewhere the bits and speed stay today's, and the compiled and one-element paths call
+libm's ``atan2`` anyway (docs/lie.md).
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
 from posekit.ops._scalar import LOG_SS_HIGH, LOG_SS_LOW, SPLIT
 from posekit.ops.quat import write_rotvec_from_rows
 
-__all__ = ["write_rotvec_compensated"]
+__all__ = ["arctan2_is_libm", "write_rotvec_compensated"]
 
 Arr = np.ndarray
 
@@ -78,8 +94,11 @@ def _write(x: Arr, y: Arr, z: Arr, aw: Arr, sign: Arr, o: Arr) -> tuple[Arr, Arr
     n_lo += s_lo
     n_lo /= 2.0 * n
     a = np.arctan2(n, aw)  # θ/2 = a + a_lo
-    a_lo = aw * n_lo
-    a_lo /= s + aw * aw
+    if _refine():
+        a_lo = _newton(a, n, n_lo, aw, s)
+    else:  # atan2(n + n_lo, |w|) to first order, a correctly rounded
+        a_lo = aw * n_lo
+        a_lo /= s + aw * aw
     f = a / n  # a/|v| = f + f_lo
     fn = f * n
     f_lo = (a - fn) - _two_prod_err(f, n, fn)
@@ -96,3 +115,66 @@ def _write(x: Arr, y: Arr, z: Arr, aw: Arr, sign: Arr, o: Arr) -> tuple[Arr, Arr
         p *= 2.0
         o[:, k] = p
     return 2.0 * np.abs(f), s
+
+
+#: ``"refine"``: whether :func:`_write` takes the Newton step (None: not probed yet).
+_STATE: dict[str, bool | None] = {"refine": None}
+
+
+def _refine() -> bool:
+    on = _STATE["refine"]
+    if on is None:
+        on = _STATE["refine"] = not arctan2_is_libm()
+    return on
+
+
+def arctan2_is_libm() -> bool:
+    """Whether ``np.arctan2`` (looked up now) equals ``math.atan2`` (libm) bit for bit on 2048
+    fixed pairs over all octants and 2⁻¹⁶..2¹⁶ (~0.5 ms). SVML's differs on many of them."""
+    t = np.arange(1.0, 2049.0)
+    y = np.ldexp(np.sin(t), (t % 33 - 16).astype(np.int64))
+    x = np.ldexp(np.cos(0.7 * t), (t % 29 - 14).astype(np.int64))
+    want = [math.atan2(b, c) for b, c in zip(y.tolist(), x.tolist(), strict=True)]
+    return bool(np.array_equal(np.arctan2(y, x), want))
+
+
+_PIO4 = 0.7853981633974483  # π/4
+_PIO2_HI = 1.5707963267948966  # π/2 = hi + lo to ~1e-33 (Cody & Waite)
+_PIO2_LO = 6.123233995736766e-17
+
+
+def _newton(a: Arr, n: Arr, n_lo: Arr, aw: Arr, s: Arr) -> Arr:
+    """``a_lo`` with ``φ = a + a_lo`` to ~0.6 ulp of ``φ = atan2(n + n_lo, |w|)`` for any ``a``
+    within a few ulp of ``φ``: one Newton step on the smaller of ``φ`` and ``π/2 − φ``.
+
+    With ``b = a`` (``a ≤ π/4``; ``(p, q) = (|v|, |w|)``) or ``b = π/2_hi − a`` (exact,
+    Sterbenz; ``(p, q) = (|w|, |v|)``), ``r = p cos b − q sin b = R sin(ψ − b)``, ``R =
+    √(|v|² + w²)``, ``ψ`` the angle sought (``φ`` or ``π/2 − φ``): ``ψ = b + r/R`` up to
+    ``(r/R)³/6``. ``cos b = 1 − 2 sin²(b/2)``, the ``2 sin²`` exact in two parts, so that ``r``
+    is ``p − (p·2h² + q sin b)`` with every product's error (:func:`_two_prod_err`) and the
+    sum's (:func:`_two_sum`) kept and ``p − t`` exact (Sterbenz: ``t ≈ p``). What is left is
+    libm's rounding of ``sin b`` and of ``h = sin(b/2)`` (each ≤ ~0.5 ulp): ``ψ`` is off by
+    ``cos ψ Δsin b + 2 sin ψ (1 − cos b) Δh/h`` ≤ ~0.6 ulp of ``φ`` (measured max 0.60, mean
+    0.15 on 3·10⁴ rows against mpmath; a correctly rounded ``atan2``: 0.52, 0.18). Plain
+    ``cos b`` and ``sin b`` would leave ``φ Δcos`` near 0: up to 1 ulp (measured 0.99)."""
+    near = a <= _PIO4
+    b = np.where(near, a, _PIO2_HI - a)
+    p = np.where(near, n, aw)
+    q = np.where(near, aw, n)
+    sb = np.sin(b)
+    h = np.sin(0.5 * b)
+    hh = h * h
+    v_lo = _two_prod_err(h, h, hh)
+    hh *= 2.0  # 1 − cos b = hh + v_lo
+    v_lo *= 2.0
+    p1 = p * hh
+    p2 = q * sb
+    t, t_err = _two_sum(p1, p2)
+    r = p - t
+    r -= t_err
+    r -= _two_prod_err(p, hh, p1)
+    r -= _two_prod_err(q, sb, p2)
+    r -= p * v_lo
+    r += np.where(near, n_lo * (1.0 - hh), -n_lo * sb)  # |v|'s low part
+    r /= np.sqrt(s + aw * aw)
+    return np.where(near, r, _PIO2_LO - r)  # φ = π/2 − ψ = a + π/2_lo − r/R there
