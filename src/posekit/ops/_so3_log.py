@@ -79,8 +79,8 @@ def write_rotvec_compensated(w: Arr, x: Arr, y: Arr, z: Arr, out: Arr) -> tuple[
     return factor, aw
 
 
-def _write(x: Arr, y: Arr, z: Arr, aw: Arr, sign: Arr, o: Arr) -> tuple[Arr, Arr]:
-    """The compensated rotation vectors into rows ``o (m, 3)``; returns ``2|f|`` and ``|v|²``."""
+def _norm(x: Arr, y: Arr, z: Arr) -> tuple[Arr, Arr, Arr]:
+    """``|v|²`` (rounded) and ``|v| = n + n_lo`` in double-double of ``v = (x, y, z)``."""
     px, py, pz = x * x, y * y, z * z
     s, e1 = _two_sum(px, py)
     s, e2 = _two_sum(s, pz)
@@ -88,13 +88,20 @@ def _write(x: Arr, y: Arr, z: Arr, aw: Arr, sign: Arr, o: Arr) -> tuple[Arr, Arr
     s_lo += _two_prod_err(y, y, py)
     s_lo += _two_prod_err(z, z, pz)
     s_lo += e1 + e2
-    n = np.sqrt(s)  # |v| = n + n_lo
+    n = np.sqrt(s)
     nn = n * n
     n_lo = (s - nn) - _two_prod_err(n, n, nn)
     n_lo += s_lo
     n_lo /= 2.0 * n
+    return s, n, n_lo
+
+
+def _write(x: Arr, y: Arr, z: Arr, aw: Arr, sign: Arr, o: Arr) -> tuple[Arr, Arr]:
+    """The compensated rotation vectors into rows ``o (m, 3)``; returns ``2|f|`` and ``|v|²``."""
+    s, n, n_lo = _norm(x, y, z)
     a = np.arctan2(n, aw)  # θ/2 = a + a_lo
-    if _refine():
+    refine = _refine()
+    if refine:
         a_lo = _newton(a, n, n_lo, aw, s)
     else:  # atan2(n + n_lo, |w|) to first order, a correctly rounded
         a_lo = aw * n_lo
@@ -114,6 +121,8 @@ def _write(x: Arr, y: Arr, z: Arr, aw: Arr, sign: Arr, o: Arr) -> tuple[Arr, Arr
         p += e
         p *= 2.0
         o[:, k] = p
+    if refine:  # the factor free of atan2's error too (SE(3)'s (θ/2) cot(θ/2) reuses it)
+        f += f_lo
     return 2.0 * np.abs(f), s
 
 
