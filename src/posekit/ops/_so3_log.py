@@ -8,19 +8,19 @@ formula, so the numpy, compiled and one-element paths agree to the last bit wher
 ``atan2`` does. Rows outside the exact range (``|v|² ∉ (1e-270, 1e270)``, huge ``w``, NaN)
 take the plain formula (:func:`posekit.ops.quat.write_rotvec_from_rows`).
 
-The half angle ``φ = θ/2 = a + a_lo`` trusts ``a = atan2(|v|, |w|)`` to be correctly rounded
-(glibc's is, and numba's and ``math``'s are glibc's). On x86 CPUs with AVX512_SKX numpy 2.x
-computes float64 ``np.arctan2`` with SVML (within ~1 ulp, not correctly rounded): the first-order
-``a_lo`` then keeps ``a``'s extra error and the log's mean error doubles (3.2 ulp worst where 2
-held). There :func:`arctan2_is_libm` (a probe, once, on the first batch) turns on
-:func:`_newton`: one Newton step on ``φ`` that ignores ``a``'s last bits. Measured (10⁶
-uniform rotations against 64-bit extended arithmetic, ulp of ``|ω|``): max 1.66, mean 0.183
-with any ``atan2`` within 2 ulp; today's formula with glibc's ``atan2`` 1.71, 0.189; with
-each ``atan2`` moved by up to 1 ulp 2.66, 0.399 (tests/simd_sim.py). Only the numpy path
-and only where the probe fails, because the step costs two libm sines and ~40 array
-operations per row (numpy path 1.3-1.4x at 10⁵-10⁶ rows, compiled loop ~1.3x, measured):
-elsewhere the bits and speed stay today's, and the compiled and one-element paths call
-libm's ``atan2`` anyway (docs/lie.md).
+The half angle ``φ = θ/2 = a + a_lo`` takes ``a = atan2(|v|, |w|)`` as correctly rounded and
+``a_lo`` to first order for ``|v|``'s low part: glibc's ``atan2`` is (and ``math``'s and
+numba's are glibc's). On x86 CPUs with AVX512_SKX numpy 2.x computes float64 ``np.arctan2``
+with SVML (within ~1 ulp, not correctly rounded), and ``a``'s extra error stays: with each
+``atan2`` up to 1 ulp off the log is within 2.66 ulp of ``|ω|`` (mean 0.40) where glibc's
+gives 1.71 (0.19). There (:func:`arctan2_is_libm`, a probe on the first batch) the numpy path
+takes :func:`_newton` instead, one Newton step on ``φ`` that does not trust ``a``'s last bits:
+1.66-1.74 (mean 0.18) with ``atan2`` exact or up to 2 ulp off (3·10⁵ uniform rotations
+against 64-bit extended arithmetic; tests/ops/test_log_refined.py). Why only there: the step
+costs two libm sines and ~40 array operations per row, measured (CPU time, alternating, same
+process) 1.33-1.39x the numpy SO(3) log at 10³-10⁶ rows (still 0.27-0.47x scipy) and 1.23-1.34x
+the SE(3) one, and 1.49x in the compiled loop, for nothing where ``atan2`` is libm's: there
+the bits and speed stay, and the compiled and one-element paths always call libm's ``atan2``.
 """
 
 from __future__ import annotations
