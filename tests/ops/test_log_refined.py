@@ -87,7 +87,7 @@ def half_angle_rows(rng, n):
 @pytest.mark.parametrize("k", [-3, -1, 0, 1, 3])
 def test_the_newton_half_angle_ignores_atan2s_last_bits(rng, k):
     """``a + a_lo`` within 0.7 ulp of ``φ = atan2(|v|, |w|)`` (40 digits) whatever ``a``'s error
-    (k ulp here; measured max 0.60, mean 0.15; a correctly rounded atan2 alone: 0.5, 0.25)."""
+    (k ulp here; measured max 0.60, mean 0.15; a correctly rounded atan2 alone: 0.52, 0.18)."""
     w, v = half_angle_rows(rng, 150)
     aw = np.abs(w)
     s, n, n_lo = _so3_log._norm(*v.T.copy())

@@ -18,7 +18,7 @@ takes :func:`_newton` instead, one Newton step on ``φ`` that does not trust ``a
 1.66-1.74 (mean 0.18) with ``atan2`` exact or up to 2 ulp off (3·10⁵ uniform rotations
 against 64-bit extended arithmetic; tests/ops/test_log_refined.py). Why only there: the step
 costs two libm sines and ~40 array operations per row, measured (CPU time, alternating, same
-process) 1.33-1.39x the numpy SO(3) log at 10³-10⁶ rows (still 0.27-0.47x scipy) and 1.23-1.34x
+process) 1.31-1.39x the numpy SO(3) log at 10³-10⁶ rows (still 0.27-0.47x scipy) and 1.23-1.34x
 the SE(3) one, and 1.49x in the compiled loop, for nothing where ``atan2`` is libm's: there
 the bits and speed stay, and the compiled and one-element paths always call libm's ``atan2``.
 """
