@@ -21,6 +21,8 @@ costs two libm sines and ~40 array operations per row, measured (CPU time, alter
 process) 1.31-1.39x the numpy SO(3) log at 10³-10⁶ rows (still 0.27-0.47x scipy) and 1.23-1.34x
 the SE(3) one, and 1.49x in the compiled loop, for nothing where ``atan2`` is libm's: there
 the bits and speed stay, and the compiled and one-element paths always call libm's ``atan2``.
+The step's ~0.6 ulp takes float64 ``np.sin`` as libm's, which it is on every CPU since numpy
+1.25 (numpy#23925 disabled its SIMD kernel); a ~1-ulp ``np.sin`` would make it ~1 ulp of ``φ``.
 """
 
 from __future__ import annotations
@@ -59,7 +61,8 @@ def _two_sum(a: Arr, b: Arr) -> tuple[Arr, Arr]:
 def write_rotvec_compensated(w: Arr, x: Arr, y: Arr, z: Arr, out: Arr) -> tuple[Arr, Arr]:
     """Rotation vectors of rows ``(w, x, y, z)`` (any sign and norm) into ``out (..., 3)``, as
     :func:`posekit.ops._scalar.rotvec_from_row4`. Returns ``2 atan2(|v|, |w|)/|v|`` and ``|w|``
-    (their product over 2 is ``(θ/2) cot(θ/2)``, which the SE(3) logarithm reuses)."""
+    (their product over 2 is ``(θ/2) cot(θ/2)``, which the SE(3) logarithm reuses). Where
+    ``np.arctan2`` is not libm's, with the Newton step of :func:`_newton` (module docstring)."""
     flip = w < 0
     at_pi = w == 0
     if at_pi.any():  # canonical sign at π: the first non-zero of x, y, z positive
