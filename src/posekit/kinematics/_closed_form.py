@@ -18,7 +18,7 @@ numba's nopython mode compiles).
 from __future__ import annotations
 
 import math
-from math import acos, atan2, cos, hypot, sin, sqrt
+from math import acos, atan2, copysign, cos, hypot, sin, sqrt
 from typing import Any
 
 __all__ = ["REASONS", "puma_pose", "puma_rows", "ur_pose", "ur_rows"]
@@ -28,12 +28,15 @@ REASONS = ("", "no_branch_within_limits", "inside_shoulder_cylinder", "beyond_re
 _PI = math.pi
 _TWO_PI = 2.0 * math.pi
 _HALF_PI = 0.5 * math.pi
+_PI_LO = 1.2246467991473532e-16  # pi - float(pi)
 _NAN = math.nan
 _INF = math.inf
 # the tolerances of puma560.py / ur.py / results.py (numba freezes module floats as constants)
 _PUMA_REACH_TOL2 = 1e-13
 _UR_REACH_TOL = 1e-13
 _WRIST_TOL = 1e-13
+# squared norms between which cos_sin normalises (as puma560.py's _cos_sin)
+_TINY, _HUGE = 1e-200, 1e200
 
 
 def wrap(t: float, lo: float, hi: float, r: float, has_ref: bool) -> float:
@@ -75,6 +78,17 @@ def finite16(t: Any) -> bool:  # a loop, not all(): numba compiles it
     return True
 
 
+def cos_sin(x: float, y: float, t: float) -> tuple[float, float]:
+    """``cos t, sin t`` for ``t = atan2(y, x)`` (up to rounding) without a call: ``(x, y) /
+    |(x, y)|`` where ``|(x, y)|^2`` is a normal float well inside the range (``_TINY`` ..
+    ``_HUGE``), else ``cos t, sin t`` themselves (``(x, y)`` zero or under/overflowing, NaN)."""
+    n2 = x * x + y * y
+    if _TINY < n2 < _HUGE:
+        n = sqrt(n2)
+        return x / n, y / n
+    return cos(t), sin(t)
+
+
 def puma_pose(
     t: Any, c: Any, lo: Any, hi: Any, flo: Any, fhi: Any, ref: Any, has_ref: bool,
     q: Any, valid: Any, within: Any, singw: Any, condw: Any,
@@ -99,10 +113,14 @@ def puma_pose(
     K = (w2 - d2 * d2 - a2 * a2 - d4 * d4) / (2.0 * a2 * d4)
     K = 1.0 if snap_k else clip(K, -1.0, 1.0)
     c3_abs = sqrt((1.0 - K) * (1.0 + K))
-    rho = hypot(px, py)
-    distance = nanmax(abs(d2) - rho, hypot(rho, pz) - sqrt(reach2))
-    phi = atan2(py, px)
-    th3_up, th3_down = atan2(K, -c3_abs), atan2(K, c3_abs)
+    if w2 < _HUGE:  # |p_w|^2 finite, no overflow: square roots
+        rho, wn = sqrt(rho2), sqrt(w2)
+    else:
+        rho = hypot(px, py)
+        wn = hypot(rho, pz)
+    distance = nanmax(abs(d2) - rho, wn - sqrt(reach2))
+    th3_down = atan2(K, c3_abs)  # atan2(K, -|c3|) = sign(K) pi - atan2(K, |c3|)
+    th3_up = (copysign(_PI, K) - th3_down) + copysign(_PI_LO, K)
     th4_ref = ref[3] if has_ref else 0.0
     any_within = False
     th1, c1, s1 = 0.0, 1.0, 0.0
@@ -113,22 +131,27 @@ def puma_pose(
         S = 1.0 if i < 2 else -1.0
         r = S * r_abs
         c3 = (-S if i % 2 == 0 else S) * c3_abs
-        if i % 2 == 0:  # theta1 depends on S only
-            th1 = phi - atan2(d2, r)
+        if i % 2 == 0:  # theta1 = atan2(py, px) - atan2(d2, r) in one atan2; on S only
+            th1 = atan2(py * r - px * d2, px * r + py * d2)
             c1, s1 = cos(th1), sin(th1)
-        th3 = th3_up if i == 0 or i == 3 else th3_down  # c3 = -|c3| or +|c3|
+        th3 = th3_up if c3 < 0.0 else th3_down  # c3 = -|c3| (up, S = 1) or +|c3|
         u, v = a2 + d4 * K, d4 * c3
-        th2 = atan2(v * r - u * pz, u * r + v * pz)
-        c23, s23 = cos(th2 + th3), sin(th2 + th3)
+        Y, X = v * r - u * pz, u * r + v * pz
+        th2 = atan2(Y, X)
+        c23, s23 = cos_sin(X * c3 - Y * K, Y * c3 + X * K, th2 + th3)  # (c3, K) unit
         x0, x1, x2 = c1 * c23, s1 * c23, -s23
         m10 = x0 * n0 + x1 * n1 + x2 * n2  # row 1 of R03^T R (columns n, o, a of R)
         m11 = x0 * o0 + x1 * o1 + x2 * o2
         m12 = x0 * a0 + x1 * a1 + x2 * a2_
         m20, m21, m22 = c1 * n1 - s1 * n0, c1 * o1 - s1 * o0, c1 * a1 - s1 * a0  # row 2
         m33 = c1 * s23 * a0 + s1 * s23 * a1 + c23 * a2_
-        s5 = hypot(m12, m22)
-        th4 = th4_ref if s5 <= _WRIST_TOL else atan2(m22, m12)
-        c4, s4 = cos(th4), sin(th4)
+        s5 = sqrt(m12 * m12 + m22 * m22)  # |m| <= 1: no overflow
+        if s5 <= _WRIST_TOL:  # theta4 free: the reference's, and the part of row 1 along it
+            th4 = th4_ref
+            c4, s4 = cos(th4), sin(th4)
+            y5 = c4 * m12 + s4 * m22
+        else:  # theta4 = atan2(m22, m12): cos, sin = m12 / s5, m22 / s5; y5 = s5
+            th4, c4, s4, y5 = atan2(m22, m12), m12 / s5, m22 / s5, s5
         for w in range(2):
             b, o = 2 * i + w, 12 * i + 6 * w
             valid[b], condw[b], singw[b] = reachable, s5, s5 <= _WRIST_TOL and reachable
@@ -153,7 +176,7 @@ def puma_pose(
             else:  # the flip: theta4 + pi; cos, sin (theta4 + pi) = -cos, -sin theta4 (exact)
                 c4, s4 = -c4, -s4
             x3 = th4 + (0.0 if w == 0 else _PI)
-            x4 = atan2(c4 * m12 + s4 * m22, m33) if w == 0 else -th5  # atan2 is odd in y
+            x4 = atan2(y5, m33) if w == 0 else -th5  # atan2 is odd in y
             th5 = x4
             x5 = atan2(c4 * m20 - s4 * m10, c4 * m21 - s4 * m11)
             ok = arm_in
@@ -336,4 +359,4 @@ def ur_rows(
 
 
 #: The functions the compiled loops call (compiled with them).
-LEAVES = (wrap, nanmax, nanmin, clip, finite16, puma_pose, ur_free_theta6, ur_pose)
+LEAVES = (wrap, nanmax, nanmin, clip, finite16, cos_sin, puma_pose, ur_free_theta6, ur_pose)

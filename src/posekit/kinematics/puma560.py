@@ -58,6 +58,8 @@ _S = np.array([1.0, 1.0, -1.0, -1.0])
 _C3_SIGN = np.where(np.array([True, False, True, False]), -_S, _S)
 _FLIP = np.array([0.0, math.pi])  # theta4 and its wrist-flip partner
 _FLIP_SIGN = np.array([1.0, -1.0])  # cos, sin (theta4 + pi) = -cos, -sin theta4 (exact)
+_TINY, _HUGE = 1e-200, 1e200  # |(x, y)|^2 between which _cos_sin normalises
+_PI_LO = 1.2246467991473532e-16  # pi - float(pi)
 _SMALL = 8 * 4096  # branches up to which _assemble wraps all joints at once
 
 __all__ = ["BRANCHES", "Puma560", "PumaIKResult", "puma560"]
@@ -72,6 +74,20 @@ REACH_TOL2 = 1e-13
 #: 99.9 % of the time (measured; the rest lie near the elbow or shoulder singularity, where
 #: the arm's round-off reaches the wrist) and are still reproduced exactly either way.
 WRIST_TOL = 1e-13
+
+
+def _cos_sin(x: np.ndarray, y: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``cos t, sin t`` for ``t = atan2(y, x)`` (up to rounding), elementwise, without a
+    transcendental call: ``(x, y) / |(x, y)|``; where ``|(x, y)|^2`` is not a normal float well
+    inside the range (zero, under/overflow, NaN) ``cos t, sin t`` themselves
+    (:func:`posekit.kinematics._closed_form.cos_sin`, operation for operation)."""
+    n2 = x * x + y * y
+    n = np.sqrt(n2)
+    c, s = x / n, y / n
+    bad = ~((n2 > _TINY) & (n2 < _HUGE))
+    if np.any(bad):
+        c[bad], s[bad] = np.cos(t[bad]), np.sin(t[bad])
+    return c, s
 
 
 class Puma560(DHRobot):
@@ -227,43 +243,65 @@ class Puma560(DHRobot):
         K = np.clip((w2 - d2 * d2 - a2 * a2 - d4 * d4) / (2.0 * a2 * d4), -1.0, 1.0)
         K = np.where(snap_k, 1.0, K)
         c3_abs = np.sqrt((1.0 - K) * (1.0 + K))
-        rho = np.hypot(px, py)
-        distance = np.maximum(abs(d2) - rho, np.hypot(rho, pz) - math.sqrt(reach2))
+        distance = self._distance(px, py, pz, rho2, w2)
         r = _S * r_abs[..., None]
         c3 = _C3_SIGN * c3_abs[..., None]
-        th1 = np.arctan2(py, px)[..., None] - np.arctan2(d2, r)
-        th3 = np.arctan2(K[..., None], c3)
-        u, v, Z = a2 + d4 * K[..., None], d4 * c3, pz[..., None]
-        th2 = np.arctan2(v * r - u * Z, u * r + v * Z)
+        x, y = px[..., None], py[..., None]
+        th1 = np.arctan2(y * r - x * d2, x * r + y * d2)  # atan2(py, px) - atan2(d2, r)
+        c1, s1 = np.cos(th1), np.sin(th1)
+        down = np.arctan2(K, c3_abs)  # atan2(K, -|c3|) = sign(K) pi - atan2(K, |c3|)
+        up = (np.copysign(math.pi, K) - down) + np.copysign(_PI_LO, K)
+        th3 = np.where(c3 < 0.0, up[..., None], down[..., None])
+        Kb = K[..., None]
+        u, v, Z = a2 + d4 * Kb, d4 * c3, pz[..., None]
+        Y, X = v * r - u * Z, u * r + v * Z
+        th2 = np.arctan2(Y, X)
+        c23, s23 = _cos_sin(X * c3 - Y * Kb, Y * c3 + X * Kb, th2 + th3)  # (c3, K) unit
         return dict(
-            th1=th1, th2=th2, th3=th3, finite=finite, inside=inside, beyond=beyond,
+            th1=th1, th2=th2, th3=th3, c1=c1, s1=s1, c23=c23, s23=s23, finite=finite,
+            inside=inside, beyond=beyond,
             reachable=reachable, snap_r=snap_r, snap_k=snap_k, distance=distance,
             cond_r=np.sqrt(np.maximum(h2, 0.0)), cond_k=c3_abs,
         )  # fmt: skip
+
+    def _distance(
+        self, px: np.ndarray, py: np.ndarray, pz: np.ndarray, rho2: np.ndarray, w2: np.ndarray
+    ) -> np.ndarray:
+        """Distance (m) of the wrist centre outside the reachable shell, negative inside:
+        square roots of ``rho^2``, ``|p_w|^2``; hypot where ``|p_w|^2`` overflows (or NaN)."""
+        rho, wn = np.sqrt(rho2), np.sqrt(w2)
+        bad = ~(w2 < _HUGE)
+        if np.any(bad):
+            rho = np.where(bad, np.hypot(px, py), rho)
+            wn = np.where(bad, np.hypot(rho, pz), wn)
+        out: np.ndarray = np.maximum(abs(self.d2) - rho, wn - math.sqrt(self._cf[4]))
+        return out
 
     def _wrist(
         self, T: np.ndarray, arm: dict[str, np.ndarray], ref: np.ndarray | None
     ) -> tuple[list[np.ndarray], np.ndarray]:
         """theta4..6 (Paul's sequential form), each ``(..., 4, 2)``, and ``|s5| (..., 8)``."""
-        th1, th2, th3 = arm["th1"], arm["th2"], arm["th3"]
-        c1, s1 = np.cos(th1), np.sin(th1)
-        c23, s23 = np.cos(th2 + th3), np.sin(th2 + th3)
+        c1, s1, c23, s23 = arm["c1"], arm["s1"], arm["c23"], arm["s23"]
         cols = [[T[..., k, j, None] for k in range(3)] for j in range(3)]  # n, o, a: (..., 1)
         x3 = (c1 * c23, s1 * c23, -s23)
         z3 = (c1 * s23, s1 * s23, c23)
         M1 = [x3[0] * v[0] + x3[1] * v[1] + x3[2] * v[2] for v in cols]  # row 1 of R03^T R
         M2 = [c1 * v[1] - s1 * v[0] for v in cols]  # row 2 (y3 = (-s1, c1, 0))
         M33 = z3[0] * cols[2][0] + z3[1] * cols[2][1] + z3[2] * cols[2][2]
-        s5 = np.hypot(M1[2], M2[2])
+        s5 = np.sqrt(M1[2] * M1[2] + M2[2] * M2[2])  # |M| <= 1: no overflow
+        sing = s5 <= WRIST_TOL
         th4_ref = 0.0 if ref is None else ref[..., None, 3]
-        th4 = np.where(s5 <= WRIST_TOL, th4_ref, np.arctan2(M2[2], M1[2]))
-        c4, s4 = np.cos(th4)[..., None] * _FLIP_SIGN, np.sin(th4)[..., None] * _FLIP_SIGN
+        th4 = np.where(sing, th4_ref, np.arctan2(M2[2], M1[2]))
+        c4, s4, y5 = M1[2] / s5, M2[2] / s5, s5  # cos, sin atan2(M23, M13); theta5's y = s5
+        if np.any(sing):  # theta4 free: the reference's, and theta5's y the part along it
+            c4[sing], s4[sing] = np.cos(th4[sing]), np.sin(th4[sing])
+            y5 = np.where(sing, c4 * M1[2] + s4 * M2[2], s5)
+        # the flip's theta5 = atan2(-y, M33) = -theta5 (atan2 is odd in y): one atan2 per arm
+        th5 = np.arctan2(y5, M33)[..., None] * _FLIP_SIGN
+        c4, s4 = c4[..., None] * _FLIP_SIGN, s4[..., None] * _FLIP_SIGN
         th4 = th4[..., None] + _FLIP  # (..., 4, 2): W = 0, 1
         M1 = [m[..., None] for m in M1]
         M2 = [m[..., None] for m in M2]
-        # the flip's theta5 = atan2(-y, M33) = -theta5 (atan2 is odd in y): one atan2 per arm
-        th5 = np.arctan2(c4[..., 0] * M1[2][..., 0] + s4[..., 0] * M2[2][..., 0], M33)
-        th5 = th5[..., None] * _FLIP_SIGN
         th6 = np.arctan2(c4 * M2[0] - s4 * M1[0], c4 * M2[1] - s4 * M1[1])
         return [th4, th5, th6], np.repeat(s5, 2, axis=-1).reshape((*s5.shape[:-1], 8))
 
