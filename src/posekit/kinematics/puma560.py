@@ -15,13 +15,36 @@ d3 = 0.15005, other lengths): its poses, branch letters and limits differ.
 
 Closed form (derivation: ``shared/reference/puma560-ik.md``; Paul's decoupling for a
 spherical wrist): wrist centre ``p_w = p - d6 a``; ``theta1 = atan2(p_wy, p_wx) -
-atan2(d2, r)`` with ``r = +-sqrt(rho^2 - d2^2)``; ``sin theta3 = K = (|p_w|^2 - d2^2 - a2^2 -
-d4^2) / (2 a2 d4)``; ``theta2 = atan2(v r - u Z, u r + v Z)`` with ``u = a2 + d4 K``,
+atan2(d2, r)`` (in one atan2, below) with ``r = +-sqrt(rho^2 - d2^2)``; ``sin theta3 = K =
+(|p_w|^2 - d2^2 - a2^2 - d4^2) / (2 a2 d4)``; ``theta2 = atan2(v r - u Z, u r + v Z)`` with ``u = a2 + d4 K``,
 ``v = d4 cos theta3``; the wrist from ``M = R_03^T R`` in Paul's sequential form (theta5 and
 theta6 follow whatever theta4 was chosen). theta4 = atan2(M23, M13) reproduces the pose
 exactly for every ``s5 = |(M13, M23)| > 0``, however small; only where ``s5 <= WRIST_TOL``
 (round-off level) is theta4 free and taken from ``q_ref`` (else 0), dropping at most
 ``s5`` of the pose (the part of (M13, M23) orthogonal to the chosen theta4).
+
+Fewer transcendental calls (27 per pose instead of 51; every identity exact in real
+arithmetic, the kernels and ``_closed_form.puma_pose`` apply them operation for operation):
+
+- theta1 in one atan2, the angle difference ``atan2(y1, x1) - atan2(y2, x2) = atan2(y1 x2 -
+  x1 y2, x1 x2 + y1 y2)`` with ``(x1, y1) = (p_wx, p_wy)``, ``(x2, y2) = (r, d2)``:
+  ``theta1 = atan2(p_wy r - p_wx d2, p_wx r + p_wy d2)`` (mod 2 pi; fewer roundings);
+  cos, sin theta1 stay ``cos``, ``sin`` of the rounded angle: the wrist then absorbs the
+  rounding of theta1 (Paul's sequential form), measured more accurate than the algebraic
+  ``(p_wx r + p_wy d2, p_wy r - p_wx d2) / rho^2`` (which is exact only for the unrounded
+  angle: rotation round trip +1 % median, +6 % max on 1e5 random poses);
+- theta3's elbow-up value ``atan2(K, -|c3|) = sign(K) pi - atan2(K, |c3|)``, with pi in two
+  parts (``float(pi)`` and ``pi - float(pi)``); where ``c3 = -0.0`` (K = +-1) the down value;
+- cos, sin (theta2 + theta3) by the angle sum from the atan2 arguments: ``theta2 = atan2(Y,
+  X)``, ``theta3 = atan2(K, c3)`` with ``(c3, K)`` a unit vector, so ``(cos, sin)(theta2 +
+  theta3) = (X c3 - Y K, Y c3 + X K) / |.|`` (:func:`_cos_sin`; its norm is ``|(X, Y)|``; it
+  falls back to cos, sin of ``theta2 + theta3`` where that squared norm is zero, e.g. the
+  wrist centre on the shoulder point with ``a2 = d4``, under/overflows or is NaN);
+- cos, sin theta4 = ``(M13, M23) / s5`` for ``theta4 = atan2(M23, M13)`` where ``s5 >
+  WRIST_TOL`` (cos, sin of the reference's theta4 at the singular wrist), and then
+  theta5's first argument ``cos theta4 M13 + sin theta4 M23 = s5`` itself;
+- ``s5 = sqrt(M13^2 + M23^2)`` (no hypot: ``|M| <= 1``), the distance from ``sqrt(rho^2)``,
+  ``sqrt(|p_w|^2)`` (hypot where ``|p_w|^2`` overflows).
 
 Branch order ``b = 4 S + 2 E + W`` (0/1 indices):
 ``S = 0``: ``r > 0`` (wrist centre on +x1); ``E = 0``: elbow up (above the shoulder-wrist
