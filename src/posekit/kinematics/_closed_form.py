@@ -126,7 +126,7 @@ def puma_pose(
     th1, c1, s1 = 0.0, 1.0, 0.0
     f0, f1, f2, f3, f4, f5 = flo[0], flo[1], flo[2], flo[3], flo[4], flo[5]
     g0, g1, g2, g3, g4, g5 = fhi[0], fhi[1], fhi[2], fhi[3], fhi[4], fhi[5]
-    arm, arm_in, th5 = (0.0, 0.0, 0.0), False, 0.0
+    arm, arm_in = (0.0, 0.0, 0.0), False
     for i in range(4):  # arm branch 2 S + E: r = S |r|, c3 = -S |c3| (up), +S |c3| (down)
         S = 1.0 if i < 2 else -1.0
         r = S * r_abs
@@ -138,7 +138,13 @@ def puma_pose(
         u, v = a2 + d4 * K, d4 * c3
         Y, X = v * r - u * pz, u * r + v * pz
         th2 = atan2(Y, X)
-        c23, s23 = cos_sin(X * c3 - Y * K, Y * c3 + X * K, th2 + th3)  # (c3, K) unit
+        xc, ys = X * c3 - Y * K, Y * c3 + X * K  # cos_sin inline (a call costs in Python)
+        nn = xc * xc + ys * ys
+        if _TINY < nn < _HUGE:
+            n = sqrt(nn)
+            c23, s23 = xc / n, ys / n
+        else:
+            c23, s23 = cos(th2 + th3), sin(th2 + th3)
         x0, x1, x2 = c1 * c23, s1 * c23, -s23
         m10 = x0 * n0 + x1 * n1 + x2 * n2  # row 1 of R03^T R (columns n, o, a of R)
         m11 = x0 * o0 + x1 * o1 + x2 * o2
@@ -146,15 +152,18 @@ def puma_pose(
         m20, m21, m22 = c1 * n1 - s1 * n0, c1 * o1 - s1 * o0, c1 * a1 - s1 * a0  # row 2
         m33 = c1 * s23 * a0 + s1 * s23 * a1 + c23 * a2_
         s5 = sqrt(m12 * m12 + m22 * m22)  # |m| <= 1: no overflow
-        if s5 <= _WRIST_TOL:  # theta4 free: the reference's, and the part of row 1 along it
+        sw = s5 <= _WRIST_TOL
+        if sw:  # theta4 free: the reference's, and the part of row 1 along it
             th4 = th4_ref
             c4, s4 = cos(th4), sin(th4)
             y5 = c4 * m12 + s4 * m22
         else:  # theta4 = atan2(m22, m12): cos, sin = m12 / s5, m22 / s5; y5 = s5
             th4, c4, s4, y5 = atan2(m22, m12), m12 / s5, m22 / s5, s5
+        th5 = atan2(y5, m33)
+        th6 = atan2(c4 * m20 - s4 * m10, c4 * m21 - s4 * m11)
         for w in range(2):
             b, o = 2 * i + w, 12 * i + 6 * w
-            valid[b], condw[b], singw[b] = reachable, s5, s5 <= _WRIST_TOL and reachable
+            valid[b], condw[b], singw[b] = reachable, s5, sw and reachable
             if not reachable:
                 within[b] = False
                 for j in range(6):
@@ -173,12 +182,11 @@ def puma_pose(
                     x2 = wrap(x2, lo[2], hi[2], ref[2] if has_ref else 0.0, has_ref)
                     arm_in = arm_in and lo[2] <= x2 <= hi[2]
                 arm = (x0 + 0.0, x1 + 0.0, x2 + 0.0)
-            else:  # the flip: theta4 + pi; cos, sin (theta4 + pi) = -cos, -sin theta4 (exact)
-                c4, s4 = -c4, -s4
-            x3 = th4 + (0.0 if w == 0 else _PI)
-            x4 = atan2(y5, m33) if w == 0 else -th5  # atan2 is odd in y
-            th5 = x4
-            x5 = atan2(c4 * m20 - s4 * m10, c4 * m21 - s4 * m11)
+                x3, x4, x5 = th4, th5, th6
+            else:  # the flip theta4 + pi: cos, sin -> -cos, -sin (exact); atan2 odd in y
+                c4, s4 = -c4, -s4  # (not -y, -x for theta6: a zero difference stays +0)
+                x3, x4 = th4 + _PI, -th5
+                x5 = atan2(c4 * m20 - s4 * m10, c4 * m21 - s4 * m11)
             ok = arm_in
             if has_ref or not f3 <= x3 <= g3:
                 x3 = wrap(x3, lo[3], hi[3], ref[3] if has_ref else 0.0, has_ref)
@@ -262,11 +270,12 @@ def ur_pose(
             K = clip(K, -1.0, 1.0)
             excess = nanmin(excess, hypot(x, y))
             ok_sw = finite and not inside and not bad
-            for e in range(2):
+            s3 = sqrt((1.0 - K) * (1.0 + K))
+            t3, g, h = atan2(s3, K), atan2(y, x), atan2(a3 * s3, a2 + a3 * K)
+            for e in range(2):  # E = 1: s3 -> -s3, so theta3 and h -> -theta3, -h (odd atan2)
                 b = 4 * s + 2 * e + w
-                s3 = sqrt((1.0 - K) * (1.0 + K)) * (1.0 if e == 0 else -1.0)
-                th3 = atan2(s3, K)
-                th2 = atan2(y, x) - atan2(a3 * s3, a2 + a3 * K)
+                th3 = t3 if e == 0 else -t3
+                th2 = g - (h if e == 0 else -h)
                 th4 = th234 - th2 - th3
                 angles = (th1, th2, th3, th4, th5, th6)
                 ok = ok_sw
@@ -283,7 +292,7 @@ def ur_pose(
                 singw[b] = s5 <= _WRIST_TOL and ok_sw
                 condw[b] = s5 if ok_sw else _NAN
                 if ok_sw:
-                    cond_e = nanmin(cond_e, abs(s3))
+                    cond_e = nanmin(cond_e, s3)
                 any_valid = any_valid or ok_sw
                 any_within = any_within or ok
                 sing_e = sing_e or (snap_e and ok_sw)

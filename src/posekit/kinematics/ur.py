@@ -13,7 +13,9 @@ axes ``x1 = (c1, s1, 0)``, ``y1 = z0``, ``z1 = (s1, -c1, 0)``):
   ``N = M Rz(-theta6) Ry(theta5) = Rz(theta234)``, exact for whatever theta6 was chosen;
 * elbow: the planar arm in frame 1, ``o4 = o5 - d5 z4`` with ``z4 = R01 (s234, -c234, 0)``:
   ``cos theta3 = (x^2 + y^2 - a2^2 - a3^2) / (2 a2 a3)``, ``theta3 = atan2(+-s3, c3)``,
-  ``theta2 = atan2(y, x) - atan2(a3 s3, a2 + a3 c3)``, ``theta4 = theta234 - theta2 - theta3``.
+  ``theta2 = atan2(y, x) - atan2(a3 s3, a2 + a3 c3)``, ``theta4 = theta234 - theta2 - theta3``;
+  the elbow's two signs of ``s3`` share their atan2 calls (atan2 is odd in its first
+  argument: ``-theta3`` and ``-atan2(a3 s3, ...)``, bit for bit), 12 calls of 75 per pose fewer.
 
 At the singular wrist (``s5 = 0``) axes 2, 3, 4, 6 are parallel: ``theta234 = phi -+ theta6``
 (``c5 = +-1``) and the planar arm's end runs on a circle of radius ``d5`` as theta6 varies.
@@ -166,11 +168,13 @@ class UR(DHRobot):
         bad = np.abs(K) > 1.0 + REACH_TOL
         snap_e = (np.abs(K) >= 1.0 - REACH_TOL) & ~bad
         K = np.clip(np.where(snap_e, np.sign(K), K), -1.0, 1.0)
-        s3 = np.sqrt((1.0 - K) * (1.0 + K))[..., None, :] * np.array([1.0, -1.0])[:, None]
-        th3 = np.arctan2(s3, K[..., None, :])  # (..., S, E, W)
-        x_, y_ = x[..., None, :], y[..., None, :]
-        th2 = np.arctan2(y_, x_) - np.arctan2(a3 * s3, a2 + a3 * K[..., None, :])
+        s3 = np.sqrt((1.0 - K) * (1.0 + K))  # E = 1: -s3, so -theta3 and -h (atan2 is odd)
+        E = np.array([1.0, -1.0])[:, None]
+        th3 = np.arctan2(s3, K)[..., None, :] * E  # (..., S, E, W)
+        h = np.arctan2(a3 * s3, a2 + a3 * K)[..., None, :] * E
+        th2 = np.arctan2(y, x)[..., None, :] - h
         th4 = th234[..., None, :] - th2 - th3
+        s3 = s3[..., None, :] * E
         shape = th3.shape
         angles = [np.broadcast_to(t, shape) for t in (
             th1[..., None, None], th2, th3, th4, th5[..., None, :], th6[..., None, :]
