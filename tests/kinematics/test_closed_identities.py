@@ -1,9 +1,9 @@
 """The algebraic identities that replace transcendental calls in the Puma closed form
 (``puma560.py`` docstring; both the numpy kernel and ``_closed_form.puma_pose``):
 
-- ``cos_sin(x, y, t)`` = cos, sin of ``atan2(y, x)`` as ``(x, y) / |(x, y)|`` (used for
-  theta2 + theta3), with the fallback to ``cos t, sin t`` where ``|(x, y)|^2`` is zero, under-
-  or overflows, or NaN; checked against mpmath and at the guard's edges;
+- ``_cos_sin(x, y, t)`` = cos, sin of ``atan2(y, x)`` as ``(x, y) / |(x, y)|`` (used for
+  theta2 + theta3; ``puma_pose`` has it inline), with the fallback to ``cos t, sin t`` where
+  ``|(x, y)|^2`` is zero, under- or overflows, or NaN; against mpmath and at the guard's edges;
 - theta1 = ``atan2(py r - px d2, px r + py d2)`` = ``atan2(py, px) - atan2(d2, r)`` (mod 2 pi);
 - theta3's up branch ``(sign(K) pi - atan2(K, |c3|)) + sign(K) pi_lo`` = ``atan2(K, -|c3|)``;
 - poses where each identity sits at its edge (the wrist centre at the shoulder: the angle
@@ -50,15 +50,12 @@ def _exact_cos_sin(x: float, y: float) -> tuple[float, float]:
     st.floats(-1e90, 1e90, allow_nan=False, allow_subnormal=False),
 )
 def test_cos_sin_against_mpmath(x, y):
-    """(x, y) / |(x, y)| is within 2 ulp of 1 of the exact cos, sin of atan2(y, x), on both
-    the float and the numpy form, which agree to 1 ulp of 1."""
-    c, s = cf.cos_sin(x, y, math.atan2(y, x))
-    cn, sn = _np_cos_sin(x, y, math.atan2(y, x))
+    """(x, y) / |(x, y)| is within 2 ulp of 1 of the exact cos, sin of atan2(y, x)."""
+    c, s = _np_cos_sin(x, y, math.atan2(y, x))
     ce, se = _exact_cos_sin(x, y)
     if x == 0.0 and y == 0.0:
         ce, se = math.cos(math.atan2(y, x)), math.sin(math.atan2(y, x))  # the fallback
     assert abs(c - ce) <= 2 * ULP1 and abs(s - se) <= 2 * ULP1, (x, y, c - ce, s - se)
-    assert abs(cn - c) <= ULP1 and abs(sn - s) <= ULP1
 
 
 @pytest.mark.parametrize(
@@ -76,25 +73,21 @@ def test_cos_sin_against_mpmath(x, y):
 )
 def test_cos_sin_guard_edges(x, y, normalised):
     t = math.atan2(y, x)
-    c, s = cf.cos_sin(x, y, t)
+    c, s = _np_cos_sin(x, y, t)
     if normalised:
         n = math.sqrt(x * x + y * y)
         assert (c, s) == (x / n, y / n)
     else:
         assert (c, s) == (math.cos(t), math.sin(t))
     assert abs(c - math.cos(t)) <= 2 * ULP1 and abs(s - math.sin(t)) <= 2 * ULP1
-    cn, sn = _np_cos_sin(x, y, t)
-    assert abs(cn - c) <= ULP1 and abs(sn - s) <= ULP1
+    assert (cf._TINY, cf._HUGE) == (puma_module._TINY, puma_module._HUGE)  # the inline copy
 
 
 def test_cos_sin_nan_in_nan_out():
     for x, y in ((math.nan, 1.0), (1.0, math.nan), (math.inf, 1.0), (math.inf, math.inf)):
         t = math.atan2(y, x)
-        c, s = cf.cos_sin(x, y, t)
-        cn, sn = _np_cos_sin(x, y, t)
         want = (math.cos(t), math.sin(t)) if math.isfinite(t) else (math.nan, math.nan)
-        np.testing.assert_array_equal([c, s], want)
-        np.testing.assert_array_equal([cn, sn], want)
+        np.testing.assert_array_equal(_np_cos_sin(x, y, t), want)
 
 
 def test_theta1_one_atan2_is_the_angle_difference():
@@ -155,7 +148,7 @@ def _round_trip(robot, res, X):
 def test_wrist_centre_at_the_shoulder_point_falls_back(robot):
     """p_w on the shoulder circle at z = 0 with a2 = d4, in exact floats: r = 0 (snapped),
     K = -1 exactly, so u = v = 0 and theta2's atan2 arguments (X, Y) are exact zeros: cos,
-    sin (theta2 + theta3) come from cos_sin's fallback. Every branch still reproduces the
+    sin (theta2 + theta3) come from _cos_sin's fallback (puma_pose: inline). Every branch still reproduces the
     pose, and the three paths agree."""
     assert robot.a2 == robot.d4
     d2 = robot.d2

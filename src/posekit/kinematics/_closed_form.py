@@ -35,7 +35,7 @@ _INF = math.inf
 _PUMA_REACH_TOL2 = 1e-13
 _UR_REACH_TOL = 1e-13
 _WRIST_TOL = 1e-13
-# squared norms between which cos_sin normalises (as puma560.py's _cos_sin)
+# squared norms between which puma_pose normalises (puma560.py's _cos_sin, inline)
 _TINY, _HUGE = 1e-200, 1e200
 
 
@@ -76,17 +76,6 @@ def finite16(t: Any) -> bool:  # a loop, not all(): numba compiles it
         if not math.isfinite(t[k]):
             return False
     return True
-
-
-def cos_sin(x: float, y: float, t: float) -> tuple[float, float]:
-    """``cos t, sin t`` for ``t = atan2(y, x)`` (up to rounding) without a call: ``(x, y) /
-    |(x, y)|`` where ``|(x, y)|^2`` is a normal float well inside the range (``_TINY`` ..
-    ``_HUGE``), else ``cos t, sin t`` themselves (``(x, y)`` zero or under/overflowing, NaN)."""
-    n2 = x * x + y * y
-    if _TINY < n2 < _HUGE:
-        n = sqrt(n2)
-        return x / n, y / n
-    return cos(t), sin(t)
 
 
 def puma_pose(
@@ -138,7 +127,7 @@ def puma_pose(
         u, v = a2 + d4 * K, d4 * c3
         Y, X = v * r - u * pz, u * r + v * pz
         th2 = atan2(Y, X)
-        xc, ys = X * c3 - Y * K, Y * c3 + X * K  # cos_sin inline (a call costs in Python)
+        xc, ys = X * c3 - Y * K, Y * c3 + X * K  # puma560._cos_sin inline (a call costs)
         nn = xc * xc + ys * ys
         if _TINY < nn < _HUGE:
             n = sqrt(nn)
@@ -368,4 +357,4 @@ def ur_rows(
 
 
 #: The functions the compiled loops call (compiled with them).
-LEAVES = (wrap, nanmax, nanmin, clip, finite16, cos_sin, puma_pose, ur_free_theta6, ur_pose)
+LEAVES = (wrap, nanmax, nanmin, clip, finite16, puma_pose, ur_free_theta6, ur_pose)

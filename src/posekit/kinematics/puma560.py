@@ -103,7 +103,7 @@ def _cos_sin(x: np.ndarray, y: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, n
     """``cos t, sin t`` for ``t = atan2(y, x)`` (up to rounding), elementwise, without a
     transcendental call: ``(x, y) / |(x, y)|``; where ``|(x, y)|^2`` is not a normal float well
     inside the range (zero, under/overflow, NaN) ``cos t, sin t`` themselves
-    (:func:`posekit.kinematics._closed_form.cos_sin`, operation for operation)."""
+    (inline in :func:`posekit.kinematics._closed_form.puma_pose`, operation for operation)."""
     n2 = x * x + y * y
     n = np.sqrt(n2)
     c, s = x / n, y / n
