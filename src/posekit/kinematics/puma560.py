@@ -104,11 +104,13 @@ def _cos_sin(x: np.ndarray, y: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, n
     transcendental call: ``(x, y) / |(x, y)|``; where ``|(x, y)|^2`` is not a normal float well
     inside the range (zero, under/overflow, NaN) ``cos t, sin t`` themselves
     (inline in :func:`posekit.kinematics._closed_form.puma_pose`, operation for operation)."""
-    n2 = x * x + y * y
-    n = np.sqrt(n2)
+    n2 = x * x
+    n2 += y * y  # few temporaries: at 1e4 poses and more they cost as much as the arithmetic
+    fine = n2.min(initial=np.inf) > _TINY and n2.max(initial=0.0) < _HUGE  # NaN: not fine
+    bad = None if fine else ~((n2 > _TINY) & (n2 < _HUGE))
+    n = np.sqrt(n2, out=n2)
     c, s = x / n, y / n
-    bad = ~((n2 > _TINY) & (n2 < _HUGE))
-    if np.any(bad):
+    if bad is not None and np.any(bad):
         c[bad], s[bad] = np.cos(t[bad]), np.sin(t[bad])
     return c, s
 
