@@ -48,8 +48,9 @@ def wrap(t: float, lo: float, hi: float, r: float, has_ref: bool) -> float:
     if not has_ref:
         if lo <= t <= hi:
             return t + 0.0
-        r = t
-    c = t + _TWO_PI * round((r - t) / _TWO_PI)
+        c = t  # the reference is t itself: t + 2 pi round(0) (the same value here)
+    else:
+        c = t + _TWO_PI * round((r - t) / _TWO_PI)
     if c > hi:
         c = c - _TWO_PI * math.ceil((c - hi) / _TWO_PI)
     if c < lo:
