@@ -16,8 +16,8 @@ d3 = 0.15005, other lengths): its poses, branch letters and limits differ.
 Closed form (derivation: ``shared/reference/puma560-ik.md``; Paul's decoupling for a
 spherical wrist): wrist centre ``p_w = p - d6 a``; ``theta1 = atan2(p_wy, p_wx) -
 atan2(d2, r)`` (in one atan2, below) with ``r = +-sqrt(rho^2 - d2^2)``; ``sin theta3 = K =
-(|p_w|^2 - d2^2 - a2^2 - d4^2) / (2 a2 d4)``; ``theta2 = atan2(v r - u Z, u r + v Z)`` with ``u = a2 + d4 K``,
-``v = d4 cos theta3``; the wrist from ``M = R_03^T R`` in Paul's sequential form (theta5 and
+(|p_w|^2 - d2^2 - a2^2 - d4^2) / (2 a2 d4)``; ``theta2 = atan2(v r - u Z, u r + v Z)`` with
+``u = a2 + d4 K``, ``v = d4 cos theta3``; the wrist from ``M = R_03^T R`` in Paul's sequential form (theta5 and
 theta6 follow whatever theta4 was chosen). theta4 = atan2(M23, M13) reproduces the pose
 exactly for every ``s5 = |(M13, M23)| > 0``, however small; only where ``s5 <= WRIST_TOL``
 (round-off level) is theta4 free and taken from ``q_ref`` (else 0), dropping at most
@@ -28,11 +28,11 @@ arithmetic, the kernels and ``_closed_form.puma_pose`` apply them operation for 
 
 - theta1 in one atan2, the angle difference ``atan2(y1, x1) - atan2(y2, x2) = atan2(y1 x2 -
   x1 y2, x1 x2 + y1 y2)`` with ``(x1, y1) = (p_wx, p_wy)``, ``(x2, y2) = (r, d2)``:
-  ``theta1 = atan2(p_wy r - p_wx d2, p_wx r + p_wy d2)`` (mod 2 pi; fewer roundings);
-  cos, sin theta1 stay ``cos``, ``sin`` of the rounded angle: the wrist then absorbs the
-  rounding of theta1 (Paul's sequential form), measured more accurate than the algebraic
-  ``(p_wx r + p_wy d2, p_wy r - p_wx d2) / rho^2`` (which is exact only for the unrounded
-  angle: rotation round trip +1 % median, +6 % max on 1e5 random poses);
+  ``theta1 = atan2(p_wy r - p_wx d2, p_wx r + p_wy d2)`` (mod 2 pi; fewer roundings: the
+  position round trip on 1e5 random poses -9 % median, -28 % max); cos, sin theta1 stay
+  ``cos``, ``sin`` of the rounded angle, so the wrist absorbs theta1's rounding (Paul's
+  sequential form): the algebraic ``(p_wx r + p_wy d2, p_wy r - p_wx d2) / rho^2`` is exact
+  only for the unrounded angle (rotation round trip measured +3 % median, +9 % max);
 - theta3's elbow-up value ``atan2(K, -|c3|) = sign(K) pi - atan2(K, |c3|)``, with pi in two
   parts (``float(pi)`` and ``pi - float(pi)``); where ``c3 = -0.0`` (K = +-1) the down value;
 - cos, sin (theta2 + theta3) by the angle sum from the atan2 arguments: ``theta2 = atan2(Y,
