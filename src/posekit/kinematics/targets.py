@@ -8,6 +8,7 @@ from typing import Any
 import numpy as np
 
 from posekit._array import as_array
+from posekit._fast import kernel
 from posekit.errors import FrameError
 from posekit.groups import SE3
 from posekit.ops import so3
@@ -39,18 +40,7 @@ def checked_target(X: Any, frames: tuple[str, str]) -> np.ndarray:
             return m
         return SE3.from_matrix(m).as_matrix()  # raises, or projects the drift
     with np.errstate(invalid="ignore", over="ignore"):
-        (a, b, c), (d, e, f), (g, h, i) = (tuple(m[..., k, j] for j in range(3)) for k in range(3))
-        err = np.abs(a * a + d * d + g * g - 1.0)
-        for t in (
-            np.abs(b * b + e * e + h * h - 1.0),
-            np.abs(c * c + f * f + i * i - 1.0),
-            np.abs(a * b + d * e + g * h),
-            np.abs(a * c + d * f + g * i),
-            np.abs(b * c + e * f + h * i),
-        ):
-            np.maximum(err, t, out=err)
-        det = a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
-        exact = (err <= 1e-14) & (det > 0)
+        exact = _rotation_blocks(m)
         exact &= (m[..., 3, 0] == 0.0) & (m[..., 3, 1] == 0.0) & (m[..., 3, 2] == 0.0)
         exact &= m[..., 3, 3] == 1.0
     if np.all(exact):
@@ -60,3 +50,26 @@ def checked_target(X: Any, frames: tuple[str, str]) -> np.ndarray:
         return m
     checked = SE3.from_matrix(np.where(finite[..., None, None], m, np.eye(4))).as_matrix()
     return np.where(finite[..., None, None], checked, m)
+
+
+def _rotation_blocks(m: np.ndarray) -> np.ndarray:
+    """``(...)`` bool: the rotation block of ``m (..., 4, 4)`` orthonormal to 1e-14 with a
+    positive determinant. The compiled check where the extra is loaded (1e5 poses: ~1 ms of
+    the numpy expansion's ~11, a tenth of the Puma's compiled closed form on one core)."""
+    fast = kernel("orthonormality", m.size)
+    if fast is not None:
+        ok: np.ndarray = fast(m[..., :3, :3], 1e-14)[1]
+        return ok
+    (a, b, c), (d, e, f), (g, h, i) = (tuple(m[..., k, j] for j in range(3)) for k in range(3))
+    err = np.abs(a * a + d * d + g * g - 1.0)
+    for t in (
+        np.abs(b * b + e * e + h * h - 1.0),
+        np.abs(c * c + f * f + i * i - 1.0),
+        np.abs(a * b + d * e + g * h),
+        np.abs(a * c + d * f + g * i),
+        np.abs(b * c + e * f + h * i),
+    ):
+        np.maximum(err, t, out=err)
+    det = a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
+    out: np.ndarray = (err <= 1e-14) & (det > 0)
+    return out
