@@ -59,20 +59,20 @@ def blocks(n: int, threads: int) -> tuple[int, int]:
 
 
 @_pjit
-def _rotate_one_par(m: Any, p: Any, add: bool, out: Any) -> None:
+def _rotate_one_par(m: Any, p: Any, add: bool, out: Any, threads: int) -> None:
     """:func:`~posekit._fast._apply._rotate_one` over blocks of flat rows ``p``, ``out``."""
     n = out.shape[0] // 3
-    count, size = blocks(n, numba.get_num_threads())
+    count, size = blocks(n, threads)
     for t in prange(count):
         b, e = t * size, min(t * size + size, n)
         _rotate_one(m, p[3 * b : 3 * e], add, out[3 * b : 3 * e])
 
 
 @_pjit
-def _matrix_from_rotvec_par(v: Any, out: Any) -> None:
+def _matrix_from_rotvec_par(v: Any, out: Any, threads: int) -> None:
     """:func:`~posekit._fast._rotvec._matrix_from_rotvec` over blocks of flat rows."""
     n = v.shape[0] // 3
-    count, size = blocks(n, numba.get_num_threads())
+    count, size = blocks(n, threads)
     for t in prange(count):
         b, e = t * size, min(t * size + size, n)
         rows, mats = v[3 * b : 3 * e].reshape((e - b, 3)), out[9 * b : 9 * e].reshape((e - b, 9))
@@ -80,12 +80,12 @@ def _matrix_from_rotvec_par(v: Any, out: Any) -> None:
 
 
 @_pjit
-def _quat_multiply_par(a: Any, b: Any, out: Any) -> None:
+def _quat_multiply_par(a: Any, b: Any, out: Any, threads: int) -> None:
     """:func:`~posekit._fast._quat._quat_multiply` over blocks of rows; a row of one in
     ``a`` or ``b`` broadcasts (it is passed whole to every block)."""
     n = out.shape[0]
     af, bf, of = a.reshape(a.size), b.reshape(b.size), out.reshape(out.size)
-    count, size = blocks(n, numba.get_num_threads())
+    count, size = blocks(n, threads)
     for t in prange(count):
         lo, hi = t * size, min(t * size + size, n)
         m = hi - lo
@@ -95,13 +95,13 @@ def _quat_multiply_par(a: Any, b: Any, out: Any) -> None:
 
 
 @_pjit
-def _compose_par(A: Any, B: Any, out: Any) -> None:
+def _compose_par(A: Any, B: Any, out: Any, threads: int) -> None:
     """:func:`~posekit._fast._apply._compose` over blocks of ``(n, k, k)`` stacks; a stack
     of one in ``A`` or ``B`` broadcasts."""
     n, k = out.shape[0], out.shape[1]
     kk = k * k
     af, bf, of = A.reshape(A.size), B.reshape(B.size), out.reshape(out.size)
-    count, size = blocks(n, numba.get_num_threads())
+    count, size = blocks(n, threads)
     for t in prange(count):
         lo, hi = t * size, min(t * size + size, n)
         m = hi - lo
@@ -116,12 +116,12 @@ def _on_idle_cores(kernel: Callable[..., None], *args: Any) -> None:
     per thread). On 2 cores the load gate already decided: both."""
     have = numba.get_num_threads()
     want = have if THREADS["force"] else min(have, idle_cores())
-    if want >= have:
-        kernel(*args)
+    if want >= have:  # the count passed in: numba.get_num_threads() inside a kernel would
+        kernel(*args, have)  # make it uncachable (a dynamic global)
         return
     numba.set_num_threads(max(1, want))
     try:
-        kernel(*args)
+        kernel(*args, max(1, want))
     finally:
         numba.set_num_threads(have)
 
