@@ -538,23 +538,24 @@ def fk(chain: tuple[np.ndarray, ...], q: np.ndarray, frame: int) -> tuple[np.nda
     """``q (M, n)`` finite -> ``X (M, 4, 4)`` and, for ``frame`` 0/1/2 (base, base_aligned,
     tool), ``J (M, 6, n)`` (``frame = -1``: no Jacobian, ``None``)."""
     mats, jp, _ = chain
-    X = np.empty((q.shape[0], 4, 4))
-    J = np.empty((q.shape[0] if frame >= 0 else 0, 6, jp.shape[0]))
+    m = q.shape[0]
+    X = np.empty((m, 4, 4))
+    J = np.empty((m if frame >= 0 else 0, 6, jp.shape[0]))
 
-    if q.shape[0] == 1:  # one configuration: no closure, no slices (~1 us of ~9)
+    if m == 1:  # one configuration: no closure, no slices (~1 us of ~9)
         _fk_loop(mats, jp, q, X, J, frame)
         return X, (J if frame >= 0 else None)
     if "chain_fk" not in _READY:  # the first batch loads one configuration's kernel too
         _fk_loop(mats, jp, q[:1], X[:1], J[:1] if frame >= 0 else J, frame)
         _READY.add("chain_fk")
-    if q.shape[0] < 2 * FK_PART:
+    if m < 2 * FK_PART:
         _fk_blocks(mats, jp, q, X, J, frame)
         return X, (J if frame >= 0 else None)
 
     def rows(lo: int, hi: int) -> None:
         _fk_blocks(mats, jp, q[lo:hi], X[lo:hi], J[lo:hi] if frame >= 0 else J, frame)
 
-    in_parts(q.shape[0], rows, FK_PART)
+    in_parts(m, rows, FK_PART)
     return X, (J if frame >= 0 else None)
 
 
