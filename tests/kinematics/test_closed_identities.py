@@ -111,8 +111,10 @@ def test_theta1_one_atan2_is_the_angle_difference():
 
 
 def test_theta3_up_from_down():
-    """(sign(K) pi - atan2(K, |c3|)) + sign(K) pi_lo = atan2(K, -|c3|) within 1.5 ulp of pi,
-    against mpmath (IEEE atan2 at K = +-0: mpmath has no signed zero); K = +-1 (|c3| = 0)
+    """(sign(K) pi - atan2(K, |c3|)) + sign(K) pi_lo = atan2(K, -|c3|) within 2.5 ulp of pi,
+    against mpmath (IEEE atan2 at K = +-0: mpmath has no signed zero): the down value's
+    ``np.arctan2`` is within 0.5 ulp (glibc) or ~1.5 (SVML: numpy on AVX-512 CPUs; measured 2
+    ulp of pi in all under tests/simd_sim.py, 1 here), plus the sum's rounding; K = +-1 (|c3| = 0)
     takes the down value in the kernels (c3 = -0.0 is not negative), which is atan2(K, -0.0)
     itself."""
     rng = np.random.default_rng(2)
@@ -122,7 +124,7 @@ def test_theta3_up_from_down():
     mpmath.mp.prec = 120
     exact = np.array([float(mpmath.atan2(mpmath.mpf(k), -mpmath.mpf(ci))) if k != 0.0
                       else math.atan2(k, -ci) for k, ci in zip(K, c, strict=True)])  # fmt: skip
-    assert np.abs(up - exact).max() <= 1.5 * np.spacing(math.pi)
+    assert np.abs(up - exact).max() <= 2.5 * np.spacing(math.pi)
     np.testing.assert_array_equal(np.sign(up), np.sign(exact))
     assert cf._PI_LO == puma_module._PI_LO == float(mpmath.pi - mpmath.mpf(math.pi))
     assert math.atan2(1.0, -0.0) == math.atan2(1.0, 0.0) == math.pi / 2
