@@ -10,8 +10,7 @@ import numpy as np
 import pytest
 
 import posekit as pk
-from fast_helpers import compiled_kernels
-from posekit import _fast
+from fast_helpers import compiled_kernels, on_path
 from posekit._fast import _chain
 
 from .conftest import mixed_chain
@@ -21,11 +20,7 @@ compiled = compiled_kernels("chain_fk")  # autouse: the compiled chain kernels l
 
 
 def _numpy(fn):
-    _fast.disable()
-    try:
-        return fn()
-    finally:
-        _fast.enable()
+    return on_path("numpy", fn)
 
 
 def _close(got, ref):

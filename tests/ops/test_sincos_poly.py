@@ -90,14 +90,14 @@ def test_odd_and_even():
 
 
 def test_compiled_loop_has_the_python_bits():
-    """The compiled loop (:func:`posekit._fast._chain._sincos_rows`, SIMD) gives the Python
+    """The compiled loop (:func:`posekit._fast._chain_frame.sincos_rows`, SIMD) gives the Python
     formula's bits: plain +, −, × with no libm, the same on every CPU (numba contracts no
     multiply-add without fastmath)."""
-    from posekit._fast import _chain
+    from posekit._fast import _chain_frame
 
     t = np.concatenate([_samples(), [1e5, np.nan, np.inf]])
     s, c = np.empty_like(t), np.empty_like(t)
-    assert _chain._sincos_rows(t, s, c) == 3
+    assert _chain_frame.sincos_rows(t, s, c) == 3
     for i, x in enumerate(t[:-3].tolist()):
         ps, pc, _ = sincos_poly(x)
         assert s[i].tobytes() == np.float64(ps).tobytes() and c[i] == pc, x
