@@ -34,7 +34,7 @@ LAZY_MODULES = {("_fast", "_kernels.py"), ("_fast", "_geodesy.py"), ("_fast", "_
 LAZY_MODULES |= {("_fast", "_lie.py")}  # the Lie kernels: imported by _kernels only
 LAZY_MODULES |= {("_fast", "_gnss.py")}  # the GNSS kernels: imported by _kernels on first use
 LAZY_MODULES |= {("_fast", "_parallel.py")}  # the two-core kernels: on the first big batch
-LAZY_MODULES |= {("_fast", "_chain_frame.py")}  # the chain kernels' frame arithmetic: by _chain only
+LAZY_MODULES |= {("_fast", "_chain_frame.py")}  # the chain kernels' frames: by _chain only
 # the kernel families and what they share: imported by _kernels (and _parallel) only
 LAZY_MODULES |= {("_fast", f"_{m}.py") for m in ("shared", "quat", "rotvec", "apply")}
 
