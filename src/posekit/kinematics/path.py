@@ -6,7 +6,10 @@ the current branch while it stays inside the limits and moves less than ``max_st
 any joint) per sample, and elsewhere takes the in-limits branch nearest (wrapped, max over
 joints) to the previous configuration. A change of branch with a small step is a continuous
 crossing (through a singularity: the branch labels swap there); a larger step is a jump, and
-it is *unavoidable* where the previous branch has no in-limits solution. Angles are
+it is *unavoidable* where the previous branch has no in-limits solution. At a wrist
+singularity the angle the closed form leaves free (the Puma's theta4, the UR's theta6) is
+taken from the last solution before it (``q_start`` before the first), so it holds still
+along the self-motion instead of snapping to 0. Angles are
 unwrapped along the path (no 2π jumps), then shifted per joint by a multiple of 2π to start
 nearest ``q_start`` (else to fit the joint limits on the most samples); samples whose
 unwrapped angles leave the limits are reported as ``"joint_limit"``.
@@ -191,12 +194,46 @@ def _indices(mask: np.ndarray) -> np.ndarray:
     return np.flatnonzero(mask)
 
 
+def _follow_wrist(
+    robot: Any, X: Any, res: Any, q: np.ndarray, ok: np.ndarray, choice: np.ndarray,
+    q_start: np.ndarray | None, max_step: float,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
+    """Samples with a wrist-singular slot solved again with ``q_ref`` = the solution of the
+    last non-singular sample before them (``q_start`` before the first), so the free angle
+    (the Puma's theta4, the UR's theta6; else 0) holds still along the self-motion; then the
+    walk again. Without a reference (no earlier solution, no ``q_start``) a sample stays."""
+    sing = np.asarray(res.singular_wrist).any(axis=-1)
+    if not sing.any():
+        return q, ok, choice
+    T = len(q)
+    rows = np.arange(T)
+    sel = q[rows, np.maximum(choice, 0)]
+    anchor = (choice >= 0) & ~sing
+    last = np.maximum.accumulate(np.where(anchor, rows, -1))  # the last anchor at or before
+    before = np.concatenate([[-1], last[:-1]])
+    has = before >= 0
+    ref = sel[np.maximum(before, 0)]
+    if q_start is not None:
+        ref[~has] = q_start
+        has[:] = True
+    idx = np.flatnonzero(sing & has)
+    if idx.size == 0:
+        return q, ok, choice
+    m = X._m if isinstance(X, SE3) else X
+    again = robot.ik(SE3._unchecked(m[idx], X.frames) if isinstance(X, SE3) else m[idx],
+                     q_ref=ref[idx])  # fmt: skip
+    q, ok = q.copy(), ok.copy()
+    q[idx], ok[idx] = np.asarray(again.q), np.asarray(again.within_limits)
+    return q, ok, _walk(q, ok, q_start, max_step)
+
+
 def _closed_form(
     robot: Any, X: Any, q_start: np.ndarray | None, max_step: float, tol: float
 ) -> IKPathResult:
     res = robot.ik(X)
     q, ok = np.asarray(res.q), np.asarray(res.within_limits)
     choice = _walk(q, ok, q_start, max_step)
+    q, ok, choice = _follow_wrist(robot, X, res, q, ok, choice, q_start, max_step)
     T = len(q)
     rows = np.arange(T)
     found = choice >= 0

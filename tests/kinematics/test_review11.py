@@ -1,0 +1,55 @@
+"""Review 11 (motion): ``ik_path`` follows the wrist's self-motion at a wrist singularity.
+
+At ``|sin theta5| <= WRIST_TOL`` the closed forms leave one angle free (the Puma's theta4 with
+theta4 + theta6 fixed; the UR's theta6) and, without a reference, set it to 0. ``ik_path``
+solved every sample without one, so a path with a straight wrist started away from
+``q_start`` (an instant, unreported move of the free joints), and a path through the
+singularity spiked there, or left its elbow branch with a reported "jump" where a continuous
+path exists. Now the free angle is taken from the previous sample's solution (``q_start``
+before the first), so the walk follows the joint path that produced the poses.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from posekit.kinematics import puma560
+from posekit.kinematics.robots import ur5
+
+PUMA_Q = [0.3, -0.5, 1.0, 1.2, 0.3, 0.2]
+UR_Q = [0.3, -1.0, 1.0, 0.4, 0.3, 0.2]
+
+
+def _wrapped(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    return np.abs(np.remainder(a - b + np.pi, 2 * np.pi) - np.pi)
+
+
+@pytest.mark.parametrize(("make", "q"), [(puma560, PUMA_Q), (ur5, UR_Q)], ids=["puma", "ur5"])
+def test_a_straight_wrist_path_starts_at_q_start_and_follows_the_joint_path(make, q):
+    robot = make()
+    Q = np.tile(q, (11, 1))
+    Q[:, 4] = 0.0  # theta5 = 0 along the whole path: every sample wrist-singular
+    Q[:, 0] = np.linspace(0.3, 0.8, 11)  # the base turns
+    X = robot.fk(Q)
+    res = robot.ik_path(X, Q[0])
+    assert res.success.all() and res.singular.all()
+    assert res.jumps.size == 0
+    # the poses were made from Q: holding the free angle reproduces Q itself
+    assert _wrapped(res.q, Q).max() < 1e-9, res.q[0]
+    assert np.abs(robot.fk_matrix(res.q) - X.as_matrix()).max() < 1e-12
+
+
+@pytest.mark.parametrize(("make", "q"), [(puma560, PUMA_Q), (ur5, UR_Q)], ids=["puma", "ur5"])
+def test_a_path_through_the_wrist_singularity_stays_continuous(make, q):
+    robot = make()
+    Q = np.tile(q, (11, 1))
+    Q[:, 4] = np.linspace(0.3, -0.3, 11)  # theta5 through 0 at sample 5
+    Q[5, 4] = 0.0
+    X = robot.fk(Q)
+    res = robot.ik_path(X, Q[0])
+    assert res.success.all() and res.jumps.size == 0
+    assert bool(res.singular[5])
+    assert _wrapped(res.q, Q).max() < 1e-9, res.q[4:7]
+    steps = _wrapped(res.q[1:], res.q[:-1]).max(axis=1)
+    assert steps.max() < 0.07  # the joint path's own step: 0.06 rad of theta5
