@@ -22,6 +22,17 @@ __all__ = [
 ]
 
 
+def digits(x: float) -> str:
+    """``x`` for a message: at most 9 significant digits where they read back as ``x`` (and
+    need no exponent), else every digit (so 1700000009.75 s since the epoch keeps its
+    fraction and 1700000000 its units, 2.0000001 is not 2)."""
+    short = f"{x:.9g}"
+    if float(short) == x and "e" not in short:
+        return short
+    full = repr(float(x))
+    return full[:-2] if full.endswith(".0") else full
+
+
 class InputError(ValueError):
     """A value posekit refuses: a wrong shape, a matrix that is no rotation, a zero quaternion,
     an unreachable setting. Every refusal of the library is one (a ``ValueError``, so callers
@@ -167,8 +178,8 @@ class ExtrapolationError(FrameError):
         a, b = edge
         name = f"X_{a}{b}" if len(a) == 1 and len(b) == 1 else f"X_{a}_{b}"  # as monogram()
         super().__init__(
-            f"{name} has {count} stamps in [{first:.9g}, {last:.9g}]; "
-            f"t = {time:.9g} is {side} them{margin}: posekit does not extrapolate unless asked "
+            f"{name} has {count} stamps in [{digits(first)}, {digits(last)}]; "
+            f"t = {digits(time)} is {side} them{margin}: posekit does not extrapolate unless asked "
             "(pass extrapolate=seconds for a margin, or add samples that cover t)"
         )
 

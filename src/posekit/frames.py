@@ -28,7 +28,7 @@ import numpy as np
 
 from posekit._array import as_array
 from posekit._stamped import METHODS, StampedEdge, Step, chain_one, flat, matrix_flat
-from posekit.errors import FrameError, InputError
+from posekit.errors import FrameError, InputError, digits
 from posekit.groups import SE3
 from posekit.groups._base import check_frames, monogram
 from posekit.ops import se3
@@ -217,7 +217,7 @@ class FrameGraph:
             if edge is not None:
                 raise FrameError(
                     f"{monogram(edge.frames)} on the path {' -> '.join(path)} is dynamic "
-                    f"(stamps {edge.stamps[0]:.9g} .. {edge.stamps[-1]:.9g}): give at=time"
+                    f"(stamps {digits(edge.stamps[0])} .. {digits(edge.stamps[-1])}): give at=time"
                 )
         X = self._static_chain(path)
         return SE3._unchecked(X.copy() if len(path) == 2 else X, (a, c))
@@ -428,7 +428,7 @@ class FrameGraph:
             edge = self._dynamic.get(key)
             if edge is not None:
                 t = edge.stamps
-                note += f"  [dynamic: {len(t)} stamps, {t[0]:.6g} .. {t[-1]:.6g}]"
+                note += f"  [dynamic: {len(t)} stamps, {digits(t[0])} .. {digits(t[-1])}]"
             else:
                 shape = self._edges[stored].shape[:-2]
                 note += "  [static]" if self._dynamic else ""

@@ -7,7 +7,7 @@ from typing import Any
 import numpy as np
 
 from posekit._array import as_array
-from posekit.errors import InputError
+from posekit.errors import InputError, digits
 
 __all__ = ["quintic", "times"]
 
@@ -31,8 +31,8 @@ def times(t: Any, name: str = "t") -> np.ndarray:
     if np.any(step < 0):
         k = int(np.flatnonzero(step < 0)[0])
         raise InputError(
-            f"expected non-decreasing times {name}, got {name}[{k + 1}] = {arr[k + 1]:g} "
-            f"< {name}[{k}] = {arr[k]:g} (sort them first)"
+            f"expected non-decreasing times {name}, got {name}[{k + 1}] = {digits(arr[k + 1])} "
+            f"< {name}[{k}] = {digits(arr[k])} (sort them first)"
         )
     if arr[-1] <= arr[0]:
         raise InputError(f"expected {name}[-1] > {name}[0], got a zero duration")

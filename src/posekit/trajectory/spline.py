@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 
 from posekit._array import as_array
-from posekit.errors import InputError
+from posekit.errors import InputError, digits
 from posekit.groups import SE3, SO3
 from posekit.ops import so3, so3_lie
 
@@ -204,7 +204,9 @@ class _Cubic:
         if flat.size and not (flat.min() >= lo and flat.max() <= hi):
             out = flat[(flat < lo) | (flat > hi)]
             if out.size:
-                raise InputError(f"expected times within [{lo:g}, {hi:g}], got {out[0]:g}")
+                raise InputError(
+                    f"expected times within [{digits(lo)}, {digits(hi)}], got {digits(out[0])}"
+                )
         i = np.searchsorted(self.t, flat, side="right") - 1
         i = np.minimum(i, len(self.t) - (2 if order else 1))
         i = np.maximum(i, 0)  # NaN times sort last: any interval, τ stays NaN
