@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from posekit import SO3, InputError
-from posekit.trajectory import RotationSpline, Slerp, jtraj
+from posekit.trajectory import RotationSpline, Slerp, jtraj, mstraj, trapezoidal
 
 R = SO3.from_rotvec([[0.0, 0, 0], [0, 0, 1], [0, 1, 1]])
 
@@ -32,3 +32,23 @@ def test_unsorted_epoch_times_are_named_to_the_fraction():
     t = 1_700_000_000.0 + np.array([0.0, 0.5, 0.25, 1.0])
     with pytest.raises(InputError, match=r"t\[2\] = 1700000000.25 < t\[1\] = 1700000000.5"):
         jtraj([0.0], [1.0], t)
+
+
+def test_zero_joints_give_empty_trajectories_everywhere():
+    """jtraj, trapezoidal with times and mstraj with tsegment took n = 0 (an empty (T, 0)
+    motion, as numpy's empty batches); the time-optimal trapezoidal and mstraj with qdmax
+    crashed in numpy's max of an empty array instead."""
+    e = np.zeros(0)
+    assert jtraj(e, e, 5).q.shape == (5, 0)
+    with pytest.raises(InputError, match="no time-optimal duration"):
+        trapezoidal(e, e, 5, vmax=1.0, amax=1.0)
+    ms = mstraj(np.zeros((3, 0)), 0.1, 0.2, qdmax=1.0)
+    want = mstraj(np.zeros((3, 0)), 0.1, 0.2, tsegment=[0.2, 0.2])
+    assert ms.q.shape == want.q.shape == (len(want.t), 0)
+    np.testing.assert_array_equal(ms.t, want.t)
+
+
+@pytest.mark.parametrize(("dt", "tacc"), [(None, 0.2), (0.1, "fast"), ([0.1], 0.2)])
+def test_mstraj_names_dt_and_tacc_that_are_not_numbers(dt, tacc):
+    with pytest.raises(InputError, match="expected dt and tacc as seconds"):
+        mstraj([[0.0], [1.0]], dt, tacc, qdmax=1.0)

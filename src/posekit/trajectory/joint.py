@@ -156,7 +156,7 @@ def trapezoidal(q0: Any, q1: Any, t: Any, *, vmax: Any = None, amax: Any = None)
     vm, am = _limit(vmax, "vmax", n), _limit(amax, "amax", n)
     D = np.abs(q1 - q0)
     if isinstance(t, int | np.integer) and vm is not None and am is not None:
-        T = float(np.max(_fastest(D, vm, am)))
+        T = float(np.max(_fastest(D, vm, am), initial=0.0))  # n = 0: no joint, no duration
         if T == 0:
             raise InputError("q0 equals q1: no time-optimal duration; give t as times")
         tv = times(t) * T
@@ -203,7 +203,12 @@ def mstraj(
         pts = np.vstack([_joints(q0, "q0", pts.shape[1])[None], pts])
     if pts.ndim != 2 or len(pts) < 2 or not np.all(np.isfinite(pts)):
         raise InputError(f"expected at least two finite via points (m, n), got shape {pts.shape}")
-    dt, tacc = float(dt), float(tacc)
+    try:
+        dt, tacc = float(dt), float(tacc)
+    except (TypeError, ValueError):
+        raise InputError(
+            f"expected dt and tacc as seconds (numbers), got {dt!r}, {tacc!r}"
+        ) from None
     if not (dt > 0 and tacc > 0 and np.isfinite(dt) and np.isfinite(tacc)):
         raise InputError(f"expected dt > 0 and tacc > 0, got dt = {dt:g}, tacc = {tacc:g}")
     tacc = float(_steps(np.array(tacc), dt))
@@ -218,7 +223,7 @@ def mstraj(
             )
     else:
         vm = _limit(qdmax, "qdmax", pts.shape[1])
-        Tk = np.maximum(np.max(np.abs(step) / vm, axis=1), tacc)
+        Tk = np.maximum(np.max(np.abs(step) / vm, axis=1, initial=0.0), tacc)
     Tk = _steps(Tk, dt)
     h = 0.5 * tacc
     knots = h + np.concatenate([[0.0], np.cumsum(Tk)])
