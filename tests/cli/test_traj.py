@@ -98,3 +98,18 @@ def test_the_cartesian_path_may_end_on_another_branch_with_the_same_pose(capsys)
     r = puma560()
     np.testing.assert_allclose(r.fk_matrix(q_end), r.fk_matrix(np.radians(q_b[1:])), atol=1e-12)
     assert np.abs(q_end[2] - np.radians(q_b[3])) > 0.1  # the elbow twin (a2 = d4: θ3 ↔ π − θ3)
+
+
+def test_the_no_solution_note_names_every_failed_sample_not_from_the_first_on(capsys):
+    """Review 11: the screw path of docs/cli.md fails at samples 11..16 only (beyond reach)
+    and is solved again from 17; the note said "from sample 11", as if every later row held
+    NaN. It now counts the failed samples and names their runs."""
+    rc, out, err = run(capsys, "traj", "puma560", "--from", 0, -40, 60, 10, 30, 45,
+                       "--to", 20, -60, 100, -30, 60, -45, "--duration", 1, "--rate", 20,
+                       "--cartesian", "screw")  # fmt: skip
+    assert rc == 0
+    q = csv(out)[:, 8:]
+    failed = np.flatnonzero(np.isnan(q).any(axis=1))
+    np.testing.assert_array_equal(failed, np.arange(11, 17))  # the case: a gap, then solved
+    assert "no IK solution within the limits at 6 of 21 samples: 11..16 (beyond_reach)" in err
+    assert "from sample" not in err

@@ -86,15 +86,24 @@ def _cartesian(
     res = ik_path(r, X, q0)
     k = 1.0 if args.radians else 180.0 / np.pi
     if not res.success.all():
-        bad = int(np.flatnonzero(~res.success)[0])
-        print(f"posekit: note: no IK solution within the limits from sample {bad} "
-              f"({res.reason[bad]}); those rows hold NaN joint angles", file=sys.stderr)  # fmt: skip
+        bad = np.flatnonzero(~res.success)
+        why = ", ".join(dict.fromkeys(str(r) for r in res.reason[bad]))  # in order, once each
+        print(f"posekit: note: no IK solution within the limits at {len(bad)} of {len(t)} "
+              f"samples: {_runs(bad)} ({why}); those rows hold NaN joint angles",
+              file=sys.stderr)  # fmt: skip
     if res.jumps.size:
         print(
             f"posekit: note: the joints jump at samples {res.jumps.tolist()[:10]}", file=sys.stderr
         )
     pose = np.column_stack([X.translation, X.rotation.as_quat()])
     return np.column_stack([t, pose, res.q * k])
+
+
+def _runs(idx: np.ndarray, most: int = 5) -> str:
+    """Sorted sample indices as runs, ``"11..16, 20"`` (the first ``most`` runs, then ``...``)."""
+    cut = np.flatnonzero(np.diff(idx) != 1) + 1
+    runs = [f"{r[0]}..{r[-1]}" if len(r) > 1 else f"{r[0]}" for r in np.split(idx, cut)]
+    return ", ".join(runs[:most]) + (", ..." if len(runs) > most else "")
 
 
 def run(args: argparse.Namespace) -> int:
