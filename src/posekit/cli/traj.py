@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from pathlib import Path
 from typing import Any
@@ -55,9 +56,12 @@ def register(sub: Any) -> None:
 def _times(duration: float, rate: float) -> np.ndarray:
     if not (np.isfinite(duration) and duration > 0 and np.isfinite(rate) and rate > 0):
         raise UsageError(f"expected --duration > 0 and --rate > 0, got {duration:g} and {rate:g}")
-    n = round(duration * rate) + 1
+    steps = duration * rate
+    n = round(steps) + 1 if steps < 10**8 else steps + 1  # inf (past float range) stays inf
     if n < 2 or n > 10**8:
-        raise UsageError(f"expected 2 .. 1e8 samples, got {n} (duration × rate + 1)")
+        got = f"{n:.0f}" if math.isfinite(n) else "inf"
+        raise UsageError(f"expected 2 .. 1e8 samples, got {got} (duration × rate + 1)")
+    n = int(n)
     if abs((n - 1) - duration * rate) > 1e-9 * duration * rate:  # the rate had to round
         step = duration / (n - 1)
         print(
