@@ -46,8 +46,10 @@ class FrameGraph:
     """
 
     def __init__(self, *, buffer: int | None = None) -> None:
-        if buffer is not None and (not isinstance(buffer, int) or buffer < 1):
+        count = isinstance(buffer, int | np.integer) and not isinstance(buffer, bool)
+        if buffer is not None and (not count or buffer < 1):
             raise InputError(f"expected buffer as a number of stamps ≥ 1 or None, got {buffer!r}")
+        buffer = None if buffer is None else int(buffer)
         self._edges: dict[tuple[str, str], np.ndarray] = {}  # (A, B) -> X_AB, both directions
         self._stored: dict[frozenset[str], tuple[str, str]] = {}  # edge -> direction as given
         self._dynamic: dict[frozenset[str], StampedEdge] = {}  # stamped edges (not in _edges)
@@ -197,7 +199,8 @@ class FrameGraph:
             X_af = self.get(a, fixed, at, method=method, extrapolate=ex)
             X_fc = self.get(fixed, c, source_at, method=method, extrapolate=ex)
             return X_af @ X_fc
-        if at.__class__ in (float, int, np.float64):  # one time: the float path
+        if at.__class__ in (float, np.float64) or (at.__class__ is int and abs(at) < 2**1023):
+            # one time: the float path (a larger int is as_array's refusal below)
             plan = self._plans.get((a, c), ()) or self._plan(a, c)
             if plan is not None:
                 return self._one(plan, float(at), a, c, method, ex)

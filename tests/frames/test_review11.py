@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from posekit import SE3, FrameGraph
-from posekit.errors import ExtrapolationError, FrameError
+from posekit.errors import ExtrapolationError, FrameError, InputError
 
 T0 = 1_700_000_000.0
 STAMPS = T0 + np.array([0.25, 1.5, 9.75])
@@ -51,3 +51,22 @@ def test_a_dynamic_edge_without_a_time_names_its_stamps_to_the_fraction():
 
 def test_the_printed_tree_names_epoch_stamps_to_the_fraction():
     assert "[dynamic: 3 stamps, 1700000000.25 .. 1700000009.75]" in str(_graph())
+
+
+def test_buffer_takes_numpy_integers_and_refuses_a_bool():
+    """``FrameGraph(buffer=np.int64(3))`` (a count read from an array) was refused as if it
+    were no number; ``buffer=True`` was taken silently as 1 stamp."""
+    g = FrameGraph(buffer=np.int64(2))
+    g.add(
+        SE3.from_translation([[0.0, 0, 0], [1, 0, 0], [2, 0, 0]], frames=("a", "b")),
+        stamps=[0, 1, 2],
+    )
+    np.testing.assert_array_equal(g.stamps("a", "b"), [1.0, 2.0])
+    for bad in (True, False, 0, 2.0, "3"):
+        with pytest.raises(InputError, match="expected buffer as a number of stamps"):
+            FrameGraph(buffer=bad)
+
+
+def test_a_time_past_float_range_is_refused_not_an_overflow_error():
+    with pytest.raises((InputError, TypeError), match="times at"):
+        _graph().get("odom", "base", at=10**400)
