@@ -215,16 +215,18 @@ def draw_graph(
     root: str | None = None,
     ax: Any = None,
     *,
+    at: object = None,
     length: float | None = None,
     linewidth: float = 1.5,
     fit: bool = True,
 ) -> Axes3D:
     """Draw every frame of ``graph`` connected to ``root``, expressed in ``root``.
 
-    Each frame ``F`` is the triad of ``graph.get(root, F)``; a thin dashed grey line joins
-    each edge's reference origin to its body origin (``gid`` ``"edge:<A>:<B>"``). ``root``
-    defaults to a frame that is no edge's body. Edges must hold single poses (a batched
-    edge raises ``ValueError``). Returns the axes.
+    Each frame ``F`` is the triad of ``graph.get(root, F, at=at)``; a thin dashed grey line
+    joins each edge's reference origin to its body origin (``gid`` ``"edge:<A>:<B>"``).
+    ``root`` defaults to a frame that is no edge's body. ``at``: one time for the stamped
+    edges (required when there are any). Edges must hold single poses (a batched edge, or
+    many times, raises ``ValueError``). Returns the axes.
     """
     if not isinstance(graph, FrameGraph):
         raise TypeError(f"expected a FrameGraph, got {type(graph).__name__}")
@@ -234,7 +236,7 @@ def draw_graph(
     root = _graph_root(graph) if root is None else root
     group = next(g for g in graph.components() if root in g) if root in graph else set()
     names = [f for f in graph.frames if f in group] or [root]
-    poses = [graph.get(root, f) for f in names]  # raises FrameError for an unknown root
+    poses = [graph.get(root, f, at) for f in names]  # FrameError for an unknown root
     batched = [f for f, X in zip(names, poses, strict=True) if X.shape != ()]
     if batched:
         raise InputError(f"draw_graph draws one pose per frame, got batches for {batched}")
