@@ -2,10 +2,12 @@
 
 For a robot with a closed form (a ``robot.ik(X)`` that returns every branch with masks, as
 :meth:`Puma560.ik`), all branches of all samples are solved in one batch; the walk then keeps
-the current branch while it stays inside the limits and moves less than ``max_step`` (rad,
-any joint) per sample, and elsewhere takes the in-limits branch nearest (wrapped, max over
-joints) to the previous configuration. A change of branch with a small step is a continuous
-crossing (through a singularity: the branch labels swap there); a larger step is a jump, and
+the current branch while it stays inside the limits, moves less than ``max_step`` (rad,
+any joint) per sample and does not turn back where another branch goes straight on (two
+branches cross at a singularity, where their labels swap), and elsewhere takes the in-limits
+branch nearest (wrapped, max over joints) to the straight continuation of the last two
+samples (else the last one). A change of branch with a small step is a continuous crossing
+(through a singularity); a larger step is a jump, and
 it is *unavoidable* where the previous branch has no in-limits solution. At a wrist
 singularity the angle the closed form leaves free (the Puma's theta4, the UR's theta6) is
 taken from the last solution before it (``q_start`` before the first), so it holds still
@@ -34,6 +36,7 @@ from posekit.groups import SE3
 __all__ = ["IKPathResult", "ik_path"]
 
 _TWO_PI = 2.0 * math.pi
+_STRAIGHT = 1e-9  # rad: a slot's deviation from its straight continuation that is no turn
 
 
 @dataclass(frozen=True)
@@ -115,6 +118,32 @@ def _targets(robot: Any, X: Any) -> Any:
     return X if isinstance(X, SE3) else m
 
 
+def _turns_back(q: np.ndarray, ok: np.ndarray, b: int) -> np.ndarray:
+    """``(T,)`` bool: samples ``t >= 2`` where another in-limits slot lies nearer the straight
+    continuation ``2 q[t-1, b] - q[t-2, b]`` of slot ``b`` than half of ``b``'s own distance
+    to it: ``b`` turns back where two slots cross (a singularity, where the closed form's
+    labels swap) and the other slot goes on. Only rows where a joint of ``b`` turns (off its
+    continuation by over ``_STRAIGHT`` rad and over a quarter of its own step; turning back
+    at a crossing, about twice the step) are compared: on a smooth path, a few."""
+    out = np.zeros(len(q), dtype=bool)
+    if len(q) < 3:
+        return out
+    qb = q[:, b]
+    ahead = 2.0 * qb[1:-1] - qb[:-2]
+    with np.errstate(invalid="ignore"):
+        off = np.abs(np.remainder(qb[2:] - ahead + math.pi, _TWO_PI) - math.pi)
+        step = np.abs(np.remainder(qb[2:] - qb[1:-1] + math.pi, _TWO_PI) - math.pi)
+        turn = np.any((off > _STRAIGHT) & (off > 0.25 * step), axis=1)  # NaN: a break already
+        rows = np.flatnonzero(turn)
+        own = np.max(off[rows], axis=1)
+        if rows.size:
+            other = _dist(q[rows + 2], ahead[rows, None, :])  # (r, 8)
+            other[~ok[rows + 2]] = np.inf
+            other[:, b] = np.inf
+            out[rows + 2] = np.min(other, axis=1) < 0.5 * own
+    return out
+
+
 def _walk(q: np.ndarray, ok: np.ndarray, start: np.ndarray | None, max_step: float) -> np.ndarray:
     """Branch slot per sample (-1: none); loops only over samples where a choice is needed.
     A branch's breaks (out of limits, or a step over ``max_step``) are found only for the
@@ -128,6 +157,7 @@ def _walk(q: np.ndarray, ok: np.ndarray, start: np.ndarray | None, max_step: flo
             bad = ~ok[:, b]
             qb = np.ascontiguousarray(q[:, b])  # one strided copy, then contiguous passes
             bad[1:] |= _over(qb[1:], qb[:-1], max_step)
+            bad |= _turns_back(q, ok, b)
             got = breaks[b] = np.flatnonzero(bad)
         return got
 
@@ -149,8 +179,11 @@ def _walk(q: np.ndarray, ok: np.ndarray, start: np.ndarray | None, max_step: flo
             continue
         if prev is None:
             b = int(np.argmax(cand))  # the first in-limits branch
-        else:
-            d = np.where(cand, _dist(q[t], prev), np.inf)
+        else:  # nearest the straight continuation of the last two samples (else the last)
+            ahead = prev
+            if t >= 2 and choice[t - 1] >= 0 and choice[t - 2] >= 0:
+                ahead = 2.0 * q[t - 1, choice[t - 1]] - q[t - 2, choice[t - 2]]
+            d = np.where(cand, _dist(q[t], ahead), np.inf)
             b = int(np.argmin(d))
         choice[t], prev, t = b, q[t, b], t + 1
     return choice
