@@ -5,9 +5,10 @@ For a robot with a closed form (a ``robot.ik(X)`` that returns every branch with
 the current branch while it stays inside the limits, moves less than ``max_step`` (rad,
 any joint) per sample and does not turn back where another branch goes straight on (two
 branches cross at a singularity, where their labels swap), and elsewhere takes the in-limits
-branch nearest (wrapped, max over joints) to the straight continuation of the last two
-samples (else the last one). A change of branch with a small step is a continuous crossing
-(through a singularity); a larger step is a jump, and
+branch nearest (wrapped, max over joints) to the previous configuration; of several within
+``max_step`` of it, the one nearest the straight continuation of the last two samples. A
+change of branch with a small step is a continuous crossing (through a singularity); a
+larger step is a jump, and
 it is *unavoidable* where the previous branch has no in-limits solution. At a wrist
 singularity the angle the closed form leaves free (the Puma's theta4, the UR's theta6) is
 taken from the last solution before it (``q_start`` before the first), so it holds still
@@ -179,11 +180,12 @@ def _walk(q: np.ndarray, ok: np.ndarray, start: np.ndarray | None, max_step: flo
             continue
         if prev is None:
             b = int(np.argmax(cand))  # the first in-limits branch
-        else:  # nearest the straight continuation of the last two samples (else the last)
-            ahead = prev
-            if t >= 2 and choice[t - 1] >= 0 and choice[t - 2] >= 0:
+        else:  # nearest the last sample; of several continuous ones, nearest its continuation
+            d = np.where(cand, _dist(q[t], prev), np.inf)
+            near = d <= max_step
+            if t >= 2 and choice[t - 1] >= 0 and choice[t - 2] >= 0 and near.sum() > 1:
                 ahead = 2.0 * q[t - 1, choice[t - 1]] - q[t - 2, choice[t - 2]]
-            d = np.where(cand, _dist(q[t], ahead), np.inf)
+                d = np.where(near, _dist(q[t], ahead), np.inf)
             b = int(np.argmin(d))
         choice[t], prev, t = b, q[t, b], t + 1
     return choice
