@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 from posekit.kinematics import puma560
-from posekit.kinematics.robots import ur5
+from posekit.kinematics.robots import panda, ur5
 
 PUMA_Q = [0.3, -0.5, 1.0, 1.2, 0.3, 0.2]
 UR_Q = [0.3, -1.0, 1.0, 0.4, 0.3, 0.2]
@@ -82,3 +82,16 @@ def test_smooth_joint_paths_through_shoulder_and_elbow_crossings_come_back(make)
         assert res.success.all() and res.jumps.size == 0, res.jumps
         worst = max(worst, float(_wrapped(res.q, Q).max()))
     assert worst < 0.02, worst
+
+
+@pytest.mark.parametrize("make", [puma560, ur5, panda], ids=["puma", "ur5", "panda-numeric"])
+def test_an_empty_path_gives_an_empty_result(make):
+    """A path of no poses, ``(0, 4, 4)``, was refused as "expected a path of poses (T, 4, 4)
+    ..., got (0, 4, 4)", a shape that matches what it asked for; an empty batch in, an
+    empty result out, as the batched closed forms and numeric IK do."""
+    robot = make()
+    for X in (np.zeros((0, 4, 4)), robot.fk(np.zeros((0, robot.n)))):
+        res = robot.ik_path(X, robot.configurations["qz"])
+        assert res.q.shape == (0, robot.n) and res.success.shape == res.branch.shape == (0,)
+        assert res.reason.shape == res.singular.shape == (0,)
+        assert res.jumps.size == res.crossings.size == res.unavoidable.size == 0

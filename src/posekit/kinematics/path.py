@@ -112,7 +112,7 @@ def _targets(robot: Any, X: Any) -> Any:
     if isinstance(X, list | tuple) and X and all(isinstance(x, SE3) for x in X):
         X = SE3.stack(X)  # a list of poses: one path (labels must agree)
     m = X._m if isinstance(X, SE3) else as_array(X, (4, 4), "a path of poses X")
-    if m.ndim != 3 or m.shape[-2:] != (4, 4) or len(m) < 1:
+    if m.ndim != 3 or m.shape[-2:] != (4, 4):
         raise InputError(
             f"expected a path of poses (T, 4, 4) or an SE3 of shape (T,), got {m.shape}"
         )
