@@ -116,3 +116,16 @@ def test_the_no_solution_note_names_every_failed_sample_not_from_the_first_on(ca
     np.testing.assert_array_equal(failed, np.arange(11, 17))  # the case: a gap, then solved
     assert "no IK solution within the limits at 6 of 21 samples: 11..16 (beyond_reach)" in err
     assert "from sample" not in err
+
+
+@pytest.mark.parametrize("extra", [[], ["--cartesian", "decoupled"]], ids=["joint", "cartesian"])
+def test_a_start_outside_the_joint_limits_is_noted(capsys, extra):
+    """Review 11: the Panda's joint 4 lies in [-176, -4] deg; from all zeros the Cartesian
+    path's first row came out as some other (in-limits) configuration, and the joint path
+    ran outside the limits, with no word on stderr. Now a note names the joint."""
+    rc, out, err = run(capsys, "traj", "panda", "--from", 0, 0, 0, 0, 0, 0, 0,
+                       "--to", 10, -30, 10, -110, 10, 100, 30, "--duration", 1, "--rate", 4,
+                       *extra)  # fmt: skip
+    assert rc == 0 and csv(out).shape[0] == 5
+    assert "--from is outside the joint limits: q4 = 0 is not in [-176" in err
+    assert "--to is outside" not in err

@@ -103,6 +103,18 @@ def _cartesian(
     return np.column_stack([t, pose, res.q * k])
 
 
+def _note_limits(r: Any, q: np.ndarray, flag: str, radians: bool) -> None:
+    """A note on stderr naming the first joint of ``q`` (radians) outside ``r``'s limits."""
+    lo, hi = r.qlim
+    out = np.flatnonzero((q < lo - 1e-12) | (q > hi + 1e-12))
+    if out.size == 0:
+        return
+    j = int(out[0])
+    k, unit = (1.0, "rad") if radians or not r.revolute[j] else (180.0 / np.pi, "deg")
+    print(f"posekit: note: {flag} is outside the joint limits: q{j + 1} = {q[j] * k:.6g} is not in "
+          f"[{lo[j] * k:.6g}, {hi[j] * k:.6g}] {unit}", file=sys.stderr)  # fmt: skip
+
+
 def _runs(idx: np.ndarray, most: int = 5) -> str:
     """Sorted sample indices as runs, ``"11..16, 20"`` (the first ``most`` runs, then ``...``)."""
     cut = np.flatnonzero(np.diff(idx) != 1) + 1
@@ -121,6 +133,8 @@ def run(args: argparse.Namespace) -> int:
     t = _times(
         float(numbers([args.duration], "--duration")[0]), float(numbers([args.rate], "--rate")[0])
     )
+    for flag, q in (("--from", q0[0]), ("--to", q1[0])):
+        _note_limits(r, q, flag, args.radians)
     joints = joint_columns(r)
     if args.cartesian:
         data = _cartesian(args, r, q0[0], q1[0], t)
