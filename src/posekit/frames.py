@@ -95,8 +95,7 @@ class FrameGraph:
         if stamps is None:
             self._put(A, B, X)
         else:
-            edge = StampedEdge((A, B), self._buffer)
-            edge.add(X._m, stamps)
+            edge = self._new_edge(A, B, X, stamps)
             self._dynamic[key] = edge
             self._stored[key] = (A, B)
         self._adjacent.setdefault(A, []).append(B)
@@ -119,11 +118,21 @@ class FrameGraph:
             self._dynamic.pop(key, None)
             self._put(A, B, X)  # paths are unchanged: no cache to clear
             return
-        edge = StampedEdge((A, B), self._buffer)
-        edge.add(X._m, stamps)
+        edge = self._new_edge(A, B, X, stamps)
         self._drop_static(key)
         self._dynamic[key] = edge
         self._stored[key] = (A, B)
+
+    def _new_edge(self, A: str, B: str, X: SE3, stamps: object) -> StampedEdge:
+        """A dynamic edge ``(A, B)`` of the samples ``X`` at ``stamps`` (at least one)."""
+        edge = StampedEdge((A, B), self._buffer)
+        edge.add(X._m, stamps)
+        if len(edge.stamps) == 0:
+            raise InputError(
+                f"expected at least one sample for the dynamic edge {monogram((A, B))}, got "
+                "an empty batch"
+            )
+        return edge
 
     def remove(self, a: str, b: str) -> None:
         """Remove the edge between frames ``a`` and ``b``; frames left without edges disappear."""

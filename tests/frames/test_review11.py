@@ -70,3 +70,20 @@ def test_buffer_takes_numpy_integers_and_refuses_a_bool():
 def test_a_time_past_float_range_is_refused_not_an_overflow_error():
     with pytest.raises((InputError, TypeError), match="times at"):
         _graph().get("odom", "base", at=10**400)
+
+
+def test_a_dynamic_edge_of_no_samples_is_refused_and_no_samples_more_change_nothing():
+    """``add(X, stamps=[])`` with an empty batch made a dynamic edge without stamps (and
+    ``replace`` too): printing the graph or any lookup then crashed with IndexError."""
+    empty = SE3.from_translation(np.zeros((0, 3)), frames=("a", "b"))
+    g = FrameGraph()
+    with pytest.raises(InputError, match="at least one sample"):
+        g.add(empty, stamps=[])
+    assert "a" not in g and len(g) == 0
+    g.add(SE3.from_translation([[1.0, 0, 0]], frames=("a", "b")), stamps=[1.0])
+    g.add(empty, stamps=[])  # no samples more: the edge stays as it was
+    np.testing.assert_array_equal(g.stamps("a", "b"), [1.0])
+    with pytest.raises(InputError, match="at least one sample"):
+        g.replace(empty, stamps=[])
+    np.testing.assert_array_equal(g.get("a", "b", at=1.0).translation, [1.0, 0, 0])
+    assert "[dynamic: 1 stamps, 1 .. 1]" in str(g)
