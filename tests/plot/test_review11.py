@@ -40,3 +40,22 @@ def test_a_graph_with_stamped_edges_is_drawn_at_a_time():
 def test_draw_graph_at_many_times_is_refused_as_a_batch():
     with pytest.raises(pk.InputError, match="one pose per frame"):
         plot.draw_graph(_graph(), at=[0.5, 1.5])
+
+
+@pytest.mark.parametrize(
+    ("X", "got"),
+    [
+        (pk.SE3.from_translation(np.zeros((0, 3))), r"an SE3 of shape \(0,\)"),
+        (pk.SE3.from_translation(np.zeros((2, 2, 3))), r"an SE3 of shape \(2, 2\)"),
+        (np.zeros((3, 4, 4)), "ndarray"),
+    ],
+)
+def test_a_bad_cartesian_path_is_named_with_what_came(X, got):
+    """The refusal said only "expected the path as an SE3 of shape (T,)"; an empty path,
+    shape (0,), seemed to match it."""
+    from posekit.plot.trajectory import animate_ik_path, plot_cartesian_path
+
+    with pytest.raises(pk.InputError, match=r"shape \(T,\) with T >= 1, got " + got):
+        plot_cartesian_path(X)
+    with pytest.raises(pk.InputError, match=r"shape \(T,\) with T >= 1, got " + got):
+        animate_ik_path(pk.puma560(), X, "never.gif")

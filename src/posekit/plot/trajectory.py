@@ -92,8 +92,7 @@ def plot_cartesian_path(
 ) -> Axes3D:  # fmt: skip
     """The origin's path of poses ``X (T,)`` as a line and ``frames`` triads along it
     (evenly spaced, both ends included, the ends labelled). Returns the 3D axes."""
-    if not isinstance(X, SE3) or len(X.shape) != 1 or len(X) < 1:
-        raise InputError("expected the path as an SE3 of shape (T,)")
+    _check_path(X)
     if isinstance(frames, bool) or not isinstance(frames, int | np.integer) or frames < 0:
         raise InputError(f"expected frames as an integer ≥ 0 (triads drawn), got {frames!r}")
     ax = new_axes(ax)
@@ -123,8 +122,7 @@ def animate_ik_path(
     from posekit.plot.robot import chain_points
 
     check_fps(fps)
-    if not isinstance(X, SE3) or len(X.shape) != 1 or len(X) < 1:
-        raise InputError("expected the path as an SE3 of shape (T,)")
+    _check_path(X)
     res = ik_path(robot, X, q_start)
     labels = _branch_labels(robot, X)
     out = Path(path)
@@ -151,6 +149,13 @@ def animate_ik_path(
             ax.set_title(f"sample {i + 1}/{len(q)}: {what}", fontsize=8)
             writer.grab_frame()
     return out
+
+
+def _check_path(X: Any) -> None:
+    """Refuse anything but an SE3 of shape ``(T,)``, ``T >= 1``, saying what came."""
+    if not isinstance(X, SE3) or len(X.shape) != 1 or len(X) < 1:
+        got = f"an SE3 of shape {X.shape}" if isinstance(X, SE3) else type(X).__name__
+        raise InputError(f"expected the path as an SE3 of shape (T,) with T >= 1, got {got}")
 
 
 def _branch_labels(robot: Any, X: SE3) -> tuple[str, ...]:
