@@ -8,14 +8,13 @@ branches cross at a singularity, where their labels swap), and elsewhere takes t
 branch nearest (wrapped, max over joints) to the previous configuration; of several within
 ``max_step`` of it, the one nearest the straight continuation of the last two samples. A
 change of branch with a small step is a continuous crossing (through a singularity); a
-larger step is a jump, and
-it is *unavoidable* where the previous branch has no in-limits solution. At a wrist
-singularity the angle the closed form leaves free (the Puma's theta4, the UR's theta6) is
-taken from the last solution before it (``q_start`` before the first), so it holds still
-along the self-motion instead of snapping to 0. Angles are
-unwrapped along the path (no 2π jumps), then shifted per joint by a multiple of 2π to start
-nearest ``q_start`` (else to fit the joint limits on the most samples); samples whose
-unwrapped angles leave the limits are reported as ``"joint_limit"``.
+larger step is a jump, and it is *unavoidable* where the previous branch has no in-limits
+solution. At a wrist singularity the angle the closed form leaves free (the Puma's theta4,
+the UR's theta6) is taken from the last solution before it (``q_start`` before the first),
+so it holds still along the self-motion instead of snapping to 0. Angles are unwrapped
+along the path (no 2π jumps), then shifted per joint by a multiple of 2π to start nearest
+``q_start`` (else to fit the joint limits on the most samples); samples whose unwrapped
+angles leave the limits are reported as ``"joint_limit"``.
 
 Other robots use ``robot.ik_numeric`` sample by sample, each warm-started from the previous
 solution (``restarts=0`` first, the solver's default restarts only where that fails, drawn
