@@ -52,3 +52,14 @@ def test_zero_joints_give_empty_trajectories_everywhere():
 def test_mstraj_names_dt_and_tacc_that_are_not_numbers(dt, tacc):
     with pytest.raises(InputError, match="expected dt and tacc as seconds"):
         mstraj([[0.0], [1.0]], dt, tacc, qdmax=1.0)
+
+
+@pytest.mark.parametrize("kind", [RotationSpline, Slerp])
+def test_bad_keyframe_times_name_the_first_bad_one(kind):
+    """The refusal said only "expected finite, strictly increasing keyframe times"."""
+    with pytest.raises(InputError, match=r"got times\[2\] = 1 after times\[1\] = 1$"):
+        kind([0.0, 1.0, 1.0], R)
+    with pytest.raises(InputError, match=r"got times\[1\] = 0.5 after times\[0\] = 2$"):
+        kind([2.0, 0.5, 3.0], R)
+    with pytest.raises(InputError, match=r"expected finite keyframe times, got times\[1\] = nan"):
+        kind([0.0, np.nan, 3.0], R)

@@ -118,8 +118,15 @@ def _knot_times(times: Any, count: int) -> np.ndarray:
             f"expected times of shape ({count},) for {count} keyframes (at least 2), "
             f"got shape {t.shape}"
         )
-    if not np.all(np.isfinite(t)) or np.any(np.diff(t) <= 0):
-        raise InputError("expected finite, strictly increasing keyframe times")
+    if not np.all(np.isfinite(t)):
+        k = int(np.flatnonzero(~np.isfinite(t))[0])
+        raise InputError(f"expected finite keyframe times, got times[{k}] = {t[k]}")
+    if np.any(np.diff(t) <= 0):
+        k = int(np.flatnonzero(np.diff(t) <= 0)[0])
+        raise InputError(
+            f"expected strictly increasing keyframe times, got times[{k + 1}] = "
+            f"{digits(t[k + 1])} after times[{k}] = {digits(t[k])}"
+        )
     return t
 
 
