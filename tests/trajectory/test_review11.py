@@ -63,3 +63,17 @@ def test_bad_keyframe_times_name_the_first_bad_one(kind):
         kind([2.0, 0.5, 3.0], R)
     with pytest.raises(InputError, match=r"expected finite keyframe times, got times\[1\] = nan"):
         kind([0.0, np.nan, 3.0], R)
+
+
+def test_keyframes_of_the_wrong_kind_or_shape_are_named():
+    from posekit import SE3
+    from posekit.trajectory import SE3Spline
+
+    with pytest.raises(InputError, match=r"rotations as an SO3 batch of shape \(K,\), got ndarray"):
+        RotationSpline([0, 1], R.as_matrix()[:2])
+    with pytest.raises(InputError, match=r"rotations as an SO3 batch .*, got shape \(\)"):
+        Slerp([0, 1], R[0])
+    with pytest.raises(
+        InputError, match=r"poses as an SE3 batch of shape \(K,\), got shape \(1, 3\)"
+    ):
+        SE3Spline([0, 1, 2], SE3.from_rotation(R).reshape((1, 3)))

@@ -111,6 +111,13 @@ def _finite(m: np.ndarray) -> None:
         raise InputError(f"expected finite keyframes, got NaN or inf in keyframe {k}")
 
 
+def _keyframes(x: Any, kind: type, name: str) -> None:
+    """Refuse keyframes that are not a ``kind`` batch of shape ``(K,)``, saying what came."""
+    if not isinstance(x, kind) or len(x.shape) != 1:
+        got = f"shape {x.shape}" if isinstance(x, kind) else type(x).__name__
+        raise InputError(f"expected {name} as an {kind.__name__} batch of shape (K,), got {got}")
+
+
 def _knot_times(times: Any, count: int) -> np.ndarray:
     t = as_array(times, (), "times")
     if t.ndim != 1 or t.shape[0] != count or count < 2:
@@ -290,8 +297,7 @@ class RotationSpline:
     """
 
     def __init__(self, times: Any, rotations: SO3, *, boundary: str = "natural") -> None:
-        if not isinstance(rotations, SO3) or len(rotations.shape) != 1:
-            raise InputError("expected rotations as an SO3 batch of shape (K,)")
+        _keyframes(rotations, SO3, "rotations")
         _finite(rotations._m)
         self.times = _knot_times(times, len(rotations))
         self.frames = rotations.frames
@@ -343,8 +349,7 @@ class SE3Spline:
     """
 
     def __init__(self, times: Any, poses: SE3, *, boundary: str = "natural") -> None:
-        if not isinstance(poses, SE3) or len(poses.shape) != 1:
-            raise InputError("expected poses as an SE3 batch of shape (K,)")
+        _keyframes(poses, SE3, "poses")
         _finite(poses._m)
         R = SO3._unchecked(np.ascontiguousarray(poses._m[:, :3, :3]), poses.frames)
         self.rotation = RotationSpline(times, R, boundary=boundary)
@@ -388,8 +393,7 @@ class Slerp:
     C⁰ only (the angular velocity jumps at the keyframes). Exact at every keyframe."""
 
     def __init__(self, times: Any, rotations: SO3) -> None:
-        if not isinstance(rotations, SO3) or len(rotations.shape) != 1:
-            raise InputError("expected rotations as an SO3 batch of shape (K,)")
+        _keyframes(rotations, SO3, "rotations")
         _finite(rotations._m)
         self.times = _knot_times(times, len(rotations))
         self.frames = rotations.frames
