@@ -111,7 +111,7 @@ def _finite(m: np.ndarray) -> None:
         raise InputError(f"expected finite keyframes, got NaN or inf in keyframe {k}")
 
 
-def _keyframes(x: Any, kind: type, name: str) -> None:
+def _keyframes(x: Any, kind: type[SO3] | type[SE3], name: str) -> None:
     """Refuse keyframes that are not a ``kind`` batch of shape ``(K,)``, saying what came."""
     if not isinstance(x, kind) or len(x.shape) != 1:
         got = f"shape {x.shape}" if isinstance(x, kind) else type(x).__name__
