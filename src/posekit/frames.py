@@ -28,7 +28,7 @@ import numpy as np
 
 from posekit._array import as_array
 from posekit._stamped import METHODS, StampedEdge, Step, chain_one, flat, matrix_flat
-from posekit.errors import FrameError, InputError
+from posekit.errors import FrameError, InputError, digits
 from posekit.groups import SE3
 from posekit.groups._base import check_frames, monogram
 from posekit.ops import se3
@@ -46,8 +46,10 @@ class FrameGraph:
     """
 
     def __init__(self, *, buffer: int | None = None) -> None:
-        if buffer is not None and (not isinstance(buffer, int) or buffer < 1):
+        count = isinstance(buffer, int | np.integer) and not isinstance(buffer, bool)
+        if buffer is not None and (not count or buffer < 1):
             raise InputError(f"expected buffer as a number of stamps ≥ 1 or None, got {buffer!r}")
+        buffer = None if buffer is None else int(buffer)
         self._edges: dict[tuple[str, str], np.ndarray] = {}  # (A, B) -> X_AB, both directions
         self._stored: dict[frozenset[str], tuple[str, str]] = {}  # edge -> direction as given
         self._dynamic: dict[frozenset[str], StampedEdge] = {}  # stamped edges (not in _edges)
@@ -93,8 +95,7 @@ class FrameGraph:
         if stamps is None:
             self._put(A, B, X)
         else:
-            edge = StampedEdge((A, B), self._buffer)
-            edge.add(X._m, stamps)
+            edge = self._new_edge(A, B, X, stamps)
             self._dynamic[key] = edge
             self._stored[key] = (A, B)
         self._adjacent.setdefault(A, []).append(B)
@@ -117,11 +118,21 @@ class FrameGraph:
             self._dynamic.pop(key, None)
             self._put(A, B, X)  # paths are unchanged: no cache to clear
             return
-        edge = StampedEdge((A, B), self._buffer)
-        edge.add(X._m, stamps)
+        edge = self._new_edge(A, B, X, stamps)
         self._drop_static(key)
         self._dynamic[key] = edge
         self._stored[key] = (A, B)
+
+    def _new_edge(self, A: str, B: str, X: SE3, stamps: object) -> StampedEdge:
+        """A dynamic edge ``(A, B)`` of the samples ``X`` at ``stamps`` (at least one)."""
+        edge = StampedEdge((A, B), self._buffer)
+        edge.add(X._m, stamps)
+        if len(edge.stamps) == 0:
+            raise InputError(
+                f"expected at least one sample for the dynamic edge {monogram((A, B))}, got "
+                "an empty batch"
+            )
+        return edge
 
     def remove(self, a: str, b: str) -> None:
         """Remove the edge between frames ``a`` and ``b``; frames left without edges disappear."""
@@ -197,7 +208,8 @@ class FrameGraph:
             X_af = self.get(a, fixed, at, method=method, extrapolate=ex)
             X_fc = self.get(fixed, c, source_at, method=method, extrapolate=ex)
             return X_af @ X_fc
-        if at.__class__ in (float, int, np.float64):  # one time: the float path
+        if at.__class__ in (float, np.float64) or (at.__class__ is int and abs(at) < 2**1023):
+            # one time: the float path (a larger int is as_array's refusal below)
             plan = self._plans.get((a, c), ()) or self._plan(a, c)
             if plan is not None:
                 return self._one(plan, float(at), a, c, method, ex)
@@ -217,7 +229,7 @@ class FrameGraph:
             if edge is not None:
                 raise FrameError(
                     f"{monogram(edge.frames)} on the path {' -> '.join(path)} is dynamic "
-                    f"(stamps {edge.stamps[0]:.9g} .. {edge.stamps[-1]:.9g}): give at=time"
+                    f"(stamps {digits(edge.stamps[0])} .. {digits(edge.stamps[-1])}): give at=time"
                 )
         X = self._static_chain(path)
         return SE3._unchecked(X.copy() if len(path) == 2 else X, (a, c))
@@ -428,7 +440,7 @@ class FrameGraph:
             edge = self._dynamic.get(key)
             if edge is not None:
                 t = edge.stamps
-                note += f"  [dynamic: {len(t)} stamps, {t[0]:.6g} .. {t[-1]:.6g}]"
+                note += f"  [dynamic: {len(t)} stamps, {digits(t[0])} .. {digits(t[-1])}]"
             else:
                 shape = self._edges[stored].shape[:-2]
                 note += "  [static]" if self._dynamic else ""

@@ -64,6 +64,9 @@ def test_cartesian_rows_are_poses_and_their_ik(capsys):
         (["--duration", 0], "--duration > 0"),
         (["--duration", 1, "--rate", -5], "--rate > 0"),
         (["--duration", 1, "--profile", "cubic"], "invalid choice"),
+        # review 11: a product past float range crashed in round() (OverflowError)
+        (["--duration", "1e200", "--rate", "1e200"], "expected 2 .. 1e8 samples, got inf"),
+        (["--duration", "1e5", "--rate", "1e5"], "expected 2 .. 1e8 samples, got 10000000001"),
     ],
 )
 def test_usage_errors(capsys, extra, message):
@@ -98,3 +101,31 @@ def test_the_cartesian_path_may_end_on_another_branch_with_the_same_pose(capsys)
     r = puma560()
     np.testing.assert_allclose(r.fk_matrix(q_end), r.fk_matrix(np.radians(q_b[1:])), atol=1e-12)
     assert np.abs(q_end[2] - np.radians(q_b[3])) > 0.1  # the elbow twin (a2 = d4: θ3 ↔ π − θ3)
+
+
+def test_the_no_solution_note_names_every_failed_sample_not_from_the_first_on(capsys):
+    """Review 11: the screw path of docs/cli.md fails at samples 11..16 only (beyond reach)
+    and is solved again from 17; the note said "from sample 11", as if every later row held
+    NaN. It now counts the failed samples and names their runs."""
+    rc, out, err = run(capsys, "traj", "puma560", "--from", 0, -40, 60, 10, 30, 45,
+                       "--to", 20, -60, 100, -30, 60, -45, "--duration", 1, "--rate", 20,
+                       "--cartesian", "screw")  # fmt: skip
+    assert rc == 0
+    q = csv(out)[:, 8:]
+    failed = np.flatnonzero(np.isnan(q).any(axis=1))
+    np.testing.assert_array_equal(failed, np.arange(11, 17))  # the case: a gap, then solved
+    assert "no IK solution within the limits at 6 of 21 samples: 11..16 (beyond_reach)" in err
+    assert "from sample" not in err
+
+
+@pytest.mark.parametrize("extra", [[], ["--cartesian", "decoupled"]], ids=["joint", "cartesian"])
+def test_a_start_outside_the_joint_limits_is_noted(capsys, extra):
+    """Review 11: the Panda's joint 4 lies in [-176, -4] deg; from all zeros the Cartesian
+    path's first row came out as some other (in-limits) configuration, and the joint path
+    ran outside the limits, with no word on stderr. Now a note names the joint."""
+    rc, out, err = run(capsys, "traj", "panda", "--from", 0, 0, 0, 0, 0, 0, 0,
+                       "--to", 10, -30, 10, -110, 10, 100, 30, "--duration", 1, "--rate", 4,
+                       *extra)  # fmt: skip
+    assert rc == 0 and csv(out).shape[0] == 5
+    assert "--from is outside the joint limits: q4 = 0 is not in [-176" in err
+    assert "--to is outside" not in err

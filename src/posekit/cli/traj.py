@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from pathlib import Path
 from typing import Any
@@ -55,9 +56,12 @@ def register(sub: Any) -> None:
 def _times(duration: float, rate: float) -> np.ndarray:
     if not (np.isfinite(duration) and duration > 0 and np.isfinite(rate) and rate > 0):
         raise UsageError(f"expected --duration > 0 and --rate > 0, got {duration:g} and {rate:g}")
-    n = round(duration * rate) + 1
+    steps = duration * rate
+    n = round(steps) + 1 if steps < 10**8 else steps + 1  # inf (past float range) stays inf
     if n < 2 or n > 10**8:
-        raise UsageError(f"expected 2 .. 1e8 samples, got {n} (duration × rate + 1)")
+        got = f"{n:.0f}" if math.isfinite(n) else "inf"
+        raise UsageError(f"expected 2 .. 1e8 samples, got {got} (duration × rate + 1)")
+    n = int(n)
     if abs((n - 1) - duration * rate) > 1e-9 * duration * rate:  # the rate had to round
         step = duration / (n - 1)
         print(
@@ -86,15 +90,36 @@ def _cartesian(
     res = ik_path(r, X, q0)
     k = 1.0 if args.radians else 180.0 / np.pi
     if not res.success.all():
-        bad = int(np.flatnonzero(~res.success)[0])
-        print(f"posekit: note: no IK solution within the limits from sample {bad} "
-              f"({res.reason[bad]}); those rows hold NaN joint angles", file=sys.stderr)  # fmt: skip
+        bad = np.flatnonzero(~res.success)
+        why = ", ".join(dict.fromkeys(str(r) for r in res.reason[bad]))  # in order, once each
+        print(f"posekit: note: no IK solution within the limits at {len(bad)} of {len(t)} "
+              f"samples: {_runs(bad)} ({why}); those rows hold NaN joint angles",
+              file=sys.stderr)  # fmt: skip
     if res.jumps.size:
         print(
             f"posekit: note: the joints jump at samples {res.jumps.tolist()[:10]}", file=sys.stderr
         )
     pose = np.column_stack([X.translation, X.rotation.as_quat()])
     return np.column_stack([t, pose, res.q * k])
+
+
+def _note_limits(r: Any, q: np.ndarray, flag: str, radians: bool) -> None:
+    """A note on stderr naming the first joint of ``q`` (radians) outside ``r``'s limits."""
+    lo, hi = r.qlim
+    out = np.flatnonzero((q < lo - 1e-12) | (q > hi + 1e-12))
+    if out.size == 0:
+        return
+    j = int(out[0])
+    k, unit = (1.0, "rad") if radians or not r.revolute[j] else (180.0 / np.pi, "deg")
+    print(f"posekit: note: {flag} is outside the joint limits: q{j + 1} = {q[j] * k:.6g} is not in "
+          f"[{lo[j] * k:.6g}, {hi[j] * k:.6g}] {unit}", file=sys.stderr)  # fmt: skip
+
+
+def _runs(idx: np.ndarray, most: int = 5) -> str:
+    """Sorted sample indices as runs, ``"11..16, 20"`` (the first ``most`` runs, then ``...``)."""
+    cut = np.flatnonzero(np.diff(idx) != 1) + 1
+    runs = [f"{r[0]}..{r[-1]}" if len(r) > 1 else f"{r[0]}" for r in np.split(idx, cut)]
+    return ", ".join(runs[:most]) + (", ..." if len(runs) > most else "")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -108,6 +133,8 @@ def run(args: argparse.Namespace) -> int:
     t = _times(
         float(numbers([args.duration], "--duration")[0]), float(numbers([args.rate], "--rate")[0])
     )
+    for flag, q in (("--from", q0[0]), ("--to", q1[0])):
+        _note_limits(r, q, flag, args.radians)
     joints = joint_columns(r)
     if args.cartesian:
         data = _cartesian(args, r, q0[0], q1[0], t)

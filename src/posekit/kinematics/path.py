@@ -2,14 +2,19 @@
 
 For a robot with a closed form (a ``robot.ik(X)`` that returns every branch with masks, as
 :meth:`Puma560.ik`), all branches of all samples are solved in one batch; the walk then keeps
-the current branch while it stays inside the limits and moves less than ``max_step`` (rad,
-any joint) per sample, and elsewhere takes the in-limits branch nearest (wrapped, max over
-joints) to the previous configuration. A change of branch with a small step is a continuous
-crossing (through a singularity: the branch labels swap there); a larger step is a jump, and
-it is *unavoidable* where the previous branch has no in-limits solution. Angles are
-unwrapped along the path (no 2π jumps), then shifted per joint by a multiple of 2π to start
-nearest ``q_start`` (else to fit the joint limits on the most samples); samples whose
-unwrapped angles leave the limits are reported as ``"joint_limit"``.
+the current branch while it stays inside the limits, moves less than ``max_step`` (rad,
+any joint) per sample and does not turn back where another branch goes straight on (two
+branches cross at a singularity, where their labels swap), and elsewhere takes the in-limits
+branch nearest (wrapped, max over joints) to the previous configuration; of several within
+``max_step`` of it, the one nearest the straight continuation of the last two samples. A
+change of branch with a small step is a continuous crossing (through a singularity); a
+larger step is a jump, and it is *unavoidable* where the previous branch has no in-limits
+solution. At a wrist singularity the angle the closed form leaves free (the Puma's theta4,
+the UR's theta6) is taken from the last solution before it (``q_start`` before the first),
+so it holds still along the self-motion instead of snapping to 0. Angles are unwrapped
+along the path (no 2π jumps), then shifted per joint by a multiple of 2π to start nearest
+``q_start`` (else to fit the joint limits on the most samples); samples whose unwrapped
+angles leave the limits are reported as ``"joint_limit"``.
 
 Other robots use ``robot.ik_numeric`` sample by sample, each warm-started from the previous
 solution (``restarts=0`` first, the solver's default restarts only where that fails, drawn
@@ -31,6 +36,7 @@ from posekit.groups import SE3
 __all__ = ["IKPathResult", "ik_path"]
 
 _TWO_PI = 2.0 * math.pi
+_STRAIGHT = 1e-9  # rad: a slot's deviation from its straight continuation that is no turn
 
 
 @dataclass(frozen=True)
@@ -105,11 +111,37 @@ def _targets(robot: Any, X: Any) -> Any:
     if isinstance(X, list | tuple) and X and all(isinstance(x, SE3) for x in X):
         X = SE3.stack(X)  # a list of poses: one path (labels must agree)
     m = X._m if isinstance(X, SE3) else as_array(X, (4, 4), "a path of poses X")
-    if m.ndim != 3 or m.shape[-2:] != (4, 4) or len(m) < 1:
+    if m.ndim != 3 or m.shape[-2:] != (4, 4):
         raise InputError(
             f"expected a path of poses (T, 4, 4) or an SE3 of shape (T,), got {m.shape}"
         )
     return X if isinstance(X, SE3) else m
+
+
+def _turns_back(q: np.ndarray, ok: np.ndarray, b: int) -> np.ndarray:
+    """``(T,)`` bool: samples ``t >= 2`` where another in-limits slot lies nearer the straight
+    continuation ``2 q[t-1, b] - q[t-2, b]`` of slot ``b`` than half of ``b``'s own distance
+    to it: ``b`` turns back where two slots cross (a singularity, where the closed form's
+    labels swap) and the other slot goes on. Only rows where a joint of ``b`` turns (off its
+    continuation by over ``_STRAIGHT`` rad and over a quarter of its own step; turning back
+    at a crossing, about twice the step) are compared: on a smooth path, a few."""
+    out = np.zeros(len(q), dtype=bool)
+    if len(q) < 3:
+        return out
+    qb = q[:, b]
+    ahead = 2.0 * qb[1:-1] - qb[:-2]
+    with np.errstate(invalid="ignore"):
+        off = np.abs(np.remainder(qb[2:] - ahead + math.pi, _TWO_PI) - math.pi)
+        step = np.abs(np.remainder(qb[2:] - qb[1:-1] + math.pi, _TWO_PI) - math.pi)
+        turn = np.any((off > _STRAIGHT) & (off > 0.25 * step), axis=1)  # NaN: a break already
+        rows = np.flatnonzero(turn)
+        own = np.max(off[rows], axis=1)
+        if rows.size:
+            other = _dist(q[rows + 2], ahead[rows, None, :])  # (r, 8)
+            other[~ok[rows + 2]] = np.inf
+            other[:, b] = np.inf
+            out[rows + 2] = np.min(other, axis=1) < 0.5 * own
+    return out
 
 
 def _walk(q: np.ndarray, ok: np.ndarray, start: np.ndarray | None, max_step: float) -> np.ndarray:
@@ -125,6 +157,7 @@ def _walk(q: np.ndarray, ok: np.ndarray, start: np.ndarray | None, max_step: flo
             bad = ~ok[:, b]
             qb = np.ascontiguousarray(q[:, b])  # one strided copy, then contiguous passes
             bad[1:] |= _over(qb[1:], qb[:-1], max_step)
+            bad |= _turns_back(q, ok, b)
             got = breaks[b] = np.flatnonzero(bad)
         return got
 
@@ -146,8 +179,12 @@ def _walk(q: np.ndarray, ok: np.ndarray, start: np.ndarray | None, max_step: flo
             continue
         if prev is None:
             b = int(np.argmax(cand))  # the first in-limits branch
-        else:
+        else:  # nearest the last sample; of several continuous ones, nearest its continuation
             d = np.where(cand, _dist(q[t], prev), np.inf)
+            near = d <= max_step
+            if t >= 2 and choice[t - 1] >= 0 and choice[t - 2] >= 0 and near.sum() > 1:
+                ahead = 2.0 * q[t - 1, choice[t - 1]] - q[t - 2, choice[t - 2]]
+                d = np.where(near, _dist(q[t], ahead), np.inf)
             b = int(np.argmin(d))
         choice[t], prev, t = b, q[t, b], t + 1
     return choice
@@ -191,12 +228,46 @@ def _indices(mask: np.ndarray) -> np.ndarray:
     return np.flatnonzero(mask)
 
 
+def _follow_wrist(
+    robot: Any, X: Any, res: Any, q: np.ndarray, ok: np.ndarray, choice: np.ndarray,
+    q_start: np.ndarray | None, max_step: float,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
+    """Samples with a wrist-singular slot solved again with ``q_ref`` = the solution of the
+    last non-singular sample before them (``q_start`` before the first), so the free angle
+    (the Puma's theta4, the UR's theta6; else 0) holds still along the self-motion; then the
+    walk again. Without a reference (no earlier solution, no ``q_start``) a sample stays."""
+    sing = np.asarray(res.singular_wrist).any(axis=-1)
+    if not sing.any():
+        return q, ok, choice
+    T = len(q)
+    rows = np.arange(T)
+    sel = q[rows, np.maximum(choice, 0)]
+    anchor = (choice >= 0) & ~sing
+    last = np.maximum.accumulate(np.where(anchor, rows, -1))  # the last anchor at or before
+    before = np.concatenate([[-1], last[:-1]])
+    has = before >= 0
+    ref = sel[np.maximum(before, 0)]
+    if q_start is not None:
+        ref[~has] = q_start
+        has[:] = True
+    idx = np.flatnonzero(sing & has)
+    if idx.size == 0:
+        return q, ok, choice
+    m = X._m if isinstance(X, SE3) else X
+    again = robot.ik(SE3._unchecked(m[idx], X.frames) if isinstance(X, SE3) else m[idx],
+                     q_ref=ref[idx])  # fmt: skip
+    q, ok = q.copy(), ok.copy()
+    q[idx], ok[idx] = np.asarray(again.q), np.asarray(again.within_limits)
+    return q, ok, _walk(q, ok, q_start, max_step)
+
+
 def _closed_form(
     robot: Any, X: Any, q_start: np.ndarray | None, max_step: float, tol: float
 ) -> IKPathResult:
     res = robot.ik(X)
     q, ok = np.asarray(res.q), np.asarray(res.within_limits)
     choice = _walk(q, ok, q_start, max_step)
+    q, ok, choice = _follow_wrist(robot, X, res, q, ok, choice, q_start, max_step)
     T = len(q)
     rows = np.arange(T)
     found = choice >= 0

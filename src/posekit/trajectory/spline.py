@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 
 from posekit._array import as_array
-from posekit.errors import InputError
+from posekit.errors import InputError, digits
 from posekit.groups import SE3, SO3
 from posekit.ops import so3, so3_lie
 
@@ -111,6 +111,13 @@ def _finite(m: np.ndarray) -> None:
         raise InputError(f"expected finite keyframes, got NaN or inf in keyframe {k}")
 
 
+def _keyframes(x: Any, kind: type[SO3] | type[SE3], name: str) -> None:
+    """Refuse keyframes that are not a ``kind`` batch of shape ``(K,)``, saying what came."""
+    if not isinstance(x, kind) or len(x.shape) != 1:
+        got = f"shape {x.shape}" if isinstance(x, kind) else type(x).__name__
+        raise InputError(f"expected {name} as an {kind.__name__} batch of shape (K,), got {got}")
+
+
 def _knot_times(times: Any, count: int) -> np.ndarray:
     t = as_array(times, (), "times")
     if t.ndim != 1 or t.shape[0] != count or count < 2:
@@ -118,8 +125,15 @@ def _knot_times(times: Any, count: int) -> np.ndarray:
             f"expected times of shape ({count},) for {count} keyframes (at least 2), "
             f"got shape {t.shape}"
         )
-    if not np.all(np.isfinite(t)) or np.any(np.diff(t) <= 0):
-        raise InputError("expected finite, strictly increasing keyframe times")
+    if not np.all(np.isfinite(t)):
+        k = int(np.flatnonzero(~np.isfinite(t))[0])
+        raise InputError(f"expected finite keyframe times, got times[{k}] = {t[k]}")
+    if np.any(np.diff(t) <= 0):
+        k = int(np.flatnonzero(np.diff(t) <= 0)[0])
+        raise InputError(
+            f"expected strictly increasing keyframe times, got times[{k + 1}] = "
+            f"{digits(t[k + 1])} after times[{k}] = {digits(t[k])}"
+        )
     return t
 
 
@@ -204,7 +218,9 @@ class _Cubic:
         if flat.size and not (flat.min() >= lo and flat.max() <= hi):
             out = flat[(flat < lo) | (flat > hi)]
             if out.size:
-                raise InputError(f"expected times within [{lo:g}, {hi:g}], got {out[0]:g}")
+                raise InputError(
+                    f"expected times within [{digits(lo)}, {digits(hi)}], got {digits(out[0])}"
+                )
         i = np.searchsorted(self.t, flat, side="right") - 1
         i = np.minimum(i, len(self.t) - (2 if order else 1))
         i = np.maximum(i, 0)  # NaN times sort last: any interval, τ stays NaN
@@ -281,8 +297,7 @@ class RotationSpline:
     """
 
     def __init__(self, times: Any, rotations: SO3, *, boundary: str = "natural") -> None:
-        if not isinstance(rotations, SO3) or len(rotations.shape) != 1:
-            raise InputError("expected rotations as an SO3 batch of shape (K,)")
+        _keyframes(rotations, SO3, "rotations")
         _finite(rotations._m)
         self.times = _knot_times(times, len(rotations))
         self.frames = rotations.frames
@@ -334,8 +349,7 @@ class SE3Spline:
     """
 
     def __init__(self, times: Any, poses: SE3, *, boundary: str = "natural") -> None:
-        if not isinstance(poses, SE3) or len(poses.shape) != 1:
-            raise InputError("expected poses as an SE3 batch of shape (K,)")
+        _keyframes(poses, SE3, "poses")
         _finite(poses._m)
         R = SO3._unchecked(np.ascontiguousarray(poses._m[:, :3, :3]), poses.frames)
         self.rotation = RotationSpline(times, R, boundary=boundary)
@@ -379,8 +393,7 @@ class Slerp:
     C⁰ only (the angular velocity jumps at the keyframes). Exact at every keyframe."""
 
     def __init__(self, times: Any, rotations: SO3) -> None:
-        if not isinstance(rotations, SO3) or len(rotations.shape) != 1:
-            raise InputError("expected rotations as an SO3 batch of shape (K,)")
+        _keyframes(rotations, SO3, "rotations")
         _finite(rotations._m)
         self.times = _knot_times(times, len(rotations))
         self.frames = rotations.frames
