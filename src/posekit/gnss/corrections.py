@@ -14,6 +14,7 @@ import numpy as np
 from posekit._array import as_array
 from posekit.errors import InputError
 from posekit.gnss.ephemeris import OMEGA_E, C
+from posekit.gnss.time import broadcast_batch
 
 __all__ = [
     "F_L1",
@@ -64,6 +65,7 @@ def klobuchar_delay(
     g = as_array(llh, (3,), "llh")
     ae = as_array(azel, (2,), "azel")
     t = as_array(tow, (), "tow")
+    broadcast_batch(("tow", t), ("llh", g, 1), ("azel", ae, 1))
     lat, lon = _radians(g[..., 0], degrees) / np.pi, _radians(g[..., 1], degrees) / np.pi
     az, el = _radians(ae[..., 0], degrees), _radians(ae[..., 1], degrees) / np.pi
     return klobuchar_semicircles(coef, t, lat, lon, np.cos(az), np.sin(az), el)
@@ -115,6 +117,7 @@ def saastamoinen_delay(
     check_humidity(humidity)
     g = as_array(llh, (3,), "llh")
     el = _radians(as_array(elevation, (), "elevation"), degrees)
+    broadcast_batch(("llh", g, 1), ("elevation", el))
     return saastamoinen_radians(_radians(g[..., 0], degrees), g[..., 2], el, np.sin(el), humidity)
 
 
@@ -148,6 +151,7 @@ def iono_free(p1: object, p2: object, f1: float = F_L1, f2: float = F_L2) -> np.
     """The first-order ionosphere-free combination ``(f1² P1 − f2² P2)/(f1² − f2²)`` (m)."""
     a = as_array(p1, (), "p1")
     b = as_array(p2, (), "p2")
+    broadcast_batch(("p1", a), ("p2", b))
     g = (f1 / f2) ** 2
     return (g * a - b) / (g - 1.0)
 

@@ -18,9 +18,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from posekit._array import as_array
 from posekit.errors import InputError
 from posekit.gnss.rinex_nav import Ephemerides
-from posekit.gnss.time import SECONDS_PER_WEEK, wrap_half_week
+from posekit.gnss.time import SECONDS_PER_WEEK, broadcast_batch, whole_numbers, wrap_half_week
 
 __all__ = [
     "CLOCK_FIELDS",
@@ -82,8 +83,10 @@ def select(
     the week that puts it nearest ``toc`` (:func:`toe_time`). ``prn (S,)``, ``week, tow (T,)``.
     """
     check_max_age(max_age)
-    prn = np.atleast_1d(_integers(prn, "prn"))
-    t = np.atleast_1d(_integers(week, "week") * SECONDS_PER_WEEK + np.asarray(tow, dtype=float))
+    prn = np.atleast_1d(whole_numbers(prn, "prn"))
+    w, s = whole_numbers(week, "week"), as_array(tow, (), "tow")
+    broadcast_batch(("week", w), ("tow", s))
+    t = np.atleast_1d(w * SECONDS_PER_WEEK + s)
     if prn.ndim != 1 or t.ndim != 1:
         raise InputError(
             f"expected prn of shape (S,) and week, tow of shape (T,), got {prn.shape} and {t.shape}"
@@ -105,17 +108,6 @@ def select(
         best = np.where((d_hi <= d_lo) & ok_hi | ~ok_lo, hi, lo)
         out[:, j] = np.where(ok_lo | ok_hi, cand[best], -1)
     return out
-
-
-def _integers(x: object, name: str) -> np.ndarray:
-    """``x`` as int64 where every value is a whole number, else :class:`InputError` (a week of
-    1316.5 was truncated to 1316, a PRN "G03" was int()'s bare ValueError)."""
-    a = np.asarray(x)
-    if a.dtype.kind in "iu":
-        return a.astype(np.int64)
-    if a.dtype.kind != "f" or not np.all(np.isfinite(a) & (a == np.round(a))):
-        raise InputError(f"expected {name} as whole numbers, got {x!r}")
-    return a.astype(np.int64)
 
 
 def toe_time(nav: Ephemerides) -> np.ndarray:
@@ -205,8 +197,17 @@ def clock_from_fields(clock: list[np.ndarray], w: np.ndarray, s: np.ndarray) -> 
 
 def clock_polynomial(nav: Ephemerides, index: object, week: object, tow: object) -> np.ndarray:
     """The clock polynomial ``af0 + af1 (t − toc) + af2 (t − toc)²`` (s) alone, no relativity."""
-    clock = gather_fields(nav, np.asarray(index, dtype=np.int64), CLOCK_FIELDS)
-    return clock_from_fields(clock, np.asarray(week, dtype=np.int64), np.asarray(tow, float))
+    idx, w, s = _times(index, week, tow)
+    return clock_from_fields(gather_fields(nav, idx, CLOCK_FIELDS), w, s)
+
+
+def _times(index: object, week: object, tow: object) -> tuple[np.ndarray, ...]:
+    """``index`` and ``week`` as int64 (whole numbers, else InputError), ``tow`` as float64;
+    their shapes must broadcast (else an InputError naming them)."""
+    idx, w = whole_numbers(index, "ephemeris index"), whole_numbers(week, "week")
+    s = as_array(tow, (), "tow")
+    broadcast_batch(("index", idx), ("week", w), ("tow", s))
+    return idx, w, s
 
 
 def satellite_state(nav: Ephemerides, index: object, week: object, tow: object) -> SatelliteState:
@@ -216,9 +217,7 @@ def satellite_state(nav: Ephemerides, index: object, week: object, tow: object) 
     is in the ECEF frame *at that time* (the Sagnac rotation to the receive time is the
     caller's, see :func:`posekit.gnss.corrections.sagnac_rotate`).
     """
-    idx = np.asarray(index, dtype=np.int64)
-    w = np.asarray(week, dtype=np.int64)
-    s = np.asarray(tow, dtype=float)
+    idx, w, s = _times(index, week, tow)
     return state_from_fields(gather_fields(nav, idx, STATE_FIELDS), w, s, rates=True)
 
 

@@ -26,6 +26,7 @@ __all__ = [
     "gps_from_calendar",
     "gps_from_calendar_one",
     "seconds_between",
+    "whole_numbers",
     "wrap_half_week",
 ]
 
@@ -74,6 +75,9 @@ def gps_from_calendar(
     for name, v in zip(("year", "month", "day", "hour", "minute"), ints, strict=True):
         if v.dtype.kind not in "iuf" or (v.dtype.kind == "f" and not np.all(np.mod(v, 1) == 0)):
             raise InputError(f"expected an integer {name}, got {v!r}")
+    s = as_array(second, (), "second")
+    fields = ("year", "month", "day", "hour", "minute")
+    broadcast_batch(*zip(fields, ints, strict=True), ("second", s))
     y, mo, d, h, mi = (v.astype(np.int64) for v in ints)
     y = np.where(y < 80, y + 2000, np.where(y < 100, y + 1900, y))
     if np.any((mo < 1) | (mo > 12) | (d < 1) | (d > 31)):
@@ -90,7 +94,6 @@ def gps_from_calendar(
         raise InputError(f"expected a day within its month, got {when}")
     days = _days_from_civil(y, mo, d) - _GPS_EPOCH_DAYS
     week = np.floor_divide(days, 7)
-    s = as_array(second, (), "second")
     tow = (days - 7 * week) * 86400.0 + h * 3600.0 + mi * 60.0 + s
     week, tow = _into_week(week, tow)
     return np.broadcast_arrays(week, tow)  # type: ignore[return-value]
@@ -140,9 +143,34 @@ def _into_week(week: np.ndarray, tow: np.ndarray) -> tuple[np.ndarray, np.ndarra
     return week + carry.astype(np.int64), tow
 
 
+def whole_numbers(x: object, name: str) -> np.ndarray:
+    """``x`` as int64 where every value is a whole number, else :class:`InputError` (a week of
+    1316.5 was truncated to 1316, a PRN "G03" was int()'s bare ValueError, "3" was 3)."""
+    a = np.asarray(x)
+    if a.dtype.kind in "iu":
+        return a.astype(np.int64)
+    if a.dtype.kind != "f" or not np.all(np.isfinite(a) & (a == np.round(a))):
+        raise InputError(f"expected {name} as whole numbers, got {x!r}")
+    return a.astype(np.int64)
+
+
+def broadcast_batch(
+    *named: tuple[str, np.ndarray] | tuple[str, np.ndarray, int],
+) -> tuple[int, ...]:
+    """The broadcast batch shape of the arrays, or an :class:`InputError` naming each and its
+    shape. Each is ``(name, array)`` or ``(name, array, k)``, its last ``k`` axes not batch."""
+    batches = [a.shape[: a.ndim - (k[0] if k else 0)] for _, a, *k in named]
+    try:
+        return np.broadcast_shapes(*batches)
+    except ValueError:
+        shapes = ", ".join(f"{name} {a.shape}" for name, a, *_ in named)
+        raise InputError(f"expected batch shapes that broadcast together, got {shapes}") from None
+
+
 def seconds_between(week: object, tow: object, week0: object, tow0: object) -> np.ndarray:
-    """``t − t0`` in seconds for GPS times given as (week, tow), without loss of precision."""
-    dw = np.asarray(week, dtype=np.int64) - np.asarray(week0, dtype=np.int64)
+    """``t − t0`` in seconds for GPS times given as (week, tow), without loss of precision;
+    the weeks must be whole numbers."""
+    dw = whole_numbers(week, "week") - whole_numbers(week0, "week0")
     return dw * SECONDS_PER_WEEK + (np.asarray(tow, float) - np.asarray(tow0, float))
 
 
