@@ -10,11 +10,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from gnss_helpers import OBS
 from posekit import InputError
 from posekit.gnss import (
     gps_from_calendar,
     iono_free,
     klobuchar_delay,
+    read_obs,
     saastamoinen_delay,
     satellite_state,
     seconds_between,
@@ -115,3 +117,51 @@ def test_the_corrections_still_broadcast_as_numpy_does(nav):
     np.testing.assert_array_equal(d[0], d[1])
     assert iono_free(np.ones((2, 1)), np.ones(3)).shape == (2, 3)
     assert saastamoinen_delay(np.zeros((2, 1, 3)), np.full(3, 0.5)).shape == (2, 3)
+
+
+# --- RINEX: observation types inside an event record -------------------------------------------
+def _with_event(tmp_path, types_line: str):
+    """The 0759 file with an event record (flag 4, "header information follows") after its first
+    epoch, declaring ``types_line``, the second epoch's values written in the order C1 L1 P2 L2."""
+    src = OBS.read_text().splitlines(keepends=True)
+    end = next(i for i, line in enumerate(src) if "END OF HEADER" in line) + 1
+    n1 = int(src[end][29:32])
+    n2 = int(src[end + 1 + n1][29:32])
+    second = src[end + 1 + n1 : end + 2 + n1 + n2]
+
+    def reordered(line: str) -> str:
+        f = [line.rstrip("\n")[i : i + 16].ljust(16) for i in range(0, 64, 16)]
+        return (f[1] + f[0] + f[3] + f[2]).rstrip() + "\n"
+
+    event = " 05  4  2  0  0 15.0000000  4  1\n" + types_line
+    lines = src[: end + 1 + n1] + [event, second[0]] + [reordered(s) for s in second[1:]]
+    path = tmp_path / "event.05o"
+    path.write_text("".join(lines))
+    return path
+
+
+def test_observation_types_changed_by_an_event_record_are_refused(tmp_path):
+    """They were read past, so the second epoch's L1 phase (56072048.441 cycles) came out as its
+    C1 pseudorange: every value after the event under another code's name."""
+    new = f"{'     4    C1    L1    P2    L2':60}# / TYPES OF OBSERV\n"
+    with pytest.raises(InputError, match=r"event\.05o, line \d+: .*L1 C1 L2 P2.*C1 L1 P2 L2"):
+        read_obs(_with_event(tmp_path, new))
+
+
+def test_an_event_record_repeating_the_header_types_still_reads(tmp_path, obs):
+    same = f"{'     4    L1    C1    L2    P2':60}# / TYPES OF OBSERV\n"
+    path = _with_event(tmp_path, same)
+    text = path.read_text().splitlines(keepends=True)  # values back in the header's order
+    end = next(i for i, line in enumerate(text) if "END OF HEADER" in line) + 1
+    n1 = int(text[end][29:32])
+    start = end + 1 + n1 + 3  # past the event's two lines and the second epoch line
+    n2 = int(text[start - 1][29:32])
+    for k in range(start, start + n2):
+        f = [text[k].rstrip("\n")[i : i + 16].ljust(16) for i in range(0, 64, 16)]
+        text[k] = (f[1] + f[0] + f[3] + f[2]).rstrip() + "\n"
+    path.write_text("".join(text))
+    o = read_obs(path)
+    assert len(o) == 2
+    j, k = o.satellites.index("G03"), obs.satellites.index("G03")
+    assert o.data["C1"][1, j] == obs.data["C1"][1, k] == 24795930.671
+    assert o.data["L1"][1, j] == obs.data["L1"][1, k]

@@ -3,7 +3,7 @@
 Streamed line by line. Header: approximate position, antenna offsets (H/E/N), observation
 types (``# / TYPES OF OBSERV`` in 2.x, ``SYS / # / OBS TYPES`` in 3.x), interval, leap seconds,
 time system. Epochs with flag 0 or 1 are read; event records (flags 2-5) are skipped with their
-header lines, and flag 6 (cycle-slip records, laid out like observations) is read past. Other
+header lines (observation types declared there must be the header's, else InputError), and flag 6 (cycle-slip records, laid out like observations) is read past. Other
 constellations (GLONASS, Galileo, ...) are read past and counted in ``skipped``. Missing values
 are NaN: blank fields and values written as 0.0 ("missing observations are written as 0.0 or
 blanks", RINEX 2.11 Table A2; the 3.0x documents say the same). Observation epochs are taken
@@ -169,8 +169,7 @@ def _epochs_v2(lines: Lines, header: ObsHeader) -> list[tuple[int, float, int, d
         flag = integer(line[26:29] or "0", lines, "the epoch flag")
         n = integer(line[29:32], lines, "the number of satellites")
         if 1 < flag < 6:  # an event: n header lines follow
-            for _ in range(n):
-                lines.next("the lines of an event record")
+            _event_lines(lines, n, header)
             continue
         sats = _sat_list_v2(line, lines, n)
         week, tow = _epoch_time(line[0:26], lines, 2)
@@ -216,9 +215,8 @@ def _epochs_v3(lines: Lines, header: ObsHeader) -> list[tuple[int, float, int, d
             raise lines.error("expected an epoch line starting with '>'", line)
         flag = integer(line[31:32] or "0", lines, "the epoch flag")
         n = integer(line[32:35], lines, "the number of satellites")
-        if flag > 1:
-            for _ in range(n):
-                lines.next("the lines of an event record")
+        if flag > 1:  # an event (n header lines) or cycle slips (n satellite lines): read past
+            _event_lines(lines, n, header)
             continue
         week, tow = _epoch_time(line[1:29], lines, 3)
         values = {}
@@ -229,6 +227,27 @@ def _epochs_v3(lines: Lines, header: ObsHeader) -> list[tuple[int, float, int, d
             values[sat] = [_value(text[3 + 16 * i : 17 + 16 * i], lines) for i in range(count)]
         out.append((week, tow, flag, values))
     return out
+
+
+def _event_lines(lines: Lines, n: int, header: ObsHeader) -> None:
+    """Read past the ``n`` lines of an event record. Observation types declared there (flag 4,
+    "header information follows") must be the header's: the values that follow are read in
+    the header's order, so other types would put them under other codes' names."""
+    types: dict[str, list[str]] = {}
+    pending: tuple[str, int] | None = None
+    for _ in range(n):
+        line = lines.next("the lines of an event record")
+        if label(line) in ("# / TYPES OF OBSERV", "SYS / # / OBS TYPES"):
+            pending = _obs_types(line, lines, header.version, types, pending)
+    for system, codes in types.items():
+        if pending is None and tuple(codes) == header.obs_types.get(system):
+            continue
+        was = " ".join(header.obs_types.get(system, ())) or "none"
+        raise lines.error(
+            f"expected the header's observation types for system {system} ({was}) in an event "
+            "record; types that change inside the file are not supported",
+            " ".join(codes),
+        )
 
 
 def _epoch_time(text: str, lines: Lines, version: int) -> tuple[int, float]:
