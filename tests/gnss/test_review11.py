@@ -7,6 +7,8 @@ silently; batch shapes that do not broadcast raised numpy's bare ValueError.
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 
@@ -21,6 +23,7 @@ from posekit.gnss import (
     satellite_state,
     seconds_between,
     select,
+    solve_position,
 )
 from posekit.gnss.ephemeris import clock_polynomial
 
@@ -165,3 +168,36 @@ def test_an_event_record_repeating_the_header_types_still_reads(tmp_path, obs):
     j, k = o.satellites.index("G03"), obs.satellites.index("G03")
     assert o.data["C1"][1, j] == obs.data["C1"][1, k] == 24795930.671
     assert o.data["L1"][1, j] == obs.data["L1"][1, k]
+
+
+# --- solve_position's arguments -------------------------------------------------------------
+def _geometry():
+    rng = np.random.default_rng(7)
+    x = np.array([-3976219.5, 3382372.5, 3652513.0])
+    u = rng.normal(size=(7, 3)) + 2.0 * x / np.linalg.norm(x)  # above the horizon, mostly
+    S = x + 2.2e7 * u / np.linalg.norm(u, axis=-1, keepdims=True)
+    return S, np.linalg.norm(S - x, axis=-1) + 1234.5
+
+
+@pytest.mark.parametrize("shape", [(6,), (2, 6), (7, 2)])
+def test_solve_position_names_weights_of_the_wrong_shape(shape):
+    """Weights (6,) for 7 pseudoranges raised numpy's "operands could not be broadcast"."""
+    S, rho = _geometry()
+    with pytest.raises(InputError, match=rf"weights.*{re.escape(str(shape))}"):
+        solve_position(S, rho, weights=np.ones(shape))
+
+
+def test_solve_position_takes_weights_that_broadcast():
+    S, rho = _geometry()
+    a = solve_position(S, rho)
+    for w in (1.0, np.ones(7), np.ones((1, 7))):
+        b = solve_position(S, rho, weights=w)
+        np.testing.assert_array_equal(np.reshape(b.position, (-1, 3))[0], a.position)
+
+
+@pytest.mark.parametrize("bad", ["wgs84", None, 6378137.0])
+def test_solve_position_refuses_an_ellipsoid_that_is_not_one(bad):
+    """ellipsoid="wgs84" was an AttributeError ('str' object has no attribute 'a')."""
+    S, rho = _geometry()
+    with pytest.raises(TypeError, match="expected ellipsoid as a posekit Ellipsoid"):
+        solve_position(S, rho, ellipsoid=bad)

@@ -3,12 +3,12 @@
 Streamed line by line. Header: approximate position, antenna offsets (H/E/N), observation
 types (``# / TYPES OF OBSERV`` in 2.x, ``SYS / # / OBS TYPES`` in 3.x), interval, leap seconds,
 time system. Epochs with flag 0 or 1 are read; event records (flags 2-5) are skipped with their
-header lines (observation types declared there must be the header's, else InputError), and flag 6 (cycle-slip records, laid out like observations) is read past. Other
-constellations (GLONASS, Galileo, ...) are read past and counted in ``skipped``. Missing values
-are NaN: blank fields and values written as 0.0 ("missing observations are written as 0.0 or
-blanks", RINEX 2.11 Table A2; the 3.0x documents say the same). Observation epochs are taken
-on the GPS time scale (the GPS receivers' RINEX default; ``TIME OF FIRST OBS`` must say
-``GPS``).
+header lines (observation types declared there must be the header's, else InputError), and
+flag 6 (cycle-slip records, laid out like observations) is read past. Other constellations
+(GLONASS, Galileo, ...) are read past and counted in ``skipped``. Missing values are NaN:
+blank fields and values written as 0.0 ("missing observations are written as 0.0 or blanks",
+RINEX 2.11 Table A2; the 3.0x documents say the same). Observation epochs are taken on the GPS
+time scale (the GPS receivers' RINEX default; ``TIME OF FIRST OBS`` must say ``GPS``).
 """
 
 from __future__ import annotations

@@ -41,7 +41,7 @@ import numpy as np
 from posekit._array import as_array
 from posekit._fast import kernel
 from posekit.errors import InputError
-from posekit.geodesy.ecef import geodetic_from_ecef
+from posekit.geodesy.ecef import _check_ellipsoid, geodetic_from_ecef
 from posekit.geodesy.ellipsoid import WGS84, Ellipsoid
 from posekit.geodesy.local import rotation_ecef_enu
 from posekit.gnss.bancroft import bancroft
@@ -129,6 +129,10 @@ def _inputs(
             f"need at least 4 satellites for position and clock bias (4 unknowns), got {m}"
         )
     W = np.ones(rho.shape) if weights is None else as_array(weights, (), "weights")
+    if W.ndim and W.shape[-1] not in (1, m):
+        raise InputError(
+            f"expected weights of shape (..., m) for m = {m} pseudoranges, got {W.shape}"
+        )
     if not np.all(np.isfinite(W) & (W >= 0)):
         raise InputError("expected finite, non-negative weights")
     top = np.max(W, axis=-1, keepdims=True)  # scale-free: 1e300 and 1e-300 weights work alike
@@ -199,8 +203,11 @@ def solve_position(
     ------
     ValueError
         Wrong shapes, fewer than 4 satellites in the arrays, negative or non-finite weights.
+    TypeError
+        An ``ellipsoid`` that is not an :class:`~posekit.geodesy.Ellipsoid`.
     """
     _check_settings(max_iter, tol, max_gdop, max_residual)
+    _check_ellipsoid(ellipsoid)
     S, rho, W, x, batch = _inputs(sat_ecef, pseudorange, weights, x0)
     usable = W > 0
     finite = finite3(S) & np.isfinite(rho)
