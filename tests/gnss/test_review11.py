@@ -201,3 +201,37 @@ def test_solve_position_refuses_an_ellipsoid_that_is_not_one(bad):
     S, rho = _geometry()
     with pytest.raises(TypeError, match="expected ellipsoid as a posekit Ellipsoid"):
         solve_position(S, rho, ellipsoid=bad)
+
+
+# --- spp: a receiver where the troposphere model is undefined ---------------------------------
+@pytest.mark.parametrize("height", [10500.0, 20000.0, -150.0])
+def test_a_receiver_outside_the_troposphere_model_is_named_so(nav, height):
+    """An aircraft at 10.5 km sees 8 satellites above the mask, yet every epoch failed as
+    "too_few_satellites" (documented: fewer than 4 above the mask): Saastamoinen is undefined
+    above 10 km (NaN, not an invented 0), which dropped every satellite."""
+    from posekit.geodesy import ecef_from_geodetic
+    from posekit.gnss import spp
+    from posekit.gnss.simulate import simulate
+
+    x = ecef_from_geodetic([35.16, 139.61, height], degrees=True)
+    o = simulate(nav, x, np.full(3, 1316), 518400.0 + 30.0 * np.arange(3), tropo=False)
+    r = spp(o, nav)
+    seen = np.rad2deg(r.elevation) >= 10.0
+    assert seen.sum(-1).min() >= 4
+    assert list(r.reason) == ["outside_atmosphere_model"] * 3
+    assert not r.success.any() and np.isnan(r.position).all()
+    fixed = spp(o, nav, tropo=None)  # what the reason points to
+    assert fixed.success.all()
+    np.testing.assert_allclose(fixed.position, np.broadcast_to(x, (3, 3)), atol=1e-3)
+
+
+def test_a_receiver_inside_the_troposphere_model_is_unchanged(nav):
+    from posekit.geodesy import ecef_from_geodetic
+    from posekit.gnss import spp
+    from posekit.gnss.simulate import simulate
+
+    x = ecef_from_geodetic([35.16, 139.61, 9000.0], degrees=True)
+    o = simulate(nav, x, np.full(3, 1316), 518400.0 + 30.0 * np.arange(3))
+    r = spp(o, nav)
+    assert r.success.all()
+    np.testing.assert_allclose(r.position, np.broadcast_to(x, (3, 3)), atol=1e-3)

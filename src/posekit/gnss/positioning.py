@@ -24,6 +24,8 @@ satellite columns; never over epochs):
    height of −7 km) although ≥ 5 have ranges and ephemerides is tested at the closed-form
    start instead: all of them, σ = 100 m (what the unmodelled atmosphere could explain), χ²
    at 0.1 %; a gross blunder fails it as ``"residual_test"``, not ``"too_few_satellites"``.
+   An epoch that passes it with 4 or more satellites above the mask at the fix fails as
+   ``"outside_atmosphere_model"`` (the models dropped them: Saastamoinen above 10 km).
 """
 
 from __future__ import annotations
@@ -96,6 +98,8 @@ Rows = np.ndarray | slice  # epochs of the model: an index array, or slice(None)
 _PER_EPOCH = ("position", "clock_bias", "residuals", "w", "reason", "az", "el", "iono", "tropo")
 NO_EPHEMERIS = "no_ephemeris"
 RESIDUAL_TEST = "residual_test"
+# >= 4 satellites above the mask at the fix, dropped where an atmosphere model is undefined there
+OUTSIDE_MODEL = "outside_atmosphere_model"
 _START_SIGMA = 100.0  # m: the closed-form start models no atmosphere (tropo + iono < ~100 m)
 _IONO = ("klobuchar", "iono-free", None)
 _TROPO = ("saastamoinen", None)
@@ -207,6 +211,8 @@ def _solve(
     lost = np.flatnonzero((reason == TOO_FEW) & (np.sum(valid, -1) >= 5))  # lost on the way
     if lost.size:
         reason[lost[_start_fails(sat[lost], rho[lost], valid[lost])]] = RESIDUAL_TEST
+    seen = valid & (fix["el"] >= mask)  # not too few: the models dropped them (a height > 10 km)
+    reason[(reason == TOO_FEW) & (np.sum(seen, -1) >= 4)] = OUTSIDE_MODEL
     reason[(np.sum(has_obs, -1) >= 4) & (np.sum(valid, -1) < 4)] = NO_EPHEMERIS
     ok = reason == ""
     used = ok[:, None] & (fix["w"] > 0)
