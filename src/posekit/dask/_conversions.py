@@ -10,8 +10,10 @@ from typing import Any
 
 import numpy as np
 
+from posekit._array import as_array
 from posekit.dask._partition import map
 from posekit.dask._refusals import rows_of
+from posekit.errors import InputError
 from posekit.geodesy import WGS84, Ellipsoid
 from posekit.geodesy import ecef as _ecef
 from posekit.geodesy import local as _local
@@ -67,7 +69,13 @@ def _at_origin(kernel: Any, doc: str) -> Any:
     def wrapper(
         points: Any, llh0: Any, *, ellipsoid: Ellipsoid = WGS84, degrees: bool = False, **opts: Any
     ) -> Any:
-        origin = np.asarray(llh0, dtype=np.float64)
+        origin = as_array(llh0, (3,), "llh0")
+        if origin.size != 3:  # blocks of rows against all the origins: not a row-wise job
+            raise InputError(
+                f"expected one origin llh0 of shape (3,) for all rows, got {origin.shape}; "
+                f"for an origin per row, partition both: posekit.dask.map("
+                f"posekit.geodesy.{kernel.__name__}, points, origins)"
+            )
         return map(
             kernel,
             rows_of(points, (3,), "points"),
