@@ -14,9 +14,7 @@ def test_an_origin_that_is_not_numbers_is_named(call):
     """ "abc" was numpy's bare ValueError (could not convert string to float)."""
     with pytest.raises(TypeError, match="expected llh0 as real numbers"):
         call(np.ones((2, 3)), "abc")
-    with pytest.raises(
-        ValueError, match=r"expected llh0 of shape \(\.\.\., 3\), got \(2,\)"
-    ):
+    with pytest.raises(ValueError, match=r"expected llh0 of shape \(\.\.\., 3\), got \(2,\)"):
         call(np.ones((2, 3)), [48.0, 11.0])
 
 
