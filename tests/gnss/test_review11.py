@@ -235,3 +235,35 @@ def test_a_receiver_inside_the_troposphere_model_is_unchanged(nav):
     r = spp(o, nav)
     assert r.success.all()
     np.testing.assert_allclose(r.position, np.broadcast_to(x, (3, 3)), atol=1e-3)
+
+
+# --- RINEX 3.05 navigation: GLONASS records of five lines --------------------------------------
+def test_a_rinex_305_mixed_navigation_file_with_glonass_is_read(tmp_path, nav):
+    """RINEX 3.05 added a fourth broadcast-orbit line to GLONASS records (status flags, L1/L2
+    group delay, URAI, health), five lines in all; read_nav skipped four, took the fifth for a
+    record's first line and refused a valid file ("expected a satellite system letter")."""
+    from gnss_helpers import rinex3_nav
+    from posekit.gnss import read_nav
+
+    lines = rinex3_nav(nav, 3).splitlines(keepends=True)
+    lines[0] = lines[0].replace("     3.04", "     3.05", 1)
+    glo = next(i for i, line in enumerate(lines) if line.startswith("R05"))
+    four = "    " + "".join(f"{v:19.12E}".replace("E", "D") for v in (0.0, 0.0, 1.0, 0.0))
+    lines.insert(glo + 4, four + "\n")
+    path = tmp_path / "mixed305.rnx"
+    path.write_text("".join(lines))
+    got = read_nav(path)
+    assert got.skipped == {"R": 1, "E": 1}
+    np.testing.assert_array_equal(got.prn, nav.prn[:3])
+    for name in ("toe", "sqrt_a", "m0", "af0"):
+        np.testing.assert_array_equal(got[name], nav[name][:3])
+
+
+def test_a_rinex_304_glonass_record_stays_four_lines(tmp_path, nav):
+    from gnss_helpers import rinex3_nav
+    from posekit.gnss import read_nav
+
+    path = tmp_path / "mixed304.rnx"
+    path.write_text(rinex3_nav(nav, 3))
+    got = read_nav(path)
+    assert got.skipped == {"R": 1, "E": 1} and len(got) == 3

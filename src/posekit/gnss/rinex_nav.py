@@ -3,7 +3,8 @@
 Streamed. Header: ``ION ALPHA`` / ``ION BETA`` (2.x) or ``IONOSPHERIC CORR GPSA/GPSB`` (3.x),
 the eight Klobuchar coefficients; ``LEAP SECONDS``. Records: the clock line (PRN, toc, af0,
 af1, af2) and seven broadcast-orbit lines of four values (RINEX 2.11 Table A4, 3.05 Table
-A6). Other constellations' records in a mixed 3.x file are read past and counted.
+A6). Other constellations' records in a mixed 3.x file are read past and counted (GLONASS:
+4 lines, 5 from RINEX 3.05).
 """
 
 from __future__ import annotations
@@ -74,7 +75,9 @@ def read_nav(path: str | os.PathLike[str]) -> Ephemerides:
                 if system not in _LINES_PER_RECORD:
                     raise lines.error("expected a satellite system letter", line[0:3])
                 skipped[system] = skipped.get(system, 0) + 1
-                for _ in range(_LINES_PER_RECORD[system] - 1):
+                # RINEX 3.05 added a fourth broadcast-orbit line to GLONASS records (status flags, ...)
+                extra = system == "R" and version >= 3.05
+                for _ in range(_LINES_PER_RECORD[system] - 1 + extra):
                     lines.next(f"the rest of a {system} record")
                 continue
             prn, toc, clock = _clock_line(line, lines, version)
