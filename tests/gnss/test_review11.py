@@ -267,3 +267,21 @@ def test_a_rinex_304_glonass_record_stays_four_lines(tmp_path, nav):
     path.write_text(rinex3_nav(nav, 3))
     got = read_nav(path)
     assert got.skipped == {"R": 1, "E": 1} and len(got) == 3
+
+
+# --- GPS time: a week that int64 cannot hold ---------------------------------------------------
+@pytest.mark.parametrize("second", [1e25, -1e25, 1e300])
+def test_seconds_beyond_any_int64_week_are_refused(second):
+    """second=1e25 gave week -9223372036854774492 (numpy's cast of an out-of-range float, with
+    a RuntimeWarning): a finite, wrong week."""
+    with pytest.raises(InputError, match=r"second.*week"):
+        gps_from_calendar(2005, 4, 2, 0, 0, second)
+    with pytest.raises(InputError, match=r"second.*week"):
+        gps_from_calendar(2005, 4, 2, 0, 0, np.array([0.0, second]))
+
+
+def test_large_seconds_that_fit_still_carry():
+    week, tow = gps_from_calendar(2005, 4, 2, 0, 0, 1e18)
+    assert week == 1316 + (518400 + 10**18) // 604800 and tow == (518400 + 10**18) % 604800
+    week, tow = gps_from_calendar(2005, 4, 2, 0, 0, [np.nan, np.inf])  # kept in their week
+    assert list(week) == [1316, 1316] and np.isnan(tow[0]) and tow[1] == np.inf

@@ -140,6 +140,12 @@ def _into_week(week: np.ndarray, tow: np.ndarray) -> tuple[np.ndarray, np.ndarra
         up = np.isfinite(tow) & (tow >= SECONDS_PER_WEEK)  # -1e-20 + 604800 rounds to 604800
         carry = carry + up
         tow = np.where(up, tow - SECONDS_PER_WEEK, tow)
+    if np.any(np.abs(carry) >= 2.0**62):  # numpy's cast of such a float is a wrong week
+        bad = float(np.ravel(tow + carry * SECONDS_PER_WEEK)[np.argmax(np.abs(carry))])
+        raise InputError(
+            f"expected a second that keeps the GPS week within int64 (±2^62 weeks), got a "
+            f"time {bad:g} s from the start of its week"
+        )
     return week + carry.astype(np.int64), tow
 
 
