@@ -24,6 +24,8 @@ def test_an_origin_per_row_is_named_as_such(call):
     one row out)", which names neither the origin nor what to do."""
     with pytest.raises(ValueError, match=r"one origin llh0 of shape \(3,\).*got \(2, 3\).*map"):
         call(np.ones((2, 3)) * 7e6, [[1.0, 0.0, 0.0], [2.0, 0.0, 0.0]], degrees=True)
+    with pytest.raises(ValueError, match=r"one origin llh0 of shape \(3,\).*got \(1, 1, 3\)"):
+        call(np.ones((2, 3)) * 7e6, [[[1.0, 0.0, 0.0]]], degrees=True)
 
 
 def test_one_origin_still_converts_every_row():

@@ -70,7 +70,7 @@ def _at_origin(kernel: Any, doc: str) -> Any:
         points: Any, llh0: Any, *, ellipsoid: Ellipsoid = WGS84, degrees: bool = False, **opts: Any
     ) -> Any:
         origin = as_array(llh0, (3,), "llh0")
-        if origin.size != 3:  # blocks of rows against all the origins: not a row-wise job
+        if origin.shape not in ((3,), (1, 3)):  # rows against all the origins: not row-wise
             raise InputError(
                 f"expected one origin llh0 of shape (3,) for all rows, got {origin.shape}; "
                 f"for an origin per row, partition both: posekit.dask.map("
