@@ -71,6 +71,16 @@ def out_dir(text: str) -> Path:
     exit status 2): not empty, not a file, writable where it exists (created otherwise)."""
     if not text.strip():
         raise argparse.ArgumentTypeError("expected a folder for the figures, got ''")
+    try:
+        return _checked_out_dir(text)
+    except OSError as exc:  # a name the system refuses (too long, ...): not a traceback
+        raise argparse.ArgumentTypeError(
+            f"cannot use {text!r} as the figures' folder: {exc.strerror or exc}"
+        ) from None
+
+
+def _checked_out_dir(text: str) -> Path:
+    """:func:`out_dir`'s checks on the file system (an OSError where it refuses the name)."""
     path = Path(text)
     if path.exists() and not path.is_dir():
         raise argparse.ArgumentTypeError(f"{text!r} is a file; expected a folder for the figures")
