@@ -285,3 +285,24 @@ def test_large_seconds_that_fit_still_carry():
     assert week == 1316 + (518400 + 10**18) // 604800 and tow == (518400 + 10**18) % 604800
     week, tow = gps_from_calendar(2005, 4, 2, 0, 0, [np.nan, np.inf])  # kept in their week
     assert list(week) == [1316, 1316] and np.isnan(tow[0]) and tow[1] == np.inf
+
+
+def test_a_rinex3_event_changing_another_systems_types_still_reads(tmp_path, obs):
+    """Only GPS's types matter in 3.x (each satellite its own line; others are read past)."""
+    from gnss_helpers import rinex3_obs
+
+    lines = rinex3_obs(obs, 3).splitlines(keepends=True)
+    second = next(i for i, line in enumerate(lines) if line.startswith(">") and i > 10)
+    new_r = f"{'R    3 C1C L1C D1C':60}SYS / # / OBS TYPES\n"
+    lines.insert(second, "> 2005 04 02 00 00 15.0000000  4  1\n" + new_r)
+    path = tmp_path / "event.rnx"
+    path.write_text("".join(lines))
+    o = read_obs(path)
+    assert len(o) == 3
+    j, k = o.satellites.index("G03"), obs.satellites.index("G03")
+    np.testing.assert_array_equal(o.data["C1C"][:, j], obs.data["C1"][:3, k])
+    new_g = f"{'G    4 C1C L1C C2W L2W':60}SYS / # / OBS TYPES\n"
+    lines.insert(second, "> 2005 04 02 00 00 16.0000000  4  1\n" + new_g)
+    path.write_text("".join(lines))
+    with pytest.raises(InputError, match="system G"):
+        read_obs(path)

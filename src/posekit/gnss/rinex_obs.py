@@ -231,8 +231,9 @@ def _epochs_v3(lines: Lines, header: ObsHeader) -> list[tuple[int, float, int, d
 
 def _event_lines(lines: Lines, n: int, header: ObsHeader) -> None:
     """Read past the ``n`` lines of an event record. Observation types declared there (flag 4,
-    "header information follows") must be the header's: the values that follow are read in
-    the header's order, so other types would put them under other codes' names."""
+    "header information follows") must be the header's (in 3.x: GPS's; the other systems'
+    lines are read past): the values that follow are read in the header's order, so other
+    types would put them under other codes' names."""
     types: dict[str, list[str]] = {}
     pending: tuple[str, int] | None = None
     for _ in range(n):
@@ -241,6 +242,8 @@ def _event_lines(lines: Lines, n: int, header: ObsHeader) -> None:
             pending = _obs_types(line, lines, header.version, types, pending)
     for system, codes in types.items():
         if pending is None and tuple(codes) == header.obs_types.get(system):
+            continue
+        if header.version >= 3 and system != "G":  # 3.x: other systems' lines are read past
             continue
         was = " ".join(header.obs_types.get(system, ())) or "none"
         raise lines.error(
