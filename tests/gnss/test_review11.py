@@ -65,9 +65,10 @@ def test_satellite_state_takes_whole_floats_and_integers_alike(nav, first):
     np.testing.assert_array_equal(a.clock, b.clock)
 
 
-@pytest.mark.parametrize("week", [1316.5, "1316", np.nan])
+@pytest.mark.parametrize("week", [1316.5, "1316", np.nan, np.inf, 1e300])
 def test_seconds_between_refuses_a_week_that_is_not_a_whole_number(week):
-    """seconds_between(1316.5, 0, 1316, 0) was 0.0 (the week truncated), not 302400."""
+    """seconds_between(1316.5, 0, 1316, 0) was 0.0 (the week truncated), not 302400; 1e300
+    (whole, but beyond int64) was a wrong finite number."""
     with pytest.raises(InputError, match="week"):
         seconds_between(week, 0.0, 1316, 0.0)
     with pytest.raises(InputError, match="week"):

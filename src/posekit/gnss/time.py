@@ -151,11 +151,12 @@ def _into_week(week: np.ndarray, tow: np.ndarray) -> tuple[np.ndarray, np.ndarra
 
 def whole_numbers(x: object, name: str) -> np.ndarray:
     """``x`` as int64 where every value is a whole number, else :class:`InputError` (a week of
-    1316.5 was truncated to 1316, a PRN "G03" was int()'s bare ValueError, "3" was 3)."""
+    1316.5 was truncated to 1316, a PRN "G03" was int()'s bare ValueError, "3" was 3; a float
+    beyond ±2^62, where int64's cast goes wrong, and NaN are refused too)."""
     a = np.asarray(x)
     if a.dtype.kind in "iu":
         return a.astype(np.int64)
-    if a.dtype.kind != "f" or not np.all(np.isfinite(a) & (a == np.round(a))):
+    if a.dtype.kind != "f" or not np.all((np.abs(a) < 2.0**62) & (a == np.round(a))):
         raise InputError(f"expected {name} as whole numbers, got {x!r}")
     return a.astype(np.int64)
 
