@@ -2,12 +2,14 @@
 failed before its fix.
 
 Whole-number arguments (an ephemeris index, a GPS week) given as fractions or text were cast
-silently; batch shapes that do not broadcast raised numpy's bare ValueError.
+silently; batch shapes that do not broadcast raised numpy's bare ValueError; a pseudorange code
+blank for one satellite lost it although the next code of the priority list was there.
 """
 
 from __future__ import annotations
 
 import re
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -24,6 +26,7 @@ from posekit.gnss import (
     seconds_between,
     select,
     solve_position,
+    spp,
 )
 from posekit.gnss.ephemeris import clock_polynomial
 
@@ -307,3 +310,26 @@ def test_a_rinex3_event_changing_another_systems_types_still_reads(tmp_path, obs
     path.write_text("".join(lines))
     with pytest.raises(InputError, match="system G"):
         read_obs(path)
+
+
+def test_a_code_missing_for_one_satellite_falls_back_to_the_next_code_there(obs, nav):
+    """spp took the first code the file lists for every satellite: a file listing C1 and P1
+    with C1 blank for one satellite lost that satellite although its P1 was there (RTKLIB
+    picks by code priority per observation). Here P1 carries the C1 values exactly, so the
+    fix must be the file's own, bit for bit, and that satellite used as before."""
+    j = 2
+    C1 = obs.data["C1"].copy()
+    C1[:, j] = np.nan  # blank for one satellite
+    P1 = np.full_like(C1, np.nan)
+    P1[:, j] = obs.data["C1"][:, j]
+    mixed = replace(obs, data={**obs.data, "C1": C1, "P1": P1})
+    ref, got = spp(obs, nav), spp(mixed, nav)
+    np.testing.assert_array_equal(got.used, ref.used)
+    assert got.used[:, j].any()
+    np.testing.assert_array_equal(got.position, ref.position)
+    # C1 where both are there: P1 of other values elsewhere changes nothing
+    other = replace(obs, data={**obs.data, "P1": obs.data["C1"] + 10.0})
+    np.testing.assert_array_equal(spp(other, nav).position, ref.position)
+    # neither code: the satellite is not used
+    none = replace(obs, data={**obs.data, "C1": C1})
+    assert not spp(none, nav).used[:, j].any()

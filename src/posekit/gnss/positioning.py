@@ -76,7 +76,7 @@ from posekit.gnss.wls import finite3, norm, row_index, wls_step
 
 __all__ = ["spp"]
 
-L1_CODES = ("C1", "C1C", "P1", "C1P", "C1W", "C1X")  # first present is used (2.x, then 3.x)
+L1_CODES = ("C1", "C1C", "P1", "C1P", "C1W", "C1X")  # priority per observation (2.x, then 3.x)
 L2_CODES = ("P2", "C2W", "C2P", "C2", "C2L", "C2X", "C2S")
 _URA = np.array([2.4, 3.4, 4.85, 6.85, 9.65, 13.65, 24.0, 48.0, 96.0, 192.0, 384.0, 768.0,
                  1536.0, 3072.0, 6144.0])  # fmt: skip  # IS-GPS-200 20.3.3.3.1.3, m
@@ -176,14 +176,19 @@ def spp(
 
 
 def _code(obs: Observations, names: tuple[str, ...], band: str) -> np.ndarray:
-    """The first present code of ``names``, NaN where not a range (a zero, RINEX's "missing",
-    or negative)."""
-    for name in names:
-        if name in obs.data:
-            P = np.asarray(obs.data[name], dtype=float)
-            with np.errstate(invalid="ignore"):
-                return np.where(P > 0.0, P, np.nan)
-    raise InputError(f"{obs.source}: no {band} pseudorange; expected one of {names}")
+    """The pseudoranges of one band ``(T, S)``: for each epoch and satellite the value of the
+    first code of ``names`` that has one there (as RTKLIB's code priority), NaN where none is a
+    range (a zero, RINEX's "missing", or negative). A file that lists C1 and P1 but fills only
+    P1 for a satellite keeps that satellite on P1 (its P1−C1 bias, a few dm, goes with it)."""
+    present = [name for name in names if name in obs.data]
+    if not present:
+        raise InputError(f"{obs.source}: no {band} pseudorange; expected one of {names}")
+    P = np.full(np.shape(obs.data[present[0]]), np.nan)
+    for name in present:
+        v = np.asarray(obs.data[name], dtype=float)
+        with np.errstate(invalid="ignore"):
+            P = np.where(np.isnan(P) & (v > 0.0), v, P)
+    return P
 
 
 def _solve(
