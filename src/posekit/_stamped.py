@@ -168,15 +168,37 @@ def chain_one(steps: Sequence[Step], t: float, method: str, extrapolate: float) 
 
 
 class StampedEdge:
-    """Samples ``X_AB (K, 4, 4)`` at sorted ``stamps (K,)`` of one edge ``(A, B)``."""
+    """Samples ``X_AB (K, 4, 4)`` at sorted ``stamps (K,)`` of one edge ``(A, B)``.
+
+    Storage grows by doubling: samples newer than the last one (the streaming case, tf's) are
+    appended in amortised O(1), and the interval tables and the single-time lists are extended
+    by the new intervals only, so a stream of ``add`` and lookups costs O(K), not O(K²). Other
+    samples (older, out of order, a repeated stamp) are merged by a sort and rebuild them.
+    The live samples are ``[lo, hi)`` of the buffers; buffer index ``j`` is sample id
+    ``base + j`` (ids only grow, so a cache knows what it covers).
+    """
 
     def __init__(self, frames: tuple[str, str], buffer: int | None) -> None:
         self.frames = frames
         self.buffer = buffer
-        self.stamps = np.empty(0)
-        self.X = np.empty((0, 4, 4))
-        self._cache: dict[str, object] = {}
-        self._one: dict[str, tuple[list[float], list[Flat], list[list[float]], list[float]]] = {}
+        self._t, self._Xb = np.empty(0), np.empty((0, 4, 4))
+        self._lo = self._hi = self._base = 0
+        # method -> (h buffer, d buffer, first buffer index not yet final); aligned with _t
+        self._tab: dict[str, tuple[np.ndarray, np.ndarray, int]] = {}
+        # method -> (first id, stamps, poses, interval tables, lengths) as Python lists
+        self._one: dict[
+            str, tuple[int, list[float], list[Flat], list[list[float]], list[float]]
+        ] = {}
+
+    @property
+    def stamps(self) -> np.ndarray:
+        """The sorted stamps ``(K,)`` (a view: callers outside copy)."""
+        return self._t[self._lo : self._hi]
+
+    @property
+    def X(self) -> np.ndarray:
+        """The samples ``(K, 4, 4)`` (a view)."""
+        return self._Xb[self._lo : self._hi]
 
     # --- building ----------------------------------------------------------------------
     def add(self, X: np.ndarray, stamps: object) -> None:
@@ -194,6 +216,15 @@ class StampedEdge:
             raise InputError("expected finite stamps, got NaN or inf entries")
         if not np.all(np.isfinite(X)):
             raise InputError("expected finite poses for a stamped edge, got NaN or inf entries")
+        if not len(t):
+            return
+        if self._hi > self._lo and t[0] > self._t[self._hi - 1] and np.all(t[1:] > t[:-1]):
+            self._append(X, t)
+        else:
+            self._merge(X, t)
+
+    def _merge(self, X: np.ndarray, t: np.ndarray) -> None:
+        """Sort the new samples in (newest wins on a repeated stamp); caches start again."""
         stamps_all = np.concatenate([self.stamps, t])
         X_all = np.concatenate([self.X, X])
         # newest wins on a repeated stamp: unique over the reversed order keeps the last one
@@ -202,38 +233,90 @@ class StampedEdge:
         keep = len(stamps_all) - 1 - first  # sorted by stamp
         if self.buffer is not None and len(keep) > self.buffer:
             keep = keep[-self.buffer :]  # oldest stamps dropped
-        self.stamps, self.X = stamps_all[keep], X_all[keep]
-        self._cache.clear()
+        self._base += self._hi  # fresh ids: no cache covers them
+        self._t, self._Xb = stamps_all[keep], X_all[keep]
+        self._lo, self._hi = 0, len(keep)
+        self._tab.clear()
         self._one.clear()
+
+    def _append(self, X: np.ndarray, t: np.ndarray) -> None:
+        """Samples newer than the last, in order: written after it (the buffers double when
+        full); beyond ``buffer`` the oldest leave the live range."""
+        k = len(t)
+        if self._hi + k > len(self._t):
+            self._grow(k)
+        self._t[self._hi : self._hi + k] = t
+        self._Xb[self._hi : self._hi + k] = X
+        self._hi += k
+        if self.buffer is not None and self._hi - self._lo > self.buffer:
+            self._lo = self._hi - self.buffer
+
+    def _grow(self, k: int) -> None:
+        """New buffers of twice the live samples and ``k`` more, the live part (and the final
+        table entries) copied to their front. Old buffers are never written again, so views
+        handed out before stay as they were."""
+        lo, hi = self._lo, self._hi
+        cap = max(2 * (hi - lo + k), 16)
+        t, Xb = np.empty(cap), np.empty((cap, 4, 4))
+        t[: hi - lo], Xb[: hi - lo] = self._t[lo:hi], self._Xb[lo:hi]
+        for method, (h, d, final) in list(self._tab.items()):
+            h2, d2 = np.empty(cap), np.empty((cap, 6))
+            m = max(final, lo)
+            h2[: m - lo], d2[: m - lo] = h[lo:m], d[lo:m]
+            self._tab[method] = (h2, d2, m - lo)
+        self._t, self._Xb = t, Xb
+        self._base += lo
+        self._lo, self._hi = 0, hi - lo
 
     # --- precomputed intervals ---------------------------------------------------------
     def _tables(self, method: str) -> dict[str, np.ndarray]:
-        key = "tables_" + method
-        tab = self._cache.get(key)
-        if tab is None:
-            X, t = self.X, self.stamps
-            h = np.append(np.diff(t), 1.0)  # padding for the last stamp (u = 0 there)
-            d = np.zeros((len(t), 6))
-            if len(t) > 1:
-                rel = se3.inverse(X[:-1]) @ X[1:]
-                if method == "screw":
-                    d[:-1] = se3_lie.log(rel)
-                else:
-                    d[:-1, :3] = so3.log(rel[:, :3, :3])
-                    d[:-1, 3:] = X[1:, :3, 3] - X[:-1, :3, 3]
-            tab = {"h": h, "d": d}
-            self._cache[key] = tab
-        return tab  # type: ignore[return-value]
+        """``h (K,)`` the interval lengths and ``d (K, 6)`` the interval tangents (``(φ, Δp)``
+        or the screw ``ξ``), the last row padding (``h = 1``, ``d = 0``); computed for the
+        intervals not yet final only."""
+        lo, hi = self._lo, self._hi
+        got = self._tab.get(method)
+        if got is None:
+            h, d, final = np.empty(len(self._t)), np.empty((len(self._t), 6)), lo
+        else:
+            h, d, final = got
+        a = max(final, lo)
+        if a < hi - 1:
+            X = self._Xb[a:hi]
+            h[a : hi - 1] = np.diff(self._t[a:hi])
+            rel = se3.inverse(X[:-1]) @ X[1:]
+            if method == "screw":
+                d[a : hi - 1] = se3_lie.log(rel)
+            else:
+                d[a : hi - 1, :3] = so3.log(rel[:, :3, :3])
+                d[a : hi - 1, 3:] = X[1:, :3, 3] - X[:-1, :3, 3]
+        h[hi - 1], d[hi - 1] = 1.0, 0.0  # padding for the last stamp (u = 0 there)
+        self._tab[method] = (h, d, max(a, hi - 1))
+        return {"h": h[lo:hi], "d": d[lo:hi]}
 
     def lists(self, method: str) -> tuple[list[float], list[Flat], list[list[float]], list[float]]:
-        """Stamps, poses, interval tables and lengths as Python lists (the single-time path)."""
+        """Stamps, poses, interval tables and lengths as Python lists (the single-time path),
+        extended by the samples added since the last call."""
+        tab = self._tables(method)
+        lo_id, hi_id = self._base + self._lo, self._base + self._hi
         got = self._one.get(method)
-        if got is None:
-            tab = self._tables(method)
-            got = (self.stamps.tolist(), [flat(x) for x in self.X], tab["d"].tolist(),
+        if got is None or got[0] + len(got[1]) <= lo_id or got[0] > lo_id:
+            one = (lo_id, self.stamps.tolist(), [flat(x) for x in self.X], tab["d"].tolist(),
                    tab["h"].tolist())  # fmt: skip
-            self._one[method] = got
-        return got
+            self._one[method] = one
+            return one[1:]
+        first, stamps, Xs, ds, hs = got
+        end = first + len(stamps)
+        if end < hi_id:  # new samples: the old last interval is final now, then the new ones
+            j = end - 1 - lo_id  # the old last sample, in the live range
+            stamps.extend(self._t[self._lo + j + 1 : self._hi].tolist())
+            Xs.extend(flat(x) for x in self._Xb[self._lo + j + 1 : self._hi])
+            ds[-1:] = tab["d"][j:].tolist()
+            hs[-1:] = tab["h"][j:].tolist()
+        if first < lo_id:  # the oldest left the buffer
+            m = lo_id - first
+            del stamps[:m], Xs[:m], ds[:m], hs[:m]
+        self._one[method] = (lo_id, stamps, Xs, ds, hs)
+        return stamps, Xs, ds, hs
 
     # --- lookups -----------------------------------------------------------------------
     def refuse(self, t: float, extrapolate: float) -> ExtrapolationError:
