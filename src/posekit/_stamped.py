@@ -312,9 +312,9 @@ class StampedEdge:
             Xs.extend(flat(x) for x in self._Xb[self._lo + j + 1 : self._hi])
             ds[-1:] = tab["d"][j:].tolist()
             hs[-1:] = tab["h"][j:].tolist()
-        if first < lo_id:  # the oldest left the buffer
+        if first < lo_id:  # the oldest left the buffer: new lists (a caller may hold the old)
             m = lo_id - first
-            del stamps[:m], Xs[:m], ds[:m], hs[:m]
+            stamps, Xs, ds, hs = stamps[m:], Xs[m:], ds[m:], hs[m:]
         self._one[method] = (lo_id, stamps, Xs, ds, hs)
         return stamps, Xs, ds, hs
 
