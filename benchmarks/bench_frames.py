@@ -45,4 +45,27 @@ def rows(smoke: bool) -> list[Row]:
             abs_target_s=25e-6,
         )
     )
+    out.append(_stream_row(g, smoke))
     return out
+
+
+def _stream_row(g: str, smoke: bool) -> Row:
+    """One sample added to a dynamic edge of 10⁴ (more as the timing runs) and one lookup
+    between the newest two: a sensor stream with tf-style queries. The cost must not grow
+    with the samples already stored (O(K²) before session 11: 4.4 ms a step at 4000)."""
+    K = 100 if smoke else 10_000
+    rng = np.random.default_rng(5)
+    poses = SE3.exp(rng.normal(size=(K + 1, 6)) * 0.1, frames=("odom", "base"))
+    graph = FrameGraph()
+    graph.add(poses[:K], stamps=np.arange(K, dtype=float))
+    newest = poses[K]
+    clock = [float(K)]
+
+    def step() -> None:
+        t = clock[0]
+        graph.add(newest, stamps=t)
+        graph.get("odom", "base", at=t - 0.5)
+        clock[0] = t + 1.0
+
+    return Row(g, f"FrameGraph stream: add one sample + one lookup, {K:,} stored", step,
+               abs_target_s=0.5e-3)  # fmt: skip
