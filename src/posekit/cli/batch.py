@@ -87,6 +87,19 @@ def _kind(path: str | Path | None, role: str) -> str:
     )
 
 
+def check_output_is_not_the_input(source: str | Path, dest: str | Path | None) -> None:
+    """UsageError where ``dest`` names the ``source`` file (or store): the output would
+    replace the input (the ``gnss`` command's rule for its files)."""
+    if dest is None or "-" in (str(source), str(dest)):
+        return
+    src, out = Path(source), Path(dest)
+    same = src.resolve() == out.resolve()
+    if not same and src.exists() and out.exists():
+        same = os.path.samefile(src, out)  # a hard link, or another name of the same file
+    if same:
+        raise UsageError(f"--output {dest} is the input file; it would be replaced")
+
+
 # ---------------------------------------------------------------------------------------- read
 
 
@@ -377,6 +390,7 @@ def convert(
     if any(len(f) != len(names) for f in families):
         raise ValueError(f"every alias set needs {len(names)} names, got {list(aliases)}")
     in_kind, out_kind = _kind(source, "input"), _kind(dest, "output")
+    check_output_is_not_the_input(source, dest)
     if decimals is not None and out_kind != "csv":
         raise UsageError("a rounded output (decimals) needs CSV; .npy and Zarr hold float64")
     src = "<stdin>" if str(source) == "-" else str(source)

@@ -31,7 +31,14 @@ from typing import Any
 import numpy as np
 
 from posekit.cli import zarr_files
-from posekit.cli.batch import _apply, _Block, _check_finite, _progress_bar, npy_rows
+from posekit.cli.batch import (
+    _apply,
+    _Block,
+    _check_finite,
+    _progress_bar,
+    check_output_is_not_the_input,
+    npy_rows,
+)
 from posekit.cli.errors import DataError, Kernel, UsageError
 from posekit.cli.writers import npy_header, output_file
 from posekit.dask import heap_kept
@@ -226,6 +233,7 @@ def convert(
     """:func:`posekit.cli.batch.convert` for ``.npy`` files and Zarr arrays in and out,
     partitioned over the Dask workers of ``address``; the number of rows converted."""
     src_kind, out_kind = _kind(source, "input"), _kind(dest, "output")
+    check_output_is_not_the_input(source, dest)
     names, n_out = tuple(in_columns), len(out_columns)
     rows = (npy_rows if src_kind == "npy" else zarr_files.zarr_rows)(Path(str(source)), names)
     n = int(rows.shape[0])
