@@ -78,7 +78,8 @@ def manipulability(J: np.ndarray, method: str) -> np.ndarray:
             return np.asarray(np.prod(s, axis=-1) if full else 0.0 * s[..., 0])
         if method == "min_singular":
             return np.asarray(s[..., -1])
-        return np.asarray(np.where(s[..., -1] > 0, s[..., 0] / s[..., -1], np.inf))
+        low = s[..., -1]  # NaN (a non-finite Jacobian) stays NaN, exactly 0 gives inf
+        return np.asarray(np.where(low > 0, s[..., 0] / low, np.where(low == 0, np.inf, np.nan)))
 
 
 def singular_values(J: np.ndarray) -> np.ndarray:

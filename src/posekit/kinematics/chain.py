@@ -270,8 +270,8 @@ class Robot:
 
         ``method``: ``"yoshikawa"`` ``sqrt(det(J J^T))`` (Yoshikawa 1985), ``"condition"``
         ``s_max / s_min`` (inf where ``s_min`` is exactly 0; ~1e16 at a singularity, where
-        ``s_min`` is round-off), ``"min_singular"`` ``s_min``. ``part``:
-        ``"all"`` (6 rows, mixed units), ``"angular"`` or ``"linear"`` (3 rows).
+        ``s_min`` is round-off), ``"min_singular"`` ``s_min``; NaN for a non-finite ``q``.
+        ``part``: ``"all"`` (6 rows, mixed units), ``"angular"`` or ``"linear"`` (3 rows).
         """
         rows = jac.manipulability_rows(method, part)
         J = self.jacobian(q, frame="base_aligned", degrees=degrees)[..., rows, :]
