@@ -87,6 +87,15 @@ def _seed(rng: Any) -> bool:
     return isinstance(rng, (int, np.integer)) and not isinstance(rng, bool) and bool(rng >= 0)
 
 
+def _finite_ref(robot: Robot, q_ref: Any, degrees: bool) -> np.ndarray:
+    """``q_ref`` as ``(..., n)``, finite (``InputError`` otherwise, as the closed forms')."""
+    goal = robot.joint_array(q_ref, degrees, "q_ref")
+    if not np.all(np.isfinite(goal)):
+        unit = "degrees" if degrees else "radians"
+        raise InputError(f"expected a finite q_ref ({unit}), got NaN or inf entries")
+    return goal
+
+
 def ik_numeric(
     robot: Robot,
     X: Any,
@@ -112,9 +121,9 @@ def ik_numeric(
         Start configuration(s), broadcast against the targets; default zeros. A converged
         answer takes, joint by joint, the legal 2 pi representative nearest ``q0``.
     q_ref : array_like (..., n), optional
-        Redundancy: a solved configuration then moves inside the task's null space toward
-        ``q_ref`` (``_numeric_finish._toward``), staying verified and within the limits. Without it the
-        damped steps already end near ``q0``.
+        Finite; redundancy: a solved configuration then moves inside the task's null space
+        toward ``q_ref`` (``_numeric_finish._toward``), staying verified and within the
+        limits. Without it the damped steps already end near ``q0``.
     mask : {"position", "orientation"} or array_like (6,), optional
         Weights of the error in the twist order (omega, v); see :func:`mask_weights`.
     tol : float
@@ -144,7 +153,7 @@ def ik_numeric(
     W = mask_weights(mask)
     T = checked_target(X, robot.frames)
     q_start = np.zeros(robot.n) if q0 is None else robot.joint_array(q0, degrees, "q0")
-    goal = (robot.n,) if q_ref is None else robot.joint_array(q_ref, degrees, "q_ref").shape
+    goal = (robot.n,) if q_ref is None else _finite_ref(robot, q_ref, degrees).shape
     try:
         shape = (
             () if T.ndim == 2 and q_start.ndim == 1 and len(goal) == 1
