@@ -51,3 +51,27 @@ def test_ik_numeric_refuses_a_non_finite_q_ref_by_name(bad, batch):
     res = robot.ik_numeric(X, q0=q, q_ref=robot.qr, rng=0)
     assert np.all(res.success)
     assert np.abs(robot.fk_matrix(res.q) - X).max() < 1e-9
+
+
+@pytest.mark.parametrize("scale", [1e-200, 1e-310, 1e300, 1.0])
+def test_a_tiny_or_huge_joint_axis_is_normalised_not_refused_as_zero(scale):
+    # the axis norm was taken unscaled: 1e-200 squared underflows to 0 and 1e300 overflows,
+    # so a nonzero finite axis was refused as "expected ... a nonzero finite 3-vector"
+    from posekit.kinematics import Joint, Robot
+
+    axis = np.array([3.0, 0.0, 4.0]) * scale
+    joint = Joint("revolute", axis)
+    np.testing.assert_allclose(joint.axis, [0.6, 0.0, 0.8], rtol=0, atol=1e-15)
+    # Rodrigues written out for the unit axis: the chain turns about it
+    u, t = np.array([0.6, 0.0, 0.8]), 0.7
+    K = np.array([[0, -u[2], u[1]], [u[2], 0, -u[0]], [-u[1], u[0], 0]])
+    R = np.eye(3) + np.sin(t) * K + (1 - np.cos(t)) * K @ K
+    np.testing.assert_allclose(Robot([joint]).fk_matrix([t])[:3, :3], R, rtol=0, atol=1e-15)
+
+
+@pytest.mark.parametrize("axis", [(0.0, 0.0, 0.0), (np.nan, 0.0, 1.0), (np.inf, 0.0, 0.0)])
+def test_a_zero_or_non_finite_joint_axis_is_still_refused(axis):
+    from posekit.kinematics import Joint
+
+    with pytest.raises(InputError, match="nonzero finite 3-vector"):
+        Joint("revolute", axis)

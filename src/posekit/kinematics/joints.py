@@ -70,10 +70,11 @@ def limit_pair(qlim: Any, name: str) -> tuple[float, float]:
 
 def _axis(axis: Any, name: str) -> np.ndarray:
     u = as_array(axis, (3,), f"joint {name!r} axis")
-    n = float(np.linalg.norm(u)) if u.ndim == 1 else math.nan
-    if u.ndim != 1 or not math.isfinite(n) or n == 0.0:
+    big = float(np.max(np.abs(u))) if u.ndim == 1 else math.nan
+    if u.ndim != 1 or not math.isfinite(big) or big == 0.0:
         raise InputError(f"expected joint {name!r} axis as a nonzero finite 3-vector, got {axis!r}")
-    u = u / n
+    u = u / big  # scaled first: the norm of a tiny (1e-200) or huge (1e300) axis is no 0 or inf
+    u = u / float(np.linalg.norm(u))
     u[np.abs(u) < _SNAP] = 0.0
     u.flags.writeable = False
     return u
