@@ -106,7 +106,7 @@ def run(args: argparse.Namespace) -> int:
         frames = list(X.frames or ())
         emit_json(answer(args, "fk", joints, blocks, robot=args.robot.lower(), frames=frames))
         return 0
-    print(f"{r.name}, {len(q)} configuration{'s' if len(q) > 1 else ''}")
+    print(f"{r.name or args.robot}, {len(q)} configuration{'s' if len(q) > 1 else ''}")
     print(render([joints, *blocks], digits(args)))
     for note in (limits_note(r, q, degrees), lock_note(blocks)):
         if note:
