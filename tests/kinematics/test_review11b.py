@@ -75,3 +75,18 @@ def test_a_zero_or_non_finite_joint_axis_is_still_refused(axis):
 
     with pytest.raises(InputError, match="nonzero finite 3-vector"):
         Joint("revolute", axis)
+
+
+@pytest.mark.parametrize("bad", [np.nan, np.inf])
+def test_wrap_refuses_a_non_finite_ref_instead_of_leaving_q_outside_the_limits(bad):
+    # Robot.wrap(q, ref=NaN) returned q unshifted, outside the limits where a legal 2 pi
+    # representative exists (the closed forms refuse such a q_ref by name)
+    robot = puma560()
+    q = np.array([2.0 + 2 * np.pi, 0.0, 0.0, 0.0, 0.0, 0.0])  # q1 limits +-160 deg
+    ref = np.zeros(6)
+    ref[0] = bad
+    with pytest.raises(InputError, match="finite ref"):
+        robot.wrap(q, ref=ref)
+    wrapped = robot.wrap(q, ref=np.zeros(6))
+    assert wrapped[0] == pytest.approx(2.0, abs=1e-15)
+    assert bool(robot.within_limits(wrapped))

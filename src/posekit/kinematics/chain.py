@@ -139,10 +139,12 @@ class Robot:
         return np.all((q >= self.qlim[0] - t) & (q <= self.qlim[1] + t), axis=-1)
 
     def wrap(self, q: Any, *, ref: Any = None) -> np.ndarray:
-        """Revolute angles of ``q (..., n)`` shifted by 2 pi into the limits (nearest ``ref``);
-        prismatic joints never. See :func:`wrap_to_limits`."""
+        """Revolute angles of ``q (..., n)`` shifted by 2 pi into the limits (nearest a finite
+        ``ref``); prismatic joints never. See :func:`wrap_to_limits`."""
         q = self.joint_array(q)
         r = None if ref is None else self.joint_array(ref, name="ref")
+        if r is not None and not np.all(np.isfinite(r)):  # NaN would leave q unshifted
+            raise InputError(f"expected a finite ref, got NaN or inf entries: {r.tolist()}")
         if r is not None and q.shape != r.shape:
             broadcast_shapes(q.shape[:-1], r.shape[:-1], "q", "ref")  # InputError naming both
         return wrap_to_limits(q, self.qlim, self.revolute, r)
