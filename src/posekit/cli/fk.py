@@ -118,12 +118,16 @@ def limits_note(r: Robot, q: np.ndarray, degrees: bool) -> str | None:
     """A line naming every joint outside the robot's limits (rows counted from 1), or None:
     fk computes any configuration, but a real arm cannot reach one outside its limits."""
     lo, hi = (np.where(r.revolute, np.rad2deg(r.qlim), r.qlim) if degrees else r.qlim).tolist()
+    # the test of within_limits (in radians): 120 deg is inside limits of radians(120), which
+    # read back in degrees are 119.99999999999999
+    qs = r.joint_array(q, degrees)
+    inside = ((qs >= r.qlim[0]) & (qs <= r.qlim[1])).tolist()
     parts = []
-    for i, row in enumerate(q.tolist(), 1):
+    for i, (row, ok) in enumerate(zip(q.tolist(), inside, strict=True), 1):
         bad = [
             f"q{j} = {v:g} (limits {lo[j - 1]:g} .. {hi[j - 1]:g})"
-            for j, v in enumerate(row, 1)
-            if not lo[j - 1] <= v <= hi[j - 1]
+            for j, (v, in_j) in enumerate(zip(row, ok, strict=True), 1)
+            if not in_j
         ]
         if bad:
             parts.append((f"row {i}: " if len(q) > 1 else "") + ", ".join(bad))
