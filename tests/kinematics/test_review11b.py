@@ -90,3 +90,23 @@ def test_wrap_refuses_a_non_finite_ref_instead_of_leaving_q_outside_the_limits(b
     wrapped = robot.wrap(q, ref=np.zeros(6))
     assert wrapped[0] == pytest.approx(2.0, abs=1e-15)
     assert bool(robot.within_limits(wrapped))
+
+
+@pytest.mark.parametrize("mask", [None, "pose", np.ones(6), [2.0, 2.0, 2.0, 1.0, 1.0, 1.0]])
+@pytest.mark.parametrize("batch", [False, True])
+def test_puma_numeric_reason_is_the_closed_forms_for_every_whole_pose_mask(mask, batch):
+    # only mask=None took the closed form's reason: mask="pose" (the same problem) said
+    # "not_converged" for a target inside the shoulder cylinder
+    robot = puma560()
+    X = np.eye(4) if not batch else np.stack([np.eye(4)] * 2)  # wrist centre at 0.06 m < d2
+    assert np.all(robot.ik(X).reason == "inside_shoulder_cylinder")
+    res = robot.ik_numeric(X, mask=mask, rng=0, restarts=1)
+    assert np.all(res.reason == "inside_shoulder_cylinder")
+    assert not np.any(res.success)
+
+
+def test_puma_numeric_reason_stays_not_converged_for_a_partial_mask():
+    # a position-only task is another problem: the closed form's reason does not apply
+    robot = puma560()
+    res = robot.ik_numeric(np.eye(4), mask="position", rng=0, restarts=1)
+    assert res.reason == "not_converged"
