@@ -62,6 +62,7 @@ import numpy as np
 
 from posekit.kinematics import _closed_form
 from posekit.kinematics._closed_dispatch import limits, solve
+from posekit.kinematics._numeric_residual import mask_weights
 from posekit.kinematics.chain import wrap_to_limits
 from posekit.kinematics.dh import DHLink, DHRobot
 from posekit.kinematics.results import (
@@ -337,7 +338,8 @@ class Puma560(DHRobot):
     ) -> NumericIKResult:  # fmt: skip
         """Numeric IK (:func:`posekit.kinematics.numeric.ik_numeric`, same parameters); a
         ``"not_converged"`` failure takes the closed form's reason where it has one
-        (``"beyond_reach"``, ``"inside_shoulder_cylinder"``, ``"no_branch_within_limits"``)."""
+        (``"beyond_reach"``, ``"inside_shoulder_cylinder"``, ``"no_branch_within_limits"``)
+        and the mask keeps the whole pose (``None``, ``"pose"``, six weights > 0)."""
         res = super().ik_numeric(
             X,
             q0=q0,
@@ -352,7 +354,8 @@ class Puma560(DHRobot):
         )
         if isinstance(res.reason, str) and res.reason != "not_converged":
             return res  # one target with its reason (or solved): nothing to look up
-        redo = (np.asarray(res.reason) == "not_converged") & (mask is None)
+        full = bool(np.all(mask_weights(mask) > 0))  # the whole pose ("pose", any 6 weights)
+        redo = (np.asarray(res.reason) == "not_converged") & full
         if not np.any(redo):
             return res
         cf = np.broadcast_to(self.ik(X).reason, redo.shape)
