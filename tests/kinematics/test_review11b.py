@@ -110,3 +110,14 @@ def test_puma_numeric_reason_stays_not_converged_for_a_partial_mask():
     robot = puma560()
     res = robot.ik_numeric(np.eye(4), mask="position", rng=0, restarts=1)
     assert res.reason == "not_converged"
+
+
+def test_printed_table_says_a_prismatic_rows_offset_and_limits_are_metres():
+    # the header reads "offset [deg]  limits [deg]"; a prismatic row's offset and limits
+    # (metres) were printed under it with nothing saying otherwise
+    from posekit.kinematics import DHLink, DHRobot
+
+    link = DHLink(90, 0, 0.1, joint="prismatic", qlim=(0, 0.5), offset=0.05, theta=30, degrees=True)
+    row = str(DHRobot([link])).splitlines()[-1]
+    assert row.split()[:6] == ["1", "90", "0", "0.1", "0.05", "0"]
+    assert row.endswith("0 .. 0.5  prismatic (offset, limits in m), theta 30 deg")

@@ -225,7 +225,11 @@ class DHRobot(Robot):
         for i, link in enumerate(self.links, 1):
             k = deg if link.joint == "revolute" else 1.0
             lim = "none" if link.qlim is None else f"{link.qlim[0] * k:g} .. {link.qlim[1] * k:g}"
-            mark = "" if link.joint == "revolute" else f"  prismatic, theta {link.theta * deg:g}"
+            mark = (
+                ""
+                if link.joint == "revolute"
+                else f"  prismatic (offset, limits in m), theta {link.theta * deg:g} deg"
+            )
             lines.append(
                 f"{i:>3}  {link.alpha * deg:>11.6g}  {link.a:>8.6g}  {link.d:>8.6g}  "
                 f"{link.offset * k:>12.6g}  {lim}{mark}"
