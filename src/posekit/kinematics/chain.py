@@ -139,10 +139,12 @@ class Robot:
         return np.all((q >= self.qlim[0] - t) & (q <= self.qlim[1] + t), axis=-1)
 
     def wrap(self, q: Any, *, ref: Any = None) -> np.ndarray:
-        """Revolute angles of ``q (..., n)`` shifted by 2 pi into the limits (nearest ``ref``);
-        prismatic joints never. See :func:`wrap_to_limits`."""
+        """Revolute angles of ``q (..., n)`` shifted by 2 pi into the limits (nearest a finite
+        ``ref``); prismatic joints never. See :func:`wrap_to_limits`."""
         q = self.joint_array(q)
         r = None if ref is None else self.joint_array(ref, name="ref")
+        if r is not None and not np.all(np.isfinite(r)):  # NaN would leave q unshifted
+            raise InputError(f"expected a finite ref, got NaN or inf entries: {r.tolist()}")
         if r is not None and q.shape != r.shape:
             broadcast_shapes(q.shape[:-1], r.shape[:-1], "q", "ref")  # InputError naming both
         return wrap_to_limits(q, self.qlim, self.revolute, r)
@@ -270,8 +272,8 @@ class Robot:
 
         ``method``: ``"yoshikawa"`` ``sqrt(det(J J^T))`` (Yoshikawa 1985), ``"condition"``
         ``s_max / s_min`` (inf where ``s_min`` is exactly 0; ~1e16 at a singularity, where
-        ``s_min`` is round-off), ``"min_singular"`` ``s_min``. ``part``:
-        ``"all"`` (6 rows, mixed units), ``"angular"`` or ``"linear"`` (3 rows).
+        ``s_min`` is round-off), ``"min_singular"`` ``s_min``; NaN for a non-finite ``q``.
+        ``part``: ``"all"`` (6 rows, mixed units), ``"angular"`` or ``"linear"`` (3 rows).
         """
         rows = jac.manipulability_rows(method, part)
         J = self.jacobian(q, frame="base_aligned", degrees=degrees)[..., rows, :]
