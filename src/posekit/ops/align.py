@@ -303,7 +303,8 @@ def mean_axes(shape: tuple[int, ...], axis: Any) -> tuple[int, ...]:
 
 
 def mean_weights(weights: object, shape: tuple[int, ...], axes: tuple[int, ...]) -> np.ndarray:
-    """Weights broadcast to the batch ``shape``: finite, non-negative, a positive sum per mean."""
+    """Weights broadcast to the batch ``shape``: finite, non-negative, a positive sum per mean;
+    returned divided by each mean's largest weight (the same means; 1e308s do not overflow)."""
     w = as_array(weights, (), "weights")
     try:
         w = np.broadcast_to(w, shape)
@@ -318,7 +319,7 @@ def mean_weights(weights: object, shape: tuple[int, ...], axes: tuple[int, ...])
             f"expected finite non-negative weights, got {float(w[i])!r} at index "
             f"{tuple(int(k) for k in i)}"
         )
-    total = w.sum(axis=axes)
-    if np.any(total == 0):
+    top = w.max(axis=axes, keepdims=True)  # scaled by each mean's largest: no overflow in Σ wᵢ Rᵢ
+    if np.any(top == 0):
         raise InputError("expected a positive sum of weights for every mean, got all zero")
-    return w
+    return w / top

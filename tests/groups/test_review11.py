@@ -1,0 +1,60 @@
+"""Review 11 (groups): defects found by the adversarial review of session 11, one test each.
+
+(1) Weights for ``SO3.mean`` / ``geodesic_mean`` near the top of float64 (1e308 each) made
+``Σ wᵢ`` overflow: the chordal mean was NaN and the geodesic mean a silently wrong finite
+"pose" (SE3 with bottom row 0 0 0 0). A mean does not change when every weight is scaled by
+one positive number, so the weights are now scaled by each mean's largest first.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from posekit import SE3, SO3
+
+
+def _chordal_reference(R: np.ndarray, w: np.ndarray) -> np.ndarray:
+    """``project(Σ wᵢ Rᵢ)`` written out with numpy's SVD (the polar factor, det +1)."""
+    U, _, Vt = np.linalg.svd(np.einsum("i,ijk->jk", w, R))
+    D = np.diag([1.0, 1.0, np.sign(np.linalg.det(U @ Vt))])
+    return U @ D @ Vt
+
+
+@pytest.mark.parametrize(
+    ("w", "ref_w"),
+    [
+        (np.array([1.0, 1.0, 0.5, 0.25, 1.0]) * 1e308, np.array([1.0, 1.0, 0.5, 0.25, 1.0])),
+        (np.array([1.0, 1.0, 0.5, 0.25, 1.0]) * 1e300, np.array([1.0, 1.0, 0.5, 0.25, 1.0])),
+        (np.array([1.0, 1.0, 0.5, 0.25, 1.0]) * 1e-300, np.array([1.0, 1.0, 0.5, 0.25, 1.0])),
+        (np.full(5, 5e-324), np.ones(5)),  # subnormal: only the ratio 1 : 1 is representable
+    ],
+    ids=["1e308", "1e300", "1e-300", "5e-324"],
+)
+def test_mean_weights_near_the_float_limits_give_the_scaled_mean(w, ref_w):
+    R = SO3.random(5, rng=11)
+    ref = _chordal_reference(R.as_matrix(), ref_w / ref_w.sum())
+    np.testing.assert_allclose(R.mean(weights=w).as_matrix(), ref, atol=1e-12)
+
+
+@pytest.mark.parametrize("G", [SO3, SE3])
+def test_geodesic_mean_with_huge_weights_is_the_mean_of_the_scaled_weights(G):
+    X = G.random(6, rng=3)
+    w = np.array([1.0, 0.5, 1.0, 2.0, 1.0, 0.75])
+    ref = X.geodesic_mean(weights=w)
+    got = X.geodesic_mean(weights=w * (1e308 / 2.0))
+    assert got.converged and ref.converged
+    np.testing.assert_allclose(got.mean.as_matrix(), ref.mean.as_matrix(), atol=1e-12)
+    # the result is a mean (the weighted tangent sum at it vanishes), not just equal to ref
+    D = (got.mean.inv() @ X).log()
+    np.testing.assert_allclose(np.einsum("i,ik->k", w / w.sum(), D), 0.0, atol=1e-10)
+
+
+def test_mean_weights_are_scaled_per_mean_not_by_the_largest_of_all():
+    """One mean's weights 1e-300, another's 1e300: both stay positive (no underflow to 'all zero')."""
+    R = SO3.random((2, 4), rng=5)
+    w = np.array([[1e-300] * 4, [1e300] * 4])
+    got = R.mean(weights=w, axis=1)
+    for i in range(2):
+        ref = _chordal_reference(R.as_matrix()[i], np.full(4, 0.25))
+        np.testing.assert_allclose(got.as_matrix()[i], ref, atol=1e-12)
