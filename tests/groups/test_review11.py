@@ -4,6 +4,11 @@
 ``Σ wᵢ`` overflow: the chordal mean was NaN and the geodesic mean a silently wrong finite
 "pose" (SE3 with bottom row 0 0 0 0). A mean does not change when every weight is scaled by
 one positive number, so the weights are now scaled by each mean's largest first.
+(2) ``Vectors.norm`` was ``np.linalg.norm``: (1e200, 1e200, 0) gave inf and (1e-200, 1e-200, 0)
+gave 0 (a wrong finite length), where ``ops.vec.norm`` (used by every other norm) is exact.
+(3) ``Vectors * k`` with factors whose shape does not broadcast, or with a string, raised
+numpy's bare ValueError ("could not convert string to float", "operands could not be
+broadcast"); now an InputError naming both shapes / a TypeError naming what came.
 """
 
 from __future__ import annotations
@@ -11,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from posekit import SE3, SO3
+from posekit import SE3, SO3, InputError, Vectors
 
 
 def _chordal_reference(R: np.ndarray, w: np.ndarray) -> np.ndarray:
@@ -58,3 +63,30 @@ def test_mean_weights_are_scaled_per_mean_not_by_the_largest_of_all():
     for i in range(2):
         ref = _chordal_reference(R.as_matrix()[i], np.full(4, 0.25))
         np.testing.assert_allclose(got.as_matrix()[i], ref, atol=1e-12)
+
+
+@pytest.mark.parametrize("scale", [1e200, 1e-200, 1e300, 1e-310, 1.0])
+@pytest.mark.parametrize("batch", [(), (4,), (2, 3)])
+def test_vectors_norm_neither_overflows_nor_underflows(scale, batch):
+    rng = np.random.default_rng(7)
+    v = rng.normal(size=batch + (3,))
+    ref = np.sqrt(np.einsum("...i,...i->...", v, v)) * scale  # the moderate problem, scaled
+    got = Vectors(v * scale, "B").norm()
+    assert np.shape(got) == batch
+    np.testing.assert_allclose(got, ref, rtol=1e-14 if scale > 1e-300 else 1e-9)
+
+
+def test_vectors_norm_keeps_nan_and_inf():
+    got = Vectors([[np.nan, 0, 0], [np.inf, 0, 0], [np.inf, np.nan, 0], [0, 0, 0]]).norm()
+    assert np.isnan(got[0]) and got[1] == np.inf and np.isnan(got[2]) and got[3] == 0.0
+
+
+def test_vectors_scaled_by_factors_of_another_batch_shape_is_an_input_error():
+    v = Vectors(np.ones((2, 3)), "B")
+    with pytest.raises(InputError, match=r"batch shape \(2,\) by factors of shape \(3,\)"):
+        v * np.ones(3)
+    with pytest.raises(TypeError, match="expected scale factors as real numbers"):
+        v * "a"
+    got = np.array([2.0, -1.0]) * v  # one factor per vector, frame kept
+    np.testing.assert_array_equal(got.xyz, [[2.0, 2.0, 2.0], [-1.0, -1.0, -1.0]])
+    assert got.frame == "B"

@@ -16,6 +16,7 @@ import numpy as np
 
 from posekit._array import as_array
 from posekit.errors import FrameError, InputError
+from posekit.ops import vec
 
 __all__ = ["Points", "Vectors"]
 
@@ -183,11 +184,21 @@ class Vectors(_Located):
     def __neg__(self) -> Vectors:
         return Vectors._wrap(-self._xyz, self._frame)
 
-    def __mul__(self, k: Any) -> Vectors:
-        return Vectors._wrap(self._xyz * np.asarray(k, dtype=np.float64)[..., None], self._frame)
+    def __mul__(self, k: Any) -> Any:
+        """Scaled by ``k (...)``: one factor per vector, broadcasting against the batch."""
+        if isinstance(k, _Located):
+            return NotImplemented
+        s = as_array(k, (), "scale factors")
+        try:
+            return Vectors._wrap(self._xyz * s[..., None], self._frame)
+        except ValueError:
+            raise InputError(
+                f"cannot scale vectors of batch shape {self.shape} by factors of shape "
+                f"{s.shape}: the shapes must broadcast (one factor per vector)"
+            ) from None
 
     __rmul__ = __mul__
 
     def norm(self) -> np.ndarray:
-        """Euclidean length ``(...)``."""
-        return np.linalg.norm(self._xyz, axis=-1)
+        """Euclidean length ``(...)``, without overflow or underflow (``ops.vec.norm``)."""
+        return vec.norm(self._xyz)
