@@ -75,7 +75,17 @@ def multiply(q1: np.ndarray, q2: np.ndarray) -> np.ndarray:
     w1, x1, y1, z1 = np.moveaxis(q1, -1, 0)
     w2, x2, y2, z2 = np.moveaxis(q2, -1, 0)
     with np.errstate(invalid="ignore", over="ignore"):  # inf/NaN: NaN out, no warning
-        return _product(w1, x1, y1, z1, w2, x2, y2, z2)
+        try:
+            return _product(w1, x1, y1, z1, w2, x2, y2, z2)
+        except ValueError:
+            raise _mismatch("multiply", "quaternions", q1.shape, q2.shape) from None
+
+
+def _mismatch(what: str, second: str, a: tuple[int, ...], b: tuple[int, ...]) -> InputError:
+    return InputError(
+        f"cannot {what} quaternions of shape {a} and {second} of shape {b}: their batch shapes "
+        f"{a[:-1]} and {b[:-1]} do not broadcast"
+    )
 
 
 def _product(*c: np.ndarray) -> np.ndarray:
@@ -118,7 +128,9 @@ def conjugate(q: np.ndarray) -> np.ndarray:
 def inverse(q: np.ndarray) -> np.ndarray:
     """``q⁻¹ = (s − v) / |q|²`` for any non-zero quaternion, ``(..., 4)``."""
     q = _quats(q)
-    return conjugate(q) / np.sum(q * q, axis=-1, keepdims=True)
+    n = norm(q)[..., None]  # scaled: |q|² of 1e200 (or 1e-200) would overflow (underflow)
+    with np.errstate(invalid="ignore", divide="ignore"):  # zero: NaN; inf: NaN (0 · inf)
+        return conjugate(q) / n / n
 
 
 def normalize(q: np.ndarray) -> np.ndarray:
@@ -154,7 +166,11 @@ def rotate_sandwich(q: np.ndarray, p: np.ndarray) -> np.ndarray:
     """The lecture's ``0 + p' = q (0 + p) q⁻¹`` literally, ``(..., 4)``, ``(..., 3)`` -> ``(..., 3)``."""
     q, p = _quats(q), _points(p)
     p0 = np.concatenate([np.zeros(p.shape[:-1] + (1,)), p], axis=-1)
-    return multiply(multiply(q, p0), inverse(q))[..., 1:]
+    try:
+        qp = multiply(q, p0)
+    except InputError:
+        raise _mismatch("rotate", "points", q.shape, p.shape) from None
+    return multiply(qp, inverse(q))[..., 1:]
 
 
 def rotate(q: np.ndarray, p: np.ndarray) -> np.ndarray:
@@ -162,7 +178,10 @@ def rotate(q: np.ndarray, p: np.ndarray) -> np.ndarray:
     q, p = _quats(q), _points(p)
     w = q[..., :1]
     v = q[..., 1:]
-    t = 2.0 * np.cross(v, p)
+    try:
+        t = 2.0 * np.cross(v, p)
+    except ValueError:
+        raise _mismatch("rotate", "points", q.shape, p.shape) from None
     return p + w * t + np.cross(v, t)
 
 

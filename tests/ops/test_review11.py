@@ -1,0 +1,79 @@
+"""Review 11 (ops): defects found by the adversarial review of session 11, one test each.
+
+(1) ``ops.quat.inverse`` ("for any non-zero quaternion", docs/rotations.md) divided by
+``Σ qᵢ²``, which overflows beyond |q| ~ 1e154 and underflows below ~1e-154: the inverse of
+(1e200, 0, 0, 0) was 0 (a wrong finite number) and of (1e-200, 0, 0, 0) inf; so
+``rotate_sandwich`` with such a q gave (0, 0, 0). Now ``conj(q) / |q| / |q|`` on the scaled norm.
+(2) ``ops.quat.multiply``, ``rotate`` and ``rotate_sandwich`` with batch shapes that do not
+broadcast raised numpy's bare ValueError; now an InputError naming both shapes.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from posekit import InputError
+from posekit.ops import quat
+
+
+@pytest.mark.parametrize("scale", [1e200, 1e-200, 1e300, 1e-300, 1.0, 3.0])
+@pytest.mark.parametrize("batch", [(), (5,)])
+def test_quat_inverse_of_huge_and_tiny_quaternions(scale, batch):
+    rng = np.random.default_rng(17)
+    u = rng.normal(size=batch + (4,))
+    u /= np.linalg.norm(u, axis=-1, keepdims=True)
+    q = u * scale
+    inv = quat.inverse(q)
+    # reference: q⁻¹ = conj(u) / scale for q = scale · u with |u| = 1
+    ref = u * np.array([1.0, -1.0, -1.0, -1.0]) / scale
+    np.testing.assert_allclose(inv, ref, rtol=1e-14, atol=0.0)
+    np.testing.assert_allclose(
+        quat.multiply(u, inv * scale), np.broadcast_to([1.0, 0, 0, 0], u.shape), atol=1e-15
+    )
+
+
+@pytest.mark.parametrize("scale", [1e200, 1e-200, 2.0])
+def test_rotate_sandwich_with_a_huge_or_tiny_quaternion_is_the_rotation(scale):
+    """The literal q (0 + p) q⁻¹ is a rotation for any non-zero q: 90° about z maps x to y."""
+    q = np.array([1.0, 0.0, 0.0, 1.0]) * scale
+    np.testing.assert_allclose(
+        quat.rotate_sandwich(q, np.array([1.0, 0, 0])), [0, 1, 0], atol=1e-15
+    )
+
+
+def test_quat_inverse_keeps_nan_and_zero_rules():
+    assert np.isnan(quat.inverse(np.zeros(4))).all()
+    assert np.isnan(quat.inverse(np.array([np.nan, 0, 0, 0]))).any()
+
+
+@pytest.mark.parametrize(
+    ("call", "shapes"),
+    [
+        (
+            lambda: quat.multiply(np.ones((2, 4)), np.ones((3, 4))),
+            r"\(2, 4\) and quaternions of shape \(3, 4\)",
+        ),
+        (lambda: quat.multiply(np.ones((2, 3, 4)), np.ones((3, 2, 4))), r"\(2, 3\) and \(3, 2\)"),
+        (
+            lambda: quat.rotate(np.ones((2, 4)), np.ones((3, 3))),
+            r"\(2, 4\) and points of shape \(3, 3\)",
+        ),
+        (
+            lambda: quat.rotate_sandwich(np.ones((2, 4)), np.ones((3, 3))),
+            r"points of shape \(3, 3\)",
+        ),
+    ],
+)
+def test_quaternion_batches_that_do_not_broadcast_are_an_input_error(call, shapes):
+    with pytest.raises(InputError, match=shapes):
+        call()
+
+
+def test_quaternion_batches_still_broadcast():
+    q = np.array([[np.cos(0.25), 0, 0, np.sin(0.25)]])  # (1, 4): 0.5 rad about z
+    p = np.eye(3)[:2]  # (2, 3)
+    R = np.array([[np.cos(0.5), -np.sin(0.5), 0], [np.sin(0.5), np.cos(0.5), 0], [0, 0, 1]])
+    np.testing.assert_allclose(quat.rotate(q, p), p @ R.T, atol=1e-15)
+    np.testing.assert_allclose(quat.rotate_sandwich(q, p), p @ R.T, atol=1e-15)
+    assert quat.multiply(np.ones((2, 1, 4)), np.ones((3, 4))).shape == (2, 3, 4)
