@@ -9,6 +9,9 @@ gave 0 (a wrong finite length), where ``ops.vec.norm`` (used by every other norm
 (3) ``Vectors * k`` with factors whose shape does not broadcast, or with a string, raised
 numpy's bare ValueError ("could not convert string to float", "operands could not be
 broadcast"); now an InputError naming both shapes / a TypeError naming what came.
+(4) ``SO3.from_scipy`` took anything with an ``as_quat``: an SO3 (whose ``as_quat`` is w, x, y, z)
+was read as x, y, z, w — a silently wrong rotation — and an array raised AttributeError. Now a
+TypeError naming what came and the constructor to use.
 """
 
 from __future__ import annotations
@@ -90,3 +93,20 @@ def test_vectors_scaled_by_factors_of_another_batch_shape_is_an_input_error():
     got = np.array([2.0, -1.0]) * v  # one factor per vector, frame kept
     np.testing.assert_array_equal(got.xyz, [[2.0, 2.0, 2.0], [-1.0, -1.0, -1.0]])
     assert got.frame == "B"
+
+
+@pytest.mark.parametrize("bad", [np.eye(3), SO3.rx(1.0), None, [0.0, 0.0, 0.0, 1.0]], ids=repr)
+def test_from_scipy_refuses_what_is_not_a_scipy_rotation(bad):
+    with pytest.raises(
+        TypeError, match=r"from_scipy\(\) needs a scipy\.spatial\.transform\.Rotation, got"
+    ):
+        SO3.from_scipy(bad)
+
+
+def test_from_scipy_still_reads_single_and_stacked_rotations():
+    from scipy.spatial.transform import Rotation
+
+    r = Rotation.from_rotvec([[0.3, -0.2, 1.1], [2.0, 0.5, -0.4]])
+    np.testing.assert_allclose(SO3.from_scipy(r).as_matrix(), r.as_matrix(), atol=1e-15)
+    np.testing.assert_allclose(SO3.from_scipy(r[0]).as_matrix(), r[0].as_matrix(), atol=1e-15)
+    assert SO3.from_scipy(r[1], frames=("A", "B")).frames == ("A", "B")

@@ -293,7 +293,14 @@ class SO3(RotationGroup):
     @classmethod
     def from_scipy(cls, rotation: Any, *, frames: Frames | None = None) -> SO3:
         """From a ``scipy.spatial.transform.Rotation`` (single or stacked)."""
-        return cls.from_xyzw(rotation.as_quat(), frames=frames)
+        as_quat = getattr(rotation, "as_quat", None)
+        if not callable(as_quat) or isinstance(rotation, SO3):
+            raise TypeError(
+                "from_scipy() needs a scipy.spatial.transform.Rotation, got "
+                f"{type(rotation).__name__} (a matrix: SO3.from_matrix; a quaternion: "
+                "SO3.from_quat (w, x, y, z) or SO3.from_xyzw)"
+            )
+        return cls.from_xyzw(as_quat(), frames=frames)
 
     def as_scipy(self) -> Any:
         """A ``scipy.spatial.transform.Rotation`` (scipy imported here, on demand)."""
