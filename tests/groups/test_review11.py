@@ -12,6 +12,8 @@ broadcast"); now an InputError naming both shapes / a TypeError naming what came
 (4) ``SO3.from_scipy`` took anything with an ``as_quat``: an SO3 (whose ``as_quat`` is w, x, y, z)
 was read as x, y, z, w — a silently wrong rotation — and an array raised AttributeError. Now a
 TypeError naming what came and the constructor to use.
+(5) ``geodesic_mean(max_iterations=np.int64(5))`` was refused as "expected max_iterations as
+an int ≥ 0" (it is one), while ``True`` was taken as 1 iteration and ``tol=True`` as 1.
 """
 
 from __future__ import annotations
@@ -110,3 +112,18 @@ def test_from_scipy_still_reads_single_and_stacked_rotations():
     np.testing.assert_allclose(SO3.from_scipy(r).as_matrix(), r.as_matrix(), atol=1e-15)
     np.testing.assert_allclose(SO3.from_scipy(r[0]).as_matrix(), r[0].as_matrix(), atol=1e-15)
     assert SO3.from_scipy(r[1], frames=("A", "B")).frames == ("A", "B")
+
+
+@pytest.mark.parametrize("G", [SO3, SE3])
+def test_geodesic_mean_takes_numpy_numbers_and_refuses_bools(G):
+    X = G.random(4, rng=9)
+    ref = X.geodesic_mean(max_iterations=5, tol=1e-10)
+    got = X.geodesic_mean(max_iterations=np.int64(5), tol=np.float64(1e-10))
+    assert got.iterations == ref.iterations
+    np.testing.assert_array_equal(got.mean.as_matrix(), ref.mean.as_matrix())
+    with pytest.raises(InputError, match="expected max_iterations as an int ≥ 0, got True"):
+        X.geodesic_mean(max_iterations=True)
+    with pytest.raises(InputError, match="expected tol as a number ≥ 0, got True"):
+        X.geodesic_mean(tol=True)
+    with pytest.raises(InputError, match=r"expected max_iterations as an int ≥ 0, got np\.int32\(-1\)"):
+        X.geodesic_mean(max_iterations=np.int32(-1))

@@ -70,10 +70,15 @@ def geodesic_mean(
     X: G, weights: Any, axis: Any, max_iterations: int, tol: float
 ) -> GeodesicMean[G]:
     """Karcher mean of the batch ``X`` over ``axis`` (see the module docstring)."""
-    if not (isinstance(max_iterations, int) and max_iterations >= 0):
+    if isinstance(max_iterations, bool | np.bool_) or not (
+        isinstance(max_iterations, int | np.integer) and max_iterations >= 0
+    ):
         raise InputError(f"expected max_iterations as an int ≥ 0, got {max_iterations!r}")
-    if not (isinstance(tol, float | int) and tol >= 0):
+    if isinstance(tol, bool | np.bool_) or not (
+        isinstance(tol, float | int | np.floating | np.integer) and tol >= 0
+    ):
         raise InputError(f"expected tol as a number ≥ 0, got {tol!r}")
+    max_iterations, tol = int(max_iterations), float(tol)
     cls = type(X)
     axes = align.mean_axes(X.shape, axis)
     w = None if weights is None else align.mean_weights(weights, X.shape, axes)
