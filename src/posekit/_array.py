@@ -104,6 +104,11 @@ def _what_came(x: Any) -> str:
     kind = type(x).__name__
     if hasattr(x, "_m") and hasattr(x, "as_matrix"):
         return f"got an {kind} object (use its .as_matrix(), or the {kind} itself where one is accepted)"
+    if hasattr(x, "_xi") and hasattr(x, "expressed_in"):
+        return (
+            f"got a {kind} (use its .xi for the coordinates; plus() and adjoint() take the "
+            f"{kind} itself and check its frame)"
+        )
     if hasattr(x, "_xyz"):
         return f"got {kind} (use .xyz for the coordinates, or a transform's apply() to keep the frame check)"
     if isinstance(x, list | tuple) and any(hasattr(e, "_m") or hasattr(e, "_xyz") for e in x):

@@ -14,6 +14,8 @@ was read as x, y, z, w — a silently wrong rotation — and an array raised Att
 TypeError naming what came and the constructor to use.
 (5) ``geodesic_mean(max_iterations=np.int64(5))`` was refused as "expected max_iterations as
 an int ≥ 0" (it is one), while ``True`` was taken as 1 iteration and ``tol=True`` as 1.
+(6) A ``Twist`` given to ``exp``, ``hat`` or a Jacobian was refused as "got objects that are not
+numbers" (it is the tangent-vector type); the TypeError now names the Twist and its ``.xi``.
 """
 
 from __future__ import annotations
@@ -21,7 +23,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from posekit import SE3, SO3, InputError, Vectors
+from posekit import SE3, SO2, SO3, InputError, Twist, Vectors
 
 
 def _chordal_reference(R: np.ndarray, w: np.ndarray) -> np.ndarray:
@@ -125,5 +127,23 @@ def test_geodesic_mean_takes_numpy_numbers_and_refuses_bools(G):
         X.geodesic_mean(max_iterations=True)
     with pytest.raises(InputError, match="expected tol as a number ≥ 0, got True"):
         X.geodesic_mean(tol=True)
-    with pytest.raises(InputError, match=r"expected max_iterations as an int ≥ 0, got np\.int32\(-1\)"):
+    with pytest.raises(
+        InputError, match=r"expected max_iterations as an int ≥ 0, got np\.int32\(-1\)"
+    ):
         X.geodesic_mean(max_iterations=np.int32(-1))
+
+
+@pytest.mark.parametrize(
+    "call",
+    [
+        lambda: SE3.exp(Twist(np.zeros(6), "B")),
+        lambda: SO3.hat(Twist(np.zeros(3))),
+        lambda: SO3.jac_left(Twist(np.zeros(3), "A")),
+        lambda: SO2.exp(Twist([0.1])),
+    ],
+)
+def test_a_twist_where_coordinates_are_expected_is_named(call):
+    with pytest.raises(TypeError, match=r"got a Twist \(use its \.xi for the coordinates"):
+        call()
+    # and the coordinates themselves work
+    np.testing.assert_allclose(SE3.exp(Twist(np.zeros(6), "B").xi).as_matrix(), np.eye(4))
