@@ -16,6 +16,8 @@ TypeError naming what came and the constructor to use.
 an int ≥ 0" (it is one), while ``True`` was taken as 1 iteration and ``tol=True`` as 1.
 (6) A ``Twist`` given to ``exp``, ``hat`` or a Jacobian was refused as "got objects that are not
 numbers" (it is the tangent-vector type); the TypeError now names the Twist and its ``.xi``.
+(7) A zero quaternion or a zero axis inside a batch was refused without saying which element
+("got a zero quaternion"); the message now names its batch index, as from_matrix's does.
 """
 
 from __future__ import annotations
@@ -147,3 +149,22 @@ def test_a_twist_where_coordinates_are_expected_is_named(call):
         call()
     # and the coordinates themselves work
     np.testing.assert_allclose(SE3.exp(Twist(np.zeros(6), "B").xi).as_matrix(), np.eye(4))
+
+
+@pytest.mark.parametrize(
+    ("call", "at"),
+    [
+        (lambda: SO3.from_quat([[1.0, 0, 0, 0], [0.0, -0.0, 0, 0]]), " at index 1"),
+        (lambda: SO3.from_xyzw([[0.0, 0, 0, 1], [0, 0, 1, 0], [0, 0, 0, 0]]), " at index 2"),
+        (
+            lambda: SO3.from_quat(np.array([[[1.0, 0, 0, 0]], [[0.0, 0, 0, 0]]])),
+            r" at index \(1, 0\)",
+        ),
+        (lambda: SO3.from_axis_angle([[1.0, 0, 0], [0, 0, 0]], 0.3), " at index 1"),
+        (lambda: SO3.from_quat([0.0, 0, 0, 0]), "quaternion$"),
+        (lambda: SO3.from_axis_angle([0.0, 0, 0], 0.3), r"got \(0, 0, 0\)$"),
+    ],
+)
+def test_a_zero_quaternion_or_axis_in_a_batch_is_named_by_index(call, at):
+    with pytest.raises(InputError, match="non-zero " + ".*" + at):
+        call()

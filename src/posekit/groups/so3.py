@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from posekit._array import as_array, check_atol, generator
+from posekit._array import as_array, check_atol, first_index, generator, index_text
 from posekit.errors import InputError, NotARotationError
 from posekit.groups._base import Frames, batch_shape, check_frames, transpose
 from posekit.groups._checks import PROJECT_ABOVE, validated_copy
@@ -111,7 +111,10 @@ class SO3(RotationGroup):
         a = as_array(q, (4,), "quaternions (w, x, y, z)")
         R, zeros = quat.matrix_from_any_quat(a)  # one pass: 2/|q|² in place of normalising
         if zeros:
-            raise InputError("expected non-zero quaternions (w, x, y, z), got a zero quaternion")
+            at = None if a.ndim == 1 else first_index(np.asarray(~a.any(axis=-1)))
+            raise InputError(
+                "expected non-zero quaternions (w, x, y, z), got a zero quaternion" + index_text(at)
+            )
         return cls._unchecked(R, check_frames(frames))
 
     @classmethod
@@ -137,7 +140,8 @@ class SO3(RotationGroup):
         """From an axis ``(..., 3)`` (normalised; zero refused) and an angle ``(...)``."""
         n, norm = vec.unit(as_array(axis, (3,), "rotation axes"))
         if (norm == 0).any():
-            raise InputError("expected a non-zero rotation axis, got (0, 0, 0)")
+            at = None if n.ndim == 1 else first_index(norm == 0)
+            raise InputError("expected a non-zero rotation axis, got (0, 0, 0)" + index_text(at))
         theta = _angle(angle, degrees)
         if n.ndim == 1 and theta.ndim == 0 and np.isfinite(theta):  # one rotation, fast path
             return cls._unchecked(so3.matrix_from_rotvec(n * float(theta)), check_frames(frames))
