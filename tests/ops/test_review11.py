@@ -6,15 +6,20 @@
 ``rotate_sandwich`` with such a q gave (0, 0, 0). Now ``conj(q) / |q| / |q|`` on the scaled norm.
 (2) ``ops.quat.multiply``, ``rotate`` and ``rotate_sandwich`` with batch shapes that do not
 broadcast raised numpy's bare ValueError; now an InputError naming both shapes.
+(3) SE(2) exp and Jacobians of a twist with ``|ω| > ~1.3e154`` squared ω to inf: a RuntimeWarning
+("overflow encountered in multiply") and a NaN translation under a finite rotation (a
+half-NaN element) where the exact values are finite. The coefficients are now written on ω
+itself there (SO2 and SO3 give the finite rotation already).
 """
 
 from __future__ import annotations
 
+import mpmath as mp
 import numpy as np
 import pytest
 
-from posekit import InputError
-from posekit.ops import quat
+from posekit import SE2, InputError
+from posekit.ops import quat, se2_lie
 
 
 @pytest.mark.parametrize("scale", [1e200, 1e-200, 1e300, 1e-300, 1.0, 3.0])
@@ -77,3 +82,41 @@ def test_quaternion_batches_still_broadcast():
     np.testing.assert_allclose(quat.rotate(q, p), p @ R.T, atol=1e-15)
     np.testing.assert_allclose(quat.rotate_sandwich(q, p), p @ R.T, atol=1e-15)
     assert quat.multiply(np.ones((2, 1, 4)), np.ones((3, 4))).shape == (2, 3, 4)
+
+
+def _se2_reference(w: float, vx: float, vy: float) -> tuple[list[float], list[float], list[float]]:
+    """``V(ω) v``, ``q`` of ``J_l`` and ``(A, B)`` of ``V`` (module docstring of se2_lie,
+    Solà 2018) in mpmath."""
+    with mp.workdps(600):  # sin/cos of 1e300 need ~300 digits of π
+        W, X, Y = mp.mpf(w), mp.mpf(vx), mp.mpf(vy)
+        A, B = mp.sin(W) / W, (1 - mp.cos(W)) / W
+        g1, g2 = (W - mp.sin(W)) / W**2, (1 - mp.cos(W)) / W**2
+        t = [float(A * X - B * Y), float(B * X + A * Y)]
+        q = [float(g1 * X + g2 * Y), float(g1 * Y - g2 * X)]
+    return t, q, [float(A), float(B)]
+
+
+@pytest.mark.filterwarnings("error")  # no RuntimeWarning either
+@pytest.mark.parametrize("w", [1.5e150, 1e200, -3e250, 1e300])
+def test_se2_exp_and_jacobians_of_a_huge_rotation_angle_are_finite_and_exact(w):
+    xi = np.array([w, 1.5, -2.0])
+    t, q, (A, B) = _se2_reference(*xi)
+    X = SE2.exp(xi).as_matrix()
+    np.testing.assert_allclose(X[:2, 2], t, rtol=1e-14)
+    np.testing.assert_allclose(
+        X[:2, :2], [[np.cos(w), -np.sin(w)], [np.sin(w), np.cos(w)]], atol=1e-15
+    )
+    J = se2_lie.jac_left(xi)
+    np.testing.assert_allclose(J[1:, 0], q, rtol=1e-14)
+    np.testing.assert_allclose(J[1:, 1:], [[A, -B], [B, A]], rtol=1e-14)
+    for Jf, Jinv in [
+        (se2_lie.jac_left, se2_lie.jac_left_inv),
+        (se2_lie.jac_right, se2_lie.jac_right_inv),
+    ]:
+        P = Jf(xi) @ Jinv(xi)
+        assert np.isfinite(P).all()
+        np.testing.assert_allclose(P, np.eye(3), atol=1e-12)
+    # a batch mixing huge and ordinary angles takes the same values per element
+    batch = np.stack([xi, np.array([0.3, 1.5, -2.0]), np.array([0.0, 1.0, 2.0])])
+    np.testing.assert_array_equal(SE2.exp(batch).as_matrix()[0], X)
+    np.testing.assert_array_equal(SE2.exp(batch[1:]).as_matrix(), SE2.exp(batch).as_matrix()[1:])

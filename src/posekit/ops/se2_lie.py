@@ -58,10 +58,28 @@ def vee(X: np.ndarray) -> np.ndarray:
     return np.stack([w, X[..., 0, 2], X[..., 1, 2]], axis=-1)
 
 
+#: ``|ω|`` beyond this (``ω²`` would overflow past ~1.3e154): the coefficients are written on ω
+#: itself, as the closed forms read there (no series, no cancellation at such angles).
+_HUGE = 1e150
+
+
+def _square(w: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``ω²`` (inf where it overflows: those elements are patched by the callers), the mask
+    ``|ω| > _HUGE`` and a safe ``ω`` (1 elsewhere) for the patches."""
+    with np.errstate(over="ignore"):
+        s = w * w
+    big = np.abs(w) > _HUGE
+    return s, big, np.where(big, w, 1.0)
+
+
 def _v(w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """``A = sin ω/ω`` and ``B = (1 − cos ω)/ω`` of ``V(ω)``."""
-    s = w * w
-    return cf.sinc(s), w * cf.cosc(s)
+    s, big, wb = _square(w)
+    a, b = cf.sinc(s), w * cf.cosc(s)
+    if big.any():
+        a = np.where(big, np.sin(wb) / wb, a)
+        b = np.where(big, (1.0 - np.cos(wb)) / wb, b)
+    return a, b
 
 
 def exp(xi: np.ndarray) -> np.ndarray:
@@ -81,7 +99,8 @@ def exp(xi: np.ndarray) -> np.ndarray:
 
 
 def _v_inv(w: np.ndarray) -> np.ndarray:
-    return cf.half_cot(w * w)
+    with np.errstate(over="ignore"):  # |ω| > 1.3e154 only in the Jacobians: patched there
+        return cf.half_cot(w * w)
 
 
 def log(X: np.ndarray) -> np.ndarray:
@@ -116,13 +135,19 @@ def ad(xi: np.ndarray) -> np.ndarray:
 
 def _jac(xi: np.ndarray, inverse: bool) -> np.ndarray:
     w, vx, vy = xi[..., 0], xi[..., 1], xi[..., 2]
-    s = w * w
+    s, big, wb = _square(w)
     g1, g2 = w * cf.sinc3(s), cf.cosc(s)  # (ω − sin ω)/ω², (1 − cos ω)/ω²
+    if big.any():
+        g1 = np.where(big, (1.0 - np.sin(wb) / wb) / wb, g1)
+        g2 = np.where(big, (1.0 - np.cos(wb)) / wb / wb, g2)
     qx, qy = g1 * vx + g2 * vy, g1 * vy - g2 * vx
     J = np.zeros(xi.shape[:-1] + (3, 3))
     J[..., 0, 0] = 1.0
     if inverse:
         c, h = _v_inv(w), 0.5 * w
+        if big.any():
+            with np.errstate(divide="ignore"):  # tan(ω/2) = 0: the 2πk pole, inf
+                c = np.where(big, 0.5 * wb / np.tan(0.5 * wb), c)
         J[..., 1, 1], J[..., 1, 2], J[..., 2, 1], J[..., 2, 2] = c, h, -h, c
         J[..., 1, 0] = -(c * qx + h * qy)
         J[..., 2, 0] = -(c * qy - h * qx)
