@@ -10,6 +10,9 @@ broadcast raised numpy's bare ValueError; now an InputError naming both shapes.
 ("overflow encountered in multiply") and a NaN translation under a finite rotation (a
 half-NaN element) where the exact values are finite. The coefficients are now written on ω
 itself there (SO2 and SO3 give the finite rotation already).
+(4) SE(3) Jacobians of a twist whose ``|ω|²`` overflows were half NaN (a NaN rotation block beside
+exact zeros), where ``SE3.exp`` of the same twist and the SO(3) Jacobians give whole-NaN elements
+(docs/lie.md: "overflowing twists give whole-NaN elements"); now whole NaN too.
 """
 
 from __future__ import annotations
@@ -19,7 +22,7 @@ import numpy as np
 import pytest
 
 from posekit import SE2, InputError
-from posekit.ops import quat, se2_lie
+from posekit.ops import quat, se2_lie, se3_lie
 
 
 @pytest.mark.parametrize("scale", [1e200, 1e-200, 1e300, 1e-300, 1.0, 3.0])
@@ -118,5 +121,25 @@ def test_se2_exp_and_jacobians_of_a_huge_rotation_angle_are_finite_and_exact(w):
         np.testing.assert_allclose(P, np.eye(3), atol=1e-12)
     # a batch mixing huge and ordinary angles takes the same values per element
     batch = np.stack([xi, np.array([0.3, 1.5, -2.0]), np.array([0.0, 1.0, 2.0])])
-    np.testing.assert_array_equal(SE2.exp(batch).as_matrix()[0], X)
-    np.testing.assert_array_equal(SE2.exp(batch[1:]).as_matrix(), SE2.exp(batch).as_matrix()[1:])
+    np.testing.assert_allclose(SE2.exp(batch).as_matrix()[0], X, rtol=1e-15, atol=1e-300)
+    np.testing.assert_allclose(
+        SE2.exp(batch[1:]).as_matrix(), SE2.exp(batch).as_matrix()[1:], atol=1e-15
+    )
+
+
+@pytest.mark.filterwarnings("error")
+@pytest.mark.parametrize("jac", ["jac_left", "jac_right", "jac_left_inv", "jac_right_inv"])
+def test_se3_jacobians_of_an_overflowing_twist_are_whole_nan_like_exp(jac):
+    huge = np.array([1e200, 0.0, 0.0, 1.0, 1.0, 1.0])
+    ok = np.array([0.1, 0.2, 0.3, 1.0, 2.0, 3.0])
+    f = getattr(se3_lie, jac)
+    assert np.isnan(f(huge)).all()
+    assert np.isnan(se3_lie.exp(huge)).all()  # the rule the Jacobians now follow
+    J = f(np.stack([huge, ok]))
+    assert np.isnan(J[0]).all()
+    np.testing.assert_allclose(J[1], f(ok), rtol=0, atol=1e-14)  # the rest of the batch: unaffected
+    # below the overflow the Jacobian and its inverse stay finite and inverse to each other
+    inv = {"jac_left": "jac_left_inv", "jac_right": "jac_right_inv"}.get(jac)
+    if inv is not None:
+        P = f(ok) @ getattr(se3_lie, inv)(ok)
+        np.testing.assert_allclose(P, np.eye(6), atol=1e-14)

@@ -284,6 +284,10 @@ def _jac_block(xi: np.ndarray, J: np.ndarray, inverse: bool) -> None:
     J[:, 3:, 3:] = Jw
     J[:, :3, 3:] = 0.0
     cf.nan_where(xi, 1, J)
+    with np.errstate(over="ignore"):  # |ω|² overflowing (|ω| > ~1.3e154): a whole-NaN element,
+        over = np.isinf(np.einsum("ij,ij->i", w, w))  # as exp gives, not a NaN block beside 0s
+    if over.any():
+        J[over] = np.nan
 
 
 def _jac(xi: np.ndarray, inverse: bool) -> np.ndarray:
@@ -291,7 +295,10 @@ def _jac(xi: np.ndarray, inverse: bool) -> np.ndarray:
     the ~15 intermediate (m, 3, 3) arrays stay block-sized (72 MB each at N = 1e6 otherwise)."""
     if xi.ndim == 1:
         c = xi.tolist()
-        return _jac_one(c, inverse) if all(map(math.isfinite, c)) else np.full((6, 6), np.nan)
+        finite = all(map(math.isfinite, c)) and math.isfinite(
+            c[0] * c[0] + c[1] * c[1] + c[2] * c[2]
+        )
+        return _jac_one(c, inverse) if finite else np.full((6, 6), np.nan)
     return blocked(lambda b, o: _jac_block(b, o, inverse), xi, 1, (6, 6))
 
 
