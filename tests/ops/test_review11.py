@@ -13,6 +13,10 @@ itself there (SO2 and SO3 give the finite rotation already).
 (4) SE(3) Jacobians of a twist whose ``|ω|²`` overflows were half NaN (a NaN rotation block beside
 exact zeros), where ``SE3.exp`` of the same twist and the SO(3) Jacobians give whole-NaN elements
 (docs/lie.md: "overflowing twists give whole-NaN elements"); now whole NaN too.
+(5) ``align.shortest_rotation`` (``SO3.align_vectors`` of one pair, and of collinear sets) formed
+the quaternion's scalar as ``û·(û + v̂)``, which cancels to ~1e-16 absolute near a half turn:
+for directions 1e-12 rad from opposite the rotation missed ``v̂`` by 2.6e-5 (scipy: 1e-16).
+Now ``|û + v̂|²/2`` (equal for unit vectors, no cancellation).
 """
 
 from __future__ import annotations
@@ -21,7 +25,7 @@ import mpmath as mp
 import numpy as np
 import pytest
 
-from posekit import SE2, InputError
+from posekit import SE2, SO3, InputError
 from posekit.ops import quat, se2_lie, se3_lie
 
 
@@ -143,3 +147,37 @@ def test_se3_jacobians_of_an_overflowing_twist_are_whole_nan_like_exp(jac):
     if inv is not None:
         P = f(ok) @ getattr(se3_lie, inv)(ok)
         np.testing.assert_allclose(P, np.eye(6), atol=1e-14)
+
+
+def _angle_between(u: np.ndarray, v: np.ndarray) -> float:
+    """``atan2(|u × v|, u · v)`` in 50-digit mpmath (the smallest angle taking u to v)."""
+    with mp.workdps(50):
+        U, V = [mp.mpf(float(c)) for c in u], [mp.mpf(float(c)) for c in v]
+        cross = [U[1] * V[2] - U[2] * V[1], U[2] * V[0] - U[0] * V[2], U[0] * V[1] - U[1] * V[0]]
+        dot = sum(a * b for a, b in zip(U, V, strict=True))
+        return float(mp.atan2(mp.sqrt(sum(c * c for c in cross)), dot))
+
+
+@pytest.mark.parametrize("gap", [1e-15, 1e-12, 1e-9, 1e-7, 1e-5, 1e-3, 0.5, 2.0])
+def test_align_vectors_of_one_nearly_opposite_pair_is_exact(gap):
+    rng = np.random.default_rng(abs(int(np.log10(gap) * 10)) + 1)
+    for _ in range(20):
+        u = rng.normal(size=3)
+        u /= np.linalg.norm(u)
+        p = np.cross(u, rng.normal(size=3))
+        p /= np.linalg.norm(p)
+        v = -u * np.cos(gap) + p * np.sin(gap)  # gap rad short of the half turn from u
+        R, _ = SO3.align_vectors(3.0 * v, 0.5 * u)  # a ≈ R b, lengths do not matter
+        vh = v / np.linalg.norm(v)
+        np.testing.assert_allclose(R.apply(u), vh, rtol=0, atol=2e-15)
+        angle = R.as_axis_angle()[1]
+        assert abs(angle - _angle_between(u, vh)) <= 4e-15  # the smallest rotation, not any
+
+
+def test_align_vectors_of_a_nearly_opposite_collinear_set_is_exact():
+    u = np.array([0.6, -0.8, 0.0])
+    v = -u * np.cos(1e-10) + np.array([0.0, 0.0, 1.0]) * np.sin(1e-10)
+    a, b = np.stack([v, 2 * v, -v]), np.stack([u, 2 * u, -u])  # collinear sets, a_i = R b_i
+    R, rssd = SO3.align_vectors(a, b)
+    np.testing.assert_allclose(R.apply(b), a, rtol=0, atol=1e-15 * 4)
+    assert rssd <= 1e-14

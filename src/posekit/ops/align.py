@@ -73,15 +73,17 @@ def shortest_rotation(u: np.ndarray, v: np.ndarray) -> np.ndarray:
     """The rotation ``(3, 3)`` by the smallest angle taking the direction of ``u`` to that of ``v``.
 
     Quaternion ``(1 + û·v̂, û × v̂)`` normalised, written with the half vector ``h = û + v̂`` as
-    ``(û·h, û × h)``. Opposite directions: the half turn about ``û × eₖ`` (``eₖ`` the basis
-    vector of ``û``'s smallest component, the first one on a tie). Zero vectors are refused.
+    ``(h·h / 2, û × h)`` (``1 + û·v̂ = |h|²/2`` for unit vectors; ``û·h`` would cancel to
+    ``~1e-16`` absolute near a half turn, a rotation ``1e-16/|h|`` rad off). Opposite
+    directions: the half turn about ``û × eₖ`` (``eₖ`` the basis vector of ``û``'s smallest
+    component, the first one on a tie). Zero vectors are refused.
     """
     uh, nu = vec.unit(np.asarray(u, dtype=np.float64))
     vh, nv = vec.unit(np.asarray(v, dtype=np.float64))
     if nu == 0 or nv == 0:
         raise InputError("expected non-zero vectors to align a single pair, got a zero vector")
     h = uh + vh
-    q = np.concatenate([[uh @ h], np.cross(uh, h)])
+    q = np.concatenate([[0.5 * (h @ h)], np.cross(uh, h)])
     if not q.any():  # exactly opposite (or underflow of h): a half turn about a perpendicular
         e = np.zeros(3)
         e[int(np.argmin(np.abs(uh)))] = 1.0
