@@ -18,6 +18,9 @@ an int ≥ 0" (it is one), while ``True`` was taken as 1 iteration and ``tol=Tru
 numbers" (it is the tangent-vector type); the TypeError now names the Twist and its ``.xi``.
 (7) A zero quaternion or a zero axis inside a batch was refused without saying which element
 ("got a zero quaternion"); the message now names its batch index, as from_matrix's does.
+(8) ``compose_uncertain`` / ``inv_uncertain`` named neither argument: a wrong ``cov_other`` was
+"expected covariances of shape ..." (which of the two?) and a batch mismatch listed four bare
+shapes ("(3,) and (2,) and (3,) and ()"); now each shape comes with its argument's name.
 """
 
 from __future__ import annotations
@@ -168,3 +171,29 @@ def test_a_twist_where_coordinates_are_expected_is_named(call):
 def test_a_zero_quaternion_or_axis_in_a_batch_is_named_by_index(call, at):
     with pytest.raises(InputError, match="non-zero " + ".*" + at):
         call()
+
+
+def test_uncertain_pose_errors_name_the_argument():
+    X = SE3.random(3, rng=4)
+    with pytest.raises(
+        InputError, match=r"expected covariances cov_other of shape \(\.\.\., 6, 6\), got \(3, 3\)"
+    ):
+        X.compose_uncertain(np.eye(6), X, np.eye(3))
+    with pytest.raises(
+        InputError, match=r"expected covariances cov of shape \(\.\.\., 6, 6\), got \(5, 5\)"
+    ):
+        X.inv_uncertain(np.eye(5))
+    with pytest.raises(
+        InputError, match=r"\(self \(3,\), cov \(2,\), other \(3,\), cov_other \(\)\)"
+    ):
+        X.compose_uncertain(np.ones((2, 6, 6)), X, np.eye(6))
+    with pytest.raises(
+        InputError, match=r"invert an uncertain pose: .*\(self \(3,\), cov \(2,\)\)"
+    ):
+        X.inv_uncertain(np.ones((2, 6, 6)))
+    # and good input still goes through: Σ' = Ad(X⁻¹) Σ Ad(X⁻¹)ᵀ
+    S = np.diag([1.0, 2.0, 3.0, 4.0, 5.0, 6.0]) * 1e-3
+    Xi, Si = X[0].inv_uncertain(S)
+    assert Xi.allclose(X[0].inv(), atol=1e-15)
+    Ad = X[0].inv().adjoint()
+    np.testing.assert_allclose(Si, Ad @ S @ Ad.T, atol=1e-15)

@@ -83,9 +83,9 @@ def test_uncertain_poses_with_covariance_batches_that_do_not_broadcast_are_refus
     X = SE3.random(3, rng=0)
     S = 0.01 * np.eye(6)
     S2 = np.broadcast_to(S, (2, 6, 6))
-    with pytest.raises(InputError, match=r"\(3,\) and \(\) and \(3,\) and \(2,\)"):
+    with pytest.raises(InputError, match=r"self \(3,\), cov \(\), other \(3,\), cov_other \(2,\)"):
         X.compose_uncertain(S, X, S2)
-    with pytest.raises(InputError, match=r"\(3,\) and \(2,\)"):
+    with pytest.raises(InputError, match=r"self \(3,\), cov \(2,\)"):
         X.inv_uncertain(S2)
     Y, C = X.compose_uncertain(S, X, np.broadcast_to(S, (3, 6, 6)))
     assert Y.shape == (3,) and C.shape == (3, 6, 6)

@@ -57,16 +57,16 @@ def _renormalize(X: np.ndarray) -> np.ndarray:
     return X
 
 
-def _cov_batches(what: str, *parts: Any) -> None:
-    """InputError unless the batch shapes of poses and covariances ``(..., 6, 6)`` broadcast."""
+def _cov_batches(what: str, names: tuple[str, ...], *parts: Any) -> None:
+    """InputError unless the batch shapes of poses and covariances ``(..., 6, 6)`` broadcast;
+    it names each part (``names``, one per part) with its batch shape."""
     shapes = [p if isinstance(p, tuple) else p.shape[:-2] for p in parts]
     try:
         np.broadcast_shapes(*shapes)
     except ValueError:
+        listed = ", ".join(f"{n} {s}" for n, s in zip(names, shapes, strict=True))
         raise InputError(
-            f"cannot {what}: batch shapes of poses and covariances "
-            + " and ".join(map(str, shapes))
-            + " do not broadcast"
+            f"cannot {what}: the batch shapes of poses and covariances ({listed}) do not broadcast"
         ) from None
 
 
@@ -257,21 +257,28 @@ class SE3(RigidGroup):
         ``concat_globally_uncertain_transforms``); ``False``: ``Σ_AB + Ad Σ_BC Adᵀ``.
         """
         check_same_group(self, other, "compose_uncertain()")
-        S1 = as_array(cov, (6, 6), "covariances")
-        S2 = as_array(cov_other, (6, 6), "covariances")
+        S1 = as_array(cov, (6, 6), "covariances cov")
+        S2 = as_array(cov_other, (6, 6), "covariances cov_other")
         from posekit.ops import uncertainty
 
         X_AC = self @ other  # labels checked, batch shapes too
-        _cov_batches("compose uncertain poses", self.shape, S1, other.shape, S2)
+        _cov_batches(
+            "compose uncertain poses",
+            ("self", "cov", "other", "cov_other"),
+            self.shape,
+            S1,
+            other.shape,
+            S2,
+        )
         _, S = uncertainty.compose(self._m, S1, other._m, S2, second_order)
         return X_AC, S
 
     def inv_uncertain(self, cov: Any) -> tuple[SE3, np.ndarray]:
         """``X_BA`` and its covariance ``Ad(X_BA) Σ Ad(X_BA)ᵀ`` (exact for left perturbations)."""
-        S = as_array(cov, (6, 6), "covariances")
+        S = as_array(cov, (6, 6), "covariances cov")
         from posekit.ops import uncertainty
 
         X_BA = self.inv()
-        _cov_batches("invert an uncertain pose", self.shape, S)
+        _cov_batches("invert an uncertain pose", ("self", "cov"), self.shape, S)
         _, S_BA = uncertainty.inverse(self._m, S)
         return X_BA, S_BA
