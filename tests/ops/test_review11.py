@@ -17,6 +17,9 @@ exact zeros), where ``SE3.exp`` of the same twist and the SO(3) Jacobians give w
 the quaternion's scalar as ``û·(û + v̂)``, which cancels to ~1e-16 absolute near a half turn:
 for directions 1e-12 rad from opposite the rotation missed ``v̂`` by 2.6e-5 (scipy: 1e-16).
 Now ``|û + v̂|²/2`` (equal for unit vectors, no cancellation).
+(6) ``ops.quat.quat_from_rotvec`` took ``|v|`` with ``np.linalg.norm``: a rotation vector of
+length 1e200 gave a NaN quaternion (and overflow warnings) where ``SO3.from_rotvec`` gives the
+rotation; now the scaled norm.
 """
 
 from __future__ import annotations
@@ -181,3 +184,34 @@ def test_align_vectors_of_a_nearly_opposite_collinear_set_is_exact():
     R, rssd = SO3.align_vectors(a, b)
     np.testing.assert_allclose(R.apply(b), a, rtol=0, atol=1e-15 * 4)
     assert rssd <= 1e-14
+
+
+@pytest.mark.filterwarnings("error")
+@pytest.mark.parametrize(
+    "v",
+    [
+        [1e200, 0.0, 0.0],
+        [0.0, -1e200, 0.0],
+        [0.0, 0.0, 2.5e250],
+        [1e-200, 0.0, 0.0],
+        [0.3, -0.2, 0.1],
+    ],
+)
+def test_quat_from_rotvec_of_huge_and_tiny_vectors(v):
+    """Axis-aligned huge vectors: |v| is exact, so the angle (mod 2π) is well defined."""
+    v = np.array(v)
+    q = quat.quat_from_rotvec(v)
+    R = SO3.from_rotvec(v).as_matrix()  # the object layer's kernel (a separate formula)
+    np.testing.assert_allclose(quat.matrix_from_quat(q), R, atol=1e-15)
+    np.testing.assert_allclose(np.linalg.norm(q), 1.0, atol=1e-15)
+    batch = quat.quat_from_rotvec(np.stack([v, [0.1, 0.2, 0.3]]))
+    np.testing.assert_allclose(batch[0], q, atol=1e-15)
+
+
+@pytest.mark.parametrize(("k", "angle"), [(0, 1e200), (1, -1e200), (2, 2.5e250)])
+def test_quat_from_rotvec_of_a_huge_axis_aligned_vector_is_the_elementary_rotation(k, angle):
+    v = np.zeros(3)
+    v[k] = angle
+    elementary = (SO3.rx, SO3.ry, SO3.rz)[k](angle)  # R(axis, θ) from cos/sin of θ
+    got = quat.matrix_from_quat(quat.quat_from_rotvec(v))
+    np.testing.assert_allclose(got, elementary.as_matrix(), atol=1e-15)

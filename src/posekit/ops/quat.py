@@ -394,9 +394,10 @@ def quat_rows_from_matrix(R: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.nda
 
 def quat_from_rotvec(v: np.ndarray) -> np.ndarray:
     """Rotation vector ``(..., 3)`` -> ``(..., 4)``: ``(cos θ/2, sin(θ/2)/θ · v)``, series near 0."""
-    theta = np.linalg.norm(v, axis=-1)
+    v = np.asarray(v, dtype=np.float64)
+    theta = np.asarray(norm(v))  # scaled: |v| of 1e200 does not overflow to inf (NaN q)
     half = 0.5 * theta
-    with np.errstate(invalid="ignore", divide="ignore"):
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):  # the unused branch
         k = np.where(
             theta < 1e-4,
             0.5 - theta * theta / 48.0,
