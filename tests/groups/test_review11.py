@@ -21,6 +21,8 @@ numbers" (it is the tangent-vector type); the TypeError now names the Twist and 
 (8) ``compose_uncertain`` / ``inv_uncertain`` named neither argument: a wrong ``cov_other`` was
 "expected covariances of shape ..." (which of the two?) and a batch mismatch listed four bare
 shapes ("(3,) and (2,) and (3,) and ()"); now each shape comes with its argument's name.
+(9) ``SE2.from_xytheta(x, y, theta)`` with shapes that do not broadcast raised numpy's bare
+ValueError ("shape mismatch: objects cannot be broadcast"); now an InputError naming the three.
 """
 
 from __future__ import annotations
@@ -28,7 +30,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from posekit import SE3, SO2, SO3, InputError, Twist, Vectors
+from posekit import SE2, SE3, SO2, SO3, InputError, Twist, Vectors
 
 
 def _chordal_reference(R: np.ndarray, w: np.ndarray) -> np.ndarray:
@@ -197,3 +199,12 @@ def test_uncertain_pose_errors_name_the_argument():
     assert Xi.allclose(X[0].inv(), atol=1e-15)
     Ad = X[0].inv().adjoint()
     np.testing.assert_allclose(Si, Ad @ S @ Ad.T, atol=1e-15)
+
+
+def test_se2_from_xytheta_with_shapes_that_do_not_broadcast_names_them():
+    with pytest.raises(InputError, match=r"x, y and theta: shapes \(2,\), \(3,\) and \(\) do not"):
+        SE2.from_xytheta([1.0, 2.0], [1.0, 2.0, 3.0], 0.1)
+    with pytest.raises(InputError, match=r"shapes \(2,\), \(2,\) and \(3,\) do not broadcast"):
+        SE2.from_xytheta([1.0, 2.0], [1.0, 2.0], [0.1, 0.2, 0.3])
+    X = SE2.from_xytheta(1.0, [2.0, -1.0], 90.0, degrees=True)  # broadcasting still works
+    np.testing.assert_allclose(X.as_xytheta(), [[1.0, 2.0, np.pi / 2], [1.0, -1.0, np.pi / 2]])

@@ -103,9 +103,15 @@ class SE2(RigidGroup):
         elif y is None or theta is None:
             raise TypeError("from_xytheta takes x, y and theta, or one (..., 3) array of all three")
         th = as_array(theta, (), "theta")
-        X = se2.from_xytheta(
-            as_array(x, (), "x"), as_array(y, (), "y"), np.deg2rad(th) if degrees else th
-        )
+        xs, ys = as_array(x, (), "x"), as_array(y, (), "y")
+        try:
+            np.broadcast_shapes(xs.shape, ys.shape, th.shape)
+        except ValueError:
+            raise InputError(
+                f"cannot build SE2 from x, y and theta: shapes {xs.shape}, {ys.shape} and "
+                f"{th.shape} do not broadcast"
+            ) from None
+        X = se2.from_xytheta(xs, ys, np.deg2rad(th) if degrees else th)
         bad = ~np.isfinite(X[..., :2, :]).all(axis=(-2, -1))
         if bad.any():  # an inf/NaN x, y or θ: the whole transform NaN (as from_matrix does)
             X[bad] = np.nan
