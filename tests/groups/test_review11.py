@@ -167,6 +167,7 @@ def test_a_twist_where_coordinates_are_expected_is_named(call):
         ),
         (lambda: SO3.from_axis_angle([[1.0, 0, 0], [0, 0, 0]], 0.3), " at index 1"),
         (lambda: SO3.from_quat([0.0, 0, 0, 0]), "quaternion$"),
+        (lambda: SO3.from_quat([[0.0, 0, 0, 0]]), "quaternion$"),  # one element: no index
         (lambda: SO3.from_axis_angle([0.0, 0, 0], 0.3), r"got \(0, 0, 0\)$"),
     ],
 )

@@ -111,7 +111,7 @@ class SO3(RotationGroup):
         a = as_array(q, (4,), "quaternions (w, x, y, z)")
         R, zeros = quat.matrix_from_any_quat(a)  # one pass: 2/|q|² in place of normalising
         if zeros:
-            at = None if a.ndim == 1 else first_index(np.asarray(~a.any(axis=-1)))
+            at = None if a.size <= 4 else first_index(np.asarray(~a.any(axis=-1)))
             raise InputError(
                 "expected non-zero quaternions (w, x, y, z), got a zero quaternion" + index_text(at)
             )
@@ -140,7 +140,7 @@ class SO3(RotationGroup):
         """From an axis ``(..., 3)`` (normalised; zero refused) and an angle ``(...)``."""
         n, norm = vec.unit(as_array(axis, (3,), "rotation axes"))
         if (norm == 0).any():
-            at = None if n.ndim == 1 else first_index(norm == 0)
+            at = None if n.size <= 3 else first_index(norm == 0)  # one element: no index
             raise InputError("expected a non-zero rotation axis, got (0, 0, 0)" + index_text(at))
         theta = _angle(angle, degrees)
         if n.ndim == 1 and theta.ndim == 0 and np.isfinite(theta):  # one rotation, fast path
