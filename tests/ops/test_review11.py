@@ -20,6 +20,9 @@ Now ``|û + v̂|²/2`` (equal for unit vectors, no cancellation).
 (6) ``ops.quat.quat_from_rotvec`` took ``|v|`` with ``np.linalg.norm``: a rotation vector of
 length 1e200 gave a NaN quaternion (and overflow warnings) where ``SO3.from_rotvec`` gives the
 rotation; now the scaled norm.
+(7) Lie coefficients of a batch mixing a small angle with one above ~1e77 rad evaluated the unused
+Taylor series at the large ``θ²`` and warned "overflow encountered in multiply" (SE(2) exp and
+Jacobians); the unused branch is now quiet.
 """
 
 from __future__ import annotations
@@ -215,3 +218,15 @@ def test_quat_from_rotvec_of_a_huge_axis_aligned_vector_is_the_elementary_rotati
     elementary = (SO3.rx, SO3.ry, SO3.rz)[k](angle)  # R(axis, θ) from cos/sin of θ
     got = quat.matrix_from_quat(quat.quat_from_rotvec(v))
     np.testing.assert_allclose(got, elementary.as_matrix(), atol=1e-15)
+
+
+@pytest.mark.filterwarnings("error")
+@pytest.mark.parametrize("big", [1e80, 1e100, 1e150])
+def test_lie_coefficients_of_a_batch_mixing_huge_and_small_angles_do_not_warn(big):
+    xi = np.array([[big, 1.0, 2.0], [1e-3, 1.0, 2.0]])  # SE(2): (ω, vx, vy)
+    for f in (se2_lie.exp, se2_lie.jac_left, se2_lie.jac_right_inv):
+        out = f(xi)
+        assert np.isfinite(out).all()
+        np.testing.assert_allclose(out[1], f(xi[1:])[0], atol=1e-15)  # the small one as alone
+    w6 = np.array([[big, 0.0, 0.0, 1.0, 1.0, 1.0], [1e-3, 0.0, 0.0, 1.0, 1.0, 1.0]])
+    assert np.isfinite(se3_lie.jac_left(w6)[1]).all()

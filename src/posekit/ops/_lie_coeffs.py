@@ -83,7 +83,8 @@ def _branch(
     with np.errstate(invalid="ignore", over="ignore", divide="ignore"):
         out = closed(theta)
     if small.any():
-        out = np.where(small, horner(s, coeffs), out)
+        with np.errstate(over="ignore", invalid="ignore"):  # the series at the large s is unused
+            out = np.where(small, horner(s, coeffs), out)
     return np.asarray(out)
 
 
