@@ -209,3 +209,17 @@ def test_se2_from_xytheta_with_shapes_that_do_not_broadcast_names_them():
         SE2.from_xytheta([1.0, 2.0], [1.0, 2.0], [0.1, 0.2, 0.3])
     X = SE2.from_xytheta(1.0, [2.0, -1.0], 90.0, degrees=True)  # broadcasting still works
     np.testing.assert_allclose(X.as_xytheta(), [[1.0, 2.0, np.pi / 2], [1.0, -1.0, np.pi / 2]])
+
+
+def test_a_refused_matrix_just_over_the_tolerance_shows_it_over():
+    """NotARotationError printed the error in 3 digits: 1.0004e-06 came out as '1e-06',
+    beside the limit '≤ 1e-06', so the message did not say why the matrix was refused."""
+    M = np.eye(3)
+    M[0, 1] = 1.0004e-6
+    with pytest.raises(InputError) as e:
+        SO3.from_matrix(M)
+    got = float(str(e.value).split("got |RᵀR − I| = ")[1].split(",")[0])
+    assert got > 1e-6 and got == e.value.err  # every digit: it reads back
+    M[0, 1] = 0.5
+    with pytest.raises(InputError, match=r"got \|RᵀR − I\| = 0\.5[0-9]*, det"):
+        SO3.from_matrix(M)
