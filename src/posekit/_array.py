@@ -10,7 +10,16 @@ import numpy as np
 
 from posekit.errors import InputError
 
-__all__ = ["BLOCK", "EPS", "as_array", "blocked", "first_index", "generator", "shape_str"]
+__all__ = [
+    "BLOCK",
+    "EPS",
+    "as_array",
+    "blocked",
+    "broadcast_batch",
+    "first_index",
+    "generator",
+    "shape_str",
+]
 
 #: Batch elements per block in :func:`blocked`: ~4k elements keep a kernel's temporaries in
 #: the L2 cache; measured 3x faster than whole-array passes at N = 1e6 (benchmarks/).
@@ -140,3 +149,16 @@ def blocked(
         for i in range(0, n, block):
             kernel(xf[i : i + block], of[i : i + block])
     return out
+
+
+def broadcast_batch(
+    *named: tuple[str, np.ndarray] | tuple[str, np.ndarray, int],
+) -> tuple[int, ...]:
+    """The broadcast batch shape of the arrays, or an :class:`InputError` naming each and its
+    shape. Each is ``(name, array)`` or ``(name, array, k)``, its last ``k`` axes not batch."""
+    batches = [a.shape[: a.ndim - (k[0] if k else 0)] for _, a, *k in named]
+    try:
+        return np.broadcast_shapes(*batches)
+    except ValueError:
+        shapes = ", ".join(f"{name} {a.shape}" for name, a, *_ in named)
+        raise InputError(f"expected batch shapes that broadcast together, got {shapes}") from None

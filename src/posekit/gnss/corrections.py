@@ -11,10 +11,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from posekit._array import as_array
+from posekit._array import as_array, broadcast_batch
 from posekit.errors import InputError
 from posekit.gnss.ephemeris import OMEGA_E, C
-from posekit.gnss.time import broadcast_batch
 
 __all__ = [
     "F_L1",

@@ -18,10 +18,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from posekit._array import as_array
+from posekit._array import as_array, broadcast_batch
 from posekit.errors import InputError
 from posekit.gnss.rinex_nav import Ephemerides
-from posekit.gnss.time import SECONDS_PER_WEEK, broadcast_batch, whole_numbers, wrap_half_week
+from posekit.gnss.time import SECONDS_PER_WEEK, whole_numbers, wrap_half_week
 
 __all__ = [
     "CLOCK_FIELDS",

@@ -17,7 +17,7 @@ import math
 
 import numpy as np
 
-from posekit._array import as_array
+from posekit._array import as_array, broadcast_batch
 from posekit.errors import InputError
 
 __all__ = [
@@ -159,19 +159,6 @@ def whole_numbers(x: object, name: str) -> np.ndarray:
     if a.dtype.kind != "f" or not np.all((np.abs(a) < 2.0**62) & (a == np.round(a))):
         raise InputError(f"expected {name} as whole numbers, got {x!r}")
     return a.astype(np.int64)
-
-
-def broadcast_batch(
-    *named: tuple[str, np.ndarray] | tuple[str, np.ndarray, int],
-) -> tuple[int, ...]:
-    """The broadcast batch shape of the arrays, or an :class:`InputError` naming each and its
-    shape. Each is ``(name, array)`` or ``(name, array, k)``, its last ``k`` axes not batch."""
-    batches = [a.shape[: a.ndim - (k[0] if k else 0)] for _, a, *k in named]
-    try:
-        return np.broadcast_shapes(*batches)
-    except ValueError:
-        shapes = ", ".join(f"{name} {a.shape}" for name, a, *_ in named)
-        raise InputError(f"expected batch shapes that broadcast together, got {shapes}") from None
 
 
 def seconds_between(week: object, tow: object, week0: object, tow0: object) -> np.ndarray:
