@@ -218,7 +218,8 @@ class StampedEdge:
             raise InputError("expected finite poses for a stamped edge, got NaN or inf entries")
         if not len(t):
             return
-        if self._hi > self._lo and t[0] > self._t[self._hi - 1] and np.all(t[1:] > t[:-1]):
+        newer = self._hi > self._lo and t[0] > self._t[self._hi - 1]
+        if newer and (len(t) == 1 or np.all(t[1:] > t[:-1])):  # one sample: no order check
             self._append(X, t)
         else:
             self._merge(X, t)
