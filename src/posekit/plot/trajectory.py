@@ -17,6 +17,7 @@ import numpy as np
 from posekit._files import replaced_atomically
 from posekit.errors import InputError
 from posekit.groups import SE3
+from posekit.kinematics import Robot
 from posekit.plot.axes import Axes3D, equal_aspect, new_axes, new_figure
 from posekit.plot.frames import auto_length, draw_frames
 from posekit.trajectory import JointTrajectory
@@ -52,20 +53,32 @@ def _numbers(x: Any, name: str) -> np.ndarray:
 
 def plot_joint_trajectory(
     traj: JointTrajectory, *, qlim: Any = None, vmax: Any = None, amax: Any = None,
-    degrees: bool = False, names: Sequence[str] | None = None,
+    degrees: bool = False, names: Sequence[str] | None = None, robot: Robot | None = None,
 ) -> Any:  # fmt: skip
     """``q``, ``q̇``, ``q̈`` against time (three rows), one colour per joint, the limits
-    (``qlim (2, n)``, ``vmax``, ``amax``, radians) dashed in the joint's colour.
-    ``degrees=True`` shows degrees. Returns the Figure."""
+    (``qlim (2, n)``, ``vmax``, ``amax``, radians and metres) dashed in the joint's colour.
+    ``degrees=True`` shows degrees. ``robot`` (the :class:`~posekit.kinematics.Robot` the
+    trajectory moves) gives each joint its unit: its prismatic joints stay in metres with
+    ``degrees=True`` and are labelled "[m]"; its joint names and finite limits are the
+    defaults of ``names`` and ``qlim``. Without ``robot`` every joint is taken as revolute.
+    Returns the Figure."""
     if not isinstance(traj, JointTrajectory):
         raise TypeError(f"expected a JointTrajectory, got {type(traj).__name__}")
     n = traj.n
+    revolute = _revolute_joints(robot, n)
+    if names is None and robot is not None:
+        names = robot.joint_names
     labels = list(names) if names is not None else [f"q{j + 1}" for j in range(n)]
     if len(labels) != n:
         raise InputError(f"expected {n} joint names, got {len(labels)}")
+    if not revolute.all():  # a unit per joint: the legend says which are in metres
+        labels = [f"{s} [m]" if not r else s for s, r in zip(labels, revolute, strict=True)]
+    if qlim is None and robot is not None:
+        qlim = robot.qlim
     limits = _limit_rows(qlim, vmax, amax, n)
-    scale = 180.0 / np.pi if degrees else 1.0
-    unit = "deg" if degrees else "rad"
+    scale = np.where(revolute, 180.0 / np.pi if degrees else 1.0, 1.0)
+    angle = "deg" if degrees else "rad"
+    unit = angle if revolute.all() else "m" if not revolute.any() else f"{angle} or m"
     fig = new_figure(figsize=(7.0, 7.0))
     fig.set_layout_engine("constrained")
     axes = fig.subplots(3, 1, sharex=True)
@@ -76,14 +89,26 @@ def plot_joint_trajectory(
             ax.plot(traj.t, data[:, j], color=colors[j], label=labels[j], gid=f"joint:{key}:{j}")
             lim = limits[key]
             if lim is not None:
-                for side, val in zip(("lo", "hi"), lim[:, j] * scale, strict=True):
-                    ax.axhline(val, color=colors[j], linestyle="--", linewidth=0.8,
-                               gid=f"limit:{key}:{j}:{side}")  # fmt: skip
+                for side, val in zip(("lo", "hi"), lim[:, j] * scale[j], strict=True):
+                    if np.isfinite(val):  # an unlimited joint has no line to draw
+                        ax.axhline(val, color=colors[j], linestyle="--", linewidth=0.8,
+                                   gid=f"limit:{key}:{j}:{side}")  # fmt: skip
         ax.set_ylabel(f"{title} [{unit}{per}]")
         ax.grid(True, alpha=0.3)
     axes[0].legend(loc="best", fontsize="small", ncol=min(n, 6))
     axes[-1].set_xlabel("t [s]")
     return fig
+
+
+def _revolute_joints(robot: Robot | None, n: int) -> np.ndarray:
+    """``(n,)`` bool: which joints are revolute (all, without a robot)."""
+    if robot is None:
+        return np.ones(n, dtype=bool)
+    if not isinstance(robot, Robot):
+        raise TypeError(f"expected robot as a posekit Robot, got {type(robot).__name__}")
+    if robot.n != n:
+        raise InputError(f"expected a robot of {n} joints (the trajectory's), got {robot.n}")
+    return np.asarray(robot.revolute, dtype=bool)
 
 
 def plot_cartesian_path(
