@@ -91,7 +91,11 @@ def test_joint_trajectory_keeps_a_robots_prismatic_joint_in_metres():
     assert top.get_ylabel() == "position [deg or m]"
     assert mid.get_ylabel() == "velocity [deg or m/s]"
     legend = [t.get_text() for t in top.get_legend().get_texts()]
-    assert legend == [f"{robot.joint_names[0]}", f"{robot.joint_names[1]} [m]", robot.joint_names[2]]
+    assert legend == [
+        f"{robot.joint_names[0]}",
+        f"{robot.joint_names[1]} [m]",
+        robot.joint_names[2],
+    ]
 
 
 def test_joint_trajectory_units_without_degrees_and_all_prismatic():

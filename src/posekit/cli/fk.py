@@ -28,7 +28,7 @@ from posekit.cli.output import (
     rep_block,
     units,
 )
-from posekit.cli.poses import joint_columns, pose_columns
+from posekit.cli.poses import joint_columns, joint_title, joint_units, pose_columns
 from posekit.cli.robots import ROBOTS, robot, urdf_robot
 from posekit.cli.rotreps import ROTATIONS, RotSettings
 from posekit.groups import SE3
@@ -36,8 +36,9 @@ from posekit.kinematics import Robot
 
 EPILOG = f"""\
 robots: {", ".join(sorted(ROBOTS))}
-Joint angles are degrees unless --radians; lengths are metres. The pose is the tool's in the
-base frame, T_n^0 (the Puma 560: X_S0_S6 = T_6^0); --urdf FILE [--tip LINK] for any URDF chain.
+Joint angles are degrees unless --radians; lengths and prismatic joints are metres. The pose
+is the tool's in the base frame, T_n^0 (the Puma 560: X_S0_S6 = T_6^0); --urdf FILE [--tip LINK]
+for any URDF chain.
 
 examples:
   posekit fk puma560 0 0 90 0 0 0
@@ -92,7 +93,7 @@ def run(args: argparse.Namespace) -> int:
     X = r.fk(q, degrees=degrees)
     u = units(args)
     inside = {"within_limits": np.atleast_1d(r.within_limits(q, degrees=degrees)).tolist()}
-    joints = Block("q", f"joint angles [{u}]", joint_columns(r), q, extra=inside)
+    joints = Block("q", joint_title(r, u), joint_columns(r), q, extra=inside)
     rs = RotSettings(degrees, args.xyzw)
     blocks = [
         Block("position", "position [m]", ["x", "y", "z"], X.translation),
@@ -104,7 +105,8 @@ def run(args: argparse.Namespace) -> int:
             blocks.append(matrix_block(f"T_{i}^0", f"T_{i}^0", X_0i))
     if args.json:
         frames = list(X.frames or ())
-        emit_json(answer(args, "fk", joints, blocks, robot=args.robot.lower(), frames=frames))
+        context = {"robot": args.robot.lower(), "frames": frames, "joint_units": joint_units(r, u)}
+        emit_json(answer(args, "fk", joints, blocks, **context))
         return 0
     print(f"{r.name or args.robot}, {len(q)} configuration{'s' if len(q) > 1 else ''}")
     print(render([joints, *blocks], digits(args)))

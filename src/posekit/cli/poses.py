@@ -10,6 +10,23 @@ def joint_columns(r: Robot) -> list[str]:
     return [f"q{i + 1}" for i in range(r.n)]
 
 
+def joint_units(r: Robot, angle: str) -> list[str]:
+    """The unit of each joint column: ``angle`` ("deg" or "rad") for a revolute joint, "m"
+    for a prismatic one."""
+    return [angle if rev else "m" for rev in r.revolute.tolist()]
+
+
+def joint_title(r: Robot, angle: str) -> str:
+    """The text output's title of the joint block: "joint angles [deg]" for an arm of
+    revolute joints; a prismatic joint's column is named with its unit, metres."""
+    metres = [c for c, u in zip(joint_columns(r), joint_units(r, angle), strict=True) if u == "m"]
+    if not metres:
+        return f"joint angles [{angle}]"
+    if len(metres) == r.n:
+        return "joint values [m]"
+    return f"joint values [{angle}; {', '.join(metres)} in m]"
+
+
 def pose_columns(xyzw: bool) -> list[str]:
     """Position then quaternion: the pose row of fk's output and ik's input."""
     return ["x", "y", "z", *(["qx", "qy", "qz", "qw"] if xyzw else ["qw", "qx", "qy", "qz"])]
