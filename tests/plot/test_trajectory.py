@@ -113,7 +113,7 @@ def test_joint_trajectory_units_without_degrees_and_all_prismatic():
 
 def test_joint_trajectory_refuses_a_robot_of_other_joints():
     tr = trapezoidal([0.0, 0.0], [1.0, 1.0], 5, vmax=1.0, amax=1.0)
-    with pytest.raises(InputError, match="robot of 2 joints .* got 3"):
+    with pytest.raises(InputError, match=r"robot of 2 joints .* got 3"):
         plot_joint_trajectory(tr, robot=_rpr_robot())
     with pytest.raises(TypeError, match="posekit Robot"):
         plot_joint_trajectory(tr, robot="puma")
