@@ -96,12 +96,7 @@ def _header(lines: Lines) -> ObsHeader:
         if lab in ("# / TYPES OF OBSERV", "SYS / # / OBS TYPES"):
             pending = _obs_types(line, lines, version, types, pending)
         elif pending is not None:  # the declared count not reached: the data would misalign
-            system, count = pending
-            raise lines.error(
-                f"expected {count} observation types for system {system} as declared, the "
-                f"type lines end after {len(types[system])}",
-                line,
-            )
+            raise _types_end_early(lines, pending, types, line)
         elif lab == "MARKER NAME":
             info["marker"] = line[:60].strip()
         elif lab == "APPROX POSITION XYZ":
@@ -144,7 +139,9 @@ def _obs_types(
         system, start, width, per = "G", 6, 6, 9
     else:
         system, start, width, per = line[0:1], 7, 4, 13
-    if pending is None or line[:6].strip():
+    if pending is not None and line[:6].strip():  # a new count before the declared codes
+        raise _types_end_early(lines, pending, types, line)
+    if pending is None:
         count = integer(line[1:6] if version < 3 else line[3:6], lines, "the number of types")
         if version >= 3 and not system.strip():
             raise lines.error("expected a system letter in 'SYS / # / OBS TYPES'", line[0:1])
@@ -157,6 +154,18 @@ def _obs_types(
         raise lines.error(f"expected {count} observation types in all for system {system}", line)
     types[system] += codes
     return pending if len(types[system]) < count else None
+
+
+def _types_end_early(
+    lines: Lines, pending: tuple[str, int], types: dict[str, list[str]], line: str
+) -> InputError:
+    """The declared count of a system's observation types not reached before ``line``."""
+    system, count = pending
+    return lines.error(
+        f"expected {count} observation types for system {system} as declared, the type lines "
+        f"end after {len(types[system])}",
+        line,
+    )
 
 
 def _epochs_v2(lines: Lines, header: ObsHeader) -> list[tuple[int, float, int, dict]]:
