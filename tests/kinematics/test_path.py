@@ -209,3 +209,42 @@ def test_every_robot_has_the_method_closed_form_or_numeric():
     mine, ref = chain.ik_path(Xp, QA), ik_path(chain, Xp, QA)
     assert mine.success.all() and (mine.branch == -1).all()
     np.testing.assert_array_equal(mine.q, ref.q)
+
+
+class _ScriptedNumeric:
+    """A robot without a closed form whose numeric IK is scripted per sample (sample k's
+    target has x = k): the warm start fails at the samples in ``cold``, where the restart
+    finds the scripted solution."""
+
+    def __init__(self, solutions, cold):
+        self.solutions, self.cold = solutions, set(cold)
+        self.qlim = np.array([[-3.0], [3.0]])
+        self.revolute = np.array([True])
+
+    def within_limits(self, q):
+        q = np.asarray(q)
+        return np.all((q >= self.qlim[0]) & (q <= self.qlim[1]), axis=-1)
+
+    def ik_numeric(self, target, q0, restarts=None, rng=None, first_index=0):
+        from types import SimpleNamespace
+
+        k = round(float(target[0, 3]))
+        ok = not (restarts == 0 and k in self.cold)
+        q = np.array([self.solutions[k]]) if ok else np.full(1, np.nan)
+        return SimpleNamespace(success=ok, q=q, reason="" if ok else "not_converged")
+
+
+def test_numeric_jumps_are_unavoidable_only_where_the_warm_start_failed():
+    # a jump at sample 2 from a warm start that converged (a nearer solution may exist) and
+    # one at sample 4 where the warm start failed and a restart found the solution: before,
+    # both were called unavoidable
+    from posekit.kinematics.path import ik_path
+
+    robot = _ScriptedNumeric([0.0, 0.1, 1.5, 1.6, -1.0, -0.9], cold=[4])
+    X = np.tile(np.eye(4), (6, 1, 1))
+    X[:, 0, 3] = np.arange(6)
+    res = ik_path(robot, X, q_start=[0.0], max_step=0.5)
+    assert res.success.all()
+    np.testing.assert_array_equal(res.q[:, 0], robot.solutions)
+    np.testing.assert_array_equal(res.jumps, [2, 4])
+    np.testing.assert_array_equal(res.unavoidable, [4])

@@ -18,7 +18,8 @@ angles leave the limits are reported as ``"joint_limit"``.
 
 Other robots use ``robot.ik_numeric`` sample by sample, each warm-started from the previous
 solution (``restarts=0`` first, the solver's default restarts only where that fails, drawn
-from ``rng``: by default the seed 0, so that a path comes out the same on every run).
+from ``rng``: by default the seed 0, so that a path comes out the same on every run). A jump
+is unavoidable there only where the warm start failed.
 """
 
 from __future__ import annotations
@@ -52,7 +53,10 @@ class IKPathResult:
         ``"joint_limit"`` (the unwrapped angle left the limits).
     crossings : indices k where the branch changed between k−1 and k continuously.
     jumps : indices k where some joint moved more than ``max_step`` between k−1 and k.
-    unavoidable : indices k of jumps where the previous branch had no in-limits solution.
+    unavoidable : indices k of jumps where the previous branch had no in-limits solution
+        (numeric IK: where the solve warm-started from sample k−1's solution failed, so
+        that sample k's came from a restart; a jump from a warm start that converged is
+        not counted, as a nearer solution may exist).
     singular : (T,) the chosen solution is near a singularity (closed form: any
         ``cond_*`` below ``singular_tol``; numeric: unknown, False).
     """
@@ -300,10 +304,12 @@ def _numeric(
     q = np.full((T, n), np.nan)
     reason = np.full(T, "", dtype="<U24")
     prev = np.zeros(n) if q_start is None else q_start
+    restarted = np.zeros(T, dtype=bool)  # the warm start from the previous solution failed
     for k in range(T):
         target = SE3._unchecked(m[k], X.frames) if isinstance(X, SE3) else m[k]
         r = robot.ik_numeric(target, q0=prev, restarts=0)
         if not r.success:  # sample k draws the restarts of target k of one call with rng
+            restarted[k] = True
             r = robot.ik_numeric(target, q0=prev, rng=rng, first_index=k)
         if r.success:
             q[k] = prev = r.q
@@ -317,7 +323,7 @@ def _numeric(
     return IKPathResult(
         q=qu, success=found & within, branch=np.full(T, -1), reason=reason,
         crossings=np.zeros(0, dtype=int), jumps=_indices(jump) + 1,
-        unavoidable=_indices(jump) + 1, singular=np.zeros(T, dtype=bool),
+        unavoidable=_indices(jump & restarted[1:]) + 1, singular=np.zeros(T, dtype=bool),
     )  # fmt: skip
 
 
