@@ -129,3 +129,47 @@ def test_a_start_outside_the_joint_limits_is_noted(capsys, extra):
     assert rc == 0 and csv(out).shape[0] == 5
     assert "--from is outside the joint limits: q4 = 0 is not in [-176" in err
     assert "--to is outside" not in err
+
+
+RP = """<robot name="rp"><link name="base"/><link name="l1"/><link name="l2"/>
+<joint name="j1" type="revolute"><parent link="base"/><child link="l1"/><axis xyz="0 0 1"/>
+  <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+<joint name="d2" type="prismatic"><parent link="l1"/><child link="l2"/><origin xyz="0.1 0 0"/>
+  <axis xyz="1 0 0"/><limit lower="0" upper="0.5" effort="1" velocity="1"/></joint></robot>"""
+
+
+@pytest.mark.parametrize("radians", [False, True])
+def test_a_urdf_chain_keeps_its_prismatic_joint_in_metres(capsys, tmp_path, radians):
+    path = tmp_path / "rp.urdf"
+    path.write_text(RP)
+    q_to = [0.5, 0.3] if radians else [30.0, 0.3]
+    extra = ["--radians"] if radians else []
+    rc, out, _ = run(capsys, "traj", "--urdf", path, "--from", 0, 0, "--to", *q_to,
+                     "--duration", 1, "--rate", 10, *extra)  # fmt: skip
+    assert rc == 0
+    assert out.splitlines()[0] == "t,q1,q2,qd1,qd2,qdd1,qdd2"
+    data = csv(out)
+    t = np.linspace(0, 1, 11)
+    k = np.array([1.0 if radians else np.pi / 180, 1.0])  # input units -> radians, metres
+    ref = jtraj(np.zeros(2), np.array(q_to) * k, t)
+    np.testing.assert_allclose(data[:, 1:3], ref.q / k, rtol=1e-14, atol=1e-15)
+    np.testing.assert_allclose(data[:, 3:5], ref.qd / k, rtol=1e-14, atol=1e-15)
+    np.testing.assert_allclose(data[-1, 1:3], q_to, rtol=1e-15)  # 0.3 m stays 0.3 m
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["traj", "puma560", "--urdf", "{urdf}", *FROM[:3], "--to", 1, 1, "--duration", 1],
+         "a robot name or --urdf FILE, got both"),
+        (["traj", "puma560", "--tip", "l2", *FROM, *TO, "--duration", 1], "give --urdf FILE too"),
+        (["fk", "puma560", "--tip", "l2", 0, 0, 0, 0, 0, 0], "give --urdf FILE too"),
+    ],
+)  # fmt: skip
+def test_urdf_usage_errors(capsys, tmp_path, argv, message):
+    path = tmp_path / "rp.urdf"
+    path.write_text(RP)
+    with pytest.raises(SystemExit) as exc:
+        run(capsys, *[str(path) if a == "{urdf}" else a for a in argv])
+    assert exc.value.code == 2
+    assert message in capsys.readouterr().err

@@ -79,8 +79,8 @@ def make_kernel(r: Robot, *, degrees: bool, xyzw: bool) -> Kernel:
 
 
 def run(args: argparse.Namespace) -> int:
-    if args.urdf:  # no name: a first positional value is a joint angle
-        r = urdf_robot(args.urdf, args.tip)
+    if (chain := urdf_robot(args.urdf, args.tip)) is not None:  # a first positional: a joint angle
+        r: Robot = chain
         args.q = [args.robot, *args.q] if args.robot is not None else args.q
         args.robot = r.name or "urdf"
     else:

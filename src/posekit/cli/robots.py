@@ -17,8 +17,13 @@ ClosedForm = Puma560 | UR
 CLOSED_FORM_NAMES: tuple[str, ...] = ("puma560", "ur10", "ur5")
 
 
-def urdf_robot(path: str, tip: str | None) -> Robot:
-    """The chain of a URDF file (root to ``tip``, default its single leaf)."""
+def urdf_robot(path: str | None, tip: str | None) -> Robot | None:
+    """The chain of a URDF file (root to ``tip``, default its single leaf); None without a
+    file (a :class:`UsageError` if ``tip`` is given then: it would be ignored)."""
+    if path is None:
+        if tip is not None:
+            raise UsageError("--tip names the last link of a --urdf chain; give --urdf FILE too")
+        return None
     return Robot.from_urdf(path, tip=tip)
 
 

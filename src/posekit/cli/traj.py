@@ -1,4 +1,5 @@
-"""``posekit traj``: a joint or Cartesian trajectory of a named robot, as CSV or .npy."""
+"""``posekit traj``: a joint or Cartesian trajectory of a named robot or a URDF chain, as CSV
+or .npy."""
 
 from __future__ import annotations
 
@@ -14,12 +15,13 @@ from posekit.cli._common import numbers, precision_arg, rows, subparser
 from posekit.cli.errors import UsageError
 from posekit.cli.parsing import Once
 from posekit.cli.poses import joint_columns
-from posekit.cli.robots import ROBOTS, robot
+from posekit.cli.robots import ROBOTS, robot, urdf_robot
 from posekit.cli.writers import CsvWriter, NpyWriter, output_file
 
 EPILOG = f"""\
 robots: {", ".join(sorted(ROBOTS))}
-Joint angles are degrees unless --radians; the trajectory starts at rest and ends at rest.
+Joint angles are degrees unless --radians (prismatic joints of a URDF: metres); the trajectory
+starts at rest and ends at rest. --urdf FILE [--tip LINK] for any URDF chain (no robot name).
 
 examples:
   posekit traj puma560 --from 0 0 90 0 0 0 --to 20 -40 60 10 30 45 --duration 2 --rate 100
@@ -32,7 +34,11 @@ columns: joint mode t, q1.., qd1.., qdd1..; --cartesian t, x,y,z,qw,qx,qy,qz, q1
 
 def register(sub: Any) -> None:
     p = subparser(sub, "traj", "A trajectory from one configuration to another.", EPILOG)
-    p.add_argument("robot", help=f"robot name ({', '.join(sorted(ROBOTS))})")
+    p.add_argument("robot", nargs="?", help=f"robot name ({', '.join(sorted(ROBOTS))})")
+    p.add_argument(
+        "--urdf", metavar="FILE", action=Once, help="a URDF file instead of a named robot"
+    )
+    p.add_argument("--tip", metavar="LINK", action=Once, help="with --urdf: the chain's last link")
     p.add_argument("--from", dest="q_from", nargs="+", required=True, metavar="Q",
                    help="start joint angles")  # fmt: skip
     p.add_argument("--to", dest="q_to", nargs="+", required=True, metavar="Q",
@@ -72,11 +78,17 @@ def _times(duration: float, rate: float) -> np.ndarray:
     return np.linspace(0.0, duration, n)
 
 
-def _joint(args: argparse.Namespace, q0: np.ndarray, q1: np.ndarray, t: np.ndarray) -> Any:
+def _out_scale(args: argparse.Namespace, r: Any) -> np.ndarray:
+    """``(n,)`` radians/metres -> output units: degrees for the revolute joints (unless
+    --radians), metres as they are for the prismatic ones."""
+    return np.where(r.revolute, 1.0 if args.radians else 180.0 / np.pi, 1.0)
+
+
+def _joint(args: argparse.Namespace, r: Any, q0: np.ndarray, q1: np.ndarray, t: np.ndarray) -> Any:
     from posekit.trajectory import jtraj, trapezoidal
 
     tr = jtraj(q0, q1, t) if args.profile == "quintic" else trapezoidal(q0, q1, t)
-    k = 1.0 if args.radians else 180.0 / np.pi
+    k = _out_scale(args, r)
     return np.column_stack([tr.t, tr.q * k, tr.qd * k, tr.qdd * k])
 
 
@@ -88,7 +100,7 @@ def _cartesian(
 
     X = ctraj(r.fk(q0), r.fk(q1), t, method=args.cartesian, scaling=args.profile)
     res = ik_path(r, X, q0)
-    k = 1.0 if args.radians else 180.0 / np.pi
+    k = _out_scale(args, r)
     if not res.success.all():
         bad = np.flatnonzero(~res.success)
         why = ", ".join(dict.fromkeys(str(r) for r in res.reason[bad]))  # in order, once each
@@ -122,14 +134,23 @@ def _runs(idx: np.ndarray, most: int = 5) -> str:
     return ", ".join(runs[:most]) + (", ..." if len(runs) > most else "")
 
 
+def _robot(args: argparse.Namespace) -> Any:
+    r = urdf_robot(args.urdf, args.tip)
+    if r is None:
+        return robot(args.robot)
+    if args.robot is not None:
+        raise UsageError(f"expected a robot name or --urdf FILE, got both ({args.robot!r})")
+    return r
+
+
 def run(args: argparse.Namespace) -> int:
-    r = robot(args.robot)
+    r = _robot(args)
     q0 = rows(numbers(args.q_from, "--from"), r.n, f"--from q1..q{r.n}")
     q1 = rows(numbers(args.q_to, "--to"), r.n, f"--to q1..q{r.n}")
     if len(q0) != 1 or len(q1) != 1:
         raise UsageError(f"expected one configuration each for --from and --to ({r.n} numbers)")
-    if not args.radians:
-        q0, q1 = np.radians(q0), np.radians(q1)
+    if not args.radians:  # the revolute joints; a URDF's prismatic joints are metres
+        q0, q1 = r.joint_array(q0, degrees=True), r.joint_array(q1, degrees=True)
     t = _times(
         float(numbers([args.duration], "--duration")[0]), float(numbers([args.rate], "--rate")[0])
     )
@@ -140,7 +161,7 @@ def run(args: argparse.Namespace) -> int:
         data = _cartesian(args, r, q0[0], q1[0], t)
         names = ["t", "x", "y", "z", "qw", "qx", "qy", "qz", *joints]
     else:
-        data = _joint(args, q0[0], q1[0], t)
+        data = _joint(args, r, q0[0], q1[0], t)
         names = ["t", *joints, *(f"qd{j[1:]}" for j in joints), *(f"qdd{j[1:]}" for j in joints)]
     _write(args, names, data + 0.0)
     return 0
