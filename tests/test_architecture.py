@@ -10,6 +10,7 @@ SRC = Path(__file__).resolve().parents[1] / "src" / "posekit"
 # lower number = lower layer; a module may import only from layers <= its own
 LAYER = {
     "_array": 0,
+    "_record": 0,
     "_cores": 0,
     "errors": 0,
     "_files": 0,

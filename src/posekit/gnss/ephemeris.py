@@ -19,6 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from posekit._array import as_array, broadcast_batch
+from posekit._record import ArrayRecord
 from posekit.errors import InputError
 from posekit.gnss.rinex_nav import Ephemerides
 from posekit.gnss.time import SECONDS_PER_WEEK, whole_numbers, wrap_half_week
@@ -51,8 +52,8 @@ F_REL = -2.0 * np.sqrt(MU) / C**2  # relativistic clock constant, s/√m (= −4
 MAX_AGE = 7200.0  # |t − toe| of a 4 h fit interval, s (its half; RTKLIB's MAXDTOE)
 
 
-@dataclass(frozen=True)
-class SatelliteState:
+@dataclass(frozen=True, eq=False)
+class SatelliteState(ArrayRecord):
     """Satellites at the given times (...): ``position, velocity (..., 3)`` ECEF m, m/s (the
     ECEF frame at that time); ``clock, clock_rate (...)`` s, s/s (af polynomial + relativity,
     TGD not applied); ``tgd (...)`` s; ``accuracy (...)`` m (URA); NaN where no ephemeris."""

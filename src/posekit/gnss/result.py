@@ -7,6 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from posekit._array import as_array
+from posekit._record import ArrayRecord
 from posekit.errors import InputError
 from posekit.geodesy import enu_frame, geodetic_from_ecef
 from posekit.gnss.solve import DOP
@@ -14,8 +15,8 @@ from posekit.gnss.solve import DOP
 __all__ = ["ErrorSummary", "SppResult", "error_summary"]
 
 
-@dataclass(frozen=True)
-class SppResult:
+@dataclass(frozen=True, eq=False)
+class SppResult(ArrayRecord):
     """Single point positioning over ``T`` epochs and ``S`` satellites.
 
     ``week, tow (T,)`` GPS time of each epoch and ``time (T,)`` the same as seconds since the

@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from posekit._record import ArrayRecord
 from posekit.gnss._rinex import Lines, integer, label, number, optional_number, version_and_type
 from posekit.gnss.time import gps_from_calendar_one
 
@@ -33,8 +34,8 @@ _OPTIONAL = {"l2_codes", "l2p_flag", "iodc", "transmit_time", "fit_interval", "s
 _LINES_PER_RECORD = {"G": 8, "E": 8, "C": 8, "J": 8, "I": 8, "R": 4, "S": 4}
 
 
-@dataclass(frozen=True)
-class Ephemerides:
+@dataclass(frozen=True, eq=False)
+class Ephemerides(ArrayRecord):
     """GPS broadcast ephemerides, ``N`` records.
 
     ``prn (N,)``; ``toc_week, toc (N,)`` the clock reference time; ``data[name] (N,)`` for

@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from posekit._record import ArrayRecord
 from posekit.errors import InputError
 from posekit.gnss._rinex import Lines, integer, label, number, optional_number, version_and_type
 from posekit.gnss.time import gps_from_calendar_one
@@ -26,8 +27,8 @@ from posekit.gnss.time import gps_from_calendar_one
 __all__ = ["ObsHeader", "Observations", "read_obs"]
 
 
-@dataclass(frozen=True)
-class ObsHeader:
+@dataclass(frozen=True, eq=False)
+class ObsHeader(ArrayRecord):
     """Header of an observation file. ``approx_position (3,)`` ECEF m and ``antenna_delta``
     ``(3,)`` (height, east, north) m are NaN when absent; ``obs_types`` maps a system letter
     (``"G"``) to its observation codes in file order; ``interval`` s (NaN when absent)."""
@@ -42,8 +43,8 @@ class ObsHeader:
     time_system: str
 
 
-@dataclass(frozen=True)
-class Observations:
+@dataclass(frozen=True, eq=False)
+class Observations(ArrayRecord):
     """GPS observations ``(T epochs, S satellites)``.
 
     ``week (T,)``, ``tow (T,)`` GPS time of each epoch (receiver clock); ``satellites (S,)``

@@ -40,6 +40,7 @@ import numpy as np
 
 from posekit._array import as_array
 from posekit._fast import kernel
+from posekit._record import ArrayRecord
 from posekit.errors import InputError
 from posekit.geodesy.ecef import _check_ellipsoid, geodetic_from_ecef
 from posekit.geodesy.ellipsoid import WGS84, Ellipsoid
@@ -70,8 +71,8 @@ AMBIGUOUS = "ambiguous_4_satellites"
 INCONSISTENT = "inconsistent_pseudoranges"  # 4 satellites, and no position fits them (a blunder)
 
 
-@dataclass(frozen=True)
-class DOP:
+@dataclass(frozen=True, eq=False)
+class DOP(ArrayRecord):
     """Dilution of precision, each ``(...)``: GDOP, PDOP, HDOP, VDOP (local ENU), TDOP.
 
     ``np.float64`` scalars for a single epoch (batch shape ``()``), arrays for a batch.
@@ -84,8 +85,8 @@ class DOP:
     tdop: FloatOut
 
 
-@dataclass(frozen=True)
-class PositionFix:
+@dataclass(frozen=True, eq=False)
+class PositionFix(ArrayRecord):
     """Result of :func:`solve_position` for a batch of epochs ``(...)``.
 
     ``position (..., 3)`` ECEF m and ``clock_bias (...)`` m (NaN where ``success`` is False);

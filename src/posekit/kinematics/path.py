@@ -31,6 +31,7 @@ from typing import Any
 import numpy as np
 
 from posekit._array import as_array, generator
+from posekit._record import ArrayRecord
 from posekit.errors import InputError
 from posekit.groups import SE3
 
@@ -40,8 +41,8 @@ _TWO_PI = 2.0 * math.pi
 _STRAIGHT = 1e-9  # rad: a slot's deviation from its straight continuation that is no turn
 
 
-@dataclass(frozen=True)
-class IKPathResult:
+@dataclass(frozen=True, eq=False)
+class IKPathResult(ArrayRecord):
     """IK along ``T`` samples.
 
     Attributes
