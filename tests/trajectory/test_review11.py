@@ -77,3 +77,17 @@ def test_keyframes_of_the_wrong_kind_or_shape_are_named():
         InputError, match=r"poses as an SE3 batch of shape \(K,\), got shape \(1, 3\)"
     ):
         SE3Spline([0, 1, 2], SE3.from_rotation(R).reshape((1, 3)))
+
+
+@pytest.mark.parametrize("T", [1e-160, 1e-200, 1e-300])
+def test_jtraj_accelerations_of_a_tiny_duration_are_not_nan(T):
+    # T * T underflowed to 0 below ~1e-154 s, so a joint at rest (0 / 0) got NaN accelerations
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # the moving joint's overflow is real
+        tr = jtraj([0.0, 0.5], [1.0, 0.5], np.linspace(0.0, T, 5))
+    assert not np.isnan(tr.qdd).any()
+    np.testing.assert_array_equal(tr.qdd[:, 1], 0.0)  # the joint at rest
+    assert tr.qdd[1, 0] == np.inf and tr.qdd[3, 0] == -np.inf  # 60 Δ / T² · (…) overflows
+    np.testing.assert_array_equal(tr.qdd[[0, 4], 0], 0.0)  # zero at the ends, as for any T

@@ -93,7 +93,7 @@ def jtraj(q0: Any, q1: Any, t: Any, qd0: Any = None, qd1: Any = None) -> JointTr
     zero = np.zeros_like(q0)
     q = P @ np.stack([q0, E, zero, C, B, A])
     qd = P[:, :5] @ np.stack([E, zero, 3.0 * C, 4.0 * B, 5.0 * A]) / T
-    qdd = P[:, :4] @ np.stack([zero, 6.0 * C, 12.0 * B, 20.0 * A]) / (T * T)
+    qdd = P[:, :4] @ np.stack([zero, 6.0 * C, 12.0 * B, 20.0 * A]) / T / T  # T² underflows
     return JointTrajectory(tv, q, qd, qdd)
 
 
