@@ -37,23 +37,22 @@ def test_readme_command_lines_run(capsys):
     assert "T_6^0" in capsys.readouterr().out
 
 
-def test_ik_help_lists_only_the_robots_ik_accepts(capsys):
-    """`posekit ik --help` names the robots with a closed form, not every named robot
-    (it listed panda and iiwa14, which ik then refuses)."""
+def test_ik_help_names_the_closed_form_robots_among_all(capsys):
+    """`posekit ik --help` names every robot (ik solves those without a closed form
+    numerically) and which of them have the closed form's eight branches."""
     import pytest
 
     from posekit.cli.main import main
+    from posekit.cli.robots import CLOSED_FORM_NAMES, ROBOTS
     from posekit.kinematics.robots import NAMED
 
     with pytest.raises(SystemExit):
         main(["ik", "--help"])
-    text = capsys.readouterr().out
-    from posekit.cli.robots import CLOSED_FORM_NAMES
-
+    text = " ".join(capsys.readouterr().out.split())
     closed = sorted(n for n, make in NAMED.items() if hasattr(make(), "ik"))
     assert closed == list(CLOSED_FORM_NAMES) == ["puma560", "ur10", "ur5"]
-    assert f"robots: {', '.join(closed)}\n" in text
-    assert f"robot name ({', '.join(closed)})" in " ".join(text.split())
+    assert f"With a closed form ({', '.join(closed)}): all eight branches" in text
+    assert f"robot name ({', '.join(sorted(ROBOTS))})" in text
 
 
 def _slug(heading: str) -> str:

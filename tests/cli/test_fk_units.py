@@ -5,14 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cli_helpers import run, run_json
+from cli_helpers import RP_URDF, run, run_json
 
-RP = """<robot name="rp"><link name="base"/><link name="l1"/><link name="l2"/>
-<joint name="j1" type="revolute"><parent link="base"/><child link="l1"/><axis xyz="0 0 1"/>
-  <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
-<joint name="d2" type="prismatic"><parent link="l1"/><child link="l2"/><origin xyz="0.1 0 0"/>
-  <axis xyz="1 0 0"/><limit lower="0" upper="0.5" effort="1" velocity="1"/></joint></robot>"""
-PP = RP.replace('name="j1" type="revolute"', 'name="j1" type="prismatic"')
+PP = RP_URDF.replace('name="j1" type="revolute"', 'name="j1" type="prismatic"')
 
 
 @pytest.fixture
@@ -29,10 +24,10 @@ def urdf(tmp_path):
 def test_a_prismatic_column_is_headed_in_metres(capsys, urdf, radians):
     angle = "rad" if radians else "deg"
     extra = ["--radians"] if radians else []
-    rc, out, _ = run(capsys, "fk", "--urdf", urdf(RP), "30", "0.2", *extra)
+    rc, out, _ = run(capsys, "fk", "--urdf", urdf(RP_URDF), "30", "0.2", *extra)
     assert rc == 0
     assert out.splitlines()[1] == f"joint values [{angle}; q2 in m]:"
-    doc = run_json(capsys, "fk", "--urdf", urdf(RP), "30", "0.2", *extra)
+    doc = run_json(capsys, "fk", "--urdf", urdf(RP_URDF), "30", "0.2", *extra)
     assert doc["joint_units"] == [angle, "m"]
     # the value itself is metres either way: x = (0.1 + 0.2) cos(q1)
     q1 = 30.0 if radians else np.radians(30.0)

@@ -5,7 +5,7 @@ import io
 import numpy as np
 import pytest
 
-from cli_helpers import run
+from cli_helpers import rp_urdf, run
 from posekit.kinematics import puma560
 from posekit.trajectory import jtraj, trapezoidal
 
@@ -131,17 +131,9 @@ def test_a_start_outside_the_joint_limits_is_noted(capsys, extra):
     assert "--to is outside" not in err
 
 
-RP = """<robot name="rp"><link name="base"/><link name="l1"/><link name="l2"/>
-<joint name="j1" type="revolute"><parent link="base"/><child link="l1"/><axis xyz="0 0 1"/>
-  <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
-<joint name="d2" type="prismatic"><parent link="l1"/><child link="l2"/><origin xyz="0.1 0 0"/>
-  <axis xyz="1 0 0"/><limit lower="0" upper="0.5" effort="1" velocity="1"/></joint></robot>"""
-
-
 @pytest.mark.parametrize("radians", [False, True])
 def test_a_urdf_chain_keeps_its_prismatic_joint_in_metres(capsys, tmp_path, radians):
-    path = tmp_path / "rp.urdf"
-    path.write_text(RP)
+    path = rp_urdf(tmp_path)
     q_to = [0.5, 0.3] if radians else [30.0, 0.3]
     extra = ["--radians"] if radians else []
     rc, out, _ = run(capsys, "traj", "--urdf", path, "--from", 0, 0, "--to", *q_to,
@@ -167,8 +159,7 @@ def test_a_urdf_chain_keeps_its_prismatic_joint_in_metres(capsys, tmp_path, radi
     ],
 )  # fmt: skip
 def test_urdf_usage_errors(capsys, tmp_path, argv, message):
-    path = tmp_path / "rp.urdf"
-    path.write_text(RP)
+    path = rp_urdf(tmp_path)
     with pytest.raises(SystemExit) as exc:
         run(capsys, *[str(path) if a == "{urdf}" else a for a in argv])
     assert exc.value.code == 2

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import numpy as np
-import pytest
 
 from posekit.kinematics import robots
 
@@ -25,10 +24,9 @@ def test_ik_ur5_lists_eight_branches_and_finds_the_original(capsys):
     rc, out, _ = run(capsys, "ik", "ur5", "--fk", *q, "--precision", "3")
     assert rc == 0 and "all eight branches" in out
     assert "10.000   -80.000   70.000   -60.000  -90.000    20.000" in out
-    with pytest.raises(SystemExit) as exit_:
-        run(capsys, "ik", "panda", "--fk", 0, 0, 0, -90, 0, 90, 0)
-    err = capsys.readouterr().err
-    assert exit_.value.code == 2 and "no closed-form inverse kinematics" in err and "ur5" in err
+    # the Panda has no closed form: numeric IK, one solution (tests/cli/test_ik_numeric.py)
+    rc, out, _ = run(capsys, "ik", "panda", "--fk", 0, 0, 0, -90, 0, 90, 0)
+    assert rc == 0 and "numeric IK: converged" in out and "all eight branches" not in out
 
 
 def test_fk_urdf_file(capsys):

@@ -1,13 +1,14 @@
-"""``posekit ik``: the closed-form inverse kinematics, all eight branches or the nearest one."""
+"""``posekit ik``: the closed-form inverse kinematics, all eight branches or the nearest one;
+numeric IK (:mod:`posekit.cli.ik_numeric`) for a robot without a closed form."""
 
 from __future__ import annotations
 
 import argparse
-import sys
 from typing import Any
 
 import numpy as np
 
+from posekit.cli import ik_numeric
 from posekit.cli._common import (
     add_output_options,
     add_xyzw,
@@ -28,15 +29,16 @@ from posekit.cli.output import (
     fmt,
     grid,
     matrix_block,
+    refuse,
     render,
     units,
 )
 from posekit.cli.parsing import Once
 from posekit.cli.poses import joint_columns, pose_aliases, pose_columns
-from posekit.cli.robots import CLOSED_FORM_NAMES, ClosedForm, puma
+from posekit.cli.robots import CLOSED_FORM_NAMES, ROBOTS, ClosedForm, robot, urdf_robot
 from posekit.errors import InputError
 from posekit.groups import SE3, SO3
-from posekit.kinematics import PumaIKResult
+from posekit.kinematics import PumaIKResult, Robot
 from posekit.ops.so3 import DEFAULT_ATOL
 
 #: Rows per batch block: the 8-branch solution holds ~6 kB a row (all branches, flags,
@@ -44,12 +46,15 @@ from posekit.ops.so3 import DEFAULT_ATOL
 IK_CHUNK_ROWS = 4_096
 
 EPILOG = f"""\
-robots: {", ".join(CLOSED_FORM_NAMES)}
-The target pose X_S0_S6 (T_6^0) is given as --matrix (16 numbers, row-major), as --xyz with
---ypr or --quat (w x y z; x y z w with --xyzw), or as --fk Q1..Q6 (the pose of those angles).
-Angles are degrees unless --radians; lengths metres. Branch b = 4 S + 2 E + W: shoulder r+/r-,
-elbow up/down, wrist noflip/flip (UR arms: the shoulder root+/root-, the signs of sin q3 and
-sin q5). An unreachable pose is an error (exit status 1).
+robots: {", ".join(sorted(ROBOTS))}; --urdf FILE [--tip LINK] for any URDF chain
+With a closed form ({", ".join(CLOSED_FORM_NAMES)}): all eight branches. Branch b = 4 S + 2 E + W:
+shoulder r+/r-, elbow up/down, wrist noflip/flip (UR arms: the shoulder root+/root-, the signs of
+sin q3 and sin q5). Other robots: numeric IK, one solution within the limits, started at
+--nearest (default zeros; restarts from the seed 0 where that fails, the same on every run).
+The target pose T_n^0 is given as --matrix (16 numbers, row-major), as --xyz with --ypr or
+--quat (w x y z; x y z w with --xyzw), or as --fk Q1..Qn (the pose of those angles). Angles are
+degrees unless --radians; lengths and prismatic joints metres. A pose without a solution is an
+error (exit status 1).
 
 examples:
   posekit ik puma560 --xyz 0.92 0.15 0 --ypr 0 90 0
@@ -58,14 +63,18 @@ examples:
   posekit ik puma560 --matrix 1 0 0 0.43  0 1 0 0.15  0 0 1 0.49  0 0 0 1 --json
   posekit ik puma560 --input poses.csv --output joints.csv --nearest 0 -45 90 0 0 0
 batch mode: columns x,y,z,qw,qx,qy,qz in (as posekit fk writes them; x,y,z,qx,qy,qz,qw with
---xyzw), q1..q6,found out: the in-limits solution nearest --nearest (default: all zeros),
-NaN and found = 0 where there is none.
+--xyzw), q1..qn,found out: the in-limits solution nearest --nearest (default: all zeros; numeric
+IK: started there), NaN and found = 0 where there is none.
 """
 
 
 def register(sub: Any) -> None:
     p = subparser(sub, "ik", "Inverse kinematics: joint angles for a tool pose.", EPILOG)
-    p.add_argument("robot", nargs="?", help=f"robot name ({', '.join(CLOSED_FORM_NAMES)})")
+    p.add_argument("robot", nargs="?", help=f"robot name ({', '.join(sorted(ROBOTS))})")
+    p.add_argument(
+        "--urdf", metavar="FILE", action=Once, help="a URDF file instead of a named robot"
+    )
+    p.add_argument("--tip", metavar="LINK", action=Once, help="with --urdf: the chain's last link")
     target = p.add_argument_group("target pose (one of --matrix, --xyz with a rotation, --fk)")
     once: dict[str, Any] = {"action": Once}
     target.add_argument(
@@ -78,7 +87,11 @@ def register(sub: Any) -> None:
         "--fk", nargs="+", metavar="Q", help="the pose of these joint angles", **once
     )
     p.add_argument(
-        "--nearest", nargs="+", metavar="Q", help="only the solution nearest Q1..Q6", **once
+        "--nearest",
+        nargs="+",
+        metavar="Q",
+        help="only the solution nearest Q1..Qn (numeric IK: the start)",
+        **once,
     )
     add_xyzw(p)
     p.add_argument(
@@ -104,23 +117,35 @@ def robot_name(args: argparse.Namespace) -> str:
             args.robot = values[-1]
             setattr(args, name, values[:-1])
     if args.robot is None:
-        raise UsageError(f"expected a robot name ({', '.join(CLOSED_FORM_NAMES)})")
+        raise UsageError(f"expected a robot name ({', '.join(sorted(ROBOTS))}) or --urdf FILE")
     return str(args.robot)
 
 
-def _joints(r: ClosedForm, tokens: list[str], what: str) -> np.ndarray:
+def _robot(args: argparse.Namespace) -> Robot:
+    """The named robot, or the chain of ``--urdf`` (then no name: ``args.robot`` is set to the
+    URDF's)."""
+    chain = urdf_robot(args.urdf, args.tip)
+    if chain is None:
+        return robot(robot_name(args))
+    if args.robot is not None:
+        raise UsageError(f"expected a robot name or --urdf FILE, got both ({args.robot!r})")
+    args.robot = chain.name or "urdf"
+    return chain
+
+
+def _joints(r: Robot, tokens: list[str], what: str) -> np.ndarray:
     q = numbers(tokens, what)
     if q.size != r.n:
         raise UsageError(f"expected {what} as {r.n} numbers, got {q.size}")
     return q
 
 
-def _target(args: argparse.Namespace, r: ClosedForm, degrees: bool) -> SE3:
+def _target(args: argparse.Namespace, r: Robot, degrees: bool) -> SE3:
     given = [n for n in ("matrix", "xyz", "fk") if getattr(args, n) is not None]
     if len(given) != 1:
         raise UsageError(
             "expected one target pose: --matrix (16 numbers), --xyz with --ypr or --quat, "
-            f"or --fk Q1..Q6; got {', '.join('--' + g for g in given) or 'none'}"
+            f"or --fk Q1..Q{r.n}; got {', '.join('--' + g for g in given) or 'none'}"
         )
     rotation = [n for n in ("ypr", "quat") if getattr(args, n) is not None]
     if args.atol is not None and given != ["matrix"]:
@@ -188,16 +213,6 @@ def _branches_block(sol: PumaIKResult, q: np.ndarray, r: ClosedForm) -> Block:
     return Block("branches", "all eight branches", joint_columns(r), q, extra=extra)
 
 
-def _refuse(args: argparse.Namespace, head: dict[str, Any], message: str) -> int:
-    """No answer (exit status 1): the message on stderr; with --json, also the pose's
-    reachability (``reachable``, ``reason``, ``distance``) as JSON on stdout."""
-    if args.json:
-        head.pop("to", None)  # no answer
-        emit_json({**head, "error": message})
-    print(f"posekit: error: {message}", file=sys.stderr)
-    return 1
-
-
 def _print_text(
     args: argparse.Namespace, target: Block, sol: PumaIKResult, nearest: Block | None
 ) -> None:
@@ -219,18 +234,22 @@ def _print_text(
 
 
 def run(args: argparse.Namespace) -> int:
-    r = puma(robot_name(args))
+    r = _robot(args)
+    closed = isinstance(r, ClosedForm)  # else numeric IK
     degrees = not args.radians
     ref = None if args.nearest is None else _joints(r, args.nearest, "--nearest joint angles")
     targets = [a for a in ("matrix", "xyz", "ypr", "quat", "fk") if getattr(args, a)]
     if check_batch(args, targets, single_only=("atol",)):
         q_ref = np.zeros(r.n) if ref is None else ref
-        kernel = make_kernel(r, q_ref, degrees=degrees, xyzw=args.xyzw)
+        make = make_kernel if closed else ik_numeric.make_kernel
+        kernel = make(r, q_ref, degrees=degrees, xyzw=args.xyzw)  # type: ignore[arg-type]
         return run_batch(
             args, kernel, pose_columns(args.xyzw), [*joint_columns(r), "found"],
             aliases=pose_aliases(args.xyzw), chunk_rows=IK_CHUNK_ROWS,
         )  # fmt: skip
     X = _target(args, r, degrees)
+    if not isinstance(r, ClosedForm):
+        return ik_numeric.run(args, r, X, ref)
     sol = r.ik(X, q_ref=ref, degrees=degrees)
     target = matrix_block("matrix", "target T_6^0", X.reshape(1))
     head: dict[str, Any] = {
@@ -239,7 +258,7 @@ def run(args: argparse.Namespace) -> int:
         "singular_elbow": sol.singular_elbow, "q_ref": ref,
     }  # fmt: skip
     if not sol.reachable:
-        return _refuse(args, answer(args, "ik", target, [], **head), str(unreachable(sol)))
+        return refuse(args, answer(args, "ik", target, [], **head), str(unreachable(sol)))
     q = np.degrees(sol.q) if degrees else sol.q
     to = [_branches_block(sol, q, r)]
     if ref is not None:
@@ -247,7 +266,7 @@ def run(args: argparse.Namespace) -> int:
         if not found:
             reason = sol.reason or "no_branch_within_limits"
             message = f"no solution within the joint limits ({reason})"
-            return _refuse(args, answer(args, "ik", target, [], **head), message)
+            return refuse(args, answer(args, "ik", target, [], **head), message)
         label = f"nearest to q_ref = ({echo(ref)}) [{units(args)}]"
         to = [Block("nearest", label, joint_columns(r), q_near.reshape(1, -1))]
     if args.json:

@@ -13,6 +13,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import sys
 from collections.abc import Iterable
 from dataclasses import dataclass
 from typing import Any
@@ -142,6 +143,16 @@ def dumps(obj: Any, indent: str = "") -> str:
 
 def emit_json(obj: dict[str, Any]) -> None:
     print(dumps(jsonable(obj)))
+
+
+def refuse(args: argparse.Namespace, head: dict[str, Any], message: str) -> int:
+    """No answer (exit status 1): the message on stderr; with --json, also ``head`` (the
+    answer's context, e.g. ik's reachability) without its ``to``, as JSON on stdout."""
+    if args.json:
+        head.pop("to", None)  # no answer
+        emit_json({**head, "error": message})
+    print(f"posekit: error: {message}", file=sys.stderr)
+    return 1
 
 
 def echo(values: np.ndarray) -> str:

@@ -8,12 +8,13 @@ from posekit.cli.errors import UsageError
 from posekit.kinematics import DHRobot, Puma560, Robot
 from posekit.kinematics.robots import NAMED, UR
 
-#: name -> factory (``posekit.robots``). ``ik`` needs a closed-form ``ik`` method (the Puma
-#: 560 and the UR arms have one, with the same 8-branch result type).
+#: name -> factory (``posekit.robots``). ``ik`` lists the eight branches of a robot with a
+#: closed-form ``ik`` method (the Puma 560 and the UR arms, one result type) and solves the
+#: others numerically (:mod:`posekit.cli.ik_numeric`).
 ROBOTS: dict[str, Callable[[], DHRobot]] = dict(NAMED)
 #: A robot with the closed-form 8-branch IK.
 ClosedForm = Puma560 | UR
-#: The names of the robots with it, the only ones ``posekit ik`` takes (tests hold it to ROBOTS).
+#: The names of the robots with it (tests hold it to ROBOTS).
 CLOSED_FORM_NAMES: tuple[str, ...] = ("puma560", "ur10", "ur5")
 
 
@@ -37,14 +38,3 @@ def robot(name: str | None) -> DHRobot:
         raise UsageError(
             f"unknown robot {name!r}; known robots: {', '.join(sorted(ROBOTS))}"
         ) from None
-
-
-def puma(name: str) -> ClosedForm:
-    """A robot with the closed-form 8-branch IK (the Puma 560, UR5, UR10)."""
-    r = robot(name)
-    if not isinstance(r, (Puma560, UR)):
-        raise UsageError(
-            f"robot {name!r} has no closed-form inverse kinematics (robots with one: "
-            f"{', '.join(CLOSED_FORM_NAMES)})"
-        )
-    return r
