@@ -77,3 +77,33 @@ def test_a_failed_animation_leaves_no_file(tmp_path, monkeypatch):
     with pytest.raises(OSError, match="disk full"):
         plot.animate_trajectory(ROBOT, np.zeros((3, 6)), tmp_path / "a.gif", dpi=20)
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_urdf_chain_with_a_prismatic_joint_is_animated(tmp_path, monkeypatch):
+    # animate_trajectory took DH tables only ("expected a DHRobot"), where draw_robot takes
+    # any chain; the prismatic joint stays in metres with degrees=True
+    import matplotlib.animation as animation
+
+    from cli_helpers import RP_URDF
+
+    robot = pk.Robot.from_urdf(RP_URDF)
+    q = np.array([[0.0, 0.0], [30.0, 0.25], [57.0, 0.5]])
+    seen = []
+    real = animation.PillowWriter.grab_frame
+
+    def grab(self, **kw):  # the drawn links of each frame, read back from the figure
+        (links,) = [ln for ln in self.fig.axes[0].lines if ln.get_gid() == "links"]
+        seen.append(np.array(links.get_data_3d()).T)
+        return real(self, **kw)
+
+    monkeypatch.setattr(animation.PillowWriter, "grab_frame", grab)
+    path = plot.animate_trajectory(robot, q, tmp_path / "rp.gif", degrees=True, dpi=20)
+    with Image.open(path) as img:
+        assert img.n_frames == 3
+    for row, pts in zip(q, seen, strict=True):
+        a, d = np.radians(row[0]), row[1]
+        np.testing.assert_allclose(
+            pts[-1], [(0.1 + d) * np.cos(a), (0.1 + d) * np.sin(a), 0.0], atol=1e-15
+        )
+    with pytest.raises(TypeError, match="expected a Robot"):
+        plot.animate_trajectory("puma", np.zeros((2, 6)), tmp_path / "x.gif")

@@ -13,10 +13,10 @@ import numpy as np
 
 from posekit._files import replaced_atomically
 from posekit.errors import InputError
-from posekit.kinematics import DHRobot
+from posekit.kinematics import Robot
 from posekit.plot.axes import equal_aspect, express_in, new_axes
 from posekit.plot.frames import AXIS_COLORS, check_length
-from posekit.plot.robot import chain_points
+from posekit.plot.robot import chain_points, check_robot
 
 __all__ = ["animate_trajectory"]
 
@@ -45,7 +45,7 @@ def check_fps(fps: Any) -> None:
         raise InputError(f"expected fps > 0 (frames per second), got {fps!r}")
 
 
-def _trajectory(robot: DHRobot, q: Any, degrees: bool) -> np.ndarray:
+def _trajectory(robot: Robot, q: Any, degrees: bool) -> np.ndarray:
     traj = np.array(q, dtype=np.float64)  # a copy: the caller's array is never touched
     if traj.ndim != 2 or traj.shape[1] != robot.n or traj.shape[0] < 1:
         raise InputError(
@@ -58,7 +58,7 @@ def _trajectory(robot: DHRobot, q: Any, degrees: bool) -> np.ndarray:
 
 
 def animate_trajectory(
-    robot: DHRobot,
+    robot: Robot,
     q: Any,
     path: Any,
     *,
@@ -69,7 +69,8 @@ def animate_trajectory(
     length: float = 0.1,
     figsize: tuple[float, float] = (4.0, 4.0),
 ) -> Path:
-    """Animate ``robot`` along ``q (N, n)`` and write it to ``path`` (one frame per row).
+    """Animate ``robot`` (any :class:`~posekit.kinematics.Robot`: a DH table or a URDF chain)
+    along ``q (N, n)`` and write it to ``path`` (one frame per row).
 
     ``.gif`` is written with Pillow (``matplotlib.animation.PillowWriter``); ``.mp4`` needs an
     ffmpeg writer (``RuntimeError`` naming the fix when there is none); another suffix raises
@@ -78,8 +79,7 @@ def animate_trajectory(
     ``frames=True`` draws the tool frame as a triad. Parent folders are created. Note that
     Pillow merges identical consecutive frames of a GIF. Returns the path.
     """
-    if not isinstance(robot, DHRobot):
-        raise TypeError(f"expected a DHRobot (e.g. posekit.puma560()), got {type(robot).__name__}")
+    robot = check_robot(robot)  # any serial chain: DH tables and URDF chains alike
     check_fps(fps)
     check_length(length)
     traj = _trajectory(robot, q, degrees)

@@ -31,7 +31,7 @@ if TYPE_CHECKING:
 __all__ = ["chain_points", "draw_robot", "plot_ik_branches"]
 
 
-def _check_robot(robot: Any) -> Robot:
+def check_robot(robot: Any) -> Robot:
     if not isinstance(robot, Robot):
         raise TypeError(
             f"expected a Robot or DHRobot (e.g. posekit.puma560()), got {type(robot).__name__}"
@@ -89,7 +89,7 @@ def draw_robot(
     unless ``frame_labels=False``.
     Returns the axes.
     """
-    robot = _check_robot(robot)
+    robot = check_robot(robot)
     q = _configuration(robot, q, degrees)
     check_length(length)
     ax = new_axes(ax)
@@ -147,7 +147,7 @@ def plot_ik_branches(
     panels share one cube of limits. Needs a robot whose ``ik`` returns all branches
     (:class:`posekit.Puma560`). Returns the figure.
     """
-    robot = _check_robot(robot)
+    robot = check_robot(robot)
     if not hasattr(robot, "ik"):
         raise TypeError(
             f"expected a robot with closed-form ik() (posekit.puma560()), got {robot!r}"
