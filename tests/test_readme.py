@@ -33,7 +33,7 @@ def test_readme_command_lines_run(capsys):
     lines = [ln for b in blocks for ln in b.splitlines() if ln.startswith("posekit ")]
     assert len(lines) >= 4
     for line in lines:
-        assert main(shlex.split(line)[1:]) == 0, line
+        assert main(shlex.split(line, comments=True)[1:]) == 0, line  # as sh reads it
     assert "T_6^0" in capsys.readouterr().out
 
 
