@@ -9,6 +9,7 @@ from typing import Any
 import numpy as np
 
 from posekit.errors import InputError
+from posekit.errors import index_text as index_text  # re-exported: geodesy names indices so
 
 __all__ = [
     "BLOCK",
@@ -58,13 +59,6 @@ def generator(rng: Any) -> np.random.Generator:
 def first_index(mask: np.ndarray) -> tuple[int, ...]:
     """The index of the first true entry of a boolean ``mask`` (for naming a refused element)."""
     return tuple(int(k) for k in np.unravel_index(int(np.argmax(mask)), mask.shape))
-
-
-def index_text(index: tuple[int, ...] | None) -> str:
-    """`` at index 3`` or `` at index (1, 2)`` as numpy writes it; nothing for one element."""
-    if index is None:
-        return ""
-    return f" at index {index[0] if len(index) == 1 else index}"
 
 
 def shape_str(trailing: tuple[int, ...]) -> str:

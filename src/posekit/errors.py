@@ -37,7 +37,29 @@ class InputError(ValueError):
     """A value posekit refuses: a wrong shape, a matrix that is no rotation, a zero quaternion,
     an unreachable setting. Every refusal of the library is one (a ``ValueError``, so callers
     may catch either); a ``ValueError`` of another type raised inside posekit is a bug.
+
+    ``index`` and ``what`` are set where the refusal names one element of a batch
+    (:func:`at_index`): its index, and the message without the `` at index ...`` that names it.
     """
+
+    index: tuple[int, ...] | None = None
+    what: str | None = None
+
+
+def index_text(index: tuple[int, ...] | None) -> str:
+    """`` at index 3`` or `` at index (1, 2)`` as numpy writes it; nothing for one element."""
+    if index is None:
+        return ""
+    return f" at index {index[0] if len(index) == 1 else index}"
+
+
+def at_index(message: str, index: tuple[int, ...] | None) -> InputError:
+    """The :class:`InputError` ``message`` naming element ``index`` of a batch (None: one
+    element, no index), with ``index`` and ``what`` kept as fields (the command line counts
+    items from 1)."""
+    exc = InputError(message + index_text(index))
+    exc.index, exc.what = index, message
+    return exc
 
 
 class FrameError(InputError):

@@ -147,3 +147,37 @@ def test_a_batch_message_names_the_line_not_an_item_within_a_block(capsys, tmp_p
     err = failing(capsys, "rot", "matrix", "--input", src, "--to", "quat")
     assert "m.csv, line 4: expected a rotation matrix" in err
     assert "item" not in err and "index" not in err
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["rot", "quat", "1", "0", "0", "0", "0", "0", "0", "0"],
+        ["rot", "axis-angle", "1", "0", "0", "10", "0", "0", "0", "10", "--to", "quat"],
+    ],
+)
+def test_a_zero_quaternion_or_axis_is_item_2_counted_from_1(capsys, argv):
+    # the library's 0-based "at index 1" was shown as it was, beside the 1-based "(item 2)"
+    # of refused matrices and latitudes: the second item read as the first
+    assert main(argv) == 1
+    err = capsys.readouterr().err
+    assert err.rstrip().endswith("(item 2)") and "index" not in err
+
+
+def test_the_index_of_a_refused_element_is_a_field_that_survives_pickling():
+    import pickle
+
+    import posekit as pk
+
+    with pytest.raises(pk.InputError) as info:
+        pk.SO3.from_quat([[1.0, 0, 0, 0], [1.0, 0, 0, 0], [0.0, 0, 0, 0]])
+    exc = info.value
+    assert (
+        str(exc) == "expected non-zero quaternions (w, x, y, z), got a zero quaternion at index 2"
+    )
+    assert exc.index == (2,) and exc.what == str(exc).removesuffix(" at index 2")
+    again = pickle.loads(pickle.dumps(exc))  # Dask carries errors between processes
+    assert (again.index, again.what, str(again)) == (exc.index, exc.what, str(exc))
+    with pytest.raises(pk.InputError) as info:
+        pk.SO3.from_axis_angle([0.0, 0.0, 0.0], 1.0)  # one element: no index
+    assert info.value.index is None and str(info.value).endswith("got (0, 0, 0)")

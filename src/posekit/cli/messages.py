@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 
-from posekit.errors import EulerSequenceError, NotARotationError, OutOfRangeError
+from posekit.errors import EulerSequenceError, InputError, NotARotationError, OutOfRangeError
 
 #: the largest --atol the command line takes: beyond it a scaled or skewed matrix would pass
 MAX_ATOL = 0.1
@@ -113,4 +113,6 @@ def cli_message(exc: BaseException, atol: float | None = None, *, with_index: bo
         return _euler(exc)
     if isinstance(exc, OutOfRangeError):
         return _out_of_range(exc, with_index)
+    if isinstance(exc, InputError) and exc.what is not None and exc.index is not None:
+        return exc.what + _item(exc.index, with_index)  # a zero quaternion, a zero axis, ...
     return str(exc)

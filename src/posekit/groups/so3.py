@@ -13,8 +13,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from posekit._array import as_array, check_atol, first_index, generator, index_text
-from posekit.errors import InputError, NotARotationError
+from posekit._array import as_array, check_atol, first_index, generator
+from posekit.errors import InputError, NotARotationError, at_index
 from posekit.groups._base import Frames, batch_shape, check_frames, transpose
 from posekit.groups._checks import PROJECT_ABOVE, validated_copy
 from posekit.groups._derived import RotationGroup
@@ -112,9 +112,7 @@ class SO3(RotationGroup):
         R, zeros = quat.matrix_from_any_quat(a)  # one pass: 2/|q|² in place of normalising
         if zeros:
             at = None if a.size <= 4 else first_index(np.asarray(~a.any(axis=-1)))
-            raise InputError(
-                "expected non-zero quaternions (w, x, y, z), got a zero quaternion" + index_text(at)
-            )
+            raise at_index("expected non-zero quaternions (w, x, y, z), got a zero quaternion", at)
         return cls._unchecked(R, check_frames(frames))
 
     @classmethod
@@ -141,7 +139,7 @@ class SO3(RotationGroup):
         n, norm = vec.unit(as_array(axis, (3,), "rotation axes"))
         if (norm == 0).any():
             at = None if n.size <= 3 else first_index(norm == 0)  # one element: no index
-            raise InputError("expected a non-zero rotation axis, got (0, 0, 0)" + index_text(at))
+            raise at_index("expected a non-zero rotation axis, got (0, 0, 0)", at)
         theta = _angle(angle, degrees)
         if n.ndim == 1 and theta.ndim == 0 and np.isfinite(theta):  # one rotation, fast path
             return cls._unchecked(so3.matrix_from_rotvec(n * float(theta)), check_frames(frames))
