@@ -133,9 +133,11 @@ class SE2(RigidGroup):
 
     @classmethod
     def from_rotation(cls, rotation: Any, *, frames: Frames | None = None) -> SE2:
-        """A pure rotation (an ``SO2`` or ``(..., 2, 2)``)."""
+        """A pure rotation (an ``SO2`` or ``(..., 2, 2)``); an ``SO2``'s labels are kept unless given."""
+        part = rotation._frames if isinstance(rotation, SO2) else None
+        frames = frames_from_parts(part, frames, "rotation")
         R = rotation._m if isinstance(rotation, SO2) else SO2.from_matrix(rotation)._m
-        return cls._unchecked(se2.from_rt(R, np.zeros(2)), check_frames(frames))
+        return cls._unchecked(se2.from_rt(R, np.zeros(2)), frames)
 
     @property
     def rotation(self) -> SO2:
