@@ -4,6 +4,10 @@
 unlabelled), and ``SE2.from_rotation(R_AB, frames=("C", "D"))`` silently relabelled it, where
 ``SE2(R_AB)``, ``SE3(R_AB)`` and ``SE3.from_rotation(R_AB)`` keep the rotation's labels and
 refuse contradicting ``frames=`` (docs/conventions.md).
+(2) ``X.apply(Points(...))`` / ``Vectors`` (and ``X @ Points``, ``apply_vectors``) with a batch
+that does not broadcast with the transforms' raised numpy's bare ValueError ("operands could
+not be broadcast together with remapped shapes"); plain arrays got an InputError naming both
+batch shapes, and so do located points and vectors now.
 """
 
 from __future__ import annotations
@@ -11,8 +15,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from posekit import SE2, SE3, SO2, SO3
-from posekit.errors import FrameError
+from posekit import SE2, SE3, SO2, SO3, Points, Vectors
+from posekit.errors import FrameError, InputError
 
 
 @pytest.mark.parametrize(
@@ -29,3 +33,32 @@ def test_from_rotation_keeps_a_labelled_rotations_frames_and_refuses_others(pose
     assert pose.from_rotation(rotation.with_frames(None)).frames is None
     with pytest.raises(FrameError, match=r"labelled X_AB but frames=\('C', 'D'\)"):
         pose.from_rotation(rotation, frames=("C", "D"))
+
+
+@pytest.mark.parametrize(
+    "call",
+    [
+        lambda X, p: X.apply(Points(p, "B")),
+        lambda X, p: X.apply(Vectors(p, "B")),
+        lambda X, p: X @ Points(p, "B"),
+        lambda X, p: X.apply_vectors(Vectors(p, "B")),
+        lambda X, p: X.rotation.apply(Points(p, "B")),
+        lambda X, p: X.apply(p),
+    ],
+    ids=["apply-points", "apply-vectors", "matmul-points", "apply_vectors", "SO3", "array"],
+)
+def test_located_points_whose_batch_does_not_broadcast_are_an_input_error(call):
+    X = SE3.random(2, rng=1, frames=("A", "B"))
+    with pytest.raises(InputError, match=r"batch shapes \(2,\) and \(3,\) do not broadcast"):
+        call(X, np.zeros((3, 3)))
+    out = call(X, np.zeros((2, 3)))  # the broadcasting batch still maps, labels and all
+    if isinstance(out, np.ndarray):
+        assert out.shape == (2, 3)
+    else:
+        assert out.shape == (2,) and out.frame == "A"
+
+
+def test_planar_located_points_whose_batch_does_not_broadcast_are_an_input_error():
+    X = SE2.from_xytheta([1.0, 2.0], [0.0, 0.0], [0.0, 0.5], frames=("A", "B"))
+    with pytest.raises(InputError, match=r"batch shapes \(2,\) and \(3,\) do not broadcast"):
+        X.apply(Points(np.zeros((3, 2)), "B"))

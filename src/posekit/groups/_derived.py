@@ -125,7 +125,11 @@ class Group(Lie):
             act: Callable[[np.ndarray, np.ndarray], np.ndarray] = cls._act
             if type(points) is Vectors and cls._n != cls._rot_n:  # free vectors: rotated only
                 act = cls._act_vectors
-            return type(points)._wrap(act(self._m, points.coords(cls._rot_n)), frame)
+            p = points.coords(cls._rot_n)
+            try:
+                return type(points)._wrap(act(self._m, p), frame)
+            except ValueError:
+                raise batch_mismatch("apply", self.shape, p.shape[:-1]) from None
         p_B = as_array(points, (cls._rot_n,), cls._point_name)
         try:
             return cls._act(self._m, p_B)
