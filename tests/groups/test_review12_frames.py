@@ -8,6 +8,9 @@ refuse contradicting ``frames=`` (docs/conventions.md).
 that does not broadcast with the transforms' raised numpy's bare ValueError ("operands could
 not be broadcast together with remapped shapes"); plain arrays got an InputError naming both
 batch shapes, and so do located points and vectors now.
+(3) A twist in the wrong frame given to ``X.adjoint`` named the transform by gluing the two
+labels: ``Ad(X_worldbase)`` for ``X_world_base`` (every other message writes the monogram,
+with ``_`` between names longer than one letter).
 """
 
 from __future__ import annotations
@@ -15,7 +18,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from posekit import SE2, SE3, SO2, SO3, Points, Vectors
+from posekit import SE2, SE3, SO2, SO3, Points, Twist, Vectors
 from posekit.errors import FrameError, InputError
 
 
@@ -62,3 +65,14 @@ def test_planar_located_points_whose_batch_does_not_broadcast_are_an_input_error
     X = SE2.from_xytheta([1.0, 2.0], [0.0, 0.0], [0.0, 0.5], frames=("A", "B"))
     with pytest.raises(InputError, match=r"batch shapes \(2,\) and \(3,\) do not broadcast"):
         X.apply(Points(np.zeros((3, 2)), "B"))
+
+
+@pytest.mark.parametrize(
+    ("frames", "name"), [(("world", "base"), "X_world_base"), (("A", "B"), "X_AB")]
+)
+def test_a_twist_in_the_wrong_frame_names_the_transform_by_its_monogram(frames, name):
+    X = SE3.from_translation([1.0, 0.0, 0.0], frames=frames)
+    with pytest.raises(FrameError) as err:
+        X.adjoint(Twist(np.zeros(6), frames[0]))
+    assert f"Ad({name})" in str(err.value)
+    assert f"twists in {frames[1]!r} to {frames[0]!r}" in str(err.value)

@@ -15,6 +15,7 @@ import numpy as np
 
 from posekit._array import as_array
 from posekit.errors import FrameError, InputError
+from posekit.groups._labels import monogram
 
 __all__ = ["Twist"]
 
@@ -61,8 +62,8 @@ class Twist:
             return None
         if self._frame != frames[1]:
             raise FrameError(
-                f"cannot move a twist expressed in {self._frame!r} with Ad(X_{frames[0]}"
-                f"{frames[1]}): it takes twists in {frames[1]!r} to {frames[0]!r}"
+                f"cannot move a twist expressed in {self._frame!r} with Ad({monogram(frames)}): "
+                f"it takes twists in {frames[1]!r} to {frames[0]!r}"
             )
         return frames[0]
 
