@@ -11,6 +11,10 @@ batch shapes, and so do located points and vectors now.
 (3) A twist in the wrong frame given to ``X.adjoint`` named the transform by gluing the two
 labels: ``Ad(X_worldbase)`` for ``X_world_base`` (every other message writes the monogram,
 with ``_`` between names longer than one letter).
+(4) ``p_A - p_B`` (points in different frames) said "cannot subtract points in 'B' and points
+in 'A'": the frames in the reverse order of the expression, as if ``p_B - p_A`` had been
+written; the shape error likewise. The messages now say what is subtracted from (added to)
+what, in the expression's order.
 """
 
 from __future__ import annotations
@@ -76,3 +80,23 @@ def test_a_twist_in_the_wrong_frame_names_the_transform_by_its_monogram(frames, 
         X.adjoint(Twist(np.zeros(6), frames[0]))
     assert f"Ad({name})" in str(err.value)
     assert f"twists in {frames[1]!r} to {frames[0]!r}" in str(err.value)
+
+
+@pytest.mark.parametrize(
+    ("call", "text"),
+    [
+        (lambda: Points([1, 2, 3], "A") - Points([1, 2, 3], "B"),
+         "cannot subtract points in 'B' from points in 'A'"),
+        (lambda: Points([1, 2, 3], "A") - Vectors([1, 2, 3], "B"),
+         "cannot subtract vectors in 'B' from points in 'A'"),
+        (lambda: Points([1, 2, 3], "A") + Vectors([1, 2, 3], "B"),
+         "cannot add vectors in 'B' to points in 'A'"),
+        (lambda: Vectors([1, 2, 3], "B") + Points([1, 2, 3], "A"),
+         "cannot add points in 'A' to vectors in 'B'"),
+        (lambda: Points([1, 2], "A") - Points([1, 2, 3], "A"),
+         r"cannot subtract points of shape \(3,\) from points of shape \(2,\)"),
+    ],
+)  # fmt: skip
+def test_point_arithmetic_errors_name_the_operands_in_the_expressions_order(call, text):
+    with pytest.raises((FrameError, InputError), match=text):
+        call()

@@ -22,6 +22,9 @@ __all__ = ["Points", "Vectors"]
 
 P = TypeVar("P", bound="_Located")
 
+#: ``a - b`` subtracts b *from* a, ``a + b`` adds b *to* a: messages name b first.
+_PREPOSITION = {"subtract": "from", "add": "to"}
+
 
 class _Located:
     __slots__ = ("_frame", "_xyz")
@@ -89,8 +92,8 @@ class _Located:
     def _same_frame(self, other: _Located, op: str) -> str | None:
         if self._frame is not None and other._frame is not None and self._frame != other._frame:
             raise FrameError(
-                f"cannot {op} {other._what} in {other._frame!r} and {self._what} in {self._frame!r}: "
-                "express both in one frame first"
+                f"cannot {op} {other._what} in {other._frame!r} {_PREPOSITION[op]} {self._what} "
+                f"in {self._frame!r}: express both in one frame first"
             )
         return self._frame if other._frame is not None else None
 
@@ -104,8 +107,9 @@ class _Located:
             return (a - b if sub else a + b), frame
         except ValueError:
             raise InputError(
-                f"cannot {what} {other._what} of shape {b.shape} and {self._what} of shape "
-                f"{a.shape}: the batch shapes must broadcast and the dimensions (2 or 3) agree"
+                f"cannot {what} {other._what} of shape {b.shape} {_PREPOSITION[what]} "
+                f"{self._what} of shape {a.shape}: the batch shapes must broadcast and the "
+                "dimensions (2 or 3) agree"
             ) from None
 
     def __eq__(self, other: object) -> Any:
