@@ -187,7 +187,8 @@ class FrameGraph:
         """``X_ac`` labelled ``(a, c)``: the pose of frame c expressed in frame a.
 
         ``at``: time(s) ``(...)`` for the dynamic edges on the path (required when there are
-        any); the result has batch shape ``(...)`` broadcast with the static edges'.
+        any); the result has batch shape ``(...)`` broadcast with the static edges'; a NaN
+        time gives a NaN pose (on every path).
         ``source_at`` with ``fixed``: tf2's time travel, ``X_a,fixed(at) @ X_fixed,c(source_at)``.
         ``method``: ``"slerp"`` or ``"screw"`` between stamps; ``extrapolate``: seconds
         beyond an edge's stamps still answered (continuing its first or last interval).
@@ -215,8 +216,11 @@ class FrameGraph:
                 return self._one(plan, float(at), a, c, method, ex)
         path = self._path(a, c)
         t = None if at is None else as_array(at, (), "times at")
-        if len(path) == 1:  # the identity, at every time of `at`
-            eye = np.eye(4) if t is None else np.broadcast_to(np.eye(4), t.shape + (4, 4)).copy()
+        if len(path) == 1:  # the identity, at every time of `at` (NaN at a NaN time)
+            if t is None:
+                return SE3._unchecked(np.eye(4), (a, c))
+            eye = np.broadcast_to(np.eye(4), t.shape + (4, 4)).copy()
+            eye[np.isnan(t)] = np.nan
             return SE3._unchecked(eye, (a, c))
         if t is not None:
             if t.ndim == 0:
@@ -301,7 +305,11 @@ class FrameGraph:
                 f"the batches along {' -> '.join(path)} {X.shape[:-2]} do not broadcast with "
                 f"times of shape {t.shape}"
             ) from None
-        return np.array(np.broadcast_to(X, shape + X.shape[-2:]))  # a copy, never an edge's
+        out = np.array(np.broadcast_to(X, shape + X.shape[-2:]))  # a copy, never an edge's
+        nan = np.isnan(t)
+        if nan.any():  # a NaN time is a NaN pose, static edges too (as one time gives)
+            out[np.broadcast_to(nan, shape)] = np.nan
+        return out
 
     def stamps(self, a: str, b: str) -> np.ndarray:
         """The sorted stamps ``(K,)`` of the dynamic edge between ``a`` and ``b`` (a copy)."""

@@ -1,0 +1,41 @@
+"""Review 12 (frames): defects found by the adversarial review of session 12, one test each.
+
+(1) A NaN time on a path without dynamic edges gave two answers: one time (``at=nan``) a NaN
+pose (the single-time path's rule, "NaN time: a NaN pose", and what a dynamic path gives in
+both forms), a batch (``at=[nan]``) the static pose, and a frame to itself the identity in
+both forms. A NaN time is now a NaN pose on every path, one time or a batch.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from posekit import SE3, FrameGraph
+
+
+def _graph() -> FrameGraph:
+    g = FrameGraph()
+    g.add(SE3.from_translation([1.0, 2.0, 3.0], frames=("base", "cam")))
+    g.add(SE3.from_translation([[0.0, 0, 0], [1.0, 0, 0]], frames=("odom", "base")), stamps=[0, 1])
+    g.add(SE3.from_translation([[0.0, 0, 1], [0.0, 0, 2]], frames=("base", "arm")))  # a batch
+    return g
+
+
+@pytest.mark.parametrize(
+    ("a", "c"),
+    [("base", "cam"), ("cam", "base"), ("arm", "cam"), ("cam", "cam"), ("odom", "cam")],
+    ids=["static", "static-inverse", "static-batch", "identity", "dynamic"],
+)
+def test_a_nan_time_is_a_nan_pose_on_every_path_one_time_or_a_batch(a, c):
+    g = _graph()
+    fine = g.get(a, c, at=0.5).as_matrix()
+    for at in (np.nan, np.float64(np.nan), np.array(np.nan)):
+        one = g.get(a, c, at=at)
+        assert one.frames == (a, c)
+        assert one.shape == fine.shape[:-2] and np.isnan(one.as_matrix()).all()
+    batch = g.get(a, c, at=np.array([[0.5], [np.nan], [0.5]])).as_matrix()  # (3, 1) times
+    assert batch.shape == (3,) + np.broadcast_shapes((1,), fine.shape[:-2]) + (4, 4)
+    for k in (0, 2):
+        assert np.array_equal(batch[k], np.broadcast_to(fine, batch[k].shape))
+    assert np.isnan(batch[1]).all()
