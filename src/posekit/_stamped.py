@@ -204,13 +204,14 @@ class StampedEdge:
     def add(self, X: np.ndarray, stamps: object) -> None:
         """Merge samples ``X (K, 4, 4)`` (or one ``(4, 4)``) at ``stamps (K,)`` (or a scalar)."""
         t = as_array(stamps, (), "stamps")
+        given = X.shape[:-2], t.shape  # for the message: the shapes as the caller gave them
         if X.ndim == 2:
             X = X[None]
         t = t.reshape(-1) if t.ndim == 0 else t
         if t.ndim != 1 or X.ndim != 3 or len(t) != len(X):
             raise InputError(
                 f"expected one stamp per pose: poses of batch shape (K,) and stamps (K,), "
-                f"got poses {X.shape[:-2]} and stamps {t.shape}"
+                f"got poses {given[0]} and stamps {given[1]}"
             )
         if not np.all(np.isfinite(t)):
             raise InputError("expected finite stamps, got NaN or inf entries")

@@ -4,6 +4,9 @@
 pose (the single-time path's rule, "NaN time: a NaN pose", and what a dynamic path gives in
 both forms), a batch (``at=[nan]``) the static pose, and a frame to itself the identity in
 both forms. A NaN time is now a NaN pose on every path, one time or a batch.
+(2) One pose given with several stamps (``add(X, stamps=[1, 2])``, ``X`` of batch shape ``()``)
+was refused as "got poses (1,) and stamps (2,)": a shape the caller never gave. The message
+names the pose's own batch shape ``()``.
 """
 
 from __future__ import annotations
@@ -12,6 +15,7 @@ import numpy as np
 import pytest
 
 from posekit import SE3, FrameGraph
+from posekit.errors import InputError
 
 
 def _graph() -> FrameGraph:
@@ -39,3 +43,16 @@ def test_a_nan_time_is_a_nan_pose_on_every_path_one_time_or_a_batch(a, c):
     for k in (0, 2):
         assert np.array_equal(batch[k], np.broadcast_to(fine, batch[k].shape))
     assert np.isnan(batch[1]).all()
+
+
+@pytest.mark.parametrize(
+    ("shape", "stamps", "said"),
+    [((), [1.0, 2.0], r"poses \(\) and stamps \(2,\)"),
+     ((3,), [1.0, 2.0], r"poses \(3,\) and stamps \(2,\)"),
+     ((2,), 1.0, r"poses \(2,\) and stamps \(\)")],
+)  # fmt: skip
+def test_a_pose_stamp_count_mismatch_names_the_shapes_given(shape, stamps, said):
+    X = SE3.identity(shape, frames=("odom", "base"))
+    for g in (FrameGraph(), _graph()):  # a new dynamic edge, and samples for one
+        with pytest.raises(InputError, match=said):
+            g.add(X, stamps=stamps)
