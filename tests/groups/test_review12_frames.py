@@ -15,6 +15,9 @@ with ``_`` between names longer than one letter).
 in 'A'": the frames in the reverse order of the expression, as if ``p_B - p_A`` had been
 written; the shape error likewise. The messages now say what is subtracted from (added to)
 what, in the expression's order.
+(5) ``Points(p_B, "A")`` (a Points where coordinates are expected, e.g. an attempt to relabel)
+and ``Twist(twist)`` were refused as "got objects that are not numbers" (the Twist's "of shape
+(..., 1)"), though ``as_array`` names a posekit object and its way out everywhere else.
 """
 
 from __future__ import annotations
@@ -100,3 +103,20 @@ def test_a_twist_in_the_wrong_frame_names_the_transform_by_its_monogram(frames, 
 def test_point_arithmetic_errors_name_the_operands_in_the_expressions_order(call, text):
     with pytest.raises((FrameError, InputError), match=text):
         call()
+
+
+@pytest.mark.parametrize(
+    ("call", "text"),
+    [
+        (lambda: Points(Points([1, 2, 3], "B"), "A"), r"got Points \(use \.xyz"),
+        (lambda: Vectors(Points([1, 2, 3], "B")), r"got Points \(use \.xyz"),
+        (lambda: Points([Points([1, 2, 3], "B")]), "got a list of posekit objects"),
+        (lambda: Points(SE3()), r"got an SE3 object \(use its \.as_matrix\(\)"),
+        (lambda: Twist(Twist(np.zeros(6), "B")), r"shape \(\.\.\., k\).*got a Twist \(use its \.xi"),
+    ],
+)  # fmt: skip
+def test_a_posekit_object_where_coordinates_are_expected_is_named(call, text):
+    with pytest.raises(TypeError, match=text):
+        call()
+    assert Points(np.array([1, 2, 3]), "A").xyz.dtype == np.float64  # numbers still pass
+    assert Twist(np.zeros(3), "A").shape == ()

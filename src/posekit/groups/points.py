@@ -36,7 +36,8 @@ class _Located:
             raise TypeError(f"expected frame as a non-empty string or None, got {frame!r}")
         a = np.asarray(xyz)
         k = a.shape[-1] if a.ndim and a.shape[-1] in (2, 3) else 3
-        self._xyz = np.array(as_array(a, (k,), self._what), dtype=np.float64, copy=True)
+        src = xyz if a.dtype.kind == "O" else a  # objects: as_array names what came (Points: .xyz)
+        self._xyz = np.array(as_array(src, (k,), self._what), dtype=np.float64, copy=True)
         self._frame = frame
 
     @classmethod

@@ -13,6 +13,7 @@ from typing import Any
 
 import numpy as np
 
+from posekit._array import _what_came as what_came
 from posekit._array import as_array
 from posekit.errors import FrameError, InputError
 from posekit.groups._labels import monogram
@@ -30,6 +31,11 @@ class Twist:
         if frame is not None and (not isinstance(frame, str) or not frame):
             raise TypeError(f"expected frame as a non-empty string or None, got {frame!r}")
         a = np.asarray(xi)
+        if a.dtype.kind == "O":  # a Twist, a group element, a list of them: say what came
+            raise TypeError(
+                "expected twists as real numbers of shape (..., k) (k = 1, 3 or 6), "
+                + what_came(xi)
+            )
         k = a.shape[-1] if a.ndim else 1
         self._xi = np.array(as_array(a, (k,), "twists"), dtype=np.float64, copy=True)
         self._frame = frame
