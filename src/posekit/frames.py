@@ -36,6 +36,12 @@ from posekit.ops import se3
 __all__ = ["FrameGraph"]
 
 
+def _plain(name: str) -> str:
+    """A ``str`` subclass (``np.str_``, a ``(str, Enum)`` member) as its plain string (labels
+    are plain strings, :func:`~posekit.groups._labels.check_frames`); anything else as it is."""
+    return str.__str__(name) if isinstance(name, str) else name
+
+
 class FrameGraph:
     """Named frames and the transforms between them (a tree; lookups cached).
 
@@ -193,6 +199,8 @@ class FrameGraph:
         ``method``: ``"slerp"`` or ``"screw"`` between stamps; ``extrapolate``: seconds
         beyond an edge's stamps still answered (continuing its first or last interval).
         """
+        if a.__class__ is not str or c.__class__ is not str:  # np.str_, Enum: the plain name
+            a, c = _plain(a), _plain(c)
         if method not in METHODS:
             raise InputError(f"expected method='slerp' or 'screw', got {method!r}")
         try:  # seconds; a bool (as SE3.interpolate takes) would silently mean 1 s

@@ -7,15 +7,23 @@ both forms. A NaN time is now a NaN pose on every path, one time or a batch.
 (2) One pose given with several stamps (``add(X, stamps=[1, 2])``, ``X`` of batch shape ``()``)
 was refused as "got poses (1,) and stamps (2,)": a shape the caller never gave. The message
 names the pose's own batch shape ``()``.
+(3) Frame names that are ``str`` subclasses — ``np.str_`` (names read with numpy) or a
+``class Frame(str, Enum)`` member — compare as their strings but were stored as given, so
+messages and printed graphs named another thing than the frame: ``X_F.WORLD_F.BASE``,
+``<F.BASE: 'base'>``, ``np.str_('base')``, and a printed tree with ``world`` as the root but
+``F.BASE`` below it. Labels (and Points', Twists' frames, and ``get``'s names) are now the
+plain strings.
 """
 
 from __future__ import annotations
 
+from enum import Enum
+
 import numpy as np
 import pytest
 
-from posekit import SE3, FrameGraph
-from posekit.errors import InputError
+from posekit import SE3, FrameGraph, Points, Twist
+from posekit.errors import FrameError, InputError
 
 
 def _graph() -> FrameGraph:
@@ -56,3 +64,33 @@ def test_a_pose_stamp_count_mismatch_names_the_shapes_given(shape, stamps, said)
     for g in (FrameGraph(), _graph()):  # a new dynamic edge, and samples for one
         with pytest.raises(InputError, match=said):
             g.add(X, stamps=stamps)
+
+
+class _F(str, Enum):
+    WORLD = "world"
+    BASE = "base"
+
+
+@pytest.mark.parametrize(
+    ("world", "base"),
+    [(_F.WORLD, _F.BASE), (np.str_("world"), np.str_("base"))],
+    ids=["enum", "np"],
+)
+def test_frame_names_of_str_subclasses_are_stored_and_named_as_plain_strings(world, base):
+    X = SE3.from_translation([1.0, 0.0, 0.0], frames=(world, base))
+    assert X.frames == ("world", "base") and all(type(f) is str for f in X.frames)
+    assert repr(X).startswith("SE3[world←base]")
+    assert type(X.with_frames(world, base).frames[0]) is str
+    for located in (Points([1.0, 0, 0], base), Twist(np.zeros(6), base)):
+        assert type(located.frame) is str and located.frame == "base"
+    with pytest.raises(FrameError) as err:
+        X @ SE3(frames=("cam", "x"))
+    assert "X_world_base @ X_cam_x" in str(err.value) and "'base'" in str(err.value)
+    g = FrameGraph()
+    g.add(X)
+    g.add(SE3(frames=(base, "cam")))
+    assert str(g).splitlines()[:2] == ["world", "└── base"]
+    assert all(type(f) is str for f in g.frames)
+    for Y in (g.get(world, "cam"), g.get(world, "cam", at=1.0), g[base, world]):
+        assert all(type(f) is str for f in Y.frames)
+    assert g.get(world, "cam").frames == ("world", "cam")

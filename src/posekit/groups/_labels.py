@@ -33,7 +33,9 @@ def monogram(frames: Frames) -> str:
 
 
 def check_frames(frames: Any) -> Frames | None:
-    """Validate a ``frames=(reference, body)`` argument (two non-empty strings, or None)."""
+    """Validate a ``frames=(reference, body)`` argument (two non-empty strings, or None); a
+    ``str`` subclass (``np.str_``, a ``(str, Enum)`` member) is stored as its plain string, so
+    messages, ``repr`` and printed graphs name the frame as it compares."""
     if frames is None:
         return None
     if (
@@ -44,7 +46,7 @@ def check_frames(frames: Any) -> Frames | None:
         raise TypeError(
             f"expected frames=(reference, body) as two non-empty strings, got {frames!r}"
         )
-    return (frames[0], frames[1])
+    return (str.__str__(frames[0]), str.__str__(frames[1]))
 
 
 def compose_frames(left: Frames | None, right: Frames | None) -> Frames | None:

@@ -38,7 +38,7 @@ class _Located:
         k = a.shape[-1] if a.ndim and a.shape[-1] in (2, 3) else 3
         src = xyz if a.dtype.kind == "O" else a  # objects: as_array names what came (Points: .xyz)
         self._xyz = np.array(as_array(src, (k,), self._what), dtype=np.float64, copy=True)
-        self._frame = frame
+        self._frame = None if frame is None else str.__str__(frame)  # np.str_, Enum: plain
 
     @classmethod
     def _wrap(cls: type[P], xyz: np.ndarray, frame: str | None) -> P:

@@ -38,7 +38,7 @@ class Twist:
             )
         k = a.shape[-1] if a.ndim else 1
         self._xi = np.array(as_array(a, (k,), "twists"), dtype=np.float64, copy=True)
-        self._frame = frame
+        self._frame = None if frame is None else str.__str__(frame)  # np.str_, Enum: plain
 
     @classmethod
     def _wrap(cls, xi: np.ndarray, frame: str | None) -> Twist:
