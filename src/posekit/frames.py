@@ -42,6 +42,13 @@ def _plain(name: str) -> str:
     return str.__str__(name) if isinstance(name, str) else name
 
 
+def _names_are_str(*names: object) -> None:
+    """TypeError naming the first frame name that is no ``str`` (before it is hashed)."""
+    for name in names:
+        if not isinstance(name, str):
+            raise TypeError(f"expected a frame name (str), got {name!r}")
+
+
 class FrameGraph:
     """Named frames and the transforms between them (a tree; lookups cached).
 
@@ -142,6 +149,7 @@ class FrameGraph:
 
     def remove(self, a: str, b: str) -> None:
         """Remove the edge between frames ``a`` and ``b``; frames left without edges disappear."""
+        _names_are_str(a, b)
         key = frozenset((a, b))
         if key not in self._stored:
             raise FrameError(f"there is no edge between {a!r} and {b!r} to remove")
@@ -201,6 +209,7 @@ class FrameGraph:
         """
         if a.__class__ is not str or c.__class__ is not str:  # np.str_, Enum: the plain name
             a, c = _plain(a), _plain(c)
+            _names_are_str(a, c)
         if method not in METHODS:
             raise InputError(f"expected method='slerp' or 'screw', got {method!r}")
         try:  # seconds; a bool (as SE3.interpolate takes) would silently mean 1 s
@@ -321,6 +330,7 @@ class FrameGraph:
 
     def stamps(self, a: str, b: str) -> np.ndarray:
         """The sorted stamps ``(K,)`` of the dynamic edge between ``a`` and ``b`` (a copy)."""
+        _names_are_str(a, b)
         edge = self._dynamic.get(frozenset((a, b)))
         if edge is None:
             kind = "static" if frozenset((a, b)) in self._stored else "missing"
@@ -344,7 +354,10 @@ class FrameGraph:
 
     def _path(self, a: str, c: str) -> tuple[str, ...]:
         key = (a, c)
-        cached = self._paths.get(key)
+        try:
+            cached = self._paths.get(key)
+        except TypeError:  # an unhashable name (a list): _check_known names it
+            cached = None
         if cached is not None:
             return cached
         self._check_known(a)

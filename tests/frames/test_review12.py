@@ -13,6 +13,10 @@ messages and printed graphs named another thing than the frame: ``X_F.WORLD_F.BA
 ``<F.BASE: 'base'>``, ``np.str_('base')``, and a printed tree with ``world`` as the root but
 ``F.BASE`` below it. Labels (and Points', Twists' frames, and ``get``'s names) are now the
 plain strings.
+(4) A frame name that is no string and not hashable (a list, an array) was Python's bare
+"unhashable type: 'list'" from ``get`` (one time), ``path``, ``stamps`` and ``remove``;
+``get`` with a hashable non-string already said "expected a frame name (str), got 1". Every
+lookup by name now says that.
 """
 
 from __future__ import annotations
@@ -94,3 +98,22 @@ def test_frame_names_of_str_subclasses_are_stored_and_named_as_plain_strings(wor
     for Y in (g.get(world, "cam"), g.get(world, "cam", at=1.0), g[base, world]):
         assert all(type(f) is str for f in Y.frames)
     assert g.get(world, "cam").frames == ("world", "cam")
+
+
+@pytest.mark.parametrize("bad", [["world"], np.array(["world"]), 1, None])
+@pytest.mark.parametrize(
+    "call",
+    [
+        lambda g, n: g.get(n, "cam"),
+        lambda g, n: g.get("cam", n, at=0.5),
+        lambda g, n: g.get("cam", n, at=[0.5]),
+        lambda g, n: g.path(n, "cam"),
+        lambda g, n: g.stamps(n, "base"),
+        lambda g, n: g.remove("base", n),
+    ],
+    ids=["get", "get-one-time", "get-batch", "path", "stamps", "remove"],
+)
+def test_a_frame_name_that_is_no_string_is_named_by_every_lookup(call, bad):
+    g = _graph()
+    with pytest.raises(TypeError, match=r"expected a frame name \(str\), got "):
+        call(g, bad)
