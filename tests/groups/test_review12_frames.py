@@ -18,6 +18,9 @@ what, in the expression's order.
 (5) ``Points(p_B, "A")`` (a Points where coordinates are expected, e.g. an attempt to relabel)
 and ``Twist(twist)`` were refused as "got objects that are not numbers" (the Twist's "of shape
 (..., 1)"), though ``as_array`` names a posekit object and its way out everywhere else.
+(6) ``stack`` / ``concatenate`` of differently labelled elements listed the labels as the
+``str`` of tuples in a list (``["('A', 'B')", 'None']``); the message now names them as every
+other frame message does (``X_AB, unlabelled``) and says how to proceed.
 """
 
 from __future__ import annotations
@@ -120,3 +123,13 @@ def test_a_posekit_object_where_coordinates_are_expected_is_named(call, text):
         call()
     assert Points(np.array([1, 2, 3]), "A").xyz.dtype == np.float64  # numbers still pass
     assert Twist(np.zeros(3), "A").shape == ()
+
+
+@pytest.mark.parametrize("join", [SE3.stack, SE3.concatenate])
+def test_joining_differently_labelled_elements_names_the_monograms(join):
+    X = SE3.identity(2, frames=("world", "base"))
+    with pytest.raises(FrameError, match=r"different frames: X_AB, X_world_base \(a batch"):
+        join([X, SE3.identity(2, frames=("A", "B"))])
+    with pytest.raises(FrameError, match=r"different frames: X_world_base, unlabelled \("):
+        join([X, SE3.identity(2)])
+    assert join([X, X]).frames == ("world", "base")

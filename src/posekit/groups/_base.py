@@ -279,8 +279,10 @@ class MatrixGroup:
             raise TypeError(f"{cls.__name__}.{what}() needs a non-empty sequence of {cls.__name__}")
         frames = {e._frames for e in items}
         if len(frames) > 1:
+            names = sorted("unlabelled" if f is None else monogram(f) for f in frames)
             raise FrameError(
-                f"cannot {what} elements with different frames: {sorted(map(str, frames))}"
+                f"cannot {what} elements with different frames: {', '.join(names)} (a batch "
+                "has one pair of labels: relabel with .with_frames(...) first)"
             )
         nd = items[0]._m.ndim - 2  # batch rank (stack adds one axis, concatenate needs one)
         rank = nd + 1 if join is np.stack else nd
