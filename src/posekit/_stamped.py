@@ -33,11 +33,23 @@ from posekit.errors import ExtrapolationError, InputError
 from posekit.ops import se3, se3_lie, so3
 from posekit.ops._scalar_lie import se3_exp12
 
-__all__ = ["METHODS", "StampedEdge", "Step", "chain_one"]
+__all__ = ["METHODS", "StampedEdge", "Step", "chain_one", "seconds"]
 
 METHODS = ("slerp", "screw")
 
 Flat = tuple[float, ...]  # r00 r01 r02 r10 r11 r12 r20 r21 r22 px py pz
+
+
+def seconds(x: object, name: str) -> np.ndarray:
+    """Times ``x`` as float64 seconds ``(...)`` (:func:`~posekit._array.as_array`); booleans
+    are refused: ``True`` would silently be 1 s (a mask passed for the times, as
+    ``extrapolate=True`` was refused for the same reason)."""
+    a = np.asarray(x) if isinstance(x, list | tuple) else x
+    if isinstance(a, bool | np.bool_):
+        raise TypeError(f"expected {name} as seconds (numbers), got the bool {x!r}")
+    if isinstance(a, np.ndarray) and a.dtype.kind == "b":
+        raise TypeError(f"expected {name} as seconds (numbers), got booleans of shape {a.shape}")
+    return as_array(a, (), name)
 
 
 def flat(X: np.ndarray) -> Flat:
@@ -203,7 +215,7 @@ class StampedEdge:
     # --- building ----------------------------------------------------------------------
     def add(self, X: np.ndarray, stamps: object) -> None:
         """Merge samples ``X (K, 4, 4)`` (or one ``(4, 4)``) at ``stamps (K,)`` (or a scalar)."""
-        t = as_array(stamps, (), "stamps")
+        t = seconds(stamps, "stamps")
         given = X.shape[:-2], t.shape  # for the message: the shapes as the caller gave them
         if X.ndim == 2:
             X = X[None]

@@ -26,8 +26,7 @@ from typing import cast
 
 import numpy as np
 
-from posekit._array import as_array
-from posekit._stamped import METHODS, StampedEdge, Step, chain_one, flat, matrix_flat
+from posekit._stamped import METHODS, StampedEdge, Step, chain_one, flat, matrix_flat, seconds
 from posekit.errors import FrameError, InputError, digits
 from posekit.groups import SE3
 from posekit.groups._base import check_frames, monogram
@@ -232,7 +231,7 @@ class FrameGraph:
             if plan is not None:
                 return self._one(plan, float(at), a, c, method, ex)
         path = self._path(a, c)
-        t = None if at is None else as_array(at, (), "times at")
+        t = None if at is None else seconds(at, "times at")
         if len(path) == 1:  # the identity, at every time of `at` (NaN at a NaN time)
             if t is None:
                 return SE3._unchecked(np.eye(4), (a, c))

@@ -17,6 +17,10 @@ plain strings.
 "unhashable type: 'list'" from ``get`` (one time), ``path``, ``stamps`` and ``remove``;
 ``get`` with a hashable non-string already said "expected a frame name (str), got 1". Every
 lookup by name now says that.
+(5) A bool where times are expected — ``add(X, stamps=True)``, ``get(..., at=True)``, a mask
+``at=np.array([True, False])`` passed for the times — was taken as 1 s and 0 s: a finite pose
+at a time nobody asked for (session 8 refused ``extrapolate=True`` for the same reason). It
+is a TypeError naming the argument now.
 """
 
 from __future__ import annotations
@@ -117,3 +121,25 @@ def test_a_frame_name_that_is_no_string_is_named_by_every_lookup(call, bad):
     g = _graph()
     with pytest.raises(TypeError, match=r"expected a frame name \(str\), got "):
         call(g, bad)
+
+
+@pytest.mark.parametrize(
+    "call",
+    [
+        lambda g: g.get("odom", "cam", at=True),
+        lambda g: g.get("odom", "cam", at=np.True_),
+        lambda g: g.get("odom", "cam", at=np.array([True, False])),
+        lambda g: g.get("odom", "cam", at=[True, False]),
+        lambda g: g.get("base", "cam", at=True),  # a static path: still no time
+        lambda g: g.get("cam", "cam", at=0.5, source_at=True, fixed="odom"),
+        lambda g: g.add(SE3(frames=("odom", "base")), stamps=True),
+        lambda g: g.add(SE3.identity(2, frames=("odom", "base")), stamps=np.array([1, 0], bool)),
+    ],
+)
+def test_a_bool_where_times_are_expected_is_refused(call):
+    g = _graph()
+    with pytest.raises(TypeError, match=r"as seconds \(numbers\), got (the bool|booleans)"):
+        call(g)
+    assert np.array_equal(g.stamps("odom", "base"), [0.0, 1.0])  # nothing was added
+    assert g.get("odom", "cam", at=1).translation.tolist() == [2.0, 2.0, 3.0]  # ints are times
+    assert g.get("odom", "cam", at=np.array([0, 1])).shape == (2,)
