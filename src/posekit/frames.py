@@ -26,14 +26,26 @@ from typing import cast
 
 import numpy as np
 
-from posekit._array import as_array
-from posekit._stamped import METHODS, StampedEdge, Step, chain_one, flat, matrix_flat
+from posekit._stamped import METHODS, StampedEdge, Step, chain_one, flat, matrix_flat, seconds
 from posekit.errors import FrameError, InputError, digits
 from posekit.groups import SE3
 from posekit.groups._base import check_frames, monogram
 from posekit.ops import se3
 
 __all__ = ["FrameGraph"]
+
+
+def _plain(name: str) -> str:
+    """A ``str`` subclass (``np.str_``, a ``(str, Enum)`` member) as its plain string (labels
+    are plain strings, :func:`~posekit.groups._labels.check_frames`); anything else as it is."""
+    return str.__str__(name) if isinstance(name, str) else name
+
+
+def _names_are_str(*names: object) -> None:
+    """TypeError naming the first frame name that is no ``str`` (before it is hashed)."""
+    for name in names:
+        if not isinstance(name, str):
+            raise TypeError(f"expected a frame name (str), got {name!r}")
 
 
 class FrameGraph:
@@ -136,6 +148,7 @@ class FrameGraph:
 
     def remove(self, a: str, b: str) -> None:
         """Remove the edge between frames ``a`` and ``b``; frames left without edges disappear."""
+        _names_are_str(a, b)
         key = frozenset((a, b))
         if key not in self._stored:
             raise FrameError(f"there is no edge between {a!r} and {b!r} to remove")
@@ -187,11 +200,15 @@ class FrameGraph:
         """``X_ac`` labelled ``(a, c)``: the pose of frame c expressed in frame a.
 
         ``at``: time(s) ``(...)`` for the dynamic edges on the path (required when there are
-        any); the result has batch shape ``(...)`` broadcast with the static edges'.
+        any); the result has batch shape ``(...)`` broadcast with the static edges'; a NaN
+        time gives a NaN pose (on every path).
         ``source_at`` with ``fixed``: tf2's time travel, ``X_a,fixed(at) @ X_fixed,c(source_at)``.
         ``method``: ``"slerp"`` or ``"screw"`` between stamps; ``extrapolate``: seconds
         beyond an edge's stamps still answered (continuing its first or last interval).
         """
+        if a.__class__ is not str or c.__class__ is not str:  # np.str_, Enum: the plain name
+            a, c = _plain(a), _plain(c)
+            _names_are_str(a, c)
         if method not in METHODS:
             raise InputError(f"expected method='slerp' or 'screw', got {method!r}")
         try:  # seconds; a bool (as SE3.interpolate takes) would silently mean 1 s
@@ -214,9 +231,12 @@ class FrameGraph:
             if plan is not None:
                 return self._one(plan, float(at), a, c, method, ex)
         path = self._path(a, c)
-        t = None if at is None else as_array(at, (), "times at")
-        if len(path) == 1:  # the identity, at every time of `at`
-            eye = np.eye(4) if t is None else np.broadcast_to(np.eye(4), t.shape + (4, 4)).copy()
+        t = None if at is None else seconds(at, "times at")
+        if len(path) == 1:  # the identity, at every time of `at` (NaN at a NaN time)
+            if t is None:
+                return SE3._unchecked(np.eye(4), (a, c))
+            eye = np.broadcast_to(np.eye(4), t.shape + (4, 4)).copy()
+            eye[np.isnan(t)] = np.nan
             return SE3._unchecked(eye, (a, c))
         if t is not None:
             if t.ndim == 0:
@@ -301,10 +321,15 @@ class FrameGraph:
                 f"the batches along {' -> '.join(path)} {X.shape[:-2]} do not broadcast with "
                 f"times of shape {t.shape}"
             ) from None
-        return np.array(np.broadcast_to(X, shape + X.shape[-2:]))  # a copy, never an edge's
+        out = np.array(np.broadcast_to(X, shape + X.shape[-2:]))  # a copy, never an edge's
+        nan = np.isnan(t)
+        if nan.any():  # a NaN time is a NaN pose, static edges too (as one time gives)
+            out[np.broadcast_to(nan, shape)] = np.nan
+        return out
 
     def stamps(self, a: str, b: str) -> np.ndarray:
         """The sorted stamps ``(K,)`` of the dynamic edge between ``a`` and ``b`` (a copy)."""
+        _names_are_str(a, b)
         edge = self._dynamic.get(frozenset((a, b)))
         if edge is None:
             kind = "static" if frozenset((a, b)) in self._stored else "missing"
@@ -328,7 +353,10 @@ class FrameGraph:
 
     def _path(self, a: str, c: str) -> tuple[str, ...]:
         key = (a, c)
-        cached = self._paths.get(key)
+        try:
+            cached = self._paths.get(key)
+        except TypeError:  # an unhashable name (a list): _check_known names it
+            cached = None
         if cached is not None:
             return cached
         self._check_known(a)

@@ -13,8 +13,10 @@ from typing import Any
 
 import numpy as np
 
+from posekit._array import _what_came as what_came
 from posekit._array import as_array
 from posekit.errors import FrameError, InputError
+from posekit.groups._labels import monogram
 
 __all__ = ["Twist"]
 
@@ -29,9 +31,14 @@ class Twist:
         if frame is not None and (not isinstance(frame, str) or not frame):
             raise TypeError(f"expected frame as a non-empty string or None, got {frame!r}")
         a = np.asarray(xi)
+        if a.dtype.kind == "O":  # a Twist, a group element, a list of them: say what came
+            raise TypeError(
+                "expected twists as real numbers of shape (..., k) (k = 1, 3 or 6), "
+                + what_came(xi)
+            )
         k = a.shape[-1] if a.ndim else 1
         self._xi = np.array(as_array(a, (k,), "twists"), dtype=np.float64, copy=True)
-        self._frame = frame
+        self._frame = None if frame is None else str.__str__(frame)  # np.str_, Enum: plain
 
     @classmethod
     def _wrap(cls, xi: np.ndarray, frame: str | None) -> Twist:
@@ -61,8 +68,8 @@ class Twist:
             return None
         if self._frame != frames[1]:
             raise FrameError(
-                f"cannot move a twist expressed in {self._frame!r} with Ad(X_{frames[0]}"
-                f"{frames[1]}): it takes twists in {frames[1]!r} to {frames[0]!r}"
+                f"cannot move a twist expressed in {self._frame!r} with Ad({monogram(frames)}): "
+                f"it takes twists in {frames[1]!r} to {frames[0]!r}"
             )
         return frames[0]
 
