@@ -58,3 +58,12 @@ def test_gnss_records_compare_by_value(gnss):
     r2 = spp(obs, nav)
     assert r1 == r2
     assert r1 != spp(obs, nav, elevation_mask=np.radians(15.0))
+
+
+def test_a_joint_trajectory_compares_by_value():
+    from posekit.trajectory import jtraj
+
+    a = jtraj([0.0, 1.0], [1.0, -1.0], 11)
+    assert a == jtraj([0.0, 1.0], [1.0, -1.0], 11)
+    assert a != jtraj([0.0, 1.0], [1.0, -1.0], 12)  # other shapes: not equal, no error
+    assert a != jtraj([0.0, 1.0], [1.0, -0.5], 11)

@@ -19,14 +19,15 @@ from typing import Any
 import numpy as np
 
 from posekit._array import as_array
+from posekit._record import ArrayRecord
 from posekit.errors import InputError
 from posekit.trajectory._time import times
 
 __all__ = ["JointTrajectory", "jtraj", "mstraj", "trapezoidal"]
 
 
-@dataclass(frozen=True)
-class JointTrajectory:
+@dataclass(frozen=True, eq=False)
+class JointTrajectory(ArrayRecord):
     """Samples of a joint motion: ``t (T,)`` and ``q``, ``qd``, ``qdd`` ``(T, n)`` (rad, rad/s,
     rad/s² for revolute joints)."""
 
