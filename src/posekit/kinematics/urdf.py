@@ -176,11 +176,35 @@ def _check_tree(up: dict[str, tuple[str, Joint, _Element]], root: str) -> None:
         reached.update(seen)
 
 
+def _check_link(which: str, name: Any, names: set[str]) -> None:
+    if name not in names:
+        raise InputError(f"expected {which} as one of the links {sorted(names)}, got {name!r}")
+
+
+def _default_tip(
+    up: dict[str, tuple[str, Joint, _Element]], leaves: list[str], base: str, root: str
+) -> str:
+    """The single leaf link below ``base`` (``InputError`` listing them if several)."""
+    below = []
+    for leaf in leaves:
+        link = leaf
+        while link != base and link in up:
+            link = up[link][0]
+        if link == base and leaf != base:
+            below.append(leaf)
+    where = "" if base == root else f" below {base!r}"
+    if not below:
+        raise InputError(f"expected tip=... naming a link: there is no leaf link{where}")
+    if len(below) != 1:
+        raise InputError(f"expected tip=... naming one of the leaf links{where} {below}")
+    return below[0]
+
+
 def robot_from_urdf(source: Any, *, base: str | None = None, tip: str | None = None) -> Robot:
     """The serial chain from link ``base`` to link ``tip`` of a URDF.
 
     ``source``: a path or the XML text. ``base`` defaults to the root link, ``tip`` to the
-    single leaf (several leaves: an ``InputError`` listing them). Limits of revolute and
+    single leaf below ``base`` (several leaves: an ``InputError`` listing them). Limits of revolute and
     prismatic joints come from ``<limit>``; ``continuous`` joints are unbounded.
     """
     tree = _parse(_read(source))
@@ -203,13 +227,9 @@ def robot_from_urdf(source: Any, *, base: str | None = None, tip: str | None = N
     parents = {p for p, _, _ in up.values()}
     leaves = sorted(names - parents)
     base = roots[0] if base is None else base
-    if tip is None:
-        if len(leaves) != 1:
-            raise InputError(f"expected tip=... naming one of the leaf links {leaves}")
-        tip = leaves[0]
-    for which, name in (("base", base), ("tip", tip)):
-        if name not in names:
-            raise InputError(f"expected {which} as one of the links {sorted(names)}, got {name!r}")
+    _check_link("base", base, names)
+    tip = _default_tip(up, leaves, base, roots[0]) if tip is None else tip
+    _check_link("tip", tip, names)
     chain: list[Joint] = []
     link = tip
     while link != base:

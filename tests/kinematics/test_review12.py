@@ -1,0 +1,57 @@
+"""Review 12 (robot models: URDF, DH, chains, numeric IK): defects found by an adversarial hunt.
+
+Each test states the defect it holds fixed. Reference values are independent: transforms
+multiplied out in numpy, or pinocchio on the same URDF text.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from posekit.errors import InputError
+from posekit.kinematics import Robot
+
+
+def _urdf(joints: str, links: str = "abcde") -> str:
+    body = "".join(f'<link name="{n}"/>\n' for n in links)
+    return f'<?xml version="1.0"?>\n<robot name="t">\n{body}{joints}</robot>\n'
+
+
+def _j(name: str, parent: str, child: str, extra: str = '<origin xyz="0.1 0 0"/>') -> str:
+    return (
+        f'<joint name="{name}" type="revolute"><parent link="{parent}"/><child link="{child}"/>'
+        f'<axis xyz="0 0 1"/><limit lower="-2" upper="2"/>{extra}</joint>\n'
+    )
+
+
+# a -> b -> c -> d and a -> e: one leaf (d) below b, two (d, e) in the whole tree
+TREE = _urdf(_j("j1", "a", "b") + _j("j2", "b", "c") + _j("j3", "c", "d") + _j("j4", "a", "e"))
+
+
+def test_a_base_without_tip_takes_the_single_leaf_below_the_base():
+    # defect: the default tip was the single leaf of the WHOLE tree, so naming a base whose
+    # subtree ends in one leaf still failed, listing leaves that lie on other branches
+    robot = Robot.from_urdf(TREE, base="b")
+    assert robot.frames == ("b", "d") and robot.joint_names == ("j2", "j3")
+    q = np.array([0.3, -0.8])
+    Rz = [np.array([[np.cos(t), -np.sin(t), 0, 0], [np.sin(t), np.cos(t), 0, 0], [0, 0, 1, 0],
+                    [0, 0, 0, 1.0]]) for t in q]  # fmt: skip
+    Tx = np.eye(4)
+    Tx[0, 3] = 0.1
+    np.testing.assert_allclose(robot.fk_matrix(q), Tx @ Rz[0] @ Tx @ Rz[1], atol=1e-15)
+
+
+def test_a_base_with_several_leaves_below_lists_only_those():
+    xml = TREE.replace('<link name="e"/>', '<link name="e"/><link name="f"/>').replace(
+        "</robot>", _j("j5", "c", "f") + "</robot>"
+    )
+    with pytest.raises(InputError, match=r"leaf links below 'b' \['d', 'f'\]"):
+        Robot.from_urdf(xml, base="b")
+    with pytest.raises(InputError, match=r"leaf links \['d', 'e', 'f'\]"):
+        Robot.from_urdf(xml)  # the root: every leaf, as before
+
+
+def test_a_leaf_base_without_tip_is_refused_by_name():
+    with pytest.raises(InputError, match="there is no leaf link below .e."):
+        Robot.from_urdf(TREE, base="e")
