@@ -53,5 +53,5 @@ def test_a_base_with_several_leaves_below_lists_only_those():
 
 
 def test_a_leaf_base_without_tip_is_refused_by_name():
-    with pytest.raises(InputError, match="there is no leaf link below .e."):
+    with pytest.raises(InputError, match="there is no leaf link below 'e'"):
         Robot.from_urdf(TREE, base="e")
