@@ -55,3 +55,11 @@ def test_a_base_with_several_leaves_below_lists_only_those():
 def test_a_leaf_base_without_tip_is_refused_by_name():
     with pytest.raises(InputError, match="there is no leaf link below 'e'"):
         Robot.from_urdf(TREE, base="e")
+
+
+def test_two_joints_of_one_name_are_refused_as_urdfdom_refuses_them():
+    # defect: link names were checked unique, joint names not: the chain came back with
+    # joint_names ('j', 'j'), and which 'j' a caller meant could not be told
+    xml = _urdf(_j("j", "a", "b") + _j("j", "b", "c"), "abc")
+    with pytest.raises(InputError, match=r"unique joint name on <joint name='j'> at line 7"):
+        Robot.from_urdf(xml)

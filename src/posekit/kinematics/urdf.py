@@ -215,8 +215,12 @@ def robot_from_urdf(source: Any, *, base: str | None = None, tip: str | None = N
             raise InputError(f"expected a unique link name on {el.where()}")
         names.add(el.attrs["name"])
     up: dict[str, tuple[str, Joint, _Element]] = {}
+    joint_names: set[str] = set()
     for el in (c for c in tree.children if c.tag == "joint"):
         parent, child, joint = _joint(el, names)
+        if joint.name in joint_names:
+            raise InputError(f"expected a unique joint name on {el.where()}")
+        joint_names.add(joint.name)
         if child in up:
             raise InputError(f"{el.where()}: link {child!r} has two parents (a loop)")
         up[child] = (parent, joint, el)
