@@ -63,3 +63,13 @@ def test_two_joints_of_one_name_are_refused_as_urdfdom_refuses_them():
     xml = _urdf(_j("j", "a", "b") + _j("j", "b", "c"), "abc")
     with pytest.raises(InputError, match=r"unique joint name on <joint name='j'> at line 7"):
         Robot.from_urdf(xml)
+
+
+def test_a_robot_without_links_says_so_not_that_the_links_form_a_loop():
+    # defect: example-robot-data's ur3.urdf (an empty <robot>, a xacro leftover) was refused
+    # as "expected one root link (a tree), got none (a loop)"
+    xml = '<?xml version="1.0"?>\n<robot xmlns:xacro="http://wiki.ros.org/xacro">\n</robot>\n'
+    with pytest.raises(
+        InputError, match=r"expected <link> elements in <robot> at line 2, got none"
+    ):
+        Robot.from_urdf(xml)

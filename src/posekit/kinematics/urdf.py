@@ -209,6 +209,8 @@ def robot_from_urdf(source: Any, *, base: str | None = None, tip: str | None = N
     """
     tree = _parse(_read(source))
     link_els = [c for c in tree.children if c.tag == "link"]
+    if not link_els:
+        raise InputError(f"expected <link> elements in {tree.where()}, got none")
     names = set()
     for el in link_els:
         if "name" not in el.attrs or el.attrs["name"] in names:
