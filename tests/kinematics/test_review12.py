@@ -73,3 +73,20 @@ def test_a_robot_without_links_says_so_not_that_the_links_form_a_loop():
         InputError, match=r"expected <link> elements in <robot> at line 2, got none"
     ):
         Robot.from_urdf(xml)
+
+
+@pytest.mark.parametrize("tol", ["a", None, np.nan, np.inf, [0.1, 0.2]])
+def test_within_limits_refuses_a_tol_that_is_not_one_finite_number(tol):
+    # defect: a string or None raised numpy's UFuncTypeError / TypeError, and a NaN tol
+    # answered False for every configuration (an inf one True), silently
+    robot = Robot.from_urdf(TREE, tip="d")
+    with pytest.raises(InputError, match=r"expected tol as one finite number"):
+        robot.within_limits([0.0, 0.0, 0.0], tol=tol)
+
+
+def test_within_limits_tol_still_widens_and_narrows_the_limits():
+    robot = Robot.from_urdf(TREE, tip="d")  # limits (-2, 2) on every joint
+    q = [2.05, 0.0, -1.0]
+    assert not robot.within_limits(q) and robot.within_limits(q, tol=0.1)
+    assert robot.within_limits(q, tol=np.float32(0.1)) and not robot.within_limits(q, tol=-0.1)
+    assert robot.within_limits(q, tol=3, degrees=True)  # 3 deg > 0.05 rad

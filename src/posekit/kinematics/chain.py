@@ -58,6 +58,18 @@ __all__ = ["JACOBIAN_FRAMES", "MANIPULABILITY", "Robot", "wrap_to_limits"]
 _RAD = math.pi / 180.0
 
 
+def _finite_tol(tol: Any) -> float:
+    """``tol`` of :meth:`Robot.within_limits` as a float (``InputError`` unless one finite
+    real number)."""
+    try:
+        t = math.nan if isinstance(tol, (str, bytes)) else float(tol)
+    except (TypeError, ValueError):
+        t = math.nan
+    if not math.isfinite(t):
+        raise InputError(f"expected tol as one finite number (the unit of q), got {tol!r}")
+    return t
+
+
 class Robot:
     """A serial chain of revolute and prismatic joints with a base and a tool (immutable).
 
@@ -135,6 +147,7 @@ class Robot:
         """``(...)`` bool: every joint of ``q (..., n)`` lies in ``[low - tol, high + tol]``
         (NaN is outside). ``degrees=True``: revolute ``q`` and ``tol`` in degrees."""
         q = self.joint_array(q, degrees)
+        tol = _finite_tol(tol)
         t = np.where(self.revolute, tol * _RAD, tol) if degrees else tol
         return np.all((q >= self.qlim[0] - t) & (q <= self.qlim[1] + t), axis=-1)
 
