@@ -53,7 +53,9 @@ def test_a_base_with_several_leaves_below_lists_only_those():
 
 
 def test_a_leaf_base_without_tip_is_refused_by_name():
-    with pytest.raises(InputError, match="there is no leaf link below 'e'"):
+    with pytest.raises(
+        InputError, match=r"expected a link below base 'e' \(it is a leaf\), got none"
+    ):
         Robot.from_urdf(TREE, base="e")
 
 
@@ -90,3 +92,18 @@ def test_within_limits_tol_still_widens_and_narrows_the_limits():
     assert not robot.within_limits(q) and robot.within_limits(q, tol=0.1)
     assert robot.within_limits(q, tol=np.float32(0.1)) and not robot.within_limits(q, tol=-0.1)
     assert robot.within_limits(q, tol=3, degrees=True)  # 3 deg > 0.05 rad
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        (dict(base="b", tip="b"), r"from 'b' to 'b', got none \(base is tip\)"),
+        (dict(tip="e"), r"from 'a' to 'e', got only fixed joints \['j4'\]"),
+    ],
+)
+def test_a_chain_without_moving_joints_names_base_and_tip(kwargs, message):
+    # defect: the message was Robot's generic "expected a chain with at least one revolute or
+    # prismatic joint", naming neither the links chosen nor the joints found
+    xml = TREE.replace('name="j4" type="revolute"', 'name="j4" type="fixed"')
+    with pytest.raises(InputError, match=message):
+        Robot.from_urdf(xml, **kwargs)

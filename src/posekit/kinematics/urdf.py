@@ -192,9 +192,9 @@ def _default_tip(
             link = up[link][0]
         if link == base and leaf != base:
             below.append(leaf)
-    where = "" if base == root else f" below {base!r}"
     if not below:
-        raise InputError(f"expected tip=... naming a link: there is no leaf link{where}")
+        raise InputError(f"expected a link below base {base!r} (it is a leaf), got none")
+    where = "" if base == root else f" below {base!r}"
     if len(below) != 1:
         raise InputError(f"expected tip=... naming one of the leaf links{where} {below}")
     return below[0]
@@ -245,6 +245,14 @@ def robot_from_urdf(source: Any, *, base: str | None = None, tip: str | None = N
         if el.find("mimic") is not None:
             raise InputError(f"mimic joints are not supported ({el.where()} on the chain)")
         chain.append(joint)
+    if all(j.kind == "fixed" for j in chain):
+        got = (
+            f"only fixed joints {[j.name for j in chain[::-1]]}" if chain else "none (base is tip)"
+        )
+        raise InputError(
+            f"expected a revolute or prismatic joint on the chain from {base!r} to {tip!r}, "
+            f"got {got}"
+        )
     robot = Robot(chain[::-1], name=tree.attrs.get("name"), root=base)
     robot.meshes = {el.attrs["name"]: _meshes(el) for el in link_els if _meshes(el)}
     return robot
