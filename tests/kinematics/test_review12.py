@@ -107,3 +107,38 @@ def test_a_chain_without_moving_joints_names_base_and_tip(kwargs, message):
     xml = TREE.replace('name="j4" type="revolute"', 'name="j4" type="fixed"')
     with pytest.raises(InputError, match=message):
         Robot.from_urdf(xml, **kwargs)
+
+
+@pytest.mark.parametrize("convention", ["standard", "modified"])
+def test_random_dh_tables_with_prismatic_rows_equal_roboticstoolbox(convention):
+    # evidence (no defect found): classic and Craig's DH, revolute and prismatic rows with
+    # offsets, a prismatic row's constant theta and d, twists at multiples of 90 degrees
+    import roboticstoolbox as rtb
+
+    from posekit.kinematics import DHLink, DHRobot
+
+    kinds = {
+        ("standard", "revolute"): rtb.RevoluteDH, ("standard", "prismatic"): rtb.PrismaticDH,
+        ("modified", "revolute"): rtb.RevoluteMDH, ("modified", "prismatic"): rtb.PrismaticMDH,
+    }  # fmt: skip
+    rng = np.random.default_rng(12)
+    for _ in range(12):
+        ours, theirs = [], []
+        for _ in range(rng.integers(1, 8)):
+            alpha = rng.choice([rng.uniform(-3, 3), np.pi / 2, -np.pi / 2, np.pi, 0.0])
+            a, d, theta, off = rng.normal(), rng.normal(), rng.uniform(-3, 3), rng.uniform(-1, 1)
+            kind = "prismatic" if rng.random() < 0.4 else "revolute"
+            ours.append(DHLink(alpha, a, d, theta=theta, offset=off, joint=kind, qlim=(-1, 1)))
+            peer = kinds[convention, kind]
+            theirs.append(
+                peer(alpha=alpha, a=a, theta=theta, offset=off + d, qlim=[-1, 1])
+                if kind == "prismatic"
+                else peer(alpha=alpha, a=a, d=d, offset=off, qlim=[-1, 1])
+            )
+        robot, peer_robot = DHRobot(ours, convention=convention), rtb.DHRobot(theirs)
+        for q in robot.random_q(rng, 8):
+            np.testing.assert_allclose(robot.fk_matrix(q), peer_robot.fkine(q).A, atol=1e-13)
+            J0 = robot.jacobian(q, frame="base_aligned")[[3, 4, 5, 0, 1, 2]]
+            Je = robot.jacobian(q, frame="tool")[[3, 4, 5, 0, 1, 2]]
+            np.testing.assert_allclose(J0, peer_robot.jacob0(q), atol=1e-13)
+            np.testing.assert_allclose(Je, peer_robot.jacobe(q), atol=1e-13)
