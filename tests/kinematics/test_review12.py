@@ -142,3 +142,21 @@ def test_random_dh_tables_with_prismatic_rows_equal_roboticstoolbox(convention):
             Je = robot.jacobian(q, frame="tool")[[3, 4, 5, 0, 1, 2]]
             np.testing.assert_allclose(J0, peer_robot.jacob0(q), atol=1e-13)
             np.testing.assert_allclose(Je, peer_robot.jacobe(q), atol=1e-13)
+
+
+def test_a_robots_base_and_tool_are_read_only_like_its_other_arrays():
+    # defect: Robot is documented immutable and qlim, offset, revolute, the joints' pre/post
+    # are read-only, but robot.base and robot.tool were writable copies: after
+    # robot.base[0, 3] = 5 one configuration's FK kept the old base (0.96 m) while a batch on
+    # the compiled path took the new one (4.96 m), silently
+    from posekit.kinematics.robots import panda
+
+    B = np.eye(4)
+    B[0, 3] = 1.0
+    robot = panda(base=B)
+    for arr in (robot.base, robot.tool):
+        assert arr is not None
+        with pytest.raises(ValueError, match="read-only"):
+            arr[0, 3] = 5.0
+    B[0, 3] = 7.0  # the caller's array is copied, not kept
+    assert robot.base[0, 3] == 1.0 and robot.fk_matrix(robot.qz)[0, 3] == pytest.approx(1.088)

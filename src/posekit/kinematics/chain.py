@@ -115,8 +115,9 @@ class Robot:
         self._reach: float | None = None
         self._packed_arrays: tuple[np.ndarray, ...] | None = None
         self._box: np.ndarray | None = None
-        for arr in (self.revolute, self.qlim, self.offset):
-            arr.flags.writeable = False
+        for arr in (self.revolute, self.qlim, self.offset, self.base, self.tool):
+            if arr is not None:  # immutable: the kernels' copies of base and tool stay in step
+                arr.flags.writeable = False
         self._frames = (
             label(base, 0, "world") if base is not None else root,
             label(tool, 1, "tool") if tool is not None else last or self.link_names[-1],
