@@ -6,6 +6,8 @@ multiplied out in numpy, or pinocchio on the same URDF text.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import pytest
 
@@ -160,3 +162,52 @@ def test_a_robots_base_and_tool_are_read_only_like_its_other_arrays():
             arr[0, 3] = 5.0
     B[0, 3] = 7.0  # the caller's array is copied, not kept
     assert robot.base[0, 3] == 1.0 and robot.fk_matrix(robot.qz)[0, 3] == pytest.approx(1.088)
+
+
+def _continuous_arm() -> Robot:
+    """Six unbounded revolute joints (URDF ``continuous``), a spherical-ish wrist."""
+    from posekit.kinematics import Joint
+
+    def tl(x: float, z: float) -> np.ndarray:
+        m = np.eye(4)
+        m[0, 3], m[2, 3] = x, z
+        return m
+
+    axes = [(0, 0, 1), (0, 1, 0), (0, 1, 0), (1, 0, 0), (0, 1, 0), (1, 0, 0)]
+    pres = [tl(0, 0.3), tl(0, 0.2), tl(0.4, 0), tl(0.3, 0), tl(0.1, 0), tl(0.1, 0)]
+    return Robot([Joint("revolute", a, p) for a, p in zip(axes, pres, strict=True)])
+
+
+@pytest.mark.parametrize("path", ["numpy", "compiled"])
+def test_numeric_ik_takes_the_2pi_representative_nearest_q0_for_unbounded_joints(path):
+    # defect: NumericIKResult.q is documented as "each angle the legal 2 pi representative
+    # nearest q0", but a joint without limits was never shifted: an answer found from a random
+    # restart came back in [-pi, pi] (|q - q0| up to 22.7 rad for q0 ~ 4 pi), and even one
+    # found from q0 could have drifted by more than pi
+    from fast_helpers import on_path
+
+    robot = _continuous_arm()
+    rng = np.random.default_rng(7)
+    q = robot.random_q(rng, 300)
+    q0 = q + 4 * np.pi + rng.normal(scale=1.5, size=q.shape)
+
+    def solve(X: np.ndarray, start: np.ndarray) -> Any:
+        return robot.ik_numeric(X, q0=start, max_iter=10, rng=0)
+
+    res = on_path(path, solve, robot.fk_matrix(q), q0)
+    assert res.success.mean() > 0.9 and np.any(res.restarts[res.success] > 0)
+    ok = res.success
+    assert np.all(np.abs(res.q[ok] - q0[ok]) <= np.pi + 1e-9)
+    one = on_path(path, solve, robot.fk_matrix(q[0]), q0[0])
+    assert one.success and np.all(np.abs(one.q - q0[0]) <= np.pi + 1e-9)
+    np.testing.assert_allclose(robot.fk_matrix(res.q[ok]), robot.fk_matrix(q[ok]), atol=1e-9)
+
+
+def test_wrap_moves_an_unbounded_joint_nearest_a_ref_and_leaves_it_without_one():
+    robot = _continuous_arm()
+    q = np.array([7.0, -7.0, 0.5, 3.5, 20.0, -0.1])
+    np.testing.assert_array_equal(robot.wrap(q), q)  # no ref: nothing to be nearer to
+    ref = np.array([0.0, 0.0, 2 * np.pi, 0.0, 0.0, -4 * np.pi])
+    got = robot.wrap(q, ref=ref)
+    np.testing.assert_allclose(got, q + 2 * np.pi * np.round((ref - q) / (2 * np.pi)))
+    assert np.all(np.abs(got - ref) <= np.pi)

@@ -203,7 +203,7 @@ def _wrap(q: Any, ref: Any, has_ref: bool, lim: Any, out: Any) -> bool:
     for i in range(q.shape[0]):
         lo, hi, x = lim[0, i], lim[1, i], q[i]
         out[i] = x
-        if lim[2, i] > 0 and (math.isfinite(lo) or math.isfinite(hi)):
+        if lim[2, i] > 0 and (has_ref or math.isfinite(lo) or math.isfinite(hi)):
             r = ref[i] if has_ref else x
             c = x + _TWO_PI * _round_even((r - x) / _TWO_PI)
             if c > hi:

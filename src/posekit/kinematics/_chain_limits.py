@@ -23,10 +23,10 @@ def wrap_to_limits(
     """Shift revolute angles by multiples of 2 pi into their limits, nearest ``ref``.
 
     ``q (..., n)``, ``qlim (2, n)``, ``revolute (n,)`` bool. ``ref=None`` keeps an angle that is
-    already inside (else the first legal representative). Prismatic joints and revolute
-    joints without any finite limit are never shifted; where no representative is legal the
-    angle is returned unshifted (outside); ``tol`` widens the limits. The one 2 pi rule of
-    posekit.kinematics.
+    already inside (else the first legal representative). Prismatic joints are never shifted,
+    nor revolute joints without any finite limit unless a ``ref`` is given (then they take the
+    representative nearest it); where no representative is legal the angle is returned
+    unshifted (outside); ``tol`` widens the limits. The one 2 pi rule of posekit.kinematics.
     """
     lo, hi = qlim[0] - tol, qlim[1] + tol
     r = q if ref is None else ref
@@ -35,7 +35,7 @@ def wrap_to_limits(
         c = np.where(c > hi, c - _TWO_PI * np.ceil((c - hi) / _TWO_PI), c)
         c = np.where(c < lo, c + _TWO_PI * np.ceil((lo - c) / _TWO_PI), c)
         legal = (c >= lo) & (c <= hi)
-    shift = revolute & (np.isfinite(lo) | np.isfinite(hi)) & legal
+    shift = revolute & (np.isfinite(lo) | np.isfinite(hi) | (ref is not None)) & legal
     return np.where(shift, c, q)
 
 
