@@ -211,3 +211,22 @@ def test_wrap_moves_an_unbounded_joint_nearest_a_ref_and_leaves_it_without_one()
     got = robot.wrap(q, ref=ref)
     np.testing.assert_allclose(got, q + 2 * np.pi * np.round((ref - q) / (2 * np.pi)))
     assert np.all(np.abs(got - ref) <= np.pi)
+
+
+def test_random_q_of_limits_whose_width_overflows_is_finite_and_inside_them():
+    # defect: limits of +-1.7e308 (the largest doubles: pinocchio's and numeric_limits' "no
+    # limit", as some exported URDFs write them) have a width that overflows to inf, and
+    # random_q (numeric IK's restarts) returned inf for them; such joints now sample the
+    # box of an unbounded joint ([-pi, pi] revolute, +-PRISMATIC_BOX prismatic), inside them
+    from posekit.kinematics import Joint
+    from posekit.kinematics.chain import PRISMATIC_BOX
+
+    big = 1.7e308
+    robot = Robot(
+        [Joint("revolute", qlim=(-big, big)), Joint("prismatic", (1, 0, 0), qlim=(-big, big)),
+         Joint("revolute", (0, 1, 0), np.eye(4), qlim=(-1.0, 2.0))]
+    )  # fmt: skip
+    q = robot.random_q(0, 1000)
+    assert np.all(np.isfinite(q)) and np.all(robot.within_limits(q))
+    assert np.abs(q[:, 0]).max() <= np.pi and np.abs(q[:, 1]).max() <= PRISMATIC_BOX
+    assert q[:, 2].min() >= -1.0 and q[:, 2].max() <= 2.0 and np.ptp(q[:, 2]) > 2.5

@@ -42,10 +42,14 @@ def wrap_to_limits(
 def sample_box(revolute: np.ndarray, qlim: np.ndarray) -> np.ndarray:
     """``(2, n)``: lower bound and width of the box random configurations are drawn from, for
     joints ``revolute (n,)`` bool with limits ``qlim (2, n)``: the limits; unbounded revolute
-    joints ``[-pi, pi]``, unbounded prismatic ones ``[-PRISMATIC_BOX, PRISMATIC_BOX]``; a joint
-    bounded on one side only takes that width from its bound."""
+    joints ``[-pi, pi]``, unbounded prismatic ones ``[-PRISMATIC_BOX, PRISMATIC_BOX]`` (also
+    limits so wide that their width overflows, such as pinocchio's +-1.8e308 "no limit"); a
+    joint bounded on one side only takes that width from its bound."""
     box = np.where(revolute, math.pi, PRISMATIC_BOX)
     has_lo, has_hi = np.isfinite(qlim[0]), np.isfinite(qlim[1])
+    with np.errstate(over="ignore"):
+        wide = has_lo & has_hi & ~np.isfinite(qlim[1] - qlim[0])
+    has_lo, has_hi = has_lo & ~wide, has_hi & ~wide  # sampled as unbounded (inside them)
     # one bound: the default width from it (before: the default box cut at the bound,
     # zero wide, or outside the limit, where the bound lay outside that box)
     lo = np.where(has_lo, qlim[0], np.where(has_hi, qlim[1] - 2.0 * box, -box))

@@ -165,7 +165,8 @@ class Robot:
 
     def random_q(self, rng: Any = None, size: int | tuple[int, ...] = ()) -> np.ndarray:
         """Uniform configurations ``(*size, n)`` in the limits; unbounded revolute joints in
-        ``[-pi, pi]``, unbounded prismatic ones in ``[-PRISMATIC_BOX, PRISMATIC_BOX]``; a joint
+        ``[-pi, pi]``, unbounded prismatic ones in ``[-PRISMATIC_BOX, PRISMATIC_BOX]`` (so are
+        limits whose width overflows, e.g. +-1.8e308); a joint
         bounded on one side only takes that width from its bound (one turn ``[lo, lo + 2π]``
         or ``[hi − 2π, hi]`` for a revolute one: every pose it can reach, once)."""
         shape = batch_shape(size)  # an int (numpy's too) or a tuple of ints
