@@ -200,12 +200,35 @@ def _default_tip(
     return below[0]
 
 
+def _walk(up: dict[str, tuple[str, Joint, _Element]], base: str, tip: str) -> list[Joint]:
+    """The joints from ``base`` out to ``tip`` (``InputError``: not an ancestor, a mimic joint on
+    the way, or no moving joint at all)."""
+    chain: list[Joint] = []
+    link = tip
+    while link != base:
+        if link not in up:
+            raise InputError(f"link {base!r} is not an ancestor of {tip!r}")
+        link, joint, el = up[link]
+        if el.find("mimic") is not None:
+            raise InputError(f"mimic joints are not supported ({el.where()} on the chain)")
+        chain.append(joint)
+    if all(j.kind == "fixed" for j in chain):
+        got = (
+            f"only fixed joints {[j.name for j in chain[::-1]]}" if chain else "none (base is tip)"
+        )
+        raise InputError(
+            f"expected a revolute or prismatic joint on the chain from {base!r} to {tip!r}, "
+            f"got {got}"
+        )
+    return chain[::-1]
+
+
 def robot_from_urdf(source: Any, *, base: str | None = None, tip: str | None = None) -> Robot:
     """The serial chain from link ``base`` to link ``tip`` of a URDF.
 
     ``source``: a path or the XML text. ``base`` defaults to the root link, ``tip`` to the
-    single leaf below ``base`` (several leaves: an ``InputError`` listing them). Limits of revolute and
-    prismatic joints come from ``<limit>``; ``continuous`` joints are unbounded.
+    single leaf below ``base`` (several leaves: an ``InputError`` listing them). Limits of
+    revolute and prismatic joints come from ``<limit>``; ``continuous`` joints are unbounded.
     """
     tree = _parse(_read(source))
     link_els = [c for c in tree.children if c.tag == "link"]
@@ -236,23 +259,7 @@ def robot_from_urdf(source: Any, *, base: str | None = None, tip: str | None = N
     _check_link("base", base, names)
     tip = _default_tip(up, leaves, base, roots[0]) if tip is None else tip
     _check_link("tip", tip, names)
-    chain: list[Joint] = []
-    link = tip
-    while link != base:
-        if link not in up:
-            raise InputError(f"link {base!r} is not an ancestor of {tip!r}")
-        link, joint, el = up[link]
-        if el.find("mimic") is not None:
-            raise InputError(f"mimic joints are not supported ({el.where()} on the chain)")
-        chain.append(joint)
-    if all(j.kind == "fixed" for j in chain):
-        got = (
-            f"only fixed joints {[j.name for j in chain[::-1]]}" if chain else "none (base is tip)"
-        )
-        raise InputError(
-            f"expected a revolute or prismatic joint on the chain from {base!r} to {tip!r}, "
-            f"got {got}"
-        )
-    robot = Robot(chain[::-1], name=tree.attrs.get("name"), root=base)
+    chain = _walk(up, base, tip)
+    robot = Robot(chain, name=tree.attrs.get("name"), root=base)
     robot.meshes = {el.attrs["name"]: _meshes(el) for el in link_els if _meshes(el)}
     return robot
