@@ -23,10 +23,10 @@ def wrap_to_limits(
     """Shift revolute angles by multiples of 2 pi into their limits, nearest ``ref``.
 
     ``q (..., n)``, ``qlim (2, n)``, ``revolute (n,)`` bool. ``ref=None`` keeps an angle that is
-    already inside (else the first legal representative). Prismatic joints and revolute
-    joints without any finite limit are never shifted; where no representative is legal the
-    angle is returned unshifted (outside); ``tol`` widens the limits. The one 2 pi rule of
-    posekit.kinematics.
+    already inside (else the first legal representative). Prismatic joints are never shifted,
+    nor revolute joints without any finite limit unless a ``ref`` is given (then they take the
+    representative nearest it); where no representative is legal the angle is returned
+    unshifted (outside); ``tol`` widens the limits. The one 2 pi rule of posekit.kinematics.
     """
     lo, hi = qlim[0] - tol, qlim[1] + tol
     r = q if ref is None else ref
@@ -35,17 +35,21 @@ def wrap_to_limits(
         c = np.where(c > hi, c - _TWO_PI * np.ceil((c - hi) / _TWO_PI), c)
         c = np.where(c < lo, c + _TWO_PI * np.ceil((lo - c) / _TWO_PI), c)
         legal = (c >= lo) & (c <= hi)
-    shift = revolute & (np.isfinite(lo) | np.isfinite(hi)) & legal
+    shift = revolute & (np.isfinite(lo) | np.isfinite(hi) | (ref is not None)) & legal
     return np.where(shift, c, q)
 
 
 def sample_box(revolute: np.ndarray, qlim: np.ndarray) -> np.ndarray:
     """``(2, n)``: lower bound and width of the box random configurations are drawn from, for
     joints ``revolute (n,)`` bool with limits ``qlim (2, n)``: the limits; unbounded revolute
-    joints ``[-pi, pi]``, unbounded prismatic ones ``[-PRISMATIC_BOX, PRISMATIC_BOX]``; a joint
-    bounded on one side only takes that width from its bound."""
+    joints ``[-pi, pi]``, unbounded prismatic ones ``[-PRISMATIC_BOX, PRISMATIC_BOX]`` (also
+    limits so wide that their width overflows, such as pinocchio's +-1.8e308 "no limit"); a
+    joint bounded on one side only takes that width from its bound."""
     box = np.where(revolute, math.pi, PRISMATIC_BOX)
     has_lo, has_hi = np.isfinite(qlim[0]), np.isfinite(qlim[1])
+    with np.errstate(over="ignore"):
+        wide = has_lo & has_hi & ~np.isfinite(qlim[1] - qlim[0])
+    has_lo, has_hi = has_lo & ~wide, has_hi & ~wide  # sampled as unbounded (inside them)
     # one bound: the default width from it (before: the default box cut at the bound,
     # zero wide, or outside the limit, where the bound lay outside that box)
     lo = np.where(has_lo, qlim[0], np.where(has_hi, qlim[1] - 2.0 * box, -box))

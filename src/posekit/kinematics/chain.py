@@ -58,6 +58,18 @@ __all__ = ["JACOBIAN_FRAMES", "MANIPULABILITY", "Robot", "wrap_to_limits"]
 _RAD = math.pi / 180.0
 
 
+def _finite_tol(tol: Any) -> float:
+    """``tol`` of :meth:`Robot.within_limits` as a float (``InputError`` unless one finite
+    real number)."""
+    try:
+        t = math.nan if isinstance(tol, (str, bytes)) else float(tol)
+    except (TypeError, ValueError):
+        t = math.nan
+    if not math.isfinite(t):
+        raise InputError(f"expected tol as one finite number (the unit of q), got {tol!r}")
+    return t
+
+
 class Robot:
     """A serial chain of revolute and prismatic joints with a base and a tool (immutable).
 
@@ -103,8 +115,9 @@ class Robot:
         self._reach: float | None = None
         self._packed_arrays: tuple[np.ndarray, ...] | None = None
         self._box: np.ndarray | None = None
-        for arr in (self.revolute, self.qlim, self.offset):
-            arr.flags.writeable = False
+        for arr in (self.revolute, self.qlim, self.offset, self.base, self.tool):
+            if arr is not None:  # immutable: the kernels' copies of base and tool stay in step
+                arr.flags.writeable = False
         self._frames = (
             label(base, 0, "world") if base is not None else root,
             label(tool, 1, "tool") if tool is not None else last or self.link_names[-1],
@@ -135,6 +148,7 @@ class Robot:
         """``(...)`` bool: every joint of ``q (..., n)`` lies in ``[low - tol, high + tol]``
         (NaN is outside). ``degrees=True``: revolute ``q`` and ``tol`` in degrees."""
         q = self.joint_array(q, degrees)
+        tol = _finite_tol(tol)
         t = np.where(self.revolute, tol * _RAD, tol) if degrees else tol
         return np.all((q >= self.qlim[0] - t) & (q <= self.qlim[1] + t), axis=-1)
 
@@ -151,7 +165,8 @@ class Robot:
 
     def random_q(self, rng: Any = None, size: int | tuple[int, ...] = ()) -> np.ndarray:
         """Uniform configurations ``(*size, n)`` in the limits; unbounded revolute joints in
-        ``[-pi, pi]``, unbounded prismatic ones in ``[-PRISMATIC_BOX, PRISMATIC_BOX]``; a joint
+        ``[-pi, pi]``, unbounded prismatic ones in ``[-PRISMATIC_BOX, PRISMATIC_BOX]`` (so are
+        limits whose width overflows, e.g. +-1.8e308); a joint
         bounded on one side only takes that width from its bound (one turn ``[lo, lo + 2π]``
         or ``[hi − 2π, hi]`` for a revolute one: every pose it can reach, once)."""
         shape = batch_shape(size)  # an int (numpy's too) or a tuple of ints

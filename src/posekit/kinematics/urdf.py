@@ -176,23 +176,76 @@ def _check_tree(up: dict[str, tuple[str, Joint, _Element]], root: str) -> None:
         reached.update(seen)
 
 
+def _check_link(which: str, name: Any, names: set[str]) -> None:
+    if name not in names:
+        raise InputError(f"expected {which} as one of the links {sorted(names)}, got {name!r}")
+
+
+def _default_tip(
+    up: dict[str, tuple[str, Joint, _Element]], leaves: list[str], base: str, root: str
+) -> str:
+    """The single leaf link below ``base`` (``InputError`` listing them if several)."""
+    below = []
+    for leaf in leaves:
+        link = leaf
+        while link != base and link in up:
+            link = up[link][0]
+        if link == base and leaf != base:
+            below.append(leaf)
+    if not below:
+        raise InputError(f"expected a link below base {base!r} (it is a leaf), got none")
+    where = "" if base == root else f" below {base!r}"
+    if len(below) != 1:
+        raise InputError(f"expected tip=... naming one of the leaf links{where} {below}")
+    return below[0]
+
+
+def _walk(up: dict[str, tuple[str, Joint, _Element]], base: str, tip: str) -> list[Joint]:
+    """The joints from ``base`` out to ``tip`` (``InputError``: not an ancestor, a mimic joint on
+    the way, or no moving joint at all)."""
+    chain: list[Joint] = []
+    link = tip
+    while link != base:
+        if link not in up:
+            raise InputError(f"link {base!r} is not an ancestor of {tip!r}")
+        link, joint, el = up[link]
+        if el.find("mimic") is not None:
+            raise InputError(f"mimic joints are not supported ({el.where()} on the chain)")
+        chain.append(joint)
+    if all(j.kind == "fixed" for j in chain):
+        got = (
+            f"only fixed joints {[j.name for j in chain[::-1]]}" if chain else "none (base is tip)"
+        )
+        raise InputError(
+            f"expected a revolute or prismatic joint on the chain from {base!r} to {tip!r}, "
+            f"got {got}"
+        )
+    return chain[::-1]
+
+
 def robot_from_urdf(source: Any, *, base: str | None = None, tip: str | None = None) -> Robot:
     """The serial chain from link ``base`` to link ``tip`` of a URDF.
 
     ``source``: a path or the XML text. ``base`` defaults to the root link, ``tip`` to the
-    single leaf (several leaves: an ``InputError`` listing them). Limits of revolute and
-    prismatic joints come from ``<limit>``; ``continuous`` joints are unbounded.
+    single leaf below ``base`` (several leaves: an ``InputError`` listing them). Limits of
+    revolute and prismatic joints come from ``<limit>``; ``continuous`` joints are unbounded.
     """
     tree = _parse(_read(source))
     link_els = [c for c in tree.children if c.tag == "link"]
+    if not link_els:
+        raise InputError(f"expected <link> elements in {tree.where()}, got none")
     names = set()
     for el in link_els:
         if "name" not in el.attrs or el.attrs["name"] in names:
             raise InputError(f"expected a unique link name on {el.where()}")
         names.add(el.attrs["name"])
     up: dict[str, tuple[str, Joint, _Element]] = {}
+    joint_names: set[str] = set()
     for el in (c for c in tree.children if c.tag == "joint"):
         parent, child, joint = _joint(el, names)
+        if joint.name in joint_names:
+            raise InputError(f"expected a unique joint name on {el.where()}")
+        joint_names.add(joint.name)
         if child in up:
             raise InputError(f"{el.where()}: link {child!r} has two parents (a loop)")
         up[child] = (parent, joint, el)
@@ -203,22 +256,10 @@ def robot_from_urdf(source: Any, *, base: str | None = None, tip: str | None = N
     parents = {p for p, _, _ in up.values()}
     leaves = sorted(names - parents)
     base = roots[0] if base is None else base
-    if tip is None:
-        if len(leaves) != 1:
-            raise InputError(f"expected tip=... naming one of the leaf links {leaves}")
-        tip = leaves[0]
-    for which, name in (("base", base), ("tip", tip)):
-        if name not in names:
-            raise InputError(f"expected {which} as one of the links {sorted(names)}, got {name!r}")
-    chain: list[Joint] = []
-    link = tip
-    while link != base:
-        if link not in up:
-            raise InputError(f"link {base!r} is not an ancestor of {tip!r}")
-        link, joint, el = up[link]
-        if el.find("mimic") is not None:
-            raise InputError(f"mimic joints are not supported ({el.where()} on the chain)")
-        chain.append(joint)
-    robot = Robot(chain[::-1], name=tree.attrs.get("name"), root=base)
+    _check_link("base", base, names)
+    tip = _default_tip(up, leaves, base, roots[0]) if tip is None else tip
+    _check_link("tip", tip, names)
+    chain = _walk(up, base, tip)
+    robot = Robot(chain, name=tree.attrs.get("name"), root=base)
     robot.meshes = {el.attrs["name"]: _meshes(el) for el in link_els if _meshes(el)}
     return robot
