@@ -67,3 +67,16 @@ def test_a_joint_trajectory_compares_by_value():
     assert a == jtraj([0.0, 1.0], [1.0, -1.0], 11)
     assert a != jtraj([0.0, 1.0], [1.0, -1.0], 12)  # other shapes: not equal, no error
     assert a != jtraj([0.0, 1.0], [1.0, -0.5], 11)
+
+
+def test_ik_results_compare_by_value():
+    from posekit.kinematics import robots
+
+    puma, ur5 = puma560(), robots.ur5()
+    X = puma.fk(np.radians([[20, -40, 60, 10, 30, 45], [0, 0, 90, 0, 0, 0]]))
+    assert puma.ik(X) == puma.ik(X) and puma.ik(X) != puma.ik(X[:1])
+    Y = ur5.fk(np.radians([10, -80, 70, -60, -90, 20]))
+    assert ur5.ik(Y) == ur5.ik(Y) and ur5.ik(Y) != puma.ik(X[0])  # another type: not equal
+    a = puma.ik_numeric(X, rng=0)
+    assert a == puma.ik_numeric(X, rng=0)
+    assert a != puma.ik_numeric(X, rng=0, tol=1e-9)  # tol is a field too

@@ -15,6 +15,7 @@ import numpy as np
 
 from posekit._array import as_array
 from posekit._fast import kernel
+from posekit._record import ArrayRecord
 from posekit.errors import InputError
 from posekit.kinematics import _nearest
 
@@ -56,8 +57,8 @@ FloatOut = np.ndarray | np.float64
 StrOut = np.ndarray | str
 
 
-@dataclass(frozen=True)
-class NumericIKResult:
+@dataclass(frozen=True, eq=False)
+class NumericIKResult(ArrayRecord):
     """Numeric IK outcome for targets of batch shape ``(...)``.
 
     Attributes
@@ -104,8 +105,8 @@ def unbatch(x: np.ndarray) -> Any:
     return str(x) if x.dtype.kind == "U" else x[()]
 
 
-@dataclass(frozen=True)
-class ClosedFormIKResult:
+@dataclass(frozen=True, eq=False)
+class ClosedFormIKResult(ArrayRecord):
     """All eight closed-form solutions for poses of batch shape ``(...)``.
 
     Attributes
@@ -252,7 +253,7 @@ def _nearest_compiled(
 _CF_FIELDS = {f.name for f in fields(ClosedFormIKResult)}
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class URIKResult(ClosedFormIKResult):
     """:class:`ClosedFormIKResult` of the UR family: the same fields and slots, labelled
     :data:`UR_BRANCHES`; at a singular wrist theta6 (not theta4) is the free joint, taken
