@@ -28,3 +28,73 @@ def test_puma_jacobian_determinant_sign_in_posekit_row_order(frame, rng):
         formula = a2 * d4 * np.cos(q[2]) * r * np.sin(q[4])
         assert np.linalg.det(J) == pytest.approx(-formula, rel=1e-9, abs=1e-15)
         assert np.linalg.det(J[[3, 4, 5, 0, 1, 2]]) == pytest.approx(formula, rel=1e-9, abs=1e-15)
+
+
+def _pymap3d_round_trip_miss(r, seed=0, n=200):
+    import pymap3d
+
+    d = np.random.default_rng(seed).standard_normal((n, 3))
+    p = d / np.linalg.norm(d, axis=1, keepdims=True) * r
+    llh = np.stack(pymap3d.ecef2geodetic(p[:, 0], p[:, 1], p[:, 2]), axis=-1)
+    theirs = np.linalg.norm(pk.geodesy.ecef_from_geodetic(llh, degrees=True) - p, axis=1)
+    ours = pk.geodesy.ecef_from_geodetic(pk.geodesy.geodetic_from_ecef(p))
+    return theirs.max(), np.linalg.norm(ours - p, axis=1).max()
+
+
+@pytest.mark.parametrize(
+    ("r", "miss"), [(300e3, 1e4), (1000e3, 1e3), (4000e3, 0.5), (26_560e3, 10.0), (42_164e3, 30.0)]
+)
+def test_pymap3d_inverse_misses_far_beyond_the_evolute(r, miss):
+    # docs/migrating.md confined pymap3d's failed round trip to the evolute (within ~43 km of
+    # the centre); over random directions it misses by kilometres out to 1000 km and by tens
+    # of metres at the GPS orbits and GEO, where posekit round-trips to ~1e-9 m
+    theirs, ours = _pymap3d_round_trip_miss(r)
+    assert theirs > miss
+    assert ours < 1e-6
+
+
+def test_pymap3d_round_trip_near_the_surface():
+    # ... and holds to 1e-4 m near the surface, as the page says
+    theirs, ours = _pymap3d_round_trip_miss(6_378e3, seed=1)
+    assert theirs < 1e-4 and ours < 1e-6
+
+
+def test_fk_all_is_fkine_all_without_its_base_frame():
+    # docs/migrating.md mapped fkine_all to fk_all without saying that RTB's list starts with
+    # the base frame (n + 1 poses) where posekit's holds the n link frames
+    rtb = pytest.importorskip("roboticstoolbox")
+    corke = rtb.models.DH.Puma560()
+    rows = [
+        dict(alpha=np.rad2deg(L.alpha), a=L.a, d=L.d, qlim=tuple(np.rad2deg(L.qlim)))
+        for L in corke.links
+    ]
+    same = pk.DHRobot.from_table(rows, degrees=True)
+    ours, theirs = same.fk_all(PUMA_Q), corke.fkine_all(PUMA_Q)
+    assert len(ours) == 6 and len(theirs) == 7
+    assert np.array_equal(theirs[0].A, np.eye(4))
+    for i in range(6):
+        assert np.allclose(ours[i].as_matrix(), theirs[i + 1].A, rtol=0, atol=1e-12)
+
+
+def test_spatialmath_unit_quaternion_keeps_its_sign_posekit_w_nonnegative():
+    # docs/migrating.md: UnitQuaternion(R).vec and R.as_quat() "both scalar first"; they differ
+    # in sign for about half of all rotations (spatialmath's s may be negative)
+    from spatialmath import UnitQuaternion
+
+    R = pk.SO3.random(40, rng=3)
+    flipped = 0
+    for Ri in R:
+        ours, theirs = Ri.as_quat(), UnitQuaternion(Ri.as_matrix()).vec
+        assert ours[0] >= 0
+        assert np.allclose(ours, theirs, atol=1e-12) or np.allclose(ours, -theirs, atol=1e-12)
+        flipped += theirs[0] < 0
+    assert flipped > 0
+
+
+def test_numeric_ik_result_fields_as_migrating_lists_them():
+    import dataclasses
+
+    from posekit.kinematics import NumericIKResult
+
+    names = [f.name for f in dataclasses.fields(NumericIKResult)]
+    assert names == ["q", "success", "iterations", "restarts", "pos_error", "rot_error", "reason", "tol"]
