@@ -98,3 +98,22 @@ def test_numeric_ik_result_fields_as_migrating_lists_them():
 
     names = [f.name for f in dataclasses.fields(NumericIKResult)]
     assert names == ["q", "success", "iterations", "restarts", "pos_error", "rot_error", "reason", "tol"]
+
+
+@pytest.mark.parametrize("t", [11, np.linspace(0.0, 2.0, 17)])
+def test_roboticstoolbox_ctraj_is_decoupled_with_trapezoidal_scaling(t, rng):
+    # docs/motion.md called method="decoupled" "roboticstoolbox's ctraj", but ctraj's default
+    # quintic scaling puts the poses 0.04 m from RTB's, which scales time trapezoidally
+    rtb = pytest.importorskip("roboticstoolbox")
+    from spatialmath import SE3 as SmSE3
+
+    from posekit.trajectory import ctraj
+
+    X0 = pk.SE3.exp(rng.standard_normal(6))
+    X1 = pk.SE3.exp(rng.standard_normal(6))
+    T = rtb.ctraj(SmSE3(X0.as_matrix(), check=False), SmSE3(X1.as_matrix(), check=False), t)
+    theirs = np.array(T.A)
+    ours = ctraj(X0, X1, t, method="decoupled", scaling="trapezoidal").as_matrix()
+    assert np.allclose(ours, theirs, rtol=0, atol=1e-13)
+    quintic = ctraj(X0, X1, t, method="decoupled").as_matrix()
+    assert np.abs(quintic - theirs).max() > 1e-3
