@@ -62,7 +62,8 @@ def test_pymap3d_round_trip_near_the_surface():
 def test_fk_all_is_fkine_all_without_its_base_frame():
     # docs/migrating.md mapped fkine_all to fk_all without saying that RTB's list starts with
     # the base frame (n + 1 poses) where posekit's holds the n link frames
-    rtb = pytest.importorskip("roboticstoolbox")
+    import roboticstoolbox as rtb
+
     corke = rtb.models.DH.Puma560()
     rows = [
         dict(alpha=np.rad2deg(L.alpha), a=L.a, d=L.d, qlim=tuple(np.rad2deg(L.qlim)))
@@ -97,23 +98,53 @@ def test_numeric_ik_result_fields_as_migrating_lists_them():
     from posekit.kinematics import NumericIKResult
 
     names = [f.name for f in dataclasses.fields(NumericIKResult)]
-    assert names == ["q", "success", "iterations", "restarts", "pos_error", "rot_error", "reason", "tol"]
+    assert names == [
+        "q",
+        "success",
+        "iterations",
+        "restarts",
+        "pos_error",
+        "rot_error",
+        "reason",
+        "tol",
+    ]
 
 
 @pytest.mark.parametrize("t", [11, np.linspace(0.0, 2.0, 17)])
 def test_roboticstoolbox_ctraj_is_decoupled_with_trapezoidal_scaling(t, rng):
     # docs/motion.md called method="decoupled" "roboticstoolbox's ctraj", but ctraj's default
     # quintic scaling puts the poses 0.04 m from RTB's, which scales time trapezoidally
-    rtb = pytest.importorskip("roboticstoolbox")
-    from spatialmath import SE3 as SmSE3
+    import roboticstoolbox as rtb
+    import spatialmath as sm
 
     from posekit.trajectory import ctraj
 
     X0 = pk.SE3.exp(rng.standard_normal(6))
     X1 = pk.SE3.exp(rng.standard_normal(6))
-    T = rtb.ctraj(SmSE3(X0.as_matrix(), check=False), SmSE3(X1.as_matrix(), check=False), t)
+    T = rtb.ctraj(sm.SE3(X0.as_matrix(), check=False), sm.SE3(X1.as_matrix(), check=False), t)
     theirs = np.array(T.A)
     ours = ctraj(X0, X1, t, method="decoupled", scaling="trapezoidal").as_matrix()
     assert np.allclose(ours, theirs, rtol=0, atol=1e-13)
     quintic = ctraj(X0, X1, t, method="decoupled").as_matrix()
     assert np.abs(quintic - theirs).max() > 1e-3
+
+
+@pytest.mark.parametrize("batch", [False, True])
+def test_bottom_row_within_atol_is_taken_as_exact(batch):
+    # docs/kinematics.md said any bottom row other than (0, 0, 0, 1) raises; SE3/SE2.from_matrix
+    # (and so ik, ik_numeric) accept a row within atol per entry and store it exactly
+    robot = pk.puma560()
+    M = robot.fk_matrix(PUMA_Q).copy()
+    M[3, 0], M[3, 3] = 4e-7, 1.0 + 9e-7
+    X = np.stack([M, M]) if batch else M
+    ours = pk.SE3.from_matrix(X).as_matrix()
+    assert np.array_equal(
+        ours[..., 3, :], np.broadcast_to([0.0, 0.0, 0.0, 1.0], ours[..., 3, :].shape)
+    )
+    assert np.all(robot.ik(X).within_limits[..., 2])
+    M[3, 0] = 2e-6
+    with pytest.raises(pk.InputError, match="bottom row"):
+        robot.ik(np.stack([M, M]) if batch else M)
+    assert np.array_equal(pk.SE3.from_matrix(M, atol=1e-5).as_matrix()[3], [0.0, 0.0, 0.0, 1.0])
+    H = np.array([[0.0, -1.0, 0.5], [1.0, 0.0, 0.2], [3e-7, 0.0, 1.0]])
+    assert np.array_equal(pk.SE2.from_matrix(H).as_matrix()[2], [0.0, 0.0, 1.0])

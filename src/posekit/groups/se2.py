@@ -121,7 +121,8 @@ class SE2(RigidGroup):
     def from_matrix(
         cls, matrix: Any, *, frames: Frames | None = None, atol: float = so3.DEFAULT_ATOL
     ) -> SE2:
-        """From homogeneous ``(..., 3, 3)``; bottom row ``(0, 0, 1)`` and rotation block checked."""
+        """From homogeneous ``(..., 3, 3)``; bottom row ``(0, 0, 1)`` within ``atol`` per entry
+        (stored exactly) and rotation block checked."""
         X = validated_copy(matrix, 3, 2, atol, "2D homogeneous transforms", _not_a_rotation)
         return cls._unchecked(X, check_frames(frames))
 

@@ -119,8 +119,9 @@ class SE3(RigidGroup):
     def from_matrix(
         cls, matrix: Any, *, frames: Frames | None = None, atol: float = so3.DEFAULT_ATOL
     ) -> SE3:
-        """From homogeneous ``(..., 4, 4)``: bottom row ``(0, 0, 0, 1)``, rotation block checked
-        (and projected) as in :meth:`SO3.from_matrix`."""
+        """From homogeneous ``(..., 4, 4)``: bottom row ``(0, 0, 0, 1)`` within ``atol`` per
+        entry (stored exactly), rotation block checked (and projected) as in
+        :meth:`SO3.from_matrix`."""
         X = as_array(matrix, (4, 4), "homogeneous transforms")
         if X.ndim != 2:  # a batch: one elementwise pass (posekit.ops.checks)
             M = validated_copy(X, 4, 3, atol, "homogeneous transforms", _not_a_rotation)
