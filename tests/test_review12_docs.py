@@ -148,3 +148,27 @@ def test_bottom_row_within_atol_is_taken_as_exact(batch):
     assert np.array_equal(pk.SE3.from_matrix(M, atol=1e-5).as_matrix()[3], [0.0, 0.0, 0.0, 1.0])
     H = np.array([[0.0, -1.0, 0.5], [1.0, 0.0, 0.2], [3e-7, 0.0, 1.0]])
     assert np.array_equal(pk.SE2.from_matrix(H).as_matrix()[2], [0.0, 0.0, 1.0])
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="cli (lead's): a zero quaternion or zero axis is shown as the library wrote it, with "
+    "its 0-based batch index ('at index 1' for the second item), beside the 1-based '(item 2)' "
+    "of the structured refusals (matrices, latitudes, ranges); the second item reads as the first",
+)
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["rot", "quat", "1", "0", "0", "0", "0", "0", "0", "0"],
+        ["rot", "axis-angle", "1", "0", "0", "10", "0", "0", "0", "10", "--to", "quat"],
+    ],
+)
+def test_cli_names_the_second_item_as_item_2_for_every_refusal(argv, capsys):
+    from posekit.cli.main import main
+
+    two = np.concatenate([np.eye(3).ravel(), 2.0 * np.eye(3).ravel()])
+    assert main(["rot", "matrix", *[f"{v:g}" for v in two]]) == 1
+    assert "(item 2)" in capsys.readouterr().err  # the structured refusals count from 1
+    assert main(argv) == 1
+    err = capsys.readouterr().err
+    assert "(item 2)" in err and "index 1" not in err
