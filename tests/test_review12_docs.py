@@ -172,3 +172,51 @@ def test_cli_names_the_second_item_as_item_2_for_every_refusal(argv, capsys):
     assert main(argv) == 1
     err = capsys.readouterr().err
     assert "(item 2)" in err and "index 1" not in err
+
+
+def _interpolation_cases():
+    X0, X1 = pk.SE3.rx(0.3), pk.SE3(pk.SO3.rz(1.0), [1.0, 0.0, 0.0])
+    P0, P1 = pk.SE2(0.3, [0.0, 0.0]), pk.SE2(1.0, [1.0, 0.0])
+    return [
+        pytest.param(X0, X1, "decoupled", id="SE3-decoupled"),
+        pytest.param(P0, P1, "decoupled", id="SE2-decoupled"),
+        pytest.param(P0, P1, "screw", id="SE2-screw"),
+    ]
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="groups/_derived.py and the SE(2) exp: interpolate(..., t=±inf, extrapolate=True) "
+    "warns 'invalid value encountered in multiply' (inf * 0 on the translation's chord) or 'in "
+    "sin', and the decoupled path keeps a translation of ±inf beside its NaN rotation; "
+    "docs/conventions.md promises NaN in, NaN out without warnings, whole NaN elements (SO2/SO3 "
+    "and the SE3 screw path keep it)",
+)
+@pytest.mark.parametrize("t", [np.inf, -np.inf])
+@pytest.mark.parametrize(("A", "B", "method"), _interpolation_cases())
+def test_interpolate_at_an_infinite_t_is_nan_without_warnings(A, B, method, t):
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        out = A.interpolate(B, t, method=method, extrapolate=True).as_matrix()
+    k = out.shape[-1] - 1
+    assert np.isnan(out[:k, :]).all()
+
+
+@pytest.mark.parametrize("t", [np.inf, -np.inf, np.nan])
+def test_interpolate_quiet_paths_at_a_non_finite_t(t):
+    # the paths that already keep the promise (and NaN t everywhere)
+    import warnings
+
+    X0, X1 = pk.SE3.rx(0.3), pk.SE3(pk.SO3.rz(1.0), [1.0, 0.0, 0.0])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        for A, B, method in [
+            (X0, X1, "screw"),
+            (pk.SO3.rx(0.3), pk.SO3.rz(1.0), "decoupled"),
+            (pk.SO2(0.3), pk.SO2(1.0), "screw"),
+        ]:
+            out = A.interpolate(B, t, method=method, extrapolate=True).as_matrix()
+            k = 3 if out.shape[-1] == 4 else out.shape[-1]
+            assert np.isnan(out[:k, :k]).all()
