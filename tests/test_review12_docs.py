@@ -220,3 +220,45 @@ def test_interpolate_quiet_paths_at_a_non_finite_t(t):
             out = A.interpolate(B, t, method=method, extrapolate=True).as_matrix()
             k = 3 if out.shape[-1] == 4 else out.shape[-1]
             assert np.isnan(out[:k, :k]).all()
+
+
+_INF_T = pk.SE3.from_translation([np.inf, 0.0, 0.0])  # a translation given on its own stays inf
+_WARNING_CASES = {
+    "SE2.exp": lambda: pk.SE2.exp([np.inf, 1.0, 2.0]),
+    "SE2.jac_right": lambda: pk.SE2.jac_right([np.inf, 1.0, 2.0]),
+    "SE2.jac_left_inv": lambda: pk.SE2.jac_left_inv([np.inf, 1.0, 2.0]),
+    "SE3.interpolate": lambda: _INF_T.interpolate(pk.SE3.rx(0.1), 0.5),
+    "SE3.compose_uncertain-cov": lambda: pk.SE3.rx(0.3).compose_uncertain(
+        np.eye(6) * np.inf, pk.SE3.rx(0.1), np.eye(6) * 0.01
+    ),
+}
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="ops/groups: SE(2) exp and Jacobians of an infinite angle (np.sin(inf)), SE3 "
+    "interpolate of a pose with an infinite translation (inf - inf) and compose_uncertain of an "
+    "infinite covariance (inf * 0) raise RuntimeWarning 'invalid value encountered'; "
+    "docs/conventions.md promises NaN in, NaN out without warnings (SE3.exp, SO3.exp, the SE3 "
+    "Jacobians and X.log() are quiet). Only elementwise cases here: matmul's warnings depend on "
+    "the BLAS",
+)
+@pytest.mark.parametrize("name", list(_WARNING_CASES))
+def test_infinite_input_gives_nan_without_warnings(name):
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        _WARNING_CASES[name]()
+
+
+def test_infinite_input_quiet_paths():
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert np.isnan(pk.SE3.exp([np.inf, 0, 0, 1, 2, 3]).as_matrix()).all()
+        assert np.isnan(pk.SO3.exp([np.inf, 0, 0]).as_matrix()).all()
+        assert np.isnan(pk.SE3.jac_right([np.inf, 0, 0, 1, 2, 3])).all()
+        assert np.isnan(pk.SO2.exp(np.inf).as_matrix()).all()
+        assert np.isnan(_INF_T.log()[3:]).all()
