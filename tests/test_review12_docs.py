@@ -262,3 +262,18 @@ def test_infinite_input_quiet_paths():
         assert np.isnan(pk.SE3.jac_right([np.inf, 0, 0, 1, 2, 3])).all()
         assert np.isnan(pk.SO2.exp(np.inf).as_matrix()).all()
         assert np.isnan(_INF_T.log()[3:]).all()
+
+
+def test_roboticstoolbox_panda_ends_at_its_gripper_posekit_at_the_flange(rng):
+    # docs/migrating.md mapped rtb.models.Panda() to pk.robots.panda() without saying that
+    # RTB's fkine ends 0.1034 m beyond the flange, turned by -45 deg (its gripper's tool)
+    import roboticstoolbox as rtb
+
+    theirs = rtb.models.Panda()
+    ours = pk.robots.panda()
+    hand = pk.robots.panda(tool=pk.SE3(pk.SO3.rz(-45, degrees=True), [0.0, 0.0, 0.1034]))
+    for q in [ours.qr, *rng.uniform(-1.0, 1.0, (5, 7))]:
+        flange = theirs.fkine(q, end="panda_link8").A
+        assert np.allclose(ours.fk_matrix(q), flange, rtol=0, atol=1e-12)
+        assert np.allclose(hand.fk_matrix(q), theirs.fkine(q).A, rtol=0, atol=1e-12)
+        assert np.linalg.norm(ours.fk_matrix(q)[:3, 3] - theirs.fkine(q).A[:3, 3]) > 0.1
