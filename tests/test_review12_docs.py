@@ -277,3 +277,24 @@ def test_roboticstoolbox_panda_ends_at_its_gripper_posekit_at_the_flange(rng):
         assert np.allclose(ours.fk_matrix(q), flange, rtol=0, atol=1e-12)
         assert np.allclose(hand.fk_matrix(q), theirs.fkine(q).A, rtol=0, atol=1e-12)
         assert np.linalg.norm(ours.fk_matrix(q)[:3, 3] - theirs.fkine(q).A[:3, 3]) > 0.1
+
+
+def test_transforms3d_mat2quat_sign_against_posekit():
+    # docs/migrating.md noted "posekit's sign: w >= 0" as if transforms3d differed; both give
+    # w >= 0 (the same quaternion), and only half turns (w = 0) have posekit's extra rule
+    from transforms3d import quaternions
+
+    for R in pk.SO3.random(200, rng=2):
+        theirs, ours = quaternions.mat2quat(R.as_matrix()), R.as_quat()
+        assert theirs[0] >= 0 and ours[0] >= 0
+        assert np.allclose(theirs, ours, rtol=0, atol=1e-12)
+    half_turns = [  # exact entries: about z, about (0, -1, 1)/sqrt 2, about (1, -1, 0)/sqrt 2
+        np.diag([-1.0, -1.0, 1.0]),
+        np.array([[-1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, -1.0, 0.0]]),
+        np.array([[0.0, -1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, -1.0]]),
+    ]
+    for M in half_turns:
+        theirs, ours = quaternions.mat2quat(M), pk.SO3.from_matrix(M).as_quat()
+        assert np.allclose(np.abs(theirs), np.abs(ours), rtol=0, atol=1e-12)
+        first = ours[1:][np.abs(ours[1:]) > 1e-12][0]
+        assert ours[0] == 0 and first > 0
