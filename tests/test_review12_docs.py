@@ -298,3 +298,26 @@ def test_transforms3d_mat2quat_sign_against_posekit():
         assert np.allclose(np.abs(theirs), np.abs(ours), rtol=0, atol=1e-12)
         first = ours[1:][np.abs(ours[1:]) > 1e-12][0]
         assert ours[0] == 0 and first > 0
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="geodesy/local.py: enu_frame / ned_frame of an origin with a NaN or inf latitude or "
+    "longitude keep the entries that do not depend on it (the east column (-sin lon, cos lon, 0), "
+    "the up row (0, cos lat, sin lat), Z of the origin): an SE3 element with a partly finite "
+    "rotation, where docs/conventions.md promises that a NaN anywhere in a rotation makes the "
+    "whole element NaN (SO3.from_euler, SO3.rz, SE3.exp of NaN are whole NaN; so is ned_frame "
+    "of a NaN latitude)",
+)
+@pytest.mark.parametrize(
+    ("frame", "origin"),
+    [
+        ("enu_frame", [np.nan, 0.3, 0.0]),
+        ("enu_frame", [np.inf, 0.3, 0.0]),
+        ("enu_frame", [0.5, np.nan, 0.0]),
+        ("ned_frame", [0.5, np.nan, 0.0]),
+    ],
+)
+def test_local_frame_of_a_non_finite_origin_is_whole_nan(frame, origin):
+    X = getattr(pk.geodesy, frame)(origin).as_matrix()
+    assert np.isnan(X[:3, :]).all()
