@@ -321,3 +321,21 @@ def test_transforms3d_mat2quat_sign_against_posekit():
 def test_local_frame_of_a_non_finite_origin_is_whole_nan(frame, origin):
     X = getattr(pk.geodesy, frame)(origin).as_matrix()
     assert np.isnan(X[:3, :]).all()
+
+
+def test_gnss_page_figures_of_the_0759_fixes():
+    # docs/gnss.md: "6-8 satellites per epoch, PDOP 2.0-2.7" (the PDOP is 1.76-2.71) and
+    # "Klobuchar 2.9-10.8 m" (2.85-10.8); Saastamoinen 2.6-13.8 m, medians 4.0 and 3.3 m
+    from pathlib import Path
+
+    import posekit.gnss as gnss
+
+    data = Path(__file__).parent / "data" / "gnss"
+    fix = gnss.spp(data / "07590920.05o", data / "07590920.05n")
+    assert fix.success.all()
+    n = fix.used.sum(axis=1)
+    assert n.min() == 6 and n.max() == 8
+    assert f"{fix.dop.pdop.min():.1f}-{fix.dop.pdop.max():.1f}" == "1.8-2.7"
+    iono, tropo = fix.iono_delay[fix.used], fix.tropo_delay[fix.used]
+    assert f"{iono.min():.1f}-{iono.max():.1f} {np.median(iono):.1f}" == "2.8-10.8 4.0"
+    assert f"{tropo.min():.1f}-{tropo.max():.1f} {np.median(tropo):.1f}" == "2.6-13.8 3.3"
