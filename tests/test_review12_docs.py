@@ -339,3 +339,14 @@ def test_gnss_page_figures_of_the_0759_fixes():
     iono, tropo = fix.iono_delay[fix.used], fix.tropo_delay[fix.used]
     assert f"{iono.min():.1f}-{iono.max():.1f} {np.median(iono):.1f}" == "2.8-10.8 4.0"
     assert f"{tropo.min():.1f}-{tropo.max():.1f} {np.median(tropo):.1f}" == "2.6-13.8 3.3"
+
+
+def test_grs80_semi_minor_axis_as_proj_derives_it():
+    # docs/geodesy.md said PROJ prints 6356752.314140347 m for GRS80's b; pyproj derives it
+    # from 1/f = 298.257222101 as posekit does: 6356752.3141403558 m, the same float
+    from pyproj.crs import Ellipsoid
+
+    proj = Ellipsoid.from_epsg(7019)
+    assert proj.inverse_flattening == 298.257222101
+    assert proj.semi_minor_metre == pk.geodesy.GRS80.b == float("6356752.3141403558")
+    assert abs(pk.geodesy.GRS80.b - 6356752.314140347) == pytest.approx(9e-9, abs=1e-9)
