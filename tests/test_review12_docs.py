@@ -350,3 +350,14 @@ def test_grs80_semi_minor_axis_as_proj_derives_it():
     assert proj.inverse_flattening == 298.257222101
     assert proj.semi_minor_metre == pk.geodesy.GRS80.b == float("6356752.3141403558")
     assert abs(pk.geodesy.GRS80.b - 6356752.314140347) == pytest.approx(9e-9, abs=1e-9)
+
+
+def test_align_points_with_fewer_than_two_distinct_points():
+    # SE3.align_points' docstring: "fewer than two distinct points: rotation identity"; with
+    # with_scale=True it refuses them (no spread to fit a scale), which it did not say
+    b = np.array([[1.0, 2.0, 3.0], [1.0, 2.0, 3.0]])
+    X = pk.SE3.align_points(b + [1.0, -2.0, 0.5], b)
+    assert np.array_equal(X.rotation.as_matrix(), np.eye(3))
+    assert np.allclose(X.translation, [1.0, -2.0, 0.5], rtol=0, atol=1e-15)
+    with pytest.raises(pk.InputError, match="spread"):
+        pk.SE3.align_points(b + 1.0, b, with_scale=True)

@@ -227,8 +227,9 @@ class SE3(RigidGroup):
         ``a``, ``b``: ``(N, 3)`` arrays or :class:`Points` (labelled A and B: the result is
         labelled ``(A, B)``, so ``a ≈ X.apply(b)``). ``with_scale=True`` returns ``(X, s)``
         with ``a ≈ X.apply(s * b)`` = ``s R b + t``. Weights finite, non-negative. Fewer than
-        two distinct points: rotation identity; collinear points: the shortest rotation
-        between the lines. Not batched.
+        two distinct points: rotation identity (with a scale: ``InputError``, there is no
+        spread to scale); collinear points: the shortest rotation between the lines. Not
+        batched.
         """
         from posekit.ops import align
 
