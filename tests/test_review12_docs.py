@@ -361,3 +361,18 @@ def test_align_points_with_fewer_than_two_distinct_points():
     assert np.allclose(X.translation, [1.0, -2.0, 0.5], rtol=0, atol=1e-15)
     with pytest.raises(pk.InputError, match="spread"):
         pk.SE3.align_points(b + 1.0, b, with_scale=True)
+
+
+def test_migrating_names_the_installed_peer_versions():
+    # docs/migrating.md: "checked against the installed version (...)"; a peer upgrade must
+    # come with a re-check of the page (and this list)
+    import importlib
+    import re
+    from pathlib import Path
+
+    page = (Path(__file__).resolve().parents[1] / "docs" / "migrating.md").read_text()
+    head = page.split("Four differences")[0]
+    named = dict(re.findall(r"([a-z0-9]+) (\d+\.\d+\.\d+)", " ".join(head.split())))
+    assert len(named) == 7
+    for name, ver in named.items():
+        assert importlib.import_module(name).__version__ == ver, name
