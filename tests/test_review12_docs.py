@@ -376,3 +376,130 @@ def test_migrating_names_the_installed_peer_versions():
     assert len(named) == 7
     for name, ver in named.items():
         assert importlib.import_module(name).__version__ == ver, name
+
+
+def _corke_puma():
+    import roboticstoolbox as rtb
+
+    corke = rtb.models.DH.Puma560()
+    rows = [
+        dict(alpha=np.rad2deg(L.alpha), a=L.a, d=L.d, qlim=tuple(np.rad2deg(L.qlim)))
+        for L in corke.links
+    ]
+    return corke, pk.DHRobot.from_table(rows, degrees=True)
+
+
+def test_migrating_rows_jacobe_manipulability_modified_and_prismatic_dh(rng):
+    # the roboticstoolbox rows that migrating.md's code block does not run: jacobe is
+    # jacobian(frame="tool") reordered, manipulability is Yoshikawa's, RevoluteMDH is
+    # convention="modified", PrismaticDH is DHLink(joint="prismatic"), the limits in m
+    from roboticstoolbox import DHRobot, PrismaticDH, RevoluteDH, RevoluteMDH
+
+    corke, same = _corke_puma()
+    for q in rng.uniform(-1.0, 1.0, (5, 6)):
+        J = same.jacobian(q, frame="tool")
+        assert np.allclose(J[[3, 4, 5, 0, 1, 2]], corke.jacobe(q), rtol=0, atol=1e-12)
+        assert same.manipulability(q) == pytest.approx(corke.manipulability(q), rel=1e-9)
+    rows = [(0.3, 0.1, 0.2), (-1.2, 0.4, 0.0), (0.7, 0.0, 0.3), (1.5708, 0.2, 0.1)]
+    theirs = DHRobot([RevoluteMDH(alpha=al, a=a, d=d) for al, a, d in rows])
+    ours = pk.DHRobot([pk.DHLink(al, a, d) for al, a, d in rows], convention="modified")
+    mixed_theirs = DHRobot(
+        [
+            RevoluteDH(alpha=0.3, a=0.1, d=0.2),
+            PrismaticDH(theta=0.4, a=0.2, alpha=-0.5, qlim=[0, 0.5]),
+        ]
+    )
+    mixed_ours = pk.DHRobot(
+        [
+            pk.DHLink(0.3, 0.1, 0.2),
+            pk.DHLink(-0.5, 0.2, 0.0, theta=0.4, joint="prismatic", qlim=(0.0, 0.5)),
+        ]
+    )
+    for q in rng.uniform(-2.0, 2.0, (5, 4)):
+        assert np.allclose(ours.fk_matrix(q), theirs.fkine(q).A, rtol=0, atol=1e-12)
+        qm = np.array([q[0], 0.25 + 0.1 * q[1]])
+        assert np.allclose(mixed_ours.fk_matrix(qm), mixed_theirs.fkine(qm).A, rtol=0, atol=1e-12)
+    assert mixed_ours.within_limits([3.0, 0.5]) and not mixed_ours.within_limits([0.0, 0.6])
+
+
+def test_migrating_rows_spatialmath():
+    # the spatialmath rows that migrating.md's code block does not run
+    import spatialmath as sm
+
+    R, t = pk.SO3.from_ypr(0.1, 0.2, 0.3), [1.0, 2.0, 3.0]
+    assert np.allclose(sm.SE3.Rt(R.as_matrix(), t).A, pk.SE3(R, t).as_matrix(), rtol=0, atol=1e-15)
+    with pytest.raises(ValueError):
+        sm.SE3(R.as_matrix(), t)  # "SE3(R, t) raises there"
+    off = pk.SE3(R, t).as_matrix()
+    off[0, 0] += 1e-12
+    with pytest.raises(ValueError):
+        sm.SE3(off)  # spatialmath refuses a rotation off by ~1e-12 ...
+    fixed = pk.SE3.from_matrix(off).as_matrix()[:3, :3]  # ... posekit projects it
+    assert np.abs(fixed.T @ fixed - np.eye(3)).max() < 1e-15
+    drift = sm.SE3(
+        pk.SE3(R, t).as_matrix() @ np.diag([1 + 1e-9, 1 + 1e-9, 1 + 1e-9, 1]), check=False
+    )
+    at, star = (drift @ sm.SE3.Rx(0.3)).R, (drift * sm.SE3.Rx(0.3)).R
+    assert (
+        np.abs(at.T @ at - np.eye(3)).max()
+        < 1e-15
+        < 1e-10
+        < np.abs(star.T @ star - np.eye(3)).max()
+    )
+    T = sm.SE3.Rz(0.5) * sm.SE3.Trans(1, 2, 3)
+    assert (T * np.array([0.1, 0.2, 0.3])).shape == (3, 1) and (T * np.ones((3, 4))).shape == (3, 4)
+    X = pk.SE3.rz(0.5) @ pk.SE3.from_translation([1.0, 2.0, 3.0])
+    assert np.allclose(T * np.ones((3, 4)), X.apply(np.ones((3, 4)).T).T, rtol=0, atol=1e-14)
+    assert np.allclose(T.t, X.translation) and np.allclose(T.R, X.rotation.as_matrix())
+    y, p, r = 0.3, 0.2, 0.1
+    assert np.allclose(
+        sm.SE3.RPY(r, p, y, order="yxz").R, pk.SO3.from_euler([y, p, r], "yx'z''").as_matrix()
+    )
+    for ang in ([0.1, 0.2, 0.3], [2.5, 1.0, -2.9], [-1.0, 2.5, 0.5]):
+        want = pk.SO3.from_euler(ang, "zy'z''").as_euler("zy'z''")
+        assert np.allclose(sm.SE3.Eul(*ang).eul(), want, rtol=0, atol=1e-12)
+    batch = sm.SE3.Rz([0.1, 0.2, 0.3])
+    assert isinstance(batch.data, list) and len(batch.data) == 3
+    assert pk.SE3.rz([0.1, 0.2, 0.3]).as_matrix().shape == (3, 4, 4)
+    assert np.allclose(
+        np.array(batch.A), pk.SE3.rz([0.1, 0.2, 0.3]).as_matrix(), rtol=0, atol=1e-15
+    )
+    assert np.allclose(sm.SE3.Rz(90, unit="deg").A, pk.SE3.rz(90, degrees=True).as_matrix())
+
+
+def test_migrating_rows_lie_peers(rng):
+    # the Lie rows beyond the code block: spatialmath's log(twist=True) and interp,
+    # pytransform3d's exponential coordinates, adjoint, left Jacobian, ScLERP and the
+    # uncertain-transform functions (argument order included)
+    import pytransform3d.transformations as pt
+    import pytransform3d.uncertainty as pu
+    import spatialmath as sm
+
+    vw = [3, 4, 5, 0, 1, 2]
+    X, Y = pk.SE3.exp(rng.standard_normal(6)), pk.SE3.exp(rng.standard_normal(6))
+    T, T1 = sm.SE3(X.as_matrix(), check=False), sm.SE3(Y.as_matrix(), check=False)
+    A, B = X.as_matrix(), Y.as_matrix()
+    assert np.allclose(T.log(twist=True), X.log()[vw], rtol=0, atol=1e-12)
+    for s in (0.0, 0.3, 1.0):
+        assert np.allclose(T.interp(T1, s).A, X.interpolate(Y, s).as_matrix(), atol=1e-12)
+        assert np.allclose(
+            pt.transform_sclerp(A, B, s),
+            X.interpolate(Y, s, method="screw").as_matrix(),
+            atol=1e-12,
+        )
+    xi = X.log()
+    assert np.allclose(pt.transform_from_exponential_coordinates(xi), A, rtol=0, atol=1e-12)
+    assert np.allclose(pt.exponential_coordinates_from_transform(A), xi, rtol=0, atol=1e-12)
+    assert np.allclose(pt.adjoint_from_transform(A), X.adjoint(), rtol=0, atol=1e-12)
+    assert np.allclose(pt.left_jacobian_SE3(xi), pk.SE3.jac_left(xi), rtol=0, atol=1e-12)
+    M = rng.standard_normal((2, 6, 6)) * 0.1
+    S1, S2 = M[0] @ M[0].T + 1e-3 * np.eye(6), M[1] @ M[1].T + 1e-3 * np.eye(6)
+    T_ref, C_ref = pu.concat_globally_uncertain_transforms(A, S1, B, S2)  # A2B, B2C
+    X_CA, C = Y.compose_uncertain(S2, X, S1)  # X_CB.compose_uncertain(S2, X_BA, S1)
+    assert np.allclose(X_CA.as_matrix(), T_ref, rtol=0, atol=1e-12)
+    assert np.allclose(C, C_ref, rtol=0, atol=1e-12)
+    T_inv, C_inv = pu.invert_uncertain_transform(A, S1)
+    X_inv, S_inv = X.inv_uncertain(S1)
+    assert np.allclose(X_inv.as_matrix(), T_inv, atol=1e-12) and np.allclose(
+        S_inv, C_inv, atol=1e-12
+    )
