@@ -503,3 +503,84 @@ def test_migrating_rows_lie_peers(rng):
     assert np.allclose(X_inv.as_matrix(), T_inv, atol=1e-12) and np.allclose(
         S_inv, C_inv, atol=1e-12
     )
+
+
+def test_migrating_rows_scipy(rng):
+    # the scipy rows that migrating.md's code block does not run
+    import warnings
+
+    from scipy.spatial.transform import Rotation
+
+    for M in (2.0 * np.eye(3), np.array([[1.0, 0.5, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]])):
+        Rotation.from_matrix(M)  # scipy projects any det > 0 ...
+        with pytest.raises(pk.InputError):
+            pk.SO3.from_matrix(M)  # ... posekit refuses beyond atol
+    for M in (-np.eye(3), np.diag([1.0, 1.0, 0.0])):
+        with pytest.raises(ValueError):
+            Rotation.from_matrix(M)  # det <= 0: both refuse
+        with pytest.raises(pk.InputError):
+            pk.SO3.from_matrix(M)
+    with pytest.raises(TypeError):
+        pk.SO3.rx(0.1) * pk.SO3.rx(0.2)
+    r = Rotation.random(20, rng=3)
+    R = pk.SO3.from_scipy(r)
+    assert np.allclose(r.magnitude(), R.as_axis_angle()[1], rtol=0, atol=1e-14)
+    assert (r.as_quat()[:, 3] < 0).any() and (R.as_quat()[:, 0] >= 0).all()
+    batch = pk.SO3.random((4, 5), rng=3)
+    w = rng.uniform(0.1, 2.0, (4, 5))
+    theirs = Rotation.from_matrix(batch.as_matrix())
+    for axis in (None, 0, 1):
+        want = theirs.mean(weights=w, axis=axis).as_matrix()
+        assert np.allclose(batch.mean(w, axis=axis).as_matrix(), want, rtol=0, atol=1e-12)
+    one = pk.SO3.random(rng=5)
+    assert np.array_equal(one.mean().as_matrix(), one.as_matrix())  # exact for one element
+    a, b = np.array([[1.0, 0, 0], [2.0, 0, 0]]), np.array([[0.0, 1, 0], [0.0, 3, 0]])
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        Rotation.align_vectors(a, b)  # collinear: scipy warns ...
+    assert any("uniquely" in str(c.message) for c in caught)
+    R_fit, _ = pk.SO3.align_vectors(a, b)  # ... posekit takes the shortest rotation
+    assert R_fit.allclose(pk.SO3.rz(-np.pi / 2), atol=1e-14)
+    a, b = rng.standard_normal((4, 3)), rng.standard_normal((4, 3))
+    for wts in ([np.inf, 1.0, 1.0, 1.0], [1.0, 2.0, 3.0, 4.0]):
+        r_fit, rssd = Rotation.align_vectors(a, b, weights=wts)
+        R_fit, ours = pk.SO3.align_vectors(a, b, wts)
+        assert np.allclose(R_fit.as_matrix(), r_fit.as_matrix(), rtol=0, atol=1e-12)
+        assert ours == pytest.approx(rssd, rel=1e-12)
+
+
+def test_migrating_rows_pymap3d():
+    # every pymap3d row of migrating.md's table, degrees in and out, and the elevation check
+    import pymap3d as pm
+
+    g = pk.geodesy
+    llh, llh0 = np.array([48.137, 11.575, 519.0]), [48.0, 11.0, 500.0]
+    p = g.ecef_from_geodetic(llh, degrees=True)
+    enu, ned = g.enu_from_ecef(p, llh0, degrees=True), g.ned_from_ecef(p, llh0, degrees=True)
+    aer = g.aer_from_enu(enu, degrees=True)
+    pairs = [
+        (pm.enu2ecef(*enu, *llh0), g.ecef_from_enu(enu, llh0, degrees=True)),
+        (pm.geodetic2enu(*llh, *llh0), g.enu_from_geodetic(llh, llh0, degrees=True)),
+        (pm.ecef2ned(*p, *llh0), ned),
+        (pm.geodetic2ned(*llh, *llh0), g.ned_from_geodetic(llh, llh0, degrees=True)),
+        (pm.ned2ecef(*ned, *llh0), g.ecef_from_ned(ned, llh0, degrees=True)),
+        (pm.ned2geodetic(*ned, *llh0), g.geodetic_from_ned(ned, llh0, degrees=True)),
+        (pm.enu2aer(*enu), aer),
+        (pm.aer2enu(*aer), g.enu_from_aer(aer, degrees=True)),
+        (pm.aer2geodetic(*aer, *llh0), g.geodetic_from_aer(aer, llh0, degrees=True)),
+        (pm.aer2ecef(*aer, *llh0), g.ecef_from_aer(aer, llh0, degrees=True)),
+        (pm.ecef2aer(*p, *llh0), g.aer_from_ecef(p, llh0, degrees=True)),
+        (pm.enu2aer(*enu, deg=False), g.aer_from_enu(enu)),
+        (
+            pm.geodetic2ecef(*llh, ell=pm.Ellipsoid.from_name("grs80")),
+            g.ecef_from_geodetic(llh, degrees=True, ellipsoid=g.ELLIPSOIDS["grs80"]),
+        ),
+    ]
+    for theirs, ours in pairs:
+        assert np.allclose(np.asarray(theirs, dtype=float), ours, rtol=0, atol=1e-6)
+    assert g.ELLIPSOIDS["grs80"] is g.GRS80
+    for bad in ([10.0, 95.0, 5.0], [10.0, -91.0, 5.0]):
+        with pytest.raises(pk.errors.OutOfRangeError):
+            g.enu_from_aer(bad, degrees=True)
+    assert np.array_equal(pm.enu2aer(1.0, np.inf, 3.0), (0.0, 0.0, np.inf))
+    assert np.isnan(g.aer_from_enu([1.0, np.inf, 3.0])).all()
