@@ -180,17 +180,15 @@ def _interpolation_cases():
     return [
         pytest.param(X0, X1, "decoupled", id="SE3-decoupled"),
         pytest.param(P0, P1, "decoupled", id="SE2-decoupled"),
-        pytest.param(P0, P1, "screw", id="SE2-screw"),
     ]
 
 
 @pytest.mark.xfail(
     strict=True,
-    reason="groups/_derived.py and the SE(2) exp: interpolate(..., t=±inf, extrapolate=True) "
-    "warns 'invalid value encountered in multiply' (inf * 0 on the translation's chord) or 'in "
-    "sin', and the decoupled path keeps a translation of ±inf beside its NaN rotation; "
-    "docs/conventions.md promises NaN in, NaN out without warnings, whole NaN elements (SO2/SO3 "
-    "and the SE3 screw path keep it)",
+    reason="groups/_derived.py: SE3/SE2 interpolate(..., t=±inf, extrapolate=True) warns "
+    "'invalid value encountered in multiply' (inf * 0 on the translation's chord) and keeps a "
+    "translation of ±inf beside its NaN rotation; docs/conventions.md promises NaN in, NaN out "
+    "without warnings, whole NaN elements (SO2/SO3 and the SE3 screw path keep it)",
 )
 @pytest.mark.parametrize("t", [np.inf, -np.inf])
 @pytest.mark.parametrize(("A", "B", "method"), _interpolation_cases())
@@ -224,9 +222,6 @@ def test_interpolate_quiet_paths_at_a_non_finite_t(t):
 
 _INF_T = pk.SE3.from_translation([np.inf, 0.0, 0.0])  # a translation given on its own stays inf
 _WARNING_CASES = {
-    "SE2.exp": lambda: pk.SE2.exp([np.inf, 1.0, 2.0]),
-    "SE2.jac_right": lambda: pk.SE2.jac_right([np.inf, 1.0, 2.0]),
-    "SE2.jac_left_inv": lambda: pk.SE2.jac_left_inv([np.inf, 1.0, 2.0]),
     "SE3.interpolate": lambda: _INF_T.interpolate(pk.SE3.rx(0.1), 0.5),
     "SE3.compose_uncertain-cov": lambda: pk.SE3.rx(0.3).compose_uncertain(
         np.eye(6) * np.inf, pk.SE3.rx(0.1), np.eye(6) * 0.01
@@ -236,12 +231,11 @@ _WARNING_CASES = {
 
 @pytest.mark.xfail(
     strict=True,
-    reason="ops/groups: SE(2) exp and Jacobians of an infinite angle (np.sin(inf)), SE3 "
-    "interpolate of a pose with an infinite translation (inf - inf) and compose_uncertain of an "
-    "infinite covariance (inf * 0) raise RuntimeWarning 'invalid value encountered'; "
-    "docs/conventions.md promises NaN in, NaN out without warnings (SE3.exp, SO3.exp, the SE3 "
-    "Jacobians and X.log() are quiet). Only elementwise cases here: matmul's warnings depend on "
-    "the BLAS",
+    reason="ops/groups: SE3 interpolate of a pose with an infinite translation (inf - inf) and "
+    "compose_uncertain of an infinite covariance (inf * 0) raise RuntimeWarning 'invalid value "
+    "encountered'; docs/conventions.md promises NaN in, NaN out without warnings (SE3.exp, "
+    "SO3.exp, the SE3 Jacobians and X.log() are quiet). Only IEEE-invalid elementwise cases "
+    "here: matmul's warnings depend on the BLAS, np.sin(inf)'s on the SIMD library",
 )
 @pytest.mark.parametrize("name", list(_WARNING_CASES))
 def test_infinite_input_gives_nan_without_warnings(name):
