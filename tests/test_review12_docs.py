@@ -578,3 +578,37 @@ def test_migrating_rows_pymap3d():
             g.enu_from_aer(bad, degrees=True)
     assert np.array_equal(pm.enu2aer(1.0, np.inf, 3.0), (0.0, 0.0, np.inf))
     assert np.isnan(g.aer_from_enu([1.0, np.inf, 3.0])).all()
+
+
+_BOOL_SHAPES = {
+    "SO3.identity(True)": lambda: pk.SO3.identity(True),
+    "SO3.random(True)": lambda: pk.SO3.random(True, rng=1),
+    "SE3.identity((2, True))": lambda: pk.SE3.identity((2, True)),
+    "reshape(True, 3)": lambda: pk.SO3.random(3, rng=1).reshape(True, 3),
+    "random_q(size=True)": lambda: pk.puma560().random_q(rng=0, size=True),
+}
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="groups/_base.batch_shape (and random_q's size): a Python bool is taken as the batch "
+    "size 1 (or 0); docs/rotations.md says a batch shape is an int or a tuple of ints and "
+    "anything else a TypeError, numpy's np.zeros(True) refuses it, np.True_ is refused, and "
+    "rng=True is refused for the same reason (numpy would read it as 1)",
+)
+@pytest.mark.parametrize("name", list(_BOOL_SHAPES))
+def test_a_bool_is_not_a_batch_shape(name):
+    with pytest.raises(TypeError):
+        _BOOL_SHAPES[name]()
+
+
+def test_batch_shapes_numpy_ints_and_refusals():
+    # the rest of the rule holds: numpy integers and lists pass, floats, strings and np.True_
+    # are TypeErrors, negative sizes InputErrors
+    assert pk.SO3.identity(np.int64(3)).shape == (3,)
+    assert pk.SE2.identity([2, 3]).shape == (2, 3)
+    for bad in (2.0, (2, 1.5), "3", np.True_):
+        with pytest.raises(TypeError):
+            pk.SO3.identity(bad)
+    with pytest.raises(pk.InputError):
+        pk.SE3.random(-1)
