@@ -157,7 +157,13 @@ def _orthonormality(R: Any, atol: float, err: Any, ok: Any) -> None:
 
 
 def rotate(R: np.ndarray, p: np.ndarray, translate: bool = False) -> np.ndarray | None:
-    """``R p`` for ``R (..., 3, 3)``, or ``R p + t`` for ``X (..., 4, 4)`` with ``translate``."""
+    """``R p`` for ``R (..., 3, 3)``, or ``R p + t`` for ``X (..., 4, 4)`` with ``translate``;
+    None for shapes the loops do not take (the numpy path serves them, or says what is wrong):
+    points not ``(..., 3)``, fewer than 3 rows or 3 (``translate``: 4) columns, a batch of
+    matrices that are not square."""
+    rows, cols = R.shape[-2:] if R.ndim >= 2 else (0, 0)
+    if p.shape[-1:] != (3,) or rows < 3 or cols < 3 + translate:
+        return None
     if R.ndim == 2:  # one matrix for all points: the specialised loop, no reshaping of R
         out = np.empty(p.shape)
         m = R if R.flags.c_contiguous and R.dtype == np.float64 else np.ascontiguousarray(R, float)
@@ -165,7 +171,7 @@ def rotate(R: np.ndarray, p: np.ndarray, translate: bool = False) -> np.ndarray 
         (_rotate_one if par is None else par.rotate_one)(m, as_flat(p), translate, out.reshape(-1))
         return out
     batch = common_batch(R, p, 2, 1)
-    if batch is None:
+    if batch is None or rows != cols:
         return None
     k = R.shape[-1]
     out = np.empty(batch + (3,))
@@ -186,8 +192,10 @@ def compose(A: np.ndarray, B: np.ndarray) -> np.ndarray | None:
     """``A B`` for stacks ``(..., k, k)`` of equal batch shapes or one a single element;
     None for other broadcasting (numpy serves)."""
     batch = common_batch(A, B, 2, 2)
-    if batch is None or A.shape[-2:] != B.shape[-2:]:
+    if batch is None or A.shape[-2:] != B.shape[-2:] or A.shape[-1] != A.shape[-2]:
         return None
+    if np.result_type(A.dtype, B.dtype) != np.float64:
+        return None  # numpy's matmul keeps int, float32, bool and object products as they are
     k = A.shape[-1]
     out = np.empty(batch + (k, k))
     Af = np.ascontiguousarray(A, dtype=np.float64).reshape(-1, k, k)
@@ -198,15 +206,20 @@ def compose(A: np.ndarray, B: np.ndarray) -> np.ndarray | None:
     return out
 
 
-def se3_inverse(X: np.ndarray) -> np.ndarray:
-    """The inverses of rigid transforms ``(..., 4, 4)``."""
+def se3_inverse(X: np.ndarray) -> np.ndarray | None:
+    """The inverses of rigid transforms ``(..., 4, 4)``; None for another shape."""
+    if X.shape[-2:] != (4, 4):
+        return None
     out = np.empty(X.shape)
     _se3_inverse(np.ascontiguousarray(X, dtype=np.float64).reshape(-1, 4, 4), out.reshape(-1, 4, 4))
     return out
 
 
-def orthonormality(R: np.ndarray, atol: float) -> tuple[np.ndarray, np.ndarray]:
-    """``max |RᵀR − I|`` and ``(error ≤ atol) & (det R > 0)``, both ``(...)``."""
+def orthonormality(R: np.ndarray, atol: float) -> tuple[np.ndarray, np.ndarray] | None:
+    """``max |RᵀR − I|`` and ``(error ≤ atol) & (det R > 0)``, both ``(...)``; None for
+    matrices that are not 3x3 (the loop would write out of bounds)."""
+    if R.shape[-2:] != (3, 3):
+        return None
     err = np.empty(R.shape[:-2])
     ok = np.empty(R.shape[:-2], dtype=np.bool_)
     _orthonormality(as_rows(R, 9), atol, err.reshape(-1), ok.reshape(-1))

@@ -63,15 +63,19 @@ def _se3_log(X: Any, out: Any) -> None:
             o[j] = v[j]
 
 
-def se3_exp(xi: np.ndarray) -> np.ndarray:
-    """``exp`` of twists ``(..., 6)`` -> ``(..., 4, 4)``."""
+def se3_exp(xi: np.ndarray) -> np.ndarray | None:
+    """``exp`` of twists ``(..., 6)`` -> ``(..., 4, 4)``; None for another shape (numpy serves)."""
+    if xi.shape[-1:] != (6,):
+        return None
     out = np.empty(xi.shape[:-1] + (4, 4))
     _se3_exp(np.ascontiguousarray(xi, dtype=np.float64).reshape(-1, 6), out.reshape(-1, 16))
     return out
 
 
-def se3_log(X: np.ndarray) -> np.ndarray:
-    """``log`` of transforms ``(..., 4, 4)`` -> twists ``(..., 6)``."""
+def se3_log(X: np.ndarray) -> np.ndarray | None:
+    """``log`` of transforms ``(..., 4, 4)`` -> twists ``(..., 6)``; None for another shape."""
+    if X.shape[-2:] != (4, 4):
+        return None
     out = np.empty(X.shape[:-2] + (6,))
     _se3_log(np.ascontiguousarray(X, dtype=np.float64).reshape(-1, 16), out.reshape(-1, 6))
     return out

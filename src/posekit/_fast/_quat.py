@@ -165,30 +165,39 @@ def _unit4(v: Any, out: Any, norms: Any) -> None:
             out[i, 0], out[i, 1], out[i, 2], out[i, 3], norms[i] = w, x, y, z, n
 
 
-def matrix_from_quat(q: np.ndarray) -> np.ndarray:
-    """Unit quaternions ``(..., 4)`` -> matrices ``(..., 3, 3)``."""
+def matrix_from_quat(q: np.ndarray) -> np.ndarray | None:
+    """Unit quaternions ``(..., 4)`` -> matrices ``(..., 3, 3)``; None for another shape."""
+    if q.shape[-1:] != (4,):
+        return None  # the numpy path says what is wrong (the loop would write out of bounds)
     out = np.empty(q.shape[:-1] + (3, 3))
     _matrix_from_quat(as_rows(q, 4), out.reshape(-1, 9))
     return out
 
 
-def matrix_from_any_quat(q: np.ndarray) -> tuple[np.ndarray, int]:
+def matrix_from_any_quat(q: np.ndarray) -> tuple[np.ndarray, int] | None:
     """Quaternions of any norm ``(..., 4)`` -> matrices ``(..., 3, 3)`` and the count of zero
-    quaternions (their rows NaN)."""
+    quaternions (their rows NaN); None for another shape."""
+    if q.shape[-1:] != (4,):
+        return None
     out = np.empty(q.shape[:-1] + (3, 3))
     zeros = _matrix_from_any_quat(as_rows(q, 4), out.reshape(-1, 9))
     return out, zeros
 
 
-def quat_from_matrix(R: np.ndarray) -> np.ndarray:
-    """Rotation matrices ``(..., 3, 3)`` -> quaternions ``(..., 4)``."""
+def quat_from_matrix(R: np.ndarray) -> np.ndarray | None:
+    """Rotation matrices ``(..., 3, 3)`` -> quaternions ``(..., 4)``; None for another shape."""
+    if R.shape[-2:] != (3, 3):
+        return None
     out = np.empty(R.shape[:-2] + (4,))
     _quat_from_matrix(as_rows(R, 9), out_rows(out, 4))
     return out
 
 
-def canonical_quat_from_matrix(R: np.ndarray) -> np.ndarray:
-    """Rotation matrices ``(..., 3, 3)`` -> quaternions of canonical sign ``(..., 4)``."""
+def canonical_quat_from_matrix(R: np.ndarray) -> np.ndarray | None:
+    """Rotation matrices ``(..., 3, 3)`` -> quaternions of canonical sign ``(..., 4)``; None
+    for another shape."""
+    if R.shape[-2:] != (3, 3):
+        return None
     out = np.empty(R.shape[:-2] + (4,))
     _canonical_quat_from_matrix(as_rows(R, 9), out_rows(out, 4))
     return out
@@ -228,15 +237,20 @@ def quat_multiply_(a: np.ndarray, b: np.ndarray) -> np.ndarray | None:
     return out
 
 
-def canonical(q: np.ndarray) -> np.ndarray:
-    """Quaternions ``(..., 4)`` times their canonical sign."""
+def canonical(q: np.ndarray) -> np.ndarray | None:
+    """Quaternions ``(..., 4)`` times their canonical sign; None for another shape."""
+    if q.shape[-1:] != (4,):
+        return None
     out = np.empty(q.shape)
     _canonical(as_rows(q, 4), out_rows(out, 4))
     return out
 
 
-def unit(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Rows ``(..., k)`` over their norms, and the norms ``(...)``."""
+def unit(v: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+    """Rows ``(..., k)`` over their norms, and the norms ``(...)``; None where ``v`` is not
+    float64 (the numpy path keeps float32's dtype) or has no rows of at least one entry."""
+    if v.dtype != np.float64 or v.ndim == 0 or v.shape[-1] == 0:
+        return None
     k = v.shape[-1]
     out, norms = np.empty(v.shape), np.empty(v.shape[:-1])
     (_unit4 if k == 4 else _unit)(as_rows(v, k), out_rows(out, k), norms.reshape(-1))

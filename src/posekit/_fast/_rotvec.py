@@ -94,8 +94,11 @@ def _rotvec_from_matrix(R: Any, out: Any) -> None:
         out[i, 0], out[i, 1], out[i, 2] = v
 
 
-def matrix_from_rotvec(v: np.ndarray) -> np.ndarray:
-    """Rotation vectors ``(..., 3)`` -> matrices ``(..., 3, 3)`` (the exponential)."""
+def matrix_from_rotvec(v: np.ndarray) -> np.ndarray | None:
+    """Rotation vectors ``(..., 3)`` -> matrices ``(..., 3, 3)`` (the exponential); None for
+    another shape (the numpy path serves it; the loop would write out of bounds)."""
+    if v.shape[-1:] != (3,):
+        return None
     out = np.empty(v.shape[:-1] + (3, 3))
     par = None if v.size < 3 * PARALLEL_AT else parallel(v.size // 3)
     if par is not None:
@@ -105,8 +108,11 @@ def matrix_from_rotvec(v: np.ndarray) -> np.ndarray:
     return out
 
 
-def rotvec_from_matrix(R: np.ndarray) -> np.ndarray:
-    """Rotation matrices ``(..., 3, 3)`` -> rotation vectors ``(..., 3)`` (the logarithm)."""
+def rotvec_from_matrix(R: np.ndarray) -> np.ndarray | None:
+    """Rotation matrices ``(..., 3, 3)`` -> rotation vectors ``(..., 3)`` (the logarithm); None
+    for another shape."""
+    if R.shape[-2:] != (3, 3):
+        return None
     out = np.empty(R.shape[:-2] + (3,))
     _rotvec_from_matrix(as_rows(R, 9), out_rows(out, 3))
     return out

@@ -148,8 +148,8 @@ def canonical(q: np.ndarray) -> np.ndarray:
         first = next((c for c in q.tolist() if c != 0), 0.0)
         return -q if first < 0 else q.copy()
     fast = kernel("canonical", q.size)
-    if fast is not None:
-        return fast(q)
+    if fast is not None and (out := fast(q)) is not None:
+        return out
     w = q[..., 0]
     if not (w == 0).any():  # the usual case: the sign of w decides (NaN: kept)
         return q * np.where(w < 0, -1.0, 1.0)[..., None]
@@ -191,8 +191,8 @@ def matrix_from_quat(q: np.ndarray) -> np.ndarray:
     if q.ndim == 1:
         return np.array(matrix_from_quat_one(*q.tolist()))
     fast = kernel("matrix_from_quat", q.size)
-    if fast is not None:
-        return fast(q)
+    if fast is not None and (out := fast(q)) is not None:
+        return out
     return blocked(
         lambda qb, out: write_matrix_from_quat(qb[..., 0], qb[..., 1], qb[..., 2], qb[..., 3], out),
         q,
@@ -216,8 +216,7 @@ def matrix_from_any_quat(q: np.ndarray) -> tuple[np.ndarray, int]:
         zero = s != s and not (w or x or y or z)
         return np.array(m).reshape(3, 3), int(zero)
     fast = kernel("matrix_from_any_quat", q.size)
-    if fast is not None:
-        out: tuple[np.ndarray, int] = fast(q)
+    if fast is not None and (out := fast(q)) is not None:
         return out
     return _any_quat_blocks(q)
 
@@ -328,8 +327,8 @@ def quat_from_matrix(R: np.ndarray) -> np.ndarray:
     if R.ndim == 2:
         return np.array(_quat_from_matrix_one(R.tolist()))
     fast = kernel("quat_from_matrix", R.size)
-    if fast is not None:
-        return fast(R)
+    if fast is not None and (out := fast(R)) is not None:
+        return out
     return blocked(write_quat_from_matrix, R, 2, (4,))
 
 
@@ -338,8 +337,7 @@ def canonical_quat_from_matrix(R: np.ndarray) -> np.ndarray:
     ``(..., 3, 3)`` -> ``(..., 4)``, ``w > 0``; at ``w = 0`` the first non-zero of x, y, z > 0."""
     R = np.asarray(R, dtype=np.float64)
     fast = kernel("canonical_quat_from_matrix", R.size) if R.ndim > 2 else None
-    if fast is not None:
-        out: np.ndarray = fast(R)
+    if fast is not None and (out := fast(R)) is not None:
         return out
     return canonical(quat_from_matrix(R))
 

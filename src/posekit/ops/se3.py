@@ -83,8 +83,8 @@ def inverse(X_AB: np.ndarray) -> np.ndarray:
     if X_AB.ndim == 2:
         return _inverse_one(X_AB)
     fast = kernel("se3_inverse", X_AB.size)
-    if fast is not None:
-        return fast(X_AB)
+    if fast is not None and (out := fast(X_AB)) is not None:
+        return out
     return blocked(_inverse_block, X_AB, 2, (4, 4))
 
 

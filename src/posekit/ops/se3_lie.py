@@ -117,8 +117,8 @@ def exp(xi: np.ndarray) -> np.ndarray:
     if xi.ndim == 1:
         return _exp_one(xi.tolist())
     fast = kernel("se3_exp", xi.size)
-    if fast is not None:
-        return fast(xi)
+    if fast is not None and (out := fast(xi)) is not None:
+        return out
     out = blocked(_exp_block, xi, 1, (4, 4))
     # non-finite input, or |ω| > 1e154 where θ² overflows (R is right there, t is not): all NaN
     bad = ~np.isfinite(xi).all(axis=-1) | np.isnan(out[..., :3, 3]).any(axis=-1)
@@ -167,8 +167,8 @@ def log(X: np.ndarray) -> np.ndarray:
     if X.ndim == 2:
         return _log_one(X.tolist())
     fast = kernel("se3_log", X.size)
-    if fast is not None:
-        return fast(X)
+    if fast is not None and (out := fast(X)) is not None:
+        return out
     return blocked(_log_block, X, 2, (6,))
 
 

@@ -185,8 +185,8 @@ def orthonormality_error(R: np.ndarray) -> np.ndarray:
     if R.ndim == 2:
         return np.float64(orthonormality_error_and_det_one(R.tolist())[0])
     fast = kernel("orthonormality", R.size)
-    if fast is not None:
-        return fast(R, 0.0)[0]
+    if fast is not None and (out := fast(R, 0.0)) is not None:
+        return out[0]
     with np.errstate(over="ignore", invalid="ignore"):
         E = np.matmul(np.swapaxes(R, -1, -2), R)
         E[..., (0, 1, 2), (0, 1, 2)] -= 1.0
@@ -204,8 +204,8 @@ def is_rotation(R: np.ndarray, atol: float = DEFAULT_ATOL) -> np.ndarray:
     R = np.asarray(R, dtype=np.float64)
     if R.ndim > 2:
         fast = kernel("orthonormality", R.size)
-        if fast is not None:
-            return fast(R, float(atol))[1]
+        if fast is not None and (out := fast(R, float(atol))) is not None:
+            return out[1]
     with np.errstate(invalid="ignore"):
         return (orthonormality_error(R) <= atol) & (np.linalg.det(R) > 0)
 
@@ -293,8 +293,8 @@ def matrix_from_rotvec(v: np.ndarray) -> np.ndarray:
     if v.ndim == 1:
         return np.array(_matrix_from_rotvec_one(*v.tolist())).reshape(3, 3)
     fast = kernel("matrix_from_rotvec", v.size)
-    if fast is not None:
-        return fast(v)
+    if fast is not None and (out := fast(v)) is not None:
+        return out
     return blocked(_matrix_from_rotvec_block, v, 1, (3, 3))
 
 
@@ -372,8 +372,8 @@ def rotvec_from_matrix(R: np.ndarray) -> np.ndarray:
     if R.ndim == 2:
         return np.array(rotvec_from_matrix_one(R.tolist()))
     fast = kernel("rotvec_from_matrix", R.size)
-    if fast is not None:
-        return fast(R)
+    if fast is not None and (out := fast(R)) is not None:
+        return out
     return blocked(_rotvec_from_matrix_block, R, 2, (3,))
 
 

@@ -53,8 +53,8 @@ def unit(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         m = math.hypot(*s1)
         return np.array([x / m for x in s1]), np.float64(n)
     fast = kernel("unit", v.size)
-    if fast is not None:
-        return fast(v)
+    if fast is not None and (out := fast(v)) is not None:
+        return out
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
         n = np.sqrt(np.einsum("...i,...i->...", v, v))
         d = v / n[..., None]

@@ -1,0 +1,166 @@
+"""Review 12 (revfast): the compiled extra never changes an answer of the ops kernels.
+
+Each check runs the numpy path (``posekit._fast.disable()``) and the compiled path in one
+process (tests/fast_helpers.py) and asks for the same outcome: the same exception type and
+message, or the same dtype, shape and values.
+"""
+
+import json
+import subprocess
+import sys
+import textwrap
+
+import numpy as np
+import pytest
+
+from fast_helpers import both, compiled_kernels
+from posekit.ops import quat, se3, so3, vec
+
+compiled = compiled_kernels("compose", "unit", "orthonormality")
+
+#: Calls with a trailing shape the compiled loops do not take. Before review 12 the wrappers
+#: reshaped them to rows of the expected length and looped over those: garbage finite numbers
+#: where numpy raises, or writes past the output (glibc aborted the process: "double free or
+#: corruption", "corrupted size vs. prev_size"). So they run in a child process.
+WRONG_SHAPES = [
+    "quat.canonical(rng.normal(size=(700, 3)))",
+    "quat.canonical(rng.normal(size=(704, 5)))",
+    "quat.matrix_from_quat(rng.normal(size=(704, 3)))",
+    "quat.matrix_from_quat(rng.normal(size=(700, 5)))",
+    "quat.matrix_from_any_quat(rng.normal(size=(704, 3)))",
+    "quat.matrix_from_any_quat(rng.normal(size=(700, 5)))",
+    "quat.quat_from_matrix(np.tile(np.eye(4), (306, 1, 1)))",
+    "quat.quat_from_matrix(rng.normal(size=(306, 3, 4)))",
+    "quat.canonical_quat_from_matrix(np.tile(np.eye(4), (306, 1, 1)))",
+    "so3.exp(rng.normal(size=(700, 2)))",
+    "so3.log(np.tile(np.eye(4), (306, 1, 1)))",
+    "so3.log(rng.normal(size=(306, 3, 4)))",
+    "so3.orthonormality_error(np.tile(np.eye(4), (306, 1, 1)))",
+    "so3.is_rotation(np.tile(np.eye(4), (306, 1, 1)))",
+    "so3.is_rotation(np.tile(np.eye(2), (1000, 1, 1)))",
+    "so3.compose(rng.normal(size=(256, 3, 4)), rng.normal(size=(256, 3, 4)))",
+    "so3.compose(rng.normal(size=(256, 4, 3)), rng.normal(size=(256, 4, 3)))",
+    "so3.apply(so3.exp(rng.normal(size=(300, 3))), rng.normal(size=(300, 4)))",
+    "so3.apply(so3.exp(rng.normal(size=(300, 3))), rng.normal(size=(300, 2)))",
+    "so3.apply(np.eye(3), rng.normal(size=(702, 4)))",
+    "so3.apply(rng.normal(size=(300, 3, 4)), rng.normal(size=(300, 4)))",
+    "se3.apply(np.eye(4), rng.normal(size=(702, 4)))",
+    "se3.apply(np.eye(3), rng.normal(size=(700, 3)))",
+    "se3.apply(np.tile(np.eye(4), (300, 1, 1)), rng.normal(size=(300, 4)))",
+    "se3.apply(np.tile(np.eye(3), (300, 1, 1)), rng.normal(size=(300, 3)))",
+    "se3.apply_vectors(np.eye(4), rng.normal(size=(700, 4)))",
+    "se3.apply_vectors(np.tile(np.eye(4), (300, 1, 1)), rng.normal(size=(300, 2)))",
+    "se3.inverse(np.tile(np.eye(3), (320, 1, 1)))",
+    "se3.inverse(rng.normal(size=(320, 3, 4)))",
+    "se3_lie.exp(rng.normal(size=(700, 5)))",
+    "se3_lie.log(np.tile(np.eye(3), (320, 1, 1)))",
+    "se3_lie.log(np.tile(np.eye(5), (320, 1, 1)))",
+]
+
+_CHILD = textwrap.dedent(
+    """
+    import json, sys
+    import numpy as np
+    from posekit import _fast
+    from posekit.ops import quat, se3, se3_lie, so3
+
+    assert _fast.load()
+    report = []
+    for expr in json.loads(sys.argv[1]):
+        seen = []
+        for off in (True, False):
+            (_fast.disable if off else _fast.enable)()
+            rng = np.random.default_rng(7)
+            try:
+                r = eval(expr)
+                r = np.asarray(r[0] if isinstance(r, tuple) else r)
+                seen.append(["ok", str(r.dtype), list(r.shape), r.tolist()])
+            except Exception as exc:
+                seen.append([type(exc).__name__, str(exc)])
+        report.append([expr, *seen])
+        print(expr, file=sys.stderr, flush=True)  # the last call before a crash
+    print(json.dumps(report))
+    """
+)
+
+
+def _same(ref, got):
+    """Equal outcomes: the same error and message, or the same dtype, shape and values (to
+    2 ulp of the largest entry: the loops and numpy's products may round differently)."""
+    if ref[0] != "ok" or got[0] != "ok":
+        return ref == got
+    if ref[1:3] != got[1:3]:
+        return False
+    a, b = np.asarray(ref[3], dtype=float), np.asarray(got[3], dtype=float)
+    if a.size == 0:
+        return True
+    tol = 2 * np.spacing(np.nanmax(np.abs(a)))
+    return bool(np.array_equal(np.isnan(a), np.isnan(b)) and np.nanmax(np.abs(a - b)) <= tol)
+
+
+def test_shapes_the_loops_do_not_take_go_to_numpy_whole():
+    """Every wrong trailing shape: the compiled path's outcome is the numpy path's (before:
+    heap corruption, or finite garbage where numpy raised)."""
+    run = subprocess.run(
+        [sys.executable, "-c", _CHILD, json.dumps(WRONG_SHAPES)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert run.returncode == 0, run.stderr[-2000:]
+    report = json.loads(run.stdout)
+    assert [r[0] for r in report] == WRONG_SHAPES
+    differ = [(expr, ref[:3], got[:3]) for expr, ref, got in report if not _same(ref, got)]
+    assert not differ
+
+
+def test_compose_keeps_numpy_dtypes_on_the_compiled_path():
+    """``so3.compose`` / ``se3.compose`` of int or float32 stacks: numpy's matmul keeps the
+    dtype; the compiled loop gave float64 (so a call's dtype hung on whether another call had
+    loaded numba before). Mixed with float64 both give float64, the same values."""
+    R = np.tile(np.eye(3, dtype=np.int64), (300, 1, 1))
+    X = np.tile(np.eye(4), (300, 1, 1)).astype(np.float32)
+    for f, a, b in [
+        (so3.compose, R, np.eye(3, dtype=np.int64)),
+        (so3.compose, R.astype(np.float32), R.astype(np.float32)),
+        (se3.compose, X, np.eye(4, dtype=np.float32)),
+        (so3.compose, R.astype(bool), R.astype(bool)),
+        (so3.compose, R.astype(np.float32), np.eye(3)),
+        (se3.compose, np.eye(4), X),
+    ]:
+        ref, got = both(f, a, b)
+        assert got.dtype == ref.dtype == np.result_type(a, b)
+        assert got.shape == ref.shape
+        np.testing.assert_array_equal(got, ref)
+
+
+def test_unit_keeps_float32_on_the_compiled_path():
+    """``vec.unit`` of float32 rows: float32 on both paths (the loop gave float64)."""
+    v = np.random.default_rng(3).normal(size=(700, 4)).astype(np.float32)
+    (d_ref, n_ref), (d, n) = both(vec.unit, v)
+    assert d.dtype == d_ref.dtype == np.float32 and n.dtype == n_ref.dtype == np.float32
+    np.testing.assert_array_equal(d, d_ref)
+    np.testing.assert_array_equal(n, n_ref)
+
+
+@pytest.mark.parametrize("k", [1, 2, 3, 4, 7])
+def test_unit_rows_of_any_length(k):
+    """Rows of any length ``k``: the same shapes and values."""
+    v = np.random.default_rng(k).normal(size=(600, k))
+    (d_ref, n_ref), (d, n) = both(vec.unit, v)
+    assert d.shape == d_ref.shape and n.shape == n_ref.shape
+    np.testing.assert_allclose(d, d_ref, rtol=0, atol=4e-16, equal_nan=True)
+    np.testing.assert_allclose(n, n_ref, rtol=4e-16, atol=0)
+
+
+def test_apply_of_one_matrix_with_extra_columns():
+    """One ``(3, 4)`` or ``(4, 4)`` matrix for all points: its first three columns (and with
+    translation its fourth), on both paths; ``quat`` kernels of the right shape unchanged."""
+    rng = np.random.default_rng(5)
+    p = rng.normal(size=(800, 3))
+    M = rng.normal(size=(3, 4))
+    for f in (so3.apply, se3.apply, se3.apply_vectors):
+        ref, got = both(f, M, p)
+        np.testing.assert_allclose(got, ref, rtol=0, atol=1e-14)
+    ref, got = both(quat.matrix_from_quat, quat.normalize(rng.normal(size=(800, 4))))
+    np.testing.assert_allclose(got, ref, rtol=0, atol=1e-15)
