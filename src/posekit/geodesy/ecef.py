@@ -145,12 +145,18 @@ def ecef_from_geodetic(
     except LatitudeError as exc:  # say which point (the blocks do not know their offset)
         if g.ndim < 2 or exc.index is not None:
             raise
-        outside = np.isfinite(g[..., 0]) & (
-            np.abs(g[..., 0]) > (90.0 if degrees else 0.5 * math.pi)
-        )
-        index = first_index(outside)
-        msg = _latitude_message(exc.value, degrees, index)
-        raise LatitudeError(msg, value=exc.value, degrees=degrees, index=index) from None
+        raise latitude_error_in(g, degrees) from None
+
+
+def latitude_error_in(g: np.ndarray, degrees: bool) -> LatitudeError:
+    """The refusal of the first finite latitude beyond ±90° of the batch ``g (..., 3)``, named
+    by its index in ``g`` (a block's or a left-out subset's own index would name another
+    point)."""
+    outside = np.isfinite(g[..., 0]) & (np.abs(g[..., 0]) > (90.0 if degrees else 0.5 * math.pi))
+    index = first_index(outside)
+    bad = float(g[index][0])
+    msg = _latitude_message(bad, degrees, index)
+    return LatitudeError(msg, value=bad, degrees=degrees, index=index)
 
 
 def _forward_many(g: np.ndarray, ell: Ellipsoid, degrees: bool) -> np.ndarray:

@@ -42,6 +42,7 @@ from posekit.geodesy.ecef import (
     ecef_from_geodetic,
     ecef_of_sincos,
     geodetic_from_ecef,
+    latitude_error_in,
 )
 from posekit.geodesy.ellipsoid import WGS84, Ellipsoid
 from posekit.groups import SE3
@@ -237,12 +238,15 @@ def _local_from_geodetic(
         _minus(p_ECEF, p0, out=p_ECEF)
         np.matmul(p_ECEF, R, out=out)  # (p − p0)ᵀ R = (Rᵀ (p − p0))ᵀ
 
-    fast = kernel("local_from_geodetic", g.size)
-    if fast is None:
-        return blocked(fused, g, 1, (3,), _BLOCK)
-    out, left = fast(g, ell.a, ell.e2, ell.e2m, degrees, np.ascontiguousarray(R.T), p0)
-    if left is not None:  # huge or non-finite angles, refused latitudes: the numpy path
-        out[left] = blocked(fused, g[left], 1, (3,), _BLOCK)
+    try:
+        fast = kernel("local_from_geodetic", g.size)
+        if fast is None:
+            return blocked(fused, g, 1, (3,), _BLOCK)
+        out, left = fast(g, ell.a, ell.e2, ell.e2m, degrees, np.ascontiguousarray(R.T), p0)
+        if left is not None:  # huge or non-finite angles, refused latitudes: the numpy path
+            out[left] = blocked(fused, g[left], 1, (3,), _BLOCK)
+    except LatitudeError:  # a block (or the left-out points) named its own index, not g's
+        raise latitude_error_in(g, degrees) from None
     return out
 
 
