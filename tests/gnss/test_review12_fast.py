@@ -26,8 +26,8 @@ def _epochs(n: int, m: int = 8) -> tuple[np.ndarray, np.ndarray]:
 @pytest.mark.xfail(
     strict=True,
     raises=np.linalg.LinAlgError,
-    reason="gnss/bancroft.py (the lead's): one epoch with a satellite coordinate of 1e200 m or pseudoranges "
-    "of 1e308 m (finite) overflows BᵀB to inf, and np.linalg.eigh of it raises "
+    reason="gnss/bancroft.py (the lead's): one epoch with a satellite coordinate of 1e200 m "
+    "or pseudoranges of 1e308 m (finite) overflows BᵀB to inf, and np.linalg.eigh of it raises "
     "'Eigenvalues did not converge' for the whole batch, on both paths; that epoch should fail "
     "by itself (success False with a reason, as NaN input does) or be an InputError",
 )
