@@ -164,3 +164,62 @@ def test_apply_of_one_matrix_with_extra_columns():
         np.testing.assert_allclose(got, ref, rtol=0, atol=1e-14)
     ref, got = both(quat.matrix_from_quat, quat.normalize(rng.normal(size=(800, 4))))
     np.testing.assert_allclose(got, ref, rtol=0, atol=1e-15)
+
+
+_NO_CACHE = textwrap.dedent(
+    """
+    import warnings
+    import numpy as np
+    import posekit
+    from posekit import _fast
+    from posekit.ops import so3
+
+    assert posekit.__file__.startswith(__import__("sys").argv[1]), posekit.__file__
+    v = np.random.default_rng(1).normal(size=(1000, 3))
+    with warnings.catch_warnings(record=True) as seen:
+        warnings.simplefilter("always")
+        got = so3.exp(v)
+        again = so3.exp(v)
+    assert not _fast.available()
+    _fast.disable()
+    assert np.array_equal(got, so3.exp(v)) and np.array_equal(again, got)
+    print(len(seen), seen[0].category.__name__ if seen else "", seen[0].message if seen else "")
+    """
+)
+
+
+def test_no_writable_numba_cache_falls_back_to_numpy(tmp_path):
+    """numba installed, but neither the package's ``__pycache__`` nor numba's user cache can be
+    written (a read-only install in a container; simulated as root by files named
+    ``__pycache__`` and a HOME under /dev/null): numba refuses ``cache=True`` functions with
+    RuntimeError('cannot cache function ...: no locator available'). Before review 12 every
+    batch call of posekit raised that; now the numpy path serves, with one warning that says
+    why and how to get the compiled kernels back (NUMBA_CACHE_DIR)."""
+    import shutil
+
+    import posekit
+
+    src = tmp_path / "site"
+    shutil.copytree(
+        posekit.__path__[0], src / "posekit", ignore=shutil.ignore_patterns("__pycache__")
+    )
+    for d in [src / "posekit", *(p for p in (src / "posekit").rglob("*") if p.is_dir())]:
+        (d / "__pycache__").write_text("")  # not a directory: no in-tree cache, no .pyc
+    env = {
+        "PATH": "/usr/bin:/bin",
+        "PYTHONPATH": str(src),
+        "HOME": "/dev/null",
+        "XDG_CACHE_HOME": "/dev/null/cache",
+    }
+    run = subprocess.run(
+        [sys.executable, "-c", _NO_CACHE, str(src)],
+        capture_output=True,
+        text=True,
+        env=env,
+        cwd=tmp_path,
+        timeout=300,
+    )
+    assert run.returncode == 0, run.stderr[-2000:]
+    count, category, message = run.stdout.strip().split(" ", 2)
+    assert (count, category) == ("1", "RuntimeWarning")
+    assert "cannot cache function" in message and "NUMBA_CACHE_DIR" in message

@@ -13,6 +13,7 @@ path's own source) inside plain loops; single-element calls never come here.
 from __future__ import annotations
 
 import os
+import warnings
 from collections.abc import Callable
 from typing import Any
 
@@ -41,14 +42,26 @@ def kernel(name: str, size: int = LOAD_AT) -> Callable[..., Any] | None:
 
 def load() -> dict[str, Callable[..., Any]]:
     """Import the compiled kernels now (numba's disk cache; a compile only on the first run
-    after an install or a change); ``{}`` where numba is missing."""
+    after an install or a change); ``{}`` where numba is missing, or (with a warning) where
+    numba finds no writable cache directory for them."""
     global _KERNELS
     if _KERNELS is not None:
         return _KERNELS
+    if _STATE["failed"]:
+        return {}
     try:
         from posekit._fast import _kernels
     except ImportError:  # numba missing (or too old for this numpy): the numpy path
         _STATE["failed"] = True
+        return {}
+    except RuntimeError as exc:  # numba: "cannot cache function ...: no locator available"
+        _STATE["failed"] = True  # (neither __pycache__ nor numba's user cache is writable)
+        warnings.warn(
+            f"posekit[fast]: the compiled kernels are off in this process ({exc}); the numpy "
+            "path serves every call. Set NUMBA_CACHE_DIR to a writable directory to use them.",
+            RuntimeWarning,
+            stacklevel=2,
+        )
         return {}
     _KERNELS = _kernels.KERNELS
     return _KERNELS
