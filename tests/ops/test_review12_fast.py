@@ -13,7 +13,8 @@ import textwrap
 import numpy as np
 import pytest
 
-from fast_helpers import both, compiled_kernels
+from fast_helpers import both, compiled_kernels, on_path
+from posekit.errors import InputError
 from posekit.ops import quat, se3, so3, vec
 
 compiled = compiled_kernels("compose", "unit", "orthonormality")
@@ -223,3 +224,38 @@ def test_no_writable_numba_cache_falls_back_to_numpy(tmp_path):
     count, category, message = run.stdout.strip().split(" ", 2)
     assert (count, category) == ("1", "RuntimeWarning")
     assert "cannot cache function" in message and "NUMBA_CACHE_DIR" in message
+
+
+_REFUSED = [  # (kernel, its argument's shape, what the message says was expected)
+    ("so3.exp", (700, 4), "rotation vectors of shape (..., 3)"),
+    ("so3.exp", (4,), "rotation vectors of shape (..., 3)"),
+    ("so3.matrix_from_rotvec", (700, 5), "rotation vectors of shape (..., 3)"),
+    ("quat.matrix_from_quat", (700, 5), "quaternions of shape (..., 4)"),
+    ("quat.matrix_from_quat", (5,), "quaternions of shape (..., 4)"),
+    ("quat.matrix_from_any_quat", (700, 5), "quaternions of shape (..., 4)"),
+    ("quat.matrix_from_any_quat", (5,), "quaternions of shape (..., 4)"),
+    ("quat.canonical", (704, 5), "quaternions of shape (..., 4)"),
+    ("quat.canonical", (700, 3), "quaternions of shape (..., 4)"),
+    ("quat.canonical", (3,), "quaternions of shape (..., 4)"),
+    ("se3_lie.exp", (700, 7), "twists of shape (..., 6)"),
+    ("se3_lie.exp", (7,), "twists of shape (..., 6)"),
+    ("se3_lie.log", (320, 5, 5), "transforms of shape (..., 4, 4)"),
+]
+
+
+@pytest.mark.parametrize("path", ["numpy", "compiled"])
+@pytest.mark.parametrize("name, shape, expected", _REFUSED)
+def test_wrong_trailing_shapes_are_refused_by_name(path, name, shape, expected):
+    """Public ops kernels given the wrong trailing length: an InputError saying what was
+    expected and what came, on both paths. Before review 12 the numpy path (and so, since the
+    fix above, the compiled one) returned finite numbers from the leading entries: so3.exp of
+    (n, 4) rows used the first three, matrix_from_quat of a 5-vector took the fifth as its
+    scale, canonical flipped 3- and 5-vectors, se3 log of 5x5 read a 4x4 corner."""
+    from posekit.ops import se3_lie
+
+    module, fn = name.split(".")
+    f = getattr({"so3": so3, "quat": quat, "se3_lie": se3_lie}[module], fn)
+    x = np.random.default_rng(0).normal(size=shape)
+    with pytest.raises(InputError) as info:
+        on_path(path, f, x)
+    assert f"expected {expected}, got shape {shape}" in str(info.value)

@@ -112,6 +112,12 @@ def _rows(x: Any, k: int, name: str) -> np.ndarray:
     return a
 
 
+def _check_quats(q: np.ndarray) -> None:
+    """``InputError`` unless ``q`` is ``(..., 4)`` (the batch kernels would read other rows)."""
+    if q.shape[-1:] != (4,):
+        raise InputError(f"expected quaternions of shape (..., 4), got shape {q.shape}")
+
+
 def _quats(q: Any) -> np.ndarray:
     return _rows(q, 4, "quaternions")
 
@@ -144,9 +150,10 @@ def canonical(q: np.ndarray) -> np.ndarray:
     Deterministic, so equal rotations give equal quaternions (up to rounding).
     """
     q = np.asarray(q, dtype=np.float64)
-    if q.ndim == 1:
+    if q.shape == (4,):
         first = next((c for c in q.tolist() if c != 0), 0.0)
         return -q if first < 0 else q.copy()
+    _check_quats(q)
     fast = kernel("canonical", q.size)
     if fast is not None and (out := fast(q)) is not None:
         return out
@@ -188,8 +195,9 @@ def rotate(q: np.ndarray, p: np.ndarray) -> np.ndarray:
 def matrix_from_quat(q: np.ndarray) -> np.ndarray:
     """Unit ``(..., 4)`` -> ``(..., 3, 3)`` (the standard expansion of ``q (0 + p) q⁻¹``)."""
     q = np.asarray(q, dtype=np.float64)
-    if q.ndim == 1:
+    if q.shape == (4,):
         return np.array(matrix_from_quat_one(*q.tolist()))
+    _check_quats(q)
     fast = kernel("matrix_from_quat", q.size)
     if fast is not None and (out := fast(q)) is not None:
         return out
@@ -210,11 +218,12 @@ def matrix_from_any_quat(q: np.ndarray) -> tuple[np.ndarray, int]:
     ``|q|`` leaves ``[1e-146, 1e146]``). NaN or inf in: a NaN matrix.
     """
     q = np.asarray(q, dtype=np.float64)
-    if q.ndim == 1:
+    if q.shape == (4,):
         w, x, y, z, s = quat_scale(*q.tolist())
         m = matrix_from_quat9(w, x, y, z, s)
         zero = s != s and not (w or x or y or z)
         return np.array(m).reshape(3, 3), int(zero)
+    _check_quats(q)
     fast = kernel("matrix_from_any_quat", q.size)
     if fast is not None and (out := fast(q)) is not None:
         return out

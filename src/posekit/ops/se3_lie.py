@@ -26,6 +26,7 @@ import numpy as np
 
 from posekit._array import blocked
 from posekit._fast import kernel
+from posekit.errors import InputError
 from posekit.ops import _lie_coeffs as cf
 from posekit.ops import so3, so3_lie
 from posekit.ops._scalar_lie import se3_exp12, se3_log6
@@ -114,8 +115,10 @@ def _exp_one(xi: list[float]) -> np.ndarray:
 def exp(xi: np.ndarray) -> np.ndarray:
     """``exp(ξ)``: twists ``(ω, v) (..., 6)`` -> transforms ``(..., 4, 4)``; NaN in, NaN out."""
     xi = np.asarray(xi, dtype=np.float64)
-    if xi.ndim == 1:
+    if xi.shape == (6,):
         return _exp_one(xi.tolist())
+    if xi.shape[-1:] != (6,):
+        raise InputError(f"expected twists of shape (..., 6), got shape {xi.shape}")
     fast = kernel("se3_exp", xi.size)
     if fast is not None and (out := fast(xi)) is not None:
         return out
@@ -166,6 +169,8 @@ def log(X: np.ndarray) -> np.ndarray:
     X = np.asarray(X, dtype=np.float64)
     if X.ndim == 2:
         return _log_one(X.tolist())
+    if X.shape[-1:] != (4,) or X.shape[-2:-1] not in ((3,), (4,)):  # (3, 4): the top rows
+        raise InputError(f"expected transforms of shape (..., 4, 4), got shape {X.shape}")
     fast = kernel("se3_log", X.size)
     if fast is not None and (out := fast(X)) is not None:
         return out

@@ -15,6 +15,7 @@ import numpy as np
 from posekit._array import BLOCK, EPS, blocked
 from posekit._cores import all_idle
 from posekit._fast import kernel
+from posekit.errors import InputError
 from posekit.ops._scalar import (
     det9,
     exp_matrix9,
@@ -290,8 +291,10 @@ def matrix_from_rotvec(v: np.ndarray) -> np.ndarray:
     (:func:`posekit.ops._scalar.half_angle_poly`; the same matrices to 3 ulp).
     """
     v = np.asarray(v, dtype=np.float64)
-    if v.ndim == 1:
+    if v.shape == (3,):
         return np.array(_matrix_from_rotvec_one(*v.tolist())).reshape(3, 3)
+    if v.shape[-1:] != (3,):
+        raise InputError(f"expected rotation vectors of shape (..., 3), got shape {v.shape}")
     fast = kernel("matrix_from_rotvec", v.size)
     if fast is not None and (out := fast(v)) is not None:
         return out
