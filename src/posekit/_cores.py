@@ -14,16 +14,38 @@ from __future__ import annotations
 import os
 import threading
 import time
+import warnings
 
 __all__ = ["CORES", "THREADS", "all_idle", "idle_cores"]
 
+
+def _count(setting: str) -> int | None:
+    """``POSEKIT_THREADS`` as a count: None unset (the load gate), 1, or 2 and more; any other
+    value (0, -1, ``abc``) is ignored with a warning (it would otherwise say "force")."""
+    if not setting:
+        return None
+    try:
+        count = int(setting)
+    except ValueError:
+        count = 0
+    if count >= 1:
+        return count
+    warnings.warn(
+        f"POSEKIT_THREADS={setting!r} is not a thread count (expected 1 to keep one core, or 2 "
+        "and more to use the cores whatever the load); ignored: the load average decides",
+        RuntimeWarning,
+        stacklevel=2,
+    )
+    return None
+
+
 #: ``POSEKIT_THREADS=1`` keeps one core everywhere (as does ``NUMBA_NUM_THREADS=1`` for the
-#: compiled kernels); any other value (e.g. ``2``: a machine known to be free) uses the cores
+#: compiled kernels); a count of 2 or more (a machine known to be free) uses the cores
 #: whatever the load (``force``); ``pid``: the process that imported this module (a forked
 #: child keeps the serial kernels: numba's ``omp`` layer, GNU OpenMP, is not fork-safe and
 #: would terminate the child).
-_SETTING = os.environ.get("POSEKIT_THREADS", "").strip()
-THREADS = {"on": _SETTING != "1", "force": _SETTING not in ("", "1"), "pid": os.getpid()}
+_COUNT = _count(os.environ.get("POSEKIT_THREADS", "").strip())
+THREADS = {"on": _COUNT != 1, "force": _COUNT is not None and _COUNT >= 2, "pid": os.getpid()}
 #: The cores this process may run on, and when the load average was last read
 #: (``time.monotonic()``) with the number of idle cores it gave.
 CORES = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1

@@ -6,6 +6,7 @@ message, or the same dtype, shape and values.
 """
 
 import json
+import os
 import subprocess
 import sys
 import textwrap
@@ -259,3 +260,42 @@ def test_wrong_trailing_shapes_are_refused_by_name(path, name, shape, expected):
     with pytest.raises(InputError) as info:
         on_path(path, f, x)
     assert f"expected {expected}, got shape {shape}" in str(info.value)
+
+
+_THREADS = """
+import warnings
+warnings.simplefilter("always")
+from posekit import _cores
+print(_cores.THREADS["on"], _cores.THREADS["force"])
+"""
+
+
+@pytest.mark.parametrize(
+    "value, on, force, warns",
+    [
+        ("", True, False, False),
+        ("1", False, False, False),
+        (" 1 ", False, False, False),
+        ("2", True, True, False),
+        ("16", True, True, False),
+        ("0", True, False, True),
+        ("-1", True, False, True),
+        ("abc", True, False, True),
+        ("1.5", True, False, True),
+    ],
+)
+def test_posekit_threads_values(value, on, force, warns):
+    """POSEKIT_THREADS: 1 keeps one core, a count of 2 or more uses the cores whatever the
+    load, unset the load gate. Before review 12 every other value, 0, -1 or 'abc' included,
+    also forced the threads whatever the load (the cliff the gate exists for); now it is
+    ignored with a warning naming the value."""
+    env = {k: v for k, v in os.environ.items() if k != "POSEKIT_THREADS"}
+    env["POSEKIT_THREADS"] = value
+    run = subprocess.run(
+        [sys.executable, "-c", _THREADS], capture_output=True, text=True, env=env, timeout=120
+    )
+    assert run.returncode == 0, run.stderr
+    assert run.stdout.split() == [str(on), str(force)]
+    assert ("POSEKIT_THREADS" in run.stderr) == warns
+    if warns:
+        assert f"POSEKIT_THREADS={value.strip()!r}" in run.stderr and "RuntimeWarning" in run.stderr
