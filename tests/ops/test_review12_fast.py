@@ -299,3 +299,26 @@ def test_posekit_threads_values(value, on, force, warns):
     assert ("POSEKIT_THREADS" in run.stderr) == warns
     if warns:
         assert f"POSEKIT_THREADS={value.strip()!r}" in run.stderr and "RuntimeWarning" in run.stderr
+
+
+@pytest.mark.parametrize(
+    "atol", [1e-6, 1, np.float32(1e-6), np.full(3000, 1e-6), np.array([1e-6]), "1e-6", None]
+)
+def test_is_rotation_takes_atol_as_numpy_does(atol):
+    """``so3.is_rotation(R, atol)`` of a batch: the same answer or error on both paths. The
+    compiled path took ``float(atol)``: a per-matrix tolerance array (numpy broadcasts it) was
+    a TypeError, the string '1e-6' (numpy refuses it) was accepted."""
+    R = so3.exp(np.random.default_rng(0).normal(size=(3000, 3)))
+    R[7] *= 2.0
+    outcomes = []
+    for path in ("numpy", "compiled"):
+        try:
+            outcomes.append(on_path(path, so3.is_rotation, R, atol))
+        except Exception as exc:  # the error itself is compared
+            outcomes.append((type(exc), str(exc)))
+    ref, got = outcomes
+    if isinstance(ref, tuple):
+        assert got == ref
+    else:
+        np.testing.assert_array_equal(got, ref)
+        assert not ref[7] and ref.sum() == 2999

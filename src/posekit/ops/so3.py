@@ -203,7 +203,7 @@ def orthonormality_error_and_det_one(m: list[list[float]]) -> tuple[float, float
 def is_rotation(R: np.ndarray, atol: float = DEFAULT_ATOL) -> np.ndarray:
     """``(...)`` bool: ``|RᵀR − I| ≤ atol`` entrywise and ``det R > 0`` (lecture: RᵀR = I, det R = 1)."""
     R = np.asarray(R, dtype=np.float64)
-    if R.ndim > 2:
+    if R.ndim > 2 and isinstance(atol, int | float | np.integer | np.floating):  # else numpy's
         fast = kernel("orthonormality", R.size)
         if fast is not None and (out := fast(R, float(atol))) is not None:
             return out[1]
