@@ -50,3 +50,20 @@ def test_a_refused_latitude_is_named_at_its_batch_index(path, convert, shape, at
     assert f"got 91.0 (degrees) at index {where};" in str(info.value)
     assert info.value.index == at
     assert info.value.value == 91.0
+
+
+def test_degrees_of_any_truthy_type_reuses_the_compiled_loop():
+    """``degrees=1``, ``np.True_``, ``0`` or ``None`` (numpy's path takes any truthy value):
+    the compiled forward loop was specialised anew for each type (a 2-5 s compile and a new
+    cache entry each); it is handed a bool now, so its signatures stay those of bool."""
+    from posekit._fast import _geodesy
+
+    g = _batch((3000,))
+    ref = ecef_from_geodetic(g, degrees=True)
+    for deg in (1, np.True_, 1.0):
+        np.testing.assert_array_equal(ecef_from_geodetic(g, degrees=deg), ref)
+    enu_ref = enu_from_geodetic(g, [10.0, 20.0, 0.0], degrees=True)
+    np.testing.assert_array_equal(enu_from_geodetic(g, [10.0, 20.0, 0.0], degrees=1), enu_ref)
+    ecef_from_geodetic(np.radians(g), degrees=0)
+    kinds = {str(sig[4]) for sig in _geodesy._forward.signatures}  # (g, a, e2, e2m, degrees, ...)
+    assert kinds == {"bool"}

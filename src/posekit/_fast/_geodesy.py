@@ -158,7 +158,8 @@ def ecef_from_geodetic(
     g: np.ndarray, a: float, e2: float, e2m: float, degrees: bool
 ) -> tuple[np.ndarray, np.ndarray | None]:
     """ECEF of geodetic ``g (..., 3)`` and the mask of points left to the numpy path."""
-    return _run(_forward, g, a, e2, e2m, degrees, False, _EYE, _ZERO)
+    return _run(_forward, g, a, e2, e2m, bool(degrees), False, _EYE, _ZERO)  # bool: no new
+    # specialisation (a ~3-5 s compile) for degrees=1, None or np.True_
 
 
 def local_from_geodetic(
@@ -167,7 +168,7 @@ def local_from_geodetic(
     """``m (ecef(g) − p0)`` for geodetic ``g (..., 3)``, ``m (3, 3)`` (``R_ECEF_Lᵀ`` of one
     origin), ``p0 (3,)``, and the mask of points left to the numpy path; one pass, no ECEF
     temporaries. The sums in ``m``'s row order, as the numpy path's product."""
-    return _run(_forward, g, a, e2, e2m, degrees, True, m, p0)
+    return _run(_forward, g, a, e2, e2m, bool(degrees), True, m, p0)
 
 
 def geodetic_from_ecef(
