@@ -322,3 +322,35 @@ def test_is_rotation_takes_atol_as_numpy_does(atol):
     else:
         np.testing.assert_array_equal(got, ref)
         assert not ref[7] and ref.sum() == 2999
+
+
+_NAMED = [  # (kernel, its arguments' shapes, the message) - numpy's reshape/index errors before
+    ("quat.quat_from_matrix", [(5, 4, 4)], "rotation matrices of shape (..., 3, 3), got shape"),
+    ("quat.quat_from_matrix", [(5, 3, 4)], "rotation matrices of shape (..., 3, 3), got shape"),
+    ("quat.canonical_quat_from_matrix", [(5, 4, 4)], "rotation matrices of shape (..., 3, 3)"),
+    ("so3.log", [(5, 4, 4)], "rotation matrices of shape (..., 3, 3), got shape (5, 4, 4)"),
+    ("se3.inverse", [(5, 3, 3)], "transforms of shape (..., 4, 4), got shape (5, 3, 3)"),
+    ("so3.apply", [(5, 3, 3), (5, 4)], "points of shape (..., 3), got shape (5, 4)"),
+    ("so3.apply", [(3, 3), (5, 4)], "points of shape (..., 3), got shape (5, 4)"),
+    ("so3.apply", [(3, 3), (4,)], "points of shape (..., 3), got shape (4,)"),
+    ("se3.apply", [(5, 4, 4), (5, 4)], "points of shape (..., 3), got shape (5, 4)"),
+    ("se3.apply", [(4, 4), (2,)], "points of shape (..., 3), got shape (2,)"),
+    ("se3.apply", [(5, 3, 3), (5, 3)], "transforms of shape (..., 4, 4), got shape (5, 3, 3)"),
+    ("se3.apply_vectors", [(5, 4, 4), (5, 2)], "vectors of shape (..., 3), got shape (5, 2)"),
+]
+
+
+@pytest.mark.parametrize("path", ["numpy", "compiled"])
+@pytest.mark.parametrize("name, shapes, expected", _NAMED)
+def test_wrong_shapes_are_input_errors_that_say_what_was_expected(path, name, shapes, expected):
+    """Matrices or points of the wrong trailing shape: an InputError naming what was expected
+    and the shape that came, on both paths (before: numpy's 'cannot reshape array of size 80
+    into shape (9)', 'index 3 is out of bounds' or 'too many values to unpack', ValueErrors
+    that are no InputError: "a ValueError of another type raised inside posekit is a bug")."""
+    module, fn = name.split(".")
+    f = getattr({"so3": so3, "quat": quat, "se3": se3}[module], fn)
+    rng = np.random.default_rng(1)
+    args = [rng.normal(size=s) for s in shapes]
+    with pytest.raises(InputError) as info:
+        on_path(path, f, *args)
+    assert f"expected {expected}" in str(info.value)

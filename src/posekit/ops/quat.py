@@ -333,8 +333,10 @@ def quat_from_matrix(R: np.ndarray) -> np.ndarray:
     quaternion of a nearby rotation. NaN in gives NaN out.
     """
     R = np.asarray(R, dtype=np.float64)
-    if R.ndim == 2:
+    if R.shape == (3, 3):
         return np.array(_quat_from_matrix_one(R.tolist()))
+    if R.shape[-2:] != (3, 3):
+        raise InputError(f"expected rotation matrices of shape (..., 3, 3), got shape {R.shape}")
     fast = kernel("quat_from_matrix", R.size)
     if fast is not None and (out := fast(R)) is not None:
         return out

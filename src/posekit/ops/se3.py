@@ -11,6 +11,7 @@ import numpy as np
 
 from posekit._array import blocked
 from posekit._fast import kernel
+from posekit.errors import InputError
 from posekit.ops.so3 import apply as rotate
 from posekit.ops.so3 import rotate_rows
 
@@ -80,8 +81,9 @@ def _inverse_one(X_AB: np.ndarray) -> np.ndarray:
 def inverse(X_AB: np.ndarray) -> np.ndarray:
     """Closed form ``X_BA = [[Rᵀ, −Rᵀ t], [0, 1]]`` (lecture: ``T⁻¹``), never a general inverse."""
     X_AB = np.asarray(X_AB, dtype=np.float64)
-    if X_AB.ndim == 2:
+    if X_AB.shape == (4, 4):
         return _inverse_one(X_AB)
+    _check_transforms(X_AB)
     fast = kernel("se3_inverse", X_AB.size)
     if fast is not None and (out := fast(X_AB)) is not None:
         return out
@@ -100,9 +102,15 @@ def _inverse_block(X: np.ndarray, out: np.ndarray) -> None:
     out[:, 3] = _BOTTOM
 
 
+def _check_transforms(X: np.ndarray) -> None:
+    """``InputError`` unless ``X`` is ``(..., 4, 4)`` (or its top rows, ``(..., 3, 4)``)."""
+    if X.shape[-2:] not in ((4, 4), (3, 4)):
+        raise InputError(f"expected transforms of shape (..., 4, 4), got shape {X.shape}")
+
+
 def apply(X_AB: np.ndarray, p_B: np.ndarray) -> np.ndarray:
     """Points: ``p_A = R_AB p_B + p_AB``, ``(..., 4, 4)`` and ``(..., 3)`` -> ``(..., 3)``."""
-    if X_AB.ndim == 2 and p_B.ndim == 1:  # one point in Python floats: 2x faster, no warnings
+    if X_AB.shape == (4, 4) and p_B.shape == (3,):  # one point in Python floats: 2x faster
         (r0, r1, r2, _), (x, y, z) = X_AB.tolist(), p_B.tolist()
         return np.array(
             [
@@ -111,6 +119,9 @@ def apply(X_AB: np.ndarray, p_B: np.ndarray) -> np.ndarray:
                 r2[0] * x + r2[1] * y + r2[2] * z + r2[3],
             ]
         )
+    if p_B.shape[-1:] != (3,):
+        raise InputError(f"expected points of shape (..., 3), got shape {p_B.shape}")
+    _check_transforms(X_AB)
     fast = kernel("rotate", X_AB.size + p_B.size)
     if fast is not None and (out := fast(X_AB, p_B, True)) is not None:
         return out
@@ -123,6 +134,8 @@ def apply(X_AB: np.ndarray, p_B: np.ndarray) -> np.ndarray:
 def apply_vectors(X_AB: np.ndarray, v_B: np.ndarray) -> np.ndarray:
     """Free vectors (directions, velocities): rotated only, ``v_A = R_AB v_B``."""
     if X_AB.ndim > 2 or v_B.ndim > 1:
+        if v_B.shape[-1:] != (3,):
+            raise InputError(f"expected vectors of shape (..., 3), got shape {v_B.shape}")
         fast = kernel("rotate", X_AB.size + v_B.size)
         if fast is not None and (out := fast(X_AB, v_B)) is not None:
             return out

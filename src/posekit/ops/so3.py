@@ -114,7 +114,7 @@ def inverse(R_AB: np.ndarray) -> np.ndarray:
 
 def apply(R_AB: np.ndarray, p_B: np.ndarray) -> np.ndarray:
     """``p_A = R_AB p_B`` for ``(..., 3, 3)`` and ``(..., 3)`` (broadcasting)."""
-    if R_AB.ndim == 2 and p_B.ndim == 1:  # one vector in Python floats: 2x faster, no warnings
+    if R_AB.ndim == 2 and p_B.shape == (3,):  # one vector in Python floats: 2x faster
         (r0, r1, r2), (x, y, z) = R_AB.tolist(), p_B.tolist()
         return np.array(
             [
@@ -123,6 +123,8 @@ def apply(R_AB: np.ndarray, p_B: np.ndarray) -> np.ndarray:
                 r2[0] * x + r2[1] * y + r2[2] * z,
             ]
         )
+    if p_B.shape[-1:] != (3,):
+        raise InputError(f"expected points of shape (..., 3), got shape {p_B.shape}")
     fast = kernel("rotate", R_AB.size + p_B.size)
     if fast is not None and (out := fast(R_AB, p_B)) is not None:
         return out
@@ -372,8 +374,10 @@ def rotvec_from_matrix(R: np.ndarray) -> np.ndarray:
     :func:`posekit.ops.quat.canonical` (first non-zero of x, y, z positive).
     """
     R = np.asarray(R, dtype=np.float64)
-    if R.ndim == 2:
+    if R.shape == (3, 3):
         return np.array(rotvec_from_matrix_one(R.tolist()))
+    if R.shape[-2:] != (3, 3):
+        raise InputError(f"expected rotation matrices of shape (..., 3, 3), got shape {R.shape}")
     fast = kernel("rotvec_from_matrix", R.size)
     if fast is not None and (out := fast(R)) is not None:
         return out
