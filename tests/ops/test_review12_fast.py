@@ -354,3 +354,37 @@ def test_wrong_shapes_are_input_errors_that_say_what_was_expected(path, name, sh
     with pytest.raises(InputError) as info:
         on_path(path, f, *args)
     assert f"expected {expected}" in str(info.value)
+
+
+def test_the_wrappers_refuse_shapes_they_do_not_loop_over():
+    """Each compiled wrapper answers None (the numpy path serves) for a trailing shape its loop
+    does not take, whoever calls it: the loops index rows of a fixed length and would write
+    past their output (memory corruption) rather than raise."""
+    from posekit._fast import load
+
+    k = load()
+    rng = np.random.default_rng(2)
+    bad = {
+        "matrix_from_quat": [rng.normal(size=(64, 3)), rng.normal(size=(64, 5))],
+        "matrix_from_any_quat": [rng.normal(size=(64, 3))],
+        "canonical": [rng.normal(size=(64, 3))],
+        "quat_from_matrix": [np.zeros((64, 4, 4)), np.zeros((64, 3, 4))],
+        "canonical_quat_from_matrix": [np.zeros((64, 4, 4))],
+        "matrix_from_rotvec": [rng.normal(size=(64, 4)), rng.normal(size=(64, 2))],
+        "rotvec_from_matrix": [np.zeros((64, 4, 4))],
+        "se3_inverse": [np.zeros((64, 3, 3)), np.zeros((64, 3, 4))],
+        "se3_exp": [rng.normal(size=(64, 5))],
+        "se3_log": [np.zeros((64, 3, 3)), np.zeros((64, 5, 5))],
+        "unit": [rng.normal(size=(64, 4)).astype(np.float32), np.zeros((64, 0))],
+    }
+    for name, inputs in bad.items():
+        for x in inputs:
+            assert k[name](x) is None, (name, x.shape, x.dtype)
+    assert k["orthonormality"](np.zeros((64, 4, 4)), 1e-6) is None
+    eye4, p = np.tile(np.eye(4), (64, 1, 1)), rng.normal(size=(64, 3))
+    assert k["rotate"](eye4, rng.normal(size=(64, 4))) is None  # points of 4
+    assert k["rotate"](eye4[:, :3, :3], p, True) is None  # no translation column
+    assert k["rotate"](eye4[:, :3, :], p) is None  # a batch of non-square matrices
+    assert k["rotate"](np.eye(3), p, True) is None
+    assert k["compose"](eye4[:, :3, :], eye4[:, :3, :]) is None
+    assert k["compose"](eye4.astype(np.float32), eye4.astype(np.float32)) is None
