@@ -112,6 +112,12 @@ def _rows(x: Any, k: int, name: str) -> np.ndarray:
     return a
 
 
+def _check_quats(q: np.ndarray) -> None:
+    """``InputError`` unless ``q`` is ``(..., 4)`` (the batch kernels would read other rows)."""
+    if q.shape[-1:] != (4,):
+        raise InputError(f"expected quaternions of shape (..., 4), got shape {q.shape}")
+
+
 def _quats(q: Any) -> np.ndarray:
     return _rows(q, 4, "quaternions")
 
@@ -144,12 +150,13 @@ def canonical(q: np.ndarray) -> np.ndarray:
     Deterministic, so equal rotations give equal quaternions (up to rounding).
     """
     q = np.asarray(q, dtype=np.float64)
-    if q.ndim == 1:
+    if q.shape == (4,):
         first = next((c for c in q.tolist() if c != 0), 0.0)
         return -q if first < 0 else q.copy()
+    _check_quats(q)
     fast = kernel("canonical", q.size)
-    if fast is not None:
-        return fast(q)
+    if fast is not None and (out := fast(q)) is not None:
+        return out
     w = q[..., 0]
     if not (w == 0).any():  # the usual case: the sign of w decides (NaN: kept)
         return q * np.where(w < 0, -1.0, 1.0)[..., None]
@@ -188,11 +195,12 @@ def rotate(q: np.ndarray, p: np.ndarray) -> np.ndarray:
 def matrix_from_quat(q: np.ndarray) -> np.ndarray:
     """Unit ``(..., 4)`` -> ``(..., 3, 3)`` (the standard expansion of ``q (0 + p) q⁻¹``)."""
     q = np.asarray(q, dtype=np.float64)
-    if q.ndim == 1:
+    if q.shape == (4,):
         return np.array(matrix_from_quat_one(*q.tolist()))
+    _check_quats(q)
     fast = kernel("matrix_from_quat", q.size)
-    if fast is not None:
-        return fast(q)
+    if fast is not None and (out := fast(q)) is not None:
+        return out
     return blocked(
         lambda qb, out: write_matrix_from_quat(qb[..., 0], qb[..., 1], qb[..., 2], qb[..., 3], out),
         q,
@@ -210,14 +218,14 @@ def matrix_from_any_quat(q: np.ndarray) -> tuple[np.ndarray, int]:
     ``|q|`` leaves ``[1e-146, 1e146]``). NaN or inf in: a NaN matrix.
     """
     q = np.asarray(q, dtype=np.float64)
-    if q.ndim == 1:
+    if q.shape == (4,):
         w, x, y, z, s = quat_scale(*q.tolist())
         m = matrix_from_quat9(w, x, y, z, s)
         zero = s != s and not (w or x or y or z)
         return np.array(m).reshape(3, 3), int(zero)
+    _check_quats(q)
     fast = kernel("matrix_from_any_quat", q.size)
-    if fast is not None:
-        out: tuple[np.ndarray, int] = fast(q)
+    if fast is not None and (out := fast(q)) is not None:
         return out
     return _any_quat_blocks(q)
 
@@ -325,11 +333,13 @@ def quat_from_matrix(R: np.ndarray) -> np.ndarray:
     quaternion of a nearby rotation. NaN in gives NaN out.
     """
     R = np.asarray(R, dtype=np.float64)
-    if R.ndim == 2:
+    if R.shape == (3, 3):
         return np.array(_quat_from_matrix_one(R.tolist()))
+    if R.shape[-2:] != (3, 3):
+        raise InputError(f"expected rotation matrices of shape (..., 3, 3), got shape {R.shape}")
     fast = kernel("quat_from_matrix", R.size)
-    if fast is not None:
-        return fast(R)
+    if fast is not None and (out := fast(R)) is not None:
+        return out
     return blocked(write_quat_from_matrix, R, 2, (4,))
 
 
@@ -338,8 +348,7 @@ def canonical_quat_from_matrix(R: np.ndarray) -> np.ndarray:
     ``(..., 3, 3)`` -> ``(..., 4)``, ``w > 0``; at ``w = 0`` the first non-zero of x, y, z > 0."""
     R = np.asarray(R, dtype=np.float64)
     fast = kernel("canonical_quat_from_matrix", R.size) if R.ndim > 2 else None
-    if fast is not None:
-        out: np.ndarray = fast(R)
+    if fast is not None and (out := fast(R)) is not None:
         return out
     return canonical(quat_from_matrix(R))
 

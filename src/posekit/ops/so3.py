@@ -15,6 +15,7 @@ import numpy as np
 from posekit._array import BLOCK, EPS, blocked
 from posekit._cores import all_idle
 from posekit._fast import kernel
+from posekit.errors import InputError
 from posekit.ops._scalar import (
     det9,
     exp_matrix9,
@@ -113,7 +114,7 @@ def inverse(R_AB: np.ndarray) -> np.ndarray:
 
 def apply(R_AB: np.ndarray, p_B: np.ndarray) -> np.ndarray:
     """``p_A = R_AB p_B`` for ``(..., 3, 3)`` and ``(..., 3)`` (broadcasting)."""
-    if R_AB.ndim == 2 and p_B.ndim == 1:  # one vector in Python floats: 2x faster, no warnings
+    if R_AB.ndim == 2 and p_B.shape == (3,):  # one vector in Python floats: 2x faster
         (r0, r1, r2), (x, y, z) = R_AB.tolist(), p_B.tolist()
         return np.array(
             [
@@ -122,6 +123,8 @@ def apply(R_AB: np.ndarray, p_B: np.ndarray) -> np.ndarray:
                 r2[0] * x + r2[1] * y + r2[2] * z,
             ]
         )
+    if p_B.shape[-1:] != (3,):
+        raise InputError(f"expected points of shape (..., 3), got shape {p_B.shape}")
     fast = kernel("rotate", R_AB.size + p_B.size)
     if fast is not None and (out := fast(R_AB, p_B)) is not None:
         return out
@@ -185,8 +188,8 @@ def orthonormality_error(R: np.ndarray) -> np.ndarray:
     if R.ndim == 2:
         return np.float64(orthonormality_error_and_det_one(R.tolist())[0])
     fast = kernel("orthonormality", R.size)
-    if fast is not None:
-        return fast(R, 0.0)[0]
+    if fast is not None and (out := fast(R, 0.0)) is not None:
+        return out[0]
     with np.errstate(over="ignore", invalid="ignore"):
         E = np.matmul(np.swapaxes(R, -1, -2), R)
         E[..., (0, 1, 2), (0, 1, 2)] -= 1.0
@@ -202,10 +205,10 @@ def orthonormality_error_and_det_one(m: list[list[float]]) -> tuple[float, float
 def is_rotation(R: np.ndarray, atol: float = DEFAULT_ATOL) -> np.ndarray:
     """``(...)`` bool: ``|RᵀR − I| ≤ atol`` entrywise and ``det R > 0`` (lecture: RᵀR = I, det R = 1)."""
     R = np.asarray(R, dtype=np.float64)
-    if R.ndim > 2:
+    if R.ndim > 2 and isinstance(atol, int | float | np.integer | np.floating):  # else numpy's
         fast = kernel("orthonormality", R.size)
-        if fast is not None:
-            return fast(R, float(atol))[1]
+        if fast is not None and (out := fast(R, float(atol))) is not None:
+            return out[1]
     with np.errstate(invalid="ignore"):
         return (orthonormality_error(R) <= atol) & (np.linalg.det(R) > 0)
 
@@ -290,11 +293,13 @@ def matrix_from_rotvec(v: np.ndarray) -> np.ndarray:
     (:func:`posekit.ops._scalar.half_angle_poly`; the same matrices to 3 ulp).
     """
     v = np.asarray(v, dtype=np.float64)
-    if v.ndim == 1:
+    if v.shape == (3,):
         return np.array(_matrix_from_rotvec_one(*v.tolist())).reshape(3, 3)
+    if v.shape[-1:] != (3,):
+        raise InputError(f"expected rotation vectors of shape (..., 3), got shape {v.shape}")
     fast = kernel("matrix_from_rotvec", v.size)
-    if fast is not None:
-        return fast(v)
+    if fast is not None and (out := fast(v)) is not None:
+        return out
     return blocked(_matrix_from_rotvec_block, v, 1, (3, 3))
 
 
@@ -369,11 +374,13 @@ def rotvec_from_matrix(R: np.ndarray) -> np.ndarray:
     :func:`posekit.ops.quat.canonical` (first non-zero of x, y, z positive).
     """
     R = np.asarray(R, dtype=np.float64)
-    if R.ndim == 2:
+    if R.shape == (3, 3):
         return np.array(rotvec_from_matrix_one(R.tolist()))
+    if R.shape[-2:] != (3, 3):
+        raise InputError(f"expected rotation matrices of shape (..., 3, 3), got shape {R.shape}")
     fast = kernel("rotvec_from_matrix", R.size)
-    if fast is not None:
-        return fast(R)
+    if fast is not None and (out := fast(R)) is not None:
+        return out
     return blocked(_rotvec_from_matrix_block, R, 2, (3,))
 
 
