@@ -150,12 +150,6 @@ def test_bottom_row_within_atol_is_taken_as_exact(batch):
     assert np.array_equal(pk.SE2.from_matrix(H).as_matrix()[2], [0.0, 0.0, 1.0])
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="cli (lead's): a zero quaternion or zero axis is shown as the library wrote it, with "
-    "its 0-based batch index ('at index 1' for the second item), beside the 1-based '(item 2)' "
-    "of the structured refusals (matrices, latitudes, ranges); the second item reads as the first",
-)
 @pytest.mark.parametrize(
     "argv",
     [
