@@ -583,13 +583,7 @@ _BOOL_SHAPES = {
 }
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="groups/_base.batch_shape (and random_q's size): a Python bool is taken as the batch "
-    "size 1 (or 0); docs/rotations.md says a batch shape is an int or a tuple of ints and "
-    "anything else a TypeError, numpy's np.zeros(True) refuses it, np.True_ is refused, and "
-    "rng=True is refused for the same reason (numpy would read it as 1)",
-)
+# fixed by the lead: groups/_base.batch_shape refuses bools (np.zeros(True) does too)
 @pytest.mark.parametrize("name", list(_BOOL_SHAPES))
 def test_a_bool_is_not_a_batch_shape(name):
     with pytest.raises(TypeError):

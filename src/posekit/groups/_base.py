@@ -44,14 +44,22 @@ __all__ = [
 ]
 
 
+def _size(n: Any) -> int:
+    """One size: an int (numpy's too), not a bool (``True`` would silently be 1)."""
+    if isinstance(n, bool | np.bool_):
+        raise TypeError(f"expected a size as an int, got the bool {n!r}")
+    return operator.index(n)
+
+
 def batch_shape(shape: Any, *, unknown: bool = False) -> tuple[int, ...]:
     """``3``, ``np.int64(3)`` or ``(2, 3)`` -> a tuple of ints >= 0 (a TypeError for what is no
-    int, an InputError for a negative size; ``unknown``: -1 is allowed, as in ``reshape``)."""
+    int, a bool included, as numpy refuses ``np.zeros(True)``; an InputError for a negative
+    size; ``unknown``: -1 is allowed, as in ``reshape``)."""
     try:
-        out: tuple[int, ...] = (operator.index(shape),)
+        out: tuple[int, ...] = (_size(shape),)
     except TypeError:
         try:
-            out = tuple(operator.index(n) for n in shape)
+            out = tuple(_size(n) for n in shape)
         except TypeError:
             raise TypeError(
                 f"expected a batch shape (an int or a tuple of ints), got {shape!r}"
