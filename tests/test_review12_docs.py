@@ -177,13 +177,7 @@ def _interpolation_cases():
     ]
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="groups/_derived.py: SE3/SE2 interpolate(..., t=±inf, extrapolate=True) warns "
-    "'invalid value encountered in multiply' (inf * 0 on the translation's chord) and keeps a "
-    "translation of ±inf beside its NaN rotation; docs/conventions.md promises NaN in, NaN out "
-    "without warnings, whole NaN elements (SO2/SO3 and the SE3 screw path keep it)",
-)
+# fixed by the lead (quiet NaN, whole NaN elements)
 @pytest.mark.parametrize("t", [np.inf, -np.inf])
 @pytest.mark.parametrize(("A", "B", "method"), _interpolation_cases())
 def test_interpolate_at_an_infinite_t_is_nan_without_warnings(A, B, method, t):
@@ -218,19 +212,14 @@ _INF_T = pk.SE3.from_translation([np.inf, 0.0, 0.0])  # a translation given on i
 _WARNING_CASES = {
     "SE3.interpolate": lambda: _INF_T.interpolate(pk.SE3.rx(0.1), 0.5),
     "SE3.compose_uncertain-cov": lambda: pk.SE3.rx(0.3).compose_uncertain(
-        np.eye(6) * np.inf, pk.SE3.rx(0.1), np.eye(6) * 0.01
+        np.diag(np.full(6, np.inf)),
+        pk.SE3.rx(0.1),
+        np.eye(6) * 0.01,  # np.eye * inf warns
     ),
 }
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="ops/groups: SE3 interpolate of a pose with an infinite translation (inf - inf) and "
-    "compose_uncertain of an infinite covariance (inf * 0) raise RuntimeWarning 'invalid value "
-    "encountered'; docs/conventions.md promises NaN in, NaN out without warnings (SE3.exp, "
-    "SO3.exp, the SE3 Jacobians and X.log() are quiet). Only IEEE-invalid elementwise cases "
-    "here: matmul's warnings depend on the BLAS, np.sin(inf)'s on the SIMD library",
-)
+# fixed by the lead (quiet NaN, whole NaN elements)
 @pytest.mark.parametrize("name", list(_WARNING_CASES))
 def test_infinite_input_gives_nan_without_warnings(name):
     import warnings

@@ -182,11 +182,13 @@ class Group(Lie):
         if n == k:
             return cls._unchecked(R, frames)
         p0, p1 = self._m[..., :k, k], other._m[..., :k, k]
-        p = p0 + tt[..., None] * (p1 - p0)
+        with np.errstate(invalid="ignore", over="ignore"):  # inf t or an inf p: NaN, quietly
+            p = p0 + tt[..., None] * (p1 - p0)
         X = np.zeros(np.broadcast_shapes(R.shape[:-2], p.shape[:-1]) + (n, n))
         X[..., :k, :k] = R
         X[..., :k, k] = p
         X[..., k, k] = 1.0
+        X[np.isnan(R).any(axis=(-2, -1))] = np.nan  # a NaN rotation (t = ±inf): the whole element
         return cls._unchecked(X, frames)
 
 

@@ -53,17 +53,20 @@ def compose_second_order_terms(S1: np.ndarray, S2: np.ndarray) -> np.ndarray:
 def compose(
     X1: np.ndarray, S1: np.ndarray, X2: np.ndarray, S2: np.ndarray, second_order: bool = True
 ) -> tuple[np.ndarray, np.ndarray]:
-    """``X = X1 X2`` and its covariance ``(..., 6, 6)`` for independent left-perturbed poses."""
-    S2p = _sandwich(se3_lie.adjoint(X1), S2)
-    S = S1 + S2p
-    if second_order:
-        S = S + compose_second_order_terms(S1, S2p)
-    S = 0.5 * (S + np.swapaxes(S, -1, -2))  # symmetric to the last bit
-    return np.matmul(X1, X2), S
+    """``X = X1 X2`` and its covariance ``(..., 6, 6)`` for independent left-perturbed poses
+    (an infinite variance gives NaN entries, without warnings)."""
+    with np.errstate(invalid="ignore", over="ignore"):
+        S2p = _sandwich(se3_lie.adjoint(X1), S2)
+        S = S1 + S2p
+        if second_order:
+            S = S + compose_second_order_terms(S1, S2p)
+        S = 0.5 * (S + np.swapaxes(S, -1, -2))  # symmetric to the last bit
+        return np.matmul(X1, X2), S
 
 
 def inverse(X: np.ndarray, S: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """``X⁻¹`` and its covariance ``Ad(X⁻¹) Σ Ad(X⁻¹)ᵀ`` (exact for left perturbations)."""
     Xi = se3.inverse(X)
-    S = _sandwich(se3_lie.adjoint(Xi), S)
-    return Xi, 0.5 * (S + np.swapaxes(S, -1, -2))
+    with np.errstate(invalid="ignore", over="ignore"):  # an infinite variance: NaN, quietly
+        S = _sandwich(se3_lie.adjoint(Xi), S)
+        return Xi, 0.5 * (S + np.swapaxes(S, -1, -2))
