@@ -29,7 +29,13 @@ import numpy as np
 from posekit._stamped import METHODS, StampedEdge, Step, chain_one, flat, matrix_flat, seconds
 from posekit.errors import FrameError, InputError, digits
 from posekit.groups import SE3
-from posekit.groups._base import check_frames, monogram
+from posekit.groups._base import (
+    DRIFT_LIMIT,
+    FRESH_DRIFT,
+    PRODUCT_DRIFT,
+    check_frames,
+    monogram,
+)
 from posekit.ops import se3
 
 __all__ = ["FrameGraph"]
@@ -63,6 +69,8 @@ class FrameGraph:
             raise InputError(f"expected buffer as a number of stamps ≥ 1 or None, got {buffer!r}")
         buffer = None if buffer is None else int(buffer)
         self._edges: dict[tuple[str, str], np.ndarray] = {}  # (A, B) -> X_AB, both directions
+        #: a static edge's drift bound (EPS; groups._base): its SE3's, kept for the products
+        self._drifts: dict[frozenset[str], int] = {}
         self._stored: dict[frozenset[str], tuple[str, str]] = {}  # edge -> direction as given
         self._dynamic: dict[frozenset[str], StampedEdge] = {}  # stamped edges (not in _edges)
         self._adjacent: dict[str, list[str]] = {}
@@ -182,6 +190,7 @@ class FrameGraph:
         old = self._stored.get(key)
         if old is not None and old in self._edges:
             del self._edges[old], self._edges[(old[1], old[0])]
+        self._drifts.pop(key, None)
         self._plans.clear()
 
     def _put(self, A: str, B: str, X: SE3) -> None:
@@ -191,6 +200,7 @@ class FrameGraph:
         self._edges[(A, B)] = X_AB
         self._edges[(B, A)] = se3.inverse(X_AB)
         self._stored[frozenset((A, B))] = (A, B)
+        self._drifts[frozenset((A, B))] = X._drift
 
     # --- queries -----------------------------------------------------------------------
     def get(
@@ -243,7 +253,7 @@ class FrameGraph:
                 plan = self._plan(a, c)
                 if plan is not None:
                     return self._one(plan, float(t), a, c, method, ex)
-            return SE3._unchecked(self._chain(path, t, method, ex), (a, c))
+            return self._bounded(self._chain(path, t, method, ex), path)
         for u, v in itertools.pairwise(path):
             edge = self._dynamic.get(frozenset((u, v)))
             if edge is not None:
@@ -252,7 +262,7 @@ class FrameGraph:
                     f"(stamps {digits(edge.stamps[0])} .. {digits(edge.stamps[-1])}): give at=time"
                 )
         X = self._static_chain(path)
-        return SE3._unchecked(X.copy() if len(path) == 2 else X, (a, c))
+        return self._bounded(X.copy() if len(path) == 2 else X, path)
 
     def _static_chain(self, path: tuple[str, ...]) -> np.ndarray:
         edges = self._edges
@@ -295,7 +305,22 @@ class FrameGraph:
         """``X_ac`` at one time ``t`` along ``plan`` (NaN time: a NaN pose)."""
         if t != t:
             return SE3._unchecked(np.full((4, 4), np.nan), (a, c))
-        return SE3._unchecked(matrix_flat(chain_one(plan, t, method, ex)), (a, c))
+        X = matrix_flat(chain_one(plan, t, method, ex))
+        return self._bounded(X, self._paths.get((a, c)) or self._path(a, c))
+
+    def _bounded(self, X: np.ndarray, path: tuple[str, ...]) -> SE3:
+        """``X`` (a fresh product along ``path``, or a copy of its one edge) labelled
+        ``(path[0], path[-1])``, carrying the drift bound of groups' bookkeeping: the sum of
+        its edges' (a dynamic edge's sample: fresh, plus one interpolation) and one product's
+        rounding per step. Where the bound passes ``DRIFT_LIMIT`` (paths of ~20 edges and
+        more) the rotation is re-orthonormalised, as a long product of SE3s is."""
+        drifts = self._drifts
+        drift = PRODUCT_DRIFT * (len(path) - 2)
+        for u, v in itertools.pairwise(path):
+            drift += drifts.get(frozenset((u, v)), FRESH_DRIFT + PRODUCT_DRIFT)
+        if drift > DRIFT_LIMIT:
+            X, drift = SE3._renormalize(X), FRESH_DRIFT
+        return SE3._unchecked(X, (path[0], path[-1]), drift)
 
     def _chain(self, path: tuple[str, ...], t: np.ndarray, method: str, ex: float) -> np.ndarray:
         X: np.ndarray | None = None
