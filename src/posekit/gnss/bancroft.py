@@ -93,7 +93,11 @@ def bancroft(
     redo = np.flatnonzero(singular & np.isfinite(rho).all(-1) & finite3(S).all(-1))
     if redo.size:
         B = np.concatenate([S[redo], rho[redo][..., None]], -1) * np.sqrt(W[redo])[..., None]
-        g = np.linalg.eigh(np.swapaxes(B, -1, -2) @ B)[1][:, :3, 0]  # null vector, space part
+        N = np.swapaxes(B, -1, -2) @ B
+        finite = np.isfinite(N).all(axis=(-2, -1))  # finite but absurd (1e200 m) overflows:
+        redo, N = redo[finite], N[finite]  # that epoch stays singular (eigh would raise)
+    if redo.size:
+        g = np.linalg.eigh(N)[1][:, :3, 0]  # null vector, space part
         g_len = np.sqrt(np.sum(g * g, axis=-1, keepdims=True))
         c = np.where(g_len > 1e-3, 1e7 * g / g_len, np.array([1e7, 0.0, 0.0]))
         x[redo], b[redo], singular[redo] = bancroft_roots(S[redo], rho[redo], W[redo], c)
