@@ -100,7 +100,7 @@ def rotation_ecef_enu(
         bad = float(lat[outside].flat[0] if lat.ndim else lat)
         index = first_index(outside) if lat.ndim else None
         raise LatitudeError(
-            _latitude_message(bad, degrees), value=bad, degrees=degrees, index=index
+            _latitude_message(bad, degrees, index), value=bad, degrees=degrees, index=index
         )
     sphi, cphi = _sincos(g[..., 0], degrees)
     slam, clam = _sincos(g[..., 1], degrees)
