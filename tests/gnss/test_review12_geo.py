@@ -7,7 +7,9 @@ import numpy as np
 import pytest
 
 from fast_helpers import compiled_kernels, on_path
-from posekit.gnss import solve_position
+from posekit import InputError
+from posekit.gnss import read_nav, solve_position
+from posekit.gnss.simulate import simulate
 
 compiled = compiled_kernels("gnss_wls_step", "gnss_bancroft_roots")
 
@@ -43,3 +45,44 @@ def test_one_absurd_finite_epoch_fails_alone(path: str, where: str) -> None:
     np.testing.assert_array_equal(fix.reason[keep], good.reason[keep])
     np.testing.assert_array_equal(S, S_in)
     np.testing.assert_array_equal(rho, rho_in)
+
+
+@pytest.fixture(scope="module")
+def nav():
+    from gnss_helpers import NAV  # the 0759 navigation file
+
+    return read_nav(NAV)
+
+
+RECEIVER = np.array([-3976219.5082, 3382372.5671, 3652512.9849])  # GEONET 0759
+
+
+@pytest.mark.parametrize(
+    ("args", "kw", "match"),
+    [
+        ((RECEIVER, [1316.5], [518400.0]), {}, "week as whole numbers"),  # was week 1316
+        ((RECEIVER[:2], [1316], [518400.0]), {}, "expected receiver of shape"),  # numpy's reshape
+        ((RECEIVER, [1316], [518400.0]), {"clock_bias": [1.0, 2.0]}, "clock_bias"),
+        ((RECEIVER, [1316], [518400.0]), {"elevation_mask": np.nan}, "elevation_mask"),
+        ((RECEIVER, [1316], [518400.0]), {"noise": -1.0}, "noise"),
+        ((RECEIVER, [1316], [518400.0]), {"prn": [3.5]}, "prn as whole numbers"),
+    ],
+)
+def test_simulate_refuses_what_it_would_have_cast_or_crashed_on(nav, args, kw, match):
+    # before: a fractional week was truncated, a 2-vector receiver was numpy's bare
+    # 'cannot reshape', a clock bias per epoch of the wrong length numpy's broadcast
+    # ValueError, a NaN mask hid every satellite, a negative noise was taken
+    with pytest.raises(InputError, match=match):
+        simulate(nav, *args, **kw)
+
+
+def test_simulate_time_tags_stay_within_the_week(nav):
+    # the time tags are the receive times plus the clock bias: near the end of a week a tag
+    # of 604800.0 or more belongs to the next week (tow in [0, 604800))
+    bias = 0.1 * 299792458.0  # 0.1 s of receiver clock, in metres
+    tow = np.array([518400.0, 604799.95])
+    obs = simulate(nav, RECEIVER, [1316, 1316], tow, clock_bias=bias)
+    assert np.all((obs.tow >= 0.0) & (obs.tow < 604800.0))
+    np.testing.assert_array_equal(obs.week, [1316, 1317])
+    ahead = (obs.week - 1316) * 604800.0 + (obs.tow - tow)
+    np.testing.assert_allclose(ahead, 0.1, rtol=0, atol=1e-9)
