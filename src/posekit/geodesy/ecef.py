@@ -217,12 +217,20 @@ def geodetic_from_ecef(
     """
     p = as_array(xyz, (3,), "xyz")
     ell = _check_ellipsoid(ellipsoid)
+    scale = 180.0 / math.pi if degrees else 1.0
+    out = _inverse(p, ell, scale)
+    if ell.f < 0:  # prolate: Vermeille's swapped branch loses digits near the equator
+        _refine(p.reshape(-1, 3), out.reshape(-1, 3), ell, scale)
+    return out
+
+
+def _inverse(p: np.ndarray, ell: Ellipsoid, scale: float) -> np.ndarray:
+    """The closed form on whichever path serves ``p (..., 3)``: one point, compiled, numpy."""
     if p.shape == (3,):  # one point outside the central region: the math module (~10x faster)
         x, y, z = p.tolist()
-        one = _inverse_one(x, y, z, ell, 180.0 / math.pi if degrees else 1.0)
+        one = _inverse_one(x, y, z, ell, scale)
         if one is not None:
             return one
-    scale = 180.0 / math.pi if degrees else 1.0
     fast = kernel("geodetic_from_ecef", p.size)
     if fast is None:
         return blocked(lambda b, o: _inverse_block(b, o, ell, scale), p, 1, (3,), _BLOCK)
@@ -230,6 +238,36 @@ def geodetic_from_ecef(
     if left is not None:  # the central region, the far field, inf and NaN: the numpy path
         out[left] = blocked(lambda b, o: _inverse_block(b, o, ell, scale), p[left], 1, (3,))
     return out
+
+
+def _refine(p: np.ndarray, out: np.ndarray, ell: Ellipsoid, scale: float) -> None:
+    """Two Newton steps on (φ, h) in place, rows ``(n, 3)``: the forward's residual (ΔR, ΔZ)
+    and its Jacobian, ``Δh = ΔR cos φ + ΔZ sin φ``, ``Δφ = (ΔZ cos φ − ΔR sin φ) / (M + h)``.
+
+    For prolate ellipsoids (f < 0), where the closed form loses ~f² ulp on the equatorial
+    plane (f = -100: 5000 ulp of h; -1e6: 4e-5 relative) and ``1 − e² sin² φ ≥ 1`` has no
+    cancellation. Off the axis (R > 0) and away from the evolute (M + h > M / 2: not near the
+    centre of curvature, where the closed form's careful branch is the better answer) only,
+    and only a small finite step (the round-off of the closed form, never another foot
+    point); a zero step keeps a signed zero.
+    """
+    big_r = np.hypot(p[:, 0], p[:, 1])
+    with np.errstate(all="ignore"):
+        for _ in range(2):
+            lat, h = out[:, 0] / scale, out[:, 2]
+            s, c = np.sin(lat), np.cos(lat)
+            w2 = 1.0 - ell.e2 * (s * s)
+            n = ell.a / np.sqrt(w2)
+            dr = big_r - (n + h) * c
+            dz = p[:, 2] - (ell.e2m * n + h) * s
+            dh = dr * c + dz * s
+            m = n * ell.e2m / w2  # the meridian's radius of curvature M
+            dlat = (dz * c - dr * s) / (m + h)
+            ok = (big_r > 0) & (np.abs(dlat) <= 1e-3) & np.isfinite(dh) & (m + h > 0.5 * m)
+            ok &= np.abs(dh) <= 1e-3 * (np.abs(h) + ell.a)
+            moved = ok & (dlat != 0)
+            out[moved, 0] = np.clip(lat[moved] + dlat[moved], -_HALF_PI, _HALF_PI) * scale
+            out[ok & (dh != 0), 2] += dh[ok & (dh != 0)]
 
 
 def _inverse_block(c: np.ndarray, out: np.ndarray, ell: Ellipsoid, scale: float) -> None:

@@ -27,6 +27,9 @@ __all__ = [
 ]
 
 
+_MOST_PROLATE = -1e6  # f below it: b > 1e6 a, where the closed-form inverse loses every digit
+
+
 @dataclass(frozen=True)
 class Ellipsoid:
     """An ellipsoid of revolution given by ``a`` (m) and flattening ``f`` (``f < 1``).
@@ -39,7 +42,8 @@ class Ellipsoid:
     TypeError
         ``a`` or ``f`` is not a real number.
     ValueError
-        ``a`` is not finite and positive, or ``f`` is not finite and below 1.
+        ``a`` is not finite and positive, or ``f`` is not finite and below 1, or ``f < -1e6``
+        (prolate beyond b = 1e6 a).
     """
 
     a: float
@@ -56,10 +60,16 @@ class Ellipsoid:
             raise InputError(f"expected a finite semi-major axis a > 0 (metres), got {a!r}")
         if not (math.isfinite(f) and f < 1):
             raise InputError(f"expected a finite flattening f < 1, got {f!r}")
+        if f < _MOST_PROLATE:  # (1 - f) ** 2 overflowed past ~-1e154 (OverflowError)
+            raise InputError(
+                f"expected a flattening f >= {_MOST_PROLATE:g} (prolate up to b = 1e6 a, where "
+                f"the conversions are verified to round-off), got {f!r}"
+            )
         e2 = f * (2 - f)
-        for key, value in dict(
-            a=a, f=f, b=a * (1 - f), e2=e2, e2m=(1 - f) ** 2, ep2=e2 / (1 - f) ** 2
-        ).items():
+        derived = dict(a=a, f=f, b=a * (1 - f), e2=e2, e2m=(1 - f) ** 2, ep2=e2 / (1 - f) ** 2)
+        if not all(math.isfinite(v) for v in derived.values()):  # a = 1e300 and f = -1e6
+            raise InputError(f"expected a and f whose b = a (1 - f) is finite, got {a!r}, {f!r}")
+        for key, value in derived.items():
             object.__setattr__(self, key, value)
 
     @classmethod
