@@ -206,7 +206,7 @@ def geodetic_from_ecef(
     xyz : array_like, shape (..., 3)
         ECEF position in metres.
     ellipsoid : Ellipsoid
-        Reference ellipsoid, WGS84 by default (any ``f < 1``, including spheres and prolate).
+        Reference ellipsoid, WGS84 by default (any ``-1e6 ≤ f < 1``: spheres and prolate too).
     degrees : bool
         Return latitude and longitude in degrees.
 

@@ -2,7 +2,7 @@
 
 An :class:`Ellipsoid` is defined by its semi-major axis ``a`` (metres) and flattening ``f``
 (``b = a (1 - f)``); everything else is derived once. ``f = 0`` is a sphere, ``0 < f < 1`` an
-oblate and ``f < 0`` a prolate ellipsoid (all three are supported by the conversions).
+oblate and ``-1e6 ≤ f < 0`` a prolate ellipsoid (all three are supported by the conversions).
 
 Sources: WGS84 (NIMA TR8350.2), GRS80 (Moritz 1980), WGS72; the spheres and planetary bodies are
 the IAU 2015 values as listed by PROJ (``pyproj.CRS("IAU_2015:...")``).
@@ -32,7 +32,7 @@ _MOST_PROLATE = -1e6  # f below it: b > 1e6 a, where the closed-form inverse los
 
 @dataclass(frozen=True)
 class Ellipsoid:
-    """An ellipsoid of revolution given by ``a`` (m) and flattening ``f`` (``f < 1``).
+    """An ellipsoid of revolution given by ``a`` (m) and flattening ``f`` (``-1e6 ≤ f < 1``).
 
     Derived constants (``b``, ``e2``, ...) are computed once in float64. Use
     :meth:`from_inverse_flattening` or :meth:`from_axes` for the usual ways of writing one.
