@@ -86,3 +86,70 @@ def test_simulate_time_tags_stay_within_the_week(nav):
     np.testing.assert_array_equal(obs.week, [1316, 1317])
     ahead = (obs.week - 1316) * 604800.0 + (obs.tow - tow)
     np.testing.assert_allclose(ahead, 0.1, rtol=0, atol=1e-9)
+
+
+ION = np.array([0.1118e-07, -0.7451e-08, -0.5961e-07, 0.1192e-06,
+                0.1167e06, -0.2294e06, -0.1311e06, 0.1049e07])  # fmt: skip
+
+
+@pytest.mark.parametrize(
+    ("tow", "llh", "azel"),
+    [
+        (np.nan, [0.6, 2.4, 0.0], [1.0, 0.5]),  # was the night-time 5 ns x slant: finite
+        (np.inf, [0.6, 2.4, 0.0], [1.0, 0.5]),  # was numpy's 'invalid value' warning too
+        (3600.0, [np.nan, 2.4, 0.0], [1.0, 0.5]),
+        (3600.0, [-np.inf, 2.4, 0.0], [1.0, 0.5]),
+        (3600.0, [0.6, np.nan, 0.0], [1.0, 0.5]),
+        (3600.0, [0.6, 2.4, 0.0], [np.nan, 0.5]),
+        (3600.0, [0.6, 2.4, 0.0], [np.inf, 0.5]),
+        (3600.0, [0.6, 2.4, 0.0], [1.0, np.inf]),  # was -inf
+        (3600.0, [0.6, 2.4, 0.0], [1.0, 1e300]),  # was an overflow warning and -inf
+        (3600.0, [0.6, 2.4, 0.0], [1.0, 2.0]),  # an elevation beyond 90°: a finite number
+        (3600.0, [2.0, 2.4, 0.0], [1.0, 0.5]),  # a latitude beyond 90°: a finite number
+    ],
+)
+def test_klobuchar_is_nan_outside_its_domain_and_for_nan_input(tow, llh, azel):
+    import warnings
+
+    from posekit.gnss import klobuchar_delay
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert np.isnan(klobuchar_delay(ION, tow, llh, azel))
+        batch = klobuchar_delay(ION, [tow, 3600.0], [llh, [0.6, 2.4, 0.0]], [azel, [1.0, 0.5]])
+    assert np.isnan(batch[0]) and np.isfinite(batch[1])
+    assert klobuchar_delay(ION, 3600.0, [90.0, 0.0, 0.0], [0.0, 90.0], degrees=True) > 0
+
+
+@pytest.mark.parametrize(
+    ("llh", "el"),
+    [
+        ([0.6, 2.4, 100.0], np.inf),  # was numpy's 'invalid value in sin' warning
+        ([0.6, 2.4, 100.0], 1e300),  # was -2.93 m: a negative delay
+        ([0.6, 2.4, 100.0], 2.0),  # an elevation beyond 90°: 2.6 m as if it were 65°
+        ([2.0, 2.4, 100.0], 0.5),  # a latitude beyond 90°
+        ([np.inf, 2.4, 100.0], 0.5),
+    ],
+)
+def test_saastamoinen_is_nan_outside_its_domain(llh, el):
+    import warnings
+
+    from posekit.gnss import saastamoinen_delay
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert np.isnan(saastamoinen_delay(llh, el))
+    zenith = saastamoinen_delay([np.pi / 2, 0.0, 0.0], np.pi / 2)  # the pole's zenith: defined
+    assert 2.0 < zenith < 2.6
+
+
+def test_sagnac_of_an_infinite_travel_time_is_nan_without_a_warning():
+    import warnings
+
+    from posekit.gnss import sagnac_rotate
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # was numpy's 'invalid value encountered in cos'
+        out = sagnac_rotate([[2e7, 1e7, 3e6], [2e7, 1e7, 3e6]], [np.inf, 0.07])
+    assert np.isnan(out[0, :2]).all() and out[0, 2] == 3e6
+    assert np.isfinite(out[1]).all()

@@ -46,6 +46,8 @@ def klobuchar_delay(
     t = 43200 λi + tow (mod 86400), slant factor F = 1 + 16 (0.53 − E)³, amplitude
     Σ αn φmⁿ ≥ 0, period Σ βn φmⁿ ≥ 72000 s, x = 2π(t − 50400)/period and
     ``T = F·(5e-9 + AMP (1 − x²/2 + x⁴/24))`` for |x| < 1.57, else ``F·5e-9`` s; times c.
+    NaN outside the domain (elevation below 0 or above 90°, latitude beyond ±90°) and for
+    non-finite input.
 
     Parameters
     ----------
@@ -67,7 +69,9 @@ def klobuchar_delay(
     broadcast_batch(("tow", t), ("llh", g, 1), ("azel", ae, 1))
     lat, lon = _radians(g[..., 0], degrees) / np.pi, _radians(g[..., 1], degrees) / np.pi
     az, el = _radians(ae[..., 0], degrees), _radians(ae[..., 1], degrees) / np.pi
-    return klobuchar_semicircles(coef, t, lat, lon, np.cos(az), np.sin(az), el)
+    with np.errstate(invalid="ignore"):  # cos(±inf): NaN, and the delay NaN
+        cos_az, sin_az = np.cos(az), np.sin(az)
+    return klobuchar_semicircles(coef, t, lat, lon, cos_az, sin_az, el)
 
 
 def klobuchar_semicircles(
@@ -76,21 +80,26 @@ def klobuchar_semicircles(
 ) -> np.ndarray:  # fmt: skip
     """:func:`klobuchar_delay` on checked arrays: ``lat, lon, el`` in semicircles and the
     azimuth as its cosine and sine (spp has them from the ENU vector, without trigonometry)."""
-    psi = 0.0137 / (el + 0.11) - 0.022
-    phi_i = np.clip(lat + psi * cos_az, -0.416, 0.416)
-    lam_i = lon + psi * sin_az / np.cos(phi_i * np.pi)
-    phi_m = phi_i + 0.064 * np.cos((lam_i - 1.617) * np.pi)
-    local = np.mod(43200.0 * lam_i + t, 86400.0)
-    s = 0.53 - el
-    slant = 1.0 + 16.0 * (s * s * s)  # (a cube by multiplication: pow costs ~20x more)
-    a, b = coef[:4], coef[4:]
-    amp = np.maximum(a[0] + phi_m * (a[1] + phi_m * (a[2] + phi_m * a[3])), 0.0)
-    per = np.maximum(b[0] + phi_m * (b[1] + phi_m * (b[2] + phi_m * b[3])), 72000.0)
-    x = 2.0 * np.pi * (local - 50400.0) / per
-    x2 = x * x
-    day = np.where(np.abs(x) < 1.57, amp * (1.0 - x2 * (0.5 - x2 / 24.0)), 0.0)
-    delay = C * slant * (5e-9 + day)
-    return np.where(el >= 0.0, delay, np.nan)
+    with np.errstate(invalid="ignore", over="ignore"):  # non-finite input: NaN below
+        psi = 0.0137 / (el + 0.11) - 0.022
+        phi_i = np.clip(lat + psi * cos_az, -0.416, 0.416)
+        lam_i = lon + psi * sin_az / np.cos(phi_i * np.pi)
+        phi_m = phi_i + 0.064 * np.cos((lam_i - 1.617) * np.pi)
+        local = np.mod(43200.0 * lam_i + t, 86400.0)
+        s = 0.53 - el
+        slant = 1.0 + 16.0 * (s * s * s)  # (a cube by multiplication: pow costs ~20x more)
+        a, b = coef[:4], coef[4:]
+        amp = np.maximum(a[0] + phi_m * (a[1] + phi_m * (a[2] + phi_m * a[3])), 0.0)
+        per = np.maximum(b[0] + phi_m * (b[1] + phi_m * (b[2] + phi_m * b[3])), 72000.0)
+        x = 2.0 * np.pi * (local - 50400.0) / per
+        x2 = x * x
+        day = np.where(np.abs(x) < 1.57, amp * (1.0 - x2 * (0.5 - x2 / 24.0)), 0.0)
+        delay = C * slant * (5e-9 + day)
+        # the domain: elevation 0..90°, latitude within ±90°, everything else finite (a NaN
+        # pierce point took the night-time branch |x| < 1.57 False: a finite 5 ns)
+        ok = (el >= 0.0) & (el <= 0.5) & (np.abs(lat) <= 0.5) & np.isfinite(local)
+        ok &= np.isfinite(cos_az) & np.isfinite(sin_az)
+    return np.where(ok, delay, np.nan)
 
 
 def saastamoinen_delay(
@@ -109,7 +118,7 @@ def saastamoinen_delay(
     llh : array_like, shape (..., 3)
         Receiver (lat, lon, h), h in [−100, 10000] m (else NaN).
     elevation : array_like, shape (...)
-        Satellite elevation, > 0 (else NaN).
+        Satellite elevation, in (0, 90°] (else NaN).
     humidity : float
         Relative humidity 0..1.
     """
@@ -117,7 +126,9 @@ def saastamoinen_delay(
     g = as_array(llh, (3,), "llh")
     el = _radians(as_array(elevation, (), "elevation"), degrees)
     broadcast_batch(("llh", g, 1), ("elevation", el))
-    return saastamoinen_radians(_radians(g[..., 0], degrees), g[..., 2], el, np.sin(el), humidity)
+    with np.errstate(invalid="ignore"):  # sin(±inf): NaN, outside the domain below
+        sin_el = np.sin(el)
+    return saastamoinen_radians(_radians(g[..., 0], degrees), g[..., 2], el, sin_el, humidity)
 
 
 def check_humidity(humidity: object) -> None:
@@ -139,9 +150,12 @@ def saastamoinen_radians(
     temp = 15.0 - 6.5e-3 * h + 273.16
     e = 6.108 * humidity * np.exp((17.15 * temp - 4684.0) / (temp - 38.45))
     cos_z = sin_el
-    dry = 0.0022768 * pressure / (1.0 - 0.00266 * np.cos(2.0 * lat) - 0.00028 * h / 1e3)
+    with np.errstate(invalid="ignore"):  # cos(±inf): NaN, outside the domain below
+        cos_2lat = np.cos(2.0 * lat)
+    dry = 0.0022768 * pressure / (1.0 - 0.00266 * cos_2lat - 0.00028 * h / 1e3)
     wet = 0.002277 * (1255.0 / temp + 0.05) * e
-    ok = (el > 0.0) & (h_in >= -100.0) & (h_in <= 1e4)
+    ok = (el > 0.0) & (el <= 0.5 * np.pi) & (np.abs(lat) <= 0.5 * np.pi)
+    ok &= (h_in >= -100.0) & (h_in <= 1e4)
     with np.errstate(divide="ignore", invalid="ignore"):
         return np.where(ok, (dry + wet) / cos_z, np.nan)
 
@@ -173,7 +187,8 @@ def sagnac_rotate(sat_ecef: object, travel_time: object) -> np.ndarray:
         t2 = theta * theta  # (the next terms, θ⁶/720 and θ⁷/5040, are below 1e-21)
         c, sn = 1.0 - t2 * (0.5 - t2 / 24.0), theta * (1.0 - t2 * (1.0 / 6.0 - t2 / 120.0))
     else:
-        c, sn = np.cos(theta), np.sin(theta)
+        with np.errstate(invalid="ignore"):  # an infinite travel time: NaN, no warning
+            c, sn = np.cos(theta), np.sin(theta)
     x, y = s[..., 0], s[..., 1]  # R_z(−θ) written out: 3 of its 9 entries are not 0 or 1
     z = np.broadcast_to(s[..., 2], batch)
     return np.stack([c * x + sn * y, c * y - sn * x, z], axis=-1)
