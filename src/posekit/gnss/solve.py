@@ -333,7 +333,7 @@ def _result(
     shown = success | (
         reason == LARGE_RESIDUALS
     )  # residuals at the converged point find the outlier
-    with np.errstate(invalid="ignore"):
+    with np.errstate(invalid="ignore", over="ignore"):  # a 1e200 m satellite: inf, blanked
         residuals = rho - norm(S - x[:, None, :]) - b[:, None]
     residuals = np.where(shown[:, None], residuals, np.nan)
     x = np.where(success[:, None], x, np.nan)
