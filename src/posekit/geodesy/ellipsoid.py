@@ -2,7 +2,7 @@
 
 An :class:`Ellipsoid` is defined by its semi-major axis ``a`` (metres) and flattening ``f``
 (``b = a (1 - f)``); everything else is derived once. ``f = 0`` is a sphere, ``0 < f < 1`` an
-oblate and ``f < 0`` a prolate ellipsoid (all three are supported by the conversions).
+oblate and ``-1e6 ≤ f < 0`` a prolate ellipsoid (all three are supported by the conversions).
 
 Sources: WGS84 (NIMA TR8350.2), GRS80 (Moritz 1980), WGS72; the spheres and planetary bodies are
 the IAU 2015 values as listed by PROJ (``pyproj.CRS("IAU_2015:...")``).
@@ -27,9 +27,12 @@ __all__ = [
 ]
 
 
+_MOST_PROLATE = -1e6  # f below it: b > 1e6 a, where the closed-form inverse loses every digit
+
+
 @dataclass(frozen=True)
 class Ellipsoid:
-    """An ellipsoid of revolution given by ``a`` (m) and flattening ``f`` (``f < 1``).
+    """An ellipsoid of revolution given by ``a`` (m) and flattening ``f`` (``-1e6 ≤ f < 1``).
 
     Derived constants (``b``, ``e2``, ...) are computed once in float64. Use
     :meth:`from_inverse_flattening` or :meth:`from_axes` for the usual ways of writing one.
@@ -39,7 +42,8 @@ class Ellipsoid:
     TypeError
         ``a`` or ``f`` is not a real number.
     ValueError
-        ``a`` is not finite and positive, or ``f`` is not finite and below 1.
+        ``a`` is not finite and positive, or ``f`` is not finite and below 1, or ``f < -1e6``
+        (prolate beyond b = 1e6 a).
     """
 
     a: float
@@ -56,10 +60,16 @@ class Ellipsoid:
             raise InputError(f"expected a finite semi-major axis a > 0 (metres), got {a!r}")
         if not (math.isfinite(f) and f < 1):
             raise InputError(f"expected a finite flattening f < 1, got {f!r}")
+        if f < _MOST_PROLATE:  # (1 - f) ** 2 overflowed past ~-1e154 (OverflowError)
+            raise InputError(
+                f"expected a flattening f >= {_MOST_PROLATE:g} (prolate up to b = 1e6 a, where "
+                f"the conversions are verified to round-off), got {f!r}"
+            )
         e2 = f * (2 - f)
-        for key, value in dict(
-            a=a, f=f, b=a * (1 - f), e2=e2, e2m=(1 - f) ** 2, ep2=e2 / (1 - f) ** 2
-        ).items():
+        derived = dict(a=a, f=f, b=a * (1 - f), e2=e2, e2m=(1 - f) ** 2, ep2=e2 / (1 - f) ** 2)
+        if not all(math.isfinite(v) for v in derived.values()):  # a = 1e300 and f = -1e6
+            raise InputError(f"expected a and f whose b = a (1 - f) is finite, got {a!r}, {f!r}")
+        for key, value in derived.items():
             object.__setattr__(self, key, value)
 
     @classmethod
