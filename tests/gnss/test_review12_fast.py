@@ -23,14 +23,7 @@ def _epochs(n: int, m: int = 8) -> tuple[np.ndarray, np.ndarray]:
     return S, rho
 
 
-@pytest.mark.xfail(
-    strict=True,
-    raises=np.linalg.LinAlgError,
-    reason="gnss/bancroft.py (the lead's): one epoch with a satellite coordinate of 1e200 m "
-    "or pseudoranges of 1e308 m (finite) overflows BᵀB to inf, and np.linalg.eigh of it raises "
-    "'Eigenvalues did not converge' for the whole batch, on both paths; that epoch should fail "
-    "by itself (success False with a reason, as NaN input does) or be an InputError",
-)
+# fixed in review 12 (revgeo): the epoch fails alone (also tests/gnss/test_review12_geo.py)
 @pytest.mark.parametrize("path", ["numpy", "compiled"])
 @pytest.mark.parametrize("where", ["satellite", "pseudorange"])
 def test_one_absurd_epoch_fails_alone(path, where):
