@@ -277,15 +277,7 @@ def test_transforms3d_mat2quat_sign_against_posekit():
         assert ours[0] == 0 and first > 0
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="geodesy/local.py: enu_frame / ned_frame of an origin with a NaN or inf latitude or "
-    "longitude keep the entries that do not depend on it (the east column (-sin lon, cos lon, 0), "
-    "the up row (0, cos lat, sin lat), Z of the origin): an SE3 element with a partly finite "
-    "rotation, where docs/conventions.md promises that a NaN anywhere in a rotation makes the "
-    "whole element NaN (SO3.from_euler, SO3.rz, SE3.exp of NaN are whole NaN; so is ned_frame "
-    "of a NaN latitude)",
-)
+# fixed by the lead: a non-finite latitude or longitude gives a whole-NaN frame
 @pytest.mark.parametrize(
     ("frame", "origin"),
     [

@@ -107,7 +107,16 @@ def rotation_ecef_enu(
     slam, clam = _sincos(g[..., 1], degrees)
     zero = np.zeros_like(sphi)
     cols = [-slam, clam, zero, -sphi * clam, -sphi * slam, cphi, cphi * clam, cphi * slam, sphi]
-    return np.stack(cols, -1).reshape(g.shape[:-1] + (3, 3)).swapaxes(-1, -2).copy()
+    R = np.stack(cols, -1).reshape(g.shape[:-1] + (3, 3)).swapaxes(-1, -2).copy()
+    R[_unknown(g)] = np.nan  # a NaN or inf latitude or longitude: the whole rotation NaN
+    return R
+
+
+def _unknown(g: np.ndarray) -> np.ndarray:
+    """``(...)`` bool: origins ``g (..., 3)`` whose latitude or longitude is NaN or inf (their
+    frame is unknown: every entry NaN, as conventions.md promises for a NaN rotation)."""
+    with np.errstate(invalid="ignore"):
+        return ~np.isfinite(g[..., 0] + g[..., 1])
 
 
 def _enu9(sp: float, cp: float, sl: float, cl: float) -> tuple[float, ...]:
@@ -130,14 +139,24 @@ def enu_frame(llh0: object, *, ellipsoid: Ellipsoid = WGS84, degrees: bool = Fal
     """``X_ECEF_ENU``: the ENU frame at geodetic ``llh0 (..., 3)``, labelled ("ECEF", "ENU")."""
     R_ECEF_ENU = rotation_ecef_enu(llh0, degrees=degrees)
     p_ECEF_ENU = ecef_from_geodetic(llh0, ellipsoid=ellipsoid, degrees=degrees)
-    return SE3._unchecked(se3.from_rt(R_ECEF_ENU, p_ECEF_ENU), ("ECEF", "ENU"))
+    return _frame(R_ECEF_ENU, p_ECEF_ENU, llh0, "ENU")
 
 
 def ned_frame(llh0: object, *, ellipsoid: Ellipsoid = WGS84, degrees: bool = False) -> SE3:
     """``X_ECEF_NED``: the NED frame at geodetic ``llh0 (..., 3)``, labelled ("ECEF", "NED")."""
     R_ECEF_NED = rotation_ecef_ned(llh0, degrees=degrees)
     p_ECEF_NED = ecef_from_geodetic(llh0, ellipsoid=ellipsoid, degrees=degrees)
-    return SE3._unchecked(se3.from_rt(R_ECEF_NED, p_ECEF_NED), ("ECEF", "NED"))
+    return _frame(R_ECEF_NED, p_ECEF_NED, llh0, "NED")
+
+
+def _frame(R: np.ndarray, p: np.ndarray, llh0: object, name: str) -> SE3:
+    """``X_ECEF_<name>`` from its rotation and origin; a whole NaN element where the origin's
+    latitude or longitude is NaN or inf (the origin's Z alone would stay finite)."""
+    X = se3.from_rt(R, p)
+    unknown = _unknown(np.asarray(llh0, dtype=np.float64))
+    if unknown.any():
+        X[unknown] = np.nan
+    return SE3._unchecked(X, ("ECEF", name))
 
 
 def _minus(p: np.ndarray, p0: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
