@@ -80,3 +80,14 @@ def test_ik_results_compare_by_value():
     a = puma.ik_numeric(X, rng=0)
     assert a == puma.ik_numeric(X, rng=0)
     assert a != puma.ik_numeric(X, rng=0, tol=1e-9)  # tol is a field too
+
+
+def test_a_refused_matrix_is_named_at_index_3000_not_a_tuple():
+    # NotARotationError wrote "at index (3000,)" where every other refusal writes "at index 3000"
+    import posekit as pk
+
+    M = np.tile(np.eye(3), (5000, 1, 1))
+    M[3000] *= 2.0
+    with pytest.raises(pk.errors.NotARotationError, match=r"\) at index 3000, got") as info:
+        pk.SO3.from_matrix(M)
+    assert info.value.index == (3000,)

@@ -70,10 +70,6 @@ class FrameError(InputError):
     """
 
 
-def _where(index: tuple[int, ...] | None) -> str:
-    return "" if index is None else f" at index {index}"
-
-
 def _beyond(err: float, atol: float) -> str:
     """``err`` in 3 digits, or in every digit where those 3 would not show it above ``atol``
     (an error of 1.0004e-06 against 1e-06 printed as '1e-06')."""
@@ -99,7 +95,7 @@ class NotARotationError(InputError):
         what = "a 2D rotation matrix" if group in ("SO2", "SE2") else "a rotation matrix"
         super().__init__(
             f"expected {what} (orthonormal, det +1, |RᵀR − I| ≤ {atol:g})"
-            f"{_where(index)}, got |RᵀR − I| = {_beyond(err, atol)}, det = {det:.6g}; "
+            f"{index_text(index)}, got |RᵀR − I| = {_beyond(err, atol)}, det = {det:.6g}; "
             "pass atol= to accept rounded data (e.g. atol=1e-3 for 4 printed decimals), or use "
             f"{'SO2' if group in ('SO2', 'SE2') else 'SO3'}.nearest(M) to project any matrix "
             "onto the closest rotation"

@@ -63,11 +63,11 @@ def test_refusals_name_the_index(cls, n, k, rng):
     M = embed(near_rotations(6, k, 0.0, rng), n, rng)
     bad = M.copy()
     bad[4, 0, 0] += 0.1
-    with pytest.raises(InputError, match=r"rotation.*at index \(4,\).*\|RᵀR − I\| = 0\.\d+"):
+    with pytest.raises(InputError, match=r"rotation.*at index 4,.*\|RᵀR − I\| = 0\.\d+"):
         cls.from_matrix(bad)
     refl = M.copy()
     refl[2, :k, 0] *= -1  # det -1: orthonormal but a reflection
-    with pytest.raises(InputError, match=r"at index \(2,\).*det = -1"):
+    with pytest.raises(InputError, match=r"at index 2,.*det = -1"):
         cls.from_matrix(refl)
     huge = M.copy()
     huge[1, :k, :k] *= 1e200  # overflows RᵀR: refused, never NaN
@@ -76,7 +76,7 @@ def test_refusals_name_the_index(cls, n, k, rng):
     if n > k:
         row = M.copy()
         row[5, -1, 0] = 0.5
-        with pytest.raises(InputError, match=r"bottom row.*at index \(5,\)"):
+        with pytest.raises(InputError, match=r"bottom row.*at index 5$"):
             cls.from_matrix(row)
     # a tolerance is checked before use
     with pytest.raises(InputError, match="atol"):

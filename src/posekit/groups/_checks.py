@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 
 from posekit._array import EPS, as_array, check_atol, first_index
-from posekit.errors import InputError
+from posekit.errors import InputError, index_text
 from posekit.ops import checks, so2, so3
 
 __all__ = ["PROJECT_ABOVE", "validated_copy"]
@@ -58,14 +58,13 @@ def validated_copy(
     with np.errstate(invalid="ignore"):
         bad_hom = ~(hom <= atol) & ~nan_el  # NaN from finite entries (an overflow): refused
         bad_rot = ~((err <= atol) & (det > 0)) & ~nan_el
-    where = "" if single else " at index {}"
     if n > k and bad_hom.any():
         i = first_index(bad_hom)
         row = np.array2string(M[i][-1], precision=6, separator=", ")
         want = "(" + ", ".join(["0"] * k + ["1"]) + ")"
         raise InputError(
             f"expected homogeneous transforms with bottom row {want}, got {row}"
-            + where.format(i[int(single) :])
+            + index_text(None if single else i)
         )
     if bad_rot.any():
         i = first_index(bad_rot)
