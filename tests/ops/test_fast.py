@@ -205,6 +205,14 @@ def test_posekit_no_compile_forces_numpy():
     assert _run(large + LOADED, POSEKIT_NO_COMPILE="1") == "False False"
 
 
+@pytest.mark.parametrize(("value", "on"), [("1", False), ("yes", False), ("TRUE", False),
+                                            ("0", True), ("false", True), (" Off ", True), ("", True)])  # fmt: skip
+def test_posekit_no_compile_reads_yes_and_no(value, on):
+    # "false" switched the compiled kernels off (only "" and "0" left them on)
+    code = "import posekit._fast as f; print(f._STATE['enabled'])"
+    assert _run(code, POSEKIT_NO_COMPILE=value) == str(on)
+
+
 def test_unit4_is_scaled_unit_on_four_floats(rng):
     """The quaternion loop's normalisation (``unit4``) repeats ``scaled_unit`` operation for
     operation: both compiled loops give the same bits, zero, NaN, inf and extremes included."""

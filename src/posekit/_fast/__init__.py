@@ -27,7 +27,16 @@ LOAD_AT = 2048
 
 #: name -> compiled kernel (filled on first use); None while not loaded.
 _KERNELS: dict[str, Callable[..., Any]] | None = None
-_STATE = {"enabled": os.environ.get("POSEKIT_NO_COMPILE", "") in ("", "0"), "failed": False}
+#: ``POSEKIT_NO_COMPILE`` unset, empty or a "no" (``0``, ``false``, ``no``, ``off``, any case)
+#: leaves the compiled kernels on; any other value (``1``, ``true``, ``yes``) switches them off.
+_OFF = os.environ.get("POSEKIT_NO_COMPILE", "").strip().lower() not in (
+    "",
+    "0",
+    "false",
+    "no",
+    "off",
+)
+_STATE = {"enabled": not _OFF, "failed": False}
 
 
 def kernel(name: str, size: int = LOAD_AT) -> Callable[..., Any] | None:
