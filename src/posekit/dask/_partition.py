@@ -14,7 +14,7 @@ import numpy as np
 from posekit.dask._refusals import run_block
 from posekit.errors import InputError
 
-__all__ = ["DEFAULT_CHUNK_ROWS", "import_dask", "map"]
+__all__ = ["DEFAULT_CHUNK_ROWS", "import_dask", "known_rows", "map"]
 
 #: rows per block when a numpy array is handed in (dask arrays keep their own chunks)
 DEFAULT_CHUNK_ROWS = 1 << 20
@@ -31,14 +31,20 @@ def import_dask() -> Any:
     return da
 
 
+def known_rows(a: Any) -> int:
+    """The number of rows of ``a`` (axis 0), or an InputError where dask does not know it."""
+    if not np.isfinite(a.shape[0]):
+        raise InputError(
+            "expected arrays with a known number of rows, got a dask array of unknown number "
+            "of rows (e.g. after boolean indexing): call its .compute_chunk_sizes() first"
+        )
+    return int(a.shape[0])
+
+
 def _leading(arrays: Sequence[Any], chunk_rows: int | None) -> tuple[int, tuple[int, ...]]:
     """The common leading length and its row chunks (the first dask array's, else uniform)."""
     for a in arrays:
-        if not np.isfinite(a.shape[0]):
-            raise InputError(
-                "expected arrays with a known number of rows, got a dask array of unknown number "
-                "of rows (e.g. after boolean indexing): call its .compute_chunk_sizes() first"
-            )
+        known_rows(a)
     n = {int(a.shape[0]) for a in arrays}
     if len(n) != 1:
         shapes = ", ".join(str(tuple(a.shape)) for a in arrays)

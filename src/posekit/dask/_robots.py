@@ -10,7 +10,7 @@ from typing import Any
 
 import numpy as np
 
-from posekit.dask._partition import import_dask, map
+from posekit.dask._partition import import_dask, known_rows, map
 from posekit.dask._refusals import rows_of
 
 __all__ = ["fk", "ik"]
@@ -67,7 +67,7 @@ def ik(
     """
     X = rows_of(X, (4, 4), "target poses X")
     if numeric or (numeric is None and not hasattr(robot, "ik")):
-        n = np.shape(X)[0]
+        n = known_rows(X) if hasattr(X, "dask") else np.shape(X)[0]
         rows = import_dask().arange(n, chunks=X.chunks[0]) if hasattr(X, "dask") else np.arange(n)
         kw = {"robot": robot, "q_ref": q_ref, "degrees": degrees}
         return map(_ik_numeric, X, rows, **kw, **opts)
