@@ -38,3 +38,50 @@ def test_numeric_ik_after_compute_chunk_sizes_equals_one_call():
     np.testing.assert_array_equal(got["success"], one.success)
     np.testing.assert_array_equal(got["restarts"], one.restarts)
     np.testing.assert_allclose(got["q"], one.q, atol=1e-8)
+
+
+@pytest.fixture(params=["numpy", "compiled"])
+def path(request):
+    """The numpy or the compiled path of ik_numeric (here, as in the synchronous blocks)."""
+    from posekit import _fast
+
+    if request.param == "compiled" and not _fast.load():
+        pytest.skip("numba is not installed")  # pragma: no cover - make test installs it
+    (_fast.disable if request.param == "numpy" else _fast.enable)()
+    yield request.param
+    _fast.enable()
+
+
+FIELDS = ("q", "success", "iterations", "restarts", "pos_error", "rot_error", "reason")
+KW = {"tol": 1e-10, "max_iter": 8, "restarts": 20, "rng": 11}  # few steps: restarts are common
+
+
+def _targets(robot, n, seed):
+    """Targets near the joint limits (q0 = 0 often fails: restarts drawn)."""
+    rng = np.random.default_rng(seed)
+    lo, width = robot._sample_box()
+    u = rng.choice([0.03, 0.97], (n, robot.n)) + rng.uniform(-0.02, 0.02, (n, robot.n))
+    return robot.fk_matrix(lo + width * u)
+
+
+def _same(got, one):
+    for f in FIELDS:
+        a, b = np.asarray(got[f]), np.asarray(getattr(one, f))
+        if f == "reason":  # object arrays of str from the blocks
+            a = a.astype(b.dtype)
+        assert a.shape == b.shape, f
+        assert a.tobytes() == b.tobytes(), f  # bit for bit
+
+
+def test_numeric_ik_of_rows_of_several_targets_draws_one_calls_restarts(path):
+    """X (n, 3, 4, 4): a block starting at row r was called with first_index=r, but target
+    (r, 0) is flat index 3r of one call: its restarts were other draws (other q, iterations,
+    restarts than the one call the docs promise, bit for bit)."""
+    robot = pk.robots.panda()
+    X = _targets(robot, 24, 3).reshape(8, 3, 4, 4)
+    one = robot.ik_numeric(X, **KW)
+    assert (one.restarts > 0).sum() >= 6
+    with dask.config.set(scheduler="synchronous"):
+        for chunks in [(3, 3, 4, 4), (2, 1, 4, 4), (8, 3, 4, 4)]:
+            _same(dask.compute(pkd.ik(robot, da.from_array(X, chunks=chunks), **KW))[0], one)
+        _same(dask.compute(pkd.ik(robot, X, chunk_rows=5, **KW))[0], one)

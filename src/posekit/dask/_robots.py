@@ -38,9 +38,11 @@ def fk(robot: Any, q: Any, *, degrees: bool = False, **opts: Any) -> Any:
 
 
 def _ik_numeric(X: np.ndarray, row: np.ndarray, robot: Any, **kw: Any) -> dict[str, np.ndarray]:
-    """``robot.ik_numeric`` of one block; ``row``: the block's global row numbers, the first of
-    them its ``first_index`` (so the restarts are those of one call over all rows)."""
-    first = int(row.reshape(-1)[0]) if row.size else 0
+    """``robot.ik_numeric`` of one block; ``row``: the block's global row numbers. Its
+    ``first_index`` is the flat index of its first target in one call over all rows (row
+    times the targets per row), so the restarts are that call's."""
+    per_row = int(np.prod(X.shape[1:-2], dtype=np.int64))
+    first = int(row.reshape(-1)[0]) * per_row if row.size else 0
     sol = robot.ik_numeric(X, first_index=first, **kw)
     return {name: np.asarray(getattr(sol, name)) for name in _NUMERIC_IK_FIELDS}
 
