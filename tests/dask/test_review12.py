@@ -85,3 +85,19 @@ def test_numeric_ik_of_rows_of_several_targets_draws_one_calls_restarts(path):
         for chunks in [(3, 3, 4, 4), (2, 1, 4, 4), (8, 3, 4, 4)]:
             _same(dask.compute(pkd.ik(robot, da.from_array(X, chunks=chunks), **KW))[0], one)
         _same(dask.compute(pkd.ik(robot, X, chunk_rows=5, **KW))[0], one)
+
+
+def test_numeric_ik_of_one_row_blocks_equals_one_call(path):
+    """A block of one row (a ragged last chunk, chunk_rows=1) ran ik_numeric's one-target
+    path, which rounds otherwise than the batch of one call over all rows: on the numpy path
+    every such row differed (q by ~1e-10, within tol, not the bits the docs promise)."""
+    robot = pk.robots.panda()
+    X = _targets(robot, 9, 5)
+    one = robot.ik_numeric(X, **KW)
+    with dask.config.set(scheduler="synchronous"):
+        for chunks in [(1, 4, 4), (4, 4, 4)]:  # 4, 4, 1: a ragged last row
+            _same(dask.compute(pkd.ik(robot, da.from_array(X, chunks=chunks), **KW))[0], one)
+        _same(dask.compute(pkd.ik(robot, X, chunk_rows=2, **KW))[0], one)
+        # one row in all: one call of one target, as the blocks' single task
+        single = robot.ik_numeric(X[:1], **KW)
+        _same(dask.compute(pkd.ik(robot, X[:1], **KW))[0], single)
