@@ -101,3 +101,53 @@ def test_numeric_ik_of_one_row_blocks_equals_one_call(path):
         # one row in all: one call of one target, as the blocks' single task
         single = robot.ik_numeric(X[:1], **KW)
         _same(dask.compute(pkd.ik(robot, X[:1], **KW))[0], single)
+
+
+def _store_with_points(tmp_path):
+    """A Zarr group ``s.zarr`` holding the arrays ``points`` (5, 3) and ``other``."""
+    zarr = pytest.importorskip("zarr")
+    group = zarr.open_group(str(tmp_path / "s.zarr"), mode="w")
+    group.create_array("points", shape=(5, 3), dtype="f8")[:] = np.full((5, 3), 7e6)
+    group.create_array("other", shape=(2,), dtype="f8")[:] = 1.0
+    return tmp_path / "s.zarr"
+
+
+ENU = ("geo", "ecef", "--to", "enu", "--origin", "48", "11", "500")
+
+
+def test_dask_output_store_around_the_input_is_refused(capsys, tmp_path):
+    """--input s.zarr/points --output s.zarr --dask ran, then swapped the output array in
+    place of the store: the input and the store's other arrays were deleted."""
+    from cli_helpers import run
+
+    store = _store_with_points(tmp_path)
+    with pytest.raises(SystemExit) as info:  # a usage error: before any cluster starts
+        run(capsys, *ENU, "--input", store / "points", "--output", store, "--dask", "local:1")
+    err = capsys.readouterr().err
+    assert info.value.code == 2 and "holds the input" in err and "would delete the input" in err
+    assert sorted(p.name for p in store.iterdir()) == ["other", "points", "zarr.json"]
+    np.testing.assert_array_equal(np.load(_npy_of(store / "points", tmp_path)), 7e6)
+
+
+def _npy_of(array_path, tmp_path):
+    """The Zarr array at ``array_path`` saved as .npy (reads it back)."""
+    import zarr
+
+    out = tmp_path / "read.npy"
+    np.save(out, zarr.open_array(str(array_path), mode="r")[:])
+    return out
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="cli/batch.py (revcli2's): the in-process path lacks zarr_files.check_not_inside",
+)
+def test_in_process_output_store_around_the_input_is_refused(capsys, tmp_path):
+    """The same without --dask: the in-process job deletes the input store's arrays too."""
+    from cli_helpers import run
+
+    store = _store_with_points(tmp_path)
+    with pytest.raises(SystemExit) as info:
+        run(capsys, *ENU, "--input", store / "points", "--output", store)
+    assert sorted(p.name for p in store.iterdir()) == ["other", "points", "zarr.json"]
+    assert info.value.code == 2 and "holds the input" in capsys.readouterr().err

@@ -234,6 +234,7 @@ def convert(
     partitioned over the Dask workers of ``address``; the number of rows converted."""
     src_kind, out_kind = _kind(source, "input"), _kind(dest, "output")
     check_output_is_not_the_input(source, dest)
+    zarr_files.check_not_inside(source, dest)
     names, n_out = tuple(in_columns), len(out_columns)
     rows = (npy_rows if src_kind == "npy" else zarr_files.zarr_rows)(Path(str(source)), names)
     n = int(rows.shape[0])

@@ -29,7 +29,7 @@ import numpy as np
 
 from posekit.cli.errors import DataError, UsageError
 
-__all__ = ["ZarrWriter", "is_zarr", "zarr_output", "zarr_rows"]
+__all__ = ["ZarrWriter", "check_not_inside", "is_zarr", "zarr_output", "zarr_rows"]
 
 _META = ("zarr.json", ".zarray", ".zgroup")  # v3, v2 array, v2 group
 #: every chunk written, also one equal to the fill value (else -0.0 would read back as 0.0)
@@ -162,6 +162,20 @@ def zarr_output(dest: Path, rows: int, cols: int, chunk_rows: int) -> Iterator[t
         raise DataError(f"cannot write output store {name!r}: {exc.strerror or exc}") from exc
     finally:
         _remove(tmp)  # gone once renamed into place
+
+
+def check_not_inside(source: str | Path, dest: str | Path | None) -> None:
+    """UsageError where the output ``dest`` is a folder holding the input ``source`` (a store
+    around the input array, ``--input survey.zarr/points --output survey.zarr``): swapping the
+    output into place would delete the input and every other array of that store."""
+    if dest is None or "-" in (str(source), str(dest)):
+        return
+    src, out = Path(os.path.realpath(source)), Path(os.path.realpath(dest))
+    if src != out and out in src.parents:
+        raise UsageError(
+            f"--output {dest} holds the input {source}; replacing it would delete the input "
+            "(and the rest of that store): choose another output"
+        )
 
 
 def _umask() -> int:
