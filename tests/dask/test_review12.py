@@ -151,3 +151,26 @@ def test_in_process_output_store_around_the_input_is_refused(capsys, tmp_path):
         run(capsys, *ENU, "--input", store / "points", "--output", store)
     assert sorted(p.name for p in store.iterdir()) == ["other", "points", "zarr.json"]
     assert info.value.code == 2 and "holds the input" in capsys.readouterr().err
+
+
+def test_a_joint_row_per_target_is_refused_by_name():
+    """q_ref (or q0) of one row per target is documented as one row for all: it was refused
+    as "func must keep the leading axis" (closed form) or with a block's shape, (1, 4, 4), as
+    if the targets were wrong (numeric), naming neither the argument nor the caller's shape."""
+    puma, panda = pk.puma560(), pk.robots.panda()
+    X6, X7 = puma.fk_matrix(np.zeros((6, 6))), panda.fk_matrix(np.zeros((6, 7)))
+    with pytest.raises(
+        pk.InputError, match=r"one q_ref of shape \(6,\) for all rows, got \(6, 6\)"
+    ):
+        pkd.ik(puma, X6, q_ref=np.zeros((6, 6)), chunk_rows=2)
+    with pytest.raises(pk.InputError, match=r"one q0 of shape \(7,\) for all rows, got \(6, 7\)"):
+        pkd.ik(panda, X7, q0=np.zeros((6, 7)), chunk_rows=2)
+    with pytest.raises(
+        pk.InputError, match=r"one q_ref of shape \(7,\) for all rows, got \(6, 7\)"
+    ):
+        pkd.ik(panda, X7, q_ref=np.zeros((6, 7)), chunk_rows=2)
+    # one row for all, as (dof,) or (1, dof): as one call
+    with dask.config.set(scheduler="synchronous"):
+        for ref in (np.full(6, 0.1), np.full((1, 6), 0.1)):
+            got = pkd.ik(puma, X6, q_ref=ref, chunk_rows=4)["q"].compute()
+            np.testing.assert_allclose(got, puma.ik(X6, q_ref=ref).q, rtol=0, atol=1e-12)

@@ -12,6 +12,7 @@ import numpy as np
 
 from posekit.dask._partition import import_dask, known_rows, map
 from posekit.dask._refusals import rows_of
+from posekit.errors import InputError
 
 __all__ = ["fk", "ik"]
 
@@ -74,9 +75,23 @@ def ik(
     (``q0`` one start ``(dof,)``, ``mask``, ``tol``, ``max_iter``, ``restarts``, ``rng``).
     """
     X = rows_of(X, (4, 4), "target poses X")
+    for name, value in (("q_ref", q_ref), ("q0", opts.get("q0"))):
+        _one_for_all(robot, name, value)
     if numeric or (numeric is None and not hasattr(robot, "ik")):
         n = known_rows(X) if hasattr(X, "dask") else np.shape(X)[0]
         rows = import_dask().arange(n, chunks=X.chunks[0]) if hasattr(X, "dask") else np.arange(n)
         kw = {"robot": robot, "q_ref": q_ref, "degrees": degrees, "total_rows": int(n)}
         return map(_ik_numeric, X, rows, **kw, **opts)
     return map(_ik, X, robot=robot, q_ref=q_ref, degrees=degrees, **opts)
+
+
+def _one_for_all(robot: Any, name: str, value: Any) -> None:
+    """An InputError unless ``value`` is None or one joint row for all rows (``(dof,)`` or
+    ``(1, dof)``): a row per target would meet each block's targets with all of its rows."""
+    shape = np.shape(value)
+    if value is not None and shape[:-1] not in ((), (1,)):
+        dof = getattr(robot, "n", "dof")
+        raise InputError(
+            f"expected one {name} of shape ({dof},) for all rows, got {shape}; for one per "
+            f"row, partition both: posekit.dask.map(a function of (X, {name}), X, {name}_rows)"
+        )
