@@ -174,3 +174,11 @@ def test_a_joint_row_per_target_is_refused_by_name():
         for ref in (np.full(6, 0.1), np.full((1, 6), 0.1)):
             got = pkd.ik(puma, X6, q_ref=ref, chunk_rows=4)["q"].compute()
             np.testing.assert_allclose(got, puma.ik(X6, q_ref=ref).q, rtol=0, atol=1e-12)
+
+
+def test_first_index_of_the_caller_is_refused_by_name():
+    """first_index=3 was Python's TypeError "got multiple values for keyword argument"
+    from inside a block (the blocks set it themselves)."""
+    panda = pk.robots.panda()
+    with pytest.raises(pk.InputError, match=r"expected no first_index.*got first_index=3"):
+        pkd.ik(panda, panda.fk_matrix(np.zeros((4, 7))), first_index=3)

@@ -78,6 +78,12 @@ def ik(
     for name, value in (("q_ref", q_ref), ("q0", opts.get("q0"))):
         _one_for_all(robot, name, value)
     if numeric or (numeric is None and not hasattr(robot, "ik")):
+        if "first_index" in opts:
+            raise InputError(
+                "expected no first_index: posekit.dask.ik sets each block's to its global "
+                f"row (the restarts of one call over all rows), got first_index="
+                f"{opts['first_index']!r}; to shift the draws, pass another rng"
+            )
         n = known_rows(X) if hasattr(X, "dask") else np.shape(X)[0]
         rows = import_dask().arange(n, chunks=X.chunks[0]) if hasattr(X, "dask") else np.arange(n)
         kw = {"robot": robot, "q_ref": q_ref, "degrees": degrees, "total_rows": int(n)}
