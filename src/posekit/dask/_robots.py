@@ -10,8 +10,9 @@ from typing import Any
 
 import numpy as np
 
-from posekit.dask._partition import import_dask, map
+from posekit.dask._partition import import_dask, known_rows, map
 from posekit.dask._refusals import rows_of
+from posekit.errors import InputError
 
 __all__ = ["fk", "ik"]
 
@@ -37,12 +38,20 @@ def fk(robot: Any, q: Any, *, degrees: bool = False, **opts: Any) -> Any:
     return map(_fk, q, robot=robot, degrees=degrees, **opts)
 
 
-def _ik_numeric(X: np.ndarray, row: np.ndarray, robot: Any, **kw: Any) -> dict[str, np.ndarray]:
-    """``robot.ik_numeric`` of one block; ``row``: the block's global row numbers, the first of
-    them its ``first_index`` (so the restarts are those of one call over all rows)."""
-    first = int(row.reshape(-1)[0]) if row.size else 0
-    sol = robot.ik_numeric(X, first_index=first, **kw)
-    return {name: np.asarray(getattr(sol, name)) for name in _NUMERIC_IK_FIELDS}
+def _ik_numeric(
+    X: np.ndarray, row: np.ndarray, robot: Any, total_rows: int, **kw: Any
+) -> dict[str, np.ndarray]:
+    """``robot.ik_numeric`` of one block; ``row``: the block's global row numbers. Its
+    ``first_index`` is the flat index of its first target in one call over all rows (row
+    times the targets per row), so the restarts are that call's. A block of one target (of
+    a call of more) is solved beside a copy of itself, then dropped: ``ik_numeric`` of one
+    target takes its own path, which rounds otherwise than the batch path of the one call."""
+    per_row = int(np.prod(X.shape[1:-2], dtype=np.int64))
+    first = int(row.reshape(-1)[0]) * per_row if row.size else 0
+    pad = len(X) == 1 and per_row == 1 and total_rows > 1
+    sol = robot.ik_numeric(np.concatenate([X, X]) if pad else X, first_index=first, **kw)
+    fields = {name: np.asarray(getattr(sol, name)) for name in _NUMERIC_IK_FIELDS}
+    return {name: a[:1] for name, a in fields.items()} if pad else fields
 
 
 _NUMERIC_IK_FIELDS = ("q", "success", "iterations", "restarts", "pos_error", "rot_error", "reason")
@@ -66,9 +75,29 @@ def ik(
     (``q0`` one start ``(dof,)``, ``mask``, ``tol``, ``max_iter``, ``restarts``, ``rng``).
     """
     X = rows_of(X, (4, 4), "target poses X")
+    for name, value in (("q_ref", q_ref), ("q0", opts.get("q0"))):
+        _one_for_all(robot, name, value)
     if numeric or (numeric is None and not hasattr(robot, "ik")):
-        n = np.shape(X)[0]
+        if "first_index" in opts:
+            raise InputError(
+                "expected no first_index: posekit.dask.ik sets each block's to its global "
+                f"row (the restarts of one call over all rows), got first_index="
+                f"{opts['first_index']!r}; to shift the draws, pass another rng"
+            )
+        n = known_rows(X) if hasattr(X, "dask") else np.shape(X)[0]
         rows = import_dask().arange(n, chunks=X.chunks[0]) if hasattr(X, "dask") else np.arange(n)
-        kw = {"robot": robot, "q_ref": q_ref, "degrees": degrees}
+        kw = {"robot": robot, "q_ref": q_ref, "degrees": degrees, "total_rows": int(n)}
         return map(_ik_numeric, X, rows, **kw, **opts)
     return map(_ik, X, robot=robot, q_ref=q_ref, degrees=degrees, **opts)
+
+
+def _one_for_all(robot: Any, name: str, value: Any) -> None:
+    """An InputError unless ``value`` is None or one joint row for all rows (``(dof,)`` or
+    ``(1, dof)``): a row per target would meet each block's targets with all of its rows."""
+    shape = np.shape(value)
+    if value is not None and shape[:-1] not in ((), (1,)):
+        dof = getattr(robot, "n", "dof")
+        raise InputError(
+            f"expected one {name} of shape ({dof},) for all rows, got {shape}; for one per "
+            f"row, partition both: posekit.dask.map(a function of (X, {name}), X, {name}_rows)"
+        )
