@@ -68,7 +68,7 @@ def _square(w: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     ``|ω| > _HUGE`` and a safe ``ω`` (1 elsewhere) for the patches."""
     with np.errstate(over="ignore"):
         s = w * w
-    big = np.abs(w) > _HUGE
+    big = (np.abs(w) > _HUGE) & np.isfinite(w)  # ±inf: the closed forms give NaN, quietly
     return s, big, np.where(big, w, 1.0)
 
 
@@ -134,6 +134,15 @@ def ad(xi: np.ndarray) -> np.ndarray:
 
 
 def _jac(xi: np.ndarray, inverse: bool) -> np.ndarray:
+    with np.errstate(invalid="ignore", over="ignore"):  # inf - inf of a non-finite ξ: NaN below
+        J = _jac_entries(xi, inverse)
+    bad = ~np.isfinite(xi).all(axis=-1)  # NaN or inf anywhere in ξ: the whole element NaN
+    if bad.any():
+        J[bad] = np.nan
+    return J
+
+
+def _jac_entries(xi: np.ndarray, inverse: bool) -> np.ndarray:
     w, vx, vy = xi[..., 0], xi[..., 1], xi[..., 2]
     s, big, wb = _square(w)
     g1, g2 = w * cf.sinc3(s), cf.cosc(s)  # (ω − sin ω)/ω², (1 − cos ω)/ω²
@@ -155,7 +164,7 @@ def _jac(xi: np.ndarray, inverse: bool) -> np.ndarray:
         a, b = _v(w)
         J[..., 1, 1], J[..., 1, 2], J[..., 2, 1], J[..., 2, 2] = a, -b, b, a
         J[..., 1, 0], J[..., 2, 0] = qx, qy
-    return cf.nan_where(xi, 1, J)
+    return J
 
 
 def jac_left(xi: np.ndarray) -> np.ndarray:

@@ -288,9 +288,9 @@ def _jac_block(xi: np.ndarray, J: np.ndarray, inverse: bool) -> None:
     J[:, :3, :3] = Jw
     J[:, 3:, 3:] = Jw
     J[:, :3, 3:] = 0.0
-    cf.nan_where(xi, 1, J)
     with np.errstate(over="ignore"):  # |ω|² overflowing (|ω| > ~1.3e154): a whole-NaN element,
         over = np.isinf(np.einsum("ij,ij->i", w, w))  # as exp gives, not a NaN block beside 0s
+    over |= ~np.isfinite(xi).all(axis=-1)  # NaN or inf anywhere (an inf v too): whole NaN
     if over.any():
         J[over] = np.nan
 

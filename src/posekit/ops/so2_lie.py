@@ -3,7 +3,8 @@
 Tangent convention: an angle as a 1-vector ``θ (..., 1)`` (rad, counter-clockwise), so every
 group's tangent is ``(..., k)`` and its Jacobians and adjoint ``(..., k, k)`` (here ``k = 1``;
 from plain angles ``(...)`` use ``theta[..., None]``). Group elements: ``R (..., 2, 2)``.
-``log`` returns ``θ ∈ (−π, π]``; ``Ad(R) = J_l = J_r = J_l⁻¹ = J_r⁻¹ = 1``.
+``log`` returns ``θ ∈ (−π, π]``; ``Ad(R) = J_l = J_r = J_l⁻¹ = J_r⁻¹ = 1`` (NaN for a NaN or
+infinite angle, as ``exp`` gives).
 """
 
 from __future__ import annotations
@@ -76,8 +77,8 @@ def ad(theta: np.ndarray) -> np.ndarray:
 
 
 def _jac(theta: np.ndarray) -> np.ndarray:
-    t = np.asarray(theta, dtype=np.float64)
-    return np.where(np.isnan(t)[..., None], np.nan, _ones(t.shape[:-1]))
+    t = np.asarray(theta, dtype=np.float64)  # NaN or ±inf (no point of the group): NaN
+    return np.where(np.isfinite(t)[..., None], _ones(t.shape[:-1]), np.nan)
 
 
 def jac_left(theta: np.ndarray) -> np.ndarray:
