@@ -14,6 +14,7 @@ X exp(δ)``, whichever side the operation itself uses; so ``J = d(f(X ⊕ δ) �
 
 from __future__ import annotations
 
+import numbers
 from typing import Any, TypeVar
 
 import numpy as np
@@ -64,6 +65,8 @@ class Lie(MatrixGroup):
             return xi  # the common case, without building the error message's name
         if k == 1 and isinstance(xi, float | int):
             return np.array([float(xi)])
+        if k == 1 and (isinstance(xi, numbers.Real) or (type(xi) is np.ndarray and xi.ndim == 0)):
+            xi = np.reshape(np.asarray(xi), (1,))  # numpy scalars, 0-d arrays: one angle
         return as_array(xi, (k,), f"{cls.__name__} tangent vectors")
 
     def _twist(self, delta: Any, frame: str | None) -> np.ndarray:

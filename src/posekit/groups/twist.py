@@ -14,11 +14,12 @@ from typing import Any
 import numpy as np
 
 from posekit._array import _what_came as what_came
-from posekit._array import as_array
 from posekit.errors import FrameError, InputError
 from posekit.groups._labels import monogram
 
 __all__ = ["Twist"]
+
+_WHAT = "twists of shape (..., k) (k = 1, 3 or 6)"
 
 
 class Twist:
@@ -30,14 +31,18 @@ class Twist:
     def __init__(self, xi: Any, frame: str | None = None):
         if frame is not None and (not isinstance(frame, str) or not frame):
             raise TypeError(f"expected frame as a non-empty string or None, got {frame!r}")
-        a = np.asarray(xi)
+        try:
+            a = np.asarray(xi)
+        except (TypeError, ValueError) as exc:  # ragged lists
+            raise InputError(f"expected {_WHAT} as an array: {exc}") from None
         if a.dtype.kind == "O":  # a Twist, a group element, a list of them: say what came
-            raise TypeError(
-                "expected twists as real numbers of shape (..., k) (k = 1, 3 or 6), "
-                + what_came(xi)
-            )
-        k = a.shape[-1] if a.ndim else 1
-        self._xi = np.array(as_array(a, (k,), "twists"), dtype=np.float64, copy=True)
+            raise TypeError(f"expected {_WHAT} as real numbers, " + what_came(xi))
+        if a.dtype.kind not in "fiub":
+            raise TypeError(f"expected {_WHAT} as real numbers, got dtype {a.dtype}")
+        k = a.shape[-1] if a.ndim else 0
+        if k not in (1, 3, 6):  # SO2, SE2 / SO3, SE3
+            raise InputError(f"expected {_WHAT}, got shape {a.shape}")
+        self._xi = np.array(a, dtype=np.float64, copy=True)
         self._frame = None if frame is None else str.__str__(frame)  # np.str_, Enum: plain
 
     @classmethod
