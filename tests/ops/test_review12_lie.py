@@ -61,3 +61,37 @@ def test_so3_se3_jacobians_of_non_finite_input_stay_whole_nan(name, bad):
         xi[k] = bad
         assert np.isnan(_quiet(getattr(se3_lie, name), xi)).all()
         assert np.isnan(_quiet(getattr(se3_lie, name), xi[None])).all()
+
+
+def _with(shape, index, value):
+    M = np.tile(np.eye(shape), (1, 1))
+    M[index] = value
+    return M
+
+
+_LOGS = {  # (log, matrix size, the entries to spoil)
+    "so3": (so3_lie.log, 3, ((0, 0), (1, 2), (2, 1))),
+    "se3": (se3_lie.log, 4, ((0, 0), (1, 2), (2, 2))),
+    "se2": (se2_lie.log, 3, ((0, 0), (0, 1), (1, 1))),
+    "so2": (so2_lie.log, 2, ((0, 0), (0, 1), (1, 1))),
+}
+
+
+@pytest.mark.parametrize("group", list(_LOGS))
+@pytest.mark.parametrize("bad", _BAD)
+def test_log_of_a_non_finite_rotation_is_whole_nan(group, bad):
+    # an inf on the diagonal of the rotation gave log = 0 (the identity: a silently wrong finite
+    # answer) and an inf off it half-NaN vectors, on every path; docs/conventions.md: "a NaN or
+    # inf anywhere in a rotation (or a homogeneous matrix) makes that whole element NaN"
+    log, n, entries = _LOGS[group]
+    for index in entries:
+        M = _with(n, index, bad)
+        batch = np.stack([M, np.eye(n), M])
+        assert np.isnan(_quiet(log, M)).all(), index
+        out = _quiet(log, batch)
+        assert np.isnan(out[0]).all() and np.isnan(out[2]).all(), index
+        assert np.array_equal(out[1], np.zeros(out.shape[-1]))
+    big = np.stack([np.eye(n)] * 300)  # long enough for the compiled kernels (2048 floats)
+    big[7] = _with(n, entries[0], bad)
+    out = _quiet(log, big)
+    assert np.isnan(out[7]).all() and not np.isnan(np.delete(out, 7, axis=0)).any()

@@ -161,6 +161,10 @@ def _log_block(X: np.ndarray, out: np.ndarray) -> None:
 def _log_one(X: list[list[float]]) -> np.ndarray:
     """One transform in Python floats (:func:`posekit.ops._scalar_lie.se3_log6`, what the
     compiled batch kernel runs)."""
+    (a, b, c, _), (d, e, f, _), (g, h, i, _) = X[:3]
+    total = a + b + c + d + e + f + g + h + i  # NaN or inf in R: not finite (log would be 0)
+    if total - total != 0.0:
+        return np.full(6, np.nan)
     return np.array(se3_log6(*X[0], *X[1], *X[2]))
 
 
@@ -172,9 +176,9 @@ def log(X: np.ndarray) -> np.ndarray:
     if X.shape[-1:] != (4,) or X.shape[-2:-1] not in ((3,), (4,)):  # (3, 4): the top rows
         raise InputError(f"expected transforms of shape (..., 4, 4), got shape {X.shape}")
     fast = kernel("se3_log", X.size)
-    if fast is not None and (out := fast(X)) is not None:
-        return out
-    return blocked(_log_block, X, 2, (6,))
+    if fast is None or (out := fast(X)) is None:
+        out = blocked(_log_block, X, 2, (6,))
+    return so3.nan_where_not_finite(X[..., :3, :3], out)  # a NaN or inf in R: all NaN
 
 
 def _adjoint_one(X: list[list[float]]) -> np.ndarray:

@@ -36,9 +36,13 @@ def angle_from_matrix(R: np.ndarray) -> np.ndarray:
     """``(..., 2, 2)`` -> angle in ``(−π, π]`` via ``atan2(r10 − r01, r00 + r11)`` (uses all four).
 
     ``+ 0.0`` turns a ``−0`` sine into ``+0``, so an exact half turn is ``+π`` and the identity
-    ``+0`` whatever the signs of the matrix's zeros (``atan2(−0, −1) = −π``).
+    ``+0`` whatever the signs of the matrix's zeros (``atan2(−0, −1) = −π``). NaN or inf
+    anywhere in ``R``: NaN.
     """
-    return np.arctan2((R[..., 1, 0] - R[..., 0, 1]) + 0.0, R[..., 0, 0] + R[..., 1, 1])
+    with np.errstate(invalid="ignore"):  # inf − inf: NaN
+        c, s = R[..., 0, 0] + R[..., 1, 1], (R[..., 1, 0] - R[..., 0, 1]) + 0.0
+    finite = np.isfinite(c) & np.isfinite(s)  # NaN or inf in R: NaN (atan2(0, inf) was 0)
+    return np.arctan2(s, c) if finite.all() else np.where(finite, np.arctan2(s, c), np.nan)
 
 
 def compose(R_AB: np.ndarray, R_BC: np.ndarray) -> np.ndarray:

@@ -375,13 +375,26 @@ def rotvec_from_matrix(R: np.ndarray) -> np.ndarray:
     """
     R = np.asarray(R, dtype=np.float64)
     if R.shape == (3, 3):
-        return np.array(rotvec_from_matrix_one(R.tolist()))
+        m = R.tolist()
+        total = sum(m[0]) + sum(m[1]) + sum(m[2])  # NaN or inf anywhere: not finite
+        return np.array(rotvec_from_matrix_one(m)) if total - total == 0.0 else np.full(3, np.nan)
     if R.shape[-2:] != (3, 3):
         raise InputError(f"expected rotation matrices of shape (..., 3, 3), got shape {R.shape}")
     fast = kernel("rotvec_from_matrix", R.size)
-    if fast is not None and (out := fast(R)) is not None:
-        return out
-    return blocked(_rotvec_from_matrix_block, R, 2, (3,))
+    if fast is None or (out := fast(R)) is None:
+        out = blocked(_rotvec_from_matrix_block, R, 2, (3,))
+    return nan_where_not_finite(R, out)
+
+
+def nan_where_not_finite(M: np.ndarray, out: np.ndarray) -> np.ndarray:
+    """``out (..., k)`` with every element whose matrix ``M (..., n, n)`` has a NaN or inf set
+    wholly to NaN (an inf on the diagonal gave the log 0, the identity); modifies ``out``.
+    The test is on the sum of the entries (inf − inf is NaN): ~4x cheaper than ``isfinite(M)``."""
+    with np.errstate(invalid="ignore", over="ignore"):
+        bad = ~np.isfinite(np.einsum("...ij->...", M))
+    if bad.any():
+        out[bad] = np.nan
+    return out
 
 
 def rotvec_from_matrix_one(m: list[list[float]]) -> list[float]:
