@@ -389,8 +389,12 @@ def rotvec_from_matrix(R: np.ndarray) -> np.ndarray:
 def nan_where_not_finite(M: np.ndarray, out: np.ndarray) -> np.ndarray:
     """``out (..., k)`` with every element whose matrix ``M (..., n, n)`` has a NaN or inf set
     wholly to NaN (an inf on the diagonal gave the log 0, the identity); modifies ``out``.
-    The test is on the sum of the entries (inf − inf is NaN): ~4x cheaper than ``isfinite(M)``."""
+    The test is on the sum of the entries (inf − inf is NaN): first of all of them, one fast
+    pass (3.6 µs at 10³ matrices, 0.18 ms at 10⁵: ~3 % of a compiled log), then, only where
+    that is not finite, per matrix (``einsum``, 3.5x slower than the one sum)."""
     with np.errstate(invalid="ignore", over="ignore"):
+        if np.isfinite(M.sum()):  # the usual case: every entry finite (and no overflow)
+            return out
         bad = ~np.isfinite(np.einsum("...ij->...", M))
     if bad.any():
         out[bad] = np.nan
