@@ -122,7 +122,10 @@ def _note_limits(r: Any, q: np.ndarray, flag: str, radians: bool) -> None:
     if out.size == 0:
         return
     j = int(out[0])
-    k, unit = (1.0, "rad") if radians or not r.revolute[j] else (180.0 / np.pi, "deg")
+    if not r.revolute[j]:  # a prismatic joint: metres, with or without --radians
+        k, unit = 1.0, "m"
+    else:
+        k, unit = (1.0, "rad") if radians else (180.0 / np.pi, "deg")
     print(f"posekit: note: {flag} is outside the joint limits: q{j + 1} = {q[j] * k:.6g} is not in "
           f"[{lo[j] * k:.6g}, {hi[j] * k:.6g}] {unit}", file=sys.stderr)  # fmt: skip
 

@@ -1,0 +1,26 @@
+"""Review 12b (the command line as a student and a script use it): defects found by the hunt,
+regression tests."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from cli_helpers import rp_urdf, run
+
+
+@pytest.mark.parametrize("radians", [False, True])
+def test_traj_limit_note_names_a_prismatic_joint_in_metres(capsys, tmp_path, radians):
+    # the RP chain's q2 is prismatic, limits 0 .. 0.5 m; --to 0.7 m was noted as
+    # "q2 = 0.7 is not in [0, 0.5] rad" (the unit of a revolute joint under --radians,
+    # and "rad" even without --radians)
+    path = rp_urdf(tmp_path)
+    q1 = "0.5" if radians else "30"
+    argv = ["traj", "--urdf", path, "--from", "0", "0.1", "--to", q1, "0.7"]
+    argv += ["--duration", "1", "--rate", "2", *(["--radians"] if radians else [])]
+    rc, out, err = run(capsys, *argv)
+    assert rc == 0
+    assert "q2 = 0.7 is not in [0, 0.5] m" in err
+    # the samples themselves: the quintic's end value in metres, whatever the angle unit
+    last = np.array(out.splitlines()[-1].split(","), dtype=float)
+    assert last[2] == pytest.approx(0.7, abs=1e-12)
