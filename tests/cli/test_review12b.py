@@ -24,3 +24,22 @@ def test_traj_limit_note_names_a_prismatic_joint_in_metres(capsys, tmp_path, rad
     # the samples themselves: the quintic's end value in metres, whatever the angle unit
     last = np.array(out.splitlines()[-1].split(","), dtype=float)
     assert last[2] == pytest.approx(0.7, abs=1e-12)
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="kinematics (not cli): UR.ik(X, q_ref) with |q_ref| ~ 1e15..1e17 deg moves q1 off "
+    "the solution (fk of the answer 7 cm from the target); the nearest branch of ik(X) "
+    "without q_ref is exact",
+)
+def test_ik_ur5_nearest_a_huge_reference_is_still_a_solution(capsys):
+    from posekit.kinematics.robots import ur5
+
+    q = [10, 20, 30, -40, 50, 60]
+    X = ur5().fk(q, degrees=True).as_matrix()
+    argv = ["ik", "ur5", "--fk", *map(str, q), "--nearest", "1e17", "20", "30", "-40", "50", "60"]
+    rc, out, err = run(capsys, *argv, "--precision", "full")
+    assert rc == 0, err
+    answer = np.array(out.splitlines()[-1].split(), dtype=float)
+    # whatever branch is nearest such a reference, it must reach the target
+    np.testing.assert_allclose(ur5().fk(answer, degrees=True).as_matrix(), X, atol=1e-9)
