@@ -6,7 +6,16 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cli_helpers import rp_urdf, run
+from cli_helpers import rp_urdf, run, run_json
+from posekit.cli.main import main
+
+
+def usage_error(capsys, *argv):
+    """stderr of a command line that must be a usage error (exit status 2)."""
+    with pytest.raises(SystemExit) as exc:
+        main([str(a) for a in argv])
+    assert exc.value.code == 2
+    return capsys.readouterr().err
 
 
 @pytest.mark.parametrize("radians", [False, True])
@@ -43,3 +52,34 @@ def test_ik_ur5_nearest_a_huge_reference_is_still_a_solution(capsys):
     answer = np.array(out.splitlines()[-1].split(), dtype=float)
     # whatever branch is nearest such a reference, it must reach the target
     np.testing.assert_allclose(ur5().fk(answer, degrees=True).as_matrix(), X, atol=1e-9)
+
+
+SHIFTED = """<robot name="rp"><link name="base"/><link name="l1"/>
+<joint name="j1" type="revolute"><parent link="base"/><child link="l1"/><origin xyz="0.5 0 0"/>
+  <axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>"""
+
+
+@pytest.mark.parametrize("option", ["--urdf", "--tip"])
+def test_fk_refuses_a_repeated_urdf_or_tip(capsys, tmp_path, option):
+    # fk --urdf a.urdf --urdf b.urdf silently computed b's pose (ik and traj refuse a repeat)
+    path = rp_urdf(tmp_path)
+    other = tmp_path / "other.urdf"
+    other.write_text(SHIFTED)
+    if option == "--urdf":
+        argv = ["fk", "--urdf", path, "--urdf", other, "0", "0.1"]
+    else:
+        argv = ["fk", "--urdf", path, "--tip", "l2", "--tip", "l1", "0", "0.1"]
+    assert f"{option} given more than once" in usage_error(capsys, *argv)
+
+
+def test_fk_with_a_robot_name_and_urdf_says_both(capsys, tmp_path):
+    # fk puma560 --urdf rp.urdf 30 0.2 said "expected numbers for joint angles, got
+    # 'puma560'" (the name read as the first joint); ik and traj say both were given
+    path = rp_urdf(tmp_path)
+    err = usage_error(capsys, "fk", "puma560", "--urdf", path, "30", "0.2")
+    assert "expected a robot name or --urdf FILE, got both ('puma560')" in err
+    # a first joint value after --urdf is still a joint value, a negative one too
+    answer = run_json(capsys, "fk", "--urdf", path, "-30", "0.2")
+    assert answer["from"]["values"] == [[-30.0, 0.2]]
+    c, s = np.cos(np.radians(-30.0)), np.sin(np.radians(-30.0))
+    np.testing.assert_allclose(answer["to"]["position"]["values"][0], [0.3 * c, 0.3 * s, 0.0])

@@ -17,7 +17,7 @@ from posekit.cli._common import (
     run_batch,
     subparser,
 )
-from posekit.cli.errors import Kernel
+from posekit.cli.errors import Kernel, UsageError
 from posekit.cli.output import (
     Block,
     answer,
@@ -28,6 +28,7 @@ from posekit.cli.output import (
     rep_block,
     units,
 )
+from posekit.cli.parsing import Once
 from posekit.cli.poses import joint_columns, joint_title, joint_units, pose_columns
 from posekit.cli.robots import ROBOTS, robot, urdf_robot
 from posekit.cli.rotreps import ROTATIONS, RotSettings
@@ -54,8 +55,10 @@ batch mode: columns q1..qn in (one per joint), x,y,z,qw,qx,qy,qz out (x,y,z,qx,q
 def register(sub: Any) -> None:
     p = subparser(sub, "fk", "Forward kinematics: the tool pose for joint angles.", EPILOG)
     p.add_argument("robot", nargs="?", help=f"robot name ({', '.join(sorted(ROBOTS))})")
-    p.add_argument("--urdf", metavar="FILE", help="a URDF file instead of a named robot")
-    p.add_argument("--tip", metavar="LINK", help="with --urdf: the chain's last link")
+    p.add_argument(
+        "--urdf", metavar="FILE", action=Once, help="a URDF file instead of a named robot"
+    )
+    p.add_argument("--tip", metavar="LINK", action=Once, help="with --urdf: the chain's last link")
     p.add_argument("q", nargs="*", metavar="Q", help="joint angles (a multiple for several)")
     p.add_argument("--links", action="store_true", help="also every link frame T_i^0")
     add_xyzw(p)
@@ -81,6 +84,8 @@ def make_kernel(r: Robot, *, degrees: bool, xyzw: bool) -> Kernel:
 def run(args: argparse.Namespace) -> int:
     if (chain := urdf_robot(args.urdf, args.tip)) is not None:  # a first positional: a joint angle
         r: Robot = chain
+        if args.robot is not None and args.robot.lower() in ROBOTS:
+            raise UsageError(f"expected a robot name or --urdf FILE, got both ({args.robot!r})")
         args.q = [args.robot, *args.q] if args.robot is not None else args.q
         args.robot = r.name or "urdf"
     else:
