@@ -83,3 +83,29 @@ def test_fk_with_a_robot_name_and_urdf_says_both(capsys, tmp_path):
     assert answer["from"]["values"] == [[-30.0, 0.2]]
     c, s = np.cos(np.radians(-30.0)), np.sin(np.radians(-30.0))
     np.testing.assert_allclose(answer["to"]["position"]["values"][0], [0.3 * c, 0.3 * s, 0.0])
+
+
+#: a Puma traj from the lecture's drawn pose, 1 s at 2 Hz (3 samples)
+TRAJ = ["traj", "puma560", "--from", "0", "0", "90", "0", "0", "0", "--to", "20", "-40", "60"]
+TRAJ += ["10", "30", "45", "--duration", "1", "--rate", "2"]
+
+
+@pytest.mark.parametrize("name", ["path.zarr", "path.json", "path"])
+def test_traj_refuses_an_output_name_that_is_neither_csv_nor_npy(capsys, tmp_path, name):
+    # traj --output path.zarr (or .json, or no suffix) wrote CSV text under that name, where
+    # the batch commands and gnss refuse a suffix that does not say the format
+    dest = tmp_path / name
+    err = usage_error(capsys, *TRAJ, "--output", dest)
+    assert f"--output {dest}: expected .csv or .txt (CSV text) or .npy" in err
+    assert not dest.exists()
+
+
+@pytest.mark.parametrize("name", ["path.CSV", "path.txt", "path.NPY"])
+def test_traj_still_writes_csv_txt_and_npy_in_any_case(capsys, tmp_path, name):
+    dest = tmp_path / name
+    rc, _, err = run(capsys, *TRAJ, "--output", dest)
+    assert rc == 0, err
+    npy = name.lower().endswith(".npy")
+    data = np.load(dest) if npy else np.loadtxt(dest, delimiter=",", skiprows=1)
+    assert data.shape == (3, 19)
+    np.testing.assert_allclose(data[-1, 1:7], [20, -40, 60, 10, 30, 45], atol=1e-9)

@@ -146,7 +146,18 @@ def _robot(args: argparse.Namespace) -> Any:
     return r
 
 
+def _check_output(out: str | None) -> None:
+    """UsageError where ``--output`` names neither CSV text (``.csv``, ``.txt``) nor ``.npy``
+    (any case), as the batch commands: a ``.zarr`` or ``.json`` name would hold CSV text."""
+    if out in (None, "-") or Path(out).suffix.lower() in (".csv", ".txt", ".npy"):
+        return
+    suffix = Path(out).suffix
+    got = f"got {suffix!r}" if suffix else "got a name without a suffix"
+    raise UsageError(f"--output {out}: expected .csv or .txt (CSV text) or .npy, {got}")
+
+
 def run(args: argparse.Namespace) -> int:
+    _check_output(args.output)
     r = _robot(args)
     q0 = rows(numbers(args.q_from, "--from"), r.n, f"--from q1..q{r.n}")
     q1 = rows(numbers(args.q_to, "--to"), r.n, f"--to q1..q{r.n}")
