@@ -109,3 +109,23 @@ def test_traj_still_writes_csv_txt_and_npy_in_any_case(capsys, tmp_path, name):
     data = np.load(dest) if npy else np.loadtxt(dest, delimiter=",", skiprows=1)
     assert data.shape == (3, 19)
     np.testing.assert_allclose(data[-1, 1:7], [20, -40, 60, 10, 30, 45], atol=1e-9)
+
+
+def test_ik_numeric_batch_without_nearest_answers_as_the_single_command(capsys, tmp_path):
+    # without --nearest the single command starts at zeros (q_ref None: no pull in the null
+    # space) and answered q1 = 20.52 for this Panda pose; the batch of the same pose also
+    # pulled toward zeros in the null space and answered q1 = 16.60, another of the arm's
+    # infinitely many solutions (both converge without restarts, so the row's index does
+    # not matter)
+    q = ["10", "20", "30", "-40", "50", "60", "70"]
+    single = run_json(capsys, "ik", "panda", "--fk", *q)
+    assert single["restarts"] == 0
+    expected = np.array(single["to"]["solution"]["values"][0])
+    src, dest = tmp_path / "q.csv", tmp_path / "poses.csv"
+    src.write_text("q1,q2,q3,q4,q5,q6,q7\n" + ",".join(q) + "\n" + ",".join(q) + "\n")
+    assert run(capsys, "fk", "panda", "--input", src, "--output", dest)[0] == 0
+    rc, out, err = run(capsys, "ik", "panda", "--input", dest)
+    assert rc == 0, err
+    rows = np.loadtxt(out.splitlines()[1:], delimiter=",")
+    np.testing.assert_allclose(rows[:, :7], [expected, expected], atol=1e-6)
+    np.testing.assert_array_equal(rows[:, 7], [1.0, 1.0])

@@ -235,14 +235,15 @@ def _print_text(
 
 def run(args: argparse.Namespace) -> int:
     r = _robot(args)
-    closed = isinstance(r, ClosedForm)  # else numeric IK
     degrees = not args.radians
     ref = None if args.nearest is None else _joints(r, args.nearest, "--nearest joint angles")
     targets = [a for a in ("matrix", "xyz", "ypr", "quat", "fk") if getattr(args, a)]
     if check_batch(args, targets, single_only=("atol",)):
-        q_ref = np.zeros(r.n) if ref is None else ref
-        make = make_kernel if closed else ik_numeric.make_kernel
-        kernel = make(r, q_ref, degrees=degrees, xyzw=args.xyzw)  # type: ignore[arg-type]
+        if isinstance(r, ClosedForm):  # the nearest branch: to --nearest, default zeros
+            q_ref = np.zeros(r.n) if ref is None else ref
+            kernel = make_kernel(r, q_ref, degrees=degrees, xyzw=args.xyzw)
+        else:  # as the single command: started at --nearest (zeros), pulled toward it if given
+            kernel = ik_numeric.make_kernel(r, ref, degrees=degrees, xyzw=args.xyzw)
         return run_batch(
             args, kernel, pose_columns(args.xyzw), [*joint_columns(r), "found"],
             aliases=pose_aliases(args.xyzw), chunk_rows=IK_CHUNK_ROWS,

@@ -24,14 +24,15 @@ def _shown(r: Robot, q: np.ndarray, degrees: bool) -> np.ndarray:
     return np.where(r.revolute, np.degrees(q), q) if degrees else q
 
 
-def make_kernel(r: Robot, q_ref: np.ndarray, *, degrees: bool, xyzw: bool) -> Kernel:
-    """``(n, 7)`` pose rows -> ``(n, robot.n + 1)``: the numeric solution started at ``q_ref``
-    and moved toward it in a redundant arm's null space (restarts from :data:`SEED` where the
-    start fails), found; NaN and found = 0 where none."""
+def make_kernel(r: Robot, ref: np.ndarray | None, *, degrees: bool, xyzw: bool) -> Kernel:
+    """``(n, 7)`` pose rows -> ``(n, robot.n + 1)``: the numeric solution started at ``ref``
+    (``--nearest``; None: zeros) and moved toward it in a redundant arm's null space (None:
+    not moved, as the single command), restarts from :data:`SEED` where the start fails,
+    found; NaN and found = 0 where none."""
 
     def kernel(a: np.ndarray) -> np.ndarray:
         R = SO3.from_xyzw(a[:, 3:]) if xyzw else SO3.from_quat(a[:, 3:])
-        sol = r.ik_numeric(SE3(R, a[:, :3]), q0=q_ref, q_ref=q_ref, degrees=degrees, rng=SEED)
+        sol = r.ik_numeric(SE3(R, a[:, :3]), q0=ref, q_ref=ref, degrees=degrees, rng=SEED)
         found = np.reshape(sol.success, (-1, 1))
         q = np.where(found, _shown(r, sol.q, degrees), np.nan)
         return np.concatenate([q, found.astype(np.float64)], axis=-1)
