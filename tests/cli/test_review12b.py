@@ -129,3 +129,20 @@ def test_ik_numeric_batch_without_nearest_answers_as_the_single_command(capsys, 
     rows = np.loadtxt(out.splitlines()[1:], delimiter=",")
     np.testing.assert_allclose(rows[:, :7], [expected, expected], atol=1e-6)
     np.testing.assert_array_equal(rows[:, 7], [1.0, 1.0])
+
+
+@pytest.mark.parametrize(
+    ("mode", "rate", "most"),
+    [([], "1e7", "1e7"), (["--cartesian", "screw"], "1e6", "1e6")],
+)
+def test_traj_refuses_more_samples_than_it_can_hold(capsys, mode, rate, most):
+    # traj accepted up to 1e8 samples, but computes the whole trajectory in memory: ~0.5 kB
+    # a sample in joint space (50 GB at 1e8) and ~3 kB with --cartesian (300 GB, and some
+    # 90 s of IK per 1e6 samples): the process was killed for memory, or ran for hours.
+    # The bound is now 1e7 samples in joint space, 1e6 on a Cartesian path (its 2 Hz of
+    # duration x rate + 1 = 1 above the bound, refused before anything is computed)
+    argv = ["traj", "puma560", "--from", "0", "0", "90", "0", "0", "0", "--to", "20", "-40"]
+    argv += ["60", "10", "30", "45", "--duration", "1", "--rate", rate, *mode]
+    err = usage_error(capsys, *argv)
+    assert f"expected 2 .. {most} samples" in err
+    assert f"got {int(float(rate)) + 1}" in err

@@ -65,8 +65,8 @@ def test_cartesian_rows_are_poses_and_their_ik(capsys):
         (["--duration", 1, "--rate", -5], "--rate > 0"),
         (["--duration", 1, "--profile", "cubic"], "invalid choice"),
         # review 11: a product past float range crashed in round() (OverflowError)
-        (["--duration", "1e200", "--rate", "1e200"], "expected 2 .. 1e8 samples, got inf"),
-        (["--duration", "1e5", "--rate", "1e5"], "expected 2 .. 1e8 samples, got 10000000001"),
+        (["--duration", "1e200", "--rate", "1e200"], "expected 2 .. 1e7 samples, got inf"),
+        (["--duration", "1e5", "--rate", "1e5"], "expected 2 .. 1e7 samples, got 10000000001"),
     ],
 )
 def test_usage_errors(capsys, extra, message):

@@ -59,14 +59,23 @@ def register(sub: Any) -> None:
     p.set_defaults(run=run)
 
 
-def _times(duration: float, rate: float) -> np.ndarray:
+#: The most samples: the trajectory is computed in memory, ~0.5 kB a sample in joint space
+#: and ~3 kB on a Cartesian path (IK along it, ~90 s per 1e6 samples), so 5 GB and 3 GB.
+MOST_SAMPLES = {False: 10**7, True: 10**6}
+
+
+def _times(duration: float, rate: float, cartesian: bool = False) -> np.ndarray:
     if not (np.isfinite(duration) and duration > 0 and np.isfinite(rate) and rate > 0):
         raise UsageError(f"expected --duration > 0 and --rate > 0, got {duration:g} and {rate:g}")
-    steps = duration * rate
-    n = round(steps) + 1 if steps < 10**8 else steps + 1  # inf (past float range) stays inf
-    if n < 2 or n > 10**8:
+    steps, most = duration * rate, MOST_SAMPLES[cartesian]
+    n = round(steps) + 1 if steps < most else steps + 1  # inf (past float range) stays inf
+    if n < 2 or n > most:
         got = f"{n:.0f}" if math.isfinite(n) else "inf"
-        raise UsageError(f"expected 2 .. 1e8 samples, got {got} (duration × rate + 1)")
+        where = " on a Cartesian path" if cartesian else ""
+        most_text = f"1e{len(str(most)) - 1}"
+        raise UsageError(
+            f"expected 2 .. {most_text} samples{where}, got {got} (duration × rate + 1)"
+        )
     n = int(n)
     if abs((n - 1) - duration * rate) > 1e-9 * duration * rate:  # the rate had to round
         step = duration / (n - 1)
@@ -165,9 +174,8 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(f"expected one configuration each for --from and --to ({r.n} numbers)")
     if not args.radians:  # the revolute joints; a URDF's prismatic joints are metres
         q0, q1 = r.joint_array(q0, degrees=True), r.joint_array(q1, degrees=True)
-    t = _times(
-        float(numbers([args.duration], "--duration")[0]), float(numbers([args.rate], "--rate")[0])
-    )
+    duration = float(numbers([args.duration], "--duration")[0])
+    t = _times(duration, float(numbers([args.rate], "--rate")[0]), args.cartesian is not None)
     for flag, q in (("--from", q0[0]), ("--to", q1[0])):
         _note_limits(r, q, flag, args.radians)
     joints = joint_columns(r)
