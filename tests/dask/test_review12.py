@@ -138,10 +138,6 @@ def _npy_of(array_path, tmp_path):
     return out
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="cli/batch.py (revcli2's): the in-process path lacks zarr_files.check_not_inside",
-)
 def test_in_process_output_store_around_the_input_is_refused(capsys, tmp_path):
     """The same without --dask: the in-process job deletes the input store's arrays too."""
     from cli_helpers import run

@@ -31,7 +31,7 @@ import numpy as np
 from posekit.cli.errors import DataError, Kernel, UsageError
 from posekit.cli.grammar import is_number
 from posekit.cli.writers import CsvWriter, NpyWriter, output_file
-from posekit.cli.zarr_files import ZarrWriter, is_zarr, zarr_output, zarr_rows
+from posekit.cli.zarr_files import ZarrWriter, check_not_inside, is_zarr, zarr_output, zarr_rows
 from posekit.errors import InputError
 
 __all__ = ["CHUNK_ROWS", "DataError", "UsageError", "convert"]
@@ -391,6 +391,7 @@ def convert(
         raise ValueError(f"every alias set needs {len(names)} names, got {list(aliases)}")
     in_kind, out_kind = _kind(source, "input"), _kind(dest, "output")
     check_output_is_not_the_input(source, dest)
+    check_not_inside(source, dest)  # an output store around the input would delete it
     if decimals is not None and out_kind != "csv":
         raise UsageError("a rounded output (decimals) needs CSV; .npy and Zarr hold float64")
     src = "<stdin>" if str(source) == "-" else str(source)
