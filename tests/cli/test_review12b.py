@@ -35,12 +35,7 @@ def test_traj_limit_note_names_a_prismatic_joint_in_metres(capsys, tmp_path, rad
     assert last[2] == pytest.approx(0.7, abs=1e-12)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="kinematics (not cli): UR.ik(X, q_ref) with |q_ref| ~ 1e15..1e17 deg moves q1 off "
-    "the solution (fk of the answer 7 cm from the target); the nearest branch of ik(X) "
-    "without q_ref is exact",
-)
+# fixed by the lead: the 2π rule takes the nearest legal turn at once (kinematics/_chain_limits)
 def test_ik_ur5_nearest_a_huge_reference_is_still_a_solution(capsys):
     from posekit.kinematics.robots import ur5
 

@@ -205,7 +205,13 @@ def _wrap(q: Any, ref: Any, has_ref: bool, lim: Any, out: Any) -> bool:
         out[i] = x
         if lim[2, i] > 0 and (has_ref or math.isfinite(lo) or math.isfinite(hi)):
             r = ref[i] if has_ref else x
-            c = x + _TWO_PI * _round_even((r - x) / _TWO_PI)
+            k = _round_even((r - x) / _TWO_PI)
+            k_hi, k_lo = np.floor((hi - x) / _TWO_PI), np.ceil((lo - x) / _TWO_PI)
+            if k > k_hi + 1:  # the nearest legal turn at once (wrap_to_limits' rule)
+                k = k_hi
+            elif k < k_lo - 1:
+                k = k_lo
+            c = x + _TWO_PI * k
             if c > hi:
                 c = c - _TWO_PI * np.ceil((c - hi) / _TWO_PI)
             if c < lo:

@@ -31,7 +31,12 @@ def wrap_to_limits(
     lo, hi = qlim[0] - tol, qlim[1] + tol
     r = q if ref is None else ref
     with np.errstate(invalid="ignore", over="ignore"):
-        c = q + _TWO_PI * np.round((r - q) / _TWO_PI)
+        k = np.round((r - q) / _TWO_PI)
+        # a reference turns beyond the limits: the nearest legal turn at once, never through
+        # q + 2π k far out (at |ref| ~ 1e15 that sum keeps no digits of q)
+        k_hi, k_lo = np.floor((hi - q) / _TWO_PI), np.ceil((lo - q) / _TWO_PI)
+        k = np.where(k > k_hi + 1, k_hi, np.where(k < k_lo - 1, k_lo, k))
+        c = q + _TWO_PI * k
         c = np.where(c > hi, c - _TWO_PI * np.ceil((c - hi) / _TWO_PI), c)
         c = np.where(c < lo, c + _TWO_PI * np.ceil((lo - c) / _TWO_PI), c)
         legal = (c >= lo) & (c <= hi)

@@ -50,7 +50,13 @@ def wrap(t: float, lo: float, hi: float, r: float, has_ref: bool) -> float:
             return t + 0.0
         c = t  # the reference is t itself: t + 2 pi round(0) (the same value here)
     else:
-        c = t + _TWO_PI * round((r - t) / _TWO_PI)
+        k = float(round((r - t) / _TWO_PI))
+        k_hi, k_lo = float(math.floor((hi - t) / _TWO_PI)), float(math.ceil((lo - t) / _TWO_PI))
+        if k > k_hi + 1:  # a reference turns beyond the limits: the nearest legal turn at
+            k = k_hi  # once, never through t + 2π k far out (no digits of t kept there)
+        elif k < k_lo - 1:
+            k = k_lo
+        c = t + _TWO_PI * k
     if c > hi:
         c = c - _TWO_PI * math.ceil((c - hi) / _TWO_PI)
     if c < lo:
