@@ -36,22 +36,10 @@ from posekit.groups._base import (
     check_frames,
     monogram,
 )
+from posekit.groups._labels import check_names, plain_name
 from posekit.ops import se3
 
 __all__ = ["FrameGraph"]
-
-
-def _plain(name: str) -> str:
-    """A ``str`` subclass (``np.str_``, a ``(str, Enum)`` member) as its plain string (labels
-    are plain strings, :func:`~posekit.groups._labels.check_frames`); anything else as it is."""
-    return str.__str__(name) if isinstance(name, str) else name
-
-
-def _names_are_str(*names: object) -> None:
-    """TypeError naming the first frame name that is no ``str`` (before it is hashed)."""
-    for name in names:
-        if not isinstance(name, str):
-            raise TypeError(f"expected a frame name (str), got {name!r}")
 
 
 class FrameGraph:
@@ -156,7 +144,7 @@ class FrameGraph:
 
     def remove(self, a: str, b: str) -> None:
         """Remove the edge between frames ``a`` and ``b``; frames left without edges disappear."""
-        _names_are_str(a, b)
+        check_names(a, b)
         key = frozenset((a, b))
         if key not in self._stored:
             raise FrameError(f"there is no edge between {a!r} and {b!r} to remove")
@@ -217,8 +205,8 @@ class FrameGraph:
         beyond an edge's stamps still answered (continuing its first or last interval).
         """
         if a.__class__ is not str or c.__class__ is not str:  # np.str_, Enum: the plain name
-            a, c = _plain(a), _plain(c)
-            _names_are_str(a, c)
+            a, c = plain_name(a), plain_name(c)
+            check_names(a, c)
         if method not in METHODS:
             raise InputError(f"expected method='slerp' or 'screw', got {method!r}")
         try:  # seconds; a bool (as SE3.interpolate takes) would silently mean 1 s
@@ -354,7 +342,7 @@ class FrameGraph:
 
     def stamps(self, a: str, b: str) -> np.ndarray:
         """The sorted stamps ``(K,)`` of the dynamic edge between ``a`` and ``b`` (a copy)."""
-        _names_are_str(a, b)
+        check_names(a, b)
         edge = self._dynamic.get(frozenset((a, b)))
         if edge is None:
             kind = "static" if frozenset((a, b)) in self._stored else "missing"

@@ -18,10 +18,12 @@ Frames = tuple[str, str]
 __all__ = [
     "Frames",
     "check_frames",
+    "check_names",
     "compose_frames",
     "frames_from_parts",
     "map_frame",
     "monogram",
+    "plain_name",
     "same_frames",
 ]
 
@@ -32,10 +34,22 @@ def monogram(frames: Frames) -> str:
     return f"X_{a}{b}" if len(a) == 1 and len(b) == 1 else f"X_{a}_{b}"
 
 
+def plain_name(name: Any) -> Any:
+    """A ``str`` subclass (``np.str_``, a ``(str, Enum)`` member) as its plain string, so
+    messages, ``repr`` and printed graphs name a frame as it compares; anything else as it is."""
+    return str.__str__(name) if isinstance(name, str) else name
+
+
+def check_names(*names: object) -> None:
+    """TypeError naming the first frame name that is no ``str`` (before it is hashed)."""
+    for name in names:
+        if not isinstance(name, str):
+            raise TypeError(f"expected a frame name (str), got {name!r}")
+
+
 def check_frames(frames: Any) -> Frames | None:
-    """Validate a ``frames=(reference, body)`` argument (two non-empty strings, or None); a
-    ``str`` subclass (``np.str_``, a ``(str, Enum)`` member) is stored as its plain string, so
-    messages, ``repr`` and printed graphs name the frame as it compares."""
+    """Validate a ``frames=(reference, body)`` argument (two non-empty strings, or None),
+    stored as plain strings (:func:`plain_name`)."""
     if frames is None:
         return None
     if (
@@ -46,7 +60,7 @@ def check_frames(frames: Any) -> Frames | None:
         raise TypeError(
             f"expected frames=(reference, body) as two non-empty strings, got {frames!r}"
         )
-    return (str.__str__(frames[0]), str.__str__(frames[1]))
+    return (plain_name(frames[0]), plain_name(frames[1]))
 
 
 def compose_frames(left: Frames | None, right: Frames | None) -> Frames | None:

@@ -15,7 +15,7 @@ import numpy as np
 
 from posekit._array import _what_came as what_came
 from posekit.errors import FrameError, InputError
-from posekit.groups._labels import monogram
+from posekit.groups._labels import monogram, plain_name
 
 __all__ = ["Twist"]
 
@@ -43,7 +43,7 @@ class Twist:
         if k not in (1, 3, 6):  # SO2, SE2 / SO3, SE3
             raise InputError(f"expected {_WHAT}, got shape {a.shape}")
         self._xi = np.array(a, dtype=np.float64, copy=True)
-        self._frame = None if frame is None else str.__str__(frame)  # np.str_, Enum: plain
+        self._frame = None if frame is None else plain_name(frame)
 
     @classmethod
     def _wrap(cls, xi: np.ndarray, frame: str | None) -> Twist:
