@@ -1,5 +1,6 @@
-"""The quaternion product's compiled loop (issue #16): flat rows ``4 i + k`` (vectorised) and the
-resolved overload of the common ``(n, 4) x (n, 4)`` call, against the numpy path bit for bit
+"""The quaternion product's compiled loop (issue #16): one row a step in one vector register
+(``posekit._fast._lanes``, the formula's lanes form), and the resolved overload of the common
+``(n, 4) x (n, 4)`` call, against the numpy path bit for bit
 (the same operations in the same order), the Hamilton product written out in numpy, and
 numpy-quaternion's compiled ufunc; every branch (equal rows, a single quaternion on either
 side, general broadcasting), every vector tail (n mod 4), NaN/inf/±0/huge/subnormal entries,
@@ -50,6 +51,36 @@ def test_compiled_equals_numpy_bit_for_bit_at_every_tail(rng, n):
     second = quat.multiply(q1, q2)  # the resolved overload (the first call resolves it)
     np.testing.assert_array_equal(second, ref)
     assert "quat_multiply" in _quat._RESOLVED
+
+
+def _bits(x):
+    """The bits of ``x``, every NaN as one value (a NaN's sign bit carries no meaning)."""
+    b = np.ascontiguousarray(x).view(np.int64).copy()
+    b[np.isnan(x)] = -1
+    return b
+
+
+@pytest.mark.parametrize("n", [1, 3, 4, 1000])
+def test_the_vector_register_form_gives_the_scalar_formulas_bits(rng, n):
+    """Each lane of the register form sums ``((w ± x) ± y) ± z`` as ``_scalar.quat_multiply``
+    does, and ``s - t`` is ``s + (-t)`` exactly: the same bits, signed zeros included (which
+    ``assert_array_equal`` would not tell apart), on both one-row broadcasts too."""
+    from posekit.ops._scalar import quat_multiply as formula
+
+    q1, q2 = samples(rng, n), samples(rng, n)
+    zeros = np.array([[0.0, -0.0, 0.0, -0.0], [-0.0, -0.0, -0.0, -0.0], [0.0, 0.0, 0.0, 0.0]])
+    q1[: min(n, 3)], q2[: min(n, 3)] = zeros[: min(n, 3)], zeros[::-1][: min(n, 3)]
+    with np.errstate(all="ignore"):
+        for a, b in ((q1, q2), (q1[:1], q2), (q1, q2[:1])):
+            ref = np.array(
+                [formula(*x, *y) for x, y in zip(*np.broadcast_arrays(a, b), strict=True)]
+            )
+            out = np.empty(ref.shape)
+            _quat._quat_multiply(a, b, out)
+            np.testing.assert_array_equal(_bits(out), _bits(ref))
+        inplace = q1.copy()  # out may be an operand: both are read before it is written
+        _quat._quat_multiply(inplace, q2, inplace)
+        np.testing.assert_array_equal(_bits(inplace), _bits(quat.multiply(q1, q2)))
 
 
 def test_against_the_written_out_product_and_numpy_quaternion(rng):

@@ -23,7 +23,7 @@ import numpy as np
 from numba import prange
 from numba.extending import register_jitable
 
-from posekit._fast import _apply, _quat, _rotvec
+from posekit._fast import _apply, _lanes, _quat, _rotvec
 from posekit._fast._apply import _compose, _rotate_one
 from posekit._fast._cache import formula_aware_cache
 from posekit._fast._quat import _quat_multiply
@@ -41,7 +41,9 @@ UNIT = 256
 
 
 # the loops below inline the serial loops and _scalar.py's formulas: stamped with all their files
-formula_aware_cache(__file__, _apply.__file__, _quat.__file__, _rotvec.__file__, _scalar.__file__)
+formula_aware_cache(
+    __file__, _apply.__file__, _lanes.__file__, _quat.__file__, _rotvec.__file__, _scalar.__file__
+)
 _pjit = numba.njit(cache=True, nogil=True, error_model="numpy", parallel=True)
 
 

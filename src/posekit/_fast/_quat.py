@@ -16,7 +16,9 @@ from typing import Any
 import numba
 import numpy as np
 
+from posekit._fast import _lanes
 from posekit._fast._cache import formula_aware_cache
+from posekit._fast._lanes import quat_multiply_row
 from posekit._fast._shared import (
     PARALLEL_AT,
     as_rows,
@@ -30,7 +32,6 @@ from posekit.ops._scalar import (
     canonical_sign,
     matrix_from_quat9,
     quat_from_matrix9,
-    quat_multiply,
     quat_scale,
     scaled_unit,
     unit4,
@@ -47,14 +48,15 @@ __all__ = [
     "unit",
 ]
 
-formula_aware_cache(__file__, _scalar.__file__)
+formula_aware_cache(__file__, _scalar.__file__, _lanes.__file__)
 _jit = numba.njit(cache=True, nogil=True, error_model="numpy")
 
 
 @_jit
 def _matrix_from_quat(q: Any, out: Any) -> None:
     """Flat rows ``4 i + k`` in, ``9 i + j`` out: constant strides, so LLVM vectorises the loop
-    (see :func:`_quat_multiply`; 2D indexing keeps it scalar, 1.3x slower)."""
+    (indexed ``q[i, k]`` the row stride is a run-time value and the loop stays scalar, 1.3x
+    slower)."""
     qf, of = q.reshape(q.size), out.reshape(out.size)
     for i in range(q.shape[0]):
         r = matrix_from_quat9(qf[4 * i], qf[4 * i + 1], qf[4 * i + 2], qf[4 * i + 3], 2.0)
@@ -110,30 +112,15 @@ def _canonical_quat_from_matrix(R: Any, out: Any) -> None:
 
 @_jit
 def _quat_multiply(a: Any, b: Any, out: Any) -> None:
-    """Rows of ``a (n|1, 4)`` times rows of ``b``, a row of one broadcasting. The rows are read
-    through flat views at ``4 i + k``: a constant row stride, so LLVM vectorises the loop (four
-    rows per AVX2 step, the same operations in the same order: the same bits). Indexed
-    ``a[i, k]`` the row stride is a run-time value and the loop stays scalar (1.2x slower)."""
+    """Rows of ``a (n|1, 4)`` times rows of ``b``, a row of one broadcasting: one row a step
+    in one vector register (:func:`~posekit._fast._lanes.quat_multiply_row`, the bits of
+    ``_scalar.quat_multiply``), on flat views at ``4 i``."""
     af, bf, of = a.reshape(a.size), b.reshape(b.size), out.reshape(out.size)
-    if a.shape[0] == b.shape[0]:
-        for i in range(out.shape[0]):
-            j = 4 * i
-            r = quat_multiply(
-                af[j], af[j + 1], af[j + 2], af[j + 3], bf[j], bf[j + 1], bf[j + 2], bf[j + 3]
-            )
-            of[j], of[j + 1], of[j + 2], of[j + 3] = r
-    elif a.shape[0] == 1:
-        w, x, y, z = af[0], af[1], af[2], af[3]
-        for i in range(out.shape[0]):
-            j = 4 * i
-            r = quat_multiply(w, x, y, z, bf[j], bf[j + 1], bf[j + 2], bf[j + 3])
-            of[j], of[j + 1], of[j + 2], of[j + 3] = r
-    else:
-        w, x, y, z = bf[0], bf[1], bf[2], bf[3]
-        for i in range(out.shape[0]):
-            j = 4 * i
-            r = quat_multiply(af[j], af[j + 1], af[j + 2], af[j + 3], w, x, y, z)
-            of[j], of[j + 1], of[j + 2], of[j + 3] = r
+    n = out.shape[0]
+    sa = 4 if a.shape[0] == n else 0
+    sb = 4 if b.shape[0] == n else 0
+    for i in range(n):
+        quat_multiply_row(af, sa * i, bf, sb * i, of, 4 * i)
 
 
 @_jit
