@@ -36,8 +36,9 @@ LAZY_MODULES |= {("_fast", "_lie.py")}  # the Lie kernels: imported by _kernels 
 LAZY_MODULES |= {("_fast", "_gnss.py")}  # the GNSS kernels: imported by _kernels on first use
 LAZY_MODULES |= {("_fast", "_parallel.py")}  # the two-core kernels: on the first big batch
 LAZY_MODULES |= {("_fast", "_chain_frame.py")}  # the chain kernels' frames: by _chain only
-# the kernel families and what they share: imported by _kernels (and _parallel) only
-LAZY_MODULES |= {("_fast", f"_{m}.py") for m in ("shared", "quat", "rotvec", "apply")}
+# the kernel families and what they share (and the vector-register product, _lanes): imported
+# by _kernels (and _parallel) only
+LAZY_MODULES |= {("_fast", f"_{m}.py") for m in ("shared", "quat", "rotvec", "apply", "lanes")}
 
 
 def _layer(parts):

@@ -6,6 +6,17 @@ import pytest
 
 MOVED = [  # (old place, new place, names)
     (
+        "posekit.ops.quat",
+        "posekit.ops._quat_matrix",
+        [
+            "matrix_from_any_quat",
+            "matrix_from_quat",
+            "quat_from_matrix",
+            "write_matrix_from_quat",
+            "write_quat_from_matrix",
+        ],
+    ),
+    (
         "posekit.geodesy.local",
         "posekit.geodesy.aer",
         ["aer_from_enu", "aer_from_ned", "enu_from_aer", "ned_from_aer"],

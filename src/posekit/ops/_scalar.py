@@ -83,7 +83,7 @@ def quat_rows9(
     r20: float, r21: float, r22: float,
 ) -> tuple[float, float, float, float]:  # fmt: skip
     """Row of ``K`` (``4 q_k q``) for the largest diagonal entry, ties to the first (Shepperd
-    1978; as :func:`posekit.ops.quat.quat_rows_from_matrix` selects it), not normalised."""
+    1978; as :func:`posekit.ops._quat_matrix.quat_rows_from_matrix` selects it), not normalised."""
     t, u, p, n = r11 + r22, r11 - r22, 1.0 + r00, 1.0 - r00
     d0, d1, d2, d3 = p + t, p - t, n + u, n - u  # 4w², 4x², 4y², 4z²
     c1 = d1 > d0

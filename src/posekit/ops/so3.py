@@ -16,6 +16,7 @@ from posekit._array import BLOCK, EPS, blocked
 from posekit._cores import all_idle
 from posekit._fast import kernel
 from posekit.errors import InputError
+from posekit.ops._quat_matrix import raw_rows_from_matrix, write_off_diagonal
 from posekit.ops._scalar import (
     det9,
     exp_matrix9,
@@ -24,7 +25,6 @@ from posekit.ops._scalar import (
     rotvec_from_matrix9,
 )
 from posekit.ops._so3_log import write_rotvec_compensated
-from posekit.ops.quat import raw_rows_from_matrix, write_off_diagonal
 from posekit.ops.vec import norm, unit
 
 __all__ = [
@@ -413,7 +413,7 @@ def rotvec_from_entries(
     r20: float, r21: float, r22: float,
 ) -> list[float]:  # fmt: skip
     """The logarithm of one matrix from its nine entries in Python floats (~1 µs): the
-    quaternion row of the largest diagonal entry (as :func:`posekit.ops.quat.quat_rows_from_matrix`),
+    quaternion row of the largest diagonal entry (as :func:`posekit.ops._quat_matrix.quat_rows_from_matrix`),
     then ``2 atan2(|v|, w) v/|v|`` with the series near 0 and the canonical sign at π."""
     return list(rotvec_from_matrix9(r00, r01, r02, r10, r11, r12, r20, r21, r22))
 
