@@ -197,10 +197,11 @@ _RESOLVED: dict[str, Callable[..., Any]] = {}
 def quat_multiply_rows(a: np.ndarray, b: np.ndarray) -> np.ndarray | None:
     """``a b`` for float64 ``a``, ``b`` of one shape ``(n, 4)`` (the caller checked dtypes and
     shapes): no reshaping and the resolved overload where both are C-contiguous, aligned and
-    writeable. At 10³ rows the loop takes ~2 µs and every ~0.1 µs of checks counts."""
+    writeable. At 10³ rows the loop takes ~1.5 µs and every ~0.05 µs of checks counts."""
     if a.flags.carray and b.flags.carray:
-        out = np.empty(a.shape)
-        if a.shape[0] >= PARALLEL_AT and (par := parallel(a.shape[0])) is not None:
+        n = a.shape[0]
+        out = np.empty((n, 4))
+        if n >= PARALLEL_AT and (par := parallel(n)) is not None:
             par.quat_multiply(a, b, out)
         elif (call := _RESOLVED.get("quat_multiply")) is not None:
             call(a, b, out)
