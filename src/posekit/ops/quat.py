@@ -56,13 +56,14 @@ def multiply(q1: np.ndarray, q2: np.ndarray) -> np.ndarray:
 
     Raises ``InputError`` for arrays whose last axis is not 4 (NaN and inf give NaN entries).
     """
-    if type(q1) is np.ndarray is type(q2):  # the common call: (n, 4) x (n, 4) float64
+    if type(q1) is np.ndarray is type(q2) and q1.dtype is _F64 is q2.dtype:
         s = q1.shape  # (each ~0.05 µs of checks counts: the compiled loop takes ~1.5 µs at 10³)
-        if s == q2.shape and len(s) == 2 and s[1] == 4 and q1.dtype is _F64 is q2.dtype:
+        if s == q2.shape and len(s) == 2 and s[1] == 4:  # the common call: (n, 4) x (n, 4)
             rows = kernel("quat_multiply_rows", 8 * s[0])
             if rows is not None and (out := rows(q1, q2)) is not None:
                 return out
-    q1, q2 = np.asarray(q1, dtype=np.float64), np.asarray(q2, dtype=np.float64)
+    else:
+        q1, q2 = np.asarray(q1, dtype=np.float64), np.asarray(q2, dtype=np.float64)
     if q1.ndim == 1 and q2.ndim == 1 and q1.size == 4 == q2.size:  # one: Python floats, 8x faster
         (w1, x1, y1, z1), (w2, x2, y2, z2) = q1.tolist(), q2.tolist()
         return np.array(
