@@ -181,7 +181,9 @@ def solve_position(
         the fix is the exact solution Gauss-Newton reaches from it). By default Bancroft's
         closed form (:mod:`posekit.gnss.bancroft` says which of its two roots is taken).
     weights : array_like, shape (..., m), optional
-        Least-squares weights (e.g. 1/σ²); 0 excludes a satellite in that epoch.
+        Least-squares weights (e.g. 1/σ²); 0 excludes a satellite in that epoch. With exactly
+        4 usable satellites the fix is exact and the weights do not change it (so a tiny
+        positive weight is not degenerate geometry).
     max_iter, tol : int, float
         Gauss-Newton stops when the step (position and clock, m) is below ``tol``.
     max_gdop : float
@@ -211,6 +213,10 @@ def solve_position(
     _check_ellipsoid(ellipsoid)
     S, rho, W, x, batch = _inputs(sat_ecef, pseudorange, weights, x0)
     usable = W > 0
+    # exactly 4 usable satellites: a square system, whose solution the weights do not change;
+    # unit weights there, so that only the geometry can make it singular (a relative weight of
+    # 1e-10 made Bancroft's weighted system, 1e-16 the Gauss-Newton step, look singular)
+    W = np.where((np.sum(usable, axis=-1) == 4)[:, None], usable.astype(float), W)
     finite = finite3(S) & np.isfinite(rho)
     reason = np.full(rho.shape[0], NOT_CONVERGED, dtype=object)
     reason[np.sum(usable, axis=-1) < 4] = TOO_FEW
