@@ -17,9 +17,11 @@ satellite columns; never over epochs):
    gives DOP, residuals and the verdict.
 4. Validation as RTKLIB's ``valsol``: χ² test of the normalised residuals at 0.1 % (reason
    ``"residual_test"``, as for a weighted RMS residual beyond :func:`solve_position`'s
-   ``max_residual``, its ``"large_residuals"``) and GDOP ≤ 30; with ``raim=True`` a failing
-   epoch (any reason) with ≥ 6 observed satellites is solved again without each satellite in
-   turn and the best passing exclusion is kept. An epoch left with fewer than 4 satellites
+   ``max_residual``, its ``"large_residuals"``) and GDOP ≤ 30. A failing epoch with ≥ 5
+   satellites is solved again without each in turn; a passing fix at which the left-out one
+   is below the mask is kept (a blunder below the mask drags the all-satellite start); with
+   ``raim=True`` a failing epoch (any reason) with ≥ 6 observed satellites is solved again
+   without each satellite in turn and the best passing exclusion is kept. An epoch left with fewer than 4 satellites
    by the iterate (below the mask, or where the atmosphere models are undefined, e.g. a
    height of −7 km) although ≥ 5 have ranges and ephemerides is tested at the closed-form
    start instead: all of them, σ = 100 m (what the unmodelled atmosphere could explain), χ²
@@ -209,6 +211,13 @@ def _solve(
     fix["excluded"] = np.zeros(P.shape, bool)
     bad = _chi2_fails(fix) | (fix["reason"] == LARGE_RESIDUALS)  # two tests, one verdict
     fix["reason"][bad] = RESIDUAL_TEST
+    # the closed-form start uses every satellite (no elevation is known before a position), so
+    # a blunder on one below the mask drags the iterate until that one looks above it: a failed
+    # epoch is solved again without each satellite in turn, and a passing fix at which that one
+    # is below the mask is the fix (the mask, not an exclusion)
+    failed = fix["reason"] != ""
+    if failed.any():
+        _raim(model, fix, np.flatnonzero(failed & (np.sum(valid, -1) >= 5)), mask, max_gdop, True)
     failed = fix["reason"] != ""  # any failure, as RTKLIB's pntpos (not only the χ² test)
     if raim and failed.any():
         _raim(model, fix, np.flatnonzero(failed & (np.sum(valid, -1) >= 6)), mask, max_gdop)
@@ -454,11 +463,15 @@ def _start_fails(sat: np.ndarray, rho: np.ndarray, valid: np.ndarray) -> np.ndar
         return (first == "") & ~(chi2 <= chi2_999(np.sum(valid, axis=-1) - 4))
 
 
-def _raim(model: _Model, fix: dict[str, Any], rows: np.ndarray, mask: float, gdop: float) -> None:
+def _raim(
+    model: _Model, fix: dict[str, Any], rows: np.ndarray, mask: float, gdop: float,
+    below_mask: bool = False,
+) -> None:  # fmt: skip
     """RAIM-FDE on the failing epochs ``rows`` (whatever the reason: a gross blunder can drag
     the iterate so far that too few satellites stay above the mask): solve without each
     observed satellite in turn (a loop over satellite columns), keep the passing exclusion
-    with the smallest χ²/dof."""
+    with the smallest χ²/dof. With ``below_mask`` only fixes at which the left-out satellite
+    is below the mask count, and nothing is marked excluded (the mask dropped it)."""
     S = fix["w"].shape[-1]
     best = np.full(rows.size, np.inf)
     for j in range(S):
@@ -469,6 +482,8 @@ def _raim(model: _Model, fix: dict[str, Any], rows: np.ndarray, mask: float, gdo
         dof = np.sum(f["w"] > 0, -1) - 4
         score = np.sum(f["w"] * r * r, -1) / np.maximum(dof, 1)
         ok = (f["reason"] == "") & ~_chi2_fails(f) & model.valid[rows, j] & (score < best)
+        if below_mask:
+            ok &= f["el"][:, j] < mask
         best[ok] = score[ok]
         at = rows[ok]
         for key in _PER_EPOCH:
@@ -476,4 +491,4 @@ def _raim(model: _Model, fix: dict[str, Any], rows: np.ndarray, mask: float, gdo
         for key in fix["dop"]:
             fix["dop"][key][at] = f["dop"][key][ok]
         fix["excluded"][at] = False
-        fix["excluded"][at, j] = True
+        fix["excluded"][at, j] = not below_mask

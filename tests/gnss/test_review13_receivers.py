@@ -1,0 +1,84 @@
+"""Review 13 (GNSS from real receivers): the 0759 data with blunders, exact 4-satellite fixes."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from gnss_helpers import REFERENCE
+from posekit.gnss import solve_position, spp
+
+
+def _with(obs, **codes):
+    return dataclasses.replace(obs, data={**obs.data, **codes})
+
+
+@pytest.fixture(scope="module")
+def clean(obs, nav):
+    return spp(obs, nav)
+
+
+@pytest.mark.parametrize("name", ["G03", "G23"])  # below the 10° mask in every epoch
+@pytest.mark.parametrize("blunder", [1e5, 1e6, -1e4, -1e5])
+def test_blunder_below_the_mask_changes_nothing(obs, nav, clean, name, blunder):
+    """The closed-form start uses every satellite, so a blunder on one below the mask dragged
+    the iterate until it looked above the mask there: 33 of 120 epochs failed as
+    residual_test (G03 +100 km), although the fix without it passes."""
+    j = obs.satellites.index(name)
+    assert np.all(clean.elevation[:, j] < np.deg2rad(10.0))
+    C1 = obs.data["C1"].copy()
+    C1[:, j] += blunder
+    for raim in (False, True):
+        fix = spp(_with(obs, C1=C1), nav, raim=raim)
+        assert fix.success.all()
+        assert not fix.used[:, j].any() and not fix.excluded.any()  # the mask, not RAIM
+        np.testing.assert_allclose(fix.position, clean.position, atol=1e-6)
+        np.testing.assert_array_equal(fix.used, clean.used)
+
+
+def test_blunder_below_the_mask_with_four_above(obs, nav, clean):
+    """4 good satellites above the mask and a blundered one below it (5 with ranges, so no
+    RAIM, which needs 6): the 4-satellite fix, not a failure."""
+    t = 0
+    up = np.flatnonzero(clean.used[t])[:4]
+    j = obs.satellites.index("G03")
+    keep = np.zeros(len(obs.satellites), bool)
+    keep[up] = keep[j] = True
+    C1 = np.where(keep, obs.data["C1"][t : t + 1], np.nan)
+    C1[0, j] += 1e5
+    small = dataclasses.replace(
+        obs, week=obs.week[:1], tow=obs.tow[:1], data={k: v[:1] for k, v in obs.data.items()}
+    )
+    fix = spp(_with(small, C1=C1), nav)
+    assert fix.reason[0] == "" and fix.used[0].sum() == 4 and not fix.used[0, j]
+    assert np.linalg.norm(fix.position[0] - REFERENCE) < 50.0
+    C1[0, up[0]] += 1e5  # a blunder above the mask as well: no fix passes
+    assert spp(_with(small, C1=C1), nav).reason[0] != ""
+
+
+def _four():
+    rng = np.random.default_rng(7)
+    up = REFERENCE / np.linalg.norm(REFERENCE)
+    u = rng.normal(size=(4, 3)) + 1.5 * up
+    u /= np.linalg.norm(u, axis=1)[:, None]
+    sat = REFERENCE + 2.2e7 * u
+    return sat, np.linalg.norm(sat - REFERENCE, axis=1) + 100.0
+
+
+@pytest.mark.parametrize("tiny", [1e-10, 1e-16, 1e-30, 1e-300])
+def test_four_satellites_with_one_tiny_weight_solve(tiny):
+    """With exactly 4 satellites the fix is exact whatever the weights: a relative weight of
+    1e-10 was 'degenerate_geometry' (Bancroft's weighted system looked singular), 1e-16 also
+    from a prior x0 (the Gauss-Newton step's screen)."""
+    sat, rho = _four()
+    w = np.array([1.0, 1.0, 1.0, tiny])
+    for x0 in (None, REFERENCE + 1e3):
+        fix = solve_position(sat, rho, weights=w, x0=x0)
+        assert fix.reason == ""
+        np.testing.assert_allclose(fix.position, REFERENCE, atol=1e-5)
+        np.testing.assert_allclose(fix.clock_bias, 100.0, atol=1e-5)
+        ref = solve_position(sat, rho, x0=x0)
+        np.testing.assert_allclose(fix.position, ref.position, atol=1e-6)
+        assert fix.dop.gdop == pytest.approx(ref.dop.gdop, rel=1e-12)
