@@ -9,6 +9,8 @@ flag 6 (cycle-slip records, laid out like observations) is read past. Other cons
 blank fields and values written as 0.0 ("missing observations are written as 0.0 or blanks",
 RINEX 2.11 Table A2; the 3.0x documents say the same). Observation epochs are taken on the GPS
 time scale (the GPS receivers' RINEX default; ``TIME OF FIRST OBS`` must say ``GPS``).
+RINEX 3's ``SYS / SCALE FACTOR`` (stored values are the observations times 10, 100 or 1000) is
+applied: the values come out divided by it.
 """
 
 from __future__ import annotations
@@ -16,6 +18,7 @@ from __future__ import annotations
 import math
 import os
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -31,7 +34,9 @@ __all__ = ["ObsHeader", "Observations", "read_obs"]
 class ObsHeader(ArrayRecord):
     """Header of an observation file. ``approx_position (3,)`` ECEF m and ``antenna_delta``
     ``(3,)`` (height, east, north) m are NaN when absent; ``obs_types`` maps a system letter
-    (``"G"``) to its observation codes in file order; ``interval`` s (NaN when absent)."""
+    (``"G"``) to its observation codes in file order; ``interval`` s (NaN when absent);
+    ``scale_factors`` maps a system letter to ``{code: factor}`` of RINEX 3's ``SYS / SCALE
+    FACTOR`` (the values in :class:`Observations` are divided by it already)."""
 
     version: float
     marker: str
@@ -41,6 +46,7 @@ class ObsHeader(ArrayRecord):
     interval: float
     leap_seconds: int | None
     time_system: str
+    scale_factors: dict[str, dict[str, int]] = field(default_factory=dict)
 
 
 @dataclass(frozen=True, eq=False)
@@ -90,6 +96,7 @@ def _header(lines: Lines) -> ObsHeader:
     }
     types: dict[str, list[str]] = {}
     pending: tuple[str, int] | None = None  # (system, count) while type lines continue
+    scales: list[list[Any]] = []  # [system, factor, count, codes, line number] per record
     for line in lines:
         lab = label(line)
         if lab == "END OF HEADER":
@@ -98,6 +105,8 @@ def _header(lines: Lines) -> ObsHeader:
             pending = _obs_types(line, lines, version, types, pending)
         elif pending is not None:  # the declared count not reached: the data would misalign
             raise _types_end_early(lines, pending, types, line)
+        elif lab == "SYS / SCALE FACTOR" and version >= 3:
+            _scale_factor(line, lines, scales)
         elif lab == "MARKER NAME":
             info["marker"] = line[:60].strip()
         elif lab == "APPROX POSITION XYZ":
@@ -114,6 +123,7 @@ def _header(lines: Lines) -> ObsHeader:
         raise lines.error("file ends early: expected END OF HEADER", "end of file")
     if not types:
         raise lines.error("expected observation types in the header", "none")
+    factors = _scale_factors(scales, types, lines)
     if info["tsys"] != "GPS":
         raise InputError(f"{lines.name}: expected GPS time, got time system {info['tsys']!r}")
     return ObsHeader(
@@ -125,7 +135,50 @@ def _header(lines: Lines) -> ObsHeader:
         float(info["interval"]),  # type: ignore[arg-type]
         info["leap"],  # type: ignore[arg-type]
         str(info["tsys"]),
+        factors,
     )
+
+
+def _scale_factor(line: str, lines: Lines, scales: list[list[Any]]) -> None:
+    """One ``SYS / SCALE FACTOR`` line (RINEX 3.0x: A1, 1X, I4 factor, 2X, I2 number of
+    types (0 or blank: all of the system's), 12(1X, A3) codes; continuation lines 10X, 12(1X,
+    A3))."""
+    codes = [c for c in (line[11 + 4 * i : 14 + 4 * i].strip() for i in range(12)) if c]
+    if line[:10].strip():
+        factor = integer(line[2:6], lines, "the scale factor")
+        if factor not in (1, 10, 100, 1000):
+            raise lines.error("expected a scale factor of 1, 10, 100 or 1000", line[2:6])
+        count = integer(line[8:10], lines, "the number of types") if line[8:10].strip() else 0
+        if not line[0:1].strip():
+            raise lines.error("expected a system letter in 'SYS / SCALE FACTOR'", line[0:1])
+        scales.append([line[0:1], factor, count, codes, lines.number])
+    elif scales and len(scales[-1][3]) < scales[-1][2]:  # a continuation line
+        scales[-1][3] += codes
+    else:
+        raise lines.error("expected a system letter in 'SYS / SCALE FACTOR'", line[0:10])
+
+
+def _scale_factors(
+    scales: list[list[Any]], types: dict[str, list[str]], lines: Lines
+) -> dict[str, dict[str, int]]:
+    """``{system: {code: factor}}`` of the header's scale-factor records (every type of the
+    system where a record lists none); a code that the system does not declare is refused."""
+    out: dict[str, dict[str, int]] = {}
+    for system, factor, count, codes, at in scales:
+        known = types.get(system, [])
+        if count and len(codes) != count:
+            raise InputError(
+                f"{lines.name}, line {at}: expected {count} observation types in "
+                f"'SYS / SCALE FACTOR', got {len(codes)}"
+            )
+        for code in codes or known:
+            if code not in known:
+                raise InputError(
+                    f"{lines.name}, line {at}: 'SYS / SCALE FACTOR' names {code!r}, not an "
+                    f"observation type of system {system} ({' '.join(known) or 'none'})"
+                )
+            out.setdefault(system, {})[code] = factor
+    return out
 
 
 def _obs_types(
@@ -305,6 +358,9 @@ def _assemble(header: ObsHeader, epochs: list, source: str) -> Observations:
         for sat, v in values.items():
             if sat in column:
                 cube[t, column[sat], : len(v)] = v
+    factor = header.scale_factors.get("G", {})
+    if factor:  # stored = observation x factor (RINEX 3.0x, SYS / SCALE FACTOR)
+        cube /= np.array([factor.get(c, 1) for c in codes], dtype=float)
     return Observations(
         header=header,
         week=np.array([e[0] for e in epochs], dtype=np.int64),

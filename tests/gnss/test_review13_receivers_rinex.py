@@ -1,0 +1,82 @@
+"""Review 13 (GNSS from real receivers): RINEX layouts a real receiver's file can have."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from gnss_helpers import NAV, rinex3_obs
+from posekit.errors import InputError
+from posekit.gnss import read_obs, spp
+
+
+def _scaled(obs, factors: dict[str, int], record: str, tmp_path):
+    """The first 5 epochs as RINEX 3.04 with each code's values stored times its factor
+    (codes as rinex3_obs names them) and the given SYS / SCALE FACTOR record(s)."""
+    names = {"C1": "C1C", "L1": "L1C", "P2": "C2W", "L2": "L2W"}
+    codes = [names[c] for c in obs.header.obs_types["G"]]
+    out = []
+    for line in rinex3_obs(obs, 5).splitlines():
+        if line.startswith("G") and "OBS TYPES" not in line:
+            fields = [line[3 + 16 * i : 17 + 16 * i] for i in range(len(codes))]
+            line = line[:3] + "".join(
+                (f"{float(v) * factors.get(c, 1):14.3f}" if v.strip() else v.ljust(14)) + "  "
+                for c, v in zip(codes, fields, strict=True)
+            )
+        if "INTERVAL" in line:
+            out += [r.ljust(60) + "SYS / SCALE FACTOR" for r in record.split("\n")]
+        out.append(line.rstrip())
+    path = tmp_path / "scaled.rnx"
+    path.write_text("\n".join(out) + "\n")
+    return path
+
+
+@pytest.fixture
+def plain(obs, tmp_path):
+    path = tmp_path / "plain.rnx"
+    path.write_text(rinex3_obs(obs, 5))
+    return read_obs(path)
+
+
+def test_scale_factor_of_one_code_is_divided_out(obs, plain, tmp_path):
+    """SYS / SCALE FACTOR (RINEX 3.0x: "factor to divide stored observations with before
+    use") was ignored: C1C stored ×10 came out 10× (every epoch failed as residual_test)."""
+    path = _scaled(obs, {"C1C": 10}, "G   10   1 C1C", tmp_path)
+    got = read_obs(path)
+    assert got.header.scale_factors == {"G": {"C1C": 10}}
+    np.testing.assert_allclose(got.data["C1C"], plain.data["C1C"], rtol=1e-15)
+    np.testing.assert_array_equal(got.data["L1C"], plain.data["L1C"])
+    fix = spp(got, NAV)
+    assert fix.success.all()
+    np.testing.assert_allclose(fix.position, spp(plain, NAV).position, atol=1e-6)
+
+
+def test_scale_factor_for_all_types_and_two_records(obs, plain, tmp_path):
+    """A blank number of types means every type of that system; records per factor."""
+    path = _scaled(obs, {c: 100 for c in ("L1C", "C1C", "L2W", "C2W")}, "G  100", tmp_path)
+    got = read_obs(path)
+    for code in plain.data:
+        np.testing.assert_allclose(got.data[code], plain.data[code], rtol=1e-14)
+    path = _scaled(obs, {"L1C": 10, "L2W": 100}, "G   10   1 L1C\nG  100   1 L2W", tmp_path)
+    got = read_obs(path)
+    assert got.header.scale_factors == {"G": {"L1C": 10, "L2W": 100}}
+    for code in plain.data:
+        np.testing.assert_allclose(got.data[code], plain.data[code], rtol=1e-14)
+
+
+@pytest.mark.parametrize(
+    ("record", "message"),
+    [
+        ("G    7   1 C1C", "line 7: expected a scale factor of 1, 10, 100 or 1000"),
+        ("G   10   1 C5Q", "line 7: 'SYS / SCALE FACTOR' names 'C5Q'"),
+        ("G   10   2 C1C", "line 7: expected 2 observation types"),
+        ("G   1x   1 C1C", "line 7: expected an integer for the scale factor"),
+    ],
+)
+def test_bad_scale_factor_records_name_the_line(obs, tmp_path, record, message):
+    with pytest.raises(InputError, match=message):
+        read_obs(_scaled(obs, {}, record, tmp_path))
+
+
+def test_rinex2_has_no_scale_factor(obs):
+    assert obs.header.scale_factors == {}
