@@ -82,3 +82,50 @@ def test_four_satellites_with_one_tiny_weight_solve(tiny):
         ref = solve_position(sat, rho, x0=x0)
         np.testing.assert_allclose(fix.position, ref.position, atol=1e-6)
         assert fix.dop.gdop == pytest.approx(ref.dop.gdop, rel=1e-12)
+
+
+def _epoch(obs, keep, blunders):
+    """Epoch 0 with only the satellites ``keep`` (names) observed, C1 blunders added (m)."""
+    cols = [obs.satellites.index(s) for s in keep]
+    mask = np.zeros(len(obs.satellites), bool)
+    mask[cols] = True
+    data = {k: np.where(mask, v[:1], np.nan) for k, v in obs.data.items()}
+    for name, b in blunders.items():
+        data["C1"][0, obs.satellites.index(name)] += b
+    return dataclasses.replace(
+        obs, week=obs.week[:1], tow=obs.tow[:1], flags=obs.flags[:1], data=data
+    )
+
+
+FIVE = ["G07", "G08", "G11", "G19", "G20"]  # above the 10° mask in epoch 0 (G03 below it)
+
+
+@pytest.mark.parametrize("bad", FIVE)
+def test_raim_never_keeps_an_exclusion_that_leaves_four(obs, nav, bad):
+    """5 satellites above the mask and G03 below it (6 observed, so RAIM runs), 150 m on one:
+    every exclusion leaves 4, which fit exactly and pass, and the first column's was kept
+    (G08 'excluded' for a blunder on G19: success, 226 m off). RTKLIB's raim_fde needs 5
+    after the exclusion; the epoch fails."""
+    fix = spp(_epoch(obs, [*FIVE, "G03"], {bad: 150.0}), nav, raim=True)
+    assert fix.reason[0] == "residual_test" and not fix.excluded.any()
+    assert np.isnan(fix.position).all()
+
+
+@pytest.mark.parametrize("bad", FIVE)
+def test_raim_with_six_above_the_mask_removes_the_blunder(obs, nav, bad):
+    fix = spp(_epoch(obs, [*FIVE, "G24", "G03"], {bad: 150.0}), nav, raim=True)
+    assert fix.reason[0] == ""
+    assert [obs.satellites[j] for j in np.flatnonzero(fix.excluded[0])] == [bad]
+    assert np.linalg.norm(fix.position[0] - REFERENCE) < 10.0
+
+
+@pytest.mark.parametrize("blunder", [100.0, 150.0, 1e3])
+def test_blunder_that_drags_the_iterate_below_the_model_is_a_residual_test(obs, nav, blunder):
+    """5 satellites, a blunder on G11 (69°, near the zenith) moves the iterate more than 170 m
+    down, below Saastamoinen's −100 m: it was 'outside_atmosphere_model', which says the
+    receiver is outside (and points to tropo=None); a fix without the troposphere fails too,
+    so it is the blunder's residual test."""
+    for raim in (False, True):
+        fix = spp(_epoch(obs, FIVE, {"G11": blunder}), nav, raim=raim)
+        assert fix.reason[0] == "residual_test"
+    assert spp(_epoch(obs, FIVE, {}), nav).reason[0] == ""

@@ -11,7 +11,7 @@ from gnss_helpers import NAV, OBS, REFERENCE
 from posekit import InputError
 from posekit.geodesy import enu_frame, geodetic_from_ecef
 from posekit.gnss import Ephemerides, error_summary, spp
-from posekit.gnss.positioning import _CHI2, chi2_999
+from posekit.gnss._chi2 import _CHI2, chi2_999
 
 # RTKLIB 2.4.2 rnx2rtkp on the same files (tests/data/gnss/README.md), quoted to 1 cm: a
 # median within that rounding counts as equal (posekit's unrounded values are in docs/gnss.md)

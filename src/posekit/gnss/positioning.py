@@ -15,19 +15,16 @@ satellite columns; never over epochs):
    1 cm (after a step below 1 m only Saastamoinen is re-evaluated); :func:`solve_position`
    (the existing machinery) then converges the geometry to 0.1 mm with the last model and
    gives DOP, residuals and the verdict.
-4. Validation as RTKLIB's ``valsol``: χ² test of the normalised residuals at 0.1 % (reason
-   ``"residual_test"``, as for a weighted RMS residual beyond :func:`solve_position`'s
-   ``max_residual``, its ``"large_residuals"``) and GDOP ≤ 30. A failing epoch with ≥ 5
-   satellites is solved again without each in turn; a passing fix at which the left-out one
-   is below the mask is kept (a blunder below the mask drags the all-satellite start); with
-   ``raim=True`` a failing epoch (any reason) with ≥ 6 observed satellites is solved again
-   without each satellite in turn and the best passing exclusion is kept. An epoch left with fewer than 4 satellites
-   by the iterate (below the mask, or where the atmosphere models are undefined, e.g. a
-   height of −7 km) although ≥ 5 have ranges and ephemerides is tested at the closed-form
-   start instead: all of them, σ = 100 m (what the unmodelled atmosphere could explain), χ²
-   at 0.1 %; a gross blunder fails it as ``"residual_test"``, not ``"too_few_satellites"``.
-   An epoch that passes it with 4 or more satellites above the mask at the fix fails as
-   ``"outside_atmosphere_model"`` (the models dropped them: Saastamoinen above 10 km).
+4. Validation as RTKLIB's ``valsol``: χ² test of the normalised residuals at 0.1 % and
+   GDOP ≤ 30 (``"residual_test"``, also for :func:`solve_position`'s ``"large_residuals"``).
+   Failing epochs are solved again without each satellite in turn: a passing fix at which
+   the left-out one is below the mask is kept (a blunder below the mask drags the
+   all-satellite start); with ``raim=True`` (≥ 6 observed) the best passing exclusion that
+   leaves ≥ 5. An epoch that the iterate left with < 4 satellites although ≥ 5 have ranges is
+   tested at the closed-form start (σ = 100 m, χ² at 0.1 %: a gross blunder is
+   ``"residual_test"``); with ≥ 4 above the mask it is ``"outside_atmosphere_model"`` where a
+   fix without the troposphere passes (Saastamoinen above 10 km), else ``"residual_test"``.
+   docs/gnss.md has the details and the measured cases.
 """
 
 from __future__ import annotations
@@ -40,6 +37,7 @@ import numpy as np
 from posekit._fast import kernel
 from posekit.errors import InputError
 from posekit.geodesy import WGS84, aer_from_enu, geodetic_from_ecef, rotation_ecef_enu
+from posekit.gnss._chi2 import chi2_999
 from posekit.gnss.bancroft import bancroft
 from posekit.gnss.corrections import (
     check_humidity,
@@ -82,11 +80,6 @@ L1_CODES = ("C1", "C1C", "P1", "C1P", "C1W", "C1X")  # priority per observation 
 L2_CODES = ("P2", "C2W", "C2P", "C2", "C2L", "C2X", "C2S")
 _URA = np.array([2.4, 3.4, 4.85, 6.85, 9.65, 13.65, 24.0, 48.0, 96.0, 192.0, 384.0, 768.0,
                  1536.0, 3072.0, 6144.0])  # fmt: skip  # IS-GPS-200 20.3.3.3.1.3, m
-# χ²(0.999, k), k = 1..30 (checked against scipy in the tests); Wilson-Hilferty beyond
-_CHI2 = np.array([10.8276, 13.8155, 16.2662, 18.4668, 20.5150, 22.4577, 24.3219, 26.1245,
-                  27.8772, 29.5883, 31.2641, 32.9095, 34.5282, 36.1233, 37.6973, 39.2524,
-                  40.7902, 42.3124, 43.8202, 45.3147, 46.7970, 48.2679, 49.7282, 51.1786,
-                  52.6197, 54.0520, 55.4760, 56.8923, 58.3012, 59.7031])  # fmt: skip
 # The model changes by up to ~1e-2 m per metre of receiver position (measured: Saastamoinen
 # through the height, ~9e-3 at 5° elevation; Sagnac and Klobuchar < 1e-5): once a step moves the
 # fix by less than this, the model at the previous iterate is kept (error < 0.1 mm) and
@@ -105,16 +98,6 @@ OUTSIDE_MODEL = "outside_atmosphere_model"
 _START_SIGMA = 100.0  # m: the closed-form start models no atmosphere (tropo + iono < ~100 m)
 _IONO = ("klobuchar", "iono-free", None)
 _TROPO = ("saastamoinen", None)
-
-
-def chi2_999(dof: np.ndarray) -> np.ndarray:
-    """The 99.9 % quantile of χ² with ``dof`` degrees of freedom (NaN for dof < 1)."""
-    k = np.asarray(dof, dtype=float)
-    z = 3.090232306167813  # the normal 99.9 % quantile
-    kk = np.maximum(k, 1.0)
-    wh = kk * (1.0 - 2.0 / (9.0 * kk) + z * np.sqrt(2.0 / (9.0 * kk))) ** 3
-    table = _CHI2[np.clip(k, 1, 30).astype(np.int64) - 1]
-    return np.where(k < 1, np.nan, np.where(k <= 30, table, wh))
 
 
 def spp(
@@ -226,7 +209,10 @@ def _solve(
     if lost.size:
         reason[lost[_start_fails(sat[lost], rho[lost], valid[lost])]] = RESIDUAL_TEST
     seen = valid & (fix["el"] >= mask)  # not too few: the models dropped them (a height > 10 km)
-    reason[(reason == TOO_FEW) & (np.sum(seen, -1) >= 4)] = OUTSIDE_MODEL
+    out = np.flatnonzero((reason == TOO_FEW) & (np.sum(seen, -1) >= 4))
+    if out.size:  # the receiver is outside the model if a fix without it passes; else a blunder
+        ok = _fits_without_tropo(model, out, mask, max_gdop)  # dragged the iterate out of it
+        reason[out] = np.where(ok, OUTSIDE_MODEL, RESIDUAL_TEST)
     reason[(np.sum(has_obs, -1) >= 4) & (np.sum(valid, -1) < 4)] = NO_EPHEMERIS
     ok = reason == ""
     used = ok[:, None] & (fix["w"] > 0)
@@ -453,6 +439,19 @@ def _chi2_fails(fix: dict[str, Any]) -> np.ndarray:
         return (nv > 4) & ~(np.sum(w * r * r, axis=-1) <= chi2_999(nv - 4))
 
 
+def _fits_without_tropo(model: _Model, rows: np.ndarray, mask: float, gdop: float) -> np.ndarray:
+    """True ``(n,)`` where the epochs ``rows`` have a passing fix without Saastamoinen (the
+    receiver itself is outside its heights: an aircraft above 10 km); False where they do not
+    (a 100 m blunder on the satellite near the zenith of a 5-satellite epoch moves the iterate
+    below −100 m, where the model is undefined, and only the blunder is to blame)."""
+    m = model
+    bare = _Model(
+        m.sat, m.rho, m.valid, m.sig_ura, m.tow, m.ion, m.iono, None, m.sagnac, m.humidity
+    )
+    f = bare.iterate(mask, gdop, rows, None)
+    return (f["reason"] == "") & ~_chi2_fails(f)
+
+
 def _start_fails(sat: np.ndarray, rho: np.ndarray, valid: np.ndarray) -> np.ndarray:
     """χ² test (0.1 %) of the closed-form start's residuals over every valid satellite at
     ``σ = _START_SIGMA``: True ``(n,)`` where the ranges fit no single position (a blunder)."""
@@ -470,8 +469,11 @@ def _raim(
     """RAIM-FDE on the failing epochs ``rows`` (whatever the reason: a gross blunder can drag
     the iterate so far that too few satellites stay above the mask): solve without each
     observed satellite in turn (a loop over satellite columns), keep the passing exclusion
-    with the smallest χ²/dof. With ``below_mask`` only fixes at which the left-out satellite
-    is below the mask count, and nothing is marked excluded (the mask dropped it)."""
+    with the smallest χ²/dof among those with at least 5 satellites (RTKLIB's ``raim_fde``:
+    4 fit exactly, so every exclusion that leaves 4 passes and one would be kept at random).
+    With ``below_mask`` only fixes at which the left-out satellite is below the mask count, 4
+    satellites included (the epoch's own fix, as any 4-satellite epoch), and nothing is marked
+    excluded (the mask dropped it)."""
     S = fix["w"].shape[-1]
     best = np.full(rows.size, np.inf)
     for j in range(S):
@@ -482,8 +484,7 @@ def _raim(
         dof = np.sum(f["w"] > 0, -1) - 4
         score = np.sum(f["w"] * r * r, -1) / np.maximum(dof, 1)
         ok = (f["reason"] == "") & ~_chi2_fails(f) & model.valid[rows, j] & (score < best)
-        if below_mask:
-            ok &= f["el"][:, j] < mask
+        ok &= f["el"][:, j] < mask if below_mask else dof >= 1
         best[ok] = score[ok]
         at = rows[ok]
         for key in _PER_EPOCH:

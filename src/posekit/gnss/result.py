@@ -24,8 +24,8 @@ class SppResult(ArrayRecord):
     clock × c), NaN where ``success (T,)`` is False, with ``reason (T,)`` (``""`` on success,
     else e.g. ``"too_few_satellites"`` (fewer than 4 above the mask, in ranges that fit one
     position), ``"outside_atmosphere_model"`` (4 or more above the mask, dropped because an
-    atmosphere model is undefined at the fix: Saastamoinen above 10 km; ``tropo=None`` solves
-    without it), ``"no_ephemeris"``, ``"residual_test"`` (the fix's χ² test or RMS residual, or the
+    atmosphere model is undefined at the fix: Saastamoinen above 10 km; a fix with
+    ``tropo=None`` passes there), ``"no_ephemeris"``, ``"residual_test"`` (the fix's χ² test or RMS residual, or the
     closed-form start's where a blunder dragged the iterate off every satellite; see
     :func:`spp`)); ``dop`` (each ``(T,)``); ``satellites (S,)`` ids; ``used (T, S)`` the
     satellites of each fix, ``excluded (T, S)`` those removed by the residual test (RAIM-FDE);
