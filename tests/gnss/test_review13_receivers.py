@@ -129,3 +129,20 @@ def test_blunder_that_drags_the_iterate_below_the_model_is_a_residual_test(obs, 
         fix = spp(_epoch(obs, FIVE, {"G11": blunder}), nav, raim=raim)
         assert fix.reason[0] == "residual_test"
     assert spp(_epoch(obs, FIVE, {}), nav).reason[0] == ""
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="Saastamoinen's domain ends at -100 m (RTKLIB's guard; posekit.ops._gnss holds the "
+    "compiled twin, not gnss's to change): a receiver on the Dead Sea shore, h = -410 m on "
+    "the ellipsoid, gets no fix at all ('outside_atmosphere_model'), where RTKLIB fixes it "
+    "without the troposphere",
+)
+def test_a_receiver_on_the_dead_sea_shore_gets_a_fix(nav):
+    from posekit.geodesy import ecef_from_geodetic
+    from posekit.gnss.simulate import simulate
+
+    x = ecef_from_geodetic([31.5, 35.5, -410.0], degrees=True)
+    o = simulate(nav, x, np.full(3, 1316), 518400.0 + 30.0 * np.arange(3), tropo=False)
+    assert spp(o, nav, tropo=None).success.all()  # the geometry is fine
+    assert spp(o, nav).success.all()
