@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import warnings
 
 import numpy as np
 import pytest
@@ -146,3 +147,35 @@ def test_a_receiver_on_the_dead_sea_shore_gets_a_fix(nav):
     o = simulate(nav, x, np.full(3, 1316), 518400.0 + 30.0 * np.arange(3), tropo=False)
     assert spp(o, nav, tropo=None).success.all()  # the geometry is fine
     assert spp(o, nav).success.all()
+
+
+@pytest.mark.parametrize(
+    ("field", "value"),
+    [("e", 1.5), ("e", -0.1), ("sqrt_a", -5153.6), ("sqrt_a", 0.0), ("m0", np.inf),
+     ("af0", np.inf), ("omega", np.nan)],
+)  # fmt: skip
+def test_a_corrupt_broadcast_record_is_never_chosen(obs, nav, clean, field, value):
+    """A record that gives no satellite (a bit error in the receiver's decoding): e = 1.5 made
+    every one of the 120 epochs fail as 'not_finite' (with numpy's RuntimeWarning), a negative
+    sqrt_a every epoch 'residual_test'; now select skips it (the neighbouring record of that
+    satellite serves, as a missing record would)."""
+    from posekit.gnss import select
+    from posekit.gnss.ephemeris import satellite_state, usable_records
+
+    j = obs.satellites.index("G07")
+    idx = select(nav, obs.prn, obs.week, obs.tow)
+    rec = np.unique(idx[:, j])
+    data = {k: v.copy() for k, v in nav.data.items()}
+    data[field][rec] = value
+    bad = dataclasses.replace(nav, data=data)
+    assert not usable_records(bad)[rec].any() and usable_records(nav).all()
+    got = select(bad, obs.prn, obs.week, obs.tow)
+    assert not np.isin(got, rec).any()
+    np.testing.assert_array_equal(np.delete(got, j, 1), np.delete(idx, j, 1))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        fix = spp(obs, bad)
+        state = satellite_state(bad, np.full(3, rec[0]), obs.week[:3], obs.tow[:3])
+    assert fix.success.all()
+    assert np.linalg.norm(fix.position - clean.position, axis=-1).max() < 5.0
+    assert state.position.shape == (3, 3)  # whatever it is, without warnings

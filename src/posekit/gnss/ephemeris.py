@@ -43,6 +43,7 @@ __all__ = [
     "select",
     "state_from_fields",
     "toe_time",
+    "usable_records",
 ]
 
 C = 299792458.0  # speed of light, m/s (IS-GPS-200)
@@ -76,7 +77,9 @@ def select(
 ) -> np.ndarray:
     """Index ``(T, S)`` of each satellite's ephemeris at each time, -1 where none is valid.
 
-    Among the healthy records (health 0) of that PRN, the one with ``toe`` nearest the time
+    Among the healthy records (health 0) of that PRN that can give a satellite
+    (:func:`usable_records`: a record corrupted by a bit error in the receiver's decoding is
+    never chosen), the one with ``toe`` nearest the time
     (on a tie the later ``toe``) that is valid then: ``|t − toe|`` within half its fit
     interval (:func:`fit_half_width`: the RINEX field in hours, 0, absent or below 4 h
     meaning 4 h, so 2 h as RTKLIB's MAXDTOE), or within ``max_age`` seconds for every record when given.
@@ -94,7 +97,7 @@ def select(
         )
     toe_abs = toe_time(nav)
     limit = fit_half_width(nav) if max_age is None else np.full(len(nav), float(max_age))
-    healthy = nav["health"] == 0
+    healthy = (nav["health"] == 0) & usable_records(nav)
     out = np.full((t.shape[0], prn.shape[0]), -1, dtype=np.int64)
     for j, p in enumerate(prn):  # a loop over satellites (<= 32), never over epochs
         cand = np.flatnonzero(healthy & (nav.prn == p))
@@ -109,6 +112,17 @@ def select(
         best = np.where((d_hi <= d_lo) & ok_hi | ~ok_lo, hi, lo)
         out[:, j] = np.where(ok_lo | ok_hi, cand[best], -1)
     return out
+
+
+def usable_records(nav: Ephemerides) -> np.ndarray:
+    """True ``(N,)`` for the records whose orbit and clock fields are finite and whose orbit is
+    an ellipse (``sqrt_a > 0``, ``0 ≤ e < 1``); others give no satellite (RTKLIB's ``eph2pos``
+    refuses ``A ≤ 0``): one with ``e = 1.5`` made every epoch fail as ``"not_finite"``."""
+    ok = np.ones(len(nav), bool)
+    for name in (*ORBIT_FIELDS, "af0", "af1", "af2"):
+        ok &= np.isfinite(nav[name])
+    with np.errstate(invalid="ignore"):
+        return ok & (nav["sqrt_a"] > 0.0) & (nav["e"] >= 0.0) & (nav["e"] < 1.0)
 
 
 def toe_time(nav: Ephemerides) -> np.ndarray:
@@ -151,12 +165,13 @@ def kepler(M: np.ndarray, e: np.ndarray) -> np.ndarray:
     and in general for e < 1 from this start. Iterates until the step is below 1e-15·(1+|E|),
     then takes one more step (at most 30); NaN in, NaN out.
     """
-    E = M + e * np.sin(M)
-    for _ in range(30):
-        step = (E - e * np.sin(E) - M) / (1.0 - e * np.cos(E))
-        E = E - step
-        if not np.any(np.abs(step) > 1e-15 * (1.0 + np.abs(E))):
-            break
+    with np.errstate(invalid="ignore"):  # sin(±inf): NaN, without a warning
+        E = M + e * np.sin(M)
+        for _ in range(30):
+            step = (E - e * np.sin(E) - M) / (1.0 - e * np.cos(E))
+            E = E - step
+            if not np.any(np.abs(step) > 1e-15 * (1.0 + np.abs(E))):
+                break
     return E
 
 
@@ -228,7 +243,10 @@ def state_from_fields(
     """:func:`satellite_state` from the gathered fields ``STATE_FIELDS``; without ``rates`` velocity
     and clock rate are NaN (not computed: single point positioning needs neither)."""
     k = len(ORBIT_FIELDS)
-    position, velocity, sinE, cosE, Edot = _orbit(fields[:k], w, s, rates)
+    # a record that is no orbit (sqrt_a = 0, e >= 1, inf: select never picks one) gives NaN or
+    # inf, without numpy's warnings
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+        position, velocity, sinE, cosE, Edot = _orbit(fields[:k], w, s, rates)
     af0, af1, af2, toc, toc_week = fields[k : k + len(CLOCK_FIELDS)]
     tgd, acc = fields[k + len(CLOCK_FIELDS) :]
     e, sqrt_a = fields[3], fields[0]

@@ -186,7 +186,7 @@ def _solve(
     idx = select(n, o.prn, o.week, o.tow, max_age=max_age)
     has_obs = np.isfinite(P)
     sat, rho, acc = _satellites(n, idx, o.week[:, None], o.tow[:, None], P, iono != "iono-free")
-    valid = has_obs & (idx >= 0) & np.isfinite(rho)
+    valid = has_obs & (idx >= 0) & np.isfinite(rho) & finite3(sat)
     sig = _URA[np.minimum(np.searchsorted(_URA, acc), _URA.size - 1)]
     sig = np.where(np.isfinite(acc), sig, _URA[-1])
     model = _Model(sat, rho, valid, sig, o.tow, n.ion, iono, tropo, sagnac, humidity)
