@@ -194,18 +194,8 @@ def _solve(
     fix["excluded"] = np.zeros(P.shape, bool)
     bad = _chi2_fails(fix) | (fix["reason"] == LARGE_RESIDUALS)  # two tests, one verdict
     fix["reason"][bad] = RESIDUAL_TEST
-    # the closed-form start uses every satellite (no elevation is known before a position), so
-    # a blunder on one below the mask drags the iterate until that one looks above it: a failed
-    # epoch is solved again without each satellite in turn, and a passing fix at which that one
-    # is below the mask is the fix (the mask, not an exclusion)
-    failed = fix["reason"] != ""
-    if failed.any():
-        _raim(model, fix, np.flatnonzero(failed & (np.sum(valid, -1) >= 5)), mask, max_gdop, True)
-    failed = fix["reason"] != ""  # any failure, as RTKLIB's pntpos (not only the χ² test)
-    if raim and failed.any():
-        _raim(model, fix, np.flatnonzero(failed & (np.sum(valid, -1) >= 6)), mask, max_gdop)
-    reason = fix["reason"]
-    lost = np.flatnonzero((reason == TOO_FEW) & (np.sum(valid, -1) >= 5))  # lost on the way
+    reason, n_valid = fix["reason"], np.sum(valid, -1)  # (_raim writes into fix's arrays)
+    lost = np.flatnonzero((reason == TOO_FEW) & (n_valid >= 5))  # lost on the way: a blunder?
     if lost.size:
         reason[lost[_start_fails(sat[lost], rho[lost], valid[lost])]] = RESIDUAL_TEST
     seen = valid & (fix["el"] >= mask)  # not too few: the models dropped them (a height > 10 km)
@@ -213,6 +203,16 @@ def _solve(
     if out.size:  # the receiver is outside the model if a fix without it passes; else a blunder
         ok = _fits_without_tropo(model, out, mask, max_gdop)  # dragged the iterate out of it
         reason[out] = np.where(ok, OUTSIDE_MODEL, RESIDUAL_TEST)
+    # the closed-form start uses every satellite (no elevation is known before a position), so
+    # a blunder on one below the mask drags the iterate until that one looks above it: such an
+    # epoch is solved again without each satellite in turn, and a passing fix at which that one
+    # is below the mask is the fix (the mask, not an exclusion)
+    retry = np.flatnonzero((reason == RESIDUAL_TEST) & (n_valid >= 5))
+    if retry.size:
+        _raim(model, fix, retry, mask, max_gdop, True)
+    failed = reason != ""  # any failure, as RTKLIB's pntpos (not only the χ² test)
+    if raim and failed.any():
+        _raim(model, fix, np.flatnonzero(failed & (n_valid >= 6)), mask, max_gdop)
     reason[(np.sum(has_obs, -1) >= 4) & (np.sum(valid, -1) < 4)] = NO_EPHEMERIS
     ok = reason == ""
     used = ok[:, None] & (fix["w"] > 0)
