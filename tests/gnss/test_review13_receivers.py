@@ -179,3 +179,13 @@ def test_a_corrupt_broadcast_record_is_never_chosen(obs, nav, clean, field, valu
     assert fix.success.all()
     assert np.linalg.norm(fix.position - clean.position, axis=-1).max() < 5.0
     assert state.position.shape == (3, 3)  # whatever it is, without warnings
+
+
+def test_the_result_does_not_share_the_observations_time_arrays(obs, nav):
+    """fix.week and fix.tow were obs.week and obs.tow themselves: shifting the result's times
+    in place shifted the observations' (and every later fix from them)."""
+    mine = dataclasses.replace(obs, week=obs.week.copy(), tow=obs.tow.copy())  # not the fixture's
+    fix = spp(mine, nav)
+    assert not np.shares_memory(fix.tow, mine.tow) and not np.shares_memory(fix.week, mine.week)
+    fix.tow[:] = 0.0
+    np.testing.assert_array_equal(mine.tow, obs.tow)

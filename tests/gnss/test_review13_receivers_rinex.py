@@ -80,3 +80,20 @@ def test_bad_scale_factor_records_name_the_line(obs, tmp_path, record, message):
 
 def test_rinex2_has_no_scale_factor(obs):
     assert obs.header.scale_factors == {}
+
+
+def test_rinex2_obs_scale_factor_is_refused_unless_one(tmp_path):
+    """RINEX 2.20's OBS SCALE FACTOR was read past: values stored ×10 came out ×10."""
+    from gnss_helpers import OBS
+
+    lines = OBS.read_text().splitlines()
+    at = next(i for i, line in enumerate(lines) if "INTERVAL" in line)
+    for factor, ok in ((1, True), (10, False)):
+        record = f"{factor:6d}{0:6d}".ljust(60) + "OBS SCALE FACTOR"
+        path = tmp_path / f"s{factor}.05o"
+        path.write_text("\n".join([*lines[:at], record, *lines[at:]]) + "\n")
+        if ok:
+            assert len(read_obs(path)) == 120
+        else:
+            with pytest.raises(InputError, match=rf"line {at + 1}: expected no OBS SCALE FACTOR"):
+                read_obs(path)

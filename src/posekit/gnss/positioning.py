@@ -220,7 +220,7 @@ def _solve(
         *(np.where(ok, fix["dop"][k], np.nan) for k in ("gdop", "pdop", "hdop", "vdop", "tdop"))
     )
     return SppResult(
-        week=o.week, tow=o.tow, time=o.week * 604800.0 + o.tow,
+        week=o.week.copy(), tow=o.tow.copy(), time=o.week * 604800.0 + o.tow,
         position=np.where(ok[:, None], fix["position"], np.nan),
         clock_bias=np.where(ok, fix["clock_bias"], np.nan),
         success=ok, reason=reason.astype(str), dop=dop, satellites=o.satellites,

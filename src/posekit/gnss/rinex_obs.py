@@ -107,6 +107,12 @@ def _header(lines: Lines) -> ObsHeader:
             raise _types_end_early(lines, pending, types, line)
         elif lab == "SYS / SCALE FACTOR" and version >= 3:
             _scale_factor(line, lines, scales)
+        elif lab == "OBS SCALE FACTOR" and integer(line[0:6], lines, "the scale factor") != 1:
+            raise lines.error(  # RINEX 2.20 (LEO receivers): not read, so not silently wrong
+                "expected no OBS SCALE FACTOR other than 1 (RINEX 2.20 scale factors are not "
+                "supported)",
+                line[0:6].strip(),
+            )
         elif lab == "MARKER NAME":
             info["marker"] = line[:60].strip()
         elif lab == "APPROX POSITION XYZ":
