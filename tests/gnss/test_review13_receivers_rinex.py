@@ -7,7 +7,7 @@ import pytest
 
 from gnss_helpers import NAV, rinex3_obs
 from posekit.errors import InputError
-from posekit.gnss import read_obs, spp
+from posekit.gnss import read_nav, read_obs, spp
 
 
 def _scaled(obs, factors: dict[str, int], record: str, tmp_path):
@@ -97,3 +97,25 @@ def test_rinex2_obs_scale_factor_is_refused_unless_one(tmp_path):
         else:
             with pytest.raises(InputError, match=rf"line {at + 1}: expected no OBS SCALE FACTOR"):
                 read_obs(path)
+
+
+def test_compressed_files_say_so(tmp_path):
+    """GEONET and the IGS serve Hatanaka-compressed (.d, .crx) and gzipped files; the error
+    was 'expected a RINEX file starting with RINEX VERSION / TYPE' with the first line."""
+    import gzip
+
+    from gnss_helpers import OBS
+
+    crx = tmp_path / "07590920.05d"
+    crx.write_text(
+        "1.0                 COMPACT RINEX FORMAT                    CRINEX VERS   / TYPE\n"
+        "RNX2CRX ver.4.0.7                       02-Apr-05 00:00     CRINEX PROG / DATE\n"
+    )
+    with pytest.raises(InputError, match=r"line 1: .*Hatanaka-compressed .*crx2rnx"):
+        read_obs(crx)
+    gz = tmp_path / "07590920.05o.gz"
+    gz.write_bytes(gzip.compress(OBS.read_bytes()))
+    with pytest.raises(InputError, match=r"line 1: .*gzip-compressed"):
+        read_obs(gz)
+    with pytest.raises(InputError, match=r"line 1: .*gzip-compressed"):
+        read_nav(gz)

@@ -87,6 +87,16 @@ def label(line: str) -> str:
 def version_and_type(first: str, lines: Lines) -> tuple[float, str, str]:
     """``(version, file type, system)`` from the ``RINEX VERSION / TYPE`` line."""
     if label(first) != "RINEX VERSION / TYPE":
+        if label(first).startswith("CRINEX VERS"):  # GEONET and IGS serve .d / .crx files
+            raise lines.error(
+                "expected a RINEX file, got a Hatanaka-compressed one (CRINEX): expand it "
+                "with crx2rnx first",
+                first,
+            )
+        if first.startswith("\x1f"):  # the gzip magic number 1f 8b (read as text)
+            raise lines.error(
+                "expected a RINEX file, got a gzip-compressed one: gunzip it first", first[:8]
+            )
         raise lines.error("expected a RINEX file starting with 'RINEX VERSION / TYPE'", first)
     version = number(first[0:9], lines, "the RINEX version")
     if not 2.0 <= version < 4.0:
