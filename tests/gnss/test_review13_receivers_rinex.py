@@ -119,3 +119,26 @@ def test_compressed_files_say_so(tmp_path):
         read_obs(gz)
     with pytest.raises(InputError, match=r"line 1: .*gzip-compressed"):
         read_nav(gz)
+
+
+@pytest.mark.parametrize(
+    ("label", "field"),
+    [("APPROX POSITION XYZ", "approx_position"), ("ANTENNA: DELTA H/E/N", "antenna_delta"),
+     ("INTERVAL", "interval"), ("LEAP SECONDS", "leap_seconds")],
+)  # fmt: skip
+def test_an_optional_header_record_written_blank_is_absent(obs, tmp_path, label, field):
+    """A kinematic logger's blank APPROX POSITION XYZ (RINEX 3: optional for moving
+    platforms) refused the whole file ('expected a number for APPROX POSITION XYZ')."""
+    from gnss_helpers import OBS
+
+    lines = [
+        " " * 60 + label if line[60:].strip() == label else line
+        for line in OBS.read_text().splitlines()
+    ]
+    path = tmp_path / "blank.05o"
+    path.write_text("\n".join(lines) + "\n")
+    got = read_obs(path)
+    value = getattr(got.header, field)
+    assert value is None or np.isnan(value).all()
+    np.testing.assert_array_equal(got.data["C1"], obs.data["C1"])
+    assert spp(got, NAV).success.all()

@@ -29,6 +29,8 @@ from posekit.gnss.time import gps_from_calendar_one
 
 __all__ = ["ObsHeader", "Observations", "read_obs"]
 
+_OPTIONAL = ("APPROX POSITION XYZ", "ANTENNA: DELTA H/E/N", "INTERVAL", "LEAP SECONDS")
+
 
 @dataclass(frozen=True, eq=False)
 class ObsHeader(ArrayRecord):
@@ -115,6 +117,8 @@ def _header(lines: Lines) -> ObsHeader:
             )
         elif lab == "MARKER NAME":
             info["marker"] = line[:60].strip()
+        elif not line[:60].strip() and lab in _OPTIONAL:  # written blank (a moving platform's
+            continue  # position, 3.0x: "optional"): absent, not a refused file
         elif lab == "APPROX POSITION XYZ":
             info["approx"] = np.array([number(line[i : i + 14], lines, lab) for i in (0, 14, 28)])
         elif lab == "ANTENNA: DELTA H/E/N":
