@@ -131,10 +131,10 @@ def test_an_optional_header_record_written_blank_is_absent(obs, tmp_path, label,
     platforms) refused the whole file ('expected a number for APPROX POSITION XYZ')."""
     from gnss_helpers import OBS
 
-    lines = [
-        " " * 60 + label if line[60:].strip() == label else line
-        for line in OBS.read_text().splitlines()
-    ]
+    lines = OBS.read_text().splitlines()
+    if not any(line[60:].strip() == label for line in lines):  # LEAP SECONDS: add one
+        lines.insert(lines.index(" " * 60 + "END OF HEADER"), f"{13:6d}".ljust(60) + label)
+    lines = [" " * 60 + label if line[60:].strip() == label else line for line in lines]
     path = tmp_path / "blank.05o"
     path.write_text("\n".join(lines) + "\n")
     got = read_obs(path)
