@@ -189,3 +189,30 @@ def test_the_result_does_not_share_the_observations_time_arrays(obs, nav):
     assert not np.shares_memory(fix.tow, mine.tow) and not np.shares_memory(fix.week, mine.week)
     fix.tow[:] = 0.0
     np.testing.assert_array_equal(mine.tow, obs.tow)
+
+
+@pytest.mark.parametrize(
+    ("f1", "f2", "message"),
+    [(1.0, 1.0, "two different frequencies"), (0.0, 1.0, "f1 as a finite frequency > 0"),
+     (-1.0, 2.0, "f1 as a finite frequency > 0"), (1.0, float("nan"), "f2 as a finite"),
+     ("a", 1.0, "f1 as a frequency in Hz"), (1.0, True, "f2 as a frequency in Hz")],
+)  # fmt: skip
+def test_iono_free_refuses_frequencies_that_make_no_combination(f1, f2, message):
+    """f1 = f2 divided by zero (numpy's RuntimeWarning, inf), f1 = 0 or < 0 gave a finite
+    number, a text frequency numpy's TypeError."""
+    from posekit.errors import InputError
+    from posekit.gnss import iono_free
+
+    with pytest.raises(InputError, match=message):
+        iono_free(2e7, 2e7 + 5.0, f1, f2)
+
+
+def test_iono_free_of_l1_l2_and_l1_l5():
+    from posekit.gnss import F_L1, F_L2, iono_free
+
+    g = (F_L1 / F_L2) ** 2  # a delay I on L1 is g I on L2: the combination removes it
+    assert iono_free(2e7 + 5.0, 2e7 + 5.0 * g) == pytest.approx(2e7, abs=1e-7)
+    f5 = 1176.45e6
+    assert iono_free(2e7 + 3.0, 2e7 + 3.0 * (F_L1 / f5) ** 2, F_L1, f5) == pytest.approx(
+        2e7, abs=1e-7
+    )

@@ -161,7 +161,15 @@ def saastamoinen_radians(
 
 
 def iono_free(p1: object, p2: object, f1: float = F_L1, f2: float = F_L2) -> np.ndarray:
-    """The first-order ionosphere-free combination ``(f1² P1 − f2² P2)/(f1² − f2²)`` (m)."""
+    """The first-order ionosphere-free combination ``(f1² P1 − f2² P2)/(f1² − f2²)`` (m);
+    ``f1``, ``f2`` two different finite positive frequencies (Hz), else InputError."""
+    for name, f in (("f1", f1), ("f2", f2)):
+        if isinstance(f, bool) or not isinstance(f, int | float | np.integer | np.floating):
+            raise InputError(f"expected {name} as a frequency in Hz, got {f!r}")
+        if not 0.0 < float(f) < np.inf:
+            raise InputError(f"expected {name} as a finite frequency > 0 Hz, got {f!r}")
+    if float(f1) == float(f2):  # no combination: division by zero
+        raise InputError(f"expected two different frequencies, got f1 = f2 = {f1!r}")
     a = as_array(p1, (), "p1")
     b = as_array(p2, (), "p2")
     broadcast_batch(("p1", a), ("p2", b))
