@@ -440,14 +440,13 @@ def _chi2_fails(fix: dict[str, Any]) -> np.ndarray:
 
 
 def _fits_without_tropo(model: _Model, rows: np.ndarray, mask: float, gdop: float) -> np.ndarray:
-    """True ``(n,)`` where the epochs ``rows`` have a passing fix without Saastamoinen (the
-    receiver itself is outside its heights: an aircraft above 10 km); False where they do not
-    (a 100 m blunder on the satellite near the zenith of a 5-satellite epoch moves the iterate
-    below −100 m, where the model is undefined, and only the blunder is to blame)."""
+    """True ``(n,)`` where the epochs ``rows`` have a passing fix without the models that can
+    be undefined (Saastamoinen, Klobuchar): the receiver itself is outside them (an aircraft
+    above 10 km); False where they do not (a 100 m blunder on the satellite near the zenith of a
+    5-satellite epoch moves the iterate below −100 m, and only the blunder is to blame)."""
     m = model
-    bare = _Model(
-        m.sat, m.rho, m.valid, m.sig_ura, m.tow, m.ion, m.iono, None, m.sagnac, m.humidity
-    )
+    iono = None if m.iono == "klobuchar" else m.iono  # (iono-free is in the ranges: defined)
+    bare = _Model(m.sat, m.rho, m.valid, m.sig_ura, m.tow, m.ion, iono, None, m.sagnac, m.humidity)
     f = bare.iterate(mask, gdop, rows, None)
     return (f["reason"] == "") & ~_chi2_fails(f)
 
