@@ -142,3 +142,24 @@ def test_an_optional_header_record_written_blank_is_absent(obs, tmp_path, label,
     assert value is None or np.isnan(value).all()
     np.testing.assert_array_equal(got.data["C1"], obs.data["C1"])
     assert spp(got, NAV).success.all()
+
+
+def test_a_comment_between_the_observation_type_lines(obs, tmp_path):
+    """A COMMENT line between a system's type lines (comments may stand anywhere in the
+    header) was 'expected 10 observation types ... the type lines end after 9'."""
+    from gnss_helpers import OBS
+
+    codes = ["L1", "C1", "L2", "P2", "D1", "D2", "S1", "S2", "P1", "C2"]
+    head = f"{10:6d}" + "".join(f"{c:>6}" for c in codes[:9])
+    lines = OBS.read_text().splitlines()
+    at = next(i for i, line in enumerate(lines) if "TYPES OF OBSERV" in line)
+    records = [
+        head.ljust(60) + "# / TYPES OF OBSERV",
+        "types continue below".ljust(60) + "COMMENT",
+        (" " * 6 + f"{codes[9]:>6}").ljust(60) + "# / TYPES OF OBSERV",
+    ]
+    end = lines.index(" " * 60 + "END OF HEADER")
+    path = tmp_path / "comment.05o"
+    path.write_text("\n".join([*lines[:at], *records, *lines[at + 1 : end + 1]]) + "\n")
+    got = read_obs(path)  # the header only matters here: no epochs follow
+    assert got.header.obs_types["G"] == tuple(codes) and len(got) == 0

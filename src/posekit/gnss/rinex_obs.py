@@ -105,6 +105,8 @@ def _header(lines: Lines) -> ObsHeader:
             break
         if lab in ("# / TYPES OF OBSERV", "SYS / # / OBS TYPES"):
             pending = _obs_types(line, lines, version, types, pending)
+        elif lab == "COMMENT":  # comments may stand anywhere in the header, even between
+            continue  # a system's type lines
         elif pending is not None:  # the declared count not reached: the data would misalign
             raise _types_end_early(lines, pending, types, line)
         elif lab == "SYS / SCALE FACTOR" and version >= 3:
