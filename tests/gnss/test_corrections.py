@@ -65,7 +65,21 @@ def test_saastamoinen_reproduces_rtklib(llh, el, ref):
 def test_saastamoinen_domain_is_nan_not_a_number_invented():
     assert np.isnan(saastamoinen_delay(P1, -10, degrees=True))  # below the horizon
     assert np.isnan(saastamoinen_delay([-80, -170, 1e5], 75, degrees=True))  # above the model
-    assert np.isnan(saastamoinen_delay([-80, -170, -200.0], 75, degrees=True))
+    assert np.isnan(saastamoinen_delay([-80, -170, -501.0], 75, degrees=True))  # below all land
+
+
+@pytest.mark.parametrize("h", [-1.0, -100.0, -410.0, -500.0])
+def test_saastamoinen_counts_heights_below_zero_as_zero_down_to_the_dead_sea(h):
+    """RTKLIB's clamp (h < 0 as 0) over the whole domain, now down to -500 m (RTKLIB: -100 m),
+    on both paths: the compiled twin in ops._gnss takes the same heights."""
+    from posekit.ops._gnss import saastamoinen_zenith
+
+    at_zero = saastamoinen_delay([31.5, 35.5, 0.0], 40.0, degrees=True)
+    assert saastamoinen_delay([31.5, 35.5, h], 40.0, degrees=True) == at_zero
+    assert saastamoinen_zenith(np.radians(31.5), h, 0.7) == saastamoinen_zenith(
+        np.radians(31.5), 0.0, 0.7
+    )
+    assert np.isnan(saastamoinen_zenith(0.5, -501.0, 0.7))
     assert np.isnan(saastamoinen_delay([np.nan, 0, 0], 0.5))
     with pytest.raises(InputError, match="humidity"):
         saastamoinen_delay(P1, 0.5, humidity=1.5)

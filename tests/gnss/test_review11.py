@@ -208,7 +208,7 @@ def test_solve_position_refuses_an_ellipsoid_that_is_not_one(bad):
 
 
 # --- spp: a receiver where the troposphere model is undefined ---------------------------------
-@pytest.mark.parametrize("height", [10500.0, 20000.0, -150.0])
+@pytest.mark.parametrize("height", [10500.0, 20000.0, -700.0])
 def test_a_receiver_outside_the_troposphere_model_is_named_so(nav, height):
     """An aircraft at 10.5 km sees 8 satellites above the mask, yet every epoch failed as
     "too_few_satellites" (documented: fewer than 4 above the mask): Saastamoinen is undefined

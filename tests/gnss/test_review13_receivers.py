@@ -132,14 +132,9 @@ def test_blunder_that_drags_the_iterate_below_the_model_is_a_residual_test(obs, 
     assert spp(_epoch(obs, FIVE, {}), nav).reason[0] == ""
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="Saastamoinen's domain ends at -100 m (RTKLIB's guard; posekit.ops._gnss holds the "
-    "compiled twin, not gnss's to change): a receiver on the Dead Sea shore, h = -410 m on "
-    "the ellipsoid, gets no fix at all ('outside_atmosphere_model'), where RTKLIB fixes it "
-    "without the troposphere",
-)
 def test_a_receiver_on_the_dead_sea_shore_gets_a_fix(nav):
+    """h = -410 m on the ellipsoid, the lowest land: Saastamoinen's domain ended at RTKLIB's
+    -100 m, so every epoch was 'outside_atmosphere_model'."""
     from posekit.geodesy import ecef_from_geodetic
     from posekit.gnss.simulate import simulate
 

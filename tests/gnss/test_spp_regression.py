@@ -43,11 +43,23 @@ def reference():
         return {k: z[k] for k in z.files}
 
 
+# Epochs whose verdict changed on purpose since the recording, with the verdict they have now:
+# - noisy 175 (session 13): a 200 m blunder in a 6-satellite epoch; excluding it and excluding
+#   another satellite both pass with 1 degree of freedom (χ²/dof 0.52 and 0.47), 336 m apart.
+#   The recorded fix was the right one only because the wrong one's height (-212 m) was below
+#   Saastamoinen's old -100 m end; the blunder is not identified, so the epoch fails.
+CHANGED = {("noisy", 175): "residual_test"}
+
+
 @pytest.mark.parametrize("case", CASES)
 def test_spp_equals_the_recorded_fixes(case, obs, nav, reference):
-    got = _fields(_run(case, obs, nav))
+    fix = _run(case, obs, nav)
+    changed = [i for (c, i) in CHANGED if c == case]
+    for i in changed:
+        assert fix.reason[i] == CHANGED[case, i] and not fix.success[i]
+    got = {k: np.delete(v, changed, axis=0) for k, v in _fields(fix).items()}
     for key, value in got.items():
-        want = reference[f"{case}/{key}"]
+        want = np.delete(reference[f"{case}/{key}"], changed, axis=0)
         assert value.shape == want.shape, key
         if key in EXACT:
             np.testing.assert_array_equal(value, want, err_msg=f"{case} {key}")

@@ -3,8 +3,9 @@
 All batched over leading dimensions, angles in radians unless ``degrees=True``, delays in metres.
 Outside a model's domain the delay is NaN (RTKLIB's ``ionmodel``/``tropmodel`` return 0
 there; posekit refuses to invent a number): elevation below 0 (Klobuchar) or at/below 0
-(Saastamoinen), a receiver height outside [−100 m, 10 km] for Saastamoinen's standard
-atmosphere.
+(Saastamoinen), a receiver height outside [−500 m, 10 km] for Saastamoinen's standard
+atmosphere (RTKLIB's lower end is −100 m, above the lowest land: the Dead Sea shore lies at
+about −410 m on the ellipsoid).
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ import numpy as np
 from posekit._array import as_array, broadcast_batch
 from posekit.errors import InputError
 from posekit.gnss.ephemeris import OMEGA_E, C
+from posekit.ops._gnss import H_LOW
 
 __all__ = [
     "F_L1",
@@ -107,20 +109,21 @@ def saastamoinen_delay(
 ) -> np.ndarray:
     """Tropospheric delay (m): Saastamoinen's model with a standard atmosphere.
 
-    Saastamoinen (1972), as in RTKLIB's ``tropmodel``: pressure
-    ``P = 1013.25 (1 − 2.2557e-5 h)^5.2568`` hPa, temperature ``T = 15 − 6.5e-3 h + 273.16`` K,
-    water-vapour pressure ``e = 6.108 RH exp((17.15 T − 4684)/(T − 38.45))`` hPa, zenith angle
-    z; hydrostatic ``0.0022768 P / (1 − 0.00266 cos 2φ − 0.00028 h/km) / cos z`` and wet
-    ``0.002277 (1255/T + 0.05) e / cos z``. Heights below 0 count as 0.
+        Saastamoinen (1972), as in RTKLIB's ``tropmodel``: pressure
+        ``P = 1013.25 (1 − 2.2557e-5 h)^5.2568`` hPa, temperature ``T = 15 − 6.5e-3 h + 273.16`` K,
+        water-vapour pressure ``e = 6.108 RH exp((17.15 T − 4684)/(T − 38.45))`` hPa, zenith angle
+        z; hydrostatic ``0.0022768 P / (1 − 0.00266 cos 2φ − 0.00028 h/km) / cos z`` and wet
+        ``0.002277 (1255/T + 0.05) e / cos z``. Heights below 0 count as 0, as in RTKLIB (an
+    ellipsoidal height below 0 is mostly the geoid's: −106 m at sea level south of Sri Lanka).
 
-    Parameters
-    ----------
-    llh : array_like, shape (..., 3)
-        Receiver (lat, lon, h), h in [−100, 10000] m (else NaN).
-    elevation : array_like, shape (...)
-        Satellite elevation, in (0, 90°] (else NaN).
-    humidity : float
-        Relative humidity 0..1.
+        Parameters
+        ----------
+        llh : array_like, shape (..., 3)
+            Receiver (lat, lon, h), h in [−500, 10000] m (else NaN).
+        elevation : array_like, shape (...)
+            Satellite elevation, in (0, 90°] (else NaN).
+        humidity : float
+            Relative humidity 0..1.
     """
     check_humidity(humidity)
     g = as_array(llh, (3,), "llh")
@@ -155,7 +158,7 @@ def saastamoinen_radians(
     dry = 0.0022768 * pressure / (1.0 - 0.00266 * cos_2lat - 0.00028 * h / 1e3)
     wet = 0.002277 * (1255.0 / temp + 0.05) * e
     ok = (el > 0.0) & (el <= 0.5 * np.pi) & (np.abs(lat) <= 0.5 * np.pi)
-    ok &= (h_in >= -100.0) & (h_in <= 1e4)
+    ok &= (h_in >= H_LOW) & (h_in <= 1e4)
     with np.errstate(divide="ignore", invalid="ignore"):
         return np.where(ok, (dry + wet) / cos_z, np.nan)
 

@@ -93,6 +93,13 @@ Rows = np.ndarray | slice  # epochs of the model: an index array, or slice(None)
 _PER_EPOCH = ("position", "clock_bias", "residuals", "w", "reason", "az", "el", "iono", "tropo")
 NO_EPHEMERIS = "no_ephemeris"
 RESIDUAL_TEST = "residual_test"
+# RAIM: two passing exclusions whose fixes lie more than this many σ apart leave the blunder
+# unidentified (a 200 m blunder of a 6-satellite epoch: excluding it or another satellite both
+# passed the 1-dof test, 336 m apart, and the wrong one had the smaller χ²)
+_AMBIGUOUS = 3.0
+# ... when their χ²/dof differ by less than this (χ²(1)'s 1-σ quantile: a likelihood ratio
+# above e^-½; the 200 m case above differed by 0.05, a 150 m blunder RAIM tells apart by 2.7)
+_TIE = 1.0
 # >= 4 satellites above the mask at the fix, dropped where an atmosphere model is undefined there
 OUTSIDE_MODEL = "outside_atmosphere_model"
 _START_SIGMA = 100.0  # m: the closed-form start models no atmosphere (tropo + iono < ~100 m)
@@ -443,7 +450,8 @@ def _fits_without_tropo(model: _Model, rows: np.ndarray, mask: float, gdop: floa
     """True ``(n,)`` where the epochs ``rows`` have a passing fix without the models that can
     be undefined (Saastamoinen, Klobuchar): the receiver itself is outside them (an aircraft
     above 10 km); False where they do not (a 100 m blunder on the satellite near the zenith of a
-    5-satellite epoch moves the iterate below −100 m, and only the blunder is to blame)."""
+    5-satellite epoch can drag the iterate out of the model's heights, and only the blunder is
+    to blame)."""
     m = model
     iono = None if m.iono == "klobuchar" else m.iono  # (iono-free is in the ranges: defined)
     bare = _Model(m.sat, m.rho, m.valid, m.sig_ura, m.tow, m.ion, iono, None, m.sagnac, m.humidity)
@@ -475,6 +483,8 @@ def _raim(
     excluded (the mask dropped it)."""
     S = fix["w"].shape[-1]
     best = np.full(rows.size, np.inf)
+    at_j = np.full((rows.size, S, 3), np.nan)  # each passing exclusion's fix, its score and σ
+    score_j, sigma_j = np.full((rows.size, S), np.inf), np.full((rows.size, S), np.nan)
     for j in range(S):
         keep = np.ones((rows.size, S))
         keep[:, j] = 0.0
@@ -482,8 +492,11 @@ def _raim(
         r = np.where(f["w"] > 0, f["residuals"], 0.0)
         dof = np.sum(f["w"] > 0, -1) - 4
         score = np.sum(f["w"] * r * r, -1) / np.maximum(dof, 1)
-        ok = (f["reason"] == "") & ~_chi2_fails(f) & model.valid[rows, j] & (score < best)
-        ok &= f["el"][:, j] < mask if below_mask else dof >= 1
+        passes = (f["reason"] == "") & ~_chi2_fails(f) & model.valid[rows, j]
+        passes &= f["el"][:, j] < mask if below_mask else dof >= 1
+        at_j[passes, j], score_j[passes, j] = f["position"][passes], score[passes]
+        sigma_j[passes, j] = _position_sigma(f)[passes]
+        ok = passes & (score < best)
         best[ok] = score[ok]
         at = rows[ok]
         for key in _PER_EPOCH:
@@ -492,3 +505,21 @@ def _raim(
             fix["dop"][key][at] = f["dop"][key][ok]
         fix["excluded"][at] = False
         fix["excluded"][at, j] = not below_mask
+    # another passing exclusion about as good as the best (χ²/dof within _TIE) whose fix lies
+    # elsewhere: which satellite is the blunder is not known (with 1 degree of freedom a
+    # blunder can hide in the position), so neither fix is given
+    k = np.argmin(score_j, axis=-1)[:, None]
+    with np.errstate(invalid="ignore"):  # (where nothing passed: NaN and inf - inf, no conflict)
+        d = norm(at_j - np.take_along_axis(at_j, k[..., None], 1))
+        apart = d > _AMBIGUOUS * (sigma_j + np.take_along_axis(sigma_j, k, 1))
+        tie = score_j - np.take_along_axis(score_j, k, 1) < _TIE
+    ambiguous = rows[np.any(apart & tie, axis=-1)]
+    fix["reason"][ambiguous] = RESIDUAL_TEST
+    fix["excluded"][ambiguous] = False
+
+
+def _position_sigma(f: dict[str, Any]) -> np.ndarray:
+    """A generous 1-σ of each fix's position (m): PDOP times the largest σ of a used range."""
+    with np.errstate(divide="ignore"):
+        var = np.where(f["w"] > 0, 1.0 / f["w"], 0.0)
+    return np.asarray(f["dop"]["pdop"]) * np.sqrt(np.max(var, axis=-1))

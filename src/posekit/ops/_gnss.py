@@ -154,6 +154,11 @@ def klobuchar1(
     return delay if el >= 0.0 else math.nan
 
 
+#: Saastamoinen's lowest receiver height (m, ellipsoidal): below the lowest land, the Dead Sea
+#: shore at about −410 m (RTKLIB's −100 m left it without a fix); heights below 0 count as 0
+H_LOW = -500.0
+
+
 def saastamoinen_zenith(lat: float, h_in: float, humidity: float) -> float:
     """Zenith delay ``dry + wet`` (m) of the standard atmosphere at the receiver, NaN outside
     its heights (corrections.saastamoinen_radians before the division by cos z; per epoch, as the
@@ -164,7 +169,7 @@ def saastamoinen_zenith(lat: float, h_in: float, humidity: float) -> float:
     e = 6.108 * humidity * math.exp((17.15 * temp - 4684.0) / (temp - 38.45))
     dry = 0.0022768 * pressure / (1.0 - 0.00266 * math.cos(2.0 * lat) - 0.00028 * h / 1e3)
     wet = 0.002277 * (1255.0 / temp + 0.05) * e
-    return dry + wet if h_in >= -100.0 and h_in <= 1e4 else math.nan
+    return dry + wet if h_in >= H_LOW and h_in <= 1e4 else math.nan
 
 
 def saastamoinen1(zenith: float, el: float, sin_el: float) -> float:
