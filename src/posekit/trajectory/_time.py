@@ -14,7 +14,8 @@ __all__ = ["quintic", "times"]
 
 def times(t: Any, name: str = "t") -> np.ndarray:
     """``t`` as float64 times ``(T,)``: an int ``T ≥ 2`` gives ``T`` samples over ``[0, 1]``,
-    an array must be finite and non-decreasing with ``t[-1] > t[0]``."""
+    an array must be finite and non-decreasing with ``t[-1] > t[0]``. Always a new array
+    (a trajectory's ``t`` is never the caller's: writing to one leaves the other)."""
     if isinstance(t, int | np.integer) and not isinstance(t, bool):
         if t < 2:
             raise InputError(f"expected at least 2 samples for {name}, got {int(t)}")
@@ -36,7 +37,7 @@ def times(t: Any, name: str = "t") -> np.ndarray:
         )
     if arr[-1] <= arr[0]:
         raise InputError(f"expected {name}[-1] > {name}[0], got a zero duration")
-    return arr
+    return arr.copy()
 
 
 def quintic(u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

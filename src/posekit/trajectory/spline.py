@@ -134,6 +134,8 @@ def _knot_times(times: Any, count: int) -> np.ndarray:
             f"expected strictly increasing keyframe times, got times[{k + 1}] = "
             f"{digits(t[k + 1])} after times[{k}] = {digits(t[k])}"
         )
+    t = t.copy()  # the spline's own knots: the caller's array may change, these may not
+    t.flags.writeable = False
     return t
 
 
