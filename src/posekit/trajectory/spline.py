@@ -8,8 +8,8 @@ the body angular acceleration ``α = J_r(θ) θ'' + (dJ_r/dt) θ'``. The knot ve
 are unknowns: ``c = ω_k``, ``θ'(h_k) = J_r(φ_k)⁻¹ ω_{k+1}``, and continuity of ``α`` at the
 interior knots plus ``α = 0`` at both ends (natural; or, as scipy, the end velocities set to
 the end chords ``φ/h``: ``boundary="chord"``) give a block-tridiagonal system,
-linear except for the ``(dJ_r/dt) θ'`` term, which is iterated to a fixed point
-(``MAX_ITER``, relative ``TOL``). Every interval is then a cubic Hermite segment.
+linear except for the ``(dJ_r/dt) θ'`` term: solved by Newton's method (``MAX_ITER`` steps
+at most, to a relative step ``TOL``). Every interval is then a cubic Hermite segment.
 
 :class:`SE3Spline` is this rotation spline together with a natural cubic spline of the
 translation (decoupled, as ``ctraj(method="decoupled")``): C² in ``R`` and ``p``, through every
@@ -30,7 +30,7 @@ from posekit.ops import so3, so3_lie
 
 __all__ = ["MAX_ITER", "TOL", "RotationSpline", "SE3Spline", "Slerp"]
 
-#: Fixed-point iterations allowed for the knot angular velocities.
+#: Newton steps allowed for the knot angular velocities.
 MAX_ITER = 200
 #: Convergence: the largest change of a knot velocity relative to the largest knot velocity.
 TOL = 1e-14
@@ -170,30 +170,72 @@ def _rhs(h: np.ndarray, phi: np.ndarray, Dend: np.ndarray, chord: bool) -> np.nd
     return r
 
 
+def _d_term(phi: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The ``(dJ_r/dt) θ'`` term ``D (N, 3)`` at the interval ends (``θ = φ``, ``θ' = v``,
+    ``θ'' = 0``; :func:`_rates`) and its Jacobian ``∂D/∂v (N, 3, 3)``: with ``c = φ×v``,
+    ``D = 2(φ·v)(−A' c + B' φ×c) + B v×c``, so ``∂D/∂v = 2(−A' c + B' φ×c) φᵀ +
+    2(φ·v)(−A' [φ]× + B' [φ]×²) + B([v]×[φ]× − [c]×)``."""
+    A, B, dA, dB = _coeffs(np.einsum("...i,...i->...", phi, phi))
+    A, B, dA, dB = A[:, None, None], B[:, None, None], dA[:, None, None], dB[:, None, None]
+    c = np.cross(phi, v)
+    g = -dA[:, :, 0] * c + dB[:, :, 0] * np.cross(phi, c)
+    dot = 2.0 * np.einsum("ni,ni->n", phi, v)[:, None]
+    D = dot * g + B[:, :, 0] * np.cross(v, c)
+    P, V, C = so3_lie.hat(phi), so3_lie.hat(v), so3_lie.hat(c)
+    dD = 2.0 * g[:, :, None] * phi[:, None, :] + dot[:, :, None] * (-dA * P + dB * (P @ P))
+    return D, dD + B * (V @ P - C)
+
+
+def _block_apply(L: np.ndarray, Dg: np.ndarray, U: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """``L_k x_{k−1} + Dg_k x_k + U_k x_{k+1}`` (the block-tridiagonal product)."""
+    y = np.einsum("kij,kj->ki", Dg, x)
+    y[1:] += np.einsum("kij,kj->ki", L[1:], x[:-1])
+    y[:-1] += np.einsum("kij,kj->ki", U[:-1], x[1:])
+    return y
+
+
+def _newton(
+    h: np.ndarray, phi: np.ndarray, M: np.ndarray, blocks: tuple[np.ndarray, ...],
+    w: np.ndarray, chord: bool,
+) -> np.ndarray:  # fmt: skip
+    """Knot velocities ``w`` with ``A w = r(D(w))`` (module doc), by Newton's method from the
+    linear solution ``w``. ``D_k`` depends on ``w_{k+1}`` alone and enters row ``k + 1`` (and
+    the natural end row ``N`` with ``h/2``), so the Jacobian is ``A`` with only its diagonal
+    blocks changed: one block-tridiagonal solve per step. A fixed-point iteration on ``D``
+    (scipy's) diverges where keyframes turn fast for their spacing (2 rad in 0.1 s beside
+    1 s intervals); Newton converges there, quadratically."""
+    L, Dg, U = blocks
+    for _ in range(MAX_ITER):
+        D, dD = _d_term(phi, np.einsum("nij,nj->ni", M, w[1:]))
+        F = _block_apply(L, Dg, U, w) - _rhs(h, phi, D, chord)
+        dDM = dD @ M
+        Jd = Dg.copy()
+        Jd[1:-1] += dDM[:-1]
+        if not chord:
+            Jd[-1] += 0.5 * h[-1] * dDM[-1]
+        step = _block_solve(L, Jd, U, F)
+        if not np.all(np.isfinite(step)):
+            break  # diverged (an overflow): no spline near the linear solution
+        w = w - step
+        if np.max(np.abs(step)) <= TOL * max(float(np.max(np.abs(w))), 1e-300):
+            return w
+    raise InputError(
+        "the rotation spline did not converge: consecutive keyframes turn too fast for "
+        "their times (add keyframes or spread the times)"
+    )
+
+
 def _fit(h: np.ndarray, phi: np.ndarray, lie: bool, chord: bool = False) -> np.ndarray:
     """Interval cubics ``(N, 3, 3)`` (rows c, b, a) through increments ``phi (N, 3)``; ``lie``:
-    on SO(3) (Jacobians and the fixed point), else a cubic spline in R³."""
+    on SO(3) (Jacobians and Newton's method on the ``D`` term), else a cubic spline in R³."""
     if lie:
         J, M = so3_lie.jac_right(phi), so3_lie.jac_right_inv(phi)
     else:
         J = M = np.broadcast_to(np.eye(3), (len(h), 3, 3))
     L, Dg, U = _system(h, J, M, chord)
-    Dend = np.zeros_like(phi)
-    w = _block_solve(L, Dg, U, _rhs(h, phi, Dend, chord))
-    for _ in range(MAX_ITER if lie else 0):
-        v = np.einsum("nij,nj->ni", M, w[1:])
-        Dend = _rates(phi, v, np.zeros_like(v))[1]  # the D term alone (θ'' = 0)
-        new = _block_solve(L, Dg, U, _rhs(h, phi, Dend, chord))
-        change = np.max(np.abs(new - w))
-        w = new
-        if change <= TOL * max(float(np.max(np.abs(w))), 1e-300):
-            break
-    else:
-        if lie:
-            raise InputError(
-                "the rotation spline did not converge: consecutive keyframes turn too fast "
-                "for their times (add keyframes or spread the times)"
-            )
+    w = _block_solve(L, Dg, U, _rhs(h, phi, np.zeros_like(phi), chord))
+    if lie:
+        w = _newton(h, phi, M, (L, Dg, U), w, chord)
     v = np.einsum("nij,nj->ni", M, w[1:])
     return _hermite(phi, w[:-1], v, h)
 
