@@ -106,11 +106,14 @@ def _fastest(D: np.ndarray, vmax: np.ndarray, amax: np.ndarray) -> np.ndarray:
 
 def _cruise(
     D: np.ndarray, T: float, vmax: np.ndarray | None, amax: np.ndarray | None
-) -> np.ndarray:
-    """Cruise speed per joint for distance ``D ≥ 0`` over duration ``T``: 1.5 D/T (as
-    roboticstoolbox's default) moved into the interval the limits allow, or InputError."""
+) -> tuple[np.ndarray, np.ndarray]:
+    """Cruise speed ``V`` and blend time ``t_b`` per joint for distance ``D ≥ 0`` over
+    duration ``T``: ``V`` 1.5 D/T (as roboticstoolbox's default) moved into the interval the
+    limits allow, or InputError; ``t_b = T − D/V``, never below ``V/amax`` (equal where
+    amax binds, and there ``T − D/V`` cancels: a blend of 1e-12 T came out 1e-4 short, the
+    acceleration over amax by as much)."""
     hi = 2.0 * D / T  # a triangle: the lowest acceleration for this duration
-    if vmax is not None and amax is not None:
+    if vmax is not None and amax is not None:  # feasible: need ≤ T (then vmax T > D)
         need = _fastest(D, vmax, amax)
         if np.any(bad := need > T * (1.0 + 1e-12)):
             j = int(np.flatnonzero(bad)[0])
@@ -118,18 +121,18 @@ def _cruise(
                 f"duration {T:g} s is too short for vmax and amax: joint {j} moves {D[j]:g} "
                 f"and needs at least {need[j]:g} s (vmax = {vmax[j]:g}, amax = {amax[j]:g})"
             )
+    elif vmax is not None and np.any(bad := vmax * T <= D * (1.0 + 1e-12)):
+        j = int(np.flatnonzero(bad & (D > 0))[0])
+        raise InputError(
+            f"duration {T:g} s is too short for vmax: joint {j} moves {D[j]:g} and needs "
+            f"more than {D[j] / vmax[j]:g} s at vmax = {vmax[j]:g}"
+        )
     if vmax is not None:
-        if np.any(bad := vmax * T <= D * (1.0 + 1e-12)):
-            j = int(np.flatnonzero(bad & (D > 0))[0])
-            raise InputError(
-                f"duration {T:g} s is too short for vmax: joint {j} moves {D[j]:g} and needs "
-                f"more than {D[j] / vmax[j]:g} s at vmax = {vmax[j]:g}"
-            )
         hi = np.minimum(hi, vmax)
     lo = D / T
     if amax is not None:
-        disc = amax * amax * T * T - 4.0 * amax * D
-        if np.any(bad := disc < -1e-12 * amax * amax * T * T):
+        disc = T * T - 4.0 * D / amax  # (of V² − amax T V + amax D, over amax²: no overflow)
+        if np.any(bad := disc < -1e-12 * T * T):
             j = int(np.flatnonzero(bad)[0])
             need = 2.0 * np.sqrt(D[j] / amax[j])
             raise InputError(
@@ -137,8 +140,13 @@ def _cruise(
                 f"at least {need:g} s at amax = {amax[j]:g}"
             )
         # the smaller root of V² − amax T V + amax D (a(V) = amax), without cancellation
-        lo = 2.0 * amax * D / (amax * T + np.sqrt(np.maximum(disc, 0.0)))
-    return np.clip(1.5 * D / T, lo, hi)
+        lo = 2.0 * D / (T + np.sqrt(np.maximum(disc, 0.0)))
+    V = np.clip(1.5 * D / T, lo, hi)
+    moving = D > 0
+    tb = np.where(moving, T - np.divide(D, V, out=np.zeros(len(D)), where=moving), 0.5 * T)
+    if amax is not None:  # V ≥ lo: T − D/V ≥ V/amax, equal at lo, where T − D/V cancels
+        tb = np.where(moving, np.maximum(tb, V / amax), tb)
+    return V, tb
 
 
 def trapezoidal(q0: Any, q1: Any, t: Any, *, vmax: Any = None, amax: Any = None) -> JointTrajectory:
@@ -164,9 +172,8 @@ def trapezoidal(q0: Any, q1: Any, t: Any, *, vmax: Any = None, amax: Any = None)
     else:
         tv = times(t)
     T = float(tv[-1] - tv[0])
-    V = _cruise(D, T, vm, am)
+    V, tb = _cruise(D, T, vm, am)
     moving = D > 0
-    tb = np.where(moving, T - np.divide(D, V, out=np.zeros(n), where=moving), 0.5 * T)
     a = np.where(moving, np.divide(V, tb, out=np.zeros(n), where=moving), 0.0)
     sgn = np.sign(q1 - q0)
     tau = (tv - tv[0])[:, None]
