@@ -13,8 +13,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from posekit import SO3
-from posekit.trajectory import RotationSpline
+from posekit import SE3, SO3
+from posekit.trajectory import RotationSpline, SE3Spline
 from posekit.trajectory.spline import _d_term, _rates
 
 
@@ -74,3 +74,22 @@ def test_the_newton_jacobian_is_the_derivative_of_the_d_term():
         axis=-1,
     )
     np.testing.assert_allclose(dD, fd, rtol=0, atol=1e-8)
+
+
+@pytest.mark.parametrize("K", [2, 3, 7])
+def test_se3_spline_translation_takes_the_boundary_too(K):
+    """The docs said "a natural cubic spline of the translation" for every boundary; with
+    ``boundary="chord"`` the translation's end velocities are the end chords (as documented
+    now): scipy's ``CubicSpline`` with those first derivatives."""
+    from scipy.interpolate import CubicSpline
+
+    rng = np.random.default_rng(K)
+    t = np.cumsum(rng.uniform(0.3, 1.5, K))
+    p = rng.normal(size=(K, 3))
+    X = SE3(SO3.from_rotvec(rng.normal(size=(K, 3))), p)
+    chords = ((1, (p[1] - p[0]) / (t[1] - t[0])), (1, (p[-1] - p[-2]) / (t[-1] - t[-2])))
+    tq = np.linspace(t[0], t[-1], 41)
+    for boundary, bc in (("natural", "natural"), ("chord", chords)):
+        sp, ref = SE3Spline(t, X, boundary=boundary), CubicSpline(t, p, bc_type=bc)
+        np.testing.assert_allclose(sp(tq).translation, ref(tq), rtol=0, atol=1e-12)
+        np.testing.assert_allclose(sp.linear_velocity(tq), ref(tq, 1), rtol=0, atol=1e-11)

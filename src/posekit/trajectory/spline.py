@@ -11,8 +11,9 @@ the end chords ``φ/h``: ``boundary="chord"``) give a block-tridiagonal system,
 linear except for the ``(dJ_r/dt) θ'`` term: solved by Newton's method (``MAX_ITER`` steps
 at most, to a relative step ``TOL``). Every interval is then a cubic Hermite segment.
 
-:class:`SE3Spline` is this rotation spline together with a natural cubic spline of the
-translation (decoupled, as ``ctraj(method="decoupled")``): C² in ``R`` and ``p``, through every
+:class:`SE3Spline` is this rotation spline together with a cubic spline of the translation
+with the same ends (``"natural"``: zero acceleration; ``"chord"``: the end velocities the end
+chords), decoupled as ``ctraj(method="decoupled")``: C² in ``R`` and ``p``, through every
 keyframe, with the rotation identical to :class:`RotationSpline`'s.
 """
 
@@ -385,7 +386,8 @@ class RotationSpline:
 
 class SE3Spline:
     """C² spline through poses ``poses (K,)`` at ``times (K,)``: :class:`RotationSpline` for
-    the rotation and a natural cubic spline for the translation (module doc).
+    the rotation and a cubic spline for the translation, both with the ends ``boundary``
+    (natural: zero accelerations; chord: the end velocities the end chords; module doc).
 
     ``spline(t)`` gives an :class:`SE3`; angular rates as :class:`RotationSpline`
     (body frame by default); :meth:`linear_velocity` / :meth:`linear_acceleration` are
