@@ -13,8 +13,10 @@ solution. At a wrist singularity the angle the closed form leaves free (the Puma
 the UR's theta6) is taken from the last solution before it (``q_start`` before the first),
 so it holds still along the self-motion instead of snapping to 0. Angles are unwrapped
 along the path (no 2π jumps), then shifted per joint by a multiple of 2π to start nearest
-``q_start`` (else to fit the joint limits on the most samples); samples whose unwrapped
-angles leave the limits are reported as ``"joint_limit"``.
+``q_start`` (else to fit the joint limits on the most samples); after a jump, each joint
+of the next piece takes the turn of its solved angle that fits the limits on most of the
+piece, of equals the one nearest the unwrapped path. Samples whose unwrapped angles leave
+the limits are reported as ``"joint_limit"``.
 
 Other robots use ``robot.ik_numeric`` sample by sample, each warm-started from the previous
 solution (``restarts=0`` first, the solver's default restarts only where that fails, drawn
@@ -201,10 +203,19 @@ def _revolute(robot: Any) -> np.ndarray:
     return np.ones(len(robot.qlim[0]), dtype=bool) if rev is None else np.asarray(rev, dtype=bool)
 
 
-def _unwrap(q: np.ndarray, robot: Any, q_start: np.ndarray | None) -> np.ndarray:
+def _unwrap(
+    q: np.ndarray, robot: Any, q_start: np.ndarray | None, max_step: float | None = None
+) -> np.ndarray:
     """Unwrap the revolute joints of the valid rows along the path, then shift each by 2πk
     (k ∈ −1, 0, 1): to start nearest ``q_start`` if given, else to fit the limits on the most
-    samples. Prismatic joints (metres) are left as they are."""
+    samples. Prismatic joints (metres) are left as they are.
+
+    With ``max_step``, a step of a revolute joint over it (wrapped: a jump) starts a new
+    piece, and every piece after the first (the first too without ``q_start``) takes, per
+    joint, the turn of its solved angles (``q``, ±1 turn) that fits the limits on most of
+    its samples, of equals the one nearest the unwrapped path. Unwrapping across a jump
+    carried the turns before it and put reachable samples out of their limits (a Puma
+    joint 4 at 269° for −91°: "joint_limit")."""
     good = ~np.isnan(q).any(axis=1)
     if not good.any():
         return q
@@ -213,19 +224,44 @@ def _unwrap(q: np.ndarray, robot: Any, q_start: np.ndarray | None) -> np.ndarray
     if len(u) > 1 and np.max(np.abs(np.diff(u[:, rev], axis=0)), initial=0.0) >= math.pi:
         u[:, rev] = np.unwrap(u[:, rev], axis=0)  # else unwrap adds 0
     k = np.array([0.0, -1.0, 1.0])  # preferred in this order on a tie
+    lo, hi = robot.qlim[0] - 1e-12, robot.qlim[1] + 1e-12
     if q_start is not None:  # the robot is at q_start: start nearest it
         pick = np.argmin(np.abs(u[0][:, None] + _TWO_PI * k - q_start[:, None]), axis=1)
-    else:  # the most samples within the limits, then the smallest shift
-        lo, hi = robot.qlim[0] - 1e-12, robot.qlim[1] + 1e-12
-        fit = np.stack(
-            [np.sum((v >= lo) & (v <= hi), axis=0) for v in (u + _TWO_PI * x for x in k)]
+        u += np.where(rev, _TWO_PI * k[pick], 0.0)
+    first = 1 if q_start is not None else 0  # the pieces that choose their turn
+    starts = np.zeros(1, dtype=np.intp)
+    if max_step is not None and len(u) > 1 and rev.any():
+        starts = np.concatenate(
+            [starts, np.flatnonzero(_over(u[1:, rev], u[:-1, rev], max_step)) + 1]
         )
-        pick = np.argmax(2 * fit - np.abs(k)[:, None], axis=0)
-    u += np.where(rev, _TWO_PI * k[pick], 0.0)
+    if len(starts) > first:
+        u = _fit_pieces(u, q[good], starts, first, rev, k, lo, hi)
     if good.all():
         return u
     out = q.copy()
     out[good] = u
+    return out
+
+
+def _fit_pieces(
+    u: np.ndarray, raw: np.ndarray, starts: np.ndarray, first: int, rev: np.ndarray,
+    k: np.ndarray, lo: np.ndarray, hi: np.ndarray,
+) -> np.ndarray:  # fmt: skip
+    """Pieces ``starts[first:]`` of the unwrapped path ``u`` moved, per revolute joint, to
+    the turn of the solved angles ``raw`` at their start (±1, as ``k``) with the most samples
+    in ``[lo, hi]``, of equals the nearest ``u`` (module doc; :func:`_unwrap`)."""
+    size = np.diff(np.concatenate([starts, [len(u)]]))
+    turns = np.rint((u[starts] - raw[starts]) / _TWO_PI)  # (P, n): u's turns off the solution
+    base = u - _TWO_PI * np.repeat(turns, size, axis=0)  # each piece from its solved start
+    cand = base[None] + _TWO_PI * k[:, None, None]  # (3, T, n)
+    inside = ((cand >= lo) & (cand <= hi)).astype(np.intp)
+    fit = np.add.reduceat(inside, starts, axis=1)  # (3, P, n)
+    off = np.abs(k[:, None, None] - turns[None])  # turns away from the unwrapped path
+    pick = np.argmin(np.where(fit == fit.max(axis=0), off, np.inf), axis=0)  # (P, n)
+    moved = base + _TWO_PI * np.repeat(k[pick], size, axis=0)
+    rows = slice(int(starts[first]), None)
+    out = u.copy()
+    out[rows, rev] = moved[rows, rev]
     return out
 
 
@@ -277,7 +313,7 @@ def _closed_form(
     rows = np.arange(T)
     found = choice >= 0
     sel = np.where(found[:, None], q[rows, np.maximum(choice, 0)], np.nan)
-    qu = _unwrap(sel, robot, q_start)
+    qu = _unwrap(sel, robot, q_start, max_step)
     within = np.asarray(robot.within_limits(np.where(found[:, None], qu, 0.0)))
     reason = np.asarray(np.broadcast_to(res.reason, (T,))).astype("<U24")
     reason[found & ~within] = "joint_limit"
@@ -316,7 +352,7 @@ def _numeric(
             q[k] = prev = r.q
         reason[k] = r.reason
     found = ~np.isnan(q).any(axis=1)
-    qu = _unwrap(q, robot, q_start)
+    qu = _unwrap(q, robot, q_start, max_step)
     within = np.asarray(robot.within_limits(np.where(found[:, None], qu, 0.0)))
     reason[found & ~within] = "joint_limit"
     with np.errstate(invalid="ignore"):  # unwrapped: the plain step (metres for prismatic)
