@@ -199,14 +199,23 @@ class ExtrapolationError(FrameError):
         self.edge, self.time, self.first, self.last = edge, time, first, last
         self.count, self.extrapolate = count, extrapolate
         side = "before" if time < first else "after"
-        margin = f" (with extrapolate={extrapolate:g} s)" if extrapolate else ""
+        gap = first - time if time < first else time - last  # (3 digits: a derived number)
         a, b = edge
         name = f"X_{a}{b}" if len(a) == 1 and len(b) == 1 else f"X_{a}_{b}"  # as monogram()
-        super().__init__(
-            f"{name} has {count} stamps in [{digits(first)}, {digits(last)}]; "
-            f"t = {digits(time)} is {side} them{margin}: posekit does not extrapolate unless asked "
-            "(pass extrapolate=seconds for a margin, or add samples that cover t)"
+        where = (
+            f"{name} has {count} stamps in [{digits(first)}, {digits(last)}]; t = {digits(time)}"
         )
+        if extrapolate:  # the caller asked for a margin: say by how much t is beyond it
+            super().__init__(
+                f"{where} is {gap:.3g} s {side} them, {gap - extrapolate:.3g} s beyond "
+                f"extrapolate={digits(extrapolate)} s (widen the margin, or add samples that "
+                "cover t)"
+            )
+        else:
+            super().__init__(
+                f"{where} is {gap:.3g} s {side} them: posekit does not extrapolate unless "
+                "asked (pass extrapolate=seconds for a margin, or add samples that cover t)"
+            )
 
     def __reduce__(self) -> tuple[object, ...]:
         return type(self), (

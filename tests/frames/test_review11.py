@@ -31,16 +31,16 @@ def test_an_extrapolation_error_names_epoch_stamps_to_the_fraction(at):
         _graph().get("odom", "base", at=at)
     msg = str(e.value)
     assert "[1700000000.25, 1700000009.75]" in msg, msg
-    assert "t = 1700000010 is after them" in msg, msg
+    assert "t = 1700000010 is 0.25 s after them" in msg, msg
     assert e.value.time == T0 + 10.0 and e.value.last == STAMPS[-1]
 
 
 def test_small_stamps_keep_their_short_form():
-    with pytest.raises(ExtrapolationError, match=r"stamps in \[0, 2\]; t = 2.5 is after"):
+    with pytest.raises(ExtrapolationError, match=r"stamps in \[0, 2\]; t = 2.5 is 0.5 s after"):
         g = FrameGraph()
         g.add(SE3.from_translation([[0.0, 0, 0], [1.0, 0, 0]], frames=("a", "b")), stamps=[0, 2])
         g.get("a", "b", at=2.5)
-    with pytest.raises(ExtrapolationError, match=r"t = 2.0000000001 is after"):
+    with pytest.raises(ExtrapolationError, match=r"t = 2.0000000001 is 1e-10 s after"):
         g.get("a", "b", at=2.0000000001)
 
 

@@ -26,15 +26,9 @@ def test_without_a_margin_the_refusal_says_how_to_ask():
     assert (err.value.time, err.value.last, err.value.extrapolate) == (2.0, 1.0, 0.0)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="errors.ExtrapolationError: with a margin given, the message still says 'does "
-    "not extrapolate unless asked' and not how far past the margin t is (1 s after the "
-    "last stamp, 0.5 s beyond extrapolate=0.5)",
-)
 def test_with_a_margin_the_refusal_names_how_far_beyond_it_the_time_is():
     with pytest.raises(ExtrapolationError) as err:
         _graph().get("a", "b", at=2.0, extrapolate=0.5)
     text = str(err.value)
     assert "unless asked" not in text
-    assert "1 s after" in text
+    assert "1 s after" in text and "0.5 s beyond extrapolate=0.5 s" in text
