@@ -15,7 +15,7 @@ so it holds still along the self-motion instead of snapping to 0. Angles are unw
 along the path (no 2π jumps), then shifted per joint by a multiple of 2π to start nearest
 ``q_start`` (else to fit the joint limits on the most samples); after a jump, each joint
 of the next piece takes the turn of its solved angle that fits the limits on most of the
-piece, of equals the one nearest the unwrapped path. Samples whose unwrapped angles leave
+piece (among equals, the one nearest the unwrapped path). Samples whose unwrapped angles leave
 the limits are reported as ``"joint_limit"``.
 
 Other robots use ``robot.ik_numeric`` sample by sample, each warm-started from the previous
@@ -213,7 +213,7 @@ def _unwrap(
     With ``max_step``, a step of a revolute joint over it (wrapped: a jump) starts a new
     piece, and every piece after the first (the first too without ``q_start``) takes, per
     joint, the turn of its solved angles (``q``, ±1 turn) that fits the limits on most of
-    its samples, of equals the one nearest the unwrapped path. Unwrapping across a jump
+    its samples (among equals, the one nearest the unwrapped path). Unwrapping across a jump
     carried the turns before it and put reachable samples out of their limits (a Puma
     joint 4 at 269° for −91°: "joint_limit")."""
     good = ~np.isnan(q).any(axis=1)
@@ -249,7 +249,7 @@ def _fit_pieces(
 ) -> np.ndarray:  # fmt: skip
     """Pieces ``starts[first:]`` of the unwrapped path ``u`` moved, per revolute joint, to
     the turn of the solved angles ``raw`` at their start (±1, as ``k``) with the most samples
-    in ``[lo, hi]``, of equals the nearest ``u`` (module doc; :func:`_unwrap`)."""
+    in ``[lo, hi]`` (among equals, the nearest ``u``) (module doc; :func:`_unwrap`)."""
     size = np.diff(np.concatenate([starts, [len(u)]]))
     turns = np.rint((u[starts] - raw[starts]) / _TWO_PI)  # (P, n): u's turns off the solution
     base = u - _TWO_PI * np.repeat(turns, size, axis=0)  # each piece from its solved start
