@@ -161,3 +161,31 @@ def test_property_any_floats_compiled_equals_numpy(q1, q0):
     for a, b in [(q1, q2), (q0, q1), (q1, q0)]:
         ref, got = both(quat.multiply, a, b)
         np.testing.assert_array_equal(got, ref)
+
+
+def test_the_vector_register_form_on_a_cpu_without_avx():
+    """CI may run on another CPU: compiled for plain x86-64 / SSE2 (``NUMBA_CPU_NAME=generic``,
+    a fresh compile in a fresh process) the register form keeps the formula's bits."""
+    import os
+    import platform
+    import subprocess
+    import sys
+
+    if platform.machine() not in ("x86_64", "AMD64"):
+        pytest.skip("the generic CPU name is x86-64's")  # pragma: no cover - CI is x86-64
+    code = (
+        "import numpy as np\n"
+        "from posekit._fast import _quat\n"
+        "from posekit.ops._scalar import quat_multiply as f\n"
+        "rng = np.random.default_rng(1)\n"
+        "a, b = rng.normal(size=(2, 1001, 4))\n"
+        "a[0], b[0] = [0.0, -0.0, 0.0, -0.0], [-0.0, -0.0, 0.0, 0.0]\n"
+        "out = np.empty_like(a)\n"
+        "_quat._quat_multiply(a, b, out)\n"
+        "ref = np.array([f(*x, *y) for x, y in zip(a, b)])\n"
+        "assert np.array_equal(out.view(np.int64), ref.view(np.int64))\n"
+        "print('ok', _quat._quat_multiply.stats.cache_hits or 'compiled')\n"
+    )
+    env = {**os.environ, "NUMBA_CPU_NAME": "generic"}
+    done = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
+    assert done.returncode == 0 and done.stdout.startswith("ok"), done.stderr[-2000:]
