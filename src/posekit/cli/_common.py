@@ -218,11 +218,11 @@ def check_batch(
     rounds CSV output (default there: every digit) and is refused for .npy."""
     if args.json and given(args, "precision"):
         raise UsageError("--precision shapes text output; --json holds every float64 digit")
-    if args.output and not args.input:
+    if args.output is not None and args.input is None:  # also --output '': not a silent no-op
         raise UsageError("--output needs --input (batch mode)")
-    if getattr(args, "dask", None) is not None and not args.input:
+    if getattr(args, "dask", None) is not None and args.input is None:
         raise UsageError("--dask needs --input FILE.npy or STORE.zarr (batch mode)")
-    if not args.input:
+    if args.input is None:  # --input '' is batch mode: its empty name is refused as a file
         return False
     if positional:
         raise UsageError(

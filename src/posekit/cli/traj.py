@@ -39,17 +39,17 @@ def register(sub: Any) -> None:
         "--urdf", metavar="FILE", action=Once, help="a URDF file instead of a named robot"
     )
     p.add_argument("--tip", metavar="LINK", action=Once, help="with --urdf: the chain's last link")
-    p.add_argument("--from", dest="q_from", nargs="+", required=True, metavar="Q",
+    p.add_argument("--from", dest="q_from", nargs="+", required=True, action=Once, metavar="Q",
                    help="start joint angles")  # fmt: skip
-    p.add_argument("--to", dest="q_to", nargs="+", required=True, metavar="Q",
+    p.add_argument("--to", dest="q_to", nargs="+", required=True, action=Once, metavar="Q",
                    help="end joint angles")  # fmt: skip
     p.add_argument("--duration", required=True, action=Once, metavar="S",
                    help="seconds")  # fmt: skip
     p.add_argument("--rate", default="100", action=Once, metavar="HZ",
                    help="samples per second (default 100)")  # fmt: skip
-    p.add_argument("--profile", choices=("quintic", "trapezoidal"), default="quintic",
+    p.add_argument("--profile", choices=("quintic", "trapezoidal"), default="quintic", action=Once,
                    help="time scaling (default quintic)")  # fmt: skip
-    p.add_argument("--cartesian", choices=("screw", "decoupled"), default=None,
+    p.add_argument("--cartesian", choices=("screw", "decoupled"), default=None, action=Once,
                    help="move the tool on this Cartesian path (IK along it) instead of in joint space")  # fmt: skip
     p.add_argument("--radians", action="store_true", help="angles in and out in radians")
     p.add_argument("--precision", type=precision_arg, action=Once, metavar="N|full",

@@ -15,6 +15,7 @@ from typing import Any
 
 from posekit.cli._common import add_traceback
 from posekit.cli.errors import UsageError
+from posekit.cli.parsing import Once
 from posekit.cli.tour import axis_quaternion, geodesy, robot, rotations
 from posekit.cli.tour._show import REGISTERED, Section, check, close
 
@@ -60,7 +61,11 @@ def register(sub: Any) -> None:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument(
-        "--out", type=out_dir, metavar="DIR", help="also write the tour's figures to DIR"
+        "--out",
+        type=out_dir,
+        action=Once,
+        metavar="DIR",
+        help="also write the tour's figures to DIR",
     )
     add_traceback(p)
     p.set_defaults(run=lambda args: tour(args.out))
