@@ -86,3 +86,115 @@ def test_an_empty_output_name_without_input_is_refused(capsys):
     # rot ypr 1 2 3 --output '' printed the answer on stdout, the option silently dropped
     err = usage_error(capsys, "rot", "ypr", "1", "2", "3", "--output", "")
     assert "--output needs --input" in err
+
+
+# ------------------------------------------------------------------------------ CSV input text
+
+YPR = np.array([[10.0, 20.0, 30.0], [-40.0, 5.0, 60.0]])  # yaw, pitch, roll
+
+
+def quats(capsys, path, *extra):
+    """``rot ypr --input path --to quat`` as an (n, 4) array."""
+    rc, out, err = run(capsys, "rot", "ypr", "--input", path, "--to", "quat", *extra)
+    assert rc == 0, err
+    return np.array([r.split(",") for r in out.splitlines()[1:]], dtype=float)
+
+
+def reference(ypr):
+    from posekit import SO3
+
+    return SO3.from_ypr(ypr, degrees=True).as_quat()
+
+
+def test_a_commented_header_as_np_savetxt_writes_it_names_the_columns(capsys, tmp_path):
+    # np.savetxt(..., header="roll,pitch,yaw") writes "# roll,pitch,yaw": the header was
+    # skipped as a comment and the columns read as yaw,pitch,roll, roll and yaw swapped,
+    # silently (np.genfromtxt(names=True) reads that line as the header)
+    src = tmp_path / "angles.csv"
+    np.savetxt(src, YPR[:, ::-1], delimiter=",", header="roll,pitch,yaw")
+    assert src.read_text().startswith("# roll,pitch,yaw\n")
+    names = np.genfromtxt(src, delimiter=",", names=True).dtype.names
+    assert names == ("roll", "pitch", "yaw")  # the peer reads it as the header
+    got = quats(capsys, src)
+    q = reference(YPR)
+    np.testing.assert_allclose(np.abs(np.sum(got * q, axis=1)), 1.0, atol=1e-12)
+
+
+def test_a_commented_header_with_extra_columns_is_read_by_name(capsys, tmp_path):
+    src = tmp_path / "log.csv"
+    rows = np.column_stack([[0.0, 0.1], YPR[:, 2], YPR[:, 0], YPR[:, 1]])
+    np.savetxt(src, rows, delimiter=",", header="a header line\nt,roll,yaw,pitch")
+    q = reference(YPR)
+    np.testing.assert_allclose(np.abs(np.sum(quats(capsys, src) * q, axis=1)), 1.0, atol=1e-12)
+
+
+@pytest.mark.parametrize(
+    "comment",
+    ["# yaw,pitch,roll,extra", "# some text", "# roll, pitch and yaw", "# yaw,pitch,roll,1"],
+)
+def test_other_comments_are_still_comments(capsys, tmp_path, comment):
+    # a comment that does not name the columns (or not as many as a row has) changes nothing
+    src = tmp_path / "angles.csv"
+    src.write_text(comment + "\n" + "\n".join(",".join(map(repr, r)) for r in YPR.tolist()) + "\n")
+    q = reference(YPR)
+    np.testing.assert_allclose(np.abs(np.sum(quats(capsys, src) * q, axis=1)), 1.0, atol=1e-12)
+
+
+def test_a_plain_header_wins_over_a_commented_one(capsys, tmp_path):
+    src = tmp_path / "angles.csv"
+    body = "\n".join(",".join(map(repr, r)) for r in YPR.tolist())
+    src.write_text("# roll,pitch,yaw\nyaw,pitch,roll\n" + body + "\n")
+    q = reference(YPR)
+    np.testing.assert_allclose(np.abs(np.sum(quats(capsys, src) * q, axis=1)), 1.0, atol=1e-12)
+
+
+def test_a_commented_header_keeps_the_line_numbers(capsys, tmp_path):
+    src = tmp_path / "angles.csv"
+    src.write_text("# roll,pitch,yaw\n1,2,3\n\n4,x,6\n")
+    rc, _, err = run(capsys, "rot", "ypr", "--input", src, "--to", "quat")
+    assert rc == 1 and "angles.csv, line 4, column 2 (pitch)" in err
+
+
+@pytest.mark.parametrize("sep", [" ", "\t", ";", "|", "  "])
+def test_numbers_separated_otherwise_are_named_as_such_not_as_a_header(capsys, tmp_path, sep):
+    # np.savetxt's default delimiter is a space: its .txt files were refused with
+    # "header '3.000000000000000000e+01 2.0...' lacks the column(s) 'yaw,pitch,roll'"
+    src = tmp_path / "angles.txt"
+    np.savetxt(src, YPR, delimiter=sep)
+    rc, out, err = run(capsys, "rot", "ypr", "--input", src, "--to", "quat")
+    assert rc == 1 and out == ""
+    assert "line 1: expected 3 comma-separated values (yaw,pitch,roll)" in err
+    assert f"found numbers separated by {sep[0]!r}" in err and "header" not in err
+
+
+@pytest.mark.parametrize("codec", ["utf-16", "utf-16-be", "utf-32", "utf-8-sig"])
+@pytest.mark.parametrize("stdin", [False, True])
+def test_utf16_and_utf32_text_with_a_byte_order_mark_is_read(
+    capsys, tmp_path, monkeypatch, codec, stdin
+):
+    # a UTF-16 file (Windows "Unicode text", PowerShell's >) was refused as a header of
+    # '\udcff\udcfew\x00,\x00x...' lacking the columns
+    text = "yaw,pitch,roll\r\n" + "\r\n".join(",".join(map(repr, r)) for r in YPR.tolist()) + "\r\n"
+    data = text.encode(codec)
+    if codec == "utf-16-be":
+        data = b"\xfe\xff" + data
+    src = tmp_path / "angles.csv"
+    src.write_bytes(data)
+    if stdin:
+
+        class Stdin:
+            buffer = open(src, "rb")  # noqa: SIM115 (closed below)
+
+        monkeypatch.setattr("sys.stdin", Stdin())
+        got = quats(capsys, "-")
+        Stdin.buffer.close()
+    else:
+        got = quats(capsys, src)
+    np.testing.assert_allclose(np.abs(np.sum(got * reference(YPR), axis=1)), 1.0, atol=1e-12)
+
+
+def test_a_bad_utf16_field_is_named_by_line_and_column(capsys, tmp_path):
+    src = tmp_path / "angles.csv"
+    src.write_bytes("yaw,pitch,roll\n1,2,3\n4,5,".encode("utf-16") + b"\x00\xd8" + b",\x00")
+    rc, _, err = run(capsys, "rot", "ypr", "--input", src, "--to", "quat")
+    assert rc == 1 and "angles.csv, line 3" in err

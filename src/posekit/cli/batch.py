@@ -8,28 +8,25 @@ existing file untouched). Bad data (also ``inf`` and ``nan``) stops the job with
 ``DataError`` naming the file, the line (CSV, 1-based, header and comments counted) or row
 (``.npy``, 0-based index) and the column.
 
-CSV: comma separated; blank lines and lines starting with ``#`` are skipped; an optional header
-line names the columns (then they may come in any order, and extra columns are ignored).
+CSV input is read by :mod:`posekit.cli.csv_read` (comma separated, an optional header naming the
+columns, also commented as ``np.savetxt`` writes it; ``#`` comments and blank lines skipped).
 Numbers are written in the shortest form that reads back to the same float64.
 """
 
 from __future__ import annotations
 
 import contextlib
-import io
-import itertools
 import os
 import sys
-import warnings
 from collections.abc import Callable, Iterator, Sequence
-from dataclasses import dataclass
 from pathlib import Path
 from typing import IO, Any
 
 import numpy as np
 
+from posekit.cli.csv_read import RowBlock as _Block
+from posekit.cli.csv_read import csv_blocks, fmt_names, open_text, stdin_text
 from posekit.cli.errors import DataError, Kernel, UsageError
-from posekit.cli.grammar import is_number
 from posekit.cli.writers import CsvWriter, NpyWriter, output_file
 from posekit.cli.zarr_files import ZarrWriter, check_not_inside, is_zarr, zarr_output, zarr_rows
 from posekit.errors import InputError
@@ -37,37 +34,6 @@ from posekit.errors import InputError
 __all__ = ["CHUNK_ROWS", "DataError", "UsageError", "convert"]
 
 CHUNK_ROWS = 65_536
-
-
-@dataclass
-class _Block:
-    """One chunk of input rows and where they came from, to name a bad row."""
-
-    data: np.ndarray  # (n, k) float64
-    where: Callable[[int], str]  # row index in this block -> "line 17" / "row 16"
-    fields: tuple[int, ...]  # the 1-based file column of each kernel column
-    text: Callable[[int, int], str] | None = None  # (row, kernel column) -> the field as written
-
-
-@dataclass
-class _Columns:
-    """Which input fields feed the kernel's columns, in the kernel's order."""
-
-    names: tuple[str, ...]  # the kernel's columns
-    use: tuple[int, ...]  # the field index of each
-    n_fields: int  # fields per line
-    header: tuple[str, ...] | None = None
-
-    @property
-    def usecols(self) -> tuple[int, ...] | None:
-        return None if self.use == tuple(range(self.n_fields)) else self.use
-
-    def layout(self) -> str:
-        return _fmt_names(self.header if self.header is not None else self.names)
-
-
-def _fmt_names(names: Sequence[str]) -> str:
-    return ",".join(names)
 
 
 def _kind(path: str | Path | None, role: str) -> str:
@@ -100,159 +66,6 @@ def check_output_is_not_the_input(source: str | Path, dest: str | Path | None) -
         raise UsageError(f"--output {dest} is the input file; it would be replaced")
 
 
-# ---------------------------------------------------------------------------------------- read
-
-
-def _clean(line: str) -> str:
-    """A CSV line without its comment (``#`` to the end) and surrounding white space."""
-    return line.partition("#")[0].strip()
-
-
-def _split(line: str) -> list[str] | None:
-    """The fields of one CSV line, or None for a blank or comment-only line."""
-    text = _clean(line)
-    return [f.strip() for f in text.split(",")] if text else None
-
-
-def _not_a_number(field: str) -> str:
-    if any("\udc80" <= c <= "\udcff" for c in field):  # surrogate-escaped bytes
-        return f"expected a number, found bytes that are not UTF-8 text: {field!r}"
-    return f"expected a number, found {field!r}"
-
-
-def _header(fields: list[str], families: Sequence[Sequence[str]], src: str, line: int) -> _Columns:
-    """Map a header line onto the kernel's columns. ``families`` are complete sets of names for
-    the kernel's columns, the canonical first, in order of preference: the first family whose
-    names are all in the header is read (other columns are extra). Two complete families that
-    name different columns are refused rather than guessed between."""
-    names = tuple(families[0])
-    complete = [tuple(f) for f in families if all(n in fields for n in f)]
-    if not complete:
-        other = next((c for c in ";\t|" if len(fields) == 1 and c in fields[0]), None)
-        hint = f" (posekit reads comma-separated values; this line is separated by {other!r})"
-        missing = [n for n in names if n not in fields]
-        raise DataError(
-            f"{src}, line {line}: header {_fmt_names(fields)!r} lacks the column(s) "
-            f"{_fmt_names(missing)!r}; expected {_fmt_names(names)!r} (in any order)"
-            + (hint if other else "")
-        )
-    chosen = complete[0]
-    rival = next((f for f in complete[1:] if set(f) != set(chosen)), None)
-    if rival is not None:
-        raise DataError(
-            f"{src}, line {line}: header {_fmt_names(fields)!r} names the columns twice, as "
-            f"{_fmt_names(chosen)!r} and as {_fmt_names(rival)!r}; keep one set"
-        )
-    dupes = sorted({h for h in chosen if fields.count(h) > 1})
-    if dupes:
-        raise DataError(f"{src}, line {line}: header names {_fmt_names(dupes)!r} more than once")
-    use = tuple(fields.index(h) for h in chosen)
-    return _Columns(names, use, len(fields), tuple(fields))
-
-
-def _scan(lines: list[str], first_line: int, cols: _Columns, src: str) -> list[int]:
-    """Parse ``lines`` by hand: the line number of every data row, or a DataError at the first
-    bad field. Used only when the fast parser failed or a row must be named."""
-    numbers = []
-    for offset, raw in enumerate(lines):
-        fields = _split(raw)
-        if fields is None:
-            continue
-        line = first_line + offset
-        if len(fields) != cols.n_fields:
-            raise DataError(
-                f"{src}, line {line}: expected {cols.n_fields} comma-separated values "
-                f"({cols.layout()}), found {len(fields)}"
-            )
-        for name, index in zip(cols.names, cols.use, strict=True):
-            if not is_number(fields[index]):
-                raise DataError(
-                    f"{src}, line {line}, column {index + 1} ({name}): "
-                    + _not_a_number(fields[index])
-                )
-        numbers.append(line)
-    return numbers
-
-
-def _layout(
-    stream: IO[str], src: str, families: Sequence[Sequence[str]], advance: Callable[[int], Any]
-) -> tuple[_Columns | None, list[str], int]:
-    """Read up to the first header or data line, which decides the layout: the columns (None
-    for an empty file), the data line read (to be converted) and the lines consumed before it."""
-    names = tuple(families[0])
-    line_no = 0
-    for raw in stream:
-        line_no += 1
-        advance(len(raw))
-        fields = _split(raw)
-        if fields is None:
-            continue
-        if any(is_number(f) for f in fields):  # data; a header has no number in it
-            k = len(names)
-            return _Columns(names, tuple(range(k)), k), [raw], line_no - 1
-        return _header(fields, families, src, line_no), [], line_no
-    return None, [], line_no
-
-
-def _load(lines: list[str], first: int, cols: _Columns, src: str) -> np.ndarray:
-    """The data rows of CSV ``lines`` (the first is line ``first``) as (n, k) float64, read by
-    numpy.loadtxt; a DataError naming line and column where it fails."""
-    clean = [_clean(s) for s in lines]
-    if any(s.count(",") != cols.n_fields - 1 for s in clean if s):
-        _scan(lines, first, cols, src)  # a ragged data row raises here
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", UserWarning)  # "input contained no data"
-            return np.loadtxt(
-                clean, delimiter=",", comments="#", ndmin=2, dtype=np.float64,
-                usecols=cols.usecols,
-            )  # fmt: skip
-    except ValueError as exc:
-        _scan(lines, first, cols, src)  # raises the precise DataError
-        last = first + len(lines) - 1
-        raise DataError(f"{src}, lines {first}-{last}: {exc}") from exc
-
-
-def _csv_blocks(
-    stream: IO[str],
-    src: str,
-    families: Sequence[Sequence[str]],
-    chunk_rows: int,
-    advance: Callable[[int], Any],
-) -> Iterator[_Block]:
-    """Blocks of at most ``chunk_rows`` lines from a CSV stream."""
-    cols, pending, line_no = _layout(stream, src, families, advance)
-    if cols is None:
-        return
-    fields = tuple(i + 1 for i in cols.use)
-    while True:
-        fresh = list(itertools.islice(stream, chunk_rows - len(pending)))
-        lines, pending = pending + fresh, []
-        if not lines:
-            return
-        advance(sum(len(s) for s in fresh))
-        first, line_no = line_no + 1, line_no + len(lines)
-        data = _load(lines, first, cols, src)
-        if data.size:
-            where, text = _csv_where(lines, first, cols, src)
-            yield _Block(data, where, fields, text)
-
-
-def _csv_where(
-    lines: list[str], first: int, cols: _Columns, src: str
-) -> tuple[Callable[[int], str], Callable[[int, int], str]]:
-    """Where data row ``i`` of a block is (``line 17``), and the text of its field ``j``."""
-
-    def where(i: int) -> str:
-        return f"line {_scan(lines, first, cols, src)[i]}"
-
-    def text(i: int, j: int) -> str:
-        fields = _split(lines[_scan(lines, first, cols, src)[i] - first]) or []
-        return fields[cols.use[j]]
-
-    return where, text
-
-
 def _array_blocks(
     array: Any, k: int, chunk_rows: int, advance: Callable[[int], Any]
 ) -> Iterator[_Block]:
@@ -276,18 +89,18 @@ def npy_rows(path: Path, names: Sequence[str]) -> np.ndarray:
     if array.dtype.names is not None:  # a record array (e.g. pandas' to_records)
         raise DataError(
             f"{path}: a structured array with fields {','.join(array.dtype.names)}; expected "
-            f"a plain numeric array of shape (n, {k}) with columns {_fmt_names(names)}"
+            f"a plain numeric array of shape (n, {k}) with columns {fmt_names(names)}"
         )
     if array.ndim == 1 and array.shape[0] == k:  # one row, as np.save(f, row) writes it
         array = array.reshape(1, k)
     if array.ndim == 1:
         raise DataError(
-            f"{path}: a 1-D array is one row of {k} ({_fmt_names(names)}), got shape "
+            f"{path}: a 1-D array is one row of {k} ({fmt_names(names)}), got shape "
             f"{array.shape}; for several rows save shape (n, {k}), e.g. a.reshape(-1, {k})"
         )
     if array.ndim != 2 or array.shape[1] != k:
         raise DataError(
-            f"{path}: expected an array of shape (n, {k}) with columns {_fmt_names(names)} "
+            f"{path}: expected an array of shape (n, {k}) with columns {fmt_names(names)} "
             f"(or ({k},) for one row), got shape {array.shape}"
         )
     if array.dtype.kind not in "fiu":
@@ -445,18 +258,16 @@ def _input_blocks(
         blocks = _array_blocks(array, len(families[0]), chunk_rows, _advance(bar))
     else:
         if str(source) == "-":
-            stream: IO[str] = _stdin()
+            stream: IO[str] = stdin_text()
             size = None
         else:
             try:  # closed by the caller's stack
-                stream = stack.enter_context(
-                    open(source, encoding="utf-8-sig", errors="surrogateescape", newline="")  # noqa: SIM115
-                )
+                stream = stack.enter_context(open_text(source))
             except OSError as exc:
                 raise DataError(f"cannot read input file {src!r}: {exc.strerror}") from exc
             size = os.fstat(stream.fileno()).st_size
         bar = _progress_bar(progress, size, "B")
-        blocks = _csv_blocks(stream, src, families, chunk_rows, _advance(bar))
+        blocks = csv_blocks(stream, src, families, chunk_rows, _advance(bar))
     if bar is not None:
         stack.callback(bar.close)
     return blocks
@@ -480,16 +291,6 @@ def _open_npy(path: Path) -> np.ndarray:
     if not isinstance(array, np.ndarray):  # an .npz archive under a .npy name
         raise DataError(f"{path}: not a .npy file (a {type(array).__name__})")
     return array
-
-
-def _stdin() -> IO[str]:
-    """stdin as UTF-8 text (a byte-order mark skipped, bad bytes kept to be named)."""
-    if sys.stdin is None:  # the process started with stdin closed (`<&-`)
-        raise DataError("cannot read input '-': stdin is closed")
-    buffer = getattr(sys.stdin, "buffer", None)
-    if buffer is None:  # already text, e.g. io.StringIO in tests
-        return sys.stdin
-    return io.TextIOWrapper(buffer, encoding="utf-8-sig", errors="surrogateescape", newline="")
 
 
 def _advance(bar: Any) -> Callable[[int], Any]:

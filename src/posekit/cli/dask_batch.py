@@ -33,12 +33,12 @@ import numpy as np
 from posekit.cli import zarr_files
 from posekit.cli.batch import (
     _apply,
-    _Block,
     _check_finite,
     _progress_bar,
     check_output_is_not_the_input,
     npy_rows,
 )
+from posekit.cli.csv_read import RowBlock
 from posekit.cli.errors import DataError, Kernel, UsageError
 from posekit.cli.writers import npy_header, output_file
 from posekit.dask import heap_kept
@@ -109,7 +109,7 @@ def _run_task(job: _Job, start: int, stop: int) -> int | _Failure:
             for lo in range(start, stop, job.chunk_rows):
                 hi = min(lo + job.chunk_rows, stop)
                 data = np.array(array[lo - first : hi - first], dtype=np.float64)
-                block = _Block(data, _rows_from(lo), tuple(range(1, k + 1)))
+                block = RowBlock(data, _rows_from(lo), tuple(range(1, k + 1)))
                 _check_finite(block, job.names, job.source)
                 write(lo, _apply(job.kernel, block, job.n_out, job.source))
         except DataError as exc:
