@@ -198,3 +198,43 @@ def test_a_bad_utf16_field_is_named_by_line_and_column(capsys, tmp_path):
     src.write_bytes("yaw,pitch,roll\n1,2,3\n4,5,".encode("utf-16") + b"\x00\xd8" + b",\x00")
     rc, _, err = run(capsys, "rot", "ypr", "--input", src, "--to", "quat")
     assert rc == 1 and "angles.csv, line 3" in err
+
+
+# ------------------------------------------------------------------------------ rounded output
+
+
+def _printed(x, d):
+    """``x`` to ``d`` decimals as the text output prints it (posekit.cli.output.fmt)."""
+    from posekit.cli.output import fmt
+
+    return fmt(x, str(d))
+
+
+@pytest.mark.parametrize("decimals", [0, 1, 2, 3, 6])
+def test_batch_csv_precision_rounds_as_the_text_output_does(capsys, tmp_path, decimals):
+    # --precision N in batch CSV rounded with np.round first (scale, round half to even,
+    # unscale): 0.35 (0.34999...) printed as 0.4, 0.45 (0.45000...01) as 0.4, 2.675 as 2.68,
+    # -0.0005 as 0.000; the text output (and printf, and Python's round) print 0.3, 0.5,
+    # 2.67, -0.001. Halfway decimals are where the two disagree.
+    rng = np.random.default_rng(13)
+    k = rng.integers(-(10**6), 10**6, 300)
+    x = (k + 0.5) / 10.0**decimals  # the nearest float64 lies above or below the halfway point
+    x = np.concatenate([x, [0.35, 0.45, 2.675, -0.0005, 1.005, -1e-17, -0.4, 0.5, 1.5, 2.5]])
+    src = tmp_path / "points.csv"
+    np.savetxt(src, np.column_stack([x, x[::-1], -x]), delimiter=",", header="x,y,z", comments="")
+    rc, out, err = run(
+        capsys, "geo", "ecef", "--input", src, "--to", "ecef", "--precision", decimals
+    )
+    assert rc == 0, err
+    got = [line.split(",") for line in out.splitlines()[1:]]
+    want = [[_printed(v, decimals) for v in row] for row in np.column_stack([x, x[::-1], -x])]
+    assert got == want
+    assert not any(f.startswith("-") and float(f) == 0.0 for row in got for f in row)
+
+
+def test_batch_csv_precision_drops_the_sign_of_zero_only(capsys, tmp_path):
+    src = tmp_path / "points.csv"
+    src.write_text("x,y,z\n-1e-17,-0.0004,-0.0005000001\n-0.0,-12.0001,-0.00049\n")
+    rc, out, err = run(capsys, "geo", "ecef", "--input", src, "--to", "ecef", "--precision", 3)
+    assert rc == 0, err
+    assert out.splitlines()[1:] == ["0.000,0.000,-0.001", "0.000,-12.000,0.000"]

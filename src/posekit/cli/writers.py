@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import contextlib
 import os
+import re
 from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import IO, Any
@@ -33,6 +34,10 @@ def npy_header(rows: int, cols: int) -> bytes:
 _NPY_HEADER = 128
 
 
+#: the sign of a field that printed as zero (``-0.000``, ``-0``), at its start
+_NEGATIVE_ZERO = re.compile(r"(?<![^,\n])-(?=0(?:\.0*)?[,\n])")
+
+
 class CsvWriter:
     """CSV rows after a header line; the header goes out with the first converted rows (or at
     the end), so a job failing on its first block prints nothing to stdout."""
@@ -40,14 +45,13 @@ class CsvWriter:
     def __init__(self, stream: IO[str], names: Sequence[str], decimals: int | None) -> None:
         self.stream, self.header = stream, _fmt_names(names) + "\n"
         self.row = None if decimals is None else ",".join([f"%.{decimals}f"] * len(names)) + "\n"
-        self.decimals = decimals or 0
 
     def write(self, data: np.ndarray) -> None:
         if self.row is None:  # repr(float): the shortest string that reads back to the same float64
             text = "".join(",".join(map(repr, row)) + "\n" for row in data.tolist())
-        else:  # rounded first, so -1e-17 prints as 0.000, not -0.000
-            rounded = np.round(data, self.decimals) + 0.0
-            text = "".join([self.row % tuple(row) for row in rounded.tolist()])
+        else:  # printf's correct rounding (np.round first was off by one unit: 0.35 -> 0.4),
+            # then a field rounded to zero loses its sign: -1e-17 prints as 0.000, not -0.000
+            text = _NEGATIVE_ZERO.sub("", "".join([self.row % tuple(r) for r in data.tolist()]))
         self.stream.write(self.header + text)
         self.header = ""
 
