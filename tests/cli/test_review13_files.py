@@ -238,3 +238,59 @@ def test_batch_csv_precision_drops_the_sign_of_zero_only(capsys, tmp_path):
     rc, out, err = run(capsys, "geo", "ecef", "--input", src, "--to", "ecef", "--precision", 3)
     assert rc == 0, err
     assert out.splitlines()[1:] == ["0.000,0.000,-0.001", "0.000,-12.000,0.000"]
+
+
+# ---------------------------------------------------------------------------- the tour's files
+
+
+def test_an_interrupted_tour_out_leaves_no_half_written_picture(tmp_path, monkeypatch):
+    # plot.save wrote each figure in place: Ctrl-C while one was written left a truncated
+    # PNG under its final name (and an existing picture destroyed)
+    pytest.importorskip("matplotlib")
+    from matplotlib.figure import Figure
+
+    from posekit.cli import figures
+
+    real = Figure.savefig
+    calls = []
+
+    def interrupted(self, fname, *args, **kwargs):
+        calls.append(fname)
+        if len(calls) == 1:
+            return real(self, fname, *args, **kwargs)
+        with open(fname, "wb") as f:
+            f.write(b"\x89PNG half")
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(Figure, "savefig", interrupted)
+    monkeypatch.setattr(figures, "FIGURES", {"a.png": figures.frames_figure,
+                                             "b.png": figures.frames_figure})  # fmt: skip
+    (tmp_path / "b.png").write_bytes(b"the picture of an earlier tour")
+    with pytest.raises(KeyboardInterrupt):
+        figures.write_tour_figures(tmp_path)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.png", "b.png"]
+    assert (tmp_path / "a.png").read_bytes().startswith(b"\x89PNG\r\n")
+    assert (tmp_path / "b.png").read_bytes() == b"the picture of an earlier tour"
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="posekit.plot.save (plot/axes.py, not this area) writes the figure in place: an "
+    "interrupted save leaves a truncated file; _files.replaced_atomically would fix it",
+)
+def test_plot_save_leaves_no_half_written_file(tmp_path, monkeypatch):
+    pytest.importorskip("matplotlib")
+    from matplotlib.figure import Figure
+
+    from posekit import plot
+
+    def interrupted(self, fname, *args, **kwargs):
+        with open(fname, "wb") as f:
+            f.write(b"\x89PNG half")
+        raise KeyboardInterrupt
+
+    fig = Figure()
+    monkeypatch.setattr(Figure, "savefig", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        plot.save(fig, tmp_path / "x.png")
+    assert list(tmp_path.iterdir()) == []

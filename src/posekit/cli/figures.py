@@ -12,6 +12,7 @@ from typing import Any
 import numpy as np
 
 import posekit as pk
+from posekit._files import replaced_atomically
 from posekit.cli.tour._show import SITE, robot_scene
 
 __all__ = ["write_tour_figures"]
@@ -160,13 +161,20 @@ def write_tour_figures(out: Path) -> list[Path]:
     Earth), ``puma560.gif`` (a 20-frame joint trajectory) and, in a source checkout, the real
     GPS station's ``gnss_sky.png`` and ``gnss_enu.png``. Needs matplotlib.
     """
-    from posekit import plot
-
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    paths = [plot.save(make(), out / name, dpi=DPI) for name, make in FIGURES.items()]
-    paths += [plot.save(fig, out / name, dpi=DPI) for name, fig in gnss_figures().items()]
+    paths = [_save(make(), out / name) for name, make in FIGURES.items()]
+    paths += [_save(fig, out / name) for name, fig in gnss_figures().items()]
     return [*paths, _puma_gif(out)]
+
+
+def _save(fig: Any, path: Path) -> Path:
+    """``fig`` written to ``path`` whole or not at all: a tour interrupted while it draws
+    (Ctrl-C, SIGTERM, a full disk) leaves no half-written picture, and an existing one as it
+    was (``plot.save`` writes in place). The format comes from the suffix."""
+    with replaced_atomically(path, suffix=path.suffix) as tmp:
+        fig.savefig(tmp, dpi=DPI)
+    return path
 
 
 #: the tour's still figures by file name
