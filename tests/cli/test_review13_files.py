@@ -294,3 +294,53 @@ def test_plot_save_leaves_no_half_written_file(tmp_path, monkeypatch):
     with pytest.raises(KeyboardInterrupt):
         plot.save(fig, tmp_path / "x.png")
     assert list(tmp_path.iterdir()) == []
+
+
+# ------------------------------------------------------------------------ bounded CSV writing
+
+
+class _Spy:
+    """A text stream that keeps what is written and the largest single write."""
+
+    def __init__(self):
+        self.parts = []
+
+    def write(self, text):
+        self.parts.append(text)
+        return len(text)
+
+    def flush(self):
+        return None
+
+
+@pytest.mark.parametrize("decimals", [None, 4])
+def test_csv_writer_formats_a_large_block_a_slice_at_a_time(decimals):
+    # traj wrote its whole trajectory as one string (and one tolist() of it): 1e6 samples of
+    # the Puma took 1.6 GB to write as CSV against 0.5 GB as .npy (1e7, the bound, ~16 GB)
+    from posekit.cli.writers import CsvWriter
+
+    rng = np.random.default_rng(13)
+    data = rng.normal(size=(20_017, 5)) * 10.0 ** rng.integers(-20, 20, (1, 5))
+    spy = _Spy()
+    w = CsvWriter(spy, ["a", "b", "c", "d", "e"], decimals)
+    w.write(data)
+    w.close()
+    assert max(p.count("\n") for p in spy.parts) <= 8_192  # a slice of rows, not all 20,017
+    text = "".join(spy.parts)
+    assert text.startswith("a,b,c,d,e\n") and text.count("\n") == len(data) + 1
+    back = np.loadtxt(text.splitlines()[1:], delimiter=",")
+    if decimals is None:
+        np.testing.assert_array_equal(back, data)  # every digit: the same float64
+    else:
+        np.testing.assert_allclose(back, data, rtol=0, atol=0.5e-4 * (1 + 1e-9))
+
+
+def test_csv_writer_an_empty_block_writes_the_header_once(capsys):
+    from posekit.cli.writers import CsvWriter
+
+    spy = _Spy()
+    w = CsvWriter(spy, ["a"], None)
+    w.write(np.zeros((0, 1)))
+    w.write(np.ones((2, 1)))
+    w.close()
+    assert "".join(spy.parts) == "a\n1.0\n1.0\n"

@@ -38,6 +38,10 @@ _NPY_HEADER = 128
 _NEGATIVE_ZERO = re.compile(r"(?<![^,\n])-(?=0(?:\.0*)?[,\n])")
 
 
+#: rows formatted at a time (~1 MB of text): bounded memory, whatever one write is handed
+ROWS_PER_WRITE = 4096
+
+
 class CsvWriter:
     """CSV rows after a header line; the header goes out with the first converted rows (or at
     the end), so a job failing on its first block prints nothing to stdout."""
@@ -47,13 +51,18 @@ class CsvWriter:
         self.row = None if decimals is None else ",".join([f"%.{decimals}f"] * len(names)) + "\n"
 
     def write(self, data: np.ndarray) -> None:
+        """Rows of ``data`` as text, :data:`ROWS_PER_WRITE` at a time: the text of a whole
+        trajectory at once (and its ``tolist``) took 3x the memory of the numbers."""
+        for lo in range(0, len(data), ROWS_PER_WRITE):
+            self.stream.write(self.header + self._text(data[lo : lo + ROWS_PER_WRITE]))
+            self.header = ""
+
+    def _text(self, data: np.ndarray) -> str:
         if self.row is None:  # repr(float): the shortest string that reads back to the same float64
-            text = "".join(",".join(map(repr, row)) + "\n" for row in data.tolist())
-        else:  # printf's correct rounding (np.round first was off by one unit: 0.35 -> 0.4),
-            # then a field rounded to zero loses its sign: -1e-17 prints as 0.000, not -0.000
-            text = _NEGATIVE_ZERO.sub("", "".join([self.row % tuple(r) for r in data.tolist()]))
-        self.stream.write(self.header + text)
-        self.header = ""
+            return "".join(",".join(map(repr, row)) + "\n" for row in data.tolist())
+        # printf's correct rounding (np.round first was off by one unit: 0.35 -> 0.4), then a
+        # field rounded to zero loses its sign: -1e-17 prints as 0.000, not -0.000
+        return _NEGATIVE_ZERO.sub("", "".join([self.row % tuple(r) for r in data.tolist()]))
 
     def close(self) -> None:
         self.stream.write(self.header)
