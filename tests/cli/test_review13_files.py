@@ -331,8 +331,14 @@ def test_csv_writer_formats_a_large_block_a_slice_at_a_time(decimals):
     back = np.loadtxt(text.splitlines()[1:], delimiter=",")
     if decimals is None:
         np.testing.assert_array_equal(back, data)  # every digit: the same float64
-    else:
-        np.testing.assert_allclose(back, data, rtol=0, atol=0.5e-4 * (1 + 1e-9))
+    else:  # printf's digits of every number
+
+        def printf(v):
+            text = f"{v:.{decimals}f}"
+            return text[1:] if text.startswith("-") and float(text) == 0.0 else text
+
+        want = [",".join(printf(v) for v in row) for row in data.tolist()]
+        assert text.splitlines()[1:] == want
 
 
 def test_csv_writer_an_empty_block_writes_the_header_once(capsys):
