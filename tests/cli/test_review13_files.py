@@ -350,3 +350,18 @@ def test_csv_writer_an_empty_block_writes_the_header_once(capsys):
     w.write(np.ones((2, 1)))
     w.close()
     assert "".join(spy.parts) == "a\n1.0\n1.0\n"
+
+
+@pytest.mark.parametrize(("command", "name"), [("rot", "ypr"), ("geo", "llh")])
+def test_batch_without_an_input_representation_asks_for_it_not_for_numbers(
+    capsys, tmp_path, command, name
+):
+    # rot --input q.csv --to ypr answered "expected a representation and its numbers, e.g.
+    # rot ypr 30 20 10": numbers are what --input replaces
+    src = tmp_path / "rows.csv"
+    src.write_text("1,2,3\n")
+    err = usage_error(
+        capsys, command, "--input", src, "--to", "ecef" if command == "geo" else "quat"
+    )
+    assert "the representation of the rows of --input" in err
+    assert f"posekit {command} {name} --input {src}" in err

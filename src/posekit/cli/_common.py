@@ -110,6 +110,11 @@ def names_and_values(
     if source is not None:
         return registry.parse(source, settings), outputs, values
     command = args.command
+    if not values and getattr(args, "input", None) is not None:  # batch: no numbers to give
+        raise UsageError(
+            f"expected the representation of the rows of --input, e.g. posekit {command} "
+            f"{example.split()[0]} --input {args.input}"
+        )
     if not values:
         raise UsageError(f"expected a representation and its numbers, e.g. {command} {example}")
     raise UsageError(
