@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import errno
+import io
+
 import numpy as np
 import pytest
 
@@ -365,3 +368,46 @@ def test_batch_without_an_input_representation_asks_for_it_not_for_numbers(
     )
     assert "the representation of the rows of --input" in err
     assert f"posekit {command} {name} --input {src}" in err
+
+
+# ------------------------------------------------------------------ read errors name the input
+
+
+class _FailingRaw(io.RawIOBase):
+    """Bytes of ``data``, then an I/O error (a failing disk, a dropped network mount)."""
+
+    def __init__(self, data):
+        self.data, self.pos = data, 0
+
+    def readable(self):
+        return True
+
+    def readinto(self, b):
+        if self.pos >= len(self.data):
+            raise OSError(errno.EIO, "Input/output error")
+        n = min(len(b), len(self.data) - self.pos)
+        b[:n] = self.data[self.pos : self.pos + n]
+        self.pos += n
+        return n
+
+
+@pytest.mark.parametrize("output", ["out.csv", "out.npy", None])
+def test_a_read_error_inside_the_job_names_the_input_not_the_output(
+    capsys, tmp_path, monkeypatch, output
+):
+    # a read error after the first block was reported as "cannot write output file
+    # 'out.csv': Input/output error" (output_file took every OSError of the job for its own),
+    # and on stdout as a bare "[Errno 5] Input/output error"
+    rows = "".join(f"{i},0,0\n" for i in range(20_000)).encode()
+
+    class Stdin:
+        buffer = io.BufferedReader(_FailingRaw(b"yaw,pitch,roll\n" + rows))
+
+    monkeypatch.setattr("sys.stdin", Stdin())
+    argv = ["rot", "ypr", "--input", "-", "--to", "quat"]
+    if output is not None:
+        argv += ["--output", tmp_path / output]
+    rc, _, err = run(capsys, *argv)
+    assert rc == 1
+    assert "posekit: error: cannot read input file '<stdin>': Input/output error" in err
+    assert list(tmp_path.iterdir()) == []

@@ -67,12 +67,15 @@ def check_output_is_not_the_input(source: str | Path, dest: str | Path | None) -
 
 
 def _array_blocks(
-    array: Any, k: int, chunk_rows: int, advance: Callable[[int], Any]
+    array: Any, k: int, chunk_rows: int, advance: Callable[[int], Any], src: str
 ) -> Iterator[_Block]:
     """Blocks of at most ``chunk_rows`` rows of an (n, k) numeric array (a memory-mapped .npy
-    file, a Zarr array)."""
+    file, a Zarr array); a failing read names the input (not the output being written)."""
     for start in range(0, array.shape[0], chunk_rows):
-        data = np.array(array[start : start + chunk_rows], dtype=np.float64)
+        try:
+            data = np.array(array[start : start + chunk_rows], dtype=np.float64)
+        except OSError as exc:
+            raise DataError(f"cannot read input {src!r}: {exc.strerror or exc}") from exc
         advance(len(data))
 
         def where(i: int, start: int = start) -> str:
@@ -255,7 +258,7 @@ def _input_blocks(
     if kind in ("npy", "zarr"):
         array = (npy_rows if kind == "npy" else zarr_rows)(Path(source), families[0])
         bar = _progress_bar(progress, array.shape[0], "row")
-        blocks = _array_blocks(array, len(families[0]), chunk_rows, _advance(bar))
+        blocks = _array_blocks(array, len(families[0]), chunk_rows, _advance(bar), src)
     else:
         if str(source) == "-":
             stream: IO[str] = stdin_text()

@@ -165,7 +165,10 @@ def _commented(raw: str, families: Sequence[Sequence[str]]) -> list[str] | None:
 
 
 def _layout(
-    stream: IO[str], src: str, families: Sequence[Sequence[str]], advance: Callable[[int], Any]
+    stream: Iterator[str],
+    src: str,
+    families: Sequence[Sequence[str]],
+    advance: Callable[[int], Any],
 ) -> tuple[_Columns | None, list[str], int]:
     """Read up to the first header or data line, which decides the layout: the columns (None
     for an empty file), the data line read (to be converted) and the lines consumed before it.
@@ -217,12 +220,13 @@ def csv_blocks(
     advance: Callable[[int], Any],
 ) -> Iterator[RowBlock]:
     """Blocks of at most ``chunk_rows`` lines from a CSV stream."""
-    cols, pending, line_no = _layout(stream, src, families, advance)
+    lines_in = _read(stream, src)
+    cols, pending, line_no = _layout(lines_in, src, families, advance)
     if cols is None:
         return
     fields = tuple(i + 1 for i in cols.use)
     while True:
-        fresh = list(itertools.islice(stream, chunk_rows - len(pending)))
+        fresh = list(itertools.islice(lines_in, chunk_rows - len(pending)))
         lines, pending = pending + fresh, []
         if not lines:
             return
@@ -232,6 +236,15 @@ def csv_blocks(
         if data.size:
             where, text = _csv_where(lines, first, cols, src)
             yield RowBlock(data, where, fields, text)
+
+
+def _read(stream: IO[str], src: str) -> Iterator[str]:
+    """The lines of ``stream``; a failing read (a disk's I/O error) is a DataError naming the
+    input, raised where it is read: inside the job it was taken for the output's."""
+    try:
+        yield from stream
+    except OSError as exc:
+        raise DataError(f"cannot read input file {src!r}: {exc.strerror or exc}") from exc
 
 
 def _csv_where(
