@@ -411,3 +411,38 @@ def test_a_read_error_inside_the_job_names_the_input_not_the_output(
     assert rc == 1
     assert "posekit: error: cannot read input file '<stdin>': Input/output error" in err
     assert list(tmp_path.iterdir()) == []
+
+
+# ------------------------------------------------------- traj checks its output before the work
+
+
+def _no_work(monkeypatch):
+    import posekit.trajectory
+
+    def computed(*args, **kwargs):
+        raise AssertionError("the trajectory was computed before the output was checked")
+
+    for name in ("jtraj", "trapezoidal", "ctraj"):
+        monkeypatch.setattr(posekit.trajectory, name, computed)
+
+
+@pytest.mark.parametrize("cartesian", [[], ["--cartesian", "screw"]])
+def test_traj_checks_the_output_folder_before_computing(capsys, tmp_path, monkeypatch, cartesian):
+    # traj computed the whole trajectory (1e6 Cartesian samples: ~90 s of IK) and only then
+    # found that --output's folder does not exist
+    _no_work(monkeypatch)
+    argv = [*TRAJ, "--from", "0", "0", "0", "0", "0", "0", *cartesian]
+    rc, out, err = run(capsys, *argv, "--output", tmp_path / "missing" / "q.csv")
+    assert rc == 1 and out == ""
+    assert "the folder" in err and "does not exist" in err
+    (tmp_path / "q.csv").mkdir()
+    rc, out, err = run(capsys, *argv, "--output", tmp_path / "q.csv")
+    assert rc == 1 and "is a folder" in err
+
+
+def test_traj_refuses_precision_for_npy_before_computing(capsys, tmp_path, monkeypatch):
+    _no_work(monkeypatch)
+    argv = [*TRAJ, "--from", "0", "0", "0", "0", "0", "0", "--precision", "3"]
+    err = usage_error(capsys, *argv, "--output", tmp_path / "q.npy")
+    assert "--precision rounds CSV output" in err
+    assert list(tmp_path.iterdir()) == []

@@ -16,7 +16,7 @@ from posekit.cli.errors import UsageError
 from posekit.cli.parsing import Once
 from posekit.cli.poses import joint_columns
 from posekit.cli.robots import ROBOTS, robot, urdf_robot
-from posekit.cli.writers import CsvWriter, NpyWriter, output_file
+from posekit.cli.writers import CsvWriter, NpyWriter, check_output, output_file
 
 EPILOG = f"""\
 robots: {", ".join(sorted(ROBOTS))}
@@ -157,8 +157,12 @@ def _robot(args: argparse.Namespace) -> Any:
 
 def _check_output(out: str | None) -> None:
     """UsageError where ``--output`` names neither CSV text (``.csv``, ``.txt``) nor ``.npy``
-    (any case), as the batch commands: a ``.zarr`` or ``.json`` name would hold CSV text."""
-    if out in (None, "-") or Path(out).suffix.lower() in (".csv", ".txt", ".npy"):
+    (any case), as the batch commands: a ``.zarr`` or ``.json`` name would hold CSV text; a
+    DataError where the file cannot be written (checked before the trajectory is computed)."""
+    if out in (None, "-"):
+        return
+    if Path(out).suffix.lower() in (".csv", ".txt", ".npy"):
+        check_output(Path(out))
         return
     suffix = Path(out).suffix
     got = f"got {suffix!r}" if suffix else "got a name without a suffix"
@@ -166,7 +170,10 @@ def _check_output(out: str | None) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    _check_output(args.output)
+    _check_output(args.output)  # before the work: a long trajectory must not fail after it
+    npy = str(args.output).lower().endswith(".npy")
+    if npy and args.precision not in (None, "full"):
+        raise UsageError("--precision rounds CSV output; a .npy file holds every float64 digit")
     r = _robot(args)
     q0 = rows(numbers(args.q_from, "--from"), r.n, f"--from q1..q{r.n}")
     q1 = rows(numbers(args.q_to, "--to"), r.n, f"--to q1..q{r.n}")
@@ -198,8 +205,6 @@ def _write(args: argparse.Namespace, names: list[str], data: np.ndarray) -> None
         w.close()
         return
     binary = str(out).lower().endswith(".npy")
-    if binary and decimals is not None:
-        raise UsageError("--precision rounds CSV output; a .npy file holds every float64 digit")
     with output_file(Path(out), binary) as f:
         writer: CsvWriter | NpyWriter = (
             NpyWriter(f, names) if binary else CsvWriter(f, names, decimals)

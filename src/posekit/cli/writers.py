@@ -15,7 +15,7 @@ import numpy as np
 from posekit._files import replaced_atomically
 from posekit.cli.errors import DataError
 
-__all__ = ["CsvWriter", "NpyWriter", "npy_header", "output_file"]
+__all__ = ["CsvWriter", "NpyWriter", "check_output", "npy_header", "output_file"]
 
 
 def _fmt_names(names: Sequence[str]) -> str:
@@ -84,9 +84,10 @@ class NpyWriter:
         self.stream.flush()
 
 
-@contextlib.contextmanager
-def output_file(dest: Path, binary: bool) -> Iterator[IO[Any]]:
-    """A temporary file next to ``dest``, renamed onto it only if the block succeeds."""
+def check_output(dest: Path) -> Path:
+    """The file ``dest`` will be written to (a symlink's target), or a DataError where it
+    cannot be (no such folder, a folder, read-only): a command that computes long before it
+    writes (``traj``) checks first, so it does not fail after the work."""
     name = str(dest)
     if dest.is_symlink():  # replace the file it points to, not the link
         dest = Path(os.path.realpath(dest))
@@ -97,6 +98,14 @@ def output_file(dest: Path, binary: bool) -> Iterator[IO[Any]]:
         raise DataError(f"output file {name!r} is a folder")
     if dest.exists() and not os.access(dest, os.W_OK):
         raise DataError(f"output file {name!r} is read-only")
+    return dest
+
+
+@contextlib.contextmanager
+def output_file(dest: Path, binary: bool) -> Iterator[IO[Any]]:
+    """A temporary file next to ``dest``, renamed onto it only if the block succeeds."""
+    name = str(dest)
+    dest = check_output(dest)
     try:
         with (
             replaced_atomically(dest) as tmp,
