@@ -446,3 +446,29 @@ def test_traj_refuses_precision_for_npy_before_computing(capsys, tmp_path, monke
     err = usage_error(capsys, *argv, "--output", tmp_path / "q.npy")
     assert "--precision rounds CSV output" in err
     assert list(tmp_path.iterdir()) == []
+
+
+# ----------------------------------------------------------------- the reader went away
+
+
+class _GoneReader(io.StringIO):
+    """stdout whose reader has gone away (``posekit ... --json | true``)."""
+
+    def write(self, text):
+        raise BrokenPipeError(errno.EPIPE, "Broken pipe")
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["rot", "quat", "0", "0", "0", "0", "--json"],  # a refusal of the library
+        ["geo", "llh", "100", "0", "0", "--to", "ecef", "--json"],
+        ["ik", "puma560", "--xyz", "1.5", "0", "0", "--ypr", "0", "0", "0", "--json"],
+    ],
+)
+def test_a_json_error_answer_to_a_gone_reader_is_141_quietly(capsys, monkeypatch, argv):
+    # the JSON error object of a data error was written outside the broken-pipe guard:
+    # a traceback ("During handling of the above exception ... BrokenPipeError") and status 1
+    monkeypatch.setattr("sys.stdout", _GoneReader())
+    assert main(argv) == 141
+    assert "Traceback" not in capsys.readouterr().err

@@ -169,9 +169,13 @@ def _run(args: argparse.Namespace, show: bool) -> int:
         if isinstance(exc, OutputError):
             silence_stdout()  # what is left in stdout's buffer cannot fail again at exit
         elif getattr(args, "json", False):  # --json: the answer on stdout is an error object
-            with contextlib.suppress(OutputError):
-                emit_json({"command": args.command, "error": text})
-                sys.stdout.flush()
+            try:
+                with contextlib.suppress(OutputError):
+                    emit_json({"command": args.command, "error": text})
+                    sys.stdout.flush()
+            except BrokenPipeError:  # the reader went away: as for any answer, 141 quietly
+                silence_stdout()  # (ik's refusals, written by the command, do the same)
+                return 141
         print(f"posekit: error: {text}", file=sys.stderr)
         return 1
     return status
