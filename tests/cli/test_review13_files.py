@@ -472,3 +472,24 @@ def test_a_json_error_answer_to_a_gone_reader_is_141_quietly(capsys, monkeypatch
     monkeypatch.setattr("sys.stdout", _GoneReader())
     assert main(argv) == 141
     assert "Traceback" not in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("stdin", [False, True])
+def test_npy_bytes_where_csv_is_read_are_named_as_such(capsys, tmp_path, monkeypatch, stdin):
+    # `cat q.npy | posekit fk puma560 --input -` was refused as a header "\udc93NUMPY\x01..."
+    # lacking the columns q1..q6
+    array = tmp_path / "q.npy"
+    np.save(array, np.zeros((3, 6)))
+    if stdin:
+
+        class Stdin:
+            buffer = io.BytesIO(array.read_bytes())
+
+        monkeypatch.setattr("sys.stdin", Stdin())
+        src, want = "-", "<stdin> holds a .npy array (binary), not CSV text: give the file as"
+    else:
+        src = tmp_path / "q.csv"
+        src.write_bytes(array.read_bytes())
+        want = "q.csv holds a .npy array (binary), not CSV text: name it .npy"
+    rc, out, err = run(capsys, "fk", "puma560", "--input", src)
+    assert rc == 1 and out == "" and want in err

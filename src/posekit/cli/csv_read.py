@@ -271,24 +271,32 @@ _BOMS = (
 )
 
 
-def _text(raw: Any) -> IO[str]:
+def _text(raw: Any, src: str) -> IO[str]:
     """``raw`` bytes as text: UTF-16 or UTF-32 where a byte-order mark says so (bad bytes
     read as U+FFFD, named as not a number), else UTF-8 (a mark skipped, bad bytes kept to be
-    named as bytes that are not UTF-8)."""
+    named as bytes that are not UTF-8); a DataError for a .npy file's bytes (piped to ``-``,
+    or under a CSV name), which would read as a garbled header."""
     if not hasattr(raw, "peek"):  # io.BytesIO (tests): read through a buffer that peeks
         raw = io.BufferedReader(raw)
-    head = raw.peek(4)[:4]
+    head = raw.peek(6)[:6]
+    if head == _NPY_MAGIC:
+        where = "give the file as --input FILE.npy" if src == "<stdin>" else "name it .npy"
+        raise DataError(f"{src} holds a .npy array (binary), not CSV text: {where}")
     codec = next((c for marks, c in _BOMS if head.startswith(marks)), None)
     if codec is None:
         return io.TextIOWrapper(raw, encoding="utf-8-sig", errors="surrogateescape", newline="")
     return io.TextIOWrapper(raw, encoding=codec, errors="replace", newline="")
 
 
+#: the first bytes of every .npy file (numpy.lib.format)
+_NPY_MAGIC = b"\x93NUMPY"
+
+
 def open_text(path: str | Path) -> IO[str]:
     """The CSV file ``path`` as text (see :func:`_text`); an OSError where it cannot be read."""
     raw = open(path, "rb")  # noqa: SIM115 (the caller closes the text stream, and with it this)
     try:
-        return _text(raw)
+        return _text(raw, str(path))
     except BaseException:
         raw.close()
         raise
@@ -301,4 +309,4 @@ def stdin_text() -> IO[str]:
     buffer = getattr(sys.stdin, "buffer", None)
     if buffer is None:  # already text, e.g. io.StringIO in tests
         return sys.stdin
-    return _text(buffer)
+    return _text(buffer, "<stdin>")
