@@ -22,7 +22,9 @@ def replaced_atomically(dest: Path, *, suffix: str = ".part") -> Iterator[Path]:
     The file gets the permissions of the file it replaces (0666 less the umask for a new one,
     as a plain ``open`` would give); a symlinked ``dest`` replaces the file it points to.
     ``suffix`` ends the temporary name (a writer that picks its format from it needs ``dest``'s).
-    OSErrors (no permission, a full disk) propagate.
+    The folder is synced after the rename (the file's own data is the writer's to sync), so
+    a power cut after the block leaves the new file, not the old one. OSErrors (no
+    permission, a full disk) propagate.
     """
     if dest.is_symlink():
         dest = Path(os.path.realpath(dest))
@@ -35,11 +37,27 @@ def replaced_atomically(dest: Path, *, suffix: str = ".part") -> Iterator[Path]:
         os.chmod(tmp, _mode_for(dest))  # mkstemp makes 0600
         yield tmp
         os.replace(tmp, dest)
+        _sync_folder(dest.parent)  # the rename itself on disk, as the Zarr stores' swap is
     except BaseException:
         if tmp is not None:
             with contextlib.suppress(FileNotFoundError):
                 tmp.unlink()
         raise
+
+
+def _sync_folder(folder: Path) -> None:
+    """fsync ``folder`` (its entries, the rename); a no-op where folders cannot be opened
+    (Windows)."""
+    try:
+        fd = os.open(folder, os.O_RDONLY)
+    except OSError:
+        return
+    try:
+        os.fsync(fd)
+    except OSError:  # a file system that cannot sync a folder: nothing more to do
+        pass
+    finally:
+        os.close(fd)
 
 
 def _mkstemp(dest: Path, suffix: str) -> tuple[int, str]:

@@ -493,3 +493,30 @@ def test_npy_bytes_where_csv_is_read_are_named_as_such(capsys, tmp_path, monkeyp
         want = "q.csv holds a .npy array (binary), not CSV text: name it .npy"
     rc, out, err = run(capsys, "fk", "puma560", "--input", src)
     assert rc == 1 and out == "" and want in err
+
+
+# ------------------------------------------------------------------------ durable renames
+
+
+def test_a_batch_output_syncs_its_folder_after_the_rename(capsys, tmp_path, monkeypatch):
+    # the file was fsynced but not the rename: a power cut just after "posekit: 2 rows ->
+    # out.csv" could bring back the old file (the Zarr output synced its folder, files did not)
+    import os
+    import stat
+
+    synced = []
+    real = os.fsync
+
+    def spy(fd):
+        st = os.fstat(fd)
+        synced.append((stat.S_ISDIR(st.st_mode), st.st_ino, (tmp_path / "out.csv").exists()))
+        return real(fd)
+
+    monkeypatch.setattr(os, "fsync", spy)
+    src = tmp_path / "in.csv"
+    src.write_text("yaw,pitch,roll\n1,2,3\n4,5,6\n")
+    rc, _, err = run(capsys, "rot", "ypr", "--input", src, "--to", "quat", "--output",
+                     tmp_path / "out.csv")  # fmt: skip
+    assert rc == 0, err
+    folder = os.stat(tmp_path).st_ino
+    assert (True, folder, True) in synced  # the folder, once the file is in it
