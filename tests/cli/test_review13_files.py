@@ -520,3 +520,91 @@ def test_a_batch_output_syncs_its_folder_after_the_rename(capsys, tmp_path, monk
     assert rc == 0, err
     folder = os.stat(tmp_path).st_ino
     assert (True, folder, True) in synced  # the folder, once the file is in it
+
+
+# ------------------------------------------------------------- Zarr stores name their columns
+
+JOINTS = np.random.default_rng(13).uniform(-150.0, 150.0, (40, 6))
+
+
+def _table(out):
+    return np.array([r.split(",") for r in out.splitlines()[1:]], dtype=float)
+
+
+def test_a_zarr_pose_store_of_fk_xyzw_feeds_ik_without_xyzw(capsys, tmp_path):
+    # fk --xyzw --output poses.zarr wrote x,y,z,qx,qy,qz,qw with no names; ik --input
+    # poses.zarr (no --xyzw) read its columns as x,y,z,qw,qx,qy,qz: another rotation, and
+    # "found" answers for the wrong poses, silently. The store now names its columns
+    # (attribute "columns") and is read by name, as a CSV header.
+    pytest.importorskip("zarr")
+    src = tmp_path / "joints.csv"
+    np.savetxt(src, JOINTS, delimiter=",", header="q1,q2,q3,q4,q5,q6", comments="")
+    store = tmp_path / "poses.zarr"
+    assert run(capsys, "fk", "puma560", "--input", src, "--output", store, "--xyzw")[0] == 0
+    import zarr
+
+    assert zarr.open_array(store=str(store), mode="r").attrs["columns"] == [
+        "x", "y", "z", "qx", "qy", "qz", "qw"
+    ]  # fmt: skip
+    rc, by_name, err = run(capsys, "ik", "puma560", "--input", store)
+    assert rc == 0, err
+    rc, with_flag, err = run(capsys, "ik", "puma560", "--input", store, "--xyzw")
+    assert rc == 0, err
+    assert by_name == with_flag  # the quaternion's order comes from the store's names
+    found = _table(by_name)
+    ok = found[:, 6] == 1.0
+    assert ok.sum() >= 10
+    from posekit.kinematics.robots import NAMED
+
+    puma = NAMED["puma560"]()
+    X = puma.fk(found[ok, :6], degrees=True).as_matrix()
+    np.testing.assert_allclose(X, puma.fk(JOINTS[ok], degrees=True).as_matrix(), atol=1e-9)
+
+
+def test_a_zarr_store_is_read_by_its_names_extras_and_aliases_too(capsys, tmp_path):
+    pytest.importorskip("zarr")
+    src = tmp_path / "joints.csv"
+    np.savetxt(src, JOINTS, delimiter=",", header="q1,q2,q3,q4,q5,q6", comments="")
+    store = tmp_path / "poses.zarr"
+    assert run(capsys, "fk", "puma560", "--input", src, "--output", store)[0] == 0
+    rc, out, err = run(capsys, "rot", "quat", "--input", store, "--to", "quat")  # qw.. alias
+    assert rc == 0, err
+    rc, ref, err = run(capsys, "fk", "puma560", "--input", src)
+    dots = np.abs(np.sum(_table(out) * _table(ref)[:, 3:], axis=1))
+    np.testing.assert_allclose(dots, 1.0, atol=1e-12)  # the same rotations, q or -q
+    rc, _, err = run(capsys, "rot", "ypr", "--input", store, "--to", "quat")
+    assert rc == 1 and "its columns (attribute 'columns') are x,y,z,qw,qx,qy,qz" in err
+    assert "expected yaw,pitch,roll" in err
+
+
+def test_a_zarr_store_without_names_is_read_by_position_as_before(capsys, tmp_path):
+    zarr = pytest.importorskip("zarr")
+    store = tmp_path / "angles.zarr"
+    a = zarr.create_array(store=str(store), shape=(2, 3), chunks=(2, 3), dtype="f8")
+    a[:] = [[10.0, 20.0, 30.0], [0.0, 0.0, 0.0]]
+    rc, out, err = run(capsys, "rot", "ypr", "--input", store, "--to", "ypr")
+    assert rc == 0, err
+    np.testing.assert_allclose(_table(out), [[10.0, 20.0, 30.0], [0.0, 0.0, 0.0]], atol=1e-12)
+
+
+def test_the_dask_job_reads_a_zarr_store_by_its_names_as_in_process(capsys, tmp_path):
+    pytest.importorskip("zarr")
+    pytest.importorskip("dask.distributed")
+    src = tmp_path / "joints.csv"
+    np.savetxt(src, JOINTS, delimiter=",", header="q1,q2,q3,q4,q5,q6", comments="")
+    store = tmp_path / "poses.zarr"
+    assert run(capsys, "fk", "puma560", "--input", src, "--output", store, "--xyzw")[0] == 0
+    alone, spread = tmp_path / "alone.npy", tmp_path / "spread.npy"
+    assert run(capsys, "ik", "puma560", "--input", store, "--output", alone)[0] == 0
+    rc, _, err = run(capsys, "rot", "quat", "--input", store, "--to", "ypr", "--output",
+                     tmp_path / "ypr.zarr", "--dask", "local:1")  # fmt: skip
+    assert rc == 0, err
+    rc, _, err = run(capsys, "ik", "puma560", "--input", store, "--output", spread,
+                     "--dask", "local:1")  # fmt: skip
+    assert rc == 0, err
+    assert np.load(alone).tobytes() == np.load(spread).tobytes()
+    import zarr
+
+    assert zarr.open_array(store=str(tmp_path / "ypr.zarr")).attrs["columns"] == [
+        "yaw", "pitch", "roll"
+    ]  # fmt: skip

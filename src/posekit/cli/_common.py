@@ -267,7 +267,7 @@ def run_batch(
 
         n = dask_batch.convert(
             args.dask, args.input, args.output, rows_out, in_columns, out_columns,
-            chunk_rows=chunk_rows or CHUNK_ROWS,
+            chunk_rows=chunk_rows or CHUNK_ROWS, aliases=aliases,
         )  # fmt: skip
     else:
         n = convert(

@@ -234,7 +234,7 @@ def _writer(
     """The writer of ``dest`` (its temporary file or store renamed into place by ``stack``)."""
     if kind == "zarr":
         _, array = stack.enter_context(
-            zarr_output(Path(str(dest)), 0, len(out_columns), chunk_rows)
+            zarr_output(Path(str(dest)), 0, len(out_columns), chunk_rows, out_columns)
         )
         return ZarrWriter(array)
     if dest is None or str(dest) == "-":
@@ -256,7 +256,10 @@ def _input_blocks(
     closed by ``stack``."""
     src = "<stdin>" if str(source) == "-" else str(source)
     if kind in ("npy", "zarr"):
-        array = (npy_rows if kind == "npy" else zarr_rows)(Path(source), families[0])
+        if kind == "npy":
+            array = npy_rows(Path(source), families[0])
+        else:  # a store that names its columns is read by name, as a CSV header
+            array = zarr_rows(Path(source), families[0], families[1:])
         bar = _progress_bar(progress, array.shape[0], "row")
         blocks = _array_blocks(array, len(families[0]), chunk_rows, _advance(bar), src)
     else:

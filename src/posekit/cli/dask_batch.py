@@ -76,6 +76,7 @@ class _Job:
     dest_kind: str  # "npy" or "zarr"
     kernel: Kernel
     names: tuple[str, ...]
+    aliases: tuple[tuple[str, ...], ...]  # other names of ``names`` in a Zarr store's columns
     n_out: int
     rows: int
     chunk_rows: int
@@ -99,7 +100,7 @@ def _run_task(job: _Job, start: int, stop: int) -> int | _Failure:
     every task has succeeded. The blocks' temporaries reuse the worker's heap
     (:func:`posekit.dask.heap_kept`: not a fresh mmap per array under Dask's malloc settings)."""
     if job.source_kind == "zarr":
-        array: Any = zarr_files.zarr_rows(Path(job.source), job.names)[start:stop]
+        array: Any = zarr_files.zarr_rows(Path(job.source), job.names, job.aliases)[start:stop]
         first = start
     else:
         array, first = npy_rows(Path(job.source), job.names), 0
@@ -229,28 +230,40 @@ def convert(
     *,
     chunk_rows: int,
     progress: bool | None = None,
+    aliases: Sequence[Sequence[str]] = (),
 ) -> int:
     """:func:`posekit.cli.batch.convert` for ``.npy`` files and Zarr arrays in and out,
-    partitioned over the Dask workers of ``address``; the number of rows converted."""
+    partitioned over the Dask workers of ``address``; the number of rows converted.
+    ``aliases``: other names of ``in_columns`` in a Zarr store that names its columns."""
     src_kind, out_kind = _kind(source, "input"), _kind(dest, "output")
     check_output_is_not_the_input(source, dest)
     zarr_files.check_not_inside(source, dest)
     names, n_out = tuple(in_columns), len(out_columns)
-    rows = (npy_rows if src_kind == "npy" else zarr_files.zarr_rows)(Path(str(source)), names)
+    others = tuple(tuple(a) for a in aliases)
+    if src_kind == "npy":
+        rows = npy_rows(Path(str(source)), names)
+    else:
+        rows = zarr_files.zarr_rows(Path(str(source)), names, others)
     n = int(rows.shape[0])
-    with _output(Path(str(dest)), out_kind, n, n_out, chunk_rows) as target:
-        job = _Job(str(source), src_kind, target, out_kind, kernel, names, n_out, n, chunk_rows)
+    with _output(Path(str(dest)), out_kind, n, out_columns, chunk_rows) as target:
+        job = _Job(
+            str(source), src_kind, target, out_kind, kernel, names, others, n_out, n, chunk_rows
+        )
         with client_for(address) as client:
             _run(client, job, progress)
     return n
 
 
 @contextlib.contextmanager
-def _output(dest: Path, kind: str, rows: int, n_out: int, chunk_rows: int) -> Iterator[str]:
-    """The temporary output (``rows`` by ``n_out``) the tasks write into; renamed onto
-    ``dest`` when the block succeeds, removed when it fails."""
+def _output(
+    dest: Path, kind: str, rows: int, columns: Sequence[str], chunk_rows: int
+) -> Iterator[str]:
+    """The temporary output (``rows`` by ``len(columns)``; a Zarr store names its columns)
+    the tasks write into; renamed onto ``dest`` when the block succeeds, removed when it
+    fails."""
+    n_out = len(columns)
     if kind == "zarr":
-        with zarr_files.zarr_output(dest, rows, n_out, chunk_rows) as (tmp, _):
+        with zarr_files.zarr_output(dest, rows, n_out, chunk_rows, columns) as (tmp, _):
             yield str(tmp)
         return
     with output_file(dest, binary=True) as f:

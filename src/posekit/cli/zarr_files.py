@@ -57,9 +57,14 @@ def _is_store(p: Path) -> bool:
     return any((p / m).is_file() for m in _META)
 
 
-def zarr_rows(path: Path, names: Sequence[str]) -> Any:
+def zarr_rows(path: Path, names: Sequence[str], aliases: Sequence[Sequence[str]] = ()) -> Any:
     """The ``(n, k)`` numeric array of a Zarr store (read lazily; one row stored as ``(k,)`` is
-    read as ``(1, k)``), or a DataError saying what was expected and what came."""
+    read as ``(1, k)``), or a DataError saying what was expected and what came.
+
+    A 2-D array whose attribute ``columns`` names its columns (posekit writes it) is read by
+    name, as a CSV header: ``names``, else the first complete set of ``aliases``, in any order
+    (extra columns left out); a store whose names lack them is refused (a ``.npy`` file, which
+    has no names, is read by position)."""
     if not path.is_dir():
         why = "not a folder" if path.exists() else "no such store"
         raise DataError(f"cannot read input Zarr store {str(path)!r}: {why}")
@@ -80,6 +85,12 @@ def zarr_rows(path: Path, names: Sequence[str]) -> Any:
     shape, dtype = tuple(node.shape), np.dtype(node.dtype)
     if shape == (k,):
         return _OneRow(node)
+    columns = _named_columns(node)
+    if len(shape) == 2 and columns is not None and len(columns) == shape[1]:
+        if dtype.kind not in "fiu":
+            raise DataError(f"{path}: expected a numeric Zarr array, got dtype {dtype}")
+        use = _pick(columns, [tuple(names), *(tuple(a) for a in aliases)], path)
+        return node if use == tuple(range(shape[1])) else _Picked(node, use)
     if len(shape) != 2 or shape[1] != k:
         raise DataError(
             f"{path}: expected a Zarr array of shape (n, {k}) with columns {','.join(names)} "
@@ -88,6 +99,36 @@ def zarr_rows(path: Path, names: Sequence[str]) -> Any:
     if dtype.kind not in "fiu":
         raise DataError(f"{path}: expected a numeric Zarr array, got dtype {dtype}")
     return node
+
+
+def _named_columns(node: Any) -> list[str] | None:
+    """The store's ``columns`` attribute (a list of names), or None."""
+    columns = getattr(node, "attrs", {}).get("columns")
+    if isinstance(columns, list) and all(isinstance(c, str) for c in columns):
+        return columns
+    return None
+
+
+def _pick(columns: list[str], families: Sequence[tuple[str, ...]], path: Path) -> tuple[int, ...]:
+    """The column index of each name of the first set of ``families`` the store names."""
+    for names in families:
+        if all(columns.count(n) == 1 for n in names):
+            return tuple(columns.index(n) for n in names)
+    raise DataError(
+        f"{path}: its columns (attribute 'columns') are {','.join(columns)}; expected "
+        f"{','.join(families[0])} (in any order)"
+    )
+
+
+class _Picked:
+    """The columns ``use`` of a 2-D Zarr array, in that order, read as ``(n, len(use))``."""
+
+    def __init__(self, node: Any, use: tuple[int, ...]) -> None:
+        self._node, self._use = node, list(use)
+        self.shape = (int(node.shape[0]), len(use))
+
+    def __getitem__(self, rows: slice) -> np.ndarray:
+        return np.asarray(self._node[rows])[:, self._use]
 
 
 class _OneRow:
@@ -101,11 +142,14 @@ class _OneRow:
         return np.asarray(self._node[:]).reshape(self.shape)[rows]
 
 
-def create(path: Path, rows: int, cols: int, chunk_rows: int) -> Any:
-    """A new float64 Zarr array ``(rows, cols)`` at ``path`` in chunks of ``chunk_rows`` rows."""
+def create(path: Path, rows: int, cols: int, chunk_rows: int, columns: Sequence[str] = ()) -> Any:
+    """A new float64 Zarr array ``(rows, cols)`` at ``path`` in chunks of ``chunk_rows`` rows;
+    ``columns`` (its column names) stored as its attribute ``columns``, which the batch
+    commands read it back by (:func:`zarr_rows`)."""
+    attributes = {"columns": list(columns)} if columns else None
     return _zarr().create_array(
         store=str(path), shape=(rows, cols), chunks=(max(1, chunk_rows), cols), dtype="<f8",
-        fill_value=0.0, zarr_format=3, config=_CONFIG,
+        fill_value=0.0, zarr_format=3, config=_CONFIG, attributes=attributes,
     )  # fmt: skip
 
 
@@ -134,7 +178,9 @@ class ZarrWriter:
 
 
 @contextlib.contextmanager
-def zarr_output(dest: Path, rows: int, cols: int, chunk_rows: int) -> Iterator[tuple[Path, Any]]:
+def zarr_output(
+    dest: Path, rows: int, cols: int, chunk_rows: int, columns: Sequence[str] = ()
+) -> Iterator[tuple[Path, Any]]:
     """A temporary Zarr array ``(rows, cols)`` beside ``dest`` and its path; swapped onto
     ``dest`` when the block succeeds (synced to disk first), removed when it fails."""
     _zarr()  # refuse before anything is made
@@ -154,7 +200,7 @@ def zarr_output(dest: Path, rows: int, cols: int, chunk_rows: int) -> Iterator[t
         raise DataError(f"cannot write output store {name!r}: {exc.strerror}") from exc
     try:
         os.chmod(tmp, 0o777 & ~_umask())  # mkdtemp makes 0700
-        array = create(tmp, rows, cols, chunk_rows)
+        array = create(tmp, rows, cols, chunk_rows, columns)
         yield tmp, array
         _sync_tree(tmp)
         _swap_in(tmp, dest)
