@@ -608,3 +608,23 @@ def test_the_dask_job_reads_a_zarr_store_by_its_names_as_in_process(capsys, tmp_
     assert zarr.open_array(store=str(tmp_path / "ypr.zarr")).attrs["columns"] == [
         "yaw", "pitch", "roll"
     ]  # fmt: skip
+
+
+def test_a_posekit_zarr_store_missing_a_chunk_is_refused_not_read_as_zeros(capsys, tmp_path):
+    # Zarr reads a missing chunk as the fill value: a partial copy of a posekit store (which
+    # writes every chunk) gave rows of yaw = pitch = roll = 0, silently
+    pytest.importorskip("zarr")
+    from posekit.cli import zarr_files
+
+    store = tmp_path / "angles.zarr"
+    a = zarr_files.create(store, 6, 3, 2, ("yaw", "pitch", "roll"))
+    a[:] = np.arange(1.0, 19.0).reshape(6, 3)
+    rc, out, err = run(capsys, "rot", "ypr", "--input", store, "--to", "ypr")
+    assert rc == 0, err
+    np.testing.assert_allclose(_table(out), np.arange(1.0, 19.0).reshape(6, 3), atol=1e-12)
+    chunks = sorted(p for p in (store / "c").rglob("*") if p.is_file())
+    assert len(chunks) == 3
+    chunks[1].unlink()
+    rc, out, err = run(capsys, "rot", "ypr", "--input", store, "--to", "ypr")
+    assert rc == 1 and out == ""
+    assert "1 of 3 chunks are missing" in err

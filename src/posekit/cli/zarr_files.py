@@ -90,6 +90,7 @@ def zarr_rows(path: Path, names: Sequence[str], aliases: Sequence[Sequence[str]]
         if dtype.kind not in "fiu":
             raise DataError(f"{path}: expected a numeric Zarr array, got dtype {dtype}")
         use = _pick(columns, [tuple(names), *(tuple(a) for a in aliases)], path)
+        _check_complete(node, path)
         return node if use == tuple(range(shape[1])) else _Picked(node, use)
     if len(shape) != 2 or shape[1] != k:
         raise DataError(
@@ -107,6 +108,18 @@ def _named_columns(node: Any) -> list[str] | None:
     if isinstance(columns, list) and all(isinstance(c, str) for c in columns):
         return columns
     return None
+
+
+def _check_complete(node: Any, path: Path) -> None:
+    """A DataError where a store posekit wrote (it names its columns and writes every chunk)
+    lacks chunks: Zarr reads a missing chunk as the fill value, so a partial copy would give
+    rows of zeros, silently."""
+    missing = int(node.nchunks) - int(node.nchunks_initialized)
+    if missing > 0:
+        raise DataError(
+            f"{path}: {missing} of {node.nchunks} chunks are missing (a partial copy?); Zarr "
+            "would read their rows as the fill value"
+        )
 
 
 def _pick(columns: list[str], families: Sequence[tuple[str, ...]], path: Path) -> tuple[int, ...]:
