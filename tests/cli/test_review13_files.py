@@ -630,3 +630,35 @@ def test_a_posekit_zarr_store_missing_a_chunk_is_refused_not_read_as_zeros(capsy
     rc, out, err = run(capsys, "rot", "ypr", "--input", store, "--to", "ypr")
     assert rc == 1 and out == ""
     assert "1 of 3 chunks are missing" in err
+
+
+# ------------------------------------------------------------------- quoted header names
+
+
+LLH = [[48.1, 11.5, 500.0], [52.5, 13.4, 34.0]]
+
+
+def _ecef(capsys, path):
+    rc, out, err = run(capsys, "geo", "llh", "--input", path, "--to", "ecef")
+    assert rc == 0, err
+    return _table(out)
+
+
+def test_quoted_header_names_are_read_as_names(capsys, tmp_path):
+    # R's write.csv and Python's csv.QUOTE_NONNUMERIC quote the header names
+    # ("","lat","lon","h"): refused as a header lacking the columns lat,lon,h
+    import csv
+
+    from posekit import geodesy
+
+    want = geodesy.ecef_from_geodetic(np.array(LLH), degrees=True)
+    r_style = tmp_path / "r.csv"
+    r_style.write_text('"","lat","lon","h"\n' + "".join(
+        f'"{i}",{a!r},{b!r},{c!r}\n' for i, (a, b, c) in enumerate(LLH, 1)))  # fmt: skip
+    np.testing.assert_allclose(_ecef(capsys, r_style), want, rtol=0, atol=1e-6)
+    py_style = tmp_path / "py.csv"
+    with open(py_style, "w", newline="") as f:
+        w = csv.writer(f, quoting=csv.QUOTE_NONNUMERIC)
+        w.writerow(["h", "lon", "lat"])
+        w.writerows([[c, b, a] for a, b, c in LLH])
+    np.testing.assert_allclose(_ecef(capsys, py_style), want, rtol=0, atol=1e-6)

@@ -87,8 +87,10 @@ def _header(fields: list[str], families: Sequence[Sequence[str]], src: str, line
     """Map a header line onto the kernel's columns. ``families`` are complete sets of names for
     the kernel's columns, the canonical first, in order of preference: the first family whose
     names are all in the header is read (other columns are extra). Two complete families that
-    name different columns are refused rather than guessed between."""
+    name different columns are refused rather than guessed between. A name in double quotes
+    is read without them (R's write.csv, Python's csv.QUOTE_ALL: ``"lat","lon","h"``)."""
     names = tuple(families[0])
+    fields = [_unquoted(f) for f in fields]
     complete = [tuple(f) for f in families if all(n in fields for n in f)]
     if not complete:
         other = _separator(fields)
@@ -117,6 +119,11 @@ def _header(fields: list[str], families: Sequence[Sequence[str]], src: str, line
         raise DataError(f"{src}, line {line}: header names {fmt_names(dupes)!r} more than once")
     use = tuple(fields.index(h) for h in chosen)
     return _Columns(names, use, len(fields), tuple(fields))
+
+
+def _unquoted(name: str) -> str:
+    """A header name without the double quotes around it, if it has them."""
+    return name[1:-1].strip() if len(name) >= 2 and name[0] == name[-1] == '"' else name
 
 
 def _scan(lines: list[str], first_line: int, cols: _Columns, src: str) -> list[int]:
