@@ -110,6 +110,11 @@ def names_and_values(
     if source is not None:
         return registry.parse(source, settings), outputs, values
     command = args.command
+    if not values and getattr(args, "input", None) is not None:  # batch: no numbers to give
+        raise UsageError(
+            f"expected the representation of the rows of --input, e.g. posekit {command} "
+            f"{example.split()[0]} --input {args.input}"
+        )
     if not values:
         raise UsageError(f"expected a representation and its numbers, e.g. {command} {example}")
     raise UsageError(
@@ -218,11 +223,11 @@ def check_batch(
     rounds CSV output (default there: every digit) and is refused for .npy."""
     if args.json and given(args, "precision"):
         raise UsageError("--precision shapes text output; --json holds every float64 digit")
-    if args.output and not args.input:
+    if args.output is not None and args.input is None:  # also --output '': not a silent no-op
         raise UsageError("--output needs --input (batch mode)")
-    if getattr(args, "dask", None) is not None and not args.input:
+    if getattr(args, "dask", None) is not None and args.input is None:
         raise UsageError("--dask needs --input FILE.npy or STORE.zarr (batch mode)")
-    if not args.input:
+    if args.input is None:  # --input '' is batch mode: its empty name is refused as a file
         return False
     if positional:
         raise UsageError(
@@ -262,7 +267,7 @@ def run_batch(
 
         n = dask_batch.convert(
             args.dask, args.input, args.output, rows_out, in_columns, out_columns,
-            chunk_rows=chunk_rows or CHUNK_ROWS,
+            chunk_rows=chunk_rows or CHUNK_ROWS, aliases=aliases,
         )  # fmt: skip
     else:
         n = convert(

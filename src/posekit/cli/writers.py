@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import contextlib
 import os
+import re
 from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import IO, Any
@@ -14,7 +15,7 @@ import numpy as np
 from posekit._files import replaced_atomically
 from posekit.cli.errors import DataError
 
-__all__ = ["CsvWriter", "NpyWriter", "npy_header", "output_file"]
+__all__ = ["CsvWriter", "NpyWriter", "check_output", "npy_header", "output_file"]
 
 
 def _fmt_names(names: Sequence[str]) -> str:
@@ -33,6 +34,14 @@ def npy_header(rows: int, cols: int) -> bytes:
 _NPY_HEADER = 128
 
 
+#: the sign of a field that printed as zero (``-0.000``, ``-0``), at its start
+_NEGATIVE_ZERO = re.compile(r"(?<![^,\n])-(?=0(?:\.0*)?[,\n])")
+
+
+#: rows formatted at a time (~1 MB of text): bounded memory, whatever one write is handed
+ROWS_PER_WRITE = 4096
+
+
 class CsvWriter:
     """CSV rows after a header line; the header goes out with the first converted rows (or at
     the end), so a job failing on its first block prints nothing to stdout."""
@@ -40,16 +49,20 @@ class CsvWriter:
     def __init__(self, stream: IO[str], names: Sequence[str], decimals: int | None) -> None:
         self.stream, self.header = stream, _fmt_names(names) + "\n"
         self.row = None if decimals is None else ",".join([f"%.{decimals}f"] * len(names)) + "\n"
-        self.decimals = decimals or 0
 
     def write(self, data: np.ndarray) -> None:
+        """Rows of ``data`` as text, :data:`ROWS_PER_WRITE` at a time: the text of a whole
+        trajectory at once (and its ``tolist``) took 3x the memory of the numbers."""
+        for lo in range(0, len(data), ROWS_PER_WRITE):
+            self.stream.write(self.header + self._text(data[lo : lo + ROWS_PER_WRITE]))
+            self.header = ""
+
+    def _text(self, data: np.ndarray) -> str:
         if self.row is None:  # repr(float): the shortest string that reads back to the same float64
-            text = "".join(",".join(map(repr, row)) + "\n" for row in data.tolist())
-        else:  # rounded first, so -1e-17 prints as 0.000, not -0.000
-            rounded = np.round(data, self.decimals) + 0.0
-            text = "".join([self.row % tuple(row) for row in rounded.tolist()])
-        self.stream.write(self.header + text)
-        self.header = ""
+            return "".join(",".join(map(repr, row)) + "\n" for row in data.tolist())
+        # printf's correct rounding (np.round first was off by one unit: 0.35 -> 0.4), then a
+        # field rounded to zero loses its sign: -1e-17 prints as 0.000, not -0.000
+        return _NEGATIVE_ZERO.sub("", "".join([self.row % tuple(r) for r in data.tolist()]))
 
     def close(self) -> None:
         self.stream.write(self.header)
@@ -71,9 +84,10 @@ class NpyWriter:
         self.stream.flush()
 
 
-@contextlib.contextmanager
-def output_file(dest: Path, binary: bool) -> Iterator[IO[Any]]:
-    """A temporary file next to ``dest``, renamed onto it only if the block succeeds."""
+def check_output(dest: Path) -> Path:
+    """The file ``dest`` will be written to (a symlink's target), or a DataError where it
+    cannot be (no such folder, a folder, read-only): a command that computes long before it
+    writes (``traj``) checks first, so it does not fail after the work."""
     name = str(dest)
     if dest.is_symlink():  # replace the file it points to, not the link
         dest = Path(os.path.realpath(dest))
@@ -84,6 +98,14 @@ def output_file(dest: Path, binary: bool) -> Iterator[IO[Any]]:
         raise DataError(f"output file {name!r} is a folder")
     if dest.exists() and not os.access(dest, os.W_OK):
         raise DataError(f"output file {name!r} is read-only")
+    return dest
+
+
+@contextlib.contextmanager
+def output_file(dest: Path, binary: bool) -> Iterator[IO[Any]]:
+    """A temporary file next to ``dest``, renamed onto it only if the block succeeds."""
+    name = str(dest)
+    dest = check_output(dest)
     try:
         with (
             replaced_atomically(dest) as tmp,
