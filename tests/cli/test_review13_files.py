@@ -276,11 +276,6 @@ def test_an_interrupted_tour_out_leaves_no_half_written_picture(tmp_path, monkey
     assert (tmp_path / "b.png").read_bytes() == b"the picture of an earlier tour"
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="posekit.plot.save (plot/axes.py, not this area) writes the figure in place: an "
-    "interrupted save leaves a truncated file; _files.replaced_atomically would fix it",
-)
 def test_plot_save_leaves_no_half_written_file(tmp_path, monkeypatch):
     pytest.importorskip("matplotlib")
     from matplotlib.figure import Figure

@@ -12,7 +12,6 @@ from typing import Any
 import numpy as np
 
 import posekit as pk
-from posekit._files import replaced_atomically
 from posekit.cli.tour._show import SITE, robot_scene
 
 __all__ = ["write_tour_figures"]
@@ -169,12 +168,12 @@ def write_tour_figures(out: Path) -> list[Path]:
 
 
 def _save(fig: Any, path: Path) -> Path:
-    """``fig`` written to ``path`` whole or not at all: a tour interrupted while it draws
-    (Ctrl-C, SIGTERM, a full disk) leaves no half-written picture, and an existing one as it
-    was (``plot.save`` writes in place). The format comes from the suffix."""
-    with replaced_atomically(path, suffix=path.suffix) as tmp:
-        fig.savefig(tmp, dpi=DPI)
-    return path
+    """``fig`` written to ``path`` whole or not at all (:func:`posekit.plot.save`): a tour
+    interrupted while it draws (Ctrl-C, SIGTERM, a full disk) leaves no half-written
+    picture, and an existing one as it was."""
+    from posekit import plot
+
+    return plot.save(fig, path, dpi=DPI)
 
 
 #: the tour's still figures by file name

@@ -7,6 +7,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from posekit._files import replaced_atomically
+
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
@@ -144,8 +146,15 @@ def screen_points(ax: Axes3D, points: Any) -> np.ndarray:
 
 
 def save(fig: Figure, path: Any, *, dpi: float = 100.0) -> Path:
-    """Write ``fig`` to ``path`` (format from the suffix, parents created); returns the path."""
+    """Write ``fig`` to ``path`` whole or not at all (an interrupted or failed save leaves no
+    half-written file, and an existing one as it was); the format from the suffix
+    (matplotlib's ``savefig.format`` without one, written at ``path`` itself), parents
+    created; returns the path."""
+    import matplotlib
+
     out = Path(path)
     out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=dpi)
+    kind = out.suffix[1:] or str(matplotlib.rcParams["savefig.format"])
+    with replaced_atomically(out, suffix=out.suffix) as tmp:
+        fig.savefig(tmp, dpi=dpi, format=kind)
     return out
