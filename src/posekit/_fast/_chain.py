@@ -1,7 +1,7 @@
 """Compiled serial-chain kernels (numba, ``cache=True``): FK, Jacobians and the damped LM solver.
 
 The twins of :mod:`posekit.kinematics.joints` / ``chain.py`` (FK and Jacobians) and of
-:func:`posekit.kinematics._numeric_lm._solve_one` (the Levenberg-Marquardt attempt: the same
+:func:`posekit.kinematics._numeric_lm._attempt` (the Levenberg-Marquardt attempt: the same
 residual, damping ``lambda + 0.3 E``, acceptance, 2 pi wrap into the limits and restart rule),
 loaded by :func:`posekit._fast.kernel` through :mod:`posekit._fast._kernels` (the
 registrations of :mod:`posekit.ops._scalar` in :mod:`posekit._fast._shared`, imported first,
@@ -54,6 +54,8 @@ formula_aware_cache(  # the loops inline the frame helpers and the formulas: an 
 )
 _jit = numba.njit(cache=True, nogil=True, error_model="numpy")
 _TWO_PI = 2.0 * math.pi
+#: posekit.kinematics._chain_limits.TURN_LIMIT, the 2 pi rule's (a test holds them equal).
+TURN_LIMIT = 2.0**12
 #: Configurations per block of the FK loop: their joints' sines and cosines first, four angles
 #: per SIMD step (:func:`block_sincos`), then the frames.
 _FK_BLOCK = 256
@@ -196,27 +198,33 @@ def _round_even(x: float) -> float:
 
 
 @_jit
-def _wrap(q: Any, ref: Any, has_ref: bool, lim: Any, out: Any) -> bool:
-    """:func:`posekit.kinematics.chain.wrap_to_limits` of one ``q`` into ``out``; returns
-    whether ``out`` lies within the limits."""
+def _wrap(q: Any, ref: Any, has_ref: bool, lim: Any, out: Any, tol: float) -> bool:
+    """:func:`posekit.kinematics.chain.wrap_to_limits` of one ``q`` into ``out`` (limits widened
+    by ``tol``); returns whether ``out`` lies within them."""
     inside = True
     for i in range(q.shape[0]):
-        lo, hi, x = lim[0, i], lim[1, i], q[i]
+        lo, hi, x = lim[0, i] - tol, lim[1, i] + tol, q[i]
         out[i] = x
-        if lim[2, i] > 0 and (has_ref or math.isfinite(lo) or math.isfinite(hi)):
+        bounded = math.isfinite(lo) or math.isfinite(hi)
+        if lim[2, i] > 0 and (has_ref or bounded):
+            a = max(lo, -TURN_LIMIT)  # the turns within +-TURN_LIMIT (wrap_to_limits)
+            b = min(hi, TURN_LIMIT)
             r = ref[i] if has_ref else x
-            k = _round_even((r - x) / _TWO_PI)
-            k_hi, k_lo = np.floor((hi - x) / _TWO_PI), np.ceil((lo - x) / _TWO_PI)
+            stays = x >= lo and x <= hi and abs(r - x) <= math.pi  # k = 0, exactly: x
+            big = abs(x) > TURN_LIMIT and not stays
+            y = math.atan2(math.sin(x), math.cos(x)) if big else x
+            k = _round_even((r - y) / _TWO_PI)
+            k_hi, k_lo = np.floor((b - y) / _TWO_PI), np.ceil((a - y) / _TWO_PI)
             if k > k_hi + 1:  # the nearest legal turn at once (wrap_to_limits' rule)
                 k = k_hi
             elif k < k_lo - 1:
                 k = k_lo
-            c = x + _TWO_PI * k
-            if c > hi:
-                c = c - _TWO_PI * np.ceil((c - hi) / _TWO_PI)
-            if c < lo:
-                c = c + _TWO_PI * np.ceil((lo - c) / _TWO_PI)
-            if c >= lo and c <= hi:
+            c = y + _TWO_PI * k
+            if c > b:
+                c = c - _TWO_PI * np.ceil((c - b) / _TWO_PI)
+            if c < a:
+                c = c + _TWO_PI * np.ceil((a - c) / _TWO_PI)
+            if c >= a and c <= b and not stays:
                 out[i] = c
         if not (out[i] >= lo and out[i] <= hi):
             inside = False
@@ -228,21 +236,46 @@ def _attempt(
     mats: Any, jp: Any, lim: Any, T: Any, t: int, W: Any, q0: Any, ref: Any, has_ref: bool,
     tol: float, max_iter: int, consts: Any, q_out: Any,
 ) -> tuple[bool, float, int]:  # fmt: skip
-    """One LM attempt for ``T[t]`` from ``q0 (n,)`` (``_solve_one``'s rules): ``q_out`` gets the
-    wrapped solution (success) or the last iterate; returns success, squared error, steps."""
+    """One LM attempt for ``T[t]`` from ``q0 (n,)`` (the rules of the numpy ``_attempt`` and
+    ``_accepted``): ``q_out`` gets the wrapped and clipped solution (success) or the last
+    iterate; returns success, squared error, steps."""
     lam0, lam_max, lam_min, w_e = consts[0], consts[1], consts[2], consts[3]
     n = jp.shape[0]
     F, O, Wa = np.empty((3, 4)), np.empty((n, 3)), np.empty((n, 3))
     e, J, e_n = np.empty(6), np.empty((1, 6, n)), np.empty(6)
     q, q_new, A, g = np.empty((1, n)), np.empty((1, n)), np.empty((n, n)), np.empty(n)
+    c2, pin = np.empty((1, n)), np.zeros(n, dtype=np.bool_)
     for i in range(n):
         q[0, i] = q0[i]
     ep, er = _residual(mats, jp, q, 0, T, t, W, F, O, Wa, e, J, True)
     lam, steps = lam0, 0
     while True:
-        if ep <= tol and er <= tol:
-            if _wrap(q[0], ref, has_ref, lim, q_out):
+        if ep <= tol and er <= tol:  # wrapped, clipped (polished at a limit): a solution?
+            _wrap(q[0], ref, has_ref, lim, q_out, consts[9])
+            moved = False
+            for i in range(n):
+                c = min(max(q_out[i], lim[0, i]), lim[1, i])
+                pin[i] = c != q_out[i]
+                moved = moved or pin[i]
+                q_new[0, i] = c
+            if not moved:
                 return True, ep * ep + er * er, steps
+            for it in range(int(consts[10]) + 1):  # numpy's _accepted, step by step
+                ep_c, er_c = _residual(mats, jp, q_new, 0, T, t, W, F, O, Wa, e_n, J, True)
+                if ep_c <= tol and er_c <= tol:  # at a limit: no restart needed
+                    for i in range(n):
+                        q_out[i] = q_new[0, i]
+                    return True, ep_c * ep_c + er_c * er_c, steps
+                if it == int(consts[10]):
+                    break
+                for k in range(6):  # the clipped joints stay at their limits
+                    for i in range(n):
+                        if pin[i]:
+                            J[0, k, i] = 0.0
+                _step(J, e_n, lam0, q_new, c2, A, g)
+                for i in range(n):
+                    q_new[0, i] = min(max(c2[0, i], lim[0, i]), lim[1, i])
+                steps += 1
             break  # a solution outside the limits: restart
         if steps >= max_iter or lam > lam_max:
             break
@@ -285,12 +318,13 @@ def _solve(
     """Attempts for each target ``t = tid[m]`` from ``starts[m, 0]``, ``starts[m, 1]``, ...,
     then from its restarts ``r = 1 .. par[8]`` (:func:`_restart` in ``box (2, n)``: lower
     bound, width; ``key (2,)`` uint64: the call's key, the global index of target 0) until
-    one succeeds (``_solve_one``'s rules; a success, or a failure with a smaller error than
+    one succeeds (the numpy solver's rules; a success, or a failure with a smaller error than
     the best so far, replaces ``q_out[t]``), then its
     finish (wrap nearest ``ref[t]``, clip, verify) where it succeeded, is not live or this is
     the last round.
 
-    ``par``: ``lambda0, lambda_max, lambda_min, w_E, tol, max_iter, has_ref, last, restarts``.
+    ``par``: ``lambda0, lambda_max, lambda_min, w_E, tol, max_iter, has_ref, last, restarts,
+    limit_tol, polish steps``.
     ``info (N, 8)`` per target, in and out: solved, steps, attempts made (all calls), best
     squared error, finished, verified position and rotation error, live."""
     n = jp.shape[0]
@@ -316,7 +350,7 @@ def _solve(
                 info[t, 0] = 1.0
                 break
         if info[t, 0] > 0 or par[7] > 0 or info[t, 7] == 0:
-            _wrap(q_out[t], ref[t], has_ref, lim, w)
+            _wrap(q_out[t], ref[t], has_ref, lim, w, par[9])
             for i in range(n):
                 q_out[t, i] = min(max(w[i], lim[0, i]), lim[1, i])
             ep, er = _residual(mats, jp, q_out, t, T, t, W, F, O, Wa, e, J, False)

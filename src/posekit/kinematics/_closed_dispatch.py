@@ -4,7 +4,8 @@
 for a single pose (no numpy call per field), and their compiled loop for a batch when the
 compiled extra is in use (``posekit._fast.kernel("closed_form", size)``; a large batch in
 parts on the idle cores, each part the same loop); it returns None where the numpy batch
-kernel (the reference) must serve.
+kernel (the reference) must serve. Angles within ``LIMIT_TOL`` outside a limit are set onto
+it afterwards (:func:`snap_to_limits`, as the numpy paths do).
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ import numpy as np
 
 from posekit._fast import kernel
 from posekit.kinematics import _closed_form as cf
+from posekit.kinematics._chain_limits import snap_to_limits
 from posekit.kinematics.results import LIMIT_TOL, ClosedFormIKResult, unbatch
 
 __all__ = ["limits", "solve"]
@@ -61,6 +63,7 @@ def _one(
                singw, condw)  # fmt: skip
     reach, code, dist, sing_s, sing_e, cond_s, cond_e = out
     fl, bo = np.array(q + condw), np.array(valid + within + singw)  # two arrays, views of them
+    snap_to_limits(fl[:48].reshape(8, 6), qlim)
     f, b = np.float64, np.bool_
     return result.of(
         q=fl[:48].reshape(8, 6), valid=bo[:8], within_limits=bo[8:16], reachable=b(reach),
@@ -95,6 +98,7 @@ def _batch(
         part(0, n)
     else:
         split(n, part, PART)
+    snap_to_limits(q.reshape(n, 8, 6), qlim)
     u = unbatch
 
     def v(x: np.ndarray) -> Any:

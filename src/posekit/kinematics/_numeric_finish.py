@@ -12,6 +12,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from posekit.kinematics._chain_limits import LIMIT_TOL, wrap_to_limits
 from posekit.kinematics._numeric_residual import _residual
 from posekit.kinematics.results import _REASON, NumericIKResult, unbatch
 
@@ -61,7 +62,8 @@ def _finish(
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
     """``q (N, n)`` wrapped into the limits nearest ``ref`` and clipped, moved toward
     ``q_ref`` (:func:`_toward`) if given; returns it and its verified errors ``ep, er``."""
-    q = np.clip(robot.wrap(q, ref=ref), robot.qlim[0], robot.qlim[1])
+    q = wrap_to_limits(q, robot.qlim, robot.revolute, ref, LIMIT_TOL)  # as the compiled finish
+    q = np.clip(q, robot.qlim[0], robot.qlim[1])
     if q_ref is not None:
         return _toward_verified(robot, T, q, q_ref, degrees, shape, W, tol)
     _, _, ep, er = _residual(robot, q, T, W)  # verify what is returned

@@ -1,21 +1,21 @@
-"""Numeric IK: the damped Levenberg-Marquardt attempt (numpy batch and one target).
+"""Numeric IK: the damped Levenberg-Marquardt attempt (numpy; one target is a batch of one).
 
 Each step solves ``(J^T W^2 J + lambda' I) dq = J^T W^2 e`` with the ``base_aligned``
 Jacobian (Levenberg 1944, Marquardt 1963); ``lambda' = lambda + 0.3 E``, ``E = |W e|^2 / 2``
 (after Sugihara 2011), ``lambda`` shrinking after a successful step and growing after a failed
 one, per candidate. A converged attempt is wrapped by 2 pi into the limits (nearest ``ref``)
-and succeeds only if it then lies inside them. :mod:`posekit._fast._chain` compiles the same
-rules (``_attempt`` there).
+and clipped into them, and succeeds only if it then still meets ``tol`` (:func:`_accepted`).
+:mod:`posekit._fast._chain` compiles the same rules (``_attempt`` there).
 """
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
+from posekit.kinematics._chain_limits import LIMIT_TOL, wrap_to_limits
 from posekit.kinematics._numeric_residual import _residual
-from posekit.kinematics._numeric_seeds import restart_key, restart_q
 
 if TYPE_CHECKING:
     from posekit.kinematics.chain import Robot
@@ -24,6 +24,7 @@ _LAMBDA0 = 1e-6  # initial damping added to E (m^2, rad^2; a Puma's J^T J is ~0.
 _LAMBDA_MAX = 1e6  # damping beyond this means a local minimum: restart
 _LAMBDA_MIN = 1e-12
 _W_E = 0.3  # weight of E in the damping (measured: fewest steps on the Puma)
+_POLISH = 3  # steps at most with the clipped joints at their limits (_accepted)
 
 
 def _attempt(
@@ -33,11 +34,11 @@ def _attempt(
     """At most ``max_iter`` LM steps for candidates ``q (M, n)`` aiming at targets ``tid``,
     ``rix (M,)`` their restart numbers (0: ``q0``).
 
-    A candidate stops when it converges (then wrapped into the limits nearest ``ref[tid]``;
-    ``ok`` if that is legal), when its damping blows up, or when a sibling candidate of the
-    same target with a lower restart number has succeeded (a sequential solver, trying the
-    restarts in turn, would never have run it). Returns ``q``, ``ok (M,)``, squared error,
-    steps taken.
+    A candidate stops when it converges (then :func:`_accepted`: wrapped into the limits
+    nearest ``ref[tid]`` and clipped, ``ok`` if still within ``tol``), when its damping blows
+    up, or when a sibling candidate of the same target with a lower restart number has
+    succeeded (a sequential solver, trying the restarts in turn, would never have run it).
+    Returns ``q``, ``ok (M,)``, squared error, steps taken (polishing at a limit included).
     """
     q = q.copy()
     e, J, ep, er = _residual(robot, q, T[tid], W)
@@ -51,10 +52,11 @@ def _attempt(
         conv = (ep[idx] <= tol) & (er[idx] <= tol)
         c_idx = idx[conv]
         if c_idx.size:
-            w = robot.wrap(q[c_idx], ref=None if ref is None else ref[tid[c_idx]])
-            legal = robot.within_limits(w)
+            c, legal, polish = _accepted(robot, q[c_idx], None if ref is None else ref[tid[c_idx]],
+                                         T[tid[c_idx]], W, tol)  # fmt: skip
+            steps[c_idx] += polish
             good = c_idx[legal]
-            q[good], ok[good] = w[legal], True
+            q[good], ok[good] = c[legal], True
             np.minimum.at(won_at, tid[good], rix[good])
         idx = idx[~conv & (lam[idx] <= _LAMBDA_MAX) & (rix[idx] < won_at[tid[idx]])]
         if not idx.size or it == max_iter:
@@ -74,44 +76,35 @@ def _attempt(
     return q, ok, ep * ep + er * er, steps
 
 
-def _solve_one(
-    robot: Robot, T: np.ndarray, q0: np.ndarray, tol: float, max_iter: int, restarts: int,
-    rng: Any, ref: np.ndarray | None, W: np.ndarray, first: int = 0,
+def _accepted(
+    robot: Robot, q: np.ndarray, ref: np.ndarray | None, T: np.ndarray, W: np.ndarray,
+    tol: float,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
-    """The batch solver's rules for ONE target: the same steps, damping, acceptance and limit
-    rules, restarts one at a time (a single start usually suffices: no parallel siblings to
-    pay for); one configuration runs the chain's plain-float kernel. Restart ``r`` starts
-    from ``restart_q(robot, key, first, r)`` (target index ``first``), the key made from ``rng`` at the
-    first restart (entropy costs ~20 us)."""
-    key: np.uint64 | None = None
-    T1, t1 = T[None], np.array([first], dtype=np.int64)  # t1: the global target index
-    q = q0
-    e, J, ep, er = (v[0] for v in _residual(robot, q[None], T1, W))
-    best, best_err = q, np.inf
-    lam, att, steps, starts = _LAMBDA0, 0, 0, 0
+    """Converged ``q (M, n)``: wrapped by 2 pi into the limits (``LIMIT_TOL``) nearest ``ref``
+    and clipped into them; returns it, whether it meets ``tol`` and the polishing steps taken.
+
+    Where the clip moved a joint (a solution at a limit converges up to ~1e-9 rad past it,
+    the other joints compensating), the clipped joints stay at their limits while at most
+    ``_POLISH`` damped steps (``lambda0``) move the others, each verified by FK: the solution
+    at the limit is accepted instead of costing a restart; one far outside fails."""
+    w = wrap_to_limits(q, robot.qlim, robot.revolute, ref, LIMIT_TOL)
+    c = np.clip(w, robot.qlim[0], robot.qlim[1])
+    free = c == w
+    ok = np.all(free, axis=-1)
+    steps = np.zeros(len(q), dtype=np.int64)
+    m = np.flatnonzero(~ok)
     eye = np.eye(robot.n)
-    while True:
-        if ep <= tol and er <= tol:
-            w = robot.wrap(q, ref=ref)
-            if robot.within_limits(w):
-                return w[None], np.array([steps]), np.array([starts])
-            att = max_iter  # a solution outside the limits: restart
-        if att >= max_iter or lam > _LAMBDA_MAX:
-            if ep * ep + er * er < best_err:
-                best, best_err = q, ep * ep + er * er
-            if starts >= restarts:
-                return best[None], np.array([steps]), np.array([starts])
-            key = restart_key(rng) if key is None else key
-            lam, att, starts = _LAMBDA0, 0, starts + 1
-            q = restart_q(robot, key, t1, np.array([starts]))[0]
-            e, J, ep, er = (v[0] for v in _residual(robot, q[None], T1, W))
-            continue
-        E2 = float(e @ e)
-        A = J.T @ J + (lam + _W_E * 0.5 * E2) * eye
-        q_new = q + np.linalg.solve(A, J.T @ e)
-        e_n, J_n, ep_n, er_n = (v[0] for v in _residual(robot, q_new[None], T1, W))
-        if float(e_n @ e_n) < E2:
-            q, e, J, ep, er, lam = q_new, e_n, J_n, ep_n, er_n, max(lam * 0.1, _LAMBDA_MIN)
-        else:
-            lam *= 10.0
-        steps, att = steps + 1, att + 1
+    for it in range(_POLISH + 1):
+        if not m.size:
+            break
+        e, J, ep, er = _residual(robot, c[m], T[m], W)
+        good = (ep <= tol) & (er <= tol)
+        ok[m[good]] = True
+        m, e, J = m[~good], e[~good], J[~good] * free[m[~good], None, :]
+        if it == _POLISH or not m.size:
+            break
+        Jt = np.swapaxes(J, -1, -2)
+        step = np.linalg.solve(Jt @ J + _LAMBDA0 * eye, Jt @ e[..., None])[..., 0]
+        c[m] = np.clip(c[m] + step, robot.qlim[0], robot.qlim[1])
+        steps[m] += 1
+    return c, ok, steps

@@ -14,8 +14,12 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from posekit._array import blocked
 from posekit.errors import InputError
+from posekit.kinematics import _chain_jacobian as jac
+from posekit.kinematics._chain_fk import forward, pack
 from posekit.ops import so3
+from posekit.ops.so3 import _rotvec_from_matrix_block  # the batch log, never compiled
 
 if TYPE_CHECKING:
     from posekit.kinematics.chain import Robot
@@ -55,11 +59,19 @@ def _residual(
     robot: Robot, q: np.ndarray, T: np.ndarray, W: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Weighted residual ``W e (M, 6)``, weighted Jacobian ``(M, 6, n)``, and the masked
-    position and rotation errors ``(M,)`` (m, rad) of ``q (M, n)`` against ``T (M, 4, 4)``."""
-    X, J = robot.pose_and_jacobian(q, frame="base_aligned")
+    position and rotation errors ``(M,)`` (m, rad) of ``q (M, n)`` against ``T (M, 4, 4)``.
+
+    Always the numpy array kernels (the FK on arrays, the batch logarithm), for any ``M``:
+    each row's bits are then its own, whatever else is in the batch (one target, a batch of
+    one, a row of a batch, a round of many candidates): the plain-float FK of one row, the
+    one-matrix logarithm and the compiled kernels (loaded mid-solve by a large round) each
+    round differently."""
+    _, axes, F = forward(robot.joints, robot._base_frame, robot._tool_terms, q)
+    X = pack(F, q.shape[:-1])
+    J = jac.jacobian(robot._revolute, axes, F, "base_aligned", q.shape[:-1])
     e = np.empty((len(q), 6))
     R_err = T[:, :3, :3] @ np.swapaxes(X[:, :3, :3], -1, -2)  # R_T R^T
-    e[:, :3] = so3.log(R_err[0] if len(q) == 1 else R_err)  # one: the ops plain-float path
+    e[:, :3] = so3.nan_where_not_finite(R_err, blocked(_rotvec_from_matrix_block, R_err, 2, (3,)))
     e[:, 3:] = T[:, :3, 3] - X[:, :3, 3]
     used = e * (W > 0)
     ep = np.hypot(np.hypot(used[:, 3], used[:, 4]), used[:, 5])  # no overflow for huge p

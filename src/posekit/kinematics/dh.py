@@ -26,7 +26,7 @@ import numpy as np
 
 from posekit.errors import InputError
 from posekit.kinematics.chain import Robot
-from posekit.kinematics.joints import Joint, limit_pair
+from posekit.kinematics.joints import Joint, checked_limits, limit_pair
 
 __all__ = ["CONVENTIONS", "DHLink", "DHRobot"]
 
@@ -90,11 +90,7 @@ class DHLink:
         set_(self, "offset", float(self.offset) * kq)
         if self.qlim is not None:
             lo, hi = (v * kq for v in limit_pair(self.qlim, "DHLink.qlim"))
-            if not lo <= hi:
-                raise InputError(
-                    f"expected qlim as (low, high) with low <= high, got {self.qlim!r}"
-                )
-            set_(self, "qlim", (lo, hi))
+            set_(self, "qlim", checked_limits(lo, hi, "DHLink.qlim"))
         set_(self, "degrees", False)
 
 

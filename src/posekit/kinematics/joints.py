@@ -27,7 +27,10 @@ from posekit._array import as_array
 from posekit.errors import InputError
 from posekit.ops import so3
 
-__all__ = ["KINDS", "Joint", "apply_constant", "apply_motion", "constant_terms", "limit_pair"]
+__all__ = [
+    "KINDS", "Joint", "apply_constant", "apply_motion", "checked_limits", "constant_terms",
+    "limit_pair",
+]  # fmt: skip
 
 #: The joint kinds of a chain.
 KINDS = ("revolute", "prismatic", "fixed")
@@ -68,6 +71,19 @@ def limit_pair(qlim: Any, name: str) -> tuple[float, float]:
         raise InputError(f"expected {name} as (low, high), two numbers, got {qlim!r}") from None
 
 
+def checked_limits(lo: float, hi: float, what: str) -> tuple[float, float] | None:
+    """Joint limits ``(lo, hi)`` as a chain keeps them: ``-inf`` / ``inf`` mean no limit on
+    that side, both at once is ``None`` (unbounded, as ``qlim=None``); ``InputError`` naming
+    ``what`` for NaN, ``lo > hi`` and a bound of ``inf`` below or ``-inf`` above (no joint
+    value lies within those: they were accepted, and IK then answered inf)."""
+    if math.isnan(lo) or math.isnan(hi) or not lo <= hi or lo == math.inf or hi == -math.inf:
+        raise InputError(
+            f"expected {what} as (low, high) with low <= high, low < inf and high > -inf "
+            f"(-inf / inf: no limit on that side), got ({lo!r}, {hi!r})"
+        )
+    return None if (lo, hi) == (-math.inf, math.inf) else (lo, hi)
+
+
 def _axis(axis: Any, name: str) -> np.ndarray:
     u = as_array(axis, (3,), f"joint {name!r} axis")
     big = float(np.max(np.abs(u))) if u.ndim == 1 else math.nan
@@ -94,7 +110,9 @@ class Joint:
     name : str
         Joint name; ``child``: the name of the link frame after ``post``.
     qlim : (low, high), optional
-        Limits of ``q`` (rad or m); ``None`` or infinite bounds mean unbounded.
+        Limits of ``q`` (rad or m); ``None`` means unbounded, ``-inf`` / ``inf`` no limit on
+        that side (``(-inf, inf)`` is stored as ``None``); ``low = inf`` or ``high = -inf``
+        is refused.
     offset : float
         Constant added to ``q`` before the motion (``theta = q + offset``).
     """
@@ -122,11 +140,7 @@ class Joint:
         set_(self, "offset", float(self.offset))
         if self.qlim is not None:
             lo, hi = limit_pair(self.qlim, f"joint {self.name!r} qlim")
-            if math.isnan(lo) or math.isnan(hi) or not lo <= hi:
-                raise InputError(
-                    f"expected qlim as (low, high) with low <= high, got {self.qlim!r}"
-                )
-            set_(self, "qlim", (lo, hi))
+            set_(self, "qlim", checked_limits(lo, hi, f"joint {self.name!r} qlim"))
         set_(self, "terms", (constant_terms(self.pre), constant_terms(self.post)))
         u = [float(v) for v in self.axis]
         nz = [k for k in range(3) if u[k] != 0.0]

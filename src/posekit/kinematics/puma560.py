@@ -61,6 +61,7 @@ from typing import Any
 import numpy as np
 
 from posekit.kinematics import _closed_form
+from posekit.kinematics._chain_limits import snap_to_limits
 from posekit.kinematics._closed_dispatch import limits, solve
 from posekit.kinematics._numeric_residual import mask_weights
 from posekit.kinematics.chain import wrap_to_limits
@@ -237,6 +238,7 @@ class Puma560(DHRobot):
             inside = (q >= self.qlim[0] - LIMIT_TOL) & (q <= self.qlim[1] + LIMIT_TOL)
             within = reachable[..., None, None] & np.all(inside, axis=-1)
             q[~reachable] = np.nan
+            q = snap_to_limits(q, self.qlim)
             return q.reshape((*shape[:-2], 8, 6)), within.reshape((*shape[:-2], 8))
         q = np.empty((*shape, 6))
         within = np.broadcast_to(reachable[..., None, None], shape)
@@ -248,6 +250,7 @@ class Puma560(DHRobot):
             within = within & (t >= lo - LIMIT_TOL) & (t <= hi + LIMIT_TOL)
             q[..., j] = t
         q[~reachable] = np.nan
+        snap_to_limits(q, self.qlim)
         return q.reshape((*shape[:-2], 8, 6)), within.reshape((*shape[:-2], 8))
 
     def _arm(self, T: np.ndarray) -> dict[str, np.ndarray]:

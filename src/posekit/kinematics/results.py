@@ -17,7 +17,7 @@ from posekit._array import as_array
 from posekit._fast import kernel
 from posekit._record import ArrayRecord
 from posekit.errors import InputError
-from posekit.kinematics import _nearest
+from posekit.kinematics import _chain_limits, _nearest
 
 __all__ = [
     "BRANCHES",
@@ -31,8 +31,9 @@ __all__ = [
     "unbatch",
 ]  # fmt: skip
 
-#: Angle tolerance (rad) of the joint-limit tests of the closed forms.
-LIMIT_TOL = 1e-12
+#: Angle tolerance (rad) of the joint-limit tests of the closed forms: the one constant of
+#: every IK in posekit.kinematics (numeric IK's acceptance too), kept in ``_chain_limits``.
+LIMIT_TOL = _chain_limits.LIMIT_TOL
 _TWO_PI = 2.0 * math.pi
 _S = np.array([0, 0, 0, 0, 1, 1, 1, 1])
 _E = np.array([0, 0, 1, 1, 0, 0, 1, 1])
@@ -185,6 +186,7 @@ class ClosedFormIKResult(ArrayRecord):
         ref = reference(q_ref, degrees)
         shape = broadcast_shapes(self.valid.shape[:-1], ref.shape[:-1], "this result", "q_ref")
         q, found = _nearest_compiled(self, ref, shape) or _nearest_numpy(self, ref, shape)
+        q = _chain_limits.snap_to_limits(np.array(q), self.qlim)  # a candidate's 2 pi turn
         return (np.degrees(q) if degrees else q), unbatch(np.asarray(found))
 
 

@@ -39,10 +39,12 @@ import numpy as np
 
 from posekit.errors import InputError
 from posekit.kinematics import _closed_form
+from posekit.kinematics._chain_limits import snap_to_limits
 from posekit.kinematics._closed_dispatch import limits, solve
 from posekit.kinematics.chain import wrap_to_limits
 from posekit.kinematics.dh import DHRobot
 from posekit.kinematics.results import (
+    LIMIT_TOL,
     ClosedFormIKResult,
     URIKResult,
     broadcast_shapes,
@@ -58,7 +60,6 @@ __all__ = ["UR"]
 REACH_TOL = 1e-13
 #: |sin theta5| at or below which the wrist is singular (theta6 free).
 WRIST_TOL = 1e-13
-LIMIT_TOL = 1e-12
 _TWO_PI = 2.0 * math.pi
 _HALF_PI = 0.5 * math.pi
 
@@ -252,6 +253,7 @@ class UR(DHRobot):
             q[..., j] = t
         v8 = valid.reshape((*lead, 8))
         q[~v8] = np.nan
+        snap_to_limits(q, self.qlim)
         reachable = np.any(v8, axis=-1)
         reason = np.full(lead, "", dtype="<U24")
         reason[reachable & ~np.any(within, axis=-1)] = "no_branch_within_limits"

@@ -78,7 +78,8 @@ def _floats(el: _Element, key: str, default: str, count: int = 3) -> list[float]
     except ValueError:
         vals = []
     if len(vals) != count or not all(math.isfinite(v) for v in vals):
-        raise InputError(f'expected {key}="{count} finite numbers" in {el.where()}, got {raw!r}')
+        what = "a finite number" if count == 1 else f"{count} finite numbers"
+        raise InputError(f'expected {key}="{what}" in {el.where()}, got {raw!r}')
     return vals
 
 
@@ -125,7 +126,7 @@ def _joint(el: _Element, links: set[str]) -> tuple[str, str, Joint]:
     lim = el.find("limit")
     if kind in ("revolute", "prismatic") and lim is not None:
         lo, hi = (_floats(lim, k, "0", 1)[0] for k in ("lower", "upper"))
-        if not lo <= hi:
+        if not lo <= hi:  # (both finite: _floats)
             raise InputError(f"expected lower <= upper in {lim.where()}, got {lo} > {hi}")
         qlim = (lo, hi)
     joint = Joint(
