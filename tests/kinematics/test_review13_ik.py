@@ -229,3 +229,22 @@ def test_closed_form_within_limits_means_within_the_limits(make, path):
             assert np.all(robot.within_limits(sol.q[w]))
             q, found = sol.nearest(robot.qlim.mean(axis=0))
             assert np.all(robot.within_limits(np.asarray(q)[np.asarray(found)]))
+
+
+@pytest.mark.parametrize("path", PATHS)
+def test_restarts_of_joints_with_huge_finite_limits_stay_where_angles_are_exact(path):
+    """Limits of +-1e8 rad (a URDF's 'practically unlimited'): the restarts were drawn from
+    the whole box, at angles ~1e8 rad that keep only ~1e-8 rad, and never met tol = 1e-10
+    (Puma geometry: 1.7 restarts per target, 2 of 60 failed). The box is cut to +-TURN_LIMIT."""
+    p = pk.puma560()
+    links = [DHLink(k.alpha, k.a, k.d, offset=k.offset, qlim=(-1e8, 1e8)) for k in p.links]
+    robot = DHRobot(links)
+    box = robot._sample_box()
+    assert np.all(box[0] == -_chain_limits.TURN_LIMIT) and np.all(box[1] == 2**13)
+    q = robot.random_q(0, 1000)
+    assert np.all(np.abs(q) <= _chain_limits.TURN_LIMIT)
+    X = robot.fk_matrix(np.random.default_rng(0).uniform(-3, 3, (60, 6)))
+    sol = on_path(path, lambda: robot.ik_numeric(X, q0=np.full(6, 2.5), rng=0, tol=1e-10))
+    assert np.all(sol.success) and sol.restarts.mean() < 0.5
+    # ordinary limits keep their box (the Puma's joint 6 spans 9.3 rad > 2 pi)
+    np.testing.assert_array_equal(p._sample_box()[0], p.qlim[0])

@@ -90,7 +90,8 @@ def sample_box(revolute: np.ndarray, qlim: np.ndarray) -> np.ndarray:
     joints ``revolute (n,)`` bool with limits ``qlim (2, n)``: the limits; unbounded revolute
     joints ``[-pi, pi]``, unbounded prismatic ones ``[-PRISMATIC_BOX, PRISMATIC_BOX]`` (also
     limits so wide that their width overflows, such as pinocchio's +-1.8e308 "no limit"); a
-    joint bounded on one side only takes that width from its bound."""
+    joint bounded on one side only takes that width from its bound; revolute limits reaching
+    beyond ``+-TURN_LIMIT`` are cut to it where a whole turn remains."""
     box = np.where(revolute, math.pi, PRISMATIC_BOX)
     has_lo, has_hi = np.isfinite(qlim[0]), np.isfinite(qlim[1])
     with np.errstate(over="ignore"):
@@ -100,4 +101,10 @@ def sample_box(revolute: np.ndarray, qlim: np.ndarray) -> np.ndarray:
     # zero wide, or outside the limit, where the bound lay outside that box)
     lo = np.where(has_lo, qlim[0], np.where(has_hi, qlim[1] - 2.0 * box, -box))
     hi = np.where(has_hi, qlim[1], np.where(has_lo, qlim[0] + 2.0 * box, box))
+    # revolute limits far beyond +-TURN_LIMIT (+-1e8 rad): the box within +-TURN_LIMIT, where
+    # it still holds a whole turn (every pose); at 1e8 rad an angle keeps only ~1e-8 rad, so
+    # restarts drawn there never met tol = 1e-10 (Puma: 1.7 restarts per target, 3 % failed)
+    a, b = np.maximum(lo, -TURN_LIMIT), np.minimum(hi, TURN_LIMIT)
+    cut = revolute & (b - a >= 2.0 * math.pi) & ((a > lo) | (b < hi))
+    lo, hi = np.where(cut, a, lo), np.where(cut, b, hi)
     return np.array([lo, hi - lo])

@@ -168,7 +168,8 @@ class Robot:
         ``[-pi, pi]``, unbounded prismatic ones in ``[-PRISMATIC_BOX, PRISMATIC_BOX]`` (so are
         limits whose width overflows, e.g. +-1.8e308); a joint
         bounded on one side only takes that width from its bound (one turn ``[lo, lo + 2π]``
-        or ``[hi − 2π, hi]`` for a revolute one: every pose it can reach, once)."""
+        or ``[hi − 2π, hi]`` for a revolute one: every pose it can reach, once); revolute
+        limits beyond +-TURN_LIMIT (4096 rad) are cut to it where a whole turn remains."""
         shape = batch_shape(size)  # an int (numpy's too) or a tuple of ints
         if any(k < 0 for k in shape):  # numpy's "negative dimensions are not allowed"
             raise InputError(f"expected a batch shape of sizes >= 0, got {size!r}")
