@@ -248,3 +248,27 @@ def test_restarts_of_joints_with_huge_finite_limits_stay_where_angles_are_exact(
     assert np.all(sol.success) and sol.restarts.mean() < 0.5
     # ordinary limits keep their box (the Puma's joint 6 spans 9.3 rad > 2 pi)
     np.testing.assert_array_equal(p._sample_box()[0], p.qlim[0])
+
+
+def test_the_compiled_2pi_rule_is_the_numpy_rule_bit_for_bit():
+    """Seeded: angles up to 1e20, references up to 1e300, limits infinite, one-sided,
+    +-1.8e308, +-1e8, narrow and a point; with and without LIMIT_TOL."""
+    rng = np.random.default_rng(0)
+    choices = [(-INF, INF), (0.0, INF), (-INF, 1.0), (-1.8e308, 1.8e308), (-np.pi, np.pi),
+               (-1.0, 2.0), (-5.0, 8.0), (-1e8, 1e8), (3.0, 3.0)]  # fmt: skip
+    for _ in range(1500):
+        lims = np.array([choices[i] for i in rng.integers(0, len(choices), 4)]).T
+        rev = rng.random(4) < 0.8
+        q = rng.uniform(-1, 1, 4) * np.where(
+            rng.random(4) < 0.5, 7.0, 10.0 ** rng.uniform(-1, 20, 4)
+        )
+        ref = rng.uniform(-1, 1, 4) * np.where(
+            rng.random(4) < 0.5, 10.0, 10.0 ** rng.uniform(0, 300, 4)
+        )
+        has_ref = bool(rng.random() < 0.6)
+        tol = _chain_limits.LIMIT_TOL if rng.random() < 0.5 else 0.0
+        want = wrap_to_limits(q, lims, rev, ref if has_ref else None, tol)
+        got = np.empty(4)
+        inside = _chain._wrap(q, ref, has_ref, np.vstack([lims, rev.astype(float)]), got, tol)
+        np.testing.assert_array_equal(got, want)
+        assert inside == bool(np.all((want >= lims[0] - tol) & (want <= lims[1] + tol)))

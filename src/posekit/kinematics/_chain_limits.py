@@ -55,10 +55,11 @@ def wrap_to_limits(
     with np.errstate(invalid="ignore", over="ignore"):
         inside = (q >= qlim[0] - tol) & (q <= qlim[1] + tol)
         stays = inside & (np.abs(r - q) <= math.pi)  # k = 0, exactly: q itself
-        big = (np.abs(q) > TURN_LIMIT) & ~stays
+        big = (np.abs(q) > TURN_LIMIT) & ~stays & np.isfinite(q)
         x = q
         if np.any(big):  # 1e20 + 2 pi k is no representative of 1e20 (before: 0.0)
-            x = np.where(big, np.arctan2(np.sin(q), np.cos(q)), q)
+            x = np.array(q, dtype=np.float64)  # libm's atan2 (numpy's may be SVML's), as compiled
+            x[big] = [math.atan2(math.sin(v), math.cos(v)) for v in x[big].tolist()]
         k = np.round((r - x) / _TWO_PI)
         # a reference turns beyond the limits: the nearest legal turn at once, never through
         # q + 2π k far out (at |ref| ~ 1e15 that sum keeps no digits of q)
