@@ -272,3 +272,31 @@ def test_the_compiled_2pi_rule_is_the_numpy_rule_bit_for_bit():
         inside = _chain._wrap(q, ref, has_ref, np.vstack([lims, rev.astype(float)]), got, tol)
         np.testing.assert_array_equal(got, want)
         assert inside == bool(np.all((want >= lims[0] - tol) & (want <= lims[1] + tol)))
+
+
+def _ur_free():
+    """A UR5 from a DH table without limits (UR accepts it): every joint unbounded."""
+    return ur.UR([DHLink(k.alpha, k.a, k.d) for k in pk.robots.ur5().links], name="ur5-free")
+
+
+@pytest.mark.parametrize("far", [1e300, -1e300, 1e9, 100.0])
+@pytest.mark.parametrize("make", [_ur_free, pk.puma560], ids=["ur5-free", "puma"])
+def test_closed_form_with_a_far_reference_agrees_on_every_path(make, far):
+    """A UR without limits and a q_ref crashed the one-pose path (OverflowError: math.floor of
+    inf); the compiled loop's round() of 1.6e299 turns (q_ref = 1e300) overflowed int64 and
+    took the turn at the other end of the limits (the Puma's slots differed from numpy's).
+    Now: the limits cut to +-TURN_LIMIT, the turn count bounded before rounding."""
+    robot = make()
+    X = robot.fk_matrix(np.array([0.3, -1.0, 1.2, 0.4, 0.5, 0.6]))
+    ref = np.full(6, far)
+    one = robot.ik(X, q_ref=ref)
+    small = on_path("numpy", lambda: robot.ik(np.repeat(X[None], 3, 0), q_ref=ref))
+    big = on_path("compiled", lambda: robot.ik(np.repeat(X[None], 300, 0), q_ref=ref))
+    v = np.asarray(one.valid)
+    assert v.any()
+    np.testing.assert_array_equal(small.q[0], one.q)
+    np.testing.assert_array_equal(big.q[0], one.q)
+    np.testing.assert_allclose(robot.fk_matrix(one.q[v]), np.broadcast_to(X, (v.sum(), 4, 4)),
+                               atol=5e-12)  # fmt: skip
+    assert np.all(np.abs(one.q[v]) <= _chain_limits.TURN_LIMIT)
+    assert np.all(np.asarray(one.within_limits) == v) or make is pk.puma560

@@ -17,7 +17,7 @@ import numpy as np
 
 from posekit._fast import kernel
 from posekit.kinematics import _closed_form as cf
-from posekit.kinematics._chain_limits import snap_to_limits
+from posekit.kinematics._chain_limits import TURN_LIMIT, snap_to_limits
 from posekit.kinematics.results import LIMIT_TOL, ClosedFormIKResult, unbatch
 
 __all__ = ["limits", "solve"]
@@ -29,9 +29,12 @@ PART = 2048
 
 
 def limits(qlim: np.ndarray) -> tuple[np.ndarray, ...]:
-    """The joint limits as the formulas take them: widened by ``LIMIT_TOL``, and those cut to
-    [-pi, pi] (``lo, hi, flo, fhi``, contiguous)."""
-    lo, hi = np.ascontiguousarray(qlim[0] - LIMIT_TOL), np.ascontiguousarray(qlim[1] + LIMIT_TOL)
+    """The joint limits as the formulas take them: widened by ``LIMIT_TOL`` and cut to
+    ``+-TURN_LIMIT`` (the 2 pi rule's box: an unbounded joint, a DH table without limits, is
+    legal there; its inf crashed the one-pose wrap with a ``q_ref``, OverflowError), and those
+    cut to [-pi, pi] (``lo, hi, flo, fhi``, contiguous)."""
+    lo = np.ascontiguousarray(np.maximum(qlim[0] - LIMIT_TOL, -TURN_LIMIT))
+    hi = np.ascontiguousarray(np.minimum(qlim[1] + LIMIT_TOL, TURN_LIMIT))
     return lo, hi, np.maximum(lo, -np.pi), np.minimum(hi, np.pi)
 
 

@@ -42,7 +42,8 @@ _TINY, _HUGE = 1e-200, 1e200
 def wrap(t: float, lo: float, hi: float, r: float, has_ref: bool) -> float:
     """One angle as ``puma560._assemble`` / ``ur._result`` wrap it: the principal value, then
     :func:`posekit.kinematics.chain.wrap_to_limits` (finite limits ``lo``, ``hi`` already
-    widened by the limit tolerance, reference ``r`` if ``has_ref``). ``t`` finite."""
+    widened by the limit tolerance and cut to +-TURN_LIMIT, ``_closed_dispatch.limits``,
+    reference ``r`` if ``has_ref``). ``t`` finite."""
     if not -_PI <= t <= _PI:  # |t / 2 pi| <= 1/2 rounds (half to even) to 0: nothing to do
         t = t - _TWO_PI * round(t / _TWO_PI)
     if not has_ref:
@@ -50,7 +51,10 @@ def wrap(t: float, lo: float, hi: float, r: float, has_ref: bool) -> float:
             return t + 0.0
         c = t  # the reference is t itself: t + 2 pi round(0) (the same value here)
     else:
-        k = float(round((r - t) / _TWO_PI))
+        # the turns to r, bounded first: round() makes an int (int64 compiled, where 1.6e299
+        # turns, q_ref = 1e300, overflowed to the other side of the limits); any count beyond
+        # the legal ones (|k| <= ~652 within +-TURN_LIMIT) is cut to them below anyway
+        k = float(round(max(min((r - t) / _TWO_PI, 1e15), -1e15)))
         k_hi, k_lo = float(math.floor((hi - t) / _TWO_PI)), float(math.ceil((lo - t) / _TWO_PI))
         if k > k_hi + 1:  # a reference turns beyond the limits: the nearest legal turn at
             k = k_hi  # once, never through t + 2π k far out (no digits of t kept there)
