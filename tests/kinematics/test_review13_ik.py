@@ -300,3 +300,24 @@ def test_closed_form_with_a_far_reference_agrees_on_every_path(make, far):
                                atol=5e-12)  # fmt: skip
     assert np.all(np.abs(one.q[v]) <= _chain_limits.TURN_LIMIT)
     assert np.all(np.asarray(one.within_limits) == v) or make is pk.puma560
+
+
+@pytest.mark.parametrize("path", PATHS)
+def test_redundant_arms_with_narrow_limits_find_the_self_motion_inside(path):
+    """A redundant arm converges anywhere on its self-motion, often outside the limits: that
+    attempt was refused and restarted. TIAGo's 11-joint chain (example-robot-data): 93.5 % of
+    200 reachable targets solved, 11 restarts each on average; PR2's 9-joint arm 94 %, 12.5.
+    Now the clipped joints are held while the others keep converging (each step at least
+    halving the error): >= 99 %, a few restarts."""
+    from .peers import ERD
+
+    for file, tip, n in [("tiago_description/robots/tiago.urdf", "hand_middle_flex_1_link", 11),
+                         ("pr2_description/urdf/pr2.urdf", "l_gripper_l_finger_link", 9)]:  # fmt: skip
+        robot = Robot.from_urdf(ERD / file, tip=tip)
+        assert robot.n == n
+        X = robot.fk_matrix(robot.random_q(np.random.default_rng(0), 200))
+        sol = on_path(path, lambda r=robot, X=X: r.ik_numeric(X, rng=0, tol=1e-9))
+        assert sol.success.mean() >= 0.99 and sol.restarts.mean() < 6, (file, sol.success.mean())
+        assert np.all(robot.within_limits(sol.q[sol.success]))
+        err = np.abs(robot.fk_matrix(sol.q[sol.success]) - X[sol.success]).max()
+        assert err < 1e-8

@@ -260,14 +260,17 @@ def _attempt(
                 q_new[0, i] = c
             if not moved:
                 return True, ep * ep + er * er, steps
-            for it in range(int(consts[10]) + 1):  # numpy's _accepted, step by step
+            last = np.inf
+            for it in range(max_iter + 1):  # numpy's _accepted, step by step
                 ep_c, er_c = _residual(mats, jp, q_new, 0, T, t, W, F, O, Wa, e_n, J, True)
                 if ep_c <= tol and er_c <= tol:  # at a limit: no restart needed
                     for i in range(n):
                         q_out[i] = q_new[0, i]
                     return True, ep_c * ep_c + er_c * er_c, steps
-                if it == int(consts[10]):
+                err_c = ep_c * ep_c + er_c * er_c
+                if it == max_iter or not err_c < consts[10] * last:  # no longer converging
                     break
+                last = err_c
                 for k in range(6):  # the clipped joints stay at their limits
                     for i in range(n):
                         if pin[i]:
@@ -324,7 +327,7 @@ def _solve(
     the last round.
 
     ``par``: ``lambda0, lambda_max, lambda_min, w_E, tol, max_iter, has_ref, last, restarts,
-    limit_tol, polish steps``.
+    limit_tol, polish rate``.
     ``info (N, 8)`` per target, in and out: solved, steps, attempts made (all calls), best
     squared error, finished, verified position and rotation error, live."""
     n = jp.shape[0]

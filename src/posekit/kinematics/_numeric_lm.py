@@ -24,7 +24,7 @@ _LAMBDA0 = 1e-6  # initial damping added to E (m^2, rad^2; a Puma's J^T J is ~0.
 _LAMBDA_MAX = 1e6  # damping beyond this means a local minimum: restart
 _LAMBDA_MIN = 1e-12
 _W_E = 0.3  # weight of E in the damping (measured: fewest steps on the Puma)
-_POLISH = 3  # steps at most with the clipped joints at their limits (_accepted)
+_POLISH_RATE = 0.25  # _accepted goes on while each step at least halves the error
 
 
 def _attempt(
@@ -53,7 +53,7 @@ def _attempt(
         c_idx = idx[conv]
         if c_idx.size:
             c, legal, polish = _accepted(robot, q[c_idx], None if ref is None else ref[tid[c_idx]],
-                                         T[tid[c_idx]], W, tol)  # fmt: skip
+                                         T[tid[c_idx]], W, tol, max_iter)  # fmt: skip
             steps[c_idx] += polish
             good = c_idx[legal]
             q[good], ok[good] = c[legal], True
@@ -78,15 +78,18 @@ def _attempt(
 
 def _accepted(
     robot: Robot, q: np.ndarray, ref: np.ndarray | None, T: np.ndarray, W: np.ndarray,
-    tol: float,
+    tol: float, max_iter: int,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
     """Converged ``q (M, n)``: wrapped by 2 pi into the limits (``LIMIT_TOL``) nearest ``ref``
     and clipped into them; returns it, whether it meets ``tol`` and the polishing steps taken.
 
-    Where the clip moved a joint (a solution at a limit converges up to ~1e-9 rad past it,
-    the other joints compensating), the clipped joints stay at their limits while at most
-    ``_POLISH`` damped steps (``lambda0``) move the others, each verified by FK: the solution
-    at the limit is accepted instead of costing a restart; one far outside fails."""
+    Where the clip moved a joint (a solution at a limit converges up to ~1e-9 rad past it, the
+    other joints compensating; a redundant arm's converges anywhere on its self-motion), the
+    clipped joints stay at their limits while at most ``max_iter`` more damped steps
+    (``lambda0``, clipped) move the others, each checked by FK, as long as each at least
+    halves the error (``_POLISH_RATE`` of the squared error; a 6-joint arm whose solution lies
+    elsewhere stops after a step or two): the solution at the limit, or on the self-motion
+    inside the limits, is accepted instead of costing a restart."""
     w = wrap_to_limits(q, robot.qlim, robot.revolute, ref, LIMIT_TOL)
     c = np.clip(w, robot.qlim[0], robot.qlim[1])
     free = c == w
@@ -94,14 +97,18 @@ def _accepted(
     steps = np.zeros(len(q), dtype=np.int64)
     m = np.flatnonzero(~ok)
     eye = np.eye(robot.n)
-    for it in range(_POLISH + 1):
+    last = np.full(len(q), np.inf)  # the previous check's squared error
+    for it in range(max_iter + 1):
         if not m.size:
             break
         e, J, ep, er = _residual(robot, c[m], T[m], W)
         good = (ep <= tol) & (er <= tol)
         ok[m[good]] = True
-        m, e, J = m[~good], e[~good], J[~good] * free[m[~good], None, :]
-        if it == _POLISH or not m.size:
+        err = ep * ep + er * er
+        on = ~good & (err < _POLISH_RATE * last[m])  # still converging (NaN: not)
+        last[m] = err
+        m, e, J = m[on], e[on], J[on] * free[m[on], None, :]
+        if it == max_iter or not m.size:
             break
         Jt = np.swapaxes(J, -1, -2)
         step = np.linalg.solve(Jt @ J + _LAMBDA0 * eye, Jt @ e[..., None])[..., 0]
