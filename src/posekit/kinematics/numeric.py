@@ -15,9 +15,12 @@ redundancy is resolved toward ``q0``.
 
 Joint limits: steps are unconstrained (clipping to the box creates spurious minima on its faces:
 measured 99.89 % instead of 99.99 % success on the Puma); a converged solution is shifted by
-2 pi into the limits (revolute joints only, nearest ``q0``) and accepted only if it then lies
-inside them. An attempt that has not converged in ``max_iter`` steps, whose damping blew up, or
-whose solution lies outside the limits restarts from a random configuration in the box of
+2 pi into the limits (revolute joints only, nearest ``q0``) and clipped into them; where that
+moved a joint, the clipped joints are held while the others keep converging (at most
+``max_iter`` more steps, each at least halving the error: a solution at a limit, or on a
+redundant arm's self-motion inside them; :func:`._numeric_lm._accepted`), and it is accepted
+only if FK then meets ``tol``. An attempt that has not converged in ``max_iter`` steps, whose
+damping blew up, or whose solution lies outside the limits restarts from a random configuration in the box of
 :meth:`Robot.random_q`, at most ``restarts`` times; restart ``r`` of target ``t`` is a function
 of ``(first_index + t, r)`` and the call's key only (:mod:`._numeric_seeds`), so every path
 (numpy rounds, compiled, one target) returns the same solution, and so does a batch cut into
@@ -129,7 +132,8 @@ def ik_numeric(
     tol : float
         Success threshold (> 0), metres for position and radians for the rotation angle.
     max_iter : int
-        Steps per attempt (>= 1); restarts : int, random restarts per target (>= 0).
+        Steps per attempt (>= 1; as many again may follow a converged attempt outside the
+        limits, the clipped joints held); restarts : int, random restarts per target (>= 0).
     rng : numpy Generator, int or None
         Key of the restart configurations: an integer seed (its ``SeedSequence``), a
         Generator (one draw, only when a restart is needed) or None (fresh entropy); any
