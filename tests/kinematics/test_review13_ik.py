@@ -299,7 +299,8 @@ def test_closed_form_with_a_far_reference_agrees_on_every_path(make, far):
     np.testing.assert_allclose(robot.fk_matrix(one.q[v]), np.broadcast_to(X, (v.sum(), 4, 4)),
                                atol=5e-12)  # fmt: skip
     assert np.all(np.abs(one.q[v]) <= _chain_limits.TURN_LIMIT)
-    assert np.all(np.asarray(one.within_limits) == v) or make is pk.puma560
+    if make is _ur_free:  # no limits: every valid slot is within them
+        np.testing.assert_array_equal(one.within_limits, v)
 
 
 @pytest.mark.parametrize("path", PATHS)
