@@ -322,3 +322,28 @@ def test_redundant_arms_with_narrow_limits_find_the_self_motion_inside(path):
         assert np.all(robot.within_limits(sol.q[sol.success]))
         err = np.abs(robot.fk_matrix(sol.q[sol.success]) - X[sol.success]).max()
         assert err < 1e-8
+
+
+@pytest.mark.parametrize("case", ["mixed-position", "panda-q_ref", "panda-weights"])
+def test_one_target_is_its_batch_row_with_masks_starts_and_q_ref(case):
+    """The same on the numpy path for a mixed revolute/prismatic chain (position mask), the
+    Panda moved toward q_ref in its null space, and a weighted mask, each row with its own q0."""
+    from .conftest import mixed_chain
+
+    panda = pk.robots.panda()
+    robot, mask, q_ref = {
+        "mixed-position": (mixed_chain(), "position", None),
+        "panda-q_ref": (panda, None, panda.qr),
+        "panda-weights": (panda, (1, 1, 0.5, 1, 2, 1), None),
+    }[case]
+    rng = np.random.default_rng(1)
+    X = robot.fk_matrix(robot.random_q(rng, 10))
+    q0 = robot.random_q(rng, 10)
+    kw = {"q_ref": q_ref, "mask": mask, "rng": 3}
+    batch = on_path("numpy", lambda: robot.ik_numeric(X, q0=q0, **kw))
+    for i in range(10):
+        one = on_path("numpy", lambda i=i: robot.ik_numeric(X[i], q0=q0[i], first_index=i, **kw))
+        np.testing.assert_array_equal(one.q, batch.q[i])
+        assert (one.iterations, one.restarts, one.pos_error, one.rot_error) == (
+            batch.iterations[i], batch.restarts[i], batch.pos_error[i], batch.rot_error[i]
+        )  # fmt: skip
