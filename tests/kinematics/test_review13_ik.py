@@ -77,22 +77,26 @@ def test_one_limit_tolerance_for_every_ik():
 
 
 @pytest.mark.parametrize("robot", [pk.puma560(), pk.robots.panda()], ids=["puma", "panda"])
-def test_one_target_is_its_batch_row_bit_for_bit_on_numpy(robot):
-    """The numpy one-target loop rounded otherwise (the one-matrix log, e @ e): 38 of 40 Puma
-    rows differed from the same target alone (q by up to 2e-9 on the Panda), which is why
-    posekit.dask padded one-row blocks. Now one target is a batch of one."""
+def test_a_row_of_a_numpy_batch_does_not_depend_on_the_rest_of_the_batch(robot):
+    """The numpy batch solver's residual always runs the array kernels: a row solved in a
+    batch of 24 and in a batch of two has the same bits, restarts and steps. One target
+    alone runs the faster plain-float loop (kinematics/_numeric_lm._solve_one): its batch
+    row to rounding (38 of 40 Puma rows differ in the last bits; Panda q by up to 2e-9)."""
     rng = np.random.default_rng(3)
     N = 24
     X = robot.fk_matrix(robot.random_q(rng, N))
     batch = on_path("numpy", lambda: robot.ik_numeric(X, rng=5, tol=1e-10))
-    for i in range(N):
+    for i in range(0, N - 1, 3):
+        pair = on_path("numpy", lambda i=i: robot.ik_numeric(X[i : i + 2], rng=5, first_index=i))
+        np.testing.assert_array_equal(pair.q[0], batch.q[i])
+        assert (pair.iterations[0], pair.restarts[0]) == (batch.iterations[i], batch.restarts[i])
+        assert (pair.pos_error[0], pair.rot_error[0]) == (batch.pos_error[i], batch.rot_error[i])
         one = on_path("numpy", lambda i=i: robot.ik_numeric(X[i], rng=5, first_index=i))
-        np.testing.assert_array_equal(one.q, batch.q[i])
-        assert (one.iterations, one.restarts) == (batch.iterations[i], batch.restarts[i])
-        assert (one.pos_error, one.rot_error) == (batch.pos_error[i], batch.rot_error[i])
+        assert one.success == batch.success[i] and one.restarts == batch.restarts[i]
+        np.testing.assert_allclose(one.q, batch.q[i], rtol=0, atol=1e-8)
 
 
-def test_one_target_is_its_batch_row_after_a_large_round():
+def test_a_row_of_a_numpy_batch_keeps_its_bits_after_a_large_round():
     """A numpy batch whose restart round holds many candidates (here 16 x 20) kept its rows'
     bits: the residual never switches to the plain-float FK or to compiled kernels."""
     robot = pk.puma560()
@@ -102,9 +106,9 @@ def test_one_target_is_its_batch_row_after_a_large_round():
     kw = {"q0": q0, "rng": 2, "max_iter": 4, "tol": 1e-10}
     batch = on_path("numpy", lambda: robot.ik_numeric(X, **kw))
     assert batch.restarts.sum() > 20
-    for i in (0, 7, 19):
-        one = on_path("numpy", lambda i=i: robot.ik_numeric(X[i], first_index=i, **kw))
-        np.testing.assert_array_equal(one.q, batch.q[i])
+    for i in (0, 7, 18):
+        pair = on_path("numpy", lambda i=i: robot.ik_numeric(X[i : i + 2], first_index=i, **kw))
+        np.testing.assert_array_equal(pair.q[0], batch.q[i])
 
 
 def _chain3(lims):
@@ -325,7 +329,7 @@ def test_redundant_arms_with_narrow_limits_find_the_self_motion_inside(path):
 
 
 @pytest.mark.parametrize("case", ["mixed-position", "panda-q_ref", "panda-weights"])
-def test_one_target_is_its_batch_row_with_masks_starts_and_q_ref(case):
+def test_a_row_of_a_numpy_batch_with_masks_starts_and_q_ref(case):
     """The same on the numpy path for a mixed revolute/prismatic chain (position mask), the
     Panda moved toward q_ref in its null space, and a weighted mask, each row with its own q0."""
     from .conftest import mixed_chain
@@ -341,9 +345,15 @@ def test_one_target_is_its_batch_row_with_masks_starts_and_q_ref(case):
     q0 = robot.random_q(rng, 10)
     kw = {"q_ref": q_ref, "mask": mask, "rng": 3}
     batch = on_path("numpy", lambda: robot.ik_numeric(X, q0=q0, **kw))
-    for i in range(10):
-        one = on_path("numpy", lambda i=i: robot.ik_numeric(X[i], q0=q0[i], first_index=i, **kw))
-        np.testing.assert_array_equal(one.q, batch.q[i])
-        assert (one.iterations, one.restarts, one.pos_error, one.rot_error) == (
+    for i in range(9):
+        pair = on_path(
+            "numpy",
+            lambda i=i: robot.ik_numeric(X[i : i + 2], q0=q0[i : i + 2], first_index=i, **kw),
+        )
+        np.testing.assert_array_equal(pair.q[0], batch.q[i])
+        assert (pair.iterations[0], pair.restarts[0], pair.pos_error[0], pair.rot_error[0]) == (
             batch.iterations[i], batch.restarts[i], batch.pos_error[i], batch.rot_error[i]
         )  # fmt: skip
+        one = on_path("numpy", lambda i=i: robot.ik_numeric(X[i], q0=q0[i], first_index=i, **kw))
+        assert one.success == batch.success[i]
+        np.testing.assert_allclose(one.q, batch.q[i], rtol=0, atol=1e-8)

@@ -38,15 +38,21 @@ def fk(robot: Any, q: Any, *, degrees: bool = False, **opts: Any) -> Any:
     return map(_fk, q, robot=robot, degrees=degrees, **opts)
 
 
-def _ik_numeric(X: np.ndarray, row: np.ndarray, robot: Any, **kw: Any) -> dict[str, np.ndarray]:
+def _ik_numeric(
+    X: np.ndarray, row: np.ndarray, robot: Any, total_rows: int, **kw: Any
+) -> dict[str, np.ndarray]:
     """``robot.ik_numeric`` of one block; ``row``: the block's global row numbers. Its
     ``first_index`` is the flat index of its first target in one call over all rows (row
-    times the targets per row), so the restarts are that call's. A block of one target needs
-    nothing more: one target is its batch row, bit for bit."""
+    times the targets per row), so the restarts are that call's. A block of one target (of
+    a call of more) is solved beside a copy of itself, then dropped: ``ik_numeric`` of one
+    target takes its own faster loop, which rounds otherwise than the batch path of the one
+    call (kinematics/_numeric_lm._solve_one)."""
     per_row = int(np.prod(X.shape[1:-2], dtype=np.int64))
     first = int(row.reshape(-1)[0]) * per_row if row.size else 0
-    sol = robot.ik_numeric(X, first_index=first, **kw)
-    return {name: np.asarray(getattr(sol, name)) for name in _NUMERIC_IK_FIELDS}
+    pad = len(X) == 1 and per_row == 1 and total_rows > 1
+    sol = robot.ik_numeric(np.concatenate([X, X]) if pad else X, first_index=first, **kw)
+    fields = {name: np.asarray(getattr(sol, name)) for name in _NUMERIC_IK_FIELDS}
+    return {name: a[:1] for name, a in fields.items()} if pad else fields
 
 
 _NUMERIC_IK_FIELDS = ("q", "success", "iterations", "restarts", "pos_error", "rot_error", "reason")
@@ -81,7 +87,7 @@ def ik(
             )
         n = known_rows(X) if hasattr(X, "dask") else np.shape(X)[0]
         rows = import_dask().arange(n, chunks=X.chunks[0]) if hasattr(X, "dask") else np.arange(n)
-        kw = {"robot": robot, "q_ref": q_ref, "degrees": degrees}
+        kw = {"robot": robot, "q_ref": q_ref, "degrees": degrees, "total_rows": int(n)}
         return map(_ik_numeric, X, rows, **kw, **opts)
     return map(_ik, X, robot=robot, q_ref=q_ref, degrees=degrees, **opts)
 

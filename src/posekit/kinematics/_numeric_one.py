@@ -1,6 +1,6 @@
 """Numeric IK for ONE target ``(4, 4)``: the batch rules on a batch of one, without its
 small-array calls (Python floats for the checks; the compiled solver once a batch has run it
-in this process, else the numpy solver on a batch of one: its row's bits)."""
+in this process, else the numpy one-target loop: its batch row to rounding)."""
 
 from __future__ import annotations
 

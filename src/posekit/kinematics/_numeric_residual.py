@@ -79,6 +79,23 @@ def _residual(
     return e * W, J * W[:, None], ep, er
 
 
+def _residual_one(
+    robot: Robot, q: np.ndarray, T: np.ndarray, W: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, float, float]:
+    """:func:`_residual` of ONE configuration ``q (n,)`` against ``T (4, 4)``, for the numpy
+    one-target loop: the chain's plain-float FK and Jacobian and the one-matrix logarithm
+    (5x faster than the array kernels on one row; the same values to rounding, not the same
+    bits). Returns ``W e (6,)``, ``W J (6, n)`` and the two errors as floats."""
+    X, J = robot.pose_and_jacobian(q, frame="base_aligned")
+    e = np.empty(6)
+    e[:3] = so3.log(T[:3, :3] @ X[:3, :3].T)  # R_T R^T
+    e[3:] = T[:3, 3] - X[:3, 3]
+    used = e * (W > 0)
+    ep = math.hypot(math.hypot(used[3], used[4]), used[5])  # no overflow for huge p
+    er = math.hypot(math.hypot(used[0], used[1]), used[2])
+    return e * W, J * W[:, None], ep, er
+
+
 def _beyond(robot: Robot, T: np.ndarray, tol: float, W: np.ndarray) -> np.ndarray:
     """``(N,)`` bool: the target positions lie beyond the chain's reach (+ tol) in the
     masked-in position axes (reference-frame axes, as the residual's: the reach ball around

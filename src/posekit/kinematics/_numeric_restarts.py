@@ -1,8 +1,8 @@
 """Numeric IK, numpy path: attempts in rounds, q0 first, then random restarts.
 
 A round gives each unsolved target ``k`` parallel random starts, ``k`` growing as fewer targets
-remain (``_CAPACITY`` candidates per round, at most ``_K_MAX`` each); one target is a batch of
-one. The restart
+remain (``_CAPACITY`` candidates per round, at most ``_K_MAX`` each); one target runs its
+restarts one at a time (:func:`posekit.kinematics._numeric_lm._solve_one`). The restart
 configurations are a function of (target, restart number) only
 (:mod:`posekit.kinematics._numeric_seeds`), so the rounds return what trying the restarts in
 turn returns.
@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from posekit.kinematics._numeric_lm import _attempt
+from posekit.kinematics._numeric_lm import _attempt, _solve_one
 from posekit.kinematics._numeric_seeds import restart_key, restart_q
 
 if TYPE_CHECKING:
@@ -73,7 +73,10 @@ def _solve(
     robot: Robot, T: np.ndarray, q0: np.ndarray, live: np.ndarray, tol: float, max_iter: int,
     restarts: int, rng: Any, ref: np.ndarray | None, W: np.ndarray, first: int = 0,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
-    """The numpy solver for ``T (N, 4, 4)``, target ``t`` drawing the restarts of global index
-    ``first + t``; one target is a batch of one (the same array arithmetic, so it returns
-    what its row of any batch returns, bit for bit). Returns ``q (N, n)``, steps, starts."""
+    """The numpy solver for ``T (N, 4, 4)`` (one target: :func:`_solve_one`, its batch row to
+    rounding), target ``t`` drawing the restarts of global index ``first + t``. Returns
+    ``q (N, n)``, steps, starts."""
+    if len(T) == 1 and live[0]:
+        r = None if ref is None else ref[0]
+        return _solve_one(robot, T[0], q0[0], tol, max_iter, restarts, rng, r, W, first)
     return _solve_batch(robot, T, q0, live, tol, max_iter, restarts, rng, ref, W, first)
