@@ -12,7 +12,16 @@ import numpy as np
 
 from posekit._array import blocked
 
-__all__ = ["matrix_errors"]
+__all__ = ["matrix_errors", "nan_where_rotation_not_finite"]
+
+
+def nan_where_rotation_not_finite(R: np.ndarray, X: np.ndarray) -> np.ndarray:
+    """``X (..., n, n)`` with every element whose rotation ``R (..., k, k)`` (broadcasting
+    against ``X``'s batch) has a NaN or inf entry set wholly to NaN; modifies ``X``."""
+    if not np.isfinite(R).all():  # one pass; per element only in the rare non-finite case
+        bad = ~np.isfinite(R).all(axis=(-2, -1))
+        X[np.broadcast_to(bad, X.shape[:-2])] = np.nan
+    return X
 
 
 def matrix_errors(M: np.ndarray, k: int) -> np.ndarray:

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from posekit.ops.checks import nan_where_rotation_not_finite
 from posekit.ops.so2 import matrix_from_angle
 
 __all__ = ["apply", "apply_vectors", "compose", "from_rt", "from_xytheta", "inverse"]
@@ -13,13 +14,14 @@ _BOTTOM = np.array([0.0, 0.0, 1.0])
 
 
 def from_rt(R: np.ndarray, t: np.ndarray) -> np.ndarray:
-    """``[[R, t], [0, 1]]`` from ``R (..., 2, 2)`` and ``t (..., 2)``."""
+    """``[[R, t], [0, 1]]`` from ``R (..., 2, 2)`` and ``t (..., 2)``; a rotation with a NaN
+    or inf entry makes its whole element NaN (a non-finite ``t`` stays in the translation)."""
     shape = np.broadcast_shapes(R.shape[:-2], t.shape[:-1])
     X = np.empty(shape + (3, 3))
     X[..., :2, :2] = R
     X[..., :2, 2] = t
     X[..., 2, :] = _BOTTOM
-    return X
+    return nan_where_rotation_not_finite(R, X)
 
 
 def from_xytheta(x: np.ndarray, y: np.ndarray, theta: np.ndarray) -> np.ndarray:

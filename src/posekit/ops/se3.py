@@ -12,6 +12,7 @@ import numpy as np
 from posekit._array import blocked
 from posekit._fast import kernel
 from posekit.errors import InputError
+from posekit.ops.checks import nan_where_rotation_not_finite
 from posekit.ops.so3 import apply as rotate
 from posekit.ops.so3 import rotate_rows
 
@@ -32,13 +33,17 @@ _BOTTOM = np.array([0.0, 0.0, 0.0, 1.0])
 
 
 def from_rt(R: np.ndarray, t: np.ndarray) -> np.ndarray:
-    """``[[R, t], [0, 1]]`` from ``R (..., 3, 3)`` and ``t (..., 3)``, broadcasting the batch."""
+    """``[[R, t], [0, 1]]`` from ``R (..., 3, 3)`` and ``t (..., 3)``, broadcasting the batch.
+
+    A rotation with a NaN or inf entry makes its whole element NaN (translation and bottom row
+    too: the NaN policy of ``SE3.from_matrix``); a non-finite ``t`` stays in the translation.
+    """
     shape = np.broadcast_shapes(R.shape[:-2], t.shape[:-1])
     X = np.empty(shape + (4, 4))
     X[..., :3, :3] = R
     X[..., :3, 3] = t
     X[..., 3, :] = _BOTTOM
-    return X
+    return nan_where_rotation_not_finite(R, X)
 
 
 def translation(t: np.ndarray) -> np.ndarray:

@@ -1,0 +1,61 @@
+"""Review 13 (groups): the group objects at their edges -- NaN policy, bools, pickling,
+broadcasting of uncertain poses, and the rest found in the hunt."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from posekit import SE2, SE3, SO2, SO3
+
+
+def _whole_nan(X) -> bool:
+    return bool(np.isnan(X.as_matrix()).all())
+
+
+@pytest.mark.parametrize("bad", (np.nan, np.inf, -np.inf))
+def test_se3_of_a_non_finite_rotation_is_a_whole_nan_transform(bad):
+    # conventions.md: a NaN or inf anywhere in a rotation makes the whole element NaN; SE3(R, t)
+    # kept the finite translation and bottom row beside a NaN rotation block (from_matrix of
+    # the same 4x4 gave an all-NaN element)
+    R = np.eye(3)
+    R[1, 2] = bad
+    assert _whole_nan(SE3(R, [1.0, 2.0, 3.0]))
+    assert _whole_nan(SE3.from_rotation(R))
+    assert _whole_nan(SE3(SO3(R), [1.0, 2.0, 3.0]))
+    M = np.eye(4)
+    M[:3, :3], M[:3, 3] = R, (1.0, 2.0, 3.0)
+    assert _whole_nan(SE3.from_matrix(M))
+
+
+def test_se3_of_a_nan_rotation_in_a_batch_leaves_the_others():
+    R = np.stack([np.eye(3), np.full((3, 3), np.nan), np.eye(3)])
+    X = SE3(R, [[1.0, 2.0, 3.0]]).as_matrix()
+    assert np.isnan(X[1]).all()
+    ref = np.eye(4)
+    ref[:3, 3] = (1.0, 2.0, 3.0)
+    assert np.array_equal(X[0], ref) and np.array_equal(X[2], ref)
+    # broadcast the other way: one NaN rotation, three translations: three NaN elements
+    Y = SE3(np.full((3, 3), np.nan), np.ones((3, 3))).as_matrix()
+    assert Y.shape == (3, 4, 4) and np.isnan(Y).all()
+
+
+def test_se3_from_euler_with_a_nan_angle_is_a_whole_nan_transform():
+    X = SE3.from_euler([[np.nan, 0.0, 0.0], [0.1, 0.2, 0.3]], "zy'x''", [1.0, 2.0, 3.0])
+    assert np.isnan(X.as_matrix()[0]).all() and np.isfinite(X.as_matrix()[1]).all()
+
+
+@pytest.mark.parametrize("bad", (np.nan, np.inf))
+def test_se2_of_a_non_finite_angle_is_a_whole_nan_transform(bad):
+    assert _whole_nan(SE2(bad, [1.0, 2.0]))
+    assert _whole_nan(SE2(SO2(bad), [1.0, 2.0]))
+    assert _whole_nan(SE2.from_rotation(SO2(bad)))
+    # and the inverse of a NaN element stays whole NaN (it came out with a (0, 0, 1) row)
+    assert _whole_nan(SE2.from_matrix(np.full((3, 3), np.nan)).inv())
+
+
+def test_a_nan_translation_alone_stays_in_the_translation():
+    # the other half of the documented policy: unchanged
+    M = SE3(np.eye(3), [np.nan, 0.0, 0.0]).as_matrix()
+    assert np.isnan(M[0, 3]) and np.array_equal(M[:3, :3], np.eye(3))
+    assert np.array_equal(M[3], [0.0, 0.0, 0.0, 1.0]) and M[1, 3] == 0.0
