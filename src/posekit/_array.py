@@ -74,7 +74,8 @@ def as_array(x: Any, trailing: tuple[int, ...], name: str) -> np.ndarray:
     Raises
     ------
     TypeError
-        ``x`` is not numeric (strings, objects, complex numbers).
+        ``x`` is not numeric (strings, objects, complex numbers) or is boolean (``True``
+        would silently be 1, a mask 0s and 1s; batch shapes refuse a bool the same way).
     ValueError
         The trailing shape differs: ``expected points of shape (..., 3), got (4, 2)``.
     """
@@ -87,10 +88,10 @@ def as_array(x: Any, trailing: tuple[int, ...], name: str) -> np.ndarray:
             raise InputError(
                 f"expected {name} as an array of shape {shape_str(trailing)}: {exc}"
             ) from None
-        if a.dtype.kind not in "fiub":
+        if a.dtype.kind not in "fiu":
             raise TypeError(
                 f"expected {name} as real numbers of shape {shape_str(trailing)}, "
-                + (_what_came(x) if a.dtype.kind == "O" else f"got dtype {a.dtype}")
+                + (_what_came(x) if a.dtype.kind == "O" else _dtype_came(a))
             )
         a = a.astype(np.float64, copy=False)
     k = len(trailing)
@@ -100,6 +101,14 @@ def as_array(x: Any, trailing: tuple[int, ...], name: str) -> np.ndarray:
             hint = " (vectors are rows; for column vectors swap the last two axes: np.swapaxes(x, -1, -2))"
         raise InputError(f"expected {name} of shape {shape_str(trailing)}, got {a.shape}{hint}")
     return a
+
+
+def _dtype_came(a: np.ndarray) -> str:
+    """Name a non-numeric dtype; booleans get the reason they are refused."""
+    if a.dtype.kind == "b":
+        what = "a bool" if a.ndim == 0 else f"booleans of shape {a.shape}"
+        return f"got {what} (True would silently be 1; pass numbers, e.g. x.astype(float))"
+    return f"got dtype {a.dtype}"
 
 
 def _what_came(x: Any) -> str:

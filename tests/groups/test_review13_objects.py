@@ -59,3 +59,42 @@ def test_a_nan_translation_alone_stays_in_the_translation():
     M = SE3(np.eye(3), [np.nan, 0.0, 0.0]).as_matrix()
     assert np.isnan(M[0, 3]) and np.array_equal(M[:3, :3], np.eye(3))
     assert np.array_equal(M[3], [0.0, 0.0, 0.0, 1.0]) and M[1, 3] == 0.0
+
+
+@pytest.mark.parametrize(
+    "build",
+    (
+        lambda: SO3.rx(True),
+        lambda: SO3.rx(np.True_),
+        lambda: SO3.from_rotvec(np.array([True, False, False])),
+        lambda: SO3.from_quat([True, False, False, False]),
+        lambda: SO3.from_euler(np.zeros(3, dtype=bool), "zy'x''"),
+        lambda: SE3.from_translation(np.ones((2, 3), dtype=bool)),
+        lambda: SE3(np.eye(3), [True, False, True]),
+        lambda: SE3.identity().apply(np.ones(3, dtype=bool)),
+        lambda: SO2(True),
+        lambda: SE3.exp(np.zeros(6, dtype=bool)),
+    ),
+)
+def test_booleans_are_refused_where_numbers_are_expected(build):
+    # as_array took bool arrays as 0.0/1.0 (SO3.rx(True) was a 1 rad rotation, a mask a
+    # translation of 0s and 1s), while batch shapes refuse a bool; now a TypeError saying why
+    with pytest.raises(TypeError, match=r"(bool|booleans).*True would silently be 1"):
+        build()
+
+
+def test_twist_refuses_booleans():
+    from posekit import Twist
+
+    with pytest.raises(TypeError, match=r"booleans of shape \(6,\)"):
+        Twist(np.ones(6, dtype=bool))
+
+
+def test_integers_and_float32_still_convert():
+    assert SO3.rx(np.int64(1)) == SO3.rx(1.0)
+    assert SO3.from_rotvec(np.array([0.5, 0, 0], dtype=np.float32)) == SO3.rx(0.5)
+    assert SE3.from_translation(np.array([1, 2, 3], dtype=np.uint8)).translation.tolist() == [
+        1.0,
+        2.0,
+        3.0,
+    ]

@@ -13,6 +13,7 @@ from typing import Any
 
 import numpy as np
 
+from posekit._array import _dtype_came as dtype_came
 from posekit._array import _what_came as what_came
 from posekit.errors import FrameError, InputError
 from posekit.groups._labels import monogram, plain_name
@@ -37,8 +38,8 @@ class Twist:
             raise InputError(f"expected {_WHAT} as an array: {exc}") from None
         if a.dtype.kind == "O":  # a Twist, a group element, a list of them: say what came
             raise TypeError(f"expected {_WHAT} as real numbers, " + what_came(xi))
-        if a.dtype.kind not in "fiub":
-            raise TypeError(f"expected {_WHAT} as real numbers, got dtype {a.dtype}")
+        if a.dtype.kind not in "fiu":
+            raise TypeError(f"expected {_WHAT} as real numbers, " + dtype_came(a))
         k = a.shape[-1] if a.ndim else 0
         if k not in (1, 3, 6):  # SO2, SE2 / SO3, SE3
             raise InputError(f"expected {_WHAT}, got shape {a.shape}")
