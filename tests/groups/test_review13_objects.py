@@ -98,3 +98,27 @@ def test_integers_and_float32_still_convert():
         2.0,
         3.0,
     ]
+
+
+@pytest.mark.parametrize("protocol", range(6))
+def test_twist_pickles_with_every_protocol(protocol):
+    # protocols 0 and 1 raised 'a class that defines __slots__ without defining __getstate__
+    # cannot be pickled' (the group objects and Points pickled with all six)
+    import pickle
+
+    from posekit import Twist
+
+    for t in (Twist(np.arange(6.0), "A"), Twist(np.arange(6.0).reshape(2, 3)), Twist([0.5])):
+        back = pickle.loads(pickle.dumps(t, protocol=protocol))
+        assert type(back) is Twist and back.frame == t.frame
+        assert np.array_equal(back.xi, t.xi) and back.xi.dtype == np.float64
+
+
+def test_twist_copies_are_independent():
+    import copy
+
+    from posekit import Twist
+
+    t = Twist(np.arange(6.0), "B")
+    for c in (copy.copy(t), copy.deepcopy(t)):
+        assert c == t and c.frame == "B"

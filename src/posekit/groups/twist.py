@@ -93,6 +93,10 @@ class Twist:
 
     __hash__ = None  # type: ignore[assignment]
 
+    def __reduce__(self) -> Any:
+        # slots without __getstate__: pickle protocols 0 and 1 refused the default reduction
+        return (Twist._wrap, (self._xi, self._frame))
+
     def __repr__(self) -> str:
         where = "" if self._frame is None else f", frame={self._frame!r}"
         body = np.array2string(np.round(self._xi, 6) + 0.0, precision=6, separator=", ")
