@@ -58,9 +58,10 @@ _HALF_COT = [1.0] + [-c for c in _COTC]
 
 
 def nan_where(x: np.ndarray, core: int, out: np.ndarray) -> np.ndarray:
-    """``out`` with every element whose input ``x`` (``core`` trailing axes) has a NaN set
-    wholly to NaN (NaN in, NaN out -- not a half-finite Jacobian); modifies ``out``."""
-    bad = np.isnan(x).any(axis=tuple(range(-core, 0)))
+    """``out`` with every element whose input ``x`` (``core`` trailing axes) has a NaN or an
+    inf set wholly to NaN (NaN in, NaN out -- not a half-finite adjoint, nor one mixing ±inf
+    with the NaN of ``inf · 0``); modifies ``out``."""
+    bad = ~np.isfinite(x).all(axis=tuple(range(-core, 0)))
     if bad.any():
         out[bad] = np.nan
     return out

@@ -198,12 +198,14 @@ def _adjoint_one(X: list[list[float]]) -> np.ndarray:
 
 
 def adjoint(X: np.ndarray) -> np.ndarray:
-    """``Ad(X) = [[R, 0], [hat(t) R, R]]`` ``(..., 6, 6)`` in the (ω, v) order."""
+    """``Ad(X) = [[R, 0], [hat(t) R, R]]`` ``(..., 6, 6)`` in the (ω, v) order; an element with
+    a NaN or inf entry (an infinite translation too) is all NaN."""
     X = np.asarray(X, dtype=np.float64)
     if X.ndim == 2:
-        m = X.tolist()
-        total = sum(m[0][:4]) + sum(m[1][:4]) + sum(m[2][:4])  # NaN anywhere: NaN here
-        return _adjoint_one(m) if total == total else np.full((6, 6), np.nan)
+        m = X.tolist()  # a NaN or inf anywhere: the whole element NaN (as the batch)
+        finite = all(map(math.isfinite, m[0])) and all(map(math.isfinite, m[1]))
+        finite = finite and all(map(math.isfinite, m[2]))
+        return _adjoint_one(m) if finite else np.full((6, 6), np.nan)
     R, t = X[..., :3, :3], X[..., :3, 3]
     A = np.zeros(X.shape[:-2] + (6, 6))
     A[..., :3, :3] = R

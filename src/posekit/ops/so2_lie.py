@@ -65,9 +65,10 @@ def _ones(batch: tuple[int, ...]) -> np.ndarray:
 
 
 def adjoint(R: np.ndarray) -> np.ndarray:
-    """``Ad(R) = 1`` ``(..., 1, 1)``; NaN where ``R`` has NaN."""
+    """``Ad(R) = 1`` ``(..., 1, 1)``; NaN where ``R`` has a NaN or inf."""
     R = np.asarray(R, dtype=np.float64)
-    return np.where(np.isnan(R).any(axis=(-2, -1))[..., None, None], np.nan, _ones(R.shape[:-2]))
+    bad = ~np.isfinite(R).all(axis=(-2, -1))
+    return np.where(bad[..., None, None], np.nan, _ones(R.shape[:-2]))
 
 
 def ad(theta: np.ndarray) -> np.ndarray:
