@@ -122,3 +122,60 @@ def test_twist_copies_are_independent():
     t = Twist(np.arange(6.0), "B")
     for c in (copy.copy(t), copy.deepcopy(t)):
         assert c == t and c.frame == "B"
+
+
+def test_compose_uncertain_broadcasts_the_poses_against_the_covariances():
+    # one pose with a batch of 5 covariances gave X_AC of shape () beside S of (5, 6, 6): the
+    # pose did not broadcast, so X_AC[i] / S[i] could not be paired
+    rng = np.random.default_rng(1313)
+    X, Y = SE3.random(rng=rng), SE3.random(rng=rng)
+    L = rng.normal(size=(5, 6, 6)) * 0.05
+    S5 = L @ np.swapaxes(L, -1, -2)
+    S = np.eye(6) * 1e-3
+    for args in ((S, Y, S5), (S5, Y, S), (S5, Y, S5)):
+        Z, C = X.compose_uncertain(*args)
+        assert Z.shape == (5,) and C.shape == (5, 6, 6)
+        for i in range(5):
+            one = [a if not isinstance(a, np.ndarray) or a.ndim == 2 else a[i] for a in args]
+            Zi, Ci = X.compose_uncertain(*one)
+            assert Z[i] == Zi
+            np.testing.assert_allclose(C[i], Ci, rtol=0, atol=1e-15)
+    # poses (5,) with one covariance pair: one covariance per pose
+    Xs = SE3.random(5, rng=rng)
+    Z, C = Xs.compose_uncertain(S, Y, S)
+    assert Z.shape == (5,) and C.shape == (5, 6, 6)
+    # and the other operand's batch alone (the covariance does not depend on X_BC)
+    Z, C = X.compose_uncertain(S, SE3.random(4, rng=rng), S)
+    assert Z.shape == (4,) and C.shape == (4, 6, 6)
+    assert np.array_equal(C[0], C[3])
+
+
+def test_inv_uncertain_broadcasts_the_pose_against_the_covariances():
+    rng = np.random.default_rng(7)
+    X = SE3.random(rng=rng).with_frames("A", "B")
+    S = np.stack([np.eye(6) * k for k in (1e-3, 2e-3, 3e-3)])
+    Y, C = X.inv_uncertain(S)
+    assert Y.shape == (3,) and C.shape == (3, 6, 6) and Y.frames == ("B", "A")
+    for i in range(3):
+        Yi, Ci = X.inv_uncertain(S[i])
+        assert Y[i] == Yi
+        np.testing.assert_allclose(C[i], Ci, rtol=0, atol=1e-15)
+    Y, C = SE3.random(3, rng=rng).inv_uncertain(np.eye(6))
+    assert Y.shape == (3,) and C.shape == (3, 6, 6)
+
+
+def test_compose_uncertain_keeps_labels_and_matches_pytransform3d_per_element():
+    pt = pytest.importorskip("pytransform3d.uncertainty")
+    rng = np.random.default_rng(99)
+    X = SE3.random(rng=rng, scale=2.0).with_frames("A", "B")
+    Y = SE3.random(rng=rng, scale=2.0).with_frames("B", "C")
+    L = rng.normal(size=(3, 6, 6)) * 0.02
+    S1 = L @ np.swapaxes(L, -1, -2)
+    S2 = np.eye(6) * 4e-4
+    Z, C = X.compose_uncertain(S1, Y, S2)
+    assert Z.frames == ("A", "C") and Z.shape == (3,)
+    for i in range(3):
+        # pytransform3d: (A2B, cov, B2C, cov) = (X_BC, Σ_BC, X_AB, Σ_AB) in monogram names
+        M, Ci = pt.concat_globally_uncertain_transforms(Y.as_matrix(), S2, X.as_matrix(), S1[i])
+        np.testing.assert_allclose(Z[i].as_matrix(), M, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(C[i], Ci, rtol=1e-9, atol=1e-15)

@@ -256,7 +256,8 @@ class SE3(RigidGroup):
         ``X = exp(ε) X̄``, ``ε ~ N(0, Σ)`` (left perturbations, (ω, v), in the reference frame).
 
         ``second_order=True``: Barfoot & Furgale 2014's fourth-order compound (as pytransform3d's
-        ``concat_globally_uncertain_transforms``); ``False``: ``Σ_AB + Ad Σ_BC Adᵀ``.
+        ``concat_globally_uncertain_transforms``); ``False``: ``Σ_AB + Ad Σ_BC Adᵀ``. The four
+        batch shapes broadcast; the pose and the covariance returned both have the result's.
         """
         check_same_group(self, other, "compose_uncertain()")
         S1 = as_array(cov, (6, 6), "covariances cov")
@@ -273,14 +274,17 @@ class SE3(RigidGroup):
             S2,
         )
         _, S = uncertainty.compose(self._m, S1, other._m, S2, second_order)
-        return X_AC, S
+        M, S = uncertainty.paired(X_AC._m, S)  # one pose per covariance, and back
+        return SE3._unchecked(M, X_AC._frames, X_AC._drift), S
 
     def inv_uncertain(self, cov: Any) -> tuple[SE3, np.ndarray]:
-        """``X_BA`` and its covariance ``Ad(X_BA) Σ Ad(X_BA)ᵀ`` (exact for left perturbations)."""
+        """``X_BA`` and its covariance ``Ad(X_BA) Σ Ad(X_BA)ᵀ`` (exact for left perturbations);
+        both of the batch shape of ``self`` and ``cov`` broadcast together."""
         S = as_array(cov, (6, 6), "covariances cov")
         from posekit.ops import uncertainty
 
         X_BA = self.inv()
         _cov_batches("invert an uncertain pose", ("self", "cov"), self.shape, S)
         _, S_BA = uncertainty.inverse(self._m, S)
-        return X_BA, S_BA
+        M, S_BA = uncertainty.paired(X_BA._m, S_BA)  # one pose per covariance, and back
+        return SE3._unchecked(M, X_BA._frames, X_BA._drift), S_BA

@@ -11,7 +11,9 @@ in the reference frame, ordered **(ω, v)** as every posekit twist. (Barfoot ord
   terms (§III-C): ``(A₁ Σ₂' + Σ₂' A₁ᵀ + A₂' Σ₁ + Σ₁ A₂'ᵀ)/12 + B/4``.
 - Inversion ``X⁻¹ = exp(−Ad(X̄⁻¹) ε) X̄⁻¹`` exactly: ``Σ' = Ad(X̄⁻¹) Σ Ad(X̄⁻¹)ᵀ``.
 
-All functions take batches ``(..., 4, 4)`` / ``(..., 6, 6)`` and broadcast.
+All functions take batches ``(..., 4, 4)`` / ``(..., 6, 6)`` and broadcast: the pose and the
+covariance they return share one batch shape (element ``i`` of one belongs to element ``i`` of
+the other).
 """
 
 from __future__ import annotations
@@ -20,7 +22,7 @@ import numpy as np
 
 from posekit.ops import se3, se3_lie
 
-__all__ = ["compose", "compose_second_order_terms", "inverse"]
+__all__ = ["compose", "compose_second_order_terms", "inverse", "paired"]
 
 
 def _sandwich(A: np.ndarray, S: np.ndarray) -> np.ndarray:
@@ -61,7 +63,7 @@ def compose(
         if second_order:
             S = S + compose_second_order_terms(S1, S2p)
         S = 0.5 * (S + np.swapaxes(S, -1, -2))  # symmetric to the last bit
-        return np.matmul(X1, X2), S
+        return paired(np.matmul(X1, X2), S)
 
 
 def inverse(X: np.ndarray, S: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -69,4 +71,15 @@ def inverse(X: np.ndarray, S: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     Xi = se3.inverse(X)
     with np.errstate(invalid="ignore", over="ignore"):  # an infinite variance: NaN, quietly
         S = _sandwich(se3_lie.adjoint(Xi), S)
-        return Xi, 0.5 * (S + np.swapaxes(S, -1, -2))
+        return paired(Xi, 0.5 * (S + np.swapaxes(S, -1, -2)))
+
+
+def paired(X: np.ndarray, S: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Poses ``X (..., 4, 4)`` and covariances ``S (..., 6, 6)`` broadcast to their common batch
+    shape (fresh arrays where a batch grows): one covariance per pose, one pose per covariance."""
+    batch = np.broadcast_shapes(X.shape[:-2], S.shape[:-2])
+    if X.shape[:-2] != batch:
+        X = np.broadcast_to(X, batch + X.shape[-2:]).copy()
+    if S.shape[:-2] != batch:
+        S = np.broadcast_to(S, batch + S.shape[-2:]).copy()
+    return X, S
