@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import numbers
 from collections.abc import Callable
 from typing import Any
 
@@ -19,6 +20,7 @@ __all__ = [
     "broadcast_batch",
     "first_index",
     "generator",
+    "real_array",
     "shape_str",
 ]
 
@@ -82,18 +84,7 @@ def as_array(x: Any, trailing: tuple[int, ...], name: str) -> np.ndarray:
     if type(x) is np.ndarray and x.dtype == np.float64:
         a = x
     else:
-        try:
-            a = np.asarray(x)
-        except (TypeError, ValueError) as exc:  # ragged lists
-            raise InputError(
-                f"expected {name} as an array of shape {shape_str(trailing)}: {exc}"
-            ) from None
-        if a.dtype.kind not in "fiu":
-            raise TypeError(
-                f"expected {name} as real numbers of shape {shape_str(trailing)}, "
-                + (_what_came(x) if a.dtype.kind == "O" else _dtype_came(a))
-            )
-        a = a.astype(np.float64, copy=False)
+        a = real_array(x, f"{name} as", f" of shape {shape_str(trailing)}")
     k = len(trailing)
     if a.ndim < k or (k and a.shape[-k:] != trailing):
         hint = ""
@@ -101,6 +92,37 @@ def as_array(x: Any, trailing: tuple[int, ...], name: str) -> np.ndarray:
             hint = " (vectors are rows; for column vectors swap the last two axes: np.swapaxes(x, -1, -2))"
         raise InputError(f"expected {name} of shape {shape_str(trailing)}, got {a.shape}{hint}")
     return a
+
+
+def real_array(x: Any, what: str, shape: str = "") -> np.ndarray:
+    """``x`` as a float64 array of any shape, or the error: ``expected {what} real numbers
+    {shape}, got ...`` (a ``TypeError`` for text, complex numbers, booleans and objects that
+    are no real numbers; an :class:`InputError` for ragged lists). An object array of real
+    numbers (Python ints and floats, numpy scalars, ``Fraction``; a pandas frame of mixed
+    columns gives one) is converted, as ``np.asarray(x, dtype=float)`` would, but strings and
+    bools in it are refused as they are in a typed array."""
+    try:
+        a = np.asarray(x)
+    except (TypeError, ValueError) as exc:  # ragged lists
+        raise InputError(f"expected {what} an array{shape}: {exc}") from None
+    if a.dtype.kind == "O":
+        return _from_objects(x, a, f"expected {what} real numbers{shape}, ")
+    if a.dtype.kind not in "fiu":
+        raise TypeError(f"expected {what} real numbers{shape}, " + _dtype_came(a))
+    return a.astype(np.float64, copy=False)
+
+
+def _from_objects(x: Any, a: np.ndarray, expected: str) -> np.ndarray:
+    """An object array of real numbers as float64, or the TypeError ``expected`` + what came."""
+    real = all(isinstance(e, numbers.Real) and not isinstance(e, bool | np.bool_) for e in a.flat)
+    if real:
+        try:
+            return a.astype(np.float64)
+        except OverflowError:  # a Python int beyond float range (10**400)
+            raise InputError(expected + "got an integer beyond the float64 range") from None
+        except (TypeError, ValueError):  # pragma: no cover - a Real that float() refuses
+            pass
+    raise TypeError(expected + _what_came(x))
 
 
 def _dtype_came(a: np.ndarray) -> str:

@@ -179,3 +179,42 @@ def test_compose_uncertain_keeps_labels_and_matches_pytransform3d_per_element():
         M, Ci = pt.concat_globally_uncertain_transforms(Y.as_matrix(), S2, X.as_matrix(), S1[i])
         np.testing.assert_allclose(Z[i].as_matrix(), M, rtol=0, atol=1e-12)
         np.testing.assert_allclose(C[i], Ci, rtol=1e-9, atol=1e-15)
+
+
+def test_object_arrays_of_real_numbers_convert():
+    # pandas' .to_numpy() of mixed columns is an object array of floats: as_array refused it as
+    # "objects that are not numbers" (scipy's Rotation takes it)
+    from fractions import Fraction
+
+    M = SO3.rx(0.3).as_matrix()
+    assert SO3.from_matrix(M.astype(object)) == SO3.rx(0.3)
+    assert np.all(SO3.from_matrix(np.stack([M, M]).astype(object)) == SO3.rx(0.3))
+    X = SE3.from_translation(np.array([1, 2.5, np.float32(3)], dtype=object))
+    assert X.translation.tolist() == [1.0, 2.5, 3.0]
+    assert SO3.rx(Fraction(1, 2)) == SO3.rx(0.5)
+    from posekit import Points, Twist
+
+    assert Twist(np.zeros(6, dtype=object)).xi.dtype == np.float64
+    assert Points(np.ones(3, dtype=object), "A").xyz.tolist() == [1.0, 1.0, 1.0]
+
+
+@pytest.mark.parametrize(
+    "value",
+    (
+        np.array(["1.5", 0.0, 0.0], dtype=object),  # float("1.5") would be 1.5
+        np.array([True, 0.0, 0.0], dtype=object),
+        np.array([None, 0.0, 0.0], dtype=object),
+        np.array([1j, 0.0, 0.0], dtype=object),
+        [SO3(), SO3()],
+    ),
+)
+def test_object_arrays_of_other_things_stay_refused(value):
+    with pytest.raises(TypeError, match=r"expected translations as real numbers"):
+        SE3.from_translation(value)
+
+
+def test_an_integer_beyond_float_range_is_an_input_error():
+    from posekit import InputError
+
+    with pytest.raises(InputError, match="beyond the float64 range"):
+        SE3.from_translation([10**400, 0, 0])

@@ -13,8 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from posekit._array import _dtype_came as dtype_came
-from posekit._array import _what_came as what_came
+from posekit._array import real_array
 from posekit.errors import FrameError, InputError
 from posekit.groups._labels import monogram, plain_name
 
@@ -32,14 +31,7 @@ class Twist:
     def __init__(self, xi: Any, frame: str | None = None):
         if frame is not None and (not isinstance(frame, str) or not frame):
             raise TypeError(f"expected frame as a non-empty string or None, got {frame!r}")
-        try:
-            a = np.asarray(xi)
-        except (TypeError, ValueError) as exc:  # ragged lists
-            raise InputError(f"expected {_WHAT} as an array: {exc}") from None
-        if a.dtype.kind == "O":  # a Twist, a group element, a list of them: say what came
-            raise TypeError(f"expected {_WHAT} as real numbers, " + what_came(xi))
-        if a.dtype.kind not in "fiu":
-            raise TypeError(f"expected {_WHAT} as real numbers, " + dtype_came(a))
+        a = real_array(xi, f"{_WHAT} as")  # a Twist, a group element...: says what came
         k = a.shape[-1] if a.ndim else 0
         if k not in (1, 3, 6):  # SO2, SE2 / SO3, SE3
             raise InputError(f"expected {_WHAT}, got shape {a.shape}")
