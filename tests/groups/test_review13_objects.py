@@ -218,3 +218,28 @@ def test_an_integer_beyond_float_range_is_an_input_error():
 
     with pytest.raises(InputError, match="beyond the float64 range"):
         SE3.from_translation([10**400, 0, 0])
+
+
+@pytest.mark.parametrize(
+    "build",
+    (
+        lambda: SO2.exp(True),
+        lambda: SO2().plus(True),
+        lambda: SO2.jac_left(False),
+        lambda: SO2.hat(True),
+        lambda: SO3.from_ypr(True, 0, 0),
+        lambda: SO3.from_ypr(0.0, 0.0, np.True_),
+    ),
+)
+def test_bool_scalars_on_the_fast_paths_are_refused(build):
+    # SO2's one-angle shortcut and from_ypr's three-numbers shortcut took isinstance(x, int),
+    # which a bool is: SO2.exp(True) was a 1 rad rotation past as_array's refusal
+    with pytest.raises(TypeError, match="bool"):
+        build()
+
+
+def test_python_and_numpy_numbers_on_the_fast_paths_still_work():
+    assert SO2.exp(2).log().tolist() == [2.0]
+    assert SO2.exp(np.float32(0.5)) == SO2(0.5)
+    assert SO3.from_ypr(1, 0, 0) == SO3.rz(1.0)
+    assert SO3.from_ypr(np.float64(0.3), 0.0, 0) == SO3.rz(0.3)

@@ -63,9 +63,12 @@ class Lie(MatrixGroup):
         k = cls._dof
         if type(xi) is np.ndarray and xi.dtype == np.float64 and xi.shape[-1:] == (k,):
             return xi  # the common case, without building the error message's name
-        if k == 1 and isinstance(xi, float | int):
+        if k == 1 and type(xi) in (float, int):  # not a bool: as_array refuses it below
             return np.array([float(xi)])
-        if k == 1 and (isinstance(xi, numbers.Real) or (type(xi) is np.ndarray and xi.ndim == 0)):
+        if k == 1 and (
+            (isinstance(xi, numbers.Real) and not isinstance(xi, bool))
+            or (type(xi) is np.ndarray and xi.ndim == 0)
+        ):
             xi = np.reshape(np.asarray(xi), (1,))  # numpy scalars, 0-d arrays: one angle
         return as_array(xi, (k,), f"{cls.__name__} tangent vectors")
 

@@ -222,7 +222,7 @@ class SO3(RotationGroup):
             raise TypeError(
                 "from_ypr takes yaw, pitch and roll, or one (..., 3) array of all three"
             )
-        if all(isinstance(a, float | int) for a in (yaw, pitch, roll)):  # three numbers: fast
+        if all(type(a) in (float, int) for a in (yaw, pitch, roll)):  # three numbers (no bool)
             return cls.from_euler([yaw, pitch, roll], "zy'x''", degrees=degrees, frames=frames)
         parts = [as_array(a, (), n) for a, n in ((yaw, "yaw"), (pitch, "pitch"), (roll, "roll"))]
         _broadcast("build rotations from yaw, pitch and roll", *(a.shape for a in parts))
