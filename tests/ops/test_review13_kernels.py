@@ -61,3 +61,86 @@ def test_se3_object_adjoint_of_an_infinite_translation():
     X = SE3(np.eye(3), [np.inf, 0.0, 0.0])
     assert np.isnan(X.adjoint()).all()
     assert np.isnan(SE3.stack([X, SE3()]).adjoint()[0]).all()
+
+
+def _homogeneous(R: np.ndarray, t) -> np.ndarray:
+    n = R.shape[-1] + 1
+    X = np.zeros(R.shape[:-2] + (n, n))
+    X[..., :-1, :-1] = R
+    X[..., :-1, -1] = t
+    X[..., -1, -1] = 1.0
+    return X
+
+
+def _blocks(A: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """[[R_A R_B, R_A p_B + p_A], [0, 1]] by blocks (the reference)."""
+    k = A.shape[-1] - 1
+    with np.errstate(invalid="ignore"):
+        t = np.einsum("...ij,...j->...i", A[..., :k, :k], B[..., :k, k]) + A[..., :k, k]
+    return _homogeneous(A[..., :k, :k] @ B[..., :k, :k], t)
+
+
+@pytest.mark.parametrize("compiled", (False, True))
+@pytest.mark.parametrize("bad", (np.nan, np.inf))
+def test_se3_compose_keeps_a_non_finite_translation_out_of_the_rotation(compiled, bad):
+    # the 4x4 product met NaN · 0: X(p = (nan, 0, 0)) @ Y had a NaN rotation row (an SE3 whose
+    # rotation was neither a rotation nor whole NaN; apply_vectors gave a NaN component), and
+    # Y @ X a NaN bottom row. One element, the numpy batch path and the compiled one alike.
+    from posekit import _fast
+    from posekit.ops import se3
+
+    rng = np.random.default_rng(1301)
+    n = 300  # past the compiled kernels' size threshold
+    R = se3_lie.exp(np.concatenate([rng.normal(size=(n, 3)), np.zeros((n, 3))], -1))[..., :3, :3]
+    A = _homogeneous(R, rng.normal(size=(n, 3)))
+    B = _homogeneous(R[::-1], rng.normal(size=(n, 3)))
+    A[5, 0, 3] = bad
+    B[7, 2, 3] = bad
+    A[9] = np.nan  # a whole-NaN element stays whole NaN
+    try:
+        if compiled:
+            assert _fast.load()
+            _fast.enable()
+        else:
+            _fast.disable()
+        for X, Y in ((A, B), (B, A)):
+            C = se3.compose(X, Y)
+            ref = _blocks(X, Y)
+            ref[9] = np.nan
+            np.testing.assert_allclose(C, ref, rtol=1e-14, atol=1e-14)
+            assert np.isnan(C[9]).all()
+            for i in (5, 7):  # one element, and one against a batch
+                np.testing.assert_allclose(se3.compose(X[i], Y[i]), ref[i], rtol=1e-14, atol=1e-14)
+                np.testing.assert_allclose(se3.compose(X[i], Y)[i], ref[i], rtol=1e-14, atol=1e-14)
+    finally:
+        _fast.enable()
+
+
+def test_se3_objects_with_a_nan_translation_compose_to_a_rotation():
+    from posekit import SE3, SO3
+
+    X = SE3(np.eye(3), [np.nan, 0.0, 0.0])
+    Y = SE3.rx(0.1)
+    for Z in (X @ Y, Y @ X, SE3.stack([X, X]) @ Y, X.plus(np.ones(6) * 0.1)):
+        assert np.isfinite(Z.rotation.as_matrix()).all()
+        M = Z.as_matrix()
+        assert np.array_equal(M[..., 3, :], np.broadcast_to([0.0, 0.0, 0.0, 1.0], M.shape[:-1]))
+    assert (X @ Y).rotation == SO3.rx(0.1)
+    np.testing.assert_allclose(
+        (X @ Y).apply_vectors([0.0, 1.0, 0.0]), [0.0, np.cos(0.1), np.sin(0.1)]
+    )
+
+
+def test_se2_compose_keeps_a_nan_translation_out_of_the_rotation():
+    from posekit import SE2, SO2
+    from posekit.ops import se2
+
+    X = SE2(0.3, [np.nan, 1.0])
+    Y = SE2(0.2, [1.0, 1.0])
+    for Z in (X @ Y, Y @ X, SE2.stack([X, Y]) @ Y):
+        assert np.isfinite(Z.rotation.as_matrix()).all()
+        assert np.array_equal(Z.as_matrix()[..., 2, :2], np.zeros(Z.shape + (2,)))
+        assert np.all(Z.as_matrix()[..., 2, 2] == 1.0)
+    assert (X @ Y).rotation == SO2(0.5)
+    A = np.stack([X.as_matrix(), Y.as_matrix()])
+    np.testing.assert_allclose(se2.compose(A, A[::-1]), _blocks(A, A[::-1]), rtol=1e-14)

@@ -39,7 +39,7 @@ class SE2(RigidGroup):
     _point_name = "2D points"
     _rotation_cls = SO2
     # the group's minimum (kernels; the derived API is in groups/_derived.py)
-    _compose = staticmethod(np.matmul)  # = ops.se2.compose, without its Python call (~0.1 µs)
+    _compose = staticmethod(se2.compose)  # NaN/inf translations kept out of the rotation
     _inverse = staticmethod(se2.inverse)
     _act = staticmethod(se2.apply)
     _act_vectors = staticmethod(se2.apply_vectors)

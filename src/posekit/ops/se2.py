@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from posekit.ops.checks import nan_where_rotation_not_finite
+from posekit.ops.se3 import exact_blocks
 from posekit.ops.so2 import matrix_from_angle
 
 __all__ = ["apply", "apply_vectors", "compose", "from_rt", "from_xytheta", "inverse"]
@@ -31,8 +32,17 @@ def from_xytheta(x: np.ndarray, y: np.ndarray, theta: np.ndarray) -> np.ndarray:
 
 
 def compose(X_AB: np.ndarray, X_BC: np.ndarray) -> np.ndarray:
-    """``X_AC = X_AB X_BC``."""
-    return np.matmul(X_AB, X_BC)
+    """``X_AC = X_AB X_BC``; a non-finite translation stays in the translation (as
+    :func:`posekit.ops.se3.compose`: :func:`~posekit.ops.se3.exact_blocks`)."""
+    if X_AB.ndim > 2 or X_BC.ndim > 2:
+        with np.errstate(invalid="ignore", over="ignore"):
+            X_AC = np.matmul(X_AB, X_BC)
+            finite = np.isfinite(X_AC.sum())
+        return X_AC if finite else exact_blocks(X_AB, X_BC, X_AC)
+    s = X_AB.item(2) + X_AB.item(5) + X_BC.item(2) + X_BC.item(5)  # the translations first
+    if s - s == 0.0:
+        return np.matmul(X_AB, X_BC)
+    return exact_blocks(X_AB, X_BC, np.empty((3, 3)), everywhere=True)
 
 
 def inverse(X_AB: np.ndarray) -> np.ndarray:

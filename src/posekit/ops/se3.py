@@ -21,6 +21,7 @@ __all__ = [
     "apply",
     "apply_vectors",
     "compose",
+    "exact_blocks",
     "from_homogeneous",
     "from_rt",
     "homogeneous_rotation",
@@ -60,14 +61,51 @@ def homogeneous_rotation(R: np.ndarray) -> np.ndarray:
 
 
 def compose(X_AB: np.ndarray, X_BC: np.ndarray) -> np.ndarray:
-    """``X_AC = X_AB X_BC`` (lecture: ``T_C^A = T_B^A T_C^B``), broadcasting."""
+    """``X_AC = X_AB X_BC`` (lecture: ``T_C^A = T_B^A T_C^B``), broadcasting.
+
+    A non-finite translation stays in the translation: ``[[R₁R₂, R₁p₂ + p₁], [0, 1]]`` (the
+    4×4 product's ``NaN · 0`` put it into the rotation rows or the bottom row), see
+    :func:`exact_blocks`.
+    """
     if X_AB.ndim > 2 or X_BC.ndim > 2:
         fast = kernel("compose", X_AB.size + X_BC.size)
-        if fast is not None and (out := fast(X_AB, X_BC)) is not None:
-            return out
-        with np.errstate(invalid="ignore", over="ignore"):  # inf/NaN: NaN out, no warning
-            return np.matmul(X_AB, X_BC)
-    return np.matmul(X_AB, X_BC)
+        if fast is None or (out := fast(X_AB, X_BC)) is None:
+            with np.errstate(invalid="ignore", over="ignore"):  # inf/NaN: NaN out, no warning
+                out = np.matmul(X_AB, X_BC)
+        with np.errstate(invalid="ignore", over="ignore"):
+            finite = np.isfinite(out.sum())  # the usual case: one pass, nothing to repair
+        return out if finite else exact_blocks(X_AB, X_BC, out)
+    a, b = X_AB.item, X_BC.item  # one pair: the translations checked first (no inf · 0 warning)
+    s = a(3) + a(7) + a(11) + b(3) + b(7) + b(11)
+    if s - s == 0.0:
+        return np.matmul(X_AB, X_BC)
+    return exact_blocks(X_AB, X_BC, np.empty((4, 4)), everywhere=True)
+
+
+def exact_blocks(
+    A: np.ndarray, B: np.ndarray, C: np.ndarray, everywhere: bool = False
+) -> np.ndarray:
+    """``C = A B`` of homogeneous ``(..., n, n)`` (n = 3, 4) with the elements whose last column
+    is not finite recomputed by blocks, ``[[R_A R_B, R_A p_B + p_A], [0, 1]]``: in the plain
+    product a NaN or inf translation meets the zeros of the other bottom row (``NaN · 0``) and
+    spoils rotation rows (``p_A``) or the bottom row (``p_B``). An operand with a non-finite
+    rotation keeps its product whole NaN. ``everywhere``: every element of ``C`` is written
+    (``C`` may be empty). Modifies and returns ``C``."""
+    k = C.shape[-1] - 1
+    with np.errstate(invalid="ignore", over="ignore"):
+        bad = np.full(C.shape[:-2], True) if everywhere else ~np.isfinite(C[..., :, k]).all(-1)
+        if not bad.any():
+            return C
+        a = np.broadcast_to(A, C.shape)[bad]
+        b = np.broadcast_to(B, C.shape)[bad]
+        R = np.matmul(a[..., :k, :k], b[..., :k, :k])
+        fix = np.empty(a.shape)
+        fix[..., :k, :k] = R
+        fix[..., :k, k] = np.matmul(a[..., :k, :k], b[..., :k, k:])[..., 0] + a[..., :k, k]
+        fix[..., k, :k] = 0.0
+        fix[..., k, k] = 1.0
+        C[bad] = nan_where_rotation_not_finite(R, fix)
+    return C
 
 
 def _inverse_one(X_AB: np.ndarray) -> np.ndarray:

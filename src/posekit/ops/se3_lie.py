@@ -210,7 +210,8 @@ def adjoint(X: np.ndarray) -> np.ndarray:
     A = np.zeros(X.shape[:-2] + (6, 6))
     A[..., :3, :3] = R
     A[..., 3:, 3:] = R
-    A[..., 3:, :3] = np.matmul(so3_lie.hat(t), R)
+    with np.errstate(invalid="ignore", over="ignore"):  # inf · 0: NaN, made whole below
+        A[..., 3:, :3] = np.matmul(so3_lie.hat(t), R)
     return cf.nan_where(X, 2, A)
 
 
