@@ -243,3 +243,18 @@ def test_python_and_numpy_numbers_on_the_fast_paths_still_work():
     assert SO2.exp(np.float32(0.5)) == SO2(0.5)
     assert SO3.from_ypr(1, 0, 0) == SO3.rz(1.0)
     assert SO3.from_ypr(np.float64(0.3), 0.0, 0) == SO3.rz(0.3)
+
+
+def test_as_scipy_of_nan_rotations_keeps_them_nan():
+    # NaN in, NaN out: as_scipy() of a NaN rotation raised scipy's 'Found zero norm
+    # quaternions in `quat`' (a crash for one NaN element of a batch)
+    pytest.importorskip("scipy")
+    R = SO3.stack([SO3.rx(0.3), SO3(np.full((3, 3), np.nan)), SO3.rz(np.pi)])
+    S = R.as_scipy()
+    M = S.as_matrix()
+    assert np.isnan(M[1]).all()
+    np.testing.assert_allclose(M[[0, 2]], R.as_matrix()[[0, 2]], rtol=0, atol=1e-15)
+    assert np.isnan(SO3(np.full((3, 3), np.nan)).as_scipy().as_matrix()).all()
+    # and the finite path is unchanged: a round trip to rounding
+    F = SO3.random(20, rng=13)
+    np.testing.assert_allclose(SO3.from_scipy(F.as_scipy()).as_quat(), F.as_quat(), atol=1e-15)

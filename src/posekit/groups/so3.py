@@ -305,12 +305,17 @@ class SO3(RotationGroup):
         return cls.from_xyzw(as_quat(), frames=frames)
 
     def as_scipy(self) -> Any:
-        """A ``scipy.spatial.transform.Rotation`` (scipy imported here, on demand)."""
+        """A ``scipy.spatial.transform.Rotation`` (scipy imported here, on demand); NaN rotations
+        stay NaN (scipy's ``from_quat`` refuses a NaN quaternion as zero: they go through the
+        rotation vectors, which scipy keeps)."""
         try:
             from scipy.spatial.transform import Rotation
         except ImportError as exc:  # pragma: no cover - depends on the environment
             raise ImportError("SO3.as_scipy() needs scipy: pip install scipy") from exc
-        return Rotation.from_quat(self.as_xyzw())
+        q = self.as_xyzw()
+        if np.isnan(q).any():
+            return Rotation.from_rotvec(self.as_rotvec())
+        return Rotation.from_quat(q)
 
     # --- the group's minimum (kernels; the derived API is in groups/_derived.py) ---------
     _compose = staticmethod(so3.compose)  # the compiled compose on batches (2.5-3.5x matmul)
