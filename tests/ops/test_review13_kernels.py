@@ -144,3 +144,33 @@ def test_se2_compose_keeps_a_nan_translation_out_of_the_rotation():
     assert (X @ Y).rotation == SO2(0.5)
     A = np.stack([X.as_matrix(), Y.as_matrix()])
     np.testing.assert_allclose(se2.compose(A, A[::-1]), _blocks(A, A[::-1]), rtol=1e-14)
+
+
+@pytest.mark.parametrize("compiled", (False, True))
+def test_se3_inverse_of_a_nan_element_is_whole_nan(compiled):
+    # the inverse of an all-NaN element came back with a (0, 0, 0, 1) bottom row (one matrix,
+    # numpy blocks and the compiled loop alike); SE2's inverse (through from_rt) is whole NaN
+    from posekit import _fast
+    from posekit.ops import se3
+
+    X = se3_lie.exp(np.random.default_rng(4).normal(size=(300, 6)))
+    X[3] = np.nan
+    X[4, :3, :3] = np.nan  # a NaN rotation beside a finite translation
+    X[5, 1, 3] = np.inf  # an infinite translation alone: stays in the translation
+    try:
+        _fast.enable() if compiled else _fast.disable()
+        if compiled:
+            assert _fast.load()
+        Y = se3.inverse(X)
+        assert np.isnan(Y[3]).all() and np.isnan(Y[4]).all()
+        assert np.isfinite(Y[5, :3, :3]).all() and np.array_equal(Y[5, 3], [0.0, 0.0, 0.0, 1.0])
+        assert not np.isfinite(Y[5, :3, 3]).all()
+        fine = np.ones(300, bool)
+        fine[3:6] = False
+        np.testing.assert_allclose(
+            Y[fine] @ X[fine], np.broadcast_to(np.eye(4), (297, 4, 4)), atol=1e-12
+        )
+        assert np.isnan(se3.inverse(X[3])).all() and np.isnan(se3.inverse(X[4])).all()
+        assert np.array_equal(se3.inverse(X[7]), Y[7])
+    finally:
+        _fast.enable()

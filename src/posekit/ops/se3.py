@@ -111,6 +111,9 @@ def exact_blocks(
 def _inverse_one(X_AB: np.ndarray) -> np.ndarray:
     # One 4×4 in Python floats, built from a flat tuple: ~3× faster than numpy's small-array calls.
     (r00, r01, r02, x), (r10, r11, r12, y), (r20, r21, r22, z), _ = X_AB.tolist()
+    s = r00 + r01 + r02 + r10 + r11 + r12 + r20 + r21 + r22
+    if s - s != 0.0:  # a NaN or inf in R: the whole inverse NaN (not a (0, 0, 0, 1) row)
+        return np.full((4, 4), np.nan)
     return np.array(
         (
             *(r00, r10, r20, -(r00 * x + r10 * y + r20 * z)),
@@ -122,15 +125,19 @@ def _inverse_one(X_AB: np.ndarray) -> np.ndarray:
 
 
 def inverse(X_AB: np.ndarray) -> np.ndarray:
-    """Closed form ``X_BA = [[Rᵀ, −Rᵀ t], [0, 1]]`` (lecture: ``T⁻¹``), never a general inverse."""
+    """Closed form ``X_BA = [[Rᵀ, −Rᵀ t], [0, 1]]`` (lecture: ``T⁻¹``), never a general inverse;
+    a NaN or inf in ``R`` makes the whole inverse NaN (a non-finite ``t`` stays in ``−Rᵀ t``)."""
     X_AB = np.asarray(X_AB, dtype=np.float64)
     if X_AB.shape == (4, 4):
         return _inverse_one(X_AB)
     _check_transforms(X_AB)
     fast = kernel("se3_inverse", X_AB.size)
-    if fast is not None and (out := fast(X_AB)) is not None:
-        return out
-    return blocked(_inverse_block, X_AB, 2, (4, 4))
+    if fast is None or (out := fast(X_AB)) is None:
+        out = blocked(_inverse_block, X_AB, 2, (4, 4))
+    with np.errstate(invalid="ignore", over="ignore"):
+        if np.isfinite(X_AB.sum()):  # the usual case: one pass
+            return out
+    return nan_where_rotation_not_finite(X_AB[..., :3, :3], out)  # NaN elements stay whole
 
 
 def _inverse_block(X: np.ndarray, out: np.ndarray) -> None:
