@@ -106,7 +106,10 @@ def test_nan_and_inf_rows_give_nan_there_only_and_no_warning(rng):
     bad = np.zeros(n, bool)
     bad[[3, 5, 7, BLOCK + 2]] = True
     assert np.isfinite(out[~bad]).all() and np.isfinite(inv[~bad]).all()
-    np.testing.assert_array_equal(inv[:, 3], np.broadcast_to([0.0, 0.0, 0.0, 1.0], (n, 4)))
+    keep = np.ones(n, bool)
+    keep[5] = False  # a NaN in R: the whole inverse NaN (review 13), the others exact rows
+    assert np.isnan(inv[5]).all()
+    np.testing.assert_array_equal(inv[keep, 3], np.broadcast_to([0.0, 0.0, 0.0, 1.0], (n - 1, 4)))
 
 
 def test_empty_batches():
