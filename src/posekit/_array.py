@@ -20,6 +20,7 @@ __all__ = [
     "broadcast_batch",
     "first_index",
     "generator",
+    "index_reason",
     "real_array",
     "shape_str",
 ]
@@ -43,6 +44,14 @@ def check_atol(atol: Any, name: str = "atol") -> float:
     if not 0.0 <= value < math.inf:
         raise InputError(f"expected a finite tolerance {name} >= 0, got {atol!r}")
     return value
+
+
+def index_reason(exc: IndexError, axes: int, core: str) -> str:
+    """Why numpy refused an index: too many indices (its message counts the ``core`` axes:
+    say how many batch axes there are), or numpy's own reason (a float index, a bound)."""
+    if "were indexed" in str(exc):
+        return f"{axes} batch axes; the {core} not indexable"
+    return str(exc)
 
 
 def generator(rng: Any) -> np.random.Generator:

@@ -258,3 +258,31 @@ def test_as_scipy_of_nan_rotations_keeps_them_nan():
     # and the finite path is unchanged: a round trip to rounding
     F = SO3.random(20, rng=13)
     np.testing.assert_allclose(SO3.from_scipy(F.as_scipy()).as_quat(), F.as_quat(), atol=1e-15)
+
+
+@pytest.mark.parametrize(
+    ("index", "reason"),
+    (
+        (1.0, "only integers"),
+        ("a", "only integers"),
+        (5, "index 5 is out of bounds for axis 0 with size 3"),
+        ((slice(None), 7), "index 7 is out of bounds for axis 1 with size 4"),
+        (np.array([True, False]), "boolean index did not match"),
+        ((0, 0, 0), "2 batch axes; the matrix axes are not indexable"),
+    ),
+)
+def test_a_refused_index_says_why(index, reason):
+    # every refused index was explained as '2 batch axes; the matrix axes are not indexable',
+    # a float index and an index out of bounds too
+    with pytest.raises(IndexError, match=r"batch of shape \(3, 4\).*" + reason.replace("(", r"\(")):
+        SO3.identity((3, 4))[index]
+
+
+def test_a_refused_points_index_says_why():
+    from posekit import Points
+
+    P = Points(np.zeros((3, 3)))
+    with pytest.raises(IndexError, match="only integers"):
+        P[1.5]
+    with pytest.raises(IndexError, match="1 batch axes; the coordinate axis is not indexable"):
+        P[0, 0]

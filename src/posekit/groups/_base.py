@@ -11,7 +11,7 @@ from typing import Any, ClassVar, TypeVar
 
 import numpy as np
 
-from posekit._array import check_atol
+from posekit._array import check_atol, index_reason
 from posekit.errors import FrameError, InputError
 from posekit.groups._labels import (
     Frames,
@@ -339,10 +339,10 @@ class MatrixGroup:
         idx = index if isinstance(index, tuple) else (index,)
         try:
             m = self._m[idx + (slice(None), slice(None))]
-        except IndexError as exc:  # numpy counts the matrix axes in its message
+        except IndexError as exc:  # numpy counts the matrix axes in "too many indices"
             raise IndexError(
                 f"cannot index a {type(self).__name__} batch of shape {self.shape} with "
-                f"{index!r} ({len(self.shape)} batch axes; the matrix axes are not indexable)"
+                f"{index!r} ({index_reason(exc, len(self.shape), 'matrix axes are')})"
             ) from exc
         return type(self)._unchecked(m, self._frames, self._drift)
 

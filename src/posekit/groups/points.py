@@ -14,7 +14,7 @@ from typing import Any, TypeVar
 
 import numpy as np
 
-from posekit._array import as_array
+from posekit._array import as_array, index_reason
 from posekit.errors import FrameError, InputError
 from posekit.ops import vec
 
@@ -83,10 +83,10 @@ class _Located:
         idx = index if isinstance(index, tuple) else (index,)
         try:
             xyz = self._xyz[idx + (slice(None),)]
-        except IndexError as exc:  # numpy counts the coordinate axis in its message
+        except IndexError as exc:  # numpy counts the coordinate axis in "too many indices"
             raise IndexError(
                 f"cannot index {type(self).__name__} of batch shape {self.shape} with {index!r} "
-                f"({len(self.shape)} batch axes; the coordinate axis is not indexable)"
+                f"({index_reason(exc, len(self.shape), 'coordinate axis is')})"
             ) from exc
         return type(self)._wrap(xyz, self._frame)
 
