@@ -286,3 +286,17 @@ def test_a_refused_points_index_says_why():
         P[1.5]
     with pytest.raises(IndexError, match="1 batch axes; the coordinate axis is not indexable"):
         P[0, 0]
+
+
+def test_points_coords_cannot_modify_the_points():
+    # coords() returned the stored array itself: P.coords(3)[0] = 99 changed the (immutable)
+    # Points, and so every transform applied to it afterwards
+    from posekit import Points, Vectors
+
+    for P in (Points(np.ones((2, 3)), "A"), Vectors(np.ones(2), "B")):
+        c = P.coords(P.xyz.shape[-1])
+        with pytest.raises(ValueError, match="read-only"):
+            c[0] = 99.0
+        assert np.all(P.xyz == 1.0)
+    P = Points(np.ones((2, 3)), "B")
+    assert np.all(SE3.from_translation([1.0, 0, 0]).with_frames("A", "B").apply(P).xyz[:, 0] == 2.0)

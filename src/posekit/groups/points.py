@@ -48,12 +48,15 @@ class _Located:
         return obj
 
     def coords(self, dim: int) -> np.ndarray:
-        """The coordinates, checked to be ``dim``-dimensional (for transforms of that dimension)."""
+        """The coordinates, checked to be ``dim``-dimensional (for transforms of that dimension):
+        a read-only view (``xyz`` gives a copy to write into)."""
         if self._xyz.shape[-1] != dim:
             raise InputError(
                 f"expected {dim}D {self._what} of shape (..., {dim}), got shape {self._xyz.shape}"
             )
-        return self._xyz
+        view = self._xyz.view()
+        view.flags.writeable = False  # the stored coordinates: never written through
+        return view
 
     @property
     def xyz(self) -> np.ndarray:
