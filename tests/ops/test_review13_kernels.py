@@ -174,3 +174,41 @@ def test_se3_inverse_of_a_nan_element_is_whole_nan(compiled):
         assert np.array_equal(se3.inverse(X[7]), Y[7])
     finally:
         _fast.enable()
+
+
+@pytest.mark.parametrize("compiled", (False, True))
+@pytest.mark.parametrize("bad", (np.inf, -np.inf, np.nan))
+def test_se3_and_se2_log_of_a_non_finite_translation_has_an_all_nan_v(compiled, bad):
+    # log of X(R, p = (inf, 0, 0)) gave (ω, inf, nan, nan): ±inf beside NaN in v (one matrix,
+    # numpy blocks, compiled loop), and SE2's log warned; ω stays (the rotation is finite, as a
+    # NaN translation stays in the translation), v is all NaN
+    import warnings
+
+    from posekit import _fast
+
+    X = se3_lie.exp(np.random.default_rng(9).normal(size=(300, 6)))
+    X[2, 0, 3] = bad
+    X[3, 0, 3] = bad
+    X[3, :3, :3] = np.eye(3)
+    try:
+        _fast.enable() if compiled else _fast.disable()
+        if compiled:
+            assert _fast.load()
+        out = se3_lie.log(X)
+        assert np.isnan(out[2:4, 3:]).all() and np.isfinite(out[2:4, :3]).all()
+        assert np.isfinite(np.delete(out, [2, 3], axis=0)).all()
+        for i in (2, 3):
+            one = se3_lie.log(X[i])
+            assert np.isnan(one[3:]).all()
+            np.testing.assert_allclose(one[:3], out[i, :3], rtol=0, atol=1e-15)
+        assert np.array_equal(out[3, :3], [0.0, 0.0, 0.0])
+    finally:
+        _fast.enable()
+    Y = np.eye(3)
+    Y[:2, :2] = [[np.cos(0.3), -np.sin(0.3)], [np.sin(0.3), np.cos(0.3)]]
+    Y[1, 2] = bad
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        for got in (se2_lie.log(Y), se2_lie.log(np.stack([Y, np.eye(3)]))[0]):
+            assert np.isnan(got[1:]).all() and abs(got[0] - 0.3) < 1e-15
+        assert np.array_equal(se2_lie.log(np.stack([Y, np.eye(3)]))[1], np.zeros(3))

@@ -26,6 +26,7 @@ __all__ = [
     "q3",
     "sinc",
     "sinc3",
+    "v_nan",
 ]
 
 _TINY = 1e-6  # series of the benign coefficients (sin θ/θ, (1−cos θ)/θ²): 3 terms suffice
@@ -64,6 +65,18 @@ def nan_where(x: np.ndarray, core: int, out: np.ndarray) -> np.ndarray:
     bad = ~np.isfinite(x).all(axis=tuple(range(-core, 0)))
     if bad.any():
         out[bad] = np.nan
+    return out
+
+
+def v_nan(out: np.ndarray) -> np.ndarray:
+    """``out (..., k)`` of a log with ``v`` set wholly NaN where it has a NaN or inf (a
+    non-finite translation: ``ω`` stays, as the rotation does; ``J⁻¹ t`` of an inf ``t`` is
+    ±inf beside NaN); modifies ``out``."""
+    with np.errstate(invalid="ignore", over="ignore"):
+        if np.isfinite(out.sum()):  # the usual case: one pass over the small output
+            return out
+        v = out[..., 1 if out.shape[-1] == 3 else 3 :]
+        v[~np.isfinite(v).all(axis=-1)] = np.nan
     return out
 
 

@@ -104,12 +104,14 @@ def _v_inv(w: np.ndarray) -> np.ndarray:
 
 
 def log(X: np.ndarray) -> np.ndarray:
-    """``log(X)``: ``(..., 3, 3)`` -> ``(ω, vx, vy) (..., 3)``, ``ω ∈ (−π, π]``."""
+    """``log(X)``: ``(..., 3, 3)`` -> ``(ω, vx, vy) (..., 3)``, ``ω ∈ (−π, π]``; a NaN or inf
+    in the translation makes ``v`` (both) NaN, ``ω`` stays."""
     X = np.asarray(X, dtype=np.float64)
     w = np.asarray(angle_from_matrix(X[..., :2, :2]))
     c, h = _v_inv(w), 0.5 * w
     tx, ty = X[..., 0, 2], X[..., 1, 2]
-    return np.stack([w, c * tx + h * ty, c * ty - h * tx], axis=-1)
+    with np.errstate(invalid="ignore", over="ignore"):  # an inf translation: quietly
+        return cf.v_nan(np.stack([w, c * tx + h * ty, c * ty - h * tx], axis=-1))
 
 
 def adjoint(X: np.ndarray) -> np.ndarray:

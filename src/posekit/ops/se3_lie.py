@@ -165,11 +165,14 @@ def _log_one(X: list[list[float]]) -> np.ndarray:
     total = a + b + c + d + e + f + g + h + i  # NaN or inf in R: not finite (log would be 0)
     if total - total != 0.0:
         return np.full(6, np.nan)
-    return np.array(se3_log6(*X[0], *X[1], *X[2]))
+    xi = se3_log6(*X[0], *X[1], *X[2])
+    v = xi[3] + xi[4] + xi[5]  # a NaN or inf translation: v all NaN (not ±inf beside NaN)
+    return np.array(xi if v - v == 0.0 else (*xi[:3], math.nan, math.nan, math.nan))
 
 
 def log(X: np.ndarray) -> np.ndarray:
-    """``log(X)``: transforms ``(..., 4, 4)`` -> twists ``(ω, v) (..., 6)``, ``|ω| ∈ [0, π]``."""
+    """``log(X)``: transforms ``(..., 4, 4)`` -> twists ``(ω, v) (..., 6)``, ``|ω| ∈ [0, π]``; a
+    NaN or inf in ``R`` makes the whole twist NaN, in the translation only ``v`` (all three)."""
     X = np.asarray(X, dtype=np.float64)
     if X.ndim == 2:
         return _log_one(X.tolist())
@@ -178,7 +181,7 @@ def log(X: np.ndarray) -> np.ndarray:
     fast = kernel("se3_log", X.size)
     if fast is None or (out := fast(X)) is None:
         out = blocked(_log_block, X, 2, (6,))
-    return so3.nan_where_not_finite(X[..., :3, :3], out)  # a NaN or inf in R: all NaN
+    return cf.v_nan(so3.nan_where_not_finite(X[..., :3, :3], out))  # a NaN or inf in R: all NaN
 
 
 def _adjoint_one(X: list[list[float]]) -> np.ndarray:
