@@ -39,6 +39,8 @@ def compose(X_AB: np.ndarray, X_BC: np.ndarray) -> np.ndarray:
             X_AC = np.matmul(X_AB, X_BC)
             finite = np.isfinite(X_AC.sum())
         return X_AC if finite else exact_blocks(X_AB, X_BC, X_AC)
+    if X_AB.shape != (3, 3) or X_BC.shape != (3, 3):  # not transforms: numpy's product/error
+        return np.matmul(X_AB, X_BC)
     s = X_AB.item(2) + X_AB.item(5) + X_BC.item(2) + X_BC.item(5)  # the translations first
     if s - s == 0.0:
         return np.matmul(X_AB, X_BC)

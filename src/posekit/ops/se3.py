@@ -75,6 +75,8 @@ def compose(X_AB: np.ndarray, X_BC: np.ndarray) -> np.ndarray:
         with np.errstate(invalid="ignore", over="ignore"):
             finite = np.isfinite(out.sum())  # the usual case: one pass, nothing to repair
         return out if finite else exact_blocks(X_AB, X_BC, out)
+    if X_AB.shape != (4, 4) or X_BC.shape != (4, 4):  # not transforms: numpy's product/error
+        return np.matmul(X_AB, X_BC)
     a, b = X_AB.item, X_BC.item  # one pair: the translations checked first (no inf · 0 warning)
     s = a(3) + a(7) + a(11) + b(3) + b(7) + b(11)
     if s - s == 0.0:
