@@ -300,3 +300,24 @@ def test_points_coords_cannot_modify_the_points():
         assert np.all(P.xyz == 1.0)
     P = Points(np.ones((2, 3)), "B")
     assert np.all(SE3.from_translation([1.0, 0, 0]).with_frames("A", "B").apply(P).xyz[:, 0] == 2.0)
+
+
+def test_se3_from_matrix_of_one_non_finite_matrix_is_nan_as_in_a_batch():
+    # one 4x4 with a NaN translation and a non-rotation block raised NotARotationError, while
+    # the same matrix in a batch (and SE2's one matrix) became a NaN element: the element is NaN
+    M = np.eye(4)
+    M[:3, :3] *= 2.0
+    M[0, 3] = np.nan
+    assert np.isnan(SE3.from_matrix(M).as_matrix()).all()
+    assert np.isnan(SE3.from_matrix(M[None]).as_matrix()).all()
+    N = np.eye(3)
+    N[:2, :2] *= 2.0
+    N[0, 2] = np.nan
+    assert np.isnan(SE2.from_matrix(N).as_matrix()).all()
+    from posekit.errors import NotARotationError
+
+    M[0, 3] = 0.0  # finite: refused on both paths
+    with pytest.raises(NotARotationError):
+        SE3.from_matrix(M)
+    with pytest.raises(NotARotationError):
+        SE3.from_matrix(M[None])

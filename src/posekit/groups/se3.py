@@ -126,11 +126,10 @@ class SE3(RigidGroup):
         if X.ndim != 2:  # a batch: one elementwise pass (posekit.ops.checks)
             M = validated_copy(X, 4, 3, atol, "homogeneous transforms", _not_a_rotation)
             return cls._unchecked(M, check_frames(frames))
-        finite = check_bottom_row(X, atol)
-        R = SO3.from_matrix(X[..., :3, :3], atol=atol)._m
-        out = se3.from_rt(R, X[..., :3, 3])
-        out[~finite] = np.nan  # NaN/inf anywhere (the bottom row too): a NaN transform
-        return cls._unchecked(out, check_frames(frames))
+        if not check_bottom_row(X, atol):  # NaN/inf anywhere (the bottom row too): a NaN
+            return cls._unchecked(np.full((4, 4), np.nan), check_frames(frames))  # transform,
+        R = SO3.from_matrix(X[..., :3, :3], atol=atol)._m  # unchecked, as in a batch
+        return cls._unchecked(se3.from_rt(R, X[..., :3, 3]), check_frames(frames))
 
     @classmethod
     def from_translation(cls, translation: Any, *, frames: Frames | None = None) -> SE3:
