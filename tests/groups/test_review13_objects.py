@@ -321,3 +321,13 @@ def test_se3_from_matrix_of_one_non_finite_matrix_is_nan_as_in_a_batch():
         SE3.from_matrix(M)
     with pytest.raises(NotARotationError):
         SE3.from_matrix(M[None])
+
+
+def test_eig_axis_angle_of_one_rotation_is_a_float_as_the_log():
+    # method="eig" returned the angle of one rotation as a 0-d ndarray, "log" an np.float64
+    R = SO3.rx(0.3)
+    for method in ("log", "eig"):
+        axis, angle = R.as_axis_angle(method=method)
+        assert type(angle) is np.float64 and axis.shape == (3,)
+        assert abs(angle - 0.3) < 1e-14
+    assert SO3.random(4, rng=2).as_axis_angle(method="eig")[1].shape == (4,)

@@ -477,5 +477,5 @@ def axis_angle_from_matrix_eig(R: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     first = np.where(np.abs(ax0) > 1e-9, ax0, np.where(np.abs(ax1) > 1e-9, ax1, ax2))
     axis = np.where(((np.abs(s) <= EPS) & (first < 0))[..., None], -axis, axis)
     axis = np.where(np.abs(axis) <= ROUNDOFF_ZERO, 0.0, axis)  # exact +0, never -0
-    angle = np.where(angle <= ROUNDOFF_ZERO, 0.0, angle)
+    angle = np.where(angle <= ROUNDOFF_ZERO, 0.0, angle)[()]  # one: a float64, as the log's
     return np.where(finite[..., None], axis, np.nan), angle
