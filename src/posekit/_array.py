@@ -154,6 +154,10 @@ def _what_came(x: Any) -> str:
         )
     if hasattr(x, "_xyz"):
         return f"got {kind} (use .xyz for the coordinates, or a transform's apply() to keep the frame check)"
+    if hasattr(x, "as_matrix") and hasattr(x, "as_quat"):  # scipy's Rotation
+        return f"got a {kind} (a scipy Rotation: SO3.from_scipy(r), or r.as_matrix())"
+    if hasattr(x, "as_matrix"):  # scipy's RigidTransform, spatialmath's SE3, ...
+        return f"got a {kind} (pass its .as_matrix() to from_matrix)"
     if isinstance(x, list | tuple) and any(hasattr(e, "_m") or hasattr(e, "_xyz") for e in x):
         return "got a list of posekit objects (stack their .as_matrix() / .xyz, or use the class's stack())"
     return "got objects that are not numbers"

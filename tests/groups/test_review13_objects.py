@@ -331,3 +331,15 @@ def test_eig_axis_angle_of_one_rotation_is_a_float_as_the_log():
         assert type(angle) is np.float64 and axis.shape == (3,)
         assert abs(angle - 0.3) < 1e-14
     assert SO3.random(4, rng=2).as_axis_angle(method="eig")[1].shape == (4,)
+
+
+def test_a_scipy_rotation_where_a_matrix_is_expected_names_the_way_out():
+    # SE3(Rotation) said 'got objects that are not numbers'
+    transform = pytest.importorskip("scipy.spatial.transform")
+    with pytest.raises(TypeError, match=r"got a Rotation \(a scipy Rotation: SO3.from_scipy"):
+        SE3(transform.Rotation.identity())
+    with pytest.raises(TypeError, match=r"got a Rotation"):
+        SO3.from_matrix(transform.Rotation.identity())
+    if hasattr(transform, "RigidTransform"):
+        with pytest.raises(TypeError, match=r"RigidTransform \(pass its .as_matrix\(\)"):
+            SE3.from_matrix(transform.RigidTransform.identity())
