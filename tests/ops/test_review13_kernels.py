@@ -212,3 +212,17 @@ def test_se3_and_se2_log_of_a_non_finite_translation_has_an_all_nan_v(compiled, 
         for got in (se2_lie.log(Y), se2_lie.log(np.stack([Y, np.eye(3)]))[0]):
             assert np.isnan(got[1:]).all() and abs(got[0] - 0.3) < 1e-15
         assert np.array_equal(se2_lie.log(np.stack([Y, np.eye(3)]))[1], np.zeros(3))
+
+
+@pytest.mark.parametrize("bad", (np.inf, -np.inf))
+def test_euler_previous_that_is_infinite_gives_nan_not_inf(bad):
+    # as_ypr(previous=[inf, 0, 0]) returned yaw = inf (unwrapped to within π of inf); a NaN
+    # previous gives NaN there, and an infinite angle is no angle either
+    from posekit import SO3
+
+    R = SO3.from_ypr(0.3, 0.2, 0.1)
+    got = R.as_ypr(previous=[bad, 0.2, 0.1])
+    assert np.isnan(got[0]) and np.allclose(got[1:], [0.2, 0.1], atol=1e-15)
+    np.testing.assert_allclose(R.as_ypr(previous=[0.3, 0.2, 0.1]), [0.3, 0.2, 0.1], atol=1e-15)
+    batch = SO3.stack([R, R]).as_ypr(previous=[[bad, 0.2, 0.1], [2 * np.pi + 0.3, 0.2, 0.1]])
+    assert np.isnan(batch[0, 0]) and abs(batch[1, 0] - (2 * np.pi + 0.3)) < 1e-14

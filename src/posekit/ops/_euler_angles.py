@@ -121,7 +121,10 @@ def _previous(previous: Any, M: np.ndarray, degrees: bool) -> np.ndarray:
             f"rotation matrices of shape {M.shape} (batch shapes "
             f"{prev.shape[:-1]} and {M.shape[:-2]})"
         ) from None
-    return np.radians(prev) if degrees else prev
+    prev = np.radians(prev) if degrees else prev
+    if not np.isfinite(prev).all():  # an inf angle is no angle: NaN, as a NaN previous gives
+        prev = np.where(np.isfinite(prev), prev, np.nan)
+    return prev
 
 
 def euler_one(M: np.ndarray, sq: EulerSequence, degrees: bool) -> np.ndarray:

@@ -105,7 +105,7 @@ def euler_from_matrix(
     """Euler angles ``(..., 3)`` from rotation matrices ``R (..., 3, 3)``.
 
     ``R`` must be a rotation (the object layer checks); NaN or inf entries give NaN angles,
-    NaN in ``previous`` gives NaN in the angles chosen from it.
+    NaN or inf in ``previous`` gives NaN in the angles chosen from it.
     Ranges and the gimbal-lock rule: see the module docstring. With ``previous`` (angles
     ``(..., 3)`` broadcasting with ``R``'s batch shape, in the same unit), the branch
     ``(α, β, γ)`` or ``(α+π, π-β, γ+π)`` (proper: ``(α+π, -β, γ+π)``) closest to ``previous``
