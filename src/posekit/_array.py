@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import numbers
 from collections.abc import Callable
 from typing import Any
 
@@ -19,6 +20,8 @@ __all__ = [
     "broadcast_batch",
     "first_index",
     "generator",
+    "index_reason",
+    "real_array",
     "shape_str",
 ]
 
@@ -41,6 +44,14 @@ def check_atol(atol: Any, name: str = "atol") -> float:
     if not 0.0 <= value < math.inf:
         raise InputError(f"expected a finite tolerance {name} >= 0, got {atol!r}")
     return value
+
+
+def index_reason(exc: IndexError, axes: int, core: str) -> str:
+    """Why numpy refused an index: too many indices (its message counts the ``core`` axes:
+    say how many batch axes there are), or numpy's own reason (a float index, a bound)."""
+    if "were indexed" in str(exc):
+        return f"{axes} batch axes; the {core} not indexable"
+    return str(exc)
 
 
 def generator(rng: Any) -> np.random.Generator:
@@ -74,25 +85,15 @@ def as_array(x: Any, trailing: tuple[int, ...], name: str) -> np.ndarray:
     Raises
     ------
     TypeError
-        ``x`` is not numeric (strings, objects, complex numbers).
+        ``x`` is not numeric (strings, objects, complex numbers) or is boolean (``True``
+        would silently be 1, a mask 0s and 1s; batch shapes refuse a bool the same way).
     ValueError
         The trailing shape differs: ``expected points of shape (..., 3), got (4, 2)``.
     """
     if type(x) is np.ndarray and x.dtype == np.float64:
         a = x
     else:
-        try:
-            a = np.asarray(x)
-        except (TypeError, ValueError) as exc:  # ragged lists
-            raise InputError(
-                f"expected {name} as an array of shape {shape_str(trailing)}: {exc}"
-            ) from None
-        if a.dtype.kind not in "fiub":
-            raise TypeError(
-                f"expected {name} as real numbers of shape {shape_str(trailing)}, "
-                + (_what_came(x) if a.dtype.kind == "O" else f"got dtype {a.dtype}")
-            )
-        a = a.astype(np.float64, copy=False)
+        a = real_array(x, f"{name} as", f" of shape {shape_str(trailing)}")
     k = len(trailing)
     if a.ndim < k or (k and a.shape[-k:] != trailing):
         hint = ""
@@ -100,6 +101,45 @@ def as_array(x: Any, trailing: tuple[int, ...], name: str) -> np.ndarray:
             hint = " (vectors are rows; for column vectors swap the last two axes: np.swapaxes(x, -1, -2))"
         raise InputError(f"expected {name} of shape {shape_str(trailing)}, got {a.shape}{hint}")
     return a
+
+
+def real_array(x: Any, what: str, shape: str = "") -> np.ndarray:
+    """``x`` as a float64 array of any shape, or the error: ``expected {what} real numbers
+    {shape}, got ...`` (a ``TypeError`` for text, complex numbers, booleans and objects that
+    are no real numbers; an :class:`InputError` for ragged lists). An object array of real
+    numbers (Python ints and floats, numpy scalars, ``Fraction``; a pandas frame of mixed
+    columns gives one) is converted, as ``np.asarray(x, dtype=float)`` would, but strings and
+    bools in it are refused as they are in a typed array."""
+    try:
+        a = np.asarray(x)
+    except (TypeError, ValueError) as exc:  # ragged lists
+        raise InputError(f"expected {what} an array{shape}: {exc}") from None
+    if a.dtype.kind == "O":
+        return _from_objects(x, a, f"expected {what} real numbers{shape}, ")
+    if a.dtype.kind not in "fiu":
+        raise TypeError(f"expected {what} real numbers{shape}, " + _dtype_came(a))
+    return a.astype(np.float64, copy=False)
+
+
+def _from_objects(x: Any, a: np.ndarray, expected: str) -> np.ndarray:
+    """An object array of real numbers as float64, or the TypeError ``expected`` + what came."""
+    real = all(isinstance(e, numbers.Real) and not isinstance(e, bool | np.bool_) for e in a.flat)
+    if real:
+        try:
+            return a.astype(np.float64)
+        except OverflowError:  # a Python int beyond float range (10**400)
+            raise InputError(expected + "got an integer beyond the float64 range") from None
+        except (TypeError, ValueError):  # pragma: no cover - a Real that float() refuses
+            pass
+    raise TypeError(expected + _what_came(x))
+
+
+def _dtype_came(a: np.ndarray) -> str:
+    """Name a non-numeric dtype; booleans get the reason they are refused."""
+    if a.dtype.kind == "b":
+        what = "a bool" if a.ndim == 0 else f"booleans of shape {a.shape}"
+        return f"got {what} (True would silently be 1; pass numbers, e.g. x.astype(float))"
+    return f"got dtype {a.dtype}"
 
 
 def _what_came(x: Any) -> str:
@@ -114,6 +154,10 @@ def _what_came(x: Any) -> str:
         )
     if hasattr(x, "_xyz"):
         return f"got {kind} (use .xyz for the coordinates, or a transform's apply() to keep the frame check)"
+    if hasattr(x, "as_matrix") and hasattr(x, "as_quat"):  # scipy's Rotation
+        return f"got a {kind} (a scipy Rotation: SO3.from_scipy(r), or r.as_matrix())"
+    if hasattr(x, "as_matrix"):  # scipy's RigidTransform, spatialmath's SE3, ...
+        return f"got a {kind} (pass its .as_matrix() to from_matrix)"
     if isinstance(x, list | tuple) and any(hasattr(e, "_m") or hasattr(e, "_xyz") for e in x):
         return "got a list of posekit objects (stack their .as_matrix() / .xyz, or use the class's stack())"
     return "got objects that are not numbers"

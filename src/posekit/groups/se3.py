@@ -126,11 +126,10 @@ class SE3(RigidGroup):
         if X.ndim != 2:  # a batch: one elementwise pass (posekit.ops.checks)
             M = validated_copy(X, 4, 3, atol, "homogeneous transforms", _not_a_rotation)
             return cls._unchecked(M, check_frames(frames))
-        finite = check_bottom_row(X, atol)
-        R = SO3.from_matrix(X[..., :3, :3], atol=atol)._m
-        out = se3.from_rt(R, X[..., :3, 3])
-        out[~finite] = np.nan  # NaN/inf anywhere (the bottom row too): a NaN transform
-        return cls._unchecked(out, check_frames(frames))
+        if not check_bottom_row(X, atol):  # NaN/inf anywhere (the bottom row too): a NaN
+            return cls._unchecked(np.full((4, 4), np.nan), check_frames(frames))  # transform,
+        R = SO3.from_matrix(X[..., :3, :3], atol=atol)._m  # unchecked, as in a batch
+        return cls._unchecked(se3.from_rt(R, X[..., :3, 3]), check_frames(frames))
 
     @classmethod
     def from_translation(cls, translation: Any, *, frames: Frames | None = None) -> SE3:
@@ -256,7 +255,8 @@ class SE3(RigidGroup):
         ``X = exp(ε) X̄``, ``ε ~ N(0, Σ)`` (left perturbations, (ω, v), in the reference frame).
 
         ``second_order=True``: Barfoot & Furgale 2014's fourth-order compound (as pytransform3d's
-        ``concat_globally_uncertain_transforms``); ``False``: ``Σ_AB + Ad Σ_BC Adᵀ``.
+        ``concat_globally_uncertain_transforms``); ``False``: ``Σ_AB + Ad Σ_BC Adᵀ``. The four
+        batch shapes broadcast; the pose and the covariance returned both have the result's.
         """
         check_same_group(self, other, "compose_uncertain()")
         S1 = as_array(cov, (6, 6), "covariances cov")
@@ -273,14 +273,17 @@ class SE3(RigidGroup):
             S2,
         )
         _, S = uncertainty.compose(self._m, S1, other._m, S2, second_order)
-        return X_AC, S
+        M, S = uncertainty.paired(X_AC._m, S)  # one pose per covariance, and back
+        return SE3._unchecked(M, X_AC._frames, X_AC._drift), S
 
     def inv_uncertain(self, cov: Any) -> tuple[SE3, np.ndarray]:
-        """``X_BA`` and its covariance ``Ad(X_BA) Σ Ad(X_BA)ᵀ`` (exact for left perturbations)."""
+        """``X_BA`` and its covariance ``Ad(X_BA) Σ Ad(X_BA)ᵀ`` (exact for left perturbations);
+        both of the batch shape of ``self`` and ``cov`` broadcast together."""
         S = as_array(cov, (6, 6), "covariances cov")
         from posekit.ops import uncertainty
 
         X_BA = self.inv()
         _cov_batches("invert an uncertain pose", ("self", "cov"), self.shape, S)
         _, S_BA = uncertainty.inverse(self._m, S)
-        return X_BA, S_BA
+        M, S_BA = uncertainty.paired(X_BA._m, S_BA)  # one pose per covariance, and back
+        return SE3._unchecked(M, X_BA._frames, X_BA._drift), S_BA

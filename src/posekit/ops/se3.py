@@ -12,6 +12,7 @@ import numpy as np
 from posekit._array import blocked
 from posekit._fast import kernel
 from posekit.errors import InputError
+from posekit.ops.checks import nan_where_rotation_not_finite
 from posekit.ops.so3 import apply as rotate
 from posekit.ops.so3 import rotate_rows
 
@@ -20,6 +21,7 @@ __all__ = [
     "apply",
     "apply_vectors",
     "compose",
+    "exact_blocks",
     "from_homogeneous",
     "from_rt",
     "homogeneous_rotation",
@@ -32,13 +34,17 @@ _BOTTOM = np.array([0.0, 0.0, 0.0, 1.0])
 
 
 def from_rt(R: np.ndarray, t: np.ndarray) -> np.ndarray:
-    """``[[R, t], [0, 1]]`` from ``R (..., 3, 3)`` and ``t (..., 3)``, broadcasting the batch."""
+    """``[[R, t], [0, 1]]`` from ``R (..., 3, 3)`` and ``t (..., 3)``, broadcasting the batch.
+
+    A rotation with a NaN or inf entry makes its whole element NaN (translation and bottom row
+    too: the NaN policy of ``SE3.from_matrix``); a non-finite ``t`` stays in the translation.
+    """
     shape = np.broadcast_shapes(R.shape[:-2], t.shape[:-1])
     X = np.empty(shape + (4, 4))
     X[..., :3, :3] = R
     X[..., :3, 3] = t
     X[..., 3, :] = _BOTTOM
-    return X
+    return nan_where_rotation_not_finite(R, X)
 
 
 def translation(t: np.ndarray) -> np.ndarray:
@@ -55,19 +61,61 @@ def homogeneous_rotation(R: np.ndarray) -> np.ndarray:
 
 
 def compose(X_AB: np.ndarray, X_BC: np.ndarray) -> np.ndarray:
-    """``X_AC = X_AB X_BC`` (lecture: ``T_C^A = T_B^A T_C^B``), broadcasting."""
+    """``X_AC = X_AB X_BC`` (lecture: ``T_C^A = T_B^A T_C^B``), broadcasting.
+
+    A non-finite translation stays in the translation: ``[[R₁R₂, R₁p₂ + p₁], [0, 1]]`` (the
+    4×4 product's ``NaN · 0`` put it into the rotation rows or the bottom row), see
+    :func:`exact_blocks`.
+    """
     if X_AB.ndim > 2 or X_BC.ndim > 2:
         fast = kernel("compose", X_AB.size + X_BC.size)
-        if fast is not None and (out := fast(X_AB, X_BC)) is not None:
-            return out
-        with np.errstate(invalid="ignore", over="ignore"):  # inf/NaN: NaN out, no warning
-            return np.matmul(X_AB, X_BC)
-    return np.matmul(X_AB, X_BC)
+        if fast is None or (out := fast(X_AB, X_BC)) is None:
+            with np.errstate(invalid="ignore", over="ignore"):  # inf/NaN: NaN out, no warning
+                out = np.matmul(X_AB, X_BC)
+        with np.errstate(invalid="ignore", over="ignore"):
+            finite = np.isfinite(out.sum())  # the usual case: one pass, nothing to repair
+        return out if finite else exact_blocks(X_AB, X_BC, out)
+    if X_AB.shape != (4, 4) or X_BC.shape != (4, 4):  # not transforms: numpy's product/error
+        return np.matmul(X_AB, X_BC)
+    a, b = X_AB.item, X_BC.item  # one pair: the translations checked first (no inf · 0 warning)
+    s = a(3) + a(7) + a(11) + b(3) + b(7) + b(11)
+    if s - s == 0.0:
+        return np.matmul(X_AB, X_BC)
+    return exact_blocks(X_AB, X_BC, np.empty((4, 4)), everywhere=True)
+
+
+def exact_blocks(
+    A: np.ndarray, B: np.ndarray, C: np.ndarray, everywhere: bool = False
+) -> np.ndarray:
+    """``C = A B`` of homogeneous ``(..., n, n)`` (n = 3, 4) with the elements whose last column
+    is not finite recomputed by blocks, ``[[R_A R_B, R_A p_B + p_A], [0, 1]]``: in the plain
+    product a NaN or inf translation meets the zeros of the other bottom row (``NaN · 0``) and
+    spoils rotation rows (``p_A``) or the bottom row (``p_B``). An operand with a non-finite
+    rotation keeps its product whole NaN. ``everywhere``: every element of ``C`` is written
+    (``C`` may be empty). Modifies and returns ``C``."""
+    k = C.shape[-1] - 1
+    with np.errstate(invalid="ignore", over="ignore"):
+        bad = np.full(C.shape[:-2], True) if everywhere else ~np.isfinite(C[..., :, k]).all(-1)
+        if not bad.any():
+            return C
+        a = np.broadcast_to(A, C.shape)[bad]
+        b = np.broadcast_to(B, C.shape)[bad]
+        R = np.matmul(a[..., :k, :k], b[..., :k, :k])
+        fix = np.empty(a.shape)
+        fix[..., :k, :k] = R
+        fix[..., :k, k] = np.matmul(a[..., :k, :k], b[..., :k, k:])[..., 0] + a[..., :k, k]
+        fix[..., k, :k] = 0.0
+        fix[..., k, k] = 1.0
+        C[bad] = nan_where_rotation_not_finite(R, fix)
+    return C
 
 
 def _inverse_one(X_AB: np.ndarray) -> np.ndarray:
     # One 4×4 in Python floats, built from a flat tuple: ~3× faster than numpy's small-array calls.
     (r00, r01, r02, x), (r10, r11, r12, y), (r20, r21, r22, z), _ = X_AB.tolist()
+    s = r00 + r01 + r02 + r10 + r11 + r12 + r20 + r21 + r22
+    if s - s != 0.0:  # a NaN or inf in R: the whole inverse NaN (not a (0, 0, 0, 1) row)
+        return np.full((4, 4), np.nan)
     return np.array(
         (
             *(r00, r10, r20, -(r00 * x + r10 * y + r20 * z)),
@@ -79,15 +127,19 @@ def _inverse_one(X_AB: np.ndarray) -> np.ndarray:
 
 
 def inverse(X_AB: np.ndarray) -> np.ndarray:
-    """Closed form ``X_BA = [[Rᵀ, −Rᵀ t], [0, 1]]`` (lecture: ``T⁻¹``), never a general inverse."""
+    """Closed form ``X_BA = [[Rᵀ, −Rᵀ t], [0, 1]]`` (lecture: ``T⁻¹``), never a general inverse;
+    a NaN or inf in ``R`` makes the whole inverse NaN (a non-finite ``t`` stays in ``−Rᵀ t``)."""
     X_AB = np.asarray(X_AB, dtype=np.float64)
     if X_AB.shape == (4, 4):
         return _inverse_one(X_AB)
     _check_transforms(X_AB)
     fast = kernel("se3_inverse", X_AB.size)
-    if fast is not None and (out := fast(X_AB)) is not None:
-        return out
-    return blocked(_inverse_block, X_AB, 2, (4, 4))
+    if fast is None or (out := fast(X_AB)) is None:
+        out = blocked(_inverse_block, X_AB, 2, (4, 4))
+    with np.errstate(invalid="ignore", over="ignore"):
+        if np.isfinite(X_AB.sum()):  # the usual case: one pass
+            return out
+    return nan_where_rotation_not_finite(X_AB[..., :3, :3], out)  # NaN elements stay whole
 
 
 def _inverse_block(X: np.ndarray, out: np.ndarray) -> None:

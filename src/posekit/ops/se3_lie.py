@@ -165,11 +165,14 @@ def _log_one(X: list[list[float]]) -> np.ndarray:
     total = a + b + c + d + e + f + g + h + i  # NaN or inf in R: not finite (log would be 0)
     if total - total != 0.0:
         return np.full(6, np.nan)
-    return np.array(se3_log6(*X[0], *X[1], *X[2]))
+    xi = se3_log6(*X[0], *X[1], *X[2])
+    v = xi[3] + xi[4] + xi[5]  # a NaN or inf translation: v all NaN (not ±inf beside NaN)
+    return np.array(xi if v - v == 0.0 else (*xi[:3], math.nan, math.nan, math.nan))
 
 
 def log(X: np.ndarray) -> np.ndarray:
-    """``log(X)``: transforms ``(..., 4, 4)`` -> twists ``(ω, v) (..., 6)``, ``|ω| ∈ [0, π]``."""
+    """``log(X)``: transforms ``(..., 4, 4)`` -> twists ``(ω, v) (..., 6)``, ``|ω| ∈ [0, π]``; a
+    NaN or inf in ``R`` makes the whole twist NaN, in the translation only ``v`` (all three)."""
     X = np.asarray(X, dtype=np.float64)
     if X.ndim == 2:
         return _log_one(X.tolist())
@@ -178,7 +181,7 @@ def log(X: np.ndarray) -> np.ndarray:
     fast = kernel("se3_log", X.size)
     if fast is None or (out := fast(X)) is None:
         out = blocked(_log_block, X, 2, (6,))
-    return so3.nan_where_not_finite(X[..., :3, :3], out)  # a NaN or inf in R: all NaN
+    return cf.v_nan(so3.nan_where_not_finite(X[..., :3, :3], out))  # a NaN or inf in R: all NaN
 
 
 def _adjoint_one(X: list[list[float]]) -> np.ndarray:
@@ -198,17 +201,20 @@ def _adjoint_one(X: list[list[float]]) -> np.ndarray:
 
 
 def adjoint(X: np.ndarray) -> np.ndarray:
-    """``Ad(X) = [[R, 0], [hat(t) R, R]]`` ``(..., 6, 6)`` in the (ω, v) order."""
+    """``Ad(X) = [[R, 0], [hat(t) R, R]]`` ``(..., 6, 6)`` in the (ω, v) order; an element with
+    a NaN or inf entry (an infinite translation too) is all NaN."""
     X = np.asarray(X, dtype=np.float64)
     if X.ndim == 2:
-        m = X.tolist()
-        total = sum(m[0][:4]) + sum(m[1][:4]) + sum(m[2][:4])  # NaN anywhere: NaN here
-        return _adjoint_one(m) if total == total else np.full((6, 6), np.nan)
+        m = X.tolist()  # a NaN or inf anywhere: the whole element NaN (as the batch)
+        finite = all(map(math.isfinite, m[0])) and all(map(math.isfinite, m[1]))
+        finite = finite and all(map(math.isfinite, m[2]))
+        return _adjoint_one(m) if finite else np.full((6, 6), np.nan)
     R, t = X[..., :3, :3], X[..., :3, 3]
     A = np.zeros(X.shape[:-2] + (6, 6))
     A[..., :3, :3] = R
     A[..., 3:, 3:] = R
-    A[..., 3:, :3] = np.matmul(so3_lie.hat(t), R)
+    with np.errstate(invalid="ignore", over="ignore"):  # inf · 0: NaN, made whole below
+        A[..., 3:, :3] = np.matmul(so3_lie.hat(t), R)
     return cf.nan_where(X, 2, A)
 
 
