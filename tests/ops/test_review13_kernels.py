@@ -85,7 +85,8 @@ def _blocks(A: np.ndarray, B: np.ndarray) -> np.ndarray:
 def test_se3_compose_keeps_a_non_finite_translation_out_of_the_rotation(compiled, bad):
     # the 4x4 product met NaN · 0: X(p = (nan, 0, 0)) @ Y had a NaN rotation row (an SE3 whose
     # rotation was neither a rotation nor whole NaN; apply_vectors gave a NaN component), and
-    # Y @ X a NaN bottom row. One element, the numpy batch path and the compiled one alike.
+    # Y @ X a NaN bottom row. The numpy batch path and the compiled one alike (one pair is the
+    # plain product: test_one_pair_is_the_plain_product below).
     from posekit import _fast
     from posekit.ops import se3
 
@@ -109,8 +110,7 @@ def test_se3_compose_keeps_a_non_finite_translation_out_of_the_rotation(compiled
             ref[9] = np.nan
             np.testing.assert_allclose(C, ref, rtol=1e-14, atol=1e-14)
             assert np.isnan(C[9]).all()
-            for i in (5, 7):  # one element, and one against a batch
-                np.testing.assert_allclose(se3.compose(X[i], Y[i]), ref[i], rtol=1e-14, atol=1e-14)
+            for i in (5, 7):  # one element against a batch
                 np.testing.assert_allclose(se3.compose(X[i], Y)[i], ref[i], rtol=1e-14, atol=1e-14)
     finally:
         _fast.enable()
@@ -119,30 +119,48 @@ def test_se3_compose_keeps_a_non_finite_translation_out_of_the_rotation(compiled
 def test_se3_objects_with_a_nan_translation_compose_to_a_rotation():
     from posekit import SE3, SO3
 
-    X = SE3(np.eye(3), [np.nan, 0.0, 0.0])
+    X = SE3.stack([SE3(np.eye(3), [np.nan, 0.0, 0.0])] * 2)
     Y = SE3.rx(0.1)
-    for Z in (X @ Y, Y @ X, SE3.stack([X, X]) @ Y, X.plus(np.ones(6) * 0.1)):
+    for Z in (X @ Y, Y @ X, X @ SE3.stack([Y, Y]), X.plus(np.ones(6) * 0.1)):
         assert np.isfinite(Z.rotation.as_matrix()).all()
         M = Z.as_matrix()
         assert np.array_equal(M[..., 3, :], np.broadcast_to([0.0, 0.0, 0.0, 1.0], M.shape[:-1]))
-    assert (X @ Y).rotation == SO3.rx(0.1)
+    assert (X @ Y)[0].rotation == SO3.rx(0.1)
     np.testing.assert_allclose(
-        (X @ Y).apply_vectors([0.0, 1.0, 0.0]), [0.0, np.cos(0.1), np.sin(0.1)]
+        (X @ Y)[0].apply_vectors([0.0, 1.0, 0.0]), [0.0, np.cos(0.1), np.sin(0.1)]
     )
+
+
+@pytest.mark.parametrize("group", ("SE3", "SE2"))
+def test_one_pair_is_the_plain_product(group):
+    """One pair of elements is numpy's 4x4 (3x3) product: any check of it cost 0.3-0.5 µs,
+    +30-50 % on the most frequent call (measured, session 13), so there a NaN translation spreads
+    NaN into the product's rotation rows, where a batch keeps it in the translation."""
+    import posekit as pk
+
+    cls = getattr(pk, group)
+    if group == "SE3":
+        X, Y = pk.SE3(np.eye(3), [np.nan, 0.0, 0.0]), pk.SE3.rx(0.1)
+    else:
+        X, Y = pk.SE2(0.3, [np.nan, 1.0]), pk.SE2(0.2, [1.0, 1.0])
+    np.testing.assert_array_equal((X @ Y).as_matrix(), X.as_matrix() @ Y.as_matrix())
+    assert np.isnan((X @ Y).as_matrix()[0, :-1]).all()
+    batch = cls.stack([X, X]) @ Y
+    assert np.isfinite(batch.rotation.as_matrix()).all()
 
 
 def test_se2_compose_keeps_a_nan_translation_out_of_the_rotation():
     from posekit import SE2, SO2
     from posekit.ops import se2
 
-    X = SE2(0.3, [np.nan, 1.0])
+    X = SE2.stack([SE2(0.3, [np.nan, 1.0])] * 2)
     Y = SE2(0.2, [1.0, 1.0])
-    for Z in (X @ Y, Y @ X, SE2.stack([X, Y]) @ Y):
+    for Z in (X @ Y, Y @ X, SE2.stack([X[0], Y]) @ Y):
         assert np.isfinite(Z.rotation.as_matrix()).all()
         assert np.array_equal(Z.as_matrix()[..., 2, :2], np.zeros(Z.shape + (2,)))
         assert np.all(Z.as_matrix()[..., 2, 2] == 1.0)
-    assert (X @ Y).rotation == SO2(0.5)
-    A = np.stack([X.as_matrix(), Y.as_matrix()])
+    assert (X @ Y)[0].rotation == SO2(0.5)
+    A = np.stack([X[0].as_matrix(), Y.as_matrix()])
     np.testing.assert_allclose(se2.compose(A, A[::-1]), _blocks(A, A[::-1]), rtol=1e-14)
 
 

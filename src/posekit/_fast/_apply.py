@@ -83,30 +83,33 @@ def _rotate(R: Any, p: Any, add: bool, out: Any) -> None:
 
 
 @_jit
-def _compose(A: Any, B: Any, out: Any) -> None:
+def _compose(A: Any, B: Any, out: Any) -> float:
     """``out = A B`` for stacks of k x k (k = 3 or 4), a stack of one broadcasting; the sums in
     numpy's matmul order (left to right). Unrolled per k, ``B``'s entries in registers: 4x
-    faster than the generic triple loop (kept for other k)."""
+    faster than the generic triple loop (kept for other k). Returns the sum of the products'
+    diagonals and last columns (k = 3, 4; else 0): not finite where a homogeneous operand had a
+    NaN or inf (a translation's ``NaN · 0`` spreads: ``ops.se3.exact_blocks`` repairs it)."""
     k = A.shape[1]
     if k == 3:
-        _compose3(A, B, out)
-    elif k == 4:
-        _compose4(A, B, out)
-    else:
-        sa, sb = A.shape[0] > 1, B.shape[0] > 1
-        for i in range(out.shape[0]):
-            a, b = A[i if sa else 0], B[i if sb else 0]
-            for r in range(k):
-                for c in range(k):
-                    acc = a[r, 0] * b[0, c]
-                    for j in range(1, k):
-                        acc += a[r, j] * b[j, c]
-                    out[i, r, c] = acc
+        return _compose3(A, B, out)
+    if k == 4:
+        return _compose4(A, B, out)
+    sa, sb = A.shape[0] > 1, B.shape[0] > 1
+    for i in range(out.shape[0]):
+        a, b = A[i if sa else 0], B[i if sb else 0]
+        for r in range(k):
+            for c in range(k):
+                acc = a[r, 0] * b[0, c]
+                for j in range(1, k):
+                    acc += a[r, j] * b[j, c]
+                out[i, r, c] = acc
+    return 0.0
 
 
 @_jit
-def _compose3(A: Any, B: Any, out: Any) -> None:
+def _compose3(A: Any, B: Any, out: Any) -> float:
     sa, sb = A.shape[0] > 1, B.shape[0] > 1
+    check = 0.0
     for i in range(out.shape[0]):
         a, b, o = A[i if sa else 0], B[i if sb else 0], out[i]
         b00, b01, b02 = b[0, 0], b[0, 1], b[0, 2]
@@ -117,11 +120,14 @@ def _compose3(A: Any, B: Any, out: Any) -> None:
             o[r, 0] = a0 * b00 + a1 * b10 + a2 * b20
             o[r, 1] = a0 * b01 + a1 * b11 + a2 * b21
             o[r, 2] = a0 * b02 + a1 * b12 + a2 * b22
+        check += o[0, 0] + o[1, 1] + o[0, 2] + o[1, 2] + o[2, 2]
+    return check
 
 
 @_jit
-def _compose4(A: Any, B: Any, out: Any) -> None:
+def _compose4(A: Any, B: Any, out: Any) -> float:
     sa, sb = A.shape[0] > 1, B.shape[0] > 1
+    check = 0.0
     for i in range(out.shape[0]):
         a, b, o = A[i if sa else 0], B[i if sb else 0], out[i]
         b00, b01, b02, b03 = b[0, 0], b[0, 1], b[0, 2], b[0, 3]
@@ -134,17 +140,26 @@ def _compose4(A: Any, B: Any, out: Any) -> None:
             o[r, 1] = a0 * b01 + a1 * b11 + a2 * b21 + a3 * b31
             o[r, 2] = a0 * b02 + a1 * b12 + a2 * b22 + a3 * b32
             o[r, 3] = a0 * b03 + a1 * b13 + a2 * b23 + a3 * b33
+        check += o[0, 0] + o[1, 1] + o[2, 2] + o[0, 3] + o[1, 3] + o[2, 3] + o[3, 3]
+    return check
 
 
 @_jit
 def _se3_inverse(X: Any, out: Any) -> None:
+    """The closed-form inverses; an element with a NaN or inf in its rotation is whole NaN
+    (not a ``(0, 0, 0, 1)`` row under NaN blocks), as on the numpy path."""
     for i in range(X.shape[0]):
         m, o = X[i], out[i]
         x, y, z = m[0, 3], m[1, 3], m[2, 3]
+        s = 0.0
         for r in range(3):
             o[r, 0], o[r, 1], o[r, 2] = m[0, r], m[1, r], m[2, r]
             o[r, 3] = -(m[0, r] * x + m[1, r] * y + m[2, r] * z)
+            s += m[0, r] + m[1, r] + m[2, r]
         o[3, 0], o[3, 1], o[3, 2], o[3, 3] = 0.0, 0.0, 0.0, 1.0
+        if s - s != 0.0:
+            for r in range(4):
+                o[r, 0], o[r, 1], o[r, 2], o[r, 3] = np.nan, np.nan, np.nan, np.nan
 
 
 @_jit
@@ -191,6 +206,13 @@ def rotate_offset(R: np.ndarray, c: np.ndarray, p: np.ndarray) -> np.ndarray:
 def compose(A: np.ndarray, B: np.ndarray) -> np.ndarray | None:
     """``A B`` for stacks ``(..., k, k)`` of equal batch shapes or one a single element;
     None for other broadcasting (numpy serves)."""
+    done = compose_checked(A, B)
+    return None if done is None else done[0]
+
+
+def compose_checked(A: np.ndarray, B: np.ndarray) -> tuple[np.ndarray, float] | None:
+    """:func:`compose` and the sum of the products' diagonals and last columns (``_compose``:
+    not finite where an operand had a NaN or inf)."""
     batch = common_batch(A, B, 2, 2)
     if batch is None or A.shape[-2:] != B.shape[-2:] or A.shape[-1] != A.shape[-2]:
         return None
@@ -202,8 +224,8 @@ def compose(A: np.ndarray, B: np.ndarray) -> np.ndarray | None:
     Bf = np.ascontiguousarray(B, dtype=np.float64).reshape(-1, k, k)
     of = out.reshape(-1, k, k)
     par = None if of.shape[0] < PARALLEL_AT else parallel(of.shape[0])
-    (_compose if par is None else par.compose)(Af, Bf, of)
-    return out
+    check = float((_compose if par is None else par.compose)(Af, Bf, of))
+    return out, check
 
 
 def se3_inverse(X: np.ndarray) -> np.ndarray | None:

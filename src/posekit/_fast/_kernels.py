@@ -40,6 +40,7 @@ KERNELS: dict[str, Callable[..., Any]] = {
     "rotate": _apply.rotate,
     "rotate_offset": _apply.rotate_offset,
     "compose": _apply.compose,
+    "compose_checked": _apply.compose_checked,
     "se3_inverse": _apply.se3_inverse,
     "orthonormality": _apply.orthonormality,
     "canonical": _quat.canonical,

@@ -97,33 +97,34 @@ def _quat_multiply_par(a: Any, b: Any, out: Any, threads: int) -> None:
 
 
 @_pjit
-def _compose_par(A: Any, B: Any, out: Any, threads: int) -> None:
+def _compose_par(A: Any, B: Any, out: Any, threads: int) -> float:
     """:func:`~posekit._fast._apply._compose` over blocks of ``(n, k, k)`` stacks; a stack
-    of one in ``A`` or ``B`` broadcasts."""
+    of one in ``A`` or ``B`` broadcasts; returns the sum of the blocks' checks."""
     n, k = out.shape[0], out.shape[1]
     kk = k * k
     af, bf, of = A.reshape(A.size), B.reshape(B.size), out.reshape(out.size)
     count, size = blocks(n, threads)
+    check = 0.0
     for t in prange(count):
         lo, hi = t * size, min(t * size + size, n)
         m = hi - lo
         ab = af[kk * lo : kk * hi].reshape((m, k, k)) if A.shape[0] > 1 else A
         bb = bf[kk * lo : kk * hi].reshape((m, k, k)) if B.shape[0] > 1 else B
-        _compose(ab, bb, of[kk * lo : kk * hi].reshape((m, k, k)))
+        check += _compose(ab, bb, of[kk * lo : kk * hi].reshape((m, k, k)))
+    return check
 
 
-def _on_idle_cores(kernel: Callable[..., None], *args: Any) -> None:
+def _on_idle_cores(kernel: Callable[..., Any], *args: Any) -> Any:
     """``kernel(*args)`` on as many of numba's threads as there are idle cores
     (:func:`~posekit._fast._shared.idle_cores`; numba's own count is restored afterwards, it is
     per thread). On 2 cores the load gate already decided: both."""
     have = numba.get_num_threads()
     want = have if THREADS["force"] else min(have, idle_cores())
     if want >= have:  # the count passed in: numba.get_num_threads() inside a kernel would
-        kernel(*args, have)  # make it uncachable (a dynamic global)
-        return
+        return kernel(*args, have)  # make it uncachable (a dynamic global)
     numba.set_num_threads(max(1, want))
     try:
-        kernel(*args, max(1, want))
+        return kernel(*args, max(1, want))
     finally:
         numba.set_num_threads(have)
 
@@ -143,6 +144,7 @@ def quat_multiply(a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:
     _on_idle_cores(_quat_multiply_par, a, b, out)
 
 
-def compose(A: np.ndarray, B: np.ndarray, out: np.ndarray) -> None:
-    """``out = A B`` for C-contiguous stacks ``A, B (n|1, k, k)``, ``out (n, k, k)``."""
-    _on_idle_cores(_compose_par, A, B, out)
+def compose(A: np.ndarray, B: np.ndarray, out: np.ndarray) -> float:
+    """``out = A B`` for C-contiguous stacks ``A, B (n|1, k, k)``, ``out (n, k, k)``; the
+    check of :func:`~posekit._fast._apply._compose`."""
+    return float(_on_idle_cores(_compose_par, A, B, out))

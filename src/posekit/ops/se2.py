@@ -32,19 +32,14 @@ def from_xytheta(x: np.ndarray, y: np.ndarray, theta: np.ndarray) -> np.ndarray:
 
 
 def compose(X_AB: np.ndarray, X_BC: np.ndarray) -> np.ndarray:
-    """``X_AC = X_AB X_BC``; a non-finite translation stays in the translation (as
+    """``X_AC = X_AB X_BC``; in a batch a non-finite translation stays in the translation (as
     :func:`posekit.ops.se3.compose`: :func:`~posekit.ops.se3.exact_blocks`)."""
     if X_AB.ndim > 2 or X_BC.ndim > 2:
         with np.errstate(invalid="ignore", over="ignore"):
             X_AC = np.matmul(X_AB, X_BC)
             finite = np.isfinite(X_AC.sum())
         return X_AC if finite else exact_blocks(X_AB, X_BC, X_AC)
-    if X_AB.shape != (3, 3) or X_BC.shape != (3, 3):  # not transforms: numpy's product/error
-        return np.matmul(X_AB, X_BC)
-    s = X_AB.item(2) + X_AB.item(5) + X_BC.item(2) + X_BC.item(5)  # the translations first
-    if s - s == 0.0:
-        return np.matmul(X_AB, X_BC)
-    return exact_blocks(X_AB, X_BC, np.empty((3, 3)), everywhere=True)
+    return np.matmul(X_AB, X_BC)  # one pair: the plain product (as ops.se3.compose)
 
 
 def inverse(X_AB: np.ndarray) -> np.ndarray:

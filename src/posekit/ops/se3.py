@@ -63,25 +63,23 @@ def homogeneous_rotation(R: np.ndarray) -> np.ndarray:
 def compose(X_AB: np.ndarray, X_BC: np.ndarray) -> np.ndarray:
     """``X_AC = X_AB X_BC`` (lecture: ``T_C^A = T_B^A T_C^B``), broadcasting.
 
-    A non-finite translation stays in the translation: ``[[R₁R₂, R₁p₂ + p₁], [0, 1]]`` (the
-    4×4 product's ``NaN · 0`` put it into the rotation rows or the bottom row), see
-    :func:`exact_blocks`.
+    In a batch a non-finite translation stays in the translation: ``[[R₁R₂, R₁p₂ + p₁], [0,
+    1]]`` (the 4×4 product's ``NaN · 0`` puts it into the rotation rows or the bottom row), see
+    :func:`exact_blocks`; the compiled loop's own sum tells where, so the usual batch pays
+    nothing (the numpy path one pass). One pair is the plain product.
     """
     if X_AB.ndim > 2 or X_BC.ndim > 2:
-        fast = kernel("compose", X_AB.size + X_BC.size)
-        if fast is None or (out := fast(X_AB, X_BC)) is None:
-            with np.errstate(invalid="ignore", over="ignore"):  # inf/NaN: NaN out, no warning
-                out = np.matmul(X_AB, X_BC)
-        with np.errstate(invalid="ignore", over="ignore"):
+        fast = kernel("compose_checked", X_AB.size + X_BC.size)
+        if fast is not None and (done := fast(X_AB, X_BC)) is not None:
+            out, check = done  # the loop's sum of the diagonals and last columns: no extra pass
+            return out if check - check == 0.0 else exact_blocks(X_AB, X_BC, out)
+        with np.errstate(invalid="ignore", over="ignore"):  # inf/NaN: NaN out, no warning
+            out = np.matmul(X_AB, X_BC)
             finite = np.isfinite(out.sum())  # the usual case: one pass, nothing to repair
         return out if finite else exact_blocks(X_AB, X_BC, out)
-    if X_AB.shape != (4, 4) or X_BC.shape != (4, 4):  # not transforms: numpy's product/error
-        return np.matmul(X_AB, X_BC)
-    a, b = X_AB.item, X_BC.item  # one pair: the translations checked first (no inf · 0 warning)
-    s = a(3) + a(7) + a(11) + b(3) + b(7) + b(11)
-    if s - s == 0.0:
-        return np.matmul(X_AB, X_BC)
-    return exact_blocks(X_AB, X_BC, np.empty((4, 4)), everywhere=True)
+    # one pair: the plain product (any check of it costs 0.3-0.5 µs, +30-50 % on the most
+    # frequent call), so a non-finite translation of ONE element spreads NaN into its product
+    return np.matmul(X_AB, X_BC)
 
 
 def exact_blocks(
@@ -134,8 +132,9 @@ def inverse(X_AB: np.ndarray) -> np.ndarray:
         return _inverse_one(X_AB)
     _check_transforms(X_AB)
     fast = kernel("se3_inverse", X_AB.size)
-    if fast is None or (out := fast(X_AB)) is None:
-        out = blocked(_inverse_block, X_AB, 2, (4, 4))
+    if fast is not None and (out := fast(X_AB)) is not None:
+        return out  # (the loop makes an element with a non-finite rotation whole NaN itself)
+    out = blocked(_inverse_block, X_AB, 2, (4, 4))
     with np.errstate(invalid="ignore", over="ignore"):
         if np.isfinite(X_AB.sum()):  # the usual case: one pass
             return out
