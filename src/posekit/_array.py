@@ -90,10 +90,7 @@ def as_array(x: Any, trailing: tuple[int, ...], name: str) -> np.ndarray:
     ValueError
         The trailing shape differs: ``expected points of shape (..., 3), got (4, 2)``.
     """
-    if type(x) is np.ndarray and x.dtype == np.float64:
-        a = x
-    else:
-        a = real_array(x, f"{name} as", f" of shape {shape_str(trailing)}")
+    a = x if type(x) is np.ndarray and x.dtype == np.float64 else real_array(x, name, trailing)
     k = len(trailing)
     if a.ndim < k or (k and a.shape[-k:] != trailing):
         hint = ""
@@ -103,22 +100,29 @@ def as_array(x: Any, trailing: tuple[int, ...], name: str) -> np.ndarray:
     return a
 
 
-def real_array(x: Any, what: str, shape: str = "") -> np.ndarray:
-    """``x`` as a float64 array of any shape, or the error: ``expected {what} real numbers
-    {shape}, got ...`` (a ``TypeError`` for text, complex numbers, booleans and objects that
-    are no real numbers; an :class:`InputError` for ragged lists). An object array of real
-    numbers (Python ints and floats, numpy scalars, ``Fraction``; a pandas frame of mixed
-    columns gives one) is converted, as ``np.asarray(x, dtype=float)`` would, but strings and
-    bools in it are refused as they are in a typed array."""
+def real_array(x: Any, name: str, trailing: tuple[int, ...] | None = None) -> np.ndarray:
+    """``x`` as a float64 array of any shape, or the error: ``expected {name} as real numbers
+    of shape {trailing}, got ...`` (a ``TypeError`` for text, complex numbers, booleans and
+    objects that are no real numbers; an :class:`InputError` for ragged lists). An object
+    array of real numbers (Python ints and floats, numpy scalars, ``Fraction``; a pandas frame
+    of mixed columns gives one) is converted, as ``np.asarray(x, dtype=float)`` would, but
+    strings and bools in it are refused as they are in a typed array. (The messages are made
+    only on a refusal: this runs on every scalar an entry point is given.)"""
     try:
         a = np.asarray(x)
     except (TypeError, ValueError) as exc:  # ragged lists
-        raise InputError(f"expected {what} an array{shape}: {exc}") from None
-    if a.dtype.kind == "O":
-        return _from_objects(x, a, f"expected {what} real numbers{shape}, ")
-    if a.dtype.kind not in "fiu":
-        raise TypeError(f"expected {what} real numbers{shape}, " + _dtype_came(a))
-    return a.astype(np.float64, copy=False)
+        raise InputError(f"expected {name} as an array{_of_shape(trailing)}: {exc}") from None
+    kind = a.dtype.kind
+    if kind in "fiu":
+        return a.astype(np.float64, copy=False)
+    expected = f"expected {name} as real numbers{_of_shape(trailing)}, "
+    if kind == "O":
+        return _from_objects(x, a, expected)
+    raise TypeError(expected + _dtype_came(a))
+
+
+def _of_shape(trailing: tuple[int, ...] | None) -> str:
+    return "" if trailing is None else f" of shape {shape_str(trailing)}"
 
 
 def _from_objects(x: Any, a: np.ndarray, expected: str) -> np.ndarray:

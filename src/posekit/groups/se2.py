@@ -76,7 +76,7 @@ class SE2(RigidGroup):
             R = SO2.from_matrix(rotation)._m
         t = np.zeros(2) if translation is None else as_array(translation, (2,), "2D translations")
         try:
-            self._m = se2.from_rt(R, t)
+            self._m = se2.from_rt(R, t, checked=True)
         except ValueError:
             raise batch_mismatch(
                 "build SE2(rotation, translation)", R.shape[:-2], t.shape[:-1]

@@ -106,7 +106,7 @@ class SE3(RigidGroup):
         R = np.eye(3) if rotation is None else _rotation_matrix(rotation)
         t = np.zeros(3) if translation is None else as_array(translation, (3,), "translations")
         try:
-            self._m = se3.from_rt(R, t)
+            self._m = se3.from_rt(R, t, checked=True)
         except ValueError:
             raise batch_mismatch(
                 "build SE3(rotation, translation)", R.shape[:-2], t.shape[:-1]

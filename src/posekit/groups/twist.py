@@ -31,7 +31,7 @@ class Twist:
     def __init__(self, xi: Any, frame: str | None = None):
         if frame is not None and (not isinstance(frame, str) or not frame):
             raise TypeError(f"expected frame as a non-empty string or None, got {frame!r}")
-        a = real_array(xi, f"{_WHAT} as")  # a Twist, a group element...: says what came
+        a = real_array(xi, _WHAT)  # a Twist, a group element...: says what came
         k = a.shape[-1] if a.ndim else 0
         if k not in (1, 3, 6):  # SO2, SE2 / SO3, SE3
             raise InputError(f"expected {_WHAT}, got shape {a.shape}")

@@ -14,7 +14,7 @@ __all__ = ["apply", "apply_vectors", "compose", "from_rt", "from_xytheta", "inve
 _BOTTOM = np.array([0.0, 0.0, 1.0])
 
 
-def from_rt(R: np.ndarray, t: np.ndarray) -> np.ndarray:
+def from_rt(R: np.ndarray, t: np.ndarray, *, checked: bool = False) -> np.ndarray:
     """``[[R, t], [0, 1]]`` from ``R (..., 2, 2)`` and ``t (..., 2)``; a rotation with a NaN
     or inf entry makes its whole element NaN (a non-finite ``t`` stays in the translation)."""
     shape = np.broadcast_shapes(R.shape[:-2], t.shape[:-1])
@@ -22,6 +22,12 @@ def from_rt(R: np.ndarray, t: np.ndarray) -> np.ndarray:
     X[..., :2, :2] = R
     X[..., :2, 2] = t
     X[..., 2, :] = _BOTTOM
+    if checked:  # rotations of the object layer: finite, or NaN throughout (one entry tells)
+        if R.ndim == 2:
+            r = R.item(0)
+            return X if r == r else np.full(X.shape, np.nan)
+        X[np.broadcast_to(np.isnan(R[..., 0, 0]), shape)] = np.nan
+        return X
     return nan_where_rotation_not_finite(R, X)
 
 

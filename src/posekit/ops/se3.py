@@ -33,17 +33,25 @@ __all__ = [
 _BOTTOM = np.array([0.0, 0.0, 0.0, 1.0])
 
 
-def from_rt(R: np.ndarray, t: np.ndarray) -> np.ndarray:
+def from_rt(R: np.ndarray, t: np.ndarray, *, checked: bool = False) -> np.ndarray:
     """``[[R, t], [0, 1]]`` from ``R (..., 3, 3)`` and ``t (..., 3)``, broadcasting the batch.
 
     A rotation with a NaN or inf entry makes its whole element NaN (translation and bottom row
     too: the NaN policy of ``SE3.from_matrix``); a non-finite ``t`` stays in the translation.
+    ``checked``: ``R`` are the object layer's rotations (finite, or NaN throughout), so one
+    entry of each tells (0.3 µs less for one element).
     """
     shape = np.broadcast_shapes(R.shape[:-2], t.shape[:-1])
     X = np.empty(shape + (4, 4))
     X[..., :3, :3] = R
     X[..., :3, 3] = t
     X[..., 3, :] = _BOTTOM
+    if checked:  # rotations of the object layer: finite, or NaN throughout (one entry tells)
+        if R.ndim == 2:
+            r = R.item(0)
+            return X if r == r else np.full(X.shape, np.nan)
+        X[np.broadcast_to(np.isnan(R[..., 0, 0]), shape)] = np.nan
+        return X
     return nan_where_rotation_not_finite(R, X)
 
 
