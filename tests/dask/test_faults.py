@@ -56,7 +56,10 @@ def test_library_job_survives_a_killed_worker(client):
     want = np.concatenate(
         [geodesy.geodetic_from_ecef(x[i : i + 500]) for i in range(0, 8_000, 500)]
     )
-    np.testing.assert_array_equal(got, want)
+    # each block is the library call; a worker (or this process) that has loaded the compiled
+    # kernels in an earlier test takes that path, which agrees with numpy's to a few ulp, not
+    # to the last bit (docs/scale.md): seen 7e-9 m in heights of ~1e7 m, 1 ulp in the angles
+    assert np.all(np.abs(got - want) <= [1e-14, 1e-14, 1e-7])  # rad, rad, m
     assert victim not in client.run(os.getpid).values()
 
 

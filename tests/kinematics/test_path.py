@@ -165,8 +165,12 @@ def test_unwrap_shift_rules_written_out(rng):
         u = np.unwrap(q[good], axis=0)
         for j in range(6):
             shifts = [u[:, j] + 2 * np.pi * k for k in (0, -1, 1)]
-            if start is not None:  # start nearest q_start
-                want = min(shifts, key=lambda v: abs(v[0] - start[j]))
+            if start is not None:  # start nearest q_start, within the limits if a turn is
+                legal = [lo[j] - 1e-12 <= v[0] <= hi[j] + 1e-12 for v in shifts]
+                want = min(
+                    zip(shifts, legal, strict=True),
+                    key=lambda vl: (not vl[1], abs(vl[0][0] - start[j])),
+                )[0]
             else:  # most samples within the limits, then the smallest shift
                 fit = [np.sum((v >= lo[j] - 1e-12) & (v <= hi[j] + 1e-12)) for v in shifts]
                 want = shifts[max(range(3), key=lambda i: (fit[i], -abs((0, -1, 1)[i])))]

@@ -225,8 +225,11 @@ def _unwrap(
         u[:, rev] = np.unwrap(u[:, rev], axis=0)  # else unwrap adds 0
     k = np.array([0.0, -1.0, 1.0])  # preferred in this order on a tie
     lo, hi = robot.qlim[0] - 1e-12, robot.qlim[1] + 1e-12
-    if q_start is not None:  # the robot is at q_start: start nearest it
-        pick = np.argmin(np.abs(u[0][:, None] + _TWO_PI * k - q_start[:, None]), axis=1)
+    if q_start is not None:  # the robot is at q_start: start nearest it, within the limits
+        cand = u[0][:, None] + _TWO_PI * k  # (a solution at a limit, 3.2 rad from q_start,
+        far = np.abs(cand - q_start[:, None])  # was moved a turn out of it: "joint_limit")
+        legal = (cand >= lo[:, None]) & (cand <= hi[:, None])
+        pick = np.argmin(np.where(legal, far, far + 1e300), axis=1)
         u += np.where(rev, _TWO_PI * k[pick], 0.0)
     first = 1 if q_start is not None else 0  # the pieces that choose their turn
     starts = np.zeros(1, dtype=np.intp)
