@@ -520,6 +520,6 @@ def _raim(
 
 def _position_sigma(f: dict[str, Any]) -> np.ndarray:
     """A generous 1-σ of each fix's position (m): PDOP times the largest σ of a used range."""
-    with np.errstate(divide="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore"):  # a failed fix: NaN (inf DOP · 0)
         var = np.where(f["w"] > 0, 1.0 / f["w"], 0.0)
-    return np.asarray(f["dop"]["pdop"]) * np.sqrt(np.max(var, axis=-1))
+        return np.asarray(f["dop"]["pdop"]) * np.sqrt(np.max(var, axis=-1))
