@@ -38,6 +38,9 @@ from posekit._fast import kernel
 from posekit.errors import InputError
 from posekit.geodesy import WGS84, aer_from_enu, geodetic_from_ecef, rotation_ecef_enu
 from posekit.gnss._chi2 import chi2_999
+from posekit.gnss._raim import RESIDUAL_TEST
+from posekit.gnss._raim import chi2_fails as _chi2_fails
+from posekit.gnss._raim import raim as _raim
 from posekit.gnss.bancroft import bancroft
 from posekit.gnss.corrections import (
     check_humidity,
@@ -90,16 +93,7 @@ _MODEL_TOL = 1e-2
 _LIGHT_TOL = 1.0
 _SIN_1MRAD = np.sin(1e-3)
 Rows = np.ndarray | slice  # epochs of the model: an index array, or slice(None) for all
-_PER_EPOCH = ("position", "clock_bias", "residuals", "w", "reason", "az", "el", "iono", "tropo")
 NO_EPHEMERIS = "no_ephemeris"
-RESIDUAL_TEST = "residual_test"
-# RAIM: two passing exclusions whose fixes lie more than this many σ apart leave the blunder
-# unidentified (a 200 m blunder of a 6-satellite epoch: excluding it or another satellite both
-# passed the 1-dof test, 336 m apart, and the wrong one had the smaller χ²)
-_AMBIGUOUS = 3.0
-# ... when their χ²/dof differ by less than this (χ²(1)'s 1-σ quantile: a likelihood ratio
-# above e^-½; the 200 m case above differed by 0.05, a 150 m blunder RAIM tells apart by 2.7)
-_TIE = 1.0
 # >= 4 satellites above the mask at the fix, dropped where an atmosphere model is undefined there
 OUTSIDE_MODEL = "outside_atmosphere_model"
 _START_SIGMA = 100.0  # m: the closed-form start models no atmosphere (tropo + iono < ~100 m)
@@ -436,16 +430,6 @@ def _step(
     return dx
 
 
-def _chi2_fails(fix: dict[str, Any]) -> np.ndarray:
-    """RTKLIB's ``valsol`` χ² test: Σ w r² over the used satellites > χ²(0.999, n − 4)."""
-    w = fix["w"]
-    used = (w > 0) & (fix["reason"] == "")[:, None]
-    r = np.where(used, fix["residuals"], 0.0)
-    nv = np.sum(used, axis=-1)
-    with np.errstate(invalid="ignore"):
-        return (nv > 4) & ~(np.sum(w * r * r, axis=-1) <= chi2_999(nv - 4))
-
-
 def _fits_without_tropo(model: _Model, rows: np.ndarray, mask: float, gdop: float) -> np.ndarray:
     """True ``(n,)`` where the epochs ``rows`` have a passing fix without the models that can
     be undefined (Saastamoinen, Klobuchar): the receiver itself is outside them (an aircraft
@@ -467,59 +451,3 @@ def _start_fails(sat: np.ndarray, rho: np.ndarray, valid: np.ndarray) -> np.ndar
     chi2 = np.sum(r * r, axis=-1) / _START_SIGMA**2
     with np.errstate(invalid="ignore"):
         return (first == "") & ~(chi2 <= chi2_999(np.sum(valid, axis=-1) - 4))
-
-
-def _raim(
-    model: _Model, fix: dict[str, Any], rows: np.ndarray, mask: float, gdop: float,
-    below_mask: bool = False,
-) -> None:  # fmt: skip
-    """RAIM-FDE on the failing epochs ``rows`` (whatever the reason: a gross blunder can drag
-    the iterate so far that too few satellites stay above the mask): solve without each
-    observed satellite in turn (a loop over satellite columns), keep the passing exclusion
-    with the smallest χ²/dof among those with at least 5 satellites (RTKLIB's ``raim_fde``:
-    4 fit exactly, so every exclusion that leaves 4 passes and one would be kept at random).
-    With ``below_mask`` only fixes at which the left-out satellite is below the mask count, 4
-    satellites included (the epoch's own fix, as any 4-satellite epoch), and nothing is marked
-    excluded (the mask dropped it)."""
-    S = fix["w"].shape[-1]
-    best = np.full(rows.size, np.inf)
-    at_j = np.full((rows.size, S, 3), np.nan)  # each passing exclusion's fix, its score and σ
-    score_j, sigma_j = np.full((rows.size, S), np.inf), np.full((rows.size, S), np.nan)
-    for j in range(S):
-        keep = np.ones((rows.size, S))
-        keep[:, j] = 0.0
-        f = model.iterate(mask, gdop, rows, keep)
-        r = np.where(f["w"] > 0, f["residuals"], 0.0)
-        dof = np.sum(f["w"] > 0, -1) - 4
-        score = np.sum(f["w"] * r * r, -1) / np.maximum(dof, 1)
-        passes = (f["reason"] == "") & ~_chi2_fails(f) & model.valid[rows, j]
-        passes &= f["el"][:, j] < mask if below_mask else dof >= 1
-        at_j[passes, j], score_j[passes, j] = f["position"][passes], score[passes]
-        sigma_j[passes, j] = _position_sigma(f)[passes]
-        ok = passes & (score < best)
-        best[ok] = score[ok]
-        at = rows[ok]
-        for key in _PER_EPOCH:
-            fix[key][at] = f[key][ok]
-        for key in fix["dop"]:
-            fix["dop"][key][at] = f["dop"][key][ok]
-        fix["excluded"][at] = False
-        fix["excluded"][at, j] = not below_mask
-    # another passing exclusion about as good as the best (χ²/dof within _TIE) whose fix lies
-    # elsewhere: which satellite is the blunder is not known (with 1 degree of freedom a
-    # blunder can hide in the position), so neither fix is given
-    k = np.argmin(score_j, axis=-1)[:, None]
-    with np.errstate(invalid="ignore"):  # (where nothing passed: NaN and inf - inf, no conflict)
-        d = norm(at_j - np.take_along_axis(at_j, k[..., None], 1))
-        apart = d > _AMBIGUOUS * (sigma_j + np.take_along_axis(sigma_j, k, 1))
-        tie = score_j - np.take_along_axis(score_j, k, 1) < _TIE
-    ambiguous = rows[np.any(apart & tie, axis=-1)]
-    fix["reason"][ambiguous] = RESIDUAL_TEST
-    fix["excluded"][ambiguous] = False
-
-
-def _position_sigma(f: dict[str, Any]) -> np.ndarray:
-    """A generous 1-σ of each fix's position (m): PDOP times the largest σ of a used range."""
-    with np.errstate(divide="ignore", invalid="ignore"):  # a failed fix: NaN (inf DOP · 0)
-        var = np.where(f["w"] > 0, 1.0 / f["w"], 0.0)
-        return np.asarray(f["dop"]["pdop"]) * np.sqrt(np.max(var, axis=-1))

@@ -15,9 +15,19 @@ from posekit._array import blocked
 __all__ = ["matrix_errors", "nan_where_rotation_not_finite"]
 
 
-def nan_where_rotation_not_finite(R: np.ndarray, X: np.ndarray) -> np.ndarray:
+def nan_where_rotation_not_finite(
+    R: np.ndarray, X: np.ndarray, checked: bool = False
+) -> np.ndarray:
     """``X (..., n, n)`` with every element whose rotation ``R (..., k, k)`` (broadcasting
-    against ``X``'s batch) has a NaN or inf entry set wholly to NaN; modifies ``X``."""
+    against ``X``'s batch) has a NaN or inf entry set wholly to NaN; modifies ``X`` (one
+    element: may return a new all-NaN array). ``checked``: ``R`` are the object layer's
+    rotations, finite or NaN throughout, so one entry of each tells."""
+    if checked:
+        if R.ndim == 2:
+            r = R.item(0)
+            return X if r == r else np.full(X.shape, np.nan)
+        X[np.broadcast_to(np.isnan(R[..., 0, 0]), X.shape[:-2])] = np.nan
+        return X
     if R.ndim == 2:  # one rotation: its sum in Python floats (no warning for inf − inf), 4x faster
         total = sum(R.ravel().tolist())
         if total - total == 0.0:

@@ -22,13 +22,7 @@ def from_rt(R: np.ndarray, t: np.ndarray, *, checked: bool = False) -> np.ndarra
     X[..., :2, :2] = R
     X[..., :2, 2] = t
     X[..., 2, :] = _BOTTOM
-    if checked:  # rotations of the object layer: finite, or NaN throughout (one entry tells)
-        if R.ndim == 2:
-            r = R.item(0)
-            return X if r == r else np.full(X.shape, np.nan)
-        X[np.broadcast_to(np.isnan(R[..., 0, 0]), shape)] = np.nan
-        return X
-    return nan_where_rotation_not_finite(R, X)
+    return nan_where_rotation_not_finite(R, X, checked=checked)
 
 
 def from_xytheta(x: np.ndarray, y: np.ndarray, theta: np.ndarray) -> np.ndarray:

@@ -46,13 +46,7 @@ def from_rt(R: np.ndarray, t: np.ndarray, *, checked: bool = False) -> np.ndarra
     X[..., :3, :3] = R
     X[..., :3, 3] = t
     X[..., 3, :] = _BOTTOM
-    if checked:  # rotations of the object layer: finite, or NaN throughout (one entry tells)
-        if R.ndim == 2:
-            r = R.item(0)
-            return X if r == r else np.full(X.shape, np.nan)
-        X[np.broadcast_to(np.isnan(R[..., 0, 0]), shape)] = np.nan
-        return X
-    return nan_where_rotation_not_finite(R, X)
+    return nan_where_rotation_not_finite(R, X, checked=checked)
 
 
 def translation(t: np.ndarray) -> np.ndarray:
@@ -90,18 +84,15 @@ def compose(X_AB: np.ndarray, X_BC: np.ndarray) -> np.ndarray:
     return np.matmul(X_AB, X_BC)
 
 
-def exact_blocks(
-    A: np.ndarray, B: np.ndarray, C: np.ndarray, everywhere: bool = False
-) -> np.ndarray:
+def exact_blocks(A: np.ndarray, B: np.ndarray, C: np.ndarray) -> np.ndarray:
     """``C = A B`` of homogeneous ``(..., n, n)`` (n = 3, 4) with the elements whose last column
     is not finite recomputed by blocks, ``[[R_A R_B, R_A p_B + p_A], [0, 1]]``: in the plain
     product a NaN or inf translation meets the zeros of the other bottom row (``NaN · 0``) and
     spoils rotation rows (``p_A``) or the bottom row (``p_B``). An operand with a non-finite
-    rotation keeps its product whole NaN. ``everywhere``: every element of ``C`` is written
-    (``C`` may be empty). Modifies and returns ``C``."""
+    rotation keeps its product whole NaN. Modifies and returns ``C``."""
     k = C.shape[-1] - 1
     with np.errstate(invalid="ignore", over="ignore"):
-        bad = np.full(C.shape[:-2], True) if everywhere else ~np.isfinite(C[..., :, k]).all(-1)
+        bad = ~np.isfinite(C[..., :, k]).all(-1)
         if not bad.any():
             return C
         a = np.broadcast_to(A, C.shape)[bad]
