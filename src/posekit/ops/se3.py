@@ -133,23 +133,32 @@ def inverse(X_AB: np.ndarray) -> np.ndarray:
     fast = kernel("se3_inverse", X_AB.size)
     if fast is not None and (out := fast(X_AB)) is not None:
         return out  # (the loop makes an element with a non-finite rotation whole NaN itself)
-    out = blocked(_inverse_block, X_AB, 2, (4, 4))
-    with np.errstate(invalid="ignore", over="ignore"):
-        if np.isfinite(X_AB.sum()):  # the usual case: one pass
-            return out
+    finite = [True]
+
+    def block(X: np.ndarray, out: np.ndarray) -> None:
+        if not _inverse_block(X, out):
+            finite[0] = False
+
+    out = blocked(block, X_AB, 2, (4, 4))
+    if finite[0]:  # the usual case: no second pass over the batch
+        return out
     return nan_where_rotation_not_finite(X_AB[..., :3, :3], out)  # NaN elements stay whole
 
 
-def _inverse_block(X: np.ndarray, out: np.ndarray) -> None:
+def _inverse_block(X: np.ndarray, out: np.ndarray) -> bool:
     """One block ``(m, 4, 4)`` of :func:`inverse`, written into ``out``: the transpose, then
-    ``−Rᵀ t`` by one ``einsum`` into the output's last column (no temporaries; 1.5-2x faster
-    than the stacked matmul at 10⁵-10⁶)."""
+    ``Rᵀ (−t)`` by one ``einsum`` into the output's last column (1.5-2x faster than the stacked
+    matmul at 10⁵-10⁶; negating the contiguous ``(m, 3)`` copy of t, not the strided output
+    column, saves ~7 %; the same numbers: negation is exact). Returns whether the new
+    translations are all finite: a NaN or inf in R reaches ``−Rᵀt`` (NaN·t, inf·0 = NaN,
+    inf·t = ±inf), so True clears the block's rotations (summed while the block is in cache:
+    a separate pass over 10⁵ transforms cost ~10 % of the inverse)."""
     R = X[:, :3, :3]
     out[:, :3, :3] = np.swapaxes(R, 1, 2)
     t = out[:, :3, 3]
-    np.einsum("nji,nj->ni", R, X[:, :3, 3], out=t)
-    np.negative(t, out=t)
+    np.einsum("nji,nj->ni", R, np.negative(X[:, :3, 3]), out=t)
     out[:, 3] = _BOTTOM
+    return bool(np.isfinite(t.sum()))
 
 
 def _check_transforms(X: np.ndarray) -> None:
