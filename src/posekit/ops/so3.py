@@ -159,16 +159,14 @@ def rotate_rows(M: np.ndarray, p: np.ndarray, translate: bool = False) -> np.nda
     n = math.prod(batch)
     one = M.ndim == 2  # one matrix for all points: BLAS products p Rᵀ, 7x the einsum
     Mf, pf = M if one else M.reshape(n, k, k), p.reshape(n, 3)
-    # Rᵀ copied contiguous: OpenBLAS takes a transposed 3×3 view 1.5-2.8x slower at 10³-10⁵
-    Rt = np.ascontiguousarray(M[:3, :3].T) if one else M
+    Rt = M[:3, :3].T if one else M
     t = M[:3, 3:4] if one and translate else None  # the translation as a column (3, 1)
-    if one and not translate and n >= BLAS_THREADS_AT and all_idle():
-        with np.errstate(invalid="ignore", over="ignore"):  # one product: OpenBLAS's threads
-            # (R pᵀ)ᵀ, as scipy's Rotation.apply: 1.3-1.6x faster than p Rᵀ from 10⁵ rows
-            # (measured); the result is its transposed view (F-ordered rows, the same numbers)
-            return np.matmul(M[:3, :3], pf.T).T.reshape(batch + (3,))
     out = np.empty(batch + (3,))
     of = out.reshape(n, 3)
+    if one and not translate and n >= BLAS_THREADS_AT and all_idle():
+        with np.errstate(invalid="ignore", over="ignore"):  # one product: OpenBLAS's threads
+            np.matmul(pf, Rt, out=of)
+        return out
     with np.errstate(invalid="ignore", over="ignore"):  # inf/NaN: NaN out, no warning
         for i in range(0, n, APPLY_BLOCK):  # blocks also keep BLAS on one thread (no spinning)
             j = i + APPLY_BLOCK
