@@ -43,7 +43,12 @@ def matrix_from_quat(q: np.ndarray) -> np.ndarray:
     fast = kernel("matrix_from_quat", q.size)
     if fast is not None and (out := fast(q)) is not None:
         return out
-    return blocked(lambda qb, out: write_matrix_from_quat(*qb.T.copy(), out), q, 1, (3, 3))
+    return blocked(
+        lambda qb, out: write_matrix_from_quat(qb[..., 0], qb[..., 1], qb[..., 2], qb[..., 3], out),
+        q,
+        1,
+        (3, 3),
+    )
 
 
 def matrix_from_any_quat(q: np.ndarray) -> tuple[np.ndarray, int]:
@@ -86,18 +91,19 @@ def _any_quat_blocks(q: np.ndarray) -> tuple[np.ndarray, int]:
 def _write_matrix_from_any_quat(q: np.ndarray, out: np.ndarray) -> int:
     """Kernel of :func:`matrix_from_any_quat` on a block ``q (m, 4)``, ``out (m, 3, 3)``;
     returns the zero count. ``2/|q|²`` (summed as the formula sums), then
-    :func:`write_matrix_from_quat` on a contiguous copy of the rows of ``q`` (32 KiB): the
+    :func:`write_matrix_from_quat` on the strided columns of ``q`` (no transposed copy): the
     formula of :func:`posekit.ops._scalar.matrix_from_quat9` operation for operation, so equal
     to the compiled loop bit for bit."""
-    q4 = q.T.copy()  # contiguous rows w, x, y, z: 7-10 % faster than the strided columns
-    w, x, y, z = q4
+    w, x, y, z = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
     ss = w * w
     ss += x * x  # ((w² + x²) + y²) + z²
     ss += y * y
     ss += z * z
     zeros = 0
     if not (ss.min(initial=np.inf) > _scalar.SS_LOW and ss.max(initial=0.0) < _scalar.SS_HIGH):
-        zeros = _rescale_rows(q4, ss)  # NaN, inf, zero, huge or tiny norms (q4 in place)
+        q4 = q.T.copy()
+        zeros = _rescale_rows(q4, ss)  # NaN, inf, zero, huge or tiny norms
+        w, x, y, z = q4
     np.divide(2.0, ss, out=ss)  # the scale 2/|q|²
     write_matrix_from_quat(w, x, y, z, out, ss)
     return zeros
