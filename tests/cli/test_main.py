@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import posekit
-from posekit.cli.main import COMMANDS, build, main
+from posekit.cli.main import COMMANDS, INTERNAL_ERROR, build, main
 
 SUBCOMMANDS = ("rot", "fk", "ik", "geo")
 
@@ -107,8 +107,18 @@ def test_an_internal_valueerror_is_not_passed_off_as_a_data_error(capsys, monkey
     import posekit.cli.rot
 
     monkeypatch.setattr(posekit.SO3, "as_quat", _raise_from_numpy)
+    assert main(["rot", "ypr", "1", "2", "3", "--to", "quat"]) == INTERNAL_ERROR == 70
+    out, err = capsys.readouterr()
+    assert out == "" and "Traceback" in err and "all the input array dimensions" in err
+    assert err.rstrip().endswith("please report it with the traceback above")
+    assert "posekit: internal error: ValueError:" in err and "posekit: error:" not in err
+    # --json: the error object on stdout as well; --traceback: the exception itself
+    assert main(["rot", "ypr", "1", "2", "3", "--to", "quat", "--json"]) == INTERNAL_ERROR
+    out, err = capsys.readouterr()
+    answer = json.loads(out)
+    assert answer["command"] == "rot" and answer["error"].startswith("internal error: ValueError")
     with pytest.raises(ValueError, match="all the input array dimensions"):
-        main(["rot", "ypr", "1", "2", "3", "--to", "quat"])
+        main(["--traceback", "rot", "ypr", "1", "2", "3", "--to", "quat"])
 
 
 def _raise_from_numpy(*args, **kwargs):
@@ -126,8 +136,7 @@ def test_a_plain_valueerror_raised_inside_the_package_is_still_a_bug(monkeypatch
     )
     exec(compile(code, posekit.cli.rotreps.__file__, "exec"), namespace)
     monkeypatch.setattr(posekit.SO3, "as_quat", namespace["buggy"])
-    with pytest.raises(ValueError, match="do not match"):
-        main(["rot", "ypr", "1", "2", "3", "--to", "quat"])
+    assert main(["rot", "ypr", "1", "2", "3", "--to", "quat"]) == INTERNAL_ERROR
 
 
 def test_traceback_flag_and_environment_reraise_data_errors(capsys, monkeypatch):

@@ -7,7 +7,8 @@ library refuses, an unreachable pose, a bad row in a batch file, an answer that 
 written: ``posekit: error: ...`` on stderr, no traceback), 2 usage (argparse, or a
 :class:`~posekit.cli.errors.UsageError`), 130 interrupted (Ctrl-C), 143 terminated (SIGTERM),
 129 hung up (SIGHUP), 141 when the reader of the output went away (``posekit ... | head``, as
-for SIGPIPE); no half-written output file is left by any of them.
+for SIGPIPE), 70 an internal error (a bug: its traceback and a line saying so on stderr); no
+half-written output file is left by any of them.
 With ``--json`` a data error also prints ``{"command": ..., "error": message}`` on stdout.
 ``--traceback`` (anywhere; or ``POSEKIT_TRACEBACK=1``/``true``/``yes``) re-raises every error with
 its traceback (a usage error prints it and still exits with status 2).
@@ -163,9 +164,10 @@ def _run(args: argparse.Namespace, show: bool) -> int:
     except Terminated as exc:  # SIGTERM / SIGHUP: likewise, with the shell's status 128 + N
         return 128 + exc.signum
     except Exception as exc:
-        if show or not is_data_error(exc):
+        if show:
             raise
-        text = message(exc, args)
+        bug = not is_data_error(exc)  # a bug: its traceback, and a status of its own
+        text = f"internal error: {type(exc).__name__}: {exc}" if bug else message(exc, args)
         if isinstance(exc, OutputError):
             silence_stdout()  # what is left in stdout's buffer cannot fail again at exit
         elif getattr(args, "json", False):  # --json: the answer on stdout is an error object
@@ -176,9 +178,28 @@ def _run(args: argparse.Namespace, show: bool) -> int:
             except BrokenPipeError:  # the reader went away: as for any answer, 141 quietly
                 silence_stdout()  # (ik's refusals, written by the command, do the same)
                 return 141
+        if bug:
+            return internal_error(exc, text)
         print(f"posekit: error: {text}", file=sys.stderr)
         return 1
     return status
+
+
+#: The exit status of an internal error (a bug in posekit): EX_SOFTWARE of sysexits.h, so that
+#: a script can tell it from bad data (1) and usage (2).
+INTERNAL_ERROR = 70
+
+
+def internal_error(exc: BaseException, text: str) -> int:
+    """Print ``exc``'s traceback and ``text`` with a line that says it is a bug;
+    :data:`INTERNAL_ERROR`."""
+    traceback.print_exception(exc, file=sys.stderr)
+    print(
+        f"posekit: {text}\nposekit: this is a bug in posekit, not in your data; please "
+        "report it with the traceback above",
+        file=sys.stderr,
+    )
+    return INTERNAL_ERROR
 
 
 if __name__ == "__main__":
