@@ -1,7 +1,8 @@
 """Reading batch CSV text in blocks of rows: the layout (a header, also a commented one, or
 none), the fast parse (``numpy.loadtxt``) and, where it fails, the line and column to name.
 
-CSV: comma separated; blank lines and lines starting with ``#`` are skipped; an optional header
+CSV: comma separated (a field in double quotes is read without them, ``"10"`` as 10; a quoted
+field holding a comma is not one number); blank lines and lines starting with ``#`` are skipped; an optional header
 line names the columns (then they may come in any order, and extra columns are ignored). A
 comment line before the first data row that names the columns, as ``np.savetxt(f, a,
 delimiter=",", header="yaw,pitch,roll")`` writes it (``# yaw,pitch,roll``), is the header
@@ -67,8 +68,13 @@ def fmt_names(names: Sequence[str]) -> str:
 
 
 def _clean(line: str) -> str:
-    """A CSV line without its comment (``#`` to the end) and surrounding white space."""
-    return line.partition("#")[0].strip()
+    """A CSV line without its comment (``#`` to the end) and surrounding white space; fields
+    in double quotes without them (``"10","20","30"``: a spreadsheet's or ``csv.QUOTE_ALL``'s
+    export)."""
+    text = line.partition("#")[0].strip()
+    if '"' in text:
+        text = ",".join(_unquoted(f.strip()) for f in text.split(","))
+    return text
 
 
 def _split(line: str) -> list[str] | None:
@@ -122,7 +128,7 @@ def _header(fields: list[str], families: Sequence[Sequence[str]], src: str, line
 
 
 def _unquoted(name: str) -> str:
-    """A header name without the double quotes around it, if it has them."""
+    """A header name or field without the double quotes around it, if it has them."""
     return name[1:-1].strip() if len(name) >= 2 and name[0] == name[-1] == '"' else name
 
 
@@ -136,10 +142,13 @@ def _scan(lines: list[str], first_line: int, cols: _Columns, src: str) -> list[i
             continue
         line = first_line + offset
         if len(fields) != cols.n_fields:
+            quoted = re.search(r'"[^"]*,[^"]*"', raw) is not None
             raise DataError(
                 f"{src}, line {line}: expected {cols.n_fields} comma-separated values "
                 f"({cols.layout()}), found {len(fields)}"
-            )
+                + (" (a field in double quotes holds a comma; posekit reads one number a "
+                   "field, with a decimal point)" if quoted else "")
+            )  # fmt: skip
         for name, index in zip(cols.names, cols.use, strict=True):
             if not is_number(fields[index]):
                 raise DataError(
