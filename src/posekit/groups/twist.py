@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from posekit._array import real_array
+from posekit._array import index_reason, real_array
 from posekit.errors import FrameError, InputError
 from posekit.groups._labels import monogram, plain_name
 
@@ -58,6 +58,29 @@ class Twist:
     def shape(self) -> tuple[int, ...]:
         """Batch shape (``()`` for one twist)."""
         return self._xi.shape[:-1]
+
+    def __len__(self) -> int:
+        if self._xi.ndim == 1:
+            raise TypeError("len() of a single Twist (batch shape ())")
+        return self._xi.shape[0]
+
+    def __getitem__(self, index: Any) -> Twist:
+        """The twists at ``index`` over the batch axes (as for the group objects), same frame."""
+        if self._xi.ndim == 1:
+            raise TypeError("a single Twist cannot be indexed (batch shape ())")
+        idx = index if isinstance(index, tuple) else (index,)
+        try:
+            xi = self._xi[idx + (slice(None),)]
+        except IndexError as exc:  # numpy counts the coordinate axis in "too many indices"
+            raise IndexError(
+                f"cannot index a Twist batch of shape {self.shape} with {index!r} "
+                f"({index_reason(exc, len(self.shape), 'coordinate axis is')})"
+            ) from exc
+        return Twist._wrap(xi, self._frame)  # a view: no method writes into a Twist's array
+
+    def __iter__(self) -> Any:
+        for i in range(len(self)):
+            yield self[i]
 
     def expressed_in(self, frames: tuple[str, str] | None) -> str | None:
         """The frame ``X_AB.adjoint`` maps this twist to: A (checked to be in B when both
