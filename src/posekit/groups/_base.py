@@ -242,6 +242,13 @@ class MatrixGroup:
     def _jac_right_inv(xi: np.ndarray, /) -> np.ndarray:
         raise NotImplementedError
 
+    def _copy_of(self, other: MatrixGroup, frames: Any) -> None:
+        """``Group(other)`` (the copy constructor of an immutable object): ``other``'s elements
+        and drift bound, its labels unless ``frames=`` is given (both given and different is a
+        FrameError, as for a transform built from a labelled rotation)."""
+        self._m, self._drift = other._m, other._drift
+        self._frames = frames_from_parts(other._frames, frames, type(other).__name__)
+
     @classmethod
     def _unchecked(
         cls: type[G], m: np.ndarray, frames: Frames | None = None, drift: int = FRESH_DRIFT

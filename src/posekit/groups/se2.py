@@ -60,6 +60,9 @@ class SE2(RigidGroup):
     def __init__(
         self, rotation: Any = None, translation: Any = None, *, frames: Frames | None = None
     ):
+        if isinstance(rotation, SE2) and translation is None:  # SE2(X): the same transforms
+            self._copy_of(rotation, frames)
+            return
         if rotation is None:
             R = np.eye(2)
         elif isinstance(rotation, SO2):

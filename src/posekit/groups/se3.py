@@ -39,8 +39,10 @@ def _rotation_matrix(rotation: Any) -> np.ndarray:
     if isinstance(rotation, SO3):
         return rotation._m
     if isinstance(rotation, MatrixGroup):
+        also = " (SE3(X) alone copies an SE3; with a translation, give X.rotation)"
         raise TypeError(
             f"expected an SO3 or (..., 3, 3) rotation matrices, got {type(rotation).__name__}"
+            + (also if isinstance(rotation, SE3) else "")
         )
     R = np.asarray(rotation) if not isinstance(rotation, np.ndarray) else rotation
     if R.dtype.kind in "fiub" and R.shape[-2:] == (4, 4):
@@ -103,6 +105,9 @@ class SE3(RigidGroup):
     def __init__(
         self, rotation: Any = None, translation: Any = None, *, frames: Frames | None = None
     ):
+        if isinstance(rotation, SE3) and translation is None:  # SE3(X): the same transforms
+            self._copy_of(rotation, frames)
+            return
         R = np.eye(3) if rotation is None else _rotation_matrix(rotation)
         t = np.zeros(3) if translation is None else as_array(translation, (3,), "translations")
         try:

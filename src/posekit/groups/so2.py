@@ -7,7 +7,7 @@ from typing import Any
 import numpy as np
 
 from posekit._array import as_array
-from posekit.errors import NotARotationError
+from posekit.errors import InputError, NotARotationError
 from posekit.groups._base import Frames, check_frames, transpose
 from posekit.groups._checks import validated_copy
 from posekit.groups._derived import RotationGroup
@@ -53,6 +53,11 @@ class SO2(RotationGroup):
     _jac_right_inv = staticmethod(so2_lie.jac_right_inv)
 
     def __init__(self, angle: Any = 0.0, *, degrees: bool = False, frames: Frames | None = None):
+        if isinstance(angle, SO2):  # SO2(S): the same rotations (and S's labels unless given)
+            if degrees:
+                raise InputError("degrees=True applies to angles, not to an SO2")
+            self._copy_of(angle, frames)
+            return
         other = SO2.from_angle(angle, degrees=degrees, frames=frames)
         self._m = other._m
         self._frames = other._frames

@@ -64,6 +64,9 @@ class SO3(RotationGroup):
     def __init__(
         self, matrix: Any = None, *, frames: Frames | None = None, atol: float = so3.DEFAULT_ATOL
     ):
+        if isinstance(matrix, SO3):  # SO3(S): the same rotations (and S's labels unless given)
+            self._copy_of(matrix, frames)
+            return
         other = SO3.from_matrix(np.eye(3) if matrix is None else matrix, frames=frames, atol=atol)
         self._m = other._m
         self._frames = other._frames
