@@ -110,16 +110,18 @@ def exact_blocks(A: np.ndarray, B: np.ndarray, C: np.ndarray) -> np.ndarray:
 def _inverse_one(X_AB: np.ndarray) -> np.ndarray:
     # One 4×4 in Python floats, built from a flat tuple: ~3× faster than numpy's small-array calls.
     (r00, r01, r02, x), (r10, r11, r12, y), (r20, r21, r22, z), _ = X_AB.tolist()
-    s = r00 + r01 + r02 + r10 + r11 + r12 + r20 + r21 + r22
-    if s - s != 0.0:  # a NaN or inf in R: the whole inverse NaN (not a (0, 0, 0, 1) row)
-        return np.full((4, 4), np.nan)
-    return np.array(
-        (
-            *(r00, r10, r20, -(r00 * x + r10 * y + r20 * z)),
-            *(r01, r11, r21, -(r01 * x + r11 * y + r21 * z)),
-            *(r02, r12, r22, -(r02 * x + r12 * y + r22 * z)),
-            *(0.0, 0.0, 0.0, 1.0),
-        )
+    u = -(r00 * x + r10 * y + r20 * z)
+    v = -(r01 * x + r11 * y + r21 * z)
+    w = -(r02 * x + r12 * y + r22 * z)
+    s = u + v + w  # a NaN or inf in R reaches −Rᵀt (NaN·t, inf·0 = NaN, inf·t = ±inf)
+    if s - s != 0.0:  # rare: a non-finite R (the whole inverse NaN, not a (0, 0, 0, 1) row)
+        s = r00 + r01 + r02 + r10 + r11 + r12 + r20 + r21 + r22  # or only a non-finite t
+        if s - s != 0.0:
+            return np.full((4, 4), np.nan)
+    return np.fromiter(  # (fromiter: 0.08 µs less than np.array for 16 floats)
+        (*(r00, r10, r20, u), *(r01, r11, r21, v), *(r02, r12, r22, w), *(0.0, 0.0, 0.0, 1.0)),
+        np.float64,
+        16,
     ).reshape(4, 4)
 
 

@@ -109,7 +109,9 @@ def _exp_one(xi: list[float]) -> np.ndarray:
     m = se3_exp12(*xi)
     if m[0] != m[0]:  # non-finite ξ or |ω| > 1e154: the whole element NaN, as the batch
         return np.full((4, 4), np.nan)
-    return np.array((*m, 0.0, 0.0, 0.0, 1.0)).reshape(4, 4)
+    return np.fromiter((*m, 0.0, 0.0, 0.0, 1.0), np.float64, 16).reshape(
+        4, 4
+    )  # (np.array: +0.08 µs)
 
 
 def exp(xi: np.ndarray) -> np.ndarray:
