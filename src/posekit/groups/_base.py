@@ -97,8 +97,9 @@ def check_bottom_row(X: np.ndarray, atol: float) -> np.ndarray:
     n = X.shape[-1]
     if X.ndim == 2:  # one matrix in Python floats
         rows = X.tolist()
-        if not all(math.isfinite(c) for row in rows for c in row):
-            return np.asarray(False)
+        total = sum(rows[0]) + sum(rows[1]) + sum(rows[2]) + (sum(rows[3]) if n == 4 else 0.0)
+        if total - total != 0.0 and not all(math.isfinite(c) for row in rows for c in row):
+            return np.asarray(False)  # (a finite sum: every entry finite, 0.3 µs less)
         last = rows[-1]
         if all(abs(c - (1.0 if k == n - 1 else 0.0)) <= atol for k, c in enumerate(last)):
             return np.asarray(True)

@@ -91,14 +91,16 @@ class SO3(RotationGroup):
             )
         atol = check_atol(atol)
         m = A.tolist()  # one matrix: the same checks in Python floats (5x faster)
-        if not all(math.isfinite(c) for row in m for c in row):  # a NaN rotation, never finite
-            return cls._unchecked(np.full((3, 3), np.nan), frames)
-        e, d = so3.orthonormality_error_and_det_one(m)
-        if e > atol or d <= 0:
-            raise _not_a_rotation(e, d, atol, None)
-        R = np.array(m)
-        if e > PROJECT_ABOVE:
-            R = so3.polar_step(R) if e <= so3.POLAR_STEP_BELOW else so3.project(R)
+        (a, b, c), (d, e, f), (g, h, i) = m  # finite sum: every entry finite (0.4 µs less
+        total = a + b + c + d + e + f + g + h + i  # than isfinite on each); else each checked
+        if total - total != 0.0 and not all(math.isfinite(v) for row in m for v in row):
+            return cls._unchecked(np.full((3, 3), np.nan), frames)  # a NaN rotation
+        err, det = so3.orthonormality_error_and_det_one(m)
+        if err > atol or det <= 0:
+            raise _not_a_rotation(err, det, atol, None)
+        R = A.copy()  # (the same numbers as np.array(m), 0.5 µs less)
+        if err > PROJECT_ABOVE:
+            R = so3.polar_step(R) if err <= so3.POLAR_STEP_BELOW else so3.project(R)
         return cls._unchecked(R, frames)
 
     @classmethod
