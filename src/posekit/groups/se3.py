@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from posekit._array import as_array, generator
+from posekit._array import as_array, check_atol, generator
 from posekit.errors import InputError
 from posekit.groups._base import (
     FRESH_DRIFT,
@@ -24,9 +24,9 @@ from posekit.groups._base import (
     check_same_group,
     frames_from_parts,
 )
-from posekit.groups._checks import validated_copy
+from posekit.groups._checks import PROJECT_ABOVE, validated_copy
 from posekit.groups._derived import RigidGroup
-from posekit.groups.so3 import SO3, _aligned, _not_a_rotation
+from posekit.groups.so3 import SO3, _aligned, _not_a_rotation, checked_drift, projected
 from posekit.ops import se3, se3_lie, so3
 
 if TYPE_CHECKING:  # loaded on first use: alignment, means, uncertainty
@@ -131,10 +131,15 @@ class SE3(RigidGroup):
         if X.ndim != 2:  # a batch: one elementwise pass (posekit.ops.checks)
             M = validated_copy(X, 4, 3, atol, "homogeneous transforms", _not_a_rotation)
             return cls._unchecked(M, check_frames(frames))
+        frames = check_frames(frames)
         if not check_bottom_row(X, atol):  # NaN/inf anywhere (the bottom row too): a NaN
-            return cls._unchecked(np.full((4, 4), np.nan), check_frames(frames))  # transform,
-        R = SO3.from_matrix(X[..., :3, :3], atol=atol)._m  # unchecked, as in a batch
-        return cls._unchecked(se3.from_rt(R, X[..., :3, 3]), check_frames(frames))
+            return cls._unchecked(np.full((4, 4), np.nan), frames)  # transform, as in a batch
+        M = X.copy()  # one matrix: its rotation checked in Python floats, as SO3.from_matrix
+        M[3] = (0.0, 0.0, 0.0, 1.0)  # stored exactly
+        err = checked_drift(M[:3, :3].tolist(), check_atol(atol))
+        if err > PROJECT_ABOVE:
+            M[:3, :3] = projected(M[:3, :3], err)
+        return cls._unchecked(M, frames)
 
     @classmethod
     def from_translation(cls, translation: Any, *, frames: Frames | None = None) -> SE3:

@@ -47,6 +47,20 @@ def _not_a_rotation(
     return NotARotationError(err, det, atol, index)
 
 
+def checked_drift(m: list[list[float]], atol: float) -> float:
+    """``max |RᵀR − I|`` of one finite matrix (its rows), or ``NotARotationError`` where it is
+    over ``atol`` or ``det R ≤ 0`` (the checks of :meth:`SO3.from_matrix` for one matrix)."""
+    err, det = so3.orthonormality_error_and_det_one(m)
+    if err > atol or det <= 0:
+        raise _not_a_rotation(err, det, atol, None)
+    return err
+
+
+def projected(R: np.ndarray, err: float) -> np.ndarray:
+    """One matrix that drifted by ``err > PROJECT_ABOVE`` from a rotation, put back on it."""
+    return so3.polar_step(R) if err <= so3.POLAR_STEP_BELOW else so3.project(R)
+
+
 class SO3(RotationGroup):
     """Rotations ``R_AB`` (frame B's axes expressed in A; ``p_A = R_AB p_B``), batched.
 
@@ -95,13 +109,9 @@ class SO3(RotationGroup):
         total = a + b + c + d + e + f + g + h + i  # than isfinite on each); else each checked
         if total - total != 0.0 and not all(math.isfinite(v) for row in m for v in row):
             return cls._unchecked(np.full((3, 3), np.nan), frames)  # a NaN rotation
-        err, det = so3.orthonormality_error_and_det_one(m)
-        if err > atol or det <= 0:
-            raise _not_a_rotation(err, det, atol, None)
+        err = checked_drift(m, atol)
         R = A.copy()  # (the same numbers as np.array(m), 0.5 µs less)
-        if err > PROJECT_ABOVE:
-            R = so3.polar_step(R) if err <= so3.POLAR_STEP_BELOW else so3.project(R)
-        return cls._unchecked(R, frames)
+        return cls._unchecked(R if err <= PROJECT_ABOVE else projected(R, err), frames)
 
     @classmethod
     def nearest(cls, matrix: Any, *, frames: Frames | None = None) -> SO3:
