@@ -7,6 +7,8 @@ coordinates. Lecture: "Homogene 3D-Translationsmatrix", "Homogene Transformation
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from posekit._array import blocked
@@ -41,6 +43,15 @@ def from_rt(R: np.ndarray, t: np.ndarray, *, checked: bool = False) -> np.ndarra
     ``checked``: ``R`` are the object layer's rotations (finite, or NaN throughout), so one
     entry of each tells (0.3 µs less for one element).
     """
+    if R.shape == (3, 3) and t.shape == (3,):  # one: Python floats, 2.5x faster
+        (a, b, c), (d, e, f), (g, h, i) = R.tolist()
+        x, y, z = t.tolist()
+        total = a if checked else a + b + c + d + e + f + g + h + i  # (overflow: each one)
+        if total - total != 0.0 and (checked or not all(map(math.isfinite, R.flat))):
+            return np.full((4, 4), np.nan)  # a NaN or inf in R: the whole element NaN
+        return np.fromiter(
+            (a, b, c, x, d, e, f, y, g, h, i, z, 0.0, 0.0, 0.0, 1.0), np.float64, 16
+        ).reshape(4, 4)
     shape = np.broadcast_shapes(R.shape[:-2], t.shape[:-1])
     X = np.empty(shape + (4, 4))
     X[..., :3, :3] = R
@@ -51,6 +62,13 @@ def from_rt(R: np.ndarray, t: np.ndarray, *, checked: bool = False) -> np.ndarra
 
 def translation(t: np.ndarray) -> np.ndarray:
     """The lecture's ``Tl(t) = [[I, t], [0, 1]]`` for ``t (..., 3)``."""
+    if t.shape == (3,):  # one: Python floats, 5x faster
+        x, y, z = t.tolist()
+        return np.fromiter(
+            (1.0, 0.0, 0.0, x, 0.0, 1.0, 0.0, y, 0.0, 0.0, 1.0, z, 0.0, 0.0, 0.0, 1.0),
+            np.float64,
+            16,
+        ).reshape(4, 4)
     X = np.zeros(t.shape[:-1] + (4, 4))
     X[..., (0, 1, 2, 3), (0, 1, 2, 3)] = 1.0
     X[..., :3, 3] = t
