@@ -160,9 +160,8 @@ class SE3(RigidGroup):
 
     @classmethod
     def _elementary(cls, axis: int, angle: Any, degrees: bool, frames: Frames | None) -> SE3:
-        R = SO3._elementary(axis, angle, degrees, None)._m
-        X = se3.homogeneous_rotation(R)
-        X[np.isnan(R[..., 0, 0])] = np.nan  # an inf/NaN angle: the whole transform NaN
+        R = SO3._elementary(axis, angle, degrees, None)._m  # finite, or NaN throughout: an
+        X = se3.from_rt(R, np.zeros(3), checked=True)  # inf/NaN angle, the transform NaN
         return cls._unchecked(X, check_frames(frames))
 
     @classmethod
