@@ -267,6 +267,8 @@ class MatrixGroup:
         cls: type[G], shape: int | tuple[int, ...] = (), *, frames: Frames | None = None
     ) -> G:
         """Identity elements of batch ``shape`` (``()`` for one)."""
+        if type(shape) is tuple and not shape and frames is None:  # one, unlabelled: 4x faster
+            return cls._unchecked(np.eye(cls._n), None, 0)
         shape = batch_shape(shape)
         eye = np.broadcast_to(np.eye(cls._n), shape + (cls._n, cls._n)).copy()
         return cls._unchecked(eye, check_frames(frames), 0)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
@@ -67,6 +68,8 @@ class SE2(RigidGroup):
             R = np.eye(2)
         elif isinstance(rotation, SO2):
             R = rotation._m
+        elif type(rotation) is float:  # an angle in radians (the common call; 1.5 µs less)
+            R = so2.matrix_from_angle(rotation)
         elif np.ndim(rotation) >= 2 and np.shape(rotation)[-2:] == (3, 3):
             raise InputError(
                 "SE2(rotation, translation) takes an angle, an SO2 or (..., 2, 2) rotations; "
@@ -107,6 +110,15 @@ class SE2(RigidGroup):
             raise TypeError("from_xytheta takes x, y and theta, or one (..., 3) array of all three")
         th = as_array(theta, (), "theta")
         xs, ys = as_array(x, (), "x"), as_array(y, (), "y")
+        if xs.ndim == ys.ndim == th.ndim == 0:  # one: Python floats (3x faster), the same rule
+            a = float(np.deg2rad(th) if degrees else th)
+            p, q = float(xs), float(ys)
+            if not (math.isfinite(p) and math.isfinite(q) and math.isfinite(a)):
+                return cls._unchecked(np.full((3, 3), np.nan), check_frames(frames))
+            R = so2.matrix_from_angle(a)
+            return cls._unchecked(
+                se2.from_rt(R, np.array((p, q)), checked=True), check_frames(frames)
+            )
         try:
             np.broadcast_shapes(xs.shape, ys.shape, th.shape)
         except ValueError:

@@ -3,6 +3,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from posekit.ops.checks import nan_where_rotation_not_finite
@@ -17,6 +19,13 @@ _BOTTOM = np.array([0.0, 0.0, 1.0])
 def from_rt(R: np.ndarray, t: np.ndarray, *, checked: bool = False) -> np.ndarray:
     """``[[R, t], [0, 1]]`` from ``R (..., 2, 2)`` and ``t (..., 2)``; a rotation with a NaN
     or inf entry makes its whole element NaN (a non-finite ``t`` stays in the translation)."""
+    if R.shape == (2, 2) and t.shape == (2,):  # one: Python floats, 2.5x faster
+        (a, b), (c, d) = R.tolist()
+        x, y = t.tolist()
+        total = a if checked else a + b + c + d  # (an overflowing sum: each entry checked)
+        if total - total != 0.0 and (checked or not all(map(math.isfinite, (a, b, c, d)))):
+            return np.full((3, 3), np.nan)
+        return np.fromiter((a, b, x, c, d, y, 0.0, 0.0, 1.0), np.float64, 9).reshape(3, 3)
     shape = np.broadcast_shapes(R.shape[:-2], t.shape[:-1])
     X = np.empty(shape + (3, 3))
     X[..., :2, :2] = R

@@ -64,7 +64,7 @@ DEFAULT_ATOL = 1e-6
 _CYCLIC = ((0, 1, 2), (1, 2, 0), (2, 0, 1))
 
 
-def elementary(axis: int, angle: np.ndarray) -> np.ndarray:
+def elementary(axis: int, angle: np.ndarray | float) -> np.ndarray:
     """``R(axis, θ)`` as in the lecture, ``(...)`` angles -> ``(..., 3, 3)``; axis 0, 1, 2 = x, y, z."""
     if type(angle) in (float, np.float64) or (type(angle) is np.ndarray and angle.ndim == 0):
         return _elementary_one(axis, float(angle))
