@@ -161,6 +161,7 @@ class MatrixGroup:
     - ``_compose(a, b) -> ab``, ``_inverse(a) -> a⁻¹`` (fresh array), ``_act(a, p) -> a·p``
       on ``(..., _rot_n)`` points, ``_act_vectors`` (free vectors: rotated only; rigid groups);
     - ``_renormalize(m) -> m`` with the rotation block re-orthonormalised (may write in place);
+    - ``_from_rt(R, t, checked=)`` (rigid groups): the element ``[[R, t], [0, 1]]``;
     - ``_slerp(R0, R1, t)`` (geodesic of the rotation blocks), ``_angle(R) -> (...)`` angle;
     - Lie hooks (the ``posekit.ops.*_lie`` kernels; the methods on them are in ``_lie.py``):
       ``_exp``, ``_log``, ``_hat``, ``_vee``, ``_adjoint``, ``_jac_left``, ``_jac_right``,
@@ -197,6 +198,10 @@ class MatrixGroup:
     @staticmethod
     def _renormalize(m: np.ndarray, /) -> np.ndarray:
         raise NotImplementedError
+
+    @staticmethod
+    def _from_rt(R: np.ndarray, t: np.ndarray, /, *, checked: bool = False) -> np.ndarray:
+        raise NotImplementedError  # rigid groups only: [[R, t], [0, 1]] (the NaN rule of from_rt)
 
     @staticmethod
     def _slerp(R0: np.ndarray, R1: np.ndarray, t: np.ndarray, /) -> np.ndarray:

@@ -50,6 +50,10 @@ def interpolation_t(t: Any, batch: tuple[int, ...], extrapolate: bool, what: str
     :data:`T_SLACK`) unless ``extrapolate`` (NaN passes: NaN in, NaN out). InputError naming the
     shapes or the value otherwise."""
     tt = as_array(t, (), "t")
+    if tt.ndim == 0:  # one t (broadcasts against any batch): checked in Python floats
+        x = float(tt)
+        if extrapolate or x != x or -T_SLACK <= x <= 1.0 + T_SLACK:
+            return tt
     try:
         np.broadcast_shapes(batch, tt.shape)
     except ValueError:
@@ -184,12 +188,8 @@ class Group(Lie):
         p0, p1 = self._m[..., :k, k], other._m[..., :k, k]
         with np.errstate(invalid="ignore", over="ignore"):  # inf t or an inf p: NaN, quietly
             p = p0 + tt[..., None] * (p1 - p0)
-        X = np.zeros(np.broadcast_shapes(R.shape[:-2], p.shape[:-1]) + (n, n))
-        X[..., :k, :k] = R
-        X[..., :k, k] = p
-        X[..., k, k] = 1.0
-        X[np.isnan(R).any(axis=(-2, -1))] = np.nan  # a NaN rotation (t = ±inf): the whole element
-        return cls._unchecked(X, frames)
+        # R is finite or NaN throughout (t = ±inf): a NaN rotation makes the whole element NaN
+        return cls._unchecked(cls._from_rt(R, p, checked=True), frames)
 
 
 class RotationGroup(Group):

@@ -44,6 +44,7 @@ class SE2(RigidGroup):
     _inverse = staticmethod(se2.inverse)
     _act = staticmethod(se2.apply)
     _act_vectors = staticmethod(se2.apply_vectors)
+    _from_rt = staticmethod(se2.from_rt)  # [[R, t], [0, 1]] (interpolate builds with it)
     _renormalize = staticmethod(_renormalize)
     _slerp = staticmethod(so2.slerp)
     _angle = staticmethod(SO2._angle)

@@ -88,6 +88,7 @@ class SE3(RigidGroup):
     _inverse = staticmethod(se3.inverse)
     _act = staticmethod(se3.apply)
     _act_vectors = staticmethod(se3.apply_vectors)
+    _from_rt = staticmethod(se3.from_rt)  # [[R, t], [0, 1]] (interpolate builds with it)
     _renormalize = staticmethod(_renormalize)
     _slerp = staticmethod(SO3._slerp)
     _angle = staticmethod(SO3._angle)
