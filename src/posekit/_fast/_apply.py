@@ -12,10 +12,9 @@ from __future__ import annotations
 
 from typing import Any
 
-import numba
 import numpy as np
 
-from posekit._fast._cache import formula_aware_cache
+from posekit._fast._cache import cached_jit, formula_aware_cache
 from posekit._fast._shared import PARALLEL_AT, as_flat, as_rows, common_batch, out_rows, parallel
 from posekit.ops import _scalar
 from posekit.ops._scalar import det9, orthonormality_error9
@@ -23,7 +22,7 @@ from posekit.ops._scalar import det9, orthonormality_error9
 __all__ = ["compose", "orthonormality", "rotate", "rotate_offset", "se3_inverse"]
 
 formula_aware_cache(__file__, _scalar.__file__)
-_jit = numba.njit(cache=True, nogil=True, error_model="numpy")
+_jit = cached_jit(nogil=True, error_model="numpy")
 
 
 @_jit

@@ -33,12 +33,11 @@ import math
 from collections.abc import Callable
 from typing import Any
 
-import numba
 import numpy as np
 from numba.extending import register_jitable
 
 from posekit._fast import _chain_frame, _seeds, _shared  # noqa: F401  (_shared: _scalar's)
-from posekit._fast._cache import formula_aware_cache
+from posekit._fast._cache import cached_jit, formula_aware_cache
 from posekit._fast._chain_frame import block_sincos, forward, forward_cs, jacobian
 from posekit._fast._seeds import stream, unit
 from posekit._fast._shared import in_parts
@@ -52,7 +51,7 @@ for _f in (_seeds.mix, _seeds.stream, _seeds.unit):  # the restarts' one formula
 formula_aware_cache(  # the loops inline the frame helpers and the formulas: an edit recompiles
     __file__, _chain_frame.__file__, _scalar.__file__, _seeds.__file__, _scalar_trig.__file__
 )
-_jit = numba.njit(cache=True, nogil=True, error_model="numpy")
+_jit = cached_jit(nogil=True, error_model="numpy")
 _TWO_PI = 2.0 * math.pi
 #: posekit.kinematics._chain_limits.TURN_LIMIT, the 2 pi rule's (a test holds them equal).
 TURN_LIMIT = 2.0**12

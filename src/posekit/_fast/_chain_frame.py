@@ -15,10 +15,9 @@ import math
 from collections.abc import Callable
 from typing import Any
 
-import numba
 from numba.extending import register_jitable
 
-from posekit._fast._cache import formula_aware_cache
+from posekit._fast._cache import cached_jit, formula_aware_cache
 from posekit.ops import _scalar_trig
 from posekit.ops._scalar_trig import SINCOS_POLY_MAX, sincos_poly
 
@@ -26,7 +25,7 @@ __all__ = ["block_sincos", "forward", "forward_cs", "jacobian", "sincos_rows"]
 
 register_jitable(sincos_poly)  # the one formula, compiled
 formula_aware_cache(__file__, _scalar_trig.__file__)  # an edit recompiles
-_jit = numba.njit(cache=True, nogil=True, error_model="numpy")
+_jit = cached_jit(nogil=True, error_model="numpy")
 
 
 #: The frame ``F`` of the loops below as twelve floats, rows of ``(3, 4)``: ``x y z p`` of row 0,

@@ -24,13 +24,14 @@ def compiled(
     rounding, NaN and inf as in numpy), with ``leaves`` compiled where it calls them."""
     fn = _DONE.get(loop)
     if fn is None:
-        import numba
         from numba.extending import register_jitable
+
+        from posekit._fast._cache import cached_jit
 
         for leaf in leaves:
             if leaf not in _DONE:
                 register_jitable(error_model="numpy")(leaf)
                 _DONE[leaf] = leaf
-        fn = numba.njit(cache=True, nogil=True, error_model="numpy")(loop)
+        fn = cached_jit(nogil=True, error_model="numpy")(loop)
         _DONE[loop] = fn
     return fn

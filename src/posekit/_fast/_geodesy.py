@@ -14,11 +14,10 @@ import math
 from collections.abc import Callable
 from typing import Any
 
-import numba
 import numpy as np
 from numba.extending import overload, register_jitable
 
-from posekit._fast._cache import formula_aware_cache
+from posekit._fast._cache import cached_jit, formula_aware_cache
 from posekit.ops import _geodetic as _scalar
 from posekit.ops._geodetic import (
     cbrt,
@@ -58,7 +57,7 @@ for _f in (
 ):
     register_jitable(error_model="numpy")(_f)
 
-_jit = numba.njit(cache=True, nogil=True, error_model="numpy")
+_jit = cached_jit(nogil=True, error_model="numpy")
 
 #: Points per pass: the per-point formula runs as separate loops over a block (loop fission),
 #: so the arithmetic and sqrt stages vectorise (SIMD) and only the library calls (tan, cbrt,

@@ -21,11 +21,10 @@ import math
 from collections.abc import Callable
 from typing import Any
 
-import numba
 import numpy as np
 from numba.extending import register_jitable
 
-from posekit._fast._cache import formula_aware_cache
+from posekit._fast._cache import cached_jit, formula_aware_cache
 from posekit.ops import _gnss as _f
 
 __all__ = ["KERNELS"]
@@ -38,7 +37,7 @@ for _g in (
     register_jitable(error_model="numpy")(_g)
 
 formula_aware_cache(__file__, _f.__file__)  # an edit of the formulas recompiles
-_jit = numba.njit(cache=True, nogil=True, error_model="numpy")
+_jit = cached_jit(nogil=True, error_model="numpy")
 
 
 @_jit

@@ -13,12 +13,11 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any
 
-import numba
 import numpy as np
 from numba.extending import register_jitable
 
 from posekit._fast import _shared  # noqa: F401  (registers the _scalar formulas first)
-from posekit._fast._cache import formula_aware_cache
+from posekit._fast._cache import cached_jit, formula_aware_cache
 from posekit.ops import _scalar, _scalar_lie
 from posekit.ops._scalar import HALF_ANGLE_POLY_MAX, half_angle_poly
 from posekit.ops._scalar_lie import se3_exp12, se3_exp12_half, se3_log6
@@ -30,7 +29,7 @@ for _f in (se3_exp12_half, se3_exp12, se3_log6):
 
 
 formula_aware_cache(__file__, _scalar.__file__ or "", _scalar_lie.__file__ or "")
-_jit = numba.njit(cache=True, nogil=True, error_model="numpy")
+_jit = cached_jit(nogil=True, error_model="numpy")
 
 
 @_jit

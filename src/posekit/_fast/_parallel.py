@@ -25,7 +25,7 @@ from numba.extending import register_jitable
 
 from posekit._fast import _apply, _lanes, _quat, _rotvec
 from posekit._fast._apply import _compose, _rotate_one
-from posekit._fast._cache import formula_aware_cache
+from posekit._fast._cache import cached_jit, formula_aware_cache
 from posekit._fast._quat import _quat_multiply
 from posekit._fast._rotvec import _matrix_from_rotvec
 from posekit._fast._shared import THREADS, idle_cores
@@ -44,7 +44,7 @@ UNIT = 256
 formula_aware_cache(
     __file__, _apply.__file__, _lanes.__file__, _quat.__file__, _rotvec.__file__, _scalar.__file__
 )
-_pjit = numba.njit(cache=True, nogil=True, error_model="numpy", parallel=True)
+_pjit = cached_jit(nogil=True, error_model="numpy", parallel=True)
 
 
 @register_jitable

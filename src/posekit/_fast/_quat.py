@@ -13,11 +13,10 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any
 
-import numba
 import numpy as np
 
 from posekit._fast import _lanes
-from posekit._fast._cache import formula_aware_cache
+from posekit._fast._cache import cached_jit, formula_aware_cache
 from posekit._fast._lanes import quat_multiply_row
 from posekit._fast._shared import (
     PARALLEL_AT,
@@ -49,7 +48,7 @@ __all__ = [
 ]
 
 formula_aware_cache(__file__, _scalar.__file__, _lanes.__file__)
-_jit = numba.njit(cache=True, nogil=True, error_model="numpy")
+_jit = cached_jit(nogil=True, error_model="numpy")
 
 
 @_jit

@@ -9,10 +9,9 @@ from __future__ import annotations
 
 from typing import Any
 
-import numba
 import numpy as np
 
-from posekit._fast._cache import formula_aware_cache
+from posekit._fast._cache import cached_jit, formula_aware_cache
 from posekit._fast._shared import PARALLEL_AT, as_flat, as_rows, out_rows, parallel
 from posekit.ops import _scalar
 from posekit.ops._scalar import (
@@ -26,7 +25,7 @@ from posekit.ops._scalar import (
 __all__ = ["matrix_from_rotvec", "rotvec_from_matrix"]
 
 formula_aware_cache(__file__, _scalar.__file__)
-_jit = numba.njit(cache=True, nogil=True, error_model="numpy")
+_jit = cached_jit(nogil=True, error_model="numpy")
 
 _POLY_MAX = _scalar.HALF_ANGLE_POLY_MAX
 _ROTVEC_BLOCK = 256  # rows per block: the polynomial passes, then (rarely) the libm fix-up

@@ -1,0 +1,93 @@
+"""Review 14 (fast): the compiled extra's disk cache, its NaN and overflow policy against the
+numpy path, and the inputs the loops take.
+
+Each fix here had a test that failed before it (see the docstrings).
+"""
+
+import json
+import os
+import pathlib
+import subprocess
+import sys
+import textwrap
+
+import pytest
+
+from fast_helpers import compiled_kernels
+
+compiled = compiled_kernels("quat_multiply_rows", "orthonormality")
+
+#: A child process with its own numba cache directory: one kernel (the quaternion product of
+#: (n, 4) rows) called, its result and where it came from (numba's cache hits and misses).
+_CHILD = textwrap.dedent(
+    """
+    import json, sys, warnings
+    import numpy as np
+    from numba.core import caching
+    from posekit import _fast
+    from posekit._fast import _quat
+    from posekit.ops import quat
+
+    if sys.argv[1] == "full":  # a disk that takes no more bytes
+        def full(self, name, data):
+            raise OSError(28, "No space left on device")
+        caching.IndexDataCacheFile._save_data = full
+    assert _fast.load()
+    q = np.random.default_rng(3).standard_normal((3000, 4))
+    with warnings.catch_warnings(record=True) as seen:
+        warnings.simplefilter("always")
+        r = quat.multiply(q, q[::-1].copy())
+    ref = _quat._scalar.quat_multiply
+    want = [ref(*a, *b) for a, b in zip(q.tolist(), q[::-1].tolist())]
+    d = _quat._quat_multiply
+    print(json.dumps({
+        "equal": bool(np.array_equal(r, np.array(want))),
+        "hits": sum(d.stats.cache_hits.values()),
+        "misses": sum(d.stats.cache_misses.values()),
+        "warnings": [str(w.message) for w in seen],
+    }))
+    """
+)
+
+
+def _child(cache, mode="plain"):
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(cache), "POSEKIT_THREADS": "1"}
+    env.pop("POSEKIT_NO_COMPILE", None)
+    run = subprocess.run(
+        [sys.executable, "-c", _CHILD, mode], env=env, capture_output=True, text=True, timeout=300
+    )
+    assert run.returncode == 0, run.stderr[-2000:]
+    return json.loads(run.stdout.strip().splitlines()[-1])
+
+
+def _files(cache, suffix):
+    return [os.path.join(d, f) for d, _, fs in os.walk(cache) for f in fs if f.endswith(suffix)]
+
+
+@pytest.mark.parametrize("damage", ["truncated", "empty", "garbage"])
+def test_a_damaged_disk_cache_is_recompiled_not_fatal(tmp_path, damage):
+    """Before review 14 numba's ``pickle.UnpicklingError`` ("pickle data was truncated") or
+    ``EOFError`` of a damaged ``.nbc`` / ``.nbi`` file escaped from the first batch call of
+    that kernel in every new process (``quat.multiply`` of 3000 rows raised). Now the entry
+    counts as a miss: compiled again, the right numbers, and the file rewritten (the next
+    process loads it from the cache again)."""
+    first = _child(tmp_path)
+    assert first["equal"] and first["misses"] == 1 and first["hits"] == 0
+    files = _files(tmp_path, ".nbc") + _files(tmp_path, ".nbi")
+    assert files
+    for path in files:
+        data = pathlib.Path(path).read_bytes()
+        cut = {"truncated": data[: len(data) // 2], "empty": b"", "garbage": b"\x80\x05junk"}
+        pathlib.Path(path).write_bytes(cut[damage])
+    second = _child(tmp_path)
+    assert second["equal"] and second["misses"] == 1 and second["warnings"] == []
+    third = _child(tmp_path)
+    assert third["equal"] and third["hits"] == 1 and third["misses"] == 0
+
+
+def test_a_cache_that_cannot_be_written_warns_once_and_computes(tmp_path):
+    """Before review 14 an ``OSError`` of numba's cache write (a full disk) escaped from the
+    first batch call after the compile; now the kernel's numbers come back with one warning."""
+    out = _child(tmp_path, "full")
+    assert out["equal"] and out["misses"] == 1
+    assert len(out["warnings"]) == 1 and "could not write its disk cache" in out["warnings"][0]
