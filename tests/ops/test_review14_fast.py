@@ -10,10 +10,15 @@ import pathlib
 import subprocess
 import sys
 import textwrap
+import warnings
 
+import numpy as np
 import pytest
 
-from fast_helpers import compiled_kernels
+import posekit as pk
+from fast_helpers import both, compiled_kernels
+from posekit.errors import NotARotationError
+from posekit.ops import so3
 
 compiled = compiled_kernels("quat_multiply_rows", "orthonormality")
 
@@ -91,3 +96,55 @@ def test_a_cache_that_cannot_be_written_warns_once_and_computes(tmp_path):
     out = _child(tmp_path, "full")
     assert out["equal"] and out["misses"] == 1
     assert len(out["warnings"]) == 1 and "could not write its disk cache" in out["warnings"][0]
+
+
+# --- |RᵀR − I| of finite matrices whose products overflow -----------------------------------
+
+_R = np.array(
+    [[0.36, 0.48, -0.8], [-0.8, 0.6, 0.0], [0.48, 0.64, 0.6]]
+)  # exact in binary to ~1 ulp: a rotation (3-4-5 triangles)
+
+
+@pytest.mark.parametrize("scale", [1e155, 1e160, 1e300])
+def test_orthonormality_error_of_an_overflowing_finite_matrix_is_inf_on_every_path(scale):
+    """``scale R`` is finite and its ``|RᵀR − I| ≈ scale²`` overflows: inf. Before review 14 the
+    one-matrix path and the compiled loop (both ``_scalar.orthonormality_error9``) said NaN,
+    the numpy batch inf; NaN is what a NaN matrix gives, and ``err > atol`` is False for it."""
+    M = np.tile(_R * scale, (3000, 1, 1))
+    ref, got = both(so3.orthonormality_error, M)
+    assert np.all(ref == np.inf) and np.all(got == np.inf)
+    assert so3.orthonormality_error(M[0]) == np.inf
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # numpy's det overflowed with a RuntimeWarning
+        ref, got = both(so3.is_rotation, M)
+    assert not ref.any() and not got.any()
+
+
+def test_orthonormality_error_of_non_finite_entries_stays_nan_on_every_path():
+    """NaN anywhere, or an inf that meets ``∞ · 0`` (a zero entry in its row or column): NaN,
+    as before, on the numpy batch, the compiled loop and the one-matrix path."""
+    bad = np.tile(np.eye(3), (3000, 1, 1))
+    bad[0, 0, 0], bad[1, 1, 2], bad[2, 2, 1] = np.nan, np.inf, -np.inf
+    bad[3] = _R
+    bad[3, 0, 1] = np.nan
+    ref, got = both(so3.orthonormality_error, bad)
+    assert np.isnan(ref[:4]).all() and np.isnan(got[:4]).all()
+    assert np.array_equal(ref[4:], got[4:])
+    for k in range(4):
+        assert np.isnan(so3.orthonormality_error(bad[k]))
+
+
+@pytest.mark.parametrize("scale", [1e160, 1e300])
+def test_one_huge_finite_matrix_is_not_accepted_as_a_rotation(scale):
+    """Before review 14 ``SO3.from_matrix(1e160 R)`` and ``SE3.from_matrix`` of it returned a
+    "rotation" with entries 1e160 (the NaN error passed ``e > atol``; the batch path refused
+    it); now one matrix is refused as the batch is."""
+    X = np.eye(4)
+    X[:3, :3] = _R * scale
+    for make, M in ((pk.SO3.from_matrix, _R * scale), (pk.SE3.from_matrix, X)):
+        with pytest.raises(NotARotationError, match="inf"):
+            make(M)
+        with pytest.raises(NotARotationError):
+            make(np.stack([M, M]))
+    with pytest.raises(NotARotationError):
+        pk.puma560().ik(X)  # the IK target check (kinematics/targets.py) uses the same error

@@ -183,7 +183,8 @@ def rotate_rows(M: np.ndarray, p: np.ndarray, translate: bool = False) -> np.nda
 
 
 def orthonormality_error(R: np.ndarray) -> np.ndarray:
-    """Largest entry of ``|RᵀR − I|``, shape ``(...)``; NaN where R has NaN."""
+    """Largest entry of ``|RᵀR − I|``, shape ``(...)``; NaN where R has NaN (or an inf that
+    meets ``∞ · 0``), inf where finite entries overflow (``|R| ≳ 1e154``), on every path."""
     R = np.asarray(R, dtype=np.float64)
     if R.ndim == 2:
         return np.float64(orthonormality_error_and_det_one(R.tolist())[0])
@@ -193,7 +194,11 @@ def orthonormality_error(R: np.ndarray) -> np.ndarray:
     with np.errstate(over="ignore", invalid="ignore"):
         E = np.matmul(np.swapaxes(R, -1, -2), R)
         E[..., (0, 1, 2), (0, 1, 2)] -= 1.0
-        return np.max(np.abs(E), axis=(-2, -1))
+        err: np.ndarray = np.max(np.abs(E), axis=(-2, -1))
+    nan = np.isnan(err)
+    if nan.any():  # ∞ − ∞ of overflowed products (a BLAS without FMA): inf where R is finite
+        err[nan] = np.where(np.isfinite(R[nan]).all(axis=(-2, -1)), np.inf, np.nan)
+    return err
 
 
 def orthonormality_error_and_det_one(m: list[list[float]]) -> tuple[float, float]:
@@ -209,7 +214,7 @@ def is_rotation(R: np.ndarray, atol: float = DEFAULT_ATOL) -> np.ndarray:
         fast = kernel("orthonormality", R.size)
         if fast is not None and (out := fast(R, float(atol))) is not None:
             return out[1]
-    with np.errstate(invalid="ignore"):
+    with np.errstate(invalid="ignore", over="ignore"):  # det of entries ≳ 1e103: inf, no warning
         return (orthonormality_error(R) <= atol) & (np.linalg.det(R) > 0)
 
 
