@@ -18,7 +18,7 @@ import pytest
 import posekit as pk
 from fast_helpers import both, compiled_kernels
 from posekit.errors import NotARotationError
-from posekit.ops import so3
+from posekit.ops import se3, so3
 
 compiled = compiled_kernels("quat_multiply_rows", "orthonormality")
 
@@ -148,3 +148,20 @@ def test_one_huge_finite_matrix_is_not_accepted_as_a_rotation(scale):
             make(np.stack([M, M]))
     with pytest.raises(NotARotationError):
         pk.puma560().ik(X)  # the IK target check (kinematics/targets.py) uses the same error
+
+
+def test_se3_inverse_of_finite_entries_whose_sum_overflows_is_not_nan():
+    """The compiled loop and the one-matrix path tested ``s − s ≠ 0`` on the sum ``s`` of the
+    nine rotation entries for "a NaN or inf in R": finite entries of ~1e308 overflow that sum,
+    and the inverse came back all NaN where numpy's batch gives the finite transpose (review
+    14). NaN and inf entries still make the whole element NaN on all three paths."""
+    X = np.tile(np.eye(4), (3000, 1, 1))
+    X[:, :3, :3] = _R * 1.5e308  # finite; its column sums overflow
+    X[:, :3, 3] = (1e-300, 2e-9, -3e-9)
+    X[1, 0, 0], X[2, 2, 1] = np.nan, -np.inf
+    ref, got = both(se3.inverse, X)
+    assert np.array_equal(ref, got, equal_nan=True)
+    assert np.isfinite(ref[0]).all() and np.array_equal(ref[0, :3, :3], X[0, :3, :3].T)
+    assert np.isnan(ref[1:3]).all()
+    for k in range(3):
+        assert np.array_equal(se3.inverse(X[k]), ref[k], equal_nan=True)

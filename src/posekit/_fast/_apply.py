@@ -146,7 +146,8 @@ def _compose4(A: Any, B: Any, out: Any) -> float:
 @_jit
 def _se3_inverse(X: Any, out: Any) -> None:
     """The closed-form inverses; an element with a NaN or inf in its rotation is whole NaN
-    (not a ``(0, 0, 0, 1)`` row under NaN blocks), as on the numpy path."""
+    (not a ``(0, 0, 0, 1)`` row under NaN blocks), as on the numpy path; finite entries whose
+    sum overflows (``|r| ~ 1e308``) are not."""
     for i in range(X.shape[0]):
         m, o = X[i], out[i]
         x, y, z = m[0, 3], m[1, 3], m[2, 3]
@@ -156,9 +157,19 @@ def _se3_inverse(X: Any, out: Any) -> None:
             o[r, 3] = -(m[0, r] * x + m[1, r] * y + m[2, r] * z)
             s += m[0, r] + m[1, r] + m[2, r]
         o[3, 0], o[3, 1], o[3, 2], o[3, 3] = 0.0, 0.0, 0.0, 1.0
-        if s - s != 0.0:
+        if s - s != 0.0 and not _finite3(m):  # (a sum of finite entries may overflow)
             for r in range(4):
                 o[r, 0], o[r, 1], o[r, 2], o[r, 3] = np.nan, np.nan, np.nan, np.nan
+
+
+@_jit
+def _finite3(m: Any) -> bool:
+    """The rotation block of ``m`` is finite (the rare branch of :func:`_se3_inverse`)."""
+    for r in range(3):
+        for c in range(3):
+            if not np.isfinite(m[r, c]):
+                return False
+    return True
 
 
 @_jit

@@ -7,6 +7,8 @@ coordinates. Lecture: "Homogene 3D-Translationsmatrix", "Homogene Transformation
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from posekit._array import blocked
@@ -111,8 +113,11 @@ def _inverse_one(X_AB: np.ndarray) -> np.ndarray:
     # One 4×4 in Python floats, built from a flat tuple: ~3× faster than numpy's small-array calls.
     (r00, r01, r02, x), (r10, r11, r12, y), (r20, r21, r22, z), _ = X_AB.tolist()
     s = r00 + r01 + r02 + r10 + r11 + r12 + r20 + r21 + r22
-    if s - s != 0.0:  # a NaN or inf in R: the whole inverse NaN (not a (0, 0, 0, 1) row)
-        return np.full((4, 4), np.nan)
+    if s - s != 0.0 and not all(
+        math.isfinite(r) for r in (r00, r01, r02, r10, r11, r12, r20, r21, r22)
+    ):
+        return np.full((4, 4), np.nan)  # a NaN or inf in R: the whole inverse NaN (not a
+        # (0, 0, 0, 1) row); finite entries whose sum overflows (|r| ~ 1e308) are no NaN
     return np.array(
         (
             *(r00, r10, r20, -(r00 * x + r10 * y + r20 * z)),
