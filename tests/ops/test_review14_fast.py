@@ -165,3 +165,43 @@ def test_se3_inverse_of_finite_entries_whose_sum_overflows_is_not_nan():
     assert np.isnan(ref[1:3]).all()
     for k in range(3):
         assert np.array_equal(se3.inverse(X[k]), ref[k], equal_nan=True)
+
+
+_BROKEN = textwrap.dedent(
+    """
+    import importlib.abc, sys, warnings
+    import numpy as np
+
+    class Broken(importlib.abc.MetaPathFinder):  # llvmlite's shared library will not load
+        def find_spec(self, name, path, target=None):
+            if name.split(".")[0] in ("numba", "llvmlite"):
+                raise OSError("Could not find/load shared object file 'libllvmlite.so'")
+
+    sys.meta_path.insert(0, Broken())
+    from posekit import _fast
+    from posekit.ops import quat, so3
+
+    q = np.random.default_rng(1).standard_normal((3000, 4))
+    with warnings.catch_warnings(record=True) as seen:
+        warnings.simplefilter("always")
+        r = quat.multiply(q, q)
+        so3.matrix_from_rotvec(q[:, :3])  # a second batch call: no second warning
+    w1, x1, y1, z1 = q.T
+    assert np.array_equal(r[:, 0], w1 * w1 - x1 * x1 - y1 * y1 - z1 * z1)
+    assert not _fast.available() and _fast.load() == {}
+    assert len(seen) == 1, [str(w.message) for w in seen]
+    print(seen[0].message)
+    """
+)
+
+
+def test_a_numba_that_cannot_load_leaves_the_numpy_path_with_one_warning():
+    """Before review 14 only ``ImportError`` (numba missing) and ``RuntimeError`` (no cache
+    directory) were caught: llvmlite's ``OSError`` of a shared library that will not load (a
+    broken install) escaped from every batch call of at least ``LOAD_AT`` floats."""
+    env = {k: v for k, v in os.environ.items() if k != "POSEKIT_NO_COMPILE"}
+    run = subprocess.run(
+        [sys.executable, "-c", _BROKEN], env=env, capture_output=True, text=True, timeout=120
+    )
+    assert run.returncode == 0, run.stderr[-2000:]
+    assert "OSError" in run.stdout and "POSEKIT_NO_COMPILE=1" in run.stdout

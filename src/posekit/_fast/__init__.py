@@ -52,7 +52,8 @@ def kernel(name: str, size: int = LOAD_AT) -> Callable[..., Any] | None:
 def load() -> dict[str, Callable[..., Any]]:
     """Import the compiled kernels now (numba's disk cache; a compile only on the first run
     after an install or a change); ``{}`` where numba is missing, or (with a warning) where
-    numba finds no writable cache directory for them."""
+    numba finds no writable cache directory for them or cannot load at all (a broken install:
+    llvmlite's shared library missing or unloadable raises ``OSError``)."""
     global _KERNELS
     if _KERNELS is not None:
         return _KERNELS
@@ -63,17 +64,23 @@ def load() -> dict[str, Callable[..., Any]]:
     except ImportError:  # numba missing (or too old for this numpy): the numpy path
         _STATE["failed"] = True
         return {}
-    except RuntimeError as exc:  # numba: "cannot cache function ...: no locator available"
-        _STATE["failed"] = True  # (neither __pycache__ nor numba's user cache is writable)
-        warnings.warn(
-            f"posekit[fast]: the compiled kernels are off in this process ({exc}); the numpy "
-            "path serves every call. Set NUMBA_CACHE_DIR to a writable directory to use them.",
-            RuntimeWarning,
-            stacklevel=2,
-        )
+    except Exception as exc:  # a numba that is installed but cannot run here
+        _STATE["failed"] = True
+        warnings.warn(_broken(exc), RuntimeWarning, stacklevel=2)
         return {}
     _KERNELS = _kernels.KERNELS
     return _KERNELS
+
+
+def _broken(exc: Exception) -> str:
+    """The warning for a numba that failed to load: what failed and what to do."""
+    what = f"the compiled kernels are off in this process ({type(exc).__name__}: {exc})"
+    if isinstance(exc, RuntimeError):  # numba: "cannot cache function ...: no locator
+        # available" (neither __pycache__ nor numba's user cache directory is writable)
+        todo = "Set NUMBA_CACHE_DIR to a writable directory to use them."
+    else:  # llvmlite's OSError "Could not find/load shared object file" (a broken install)
+        todo = "Reinstall numba and llvmlite, or set POSEKIT_NO_COMPILE=1 to say no to them."
+    return f"posekit[fast]: {what}; the numpy path serves every call. {todo}"
 
 
 def available() -> bool:
