@@ -205,3 +205,30 @@ def test_a_numba_that_cannot_load_leaves_the_numpy_path_with_one_warning():
     )
     assert run.returncode == 0, run.stderr[-2000:]
     assert "OSError" in run.stdout and "POSEKIT_NO_COMPILE=1" in run.stdout
+
+
+def test_numba_disable_jit_means_the_numpy_path():
+    """``NUMBA_DISABLE_JIT=1`` (numba's switch for debugging one's own numba code) turned the
+    compiled kernels into Python loops: ``quat.multiply`` of 3000 rows raised
+    ``NotImplementedError: <intrinsic _quat_multiply_row> is not usable in pure-python`` and the
+    others ran ~100x slower than numpy (review 14). Now it is the numpy path, silently."""
+    code = textwrap.dedent(
+        """
+        import warnings
+        warnings.simplefilter("error")
+        import numpy as np
+        from posekit import _fast
+        from posekit.ops import quat, so3
+        q = np.random.default_rng(1).standard_normal((3000, 4))
+        r = quat.multiply(q, q)
+        w, x, y, z = q.T
+        assert np.array_equal(r[:, 0], w * w - x * x - y * y - z * z)
+        so3.matrix_from_rotvec(q[:, :3])
+        assert _fast.load() == {} and not _fast.available()
+        print("ok")
+        """
+    )
+    env = {**os.environ, "NUMBA_DISABLE_JIT": "1"}
+    env.pop("POSEKIT_NO_COMPILE", None)
+    run = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
+    assert run.returncode == 0 and run.stdout.strip() == "ok", run.stderr[-2000:]

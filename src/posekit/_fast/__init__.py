@@ -1,10 +1,11 @@
 """Dispatch to the optional compiled batch kernels (``pip install posekit[fast]``, numba).
 
 ``kernel(name)`` returns the compiled batch kernel of that name, or None when the numpy path
-must serve: numba is not installed, ``POSEKIT_NO_COMPILE=1`` is set in the environment, or
-:func:`disable` was called. Nothing here imports numba: :mod:`posekit._fast._kernels` (which
-does) is imported on the first batch call that asks, and its compiled code is cached on disk
-(numba ``cache=True``), so a new process loads it instead of compiling.
+must serve: numba is not installed (or cannot load), ``POSEKIT_NO_COMPILE=1`` is set in the
+environment, numba's own ``NUMBA_DISABLE_JIT=1`` is, or :func:`disable` was called. Nothing
+here imports numba: :mod:`posekit._fast._kernels` (which does) is imported on the first batch
+call that asks, and its compiled code is cached on disk (numba ``cache=True``), so a new
+process loads it instead of compiling.
 
 The kernels compile the per-element formulas of :mod:`posekit.ops._scalar` (the single-element
 path's own source) inside plain loops; single-element calls never come here.
@@ -60,6 +61,11 @@ def load() -> dict[str, Callable[..., Any]]:
     if _STATE["failed"]:
         return {}
     try:
+        from numba.core import config
+
+        if getattr(config, "DISABLE_JIT", False):  # NUMBA_DISABLE_JIT=1: the loops would run
+            _STATE["failed"] = True  # as Python (~100x numpy) and the SIMD intrinsic not at all
+            return {}
         from posekit._fast import _kernels
     except ImportError:  # numba missing (or too old for this numpy): the numpy path
         _STATE["failed"] = True
