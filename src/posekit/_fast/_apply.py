@@ -17,7 +17,7 @@ import numpy as np
 from posekit._fast._cache import cached_jit, formula_aware_cache
 from posekit._fast._shared import PARALLEL_AT, as_flat, as_rows, common_batch, out_rows, parallel
 from posekit.ops import _scalar
-from posekit.ops._scalar import det9, orthonormality_error9
+from posekit.ops._scalar import det9, finite9, orthonormality_error9
 
 __all__ = ["compose", "orthonormality", "rotate", "rotate_offset", "se3_inverse"]
 
@@ -146,8 +146,10 @@ def _compose4(A: Any, B: Any, out: Any) -> float:
 @_jit
 def _se3_inverse(X: Any, out: Any) -> None:
     """The closed-form inverses; an element with a NaN or inf in its rotation is whole NaN
-    (not a ``(0, 0, 0, 1)`` row under NaN blocks), as on the numpy path; finite entries whose
-    sum overflows (``|r| ~ 1e308``) are not."""
+    (not a ``(0, 0, 0, 1)`` row under NaN blocks), as on the numpy path. The loop only notes
+    an element whose entries' sum is not finite; a second pass (rare) checks those entry by
+    entry, as finite entries of ~1e308 overflow the sum (a call in the loop cost 3x at 10⁵)."""
+    slow = False
     for i in range(X.shape[0]):
         m, o = X[i], out[i]
         x, y, z = m[0, 3], m[1, 3], m[2, 3]
@@ -157,28 +159,33 @@ def _se3_inverse(X: Any, out: Any) -> None:
             o[r, 3] = -(m[0, r] * x + m[1, r] * y + m[2, r] * z)
             s += m[0, r] + m[1, r] + m[2, r]
         o[3, 0], o[3, 1], o[3, 2], o[3, 3] = 0.0, 0.0, 0.0, 1.0
-        if s - s != 0.0 and not _finite3(m):  # (a sum of finite entries may overflow)
+        slow |= s - s != 0.0
+    for i in range(X.shape[0] if slow else 0):
+        m, o = X[i], out[i]
+        finite = True
+        for r in range(3):
+            for c in range(3):
+                finite &= np.isfinite(m[r, c])
+        if not finite:
             for r in range(4):
                 o[r, 0], o[r, 1], o[r, 2], o[r, 3] = np.nan, np.nan, np.nan, np.nan
 
 
 @_jit
-def _finite3(m: Any) -> bool:
-    """The rotation block of ``m`` is finite (the rare branch of :func:`_se3_inverse`)."""
-    for r in range(3):
-        for c in range(3):
-            if not np.isfinite(m[r, c]):
-                return False
-    return True
-
-
-@_jit
 def _orthonormality(R: Any, atol: float, err: Any, ok: Any) -> None:
+    """``err``, ``ok`` of rows ``R (n, 9)``; a second pass (rare) turns the NaN error of
+    finite entries (an overflow) into inf (:func:`~posekit.ops._scalar.finite9`)."""
+    slow = False
     for i in range(R.shape[0]):
         m = R[i]
         e = orthonormality_error9(m[0], m[1], m[2], m[3], m[4], m[5], m[6], m[7], m[8])
         err[i] = e
         ok[i] = e <= atol and det9(m[0], m[1], m[2], m[3], m[4], m[5], m[6], m[7], m[8]) > 0.0
+        slow |= e != e
+    for i in range(R.shape[0] if slow else 0):
+        m = R[i]
+        if err[i] != err[i] and finite9(m[0], m[1], m[2], m[3], m[4], m[5], m[6], m[7], m[8]):
+            err[i] = np.inf
 
 
 def rotate(R: np.ndarray, p: np.ndarray, translate: bool = False) -> np.ndarray | None:

@@ -46,6 +46,7 @@ for _f in (
     _scalar.rotvec_from_row4,
     _scalar.det9,
     _scalar.exp_matrix9,
+    _scalar.finite9,
     _scalar.half_angle_poly,
     _scalar.matrix_from_quat9,
     _scalar.orthonormality_error9,

@@ -19,6 +19,7 @@ __all__ = [
     "canonical_sign",
     "det9",
     "exp_matrix9",
+    "finite9",
     "half_angle_libm",
     "half_angle_poly",
     "matrix_from_quat9",
@@ -359,9 +360,9 @@ def quat_multiply(
 def orthonormality_error9(
     a: float, b: float, c: float, d: float, e: float, f: float, g: float, h: float, i: float
 ) -> float:
-    """``max |RᵀR − I|`` over the six distinct entries; NaN where an entry is NaN or inf (as
-    numpy's product gives), inf (never NaN) where finite entries overflow: ``1e160 R`` has
-    ``|RᵀR − I| = 1e320``, and a NaN there passed every ``err > atol`` check as a rotation."""
+    """``max |RᵀR − I|`` over the six distinct entries; NaN propagates. NaN too where finite
+    entries overflow (``∞ − ∞``): callers map that to inf with :func:`finite9` (rarely run,
+    outside the loops, which this formula's extra branch slowed by 2-4 %)."""
     t0 = abs(a * a + d * d + g * g - 1.0)
     t1 = abs(b * b + e * e + h * h - 1.0)
     t2 = abs(c * c + f * f + i * i - 1.0)
@@ -369,10 +370,19 @@ def orthonormality_error9(
     t4 = abs(a * c + d * f + g * i)
     t5 = abs(b * c + e * f + h * i)
     s = t0 + t1 + t2 + t3 + t4 + t5
-    if s != s:  # NaN: a non-finite entry, or ∞ − ∞ of overflowed products (then t0..t2 = inf)
-        finite = (a - a) + (b - b) + (c - c) + (d - d) + (e - e) + (f - f) + (g - g) + (h - h)
-        return math.inf if finite + (i - i) == 0.0 else math.nan
+    if s != s:
+        return math.nan
     return max(max(t0, t1, t2), max(t3, t4, t5))
+
+
+def finite9(
+    a: float, b: float, c: float, d: float, e: float, f: float, g: float, h: float, i: float
+) -> bool:
+    """All nine entries finite: an :func:`orthonormality_error9` of NaN is then an overflow
+    (``1e160 R`` has ``|RᵀR − I| = 1e320``: inf, never the NaN of a NaN matrix, which passes
+    every ``err > atol`` check)."""
+    z = (a - a) + (b - b) + (c - c) + (d - d) + (e - e) + (f - f) + (g - g) + (h - h)
+    return z + (i - i) == 0.0
 
 
 def det9(

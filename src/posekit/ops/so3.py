@@ -20,6 +20,7 @@ from posekit.ops._quat_matrix import raw_rows_from_matrix, write_off_diagonal
 from posekit.ops._scalar import (
     det9,
     exp_matrix9,
+    finite9,
     orthonormality_error9,
     quat_from_rotvec_scaled,
     rotvec_from_matrix9,
@@ -202,9 +203,13 @@ def orthonormality_error(R: np.ndarray) -> np.ndarray:
 
 
 def orthonormality_error_and_det_one(m: list[list[float]]) -> tuple[float, float]:
-    """``max |RᵀR − I|`` and ``det R`` of one matrix in Python floats (NaN propagates)."""
+    """``max |RᵀR − I|`` and ``det R`` of one matrix in Python floats (NaN propagates; inf
+    where finite entries overflow)."""
     (a, b, c), (d, e, f), (g, h, i) = m
-    return orthonormality_error9(a, b, c, d, e, f, g, h, i), det9(a, b, c, d, e, f, g, h, i)
+    err = orthonormality_error9(a, b, c, d, e, f, g, h, i)
+    if err != err and finite9(a, b, c, d, e, f, g, h, i):  # an overflow, not a NaN matrix
+        err = math.inf
+    return err, det9(a, b, c, d, e, f, g, h, i)
 
 
 def is_rotation(R: np.ndarray, atol: float = DEFAULT_ATOL) -> np.ndarray:
