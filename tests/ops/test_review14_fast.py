@@ -232,3 +232,16 @@ def test_numba_disable_jit_means_the_numpy_path():
     env.pop("POSEKIT_NO_COMPILE", None)
     run = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
     assert run.returncode == 0 and run.stdout.strip() == "ok", run.stderr[-2000:]
+
+
+@pytest.mark.parametrize("scale", [5e-324, 1e-320, 1e154])
+def test_is_rotation_of_tiny_or_huge_entries_warns_on_no_path(scale):
+    """numpy's ``det`` warned ("divide by zero" for subnormal entries, "overflow" for huge
+    ones) on the one-matrix path and the numpy batch, not on the compiled loop; the suite turns
+    a RuntimeWarning into an error (review 14). All three say False, silently."""
+    M = np.tile(_R * scale, (3000, 1, 1))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        ref, got = both(so3.is_rotation, M)
+        one = so3.is_rotation(M[0])
+    assert not ref.any() and not got.any() and not one

@@ -219,7 +219,8 @@ def is_rotation(R: np.ndarray, atol: float = DEFAULT_ATOL) -> np.ndarray:
         fast = kernel("orthonormality", R.size)
         if fast is not None and (out := fast(R, float(atol))) is not None:
             return out[1]
-    with np.errstate(invalid="ignore", over="ignore"):  # det of entries ≳ 1e103: inf, no warning
+    with np.errstate(invalid="ignore", over="ignore", divide="ignore"):  # LAPACK's det of
+        # entries ≳ 1e103 (overflow) or of subnormal ones (1/pivot): no warning, as compiled
         return (orthonormality_error(R) <= atol) & (np.linalg.det(R) > 0)
 
 
