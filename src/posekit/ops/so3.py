@@ -135,6 +135,7 @@ def apply(R_AB: np.ndarray, p_B: np.ndarray) -> np.ndarray:
         return np.matmul(R_AB, p_B[..., None])[..., 0]
 
 
+_F64 = np.dtype(np.float64)
 #: Rows per block of :func:`rotate_rows`: large enough that the BLAS call overhead is spread
 #: (16k rows measured 10-20% faster than 4k at 10⁴-10⁶), small enough that OpenBLAS stays on
 #: one thread (it threads a product when M·N·K > 4·65536; 16384·3·3 = 147456), whose spinning
@@ -156,6 +157,11 @@ def rotate_rows(M: np.ndarray, p: np.ndarray, translate: bool = False) -> np.nda
     product ``p Rᵀ`` per block for one matrix, one ``einsum`` per block for a matrix per point
     (2x faster than the stacked matmul). Speed against scipy: benchmarks/bench_sweep.py.
     """
+    if (M.dtype is not _F64 or p.dtype is not _F64) and not (
+        M.dtype.kind in "biuf" and p.dtype.kind in "biuf"
+    ):  # objects, text: float64 (matmul and einsum refuse to cast them into the float64
+        M, p = np.asarray(M, dtype=np.float64), np.asarray(p, dtype=np.float64)  # output;
+        # the compiled path converts them)
     batch, k = p.shape[:-1], M.shape[-1]
     n = math.prod(batch)
     one = M.ndim == 2  # one matrix for all points: BLAS products p Rᵀ, 7x the einsum
