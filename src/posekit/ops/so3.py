@@ -136,6 +136,7 @@ def apply(R_AB: np.ndarray, p_B: np.ndarray) -> np.ndarray:
 
 
 _F64 = np.dtype(np.float64)
+
 #: Rows per block of :func:`rotate_rows`: large enough that the BLAS call overhead is spread
 #: (16k rows measured 10-20% faster than 4k at 10⁴-10⁶), small enough that OpenBLAS stays on
 #: one thread (it threads a product when M·N·K > 4·65536; 16384·3·3 = 147456), whose spinning
