@@ -247,18 +247,19 @@ def test_is_rotation_of_tiny_or_huge_entries_warns_on_no_path(scale):
     assert not ref.any() and not got.any() and not one
 
 
-def test_apply_takes_object_arrays_on_both_paths():
-    """An object array of floats (a pandas frame of mixed columns gives one): the compiled
-    ``so3.apply`` / ``se3.apply`` / ``apply_vectors`` converted it, the numpy path raised
-    numpy's "Iterator requested dtype could not be cast from dtype('O')" (review 14). Both
-    convert now, to the float64 call's numbers."""
+@pytest.mark.parametrize("dtype", [object, np.longdouble])
+def test_apply_takes_object_and_long_double_arrays_on_both_paths(dtype):
+    """An object array of floats (a pandas frame of mixed columns gives one) or a long double
+    one: the compiled ``so3.apply`` / ``se3.apply`` / ``apply_vectors`` converted it, the
+    numpy path raised numpy's "Iterator requested dtype could not be cast from dtype('O')"
+    ("float128") (review 14). Both convert now, to the float64 call's numbers."""
     rng = np.random.default_rng(5)
     R = so3.matrix_from_rotvec(rng.uniform(-3, 3, (1000, 3)))
     X = se3.from_rt(R, rng.standard_normal((1000, 3)))
     p = rng.standard_normal((1000, 3))
     for fn, M in ((so3.apply, R), (se3.apply, X), (se3.apply_vectors, X)):
         want = fn(M, p)
-        for args in ((M.astype(object), p), (M, p.astype(object)), (M[0].astype(object), p)):
+        for args in ((M.astype(dtype), p), (M, p.astype(dtype)), (M[0].astype(dtype), p)):
             ref, got = both(fn, *args)
             assert ref.dtype == got.dtype == np.float64
             assert np.array_equal(ref, got) or np.allclose(ref, got, rtol=0, atol=4e-15)

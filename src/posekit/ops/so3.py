@@ -159,10 +159,10 @@ def rotate_rows(M: np.ndarray, p: np.ndarray, translate: bool = False) -> np.nda
     (2x faster than the stacked matmul). Speed against scipy: benchmarks/bench_sweep.py.
     """
     if (M.dtype is not _F64 or p.dtype is not _F64) and not (
-        M.dtype.kind in "biuf" and p.dtype.kind in "biuf"
-    ):  # objects, text: float64 (matmul and einsum refuse to cast them into the float64
-        M, p = np.asarray(M, dtype=np.float64), np.asarray(p, dtype=np.float64)  # output;
-        # the compiled path converts them)
+        np.can_cast(M.dtype, _F64) and np.can_cast(p.dtype, _F64)
+    ):  # objects, text, long double: float64 (matmul and einsum refuse to cast them into the
+        M, p = np.asarray(M, dtype=np.float64), np.asarray(p, dtype=np.float64)  # float64
+        # output; the compiled path converts them)
     batch, k = p.shape[:-1], M.shape[-1]
     n = math.prod(batch)
     one = M.ndim == 2  # one matrix for all points: BLAS products p Rᵀ, 7x the einsum
