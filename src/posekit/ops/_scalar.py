@@ -19,6 +19,7 @@ __all__ = [
     "canonical_sign",
     "det9",
     "exp_matrix9",
+    "finite9",
     "half_angle_libm",
     "half_angle_poly",
     "matrix_from_quat9",
@@ -359,7 +360,9 @@ def quat_multiply(
 def orthonormality_error9(
     a: float, b: float, c: float, d: float, e: float, f: float, g: float, h: float, i: float
 ) -> float:
-    """``max |RᵀR − I|`` over the six distinct entries; NaN propagates."""
+    """``max |RᵀR − I|`` over the six distinct entries; NaN propagates. NaN too where finite
+    entries overflow (``∞ − ∞``): callers map that to inf with :func:`finite9` (rarely run,
+    outside the loops, which this formula's extra branch slowed by 2-4 %)."""
     t0 = abs(a * a + d * d + g * g - 1.0)
     t1 = abs(b * b + e * e + h * h - 1.0)
     t2 = abs(c * c + f * f + i * i - 1.0)
@@ -370,6 +373,16 @@ def orthonormality_error9(
     if s != s:
         return math.nan
     return max(max(t0, t1, t2), max(t3, t4, t5))
+
+
+def finite9(
+    a: float, b: float, c: float, d: float, e: float, f: float, g: float, h: float, i: float
+) -> bool:
+    """All nine entries finite: an :func:`orthonormality_error9` of NaN is then an overflow
+    (``1e160 R`` has ``|RᵀR − I| = 1e320``: inf, never the NaN of a NaN matrix, which passes
+    every ``err > atol`` check)."""
+    z = (a - a) + (b - b) + (c - c) + (d - d) + (e - e) + (f - f) + (g - g) + (h - h)
+    return z + (i - i) == 0.0
 
 
 def det9(

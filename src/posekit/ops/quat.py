@@ -316,7 +316,6 @@ def slerp(q0: np.ndarray, q1: np.ndarray, t: np.ndarray) -> np.ndarray:
     return normalize(w0 * q0 + w1 * q1)
 
 
-
 def _slerp_one(q0: list[float], q1: list[float], t: float) -> list[float]:
     """:func:`slerp` of one pair in Python floats (the same steps and sums, within ~1 ulp)."""
     if not math.isfinite(t):  # numpy's sin(±inf) is NaN (math's raises): the NaN quaternion

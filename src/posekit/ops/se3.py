@@ -132,10 +132,10 @@ def _inverse_one(X_AB: np.ndarray) -> np.ndarray:
     v = -(r01 * x + r11 * y + r21 * z)
     w = -(r02 * x + r12 * y + r22 * z)
     s = u + v + w  # a NaN or inf in R reaches −Rᵀt (NaN·t, inf·0 = NaN, inf·t = ±inf)
-    if s - s != 0.0:  # rare: a non-finite R (the whole inverse NaN, not a (0, 0, 0, 1) row)
-        s = r00 + r01 + r02 + r10 + r11 + r12 + r20 + r21 + r22  # or only a non-finite t
-        if s - s != 0.0:
-            return np.full((4, 4), np.nan)
+    # rare: each entry of R checked (a non-finite t alone, or finite entries whose products
+    # overflow, |r| ~ 1e308, are no NaN R); a NaN R: the whole inverse NaN, no (0, 0, 0, 1) row
+    if s - s != 0.0 and not all(map(math.isfinite, (r00, r01, r02, r10, r11, r12, r20, r21, r22))):
+        return np.full((4, 4), np.nan)
     return np.fromiter(  # (fromiter: 0.08 µs less than np.array for 16 floats)
         (*(r00, r10, r20, u), *(r01, r11, r21, v), *(r02, r12, r22, w), *(0.0, 0.0, 0.0, 1.0)),
         np.float64,

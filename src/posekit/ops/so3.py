@@ -20,6 +20,7 @@ from posekit.ops._quat_matrix import raw_rows_from_matrix, write_off_diagonal
 from posekit.ops._scalar import (
     det9,
     exp_matrix9,
+    finite9,
     orthonormality_error9,
     quat_from_rotvec_scaled,
     rotvec_from_matrix9,
@@ -150,6 +151,8 @@ def apply(R_AB: np.ndarray, p_B: np.ndarray) -> np.ndarray:
         return np.matmul(R_AB, p_B[..., None])[..., 0]
 
 
+_F64 = np.dtype(np.float64)
+
 #: Rows per block of :func:`rotate_rows`: large enough that the BLAS call overhead is spread
 #: (16k rows measured 10-20% faster than 4k at 10⁴-10⁶), small enough that OpenBLAS stays on
 #: one thread (it threads a product when M·N·K > 4·65536; 16384·3·3 = 147456), whose spinning
@@ -171,6 +174,11 @@ def rotate_rows(M: np.ndarray, p: np.ndarray, translate: bool = False) -> np.nda
     product ``p Rᵀ`` per block for one matrix, one ``einsum`` per block for a matrix per point
     (2x faster than the stacked matmul). Speed against scipy: benchmarks/bench_sweep.py.
     """
+    if (M.dtype is not _F64 or p.dtype is not _F64) and not (
+        np.can_cast(M.dtype, _F64) and np.can_cast(p.dtype, _F64)
+    ):  # objects, text, long double: float64 (matmul and einsum refuse to cast them into the
+        M, p = np.asarray(M, dtype=np.float64), np.asarray(p, dtype=np.float64)  # float64
+        # output; the compiled path converts them)
     batch, k = p.shape[:-1], M.shape[-1]
     n = math.prod(batch)
     one = M.ndim == 2  # one matrix for all points: BLAS products p Rᵀ, 7x the einsum
@@ -199,7 +207,8 @@ def rotate_rows(M: np.ndarray, p: np.ndarray, translate: bool = False) -> np.nda
 
 
 def orthonormality_error(R: np.ndarray) -> np.ndarray:
-    """Largest entry of ``|RᵀR − I|``, shape ``(...)``; NaN where R has NaN."""
+    """Largest entry of ``|RᵀR − I|``, shape ``(...)``; NaN where R has NaN (or an inf that
+    meets ``∞ · 0``), inf where finite entries overflow (``|R| ≳ 1e154``), on every path."""
     R = np.asarray(R, dtype=np.float64)
     if R.ndim == 2:
         return np.float64(orthonormality_error_and_det_one(R.tolist())[0])
@@ -209,13 +218,21 @@ def orthonormality_error(R: np.ndarray) -> np.ndarray:
     with np.errstate(over="ignore", invalid="ignore"):
         E = np.matmul(np.swapaxes(R, -1, -2), R)
         E[..., (0, 1, 2), (0, 1, 2)] -= 1.0
-        return np.max(np.abs(E), axis=(-2, -1))
+        err: np.ndarray = np.max(np.abs(E), axis=(-2, -1))
+    nan = np.isnan(err)
+    if nan.any():  # ∞ − ∞ of overflowed products (a BLAS without FMA): inf where R is finite
+        err[nan] = np.where(np.isfinite(R[nan]).all(axis=(-2, -1)), np.inf, np.nan)
+    return err
 
 
 def orthonormality_error_and_det_one(m: list[list[float]]) -> tuple[float, float]:
-    """``max |RᵀR − I|`` and ``det R`` of one matrix in Python floats (NaN propagates)."""
+    """``max |RᵀR − I|`` and ``det R`` of one matrix in Python floats (NaN propagates; inf
+    where finite entries overflow)."""
     (a, b, c), (d, e, f), (g, h, i) = m
-    return orthonormality_error9(a, b, c, d, e, f, g, h, i), det9(a, b, c, d, e, f, g, h, i)
+    err = orthonormality_error9(a, b, c, d, e, f, g, h, i)
+    if err != err and finite9(a, b, c, d, e, f, g, h, i):  # an overflow, not a NaN matrix
+        err = math.inf
+    return err, det9(a, b, c, d, e, f, g, h, i)
 
 
 def is_rotation(R: np.ndarray, atol: float = DEFAULT_ATOL) -> np.ndarray:
@@ -225,7 +242,8 @@ def is_rotation(R: np.ndarray, atol: float = DEFAULT_ATOL) -> np.ndarray:
         fast = kernel("orthonormality", R.size)
         if fast is not None and (out := fast(R, float(atol))) is not None:
             return out[1]
-    with np.errstate(invalid="ignore"):
+    with np.errstate(invalid="ignore", over="ignore", divide="ignore"):  # LAPACK's det of
+        # entries ≳ 1e103 (overflow) or of subnormal ones (1/pivot): no warning, as compiled
         return (orthonormality_error(R) <= atol) & (np.linalg.det(R) > 0)
 
 
