@@ -16,7 +16,9 @@
   points tie; the hemisphere follows the sign of Z *including the sign of zero* (as atan2 does
   for longitude), so the centre (0, 0, +0) gives φ = +90°, h = -b, and (0, 0, -0) gives -90°.
   Prolate ellipsoids (f < 0) swap the roles of the axes; a sphere's centre gives φ = +90°,
-  h = -a. Longitude is atan2(Y, X), so Y = -0 gives -180°.
+  h = -a, and within 2^-50 a of it (where the closed form's powers of (r/a)² underflow) a
+  sphere, or an ellipsoid with |e²| < 2^-64, takes φ = atan2(Z, R), h = r - a. Longitude is
+  atan2(Y, X), so Y = -0 gives -180°.
 
 Arrays are processed in blocks of ``_BLOCK`` points so temporaries stay in cache and memory
 stays bounded; NaN and inf propagate without RuntimeWarnings (an infinite angle gives NaN);
@@ -40,6 +42,8 @@ __all__ = ["ecef_from_geodetic", "geodetic_from_ecef"]
 
 _BLOCK = 16384
 _FAR = (2.0 / EPS) ** 2  # (r/a)^2 beyond which φ = atan2(Z, R), h = r (Karney's far field)
+_ROUND_E2 = 2.0**-64  # |e²| below it: a sphere to round-off, whose central region is direct
+_ROUND_NEAR = 2.0**-100  # (r/a)^2 of that region (r < 2^-50 a): beyond it nothing underflows
 _HALF_PI = 0.5 * math.pi  # the largest latitude, rad (the float nearest pi/2)
 
 
@@ -295,6 +299,8 @@ def _inverse_block(c: np.ndarray, out: np.ndarray, ell: Ellipsoid, scale: float)
     if not ok.all():
         bad = ~ok
         lat[bad], h[bad] = _inverse_careful(pp[bad], zz[bad], z[bad], ell)
+        if abs(ell.e2) < _ROUND_E2:  # a sphere, or nearly: the products underflow near r = 0
+            _direct(c, bad & (r2 <= _near(ell)), lat, h, ell)
         far = ~(r2 < _FAR)  # far field, overflowed squares (|X| > ~8e160 m), inf and nan
         if far.any():
             lat[far], r_far = _far_field(c[far])
@@ -420,8 +426,23 @@ def _inverse_one(x: float, y: float, z: float, ell: Ellipsoid, scale: float) -> 
 
 
 def _near(ell: Ellipsoid) -> float:
-    """(r/a)^2 below which the careful path runs: a safe margin around the evolute (r ≤ 0)."""
+    """(r/a)^2 below which the careful path runs: a safe margin around the evolute (r ≤ 0); for
+    ``|e²| < 2^-64``, r < 2^-50 a, where the closed form's products underflow (:func:`_direct`)."""
+    if abs(ell.e2) < _ROUND_E2:
+        return _ROUND_NEAR
     return 4.0 * ell.e2 * ell.e2 / min(1.0, ell.e2m)
+
+
+def _direct(c: np.ndarray, sel: np.ndarray, lat: np.ndarray, h: np.ndarray, ell: Ellipsoid) -> None:
+    """φ = atan2(Z, R), h / a = r / a - 1 at the points ``sel`` (r < 2^-50 a, not 0) of the block
+    ``c`` of a sphere (exact) or an ellipsoid with ``|e²| < 2^-64`` (within e² a of every foot
+    point's h; outside the evolute, within e² of its φ). hypot: no square underflows. The
+    centre itself keeps the pole of :func:`_degenerate`."""
+    idx = np.flatnonzero(sel)
+    lat_d, r_d = _far_field(c[idx])
+    direct = r_d > 0
+    lat[idx[direct]] = lat_d[direct]
+    h[idx[direct]] = r_d[direct] / ell.a - 1.0
 
 
 def _inverse_careful(
