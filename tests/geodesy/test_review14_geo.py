@@ -81,3 +81,33 @@ def test_a_nearly_spherical_ellipsoid_near_its_centre_gives_h_r_minus_a(f, path)
     h_ref = np.linalg.norm(p, axis=-1) - 1.0
     np.testing.assert_allclose(got[:, 2], h_ref, rtol=0, atol=4e-16)
     assert (np.abs(got[:, 0]) <= 0.5 * math.pi).all()
+
+
+@pytest.mark.parametrize(
+    ("fn", "name"),
+    [
+        ("enu_from_geodetic", "llh"),
+        ("ned_from_geodetic", "llh"),
+        ("aer_from_geodetic", "llh"),
+        ("ecef_from_enu", "ENU points"),
+        ("geodetic_from_enu", "ENU points"),
+        ("ecef_from_ned", "NED points"),
+        ("geodetic_from_ned", "NED points"),
+        ("ecef_from_aer", "aer"),
+        ("geodetic_from_aer", "aer"),
+        ("enu_from_ecef", "ECEF points"),
+    ],
+)
+def test_a_batch_that_does_not_broadcast_with_its_origins_is_named_as_passed(fn, name):
+    # before: enu_from_geodetic(llh (4, 3), llh0 (3, 3)) said "ECEF points of shape (4, 3)
+    # ...", geodetic_from_aer "local points": names of internal steps the caller never passed
+    import posekit.geodesy as geo
+    from posekit.errors import InputError
+
+    with pytest.raises(InputError) as info:
+        getattr(geo, fn)(np.zeros((4, 3)), np.zeros((3, 3)))
+    assert str(info.value) == (
+        f"{name} of shape (4, 3) and origins llh0 of shape (3, 3) do not broadcast"
+    )
+    with pytest.raises(InputError, match=rf"^expected {name} of shape \(\.\.\., 3\)"):
+        getattr(geo, fn)(np.zeros((4, 2)), np.zeros(3))

@@ -220,9 +220,15 @@ def _one_ecef(p: list[float], origin: tuple[tuple[float, ...], tuple[float, ...]
 
 
 def _local_from_ecef(
-    p: object, llh0: object, rot: Callable[..., np.ndarray], ellipsoid: Ellipsoid, degrees: bool
+    p: object,
+    llh0: object,
+    rot: Callable[..., np.ndarray],
+    ellipsoid: Ellipsoid,
+    degrees: bool,
+    name: str = "ECEF points",
 ) -> np.ndarray:
-    p_ECEF = as_array(p, (3,), "ECEF points")
+    """``R_ECEF_Lᵀ (p − p0)``; ``name``: what the caller passed as ``p``, for the messages."""
+    p_ECEF = as_array(p, (3,), name)
     g = as_array(llh0, (3,), "llh0")
     if p_ECEF.shape == (3,) == g.shape:  # one point, one origin: Python floats, ~5x faster
         ell = _check_ellipsoid(ellipsoid)
@@ -230,7 +236,7 @@ def _local_from_ecef(
         if origin is not None:
             return _one_local(p_ECEF.tolist(), origin)
     if g.shape != (3,):  # one origin broadcasts with any points
-        _broadcast(p_ECEF, g, "ECEF points")
+        _broadcast(p_ECEF, g, name)
     p0 = ecef_from_geodetic(g, ellipsoid=ellipsoid, degrees=degrees)
     R = rot(g, degrees=degrees)
     if g.shape == (3,) and p_ECEF.ndim >= 2:
@@ -247,7 +253,7 @@ def _local_from_geodetic(
     g, g0 = as_array(llh, (3,), "llh"), as_array(llh0, (3,), "llh0")
     if g0.shape != (3,) or g.ndim < 2:
         p_ECEF = ecef_from_geodetic(g, ellipsoid=ellipsoid, degrees=degrees)
-        return _local_from_ecef(p_ECEF, g0, rot, ellipsoid, degrees)
+        return _local_from_ecef(p_ECEF, g0, rot, ellipsoid, degrees, "llh")
     ell = _check_ellipsoid(ellipsoid)
     R, p0 = rot(g0, degrees=degrees), ecef_from_geodetic(g0, ellipsoid=ell, degrees=degrees)
 
@@ -270,9 +276,15 @@ def _local_from_geodetic(
 
 
 def _ecef_from_local(
-    p: object, llh0: object, rot: Callable[..., np.ndarray], ellipsoid: Ellipsoid, degrees: bool
+    p: object,
+    llh0: object,
+    rot: Callable[..., np.ndarray],
+    ellipsoid: Ellipsoid,
+    degrees: bool,
+    name: str,
 ) -> np.ndarray:
-    p_L = as_array(p, (3,), "local points")
+    """``R_ECEF_L p + p0``; ``name``: what the caller passed (the local points, or ``aer``)."""
+    p_L = as_array(p, (3,), name)
     g = as_array(llh0, (3,), "llh0")
     if p_L.shape == (3,) == g.shape:  # one point, one origin: Python floats
         ell = _check_ellipsoid(ellipsoid)
@@ -280,7 +292,7 @@ def _ecef_from_local(
         if origin is not None:
             return _one_ecef(p_L.tolist(), origin)
     if g.shape != (3,):
-        _broadcast(p_L, g, "local points")
+        _broadcast(p_L, g, name)
     p0 = ecef_from_geodetic(g, ellipsoid=ellipsoid, degrees=degrees)
     R = rot(g, degrees=degrees)
     if g.shape != (3,) or p_L.ndim == 1:  # a point, or an origin per point: no broadcast
@@ -299,7 +311,7 @@ def ecef_from_enu(
     p_ENU: object, llh0: object, *, ellipsoid: Ellipsoid = WGS84, degrees: bool = False
 ) -> np.ndarray:
     """ECEF ``(..., 3)`` of ENU points: ``enu_frame(llh0).apply(p_ENU)`` (fused)."""
-    return _ecef_from_local(p_ENU, llh0, rotation_ecef_enu, ellipsoid, degrees)
+    return _ecef_from_local(p_ENU, llh0, rotation_ecef_enu, ellipsoid, degrees, "ENU points")
 
 
 def ned_from_ecef(
@@ -313,7 +325,7 @@ def ecef_from_ned(
     p_NED: object, llh0: object, *, ellipsoid: Ellipsoid = WGS84, degrees: bool = False
 ) -> np.ndarray:
     """ECEF ``(..., 3)`` of NED points: ``ned_frame(llh0).apply(p_NED)`` (fused)."""
-    return _ecef_from_local(p_NED, llh0, rotation_ecef_ned, ellipsoid, degrees)
+    return _ecef_from_local(p_NED, llh0, rotation_ecef_ned, ellipsoid, degrees, "NED points")
 
 
 def enu_from_geodetic(
@@ -420,13 +432,13 @@ def ecef_from_aer(
 ) -> np.ndarray:
     """ECEF ``(..., 3)`` of the targets at ``aer`` from the observer ``llh0``:
     ``enu_frame(llh0).apply(enu_from_aer(aer))``."""
-    p_ENU = enu_from_aer(aer, degrees=degrees)
-    return ecef_from_enu(p_ENU, llh0, ellipsoid=ellipsoid, degrees=degrees)
+    p_ENU = enu_from_aer(aer, degrees=degrees)  # the messages name aer, not these points
+    return _ecef_from_local(p_ENU, llh0, rotation_ecef_enu, ellipsoid, degrees, "aer")
 
 
 def geodetic_from_aer(
     aer: object, llh0: object, *, ellipsoid: Ellipsoid = WGS84, degrees: bool = False
 ) -> np.ndarray:
     """Geodetic ``(..., 3)`` of the targets at ``aer`` from the observer ``llh0``."""
-    p_ENU = enu_from_aer(aer, degrees=degrees)
-    return geodetic_from_enu(p_ENU, llh0, ellipsoid=ellipsoid, degrees=degrees)
+    p_ECEF = ecef_from_aer(aer, llh0, ellipsoid=ellipsoid, degrees=degrees)
+    return geodetic_from_ecef(p_ECEF, ellipsoid=ellipsoid, degrees=degrees)
