@@ -111,3 +111,98 @@ def test_a_batch_that_does_not_broadcast_with_its_origins_is_named_as_passed(fn,
     )
     with pytest.raises(InputError, match=rf"^expected {name} of shape \(\.\.\., 3\)"):
         getattr(geo, fn)(np.zeros((4, 2)), np.zeros(3))
+
+
+_F32_POLE = float(np.float32(np.pi / 2))  # 1.5707963705062866: 4.4e-8 rad beyond π/2
+
+
+def _pole_cases():
+    import posekit.geodesy as geo
+
+    o = np.array([0.3, 0.2, 10.0])
+    return {
+        "ecef_from_geodetic": lambda g: geo.ecef_from_geodetic(g),
+        "rotation_ecef_enu": lambda g: geo.rotation_ecef_enu(g),
+        "rotation_ecef_ned": lambda g: geo.rotation_ecef_ned(g),
+        "enu_frame": lambda g: geo.enu_frame(g).as_matrix(),
+        "enu_from_geodetic": lambda g: geo.enu_from_geodetic(g, o),
+        "ned_from_geodetic/origin": lambda g: geo.ned_from_geodetic(np.reshape(o, (1, 3)), g),
+        "enu_from_ecef/origin": lambda g: geo.enu_from_ecef([1e6, 2e6, 6e6], g),
+        "ecef_from_ned/origin": lambda g: geo.ecef_from_ned([1.0, 2.0, 3.0], g),
+        "aer_from_geodetic": lambda g: geo.aer_from_geodetic(g, o),
+    }
+
+
+@pytest.mark.parametrize("case", list(_pole_cases()))
+@pytest.mark.parametrize("lat", [_F32_POLE, -_F32_POLE, 1.57079633, -1.5707963268])
+@pytest.mark.parametrize("n", [None, 3, 3000])
+def test_a_latitude_rounded_just_beyond_the_pole_is_the_pole(case, lat, n):
+    # before: float32's π/2 (promoted: 4.4e-8 rad beyond π/2) and π/2 printed to 8 or 10
+    # decimals and rounded up were refused ("expected latitudes in [-90°, 90°], got
+    # 1.5707963705062866 (radians)"): a float32 latitude of the pole could not be converted.
+    # Within 2^-24 rad beyond ±90° a latitude is now the pole (as PROJ reads 1e-12 rad)
+    fn = _pole_cases()[case]
+    g = np.array([lat, 0.7, 25.0]) if n is None else np.tile([lat, 0.7, 25.0], (n, 1))
+    at_pole = g.copy()
+    at_pole[..., 0] = math.copysign(0.5 * math.pi, lat)
+    for x, y in ((g, at_pole), (g.astype(np.float32), at_pole.astype(np.float32))):
+        got, want = fn(x), fn(y)
+        # the round-off of another path (these points leave the one-point and compiled paths)
+        atol = 1e-15 if case.startswith("rotation") else 1e-8  # (unit entries, or metres)
+        np.testing.assert_allclose(got, want, rtol=1e-15, atol=atol)
+
+
+def test_a_float32_pole_in_degrees_or_through_radians_is_the_pole():
+    from posekit.geodesy import ecef_from_geodetic
+
+    deg = float(np.degrees(_F32_POLE))  # 90.0000025
+    assert deg > 90.0
+    want = ecef_from_geodetic([90.0, 10.0, 5.0], degrees=True)
+    for n in (None, 3000):
+        g = np.array([deg, 10.0, 5.0]) if n is None else np.tile([deg, 10.0, 5.0], (n, 1))
+        got = ecef_from_geodetic(g, degrees=True).reshape(-1, 3)
+        np.testing.assert_array_equal(got, np.broadcast_to(want, got.shape))
+
+
+@pytest.mark.parametrize("lat", [0.5 * math.pi + 2.0**-23, 1.5708, -1.6, 2.0])
+@pytest.mark.parametrize("n", [1, 3, 3000])
+def test_a_latitude_further_beyond_the_pole_is_still_refused_at_its_index(lat, n):
+    from posekit.errors import LatitudeError
+    from posekit.geodesy import ecef_from_geodetic, enu_from_geodetic, rotation_ecef_enu
+
+    g = np.tile([0.1, 0.2, 3.0], (n, 1))
+    g[-1, 0] = lat
+    origin = [0.1, 0.2, 3.0]
+    for fn in (ecef_from_geodetic, rotation_ecef_enu, lambda x: enu_from_geodetic(x, origin)):
+        with pytest.raises(LatitudeError) as info:
+            fn(g)
+        assert info.value.index == (n - 1,) and info.value.value == lat
+    with pytest.raises(LatitudeError, match=r"90.00001 .degrees"):
+        ecef_from_geodetic([90.00001, 0.0, 0.0], degrees=True)
+
+
+def test_an_infinite_latitude_is_still_nan_not_the_pole():
+    from posekit.geodesy import ecef_from_geodetic, rotation_ecef_enu
+
+    g = np.array([[np.inf, 0.0, 0.0], [-np.inf, 1.0, 2.0], [0.1, 0.2, 0.3]])
+    for n in (1, 1000):
+        x = ecef_from_geodetic(np.tile(g, (n, 1)))
+        assert np.isnan(x[:2]).all() and np.isfinite(x[2]).all()
+        R = rotation_ecef_enu(np.tile(g, (n, 1)))
+        assert np.isnan(R[:2]).all() and np.isfinite(R[2]).all()
+
+
+@pytest.mark.parametrize("n", [None, 4])
+def test_an_elevation_rounded_just_beyond_the_zenith_is_the_zenith(n):
+    # before: enu_from_aer(float32 [0, π/2, 10]) raised "expected elevations in [-90°, 90°]"
+    from posekit.errors import OutOfRangeError
+    from posekit.geodesy import enu_from_aer, ned_from_aer
+
+    for fn in (enu_from_aer, ned_from_aer):
+        for el in (_F32_POLE, -_F32_POLE):
+            aer = np.array([0.4, el, 10.0]) if n is None else np.tile([0.4, el, 10.0], (n, 1))
+            exact = aer.copy()
+            exact[..., 1] = math.copysign(0.5 * math.pi, el)
+            np.testing.assert_allclose(fn(aer), fn(exact), rtol=1e-15, atol=1e-15)
+        with pytest.raises(OutOfRangeError, match="expected elevations"):
+            fn([0.4, 0.5 * math.pi + 2.0**-23, 10.0])

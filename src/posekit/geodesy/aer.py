@@ -17,6 +17,7 @@ import numpy as np
 
 from posekit._array import as_array, first_index, index_text
 from posekit.errors import OutOfRangeError
+from posekit.geodesy._latitude import pole, top
 from posekit.geodesy.ecef import _sincos, _sincos_one
 
 __all__ = ["aer_from_enu", "aer_from_ned", "enu_from_aer", "ned_from_aer"]
@@ -78,13 +79,15 @@ def _aer_one(e: float, n: float, u: float, full: float, scale: float) -> list[fl
     return [az, math.atan2(u, horizontal) * scale, rho]
 
 
-def _check_aer(a: np.ndarray, degrees: bool) -> np.ndarray:
+def _check_aer(a: np.ndarray, degrees: bool) -> tuple[np.ndarray, np.ndarray]:
     """Refuse a finite negative slant range or an elevation beyond ±90° (as latitudes are
-    refused, with the value and its index); return the mask of points with a non-finite
-    component, which come out NaN."""
+    refused, with the value and its index, and with their slack: within 2^-24 rad beyond,
+    e.g. float32's π/2, it is ±90°); return the mask of points with a non-finite component,
+    which come out NaN, and the elevations held to ±90°."""
     el, rho = a[..., 1], a[..., 2]
     with np.errstate(invalid="ignore"):
-        steep = np.isfinite(el) & (np.abs(el) > (90.0 if degrees else 0.5 * math.pi))
+        beyond = np.abs(el) > pole(degrees)  # ±inf too (NaN: False)
+        steep = beyond & np.isfinite(el) & (np.abs(el) > top(degrees)) if beyond.any() else None
         behind = np.isfinite(rho) & (rho < 0)
     if behind.any():
         bad, index = float(rho[behind].flat[0]), first_index(behind) if behind.ndim else None
@@ -96,7 +99,7 @@ def _check_aer(a: np.ndarray, degrees: bool) -> np.ndarray:
             allowed="≥ 0",
             index=index,
         )
-    if steep.any():
+    if steep is not None and steep.any():
         bad, index = float(el[steep].flat[0]), first_index(steep) if steep.ndim else None
         unit = "degrees" if degrees else "radians"
         msg = f"expected elevations in [-90°, 90°], got {bad!r} ({unit}){index_text(index)}"
@@ -110,14 +113,17 @@ def _check_aer(a: np.ndarray, degrees: bool) -> np.ndarray:
             degrees=degrees,
             index=index,
         )
-    return ~np.isfinite(a).all(axis=-1)
+    if steep is not None:  # the slack's elevations are ±90° (inf: NaN points, below)
+        el = np.clip(el, -pole(degrees), pole(degrees))
+    return ~np.isfinite(a).all(axis=-1), el
 
 
 def enu_from_aer(aer: object, *, degrees: bool = False) -> np.ndarray:
     """ENU ``(..., 3)`` of AER: E = ρ cos el sin az, N = ρ cos el cos az, U = ρ sin el.
 
     A negative range or an elevation beyond ±90° raises ``InputError`` (with the value and its
-    index); a point with a non-finite component is NaN.
+    index; within 2^-24 rad beyond, e.g. float32's π/2, it is ±90°); a point with a non-finite
+    component is NaN.
     """
     a = as_array(aer, (3,), "aer")
     if a.shape == (3,):  # one point in Python floats: ~20x faster, within 4 ulp of the batch
@@ -127,9 +133,9 @@ def enu_from_aer(aer: object, *, degrees: bool = False) -> np.ndarray:
             sa, ca = _sincos_one(az, degrees)
             se, ce = _sincos_one(el, degrees)
             return np.array([rho * ce * sa, rho * ce * ca, rho * se])
-    nonfinite = _check_aer(a, degrees)  # refusals, NaN points: the batch path
+    nonfinite, el = _check_aer(a, degrees)  # refusals, NaN points: the batch path
     s_az, c_az = _sincos(a[..., 0], degrees)
-    s_el, c_el = _sincos(a[..., 1], degrees)
+    s_el, c_el = _sincos(el, degrees)
     rho = a[..., 2]
     with np.errstate(invalid="ignore"):
         horizontal = rho * c_el

@@ -32,9 +32,10 @@ import math
 
 import numpy as np
 
-from posekit._array import EPS, as_array, blocked, first_index, index_text
+from posekit._array import EPS, as_array, blocked
 from posekit._fast import kernel
 from posekit.errors import LatitudeError
+from posekit.geodesy._latitude import latitude_error, to_poles
 from posekit.geodesy.ellipsoid import WGS84, Ellipsoid
 from posekit.ops._geodetic import geodetic_from_ecef3
 
@@ -136,7 +137,8 @@ def ecef_from_geodetic(
     Raises
     ------
     ValueError
-        A finite latitude outside [-90°, 90°].
+        A finite latitude outside [-90°, 90°] (within 2^-24 rad beyond, e.g. float32's π/2,
+        it is the pole).
     """
     g = as_array(llh, (3,), "llh")
     ell = _check_ellipsoid(ellipsoid)
@@ -149,18 +151,7 @@ def ecef_from_geodetic(
     except LatitudeError as exc:  # say which point (the blocks do not know their offset)
         if g.ndim < 2 or exc.index is not None:
             raise
-        raise latitude_error_in(g, degrees) from None
-
-
-def latitude_error_in(g: np.ndarray, degrees: bool) -> LatitudeError:
-    """The refusal of the first finite latitude beyond ±90° of the batch ``g (..., 3)``, named
-    by its index in ``g`` (a block's or a left-out subset's own index would name another
-    point)."""
-    outside = np.isfinite(g[..., 0]) & (np.abs(g[..., 0]) > (90.0 if degrees else 0.5 * math.pi))
-    index = first_index(outside)
-    bad = float(g[index][0])
-    msg = _latitude_message(bad, degrees, index)
-    return LatitudeError(msg, value=bad, degrees=degrees, index=index)
+        raise latitude_error(g[..., 0], degrees) from None
 
 
 def _forward_many(g: np.ndarray, ell: Ellipsoid, degrees: bool) -> np.ndarray:
@@ -174,12 +165,8 @@ def _forward_many(g: np.ndarray, ell: Ellipsoid, degrees: bool) -> np.ndarray:
 
 
 def _forward_block(g: np.ndarray, out: np.ndarray, ell: Ellipsoid, degrees: bool) -> None:
-    lat, lon, h = g[:, 0], g[:, 1], g[:, 2]
-    outside = np.abs(lat) > (90.0 if degrees else 0.5 * math.pi)
-    outside &= np.isfinite(lat)  # NaN and ±inf propagate as NaN; a finite |lat| > 90° is refused
-    if outside.any():
-        bad = float(lat[outside][0])
-        raise LatitudeError(_latitude_message(bad, degrees), value=bad, degrees=degrees)
+    lon, h = g[:, 1], g[:, 2]
+    lat = to_poles(g[:, 0], degrees, indexed=False)  # refused beyond ±90° (and the slack)
     sphi, cphi = _sincos(lat, degrees)
     slam, clam = _sincos(lon, degrees)
     n = ell.a / np.sqrt(1.0 - ell.e2 * (sphi * sphi))
@@ -187,20 +174,6 @@ def _forward_block(g: np.ndarray, out: np.ndarray, ell: Ellipsoid, degrees: bool
     np.multiply(rho, clam, out=out[:, 0])
     np.multiply(rho, slam, out=out[:, 1])
     np.multiply(ell.e2m * n + h, sphi, out=out[:, 2])
-
-
-def _latitude_message(bad: float, degrees: bool, index: tuple[int, ...] | None = None) -> str:
-    """The refusal of a finite latitude beyond ±90° (of the point at ``index`` of a batch); in
-    radians, a hint at ``degrees=True`` when the value is a valid latitude in degrees
-    (pymap3d's users pass degrees by default)."""
-    unit = "degrees" if degrees else "radians"
-    msg = (
-        f"expected latitudes in [-90°, 90°], got {bad!r} ({unit}){index_text(index)}; "
-        "non-finite ones give NaN"
-    )
-    if not degrees and abs(bad) <= 90.0:
-        msg += f"; if {bad!r} is in degrees, pass degrees=True"
-    return msg
 
 
 def geodetic_from_ecef(

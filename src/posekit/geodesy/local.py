@@ -23,9 +23,10 @@ from collections.abc import Callable
 
 import numpy as np
 
-from posekit._array import as_array, blocked, first_index
+from posekit._array import as_array, blocked
 from posekit._fast import kernel
 from posekit.errors import InputError, LatitudeError
+from posekit.geodesy._latitude import latitude_error, to_poles
 from posekit.geodesy.aer import (
     _NED_FROM_ENU,
     aer_from_enu,
@@ -36,13 +37,11 @@ from posekit.geodesy.aer import (
 from posekit.geodesy.ecef import (
     _BLOCK,
     _check_ellipsoid,
-    _latitude_message,
     _sincos,
     _sincos_one,
     ecef_from_geodetic,
     ecef_of_sincos,
     geodetic_from_ecef,
-    latitude_error_in,
 )
 from posekit.geodesy.ellipsoid import WGS84, Ellipsoid
 from posekit.groups import SE3
@@ -94,16 +93,8 @@ def rotation_ecef_enu(
             sp, cp = _sincos_one(phi, degrees)
             sl, cl = _sincos_one(lam, degrees)
             return np.array(_enu9(sp, cp, sl, cl)).reshape(3, 3)
-    lat = g[..., 0]
-    with np.errstate(invalid="ignore"):
-        outside = np.isfinite(lat) & (np.abs(lat) > (90.0 if degrees else 0.5 * math.pi))
-    if outside.any():  # the same refusal (and radians hint) as the point conversions
-        bad = float(lat[outside].flat[0] if lat.ndim else lat)
-        index = first_index(outside) if lat.ndim else None
-        raise LatitudeError(
-            _latitude_message(bad, degrees, index), value=bad, degrees=degrees, index=index
-        )
-    sphi, cphi = _sincos(g[..., 0], degrees)
+    lat = to_poles(g[..., 0], degrees)  # the point conversions' refusal, poles and slack
+    sphi, cphi = _sincos(lat, degrees)
     slam, clam = _sincos(g[..., 1], degrees)
     zero = np.zeros_like(sphi)
     cols = [-slam, clam, zero, -sphi * clam, -sphi * slam, cphi, cphi * clam, cphi * slam, sphi]
@@ -271,7 +262,7 @@ def _local_from_geodetic(
         if left is not None:  # huge or non-finite angles, refused latitudes: the numpy path
             out[left] = blocked(fused, g[left], 1, (3,), _BLOCK)
     except LatitudeError:  # a block (or the left-out points) named its own index, not g's
-        raise latitude_error_in(g, degrees) from None
+        raise latitude_error(g[..., 0], degrees) from None
     return out
 
 
