@@ -134,13 +134,14 @@ def _pole_cases():
 
 
 @pytest.mark.parametrize("case", list(_pole_cases()))
-@pytest.mark.parametrize("lat", [_F32_POLE, -_F32_POLE, 1.57079633, -1.5707963268])
+@pytest.mark.parametrize("lat", [_F32_POLE, -_F32_POLE, 1.5707964, 1.57079633, -1.5707963268])
 @pytest.mark.parametrize("n", [None, 3, 3000])
 def test_a_latitude_rounded_just_beyond_the_pole_is_the_pole(case, lat, n):
     # before: float32's π/2 (promoted: 4.4e-8 rad beyond π/2) and π/2 printed to 8 or 10
     # decimals and rounded up were refused ("expected latitudes in [-90°, 90°], got
-    # 1.5707963705062866 (radians)"): a float32 latitude of the pole could not be converted.
-    # Within 2^-24 rad beyond ±90° a latitude is now the pole (as PROJ reads 1e-12 rad)
+    # 1.5707963705062866 (radians)"): a float32 latitude of the pole could not be converted,
+    # nor its printed form 1.5707964.
+    # Within 2^-23 rad beyond ±90° a latitude is now the pole (as PROJ reads 1e-12 rad)
     fn = _pole_cases()[case]
     g = np.array([lat, 0.7, 25.0]) if n is None else np.tile([lat, 0.7, 25.0], (n, 1))
     at_pole = g.copy()
@@ -164,7 +165,7 @@ def test_a_float32_pole_in_degrees_or_through_radians_is_the_pole():
         np.testing.assert_array_equal(got, np.broadcast_to(want, got.shape))
 
 
-@pytest.mark.parametrize("lat", [0.5 * math.pi + 2.0**-23, 1.5708, -1.6, 2.0])
+@pytest.mark.parametrize("lat", [0.5 * math.pi + 2.0**-22, 1.5708, -1.6, 2.0])
 @pytest.mark.parametrize("n", [1, 3, 3000])
 def test_a_latitude_further_beyond_the_pole_is_still_refused_at_its_index(lat, n):
     from posekit.errors import LatitudeError
@@ -205,4 +206,21 @@ def test_an_elevation_rounded_just_beyond_the_zenith_is_the_zenith(n):
             exact[..., 1] = math.copysign(0.5 * math.pi, el)
             np.testing.assert_allclose(fn(aer), fn(exact), rtol=1e-15, atol=1e-15)
         with pytest.raises(OutOfRangeError, match="expected elevations"):
-            fn([0.4, 0.5 * math.pi + 2.0**-23, 10.0])
+            fn([0.4, 0.5 * math.pi + 2.0**-22, 10.0])
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="cli/geo.py (not geodesy's to change) checks --origin itself against |lat| <= π/2 "
+    "and prints both with %g: '--origin 1.5707964 0 0 --radians' says 'expected the --origin "
+    "latitude in [-1.5708, 1.5708] (radians), got 1.5708', while the library reads that "
+    "latitude as the pole (and a point row of it converts); the CLI should leave the range "
+    "to the library (posekit.geodesy._latitude) or print the value with repr",
+)
+def test_the_cli_origin_at_a_float32_pole_is_the_pole(capsys):
+    from posekit.cli.main import main
+
+    rc = main(["geo", "llh", "1.5", "0", "0", "--to", "enu", "--origin", "1.5707964", "0", "0",
+               "--radians"])  # fmt: skip
+    capsys.readouterr()
+    assert rc == 0

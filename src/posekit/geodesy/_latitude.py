@@ -2,12 +2,12 @@
 
 A finite latitude beyond ±90° is refused with a :class:`~posekit.errors.LatitudeError` naming
 the value (and its index in a batch; in radians with a hint at ``degrees=True``), except within
-:data:`POLE_SLACK` = 2^-24 rad (6e-8 rad, 0.4 m on the surface) of a pole, which *is* the pole
-and is read as ±90°: float32's π/2 (1.5707964, promoted to float64 4.4e-8 rad beyond π/2, as a
-float32 latitude of the pole always is) and π/2 printed to 8-16 decimals and rounded up
-(1.57079633). PROJ reads latitudes within 1e-12 rad of a pole as the pole the same way; the
-slack is float32's half-ulp at π/2, far below any degrees-for-radians slip. NaN and ±inf are no
-latitude and give NaN.
+:data:`POLE_SLACK` = 2^-23 rad (1.2e-7 rad, 0.76 m on the surface) beyond a pole, which *is*
+the pole and is read as ±90°: float32's π/2 (promoted to float64 it is 4.4e-8 rad beyond π/2,
+as a float32 latitude of the pole always is), its shortest decimal "1.5707964" (7.3e-8 beyond)
+and π/2 rounded up to 8-16 decimals (1.57079633). PROJ reads latitudes within 1e-12 rad of a
+pole as the pole the same way; the slack is one float32 ulp at π/2, far below any
+degrees-for-radians slip. NaN and ±inf are no latitude and give NaN.
 """
 
 from __future__ import annotations
@@ -21,7 +21,7 @@ from posekit.errors import LatitudeError
 
 __all__ = ["POLE_SLACK", "latitude_error", "latitude_message", "pole", "to_poles", "top"]
 
-POLE_SLACK = 2.0**-24  #: rad beyond ±90° still read as the pole (float32's half-ulp at π/2)
+POLE_SLACK = 2.0**-23  #: rad beyond ±90° still read as the pole (float32's ulp at π/2)
 _HALF_PI = 0.5 * math.pi
 _TOP = (_HALF_PI + POLE_SLACK, 90.0 + POLE_SLACK * (180.0 / math.pi))
 

@@ -81,7 +81,7 @@ def _aer_one(e: float, n: float, u: float, full: float, scale: float) -> list[fl
 
 def _check_aer(a: np.ndarray, degrees: bool) -> tuple[np.ndarray, np.ndarray]:
     """Refuse a finite negative slant range or an elevation beyond ±90° (as latitudes are
-    refused, with the value and its index, and with their slack: within 2^-24 rad beyond,
+    refused, with the value and its index, and with their slack: within 2^-23 rad beyond,
     e.g. float32's π/2, it is ±90°); return the mask of points with a non-finite component,
     which come out NaN, and the elevations held to ±90°."""
     el, rho = a[..., 1], a[..., 2]
@@ -122,7 +122,7 @@ def enu_from_aer(aer: object, *, degrees: bool = False) -> np.ndarray:
     """ENU ``(..., 3)`` of AER: E = ρ cos el sin az, N = ρ cos el cos az, U = ρ sin el.
 
     A negative range or an elevation beyond ±90° raises ``InputError`` (with the value and its
-    index; within 2^-24 rad beyond, e.g. float32's π/2, it is ±90°); a point with a non-finite
+    index; within 2^-23 rad beyond, e.g. float32's π/2, it is ±90°); a point with a non-finite
     component is NaN.
     """
     a = as_array(aer, (3,), "aer")

@@ -137,7 +137,7 @@ def ecef_from_geodetic(
     Raises
     ------
     ValueError
-        A finite latitude outside [-90°, 90°] (within 2^-24 rad beyond, e.g. float32's π/2,
+        A finite latitude outside [-90°, 90°] (within 2^-23 rad beyond, e.g. float32's π/2,
         it is the pole).
     """
     g = as_array(llh, (3,), "llh")
