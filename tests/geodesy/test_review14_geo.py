@@ -224,3 +224,44 @@ def test_the_cli_origin_at_a_float32_pole_is_the_pole(capsys):
                "--radians"])  # fmt: skip
     capsys.readouterr()
     assert rc == 0
+
+
+@pytest.mark.parametrize(
+    "fn",
+    [
+        "enu_from_geodetic",
+        "ned_from_geodetic",
+        "aer_from_geodetic",
+        "enu_from_ecef",
+        "ned_from_ecef",
+        "aer_from_ecef",
+        "ecef_from_enu",
+        "ecef_from_ned",
+        "ecef_from_aer",
+        "geodetic_from_enu",
+        "geodetic_from_ned",
+        "geodetic_from_aer",
+    ],
+)
+@pytest.mark.parametrize("n", [1, 8, 5000])
+@pytest.mark.parametrize("many", [True, False])
+def test_a_refused_origin_latitude_says_it_is_the_origins(fn, n, many):
+    # before: enu_from_geodetic(llh (8, 3), llh0 (8, 3)) with llh0[5] at 2 rad said "expected
+    # latitudes in [-90°, 90°], got 2.0 (radians) at index 5": index 5 of which argument?
+    import posekit.geodesy as geo
+    from posekit.errors import LatitudeError
+
+    points = np.tile([0.1, 0.2, 30.0], (n, 1))
+    origins = points.copy()
+    origins[-1, 0] = 2.0
+    with pytest.raises(LatitudeError) as info:
+        getattr(geo, fn)(points, origins if many else origins[-1])
+    where = f" at index {n - 1};" if many else ";"
+    assert str(info.value).startswith(
+        f"expected latitudes of the origins llh0 in [-90°, 90°], got 2.0 (radians){where}"
+    )
+    assert info.value.index == ((n - 1,) if many else None) and info.value.value == 2.0
+    if fn.endswith("from_geodetic"):  # a refused point is still named as before
+        points[-1, 0] = 2.0
+        with pytest.raises(LatitudeError, match=r"^expected latitudes in \[-90°, 90°\], got 2.0"):
+            getattr(geo, fn)(points, [0.1, 0.2, 30.0])

@@ -19,7 +19,15 @@ import numpy as np
 from posekit._array import first_index, index_text
 from posekit.errors import LatitudeError
 
-__all__ = ["POLE_SLACK", "latitude_error", "latitude_message", "pole", "to_poles", "top"]
+__all__ = [
+    "POLE_SLACK",
+    "latitude_error",
+    "latitude_message",
+    "of_origins",
+    "pole",
+    "to_poles",
+    "top",
+]
 
 POLE_SLACK = 2.0**-23  #: rad beyond ±90° still read as the pole (float32's ulp at π/2)
 _HALF_PI = 0.5 * math.pi
@@ -62,13 +70,22 @@ def latitude_error(lat: np.ndarray, degrees: bool, *, indexed: bool = True) -> L
     return LatitudeError(msg, value=bad, degrees=degrees, index=index)
 
 
-def latitude_message(bad: float, degrees: bool, index: tuple[int, ...] | None = None) -> str:
-    """The refusal of a finite latitude beyond ±90° (of the point at ``index`` of a batch); in
-    radians, a hint at ``degrees=True`` when the value is a valid latitude in degrees
-    (pymap3d's users pass degrees by default)."""
+def of_origins(exc: LatitudeError) -> LatitudeError:
+    """The refusal ``exc`` of a latitude of ``llh0``, saying so: a function of points and
+    origins would otherwise name an index without the argument it is in."""
+    msg = latitude_message(exc.value, exc.degrees, exc.index, " of the origins llh0")
+    return LatitudeError(msg, value=exc.value, degrees=exc.degrees, index=exc.index)
+
+
+def latitude_message(
+    bad: float, degrees: bool, index: tuple[int, ...] | None = None, of: str = ""
+) -> str:
+    """The refusal of a finite latitude beyond ±90° (of the point at ``index`` of a batch; ``of``
+    names the argument, e.g. " of the origins llh0"); in radians, a hint at ``degrees=True``
+    when the value is a valid latitude in degrees (pymap3d's users pass degrees by default)."""
     unit = "degrees" if degrees else "radians"
     msg = (
-        f"expected latitudes in [-90°, 90°], got {bad!r} ({unit}){index_text(index)}; "
+        f"expected latitudes{of} in [-90°, 90°], got {bad!r} ({unit}){index_text(index)}; "
         "non-finite ones give NaN"
     )
     if not degrees and abs(bad) <= 90.0:

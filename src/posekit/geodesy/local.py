@@ -26,7 +26,7 @@ import numpy as np
 from posekit._array import as_array, blocked
 from posekit._fast import kernel
 from posekit.errors import InputError, LatitudeError
-from posekit.geodesy._latitude import latitude_error, to_poles
+from posekit.geodesy._latitude import latitude_error, of_origins, to_poles
 from posekit.geodesy.aer import (
     _NED_FROM_ENU,
     aer_from_enu,
@@ -210,6 +210,18 @@ def _one_ecef(p: list[float], origin: tuple[tuple[float, ...], tuple[float, ...]
     )
 
 
+def _origins(
+    g: np.ndarray, rot: Callable[..., np.ndarray], ellipsoid: Ellipsoid, degrees: bool
+) -> tuple[np.ndarray, np.ndarray]:
+    """``R_ECEF_L`` and ``p0`` of the origins ``g (..., 3)``; a refused latitude is named as
+    the origins' (llh0), not as the points' that the same message would otherwise suggest."""
+    try:
+        p0 = ecef_from_geodetic(g, ellipsoid=ellipsoid, degrees=degrees)
+        return rot(g, degrees=degrees), p0
+    except LatitudeError as exc:
+        raise of_origins(exc) from None
+
+
 def _local_from_ecef(
     p: object,
     llh0: object,
@@ -228,8 +240,7 @@ def _local_from_ecef(
             return _one_local(p_ECEF.tolist(), origin)
     if g.shape != (3,):  # one origin broadcasts with any points
         _broadcast(p_ECEF, g, name)
-    p0 = ecef_from_geodetic(g, ellipsoid=ellipsoid, degrees=degrees)
-    R = rot(g, degrees=degrees)
+    R, p0 = _origins(g, rot, ellipsoid, degrees)
     if g.shape == (3,) and p_ECEF.ndim >= 2:
         fast = kernel("rotate_offset", p_ECEF.size)
         if fast is not None:  # Rᵀ (p − p0) in one compiled loop
@@ -246,7 +257,7 @@ def _local_from_geodetic(
         p_ECEF = ecef_from_geodetic(g, ellipsoid=ellipsoid, degrees=degrees)
         return _local_from_ecef(p_ECEF, g0, rot, ellipsoid, degrees, "llh")
     ell = _check_ellipsoid(ellipsoid)
-    R, p0 = rot(g0, degrees=degrees), ecef_from_geodetic(g0, ellipsoid=ell, degrees=degrees)
+    R, p0 = _origins(g0, rot, ell, degrees)
 
     def fused(block: np.ndarray, out: np.ndarray) -> None:
         # the forward by block: p − p0 and R stay in cache
@@ -284,8 +295,7 @@ def _ecef_from_local(
             return _one_ecef(p_L.tolist(), origin)
     if g.shape != (3,):
         _broadcast(p_L, g, name)
-    p0 = ecef_from_geodetic(g, ellipsoid=ellipsoid, degrees=degrees)
-    R = rot(g, degrees=degrees)
+    R, p0 = _origins(g, rot, ellipsoid, degrees)
     if g.shape != (3,) or p_L.ndim == 1:  # a point, or an origin per point: no broadcast
         return so3.apply(R, p_L) + p0
     return se3.apply(se3.from_rt(R, p0), p_L)  # R p + p0 in one pass, as SE3.apply
