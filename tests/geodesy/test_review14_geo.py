@@ -147,7 +147,9 @@ def test_a_latitude_rounded_just_beyond_the_pole_is_the_pole(case, lat, n):
     at_pole = g.copy()
     at_pole[..., 0] = math.copysign(0.5 * math.pi, lat)
     for x, y in ((g, at_pole), (g.astype(np.float32), at_pole.astype(np.float32))):
+        before = x.copy()
         got, want = fn(x), fn(y)
+        np.testing.assert_array_equal(x, before)  # the caller's latitudes are left as given
         # the round-off of another path (these points leave the one-point and compiled paths)
         atol = 1e-15 if case.startswith("rotation") else 1e-8  # (unit entries, or metres)
         np.testing.assert_allclose(got, want, rtol=1e-15, atol=atol)
