@@ -267,3 +267,44 @@ def test_a_refused_origin_latitude_says_it_is_the_origins(fn, n, many):
         points[-1, 0] = 2.0
         with pytest.raises(LatitudeError, match=r"^expected latitudes in \[-90°, 90°\], got 2.0"):
             getattr(geo, fn)(points, [0.1, 0.2, 30.0])
+
+
+@pytest.mark.parametrize(
+    "ell",
+    [Ellipsoid(6378137.0, 1 / 298.257223563, "WGS84"), Ellipsoid(1.0, 0.3)],
+    ids=["wgs84", "f0.3"],
+)
+def test_a_point_a_hair_off_the_plane_inside_the_evolute_is_the_planes_limit(ell):
+    # before: (1000, 0, 1e-150) m (WGS84) gave a foot point whose forward is 4.9 m from it,
+    # and the fuzzed (582, -1909, 2e-153) m one 300 km off (h -6062256 m for -6356575 m):
+    # (Z/a)^2 there is subnormal, not 0, so the equatorial limit was skipped and the cubic's
+    # products (e^4 p q) lost every digit. Within (Z/a)^2 < 2^-400 of the plane the answer
+    # is the plane's limit (Z = ±0, the hemisphere by the sign) to far below round-off
+    rng = np.random.default_rng(140)
+    n = 200
+    big_r = ell.a * abs(ell.e2) * rng.uniform(0.0, 0.9, n)  # inside the evolute, off the cusp
+    lon = rng.uniform(-3.0, 3.0, n)
+    z = ell.a * 10.0 ** rng.uniform(-320.0, -101.0, n) * rng.choice([-1.0, 1.0], n)
+    p = np.stack([big_r * np.cos(lon), big_r * np.sin(lon), z], -1)
+    limit = p.copy()
+    limit[:, 2] = np.copysign(0.0, z)
+    got, want = geodetic_from_ecef(p, ellipsoid=ell), geodetic_from_ecef(limit, ellipsoid=ell)
+    np.testing.assert_allclose(got[:, 0], want[:, 0], rtol=0, atol=4e-16)
+    np.testing.assert_allclose(got[:, 2], want[:, 2], rtol=0, atol=4 * np.spacing(ell.a))
+    assert (np.sign(got[:, 0]) == np.sign(z)).all()
+
+
+def test_a_point_a_hair_off_the_axis_of_a_prolate_ellipsoid_is_the_axis_limit():
+    # the prolate twin: on its axis inside the evolute the roles of R and Z swap
+    ell = Ellipsoid(1.0, -0.5)
+    rng = np.random.default_rng(141)
+    n = 200
+    zlim = abs(ell.e2) / math.sqrt(ell.e2m)  # the evolute's reach along the axis
+    z = zlim * rng.uniform(-0.9, 0.9, n)
+    big_r = 10.0 ** rng.uniform(-320.0, -101.0, n)
+    lon = rng.uniform(-3.0, 3.0, n)
+    p = np.stack([big_r * np.cos(lon), big_r * np.sin(lon), z], -1)
+    axis = np.stack([np.zeros(n), np.zeros(n), z], -1)
+    got, want = geodetic_from_ecef(p, ellipsoid=ell), geodetic_from_ecef(axis, ellipsoid=ell)
+    np.testing.assert_allclose(got[:, 0], want[:, 0], rtol=0, atol=4e-16)
+    np.testing.assert_allclose(got[:, 2], want[:, 2], rtol=0, atol=4 * np.spacing(1.0))

@@ -45,6 +45,7 @@ _BLOCK = 16384
 _FAR = (2.0 / EPS) ** 2  # (r/a)^2 beyond which φ = atan2(Z, R), h = r (Karney's far field)
 _ROUND_E2 = 2.0**-64  # |e²| below it: a sphere to round-off, whose central region is direct
 _ROUND_NEAR = 2.0**-100  # (r/a)^2 of that region (r < 2^-50 a): beyond it nothing underflows
+_NEGLIGIBLE = 2.0**-400  # (Z/a)^2 (or (R/a)^2, prolate) of the equatorial plane (axis) limit
 _HALF_PI = 0.5 * math.pi  # the largest latitude, rad (the float nearest pi/2)
 
 
@@ -427,6 +428,10 @@ def _inverse_careful(
     qq = e2m * zz
     r = (pp + qq - e4) / 6.0
     p, q = (qq, pp) if ell.f < 0 else (pp, qq)
+    # q (the square of the distance from the equatorial plane, or from the axis if prolate)
+    # below 2^-400 changes k by less than q^(1/3) (at the cusp) < 2^-133: the limit q = 0,
+    # where products such as e^4 p q would otherwise sink into subnormals and lose all digits
+    q = np.where(q < _NEGLIGIBLE, 0.0, q)
     u = _resolvent(p, q, r, e4)
     v = np.sqrt(u * u + e4 * q)
     uv = np.where(u < 0, e4 * q / (v - u), u + v)  # avoid cancellation when u < 0
