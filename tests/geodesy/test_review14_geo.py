@@ -136,7 +136,8 @@ def _pole_cases():
 @pytest.mark.parametrize("case", list(_pole_cases()))
 @pytest.mark.parametrize("lat", [_F32_POLE, -_F32_POLE, 1.5707964, 1.57079633, -1.5707963268])
 @pytest.mark.parametrize("n", [None, 3, 3000])
-def test_a_latitude_rounded_just_beyond_the_pole_is_the_pole(case, lat, n):
+@pytest.mark.parametrize("path", ["numpy", "compiled"])
+def test_a_latitude_rounded_just_beyond_the_pole_is_the_pole(case, lat, n, path):
     # before: float32's π/2 (promoted: 4.4e-8 rad beyond π/2) and π/2 printed to 8 or 10
     # decimals and rounded up were refused ("expected latitudes in [-90°, 90°], got
     # 1.5707963705062866 (radians)"): a float32 latitude of the pole could not be converted,
@@ -148,7 +149,7 @@ def test_a_latitude_rounded_just_beyond_the_pole_is_the_pole(case, lat, n):
     at_pole[..., 0] = math.copysign(0.5 * math.pi, lat)
     for x, y in ((g, at_pole), (g.astype(np.float32), at_pole.astype(np.float32))):
         before = x.copy()
-        got, want = fn(x), fn(y)
+        got, want = on_path(path, fn, x), on_path(path, fn, y)
         np.testing.assert_array_equal(x, before)  # the caller's latitudes are left as given
         # the round-off of another path (these points leave the one-point and compiled paths)
         atol = 1e-15 if case.startswith("rotation") else 1e-8  # (unit entries, or metres)
