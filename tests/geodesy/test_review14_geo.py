@@ -309,3 +309,25 @@ def test_a_point_a_hair_off_the_axis_of_a_prolate_ellipsoid_is_the_axis_limit():
     got, want = geodetic_from_ecef(p, ellipsoid=ell), geodetic_from_ecef(axis, ellipsoid=ell)
     np.testing.assert_allclose(got[:, 0], want[:, 0], rtol=0, atol=4e-16)
     np.testing.assert_allclose(got[:, 2], want[:, 2], rtol=0, atol=4 * np.spacing(1.0))
+
+
+@pytest.mark.parametrize("f", [-1e6, -1e3, -10.0, 1 / 298.257223563, 1 - 1e-9])
+@pytest.mark.parametrize("one", [True, False])
+def test_the_far_field_height_on_the_axis_is_z_minus_b(f, one):
+    # before: beyond r = 2a/ε the far field set h = r, dropping b = a (1 - f): on the axis of
+    # Ellipsoid(1, -1e6), (0, 0, 1e16) gave h = 1e16 for 9999999999000000 (5e5 ulp; f = -10:
+    # 6 ulp); off the axis the prolate Newton polish hid it. Now h = r - ρ(φ), ρ the foot
+    # point's distance from the centre (b here; for an oblate ellipsoid it rounds away)
+    ell = Ellipsoid(1.0, f)
+    rng = np.random.default_rng(1401)
+    z = 10.0 ** rng.uniform(15.96, 300.0, 40) * rng.choice([-1.0, 1.0], 40)
+    z[:2] = 1e16, -1e17
+    p = np.stack([np.zeros_like(z), np.zeros_like(z), z], -1)
+    got = (
+        np.array([geodetic_from_ecef(x, ellipsoid=ell) for x in p])
+        if one
+        else (geodetic_from_ecef(p, ellipsoid=ell))
+    )
+    np.testing.assert_array_equal(got[:, 0], np.copysign(0.5 * math.pi, z))
+    want = np.abs(z) - ell.b  # exact to half an ulp
+    assert np.all(np.abs(got[:, 2] - want) <= np.spacing(want)), got[:, 2] - want

@@ -22,8 +22,8 @@
 
 Arrays are processed in blocks of ``_BLOCK`` points so temporaries stay in cache and memory
 stays bounded; NaN and inf propagate without RuntimeWarnings (an infinite angle gives NaN);
-beyond r = 2a/ε the far field φ = atan2(Z, R), h = r comes from hypot, so no finite input
-overflows; inputs are never modified.
+beyond r = 2a/ε the far field φ = atan2(Z, R), h = r - ρ(φ) (ρ: the foot point's distance from
+the centre) comes from hypot, so no finite input overflows; inputs are never modified.
 """
 
 from __future__ import annotations
@@ -42,7 +42,7 @@ from posekit.ops._geodetic import geodetic_from_ecef3
 __all__ = ["ecef_from_geodetic", "geodetic_from_ecef"]
 
 _BLOCK = 16384
-_FAR = (2.0 / EPS) ** 2  # (r/a)^2 beyond which φ = atan2(Z, R), h = r (Karney's far field)
+_FAR = (2.0 / EPS) ** 2  # (r/a)^2 beyond which φ = atan2(Z, R), h = r - ρ(φ) (the far field)
 _ROUND_E2 = 2.0**-64  # |e²| below it: a sphere to round-off, whose central region is direct
 _ROUND_NEAR = 2.0**-100  # (r/a)^2 of that region (r < 2^-50 a): beyond it nothing underflows
 _NEGLIGIBLE = 2.0**-400  # (Z/a)^2 (or (R/a)^2, prolate) of the equatorial plane (axis) limit
@@ -278,6 +278,7 @@ def _inverse_block(c: np.ndarray, out: np.ndarray, ell: Ellipsoid, scale: float)
         far = ~(r2 < _FAR)  # far field, overflowed squares (|X| > ~8e160 m), inf and nan
         if far.any():
             lat[far], r_far = _far_field(c[far])
+            h_far = r_far - _foot_distance(lat[far], ell)  # b on a prolate axis: not < ulp(r)
     # numpy's SIMD arctan2 (SVML, on AVX-512 CPUs) may round 1 ulp past pi/2 or pi, where
     # libm's stops at them: held to the documented ranges, so a round trip is never refused
     np.clip(lat, -_HALF_PI, _HALF_PI, out=lat)
@@ -286,11 +287,21 @@ def _inverse_block(c: np.ndarray, out: np.ndarray, ell: Ellipsoid, scale: float)
     np.multiply(lon, scale, out=out[:, 1])
     np.multiply(h, ell.a, out=out[:, 2])
     if far is not None and far.any():
-        out[far, 2] = r_far  # h = r - a rounds to r here (a < ulp(r) / 2)
+        out[far, 2] = h_far  # in metres: no (r/a)^2 is formed here
+
+
+def _foot_distance(lat: np.ndarray, ell: Ellipsoid) -> np.ndarray:
+    """ρ(φ) = a √((cos²φ + (1-e²)² sin²φ) / (cos²φ + (1-e²) sin²φ)), the distance from the
+    centre to the foot point of latitude φ (a on the equator, b at the poles): the far field's
+    h = r - ρ. Oblate, ρ ≤ a < ulp(r) / 2 there and h rounds to r; a prolate b = a (1 - f) is
+    up to 1e6 a, which h = r dropped (1e16 for r - b = 9999999999000000 with f = -1e6)."""
+    s, c = np.sin(lat), np.cos(lat)
+    w2 = c * c + ell.e2m * (s * s)  # 1 - e² sin²φ, with no cancellation as f -> 1
+    return ell.a * np.sqrt((c * c + (ell.e2m * s) ** 2) / w2)
 
 
 def _far_field(c: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """φ = atan2(Z, R) and h = r (metres) for r > 2a/ε, from hypot: no square overflows.
+    """φ = atan2(Z, R) and r (metres) for r > 2a/ε, from hypot: no square overflows.
 
     ``np.hypot`` is slow but runs on these rare points only; NaN anywhere gives NaN (hypot
     alone would give inf for (inf, nan)).
