@@ -128,8 +128,8 @@ def enu_from_aer(aer: object, *, degrees: bool = False) -> np.ndarray:
     a = as_array(aer, (3,), "aer")
     if a.shape == (3,):  # one point in Python floats: ~20x faster, within 4 ulp of the batch
         az, el, rho = a.tolist()
-        top = 90.0 if degrees else 0.5 * math.pi
-        if math.isfinite(az + el + rho) and rho >= 0.0 and abs(el) <= top:
+        zenith = 90.0 if degrees else 0.5 * math.pi
+        if math.isfinite(az + el + rho) and rho >= 0.0 and abs(el) <= zenith:
             sa, ca = _sincos_one(az, degrees)
             se, ce = _sincos_one(el, degrees)
             return np.array([rho * ce * sa, rho * ce * ca, rho * se])
