@@ -331,3 +331,21 @@ def test_the_far_field_height_on_the_axis_is_z_minus_b(f, one):
     np.testing.assert_array_equal(got[:, 0], np.copysign(0.5 * math.pi, z))
     want = np.abs(z) - ell.b  # exact to half an ulp
     assert np.all(np.abs(got[:, 2] - want) <= np.spacing(want)), got[:, 2] - want
+
+
+@pytest.mark.parametrize("a", [1e-310, 5e-324, 2.0**-1023])
+def test_a_subnormal_semi_major_axis_is_refused(a):
+    # before: Ellipsoid(1e-310, 0.1) was accepted and its inverse silently wrong (the latitude
+    # 0.424 for the point of latitude 0.5): 1/a, the conversions' scale, overflowed to inf
+    from posekit import InputError
+    from posekit.geodesy import ecef_from_geodetic
+
+    with pytest.raises(InputError, match="subnormal"):
+        Ellipsoid(a, 0.1)
+    with pytest.raises(InputError, match="subnormal"):
+        Ellipsoid.from_axes(a, a)
+    ell = Ellipsoid(2.0**-1022, 0.1)  # the smallest normal a still round-trips
+    g = np.array([[0.5, 0.5, 0.1 * ell.a], [-1.2, 3.0, 2.0 * ell.a]])
+    back = geodetic_from_ecef(ecef_from_geodetic(g, ellipsoid=ell), ellipsoid=ell)
+    np.testing.assert_allclose(back[:, :2], g[:, :2], rtol=0, atol=1e-15)
+    np.testing.assert_allclose(back[:, 2] / ell.a, g[:, 2] / ell.a, rtol=0, atol=1e-14)

@@ -28,6 +28,8 @@ __all__ = [
 
 
 _MOST_PROLATE = -1e6  # f below it: b > 1e6 a, where the closed-form inverse loses every digit
+_SMALLEST_A = 2.0**-1022  # a below it is subnormal: 1/a overflows (Ellipsoid(1e-310, 0.1) gave
+# the latitude 0.424 for 0.5 rad)
 
 
 @dataclass(frozen=True)
@@ -42,8 +44,8 @@ class Ellipsoid:
     TypeError
         ``a`` or ``f`` is not a real number.
     ValueError
-        ``a`` is not finite and positive, or ``f`` is not finite and below 1, or ``f < -1e6``
-        (prolate beyond b = 1e6 a).
+        ``a`` is not finite and positive (or is subnormal, below 2^-1022 m), or ``f`` is not
+        finite and below 1, or ``f < -1e6`` (prolate beyond b = 1e6 a).
     """
 
     a: float
@@ -56,8 +58,11 @@ class Ellipsoid:
 
     def __post_init__(self) -> None:
         a, f = _real(self.a, "a"), _real(self.f, "f")
-        if not (math.isfinite(a) and a > 0):
-            raise InputError(f"expected a finite semi-major axis a > 0 (metres), got {a!r}")
+        if not (math.isfinite(a) and a >= _SMALLEST_A):
+            raise InputError(
+                f"expected a finite semi-major axis a > 0 (metres), got {a!r}"
+                + (" (subnormal: 1/a, the conversions' scale, overflows)" if a > 0 else "")
+            )
         if not (math.isfinite(f) and f < 1):
             raise InputError(f"expected a finite flattening f < 1, got {f!r}")
         if f < _MOST_PROLATE:  # (1 - f) ** 2 overflowed past ~-1e154 (OverflowError)
