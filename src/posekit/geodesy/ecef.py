@@ -16,12 +16,14 @@
   points tie; the hemisphere follows the sign of Z *including the sign of zero* (as atan2 does
   for longitude), so the centre (0, 0, +0) gives φ = +90°, h = -b, and (0, 0, -0) gives -90°.
   Prolate ellipsoids (f < 0) swap the roles of the axes; a sphere's centre gives φ = +90°,
-  h = -a. Longitude is atan2(Y, X), so Y = -0 gives -180°.
+  h = -a, and within 2^-50 a of it (where the closed form's powers of (r/a)² underflow) a
+  sphere, or an ellipsoid with |e²| < 2^-64, takes φ = atan2(Z, R), h = r - a. Longitude is
+  atan2(Y, X), so Y = -0 gives -180°.
 
 Arrays are processed in blocks of ``_BLOCK`` points so temporaries stay in cache and memory
 stays bounded; NaN and inf propagate without RuntimeWarnings (an infinite angle gives NaN);
-beyond r = 2a/ε the far field φ = atan2(Z, R), h = r comes from hypot, so no finite input
-overflows; inputs are never modified.
+beyond r = 2a/ε the far field φ = atan2(Z, R), h = r - ρ(φ) (ρ: the foot point's distance from
+the centre) comes from hypot, so no finite input overflows; inputs are never modified.
 """
 
 from __future__ import annotations
@@ -30,16 +32,20 @@ import math
 
 import numpy as np
 
-from posekit._array import EPS, as_array, blocked, first_index, index_text
+from posekit._array import EPS, as_array, blocked
 from posekit._fast import kernel
 from posekit.errors import LatitudeError
+from posekit.geodesy._latitude import latitude_error, to_poles
 from posekit.geodesy.ellipsoid import WGS84, Ellipsoid
 from posekit.ops._geodetic import geodetic_from_ecef3
 
 __all__ = ["ecef_from_geodetic", "geodetic_from_ecef"]
 
 _BLOCK = 16384
-_FAR = (2.0 / EPS) ** 2  # (r/a)^2 beyond which φ = atan2(Z, R), h = r (Karney's far field)
+_FAR = (2.0 / EPS) ** 2  # (r/a)^2 beyond which φ = atan2(Z, R), h = r - ρ(φ) (the far field)
+_ROUND_E2 = 2.0**-64  # |e²| below it: a sphere to round-off, whose central region is direct
+_ROUND_NEAR = 2.0**-100  # (r/a)^2 of that region (r < 2^-50 a): beyond it nothing underflows
+_NEGLIGIBLE = 2.0**-400  # (Z/a)^2 (or (R/a)^2, prolate) of the equatorial plane (axis) limit
 _HALF_PI = 0.5 * math.pi  # the largest latitude, rad (the float nearest pi/2)
 
 
@@ -132,7 +138,8 @@ def ecef_from_geodetic(
     Raises
     ------
     ValueError
-        A finite latitude outside [-90°, 90°].
+        A finite latitude outside [-90°, 90°] (within 2^-23 rad beyond, e.g. float32's π/2,
+        it is the pole).
     """
     g = as_array(llh, (3,), "llh")
     ell = _check_ellipsoid(ellipsoid)
@@ -145,18 +152,7 @@ def ecef_from_geodetic(
     except LatitudeError as exc:  # say which point (the blocks do not know their offset)
         if g.ndim < 2 or exc.index is not None:
             raise
-        raise latitude_error_in(g, degrees) from None
-
-
-def latitude_error_in(g: np.ndarray, degrees: bool) -> LatitudeError:
-    """The refusal of the first finite latitude beyond ±90° of the batch ``g (..., 3)``, named
-    by its index in ``g`` (a block's or a left-out subset's own index would name another
-    point)."""
-    outside = np.isfinite(g[..., 0]) & (np.abs(g[..., 0]) > (90.0 if degrees else 0.5 * math.pi))
-    index = first_index(outside)
-    bad = float(g[index][0])
-    msg = _latitude_message(bad, degrees, index)
-    return LatitudeError(msg, value=bad, degrees=degrees, index=index)
+        raise latitude_error(g[..., 0], degrees) from None
 
 
 def _forward_many(g: np.ndarray, ell: Ellipsoid, degrees: bool) -> np.ndarray:
@@ -170,12 +166,8 @@ def _forward_many(g: np.ndarray, ell: Ellipsoid, degrees: bool) -> np.ndarray:
 
 
 def _forward_block(g: np.ndarray, out: np.ndarray, ell: Ellipsoid, degrees: bool) -> None:
-    lat, lon, h = g[:, 0], g[:, 1], g[:, 2]
-    outside = np.abs(lat) > (90.0 if degrees else 0.5 * math.pi)
-    outside &= np.isfinite(lat)  # NaN and ±inf propagate as NaN; a finite |lat| > 90° is refused
-    if outside.any():
-        bad = float(lat[outside][0])
-        raise LatitudeError(_latitude_message(bad, degrees), value=bad, degrees=degrees)
+    lon, h = g[:, 1], g[:, 2]
+    lat = to_poles(g[:, 0], degrees, indexed=False)  # refused beyond ±90° (and the slack)
     sphi, cphi = _sincos(lat, degrees)
     slam, clam = _sincos(lon, degrees)
     n = ell.a / np.sqrt(1.0 - ell.e2 * (sphi * sphi))
@@ -183,20 +175,6 @@ def _forward_block(g: np.ndarray, out: np.ndarray, ell: Ellipsoid, degrees: bool
     np.multiply(rho, clam, out=out[:, 0])
     np.multiply(rho, slam, out=out[:, 1])
     np.multiply(ell.e2m * n + h, sphi, out=out[:, 2])
-
-
-def _latitude_message(bad: float, degrees: bool, index: tuple[int, ...] | None = None) -> str:
-    """The refusal of a finite latitude beyond ±90° (of the point at ``index`` of a batch); in
-    radians, a hint at ``degrees=True`` when the value is a valid latitude in degrees
-    (pymap3d's users pass degrees by default)."""
-    unit = "degrees" if degrees else "radians"
-    msg = (
-        f"expected latitudes in [-90°, 90°], got {bad!r} ({unit}){index_text(index)}; "
-        "non-finite ones give NaN"
-    )
-    if not degrees and abs(bad) <= 90.0:
-        msg += f"; if {bad!r} is in degrees, pass degrees=True"
-    return msg
 
 
 def geodetic_from_ecef(
@@ -295,9 +273,12 @@ def _inverse_block(c: np.ndarray, out: np.ndarray, ell: Ellipsoid, scale: float)
     if not ok.all():
         bad = ~ok
         lat[bad], h[bad] = _inverse_careful(pp[bad], zz[bad], z[bad], ell)
+        if abs(ell.e2) < _ROUND_E2:  # a sphere, or nearly: the products underflow near r = 0
+            _direct(c, bad & (r2 <= _near(ell)), lat, h, ell)
         far = ~(r2 < _FAR)  # far field, overflowed squares (|X| > ~8e160 m), inf and nan
         if far.any():
             lat[far], r_far = _far_field(c[far])
+            h_far = r_far - _foot_distance(lat[far], ell)  # b on a prolate axis: not < ulp(r)
     # numpy's SIMD arctan2 (SVML, on AVX-512 CPUs) may round 1 ulp past pi/2 or pi, where
     # libm's stops at them: held to the documented ranges, so a round trip is never refused
     np.clip(lat, -_HALF_PI, _HALF_PI, out=lat)
@@ -306,11 +287,21 @@ def _inverse_block(c: np.ndarray, out: np.ndarray, ell: Ellipsoid, scale: float)
     np.multiply(lon, scale, out=out[:, 1])
     np.multiply(h, ell.a, out=out[:, 2])
     if far is not None and far.any():
-        out[far, 2] = r_far  # h = r - a rounds to r here (a < ulp(r) / 2)
+        out[far, 2] = h_far  # in metres: no (r/a)^2 is formed here
+
+
+def _foot_distance(lat: np.ndarray, ell: Ellipsoid) -> np.ndarray:
+    """ρ(φ) = a √((cos²φ + (1-e²)² sin²φ) / (cos²φ + (1-e²) sin²φ)), the distance from the
+    centre to the foot point of latitude φ (a on the equator, b at the poles): the far field's
+    h = r - ρ. Oblate, ρ ≤ a < ulp(r) / 2 there and h rounds to r; a prolate b = a (1 - f) is
+    up to 1e6 a, which h = r dropped (1e16 for r - b = 9999999999000000 with f = -1e6)."""
+    s, c = np.sin(lat), np.cos(lat)
+    w2 = c * c + ell.e2m * (s * s)  # 1 - e² sin²φ, with no cancellation as f -> 1
+    return ell.a * np.sqrt((c * c + (ell.e2m * s) ** 2) / w2)
 
 
 def _far_field(c: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """φ = atan2(Z, R) and h = r (metres) for r > 2a/ε, from hypot: no square overflows.
+    """φ = atan2(Z, R) and r (metres) for r > 2a/ε, from hypot: no square overflows.
 
     ``np.hypot`` is slow but runs on these rare points only; NaN anywhere gives NaN (hypot
     alone would give inf for (inf, nan)).
@@ -420,8 +411,23 @@ def _inverse_one(x: float, y: float, z: float, ell: Ellipsoid, scale: float) -> 
 
 
 def _near(ell: Ellipsoid) -> float:
-    """(r/a)^2 below which the careful path runs: a safe margin around the evolute (r ≤ 0)."""
+    """(r/a)^2 below which the careful path runs: a safe margin around the evolute (r ≤ 0); for
+    ``|e²| < 2^-64``, r < 2^-50 a, where the closed form's products underflow (:func:`_direct`)."""
+    if abs(ell.e2) < _ROUND_E2:
+        return _ROUND_NEAR
     return 4.0 * ell.e2 * ell.e2 / min(1.0, ell.e2m)
+
+
+def _direct(c: np.ndarray, sel: np.ndarray, lat: np.ndarray, h: np.ndarray, ell: Ellipsoid) -> None:
+    """φ = atan2(Z, R), h / a = r / a - 1 at the points ``sel`` (r < 2^-50 a, not 0) of the block
+    ``c`` of a sphere (exact) or an ellipsoid with ``|e²| < 2^-64`` (within e² a of every foot
+    point's h; outside the evolute, within e² of its φ). hypot: no square underflows. The
+    centre itself keeps the pole of :func:`_degenerate`."""
+    idx = np.flatnonzero(sel)
+    lat_d, r_d = _far_field(c[idx])
+    direct = r_d > 0
+    lat[idx[direct]] = lat_d[direct]
+    h[idx[direct]] = r_d[direct] / ell.a - 1.0
 
 
 def _inverse_careful(
@@ -433,6 +439,10 @@ def _inverse_careful(
     qq = e2m * zz
     r = (pp + qq - e4) / 6.0
     p, q = (qq, pp) if ell.f < 0 else (pp, qq)
+    # q (the square of the distance from the equatorial plane, or from the axis if prolate)
+    # below 2^-400 changes k by less than q^(1/3) (at the cusp) < 2^-133: the limit q = 0,
+    # where products such as e^4 p q would otherwise sink into subnormals and lose all digits
+    q = np.where(q < _NEGLIGIBLE, 0.0, q)
     u = _resolvent(p, q, r, e4)
     v = np.sqrt(u * u + e4 * q)
     uv = np.where(u < 0, e4 * q / (v - u), u + v)  # avoid cancellation when u < 0

@@ -23,9 +23,10 @@ from collections.abc import Callable
 
 import numpy as np
 
-from posekit._array import as_array, blocked, first_index
+from posekit._array import as_array, blocked
 from posekit._fast import kernel
 from posekit.errors import InputError, LatitudeError
+from posekit.geodesy._latitude import latitude_error, of_origins, to_poles
 from posekit.geodesy.aer import (
     _NED_FROM_ENU,
     aer_from_enu,
@@ -36,13 +37,11 @@ from posekit.geodesy.aer import (
 from posekit.geodesy.ecef import (
     _BLOCK,
     _check_ellipsoid,
-    _latitude_message,
     _sincos,
     _sincos_one,
     ecef_from_geodetic,
     ecef_of_sincos,
     geodetic_from_ecef,
-    latitude_error_in,
 )
 from posekit.geodesy.ellipsoid import WGS84, Ellipsoid
 from posekit.groups import SE3
@@ -94,16 +93,8 @@ def rotation_ecef_enu(
             sp, cp = _sincos_one(phi, degrees)
             sl, cl = _sincos_one(lam, degrees)
             return np.array(_enu9(sp, cp, sl, cl)).reshape(3, 3)
-    lat = g[..., 0]
-    with np.errstate(invalid="ignore"):
-        outside = np.isfinite(lat) & (np.abs(lat) > (90.0 if degrees else 0.5 * math.pi))
-    if outside.any():  # the same refusal (and radians hint) as the point conversions
-        bad = float(lat[outside].flat[0] if lat.ndim else lat)
-        index = first_index(outside) if lat.ndim else None
-        raise LatitudeError(
-            _latitude_message(bad, degrees, index), value=bad, degrees=degrees, index=index
-        )
-    sphi, cphi = _sincos(g[..., 0], degrees)
+    lat = to_poles(g[..., 0], degrees)  # the point conversions' refusal, poles and slack
+    sphi, cphi = _sincos(lat, degrees)
     slam, clam = _sincos(g[..., 1], degrees)
     zero = np.zeros_like(sphi)
     cols = [-slam, clam, zero, -sphi * clam, -sphi * slam, cphi, cphi * clam, cphi * slam, sphi]
@@ -219,10 +210,28 @@ def _one_ecef(p: list[float], origin: tuple[tuple[float, ...], tuple[float, ...]
     )
 
 
+def _origins(
+    g: np.ndarray, rot: Callable[..., np.ndarray], ellipsoid: Ellipsoid, degrees: bool
+) -> tuple[np.ndarray, np.ndarray]:
+    """``R_ECEF_L`` and ``p0`` of the origins ``g (..., 3)``; a refused latitude is named as
+    the origins' (llh0), not as the points' that the same message would otherwise suggest."""
+    try:
+        p0 = ecef_from_geodetic(g, ellipsoid=ellipsoid, degrees=degrees)
+        return rot(g, degrees=degrees), p0
+    except LatitudeError as exc:
+        raise of_origins(exc) from None
+
+
 def _local_from_ecef(
-    p: object, llh0: object, rot: Callable[..., np.ndarray], ellipsoid: Ellipsoid, degrees: bool
+    p: object,
+    llh0: object,
+    rot: Callable[..., np.ndarray],
+    ellipsoid: Ellipsoid,
+    degrees: bool,
+    name: str = "ECEF points",
 ) -> np.ndarray:
-    p_ECEF = as_array(p, (3,), "ECEF points")
+    """``R_ECEF_Lᵀ (p − p0)``; ``name``: what the caller passed as ``p``, for the messages."""
+    p_ECEF = as_array(p, (3,), name)
     g = as_array(llh0, (3,), "llh0")
     if p_ECEF.shape == (3,) == g.shape:  # one point, one origin: Python floats, ~5x faster
         ell = _check_ellipsoid(ellipsoid)
@@ -230,9 +239,8 @@ def _local_from_ecef(
         if origin is not None:
             return _one_local(p_ECEF.tolist(), origin)
     if g.shape != (3,):  # one origin broadcasts with any points
-        _broadcast(p_ECEF, g, "ECEF points")
-    p0 = ecef_from_geodetic(g, ellipsoid=ellipsoid, degrees=degrees)
-    R = rot(g, degrees=degrees)
+        _broadcast(p_ECEF, g, name)
+    R, p0 = _origins(g, rot, ellipsoid, degrees)
     if g.shape == (3,) and p_ECEF.ndim >= 2:
         fast = kernel("rotate_offset", p_ECEF.size)
         if fast is not None:  # Rᵀ (p − p0) in one compiled loop
@@ -247,9 +255,9 @@ def _local_from_geodetic(
     g, g0 = as_array(llh, (3,), "llh"), as_array(llh0, (3,), "llh0")
     if g0.shape != (3,) or g.ndim < 2:
         p_ECEF = ecef_from_geodetic(g, ellipsoid=ellipsoid, degrees=degrees)
-        return _local_from_ecef(p_ECEF, g0, rot, ellipsoid, degrees)
+        return _local_from_ecef(p_ECEF, g0, rot, ellipsoid, degrees, "llh")
     ell = _check_ellipsoid(ellipsoid)
-    R, p0 = rot(g0, degrees=degrees), ecef_from_geodetic(g0, ellipsoid=ell, degrees=degrees)
+    R, p0 = _origins(g0, rot, ell, degrees)
 
     def fused(block: np.ndarray, out: np.ndarray) -> None:
         # the forward by block: p − p0 and R stay in cache
@@ -265,14 +273,20 @@ def _local_from_geodetic(
         if left is not None:  # huge or non-finite angles, refused latitudes: the numpy path
             out[left] = blocked(fused, g[left], 1, (3,), _BLOCK)
     except LatitudeError:  # a block (or the left-out points) named its own index, not g's
-        raise latitude_error_in(g, degrees) from None
+        raise latitude_error(g[..., 0], degrees) from None
     return out
 
 
 def _ecef_from_local(
-    p: object, llh0: object, rot: Callable[..., np.ndarray], ellipsoid: Ellipsoid, degrees: bool
+    p: object,
+    llh0: object,
+    rot: Callable[..., np.ndarray],
+    ellipsoid: Ellipsoid,
+    degrees: bool,
+    name: str,
 ) -> np.ndarray:
-    p_L = as_array(p, (3,), "local points")
+    """``R_ECEF_L p + p0``; ``name``: what the caller passed (the local points, or ``aer``)."""
+    p_L = as_array(p, (3,), name)
     g = as_array(llh0, (3,), "llh0")
     if p_L.shape == (3,) == g.shape:  # one point, one origin: Python floats
         ell = _check_ellipsoid(ellipsoid)
@@ -280,9 +294,8 @@ def _ecef_from_local(
         if origin is not None:
             return _one_ecef(p_L.tolist(), origin)
     if g.shape != (3,):
-        _broadcast(p_L, g, "local points")
-    p0 = ecef_from_geodetic(g, ellipsoid=ellipsoid, degrees=degrees)
-    R = rot(g, degrees=degrees)
+        _broadcast(p_L, g, name)
+    R, p0 = _origins(g, rot, ellipsoid, degrees)
     if g.shape != (3,) or p_L.ndim == 1:  # a point, or an origin per point: no broadcast
         return so3.apply(R, p_L) + p0
     return se3.apply(se3.from_rt(R, p0), p_L)  # R p + p0 in one pass, as SE3.apply
@@ -299,7 +312,7 @@ def ecef_from_enu(
     p_ENU: object, llh0: object, *, ellipsoid: Ellipsoid = WGS84, degrees: bool = False
 ) -> np.ndarray:
     """ECEF ``(..., 3)`` of ENU points: ``enu_frame(llh0).apply(p_ENU)`` (fused)."""
-    return _ecef_from_local(p_ENU, llh0, rotation_ecef_enu, ellipsoid, degrees)
+    return _ecef_from_local(p_ENU, llh0, rotation_ecef_enu, ellipsoid, degrees, "ENU points")
 
 
 def ned_from_ecef(
@@ -313,7 +326,7 @@ def ecef_from_ned(
     p_NED: object, llh0: object, *, ellipsoid: Ellipsoid = WGS84, degrees: bool = False
 ) -> np.ndarray:
     """ECEF ``(..., 3)`` of NED points: ``ned_frame(llh0).apply(p_NED)`` (fused)."""
-    return _ecef_from_local(p_NED, llh0, rotation_ecef_ned, ellipsoid, degrees)
+    return _ecef_from_local(p_NED, llh0, rotation_ecef_ned, ellipsoid, degrees, "NED points")
 
 
 def enu_from_geodetic(
@@ -420,13 +433,13 @@ def ecef_from_aer(
 ) -> np.ndarray:
     """ECEF ``(..., 3)`` of the targets at ``aer`` from the observer ``llh0``:
     ``enu_frame(llh0).apply(enu_from_aer(aer))``."""
-    p_ENU = enu_from_aer(aer, degrees=degrees)
-    return ecef_from_enu(p_ENU, llh0, ellipsoid=ellipsoid, degrees=degrees)
+    p_ENU = enu_from_aer(aer, degrees=degrees)  # the messages name aer, not these points
+    return _ecef_from_local(p_ENU, llh0, rotation_ecef_enu, ellipsoid, degrees, "aer")
 
 
 def geodetic_from_aer(
     aer: object, llh0: object, *, ellipsoid: Ellipsoid = WGS84, degrees: bool = False
 ) -> np.ndarray:
     """Geodetic ``(..., 3)`` of the targets at ``aer`` from the observer ``llh0``."""
-    p_ENU = enu_from_aer(aer, degrees=degrees)
-    return geodetic_from_enu(p_ENU, llh0, ellipsoid=ellipsoid, degrees=degrees)
+    p_ECEF = ecef_from_aer(aer, llh0, ellipsoid=ellipsoid, degrees=degrees)
+    return geodetic_from_ecef(p_ECEF, ellipsoid=ellipsoid, degrees=degrees)
