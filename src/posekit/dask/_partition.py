@@ -5,7 +5,9 @@ a call on the first row. Public through :mod:`posekit.dask`.
 
 from __future__ import annotations
 
+import functools
 import importlib
+import uuid
 from collections.abc import Callable, Sequence
 from typing import Any
 
@@ -131,7 +133,8 @@ def map(
                 f"{[tuple(p.shape[1:]) for p in parts]}"
             )
     if n == 0:
-        return rebuild([da.from_array(leaf) for leaf in leaves])
+        empty = [_leaf(leaf, None, leaf.dtype.kind in "USO") for leaf in leaves]
+        return rebuild([da.from_array(leaf, chunks=-1) for leaf in empty])
     return rebuild(_blocks(da, func, kwargs, parts, chunks, leaves))
 
 
@@ -158,29 +161,50 @@ def _blocks(
     chunks: tuple[int, ...],
     leaves: Sequence[np.ndarray],
 ) -> list[Any]:
-    """One delayed task per row block; each output concatenated from its blocks' parts."""
-    delayed = importlib.import_module("dask").delayed
-    task, leaf_of = delayed(run_block, pure=False), delayed(_leaf, pure=False)
-    as_object = delayed(_as_object, pure=False)
-    inputs = [p.to_delayed().ravel() for p in parts]
-    starts = np.concatenate([[0], np.cumsum(chunks)[:-1]]).tolist()
+    """One task per row block (one ``blockwise`` layer, whatever the number of blocks), and
+    per output one layer taking its part of each block's result (fused into the task where it
+    is the only output). A graph of a constant number of layers: a layer per block (as with
+    ``from_delayed`` and ``concatenate``) made every compute cull each layer against all the
+    keys, quadratic in the number of blocks (8,000 blocks: 21 s of overhead)."""
+    name = f"{getattr(func, '__name__', 'func')}-{uuid.uuid4().hex}"  # as pure=False: unique
+    starts = np.concatenate([[0], np.cumsum(chunks)[:-1]]).astype(np.int64)
+    args: list[Any] = []
+    for k, p in enumerate(parts):  # the row axis "i" shared, each part's trailing axes whole
+        args += [p, ("i", *(f"t{k}.{m}" for m in range(1, p.ndim)))]
+    args += [da.from_array(starts, chunks=1), ("i",)]  # the block's first row of the whole
+    task = functools.partial(_run_located, func, kw)
+    results = da.blockwise(
+        task, ("i",), *args, name=f"posekit-rows-{name}", dtype=object,
+        meta=np.empty((0,), dtype=object), align_arrays=False, concatenate=False,
+    )  # fmt: skip
     single = len(leaves) == 1
-    columns: list[list[Any]] = [[] for _ in leaves]
-    for i, (start, rows) in enumerate(zip(starts, chunks, strict=True)):
-        out = task(func, int(start), kw, *(x[i] for x in inputs))
-        pieces = [out] if single else [leaf_of(out, j) for j in range(len(leaves))]
-        for column, piece, leaf in zip(columns, pieces, leaves, strict=True):
-            shape, dtype = (int(rows), *leaf.shape[1:]), leaf.dtype
-            if dtype.kind in "USO":  # text: its width varies by block, one row cannot tell it
-                piece, dtype = as_object(piece), np.dtype(object)
-            column.append(da.from_delayed(piece, shape=shape, dtype=dtype))
-    return [da.concatenate(c, axis=0) if len(c) > 1 else c[0] for c in columns]
+    out = []
+    for j, leaf in enumerate(leaves):
+        text = leaf.dtype.kind in "USO"  # its width varies by block, one row cannot tell it
+        dtype = np.dtype(object) if text else leaf.dtype
+        trailing = {f"o.{m}": int(d) for m, d in enumerate(leaf.shape[1:], start=1)}
+        piece = functools.partial(_leaf, j=None if single else j, text=text)
+        meta = np.empty((0,) * leaf.ndim, dtype=dtype)
+        index = ("i", *trailing)
+        kw_out = {"new_axes": trailing, "dtype": dtype, "meta": meta, "name": f"out{j}-{name}"}
+        out.append(da.blockwise(piece, index, results, ("i",), **kw_out))
+    return out
 
 
-def _as_object(a: np.ndarray) -> np.ndarray:
-    return np.asarray(a).astype(object)
+def _run_located(func: Callable[..., Any], kw: dict, *args: Any) -> Any:
+    """The block task: ``run_block`` of the parts' blocks (each part's one block of whole
+    trailing axes comes in lists, one level per trailing axis) at the block's start row."""
+    *blocks, start = args
+    for k, b in enumerate(blocks):
+        while isinstance(b, list):
+            b = b[0]
+        blocks[k] = b
+    return run_block(func, int(start[0]), kw, *blocks)
 
 
-def _leaf(result: Any, j: int) -> np.ndarray:
-    """Output ``j`` of a block task's tuple or dict result."""
-    return np.asarray(list(result.values())[j] if isinstance(result, dict) else result[j])
+def _leaf(result: Any, j: int | None, text: bool) -> np.ndarray:
+    """Output ``j`` of a block task's tuple or dict result (``None``: the result itself)."""
+    if j is not None:
+        result = list(result.values())[j] if isinstance(result, dict) else result[j]
+    a = np.asarray(result)
+    return a.astype(object) if text else a
