@@ -139,10 +139,12 @@ def test_a_latitude_beyond_90_is_named_and_nan_propagates():
     assert isinstance(info.value.cause, LatitudeError)
 
 
-def test_a_bad_first_row_fails_at_once():
-    q = np.zeros((100, 4))
+def test_a_bad_first_row_fails_when_computed():  # session 14: building computes nothing
+    q = np.tile([1.0, 0.0, 0.0, 0.0], (100, 1))
+    q[0] = 0.0
+    lazy = pkd.matrix_from_quat(da.from_array(q, chunks=(10, 4)))
     with pytest.raises(pkd.RowError, match=r"^row 0: "):
-        pkd.matrix_from_quat(da.from_array(q, chunks=(10, 4)))
+        lazy.compute(scheduler="sync")
 
 
 def test_shape_and_dtype_come_from_the_first_row_only():

@@ -45,3 +45,51 @@ def test_empty_ik_gives_text_as_object_as_every_other_length():
     some = pk.dask.ik(r, np.broadcast_to(np.eye(4), (3, 4, 4)))
     assert empty["reason"].dtype == some["reason"].dtype == np.dtype(object)
     assert empty["reason"].compute().dtype == np.dtype(object)
+
+
+def _boom(block):
+    raise RuntimeError("the input was computed")
+
+
+def test_building_a_job_computes_nothing_of_its_input():
+    """Shape and dtype came from func on the first row, computed at once: one block of the
+    input's graph ran at construction (a chain of k wrappers ran k - 1 upstream blocks, each
+    again at compute), and a bad row 0 failed before any compute."""
+    never = da.zeros((100, 3), chunks=(10, 3)).map_blocks(_boom, dtype=float)
+    llh = pk.dask.geodetic_from_ecef(never)
+    enu = pk.dask.enu_from_ecef(pk.dask.ecef_from_geodetic(llh), ORIGIN, degrees=True)
+    assert enu.shape == (100, 3) and enu.dtype == np.float64
+    r = pk.puma560()
+    sol = pk.dask.ik(
+        r, pk.dask.fk(r, da.zeros((20, 6), chunks=(5, 6)).map_blocks(_boom, dtype=float))
+    )
+    assert sol["q"].shape == (20, 8, 6) and sol["reason"].dtype == object
+    numeric = pk.dask.ik(
+        r, da.zeros((20, 4, 4), chunks=(5, 4, 4)).map_blocks(_boom, dtype=float), numeric=True
+    )
+    assert numeric["q"].shape == (20, 6) and numeric["iterations"].dtype.kind == "i"
+    with pytest.raises(RuntimeError, match="input was computed"):
+        enu.compute(scheduler="sync")
+
+
+def test_a_function_that_cannot_take_no_rows_is_sampled_on_the_first_row():
+    p = np.arange(12.0).reshape(4, 3)
+    centred = pk.dask.map(lambda a: a - a.mean(axis=0), p, chunk_rows=4)  # warns on no rows
+    np.testing.assert_array_equal(centred.compute(scheduler="sync"), p - p.mean(axis=0))
+    reshaped = pk.dask.map(lambda a: a.reshape(len(a), -1), p, chunk_rows=3)  # fails on none
+    np.testing.assert_array_equal(reshaped.compute(scheduler="sync"), p)
+
+
+def test_a_block_of_other_rows_than_it_was_given_is_refused_not_mislabelled():
+    """The lazy result declared (n, ...) but computed whatever the blocks returned: a
+    function keeping one row of each block gave a (3, 3) array where (10, 3) was declared."""
+    x = da.from_array(np.arange(30.0).reshape(10, 3), chunks=4)
+    lazy = pk.dask.map(lambda p: p[:1], x)
+    assert lazy.shape == (10, 3)
+    with pytest.raises(
+        pk.InputError, match=r"keep the leading axis.*rows \d+ to \d+ gave \(1, 3\)"
+    ):
+        lazy.compute(scheduler="sync")
+    wrong_dtype = pk.dask.map(lambda p: p if len(p) == 0 else p.astype(np.float32), x)
+    with pytest.raises(pk.InputError, match=r"float64 it gave before: rows .* float32"):
+        wrong_dtype.compute(scheduler="sync")

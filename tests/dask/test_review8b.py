@@ -24,7 +24,7 @@ def test_a_bad_row_is_still_named_when_the_constants_are_fine():
     R = pk.SO3.random(20, rng=1).as_matrix()
     R[0] *= 2.0
     with pytest.raises(pkd.RowError, match=r"^row 0: expected a rotation matrix"):
-        pkd.euler_from_matrix(R, "xyz", convention="extrinsic", chunk_rows=7)
+        pkd.euler_from_matrix(R, "xyz", convention="extrinsic", chunk_rows=7).compute()
 
 
 @pytest.mark.parametrize("rows", [2.5, "7", True])

@@ -4,9 +4,10 @@ or a remote scheduler (``pip install posekit[dask]``; dask is imported only here
 posekit's array functions are batched over any leading shape and elementwise along it, so a
 dask array partitioned by rows (leading axis) converts block by block:
 :func:`map` applies any of them, lazily, with the output shape and dtype inferred by calling the
-function on the first row only. Every block runs the very numpy code of a single-process call,
-so results are bit-for-bit equal to it on workers of the same CPU kind (numpy picks its SIMD
-code by CPU: on AVX-512, its arctan2, exp, cbrt, ... may differ from AVX2's by an ulp). A
+function on an empty block (nothing computes until you ask). Every block runs the very numpy
+code of a single-process call, so results are bit-for-bit equal to it on workers of the same
+CPU kind (numpy picks its SIMD code by CPU: on AVX-512, its arctan2, exp, cbrt, ... may differ
+from AVX2's by an ulp). A
 refusal (:class:`posekit.InputError`) in a block becomes a :class:`RowError` naming the row of
 the whole array (not of the block).
 

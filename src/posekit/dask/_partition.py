@@ -1,6 +1,6 @@
 """Partitioning by rows: :func:`map` cuts the inputs into row blocks and builds one lazy task
-per block (:func:`~posekit.dask._refusals.run_block`), its outputs' shapes and dtypes taken from
-a call on the first row. Public through :mod:`posekit.dask`.
+per block (:func:`~posekit.dask._refusals.run_block`) in one ``blockwise`` layer, its outputs'
+shapes and dtypes taken from a call on an empty block (else on the first row). Public through :mod:`posekit.dask`.
 """
 
 from __future__ import annotations
@@ -8,6 +8,7 @@ from __future__ import annotations
 import functools
 import importlib
 import uuid
+import warnings
 from collections.abc import Callable, Sequence
 from typing import Any
 
@@ -98,9 +99,10 @@ def map(
     Returns
     -------
     dask array (n, ...), or a tuple / dict of them, mirroring ``func``'s result; shape and dtype
-    from ``func`` on the first row (computed now: one block of the inputs' graph). Text
-    outputs (``reason`` of an IK result) come as ``object`` arrays of str, since their width
-    may differ from block to block.
+    from ``func`` on an empty block (nothing of the inputs' graph runs until you compute;
+    where ``func`` cannot take an empty block, on the first row: one block of the inputs'
+    graph runs now). Text outputs (``reason`` of an IK result) come as ``object`` arrays of
+    str, since their width may differ from block to block.
 
     Raises
     ------
@@ -108,8 +110,10 @@ def map(
         Inputs of different lengths or without a leading axis, a ``func`` that is not elementwise,
         a bad ``chunk_rows``; a refusal of the call itself (``func`` refuses even an empty
         block: a bad constant such as an origin or an Euler sequence), raised as it came.
+        When computed: a block whose outputs do not have its rows, or the shape and dtype
+        that the lazy result declares.
     RowError
-        When computed (or now, for row 0): posekit refused that row of the whole array.
+        When computed: posekit refused that row of the whole array.
     """
     da = import_dask()
     if not arrays:
@@ -123,10 +127,10 @@ def map(
             )
     n, chunks = _leading(inputs, chunk_rows)
     parts = _as_partitioned(da, inputs, chunks)
-    sample = run_block(func, 0, kwargs, *_sample(parts))
+    sampled, sample = _sample(func, kwargs, parts)
     leaves, rebuild = _flatten(sample)
     for leaf in leaves:
-        if leaf.ndim < 1 or leaf.shape[0] != min(n, 1):
+        if leaf.ndim < 1 or leaf.shape[0] != sampled:
             raise InputError(
                 f"expected func to keep the leading axis (one row in, one row out), got an "
                 f"output of shape {leaf.shape} for input rows of shapes "
@@ -138,9 +142,21 @@ def map(
     return rebuild(_blocks(da, func, kwargs, parts, chunks, leaves))
 
 
-def _sample(parts: Sequence[Any]) -> list[np.ndarray]:
-    dask: Any = importlib.import_module("dask")
-    return list(dask.compute(*(p[:1] for p in parts)))
+def _sample(func: Callable[..., Any], kw: dict, parts: Sequence[Any]) -> tuple[int, Any]:
+    """The number of rows sampled and ``func`` of them: an empty block (nothing computes, as
+    dask's own meta), else, where ``func`` fails on it otherwise than refusing the call (an
+    InputError: a bad constant, raised as it came), the first row (one block computes)."""
+    empty = [np.empty((0, *p.shape[1:]), dtype=p.dtype) for p in parts]
+    try:
+        with warnings.catch_warnings():  # a warning of no rows (a mean of none): take one row
+            warnings.simplefilter("error")
+            return 0, run_block(func, 0, kw, *empty)
+    except InputError:
+        raise
+    except Exception:  # a function that cannot take no rows: take one
+        dask: Any = importlib.import_module("dask")
+        first = list(dask.compute(*(p[:1] for p in parts)))
+        return len(first[0]), run_block(func, 0, kw, *first)
 
 
 def _flatten(result: Any) -> tuple[list[np.ndarray], Callable[[list[Any]], Any]]:
@@ -172,7 +188,8 @@ def _blocks(
     for k, p in enumerate(parts):  # the row axis "i" shared, each part's trailing axes whole
         args += [p, ("i", *(f"t{k}.{m}" for m in range(1, p.ndim)))]
     args += [da.from_array(starts, chunks=1), ("i",)]  # the block's first row of the whole
-    task = functools.partial(_run_located, func, kw)
+    specs = [(leaf.shape[1:], leaf.dtype) for leaf in leaves]
+    task = functools.partial(_run_located, func, kw, specs)
     results = da.blockwise(
         task, ("i",), *args, name=f"posekit-rows-{name}", dtype=object,
         meta=np.empty((0,), dtype=object), align_arrays=False, concatenate=False,
@@ -191,15 +208,36 @@ def _blocks(
     return out
 
 
-def _run_located(func: Callable[..., Any], kw: dict, *args: Any) -> Any:
+def _run_located(
+    func: Callable[..., Any],
+    kw: dict,
+    specs: Sequence[tuple[tuple[int, ...], np.dtype]],
+    *args: Any,
+) -> Any:
     """The block task: ``run_block`` of the parts' blocks (each part's one block of whole
-    trailing axes comes in lists, one level per trailing axis) at the block's start row."""
+    trailing axes comes in lists, one level per trailing axis) at the block's start row;
+    an InputError where an output has not the block's rows or the declared shape and dtype
+    (dask would hand the caller an array of another length than the lazy one said)."""
     *blocks, start = args
     for k, b in enumerate(blocks):
         while isinstance(b, list):
             b = b[0]
         blocks[k] = b
-    return run_block(func, int(start[0]), kw, *blocks)
+    first, rows = int(start[0]), len(blocks[0])
+    result = run_block(func, first, kw, *blocks)
+    for leaf, (trailing, dtype) in zip(_flatten(result)[0], specs, strict=True):
+        if leaf.shape != (rows, *trailing) or not _same_kind(leaf, dtype):
+            raise InputError(
+                f"expected func to keep the leading axis (one row in, one row out) and the "
+                f"output of shape (n{''.join(f', {d}' for d in trailing)}) {dtype} it gave before: "
+                f"rows {first} to {first + rows - 1} gave {leaf.shape} {leaf.dtype}"
+            )
+    return result
+
+
+def _same_kind(leaf: np.ndarray, dtype: np.dtype) -> bool:
+    """Whether a block's output has the declared dtype (text of any width as text)."""
+    return leaf.dtype == dtype or (leaf.dtype.kind in "USO" and dtype.kind in "USO")
 
 
 def _leaf(result: Any, j: int | None, text: bool) -> np.ndarray:
