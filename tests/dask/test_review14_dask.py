@@ -93,3 +93,51 @@ def test_a_block_of_other_rows_than_it_was_given_is_refused_not_mislabelled():
     wrong_dtype = pk.dask.map(lambda p: p if len(p) == 0 else p.astype(np.float32), x)
     with pytest.raises(pk.InputError, match=r"float64 it gave before: rows .* float32"):
         wrong_dtype.compute(scheduler="sync")
+
+
+def test_a_dask_array_constant_is_computed_once_not_in_every_block(client):
+    """A dask array among the constants was handed to every block unevaluated: each block
+    computed it again (5 blocks, 5 computes; on a cluster, a compute from inside a task)."""
+    computed = []
+
+    def counted(b):
+        computed.append(1)
+        return b
+
+    origin = da.from_array(np.array(ORIGIN)).map_blocks(counted, dtype=float)
+    rng = np.random.default_rng(3)
+    llh = np.column_stack(
+        [rng.uniform(47, 49, 50), rng.uniform(10, 12, 50), rng.uniform(0, 900, 50)]
+    )
+    ecef = pk.geodesy.ecef_from_geodetic(llh, degrees=True)
+    lazy = pk.dask.map(
+        lambda p, llh0: pk.geodesy.enu_from_ecef(p, np.asarray(llh0), degrees=True),
+        da.from_array(ecef, chunks=10),
+        llh0=origin,
+    )
+    before = len(computed)
+    got = lazy.compute(scheduler="sync")
+    assert len(computed) - before == 1
+    want = pk.geodesy.enu_from_ecef(ecef, ORIGIN, degrees=True)
+    np.testing.assert_allclose(got, want, rtol=0, atol=1e-8)
+    on_cluster = client.compute(lazy).result(timeout=120)
+    np.testing.assert_allclose(on_cluster, want, rtol=0, atol=1e-8)
+
+
+@pytest.mark.parametrize("rows", [1, 7, 97, 500])
+def test_any_chunking_threaded_equals_the_per_block_numpy_call(rows):
+    """Chunks of 1 row, primes, the whole array, chunks that cut the 3 x 3 core axes: the
+    threaded scheduler's blocks equal the numpy call of the same blocks, bit for bit."""
+    R = pk.SO3.random(500, rng=rows).as_matrix()
+    R[13] = np.nan
+    lazy = pk.dask.euler_from_matrix(
+        da.from_array(R, chunks=(rows, 2, 1)), "zyx", convention="intrinsic"
+    )
+    assert lazy.chunks[0] == da.from_array(R, chunks=(rows, 3, 3)).chunks[0]
+    got = lazy.compute(scheduler="threads", num_workers=4)
+    want = np.concatenate(
+        [pk.SO3.from_matrix(R[i : i + rows]).as_euler("zyx", convention="intrinsic")
+         for i in range(0, 500, rows)]
+    )  # fmt: skip
+    np.testing.assert_array_equal(got, want)
+    assert np.isnan(got[13]).all()

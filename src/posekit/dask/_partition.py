@@ -189,10 +189,10 @@ def _blocks(
         args += [p, ("i", *(f"t{k}.{m}" for m in range(1, p.ndim)))]
     args += [da.from_array(starts, chunks=1), ("i",)]  # the block's first row of the whole
     specs = [(leaf.shape[1:], leaf.dtype) for leaf in leaves]
-    task = functools.partial(_run_located, func, kw, specs)
-    results = da.blockwise(
+    task = functools.partial(_run_located, func, specs)
+    results = da.blockwise(  # kw as blockwise's: a dask array in it is a dependency, computed once
         task, ("i",), *args, name=f"posekit-rows-{name}", dtype=object,
-        meta=np.empty((0,), dtype=object), align_arrays=False, concatenate=False,
+        meta=np.empty((0,), dtype=object), align_arrays=False, concatenate=False, kw=kw,
     )  # fmt: skip
     single = len(leaves) == 1
     out = []
@@ -210,9 +210,9 @@ def _blocks(
 
 def _run_located(
     func: Callable[..., Any],
-    kw: dict,
     specs: Sequence[tuple[tuple[int, ...], np.dtype]],
     *args: Any,
+    kw: dict,
 ) -> Any:
     """The block task: ``run_block`` of the parts' blocks (each part's one block of whole
     trailing axes comes in lists, one level per trailing axis) at the block's start row;
