@@ -141,3 +141,90 @@ def test_any_chunking_threaded_equals_the_per_block_numpy_call(rows):
     )  # fmt: skip
     np.testing.assert_array_equal(got, want)
     assert np.isnan(got[13]).all()
+
+
+def _listing(folder):
+    return sorted(p.name for p in folder.iterdir())
+
+
+def test_a_failed_job_leaves_no_half_written_zarr(tmp_path):
+    """``result.to_zarr(path)`` (dask's) creates the store first: a RowError in block 7 left a
+    (100, 3, 3) store whose unwritten blocks read back as zeros that look like data."""
+    zarr = pytest.importorskip("zarr")
+    q = np.tile([1.0, 0.0, 0.0, 0.0], (100, 1))
+    q[77] = 0.0
+    lazy = pk.dask.matrix_from_quat(da.from_array(q, chunks=10))
+    dest = tmp_path / "R.zarr"
+    with pytest.raises(pk.dask.RowError, match=r"^row 77: "):
+        pk.dask.to_zarr(lazy, dest)
+    assert _listing(tmp_path) == []  # neither the store nor its temporary folder
+    q[77] = [0.0, 0.0, 0.0, 1.0]
+    good = pk.dask.matrix_from_quat(da.from_array(q, chunks=10))
+    assert pk.dask.to_zarr(good, dest) == dest
+    np.testing.assert_array_equal(
+        zarr.open_array(str(dest), mode="r")[:], pk.SO3.from_quat(q).as_matrix()
+    )
+    with pytest.raises(FileExistsError, match="overwrite=True"):
+        pk.dask.to_zarr(good, dest)
+    q[3] = 0.0  # a failed overwrite keeps the old store as it was
+    with pytest.raises(pk.dask.RowError, match=r"^row 3: "):
+        pk.dask.to_zarr(pk.dask.matrix_from_quat(da.from_array(q, chunks=10)), dest, overwrite=True)
+    assert _listing(tmp_path) == ["R.zarr"]
+    np.testing.assert_array_equal(zarr.open_array(str(dest), mode="r")[:], good.compute())
+    pk.dask.to_zarr(2.0 * good, dest, overwrite=True)
+    np.testing.assert_array_equal(zarr.open_array(str(dest), mode="r")[:], 2.0 * good.compute())
+    assert _listing(tmp_path) == ["R.zarr"]
+
+
+def test_an_ik_result_is_stored_as_a_group_text_included(tmp_path):
+    zarr = pytest.importorskip("zarr")
+    r = pk.puma560()
+    X = r.fk_matrix(np.random.default_rng(2).uniform(-1, 1, (30, 6)))
+    X[4] = np.nan
+    sol = pk.dask.ik(r, da.from_array(X, chunks=(7, 4, 4)))
+    pk.dask.to_zarr(sol, tmp_path / "ik.zarr")
+    group = zarr.open_group(str(tmp_path / "ik.zarr"), mode="r")
+    want = r.ik(X)
+    np.testing.assert_array_equal(group["valid"][:], want.valid)
+    np.testing.assert_array_equal(group["q"][:], sol["q"].compute())
+    assert list(group["reason"][:]) == list(want.reason) and want.reason[4] == "not_finite"
+
+
+def test_to_zarr_refuses_what_it_cannot_replace_whole(tmp_path):
+    lazy = pk.dask.matrix_from_quat(np.tile([1.0, 0.0, 0.0, 0.0], (4, 1)))
+    folder = tmp_path / "photos"
+    folder.mkdir()
+    (folder / "a.jpg").write_bytes(b"x")
+    with pytest.raises(pk.InputError, match="not a Zarr store"):
+        pk.dask.to_zarr(lazy, folder, overwrite=True)
+    assert _listing(folder) == ["a.jpg"]
+    with pytest.raises(pk.InputError, match="object storage"):
+        pk.dask.to_zarr(lazy, "s3://bucket/out.zarr")
+    with pytest.raises(pk.InputError, match="existing folder"):
+        pk.dask.to_zarr(lazy, tmp_path / "no" / "out.zarr")
+    with pytest.raises(pk.InputError, match="expected a dask array"):
+        pk.dask.to_zarr(np.zeros((4, 3)), tmp_path / "x.zarr")
+
+
+def test_to_zarr_on_the_cluster_and_of_irregular_blocks(client, tmp_path):
+    zarr = pytest.importorskip("zarr")
+    q = pk.SO3.random(200, rng=4).as_quat()
+    lazy = pk.dask.matrix_from_quat(da.from_array(q, chunks=((0, 13, 50, 0, 7, 130), (4,))))
+    with dask_config_set(client):
+        pk.dask.to_zarr({"R": lazy, "twice": 2.0 * lazy}, tmp_path / "g.zarr")
+        bad = q.copy()
+        bad[150] = 0.0
+        with pytest.raises(pk.dask.RowError, match=r"^row 150: "):
+            pk.dask.to_zarr(
+                pk.dask.matrix_from_quat(da.from_array(bad, chunks=20)), tmp_path / "b.zarr"
+            )
+    group = zarr.open_group(str(tmp_path / "g.zarr"), mode="r")
+    np.testing.assert_array_equal(group["R"][:], pk.SO3.from_quat(q).as_matrix())
+    np.testing.assert_array_equal(group["twice"][:], 2.0 * group["R"][:])
+    assert _listing(tmp_path) == ["g.zarr"]
+
+
+def dask_config_set(client):
+    import dask
+
+    return dask.config.set(scheduler=client)

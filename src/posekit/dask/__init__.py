@@ -14,7 +14,7 @@ the whole array (not of the block).
     >>> import dask.array as da, posekit as pk
     >>> p = da.from_array(points, chunks=(1_000_000, 3))          # (n, 3) ECEF, metres
     >>> enu = pk.dask.enu_from_ecef(p, [48.0, 11.0, 500.0], degrees=True)
-    >>> enu.to_zarr("enu.zarr")   # or enu.compute(); runs on the active dask scheduler
+    >>> pk.dask.to_zarr(enu, "enu.zarr")   # or enu.compute(); runs on the active scheduler
 
 Which engine runs it is Dask's choice (threads, ``dask.distributed.Client(...)``), see
 ``docs/scale.md``.
@@ -22,7 +22,8 @@ Which engine runs it is Dask's choice (threads, ``dask.distributed.Client(...)``
 The parts: :mod:`~posekit.dask._partition` (:func:`map`, cutting by rows, the lazy graph),
 :mod:`~posekit.dask._refusals` (the block task, :class:`RowError`, the callers' row shapes),
 :mod:`~posekit.dask._heap` (:func:`heap_kept`), :mod:`~posekit.dask._conversions` (geodesy and
-rotations) and :mod:`~posekit.dask._robots` (:func:`fk`, :func:`ik`).
+rotations), :mod:`~posekit.dask._robots` (:func:`fk`, :func:`ik`) and
+:mod:`~posekit.dask._store` (:func:`to_zarr`: a store whole or not at all).
 """
 
 from __future__ import annotations
@@ -49,6 +50,7 @@ from posekit.dask._partition import DEFAULT_CHUNK_ROWS, map
 from posekit.dask._refusals import RowError
 from posekit.dask._refusals import run_block as run_block
 from posekit.dask._robots import fk, ik
+from posekit.dask._store import to_zarr
 
 __all__ = [
     "DEFAULT_CHUNK_ROWS",
@@ -69,4 +71,5 @@ __all__ = [
     "ned_from_ecef",
     "quat_from_matrix",
     "rotvec_from_matrix",
+    "to_zarr",
 ]
