@@ -228,3 +228,36 @@ def dask_config_set(client):
     import dask
 
     return dask.config.set(scheduler=client)
+
+
+def test_dict_outputs_are_taken_by_key_not_by_position():
+    """A block's dict was read by position: a function building its dict in another order for
+    some blocks had its outputs swapped there, silently."""
+
+    def parts(p):
+        x, y = p[:, 0], p[:, 1] * 10
+        return {"x": x, "y": y} if len(p) and p[0, 0] < 5 else {"y": y, "x": x}
+
+    p = np.arange(20.0).reshape(10, 2)
+    got = pk.dask.map(parts, da.from_array(p, chunks=2))
+    np.testing.assert_array_equal(got["x"].compute(scheduler="sync"), p[:, 0])
+    np.testing.assert_array_equal(got["y"].compute(scheduler="sync"), p[:, 1] * 10)
+    missing = pk.dask.map(lambda a: {"x": a} if len(a) == 0 else {"z": a}, p, chunk_rows=5)
+    with pytest.raises(pk.InputError, match=r"rows \d+ to \d+ gave no output 'x'"):
+        missing["x"].compute(scheduler="sync")
+
+
+def test_zero_length_blocks_and_non_float64_inputs_equal_the_numpy_call():
+    q = pk.SO3.random(50, rng=8).as_quat()
+    want = pk.SO3.from_quat(q).as_matrix()
+    lazy = pk.dask.matrix_from_quat(da.from_array(q, chunks=((0, 10, 0, 40, 0), (4,))))
+    assert lazy.shape == (50, 3, 3) and lazy.dtype == np.float64
+    np.testing.assert_array_equal(lazy.compute(scheduler="threads"), want)
+    small = q.astype(np.float32)
+    got = pk.dask.matrix_from_quat(da.from_array(small, chunks=7))
+    assert got.dtype == np.float64
+    np.testing.assert_array_equal(got.compute(), pk.SO3.from_quat(small).as_matrix())
+    llh = np.array([[48, 11, 500], [0, 0, 0]], dtype=np.int32)
+    ecef = pk.dask.ecef_from_geodetic(llh, degrees=True, chunk_rows=1)
+    assert ecef.dtype == np.float64
+    np.testing.assert_array_equal(ecef.compute(), pk.geodesy.ecef_from_geodetic(llh, degrees=True))

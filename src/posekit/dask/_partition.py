@@ -137,9 +137,9 @@ def map(
                 f"{[tuple(p.shape[1:]) for p in parts]}"
             )
     if n == 0:
-        empty = [_leaf(leaf, None, leaf.dtype.kind in "USO") for leaf in leaves]
+        empty = [_leaf(leaf, None, 0, leaf.dtype.kind in "USO") for leaf in leaves]
         return rebuild([da.from_array(leaf, chunks=-1) for leaf in empty])
-    return rebuild(_blocks(da, func, kwargs, parts, chunks, leaves))
+    return rebuild(_blocks(da, func, kwargs, parts, chunks, leaves, _selectors(sample)))
 
 
 def _sample(func: Callable[..., Any], kw: dict, parts: Sequence[Any]) -> tuple[int, Any]:
@@ -169,6 +169,18 @@ def _flatten(result: Any) -> tuple[list[np.ndarray], Callable[[list[Any]], Any]]
     return [np.asarray(result)], lambda xs: xs[0]
 
 
+def _selectors(result: Any) -> list[Any] | None:
+    """How to pick each output of a result: its dict keys or tuple indices (None: whole)."""
+    if isinstance(result, dict):
+        return list(result)
+    return list(range(len(result))) if isinstance(result, tuple) else None
+
+
+def _pick(result: Any, selectors: list[Any] | None, j: int) -> np.ndarray:
+    """Output ``j`` of a block's result: by its key (a dict), index (a tuple), or the whole."""
+    return np.asarray(result if selectors is None else result[selectors[j]])
+
+
 def _blocks(
     da: Any,
     func: Callable[..., Any],
@@ -176,6 +188,7 @@ def _blocks(
     parts: Sequence[Any],
     chunks: tuple[int, ...],
     leaves: Sequence[np.ndarray],
+    selectors: list[Any] | None,
 ) -> list[Any]:
     """One task per row block (one ``blockwise`` layer, whatever the number of blocks), and
     per output one layer taking its part of each block's result (fused into the task where it
@@ -189,18 +202,17 @@ def _blocks(
         args += [p, ("i", *(f"t{k}.{m}" for m in range(1, p.ndim)))]
     args += [da.from_array(starts, chunks=1), ("i",)]  # the block's first row of the whole
     specs = [(leaf.shape[1:], leaf.dtype) for leaf in leaves]
-    task = functools.partial(_run_located, func, specs)
+    task = functools.partial(_run_located, func, specs, selectors)
     results = da.blockwise(  # kw as blockwise's: a dask array in it is a dependency, computed once
         task, ("i",), *args, name=f"posekit-rows-{name}", dtype=object,
         meta=np.empty((0,), dtype=object), align_arrays=False, concatenate=False, kw=kw,
     )  # fmt: skip
-    single = len(leaves) == 1
     out = []
     for j, leaf in enumerate(leaves):
         text = leaf.dtype.kind in "USO"  # its width varies by block, one row cannot tell it
         dtype = np.dtype(object) if text else leaf.dtype
         trailing = {f"o.{m}": int(d) for m, d in enumerate(leaf.shape[1:], start=1)}
-        piece = functools.partial(_leaf, j=None if single else j, text=text)
+        piece = functools.partial(_leaf, selectors=selectors, j=j, text=text)
         meta = np.empty((0,) * leaf.ndim, dtype=dtype)
         index = ("i", *trailing)
         kw_out = {"new_axes": trailing, "dtype": dtype, "meta": meta, "name": f"out{j}-{name}"}
@@ -211,6 +223,7 @@ def _blocks(
 def _run_located(
     func: Callable[..., Any],
     specs: Sequence[tuple[tuple[int, ...], np.dtype]],
+    selectors: list[Any] | None,
     *args: Any,
     kw: dict,
 ) -> Any:
@@ -225,7 +238,14 @@ def _run_located(
         blocks[k] = b
     first, rows = int(start[0]), len(blocks[0])
     result = run_block(func, first, kw, *blocks)
-    for leaf, (trailing, dtype) in zip(_flatten(result)[0], specs, strict=True):
+    for j, (trailing, dtype) in enumerate(specs):
+        try:
+            leaf = _pick(result, selectors, j)
+        except (KeyError, IndexError, TypeError):
+            raise InputError(
+                f"expected func to return the outputs it gave before: rows {first} to "
+                f"{first + rows - 1} gave no output {selectors[j]!r}"  # type: ignore[index]
+            ) from None
         if leaf.shape != (rows, *trailing) or not _same_kind(leaf, dtype):
             raise InputError(
                 f"expected func to keep the leading axis (one row in, one row out) and the "
@@ -240,9 +260,7 @@ def _same_kind(leaf: np.ndarray, dtype: np.dtype) -> bool:
     return leaf.dtype == dtype or (leaf.dtype.kind in "USO" and dtype.kind in "USO")
 
 
-def _leaf(result: Any, j: int | None, text: bool) -> np.ndarray:
-    """Output ``j`` of a block task's tuple or dict result (``None``: the result itself)."""
-    if j is not None:
-        result = list(result.values())[j] if isinstance(result, dict) else result[j]
-    a = np.asarray(result)
+def _leaf(result: Any, selectors: list[Any] | None, j: int, text: bool) -> np.ndarray:
+    """Output ``j`` of a block task's result (text as ``object`` arrays)."""
+    a = _pick(result, selectors, j)
     return a.astype(object) if text else a
