@@ -261,3 +261,26 @@ def test_zero_length_blocks_and_non_float64_inputs_equal_the_numpy_call():
     ecef = pk.dask.ecef_from_geodetic(llh, degrees=True, chunk_rows=1)
     assert ecef.dtype == np.float64
     np.testing.assert_array_equal(ecef.compute(), pk.geodesy.ecef_from_geodetic(llh, degrees=True))
+
+
+@pytest.mark.skipif(not hasattr(BaseException, "add_note"), reason="notes need Python 3.11")
+def test_a_failure_other_than_a_refusal_names_the_rows_of_its_block():
+    def picky(p):
+        if len(p) and (p[:, 0] == 42.0).any():
+            raise ZeroDivisionError("no 42 here")
+        return p
+
+    p = np.zeros((100, 3))
+    p[57, 0] = 42.0
+    with pytest.raises(ZeroDivisionError) as info:
+        pk.dask.map(picky, da.from_array(p, chunks=20)).compute(scheduler="sync")
+    assert "posekit.dask: in the block of rows 40 to 59" in info.value.__notes__
+
+
+def test_to_zarr_of_unknown_block_sizes_says_what_to_do(tmp_path):
+    x = da.from_array(pk.SO3.random(10, rng=1).as_quat(), chunks=3)
+    lazy = pk.dask.map(lambda q: q * 2.0, x[x[:, 0] > 0].compute_chunk_sizes())
+    pk.dask.to_zarr(lazy, tmp_path / "ok.zarr")
+    with pytest.raises(pk.InputError, match="compute_chunk_sizes"):
+        pk.dask.to_zarr(x[x[:, 0] > 0], tmp_path / "unknown.zarr")
+    assert _listing(tmp_path) == ["ok.zarr"]

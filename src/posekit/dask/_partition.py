@@ -237,7 +237,14 @@ def _run_located(
             b = b[0]
         blocks[k] = b
     first, rows = int(start[0]), len(blocks[0])
-    result = run_block(func, first, kw, *blocks)
+    try:
+        result = run_block(func, first, kw, *blocks)
+    except InputError:
+        raise  # a RowError names its row; a refusal of the call itself is no block's
+    except Exception as exc:  # numpy's, the function's own: say which rows met it
+        if hasattr(exc, "add_note"):  # Python >= 3.11
+            exc.add_note(f"posekit.dask: in the block of rows {first} to {first + rows - 1}")
+        raise
     for j, (trailing, dtype) in enumerate(specs):
         try:
             leaf = _pick(result, selectors, j)

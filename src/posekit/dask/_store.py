@@ -24,7 +24,7 @@ try:
 except ImportError:  # pragma: no cover - not POSIX: no lock, a late task may write its chunk
     fcntl = None  # type: ignore[assignment]
 
-from posekit.dask._partition import import_dask
+from posekit.dask._partition import import_dask, known_rows
 from posekit.errors import InputError
 
 __all__ = ["to_zarr"]
@@ -47,6 +47,7 @@ def _arrays(result: Any) -> dict[str | None, Any]:
                 f"expected a dask array, or a tuple or dict of them, got {type(a).__name__} "
                 f"for {what}"
             )
+        known_rows(a)  # Zarr needs every block's size
     return named
 
 
