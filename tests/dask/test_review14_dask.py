@@ -284,3 +284,21 @@ def test_to_zarr_of_unknown_block_sizes_says_what_to_do(tmp_path):
     with pytest.raises(pk.InputError, match="compute_chunk_sizes"):
         pk.dask.to_zarr(x[x[:, 0] > 0], tmp_path / "unknown.zarr")
     assert _listing(tmp_path) == ["ok.zarr"]
+
+
+def test_numeric_ik_with_a_generator_is_repeatable_and_independent_of_the_blocks():
+    """A Generator rng was state shared by the blocks: the restarts changed from one compute
+    to the next (sync: the state ran on; threads: in the order the blocks ran)."""
+    r = pk.puma560()
+    X = r.fk_matrix(np.random.default_rng(1).uniform(-2, 2, (12, 6)))
+    kw = {"numeric": True, "restarts": 3, "max_iter": 2, "q0": np.full(6, 2.5)}
+    lazy = pk.dask.ik(r, da.from_array(X, chunks=3), rng=np.random.default_rng(7), **kw)
+    first = lazy["q"].compute(scheduler="sync")
+    assert (lazy["restarts"].compute(scheduler="sync") == 3).all()  # the draws matter here
+    np.testing.assert_array_equal(lazy["q"].compute(scheduler="sync"), first)
+    np.testing.assert_array_equal(lazy["q"].compute(scheduler="threads"), first)
+    other = pk.dask.ik(r, da.from_array(X, chunks=5), rng=np.random.default_rng(7), **kw)
+    np.testing.assert_array_equal(other["q"].compute(scheduler="threads"), first)
+    seed = int(np.random.default_rng(7).integers(2**62))  # the seed drawn, documented
+    one = r.ik_numeric(X, rng=seed, restarts=3, max_iter=2, q0=np.full(6, 2.5))
+    np.testing.assert_allclose(first, one.q, rtol=0, atol=1e-12)

@@ -73,7 +73,9 @@ def ik(
     same path as that call: numba loaded in the workers or not; a fresh worker runs blocks
     under 128 rows on numpy, equal to round-off). ``q_ref``: one reference ``(dof,)``
     for all rows. ``opts``: ``chunk_rows`` (:func:`map`) and, for numeric IK, its settings
-    (``q0`` one start ``(dof,)``, ``mask``, ``tol``, ``max_iter``, ``restarts``, ``rng``).
+    (``q0`` one start ``(dof,)``, ``mask``, ``tol``, ``max_iter``, ``restarts``, ``rng``; a
+    ``Generator`` is drawn once, when the job is built, for an integer seed: the job's restarts
+    then depend neither on its blocks nor on the scheduler, and every compute gives the same).
     """
     X = rows_of(X, (4, 4), "target poses X")
     for name, value in (("q_ref", q_ref), ("q0", opts.get("q0"))):
@@ -85,11 +87,24 @@ def ik(
                 f"row (the restarts of one call over all rows), got first_index="
                 f"{opts['first_index']!r}; to shift the draws, pass another rng"
             )
+        if isinstance(opts.get("rng"), _RANDOM_STATE):
+            opts["rng"] = _seed_of(opts["rng"])
         n = known_rows(X) if hasattr(X, "dask") else np.shape(X)[0]
         rows = import_dask().arange(n, chunks=X.chunks[0]) if hasattr(X, "dask") else np.arange(n)
         kw = {"robot": robot, "q_ref": q_ref, "degrees": degrees, "total_rows": int(n)}
         return map(_ik_numeric, X, rows, **kw, **opts)
     return map(_ik, X, robot=robot, q_ref=q_ref, degrees=degrees, **opts)
+
+
+_RANDOM_STATE = (np.random.Generator, np.random.BitGenerator, np.random.SeedSequence)
+
+
+def _seed_of(rng: Any) -> int:
+    """An integer seed drawn once from a Generator (or what makes one), now: the blocks
+    would share its state (threads: draws in the order the blocks run; processes: each its
+    own copy of the same state), so the restarts would depend on the scheduler and change
+    from one compute to the next."""
+    return int(np.random.default_rng(rng).integers(2**62))
 
 
 def _one_for_all(robot: Any, name: str, value: Any) -> None:
