@@ -302,3 +302,14 @@ def test_numeric_ik_with_a_generator_is_repeatable_and_independent_of_the_blocks
     seed = int(np.random.default_rng(7).integers(2**62))  # the seed drawn, documented
     one = r.ik_numeric(X, rng=seed, restarts=3, max_iter=2, q0=np.full(6, 2.5))
     np.testing.assert_allclose(first, one.q, rtol=0, atol=1e-12)
+
+
+def test_a_row_by_row_function_is_told_what_its_empty_block_must_be():
+    p = np.arange(12.0).reshape(4, 3)
+    naive = pk.dask.map(lambda a: np.array([row[::-1] for row in a]), p, chunk_rows=2)
+    with pytest.raises(pk.InputError, match="must return the right empty array"):
+        naive.compute(scheduler="sync")
+    fixed = pk.dask.map(
+        lambda a: np.array([row[::-1] for row in a]).reshape(len(a), 3), p, chunk_rows=2
+    )
+    np.testing.assert_array_equal(fixed.compute(scheduler="sync"), p[:, ::-1])

@@ -257,7 +257,9 @@ def _run_located(
             raise InputError(
                 f"expected func to keep the leading axis (one row in, one row out) and the "
                 f"output of shape (n{''.join(f', {d}' for d in trailing)}) {dtype} it gave before: "
-                f"rows {first} to {first + rows - 1} gave {leaf.shape} {leaf.dtype}"
+                f"rows {first} to {first + rows - 1} gave {leaf.shape} {leaf.dtype} (shape "
+                f"and dtype come from func on no rows: one that builds its output row by row "
+                f"must return the right empty array for them)"
             )
     return result
 
