@@ -313,3 +313,66 @@ def test_a_row_by_row_function_is_told_what_its_empty_block_must_be():
         lambda a: np.array([row[::-1] for row in a]).reshape(len(a), 3), p, chunk_rows=2
     )
     np.testing.assert_array_equal(fixed.compute(scheduler="sync"), p[:, ::-1])
+
+
+def _epochs(n, m=6, seed=0):
+    rng = np.random.default_rng(seed)
+    llh = np.column_stack(
+        [rng.uniform(-60, 60, n), rng.uniform(-180, 180, n), rng.uniform(0, 500, n)]
+    )
+    receiver = pk.geodesy.ecef_from_geodetic(llh, degrees=True)
+    up = receiver / np.linalg.norm(receiver, axis=1, keepdims=True)
+    d = rng.normal(size=(n, m, 3)) + 2.0 * up[:, None]
+    d /= np.linalg.norm(d, axis=2, keepdims=True)
+    sats = receiver[:, None] + 2.2e7 * d
+    bias = rng.uniform(-1e3, 1e3, n)
+    rho = np.linalg.norm(sats - receiver[:, None], axis=2) + bias[:, None]
+    return sats, rho, receiver, bias
+
+
+def test_gnss_fixes_of_partitioned_epochs_equal_one_call():
+    """A PositionFix (a record) was no array, tuple or dict: map refused solve_position as
+    'not keeping the leading axis' (an output of shape ()). Records now come as dicts."""
+    sats, rho, receiver, bias = _epochs(60)
+    rho[17] = np.nan  # NaN in, NaN out, reason not_finite
+    want = pk.gnss.solve_position(sats, rho)
+    for chunks in (1, 7, 60):
+        fix = pk.dask.solve_position(da.from_array(sats, chunks=(chunks, 6, 3)), rho)
+        assert fix["position"].shape == (60, 3) and fix["reason"].dtype == object
+        got = dask_compute(fix)
+        np.testing.assert_allclose(got["position"], want.position, rtol=0, atol=1e-6)
+        np.testing.assert_array_equal(got["success"], want.success)
+        assert list(got["reason"]) == list(want.reason) and got["reason"][17] == "not_finite"
+        np.testing.assert_allclose(got["dop"]["gdop"], want.dop.gdop, rtol=1e-12)
+    ok = np.delete(np.arange(60), 17)
+    np.testing.assert_allclose(got["position"][ok], receiver[ok], rtol=0, atol=1e-4)
+    np.testing.assert_allclose(got["clock_bias"][ok], bias[ok], rtol=0, atol=1e-4)
+    generic = pk.dask.map(pk.gnss.solve_position, sats, rho, chunk_rows=13)
+    np.testing.assert_array_equal(dask_compute(generic)["dop"]["pdop"], got["dop"]["pdop"])
+
+
+def test_gnss_weights_and_start_are_partitioned_per_epoch(tmp_path):
+    zarr = pytest.importorskip("zarr")
+    sats, rho, receiver, _ = _epochs(20, seed=2)
+    w = np.ones((20, 6))
+    w[:, 5] = 0.0  # satellite 5 excluded
+    rho[:, 5] += 5e3  # a blunder it would carry
+    x0 = receiver + 100.0
+    fix = pk.dask.solve_position(sats, rho, weights=w, x0=x0, chunk_rows=6)
+    want = pk.gnss.solve_position(sats, rho, weights=w, x0=x0)
+    np.testing.assert_allclose(fix["position"].compute(), want.position, rtol=0, atol=1e-6)
+    np.testing.assert_allclose(fix["position"].compute(), receiver, rtol=0, atol=1e-4)
+    pk.dask.to_zarr(fix, tmp_path / "fix.zarr")
+    group = zarr.open_group(str(tmp_path / "fix.zarr"), mode="r")
+    np.testing.assert_array_equal(group["dop/hdop"][:], want.dop.hdop)
+    assert list(group["reason"][:]) == list(want.reason)
+    with pytest.raises(
+        pk.InputError, match=r"pseudoranges of shape \(n, \.\.\., 6\), got \(20, 5\)"
+    ):
+        pk.dask.solve_position(sats, rho[:, :5])
+
+
+def dask_compute(x):
+    import dask
+
+    return dask.compute(x, scheduler="threads")[0]

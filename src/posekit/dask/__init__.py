@@ -22,7 +22,8 @@ Which engine runs it is Dask's choice (threads, ``dask.distributed.Client(...)``
 The parts: :mod:`~posekit.dask._partition` (:func:`map`, cutting by rows, the lazy graph),
 :mod:`~posekit.dask._refusals` (the block task, :class:`RowError`, the callers' row shapes),
 :mod:`~posekit.dask._heap` (:func:`heap_kept`), :mod:`~posekit.dask._conversions` (geodesy and
-rotations), :mod:`~posekit.dask._robots` (:func:`fk`, :func:`ik`) and
+rotations), :mod:`~posekit.dask._robots` (:func:`fk`, :func:`ik`), :mod:`~posekit.dask._gnss`
+(:func:`solve_position`) and
 :mod:`~posekit.dask._store` (:func:`to_zarr`: a store whole or not at all).
 """
 
@@ -42,6 +43,7 @@ from posekit.dask._conversions import (
     quat_from_matrix,
     rotvec_from_matrix,
 )
+from posekit.dask._gnss import solve_position
 from posekit.dask._heap import TASK_MMAP_THRESHOLD as TASK_MMAP_THRESHOLD
 from posekit.dask._heap import TASK_TRIM_THRESHOLD as TASK_TRIM_THRESHOLD
 from posekit.dask._heap import _Heap as _Heap  # the process's heap state (tests read it)
@@ -71,5 +73,6 @@ __all__ = [
     "ned_from_ecef",
     "quat_from_matrix",
     "rotvec_from_matrix",
+    "solve_position",
     "to_zarr",
 ]

@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from posekit.dask._refusals import run_block
+from posekit.dask._results import Path, flatten, pick
 from posekit.errors import InputError
 
 __all__ = ["DEFAULT_CHUNK_ROWS", "import_dask", "known_rows", "map"]
@@ -128,7 +129,7 @@ def map(
     n, chunks = _leading(inputs, chunk_rows)
     parts = _as_partitioned(da, inputs, chunks)
     sampled, sample = _sample(func, kwargs, parts)
-    leaves, rebuild = _flatten(sample)
+    where, leaves, rebuild = flatten(sample)
     for leaf in leaves:
         if leaf.ndim < 1 or leaf.shape[0] != sampled:
             raise InputError(
@@ -137,9 +138,9 @@ def map(
                 f"{[tuple(p.shape[1:]) for p in parts]}"
             )
     if n == 0:
-        empty = [_leaf(leaf, None, 0, leaf.dtype.kind in "USO") for leaf in leaves]
+        empty = [_leaf(leaf, (), leaf.dtype.kind in "USO") for leaf in leaves]
         return rebuild([da.from_array(leaf, chunks=-1) for leaf in empty])
-    return rebuild(_blocks(da, func, kwargs, parts, chunks, leaves, _selectors(sample)))
+    return rebuild(_blocks(da, func, kwargs, parts, chunks, leaves, where))
 
 
 def _sample(func: Callable[..., Any], kw: dict, parts: Sequence[Any]) -> tuple[int, Any]:
@@ -159,28 +160,6 @@ def _sample(func: Callable[..., Any], kw: dict, parts: Sequence[Any]) -> tuple[i
         return len(first[0]), run_block(func, 0, kw, *first)
 
 
-def _flatten(result: Any) -> tuple[list[np.ndarray], Callable[[list[Any]], Any]]:
-    """The arrays of a result (an array, tuple or dict) and how to put lazy ones back."""
-    if isinstance(result, dict):
-        keys = list(result)
-        return [np.asarray(result[k]) for k in keys], lambda xs: dict(zip(keys, xs, strict=True))
-    if isinstance(result, tuple):
-        return [np.asarray(r) for r in result], tuple
-    return [np.asarray(result)], lambda xs: xs[0]
-
-
-def _selectors(result: Any) -> list[Any] | None:
-    """How to pick each output of a result: its dict keys or tuple indices (None: whole)."""
-    if isinstance(result, dict):
-        return list(result)
-    return list(range(len(result))) if isinstance(result, tuple) else None
-
-
-def _pick(result: Any, selectors: list[Any] | None, j: int) -> np.ndarray:
-    """Output ``j`` of a block's result: by its key (a dict), index (a tuple), or the whole."""
-    return np.asarray(result if selectors is None else result[selectors[j]])
-
-
 def _blocks(
     da: Any,
     func: Callable[..., Any],
@@ -188,7 +167,7 @@ def _blocks(
     parts: Sequence[Any],
     chunks: tuple[int, ...],
     leaves: Sequence[np.ndarray],
-    selectors: list[Any] | None,
+    where: Sequence[Path],
 ) -> list[Any]:
     """One task per row block (one ``blockwise`` layer, whatever the number of blocks), and
     per output one layer taking its part of each block's result (fused into the task where it
@@ -201,18 +180,18 @@ def _blocks(
     for k, p in enumerate(parts):  # the row axis "i" shared, each part's trailing axes whole
         args += [p, ("i", *(f"t{k}.{m}" for m in range(1, p.ndim)))]
     args += [da.from_array(starts, chunks=1), ("i",)]  # the block's first row of the whole
-    specs = [(leaf.shape[1:], leaf.dtype) for leaf in leaves]
-    task = functools.partial(_run_located, func, specs, selectors)
+    specs = [(path, leaf.shape[1:], leaf.dtype) for path, leaf in zip(where, leaves, strict=True)]
+    task = functools.partial(_run_located, func, specs)
     results = da.blockwise(  # kw as blockwise's: a dask array in it is a dependency, computed once
         task, ("i",), *args, name=f"posekit-rows-{name}", dtype=object,
         meta=np.empty((0,), dtype=object), align_arrays=False, concatenate=False, kw=kw,
     )  # fmt: skip
     out = []
-    for j, leaf in enumerate(leaves):
+    for j, (path, leaf) in enumerate(zip(where, leaves, strict=True)):
         text = leaf.dtype.kind in "USO"  # its width varies by block, one row cannot tell it
         dtype = np.dtype(object) if text else leaf.dtype
         trailing = {f"o.{m}": int(d) for m, d in enumerate(leaf.shape[1:], start=1)}
-        piece = functools.partial(_leaf, selectors=selectors, j=j, text=text)
+        piece = functools.partial(_leaf, path=path, text=text)
         meta = np.empty((0,) * leaf.ndim, dtype=dtype)
         index = ("i", *trailing)
         kw_out = {"new_axes": trailing, "dtype": dtype, "meta": meta, "name": f"out{j}-{name}"}
@@ -222,8 +201,7 @@ def _blocks(
 
 def _run_located(
     func: Callable[..., Any],
-    specs: Sequence[tuple[tuple[int, ...], np.dtype]],
-    selectors: list[Any] | None,
+    specs: Sequence[tuple[Path, tuple[int, ...], np.dtype]],
     *args: Any,
     kw: dict,
 ) -> Any:
@@ -245,13 +223,14 @@ def _run_located(
         if hasattr(exc, "add_note"):  # Python >= 3.11
             exc.add_note(f"posekit.dask: in the block of rows {first} to {first + rows - 1}")
         raise
-    for j, (trailing, dtype) in enumerate(specs):
+    for path, trailing, dtype in specs:
         try:
-            leaf = _pick(result, selectors, j)
-        except (KeyError, IndexError, TypeError):
+            leaf = pick(result, path)
+        except (KeyError, IndexError, AttributeError, TypeError):
+            name = ".".join(str(step) for _, step in path)
             raise InputError(
                 f"expected func to return the outputs it gave before: rows {first} to "
-                f"{first + rows - 1} gave no output {selectors[j]!r}"  # type: ignore[index]
+                f"{first + rows - 1} gave no output {name!r}"
             ) from None
         if leaf.shape != (rows, *trailing) or not _same_kind(leaf, dtype):
             raise InputError(
@@ -269,7 +248,7 @@ def _same_kind(leaf: np.ndarray, dtype: np.dtype) -> bool:
     return leaf.dtype == dtype or (leaf.dtype.kind in "USO" and dtype.kind in "USO")
 
 
-def _leaf(result: Any, selectors: list[Any] | None, j: int, text: bool) -> np.ndarray:
-    """Output ``j`` of a block task's result (text as ``object`` arrays)."""
-    a = _pick(result, selectors, j)
+def _leaf(result: Any, path: Path, text: bool) -> np.ndarray:
+    """The output at ``path`` of a block task's result (text as ``object`` arrays)."""
+    a = pick(result, path)
     return a.astype(object) if text else a

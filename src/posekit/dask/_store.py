@@ -34,8 +34,11 @@ _META = ("zarr.json", ".zarray", ".zgroup")  # v3, v2 array, v2 group
 
 def _arrays(result: Any) -> dict[str | None, Any]:
     """The lazy arrays of ``result`` by name in the store (None: the store is the array)."""
-    if isinstance(result, dict):
-        named: dict[str | None, Any] = {str(k): v for k, v in result.items()}
+    if isinstance(result, dict):  # nested dicts (the DOP of a fix): nested groups
+        named: dict[str | None, Any] = {}
+        for k, v in result.items():
+            inner = _arrays(v) if isinstance(v, dict) else {None: v}
+            named.update({str(k) if i is None else f"{k}/{i}": a for i, a in inner.items()})
     elif isinstance(result, tuple | list):
         named = {str(i): v for i, v in enumerate(result)}
     else:
@@ -109,7 +112,11 @@ def to_zarr(result: Any, path: str | os.PathLike[str], *, overwrite: bool = Fals
             if root is None:
                 zarr.create_array(str(tmp), **kw)
             else:
-                root.create_array(name, **kw)
+                *groups, leaf = str(name).split("/")
+                group = root
+                for part in groups:
+                    group = group.require_group(part)
+                group.create_array(leaf, **kw)
         targets = [_Target(str(tmp), name, str(lock)) for name in named]
         dask.compute(da.store(list(named.values()), targets, lock=False, compute=False))
         _rename_onto(tmp, dest)

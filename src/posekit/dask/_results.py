@@ -1,0 +1,67 @@
+"""The structure of a block's result, for :func:`~posekit.dask._partition.map`: one array, a
+tuple or dict of arrays, or a record (a dataclass such as ``posekit.gnss.PositionFix``, its
+nested records as nested dicts). Each array of it is reached by a path of steps, the same in
+every block (by key, index or field name, never by position in a listing).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable, Sequence
+from typing import Any
+
+import numpy as np
+
+__all__ = ["Path", "flatten", "paths", "pick"]
+
+#: the steps to an array of a result: ``(True, name)`` a field, ``(False, key)`` an item
+Path = tuple[tuple[bool, Any], ...]
+
+
+def paths(result: Any) -> list[Path]:
+    """The path of every array of ``result`` (``[()]``: the result is one array)."""
+    if isinstance(result, dict):
+        return [((False, k),) for k in result]
+    if isinstance(result, tuple):
+        return [((False, i),) for i in range(len(result))]
+    if dataclasses.is_dataclass(result) and not isinstance(result, type):
+        return [((True, f.name), *p) for f in dataclasses.fields(result) for p in
+                _record_paths(getattr(result, f.name))]  # fmt: skip
+    return [()]
+
+
+def _record_paths(value: Any) -> list[Path]:
+    """Inside a record: a nested record's fields, else the value itself (one array)."""
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        return paths(value)
+    return [()]
+
+
+def pick(result: Any, path: Path) -> np.ndarray:
+    """The array of ``result`` at ``path`` (KeyError, IndexError, AttributeError or
+    TypeError where the result has none there)."""
+    for is_field, step in path:
+        result = getattr(result, step) if is_field else result[step]
+    return np.asarray(result)
+
+
+def flatten(result: Any) -> tuple[list[Path], list[np.ndarray], Callable[[list[Any]], Any]]:
+    """The paths and arrays of ``result``, and how to put lazy arrays back in its shape: an
+    array, a tuple, a dict, or for a record a dict of its fields (nested records nested)."""
+    where = paths(result)
+    leaves = [pick(result, p) for p in where]
+    if where == [()]:
+        return where, leaves, lambda xs: xs[0]
+    if isinstance(result, tuple):
+        return where, leaves, tuple
+    return where, leaves, lambda xs: _nest(where, xs)
+
+
+def _nest(where: Sequence[Path], xs: Sequence[Any]) -> dict[Any, Any]:
+    out: dict[Any, Any] = {}
+    for path, x in zip(where, xs, strict=True):
+        node = out
+        for _, step in path[:-1]:
+            node = node.setdefault(step, {})
+        node[path[-1][1]] = x
+    return out
