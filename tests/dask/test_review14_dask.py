@@ -376,3 +376,33 @@ def dask_compute(x):
     import dask
 
     return dask.compute(x, scheduler="threads")[0]
+
+
+def test_the_first_tasks_of_a_threaded_worker_all_find_glibc(monkeypatch):
+    """_glibc set 'looked' before its answer: a second thread in that window got None and
+    ran its task outside heap_kept (fresh pages for every temporary)."""
+    import ctypes
+    import threading
+    import time
+
+    from posekit.dask import _heap
+
+    class FakeLibc:
+        mallopt = malloc_trim = staticmethod(lambda *a: 1)
+
+    def slow_cdll(name):
+        time.sleep(0.2)
+        return FakeLibc()
+
+    monkeypatch.setattr(_heap._Heap, "looked", False)
+    monkeypatch.setattr(_heap._Heap, "libc", None)
+    monkeypatch.setattr(ctypes, "CDLL", slow_cdll)
+    monkeypatch.setattr(_heap.sys, "platform", "linux")
+    found = []
+    threads = [threading.Thread(target=lambda: found.append(_heap._glibc())) for _ in range(4)]
+    for t in threads:
+        t.start()
+        time.sleep(0.02)
+    for t in threads:
+        t.join()
+    assert len(found) == 4 and all(isinstance(x, FakeLibc) for x in found)

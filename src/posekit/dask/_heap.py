@@ -42,12 +42,13 @@ _MALLOC_ENV = ("MALLOC_TRIM_THRESHOLD_", "MALLOC_MMAP_THRESHOLD_", "MALLOC_TOP_P
 def _glibc() -> Any:
     """The C library when it is glibc (``mallopt``, ``malloc_trim``), else None."""
     if not _Heap.looked:
-        _Heap.looked = True
-        if sys.platform.startswith("linux"):
-            with contextlib.suppress(OSError, AttributeError):
-                libc = ctypes.CDLL(None)
-                if hasattr(libc, "mallopt") and hasattr(libc, "malloc_trim"):
-                    _Heap.libc = libc
+        with _HEAP_LOCK:  # one look, and no thread sees "looked" before its answer
+            if not _Heap.looked and sys.platform.startswith("linux"):
+                with contextlib.suppress(OSError, AttributeError):
+                    libc = ctypes.CDLL(None)
+                    if hasattr(libc, "mallopt") and hasattr(libc, "malloc_trim"):
+                        _Heap.libc = libc
+            _Heap.looked = True
     return _Heap.libc
 
 
