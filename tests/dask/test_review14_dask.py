@@ -406,3 +406,13 @@ def test_the_first_tasks_of_a_threaded_worker_all_find_glibc(monkeypatch):
     for t in threads:
         t.join()
     assert len(found) == 4 and all(isinstance(x, FakeLibc) for x in found)
+
+
+def test_gnss_one_start_or_weighting_for_all_epochs():
+    sats, rho, receiver, _ = _epochs(9, seed=5)
+    w = np.array([1.0, 1.0, 1.0, 1.0, 1.0, 0.0])
+    x0 = receiver[0] + 10.0
+    fix = pk.dask.solve_position(sats, rho, weights=w, x0=x0, chunk_rows=4)
+    want = pk.gnss.solve_position(sats, rho, weights=w, x0=x0)
+    np.testing.assert_allclose(fix["position"].compute(), want.position, rtol=0, atol=1e-6)
+    np.testing.assert_array_equal(fix["iterations"].compute(), want.iterations)

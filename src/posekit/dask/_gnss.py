@@ -32,7 +32,8 @@ def solve_position(
     arrays: the fields of ``posekit.gnss.PositionFix`` (``position (n, 3)``, ``clock_bias``,
     ``residuals (n, m)``, ``iterations``, ``success``, ``reason`` as ``object`` str) and
     ``dop``, a dict of ``gdop``, ``pdop``, ``hdop``, ``vdop``, ``tdop``. ``weights (n, m)`` and
-    ``x0 (n, 3)`` are per epoch, partitioned as the epochs; ``opts``: ``chunk_rows`` and
+    ``x0 (n, 3)`` are per epoch, partitioned as the epochs (``(m,)`` and ``(3,)``: one for
+    all epochs); ``opts``: ``chunk_rows`` and
     ``solve_position``'s settings (``max_iter``, ``tol``, ``max_gdop``, ``max_residual``,
     ``ellipsoid``)."""
     S = rows_of(sat_ecef, (3,), "satellite positions sat_ecef")
@@ -42,8 +43,11 @@ def solve_position(
             f"expected satellite positions sat_ecef of shape (n, m, 3), got {np.shape(S)}"
         )
     rho = rows_of(pseudorange, (m,), "pseudoranges")
-    given = tuple(k for k, v in (("weights", weights), ("x0", x0)) if v is not None)
-    rest = [rows_of(v, (m,) if k == "weights" else (3,), k) for k, v in
-            (("weights", weights), ("x0", x0)) if v is not None]  # fmt: skip
+    options = {"weights": weights, "x0": x0}
+    for k, v in list(options.items()):  # one (m,) or (3,) for all epochs: a constant
+        if v is not None and np.ndim(v) == 1:
+            opts[k] = options.pop(k)
+    given = tuple(k for k, v in options.items() if v is not None)
+    rest = [rows_of(options[k], (m,) if k == "weights" else (3,), k) for k in given]
     fixes: dict[str, Any] = map(_solve, S, rho, *rest, given=given, **opts)
     return fixes
