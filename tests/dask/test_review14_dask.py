@@ -416,3 +416,14 @@ def test_gnss_one_start_or_weighting_for_all_epochs():
     want = pk.gnss.solve_position(sats, rho, weights=w, x0=x0)
     np.testing.assert_allclose(fix["position"].compute(), want.position, rtol=0, atol=1e-6)
     np.testing.assert_array_equal(fix["iterations"].compute(), want.iterations)
+
+
+def test_a_function_of_lists_or_group_objects_is_sampled_on_the_first_row():
+    """numpy turns a list (or an SO3) of no rows into an empty float64 array, which said
+    nothing of the blocks' outputs: the job declared (n,) float64 and failed at compute."""
+    q = np.tile([1.0, 0.0, 0.0, 0.0], (5, 1))
+    objects = pk.dask.map(lambda a: pk.SO3.from_quat(a), q, chunk_rows=2)
+    assert objects.dtype == object and len(objects.compute()) == 5
+    rows = pk.dask.map(lambda a: [row[::-1] for row in a], q, chunk_rows=2)
+    assert rows.shape == (5, 4)
+    np.testing.assert_array_equal(rows.compute(), q[:, ::-1])

@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from posekit.dask._refusals import run_block
-from posekit.dask._results import Path, flatten, pick
+from posekit.dask._results import Path, all_arrays, flatten, pick
 from posekit.errors import InputError
 
 __all__ = ["DEFAULT_CHUNK_ROWS", "import_dask", "known_rows", "map"]
@@ -130,11 +130,12 @@ def map(
     parts = _as_partitioned(da, inputs, chunks)
     sampled, sample = _sample(func, kwargs, parts)
     where, leaves, rebuild = flatten(sample)
-    for leaf in leaves:
+    for path, leaf in zip(where, leaves, strict=True):
         if leaf.ndim < 1 or leaf.shape[0] != sampled:
+            name = f" {'.'.join(str(step) for _, step in path)!r}" if path else ""
             raise InputError(
                 f"expected func to keep the leading axis (one row in, one row out), got an "
-                f"output of shape {leaf.shape} for input rows of shapes "
+                f"output{name} of shape {leaf.shape} for {sampled} input rows of shapes "
                 f"{[tuple(p.shape[1:]) for p in parts]}"
             )
     if n == 0:
@@ -146,18 +147,22 @@ def map(
 def _sample(func: Callable[..., Any], kw: dict, parts: Sequence[Any]) -> tuple[int, Any]:
     """The number of rows sampled and ``func`` of them: an empty block (nothing computes, as
     dask's own meta), else, where ``func`` fails on it otherwise than refusing the call (an
-    InputError: a bad constant, raised as it came), the first row (one block computes)."""
+    InputError: a bad constant, raised as it came) or gives other than ndarrays, the first
+    row (one block computes)."""
     empty = [np.empty((0, *p.shape[1:]), dtype=p.dtype) for p in parts]
     try:
         with warnings.catch_warnings():  # a warning of no rows (a mean of none): take one row
             warnings.simplefilter("error")
-            return 0, run_block(func, 0, kw, *empty)
+            result = run_block(func, 0, kw, *empty)
+        if all_arrays(result):  # a list, an SO3 of no rows: an empty float64 array, not meta
+            return 0, result
     except InputError:
         raise
     except Exception:  # a function that cannot take no rows: take one
-        dask: Any = importlib.import_module("dask")
-        first = list(dask.compute(*(p[:1] for p in parts)))
-        return len(first[0]), run_block(func, 0, kw, *first)
+        pass
+    dask: Any = importlib.import_module("dask")
+    first = list(dask.compute(*(p[:1] for p in parts)))
+    return len(first[0]), run_block(func, 0, kw, *first)
 
 
 def _blocks(

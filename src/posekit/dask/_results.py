@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["Path", "flatten", "paths", "pick"]
+__all__ = ["Path", "all_arrays", "flatten", "paths", "pick", "pick_raw"]
 
 #: the steps to an array of a result: ``(True, name)`` a field, ``(False, key)`` an item
 Path = tuple[tuple[bool, Any], ...]
@@ -40,9 +40,20 @@ def _record_paths(value: Any) -> list[Path]:
 def pick(result: Any, path: Path) -> np.ndarray:
     """The array of ``result`` at ``path`` (KeyError, IndexError, AttributeError or
     TypeError where the result has none there)."""
+    return np.asarray(pick_raw(result, path))
+
+
+def pick_raw(result: Any, path: Path) -> Any:
+    """The value of ``result`` at ``path``, as the function gave it."""
     for is_field, step in path:
         result = getattr(result, step) if is_field else result[step]
-    return np.asarray(result)
+    return result
+
+
+def all_arrays(result: Any) -> bool:
+    """Whether every output of ``result`` is an ndarray (not a list or an object that numpy
+    turns into one: of no rows, those say nothing of the shape and dtype of some)."""
+    return all(isinstance(pick_raw(result, p), np.ndarray) for p in paths(result))
 
 
 def flatten(result: Any) -> tuple[list[Path], list[np.ndarray], Callable[[list[Any]], Any]]:
