@@ -121,7 +121,7 @@ def to_zarr(result: Any, path: str | os.PathLike[str], *, overwrite: bool = Fals
         dask.compute(da.store(list(named.values()), targets, lock=False, compute=False))
         _rename_onto(tmp, dest)
     except BaseException:
-        with _locked(str(lock), fcntl_op="LOCK_EX", create=False):  # no task is writing now
+        with _locked(str(lock), fcntl_op="LOCK_EX"):  # no task is writing now
             _remove(tmp)
         raise
     finally:
@@ -150,16 +150,17 @@ class _Target:
     def __setitem__(self, region: Any, block: Any) -> None:
         zarr: Any = importlib.import_module("zarr")
         kw = {} if self.name is None else {"path": self.name}
-        with _locked(self.lock, fcntl_op="LOCK_SH", create=False) as held:
+        with _locked(self.lock, fcntl_op="LOCK_SH") as held:
             if held:
                 zarr.open_array(self.path, mode="r+", **kw)[region] = block
 
 
 @contextlib.contextmanager
-def _locked(path: str, *, fcntl_op: str, create: bool) -> Iterator[bool]:
-    """Within: ``flock`` of the file ``path`` held (True), or False where it is gone."""
+def _locked(path: str, *, fcntl_op: str) -> Iterator[bool]:
+    """Within: ``flock`` of the file ``path`` held (True), or False where it is gone (it is
+    opened, never created: a late task must not make it again)."""
     try:
-        fd = os.open(path, os.O_RDONLY | (os.O_CREAT if create else 0))
+        fd = os.open(path, os.O_RDONLY)
     except FileNotFoundError:
         yield False
         return
