@@ -427,3 +427,15 @@ def test_a_function_of_lists_or_group_objects_is_sampled_on_the_first_row():
     rows = pk.dask.map(lambda a: [row[::-1] for row in a], q, chunk_rows=2)
     assert rows.shape == (5, 4)
     np.testing.assert_array_equal(rows.compute(), q[:, ::-1])
+
+
+def test_ik_of_numpy_poses_is_cut_into_blocks_a_worker_can_hold():
+    """The default 2**20 rows per block made IK tasks of ~0.8 GB (its temporaries are ~600 B
+    a pose), past the worker memory docs/scale.md calls ample; IK now cuts 2**16 poses."""
+    r = pk.puma560()
+    X = np.broadcast_to(r.fk_matrix(np.full(6, 0.2)), (3 << 15, 4, 4))
+    sol = pk.dask.ik(r, X)
+    assert sol["q"].chunks[0] == (1 << 16, 1 << 15) == (pk.dask.IK_CHUNK_ROWS, 1 << 15)
+    assert pk.dask.ik(r, X, chunk_rows=1 << 17)["q"].numblocks[0] == 1
+    dask_X = da.from_array(X, chunks=(1 << 17, 4, 4))
+    assert pk.dask.ik(r, dask_X)["q"].chunks[0] == dask_X.chunks[0]  # dask input keeps its own

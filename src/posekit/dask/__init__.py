@@ -51,11 +51,12 @@ from posekit.dask._heap import heap_kept
 from posekit.dask._partition import DEFAULT_CHUNK_ROWS, map
 from posekit.dask._refusals import RowError
 from posekit.dask._refusals import run_block as run_block
-from posekit.dask._robots import fk, ik
+from posekit.dask._robots import IK_CHUNK_ROWS, fk, ik
 from posekit.dask._store import to_zarr
 
 __all__ = [
     "DEFAULT_CHUNK_ROWS",
+    "IK_CHUNK_ROWS",
     "RowError",
     "ecef_from_enu",
     "ecef_from_geodetic",

@@ -14,7 +14,12 @@ from posekit.dask._partition import import_dask, known_rows, map
 from posekit.dask._refusals import rows_of
 from posekit.errors import InputError
 
-__all__ = ["fk", "ik"]
+__all__ = ["IK_CHUNK_ROWS", "fk", "ik"]
+
+#: poses per block of :func:`ik` for numpy input: the closed form's temporaries are ~600 B a
+#: pose (its 8 branches), so DEFAULT_CHUNK_ROWS (2**20) made ~0.8 GB tasks, past the 1 GB
+#: worker limit docs/scale.md calls ample once two run at a time; 2**16: ~40 MB
+IK_CHUNK_ROWS = 1 << 16
 
 
 def _fk(q: np.ndarray, robot: Any, degrees: bool) -> np.ndarray:
@@ -72,12 +77,14 @@ def ik(
     ``ik_numeric`` call over all rows, restarts included (bit for bit where the blocks take the
     same path as that call: numba loaded in the workers or not; a fresh worker runs blocks
     under 128 rows on numpy, equal to round-off). ``q_ref``: one reference ``(dof,)``
-    for all rows. ``opts``: ``chunk_rows`` (:func:`map`) and, for numeric IK, its settings
-    (``q0`` one start ``(dof,)``, ``mask``, ``tol``, ``max_iter``, ``restarts``, ``rng``; a
-    ``Generator`` is drawn once, when the job is built, for an integer seed: the job's restarts
+    for all rows. ``opts``: ``chunk_rows`` (:func:`map`; for numpy poses
+    :data:`IK_CHUNK_ROWS` by default) and, for numeric IK, its settings (``q0`` one start
+    ``(dof,)``, ``mask``, ``tol``, ``max_iter``, ``restarts``, ``rng``; a ``Generator`` is drawn once, when the job is built, for an integer seed: the job's restarts
     then depend neither on its blocks nor on the scheduler, and every compute gives the same).
     """
     X = rows_of(X, (4, 4), "target poses X")
+    if not hasattr(X, "dask"):  # numpy poses: blocks of IK_CHUNK_ROWS (dask's keep theirs)
+        opts.setdefault("chunk_rows", IK_CHUNK_ROWS)
     for name, value in (("q_ref", q_ref), ("q0", opts.get("q0"))):
         _one_for_all(robot, name, value)
     if numeric or (numeric is None and not hasattr(robot, "ik")):
