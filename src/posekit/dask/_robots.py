@@ -79,8 +79,9 @@ def ik(
     under 128 rows on numpy, equal to round-off). ``q_ref``: one reference ``(dof,)``
     for all rows. ``opts``: ``chunk_rows`` (:func:`map`; for numpy poses
     :data:`IK_CHUNK_ROWS` by default) and, for numeric IK, its settings (``q0`` one start
-    ``(dof,)``, ``mask``, ``tol``, ``max_iter``, ``restarts``, ``rng``; a ``Generator`` is drawn once, when the job is built, for an integer seed: the job's restarts
-    then depend neither on its blocks nor on the scheduler, and every compute gives the same).
+    ``(dof,)``, ``mask``, ``tol``, ``max_iter``, ``restarts``, ``rng``; a ``Generator`` is
+    drawn once, when the job is built, for an integer seed: the job's restarts then depend
+    neither on its blocks nor on the scheduler, and every compute gives the same).
     """
     X = rows_of(X, (4, 4), "target poses X")
     if not hasattr(X, "dask"):  # numpy poses: blocks of IK_CHUNK_ROWS (dask's keep theirs)
