@@ -439,3 +439,20 @@ def test_ik_of_numpy_poses_is_cut_into_blocks_a_worker_can_hold():
     assert pk.dask.ik(r, X, chunk_rows=1 << 17)["q"].numblocks[0] == 1
     dask_X = da.from_array(X, chunks=(1 << 17, 4, 4))
     assert pk.dask.ik(r, dask_X)["q"].chunks[0] == dask_X.chunks[0]  # dask input keeps its own
+
+
+def test_a_refusal_of_a_block_that_no_row_alone_meets_is_not_blamed_on_a_row():
+    """Bisection took the block's refusal for one row's: a function refusing blocks of more
+    than 3 rows gave 'row 3: ...', a row that is fine on its own."""
+
+    def at_most_three(p):
+        if len(p) > 3:
+            raise pk.InputError(f"expected at most 3 rows, got {len(p)}")
+        return p
+
+    lazy = pk.dask.map(at_most_three, np.zeros((10, 3)), chunk_rows=5)
+    with pytest.raises(pk.InputError, match="at most 3 rows") as info:
+        lazy.compute(scheduler="sync")
+    assert not isinstance(info.value, pk.dask.RowError)
+    if hasattr(info.value, "__notes__"):
+        assert info.value.__notes__[-1].startswith("posekit.dask: the block of rows ")

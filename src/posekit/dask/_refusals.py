@@ -73,14 +73,15 @@ def run_block(func: Callable[..., Any], start: int, kw: dict, *blocks: np.ndarra
         if _refuses_no_rows(func, blocks, kw):
             raise  # the call itself is refused (a constant, a sequence), not one of its rows
         lo = _first_bad_row(func, blocks, kw)
-        cause: BaseException = exc
         for one in ([b[lo] for b in blocks], [b[lo : lo + 1] for b in blocks]):
             try:  # the refusal of that row alone, batch shape () first (no batch index)
                 func(*one, **kw)
             except InputError as single:
-                cause = single
-                break
-        raise RowError(start + lo, cause) from None
+                raise RowError(start + lo, single) from None
+        if hasattr(exc, "add_note"):  # no row alone is refused: the block's, not a row's
+            rows = f"{start} to {start + len(blocks[0]) - 1}"
+            exc.add_note(f"posekit.dask: the block of rows {rows} (no row of it alone)")
+        raise
 
 
 def rows_of(x: Any, trailing: tuple[int, ...], what: str) -> Any:
