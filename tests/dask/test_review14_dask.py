@@ -456,3 +456,12 @@ def test_a_refusal_of_a_block_that_no_row_alone_meets_is_not_blamed_on_a_row():
     assert not isinstance(info.value, pk.dask.RowError)
     if hasattr(info.value, "__notes__"):
         assert info.value.__notes__[-1].startswith("posekit.dask: the block of rows ")
+
+
+def test_a_ragged_list_is_refused_as_posekit_refuses_it():
+    with pytest.raises(
+        pk.InputError, match=r"expected points as an array of shape \(n, \.\.\., 3\)"
+    ):
+        pk.dask.enu_from_ecef([[1.0, 2.0, 3.0], [1.0, 2.0]], ORIGIN)
+    with pytest.raises(pk.InputError, match="expected arrays of rows"):
+        pk.dask.map(np.negative, [[1.0, 2.0], [3.0]])

@@ -119,7 +119,10 @@ def map(
     da = import_dask()
     if not arrays:
         raise InputError("expected at least one array to partition by rows, got none")
-    inputs = [a if hasattr(a, "dask") else np.asarray(a) for a in arrays]
+    try:
+        inputs = [a if hasattr(a, "dask") else np.asarray(a) for a in arrays]
+    except ValueError as exc:  # a ragged list
+        raise InputError(f"expected arrays of rows (n, ...): {exc}") from None
     for i, a in enumerate(inputs):
         if a.ndim < 1:
             raise InputError(

@@ -87,9 +87,12 @@ def run_block(func: Callable[..., Any], start: int, kw: dict, *blocks: np.ndarra
 def rows_of(x: Any, trailing: tuple[int, ...], what: str) -> Any:
     """``x`` unchanged when its shape is ``(n, ..., *trailing)``; else an InputError naming the
     caller's shape (a block's refusal would name the shape of one row or of a sample block)."""
-    shape = tuple(x.shape) if hasattr(x, "shape") else np.shape(x)
     k = len(trailing)
+    want = ", ".join(["n", "...", *(str(d) for d in trailing)])
+    try:
+        shape = tuple(x.shape) if hasattr(x, "shape") else np.shape(x)
+    except ValueError as exc:  # a ragged list: numpy's words, with what was expected
+        raise InputError(f"expected {what} as an array of shape ({want}): {exc}") from None
     if len(shape) < k + 1 or tuple(shape[len(shape) - k :]) != trailing:
-        want = ", ".join(["n", "...", *(str(d) for d in trailing)])
         raise InputError(f"expected {what} of shape ({want}), got {shape}")
     return x
