@@ -1,17 +1,21 @@
 """Partitioning by rows: :func:`map` cuts the inputs into row blocks and builds one lazy task
-per block (:func:`~posekit.dask._refusals.run_block`), its outputs' shapes and dtypes taken from
-a call on the first row. Public through :mod:`posekit.dask`.
+per block (:func:`~posekit.dask._refusals.run_block`) in one ``blockwise`` layer, its outputs'
+shapes and dtypes taken from a call on an empty block (else on the first row). Public through :mod:`posekit.dask`.
 """
 
 from __future__ import annotations
 
+import functools
 import importlib
+import uuid
+import warnings
 from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
 
 from posekit.dask._refusals import run_block
+from posekit.dask._results import Path, all_arrays, flatten, pick
 from posekit.errors import InputError
 
 __all__ = ["DEFAULT_CHUNK_ROWS", "import_dask", "known_rows", "map"]
@@ -96,9 +100,10 @@ def map(
     Returns
     -------
     dask array (n, ...), or a tuple / dict of them, mirroring ``func``'s result; shape and dtype
-    from ``func`` on the first row (computed now: one block of the inputs' graph). Text
-    outputs (``reason`` of an IK result) come as ``object`` arrays of str, since their width
-    may differ from block to block.
+    from ``func`` on an empty block (nothing of the inputs' graph runs until you compute;
+    where ``func`` cannot take an empty block, on the first row: one block of the inputs'
+    graph runs now). Text outputs (``reason`` of an IK result) come as ``object`` arrays of
+    str, since their width may differ from block to block.
 
     Raises
     ------
@@ -106,13 +111,18 @@ def map(
         Inputs of different lengths or without a leading axis, a ``func`` that is not elementwise,
         a bad ``chunk_rows``; a refusal of the call itself (``func`` refuses even an empty
         block: a bad constant such as an origin or an Euler sequence), raised as it came.
+        When computed: a block whose outputs do not have its rows, or the shape and dtype
+        that the lazy result declares.
     RowError
-        When computed (or now, for row 0): posekit refused that row of the whole array.
+        When computed: posekit refused that row of the whole array.
     """
     da = import_dask()
     if not arrays:
         raise InputError("expected at least one array to partition by rows, got none")
-    inputs = [a if hasattr(a, "dask") else np.asarray(a) for a in arrays]
+    try:
+        inputs = [a if hasattr(a, "dask") else np.asarray(a) for a in arrays]
+    except ValueError as exc:  # a ragged list
+        raise InputError(f"expected arrays of rows (n, ...): {exc}") from None
     for i, a in enumerate(inputs):
         if a.ndim < 1:
             raise InputError(
@@ -121,33 +131,48 @@ def map(
             )
     n, chunks = _leading(inputs, chunk_rows)
     parts = _as_partitioned(da, inputs, chunks)
-    sample = run_block(func, 0, kwargs, *_sample(parts))
-    leaves, rebuild = _flatten(sample)
-    for leaf in leaves:
-        if leaf.ndim < 1 or leaf.shape[0] != min(n, 1):
+    sampled, sample = _sample(func, kwargs, parts)
+    where, leaves, rebuild = flatten(sample)
+    for path, leaf in zip(where, leaves, strict=True):
+        if leaf.ndim < 1 or leaf.shape[0] != sampled:
+            name = f" {'.'.join(str(step) for _, step in path)!r}" if path else ""
             raise InputError(
                 f"expected func to keep the leading axis (one row in, one row out), got an "
-                f"output of shape {leaf.shape} for input rows of shapes "
+                f"output{name} of shape {leaf.shape} for {sampled} input rows of shapes "
                 f"{[tuple(p.shape[1:]) for p in parts]}"
             )
     if n == 0:
-        return rebuild([da.from_array(leaf) for leaf in leaves])
-    return rebuild(_blocks(da, func, kwargs, parts, chunks, leaves))
+        empty = [_leaf(leaf, (), leaf.dtype.kind in "USO") for leaf in leaves]
+        return rebuild([da.from_array(leaf, chunks=-1) for leaf in empty])
+    return rebuild(_blocks(da, func, kwargs, parts, chunks, leaves, where))
 
 
-def _sample(parts: Sequence[Any]) -> list[np.ndarray]:
+def _sample(func: Callable[..., Any], kw: dict, parts: Sequence[Any]) -> tuple[int, Any]:
+    """The number of rows sampled and ``func`` of them: an empty block (nothing computes, as
+    dask's own meta), else, where ``func`` fails on it otherwise than refusing the call (an
+    InputError: a bad constant, raised as it came), gives other than ndarrays or an answer
+    that says nothing of the shape (:func:`_row_built`), the first row (one block computes)."""
+    empty = [np.empty((0, *p.shape[1:]), dtype=p.dtype) for p in parts]
+    try:
+        with warnings.catch_warnings():  # a warning of no rows (a mean of none): take one row
+            warnings.simplefilter("error")
+            result = run_block(func, 0, kw, *empty)
+        if all_arrays(result) and not _row_built(result):  # a list, an SO3 of no rows: an
+            return 0, result  # empty float64 array, not meta
+    except InputError:
+        raise
+    except Exception:  # a function that cannot take no rows: take one
+        pass
     dask: Any = importlib.import_module("dask")
-    return list(dask.compute(*(p[:1] for p in parts)))
+    first = list(dask.compute(*(p[:1] for p in parts)))
+    return len(first[0]), run_block(func, 0, kw, *first)
 
 
-def _flatten(result: Any) -> tuple[list[np.ndarray], Callable[[list[Any]], Any]]:
-    """The arrays of a result (an array, tuple or dict) and how to put lazy ones back."""
-    if isinstance(result, dict):
-        keys = list(result)
-        return [np.asarray(result[k]) for k in keys], lambda xs: dict(zip(keys, xs, strict=True))
-    if isinstance(result, tuple):
-        return [np.asarray(r) for r in result], tuple
-    return [np.asarray(result)], lambda xs: xs[0]
+def _row_built(result: Any) -> bool:
+    """Whether ``func``'s answer to no rows says nothing of its shape: one float64 array of
+    shape (0,), what ``np.array([f(row) for row in block])`` gives for any row shape (the first
+    row tells; a function of one number a row costs that one block too)."""
+    return isinstance(result, np.ndarray) and result.shape == (0,) and result.dtype == np.float64
 
 
 def _blocks(
@@ -157,30 +182,88 @@ def _blocks(
     parts: Sequence[Any],
     chunks: tuple[int, ...],
     leaves: Sequence[np.ndarray],
+    where: Sequence[Path],
 ) -> list[Any]:
-    """One delayed task per row block; each output concatenated from its blocks' parts."""
-    delayed = importlib.import_module("dask").delayed
-    task, leaf_of = delayed(run_block, pure=False), delayed(_leaf, pure=False)
-    as_object = delayed(_as_object, pure=False)
-    inputs = [p.to_delayed().ravel() for p in parts]
-    starts = np.concatenate([[0], np.cumsum(chunks)[:-1]]).tolist()
-    single = len(leaves) == 1
-    columns: list[list[Any]] = [[] for _ in leaves]
-    for i, (start, rows) in enumerate(zip(starts, chunks, strict=True)):
-        out = task(func, int(start), kw, *(x[i] for x in inputs))
-        pieces = [out] if single else [leaf_of(out, j) for j in range(len(leaves))]
-        for column, piece, leaf in zip(columns, pieces, leaves, strict=True):
-            shape, dtype = (int(rows), *leaf.shape[1:]), leaf.dtype
-            if dtype.kind in "USO":  # text: its width varies by block, one row cannot tell it
-                piece, dtype = as_object(piece), np.dtype(object)
-            column.append(da.from_delayed(piece, shape=shape, dtype=dtype))
-    return [da.concatenate(c, axis=0) if len(c) > 1 else c[0] for c in columns]
+    """One task per row block (one ``blockwise`` layer, whatever the number of blocks), and
+    per output one layer taking its part of each block's result (fused into the task where it
+    is the only output). A graph of a constant number of layers: a layer per block (as with
+    ``from_delayed`` and ``concatenate``) made every compute cull each layer against all the
+    keys, quadratic in the number of blocks (8,000 blocks: 21 s of overhead)."""
+    name = f"{getattr(func, '__name__', 'func')}-{uuid.uuid4().hex}"  # as pure=False: unique
+    starts = np.concatenate([[0], np.cumsum(chunks)[:-1]]).astype(np.int64)
+    args: list[Any] = []
+    for k, p in enumerate(parts):  # the row axis "i" shared, each part's trailing axes whole
+        args += [p, ("i", *(f"t{k}.{m}" for m in range(1, p.ndim)))]
+    args += [da.from_array(starts, chunks=1), ("i",)]  # the block's first row of the whole
+    specs = [(path, leaf.shape[1:], leaf.dtype) for path, leaf in zip(where, leaves, strict=True)]
+    task = functools.partial(_run_located, func, specs)
+    results = da.blockwise(  # kw as blockwise's: a dask array in it is a dependency, computed once
+        task, ("i",), *args, name=f"posekit-rows-{name}", dtype=object,
+        meta=np.empty((0,), dtype=object), align_arrays=False, concatenate=False, kw=kw,
+    )  # fmt: skip
+    out = []
+    for j, (path, leaf) in enumerate(zip(where, leaves, strict=True)):
+        text = leaf.dtype.kind in "USO"  # its width varies by block, one row cannot tell it
+        dtype = np.dtype(object) if text else leaf.dtype
+        trailing = {f"o.{m}": int(d) for m, d in enumerate(leaf.shape[1:], start=1)}
+        piece = functools.partial(_leaf, path=path, text=text)
+        meta = np.empty((0,) * leaf.ndim, dtype=dtype)
+        index = ("i", *trailing)
+        kw_out = {"new_axes": trailing, "dtype": dtype, "meta": meta, "name": f"out{j}-{name}"}
+        out.append(da.blockwise(piece, index, results, ("i",), **kw_out))
+    return out
 
 
-def _as_object(a: np.ndarray) -> np.ndarray:
-    return np.asarray(a).astype(object)
+def _run_located(
+    func: Callable[..., Any],
+    specs: Sequence[tuple[Path, tuple[int, ...], np.dtype]],
+    *args: Any,
+    kw: dict,
+) -> Any:
+    """The block task: ``run_block`` of the parts' blocks (each part's one block of whole
+    trailing axes comes in lists, one level per trailing axis) at the block's start row;
+    an InputError where an output has not the block's rows or the declared shape and dtype
+    (dask would hand the caller an array of another length than the lazy one said)."""
+    *blocks, start = args
+    for k, b in enumerate(blocks):
+        while isinstance(b, list):
+            b = b[0]
+        blocks[k] = b
+    first, rows = int(start[0]), len(blocks[0])
+    try:
+        result = run_block(func, first, kw, *blocks)
+    except InputError:
+        raise  # a RowError names its row; a refusal of the call itself is no block's
+    except Exception as exc:  # numpy's, the function's own: say which rows met it
+        if hasattr(exc, "add_note"):  # Python >= 3.11
+            exc.add_note(f"posekit.dask: in the block of rows {first} to {first + rows - 1}")
+        raise
+    for path, trailing, dtype in specs:
+        try:
+            leaf = pick(result, path)
+        except (KeyError, IndexError, AttributeError, TypeError):
+            name = ".".join(str(step) for _, step in path)
+            raise InputError(
+                f"expected func to return the outputs it gave before: rows {first} to "
+                f"{first + rows - 1} gave no output {name!r}"
+            ) from None
+        if leaf.shape != (rows, *trailing) or not _same_kind(leaf, dtype):
+            raise InputError(
+                f"expected func to keep the leading axis (one row in, one row out) and the "
+                f"output of shape (n{''.join(f', {d}' for d in trailing)}) {dtype} it gave before: "
+                f"rows {first} to {first + rows - 1} gave {leaf.shape} {leaf.dtype} (shape "
+                f"and dtype come from func on no rows: one that builds its output row by row "
+                f"must return the right empty array for them)"
+            )
+    return result
 
 
-def _leaf(result: Any, j: int) -> np.ndarray:
-    """Output ``j`` of a block task's tuple or dict result."""
-    return np.asarray(list(result.values())[j] if isinstance(result, dict) else result[j])
+def _same_kind(leaf: np.ndarray, dtype: np.dtype) -> bool:
+    """Whether a block's output has the declared dtype (text of any width as text)."""
+    return leaf.dtype == dtype or (leaf.dtype.kind in "USO" and dtype.kind in "USO")
+
+
+def _leaf(result: Any, path: Path, text: bool) -> np.ndarray:
+    """The output at ``path`` of a block task's result (text as ``object`` arrays)."""
+    a = pick(result, path)
+    return a.astype(object) if text else a

@@ -14,7 +14,12 @@ from posekit.dask._partition import import_dask, known_rows, map
 from posekit.dask._refusals import rows_of
 from posekit.errors import InputError
 
-__all__ = ["fk", "ik"]
+__all__ = ["IK_CHUNK_ROWS", "fk", "ik"]
+
+#: poses per block of :func:`ik` for numpy input: the closed form's temporaries are ~600 B a
+#: pose (its 8 branches), so DEFAULT_CHUNK_ROWS (2**20) made ~0.8 GB tasks, past the 1 GB
+#: worker limit docs/scale.md calls ample once two run at a time; 2**16: ~40 MB
+IK_CHUNK_ROWS = 1 << 16
 
 
 def _fk(q: np.ndarray, robot: Any, degrees: bool) -> np.ndarray:
@@ -72,10 +77,15 @@ def ik(
     ``ik_numeric`` call over all rows, restarts included (bit for bit where the blocks take the
     same path as that call: numba loaded in the workers or not; a fresh worker runs blocks
     under 128 rows on numpy, equal to round-off). ``q_ref``: one reference ``(dof,)``
-    for all rows. ``opts``: ``chunk_rows`` (:func:`map`) and, for numeric IK, its settings
-    (``q0`` one start ``(dof,)``, ``mask``, ``tol``, ``max_iter``, ``restarts``, ``rng``).
+    for all rows. ``opts``: ``chunk_rows`` (:func:`map`; for numpy poses
+    :data:`IK_CHUNK_ROWS` by default) and, for numeric IK, its settings (``q0`` one start
+    ``(dof,)``, ``mask``, ``tol``, ``max_iter``, ``restarts``, ``rng``; a ``Generator`` is
+    drawn once, when the job is built, for an integer seed: the job's restarts then depend
+    neither on its blocks nor on the scheduler, and every compute gives the same).
     """
     X = rows_of(X, (4, 4), "target poses X")
+    if not hasattr(X, "dask"):  # numpy poses: blocks of IK_CHUNK_ROWS (dask's keep theirs)
+        opts.setdefault("chunk_rows", IK_CHUNK_ROWS)
     for name, value in (("q_ref", q_ref), ("q0", opts.get("q0"))):
         _one_for_all(robot, name, value)
     if numeric or (numeric is None and not hasattr(robot, "ik")):
@@ -85,11 +95,24 @@ def ik(
                 f"row (the restarts of one call over all rows), got first_index="
                 f"{opts['first_index']!r}; to shift the draws, pass another rng"
             )
+        if isinstance(opts.get("rng"), _RANDOM_STATE):
+            opts["rng"] = _seed_of(opts["rng"])
         n = known_rows(X) if hasattr(X, "dask") else np.shape(X)[0]
         rows = import_dask().arange(n, chunks=X.chunks[0]) if hasattr(X, "dask") else np.arange(n)
         kw = {"robot": robot, "q_ref": q_ref, "degrees": degrees, "total_rows": int(n)}
         return map(_ik_numeric, X, rows, **kw, **opts)
     return map(_ik, X, robot=robot, q_ref=q_ref, degrees=degrees, **opts)
+
+
+_RANDOM_STATE = (np.random.Generator, np.random.BitGenerator, np.random.SeedSequence)
+
+
+def _seed_of(rng: Any) -> int:
+    """An integer seed drawn once from a Generator (or what makes one), now: the blocks
+    would share its state (threads: draws in the order the blocks run; processes: each its
+    own copy of the same state), so the restarts would depend on the scheduler and change
+    from one compute to the next."""
+    return int(np.random.default_rng(rng).integers(2**62))
 
 
 def _one_for_all(robot: Any, name: str, value: Any) -> None:
