@@ -18,8 +18,8 @@ from posekit._files import replaced_atomically
 from posekit.errors import InputError
 from posekit.groups import SE3
 from posekit.kinematics import Robot
-from posekit.plot.axes import Axes3D, equal_aspect, new_axes, new_figure
-from posekit.plot.frames import auto_length, draw_frames
+from posekit.plot.axes import Axes3D, equal_aspect, express_in, new_axes, new_figure
+from posekit.plot.frames import auto_length, check_length, draw_frames
 from posekit.trajectory import JointTrajectory
 
 __all__ = ["animate_ik_path", "plot_cartesian_path", "plot_joint_trajectory"]
@@ -116,11 +116,15 @@ def plot_cartesian_path(
     color: str = "k",
 ) -> Axes3D:  # fmt: skip
     """The origin's path of poses ``X (T,)`` as a line and ``frames`` triads along it
-    (evenly spaced, both ends included, the ends labelled). Returns the 3D axes."""
+    (evenly spaced, both ends included, the ends labelled). A labelled path claims the axes
+    for its reference frame (axis labels ``x [m] in world``; axes showing another frame refuse
+    it with ``FrameError`` before anything is drawn, ``frames=0`` too). Returns the 3D axes."""
     _check_path(X)
     if isinstance(frames, bool) or not isinstance(frames, int | np.integer) or frames < 0:
         raise InputError(f"expected frames as an integer ≥ 0 (triads drawn), got {frames!r}")
+    check_length(length)
     ax = new_axes(ax)
+    express_in(ax, X.frames[0] if X.frames else None)  # before the line: a refusal draws nothing
     p = X.as_matrix()[:, :3, 3]
     ax.plot(p[:, 0], p[:, 1], p[:, 2], color=color, linewidth=2.0, gid="path")
     if frames:

@@ -1,0 +1,47 @@
+"""Review 14 (plot): refusals before anything is drawn, non-finite input refused instead of an
+empty picture, ``save`` checking what it is given before it touches the disk."""
+
+import numpy as np
+import pytest
+
+pytest.importorskip("matplotlib")  # figures outside pyplot: no window, no backend state
+
+import posekit as pk
+from plot_helpers import lines_by_gid
+from posekit import plot
+from posekit.plot.trajectory import plot_cartesian_path
+
+
+def _path(frames=("world", "tool")):
+    p = np.c_[np.linspace(0.0, 1.0, 6), np.zeros(6), np.linspace(0.0, 0.5, 6)]
+    return pk.SE3.from_translation(p, frames=frames)
+
+
+@pytest.mark.parametrize("triads", [0, 3])
+def test_a_cartesian_path_in_another_frame_is_refused_before_it_is_drawn(triads):
+    """The path line was drawn first and the frames checked only by the triads after it: a
+    refused path left its line on the caller's axes, and with ``frames=0`` a path in 'world'
+    was drawn on axes showing 'A' without a word."""
+    ax = plot.draw_frame(pk.SE3.identity(frames=("A", "A")))
+    before = len(ax.lines)
+    with pytest.raises(pk.FrameError, match="these axes show coordinates in 'A'"):
+        plot_cartesian_path(_path(), ax, frames=triads)
+    assert len(ax.lines) == before
+    assert lines_by_gid(ax, "path") == []
+
+
+def test_a_labelled_cartesian_path_names_its_frame_on_the_axes_without_triads():
+    ax = plot_cartesian_path(_path(), frames=0)
+    assert ax.get_xlabel() == "x [m] in world"
+    (line,) = lines_by_gid(ax, "path")
+    np.testing.assert_array_equal(line, _path().translation)
+    plot_cartesian_path(_path(), ax, frames=2)  # the same frame: accepted on the same axes
+    assert len(lines_by_gid(ax, "path")) == 2
+
+
+@pytest.mark.parametrize("length", [0.0, -1.0, np.nan])
+def test_a_bad_triad_length_leaves_the_axes_untouched(length):
+    ax = plot.new_axes()
+    with pytest.raises(pk.InputError, match="finite triad length > 0"):
+        plot_cartesian_path(_path(), ax, length=length)
+    assert len(ax.lines) == 0
