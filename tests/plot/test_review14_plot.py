@@ -45,3 +45,29 @@ def test_a_bad_triad_length_leaves_the_axes_untouched(length):
     with pytest.raises(pk.InputError, match="finite triad length > 0"):
         plot_cartesian_path(_path(), ax, length=length)
     assert len(ax.lines) == 0
+
+
+@pytest.mark.parametrize("bad", [np.nan, np.inf])
+def test_draw_robot_refuses_a_non_finite_configuration(bad):
+    """``draw_robot(puma, [nan] * 6)`` drew the base point alone and returned: an empty
+    picture of a robot, no error (``animate_trajectory`` refused the same row)."""
+    robot = pk.puma560()
+    q = np.array(robot.qd)
+    q[3] = bad
+    ax = plot.new_axes()
+    with pytest.raises(pk.InputError, match=r"finite joint values q, got .* for joint 4"):
+        plot.draw_robot(robot, q, ax)
+    assert len(ax.lines) == 0
+    assert np.isfinite(q[[0, 1, 2, 4, 5]]).all() and not np.isfinite(q[3])  # q untouched
+
+
+def test_plot_ik_branches_refuses_a_non_finite_target():
+    """A NaN target drew eight panels of "no solution" titled "invalid" (as for a pose out of
+    reach) around an invisible target: the picture claimed an unreachable pose."""
+    robot = pk.puma560()
+    M = robot.fk(robot.qd).as_matrix()
+    M[0, 3] = np.nan
+    with pytest.raises(pk.InputError, match="finite target pose"):
+        plot.plot_ik_branches(robot, M)
+    far = plot.plot_ik_branches(robot, pk.SE3.from_translation([2.0, 0.0, 0.0]))
+    assert "0 valid" in far.get_suptitle()  # out of reach is still drawn, as "no solution"

@@ -40,10 +40,14 @@ def check_robot(robot: Any) -> Robot:
 
 
 def _configuration(robot: Robot, q: Any, degrees: bool) -> np.ndarray:
-    """One configuration ``(n,)`` in radians (revolute joints), a new array."""
+    """One finite configuration ``(n,)`` in radians (revolute joints), a new array (NaN would
+    draw the base point alone: an empty picture instead of a refusal)."""
     arr = np.array(q, dtype=np.float64)  # a copy: the caller's array is never touched
     if arr.shape != (robot.n,):
         raise InputError(f"expected one configuration q of shape ({robot.n},), got {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        bad = int(np.flatnonzero(~np.isfinite(arr))[0])
+        raise InputError(f"expected finite joint values q, got {arr[bad]} for joint {bad + 1}")
     return robot.joint_array(arr, degrees)
 
 
@@ -81,7 +85,8 @@ def draw_robot(
     alpha: float = 1.0,
     fit: bool = True,
 ) -> Axes3D:
-    """Draw ``robot`` at one configuration ``q (n,)`` (radians, or ``degrees=True``).
+    """Draw ``robot`` at one configuration ``q (n,)`` (radians, or ``degrees=True``; NaN or
+    inf is refused with ``InputError``).
 
     The links are one thick line (``gid`` ``"links"``) through the base origin, the DH frame
     origins ``S1 .. Sn`` and, with a tool, the tool point. ``frames=True`` also draws
@@ -143,7 +148,8 @@ def plot_ik_branches(
     its branch, validity (``valid``, ``within_limits``) and singular flags; the target frame
     is drawn in every panel, and with ``frames=True`` (default) every DH frame (the wrist
     flip shows only in them). Valid branches outside the limits are drawn dashed in orange,
-    invalid ones (unreachable pose) show only the target and the text "no solution". All
+    invalid ones (unreachable pose) show only the target and the text "no solution" (a target
+    with NaN or inf is refused: ``InputError``). All
     panels share one cube of limits. Needs a robot whose ``ik`` returns all branches
     (:class:`posekit.Puma560`). Returns the figure.
     """
@@ -156,6 +162,8 @@ def plot_ik_branches(
     if result.q.shape != (8, 6):
         raise InputError(f"expected one target pose, got a batch of shape {result.q.shape[:-2]}")
     T = X if isinstance(X, SE3) else SE3.from_matrix(X)
+    if not np.all(np.isfinite(T.as_matrix())):  # not "no solution": there is no target
+        raise InputError("expected a finite target pose, got NaN or inf: nothing to draw")
     pts = [T.translation[None], np.zeros((1, 3))]
     pts += [chain_points(robot, q) for q, ok in zip(result.q, result.valid, strict=True) if ok]
     box = np.concatenate(pts)
