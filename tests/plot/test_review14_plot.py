@@ -71,3 +71,61 @@ def test_plot_ik_branches_refuses_a_non_finite_target():
         plot.plot_ik_branches(robot, M)
     far = plot.plot_ik_branches(robot, pk.SE3.from_translation([2.0, 0.0, 0.0]))
     assert "0 valid" in far.get_suptitle()  # out of reach is still drawn, as "no solution"
+
+
+def _saved(tmp_path):
+    return sorted(str(p.relative_to(tmp_path)) for p in tmp_path.rglob("*"))
+
+
+def test_save_takes_the_axes_the_drawing_functions_return(tmp_path):
+    """``plot.save(plot.draw_frame(X), "x.png")`` was an AttributeError ('Axes3D' object has
+    no attribute 'savefig'): every draw_* function returns an axes, not a figure."""
+    ax = plot.draw_frame(pk.SE3.identity(frames=("A", "B")))
+    out = plot.save(ax, tmp_path / "frame.png")
+    assert out.read_bytes()[:4] == b"\x89PNG"
+    with pytest.raises(TypeError, match=r"expected a matplotlib Figure .* got str"):
+        plot.save("frame", tmp_path / "other.png")
+    assert _saved(tmp_path) == ["frame.png"]
+
+
+@pytest.mark.parametrize("dpi", [0, -10.0, np.nan, np.inf, True, "high"])
+def test_save_refuses_a_bad_dpi_before_it_creates_anything(tmp_path, dpi):
+    """dpi=nan was matplotlib's "cannot convert float NaN to integer" from inside the
+    renderer, after the folders were made."""
+    with pytest.raises(pk.InputError, match="dpi as a finite number > 0"):
+        plot.save(plot.new_figure(), tmp_path / "new" / "x.png", dpi=dpi)
+    assert _saved(tmp_path) == []
+
+
+@pytest.mark.parametrize("name", ["x.txt", "x.tar.gz", "x.png.bak"])
+def test_save_refuses_an_unknown_format_before_it_creates_the_folders(tmp_path, name):
+    """The folders were created, then matplotlib refused the format: a failed save left
+    empty folders behind, and its ValueError was not posekit's InputError."""
+    with pytest.raises(pk.InputError, match=r"matplotlib writes no '\w+' files \(its formats: "):
+        plot.save(plot.new_figure(), tmp_path / "a" / "b" / name)
+    assert _saved(tmp_path) == []
+
+
+@pytest.mark.parametrize(("name", "magic"), [("x.PNG", b"\x89PNG"), ("x.Pdf", b"%PDF"),
+                                             ("x.svg", b"<?xml"), ("x", b"\x89PNG")])  # fmt: skip
+def test_save_writes_each_format_by_its_suffix_in_any_case(tmp_path, name, magic):
+    out = plot.save(plot.draw_frame(pk.SE3.identity()).get_figure(), tmp_path / "d" / name)
+    assert out == tmp_path / "d" / name and out.read_bytes()[: len(magic)] == magic
+    assert _saved(tmp_path) == ["d", f"d/{name}"]
+
+
+def test_save_onto_a_folder_names_the_folder(tmp_path):
+    """Saving to an existing folder rendered the figure, then failed renaming a temporary
+    file: "Is a directory: '/tmp/.x.k3f8' -> '/tmp/x'", a name the caller never gave."""
+    (tmp_path / "pics").mkdir()
+    with pytest.raises(IsADirectoryError, match="got a folder") as err:
+        plot.save(plot.new_figure(), tmp_path / "pics")
+    assert err.value.filename == str(tmp_path / "pics")
+    assert _saved(tmp_path) == ["pics"]
+
+
+def test_animations_refuse_a_bad_dpi_before_they_start(tmp_path):
+    robot = pk.puma560()
+    with pytest.raises(pk.InputError, match="dpi as a finite number > 0"):
+        plot.animate_trajectory(robot, [robot.qz, robot.qd], tmp_path / "a.gif", dpi=np.nan)
+    assert _saved(tmp_path) == []

@@ -14,7 +14,7 @@ import numpy as np
 from posekit._files import replaced_atomically
 from posekit.errors import InputError
 from posekit.kinematics import Robot
-from posekit.plot.axes import equal_aspect, express_in, new_axes
+from posekit.plot.axes import check_dpi, equal_aspect, express_in, new_axes
 from posekit.plot.frames import AXIS_COLORS, check_length
 from posekit.plot.robot import chain_points, check_robot
 
@@ -81,6 +81,7 @@ def animate_trajectory(
     """
     robot = check_robot(robot)  # any serial chain: DH tables and URDF chains alike
     check_fps(fps)
+    check_dpi(dpi)
     check_length(length)
     traj = _trajectory(robot, q, degrees)
     out = Path(path)

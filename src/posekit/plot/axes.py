@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import errno
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from posekit._files import replaced_atomically
+from posekit.errors import InputError
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -17,6 +19,7 @@ Axes3D = Any
 
 __all__ = [
     "Axes3D",
+    "check_dpi",
     "color_key",
     "equal_aspect",
     "express_in",
@@ -145,16 +148,53 @@ def screen_points(ax: Axes3D, points: Any) -> np.ndarray:
     return np.column_stack([x, y])
 
 
-def save(fig: Figure, path: Any, *, dpi: float = 100.0) -> Path:
+def save(fig: Any, path: Any, *, dpi: float = 100.0) -> Path:
     """Write ``fig`` to ``path`` whole or not at all (an interrupted or failed save leaves no
     half-written file, and an existing one as it was); the format from the suffix
     (matplotlib's ``savefig.format`` without one, written at ``path`` itself), parents
-    created; returns the path."""
-    import matplotlib
+    created; returns the path.
 
+    ``fig``: a ``Figure``, or an axes (what the ``draw_*`` functions return: its figure is
+    saved). Checked before anything is written or created: ``dpi`` a finite number > 0
+    (``InputError``), a format matplotlib writes (``InputError`` listing them), ``path`` not
+    a folder (``IsADirectoryError``).
+    """
+    import matplotlib
+    from matplotlib.backend_bases import FigureCanvasBase, get_registered_canvas_class
+
+    figure = _figure_of(fig)
+    check_dpi(dpi)
     out = Path(path)
+    kind = (out.suffix[1:] or str(matplotlib.rcParams["savefig.format"])).lower()
+    if get_registered_canvas_class(kind) is None:
+        known = ", ".join(sorted(FigureCanvasBase.get_supported_filetypes()))
+        raise InputError(f"cannot save {out.name!r}: matplotlib writes no {kind!r} files "
+                         f"(its formats: {known})")  # fmt: skip
+    if out.is_dir():
+        raise IsADirectoryError(errno.EISDIR, "expected a file name for the figure, got a folder",
+                                str(out))  # fmt: skip
     out.parent.mkdir(parents=True, exist_ok=True)
-    kind = out.suffix[1:] or str(matplotlib.rcParams["savefig.format"])
     with replaced_atomically(out, suffix=out.suffix) as tmp:
-        fig.savefig(tmp, dpi=dpi, format=kind)
+        figure.savefig(tmp, dpi=dpi, format=kind)
     return out
+
+
+def _figure_of(target: Any) -> Figure:
+    """The ``Figure`` itself, or the one an axes (or a subfigure) belongs to; else TypeError."""
+    from matplotlib.figure import Figure
+
+    seen = target
+    for _ in range(8):  # axes -> (sub)figure -> figure
+        if isinstance(seen, Figure):
+            return seen
+        seen = getattr(seen, "figure", None)
+    raise TypeError(
+        f"expected a matplotlib Figure (or an axes of one) to save, got {type(target).__name__}"
+    )
+
+
+def check_dpi(dpi: Any) -> None:
+    """Refuse a resolution that is not a finite number of dots per inch > 0."""
+    number = isinstance(dpi, int | float | np.integer | np.floating) and not isinstance(dpi, bool)
+    if not (number and np.isfinite(dpi) and dpi > 0):
+        raise InputError(f"expected dpi as a finite number > 0 (dots per inch), got {dpi!r}")

@@ -18,7 +18,7 @@ from posekit._files import replaced_atomically
 from posekit.errors import InputError
 from posekit.groups import SE3
 from posekit.kinematics import Robot
-from posekit.plot.axes import Axes3D, equal_aspect, express_in, new_axes, new_figure
+from posekit.plot.axes import Axes3D, check_dpi, equal_aspect, express_in, new_axes, new_figure
 from posekit.plot.frames import auto_length, check_length, draw_frames
 from posekit.trajectory import JointTrajectory
 
@@ -151,6 +151,7 @@ def animate_ik_path(
     from posekit.plot.robot import chain_points
 
     check_fps(fps)
+    check_dpi(dpi)
     _check_path(X)
     res = ik_path(robot, X, q_start)
     labels = _branch_labels(robot, X)
