@@ -129,3 +129,32 @@ def test_animations_refuse_a_bad_dpi_before_they_start(tmp_path):
     with pytest.raises(pk.InputError, match="dpi as a finite number > 0"):
         plot.animate_trajectory(robot, [robot.qz, robot.qd], tmp_path / "a.gif", dpi=np.nan)
     assert _saved(tmp_path) == []
+
+
+def test_plot_interpolation_takes_4x4_matrices_as_its_docstring_says():
+    """ "X0, X1: single SE3 (or 4×4 arrays)", but an array was a TypeError ("expected X0 as an
+    SE3 or SO3, got ndarray"); an np.int64 number of steps was refused as not an int."""
+    from posekit.plot.interpolation import plot_interpolation
+
+    X1 = pk.SE3(pk.SO3.rz(90, degrees=True), [1.0, 1.0, 0.5])
+    fig = plot_interpolation(np.eye(4), X1.as_matrix(), steps=np.int64(5))
+    ref = plot_interpolation(pk.SE3.identity(), X1, steps=5)
+    for panel, want in zip(fig.axes, ref.axes, strict=True):
+        got = [np.column_stack(ln.get_data_3d()) for ln in panel.lines]
+        exp = [np.column_stack(ln.get_data_3d()) for ln in want.lines]
+        assert len(got) == len(exp) >= 3 * 5  # five triads and the paths
+        for a, b in zip(got, exp, strict=True):
+            np.testing.assert_array_equal(a, b)
+    with pytest.raises(pk.InputError):
+        plot_interpolation(np.eye(3), X1)  # not a pose
+    with pytest.raises(pk.InputError, match="steps as an int >= 2"):
+        plot_interpolation(X1, X1, steps=True)
+
+
+def test_plot_interpolation_labels_both_panels_with_the_reference_frame():
+    from posekit.plot.interpolation import plot_interpolation
+
+    X0 = pk.SE3.identity(frames=("A", "B"))
+    X1 = pk.SE3.from_translation([1.0, 0.0, 0.0], frames=("A", "B"))
+    fig = plot_interpolation(X0, X1)
+    assert [ax.get_xlabel() for ax in fig.axes] == ["x [m] in A"] * 2

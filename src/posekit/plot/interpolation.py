@@ -13,7 +13,7 @@ import numpy as np
 
 from posekit.errors import InputError
 from posekit.groups import SE3
-from posekit.plot.axes import equal_aspect, new_figure
+from posekit.plot.axes import equal_aspect, express_in, new_figure
 from posekit.plot.frames import _triad, as_pose, auto_length, check_length
 
 if TYPE_CHECKING:
@@ -46,6 +46,14 @@ def _screw_axis(X0: SE3, X1: SE3, origins: np.ndarray) -> np.ndarray | None:
     return np.asarray(X0.apply(ends))
 
 
+def _pose(X: Any, name: str) -> SE3:
+    """An SE3 / SO3 as :func:`as_pose` takes it, or a ``(4, 4)`` matrix (checked by
+    ``SE3.from_matrix``)."""
+    if isinstance(X, np.ndarray | list | tuple):
+        return SE3.from_matrix(X)
+    return as_pose(X, name)
+
+
 def plot_interpolation(
     X0: Any,
     X1: Any,
@@ -56,12 +64,12 @@ def plot_interpolation(
 ) -> Figure:
     """A figure of two 3D panels: the same ``X0 → X1`` by ``method="screw"`` and
     ``"decoupled"`` (``steps`` frames each, the origins' paths drawn, and in the screw panel
-    the screw axis dashed). ``X0``, ``X1``: single SE3 (or 4×4 arrays) in one reference frame.
-    Returns the ``Figure``."""
-    X0, X1 = as_pose(X0, "X0"), as_pose(X1, "X1")
+    the screw axis dashed). ``X0``, ``X1``: single SE3 (or 4×4 arrays) in one reference frame,
+    which labels the axes. ``steps``: an integer >= 2. Returns the ``Figure``."""
+    X0, X1 = _pose(X0, "X0"), _pose(X1, "X1")
     if X0.shape != () or X1.shape != ():
         raise InputError(f"expected two single poses, got batch shapes {X0.shape} and {X1.shape}")
-    if not (isinstance(steps, int) and steps >= 2):
+    if isinstance(steps, bool) or not (isinstance(steps, int | np.integer) and steps >= 2):
         raise InputError(f"expected steps as an int >= 2, got {steps!r}")
     check_length(length)
     fig = new_figure(figsize)
@@ -70,6 +78,7 @@ def plot_interpolation(
     size = auto_length(np.concatenate([p[:, :3, 3] for p in paths])) if length is None else length
     for k, ((method, title), M, line) in enumerate(zip(_METHODS, paths, fine, strict=True)):
         ax = fig.add_subplot(1, 2, k + 1, projection="3d")
+        express_in(ax, X0.frames[0] if X0.frames else None)  # "x [m] in A"
         for i, m in enumerate(M):
             end = i in (0, len(M) - 1)
             text = ("X0" if i == 0 else "X1") if end else ""
