@@ -49,8 +49,9 @@ def puma_figure() -> Any:
 
     robot = pk.puma560()
     ax = plot.draw_robot(robot, robot.qd, frames=True, length=0.08, alpha=0.5)
-    ax.set_title("Puma 560 at the drawn pose θ = (0, 0, 90°, 0, 0, 0)\nwith its DH frames S0..S6",
-                 fontsize=9)  # fmt: skip
+    angles = ", ".join(f"{d:g}°" if d else "0" for d in np.round(np.rad2deg(robot.qd), 6))
+    ax.set_title(f"{robot.name or 'robot'} at the drawn pose θ = ({angles})\n"
+                 f"with its DH frames S0..S{robot.n}", fontsize=9)  # fmt: skip
     plot.color_key(ax)
     return ax.get_figure()
 
@@ -118,7 +119,9 @@ def enu_figure() -> Any:
         axis.set_major_formatter(megametres)
         axis.set_label_text(f"{name} ECEF [1000 km]", fontsize=8)
     ax.tick_params(labelsize=7)
-    ax.set_title("The ENU frame at 48.137° N, 11.575° E on WGS84 (X_ECEF_ENU)", fontsize=9)
+    lat, lon = SITE[0], SITE[1]
+    where = f"{abs(lat):g}° {'N' if lat >= 0 else 'S'}, {abs(lon):g}° {'E' if lon >= 0 else 'W'}"
+    ax.set_title(f"The ENU frame at {where} on WGS84 (X_ECEF_ENU)", fontsize=9)
     plot.color_key(ax)
     return ax.get_figure()
 

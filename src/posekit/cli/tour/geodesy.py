@@ -66,9 +66,21 @@ def _gps() -> None:
     fix = pk.gnss.solve_position(sats, rho)
     e = float(np.linalg.norm(fix.position - p))
     check(
-        "fix from the pseudoranges ρ_i = ‖s_i − x‖ + b (4 satellites are the minimum)",
+        "fix from the pseudoranges ρ_i = ‖s_i − x‖ + b",
         bool(fix.success) and e < 1e-6,
         f"position error {e:.1e} m",
+    )
+    four = pk.gnss.solve_position(sats[:4], rho[:4])
+    e4 = float(np.linalg.norm(four.position - p))
+    try:
+        pk.gnss.solve_position(sats[:3], rho[:3])
+        three_refused = False
+    except pk.InputError:
+        three_refused = True
+    check(
+        "  4 satellites are the minimum (4 unknowns x, y, z, b): 4 give the fix, 3 are refused",
+        bool(four.success) and e4 < 1e-6 and three_refused,
+        f"error with 4: {e4:.1e} m",
     )
     show("  clock bias b [m]: solved, true (1.5e-4 s × c)", f"{fix.clock_bias:.3f}, {bias:.3f}")
     dop = np.array([getattr(fix.dop, k) for k in ("gdop", "pdop", "hdop", "vdop", "tdop")])

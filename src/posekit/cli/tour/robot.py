@@ -65,9 +65,19 @@ def _puma_ik() -> None:
     show(f"the in-limits solution nearest q = 0 [deg] (found: {bool(ok)})", np.rad2deg(q))
     drawn = robot.ik(robot.fk(robot.qd))
     distinct = len({tuple(np.round(r, 9)) for r in drawn.q[drawn.valid]})
-    show(
-        "at the drawn pose (elbow stretched; r+: θ5 = 0, only θ4 + θ6 fixed): distinct solutions",
-        distinct,
+    show("at the drawn pose: distinct solutions", distinct)
+    check("  the elbow is stretched there: up and down merge (flagged singular)",
+          bool(drawn.singular_elbow))  # fmt: skip
+    r_plus = [b for b, name in enumerate(BRANCHES) if name.startswith("r+")]
+    q_r = drawn.q[r_plus[0]]
+    turned = q_r + np.deg2rad([0.0, 0.0, 0.0, 30.0, 0.0, -30.0])  # θ4 + 30°, θ6 − 30°
+    d = err(robot.fk(turned), robot.fk(q_r))
+    check(
+        "  r+: θ5 = 0, wrist singular (flagged): θ4 + 30°, θ6 − 30° is the same pose",
+        np.abs(drawn.q[r_plus, 4]).max() < 1e-12
+        and drawn.singular_wrist[r_plus].all()
+        and d < 1e-14,
+        f"max difference {d:.1e}",
     )
     far = robot.ik(pk.SE3.from_translation([2.0, 0.0, 0.0]))
     check(

@@ -209,9 +209,22 @@ def _ypr() -> None:
         "from_ypr(ψ, θ, φ) = from_euler([ψ, θ, φ], \"zy'x''\")", pk.SO3.from_ypr(psi, theta, phi), R
     )
     lock = pk.SO3.from_ypr(40, 90, 10, degrees=True)
-    show("yaw 40°, pitch 90°, roll 10° (gimbal lock) -> as_ypr [deg]", lock.as_ypr(degrees=True))
-    print(
-        "    (at pitch +90° only yaw − roll is defined, at −90° yaw + roll; posekit puts roll = 0)"
+    ypr = lock.as_ypr(degrees=True)
+    show("yaw 40°, pitch 90°, roll 10° (gimbal lock) -> as_ypr [deg]", ypr)
+    close(
+        "  at pitch +90° only yaw − roll is defined: (ψ, φ) = (50°, 20°) is the same R",
+        pk.SO3.from_ypr(50, 90, 20, degrees=True),
+        lock,
+    )
+    close(
+        "  at pitch −90° only yaw + roll: (40°, 10°) and (30°, 20°) are one R",
+        pk.SO3.from_ypr(30, -90, 20, degrees=True),
+        pk.SO3.from_ypr(40, -90, 10, degrees=True),
+    )
+    check(
+        "  posekit puts roll = 0 and yaw = ψ − φ",
+        ypr[2] == 0.0 and abs(ypr[0] - 30.0) < 1e-9,
+        f"yaw {ypr[0]:.4f}°, roll {ypr[2]:g}°",
     )
     check("gimbal lock flagged as data", lock.gimbal_lock("zy'x''"))
     close("the angles still reproduce R", pk.SO3.from_ypr(lock.as_ypr()), lock)
