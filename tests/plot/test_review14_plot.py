@@ -158,3 +158,24 @@ def test_plot_interpolation_labels_both_panels_with_the_reference_frame():
     X1 = pk.SE3.from_translation([1.0, 0.0, 0.0], frames=("A", "B"))
     fig = plot_interpolation(X0, X1)
     assert [ax.get_xlabel() for ax in fig.axes] == ["x [m] in A"] * 2
+
+
+@pytest.mark.parametrize("points", [[[0.0, 0.0], [1.0, 1.0], [2.0, 2.0]], np.zeros((2, 6)), 5.0])
+def test_equal_aspect_refuses_points_that_are_not_xyz(points):
+    """``equal_aspect(ax, [[0, 0], [1, 1], [2, 2]])`` reshaped the six numbers to two points
+    (0, 0, 1), (1, 2, 2) and set limits around those: silently wrong."""
+    ax = plot.new_axes()
+    limits = ax.get_xlim(), ax.get_ylim(), ax.get_zlim()
+    with pytest.raises(pk.InputError, match=r"points of shape \(k, 3\)"):
+        plot.equal_aspect(ax, points)
+    assert (ax.get_xlim(), ax.get_ylim(), ax.get_zlim()) == limits
+
+
+def test_equal_aspect_takes_one_point_a_batch_or_nothing():
+    ax = plot.equal_aspect(plot.new_axes(), [[0.0, 0.0, 0.0], [2.0, 1.0, 0.0]])
+    np.testing.assert_allclose(ax.get_xlim(), [1.0 - 1.16, 1.0 + 1.16])
+    np.testing.assert_allclose(ax.get_ylim(), [0.5 - 1.16, 0.5 + 1.16])
+    plot.equal_aspect(ax, np.zeros((2, 2, 3)) + [5.0, 0.0, 0.0])  # one place: a unit cube there
+    np.testing.assert_allclose(ax.get_xlim(), [4.0, 6.0])
+    plot.equal_aspect(ax, [])  # nothing: [-1, 1]^3
+    np.testing.assert_allclose(ax.get_zlim(), [-1.0, 1.0])

@@ -71,7 +71,7 @@ def equal_aspect(ax: Axes3D, points: Any = None, *, margin: float = 0.08) -> Axe
     see :func:`drawn_points`) with ``margin`` of its side added, and a ``(1, 1, 1)`` box
     aspect. With nothing finite drawn the cube is ``[-1, 1]^3``. Returns ``ax``.
     """
-    pts = drawn_points(ax) if points is None else np.asarray(points, dtype=float).reshape(-1, 3)
+    pts = drawn_points(ax) if points is None else _points3(points)
     pts = pts[np.all(np.isfinite(pts), axis=1)]
     if len(pts) == 0:
         centre, half = np.zeros(3), 1.0
@@ -84,6 +84,20 @@ def equal_aspect(ax: Axes3D, points: Any = None, *, margin: float = 0.08) -> Axe
     ax.set_zlim(centre[2] - half, centre[2] + half)
     ax.set_box_aspect((1.0, 1.0, 1.0), zoom=0.9)  # room for the z label inside the figure
     return ax
+
+
+def _points3(points: Any) -> np.ndarray:
+    """``(k, 3)`` floats from one point ``(3,)`` or any ``(..., 3)`` (nothing: ``(0, 3)``); other
+    shapes are refused (``(3, 2)`` reshaped to ``(2, 3)`` would be two wrong points)."""
+    try:
+        arr = np.asarray(points, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(f"expected points as numbers of shape (k, 3), got {points!r}") from None
+    if arr.size == 0:
+        return np.zeros((0, 3))
+    if arr.ndim == 0 or arr.shape[-1] != 3:
+        raise InputError(f"expected points of shape (k, 3) (x, y, z), got shape {arr.shape}")
+    return arr.reshape(-1, 3)
 
 
 def express_in(ax: Axes3D, frame: str | None) -> None:
@@ -143,7 +157,7 @@ def screen_points(ax: Axes3D, points: Any) -> np.ndarray:
     not fall onto one another from the viewpoint."""
     from mpl_toolkits.mplot3d import proj3d
 
-    p = np.asarray(points, dtype=float).reshape(-1, 3)
+    p = _points3(points)
     x, y, _ = proj3d.proj_transform(p[:, 0], p[:, 1], p[:, 2], ax.get_proj())
     return np.column_stack([x, y])
 
