@@ -179,3 +179,34 @@ def test_equal_aspect_takes_one_point_a_batch_or_nothing():
     np.testing.assert_allclose(ax.get_xlim(), [4.0, 6.0])
     plot.equal_aspect(ax, [])  # nothing: [-1, 1]^3
     np.testing.assert_allclose(ax.get_zlim(), [-1.0, 1.0])
+
+
+@pytest.fixture(scope="module")
+def station_fixes():
+    from gnss_helpers import NAV, OBS
+
+    return pk.gnss.spp(OBS, NAV)
+
+
+@pytest.mark.parametrize("bad", [[np.nan, 0.0, 0.0], [[np.inf, 0.0, 0.0]]])
+def test_enu_error_plot_refuses_a_reference_that_is_nowhere(station_fixes, bad):
+    """A NaN reference drew a figure of NaN lines titled "median nan m ... (120/120 epochs)":
+    every fix counted as good, none drawn."""
+    from posekit.plot.gnss import enu_error_plot
+
+    with pytest.raises(pk.InputError, match="finite reference position"):
+        enu_error_plot(station_fixes, bad)
+
+
+def test_enu_error_plot_draws_the_epochs_a_per_epoch_reference_has(station_fixes):
+    from gnss_helpers import REFERENCE
+    from posekit.plot.gnss import enu_error_plot
+
+    ref = np.tile(REFERENCE, (len(station_fixes), 1))
+    ref[:10] = np.nan  # a truth with a gap: those epochs are NaN, the others drawn
+    (line,) = [ln for ln in enu_error_plot(station_fixes, ref).axes[1].lines
+               if ln.get_gid() == "err:3d"]  # fmt: skip
+    d = np.asarray(line.get_ydata())
+    assert np.isnan(d[:10]).all() and np.isfinite(d[10:]).all()
+    want = np.linalg.norm(station_fixes.enu(REFERENCE)[10:], axis=-1)
+    np.testing.assert_allclose(d[10:], want, atol=1e-8)  # ECEF round-off (1e-9 m at 6e6 m)

@@ -64,11 +64,15 @@ def enu_error_plot(result: SppResult, reference: object, *, label: str = "poseki
     Time axis: minutes since the first epoch. Lines carry gids ``"enu:e"``, ``"enu:n"``,
     ``"enu:u"`` and ``"err:3d"``; the summary (median / 95 % / worst, as in
     :func:`~posekit.gnss.error_summary`) is drawn as horizontal lines and in the title. A
-    result without epochs is refused (there is no first epoch to count minutes from); one
-    whose epochs all failed draws NaN lines and "0/T epochs".
+    result without epochs is refused (there is no first epoch to count minutes from), and so
+    is a reference without one finite position (nothing could be drawn); a result whose epochs
+    all failed draws NaN lines and "0/T epochs".
     """
     check_result(result)
-    enu = result.enu(reference)
+    enu = result.enu(reference)  # checks the reference's shape
+    ref = np.asarray(reference, dtype=float).reshape(-1, 3)
+    if not np.all(np.isfinite(ref), axis=-1).any():  # every line NaN: an empty figure
+        raise InputError(f"expected a finite reference position (ECEF, m), got {reference!r}")
     minutes = (result.time - result.time[0]) / 60.0
     fig = new_figure((7.0, 5.0))
     top, bottom = fig.subplots(2, 1, sharex=True)
