@@ -210,3 +210,18 @@ def test_enu_error_plot_draws_the_epochs_a_per_epoch_reference_has(station_fixes
     assert np.isnan(d[:10]).all() and np.isfinite(d[10:]).all()
     want = np.linalg.norm(station_fixes.enu(REFERENCE)[10:], axis=-1)
     np.testing.assert_allclose(d[10:], want, atol=1e-8)  # ECEF round-off (1e-9 m at 6e6 m)
+
+
+def test_the_elements_of_a_2d_batch_are_labelled_by_the_index_that_picks_them():
+    """A labelled (2, 3) batch was labelled B[0] .. B[5], flat positions; ``X[5]`` is an
+    IndexError there and ``X[1]`` a row. Now B[0, 0] .. B[1, 2], the triads where X[i, j] is."""
+    from plot_helpers import triad
+
+    X = pk.SE3.random((2, 3), rng=1, frames=("W", "B"))
+    ax = plot.draw_frames(X, length=0.5)
+    assert [t.get_text() for t in ax.texts] == [f" B[{i}, {j}]" for i in range(2) for j in range(3)]
+    origin, axes = triad(ax, "B[1, 2]")
+    np.testing.assert_array_equal(origin, X[1, 2].translation)
+    np.testing.assert_allclose(axes, 0.5 * X[1, 2].rotation.as_matrix(), atol=1e-15)
+    one_d = plot.draw_frames(X[0], length=0.5)  # (3,): B[0] .. B[2], as before
+    assert [t.get_text() for t in one_d.texts] == [" B[0]", " B[1]", " B[2]"]

@@ -153,8 +153,9 @@ def _poses(frames: Any) -> tuple[np.ndarray, list[str | None], str | None]:
         X = as_pose(frames)
         M = X.as_matrix().reshape(-1, 4, 4)
         child = X.frames[1] if X.frames else None
-        names: list[str | None] = [child] if X.shape == () else [
-            None if child is None else f"{child}[{i}]" for i in range(len(M))
+        names: list[str | None] = [child] if X.shape == () else [  # X[i] or X[i, j]: the index
+            None if child is None else f"{child}[{', '.join(map(str, i))}]"
+            for i in np.ndindex(X.shape)
         ]  # fmt: skip
         return M, names, X.frames[0] if X.frames else None
     if isinstance(frames, (str, bytes)) or not isinstance(frames, Sequence):
@@ -187,7 +188,8 @@ def draw_frames(
     """Draw a set of frames: a batched SE3/SO3 (any batch shape) or a list of single ones.
 
     Labels default to each body frame name (``name[i]`` for the elements of a labelled
-    batch). ``length`` defaults to a quarter of the origins' extent. Returns the axes.
+    batch, ``name[i, j]`` for a batch of shape ``(m, n)``: the index that picks the element).
+    ``length`` defaults to a quarter of the origins' extent. Returns the axes.
     """
     M, names, ref = _poses(frames)
     check_length(length)
