@@ -225,3 +225,33 @@ def test_the_elements_of_a_2d_batch_are_labelled_by_the_index_that_picks_them():
     np.testing.assert_allclose(axes, 0.5 * X[1, 2].rotation.as_matrix(), atol=1e-15)
     one_d = plot.draw_frames(X[0], length=0.5)  # (3,): B[0] .. B[2], as before
     assert [t.get_text() for t in one_d.texts] == [" B[0]", " B[1]", " B[2]"]
+
+
+def test_animate_ik_path_labels_its_axes_with_the_paths_frame(tmp_path, monkeypatch):
+    """animate_trajectory's axes said "x [m] in S0"; animate_ik_path's, of the same robot,
+    had no axis labels at all."""
+    from posekit.plot import trajectory
+
+    made = []
+
+    def keep(*args, **kw):
+        made.append(plot.new_axes(*args, **kw))
+        return made[-1]
+
+    monkeypatch.setattr(trajectory, "new_axes", keep)
+    robot = pk.puma560()
+    X = robot.fk(np.linspace(robot.qz, robot.qd, 3))
+    trajectory.animate_ik_path(robot, X, tmp_path / "ik.gif", dpi=20)
+    assert [ax.get_xlabel() for ax in made] == ["x [m] in S0"]
+
+
+def test_joint_names_as_one_string_are_refused():
+    """``names="q1q2"`` for a 4-joint trajectory labelled the joints "q", "1", "q", "2"."""
+    from posekit.plot.trajectory import plot_joint_trajectory
+    from posekit.trajectory import trapezoidal
+
+    tr = trapezoidal([0.0, 0.0, 0.0, 0.0], [1.0, 1.0, 1.0, 1.0], 11, vmax=1.0, amax=2.0)
+    with pytest.raises(TypeError, match="sequence of 4 joint names, got the string 'q1q2'"):
+        plot_joint_trajectory(tr, names="q1q2")
+    fig = plot_joint_trajectory(tr, names=("a", "b", "c", "d"))
+    assert [t.get_text() for t in fig.axes[0].get_legend().get_texts()] == ["a", "b", "c", "d"]

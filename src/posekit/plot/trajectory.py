@@ -68,6 +68,10 @@ def plot_joint_trajectory(
     revolute = _revolute_joints(robot, n)
     if names is None and robot is not None:
         names = robot.joint_names
+    if isinstance(names, str):  # "q1" would be two joints named "q" and "1"
+        raise TypeError(
+            f"expected names as a sequence of {n} joint names, got the string {names!r}"
+        )
     labels = list(names) if names is not None else [f"q{j + 1}" for j in range(n)]
     if len(labels) != n:
         raise InputError(f"expected {n} joint names, got {len(labels)}")
@@ -162,6 +166,7 @@ def animate_ik_path(
     q_ok = np.where(good[:, None], q, q[np.argmax(good)] if good.any() else 0.0)
     pts = chain_points(robot, q_ok)  # (T, k, 3)
     ax = new_axes(figsize=figsize)
+    express_in(ax, X.frames[0] if X.frames else None)  # "x [m] in S0", as animate_trajectory
     fig = ax.get_figure()
     p = X.as_matrix()[:, :3, 3]
     ax.plot(p[:, 0], p[:, 1], p[:, 2], color="tab:orange", lw=1.5, gid="path")
