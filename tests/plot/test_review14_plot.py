@@ -255,3 +255,15 @@ def test_joint_names_as_one_string_are_refused():
         plot_joint_trajectory(tr, names="q1q2")
     fig = plot_joint_trajectory(tr, names=("a", "b", "c", "d"))
     assert [t.get_text() for t in fig.axes[0].get_legend().get_texts()] == ["a", "b", "c", "d"]
+
+
+def test_plot_ik_branches_frames_a_robot_on_a_moved_base():
+    """The panels' cube always held the world origin: a Puma on a base at (5, 5, 0) got a
+    6.9 m cube for its 1.1 m of arm, drawn six times smaller than the same arm at the origin."""
+    base = pk.SE3.from_translation([5.0, 5.0, 0.0]).as_matrix()
+    moved, home = pk.Puma560(base=base), pk.puma560()
+    a = plot.plot_ik_branches(moved, moved.fk(moved.qd)).axes[0]
+    b = plot.plot_ik_branches(home, home.fk(home.qd)).axes[0]
+    for get in ("get_xlim", "get_ylim", "get_zlim"):
+        np.testing.assert_allclose(np.diff(getattr(a, get)()), np.diff(getattr(b, get)()))
+    np.testing.assert_allclose(np.subtract(a.get_xlim(), b.get_xlim()), [5.0, 5.0], atol=1e-9)

@@ -164,7 +164,8 @@ def plot_ik_branches(
     T = X if isinstance(X, SE3) else SE3.from_matrix(X)
     if not np.all(np.isfinite(T.as_matrix())):  # not "no solution": there is no target
         raise InputError("expected a finite target pose, got NaN or inf: nothing to draw")
-    pts = [T.translation[None], np.zeros((1, 3))]
+    base = np.zeros(3) if robot.base is None else robot.base[:3, 3]  # not the world origin
+    pts = [T.translation[None], base[None]]
     pts += [chain_points(robot, q) for q, ok in zip(result.q, result.valid, strict=True) if ok]
     box = np.concatenate(pts)
     fig = new_figure(figsize)
