@@ -267,3 +267,29 @@ def test_plot_ik_branches_frames_a_robot_on_a_moved_base():
     for get in ("get_xlim", "get_ylim", "get_zlim"):
         np.testing.assert_allclose(np.diff(getattr(a, get)()), np.diff(getattr(b, get)()))
     np.testing.assert_allclose(np.subtract(a.get_xlim(), b.get_xlim()), [5.0, 5.0], atol=1e-9)
+
+
+@pytest.mark.parametrize("figsize", [(0.0, 5.0), (np.nan, 5.0), (5.0,), "big", (-4.0, 3.0)])
+def test_a_bad_figure_size_is_refused_where_the_figure_is_made(tmp_path, figsize):
+    """figsize=(0, 5) made a figure matplotlib could not draw (it failed at save time);
+    (nan, 5) was matplotlib's own ValueError, not posekit's InputError."""
+    from posekit.plot.interpolation import plot_interpolation
+
+    robot = pk.puma560()
+    calls = [
+        lambda: plot.new_figure(figsize),
+        lambda: plot.new_axes(figsize=figsize),
+        lambda: plot.plot_ik_branches(robot, robot.fk(robot.qd), figsize=figsize),
+        lambda: plot_interpolation(pk.SE3.identity(), pk.SE3.identity(), figsize=figsize),
+        lambda: plot.animate_trajectory(robot, [robot.qd], tmp_path / "a.gif", figsize=figsize),
+    ]
+    for call in calls:
+        with pytest.raises(pk.InputError, match=r"figsize as \(width, height\) in inches"):
+            call()
+    assert _saved(tmp_path) == []
+
+
+@pytest.mark.parametrize("dpi", [0.0, np.nan])
+def test_a_bad_figure_dpi_is_refused_where_the_figure_is_made(dpi):
+    with pytest.raises(pk.InputError, match="dpi as a finite number > 0"):
+        plot.new_figure(dpi=dpi)

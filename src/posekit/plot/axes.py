@@ -31,10 +31,27 @@ __all__ = [
 
 
 def new_figure(figsize: tuple[float, float] = (5.0, 5.0), dpi: float = 100.0) -> Figure:
-    """A :class:`~matplotlib.figure.Figure` outside pyplot (garbage-collected, no window)."""
+    """A :class:`~matplotlib.figure.Figure` outside pyplot (garbage-collected, no window).
+
+    ``figsize``: (width, height) in inches, finite and > 0; ``dpi`` finite and > 0 (else
+    ``InputError``: matplotlib took a zero size or dpi and failed only when drawing)."""
     from matplotlib.figure import Figure
 
+    check_figsize(figsize)
+    check_dpi(dpi)
     return Figure(figsize=figsize, dpi=dpi, layout="constrained")
+
+
+def check_figsize(figsize: Any) -> None:
+    """Refuse a figure size that is not two finite numbers of inches > 0."""
+    try:
+        size = np.asarray(figsize, dtype=float)
+        ok = size.shape == (2,) and bool(np.all(np.isfinite(size)) and np.all(size > 0))
+    except (TypeError, ValueError):
+        ok = False
+    if not ok or isinstance(figsize, str):
+        raise InputError(f"expected figsize as (width, height) in inches, finite and > 0, "
+                         f"got {figsize!r}")  # fmt: skip
 
 
 def new_axes(ax: Any = None, *, figsize: tuple[float, float] = (5.0, 5.0)) -> Axes3D:
