@@ -293,3 +293,21 @@ def test_a_bad_figure_size_is_refused_where_the_figure_is_made(tmp_path, figsize
 def test_a_bad_figure_dpi_is_refused_where_the_figure_is_made(dpi):
     with pytest.raises(pk.InputError, match="dpi as a finite number > 0"):
         plot.new_figure(dpi=dpi)
+
+
+@pytest.mark.parametrize(
+    "X",
+    [pk.SE3.from_translation([np.nan, 1.0, 1.0], frames=("W", "B")),
+     pk.SE3.from_translation([0.0, 0.0, np.inf])],
+)  # fmt: skip
+def test_draw_frame_refuses_a_non_finite_pose(X):
+    """``draw_frame`` of a NaN pose returned axes with nothing drawn (an empty picture,
+    and on shared axes nothing at all); a batch still draws its finite elements."""
+    ax = plot.new_axes()
+    with pytest.raises(pk.InputError, match="finite pose"):
+        plot.draw_frame(X, ax)
+    assert len(ax.lines) == 0 and len(ax.texts) == 0
+    batch = pk.SE3.from_translation([[0.0, 0.0, 0.0], [np.nan, 1.0, 1.0], [1.0, 1.0, 1.0]])
+    drawn = plot.draw_frames(batch, length=0.2)
+    finite = [ln for ln in drawn.lines if np.isfinite(np.column_stack(ln.get_data_3d())).all()]
+    assert len(finite) == 6  # two triads of three segments

@@ -126,7 +126,8 @@ def draw_frame(
 
     Parameters
     ----------
-    X : SE3 or SO3, one element; an SO3 is drawn at the origin.
+    X : SE3 or SO3, one element, finite (NaN or inf: ``InputError``); an SO3 is drawn at the
+        origin.
     ax : 3D axes, optional (a new figure when ``None``).
     label : the text at the origin; default the body frame name ``X.frames[1]`` (none when
         unlabelled). ``""`` draws no text.
@@ -140,10 +141,14 @@ def draw_frame(
     if X.shape != ():
         raise InputError(f"draw_frame draws one frame, got a batch of shape {X.shape}: "
                          "use draw_frames")  # fmt: skip
+    M = X.as_matrix()
+    if not np.all(np.isfinite(M)):  # one frame: NaN would draw nothing, not a frame
+        raise InputError("draw_frame expected a finite pose, got NaN or inf (draw_frames skips "
+                         "such elements of a batch)")  # fmt: skip
     ax = new_axes(ax)
     express_in(ax, X.frames[0] if X.frames else None)
     name = label if label is not None else (X.frames[1] if X.frames else None)
-    _triad(ax, X.as_matrix(), name, 1.0 if length is None else length, linewidth, alpha)
+    _triad(ax, M, name, 1.0 if length is None else length, linewidth, alpha)
     return equal_aspect(ax) if fit else ax
 
 
