@@ -311,3 +311,16 @@ def test_draw_frame_refuses_a_non_finite_pose(X):
     drawn = plot.draw_frames(batch, length=0.2)
     finite = [ln for ln in drawn.lines if np.isfinite(np.column_stack(ln.get_data_3d())).all()]
     assert len(finite) == 6  # two triads of three segments
+
+
+def test_draw_graph_refuses_a_nan_time():
+    """``draw_graph(g, at=nan)`` drew the stamped frames at NaN: their triads and labels
+    vanished from the picture without a word, the static frames stayed."""
+    g = pk.FrameGraph()
+    g.add(pk.SE3.from_translation([1.0, 0.0, 0.0], frames=("w", "b")))
+    g.add(pk.SE3.from_translation([[0.0, 0, 0], [1.0, 0, 0]], frames=("b", "c")), stamps=[0.0, 1.0])
+    with pytest.raises(pk.InputError, match="one finite time at="):
+        plot.draw_graph(g, at=np.nan)
+    ax = plot.draw_graph(g, at=0.5, length=0.2)
+    (seg,) = lines_by_gid(ax, "edge:b:c")
+    np.testing.assert_allclose(seg, [[1.0, 0.0, 0.0], [1.5, 0.0, 0.0]], atol=1e-12)

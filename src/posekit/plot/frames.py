@@ -231,15 +231,17 @@ def draw_graph(
 
     Each frame ``F`` is the triad of ``graph.get(root, F, at=at)``; a thin dashed grey line
     joins each edge's reference origin to its body origin (``gid`` ``"edge:<A>:<B>"``).
-    ``root`` defaults to a frame that is no edge's body. ``at``: one time for the stamped
-    edges (required when there are any). Edges must hold single poses (a batched edge, or
-    many times, raises ``ValueError``). Returns the axes.
+    ``root`` defaults to a frame that is no edge's body. ``at``: one finite time for the
+    stamped edges (required when there are any; NaN is an ``InputError``). Edges must hold
+    single poses (a batched edge, or many times, raises ``ValueError``). Returns the axes.
     """
     if not isinstance(graph, FrameGraph):
         raise TypeError(f"expected a FrameGraph, got {type(graph).__name__}")
     if len(graph) == 0:
         raise InputError("the FrameGraph is empty: nothing to draw")
     check_length(length)
+    if isinstance(at, float | np.floating) and not np.isfinite(at):  # stamped frames nowhere
+        raise InputError(f"expected one finite time at=, got {at!r}")
     root = _graph_root(graph) if root is None else root
     group = next(g for g in graph.components() if root in g) if root in graph else set()
     names = [f for f in graph.frames if f in group] or [root]
