@@ -324,3 +324,12 @@ def test_draw_graph_refuses_a_nan_time():
     ax = plot.draw_graph(g, at=0.5, length=0.2)
     (seg,) = lines_by_gid(ax, "edge:b:c")
     np.testing.assert_allclose(seg, [[1.0, 0.0, 0.0], [1.5, 0.0, 0.0]], atol=1e-12)
+
+
+def test_more_triads_than_poses_draws_each_pose_once():
+    """``frames=10**12`` asked numpy for 10¹² sample positions (a MemoryError; 10⁹ was 8 GB)
+    before unique() cut them back to the path's six poses."""
+    ax = plot_cartesian_path(_path(), frames=10**12, length=0.1)
+    segments = [ln for ln in ax.lines if ln.get_gid().startswith("frame:")]
+    assert len(segments) == 6 * 3
+    assert plot_cartesian_path(_path(), frames=6, length=0.1).texts[-1].get_text() == " tool[5]"

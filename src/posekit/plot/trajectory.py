@@ -132,7 +132,7 @@ def plot_cartesian_path(
     p = X.as_matrix()[:, :3, 3]
     ax.plot(p[:, 0], p[:, 1], p[:, 2], color=color, linewidth=2.0, gid="path")
     if frames:
-        k = np.unique(np.linspace(0, len(X) - 1, frames).round().astype(int))
+        k = np.unique(np.linspace(0, len(X) - 1, min(frames, len(X))).round().astype(int))
         L = auto_length(p) * 0.5 if length is None else length
         body = X.frames[1] if X.frames else "X"
         labels = [f"{body}[{i}]" if i in (k[0], k[-1]) else "" for i in k]  # ends only
