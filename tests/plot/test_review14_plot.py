@@ -333,3 +333,15 @@ def test_more_triads_than_poses_draws_each_pose_once():
     segments = [ln for ln in ax.lines if ln.get_gid().startswith("frame:")]
     assert len(segments) == 6 * 3
     assert plot_cartesian_path(_path(), frames=6, length=0.1).texts[-1].get_text() == " tool[5]"
+
+
+def test_plot_cartesian_path_keeps_the_limits_with_fit_false():
+    """docs/plotting.md: every drawing function rescales its axes, "pass fit=False to keep the
+    limits"; plot_cartesian_path had no fit (a TypeError) and always rescaled."""
+    ax = plot.draw_frame(pk.SE3.identity(frames=("world", "world")), length=3.0)
+    limits = ax.get_xlim(), ax.get_ylim(), ax.get_zlim()
+    plot_cartesian_path(_path(), ax, fit=False)
+    assert (ax.get_xlim(), ax.get_ylim(), ax.get_zlim()) == limits
+    far = pk.SE3.from_translation([10.0, 0.0, 0.0], frames=("world", "world")) @ _path()
+    plot_cartesian_path(far, ax)  # the default still fits everything drawn
+    assert ax.get_xlim()[1] > 11.0 > limits[0][1]

@@ -117,12 +117,14 @@ def _revolute_joints(robot: Robot | None, n: int) -> np.ndarray:
 
 def plot_cartesian_path(
     X: Any, ax: Any = None, *, frames: int = 8, length: float | None = None,
-    color: str = "k",
+    color: str = "k", fit: bool = True,
 ) -> Axes3D:  # fmt: skip
     """The origin's path of poses ``X (T,)`` as a line and ``frames`` triads along it
     (evenly spaced, both ends included, the ends labelled). A labelled path claims the axes
     for its reference frame (axis labels ``x [m] in world``; axes showing another frame refuse
-    it with ``FrameError`` before anything is drawn, ``frames=0`` too). Returns the 3D axes."""
+    it with ``FrameError`` before anything is drawn, ``frames=0`` too). ``fit``: rescale the
+    axes to everything drawn (:func:`~posekit.plot.equal_aspect`), as every ``draw_*``
+    function does. Returns the 3D axes."""
     _check_path(X)
     if isinstance(frames, bool) or not isinstance(frames, int | np.integer) or frames < 0:
         raise InputError(f"expected frames as an integer ≥ 0 (triads drawn), got {frames!r}")
@@ -137,7 +139,7 @@ def plot_cartesian_path(
         body = X.frames[1] if X.frames else "X"
         labels = [f"{body}[{i}]" if i in (k[0], k[-1]) else "" for i in k]  # ends only
         draw_frames(X[k], ax, labels=labels, length=L, fit=False)
-    return equal_aspect(ax)
+    return equal_aspect(ax) if fit else ax
 
 
 def animate_ik_path(
