@@ -50,7 +50,7 @@ def puma_figure() -> Any:
     robot = pk.puma560()
     ax = plot.draw_robot(robot, robot.qd, frames=True, length=0.08, alpha=0.5)
     angles = ", ".join(f"{d:g}°" if d else "0" for d in np.round(np.rad2deg(robot.qd), 6))
-    ax.set_title(f"{robot.name or 'robot'} at the drawn pose θ = ({angles})\n"
+    ax.set_title(f"Puma 560 at the drawn pose θ = ({angles})\n"
                  f"with its DH frames S0..S{robot.n}", fontsize=9)  # fmt: skip
     plot.color_key(ax)
     return ax.get_figure()
