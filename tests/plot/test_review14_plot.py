@@ -345,3 +345,21 @@ def test_plot_cartesian_path_keeps_the_limits_with_fit_false():
     far = pk.SE3.from_translation([10.0, 0.0, 0.0], frames=("world", "world")) @ _path()
     plot_cartesian_path(far, ax)  # the default still fits everything drawn
     assert ax.get_xlim()[1] > 11.0 > limits[0][1]
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="SppResult does not record the elevation mask spp used (posekit.gnss owns it), so "
+    "sky_plot draws its own default 10° circle for a solution computed with another mask",
+)
+def test_sky_plot_draws_the_mask_the_solution_used():
+    from gnss_helpers import NAV, OBS
+    from posekit.plot.gnss import sky_plot
+
+    fixes = pk.gnss.spp(OBS, NAV, elevation_mask=20.0, degrees=True)
+    (mask,) = lines_by_gid_2d(sky_plot(fixes), "sky:mask")
+    np.testing.assert_allclose(mask, 90.0 - 20.0)  # zenith angle of the 20° mask
+
+
+def lines_by_gid_2d(ax, gid):
+    return [np.asarray(ln.get_ydata()) for ln in ax.lines if ln.get_gid() == gid]
