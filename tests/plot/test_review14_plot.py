@@ -363,3 +363,16 @@ def test_sky_plot_draws_the_mask_the_solution_used():
 
 def lines_by_gid_2d(ax, gid):
     return [np.asarray(ln.get_ydata()) for ln in ax.lines if ln.get_gid() == gid]
+
+
+def test_many_frames_at_one_place_share_a_short_label():
+    """40 rotations drawn at the origin got one label of 269 characters, "B[0], B[1], ...,
+    B[39]", running across the figure and beyond it; more than three at one place are now
+    "B[0], B[1], …, B[39] (40 frames)". Two or three still list every name."""
+    ax = plot.draw_frames(pk.SO3.random(40, rng=0, frames=("W", "B")))
+    assert [t.get_text() for t in ax.texts] == [" B[0], B[1], …, B[39] (40 frames)"]
+    three = plot.draw_frames(pk.SO3.random(3, rng=0, frames=("W", "B")))
+    assert [t.get_text() for t in three.texts] == [" B[0], B[1], B[2]"]
+    robot = pk.puma560()
+    drawn = plot.draw_robot(robot, robot.qd, frames=True)
+    assert [t.get_text() for t in drawn.texts] == [" S0, S1", " S2, S3", " S4, S5", " S6"]

@@ -54,18 +54,26 @@ def auto_length(origins: np.ndarray) -> float:
 def shared_labels(origins: np.ndarray, names: Sequence[str | None]) -> list[str | None]:
     """One label per place: frames whose origins coincide (to 1e-9 of the largest coordinate,
     at least 1e-9) share one text, ``"S0, S1"``, on the first of them, instead of overprinting
-    each other. Linear in the number of frames (origins are binned, not compared pairwise)."""
+    each other; more than three there are ``"R[0], R[1], …, R[39] (40 frames)"`` (a line, not
+    every name across the figure). Linear in the number of frames (origins are binned, not
+    compared pairwise)."""
     merged: list[str | None] = list(names)
     scale = 1e-9 * max(1.0, float(np.max(np.abs(origins), initial=0.0, where=np.isfinite(origins))))
     with np.errstate(invalid="ignore"):
         cells = np.round(np.asarray(origins, dtype=float) / scale)
-    first: dict[tuple[float, ...], int] = {}
+    groups: dict[tuple[float, ...], list[int]] = {}
     for i, cell in enumerate(cells.tolist()):
         if not merged[i] or not all(map(math.isfinite, cell)):  # no label, or nowhere to share
             continue
-        j = first.setdefault(tuple(cell), i)
-        if j != i:
-            merged[j], merged[i] = f"{merged[j]}, {merged[i]}", None
+        groups.setdefault(tuple(cell), []).append(i)
+    for members in groups.values():
+        if len(members) > 1:
+            texts = [str(merged[i]) for i in members]
+            merged[members[0]] = ", ".join(texts) if len(texts) <= 3 else (
+                f"{texts[0]}, {texts[1]}, …, {texts[-1]} ({len(texts)} frames)"
+            )  # fmt: skip
+            for i in members[1:]:
+                merged[i] = None
     return merged
 
 
