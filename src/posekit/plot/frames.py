@@ -54,18 +54,26 @@ def auto_length(origins: np.ndarray) -> float:
 def shared_labels(origins: np.ndarray, names: Sequence[str | None]) -> list[str | None]:
     """One label per place: frames whose origins coincide (to 1e-9 of the largest coordinate,
     at least 1e-9) share one text, ``"S0, S1"``, on the first of them, instead of overprinting
-    each other. Linear in the number of frames (origins are binned, not compared pairwise)."""
+    each other; more than three there are ``"R[0], R[1], …, R[39] (40 frames)"`` (a line, not
+    every name across the figure). Linear in the number of frames (origins are binned, not
+    compared pairwise)."""
     merged: list[str | None] = list(names)
     scale = 1e-9 * max(1.0, float(np.max(np.abs(origins), initial=0.0, where=np.isfinite(origins))))
     with np.errstate(invalid="ignore"):
         cells = np.round(np.asarray(origins, dtype=float) / scale)
-    first: dict[tuple[float, ...], int] = {}
+    groups: dict[tuple[float, ...], list[int]] = {}
     for i, cell in enumerate(cells.tolist()):
         if not merged[i] or not all(map(math.isfinite, cell)):  # no label, or nowhere to share
             continue
-        j = first.setdefault(tuple(cell), i)
-        if j != i:
-            merged[j], merged[i] = f"{merged[j]}, {merged[i]}", None
+        groups.setdefault(tuple(cell), []).append(i)
+    for members in groups.values():
+        if len(members) > 1:
+            texts = [str(merged[i]) for i in members]
+            merged[members[0]] = ", ".join(texts) if len(texts) <= 3 else (
+                f"{texts[0]}, {texts[1]}, …, {texts[-1]} ({len(texts)} frames)"
+            )  # fmt: skip
+            for i in members[1:]:
+                merged[i] = None
     return merged
 
 
@@ -126,7 +134,8 @@ def draw_frame(
 
     Parameters
     ----------
-    X : SE3 or SO3, one element; an SO3 is drawn at the origin.
+    X : SE3 or SO3, one element, finite (NaN or inf: ``InputError``); an SO3 is drawn at the
+        origin.
     ax : 3D axes, optional (a new figure when ``None``).
     label : the text at the origin; default the body frame name ``X.frames[1]`` (none when
         unlabelled). ``""`` draws no text.
@@ -140,10 +149,14 @@ def draw_frame(
     if X.shape != ():
         raise InputError(f"draw_frame draws one frame, got a batch of shape {X.shape}: "
                          "use draw_frames")  # fmt: skip
+    M = X.as_matrix()
+    if not np.all(np.isfinite(M)):  # one frame: NaN would draw nothing, not a frame
+        raise InputError("draw_frame expected a finite pose, got NaN or inf (draw_frames skips "
+                         "such elements of a batch)")  # fmt: skip
     ax = new_axes(ax)
     express_in(ax, X.frames[0] if X.frames else None)
     name = label if label is not None else (X.frames[1] if X.frames else None)
-    _triad(ax, X.as_matrix(), name, 1.0 if length is None else length, linewidth, alpha)
+    _triad(ax, M, name, 1.0 if length is None else length, linewidth, alpha)
     return equal_aspect(ax) if fit else ax
 
 
@@ -153,8 +166,9 @@ def _poses(frames: Any) -> tuple[np.ndarray, list[str | None], str | None]:
         X = as_pose(frames)
         M = X.as_matrix().reshape(-1, 4, 4)
         child = X.frames[1] if X.frames else None
-        names: list[str | None] = [child] if X.shape == () else [
-            None if child is None else f"{child}[{i}]" for i in range(len(M))
+        names: list[str | None] = [child] if X.shape == () else [  # X[i] or X[i, j]: the index
+            None if child is None else f"{child}[{', '.join(map(str, i))}]"
+            for i in np.ndindex(X.shape)
         ]  # fmt: skip
         return M, names, X.frames[0] if X.frames else None
     if isinstance(frames, (str, bytes)) or not isinstance(frames, Sequence):
@@ -187,7 +201,8 @@ def draw_frames(
     """Draw a set of frames: a batched SE3/SO3 (any batch shape) or a list of single ones.
 
     Labels default to each body frame name (``name[i]`` for the elements of a labelled
-    batch). ``length`` defaults to a quarter of the origins' extent. Returns the axes.
+    batch, ``name[i, j]`` for a batch of shape ``(m, n)``: the index that picks the element).
+    ``length`` defaults to a quarter of the origins' extent. Returns the axes.
     """
     M, names, ref = _poses(frames)
     check_length(length)
@@ -224,15 +239,17 @@ def draw_graph(
 
     Each frame ``F`` is the triad of ``graph.get(root, F, at=at)``; a thin dashed grey line
     joins each edge's reference origin to its body origin (``gid`` ``"edge:<A>:<B>"``).
-    ``root`` defaults to a frame that is no edge's body. ``at``: one time for the stamped
-    edges (required when there are any). Edges must hold single poses (a batched edge, or
-    many times, raises ``ValueError``). Returns the axes.
+    ``root`` defaults to a frame that is no edge's body. ``at``: one finite time for the
+    stamped edges (required when there are any; NaN is an ``InputError``). Edges must hold
+    single poses (a batched edge, or many times, raises ``ValueError``). Returns the axes.
     """
     if not isinstance(graph, FrameGraph):
         raise TypeError(f"expected a FrameGraph, got {type(graph).__name__}")
     if len(graph) == 0:
         raise InputError("the FrameGraph is empty: nothing to draw")
     check_length(length)
+    if isinstance(at, float | np.floating) and not np.isfinite(at):  # stamped frames nowhere
+        raise InputError(f"expected one finite time at=, got {at!r}")
     root = _graph_root(graph) if root is None else root
     group = next(g for g in graph.components() if root in g) if root in graph else set()
     names = [f for f in graph.frames if f in group] or [root]

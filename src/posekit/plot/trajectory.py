@@ -18,8 +18,8 @@ from posekit._files import replaced_atomically
 from posekit.errors import InputError
 from posekit.groups import SE3
 from posekit.kinematics import Robot
-from posekit.plot.axes import Axes3D, equal_aspect, new_axes, new_figure
-from posekit.plot.frames import auto_length, draw_frames
+from posekit.plot.axes import Axes3D, check_dpi, equal_aspect, express_in, new_axes, new_figure
+from posekit.plot.frames import auto_length, check_length, draw_frames
 from posekit.trajectory import JointTrajectory
 
 __all__ = ["animate_ik_path", "plot_cartesian_path", "plot_joint_trajectory"]
@@ -68,6 +68,10 @@ def plot_joint_trajectory(
     revolute = _revolute_joints(robot, n)
     if names is None and robot is not None:
         names = robot.joint_names
+    if isinstance(names, str):  # "q1" would be two joints named "q" and "1"
+        raise TypeError(
+            f"expected names as a sequence of {n} joint names, got the string {names!r}"
+        )
     labels = list(names) if names is not None else [f"q{j + 1}" for j in range(n)]
     if len(labels) != n:
         raise InputError(f"expected {n} joint names, got {len(labels)}")
@@ -113,23 +117,29 @@ def _revolute_joints(robot: Robot | None, n: int) -> np.ndarray:
 
 def plot_cartesian_path(
     X: Any, ax: Any = None, *, frames: int = 8, length: float | None = None,
-    color: str = "k",
+    color: str = "k", fit: bool = True,
 ) -> Axes3D:  # fmt: skip
     """The origin's path of poses ``X (T,)`` as a line and ``frames`` triads along it
-    (evenly spaced, both ends included, the ends labelled). Returns the 3D axes."""
+    (evenly spaced, both ends included, the ends labelled). A labelled path claims the axes
+    for its reference frame (axis labels ``x [m] in world``; axes showing another frame refuse
+    it with ``FrameError`` before anything is drawn, ``frames=0`` too). ``fit``: rescale the
+    axes to everything drawn (:func:`~posekit.plot.equal_aspect`), as every ``draw_*``
+    function does. Returns the 3D axes."""
     _check_path(X)
     if isinstance(frames, bool) or not isinstance(frames, int | np.integer) or frames < 0:
         raise InputError(f"expected frames as an integer ≥ 0 (triads drawn), got {frames!r}")
+    check_length(length)
     ax = new_axes(ax)
+    express_in(ax, X.frames[0] if X.frames else None)  # before the line: a refusal draws nothing
     p = X.as_matrix()[:, :3, 3]
     ax.plot(p[:, 0], p[:, 1], p[:, 2], color=color, linewidth=2.0, gid="path")
     if frames:
-        k = np.unique(np.linspace(0, len(X) - 1, frames).round().astype(int))
+        k = np.unique(np.linspace(0, len(X) - 1, min(frames, len(X))).round().astype(int))
         L = auto_length(p) * 0.5 if length is None else length
         body = X.frames[1] if X.frames else "X"
         labels = [f"{body}[{i}]" if i in (k[0], k[-1]) else "" for i in k]  # ends only
         draw_frames(X[k], ax, labels=labels, length=L, fit=False)
-    return equal_aspect(ax)
+    return equal_aspect(ax) if fit else ax
 
 
 def animate_ik_path(
@@ -147,6 +157,7 @@ def animate_ik_path(
     from posekit.plot.robot import chain_points
 
     check_fps(fps)
+    check_dpi(dpi)
     _check_path(X)
     res = ik_path(robot, X, q_start)
     labels = _branch_labels(robot, X)
@@ -157,6 +168,7 @@ def animate_ik_path(
     q_ok = np.where(good[:, None], q, q[np.argmax(good)] if good.any() else 0.0)
     pts = chain_points(robot, q_ok)  # (T, k, 3)
     ax = new_axes(figsize=figsize)
+    express_in(ax, X.frames[0] if X.frames else None)  # "x [m] in S0", as animate_trajectory
     fig = ax.get_figure()
     p = X.as_matrix()[:, :3, 3]
     ax.plot(p[:, 0], p[:, 1], p[:, 2], color="tab:orange", lw=1.5, gid="path")
