@@ -212,14 +212,6 @@ def test_an_elevation_rounded_just_beyond_the_zenith_is_the_zenith(n):
             fn([0.4, 0.5 * math.pi + 2.0**-22, 10.0])
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="cli/geo.py (not geodesy's to change) checks --origin itself against |lat| <= π/2 "
-    "and prints both with %g: '--origin 1.5707964 0 0 --radians' says 'expected the --origin "
-    "latitude in [-1.5708, 1.5708] (radians), got 1.5708', while the library reads that "
-    "latitude as the pole (and a point row of it converts); the CLI should leave the range "
-    "to the library (posekit.geodesy._latitude) or print the value with repr",
-)
 def test_the_cli_origin_at_a_float32_pole_is_the_pole(capsys):
     from posekit.cli.main import main
 
@@ -227,6 +219,10 @@ def test_the_cli_origin_at_a_float32_pole_is_the_pole(capsys):
                "--radians"])  # fmt: skip
     capsys.readouterr()
     assert rc == 0
+    rc = main(["geo", "llh", "1.5", "0", "0", "--to", "enu", "--origin", "1.5708", "0", "0",
+               "--radians"])  # fmt: skip
+    _, err = capsys.readouterr()  # beyond the slack: refused, the numbers written in full
+    assert rc == 1 and "[-1.5707963267948966, 1.5707963267948966] (radians), got 1.5708" in err
 
 
 @pytest.mark.parametrize(

@@ -347,18 +347,22 @@ def test_plot_cartesian_path_keeps_the_limits_with_fit_false():
     assert ax.get_xlim()[1] > 11.0 > limits[0][1]
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="SppResult does not record the elevation mask spp used (posekit.gnss owns it), so "
-    "sky_plot draws its own default 10° circle for a solution computed with another mask",
-)
 def test_sky_plot_draws_the_mask_the_solution_used():
+    """SppResult records the mask spp used; sky_plot draws it by default (it drew its own 10°
+    for any solution), a number given still wins, and a mask below the horizon draws none."""
     from gnss_helpers import NAV, OBS
     from posekit.plot.gnss import sky_plot
 
     fixes = pk.gnss.spp(OBS, NAV, elevation_mask=20.0, degrees=True)
+    assert fixes.elevation_mask == pytest.approx(np.deg2rad(20.0), rel=1e-15)
     (mask,) = lines_by_gid_2d(sky_plot(fixes), "sky:mask")
     np.testing.assert_allclose(mask, 90.0 - 20.0)  # zenith angle of the 20° mask
+    (mask,) = lines_by_gid_2d(sky_plot(fixes, mask_deg=15.0), "sky:mask")
+    np.testing.assert_allclose(mask, 90.0 - 15.0)
+    low = pk.gnss.spp(OBS, NAV, elevation_mask=-5.0, degrees=True)
+    assert lines_by_gid_2d(sky_plot(low), "sky:mask") == []
+    with pytest.raises(pk.InputError, match="expected mask_deg as None or a number"):
+        sky_plot(fixes, mask_deg="usd")
 
 
 def lines_by_gid_2d(ax, gid):

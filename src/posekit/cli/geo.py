@@ -30,6 +30,7 @@ from posekit.cli.output import answer, echo, emit_json, render, rep_block
 from posekit.cli.parsing import Once
 from posekit.cli.reps import Entry, Registry, Rep
 from posekit.geodesy import ELLIPSOIDS, Ellipsoid
+from posekit.geodesy._latitude import top
 
 
 @dataclass(frozen=True)
@@ -172,11 +173,11 @@ def _origin(args: argparse.Namespace) -> np.ndarray | None:
     if args.origin is None:
         return None
     origin = numbers(args.origin, "--origin")
-    limit = 90.0 if not args.radians else np.pi / 2
-    if abs(origin[0]) > limit:
+    if abs(origin[0]) > top(not args.radians):  # the library's rule: the pole, give or take
+        limit = "90" if not args.radians else repr(np.pi / 2)  # float32's ulp there
         raise DataError(
-            f"expected the --origin latitude in [-{limit:g}, {limit:g}] "
-            f"({'radians' if args.radians else 'degrees'}), got {origin[0]:g}"
+            f"expected the --origin latitude in [-{limit}, {limit}] "
+            f"({'radians' if args.radians else 'degrees'}), got {float(origin[0])!r}"
         )
     return origin
 

@@ -227,6 +227,7 @@ def _solve(
         success=ok, reason=reason.astype(str), dop=dop, satellites=o.satellites,
         used=used, excluded=fix["excluded"], residuals=np.where(used, fix["residuals"], np.nan),
         azimuth=fix["az"], elevation=fix["el"], iono_delay=fix["iono"], tropo_delay=fix["tropo"],
+        elevation_mask=mask,
     )  # fmt: skip
 
 

@@ -30,7 +30,8 @@ class SppResult(ArrayRecord):
     :func:`spp`)); ``dop`` (each ``(T,)``); ``satellites (S,)`` ids; ``used (T, S)`` the
     satellites of each fix, ``excluded (T, S)`` those removed by the residual test (RAIM-FDE);
     ``residuals (T, S)`` m (NaN where not used); ``azimuth, elevation (T, S)`` rad seen from the fix (from the last
-    iterate where the fix failed); ``iono_delay, tropo_delay (T, S)`` m, the modelled delays.
+    iterate where the fix failed); ``iono_delay, tropo_delay (T, S)`` m, the modelled delays;
+    ``elevation_mask`` rad, the mask the fixes used (``sky_plot`` draws it).
     """
 
     week: np.ndarray
@@ -49,6 +50,7 @@ class SppResult(ArrayRecord):
     elevation: np.ndarray
     iono_delay: np.ndarray
     tropo_delay: np.ndarray
+    elevation_mask: float
 
     def __len__(self) -> int:
         return int(self.tow.shape[0])

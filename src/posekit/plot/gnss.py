@@ -9,6 +9,7 @@ RTKLIB comparisons quote). Both return matplotlib objects outside pyplot (headle
 
 from __future__ import annotations
 
+import math
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -23,15 +24,20 @@ if TYPE_CHECKING:
 __all__ = ["enu_error_plot", "sky_plot"]
 
 
-def sky_plot(result: SppResult, *, ax: Any = None, mask_deg: float | None = 10.0) -> Any:
+def sky_plot(result: SppResult, *, ax: Any = None, mask_deg: float | str | None = "used") -> Any:
     """Satellite tracks seen from the fixes (polar axes; returns it).
 
     Each satellite is one line (gid ``"sky:G03"``), solid where used in a fix and labelled at
-    its last point; ``mask_deg`` draws the elevation mask as a dashed circle (None: none), a
-    number of degrees in [0, 90] (the rim is the horizon: a lower mask could not be seen).
+    its last point; ``mask_deg`` draws an elevation mask as a dashed circle: ``"used"`` the one
+    the fixes used (``result.elevation_mask``; none where it is below the horizon), a number of
+    degrees in [0, 90] (the rim is the horizon: a lower mask could not be seen), None none.
     """
     check_result(result)
+    if isinstance(mask_deg, str) and mask_deg == "used":
+        mask = math.degrees(result.elevation_mask)
+        mask_deg = mask if 0.0 <= mask <= 90.0 else None
     check_mask_deg(mask_deg)
+    assert not isinstance(mask_deg, str)  # (check_mask_deg refused any other string)
     if ax is None:
         ax = new_figure((5.0, 5.0)).add_subplot(projection="polar")
     if getattr(ax, "name", None) != "polar":
