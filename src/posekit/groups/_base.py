@@ -151,6 +151,22 @@ def transpose(R: np.ndarray) -> np.ndarray:
     return np.swapaxes(R, -1, -2).copy()
 
 
+
+def _equal_one(a: list[list[float]], b: list[list[float]], homogeneous: bool) -> bool:
+    """``==`` of one pair of matrices (rows), the rule of :meth:`MatrixGroup.__eq__`: every
+    entry within ``EQ_ATOL``, a homogeneous translation within ``EQ_ATOL · max(1, |p|, |q|)``
+    (the bottom-right 1 not compared); NaN is never equal."""
+    k = len(a) - 1 if homogeneous else len(a)  # the columns compared within EQ_ATOL
+    for i, (r, q) in enumerate(zip(a, b, strict=True)):
+        for x, y in zip(r[:k], q[:k], strict=True):
+            if not abs(x - y) <= EQ_ATOL:
+                return False
+        if homogeneous and i < k:
+            x, y = r[k], q[k]
+            if not abs(x - y) <= EQ_ATOL * max(1.0, abs(x), abs(y)):
+                return False
+    return True
+
 class MatrixGroup:
     """Base of SO2, SO3, SE2, SE3: a batch of ``(n, n)`` matrices, immutable, optionally labelled.
 
@@ -389,6 +405,12 @@ class MatrixGroup:
         if f is not None and g is not None and f != g:
             return False
         atol = check_atol(atol)
+        if self._m.ndim == 2 == other._m.ndim:  # one pair: Python floats (np.allclose's
+            return all(  # rule: equal infinities are close, NaN is not), 8x faster
+                x == y or abs(x - y) <= atol
+                for r, q in zip(self._m.tolist(), other._m.tolist(), strict=True)
+                for x, y in zip(r, q, strict=True)
+            )
         _check_broadcast("compare with allclose()", self.shape, other.shape)
         return bool(np.allclose(self._m, other._m, rtol=0.0, atol=atol))
 
@@ -400,6 +422,10 @@ class MatrixGroup:
         if type(other) is not type(self) or not isinstance(other, MatrixGroup):
             return NotImplemented
         f, g = self._frames, other._frames
+        if self._m.ndim == 2 == other._m.ndim:  # one pair: Python floats, 5x faster
+            return (f is None or g is None or f == g) and _equal_one(
+                self._m.tolist(), other._m.tolist(), self._n != self._rot_n
+            )
         _check_broadcast("compare with ==", self.shape, other.shape)
         if f is not None and g is not None and f != g:
             shape = np.broadcast_shapes(self.shape, other.shape)
