@@ -151,7 +151,6 @@ def transpose(R: np.ndarray) -> np.ndarray:
     return np.swapaxes(R, -1, -2).copy()
 
 
-
 def _equal_one(a: list[list[float]], b: list[list[float]], homogeneous: bool) -> bool:
     """``==`` of one pair of matrices (rows), the rule of :meth:`MatrixGroup.__eq__`: every
     entry within ``EQ_ATOL``, a homogeneous translation within ``EQ_ATOL · max(1, |p|, |q|)``
@@ -166,6 +165,7 @@ def _equal_one(a: list[list[float]], b: list[list[float]], homogeneous: bool) ->
             if not abs(x - y) <= EQ_ATOL * max(1.0, abs(x), abs(y)):
                 return False
     return True
+
 
 class MatrixGroup:
     """Base of SO2, SO3, SE2, SE3: a batch of ``(n, n)`` matrices, immutable, optionally labelled.

@@ -139,10 +139,21 @@ def _fields(seq: str, convention: str | None, problem: str) -> dict[str, Any]:
     return {"seq": seq, "convention": convention, "problem": problem}
 
 
-def short_sequence(seq: Any, convention: str | None) -> tuple[EulerSequence, int] | None:
+def short_sequence(seq: Any, convention: Any) -> tuple[EulerSequence, int] | None:
     """A one- or two-axis sequence as ``(three-axis sequence, k)``; None for anything else."""
-    if not isinstance(seq, str) or any(ch in "XYZ" for ch in seq):
-        return None  # EulerSequence objects, upper case: parse_sequence says what is wrong
+    if type(seq) is not str or (convention is not None and type(convention) is not str):
+        return None if not isinstance(seq, str) else _short(seq, convention)
+    return _short_cached(seq, convention)  # (the common call: 0.1 µs, not 1.6)
+
+
+@lru_cache(maxsize=256)
+def _short_cached(seq: str, convention: str | None) -> tuple[EulerSequence, int] | None:
+    return _short(seq, convention)  # (a refusal raises each time: lru_cache keeps no errors)
+
+
+def _short(seq: str, convention: Any) -> tuple[EulerSequence, int] | None:
+    if any(ch in "XYZ" for ch in seq):
+        return None  # upper case: parse_sequence says what is wrong
     text = seq.translate(_PRIMES).replace(" ", "")
     axes = text.replace("'", "")
     primes = [len(part) for part in _split_primes(text)]
