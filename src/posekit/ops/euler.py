@@ -53,6 +53,7 @@ __all__ = [
     "euler_from_matrix",
     "gimbal_lock_mask",
     "matrix_from_euler",
+    "matrix_from_three",
     "parse_sequence",
 ]
 
@@ -86,12 +87,23 @@ def matrix_from_euler(
         a = as_array(angles, (3,), "Euler angles")
     if a.ndim == 1:
         x, y, z = a.tolist()
-        if math.isfinite(x + y + z):
-            if degrees:
-                x, y, z = math.radians(x), math.radians(y), math.radians(z)
-            return matrix_one(x, y, z, sq)
+        one = matrix_from_three(x, y, z, sq, degrees)
+        if one is not None:
+            return one
     # Blocks of BLOCK elements keep the work arrays in cache (see posekit._array.blocked).
     return blocked(lambda ab, out: fill_block(ab, sq, degrees, out), a, 1, (3, 3))
+
+
+def matrix_from_three(
+    x: float, y: float, z: float, sq: EulerSequence, degrees: bool
+) -> np.ndarray | None:
+    """One matrix of three finite angles in Python floats (:func:`matrix_one`); None where an
+    angle is not finite (the batch path's NaN rule serves)."""
+    if not math.isfinite(x + y + z):
+        return None
+    if degrees:
+        x, y, z = math.radians(x), math.radians(y), math.radians(z)
+    return matrix_one(x, y, z, sq)
 
 
 def euler_from_matrix(
