@@ -174,11 +174,12 @@ def rotate_rows(M: np.ndarray, p: np.ndarray, translate: bool = False) -> np.nda
     product ``p Rᵀ`` per block for one matrix, one ``einsum`` per block for a matrix per point
     (2x faster than the stacked matmul). Speed against scipy: benchmarks/bench_sweep.py.
     """
+    # objects, text, long double: converted to float64 first, as the compiled path does
+    # (matmul and einsum refuse to cast them into the float64 output)
     if (M.dtype is not _F64 or p.dtype is not _F64) and not (
         np.can_cast(M.dtype, _F64) and np.can_cast(p.dtype, _F64)
-    ):  # objects, text, long double: float64 (matmul and einsum refuse to cast them into the
-        M, p = np.asarray(M, dtype=np.float64), np.asarray(p, dtype=np.float64)  # float64
-        # output; the compiled path converts them)
+    ):
+        M, p = np.asarray(M, dtype=np.float64), np.asarray(p, dtype=np.float64)
     batch, k = p.shape[:-1], M.shape[-1]
     n = math.prod(batch)
     one = M.ndim == 2  # one matrix for all points: BLAS products p Rᵀ, 7x the einsum
