@@ -70,3 +70,15 @@ def test_one_transform_is_its_batch_row(rng, drift):
         assert np.abs(one[:3, :3].T @ one[:3, :3] - np.eye(3)).max() < 1e-15
     with pytest.raises(InputError, match="rotation"):
         SE3.from_matrix(X[0] + np.diag([1e-3, 0, 0, 0]))
+
+
+def test_from_ypr_of_three_numbers():
+    """Three floats take the one-matrix path; ints, a huge int and NaN keep their rules."""
+    for args in [(0.1, 0.2, 0.3), (1, 2, 3), (30.0, -20.0, 10.0)]:
+        for degrees in (False, True):
+            one = SO3.from_ypr(*args, degrees=degrees).as_matrix()
+            row = SO3.from_ypr(*[[float(v)] for v in args], degrees=degrees).as_matrix()[0]
+            assert np.allclose(one, row, rtol=0, atol=2.3e-16)
+    assert np.isnan(SO3.from_ypr(np.nan, 0.0, 0.0).as_matrix()).all()
+    with pytest.raises(InputError, match="beyond the float64 range"):
+        SO3.from_ypr(10**400, 0, 0)

@@ -237,11 +237,12 @@ class SO3(RotationGroup):
             raise TypeError(
                 "from_ypr takes yaw, pitch and roll, or one (..., 3) array of all three"
             )
-        if all(type(a) in (float, int) for a in (yaw, pitch, roll)):  # three numbers (no bool)
+        if all(type(a) is float for a in (yaw, pitch, roll)):  # three floats: one matrix
             ypr = euler.parse_sequence("zy'x''")  # (cached)
-            R = euler.matrix_from_three(float(yaw), float(pitch), float(roll), ypr, degrees)
+            R = euler.matrix_from_three(yaw, pitch, roll, ypr, degrees)
             if R is not None:
                 return cls._unchecked(R, check_frames(frames))
+        if all(type(a) in (float, int) for a in (yaw, pitch, roll)):  # three numbers (no bool)
             return cls.from_euler([yaw, pitch, roll], "zy'x''", degrees=degrees, frames=frames)
         parts = [as_array(a, (), n) for a, n in ((yaw, "yaw"), (pitch, "pitch"), (roll, "roll"))]
         _broadcast("build rotations from yaw, pitch and roll", *(a.shape for a in parts))
