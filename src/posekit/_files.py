@@ -3,14 +3,18 @@
 from __future__ import annotations
 
 import contextlib
+import ctypes
+import ctypes.util
 import os
+import shutil
 import signal
 import tempfile
 import threading
+import uuid
 from collections.abc import Iterator
 from pathlib import Path
 
-__all__ = ["replaced_atomically"]
+__all__ = ["remove_path", "replaced_atomically", "swap_folder_in"]
 
 
 @contextlib.contextmanager
@@ -102,3 +106,47 @@ def _mode_for(dest: Path) -> int:
         umask = os.umask(0)
         os.umask(umask)
         return 0o666 & ~umask
+
+
+def swap_folder_in(tmp: Path, dest: Path) -> None:
+    """Put the folder ``tmp`` (a complete Zarr store) at ``dest``; an existing ``dest`` (a
+    store or a file) is removed once the new one is in place (one atomic exchange where the
+    system has it, else a rename aside and back on failure); the parent folder synced."""
+    if not (dest.exists() or dest.is_symlink()):
+        os.rename(tmp, dest)
+    elif _exchange(tmp, dest):
+        remove_path(tmp)  # the old store, swapped out
+    else:
+        old = dest.with_name(f".{dest.name}.{uuid.uuid4().hex}.old")
+        os.rename(dest, old)
+        try:
+            os.rename(tmp, dest)
+        except OSError:
+            os.rename(old, dest)
+            raise
+        remove_path(old)
+    _sync_folder(dest.parent)
+
+
+def remove_path(path: Path) -> None:
+    """``path`` removed: a folder with everything in it, a file or a link; gone already is fine."""
+    if path.is_dir() and not path.is_symlink():
+        shutil.rmtree(path, ignore_errors=True)
+    else:
+        with contextlib.suppress(FileNotFoundError):
+            path.unlink()
+
+
+def _exchange(a: Path, b: Path) -> bool:
+    """Swap ``a`` and ``b`` in one step (Linux renameat2 RENAME_EXCHANGE); False where the
+    system or the file system lacks it."""
+    libc_name = ctypes.util.find_library("c")
+    if libc_name is None:
+        return False
+    libc = ctypes.CDLL(libc_name, use_errno=True)
+    renameat2 = getattr(libc, "renameat2", None)
+    if renameat2 is None:
+        return False
+    at_fdcwd, rename_exchange = -100, 2
+    done = renameat2(at_fdcwd, os.fsencode(a), at_fdcwd, os.fsencode(b), rename_exchange)
+    return bool(done == 0)

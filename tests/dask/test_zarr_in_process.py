@@ -9,6 +9,7 @@ import pytest
 import zarr
 
 import posekit as pk
+import posekit._files
 from cli_helpers import run
 from posekit.cli import zarr_files
 
@@ -124,7 +125,7 @@ def test_a_failed_in_process_job_leaves_the_old_store(capsys, tmp_path, quats):
 @pytest.mark.parametrize("exchange", [True, False])
 def test_an_existing_store_or_file_is_replaced(capsys, tmp_path, quats, monkeypatch, exchange):
     if not exchange:  # the two-rename fallback (no renameat2)
-        monkeypatch.setattr(zarr_files, "_exchange", lambda a, b: False)
+        monkeypatch.setattr(posekit._files, "_exchange", lambda a, b: False)
     out = tmp_path / "m.zarr"
     zarr.create_array(store=str(out), shape=(2, 9), dtype="f8")[:] = 5.0
     file_out = tmp_path / "f.zarr"

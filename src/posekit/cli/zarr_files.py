@@ -14,19 +14,16 @@ columns (one block of the job each, so ``--dask`` tasks write whole chunks of th
 from __future__ import annotations
 
 import contextlib
-import ctypes
-import ctypes.util
 import importlib
 import os
-import shutil
 import tempfile
-import uuid
 from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from posekit._files import remove_path, swap_folder_in
 from posekit.cli.errors import DataError, UsageError
 
 __all__ = ["ZarrWriter", "check_not_inside", "is_zarr", "zarr_output", "zarr_rows"]
@@ -216,11 +213,11 @@ def zarr_output(
         array = create(tmp, rows, cols, chunk_rows, columns)
         yield tmp, array
         _sync_tree(tmp)
-        _swap_in(tmp, dest)
+        swap_folder_in(tmp, dest)
     except OSError as exc:
         raise DataError(f"cannot write output store {name!r}: {exc.strerror or exc}") from exc
     finally:
-        _remove(tmp)  # gone once renamed into place
+        remove_path(tmp)  # gone once renamed into place
 
 
 def check_not_inside(source: str | Path, dest: str | Path | None) -> None:
@@ -261,45 +258,3 @@ def _sync_dir(folder: Path) -> None:
         os.fsync(fd)
     finally:
         os.close(fd)
-
-
-def _swap_in(tmp: Path, dest: Path) -> None:
-    """Put the folder ``tmp`` at ``dest``; an existing ``dest`` (a store or a file) is
-    removed once the new one is in place."""
-    if not (dest.exists() or dest.is_symlink()):
-        os.rename(tmp, dest)
-    elif _exchange(tmp, dest):
-        _remove(tmp)  # the old store, swapped out
-    else:
-        old = dest.with_name(f".{dest.name}.{uuid.uuid4().hex}.old")
-        os.rename(dest, old)
-        try:
-            os.rename(tmp, dest)
-        except OSError:
-            os.rename(old, dest)
-            raise
-        _remove(old)
-    _sync_dir(dest.parent)
-
-
-def _remove(path: Path) -> None:
-    if path.is_dir() and not path.is_symlink():
-        shutil.rmtree(path, ignore_errors=True)
-    else:
-        with contextlib.suppress(FileNotFoundError):
-            path.unlink()
-
-
-def _exchange(a: Path, b: Path) -> bool:
-    """Swap ``a`` and ``b`` in one step (Linux renameat2 RENAME_EXCHANGE); False where the
-    system or the file system lacks it."""
-    libc_name = ctypes.util.find_library("c")
-    if libc_name is None:
-        return False
-    libc = ctypes.CDLL(libc_name, use_errno=True)
-    renameat2 = getattr(libc, "renameat2", None)
-    if renameat2 is None:
-        return False
-    at_fdcwd, rename_exchange = -100, 2
-    done = renameat2(at_fdcwd, os.fsencode(a), at_fdcwd, os.fsencode(b), rename_exchange)
-    return bool(done == 0)

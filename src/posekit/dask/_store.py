@@ -13,7 +13,6 @@ from __future__ import annotations
 import contextlib
 import importlib
 import os
-import shutil
 import uuid
 from collections.abc import Iterator
 from pathlib import Path
@@ -24,6 +23,7 @@ try:
 except ImportError:  # pragma: no cover - not POSIX: no lock, a late task may write its chunk
     fcntl = None  # type: ignore[assignment]
 
+from posekit._files import remove_path, swap_folder_in
 from posekit.dask._partition import import_dask, known_rows
 from posekit.errors import InputError
 
@@ -119,10 +119,10 @@ def to_zarr(result: Any, path: str | os.PathLike[str], *, overwrite: bool = Fals
                 group.create_array(leaf, **kw)
         targets = [_Target(str(tmp), name, str(lock)) for name in named]
         dask.compute(da.store(list(named.values()), targets, lock=False, compute=False))
-        _rename_onto(tmp, dest)
+        swap_folder_in(tmp, dest)
     except BaseException:
         with _locked(str(lock), fcntl_op="LOCK_EX"):  # no task is writing now
-            _remove(tmp)
+            remove_path(tmp)
         raise
     finally:
         lock.unlink(missing_ok=True)
@@ -170,26 +170,3 @@ def _locked(path: str, *, fcntl_op: str) -> Iterator[bool]:
         yield True
     finally:
         os.close(fd)  # closing releases the lock
-
-
-def _remove(tmp: Path) -> None:
-    """The temporary store, removed."""
-    shutil.rmtree(tmp, ignore_errors=True)
-
-
-def _rename_onto(tmp: Path, dest: Path) -> None:
-    """``tmp`` renamed to ``dest``; an existing store at ``dest`` moved aside, then removed."""
-    if not (dest.exists() or dest.is_symlink()):
-        os.rename(tmp, dest)
-        return
-    old = dest.parent / f".{dest.name}.{uuid.uuid4().hex[:8]}.old"
-    os.rename(dest, old)
-    try:
-        os.rename(tmp, dest)
-    except BaseException:
-        os.rename(old, dest)
-        raise
-    if old.is_symlink() or not old.is_dir():
-        old.unlink()
-    else:
-        shutil.rmtree(old, ignore_errors=True)
