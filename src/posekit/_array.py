@@ -21,6 +21,7 @@ __all__ = [
     "first_index",
     "generator",
     "index_reason",
+    "index_rows",
     "real_array",
     "shape_str",
 ]
@@ -52,6 +53,19 @@ def index_reason(exc: IndexError, axes: int, core: str) -> str:
     if "were indexed" in str(exc):
         return f"{axes} batch axes; the {core} not indexable"
     return str(exc)
+
+
+def index_rows(a: np.ndarray, index: Any, label: str, batch: tuple[int, ...]) -> np.ndarray:
+    """``a[index]`` over the batch axes of coordinates ``a (..., k)`` (the last axis kept);
+    an IndexError saying ``cannot index {label} with {index!r}`` and why."""
+    idx = index if isinstance(index, tuple) else (index,)
+    try:
+        return a[idx + (slice(None),)]
+    except IndexError as exc:  # numpy counts the coordinate axis in "too many indices"
+        raise IndexError(
+            f"cannot index {label} with {index!r} "
+            f"({index_reason(exc, len(batch), 'coordinate axis is')})"
+        ) from exc
 
 
 def generator(rng: Any) -> np.random.Generator:

@@ -14,7 +14,7 @@ from typing import Any, TypeVar
 
 import numpy as np
 
-from posekit._array import as_array, index_reason
+from posekit._array import as_array, index_rows
 from posekit.errors import FrameError, InputError
 from posekit.ops import vec
 
@@ -83,15 +83,8 @@ class _Located:
             raise TypeError(
                 f"a single {type(self).__name__[:-1].lower()} cannot be indexed (batch shape ())"
             )
-        idx = index if isinstance(index, tuple) else (index,)
-        try:
-            xyz = self._xyz[idx + (slice(None),)]
-        except IndexError as exc:  # numpy counts the coordinate axis in "too many indices"
-            raise IndexError(
-                f"cannot index {type(self).__name__} of batch shape {self.shape} with {index!r} "
-                f"({index_reason(exc, len(self.shape), 'coordinate axis is')})"
-            ) from exc
-        return type(self)._wrap(xyz, self._frame)
+        label = f"{type(self).__name__} of batch shape {self.shape}"
+        return type(self)._wrap(index_rows(self._xyz, index, label, self.shape), self._frame)
 
     def _same_frame(self, other: _Located, op: str) -> str | None:
         if self._frame is not None and other._frame is not None and self._frame != other._frame:

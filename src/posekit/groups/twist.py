@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from posekit._array import index_reason, real_array
+from posekit._array import index_rows, real_array
 from posekit.errors import FrameError, InputError
 from posekit.groups._labels import monogram, plain_name
 
@@ -68,14 +68,7 @@ class Twist:
         """The twists at ``index`` over the batch axes (as for the group objects), same frame."""
         if self._xi.ndim == 1:
             raise TypeError("a single Twist cannot be indexed (batch shape ())")
-        idx = index if isinstance(index, tuple) else (index,)
-        try:
-            xi = self._xi[idx + (slice(None),)]
-        except IndexError as exc:  # numpy counts the coordinate axis in "too many indices"
-            raise IndexError(
-                f"cannot index a Twist batch of shape {self.shape} with {index!r} "
-                f"({index_reason(exc, len(self.shape), 'coordinate axis is')})"
-            ) from exc
+        xi = index_rows(self._xi, index, f"a Twist batch of shape {self.shape}", self.shape)
         return Twist._wrap(xi, self._frame)  # a view: no method writes into a Twist's array
 
     def __iter__(self) -> Any:
