@@ -16,7 +16,7 @@ import threading
 import time
 import warnings
 
-__all__ = ["CORES", "THREADS", "all_idle", "idle_cores"]
+__all__ = ["CORES", "PARALLEL_AT", "THREADS", "all_idle", "idle_cores"]
 
 
 def _count(setting: str) -> int | None:
@@ -50,6 +50,10 @@ THREADS = {"on": _COUNT != 1, "force": _COUNT is not None and _COUNT >= 2, "pid"
 #: (``time.monotonic()``) with the number of idle cores it gave.
 CORES = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
 _IDLE: dict[str, float] = {"at": -1.0, "cores": float(CORES)}
+#: Rows from which ``rotate`` (one matrix), ``matrix_from_rotvec``, ``quat_multiply`` and
+#: ``compose`` run on all of numba's threads (:mod:`posekit._fast._parallel`, measured in
+#: docs/performance.md); below it, the serial loops (the ops may call those directly).
+PARALLEL_AT = 1 << 16
 
 
 def idle_cores() -> int:

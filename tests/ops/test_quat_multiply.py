@@ -20,7 +20,7 @@ from posekit import InputError
 from posekit._fast import _quat
 from posekit.ops import quat
 
-compiled = compiled_kernels("quat_multiply", "quat_multiply_rows")
+compiled = compiled_kernels("quat_multiply", "quat_multiply_rows", "quat_multiply_serial")
 
 SPECIAL = [np.nan, np.inf, -np.inf, 0.0, -0.0, 1e308, -1e-308, 5e-324, 1e154, 1.0]
 
@@ -48,9 +48,9 @@ def test_compiled_equals_numpy_bit_for_bit_at_every_tail(rng, n):
     q1, q2 = samples(rng, n), samples(rng, n)
     ref, got = both(quat.multiply, q1, q2)
     np.testing.assert_array_equal(got, ref)  # NaN where NaN; the same bits elsewhere
-    second = quat.multiply(q1, q2)  # the resolved overload (the first call resolves it)
+    second = quat.multiply(q1, q2)  # again: the same resolved overload
     np.testing.assert_array_equal(second, ref)
-    assert "quat_multiply" in _quat._RESOLVED
+    assert _quat.serial_loop() is not _quat._quat_multiply  # the overload, not the dispatcher
 
 
 def _bits(x):

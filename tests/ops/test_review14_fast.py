@@ -37,10 +37,10 @@ _CHILD = textwrap.dedent(
         def full(self, name, data):
             raise OSError(28, "No space left on device")
         caching.IndexDataCacheFile._save_data = full
-    assert _fast.load()
     q = np.random.default_rng(3).standard_normal((3000, 4))
-    with warnings.catch_warnings(record=True) as seen:
+    with warnings.catch_warnings(record=True) as seen:  # (the load resolves the product's loop)
         warnings.simplefilter("always")
+        assert _fast.load()
         r = quat.multiply(q, q[::-1].copy())
     ref = _quat._scalar.quat_multiply
     want = [ref(*a, *b) for a, b in zip(q.tolist(), q[::-1].tolist())]

@@ -37,6 +37,7 @@ KERNELS: dict[str, Callable[..., Any]] = {
     "rotvec_from_matrix": _rotvec.rotvec_from_matrix,
     "quat_multiply": _quat.quat_multiply_,
     "quat_multiply_rows": _quat.quat_multiply_rows,
+    "quat_multiply_serial": _quat.serial_loop(),  # (n, 4) C rows, n < PARALLEL_AT: ops.quat
     "rotate": _apply.rotate,
     "rotate_offset": _apply.rotate_offset,
     "compose": _apply.compose,

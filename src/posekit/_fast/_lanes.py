@@ -31,6 +31,7 @@ __all__ = ["quat_multiply_row"]
 _F64X4 = ir.VectorType(ir.DoubleType(), 4)
 _I64X4 = ir.VectorType(ir.IntType(64), 4)
 _I32 = ir.IntType(32)
+_I64 = ir.IntType(64)
 _SIGN = 1 << 63
 
 # the x-, y- and z-terms: which entries of b each lane takes, and the lanes whose sign flips
@@ -46,27 +47,34 @@ def _lanes(values: tuple[int, ...]) -> ir.Constant:
 
 
 def _quat_multiply_row(typingctx: Any, a: Any, ia: Any, b: Any, ib: Any, out: Any, io: Any) -> Any:
-    """``out[io:io+4] = a[ia:ia+4] b[ib:ib+4]`` on flat float64 arrays (indices unchecked, as
-    numba's own indexing; ``out`` may be ``a`` or ``b``: both are read before it is written)."""
+    """``out[io] = a[ia] b[ib]`` on rows of C-contiguous float64 ``(m, 4)`` arrays (row indices
+    unchecked, as numba's own indexing; ``out`` may be ``a`` or ``b``: both are read before it
+    is written). Rows, not flat views: reshaping three arrays to 1-D in the calling loop cost
+    ~0.12 µs a call (numba's no-copy reshape and reference counts), of ~2.2 at 10³ rows."""
+    rows = (a, b, out)
+    if not all(isinstance(x, types.Array) and x.ndim == 2 and x.layout == "C" for x in rows):
+        return None  # (a typing error: the pointer arithmetic below needs C-ordered rows)
+    if not all(x.dtype == types.float64 for x in rows):
+        return None
     sig = types.void(a, types.intp, b, types.intp, out, types.intp)
 
     def codegen(context: Any, builder: Any, signature: Any, args: Any) -> Any:
-        def row(k: int) -> Any:  # a pointer to the element at args[k + 1] of flat array args[k]
+        def row(k: int) -> Any:  # a pointer to row args[k + 1] of array args[k]
             ary = context.make_array(signature.args[k])(context, builder, args[k])
-            return builder.gep(ary.data, [args[k + 1]])
+            return builder.gep(ary.data, [builder.mul(args[k + 1], ir.Constant(_I64, 4))])
 
         pa, pb, po = row(0), row(2), row(4)
         vb = builder.load(builder.bitcast(pb, _F64X4.as_pointer()), align=8)
 
         def splat(k: int) -> Any:  # a's entry k in all four lanes (a broadcast load)
-            s = builder.load(builder.gep(pa, [ir.Constant(ir.IntType(64), k)]), align=8)
+            s = builder.load(builder.gep(pa, [ir.Constant(_I64, k)]), align=8)
             v = builder.insert_element(ir.Constant(_F64X4, ir.Undefined), s, ir.Constant(_I32, 0))
             return builder.shuffle_vector(v, v, _lanes((0, 0, 0, 0)))
 
         acc = builder.fmul(splat(0), vb)
         for k, (take, flip) in enumerate(_TERMS, start=1):
             t = builder.fmul(splat(k), builder.shuffle_vector(vb, vb, _lanes(take)))
-            signs = ir.Constant(_I64X4, [ir.Constant(ir.IntType(64), _SIGN * f) for f in flip])
+            signs = ir.Constant(_I64X4, [ir.Constant(_I64, _SIGN * f) for f in flip])
             t = builder.bitcast(builder.xor(builder.bitcast(t, _I64X4), signs), _F64X4)
             acc = builder.fadd(acc, t)
         builder.store(acc, builder.bitcast(po, _F64X4.as_pointer()), align=8)

@@ -86,14 +86,12 @@ def _quat_multiply_par(a: Any, b: Any, out: Any, threads: int) -> None:
     """:func:`~posekit._fast._quat._quat_multiply` over blocks of rows; a row of one in
     ``a`` or ``b`` broadcasts (it is passed whole to every block)."""
     n = out.shape[0]
-    af, bf, of = a.reshape(a.size), b.reshape(b.size), out.reshape(out.size)
     count, size = blocks(n, threads)
     for t in prange(count):
         lo, hi = t * size, min(t * size + size, n)
-        m = hi - lo
-        ab = af[4 * lo : 4 * hi].reshape((m, 4)) if a.shape[0] > 1 else a
-        bb = bf[4 * lo : 4 * hi].reshape((m, 4)) if b.shape[0] > 1 else b
-        _quat_multiply(ab, bb, of[4 * lo : 4 * hi].reshape((m, 4)))
+        _quat_multiply(
+            a[lo:hi] if a.shape[0] > 1 else a, b[lo:hi] if b.shape[0] > 1 else b, out[lo:hi]
+        )
 
 
 @_pjit

@@ -44,6 +44,7 @@ __all__ = [
     "quat_from_matrix",
     "quat_multiply_",
     "quat_multiply_rows",
+    "serial_loop",
     "unit",
 ]
 
@@ -113,13 +114,12 @@ def _canonical_quat_from_matrix(R: Any, out: Any) -> None:
 def _quat_multiply(a: Any, b: Any, out: Any) -> None:
     """Rows of ``a (n|1, 4)`` times rows of ``b``, a row of one broadcasting: one row a step
     in one vector register (:func:`~posekit._fast._lanes.quat_multiply_row`, the bits of
-    ``_scalar.quat_multiply``), on flat views at ``4 i``."""
-    af, bf, of = a.reshape(a.size), b.reshape(b.size), out.reshape(out.size)
+    ``_scalar.quat_multiply``), on C-contiguous rows."""
     n = out.shape[0]
-    sa = 4 if a.shape[0] == n else 0
-    sb = 4 if b.shape[0] == n else 0
+    sa = 1 if a.shape[0] == n else 0
+    sb = 1 if b.shape[0] == n else 0
     for i in range(n):
-        quat_multiply_row(af, sa * i, bf, sb * i, of, 4 * i)
+        quat_multiply_row(a, sa * i, b, sb * i, out, i)
 
 
 @_jit
@@ -189,24 +189,34 @@ def canonical_quat_from_matrix(R: np.ndarray) -> np.ndarray | None:
     return out
 
 
-#: name -> the resolved overload of a kernel's common case (filled on its first call)
-_RESOLVED: dict[str, Callable[..., Any]] = {}
+#: the resolved loop of :func:`serial_loop` (filled on its first call)
+_SERIAL: list[Callable[..., Any]] = []
+
+
+def serial_loop() -> Callable[..., Any]:
+    """``loop(a, b, out)``: rows of ``a`` times rows of ``b`` into ``out``, serial, unchecked:
+    the compiled overload of :func:`_quat_multiply` for three C-contiguous, aligned, writeable
+    float64 ``(n, 4)`` arrays (callers check that, and fewer than ``PARALLEL_AT`` rows),
+    resolved on the first call (:mod:`posekit._fast._kernels` makes it when the kernels load):
+    numba's type dispatch costs ~0.1 µs a call, of ~2.4 µs at 10³ rows."""
+    if not _SERIAL:
+        a, out = np.zeros((1, 4)), np.empty((1, 4))
+        _quat_multiply(a, a, out)
+        _SERIAL.append(overload_of(_quat_multiply, a, a, out))
+    return _SERIAL[0]
 
 
 def quat_multiply_rows(a: np.ndarray, b: np.ndarray) -> np.ndarray | None:
     """``a b`` for float64 ``a``, ``b`` of one shape ``(n, 4)`` (the caller checked dtypes and
-    shapes): no reshaping and the resolved overload where both are C-contiguous, aligned and
-    writeable. At 10³ rows the loop takes ~1.5 µs and every ~0.05 µs of checks counts."""
+    shapes): no reshaping and the resolved loop where both are C-contiguous, aligned and
+    writeable; the two-core loop from ``PARALLEL_AT`` rows."""
     if a.flags.carray and b.flags.carray:
         n = a.shape[0]
         out = np.empty((n, 4))
         if n >= PARALLEL_AT and (par := parallel(n)) is not None:
             par.quat_multiply(a, b, out)
-        elif (call := _RESOLVED.get("quat_multiply")) is not None:
-            call(a, b, out)
         else:
-            _quat_multiply(a, b, out)
-            _RESOLVED["quat_multiply"] = overload_of(_quat_multiply, a, b, out)
+            serial_loop()(a, b, out)
         return out
     return quat_multiply_(a, b)
 

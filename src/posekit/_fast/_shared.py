@@ -19,7 +19,7 @@ import numba
 import numpy as np
 from numba.extending import register_jitable
 
-from posekit._cores import CORES, THREADS, idle_cores
+from posekit._cores import CORES, PARALLEL_AT, THREADS, idle_cores
 from posekit.ops import _scalar
 
 __all__ = [
@@ -106,11 +106,7 @@ def overload_of(dispatcher: Any, *examples: np.ndarray) -> Callable[..., Any]:
     return entry
 
 
-#: Rows from which ``rotate`` (one matrix), ``matrix_from_rotvec``, ``quat_multiply`` and
-#: ``compose`` run on all of numba's threads (:mod:`posekit._fast._parallel`, measured in
-#: docs/performance.md).
-PARALLEL_AT = 1 << 16
-# the threads policy (POSEKIT_THREADS, CORES, idle_cores: the load gate) lives in
+# the threads policy (POSEKIT_THREADS, CORES, idle_cores: the load gate) and PARALLEL_AT live in
 # posekit._cores, which the numpy path uses too (one rotation for all points on OpenBLAS's
 # threads); re-exported here for the compiled kernels' modules
 

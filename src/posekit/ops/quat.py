@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 
 from posekit._array import blocked
+from posekit._cores import PARALLEL_AT
 from posekit._fast import kernel
 from posekit.errors import InputError
 from posekit.ops._quat_matrix import (  # re-exported: the matrix conversions' own module
@@ -60,6 +61,10 @@ def multiply(q1: np.ndarray, q2: np.ndarray) -> np.ndarray:
     if type(q1) is np.ndarray is type(q2) and q1.dtype is _F64 is q2.dtype:
         s = q1.shape  # (each ~0.05 µs of checks counts: the compiled loop takes ~1.5 µs at 10³)
         if s == q2.shape and len(s) == 2 and s[1] == 4:  # the common call: (n, 4) x (n, 4)
+            loop = kernel("quat_multiply_serial", 8 * s[0])  # the compiled loop itself
+            if loop is not None and s[0] < PARALLEL_AT and q1.flags.carray and q2.flags.carray:
+                loop(q1, q2, out := np.empty(s))  # (what _fast._quat.serial_loop asks)
+                return out
             rows = kernel("quat_multiply_rows", 8 * s[0])
             if rows is not None and (out := rows(q1, q2)) is not None:
                 return out
