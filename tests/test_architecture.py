@@ -123,12 +123,13 @@ def test_import_posekit_loads_numpy_and_nothing_heavy():
 
 
 def test_every_dispatched_kernel_is_registered_and_every_registered_one_dispatched():
-    """The names ``kernel("name", ...)`` (``_compiled("name", ...)`` in gnss) asks for anywhere
-    in the library are exactly the compiled registry's (``_fast/_kernels.py`` builds it from the
-    family modules): a kernel lost in a reorganisation would silently leave its op on numpy."""
+    """The names ``kernel("name", ...)`` (``_compiled("name", ...)`` in gnss, ``ACTIVE.get(...)``
+    on the hottest calls) asks for anywhere in the library are exactly the compiled registry's
+    (``_fast/_kernels.py`` builds it from the family modules): a kernel lost in a
+    reorganisation would silently leave its op on numpy."""
     from posekit import _fast
 
-    pattern = re.compile(r"(?:\bkernel|\b_compiled)\(\"(\w+)\"")
+    pattern = re.compile(r"(?:\bkernel|\b_compiled|\bACTIVE\.get)\(\"(\w+)\"")
     asked = {name for path in SRC.rglob("*.py") for name in pattern.findall(path.read_text())}
     registered = set(_fast.load())
     assert registered, "numba is part of the test environment (requirements/test.txt)"

@@ -28,7 +28,7 @@ def compiled():
     was = _fast._STATE["enabled"]
     _fast.enable()
     yield
-    _fast._STATE["enabled"] = was
+    _fast.enable() if was else _fast.disable()
 
 
 def numpy_exp(xi):

@@ -34,7 +34,7 @@ def compiled():
     assert _fast.load(), "numba is part of the test environment (requirements/test.txt)"
     was = _fast._STATE["enabled"]
     yield
-    _fast._STATE["enabled"] = was
+    _fast.enable() if was else _fast.disable()
 
 
 def near_pi(rng, n, width=1e-6):

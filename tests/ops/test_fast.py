@@ -247,3 +247,21 @@ def test_group_products_use_the_compiled_compose_and_keep_the_drift_bound(rng):
         assert c._drift <= DRIFT_LIMIT
     assert c._drift < DRIFT_LIMIT and so3.orthonormality_error(c.as_matrix()).max() < 1e-14
     assert c._drift >= FRESH_DRIFT
+
+
+def test_active_kernels_follow_load_disable_and_enable():
+    """``_fast.ACTIVE`` (the hot calls' one-lookup view of the kernels) is empty before the
+    first load, under POSEKIT_NO_COMPILE=1 even after an explicit load, and after disable();
+    full after enable(). The quaternion product takes the compiled loop only while it is."""
+    code = (
+        "import numpy as np, posekit._fast as f; from posekit.ops import quat\n"
+        "from posekit._fast import _quat\n"
+        "q = np.random.default_rng(1).standard_normal((3000, 4)); seen = [len(f.ACTIVE)]\n"
+        "f.load(); seen.append('quat_multiply_serial' in f.ACTIVE)\n"
+        "f.disable(); seen.append(len(f.ACTIVE)); ref = quat.multiply(q, q)\n"
+        "f.enable(); seen.append('quat_multiply_serial' in f.ACTIVE)\n"
+        "seen.append(bool(np.array_equal(quat.multiply(q, q), ref))); print(*seen)"
+    )
+    on = "0 True 0 True True"
+    assert _run(code) == on
+    assert _run(code, POSEKIT_NO_COMPILE="1") == "0 False 0 True True"

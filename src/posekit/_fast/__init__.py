@@ -18,7 +18,7 @@ import warnings
 from collections.abc import Callable
 from typing import Any
 
-__all__ = ["LOAD_AT", "available", "disable", "enable", "kernel", "load"]
+__all__ = ["ACTIVE", "LOAD_AT", "available", "disable", "enable", "kernel", "load"]
 
 #: Batches of at least this many floats load the compiled module (importing numba and the
 #: cached kernels costs ~1-3 s once per process, measured in docs/performance.md); once loaded,
@@ -28,6 +28,10 @@ LOAD_AT = 2048
 
 #: name -> compiled kernel (filled on first use); None while not loaded.
 _KERNELS: dict[str, Callable[..., Any]] | None = None
+#: The kernels in use now, for the hottest calls (one dict lookup, no call of :func:`kernel`):
+#: all of them while they are loaded and on, none before the first load or after
+#: :func:`disable`. A call that finds nothing here goes on to :func:`kernel`, which loads.
+ACTIVE: dict[str, Callable[..., Any]] = {}
 #: ``POSEKIT_NO_COMPILE`` unset, empty or a "no" (``0``, ``false``, ``no``, ``off``, any case)
 #: leaves the compiled kernels on; any other value (``1``, ``true``, ``yes``) switches them off.
 _OFF = os.environ.get("POSEKIT_NO_COMPILE", "").strip().lower() not in (
@@ -75,6 +79,8 @@ def load() -> dict[str, Callable[..., Any]]:
         warnings.warn(_broken(exc), RuntimeWarning, stacklevel=2)
         return {}
     _KERNELS = _kernels.KERNELS
+    if _STATE["enabled"]:
+        ACTIVE.update(_KERNELS)
     return _KERNELS
 
 
@@ -97,8 +103,11 @@ def available() -> bool:
 def disable() -> None:
     """Use the numpy path from now on in this process (as ``POSEKIT_NO_COMPILE=1``)."""
     _STATE["enabled"] = False
+    ACTIVE.clear()
 
 
 def enable() -> None:
     """Use the compiled kernels again when they are installed (undoes :func:`disable`)."""
     _STATE["enabled"] = True
+    if _KERNELS is not None:
+        ACTIVE.update(_KERNELS)

@@ -14,7 +14,7 @@ import numpy as np
 
 from posekit._array import blocked
 from posekit._cores import PARALLEL_AT
-from posekit._fast import kernel
+from posekit._fast import ACTIVE, kernel
 from posekit.errors import InputError
 from posekit.ops._quat_matrix import (  # re-exported: the matrix conversions' own module
     _check_quats,
@@ -28,6 +28,7 @@ from posekit.ops._scalar import rotvec_from_quat4
 from posekit.ops.vec import norm, unit
 
 _F64 = np.dtype(np.float64)
+_ARRAY = np.ndarray
 
 __all__ = [
     "angle_between",
@@ -58,10 +59,10 @@ def multiply(q1: np.ndarray, q2: np.ndarray) -> np.ndarray:
 
     Raises ``InputError`` for arrays whose last axis is not 4 (NaN and inf give NaN entries).
     """
-    if type(q1) is np.ndarray is type(q2) and q1.dtype is _F64 is q2.dtype:
+    if type(q1) is _ARRAY is type(q2) and q1.dtype is _F64 is q2.dtype:
         s = q1.shape  # (each ~0.05 µs of checks counts: the compiled loop takes ~1.5 µs at 10³)
         if s == q2.shape and len(s) == 2 and s[1] == 4:  # the common call: (n, 4) x (n, 4)
-            loop = kernel("quat_multiply_serial", 8 * s[0])  # the compiled loop itself
+            loop = ACTIVE.get("quat_multiply_serial")  # the compiled loop itself, once loaded
             if loop is not None and s[0] < PARALLEL_AT and q1.flags.carray and q2.flags.carray:
                 loop(q1, q2, out := np.empty(s))  # (what _fast._quat.serial_loop asks)
                 return out
