@@ -27,6 +27,10 @@ if TYPE_CHECKING:  # loaded on first use: alignment and means are not needed to 
 __all__ = ["SO3"]
 
 
+#: Python ints beyond this take the array path (and its error where float() overflows).
+_BIG = 1 << 1000
+
+
 def _angle(angle: Any, degrees: bool, name: str = "angle") -> np.ndarray:
     a = as_array(angle, (), name)
     return np.deg2rad(a) if degrees else a
@@ -151,7 +155,15 @@ class SO3(RotationGroup):
         cls, axis: Any, angle: Any, *, degrees: bool = False, frames: Frames | None = None
     ) -> SO3:
         """From an axis ``(..., 3)`` (normalised; zero refused) and an angle ``(...)``."""
-        n, norm = vec.unit(as_array(axis, (3,), "rotation axes"))
+        a = as_array(axis, (3,), "rotation axes")
+        number = type(angle) is float or (type(angle) is int and -_BIG < angle < _BIG)
+        if number and a.shape == (3,):
+            d, _ = vec.unit_one(a.tolist())  # one axis and a Python number: floats, the same bits
+            th = math.radians(angle) if degrees else float(angle)  # (np.deg2rad's product)
+            if d is not None and math.isfinite(th):
+                R = so3.matrix_from_rotvec(np.array([d[0] * th, d[1] * th, d[2] * th]))
+                return cls._unchecked(R, check_frames(frames))
+        n, norm = vec.unit(a)
         if (norm == 0).any():
             at = None if n.size <= 3 else first_index(norm == 0)  # one element: no index
             raise at_index("expected a non-zero rotation axis, got (0, 0, 0)", at)

@@ -8,7 +8,7 @@ import numpy as np
 
 from posekit._fast import kernel
 
-__all__ = ["norm", "unit"]
+__all__ = ["norm", "unit", "unit_one"]
 
 
 def _scaled(v: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -40,18 +40,25 @@ def norm(v: np.ndarray) -> np.ndarray:
     return n
 
 
+def unit_one(c: list[float]) -> tuple[list[float] | None, float]:
+    """One vector's ``(v / |v|, |v|)`` in Python floats (``math.hypot`` scales internally; the
+    direction from the vector scaled by its largest entry); the direction is None (NaN) where
+    the norm is 0 or an entry is NaN or inf (the norm NaN where one is NaN: NaN wins over inf)."""
+    n = math.nan if any(x != x for x in c) else math.hypot(*c)
+    if n == 0 or not all(math.isfinite(x) for x in c):
+        return None, n
+    big = max(abs(x) for x in c)
+    s1 = [x / big for x in c]
+    m = math.hypot(*s1)
+    return [x / m for x in s1], n
+
+
 def unit(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """``(v / |v|, |v|)``; the direction comes from the scaled vector, so it is right even where
     ``|v|`` overflows. Zero vectors give a NaN direction and norm 0 (callers refuse them by name)."""
-    if v.ndim == 1:  # one vector in Python floats (math.hypot scales internally)
-        c = v.tolist()
-        n = math.nan if any(x != x for x in c) else math.hypot(*c)  # NaN wins over inf
-        if n == 0 or not all(math.isfinite(x) for x in c):
-            return np.full(len(c), math.nan), np.float64(n)
-        big = max(abs(x) for x in c)
-        s1 = [x / big for x in c]
-        m = math.hypot(*s1)
-        return np.array([x / m for x in s1]), np.float64(n)
+    if v.ndim == 1:  # one vector in Python floats
+        d, n = unit_one(v.tolist())
+        return (np.full(v.size, math.nan) if d is None else np.array(d)), np.float64(n)
     fast = kernel("unit", v.size)
     if fast is not None and (out := fast(v)) is not None:
         return out
