@@ -346,7 +346,7 @@ class SO3(RotationGroup):
     @staticmethod
     def _slerp(R0: np.ndarray, R1: np.ndarray, t: np.ndarray) -> np.ndarray:
         """Slerp of the quaternions of ``R0`` and ``R1`` (shortest arc), back to matrices."""
-        q = quat.slerp(quat.quat_from_matrix(R0), quat.quat_from_matrix(R1), t)
+        q = quat.slerp_unit(quat.quat_from_matrix(R0), quat.quat_from_matrix(R1), t)
         return quat.matrix_from_quat(q)
 
     @staticmethod

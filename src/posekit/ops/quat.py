@@ -45,6 +45,7 @@ __all__ = [
     "rotate_sandwich",
     "rotvec_from_quat",
     "slerp",
+    "slerp_unit",
     "write_matrix_from_quat",
     "write_quat_from_matrix",
     "write_rotvec_from_quat",
@@ -143,7 +144,7 @@ def inverse(q: np.ndarray) -> np.ndarray:
 
 def normalize(q: np.ndarray) -> np.ndarray:
     """``q / |q|``; a zero quaternion gives NaN (the object layer refuses it with a message)."""
-    return unit(np.asarray(q, dtype=np.float64))[0]
+    return unit(_quats(q))[0]
 
 
 def canonical(q: np.ndarray) -> np.ndarray:
@@ -205,24 +206,36 @@ def canonical_quat_from_matrix(R: np.ndarray) -> np.ndarray:
 
 
 def quat_from_rotvec(v: np.ndarray) -> np.ndarray:
-    """Rotation vector ``(..., 3)`` -> ``(..., 4)``: ``(cos θ/2, sin(θ/2)/θ · v)``, series near 0."""
-    v = np.asarray(v, dtype=np.float64)
+    """Rotation vector ``(..., 3)`` -> ``(..., 4)``: ``(cos θ/2, sin(θ/2)/θ · v)``, series near 0.
+
+    NaN or inf in: a NaN quaternion (no warning)."""
+    v = _rows(v, 3, "rotation vectors")
     theta = np.asarray(norm(v))  # scaled: |v| of 1e200 does not overflow to inf (NaN q)
     half = 0.5 * theta
-    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):  # the unused branch
-        k = np.where(
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):  # the unused branch;
+        k = np.where(  # inf: cos, sin of inf are NaN (numpy warns), inf · 0 NaN
             theta < 1e-4,
             0.5 - theta * theta / 48.0,
             np.sin(half) / np.where(theta == 0, 1.0, theta),
         )
-    return np.concatenate([np.cos(half)[..., None], k[..., None] * v], axis=-1)
+        return np.concatenate([np.cos(half)[..., None], k[..., None] * v], axis=-1)
 
 
 def quat_from_axis_angle(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
-    """Lecture: ``s = cos(θ/2)``, ``v = n sin(θ/2)``; the axis is normalised."""
-    n = unit(np.asarray(axis, dtype=np.float64))[0]
-    half = 0.5 * np.asarray(angle)[..., None]
-    return np.concatenate([np.cos(half), np.sin(half) * n], axis=-1)
+    """Lecture: ``s = cos(θ/2)``, ``v = n sin(θ/2)``; the axis ``(..., 3)`` is normalised (a
+    zero axis gives NaN), the angle ``(...)`` broadcasts; an inf angle gives NaN (no warning)."""
+    n = unit(_rows(axis, 3, "rotation axes"))[0]
+    half = 0.5 * np.asarray(angle, dtype=np.float64)[..., None]
+    with np.errstate(invalid="ignore"):  # cos, sin of ±inf: NaN
+        c, s = np.cos(half), np.sin(half)
+    try:
+        v = s * n
+    except ValueError:
+        raise InputError(
+            f"cannot build quaternions from axes of shape {n.shape} and angles of shape "
+            f"{half.shape[:-1]}: {n.shape[:-1]} and {half.shape[:-1]} do not broadcast"
+        ) from None
+    return np.concatenate([np.broadcast_to(c, v.shape[:-1] + (1,)), v], axis=-1)
 
 
 def rotvec_from_quat(q: np.ndarray) -> np.ndarray:
@@ -233,16 +246,31 @@ def rotvec_from_quat(q: np.ndarray) -> np.ndarray:
     (``w = ±0``) the sign follows :func:`canonical` (first non-zero of x, y, z positive), so ``q``
     and ``−q`` give the same vector.
     """
-    q = np.asarray(q, dtype=np.float64)
-    if q.ndim == 1:
+    if type(q) is not np.ndarray or q.dtype is not _F64:
+        q = _quats(q)
+    if q.shape == (4,):
         return np.array(_rotvec_from_quat_one(q.tolist()))
+    _check_quats(q)
     return blocked(write_rotvec_from_quat, q, 1, (3,))
 
 
 def _rotvec_from_quat_one(q: list[float]) -> list[float]:
-    """One quaternion in Python floats (:func:`posekit.ops._scalar.rotvec_from_quat4`)."""
+    """One quaternion in Python floats (:func:`posekit.ops._scalar.rotvec_from_quat4`); where
+    ``|q|²`` leaves ``(1e-292, 1e292)`` (or is NaN), ``q`` is first scaled by a power of two
+    near ``max |qᵢ|`` (exact), as the batch path does: the squares of 1e200 overflowed to a
+    zero rotation vector, a subnormal quaternion's ``θ/|v|`` to inf; inf in gives NaN out."""
     w, x, y, z = q
-    return list(rotvec_from_quat4(w, x, y, z))
+    r = rotvec_from_quat4(w, x, y, z)
+    s = r[0] + r[1] + r[2]  # (checked after the fact: no cost measured; 0.17 µs before it)
+    if (s == 0 or s - s != 0) and not 1e-292 < w * w + x * x + y * y + z * z < 1e292:
+        big = max(abs(w), abs(x), abs(y), abs(z))  # (a wrong result is 0, inf or NaN)
+        if big == math.inf or big != big:
+            return [math.nan] * 3
+        if big > 0:
+            e = -math.frexp(big)[1]
+            w, x, y, z = math.ldexp(w, e), math.ldexp(x, e), math.ldexp(y, e), math.ldexp(z, e)
+            r = rotvec_from_quat4(w, x, y, z)
+    return list(r)
 
 
 def write_rotvec_from_quat(q: np.ndarray, out: np.ndarray) -> None:
@@ -267,9 +295,10 @@ def write_rotvec_from_rows(
     sign = np.where(flip, -1.0, 1.0)
     w = np.abs(w)  # also turns −0.0 into +0.0, so r below is +inf, not −inf
     n = np.sqrt(x * x + y * y + z * z)
-    tiny = n < 1e-146  # the squares underflowed (|v| < ~1e-154): the scaled norm there
-    if tiny.any():
-        n = np.where(tiny, np.hypot(np.hypot(x, y), z), n)
+    if not (  # (three reductions, no boolean pass: the common case costs ~1 % of the kernel)
+        n.min(initial=1.0) >= 1e-146 and n.max(initial=0.0) < 1e146 and w.max(initial=0.0) < np.inf
+    ):
+        w, x, y, z, n = _scaled_rows(w, x, y, z, n)
     r = n / w
     closed = 2.0 * np.arctan2(n, w) / n
     series = 2.0 / w * (1.0 - r * r * (1.0 / 3.0 - r * r / 5.0))
@@ -282,12 +311,39 @@ def write_rotvec_from_rows(
     return factor, w
 
 
+def _scaled_rows(
+    w: np.ndarray, x: np.ndarray, y: np.ndarray, z: np.ndarray, n: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The rows of :func:`write_rotvec_from_rows` whose ``|v|`` left ``[1e-146, 1e146)`` or
+    whose ``w`` is inf or NaN, put in range: those whose ``max |qᵢ|`` is itself outside
+    ``[1e-146, 1e146]`` divided by a power of two near it (exact; no other row is scaled, so
+    a tiny ``v`` beside a normal ``w`` keeps its subnormal bits), ``|v|`` by ``hypot`` (its
+    squares underflowed below ~1e-154), ``w`` NaN where a component is inf (NaN out).
+
+    Unscaled, ``|v|²`` of 1e200 overflowed to inf and gave the zero rotation vector, an inf
+    ``w`` gave 0 too, and a subnormal quaternion's ``θ/|v|`` overflowed to inf."""
+    odd = ~((n >= 1e-146) & (n < 1e146) & (w < np.inf))
+    big = np.maximum(np.maximum(w, np.abs(x)), np.maximum(np.abs(y), np.abs(z)))
+    far = odd & (big > 0) & (big < np.inf) & ~((big >= 1e-146) & (big <= 1e146))
+    e = np.where(far, -np.frexp(big)[1], 0)
+    w, x, y, z = np.ldexp(w, e), np.ldexp(x, e), np.ldexp(y, e), np.ldexp(z, e)
+    w = np.where(big == np.inf, np.nan, w)
+    n = np.where(odd, np.hypot(np.hypot(x, y), z), n)
+    return w, x, y, z, n
+
+
 def angle_between(q1: np.ndarray, q2: np.ndarray) -> np.ndarray:
     """Rotation angle of ``q₁⁻¹ q₂`` in ``[0, π]``, ``4 atan2(|q₁ − q₂|, |q₁ + q₂|)`` on the near sign.
 
-    Accurate for small and for near-π angles (no ``arccos`` of a dot product).
+    Accurate for small and for near-π angles (no ``arccos`` of a dot product). Quaternions of
+    any non-zero norm (normalised first: of unequal norms the formula's angle is no rotation's);
+    a zero quaternion gives NaN.
     """
-    d = np.sum(q1 * q2, axis=-1, keepdims=True)
+    q1, q2 = normalize(q1), normalize(q2)
+    try:
+        d = np.sum(q1 * q2, axis=-1, keepdims=True)
+    except ValueError:
+        raise _mismatch("compare", "quaternions", q1.shape, q2.shape) from None
     q2 = np.where(d < 0, -q2, q2)
     return 4.0 * np.arctan2(norm(q1 - q2), norm(q1 + q2))
 
@@ -295,14 +351,55 @@ def angle_between(q1: np.ndarray, q2: np.ndarray) -> np.ndarray:
 def slerp(q0: np.ndarray, q1: np.ndarray, t: np.ndarray) -> np.ndarray:
     """Spherical linear interpolation on the shortest arc, ``t`` in ``[0, 1]`` (broadcasting).
 
+    Quaternions ``(..., 4)`` of any non-zero norm: normalised first (a zero one gives NaN), as
+    the interpolated rotation does not depend on them (on unnormalised ones the angle ``Ω``
+    below would be wrong); :func:`slerp_unit` skips that for unit quaternions. ``t`` outside
+    ``[0, 1]`` continues the same arc.
+    """
+    q0, q1 = _quats(q0), _quats(q1)
+    t = _times(t)
+    if q0.shape == (4,) == q1.shape and t.ndim == 0:  # one: Python floats, 8x faster
+        return np.array(_slerp_one(_unit_one(q0.tolist()), _unit_one(q1.tolist()), float(t)))
+    return _slerp_checked(normalize(q0), normalize(q1), t)
+
+
+def slerp_unit(q0: np.ndarray, q1: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """:func:`slerp` of unit quaternions ``(..., 4)`` (float64 arrays), without normalising them.
+
     ``q1`` is replaced by ``−q1`` when ``q0 · q1 < 0`` (so antipodal endpoints, the same
     rotation, give a constant path). ``Ω = 2 atan2(|q0 − q1|, |q0 + q1|)`` is the angle between
     the two unit 4-vectors (half the rotation angle);
     weights ``sin((1−t)Ω)/sin Ω`` and ``sin(tΩ)/sin Ω``, linear (then normalised) where Ω < 1e-6.
     """
-    t = np.asarray(t, dtype=np.float64)
+    t = _times(t)
     if q0.shape == (4,) == q1.shape and t.ndim == 0:  # one: Python floats, 8x faster
         return np.array(_slerp_one(q0.tolist(), q1.tolist(), float(t)))
+    return _slerp_checked(q0, q1, t)
+
+
+def _times(t: Any) -> np.ndarray:
+    try:
+        return np.asarray(t, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise InputError(f"expected t as real numbers, got {type(t).__name__}") from exc
+
+
+def _slerp_checked(q0: np.ndarray, q1: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """:func:`_slerp_rows`; shapes that do not broadcast are an ``InputError`` naming them."""
+    try:
+        return _slerp_rows(q0, q1, t)
+    except ValueError:
+        try:
+            np.broadcast_shapes(q0.shape[:-1], q1.shape[:-1])
+        except ValueError:
+            raise _mismatch("interpolate", "quaternions", q0.shape, q1.shape) from None
+        raise InputError(
+            f"cannot interpolate quaternions of shapes {q0.shape} and {q1.shape} at t of shape "
+            f"{t.shape}: the batch shapes do not broadcast"
+        ) from None
+
+
+def _slerp_rows(q0: np.ndarray, q1: np.ndarray, t: np.ndarray) -> np.ndarray:
     t = t[..., None]
     d = np.sum(q0 * q1, axis=-1, keepdims=True)
     q1 = np.where(d < 0, -q1, q1)
@@ -314,6 +411,16 @@ def slerp(q0: np.ndarray, q1: np.ndarray, t: np.ndarray) -> np.ndarray:
         w0 = np.where(tiny, 1.0 - t, np.sin((1.0 - t) * omega) / s)
         w1 = np.where(tiny, t, np.sin(t * omega) / s)
     return normalize(w0 * q0 + w1 * q1)
+
+
+def _unit_one(q: list[float]) -> list[float]:
+    """One quaternion over its norm in Python floats; :func:`normalize` where ``|q|`` leaves
+    ``(1e-146, 1e146)`` (huge, tiny, zero: NaN, NaN, inf: NaN), as the batch path does."""
+    w, x, y, z = q
+    n = math.sqrt(w * w + x * x + y * y + z * z)
+    if 1e-146 < n < 1e146:
+        return [w / n, x / n, y / n, z / n]
+    return [float(c) for c in normalize(np.array(q))]
 
 
 def _slerp_one(q0: list[float], q1: list[float], t: float) -> list[float]:
