@@ -70,7 +70,8 @@ def parse_sequence(seq: str | EulerSequence, convention: str | None = None) -> E
     Primes (``'``, ``''``; also ``’ ′ ″``) mean rotated axes, i.e. intrinsic, and may come
     with ``convention=None`` or ``"intrinsic"``. Unprimed letters need ``convention``. The
     kernels accept the returned :class:`EulerSequence` in place of ``seq`` (parse once,
-    validate early); an :class:`EulerSequence` passed here comes back as is.
+    validate early); an :class:`EulerSequence` passed here comes back as is, with
+    ``convention`` None or its own (another one is refused, not ignored).
 
     Raises
     ------
@@ -80,12 +81,18 @@ def parse_sequence(seq: str | EulerSequence, convention: str | None = None) -> E
         Upper-case letters, an unknown sequence (the message lists the valid ones), a
         missing or contradictory ``convention``.
     """
-    if isinstance(seq, EulerSequence):
-        return seq
-    if not isinstance(seq, str):
-        raise TypeError(f"expected an Euler sequence as a string like \"zy'x''\", got {seq!r}")
     if convention is not None and not isinstance(convention, str):
         raise TypeError(f"convention must be 'intrinsic' or 'extrinsic', got {convention!r}")
+    if isinstance(seq, EulerSequence):
+        if convention is None or convention == ("extrinsic" if seq.extrinsic else "intrinsic"):
+            return seq
+        raise EulerSequenceError(  # (it was ignored: an intrinsic sequence read as asked)
+            f"convention={convention!r} contradicts the parsed Euler sequence {seq.label!r}; "
+            "pass the letters as a string to choose the convention, or convention=None",
+            **_fields(seq.label, convention, "bad_convention"),
+        )
+    if not isinstance(seq, str):
+        raise TypeError(f"expected an Euler sequence as a string like \"zy'x''\", got {seq!r}")
     return _parse(seq, convention)
 
 
