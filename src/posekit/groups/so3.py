@@ -199,8 +199,9 @@ class SO3(RotationGroup):
         rotation about the locked axis. ``previous (..., 3)`` keeps a trajectory continuous:
         nearest branch, free angle from ``previous``, unwrapped (may leave ``[-π, π]``).
         """
-        if previous is not None:
-            _broadcast("continue Euler angles from previous", self.shape, np.shape(previous)[:-1])
+        if previous is not None:  # checked first (np.shape of a ragged list: numpy's error)
+            previous = as_array(previous, (3,), "previous Euler angles")
+            _broadcast("continue Euler angles from previous", self.shape, previous.shape[:-1])
         return euler.euler_from_matrix(
             self._m, seq, convention=convention, degrees=degrees, previous=previous
         )
