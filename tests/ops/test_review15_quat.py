@@ -212,3 +212,18 @@ def test_quat_from_axis_angle_broadcasts_like_the_rotations(rng):
 def test_wrong_shapes_are_refused(call):
     with pytest.raises(InputError, match=r"of shape \(\.\.\., [34]\), got shape"):
         call()
+
+
+def test_slerp_of_unit_quaternions_skips_the_normalisation(rng):
+    """Unit rows (to 1e-15 in |q|²) take slerp_unit's arithmetic unchanged; rows 1e-12 off
+    are normalised (so the path is the rotations' own, to round-off)."""
+    q0 = quat.normalize(rng.standard_normal((30, 4)))
+    q1 = quat.normalize(rng.standard_normal((30, 4)))
+    t = rng.uniform(-0.5, 1.5, 30)
+    np.testing.assert_array_equal(quat.slerp(q0, q1, t), quat.slerp_unit(q0, q1, t))
+    np.testing.assert_array_equal(
+        quat.slerp(q0[3], q1[3], 0.25), quat.slerp_unit(q0[3], q1[3], 0.25)
+    )
+    off = quat.slerp(q0 * (1 + 1e-12), q1, t)
+    np.testing.assert_allclose(off, quat.slerp_unit(q0, q1, t), rtol=0, atol=1e-15)
+    assert np.isnan(quat.slerp(np.array([[np.nan, 0, 0, 1.0]]), q1[:1], 0.5)).all()

@@ -351,30 +351,46 @@ def angle_between(q1: np.ndarray, q2: np.ndarray) -> np.ndarray:
 def slerp(q0: np.ndarray, q1: np.ndarray, t: np.ndarray) -> np.ndarray:
     """Spherical linear interpolation on the shortest arc, ``t`` in ``[0, 1]`` (broadcasting).
 
-    Quaternions ``(..., 4)`` of any non-zero norm: normalised first (a zero one gives NaN), as
-    the interpolated rotation does not depend on them (on unnormalised ones the angle ``Ω``
-    below would be wrong); :func:`slerp_unit` skips that for unit quaternions. ``t`` outside
+    Quaternions ``(..., 4)`` of any non-zero norm: those not unit to ~1e-15 are normalised
+    first (a zero one gives NaN), as the interpolated rotation does not depend on the norms (on
+    the raw 4-vectors the angle ``Ω`` of :func:`slerp_unit` would be wrong). ``t`` outside
     ``[0, 1]`` continues the same arc.
     """
-    q0, q1 = _quats(q0), _quats(q1)
+    if type(q0) is not np.ndarray or q0.dtype is not _F64:  # (arrays: no conversion, 0.1 µs)
+        q0 = _quats(q0)
+    if type(q1) is not np.ndarray or q1.dtype is not _F64:
+        q1 = _quats(q1)
+    if type(t) is float and q0.shape == (4,) == q1.shape:  # one: Python floats, 8x faster
+        return np.array(_slerp_one(q0.tolist(), q1.tolist(), t, True))
     t = _times(t)
-    if q0.shape == (4,) == q1.shape and t.ndim == 0:  # one: Python floats, 8x faster
-        return np.array(_slerp_one(_unit_one(q0.tolist()), _unit_one(q1.tolist()), float(t)))
-    return _slerp_checked(normalize(q0), normalize(q1), t)
+    if q0.shape == (4,) == q1.shape and t.ndim == 0:
+        return np.array(_slerp_one(q0.tolist(), q1.tolist(), float(t), True))
+    _check_quats(q0)
+    _check_quats(q1)
+    if not (_unit_rows(q0) and _unit_rows(q1)):
+        q0, q1 = normalize(q0), normalize(q1)
+    return _slerp_checked(q0, q1, t)
 
 
 def slerp_unit(q0: np.ndarray, q1: np.ndarray, t: np.ndarray) -> np.ndarray:
-    """:func:`slerp` of unit quaternions ``(..., 4)`` (float64 arrays), without normalising them.
+    """:func:`slerp` of unit quaternions ``(..., 4)`` (float64 arrays), trusted to be unit and
+    not checked (``SO3.slerp``: the quaternions of its matrices).
 
     ``q1`` is replaced by ``−q1`` when ``q0 · q1 < 0`` (so antipodal endpoints, the same
     rotation, give a constant path). ``Ω = 2 atan2(|q0 − q1|, |q0 + q1|)`` is the angle between
     the two unit 4-vectors (half the rotation angle);
     weights ``sin((1−t)Ω)/sin Ω`` and ``sin(tΩ)/sin Ω``, linear (then normalised) where Ω < 1e-6.
     """
-    t = _times(t)
+    t = np.asarray(t, dtype=np.float64)
     if q0.shape == (4,) == q1.shape and t.ndim == 0:  # one: Python floats, 8x faster
         return np.array(_slerp_one(q0.tolist(), q1.tolist(), float(t)))
     return _slerp_checked(q0, q1, t)
+
+
+def _unit_rows(q: np.ndarray) -> bool:
+    """Every row of ``q`` unit to 1e-15 in ``|q|²`` (False for NaN: :func:`normalize` keeps it)."""
+    ss = np.einsum("...i,...i->...", q, q)
+    return bool(ss.max(initial=1.0) <= 1.0 + 1e-15 and ss.min(initial=1.0) >= 1.0 - 1e-15)
 
 
 def _times(t: Any) -> np.ndarray:
@@ -401,10 +417,12 @@ def _slerp_checked(q0: np.ndarray, q1: np.ndarray, t: np.ndarray) -> np.ndarray:
 
 def _slerp_rows(q0: np.ndarray, q1: np.ndarray, t: np.ndarray) -> np.ndarray:
     t = t[..., None]
-    d = np.sum(q0 * q1, axis=-1, keepdims=True)
+    d = np.einsum("...i,...i->...", q0, q1)[..., None]
     q1 = np.where(d < 0, -q1, q1)
-    gap = np.linalg.norm(q0 - q1, axis=-1, keepdims=True)
-    omega = 2.0 * np.arctan2(gap, np.linalg.norm(q0 + q1, axis=-1, keepdims=True))
+    gap, span = q0 - q1, q0 + q1  # (einsum: no temporaries for the squares)
+    gap = np.sqrt(np.einsum("...i,...i->...", gap, gap))[..., None]
+    span = np.sqrt(np.einsum("...i,...i->...", span, span))[..., None]
+    omega = 2.0 * np.arctan2(gap, span)
     s = np.sin(omega)
     tiny = omega < 1e-6
     with np.errstate(invalid="ignore", divide="ignore"):
@@ -423,12 +441,18 @@ def _unit_one(q: list[float]) -> list[float]:
     return [float(c) for c in normalize(np.array(q))]
 
 
-def _slerp_one(q0: list[float], q1: list[float], t: float) -> list[float]:
-    """:func:`slerp` of one pair in Python floats (the same steps and sums, within ~1 ulp)."""
+def _slerp_one(q0: list[float], q1: list[float], t: float, check: bool = False) -> list[float]:
+    """:func:`slerp` of one pair in Python floats (the same steps and sums, within ~1 ulp);
+    ``check``: normalise a quaternion that is not unit to 1e-15 first (as the batch path)."""
     if not math.isfinite(t):  # numpy's sin(±inf) is NaN (math's raises): the NaN quaternion
         return [math.nan] * 4
     a, b, c, d = q0
     e, f, g, h = q1
+    if check and not (
+        abs(a * a + b * b + c * c + d * d - 1.0) <= 1e-15
+        and abs(e * e + f * f + g * g + h * h - 1.0) <= 1e-15
+    ):
+        (a, b, c, d), (e, f, g, h) = _unit_one(q0), _unit_one(q1)
     if a * e + b * f + c * g + d * h < 0:
         e, f, g, h = -e, -f, -g, -h
     gap = math.sqrt((a - e) * (a - e) + (b - f) * (b - f) + (c - g) * (c - g) + (d - h) * (d - h))
