@@ -227,3 +227,13 @@ def test_slerp_of_unit_quaternions_skips_the_normalisation(rng):
     off = quat.slerp(q0 * (1 + 1e-12), q1, t)
     np.testing.assert_allclose(off, quat.slerp_unit(q0, q1, t), rtol=0, atol=1e-15)
     assert np.isnan(quat.slerp(np.array([[np.nan, 0, 0, 1.0]]), q1[:1], 0.5)).all()
+
+
+def test_angle_between_one_pair_is_its_batch_row(rng):
+    q = rng.standard_normal((200, 4)) * 10.0 ** rng.uniform(-3, 3, (200, 1))
+    p = rng.standard_normal((200, 4))
+    p[::4] = q[::4] * 1e-3 + 1e-9 * p[::4]  # nearly one rotation
+    batch = quat.angle_between(q, p)
+    one = np.array([quat.angle_between(a, b) for a, b in zip(q, p, strict=True)])
+    np.testing.assert_allclose(one, batch, rtol=0, atol=1e-15)
+    assert np.isnan(quat.angle_between([0.0, 0, 0, 0], [1.0, 0, 0, 0]))

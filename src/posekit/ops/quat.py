@@ -336,16 +336,39 @@ def angle_between(q1: np.ndarray, q2: np.ndarray) -> np.ndarray:
     """Rotation angle of ``q₁⁻¹ q₂`` in ``[0, π]``, ``4 atan2(|q₁ − q₂|, |q₁ + q₂|)`` on the near sign.
 
     Accurate for small and for near-π angles (no ``arccos`` of a dot product). Quaternions of
-    any non-zero norm (normalised first: of unequal norms the formula's angle is no rotation's);
-    a zero quaternion gives NaN.
+    any non-zero norm: those not unit to 1e-15 in ``|q|²`` are normalised first (of unequal
+    norms the formula's angle is no rotation's); a zero quaternion gives NaN.
     """
-    q1, q2 = normalize(q1), normalize(q2)
+    q1, q2 = _quats(q1), _quats(q2)
+    if q1.shape == (4,) == q2.shape:  # one pair: Python floats
+        return np.float64(_angle_one(q1.tolist(), q2.tolist()))
+    if not (_unit_rows(q1) and _unit_rows(q2)):
+        q1, q2 = normalize(q1), normalize(q2)
     try:
-        d = np.sum(q1 * q2, axis=-1, keepdims=True)
+        d = np.einsum("...i,...i->...", q1, q2)[..., None]
     except ValueError:
         raise _mismatch("compare", "quaternions", q1.shape, q2.shape) from None
     q2 = np.where(d < 0, -q2, q2)
-    return 4.0 * np.arctan2(norm(q1 - q2), norm(q1 + q2))
+    a, b = q1 - q2, q1 + q2  # unit quaternions: the plain norms (no overflow, no underflow)
+    return 4.0 * np.arctan2(
+        np.sqrt(np.einsum("...i,...i->...", a, a)), np.sqrt(np.einsum("...i,...i->...", b, b))
+    )
+
+
+def _angle_one(q1: list[float], q2: list[float]) -> float:
+    """:func:`angle_between` of one pair in Python floats (the batch's steps)."""
+    a, b, c, d = q1
+    e, f, g, h = q2
+    if not (
+        abs(a * a + b * b + c * c + d * d - 1.0) <= 1e-15
+        and abs(e * e + f * f + g * g + h * h - 1.0) <= 1e-15
+    ):
+        (a, b, c, d), (e, f, g, h) = _unit_one(q1), _unit_one(q2)
+    if a * e + b * f + c * g + d * h < 0:
+        e, f, g, h = -e, -f, -g, -h
+    gap = math.sqrt((a - e) * (a - e) + (b - f) * (b - f) + (c - g) * (c - g) + (d - h) * (d - h))
+    span = math.sqrt((a + e) * (a + e) + (b + f) * (b + f) + (c + g) * (c + g) + (d + h) * (d + h))
+    return 4.0 * math.atan2(gap, span)
 
 
 def slerp(q0: np.ndarray, q1: np.ndarray, t: np.ndarray) -> np.ndarray:
