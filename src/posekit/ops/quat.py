@@ -144,6 +144,8 @@ def inverse(q: np.ndarray) -> np.ndarray:
 
 def normalize(q: np.ndarray) -> np.ndarray:
     """``q / |q|``; a zero quaternion gives NaN (the object layer refuses it with a message)."""
+    if type(q) is np.ndarray and q.dtype is _F64 and q.ndim and q.shape[-1] == 4:
+        return unit(q)[0]  # (a float64 (..., 4) array as it is: 0.05 µs of checks, not 0.2)
     return unit(_quats(q))[0]
 
 
@@ -226,6 +228,11 @@ def quat_from_axis_angle(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
     zero axis gives NaN), the angle ``(...)`` broadcasts; an inf angle gives NaN (no warning)."""
     n = unit(_rows(axis, 3, "rotation axes"))[0]
     half = 0.5 * np.asarray(angle, dtype=np.float64)[..., None]
+    if n.ndim == 1 and half.ndim == 1:  # one: Python floats (math.cos(inf) raises: NaN)
+        h = float(half[0])
+        ch, sh = (math.cos(h), math.sin(h)) if math.isfinite(h) else (math.nan, math.nan)
+        x, y, z = n.tolist()
+        return np.array([ch, sh * x, sh * y, sh * z])
     with np.errstate(invalid="ignore"):  # cos, sin of ±inf: NaN
         c, s = np.cos(half), np.sin(half)
     try:
@@ -235,7 +242,9 @@ def quat_from_axis_angle(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
             f"cannot build quaternions from axes of shape {n.shape} and angles of shape "
             f"{half.shape[:-1]}: {n.shape[:-1]} and {half.shape[:-1]} do not broadcast"
         ) from None
-    return np.concatenate([np.broadcast_to(c, v.shape[:-1] + (1,)), v], axis=-1)
+    if c.shape[:-1] != v.shape[:-1]:  # one angle for many axes (numpy's concatenate refused)
+        c = np.broadcast_to(c, v.shape[:-1] + (1,))
+    return np.concatenate([c, v], axis=-1)
 
 
 def rotvec_from_quat(q: np.ndarray) -> np.ndarray:
