@@ -211,8 +211,9 @@ class SO3(RotationGroup):
         rotation about the locked axis. ``previous (..., 3)`` keeps a trajectory continuous:
         nearest branch, free angle from ``previous``, unwrapped (may leave ``[-π, π]``).
         """
-        if previous is not None:
-            _broadcast("continue Euler angles from previous", self.shape, np.shape(previous)[:-1])
+        if previous is not None:  # checked first (np.shape of a ragged list: numpy's error)
+            previous = as_array(previous, (3,), "previous Euler angles")
+            _broadcast("continue Euler angles from previous", self.shape, previous.shape[:-1])
         return euler.euler_from_matrix(
             self._m, seq, convention=convention, degrees=degrees, previous=previous
         )
@@ -358,7 +359,7 @@ class SO3(RotationGroup):
     @staticmethod
     def _slerp(R0: np.ndarray, R1: np.ndarray, t: np.ndarray) -> np.ndarray:
         """Slerp of the quaternions of ``R0`` and ``R1`` (shortest arc), back to matrices."""
-        q = quat.slerp(quat.quat_from_matrix(R0), quat.quat_from_matrix(R1), t)
+        q = quat.slerp_unit(quat.quat_from_matrix(R0), quat.quat_from_matrix(R1), t)
         return quat.matrix_from_quat(q)
 
     @staticmethod
