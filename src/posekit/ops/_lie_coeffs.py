@@ -2,8 +2,11 @@
 
 Each is a closed form evaluated on a safe ``θ`` and, where ``s`` is below a threshold, its Taylor
 series (Horner in ``s``) chosen by ``np.where`` -- never a 0/0. Series thresholds and lengths keep
-the truncation below 1e-17 relative; above them the closed forms lose at most a few ulp (the
-cancellation in ``θ − sin θ`` and friends is ``~eps/θ²``, ``~eps/θ⁴`` relative at ``θ ≥ 1``).
+the truncation below 1e-17 relative; above them the closed forms lose at most a few ulp
+(measured against mpmath: ≤ 7 for ``cotc`` at ``s`` in [1, 2], ≤ 3 for the others; ``q2`` and
+``q3`` take their series up to ``s = 6``, where the closed forms' cancellation has fallen from
+~20 and ~90 ulp at ``s = 1``). The closed forms divide by ``θ`` one factor at a time, so no
+``θ⁴`` or ``θ⁵`` overflows before ``θ²`` does (``|ω| > 1.3e154``: NaN).
 Sources: Barfoot, *State Estimation for Robotics* (2017), ch. 7 (SO(3)/SE(3) Jacobians, Q);
 the Bernoulli series of ``x cot x`` (Abramowitz & Stegun 4.3.70).
 """
@@ -31,6 +34,10 @@ __all__ = [
 
 _TINY = 1e-6  # series of the benign coefficients (sin θ/θ, (1−cos θ)/θ²): 3 terms suffice
 _SMALL = 1.0  # series of the cancelling ones: 10 terms at s < 1
+# q2 and q3 cancel harder (their closed forms lose ~20 and ~90 ulp at s just above 1, still
+# ~5 and ~14 at s = 2..4): series up to s = 6 (θ ≈ 2.45), where the closed forms are within
+# ~1.3 and ~2.7 ulp; 12 terms keep the truncation below 1e-18 relative there
+_Q_SMALL = 6.0
 
 
 def _fact(n: int) -> float:
@@ -40,8 +47,8 @@ def _fact(n: int) -> float:
 _SINC = [(-1) ** j / _fact(2 * j + 1) for j in range(3)]
 _COSC = [(-1) ** j / _fact(2 * j + 2) for j in range(3)]
 _SINC3 = [(-1) ** j / _fact(2 * j + 3) for j in range(10)]
-_Q2 = [(-1) ** j / _fact(2 * j + 4) for j in range(10)]
-_Q3 = [(-1) ** j * (j + 1) / _fact(2 * j + 5) for j in range(10)]
+_Q2 = [(-1) ** j / _fact(2 * j + 4) for j in range(12)]
+_Q3 = [(-1) ** j * (j + 1) / _fact(2 * j + 5) for j in range(12)]
 # |B_2n| / (2n)!, n = 1..10: the series of (1 − (θ/2) cot(θ/2)) / θ² in s = θ²
 _COTC = [
     1 / 12,
@@ -56,6 +63,7 @@ _COTC = [
     174611 / 802857662698291200000,
 ]
 _HALF_COT = [1.0] + [-c for c in _COTC]
+_Q23_REV = tuple(zip(reversed(_Q2[:-1]), reversed(_Q3[:-1]), strict=True))  # one Horner loop
 
 
 def nan_where(x: np.ndarray, core: int, out: np.ndarray) -> np.ndarray:
@@ -114,7 +122,7 @@ def cosc(s: np.ndarray) -> np.ndarray:
 
 def sinc3(s: np.ndarray) -> np.ndarray:
     """``(θ − sin θ) / θ³``."""
-    return _branch(s, _SMALL, _SINC3, lambda t: (t - np.sin(t)) / t**3)
+    return _branch(s, _SMALL, _SINC3, lambda t: (t - np.sin(t)) / t / (t * t))
 
 
 def half_cot(s: np.ndarray) -> np.ndarray:
@@ -129,33 +137,52 @@ def cotc(s: np.ndarray) -> np.ndarray:
 
 def q2(s: np.ndarray) -> np.ndarray:
     """``(θ² + 2 cos θ − 2) / (2θ⁴)`` (Barfoot's second Q coefficient)."""
-    return _branch(s, _SMALL, _Q2, lambda t: (t * t + 2.0 * np.cos(t) - 2.0) / (2.0 * t**4))
+    return _branch(
+        s, _Q_SMALL, _Q2, lambda t: (t * t + 2.0 * np.cos(t) - 2.0) / (t * t) / (2.0 * t * t)
+    )
 
 
 def q3(s: np.ndarray) -> np.ndarray:
     """``(2θ − 3 sin θ + θ cos θ) / (2θ⁵)`` (Barfoot's third Q coefficient)."""
     return _branch(
-        s, _SMALL, _Q3, lambda t: (2.0 * t - 3.0 * np.sin(t) + t * np.cos(t)) / (2.0 * t**5)
+        s,
+        _Q_SMALL,
+        _Q3,
+        lambda t: (2.0 * t - 3.0 * np.sin(t) + t * np.cos(t)) / t / (t * t) / (2.0 * t * t),
     )
 
 
-def all_floats(s: float) -> tuple[float, float, float, float, float, float, float]:
+def all_floats(s: float, q: bool = True) -> tuple[float, float, float, float, float, float, float]:
     """The seven coefficients of one ``s = θ²`` in Python floats, same branches as the arrays:
-    ``sinc, cosc, sinc3, q2, q3, half_cot, cotc``; all NaN for a NaN or infinite ``s``."""
+    ``sinc, cosc, sinc3, q2, q3, half_cot, cotc``; all NaN for a NaN or infinite ``s``
+    (``q=False``: ``q2`` and ``q3`` are NaN, not computed -- the SO(3) Jacobians need neither)."""
     if not math.isfinite(s):
         return (math.nan,) * 7
+    t = math.sqrt(s)
     if s < _TINY:
         a, b = float(horner(s, _SINC)), float(horner(s, _COSC))
     else:
-        t = math.sqrt(s)
         a, b = math.sin(t) / t, 2.0 * (math.sin(0.5 * t) / t) ** 2
     if s < _SMALL:
-        c, d, e = float(horner(s, _SINC3)), float(horner(s, _Q2)), float(horner(s, _Q3))
-        return a, b, c, d, e, float(horner(s, _HALF_COT)), float(horner(s, _COTC))
-    t = math.sqrt(s)
-    sn, cs = math.sin(t), math.cos(t)
-    h = 0.5 * t / math.tan(0.5 * t)
+        c, h = float(horner(s, _SINC3)), float(horner(s, _HALF_COT))
+        d = float(horner(s, _COTC))
+    else:
+        h = 0.5 * t / math.tan(0.5 * t)
+        c, d = (t - math.sin(t)) / t / s, (1.0 - h) / s
+    if not q:
+        return a, b, c, math.nan, math.nan, h, d
+    if s < _Q_SMALL:  # both series in one loop (the one-element SE(3) Jacobian's hot spot)
+        q2, q3 = _Q2[-1], _Q3[-1]
+        for k2, k3 in _Q23_REV:
+            q2, q3 = q2 * s + k2, q3 * s + k3
+        return a, b, c, q2, q3, h, d
+    sn, cs = math.sin(t), math.cos(t)  # divided one factor at a time: t⁴, t⁵ overflow at 1e77
     return (
-        a, b, (t - sn) / (t * s), (s + 2.0 * cs - 2.0) / (2.0 * s * s),
-        (2.0 * t - 3.0 * sn + t * cs) / (2.0 * s * s * t), h, (1.0 - h) / s,
-    )  # fmt: skip
+        a,
+        b,
+        c,
+        (s + 2.0 * cs - 2.0) / s / (2.0 * s),
+        (2.0 * t - 3.0 * sn + t * cs) / t / s / (2.0 * s),
+        h,
+        d,
+    )

@@ -266,7 +266,8 @@ def _jac_one(xi: list[float], inverse: bool) -> np.ndarray:
     """:func:`_jac` of one twist in Python floats (the same formulas, ~10x faster)."""
     x, y, z, p, q, r = xi
     s = x * x + y * y + z * z
-    _, _, c1, c2, c3, _, _ = cf.all_floats(s)
+    k = cf.all_floats(s)
+    _, _, c1, c2, c3, _, _ = k
     d = x * p + y * q + z * r
     w, v, c = (x, y, z), (p, q, r), (y * r - z * q, z * p - x * r, x * q - y * p)
     P = ((0.0, -z, y), (z, 0.0, -x), (-y, x, 0.0))
@@ -281,7 +282,7 @@ def _jac_one(xi: list[float], inverse: bool) -> np.ndarray:
         ]
         for i in range(3)
     ]
-    J = so3_lie.jac_one([x, y, z], inverse, 1.0)
+    J = so3_lie.jac_one([x, y, z], inverse, 1.0, k)  # the same s, the same coefficients
     low = [[-e for e in row] for row in _mul3(_mul3(J, Q), J)] if inverse else Q
     z3 = (0.0, 0.0, 0.0)
     return np.array([(*J[i], *z3) for i in range(3)] + [(*low[i], *J[i]) for i in range(3)])

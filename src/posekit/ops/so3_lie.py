@@ -102,10 +102,14 @@ def _s(w: np.ndarray) -> np.ndarray:
 Mat3 = list[list[float]]
 
 
-def jac_one(w: list[float], inverse: bool, sign: float) -> Mat3:
-    """One ``J_l`` (``sign = 1``) or ``J_r`` (``sign = −1``), or its inverse, in Python floats."""
+def jac_one(
+    w: list[float], inverse: bool, sign: float, coeffs: tuple[float, ...] | None = None
+) -> Mat3:
+    """One ``J_l`` (``sign = 1``) or ``J_r`` (``sign = −1``), or its inverse, in Python floats;
+    ``coeffs``: :func:`posekit.ops._lie_coeffs.all_floats` of ``|ω|²`` where the caller has it."""
     x, y, z = w
-    a, b, c, _, _, h, d = cf.all_floats(x * x + y * y + z * z)
+    k = cf.all_floats(x * x + y * y + z * z, q=False) if coeffs is None else coeffs
+    a, b, c, _, _, h, d = k
     diag, skew, outer = (h, -0.5 * sign, d) if inverse else (a, b * sign, c)
     ox, oy, oz = outer * x, outer * y, outer * z
     return [
