@@ -32,6 +32,7 @@ from posekit.groups._base import (
     check_same_group,
     same_frames,
 )
+from posekit.groups._labels import monogram
 from posekit.groups.twist import Twist
 
 __all__ = ["Lie", "matvec"]
@@ -49,6 +50,17 @@ def _side(side: str) -> bool:
     if side not in ("right", "left"):
         raise InputError(f"expected side 'right' or 'left', got {side!r}")
     return side == "right"
+
+
+def _same_body(left: Frames | None, right: Frames | None) -> None:
+    """FrameError unless the body frames agree (``log(X Y⁻¹)`` composes ``X @ Y.inv()``)."""
+    if left is not None and right is not None and left[1] != right[1]:
+        raise FrameError(
+            f"cannot subtract {monogram(left)} and {monogram(right)} on the left: log(X Y⁻¹) "
+            f"is {monogram(left)} @ {monogram((right[1], right[0]))}, and the inner frames "
+            f"{left[1]!r} and {right[1]!r} differ; poses of one body (or side='right' for "
+            f"poses in one reference frame)"
+        )
 
 
 class Lie(MatrixGroup):
@@ -183,12 +195,17 @@ class Lie(MatrixGroup):
         ``log(X Y⁻¹)`` (``"left"``, in the reference frame); ``Y ⊕ (X ⊖ Y) = X``.
 
         ``jacobians=True`` returns ``(τ, J_τ_X, J_τ_Y)`` (right perturbations, manif): right
-        ``J_r⁻¹(τ), −J_l⁻¹(τ)``; left ``J_r⁻¹(τ) Ad(Y), −J_r⁻¹(τ) Ad(Y)``. Labels must agree.
+        ``J_r⁻¹(τ), −J_l⁻¹(τ)``; left ``J_r⁻¹(τ) Ad(Y), −J_r⁻¹(τ) Ad(Y)``. Labelled poses must
+        share the reference frame (right: ``Y_AC⁻¹ X_AB``) or the body frame (left:
+        ``X_AB Y_CB⁻¹``), as the composition inside does; FrameError otherwise.
         """
         cls = type(self)
         right = _side(side)
         check_same_group(self, other, "minus()")
-        same_frames(self._frames, other._frames, "subtract")
+        if right:  # Y_AC⁻¹ X_AB = X_CA X_AB: one reference frame (A), the bodies may differ
+            same_frames(self._frames, other._frames, "subtract")
+        else:  # X_AB Y_CB⁻¹ = X_AB X_BC: one body frame (B), as `@` checks it
+            _same_body(self._frames, other._frames)
         X, Y = self._m, other._m
         try:
             D = cls._compose(cls._inverse(Y), X) if right else cls._compose(X, cls._inverse(Y))
