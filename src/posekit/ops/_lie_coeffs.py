@@ -19,6 +19,8 @@ from typing import Any
 
 import numpy as np
 
+from posekit.errors import InputError
+
 __all__ = [
     "all_floats",
     "cosc",
@@ -27,6 +29,7 @@ __all__ = [
     "horner",
     "q2",
     "q3",
+    "shape_error",
     "sinc",
     "sinc3",
     "v_nan",
@@ -64,6 +67,13 @@ _COTC = [
 ]
 _HALF_COT = [1.0] + [-c for c in _COTC]
 _Q23_REV = tuple(zip(reversed(_Q2[:-1]), reversed(_Q3[:-1]), strict=True))  # one Horner loop
+
+
+def shape_error(a: np.ndarray, trailing: tuple[int, ...], what: str) -> InputError:
+    """The InputError of an array ``a`` whose shape is not ``(..., *trailing)`` (the kernels
+    test ``a.shape[-n:] != trailing`` inline, ~0.07 µs, and build this only when it fails)."""
+    dims = ", ".join(map(str, trailing))
+    return InputError(f"expected {what} of shape (..., {dims}), got shape {a.shape}")
 
 
 def nan_where(x: np.ndarray, core: int, out: np.ndarray) -> np.ndarray:

@@ -44,6 +44,8 @@ N = 3
 def hat(xi: np.ndarray) -> np.ndarray:
     """``(ω, vx, vy) (..., 3)`` -> ``(..., 3, 3)``."""
     xi = np.asarray(xi, dtype=np.float64)
+    if xi.shape[-1:] != (3,):
+        raise cf.shape_error(xi, (3,), "SE(2) twists")
     X = np.zeros(xi.shape[:-1] + (3, 3))
     X[..., 1, 0] = xi[..., 0]
     X[..., 0, 1] = -xi[..., 0]
@@ -54,6 +56,8 @@ def hat(xi: np.ndarray) -> np.ndarray:
 def vee(X: np.ndarray) -> np.ndarray:
     """``(..., 3, 3)`` -> ``(ω, vx, vy) (..., 3)`` (ω from the skew part of the 2×2 block)."""
     X = np.asarray(X, dtype=np.float64)
+    if X.shape[-2:] != (3, 3):
+        raise cf.shape_error(X, (3, 3), "se(2) matrices")
     w = 0.5 * (X[..., 1, 0] - X[..., 0, 1])
     return np.stack([w, X[..., 0, 2], X[..., 1, 2]], axis=-1)
 
@@ -85,6 +89,8 @@ def _v(w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 def exp(xi: np.ndarray) -> np.ndarray:
     """``exp(ξ)``: ``(ω, vx, vy) (..., 3)`` -> ``(..., 3, 3)``."""
     xi = np.asarray(xi, dtype=np.float64)
+    if xi.shape[-1:] != (3,):
+        raise cf.shape_error(xi, (3,), "SE(2) twists")
     w, vx, vy = xi[..., 0], xi[..., 1], xi[..., 2]
     a, b = _v(w)
     X = np.zeros(xi.shape[:-1] + (3, 3))
@@ -107,6 +113,8 @@ def log(X: np.ndarray) -> np.ndarray:
     """``log(X)``: ``(..., 3, 3)`` -> ``(ω, vx, vy) (..., 3)``, ``ω ∈ (−π, π]``; a NaN or inf
     in the translation makes ``v`` (both) NaN, ``ω`` stays."""
     X = np.asarray(X, dtype=np.float64)
+    if X.shape[-2:] != (3, 3):
+        raise cf.shape_error(X, (3, 3), "SE(2) transforms")
     w = np.asarray(angle_from_matrix(X[..., :2, :2]))
     c, h = _v_inv(w), 0.5 * w
     tx, ty = X[..., 0, 2], X[..., 1, 2]
@@ -117,6 +125,8 @@ def log(X: np.ndarray) -> np.ndarray:
 def adjoint(X: np.ndarray) -> np.ndarray:
     """``Ad(X) = [[1, 0, 0], [t_y, R₀₀, R₀₁], [−t_x, R₁₀, R₁₁]]`` ``(..., 3, 3)``."""
     X = np.asarray(X, dtype=np.float64)
+    if X.shape[-2:] != (3, 3):
+        raise cf.shape_error(X, (3, 3), "SE(2) transforms")
     A = np.zeros(X.shape[:-2] + (3, 3))
     A[..., 0, 0] = 1.0
     A[..., 1:, 1:] = X[..., :2, :2]
@@ -129,6 +139,8 @@ def ad(xi: np.ndarray) -> np.ndarray:
     """The algebra adjoint ``ad(ξ) = [[0, 0, 0], [v_y, 0, −ω], [−v_x, ω, 0]]`` ``(..., 3, 3)``:
     ``ad(ξ) η = vee([hat ξ, hat η])``, ``Ad(exp ξ) = exp(ad ξ)``."""
     xi = np.asarray(xi, dtype=np.float64)
+    if xi.shape[-1:] != (3,):
+        raise cf.shape_error(xi, (3,), "SE(2) twists")
     A = np.zeros(xi.shape[:-1] + (3, 3))
     A[..., 1, 0], A[..., 2, 0] = xi[..., 2], -xi[..., 1]
     A[..., 1, 2], A[..., 2, 1] = -xi[..., 0], xi[..., 0]
@@ -136,6 +148,8 @@ def ad(xi: np.ndarray) -> np.ndarray:
 
 
 def _jac(xi: np.ndarray, inverse: bool) -> np.ndarray:
+    if xi.shape[-1:] != (3,):
+        raise cf.shape_error(xi, (3,), "SE(2) twists")
     with np.errstate(invalid="ignore", over="ignore"):  # inf - inf of a non-finite ξ: NaN below
         J = _jac_entries(xi, inverse)
     bad = ~np.isfinite(xi).all(axis=-1)  # NaN or inf anywhere in ξ: the whole element NaN

@@ -57,6 +57,8 @@ N = 4
 def hat(xi: np.ndarray) -> np.ndarray:
     """``ξ = (ω, v) (..., 6)`` -> ``[[hat(ω), v], [0, 0]] (..., 4, 4)``."""
     xi = np.asarray(xi, dtype=np.float64)
+    if xi.shape[-1:] != (6,):
+        raise cf.shape_error(xi, (6,), "twists")
     X = np.zeros(xi.shape[:-1] + (4, 4))
     X[..., :3, :3] = so3_lie.hat(xi[..., :3])
     X[..., :3, 3] = xi[..., 3:]
@@ -66,6 +68,8 @@ def hat(xi: np.ndarray) -> np.ndarray:
 def vee(X: np.ndarray) -> np.ndarray:
     """``(..., 4, 4)`` -> ``(ω, v) (..., 6)`` (ω from the skew part of the 3×3 block)."""
     X = np.asarray(X, dtype=np.float64)
+    if X.shape[-2:] != (4, 4):
+        raise cf.shape_error(X, (4, 4), "se(3) matrices")
     return np.concatenate([so3_lie.vee(X[..., :3, :3]), X[..., :3, 3]], axis=-1)
 
 
@@ -176,19 +180,24 @@ def log(X: np.ndarray) -> np.ndarray:
     """``log(X)``: transforms ``(..., 4, 4)`` -> twists ``(ω, v) (..., 6)``, ``|ω| ∈ [0, π]``; a
     NaN or inf in ``R`` makes the whole twist NaN, in the translation only ``v`` (all three)."""
     X = np.asarray(X, dtype=np.float64)
-    if X.ndim == 2:
+    if X.shape == (4, 4) or X.shape == (3, 4):  # one element (or its top rows)
         return _log_one(X.tolist())
-    if X.shape[-1:] != (4,) or X.shape[-2:-1] not in ((3,), (4,)):  # (3, 4): the top rows
-        raise InputError(f"expected transforms of shape (..., 4, 4), got shape {X.shape}")
+    _top_rows(X)  # (3, 4): the top rows
     fast = kernel("se3_log", X.size)
     if fast is None or (out := fast(X)) is None:
         out = blocked(_log_block, X, 2, (6,))
     return cf.v_nan(so3.nan_where_not_finite(X[..., :3, :3], out))  # a NaN or inf in R: all NaN
 
 
+def _top_rows(X: np.ndarray) -> None:
+    """InputError unless ``X`` is ``(..., 4, 4)`` or ``(..., 3, 4)`` (the top rows)."""
+    if X.shape[-1:] != (4,) or X.shape[-2:-1] not in ((3,), (4,)):
+        raise InputError(f"expected transforms of shape (..., 4, 4), got shape {X.shape}")
+
+
 def _adjoint_one(X: list[list[float]]) -> np.ndarray:
     """One 6×6 built from a flat tuple of Python floats (~3 µs; numpy's blocks cost ~15 µs)."""
-    (a, b, c, x), (d, e, f, y), (g, h, i, z), _ = X
+    (a, b, c, x), (d, e, f, y), (g, h, i, z) = X[:3]
     # rows of hat(t) R: (y R[2] − z R[1], z R[0] − x R[2], x R[1] − y R[0])
     return np.array(
         (
@@ -206,11 +215,12 @@ def adjoint(X: np.ndarray) -> np.ndarray:
     """``Ad(X) = [[R, 0], [hat(t) R, R]]`` ``(..., 6, 6)`` in the (ω, v) order; an element with
     a NaN or inf entry (an infinite translation too) is all NaN."""
     X = np.asarray(X, dtype=np.float64)
-    if X.ndim == 2:
+    if X.shape == (4, 4) or X.shape == (3, 4):  # one element (or its top rows)
         m = X.tolist()  # a NaN or inf anywhere: the whole element NaN (as the batch)
         finite = all(map(math.isfinite, m[0])) and all(map(math.isfinite, m[1]))
         finite = finite and all(map(math.isfinite, m[2]))
         return _adjoint_one(m) if finite else np.full((6, 6), np.nan)
+    _top_rows(X)
     R, t = X[..., :3, :3], X[..., :3, 3]
     A = np.zeros(X.shape[:-2] + (6, 6))
     A[..., :3, :3] = R
@@ -224,6 +234,8 @@ def ad(xi: np.ndarray) -> np.ndarray:
     """The algebra adjoint ``ad(ξ) = [[hat ω, 0], [hat v, hat ω]]`` ``(..., 6, 6)``:
     ``ad(ξ) η = vee([hat ξ, hat η])``, ``Ad(exp ξ) = exp(ad ξ)``, ``J_l(ξ) = Σ ad(ξ)ᵏ/(k+1)!``."""
     xi = np.asarray(xi, dtype=np.float64)
+    if xi.shape[-1:] != (6,):
+        raise cf.shape_error(xi, (6,), "twists")
     A = np.zeros(xi.shape[:-1] + (6, 6))
     W = so3_lie.hat(xi[..., :3])
     A[..., :3, :3] = W
@@ -311,12 +323,14 @@ def _jac_block(xi: np.ndarray, J: np.ndarray, inverse: bool) -> None:
 def _jac(xi: np.ndarray, inverse: bool) -> np.ndarray:
     """The left Jacobian of ``ξ`` (or its inverse), ``(..., 6, 6)``; blocked over the batch so
     the ~15 intermediate (m, 3, 3) arrays stay block-sized (72 MB each at N = 1e6 otherwise)."""
-    if xi.ndim == 1:
+    if xi.shape == (6,):
         c = xi.tolist()
         finite = all(map(math.isfinite, c)) and math.isfinite(
             c[0] * c[0] + c[1] * c[1] + c[2] * c[2]
         )
         return _jac_one(c, inverse) if finite else np.full((6, 6), np.nan)
+    if xi.shape[-1:] != (6,):
+        raise cf.shape_error(xi, (6,), "twists")
     return blocked(lambda b, o: _jac_block(b, o, inverse), xi, 1, (6, 6))
 
 

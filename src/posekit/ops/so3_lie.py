@@ -51,6 +51,8 @@ N = 3
 def hat(w: np.ndarray) -> np.ndarray:
     """``ω (..., 3)`` -> skew ``W (..., 3, 3)`` with ``W p = ω × p``."""
     w = np.asarray(w, dtype=np.float64)
+    if w.shape[-1:] != (3,):
+        raise cf.shape_error(w, (3,), "rotation vectors")
     x, y, z = w[..., 0], w[..., 1], w[..., 2]
     W = np.zeros(w.shape[:-1] + (3, 3))
     W[..., 0, 1], W[..., 0, 2], W[..., 1, 2] = -z, y, -x
@@ -61,6 +63,8 @@ def hat(w: np.ndarray) -> np.ndarray:
 def vee(W: np.ndarray) -> np.ndarray:
     """``(..., 3, 3)`` -> ``(..., 3)``: the vector of the skew part ``(W − Wᵀ)/2``."""
     W = np.asarray(W, dtype=np.float64)
+    if W.shape[-2:] != (3, 3):
+        raise cf.shape_error(W, (3, 3), "so(3) matrices")
     return 0.5 * np.stack(
         [W[..., 2, 1] - W[..., 1, 2], W[..., 0, 2] - W[..., 2, 0], W[..., 1, 0] - W[..., 0, 1]],
         axis=-1,
@@ -69,7 +73,10 @@ def vee(W: np.ndarray) -> np.ndarray:
 
 def adjoint(R: np.ndarray) -> np.ndarray:
     """``Ad(R) = R`` ``(..., 3, 3)`` (a copy)."""
-    return np.array(R, dtype=np.float64)
+    R = np.array(R, dtype=np.float64)
+    if R.shape[-2:] != (3, 3):
+        raise cf.shape_error(R, (3, 3), "rotation matrices")
+    return R
 
 
 def ad(w: np.ndarray) -> np.ndarray:
@@ -121,10 +128,12 @@ def jac_one(
 
 def _jac(w: np.ndarray, inverse: bool, sign: float) -> np.ndarray:
     w = np.asarray(w, dtype=np.float64)
-    if w.ndim == 1:  # one element in Python floats: ~10x faster than the array path
+    if w.shape == (3,):  # one element in Python floats: ~10x faster than the array path
         c = w.tolist()
         ok = all(map(math.isfinite, c))  # NaN or inf: NaN, as the array path
         return np.array(jac_one(c, inverse, sign)) if ok else np.full((3, 3), np.nan)
+    if w.shape[-1:] != (3,):
+        raise cf.shape_error(w, (3,), "rotation vectors")
     s = _s(w)
     with np.errstate(invalid="ignore", over="ignore"):
         if inverse:
