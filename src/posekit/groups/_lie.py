@@ -76,7 +76,10 @@ class Lie(MatrixGroup):
         if type(xi) is np.ndarray and xi.dtype == np.float64 and xi.shape[-1:] == (k,):
             return xi  # the common case, without building the error message's name
         if k == 1 and type(xi) in (float, int):  # not a bool: as_array refuses it below
-            return np.array([float(xi)])
+            try:
+                return np.array([float(xi)])
+            except OverflowError:  # an int beyond float64: as_array below says so
+                pass
         if k == 1 and (
             (isinstance(xi, numbers.Real) and not isinstance(xi, bool))
             or (type(xi) is np.ndarray and xi.ndim == 0)
