@@ -27,7 +27,8 @@ G = TypeVar("G", bound=MatrixGroup)
 class GeodesicMean(Generic[G]):
     """The result of ``geodesic_mean``: the ``mean``, the Gauss–Newton ``iterations`` run,
     whether every mean ``converged`` (last step ≤ tol) and that last ``step``: the largest
-    ``|Σ wᵢ (Xᵢ ⊖ M)|`` over the means (rad; for SE3 divided by ``1 + |p_M|``)."""
+    ``|δ| = |Σ wᵢ (Xᵢ ⊖ M)|`` over the means (rad; for SE3 the larger of ``|δω|`` in rad and
+    ``|δv| / (1 + |p_M|)``)."""
 
     mean: G
     iterations: int
@@ -59,11 +60,23 @@ def _start(X: np.ndarray, W: np.ndarray, k: int) -> np.ndarray:
     return M
 
 
-def _scale(M: np.ndarray, k: int) -> np.ndarray:
-    """``1 + |p|`` for rigid means (the step of a far-away pose is relative), 1 for rotations."""
+def _norm(a: np.ndarray) -> np.ndarray:
+    """``|a|`` over the last axis without overflow (``np.linalg.norm`` squares: inf past 1e154)."""
+    m = np.abs(a).max(axis=-1)
+    safe = np.where((m > 0) & np.isfinite(m), m, 1.0)
+    n = safe * np.sqrt(np.einsum("...i,...i->...", a / safe[..., None], a / safe[..., None]))
+    return np.where(np.isfinite(m) & (m > 0), n, m)  # 0 stays 0, inf inf, NaN NaN
+
+
+def _step(delta: np.ndarray, M: np.ndarray, k: int) -> np.ndarray:
+    """The size of a Gauss–Newton step ``δ`` from ``M``: ``|δ|`` (rad) for rotations; for rigid
+    means the larger of ``|δω|`` (rad) and ``|δv| / (1 + |p_M|)`` -- the translation relative
+    (``p_M`` is only as sharp as ``eps |p_M|``), the rotation never (it converges as the
+    rotations' own mean does, wherever the origin lies)."""
     if M.shape[-1] == k:
-        return np.ones(M.shape[:-2])
-    return 1.0 + np.linalg.norm(M[..., :k, k], axis=-1)
+        return _norm(delta)
+    rot, lin = _norm(delta[..., :-k]), _norm(delta[..., -k:])
+    return np.maximum(rot, lin / (1.0 + _norm(M[..., :k, k])))  # NaN stays NaN
 
 
 def geodesic_mean(
@@ -90,7 +103,7 @@ def geodesic_mean(
             D = cls._log(cls._compose(cls._inverse(M)[..., None, :, :], Xs))
             delta = np.einsum("...i,...ik->...k", W, D)
             M = cls._compose(M, cls._exp(delta))
-            step = np.linalg.norm(delta, axis=-1) / _scale(M, cls._rot_n)
+            step = _step(delta, M, cls._rot_n)
             it += 1
     M = cls._renormalize(M.copy())
     converged = not bool(np.any(step > tol))  # NaN elements: NaN means, counted as converged
