@@ -30,3 +30,35 @@ def test_ints_within_range_still_take_the_one_number_path():
     big = 10**20  # not exact in float64: rounds as float() does
     np.testing.assert_array_equal(SO2.exp(big).as_matrix(), SO2.exp(float(big)).as_matrix())
     assert SO2.exp(np.int64(2)).allclose(SO2.from_angle(2.0), atol=0)
+
+
+def test_twist_repr_of_huge_coordinates_shows_them_without_a_warning():
+    """``np.round(x, 6)`` scales by 1e6: past ~1.8e302 it overflowed (a RuntimeWarning) and the
+    repr showed ``inf`` for a finite 1.5e308."""
+    import warnings
+
+    from posekit import Twist
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        text = repr(Twist([1.5e308, -1e303, 0.25, 0.0, 0.0, 1.0], "B"))
+    assert "1.5" in text and "e+308" in text and "inf" not in text and "frame='B'" in text
+    assert repr(Twist([0.0, 0.0, 1.0, 0.0, -1.0, 0.0], "A")) == (
+        "Twist([ 0.,  0.,  1.,  0., -1.,  0.], frame='A')"
+    )
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="groups/_base.py (not this area): the group repr rounds with np.round(m, 6), which "
+    "overflows past ~1.8e302 (RuntimeWarning) and shows inf for a finite translation",
+)
+def test_group_repr_of_a_huge_translation_shows_it_without_a_warning():
+    import warnings
+
+    from posekit import SE3
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        text = repr(SE3.from_translation([1.5e308, 0.0, 0.0]))
+    assert "inf" not in text

@@ -107,5 +107,8 @@ class Twist:
 
     def __repr__(self) -> str:
         where = "" if self._frame is None else f", frame={self._frame!r}"
-        body = np.array2string(np.round(self._xi, 6) + 0.0, precision=6, separator=", ")
+        xi = self._xi
+        with np.errstate(over="ignore", invalid="ignore"):  # round scales by 1e6: inf past 1e302
+            shown = np.where(np.abs(xi) < 2.0**52, np.round(xi, 6), xi) + 0.0  # larger: integers
+        body = np.array2string(shown, precision=6, separator=", ")
         return f"Twist({body}{where})"
