@@ -13,7 +13,9 @@ Jacobians (Barfoot 2017, ch. 7; Solà et al. 2018, SO(3) appendix), ``W = hat(ω
 
 The inverses are undefined at ``θ = 2πk`` (k ≥ 1), where ``J`` is singular: there they return
 huge or non-finite entries, growing like ``1/|θ − 2πk|`` nearby. Inside ``θ < 2π`` (in particular
-for every ``log`` output, ``θ ≤ π``) they are exact to a few ulp. Exact near 0 by series.
+for every ``log`` output, ``θ ≤ π``) they are exact to a few ulp. Exact near 0 by series;
+finite up to ``|ω| ≈ 1.3e154`` (``J_l → u uᵀ`` as θ grows), NaN beyond, where ``θ²`` overflows.
+Every function checks the trailing shape (InputError: ``(..., 3)`` or ``(..., 3, 3)``).
 ``adjoint(R) = R`` (``Ad(R) ω = vee(R hat(ω) Rᵀ) = R ω``).
 """
 
