@@ -137,3 +137,18 @@ def test_past_the_overflow_of_theta_squared_it_stays_nan():
     assert np.isnan(so3_lie.jac_left(1e155 * U)).all()
     assert np.isnan(se3_lie.jac_left(np.r_[1e155 * U, V])).all()
     assert all(math.isnan(c) for c in cf.all_floats(math.inf))
+
+
+@pytest.mark.parametrize("omega", [1e110, -1e130])
+def test_se2_jacobian_column_at_huge_angles_is_not_flushed_to_zero(omega):
+    """``J_l[1:, 0] = ((ω − sin ω)/ω²) v + ((1 − cos ω)/ω²) (v_y, −v_x)`` ≈ v/ω there; with
+    ``θ³`` overflowing (``sinc3 = 0``) it came back as 0 beside a V block of the same size."""
+    from posekit.ops import se2_lie
+
+    xi = np.array([omega, 1.5, -0.5])
+    with mp.workdps(400):
+        w = mp.mpf(omega)
+        g1, g2 = (w - mp.sin(w)) / w**2, (1 - mp.cos(w)) / w**2
+        want = [float(g1 * 1.5 + g2 * -0.5), float(g1 * -0.5 - g2 * 1.5)]
+    for J in (se2_lie.jac_left(xi), se2_lie.jac_left(xi[None])[0]):
+        np.testing.assert_allclose(J[1:, 0], want, rtol=1e-14, atol=0)
