@@ -28,7 +28,8 @@ class GeodesicMean(Generic[G]):
     """The result of ``geodesic_mean``: the ``mean``, the Gauss–Newton ``iterations`` run,
     whether every mean ``converged`` (last step ≤ tol) and that last ``step``: the largest
     ``|δ| = |Σ wᵢ (Xᵢ ⊖ M)|`` over the means (rad; for SE3 the larger of ``|δω|`` in rad and
-    ``|δv| / (1 + |p_M|)``)."""
+    ``|δv| / (1 + |p_M|)``). A NaN mean (a NaN among its inputs) does not hold back
+    ``converged`` and is left out of ``step`` (NaN where every mean is NaN)."""
 
     mean: G
     iterations: int
