@@ -13,7 +13,9 @@ Jacobians (Barfoot 2017, ch. 7; Solà et al. 2018, SO(3) appendix), ``W = hat(ω
 
 The inverses are undefined at ``θ = 2πk`` (k ≥ 1), where ``J`` is singular: there they return
 huge or non-finite entries, growing like ``1/|θ − 2πk|`` nearby. Inside ``θ < 2π`` (in particular
-for every ``log`` output, ``θ ≤ π``) they are exact to a few ulp. Exact near 0 by series.
+for every ``log`` output, ``θ ≤ π``) they are exact to a few ulp. Exact near 0 by series;
+finite up to ``|ω| ≈ 1.3e154`` (``J_l → u uᵀ`` as θ grows), NaN beyond, where ``θ²`` overflows.
+Every function checks the trailing shape (InputError: ``(..., 3)`` or ``(..., 3, 3)``).
 ``adjoint(R) = R`` (``Ad(R) ω = vee(R hat(ω) Rᵀ) = R ω``).
 """
 
@@ -51,6 +53,8 @@ N = 3
 def hat(w: np.ndarray) -> np.ndarray:
     """``ω (..., 3)`` -> skew ``W (..., 3, 3)`` with ``W p = ω × p``."""
     w = np.asarray(w, dtype=np.float64)
+    if w.shape[-1:] != (3,):
+        raise cf.shape_error(w, (3,), "rotation vectors")
     x, y, z = w[..., 0], w[..., 1], w[..., 2]
     W = np.zeros(w.shape[:-1] + (3, 3))
     W[..., 0, 1], W[..., 0, 2], W[..., 1, 2] = -z, y, -x
@@ -61,6 +65,8 @@ def hat(w: np.ndarray) -> np.ndarray:
 def vee(W: np.ndarray) -> np.ndarray:
     """``(..., 3, 3)`` -> ``(..., 3)``: the vector of the skew part ``(W − Wᵀ)/2``."""
     W = np.asarray(W, dtype=np.float64)
+    if W.shape[-2:] != (3, 3):
+        raise cf.shape_error(W, (3, 3), "so(3) matrices")
     return 0.5 * np.stack(
         [W[..., 2, 1] - W[..., 1, 2], W[..., 0, 2] - W[..., 2, 0], W[..., 1, 0] - W[..., 0, 1]],
         axis=-1,
@@ -69,7 +75,10 @@ def vee(W: np.ndarray) -> np.ndarray:
 
 def adjoint(R: np.ndarray) -> np.ndarray:
     """``Ad(R) = R`` ``(..., 3, 3)`` (a copy)."""
-    return np.array(R, dtype=np.float64)
+    R = np.array(R, dtype=np.float64)
+    if R.shape[-2:] != (3, 3):
+        raise cf.shape_error(R, (3, 3), "rotation matrices")
+    return R
 
 
 def ad(w: np.ndarray) -> np.ndarray:
@@ -102,10 +111,14 @@ def _s(w: np.ndarray) -> np.ndarray:
 Mat3 = list[list[float]]
 
 
-def jac_one(w: list[float], inverse: bool, sign: float) -> Mat3:
-    """One ``J_l`` (``sign = 1``) or ``J_r`` (``sign = −1``), or its inverse, in Python floats."""
+def jac_one(
+    w: list[float], inverse: bool, sign: float, coeffs: tuple[float, ...] | None = None
+) -> Mat3:
+    """One ``J_l`` (``sign = 1``) or ``J_r`` (``sign = −1``), or its inverse, in Python floats;
+    ``coeffs``: :func:`posekit.ops._lie_coeffs.all_floats` of ``|ω|²`` where the caller has it."""
     x, y, z = w
-    a, b, c, _, _, h, d = cf.all_floats(x * x + y * y + z * z)
+    k = cf.all_floats(x * x + y * y + z * z, q=False) if coeffs is None else coeffs
+    a, b, c, _, _, h, d = k
     diag, skew, outer = (h, -0.5 * sign, d) if inverse else (a, b * sign, c)
     ox, oy, oz = outer * x, outer * y, outer * z
     return [
@@ -117,10 +130,12 @@ def jac_one(w: list[float], inverse: bool, sign: float) -> Mat3:
 
 def _jac(w: np.ndarray, inverse: bool, sign: float) -> np.ndarray:
     w = np.asarray(w, dtype=np.float64)
-    if w.ndim == 1:  # one element in Python floats: ~10x faster than the array path
+    if w.shape == (3,):  # one element in Python floats: ~10x faster than the array path
         c = w.tolist()
         ok = all(map(math.isfinite, c))  # NaN or inf: NaN, as the array path
         return np.array(jac_one(c, inverse, sign)) if ok else np.full((3, 3), np.nan)
+    if w.shape[-1:] != (3,):
+        raise cf.shape_error(w, (3,), "rotation vectors")
     s = _s(w)
     with np.errstate(invalid="ignore", over="ignore"):
         if inverse:
