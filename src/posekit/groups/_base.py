@@ -24,6 +24,11 @@ from posekit.groups._labels import (
 )
 from posekit.groups.points import _Located
 
+try:  # numpy >= 1.25
+    from numpy.exceptions import AxisError
+except ImportError:  # numpy 1.24, pyproject's floor: the same class, at the top level only
+    AxisError = np.AxisError  # type: ignore[misc,attr-defined]  # noqa: NPY201
+
 G = TypeVar("G", bound="MatrixGroup")
 
 __all__ = [
@@ -331,7 +336,7 @@ class MatrixGroup:
                 "for elements, or reshape the elements to batch shape (1,) first"
             )
         if not -rank <= axis < rank:
-            raise np.exceptions.AxisError(
+            raise AxisError(
                 f"{what}: axis {axis} is out of bounds for {rank} batch axes (the matrix axes do not count)"
             )
         ax = axis if axis >= 0 else axis - 2  # batch axes only: the matrix axes stay last
