@@ -22,12 +22,32 @@ def _not_a_rotation(
     return NotARotationError(err, det, atol, index, group="SO2")
 
 
+_NESTED = (np.ndarray, list, tuple)  # what may hold (..., 2, 2) matrices (a tuple: quicker)
+
+
+def _matrix_shaped(x: Any) -> bool:
+    """Whether the array or list ``x`` ends in a ``(2, 2)`` axis pair (a ragged list does not:
+    ``from_angle`` says what is wrong with it)."""
+    if isinstance(x, np.ndarray):
+        return x.shape[-2:] == (2, 2)
+    try:
+        return np.shape(x)[-2:] == (2, 2)
+    except ValueError:
+        return False
+
+
 def _abs_angle(R: np.ndarray) -> np.ndarray:
     return np.abs(so2.angle_from_matrix(R))
 
 
 class SO2(RotationGroup):
-    """Planar rotations (counter-clockwise positive, lecture "2D-Rotationsmatrix"), batched."""
+    """Planar rotations (counter-clockwise positive, lecture "2D-Rotationsmatrix"), batched.
+
+    ``SO2(angle)`` takes angles ``(...)`` in radians (``degrees=True`` for degrees), ``SO2(S)``
+    the rotations of an ``SO2``, and ``SO2(M)`` with ``M (..., 2, 2)`` rotation matrices (as
+    ``from_matrix``, checked; as ``SE2``'s first argument reads them): angles of a batch shape
+    ending in ``(2, 2)`` go through ``SO2.from_angle``.
+    """
 
     __slots__ = ()
     _n = 2
@@ -58,7 +78,12 @@ class SO2(RotationGroup):
                 raise InputError("degrees=True applies to angles, not to an SO2")
             self._copy_of(angle, frames)
             return
-        other = SO2.from_angle(angle, degrees=degrees, frames=frames)
+        if isinstance(angle, _NESTED) and _matrix_shaped(angle):  # (..., 2, 2): matrices, as
+            if degrees:  # SE2's first argument reads them (angles of that shape: from_angle)
+                raise InputError("degrees=True applies to angles, not to (..., 2, 2) matrices")
+            other = SO2.from_matrix(angle, frames=frames)
+        else:
+            other = SO2.from_angle(angle, degrees=degrees, frames=frames)
         self._m = other._m
         self._frames = other._frames
         self._drift = other._drift
