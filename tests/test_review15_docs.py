@@ -53,3 +53,184 @@ def test_so2_of_a_matrix_is_that_rotation_as_spatialmath_and_se2_read_it():
     assert pk.SO2([0.1, 0.2]).shape == (2,) and pk.SO2(np.float64(0.5)) == pk.SO2(0.5)
     with pytest.raises(pk.InputError, match="inhomogeneous"):
         pk.SO2([[1.0, 2.0], [3.0]])  # ragged: from_angle's message, not numpy's
+
+
+# --- docs/migrating.md's scipy rows, on seeded samples and the edge cases the page names -----
+
+_TAIT_BRYAN = ("xyz", "xzy", "yxz", "yzx", "zxy", "zyx")
+_PROPER = ("xyx", "xzx", "yxy", "yzy", "zxz", "zyz")
+_CONVENTIONS = [(s, c) for s in _TAIT_BRYAN + _PROPER for c in ("extrinsic", "intrinsic")]
+
+
+def _quiet(f, *args, **kwargs):
+    """A peer's call with its warnings silenced (scipy's "Gimbal lock detected")."""
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return f(*args, **kwargs)
+
+
+@pytest.mark.parametrize(("seq", "conv"), _CONVENTIONS)
+def test_scipy_euler_lower_fixed_upper_rotated_and_its_gimbal_lock_rule(seq, conv):
+    # "lower case = fixed axes, upper case = rotated axes in scipy"; at gimbal lock "no
+    # warning; the same rule (third angle 0)": the same angles as scipy's, not only the same
+    # rotation, in radians and degrees; posekit's reproduce the matrix, scipy's warn
+    from scipy.spatial.transform import Rotation
+
+    theirs = seq if conv == "extrinsic" else seq.upper()
+    rng = np.random.default_rng(15)
+    a = rng.uniform(-np.pi, np.pi, (40, 3))
+    locks = (np.pi / 2, -np.pi / 2) if seq in _TAIT_BRYAN else (0.0, np.pi)
+    a[:20:2, 1], a[1:20:2, 1] = locks
+    r = Rotation.from_euler(theirs, a)
+    R = pk.SO3.from_euler(a, seq, convention=conv)
+    assert np.allclose(R.as_matrix(), r.as_matrix(), rtol=0, atol=1e-14)
+    assert R.gimbal_lock(seq, convention=conv)[:20].all()
+    ours = R.as_euler(seq, convention=conv)
+    assert np.allclose(ours, _quiet(r.as_euler, theirs), rtol=0, atol=1e-9)
+    assert np.all(ours[:20, 2] == 0.0)
+    deg = R.as_euler(seq, convention=conv, degrees=True)
+    assert np.allclose(deg, _quiet(r.as_euler, theirs, degrees=True), rtol=0, atol=1e-7)
+    back = pk.SO3.from_euler(ours, seq, convention=conv).as_matrix()
+    assert np.abs(back - R.as_matrix()).max() < 4e-15
+
+
+def test_scipy_quaternion_orders_and_the_canonical_sign_at_half_turns():
+    # scalar last by default, scalar_first=True for wxyz; posekit's as_quat is scipy's
+    # canonical=True: w >= 0, and at w = 0 the first non-zero of x, y, z positive
+    from scipy.spatial.transform import Rotation
+
+    rng = np.random.default_rng(16)
+    q = rng.standard_normal((50, 4))
+    q[:6, 0] = 0.0  # half turns, w exactly 0
+    q[:2, 1] = 0.0
+    q[0, 2] = 0.0
+    r = Rotation.from_quat(q, scalar_first=True)
+    R = pk.SO3.from_quat(q)
+    assert np.allclose(R.as_matrix(), r.as_matrix(), rtol=0, atol=1e-15)
+    assert np.allclose(
+        pk.SO3.from_xyzw(q).as_matrix(), Rotation.from_quat(q).as_matrix(), atol=1e-15
+    )
+    canon = r.as_quat(canonical=True, scalar_first=True)
+    assert np.allclose(R.as_quat(), canon, rtol=0, atol=1e-15)
+    assert np.allclose(R.as_xyzw(), r.as_quat(canonical=True), rtol=0, atol=1e-15)
+    assert np.allclose(R.as_quat()[:6, 0], 0.0, atol=1e-15)
+    first = np.array([v[np.flatnonzero(np.abs(v) > 1e-12)[0]] for v in R.as_quat()[:6, 1:]])
+    assert (first > 0).all()
+
+
+def test_scipy_apply_matmul_inv_rotvec_and_magnitude_at_zero_and_pi():
+    # r.apply(v) = R.apply(v) = R @ v (rows, broadcasting one vector or one rotation),
+    # apply(inverse=True) = R.inv().apply, as_rotvec (degrees too) and magnitude = the angle of
+    # as_axis_angle, at 0, tiny, near pi and at pi included
+    from scipy.spatial.transform import Rotation
+
+    rng = np.random.default_rng(17)
+    axis = rng.standard_normal((6, 3))
+    axis /= np.linalg.norm(axis, axis=1, keepdims=True)
+    angle = np.array([0.0, 1e-12, 1e-7, 2.0, np.pi - 1e-9, np.pi])
+    r = Rotation.from_rotvec(axis * angle[:, None])
+    R = pk.SO3.from_rotvec(axis * angle[:, None])
+    v = rng.standard_normal((6, 3))
+    for theirs, ours in (
+        (r.apply(v), R.apply(v)),
+        (r.apply(v), R @ v),
+        (r.apply(v[0]), R.apply(v[0])),
+        (r[2].apply(v), R[2] @ v),
+        (r.apply(v, inverse=True), R.inv().apply(v)),
+        (r.inv().as_matrix(), R.inv().as_matrix()),
+    ):
+        assert np.allclose(ours, theirs, rtol=0, atol=1e-14)
+    assert np.allclose(R.as_axis_angle()[1], r.magnitude(), rtol=0, atol=1e-15)
+    assert np.allclose(R.as_axis_angle()[1], angle, rtol=0, atol=1e-15)
+    mine, theirs = R.as_rotvec(), r.as_rotvec()
+    assert np.allclose(mine[:5], theirs[:5], rtol=0, atol=1e-15)
+    assert np.allclose(np.abs(mine[5]), np.abs(theirs[5]), rtol=0, atol=1e-15)  # +-v at pi
+    assert np.allclose(R.as_rotvec(degrees=True)[:5], r.as_rotvec(degrees=True)[:5], atol=1e-12)
+    assert np.allclose(
+        pk.SO3.from_rotvec([10.0, -20.0, 30.0], degrees=True).as_matrix(),
+        Rotation.from_rotvec([10.0, -20.0, 30.0], degrees=True).as_matrix(),
+        rtol=0,
+        atol=1e-15,
+    )
+
+
+def test_scipy_align_vectors_special_cases_one_pair_and_antiparallel():
+    # "the same problem (a ≈ R b) and special cases (one pair, one infinite weight)"
+    from scipy.spatial.transform import Rotation
+
+    rng = np.random.default_rng(18)
+    for a, b in (
+        (rng.standard_normal((1, 3)), rng.standard_normal((1, 3))),
+        (rng.standard_normal(3), rng.standard_normal(3)),
+        (np.array([[1.0, 0.0, 0.0]]), np.array([[-1.0, 0.0, 0.0]])),  # antiparallel
+        (np.array([[0.0, 2.0, 0.0]]), np.array([[0.0, 3.0, 0.0]])),  # parallel
+    ):
+        r, rssd = Rotation.align_vectors(a, b)
+        R, ours = pk.SO3.align_vectors(a, b)
+        assert np.allclose(R.as_matrix(), r.as_matrix(), rtol=0, atol=1e-14)
+        assert ours == pytest.approx(rssd, rel=1e-12, abs=1e-15)
+        a1, b1 = np.atleast_2d(a)[0], np.atleast_2d(b)[0]
+        assert np.allclose(R.apply(b1 / np.linalg.norm(b1)), a1 / np.linalg.norm(a1), atol=1e-15)
+
+
+@pytest.mark.parametrize("seq", _TAIT_BRYAN + _PROPER)
+@pytest.mark.parametrize("frame", ["s", "r"])
+def test_transforms3d_euler_axes_strings_and_where_mat2euler_angles_differ(seq, frame):
+    # 's' = static = extrinsic, 'r' = rotating = intrinsic, for all 24; mat2euler gives the
+    # same rotation, and (docs/migrating.md) other angles only for xzx/yxy/zyz (middle angle
+    # in [-pi, 0]) and at gimbal lock of the 'r' sequences (free angle in the third angle)
+    from transforms3d import euler
+
+    axes, conv = frame + seq, "extrinsic" if frame == "s" else "intrinsic"
+    rng = np.random.default_rng(19)
+    for a in rng.uniform(-np.pi, np.pi, (20, 3)):
+        M = euler.euler2mat(*a, axes=axes)
+        R = pk.SO3.from_euler(a, seq, convention=conv)
+        assert np.allclose(R.as_matrix(), M, rtol=0, atol=1e-14)
+        theirs, ours = np.array(euler.mat2euler(M, axes=axes)), R.as_euler(seq, convention=conv)
+        assert np.allclose(
+            pk.SO3.from_euler(theirs, seq, convention=conv).as_matrix(), M, atol=1e-13
+        )
+        if seq in ("xzx", "yxy", "zyz"):
+            assert theirs[1] <= 0.0 <= ours[1]
+            alt = np.array([theirs[0] + np.pi, -theirs[1], theirs[2] + np.pi])  # the other triple
+            assert np.allclose(np.angle(np.exp(1j * (alt - ours))), 0.0, atol=1e-9)
+        else:
+            assert np.allclose(theirs, ours, rtol=0, atol=1e-9)
+    lock = np.pi / 2 if seq in _TAIT_BRYAN else 0.0
+    M = euler.euler2mat(0.7, lock, 0.2, axes=axes)
+    theirs, ours = (
+        np.array(euler.mat2euler(M, axes=axes)),
+        pk.SO3.from_matrix(M).as_euler(seq, convention=conv),
+    )
+    assert ours[2] == 0.0
+    free = 0 if frame == "s" else 2
+    assert abs(theirs[2 - free]) < 1e-12
+    assert np.allclose(pk.SO3.from_euler(theirs, seq, convention=conv).as_matrix(), M, atol=1e-13)
+
+
+def test_spatialmath_rpy_in_every_order_and_eul_at_gimbal_lock():
+    # RPY(roll, pitch, yaw, order=) and rpy() for zyx / xyz / yxz are posekit's zy'x'' /
+    # xy'z'' / yx'z'' with the angles reversed, at lock too (roll 0 in both); Eul / eul() are
+    # zy'z'', and at theta = 0 or pi spatialmath puts the free angle into psi, posekit into phi
+    import spatialmath.base as smb
+
+    rng = np.random.default_rng(20)
+    for order, seq in (("zyx", "zy'x''"), ("xyz", "xy'z''"), ("yxz", "yx'z''")):
+        for r, p, y in (
+            *rng.uniform(-1.5, 1.5, (10, 3)),
+            (0.2, np.pi / 2, 0.7),
+            (0.2, -np.pi / 2, 0.7),
+        ):
+            M = smb.rpy2r(r, p, y, order=order)
+            R = pk.SO3.from_euler([y, p, r], seq)
+            assert np.allclose(R.as_matrix(), M, rtol=0, atol=1e-15)
+            assert np.allclose(R.as_euler(seq)[::-1], smb.tr2rpy(M, order=order), atol=1e-9)
+    for theta in (0.0, np.pi):
+        M = smb.eul2r(0.7, theta, 0.2)
+        theirs, ours = smb.tr2eul(M), pk.SO3.from_matrix(M).as_euler("zy'z''")
+        assert theirs[0] == 0.0 and ours[2] == 0.0
+        assert np.allclose(pk.SO3.from_euler(theirs, "zy'z''").as_matrix(), M, atol=1e-15)
+        assert np.allclose(pk.SO3.from_euler(ours, "zy'z''").as_matrix(), M, atol=1e-15)
