@@ -234,3 +234,17 @@ def test_spatialmath_rpy_in_every_order_and_eul_at_gimbal_lock():
         assert theirs[0] == 0.0 and ours[2] == 0.0
         assert np.allclose(pk.SO3.from_euler(theirs, "zy'z''").as_matrix(), M, atol=1e-15)
         assert np.allclose(pk.SO3.from_euler(ours, "zy'z''").as_matrix(), M, atol=1e-15)
+
+
+def test_readme_geodesy_lines_say_degrees_where_they_give_degrees():
+    # the README's last line read `p_ENU = X_ECEF_ENU.inv().apply(p)  # ==
+    # pk.geodesy.enu_from_ecef(p, origin)`: `origin` was never defined, and the call as written
+    # (without degrees=True) reads 48 as radians and is refused; the line now runs as an assert
+    import re
+    from pathlib import Path
+
+    text = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    (block,) = [b for b in re.findall(r"```python\n(.*?)```", text, flags=re.S) if "enu_frame" in b]
+    assert "enu_from_ecef(p, origin, degrees=True)" in block and "origin = [" in block
+    with pytest.raises(pk.errors.LatitudeError):
+        pk.geodesy.enu_from_ecef(np.zeros(3), [48.0, 11.0, 500.0])  # as the comment had it
