@@ -248,3 +248,29 @@ def test_readme_geodesy_lines_say_degrees_where_they_give_degrees():
     assert "enu_from_ecef(p, origin, degrees=True)" in block and "origin = [" in block
     with pytest.raises(pk.errors.LatitudeError):
         pk.geodesy.enu_from_ecef(np.zeros(3), [48.0, 11.0, 500.0])  # as the comment had it
+
+
+@pytest.mark.parametrize("cls", [pk.Points, pk.Vectors])
+def test_points_of_a_ragged_list_or_a_wrong_width_are_input_errors_naming_both_widths(cls):
+    # Points([[1, 2, 3], [1, 2]]) raised numpy's bare ValueError ("setting an array element
+    # with a sequence"), not posekit's InputError (conventions.md: a wrong shape is an
+    # InputError that says what was expected); a (..., 4) array was told "(..., 3)" only,
+    # though (..., 2) planar points are accepted as well
+    with pytest.raises(pk.InputError, match=r"expected (points|vectors) as an array"):
+        cls([[1.0, 2.0, 3.0], [1.0, 2.0]])
+    for bad in ([1.0, 2.0, 3.0, 4.0], np.ones((2, 4)), 5.0, []):
+        with pytest.raises(pk.InputError, match=r"of shape \(\.\.\., 3\) or \(\.\.\., 2\)"):
+            cls(bad)
+    with pytest.raises(pk.InputError, match="swap the last two axes"):
+        cls(np.ones((3, 5)))  # three column vectors
+    with pytest.raises(TypeError):
+        cls([True, False, True])
+    with pytest.raises(TypeError, match=r"use \.xyz"):
+        cls(pk.Points([1.0, 2.0, 3.0]))
+    source = np.array([1, 2, 3])
+    p = cls(source, "A")
+    assert p.xyz.dtype == np.float64 and p.shape == () and p.frame == "A"
+    source[0] = 9
+    assert p.xyz[0] == 1.0  # a copy
+    assert cls(np.array([1.0, 2.0], dtype=object)).shape == ()
+    assert cls(np.zeros((4, 2))).shape == (4,)

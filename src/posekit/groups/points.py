@@ -14,7 +14,7 @@ from typing import Any, TypeVar
 
 import numpy as np
 
-from posekit._array import as_array, index_rows
+from posekit._array import as_array, index_rows, real_array
 from posekit.errors import FrameError, InputError
 from posekit.ops import vec
 
@@ -34,10 +34,14 @@ class _Located:
     def __init__(self, xyz: Any, frame: str | None = None):
         if frame is not None and (not isinstance(frame, str) or not frame):
             raise TypeError(f"expected frame as a non-empty string or None, got {frame!r}")
-        a = np.asarray(xyz)
-        k = a.shape[-1] if a.ndim and a.shape[-1] in (2, 3) else 3
-        src = xyz if a.dtype.kind == "O" else a  # objects: as_array names what came (Points: .xyz)
-        self._xyz = np.array(as_array(src, (k,), self._what), dtype=np.float64, copy=True)
+        a = real_array(xyz, self._what, (3,))  # ragged, text, bools, Points: says what came
+        if a.ndim == 0 or a.shape[-1] not in (2, 3):
+            column = a.ndim >= 2 and a.shape[-2] in (2, 3)
+            hint = " (vectors are rows; for columns swap the last two axes)" if column else ""
+            raise InputError(
+                f"expected {self._what} of shape (..., 3) or (..., 2), got {a.shape}{hint}"
+            )
+        self._xyz = np.array(a, dtype=np.float64, copy=True)
         self._frame = None if frame is None else str.__str__(frame)  # np.str_, Enum: plain
 
     @classmethod
@@ -60,7 +64,7 @@ class _Located:
 
     @property
     def xyz(self) -> np.ndarray:
-        """A copy of the coordinates ``(..., 3)``."""
+        """A copy of the coordinates ``(..., 3)`` (or ``(..., 2)``, planar)."""
         return self._xyz.copy()
 
     @property
@@ -146,7 +150,8 @@ class _Located:
 
 
 class Points(_Located):
-    """Positions ``(..., 3)`` expressed in ``frame``; transforms rotate *and* translate them."""
+    """Positions ``(..., 3)`` or ``(..., 2)`` expressed in ``frame``; transforms rotate *and*
+    translate them."""
 
     __slots__ = ()
     _what = "points"
@@ -165,7 +170,8 @@ class Points(_Located):
 
 
 class Vectors(_Located):
-    """Free vectors ``(..., 3)`` (directions, velocities) in ``frame``; transforms only rotate them."""
+    """Free vectors ``(..., 3)`` or ``(..., 2)`` (directions, velocities) in ``frame``; transforms
+    only rotate them."""
 
     __slots__ = ()
     _what = "vectors"
