@@ -274,3 +274,27 @@ def test_points_of_a_ragged_list_or_a_wrong_width_are_input_errors_naming_both_w
     assert p.xyz[0] == 1.0  # a copy
     assert cls(np.array([1.0, 2.0], dtype=object)).shape == ()
     assert cls(np.zeros((4, 2))).shape == (4,)
+
+
+def test_se2_and_se3_of_a_ragged_rotation_are_input_errors():
+    # SE3([[1, 0, 0], [0, 1]], t), SE3.from_rotation of it and SE2 of a ragged rotation raised
+    # numpy's bare ValueError from np.asarray / np.ndim; now the InputError that names what
+    # was expected (translations, matrices and angles were already refused that way)
+    for call in (
+        lambda: pk.SE3([[1.0, 0.0, 0.0], [0.0, 1.0]], [1.0, 2.0, 3.0]),
+        lambda: pk.SE3.from_rotation([[1.0, 0.0, 0.0], [0.0, 1.0]]),
+        lambda: pk.SE2([[1.0, 0.0], [0.0]], [1.0, 2.0]),
+    ):
+        with pytest.raises(pk.InputError, match="as an array of shape"):
+            call()
+    with pytest.raises(TypeError, match="booleans"):
+        pk.SE3(np.eye(3, dtype=bool), [1.0, 2.0, 3.0])
+    with pytest.raises(pk.InputError, match="from_matrix"):
+        pk.SE3(np.eye(4).tolist())
+    with pytest.raises(pk.InputError, match="from_matrix"):
+        pk.SE2(np.eye(3), [1.0, 2.0])
+    R = pk.SO3.from_ypr(0.1, 0.2, 0.3)
+    assert pk.SE3(R.as_matrix().tolist(), [1, 2, 3]) == pk.SE3(R, [1.0, 2.0, 3.0])
+    assert pk.SE3(R.as_matrix().astype(object), [1, 2, 3]) == pk.SE3(R, [1.0, 2.0, 3.0])
+    assert pk.SE2(1, [1, 2]) == pk.SE2(np.float64(1.0), [1.0, 2.0]) == pk.SE2.from_xytheta(1, 2, 1)
+    assert pk.SE2(pk.SO2(0.4).as_matrix().tolist(), [0, 0]) == pk.SE2(0.4, [0.0, 0.0])

@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from posekit._array import as_array
+from posekit._array import as_array, real_array
 from posekit.errors import InputError
 from posekit.groups._base import (
     FRESH_DRIFT,
@@ -71,16 +71,16 @@ class SE2(RigidGroup):
             R = rotation._m
         elif type(rotation) is float:  # an angle in radians (the common call; 1.5 µs less)
             R = so2.matrix_from_angle(rotation)
-        elif np.ndim(rotation) >= 2 and np.shape(rotation)[-2:] == (3, 3):
-            raise InputError(
-                "SE2(rotation, translation) takes an angle, an SO2 or (..., 2, 2) rotations; "
-                "for a (..., 3, 3) homogeneous matrix use SE2.from_matrix(M) (angles of that "
-                "batch shape: SE2(SO2.from_angle(a), t))"
-            )
-        elif np.ndim(rotation) == 0 or np.shape(rotation)[-2:] != (2, 2):
-            R = SO2.from_angle(rotation)._m  # an angle (or angles) in radians
-        else:
-            R = SO2.from_matrix(rotation)._m
+        else:  # ragged lists, text and bools are refused here, naming what came
+            a = real_array(rotation, "angles", ())
+            if a.ndim >= 2 and a.shape[-2:] == (3, 3):
+                raise InputError(
+                    "SE2(rotation, translation) takes an angle, an SO2 or (..., 2, 2) rotations; "
+                    "for a (..., 3, 3) homogeneous matrix use SE2.from_matrix(M) (angles of that "
+                    "batch shape: SE2(SO2.from_angle(a), t))"
+                )
+            matrices = a.ndim >= 2 and a.shape[-2:] == (2, 2)  # else angles, in radians
+            R = (SO2.from_matrix(a) if matrices else SO2.from_angle(a))._m
         t = np.zeros(2) if translation is None else as_array(translation, (2,), "2D translations")
         try:
             self._m = se2.from_rt(R, t, checked=True)

@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from posekit._array import as_array, check_atol, generator
+from posekit._array import as_array, check_atol, generator, real_array
 from posekit.errors import InputError
 from posekit.groups._base import (
     FRESH_DRIFT,
@@ -35,6 +35,9 @@ if TYPE_CHECKING:  # loaded on first use: alignment, means, uncertainty
 __all__ = ["SE3"]
 
 
+_ROTATIONS = "rotation matrices"
+
+
 def _rotation_matrix(rotation: Any) -> np.ndarray:
     if isinstance(rotation, SO3):
         return rotation._m
@@ -44,13 +47,13 @@ def _rotation_matrix(rotation: Any) -> np.ndarray:
             f"expected an SO3 or (..., 3, 3) rotation matrices, got {type(rotation).__name__}"
             + (also if isinstance(rotation, SE3) else "")
         )
-    R = np.asarray(rotation) if not isinstance(rotation, np.ndarray) else rotation
-    if R.dtype.kind in "fiub" and R.shape[-2:] == (4, 4):
+    R = rotation if type(rotation) is np.ndarray else real_array(rotation, _ROTATIONS, (3, 3))
+    if R.dtype.kind in "fiub" and R.shape[-2:] == (4, 4):  # (ragged lists: InputError above)
         raise InputError(
             "SE3(rotation, translation) takes a (..., 3, 3) rotation; "
             "for a (..., 4, 4) homogeneous matrix use SE3.from_matrix(M)"
         )
-    return SO3.from_matrix(rotation)._m
+    return SO3.from_matrix(R)._m
 
 
 def _renormalize(X: np.ndarray) -> np.ndarray:
