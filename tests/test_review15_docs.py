@@ -298,3 +298,20 @@ def test_se2_and_se3_of_a_ragged_rotation_are_input_errors():
     assert pk.SE3(R.as_matrix().astype(object), [1, 2, 3]) == pk.SE3(R, [1.0, 2.0, 3.0])
     assert pk.SE2(1, [1, 2]) == pk.SE2(np.float64(1.0), [1.0, 2.0]) == pk.SE2.from_xytheta(1, 2, 1)
     assert pk.SE2(pk.SO2(0.4).as_matrix().tolist(), [0, 0]) == pk.SE2(0.4, [0.0, 0.0])
+
+
+@pytest.mark.parametrize(
+    "X", [pk.SO3.rz(0.1), pk.SE3.rz(0.1), pk.SO2(0.1), pk.SE2(0.1, [1.0, 2.0])], ids=repr
+)
+def test_matmul_of_a_ragged_list_is_the_input_error_apply_gives(X):
+    # `R @ [[1, 2, 3], [1, 2]]` raised numpy's bare ValueError from np.ndim inside `@`, where
+    # `R.apply(...)` of the same list gives posekit's InputError; `@` now hands it to apply
+    k = X.as_matrix().shape[-1] - (0 if isinstance(X, pk.SO3 | pk.SO2) else 1)
+    ragged = [[1.0] * k, [1.0] * (k - 1)]
+    with pytest.raises(pk.InputError, match="as an array of shape"):
+        X.apply(ragged)
+    with pytest.raises(pk.InputError, match="as an array of shape"):
+        X @ ragged
+    assert np.allclose(X @ [[1.0] * k], X.apply([[1.0] * k]), rtol=0, atol=0)
+    with pytest.raises(TypeError):
+        X @ 2.0

@@ -78,8 +78,14 @@ def batch_shape(shape: Any, *, unknown: bool = False) -> tuple[int, ...]:
 
 
 def is_point_operand(x: Any) -> bool:
-    """What ``group @ x`` may apply to: located points/vectors or arrays with at least one axis."""
-    return isinstance(x, _Located) or (not isinstance(x, MatrixGroup) and np.ndim(x) >= 1)
+    """What ``group @ x`` may apply to: located points/vectors or arrays with at least one axis
+    (a ragged list too: ``apply`` then says what is wrong with it)."""
+    if isinstance(x, _Located):
+        return True
+    try:
+        return not isinstance(x, MatrixGroup) and np.ndim(x) >= 1
+    except ValueError:  # numpy's "inhomogeneous shape"
+        return True
 
 
 def batch_mismatch(what: str, a: tuple[int, ...], b: tuple[int, ...]) -> InputError:
