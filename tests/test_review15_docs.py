@@ -315,3 +315,13 @@ def test_matmul_of_a_ragged_list_is_the_input_error_apply_gives(X):
     assert np.allclose(X @ [[1.0] * k], X.apply([[1.0] * k]), rtol=0, atol=0)
     with pytest.raises(TypeError):
         X @ 2.0
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="groups/so3.py (not this lens's file): as_euler's previous= goes to np.shape "
+    "unchecked, so a ragged list is numpy's bare ValueError, not InputError",
+)
+def test_as_euler_previous_of_a_ragged_list_is_an_input_error():
+    with pytest.raises(pk.InputError):
+        pk.SO3.rz(0.1).as_euler("zy'x''", previous=[[0.0], [1.0, 2.0]])
