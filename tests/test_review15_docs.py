@@ -325,3 +325,34 @@ def test_matmul_of_a_ragged_list_is_the_input_error_apply_gives(X):
 def test_as_euler_previous_of_a_ragged_list_is_an_input_error():
     with pytest.raises(pk.InputError):
         pk.SO3.rz(0.1).as_euler("zy'x''", previous=[[0.0], [1.0, 2.0]])
+
+
+@pytest.mark.parametrize(
+    ("start", "rebuild"),
+    [
+        (lambda: pk.SE3.rz(0.3), lambda X: pk.SE3.from_rotation(X.rotation)),
+        (lambda: pk.SE2(0.3), lambda X: pk.SE2.from_rotation(X.rotation)),
+        (lambda: pk.SE3.rz(0.3), lambda X: pk.SE3(X.rotation)),  # already kept it
+    ],
+    ids=["SE3.from_rotation", "SE2.from_rotation", "SE3(S)"],
+)
+def test_from_rotation_keeps_the_drift_bound_so_squarings_stay_orthonormal(start, rebuild):
+    # conventions.md: "after *any* sequence of @ ... every stored rotation block has
+    # max |RᵀR − I| ≤ 1e-13". SE3.from_rotation(S) and SE2.from_rotation(S) marked the result
+    # fresh whatever S's bound, so four squarings between rebuilds never reached the
+    # re-orthonormalisation: the error doubled unchecked to 1.0 and then inf (with numpy's
+    # overflow warnings), where SE3(S) kept the bound and stayed at ~4e-15
+    X = start()
+    n = X.as_matrix().shape[-1] - 1
+    for _ in range(30):
+        for _ in range(4):
+            X = X @ X
+            R = X.as_matrix()[:n, :n]
+            assert np.abs(R.T @ R - np.eye(n)).max() <= 1e-13
+            assert abs(np.linalg.det(R) - 1.0) <= 1e-13
+        X = rebuild(X)
+    S = pk.SO3.rz(0.3)
+    for _ in range(4):
+        S = S @ S
+    assert pk.SE3.from_rotation(S).rotation.allclose(S, atol=0)
+    assert pk.SE3.from_rotation(S.as_matrix()) == pk.SE3(S)  # a matrix: checked, fresh

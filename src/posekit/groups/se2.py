@@ -151,10 +151,9 @@ class SE2(RigidGroup):
     @classmethod
     def from_rotation(cls, rotation: Any, *, frames: Frames | None = None) -> SE2:
         """A pure rotation (an ``SO2`` or ``(..., 2, 2)``); an ``SO2``'s labels are kept unless given."""
-        part = rotation._frames if isinstance(rotation, SO2) else None
-        frames = frames_from_parts(part, frames, "rotation")
-        R = rotation._m if isinstance(rotation, SO2) else SO2.from_matrix(rotation)._m
-        return cls._unchecked(se2.from_rt(R, np.zeros(2)), frames)
+        S = rotation if isinstance(rotation, SO2) else SO2.from_matrix(rotation)
+        frames = frames_from_parts(S._frames if S is rotation else None, frames, "rotation")
+        return cls._unchecked(se2.from_rt(S._m, np.zeros(2)), frames, S._drift)  # its bound kept
 
     @property
     def rotation(self) -> SO2:

@@ -155,12 +155,10 @@ class SE3(RigidGroup):
     @classmethod
     def from_rotation(cls, rotation: Any, *, frames: Frames | None = None) -> SE3:
         """The lecture's homogeneous rotation ``R̃``; an ``SO3``'s labels are kept unless given."""
-        frames = frames_from_parts(
-            rotation._frames if isinstance(rotation, SO3) else None, frames, "rotation"
-        )
-        return cls._unchecked(
-            se3.homogeneous_rotation(_rotation_matrix(rotation)), check_frames(frames)
-        )
+        S = rotation if isinstance(rotation, SO3) else None  # its labels and drift bound kept
+        frames = frames_from_parts(None if S is None else S._frames, frames, "rotation")
+        X = se3.homogeneous_rotation(_rotation_matrix(rotation))
+        return cls._unchecked(X, check_frames(frames), FRESH_DRIFT if S is None else S._drift)
 
     @classmethod
     def _elementary(cls, axis: int, angle: Any, degrees: bool, frames: Frames | None) -> SE3:
