@@ -356,3 +356,16 @@ def test_from_rotation_keeps_the_drift_bound_so_squarings_stay_orthonormal(start
         S = S @ S
     assert pk.SE3.from_rotation(S).rotation.allclose(S, atol=0)
     assert pk.SE3.from_rotation(S.as_matrix()) == pk.SE3(S)  # a matrix: checked, fresh
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="posekit/_stamped.py (not this lens's file): seconds() calls np.asarray on a list "
+    "before as_array, so a ragged list of times is numpy's bare ValueError, not InputError",
+)
+def test_frame_graph_lookup_at_a_ragged_list_of_times_is_an_input_error():
+    g = pk.FrameGraph()
+    g.add(pk.SE3.rz([0.0, 1.0], frames=("world", "robot")), stamps=[0.0, 1.0])
+    assert g.get("world", "robot", at=0.5) == pk.SE3.rz(0.5, frames=("world", "robot"))
+    with pytest.raises(pk.InputError):
+        g.get("world", "robot", at=[[0.1], [0.2, 0.3]])
