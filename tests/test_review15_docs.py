@@ -369,3 +369,23 @@ def test_frame_graph_lookup_at_a_ragged_list_of_times_is_an_input_error():
     assert g.get("world", "robot", at=0.5) == pk.SE3.rz(0.5, frames=("world", "robot"))
     with pytest.raises(pk.InputError):
         g.get("world", "robot", at=[[0.1], [0.2, 0.3]])
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="posekit/ops/se3.py and ops/se2.py (not this lens's files): compose of ONE pair is "
+    "the plain np.matmul, whose inf * 0 warns 'invalid value encountered in matmul'; "
+    "conventions.md promises NaN out without warnings (batches are quiet)",
+)
+@pytest.mark.parametrize("group", ["SE3", "SE2"])
+def test_one_pair_composed_with_an_infinite_translation_is_quiet(group):
+    import warnings
+
+    if group == "SE3":
+        X, Y = pk.SE3(pk.SO3.rz(0.3), [np.inf, 1.0, 2.0]), pk.SE3.rx(0.1)
+    else:
+        X, Y = pk.SE2(0.3, [np.inf, 1.0]), pk.SE2(0.2, [1.0, 1.0])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        type(X).stack([X, X]) @ type(Y).stack([Y, Y])  # a batch: quiet
+        X @ Y
