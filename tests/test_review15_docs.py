@@ -389,3 +389,66 @@ def test_one_pair_composed_with_an_infinite_translation_is_quiet(group):
         warnings.simplefilter("error")
         type(X).stack([X, X]) @ type(Y).stack([Y, Y])  # a batch: quiet
         X @ Y
+
+
+def _planar_cases(rng):
+    """2×2 blocks exact, within PROJECT_ABOVE, projected, refused, reflected, non-finite,
+    overflowing; as SO2 matrices and as SE2 matrices with translations and bottom rows."""
+    th = rng.uniform(-np.pi, np.pi, 40)
+    R = np.stack(
+        [np.stack([np.cos(th), -np.sin(th)], -1), np.stack([np.sin(th), np.cos(th)], -1)], -2
+    )
+    blocks = [R[:10]]
+    for scale in (1e-16, 1e-9, 3e-7, 1e-5):
+        blocks.append(R[10:15] + scale * rng.standard_normal((5, 2, 2)))
+    blocks.append(R[15:18] @ np.diag([1.0, -1.0]))  # det -1
+    odd = np.array(
+        [
+            [[np.nan, 0.0], [0.0, 1.0]],
+            [[np.inf, 0.0], [0.0, 1.0]],
+            [[1e200, 0.0], [0.0, 1.0]],
+            [[-0.0, -1.0], [1.0, -0.0]],
+            [[0.0, 0.0], [0.0, 0.0]],
+            [[2.0, 0.0], [0.0, 0.5]],
+        ]
+    )
+    blocks.append(odd)
+    return np.concatenate(blocks)
+
+
+def _outcome(make, M, atol):
+    try:
+        return make(M, atol=atol).as_matrix()
+    except pk.InputError as err:
+        return f"{type(err).__name__}: {str(err).replace(' at index 0', '')}"
+
+
+@pytest.mark.parametrize("atol", [1e-6, 1e-3, 1e-12])
+def test_one_planar_matrix_is_checked_as_its_batch_row_is(atol):
+    # SO2.from_matrix and SE2.from_matrix of ONE matrix took the batch path (29 / 38 µs, the
+    # 3D ones 2.6 / 5.8); they now check it in Python floats, with the batch's outcome: the
+    # same bits, the same NaN element, the same refusal (its message without the index)
+    rng = np.random.default_rng(21)
+    blocks = _planar_cases(rng)
+    X = np.zeros((len(blocks), 3, 3))
+    X[:, :2, :2], X[:, :2, 2], X[:, 2, 2] = blocks, rng.standard_normal((len(blocks), 2)), 1.0
+    X[3, 2, :] = (1e-9, -1e-9, 1.0 + 1e-9)  # a bottom row within atol: stored exactly
+    X[4, 2, 0] = 0.5  # beyond: refused
+    X[5, 0, 2] = np.nan  # a NaN translation: a NaN transform
+    for make, mats in ((pk.SO2.from_matrix, blocks), (pk.SE2.from_matrix, X)):
+        for i, M in enumerate(mats):
+            one = _outcome(make, M, atol)
+            row = _outcome(make, M[None], atol)
+            if isinstance(one, str) or isinstance(row, str):
+                assert one == row, (make, i)
+            else:
+                assert np.array_equal(one, row[0], equal_nan=True), (make, i)
+                if not np.isnan(one).any():
+                    R = one[:2, :2]
+                    assert np.abs(R.T @ R - np.eye(2)).max() <= 2e-15  # conventions.md
+    with pytest.raises(pk.InputError):
+        pk.SO2.from_matrix(np.eye(2), atol=-1.0)
+    assert pk.SE2.from_matrix(np.eye(3), frames=("A", "B")).frames == ("A", "B")
+    M = pk.SE2(0.3, [1.0, 2.0]).as_matrix()
+    kept = M.copy()
+    assert pk.SE2.from_matrix(M) == pk.SE2(0.3, [1.0, 2.0]) and np.array_equal(M, kept)

@@ -7,18 +7,19 @@ from typing import Any
 
 import numpy as np
 
-from posekit._array import as_array, real_array
+from posekit._array import as_array, check_atol, real_array
 from posekit.errors import InputError
 from posekit.groups._base import (
     FRESH_DRIFT,
     Frames,
     batch_mismatch,
+    check_bottom_row,
     check_frames,
     frames_from_parts,
 )
 from posekit.groups._checks import validated_copy
 from posekit.groups._derived import RigidGroup
-from posekit.groups.so2 import SO2, _not_a_rotation
+from posekit.groups.so2 import SO2, _not_a_rotation, checked_one
 from posekit.ops import se2, se2_lie, so2, so3
 
 __all__ = ["SE2"]
@@ -139,8 +140,17 @@ class SE2(RigidGroup):
     ) -> SE2:
         """From homogeneous ``(..., 3, 3)``; bottom row ``(0, 0, 1)`` within ``atol`` per entry
         (stored exactly) and rotation block checked."""
-        X = validated_copy(matrix, 3, 2, atol, "2D homogeneous transforms", _not_a_rotation)
-        return cls._unchecked(X, check_frames(frames))
+        name, tol = "2D homogeneous transforms", check_atol(atol)
+        M = as_array(matrix, (3, 3), name)
+        if M.ndim != 2:
+            return cls._unchecked(
+                validated_copy(M, 3, 2, tol, name, _not_a_rotation), check_frames(frames)
+            )
+        frames = check_frames(frames)  # one matrix in Python floats, as SE3.from_matrix
+        R = checked_one(M, tol) if check_bottom_row(M, tol) else None
+        if R is None:  # NaN/inf anywhere (the bottom row too): a NaN transform, as in a batch
+            return cls._unchecked(np.full((3, 3), np.nan), frames)
+        return cls._unchecked(se2.from_rt(R, M[:2, 2]), frames)  # bottom row stored exactly
 
     @classmethod
     def from_translation(cls, translation: Any, *, frames: Frames | None = None) -> SE2:

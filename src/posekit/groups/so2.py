@@ -2,14 +2,15 @@
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
 
-from posekit._array import as_array
+from posekit._array import as_array, check_atol
 from posekit.errors import InputError, NotARotationError
 from posekit.groups._base import Frames, check_frames, transpose
-from posekit.groups._checks import validated_copy
+from posekit.groups._checks import PROJECT_ABOVE, validated_copy
 from posekit.groups._derived import RotationGroup
 from posekit.ops import so2, so2_lie, so3
 
@@ -34,6 +35,24 @@ def _matrix_shaped(x: Any) -> bool:
         return np.shape(x)[-2:] == (2, 2)
     except ValueError:
         return False
+
+
+def checked_one(M: np.ndarray, atol: float) -> np.ndarray | None:
+    """The ``(2, 2)`` block of ONE matrix ``M`` checked as :func:`validated_copy` checks a
+    batch, in Python floats (~25 µs less): ``max |RᵀR − I|`` by the same operations as
+    ``ops.checks``, ``NotARotationError`` beyond ``atol`` or at ``det ≤ 0``, re-scaled
+    (``ops.so2.renormalize``) beyond ``PROJECT_ABOVE``; None where an entry is not finite."""
+    (a, b), (d, e) = M[:2, :2].tolist()
+    if not (math.isfinite(a) and math.isfinite(b) and math.isfinite(d) and math.isfinite(e)):
+        return None
+    err = max(abs(a * a + d * d - 1.0), abs(b * b + e * e - 1.0), abs(a * b + d * e))
+    det = a * e - b * d
+    if err != err:  # finite entries whose squares overflow: refused, as in a batch
+        err = math.inf
+    if not (err <= atol and det > 0):
+        raise _not_a_rotation(err, det, atol, None)
+    R = np.array(((a, b), (d, e)))
+    return so2.renormalize(R) if err > PROJECT_ABOVE else R
 
 
 def _abs_angle(R: np.ndarray) -> np.ndarray:
@@ -101,8 +120,14 @@ class SO2(RotationGroup):
         cls, matrix: Any, *, frames: Frames | None = None, atol: float = so3.DEFAULT_ATOL
     ) -> SO2:
         """From ``(..., 2, 2)`` rotation matrices, checked to ``atol`` and re-orthonormalised."""
-        R = validated_copy(matrix, 2, 2, atol, "2D rotation matrices", _not_a_rotation)
-        return cls._unchecked(R, check_frames(frames))
+        name, tol = "2D rotation matrices", check_atol(atol)
+        M = as_array(matrix, (2, 2), name)
+        if M.ndim != 2:
+            R = validated_copy(M, 2, 2, tol, name, _not_a_rotation)
+            return cls._unchecked(R, check_frames(frames))
+        frames = check_frames(frames)  # one matrix: its checks in Python floats
+        R1 = checked_one(M, tol)
+        return cls._unchecked(np.full((2, 2), np.nan) if R1 is None else R1, frames)
 
     @classmethod
     def nearest(cls, matrix: Any, *, frames: Frames | None = None) -> SO2:
