@@ -18,8 +18,8 @@ def test_an_out_of_range_stack_axis_is_an_axis_error_without_numpy_exceptions(mo
     # on 1.24 `SO3.stack(..., axis=5)` raised AttributeError("module 'numpy' has no attribute
     # 'exceptions'") from inside its own error path (seen in a numpy 1.24.4 venv). The class is
     # now bound at import, from numpy.exceptions where it lives and from numpy's top level on 1.24.
-    AxisError = np.exceptions.AxisError
-    monkeypatch.delattr(np, "exceptions")
+    AxisError = getattr(np, "exceptions", np).AxisError  # (this test runs on numpy 1.24 too)
+    monkeypatch.delattr(np, "exceptions", raising=False)
     R = pk.SO3.random(3, rng=1)
     for group, items in ((pk.SO3, [R, R]), (pk.SE3, [pk.SE3(R), pk.SE3(R)])):
         with pytest.raises(AxisError, match="out of bounds"):
