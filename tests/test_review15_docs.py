@@ -452,3 +452,23 @@ def test_one_planar_matrix_is_checked_as_its_batch_row_is(atol):
     M = pk.SE2(0.3, [1.0, 2.0]).as_matrix()
     kept = M.copy()
     assert pk.SE2.from_matrix(M) == pk.SE2(0.3, [1.0, 2.0]) and np.array_equal(M, kept)
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="posekit/trajectory (not this lens's files): Slerp and RotationSpline return a "
+    "keyframe's matrix exactly at its time but mark it fresh (SO3._unchecked without the "
+    "keyframes' drift bound), the leak fixed here in SE3/SE2.from_rotation: |RᵀR − I| -> 1.0",
+)
+@pytest.mark.parametrize("kind", ["Slerp", "RotationSpline"])
+def test_trajectory_at_a_keyframe_keeps_the_drift_bound(kind):
+    from posekit.trajectory import RotationSpline, Slerp
+
+    S = pk.SO3.rz(0.3)
+    for _ in range(30):
+        for _ in range(4):
+            S = S @ S
+            R = S.as_matrix()
+            assert np.abs(R.T @ R - np.eye(3)).max() <= 1e-13
+        keys = pk.SO3.stack([S, pk.SO3.rz(0.1), pk.SO3.rz(0.2)])
+        S = (Slerp if kind == "Slerp" else RotationSpline)([0.0, 1.0, 2.0], keys)(0.0)
