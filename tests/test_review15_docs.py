@@ -454,21 +454,33 @@ def test_one_planar_matrix_is_checked_as_its_batch_row_is(atol):
     assert pk.SE2.from_matrix(M) == pk.SE2(0.3, [1.0, 2.0]) and np.array_equal(M, kept)
 
 
+def _at_the_first_keyframe(kind, S):
+    from posekit.trajectory import RotationSpline, Slerp, ctraj
+
+    if kind in ("Slerp", "RotationSpline"):
+        keys = pk.SO3.stack([S, pk.SO3.rz(0.1), pk.SO3.rz(0.2)])
+        return (Slerp if kind == "Slerp" else RotationSpline)([0.0, 1.0, 2.0], keys)(0.0)
+    X = pk.SE3(S)
+    if kind == "ctraj":
+        return ctraj(X, pk.SE3.rz(0.1), [0.0, 1.0])[0].rotation
+    g = pk.FrameGraph()
+    g.add(pk.SE3.stack([X, pk.SE3.rz(0.1)]).with_frames("w", "r"), stamps=[0.0, 1.0])
+    return g.get("w", "r", at=0.0).rotation.with_frames(None)
+
+
 @pytest.mark.xfail(
     strict=True,
-    reason="posekit/trajectory (not this lens's files): Slerp and RotationSpline return a "
-    "keyframe's matrix exactly at its time but mark it fresh (SO3._unchecked without the "
-    "keyframes' drift bound), the leak fixed here in SE3/SE2.from_rotation: |RᵀR − I| -> 1.0",
+    reason="posekit/trajectory and the stamped FrameGraph (not this lens's files): Slerp, "
+    "RotationSpline, ctraj and a stamped lookup return a keyframe's matrix exactly at its time "
+    "but mark it fresh (_unchecked without the keyframes' drift bound), the leak fixed here in "
+    "SE3/SE2.from_rotation: four squarings between rebuilds take |RᵀR − I| to 1.0",
 )
-@pytest.mark.parametrize("kind", ["Slerp", "RotationSpline"])
-def test_trajectory_at_a_keyframe_keeps_the_drift_bound(kind):
-    from posekit.trajectory import RotationSpline, Slerp
-
+@pytest.mark.parametrize("kind", ["Slerp", "RotationSpline", "ctraj", "FrameGraph.get"])
+def test_paths_at_a_keyframe_keep_the_drift_bound(kind):
     S = pk.SO3.rz(0.3)
     for _ in range(30):
         for _ in range(4):
             S = S @ S
             R = S.as_matrix()
             assert np.abs(R.T @ R - np.eye(3)).max() <= 1e-13
-        keys = pk.SO3.stack([S, pk.SO3.rz(0.1), pk.SO3.rz(0.2)])
-        S = (Slerp if kind == "Slerp" else RotationSpline)([0.0, 1.0, 2.0], keys)(0.0)
+        S = _at_the_first_keyframe(kind, S)
