@@ -24,6 +24,11 @@ from posekit.groups._labels import (
 )
 from posekit.groups.points import _Located
 
+try:  # numpy >= 1.25
+    from numpy.exceptions import AxisError
+except ImportError:  # numpy 1.24, pyproject's floor: the same class, at the top level only
+    AxisError = np.AxisError  # type: ignore[misc,attr-defined]  # noqa: NPY201
+
 G = TypeVar("G", bound="MatrixGroup")
 
 __all__ = [
@@ -73,8 +78,14 @@ def batch_shape(shape: Any, *, unknown: bool = False) -> tuple[int, ...]:
 
 
 def is_point_operand(x: Any) -> bool:
-    """What ``group @ x`` may apply to: located points/vectors or arrays with at least one axis."""
-    return isinstance(x, _Located) or (not isinstance(x, MatrixGroup) and np.ndim(x) >= 1)
+    """What ``group @ x`` may apply to: located points/vectors or arrays with at least one axis
+    (a ragged list too: ``apply`` then says what is wrong with it)."""
+    if isinstance(x, _Located):
+        return True
+    try:
+        return not isinstance(x, MatrixGroup) and np.ndim(x) >= 1
+    except ValueError:  # numpy's "inhomogeneous shape"
+        return True
 
 
 def batch_mismatch(what: str, a: tuple[int, ...], b: tuple[int, ...]) -> InputError:
@@ -331,7 +342,7 @@ class MatrixGroup:
                 "for elements, or reshape the elements to batch shape (1,) first"
             )
         if not -rank <= axis < rank:
-            raise np.exceptions.AxisError(
+            raise AxisError(
                 f"{what}: axis {axis} is out of bounds for {rank} batch axes (the matrix axes do not count)"
             )
         ax = axis if axis >= 0 else axis - 2  # batch axes only: the matrix axes stay last

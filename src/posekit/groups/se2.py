@@ -7,18 +7,19 @@ from typing import Any
 
 import numpy as np
 
-from posekit._array import as_array
+from posekit._array import as_array, check_atol, real_array
 from posekit.errors import InputError
 from posekit.groups._base import (
     FRESH_DRIFT,
     Frames,
     batch_mismatch,
+    check_bottom_row,
     check_frames,
     frames_from_parts,
 )
 from posekit.groups._checks import validated_copy
 from posekit.groups._derived import RigidGroup
-from posekit.groups.so2 import SO2, _not_a_rotation
+from posekit.groups.so2 import SO2, _not_a_rotation, checked_one
 from posekit.ops import se2, se2_lie, so2, so3
 
 __all__ = ["SE2"]
@@ -71,16 +72,16 @@ class SE2(RigidGroup):
             R = rotation._m
         elif type(rotation) is float:  # an angle in radians (the common call; 1.5 µs less)
             R = so2.matrix_from_angle(rotation)
-        elif np.ndim(rotation) >= 2 and np.shape(rotation)[-2:] == (3, 3):
-            raise InputError(
-                "SE2(rotation, translation) takes an angle, an SO2 or (..., 2, 2) rotations; "
-                "for a (..., 3, 3) homogeneous matrix use SE2.from_matrix(M) (angles of that "
-                "batch shape: SE2(SO2.from_angle(a), t))"
-            )
-        elif np.ndim(rotation) == 0 or np.shape(rotation)[-2:] != (2, 2):
-            R = SO2.from_angle(rotation)._m  # an angle (or angles) in radians
-        else:
-            R = SO2.from_matrix(rotation)._m
+        else:  # ragged lists, text and bools are refused here, naming what came
+            a = real_array(rotation, "angles", ())
+            if a.ndim >= 2 and a.shape[-2:] == (3, 3):
+                raise InputError(
+                    "SE2(rotation, translation) takes an angle, an SO2 or (..., 2, 2) rotations; "
+                    "for a (..., 3, 3) homogeneous matrix use SE2.from_matrix(M) (angles of that "
+                    "batch shape: SE2(SO2.from_angle(a), t))"
+                )
+            matrices = a.ndim >= 2 and a.shape[-2:] == (2, 2)  # else angles, in radians
+            R = (SO2.from_matrix(a) if matrices else SO2.from_angle(a))._m
         t = np.zeros(2) if translation is None else as_array(translation, (2,), "2D translations")
         try:
             self._m = se2.from_rt(R, t, checked=True)
@@ -139,8 +140,17 @@ class SE2(RigidGroup):
     ) -> SE2:
         """From homogeneous ``(..., 3, 3)``; bottom row ``(0, 0, 1)`` within ``atol`` per entry
         (stored exactly) and rotation block checked."""
-        X = validated_copy(matrix, 3, 2, atol, "2D homogeneous transforms", _not_a_rotation)
-        return cls._unchecked(X, check_frames(frames))
+        name, tol = "2D homogeneous transforms", check_atol(atol)
+        M = as_array(matrix, (3, 3), name)
+        if M.ndim != 2:
+            return cls._unchecked(
+                validated_copy(M, 3, 2, tol, name, _not_a_rotation), check_frames(frames)
+            )
+        frames = check_frames(frames)  # one matrix in Python floats, as SE3.from_matrix
+        R = checked_one(M, tol) if check_bottom_row(M, tol) else None
+        if R is None:  # NaN/inf anywhere (the bottom row too): a NaN transform, as in a batch
+            return cls._unchecked(np.full((3, 3), np.nan), frames)
+        return cls._unchecked(se2.from_rt(R, M[:2, 2]), frames)  # bottom row stored exactly
 
     @classmethod
     def from_translation(cls, translation: Any, *, frames: Frames | None = None) -> SE2:
@@ -151,10 +161,9 @@ class SE2(RigidGroup):
     @classmethod
     def from_rotation(cls, rotation: Any, *, frames: Frames | None = None) -> SE2:
         """A pure rotation (an ``SO2`` or ``(..., 2, 2)``); an ``SO2``'s labels are kept unless given."""
-        part = rotation._frames if isinstance(rotation, SO2) else None
-        frames = frames_from_parts(part, frames, "rotation")
-        R = rotation._m if isinstance(rotation, SO2) else SO2.from_matrix(rotation)._m
-        return cls._unchecked(se2.from_rt(R, np.zeros(2)), frames)
+        S = rotation if isinstance(rotation, SO2) else SO2.from_matrix(rotation)
+        frames = frames_from_parts(S._frames if S is rotation else None, frames, "rotation")
+        return cls._unchecked(se2.from_rt(S._m, np.zeros(2)), frames, S._drift)  # its bound kept
 
     @property
     def rotation(self) -> SO2:

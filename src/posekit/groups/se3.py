@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from posekit._array import as_array, check_atol, generator
+from posekit._array import as_array, check_atol, generator, real_array
 from posekit.errors import InputError
 from posekit.groups._base import (
     FRESH_DRIFT,
@@ -35,6 +35,9 @@ if TYPE_CHECKING:  # loaded on first use: alignment, means, uncertainty
 __all__ = ["SE3"]
 
 
+_ROTATIONS = "rotation matrices"
+
+
 def _rotation_matrix(rotation: Any) -> np.ndarray:
     if isinstance(rotation, SO3):
         return rotation._m
@@ -44,13 +47,13 @@ def _rotation_matrix(rotation: Any) -> np.ndarray:
             f"expected an SO3 or (..., 3, 3) rotation matrices, got {type(rotation).__name__}"
             + (also if isinstance(rotation, SE3) else "")
         )
-    R = np.asarray(rotation) if not isinstance(rotation, np.ndarray) else rotation
-    if R.dtype.kind in "fiub" and R.shape[-2:] == (4, 4):
+    R = rotation if type(rotation) is np.ndarray else real_array(rotation, _ROTATIONS, (3, 3))
+    if R.dtype.kind in "fiub" and R.shape[-2:] == (4, 4):  # (ragged lists: InputError above)
         raise InputError(
             "SE3(rotation, translation) takes a (..., 3, 3) rotation; "
             "for a (..., 4, 4) homogeneous matrix use SE3.from_matrix(M)"
         )
-    return SO3.from_matrix(rotation)._m
+    return SO3.from_matrix(R)._m
 
 
 def _renormalize(X: np.ndarray) -> np.ndarray:
@@ -152,12 +155,10 @@ class SE3(RigidGroup):
     @classmethod
     def from_rotation(cls, rotation: Any, *, frames: Frames | None = None) -> SE3:
         """The lecture's homogeneous rotation ``R̃``; an ``SO3``'s labels are kept unless given."""
-        frames = frames_from_parts(
-            rotation._frames if isinstance(rotation, SO3) else None, frames, "rotation"
-        )
-        return cls._unchecked(
-            se3.homogeneous_rotation(_rotation_matrix(rotation)), check_frames(frames)
-        )
+        S = rotation if isinstance(rotation, SO3) else None  # its labels and drift bound kept
+        frames = frames_from_parts(None if S is None else S._frames, frames, "rotation")
+        X = se3.homogeneous_rotation(_rotation_matrix(rotation))
+        return cls._unchecked(X, check_frames(frames), FRESH_DRIFT if S is None else S._drift)
 
     @classmethod
     def _elementary(cls, axis: int, angle: Any, degrees: bool, frames: Frames | None) -> SE3:
