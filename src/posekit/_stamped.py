@@ -31,6 +31,7 @@ import numpy as np
 from posekit._array import as_array
 from posekit.errors import ExtrapolationError, InputError
 from posekit.ops import se3, se3_lie, so3
+from posekit.ops._scalar import exp_matrix9, quat_from_rotvec_scaled
 from posekit.ops._scalar_lie import se3_exp12
 
 __all__ = ["METHODS", "StampedEdge", "Step", "chain_one", "seconds"]
@@ -94,9 +95,11 @@ def _slerp_flat(r: Flat, d: list[float], u: float, left: Flat | None = None) -> 
     s = x * x + y * y + z * z
     if s < 1e-8:
         a, b = 1.0 - s / 6.0, 0.5 - s / 24.0
-    else:
+    elif s <= 1.7976931348623157e308:  # the largest float: θ² did not overflow
         th = math.sqrt(s)
         a, b = math.sin(th) / th, (1.0 - math.cos(th)) / s
+    else:  # θ² overflowed (|u φ| > 1e154) or u is infinite: far beyond the stamps
+        return _slerp_far(r, d, u, left)
     bxy, bxz, byz = b * x * y, b * x * z, b * y * z
     ax, ay, az = a * x, a * y, a * z
     e0, e4, e8 = 1.0 - b * (y * y + z * z), 1.0 - b * (x * x + z * z), 1.0 - b * (x * x + y * y)
@@ -128,6 +131,20 @@ def _slerp_flat(r: Flat, d: list[float], u: float, left: Flat | None = None) -> 
         a0 * bx + a1 * by + a2 * bz + qx, a3 * bx + a4 * by + a5 * bz + qy,
         a6 * bx + a7 * by + a8 * bz + qz,
     )  # fmt: skip
+
+
+def _slerp_far(r: Flat, d: list[float], u: float, left: Flat | None) -> Flat:
+    """:func:`_slerp_flat` where ``θ² = |u φ|²`` overflows (an extrapolation far beyond the
+    stamps, ``extrapolate=`` large): the rotation by ops.so3's one-matrix exp, which takes θ
+    without squaring, as the batched path does. A pose that is not finite there (an infinite
+    time, a translation past float range) is NaN whole, as a NaN time gives."""
+    x, y, z = u * d[0], u * d[1], u * d[2]
+    e = exp_matrix9(*quat_from_rotvec_scaled(x, y, z))  # NaN for a non-finite vector
+    R, p = r[:9], (r[9] + u * d[3], r[10] + u * d[4], r[11] + u * d[5])
+    X = compose_flat((*R, 0.0, 0.0, 0.0), (*e, 0.0, 0.0, 0.0))[:9] + p
+    if not all(map(math.isfinite, X)):
+        return (math.nan,) * 12
+    return X if left is None else compose_flat(left, X)
 
 
 def _screw_flat(r: Flat, d: list[float], u: float) -> Flat:
@@ -358,16 +375,31 @@ class StampedEdge:
         n = len(stamps)
         i = np.searchsorted(stamps, flat_t, side="right") - 1
         i = np.where((i == n - 1) & (flat_t > stamps[-1]), max(n - 2, 0), np.maximum(i, 0))
-        u = (flat_t - stamps[i]) / tab["h"][i] if n > 1 else np.where(np.isnan(flat_t), np.nan, 0.0)
-        d = tab["d"][i] * u[:, None]
         Xi = self.X[i]
-        if method == "screw":
-            out = Xi @ se3_lie.exp(d)
-        else:
+        if n == 1:
+            u = np.where(np.isnan(flat_t), np.nan, 0.0)
             out = Xi.copy()
-            out[:, :3, :3] = Xi[:, :3, :3] @ so3.exp(d[:, :3])
-            out[:, :3, 3] += d[:, 3:]
+        elif extrapolate > 0:  # beyond the stamps u may overflow, or be infinite (t = ±inf)
+            with np.errstate(over="ignore", invalid="ignore"):
+                u = (flat_t - stamps[i]) / tab["h"][i]
+                out = self._interpolate(Xi, tab["d"][i], u, method)
+            out[~np.isfinite(out).all(axis=(-2, -1))] = np.nan  # a pose NaN whole, as one time
+        else:
+            u = (flat_t - stamps[i]) / tab["h"][i]
+            out = self._interpolate(Xi, tab["d"][i], u, method)
         exact = u == 0.0
         out[exact] = Xi[exact]
         out[np.isnan(flat_t)] = np.nan
         return out.reshape(t.shape + (4, 4))
+
+    @staticmethod
+    def _interpolate(Xi: np.ndarray, d: np.ndarray, u: np.ndarray, method: str) -> np.ndarray:
+        """``X_k exp(u ξ_k)`` (screw) or ``(R_k exp(u φ_k), p_k + u Δp_k)`` (slerp) ``(N, 4, 4)``
+        for the interval starts ``Xi``, tangents ``d (N, 6)`` and fractions ``u (N,)``."""
+        d = d * u[:, None]
+        if method == "screw":
+            return Xi @ se3_lie.exp(d)
+        out = Xi.copy()
+        out[:, :3, :3] = Xi[:, :3, :3] @ so3.exp(d[:, :3])
+        out[:, :3, 3] += d[:, 3:]
+        return out

@@ -290,11 +290,12 @@ class FrameGraph:
         return plan
 
     def _one(self, plan: tuple[Step, ...], t: float, a: str, c: str, method: str, ex: float) -> SE3:
-        """``X_ac`` at one time ``t`` along ``plan`` (NaN time: a NaN pose)."""
-        if t != t:
-            return SE3._unchecked(np.full((4, 4), np.nan), (a, c))
-        X = matrix_flat(chain_one(plan, t, method, ex))
-        return self._bounded(X, self._paths.get((a, c)) or self._path(a, c))
+        """``X_ac`` at one time ``t`` along ``plan`` (NaN time: a NaN pose). A NaN pose is NaN
+        whole, its last row too, as in a batch and in the groups (a NaN static edge, or an
+        infinite time with ``extrapolate=inf``)."""
+        if t == t and (r := chain_one(plan, t, method, ex))[0] == r[0]:
+            return self._bounded(matrix_flat(r), self._paths.get((a, c)) or self._path(a, c))
+        return SE3._unchecked(np.full((4, 4), np.nan), (a, c))
 
     def _bounded(self, X: np.ndarray, path: tuple[str, ...]) -> SE3:
         """``X`` (a fresh product along ``path``, or a copy of its one edge) labelled

@@ -1,0 +1,90 @@
+"""Review 15 (named frames, the frame graph and timestamps): defects found and fixed.
+
+- Far extrapolation (``extrapolate=`` large or ``math.inf``): one time crashed with a bare
+  ``ValueError: math domain error`` where ``|u φ| > 1e154`` (the slerp's ``θ²`` overflowed
+  and ``math.sin(inf)`` refused), while the batch answered; an infinite time (allowed by
+  ``extrapolate=inf``) raised numpy's RuntimeWarning in a batch, and was a half-NaN pose
+  (NaN rotation, infinite translation) as one time.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+
+import numpy as np
+import pytest
+
+from posekit import SE3, SO3, FrameGraph
+
+
+def _rotating(method_stamps=(0.0, 1.0, 2.0)):
+    g = FrameGraph()
+    X = SE3(
+        SO3.from_rotvec([[0.0, 0.0, 0.0], [0.3, 0.0, 0.5], [0.3, 0.2, 1.0]]),
+        [[0.0, 0.0, 0.0], [1.0, 0.5, 0.0], [2.0, 1.5, -1.0]],
+        frames=("odom", "base"),
+    )
+    g.add(X, stamps=list(method_stamps))
+    g.add(SE3.from_translation([0.0, 0.0, 1.0], frames=("base", "camera")))
+    return g, X
+
+
+def _orthonormal_error(M):
+    R = M[..., :3, :3]
+    return np.abs(np.swapaxes(R, -1, -2) @ R - np.eye(3)).max()
+
+
+@pytest.mark.parametrize("t", [1e200, 1e300, -1e300])
+@pytest.mark.parametrize("pair", [("odom", "base"), ("base", "odom"), ("odom", "camera")])
+def test_far_extrapolation_by_slerp_answers_as_one_time_and_in_a_batch(t, pair):
+    g, X = _rotating()
+    one = g.get(*pair, t, extrapolate=math.inf).as_matrix()
+    batch = g.get(*pair, [t, 0.5], extrapolate=math.inf).as_matrix()[0]
+    assert np.isfinite(one).all() and np.isfinite(batch).all()
+    # the rotation is some rotation (its angle, ~1e300 rad, has no digits left)
+    assert _orthonormal_error(one) < 1e-12 and _orthonormal_error(batch) < 1e-12
+    if pair == ("odom", "base"):  # the translation continues the end interval linearly
+        p = X.translation
+        k, h = (1, 1.0) if t > 0 else (0, 1.0)
+        u = (t - (1.0 if t > 0 else 0.0)) / h
+        want = p[k] + u * (p[k + 1] - p[k])
+        np.testing.assert_allclose(one[:3, 3], want, rtol=1e-15)
+        np.testing.assert_allclose(batch[:3, 3], want, rtol=1e-15)
+
+
+@pytest.mark.parametrize("method", ["slerp", "screw"])
+@pytest.mark.parametrize("pair", [("odom", "base"), ("base", "odom"), ("odom", "camera")])
+@pytest.mark.parametrize("t", [math.inf, -math.inf])
+def test_an_infinite_time_with_an_infinite_margin_is_a_nan_pose_whole(method, pair, t):
+    g, _ = _rotating()
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # numpy's RuntimeWarning was raised in the batch
+        one = g.get(*pair, t, extrapolate=math.inf, method=method).as_matrix()
+        batch = g.get(*pair, [t, 0.5], extrapolate=math.inf, method=method).as_matrix()
+    assert np.isnan(one).all() and np.isnan(batch[0]).all()
+    assert np.isfinite(batch[1]).all()  # the other time is untouched
+    # a finite time far out with a finite margin still answers finitely (1e6 s at 1 s steps)
+    assert np.isfinite(g.get(*pair, 1e6, extrapolate=1e7, method=method).as_matrix()).all()
+
+
+def test_one_sample_is_held_at_any_time_within_the_margin():
+    g = FrameGraph()
+    X = SE3(SO3.rz(0.4), [1.0, 2.0, 3.0], frames=("a", "b"))
+    g.add(X, stamps=5.0)
+    for t in (5.0, -1e300, 1e300):
+        assert np.array_equal(g.get("a", "b", t, extrapolate=math.inf).as_matrix(), X.as_matrix())
+        batch = g.get("a", "b", [t], extrapolate=math.inf).as_matrix()[0]
+        assert np.array_equal(batch, X.as_matrix())
+
+
+@pytest.mark.parametrize("at", [None, 0.0, 0, np.float64(0.0), np.array(0.0), [0.0]])
+def test_a_nan_static_edge_is_a_nan_pose_whole_as_one_time_and_in_a_batch(at):
+    # groups' NaN pose is NaN in all 16 entries; the one-time path gave a last row 0 0 0 1
+    g = FrameGraph()
+    g.add(SE3(SO3.rz(math.nan), [0.0, 0.0, 0.0]), "a", "b")
+    g.add(SE3.from_translation([1.0, 0.0, 0.0]), "b", "c")
+    for pair in (("a", "c"), ("c", "a"), ("a", "b")):
+        M = g.get(*pair, at).as_matrix()
+        assert M.shape == ((1, 4, 4) if isinstance(at, list) else (4, 4))
+        assert np.isnan(M).all()
