@@ -36,7 +36,7 @@ from posekit.groups._base import (
     check_frames,
     monogram,
 )
-from posekit.groups._labels import check_names, plain_name
+from posekit.groups._labels import check_names, plain_name, unknown_frame
 from posekit.ops import se3
 
 __all__ = ["FrameGraph"]
@@ -404,12 +404,7 @@ class FrameGraph:
         if not isinstance(name, str):
             raise TypeError(f"expected a frame name (str), got {name!r}")
         if name not in self._adjacent:
-            import difflib  # only for this error message
-
-            close = difflib.get_close_matches(name, list(self._adjacent), n=3, cutoff=0.5)
-            hint = f"; did you mean {', '.join(repr(c) for c in close)}?" if close else ""
-            known = ", ".join(sorted(self._adjacent)) or "none yet"
-            raise FrameError(f"unknown frame {name!r}{hint} (frames: {known})")
+            raise unknown_frame(name, list(self._adjacent))
 
     def components(self) -> list[set[str]]:
         """The connected groups of frames."""

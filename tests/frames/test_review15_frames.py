@@ -15,7 +15,7 @@ import warnings
 import numpy as np
 import pytest
 
-from posekit import SE3, SO3, FrameGraph
+from posekit import SE3, SO3, FrameError, FrameGraph
 
 
 def _rotating(method_stamps=(0.0, 1.0, 2.0)):
@@ -88,3 +88,42 @@ def test_a_nan_static_edge_is_a_nan_pose_whole_as_one_time_and_in_a_batch(at):
         M = g.get(*pair, at).as_matrix()
         assert M.shape == ((1, 4, 4) if isinstance(at, list) else (4, 4))
         assert np.isnan(M).all()
+
+
+def _named(*names):
+    g = FrameGraph()
+    for name in names:
+        g.add(SE3.from_translation([1.0, 0.0, 0.0], frames=("world", name)))
+    return g
+
+
+@pytest.mark.parametrize(
+    ("stored", "asked", "why"),
+    [
+        ("caf\u00e9", "cafe\u0301", r"Unicode normalisation \('cafe\\u0301' and 'caf\\xe9'\)"),
+        ("x", "X", "letter case"),
+        ("base_link", "BASE_LINK", "letter case"),
+        ("base", " base", "spaces around"),
+        ("\u00c5ngstr\u00f6m", "a\u030angstro\u0308m", "letter case, Unicode normalisation"),
+    ],
+)
+def test_an_unknown_frame_that_differs_only_in_case_spaces_or_unicode_form_says_so(
+    stored, asked, why
+):
+    # 'café' (NFC) asked as 'café' (NFD: e + combining accent) was "unknown frame 'café'; did
+    # you mean 'café'?", two names that print the same; 'X' for 'x' had no hint at all
+    g = _named(stored, "camera")
+    for call in (lambda: g.get("world", asked), lambda: g.path(asked, "camera")):
+        with pytest.raises(FrameError, match=f"did you mean {stored!r}.*{why}") as err:
+            call()
+        assert str(err.value).startswith(f"unknown frame {asked!r}")
+
+
+def test_an_unknown_frame_still_gets_close_matches_and_the_known_frames():
+    g = _named("gripper", "camera")
+    with pytest.raises(FrameError, match=r"unknown frame 'griper'; did you mean 'gripper'\?"):
+        g.get("world", "griper")
+    with pytest.raises(
+        FrameError, match=r"unknown frame 'tool' \(frames: camera, gripper, world\)"
+    ):
+        g.get("world", "tool")

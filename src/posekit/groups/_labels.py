@@ -25,6 +25,7 @@ __all__ = [
     "monogram",
     "plain_name",
     "same_frames",
+    "unknown_frame",
 ]
 
 
@@ -128,3 +129,34 @@ def frames_from_parts(part: Frames | None, given: Any, what: str) -> Frames | No
             "relabel the rotation first (.with_frames) or leave frames= out"
         )
     return frames if frames is not None else part
+
+
+def unknown_frame(name: str, known: list[str]) -> FrameError:
+    """The refusal of a frame ``name`` that is none of ``known``. A known name that differs
+    only in letter case, spaces around it or its Unicode normalisation (``'café'`` typed as
+    ``e`` + a combining accent prints as the stored ``'café'``) is named with how it differs,
+    since names compare exactly; otherwise close matches (difflib), then the known frames."""
+    import difflib  # only for this error message
+    import unicodedata
+
+    def fold(s: str) -> str:
+        return unicodedata.normalize("NFC", s).strip().casefold()
+
+    same = [k for k in known if fold(k) == fold(name)]
+    if same:
+        k, n = same[0], name
+        nk, nn = unicodedata.normalize("NFC", k), unicodedata.normalize("NFC", n)
+        why = [
+            "letter case" if nk.strip() != nn.strip() else "",
+            "spaces around it" if nk != nk.strip() or nn != nn.strip() else "",
+            f"Unicode normalisation ({n!a} and {k!a})" if (nk, nn) != (k, n) else "",
+        ]
+        hint = (
+            f"; did you mean {k!r}? (names compare exactly; they differ in "
+            f"{', '.join(w for w in why if w)})"
+        )
+    else:
+        close = difflib.get_close_matches(name, known, n=3, cutoff=0.5)
+        hint = f"; did you mean {', '.join(repr(c) for c in close)}?" if close else ""
+    listed = ", ".join(sorted(known)) or "none yet"
+    return FrameError(f"unknown frame {name!r}{hint} (frames: {listed})")
