@@ -15,7 +15,7 @@ import warnings
 import numpy as np
 import pytest
 
-from posekit import SE3, SO3, FrameError, FrameGraph
+from posekit import SE3, SO3, FrameError, FrameGraph, Points, Vectors
 
 
 def _rotating(method_stamps=(0.0, 1.0, 2.0)):
@@ -127,3 +127,31 @@ def test_an_unknown_frame_still_gets_close_matches_and_the_known_frames():
         FrameError, match=r"unknown frame 'tool' \(frames: camera, gripper, world\)"
     ):
         g.get("world", "tool")
+
+
+_NFC, _NFD = "caf\u00e9", "cafe\u0301"  # print the same, compare different
+
+
+@pytest.mark.parametrize(
+    "call",
+    [
+        lambda: (
+            SE3.from_translation([1.0, 0, 0], frames=("w", _NFC))
+            @ SE3.from_translation([1.0, 0, 0], frames=(_NFD, "x"))
+        ),
+        lambda: SE3.from_translation([1.0, 0, 0], frames=("w", _NFC)).apply(
+            Points([0.0, 0, 0], frame=_NFD)
+        ),
+        lambda: Points([0.0, 0, 0], frame=_NFC) - Points([0.0, 0, 0], frame=_NFD),
+        lambda: Vectors([0.0, 0, 0], frame=_NFC) + Vectors([0.0, 0, 0], frame=_NFD),
+        lambda: SE3.from_translation([1.0, 0, 0], frames=(_NFC, "a")).interpolate(
+            SE3.from_translation([1.0, 0, 0], frames=(_NFD, "a")), 0.5
+        ),
+    ],
+)
+def test_frames_that_print_alike_are_told_apart_in_every_operator(call):
+    # "the inner frames 'café' and 'café' must be the same": the message now shows both
+    with pytest.raises(
+        FrameError, match=r"('cafe\\u0301' and 'caf\\xe9'|'caf\\xe9' and 'cafe\\u0301') print alike"
+    ):
+        call()

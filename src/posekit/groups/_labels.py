@@ -26,7 +26,21 @@ __all__ = [
     "plain_name",
     "same_frames",
     "unknown_frame",
+    "written_out",
 ]
+
+
+def written_out(a: str, b: str) -> str:
+    """For a message about two different frame names: nothing where both are ASCII, else both
+    as code points (``'caf\\xe9'`` and ``'cafe\\u0301'``: another Unicode normalisation prints
+    alike, as do look-alike letters of other scripts)."""
+    if a.isascii() and b.isascii():
+        return ""
+    import unicodedata  # only for error messages
+
+    if unicodedata.normalize("NFC", a) == unicodedata.normalize("NFC", b):
+        return f" ({a!a} and {b!a} print alike: the same letters in another Unicode normalisation)"
+    return f" ({a!a} and {b!a} as code points)"
 
 
 def monogram(frames: Frames) -> str:
@@ -81,7 +95,7 @@ def compose_frames(left: Frames | None, right: Frames | None) -> Frames | None:
         hint = f" Did you mean {monogram(right)} @ {monogram(left)} (= {monogram((c, b))})?"
     raise FrameError(
         f"cannot compose {monogram(left)} @ {monogram(right)}: frames {a!r}<-{b!r} then "
-        f"{c!r}<-{d!r}; the inner frames {b!r} and {c!r} must be the same "
+        f"{c!r}<-{d!r}; the inner frames {b!r} and {c!r} must be the same{written_out(b, c)} "
         f"(X_AB @ X_BC = X_AC).{hint}"
     )
 
@@ -96,7 +110,8 @@ def same_frames(left: Frames | None, right: Frames | None, what: str) -> Frames 
     if left is not None and right is not None and left[0] != right[0]:
         raise FrameError(
             f"cannot {what} {monogram(left)} and {monogram(right)}: they are expressed in "
-            f"different frames ({left[0]!r} and {right[0]!r}); express both in one frame first"
+            f"different frames ({left[0]!r} and {right[0]!r}){written_out(left[0], right[0])}; "
+            "express both in one frame first"
         )
     return left if left == right else None
 
@@ -114,7 +129,7 @@ def map_frame(frames: Frames | None, located: _Located) -> str | None:
         )
         raise FrameError(
             f"{monogram(frames)} maps coordinates in {frames[1]!r} to {frames[0]!r}, "
-            f"got {located._what} expressed in {f!r}{hint}"
+            f"got {located._what} expressed in {f!r}{written_out(f, frames[1])}{hint}"
         )
     return frames[0]
 

@@ -88,9 +88,12 @@ class _Located:
 
     def _same_frame(self, other: _Located, op: str) -> str | None:
         if self._frame is not None and other._frame is not None and self._frame != other._frame:
+            from posekit.groups._labels import written_out  # (it imports this module)
+
             raise FrameError(
                 f"cannot {op} {other._what} in {other._frame!r} {_PREPOSITION[op]} {self._what} "
-                f"in {self._frame!r}: express both in one frame first"
+                f"in {self._frame!r}{written_out(other._frame, self._frame)}: express both in "
+                "one frame first"
             )
         return self._frame if other._frame is not None else None
 
