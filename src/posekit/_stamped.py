@@ -40,6 +40,9 @@ METHODS = ("slerp", "screw")
 
 Flat = tuple[float, ...]  # r00 r01 r02 r10 r11 r12 r20 r21 r22 px py pz
 
+#: Stamps are below this in size (2**1023 s), so that an interval ``t_k+1 − t_k`` never overflows
+_STAMP_LIMIT = 2.0**1023
+
 
 def seconds(x: object, name: str) -> np.ndarray:
     """Times ``x`` as float64 seconds ``(...)`` (:func:`~posekit._array.as_array`); booleans
@@ -242,8 +245,12 @@ class StampedEdge:
                 f"expected one stamp per pose: poses of batch shape (K,) and stamps (K,), "
                 f"got poses {given[0]} and stamps {given[1]}"
             )
-        if not np.all(np.isfinite(t)):
-            raise InputError("expected finite stamps, got NaN or inf entries")
+        if not (np.abs(t) < _STAMP_LIMIT).all():  # then every interval t_k+1 − t_k is finite
+            bad = t[~(np.abs(t) < _STAMP_LIMIT)][0]
+            raise InputError(
+                f"expected finite stamps below 2**1023 s in size (their differences stay finite), "
+                f"got {float(bad)!r}"
+            )
         if not np.all(np.isfinite(X)):
             raise InputError("expected finite poses for a stamped edge, got NaN or inf entries")
         if not len(t):

@@ -15,7 +15,7 @@ import warnings
 import numpy as np
 import pytest
 
-from posekit import SE3, SO3, FrameError, FrameGraph, Points, Vectors
+from posekit import SE3, SO3, FrameError, FrameGraph, InputError, Points, Vectors
 
 
 def _rotating(method_stamps=(0.0, 1.0, 2.0)):
@@ -155,3 +155,22 @@ def test_frames_that_print_alike_are_told_apart_in_every_operator(call):
         FrameError, match=r"('cafe\\u0301' and 'caf\\xe9'|'caf\\xe9' and 'cafe\\u0301') print alike"
     ):
         call()
+
+
+@pytest.mark.parametrize("stamps", [[-1e308, 1e308], [0.0, 1.7e308], [-9e307, 9e307]])
+def test_stamps_from_2_to_the_1023_on_are_refused_so_every_interval_is_finite(stamps):
+    # the interval length was inf: the batch raised numpy's overflow RuntimeWarning and one time
+    # held the first pose everywhere (u = (t - t0)/inf = 0)
+    g = FrameGraph()
+    X = SE3.from_translation([[0.0, 0, 0], [1.0, 0, 0]], frames=("a", "b"))
+    with pytest.raises(InputError, match=r"finite stamps.*2\*\*1023"):
+        g.add(X, stamps=stamps)
+    assert "a" not in g
+
+
+def test_stamps_just_inside_the_range_interpolate():
+    g = FrameGraph()
+    t = np.nextafter(2.0**1023, 0.0)
+    g.add(SE3.from_translation([[0.0, 0, 0], [2.0, 0, 0]], frames=("a", "b")), stamps=[-t, t])
+    assert g.get("a", "b", 0.0).translation.tolist() == [1.0, 0.0, 0.0]
+    assert g.get("a", "b", [0.0]).translation.tolist() == [[1.0, 0.0, 0.0]]
