@@ -18,6 +18,7 @@ travel ``X_af(t) X_fc(s)``. A time outside an edge's stamps raises
 
 from __future__ import annotations
 
+import copy
 import itertools
 import math
 from collections import deque
@@ -452,6 +453,16 @@ class FrameGraph:
 
     def __repr__(self) -> str:
         return f"FrameGraph(frames={self.frames!r})"
+
+    def __copy__(self) -> FrameGraph:
+        """``copy.copy``: an independent graph of the same edges (stamped edges copied; static
+        transforms, never written in place, shared; caches start empty)."""
+        new = FrameGraph(buffer=self._buffer)
+        new._edges, new._drifts = dict(self._edges), dict(self._drifts)
+        new._stored = dict(self._stored)
+        new._dynamic = {key: copy.deepcopy(edge) for key, edge in self._dynamic.items()}
+        new._adjacent = {name: list(v) for name, v in self._adjacent.items()}
+        return new
 
     def _root(self, group: set[str]) -> str:
         """A frame of ``group`` that is nobody's body (else the first added), for printing."""

@@ -174,3 +174,30 @@ def test_stamps_just_inside_the_range_interpolate():
     g.add(SE3.from_translation([[0.0, 0, 0], [2.0, 0, 0]], frames=("a", "b")), stamps=[-t, t])
     assert g.get("a", "b", 0.0).translation.tolist() == [1.0, 0.0, 0.0]
     assert g.get("a", "b", [0.0]).translation.tolist() == [[1.0, 0.0, 0.0]]
+
+
+@pytest.mark.parametrize("how", ["copy", "deepcopy", "pickle"])
+def test_a_copied_graph_is_independent_of_the_original(how):
+    # copy.copy shared every table: an edge added to the copy appeared in the original
+    import copy
+    import pickle
+
+    g, X = _rotating()
+    before = {p: g.get(*p, 0.5).as_matrix() for p in (("odom", "base"), ("odom", "camera"))}
+    h = {
+        "copy": copy.copy,
+        "deepcopy": copy.deepcopy,
+        "pickle": lambda g: pickle.loads(pickle.dumps(g)),
+    }[how](g)
+    h.add(SE3.from_translation([0.0, 1.0, 0.0], frames=("camera", "lens")))
+    h.add(X[2], stamps=3.0)  # one more sample, streamed
+    h.add(X[0], stamps=0.25)  # one more sample, merged
+    h.replace(SE3.from_translation([5.0, 0.0, 0.0], frames=("base", "camera")))
+    assert g.frames == ["odom", "base", "camera"] and h.frames[-1] == "lens"
+    assert g.stamps("odom", "base").tolist() == [0.0, 1.0, 2.0]
+    assert h.stamps("odom", "base").tolist() == [0.0, 0.25, 1.0, 2.0, 3.0]
+    for p, M in before.items():
+        assert np.array_equal(g.get(*p, 0.5).as_matrix(), M)
+    g.remove("base", "camera")  # and the other way round
+    assert h.path("odom", "lens") == ["odom", "base", "camera", "lens"]
+    assert np.allclose(h.get("base", "camera").translation, [5.0, 0.0, 0.0])
