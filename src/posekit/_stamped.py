@@ -45,15 +45,35 @@ _STAMP_LIMIT = 2.0**1023
 
 
 def seconds(x: object, name: str) -> np.ndarray:
-    """Times ``x`` as float64 seconds ``(...)`` (:func:`~posekit._array.as_array`); booleans
-    are refused: ``True`` would silently be 1 s (a mask passed for the times, as
-    ``extrapolate=True`` was refused for the same reason)."""
+    """Times ``x`` as float64 seconds ``(...)`` (:func:`~posekit._array.as_array`); numpy
+    ``datetime64`` as seconds since 1970-01-01T00:00 (``NaT``: NaN), ``timedelta64`` as
+    seconds. Booleans are refused: ``True`` would silently be 1 s (a mask passed for the
+    times, as ``extrapolate=True`` was refused for the same reason)."""
     a = np.asarray(x) if isinstance(x, list | tuple) else x
     if isinstance(a, bool | np.bool_):
         raise TypeError(f"expected {name} as seconds (numbers), got the bool {x!r}")
-    if isinstance(a, np.ndarray) and a.dtype.kind == "b":
-        raise TypeError(f"expected {name} as seconds (numbers), got booleans of shape {a.shape}")
+    if isinstance(a, np.ndarray | np.generic) and a.dtype.kind in "bMm":
+        if a.dtype.kind == "b":
+            raise TypeError(
+                f"expected {name} as seconds (numbers), got booleans of shape {a.shape}"
+            )
+        return _datetime_seconds(a, name)
     return as_array(a, (), name)
+
+
+def _datetime_seconds(a: np.ndarray | np.generic, name: str) -> np.ndarray:
+    """numpy ``datetime64`` ``(...)`` as float64 seconds since the Unix epoch, ``timedelta64``
+    as seconds (one rounding from its integer count; ``NaT`` is NaN)."""
+    d = np.asarray(a)
+    if d.dtype.kind == "M":
+        d = d - np.datetime64(0, "s")
+    try:
+        return np.asarray(d / np.timedelta64(1, "s"), dtype=np.float64)
+    except TypeError:  # a timedelta64 in months or years
+        raise InputError(
+            f"expected {name} as seconds: a timedelta64 in {d.dtype} has no fixed length in "
+            "seconds (months and years differ)"
+        ) from None
 
 
 def flat(X: np.ndarray) -> Flat:

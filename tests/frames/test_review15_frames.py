@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 
 from posekit import SE3, SO3, FrameError, FrameGraph, InputError, Points, Vectors
+from posekit.errors import ExtrapolationError
 
 
 def _rotating(method_stamps=(0.0, 1.0, 2.0)):
@@ -201,3 +202,43 @@ def test_a_copied_graph_is_independent_of_the_original(how):
     g.remove("base", "camera")  # and the other way round
     assert h.path("odom", "lens") == ["odom", "base", "camera", "lens"]
     assert np.allclose(h.get("base", "camera").translation, [5.0, 0.0, 0.0])
+
+
+def _epoch_graph():
+    g = FrameGraph()
+    X = SE3(SO3.rz([0.0, 0.4]), [[0.0, 0, 0], [2.0, 0, 0]], frames=("odom", "base"))
+    stamps = np.array(["2026-12-18T12:00:00.000", "2026-12-18T12:00:00.100"], dtype="M8[ns]")
+    g.add(X, stamps=stamps)
+    return g, X, stamps
+
+
+def test_numpy_datetime64_stamps_and_times_are_seconds_since_the_unix_epoch():
+    # a pandas/numpy user's datetime64 stamps were refused ("expected stamps as real numbers")
+    g, X, stamps = _epoch_graph()
+    t0 = (stamps[0] - np.datetime64("1970-01-01T00:00:00")) / np.timedelta64(1, "s")
+    assert g.stamps("odom", "base").tolist() == [t0, t0 + 0.1]
+    assert t0 == 1797595200.0
+    for at in (stamps[1], stamps[1].astype("M8[ms]"), np.datetime64("2026-12-18T12:00:00.1")):
+        assert np.array_equal(g.get("odom", "base", at).as_matrix(), X.as_matrix()[1])
+    mid = g.get("odom", "base", np.datetime64("2026-12-18T12:00:00.050", "ns"))
+    np.testing.assert_allclose(mid.translation, [1.0, 0.0, 0.0], atol=1e-6)  # t at 2.4e-7 s
+    np.testing.assert_allclose(mid.rotation.as_matrix(), SO3.rz(0.2).as_matrix(), atol=1e-6)
+    batch = g.get("odom", "base", stamps)  # an array of them, and float seconds the same
+    assert np.array_equal(batch.as_matrix(), X.as_matrix())
+    assert np.array_equal(g.get("odom", "base", [t0, t0 + 0.1]).as_matrix(), X.as_matrix())
+    nat = g.get("odom", "base", np.array(["NaT", stamps[0]], dtype="M8[ns]")).as_matrix()
+    assert np.isnan(nat[0]).all() and np.array_equal(nat[1], X.as_matrix()[0])
+    with pytest.raises(ExtrapolationError):
+        g.get("odom", "base", np.datetime64("2026-12-18T12:00:01"))
+
+
+def test_timedelta64_stamps_are_seconds_and_months_are_refused():
+    g = FrameGraph()
+    X = SE3.from_translation([[0.0, 0, 0], [1.0, 0, 0]], frames=("a", "b"))
+    g.add(X, stamps=np.array([0, 500], dtype="m8[ms]"))
+    assert g.stamps("a", "b").tolist() == [0.0, 0.5]
+    assert g.get("a", "b", np.timedelta64(250, "ms")).translation.tolist() == [0.5, 0.0, 0.0]
+    with pytest.raises(InputError, match="no fixed length in seconds"):
+        g.get("a", "b", np.timedelta64(1, "M"))
+    with pytest.raises(TypeError, match="booleans"):  # the bool refusal stays
+        g.get("a", "b", np.array([True]))
