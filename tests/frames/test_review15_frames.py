@@ -9,6 +9,7 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 import warnings
 
@@ -242,3 +243,79 @@ def test_timedelta64_stamps_are_seconds_and_months_are_refused():
         g.get("a", "b", np.timedelta64(1, "M"))
     with pytest.raises(TypeError, match="booleans"):  # the bool refusal stays
         g.get("a", "b", np.array([True]))
+
+
+# --- checked and found right: lookups against scipy's Slerp, spatialmath and posekit's own
+# trajectory Slerp, on seeded random trees (every direction, static and dynamic edges, epoch
+# times), one time and batched
+
+
+def _reference_edge(ts, R, p, t):
+    from scipy.spatial.transform import Slerp
+
+    M = np.eye(4)
+    if len(ts) == 1:
+        M[:3, :3], M[:3, 3] = R[0].as_matrix(), p[0]
+    else:
+        M[:3, :3] = Slerp(ts, R)(t).as_matrix()
+        M[:3, 3] = [np.interp(t, ts, p[:, j]) for j in range(3)]
+    return M
+
+
+@pytest.mark.parametrize("seed", range(6))
+@pytest.mark.parametrize("t0", [0.0, 1.7e9])
+def test_lookups_on_random_trees_equal_scipy_slerp_and_linear_translation(seed, t0):
+    from scipy.spatial.transform import Rotation
+
+    rng = np.random.default_rng(seed)
+    g, edges = FrameGraph(), {}
+    for k in range(1, 7):
+        a, b = f"f{int(rng.integers(0, k))}", f"f{k}"
+        if rng.random() < 0.5:
+            a, b = b, a
+        K = int(rng.integers(1, 5)) if rng.random() < 0.6 else 0
+        ts = t0 + np.sort(rng.choice(np.arange(0.0, 4.0, 0.25), max(K, 1), replace=False))
+        R = Rotation.random(max(K, 1), random_state=int(rng.integers(2**31)))
+        p = rng.normal(size=(max(K, 1), 3))
+        X = SE3(SO3.from_matrix(R.as_matrix()), p, frames=(a, b))
+        g.add(X, stamps=ts) if K else g.add(X[0])
+        edges[frozenset((a, b))] = (a, ts if K else ts[:1], R, p)
+    for a, c in [("f0", "f6"), ("f6", "f0"), ("f3", "f5"), ("f1", "f1"), ("f2", "f4")]:
+        path = g.path(a, c)
+        steps = [edges[frozenset(uv)] for uv in itertools.pairwise(path)]
+        lo = max((s[1][0] for s in steps), default=t0)
+        hi = min((s[1][-1] for s in steps), default=t0)
+        if lo > hi:
+            continue
+        times = np.linspace(lo, hi, 4)
+        got = g.get(a, c, times).as_matrix()
+        assert np.array_equal(g.get(a, c, times, extrapolate=4.0).as_matrix(), got)
+        for j, t in enumerate(times):
+            want = np.eye(4)
+            for (u, _), (ref, ts, R, p) in zip(itertools.pairwise(path), steps, strict=True):
+                M = _reference_edge(ts, R, p, t)
+                want = want @ (M if ref == u else np.linalg.inv(M))
+            np.testing.assert_allclose(got[j], want, atol=1e-12)
+            np.testing.assert_allclose(
+                g.get(a, c, float(t), extrapolate=4.0).as_matrix(), want, atol=1e-12
+            )
+
+
+def test_an_edge_equals_spatialmath_interp_and_the_trajectory_slerp():
+    sm = pytest.importorskip("spatialmath")
+    from posekit.trajectory import Slerp
+
+    X = SE3.random(6, rng=3).with_frames("w", "b")
+    ts = np.cumsum(np.random.default_rng(4).uniform(0.1, 1.0, 6))
+    g = FrameGraph()
+    g.add(X, stamps=ts)
+    tq = np.linspace(ts[0], ts[-1], 41)
+    got = g.get("w", "b", tq)
+    np.testing.assert_allclose(
+        got.rotation.as_matrix(), Slerp(ts, X.rotation)(tq).as_matrix(), atol=1e-14
+    )
+    k = np.clip(np.searchsorted(ts, tq, side="right") - 1, 0, len(ts) - 2)
+    for j, t in enumerate(tq):
+        s = (t - ts[k[j]]) / (ts[k[j] + 1] - ts[k[j]])
+        A, B = (sm.SE3(X.as_matrix()[i], check=False) for i in (k[j], k[j] + 1))
+        np.testing.assert_allclose(got.as_matrix()[j], A.interp(B, s).A, atol=1e-14)
