@@ -410,7 +410,7 @@ class StampedEdge:
             with np.errstate(over="ignore", invalid="ignore"):
                 u = (flat_t - stamps[i]) / tab["h"][i]
                 out = self._interpolate(Xi, tab["d"][i], u, method)
-            out[~np.isfinite(out).all(axis=(-2, -1))] = np.nan  # a pose NaN whole, as one time
+            out[~np.isfinite(u)] = np.nan  # an infinite time: a pose NaN whole, as one time
         else:
             u = (flat_t - stamps[i]) / tab["h"][i]
             out = self._interpolate(Xi, tab["d"][i], u, method)

@@ -70,6 +70,16 @@ def test_an_infinite_time_with_an_infinite_margin_is_a_nan_pose_whole(method, pa
     assert np.isfinite(g.get(*pair, 1e6, extrapolate=1e7, method=method).as_matrix()).all()
 
 
+@pytest.mark.parametrize("t", [1e20, 1e200, 1e300, -1e300])
+def test_far_extrapolation_by_screw_is_the_same_pose_or_nan_whole_on_both_paths(t):
+    g, _ = _rotating()
+    one = g.get("odom", "camera", t, extrapolate=math.inf, method="screw").as_matrix()
+    batch = g.get("odom", "camera", [t], extrapolate=math.inf, method="screw").as_matrix()[0]
+    for M in (one, batch):
+        assert np.isfinite(M).all() or np.isnan(M).all()
+    assert np.isfinite(one).all() == np.isfinite(batch).all()
+
+
 def test_one_sample_is_held_at_any_time_within_the_margin():
     g = FrameGraph()
     X = SE3(SO3.rz(0.4), [1.0, 2.0, 3.0], frames=("a", "b"))
