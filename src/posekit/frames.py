@@ -92,9 +92,10 @@ class FrameGraph:
             edge.add(m, stamps)
             return
         if key in self._stored:
-            raise FrameError(
-                f"{monogram((A, B))} is in the graph already: use replace() to move it"
-            )
+            how = (", dynamic: add(X, stamps=t) adds samples, replace(X) makes it static"
+                   if key in self._dynamic else ", static: replace(X, stamps=t) makes it dynamic"
+                   if stamps is not None else ": use replace() to move it")  # fmt: skip
+            raise FrameError(f"{monogram((A, B))} is in the graph already{how}")
         if A in self._adjacent and B in self._adjacent and self._connected(A, B):
             loop = " -> ".join(self._path(A, B))
             raise FrameError(

@@ -329,3 +329,20 @@ def test_an_edge_equals_spatialmath_interp_and_the_trajectory_slerp():
         s = (t - ts[k[j]]) / (ts[k[j] + 1] - ts[k[j]])
         A, B = (sm.SE3(X.as_matrix()[i], check=False) for i in (k[j], k[j] + 1))
         np.testing.assert_allclose(got.as_matrix()[j], A.interp(B, s).A, atol=1e-14)
+
+
+def test_adding_samples_to_a_static_edge_says_how_to_make_it_dynamic():
+    # "X_base_camera is in the graph already: use replace() to move it", also where the caller
+    # gave stamps (samples for a static edge) or gave none for a dynamic one (a static pose)
+    g, X = _rotating()
+    cam = SE3.from_translation([[0.0, 0, 1.0], [0.0, 0, 2.0]], frames=("base", "camera"))
+    with pytest.raises(
+        FrameError, match=r"X_base_camera is in the graph already, static: replace\(X, stamps=t\)"
+    ):
+        g.add(cam, stamps=[0.0, 1.0])
+    with pytest.raises(
+        FrameError, match=r"X_odom_base is in the graph already, dynamic: add\(X, stamps=t\)"
+    ):
+        g.add(X[0])
+    with pytest.raises(FrameError, match=r"X_base_camera is in the graph already: use replace\(\)"):
+        g.add(cam[0])
