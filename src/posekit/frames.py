@@ -27,6 +27,7 @@ from typing import cast
 
 import numpy as np
 
+from posekit._graph_text import tree_text
 from posekit._stamped import METHODS, StampedEdge, Step, chain_one, flat, matrix_flat, seconds
 from posekit.errors import FrameError, InputError, digits
 from posekit.groups import SE3
@@ -445,12 +446,7 @@ class FrameGraph:
         return len(self._adjacent)
 
     def __str__(self) -> str:
-        lines: list[str] = []
-        for group in self.components():
-            root = self._root(group)
-            lines.append(root)
-            self._draw(root, lines)
-        return "\n".join(lines) if lines else "FrameGraph (empty)"
+        return tree_text(self)
 
     def __repr__(self) -> str:
         return f"FrameGraph(frames={self.frames!r})"
@@ -464,35 +460,3 @@ class FrameGraph:
         new._dynamic = {key: copy.deepcopy(edge) for key, edge in self._dynamic.items()}
         new._adjacent = {name: list(v) for name, v in self._adjacent.items()}
         return new
-
-    def _root(self, group: set[str]) -> str:
-        """A frame of ``group`` that is nobody's body (else the first added), for printing."""
-        members = [f for f in self._adjacent if f in group]
-        bodies = {b for (_, b) in self._stored.values() if b in group}
-        return next((f for f in members if f not in bodies), members[0])
-
-    def _draw(self, root: str, lines: list[str]) -> None:
-        # iterative depth-first walk (no recursion limit on long chains)
-        stack: list[tuple[str, str, str, bool]] = []
-
-        def push_children(u: str, parent: str | None, indent: str) -> None:
-            children = [v for v in self._adjacent[u] if v != parent]
-            for i, v in reversed(list(enumerate(children))):
-                stack.append((v, u, indent, i == len(children) - 1))
-
-        push_children(root, None, "")
-        while stack:
-            v, u, indent, last = stack.pop()
-            key = frozenset((u, v))
-            stored = self._stored[key]
-            note = "" if stored == (u, v) else f"  (stored as {monogram(stored)})"
-            edge = self._dynamic.get(key)
-            if edge is not None:
-                t = edge.stamps
-                note += f"  [dynamic: {len(t)} stamps, {digits(t[0])} .. {digits(t[-1])}]"
-            else:
-                shape = self._edges[stored].shape[:-2]
-                note += "  [static]" if self._dynamic else ""
-                note += f"  [batch {shape}]" if shape else ""
-            lines.append(f"{indent}{'└── ' if last else '├── '}{v}{note}")
-            push_children(v, u, indent + ("    " if last else "│   "))
