@@ -59,7 +59,8 @@ class FrameGraph:
             raise InputError(f"expected buffer as a number of stamps ≥ 1 or None, got {buffer!r}")
         buffer = None if buffer is None else int(buffer)
         self._edges: dict[tuple[str, str], np.ndarray] = {}  # (A, B) -> X_AB, both directions
-        #: a static edge's drift bound (EPS; groups._base): its SE3's, kept for the products
+        #: an edge's drift bound (EPS; groups._base), kept for the products: a static edge's
+        #: SE3's; a dynamic edge's largest sample's plus one interpolation's rounding
         self._drifts: dict[frozenset[str], int] = {}
         self._stored: dict[frozenset[str], tuple[str, str]] = {}  # edge -> direction as given
         self._dynamic: dict[frozenset[str], StampedEdge] = {}  # stamped edges (not in _edges)
@@ -91,6 +92,7 @@ class FrameGraph:
             edge = self._dynamic[key]
             m = X._m if edge.frames == (A, B) else se3.inverse(X._m)
             edge.add(m, stamps)
+            self._drifts[key] = max(self._drifts[key], X._drift + PRODUCT_DRIFT)
             return
         if key in self._stored:
             how = (", dynamic: add(X, stamps=t) adds samples, replace(X) makes it static"
@@ -107,8 +109,8 @@ class FrameGraph:
             self._put(A, B, X)
         else:
             edge = self._new_edge(A, B, X, stamps)
-            self._dynamic[key] = edge
-            self._stored[key] = (A, B)
+            self._dynamic[key], self._stored[key] = edge, (A, B)
+            self._drifts[key] = X._drift + PRODUCT_DRIFT
         self._adjacent.setdefault(A, []).append(B)
         self._adjacent.setdefault(B, []).append(A)
         self._paths.clear()
@@ -131,8 +133,8 @@ class FrameGraph:
             return
         edge = self._new_edge(A, B, X, stamps)
         self._drop_static(key)
-        self._dynamic[key] = edge
-        self._stored[key] = (A, B)
+        self._dynamic[key], self._stored[key] = edge, (A, B)
+        self._drifts[key] = X._drift + PRODUCT_DRIFT
 
     def _new_edge(self, A: str, B: str, X: SE3, stamps: object) -> StampedEdge:
         """A dynamic edge ``(A, B)`` of the samples ``X`` at ``stamps`` (at least one)."""
@@ -303,8 +305,8 @@ class FrameGraph:
     def _bounded(self, X: np.ndarray, path: tuple[str, ...]) -> SE3:
         """``X`` (a fresh product along ``path``, or a copy of its one edge) labelled
         ``(path[0], path[-1])``, carrying the drift bound of groups' bookkeeping: the sum of
-        its edges' (a dynamic edge's sample: fresh, plus one interpolation) and one product's
-        rounding per step. Where the bound passes ``DRIFT_LIMIT`` (paths of ~20 edges and
+        its edges' (a dynamic edge's: its samples' largest, plus one interpolation) and one
+        product's rounding per step. Where the bound passes ``DRIFT_LIMIT`` (paths of ~20 edges and
         more) the rotation is re-orthonormalised, as a long product of SE3s is."""
         drifts = self._drifts
         drift = PRODUCT_DRIFT * (len(path) - 2)

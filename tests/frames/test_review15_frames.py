@@ -346,3 +346,35 @@ def test_adding_samples_to_a_static_edge_says_how_to_make_it_dynamic():
         g.add(X[0])
     with pytest.raises(FrameError, match=r"X_base_camera is in the graph already: use replace\(\)"):
         g.add(cam[0])
+
+
+def _drifted(n, frames, seed):
+    """Samples that are products of 15 poses: a drift bound of 176 EPS (groups' bookkeeping)."""
+    Y = SE3.random(n, rng=seed)
+    for k in range(14):
+        Y = Y @ SE3.random(n, rng=seed + k + 1)
+    return Y.with_frames(*frames)
+
+
+@pytest.mark.parametrize("at", [0.0, 0.5, [0.0, 0.5]])
+def test_a_dynamic_edge_carries_its_samples_drift_bound(at):
+    # a lookup through a dynamic edge claimed a fresh sample (8 EPS) plus one interpolation,
+    # whatever its samples carried: three edges of 176-EPS samples claimed 44 < DRIFT_LIMIT and
+    # were never re-orthonormalised, so the documented |RᵀR − I| bound was not an upper one
+    from posekit.groups._base import DRIFT_LIMIT, FRESH_DRIFT, PRODUCT_DRIFT
+
+    g = FrameGraph()
+    for i, frames in enumerate([("a", "b"), ("c", "b"), ("c", "d")]):
+        X = _drifted(2, frames, 10 * i)
+        assert X._drift == 176
+        g.add(X, stamps=[0.0, 1.0])
+    one = g.get("a", "b", at)
+    assert one._drift == 176 + PRODUCT_DRIFT  # the sample's, plus one interpolation
+    assert g.get("b", "c", at)._drift == 176 + PRODUCT_DRIFT  # inverse: the same bound
+    assert 3 * (176 + PRODUCT_DRIFT) > DRIFT_LIMIT
+    Y = g.get("a", "d", at)  # past the limit: re-orthonormalised, a fresh bound
+    assert Y._drift == FRESH_DRIFT and _orthonormal_error(Y.as_matrix()) < 1e-15
+    g.add(_drifted(1, ("a", "b"), 50)[0].with_frames("a", "b"), stamps=2.0)  # kept: the largest
+    assert g.get("a", "b", 2.0)._drift == 176 + PRODUCT_DRIFT
+    g.replace(SE3.random(2, rng=1).with_frames("a", "b"), stamps=[0.0, 1.0])  # fresh samples
+    assert g.get("a", "b", 0.5)._drift == FRESH_DRIFT + PRODUCT_DRIFT
