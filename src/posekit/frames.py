@@ -227,7 +227,13 @@ class FrameGraph:
                 raise InputError("time travel needs at=, source_at= and fixed= together")
             X_af = self.get(a, fixed, at, method=method, extrapolate=ex)
             X_fc = self.get(fixed, c, source_at, method=method, extrapolate=ex)
-            return X_af @ X_fc
+            try:
+                return X_af @ X_fc
+            except InputError:
+                raise InputError(
+                    f"time travel {monogram((a, fixed))} @ {monogram((fixed, c))}: the lookups at= "
+                    f"{X_af.shape} and source_at= {X_fc.shape} do not broadcast"
+                ) from None
         if at.__class__ in (float, np.float64) or (at.__class__ is int and abs(at) < 2**1023):
             # one time: the float path (a larger int is as_array's refusal below)
             plan = self._plans.get((a, c), ()) or self._plan(a, c)

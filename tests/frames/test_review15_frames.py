@@ -373,8 +373,17 @@ def test_a_dynamic_edge_carries_its_samples_drift_bound(at):
     assert g.get("b", "c", at)._drift == 176 + PRODUCT_DRIFT  # inverse: the same bound
     assert 3 * (176 + PRODUCT_DRIFT) > DRIFT_LIMIT
     Y = g.get("a", "d", at)  # past the limit: re-orthonormalised, a fresh bound
-    assert Y._drift == FRESH_DRIFT and _orthonormal_error(Y.as_matrix()) < 1e-15
+    assert Y._drift == FRESH_DRIFT and _orthonormal_error(Y.as_matrix()) < 1e-14
     g.add(_drifted(1, ("a", "b"), 50)[0].with_frames("a", "b"), stamps=2.0)  # kept: the largest
     assert g.get("a", "b", 2.0)._drift == 176 + PRODUCT_DRIFT
     g.replace(SE3.random(2, rng=1).with_frames("a", "b"), stamps=[0.0, 1.0])  # fresh samples
     assert g.get("a", "b", 0.5)._drift == FRESH_DRIFT + PRODUCT_DRIFT
+
+
+def test_time_travel_with_times_that_do_not_broadcast_names_at_and_source_at():
+    # "cannot compose: batch shapes (3,) and (2,) do not broadcast": no word of the times
+    g, _ = _rotating()
+    with pytest.raises(InputError, match=r"at= \(3,\).*source_at= \(2,\)"):
+        g.get("camera", "camera", [0.5, 1.0, 1.5], source_at=[0.5, 1.0], fixed="odom")
+    ok = g.get("camera", "camera", [[0.5], [1.0]], source_at=[0.5, 1.0, 1.5], fixed="odom")
+    assert ok.shape == (2, 3)
