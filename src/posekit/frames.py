@@ -216,8 +216,9 @@ class FrameGraph:
             raise InputError(f"expected method='slerp' or 'screw', got {method!r}")
         try:  # seconds; a bool (as SE3.interpolate takes) would silently mean 1 s
             ex = math.nan if isinstance(extrapolate, bool | str) else float(extrapolate)
-        except (TypeError, ValueError):
-            ex = math.nan
+        except (TypeError, ValueError):  # a timedelta64 is seconds, as datetime64 times are
+            td = isinstance(extrapolate, np.timedelta64)
+            ex = float(seconds(extrapolate, "extrapolate")) if td else math.nan
         if not ex >= 0:
             raise InputError(
                 f"expected extrapolate as seconds ≥ 0 (a number, not a bool), got {extrapolate!r}"

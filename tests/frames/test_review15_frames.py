@@ -387,3 +387,15 @@ def test_time_travel_with_times_that_do_not_broadcast_names_at_and_source_at():
         g.get("camera", "camera", [0.5, 1.0, 1.5], source_at=[0.5, 1.0], fixed="odom")
     ok = g.get("camera", "camera", [[0.5], [1.0]], source_at=[0.5, 1.0, 1.5], fixed="odom")
     assert ok.shape == (2, 3)
+
+
+def test_extrapolate_takes_a_timedelta64_as_the_times_take_datetime64():
+    g, _, stamps = _epoch_graph()
+    late = stamps[1] + np.timedelta64(50, "ms")
+    with pytest.raises(ExtrapolationError):
+        g.get("odom", "base", late)
+    near = g.get("odom", "base", late, extrapolate=np.timedelta64(60, "ms"))
+    same = g.get("odom", "base", late, extrapolate=0.06)
+    assert np.array_equal(near.as_matrix(), same.as_matrix())
+    with pytest.raises(InputError, match="extrapolate"):
+        g.get("odom", "base", late, extrapolate=np.timedelta64("NaT"))
