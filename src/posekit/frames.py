@@ -92,7 +92,7 @@ class FrameGraph:
             edge = self._dynamic[key]
             m = X._m if edge.frames == (A, B) else se3.inverse(X._m)
             edge.add(m, stamps)
-            self._drifts[key] = max(self._drifts[key], X._drift + PRODUCT_DRIFT)
+            self._drifts[key] = max(self._drifts.get(key, 0), X._drift + PRODUCT_DRIFT)
             return
         if key in self._stored:
             how = (", dynamic: add(X, stamps=t) adds samples, replace(X) makes it static"
@@ -313,8 +313,8 @@ class FrameGraph:
         """``X`` (a fresh product along ``path``, or a copy of its one edge) labelled
         ``(path[0], path[-1])``, carrying the drift bound of groups' bookkeeping: the sum of
         its edges' (a dynamic edge's: its samples' largest, plus one interpolation) and one
-        product's rounding per step. Where the bound passes ``DRIFT_LIMIT`` (paths of ~20 edges and
-        more) the rotation is re-orthonormalised, as a long product of SE3s is."""
+        product's rounding per step. Where the bound passes ``DRIFT_LIMIT`` (paths of ~20 edges
+        and more) the rotation is re-orthonormalised, as a long product of SE3s is."""
         drifts = self._drifts
         drift = PRODUCT_DRIFT * (len(path) - 2)
         for u, v in itertools.pairwise(path):
