@@ -224,8 +224,9 @@ class StampedEdge:
 
     Storage grows by doubling: samples newer than the last one (the streaming case, tf's) are
     appended in amortised O(1), and the interval tables and the single-time lists are extended
-    by the new intervals only, so a stream of ``add`` and lookups costs O(K), not O(K²). Other
-    samples (older, out of order, a repeated stamp) are merged by a sort and rebuild them.
+    by the new intervals only, so a stream of ``add`` and lookups costs O(K), not O(K²). The
+    newest stamp again replaces its pose in place; other samples (older, out of order, another
+    repeated stamp) are merged by a sort and rebuild them.
     The live samples are ``[lo, hi)`` of the buffers; buffer index ``j`` is sample id
     ``base + j`` (ids only grow, so a cache knows what it covers).
     """
@@ -275,11 +276,27 @@ class StampedEdge:
             raise InputError("expected finite poses for a stamped edge, got NaN or inf entries")
         if not len(t):
             return
-        newer = self._hi > self._lo and t[0] > self._t[self._hi - 1]
-        if newer and (len(t) == 1 or np.all(t[1:] > t[:-1])):  # one sample: no order check
-            self._append(X, t)
-        else:
-            self._merge(X, t)
+        if self._hi > self._lo:
+            last = self._t[self._hi - 1]
+            if t[0] > last and (len(t) == 1 or np.all(t[1:] > t[:-1])):  # one: no order check
+                return self._append(X, t)
+            if len(t) == 1 and t[0] == last:  # the newest stamp again (tf2's repeated data)
+                return self._replace_last(X[0])
+        self._merge(X, t)
+
+    def _replace_last(self, X: np.ndarray) -> None:
+        """A new pose for the newest stamp (newest wins), written over it in O(1): the last
+        interval's tables are redone on the next lookup and the single-time lists patched,
+        where a merge rebuilt every interval (11 ms a sample at 5000 stamps)."""
+        hi = self._hi
+        self._Xb[hi - 1] = X
+        for method, (h, d, final) in self._tab.items():
+            self._tab[method] = (h, d, min(final, hi - 2))  # interval hi-2 .. hi-1 not final
+        for method, (first, stamps, Xs, ds, _) in self._one.items():
+            if first + len(stamps) == self._base + hi:  # the lists hold the newest sample
+                Xs[-1] = flat(X)
+                if len(ds) > 1:
+                    ds[-2] = self._tables(method)["d"][-2].tolist()
 
     def _merge(self, X: np.ndarray, t: np.ndarray) -> None:
         """Sort the new samples in (newest wins on a repeated stamp); caches start again."""
@@ -311,8 +328,7 @@ class StampedEdge:
 
     def _grow(self, k: int) -> None:
         """New buffers of twice the live samples and ``k`` more, the live part (and the final
-        table entries) copied to their front. Old buffers are never written again, so views
-        handed out before stay as they were."""
+        table entries) copied to their front. Old buffers are never written again."""
         lo, hi = self._lo, self._hi
         cap = max(2 * (hi - lo + k), 16)
         t, Xb = np.empty(cap), np.empty((cap, 4, 4))

@@ -399,3 +399,37 @@ def test_extrapolate_takes_a_timedelta64_as_the_times_take_datetime64():
     assert np.array_equal(near.as_matrix(), same.as_matrix())
     with pytest.raises(InputError, match="extrapolate"):
         g.get("odom", "base", late, extrapolate=np.timedelta64("NaT"))
+
+
+@pytest.mark.parametrize("buffer", [None, 4])
+def test_the_newest_stamp_again_is_replaced_in_place_and_lookups_follow(buffer, monkeypatch):
+    # a repeated newest stamp (tf2's TF_REPEATED_DATA, a driver republishing its last pose)
+    # went through the full merge: every interval's logarithm again, 11 ms a sample at 5000
+    # stamps (0.07 ms for a new stamp); now O(1), with the same answers as a fresh edge
+    from posekit._stamped import StampedEdge
+
+    rng = np.random.default_rng(8)
+    g = FrameGraph(buffer=buffer)
+    poses = {}
+    for k in range(12):
+        for again in range(2 if k % 3 else 1):
+            X = SE3(SO3.from_rotvec(rng.normal(size=3)), rng.normal(size=3), frames=("a", "b"))
+            if k and again:  # the same stamp once more, in either direction
+                monkeypatch.setattr(StampedEdge, "_merge", None)  # (it must not be needed)
+                g.add(X.inv() if k % 2 else X, stamps=float(k))
+                monkeypatch.undo()
+            else:
+                g.add(X, stamps=float(k))
+            poses[float(k)] = X
+            ts = sorted(poses)[-buffer:] if buffer else sorted(poses)
+            fresh = FrameGraph()
+            fresh.add(SE3.stack([poses[t] for t in ts]), stamps=ts)
+            q = np.array(ts + [t + 0.5 for t in ts[:-1]])
+            for method in ("slerp", "screw"):
+                want = fresh.get("a", "b", q, method=method).as_matrix()
+                np.testing.assert_allclose(
+                    g.get("a", "b", q, method=method).as_matrix(), want, atol=1e-14
+                )
+                for j in (-1, len(ts) - 2, len(q) - 1):
+                    one = g.get("a", "b", float(q[j]), method=method).as_matrix()
+                    np.testing.assert_allclose(one, want[j], atol=1e-14)
