@@ -299,7 +299,11 @@ class StampedEdge:
                     ds[-2] = self._tables(method)["d"][-2].tolist()
 
     def _merge(self, X: np.ndarray, t: np.ndarray) -> None:
-        """Sort the new samples in (newest wins on a repeated stamp); caches start again."""
+        """Sort the new samples in (newest wins on a repeated stamp); caches start again.
+        Samples all older than a full buffer keeps are dropped at once (nothing changes)."""
+        full = self.buffer is not None and self._hi - self._lo >= self.buffer
+        if full and t.max() < self._t[self._lo]:
+            return
         stamps_all = np.concatenate([self.stamps, t])
         X_all = np.concatenate([self.X, X])
         # newest wins on a repeated stamp: unique over the reversed order keeps the last one

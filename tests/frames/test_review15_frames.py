@@ -433,3 +433,23 @@ def test_the_newest_stamp_again_is_replaced_in_place_and_lookups_follow(buffer, 
                 for j in (-1, len(ts) - 2, len(q) - 1):
                     one = g.get("a", "b", float(q[j]), method=method).as_matrix()
                     np.testing.assert_allclose(one, want[j], atol=1e-14)
+
+
+def test_samples_older_than_a_full_buffer_change_nothing_and_rebuild_nothing():
+    # they were merged, dropped again by the buffer, and every cached table rebuilt
+    g = FrameGraph(buffer=3)
+    X = SE3(SO3.rz([0.0, 0.2, 0.4, 0.6]), np.zeros((4, 3)), frames=("a", "b"))
+    g.add(X, stamps=[1.0, 2.0, 3.0, 4.0])
+    before = g.get("a", "b", [2.5, 3.5]).as_matrix()
+    g.get("a", "b", 2.5)
+    edge = g._dynamic[frozenset(("a", "b"))]
+    cached = (edge._base, dict(edge._tab), dict(edge._one))
+    g.add(X[:2], stamps=[0.0, 1.5])
+    g.add(X[0], stamps=1.0)  # the stamp dropped before, older than the buffer too
+    assert edge._base == cached[0]  # no fresh ids: nothing merged
+    assert all(edge._tab[m] is cached[1][m] for m in cached[1])  # the tables kept
+    assert all(edge._one[m] is cached[2][m] for m in cached[2])  # the lists kept
+    assert g.stamps("a", "b").tolist() == [2.0, 3.0, 4.0]
+    assert np.array_equal(g.get("a", "b", [2.5, 3.5]).as_matrix(), before)
+    g.add(X[0], stamps=2.5)  # within the buffer's range: merged (the oldest, 2.0, leaves)
+    assert g.stamps("a", "b").tolist() == [2.5, 3.0, 4.0]
