@@ -1,10 +1,18 @@
 """Review 15 (named frames, the frame graph and timestamps): defects found and fixed.
 
 - Far extrapolation (``extrapolate=`` large or ``math.inf``): one time crashed with a bare
-  ``ValueError: math domain error`` where ``|u φ| > 1e154`` (the slerp's ``θ²`` overflowed
-  and ``math.sin(inf)`` refused), while the batch answered; an infinite time (allowed by
-  ``extrapolate=inf``) raised numpy's RuntimeWarning in a batch, and was a half-NaN pose
-  (NaN rotation, infinite translation) as one time.
+  ``ValueError: math domain error`` where ``|u φ| > 1e154`` while the batch answered; an
+  infinite time raised numpy's RuntimeWarning in a batch and was half NaN as one time; a NaN
+  static edge at one time had the last row ``0 0 0 1`` (NaN whole everywhere else).
+- Stamps whose interval overflows ([-1e308, 1e308]) were accepted (a warning, a held pose).
+- Names that print alike (NFC / NFD 'café') or differ in case only: baffling or no hints.
+- ``copy.copy(graph)`` shared every table with the original.
+- numpy ``datetime64`` / ``timedelta64`` stamps, times and margins were refused.
+- Refusal wording: samples for a static edge, time travel whose times do not broadcast.
+- A dynamic edge claimed fresh samples in the drift bookkeeping, whatever they carried.
+- The newest stamp again (tf2's repeated data) rebuilt the whole edge (10 ms at 5000 stamps);
+  samples older than a full buffer rebuilt every cache and changed nothing.
+- Checked and right: lookups against scipy's Slerp, spatialmath and posekit.trajectory.
 """
 
 from __future__ import annotations
@@ -20,14 +28,14 @@ from posekit import SE3, SO3, FrameError, FrameGraph, InputError, Points, Vector
 from posekit.errors import ExtrapolationError
 
 
-def _rotating(method_stamps=(0.0, 1.0, 2.0)):
+def _rotating(stamps=(0.0, 1.0, 2.0)):
     g = FrameGraph()
     X = SE3(
         SO3.from_rotvec([[0.0, 0.0, 0.0], [0.3, 0.0, 0.5], [0.3, 0.2, 1.0]]),
         [[0.0, 0.0, 0.0], [1.0, 0.5, 0.0], [2.0, 1.5, -1.0]],
         frames=("odom", "base"),
     )
-    g.add(X, stamps=list(method_stamps))
+    g.add(X, stamps=list(stamps))
     g.add(SE3.from_translation([0.0, 0.0, 1.0], frames=("base", "camera")))
     return g, X
 
