@@ -458,20 +458,23 @@ def _at_the_first_keyframe(kind, S):
     X = pk.SE3(S)
     if kind == "ctraj":
         return ctraj(X, pk.SE3.rz(0.1), [0.0, 1.0])[0].rotation
+    if kind == "SE3Spline":
+        from posekit.trajectory import SE3Spline
+
+        keys = pk.SE3.stack([X, pk.SE3.rz(0.1), pk.SE3.rz(0.2)])
+        return SE3Spline([0.0, 1.0, 2.0], keys)(0.0).rotation
     g = pk.FrameGraph()
     g.add(pk.SE3.stack([X, pk.SE3.rz(0.1)]).with_frames("w", "r"), stamps=[0.0, 1.0])
     return g.get("w", "r", at=0.0).rotation.with_frames(None)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="posekit/trajectory and the stamped FrameGraph (not this lens's files): Slerp, "
-    "RotationSpline, ctraj and a stamped lookup return a keyframe's matrix exactly at its time "
-    "but mark it fresh (_unchecked without the keyframes' drift bound), the leak fixed here in "
-    "SE3/SE2.from_rotation: four squarings between rebuilds take |RᵀR − I| to 1.0",
+@pytest.mark.parametrize(
+    "kind", ["Slerp", "RotationSpline", "SE3Spline", "ctraj", "FrameGraph.get"]
 )
-@pytest.mark.parametrize("kind", ["Slerp", "RotationSpline", "ctraj", "FrameGraph.get"])
 def test_paths_at_a_keyframe_keep_the_drift_bound(kind):
+    """A path's value carries its keyframes' drift bound (groups._base.path_drift; the stamped
+    FrameGraph by its own count, s15-frames): marked fresh, a keyframe rebuilt from the path
+    after every four squarings hid its drift, and |RᵀR − I| doubled to 1.0."""
     S = pk.SO3.rz(0.3)
     for _ in range(30):
         for _ in range(4):

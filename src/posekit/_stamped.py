@@ -31,6 +31,7 @@ import numpy as np
 from posekit._array import as_array
 from posekit.errors import ExtrapolationError, InputError
 from posekit.ops import se3, se3_lie, so3
+from posekit.ops._scalar import exp_matrix9, quat_from_rotvec_scaled
 from posekit.ops._scalar_lie import se3_exp12
 
 __all__ = ["METHODS", "StampedEdge", "Step", "chain_one", "seconds"]
@@ -39,17 +40,40 @@ METHODS = ("slerp", "screw")
 
 Flat = tuple[float, ...]  # r00 r01 r02 r10 r11 r12 r20 r21 r22 px py pz
 
+#: Stamps are below this in size (2**1023 s), so that an interval ``t_k+1 − t_k`` never overflows
+_STAMP_LIMIT = 2.0**1023
+
 
 def seconds(x: object, name: str) -> np.ndarray:
-    """Times ``x`` as float64 seconds ``(...)`` (:func:`~posekit._array.as_array`); booleans
-    are refused: ``True`` would silently be 1 s (a mask passed for the times, as
-    ``extrapolate=True`` was refused for the same reason)."""
+    """Times ``x`` as float64 seconds ``(...)`` (:func:`~posekit._array.as_array`); numpy
+    ``datetime64`` as seconds since 1970-01-01T00:00 (``NaT``: NaN), ``timedelta64`` as
+    seconds. Booleans are refused: ``True`` would silently be 1 s (a mask passed for the
+    times, as ``extrapolate=True`` was refused for the same reason)."""
     a = np.asarray(x) if isinstance(x, list | tuple) else x
     if isinstance(a, bool | np.bool_):
         raise TypeError(f"expected {name} as seconds (numbers), got the bool {x!r}")
-    if isinstance(a, np.ndarray) and a.dtype.kind == "b":
-        raise TypeError(f"expected {name} as seconds (numbers), got booleans of shape {a.shape}")
+    if isinstance(a, np.ndarray | np.generic) and a.dtype.kind in "bMm":
+        if a.dtype.kind == "b":
+            raise TypeError(
+                f"expected {name} as seconds (numbers), got booleans of shape {a.shape}"
+            )
+        return _datetime_seconds(a, name)
     return as_array(a, (), name)
+
+
+def _datetime_seconds(a: np.ndarray | np.generic, name: str) -> np.ndarray:
+    """numpy ``datetime64`` ``(...)`` as float64 seconds since the Unix epoch, ``timedelta64``
+    as seconds (one rounding from its integer count; ``NaT`` is NaN)."""
+    d = np.asarray(a)
+    if d.dtype.kind == "M":
+        d = d - np.datetime64(0, "s")
+    try:
+        return np.asarray(d / np.timedelta64(1, "s"), dtype=np.float64)
+    except TypeError:  # a timedelta64 in months or years
+        raise InputError(
+            f"expected {name} as seconds: a timedelta64 in {d.dtype} has no fixed length in "
+            "seconds (months and years differ)"
+        ) from None
 
 
 def flat(X: np.ndarray) -> Flat:
@@ -94,9 +118,11 @@ def _slerp_flat(r: Flat, d: list[float], u: float, left: Flat | None = None) -> 
     s = x * x + y * y + z * z
     if s < 1e-8:
         a, b = 1.0 - s / 6.0, 0.5 - s / 24.0
-    else:
+    elif s <= 1.7976931348623157e308:  # the largest float: θ² did not overflow
         th = math.sqrt(s)
         a, b = math.sin(th) / th, (1.0 - math.cos(th)) / s
+    else:  # θ² overflowed (|u φ| > 1e154) or u is infinite: far beyond the stamps
+        return _slerp_far(r, d, u, left)
     bxy, bxz, byz = b * x * y, b * x * z, b * y * z
     ax, ay, az = a * x, a * y, a * z
     e0, e4, e8 = 1.0 - b * (y * y + z * z), 1.0 - b * (x * x + z * z), 1.0 - b * (x * x + y * y)
@@ -128,6 +154,20 @@ def _slerp_flat(r: Flat, d: list[float], u: float, left: Flat | None = None) -> 
         a0 * bx + a1 * by + a2 * bz + qx, a3 * bx + a4 * by + a5 * bz + qy,
         a6 * bx + a7 * by + a8 * bz + qz,
     )  # fmt: skip
+
+
+def _slerp_far(r: Flat, d: list[float], u: float, left: Flat | None) -> Flat:
+    """:func:`_slerp_flat` where ``θ² = |u φ|²`` overflows (an extrapolation far beyond the
+    stamps, ``extrapolate=`` large): the rotation by ops.so3's one-matrix exp, which takes θ
+    without squaring, as the batched path does. A pose that is not finite there (an infinite
+    time, a translation past float range) is NaN whole, as a NaN time gives."""
+    x, y, z = u * d[0], u * d[1], u * d[2]
+    e = exp_matrix9(*quat_from_rotvec_scaled(x, y, z))  # NaN for a non-finite vector
+    R, p = r[:9], (r[9] + u * d[3], r[10] + u * d[4], r[11] + u * d[5])
+    X = compose_flat((*R, 0.0, 0.0, 0.0), (*e, 0.0, 0.0, 0.0))[:9] + p
+    if not all(map(math.isfinite, X)):
+        return (math.nan,) * 12
+    return X if left is None else compose_flat(left, X)
 
 
 def _screw_flat(r: Flat, d: list[float], u: float) -> Flat:
@@ -184,8 +224,9 @@ class StampedEdge:
 
     Storage grows by doubling: samples newer than the last one (the streaming case, tf's) are
     appended in amortised O(1), and the interval tables and the single-time lists are extended
-    by the new intervals only, so a stream of ``add`` and lookups costs O(K), not O(K²). Other
-    samples (older, out of order, a repeated stamp) are merged by a sort and rebuild them.
+    by the new intervals only, so a stream of ``add`` and lookups costs O(K), not O(K²). The
+    newest stamp again replaces its pose in place; other samples (older, out of order, another
+    repeated stamp) are merged by a sort and rebuild them.
     The live samples are ``[lo, hi)`` of the buffers; buffer index ``j`` is sample id
     ``base + j`` (ids only grow, so a cache knows what it covers).
     """
@@ -225,20 +266,44 @@ class StampedEdge:
                 f"expected one stamp per pose: poses of batch shape (K,) and stamps (K,), "
                 f"got poses {given[0]} and stamps {given[1]}"
             )
-        if not np.all(np.isfinite(t)):
-            raise InputError("expected finite stamps, got NaN or inf entries")
+        if not (np.abs(t) < _STAMP_LIMIT).all():  # then every interval t_k+1 − t_k is finite
+            bad = t[~(np.abs(t) < _STAMP_LIMIT)][0]
+            raise InputError(
+                f"expected finite stamps below 2**1023 s in size (their differences stay finite), "
+                f"got {float(bad)!r}"
+            )
         if not np.all(np.isfinite(X)):
             raise InputError("expected finite poses for a stamped edge, got NaN or inf entries")
         if not len(t):
             return
-        newer = self._hi > self._lo and t[0] > self._t[self._hi - 1]
-        if newer and (len(t) == 1 or np.all(t[1:] > t[:-1])):  # one sample: no order check
-            self._append(X, t)
-        else:
-            self._merge(X, t)
+        if self._hi > self._lo:
+            last = self._t[self._hi - 1]
+            if t[0] > last and (len(t) == 1 or np.all(t[1:] > t[:-1])):  # one: no order check
+                return self._append(X, t)
+            if len(t) == 1 and t[0] == last:  # the newest stamp again (tf2's repeated data)
+                return self._replace_last(X[0])
+        self._merge(X, t)
+
+    def _replace_last(self, X: np.ndarray) -> None:
+        """A new pose for the newest stamp (newest wins), written over it in O(1): the last
+        interval's tables are redone on the next lookup and the single-time lists patched,
+        where a merge rebuilt every interval (11 ms a sample at 5000 stamps)."""
+        hi = self._hi
+        self._Xb[hi - 1] = X
+        for method, (h, d, final) in self._tab.items():
+            self._tab[method] = (h, d, min(final, hi - 2))  # interval hi-2 .. hi-1 not final
+        for method, (first, stamps, Xs, ds, _) in self._one.items():
+            if first + len(stamps) == self._base + hi:  # the lists hold the newest sample
+                Xs[-1] = flat(X)
+                if len(ds) > 1:
+                    ds[-2] = self._tables(method)["d"][-2].tolist()
 
     def _merge(self, X: np.ndarray, t: np.ndarray) -> None:
-        """Sort the new samples in (newest wins on a repeated stamp); caches start again."""
+        """Sort the new samples in (newest wins on a repeated stamp); caches start again.
+        Samples all older than a full buffer keeps are dropped at once (nothing changes)."""
+        full = self.buffer is not None and self._hi - self._lo >= self.buffer
+        if full and t.max() < self._t[self._lo]:
+            return
         stamps_all = np.concatenate([self.stamps, t])
         X_all = np.concatenate([self.X, X])
         # newest wins on a repeated stamp: unique over the reversed order keeps the last one
@@ -267,8 +332,7 @@ class StampedEdge:
 
     def _grow(self, k: int) -> None:
         """New buffers of twice the live samples and ``k`` more, the live part (and the final
-        table entries) copied to their front. Old buffers are never written again, so views
-        handed out before stay as they were."""
+        table entries) copied to their front. Old buffers are never written again."""
         lo, hi = self._lo, self._hi
         cap = max(2 * (hi - lo + k), 16)
         t, Xb = np.empty(cap), np.empty((cap, 4, 4))
@@ -358,16 +422,31 @@ class StampedEdge:
         n = len(stamps)
         i = np.searchsorted(stamps, flat_t, side="right") - 1
         i = np.where((i == n - 1) & (flat_t > stamps[-1]), max(n - 2, 0), np.maximum(i, 0))
-        u = (flat_t - stamps[i]) / tab["h"][i] if n > 1 else np.where(np.isnan(flat_t), np.nan, 0.0)
-        d = tab["d"][i] * u[:, None]
         Xi = self.X[i]
-        if method == "screw":
-            out = Xi @ se3_lie.exp(d)
-        else:
+        if n == 1:
+            u = np.where(np.isnan(flat_t), np.nan, 0.0)
             out = Xi.copy()
-            out[:, :3, :3] = Xi[:, :3, :3] @ so3.exp(d[:, :3])
-            out[:, :3, 3] += d[:, 3:]
+        elif extrapolate > 0:  # beyond the stamps u may overflow, or be infinite (t = ±inf)
+            with np.errstate(over="ignore", invalid="ignore"):
+                u = (flat_t - stamps[i]) / tab["h"][i]
+                out = self._interpolate(Xi, tab["d"][i], u, method)
+            out[~np.isfinite(u)] = np.nan  # an infinite time: a pose NaN whole, as one time
+        else:
+            u = (flat_t - stamps[i]) / tab["h"][i]
+            out = self._interpolate(Xi, tab["d"][i], u, method)
         exact = u == 0.0
         out[exact] = Xi[exact]
         out[np.isnan(flat_t)] = np.nan
         return out.reshape(t.shape + (4, 4))
+
+    @staticmethod
+    def _interpolate(Xi: np.ndarray, d: np.ndarray, u: np.ndarray, method: str) -> np.ndarray:
+        """``X_k exp(u ξ_k)`` (screw) or ``(R_k exp(u φ_k), p_k + u Δp_k)`` (slerp) ``(N, 4, 4)``
+        for the interval starts ``Xi``, tangents ``d (N, 6)`` and fractions ``u (N,)``."""
+        d = d * u[:, None]
+        if method == "screw":
+            return Xi @ se3_lie.exp(d)
+        out = Xi.copy()
+        out[:, :3, :3] = Xi[:, :3, :3] @ so3.exp(d[:, :3])
+        out[:, :3, 3] += d[:, 3:]
+        return out

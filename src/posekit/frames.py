@@ -18,6 +18,7 @@ travel ``X_af(t) X_fc(s)``. A time outside an edge's stamps raises
 
 from __future__ import annotations
 
+import copy
 import itertools
 import math
 from collections import deque
@@ -26,6 +27,7 @@ from typing import cast
 
 import numpy as np
 
+from posekit._graph_text import tree_text
 from posekit._stamped import METHODS, StampedEdge, Step, chain_one, flat, matrix_flat, seconds
 from posekit.errors import FrameError, InputError, digits
 from posekit.groups import SE3
@@ -36,7 +38,7 @@ from posekit.groups._base import (
     check_frames,
     monogram,
 )
-from posekit.groups._labels import check_names, plain_name
+from posekit.groups._labels import check_names, plain_name, unknown_frame
 from posekit.ops import se3
 
 __all__ = ["FrameGraph"]
@@ -57,7 +59,8 @@ class FrameGraph:
             raise InputError(f"expected buffer as a number of stamps ≥ 1 or None, got {buffer!r}")
         buffer = None if buffer is None else int(buffer)
         self._edges: dict[tuple[str, str], np.ndarray] = {}  # (A, B) -> X_AB, both directions
-        #: a static edge's drift bound (EPS; groups._base): its SE3's, kept for the products
+        #: an edge's drift bound (EPS; groups._base), kept for the products: a static edge's
+        #: SE3's; a dynamic edge's largest sample's plus one interpolation's rounding
         self._drifts: dict[frozenset[str], int] = {}
         self._stored: dict[frozenset[str], tuple[str, str]] = {}  # edge -> direction as given
         self._dynamic: dict[frozenset[str], StampedEdge] = {}  # stamped edges (not in _edges)
@@ -89,11 +92,13 @@ class FrameGraph:
             edge = self._dynamic[key]
             m = X._m if edge.frames == (A, B) else se3.inverse(X._m)
             edge.add(m, stamps)
+            self._drifts[key] = max(self._drifts.get(key, 0), X._drift + PRODUCT_DRIFT)
             return
         if key in self._stored:
-            raise FrameError(
-                f"{monogram((A, B))} is in the graph already: use replace() to move it"
-            )
+            how = (", dynamic: add(X, stamps=t) adds samples, replace(X) makes it static"
+                   if key in self._dynamic else ", static: replace(X, stamps=t) makes it dynamic"
+                   if stamps is not None else ": use replace() to move it")  # fmt: skip
+            raise FrameError(f"{monogram((A, B))} is in the graph already{how}")
         if A in self._adjacent and B in self._adjacent and self._connected(A, B):
             loop = " -> ".join(self._path(A, B))
             raise FrameError(
@@ -104,8 +109,8 @@ class FrameGraph:
             self._put(A, B, X)
         else:
             edge = self._new_edge(A, B, X, stamps)
-            self._dynamic[key] = edge
-            self._stored[key] = (A, B)
+            self._dynamic[key], self._stored[key] = edge, (A, B)
+            self._drifts[key] = X._drift + PRODUCT_DRIFT
         self._adjacent.setdefault(A, []).append(B)
         self._adjacent.setdefault(B, []).append(A)
         self._paths.clear()
@@ -128,8 +133,8 @@ class FrameGraph:
             return
         edge = self._new_edge(A, B, X, stamps)
         self._drop_static(key)
-        self._dynamic[key] = edge
-        self._stored[key] = (A, B)
+        self._dynamic[key], self._stored[key] = edge, (A, B)
+        self._drifts[key] = X._drift + PRODUCT_DRIFT
 
     def _new_edge(self, A: str, B: str, X: SE3, stamps: object) -> StampedEdge:
         """A dynamic edge ``(A, B)`` of the samples ``X`` at ``stamps`` (at least one)."""
@@ -211,8 +216,9 @@ class FrameGraph:
             raise InputError(f"expected method='slerp' or 'screw', got {method!r}")
         try:  # seconds; a bool (as SE3.interpolate takes) would silently mean 1 s
             ex = math.nan if isinstance(extrapolate, bool | str) else float(extrapolate)
-        except (TypeError, ValueError):
-            ex = math.nan
+        except (TypeError, ValueError):  # a timedelta64 is seconds, as datetime64 times are
+            td = isinstance(extrapolate, np.timedelta64)
+            ex = float(seconds(extrapolate, "extrapolate")) if td else math.nan
         if not ex >= 0:
             raise InputError(
                 f"expected extrapolate as seconds ≥ 0 (a number, not a bool), got {extrapolate!r}"
@@ -222,7 +228,13 @@ class FrameGraph:
                 raise InputError("time travel needs at=, source_at= and fixed= together")
             X_af = self.get(a, fixed, at, method=method, extrapolate=ex)
             X_fc = self.get(fixed, c, source_at, method=method, extrapolate=ex)
-            return X_af @ X_fc
+            try:
+                return X_af @ X_fc
+            except InputError:
+                raise InputError(
+                    f"time travel {monogram((a, fixed))} @ {monogram((fixed, c))}: the lookups at= "
+                    f"{X_af.shape} and source_at= {X_fc.shape} do not broadcast"
+                ) from None
         if at.__class__ in (float, np.float64) or (at.__class__ is int and abs(at) < 2**1023):
             # one time: the float path (a larger int is as_array's refusal below)
             plan = self._plans.get((a, c), ()) or self._plan(a, c)
@@ -290,18 +302,19 @@ class FrameGraph:
         return plan
 
     def _one(self, plan: tuple[Step, ...], t: float, a: str, c: str, method: str, ex: float) -> SE3:
-        """``X_ac`` at one time ``t`` along ``plan`` (NaN time: a NaN pose)."""
-        if t != t:
-            return SE3._unchecked(np.full((4, 4), np.nan), (a, c))
-        X = matrix_flat(chain_one(plan, t, method, ex))
-        return self._bounded(X, self._paths.get((a, c)) or self._path(a, c))
+        """``X_ac`` at one time ``t`` along ``plan`` (NaN time: a NaN pose). A NaN pose is NaN
+        whole, its last row too, as in a batch and in the groups (a NaN static edge, or an
+        infinite time with ``extrapolate=inf``)."""
+        if t == t and (r := chain_one(plan, t, method, ex))[0] == r[0]:
+            return self._bounded(matrix_flat(r), self._paths.get((a, c)) or self._path(a, c))
+        return SE3._unchecked(np.full((4, 4), np.nan), (a, c))
 
     def _bounded(self, X: np.ndarray, path: tuple[str, ...]) -> SE3:
         """``X`` (a fresh product along ``path``, or a copy of its one edge) labelled
         ``(path[0], path[-1])``, carrying the drift bound of groups' bookkeeping: the sum of
-        its edges' (a dynamic edge's sample: fresh, plus one interpolation) and one product's
-        rounding per step. Where the bound passes ``DRIFT_LIMIT`` (paths of ~20 edges and
-        more) the rotation is re-orthonormalised, as a long product of SE3s is."""
+        its edges' (a dynamic edge's: its samples' largest, plus one interpolation) and one
+        product's rounding per step. Where the bound passes ``DRIFT_LIMIT`` (paths of ~20 edges
+        and more) the rotation is re-orthonormalised, as a long product of SE3s is."""
         drifts = self._drifts
         drift = PRODUCT_DRIFT * (len(path) - 2)
         for u, v in itertools.pairwise(path):
@@ -403,12 +416,7 @@ class FrameGraph:
         if not isinstance(name, str):
             raise TypeError(f"expected a frame name (str), got {name!r}")
         if name not in self._adjacent:
-            import difflib  # only for this error message
-
-            close = difflib.get_close_matches(name, list(self._adjacent), n=3, cutoff=0.5)
-            hint = f"; did you mean {', '.join(repr(c) for c in close)}?" if close else ""
-            known = ", ".join(sorted(self._adjacent)) or "none yet"
-            raise FrameError(f"unknown frame {name!r}{hint} (frames: {known})")
+            raise unknown_frame(name, list(self._adjacent))
 
     def components(self) -> list[set[str]]:
         """The connected groups of frames."""
@@ -447,44 +455,17 @@ class FrameGraph:
         return len(self._adjacent)
 
     def __str__(self) -> str:
-        lines: list[str] = []
-        for group in self.components():
-            root = self._root(group)
-            lines.append(root)
-            self._draw(root, lines)
-        return "\n".join(lines) if lines else "FrameGraph (empty)"
+        return tree_text(self)
 
     def __repr__(self) -> str:
         return f"FrameGraph(frames={self.frames!r})"
 
-    def _root(self, group: set[str]) -> str:
-        """A frame of ``group`` that is nobody's body (else the first added), for printing."""
-        members = [f for f in self._adjacent if f in group]
-        bodies = {b for (_, b) in self._stored.values() if b in group}
-        return next((f for f in members if f not in bodies), members[0])
-
-    def _draw(self, root: str, lines: list[str]) -> None:
-        # iterative depth-first walk (no recursion limit on long chains)
-        stack: list[tuple[str, str, str, bool]] = []
-
-        def push_children(u: str, parent: str | None, indent: str) -> None:
-            children = [v for v in self._adjacent[u] if v != parent]
-            for i, v in reversed(list(enumerate(children))):
-                stack.append((v, u, indent, i == len(children) - 1))
-
-        push_children(root, None, "")
-        while stack:
-            v, u, indent, last = stack.pop()
-            key = frozenset((u, v))
-            stored = self._stored[key]
-            note = "" if stored == (u, v) else f"  (stored as {monogram(stored)})"
-            edge = self._dynamic.get(key)
-            if edge is not None:
-                t = edge.stamps
-                note += f"  [dynamic: {len(t)} stamps, {digits(t[0])} .. {digits(t[-1])}]"
-            else:
-                shape = self._edges[stored].shape[:-2]
-                note += "  [static]" if self._dynamic else ""
-                note += f"  [batch {shape}]" if shape else ""
-            lines.append(f"{indent}{'└── ' if last else '├── '}{v}{note}")
-            push_children(v, u, indent + ("    " if last else "│   "))
+    def __copy__(self) -> FrameGraph:
+        """``copy.copy``: an independent graph of the same edges (stamped edges copied; static
+        transforms, never written in place, shared; caches start empty)."""
+        new = FrameGraph(buffer=self._buffer)
+        new._edges, new._drifts = dict(self._edges), dict(self._drifts)
+        new._stored = dict(self._stored)
+        new._dynamic = {key: copy.deepcopy(edge) for key, edge in self._dynamic.items()}
+        new._adjacent = {name: list(v) for name, v in self._adjacent.items()}
+        return new

@@ -45,6 +45,7 @@ __all__ = [
     "is_point_operand",
     "map_frame",
     "monogram",
+    "path_drift",
     "same_frames",
 ]
 
@@ -155,6 +156,14 @@ EQ_ATOL = 1e-12
 FRESH_DRIFT = 8
 PRODUCT_DRIFT = 4
 DRIFT_LIMIT = 256
+
+
+def path_drift(keyframes: int) -> int:
+    """The drift bound of a point on a path (slerp, spline, screw) through keyframes whose bound
+    is ``keyframes``: a keyframe times a fresh exponential, ``R_k exp(u φ)``, and at its own
+    time the keyframe's matrix itself. (Marked fresh, a keyframe rebuilt from the path's value
+    after every few squarings hid its drift from the products: ``|RᵀR − I|`` grew to 1.)"""
+    return keyframes + FRESH_DRIFT + PRODUCT_DRIFT
 
 
 def transpose(R: np.ndarray) -> np.ndarray:

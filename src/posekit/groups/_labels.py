@@ -25,7 +25,22 @@ __all__ = [
     "monogram",
     "plain_name",
     "same_frames",
+    "unknown_frame",
+    "written_out",
 ]
+
+
+def written_out(a: str, b: str) -> str:
+    """For a message about two different frame names: nothing where both are ASCII, else both
+    as code points (``'caf\\xe9'`` and ``'cafe\\u0301'``: another Unicode normalisation prints
+    alike, as do look-alike letters of other scripts)."""
+    if a.isascii() and b.isascii():
+        return ""
+    import unicodedata  # only for error messages
+
+    if unicodedata.normalize("NFC", a) == unicodedata.normalize("NFC", b):
+        return f" ({a!a} and {b!a} print alike: the same letters in another Unicode normalisation)"
+    return f" ({a!a} and {b!a} as code points)"
 
 
 def monogram(frames: Frames) -> str:
@@ -80,7 +95,7 @@ def compose_frames(left: Frames | None, right: Frames | None) -> Frames | None:
         hint = f" Did you mean {monogram(right)} @ {monogram(left)} (= {monogram((c, b))})?"
     raise FrameError(
         f"cannot compose {monogram(left)} @ {monogram(right)}: frames {a!r}<-{b!r} then "
-        f"{c!r}<-{d!r}; the inner frames {b!r} and {c!r} must be the same "
+        f"{c!r}<-{d!r}; the inner frames {b!r} and {c!r} must be the same{written_out(b, c)} "
         f"(X_AB @ X_BC = X_AC).{hint}"
     )
 
@@ -95,7 +110,8 @@ def same_frames(left: Frames | None, right: Frames | None, what: str) -> Frames 
     if left is not None and right is not None and left[0] != right[0]:
         raise FrameError(
             f"cannot {what} {monogram(left)} and {monogram(right)}: they are expressed in "
-            f"different frames ({left[0]!r} and {right[0]!r}); express both in one frame first"
+            f"different frames ({left[0]!r} and {right[0]!r}){written_out(left[0], right[0])}; "
+            "express both in one frame first"
         )
     return left if left == right else None
 
@@ -113,7 +129,7 @@ def map_frame(frames: Frames | None, located: _Located) -> str | None:
         )
         raise FrameError(
             f"{monogram(frames)} maps coordinates in {frames[1]!r} to {frames[0]!r}, "
-            f"got {located._what} expressed in {f!r}{hint}"
+            f"got {located._what} expressed in {f!r}{written_out(f, frames[1])}{hint}"
         )
     return frames[0]
 
@@ -128,3 +144,34 @@ def frames_from_parts(part: Frames | None, given: Any, what: str) -> Frames | No
             "relabel the rotation first (.with_frames) or leave frames= out"
         )
     return frames if frames is not None else part
+
+
+def unknown_frame(name: str, known: list[str]) -> FrameError:
+    """The refusal of a frame ``name`` that is none of ``known``. A known name that differs
+    only in letter case, spaces around it or its Unicode normalisation (``'café'`` typed as
+    ``e`` + a combining accent prints as the stored ``'café'``) is named with how it differs,
+    since names compare exactly; otherwise close matches (difflib), then the known frames."""
+    import difflib  # only for this error message
+    import unicodedata
+
+    def fold(s: str) -> str:
+        return unicodedata.normalize("NFC", s).strip().casefold()
+
+    same = [k for k in known if fold(k) == fold(name)]
+    if same:
+        k, n = same[0], name
+        nk, nn = unicodedata.normalize("NFC", k), unicodedata.normalize("NFC", n)
+        why = [
+            "letter case" if nk.strip() != nn.strip() else "",
+            "spaces around it" if nk != nk.strip() or nn != nn.strip() else "",
+            f"Unicode normalisation ({n!a} and {k!a})" if (nk, nn) != (k, n) else "",
+        ]
+        hint = (
+            f"; did you mean {k!r}? (names compare exactly; they differ in "
+            f"{', '.join(w for w in why if w)})"
+        )
+    else:
+        close = difflib.get_close_matches(name, known, n=3, cutoff=0.5)
+        hint = f"; did you mean {', '.join(repr(c) for c in close)}?" if close else ""
+    listed = ", ".join(sorted(known)) or "none yet"
+    return FrameError(f"unknown frame {name!r}{hint} (frames: {listed})")

@@ -15,6 +15,7 @@ import numpy as np
 
 from posekit.errors import FrameError, InputError
 from posekit.groups import SE3
+from posekit.groups._base import path_drift
 from posekit.ops import se3, se3_lie, so3
 from posekit.trajectory._time import quintic, times
 from posekit.trajectory.joint import trapezoidal
@@ -65,4 +66,4 @@ def ctraj(X0: Any, X1: Any, t: Any, *, method: str = "screw", scaling: str = "qu
         X[:, 3, 3] = 1.0
     else:
         raise InputError(f"expected method='screw' or 'decoupled', got {method!r}")
-    return SE3._unchecked(X, frames)
+    return SE3._unchecked(X, frames, path_drift(X0._drift))

@@ -27,6 +27,7 @@ import numpy as np
 from posekit._array import as_array
 from posekit.errors import InputError, digits
 from posekit.groups import SE3, SO3
+from posekit.groups._base import path_drift
 from posekit.ops import so3, so3_lie
 
 __all__ = ["MAX_ITER", "TOL", "RotationSpline", "SE3Spline", "Slerp"]
@@ -346,6 +347,7 @@ class RotationSpline:
         _finite(rotations._m)
         self.times = _knot_times(times, len(rotations))
         self.frames = rotations.frames
+        self._drift = path_drift(rotations._drift)
         self._R = np.concatenate([rotations._m, rotations._m[-1:]])
         self._Rt = np.ascontiguousarray(self._R.reshape(-1, 9).T)  # (9, K+1) for gathers
         phi = so3.log(np.swapaxes(rotations._m[:-1], -1, -2) @ rotations._m[1:])
@@ -358,7 +360,7 @@ class RotationSpline:
         return R.reshape(shape + (3, 3))
 
     def __call__(self, t: Any) -> SO3:
-        return SO3._unchecked(self._matrix(t), self.frames)
+        return SO3._unchecked(self._matrix(t), self.frames, self._drift)
 
     def angular_velocity(self, t: Any, frame: str = "body") -> np.ndarray:
         """``ω (..., 3)`` rad/s at times ``t``."""
@@ -397,7 +399,7 @@ class SE3Spline:
     def __init__(self, times: Any, poses: SE3, *, boundary: str = "natural") -> None:
         _keyframes(poses, SE3, "poses")
         _finite(poses._m)
-        R = SO3._unchecked(np.ascontiguousarray(poses._m[:, :3, :3]), poses.frames)
+        R = SO3._unchecked(np.ascontiguousarray(poses._m[:, :3, :3]), poses.frames, poses._drift)
         self.rotation = RotationSpline(times, R, boundary=boundary)
         self.times, self.frames = self.rotation.times, poses.frames
         p = poses._m[:, :3, 3]
@@ -412,7 +414,7 @@ class SE3Spline:
         X[..., :3, :3] = R
         X[..., :3, 3] = self._p[i].reshape(shape + (3,)) + _vectors(_Cubic.value(tau, k, 0), shape)
         X[..., 3, 3] = 1.0
-        return SE3._unchecked(X, self.frames)
+        return SE3._unchecked(X, self.frames, self.rotation._drift)
 
     def angular_velocity(self, t: Any, frame: str = "body") -> np.ndarray:
         """See :meth:`RotationSpline.angular_velocity`."""
@@ -443,6 +445,7 @@ class Slerp:
         _finite(rotations._m)
         self.times = _knot_times(times, len(rotations))
         self.frames = rotations.frames
+        self._drift = path_drift(rotations._drift)
         R = np.concatenate([rotations._m, rotations._m[-1:]])
         self._Rt = np.ascontiguousarray(R.reshape(-1, 9).T)
         phi = so3.log(np.swapaxes(rotations._m[:-1], -1, -2) @ rotations._m[1:])
@@ -454,4 +457,4 @@ class Slerp:
     def __call__(self, t: Any) -> SO3:
         shape, i, tau, k = self._cubic.locate(t)
         R = _rotate_exp(np.take(self._Rt, i, axis=1), k[0:3] * tau)
-        return SO3._unchecked(R.reshape(shape + (3, 3)), self.frames)
+        return SO3._unchecked(R.reshape(shape + (3, 3)), self.frames, self._drift)
