@@ -23,6 +23,7 @@ __all__ = [
     "index_reason",
     "index_rows",
     "real_array",
+    "rounded",
     "shape_str",
 ]
 
@@ -32,6 +33,14 @@ BLOCK = 4096
 
 #: Machine epsilon of float64, the unit of every tolerance in posekit.
 EPS: float = float(np.finfo(np.float64).eps)
+
+
+def rounded(a: np.ndarray) -> np.ndarray:
+    """``a`` rounded to 6 decimals for a repr, without the ``-0.`` of rounding noise; entries
+    from 2**52 on shown as they are (integers already: ``np.round`` scales by 1e6, which
+    overflowed past ~1.8e302 to inf, with a RuntimeWarning)."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        return np.where(np.abs(a) < 2.0**52, np.round(a, 6), a) + 0.0
 
 
 def check_atol(atol: Any, name: str = "atol") -> float:

@@ -49,7 +49,12 @@ def seconds(x: object, name: str) -> np.ndarray:
     ``datetime64`` as seconds since 1970-01-01T00:00 (``NaT``: NaN), ``timedelta64`` as
     seconds. Booleans are refused: ``True`` would silently be 1 s (a mask passed for the
     times, as ``extrapolate=True`` was refused for the same reason)."""
-    a = np.asarray(x) if isinstance(x, list | tuple) else x
+    a = x
+    if isinstance(x, list | tuple):
+        try:
+            a = np.asarray(x)
+        except ValueError:  # a ragged list: as_array below names it
+            return as_array(x, (), name)
     if isinstance(a, bool | np.bool_):
         raise TypeError(f"expected {name} as seconds (numbers), got the bool {x!r}")
     if isinstance(a, np.ndarray | np.generic) and a.dtype.kind in "bMm":

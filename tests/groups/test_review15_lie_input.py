@@ -48,12 +48,10 @@ def test_twist_repr_of_huge_coordinates_shows_them_without_a_warning():
     )
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="groups/_base.py (not this area): the group repr rounds with np.round(m, 6), which "
-    "overflows past ~1.8e302 (RuntimeWarning) and shows inf for a finite translation",
-)
 def test_group_repr_of_a_huge_translation_shows_it_without_a_warning():
+    """The group repr rounded with np.round(m, 6), which overflowed past ~1.8e302 (a
+    RuntimeWarning and inf for a finite translation); it shares Twist's rule now
+    (posekit._array.rounded)."""
     import warnings
 
     from posekit import SE3
@@ -61,4 +59,4 @@ def test_group_repr_of_a_huge_translation_shows_it_without_a_warning():
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         text = repr(SE3.from_translation([1.5e308, 0.0, 0.0]))
-    assert "inf" not in text
+    assert "inf" not in text and "1.5e+308" in text

@@ -11,7 +11,7 @@ from typing import Any, ClassVar, TypeVar
 
 import numpy as np
 
-from posekit._array import check_atol, index_reason
+from posekit._array import check_atol, index_reason, rounded
 from posekit.errors import FrameError, InputError
 from posekit.groups._labels import (
     Frames,
@@ -480,9 +480,8 @@ class MatrixGroup:
         return f"{type(self).__name__}[{self._frames[0]}←{self._frames[1]}]"
 
     def __repr__(self) -> str:
-        shown = np.round(self._m, 6) + 0.0  # no "-0." from rounding noise
         body = np.array2string(
-            shown, precision=6, suppress_small=True, separator=", ", threshold=200
+            rounded(self._m), precision=6, suppress_small=True, separator=", ", threshold=200
         )
         if self._m.ndim == 2:
             return f"{self._label()}(\n{body})"

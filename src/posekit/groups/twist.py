@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from posekit._array import index_rows, real_array
+from posekit._array import index_rows, real_array, rounded
 from posekit.errors import FrameError, InputError
 from posekit.groups._labels import monogram, plain_name
 
@@ -107,8 +107,5 @@ class Twist:
 
     def __repr__(self) -> str:
         where = "" if self._frame is None else f", frame={self._frame!r}"
-        xi = self._xi
-        with np.errstate(over="ignore", invalid="ignore"):  # round scales by 1e6: inf past 1e302
-            shown = np.where(np.abs(xi) < 2.0**52, np.round(xi, 6), xi) + 0.0  # larger: integers
-        body = np.array2string(shown, precision=6, separator=", ")
+        body = np.array2string(rounded(self._xi), precision=6, separator=", ")
         return f"Twist({body}{where})"
