@@ -7,6 +7,7 @@ problem, ``reason`` ``""`` on success else a snake_case identifier.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, fields
 from typing import Any
@@ -35,6 +36,8 @@ __all__ = [
 #: every IK in posekit.kinematics (numeric IK's acceptance too), kept in ``_chain_limits``.
 LIMIT_TOL = _chain_limits.LIMIT_TOL
 _TWO_PI = 2.0 * math.pi
+_TURN = _chain_limits.TURN_LIMIT
+_TURNS = np.array([-1.0, 0.0, 1.0])
 _S = np.array([0, 0, 0, 0, 1, 1, 1, 1])
 _E = np.array([0, 0, 1, 1, 0, 0, 1, 1])
 _W = np.array([0, 1, 0, 1, 0, 1, 0, 1])
@@ -171,8 +174,10 @@ class ClosedFormIKResult(ArrayRecord):
     def nearest(self, q_ref: Any, *, degrees: bool = False) -> tuple[np.ndarray, Any]:
         """The in-limits solution closest (Euclidean, radians) to ``q_ref (..., 6)``.
 
-        Every joint's 2 pi representatives are considered (theta6 has two legal ones when
-        ``|theta6| >= 94 deg``). In wrist-singular slots of the Puma the solution first moves
+        Every joint's 2 pi representatives within its limits are considered (theta6 has two
+        legal ones when ``|theta6| >= 94 deg``; a joint with limits wider than 4 pi, or none,
+        many: the turn nearest the reference is taken; a reference beyond +-TURN_LIMIT
+        counts as that bound, as for ``wrap``). In wrist-singular slots of the Puma the solution first moves
         along the self-motion: theta4 := ``q_ref``'s theta4 clipped into its limits, theta6
         keeps theta4 + theta6 (theta4 - theta6 where cos theta5 < 0); the UR family has no
         such self-motion (``wrist_self_motion``): its slots are taken as solved (give
@@ -208,8 +213,19 @@ def _nearest_numpy(
         q = q.copy()
         q[..., 3] = np.where(sing, t4, q[..., 3])
         q[..., 5] = np.where(sing, t6, q[..., 5])
-    cand = q[..., None] + _TWO_PI * np.array([-1.0, 0.0, 1.0])  # (..., 8, 6, 3)
-    lo, hi = sol.qlim[0][:, None] - LIMIT_TOL, sol.qlim[1][:, None] + LIMIT_TOL
+    lo, hi, wide, any_wide = _limits(sol.qlim)
+    lo, hi = lo[:, None], hi[:, None]
+    # candidates x + 2 pi (m - 1, m, m + 1): m = 0 (x - 2 pi, x, x + 2 pi: every legal turn of
+    # limits narrower than 4 pi), on a wide joint the turn nearest the reference clipped into
+    # the limits where that is more than pi away (before: m = 0 always, and limits wider than
+    # 4 pi, or none, lost the reference's turn)
+    far = None
+    if any_wide:
+        turns = np.minimum(np.maximum(ref[..., None, :], lo[:, 0]), hi[:, 0]) - q  # np.clip
+        far = wide & (np.abs(turns) > math.pi)  # NaN (a slot not valid): False, m = 0
+    if far is not None and far.any():  # x + 2 pi m, then the window about it
+        q = q + _TWO_PI * np.round(np.where(far, turns, 0.0) / _TWO_PI)
+    cand = q[..., None] + _TWO_PI * _TURNS  # (..., 8, 6, 3)
     ok = (cand >= lo) & (cand <= hi)
     dist = np.where(ok, np.abs(cand - ref[..., None, :, None]), np.inf)
     j = np.argmin(dist, axis=-1)[..., None]
@@ -223,6 +239,28 @@ def _nearest_numpy(
     found = np.isfinite(np.take_along_axis(d2, b, axis=-1)[..., 0])
     q = np.take_along_axis(best, b[..., None], axis=-2)[..., 0, :]
     return np.where(found[..., None], q, np.nan), found
+
+
+def _limits(qlim: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, bool]:
+    """The limits ``nearest`` takes: ``lo, hi`` widened by ``LIMIT_TOL`` and cut to
+    +-TURN_LIMIT, as the closed forms' own (``_closed_dispatch.limits``), and ``wide``, the
+    joints where a legal turn may lie beyond ``x +- 2 pi`` of an angle ``x`` within the limits
+    or within [-pi, pi] (limits 4 pi wide or more, or reaching beyond +-3 pi), and whether
+    any is (cached per table: a single pose pays no numpy call for it)."""
+    return _limits_of(np.ascontiguousarray(qlim, dtype=np.float64).tobytes())
+
+
+@functools.lru_cache(maxsize=64)
+def _limits_of(key: bytes) -> tuple[np.ndarray, np.ndarray, np.ndarray, bool]:
+    qlim = np.frombuffer(key).reshape(2, -1)
+    lo = np.ascontiguousarray(np.maximum(qlim[0] - LIMIT_TOL, -_TURN))
+    hi = np.ascontiguousarray(np.minimum(qlim[1] + LIMIT_TOL, _TURN))
+    wide = np.ascontiguousarray(
+        (hi - lo >= 4 * math.pi) | (lo <= -3 * math.pi) | (hi >= 3 * math.pi)
+    )
+    for a in (lo, hi, wide):
+        a.flags.writeable = False
+    return lo, hi, wide, bool(wide.any())
 
 
 def _nearest_compiled(
@@ -243,11 +281,10 @@ def _nearest_compiled(
     )
     one = ref.ndim == 1 or math.prod(ref.shape[:-1]) == 1
     r = np.ascontiguousarray(ref.reshape(1, 6) if one else np.broadcast_to(ref, (*shape, 6)))
-    lo = np.ascontiguousarray(sol.qlim[0] - LIMIT_TOL)
-    hi = np.ascontiguousarray(sol.qlim[1] + LIMIT_TOL)
+    lo, hi, wide, _ = _limits(sol.qlim)
     out, found = np.empty((n, 6)), np.empty(n, dtype=np.bool_)
     loop(_nearest.nearest_rows, _nearest.LEAVES)(
-        q.reshape(n, 48), valid.reshape(n, 8), sing.reshape(n, 8), r.reshape(-1, 6), lo, hi,
+        q.reshape(n, 48), valid.reshape(n, 8), sing.reshape(n, 8), r.reshape(-1, 6), lo, hi, wide,
         float(sol.qlim[0, 3]), float(sol.qlim[1, 3]), out, found,
     )  # fmt: skip
     return out.reshape((*shape, 6)), found.reshape(shape)
@@ -269,12 +306,19 @@ class URIKResult(ClosedFormIKResult):
 
 
 def reference(q_ref: Any, degrees: bool = False) -> np.ndarray:
-    """``q_ref`` as float64 radians ``(..., 6)``, finite (``ValueError`` otherwise)."""
+    """``q_ref`` as float64 radians ``(..., 6)``, finite (``ValueError`` otherwise), cut to
+    +-TURN_LIMIT (the 2 pi rule's box, as ``wrap``'s: the turn nearest a reference of 1e300
+    is the one nearest 4096 rad; ``nearest``'s squared distance to 1e300 overflowed, and no
+    slot was found)."""
     ref = as_array(q_ref, (6,), "q_ref")
-    if not np.all(np.isfinite(ref)):
-        unit = "degrees" if degrees else "radians"
-        raise InputError(f"expected a finite q_ref ({unit}), got NaN or inf entries")
-    return ref * (math.pi / 180.0) if degrees else ref
+    if degrees:
+        ref = ref * (math.pi / 180.0)
+    if not np.all(np.abs(ref) <= _TURN):  # NaN, inf, or beyond the box: the slow branch
+        if not np.all(np.isfinite(ref)):
+            unit = "degrees" if degrees else "radians"
+            raise InputError(f"expected a finite q_ref ({unit}), got NaN or inf entries")
+        ref = np.clip(ref, -_TURN, _TURN)
+    return ref
 
 
 def broadcast_shapes(
