@@ -24,7 +24,8 @@ from typing import Any
 __all__ = ["REASONS", "puma_pose", "puma_rows", "ur_pose", "ur_rows"]
 
 #: ``reason`` by code (the per-pose functions return the code).
-REASONS = ("", "no_branch_within_limits", "inside_shoulder_cylinder", "beyond_reach", "not_finite")
+REASONS = ("", "no_branch_within_limits", "inside_shoulder_cylinder", "beyond_reach", "not_finite",
+           "too_close_for_elbow")  # fmt: skip
 _PI = math.pi
 _TWO_PI = 2.0 * math.pi
 _HALF_PI = 0.5 * math.pi
@@ -231,6 +232,7 @@ def ur_pose(
     phi = atan2(oy, ox)
     t6_ref = ref[5] if has_ref else 0.0
     excess, cond_e, any_valid, any_within, sing_e = _INF, _INF, False, False, False
+    outer, inner, close = abs(a2) + abs(a3), abs(abs(a2) - abs(a3)), False
     for s in range(2):
         th1 = phi + atan2(d4, r * (1.0 if s == 0 else -1.0))
         c1, s1 = cos(th1), sin(th1)
@@ -268,7 +270,11 @@ def ur_pose(
             if snap_e:
                 K = 1.0 if K > 0.0 else -1.0
             K = clip(K, -1.0, 1.0)
-            excess = nanmin(excess, hypot(x, y))
+            hh = hypot(x, y)  # the planar arm's reach: the annulus [inner, outer]
+            e = nanmax(hh - outer, inner - hh)  # signed distance outside it
+            if e < excess:  # the first least (numpy's argmin): which side it misses on
+                close = inner - hh > hh - outer
+            excess = nanmin(excess, e)
             ok_sw = finite and not inside and not bad
             s3 = sqrt((1.0 - K) * (1.0 + K))
             t3, g, h = atan2(s3, K), atan2(y, x), atan2(a3 * s3, a2 + a3 * K)
@@ -296,11 +302,11 @@ def ur_pose(
                 any_valid = any_valid or ok_sw
                 any_within = any_within or ok
                 sing_e = sing_e or (snap_e and ok_sw)
-    excess = excess - (abs(a2) + abs(a3))
-    distance = abs(d4) - sqrt(h2 + d4 * d4) if inside else excess
+    margin = abs(d4) - sqrt(h2 + d4 * d4)  # > 0 inside the shoulder cylinder
+    distance = margin if inside else nanmax(excess, margin)
     code = 0 if any_within or not any_valid else 1
     if finite and not any_valid:
-        code = 3
+        code = 5 if close else 3
     if inside:
         code = 2
     if not finite:

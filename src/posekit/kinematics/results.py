@@ -122,9 +122,13 @@ class ClosedFormIKResult(ArrayRecord):
     within_limits : (..., 8) valid and inside the joint limits.
     reachable : (...) the wrist centre is inside the workspace.
     reason : (...) str: ``""``, ``"inside_shoulder_cylinder"``, ``"beyond_reach"``,
-        ``"not_finite"`` or, for a reachable pose, ``"no_branch_within_limits"``.
+        ``"too_close_for_elbow"`` (UR-type arms with ``|a2| != |a3|``: the wrist too close to
+        the shoulder for the folded elbow), ``"not_finite"`` or, for a reachable pose,
+        ``"no_branch_within_limits"``.
     distance : (...) m, signed distance of the wrist centre outside the workspace (> 0:
-        unreachable by that much; <= 0: margin to the nearer boundary).
+        unreachable by that much; <= 0: margin to the nearer boundary; the UR family: of the
+        best branch's planar elbow point outside its annulus, or of the wrist point inside
+        the shoulder cylinder).
     singular_shoulder, singular_elbow : (...) bool; singular_wrist : (..., 8) bool: ``|s5| <=
         WRIST_TOL``, theta4 free on the self-motion (taken from ``q_ref`` clipped into the
         limits, else 0; theta4 + theta6 fixed, or theta4 - theta6 where cos theta5 < 0).

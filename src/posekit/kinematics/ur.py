@@ -183,10 +183,20 @@ class UR(DHRobot):
         valid = np.broadcast_to(
             (finite & ~inside)[..., None, None, None] & ~bad[..., None, :], shape
         )
-        rho = np.sqrt(h2 + d4 * d4)
-        excess = np.min(np.hypot(x, y), axis=(-2, -1)) - (abs(a2) + abs(a3))
-        distance = np.where(inside, abs(d4) - rho, excess)
-        return self._result(angles, valid, ref, finite, inside, snap_s, snap_e, s5, s3, r, distance)
+        # the signed distance outside the planar arm's annulus [inner, outer], per (S, W): a
+        # wrist too close for the folded elbow misses too (|a2| != |a3|; before: reported as
+        # "beyond_reach" with a negative distance, as if reachable)
+        outer, inner = abs(a2) + abs(a3), abs(abs(a2) - abs(a3))
+        h = np.hypot(x, y)
+        e = np.maximum(h - outer, inner - h)
+        margin = abs(d4) - np.sqrt(h2 + d4 * d4)  # > 0 inside the shoulder cylinder
+        distance = np.where(inside, margin, np.maximum(np.min(e, axis=(-2, -1)), margin))
+        b = np.argmin(e.reshape((*e.shape[:-2], 4)), axis=-1)[..., None]  # the least miss
+        hb = np.take_along_axis(h.reshape((*h.shape[:-2], 4)), b, axis=-1)[..., 0]
+        close = inner - hb > hb - outer
+        return self._result(
+            angles, valid, ref, finite, inside, snap_s, snap_e, s5, s3, r, distance, close
+        )
 
     def _free_theta6(
         self, th6: Any, th234: Any, K: Any, x5: Any, y5: Any, c5: Any, s5: Any
@@ -239,7 +249,7 @@ class UR(DHRobot):
     def _result(
         self, angles: list[np.ndarray], valid: np.ndarray, ref: np.ndarray | None,
         finite: np.ndarray, inside: np.ndarray, snap_s: np.ndarray, snap_e: np.ndarray,
-        s5: np.ndarray, s3: np.ndarray, r: np.ndarray, distance: np.ndarray,
+        s5: np.ndarray, s3: np.ndarray, r: np.ndarray, distance: np.ndarray, close: np.ndarray,
     ) -> ClosedFormIKResult:  # fmt: skip
         lead = valid.shape[:-3]
         q = np.empty((*lead, 8, 6))
@@ -258,6 +268,7 @@ class UR(DHRobot):
         reason = np.full(lead, "", dtype="<U24")
         reason[reachable & ~np.any(within, axis=-1)] = "no_branch_within_limits"
         reason[finite & ~reachable] = "beyond_reach"
+        reason[finite & ~reachable & close] = "too_close_for_elbow"
         reason[inside] = "inside_shoulder_cylinder"
         reason[~finite] = "not_finite"
         sw = np.broadcast_to(s5[..., :, None, None], (*lead, 2, 2, 2)).reshape((*lead, 8))
