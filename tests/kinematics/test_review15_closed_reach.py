@@ -109,3 +109,20 @@ def test_beyond_reach_distance_is_the_planar_excess():
     res = robot.ik(X)
     assert res.reason == "beyond_reach"
     assert res.distance == pytest.approx(1.0, abs=0.05)
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="kinematics/targets.py (not the closed forms' files): ik's refusal of a drifted "
+    "rotation is SE3.from_matrix's, which tells the caller to 'pass atol=' (ik takes no atol); "
+    "it should name SE3.from_matrix(X, atol=...) or SO3.nearest as the way in",
+)
+@pytest.mark.parametrize("make", [robots.puma560, robots.ur5])
+def test_a_drifted_rotation_refusal_names_a_way_ik_accepts(make):
+    robot = make()
+    X = robot.fk(np.full(6, 0.3)).as_matrix()
+    X[:3, :3] *= 1.0 + 1e-4  # rounded data: 4 printed decimals
+    with pytest.raises(ValueError) as err:
+        robot.ik(X)
+    message = str(err.value)
+    assert "pass atol=" not in message or "from_matrix(" in message
