@@ -19,12 +19,12 @@ axes ``x1 = (c1, s1, 0)``, ``y1 = z0``, ``z1 = (s1, -c1, 0)``):
 
 At the singular wrist (``s5 = 0``) axes 2, 3, 4, 6 are parallel: ``theta234 = phi -+ theta6``
 (``c5 = +-1``) and the planar arm's end runs on a circle of radius ``d5`` as theta6 varies.
-theta6 is the reference's (``q_ref``, else 0) where that arm reaches (``|cos theta3| <= 1``
-with the reach tolerance); else the theta6 nearest to it whose end lies on the annulus
-``[||a2| - |a3||, |a2| + |a3|]`` (its boundary: the elbow is then singular); only where the
-circle misses the annulus is the branch unreachable. Just off the singularity (theta6 from
-atan2 good to ~1e-16 / s5 rad) the same move is made where it costs ``s5 |delta theta6| <=
-WRIST_TOL`` rad of orientation.
+theta6 is the reference's (``q_ref``, else 0; clipped into limits narrower than a turn that
+hold no turn of it) where that arm reaches (``|cos theta3| <= 1`` with the reach tolerance);
+else the theta6 nearest to it whose end lies on the annulus ``[||a2| - |a3||, |a2| + |a3|]``
+(its boundary: the elbow is then singular); only where the circle misses the annulus is the
+branch unreachable. Just off the singularity (theta6 from atan2 good to ~1e-16 / s5 rad) the
+same move is made where it costs ``s5 |delta theta6| <= WRIST_TOL`` rad of orientation.
 
 Branch slot ``b = 4 S + 2 E + W`` (0/1): ``S = 0`` the ``+sqrt`` shoulder root, ``E = 0``
 ``sin theta3 >= 0``, ``W = 0`` ``theta5 >= 0``. Every branch is verified by the tests through FK.
@@ -88,6 +88,20 @@ class UR(DHRobot):
         self.d1, self.d4, self.d5, self.d6 = d[0], d[3], d[4], d[5]
         self._cf = (self.a2, self.a3, self.d1, self.d4, self.d5, self.d6)
         self._cf_lim = limits(self.qlim)
+        lo6, hi6 = float(self.qlim[0, 5]), float(self.qlim[1, 5])
+        #: theta6's limits where narrower than a turn (else None: a turn always fits)
+        self._t6_narrow = (lo6, hi6) if hi6 - lo6 < _TWO_PI else None
+
+    @staticmethod
+    def _legal_theta6(ref: np.ndarray, lo: float, hi: float) -> np.ndarray:
+        """``ref`` with theta6 clipped into ``[lo, hi]`` where no 2 pi turn of it lies there
+        (the free theta6 of a singular wrist: before, such a reference left every slot of the
+        singular branches outside the limits)."""
+        t = ref[..., 5]
+        fits = t + _TWO_PI * np.ceil((lo - t) / _TWO_PI) <= hi  # its lowest turn >= lo
+        out = np.array(ref)
+        out[..., 5] = np.where(fits, t, np.clip(t, lo, hi))
+        return out
 
     def _target(self, X: Any) -> np.ndarray:
         m = checked_target(X, self.frames)
@@ -101,7 +115,10 @@ class UR(DHRobot):
         """All eight closed-form solutions ``q (..., 8, 6)`` for poses ``X (..., 4, 4)``.
 
         ``q_ref (..., 6)``: theta6 at the wrist singularity and the 2 pi representative of
-        every angle (else the principal value). Same result type as :meth:`Puma560.ik`.
+        every angle (else the principal value); where theta6's limits are narrower than 2 pi
+        and no turn of the reference's theta6 lies within them, it is clipped into them
+        first (as the Puma's theta4), so the singular slots stay legal. Same result type as
+        :meth:`Puma560.ik`.
         """
         T = self._target(X)
         ref = None
@@ -110,6 +127,8 @@ class UR(DHRobot):
             shape = broadcast_shapes(T.shape[:-2], ref.shape[:-1], "target poses X", "q_ref")
             T = np.broadcast_to(T, (*shape, 4, 4))
             ref = np.broadcast_to(ref, (*shape, 6))
+            if self._t6_narrow is not None:
+                ref = self._legal_theta6(ref, *self._t6_narrow)
         fast = solve(
             _closed_form.ur_pose,
             _closed_form.ur_rows,
