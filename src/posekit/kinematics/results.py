@@ -249,8 +249,10 @@ def _limits(qlim: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, bool]
     """The limits ``nearest`` takes: ``lo, hi`` widened by ``LIMIT_TOL`` and cut to
     +-TURN_LIMIT, as the closed forms' own (``_closed_dispatch.limits``), and ``wide``, the
     joints where a legal turn may lie beyond ``x +- 2 pi`` of an angle ``x`` within the limits
-    or within [-pi, pi] (limits 4 pi wide or more, or reaching beyond +-3 pi), and whether
-    any is (cached per table: a single pose pays no numpy call for it)."""
+    or within [-pi, pi] (limits more than 4 pi wide, or reaching beyond +-3 pi), and whether
+    any is (cached per table: a single pose pays no numpy call for it). The UR's +-2 pi
+    (4 pi and the tolerance) counts as narrow: its angles keep the cheap window, which misses
+    only ``x + 4 pi`` for an ``x`` within the tolerance of -2 pi (and ``x - 4 pi`` at 2 pi)."""
     return _limits_of(np.ascontiguousarray(qlim, dtype=np.float64).tobytes())
 
 
@@ -259,9 +261,8 @@ def _limits_of(key: bytes) -> tuple[np.ndarray, np.ndarray, np.ndarray, bool]:
     qlim = np.frombuffer(key).reshape(2, -1)
     lo = np.ascontiguousarray(np.maximum(qlim[0] - LIMIT_TOL, -_TURN))
     hi = np.ascontiguousarray(np.minimum(qlim[1] + LIMIT_TOL, _TURN))
-    wide = np.ascontiguousarray(
-        (hi - lo >= 4 * math.pi) | (lo <= -3 * math.pi) | (hi >= 3 * math.pi)
-    )
+    wide = (hi - lo > 4 * math.pi + 4 * LIMIT_TOL) | (lo < -3 * math.pi) | (hi > 3 * math.pi)
+    wide = np.ascontiguousarray(wide)
     for a in (lo, hi, wide):
         a.flags.writeable = False
     return lo, hi, wide, bool(wide.any())
