@@ -85,3 +85,28 @@ def test_an_arm_whose_theta6_spans_a_turn_keeps_the_references_angle(ref6):
     qn, found = res.nearest(q)
     assert found
     np.testing.assert_allclose(qn, q, atol=1e-9)
+
+
+@pytest.mark.parametrize("link", [1, 2])
+def test_a_ur_table_without_an_elbow_link_is_refused_by_name(link):
+    """a2 = 0 or a3 = 0: the planar elbow's closed form divides by 2 a2 a3. Before: accepted;
+    a batch came back with every slot "valid" holding NaN angles ("no_branch_within_limits"),
+    one pose raised ZeroDivisionError."""
+    rows = [list(r) for r in ROWS]
+    rows[link][1] = 0.0
+    with pytest.raises(ValueError, match="nonzero a2 and a3"):
+        UR([DHLink(al, a, d) for al, a, d in rows])
+
+
+def test_a_ur_table_with_links_of_either_sign_solves():
+    rows = [list(r) for r in ROWS]
+    rows[1][1] = 0.425  # a2 > 0, a3 < 0: still a UR-type elbow
+    robot = UR([DHLink(al, a, d) for al, a, d in rows])
+    q = np.random.default_rng(3).uniform(-3.0, 3.0, (100, 6))
+    X = robot.fk(q).as_matrix()
+    res = robot.ik(X)
+    F = robot.fk(np.where(res.valid[..., None], res.q, 0.0)).as_matrix()
+    err = np.where(res.valid, np.abs(F - X[:, None]).max(axis=(-2, -1)), 0.0)
+    assert err.max() <= 1e-12
+    d = np.abs(np.angle(np.exp(1j * (res.q - q[:, None]))).max(axis=-1))
+    assert np.nanmin(np.where(res.valid, d, np.inf), axis=-1).max() <= 1e-9

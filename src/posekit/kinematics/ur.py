@@ -84,6 +84,11 @@ class UR(DHRobot):
                 f"see posekit.kinematics.ur), got alpha = {np.round(np.degrees(al), 6).tolist()} "
                 f"deg, a = {a}, d = {d}, offsets = {self.offset.tolist()}"
             )
+        if a[1] == 0 or a[2] == 0:  # (before: NaN angles in "valid" slots, ZeroDivisionError)
+            raise InputError(
+                "expected a UR-type table with nonzero a2 and a3 (the planar elbow's two links: "
+                f"its closed form solves cos theta3 over 2 a2 a3), got a2 = {a[1]}, a3 = {a[2]}"
+            )
         self.a2, self.a3 = a[1], a[2]
         self.d1, self.d4, self.d5, self.d6 = d[0], d[3], d[4], d[5]
         self._cf = (self.a2, self.a3, self.d1, self.d4, self.d5, self.d6)
