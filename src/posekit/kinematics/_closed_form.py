@@ -164,7 +164,7 @@ def puma_pose(
         th6 = atan2(c4 * m20 - s4 * m10, c4 * m21 - s4 * m11)
         for w in range(2):
             b, o = 2 * i + w, 12 * i + 6 * w
-            valid[b], condw[b], singw[b] = reachable, s5, sw and reachable
+            valid[b], condw[b], singw[b] = reachable, s5 if reachable else _NAN, sw and reachable
             if not reachable:
                 within[b] = False
                 for j in range(6):
@@ -210,7 +210,7 @@ def puma_pose(
     if not finite:
         code = 4
     return (reachable, code, distance, snap_r and reachable, snap_k and reachable,
-            sqrt(clip(h2, 0.0, _INF)), c3_abs)  # fmt: skip
+            sqrt(clip(h2, 0.0, _INF)), c3_abs if reachable else _NAN)  # fmt: skip
 
 
 def ur_pose(

@@ -213,7 +213,8 @@ class Puma560(DHRobot):
             distance=u(arm["distance"]), singular_shoulder=u(arm["snap_r"] & reachable),
             singular_elbow=u(arm["snap_k"] & reachable),
             singular_wrist=(s5 <= WRIST_TOL) & valid,
-            cond_shoulder=u(arm["cond_r"]), cond_elbow=u(arm["cond_k"]), cond_wrist=s5,
+            cond_shoulder=u(arm["cond_r"]), cond_elbow=u(np.where(reachable, arm["cond_k"], np.nan)),
+            cond_wrist=np.where(valid, s5, np.nan),  # NaN without a solution, as the UR's
             qlim=self.qlim,
         )  # fmt: skip
 

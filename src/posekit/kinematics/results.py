@@ -132,9 +132,9 @@ class ClosedFormIKResult(ArrayRecord):
     singular_shoulder, singular_elbow : (...) bool; singular_wrist : (..., 8) bool: ``|s5| <=
         WRIST_TOL``, theta4 free on the self-motion (taken from ``q_ref`` clipped into the
         limits, else 0; theta4 + theta6 fixed, or theta4 - theta6 where cos theta5 < 0).
-    cond_shoulder : (...) ``|r|`` in m; cond_elbow : (...) ``|cos theta3|``;
-    cond_wrist : (..., 8) ``|sin theta5|`` (0 at the singularity; ``det J = -a2 d4 c3 r s5``
-        with the rows (omega, v)).
+    cond_shoulder : (...) ``|r|`` in m; cond_elbow : (...) ``|cos theta3|`` (NaN where
+        unreachable); cond_wrist : (..., 8) ``|sin theta5|`` (0 at the singularity, NaN
+        where the slot is not valid; ``det J = -a2 d4 c3 r s5`` with the rows (omega, v)).
     qlim : (2, 6) joint limits used.
 
     Angles are radians. For a single pose (batch shape ``()``) the ``(...)`` fields are numpy
