@@ -110,3 +110,24 @@ def test_a_ur_table_with_links_of_either_sign_solves():
     assert err.max() <= 1e-12
     d = np.abs(np.angle(np.exp(1j * (res.q - q[:, None]))).max(axis=-1))
     assert np.nanmin(np.where(res.valid, d, np.inf), axis=-1).max() <= 1e-9
+
+
+@pytest.mark.parametrize(("row", "alpha"), [(3, H + 1.5e-5), (4, -H - 1e-9), (0, 1.5708)])
+def test_a_table_whose_alpha_is_not_the_urs_is_refused(row, alpha):
+    """np.allclose's default rtol (1e-5) let alpha = 90.0009 deg pass as a UR: every "valid"
+    branch then missed its target by 1.5e-5 m, silently. Now an absolute 1e-12 rad."""
+    rows = [list(r) for r in ROWS]
+    rows[row][0] = alpha
+    with pytest.raises(ValueError, match="UR-type standard DH table"):
+        UR([DHLink(al, a, d) for al, a, d in rows])
+
+
+def test_a_table_in_degrees_is_the_ur_exactly():
+    rows = [(90, 0.0, 0.089159), (0, -0.425, 0.0), (0, -0.39225, 0.0), (90, 0.0, 0.10915),
+            (-90, 0.0, 0.09465), (0, 0.0, 0.0823)]  # fmt: skip
+    robot = UR([DHLink(al, a, d, degrees=True) for al, a, d in rows])
+    q = np.random.default_rng(5).uniform(-3.0, 3.0, (50, 6))
+    X = robot.fk(q).as_matrix()
+    res = robot.ik(X)
+    F = robot.fk(np.where(res.valid[..., None], res.q, 0.0)).as_matrix()
+    assert np.where(res.valid, np.abs(F - X[:, None]).max(axis=(-2, -1)), 0.0).max() <= 1e-12

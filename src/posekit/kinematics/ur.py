@@ -58,6 +58,9 @@ __all__ = ["UR"]
 #: Tolerance of the reachability tests (squared lengths, m^2, and cos theta3); inside it the
 #: pose is snapped onto the boundary and flagged singular.
 REACH_TOL = 1e-13
+#: rad: how far a table's alpha may lie from (90, 0, 0, 90, -90, 0) deg (absolute): the closed
+#: form takes them as exact, so a branch is off its target by about this much (m, rad).
+ALPHA_TOL = 1e-12
 #: |sin theta5| at or below which the wrist is singular (theta6 free).
 WRIST_TOL = 1e-13
 _TWO_PI = 2.0 * math.pi
@@ -74,13 +77,15 @@ class UR(DHRobot):
         d = [lk.d for lk in self.links]
         h = math.pi / 2
         ok = self.n == 6 and self.convention == "standard" and bool(self.revolute.all())
-        ok = ok and np.allclose(al, [h, 0, 0, h, -h, 0], atol=1e-15)
+        # absolute: np.allclose's default rtol (1e-5) let alpha = 90.0009 deg through, solved as
+        # 90 deg with every "valid" branch 1.5e-5 m off its target (ALPHA_TOL: ~1e-12 m)
+        ok = ok and np.allclose(al, [h, 0, 0, h, -h, 0], rtol=0.0, atol=ALPHA_TOL)
         ok = ok and a[0] == a[3] == a[4] == a[5] == 0 and d[1] == d[2] == 0
         if not ok or np.any(self.offset != 0):
             raise InputError(
                 f"expected a UR-type standard DH table (got {self.n} {self.convention} rows; "
-                "6 revolute rows, alpha = (90, 0, 0, 90, "
-                "-90, 0) deg, a = (0, a2, a3, 0, 0, 0), d = (d1, 0, 0, d4, d5, d6), no offsets; "
+                f"6 revolute rows, alpha = (90, 0, 0, 90, -90, 0) deg to {ALPHA_TOL:g} rad, "
+                "a = (0, a2, a3, 0, 0, 0), d = (d1, 0, 0, d4, d5, d6), no offsets; "
                 f"see posekit.kinematics.ur), got alpha = {np.round(np.degrees(al), 6).tolist()} "
                 f"deg, a = {a}, d = {d}, offsets = {self.offset.tolist()}"
             )
