@@ -126,3 +126,28 @@ def test_a_drifted_rotation_refusal_names_a_way_ik_accepts(make):
         robot.ik(X)
     message = str(err.value)
     assert "pass atol=" not in message or "from_matrix(" in message
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_random_ur_tables_three_paths_exact_and_signed(seed):
+    """Any UR-type table (links of either sign, offsets d of either sign): every valid branch
+    reproduces its pose, the original is among them, the three paths agree on reasons and
+    distances, and the distance is > 0 exactly where the pose is unreachable."""
+    rng = np.random.default_rng(1500 + seed)
+    a2, a3 = rng.choice([-1.0, 1.0], 2) * rng.uniform(0.05, 0.7, 2)
+    d1, d4, d5, d6 = rng.uniform(-0.2, 0.2, 4)
+    rows = [(H, 0.0, d1), (0.0, a2, 0.0), (0.0, a3, 0.0), (H, 0.0, d4), (-H, 0.0, d5),
+            (0.0, 0.0, d6)]  # fmt: skip
+    robot = UR([DHLink(al, a, d) for al, a, d in rows])
+    q = rng.uniform(-math.pi, math.pi, (60, 6))
+    X = np.concatenate([robot.fk(q).as_matrix(), random_poses(60, seed, 1.5)])
+    res = robot.ik(X)
+    F = robot.fk(np.where(res.valid[..., None], res.q, 0.0)).as_matrix()
+    assert np.where(res.valid, np.abs(F - X[:, None]).max(axis=(-2, -1)), 0.0).max() <= 1e-12
+    d = np.abs(np.angle(np.exp(1j * (res.q[:60] - q[:, None])))).max(axis=-1)
+    assert np.nanmin(np.where(res.valid[:60], d, np.inf), axis=-1).max() <= 1e-8
+    paths = three_paths(robot, X)
+    for reason, dist, reachable in paths:
+        np.testing.assert_array_equal(reason, paths[0][0])
+        np.testing.assert_allclose(dist, paths[0][1], atol=1e-12)
+        assert np.all(dist[~reachable] > 0.0) and np.all(dist[reachable] <= 1e-12)
