@@ -19,12 +19,12 @@ axes ``x1 = (c1, s1, 0)``, ``y1 = z0``, ``z1 = (s1, -c1, 0)``):
 
 At the singular wrist (``s5 = 0``) axes 2, 3, 4, 6 are parallel: ``theta234 = phi -+ theta6``
 (``c5 = +-1``) and the planar arm's end runs on a circle of radius ``d5`` as theta6 varies.
-theta6 is the reference's (``q_ref``, else 0) where that arm reaches (``|cos theta3| <= 1``
-with the reach tolerance); else the theta6 nearest to it whose end lies on the annulus
-``[||a2| - |a3||, |a2| + |a3|]`` (its boundary: the elbow is then singular); only where the
-circle misses the annulus is the branch unreachable. Just off the singularity (theta6 from
-atan2 good to ~1e-16 / s5 rad) the same move is made where it costs ``s5 |delta theta6| <=
-WRIST_TOL`` rad of orientation.
+theta6 is the reference's (``q_ref``, else 0; clipped into limits narrower than a turn that
+hold no turn of it) where that arm reaches (``|cos theta3| <= 1`` with the reach tolerance);
+else the theta6 nearest to it whose end lies on the annulus ``[||a2| - |a3||, |a2| + |a3|]``
+(its boundary: the elbow is then singular); only where the circle misses the annulus is the
+branch unreachable. Just off the singularity (theta6 from atan2 good to ~1e-16 / s5 rad) the
+same move is made where it costs ``s5 |delta theta6| <= WRIST_TOL`` rad of orientation.
 
 Branch slot ``b = 4 S + 2 E + W`` (0/1): ``S = 0`` the ``+sqrt`` shoulder root, ``E = 0``
 ``sin theta3 >= 0``, ``W = 0`` ``theta5 >= 0``. Every branch is verified by the tests through FK.
@@ -58,6 +58,9 @@ __all__ = ["UR"]
 #: Tolerance of the reachability tests (squared lengths, m^2, and cos theta3); inside it the
 #: pose is snapped onto the boundary and flagged singular.
 REACH_TOL = 1e-13
+#: rad: how far a table's alpha may lie from (90, 0, 0, 90, -90, 0) deg (absolute): the closed
+#: form takes them as exact, so a branch is off its target by about this much (m, rad).
+ALPHA_TOL = 1e-12
 #: |sin theta5| at or below which the wrist is singular (theta6 free).
 WRIST_TOL = 1e-13
 _TWO_PI = 2.0 * math.pi
@@ -74,20 +77,41 @@ class UR(DHRobot):
         d = [lk.d for lk in self.links]
         h = math.pi / 2
         ok = self.n == 6 and self.convention == "standard" and bool(self.revolute.all())
-        ok = ok and np.allclose(al, [h, 0, 0, h, -h, 0], atol=1e-15)
+        # absolute: np.allclose's default rtol (1e-5) let alpha = 90.0009 deg through, solved as
+        # 90 deg with every "valid" branch 1.5e-5 m off its target (ALPHA_TOL: ~1e-12 m)
+        ok = ok and np.allclose(al, [h, 0, 0, h, -h, 0], rtol=0.0, atol=ALPHA_TOL)
         ok = ok and a[0] == a[3] == a[4] == a[5] == 0 and d[1] == d[2] == 0
         if not ok or np.any(self.offset != 0):
             raise InputError(
                 f"expected a UR-type standard DH table (got {self.n} {self.convention} rows; "
-                "6 revolute rows, alpha = (90, 0, 0, 90, "
-                "-90, 0) deg, a = (0, a2, a3, 0, 0, 0), d = (d1, 0, 0, d4, d5, d6), no offsets; "
+                f"6 revolute rows, alpha = (90, 0, 0, 90, -90, 0) deg to {ALPHA_TOL:g} rad, "
+                "a = (0, a2, a3, 0, 0, 0), d = (d1, 0, 0, d4, d5, d6), no offsets; "
                 f"see posekit.kinematics.ur), got alpha = {np.round(np.degrees(al), 6).tolist()} "
                 f"deg, a = {a}, d = {d}, offsets = {self.offset.tolist()}"
+            )
+        if a[1] == 0 or a[2] == 0:  # (before: NaN angles in "valid" slots, ZeroDivisionError)
+            raise InputError(
+                "expected a UR-type table with nonzero a2 and a3 (the planar elbow's two links: "
+                f"its closed form solves cos theta3 over 2 a2 a3), got a2 = {a[1]}, a3 = {a[2]}"
             )
         self.a2, self.a3 = a[1], a[2]
         self.d1, self.d4, self.d5, self.d6 = d[0], d[3], d[4], d[5]
         self._cf = (self.a2, self.a3, self.d1, self.d4, self.d5, self.d6)
         self._cf_lim = limits(self.qlim)
+        lo6, hi6 = float(self.qlim[0, 5]), float(self.qlim[1, 5])
+        #: theta6's limits where narrower than a turn (else None: a turn always fits)
+        self._t6_narrow = (lo6, hi6) if hi6 - lo6 < _TWO_PI else None
+
+    @staticmethod
+    def _legal_theta6(ref: np.ndarray, lo: float, hi: float) -> np.ndarray:
+        """``ref`` with theta6 clipped into ``[lo, hi]`` where no 2 pi turn of it lies there
+        (the free theta6 of a singular wrist: before, such a reference left every slot of the
+        singular branches outside the limits)."""
+        t = ref[..., 5]
+        fits = t + _TWO_PI * np.ceil((lo - t) / _TWO_PI) <= hi  # its lowest turn >= lo
+        out = np.array(ref)
+        out[..., 5] = np.where(fits, t, np.clip(t, lo, hi))
+        return out
 
     def _target(self, X: Any) -> np.ndarray:
         m = checked_target(X, self.frames)
@@ -101,7 +125,10 @@ class UR(DHRobot):
         """All eight closed-form solutions ``q (..., 8, 6)`` for poses ``X (..., 4, 4)``.
 
         ``q_ref (..., 6)``: theta6 at the wrist singularity and the 2 pi representative of
-        every angle (else the principal value). Same result type as :meth:`Puma560.ik`.
+        every angle (else the principal value); where theta6's limits are narrower than 2 pi
+        and no turn of the reference's theta6 lies within them, it is clipped into them
+        first (as the Puma's theta4), so the singular slots stay legal. Same result type as
+        :meth:`Puma560.ik`.
         """
         T = self._target(X)
         ref = None
@@ -110,6 +137,8 @@ class UR(DHRobot):
             shape = broadcast_shapes(T.shape[:-2], ref.shape[:-1], "target poses X", "q_ref")
             T = np.broadcast_to(T, (*shape, 4, 4))
             ref = np.broadcast_to(ref, (*shape, 6))
+            if self._t6_narrow is not None:
+                ref = self._legal_theta6(ref, *self._t6_narrow)
         fast = solve(
             _closed_form.ur_pose,
             _closed_form.ur_rows,
@@ -183,10 +212,20 @@ class UR(DHRobot):
         valid = np.broadcast_to(
             (finite & ~inside)[..., None, None, None] & ~bad[..., None, :], shape
         )
-        rho = np.sqrt(h2 + d4 * d4)
-        excess = np.min(np.hypot(x, y), axis=(-2, -1)) - (abs(a2) + abs(a3))
-        distance = np.where(inside, abs(d4) - rho, excess)
-        return self._result(angles, valid, ref, finite, inside, snap_s, snap_e, s5, s3, r, distance)
+        # the signed distance outside the planar arm's annulus [inner, outer], per (S, W): a
+        # wrist too close for the folded elbow misses too (|a2| != |a3|; before: reported as
+        # "beyond_reach" with a negative distance, as if reachable)
+        outer, inner = abs(a2) + abs(a3), abs(abs(a2) - abs(a3))
+        h = np.hypot(x, y)
+        e = np.maximum(h - outer, inner - h)
+        margin = abs(d4) - np.sqrt(h2 + d4 * d4)  # > 0 inside the shoulder cylinder
+        distance = np.where(inside, margin, np.maximum(np.min(e, axis=(-2, -1)), margin))
+        b = np.argmin(e.reshape((*e.shape[:-2], 4)), axis=-1)[..., None]  # the least miss
+        hb = np.take_along_axis(h.reshape((*h.shape[:-2], 4)), b, axis=-1)[..., 0]
+        close = inner - hb > hb - outer
+        return self._result(
+            angles, valid, ref, finite, inside, snap_s, snap_e, s5, s3, r, distance, close
+        )
 
     def _free_theta6(
         self, th6: Any, th234: Any, K: Any, x5: Any, y5: Any, c5: Any, s5: Any
@@ -239,7 +278,7 @@ class UR(DHRobot):
     def _result(
         self, angles: list[np.ndarray], valid: np.ndarray, ref: np.ndarray | None,
         finite: np.ndarray, inside: np.ndarray, snap_s: np.ndarray, snap_e: np.ndarray,
-        s5: np.ndarray, s3: np.ndarray, r: np.ndarray, distance: np.ndarray,
+        s5: np.ndarray, s3: np.ndarray, r: np.ndarray, distance: np.ndarray, close: np.ndarray,
     ) -> ClosedFormIKResult:  # fmt: skip
         lead = valid.shape[:-3]
         q = np.empty((*lead, 8, 6))
@@ -258,6 +297,7 @@ class UR(DHRobot):
         reason = np.full(lead, "", dtype="<U24")
         reason[reachable & ~np.any(within, axis=-1)] = "no_branch_within_limits"
         reason[finite & ~reachable] = "beyond_reach"
+        reason[finite & ~reachable & close] = "too_close_for_elbow"
         reason[inside] = "inside_shoulder_cylinder"
         reason[~finite] = "not_finite"
         sw = np.broadcast_to(s5[..., :, None, None], (*lead, 2, 2, 2)).reshape((*lead, 8))
