@@ -89,20 +89,23 @@ class NotARotationError(InputError):
         atol: float,
         index: tuple[int, ...] | None = None,
         group: str = "SO3",
+        accept: str = "pass atol=",
     ) -> None:
         self.err, self.det, self.atol, self.index = float(err), float(det), float(atol), index
-        self.group = group
+        self.group, self.accept = group, accept
         what = "a 2D rotation matrix" if group in ("SO2", "SE2") else "a rotation matrix"
         super().__init__(
             f"expected {what} (orthonormal, det +1, |RᵀR − I| ≤ {atol:g})"
             f"{index_text(index)}, got |RᵀR − I| = {_beyond(err, atol)}, det = {det:.6g}; "
-            "pass atol= to accept rounded data (e.g. atol=1e-3 for 4 printed decimals), or use "
+            f"{accept} to accept rounded data (e.g. atol=1e-3 for 4 printed decimals), or use "
             f"{'SO2' if group in ('SO2', 'SE2') else 'SO3'}.nearest(M) to project any matrix "
             "onto the closest rotation"
         )
 
-    def __reduce__(self) -> tuple[type, tuple[float, float, float, tuple[int, ...] | None, str]]:
-        return type(self), (self.err, self.det, self.atol, self.index, self.group)
+    def __reduce__(
+        self,
+    ) -> tuple[type, tuple[float, float, float, tuple[int, ...] | None, str, str]]:
+        return type(self), (self.err, self.det, self.atol, self.index, self.group, self.accept)
 
 
 class EulerSequenceError(InputError):

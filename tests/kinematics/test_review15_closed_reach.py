@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 import os
+import pickle
 
 import numpy as np
 import pytest
@@ -111,12 +112,6 @@ def test_beyond_reach_distance_is_the_planar_excess():
     assert res.distance == pytest.approx(1.0, abs=0.05)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="kinematics/targets.py (not the closed forms' files): ik's refusal of a drifted "
-    "rotation is SE3.from_matrix's, which tells the caller to 'pass atol=' (ik takes no atol); "
-    "it should name SE3.from_matrix(X, atol=...) or SO3.nearest as the way in",
-)
 @pytest.mark.parametrize("make", [robots.puma560, robots.ur5])
 def test_a_drifted_rotation_refusal_names_a_way_ik_accepts(make):
     robot = make()
@@ -124,8 +119,9 @@ def test_a_drifted_rotation_refusal_names_a_way_ik_accepts(make):
     X[:3, :3] *= 1.0 + 1e-4  # rounded data: 4 printed decimals
     with pytest.raises(ValueError) as err:
         robot.ik(X)
-    message = str(err.value)
-    assert "pass atol=" not in message or "from_matrix(" in message
+    message = str(err.value)  # (it told the caller to "pass atol=", which ik does not take)
+    assert "pass atol=" not in message and "SE3.from_matrix(X, atol=...)" in message
+    assert pickle.loads(pickle.dumps(err.value)).args == err.value.args
 
 
 @pytest.mark.parametrize("seed", range(8))

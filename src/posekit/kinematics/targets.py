@@ -9,7 +9,7 @@ import numpy as np
 
 from posekit._array import as_array
 from posekit._fast import kernel
-from posekit.errors import FrameError
+from posekit.errors import FrameError, NotARotationError
 from posekit.groups import SE3
 from posekit.ops import so3
 
@@ -38,7 +38,7 @@ def checked_target(X: Any, frames: tuple[str, str]) -> np.ndarray:
                 return m
         if not all(math.isfinite(v) for row in (r0, r1, r2, r3) for v in row):
             return m
-        return SE3.from_matrix(m).as_matrix()  # raises, or projects the drift
+        return _from_matrix(m)  # raises, or projects the drift
     with np.errstate(invalid="ignore", over="ignore"):
         exact = _rotation_blocks(m)
         exact &= (m[..., 3, 0] == 0.0) & (m[..., 3, 1] == 0.0) & (m[..., 3, 2] == 0.0)
@@ -48,8 +48,19 @@ def checked_target(X: Any, frames: tuple[str, str]) -> np.ndarray:
     finite = np.all(np.isfinite(m), axis=(-2, -1))
     if np.all(exact | ~finite):
         return m
-    checked = SE3.from_matrix(np.where(finite[..., None, None], m, np.eye(4))).as_matrix()
+    checked = _from_matrix(np.where(finite[..., None, None], m, np.eye(4)))
     return np.where(finite[..., None, None], checked, m)
+
+
+def _from_matrix(m: np.ndarray) -> np.ndarray:
+    """``SE3.from_matrix(m)``'s matrices; its refusal names the way in that ik takes (ik has
+    no ``atol``: the targets built with ``SE3.from_matrix(X, atol=...)``)."""
+    try:
+        return SE3.from_matrix(m).as_matrix()
+    except NotARotationError as e:
+        raise NotARotationError(
+            e.err, e.det, e.atol, e.index, e.group, "pass SE3.from_matrix(X, atol=...) as X"
+        ) from None
 
 
 def _rotation_blocks(m: np.ndarray) -> np.ndarray:
