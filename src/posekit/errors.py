@@ -205,18 +205,19 @@ class ExtrapolationError(FrameError):
         gap = first - time if time < first else time - last  # (3 digits: a derived number)
         a, b = edge
         name = f"X_{a}{b}" if len(a) == 1 and len(b) == 1 else f"X_{a}_{b}"  # as monogram()
-        where = (
-            f"{name} has {count} stamps in [{digits(first)}, {digits(last)}]; t = {digits(time)}"
-        )
+        stamps = "one stamp at" if count == 1 else f"{count} stamps in"
+        span = digits(first) if count == 1 else f"[{digits(first)}, {digits(last)}]"
+        where = f"{name} has {stamps} {span}; t = {digits(time)}"
+        them = "it" if count == 1 else "them"
         if extrapolate:  # the caller asked for a margin: say by how much t is beyond it
             super().__init__(
-                f"{where} is {gap:.3g} s {side} them, {gap - extrapolate:.3g} s beyond "
+                f"{where} is {gap:.3g} s {side} {them}, {gap - extrapolate:.3g} s beyond "
                 f"extrapolate={digits(extrapolate)} s (widen the margin, or add samples that "
                 "cover t)"
             )
         else:
             super().__init__(
-                f"{where} is {gap:.3g} s {side} them: posekit does not extrapolate unless "
+                f"{where} is {gap:.3g} s {side} {them}: posekit does not extrapolate unless "
                 "asked (pass extrapolate=seconds for a margin, or add samples that cover t)"
             )
 

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import itertools
 import math
+import pickle
 import warnings
 
 import numpy as np
@@ -461,3 +462,14 @@ def test_samples_older_than_a_full_buffer_change_nothing_and_rebuild_nothing():
     assert np.array_equal(g.get("a", "b", [2.5, 3.5]).as_matrix(), before)
     g.add(X[0], stamps=2.5)  # within the buffer's range: merged (the oldest, 2.0, leaves)
     assert g.stamps("a", "b").tolist() == [2.5, 3.0, 4.0]
+
+
+def test_an_edge_of_one_stamp_says_so_when_a_lookup_leaves_it():
+    """ExtrapolationError said "X_wr has 1 stamps in [2, 2]; ... 1 s after them"."""
+    g = FrameGraph()
+    g.add(SE3.rz(0.1, frames=("w", "r")), stamps=2.0)
+    with pytest.raises(ExtrapolationError) as err:
+        g.get("w", "r", at=3.0)
+    text = str(err.value)
+    assert "X_wr has one stamp at 2; t = 3 is 1 s after it" in text, text
+    assert pickle.loads(pickle.dumps(err.value)).args == err.value.args
