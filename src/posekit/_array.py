@@ -15,6 +15,8 @@ from posekit.errors import index_text as index_text  # re-exported: geodesy name
 __all__ = [
     "BLOCK",
     "EPS",
+    "Batched",
+    "NoArrayError",
     "as_array",
     "blocked",
     "broadcast_batch",
@@ -33,6 +35,38 @@ BLOCK = 4096
 
 #: Machine epsilon of float64, the unit of every tolerance in posekit.
 EPS: float = float(np.finfo(np.float64).eps)
+
+
+class NoArrayError(TypeError):
+    """``np.asarray()`` of a posekit object (see :class:`Batched`)."""
+
+
+class Batched:
+    """Truth value and array conversion of posekit's batch objects (the groups, ``Points``,
+    ``Vectors``, ``Twist``): a single element is true (Python's rule for an object: ``x or
+    default`` keeps ``x``; it raised "len() of a single SE3"), a batch is true when it is not
+    empty, as a sequence is; ``np.asarray(x)`` is refused, naming the way to the numbers
+    (``_array_hint``): numpy made an object array of elements from ``len`` and indexing,
+    silently, which lost the frame labels and computed nothing."""
+
+    __slots__ = ()
+    _array_hint: str = ".as_matrix()"
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        raise NotImplementedError
+
+    def __bool__(self) -> bool:
+        shape = self.shape
+        return not shape or shape[0] > 0
+
+    def __array__(self, dtype: Any = None, copy: Any = None) -> np.ndarray:
+        kind = type(self).__name__
+        raise NoArrayError(
+            f"np.asarray() of {kind} objects is refused (it made an object array of "
+            f"{kind} elements, without their frame labels): use {self._array_hint} for the "
+            "numbers"
+        )
 
 
 def rounded(a: np.ndarray) -> np.ndarray:
@@ -133,6 +167,10 @@ def real_array(x: Any, name: str, trailing: tuple[int, ...] | None = None) -> np
     only on a refusal: this runs on every scalar an entry point is given.)"""
     try:
         a = np.asarray(x)
+    except NoArrayError:  # a posekit object (or a list of them) where numbers belong
+        raise TypeError(
+            f"expected {name} as real numbers{_of_shape(trailing)}, {_what_came(x)}"
+        ) from None
     except (TypeError, ValueError) as exc:  # ragged lists
         raise InputError(f"expected {name} as an array{_of_shape(trailing)}: {exc}") from None
     kind = a.dtype.kind

@@ -7,11 +7,11 @@ from __future__ import annotations
 
 import math
 import operator
-from typing import Any, ClassVar, TypeVar
+from typing import Any, ClassVar, TypeGuard, TypeVar
 
 import numpy as np
 
-from posekit._array import check_atol, index_reason, rounded
+from posekit._array import Batched, NoArrayError, check_atol, index_reason, rounded
 from posekit.errors import FrameError, InputError
 from posekit.groups._labels import (
     Frames,
@@ -47,6 +47,7 @@ __all__ = [
     "monogram",
     "path_drift",
     "same_frames",
+    "same_group",
 ]
 
 
@@ -85,7 +86,7 @@ def is_point_operand(x: Any) -> bool:
         return True
     try:
         return not isinstance(x, MatrixGroup) and np.ndim(x) >= 1
-    except ValueError:  # numpy's "inhomogeneous shape"
+    except (ValueError, NoArrayError):  # numpy's "inhomogeneous shape"; a Twist: apply() says
         return True
 
 
@@ -94,9 +95,16 @@ def batch_mismatch(what: str, a: tuple[int, ...], b: tuple[int, ...]) -> InputEr
     return InputError(f"cannot {what}: batch shapes {a} and {b} do not broadcast")
 
 
+def same_group(a: MatrixGroup, b: Any) -> TypeGuard[MatrixGroup]:
+    """Whether ``b`` is an element of ``a``'s group: the same class, or a user's subclass of
+    the same posekit group (``class MyPose(SE3)`` is an SE3: it composes and compares with
+    one; ``type(b) is type(a)`` refused ``MyPose @ SE3`` and made ``==`` silently False)."""
+    return type(b) is type(a) or (isinstance(b, MatrixGroup) and b._group is a._group)
+
+
 def check_same_group(a: MatrixGroup, b: Any, what: str) -> None:
     """TypeError unless ``b`` is the same group as ``a``."""
-    if type(b) is not type(a):
+    if not same_group(a, b):
         raise TypeError(f"{what} needs another {type(a).__name__}, got {type(b).__name__}")
 
 
@@ -187,7 +195,7 @@ def _equal_one(a: list[list[float]], b: list[list[float]], homogeneous: bool) ->
     return True
 
 
-class MatrixGroup:
+class MatrixGroup(Batched):
     """Base of SO2, SO3, SE2, SE3: a batch of ``(n, n)`` matrices, immutable, optionally labelled.
 
     Each group supplies its minimum as ``ops`` kernels in class attributes; the base writes the
@@ -209,10 +217,16 @@ class MatrixGroup:
     _rot_n: ClassVar[int]  # size of the rotation block (n for SO, n − 1 for SE)
     _dof: ClassVar[int]  # tangent dimension: SO2 1, SE2 3, SO3 3, SE3 6
     _point_name: ClassVar[str]  # what apply() calls its argument in errors
+    _group: ClassVar[type[MatrixGroup]]  # the posekit group (SO2 ... SE3); a subclass keeps it
     _m: np.ndarray
     _frames: Frames | None
     _drift: int
     __array_ufunc__ = None  # make ``ndarray @ group`` defer to us (and fail clearly)
+
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        super().__init_subclass__(**kwargs)
+        if "_n" in cls.__dict__:  # a group (SO2, SE2, SO3, SE3); a user's subclass inherits it
+            cls._group = cls
 
     # --- each group's minimum: ops kernels, assigned as staticmethods by the subclasses ---
     @staticmethod
@@ -334,7 +348,9 @@ class MatrixGroup:
     @classmethod
     def _join(cls: type[G], elements: Any, join: Any, what: str, axis: int) -> G:
         items = list(elements)
-        if not items or not all(type(e) is cls for e in items):
+        if not items or not all(
+            isinstance(e, MatrixGroup) and e._group is cls._group for e in items
+        ):
             raise TypeError(f"{cls.__name__}.{what}() needs a non-empty sequence of {cls.__name__}")
         frames = {e._frames for e in items}
         if len(frames) > 1:
@@ -439,7 +455,9 @@ class MatrixGroup:
         (1e-12) and every translation entry within ``EQ_ATOL · max(1, |p|)`` (so ECEF-sized
         translations compare as equal after a round trip). ``SO3.from_quat(q) ==
         SO3.from_quat(-q)`` is True. A bool for single elements."""
-        if type(other) is not type(self) or not isinstance(other, MatrixGroup):
+        if not isinstance(other, MatrixGroup) or (
+            type(other) is not type(self) and other._group is not self._group
+        ):
             return NotImplemented
         f, g = self._frames, other._frames
         if self._m.ndim == 2 == other._m.ndim:  # one pair: Python floats, 5x faster

@@ -24,6 +24,7 @@ from posekit.groups._base import (
     is_point_operand,
     map_frame,
     same_frames,
+    same_group,
 )
 from posekit.groups._lie import Lie
 from posekit.groups.points import Points, Vectors, _Located
@@ -94,7 +95,7 @@ class Group(Lie):
 
     def __matmul__(self, other: Any) -> Any:
         cls = type(self)
-        if type(other) is cls:
+        if type(other) is cls or same_group(self, other):
             f_AB, f_BC = self._frames, other._frames
             if f_AB is None or f_BC is None:
                 frames = None  # an unlabelled operand: labels dropped, never invented

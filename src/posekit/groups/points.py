@@ -14,7 +14,7 @@ from typing import Any, TypeVar
 
 import numpy as np
 
-from posekit._array import as_array, index_rows, real_array
+from posekit._array import Batched, as_array, index_rows, real_array
 from posekit.errors import FrameError, InputError
 from posekit.ops import vec
 
@@ -26,9 +26,10 @@ P = TypeVar("P", bound="_Located")
 _PREPOSITION = {"subtract": "from", "add": "to"}
 
 
-class _Located:
+class _Located(Batched):
     __slots__ = ("_frame", "_xyz")
     _what = "points"
+    _array_hint = ".xyz"
     __array_ufunc__ = None
 
     def __init__(self, xyz: Any, frame: str | None = None):

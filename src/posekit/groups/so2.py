@@ -33,7 +33,7 @@ def _matrix_shaped(x: Any) -> bool:
         return x.shape[-2:] == (2, 2)
     try:
         return np.shape(x)[-2:] == (2, 2)
-    except ValueError:
+    except (ValueError, TypeError):  # ragged; a posekit object (np.asarray refuses it)
         return False
 
 

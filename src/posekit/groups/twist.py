@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from posekit._array import index_rows, real_array, rounded
+from posekit._array import Batched, index_rows, real_array, rounded
 from posekit.errors import FrameError, InputError
 from posekit.groups._labels import monogram, plain_name
 
@@ -22,10 +22,11 @@ __all__ = ["Twist"]
 _WHAT = "twists of shape (..., k) (k = 1, 3 or 6)"
 
 
-class Twist:
+class Twist(Batched):
     """Tangent vectors ``(..., k)`` (k = 6 for SE3, 3 for SE2 / SO3, 1 for SO2) in ``frame``."""
 
     __slots__ = ("_frame", "_xi")
+    _array_hint = ".xi"
     __array_ufunc__ = None
 
     def __init__(self, xi: Any, frame: str | None = None):

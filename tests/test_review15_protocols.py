@@ -1,0 +1,115 @@
+"""Session 15 review, the Python protocols of the public classes: truth value, array
+conversion, subclasses of the groups (each test failed before its fix)."""
+
+from __future__ import annotations
+
+import copy
+import pickle
+
+import numpy as np
+import pytest
+
+import posekit as pk
+from posekit.errors import FrameError
+
+RNG = np.random.default_rng(15)
+S3 = pk.SO3.from_rotvec(RNG.normal(size=(3, 3)))
+X3 = pk.SE3(S3, RNG.normal(size=(3, 3))).with_frames("A", "B")
+SINGLES = [
+    pk.SO2(0.3),
+    pk.SE2(0.3, [1.0, 2.0]),
+    S3[0],
+    X3[0],
+    pk.Points([1.0, 2.0, 3.0], "A"),
+    pk.Vectors([1.0, 2.0], "A"),
+    pk.Twist(np.ones(6), "A"),
+]
+BATCHES = [
+    pk.SO2([0.1, 0.2]),
+    S3,
+    X3,
+    pk.Points(np.ones((2, 3)), "A"),
+    pk.Twist(np.ones((2, 6))),
+]
+
+
+@pytest.mark.parametrize("x", SINGLES, ids=lambda x: type(x).__name__)
+def test_a_single_element_is_true(x: object) -> None:
+    # bool() fell back on len(), which raised "len() of a single SO3": `x or default` and
+    # `if x:` crashed on every single element
+    assert bool(x) is True
+    assert (x or None) is x
+
+
+@pytest.mark.parametrize("x", BATCHES, ids=lambda x: type(x).__name__)
+def test_a_batch_is_true_unless_empty(x: object) -> None:
+    assert bool(x) is True
+    assert bool(x[:0]) is False  # type: ignore[index]
+
+
+@pytest.mark.parametrize("x", SINGLES + BATCHES, ids=lambda x: type(x).__name__)
+def test_asarray_is_refused_with_the_way_to_the_numbers(x: object) -> None:
+    # numpy made a silent object array of elements (from len and indexing), labels lost
+    hint = {"Points": ".xyz", "Vectors": ".xyz", "Twist": ".xi"}.get(type(x).__name__)
+    with pytest.raises(
+        TypeError,
+        match=rf"np.asarray\(\) of {type(x).__name__} objects is "
+        rf"refused.*use \{hint or '.as_matrix()'}",
+    ):
+        np.asarray(x)
+    with pytest.raises(TypeError, match="refused"):
+        np.array([x, x])
+
+
+def test_asarray_refusal_keeps_the_entry_points_messages() -> None:
+    with pytest.raises(TypeError, match=r"expected rotation vectors as real numbers.*got an SO3"):
+        pk.SO3.from_rotvec(S3)
+    with pytest.raises(TypeError, match=r"got a list of posekit objects"):
+        pk.Points([S3[0], S3[1]])
+    with pytest.raises(TypeError, match=r"got a Twist \(use its \.xi"):
+        X3[0] @ pk.Twist(np.zeros(6))  # it was "unsupported operand type(s) for @"
+    with pytest.raises(TypeError, match=r"expected angles as real numbers.*got Points"):
+        pk.SO2(pk.Points([1.0, 2.0]))
+
+
+class MyPose(pk.SE3):
+    """A user's subclass: a few methods of their own, the group's behaviour."""
+
+    def position(self) -> np.ndarray:
+        return self.translation
+
+
+class MyRot(pk.SO3):
+    pass
+
+
+def test_a_subclass_composes_and_compares_with_its_group() -> None:
+    M = MyPose(X3)
+    assert type(M) is MyPose and type(M[0]) is MyPose and type(M.inv()) is MyPose
+    # `MyPose @ SE3` raised "unsupported operand type(s) for @", and `==` was silently False
+    Y = M @ X3.inv()
+    assert type(Y) is MyPose and Y.frames == ("A", "A")
+    assert np.allclose(Y.as_matrix(), np.eye(4), atol=1e-14)
+    assert type(X3 @ M.inv()) is pk.SE3
+    assert np.all(M == X3) and np.all(X3 == M) and not np.any(M != X3)
+    assert M.allclose(X3) and X3.allclose(M)
+    assert np.allclose(M.angle_to(X3), 0.0, atol=1e-12)
+    assert np.allclose(M.interpolate(X3, 0.5).as_matrix(), X3.as_matrix(), atol=1e-12)
+    assert pk.SE3.stack([M[0], X3[1]]).shape == (2,)
+    with pytest.raises(FrameError):
+        M @ X3  # labels are still checked: (A, B) @ (A, B)
+    R = MyRot(S3)
+    assert np.all(R == S3) and type(R @ S3) is MyRot
+    assert (M == S3) is False or not np.any(M == S3)  # another group: never equal
+    with pytest.raises(TypeError):
+        M @ R  # type: ignore[operator]
+
+
+@pytest.mark.parametrize("protocol", range(pickle.HIGHEST_PROTOCOL + 1))
+def test_a_subclass_pickles_and_copies(protocol: int) -> None:
+    M = MyPose(X3)
+    back = pickle.loads(pickle.dumps(M, protocol))
+    assert type(back) is MyPose and back.frames == M.frames and np.all(back == M)
+    deep = copy.deepcopy(M)
+    assert type(deep) is MyPose and np.all(deep == M)
+
