@@ -331,7 +331,30 @@ def _chord(boundary: str) -> bool:
     return boundary == "chord"
 
 
-class RotationSpline:
+class _Keyframed:
+    """What the three paths share: read-only knot ``times`` and ``frames`` (rebinding
+    ``spline.times`` was accepted, and the spline went on evaluating the old knots), a repr."""
+
+    _times: np.ndarray
+    _frames: tuple[str, str] | None
+
+    @property
+    def times(self) -> np.ndarray:
+        """The keyframe times ``(K,)``, increasing (a read-only array)."""
+        return self._times
+
+    @property
+    def frames(self) -> tuple[str, str] | None:
+        """The keyframes' labels ``(reference, body)``, carried by every value (or None)."""
+        return self._frames
+
+    def __repr__(self) -> str:
+        t, f = self._times, self._frames
+        where = "" if f is None else f", frames={f!r}"
+        return f"{type(self).__name__}({len(t)} keyframes, t in [{digits(t[0])}, {digits(t[-1])}]{where})"
+
+
+class RotationSpline(_Keyframed):
     """C² rotation spline through keyframes ``rotations (K,)`` at ``times (K,)`` (module doc).
 
     ``boundary="natural"``: zero angular acceleration at both ends; ``"chord"``: the end
@@ -345,8 +368,8 @@ class RotationSpline:
     def __init__(self, times: Any, rotations: SO3, *, boundary: str = "natural") -> None:
         _keyframes(rotations, SO3, "rotations")
         _finite(rotations._m)
-        self.times = _knot_times(times, len(rotations))
-        self.frames = rotations.frames
+        self._times = _knot_times(times, len(rotations))
+        self._frames = rotations.frames
         self._drift = path_drift(rotations._drift)
         self._R = np.concatenate([rotations._m, rotations._m[-1:]])
         self._Rt = np.ascontiguousarray(self._R.reshape(-1, 9).T)  # (9, K+1) for gathers
@@ -360,7 +383,7 @@ class RotationSpline:
         return R.reshape(shape + (3, 3))
 
     def __call__(self, t: Any) -> SO3:
-        return SO3._unchecked(self._matrix(t), self.frames, self._drift)
+        return SO3._unchecked(self._matrix(t), self._frames, self._drift)
 
     def angular_velocity(self, t: Any, frame: str = "body") -> np.ndarray:
         """``ω (..., 3)`` rad/s at times ``t``."""
@@ -386,7 +409,7 @@ class RotationSpline:
         raise InputError(f"expected frame='body' or 'space', got {frame!r}")
 
 
-class SE3Spline:
+class SE3Spline(_Keyframed):
     """C² spline through poses ``poses (K,)`` at ``times (K,)``: :class:`RotationSpline` for
     the rotation and a cubic spline for the translation, both with the ends ``boundary``
     (natural: zero accelerations; chord: the end velocities the end chords; module doc).
@@ -400,29 +423,34 @@ class SE3Spline:
         _keyframes(poses, SE3, "poses")
         _finite(poses._m)
         R = SO3._unchecked(np.ascontiguousarray(poses._m[:, :3, :3]), poses.frames, poses._drift)
-        self.rotation = RotationSpline(times, R, boundary=boundary)
-        self.times, self.frames = self.rotation.times, poses.frames
+        self._rotation = RotationSpline(times, R, boundary=boundary)
+        self._times, self._frames = self._rotation.times, poses.frames
         p = poses._m[:, :3, 3]
         self._p = np.concatenate([p, p[-1:]])
         dp = np.diff(p, axis=0)
         self._cubic = _Cubic(self.times, _fit(np.diff(self.times), dp, False, _chord(boundary)))
 
+    @property
+    def rotation(self) -> RotationSpline:
+        """The rotation part, a :class:`RotationSpline` through the keyframes' rotations."""
+        return self._rotation
+
     def __call__(self, t: Any) -> SE3:
-        R = self.rotation._matrix(t)
+        R = self._rotation._matrix(t)
         shape, i, tau, k = self._cubic.locate(t)
         X = np.zeros(R.shape[:-2] + (4, 4))
         X[..., :3, :3] = R
         X[..., :3, 3] = self._p[i].reshape(shape + (3,)) + _vectors(_Cubic.value(tau, k, 0), shape)
         X[..., 3, 3] = 1.0
-        return SE3._unchecked(X, self.frames, self.rotation._drift)
+        return SE3._unchecked(X, self._frames, self._rotation._drift)
 
     def angular_velocity(self, t: Any, frame: str = "body") -> np.ndarray:
         """See :meth:`RotationSpline.angular_velocity`."""
-        return self.rotation.angular_velocity(t, frame)
+        return self._rotation.angular_velocity(t, frame)
 
     def angular_acceleration(self, t: Any, frame: str = "body") -> np.ndarray:
         """See :meth:`RotationSpline.angular_acceleration`."""
-        return self.rotation.angular_acceleration(t, frame)
+        return self._rotation.angular_acceleration(t, frame)
 
     def linear_velocity(self, t: Any) -> np.ndarray:
         """``dp/dt (..., 3)`` in the reference frame."""
@@ -435,7 +463,7 @@ class SE3Spline:
         return _vectors(_Cubic.value(tau, k, 2), shape)
 
 
-class Slerp:
+class Slerp(_Keyframed):
     """Piecewise slerp through keyframes ``rotations (K,)`` at ``times (K,)``: on
     ``[t_k, t_{k+1}]``, ``R = R_k exp(u φ_k)`` with ``u = (t − t_k)/h_k`` (scipy's ``Slerp``);
     C⁰ only (the angular velocity jumps at the keyframes). Exact at every keyframe."""
@@ -443,8 +471,8 @@ class Slerp:
     def __init__(self, times: Any, rotations: SO3) -> None:
         _keyframes(rotations, SO3, "rotations")
         _finite(rotations._m)
-        self.times = _knot_times(times, len(rotations))
-        self.frames = rotations.frames
+        self._times = _knot_times(times, len(rotations))
+        self._frames = rotations.frames
         self._drift = path_drift(rotations._drift)
         R = np.concatenate([rotations._m, rotations._m[-1:]])
         self._Rt = np.ascontiguousarray(R.reshape(-1, 9).T)
@@ -457,4 +485,4 @@ class Slerp:
     def __call__(self, t: Any) -> SO3:
         shape, i, tau, k = self._cubic.locate(t)
         R = _rotate_exp(np.take(self._Rt, i, axis=1), k[0:3] * tau)
-        return SO3._unchecked(R.reshape(shape + (3, 3)), self.frames, self._drift)
+        return SO3._unchecked(R.reshape(shape + (3, 3)), self._frames, self._drift)
