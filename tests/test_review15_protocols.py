@@ -113,3 +113,11 @@ def test_a_subclass_pickles_and_copies(protocol: int) -> None:
     deep = copy.deepcopy(M)
     assert type(deep) is MyPose and np.all(deep == M)
 
+
+def test_a_subclass_keeps_its_type_through_its_own_methods() -> None:
+    R = MyRot(S3)
+    assert type(R.mean()) is MyRot  # it was SO3, where inv, [i], @, interpolate gave MyRot
+    assert type(R[:1].mean()) is MyRot
+    assert np.allclose(R.mean().as_matrix(), S3.mean().as_matrix(), atol=1e-15)
+    assert type(MyRot.from_quat([1.0, 0.0, 0.0, 0.0])) is MyRot
+    assert type(MyPose.rz(0.3)) is MyPose and type(MyPose.exp(np.zeros(6))) is MyPose

@@ -407,8 +407,10 @@ class SO3(RotationGroup):
         axes = align.mean_axes(self.shape, axis)
         w = None if weights is None else align.mean_weights(weights, self.shape, axes)
         if all(self.shape[k] == 1 for k in axes):  # one element per mean: itself, exactly
-            return SO3._unchecked(np.squeeze(self._m, axis=axes).copy(), self._frames, self._drift)
-        return SO3._unchecked(align.chordal_mean(self._m, w, axes), self._frames)
+            return type(self)._unchecked(
+                np.squeeze(self._m, axis=axes).copy(), self._frames, self._drift
+            )
+        return type(self)._unchecked(align.chordal_mean(self._m, w, axes), self._frames)
 
     def geodesic_mean(
         self, weights: Any = None, axis: Any = None, *, max_iterations: int = 50, tol: float = 1e-12
