@@ -95,28 +95,29 @@ class Group(Lie):
 
     def __matmul__(self, other: Any) -> Any:
         cls = type(self)
-        if type(other) is cls or same_group(self, other):
-            f_AB, f_BC = self._frames, other._frames
-            if f_AB is None or f_BC is None:
-                frames = None  # an unlabelled operand: labels dropped, never invented
-            elif f_AB[1] == f_BC[0]:
-                frames = (f_AB[0], f_BC[1])
-            else:
-                frames = compose_frames(f_AB, f_BC)  # raises FrameError with the fix
-            try:
-                X_AC = cls._compose(self._m, other._m)
-            except ValueError:
-                raise batch_mismatch("compose", self.shape, other.shape) from None
-            drift = self._drift + other._drift + PRODUCT_DRIFT
-            if drift > DRIFT_LIMIT:  # the error can have grown: one cheap correction
-                X_AC = cls._renormalize(X_AC)
-                drift = FRESH_DRIFT
-            obj = object.__new__(cls)
-            obj._m, obj._frames, obj._drift = X_AC, frames, drift
-            return obj
-        if not is_point_operand(other):
-            return NotImplemented  # a scalar, another group, ...: `@` only composes or applies
-        return self.apply(other)
+        if type(other) is not cls:  # (the points' path pays no more than this test for groups)
+            if is_point_operand(other):
+                return self.apply(other)
+            if not same_group(self, other):  # a user's subclass of this group composes
+                return NotImplemented  # a scalar, another group, ...: `@` composes or applies
+        f_AB, f_BC = self._frames, other._frames
+        if f_AB is None or f_BC is None:
+            frames = None  # an unlabelled operand: labels dropped, never invented
+        elif f_AB[1] == f_BC[0]:
+            frames = (f_AB[0], f_BC[1])
+        else:
+            frames = compose_frames(f_AB, f_BC)  # raises FrameError with the fix
+        try:
+            X_AC = cls._compose(self._m, other._m)
+        except ValueError:
+            raise batch_mismatch("compose", self.shape, other.shape) from None
+        drift = self._drift + other._drift + PRODUCT_DRIFT
+        if drift > DRIFT_LIMIT:  # the error can have grown: one cheap correction
+            X_AC = cls._renormalize(X_AC)
+            drift = FRESH_DRIFT
+        obj = object.__new__(cls)
+        obj._m, obj._frames, obj._drift = X_AC, frames, drift
+        return obj
 
     def apply(self, points: Any) -> Any:
         """Map points ``(..., k)`` from B to A (k = 2 or 3, broadcasting the batch).
