@@ -70,6 +70,14 @@ def _finite_tol(tol: Any) -> float:
     return t
 
 
+#: What a robot is built from: once set, never re-bound (the kernels, the closed forms and
+#: the caches hold copies; ``robot.tool = X`` was accepted and ignored by ``fk``).
+_BUILT_FROM = frozenset(
+    ("joints", "n", "base", "tool", "qlim", "revolute", "offset", "joint_names", "link_names",
+     "root", "links", "convention", "a2", "a3", "d1", "d2", "d4", "d5", "d6")
+)  # fmt: skip
+
+
 class Robot:
     """A serial chain of revolute and prismatic joints with a base and a tool (immutable).
 
@@ -131,6 +139,22 @@ class Robot:
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}(name={self.name!r}, n={self.n})"
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        if name in _BUILT_FROM and hasattr(self, name):
+            raise AttributeError(
+                f"cannot set {type(self).__name__}.{name}: a robot is immutable (fk, ik and "
+                "the caches hold its chain); build a new one, e.g. with base=/tool= "
+                "(posekit.puma560(tool=X), DHRobot(links, tool=X))"
+            )
+        object.__setattr__(self, name, value)
+
+    def __delattr__(self, name: str) -> None:
+        if name in _BUILT_FROM:
+            raise AttributeError(
+                f"cannot delete {type(self).__name__}.{name}: a robot is immutable"
+            )
+        object.__delattr__(self, name)
 
     @property
     def frames(self) -> tuple[str, str]:
