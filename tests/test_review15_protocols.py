@@ -121,3 +121,20 @@ def test_a_subclass_keeps_its_type_through_its_own_methods() -> None:
     assert np.allclose(R.mean().as_matrix(), S3.mean().as_matrix(), atol=1e-15)
     assert type(MyRot.from_quat([1.0, 0.0, 0.0, 0.0])) is MyRot
     assert type(MyPose.rz(0.3)) is MyPose and type(MyPose.exp(np.zeros(6))) is MyPose
+
+
+class StampedPose(pk.SE3):
+    """A subclass with attributes of its own (it has a __dict__: no __slots__)."""
+
+
+@pytest.mark.parametrize("protocol", range(pickle.HIGHEST_PROTOCOL + 1))
+def test_a_subclass_keeps_its_own_attributes_through_pickle_and_copies(protocol: int) -> None:
+    # __reduce__ rebuilt the element from its matrices and labels only: the user's
+    # attributes were dropped by pickle, copy and deepcopy
+    M = StampedPose(X3)
+    M.stamp = 12.5  # type: ignore[attr-defined]
+    for other in (pickle.loads(pickle.dumps(M, protocol)), copy.deepcopy(M), copy.copy(M)):
+        assert type(other) is StampedPose and other.stamp == 12.5  # type: ignore[attr-defined]
+        assert other.frames == ("A", "B") and np.all(other == M)
+    plain = pickle.loads(pickle.dumps(X3, protocol))
+    assert not hasattr(plain, "__dict__") and np.all(plain == X3)

@@ -506,4 +506,6 @@ class MatrixGroup(Batched):
         return f"{self._label()}(shape={self.shape},\n{body})"
 
     def __reduce__(self) -> Any:
-        return (type(self)._unchecked, (self._m, self._frames, self._drift))
+        # a user's subclass may have a __dict__ (its own attributes): it travels as the state
+        state = getattr(self, "__dict__", None) or None
+        return (type(self)._unchecked, (self._m, self._frames, self._drift), state)
