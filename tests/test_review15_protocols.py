@@ -138,3 +138,16 @@ def test_a_subclass_keeps_its_own_attributes_through_pickle_and_copies(protocol:
         assert other.frames == ("A", "B") and np.all(other == M)
     plain = pickle.loads(pickle.dumps(X3, protocol))
     assert not hasattr(plain, "__dict__") and np.all(plain == X3)
+
+
+def test_dask_map_of_a_function_giving_group_objects_keeps_them() -> None:
+    # the dask layer built its object arrays with np.asarray(SO3 batch); it now says so
+    pytest.importorskip("dask")
+    from posekit.dask._results import elements
+
+    x = S3[0]
+    one = elements(x)
+    assert one.shape == () and one[()] is x
+    grid = elements(S3.reshape(3, 1))
+    assert grid.shape == (3, 1) and all(np.all(grid[i, 0] == S3[i]) for i in range(3))
+    assert elements(S3[:0]).shape == (0,)

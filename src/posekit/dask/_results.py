@@ -12,6 +12,8 @@ from typing import Any
 
 import numpy as np
 
+from posekit._array import Batched
+
 __all__ = ["Path", "all_arrays", "flatten", "paths", "pick", "pick_raw"]
 
 #: the steps to an array of a result: ``(True, name)`` a field, ``(False, key)`` an item
@@ -39,8 +41,22 @@ def _record_paths(value: Any) -> list[Path]:
 
 def pick(result: Any, path: Path) -> np.ndarray:
     """The array of ``result`` at ``path`` (KeyError, IndexError, AttributeError or
-    TypeError where the result has none there)."""
-    return np.asarray(pick_raw(result, path))
+    TypeError where the result has none there); a posekit object (an SO3, Points, ...)
+    as an object array of its single elements."""
+    value = pick_raw(result, path)
+    return elements(value) if isinstance(value, Batched) else np.asarray(value)
+
+
+def elements(x: Any) -> np.ndarray:
+    """``x``'s single elements in an object array of its batch shape: posekit objects refuse
+    ``np.asarray`` (which made this array silently, from ``len`` and indexing)."""
+    out = np.empty(x.shape, dtype=object)
+    if x.shape == ():
+        out[()] = x
+        return out
+    for i in np.ndindex(*x.shape):
+        out[i] = x[i]
+    return out
 
 
 def pick_raw(result: Any, path: Path) -> Any:
