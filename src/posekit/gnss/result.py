@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 import numpy as np
 
@@ -73,10 +73,13 @@ class SppResult(ArrayRecord):
         return X_ECEF_ENU.inv().apply(self.position)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class ErrorSummary:
     """Distances of the fixes from a reference, m, over the successful epochs: 3D and
-    horizontal median, 95th percentile and worst; ``epochs`` fixed of ``total``."""
+    horizontal median, 95th percentile and worst; ``epochs`` fixed of ``total``.
+
+    Compared and hashed by value, NaN (no fix) equal to NaN: the dataclass ``==`` compared
+    NaN fields by identity, so a summary of no fixes differed from its own pickle."""
 
     median_3d: float
     p95_3d: float
@@ -86,6 +89,17 @@ class ErrorSummary:
     max_h: float
     epochs: int
     total: int
+
+    def _key(self) -> tuple[object, ...]:
+        return tuple("nan" if v != v else v for v in (getattr(self, f.name) for f in fields(self)))
+
+    def __eq__(self, other: object) -> bool:
+        if type(other) is not type(self):
+            return NotImplemented
+        return self._key() == other._key()
+
+    def __hash__(self) -> int:
+        return hash(self._key())
 
 
 def error_summary(result: SppResult, reference: object) -> ErrorSummary:
