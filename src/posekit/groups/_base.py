@@ -5,7 +5,6 @@ batch indexing, labels, repr, comparison, the kernel slots and the drift bound.
 
 from __future__ import annotations
 
-import math
 import operator
 from typing import Any, ClassVar, TypeGuard, TypeVar
 
@@ -13,6 +12,7 @@ import numpy as np
 
 from posekit._array import Batched, NoArrayError, check_atol, index_reason, rounded
 from posekit.errors import FrameError, InputError
+from posekit.groups._checks import check_bottom_row
 from posekit.groups._labels import (
     Frames,
     check_frames,
@@ -106,33 +106,6 @@ def check_same_group(a: MatrixGroup, b: Any, what: str) -> None:
     """TypeError unless ``b`` is the same group as ``a``."""
     if not same_group(a, b):
         raise TypeError(f"{what} needs another {type(a).__name__}, got {type(b).__name__}")
-
-
-def check_bottom_row(X: np.ndarray, atol: float) -> np.ndarray:
-    """Refuse homogeneous matrices ``(..., n, n)`` whose bottom row is not ``(0, …, 0, 1)``.
-
-    Returns the ``(...)`` mask of elements that are entirely finite; the others are to become NaN.
-    """
-    atol = check_atol(atol)
-    n = X.shape[-1]
-    if X.ndim == 2:  # one matrix in Python floats
-        rows = X.tolist()
-        total = sum(rows[0]) + sum(rows[1]) + sum(rows[2]) + (sum(rows[3]) if n == 4 else 0.0)
-        if total - total != 0.0 and not all(math.isfinite(c) for row in rows for c in row):
-            return np.asarray(False)  # (a finite sum: every entry finite, 0.3 µs less)
-        last = rows[-1]
-        if all(abs(c - (1.0 if k == n - 1 else 0.0)) <= atol for k, c in enumerate(last)):
-            return np.asarray(True)
-    finite = np.isfinite(X).all(axis=(-2, -1))
-    expected = np.eye(n)[-1]
-    with np.errstate(invalid="ignore"):
-        err = np.where(finite, np.max(np.abs(X[..., -1, :] - expected), axis=-1), 0.0)
-    if np.any(err > atol):
-        i = np.unravel_index(np.argmax(err), err.shape) if err.ndim else ()
-        row = np.array2string(X[i][-1], precision=6, separator=", ")
-        want = "(" + ", ".join(["0"] * (n - 1) + ["1"]) + ")"
-        raise InputError(f"expected homogeneous transforms with bottom row {want}, got {row}")
-    return finite
 
 
 def _check_broadcast(what: str, a: tuple[int, ...], b: tuple[int, ...]) -> None:

@@ -4,6 +4,7 @@ projection of rounding drift, so every stored rotation block is orthonormal to ~
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from typing import Any
 
@@ -13,7 +14,7 @@ from posekit._array import EPS, as_array, check_atol, first_index
 from posekit.errors import InputError, index_text
 from posekit.ops import checks, so2, so3
 
-__all__ = ["PROJECT_ABOVE", "validated_copy"]
+__all__ = ["PROJECT_ABOVE", "check_bottom_row", "validated_copy"]
 
 #: Matrices farther than this from orthonormal (max |RᵀR − I|) are projected on input, so every
 #: stored matrix is orthonormal to ~2e-15.
@@ -79,3 +80,30 @@ def validated_copy(
         R = M[drifted][:, :k, :k]
         M[drifted, :k, :k] = _project3(R) if k == 3 else so2.renormalize(R)
     return M[0] if single else M
+
+
+def check_bottom_row(X: np.ndarray, atol: float) -> np.ndarray:
+    """Refuse homogeneous matrices ``(..., n, n)`` whose bottom row is not ``(0, …, 0, 1)``.
+
+    Returns the ``(...)`` mask of elements that are entirely finite; the others are to become NaN.
+    """
+    atol = check_atol(atol)
+    n = X.shape[-1]
+    if X.ndim == 2:  # one matrix in Python floats
+        rows = X.tolist()
+        total = sum(rows[0]) + sum(rows[1]) + sum(rows[2]) + (sum(rows[3]) if n == 4 else 0.0)
+        if total - total != 0.0 and not all(math.isfinite(c) for row in rows for c in row):
+            return np.asarray(False)  # (a finite sum: every entry finite, 0.3 µs less)
+        last = rows[-1]
+        if all(abs(c - (1.0 if k == n - 1 else 0.0)) <= atol for k, c in enumerate(last)):
+            return np.asarray(True)
+    finite = np.isfinite(X).all(axis=(-2, -1))
+    expected = np.eye(n)[-1]
+    with np.errstate(invalid="ignore"):
+        err = np.where(finite, np.max(np.abs(X[..., -1, :] - expected), axis=-1), 0.0)
+    if np.any(err > atol):
+        i = np.unravel_index(np.argmax(err), err.shape) if err.ndim else ()
+        row = np.array2string(X[i][-1], precision=6, separator=", ")
+        want = "(" + ", ".join(["0"] * (n - 1) + ["1"]) + ")"
+        raise InputError(f"expected homogeneous transforms with bottom row {want}, got {row}")
+    return finite
