@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import posekit as pk
-from posekit.errors import FrameError
+from posekit.errors import FrameError, InputError
 
 RNG = np.random.default_rng(15)
 S3 = pk.SO3.from_rotvec(RNG.normal(size=(3, 3)))
@@ -151,3 +151,22 @@ def test_dask_map_of_a_function_giving_group_objects_keeps_them() -> None:
     grid = elements(S3.reshape(3, 1))
     assert grid.shape == (3, 1) and all(np.all(grid[i, 0] == S3[i]) for i in range(3))
     assert elements(S3[:0]).shape == (0,)
+
+
+def test_vectors_divide_by_a_scalar_or_one_per_vector() -> None:
+    # `(p1 - p0) / dt` raised "unsupported operand type(s) for /: 'Vectors' and 'float'"
+    p0 = pk.Points(np.array([[0.0, 0.0, 0.0], [1.0, 1.0, 1.0]]), "W")
+    p1 = pk.Points(np.array([[0.3, 0.6, 0.9], [1.0, 4.0, 1.0]]), "W")
+    v = (p1 - p0) / 0.1
+    assert type(v) is pk.Vectors and v.frame == "W"
+    np.testing.assert_array_equal(v.xyz, (p1.xyz - p0.xyz) / 0.1)  # true division, not * 10
+    w = (p1 - p0) / np.array([0.1, 3.0])
+    np.testing.assert_array_equal(w.xyz, (p1.xyz - p0.xyz) / np.array([[0.1], [3.0]]))
+    z = pk.Vectors([1.0, 0.0, -1.0]) / 0.0  # numpy's rule, no RuntimeWarning
+    assert np.isinf(z.xyz[0]) and np.isnan(z.xyz[1]) and np.isinf(z.xyz[2])
+    with pytest.raises(InputError, match="cannot divide vectors of batch shape"):
+        v / np.ones(3)
+    with pytest.raises(TypeError):
+        p1 / 2.0  # type: ignore[operator]  # a point is not scaled
+    with pytest.raises(TypeError):
+        2.0 / v  # type: ignore[operator]

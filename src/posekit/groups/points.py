@@ -210,6 +210,21 @@ class Vectors(_Located):
 
     __rmul__ = __mul__
 
+    def __truediv__(self, k: Any) -> Any:
+        """Divided by ``k (...)`` (a displacement over a time step is a velocity), as ``*``
+        broadcasts; a zero factor gives inf or NaN, as numpy's division, without a warning."""
+        if isinstance(k, _Located):
+            return NotImplemented
+        s = as_array(k, (), "divisors")
+        try:
+            with np.errstate(divide="ignore", invalid="ignore"):
+                return Vectors._wrap(self._xyz / s[..., None], self._frame)
+        except ValueError:
+            raise InputError(
+                f"cannot divide vectors of batch shape {self.shape} by divisors of shape "
+                f"{s.shape}: the shapes must broadcast (one divisor per vector)"
+            ) from None
+
     def norm(self) -> np.ndarray:
         """Euclidean length ``(...)``, without overflow or underflow (``ops.vec.norm``)."""
         return vec.norm(self._xyz)
