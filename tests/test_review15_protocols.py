@@ -170,3 +170,32 @@ def test_vectors_divide_by_a_scalar_or_one_per_vector() -> None:
         p1 / 2.0  # type: ignore[operator]  # a point is not scaled
     with pytest.raises(TypeError):
         2.0 / v  # type: ignore[operator]
+
+
+def test_twists_scale_and_add_in_one_frame() -> None:
+    # `X.plus(twist * dt)` raised "unsupported operand type(s) for *: 'Twist' and 'float'"
+    # (spatialmath's Twist3 scales); now a vector space with the frame checks of a twist
+    xi = RNG.normal(size=(4, 6))
+    tw = pk.Twist(xi, "B")
+    X_AB = X3[0]
+    step = X_AB.plus(tw[0] * 0.01)
+    assert step.frames == ("A", "B")
+    assert step.allclose(X_AB.plus(pk.Twist(xi[0] * 0.01, "B")), atol=0.0)
+    np.testing.assert_array_equal((0.5 * tw).xi, xi * 0.5)
+    np.testing.assert_array_equal((tw / 4.0).xi, xi / 4.0)
+    np.testing.assert_array_equal((tw * np.arange(4.0)).xi, xi * np.arange(4.0)[:, None])
+    np.testing.assert_array_equal((tw + tw[0]).xi, xi + xi[0])
+    np.testing.assert_array_equal((tw - tw).xi, np.zeros((4, 6)))
+    assert (-tw).frame == "B" and (tw + pk.Twist(xi)).frame is None  # never invented
+    with pytest.raises(FrameError, match="cannot add a twist in 'A' and one in 'B'"):
+        tw + pk.Twist(xi, "A")
+    with pytest.raises(InputError, match="one tangent size"):
+        tw - pk.Twist(np.zeros(3), "B")
+    with pytest.raises(InputError, match="cannot scale twists of batch shape"):
+        tw * np.ones(3)
+    with pytest.raises(TypeError):
+        tw * tw  # type: ignore[operator]
+    with pytest.raises(TypeError):
+        tw + xi  # type: ignore[operator]  # an array has no frame to check
+    z = pk.Twist(np.ones(6)) / 0.0
+    assert np.all(np.isinf(z.xi))

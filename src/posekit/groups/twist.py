@@ -13,9 +13,9 @@ from typing import Any
 
 import numpy as np
 
-from posekit._array import Batched, index_rows, real_array, rounded
+from posekit._array import Batched, as_array, index_rows, real_array, rounded
 from posekit.errors import FrameError, InputError
-from posekit.groups._labels import monogram, plain_name
+from posekit.groups._labels import monogram, plain_name, written_out
 
 __all__ = ["Twist"]
 
@@ -87,6 +87,60 @@ class Twist(Batched):
                 f"it takes twists in {frames[1]!r} to {frames[0]!r}"
             )
         return frames[0]
+
+    # --- a vector space: twists in one frame add, and scale (``X.plus(twist * dt)``) ---
+    def _scaled(self, k: Any, divide: bool) -> Twist:
+        s = as_array(k, (), "divisors" if divide else "scale factors")
+        try:
+            with np.errstate(divide="ignore", invalid="ignore"):
+                xi = self._xi / s[..., None] if divide else self._xi * s[..., None]
+        except ValueError:
+            raise InputError(
+                f"cannot scale twists of batch shape {self.shape} by factors of shape "
+                f"{s.shape}: the shapes must broadcast (one factor per twist)"
+            ) from None
+        return Twist._wrap(xi, self._frame)
+
+    def __mul__(self, k: Any) -> Any:
+        """Scaled by ``k (...)``: one factor, or one per twist (broadcasting)."""
+        return NotImplemented if isinstance(k, Twist) else self._scaled(k, False)
+
+    __rmul__ = __mul__
+
+    def __truediv__(self, k: Any) -> Any:
+        return NotImplemented if isinstance(k, Twist) else self._scaled(k, True)
+
+    def __neg__(self) -> Twist:
+        return Twist._wrap(-self._xi, self._frame)
+
+    def __add__(self, other: Any) -> Any:
+        return self._sum(other, "add", False)
+
+    def __sub__(self, other: Any) -> Any:
+        return self._sum(other, "subtract", True)
+
+    def _sum(self, other: Any, what: str, sub: bool) -> Any:
+        """``self ± other``: frames that agree (an unlabelled operand drops the label, as a
+        composition does), one tangent size, batch shapes that broadcast."""
+        if not isinstance(other, Twist):
+            return NotImplemented
+        f, g = self._frame, other._frame
+        if f is not None and g is not None and f != g:
+            raise FrameError(
+                f"cannot {what} a twist in {g!r} and one in {f!r}{written_out(g, f)}: move "
+                "one with X.adjoint(...) into the other's frame first"
+            )
+        a, b = self._xi, other._xi
+        try:
+            if a.shape[-1] != b.shape[-1]:
+                raise ValueError
+            xi = a - b if sub else a + b
+        except ValueError:
+            raise InputError(
+                f"cannot {what} twists of shapes {a.shape} and {b.shape}: one tangent size "
+                "(6 for SE3, 3 for SE2 / SO3, 1 for SO2) and batch shapes that broadcast"
+            ) from None
+        return Twist._wrap(xi, f if g is not None else None)
 
     def __eq__(self, other: object) -> Any:
         if not isinstance(other, Twist):
