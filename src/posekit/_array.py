@@ -15,6 +15,7 @@ from posekit.errors import index_text as index_text  # re-exported: geodesy name
 __all__ = [
     "BLOCK",
     "EPS",
+    "Batched",
     "as_array",
     "blocked",
     "broadcast_batch",
@@ -33,6 +34,25 @@ BLOCK = 4096
 
 #: Machine epsilon of float64, the unit of every tolerance in posekit.
 EPS: float = float(np.finfo(np.float64).eps)
+
+
+class Batched:
+    """Truth value of posekit's batch objects (the groups, ``Points``, ``Vectors``, ``Twist``): a
+    single element is true (Python's rule for an object: ``x or default`` keeps ``x``; it raised
+    "len() of a single SE3"), a batch is true when it is not empty, as a sequence is.
+
+    ``np.asarray`` is left as numpy makes it: an object array of the single elements (each
+    keeps its labels), so poses can be stored in object arrays and tables."""
+
+    __slots__ = ()
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        raise NotImplementedError
+
+    def __bool__(self) -> bool:
+        shape = self.shape
+        return not shape or shape[0] > 0
 
 
 def rounded(a: np.ndarray) -> np.ndarray:

@@ -5,14 +5,14 @@ batch indexing, labels, repr, comparison, the kernel slots and the drift bound.
 
 from __future__ import annotations
 
-import math
 import operator
-from typing import Any, ClassVar, TypeVar
+from typing import Any, ClassVar, TypeGuard, TypeVar
 
 import numpy as np
 
-from posekit._array import check_atol, index_reason, rounded
+from posekit._array import Batched, check_atol, index_reason, rounded
 from posekit.errors import FrameError, InputError
+from posekit.groups._checks import check_bottom_row
 from posekit.groups._labels import (
     Frames,
     check_frames,
@@ -23,6 +23,7 @@ from posekit.groups._labels import (
     same_frames,
 )
 from posekit.groups.points import _Located
+from posekit.groups.twist import Twist
 
 try:  # numpy >= 1.25
     from numpy.exceptions import AxisError
@@ -47,6 +48,7 @@ __all__ = [
     "monogram",
     "path_drift",
     "same_frames",
+    "same_group",
 ]
 
 
@@ -80,8 +82,8 @@ def batch_shape(shape: Any, *, unknown: bool = False) -> tuple[int, ...]:
 
 def is_point_operand(x: Any) -> bool:
     """What ``group @ x`` may apply to: located points/vectors or arrays with at least one axis
-    (a ragged list too: ``apply`` then says what is wrong with it)."""
-    if isinstance(x, _Located):
+    (a ragged list or a Twist too: ``apply`` then says what is wrong with it and what to use)."""
+    if isinstance(x, _Located | Twist):
         return True
     try:
         return not isinstance(x, MatrixGroup) and np.ndim(x) >= 1
@@ -94,37 +96,17 @@ def batch_mismatch(what: str, a: tuple[int, ...], b: tuple[int, ...]) -> InputEr
     return InputError(f"cannot {what}: batch shapes {a} and {b} do not broadcast")
 
 
+def same_group(a: MatrixGroup, b: Any) -> TypeGuard[MatrixGroup]:
+    """Whether ``b`` is an element of ``a``'s group: the same class, or a user's subclass of
+    the same posekit group (``class MyPose(SE3)`` is an SE3: it composes and compares with
+    one; ``type(b) is type(a)`` refused ``MyPose @ SE3`` and made ``==`` silently False)."""
+    return type(b) is type(a) or (isinstance(b, MatrixGroup) and b._group is a._group)
+
+
 def check_same_group(a: MatrixGroup, b: Any, what: str) -> None:
     """TypeError unless ``b`` is the same group as ``a``."""
-    if type(b) is not type(a):
+    if not same_group(a, b):
         raise TypeError(f"{what} needs another {type(a).__name__}, got {type(b).__name__}")
-
-
-def check_bottom_row(X: np.ndarray, atol: float) -> np.ndarray:
-    """Refuse homogeneous matrices ``(..., n, n)`` whose bottom row is not ``(0, …, 0, 1)``.
-
-    Returns the ``(...)`` mask of elements that are entirely finite; the others are to become NaN.
-    """
-    atol = check_atol(atol)
-    n = X.shape[-1]
-    if X.ndim == 2:  # one matrix in Python floats
-        rows = X.tolist()
-        total = sum(rows[0]) + sum(rows[1]) + sum(rows[2]) + (sum(rows[3]) if n == 4 else 0.0)
-        if total - total != 0.0 and not all(math.isfinite(c) for row in rows for c in row):
-            return np.asarray(False)  # (a finite sum: every entry finite, 0.3 µs less)
-        last = rows[-1]
-        if all(abs(c - (1.0 if k == n - 1 else 0.0)) <= atol for k, c in enumerate(last)):
-            return np.asarray(True)
-    finite = np.isfinite(X).all(axis=(-2, -1))
-    expected = np.eye(n)[-1]
-    with np.errstate(invalid="ignore"):
-        err = np.where(finite, np.max(np.abs(X[..., -1, :] - expected), axis=-1), 0.0)
-    if np.any(err > atol):
-        i = np.unravel_index(np.argmax(err), err.shape) if err.ndim else ()
-        row = np.array2string(X[i][-1], precision=6, separator=", ")
-        want = "(" + ", ".join(["0"] * (n - 1) + ["1"]) + ")"
-        raise InputError(f"expected homogeneous transforms with bottom row {want}, got {row}")
-    return finite
 
 
 def _check_broadcast(what: str, a: tuple[int, ...], b: tuple[int, ...]) -> None:
@@ -187,7 +169,7 @@ def _equal_one(a: list[list[float]], b: list[list[float]], homogeneous: bool) ->
     return True
 
 
-class MatrixGroup:
+class MatrixGroup(Batched):
     """Base of SO2, SO3, SE2, SE3: a batch of ``(n, n)`` matrices, immutable, optionally labelled.
 
     Each group supplies its minimum as ``ops`` kernels in class attributes; the base writes the
@@ -209,10 +191,16 @@ class MatrixGroup:
     _rot_n: ClassVar[int]  # size of the rotation block (n for SO, n − 1 for SE)
     _dof: ClassVar[int]  # tangent dimension: SO2 1, SE2 3, SO3 3, SE3 6
     _point_name: ClassVar[str]  # what apply() calls its argument in errors
+    _group: ClassVar[type[MatrixGroup]]  # the posekit group (SO2 ... SE3); a subclass keeps it
     _m: np.ndarray
     _frames: Frames | None
     _drift: int
     __array_ufunc__ = None  # make ``ndarray @ group`` defer to us (and fail clearly)
+
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        super().__init_subclass__(**kwargs)
+        if "_n" in cls.__dict__:  # a group (SO2, SE2, SO3, SE3); a user's subclass inherits it
+            cls._group = cls
 
     # --- each group's minimum: ops kernels, assigned as staticmethods by the subclasses ---
     @staticmethod
@@ -334,7 +322,9 @@ class MatrixGroup:
     @classmethod
     def _join(cls: type[G], elements: Any, join: Any, what: str, axis: int) -> G:
         items = list(elements)
-        if not items or not all(type(e) is cls for e in items):
+        if not items or not all(
+            isinstance(e, MatrixGroup) and e._group is cls._group for e in items
+        ):
             raise TypeError(f"{cls.__name__}.{what}() needs a non-empty sequence of {cls.__name__}")
         frames = {e._frames for e in items}
         if len(frames) > 1:
@@ -439,7 +429,9 @@ class MatrixGroup:
         (1e-12) and every translation entry within ``EQ_ATOL · max(1, |p|)`` (so ECEF-sized
         translations compare as equal after a round trip). ``SO3.from_quat(q) ==
         SO3.from_quat(-q)`` is True. A bool for single elements."""
-        if type(other) is not type(self) or not isinstance(other, MatrixGroup):
+        if not isinstance(other, MatrixGroup) or (
+            type(other) is not type(self) and other._group is not self._group
+        ):
             return NotImplemented
         f, g = self._frames, other._frames
         if self._m.ndim == 2 == other._m.ndim:  # one pair: Python floats, 5x faster
@@ -488,4 +480,6 @@ class MatrixGroup:
         return f"{self._label()}(shape={self.shape},\n{body})"
 
     def __reduce__(self) -> Any:
-        return (type(self)._unchecked, (self._m, self._frames, self._drift))
+        # a user's subclass may have a __dict__ (its own attributes): it travels as the state
+        state = getattr(self, "__dict__", None) or None
+        return (type(self)._unchecked, (self._m, self._frames, self._drift), state)

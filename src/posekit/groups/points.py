@@ -14,7 +14,7 @@ from typing import Any, TypeVar
 
 import numpy as np
 
-from posekit._array import as_array, index_rows, real_array
+from posekit._array import Batched, as_array, index_rows, real_array
 from posekit.errors import FrameError, InputError
 from posekit.ops import vec
 
@@ -26,7 +26,7 @@ P = TypeVar("P", bound="_Located")
 _PREPOSITION = {"subtract": "from", "add": "to"}
 
 
-class _Located:
+class _Located(Batched):
     __slots__ = ("_frame", "_xyz")
     _what = "points"
     __array_ufunc__ = None
@@ -208,6 +208,21 @@ class Vectors(_Located):
             ) from None
 
     __rmul__ = __mul__
+
+    def __truediv__(self, k: Any) -> Any:
+        """Divided by ``k (...)`` (a displacement over a time step is a velocity), as ``*``
+        broadcasts; a zero factor gives inf or NaN, as numpy's division, without a warning."""
+        if isinstance(k, _Located):
+            return NotImplemented
+        s = as_array(k, (), "divisors")
+        try:
+            with np.errstate(divide="ignore", invalid="ignore"):
+                return Vectors._wrap(self._xyz / s[..., None], self._frame)
+        except ValueError:
+            raise InputError(
+                f"cannot divide vectors of batch shape {self.shape} by divisors of shape "
+                f"{s.shape}: the shapes must broadcast (one divisor per vector)"
+            ) from None
 
     def norm(self) -> np.ndarray:
         """Euclidean length ``(...)``, without overflow or underflow (``ops.vec.norm``)."""
