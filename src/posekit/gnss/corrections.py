@@ -15,7 +15,7 @@ import numpy as np
 from posekit._array import as_array, broadcast_batch
 from posekit.errors import InputError
 from posekit.gnss.ephemeris import OMEGA_E, C
-from posekit.ops._gnss import H_LOW
+from posekit.ops._gnss import H_LOW, sagnac1
 
 __all__ = [
     "F_L1",
@@ -186,6 +186,9 @@ def sagnac_rotate(sat_ecef: object, travel_time: object) -> np.ndarray:
     under the signal; ~20-30 m at GPS ranges). IS-GPS-200N 20.3.3.4.3.4."""
     s = as_array(sat_ecef, (3,), "satellite positions")
     tau = as_array(travel_time, (), "travel time")
+    if s.shape == (3,) and tau.shape == () and abs(float(tau)) < 1e300:  # one: Python floats
+        x1, y1, z1 = s.tolist()  # (inf − inf is NaN there without numpy's RuntimeWarning)
+        return np.array([*sagnac1(x1, y1, float(tau)), z1])
     try:
         batch = np.broadcast_shapes(s.shape[:-1], tau.shape)
     except ValueError:
@@ -202,4 +205,5 @@ def sagnac_rotate(sat_ecef: object, travel_time: object) -> np.ndarray:
             c, sn = np.cos(theta), np.sin(theta)
     x, y = s[..., 0], s[..., 1]  # R_z(−θ) written out: 3 of its 9 entries are not 0 or 1
     z = np.broadcast_to(s[..., 2], batch)
-    return np.stack([c * x + sn * y, c * y - sn * x, z], axis=-1)
+    with np.errstate(invalid="ignore"):  # an infinite position: inf − inf is NaN, no warning
+        return np.stack([c * x + sn * y, c * y - sn * x, z], axis=-1)

@@ -165,7 +165,8 @@ def kepler(M: np.ndarray, e: np.ndarray) -> np.ndarray:
     and in general for e < 1 from this start. Iterates until the step is below 1e-15·(1+|E|),
     then takes one more step (at most 30); NaN in, NaN out.
     """
-    with np.errstate(invalid="ignore"):  # sin(±inf): NaN, without a warning
+    M, e = as_array(M, (), "mean anomaly M"), as_array(e, (), "eccentricity e")  # complex:
+    with np.errstate(invalid="ignore"):  # complex E came back; sin(±inf): NaN, no warning
         E = M + e * np.sin(M)
         for _ in range(30):
             step = (E - e * np.sin(E) - M) / (1.0 - e * np.cos(E))

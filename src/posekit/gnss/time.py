@@ -17,7 +17,7 @@ import math
 
 import numpy as np
 
-from posekit._array import as_array, broadcast_batch
+from posekit._array import as_array, broadcast_batch, real_array
 from posekit.errors import InputError
 
 __all__ = [
@@ -71,14 +71,12 @@ def gps_from_calendar(
         ``tow`` in [0, 604800): a second 60, an hour 24 or a negative second carries into
         the neighbouring week.
     """
-    ints = [np.asarray(v) for v in (year, month, day, hour, minute)]
-    for name, v in zip(("year", "month", "day", "hour", "minute"), ints, strict=True):
-        if v.dtype.kind not in "iuf" or (v.dtype.kind == "f" and not np.all(np.mod(v, 1) == 0)):
-            raise InputError(f"expected an integer {name}, got {v!r}")
-    s = as_array(second, (), "second")
     fields = ("year", "month", "day", "hour", "minute")
+    values = (year, month, day, hour, minute)
+    ints = [whole_numbers(v, f"an integer {name}") for name, v in zip(fields, values, strict=True)]
+    s = as_array(second, (), "second")
     broadcast_batch(*zip(fields, ints, strict=True), ("second", s))
-    y, mo, d, h, mi = (v.astype(np.int64) for v in ints)
+    y, mo, d, h, mi = ints
     y = np.where(y < 80, y + 2000, np.where(y < 100, y + 1900, y))
     if np.any((mo < 1) | (mo > 12) | (d < 1) | (d > 31)):
         raise InputError(f"expected month 1..12 and day 1..31, got {mo!r}, {d!r}")
@@ -153,9 +151,14 @@ def whole_numbers(x: object, name: str) -> np.ndarray:
     """``x`` as int64 where every value is a whole number, else :class:`InputError` (a week of
     1316.5 was truncated to 1316, a PRN "G03" was int()'s bare ValueError, "3" was 3; a float
     beyond ±2^62, where int64's cast goes wrong, and NaN are refused too)."""
-    a = np.asarray(x)
+    try:
+        a = np.asarray(x)
+    except (TypeError, ValueError):  # a ragged list
+        raise InputError(f"expected {name} as whole numbers, got {x!r}") from None
     if a.dtype.kind in "iu":
         return a.astype(np.int64)
+    if a.dtype.kind in "fO":  # float16 (2^62 overflowed it, with a warning), '>f8', objects:
+        a = real_array(x, name)  # float64 (a bool, text or None among objects: a TypeError)
     if a.dtype.kind != "f" or not np.all((np.abs(a) < 2.0**62) & (a == np.round(a))):
         raise InputError(f"expected {name} as whole numbers, got {x!r}")
     return a.astype(np.int64)
@@ -164,8 +167,10 @@ def whole_numbers(x: object, name: str) -> np.ndarray:
 def seconds_between(week: object, tow: object, week0: object, tow0: object) -> np.ndarray:
     """``t − t0`` in seconds for GPS times given as (week, tow), without loss of precision;
     the weeks must be whole numbers."""
-    dw = whole_numbers(week, "week") - whole_numbers(week0, "week0")
-    return dw * SECONDS_PER_WEEK + (np.asarray(tow, float) - np.asarray(tow0, float))
+    w, w0 = whole_numbers(week, "week"), whole_numbers(week0, "week0")
+    s, s0 = as_array(tow, (), "tow"), as_array(tow0, (), "tow0")
+    broadcast_batch(("week", w), ("tow", s), ("week0", w0), ("tow0", s0))
+    return (w - w0) * SECONDS_PER_WEEK + (s - s0)
 
 
 def wrap_half_week(dt: object) -> np.ndarray:
@@ -174,7 +179,7 @@ def wrap_half_week(dt: object) -> np.ndarray:
     IS-GPS-200 20.3.3.4.3: ``tk = t − toe`` is "corrected" by ±604800 s when it leaves that
     interval; the same holds for ``t − toc`` of the clock polynomial.
     """
-    d = np.asarray(dt, dtype=float)
+    d = as_array(dt, (), "time difference dt")
     with np.errstate(invalid="ignore"):  # ±inf: NaN (no week brings it into range)
         return d - SECONDS_PER_WEEK * np.round(d / SECONDS_PER_WEEK)
 
@@ -184,8 +189,9 @@ def full_week(week10: object, reference_week: object) -> np.ndarray:
 
     E.g. broadcast week 37 with reference 2083 (2019-12) is week 2085 (37 + 2·1024).
     """
-    w = np.asarray(week10)
-    if w.dtype.kind not in "iu" or np.any((w < 0) | (w > 1023)):
+    w = whole_numbers(week10, "a 10-bit week number week10")
+    if np.any((w < 0) | (w > 1023)):
         raise InputError(f"expected a 10-bit week number 0..1023, got {week10!r}")
-    ref = np.asarray(reference_week, dtype=np.int64)
+    ref = whole_numbers(reference_week, "reference_week")  # 2083.9 was truncated to 2083
+    broadcast_batch(("week10", w), ("reference_week", ref))
     return w + 1024 * np.round((ref - w) / 1024.0).astype(np.int64)
