@@ -19,6 +19,7 @@ __all__ = [
     "blocked",
     "broadcast_batch",
     "first_index",
+    "floats",
     "generator",
     "index_reason",
     "index_rows",
@@ -121,6 +122,20 @@ def as_array(x: Any, trailing: tuple[int, ...], name: str) -> np.ndarray:
             hint = " (vectors are rows; for column vectors swap the last two axes: np.swapaxes(x, -1, -2))"
         raise InputError(f"expected {name} of shape {shape_str(trailing)}, got {a.shape}{hint}")
     return a
+
+
+_F64 = np.dtype(np.float64)
+
+
+def floats(x: Any, name: str) -> np.ndarray:
+    """``x`` as a float64 array of any shape: ``x`` itself when it is one (the kernels' hot
+    path, ~3x cheaper than ``np.asarray(x, dtype=np.float64)``), else :func:`real_array`'s
+    conversion and refusals naming ``name`` (``np.asarray(x, dtype=float)`` took ``True`` as
+    1 and a mask as 0s and 1s, dropped an imaginary part with a ComplexWarning, turned
+    ``None`` into NaN, and raised numpy's bare ValueError for text and ragged lists)."""
+    if type(x) is np.ndarray and x.dtype is _F64:
+        return x
+    return real_array(x, name)
 
 
 def real_array(x: Any, name: str, trailing: tuple[int, ...] | None = None) -> np.ndarray:

@@ -9,7 +9,7 @@ import math
 
 import numpy as np
 
-from posekit._array import blocked
+from posekit._array import blocked, floats
 from posekit._fast import kernel
 from posekit.ops._scalar import det9, finite9, orthonormality_error9
 
@@ -31,7 +31,7 @@ DEFAULT_ATOL = 1e-6
 def orthonormality_error(R: np.ndarray) -> np.ndarray:
     """Largest entry of ``|RᵀR − I|``, shape ``(...)``; NaN where R has NaN (or an inf that
     meets ``∞ · 0``), inf where finite entries overflow (``|R| ≳ 1e154``), on every path."""
-    R = np.asarray(R, dtype=np.float64)
+    R = floats(R, "R")
     if R.ndim == 2:
         return np.float64(orthonormality_error_and_det_one(R.tolist())[0])
     fast = kernel("orthonormality", R.size)
@@ -59,7 +59,7 @@ def orthonormality_error_and_det_one(m: list[list[float]]) -> tuple[float, float
 
 def is_rotation(R: np.ndarray, atol: float = DEFAULT_ATOL) -> np.ndarray:
     """``(...)`` bool: ``|RᵀR − I| ≤ atol`` entrywise and ``det R > 0`` (lecture: RᵀR = I, det R = 1)."""
-    R = np.asarray(R, dtype=np.float64)
+    R = floats(R, "R")
     if R.ndim > 2 and isinstance(atol, int | float | np.integer | np.floating):  # else numpy's
         fast = kernel("orthonormality", R.size)
         if fast is not None and (out := fast(R, float(atol))) is not None:
@@ -126,7 +126,7 @@ def project(M: np.ndarray) -> np.ndarray:
     also right for a reflection-contaminated ``M`` whose det is negative. Elements with NaN or
     inf come back as NaN (the rest of the batch is unaffected).
     """
-    M = np.asarray(M, dtype=np.float64)
+    M = floats(M, "M")
     finite = np.isfinite(M).all(axis=(-2, -1))
     U, _, Vt = np.linalg.svd(np.where(finite[..., None, None], M, 0.0))
     d = np.sign(np.linalg.det(np.matmul(U, Vt)))

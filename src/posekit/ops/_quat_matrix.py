@@ -10,7 +10,7 @@ from typing import Any
 
 import numpy as np
 
-from posekit._array import blocked
+from posekit._array import blocked, floats
 from posekit._fast import kernel
 from posekit.errors import InputError
 from posekit.ops import _scalar
@@ -36,7 +36,7 @@ def _check_quats(q: np.ndarray) -> None:
 
 def matrix_from_quat(q: np.ndarray) -> np.ndarray:
     """Unit ``(..., 4)`` -> ``(..., 3, 3)`` (the standard expansion of ``q (0 + p) q⁻¹``)."""
-    q = np.asarray(q, dtype=np.float64)
+    q = floats(q, "q")
     if q.shape == (4,):
         return np.array(matrix_from_quat_one(*q.tolist()))
     _check_quats(q)
@@ -59,7 +59,7 @@ def matrix_from_any_quat(q: np.ndarray) -> tuple[np.ndarray, int]:
     place of 2 (:func:`posekit.ops._scalar.quat_scale`; rescaled by ``max |qᵢ|`` first where
     ``|q|`` leaves ``[1e-146, 1e146]``). NaN or inf in: a NaN matrix.
     """
-    q = np.asarray(q, dtype=np.float64)
+    q = floats(q, "q")
     if q.shape == (4,):
         w, x, y, z, s = quat_scale(*q.tolist())
         m = matrix_from_quat9(w, x, y, z, s)
@@ -174,7 +174,7 @@ def quat_from_matrix(R: np.ndarray) -> np.ndarray:
     in the vectorised form of Bar-Itzhack 2000). Slightly non-orthonormal input gives the
     quaternion of a nearby rotation. NaN in gives NaN out.
     """
-    R = np.asarray(R, dtype=np.float64)
+    R = floats(R, "R")
     if R.shape == (3, 3):
         return np.array(_quat_from_matrix_one(R.tolist()))
     if R.shape[-2:] != (3, 3):

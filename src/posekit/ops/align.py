@@ -78,8 +78,13 @@ def shortest_rotation(u: np.ndarray, v: np.ndarray) -> np.ndarray:
     directions: the half turn about ``û × eₖ`` (``eₖ`` the basis vector of ``û``'s smallest
     component, the first one on a tie). Zero vectors are refused.
     """
-    uh, nu = vec.unit(np.asarray(u, dtype=np.float64))
-    vh, nv = vec.unit(np.asarray(v, dtype=np.float64))
+    u, v = as_array(u, (3,), "u"), as_array(v, (3,), "v")
+    if u.ndim != 1 or v.ndim != 1:  # was numpy's "truth value of an array is ambiguous"
+        raise InputError(
+            f"expected one vector u and one v of shape (3,), got {u.shape} and {v.shape}"
+        )
+    uh, nu = vec.unit(u)
+    vh, nv = vec.unit(v)
     if nu == 0 or nv == 0:
         raise InputError("expected non-zero vectors to align a single pair, got a zero vector")
     h = uh + vh

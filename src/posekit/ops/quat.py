@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 
-from posekit._array import blocked
+from posekit._array import blocked, floats
 from posekit._cores import PARALLEL_AT
 from posekit._fast import ACTIVE, kernel
 from posekit.errors import InputError
@@ -71,7 +71,7 @@ def multiply(q1: np.ndarray, q2: np.ndarray) -> np.ndarray:
             if rows is not None and (out := rows(q1, q2)) is not None:
                 return out
     else:
-        q1, q2 = np.asarray(q1, dtype=np.float64), np.asarray(q2, dtype=np.float64)
+        q1, q2 = floats(q1, "q1"), floats(q2, "q2")
     if q1.ndim == 1 and q2.ndim == 1 and q1.size == 4 == q2.size:  # one: Python floats, 8x faster
         (w1, x1, y1, z1), (w2, x2, y2, z2) = q1.tolist(), q2.tolist()
         return np.array(
@@ -119,9 +119,11 @@ def _product(*c: np.ndarray) -> np.ndarray:
 def _rows(x: Any, k: int, name: str) -> np.ndarray:
     """``x`` as float64 ``(..., k)``; ``InputError`` saying what came otherwise."""
     try:
-        a = np.asarray(x, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise InputError(f"expected {name} of shape (..., {k}), got {type(x).__name__}") from exc
+        a = floats(x, name)
+    except (TypeError, ValueError) as exc:  # text, bools, complex, None, ragged: with the reason
+        raise InputError(
+            f"expected {name} of shape (..., {k}), got {type(x).__name__}: {exc}"
+        ) from None
     if a.shape[-1:] != (k,):
         raise InputError(f"expected {name} of shape (..., {k}), got shape {a.shape}")
     return a
@@ -160,7 +162,7 @@ def canonical(q: np.ndarray) -> np.ndarray:
 
     Deterministic, so equal rotations give equal quaternions (up to rounding).
     """
-    q = np.asarray(q, dtype=np.float64)
+    q = floats(q, "q")
     if q.shape == (4,):
         first = next((c for c in q.tolist() if c != 0), 0.0)
         return -q if first < 0 else q.copy()
@@ -206,7 +208,7 @@ def rotate(q: np.ndarray, p: np.ndarray) -> np.ndarray:
 def canonical_quat_from_matrix(R: np.ndarray) -> np.ndarray:
     """``canonical(quat_from_matrix(R))`` in one pass where compiled (``SO3.as_quat``):
     ``(..., 3, 3)`` -> ``(..., 4)``, ``w > 0``; at ``w = 0`` the first non-zero of x, y, z > 0."""
-    R = np.asarray(R, dtype=np.float64)
+    R = floats(R, "R")
     fast = kernel("canonical_quat_from_matrix", R.size) if R.ndim > 2 else None
     if fast is not None and (out := fast(R)) is not None:
         return out
@@ -233,7 +235,7 @@ def quat_from_axis_angle(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
     """Lecture: ``s = cos(θ/2)``, ``v = n sin(θ/2)``; the axis ``(..., 3)`` is normalised (a
     zero axis gives NaN), the angle ``(...)`` broadcasts; an inf angle gives NaN (no warning)."""
     n = unit(_rows(axis, 3, "rotation axes"))[0]
-    half = 0.5 * np.asarray(angle, dtype=np.float64)[..., None]
+    half = 0.5 * floats(angle, "angle")[..., None]
     if n.ndim == 1 and half.ndim == 1:  # one: Python floats (math.cos(inf) raises: NaN)
         h = float(half[0])
         ch, sh = (math.cos(h), math.sin(h)) if math.isfinite(h) else (math.nan, math.nan)
@@ -419,7 +421,7 @@ def slerp_unit(q0: np.ndarray, q1: np.ndarray, t: np.ndarray) -> np.ndarray:
     the two unit 4-vectors (half the rotation angle);
     weights ``sin((1−t)Ω)/sin Ω`` and ``sin(tΩ)/sin Ω``, linear (then normalised) where Ω < 1e-6.
     """
-    t = np.asarray(t, dtype=np.float64)
+    t = floats(t, "t")
     if q0.shape == (4,) == q1.shape and t.ndim == 0:  # one: Python floats, 8x faster
         return np.array(_slerp_one(q0.tolist(), q1.tolist(), float(t)))
     return _slerp_checked(q0, q1, t)
@@ -433,9 +435,9 @@ def _unit_rows(q: np.ndarray) -> bool:
 
 def _times(t: Any) -> np.ndarray:
     try:
-        return np.asarray(t, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise InputError(f"expected t as real numbers, got {type(t).__name__}") from exc
+        return floats(t, "t")
+    except TypeError as exc:  # text, bools, complex, None: an InputError, as quaternions get
+        raise InputError(str(exc)) from None
 
 
 def _slerp_checked(q0: np.ndarray, q1: np.ndarray, t: np.ndarray) -> np.ndarray:

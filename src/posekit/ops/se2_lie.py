@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from posekit._array import floats
 from posekit.ops import _lie_coeffs as cf
 from posekit.ops.so2 import angle_from_matrix, matrix_from_angle
 
@@ -43,7 +44,7 @@ N = 3
 
 def hat(xi: np.ndarray) -> np.ndarray:
     """``(ω, vx, vy) (..., 3)`` -> ``(..., 3, 3)``."""
-    xi = np.asarray(xi, dtype=np.float64)
+    xi = floats(xi, "xi")
     if xi.shape[-1:] != (3,):
         raise cf.shape_error(xi, (3,), "SE(2) twists")
     X = np.zeros(xi.shape[:-1] + (3, 3))
@@ -55,7 +56,7 @@ def hat(xi: np.ndarray) -> np.ndarray:
 
 def vee(X: np.ndarray) -> np.ndarray:
     """``(..., 3, 3)`` -> ``(ω, vx, vy) (..., 3)`` (ω from the skew part of the 2×2 block)."""
-    X = np.asarray(X, dtype=np.float64)
+    X = floats(X, "X")
     if X.shape[-2:] != (3, 3):
         raise cf.shape_error(X, (3, 3), "se(2) matrices")
     w = 0.5 * (X[..., 1, 0] - X[..., 0, 1])
@@ -88,7 +89,7 @@ def _v(w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 def exp(xi: np.ndarray) -> np.ndarray:
     """``exp(ξ)``: ``(ω, vx, vy) (..., 3)`` -> ``(..., 3, 3)``."""
-    xi = np.asarray(xi, dtype=np.float64)
+    xi = floats(xi, "xi")
     if xi.shape[-1:] != (3,):
         raise cf.shape_error(xi, (3,), "SE(2) twists")
     w, vx, vy = xi[..., 0], xi[..., 1], xi[..., 2]
@@ -112,7 +113,7 @@ def _v_inv(w: np.ndarray) -> np.ndarray:
 def log(X: np.ndarray) -> np.ndarray:
     """``log(X)``: ``(..., 3, 3)`` -> ``(ω, vx, vy) (..., 3)``, ``ω ∈ (−π, π]``; a NaN or inf
     in the translation makes ``v`` (both) NaN, ``ω`` stays."""
-    X = np.asarray(X, dtype=np.float64)
+    X = floats(X, "X")
     if X.shape[-2:] != (3, 3):
         raise cf.shape_error(X, (3, 3), "SE(2) transforms")
     w = np.asarray(angle_from_matrix(X[..., :2, :2]))
@@ -124,7 +125,7 @@ def log(X: np.ndarray) -> np.ndarray:
 
 def adjoint(X: np.ndarray) -> np.ndarray:
     """``Ad(X) = [[1, 0, 0], [t_y, R₀₀, R₀₁], [−t_x, R₁₀, R₁₁]]`` ``(..., 3, 3)``."""
-    X = np.asarray(X, dtype=np.float64)
+    X = floats(X, "X")
     if X.shape[-2:] != (3, 3):
         raise cf.shape_error(X, (3, 3), "SE(2) transforms")
     A = np.zeros(X.shape[:-2] + (3, 3))
@@ -138,7 +139,7 @@ def adjoint(X: np.ndarray) -> np.ndarray:
 def ad(xi: np.ndarray) -> np.ndarray:
     """The algebra adjoint ``ad(ξ) = [[0, 0, 0], [v_y, 0, −ω], [−v_x, ω, 0]]`` ``(..., 3, 3)``:
     ``ad(ξ) η = vee([hat ξ, hat η])``, ``Ad(exp ξ) = exp(ad ξ)``."""
-    xi = np.asarray(xi, dtype=np.float64)
+    xi = floats(xi, "xi")
     if xi.shape[-1:] != (3,):
         raise cf.shape_error(xi, (3,), "SE(2) twists")
     A = np.zeros(xi.shape[:-1] + (3, 3))
@@ -185,19 +186,19 @@ def _jac_entries(xi: np.ndarray, inverse: bool) -> np.ndarray:
 
 def jac_left(xi: np.ndarray) -> np.ndarray:
     """``J_l(ξ)`` ``(..., 3, 3)``: ``exp(ξ + δ) ≈ exp(J_l(ξ) δ) exp(ξ)``."""
-    return _jac(np.asarray(xi, dtype=np.float64), inverse=False)
+    return _jac(floats(xi, "xi"), inverse=False)
 
 
 def jac_right(xi: np.ndarray) -> np.ndarray:
     """``J_r(ξ) = J_l(−ξ)`` ``(..., 3, 3)``: ``exp(ξ + δ) ≈ exp(ξ) exp(J_r(ξ) δ)``."""
-    return _jac(-np.asarray(xi, dtype=np.float64), inverse=False)
+    return _jac(-floats(xi, "xi"), inverse=False)
 
 
 def jac_left_inv(xi: np.ndarray) -> np.ndarray:
     """``J_l(ξ)⁻¹`` ``(..., 3, 3)``; undefined at ``|ω| = 2πk``, k ≥ 1."""
-    return _jac(np.asarray(xi, dtype=np.float64), inverse=True)
+    return _jac(floats(xi, "xi"), inverse=True)
 
 
 def jac_right_inv(xi: np.ndarray) -> np.ndarray:
     """``J_r(ξ)⁻¹ = J_l(−ξ)⁻¹`` ``(..., 3, 3)``; undefined at ``|ω| = 2πk``, k ≥ 1."""
-    return _jac(-np.asarray(xi, dtype=np.float64), inverse=True)
+    return _jac(-floats(xi, "xi"), inverse=True)

@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 
-from posekit._array import blocked
+from posekit._array import blocked, floats
 from posekit._fast import kernel
 from posekit.errors import InputError
 from posekit.ops.checks import nan_where_rotation_not_finite
@@ -146,7 +146,7 @@ def _inverse_one(X_AB: np.ndarray) -> np.ndarray:
 def inverse(X_AB: np.ndarray) -> np.ndarray:
     """Closed form ``X_BA = [[Rᵀ, −Rᵀ t], [0, 1]]`` (lecture: ``T⁻¹``), never a general inverse;
     a NaN or inf in ``R`` makes the whole inverse NaN (a non-finite ``t`` stays in ``−Rᵀ t``)."""
-    X_AB = np.asarray(X_AB, dtype=np.float64)
+    X_AB = floats(X_AB, "X_AB")
     if X_AB.shape == (4, 4):
         return _inverse_one(X_AB)
     _check_transforms(X_AB)

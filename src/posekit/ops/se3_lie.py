@@ -24,7 +24,7 @@ import math
 
 import numpy as np
 
-from posekit._array import blocked
+from posekit._array import blocked, floats
 from posekit._fast import kernel
 from posekit.errors import InputError
 from posekit.ops import _lie_coeffs as cf
@@ -56,7 +56,7 @@ N = 4
 
 def hat(xi: np.ndarray) -> np.ndarray:
     """``ξ = (ω, v) (..., 6)`` -> ``[[hat(ω), v], [0, 0]] (..., 4, 4)``."""
-    xi = np.asarray(xi, dtype=np.float64)
+    xi = floats(xi, "xi")
     if xi.shape[-1:] != (6,):
         raise cf.shape_error(xi, (6,), "twists")
     X = np.zeros(xi.shape[:-1] + (4, 4))
@@ -67,7 +67,7 @@ def hat(xi: np.ndarray) -> np.ndarray:
 
 def vee(X: np.ndarray) -> np.ndarray:
     """``(..., 4, 4)`` -> ``(ω, v) (..., 6)`` (ω from the skew part of the 3×3 block)."""
-    X = np.asarray(X, dtype=np.float64)
+    X = floats(X, "X")
     if X.shape[-2:] != (4, 4):
         raise cf.shape_error(X, (4, 4), "se(3) matrices")
     return np.concatenate([so3_lie.vee(X[..., :3, :3]), X[..., :3, 3]], axis=-1)
@@ -120,7 +120,7 @@ def _exp_one(xi: list[float]) -> np.ndarray:
 
 def exp(xi: np.ndarray) -> np.ndarray:
     """``exp(ξ)``: twists ``(ω, v) (..., 6)`` -> transforms ``(..., 4, 4)``; NaN in, NaN out."""
-    xi = np.asarray(xi, dtype=np.float64)
+    xi = floats(xi, "xi")
     if xi.shape == (6,):
         return _exp_one(xi.tolist())
     if xi.shape[-1:] != (6,):
@@ -179,7 +179,7 @@ def _log_one(X: list[list[float]]) -> np.ndarray:
 def log(X: np.ndarray) -> np.ndarray:
     """``log(X)``: transforms ``(..., 4, 4)`` -> twists ``(ω, v) (..., 6)``, ``|ω| ∈ [0, π]``; a
     NaN or inf in ``R`` makes the whole twist NaN, in the translation only ``v`` (all three)."""
-    X = np.asarray(X, dtype=np.float64)
+    X = floats(X, "X")
     if X.shape == (4, 4) or X.shape == (3, 4):  # one element (or its top rows)
         return _log_one(X.tolist())
     _top_rows(X)  # (3, 4): the top rows
@@ -214,7 +214,7 @@ def _adjoint_one(X: list[list[float]]) -> np.ndarray:
 def adjoint(X: np.ndarray) -> np.ndarray:
     """``Ad(X) = [[R, 0], [hat(t) R, R]]`` ``(..., 6, 6)`` in the (ω, v) order; an element with
     a NaN or inf entry (an infinite translation too) is all NaN."""
-    X = np.asarray(X, dtype=np.float64)
+    X = floats(X, "X")
     if X.shape == (4, 4) or X.shape == (3, 4):  # one element (or its top rows)
         m = X.tolist()  # a NaN or inf anywhere: the whole element NaN (as the batch)
         finite = all(map(math.isfinite, m[0])) and all(map(math.isfinite, m[1]))
@@ -233,7 +233,7 @@ def adjoint(X: np.ndarray) -> np.ndarray:
 def ad(xi: np.ndarray) -> np.ndarray:
     """The algebra adjoint ``ad(ξ) = [[hat ω, 0], [hat v, hat ω]]`` ``(..., 6, 6)``:
     ``ad(ξ) η = vee([hat ξ, hat η])``, ``Ad(exp ξ) = exp(ad ξ)``, ``J_l(ξ) = Σ ad(ξ)ᵏ/(k+1)!``."""
-    xi = np.asarray(xi, dtype=np.float64)
+    xi = floats(xi, "xi")
     if xi.shape[-1:] != (6,):
         raise cf.shape_error(xi, (6,), "twists")
     A = np.zeros(xi.shape[:-1] + (6, 6))
@@ -336,19 +336,19 @@ def _jac(xi: np.ndarray, inverse: bool) -> np.ndarray:
 
 def jac_left(xi: np.ndarray) -> np.ndarray:
     """``J_l(ξ)`` ``(..., 6, 6)``: ``exp(ξ + δ) ≈ exp(J_l(ξ) δ) exp(ξ)``."""
-    return _jac(np.asarray(xi, dtype=np.float64), inverse=False)
+    return _jac(floats(xi, "xi"), inverse=False)
 
 
 def jac_right(xi: np.ndarray) -> np.ndarray:
     """``J_r(ξ) = J_l(−ξ)`` ``(..., 6, 6)``: ``exp(ξ + δ) ≈ exp(ξ) exp(J_r(ξ) δ)``."""
-    return _jac(-np.asarray(xi, dtype=np.float64), inverse=False)
+    return _jac(-floats(xi, "xi"), inverse=False)
 
 
 def jac_left_inv(xi: np.ndarray) -> np.ndarray:
     """``J_l(ξ)⁻¹`` ``(..., 6, 6)`` in closed form; undefined at ``|ω| = 2πk``, k ≥ 1."""
-    return _jac(np.asarray(xi, dtype=np.float64), inverse=True)
+    return _jac(floats(xi, "xi"), inverse=True)
 
 
 def jac_right_inv(xi: np.ndarray) -> np.ndarray:
     """``J_r(ξ)⁻¹ = J_l(−ξ)⁻¹`` ``(..., 6, 6)``; undefined at ``|ω| = 2πk``, k ≥ 1."""
-    return _jac(-np.asarray(xi, dtype=np.float64), inverse=True)
+    return _jac(-floats(xi, "xi"), inverse=True)

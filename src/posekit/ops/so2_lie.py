@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from posekit._array import floats
 from posekit.ops._lie_coeffs import shape_error
 from posekit.ops.so2 import angle_from_matrix, matrix_from_angle
 
@@ -38,7 +39,7 @@ N = 2
 
 def hat(theta: np.ndarray) -> np.ndarray:
     """``θ (..., 1)`` -> ``[[0, −θ], [θ, 0]] (..., 2, 2)``."""
-    a = np.asarray(theta, dtype=np.float64)
+    a = floats(theta, "theta")
     if a.shape[-1:] != (1,):
         raise shape_error(a, (1,), "SO(2) tangent vectors")
     t = a[..., 0]
@@ -50,7 +51,7 @@ def hat(theta: np.ndarray) -> np.ndarray:
 
 def vee(W: np.ndarray) -> np.ndarray:
     """``(..., 2, 2)`` -> ``(..., 1)``: ``(W₁₀ − W₀₁)/2``."""
-    W = np.asarray(W, dtype=np.float64)
+    W = floats(W, "W")
     if W.shape[-2:] != (2, 2):
         raise shape_error(W, (2, 2), "so(2) matrices")
     return (0.5 * (W[..., 1, 0] - W[..., 0, 1]))[..., None]
@@ -58,7 +59,7 @@ def vee(W: np.ndarray) -> np.ndarray:
 
 def exp(theta: np.ndarray) -> np.ndarray:
     """``θ (..., 1)`` -> ``R(θ) (..., 2, 2)``."""
-    t = np.asarray(theta, dtype=np.float64)
+    t = floats(theta, "theta")
     if t.shape[-1:] != (1,):
         raise shape_error(t, (1,), "SO(2) tangent vectors")
     return matrix_from_angle(t[..., 0])
@@ -66,7 +67,7 @@ def exp(theta: np.ndarray) -> np.ndarray:
 
 def log(R: np.ndarray) -> np.ndarray:
     """``R (..., 2, 2)`` -> ``θ (..., 1)`` in ``(−π, π]``."""
-    R = np.asarray(R, dtype=np.float64)
+    R = floats(R, "R")
     if R.shape[-2:] != (2, 2):
         raise shape_error(R, (2, 2), "rotation matrices")
     return np.asarray(angle_from_matrix(R))[..., None]
@@ -78,7 +79,7 @@ def _ones(batch: tuple[int, ...]) -> np.ndarray:
 
 def adjoint(R: np.ndarray) -> np.ndarray:
     """``Ad(R) = 1`` ``(..., 1, 1)``; NaN where ``R`` has a NaN or inf."""
-    R = np.asarray(R, dtype=np.float64)
+    R = floats(R, "R")
     if R.shape[-2:] != (2, 2):
         raise shape_error(R, (2, 2), "rotation matrices")
     bad = ~np.isfinite(R).all(axis=(-2, -1))
@@ -87,14 +88,14 @@ def adjoint(R: np.ndarray) -> np.ndarray:
 
 def ad(theta: np.ndarray) -> np.ndarray:
     """The algebra adjoint ``ad(θ) = 0`` ``(..., 1, 1)`` (SO(2) is abelian); NaN/inf give NaN."""
-    t = np.asarray(theta, dtype=np.float64)
+    t = floats(theta, "theta")
     if t.shape[-1:] != (1,):
         raise shape_error(t, (1,), "SO(2) tangent vectors")
     return np.where(np.isfinite(t)[..., None], 0.0, np.nan)
 
 
 def _jac(theta: np.ndarray) -> np.ndarray:
-    t = np.asarray(theta, dtype=np.float64)  # NaN or ±inf (no point of the group): NaN
+    t = floats(theta, "theta")  # NaN or ±inf (no point of the group): NaN
     if t.shape[-1:] != (1,):
         raise shape_error(t, (1,), "SO(2) tangent vectors")
     return np.where(np.isfinite(t)[..., None], _ones(t.shape[:-1]), np.nan)

@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from posekit._array import BLOCK, EPS, blocked
+from posekit._array import BLOCK, EPS, blocked, floats
 from posekit._cores import all_idle
 from posekit._fast import kernel
 from posekit.errors import InputError
@@ -71,6 +71,9 @@ _CYCLIC = ((0, 1, 2), (1, 2, 0), (2, 0, 1))
 def elementary(axis: int, angle: np.ndarray | float) -> np.ndarray:
     """``R(axis, θ)`` as in the lecture, ``(...)`` angles -> ``(..., 3, 3)``; axis 0, 1, 2 = x, y, z."""
     if type(angle) in (float, np.float64) or (type(angle) is np.ndarray and angle.ndim == 0):
+        return _elementary_one(axis, float(angle))
+    angle = floats(angle, "angle")  # True was 1 rad, None numpy's "no callable cos method"
+    if angle.ndim == 0:
         return _elementary_one(axis, float(angle))
     i, j, k = _CYCLIC[axis]
     with np.errstate(invalid="ignore"):  # inf angle: NaN, no warning
@@ -182,7 +185,7 @@ def rotate_rows(M: np.ndarray, p: np.ndarray, translate: bool = False) -> np.nda
     if (M.dtype is not _F64 or p.dtype is not _F64) and not (
         np.can_cast(M.dtype, _F64) and np.can_cast(p.dtype, _F64)
     ):
-        M, p = np.asarray(M, dtype=np.float64), np.asarray(p, dtype=np.float64)
+        M, p = floats(M, "M"), floats(p, "p")
     batch, k = p.shape[:-1], M.shape[-1]
     n = math.prod(batch)
     one = M.ndim == 2  # one matrix for all points: BLAS products p Rᵀ, 7x the einsum
@@ -224,7 +227,7 @@ def matrix_from_rotvec(v: np.ndarray) -> np.ndarray:
     path (``posekit[fast]``) takes cos(θ/2) and sin(θ/2)/θ from polynomials where θ² ≤ 22
     (:func:`posekit.ops._scalar.half_angle_poly`; the same matrices to 3 ulp).
     """
-    v = np.asarray(v, dtype=np.float64)
+    v = floats(v, "v")
     if v.shape == (3,):
         return np.array(_matrix_from_rotvec_one(*v.tolist())).reshape(3, 3)
     if v.shape[-1:] != (3,):
@@ -290,9 +293,7 @@ def write_exp_matrix(
 
 def matrix_from_axis_angle(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
     """Unit ``axis (..., 3)`` and ``angle (...)`` (rad) -> ``(..., 3, 3)``; the axis is normalised."""
-    return matrix_from_rotvec(
-        unit(np.asarray(axis, dtype=np.float64))[0] * np.asarray(angle)[..., None]
-    )
+    return matrix_from_rotvec(unit(floats(axis, "axis"))[0] * floats(angle, "angle")[..., None])
 
 
 def rotvec_from_matrix(R: np.ndarray) -> np.ndarray:
@@ -305,7 +306,7 @@ def rotvec_from_matrix(R: np.ndarray) -> np.ndarray:
     ``exp(log R) = R`` to 1e-15 (docs/lie.md). At exactly π the sign follows
     :func:`posekit.ops.quat.canonical` (first non-zero of x, y, z positive).
     """
-    R = np.asarray(R, dtype=np.float64)
+    R = floats(R, "R")
     if R.shape == (3, 3):
         m = R.tolist()
         total = sum(m[0]) + sum(m[1]) + sum(m[2])  # NaN or inf anywhere: not finite

@@ -25,6 +25,7 @@ import math
 
 import numpy as np
 
+from posekit._array import floats
 from posekit.ops import _lie_coeffs as cf
 from posekit.ops.so3 import exp, log
 
@@ -52,7 +53,7 @@ N = 3
 
 def hat(w: np.ndarray) -> np.ndarray:
     """``ω (..., 3)`` -> skew ``W (..., 3, 3)`` with ``W p = ω × p``."""
-    w = np.asarray(w, dtype=np.float64)
+    w = floats(w, "w")
     if w.shape[-1:] != (3,):
         raise cf.shape_error(w, (3,), "rotation vectors")
     x, y, z = w[..., 0], w[..., 1], w[..., 2]
@@ -64,7 +65,7 @@ def hat(w: np.ndarray) -> np.ndarray:
 
 def vee(W: np.ndarray) -> np.ndarray:
     """``(..., 3, 3)`` -> ``(..., 3)``: the vector of the skew part ``(W − Wᵀ)/2``."""
-    W = np.asarray(W, dtype=np.float64)
+    W = floats(W, "W")
     if W.shape[-2:] != (3, 3):
         raise cf.shape_error(W, (3, 3), "so(3) matrices")
     return 0.5 * np.stack(
@@ -104,7 +105,7 @@ def _assemble(w: np.ndarray, diag: np.ndarray, skew: np.ndarray, outer: np.ndarr
 
 
 def _s(w: np.ndarray) -> np.ndarray:
-    w = np.asarray(w, dtype=np.float64)
+    w = floats(w, "w")
     return np.einsum("...i,...i->...", w, w)
 
 
@@ -129,7 +130,7 @@ def jac_one(
 
 
 def _jac(w: np.ndarray, inverse: bool, sign: float) -> np.ndarray:
-    w = np.asarray(w, dtype=np.float64)
+    w = floats(w, "w")
     if w.shape == (3,):  # one element in Python floats: ~10x faster than the array path
         c = w.tolist()
         ok = all(map(math.isfinite, c))  # NaN or inf: NaN, as the array path
