@@ -167,3 +167,35 @@ def test_shortest_rotation_refuses_a_batch_by_name():
 def test_composition_kernels_refuse_a_list_by_name():
     with pytest.raises((TypeError, InputError), match="p_B"):
         se3.apply(X, None)
+
+
+@pytest.mark.parametrize(
+    "batch",
+    [
+        (),
+        pytest.param(
+            (2,),
+            marks=pytest.mark.xfail(
+                strict=True,
+                reason="a batch's inf − inf still draws numpy's RuntimeWarning: np.errstate "
+                "costs ~1 us, ~10 % of vee at 10^3 rows",
+            ),
+        ),
+    ],
+)
+def test_vee_of_an_infinite_matrix_is_nan_without_a_warning(batch):
+    W = np.full(batch + (3, 3), np.inf)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # inf − inf: numpy's RuntimeWarning before
+        assert np.isnan(so3_lie.vee(W)).all()
+        assert np.isnan(se3_lie.vee(np.full(batch + (4, 4), np.inf))[..., :3]).all()
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.lists(st.floats(-1e3, 1e3, allow_nan=False), min_size=9, max_size=9))
+def test_vee_of_one_equals_the_batch_and_the_skew_part(entries):
+    W = np.array(entries).reshape(3, 3)
+    S = 0.5 * (W - W.T)
+    ref = np.array([S[2, 1], S[0, 2], S[1, 0]])
+    np.testing.assert_allclose(so3_lie.vee(W), ref, rtol=1e-15, atol=1e-13)
+    np.testing.assert_array_equal(so3_lie.vee(W), so3_lie.vee(W[None])[0])

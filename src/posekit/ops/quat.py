@@ -120,10 +120,8 @@ def _rows(x: Any, k: int, name: str) -> np.ndarray:
     """``x`` as float64 ``(..., k)``; ``InputError`` saying what came otherwise."""
     try:
         a = floats(x, name)
-    except (TypeError, ValueError) as exc:  # text, bools, complex, None, ragged: with the reason
-        raise InputError(
-            f"expected {name} of shape (..., {k}), got {type(x).__name__}: {exc}"
-        ) from None
+    except (TypeError, ValueError) as exc:  # text, bools, complex, None, ragged: and why
+        raise InputError(f"expected {name} (..., {k}), got {type(x).__name__}: {exc}") from None
     if a.shape[-1:] != (k,):
         raise InputError(f"expected {name} of shape (..., {k}), got shape {a.shape}")
     return a

@@ -68,7 +68,10 @@ def vee(W: np.ndarray) -> np.ndarray:
     W = floats(W, "W")
     if W.shape[-2:] != (3, 3):
         raise cf.shape_error(W, (3, 3), "so(3) matrices")
-    return 0.5 * np.stack(
+    if W.ndim == 2:  # one, in Python floats (inf − inf is NaN there without numpy's warning)
+        (_, w01, w02), (w10, _, w12), (w20, w21, _) = W.tolist()
+        return np.array([0.5 * (w21 - w12), 0.5 * (w02 - w20), 0.5 * (w10 - w01)])
+    return 0.5 * np.stack(  # (numpy warns of inf − inf: an errstate costs ~10 % at 10³)
         [W[..., 2, 1] - W[..., 1, 2], W[..., 0, 2] - W[..., 2, 0], W[..., 1, 0] - W[..., 0, 1]],
         axis=-1,
     )
