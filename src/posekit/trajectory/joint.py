@@ -212,6 +212,8 @@ def mstraj(
     if pts.ndim != 2 or len(pts) < 2 or not np.all(np.isfinite(pts)):
         raise InputError(f"expected at least two finite via points (m, n), got shape {pts.shape}")
     try:
+        if isinstance(dt, bool | np.bool_ | str) or isinstance(tacc, bool | np.bool_ | str):
+            raise TypeError  # float(True) made dt one second, float("0.1") read text
         dt, tacc = float(dt), float(tacc)
     except (TypeError, ValueError):
         raise InputError(
