@@ -152,6 +152,11 @@ def ik_numeric(
     NumericIKResult
         Arrays of batch shape ``(...)``; numpy scalars (``reason`` a ``str``) for one target.
     """
+    if not (hasattr(robot, "frames") and hasattr(robot, "joint_array")):  # was AttributeError
+        raise TypeError(
+            "expected robot as a posekit Robot (posekit.puma560(), Robot.from_urdf(...)), "
+            f"got {type(robot).__name__}"
+        )
     tol = _check_params(tol, max_iter, restarts, first_index)
     first = int(first_index)
     W = mask_weights(mask)
