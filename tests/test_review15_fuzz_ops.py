@@ -199,3 +199,23 @@ def test_vee_of_one_equals_the_batch_and_the_skew_part(entries):
     ref = np.array([S[2, 1], S[0, 2], S[1, 0]])
     np.testing.assert_allclose(so3_lie.vee(W), ref, rtol=1e-15, atol=1e-13)
     np.testing.assert_array_equal(so3_lie.vee(W), so3_lie.vee(W[None])[0])
+
+
+@pytest.mark.parametrize("f", [so3.orthonormality_error, so3.is_rotation])
+@pytest.mark.parametrize("shape", [(3, 2), (3, 4), (3, 9), (2, 3, 4), (5, 3, 2), (3,)])
+def test_orthonormality_checks_refuse_other_than_3x3(f, shape):
+    with pytest.raises(InputError, match=r"R of shape \(\.\.\., 3, 3\)"):
+        f(np.zeros(shape))  # was "too many values to unpack (expected 3)" or an IndexError
+
+
+@pytest.mark.parametrize("bad", [np.array(True), np.array("x"), np.array(1 + 1j)])
+def test_elementary_refuses_a_zero_dim_array_that_is_no_real_number(bad):
+    with pytest.raises(TypeError, match="angle as real numbers"):
+        so3.rx(bad)  # a 0-d True was 1 rad, a 0-d "x" float()'s ValueError
+
+
+def test_so3_adjoint_refuses_complex_and_copies():
+    with pytest.raises(TypeError, match="R as real numbers"):
+        so3_lie.adjoint(R.astype(complex))
+    out = so3_lie.adjoint(R)
+    assert out is not R and np.array_equal(out, R)

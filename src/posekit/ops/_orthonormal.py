@@ -11,6 +11,7 @@ import numpy as np
 
 from posekit._array import blocked, floats
 from posekit._fast import kernel
+from posekit.errors import InputError
 from posekit.ops._scalar import det9, finite9, orthonormality_error9
 
 __all__ = [
@@ -33,7 +34,12 @@ def orthonormality_error(R: np.ndarray) -> np.ndarray:
     meets ``∞ · 0``), inf where finite entries overflow (``|R| ≳ 1e154``), on every path."""
     R = floats(R, "R")
     if R.ndim == 2:
-        return np.float64(orthonormality_error_and_det_one(R.tolist())[0])
+        try:
+            return np.float64(orthonormality_error_and_det_one(R.tolist())[0])
+        except ValueError:  # not 3×3: was "too many values to unpack (expected 3)"
+            raise _not_3x3(R) from None
+    if R.shape[-2:] != (3, 3):
+        raise _not_3x3(R)
     fast = kernel("orthonormality", R.size)
     if fast is not None and (out := fast(R, 0.0)) is not None:
         return out[0]
@@ -45,6 +51,10 @@ def orthonormality_error(R: np.ndarray) -> np.ndarray:
     if nan.any():  # ∞ − ∞ of overflowed products (a BLAS without FMA): inf where R is finite
         err[nan] = np.where(np.isfinite(R[nan]).all(axis=(-2, -1)), np.inf, np.nan)
     return err
+
+
+def _not_3x3(R: np.ndarray) -> InputError:
+    return InputError(f"expected rotation matrices R of shape (..., 3, 3), got {R.shape}")
 
 
 def orthonormality_error_and_det_one(m: list[list[float]]) -> tuple[float, float]:
@@ -60,6 +70,8 @@ def orthonormality_error_and_det_one(m: list[list[float]]) -> tuple[float, float
 def is_rotation(R: np.ndarray, atol: float = DEFAULT_ATOL) -> np.ndarray:
     """``(...)`` bool: ``|RᵀR − I| ≤ atol`` entrywise and ``det R > 0`` (lecture: RᵀR = I, det R = 1)."""
     R = floats(R, "R")
+    if R.shape[-2:] != (3, 3):
+        raise _not_3x3(R)
     if R.ndim > 2 and isinstance(atol, int | float | np.integer | np.floating):  # else numpy's
         fast = kernel("orthonormality", R.size)
         if fast is not None and (out := fast(R, float(atol))) is not None:

@@ -70,7 +70,9 @@ _CYCLIC = ((0, 1, 2), (1, 2, 0), (2, 0, 1))
 
 def elementary(axis: int, angle: np.ndarray | float) -> np.ndarray:
     """``R(axis, θ)`` as in the lecture, ``(...)`` angles -> ``(..., 3, 3)``; axis 0, 1, 2 = x, y, z."""
-    if type(angle) in (float, np.float64) or (type(angle) is np.ndarray and angle.ndim == 0):
+    if type(angle) in (float, np.float64) or (
+        type(angle) is np.ndarray and angle.ndim == 0 and angle.dtype is _F64
+    ):  # (a 0-d bool or text array: floats' refusal below)
         return _elementary_one(axis, float(angle))
     angle = floats(angle, "angle")  # True was 1 rad, None numpy's "no callable cos method"
     if angle.ndim == 0:

@@ -79,7 +79,7 @@ def vee(W: np.ndarray) -> np.ndarray:
 
 def adjoint(R: np.ndarray) -> np.ndarray:
     """``Ad(R) = R`` ``(..., 3, 3)`` (a copy)."""
-    R = np.array(R, dtype=np.float64)
+    R = np.array(floats(R, "R"))  # (a copy)
     if R.shape[-2:] != (3, 3):
         raise cf.shape_error(R, (3, 3), "rotation matrices")
     return R
