@@ -219,3 +219,45 @@ def test_so3_adjoint_refuses_complex_and_copies():
         so3_lie.adjoint(R.astype(complex))
     out = so3_lie.adjoint(R)
     assert out is not R and np.array_equal(out, R)
+
+
+SO2_MATRIX_KERNELS = [
+    "angle_from_matrix",
+    "project",
+    "renormalize",
+    "orthonormality_error",
+    "is_rotation",
+]
+
+
+@pytest.mark.parametrize("name", SO2_MATRIX_KERNELS)
+def test_so2_matrix_kernels_refuse_other_shapes_and_non_numbers(name):
+    from posekit.ops import so2
+
+    f = getattr(so2, name)
+    for bad in (np.zeros((2, 4)), np.zeros((3, 3)), np.zeros(2)):
+        with pytest.raises(InputError, match=r"of shape \(\.\.\., 2, 2\)"):
+            f(bad)  # a (2, 4) was read as its first 2 × 2 block, silently
+    for bad in (None, {"R": 1}, np.eye(2, dtype=bool), np.eye(2) * 1j):
+        with pytest.raises(TypeError, match="as real numbers"):
+            f(bad)  # None "not subscriptable", a dict a KeyError, bools and complex computed
+
+
+@settings(max_examples=30, deadline=None)
+@given(theta=st.floats(-3.0, 3.0, allow_nan=False))
+def test_so2_kernels_of_lists_and_odd_dtypes_equal_the_float64_answer(theta):
+    from posekit.ops import so2
+
+    R2 = so2.matrix_from_angle(theta)
+    np.testing.assert_allclose(so2.angle_from_matrix(R2.tolist()), theta, atol=1e-15)
+    np.testing.assert_allclose(so2.angle_from_matrix(R2.astype(">f8")), theta, atol=1e-15)
+    np.testing.assert_allclose(so2.matrix_from_angle([theta]), R2[None], atol=0)
+    with pytest.raises(TypeError, match="theta"):
+        so2.matrix_from_angle(np.array(True))  # was a rotation by 1 rad
+    with pytest.raises(TypeError, match="theta"):
+        so2.matrix_from_angle(None)
+    np.testing.assert_allclose(
+        so2.slerp(np.eye(2).tolist(), R2.tolist(), 0.5),
+        so2.matrix_from_angle(theta / 2),
+        atol=1e-15,
+    )

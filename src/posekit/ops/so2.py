@@ -9,6 +9,9 @@ import math
 
 import numpy as np
 
+from posekit._array import floats
+from posekit.errors import InputError
+
 __all__ = [
     "angle_from_matrix",
     "apply",
@@ -24,12 +27,15 @@ __all__ = [
 
 def matrix_from_angle(theta: np.ndarray | float) -> np.ndarray:
     """``(...)`` angles (rad) -> ``(..., 2, 2)``."""
-    if type(theta) in (float, np.float64) or (type(theta) is np.ndarray and theta.ndim == 0):
+    if type(theta) in (float, np.float64) or (
+        type(theta) is np.ndarray and theta.ndim == 0 and theta.dtype is _F64
+    ):
         a = float(theta)  # one: libm's cos and sin in Python floats (as numpy's), 4x faster
         if not math.isfinite(a):
             return np.full((2, 2), np.nan)
         co, si = math.cos(a), math.sin(a)
         return np.fromiter((co, -si, si, co), np.float64, 4).reshape(2, 2)
+    theta = floats(theta, "theta")  # True was 1 rad, a mask 0s and 1s, None numpy's ufunc error
     with np.errstate(invalid="ignore"):  # inf angle: NaN, no warning
         c, s = np.cos(theta), np.sin(theta)
     out = np.empty(np.shape(theta) + (2, 2))
@@ -47,10 +53,26 @@ def angle_from_matrix(R: np.ndarray) -> np.ndarray:
     ``+0`` whatever the signs of the matrix's zeros (``atan2(−0, −1) = −π``). NaN or inf
     anywhere in ``R``: NaN.
     """
+    if not (type(R) is np.ndarray and R.dtype is _F64 and R.shape[-2:] == (2, 2)):
+        R = _matrices(R)  # (inline test: the objects' hot path skips the call, ~0.1 µs)
     with np.errstate(invalid="ignore"):  # inf − inf: NaN
         c, s = R[..., 0, 0] + R[..., 1, 1], (R[..., 1, 0] - R[..., 0, 1]) + 0.0
     finite = np.isfinite(c) & np.isfinite(s)  # NaN or inf in R: NaN (atan2(0, inf) was 0)
     return np.arctan2(s, c) if finite.all() else np.where(finite, np.arctan2(s, c), np.nan)
+
+
+_F64 = np.dtype(np.float64)
+
+
+def _matrices(R: object, name: str = "R") -> np.ndarray:
+    """``R`` as float64 ``(..., 2, 2)`` or the refusal naming it (a (2, 4) was read as its
+    first 2 × 2 block, silently; a dict a KeyError, None "not subscriptable")."""
+    a = floats(R, name)
+    if a.shape[-2:] != (2, 2):
+        raise InputError(
+            f"expected 2D rotation matrices {name} of shape (..., 2, 2), got {a.shape}"
+        )
+    return a
 
 
 def compose(R_AB: np.ndarray, R_BC: np.ndarray) -> np.ndarray:
@@ -61,6 +83,7 @@ def compose(R_AB: np.ndarray, R_BC: np.ndarray) -> np.ndarray:
 def slerp(R0: np.ndarray, R1: np.ndarray, t: np.ndarray) -> np.ndarray:
     """The shortest arc ``R0 → R1`` at ``t``: ``R(θ0 + t δ)`` with ``δ = angle(R0ᵀ R1)`` in
     ``(−π, π]`` (so opposite rotations turn counter-clockwise). ``(..., 2, 2)``, broadcasting."""
+    R0, R1, t = _matrices(R0, "R0"), _matrices(R1, "R1"), floats(t, "t")
     delta = angle_from_matrix(np.matmul(np.swapaxes(R0, -1, -2), R1))
     with np.errstate(invalid="ignore"):
         return matrix_from_angle(angle_from_matrix(R0) + t * delta)
@@ -72,6 +95,8 @@ def renormalize(R: np.ndarray) -> np.ndarray:
     ``c = (r00 + r11)/2``, ``s = (r10 − r01)/2`` divided by ``hypot(c, s)``: the rotation part of
     the polar factor, to 1 ulp, in one elementwise pass (no transcendental functions).
     """
+    if not (type(R) is np.ndarray and R.dtype is _F64 and R.shape[-2:] == (2, 2)):
+        R = _matrices(R)
     c = 0.5 * (R[..., 0, 0] + R[..., 1, 1])
     s = 0.5 * (R[..., 1, 0] - R[..., 0, 1])
     with np.errstate(invalid="ignore", divide="ignore"):
@@ -93,6 +118,7 @@ def apply(R_AB: np.ndarray, p_B: np.ndarray) -> np.ndarray:
 
 def orthonormality_error(R: np.ndarray) -> np.ndarray:
     """Largest entry of ``|RᵀR − I|``, ``(...)``; NaN where R has NaN."""
+    R = _matrices(R)
     with np.errstate(invalid="ignore", over="ignore"):
         E = np.matmul(np.swapaxes(R, -1, -2), R) - np.eye(2)
         return np.max(np.abs(E), axis=(-2, -1))
@@ -100,6 +126,7 @@ def orthonormality_error(R: np.ndarray) -> np.ndarray:
 
 def is_rotation(R: np.ndarray, atol: float = 1e-6) -> np.ndarray:
     """``(...)`` bool: orthonormal within ``atol`` and ``det R > 0``."""
+    R = _matrices(R)
     with np.errstate(invalid="ignore", over="ignore"):
         return (orthonormality_error(R) <= atol) & (np.linalg.det(R) > 0)
 
@@ -110,5 +137,6 @@ def project(M: np.ndarray) -> np.ndarray:
     For 2×2 matrices the polar factor's angle is exactly this ``atan2`` (the rotation part of
     ``M = R S`` maximises ``tr(Rᵀ M)``); NaN in gives NaN out.
     """
+    M = _matrices(M, "M")
     R = matrix_from_angle(angle_from_matrix(M))
     return np.where(np.isfinite(M).all(axis=(-2, -1))[..., None, None], R, np.nan)
