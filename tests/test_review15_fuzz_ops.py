@@ -261,3 +261,15 @@ def test_so2_kernels_of_lists_and_odd_dtypes_equal_the_float64_answer(theta):
         so2.matrix_from_angle(theta / 2),
         atol=1e-15,
     )
+
+
+def test_se2_inverse_checks_its_argument():
+    from posekit.ops import se2
+
+    X2 = se2.from_xytheta(np.array(1.0), np.array(2.0), np.array(0.3))
+    np.testing.assert_allclose(se2.inverse(X2.tolist()) @ X2, np.eye(3), atol=1e-15)
+    np.testing.assert_allclose(se2.inverse(X2.astype(">f8")), se2.inverse(X2), atol=0)
+    with pytest.raises(InputError, match=r"X_AB of shape \(\.\.\., 3, 3\)"):
+        se2.inverse(np.zeros((3, 4)))  # came back as a (3, 3), silently
+    with pytest.raises(TypeError, match="X_AB as real numbers"):
+        se2.inverse(np.eye(3, dtype=bool))

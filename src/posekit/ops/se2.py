@@ -7,6 +7,8 @@ import math
 
 import numpy as np
 
+from posekit._array import floats
+from posekit.errors import InputError
 from posekit.ops.checks import nan_where_rotation_not_finite
 from posekit.ops.se3 import exact_blocks
 from posekit.ops.so2 import matrix_from_angle
@@ -51,8 +53,15 @@ def compose(X_AB: np.ndarray, X_BC: np.ndarray) -> np.ndarray:
     return np.matmul(X_AB, X_BC)  # one pair: the plain product (as ops.se3.compose)
 
 
+_F64 = np.dtype(np.float64)
+
+
 def inverse(X_AB: np.ndarray) -> np.ndarray:
     """Closed form ``[[Rᵀ, −Rᵀ t], [0, 1]]``."""
+    if not (type(X_AB) is np.ndarray and X_AB.dtype is _F64 and X_AB.shape[-2:] == (3, 3)):
+        X_AB = floats(X_AB, "X_AB")  # (a (3, 4) came back as a (3, 3), silently; a list
+        if X_AB.shape[-2:] != (3, 3):  # was "list indices must be integers", bools computed)
+            raise InputError(f"expected 2D transforms X_AB of shape (..., 3, 3), got {X_AB.shape}")
     R_BA = np.swapaxes(X_AB[..., :2, :2], -1, -2)
     return from_rt(R_BA, -np.matmul(R_BA, X_AB[..., :2, 2:])[..., 0])
 
