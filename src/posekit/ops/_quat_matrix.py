@@ -14,6 +14,7 @@ from posekit._array import blocked, floats
 from posekit._fast import kernel
 from posekit.errors import InputError
 from posekit.ops import _scalar
+from posekit.ops._quat_input import _check_quats
 from posekit.ops._scalar import matrix_from_quat9, quat_from_matrix9, quat_scale
 
 __all__ = [
@@ -26,12 +27,6 @@ __all__ = [
     "write_off_diagonal",
     "write_quat_from_matrix",
 ]
-
-
-def _check_quats(q: np.ndarray) -> None:
-    """``InputError`` unless ``q`` is ``(..., 4)`` (the batch kernels would read other rows)."""
-    if q.shape[-1:] != (4,):
-        raise InputError(f"expected quaternions of shape (..., 4), got shape {q.shape}")
 
 
 def matrix_from_quat(q: np.ndarray) -> np.ndarray:
