@@ -24,6 +24,21 @@ def compiled_kernels(*names: str) -> Any:
     return compiled
 
 
+def compiled_on() -> Any:
+    """A module-scoped autouse fixture: the compiled kernels loaded and on for the module (its
+    tests compare both paths, whatever POSEKIT_NO_COMPILE says), then as they were before."""
+
+    @pytest.fixture(autouse=True, scope="module")
+    def compiled() -> Any:
+        assert _fast.load(), "numba is part of the test environment (requirements/test.txt)"
+        was = _fast._STATE["enabled"]
+        _fast.enable()
+        yield
+        _fast.enable() if was else _fast.disable()
+
+    return compiled
+
+
 def compiled_solver(*ready: str) -> Any:
     """A module-scoped autouse fixture for the serial-chain tests: the compiled kernels loaded
     and on, one Puma batch solved so that from then on every batch size (one target too) uses
@@ -45,11 +60,12 @@ def compiled_solver(*ready: str) -> Any:
     return compiled
 
 
-def on_path(path: str, fn: Callable[..., Any], *args: Any) -> Any:
-    """``fn(*args)`` on the ``"numpy"`` or the ``"compiled"`` path (compiled on afterwards)."""
+def on_path(path: str, fn: Callable[..., Any], *args: Any, **kw: Any) -> Any:
+    """``fn(*args, **kw)`` on the ``"numpy"`` or the ``"compiled"`` path (compiled on
+    afterwards)."""
     (_fast.disable if path == "numpy" else _fast.enable)()
     try:
-        return fn(*args)
+        return fn(*args, **kw)
     finally:
         _fast.enable()
 

@@ -8,12 +8,12 @@ representative within the limits, two legal representatives of theta6, tied bran
 from __future__ import annotations
 
 import math
-import os
 
 import numpy as np
 import pytest
 
 import posekit as pk
+from fast_helpers import compiled_on
 from posekit import _fast
 from posekit.kinematics import ClosedFormIKResult
 from posekit.kinematics import results as res
@@ -22,13 +22,7 @@ from posekit.kinematics.results import LIMIT_TOL
 ATOL = 4e-15  # rad: 4.5 ulp of 2 pi (numpy's cos against the C library's, for the sign only)
 
 
-@pytest.fixture(autouse=True, scope="module")
-def compiled():
-    assert _fast.load(), "numba is part of the test environment (requirements/test.txt)"
-    _fast.enable()
-    yield
-    if os.environ.get("POSEKIT_NO_COMPILE", "") not in ("", "0"):
-        _fast.disable()
+compiled = compiled_on()  # both paths compared, whatever POSEKIT_NO_COMPILE says
 
 
 def loop_nearest(q, valid, sing, ref, qlim):

@@ -13,12 +13,12 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import os
 
 import numpy as np
 import pytest
 
 import posekit as pk
+from fast_helpers import compiled_on
 from posekit import _fast
 from posekit.kinematics import ClosedFormIKResult, robots
 from posekit.kinematics.dh import DHLink
@@ -40,13 +40,7 @@ Q_TOL = 1e-11
 FIELDS = [f.name for f in dataclasses.fields(ClosedFormIKResult)]
 
 
-@pytest.fixture(autouse=True, scope="module")
-def compiled():
-    assert _fast.load(), "numba is part of the test environment (requirements/test.txt)"
-    _fast.enable()  # these tests compare both paths, whatever POSEKIT_NO_COMPILE says
-    yield
-    if os.environ.get("POSEKIT_NO_COMPILE", "") not in ("", "0"):
-        _fast.disable()
+compiled = compiled_on()  # both paths compared, whatever POSEKIT_NO_COMPILE says
 
 
 def _numpy(r, X, q_ref=None):

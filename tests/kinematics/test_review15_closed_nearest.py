@@ -5,12 +5,11 @@ that the old window ``x - 2 pi, x, x + 2 pi`` never reached."""
 from __future__ import annotations
 
 import math
-import os
 
 import numpy as np
 import pytest
 
-from posekit import _fast
+from fast_helpers import both, compiled_on
 from posekit.kinematics.dh import DHLink
 from posekit.kinematics.results import LIMIT_TOL
 from posekit.kinematics.ur import UR
@@ -20,13 +19,7 @@ UR5_ROWS = [(H, 0.0, 0.089159), (0.0, -0.425, 0.0), (0.0, -0.39225, 0.0), (H, 0.
             (-H, 0.0, 0.09465), (0.0, 0.0, 0.0823)]  # fmt: skip
 
 
-@pytest.fixture(autouse=True, scope="module")
-def compiled():
-    assert _fast.load(), "numba is part of the test environment (requirements/test.txt)"
-    _fast.enable()
-    yield
-    if os.environ.get("POSEKIT_NO_COMPILE", "") not in ("", "0"):
-        _fast.disable()
+compiled = compiled_on()  # both paths compared, whatever POSEKIT_NO_COMPILE says
 
 
 def ur5(lim):
@@ -55,12 +48,7 @@ def brute_nearest(sol, ref):
 
 
 def paths(sol, ref):
-    _fast.disable()
-    try:
-        a = sol.nearest(ref)
-    finally:
-        _fast.enable()
-    return a, sol.nearest(ref)
+    return both(sol.nearest, ref)
 
 
 @pytest.mark.parametrize("lim", [None, (-4 * math.pi, 4 * math.pi), (-7.0, 30.0)])

@@ -6,30 +6,16 @@ three paths; reachable poses keep their values."""
 
 from __future__ import annotations
 
-import os
-
 import numpy as np
-import pytest
 
-from posekit import _fast
+from fast_helpers import compiled_on, on_path
 from posekit.kinematics import robots
 
-
-@pytest.fixture(autouse=True, scope="module")
-def compiled():
-    assert _fast.load(), "numba is part of the test environment (requirements/test.txt)"
-    _fast.enable()
-    yield
-    if os.environ.get("POSEKIT_NO_COMPILE", "") not in ("", "0"):
-        _fast.disable()
+compiled = compiled_on()  # both paths compared, whatever POSEKIT_NO_COMPILE says
 
 
 def three_paths(robot, X):
-    _fast.disable()
-    try:
-        a = robot.ik(X)
-    finally:
-        _fast.enable()
+    a = on_path("numpy", robot.ik, X)
     b = robot.ik(np.concatenate([X] * 100))  # a batch the compiled loop takes
     one = [robot.ik(x) for x in X]
     return [

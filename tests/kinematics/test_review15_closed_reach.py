@@ -11,14 +11,13 @@ the annulus or the shoulder cylinder, as the Puma's)."""
 from __future__ import annotations
 
 import math
-import os
 import pickle
 
 import numpy as np
 import pytest
 
 import posekit as pk
-from posekit import _fast
+from fast_helpers import both, compiled_on
 from posekit.kinematics import robots
 from posekit.kinematics.dh import DHLink
 from posekit.kinematics.ur import UR
@@ -35,13 +34,7 @@ HOLE = [[0.1439137537124766, 0.23484107682987826, 0.9613212262952315, -0.0859753
         [0.0, 0.0, 0.0, 1.0]]  # fmt: skip
 
 
-@pytest.fixture(autouse=True, scope="module")
-def compiled():
-    assert _fast.load(), "numba is part of the test environment (requirements/test.txt)"
-    _fast.enable()
-    yield
-    if os.environ.get("POSEKIT_NO_COMPILE", "") not in ("", "0"):
-        _fast.disable()
+compiled = compiled_on()  # both paths compared, whatever POSEKIT_NO_COMPILE says
 
 
 def short_arm():
@@ -50,12 +43,7 @@ def short_arm():
 
 def three_paths(robot, X):
     """(numpy batch, compiled batch, one pose at a time) reasons and distances."""
-    _fast.disable()
-    try:
-        a = robot.ik(X)
-    finally:
-        _fast.enable()
-    b = robot.ik(X)
+    a, b = both(robot.ik, X)
     one = [robot.ik(x) for x in X]
     c_reason = np.array([r.reason for r in one])
     c_dist = np.array([float(r.distance) for r in one])

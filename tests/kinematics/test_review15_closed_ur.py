@@ -10,12 +10,11 @@ span a turn (the UR5's +-2 pi), keep the old rule."""
 from __future__ import annotations
 
 import math
-import os
 
 import numpy as np
 import pytest
 
-from posekit import _fast
+from fast_helpers import compiled_on, on_path
 from posekit.kinematics import robots
 from posekit.kinematics.dh import DHLink
 from posekit.kinematics.ur import UR
@@ -25,13 +24,7 @@ ROWS = [(H, 0.0, 0.089159), (0.0, -0.425, 0.0), (0.0, -0.39225, 0.0), (H, 0.0, 0
         (-H, 0.0, 0.09465), (0.0, 0.0, 0.0823)]  # fmt: skip
 
 
-@pytest.fixture(autouse=True, scope="module")
-def compiled():
-    assert _fast.load(), "numba is part of the test environment (requirements/test.txt)"
-    _fast.enable()
-    yield
-    if os.environ.get("POSEKIT_NO_COMPILE", "") not in ("", "0"):
-        _fast.disable()
+compiled = compiled_on()  # both paths compared, whatever POSEKIT_NO_COMPILE says
 
 
 def narrow_wrist():
@@ -41,11 +34,7 @@ def narrow_wrist():
 
 def paths(robot, X, ref):
     """One pose (float path), numpy batch, compiled batch."""
-    _fast.disable()
-    try:
-        a = robot.ik(X[None], q_ref=ref[None])
-    finally:
-        _fast.enable()
+    a = on_path("numpy", robot.ik, X[None], q_ref=ref[None])
     b = robot.ik(np.broadcast_to(X, (200, 4, 4)), q_ref=ref)
     return [robot.ik(X, q_ref=ref), a, b]
 
