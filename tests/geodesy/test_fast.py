@@ -4,10 +4,12 @@ geostationary height, and on the edge cases: poles, λ = ±180°, the equatorial
 region, the far field, huge angles, NaN/inf, refused latitudes. The points the lean compiled
 formula leaves out go to the numpy path: tested through the API.
 
-Why 8 ulp (bit for bit on an AVX2 CPU): the compiled loops call libm's tan, cbrt and atan2;
-numpy calls them too, except on x86 CPUs with AVX-512, where its float64 tan, cbrt, arctan2
-are SVML kernels, within 1 ulp of the correctly rounded value (2 for cbrt: numpy's
-umath-validation-set-*.csv), as glibc's are. Through the half-angle tangent and the
+Why 8 ulp (bit for bit on an AVX2 CPU): a batch under ``HYBRID_AT`` points runs all compiled,
+with libm's tan, cbrt and atan2 (as the one-point path); a larger one runs the same compiled
+passes with numpy's ufuncs for those calls, as the numpy path does. numpy calls libm too,
+except on x86 CPUs with AVX-512, where its float64 tan, cbrt, arctan2 are SVML kernels,
+within 1 ulp of the correctly rounded value (2 for cbrt: numpy's umath-validation-set-*.csv),
+as glibc's are. Through the half-angle tangent and the
 Bowring/atan2 chain that grows to 6 ulp of |p| (3.5 of the angles' 180°) when each numpy
 result is moved by 1 ulp (tests/simd_sim.py, seeds 0 and 1).
 
@@ -256,13 +258,23 @@ def test_local_frames_on_the_compiled_forward_equal_numpy(rng, fn):
 
 @pytest.mark.parametrize("ell", [WGS84, SPHERE, PROLATE], ids=["wgs84", "sphere", "prolate"])
 def test_one_point_is_its_compiled_batch_row_bit_for_bit(rng, ell):
-    """The single-point path runs the compiled loop's formula as Python: the same bits."""
+    """The single-point path runs the all-compiled loop's formula as Python (libm's cbrt and
+    atan2): the same bits as its row of a batch under ``HYBRID_AT`` points. A larger batch
+    takes numpy's vectorised library calls between the same passes (SVML on AVX-512): within
+    8 ulp, as the numpy path (the module docstring)."""
+    from posekit._fast._geodesy import HYBRID_AT
+
     g = geodetic_points(rng, True)[:3000]
     g[:, 2] = rng.uniform(-1e4, 3.6e7, g.shape[0])
     xyz = ecef_from_geodetic(g, ellipsoid=ell, degrees=True)
-    batch = geodetic_from_ecef(xyz, ellipsoid=ell, degrees=True)
+    small = geodetic_from_ecef(xyz[: HYBRID_AT - 1], ellipsoid=ell, degrees=True)
+    large = geodetic_from_ecef(xyz, ellipsoid=ell, degrees=True)
     for i in range(0, 3000, 97):
-        assert np.array_equal(geodetic_from_ecef(xyz[i], ellipsoid=ell, degrees=True), batch[i])
+        one = geodetic_from_ecef(xyz[i], ellipsoid=ell, degrees=True)
+        if i < HYBRID_AT - 1:
+            assert np.array_equal(one, small[i])
+        assert_ulp(one[:2], large[i, :2], 180.0)
+        assert_ulp(one[2:], large[i, 2:], max(np.linalg.norm(xyz[i]), ell.a))
 
 
 @pytest.mark.parametrize(
@@ -301,15 +313,20 @@ def test_one_local_point_is_its_compiled_batch_row_bit_for_bit(rng, fn):
 
 
 @pytest.mark.parametrize("degrees", [True, False])
-def test_left_out_points_at_the_pass_block_edges(rng, degrees):
-    """The compiled loops run in passes over blocks of ``_LANES`` points: left-out points
-    (NaN, inf, huge angles, the centre, the far field) on the first and
-    last row of blocks and of the batch; every other row equals the numpy path to 8 ulp (bit
-    for bit where numpy's tan is libm's: not on AVX-512, see the module docstring)."""
-    from posekit._fast._geodesy import _LANES
+@pytest.mark.parametrize("passes", ["compiled", "hybrid"])
+def test_left_out_points_at_the_pass_block_edges(rng, degrees, passes):
+    """The compiled loops run in passes over blocks of ``_LANES`` points (a batch under
+    ``HYBRID_AT``), and from ``HYBRID_AT`` points over blocks of ``_BLOCK`` points with numpy's
+    library calls between them: left-out points (NaN, inf, huge angles, the centre, the far
+    field) on the first and last row of blocks and of the batch; every other row equals the
+    numpy path to 8 ulp (bit for bit where numpy's tan is libm's: not on AVX-512, see the
+    module docstring)."""
+    from posekit._fast._geodesy import _BLOCK, _LANES, HYBRID_AT
 
-    n = 3 * _LANES + 5
-    edges = [0, _LANES - 1, _LANES, 2 * _LANES + 1, n - 1]
+    b = _LANES if passes == "compiled" else _BLOCK
+    n = 3 * b + 5
+    assert (n < HYBRID_AT) == (passes == "compiled")
+    edges = [0, b - 1, b, 2 * b + 1, n - 1]
     unit = 180.0 if degrees else math.pi
     g = np.stack(
         [rng.uniform(-0.5, 0.5, n) * unit, rng.uniform(-1, 1, n) * unit, rng.uniform(-1e4, 4e7, n)],
@@ -318,8 +335,8 @@ def test_left_out_points_at_the_pass_block_edges(rng, degrees):
     g[edges, 1] = [np.nan, np.inf, 1e20, -np.inf, np.nan]
     ref_f, got_f = both(ecef_from_geodetic, g, degrees=degrees)
     assert_ulp(ref_f, got_f, _norm(ref_f))
-    nan_rows = [0, _LANES - 1, 2 * _LANES + 1, n - 1]  # 1e20 is reduced on the numpy path
-    assert np.isnan(got_f[nan_rows, :2]).all() and np.isfinite(got_f[_LANES]).all()  # Z: lat, h
+    nan_rows = [0, b - 1, 2 * b + 1, n - 1]  # 1e20 is reduced on the numpy path
+    assert np.isnan(got_f[nan_rows, :2]).all() and np.isfinite(got_f[b]).all()  # Z: lat, h
     assert np.isfinite(np.delete(got_f, edges, 0)).all()
     xyz = ecef_from_geodetic(np.stack([g[:, 0], np.full(n, 0.1), g[:, 2]], -1), degrees=degrees)
     xyz[edges] = [
@@ -332,6 +349,6 @@ def test_left_out_points_at_the_pass_block_edges(rng, degrees):
     ref_i, got_i = both(geodetic_from_ecef, xyz, degrees=degrees)
     assert_ulp(ref_i[:, :2], got_i[:, :2], unit)
     assert_ulp(ref_i[:, 2], got_i[:, 2], np.maximum(_norm(xyz)[:, 0], WGS84.a))
-    assert np.isfinite(got_i[[0, _LANES, 2 * _LANES + 1]]).all()  # centre, near centre, far
-    assert np.isnan(got_i[_LANES - 1]).all() and np.isinf(got_i[n - 1, 2])
+    assert np.isfinite(got_i[[0, b, 2 * b + 1]]).all()  # centre, near centre, far
+    assert np.isnan(got_i[b - 1]).all() and np.isinf(got_i[n - 1, 2])
     assert np.isfinite(np.delete(got_i, edges, 0)).all()
