@@ -352,3 +352,57 @@ def test_left_out_points_at_the_pass_block_edges(rng, degrees, passes):
     assert np.isfinite(got_i[[0, b, 2 * b + 1]]).all()  # centre, near centre, far
     assert np.isnan(got_i[b - 1]).all() and np.isinf(got_i[n - 1, 2])
     assert np.isfinite(np.delete(got_i, edges, 0)).all()
+
+
+@pytest.mark.parametrize("direction", ["forward", "inverse", "local"])
+def test_large_batches_in_parts_on_idle_cores_equal_the_serial_passes(rng, monkeypatch, direction):
+    """From two parts of ``_PART`` points a hybrid batch runs in contiguous parts on Python
+    threads (``in_parts``, one per idle core): each part the serial passes, so the same bits
+    as one thread, with left-out points (NaN, inf, the centre) at the part edges and a mask
+    that still names them."""
+    from posekit import _cores
+    from posekit._fast import _geodesy, _shared
+
+    n = 2 * _geodesy._PART + 7
+    edges = [0, n // 2 - 1, n // 2, n // 2 + 1, n - 1]
+    g = np.stack(
+        [rng.uniform(-89, 89, n), rng.uniform(-180, 180, n), rng.uniform(-1e3, 4e7, n)], -1
+    )
+    g[edges, 1] = [np.nan, np.inf, 1e20, -np.inf, np.nan]
+    xyz = ecef_from_geodetic(g, degrees=True)
+    xyz[edges] = [
+        [0.0, 0.0, 0.0],
+        [np.nan, 1.0, 1.0],
+        [1e3, -2e3, 5e2],
+        [1e170, 0, 0],
+        [np.inf] * 3,
+    ]
+    k = WGS84
+    near = 4 * k.e2**2 / k.e2m
+    call = {
+        "forward": lambda: _geodesy.ecef_from_geodetic(g, k.a, k.e2, k.e2m, True),
+        "inverse": lambda: _geodesy.geodetic_from_ecef(xyz, k.a, k.e2, k.e2m, near, 1.0, False),
+        "local": lambda: _geodesy.local_from_geodetic(
+            g, k.a, k.e2, k.e2m, True, np.eye(3)[[1, 0, 2]], np.array([1e6, 2e6, 3e6])
+        ),
+    }[direction]
+    seen = []
+    real = _shared.in_parts
+
+    def spy(count, run, part):
+        seen.append(count)
+        real(count, lambda lo, hi: (seen.append((lo, hi)), run(lo, hi)), part)
+
+    monkeypatch.setattr(_geodesy, "in_parts", spy)
+    monkeypatch.setitem(_shared.THREADS, "on", False)  # serial
+    one, one_bad = call()
+    monkeypatch.setattr(_cores, "_IDLE", {"at": float("inf"), "cores": 2.0})  # two idle cores
+    monkeypatch.setitem(_shared.THREADS, "on", True)
+    monkeypatch.setitem(_shared.THREADS, "force", False)
+    seen.clear()
+    two, two_bad = call()
+    (lo0, hi0), (lo1, hi1) = sorted(seen[1:])  # two contiguous parts
+    assert seen[0] == n and len(seen) == 3 and (lo0, hi0, hi1) == (0, lo1, n)
+    assert np.array_equal(one, two, equal_nan=True)
+    assert one_bad is not None and np.array_equal(one_bad, two_bad)
+    assert one_bad[edges].sum() >= 3
