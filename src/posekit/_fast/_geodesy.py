@@ -74,8 +74,9 @@ _LANES = 256
 #: Points from which a batch runs its library calls as numpy's vectorised ufuncs between the
 #: same compiled passes (``np.tan``, ``np.cbrt``, ``np.arctan2``: SVML on AVX-512 CPUs, 1.2-2 ns
 #: a point against libm's ~15-20), in blocks of :data:`_BLOCK` points: the numpy path's
-#: library calls, so these batches equal the numpy path bit for bit. Below it, the fixed cost
-#: of the five calls a block (~5 µs) is not paid back (measured in docs/performance.md).
+#: library calls (geodetic <-> ECEF measured bit for bit the numpy path's here; its ENU sums
+#: go through BLAS). Below it, the fixed cost of the five calls a block (~5 µs) is not paid
+#: back (measured in docs/performance.md).
 HYBRID_AT = 1024
 _BLOCK = 4096
 #: Points per part from which a hybrid batch runs in contiguous parts on Python threads, one
