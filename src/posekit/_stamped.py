@@ -24,21 +24,30 @@ from __future__ import annotations
 import bisect
 import math
 from collections.abc import Sequence
-from typing import NamedTuple, cast
+from typing import NamedTuple, TypeVar, cast
 
 import numpy as np
 
 from posekit._array import as_array
+from posekit._stamped_flat import (
+    Flat,
+    compose_flat,
+    flat,
+    inverse_flat,
+    matrix_flat,
+    screw_flat,
+    slerp_flat,
+)
 from posekit.errors import ExtrapolationError, InputError
 from posekit.ops import se3, se3_lie, so3
-from posekit.ops._scalar import exp_matrix9, quat_from_rotvec_scaled
-from posekit.ops._scalar_lie import se3_exp12
 
-__all__ = ["METHODS", "StampedEdge", "Step", "chain_one", "seconds"]
+__all__ = [
+    "METHODS", "StampedEdge", "Step", "chain_one", "flat", "matrix_flat", "seconds",
+]  # fmt: skip
 
 METHODS = ("slerp", "screw")
 
-Flat = tuple[float, ...]  # r00 r01 r02 r10 r11 r12 r20 r21 r22 px py pz
+T = TypeVar("T")
 
 #: Stamps are below this in size (2**1023 s), so that an interval ``t_k+1 − t_k`` never overflows
 _STAMP_LIMIT = 2.0**1023
@@ -81,109 +90,6 @@ def _datetime_seconds(a: np.ndarray | np.generic, name: str) -> np.ndarray:
         ) from None
 
 
-def flat(X: np.ndarray) -> Flat:
-    """A ``(4, 4)`` transform as 12 Python floats (rotation rows, then translation)."""
-    r = X.tolist()
-    return (*r[0][:3], *r[1][:3], *r[2][:3], r[0][3], r[1][3], r[2][3])
-
-
-def compose_flat(a: Flat, b: Flat) -> Flat:
-    """``a @ b`` on flat transforms, in Python floats (~1 µs)."""
-    a0, a1, a2, a3, a4, a5, a6, a7, a8, ax, ay, az = a
-    b0, b1, b2, b3, b4, b5, b6, b7, b8, bx, by, bz = b
-    return (
-        a0 * b0 + a1 * b3 + a2 * b6, a0 * b1 + a1 * b4 + a2 * b7, a0 * b2 + a1 * b5 + a2 * b8,
-        a3 * b0 + a4 * b3 + a5 * b6, a3 * b1 + a4 * b4 + a5 * b7, a3 * b2 + a4 * b5 + a5 * b8,
-        a6 * b0 + a7 * b3 + a8 * b6, a6 * b1 + a7 * b4 + a8 * b7, a6 * b2 + a7 * b5 + a8 * b8,
-        a0 * bx + a1 * by + a2 * bz + ax, a3 * bx + a4 * by + a5 * bz + ay,
-        a6 * bx + a7 * by + a8 * bz + az,
-    )  # fmt: skip
-
-
-def inverse_flat(a: Flat) -> Flat:
-    """``a⁻¹ = (Rᵀ, −Rᵀ p)`` on a flat transform."""
-    a0, a1, a2, a3, a4, a5, a6, a7, a8, x, y, z = a
-    return (
-        a0, a3, a6, a1, a4, a7, a2, a5, a8,
-        -(a0 * x + a3 * y + a6 * z), -(a1 * x + a4 * y + a7 * z), -(a2 * x + a5 * y + a8 * z),
-    )  # fmt: skip
-
-
-def matrix_flat(a: Flat) -> np.ndarray:
-    r0, r1, r2, r3, r4, r5, r6, r7, r8, x, y, z = a
-    return np.array(((r0, r1, r2, x), (r3, r4, r5, y), (r6, r7, r8, z), (0.0, 0.0, 0.0, 1.0)))
-
-
-def _slerp_flat(r: Flat, d: list[float], u: float, left: Flat | None = None) -> Flat:
-    """``left @ (R exp(u φ), p + u Δp)`` with ``d = (φ, Δp)`` (``left`` None: the pose itself),
-    in Python floats (Rodrigues with ``exp(ψ) = I + a hat(ψ) + b hat(ψ)²``, ``a = sin θ/θ``,
-    ``b = (1 − cos θ)/θ²``; series below ``θ² = 1e-8``, truncation < 1e-17). The product
-    with ``left`` is :func:`compose_flat`'s, operation for operation."""
-    x, y, z = u * d[0], u * d[1], u * d[2]
-    s = x * x + y * y + z * z
-    if s < 1e-8:
-        a, b = 1.0 - s / 6.0, 0.5 - s / 24.0
-    elif s <= 1.7976931348623157e308:  # the largest float: θ² did not overflow
-        th = math.sqrt(s)
-        a, b = math.sin(th) / th, (1.0 - math.cos(th)) / s
-    else:  # θ² overflowed (|u φ| > 1e154) or u is infinite: far beyond the stamps
-        return _slerp_far(r, d, u, left)
-    bxy, bxz, byz = b * x * y, b * x * z, b * y * z
-    ax, ay, az = a * x, a * y, a * z
-    e0, e4, e8 = 1.0 - b * (y * y + z * z), 1.0 - b * (x * x + z * z), 1.0 - b * (x * x + y * y)
-    e1, e3, e2, e6, e5, e7 = bxy - az, bxy + az, bxz + ay, bxz - ay, byz - ax, byz + ax
-    r0, r1, r2, r3, r4, r5, r6, r7, r8, px, py, pz = r
-    b0, b1, b2 = (
-        r0 * e0 + r1 * e3 + r2 * e6,
-        r0 * e1 + r1 * e4 + r2 * e7,
-        r0 * e2 + r1 * e5 + r2 * e8,
-    )
-    b3, b4, b5 = (
-        r3 * e0 + r4 * e3 + r5 * e6,
-        r3 * e1 + r4 * e4 + r5 * e7,
-        r3 * e2 + r4 * e5 + r5 * e8,
-    )
-    b6, b7, b8 = (
-        r6 * e0 + r7 * e3 + r8 * e6,
-        r6 * e1 + r7 * e4 + r8 * e7,
-        r6 * e2 + r7 * e5 + r8 * e8,
-    )
-    bx, by, bz = px + u * d[3], py + u * d[4], pz + u * d[5]
-    if left is None:
-        return (b0, b1, b2, b3, b4, b5, b6, b7, b8, bx, by, bz)
-    a0, a1, a2, a3, a4, a5, a6, a7, a8, qx, qy, qz = left
-    return (
-        a0 * b0 + a1 * b3 + a2 * b6, a0 * b1 + a1 * b4 + a2 * b7, a0 * b2 + a1 * b5 + a2 * b8,
-        a3 * b0 + a4 * b3 + a5 * b6, a3 * b1 + a4 * b4 + a5 * b7, a3 * b2 + a4 * b5 + a5 * b8,
-        a6 * b0 + a7 * b3 + a8 * b6, a6 * b1 + a7 * b4 + a8 * b7, a6 * b2 + a7 * b5 + a8 * b8,
-        a0 * bx + a1 * by + a2 * bz + qx, a3 * bx + a4 * by + a5 * bz + qy,
-        a6 * bx + a7 * by + a8 * bz + qz,
-    )  # fmt: skip
-
-
-def _slerp_far(r: Flat, d: list[float], u: float, left: Flat | None) -> Flat:
-    """:func:`_slerp_flat` where ``θ² = |u φ|²`` overflows (an extrapolation far beyond the
-    stamps, ``extrapolate=`` large): the rotation by ops.so3's one-matrix exp, which takes θ
-    without squaring, as the batched path does. A pose that is not finite there (an infinite
-    time, a translation past float range) is NaN whole, as a NaN time gives."""
-    x, y, z = u * d[0], u * d[1], u * d[2]
-    e = exp_matrix9(*quat_from_rotvec_scaled(x, y, z))  # NaN for a non-finite vector
-    R, p = r[:9], (r[9] + u * d[3], r[10] + u * d[4], r[11] + u * d[5])
-    X = compose_flat((*R, 0.0, 0.0, 0.0), (*e, 0.0, 0.0, 0.0))[:9] + p
-    if not all(map(math.isfinite, X)):
-        return (math.nan,) * 12
-    return X if left is None else compose_flat(left, X)
-
-
-def _screw_flat(r: Flat, d: list[float], u: float) -> Flat:
-    """``X exp(u ξ)`` with ``d = ξ = (ω, v)``, in Python floats: the SE(3) exponential's
-    one-element formula (:func:`posekit.ops._scalar_lie.se3_exp12`, NaN where it overflows)."""
-    e = se3_exp12(*(u * k for k in d))
-    return compose_flat(
-        r, (e[0], e[1], e[2], e[4], e[5], e[6], e[8], e[9], e[10], e[3], e[7], e[11])
-    )
-
-
 class Step(NamedTuple):
     """One edge of a path, for :func:`chain_one`: a dynamic ``edge`` (``forward``: stored in
     the path's direction), or a static one as ``fixed`` flat floats (``edge`` None)."""
@@ -212,16 +118,45 @@ def chain_one(steps: Sequence[Step], t: float, method: str, extrapolate: float) 
             if u == 0.0:
                 X = Xs[i]
             elif method == "screw":
-                X = _screw_flat(Xs[i], ds[i], u)
+                X = screw_flat(Xs[i], ds[i], u)
             elif forward:  # the interpolation and the product in one go
-                out = _slerp_flat(Xs[i], ds[i], u, out)
+                out = slerp_flat(Xs[i], ds[i], u, out)
                 continue
             else:
-                X = _slerp_flat(Xs[i], ds[i], u)
+                X = slerp_flat(Xs[i], ds[i], u)
             if not forward:
                 X = inverse_flat(X)
         out = X if out is None else compose_flat(out, X)
     return cast(Flat, out)  # a path of two or more frames has an edge
+
+
+def _tangents(Xa: np.ndarray, Xb: np.ndarray, method: str) -> np.ndarray:
+    """The interval tangents ``(N, 6)`` from poses ``Xa`` to ``Xb`` ``(N, 4, 4)``: the screw
+    ``log(Xa⁻¹ Xb)``, or ``(log(Ra⁻¹ Rb), pb − pa)`` (slerp)."""
+    rel = se3.inverse(Xa) @ Xb
+    if method == "screw":
+        return se3_lie.log(rel)
+    out = np.empty((len(Xa), 6))
+    out[:, :3] = so3.log(rel[:, :3, :3])
+    out[:, 3:] = Xb[:, :3, 3] - Xa[:, :3, 3]
+    return out
+
+
+def _insert(items: list[T], where: list[int], new: list[T]) -> None:
+    """Insert ``new[i]`` before ``items[where[i]]`` (``where`` ascending), in place: one
+    ``list.insert`` each for a few, else one pass over the tail from ``where[0]`` on."""
+    if len(new) <= 8:
+        for i, (w, x) in enumerate(zip(where, new, strict=True)):
+            items.insert(w + i, x)
+        return
+    out: list[T] = []
+    prev = where[0]
+    for w, x in zip(where, new, strict=True):
+        out += items[prev:w]
+        out.append(x)
+        prev = w
+    out += items[prev:]
+    items[where[0] :] = out
 
 
 class StampedEdge:
@@ -230,10 +165,12 @@ class StampedEdge:
     Storage grows by doubling: samples newer than the last one (the streaming case, tf's) are
     appended in amortised O(1), and the interval tables and the single-time lists are extended
     by the new intervals only, so a stream of ``add`` and lookups costs O(K), not O(K²). The
-    newest stamp again replaces its pose in place; other samples (older, out of order, another
-    repeated stamp) are merged by a sort and rebuild them.
+    newest stamp again replaces its pose in place. Other samples (older, out of order, another
+    repeated stamp) wait, in arrival order, and the next read merges them in one pass
+    (:meth:`_merge`): a bisection each, the later samples moved up in place, and only the
+    intervals next to a new or replaced sample computed again, in the tables and the lists.
     The live samples are ``[lo, hi)`` of the buffers; buffer index ``j`` is sample id
-    ``base + j`` (ids only grow, so a cache knows what it covers).
+    ``base + j`` (ids only grow, so a cache knows what it covers; a merge patches the caches).
     """
 
     def __init__(self, frames: tuple[str, str], buffer: int | None) -> None:
@@ -247,15 +184,23 @@ class StampedEdge:
         self._one: dict[
             str, tuple[int, list[float], list[Flat], list[list[float]], list[float]]
         ] = {}
+        # samples not newer than the last, (poses, stamps) copies in arrival order, and their
+        # count: merged by the next read (or once they are as many as the live samples)
+        self._pending: list[tuple[np.ndarray, np.ndarray]] = []
+        self._waiting = 0
 
     @property
     def stamps(self) -> np.ndarray:
         """The sorted stamps ``(K,)`` (a view: callers outside copy)."""
+        if self._pending:
+            self._merge()
         return self._t[self._lo : self._hi]
 
     @property
     def X(self) -> np.ndarray:
         """The samples ``(K, 4, 4)`` (a view)."""
+        if self._pending:
+            self._merge()
         return self._Xb[self._lo : self._hi]
 
     # --- building ----------------------------------------------------------------------
@@ -281,13 +226,20 @@ class StampedEdge:
             raise InputError("expected finite poses for a stamped edge, got NaN or inf entries")
         if not len(t):
             return
-        if self._hi > self._lo:
-            last = self._t[self._hi - 1]
-            if t[0] > last and (len(t) == 1 or np.all(t[1:] > t[:-1])):  # one: no order check
-                return self._append(X, t)
-            if len(t) == 1 and t[0] == last:  # the newest stamp again (tf2's repeated data)
-                return self._replace_last(X[0])
-        self._merge(X, t)
+        if self._hi == self._lo:
+            return self._build(X, t)
+        last = self._t[self._hi - 1]
+        if t[0] > last and (len(t) == 1 or np.all(t[1:] > t[:-1])):  # one: no order check
+            return self._append(X, t)  # newer than every waiting sample too: no stamp shared
+        if len(t) == 1 and t[0] == last and not self._pending:  # tf2's repeated data
+            return self._replace_last(X[0])
+        top, n = t.max(), self._hi - self._lo
+        if self.buffer is not None and n >= self.buffer and top < self._t[self._lo]:
+            return  # all older than a full buffer keeps: dropped at once (nothing changes)
+        self._pending.append((np.array(X, dtype=np.float64), np.array(t, dtype=np.float64)))
+        self._waiting += len(t)
+        if top > last or self._waiting >= max(64, n):  # waiting: none newer than the last
+            self._merge()  # (then appends share no stamp with them); at most as many as live
 
     def _replace_last(self, X: np.ndarray) -> None:
         """A new pose for the newest stamp (newest wins), written over it in O(1): the last
@@ -303,25 +255,78 @@ class StampedEdge:
                 if len(ds) > 1:
                     ds[-2] = self._tables(method)["d"][-2].tolist()
 
-    def _merge(self, X: np.ndarray, t: np.ndarray) -> None:
-        """Sort the new samples in (newest wins on a repeated stamp); caches start again.
-        Samples all older than a full buffer keeps are dropped at once (nothing changes)."""
-        full = self.buffer is not None and self._hi - self._lo >= self.buffer
-        if full and t.max() < self._t[self._lo]:
-            return
-        stamps_all = np.concatenate([self.stamps, t])
-        X_all = np.concatenate([self.X, X])
-        # newest wins on a repeated stamp: unique over the reversed order keeps the last one
-        rev = stamps_all[::-1]
-        _, first = np.unique(rev, return_index=True)
-        keep = len(stamps_all) - 1 - first  # sorted by stamp
+    def _build(self, X: np.ndarray, t: np.ndarray) -> None:
+        """The first samples of an empty edge, sorted (newest wins on a repeated stamp: unique
+        over the reversed order keeps the last one); beyond ``buffer`` the oldest dropped."""
+        _, first = np.unique(t[::-1], return_index=True)
+        keep = len(t) - 1 - first  # sorted by stamp
         if self.buffer is not None and len(keep) > self.buffer:
-            keep = keep[-self.buffer :]  # oldest stamps dropped
+            keep = keep[-self.buffer :]
         self._base += self._hi  # fresh ids: no cache covers them
-        self._t, self._Xb = stamps_all[keep], X_all[keep]
+        self._t, self._Xb = t[keep], X[keep]
         self._lo, self._hi = 0, len(keep)
         self._tab.clear()
         self._one.clear()
+
+    def _merge(self) -> None:
+        """Merge the waiting samples (none newer than the last stamp): newest wins on a
+        repeated stamp, a stamp already stored takes the new pose in place, the others are
+        inserted after a bisection, the later samples (and their table rows) moved up by one
+        vectorised copy. Only the intervals next to a changed sample are computed again, by
+        the formulas of :meth:`_tables`, so tables and lists hold what a rebuild gives."""
+        chunks, self._pending, self._waiting = self._pending, [], 0
+        for method in list(self._tab):  # the caches up to the live samples first
+            self._tables(method)
+        for method in list(self._one):
+            self.lists(method)
+        t = np.concatenate([c[1] for c in chunks])
+        X = np.concatenate([c[0] for c in chunks])
+        _, first = np.unique(t[::-1], return_index=True)
+        keep = len(t) - 1 - first  # sorted, the last arrival of each stamp
+        t, X = t[keep], X[keep]
+        lo, n = self._lo, self._hi - self._lo
+        pos = np.searchsorted(self._t[lo : self._hi], t)
+        same = self._t[lo + np.minimum(pos, n - 1)] == t
+        old, Xold = pos[same], X[same]  # stored stamps: new poses in place
+        self._Xb[lo + old] = Xold
+        new = ~same
+        t, X, pos = t[new], X[new], pos[new]
+        k, at, put = len(t), old, pos  # at, put: the replaced and the inserted, new places
+        if k:
+            if self._hi + k > len(self._t):
+                self._grow(k)
+            lo = self._lo
+            j = np.arange(pos[0], n)
+            moved, put = lo + j + np.searchsorted(pos, j, side="right"), pos + np.arange(k)
+            for buf in (self._t, self._Xb, *(a for h, d, _ in self._tab.values() for a in (h, d))):
+                buf[moved] = buf[lo + pos[0] : lo + n].copy()
+            self._t[lo + put], self._Xb[lo + put] = t, X
+            self._hi += k
+            at = old + np.searchsorted(pos, old, side="right")
+        hi = self._hi
+        near = np.concatenate([at - 1, at, put - 1, put])
+        rows = lo + np.unique(near[(near >= 0) & (near < hi - lo - 1)])
+        for method, (h, d, _) in self._tab.items():
+            h[rows] = self._t[rows + 1] - self._t[rows]
+            d[rows] = _tangents(self._Xb[rows], self._Xb[rows + 1], method)
+            h[hi - 1], d[hi - 1] = 1.0, 0.0
+            self._tab[method] = (h, d, hi - 1)
+        where, flats = pos.tolist(), [flat(x) for x in X] if self._one else []
+        for method, (_, stamps, Xs, ds, hs) in self._one.items():
+            for i, x in zip(old.tolist(), Xold, strict=True):
+                Xs[i] = flat(x)
+            blank: list[list[float]] = [[]] * k  # each computed below
+            _insert(stamps, where, t.tolist())
+            _insert(Xs, where, flats)
+            _insert(ds, where, blank)
+            _insert(hs, where, [1.0] * k)
+            h, d, _ = self._tab[method]
+            changed = zip((rows - lo).tolist(), d[rows].tolist(), h[rows].tolist(), strict=True)
+            for i, tangent, length in changed:
+                ds[i], hs[i] = tangent, length
+            ds[-1], hs[-1] = d[hi - 1].tolist(), 1.0  # the padding (a sample after the last)
+        if self.buffer is not None and hi - lo > self.buffer:
+            self._lo = hi - self.buffer
 
     def _append(self, X: np.ndarray, t: np.ndarray) -> None:
         """Samples newer than the last, in order: written after it (the buffers double when
@@ -356,6 +361,8 @@ class StampedEdge:
         """``h (K,)`` the interval lengths and ``d (K, 6)`` the interval tangents (``(φ, Δp)``
         or the screw ``ξ``), the last row padding (``h = 1``, ``d = 0``); computed for the
         intervals not yet final only."""
+        if self._pending:
+            self._merge()
         lo, hi = self._lo, self._hi
         got = self._tab.get(method)
         if got is None:
@@ -366,12 +373,7 @@ class StampedEdge:
         if a < hi - 1:
             X = self._Xb[a:hi]
             h[a : hi - 1] = np.diff(self._t[a:hi])
-            rel = se3.inverse(X[:-1]) @ X[1:]
-            if method == "screw":
-                d[a : hi - 1] = se3_lie.log(rel)
-            else:
-                d[a : hi - 1, :3] = so3.log(rel[:, :3, :3])
-                d[a : hi - 1, 3:] = X[1:, :3, 3] - X[:-1, :3, 3]
+            d[a : hi - 1] = _tangents(X[:-1], X[1:], method)
         h[hi - 1], d[hi - 1] = 1.0, 0.0  # padding for the last stamp (u = 0 there)
         self._tab[method] = (h, d, max(a, hi - 1))
         return {"h": h[lo:hi], "d": d[lo:hi]}
