@@ -11,6 +11,8 @@ advice in Python terms.
 
 from __future__ import annotations
 
+from posekit._labels_text import monogram
+
 __all__ = [
     "EulerSequenceError",
     "ExtrapolationError",
@@ -203,8 +205,7 @@ class ExtrapolationError(FrameError):
         self.count, self.extrapolate = count, extrapolate
         side = "before" if time < first else "after"
         gap = first - time if time < first else time - last  # (3 digits: a derived number)
-        a, b = edge
-        name = f"X_{a}{b}" if len(a) == 1 and len(b) == 1 else f"X_{a}_{b}"  # as monogram()
+        name = monogram(edge)
         stamps = "one stamp at" if count == 1 else f"{count} stamps in"
         span = digits(first) if count == 1 else f"[{digits(first)}, {digits(last)}]"
         where = f"{name} has {stamps} {span}; t = {digits(time)}"

@@ -8,6 +8,12 @@
   beside each new sample computed again). These tests hold the result equal, bit for bit, to
   an edge built fresh from the same samples (newest wins on a repeated stamp, ``buffer``
   keeps the newest) over seeded random insertion orders, with lookups between.
+- Two frame names written as one were ambiguous: ``("base_link", "camera")`` and ``("base",
+  "link_camera")`` both gave the monogram ``X_base_link_camera`` (composition errors,
+  ExtrapolationError, the printed graph, the plot hint), so ``X_base_link_camera @
+  X_base_link_camera`` was refused with both operands named alike; a repr's ``SE3[a←b←c]``
+  was ``("a←b", "c")`` or ``("a", "b←c")``. A name holding the joining character, spaces or
+  unprintable characters is now quoted: ``X['base_link', 'camera']``, ``SE3['a←b'←'c']``.
 """
 
 from __future__ import annotations
@@ -19,11 +25,13 @@ import pytest
 
 import posekit._stamped as stamped
 from posekit import SE3, FrameGraph, _fast
+from posekit.errors import ExtrapolationError, FrameError
+from posekit.groups._labels import arrow, monogram
 
 METHODS = ("slerp", "screw")
 
 
-@pytest.fixture(autouse=True, params=["numpy", "compiled"])
+@pytest.fixture(params=["numpy", "compiled"])
 def kernels(request):
     """Each test on one path throughout (the compiled kernels load on the first large batch:
     tables computed before and after would differ in the last bits, as before this review)."""
@@ -82,6 +90,7 @@ def _late(rng, n, share):
 ORDERS = ("shuffled", "reversed", "late", "late_many", "batches")
 
 
+@pytest.mark.usefixtures("kernels")
 @pytest.mark.parametrize("order", ORDERS)
 @pytest.mark.parametrize("buffer", [None, 7, 40])
 @pytest.mark.parametrize("seed", [0, 1])
@@ -122,6 +131,7 @@ def test_any_insertion_order_equals_a_fresh_edge_bit_for_bit(order, buffer, seed
     _same_lookups(g, _fresh(kept, buffer), rng)
 
 
+@pytest.mark.usefixtures("kernels")
 def test_a_late_sample_recomputes_only_the_two_intervals_beside_it(monkeypatch):
     """The evidence for O(1) tables per late sample without a timing: the rows passed to the
     logarithm (the old merge took every interval's again at the next lookup)."""
@@ -148,6 +158,7 @@ def test_a_late_sample_recomputes_only_the_two_intervals_beside_it(monkeypatch):
     _same_lookups(g, ref, rng)
 
 
+@pytest.mark.usefixtures("kernels")
 def test_waiting_samples_are_copies_and_bounded_without_reads():
     # a write-only edge keeps at most max(64, K) samples waiting (memory stays bounded by the
     # buffer), and a caller reusing its arrays after add() does not change stored samples
@@ -170,6 +181,7 @@ def test_waiting_samples_are_copies_and_bounded_without_reads():
     assert not np.any(edge.X[:, :3, 3] == 98.0)
 
 
+@pytest.mark.usefixtures("kernels")
 def test_a_batch_reaching_past_the_newest_stamp_merges_at_once_then_appends_follow():
     # a batch not in order whose newest stamp is past the last: waiting, a later in-order
     # sample could share a stamp with it and be taken as older; it is merged at once instead
@@ -182,3 +194,61 @@ def test_a_batch_reaching_past_the_newest_stamp_merges_at_once_then_appends_foll
     g.add(SE3.from_matrix(X[5]), "w", "r", stamps=3.0)  # newest wins over X[2]
     kept = {0.0: X[0], 1.0: X[1], 2.0: X[3], 3.0: X[5], 3.5: X[4]}
     _same_lookups(g, _fresh(kept, None), rng)
+
+
+def _names():
+    """Every name of one to three characters over letters, ``_``, a space and ``←``."""
+    alphabet = "ab_ ←"
+    return ["".join(p) for k in (1, 2, 3) for p in itertools.product(alphabet, repeat=k)]
+
+
+@pytest.mark.parametrize("write", [monogram, arrow])
+def test_two_names_written_as_one_never_collide(write):
+    names = _names()
+    written = {write((a, b)) for a in names for b in names}
+    assert len(written) == len(names) ** 2
+
+
+def test_plain_names_keep_their_monograms_and_reprs():
+    assert monogram(("A", "B")) == "X_AB" and monogram(("world", "base")) == "X_world_base"
+    assert monogram(("base_link", "camera")) == "X['base_link', 'camera']"
+    assert monogram(("odom", "base ")) == "X['odom', 'base ']"  # a trailing space shows
+    assert arrow(("A", "B")) == "A←B" and arrow(("left arm", "base_link")) == "left arm←base_link"
+    assert repr(SE3.identity(frames=("a←b", "c"))).startswith("SE3['a←b'←'c'](")
+    assert repr(SE3.identity(frames=("a", "b←c"))).startswith("SE3['a'←'b←c'](")
+
+
+def test_a_refused_composition_names_the_two_operands_apart():
+    left = SE3.identity(frames=("base", "link_camera"))
+    right = SE3.identity(frames=("base_link", "camera"))
+    with pytest.raises(FrameError) as err:
+        left @ right  # both were "X_base_link_camera"
+    assert "cannot compose X['base', 'link_camera'] @ X['base_link', 'camera']" in str(err.value)
+
+
+def test_the_stamped_graph_names_edges_with_underscores_unambiguously():
+    g = FrameGraph()
+    X = SE3.from_translation([[0.0, 0, 0], [1, 0, 0]])
+    g.add(X, "odom", "base_link", stamps=[0.0, 1.0])
+    g.add(SE3.identity(), "base_link", "laser")
+    with pytest.raises(ExtrapolationError, match=r"X\['odom', 'base_link'\] has 2 stamps"):
+        g.get("odom", "laser", at=2.0)
+    with pytest.raises(FrameError, match=r"X\['base_link', 'laser'\] is in the graph already"):
+        g.add(SE3.identity(), "base_link", "laser")
+    h = FrameGraph()
+    h.add(SE3.identity(), "world", "a_b")
+    h.add(SE3.identity(), "c_d", "a_b")  # printed from world: the other way round
+    assert "c_d  (stored as X['c_d', 'a_b'])" in str(h)
+
+
+def test_the_plot_hint_writes_the_monogram():
+    from types import SimpleNamespace
+
+    from posekit.plot.axes import express_in
+
+    ax = SimpleNamespace(_posekit_frame="base_link")
+    with pytest.raises(FrameError, match=r"e\.g\. X\['base_link', 'camera'\] @ X"):
+        express_in(ax, "camera")
+    ax = SimpleNamespace(_posekit_frame="A")
+    with pytest.raises(FrameError, match=r"e\.g\. X_AB @ X"):  # was X_A_B
+        express_in(ax, "B")

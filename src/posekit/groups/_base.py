@@ -15,6 +15,7 @@ from posekit.errors import FrameError, InputError
 from posekit.groups._checks import check_bottom_row
 from posekit.groups._labels import (
     Frames,
+    arrow,
     check_frames,
     compose_frames,
     frames_from_parts,
@@ -469,7 +470,7 @@ class MatrixGroup(Batched):
     def _label(self) -> str:
         if self._frames is None:
             return type(self).__name__
-        return f"{type(self).__name__}[{self._frames[0]}←{self._frames[1]}]"
+        return f"{type(self).__name__}[{arrow(self._frames)}]"
 
     def __repr__(self) -> str:
         body = np.array2string(

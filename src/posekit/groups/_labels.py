@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from typing import Any
 
+from posekit._labels_text import arrow, monogram
 from posekit.errors import FrameError
 from posekit.groups.points import _Located
 
@@ -17,6 +18,7 @@ Frames = tuple[str, str]
 
 __all__ = [
     "Frames",
+    "arrow",
     "check_frames",
     "check_names",
     "compose_frames",
@@ -41,12 +43,6 @@ def written_out(a: str, b: str) -> str:
     if unicodedata.normalize("NFC", a) == unicodedata.normalize("NFC", b):
         return f" ({a!a} and {b!a} print alike: the same letters in another Unicode normalisation)"
     return f" ({a!a} and {b!a} as code points)"
-
-
-def monogram(frames: Frames) -> str:
-    """``("A", "B")`` -> ``"X_AB"``; longer names are separated: ``X_world_base``."""
-    a, b = frames
-    return f"X_{a}{b}" if len(a) == 1 and len(b) == 1 else f"X_{a}_{b}"
 
 
 def plain_name(name: Any) -> Any:

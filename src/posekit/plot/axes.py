@@ -132,10 +132,11 @@ def express_in(ax: Axes3D, frame: str | None) -> None:
         label_axes(ax, frame)
     elif shown != frame:
         from posekit.errors import FrameError
+        from posekit.groups._labels import monogram
 
         raise FrameError(
             f"these axes show coordinates in {shown!r}, but this pose is expressed in "
-            f"{frame!r}: express it in {shown!r} first (e.g. X_{shown}_{frame} @ X), "
+            f"{frame!r}: express it in {shown!r} first (e.g. {monogram((shown, frame))} @ X), "
             "or draw it on new axes"
         )
 
