@@ -295,11 +295,19 @@ class StampedEdge:
         if k:
             if self._hi + k > len(self._t):
                 self._grow(k)
-            lo = self._lo
-            j = np.arange(pos[0], n)
-            moved, put = lo + j + np.searchsorted(pos, j, side="right"), pos + np.arange(k)
-            for buf in (self._t, self._Xb, *(a for h, d, _ in self._tab.values() for a in (h, d))):
-                buf[moved] = buf[lo + pos[0] : lo + n].copy()
+            lo, put = self._lo, pos + np.arange(k)
+            bufs = (self._t, self._Xb, *(a for h, d, _ in self._tab.values() for a in (h, d)))
+            if k <= 8:  # a few: each run of later samples moved up by slices (a memmove)
+                ends = [*pos[1:].tolist(), n]
+                for i in range(k - 1, -1, -1):
+                    a, b = lo + int(pos[i]), lo + ends[i]
+                    for buf in bufs:
+                        buf[a + i + 1 : b + i + 1] = buf[a:b]
+            else:
+                j = np.arange(pos[0], n)
+                moved = lo + j + np.searchsorted(pos, j, side="right")
+                for buf in bufs:
+                    buf[moved] = buf[lo + pos[0] : lo + n].copy()
             self._t[lo + put], self._Xb[lo + put] = t, X
             self._hi += k
             at = old + np.searchsorted(pos, old, side="right")
