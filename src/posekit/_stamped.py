@@ -271,9 +271,10 @@ class StampedEdge:
     def _merge(self) -> None:
         """Merge the waiting samples (none newer than the last stamp): newest wins on a
         repeated stamp, a stamp already stored takes the new pose in place, the others are
-        inserted after a bisection, the later samples (and their table rows) moved up by one
-        vectorised copy. Only the intervals next to a changed sample are computed again, by
-        the formulas of :meth:`_tables`, so tables and lists hold what a rebuild gives."""
+        inserted after a bisection, the later samples (and their table rows) moved up (by
+        memmoves, or one vectorised copy for more than 8). Only the intervals next to a
+        changed sample are computed again, by the formulas of :meth:`_tables`, so tables and
+        lists hold what a rebuild gives."""
         chunks, self._pending, self._waiting = self._pending, [], 0
         for method in list(self._tab):  # the caches up to the live samples first
             self._tables(method)

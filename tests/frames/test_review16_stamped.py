@@ -87,7 +87,7 @@ def _late(rng, n, share):
     return order
 
 
-ORDERS = ("shuffled", "reversed", "late", "late_many", "batches")
+ORDERS = ("shuffled", "reversed", "late", "late_many", "batches", "sparse_reads")
 
 
 @pytest.mark.usefixtures("kernels")
@@ -105,6 +105,7 @@ def test_any_insertion_order_equals_a_fresh_edge_bit_for_bit(order, buffer, seed
         "late": _late(rng, n, 0.05),
         "late_many": _late(rng, n, 0.3),
         "batches": list(rng.permutation(n)),
+        "sparse_reads": list(rng.permutation(n)),  # many wait: the merge of more than 8
     }[order]
     idx += list(rng.choice(n, 15))  # repeated stamps, new poses: newest wins
     g, kept, k, step = FrameGraph(buffer=buffer), {}, 0, 0
@@ -121,7 +122,8 @@ def test_any_insertion_order_equals_a_fresh_edge_bit_for_bit(order, buffer, seed
         for s, P in zip(stamps.tolist(), poses, strict=True):
             kept[s] = P
         k += len(part)
-        if rng.random() < 0.3:  # lookups between: the caches exist when samples are merged
+        if rng.random() < (0.03 if order == "sparse_reads" else 0.3):  # lookups between:
+            # the caches exist when samples are merged
             ts = g.stamps("w", "r")
             when = float(rng.uniform(ts[0], ts[-1]))
             g.get("w", "r", at=when, method=METHODS[int(rng.integers(2))])
