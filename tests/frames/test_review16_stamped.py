@@ -254,3 +254,24 @@ def test_the_plot_hint_writes_the_monogram():
     ax = SimpleNamespace(_posekit_frame="A")
     with pytest.raises(FrameError, match=r"e\.g\. X_AB @ X"):  # was X_A_B
         express_in(ax, "B")
+
+
+@pytest.mark.parametrize(
+    ("module", "allowed"),
+    [("_labels_text", ()), ("_stamped_flat", ("posekit.ops",))],
+)
+def test_the_new_modules_keep_the_layering(module, allowed):
+    # tests/test_architecture.py's LAYER does not list them: _labels_text serves errors
+    # (layer 0) and imports nothing of posekit; _stamped_flat (frames' layer) only ops
+    import ast
+    from pathlib import Path
+
+    import posekit
+
+    path = Path(posekit.__file__).parent / f"{module}.py"
+    found = [
+        node.module
+        for node in ast.walk(ast.parse(path.read_text()))
+        if isinstance(node, ast.ImportFrom) and node.module and node.module.startswith("posekit")
+    ]
+    assert all(m.startswith(allowed) for m in found) if allowed else not found, found
