@@ -12,6 +12,7 @@ LAYER = {
     "_array": 0,
     "_record": 0,
     "_cores": 0,
+    "_labels_text": 0,  # two frame names written as one (imports nothing)
     "errors": 0,
     "_files": 0,
     "ops": 1,
@@ -19,6 +20,7 @@ LAYER = {
     "groups": 2,
     "frames": 3,
     "_stamped": 3,
+    "_stamped_flat": 3,  # the stamped graph's Python-float kernels (imports ops only)
     "kinematics": 4,
     "geodesy": 4,
     "gnss": 5,

@@ -51,7 +51,8 @@ def _draw(graph: FrameGraph, root: str, lines: list[str]) -> None:
         edge = dynamic.get(key)
         if edge is not None:
             t = edge.stamps
-            note += f"  [dynamic: {len(t)} stamps, {digits(t[0])} .. {digits(t[-1])}]"
+            count = f"{len(t)} stamp" + ("" if len(t) == 1 else "s")
+            note += f"  [dynamic: {count}, {digits(t[0])} .. {digits(t[-1])}]"
         else:
             shape = graph._edges[stored].shape[:-2]
             note += "  [static]" if dynamic else ""

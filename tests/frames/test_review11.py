@@ -86,4 +86,4 @@ def test_a_dynamic_edge_of_no_samples_is_refused_and_no_samples_more_change_noth
     with pytest.raises(InputError, match="at least one sample"):
         g.replace(empty, stamps=[])
     np.testing.assert_array_equal(g.get("a", "b", at=1.0).translation, [1.0, 0, 0])
-    assert "[dynamic: 1 stamps, 1 .. 1]" in str(g)
+    assert "[dynamic: 1 stamp, 1 .. 1]" in str(g)
