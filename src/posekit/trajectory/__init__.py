@@ -4,11 +4,13 @@ IK along a Cartesian path is :func:`posekit.kinematics.path.ik_path` (kinematics
 stamped frames are :class:`posekit.frames.FrameGraph` with ``stamps=``.
 """
 
+from posekit.trajectory._time import MAX_BYTES
 from posekit.trajectory.cartesian import ctraj, time_scaling
 from posekit.trajectory.joint import JointTrajectory, jtraj, mstraj, trapezoidal
 from posekit.trajectory.spline import RotationSpline, SE3Spline, Slerp
 
 __all__ = [
+    "MAX_BYTES",
     "JointTrajectory",
     "RotationSpline",
     "SE3Spline",

@@ -18,20 +18,27 @@ from posekit.groups import SE3
 from posekit.groups._base import path_drift
 from posekit.ops import se3, se3_lie, so3
 from posekit.trajectory._time import quintic, times
-from posekit.trajectory.joint import trapezoidal
+from posekit.trajectory.joint import lspb
 
 __all__ = ["ctraj", "time_scaling"]
 
 
 def time_scaling(t: Any, scaling: str = "quintic") -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Path parameter ``s``, ``ds/dt``, ``d²s/dt²`` ``(T,)`` from 0 to 1 over times ``t``."""
+    return _scaling(t, scaling, 3, "time_scaling")
+
+
+def _scaling(
+    t: Any, scaling: str, numbers: int, call: str
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`time_scaling` for a caller that builds ``numbers`` float64 per sample."""
     if scaling == "quintic":
-        tv = times(t)
+        tv = times(t, numbers=numbers, call=call)
         T = tv[-1] - tv[0]
         s, ds, dds = quintic((tv - tv[0]) / T)
         return s, ds / T, dds / (T * T)
     if scaling == "trapezoidal":
-        tr = trapezoidal(0.0, 1.0, t)
+        tr = lspb(0.0, 1.0, t, None, None, numbers, call)
         return tr.q[:, 0], tr.qd[:, 0], tr.qdd[:, 0]
     raise InputError(f"expected scaling='quintic' or 'trapezoidal', got {scaling!r}")
 
@@ -53,7 +60,7 @@ def ctraj(X0: Any, X1: Any, t: Any, *, method: str = "screw", scaling: str = "qu
     if X0.frames is not None and X1.frames is not None and X0.frames != X1.frames:
         raise FrameError(f"X0 is labelled {X0.frames} but X1 {X1.frames}: a path needs one pair")
     frames = X0.frames if X0.frames is not None else X1.frames
-    s, _, _ = time_scaling(t, scaling)
+    s, _, _ = _scaling(t, scaling, 16, "ctraj")  # (T, 4, 4) poses
     A, B = X0._m, X1._m
     if method == "screw":
         xi = se3_lie.log(se3.inverse(A) @ B)

@@ -13,6 +13,7 @@ sect. 7.3 for the via-point blends).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -21,7 +22,7 @@ import numpy as np
 from posekit._array import as_array
 from posekit._record import ArrayRecord
 from posekit.errors import InputError
-from posekit.trajectory._time import times
+from posekit.trajectory._time import sample_count, times
 
 __all__ = ["JointTrajectory", "jtraj", "mstraj", "trapezoidal"]
 
@@ -83,7 +84,7 @@ def jtraj(q0: Any, q1: Any, t: Any, qd0: Any = None, qd1: Any = None) -> JointTr
     q1 = _joints(q1, "q1", n)
     v0 = np.zeros(n) if qd0 is None else _joints(qd0, "qd0", n)
     v1 = np.zeros(n) if qd1 is None else _joints(qd1, "qd1", n)
-    tv = times(t)
+    tv = times(t, numbers=1 + 3 * n, call="jtraj")
     T = tv[-1] - tv[0]
     u = (tv - tv[0]) / T
     d = q1 - q0
@@ -159,6 +160,15 @@ def trapezoidal(q0: Any, q1: Any, t: Any, *, vmax: Any = None, amax: Any = None)
     others synchronised to it), sampled at ``t`` points. Limits are per joint or scalar.
     Blend time ``t_b = T − |Δ|/V``, acceleration ``V/t_b``.
     """
+    return lspb(q0, q1, t, vmax, amax, 0, "trapezoidal")
+
+
+def lspb(
+    q0: Any, q1: Any, t: Any, vmax: Any, amax: Any, numbers: int, call: str
+) -> JointTrajectory:
+    """:func:`trapezoidal`, its times sized (:func:`~posekit.trajectory._time.times`) for
+    ``numbers`` float64 per sample in the refusal of ``call`` (0: the trajectory's own
+    ``1 + 3 n``; :func:`posekit.trajectory.cartesian.ctraj` builds 16 per sample)."""
     q0 = _joints(q0, "q0")
     n = q0.shape[0]
     q1 = _joints(q1, "q1", n)
@@ -168,9 +178,9 @@ def trapezoidal(q0: Any, q1: Any, t: Any, *, vmax: Any = None, amax: Any = None)
         T = float(np.max(_fastest(D, vm, am), initial=0.0))  # n = 0: no joint, no duration
         if T == 0:
             raise InputError("q0 equals q1: no time-optimal duration; give t as times")
-        tv = times(t) * T
+        tv = times(t, numbers=numbers or 1 + 3 * n, call=call) * T
     else:
-        tv = times(t)
+        tv = times(t, numbers=numbers or 1 + 3 * n, call=call)
     T = float(tv[-1] - tv[0])
     V, tb = _cruise(D, T, vm, am)
     moving = D > 0
@@ -187,8 +197,10 @@ def trapezoidal(q0: Any, q1: Any, t: Any, *, vmax: Any = None, amax: Any = None)
 
 
 def _steps(x: np.ndarray, dt: float) -> np.ndarray:
-    """Round durations up to whole steps of ``dt`` (never down: limits stay honoured)."""
-    return np.ceil(x / dt - 1e-9) * dt
+    """Round durations ``x > 0`` up to whole steps of ``dt`` (never down: limits stay
+    honoured), at least one (a ``tacc`` under 1e-9 ``dt`` rounded to 0, and the blends
+    divided by it)."""
+    return np.maximum(np.ceil(x / dt - 1e-9), 1.0) * dt
 
 
 def mstraj(
@@ -221,25 +233,39 @@ def mstraj(
         ) from None
     if not (dt > 0 and tacc > 0 and np.isfinite(dt) and np.isfinite(tacc)):
         raise InputError(f"expected dt > 0 and tacc > 0, got dt = {dt:g}, tacc = {tacc:g}")
-    tacc = float(_steps(np.array(tacc), dt))
     step = np.diff(pts, axis=0)
     if (qdmax is None) == (tsegment is None):
         raise InputError("give exactly one of qdmax= (per-joint speed) or tsegment= (durations)")
-    if tsegment is not None:
-        Tk = _joints(tsegment, "tsegment")
-        if Tk.shape[0] != len(step) or np.any(Tk < tacc - 1e-12):
-            raise InputError(
-                f"expected {len(step)} segment durations ≥ tacc = {tacc:g}, got {Tk.tolist()}"
-            )
-    else:
-        vm = _limit(qdmax, "qdmax", pts.shape[1])
-        Tk = np.maximum(np.max(np.abs(step) / vm, axis=1, initial=0.0), tacc)
-    Tk = _steps(Tk, dt)
-    h = 0.5 * tacc
-    knots = h + np.concatenate([[0.0], np.cumsum(Tk)])
+    with np.errstate(over="ignore"):  # a duration or count past float range: inf, refused
+        tacc_s = float(_steps(np.array(tacc), dt))
+        if tsegment is not None:
+            Tk = need = _joints(tsegment, "tsegment")
+            if Tk.shape[0] != len(step) or np.any(Tk < tacc_s - 1e-12):
+                raise InputError(
+                    f"expected {len(step)} segment durations ≥ tacc = {tacc_s:g}, got {Tk.tolist()}"
+                )
+        else:
+            vm = _limit(qdmax, "qdmax", pts.shape[1])
+            need = np.max(np.abs(step) / vm, axis=1, initial=0.0)
+            Tk = np.maximum(need, tacc_s)
+        span = float(np.sum(np.maximum(need, tacc))) + tacc  # seconds, before the rounding
+        Tk = _steps(Tk, dt)
+        h = 0.5 * tacc_s
+        knots = h + np.concatenate([[0.0], np.cumsum(Tk)])
+        total = float(knots[-1] + h)
+        count = sample_count(
+            round(total / dt) + 1 if total / dt < 2**62 else total / dt,
+            1 + 3 * pts.shape[1],
+            lambda: f"mstraj(dt={dt:g}, tacc={tacc:g}) over {span:g} s",
+            lambda most: (
+                f"pass a larger dt (at least {span / (most - 1):.3g} s for this path)"
+                if math.isfinite(span)
+                else "its duration overflows: pass a larger qdmax or shorter tsegment"
+            ),
+        )
+    tacc = tacc_s
     v = np.vstack([np.zeros((1, pts.shape[1])), step / Tk[:, None], np.zeros((1, pts.shape[1]))])
-    total = knots[-1] + h
-    tv = np.arange(round(total / dt) + 1) * dt
+    tv = np.arange(count) * dt
     k = np.clip(np.searchsorted(knots, tv, side="left"), 1, len(knots) - 1)
     k = np.where(tv - knots[k - 1] < knots[k] - tv, k - 1, k)  # the nearest via point
     r = (tv - knots[k])[:, None]
