@@ -60,7 +60,15 @@ from posekit.kinematics.targets import checked_target
 if TYPE_CHECKING:
     from posekit.kinematics.chain import Robot
 
-__all__ = ["MASKS", "NumericIKResult", "ik_numeric", "mask_weights"]
+__all__ = ["COUNT_LIMIT", "MASKS", "NumericIKResult", "ik_numeric", "mask_weights"]
+
+
+#: The most ``max_iter`` and ``restarts`` (each): a target then takes at most
+#: ``2 · max_iter · (restarts + 1)`` ≈ 2e12 steps, counted exactly (the compiled solver counts
+#: in float64, exact below 2**53, and reads both settings as int64: 2**63 restarts became none
+#: there, silently, 2**64 steps a numba TypingError, and the numpy batch an OverflowError).
+#: An attempt ends anyway at convergence or when its damping blows up (~30 steps).
+COUNT_LIMIT = 10**6
 
 
 def _check_params(tol: Any, max_iter: Any, restarts: Any, first_index: Any) -> float:
@@ -73,6 +81,13 @@ def _check_params(tol: Any, max_iter: Any, restarts: Any, first_index: Any) -> f
     for name, value, low in settings:
         if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < low:
             raise InputError(f"expected {name} as an integer >= {low}, got {value!r}")
+    for name, value in (("max_iter", max_iter), ("restarts", restarts)):
+        if value > COUNT_LIMIT:
+            raise InputError(
+                f"expected {name} <= {COUNT_LIMIT:,} (posekit.kinematics.numeric.COUNT_LIMIT; "
+                f"an attempt stops at convergence or when its damping blows up, ~30 steps), "
+                f"got {value!r}"
+            )
     if first_index >= 2**62:  # target indices are 64-bit counters (first_index + t)
         raise InputError(f"expected first_index < 2**62, got {first_index!r}")
     try:
@@ -132,8 +147,9 @@ def ik_numeric(
     tol : float
         Success threshold (> 0), metres for position and radians for the rotation angle.
     max_iter : int
-        Steps per attempt (>= 1; as many again may follow a converged attempt outside the
-        limits, the clipped joints held); restarts : int, random restarts per target (>= 0).
+        Steps per attempt (1 .. ``COUNT_LIMIT`` = 10**6; as many again may follow a converged
+        attempt outside the limits, the clipped joints held); restarts : int, random restarts
+        per target (0 .. ``COUNT_LIMIT``).
     rng : numpy Generator, int or None
         Key of the restart configurations: an integer seed (its ``SeedSequence``), a
         Generator (one draw, only when a restart is needed) or None (fresh entropy); any
