@@ -147,3 +147,34 @@ def test_decreasing_times_are_still_named_without_a_subtraction():
         warnings.simplefilter("error")
         with pytest.raises(InputError, match=r"t\[2\] = -1e\+308 < t\[1\] = 1e\+308"):
             jtraj([0.0], [1.0], [0.0, 1e308, -1e308])
+
+
+@pytest.mark.parametrize(
+    ("kw", "match"),
+    [
+        (dict(vmax=1e-310, amax=1.0), "time-optimal duration overflows: joint 0"),
+        (dict(vmax=1.0, amax=1e-310), "time-optimal duration overflows: joint 0"),
+    ],
+)
+def test_a_time_optimal_duration_past_float_range_is_refused(kw, match):
+    """|Δ| / vmax overflowed (a RuntimeWarning), then the times were inf · linspace: NaN."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(InputError, match=match):
+            trapezoidal([0.0], [1e10], 11, **kw)
+
+
+@pytest.mark.parametrize(
+    "kw",
+    [
+        dict(vmax=1e-310),
+        dict(amax=1e-310),
+        dict(vmax=1.0, amax=1e-310),
+        dict(vmax=1e-310, amax=1.0),
+    ],
+)
+def test_limits_too_small_for_any_duration_are_refused_without_a_warning(kw):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(InputError, match=r"too short .* needs (at least|more than) inf s"):
+            trapezoidal([0.0], [1e10], [0.0, 1e200], **kw)

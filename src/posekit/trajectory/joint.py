@@ -14,6 +14,7 @@ sect. 7.3 for the via-point blends).
 from __future__ import annotations
 
 import math
+from contextlib import nullcontext
 from dataclasses import dataclass
 from typing import Any
 
@@ -100,7 +101,9 @@ def jtraj(q0: Any, q1: Any, t: Any, qd0: Any = None, qd1: Any = None) -> JointTr
 
 
 def _fastest(D: np.ndarray, vmax: np.ndarray, amax: np.ndarray) -> np.ndarray:
-    """Shortest rest-to-rest duration per joint for distance ``D`` under ``vmax``, ``amax``."""
+    """Shortest rest-to-rest duration per joint for distance ``D`` under ``vmax``, ``amax``
+    (inf where it overflows: a vmax or amax of 1e-310 warned, then gave NaN times; the
+    caller, :func:`lspb`, ignores the overflow, which only a tiny ``amax`` can cause)."""
     triangle = vmax * vmax / amax >= D
     return np.where(triangle, 2.0 * np.sqrt(D / amax), D / vmax + vmax / amax)
 
@@ -112,7 +115,8 @@ def _cruise(
     duration ``T``: ``V`` 1.5 D/T (as roboticstoolbox's default) moved into the interval the
     limits allow, or InputError; ``t_b = T − D/V``, never below ``V/amax`` (equal where
     amax binds, and there ``T − D/V`` cancels: a blend of 1e-12 T came out 1e-4 short, the
-    acceleration over amax by as much)."""
+    acceleration over amax by as much). Called under :func:`lspb`'s ``np.errstate`` where
+    ``amax`` is given (a tiny one overflows ``D / amax``: refused here, by name)."""
     hi = 2.0 * D / T  # a triangle: the lowest acceleration for this duration
     if vmax is not None and amax is not None:  # feasible: need ≤ T (then vmax T > D)
         need = _fastest(D, vmax, amax)
@@ -126,19 +130,19 @@ def _cruise(
         j = int(np.flatnonzero(bad & (D > 0))[0])
         raise InputError(
             f"duration {T:g} s is too short for vmax: joint {j} moves {D[j]:g} and needs "
-            f"more than {D[j] / vmax[j]:g} s at vmax = {vmax[j]:g}"
+            f"more than {float(D[j]) / float(vmax[j]):g} s at vmax = {vmax[j]:g}"  # inf: no warning
         )
     if vmax is not None:
         hi = np.minimum(hi, vmax)
     lo = D / T
     if amax is not None:
-        disc = T * T - 4.0 * D / amax  # (of V² − amax T V + amax D, over amax²: no overflow)
-        if np.any(bad := disc < -1e-12 * T * T):
+        disc = T * T - 4.0 * D / amax  # (of V² − amax T V + amax D, over amax²)
+        if np.any(bad := ~(disc >= -1e-12 * T * T)):  # NaN (inf − inf) too: D / amax is inf
             j = int(np.flatnonzero(bad)[0])
-            need = 2.0 * np.sqrt(D[j] / amax[j])
+            least = 2.0 * math.sqrt(float(D[j]) / float(amax[j]))  # Python floats: no warning
             raise InputError(
                 f"duration {T:g} s is too short for amax: joint {j} moves {D[j]:g} and needs "
-                f"at least {need:g} s at amax = {amax[j]:g}"
+                f"at least {least:g} s at amax = {amax[j]:g}"
             )
         # the smaller root of V² − amax T V + amax D (a(V) = amax), without cancellation
         lo = 2.0 * D / (T + np.sqrt(np.maximum(disc, 0.0)))
@@ -174,15 +178,24 @@ def lspb(
     q1 = _joints(q1, "q1", n)
     vm, am = _limit(vmax, "vmax", n), _limit(amax, "amax", n)
     D = np.abs(q1 - q0)
-    if isinstance(t, int | np.integer) and vm is not None and am is not None:
-        T = float(np.max(_fastest(D, vm, am), initial=0.0))  # n = 0: no joint, no duration
-        if T == 0:
-            raise InputError("q0 equals q1: no time-optimal duration; give t as times")
-        tv = times(t, numbers=numbers or 1 + 3 * n, call=call) * T
-    else:
-        tv = times(t, numbers=numbers or 1 + 3 * n, call=call)
-    T = float(tv[-1] - tv[0])
-    V, tb = _cruise(D, T, vm, am)
+    # a tiny amax (1e-310) overflows durations to inf (refused by name, no warning), and
+    # 4 D / amax to inf beside an inf T²: NaN (refused too); without amax nothing overflows
+    with np.errstate(over="ignore", invalid="ignore") if am is not None else nullcontext():
+        if isinstance(t, int | np.integer) and vm is not None and am is not None:
+            T = float(np.max(_fastest(D, vm, am), initial=0.0))  # n = 0: no joint, no duration
+            if T == 0:
+                raise InputError("q0 equals q1: no time-optimal duration; give t as times")
+            if not math.isfinite(T):
+                j = int(np.argmax(_fastest(D, vm, am)))
+                raise InputError(
+                    f"the time-optimal duration overflows: joint {j} moves {D[j]:g} at vmax = "
+                    f"{vm[j]:g}, amax = {am[j]:g} (larger limits, or give t as times)"
+                )
+            tv = times(t, numbers=numbers or 1 + 3 * n, call=call) * T
+        else:
+            tv = times(t, numbers=numbers or 1 + 3 * n, call=call)
+        T = float(tv[-1] - tv[0])
+        V, tb = _cruise(D, T, vm, am)
     moving = D > 0
     a = np.where(moving, np.divide(V, tb, out=np.zeros(n), where=moving), 0.0)
     sgn = np.sign(q1 - q0)
