@@ -202,4 +202,6 @@ def test_spline_knots_far_from_unit_scale_give_no_warning(t):
             sp = RotationSpline(t, R)
         except InputError:
             return  # a refusal by name would do too
-        assert np.isfinite(sp.angular_acceleration(tq)).all()
+        # (not the acceleration: ~φ/h² = 1e320 rad/s² at h = 1e-160 s is past float range)
+        assert np.isfinite(sp(tq).as_matrix()).all()
+        assert np.isfinite(sp.angular_velocity(tq)).all()
