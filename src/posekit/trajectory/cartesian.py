@@ -54,7 +54,8 @@ def _one(X: Any, name: str) -> SE3:
 def ctraj(X0: Any, X1: Any, t: Any, *, method: str = "screw", scaling: str = "quintic") -> SE3:
     """Poses ``(T,)`` from ``X0`` to ``X1`` at times ``t`` (an int: samples over [0, 1]).
 
-    Labels: the result keeps ``X0``'s frames; ``X1`` must carry the same (or none).
+    Labels: the result keeps ``X0``'s frames; ``X1`` must carry the same (or none). More
+    than :data:`posekit.trajectory.MAX_BYTES` of poses (16 float64 each): ``InputError``.
     """
     X0, X1 = _one(X0, "X0"), _one(X1, "X1")
     if X0.frames is not None and X1.frames is not None and X0.frames != X1.frames:

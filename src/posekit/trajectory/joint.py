@@ -3,7 +3,9 @@
 Every function is batched over the ``n`` joints and returns a :class:`JointTrajectory` whose
 ``q``, ``qd``, ``qdd`` are ``(T, n)`` (a scalar ``q0`` counts as one joint). Times ``t`` are
 either a number of samples (over ``[0, 1]``, as roboticstoolbox's ``jtraj``) or an increasing
-array ``(T,)``; the motion spans ``t[0] .. t[-1]``.
+array ``(T,)``; the motion spans ``t[0] .. t[-1]``. A call whose ``1 + 3 n`` float64 per
+sample (``t``, ``q``, ``qd``, ``qdd``) would take more than
+:data:`posekit.trajectory.MAX_BYTES` (2 GiB) is an ``InputError``, before any allocation.
 
 Sources: quintic with boundary velocities and zero accelerations (Corke, *Robotics, Vision
 and Control*, 3rd ed., sect. 3.3.1); linear segment with parabolic blends (Spong, Hutchinson
@@ -227,7 +229,9 @@ def mstraj(
     point the velocity changes linearly over ``tacc`` (Craig, sect. 7.3), so the path starts
     and ends at rest and passes *near* interior via points (it cuts the corner by
     ``|Δv| tacc / 8``). Durations and ``tacc`` are rounded up to whole ``dt``; samples every
-    ``dt`` from 0. ``q0`` (optional) is prepended to the via points.
+    ``dt`` from 0 (at least one step each). ``q0`` (optional) is prepended to the via points.
+    More samples than :data:`posekit.trajectory.MAX_BYTES` allows (a tiny ``dt``, a tiny
+    ``qdmax``, huge ``tsegment``): ``InputError`` naming the smallest ``dt`` that fits.
     """
     pts = as_array(via, (), "via points")
     if pts.ndim == 1:
