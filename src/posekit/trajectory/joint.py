@@ -3,7 +3,9 @@
 Every function is batched over the ``n`` joints and returns a :class:`JointTrajectory` whose
 ``q``, ``qd``, ``qdd`` are ``(T, n)`` (a scalar ``q0`` counts as one joint). Times ``t`` are
 either a number of samples (over ``[0, 1]``, as roboticstoolbox's ``jtraj``) or an increasing
-array ``(T,)``; the motion spans ``t[0] .. t[-1]``.
+array ``(T,)``; the motion spans ``t[0] .. t[-1]``. A call whose ``1 + 3 n`` float64 per
+sample (``t``, ``q``, ``qd``, ``qdd``) would take more than
+:data:`posekit.trajectory.MAX_BYTES` (2 GiB) is an ``InputError``, before any allocation.
 
 Sources: quintic with boundary velocities and zero accelerations (Corke, *Robotics, Vision
 and Control*, 3rd ed., sect. 3.3.1); linear segment with parabolic blends (Spong, Hutchinson
@@ -13,6 +15,8 @@ sect. 7.3 for the via-point blends).
 
 from __future__ import annotations
 
+import math
+from contextlib import nullcontext
 from dataclasses import dataclass
 from typing import Any
 
@@ -21,7 +25,7 @@ import numpy as np
 from posekit._array import as_array
 from posekit._record import ArrayRecord
 from posekit.errors import InputError
-from posekit.trajectory._time import times
+from posekit.trajectory._time import sample_count, times
 
 __all__ = ["JointTrajectory", "jtraj", "mstraj", "trapezoidal"]
 
@@ -83,7 +87,7 @@ def jtraj(q0: Any, q1: Any, t: Any, qd0: Any = None, qd1: Any = None) -> JointTr
     q1 = _joints(q1, "q1", n)
     v0 = np.zeros(n) if qd0 is None else _joints(qd0, "qd0", n)
     v1 = np.zeros(n) if qd1 is None else _joints(qd1, "qd1", n)
-    tv = times(t)
+    tv = times(t, numbers=1 + 3 * n, call="jtraj")
     T = tv[-1] - tv[0]
     u = (tv - tv[0]) / T
     d = q1 - q0
@@ -99,7 +103,9 @@ def jtraj(q0: Any, q1: Any, t: Any, qd0: Any = None, qd1: Any = None) -> JointTr
 
 
 def _fastest(D: np.ndarray, vmax: np.ndarray, amax: np.ndarray) -> np.ndarray:
-    """Shortest rest-to-rest duration per joint for distance ``D`` under ``vmax``, ``amax``."""
+    """Shortest rest-to-rest duration per joint for distance ``D`` under ``vmax``, ``amax``
+    (inf where it overflows: a vmax or amax of 1e-310 warned, then gave NaN times; the
+    caller, :func:`lspb`, ignores the overflow, which only a tiny ``amax`` can cause)."""
     triangle = vmax * vmax / amax >= D
     return np.where(triangle, 2.0 * np.sqrt(D / amax), D / vmax + vmax / amax)
 
@@ -111,7 +117,8 @@ def _cruise(
     duration ``T``: ``V`` 1.5 D/T (as roboticstoolbox's default) moved into the interval the
     limits allow, or InputError; ``t_b = T − D/V``, never below ``V/amax`` (equal where
     amax binds, and there ``T − D/V`` cancels: a blend of 1e-12 T came out 1e-4 short, the
-    acceleration over amax by as much)."""
+    acceleration over amax by as much). Called under :func:`lspb`'s ``np.errstate`` where
+    ``amax`` is given (a tiny one overflows ``D / amax``: refused here, by name)."""
     hi = 2.0 * D / T  # a triangle: the lowest acceleration for this duration
     if vmax is not None and amax is not None:  # feasible: need ≤ T (then vmax T > D)
         need = _fastest(D, vmax, amax)
@@ -125,19 +132,19 @@ def _cruise(
         j = int(np.flatnonzero(bad & (D > 0))[0])
         raise InputError(
             f"duration {T:g} s is too short for vmax: joint {j} moves {D[j]:g} and needs "
-            f"more than {D[j] / vmax[j]:g} s at vmax = {vmax[j]:g}"
+            f"more than {float(D[j]) / float(vmax[j]):g} s at vmax = {vmax[j]:g}"  # inf: no warning
         )
     if vmax is not None:
         hi = np.minimum(hi, vmax)
     lo = D / T
     if amax is not None:
-        disc = T * T - 4.0 * D / amax  # (of V² − amax T V + amax D, over amax²: no overflow)
-        if np.any(bad := disc < -1e-12 * T * T):
+        disc = T * T - 4.0 * D / amax  # (of V² − amax T V + amax D, over amax²)
+        if np.any(bad := ~(disc >= -1e-12 * T * T)):  # NaN (inf − inf) too: D / amax is inf
             j = int(np.flatnonzero(bad)[0])
-            need = 2.0 * np.sqrt(D[j] / amax[j])
+            least = 2.0 * math.sqrt(float(D[j]) / float(amax[j]))  # Python floats: no warning
             raise InputError(
                 f"duration {T:g} s is too short for amax: joint {j} moves {D[j]:g} and needs "
-                f"at least {need:g} s at amax = {amax[j]:g}"
+                f"at least {least:g} s at amax = {amax[j]:g}"
             )
         # the smaller root of V² − amax T V + amax D (a(V) = amax), without cancellation
         lo = 2.0 * D / (T + np.sqrt(np.maximum(disc, 0.0)))
@@ -159,20 +166,38 @@ def trapezoidal(q0: Any, q1: Any, t: Any, *, vmax: Any = None, amax: Any = None)
     others synchronised to it), sampled at ``t`` points. Limits are per joint or scalar.
     Blend time ``t_b = T − |Δ|/V``, acceleration ``V/t_b``.
     """
+    return lspb(q0, q1, t, vmax, amax, 0, "trapezoidal")
+
+
+def lspb(
+    q0: Any, q1: Any, t: Any, vmax: Any, amax: Any, numbers: int, call: str
+) -> JointTrajectory:
+    """:func:`trapezoidal`, its times sized (:func:`~posekit.trajectory._time.times`) for
+    ``numbers`` float64 per sample in the refusal of ``call`` (0: the trajectory's own
+    ``1 + 3 n``; :func:`posekit.trajectory.cartesian.ctraj` builds 16 per sample)."""
     q0 = _joints(q0, "q0")
     n = q0.shape[0]
     q1 = _joints(q1, "q1", n)
     vm, am = _limit(vmax, "vmax", n), _limit(amax, "amax", n)
     D = np.abs(q1 - q0)
-    if isinstance(t, int | np.integer) and vm is not None and am is not None:
-        T = float(np.max(_fastest(D, vm, am), initial=0.0))  # n = 0: no joint, no duration
-        if T == 0:
-            raise InputError("q0 equals q1: no time-optimal duration; give t as times")
-        tv = times(t) * T
-    else:
-        tv = times(t)
-    T = float(tv[-1] - tv[0])
-    V, tb = _cruise(D, T, vm, am)
+    # a tiny amax (1e-310) overflows durations to inf (refused by name, no warning), and
+    # 4 D / amax to inf beside an inf T²: NaN (refused too); without amax nothing overflows
+    with np.errstate(over="ignore", invalid="ignore") if am is not None else nullcontext():
+        if isinstance(t, int | np.integer) and vm is not None and am is not None:
+            T = float(np.max(_fastest(D, vm, am), initial=0.0))  # n = 0: no joint, no duration
+            if T == 0:
+                raise InputError("q0 equals q1: no time-optimal duration; give t as times")
+            if not math.isfinite(T):
+                j = int(np.argmax(_fastest(D, vm, am)))
+                raise InputError(
+                    f"the time-optimal duration overflows: joint {j} moves {D[j]:g} at vmax = "
+                    f"{vm[j]:g}, amax = {am[j]:g} (larger limits, or give t as times)"
+                )
+            tv = times(t, numbers=numbers or 1 + 3 * n, call=call) * T
+        else:
+            tv = times(t, numbers=numbers or 1 + 3 * n, call=call)
+        T = float(tv[-1] - tv[0])
+        V, tb = _cruise(D, T, vm, am)
     moving = D > 0
     a = np.where(moving, np.divide(V, tb, out=np.zeros(n), where=moving), 0.0)
     sgn = np.sign(q1 - q0)
@@ -187,8 +212,10 @@ def trapezoidal(q0: Any, q1: Any, t: Any, *, vmax: Any = None, amax: Any = None)
 
 
 def _steps(x: np.ndarray, dt: float) -> np.ndarray:
-    """Round durations up to whole steps of ``dt`` (never down: limits stay honoured)."""
-    return np.ceil(x / dt - 1e-9) * dt
+    """Round durations ``x > 0`` up to whole steps of ``dt`` (never down: limits stay
+    honoured), at least one (a ``tacc`` under 1e-9 ``dt`` rounded to 0, and the blends
+    divided by it)."""
+    return np.maximum(np.ceil(x / dt - 1e-9), 1.0) * dt
 
 
 def mstraj(
@@ -202,7 +229,9 @@ def mstraj(
     point the velocity changes linearly over ``tacc`` (Craig, sect. 7.3), so the path starts
     and ends at rest and passes *near* interior via points (it cuts the corner by
     ``|Δv| tacc / 8``). Durations and ``tacc`` are rounded up to whole ``dt``; samples every
-    ``dt`` from 0. ``q0`` (optional) is prepended to the via points.
+    ``dt`` from 0 (at least one step each). ``q0`` (optional) is prepended to the via points.
+    More samples than :data:`posekit.trajectory.MAX_BYTES` allows (a tiny ``dt``, a tiny
+    ``qdmax``, huge ``tsegment``): ``InputError`` naming the smallest ``dt`` that fits.
     """
     pts = as_array(via, (), "via points")
     if pts.ndim == 1:
@@ -221,25 +250,39 @@ def mstraj(
         ) from None
     if not (dt > 0 and tacc > 0 and np.isfinite(dt) and np.isfinite(tacc)):
         raise InputError(f"expected dt > 0 and tacc > 0, got dt = {dt:g}, tacc = {tacc:g}")
-    tacc = float(_steps(np.array(tacc), dt))
     step = np.diff(pts, axis=0)
     if (qdmax is None) == (tsegment is None):
         raise InputError("give exactly one of qdmax= (per-joint speed) or tsegment= (durations)")
-    if tsegment is not None:
-        Tk = _joints(tsegment, "tsegment")
-        if Tk.shape[0] != len(step) or np.any(Tk < tacc - 1e-12):
-            raise InputError(
-                f"expected {len(step)} segment durations ≥ tacc = {tacc:g}, got {Tk.tolist()}"
-            )
-    else:
-        vm = _limit(qdmax, "qdmax", pts.shape[1])
-        Tk = np.maximum(np.max(np.abs(step) / vm, axis=1, initial=0.0), tacc)
-    Tk = _steps(Tk, dt)
-    h = 0.5 * tacc
-    knots = h + np.concatenate([[0.0], np.cumsum(Tk)])
+    with np.errstate(over="ignore"):  # a duration or count past float range: inf, refused
+        tacc_s = float(_steps(np.array(tacc), dt))
+        if tsegment is not None:
+            Tk = need = _joints(tsegment, "tsegment")
+            if Tk.shape[0] != len(step) or np.any(Tk < tacc_s - 1e-12):
+                raise InputError(
+                    f"expected {len(step)} segment durations ≥ tacc = {tacc_s:g}, got {Tk.tolist()}"
+                )
+        else:
+            vm = _limit(qdmax, "qdmax", pts.shape[1])
+            need = np.max(np.abs(step) / vm, axis=1, initial=0.0)
+            Tk = np.maximum(need, tacc_s)
+        span = float(np.sum(np.maximum(need, tacc))) + tacc  # seconds, before the rounding
+        Tk = _steps(Tk, dt)
+        h = 0.5 * tacc_s
+        knots = h + np.concatenate([[0.0], np.cumsum(Tk)])
+        total = float(knots[-1] + h)
+        count = sample_count(
+            round(total / dt) + 1 if total / dt < 2**62 else total / dt,
+            1 + 3 * pts.shape[1],
+            lambda: f"mstraj(dt={dt:g}, tacc={tacc:g}) over {span:g} s",
+            lambda most: (
+                f"pass a larger dt (at least {span / (most - 1):.3g} s for this path)"
+                if math.isfinite(span)
+                else "its duration overflows: pass a larger qdmax or shorter tsegment"
+            ),
+        )
+    tacc = tacc_s
     v = np.vstack([np.zeros((1, pts.shape[1])), step / Tk[:, None], np.zeros((1, pts.shape[1]))])
-    total = knots[-1] + h
-    tv = np.arange(round(total / dt) + 1) * dt
+    tv = np.arange(count) * dt
     k = np.clip(np.searchsorted(knots, tv, side="left"), 1, len(knots) - 1)
     k = np.where(tv - knots[k - 1] < knots[k] - tv, k - 1, k)  # the nearest via point
     r = (tv - knots[k])[:, None]
