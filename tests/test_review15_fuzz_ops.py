@@ -158,12 +158,6 @@ def test_shortest_rotation_refuses_a_batch_by_name():
         shortest_rotation(None, [1.0, 0, 0])
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="the composition/apply kernels (so3/se3/so2/se2 apply, compose, from_rt, Tl, "
-    "to/from_homogeneous) take ndarrays only: a list or None is an AttributeError, a bool or "
-    "complex array is computed; a conversion there costs ~5 % of the one-element call",
-)
 def test_composition_kernels_refuse_a_list_by_name():
     with pytest.raises((TypeError, InputError), match="p_B"):
         se3.apply(X, None)

@@ -116,24 +116,28 @@ def test_shapes_the_loops_do_not_take_go_to_numpy_whole():
     assert not differ
 
 
-def test_compose_keeps_numpy_dtypes_on_the_compiled_path():
-    """``so3.compose`` / ``se3.compose`` of int or float32 stacks: numpy's matmul keeps the
-    dtype; the compiled loop gave float64 (so a call's dtype hung on whether another call had
-    loaded numba before). Mixed with float64 both give float64, the same values."""
+def test_compose_gives_one_dtype_on_both_paths():
+    """``so3.compose`` / ``se3.compose`` of int or float32 stacks: the same dtype and values
+    on both paths (the compiled loop gave float64 where numpy's matmul kept int or float32, so
+    a call's dtype hung on whether another call had loaded numba before). Since session 16
+    both give float64, as every ops kernel does, and refuse bools by name (a mask was composed
+    as logical and/or; tests/ops/test_review16_ops.py)."""
     R = np.tile(np.eye(3, dtype=np.int64), (300, 1, 1))
     X = np.tile(np.eye(4), (300, 1, 1)).astype(np.float32)
     for f, a, b in [
         (so3.compose, R, np.eye(3, dtype=np.int64)),
         (so3.compose, R.astype(np.float32), R.astype(np.float32)),
         (se3.compose, X, np.eye(4, dtype=np.float32)),
-        (so3.compose, R.astype(bool), R.astype(bool)),
         (so3.compose, R.astype(np.float32), np.eye(3)),
         (se3.compose, np.eye(4), X),
     ]:
         ref, got = both(f, a, b)
-        assert got.dtype == ref.dtype == np.result_type(a, b)
+        assert got.dtype == ref.dtype == np.float64
         assert got.shape == ref.shape
         np.testing.assert_array_equal(got, ref)
+    for path in ("numpy", "compiled"):
+        with pytest.raises(TypeError, match="R_AB as real numbers"):
+            on_path(path, so3.compose, R.astype(bool), R)
 
 
 def test_unit_keeps_float32_on_the_compiled_path():

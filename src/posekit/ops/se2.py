@@ -16,18 +16,28 @@ from posekit.ops.so2 import matrix_from_angle
 __all__ = ["apply", "apply_vectors", "compose", "from_rt", "from_xytheta", "inverse"]
 
 _BOTTOM = np.array([0.0, 0.0, 1.0])
+_F64 = np.dtype(np.float64)
+# (no module lookup on the one-element paths: ~0.02 µs a name)
+_errstate, _matmul, _fromiter = np.errstate, np.matmul, np.fromiter
 
 
 def from_rt(R: np.ndarray, t: np.ndarray, *, checked: bool = False) -> np.ndarray:
     """``[[R, t], [0, 1]]`` from ``R (..., 2, 2)`` and ``t (..., 2)``; a rotation with a NaN
-    or inf entry makes its whole element NaN (a non-finite ``t`` stays in the translation)."""
+    or inf entry makes its whole element NaN (a non-finite ``t`` stays in the translation).
+    Lists and other real dtypes as float64; text, bools, complex numbers and None refused by
+    name (:func:`posekit._array.floats`), as by every kernel here."""
+    try:  # float64 arrays go on as they are: one test, no call
+        if not (R.dtype is _F64 is t.dtype):
+            R, t = floats(R, "R"), floats(t, "t")
+    except AttributeError:  # a list, None
+        R, t = floats(R, "R"), floats(t, "t")
     if R.shape == (2, 2) and t.shape == (2,):  # one: Python floats, 2.5x faster
         (a, b), (c, d) = R.tolist()
         x, y = t.tolist()
         total = a if checked else a + b + c + d  # (an overflowing sum: each entry checked)
         if total - total != 0.0 and (checked or not all(map(math.isfinite, (a, b, c, d)))):
             return np.full((3, 3), np.nan)
-        return np.fromiter((a, b, x, c, d, y, 0.0, 0.0, 1.0), np.float64, 9).reshape(3, 3)
+        return _fromiter((a, b, x, c, d, y, 0.0, 0.0, 1.0), _F64, 9).reshape(3, 3)
     shape = np.broadcast_shapes(R.shape[:-2], t.shape[:-1])
     X = np.empty(shape + (3, 3))
     X[..., :2, :2] = R
@@ -37,23 +47,26 @@ def from_rt(R: np.ndarray, t: np.ndarray, *, checked: bool = False) -> np.ndarra
 
 
 def from_xytheta(x: np.ndarray, y: np.ndarray, theta: np.ndarray) -> np.ndarray:
-    """``Tl(x, y) R̃(θ)``, broadcasting the three arguments."""
-    x, y, theta = np.broadcast_arrays(x, y, theta)
+    """``Tl(x, y) R̃(θ)``, broadcasting the three arguments (real numbers: a bool, text or
+    None refused by name, as ``theta`` is by :func:`~posekit.ops.so2.matrix_from_angle`)."""
+    x, y, theta = np.broadcast_arrays(floats(x, "x"), floats(y, "y"), theta)
     return from_rt(matrix_from_angle(theta), np.stack([x, y], axis=-1))
 
 
 def compose(X_AB: np.ndarray, X_BC: np.ndarray) -> np.ndarray:
     """``X_AC = X_AB X_BC``; in a batch a non-finite translation stays in the translation (as
     :func:`posekit.ops.se3.compose`: :func:`~posekit.ops.se3.exact_blocks`)."""
+    try:  # float64 arrays go on as they are: one test, no call
+        if not (X_AB.dtype is _F64 is X_BC.dtype):
+            X_AB, X_BC = floats(X_AB, "X_AB"), floats(X_BC, "X_BC")
+    except AttributeError:  # a list, None
+        X_AB, X_BC = floats(X_AB, "X_AB"), floats(X_BC, "X_BC")
     if X_AB.ndim > 2 or X_BC.ndim > 2:
         with np.errstate(invalid="ignore", over="ignore"):
             X_AC = np.matmul(X_AB, X_BC)
             finite = np.isfinite(X_AC.sum())
         return X_AC if finite else exact_blocks(X_AB, X_BC, X_AC)
-    return np.matmul(X_AB, X_BC)  # one pair: the plain product (as ops.se3.compose)
-
-
-_F64 = np.dtype(np.float64)
+    return np.dot(X_AB, X_BC)  # one pair: the plain product, np.dot (as ops.se3.compose)
 
 
 def inverse(X_AB: np.ndarray) -> np.ndarray:
@@ -68,11 +81,21 @@ def inverse(X_AB: np.ndarray) -> np.ndarray:
 
 def apply(X_AB: np.ndarray, p_B: np.ndarray) -> np.ndarray:
     """Points ``(..., 2)``: rotated and translated."""
-    with np.errstate(invalid="ignore", over="ignore"):
-        return np.matmul(X_AB[..., :2, :2], p_B[..., None])[..., 0] + X_AB[..., :2, 2]
+    try:  # float64 arrays go on as they are: one test, no call
+        if not (X_AB.dtype is _F64 is p_B.dtype):
+            X_AB, p_B = floats(X_AB, "X_AB"), floats(p_B, "p_B")
+    except AttributeError:  # a list, None
+        X_AB, p_B = floats(X_AB, "X_AB"), floats(p_B, "p_B")
+    with _errstate(invalid="ignore", over="ignore"):  # (aliases: 0.03 µs less for one)
+        return _matmul(X_AB[..., :2, :2], p_B[..., None])[..., 0] + X_AB[..., :2, 2]
 
 
 def apply_vectors(X_AB: np.ndarray, v_B: np.ndarray) -> np.ndarray:
     """Free vectors ``(..., 2)``: rotated only."""
-    with np.errstate(invalid="ignore", over="ignore"):
-        return np.matmul(X_AB[..., :2, :2], v_B[..., None])[..., 0]
+    try:  # float64 arrays go on as they are: one test, no call
+        if not (X_AB.dtype is _F64 is v_B.dtype):
+            X_AB, v_B = floats(X_AB, "X_AB"), floats(v_B, "v_B")
+    except AttributeError:  # a list, None
+        X_AB, v_B = floats(X_AB, "X_AB"), floats(v_B, "v_B")
+    with _errstate(invalid="ignore", over="ignore"):  # (aliases: 0.03 µs less for one)
+        return _matmul(X_AB[..., :2, :2], v_B[..., None])[..., 0]

@@ -33,6 +33,9 @@ __all__ = [
 ]
 
 _BOTTOM = np.array([0.0, 0.0, 0.0, 1.0])
+_F64 = np.dtype(np.float64)
+# the one-element paths' constructors (no module lookup: ~0.02 µs a call)
+_array, _fromiter, _concatenate, _ones = np.array, np.fromiter, np.concatenate, np.ones
 
 
 def from_rt(R: np.ndarray, t: np.ndarray, *, checked: bool = False) -> np.ndarray:
@@ -41,17 +44,24 @@ def from_rt(R: np.ndarray, t: np.ndarray, *, checked: bool = False) -> np.ndarra
     A rotation with a NaN or inf entry makes its whole element NaN (translation and bottom row
     too: the NaN policy of ``SE3.from_matrix``); a non-finite ``t`` stays in the translation.
     ``checked``: ``R`` are the object layer's rotations (finite, or NaN throughout), so one
-    entry of each tells (0.3 µs less for one element).
+    entry of each tells (0.3 µs less for one element). Lists and other real dtypes as
+    float64; text, bools, complex numbers and None refused by name
+    (:func:`posekit._array.floats`), as by every kernel here.
     """
+    try:  # float64 arrays go on as they are: one test (~0.01 µs), no call
+        if not (R.dtype is _F64 is t.dtype):
+            R, t = floats(R, "R"), floats(t, "t")
+    except AttributeError:  # a list, None: was numpy's "no attribute 'shape'"
+        R, t = floats(R, "R"), floats(t, "t")
     if R.shape == (3, 3) and t.shape == (3,):  # one: Python floats, 2.5x faster
         (a, b, c), (d, e, f), (g, h, i) = R.tolist()
         x, y, z = t.tolist()
         total = a if checked else a + b + c + d + e + f + g + h + i  # (overflow: each one)
         if total - total != 0.0 and (checked or not all(map(math.isfinite, R.flat))):
             return np.full((4, 4), np.nan)  # a NaN or inf in R: the whole element NaN
-        return np.fromiter(
-            (a, b, c, x, d, e, f, y, g, h, i, z, 0.0, 0.0, 0.0, 1.0), np.float64, 16
-        ).reshape(4, 4)
+        return _fromiter(
+            (a, b, c, x, d, e, f, y, g, h, i, z, 0.0, 0.0, 0.0, 1.0), _F64, 16
+        ).reshape(4, 4)  # (the module's aliases: 0.03 µs less than np.fromiter, np.float64)
     shape = np.broadcast_shapes(R.shape[:-2], t.shape[:-1])
     X = np.empty(shape + (4, 4))
     X[..., :3, :3] = R
@@ -62,11 +72,16 @@ def from_rt(R: np.ndarray, t: np.ndarray, *, checked: bool = False) -> np.ndarra
 
 def translation(t: np.ndarray) -> np.ndarray:
     """The lecture's ``Tl(t) = [[I, t], [0, 1]]`` for ``t (..., 3)``."""
+    try:
+        if t.dtype is not _F64:
+            t = floats(t, "t")
+    except AttributeError:  # a list, None
+        t = floats(t, "t")
     if t.shape == (3,):  # one: Python floats, 5x faster
         x, y, z = t.tolist()
-        return np.fromiter(
+        return _fromiter(
             (1.0, 0.0, 0.0, x, 0.0, 1.0, 0.0, y, 0.0, 0.0, 1.0, z, 0.0, 0.0, 0.0, 1.0),
-            np.float64,
+            _F64,
             16,
         ).reshape(4, 4)
     X = np.zeros(t.shape[:-1] + (4, 4))
@@ -88,6 +103,11 @@ def compose(X_AB: np.ndarray, X_BC: np.ndarray) -> np.ndarray:
     :func:`exact_blocks`; the compiled loop's own sum tells where, so the usual batch pays
     nothing (the numpy path one pass). One pair is the plain product.
     """
+    try:  # float64 arrays go on as they are: one test (~0.01 µs), no call
+        if not (X_AB.dtype is _F64 is X_BC.dtype):
+            X_AB, X_BC = floats(X_AB, "X_AB"), floats(X_BC, "X_BC")
+    except AttributeError:  # a list, None: was numpy's "no attribute 'shape'"
+        X_AB, X_BC = floats(X_AB, "X_AB"), floats(X_BC, "X_BC")
     if X_AB.ndim > 2 or X_BC.ndim > 2:
         fast = kernel("compose_checked", X_AB.size + X_BC.size)
         if fast is not None and (done := fast(X_AB, X_BC)) is not None:
@@ -99,7 +119,8 @@ def compose(X_AB: np.ndarray, X_BC: np.ndarray) -> np.ndarray:
         return out if finite else exact_blocks(X_AB, X_BC, out)
     # one pair: the plain product (any check of it costs 0.3-0.5 µs, +30-50 % on the most
     # frequent call), so a non-finite translation of ONE element spreads NaN into its product
-    return np.matmul(X_AB, X_BC)
+    # (np.dot: the same BLAS product as matmul's for 2-D, 0.2 µs less; see ops.so3.compose)
+    return np.dot(X_AB, X_BC)
 
 
 def exact_blocks(A: np.ndarray, B: np.ndarray, C: np.ndarray) -> np.ndarray:
@@ -189,15 +210,20 @@ def _check_transforms(X: np.ndarray) -> None:
 
 def apply(X_AB: np.ndarray, p_B: np.ndarray) -> np.ndarray:
     """Points: ``p_A = R_AB p_B + p_AB``, ``(..., 4, 4)`` and ``(..., 3)`` -> ``(..., 3)``."""
-    if X_AB.shape == (4, 4) and p_B.shape == (3,):  # one point in Python floats: 2x faster
-        (r0, r1, r2, _), (x, y, z) = X_AB.tolist(), p_B.tolist()
-        return np.array(
-            [
-                r0[0] * x + r0[1] * y + r0[2] * z + r0[3],
-                r1[0] * x + r1[1] * y + r1[2] * z + r1[3],
-                r2[0] * x + r2[1] * y + r2[2] * z + r2[3],
-            ]
-        )
+    try:  # float64 arrays go on as they are: one test (~0.01 µs), no call
+        if not (X_AB.dtype is _F64 is p_B.dtype):
+            X_AB, p_B = floats(X_AB, "X_AB"), floats(p_B, "p_B")
+    except AttributeError:  # a list, None: was numpy's "no attribute 'shape'"
+        X_AB, p_B = floats(X_AB, "X_AB"), floats(p_B, "p_B")
+    if X_AB.ndim == 2 and p_B.ndim == 1:  # one point in Python floats: 2x faster
+        try:  # (the unpacking tests the shapes: 0.03 µs less than two .shape == tests)
+            ((a, b, c, u), (d, e, f, v), (g, h, i, w), _), (x, y, z) = X_AB.tolist(), p_B.tolist()
+        except ValueError:  # not (4, 4) and (3,): the batch path says what is wrong
+            pass
+        else:
+            return _array(
+                [a * x + b * y + c * z + u, d * x + e * y + f * z + v, g * x + h * y + i * z + w]
+            )
     if p_B.shape[-1:] != (3,):
         raise InputError(f"expected points of shape (..., 3), got shape {p_B.shape}")
     _check_transforms(X_AB)
@@ -212,9 +238,21 @@ def apply(X_AB: np.ndarray, p_B: np.ndarray) -> np.ndarray:
 
 def apply_vectors(X_AB: np.ndarray, v_B: np.ndarray) -> np.ndarray:
     """Free vectors (directions, velocities): rotated only, ``v_A = R_AB v_B``."""
+    try:  # float64 arrays go on as they are: one test (~0.01 µs), no call
+        if not (X_AB.dtype is _F64 is v_B.dtype):
+            X_AB, v_B = floats(X_AB, "X_AB"), floats(v_B, "v_B")
+    except AttributeError:  # a list, None: was numpy's "no attribute 'shape'"
+        X_AB, v_B = floats(X_AB, "X_AB"), floats(v_B, "v_B")
+    if X_AB.ndim == 2 and v_B.ndim == 1:  # one vector in Python floats (as apply)
+        try:
+            ((a, b, c, _), (d, e, f, _), (g, h, i, _), _), (x, y, z) = X_AB.tolist(), v_B.tolist()
+        except ValueError:  # not (4, 4) and (3,): the paths below
+            pass
+        else:
+            return _array([a * x + b * y + c * z, d * x + e * y + f * z, g * x + h * y + i * z])
+    if v_B.shape[-1:] != (3,):  # (one element too: so3.apply would say "points")
+        raise InputError(f"expected vectors of shape (..., 3), got shape {v_B.shape}")
     if X_AB.ndim > 2 or v_B.ndim > 1:
-        if v_B.shape[-1:] != (3,):
-            raise InputError(f"expected vectors of shape (..., 3), got shape {v_B.shape}")
         fast = kernel("rotate", X_AB.size + v_B.size)
         if fast is not None and (out := fast(X_AB, v_B)) is not None:
             return out
@@ -225,11 +263,21 @@ def apply_vectors(X_AB: np.ndarray, v_B: np.ndarray) -> np.ndarray:
 
 def to_homogeneous(p: np.ndarray) -> np.ndarray:
     """``(x, y, z) -> (x, y, z, 1)`` (lecture: homogene Koordinaten), any trailing size k -> k+1."""
-    return np.concatenate([p, np.ones(p.shape[:-1] + (1,))], axis=-1)
+    try:
+        if p.dtype is not _F64:
+            p = floats(p, "p")
+    except AttributeError:  # a list, None
+        p = floats(p, "p")
+    return _concatenate([p, _ones(p.shape[:-1] + (1,))], axis=-1)
 
 
 def from_homogeneous(ph: np.ndarray) -> np.ndarray:
     """``(x, y, z, w) -> (x/w, y/w, z/w)``; ``w = 0`` (a direction) gives inf/NaN, never a warning."""
+    try:
+        if ph.dtype is not _F64:
+            ph = floats(ph, "ph")
+    except AttributeError:  # a list, None
+        ph = floats(ph, "ph")
     with np.errstate(invalid="ignore", divide="ignore"):
         return ph[..., :-1] / ph[..., -1:]
 

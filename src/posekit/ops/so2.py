@@ -62,6 +62,7 @@ def angle_from_matrix(R: np.ndarray) -> np.ndarray:
 
 
 _F64 = np.dtype(np.float64)
+_errstate, _matmul = np.errstate, np.matmul  # (no module lookup on the one-element paths)
 
 
 def _matrices(R: object, name: str = "R") -> np.ndarray:
@@ -76,8 +77,16 @@ def _matrices(R: object, name: str = "R") -> np.ndarray:
 
 
 def compose(R_AB: np.ndarray, R_BC: np.ndarray) -> np.ndarray:
-    """``R_AC = R_AB R_BC`` (broadcasting)."""
-    return np.matmul(R_AB, R_BC)
+    """``R_AC = R_AB R_BC`` (broadcasting); lists and other real dtypes as float64, text,
+    bools, complex numbers and None refused by name (:func:`posekit._array.floats`)."""
+    try:  # float64 arrays go on as they are: one test, no call
+        if not (R_AB.dtype is _F64 is R_BC.dtype):
+            R_AB, R_BC = floats(R_AB, "R_AB"), floats(R_BC, "R_BC")
+    except AttributeError:  # a list, None
+        R_AB, R_BC = floats(R_AB, "R_AB"), floats(R_BC, "R_BC")
+    if R_AB.ndim > 2 or R_BC.ndim > 2:  # (an errstate for inf cost ~2 µs, 8 %, at 10³)
+        return np.matmul(R_AB, R_BC)
+    return np.dot(R_AB, R_BC)  # one pair: np.dot, 0.2 µs less (as ops.so3.compose)
 
 
 def slerp(R0: np.ndarray, R1: np.ndarray, t: np.ndarray) -> np.ndarray:
@@ -111,9 +120,14 @@ def renormalize(R: np.ndarray) -> np.ndarray:
 
 
 def apply(R_AB: np.ndarray, p_B: np.ndarray) -> np.ndarray:
-    """``p_A = R_AB p_B`` for ``(..., 2, 2)`` and ``(..., 2)``."""
-    with np.errstate(invalid="ignore", over="ignore"):
-        return np.matmul(R_AB, p_B[..., None])[..., 0]
+    """``p_A = R_AB p_B`` for ``(..., 2, 2)`` and ``(..., 2)`` (input as by :func:`compose`)."""
+    try:  # float64 arrays go on as they are: one test, no call
+        if not (R_AB.dtype is _F64 is p_B.dtype):
+            R_AB, p_B = floats(R_AB, "R_AB"), floats(p_B, "p_B")
+    except AttributeError:  # a list, None
+        R_AB, p_B = floats(R_AB, "R_AB"), floats(p_B, "p_B")
+    with _errstate(invalid="ignore", over="ignore"):  # (aliases: 0.03 µs less for one)
+        return _matmul(R_AB, p_B[..., None])[..., 0]
 
 
 def orthonormality_error(R: np.ndarray) -> np.ndarray:

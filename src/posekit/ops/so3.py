@@ -63,6 +63,9 @@ __all__ = [
 ]
 
 
+_F64 = np.dtype(np.float64)
+_array = np.array  # the one-element paths' constructor (no module lookup: ~0.02 µs a call)
+
 # (row, col) of the cos/sin entries of the elementary rotation about each axis:
 # R(axis, θ)[j, j] = R[k, k] = cos θ, R[k, j] = sin θ, R[j, k] = -sin θ with (axis, j, k) cyclic.
 _CYCLIC = ((0, 1, 2), (1, 2, 0), (2, 0, 1))
@@ -122,32 +125,49 @@ def rz(angle: np.ndarray) -> np.ndarray:
 
 
 def compose(R_AB: np.ndarray, R_BC: np.ndarray) -> np.ndarray:
-    """``R_AC = R_AB R_BC`` (broadcasting)."""
+    """``R_AC = R_AB R_BC`` (broadcasting); lists and other real dtypes as float64, text,
+    bools, complex numbers and None refused by name (:func:`posekit._array.floats`)."""
+    try:  # float64 arrays go on as they are: one test (~0.01 µs), no call
+        if not (R_AB.dtype is _F64 is R_BC.dtype):
+            R_AB, R_BC = floats(R_AB, "R_AB"), floats(R_BC, "R_BC")
+    except AttributeError:  # a list, None: was numpy's "no attribute 'ndim'"
+        R_AB, R_BC = floats(R_AB, "R_AB"), floats(R_BC, "R_BC")
     if R_AB.ndim > 2 or R_BC.ndim > 2:
         fast = kernel("compose", R_AB.size + R_BC.size)
         if fast is not None and (out := fast(R_AB, R_BC)) is not None:
             return out
         with np.errstate(invalid="ignore", over="ignore"):  # inf/NaN: NaN out, no warning
             return np.matmul(R_AB, R_BC)
-    return np.matmul(R_AB, R_BC)
+    # one pair: np.dot, the same BLAS product as matmul's for 2-D (the same bits) without the
+    # ufunc's dispatch, 0.2 µs less: that pays for the dtype test above
+    return np.dot(R_AB, R_BC)
 
 
 def inverse(R_AB: np.ndarray) -> np.ndarray:
-    """``R_BA = R_ABᵀ`` (a view)."""
+    """``R_BA = R_ABᵀ`` (a view of a float64 array; other input converted as by :func:`compose`)."""
+    try:
+        if R_AB.dtype is not _F64:
+            R_AB = floats(R_AB, "R_AB")
+    except AttributeError:  # a list, None
+        R_AB = floats(R_AB, "R_AB")
     return np.swapaxes(R_AB, -1, -2)
 
 
 def apply(R_AB: np.ndarray, p_B: np.ndarray) -> np.ndarray:
-    """``p_A = R_AB p_B`` for ``(..., 3, 3)`` and ``(..., 3)`` (broadcasting)."""
-    if R_AB.ndim == 2 and p_B.shape == (3,):  # one vector in Python floats: 2x faster
-        (r0, r1, r2), (x, y, z) = R_AB.tolist(), p_B.tolist()
-        return np.array(
-            [
-                r0[0] * x + r0[1] * y + r0[2] * z,
-                r1[0] * x + r1[1] * y + r1[2] * z,
-                r2[0] * x + r2[1] * y + r2[2] * z,
-            ]
-        )
+    """``p_A = R_AB p_B`` for ``(..., 3, 3)`` and ``(..., 3)`` (broadcasting); other input
+    converted or refused by name as by :func:`compose`."""
+    try:
+        if not (R_AB.dtype is _F64 is p_B.dtype):
+            R_AB, p_B = floats(R_AB, "R_AB"), floats(p_B, "p_B")
+    except AttributeError:  # a list, None
+        R_AB, p_B = floats(R_AB, "R_AB"), floats(p_B, "p_B")
+    if R_AB.ndim == 2 and p_B.ndim == 1:  # one vector in Python floats: 2x faster
+        try:  # (ndim and the unpacking test the shapes: 0.03 µs less than .shape == (3,))
+            ((a, b, c), (d, e, f), (g, h, i)), (x, y, z) = R_AB.tolist(), p_B.tolist()
+        except ValueError:  # other shapes: the batch path says what is wrong
+            pass
+        else:  # (the module's alias: 0.02 µs less than np.array)
+            return _array([a * x + b * y + c * z, d * x + e * y + f * z, g * x + h * y + i * z])
     if p_B.shape[-1:] != (3,):
         raise InputError(f"expected points of shape (..., 3), got shape {p_B.shape}")
     fast = kernel("rotate", R_AB.size + p_B.size)
@@ -158,8 +178,6 @@ def apply(R_AB: np.ndarray, p_B: np.ndarray) -> np.ndarray:
     with np.errstate(invalid="ignore", over="ignore"):  # inf/NaN: NaN out, no warning
         return np.matmul(R_AB, p_B[..., None])[..., 0]
 
-
-_F64 = np.dtype(np.float64)
 
 #: Rows per block of :func:`rotate_rows`: large enough that the BLAS call overhead is spread
 #: (16k rows measured 10-20% faster than 4k at 10⁴-10⁶), small enough that OpenBLAS stays on

@@ -1,0 +1,172 @@
+"""The array kernels at their edges (session 16): the composition and apply kernels take lists
+and any real dtype as float64 and refuse text, bools, complex numbers and None by name (a list
+was an AttributeError, a bool mask was composed as logical and/or, a complex array computed);
+a batch vee and quat.rotate of inf are NaN without numpy's RuntimeWarning; quat.rotate's
+numbers are np.cross's (written out by components); the caller's arrays are never written."""
+
+import warnings
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from posekit import SE3, SO3
+from posekit.errors import InputError
+from posekit.ops import se2, se3, so2, so3
+
+R = SO3.random(rng=3).as_matrix()
+X = SE3.random(rng=4).as_matrix()
+R2 = so2.matrix_from_angle(0.3)
+X2 = se2.from_rt(R2, np.array([1.0, -2.0]))
+P = np.array([0.5, -1.0, 2.0])
+P2 = np.array([0.5, -1.0])
+
+#: (name, kernel, its valid arguments, the parameter names its refusals must say)
+PAIRS = [
+    ("so3.compose", so3.compose, (R, R), ("R_AB", "R_BC")),
+    ("so3.apply", so3.apply, (R, P), ("R_AB", "p_B")),
+    ("se3.compose", se3.compose, (X, X), ("X_AB", "X_BC")),
+    ("se3.apply", se3.apply, (X, P), ("X_AB", "p_B")),
+    ("se3.apply_vectors", se3.apply_vectors, (X, P), ("X_AB", "v_B")),
+    ("se3.from_rt", se3.from_rt, (R, P), ("R", "t")),
+    ("so2.compose", so2.compose, (R2, R2), ("R_AB", "R_BC")),
+    ("so2.apply", so2.apply, (R2, P2), ("R_AB", "p_B")),
+    ("se2.compose", se2.compose, (X2, X2), ("X_AB", "X_BC")),
+    ("se2.apply", se2.apply, (X2, P2), ("X_AB", "p_B")),
+    ("se2.apply_vectors", se2.apply_vectors, (X2, P2), ("X_AB", "v_B")),
+    ("se2.from_rt", se2.from_rt, (R2, P2), ("R", "t")),
+    ("so3.inverse", so3.inverse, (R,), ("R_AB",)),
+    ("se3.translation", se3.translation, (P,), ("t",)),
+    ("se3.Tl", se3.Tl, (P,), ("t",)),
+    ("se3.to_homogeneous", se3.to_homogeneous, (P,), ("p",)),
+    ("se3.from_homogeneous", se3.from_homogeneous, (np.append(P, 2.0),), ("ph",)),
+]
+IDS = [k[0] for k in PAIRS]
+
+
+def _batch(a: np.ndarray) -> np.ndarray:
+    return np.stack([a, a, a])
+
+
+def _wrong(a: np.ndarray):
+    yield "None", None
+    yield "text", "abc"
+    yield "bool", True
+    yield "bools", np.ones(a.shape, bool)  # a mask: was composed as logical and/or
+    yield "complex", a.astype(complex)  # was computed in complex numbers
+    yield "objects", np.full(a.shape, "x", dtype=object)
+
+
+@pytest.mark.parametrize(("name", "f", "args", "names"), PAIRS, ids=IDS)
+@pytest.mark.parametrize("batched", [False, True], ids=["one", "batch"])
+def test_wrong_operands_are_refused_by_name(name, f, args, names, batched):
+    args = tuple(_batch(a) if batched else a for a in args)
+    for k, arg in enumerate(names):
+        for what, bad in _wrong(args[k]):
+            call = list(args)
+            call[k] = bad
+            with warnings.catch_warnings():
+                warnings.simplefilter("error")
+                with pytest.raises((TypeError, InputError)) as info:
+                    f(*call)
+            assert arg in str(info.value), (what, str(info.value))
+            assert "attribute" not in str(info.value), (what, str(info.value))
+
+
+def _odd(a: np.ndarray):
+    yield "list", a.tolist()  # was "'list' object has no attribute 'ndim'"
+    yield "tuple", tuple(a.tolist())
+    yield "int", np.round(a * 4).astype(np.int64)  # was int64 out of compose
+    yield "float32", a.astype(np.float32)  # was float32 out of compose
+    yield "big-endian", a.astype(">f8")
+    yield "objects", a.astype(object)
+    yield "fortran", np.asfortranarray(a)
+    ro = a.copy()
+    ro.setflags(write=False)
+    yield "read-only", ro
+
+
+@pytest.mark.parametrize(("name", "f", "args", "names"), PAIRS, ids=IDS)
+@pytest.mark.parametrize("batched", [False, True], ids=["one", "batch"])
+def test_lists_and_odd_dtypes_give_the_float64_answer(name, f, args, names, batched):
+    args = tuple(_batch(a) if batched else a for a in args)
+    for k in range(len(args)):
+        for what, odd in _odd(args[k]):
+            keep = np.array(odd, copy=True)
+            call = list(args)
+            call[k] = odd
+            ref = list(args)
+            ref[k] = np.array(keep, dtype=np.float64)
+            with warnings.catch_warnings():
+                warnings.simplefilter("error")
+                got = np.asarray(f(*call))
+            assert got.dtype == np.float64, (what, got.dtype)
+            np.testing.assert_array_equal(got, f(*ref), err_msg=what)
+            if isinstance(odd, np.ndarray):
+                np.testing.assert_array_equal(odd, keep)  # the caller's array untouched
+
+
+def test_the_fuzz_case_and_the_mask_that_was_composed():
+    with pytest.raises(TypeError, match="p_B"):
+        se3.apply(X, None)  # was AttributeError: 'NoneType' object has no attribute 'shape'
+    mask = np.array([[1, 1, 0], [0, 1, 0], [0, 0, 1]], dtype=bool)
+    with pytest.raises(TypeError, match="R_AB as real numbers"):
+        so3.compose(mask, mask)  # was [[T, T, T], ...]: 1 + 1 = True, a logical product
+    np.testing.assert_array_equal(
+        so3.compose(mask.astype(float).tolist(), mask.astype(int)),
+        mask.astype(float) @ mask.astype(float),  # the numbers, as numbers: a 2 in row 0
+    )
+
+
+@settings(max_examples=60, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), n=st.sampled_from([2, 3, 4]))
+def test_one_pair_product_is_matmuls_bits(seed, n):
+    """One pair is ``np.dot`` now (0.2 µs less than ``np.matmul``): the same BLAS product,
+    bit for bit, for contiguous and strided operands."""
+    rng = np.random.default_rng(seed)
+    A = rng.standard_normal((n, n)) * 10.0 ** rng.integers(-3, 4)
+    B = rng.standard_normal((2 * n, 2 * n))[::2, ::2]  # a strided view
+    f = {2: so2.compose, 3: so3.compose, 4: se3.compose}[n]
+    np.testing.assert_array_equal(f(A, B), np.matmul(A, B))
+    np.testing.assert_array_equal(f(B, A), np.matmul(B, A))
+    np.testing.assert_array_equal(f(A, B), f(A[None], B[None])[0])
+
+
+@pytest.mark.parametrize(
+    ("f", "args", "match"),
+    [
+        (so3.apply, (R, np.ones(2)), r"points of shape \(\.\.\., 3\)"),
+        (se3.apply, (X, np.ones(4)), r"points of shape \(\.\.\., 3\)"),
+        (se3.apply_vectors, (X, np.ones(2)), r"vectors of shape \(\.\.\., 3\)"),
+        (se3.apply, (np.eye(5), P), r"transforms of shape \(\.\.\., 4, 4\)"),
+    ],
+)
+def test_one_element_shape_errors_still_say_what_was_expected(f, args, match):
+    with pytest.raises(InputError, match=match):
+        f(*args)
+
+
+def test_one_element_apply_equals_the_batch():
+    for f, M, p in [(so3.apply, R, P), (se3.apply, X, P), (se3.apply_vectors, X, P)]:
+        np.testing.assert_array_equal(f(M, p), f(M[None], p[None])[0])
+    np.testing.assert_array_equal(se3.apply_vectors(X, P), so3.apply(X[:3, :3], P))
+    np.testing.assert_array_equal(se3.apply_vectors(X[:3, :3], P), so3.apply(X[:3, :3], P))
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="one pair's product (np.dot, as np.matmul before) of an inf operand draws numpy's "
+    "RuntimeWarning (inf * 0); an np.errstate costs ~0.9 us, +140 % of the 0.65 us call, and "
+    "np.einsum (which does not warn) is 0.3 us slower and not matmul's bits. ops.so2.compose "
+    "of a batch the same (its errstate cost ~2 us, 8 %, at 10^3)",
+)
+@pytest.mark.parametrize("f", [so3.compose, se3.compose, so2.compose, se2.compose])
+def test_one_pair_compose_of_inf_is_quiet(f):
+    n = {so3.compose: 3, se3.compose: 4, so2.compose: 2, se2.compose: 3}[f]
+    A = np.full((n, n), np.inf)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert np.isnan(f(A, np.eye(n))).any()
+        if f is so2.compose:
+            assert np.isnan(f(A[None], np.eye(n))).any()
