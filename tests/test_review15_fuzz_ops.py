@@ -163,20 +163,7 @@ def test_composition_kernels_refuse_a_list_by_name():
         se3.apply(X, None)
 
 
-@pytest.mark.parametrize(
-    "batch",
-    [
-        (),
-        pytest.param(
-            (2,),
-            marks=pytest.mark.xfail(
-                strict=True,
-                reason="a batch's inf − inf still draws numpy's RuntimeWarning: np.errstate "
-                "costs ~1 us, ~10 % of vee at 10^3 rows",
-            ),
-        ),
-    ],
-)
+@pytest.mark.parametrize("batch", [(), (2,)])
 def test_vee_of_an_infinite_matrix_is_nan_without_a_warning(batch):
     W = np.full(batch + (3, 3), np.inf)
     with warnings.catch_warnings():

@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 
 from posekit import SE3, SO3
 from posekit.errors import InputError
-from posekit.ops import se2, se3, so2, so3
+from posekit.ops import se2, se3, se3_lie, so2, so3, so3_lie
 
 R = SO3.random(rng=3).as_matrix()
 X = SE3.random(rng=4).as_matrix()
@@ -152,6 +152,44 @@ def test_one_element_apply_equals_the_batch():
         np.testing.assert_array_equal(f(M, p), f(M[None], p[None])[0])
     np.testing.assert_array_equal(se3.apply_vectors(X, P), so3.apply(X[:3, :3], P))
     np.testing.assert_array_equal(se3.apply_vectors(X[:3, :3], P), so3.apply(X[:3, :3], P))
+
+
+# -- vee of a batch: no RuntimeWarning, the one-element numbers -----------------------------
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    seed=st.integers(0, 2**32 - 1),
+    special=st.sampled_from([np.inf, -np.inf, np.nan, 1e308]),
+)
+def test_batch_vee_of_special_entries_equals_one_by_one_without_a_warning(seed, special):
+    rng = np.random.default_rng(seed)
+    W = rng.standard_normal((6, 4, 4))
+    W.reshape(6, 16)[np.arange(6), rng.integers(0, 16, 6)] = special
+    W[0] = special  # every entry special: inf − inf in each component
+    keep = W.copy()
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # numpy's "invalid value encountered in subtract"
+        got3 = so3_lie.vee(W[:, :3, :3])
+        got6 = se3_lie.vee(W)
+        one3 = np.stack([so3_lie.vee(w[:3, :3]) for w in W])
+        one6 = np.stack([se3_lie.vee(w) for w in W])
+    np.testing.assert_array_equal(got3, one3)
+    np.testing.assert_array_equal(got6, one6)
+    np.testing.assert_array_equal(got6[:, :3], got3)
+    np.testing.assert_array_equal(W, keep)
+    assert np.isnan(got3[0]).all() or special == 1e308
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.lists(st.floats(-1e6, 1e6), min_size=6, max_size=6))
+def test_batch_vee_is_the_skew_part(xi):
+    xi = np.array(xi)
+    Xh = se3_lie.hat(np.stack([xi, -xi]))
+    Xh[..., :3, :3] += np.diag([1.0, 2.0, 3.0])  # a symmetric part vee ignores
+    np.testing.assert_allclose(se3_lie.vee(Xh), np.stack([xi, -xi]), rtol=1e-15, atol=0)
+    assert se3_lie.vee(np.zeros((0, 4, 4))).shape == (0, 6)
+    assert so3_lie.vee(np.zeros((2, 0, 3, 3))).shape == (2, 0, 3)
 
 
 @pytest.mark.xfail(

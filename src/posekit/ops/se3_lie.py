@@ -70,7 +70,11 @@ def vee(X: np.ndarray) -> np.ndarray:
     X = floats(X, "X")
     if X.shape[-2:] != (4, 4):
         raise cf.shape_error(X, (4, 4), "se(3) matrices")
-    return np.concatenate([so3_lie.vee(X[..., :3, :3]), X[..., :3, 3]], axis=-1)
+    if X.ndim == 2:  # one: so(3)'s Python floats
+        return np.concatenate([so3_lie.vee(X[:3, :3]), X[:3, 3]])
+    # ω from X's own entries (no (..., 3, 3) slice passed on; inf − inf quiet, as for one):
+    # 17 µs at 10³ against 20 for vee of the slice (a halving in a strided (..., 6) view: 24)
+    return np.concatenate([so3_lie.vee_rows(X), X[..., :3, 3]], axis=-1)
 
 
 # Series of sin θ/θ, (1 − cos θ)/θ², (θ − sin θ)/θ³ for θ² < 1e-6 (truncation < 1e-21). Above,
