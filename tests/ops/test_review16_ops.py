@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 
 from posekit import SE3, SO3
 from posekit.errors import InputError
-from posekit.ops import se2, se3, se3_lie, so2, so3, so3_lie
+from posekit.ops import quat, se2, se3, se3_lie, so2, so3, so3_lie
 
 R = SO3.random(rng=3).as_matrix()
 X = SE3.random(rng=4).as_matrix()
@@ -190,6 +190,71 @@ def test_batch_vee_is_the_skew_part(xi):
     np.testing.assert_allclose(se3_lie.vee(Xh), np.stack([xi, -xi]), rtol=1e-15, atol=0)
     assert se3_lie.vee(np.zeros((0, 4, 4))).shape == (0, 6)
     assert so3_lie.vee(np.zeros((2, 0, 3, 3))).shape == (2, 0, 3)
+
+
+# -- quat.rotate: inf without a warning, np.cross's numbers, one = batch ---------------------
+
+
+def _rotate_by_np_cross(q: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """The formula as it was written before (the reference for the numbers)."""
+    with np.errstate(invalid="ignore", over="ignore"):
+        w, v = q[..., :1], q[..., 1:]
+        t = 2.0 * np.cross(v, p)
+        return p + w * t + np.cross(v, t)
+
+
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1))
+def test_rotate_is_the_cross_product_formula_bit_for_bit(seed):
+    rng = np.random.default_rng(seed)
+    q = quat.normalize(rng.standard_normal((7, 4)))
+    p = rng.standard_normal((7, 3)) * 10.0 ** rng.integers(-5, 6)
+    np.testing.assert_array_equal(quat.rotate(q, p), _rotate_by_np_cross(q, p))
+    np.testing.assert_array_equal(quat.rotate(q[3], p[3]), _rotate_by_np_cross(q[3], p[3]))
+    np.testing.assert_array_equal(quat.rotate(q[3], p), _rotate_by_np_cross(q[3], p))
+    np.testing.assert_array_equal(quat.rotate(q, p[3]), _rotate_by_np_cross(q, p[3]))
+    np.testing.assert_allclose(
+        quat.rotate(q, p), quat.rotate_sandwich(q, p), atol=1e-14 * abs(p).max()
+    )
+
+
+def test_rotate_matches_scipy():
+    Rotation = pytest.importorskip("scipy.spatial.transform").Rotation
+    q = quat.normalize(np.random.default_rng(8).standard_normal((50, 4)))
+    p = np.random.default_rng(9).standard_normal((50, 3))
+    ref = Rotation.from_quat(q[:, [1, 2, 3, 0]]).apply(p)
+    np.testing.assert_allclose(quat.rotate(q, p), ref, rtol=0, atol=1e-14)
+    np.testing.assert_allclose(quat.rotate(q[0], p[0]), ref[0], rtol=0, atol=1e-14)
+
+
+@pytest.mark.parametrize("batch", [(), (2,), (2, 3)])
+@pytest.mark.parametrize("special", [np.inf, -np.inf, np.nan])
+def test_rotate_of_a_special_input_is_not_finite_without_a_warning(batch, special):
+    q = np.broadcast_to(np.array([special, 0.5, 0.5, 0.5]), batch + (4,))
+    p = np.broadcast_to(np.array([1.0, special, 2.0]), batch + (3,))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # numpy's warning from np.cross before
+        for got in (quat.rotate(q, P), quat.rotate(quat.normalize(np.ones(4)), p)):
+            assert got.shape == batch + (3,)
+            assert (~np.isfinite(got)).any(axis=-1).all()  # (w = inf, v finite: ±inf)
+
+
+def test_rotate_shapes_dtypes_and_input_untouched():
+    q = quat.normalize(np.random.default_rng(2).standard_normal((4, 5, 4)))
+    p = np.random.default_rng(3).standard_normal((5, 3))
+    q_keep, p_keep = q.copy(), p.copy()
+    q.setflags(write=False)
+    got = quat.rotate(q, p)
+    assert got.shape == (4, 5, 3) and got.dtype == np.float64 and got.flags.c_contiguous
+    np.testing.assert_array_equal(q, q_keep)
+    np.testing.assert_array_equal(p, p_keep)
+    p32 = p.astype(np.float32)
+    np.testing.assert_array_equal(quat.rotate(q.tolist(), p32), quat.rotate(q, p32.astype(float)))
+    assert quat.rotate(np.zeros((0, 4)), np.zeros((0, 3))).shape == (0, 3)
+    with pytest.raises(InputError, match="do not broadcast"):
+        quat.rotate(q, np.ones((4, 3)))
+    with pytest.raises(InputError, match="points"):
+        quat.rotate(q[0, 0], [True, False, True])
 
 
 @pytest.mark.xfail(
