@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 
 from posekit import SE3, SO3
 from posekit.errors import InputError
-from posekit.ops import quat, se2, se3, se3_lie, so2, so3, so3_lie
+from posekit.ops import quat, se2, se2_lie, se3, se3_lie, so2, so2_lie, so3, so3_lie, vec
 
 R = SO3.random(rng=3).as_matrix()
 X = SE3.random(rng=4).as_matrix()
@@ -273,3 +273,74 @@ def test_one_pair_compose_of_inf_is_quiet(f):
         assert np.isnan(f(A, np.eye(n))).any()
         if f is so2.compose:
             assert np.isnan(f(A[None], np.eye(n))).any()
+
+
+# -- the hunt: more warnings of special values, lists where an ndarray was assumed ----------
+
+
+@pytest.mark.parametrize("special", [np.inf, -np.inf, np.nan, 1e308])
+def test_slerps_of_special_input_are_quiet(special):
+    Ra = so2.matrix_from_angle(np.array([0.3, -2.0]))
+    q = quat.normalize(np.random.default_rng(1).standard_normal((3, 4)))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # inf · 0 in matmul, t Ω overflowing, inf − inf
+        so2.slerp(np.eye(2), np.full((2, 2), special), 0.5)
+        got = so2.slerp(np.eye(2), Ra, np.array([special, 0.5]))
+        assert np.isfinite(got[1]).all()
+        got = quat.slerp(q, q[::-1], np.array([special, 0.5, 0.25]))
+        assert np.isfinite(got[1:]).all()
+        quat.slerp(q, q, np.array([special, 0.5, 0.25]))  # the linear branch (Ω < 1e-6)
+        quat.slerp_unit(q, q[::-1], np.array([special, 0.5, 0.25]))
+
+
+@pytest.mark.parametrize("special", [np.inf, np.nan, 1e308])
+def test_planar_angle_of_huge_or_special_entries_is_quiet(special):
+    R_big = np.full((2, 2, 2), special)
+    X_big = np.zeros((2, 3, 3))
+    X_big[:, :2, :2] = special
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # 1e308 + 1e308 overflowed in angle_from_matrix
+        assert np.isnan(so2.angle_from_matrix(R_big)).all()
+        assert np.isnan(so2_lie.log(R_big)).all()
+        assert np.isnan(se2_lie.log(X_big)[..., 0]).all()
+
+
+@pytest.mark.parametrize("special", [np.inf, -np.inf, np.nan])
+def test_planar_vee_of_one_is_quiet_and_the_batch_numbers(special):
+    W = np.array([[0.0, -0.25], [0.75, 0.0]])
+    X = np.array([[0.0, -0.25, 1.0], [0.75, 0.0, 2.0], [0.0, 0.0, 0.0]])
+    np.testing.assert_array_equal(so2_lie.vee(W), so2_lie.vee(W[None])[0])
+    np.testing.assert_array_equal(se2_lie.vee(X), se2_lie.vee(X[None])[0])
+    np.testing.assert_array_equal(se2_lie.vee(X), [0.5, 1.0, 2.0])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # one element was numpy's subtraction too
+        assert np.isnan(so2_lie.vee(np.full((2, 2), special))).all()
+        assert np.isnan(se2_lie.vee(np.full((3, 3), special))[0])
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="so2_lie.vee / se2_lie.vee of a batch with inf − inf draw numpy's RuntimeWarning: an "
+    "np.errstate costs ~1.5 us, +80 % of so2_lie.vee at 10^3 (1.8 us); einsum forms 2.5x slower",
+)
+def test_planar_vee_of_a_batch_is_quiet():
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        so2_lie.vee(np.full((2, 2, 2), np.inf))
+        se2_lie.vee(np.full((2, 3, 3), np.inf))
+
+
+def test_lists_where_the_kernels_assumed_an_ndarray():
+    v = [[3.0, 4.0, 12.0], [1.0, 0.0, 0.0]]
+    np.testing.assert_array_equal(vec.norm(v), vec.norm(np.array(v)))  # was AttributeError
+    np.testing.assert_array_equal(vec.norm(v[0]), 13.0)
+    for got, ref in zip(vec.unit(v), vec.unit(np.array(v)), strict=True):
+        np.testing.assert_array_equal(got, ref)
+    M = (R * 1.0001).tolist()
+    np.testing.assert_array_equal(so3.polar_step(M), so3.polar_step(np.array(M)))
+    for got, ref in zip(
+        so3.axis_angle_from_matrix_eig(R.tolist()), so3.axis_angle_from_matrix_eig(R), strict=True
+    ):  # was "list indices must be integers or slices, not tuple"
+        np.testing.assert_array_equal(got, ref)
+    with pytest.raises(InputError, match=r"\(\.\.\., 3, 3\)"):
+        so3.axis_angle_from_matrix_eig(np.eye(4))  # was LAPACK's 4 eigenvalues, silently

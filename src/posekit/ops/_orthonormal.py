@@ -93,7 +93,12 @@ def polar_step(R: np.ndarray) -> np.ndarray:
     ~1e-16 (Higham, *Functions of Matrices*, 8.3, the Newton–Schulz iteration). 10x cheaper
     than the SVD for the rounding drift of long products of rotations.
     """
-    if R.ndim == 2:  # one matrix in Python floats: 3x faster than four small numpy calls
+    try:
+        one = R.ndim == 2
+    except AttributeError:  # a list: float64 (was "'list' object has no attribute 'ndim'")
+        R = floats(R, "R")
+        one = R.ndim == 2
+    if one:  # one matrix in Python floats: 3x faster than four small numpy calls
         return np.array(_polar_step_one(R.tolist()))
     # entry by entry over contiguous rows, blocked: 3-4x faster than two stacked 3x3 matmuls
     return blocked(_polar_step_block, R, 2, (3, 3))

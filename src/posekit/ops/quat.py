@@ -337,10 +337,12 @@ def _slerp_rows(q0: np.ndarray, q1: np.ndarray, t: np.ndarray) -> np.ndarray:
     omega = 2.0 * np.arctan2(gap, span)
     s = np.sin(omega)
     tiny = omega < 1e-6
-    with np.errstate(invalid="ignore", divide="ignore"):
+    # (an inf t: sin(inf), then inf − inf in the sum; a t of 1e308: t Ω overflows; NaN out)
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
         w0 = np.where(tiny, 1.0 - t, np.sin((1.0 - t) * omega) / s)
         w1 = np.where(tiny, t, np.sin(t * omega) / s)
-    return normalize(w0 * q0 + w1 * q1)
+        q = w0 * q0 + w1 * q1
+    return normalize(q)
 
 
 def _unit_one(q: list[float]) -> list[float]:

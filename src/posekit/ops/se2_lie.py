@@ -59,6 +59,9 @@ def vee(X: np.ndarray) -> np.ndarray:
     X = floats(X, "X")
     if X.shape[-2:] != (3, 3):
         raise cf.shape_error(X, (3, 3), "se(2) matrices")
+    if X.ndim == 2:  # one, in Python floats: inf − inf is NaN without numpy's warning
+        (_, x01, x02), (x10, _, x12), _ = X.tolist()
+        return np.array([0.5 * (x10 - x01), x02, x12])
     w = 0.5 * (X[..., 1, 0] - X[..., 0, 1])
     return np.stack([w, X[..., 0, 2], X[..., 1, 2]], axis=-1)
 

@@ -55,7 +55,7 @@ def angle_from_matrix(R: np.ndarray) -> np.ndarray:
     """
     if not (type(R) is np.ndarray and R.dtype is _F64 and R.shape[-2:] == (2, 2)):
         R = _matrices(R)  # (inline test: the objects' hot path skips the call, ~0.1 µs)
-    with np.errstate(invalid="ignore"):  # inf − inf: NaN
+    with np.errstate(invalid="ignore", over="ignore"):  # inf − inf: NaN; 1e308 + 1e308: inf
         c, s = R[..., 0, 0] + R[..., 1, 1], (R[..., 1, 0] - R[..., 0, 1]) + 0.0
     finite = np.isfinite(c) & np.isfinite(s)  # NaN or inf in R: NaN (atan2(0, inf) was 0)
     return np.arctan2(s, c) if finite.all() else np.where(finite, np.arctan2(s, c), np.nan)
@@ -93,8 +93,8 @@ def slerp(R0: np.ndarray, R1: np.ndarray, t: np.ndarray) -> np.ndarray:
     """The shortest arc ``R0 → R1`` at ``t``: ``R(θ0 + t δ)`` with ``δ = angle(R0ᵀ R1)`` in
     ``(−π, π]`` (so opposite rotations turn counter-clockwise). ``(..., 2, 2)``, broadcasting."""
     R0, R1, t = _matrices(R0, "R0"), _matrices(R1, "R1"), floats(t, "t")
-    delta = angle_from_matrix(np.matmul(np.swapaxes(R0, -1, -2), R1))
-    with np.errstate(invalid="ignore"):
+    with np.errstate(invalid="ignore", over="ignore"):  # inf R (inf · 0), t of 1e308: NaN
+        delta = angle_from_matrix(np.matmul(np.swapaxes(R0, -1, -2), R1))
         return matrix_from_angle(angle_from_matrix(R0) + t * delta)
 
 

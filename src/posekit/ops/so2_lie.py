@@ -54,6 +54,9 @@ def vee(W: np.ndarray) -> np.ndarray:
     W = floats(W, "W")
     if W.shape[-2:] != (2, 2):
         raise shape_error(W, (2, 2), "so(2) matrices")
+    if W.ndim == 2:  # one, in Python floats: inf − inf is NaN without numpy's warning
+        (_, w01), (w10, _) = W.tolist()
+        return np.array([0.5 * (w10 - w01)])
     return (0.5 * (W[..., 1, 0] - W[..., 0, 1]))[..., None]
 
 

@@ -415,6 +415,9 @@ def axis_angle_from_matrix_eig(R: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     few ulp, whose sign differs between machines, so axis components and angles with
     ``|x| ≤ ROUNDOFF_ZERO`` are returned as an exact ``+0.0``.
     """
+    R = floats(R, "R")  # (a list was "list indices must be integers or slices")
+    if R.shape[-2:] != (3, 3):
+        raise InputError(f"expected rotation matrices of shape (..., 3, 3), got shape {R.shape}")
     finite = np.isfinite(R).all(axis=(-2, -1))
     w, V = np.linalg.eig(np.where(finite[..., None, None], R, np.eye(3)))
     w = np.where(finite[..., None], w, np.nan)

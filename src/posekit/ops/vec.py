@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 
+from posekit._array import floats
 from posekit._fast import kernel
 
 __all__ = ["norm", "unit", "unit_one"]
@@ -24,11 +25,14 @@ def norm(v: np.ndarray) -> np.ndarray:
     ``(1e200, 0, 0)`` -> 1e200 and ``(1e-200, 0, 0)`` -> 1e-200, where ``sqrt(Σ vᵢ²)`` gives inf
     and 0. NaN propagates; inf (or a norm beyond the float range) gives inf.
     """
-    if v.ndim == 1:
-        c = v.tolist()
-        if any(x != x for x in c):  # NaN wins over inf, as in the batch path
-            return np.float64(math.nan)
-        return np.float64(math.hypot(*c))  # scaled internally, correctly rounded
+    try:
+        if v.ndim == 1:
+            c = v.tolist()
+            if any(x != x for x in c):  # NaN wins over inf, as in the batch path
+                return np.float64(math.nan)
+            return np.float64(math.hypot(*c))  # scaled internally, correctly rounded
+    except AttributeError:  # a list: float64 (was "'list' object has no attribute 'ndim'")
+        return norm(floats(v, "v"))
     with np.errstate(over="ignore", invalid="ignore"):
         n = np.sqrt(np.einsum("...i,...i->...", v, v))
         # the plain sum of squares is exact enough in [1e-146, 1e146]; outside it (or at 0, inf,
@@ -56,7 +60,12 @@ def unit_one(c: list[float]) -> tuple[list[float] | None, float]:
 def unit(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """``(v / |v|, |v|)``; the direction comes from the scaled vector, so it is right even where
     ``|v|`` overflows. Zero vectors give a NaN direction and norm 0 (callers refuse them by name)."""
-    if v.ndim == 1:  # one vector in Python floats
+    try:
+        one = v.ndim == 1
+    except AttributeError:  # a list: float64 (was "'list' object has no attribute 'ndim'")
+        v = floats(v, "v")
+        one = v.ndim == 1
+    if one:  # one vector in Python floats
         d, n = unit_one(v.tolist())
         return (np.full(v.size, math.nan) if d is None else np.array(d)), np.float64(n)
     fast = kernel("unit", v.size)
