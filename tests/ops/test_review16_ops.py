@@ -344,3 +344,21 @@ def test_lists_where_the_kernels_assumed_an_ndarray():
         np.testing.assert_array_equal(got, ref)
     with pytest.raises(InputError, match=r"\(\.\.\., 3, 3\)"):
         so3.axis_angle_from_matrix_eig(np.eye(4))  # was LAPACK's 4 eigenvalues, silently
+
+
+def test_covariance_kernels_check_their_covariances():
+    from posekit.ops import uncertainty
+
+    S = np.diag([1e-3, 2e-3, 3e-3, 0.1, 0.2, 0.3])
+    for bad, err in [(S.astype(bool), TypeError), (S[:3, :3], InputError), (None, TypeError)]:
+        with pytest.raises(err, match="S2"):
+            uncertainty.compose(X, S, X, bad)  # a mask was propagated as 0s and 1s
+        with pytest.raises(err, match=r"\bS\b"):
+            uncertainty.inverse(X, bad)
+    got = uncertainty.compose(X, S.tolist(), X.tolist(), S)
+    ref = uncertainty.compose(X, S, X, S)
+    for g, r in zip(got, ref, strict=True):
+        np.testing.assert_array_equal(g, r)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # "invalid value encountered in matmul" before
+        uncertainty.compose_second_order_terms(S * 1e308, S * 1e308)

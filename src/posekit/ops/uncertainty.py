@@ -20,9 +20,20 @@ from __future__ import annotations
 
 import numpy as np
 
+from posekit._array import floats
+from posekit.errors import InputError
 from posekit.ops import se3, se3_lie
 
 __all__ = ["compose", "compose_second_order_terms", "inverse", "paired"]
+
+
+def _covariances(S: object, name: str) -> np.ndarray:
+    """``S`` as float64 ``(..., 6, 6)``, or the refusal naming it (a bool mask was propagated
+    as 0s and 1s, a (3, 3) was numpy's bare "mismatch in its core dimension")."""
+    a = floats(S, name)
+    if a.shape[-2:] != (6, 6):
+        raise InputError(f"expected covariances {name} of shape (..., 6, 6), got {a.shape}")
+    return a
 
 
 def _sandwich(A: np.ndarray, S: np.ndarray) -> np.ndarray:
@@ -44,12 +55,14 @@ def compose_second_order_terms(S1: np.ndarray, S2: np.ndarray) -> np.ndarray:
     are summed exactly over the generators ``ad(eᵢ)`` (``Σᵢⱼ Σ[i, j] ad(eᵢ) … ad(eⱼ)``) instead
     of the paper's block formulas (the same numbers; no blocks to reorder from (v, ω)).
     """
-    A1 = np.einsum("...ij,ikl,jlm->...km", S1, _AD, _AD)
-    A2 = np.einsum("...ij,ikl,jlm->...km", S2, _AD, _AD)
-    B = np.einsum("...ij,ikl,...lm,jnm->...kn", S1, _AD, S2, _AD)
-    lin = np.matmul(A1, S2) + np.matmul(S2, np.swapaxes(A1, -1, -2))
-    lin = lin + np.matmul(A2, S1) + np.matmul(S1, np.swapaxes(A2, -1, -2))
-    return lin / 12.0 + B / 4.0
+    S1, S2 = _covariances(S1, "S1"), _covariances(S2, "S2")
+    with np.errstate(invalid="ignore", over="ignore"):  # an inf or huge variance: quietly
+        A1 = np.einsum("...ij,ikl,jlm->...km", S1, _AD, _AD)
+        A2 = np.einsum("...ij,ikl,jlm->...km", S2, _AD, _AD)
+        B = np.einsum("...ij,ikl,...lm,jnm->...kn", S1, _AD, S2, _AD)
+        lin = np.matmul(A1, S2) + np.matmul(S2, np.swapaxes(A1, -1, -2))
+        lin = lin + np.matmul(A2, S1) + np.matmul(S1, np.swapaxes(A2, -1, -2))
+        return lin / 12.0 + B / 4.0
 
 
 def compose(
@@ -57,6 +70,7 @@ def compose(
 ) -> tuple[np.ndarray, np.ndarray]:
     """``X = X1 X2`` and its covariance ``(..., 6, 6)`` for independent left-perturbed poses
     (an infinite variance gives NaN entries, without warnings)."""
+    S1, S2 = _covariances(S1, "S1"), _covariances(S2, "S2")
     with np.errstate(invalid="ignore", over="ignore"):
         S2p = _sandwich(se3_lie.adjoint(X1), S2)
         S = S1 + S2p
@@ -69,6 +83,7 @@ def compose(
 def inverse(X: np.ndarray, S: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """``X⁻¹`` and its covariance ``Ad(X⁻¹) Σ Ad(X⁻¹)ᵀ`` (exact for left perturbations)."""
     Xi = se3.inverse(X)
+    S = _covariances(S, "S")
     with np.errstate(invalid="ignore", over="ignore"):  # an infinite variance: NaN, quietly
         S = _sandwich(se3_lie.adjoint(Xi), S)
         return paired(Xi, 0.5 * (S + np.swapaxes(S, -1, -2)))
