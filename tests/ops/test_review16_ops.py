@@ -362,3 +362,21 @@ def test_covariance_kernels_check_their_covariances():
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # "invalid value encountered in matmul" before
         uncertainty.compose_second_order_terms(S * 1e308, S * 1e308)
+
+
+@pytest.mark.parametrize("f", [so3.compose, se3.compose, so2.compose, se2.compose])
+def test_one_pair_product_of_a_scalar_is_refused_not_a_scaling(f):
+    """np.dot of a 0-d operand scales the other: the one-pair path leaves those to matmul,
+    which refuses them, as before."""
+    for scalar in (2.0, np.float64(2.0), np.array(2.0)):
+        with pytest.raises(ValueError, match="dimensions"):
+            f(scalar, np.eye(3))
+        with pytest.raises(ValueError, match="dimensions"):
+            f(np.eye(3), scalar)
+
+
+def test_norms_of_zero_length_vectors_are_zero():
+    np.testing.assert_array_equal(vec.norm(np.zeros((5, 0))), np.zeros(5))  # was a ValueError
+    d, n = vec.unit(np.zeros((2, 0)))
+    assert d.shape == (2, 0)
+    np.testing.assert_array_equal(n, [0.0, 0.0])

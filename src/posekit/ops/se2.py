@@ -61,12 +61,14 @@ def compose(X_AB: np.ndarray, X_BC: np.ndarray) -> np.ndarray:
             X_AB, X_BC = floats(X_AB, "X_AB"), floats(X_BC, "X_BC")
     except AttributeError:  # a list, None
         X_AB, X_BC = floats(X_AB, "X_AB"), floats(X_BC, "X_BC")
-    if X_AB.ndim > 2 or X_BC.ndim > 2:
+    na, nb = X_AB.ndim, X_BC.ndim
+    if na > 2 or nb > 2:
         with np.errstate(invalid="ignore", over="ignore"):
             X_AC = np.matmul(X_AB, X_BC)
             finite = np.isfinite(X_AC.sum())
         return X_AC if finite else exact_blocks(X_AB, X_BC, X_AC)
-    return np.dot(X_AB, X_BC)  # one pair: the plain product, np.dot (as ops.se3.compose)
+    # one pair: the plain product, np.dot (as ops.se3.compose; a 0-d operand: matmul refuses)
+    return np.dot(X_AB, X_BC) if na and nb else np.matmul(X_AB, X_BC)
 
 
 def inverse(X_AB: np.ndarray) -> np.ndarray:

@@ -108,7 +108,8 @@ def compose(X_AB: np.ndarray, X_BC: np.ndarray) -> np.ndarray:
             X_AB, X_BC = floats(X_AB, "X_AB"), floats(X_BC, "X_BC")
     except AttributeError:  # a list, None: was numpy's "no attribute 'shape'"
         X_AB, X_BC = floats(X_AB, "X_AB"), floats(X_BC, "X_BC")
-    if X_AB.ndim > 2 or X_BC.ndim > 2:
+    na, nb = X_AB.ndim, X_BC.ndim
+    if na > 2 or nb > 2:
         fast = kernel("compose_checked", X_AB.size + X_BC.size)
         if fast is not None and (done := fast(X_AB, X_BC)) is not None:
             out, check = done  # the loop's sum of the diagonals and last columns: no extra pass
@@ -120,7 +121,7 @@ def compose(X_AB: np.ndarray, X_BC: np.ndarray) -> np.ndarray:
     # one pair: the plain product (any check of it costs 0.3-0.5 µs, +30-50 % on the most
     # frequent call), so a non-finite translation of ONE element spreads NaN into its product
     # (np.dot: the same BLAS product as matmul's for 2-D, 0.2 µs less; see ops.so3.compose)
-    return np.dot(X_AB, X_BC)
+    return np.dot(X_AB, X_BC) if na and nb else np.matmul(X_AB, X_BC)  # (0-d: matmul refuses)
 
 
 def exact_blocks(A: np.ndarray, B: np.ndarray, C: np.ndarray) -> np.ndarray:

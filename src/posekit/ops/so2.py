@@ -84,9 +84,11 @@ def compose(R_AB: np.ndarray, R_BC: np.ndarray) -> np.ndarray:
             R_AB, R_BC = floats(R_AB, "R_AB"), floats(R_BC, "R_BC")
     except AttributeError:  # a list, None
         R_AB, R_BC = floats(R_AB, "R_AB"), floats(R_BC, "R_BC")
-    if R_AB.ndim > 2 or R_BC.ndim > 2:  # (an errstate for inf cost ~2 µs, 8 %, at 10³)
+    na, nb = R_AB.ndim, R_BC.ndim
+    if na > 2 or nb > 2:  # (an errstate for inf cost ~2 µs, 8 %, at 10³)
         return np.matmul(R_AB, R_BC)
-    return np.dot(R_AB, R_BC)  # one pair: np.dot, 0.2 µs less (as ops.so3.compose)
+    # one pair: np.dot, 0.2 µs less (as ops.so3.compose; a 0-d operand: matmul refuses)
+    return np.dot(R_AB, R_BC) if na and nb else np.matmul(R_AB, R_BC)
 
 
 def slerp(R0: np.ndarray, R1: np.ndarray, t: np.ndarray) -> np.ndarray:

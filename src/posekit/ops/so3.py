@@ -132,15 +132,17 @@ def compose(R_AB: np.ndarray, R_BC: np.ndarray) -> np.ndarray:
             R_AB, R_BC = floats(R_AB, "R_AB"), floats(R_BC, "R_BC")
     except AttributeError:  # a list, None: was numpy's "no attribute 'ndim'"
         R_AB, R_BC = floats(R_AB, "R_AB"), floats(R_BC, "R_BC")
-    if R_AB.ndim > 2 or R_BC.ndim > 2:
+    na, nb = R_AB.ndim, R_BC.ndim
+    if na > 2 or nb > 2:
         fast = kernel("compose", R_AB.size + R_BC.size)
         if fast is not None and (out := fast(R_AB, R_BC)) is not None:
             return out
         with np.errstate(invalid="ignore", over="ignore"):  # inf/NaN: NaN out, no warning
             return np.matmul(R_AB, R_BC)
     # one pair: np.dot, the same BLAS product as matmul's for 2-D (the same bits) without the
-    # ufunc's dispatch, 0.2 µs less: that pays for the dtype test above
-    return np.dot(R_AB, R_BC)
+    # ufunc's dispatch, 0.2 µs less: that pays for the dtype test above (a 0-d operand: matmul's
+    # ValueError, where np.dot would scale the other silently)
+    return np.dot(R_AB, R_BC) if na and nb else np.matmul(R_AB, R_BC)
 
 
 def inverse(R_AB: np.ndarray) -> np.ndarray:

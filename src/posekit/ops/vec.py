@@ -13,7 +13,7 @@ __all__ = ["norm", "unit", "unit_one"]
 
 
 def _scaled(v: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    big = np.max(np.abs(v), axis=-1)
+    big = np.max(np.abs(v), axis=-1, initial=0.0)  # (k = 0: a norm 0, not numpy's ValueError)
     with np.errstate(invalid="ignore", divide="ignore"):
         s = v / np.where(big == 0, 1.0, big)[..., None]
         return big, s, np.sqrt(np.einsum("...i,...i->...", s, s))
