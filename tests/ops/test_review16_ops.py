@@ -380,3 +380,18 @@ def test_norms_of_zero_length_vectors_are_zero():
     d, n = vec.unit(np.zeros((2, 0)))
     assert d.shape == (2, 0)
     np.testing.assert_array_equal(n, [0.0, 0.0])
+
+
+def test_extreme_magnitudes_are_quiet_and_whole():
+    """Entries of 1e308 or a subnormal norm: numpy's overflow warning before (eig's sign test,
+    so2.renormalize's sums, quat.inverse's division), and renormalize gave a half-NaN matrix for
+    a multiple of a rotation (whose rotation part is that rotation)."""
+    R2s = so2.matrix_from_angle(np.array([0.3, -2.0]))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        so3.axis_angle_from_matrix_eig(np.stack([R, R]) * 1e308)
+        np.testing.assert_allclose(so2.renormalize(R2s * 1e308), R2s, rtol=0, atol=1e-15)
+        assert np.isnan(so2.renormalize(np.full((2, 2, 2), np.inf))).all()
+        assert np.isinf(quat.inverse(np.full(4, 1e-320))).all()  # 1/|q| beyond the range
+        assert np.isinf(quat.inverse(np.full((2, 4), 1e-320))).all()
+    np.testing.assert_allclose(so2.renormalize(R2s * 1.001), R2s, rtol=0, atol=1e-15)

@@ -124,7 +124,8 @@ def inverse(q: np.ndarray) -> np.ndarray:
     """``q⁻¹ = (s − v) / |q|²`` for any non-zero quaternion, ``(..., 4)``."""
     q = _quats(q)
     n = norm(q)[..., None]  # scaled: |q|² of 1e200 (or 1e-200) would overflow (underflow)
-    with np.errstate(invalid="ignore", divide="ignore"):  # zero: NaN; inf: NaN (0 · inf)
+    # zero: NaN; inf: NaN (0 · inf); a subnormal |q| (1e-320): inf, the inverse beyond range
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
         return conjugate(q) / n / n
 
 

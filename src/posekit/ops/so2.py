@@ -108,9 +108,9 @@ def renormalize(R: np.ndarray) -> np.ndarray:
     """
     if not (type(R) is np.ndarray and R.dtype is _F64 and R.shape[-2:] == (2, 2)):
         R = _matrices(R)
-    c = 0.5 * (R[..., 0, 0] + R[..., 1, 1])
-    s = 0.5 * (R[..., 1, 0] - R[..., 0, 1])
-    with np.errstate(invalid="ignore", divide="ignore"):
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):  # inf − inf, 2e308: NaN
+        c = 0.5 * R[..., 0, 0] + 0.5 * R[..., 1, 1]  # halves first: entries of 1e308 (a
+        s = 0.5 * R[..., 1, 0] - 0.5 * R[..., 0, 1]  # multiple of a rotation) do not overflow
         n = np.hypot(c, s)
         c, s = c / n, s / n
     out = np.empty(R.shape)

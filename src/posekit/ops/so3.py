@@ -427,8 +427,9 @@ def axis_angle_from_matrix_eig(R: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     axis = np.take_along_axis(V, k[..., None, None], axis=-1)[..., 0].real
     axis = axis / np.linalg.norm(axis, axis=-1, keepdims=True)
     angle = np.max(np.abs(np.angle(w)), axis=-1)
-    sx, sy, sz = _skew_parts(R)
-    s = sx * axis[..., 0] + sy * axis[..., 1] + sz * axis[..., 2]
+    with np.errstate(over="ignore", invalid="ignore"):  # entries of 1e308: r21 − r12 overflowed
+        sx, sy, sz = _skew_parts(R)
+        s = sx * axis[..., 0] + sy * axis[..., 1] + sz * axis[..., 2]
     axis = np.where((s < -EPS)[..., None], -axis, axis)
     # at 0 and π the sign is free: the same rule as the logarithm (first clear component > 0)
     ax0, ax1, ax2 = axis[..., 0], axis[..., 1], axis[..., 2]
