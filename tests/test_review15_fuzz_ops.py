@@ -158,31 +158,12 @@ def test_shortest_rotation_refuses_a_batch_by_name():
         shortest_rotation(None, [1.0, 0, 0])
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="the composition/apply kernels (so3/se3/so2/se2 apply, compose, from_rt, Tl, "
-    "to/from_homogeneous) take ndarrays only: a list or None is an AttributeError, a bool or "
-    "complex array is computed; a conversion there costs ~5 % of the one-element call",
-)
 def test_composition_kernels_refuse_a_list_by_name():
     with pytest.raises((TypeError, InputError), match="p_B"):
         se3.apply(X, None)
 
 
-@pytest.mark.parametrize(
-    "batch",
-    [
-        (),
-        pytest.param(
-            (2,),
-            marks=pytest.mark.xfail(
-                strict=True,
-                reason="a batch's inf − inf still draws numpy's RuntimeWarning: np.errstate "
-                "costs ~1 us, ~10 % of vee at 10^3 rows",
-            ),
-        ),
-    ],
-)
+@pytest.mark.parametrize("batch", [(), (2,)])
 def test_vee_of_an_infinite_matrix_is_nan_without_a_warning(batch):
     W = np.full(batch + (3, 3), np.inf)
     with warnings.catch_warnings():

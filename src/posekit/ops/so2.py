@@ -55,13 +55,14 @@ def angle_from_matrix(R: np.ndarray) -> np.ndarray:
     """
     if not (type(R) is np.ndarray and R.dtype is _F64 and R.shape[-2:] == (2, 2)):
         R = _matrices(R)  # (inline test: the objects' hot path skips the call, ~0.1 µs)
-    with np.errstate(invalid="ignore"):  # inf − inf: NaN
+    with np.errstate(invalid="ignore", over="ignore"):  # inf − inf: NaN; 1e308 + 1e308: inf
         c, s = R[..., 0, 0] + R[..., 1, 1], (R[..., 1, 0] - R[..., 0, 1]) + 0.0
     finite = np.isfinite(c) & np.isfinite(s)  # NaN or inf in R: NaN (atan2(0, inf) was 0)
     return np.arctan2(s, c) if finite.all() else np.where(finite, np.arctan2(s, c), np.nan)
 
 
 _F64 = np.dtype(np.float64)
+_errstate, _matmul = np.errstate, np.matmul  # (no module lookup on the one-element paths)
 
 
 def _matrices(R: object, name: str = "R") -> np.ndarray:
@@ -76,16 +77,26 @@ def _matrices(R: object, name: str = "R") -> np.ndarray:
 
 
 def compose(R_AB: np.ndarray, R_BC: np.ndarray) -> np.ndarray:
-    """``R_AC = R_AB R_BC`` (broadcasting)."""
-    return np.matmul(R_AB, R_BC)
+    """``R_AC = R_AB R_BC`` (broadcasting); lists and other real dtypes as float64, text,
+    bools, complex numbers and None refused by name (:func:`posekit._array.floats`)."""
+    try:  # float64 arrays go on as they are: one test, no call
+        if not (R_AB.dtype is _F64 is R_BC.dtype):
+            R_AB, R_BC = floats(R_AB, "R_AB"), floats(R_BC, "R_BC")
+    except AttributeError:  # a list, None
+        R_AB, R_BC = floats(R_AB, "R_AB"), floats(R_BC, "R_BC")
+    na, nb = R_AB.ndim, R_BC.ndim
+    if na > 2 or nb > 2:  # (an errstate for inf cost ~2 µs, 8 %, at 10³)
+        return np.matmul(R_AB, R_BC)
+    # one pair: np.dot, 0.2 µs less (as ops.so3.compose; a 0-d operand: matmul refuses)
+    return np.dot(R_AB, R_BC) if na and nb else np.matmul(R_AB, R_BC)
 
 
 def slerp(R0: np.ndarray, R1: np.ndarray, t: np.ndarray) -> np.ndarray:
     """The shortest arc ``R0 → R1`` at ``t``: ``R(θ0 + t δ)`` with ``δ = angle(R0ᵀ R1)`` in
     ``(−π, π]`` (so opposite rotations turn counter-clockwise). ``(..., 2, 2)``, broadcasting."""
     R0, R1, t = _matrices(R0, "R0"), _matrices(R1, "R1"), floats(t, "t")
-    delta = angle_from_matrix(np.matmul(np.swapaxes(R0, -1, -2), R1))
-    with np.errstate(invalid="ignore"):
+    with np.errstate(invalid="ignore", over="ignore"):  # inf R (inf · 0), t of 1e308: NaN
+        delta = angle_from_matrix(np.matmul(np.swapaxes(R0, -1, -2), R1))
         return matrix_from_angle(angle_from_matrix(R0) + t * delta)
 
 
@@ -97,9 +108,9 @@ def renormalize(R: np.ndarray) -> np.ndarray:
     """
     if not (type(R) is np.ndarray and R.dtype is _F64 and R.shape[-2:] == (2, 2)):
         R = _matrices(R)
-    c = 0.5 * (R[..., 0, 0] + R[..., 1, 1])
-    s = 0.5 * (R[..., 1, 0] - R[..., 0, 1])
-    with np.errstate(invalid="ignore", divide="ignore"):
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):  # inf − inf, 2e308: NaN
+        c = 0.5 * R[..., 0, 0] + 0.5 * R[..., 1, 1]  # halves first: entries of 1e308 (a
+        s = 0.5 * R[..., 1, 0] - 0.5 * R[..., 0, 1]  # multiple of a rotation) do not overflow
         n = np.hypot(c, s)
         c, s = c / n, s / n
     out = np.empty(R.shape)
@@ -111,9 +122,14 @@ def renormalize(R: np.ndarray) -> np.ndarray:
 
 
 def apply(R_AB: np.ndarray, p_B: np.ndarray) -> np.ndarray:
-    """``p_A = R_AB p_B`` for ``(..., 2, 2)`` and ``(..., 2)``."""
-    with np.errstate(invalid="ignore", over="ignore"):
-        return np.matmul(R_AB, p_B[..., None])[..., 0]
+    """``p_A = R_AB p_B`` for ``(..., 2, 2)`` and ``(..., 2)`` (input as by :func:`compose`)."""
+    try:  # float64 arrays go on as they are: one test, no call
+        if not (R_AB.dtype is _F64 is p_B.dtype):
+            R_AB, p_B = floats(R_AB, "R_AB"), floats(p_B, "p_B")
+    except AttributeError:  # a list, None
+        R_AB, p_B = floats(R_AB, "R_AB"), floats(p_B, "p_B")
+    with _errstate(invalid="ignore", over="ignore"):  # (aliases: 0.03 µs less for one)
+        return _matmul(R_AB, p_B[..., None])[..., 0]
 
 
 def orthonormality_error(R: np.ndarray) -> np.ndarray:
