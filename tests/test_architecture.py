@@ -10,6 +10,7 @@ SRC = Path(__file__).resolve().parents[1] / "src" / "posekit"
 # lower number = lower layer; a module may import only from layers <= its own
 LAYER = {
     "_array": 0,
+    "_options": 0,  # the keyword flags and choices of the public API (one check)
     "_record": 0,
     "_cores": 0,
     "errors": 0,

@@ -11,6 +11,7 @@ from typing import Any
 import numpy as np
 
 from posekit._array import as_array
+from posekit._options import flag
 from posekit.dask._partition import map
 from posekit.dask._refusals import rows_of
 from posekit.errors import InputError
@@ -44,7 +45,7 @@ def ecef_from_geodetic(
         _ecef.ecef_from_geodetic,
         rows_of(llh, (3,), "geodetic rows (lat, lon, h)"),
         ellipsoid=ellipsoid,
-        degrees=degrees,
+        degrees=flag(degrees, "degrees"),
         **opts,
     )
 
@@ -57,7 +58,7 @@ def geodetic_from_ecef(
         _ecef.geodetic_from_ecef,
         rows_of(xyz, (3,), "ECEF rows"),
         ellipsoid=ellipsoid,
-        degrees=degrees,
+        degrees=flag(degrees, "degrees"),
         **opts,
     )
 
@@ -81,7 +82,7 @@ def _at_origin(kernel: Any, doc: str) -> Any:
             rows_of(points, (3,), "points"),
             llh0=origin,
             ellipsoid=ellipsoid,
-            degrees=degrees,
+            degrees=flag(degrees, "degrees"),
             **opts,
         )
 
@@ -139,14 +140,15 @@ def rotvec_from_matrix(
         _rotvec_from_matrix,
         rows_of(R, (3, 3), "rotation matrices"),
         atol=atol,
-        degrees=degrees,
+        degrees=flag(degrees, "degrees"),
         **opts,
     )
 
 
 def matrix_from_rotvec(v: Any, *, degrees: bool = False, **opts: Any) -> Any:
     """Rotation matrices ``(n, 3, 3)`` of rotation vectors ``(n, 3)`` (SO3.from_rotvec)."""
-    return map(_matrix_from_rotvec, rows_of(v, (3,), "rotation vectors"), degrees=degrees, **opts)
+    v, degrees = rows_of(v, (3,), "rotation vectors"), flag(degrees, "degrees")
+    return map(_matrix_from_rotvec, v, degrees=degrees, **opts)
 
 
 def euler_from_matrix(
@@ -159,7 +161,12 @@ def euler_from_matrix(
     **opts: Any,
 ) -> Any:
     """Euler angles ``(n, 3)`` of rotation matrices ``(n, 3, 3)`` (SO3.as_euler)."""
-    kw: dict[str, Any] = {"seq": seq, "convention": convention, "degrees": degrees, "atol": atol}
+    kw: dict[str, Any] = {
+        "seq": seq,
+        "convention": convention,
+        "degrees": flag(degrees, "degrees"),
+        "atol": atol,
+    }
     return map(_euler_from_matrix, rows_of(R, (3, 3), "rotation matrices"), **kw, **opts)
 
 
@@ -167,7 +174,7 @@ def matrix_from_euler(
     angles: Any, seq: str, *, convention: str | None = None, degrees: bool = False, **opts: Any
 ) -> Any:
     """Rotation matrices ``(n, 3, 3)`` of Euler angles ``(n, 3)`` (SO3.from_euler)."""
-    kw: dict[str, Any] = {"seq": seq, "convention": convention, "degrees": degrees}
+    kw: dict[str, Any] = {"seq": seq, "convention": convention, "degrees": flag(degrees, "degrees")}
     letters = sum(ch in "xyz" for ch in seq) if isinstance(seq, str) else 3
     trailing = (letters,) if letters in (2, 3) else ()  # "z": one angle per row
     return map(_matrix_from_euler, rows_of(angles, trailing, "Euler angles"), **kw, **opts)

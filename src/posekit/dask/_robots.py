@@ -10,6 +10,7 @@ from typing import Any
 
 import numpy as np
 
+from posekit._options import flag, optional_flag
 from posekit.dask._partition import import_dask, known_rows, map
 from posekit.dask._refusals import rows_of
 from posekit.errors import InputError
@@ -40,7 +41,7 @@ _IK_FIELDS = (
 def fk(robot: Any, q: Any, *, degrees: bool = False, **opts: Any) -> Any:
     """Tool poses ``(n, 4, 4)`` of joint rows ``(n, dof)``: ``robot.fk_matrix(q)``."""
     q = rows_of(q, (int(robot.n),), "joint rows q") if hasattr(robot, "n") else q
-    return map(_fk, q, robot=robot, degrees=degrees, **opts)
+    return map(_fk, q, robot=robot, degrees=flag(degrees, "degrees"), **opts)
 
 
 def _ik_numeric(
@@ -84,6 +85,7 @@ def ik(
     neither on its blocks nor on the scheduler, and every compute gives the same).
     """
     X = rows_of(X, (4, 4), "target poses X")
+    degrees, numeric = flag(degrees, "degrees"), optional_flag(numeric, "numeric")
     if not hasattr(X, "dask"):  # numpy poses: blocks of IK_CHUNK_ROWS (dask's keep theirs)
         opts.setdefault("chunk_rows", IK_CHUNK_ROWS)
     for name, value in (("q_ref", q_ref), ("q0", opts.get("q0"))):

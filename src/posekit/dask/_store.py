@@ -24,6 +24,7 @@ except ImportError:  # pragma: no cover - not POSIX: no lock, a late task may wr
     fcntl = None  # type: ignore[assignment]
 
 from posekit._files import remove_path, swap_folder_in
+from posekit._options import flag
 from posekit.dask._partition import import_dask, known_rows
 from posekit.errors import InputError
 
@@ -100,7 +101,7 @@ def to_zarr(result: Any, path: str | os.PathLike[str], *, overwrite: bool = Fals
     dask: Any = importlib.import_module("dask")
     zarr: Any = importlib.import_module("zarr")
     named = {name: _regular(a) for name, a in _arrays(result).items()}
-    dest = _destination(path, overwrite)
+    dest = _destination(path, flag(overwrite, "overwrite"))
     tmp = dest.parent / f".{dest.name}.{uuid.uuid4().hex[:8]}.part"
     lock = tmp.with_name(tmp.name + ".lock")
     lock.touch(exist_ok=False)

@@ -34,6 +34,7 @@ import numpy as np
 
 from posekit._array import EPS, as_array, blocked
 from posekit._fast import kernel
+from posekit._options import flag
 from posekit.errors import LatitudeError
 from posekit.geodesy._latitude import latitude_error, to_poles
 from posekit.geodesy.ellipsoid import WGS84, Ellipsoid
@@ -141,6 +142,7 @@ def ecef_from_geodetic(
         A finite latitude outside [-90°, 90°] (within 2^-23 rad beyond, e.g. float32's π/2,
         it is the pole).
     """
+    degrees = degrees if type(degrees) is bool else flag(degrees, "degrees")
     g = as_array(llh, (3,), "llh")
     ell = _check_ellipsoid(ellipsoid)
     if g.shape == (3,):  # one point: the same formulas with the math module (~10x faster)
@@ -199,6 +201,7 @@ def geodetic_from_ecef(
     ndarray, shape (..., 3)
         (lat, lon, h): lat in [-90°, 90°], lon in [-180°, 180°], h in metres; a new array.
     """
+    degrees = degrees if type(degrees) is bool else flag(degrees, "degrees")
     p = as_array(xyz, (3,), "xyz")
     ell = _check_ellipsoid(ellipsoid)
     scale = 180.0 / math.pi if degrees else 1.0

@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from posekit._array import as_array, broadcast_batch
+from posekit._options import flag
 from posekit.errors import InputError
 from posekit.gnss.ephemeris import OMEGA_E, C
 from posekit.ops._gnss import H_LOW, sagnac1
@@ -34,7 +35,7 @@ F_L2 = 1227.60e6  # Hz
 
 
 def _radians(x: np.ndarray, degrees: bool) -> np.ndarray:
-    return np.deg2rad(x) if degrees else x
+    return np.deg2rad(x) if flag(degrees, "degrees") else x
 
 
 def klobuchar_delay(

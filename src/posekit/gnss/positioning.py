@@ -35,6 +35,7 @@ from typing import Any
 import numpy as np
 
 from posekit._fast import kernel
+from posekit._options import flag
 from posekit.errors import InputError
 from posekit.geodesy import WGS84, aer_from_enu, geodetic_from_ecef, rotation_ecef_enu
 from posekit.gnss._chi2 import chi2_999
@@ -147,6 +148,7 @@ def spp(
         raise InputError(
             f"expected iono in {_IONO} and tropo in {_TROPO}, got {iono!r} and {tropo!r}"
         )
+    degrees, sagnac, raim = flag(degrees, "degrees"), flag(sagnac, "sagnac"), flag(raim, "raim")
     if isinstance(elevation_mask, bool) or not isinstance(elevation_mask, int | float | np.number):
         raise InputError(f"expected elevation_mask as a number, got {elevation_mask!r}")
     mask = float(np.deg2rad(elevation_mask) if degrees else elevation_mask)

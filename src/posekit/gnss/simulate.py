@@ -14,6 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from posekit._array import as_array
+from posekit._options import flag
 from posekit.errors import InputError
 from posekit.geodesy import aer_from_enu, geodetic_from_ecef, rotation_ecef_enu
 from posekit.gnss.corrections import F_L1, F_L2, klobuchar_delay, saastamoinen_delay, sagnac_rotate
@@ -49,6 +50,7 @@ def simulate(
     ``noise`` (m, ≥ 0) is the standard deviation of the white noise. Bad arguments raise
     :class:`~posekit.InputError`.
     """
+    iono, tropo = flag(iono, "iono"), flag(tropo, "tropo")
     x, w, t, prns, b = _inputs(nav, receiver, week, tow, prn, clock_bias)
     _check_settings(elevation_mask, noise)
     idx = select(nav, prns, w, t)

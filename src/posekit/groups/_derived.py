@@ -13,6 +13,7 @@ from typing import Any, ClassVar, TypeVar
 import numpy as np
 
 from posekit._array import EPS, as_array
+from posekit._options import flag
 from posekit.errors import InputError
 from posekit.groups._base import (
     DRIFT_LIMIT,
@@ -50,6 +51,7 @@ def interpolation_t(t: Any, batch: tuple[int, ...], extrapolate: bool, what: str
     """``t`` as a float64 array that broadcasts against ``batch``; in ``[0, 1]`` (give or take
     :data:`T_SLACK`) unless ``extrapolate`` (NaN passes: NaN in, NaN out). InputError naming the
     shapes or the value otherwise."""
+    extrapolate = extrapolate if type(extrapolate) is bool else flag(extrapolate, "extrapolate")
     tt = as_array(t, (), "t")
     if tt.ndim == 0:  # one t (broadcasts against any batch): checked in Python floats
         x = float(tt)
@@ -165,7 +167,7 @@ class Group(Lie):
         refuses it); NaN ``t`` gives NaN elements. Labels: same reference frame required.
         """
         check_same_group(self, other, "interpolate()")
-        if method not in self._interpolation_methods:
+        if type(method) is not str or method not in self._interpolation_methods:
             raise InputError(
                 f"unknown interpolation method {method!r}; valid: "
                 + ", ".join(map(repr, self._interpolation_methods))

@@ -8,6 +8,7 @@ from typing import Any
 import numpy as np
 
 from posekit._array import as_array, check_atol, real_array
+from posekit._options import flag
 from posekit.errors import InputError
 from posekit.groups._base import (
     FRESH_DRIFT,
@@ -105,6 +106,7 @@ class SE2(RigidGroup):
     ) -> SE2:
         """From position ``(x, y)`` and heading ``θ`` (each broadcasting), or from one ``(..., 3)``
         array of (x, y, θ) as :meth:`as_xytheta` returns it."""
+        degrees = degrees if type(degrees) is bool else flag(degrees, "degrees")
         if y is None and theta is None:
             xyt = as_array(x, (3,), "(x, y, theta)")
             x, y, theta = xyt[..., 0], xyt[..., 1], xyt[..., 2]

@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from posekit._array import as_array, check_atol, generator, real_array
+from posekit._options import flag
 from posekit.errors import InputError
 from posekit.groups._base import (
     FRESH_DRIFT,
@@ -270,6 +271,7 @@ class SE3(RigidGroup):
         batch shapes broadcast; the pose and the covariance returned both have the result's.
         """
         check_same_group(self, other, "compose_uncertain()")
+        second_order = flag(second_order, "second_order")
         S1 = as_array(cov, (6, 6), "covariances cov")
         S2 = as_array(cov_other, (6, 6), "covariances cov_other")
         from posekit.ops import uncertainty

@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from posekit._array import as_array, check_atol, first_index, generator
+from posekit._options import choice, flag
 from posekit.errors import InputError, NotARotationError, at_index
 from posekit.groups._base import Frames, batch_shape, check_frames, transpose
 from posekit.groups._checks import PROJECT_ABOVE, validated_copy
@@ -32,6 +33,7 @@ _BIG = 1 << 1000
 
 
 def _angle(angle: Any, degrees: bool, name: str = "angle") -> np.ndarray:
+    degrees = degrees if type(degrees) is bool else flag(degrees, "degrees")
     a = as_array(angle, (), name)
     return np.deg2rad(a) if degrees else a
 
@@ -145,6 +147,7 @@ class SO3(RotationGroup):
         cls, rotvec: Any, *, degrees: bool = False, frames: Frames | None = None
     ) -> SO3:
         """From rotation vectors ``(..., 3)`` = unit axis × angle (Rodrigues)."""
+        degrees = degrees if type(degrees) is bool else flag(degrees, "degrees")
         v = as_array(rotvec, (3,), "rotation vectors")
         return cls._unchecked(
             so3.matrix_from_rotvec(np.deg2rad(v) if degrees else v), check_frames(frames)
@@ -155,6 +158,7 @@ class SO3(RotationGroup):
         cls, axis: Any, angle: Any, *, degrees: bool = False, frames: Frames | None = None
     ) -> SO3:
         """From an axis ``(..., 3)`` (normalised; zero refused) and an angle ``(...)``."""
+        degrees = degrees if type(degrees) is bool else flag(degrees, "degrees")
         a = as_array(axis, (3,), "rotation axes")
         number = type(angle) is float or (type(angle) is int and -_BIG < angle < _BIG)
         if number and a.shape == (3,):
@@ -244,6 +248,7 @@ class SO3(RotationGroup):
         Either three angles (each broadcasting) or one ``(..., 3)`` array of (yaw, pitch, roll),
         as :meth:`as_ypr` returns it: ``SO3.from_ypr(R.as_ypr())`` reproduces ``R``.
         """
+        degrees = degrees if type(degrees) is bool else flag(degrees, "degrees")
         if pitch is None and roll is None:
             return cls.from_euler(yaw, "zy'x''", degrees=degrees, frames=frames)
         if pitch is None or roll is None:
@@ -308,6 +313,7 @@ class SO3(RotationGroup):
 
     def as_rotvec(self, *, degrees: bool = False) -> np.ndarray:
         """Rotation vectors ``(..., 3)``, angle in ``[0, π]`` (accurate at 0 and π)."""
+        degrees = degrees if type(degrees) is bool else flag(degrees, "degrees")
         v = so3.rotvec_from_matrix(self._m)
         return np.rad2deg(v) if degrees else v
 
@@ -319,8 +325,7 @@ class SO3(RotationGroup):
         ``method="eig"`` uses the lecture's eigenvector method (eigenvalue 1 -> axis,
         ``cos θ ± i sin θ`` -> angle); the default is the accurate logarithm.
         """
-        if method not in ("log", "eig"):
-            raise InputError(f"expected method 'log' or 'eig', got {method!r}")
+        degrees, method = flag(degrees, "degrees"), choice(method, "method", ("log", "eig"))
         fn = so3.axis_angle_from_matrix if method == "log" else so3.axis_angle_from_matrix_eig
         axis, angle = fn(self._m)
         return axis, (np.rad2deg(angle) if degrees else angle)

@@ -35,6 +35,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from posekit._array import as_array, generator
+from posekit._options import flag
 from posekit.errors import InputError
 from posekit.groups import SE3
 from posekit.groups._base import batch_shape
@@ -165,6 +166,7 @@ class Robot:
     def joint_array(self, q: Any, degrees: bool = False, name: str | None = None) -> np.ndarray:
         """``q`` as float64 ``(..., n)`` (``InputError`` naming the expected shape; a new
         array, never the caller's); ``degrees=True`` converts the revolute joints only."""
+        degrees = degrees if type(degrees) is bool else flag(degrees, "degrees")
         q = as_array(q, (self.n,), self._q_name if name is None else name)
         return np.where(self.revolute, q * _RAD, q) if degrees else q
 

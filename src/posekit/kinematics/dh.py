@@ -24,6 +24,7 @@ from typing import Any
 
 import numpy as np
 
+from posekit._options import flag
 from posekit.errors import InputError
 from posekit.kinematics.chain import Robot
 from posekit.kinematics.joints import Joint, checked_limits, limit_pair
@@ -78,7 +79,7 @@ class DHLink:
     def __post_init__(self) -> None:
         if self.joint not in _JOINTS:
             raise InputError(f"expected DHLink.joint in {_JOINTS}, got {self.joint!r}")
-        k = math.pi / 180.0 if self.degrees else 1.0
+        k = math.pi / 180.0 if flag(self.degrees, "degrees") else 1.0
         kq = k if self.joint == "revolute" else 1.0  # a prismatic offset/limit is a length
         set_ = object.__setattr__
         for name in ("alpha", "a", "d", "theta", "offset"):

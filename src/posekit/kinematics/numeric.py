@@ -47,6 +47,7 @@ import numpy as np
 
 from posekit._array import generator
 from posekit._fast import kernel
+from posekit._options import flag
 from posekit.errors import InputError
 from posekit.kinematics._numeric_compiled import _solve_compiled
 from posekit.kinematics._numeric_finish import _batch_result, _finish, _toward_verified
@@ -157,7 +158,7 @@ def ik_numeric(
             "expected robot as a posekit Robot (posekit.puma560(), Robot.from_urdf(...)), "
             f"got {type(robot).__name__}"
         )
-    tol = _check_params(tol, max_iter, restarts, first_index)
+    tol, degrees = _check_params(tol, max_iter, restarts, first_index), flag(degrees, "degrees")
     first = int(first_index)
     W = mask_weights(mask)
     T = checked_target(X, robot.frames)

@@ -33,6 +33,7 @@ from typing import Any
 import numpy as np
 
 from posekit._array import as_array, generator
+from posekit._options import flag
 from posekit._record import ArrayRecord
 from posekit.errors import InputError
 from posekit.groups import SE3
@@ -395,7 +396,7 @@ def ik_path(
     -------
     IKPathResult (module doc for the rules and the report).
     """
-    m = _targets(robot, X)
+    m, degrees = _targets(robot, X), flag(degrees, "degrees")
     start = None
     if q_start is not None:  # non-numbers: as_array's TypeError naming q_start
         start = as_array(q_start, (), "q_start").reshape(-1)

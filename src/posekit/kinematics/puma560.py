@@ -60,6 +60,7 @@ from typing import Any
 
 import numpy as np
 
+from posekit._options import flag
 from posekit.kinematics import _closed_form
 from posekit.kinematics._chain_limits import snap_to_limits
 from posekit.kinematics._closed_dispatch import limits, solve
@@ -173,7 +174,7 @@ class Puma560(DHRobot):
             ``q (..., 8, 6)`` in branch order ``b = 4 S + 2 E + W`` plus masks and flags;
             numpy scalars for the ``(...)`` fields of a single pose.
         """
-        T = self._target(X)
+        T, degrees = self._target(X), flag(degrees, "degrees")
         ref = None
         if q_ref is not None:
             ref = reference(q_ref, degrees)

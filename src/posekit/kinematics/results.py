@@ -16,6 +16,7 @@ import numpy as np
 
 from posekit._array import as_array
 from posekit._fast import kernel
+from posekit._options import flag
 from posekit._record import ArrayRecord
 from posekit.errors import InputError
 from posekit.kinematics import _chain_limits, _nearest
@@ -315,7 +316,7 @@ def reference(q_ref: Any, degrees: bool = False) -> np.ndarray:
     +-TURN_LIMIT (the 2 pi rule's box, as ``wrap``'s: the turn nearest a reference of 1e300
     is the one nearest 4096 rad; ``nearest``'s squared distance to 1e300 overflowed, and no
     slot was found)."""
-    ref = as_array(q_ref, (6,), "q_ref")
+    ref, degrees = as_array(q_ref, (6,), "q_ref"), flag(degrees, "degrees")
     if degrees:
         ref = ref * (math.pi / 180.0)
     if not np.all(np.abs(ref) <= _TURN):  # NaN, inf, or beyond the box: the slow branch

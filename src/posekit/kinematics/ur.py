@@ -37,6 +37,7 @@ from typing import Any
 
 import numpy as np
 
+from posekit._options import flag
 from posekit.errors import InputError
 from posekit.kinematics import _closed_form
 from posekit.kinematics._chain_limits import snap_to_limits
@@ -130,7 +131,7 @@ class UR(DHRobot):
         first (as the Puma's theta4), so the singular slots stay legal. Same result type as
         :meth:`Puma560.ik`.
         """
-        T = self._target(X)
+        T, degrees = self._target(X), flag(degrees, "degrees")
         ref = None
         if q_ref is not None:
             ref = reference(q_ref, degrees)

@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 
 from posekit._array import EPS, as_array
+from posekit._options import flag
 from posekit.errors import InputError
 from posekit.ops import quat, vec
 from posekit.ops.so3 import project
@@ -215,6 +216,7 @@ def align_points(
     The scale needs a spread of ``b``; NaN or inf data (non-zero weight): NaN results. Data or
     weights whose moments would overflow or underflow are scaled by powers of two first.
     """
+    with_scale = flag(with_scale, "with_scale")
     A, B = _pairs(a, b, "points")
     w = None if weights is None else _weights(weights, len(A), allow_inf=False)
     ka = kb = 0

@@ -42,6 +42,7 @@ from typing import Any
 import numpy as np
 
 from posekit._array import as_array, blocked, check_atol
+from posekit._options import flag
 from posekit.ops._euler_angles import GIMBAL_LOCK_TOL, euler_batch, euler_one
 from posekit.ops._euler_matrix import fill_block, matrix_one
 from posekit.ops._euler_sequence import SEQUENCES, EulerSequence, parse_sequence, short_sequence
@@ -76,6 +77,7 @@ def matrix_from_euler(
     ``convention=`` or primed ``"zx'"``, angles ``(..., 2)``; consecutive axes must differ.
     :func:`euler_from_matrix` stays three-axis.
     """
+    degrees = degrees if type(degrees) is bool else flag(degrees, "degrees")
     short = short_sequence(seq, convention)
     if short is not None:  # "z", "zx", "zy'": padded to a three-axis sequence, zero angles
         sq, k = short
@@ -124,6 +126,7 @@ def euler_from_matrix(
     is chosen, at lock γ is taken from ``previous``, and each angle is unwrapped to within π
     of ``previous`` — results may then leave [-π, π].
     """
+    degrees = degrees if type(degrees) is bool else flag(degrees, "degrees")
     sq = parse_sequence(seq, convention)
     M = as_array(R, (3, 3), "rotation matrices")
     if previous is None and M.ndim == 2:

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from posekit._options import flag
 from posekit.ops import se3, se3_lie
 
 __all__ = ["compose", "compose_second_order_terms", "inverse", "paired"]
@@ -57,6 +58,7 @@ def compose(
 ) -> tuple[np.ndarray, np.ndarray]:
     """``X = X1 X2`` and its covariance ``(..., 6, 6)`` for independent left-perturbed poses
     (an infinite variance gives NaN entries, without warnings)."""
+    second_order = flag(second_order, "second_order")
     with np.errstate(invalid="ignore", over="ignore"):
         S2p = _sandwich(se3_lie.adjoint(X1), S2)
         S = S1 + S2p

@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from posekit._files import replaced_atomically
+from posekit._options import flag
 from posekit.errors import InputError
 from posekit.groups import SE3
 from posekit.kinematics import Robot
@@ -64,7 +65,7 @@ def plot_joint_trajectory(
     Returns the Figure."""
     if not isinstance(traj, JointTrajectory):
         raise TypeError(f"expected a JointTrajectory, got {type(traj).__name__}")
-    n = traj.n
+    n, degrees = traj.n, flag(degrees, "degrees")
     revolute = _revolute_joints(robot, n)
     if names is None and robot is not None:
         names = robot.joint_names
