@@ -278,3 +278,51 @@ def test_to_zarr_overwrite_false_as_text_keeps_the_store(tmp_path):
     np.testing.assert_array_equal(
         zarr.open_array(str(path), mode="r")[:], np.arange(6.0).reshape(3, 2)
     )
+
+
+@pytest.mark.parametrize("axis", ["0", "01", (1.9,), 0.0, True, (0, True), np.array([0.0])])
+def test_mean_axis_takes_integers_only(axis):
+    # "01" iterated to the axes (0, 1), 1.9 was truncated to axis 1, True read as axis 1
+    R = pk.SO3.random((4, 3), rng=5)
+    with pytest.raises(pk.InputError, match="expected axis None, an int or a tuple of ints"):
+        R.mean(axis=axis)
+
+
+def test_mean_axis_integers_still_work():
+    R = pk.SO3.random((4, 3), rng=5)
+    want = R.mean(axis=1).as_matrix()
+    for axis in (1, -1, np.int64(1), (1,), [1], np.array([1])):
+        np.testing.assert_allclose(R.mean(axis=axis).as_matrix(), want, rtol=0, atol=1e-15)
+
+
+@pytest.mark.parametrize("tol", [True, np.True_, "1e-3", b"1"])
+def test_a_tolerance_is_a_number_not_a_flag_or_text(tol):
+    # ik_numeric(tol=True) solved to a 1 m / 1 rad tolerance; within_limits(tol=True) widened
+    # every limit by 1 rad; tol="1e-3" was parsed
+    rob = _puma()
+    with pytest.raises(pk.InputError, match="expected tol as a finite number"):
+        rob.ik_numeric(rob.fk(np.full(6, 0.3)), tol=tol)
+    with pytest.raises(pk.InputError, match="expected tol as one finite number"):
+        rob.within_limits(np.zeros(6), tol=tol)
+
+
+def test_named_choices_of_the_jacobian_refuse_arrays_and_other_case():
+    # np.array(["base"]) in ("base", ...) is an array's truth value: it passed the check and
+    # crashed later with "unhashable type: 'numpy.ndarray'"
+    rob, q = _puma(), np.full(6, 0.3)
+    for call in (
+        lambda v: rob.jacobian(q, frame=v),
+        lambda v: rob.pose_and_jacobian(q, frame=v),
+    ):
+        with pytest.raises(pk.InputError, match="expected frame one of 'base', 'base_aligned'"):
+            call(np.array(["base"]))
+        with pytest.raises(pk.InputError, match="lower case, no spaces"):
+            call("Base")
+    with pytest.raises(pk.InputError, match="expected part one of 'all', 'angular', 'linear'"):
+        rob.manipulability(q, part=np.array(["all"]))
+    with pytest.raises(pk.InputError, match="expected method one of 'yoshikawa'"):
+        rob.manipulability(q, method="Yoshikawa")
+    J = rob.jacobian(q, frame="base_aligned")  # the geometric Jacobian: its linear rows
+    dq = 1e-7 * np.eye(6)  # are the tool origin's velocity (central differences)
+    p = [rob.fk(q + d).translation - rob.fk(q - d).translation for d in dq]
+    np.testing.assert_allclose(J[3:], np.array(p).T / 2e-7, atol=1e-7)

@@ -53,17 +53,23 @@ def test_a_refused_latitude_is_named_at_its_batch_index(path, convert, shape, at
 
 
 def test_degrees_of_any_truthy_type_reuses_the_compiled_loop():
-    """``degrees=1``, ``np.True_``, ``0`` or ``None`` (numpy's path takes any truthy value):
-    the compiled forward loop was specialised anew for each type (a 2-5 s compile and a new
-    cache entry each); it is handed a bool now, so its signatures stay those of bool."""
+    """``np.True_`` (and, before session 16, ``degrees=1``, ``0`` or ``None``, read by their
+    truth value): the compiled forward loop was specialised anew for each type (a 2-5 s
+    compile and a new cache entry each); it is handed a bool now, so its signatures stay
+    those of bool. Since session 16 a flag is True/False or a numpy.bool_: the numbers are
+    refused (posekit._options.flag; tests/test_review16_flags.py)."""
+    from posekit import InputError
     from posekit._fast import _geodesy
 
     g = _batch((3000,))
     ref = ecef_from_geodetic(g, degrees=True)
-    for deg in (1, np.True_, 1.0):
-        np.testing.assert_array_equal(ecef_from_geodetic(g, degrees=deg), ref)
+    np.testing.assert_array_equal(ecef_from_geodetic(g, degrees=np.True_), ref)
     enu_ref = enu_from_geodetic(g, [10.0, 20.0, 0.0], degrees=True)
-    np.testing.assert_array_equal(enu_from_geodetic(g, [10.0, 20.0, 0.0], degrees=1), enu_ref)
-    ecef_from_geodetic(np.radians(g), degrees=0)
+    got = enu_from_geodetic(g, [10.0, 20.0, 0.0], degrees=np.True_)
+    np.testing.assert_array_equal(got, enu_ref)
+    ecef_from_geodetic(np.radians(g), degrees=np.False_)
+    for deg in (1, 1.0, 0, None):
+        with pytest.raises(InputError, match="expected degrees=True or False"):
+            ecef_from_geodetic(g, degrees=deg)
     kinds = {str(sig[4]) for sig in _geodesy._forward.signatures}  # (g, a, e2, e2m, degrees, ...)
     assert kinds == {"bool"}

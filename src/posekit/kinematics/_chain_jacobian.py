@@ -8,7 +8,7 @@ from typing import Any
 
 import numpy as np
 
-from posekit.errors import InputError
+from posekit._options import choice
 from posekit.kinematics._chain_fk import pack
 from posekit.kinematics.joints import Frame
 
@@ -61,11 +61,8 @@ def jacobian(
 def manipulability_rows(method: str, part: str) -> slice:
     """The rows of ``part`` (``"all"``, ``"angular"``, ``"linear"``); refuses an unknown
     ``method`` or ``part``."""
-    if method not in MANIPULABILITY:
-        raise InputError(f"expected method in {MANIPULABILITY}, got {method!r}")
-    if part not in _ROWS:
-        raise InputError(f"expected part in {tuple(_ROWS)}, got {part!r}")
-    return _ROWS[part]
+    choice(method, "method", MANIPULABILITY)
+    return _ROWS[choice(part, "part", tuple(_ROWS))]
 
 
 def manipulability(J: np.ndarray, method: str) -> np.ndarray:

@@ -35,7 +35,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from posekit._array import as_array, generator
-from posekit._options import flag
+from posekit._options import choice, flag
 from posekit.errors import InputError
 from posekit.groups import SE3
 from posekit.groups._base import batch_shape
@@ -63,7 +63,7 @@ def _finite_tol(tol: Any) -> float:
     """``tol`` of :meth:`Robot.within_limits` as a float (``InputError`` unless one finite
     real number)."""
     try:
-        t = math.nan if isinstance(tol, (str, bytes)) else float(tol)
+        t = math.nan if isinstance(tol, bool | np.bool_ | str | bytes) else float(tol)
     except (TypeError, ValueError):
         t = math.nan
     if not math.isfinite(t):
@@ -270,8 +270,7 @@ class Robot:
         the geometric Jacobian at the tool point) or ``"tool"`` (LOCAL); see the module
         doc. Units: rad/s and m/s per unit joint rate, whatever ``degrees`` is.
         """
-        if frame not in JACOBIAN_FRAMES:
-            raise InputError(f"expected frame in {JACOBIAN_FRAMES}, got {frame!r}")
+        frame = choice(frame, "frame", JACOBIAN_FRAMES)
         q = self.joint_array(q, degrees)
         one = self._one(q) if q.ndim == 1 else None
         fast = (
@@ -289,8 +288,7 @@ class Robot:
         self, q: Any, *, frame: str = "base", degrees: bool = False
     ) -> tuple[np.ndarray, np.ndarray]:
         """Tool pose ``(..., 4, 4)`` and :meth:`jacobian` ``(..., 6, n)`` from one FK pass."""
-        if frame not in JACOBIAN_FRAMES:
-            raise InputError(f"expected frame in {JACOBIAN_FRAMES}, got {frame!r}")
+        frame = choice(frame, "frame", JACOBIAN_FRAMES)
         q = self.joint_array(q, degrees)
         one = self._one(q.reshape(-1)) if q.size == self.n else None  # (n,) or (1, ..., n)
         fast = (

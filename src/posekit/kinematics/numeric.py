@@ -77,7 +77,7 @@ def _check_params(tol: Any, max_iter: Any, restarts: Any, first_index: Any) -> f
     if first_index >= 2**62:  # target indices are 64-bit counters (first_index + t)
         raise InputError(f"expected first_index < 2**62, got {first_index!r}")
     try:
-        t = float(tol)
+        t = math.nan if isinstance(tol, bool | np.bool_ | str | bytes) else float(tol)
     except (TypeError, ValueError):
         t = math.nan
     if not (math.isfinite(t) and t > 0.0):

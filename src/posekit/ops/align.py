@@ -289,6 +289,11 @@ def _sum_rows(X: np.ndarray) -> np.ndarray:
     return head + X[64 * k :].sum(axis=0)
 
 
+def _axis_int(k: Any) -> bool:
+    """``k`` is an integer axis (a Python or numpy int, not a bool)."""
+    return isinstance(k, int | np.integer) and not isinstance(k, bool)
+
+
 def mean_axes(shape: tuple[int, ...], axis: Any) -> tuple[int, ...]:
     """The batch axes a mean reduces: ``None`` = all; ints may be negative (numpy rules)."""
     if 0 in shape:
@@ -297,7 +302,9 @@ def mean_axes(shape: tuple[int, ...], axis: Any) -> tuple[int, ...]:
         return tuple(range(len(shape)))
     axes: Any = (axis,) if isinstance(axis, int | np.integer) else axis
     n = len(shape)
-    try:
+    try:  # ints only: "01" iterated to axes (0, 1), 1.9 truncated to 1, True read as 1
+        if isinstance(axes, str | bytes) or not all(_axis_int(k) for k in axes):
+            raise TypeError
         out = tuple(int(k) % n for k in axes if -n <= int(k) < n)
         if len(out) != len(axes):
             raise ValueError
