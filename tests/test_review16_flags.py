@@ -326,3 +326,33 @@ def test_named_choices_of_the_jacobian_refuse_arrays_and_other_case():
     dq = 1e-7 * np.eye(6)  # are the tool origin's velocity (central differences)
     p = [rob.fk(q + d).translation - rob.fk(q - d).translation for d in dq]
     np.testing.assert_allclose(J[3:], np.array(p).T / 2e-7, atol=1e-7)
+
+
+PAIRS = {
+    "SO2": (pk.SO2(0.3), pk.SO2(-1.2)),
+    "SE2": (pk.SE2.from_xytheta(1, 2, 0.3), pk.SE2.from_xytheta(-1, 0.5, 2.0)),
+    "SO3": (pk.SO3.random(rng=3), pk.SO3.random(rng=4)),
+    "SE3": (pk.SE3.random(rng=3), pk.SE3.random(rng=4)),
+}
+
+
+@pytest.mark.parametrize("G", PAIRS)
+def test_plus_minus_jacobians_is_a_flag_and_side_a_name(G):
+    # jacobians="false" returned the tuple (Y, J_Y_X, J_Y_d) where Y was asked for
+    X, Y = PAIRS[G]
+    d = np.full(X.log().shape[-1], 0.1)
+    for bad in ("false", 0, None):
+        with pytest.raises(pk.InputError, match="expected jacobians=True or False"):
+            X.plus(d, jacobians=bad)
+        with pytest.raises(pk.InputError, match="expected jacobians=True or False"):
+            X.minus(Y, jacobians=bad)
+    with pytest.raises(pk.InputError, match="expected side one of 'right', 'left', got 'Left'"):
+        X.plus(d, "Left")
+    with pytest.raises(pk.InputError, match="expected side one of 'right', 'left', got array"):
+        X.minus(Y, np.array(["left"]))
+    # Y ⊕ (X ⊖ Y) = X on either side, with numpy bools
+    for side in ("right", "left"):
+        tau, _, _ = X.minus(Y, side, jacobians=np.True_)
+        np.testing.assert_allclose(
+            Y.plus(tau, side, jacobians=np.False_).as_matrix(), X.as_matrix(), atol=1e-14
+        )

@@ -20,7 +20,8 @@ from typing import Any, TypeVar
 import numpy as np
 
 from posekit._array import as_array
-from posekit.errors import FrameError, InputError
+from posekit._options import choice, flag
+from posekit.errors import FrameError
 from posekit.groups._base import (
     DRIFT_LIMIT,
     FRESH_DRIFT,
@@ -47,9 +48,7 @@ def matvec(A: np.ndarray, x: np.ndarray) -> np.ndarray:
 
 def _side(side: str) -> bool:
     """True for ``"right"``, False for ``"left"``; InputError otherwise."""
-    if side not in ("right", "left"):
-        raise InputError(f"expected side 'right' or 'left', got {side!r}")
-    return side == "right"
+    return choice(side, "side", ("right", "left")) == "right"
 
 
 def _same_body(left: Frames | None, right: Frames | None) -> None:
@@ -171,8 +170,7 @@ class Lie(MatrixGroup):
         ``jacobians=True`` returns ``(Y, J_Y_X, J_Y_δ)`` ``(..., k, k)`` (right perturbations,
         manif): right ``Ad(exp δ)⁻¹, J_r(δ)``; left ``I, Ad(X)⁻¹ J_r(δ)``.
         """
-        cls = type(self)
-        right = _side(side)
+        cls, right, jacobians = type(self), _side(side), flag(jacobians, "jacobians")
         f = self._frames
         d = self._twist(delta, None if f is None else f[1] if right else f[0])
         E = cls._exp(d)
@@ -202,8 +200,7 @@ class Lie(MatrixGroup):
         share the reference frame (right: ``Y_AC⁻¹ X_AB``) or the body frame (left:
         ``X_AB Y_CB⁻¹``), as the composition inside does; FrameError otherwise.
         """
-        cls = type(self)
-        right = _side(side)
+        cls, right, jacobians = type(self), _side(side), flag(jacobians, "jacobians")
         check_same_group(self, other, "minus()")
         if right:  # Y_AC⁻¹ X_AB = X_CA X_AB: one reference frame (A), the bodies may differ
             same_frames(self._frames, other._frames, "subtract")
