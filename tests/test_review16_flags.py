@@ -356,3 +356,12 @@ def test_plus_minus_jacobians_is_a_flag_and_side_a_name(G):
         np.testing.assert_allclose(
             Y.plus(tau, side, jacobians=np.False_).as_matrix(), X.as_matrix(), atol=1e-14
         )
+
+
+@pytest.mark.parametrize("option", ["tol", "max_gdop", "max_residual"])
+def test_solve_position_settings_are_numbers_not_flags(option):
+    # max_gdop=True was a GDOP limit of 1: every fix failed as "degenerate_geometry"
+    sat = np.random.default_rng(1).normal(size=(6, 3)) * 2e7
+    rho = np.linalg.norm(sat, axis=-1)
+    with pytest.raises(pk.InputError, match=f"expected {option} > 0, got True"):
+        pk.solve_position(sat, rho, **{option: True})

@@ -255,7 +255,8 @@ def _check_settings(max_iter: Any, tol: Any, max_gdop: Any, max_residual: Any) -
     if isinstance(max_iter, bool) or not isinstance(max_iter, int | np.integer) or max_iter < 1:
         raise InputError(f"expected max_iter as an integer >= 1, got {max_iter!r}")
     for name, value in (("tol", tol), ("max_gdop", max_gdop), ("max_residual", max_residual)):
-        if not isinstance(value, int | float | np.floating | np.integer) or not value > 0:
+        real = isinstance(value, int | float | np.floating | np.integer)
+        if isinstance(value, bool) or not real or not value > 0:  # True is no GDOP of 1
             raise InputError(f"expected {name} > 0, got {value!r}")
 
 
