@@ -365,3 +365,15 @@ def test_solve_position_settings_are_numbers_not_flags(option):
     rho = np.linalg.norm(sat, axis=-1)
     with pytest.raises(pk.InputError, match=f"expected {option} > 0, got True"):
         pk.solve_position(sat, rho, **{option: True})
+
+
+@pytest.mark.parametrize("bad", [np.True_, np.complex64(0.003)])
+def test_ellipsoid_parameters_refuse_numpy_bools_and_complex(bad):
+    # np.True_ as f became f = 1.0 and was refused as "a finite flattening f < 1, got 1.0";
+    # a complex64 drew numpy's ComplexWarning before being cut to its real part
+    from posekit.geodesy import Ellipsoid
+
+    with pytest.raises(TypeError, match="expected f as a real number"):
+        Ellipsoid(6378137.0, bad)
+    with pytest.raises(TypeError, match="expected inv_f as a real number"):
+        Ellipsoid.from_inverse_flattening(6378137.0, bad)

@@ -13,6 +13,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+import numpy as np
+
 from posekit.errors import InputError
 
 __all__ = [
@@ -104,7 +106,8 @@ class Ellipsoid:
 
 
 def _real(x: object, name: str) -> float:
-    if isinstance(x, (bool, complex, str)) or not hasattr(x, "__float__"):
+    text_or_flag = (bool, np.bool_, complex, np.complexfloating, str, bytes)  # np.True_: f = 1
+    if isinstance(x, text_or_flag) or not hasattr(x, "__float__"):
         raise TypeError(f"expected {name} as a real number, got {type(x).__name__}")
     return float(x)  # type: ignore[arg-type, unused-ignore]
 
