@@ -377,3 +377,20 @@ def test_ellipsoid_parameters_refuse_numpy_bools_and_complex(bad):
         Ellipsoid(6378137.0, bad)
     with pytest.raises(TypeError, match="expected inv_f as a real number"):
         Ellipsoid.from_inverse_flattening(6378137.0, bad)
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="ops kernels' internal fast-path flags (se3/se2.from_rt(checked=), "
+    "so3.rotate_rows(translate=), checks.nan_where_rotation_not_finite(checked=)) read any "
+    "truthy value: checked='false' checks one entry of R only, so a NaN elsewhere in R "
+    "leaves a partly-NaN transform instead of a whole-NaN one. These are hot composition "
+    "kernels the object layer calls with bools (ops owner: refuse or compare `is True`)",
+)
+def test_from_rt_checked_flag_is_refused_when_not_a_bool():
+    from posekit.ops import se3
+
+    R = np.eye(3)
+    R[0, 1] = np.nan
+    with pytest.raises(pk.InputError, match="checked"):
+        se3.from_rt(R, np.zeros(3), checked="false")
