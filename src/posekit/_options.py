@@ -12,8 +12,9 @@ A choice (``method=``, ``part=``, ``frame=``, ...) is one of a few exact lower-c
 wrong one is refused with the allowed ones listed, and a name that differs only in letter case
 or surrounding spaces is told so (it is not silently matched: posekit's names are exact).
 
-Cost: a Python ``bool`` passes :func:`flag` after one ``type(x) is bool`` test; the hot
-one-element paths test ``type(x) is bool`` inline and call :func:`flag` only otherwise.
+Cost: the hot one-element paths test ``x is not True and x is not False`` inline (two
+identity tests, no lookups: ~0 ns measured on ``ecef_from_geodetic`` of one point, where an
+inline ``type(x) is bool`` cost ~50 ns, 2 %) and call :func:`flag` only for anything else.
 """
 
 from __future__ import annotations

@@ -35,7 +35,8 @@ def aer_from_enu(p_ENU: object, *, degrees: bool = False) -> np.ndarray:
     keeps the azimuth of ``(1, 2, NaN)``, which hides that the point is unknown). Points beyond
     ~1e±150 m, whose squares would overflow or underflow, take ``hypot``.
     """
-    degrees = degrees if type(degrees) is bool else flag(degrees, "degrees")
+    if degrees is not True and degrees is not False:
+        degrees = flag(degrees, "degrees")
     p = as_array(p_ENU, (3,), "ENU points")
     full = 360.0 if degrees else 2.0 * math.pi
     scale = 180.0 / math.pi if degrees else 1.0
@@ -127,7 +128,8 @@ def enu_from_aer(aer: object, *, degrees: bool = False) -> np.ndarray:
     index; within 2^-23 rad beyond, e.g. float32's π/2, it is ±90°); a point with a non-finite
     component is NaN.
     """
-    degrees = degrees if type(degrees) is bool else flag(degrees, "degrees")
+    if degrees is not True and degrees is not False:
+        degrees = flag(degrees, "degrees")
     a = as_array(aer, (3,), "aer")
     if a.shape == (3,):  # one point in Python floats: ~20x faster, within 4 ulp of the batch
         az, el, rho = a.tolist()

@@ -142,7 +142,8 @@ def ecef_from_geodetic(
         A finite latitude outside [-90°, 90°] (within 2^-23 rad beyond, e.g. float32's π/2,
         it is the pole).
     """
-    degrees = degrees if type(degrees) is bool else flag(degrees, "degrees")
+    if degrees is not True and degrees is not False:
+        degrees = flag(degrees, "degrees")
     g = as_array(llh, (3,), "llh")
     ell = _check_ellipsoid(ellipsoid)
     if g.shape == (3,):  # one point: the same formulas with the math module (~10x faster)
@@ -201,7 +202,8 @@ def geodetic_from_ecef(
     ndarray, shape (..., 3)
         (lat, lon, h): lat in [-90°, 90°], lon in [-180°, 180°], h in metres; a new array.
     """
-    degrees = degrees if type(degrees) is bool else flag(degrees, "degrees")
+    if degrees is not True and degrees is not False:
+        degrees = flag(degrees, "degrees")
     p = as_array(xyz, (3,), "xyz")
     ell = _check_ellipsoid(ellipsoid)
     scale = 180.0 / math.pi if degrees else 1.0

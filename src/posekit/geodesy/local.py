@@ -86,7 +86,8 @@ def rotation_ecef_enu(
     longitude, not on the ellipsoid: ``ellipsoid`` is accepted (and type-checked) so that
     every local-frame function takes the same keywords.
     """
-    degrees = degrees if type(degrees) is bool else flag(degrees, "degrees")
+    if degrees is not True and degrees is not False:
+        degrees = flag(degrees, "degrees")
     _check_ellipsoid(ellipsoid)
     g = as_array(llh0, (3,), "llh0")
     if g.shape == (3,):  # one origin: math module, ~20x faster (refusals and NaN: below)
@@ -233,7 +234,8 @@ def _local_from_ecef(
     name: str = "ECEF points",
 ) -> np.ndarray:
     """``R_ECEF_Lᵀ (p − p0)``; ``name``: what the caller passed as ``p``, for the messages."""
-    degrees = degrees if type(degrees) is bool else flag(degrees, "degrees")
+    if degrees is not True and degrees is not False:
+        degrees = flag(degrees, "degrees")
     p_ECEF = as_array(p, (3,), name)
     g = as_array(llh0, (3,), "llh0")
     if p_ECEF.shape == (3,) == g.shape:  # one point, one origin: Python floats, ~5x faster
@@ -255,7 +257,8 @@ def _local_from_geodetic(
     llh: object, llh0: object, rot: Callable[..., np.ndarray], ellipsoid: Ellipsoid, degrees: bool
 ) -> np.ndarray:
     """``R_ECEF_Lᵀ (ecef_from_geodetic(llh) − p0)``, fused block by block for one origin."""
-    degrees = degrees if type(degrees) is bool else flag(degrees, "degrees")
+    if degrees is not True and degrees is not False:
+        degrees = flag(degrees, "degrees")
     g, g0 = as_array(llh, (3,), "llh"), as_array(llh0, (3,), "llh0")
     if g0.shape != (3,) or g.ndim < 2:
         p_ECEF = ecef_from_geodetic(g, ellipsoid=ellipsoid, degrees=degrees)
@@ -290,7 +293,8 @@ def _ecef_from_local(
     name: str,
 ) -> np.ndarray:
     """``R_ECEF_L p + p0``; ``name``: what the caller passed (the local points, or ``aer``)."""
-    degrees = degrees if type(degrees) is bool else flag(degrees, "degrees")
+    if degrees is not True and degrees is not False:
+        degrees = flag(degrees, "degrees")
     p_L = as_array(p, (3,), name)
     g = as_array(llh0, (3,), "llh0")
     if p_L.shape == (3,) == g.shape:  # one point, one origin: Python floats

@@ -51,7 +51,8 @@ def interpolation_t(t: Any, batch: tuple[int, ...], extrapolate: bool, what: str
     """``t`` as a float64 array that broadcasts against ``batch``; in ``[0, 1]`` (give or take
     :data:`T_SLACK`) unless ``extrapolate`` (NaN passes: NaN in, NaN out). InputError naming the
     shapes or the value otherwise."""
-    extrapolate = extrapolate if type(extrapolate) is bool else flag(extrapolate, "extrapolate")
+    if extrapolate is not True and extrapolate is not False:
+        extrapolate = flag(extrapolate, "extrapolate")
     tt = as_array(t, (), "t")
     if tt.ndim == 0:  # one t (broadcasts against any batch): checked in Python floats
         x = float(tt)

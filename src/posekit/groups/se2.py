@@ -106,7 +106,8 @@ class SE2(RigidGroup):
     ) -> SE2:
         """From position ``(x, y)`` and heading ``θ`` (each broadcasting), or from one ``(..., 3)``
         array of (x, y, θ) as :meth:`as_xytheta` returns it."""
-        degrees = degrees if type(degrees) is bool else flag(degrees, "degrees")
+        if degrees is not True and degrees is not False:
+            degrees = flag(degrees, "degrees")
         if y is None and theta is None:
             xyt = as_array(x, (3,), "(x, y, theta)")
             x, y, theta = xyt[..., 0], xyt[..., 1], xyt[..., 2]

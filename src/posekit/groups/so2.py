@@ -93,7 +93,8 @@ class SO2(RotationGroup):
     _jac_right_inv = staticmethod(so2_lie.jac_right_inv)
 
     def __init__(self, angle: Any = 0.0, *, degrees: bool = False, frames: Frames | None = None):
-        degrees = degrees if type(degrees) is bool else flag(degrees, "degrees")
+        if degrees is not True and degrees is not False:
+            degrees = flag(degrees, "degrees")
         if isinstance(angle, SO2):  # SO2(S): the same rotations (and S's labels unless given)
             if degrees:
                 raise InputError("degrees=True applies to angles, not to an SO2")
@@ -112,7 +113,8 @@ class SO2(RotationGroup):
     @classmethod
     def from_angle(cls, angle: Any, *, degrees: bool = False, frames: Frames | None = None) -> SO2:
         """From angles ``(...)``."""
-        degrees = degrees if type(degrees) is bool else flag(degrees, "degrees")
+        if degrees is not True and degrees is not False:
+            degrees = flag(degrees, "degrees")
         a = as_array(angle, (), "angles")
         return cls._unchecked(
             so2.matrix_from_angle(np.deg2rad(a) if degrees else a), check_frames(frames)
@@ -141,6 +143,7 @@ class SO2(RotationGroup):
 
     def as_angle(self, *, degrees: bool = False) -> np.ndarray:
         """Angles ``(...)`` in ``(−π, π]``."""
-        degrees = degrees if type(degrees) is bool else flag(degrees, "degrees")
+        if degrees is not True and degrees is not False:
+            degrees = flag(degrees, "degrees")
         a = so2.angle_from_matrix(self._m)
         return np.rad2deg(a) if degrees else a

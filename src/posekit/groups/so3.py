@@ -33,7 +33,8 @@ _BIG = 1 << 1000
 
 
 def _angle(angle: Any, degrees: bool, name: str = "angle") -> np.ndarray:
-    degrees = degrees if type(degrees) is bool else flag(degrees, "degrees")
+    if degrees is not True and degrees is not False:
+        degrees = flag(degrees, "degrees")
     a = as_array(angle, (), name)
     return np.deg2rad(a) if degrees else a
 
@@ -147,7 +148,8 @@ class SO3(RotationGroup):
         cls, rotvec: Any, *, degrees: bool = False, frames: Frames | None = None
     ) -> SO3:
         """From rotation vectors ``(..., 3)`` = unit axis × angle (Rodrigues)."""
-        degrees = degrees if type(degrees) is bool else flag(degrees, "degrees")
+        if degrees is not True and degrees is not False:
+            degrees = flag(degrees, "degrees")
         v = as_array(rotvec, (3,), "rotation vectors")
         return cls._unchecked(
             so3.matrix_from_rotvec(np.deg2rad(v) if degrees else v), check_frames(frames)
@@ -158,7 +160,8 @@ class SO3(RotationGroup):
         cls, axis: Any, angle: Any, *, degrees: bool = False, frames: Frames | None = None
     ) -> SO3:
         """From an axis ``(..., 3)`` (normalised; zero refused) and an angle ``(...)``."""
-        degrees = degrees if type(degrees) is bool else flag(degrees, "degrees")
+        if degrees is not True and degrees is not False:
+            degrees = flag(degrees, "degrees")
         a = as_array(axis, (3,), "rotation axes")
         number = type(angle) is float or (type(angle) is int and -_BIG < angle < _BIG)
         if number and a.shape == (3,):
@@ -248,7 +251,8 @@ class SO3(RotationGroup):
         Either three angles (each broadcasting) or one ``(..., 3)`` array of (yaw, pitch, roll),
         as :meth:`as_ypr` returns it: ``SO3.from_ypr(R.as_ypr())`` reproduces ``R``.
         """
-        degrees = degrees if type(degrees) is bool else flag(degrees, "degrees")
+        if degrees is not True and degrees is not False:
+            degrees = flag(degrees, "degrees")
         if pitch is None and roll is None:
             return cls.from_euler(yaw, "zy'x''", degrees=degrees, frames=frames)
         if pitch is None or roll is None:
@@ -313,7 +317,8 @@ class SO3(RotationGroup):
 
     def as_rotvec(self, *, degrees: bool = False) -> np.ndarray:
         """Rotation vectors ``(..., 3)``, angle in ``[0, π]`` (accurate at 0 and π)."""
-        degrees = degrees if type(degrees) is bool else flag(degrees, "degrees")
+        if degrees is not True and degrees is not False:
+            degrees = flag(degrees, "degrees")
         v = so3.rotvec_from_matrix(self._m)
         return np.rad2deg(v) if degrees else v
 

@@ -166,7 +166,8 @@ class Robot:
     def joint_array(self, q: Any, degrees: bool = False, name: str | None = None) -> np.ndarray:
         """``q`` as float64 ``(..., n)`` (``InputError`` naming the expected shape; a new
         array, never the caller's); ``degrees=True`` converts the revolute joints only."""
-        degrees = degrees if type(degrees) is bool else flag(degrees, "degrees")
+        if degrees is not True and degrees is not False:
+            degrees = flag(degrees, "degrees")
         q = as_array(q, (self.n,), self._q_name if name is None else name)
         return np.where(self.revolute, q * _RAD, q) if degrees else q
 

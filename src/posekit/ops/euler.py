@@ -77,7 +77,8 @@ def matrix_from_euler(
     ``convention=`` or primed ``"zx'"``, angles ``(..., 2)``; consecutive axes must differ.
     :func:`euler_from_matrix` stays three-axis.
     """
-    degrees = degrees if type(degrees) is bool else flag(degrees, "degrees")
+    if degrees is not True and degrees is not False:
+        degrees = flag(degrees, "degrees")
     short = short_sequence(seq, convention)
     if short is not None:  # "z", "zx", "zy'": padded to a three-axis sequence, zero angles
         sq, k = short
@@ -126,7 +127,8 @@ def euler_from_matrix(
     is chosen, at lock γ is taken from ``previous``, and each angle is unwrapped to within π
     of ``previous`` — results may then leave [-π, π].
     """
-    degrees = degrees if type(degrees) is bool else flag(degrees, "degrees")
+    if degrees is not True and degrees is not False:
+        degrees = flag(degrees, "degrees")
     sq = parse_sequence(seq, convention)
     M = as_array(R, (3, 3), "rotation matrices")
     if previous is None and M.ndim == 2:
