@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 
 from posekit._array import EPS, as_array
+from posekit._options import flag
 from posekit.errors import InputError
 from posekit.ops import quat, vec
 from posekit.ops.so3 import project
@@ -215,6 +216,7 @@ def align_points(
     The scale needs a spread of ``b``; NaN or inf data (non-zero weight): NaN results. Data or
     weights whose moments would overflow or underflow are scaled by powers of two first.
     """
+    with_scale = flag(with_scale, "with_scale")
     A, B = _pairs(a, b, "points")
     w = None if weights is None else _weights(weights, len(A), allow_inf=False)
     ka = kb = 0
@@ -287,6 +289,11 @@ def _sum_rows(X: np.ndarray) -> np.ndarray:
     return head + X[64 * k :].sum(axis=0)
 
 
+def _axis_int(k: Any) -> bool:
+    """``k`` is an integer axis (a Python or numpy int, not a bool)."""
+    return isinstance(k, int | np.integer) and not isinstance(k, bool)
+
+
 def mean_axes(shape: tuple[int, ...], axis: Any) -> tuple[int, ...]:
     """The batch axes a mean reduces: ``None`` = all; ints may be negative (numpy rules)."""
     if 0 in shape:
@@ -295,7 +302,9 @@ def mean_axes(shape: tuple[int, ...], axis: Any) -> tuple[int, ...]:
         return tuple(range(len(shape)))
     axes: Any = (axis,) if isinstance(axis, int | np.integer) else axis
     n = len(shape)
-    try:
+    try:  # ints only: "01" iterated to axes (0, 1), 1.9 truncated to 1, True read as 1
+        if isinstance(axes, str | bytes) or not all(_axis_int(k) for k in axes):
+            raise TypeError
         out = tuple(int(k) % n for k in axes if -n <= int(k) < n)
         if len(out) != len(axes):
             raise ValueError

@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from posekit._array import blocked
+from posekit._options import flag
 
 __all__ = ["matrix_errors", "nan_where_rotation_not_finite"]
 
@@ -22,6 +23,8 @@ def nan_where_rotation_not_finite(
     against ``X``'s batch) has a NaN or inf entry set wholly to NaN; modifies ``X`` (one
     element: may return a new all-NaN array). ``checked``: ``R`` are the object layer's
     rotations, finite or NaN throughout, so one entry of each tells."""
+    if checked is not True and checked is not False:  # (two identity tests: the hot path)
+        checked = flag(checked, "checked")
     if checked:
         if R.ndim == 2:
             r = R.item(0)

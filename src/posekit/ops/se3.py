@@ -13,6 +13,7 @@ import numpy as np
 
 from posekit._array import blocked, floats
 from posekit._fast import kernel
+from posekit._options import flag
 from posekit.errors import InputError
 from posekit.ops.checks import nan_where_rotation_not_finite
 from posekit.ops.so3 import apply as rotate
@@ -48,6 +49,8 @@ def from_rt(R: np.ndarray, t: np.ndarray, *, checked: bool = False) -> np.ndarra
     float64; text, bools, complex numbers and None refused by name
     (:func:`posekit._array.floats`), as by every kernel here.
     """
+    if checked is not True and checked is not False:  # (two identity tests: the hot path)
+        checked = flag(checked, "checked")
     try:  # float64 arrays go on as they are: one test (~0.01 µs), no call
         if not (R.dtype is _F64 is t.dtype):
             R, t = floats(R, "R"), floats(t, "t")

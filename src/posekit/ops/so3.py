@@ -15,6 +15,7 @@ import numpy as np
 from posekit._array import BLOCK, EPS, blocked, floats
 from posekit._cores import all_idle
 from posekit._fast import kernel
+from posekit._options import flag
 from posekit.errors import InputError
 from posekit.ops._orthonormal import (
     DEFAULT_ATOL,
@@ -202,6 +203,8 @@ def rotate_rows(M: np.ndarray, p: np.ndarray, translate: bool = False) -> np.nda
     product ``p Rᵀ`` per block for one matrix, one ``einsum`` per block for a matrix per point
     (2x faster than the stacked matmul). Speed against scipy: benchmarks/bench_sweep.py.
     """
+    if translate is not True and translate is not False:  # (two identity tests: the hot path)
+        translate = flag(translate, "translate")
     # objects, text, long double: converted to float64 first, as the compiled path does
     # (matmul and einsum refuse to cast them into the float64 output)
     if (M.dtype is not _F64 or p.dtype is not _F64) and not (

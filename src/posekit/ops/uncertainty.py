@@ -21,6 +21,7 @@ from __future__ import annotations
 import numpy as np
 
 from posekit._array import floats
+from posekit._options import flag
 from posekit.errors import InputError
 from posekit.ops import se3, se3_lie
 
@@ -71,6 +72,7 @@ def compose(
     """``X = X1 X2`` and its covariance ``(..., 6, 6)`` for independent left-perturbed poses
     (an infinite variance gives NaN entries, without warnings)."""
     S1, S2 = _covariances(S1, "S1"), _covariances(S2, "S2")
+    second_order = flag(second_order, "second_order")
     with np.errstate(invalid="ignore", over="ignore"):
         S2p = _sandwich(se3_lie.adjoint(X1), S2)
         S = S1 + S2p
