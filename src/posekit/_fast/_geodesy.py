@@ -23,7 +23,6 @@ import numpy as np
 from numba.extending import overload, register_jitable
 
 from posekit._fast._cache import cached_jit, formula_aware_cache
-from posekit._fast._shared import in_parts
 from posekit.ops import _geodetic as _scalar
 from posekit.ops._geodetic import (
     cbrt,
@@ -79,9 +78,6 @@ _LANES = 256
 #: back (measured in docs/performance.md).
 HYBRID_AT = 1024
 _BLOCK = 4096
-#: Points per part from which a hybrid batch runs in contiguous parts on Python threads, one
-#: per idle core (:func:`posekit._fast._shared.in_parts`: the load gate, main thread only).
-_PART = 1 << 14
 _HALF_PI = math.pi / 2
 
 
@@ -275,18 +271,12 @@ def _run(
     rows = np.ascontiguousarray(x, dtype=np.float64).reshape(-1, 3)
     out = np.empty(x.shape)
     bad = np.empty(rows.shape[0], dtype=np.bool_)
-    n, of = rows.shape[0], out.reshape(-1, 3)
-    if n < HYBRID_AT:
-        nbad = kern(rows, *consts, of, bad)
-        return out, (bad.reshape(x.shape[:-1]) if nbad else None)
-    counts: list[int] = []
-
-    def run(lo: int, hi: int) -> None:  # the compiled passes and numpy's ufuncs release the GIL
+    if rows.shape[0] < HYBRID_AT:
+        nbad = kern(rows, *consts, out.reshape(-1, 3), bad)
+    else:
         with np.errstate(all="ignore"):  # left-out points (NaN, inf, 0) pass through the ufuncs
-            counts.append(hybrid(rows[lo:hi], *consts, of[lo:hi], bad[lo:hi]))
-
-    in_parts(n, run, _PART)
-    return out, (bad.reshape(x.shape[:-1]) if sum(counts) else None)
+            nbad = hybrid(rows, *consts, out.reshape(-1, 3), bad)
+    return out, (bad.reshape(x.shape[:-1]) if nbad else None)
 
 
 _EYE, _ZERO = np.eye(3), np.zeros(3)
