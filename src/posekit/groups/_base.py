@@ -11,6 +11,7 @@ from typing import Any, ClassVar, TypeGuard, TypeVar
 import numpy as np
 
 from posekit._array import Batched, check_atol, index_reason, rounded
+from posekit._options import flag
 from posekit.errors import FrameError, InputError
 from posekit.groups._checks import check_bottom_row
 from posekit.groups._labels import (
@@ -404,8 +405,16 @@ class MatrixGroup(Batched):
         return type(self)._unchecked(self._m, frames, self._drift)
 
     # --- matrices ----------------------------------------------------------------------
-    def as_matrix(self) -> np.ndarray:
-        """A copy of the ``(..., n, n)`` matrices."""
+    def as_matrix(self, *, copy: bool = True) -> np.ndarray:
+        """The ``(..., n, n)`` matrices: a copy, or with ``copy=False`` a read-only view of the
+        stored ones (no allocation: a large batch's copy and its fresh pages cost 4x the
+        conversion that made it, ``SO3.from_quat(q).as_matrix()`` of 10⁵, docs/performance.md)."""
+        if copy is True:
+            return self._m.copy()
+        if not flag(copy, "copy"):
+            view = self._m.view()
+            view.flags.writeable = False
+            return view
         return self._m.copy()
 
     def allclose(self, other: MatrixGroup, atol: float = 1e-9) -> bool:
