@@ -180,13 +180,6 @@ def test_limits_too_small_for_any_duration_are_refused_without_a_warning(kw):
             trapezoidal([0.0], [1e10], [0.0, 1e200], **kw)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="spline knots far from unit scale overflow inside the fit (1/h³ of 1e-160 s, h² of "
-    "1e300 s) or in _coeffs' series evaluated for every θ² (mixed intervals 1e-50 and 1 s "
-    "make θ huge): a RuntimeWarning, not a refusal; the fit should run in normalised time "
-    "and _coeffs evaluate its series only where θ² < 0.25 (works at 1e-101 .. 1e101 today)",
-)
 @pytest.mark.parametrize(
     "t", [[0.0, 1e-160, 2e-160], [0.0, 1e300, 1.5e300], [0.0, 1.01e-50, 1.0, 2.0]]
 )

@@ -28,83 +28,21 @@ from posekit._array import as_array
 from posekit.errors import InputError, digits
 from posekit.groups import SE3, SO3
 from posekit.groups._base import path_drift
-from posekit.ops import so3, so3_lie
+from posekit.ops import so3
+from posekit.trajectory._spline_fit import (  # noqa: F401  (_coeffs, _d_term, _rates: tests)
+    MAX_ITER,
+    MAX_TURN,
+    TOL,
+    Fit,
+    _coeffs,
+    _d_term,
+    _rates,
+    fit,
+    scale_exponent,
+    unlike,
+)
 
-__all__ = ["MAX_ITER", "TOL", "RotationSpline", "SE3Spline", "Slerp"]
-
-#: Newton steps allowed for the knot angular velocities.
-MAX_ITER = 200
-#: Convergence: the largest change of a knot velocity relative to the largest knot velocity.
-TOL = 1e-14
-
-_NS = 10
-_A = [(-1) ** k / math.factorial(2 * k + 2) for k in range(_NS)]
-_B = [(-1) ** k / math.factorial(2 * k + 3) for k in range(_NS)]
-_DA = [k * c for k, c in enumerate(_A)][1:]
-_DB = [k * c for k, c in enumerate(_B)][1:]
-
-
-def _series(s: np.ndarray, coeffs: list[float]) -> np.ndarray:
-    out = np.full(s.shape, coeffs[-1])
-    for c in reversed(coeffs[:-1]):
-        out = out * s + c
-    return out
-
-
-def _coeffs(s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """``A = (1−cos θ)/θ²``, ``B = (θ−sin θ)/θ³`` and their derivatives in ``s = θ²``
-    (``J_r = I − A hat(θ) + B hat(θ)²``); Taylor series for ``θ < 0.5``."""
-    small = s < 0.25
-    th = np.sqrt(np.where(small, 1.0, s))
-    c, sn = np.cos(th), np.sin(th)
-    A = np.where(small, _series(s, _A), (1.0 - c) / th**2)
-    B = np.where(small, _series(s, _B), (th - sn) / th**3)
-    dA = np.where(small, _series(s, _DA), (th * sn - 2.0 + 2.0 * c) / (2.0 * th**4))
-    dB = np.where(small, _series(s, _DB), ((1.0 - c) * th - 3.0 * th + 3.0 * sn) / (2.0 * th**5))
-    return A, B, dA, dB
-
-
-def _rates(th: np.ndarray, thd: np.ndarray, thdd: np.ndarray | None) -> tuple[np.ndarray, ...]:
-    """Body angular velocity ``J_r(θ) θ'`` and, with ``θ''``, acceleration ``J_r θ'' + D``
-    where ``D = d/dε J_r(θ + ε θ') θ'`` = ``2(θ·θ')(−A' θ×θ' + B' θ×(θ×θ')) + B θ'×(θ×θ')``."""
-    A, B, dA, dB = _coeffs(np.einsum("...i,...i->...", th, th))
-    A, B, dA, dB = A[..., None], B[..., None], dA[..., None], dB[..., None]
-    cx = np.cross(th, thd)
-    w = thd - A * cx + B * np.cross(th, cx)
-    if thdd is None:
-        return (w,)
-    cx2 = np.cross(th, thdd)
-    dot = 2.0 * np.einsum("...i,...i->...", th, thd)[..., None]
-    D = dot * (-dA * cx + dB * np.cross(th, cx)) + B * np.cross(thd, cx)
-    return w, thdd - A * cx2 + B * np.cross(th, cx2) + D
-
-
-def _hermite(phi: np.ndarray, c: np.ndarray, v: np.ndarray, h: np.ndarray) -> np.ndarray:
-    """Cubic ``c τ + b τ² + a τ³`` with value ``phi`` and slope ``v`` at ``τ = h``: rows
-    ``(c, b, a)`` stacked ``(N, 3, k)``."""
-    h = h[:, None]
-    b = (3.0 * phi - (2.0 * c + v) * h) / (h * h)
-    a = ((v + c) * h - 2.0 * phi) / (h * h * h)
-    return np.stack([c, b, a], axis=1)
-
-
-def _block_solve(L: np.ndarray, Dg: np.ndarray, U: np.ndarray, r: np.ndarray) -> np.ndarray:
-    """Block-tridiagonal ``L_k x_{k−1} + Dg_k x_k + U_k x_{k+1} = r_k`` (block Thomas)."""
-    n = len(r)
-    S_inv = np.empty_like(Dg)
-    C = np.empty_like(U)
-    d = np.empty_like(r)
-    S_inv[0] = np.linalg.inv(Dg[0])
-    C[0], d[0] = S_inv[0] @ U[0], S_inv[0] @ r[0]
-    for k in range(1, n):
-        S_inv[k] = np.linalg.inv(Dg[k] - L[k] @ C[k - 1])
-        C[k] = S_inv[k] @ U[k]
-        d[k] = S_inv[k] @ (r[k] - L[k] @ d[k - 1])
-    x = np.empty_like(r)
-    x[-1] = d[-1]
-    for k in range(n - 2, -1, -1):
-        x[k] = d[k] - C[k] @ x[k + 1]
-    return x
+__all__ = ["MAX_ITER", "MAX_TURN", "TOL", "RotationSpline", "SE3Spline", "Slerp"]
 
 
 def _finite(m: np.ndarray) -> None:
@@ -130,134 +68,65 @@ def _knot_times(times: Any, count: int) -> np.ndarray:
     if not np.all(np.isfinite(t)):
         k = int(np.flatnonzero(~np.isfinite(t))[0])
         raise InputError(f"expected finite keyframe times, got times[{k}] = {t[k]}")
-    if np.any(np.diff(t) <= 0):
-        k = int(np.flatnonzero(np.diff(t) <= 0)[0])
+    back = t[1:] <= t[:-1]  # compared, not subtracted: a difference may overflow
+    if back.any():
+        k = int(np.flatnonzero(back)[0])
         raise InputError(
             f"expected strictly increasing keyframe times, got times[{k + 1}] = "
             f"{digits(t[k + 1])} after times[{k}] = {digits(t[k])}"
+        )
+    if float(t[-1]) - float(t[0]) == math.inf:  # Python floats: inf, no warning
+        raise InputError(
+            f"expected keyframe times spanning a duration within float range, got "
+            f"times[0] = {digits(t[0])} and times[-1] = {digits(t[-1])}"
         )
     t = t.copy()  # the spline's own knots: the caller's array may change, these may not
     t.flags.writeable = False
     return t
 
 
-def _system(
-    h: np.ndarray, J: np.ndarray, M: np.ndarray, chord: bool
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Blocks of the knot-velocity system (module doc); rows 0 and N: the natural ends
-    (``α = 0``) or, ``chord``, the end velocities fixed to ``φ/h`` of the end intervals."""
-    n = len(h) + 1
-    eye = np.eye(3)
-    L, Dg, U = np.zeros((n, 3, 3)), np.zeros((n, 3, 3)), np.zeros((n, 3, 3))
-    hi = (1.0 / h)[:, None, None]
-    L[1:-1], U[1:-1] = 2.0 * hi[:-1] * J[:-1], 2.0 * hi[1:] * M[1:]
-    Dg[1:-1] = 4.0 * (hi[:-1] + hi[1:]) * eye
-    if chord:
-        Dg[0] = Dg[-1] = eye
-    else:
-        Dg[0], U[0] = 2.0 * eye, M[0]
-        L[-1], Dg[-1] = J[-1], 2.0 * eye
-    return L, Dg, U
+_ORDERS = np.repeat([1, 2, 3], 3)  # the power of the time scale in c, b, a
 
 
-def _rhs(h: np.ndarray, phi: np.ndarray, Dend: np.ndarray, chord: bool) -> np.ndarray:
-    r = np.empty((len(h) + 1, 3))
-    h2 = (h * h)[:, None]
-    r[1:-1] = 6.0 * phi[:-1] / h2[:-1] + 6.0 * phi[1:] / h2[1:] - Dend[:-1]
-    if chord:
-        r[0], r[-1] = phi[0] / h[0], phi[-1] / h[-1]
-    else:
-        r[0] = 3.0 * phi[0] / h[0]
-        r[-1] = 3.0 * phi[-1] / h[-1] - 0.5 * h[-1] * Dend[-1]
-    return r
-
-
-def _d_term(phi: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The ``(dJ_r/dt) θ'`` term ``D (N, 3)`` at the interval ends (``θ = φ``, ``θ' = v``,
-    ``θ'' = 0``; :func:`_rates`) and its Jacobian ``∂D/∂v (N, 3, 3)``: with ``c = φ×v``,
-    ``D = 2(φ·v)(−A' c + B' φ×c) + B v×c``, so ``∂D/∂v = 2(−A' c + B' φ×c) φᵀ +
-    2(φ·v)(−A' [φ]× + B' [φ]×²) + B([v]×[φ]× − [c]×)``."""
-    A, B, dA, dB = _coeffs(np.einsum("...i,...i->...", phi, phi))
-    A, B, dA, dB = A[:, None, None], B[:, None, None], dA[:, None, None], dB[:, None, None]
-    c = np.cross(phi, v)
-    g = -dA[:, :, 0] * c + dB[:, :, 0] * np.cross(phi, c)
-    dot = 2.0 * np.einsum("ni,ni->n", phi, v)[:, None]
-    D = dot * g + B[:, :, 0] * np.cross(v, c)
-    P, V, C = so3_lie.hat(phi), so3_lie.hat(v), so3_lie.hat(c)
-    dD = 2.0 * g[:, :, None] * phi[:, None, :] + dot[:, :, None] * (-dA * P + dB * (P @ P))
-    return D, dD + B * (V @ P - C)
-
-
-def _block_apply(L: np.ndarray, Dg: np.ndarray, U: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """``L_k x_{k−1} + Dg_k x_k + U_k x_{k+1}`` (the block-tridiagonal product)."""
-    y = np.einsum("kij,kj->ki", Dg, x)
-    y[1:] += np.einsum("kij,kj->ki", L[1:], x[:-1])
-    y[:-1] += np.einsum("kij,kj->ki", U[:-1], x[1:])
-    return y
-
-
-def _newton(
-    h: np.ndarray, phi: np.ndarray, M: np.ndarray, blocks: tuple[np.ndarray, ...],
-    w: np.ndarray, chord: bool,
-) -> np.ndarray:  # fmt: skip
-    """Knot velocities ``w`` with ``A w = r(D(w))`` (module doc), by Newton's method from the
-    linear solution ``w``. ``D_k`` depends on ``w_{k+1}`` alone and enters row ``k + 1`` (and
-    the natural end row ``N`` with ``h/2``), so the Jacobian is ``A`` with only its diagonal
-    blocks changed: one block-tridiagonal solve per step. A fixed-point iteration on ``D``
-    (scipy's) diverges where keyframes turn fast for their spacing (2 rad in 0.1 s beside
-    1 s intervals); Newton converges there, quadratically."""
-    L, Dg, U = blocks
-    for _ in range(MAX_ITER):
-        D, dD = _d_term(phi, np.einsum("nij,nj->ni", M, w[1:]))
-        F = _block_apply(L, Dg, U, w) - _rhs(h, phi, D, chord)
-        dDM = dD @ M
-        Jd = Dg.copy()
-        Jd[1:-1] += dDM[:-1]
-        if not chord:
-            Jd[-1] += 0.5 * h[-1] * dDM[-1]
-        step = _block_solve(L, Jd, U, F)
-        if not np.all(np.isfinite(step)):
-            break  # diverged (an overflow): no spline near the linear solution
-        w = w - step
-        if np.max(np.abs(step)) <= TOL * max(float(np.max(np.abs(w))), 1e-300):
-            return w
-    raise InputError(
-        "the rotation spline did not converge: consecutive keyframes turn too fast for "
-        "their times (add keyframes or spread the times)"
-    )
-
-
-def _fit(h: np.ndarray, phi: np.ndarray, lie: bool, chord: bool = False) -> np.ndarray:
-    """Interval cubics ``(N, 3, 3)`` (rows c, b, a) through increments ``phi (N, 3)``; ``lie``:
-    on SO(3) (Jacobians and Newton's method on the ``D`` term), else a cubic spline in R³."""
-    if lie:
-        J, M = so3_lie.jac_right(phi), so3_lie.jac_right_inv(phi)
-    else:
-        J = M = np.broadcast_to(np.eye(3), (len(h), 3, 3))
-    L, Dg, U = _system(h, J, M, chord)
-    w = _block_solve(L, Dg, U, _rhs(h, phi, np.zeros_like(phi), chord))
-    if lie:
-        w = _newton(h, phi, M, (L, Dg, U), w, chord)
-    v = np.einsum("nij,nj->ni", M, w[1:])
-    return _hermite(phi, w[:-1], v, h)
+def _seconds_fit(fitted: Fit) -> bool:
+    """Whether the cubics convert to seconds exactly: ``c 2^-e``, ``b 4^-e``, ``a 8^-e`` all
+    inside float range and, scaled down, none of them below the normal range."""
+    e = fitted.e
+    if any(
+        x > 0.0 and math.frexp(x)[1] - k * e > 1020
+        for k, x in zip((1, 2, 3), fitted.top, strict=True)
+    ):
+        return False
+    if e < 0:
+        return True  # scaled up: nothing underflows
+    m = np.abs(fitted.coef)
+    least = float(np.min(m, where=m > 0.0, initial=math.inf))
+    return least == math.inf or math.frexp(least)[1] - 3 * e > -1020
 
 
 class _Cubic:
-    """Piecewise cubics on knots ``t (N+1,)``, coefficients stored transposed ``(9, N+1)``
-    (rows c, b, a of 3 each; a zero padding column for the last knot: exact there), so a
-    gather by interval gives contiguous rows for the elementwise evaluation."""
+    """Piecewise cubics on knots ``t (N+1,)`` from a :class:`~._spline_fit.Fit`, coefficients
+    stored transposed ``(9, N+1)`` (rows c, b, a of 3 each; a zero padding column for the last
+    knot: exact there), so a gather by interval gives contiguous rows for the elementwise
+    evaluation. In seconds where the fit's cubics convert exactly (``c 2^-e``, ``b 4^-e``,
+    ``a 8^-e``: no overflow, no underflow) and no rate can pass float range: then ``e = 0``,
+    evaluated as before the fit was normalised, at no cost. Otherwise in normalised time
+    ``u = τ · 2^-e``, the rates brought back to seconds by :meth:`rate` (exact)."""
 
-    def __init__(self, t: np.ndarray, coef: np.ndarray) -> None:
-        self.t = t
-        flat = coef.reshape(len(coef), 9)
+    def __init__(self, t: np.ndarray, fitted: Fit) -> None:
+        self.t, self.e, self._risky = t, fitted.e, fitted.risky
+        flat = fitted.coef.reshape(len(fitted.coef), 9)
+        if self.e and not any(self._risky) and _seconds_fit(fitted):
+            flat, self.e = np.ldexp(flat, -self.e * _ORDERS), 0
         self.coef = np.ascontiguousarray(np.concatenate([flat, np.zeros((1, 9))]).T)
 
     def locate(
         self, tq: Any, order: int = 0
     ) -> tuple[tuple[int, ...], np.ndarray, np.ndarray, np.ndarray]:
-        """Shape of ``tq``, flat interval index and ``τ``, gathered coefficients ``(9, M)``;
-        the last knot belongs to the padding column for values (exact keyframe) and to the
-        last interval for derivatives. Times outside the knots: InputError; NaN: NaN."""
+        """Shape of ``tq``, flat interval index and normalised ``u``, gathered coefficients
+        ``(9, M)``; the last knot belongs to the padding column for values (exact keyframe)
+        and to the last interval for derivatives. Times outside the knots: InputError; NaN:
+        NaN."""
         tq = as_array(tq, (), "times t")
         flat = tq.ravel()
         lo, hi = self.t[0], self.t[-1]
@@ -271,7 +140,30 @@ class _Cubic:
         i = np.minimum(i, len(self.t) - (2 if order else 1))
         i = np.maximum(i, 0)  # NaN times sort last: any interval, τ stays NaN
         tau = flat - self.t[i]
+        if self.e:
+            tau = np.ldexp(tau, -self.e)
         return tq.shape, i, tau, np.take(self.coef, i, axis=1)
+
+    def rate(self, x: np.ndarray, order: int, i: np.ndarray, what: str) -> np.ndarray:
+        """A ``order``-th derivative ``x (M, 3)`` in normalised time, in seconds: ``x ·
+        2^{-order·e}``. Where one may pass float range (``Fit.risky``) it is checked: one past
+        it is an InputError naming its interval (at 1e-160 s intervals α ≈ 1e320 rad/s²)."""
+        k = -order * self.e
+        if not k:
+            return x
+        if not self._risky[order - 1]:
+            return np.ldexp(x, k)
+        with np.errstate(over="ignore"):
+            y = np.ldexp(x, k)
+        bad = np.isinf(y).any(axis=-1) & np.isfinite(x).all(axis=-1)
+        if bad.any():
+            j = int(i[np.flatnonzero(bad)[0]])
+            raise InputError(
+                f"the {what} between times[{j}] = {digits(self.t[j])} and times[{j + 1}] = "
+                f"{digits(self.t[j + 1])} is past float range (keyframes "
+                f"{digits(self.t[j + 1] - self.t[j])} s apart)"
+            )
+        return y
 
     @staticmethod
     def value(tau: np.ndarray, k: np.ndarray, order: int) -> np.ndarray:
@@ -374,8 +266,7 @@ class RotationSpline(_Keyframed):
         self._R = np.concatenate([rotations._m, rotations._m[-1:]])
         self._Rt = np.ascontiguousarray(self._R.reshape(-1, 9).T)  # (9, K+1) for gathers
         phi = so3.log(np.swapaxes(rotations._m[:-1], -1, -2) @ rotations._m[1:])
-        h = np.diff(self.times)
-        self._cubic = _Cubic(self.times, _fit(h, phi, True, _chord(boundary)))
+        self._cubic = _Cubic(self.times, fit(self.times, phi, True, _chord(boundary)))
 
     def _matrix(self, t: Any) -> np.ndarray:
         shape, i, tau, k = self._cubic.locate(t)
@@ -390,6 +281,7 @@ class RotationSpline(_Keyframed):
         shape, i, tau, k = self._cubic.locate(t, 1)
         th = _Cubic.value(tau, k, 0)
         (w,) = _rates(th.T, _Cubic.value(tau, k, 1).T, None)
+        w = self._cubic.rate(w, 1, i, "angular velocity")
         return self._express(w, i, th, frame).reshape(shape + (3,))
 
     def angular_acceleration(self, t: Any, frame: str = "body") -> np.ndarray:
@@ -398,6 +290,7 @@ class RotationSpline(_Keyframed):
         shape, i, tau, k = self._cubic.locate(t, 2)
         th = _Cubic.value(tau, k, 0)
         _, a = _rates(th.T, _Cubic.value(tau, k, 1).T, _Cubic.value(tau, k, 2).T)
+        a = self._cubic.rate(a, 2, i, "angular acceleration")
         return self._express(a, i, th, frame).reshape(shape + (3,))
 
     def _express(self, x: np.ndarray, i: np.ndarray, th: np.ndarray, frame: str) -> np.ndarray:
@@ -427,8 +320,17 @@ class SE3Spline(_Keyframed):
         self._times, self._frames = self._rotation.times, poses.frames
         p = poses._m[:, :3, 3]
         self._p = np.concatenate([p, p[-1:]])
-        dp = np.diff(p, axis=0)
-        self._cubic = _Cubic(self.times, _fit(np.diff(self.times), dp, False, _chord(boundary)))
+        with np.errstate(over="ignore", invalid="ignore"):
+            dp = np.diff(p, axis=0)
+        if not np.all(np.isfinite(dp)):
+            k = int(np.flatnonzero(~np.isfinite(dp).all(axis=1))[0])
+            raise InputError(
+                f"expected keyframe translations whose differences are within float range, "
+                f"got {p[k].tolist()} then {p[k + 1].tolist()} (keyframes {k}, {k + 1})"
+            )
+        self._cubic = _Cubic(
+            self.times, fit(self.times, dp, False, _chord(boundary), "translation")
+        )
 
     @property
     def rotation(self) -> RotationSpline:
@@ -454,13 +356,15 @@ class SE3Spline(_Keyframed):
 
     def linear_velocity(self, t: Any) -> np.ndarray:
         """``dp/dt (..., 3)`` in the reference frame."""
-        shape, _, tau, k = self._cubic.locate(t, 1)
-        return _vectors(_Cubic.value(tau, k, 1), shape)
+        shape, i, tau, k = self._cubic.locate(t, 1)
+        v = self._cubic.rate(_Cubic.value(tau, k, 1).T, 1, i, "linear velocity")
+        return np.ascontiguousarray(v).reshape(shape + (3,))
 
     def linear_acceleration(self, t: Any) -> np.ndarray:
         """``d²p/dt² (..., 3)`` in the reference frame."""
-        shape, _, tau, k = self._cubic.locate(t, 2)
-        return _vectors(_Cubic.value(tau, k, 2), shape)
+        shape, i, tau, k = self._cubic.locate(t, 2)
+        a = self._cubic.rate(_Cubic.value(tau, k, 2).T, 2, i, "linear acceleration")
+        return np.ascontiguousarray(a).reshape(shape + (3,))
 
 
 class Slerp(_Keyframed):
@@ -477,10 +381,17 @@ class Slerp(_Keyframed):
         R = np.concatenate([rotations._m, rotations._m[-1:]])
         self._Rt = np.ascontiguousarray(R.reshape(-1, 9).T)
         phi = so3.log(np.swapaxes(rotations._m[:-1], -1, -2) @ rotations._m[1:])
-        h = np.diff(self.times)[:, None]
+        h = np.diff(self.times)
+        e = scale_exponent(h)
+        hn = np.ldexp(h, -e)
+        unlike(self.times, h, hn)
         coef = np.zeros((len(h), 3, 3))
-        coef[:, 0] = phi / h  # a linear "cubic": θ = (φ/h) τ
-        self._cubic = _Cubic(self.times, coef)
+        with np.errstate(over="ignore"):  # φ/h of 5e-324 s beside 1e300 s
+            coef[:, 0] = phi / hn[:, None]  # a linear "cubic": θ = (φ/h) τ
+        if not np.all(np.isfinite(coef)):
+            k = int(np.flatnonzero(~np.isfinite(coef).all(axis=(1, 2)))[0])
+            unlike(self.times, h, np.where(np.arange(len(h)) == k, 0.0, hn))
+        self._cubic = _Cubic(self.times, Fit(coef, e, hn))
 
     def __call__(self, t: Any) -> SO3:
         shape, i, tau, k = self._cubic.locate(t)
