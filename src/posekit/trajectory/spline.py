@@ -9,7 +9,9 @@ are unknowns: ``c = ω_k``, ``θ'(h_k) = J_r(φ_k)⁻¹ ω_{k+1}``, and continui
 interior knots plus ``α = 0`` at both ends (natural; or, as scipy, the end velocities set to
 the end chords ``φ/h``: ``boundary="chord"``) give a block-tridiagonal system,
 linear except for the ``(dJ_r/dt) θ'`` term: solved by Newton's method (``MAX_ITER`` steps
-at most, to a relative step ``TOL``). Every interval is then a cubic Hermite segment.
+at most, to a relative step ``TOL``). Every interval is then a cubic Hermite segment. The fit
+runs in normalised time (:mod:`posekit.trajectory._spline_fit`: exact, any time scale works);
+a rotation vector past ``MAX_TURN`` on an interval is refused.
 
 :class:`SE3Spline` is this rotation spline together with a cubic spline of the translation
 with the same ends (``"natural"``: zero acceleration; ``"chord"``: the end velocities the end
