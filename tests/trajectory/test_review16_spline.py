@@ -190,11 +190,13 @@ def test_subnormal_intervals_still_interpolate_rotations():
 @pytest.mark.parametrize(
     ("t", "match"),
     [
-        # a ratio of 1e600: the shortest interval is 0 in normalised time
-        ([0.0, 1e-300, 1e300], r"ratios are within float range, got 1e-300 s between times\[0\]"),
-        ([0.0, 1e-200, 1.0, 2.0], r"did not converge.* in 1e-200 s between times\[0\]"),
-        ([0.0, 1e-160, 1.0, 2.0], r"did not converge.* in 1e-160 s between times\[0\]"),
-        ([0.0, 1e-20, 1.0, 2.0], r"did not converge"),  # was LinAlgError: Singular matrix
+        # a ratio of 1e600: the shortest interval is 0 in normalised time (Slerp refuses too)
+        ([0.0, 1e-300, 1e300], r"within MAX_RATIO = 2\^340 .*, got 1e-300 s between times\[0\]"),
+        # 1/h³ of the shortest past float range, in normalised time: was a RuntimeWarning
+        ([0.0, 1e-200, 1.0, 2.0], r"within MAX_RATIO .*, got 1e-200 s .* beside 1 s"),
+        ([0.0, 1e-160, 1.0, 2.0], r"within MAX_RATIO .*, got 1e-160 s between times\[0\] = 0"),
+        # was "LinAlgError: Singular matrix"
+        ([0.0, 1e-20, 1.0, 2.0], r"did not converge.* rad in 1e-20 s between times\[0\] = 0"),
         # converges, but ~1e50 rad on the 1 s interval: rounding noise as rotations
         ([0.0, 1.01e-50, 1.0, 2.0], r"would turn .* rad between times\[1\] = 1\.01e-50 and "),
     ],
@@ -210,6 +212,18 @@ def test_intervals_too_unlike_their_neighbours_are_refused_naming_the_knots(t, m
         else:
             with pytest.raises(InputError, match="ratios are within float range"):
                 Slerp(t, R)
+
+
+def test_a_translation_spline_past_float_range_is_refused_by_name():
+    R = SO3.from_rotvec(np.zeros((3, 3)))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        p = [[0.0, 0.0, 0.0], [1e308, 0.0, 0.0], [0.0, 0.0, 0.0]]
+        with pytest.raises(InputError, match=r"translation spline overflows.* 1e\+308 m in 1 s"):
+            SE3Spline([0.0, 1.0, 2.0], SE3(R, p))  # 6 Δp/h² overflowed (and norm() in the message)
+        R4 = SO3.from_rotvec(np.zeros((4, 3)))  # rotations that need no fit
+        with pytest.raises(InputError, match="within MAX_RATIO"):
+            SE3Spline([0.0, 1e-200, 1.0, 2.0], SE3(R4, np.eye(4)[:, :3]))
 
 
 def test_unlike_but_representable_intervals_still_give_the_spline():

@@ -19,7 +19,7 @@ import numpy as np
 from posekit.errors import InputError, digits
 from posekit.ops import so3_lie
 
-__all__ = ["MAX_ITER", "MAX_TURN", "TOL", "Fit", "fit", "scale_exponent", "unlike"]
+__all__ = ["MAX_ITER", "MAX_RATIO", "MAX_TURN", "TOL", "Fit", "fit", "scale_exponent", "unlike"]
 
 #: Newton steps allowed for the knot angular velocities.
 MAX_ITER = 200
@@ -264,7 +264,7 @@ def fit(
     h = np.diff(t)
     e = scale_exponent(h)
     hn = np.ldexp(h, -e)
-    unlike(t, h, hn)
+    unlike(t, h, hn, "MAX_RATIO")
     try:
         with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
             coef = _fit(hn, phi, lie, chord)
@@ -272,9 +272,15 @@ def fit(
                 raise _DivergedError
             out = Fit(coef, e, hn)
     except (_DivergedError, np.linalg.LinAlgError):
+        if lie:
+            raise InputError(
+                f"the rotation spline did not converge: consecutive keyframes turn too fast "
+                f"for their times (add keyframes or spread the times); "
+                f"{_fastest(t, h, phi, 'rad')}"
+            ) from None
         raise InputError(
-            f"the {what} spline did not converge: consecutive keyframes turn too fast for "
-            f"their times (add keyframes or spread the times); {_fastest(t, h, phi)}"
+            f"the {what} spline overflows: keyframes too far apart for their times "
+            f"(spread the times); {_fastest(t, h, phi, 'm')}"
         ) from None
     turn = out.turns() if lie and not out.turn <= MAX_TURN else np.zeros(1)
     if not np.max(turn) <= MAX_TURN:
@@ -288,15 +294,25 @@ def fit(
     return out
 
 
-def unlike(t: np.ndarray, h: np.ndarray, hn: np.ndarray) -> None:
-    """Refuse intervals whose ratio to the longest is past float range (``hn`` 0 for them)."""
-    if hn.min() > 0.0:
+#: The largest ratio of the longest keyframe interval to the shortest a spline fit takes: past
+#: it ``1/h³`` of the shortest, in normalised time, is past float range (Slerp: any ratio
+#: within float range).
+MAX_RATIO = 2.0**340
+
+
+def unlike(t: np.ndarray, h: np.ndarray, hn: np.ndarray, limit: str = "float range") -> None:
+    """Refuse intervals whose ratio to the longest is past ``limit`` (float range: ``hn`` 0
+    for them; ``"MAX_RATIO"``: ``hn`` under ``1/MAX_RATIO``), naming both intervals."""
+    least = 0.0 if limit == "float range" else 1.0 / MAX_RATIO
+    if hn.min() > least:
         return
     k, j = int(np.argmin(hn)), int(np.argmax(hn))
+    bound = limit if limit == "float range" else "MAX_RATIO = 2^340 (2.2e102)"
     raise InputError(
-        f"expected keyframe intervals whose ratios are within float range, got "
+        f"expected keyframe intervals whose ratios are within {bound}, got "
         f"{digits(h[k])} s between times[{k}] = {digits(t[k])} and times[{k + 1}] = "
-        f"{digits(t[k + 1])} and {digits(h[j])} s between times[{j}] and times[{j + 1}]"
+        f"{digits(t[k + 1])} beside {digits(h[j])} s between times[{j}] and times[{j + 1}] "
+        f"(spread the short one or drop a keyframe)"
     )
 
 
@@ -305,12 +321,13 @@ def _beside(h: np.ndarray, k: int) -> str:
     return " and ".join(near) if near else "none"
 
 
-def _fastest(t: np.ndarray, h: np.ndarray, phi: np.ndarray) -> str:
-    """The interval turning fastest for its length (``|φ|/h`` compared as ``|φ| · 2^-e / h'``
-    so that no division overflows)."""
-    with np.errstate(divide="ignore"):  # a ratio past float range: that interval is 0 here
-        k = int(np.argmax(np.linalg.norm(phi, axis=1) / np.ldexp(h, -scale_exponent(h))))
+def _fastest(t: np.ndarray, h: np.ndarray, phi: np.ndarray, unit: str) -> str:
+    """The interval moving fastest for its length (``|φ|/h`` compared as ``|φ|_∞ / h'``, in
+    normalised time, so that nothing overflows)."""
+    size = np.abs(phi).max(axis=1)
+    with np.errstate(divide="ignore", over="ignore"):
+        k = int(np.argmax(size / np.ldexp(h, -scale_exponent(h))))
     return (
-        f"the fastest: {np.linalg.norm(phi[k]):.3g} rad in {digits(h[k])} s between times[{k}] = "
+        f"the fastest: {size[k]:.3g} {unit} in {digits(h[k])} s between times[{k}] = "
         f"{digits(t[k])} and times[{k + 1}] = {digits(t[k + 1])} (beside {_beside(h, k)})"
     )

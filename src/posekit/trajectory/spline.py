@@ -33,6 +33,7 @@ from posekit.groups._base import path_drift
 from posekit.ops import so3
 from posekit.trajectory._spline_fit import (  # noqa: F401  (_coeffs, _d_term, _rates: tests)
     MAX_ITER,
+    MAX_RATIO,
     MAX_TURN,
     TOL,
     Fit,
@@ -44,7 +45,7 @@ from posekit.trajectory._spline_fit import (  # noqa: F401  (_coeffs, _d_term, _
     unlike,
 )
 
-__all__ = ["MAX_ITER", "MAX_TURN", "TOL", "RotationSpline", "SE3Spline", "Slerp"]
+__all__ = ["MAX_ITER", "MAX_RATIO", "MAX_TURN", "TOL", "RotationSpline", "SE3Spline", "Slerp"]
 
 
 def _finite(m: np.ndarray) -> None:
