@@ -44,33 +44,30 @@ def _series(s: np.ndarray, coeffs: list[float]) -> np.ndarray:
     return out
 
 
-def _closed(s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    th = np.sqrt(s)
-    c, sn = np.cos(th), np.sin(th)
-    A = (1.0 - c) / th**2
-    B = (th - sn) / th**3
-    dA = (th * sn - 2.0 + 2.0 * c) / (2.0 * th**4)
-    dB = ((1.0 - c) * th - 3.0 * th + 3.0 * sn) / (2.0 * th**5)
-    return A, B, dA, dB
-
-
 def _coeffs(s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """``A = (1−cos θ)/θ²``, ``B = (θ−sin θ)/θ³`` and their derivatives in ``s = θ²``
-    (``J_r = I − A hat(θ) + B hat(θ)²``); Taylor series for ``θ < 0.5``, each form evaluated
-    only where it is used (the series at θ² = 1e100 overflowed, and was discarded)."""
+    (``J_r = I − A hat(θ) + B hat(θ)²``); Taylor series for ``θ < 0.5``, evaluated only there
+    (at θ² = 1e100 it overflowed, then was discarded); all small: no closed form, none: no
+    series. Each coefficient in turn, its temporaries freed before the next (holding all four
+    closed forms at once made a batch of 10⁵ times 30% slower: fresh pages)."""
     small = s < 0.25  # NaN: the closed form, NaN
     if small.all():
         return _series(s, _A), _series(s, _B), _series(s, _DA), _series(s, _DB)
+    th = np.sqrt(np.where(small, 1.0, s))
+    c, sn = np.cos(th), np.sin(th)
     if not small.any():
-        return _closed(s)
-    big = ~small
-    out = (np.empty(s.shape), np.empty(s.shape), np.empty(s.shape), np.empty(s.shape))
-    ss = s[small]
-    for o, series in zip(out, (_A, _B, _DA, _DB), strict=True):
-        o[small] = _series(ss, series)
-    for o, closed in zip(out, _closed(s[big]), strict=True):
-        o[big] = closed
-    return out
+        return (
+            (1.0 - c) / th**2,
+            (th - sn) / th**3,
+            (th * sn - 2.0 + 2.0 * c) / (2.0 * th**4),
+            ((1.0 - c) * th - 3.0 * th + 3.0 * sn) / (2.0 * th**5),
+        )
+    s = np.where(small, s, 0.0)
+    A = np.where(small, _series(s, _A), (1.0 - c) / th**2)
+    B = np.where(small, _series(s, _B), (th - sn) / th**3)
+    dA = np.where(small, _series(s, _DA), (th * sn - 2.0 + 2.0 * c) / (2.0 * th**4))
+    dB = np.where(small, _series(s, _DB), ((1.0 - c) * th - 3.0 * th + 3.0 * sn) / (2.0 * th**5))
+    return A, B, dA, dB
 
 
 def _rates(th: np.ndarray, thd: np.ndarray, thdd: np.ndarray | None) -> tuple[np.ndarray, ...]:
