@@ -98,11 +98,14 @@ def _scaled(case, k):
     return _outputs(np.ldexp(t, k), rv, p, np.ldexp(tq, k), boundary)
 
 
-@pytest.mark.parametrize("k", [-300, -64, -7, -1, 1, 7, 64, 300])
+@pytest.mark.parametrize("k", [-400, -300, -64, -7, -1, 1, 7, 64, 300, 400])
 @pytest.mark.parametrize("case", _cases()[:4], ids=lambda c: f"seed{c[0]}")
 def test_at_a_power_of_two_time_scale_every_result_is_exactly_scaled(case, k):
-    """Times × 2^k: the same poses bit for bit, rates × 2^-k, accelerations × 4^-k (exact)."""
+    """Times × 2^k: the same poses bit for bit, rates × 2^-k, accelerations × 4^-k (exact);
+    at 2^∓400 s the cubics stay in normalised time (``a · 8^±400`` is past or below the normal range)."""
     unit, scaled = _scaled(case, 0), _scaled(case, k)
+    t = np.ldexp(case[1], k)
+    assert (RotationSpline(t, SO3.from_rotvec(case[2]))._cubic.e != 0) == (abs(k) == 400)
     for key, value in scaled.items():
         assert np.array_equal(value, np.ldexp(unit[key], -k * ORDER[key])), key
 
@@ -167,8 +170,10 @@ def test_1e_160_s_intervals_give_rotations_and_rates_but_refuse_the_acceleration
         np.testing.assert_allclose(w, unit.angular_velocity(tq0), atol=1e-13)
         with pytest.raises(InputError, match=r"angular acceleration between times\[0\] = 0 and"):
             sp.angular_acceleration(tq)  # ~1e320 rad/s²: past float range
-        xs = SE3Spline(t, SE3(R, p))
-        assert np.isfinite(xs.linear_velocity(tq)).all()
+        xs, xu = SE3Spline(t, SE3(R, p)), SE3Spline(t0, SE3(R, p))
+        np.testing.assert_allclose(xs(tq).as_matrix(), xu(tq0).as_matrix(), atol=1e-13)
+        v = xs.linear_velocity(tq) * 1e-160
+        np.testing.assert_allclose(v, xu.linear_velocity(tq0), atol=1e-12)
         with pytest.raises(InputError, match=r"linear acceleration .* is past float range"):
             xs.linear_acceleration(tq)
 
