@@ -409,9 +409,7 @@ class MatrixGroup(Batched):
         """The ``(..., n, n)`` matrices: a copy, or with ``copy=False`` a read-only view of the
         stored ones (no allocation: a large batch's copy and its fresh pages cost 4x the
         conversion that made it, ``SO3.from_quat(q).as_matrix()`` of 10⁵, docs/performance.md)."""
-        if copy is True:
-            return self._m.copy()
-        if not flag(copy, "copy"):
+        if copy is not True and not flag(copy, "copy"):
             view = self._m.view()
             view.flags.writeable = False
             return view
