@@ -16,7 +16,14 @@ from typing import Any, NamedTuple
 
 from posekit.errors import EulerSequenceError
 
-__all__ = ["SEQUENCES", "EulerSequence", "build", "parse_sequence", "short_sequence"]
+__all__ = [
+    "SEQUENCES",
+    "EulerSequence",
+    "build",
+    "parse_second",
+    "parse_sequence",
+    "short_sequence",
+]
 
 #: The 12 axis sequences: 6 Tait–Bryan, then 6 proper Euler.
 SEQUENCES: tuple[str, ...] = (
@@ -94,6 +101,24 @@ def parse_sequence(seq: str | EulerSequence, convention: str | None = None) -> E
     if not isinstance(seq, str):
         raise TypeError(f"expected an Euler sequence as a string like \"zy'x''\", got {seq!r}")
     return _parse(seq, convention)
+
+
+def parse_second(first: Any, seq: Any, convention: str | None, call: str) -> EulerSequence:
+    """:func:`parse_sequence` for a function whose sequence comes second (``call`` names its
+    order in the error): a sequence passed first, in the order of scipy's
+    ``Rotation.from_euler(seq, angles)``, gets a ``TypeError`` that says so, not only that
+    the second argument is not a string."""
+    try:
+        return parse_sequence(seq, convention)
+    except TypeError:
+        if isinstance(first, str | EulerSequence):
+            shape = getattr(seq, "shape", None)
+            came = f"an array of shape {shape}" if shape is not None else repr(seq)[:80]
+            raise TypeError(
+                f"expected {call}, the sequence second, got the sequence {first!r} first "
+                f"and {came} second"
+            ) from None
+        raise
 
 
 @lru_cache(maxsize=256)

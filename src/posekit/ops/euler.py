@@ -45,7 +45,13 @@ from posekit._array import as_array, blocked, check_atol
 from posekit._options import flag
 from posekit.ops._euler_angles import GIMBAL_LOCK_TOL, euler_batch, euler_one
 from posekit.ops._euler_matrix import fill_block, matrix_one
-from posekit.ops._euler_sequence import SEQUENCES, EulerSequence, parse_sequence, short_sequence
+from posekit.ops._euler_sequence import (
+    SEQUENCES,
+    EulerSequence,
+    parse_second,
+    parse_sequence,
+    short_sequence,
+)
 
 __all__ = [
     "GIMBAL_LOCK_TOL",
@@ -86,7 +92,12 @@ def matrix_from_euler(
         a = a[..., None] if k == 1 else a
         a = np.concatenate([a, np.zeros(a.shape[:-1] + (3 - k,))], axis=-1)
     else:
-        sq = parse_sequence(seq, convention)
+        sq = parse_second(
+            angles,
+            seq,
+            convention,
+            "from_euler(angles, seq) (scipy's Rotation.from_euler takes (seq, angles))",
+        )
         a = as_array(angles, (3,), "Euler angles")
     if a.ndim == 1:
         x, y, z = a.tolist()
@@ -129,7 +140,7 @@ def euler_from_matrix(
     """
     if degrees is not True and degrees is not False:
         degrees = flag(degrees, "degrees")
-    sq = parse_sequence(seq, convention)
+    sq = parse_second(R, seq, convention, "euler_from_matrix(R, seq)")
     M = as_array(R, (3, 3), "rotation matrices")
     if previous is None and M.ndim == 2:
         return euler_one(M, sq, degrees)
@@ -156,7 +167,7 @@ def gimbal_lock_mask(
     ``>= 0`` (a NaN one would silently mark nothing): else ``InputError`` (``TypeError`` for
     a non-number).
     """
-    sq = parse_sequence(seq, convention)
+    sq = parse_second(R, seq, convention, "gimbal_lock_mask(R, seq)")
     tol = check_atol(tol, "tol")
     M = as_array(R, (3, 3), "rotation matrices")
     i, j = (sq.slots[1], sq.slots[2]) if sq.proper else (sq.slots[0], sq.slots[1])
