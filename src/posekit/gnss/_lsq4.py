@@ -32,8 +32,9 @@ class Factor(NamedTuple):
     singular: np.ndarray
 
 
-def factor(A: np.ndarray) -> Factor:
-    """``AᵀA`` of ``A (n, m, 4)`` factored as ``L D Lᵀ``, with the singular screen."""
+def factor(A: np.ndarray, screen: float = 1e-24) -> Factor:
+    """``AᵀA`` of ``A (n, m, 4)`` factored as ``L D Lᵀ``, with the singular screen: Hadamard's
+    ratio not above ``screen``."""
     N = np.swapaxes(A, -1, -2) @ A
     n00, n10, n20, n30 = N[:, 0, 0], N[:, 1, 0], N[:, 2, 0], N[:, 3, 0]
     n11, n21, n31 = N[:, 1, 1], N[:, 2, 1], N[:, 3, 1]
@@ -48,7 +49,7 @@ def factor(A: np.ndarray) -> Factor:
         l32 = u32 / d2
         d3 = n33 - l30 * n30 - l31 * u31 - l32 * u32
         det = n00 * d1 * d2 * d3
-        singular = ~(det > 1e-24 * (n00 * n11 * n22 * n33))
+        singular = ~(det > screen * (n00 * n11 * n22 * n33))
     if singular.any():
         N[singular] = np.eye(4)
         n00, d1, d2, d3 = (np.where(singular, 1.0, v) for v in (n00, d1, d2, d3))

@@ -29,6 +29,7 @@ import numpy as np
 
 from posekit._fast import kernel
 from posekit.geodesy.ellipsoid import Ellipsoid
+from posekit.gnss._qr4 import lstsq_sorted
 from posekit.gnss.wls import finite3, inverse_normal, norm, weighted_rms
 
 __all__ = ["NEAR_EARTH", "bancroft", "bancroft_roots", "lorentz"]
@@ -59,12 +60,21 @@ def bancroft_roots(
     """
     fast = kernel("gnss_bancroft_roots", 4 * rho.shape[0])
     if fast is not None:
-        return fast(S, rho, W, c)
-    B = np.concatenate([S - c[:, None, :], rho[..., None]], -1)  # (n, m, 4)
-    alpha = 0.5 * lorentz(B, B)
-    Q, singular = inverse_normal(B * np.sqrt(W)[..., None])
-    BtW = np.swapaxes(B * W[..., None], -1, -2)
-    uv = Q @ (BtW @ np.stack([alpha, np.ones_like(alpha)], -1))  # (n, 4, 2)
+        x, b, singular = fast(S, rho, W, c)
+    else:
+        B = np.concatenate([S - c[:, None, :], rho[..., None]], -1)  # (n, m, 4)
+        alpha = 0.5 * lorentz(B, B)
+        Q, singular = inverse_normal(B * np.sqrt(W)[..., None])
+        BtW = np.swapaxes(B * W[..., None], -1, -2)
+        uv = Q @ (BtW @ np.stack([alpha, np.ones_like(alpha)], -1))  # (n, 4, 2)
+        x, b = _roots(uv, c)
+    if singular.any():  # rare: degenerate geometry, or weights spanning > 1e16 (stiff)
+        _stiff_roots(S, rho, W, c, x, b, singular)
+    return x, b, singular
+
+
+def _roots(uv: np.ndarray, c: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Both candidates ``x (n, 2, 3)``, ``b (n, 2)`` from ``u, v = uv[..., 0], uv[..., 1]``."""
     u, v = uv[..., 0], uv[..., 1]
     a2 = lorentz(v, v)
     b2 = lorentz(u, v) - 1.0
@@ -72,7 +82,31 @@ def bancroft_roots(
     q = -(b2 + np.copysign(np.sqrt(np.maximum(b2 * b2 - a2 * c2, 0.0)), b2))
     lam = np.stack([q / a2, c2 / q], -1)  # (n, 2)
     w = u[:, None, :] + lam[..., None] * v[:, None, :]  # (n, 2, 4) = M y for each root
-    return w[..., :3] + c[:, None, :], -w[..., 3], singular
+    return w[..., :3] + c[:, None, :], -w[..., 3]
+
+
+def _stiff_roots(
+    S: np.ndarray, rho: np.ndarray, W: np.ndarray, c: np.ndarray, x: np.ndarray,
+    b: np.ndarray, singular: np.ndarray,
+) -> None:  # fmt: skip
+    """The epochs whose weighted system looked singular, again: where the unweighted one
+    passes the rank test, ``u, v`` by QR of the weighted rows (:mod:`posekit.gnss._qr4`, stable
+    for weights of any spread), written into ``x``, ``b`` and cleared in ``singular``."""
+    i = np.flatnonzero(singular)
+    use = W[i] > 0
+    B = np.concatenate([S[i] - c[i, None, :], rho[i, :, None]], -1)
+    with np.errstate(invalid="ignore", over="ignore"):
+        _, flat = inverse_normal(np.where(use[..., None], B, 0.0))
+    ok = ~flat
+    if not ok.any():
+        return
+    B, sw = B[ok], np.sqrt(W[i[ok]])
+    alpha = 0.5 * lorentz(B, B)
+    uv, bad = lstsq_sorted(
+        B * sw[..., None], sw[..., None] * np.stack([alpha, np.ones_like(alpha)], -1)
+    )
+    x[i[ok]], b[i[ok]] = _roots(uv, c[i[ok]])
+    singular[i[ok]] = bad
 
 
 def bancroft(

@@ -7,7 +7,9 @@ berechnet". Model: ``ρ_i = ‖s_i − x‖ + b`` with receiver position ``x`` (
 weighted least squares, e.g. Misra & Enge, *Global Positioning System*, §6.1; Kaplan & Hegarty,
 *Understanding GPS*, §2.4), batched over epochs: the loop runs over Newton steps (bounded by
 ``max_iter``), never over epochs. Each step solves the weighted normal equations with a
-rank test, so degenerate geometry is reported instead of raising.
+rank test, so degenerate geometry is reported instead of raising; a step they cannot solve
+well (weights spanning more than ~1e8) is redone by QR, and only the unweighted geometry
+decides "degenerate" (weights of any spread, :mod:`posekit.gnss._qr4`).
 
 Start: Bancroft's closed form (:mod:`posekit.gnss.bancroft`, where the rule that picks one of
 its two roots is written down): with more than 4 usable satellites the root that fits the
@@ -137,7 +139,10 @@ def _inputs(
     if not np.all(np.isfinite(W) & (W >= 0)):
         raise InputError("expected finite, non-negative weights")
     top = np.max(W, axis=-1, keepdims=True)  # scale-free: 1e300 and 1e-300 weights work alike
-    W = W / np.where(top > 0, top, 1.0)
+    scaled = W / np.where(top > 0, top, 1.0)
+    if np.count_nonzero(scaled) != np.count_nonzero(W):  # a ratio under 1e-308 underflowed:
+        scaled = np.where(W > 0, np.maximum(scaled, np.finfo(float).tiny), 0.0)  # still used
+    W = scaled
     X0 = np.zeros(3) if x0 is None else as_array(x0, (3,), "x0")
     try:
         batch = np.broadcast_shapes(S.shape[:-2], rho.shape[:-1], W.shape[:-1], X0.shape[:-1])
@@ -274,7 +279,8 @@ def _gauss_newton(
     """Iterate the epochs still marked ``"not_converged"``; updates ``x``, ``b`` and ``reason``.
 
     Each step solves ``min ‖√W (H δ − (ρ − ρ̂))‖`` by the normal equations (GPS geometry is
-    well conditioned, cond(H) ~ 10..100; degenerate ones are caught) over the active epochs.
+    well conditioned, cond(H) ~ 10..100; degenerate ones are caught; stiff weights are redone
+    by QR, :func:`posekit.gnss.wls.wls_step`) over the active epochs.
     Rows of unusable satellites are zeroed (a zero range there would give NaN in H).
     Returns the number of steps ``(n,)``.
     """

@@ -20,9 +20,11 @@ import numpy as np
 
 from posekit._fast import kernel
 from posekit.gnss import _lsq4 as lsq4
+from posekit.gnss._qr4 import lstsq_sorted
 
 __all__ = [
     "MAX_COND",
+    "STIFF",
     "design",
     "finite3",
     "inverse_normal",
@@ -33,6 +35,10 @@ __all__ = [
     "wls_step",
 ]
 
+# Hadamard's ratio of a step's normal equations below this: the step is redone by QR (the
+# normal equations square the condition; measured on the 0759 runs and the synthetic sets:
+# >= 2e-3, so the hot path never takes it; weights spanning > 1e8 and near-flat geometry do)
+STIFF = 1e-8
 MAX_COND = 1e10  # tr N · tr N⁻¹ (within 16x of λ_max/λ_min for 4x4) above this: singular
 
 
@@ -99,19 +105,50 @@ def wls_step(
 
     Rows ``A = √w [−u, 1]`` (``u`` the unit line of sight from ``x (n, 3)`` to ``S (n, m, 3)``)
     and ``y = √w (ρ − ‖S − x‖ − b)``, both 0 where not ``use`` (``sw = √w`` must be 0 there);
-    the step solves ``AᵀA δ = Aᵀy`` (:mod:`posekit.gnss._lsq4`). Written per component: no
+    the step solves ``AᵀA δ = Aᵀy`` (:mod:`posekit.gnss._lsq4`, screened at Hadamard's ratio
+    ``STIFF``); the screened epochs are redone by QR of the weighted rows where the unweighted
+    geometry is regular (:func:`_stiff_step`: weights spanning > 1e8 are not degenerate
+    geometry), and stay singular only where it is not. Written per component: no
     ``(n, m, 3)`` temporaries and no masked copies of the satellites. Compiled
     (:mod:`posekit._fast._gnss`) for 512 epochs and more, or whenever numba is loaded.
     """
     fast = kernel("gnss_wls_step", 4 * rho.shape[0])
     if fast is not None:
-        return fast(S, rho, sw, use, x, b)
-    d = [S[..., k] - x[:, k, None] for k in range(3)]
-    r = np.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
-    A = np.empty(rho.shape + (4,))
-    for k in range(3):
-        A[..., k] = np.where(use, -d[k] / r * sw, 0.0)
-    A[..., 3] = sw
-    y = np.where(use, (rho - r - b[:, None]) * sw, 0.0)
-    f = normal(A)  # rank-deficient (or NaN) geometry: f.singular
-    return lsq4.solve(f, (np.swapaxes(A, -1, -2) @ y[..., None])[..., 0]), f.singular
+        dx, singular = fast(S, rho, sw, use, x, b)
+    else:
+        d = [S[..., k] - x[:, k, None] for k in range(3)]
+        r = np.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
+        A = np.empty(rho.shape + (4,))
+        for k in range(3):
+            A[..., k] = np.where(use, -d[k] / r * sw, 0.0)
+        A[..., 3] = sw
+        y = np.where(use, (rho - r - b[:, None]) * sw, 0.0)
+        f = lsq4.factor(A, STIFF)  # flat geometry, or ill-conditioned weights: f.singular
+        dx = lsq4.solve(f, (np.swapaxes(A, -1, -2) @ y[..., None])[..., 0])
+        singular = f.singular
+    if singular.any():  # rare: degenerate geometry, or ill-conditioned weights (stiff)
+        _stiff_step(S, rho, sw, use, x, b, dx, singular)
+    return dx, singular
+
+
+def _stiff_step(
+    S: np.ndarray, rho: np.ndarray, sw: np.ndarray, use: np.ndarray, x: np.ndarray,
+    b: np.ndarray, dx: np.ndarray, singular: np.ndarray,
+) -> None:  # fmt: skip
+    """The epochs the normal equations' screen refused, again: where the unweighted geometry
+    passes :func:`inverse_normal`'s rank test (the one DOP applies), the step by QR of the
+    weighted rows (:mod:`posekit.gnss._qr4`), written into ``dx`` and cleared in ``singular``;
+    the others stay singular (the geometry, not the weights, is degenerate)."""
+    i = np.flatnonzero(singular)
+    u = use[i]
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        r, H = design(S[i], x[i])
+        H = np.where(u[..., None], H, 0.0)
+        _, flat = inverse_normal(H)
+        y = np.where(u, (rho[i] - r - b[i, None]) * sw[i], 0.0)
+    ok = ~flat
+    if not ok.any():
+        return
+    X, bad = lstsq_sorted(H[ok] * np.where(u[ok], sw[i][ok], 0.0)[..., None], y[ok, :, None])
+    dx[i[ok]] = X[..., 0]
+    singular[i[ok]] = bad

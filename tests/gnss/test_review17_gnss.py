@@ -1,0 +1,152 @@
+"""Review 17: GNSS positioning at the edges of its inputs (weights of any spread, RAIM ties).
+
+Weights: a weighted least-squares fix does not change when all weights are scaled by one
+factor, and tiny relative weights mean "almost ignore", not "singular". Before session 17 a
+weight spread beyond ~1e8..1e24 (one satellite at 1, the others at 1e-17) made the normal
+equations look singular ("degenerate_geometry" for a fine geometry). The reference of a
+spread ε → 0 is the equality-constrained fix (heavy satellites fitted exactly, the light ones
+in least squares), solved here by its own KKT system.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from fast_helpers import compiled_on, on_path
+from posekit.gnss import solve_position
+
+compiled = compiled_on()
+
+X_TRUE = np.array([4.0e6, 1.0e6, 4.8e6])
+PATHS = ("numpy", "compiled")
+TOL = 1e-7  # m: Gauss-Newton's step tolerance in these tests (the round-off floor is ~1e-8)
+
+
+def _sky(rng: np.random.Generator, m: int) -> tuple[np.ndarray, np.ndarray]:
+    """``m`` satellites 22,000 km away above ~12° at X_TRUE, and noisy pseudoranges."""
+    up = X_TRUE / np.linalg.norm(X_TRUE)
+    sats = []
+    while len(sats) < m:
+        u = rng.normal(size=3)
+        u /= np.linalg.norm(u)
+        if u @ up > 0.2:
+            sats.append(X_TRUE + 2.2e7 * u)
+    S = np.array(sats)
+    rho = np.linalg.norm(S - X_TRUE, axis=1) + 100.0 + rng.normal(0.0, 3.0, m)
+    return S, rho
+
+
+def _constrained(S: np.ndarray, rho: np.ndarray, heavy: np.ndarray) -> np.ndarray:
+    """The limit ε → 0 of weights (1 heavy, ε light): min Σ_light r² s.t. r_heavy = 0."""
+    y = np.r_[X_TRUE + 50.0, 0.0]
+    for _ in range(50):
+        d = S - y[:3]
+        r = np.linalg.norm(d, axis=1)
+        H = np.c_[-d / r[:, None], np.ones(len(S))]
+        res = rho - r - y[3]
+        Hh, Hl = H[heavy], H[~heavy]
+        k = Hh.shape[0]
+        K = np.block([[Hl.T @ Hl, Hh.T], [Hh, np.zeros((k, k))]])
+        step = np.linalg.solve(K, np.r_[Hl.T @ res[~heavy], res[heavy]])[:4]
+        y = y + step
+        if np.linalg.norm(step) < 1e-9:
+            break
+    return y
+
+
+@pytest.mark.parametrize("path", PATHS)
+@pytest.mark.parametrize("scale", [1e-300, 1e-100, 1e100, 1e300])
+def test_scaling_all_weights_gives_the_same_fix(path, scale):
+    rng = np.random.default_rng(17)
+    S, rho = _sky(rng, 8)
+    w = rng.uniform(0.1, 1.0, 8)  # 1/σ² of σ in 1..3 m
+    ref = on_path(path, solve_position, S, rho, weights=w, tol=TOL)
+    got = on_path(path, solve_position, S, rho, weights=w * scale, tol=TOL)
+    assert ref.success and got.success
+    np.testing.assert_allclose(got.position, ref.position, rtol=0, atol=1e-6)
+    np.testing.assert_allclose(got.clock_bias, ref.clock_bias, rtol=0, atol=1e-6)
+
+
+@pytest.mark.parametrize("path", PATHS)
+@pytest.mark.parametrize("eps", [1e-17, 1e-30, 1e-100, 1e-300])
+@pytest.mark.parametrize("heavy_count", [1, 2, 3])
+def test_light_satellites_are_almost_ignored_not_singular(path, eps, heavy_count):
+    """1-3 satellites at weight 1, the other 4-6 at ε: the constrained fix (to 1e-6 m), not
+    "degenerate_geometry" (before: degenerate for every ε here)."""
+    rng = np.random.default_rng(heavy_count)
+    for trial in range(4):
+        m = 7 + trial % 2
+        S, rho = _sky(rng, m)
+        heavy = np.zeros(m, bool)
+        heavy[rng.choice(m, heavy_count, replace=False)] = True
+        ref = _constrained(S, rho, heavy)
+        fix = on_path(path, solve_position, S, rho, weights=np.where(heavy, 1.0, eps), tol=TOL)
+        assert fix.success, fix.reason
+        np.testing.assert_allclose(fix.position, ref[:3], rtol=0, atol=1e-6)
+        np.testing.assert_allclose(fix.clock_bias, ref[3], rtol=0, atol=1e-6)
+        # the DOP is the geometry's (unweighted): the same as with unit weights
+        unit = on_path(path, solve_position, S, rho, tol=TOL)
+        np.testing.assert_allclose(fix.dop.gdop, unit.dop.gdop, rtol=1e-6)
+
+
+@pytest.mark.parametrize("path", PATHS)
+@pytest.mark.parametrize("eps", [1e-12, 1e-17, 1e-300])
+def test_one_tiny_weight_is_that_satellite_dropped(path, eps):
+    rng = np.random.default_rng(3)
+    S, rho = _sky(rng, 7)
+    w = np.r_[np.ones(6), eps]
+    fix = on_path(path, solve_position, S, rho, weights=w, tol=TOL)
+    dropped = on_path(path, solve_position, S[:6], rho[:6], tol=TOL)
+    assert fix.success
+    np.testing.assert_allclose(fix.position, dropped.position, rtol=0, atol=1e-6)
+
+
+def test_weight_ratios_past_float_range_still_count():
+    """1e300 beside 1e-300: the ratio 1e-600 underflows when the weights are normalised; the
+    light satellites are still used (1e-308), not dropped into "too_few_satellites"."""
+    rng = np.random.default_rng(5)
+    S, rho = _sky(rng, 7)
+    heavy = np.r_[True, np.zeros(6, bool)]
+    fix = solve_position(S, rho, weights=np.where(heavy, 1e300, 1e-300), tol=TOL)
+    assert fix.success, fix.reason
+    np.testing.assert_allclose(fix.position, _constrained(S, rho, heavy)[:3], rtol=0, atol=1e-6)
+
+
+def test_batch_of_stiff_and_plain_epochs_matches_one_by_one():
+    """The QR redo runs on the refused epochs only; the others keep the fast path's bits."""
+    rng = np.random.default_rng(11)
+    S = np.empty((6, 8, 3))
+    rho = np.empty((6, 8))
+    for k in range(6):
+        S[k], rho[k] = _sky(rng, 8)
+    w = np.ones((6, 8))
+    w[::2, 1:] = 1e-20
+    batch = solve_position(S, rho, weights=w, tol=TOL)
+    assert batch.success.all()
+    for k in range(6):
+        one = solve_position(S[k], rho[k], weights=w[k], tol=TOL)
+        np.testing.assert_allclose(batch.position[k], one.position, rtol=0, atol=1e-8)
+
+
+def test_degenerate_geometry_stays_degenerate_whatever_the_weights():
+    """Five satellites on one cone about the receiver (flat geometry): the QR redo must not
+    turn a rank-deficient geometry into a fix."""
+    up = X_TRUE / np.linalg.norm(X_TRUE)
+    e = np.cross([0.0, 0.0, 1.0], up)
+    e /= np.linalg.norm(e)
+    n = np.cross(up, e)
+    az = np.linspace(0.0, 2 * np.pi, 5, endpoint=False)
+    u = 0.6 * up + 0.8 * (np.cos(az)[:, None] * e + np.sin(az)[:, None] * n)
+    S = X_TRUE + 2.2e7 * u
+    rho = np.linalg.norm(S - X_TRUE, axis=1) + 10.0
+    for w in (np.ones(5), np.r_[1.0, np.full(4, 1e-20)]):
+        fix = solve_position(S, rho, weights=w)
+        assert fix.reason == "degenerate_geometry"
+
+
+def test_stiff_constant_is_shared_by_both_paths():
+    from posekit._fast import _gnss
+    from posekit.gnss import wls
+
+    assert _gnss.STIFF == wls.STIFF
