@@ -10,11 +10,15 @@ in least squares), solved here by its own KKT system.
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
 from fast_helpers import compiled_on, on_path
-from posekit.gnss import solve_position
+from gnss_helpers import DATA, REFERENCE
+from posekit.gnss import read_nav, solve_position, spp
+from posekit.gnss.simulate import simulate
 
 compiled = compiled_on()
 
@@ -150,3 +154,93 @@ def test_stiff_constant_is_shared_by_both_paths():
     from posekit.gnss import wls
 
     assert _gnss.STIFF == wls.STIFF
+
+
+# --- RAIM: which exclusion is the blunder (session 17) ------------------------------------
+
+NAV_FILE = DATA / "07590920.05n"
+MASK = np.deg2rad(12.0)
+
+
+@pytest.fixture(scope="module")
+def nav17():
+    return read_nav(NAV_FILE)
+
+
+def _epoch(nav, tow, bias, offsets):
+    """One simulated epoch at the 0759 station: the satellites of ``offsets`` (id -> metres of
+    noise and blunder added to the noise-free C1), the others removed."""
+    one = simulate(nav, REFERENCE, 1316, [tow], clock_bias=[bias], elevation_mask=MASK)
+    C1 = one.data["C1"].copy()
+    for j, sat in enumerate(one.satellites):
+        C1[0, j] = C1[0, j] + offsets[sat] if sat in offsets else np.nan
+    return dataclasses.replace(one, data={"C1": C1})
+
+
+# two 6-satellite epochs of 1 m noise and a ~100 m blunder where the old rule (χ²/dof within 1
+# and fixes > 3 (σ_j + σ_k) apart) excluded a good satellite: 178 m and 113 m off, "success"
+WRONGLY_EXCLUDED = [
+    (522528.75172290363, 13829.883169687559,
+     dict(G04=-116.735, G07=-0.273, G11=0.564, G20=0.554, G24=-0.395, G28=0.411)),
+    (525246.2790619668, 21787.69923293082,
+     dict(G04=0.419, G07=-0.71, G11=0.108, G20=1.383, G24=-1.372, G28=-97.493)),
+]  # fmt: skip
+
+
+@pytest.mark.parametrize("tow, bias, offsets", WRONGLY_EXCLUDED)
+def test_raim_refuses_where_a_good_satellite_is_as_likely_the_blunder(nav17, tow, bias, offsets):
+    fix = spp(_epoch(nav17, tow, bias, offsets), nav17, raim=True)
+    assert fix.reason[0] == "residual_test" and not fix.excluded.any()
+    assert np.isnan(fix.position).all()
+
+
+def test_raim_posterior_of_a_misidentification():
+    """Two passing exclusions Δχ² apart: P(the other) = e^(−Δχ²/2) / (1 + e^(−Δχ²/2)); counted
+    only when their fixes lie more than σ_j + σ_k apart; 0 where nothing passed."""
+    from posekit.gnss._raim import _RISK, _misidentified
+
+    inf = np.inf
+    chi = np.array([[1.0, 1.3, inf], [1.0, 1.5, inf], [1.0, 1.0, 9.0], [inf, inf, inf]])
+    dof = np.ones_like(chi)
+    at = np.zeros(chi.shape + (3,))
+    at[:, 1, 0] = 100.0  # the second candidate 100 m away
+    at[2, 1, 0] = 5.0  # ... but 5 m in row 2: within σ_j + σ_k = 10 m
+    sigma = np.full(chi.shape, 5.0)
+    p = _misidentified(chi, chi / dof, at, sigma)
+    e = np.exp(-0.15), np.exp(-0.25)
+    np.testing.assert_allclose(p[:2], [e[0] / (1 + e[0]), e[1] / (1 + e[1])], rtol=1e-12)
+    assert p[2] == 0.0 and p[3] == 0.0
+    assert p[0] > _RISK > p[1]  # Δχ² 0.3: unidentified; 0.5: identified
+
+
+def _simulated(nav, epochs, seed):
+    """``epochs`` seeded epochs at 0759: 6-8 satellites above 12°, noise 1, 2, 3 or 5 m, one
+    blunder of 10-200 m (either sign) on one of them."""
+    rng = np.random.default_rng(seed)
+    tow = 518400.0 + rng.uniform(0, 3 * 3600, epochs)
+    obs = simulate(nav, REFERENCE, 1316, tow, clock_bias=rng.uniform(0, 3e4, epochs),
+                   elevation_mask=MASK)  # fmt: skip
+    C1 = obs.data["C1"].copy()
+    m, sig = rng.choice((6, 7, 8), epochs), rng.choice((1.0, 2.0, 3.0, 5.0), epochs)
+    blunder = rng.uniform(10, 200, epochs) * rng.choice([-1, 1], epochs)
+    bad = np.full(epochs, -1)
+    for t in range(epochs):
+        seen = np.flatnonzero(np.isfinite(C1[t]))
+        keep = rng.choice(seen, min(m[t], seen.size), replace=False)
+        C1[t, np.setdiff1d(seen, keep)] = np.nan
+        C1[t, keep] += rng.normal(0, sig[t], keep.size)
+        bad[t] = rng.choice(keep)
+        C1[t, bad[t]] += blunder[t]
+    return dataclasses.replace(obs, data={"C1": C1}), bad
+
+
+def test_raim_rates_on_simulated_blunders(nav17):
+    """1000 seeded epochs (the session-17 study in small; docs/gnss.md has the 18,000): the
+    blunder is excluded in >= 815 (the old rule: 810), a good satellite in <= 30 (29; the old
+    rule 28), and <= 55 epochs are refused (59)."""
+    obs, bad = _simulated(nav17, 1000, 7)
+    fix = spp(obs, nav17, raim=True)
+    t = np.arange(bad.size)
+    right = fix.success & fix.excluded[t, bad]
+    wrong = fix.success & fix.excluded.any(-1) & ~fix.excluded[t, bad]
+    assert right.sum() >= 815 and wrong.sum() <= 30 and (~fix.success).sum() <= 55

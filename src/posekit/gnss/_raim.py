@@ -1,5 +1,5 @@
 """RAIM-FDE of :func:`posekit.gnss.positioning.spp` (RTKLIB's ``raim_fde``, with a rule for
-exclusions it cannot tell apart) and the validation χ² test it shares with the fix.
+exclusions it cannot tell apart: their posterior probabilities) and the validation χ² test it shares with the fix.
 
 Works on the per-epoch fix dictionaries of ``positioning._Model.iterate`` (``model`` here: any
 object with that ``iterate`` and ``valid``); loops over satellite columns, never over epochs.
@@ -20,13 +20,17 @@ __all__ = ["PER_EPOCH", "RESIDUAL_TEST", "chi2_fails", "raim"]
 PER_EPOCH = ("position", "clock_bias", "residuals", "w", "reason", "az", "el", "iono", "tropo")
 RESIDUAL_TEST = "residual_test"
 
-# RAIM: two passing exclusions whose fixes lie more than this many σ apart leave the blunder
-# unidentified (a 200 m blunder of a 6-satellite epoch: excluding it or another satellite both
-# passed the 1-dof test, 336 m apart, and the wrong one had the smaller χ²)
-_AMBIGUOUS = 3.0
-# ... when their χ²/dof differ by less than this (χ²(1)'s 1-σ quantile: a likelihood ratio
-# above e^-½; the 200 m case above differed by 0.05, a 150 m blunder RAIM tells apart by 2.7)
-_TIE = 1.0
+# RAIM: the blunder counts as identified when the exclusions whose fixes lie elsewhere carry at
+# most this posterior probability. Each passing exclusion j is the hypothesis "satellite j is
+# the blunder", of likelihood ∝ exp(−χ²_j / 2) (the blunder profiled out; equal priors), so
+# P(j) = exp(−Δχ²_j / 2) / Σ exp(−Δχ²_i / 2) with Δχ² from the kept (smallest χ²/dof)
+# exclusion; "elsewhere": more than σ_j + σ_k apart. Chosen by simulation (session 17: 6-8
+# satellites, one blunder of 10-200 m, noise 1-5 m, 18,000 seeded epochs; docs/gnss.md): at
+# 0.45, fewer wrong exclusions (3.7 % -> 3.2 % of the RAIM epochs) and fewer refusals of a
+# right one (3.6 % -> 3.3 %) than the rule it replaced (χ²/dof within 1, fixes > 3 (σ_j + σ_k)
+# apart, which kept wrong fixes 40-160 m off). With two candidates it is Δχ² < 2 ln(0.55/0.45)
+# = 0.40: the 200 m blunder of a 6-satellite epoch (χ²/dof 0.47 and 0.52, 336 m apart) is one.
+_RISK = 0.45
 
 
 def chi2_fails(fix: dict[str, Any]) -> np.ndarray:
@@ -53,18 +57,21 @@ def raim(
     excluded (the mask dropped it)."""
     S = fix["w"].shape[-1]
     best = np.full(rows.size, np.inf)
-    at_j = np.full((rows.size, S, 3), np.nan)  # each passing exclusion's fix, its score and σ
-    score_j, sigma_j = np.full((rows.size, S), np.inf), np.full((rows.size, S), np.nan)
+    at_j = np.full((rows.size, S, 3), np.nan)  # each passing exclusion's fix, its χ², χ²/dof, σ
+    chi_j, score_j = np.full((rows.size, S), np.inf), np.full((rows.size, S), np.inf)
+    sigma_j = np.full((rows.size, S), np.nan)
     for j in range(S):
         keep = np.ones((rows.size, S))
         keep[:, j] = 0.0
         f = model.iterate(mask, gdop, rows, keep)
         r = np.where(f["w"] > 0, f["residuals"], 0.0)
         dof = np.sum(f["w"] > 0, -1) - 4
-        score = np.sum(f["w"] * r * r, -1) / np.maximum(dof, 1)
+        chi = np.sum(f["w"] * r * r, -1)
+        score = chi / np.maximum(dof, 1)
         passes = (f["reason"] == "") & ~chi2_fails(f) & model.valid[rows, j]
         passes &= f["el"][:, j] < mask if below_mask else dof >= 1
-        at_j[passes, j], score_j[passes, j] = f["position"][passes], score[passes]
+        at_j[passes, j], chi_j[passes, j] = f["position"][passes], chi[passes]
+        score_j[passes, j] = score[passes]
         sigma_j[passes, j] = _position_sigma(f)[passes]
         ok = passes & (score < best)
         best[ok] = score[ok]
@@ -75,17 +82,27 @@ def raim(
             fix["dop"][key][at] = f["dop"][key][ok]
         fix["excluded"][at] = False
         fix["excluded"][at, j] = not below_mask
-    # another passing exclusion about as good as the best (χ²/dof within _TIE) whose fix lies
-    # elsewhere: which satellite is the blunder is not known (with 1 degree of freedom a
-    # blunder can hide in the position), so neither fix is given
-    k = np.argmin(score_j, axis=-1)[:, None]
-    with np.errstate(invalid="ignore"):  # (where nothing passed: NaN and inf - inf, no conflict)
-        d = norm(at_j - np.take_along_axis(at_j, k[..., None], 1))
-        apart = d > _AMBIGUOUS * (sigma_j + np.take_along_axis(sigma_j, k, 1))
-        tie = score_j - np.take_along_axis(score_j, k, 1) < _TIE
-    ambiguous = rows[np.any(apart & tie, axis=-1)]
+    # the exclusions whose fixes lie elsewhere are too probable: which satellite is the blunder
+    # is not known (with 1 degree of freedom a blunder can hide in the position), no fix
+    ambiguous = rows[_misidentified(chi_j, score_j, at_j, sigma_j) > _RISK]
     fix["reason"][ambiguous] = RESIDUAL_TEST
     fix["excluded"][ambiguous] = False
+
+
+def _misidentified(
+    chi: np.ndarray, score: np.ndarray, at: np.ndarray, sigma: np.ndarray
+) -> np.ndarray:
+    """The posterior probability ``(n,)`` that the blunder is a satellite whose exclusion's fix
+    lies more than ``σ_j + σ_k`` from the kept one ``k`` (smallest χ²/dof): ``exp(−Δχ²/2)``
+    over all passing exclusions (``chi``, ``score`` inf where one did not pass; 0 where none)."""
+    k = np.argmin(score, axis=-1)[:, None]
+    with np.errstate(invalid="ignore", over="ignore"):  # nothing passed: inf - inf, NaN fixes
+        dchi = chi - np.take_along_axis(chi, k, 1)
+        like = np.where(np.isfinite(chi), np.exp(-0.5 * np.maximum(dchi, 0.0)), 0.0)
+        d = norm(at - np.take_along_axis(at, k[..., None], 1))
+        apart = d > sigma + np.take_along_axis(sigma, k, 1)  # (the kept one: d = 0, not apart)
+        total = np.sum(like, axis=-1)
+        return np.where(total > 0, np.sum(np.where(apart, like, 0.0), -1) / total, 0.0)
 
 
 def _position_sigma(f: dict[str, Any]) -> np.ndarray:
