@@ -16,8 +16,9 @@ import numpy as np
 import pytest
 
 from fast_helpers import compiled_on, on_path
-from gnss_helpers import DATA, REFERENCE
-from posekit.gnss import read_nav, solve_position, spp
+from gnss_helpers import DATA, REFERENCE, rinex3_obs
+from posekit.errors import InputError
+from posekit.gnss import read_nav, read_obs, solve_position, spp
 from posekit.gnss.simulate import simulate
 
 compiled = compiled_on()
@@ -244,3 +245,41 @@ def test_raim_rates_on_simulated_blunders(nav17):
     right = fix.success & fix.excluded[t, bad]
     wrong = fix.success & fix.excluded.any(-1) & ~fix.excluded[t, bad]
     assert right.sum() >= 815 and wrong.sum() <= 30 and (~fix.success).sum() <= 55
+
+
+# --- RINEX: a satellite listed twice in one epoch ----------------------------------------
+
+
+def _with_duplicate(tmp_path, version, change):
+    """The first epoch of 0759 with G03's record repeated (``change``: its C1 300 m off)."""
+    if version == 2:
+        lines = (DATA / "07590920.05o").read_text().splitlines()
+        h = next(i for i, line in enumerate(lines) if "END OF HEADER" in line)
+        epoch, records = lines[h + 1], lines[h + 2 : h + 10]
+        assert epoch[30:32] == " 8" and epoch[32:35] == "G 3"
+        copy = records[0].replace("24767686.375", "24767986.375") if change else records[0]
+        text = [*lines[: h + 1], epoch[:29] + "  9" + epoch[32:] + "G03", *records, copy]
+    else:
+        lines = rinex3_obs(read_obs(DATA / "07590920.05o"), 1).splitlines()
+        at = next(i for i, line in enumerate(lines) if line.startswith("G03"))
+        copy = lines[at].replace("24767686.375", "24767986.375") if change else lines[at]
+        lines[at - 1] = lines[at - 1][:32] + f"{int(lines[at - 1][32:35]) + 1:3d}"
+        text = [*lines, copy]
+    path = tmp_path / f"dup{version}.obs"
+    path.write_text("\n".join(text) + "\n")
+    return path
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_a_satellite_twice_with_other_values_is_refused(tmp_path, version):
+    """Before: the later record replaced the earlier one silently (C1 300 m off)."""
+    with pytest.raises(InputError, match="G03 is listed again with other observations"):
+        read_obs(_with_duplicate(tmp_path, version, True))
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_a_satellite_repeated_verbatim_is_read_once(tmp_path, version):
+    obs = read_obs(_with_duplicate(tmp_path, version, False))
+    j = obs.satellites.index("G03")
+    assert obs.data["C1" if version == 2 else "C1C"][0, j] == 24767686.375
+    assert obs.satellites.count("G03") == 1

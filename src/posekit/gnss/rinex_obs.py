@@ -10,7 +10,8 @@ blank fields and values written as 0.0 ("missing observations are written as 0.0
 RINEX 2.11 Table A2; the 3.0x documents say the same). Observation epochs are taken on the GPS
 time scale (the GPS receivers' RINEX default; ``TIME OF FIRST OBS`` must say ``GPS``).
 RINEX 3's ``SYS / SCALE FACTOR`` (stored values are the observations times 10, 100 or 1000) is
-applied: the values come out divided by it.
+applied: the values come out divided by it. A GPS satellite listed twice in one epoch must
+repeat its observations (a merged file's copy); with other values the file is refused.
 """
 
 from __future__ import annotations
@@ -248,13 +249,13 @@ def _epochs_v2(lines: Lines, header: ObsHeader) -> list[tuple[int, float, int, d
             continue
         sats = _sat_list_v2(line, lines, n)
         week, tow = _epoch_time(line[0:26], lines, 2)
-        values = {}
+        values: dict[str, list[float]] = {}
         for sat in sats:
             fields: list[float] = []
             for _ in range(per_sat_lines):
                 text = lines.next(f"the observations of {sat}")
                 fields += [_value(text[i : i + 14], lines) for i in range(0, 80, 16)]
-            values[sat] = fields[: len(codes)]
+            _put(values, sat, fields[: len(codes)], lines, text)
         if flag <= 1:  # flag 6: cycle-slip records, laid out as observations; read past
             out.append((week, tow, flag, values))
     return out
@@ -294,14 +295,35 @@ def _epochs_v3(lines: Lines, header: ObsHeader) -> list[tuple[int, float, int, d
             _event_lines(lines, n, header)
             continue
         week, tow = _epoch_time(line[1:29], lines, 3)
-        values = {}
+        values: dict[str, list[float]] = {}
         for _ in range(n):
             text = lines.next("a satellite's observations")
             sat = _sat_id(text[0:3], lines, text)
             count = len(header.obs_types.get(sat[0], ()))
-            values[sat] = [_value(text[3 + 16 * i : 17 + 16 * i], lines) for i in range(count)]
+            obs = [_value(text[3 + 16 * i : 17 + 16 * i], lines) for i in range(count)]
+            _put(values, sat, obs, lines, text)
         out.append((week, tow, flag, values))
     return out
+
+
+def _put(
+    values: dict[str, list[float]], sat: str, obs: list[float], lines: Lines, text: str
+) -> None:
+    """``values[sat] = obs``; a GPS satellite listed twice in one epoch must repeat the same
+    observations (a merged file's copy), else the file is refused: which record is right is
+    not known (the later one silently replaced the earlier, 300 m apart in the test)."""
+    was = values.get(sat)
+    if was is not None and sat[0] == "G" and was != obs:  # NaN == NaN: compared below
+        same = len(was) == len(obs) and all(
+            a == b or (a != a and b != b) for a, b in zip(was, obs, strict=True)
+        )
+        if not same:
+            raise lines.error(
+                f"expected each satellite once per epoch; {sat} is listed again with other "
+                "observations",
+                text.rstrip(),
+            )
+    values[sat] = obs
 
 
 def _event_lines(lines: Lines, n: int, header: ObsHeader) -> None:
