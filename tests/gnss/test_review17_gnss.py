@@ -283,3 +283,16 @@ def test_a_satellite_repeated_verbatim_is_read_once(tmp_path, version):
     j = obs.satellites.index("G03")
     assert obs.data["C1" if version == 2 else "C1C"][0, j] == 24767686.375
     assert obs.satellites.count("G03") == 1
+
+
+@pytest.mark.parametrize("raim", [False, True])
+def test_epochs_without_gps_satellites_fail_by_name(nav17, raim):
+    """A file with no GPS satellite (a Galileo-only RINEX 3 file keeps none): every epoch is
+    "too_few_satellites"; with raim=True it raised numpy's 'attempt to get argmin of an empty
+    sequence'."""
+    obs = read_obs(DATA / "07590920.05o")
+    none = dataclasses.replace(
+        obs, satellites=(), prn=obs.prn[:0], data={k: v[:, :0] for k, v in obs.data.items()}
+    )
+    fix = spp(none, nav17, raim=raim)
+    assert (fix.reason == "too_few_satellites").all() and fix.used.shape == (len(obs), 0)

@@ -55,6 +55,8 @@ def raim(
     With ``below_mask`` only fixes at which the left-out satellite is below the mask count, 4
     satellites included (the epoch's own fix, as any 4-satellite epoch), and nothing is marked
     excluded (the mask dropped it)."""
+    if rows.size == 0:  # (with no satellite columns at all, argmin below had nothing to take)
+        return
     S = fix["w"].shape[-1]
     best = np.full(rows.size, np.inf)
     at_j = np.full((rows.size, S, 3), np.nan)  # each passing exclusion's fix, its χ², χ²/dof, σ
