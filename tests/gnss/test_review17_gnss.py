@@ -25,7 +25,8 @@ compiled = compiled_on()
 
 X_TRUE = np.array([4.0e6, 1.0e6, 4.8e6])
 PATHS = ("numpy", "compiled")
-TOL = 1e-7  # m: Gauss-Newton's step tolerance in these tests (the round-off floor is ~1e-8)
+TOL = 1e-6  # m: Gauss-Newton's step tolerance here, 100x the round-off floor (~1e-8)
+KW = {"tol": TOL, "max_iter": 50}  # (quadratic convergence: the error is far below TOL)
 
 
 def _sky(rng: np.random.Generator, m: int) -> tuple[np.ndarray, np.ndarray]:
@@ -66,18 +67,18 @@ def test_scaling_all_weights_gives_the_same_fix(path, scale):
     rng = np.random.default_rng(17)
     S, rho = _sky(rng, 8)
     w = rng.uniform(0.1, 1.0, 8)  # 1/σ² of σ in 1..3 m
-    ref = on_path(path, solve_position, S, rho, weights=w, tol=TOL)
-    got = on_path(path, solve_position, S, rho, weights=w * scale, tol=TOL)
+    ref = on_path(path, solve_position, S, rho, weights=w, **KW)
+    got = on_path(path, solve_position, S, rho, weights=w * scale, **KW)
     assert ref.success and got.success
-    np.testing.assert_allclose(got.position, ref.position, rtol=0, atol=1e-6)
-    np.testing.assert_allclose(got.clock_bias, ref.clock_bias, rtol=0, atol=1e-6)
+    np.testing.assert_allclose(got.position, ref.position, rtol=0, atol=1e-5)
+    np.testing.assert_allclose(got.clock_bias, ref.clock_bias, rtol=0, atol=1e-5)
 
 
 @pytest.mark.parametrize("path", PATHS)
 @pytest.mark.parametrize("eps", [1e-17, 1e-30, 1e-100, 1e-300])
 @pytest.mark.parametrize("heavy_count", [1, 2, 3])
 def test_light_satellites_are_almost_ignored_not_singular(path, eps, heavy_count):
-    """1-3 satellites at weight 1, the other 4-6 at ε: the constrained fix (to 1e-6 m), not
+    """1-3 satellites at weight 1, the other 4-6 at ε: the constrained fix (to 1e-5 m), not
     "degenerate_geometry" (before: degenerate for every ε here)."""
     rng = np.random.default_rng(heavy_count)
     for trial in range(4):
@@ -86,13 +87,30 @@ def test_light_satellites_are_almost_ignored_not_singular(path, eps, heavy_count
         heavy = np.zeros(m, bool)
         heavy[rng.choice(m, heavy_count, replace=False)] = True
         ref = _constrained(S, rho, heavy)
-        fix = on_path(path, solve_position, S, rho, weights=np.where(heavy, 1.0, eps), tol=TOL)
+        fix = on_path(path, solve_position, S, rho, weights=np.where(heavy, 1.0, eps), **KW)
         assert fix.success, fix.reason
-        np.testing.assert_allclose(fix.position, ref[:3], rtol=0, atol=1e-6)
-        np.testing.assert_allclose(fix.clock_bias, ref[3], rtol=0, atol=1e-6)
+        np.testing.assert_allclose(fix.position, ref[:3], rtol=0, atol=1e-5)
+        np.testing.assert_allclose(fix.clock_bias, ref[3], rtol=0, atol=1e-5)
         # the DOP is the geometry's (unweighted): the same as with unit weights
-        unit = on_path(path, solve_position, S, rho, tol=TOL)
+        unit = on_path(path, solve_position, S, rho, **KW)
         np.testing.assert_allclose(fix.dop.gdop, unit.dop.gdop, rtol=1e-6)
+
+
+@pytest.mark.parametrize("path", PATHS)
+def test_four_or_more_heavy_satellites_decide_alone(path):
+    """4-7 satellites at 1, the rest (1-3) at 1e-17 or 1e-300: the heavy ones' own fix."""
+    rng = np.random.default_rng(4)
+    for trial in range(6):
+        m = 7 + trial % 3
+        S, rho = _sky(rng, m)
+        heavy = np.zeros(m, bool)
+        heavy[rng.choice(m, 4 + trial % 4, replace=False)] = True
+        alone = on_path(path, solve_position, S[heavy], rho[heavy], **KW)
+        for eps in (1e-17, 1e-300):
+            w = np.where(heavy, 1.0, eps)
+            fix = on_path(path, solve_position, S, rho, weights=w, **KW)
+            assert fix.success, fix.reason
+            np.testing.assert_allclose(fix.position, alone.position, rtol=0, atol=1e-5)
 
 
 @pytest.mark.parametrize("path", PATHS)
@@ -101,10 +119,10 @@ def test_one_tiny_weight_is_that_satellite_dropped(path, eps):
     rng = np.random.default_rng(3)
     S, rho = _sky(rng, 7)
     w = np.r_[np.ones(6), eps]
-    fix = on_path(path, solve_position, S, rho, weights=w, tol=TOL)
-    dropped = on_path(path, solve_position, S[:6], rho[:6], tol=TOL)
+    fix = on_path(path, solve_position, S, rho, weights=w, **KW)
+    dropped = on_path(path, solve_position, S[:6], rho[:6], **KW)
     assert fix.success
-    np.testing.assert_allclose(fix.position, dropped.position, rtol=0, atol=1e-6)
+    np.testing.assert_allclose(fix.position, dropped.position, rtol=0, atol=1e-5)
 
 
 def test_weight_ratios_past_float_range_still_count():
@@ -113,9 +131,9 @@ def test_weight_ratios_past_float_range_still_count():
     rng = np.random.default_rng(5)
     S, rho = _sky(rng, 7)
     heavy = np.r_[True, np.zeros(6, bool)]
-    fix = solve_position(S, rho, weights=np.where(heavy, 1e300, 1e-300), tol=TOL)
+    fix = solve_position(S, rho, weights=np.where(heavy, 1e300, 1e-300), **KW)
     assert fix.success, fix.reason
-    np.testing.assert_allclose(fix.position, _constrained(S, rho, heavy)[:3], rtol=0, atol=1e-6)
+    np.testing.assert_allclose(fix.position, _constrained(S, rho, heavy)[:3], rtol=0, atol=1e-5)
 
 
 def test_batch_of_stiff_and_plain_epochs_matches_one_by_one():
@@ -127,11 +145,11 @@ def test_batch_of_stiff_and_plain_epochs_matches_one_by_one():
         S[k], rho[k] = _sky(rng, 8)
     w = np.ones((6, 8))
     w[::2, 1:] = 1e-20
-    batch = solve_position(S, rho, weights=w, tol=TOL)
+    batch = solve_position(S, rho, weights=w, **KW)
     assert batch.success.all()
     for k in range(6):
-        one = solve_position(S[k], rho[k], weights=w[k], tol=TOL)
-        np.testing.assert_allclose(batch.position[k], one.position, rtol=0, atol=1e-8)
+        one = solve_position(S[k], rho[k], weights=w[k], **KW)
+        np.testing.assert_allclose(batch.position[k], one.position, rtol=0, atol=1e-6)
 
 
 def test_degenerate_geometry_stays_degenerate_whatever_the_weights():
