@@ -96,6 +96,44 @@ def test_light_satellites_are_almost_ignored_not_singular(path, eps, heavy_count
         np.testing.assert_allclose(fix.dop.gdop, unit.dop.gdop, rtol=1e-6)
 
 
+def _mp_fix(S, rho, w, start):
+    """The weighted least-squares fix by Gauss-Newton in 60-digit arithmetic (mpmath)."""
+    import mpmath as mp
+
+    with mp.workdps(60):
+        y = [mp.mpf(float(v)) for v in start]
+        for _ in range(30):
+            N, b = mp.matrix(4, 4), mp.matrix(4, 1)
+            for i in range(len(rho)):
+                d = [mp.mpf(float(S[i, k])) - y[k] for k in range(3)]
+                r = mp.sqrt(d[0] ** 2 + d[1] ** 2 + d[2] ** 2)
+                h = [-d[0] / r, -d[1] / r, -d[2] / r, mp.mpf(1)]
+                res, wi = mp.mpf(float(rho[i])) - r - y[3], mp.mpf(float(w[i]))
+                for a in range(4):
+                    b[a] += wi * h[a] * res
+                    for c in range(4):
+                        N[a, c] += wi * h[a] * h[c]
+            dx = mp.lu_solve(N, b)
+            y = [y[k] + dx[k] for k in range(4)]
+            if mp.norm(dx) < mp.mpf("1e-30"):
+                break
+        return np.array([float(v) for v in y])
+
+
+@pytest.mark.parametrize("path", PATHS)
+def test_weights_spread_over_25_decades_match_60_digit_arithmetic(path):
+    """Log-uniform weights in [1e-25, 1] (measured: within 2e-8 m on both paths)."""
+    rng = np.random.default_rng(9)
+    for _ in range(6):
+        m = int(rng.integers(6, 10))
+        S, rho = _sky(rng, m)
+        w = 10.0 ** rng.uniform(-25.0, 0.0, m)
+        fix = on_path(path, solve_position, S, rho, weights=w, **KW)
+        assert fix.success, fix.reason
+        ref = _mp_fix(S, rho, w, np.r_[fix.position, fix.clock_bias])
+        np.testing.assert_allclose(fix.position, ref[:3], rtol=0, atol=1e-6)
+
+
 @pytest.mark.parametrize("path", PATHS)
 def test_four_or_more_heavy_satellites_decide_alone(path):
     """4-7 satellites at 1, the rest (1-3) at 1e-17 or 1e-300: the heavy ones' own fix."""
