@@ -186,9 +186,10 @@ def solve_position(
         the fix is the exact solution Gauss-Newton reaches from it). By default Bancroft's
         closed form (:mod:`posekit.gnss.bancroft` says which of its two roots is taken).
     weights : array_like, shape (..., m), optional
-        Least-squares weights (e.g. 1/σ²); 0 excludes a satellite in that epoch. With exactly
-        4 usable satellites the fix is exact and the weights do not change it (so a tiny
-        positive weight is not degenerate geometry).
+        Least-squares weights (e.g. 1/σ²); 0 excludes a satellite in that epoch. Scale-free
+        and of any spread: a tiny relative weight (1e-17, 1e-300) means "almost ignore",
+        never degenerate geometry (such steps are solved by QR). With exactly 4 usable
+        satellites the fix is exact and the weights do not change it.
     max_iter, tol : int, float
         Gauss-Newton stops when the step (position and clock, m) is below ``tol``.
     max_gdop : float
