@@ -27,7 +27,8 @@ def lstsq_sorted(A: np.ndarray, Y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
     Rows sorted by decreasing norm, then ``A = Q R`` and ``R X = Qᵀ Y`` by back substitution.
     """
-    order = np.argsort(-np.sum(A * A, axis=-1), axis=-1, kind="stable")
+    with np.errstate(over="ignore"):  # (an absurd 1e200 m row: inf, sorted first; finite
+        order = np.argsort(-np.sum(A * A, axis=-1), axis=-1, kind="stable")  # check below)
     A = np.take_along_axis(A, order[..., None], axis=1)
     Y = np.take_along_axis(Y, order[..., None], axis=1)
     finite = np.isfinite(A).all(axis=(-2, -1)) & np.isfinite(Y).all(axis=(-2, -1))
