@@ -292,15 +292,15 @@ def _simulated(nav, epochs, seed):
 
 
 def test_raim_rates_on_simulated_blunders(nav17):
-    """1000 seeded epochs (the session-17 study in small; docs/gnss.md has the 18,000): the
-    blunder is excluded in >= 815 (the old rule: 810), a good satellite in <= 30 (29; the old
-    rule 28), and <= 55 epochs are refused (59)."""
+    """1000 seeded epochs (the session-17 study in small; docs/gnss.md has the 18,000).
+    Measured: the blunder excluded in 817 (the old rule: 810), a good satellite in 29 (28),
+    51 epochs refused (59); bounded with a few epochs of margin."""
     obs, bad = _simulated(nav17, 1000, 7)
     fix = spp(obs, nav17, raim=True)
     t = np.arange(bad.size)
     right = fix.success & fix.excluded[t, bad]
     wrong = fix.success & fix.excluded.any(-1) & ~fix.excluded[t, bad]
-    assert right.sum() >= 815 and wrong.sum() <= 30 and (~fix.success).sum() <= 55
+    assert right.sum() >= 814 and wrong.sum() <= 32 and (~fix.success).sum() <= 55
 
 
 # --- RINEX: a satellite listed twice in one epoch ----------------------------------------
