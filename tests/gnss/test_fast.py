@@ -213,7 +213,7 @@ def test_normal_equation_formulas_equal_lsq4():
         N = fac.N[i] if not fac.singular[i] else np.swapaxes(A[i], 0, 1) @ A[i]
         n = tuple(float(N[r, c]) for r, c in ((0, 0), (1, 0), (2, 0), (3, 0), (1, 1), (2, 1),
                                                (3, 1), (2, 2), (3, 2), (3, 3)))  # fmt: skip
-        *xi, singular = f.ldl_solve4(n, tuple(y[i]))
+        *xi, singular = f.ldl_solve4(n, tuple(y[i]), f.SCREEN)
         assert singular == fac.singular[i]
         np.testing.assert_allclose(xi, x[i], rtol=1e-12, atol=1e-12)
         q, sing = f.inverse4(n, 1e10)

@@ -207,10 +207,10 @@ def test_degenerate_geometry_stays_degenerate_whatever_the_weights():
 
 
 def test_stiff_constant_is_shared_by_both_paths():
-    from posekit._fast import _gnss
     from posekit.gnss import wls
+    from posekit.ops import _gnss
 
-    assert _gnss.STIFF == wls.STIFF
+    assert wls.STIFF is _gnss.STIFF  # one constant: the compiled step reads ops._gnss.STIFF
 
 
 # --- RAIM: which exclusion is the blunder (session 17) ------------------------------------

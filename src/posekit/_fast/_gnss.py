@@ -27,9 +27,7 @@ from numba.extending import register_jitable
 from posekit._fast._cache import cached_jit, formula_aware_cache
 from posekit.ops import _gnss as _f
 
-__all__ = ["KERNELS", "STIFF"]
-
-STIFF = 1e-8  # gnss.wls.STIFF (this layer imports nothing above ops; a test holds them equal)
+__all__ = ["KERNELS"]
 
 for _g in (
     _f.wrap_half_week1, _f.nan_to_num1, _f.clock_poly, _f.kepler1, _f.satellite1, _f.sagnac1,
@@ -154,37 +152,9 @@ def _wls_step(S: Any, rho: Any, sw: Any, use: Any, x: Any, b: Any, dx: Any, sing
             y2 += a2 * y
             y3 += s * y
         N = (n00, n10, n20, n30, n11, n21, n31, n22, n32, n33)
-        dx[i, 0], dx[i, 1], dx[i, 2], dx[i, 3], sing[i] = _solve_screened(N, (y0, y1, y2, y3))
-
-
-@register_jitable(error_model="numpy")
-def _solve_screened(
-    n: tuple[float, ...], b: tuple[float, float, float, float]
-) -> tuple[float, float, float, float, bool]:
-    """``ops._gnss.ldl_solve4`` with gnss.wls.wls_step's screen: Hadamard's ratio not above
-    ``STIFF`` (not 1e-24) is singular, as ``_lsq4.factor(A, STIFF)``: an ill-conditioned step
-    (weights spanning > 1e8, near-flat geometry), redone by QR in numpy (gnss.wls._stiff_step).
-    The factor and the substitutions are ``ops._gnss.ldl4``'s and ``ldl_solve4``'s."""
-    n00, n10, n20, n30, n11, n21, n31, n22, n32, n33 = n
-    l10, l20, l30 = n10 / n00, n20 / n00, n30 / n00
-    d1 = n11 - l10 * n10
-    u21, u31 = n21 - l20 * n10, n31 - l30 * n10
-    l21, l31 = u21 / d1, u31 / d1
-    d2 = n22 - l20 * n20 - l21 * u21
-    u32 = n32 - l30 * n20 - l31 * u21
-    l32 = u32 / d2
-    d3 = n33 - l30 * n30 - l31 * u31 - l32 * u32
-    if not n00 * d1 * d2 * d3 > STIFF * (n00 * n11 * n22 * n33):
-        return b[0], b[1], b[2], b[3], True  # N counted as I, as there
-    b0, b1, b2, b3 = b
-    z1 = b1 - l10 * b0
-    z2 = b2 - l20 * b0 - l21 * z1
-    z3 = b3 - l30 * b0 - l31 * z1 - l32 * z2
-    x3 = z3 / d3
-    x2 = z2 / d2 - l32 * x3
-    x1 = z1 / d1 - l21 * x2 - l31 * x3
-    x0 = b0 / n00 - l10 * x1 - l20 * x2 - l30 * x3
-    return x0, x1, x2, x3, False
+        dx[i, 0], dx[i, 1], dx[i, 2], dx[i, 3], sing[i] = _f.ldl_solve4(
+            N, (y0, y1, y2, y3), _f.STIFF
+        )
 
 
 def wls_step(

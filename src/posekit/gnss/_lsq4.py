@@ -18,6 +18,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from posekit.ops._gnss import SCREEN
+
 __all__ = ["Factor", "factor", "inverse", "solve"]
 
 
@@ -32,7 +34,7 @@ class Factor(NamedTuple):
     singular: np.ndarray
 
 
-def factor(A: np.ndarray, screen: float = 1e-24) -> Factor:
+def factor(A: np.ndarray, screen: float = SCREEN) -> Factor:
     """``AᵀA`` of ``A (n, m, 4)`` factored as ``L D Lᵀ``, with the singular screen: Hadamard's
     ratio not above ``screen``."""
     N = np.swapaxes(A, -1, -2) @ A

@@ -21,6 +21,7 @@ import numpy as np
 from posekit._fast import kernel
 from posekit.gnss import _lsq4 as lsq4
 from posekit.gnss._qr4 import lstsq_sorted
+from posekit.ops import _gnss as _ops_gnss
 
 __all__ = [
     "MAX_COND",
@@ -37,8 +38,9 @@ __all__ = [
 
 # Hadamard's ratio of a step's normal equations below this: the step is redone by QR (the
 # normal equations square the condition; measured on the 0759 runs and the synthetic sets:
-# >= 2e-3, so the hot path never takes it; weights spanning > 1e8 and near-flat geometry do)
-STIFF = 1e-8
+# >= 2e-3, so the hot path never takes it; weights spanning > 1e8 and near-flat geometry do).
+# Defined in ops._gnss, where the compiled step reads it too.
+STIFF = _ops_gnss.STIFF
 MAX_COND = 1e10  # tr N · tr N⁻¹ (within 16x of λ_max/λ_min for 4x4) above this: singular
 
 

@@ -16,6 +16,8 @@ from __future__ import annotations
 import math
 
 __all__ = [
+    "SCREEN",
+    "STIFF",
     "bancroft_roots1",
     "clock_poly",
     "inverse4",
@@ -42,6 +44,12 @@ F_REL = -2.0 * math.sqrt(MU) / C**2  # s/√m (ephemeris.F_REL)
 _ROUND = 1.5 * 2.0**52  # (v + _ROUND) - _ROUND: v rounded half to even (np.round), |v| < 2^51
 _HUGE = 1.7976931348623157e308  # np.nan_to_num's replacement of +inf
 _SIN_1MRAD = math.sin(1e-3)  # positioning._SIN_1MRAD
+#: Hadamard's ratio ``det N / ∏ N_kk`` of normal equations at or below which they count as
+#: singular: the rank test (gnss._lsq4.factor's default) ...
+SCREEN = 1e-24
+#: ... and for a Gauss-Newton step (gnss.wls.STIFF): such a step is redone by QR (weights
+#: spanning > 1e8, near-flat geometry; >= 2e-3 in every measured epoch, so the hot path never is)
+STIFF = 1e-8
 
 
 def wrap_half_week1(d: float) -> float:
@@ -179,11 +187,12 @@ def saastamoinen1(zenith: float, el: float, sin_el: float) -> float:
     return zenith / sin_el if sin_el != 0.0 else math.copysign(math.inf, zenith)
 
 
-def ldl4(n: tuple[float, ...]) -> tuple[float, ...]:
+def ldl4(n: tuple[float, ...], screen: float) -> tuple[float, ...]:
     """``N = L D Lᵀ`` of the symmetric 4x4 ``n = (n00, n10, n20, n30, n11, n21, n31, n22,
     n32, n33)`` (_lsq4.factor): ``(d0, d1, d2, d3, l10, l20, l30, l21, l31, l32, singular)``
-    with the singular screen (Hadamard's ratio ≤ 1e-24, or NaN); a singular ``N`` is
-    factored as I (d = 1, l = 0), as there."""
+    with the singular screen (Hadamard's ratio ≤ ``screen``, or NaN: :data:`SCREEN` for the
+    rank test, gnss.wls.STIFF for a step); a singular ``N`` is factored as I (d = 1, l = 0),
+    as there."""
     n00, n10, n20, n30, n11, n21, n31, n22, n32, n33 = n
     l10, l20, l30 = n10 / n00, n20 / n00, n30 / n00
     d1 = n11 - l10 * n10
@@ -194,17 +203,17 @@ def ldl4(n: tuple[float, ...]) -> tuple[float, ...]:
     l32 = u32 / d2
     d3 = n33 - l30 * n30 - l31 * u31 - l32 * u32
     det = n00 * d1 * d2 * d3
-    if not det > 1e-24 * (n00 * n11 * n22 * n33):
+    if not det > screen * (n00 * n11 * n22 * n33):
         return 1.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0
     return n00, d1, d2, d3, l10, l20, l30, l21, l31, l32, 0.0
 
 
 def ldl_solve4(
-    n: tuple[float, ...], b: tuple[float, float, float, float]
+    n: tuple[float, ...], b: tuple[float, float, float, float], screen: float
 ) -> tuple[float, float, float, float, bool]:
-    """``N x = b`` through :func:`ldl4` (_lsq4.solve) and the singular screen (where singular,
-    ``N`` counts as I: ``x = b``)."""
-    d0, d1, d2, d3, l10, l20, l30, l21, l31, l32, singular = ldl4(n)
+    """``N x = b`` through :func:`ldl4` (_lsq4.solve) and its singular screen at ``screen``
+    (where singular, ``N`` counts as I: ``x = b``)."""
+    d0, d1, d2, d3, l10, l20, l30, l21, l31, l32, singular = ldl4(n, screen)
     b0, b1, b2, b3 = b
     z1 = b1 - l10 * b0
     z2 = b2 - l20 * b0 - l21 * z1
@@ -220,7 +229,7 @@ def inverse4(n: tuple[float, ...], max_cond: float) -> tuple[tuple[float, ...], 
     """``N⁻¹`` (the same 10 entries, order of ``n``) through :func:`ldl4` (_lsq4.inverse) and
     gnss.wls.inverse_normal's rank test: singular, or ``tr N · tr N⁻¹`` not ≤ ``max_cond``
     (with a singular ``N`` counted as I, as there)."""
-    d0, d1, d2, d3, l10, l20, l30, l21, l31, l32, singular = ldl4(n)
+    d0, d1, d2, d3, l10, l20, l30, l21, l31, l32, singular = ldl4(n, SCREEN)
     m10, m21, m32 = -l10, -l21, -l32
     m20 = -(l20 + l21 * m10)
     m31 = -(l31 + l32 * m21)
