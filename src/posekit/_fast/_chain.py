@@ -305,8 +305,11 @@ def _attempt(
 def _restart(box: Any, key: Any, t: int, r: int, out: Any) -> Any:
     """``out (n,)``: restart ``r`` of target ``t``, ``box[0] + box[1] * u`` with the uniforms of
     :mod:`posekit._fast._seeds` (``kinematics._numeric_seeds.restart_q``, compiled) for the
-    global target index ``t + key[1]`` (``key (2,)``: the call's key, the first index)."""
-    s = stream(key[0], np.uint64(t) + key[1], np.uint64(r))
+    global target index ``t + key[1]`` (``key (2,)``: the call's key, the first index), or
+    ``key[2 + t]`` (``key (2 + N,)``: each target's own index, ``ik_numeric``'s array
+    ``first_index``)."""
+    g = key[2 + t] if key.shape[0] > 2 else np.uint64(t) + key[1]
+    s = stream(key[0], g, np.uint64(r))
     for i in range(out.shape[0]):
         out[i] = box[0, i] + box[1, i] * unit(s, np.uint64(i + 1))
     return out
@@ -319,7 +322,8 @@ def _solve(
 ) -> None:  # fmt: skip
     """Attempts for each target ``t = tid[m]`` from ``starts[m, 0]``, ``starts[m, 1]``, ...,
     then from its restarts ``r = 1 .. par[8]`` (:func:`_restart` in ``box (2, n)``: lower
-    bound, width; ``key (2,)`` uint64: the call's key, the global index of target 0) until
+    bound, width; ``key (2,)`` uint64: the call's key, the global index of target 0; or
+    ``(2 + N,)``, ``key[2 + t]`` the index of target ``t``) until
     one succeeds (the numpy solver's rules; a success, or a failure with a smaller error than
     the best so far, replaces ``q_out[t]``), then its
     finish (wrap nearest ``ref[t]``, clip, verify) where it succeeded, is not live or this is

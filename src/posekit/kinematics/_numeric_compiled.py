@@ -22,12 +22,13 @@ PART = 32
 def _solve_compiled(
     robot: Robot, solve: Any, T: np.ndarray, q0: np.ndarray, live: np.ndarray, tol: float,
     max_iter: int, restarts: int, rng: Any, ref: np.ndarray | None, W: np.ndarray,
-    first: int = 0,
+    first: int | np.ndarray = 0,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
     """The numpy solver's rules and the finish (wrap, clip, verify) for every target,
     compiled: q0 first; then the targets still unsolved try their restarts in turn
     (``restart_q(robot, key, first + t, r)``, drawn inside the kernel by the same formula:
-    ``key = [restart key, first]``), until one
+    ``key = [restart key, first]``; ``first (N,)``, each target's index:
+    ``key = [restart key, 0, *first]``), until one
     succeeds. Returns ``q (N, n)``, steps, starts used, verified position and rotation
     errors."""
     mats, jp, lim = robot._packed()
@@ -38,7 +39,11 @@ def _solve_compiled(
     par = np.array([_LAMBDA0, _LAMBDA_MAX, _LAMBDA_MIN, _W_E, tol, max_iter, ref is not None,
                     restarts == 0, 0.0, LIMIT_TOL, _POLISH_RATE])  # fmt: skip
     R = q0 if ref is None else ref.copy()
-    box, key = robot._sample_box(), np.array([0, first], dtype=np.uint64)
+    box = robot._sample_box()
+    if isinstance(first, int):
+        key = np.array([0, first], dtype=np.uint64)
+    else:
+        key = np.concatenate([np.zeros(2, np.uint64), first.astype(np.uint64)])
 
     def targets(tid: np.ndarray, starts: np.ndarray) -> None:
         """The targets ``tid`` from ``starts``; each target's rows of ``q`` and ``info`` are

@@ -25,12 +25,14 @@ _CAPACITY, _K_MAX = 2048, 16  # parallel random starts per round (see _solve_bat
 
 def _solve_batch(
     robot: Robot, T: np.ndarray, q0: np.ndarray, live: np.ndarray, tol: float,
-    max_iter: int, restarts: int, rng: Any, ref: np.ndarray | None, W: np.ndarray, offset: int,
+    max_iter: int, restarts: int, rng: Any, ref: np.ndarray | None, W: np.ndarray,
+    offset: int | np.ndarray,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
     """Attempts in rounds: q0 first, then random starts for the targets still unsolved.
 
     Restart ``r`` of target ``t`` starts from ``restart_q(robot, key, offset + t, r)`` (``offset``:
-    the global index of target 0, see ``ik_numeric``'s ``first_index``); a target ends on
+    the global index of target 0, see ``ik_numeric``'s ``first_index``; an array ``(N,)``:
+    ``offset[t]``, each target's own index); a target ends on
     its lowest-numbered successful restart, counting the steps and restarts of those up to it,
     or (all failed) on the attempt with the smallest error, the first of equals: what trying
     them in turn gives (the compiled path and one target). Returns ``q``, steps, starts used.
@@ -65,18 +67,20 @@ def _solve_batch(
         starts[left] += k
         if tid.size:
             key = restart_key(rng) if key is None else key
-            q = restart_q(robot, key, offset + tid, rix)
+            index = offset + tid if isinstance(offset, int) else offset[tid]
+            q = restart_q(robot, key, index, rix)
     return q_out, steps, starts
 
 
 def _solve(
     robot: Robot, T: np.ndarray, q0: np.ndarray, live: np.ndarray, tol: float, max_iter: int,
-    restarts: int, rng: Any, ref: np.ndarray | None, W: np.ndarray, first: int = 0,
+    restarts: int, rng: Any, ref: np.ndarray | None, W: np.ndarray,
+    first: int | np.ndarray = 0,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
     """The numpy solver for ``T (N, 4, 4)`` (one target: :func:`_solve_one`, its batch row to
-    rounding), target ``t`` drawing the restarts of global index ``first + t``. Returns
-    ``q (N, n)``, steps, starts."""
+    rounding), target ``t`` drawing the restarts of global index ``first + t`` (an array
+    ``(N,)``: ``first[t]``). Returns ``q (N, n)``, steps, starts."""
     if len(T) == 1 and live[0]:
-        r = None if ref is None else ref[0]
-        return _solve_one(robot, T[0], q0[0], tol, max_iter, restarts, rng, r, W, first)
+        r, one = None if ref is None else ref[0], first if isinstance(first, int) else first[0]
+        return _solve_one(robot, T[0], q0[0], tol, max_iter, restarts, rng, r, W, int(one))
     return _solve_batch(robot, T, q0, live, tol, max_iter, restarts, rng, ref, W, first)

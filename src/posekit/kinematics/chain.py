@@ -330,7 +330,7 @@ class Robot:
 
     def ik_numeric(
         self, X: Any, *, q0: Any = None, q_ref: Any = None, mask: Any = None, tol: float = 1e-10,
-        max_iter: int = 30, restarts: int = 50, rng: Any = None, first_index: int = 0,
+        max_iter: int = 30, restarts: int = 50, rng: Any = None, first_index: Any = 0,
         degrees: bool = False,
     ) -> NumericIKResult:  # fmt: skip
         """Numeric inverse kinematics; see :func:`posekit.kinematics.numeric.ik_numeric`

@@ -72,12 +72,17 @@ __all__ = ["COUNT_LIMIT", "MASKS", "NumericIKResult", "ik_numeric", "mask_weight
 COUNT_LIMIT = 10**6
 
 
+#: ``first_index`` types read as an index per target (else one int, the first target's).
+_INDEX_ARRAY = (np.ndarray, list, tuple)
+
+
 def _check_params(tol: Any, max_iter: Any, restarts: Any, first_index: Any) -> float:
     """Validate the solver settings; returns ``tol`` as a float."""
+    one_first = not isinstance(first_index, _INDEX_ARRAY)  # an array: _target_indices
     settings = (
         ("max_iter", max_iter, 1),
         ("restarts", restarts, 0),
-        ("first_index", first_index, 0),
+        *((("first_index", first_index, 0),) if one_first else ()),
     )
     for name, value, low in settings:
         if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < low:
@@ -89,7 +94,7 @@ def _check_params(tol: Any, max_iter: Any, restarts: Any, first_index: Any) -> f
                 f"an attempt stops at convergence or when its damping blows up, ~30 steps), "
                 f"got {value!r}"
             )
-    if first_index >= 2**62:  # target indices are 64-bit counters (first_index + t)
+    if one_first and first_index >= 2**62:  # target indices are 64-bit counters
         raise InputError(f"expected first_index < 2**62, got {first_index!r}")
     try:
         t = math.nan if isinstance(tol, bool | np.bool_ | str | bytes) else float(tol)
@@ -98,6 +103,30 @@ def _check_params(tol: Any, max_iter: Any, restarts: Any, first_index: Any) -> f
     if not (math.isfinite(t) and t > 0.0):
         raise InputError(f"expected tol as a finite number > 0 (metres and radians), got {tol!r}")
     return t
+
+
+def _target_indices(first_index: Any, shape: tuple[int, ...]) -> int | np.ndarray:
+    """``first_index`` as an int (target ``t`` draws index ``first_index + t``), or an array
+    of integers in [0, 2**62) broadcast to the batch ``shape``, flattened: ``(N,)`` int64, the
+    index of each target (``InputError`` naming ``first_index`` otherwise)."""
+    if not isinstance(first_index, _INDEX_ARRAY):
+        return int(first_index)
+    try:
+        a = np.asarray(first_index)
+    except ValueError:  # a ragged list
+        a = np.asarray(None)
+    if a.dtype.kind not in "iu" or (a.size and not (a.min() >= 0 and a.max() < 2**62)):
+        got = f"{a.min()} .. {a.max()}" if a.dtype.kind in "iu" else f"dtype {a.dtype}"
+        raise InputError(
+            "expected first_index as an integer >= 0 or an array of integers in [0, 2**62) "
+            f"(an index per target), got {got}"
+        )
+    try:
+        return np.broadcast_to(a, shape).astype(np.int64).reshape(-1)
+    except ValueError:
+        raise InputError(
+            f"expected first_index of shape {a.shape} broadcast to the batch shape {shape}"
+        ) from None
 
 
 def _seed(rng: Any) -> bool:
@@ -126,7 +155,7 @@ def ik_numeric(
     max_iter: int = 30,
     restarts: int = 50,
     rng: Any = None,
-    first_index: int = 0,
+    first_index: Any = 0,
     degrees: bool = False,
 ) -> NumericIKResult:
     """Solve ``fk(q) = X`` numerically for any :class:`Robot`, batched over targets.
@@ -156,11 +185,15 @@ def ik_numeric(
         Generator (one draw, only when a restart is needed) or None (fresh entropy); any
         other ``np.random.default_rng`` argument is turned into a Generator (what numpy
         refuses, a negative seed, and a bool: InputError naming ``rng``).
-    first_index : int
+    first_index : int or array_like of int (...)
         The global index of the first target (>= 0; targets are counted in the flattened
         batch), so that a chunked call returns what one call over all targets returns: a chunk
         starting at row ``k`` of the whole, called with ``first_index=k`` and the same integer
-        ``rng``, draws the same restarts for each target as the one call. Default 0.
+        ``rng``, draws the same restarts for each target as the one call. Default 0. An array
+        of integers in [0, 2**62), broadcast to the batch shape, gives each target its own
+        index instead (its restarts are those of that index, wherever the target stands in
+        the batch): e.g. a hash of the target, so that the same target gets the same
+        restarts in any batch (``posekit ik --input``).
     degrees : bool, keyword-only
         Revolute joints of ``q0`` in degrees. The result stays in radians.
 
@@ -175,7 +208,6 @@ def ik_numeric(
             f"got {type(robot).__name__}"
         )
     tol, degrees = _check_params(tol, max_iter, restarts, first_index), flag(degrees, "degrees")
-    first = int(first_index)
     W = mask_weights(mask)
     T = checked_target(X, robot.frames)
     q_start = np.zeros(robot.n) if q0 is None else robot.joint_array(q0, degrees, "q0")
@@ -193,7 +225,9 @@ def ik_numeric(
         ) from None
     if not (rng is None or isinstance(rng, np.random.Generator) or _seed(rng)):
         rng = generator(rng)  # an odd seed is refused now by name (None: entropy when needed)
+    first = _target_indices(first_index, shape)
     if not shape:
+        first = int(first) if isinstance(first, int) else int(first[0])
         return _ik_one(robot, T, q_start, q0 is not None, q_ref, W, tol, max_iter, restarts, rng,
                        degrees, first)  # fmt: skip
     T = np.broadcast_to(T, (*shape, 4, 4)).reshape(-1, 4, 4)

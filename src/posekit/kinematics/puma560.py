@@ -338,7 +338,7 @@ class Puma560(DHRobot):
 
     def ik_numeric(
         self, X: Any, *, q0: Any = None, q_ref: Any = None, mask: Any = None, tol: float = 1e-10,
-        max_iter: int = 30, restarts: int = 50, rng: Any = None, first_index: int = 0,
+        max_iter: int = 30, restarts: int = 50, rng: Any = None, first_index: Any = 0,
         degrees: bool = False,
     ) -> NumericIKResult:  # fmt: skip
         """Numeric IK (:func:`posekit.kinematics.numeric.ik_numeric`, same parameters); a
