@@ -176,3 +176,40 @@ def test_pose_index_is_the_poses_own():
     zero = np.eye(4)[None].repeat(2, 0)
     zero[1, 0, 1] = -0.0  # -0.0 and 0.0: one pose
     assert ik_numeric.pose_index(zero)[0] == ik_numeric.pose_index(zero)[1]
+
+
+@pytest.mark.parametrize("path", ["numpy", "compiled"])
+def test_with_nearest_rows_are_alike_in_any_order_and_block(poses, path):
+    """--nearest (started there, moved toward it in the null space): a row alone, in halves,
+    reversed, the same bits, on either solver path."""
+    from posekit import _fast
+
+    rng = np.random.default_rng(8)
+    rows = poses[rng.integers(0, len(poses), 80)]
+    rows[:, :3] += rng.uniform(-0.01, 0.01, (80, 3))
+    near = np.array([0.0, -10, 20, -80, 0, 80, 40])
+    kernel = ik_numeric.make_kernel(posekit.robots.panda(), near, degrees=True, xyzw=False)
+    if path == "numpy":
+        _fast.disable()
+    try:
+        whole = kernel(rows)
+        assert whole[:, -1].sum() >= 40
+        assert np.concatenate([kernel(rows[:37]), kernel(rows[37:])]).tobytes() == whole.tobytes()
+        assert kernel(rows[::-1])[::-1].tobytes() == whole.tobytes()
+        for k in (0, 41, 79):
+            assert kernel(rows[k : k + 1]).tobytes() == whole[k : k + 1].tobytes()
+    finally:
+        _fast.enable()
+
+
+def test_a_dask_job_writes_the_in_process_bytes(capsys, tmp_path, poses):
+    pytest.importorskip("dask.distributed")
+    rng = np.random.default_rng(9)
+    rows = poses[rng.integers(0, len(poses), 150)]
+    rows[:, :3] += rng.uniform(-0.01, 0.01, (150, 3))
+    src = _write(tmp_path / "rows.npy", rows)
+    here = _ik(capsys, tmp_path, rows, "here.npy")
+    out = tmp_path / "dask.npy"
+    rc, _, err = run(capsys, "ik", "panda", "--input", src, "--output", out, "--dask", "local:1")
+    assert rc == 0, err
+    assert np.load(out).tobytes() == here.tobytes()
