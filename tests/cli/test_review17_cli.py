@@ -213,3 +213,49 @@ def test_a_dask_job_writes_the_in_process_bytes(capsys, tmp_path, poses):
     rc, _, err = run(capsys, "ik", "panda", "--input", src, "--output", out, "--dask", "local:1")
     assert rc == 0, err
     assert np.load(out).tobytes() == here.tobytes()
+
+
+@pytest.fixture()
+def compiled_loaded():
+    from posekit import _fast
+
+    assert _fast.load(), "numba is part of the test environment"
+    _fast.enable()
+    yield
+
+
+@pytest.mark.parametrize("robot", ["puma560", "panda"])
+def test_fk_a_lone_row_in_its_block_equals_its_batch_row(capsys, tmp_path, robot, monkeypatch,
+                                                         compiled_loaded):  # fmt: skip
+    """A file of 400 rows in blocks of 3 ends on a block of one row, blocks of 1 are all
+    alone: the compiled FK of a batch of one took libm's sines (one configuration's loop),
+    not the SIMD polynomial of the batch, and ~30 % of such rows differed in the last bit."""
+    from posekit.cli import batch
+
+    r = posekit.robots.panda() if robot == "panda" else posekit.puma560()
+    q = np.degrees(r.random_q(4, 400))
+    src = tmp_path / "joints.csv"
+    head = ",".join(f"q{j}" for j in range(1, r.n + 1))
+    src.write_text(head + "\n" + "".join(",".join(map(_r, row)) + "\n" for row in q))
+    outs = []
+    for chunk in (batch.CHUNK_ROWS, 3, 1):
+        monkeypatch.setattr(batch, "CHUNK_ROWS", chunk)
+        rc, out, err = run(capsys, "fk", robot, "--input", src)
+        assert rc == 0, err
+        outs.append(out)
+    assert outs[1] == outs[0] and outs[2] == outs[0]
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="kinematics (not the CLI's): the compiled FK of a batch of one configuration "
+    "(q (1, n)) takes _fast._chain._fk_loop (libm sin/cos), a batch of more _fk_blocks (the "
+    "SIMD polynomial): the same q rounds otherwise alone (~30 % of rows, 1 ulp); the CLI "
+    "solves a lone row beside a copy of itself",
+)
+def test_library_fk_of_a_batch_of_one_equals_its_batch_row(compiled_loaded):
+    r = posekit.puma560()
+    q = r.random_q(2, 400)
+    whole = r.fk_matrix(q)
+    alone = np.concatenate([r.fk_matrix(q[i : i + 1]) for i in range(400)])
+    assert alone.tobytes() == whole.tobytes()

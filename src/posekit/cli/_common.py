@@ -260,6 +260,10 @@ def run_batch(
     from posekit.cli.batch import CHUNK_ROWS, convert
 
     def rows_out(a: np.ndarray) -> np.ndarray:
+        if len(a) == 1:  # a lone row (a file's last block, a CSV block of comments) is
+            # solved as a batch row, beside a copy of itself: a batch of one takes the library's
+            # one-element path, which may round otherwise (the compiled FK's libm sines)
+            return kernel(np.concatenate([a, a]))[:1] + 0.0
         return kernel(a) + 0.0  # + 0.0: no "-0.0" in the file
 
     if getattr(args, "dask", None) is not None:
