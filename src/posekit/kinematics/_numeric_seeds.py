@@ -1,6 +1,7 @@
 """Numeric IK: the random restart configurations, a function of (target, restart) only.
 
-Restart ``r >= 1`` of target ``t`` (its index in the flattened batch) starts from
+Restart ``r >= 1`` of target ``t`` (its index in the flattened batch plus ``first_index``, or
+its own entry of an array ``first_index``) starts from
 ``lo + width * u`` (the box of :meth:`Robot.random_q`), ``u = uniforms(key, t, r, n)`` a
 counter-based draw: the same numbers whichever path asks, in whichever order and grouping
 (the numpy batch tries restarts in parallel rounds, the compiled solver one after another,

@@ -24,9 +24,10 @@ damping blew up, or whose solution lies outside the limits restarts from a rando
 :meth:`Robot.random_q`, at most ``restarts`` times; restart ``r`` of target ``t`` is a function
 of ``(first_index + t, r)`` and the call's key only (:mod:`._numeric_seeds`), so every path
 (numpy rounds, compiled, one target) returns the same solution, and so does a batch cut into
-chunks, each called with its ``first_index`` (:func:`posekit.dask.ik`). Targets farther than
-the chain reaches (:meth:`Robot.reach`, position masked in) are not iterated:
-``"beyond_reach"``.
+chunks, each called with its ``first_index`` (:func:`posekit.dask.ik`); an array
+``first_index`` gives each target its own index, ``(first_index[t], r)``, wherever it stands
+(``posekit ik --input``: a hash of the pose). Targets farther than the chain reaches
+(:meth:`Robot.reach`, position masked in) are not iterated: ``"beyond_reach"``.
 
 **Success is verified**: true only where the FK of the returned ``q`` is within ``tol`` of the
 target in the masked components (metres for position, radians for rotation).
