@@ -259,3 +259,51 @@ def test_library_fk_of_a_batch_of_one_equals_its_batch_row(compiled_loaded):
     whole = r.fk_matrix(q)
     alone = np.concatenate([r.fk_matrix(q[i : i + 1]) for i in range(400)])
     assert alone.tobytes() == whole.tobytes()
+
+
+def _c_only(a):
+    """A kernel that refuses a block that is not C-ordered (the compiled kernels' layout)."""
+    assert a.flags.c_contiguous and a.dtype == np.float64, a.flags
+    return a * 2.0
+
+
+@pytest.mark.parametrize("dtype", [np.float64, np.float32, np.int32])
+def test_blocks_of_a_fortran_ordered_npy_are_c_ordered(tmp_path, dtype):
+    """``np.save(f, a.T)`` writes a Fortran-ordered .npy: its blocks were handed on in that
+    layout, and ``posekit fk`` compiled a numba kernel for it (55 s against 1.4 s here, the
+    first time; then cached). The in-process job and a --dask task read C-ordered blocks."""
+    from posekit.cli import batch, dask_batch
+
+    data = np.asfortranarray(np.arange(600, dtype=dtype).reshape(200, 3))
+    src, out = tmp_path / "f.npy", tmp_path / "out.npy"
+    np.save(src, data)
+    assert np.load(src, mmap_mode="r").flags.f_contiguous
+    n = batch.convert(src, out, _c_only, ["a", "b", "c"], ["a", "b", "c"], chunk_rows=64)
+    assert n == 200 and np.array_equal(np.load(out), 2.0 * data)
+    with dask_batch._output(out, "npy", 200, ["a", "b", "c"], 64) as tmp:
+        job = dask_batch._Job(str(src), "npy", tmp, "npy", _c_only, ("a", "b", "c"), (), 3,
+                              200, 64)  # fmt: skip
+        assert dask_batch._run_task(job, 0, 200) == 200
+    assert np.array_equal(np.load(out), 2.0 * data)
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="kinematics (not the CLI's): Robot.fk_matrix hands a Fortran-ordered q to the "
+    "compiled FK as it is (q.reshape(-1, n) keeps the layout), so numba compiles a kernel "
+    "for that layout (~17-50 s once, then cached); the CLI now reads C-ordered blocks",
+)
+def test_library_fk_hands_the_compiled_kernel_c_arrays_only(compiled_loaded, monkeypatch):
+    from posekit import _fast
+
+    real, seen = _fast._KERNELS["chain_fk"], []
+
+    def recorder(chain, q, frame):
+        seen.append(q.flags.c_contiguous)
+        return real(chain, np.ascontiguousarray(q), frame)  # no compile here
+
+    monkeypatch.setitem(_fast._KERNELS, "chain_fk", recorder)
+    r = posekit.puma560()
+    q = np.asfortranarray(r.random_q(1, 300))
+    assert np.array_equal(r.fk_matrix(q), r.fk_matrix(np.ascontiguousarray(q)))
+    assert seen and all(seen), seen

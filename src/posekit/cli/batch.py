@@ -70,10 +70,13 @@ def _array_blocks(
     array: Any, k: int, chunk_rows: int, advance: Callable[[int], Any], src: str
 ) -> Iterator[_Block]:
     """Blocks of at most ``chunk_rows`` rows of an (n, k) numeric array (a memory-mapped .npy
-    file, a Zarr array); a failing read names the input (not the output being written)."""
+    file, a Zarr array); a failing read names the input (not the output being written).
+    Blocks are C-ordered float64 whatever the file's layout: a Fortran-ordered .npy
+    (``np.save(f, a.T)``) handed its layout on, and the compiled FK compiled a kernel for it
+    on the first such file (~50 s, then cached), as CSV blocks never did."""
     for start in range(0, array.shape[0], chunk_rows):
         try:
-            data = np.array(array[start : start + chunk_rows], dtype=np.float64)
+            data = np.array(array[start : start + chunk_rows], dtype=np.float64, order="C")
         except OSError as exc:
             raise DataError(f"cannot read input {src!r}: {exc.strerror or exc}") from exc
         advance(len(data))

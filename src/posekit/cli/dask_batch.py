@@ -109,7 +109,7 @@ def _run_task(job: _Job, start: int, stop: int) -> int | _Failure:
         try:
             for lo in range(start, stop, job.chunk_rows):
                 hi = min(lo + job.chunk_rows, stop)
-                data = np.array(array[lo - first : hi - first], dtype=np.float64)
+                data = np.array(array[lo - first : hi - first], dtype=np.float64, order="C")
                 block = RowBlock(data, _rows_from(lo), tuple(range(1, k + 1)))
                 _check_finite(block, job.names, job.source)
                 write(lo, _apply(job.kernel, block, job.n_out, job.source))
