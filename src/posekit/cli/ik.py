@@ -50,7 +50,8 @@ robots: {", ".join(sorted(ROBOTS))}; --urdf FILE [--tip LINK] for any URDF chain
 With a closed form ({", ".join(CLOSED_FORM_NAMES)}): all eight branches. Branch b = 4 S + 2 E + W:
 shoulder r+/r-, elbow up/down, wrist noflip/flip (UR arms: the shoulder root+/root-, the signs of
 sin q3 and sin q5). Other robots: numeric IK, one solution within the limits, started at
---nearest (default zeros; restarts from the seed 0 where that fails, the same on every run).
+--nearest (default zeros; restarts from the seed 0 where that fails, keyed by the pose: the
+same answer on every run and on any row of a file).
 The target pose T_n^0 is given as --matrix (16 numbers, row-major), as --xyz with --ypr or
 --quat (w x y z; x y z w with --xyzw), or as --fk Q1..Qn (the pose of those angles). Angles are
 degrees unless --radians; lengths and prismatic joints metres. A pose without a solution is an

@@ -27,7 +27,8 @@ from posekit.cli.poses import joint_columns, joint_title, joint_units
 from posekit.groups import SE3, SO3
 from posekit.kinematics import NumericIKResult, Robot
 
-#: Restart key: a path of targets comes out the same on every run (``ik_numeric``'s ``rng``).
+#: Restart key: a target comes out the same on every run (``ik_numeric``'s ``rng``), on any
+#: row (its index: :func:`pose_index`).
 SEED = 0
 _TWO = np.uint64(2)
 
