@@ -307,3 +307,21 @@ def test_library_fk_hands_the_compiled_kernel_c_arrays_only(compiled_loaded, mon
     q = np.asfortranarray(r.random_q(1, 300))
     assert np.array_equal(r.fk_matrix(q), r.fk_matrix(np.ascontiguousarray(q)))
     assert seen and all(seen), seen
+
+
+def test_minus_q_and_xyzw_give_the_rows_answer(poses):
+    """q and -q, and the quaternion written x y z w (--xyzw), make one pose matrix: the same
+    restarts, the same answer, bit for bit."""
+    panda = posekit.robots.panda()
+    rows = poses[[0, 1, 2, 3]]
+    plain = ik_numeric.make_kernel(panda, None, degrees=True, xyzw=False)(rows)
+    minus = rows.copy()
+    minus[:, 3:] *= -1.0
+    assert ik_numeric.make_kernel(panda, None, degrees=True, xyzw=False)(minus).tobytes() == (
+        plain.tobytes()
+    )
+    xyzw = rows[:, [0, 1, 2, 4, 5, 6, 3]]
+    assert ik_numeric.make_kernel(panda, None, degrees=True, xyzw=True)(xyzw).tobytes() == (
+        plain.tobytes()
+    )
+    assert plain[:, -1].sum() >= 2
