@@ -287,12 +287,6 @@ def test_blocks_of_a_fortran_ordered_npy_are_c_ordered(tmp_path, dtype):
     assert np.array_equal(np.load(out), 2.0 * data)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="kinematics (not the CLI's): Robot.fk_matrix hands a Fortran-ordered q to the "
-    "compiled FK as it is (q.reshape(-1, n) keeps the layout), so numba compiles a kernel "
-    "for that layout (~17-50 s once, then cached); the CLI now reads C-ordered blocks",
-)
 def test_library_fk_hands_the_compiled_kernel_c_arrays_only(compiled_loaded, monkeypatch):
     from posekit import _fast
 

@@ -99,7 +99,10 @@ def compiled_fk(robot: Robot, q: np.ndarray, frame: int, one: bool) -> Any:
     fast = kernel("chain_fk", 0 if one else q.size)
     if fast is None or not (one or np.isfinite(q).all()) or (one and not _ready("chain_fk")):
         return None
-    X, J = fast(robot._packed(), q.reshape(-1, robot.n), frame)
+    rows = q.reshape(-1, robot.n)
+    if not rows.flags.c_contiguous:  # numba would compile (17-50 s) a kernel for the layout
+        rows = np.ascontiguousarray(rows)
+    X, J = fast(robot._packed(), rows, frame)
     shape = q.shape[:-1]
     return X.reshape((*shape, 4, 4)), None if J is None else J.reshape((*shape, 6, robot.n))
 
