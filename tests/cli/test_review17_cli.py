@@ -246,19 +246,17 @@ def test_fk_a_lone_row_in_its_block_equals_its_batch_row(capsys, tmp_path, robot
     assert outs[1] == outs[0] and outs[2] == outs[0]
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="kinematics (not the CLI's): the compiled FK of a batch of one configuration "
-    "(q (1, n)) takes _fast._chain._fk_loop (libm sin/cos), a batch of more _fk_blocks (the "
-    "SIMD polynomial): the same q rounds otherwise alone (~30 % of rows, 1 ulp); the CLI "
-    "solves a lone row beside a copy of itself",
-)
-def test_library_fk_of_a_batch_of_one_equals_its_batch_row(compiled_loaded):
+def test_library_fk_of_a_batch_of_one_is_the_single_configuration(compiled_loaded):
+    """By design (_fast/_chain.py's docstring): one configuration, alone or as a batch of one,
+    keeps libm's sines (the numpy path's bits, bit for bit); a batch of more takes the SIMD
+    polynomial, within a few ulp of it. Hence the CLI's lone row beside a copy of itself."""
     r = posekit.puma560()
     q = r.random_q(2, 400)
     whole = r.fk_matrix(q)
     alone = np.concatenate([r.fk_matrix(q[i : i + 1]) for i in range(400)])
-    assert alone.tobytes() == whole.tobytes()
+    single = np.stack([r.fk_matrix(q[i]) for i in range(400)])
+    assert alone.tobytes() == single.tobytes()
+    np.testing.assert_allclose(alone, whole, rtol=0, atol=8 * np.finfo(float).eps)
 
 
 def _c_only(a):
