@@ -233,10 +233,14 @@ def _wrap(q: Any, ref: Any, has_ref: bool, lim: Any, out: Any, tol: float) -> bo
 @_jit
 def _attempt(
     mats: Any, jp: Any, lim: Any, T: Any, t: int, W: Any, q0: Any, ref: Any, has_ref: bool,
-    tol: float, max_iter: int, consts: Any, q_out: Any,
+    tol: float, max_iter: int, consts: Any, q_out: Any, budget: int, down: float, up: float,
+    grow: float,
 ) -> tuple[bool, float, int]:  # fmt: skip
     """One LM attempt for ``T[t]`` from ``q0 (n,)`` (the rules of the numpy ``_attempt`` and
-    ``_accepted``): ``q_out`` gets the wrapped and clipped solution (success) or the last
+    ``_accepted``), at most ``budget`` steps, the damping times ``down`` after a successful
+    step and times ``nu`` after a failed one (``nu = up``, times ``grow`` with each failure in
+    a row): ``max_iter``, 0.1, 10, 1 (an attempt) or the last resort's (``_numeric_lm``'s
+    ``_patient``). ``q_out`` gets the wrapped and clipped solution (success) or the last
     iterate; returns success, squared error, steps."""
     lam0, lam_max, lam_min, w_e = consts[0], consts[1], consts[2], consts[3]
     n = jp.shape[0]
@@ -247,7 +251,7 @@ def _attempt(
     for i in range(n):
         q[0, i] = q0[i]
     ep, er = _residual(mats, jp, q, 0, T, t, W, F, O, Wa, e, J, True)
-    lam, steps = lam0, 0
+    lam, nu, steps = lam0, up, 0
     while True:
         if ep <= tol and er <= tol:  # wrapped, clipped (polished at a limit): a solution?
             _wrap(q[0], ref, has_ref, lim, q_out, consts[9])
@@ -279,7 +283,7 @@ def _attempt(
                     q_new[0, i] = min(max(c2[0, i], lim[0, i]), lim[1, i])
                 steps += 1
             break  # a solution outside the limits: restart
-        if steps >= max_iter or lam > lam_max:
+        if steps >= budget or lam > lam_max:
             break
         E2 = 0.0
         for k in range(6):
@@ -292,9 +296,9 @@ def _attempt(
         if E2_n < E2:  # accepted: its Jacobian (from the FK just done; a rejected step needs none)
             _weighted_jacobian(jp, F, O, Wa, W, J)
             q, q_new, e, e_n = q_new, q, e_n, e  # swap buffers
-            ep, er, lam = ep_n, er_n, max(lam * 0.1, lam_min)
+            ep, er, lam, nu = ep_n, er_n, max(lam * down, lam_min), up
         else:
-            lam *= 10.0
+            lam, nu = lam * nu, nu * grow
         steps += 1
     for i in range(n):
         q_out[i] = q[0, i]
@@ -325,8 +329,13 @@ def _solve(
     finish (wrap nearest ``ref[t]``, clip, verify) where it succeeded, is not live or this is
     the last round.
 
+    A target whose attempts all failed (the last round), the best within ``par[13]`` (squared
+    error), gets the last resort (``_numeric_lm._patient``): :func:`_attempt` from its best
+    iterate with the patient damping.
+
     ``par``: ``lambda0, lambda_max, lambda_min, w_E, tol, max_iter, has_ref, last, restarts,
-    limit_tol, polish rate``.
+    limit_tol, polish rate, patient steps per max_iter, patient damping rate, patient near``
+    (the budget of the last resort: ``_numeric_lm.patient_budget``).
     ``info (N, 8)`` per target, in and out: solved, steps, attempts made (all calls), best
     squared error, finished, verified position and rotation error, live."""
     n = jp.shape[0]
@@ -340,8 +349,9 @@ def _solve(
         for a in range(given + int(par[8]) if info[t, 7] > 0 else 0):
             q_a = starts[m, a] if a < given else _restart(box, key, t, a - given + 1, s)
             ok, err, k = _attempt(
-                mats, jp, lim, T, t, W, q_a, ref[t], has_ref, tol, max_iter, par, q
-            )
+                mats, jp, lim, T, t, W, q_a, ref[t], has_ref, tol, max_iter, par, q, max_iter,
+                0.1, 10.0, 1.0,
+            )  # fmt: skip
             info[t, 1] += k
             info[t, 2] += 1.0
             if ok or err < info[t, 3]:
@@ -351,6 +361,24 @@ def _solve(
             if ok:
                 info[t, 0] = 1.0
                 break
+        if info[t, 0] == 0 and par[7] > 0 and info[t, 7] > 0 and info[t, 3] <= par[13]:
+            for i in range(n):
+                w[i] = q_out[t, i]
+            budget = min(
+                int(par[11]) * max_iter, 2 * max_iter * (int(par[8]) + 1) - int(info[t, 1])
+            )
+            rate = par[12]
+            ok, err, k = _attempt(
+                mats, jp, lim, T, t, W, w, ref[t], has_ref, tol, max_iter, par, q, budget,
+                1.0 / rate, rate, 2.0,
+            )  # fmt: skip
+            info[t, 1] += k
+            if ok or err < info[t, 3]:
+                for i in range(n):
+                    q_out[t, i] = q[i]
+                info[t, 3] = -1.0 if ok else err
+            if ok:
+                info[t, 0] = 1.0
         if info[t, 0] > 0 or par[7] > 0 or info[t, 7] == 0:
             _wrap(q_out[t], ref[t], has_ref, lim, w, par[9])
             for i in range(n):

@@ -8,7 +8,16 @@ import numpy as np
 
 from posekit._fast import kernel
 from posekit.kinematics._chain_limits import LIMIT_TOL
-from posekit.kinematics._numeric_lm import _LAMBDA0, _LAMBDA_MAX, _LAMBDA_MIN, _POLISH_RATE, _W_E
+from posekit.kinematics._numeric_lm import (
+    _LAMBDA0,
+    _LAMBDA_MAX,
+    _LAMBDA_MIN,
+    _PATIENT,
+    _PATIENT_NEAR,
+    _PATIENT_RATE,
+    _POLISH_RATE,
+    _W_E,
+)  # fmt: skip
 from posekit.kinematics._numeric_seeds import restart_key
 
 if TYPE_CHECKING:
@@ -36,7 +45,8 @@ def _solve_compiled(
     info = np.zeros((N, 8))
     info[:, 3], info[:, 7] = np.inf, live
     par = np.array([_LAMBDA0, _LAMBDA_MAX, _LAMBDA_MIN, _W_E, tol, max_iter, ref is not None,
-                    restarts == 0, 0.0, LIMIT_TOL, _POLISH_RATE])  # fmt: skip
+                    restarts == 0, 0.0, LIMIT_TOL, _POLISH_RATE, _PATIENT, _PATIENT_RATE,
+                    _PATIENT_NEAR])  # fmt: skip
     R = q0 if ref is None else ref.copy()
     box, key = robot._sample_box(), np.array([0, first], dtype=np.uint64)
 
@@ -76,7 +86,8 @@ def _solve_compiled_one(
     q = S[0].copy()
     info = np.array([[0.0, 0.0, 0.0, np.inf, 0.0, 0.0, 0.0, live]])
     par = np.array([_LAMBDA0, _LAMBDA_MAX, _LAMBDA_MIN, _W_E, tol, max_iter, ref is not None,
-                    restarts == 0, 0.0, LIMIT_TOL, _POLISH_RATE])  # fmt: skip
+                    restarts == 0, 0.0, LIMIT_TOL, _POLISH_RATE, _PATIENT, _PATIENT_RATE,
+                    _PATIENT_NEAR])  # fmt: skip
     R = S[0] if ref is None else ref.reshape(1, robot.n).copy()
     box, key = robot._sample_box(), np.array([0, first], dtype=np.uint64)
     solve(mats, jp, lim, T1, W, _TID0, S, R, par, q, info, box, key)

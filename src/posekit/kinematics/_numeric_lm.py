@@ -26,6 +26,18 @@ _LAMBDA_MAX = 1e6  # damping beyond this means a local minimum: restart
 _LAMBDA_MIN = 1e-12
 _W_E = 0.3  # weight of E in the damping (measured: fewest steps on the Puma)
 _POLISH_RATE = 0.25  # _accepted goes on while each step at least halves the error
+#: The last resort of a target whose attempts all failed (:func:`_patient`): at most
+#: ``_PATIENT * max_iter`` more steps from the best of them, the damping halved after a
+#: successful step and doubled after a failed one, 4x after two in a row, ... (Nielsen 1999).
+#: The attempts' x0.1 / x10 pins the damping to a decade: in a near-singular valley every
+#: other step is rejected and the accepted ones are damped up to 10x too much (the error
+#: falls ~1e-3 of itself per step on iCub's shoulder-to-hand chain; 14 of 2,000 targets failed).
+_PATIENT = 10
+_PATIENT_RATE = 2.0
+#: ... and only where the best attempt came this near (``ep**2 + er**2``, m^2 + rad^2: 1e-4 m
+#: or rad): a near-singular solution's attempts end within ~1e-5 of it; an unreachable
+#: target's, centimetres away or more, never pay for it.
+_PATIENT_NEAR = 1e-8
 
 
 def _attempt(
@@ -118,6 +130,60 @@ def _accepted(
     return c, ok, steps
 
 
+def patient_budget(max_iter: int, restarts: int, steps: Any) -> Any:
+    """Steps of the last resort after ``steps`` (a target's steps so far): ``_PATIENT *
+    max_iter``, within the bound of every target's work, ``2 * max_iter * (restarts + 1)``."""
+    return np.minimum(_PATIENT * max_iter, 2 * max_iter * (restarts + 1) - steps)
+
+
+def _patient(
+    robot: Robot, T: np.ndarray, q: np.ndarray, ref: np.ndarray | None, W: np.ndarray,
+    tol: float, max_iter: int, budget: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
+    """The last resort for targets ``T (M, 4, 4)`` whose attempts all failed: the best of
+    them, ``q (M, n)``, goes on.
+
+    A near-singular solution (Jacobian condition 1e4-1e6) lies in a narrow valley that the
+    attempts' x0.1 / x10 damping creeps along: they all end at ``max_iter`` short of ``tol``.
+    Here at most ``budget (M,)`` (:func:`patient_budget`) more steps go on, the damping halved
+    after a successful step and multiplied by ``nu`` after a failed one (``nu`` starts at
+    ``_PATIENT_RATE`` and doubles with each failure in a row: a local minimum ends in ~9
+    steps); a converged one is accepted as an attempt's (:func:`_accepted`). Returns ``q``,
+    ``ok``, squared error and steps (the compiled ``_chain._attempt`` takes the same damping
+    as arguments)."""
+    q = q.copy()
+    e, J, ep, er = _residual(robot, q, T, W)
+    lam, nu = np.full(len(q), _LAMBDA0), np.full(len(q), _PATIENT_RATE)
+    ok, done = np.zeros(len(q), dtype=bool), np.zeros(len(q), dtype=bool)
+    steps = np.zeros(len(q), dtype=np.int64)
+    eye = np.eye(robot.n)
+    while True:
+        c_idx = np.flatnonzero(~done & (ep <= tol) & (er <= tol))
+        if c_idx.size:
+            r = None if ref is None else ref[c_idx]
+            c, legal, polish = _accepted(robot, q[c_idx], r, T[c_idx], W, tol, max_iter)
+            steps[c_idx] += polish
+            q[c_idx[legal]], ok[c_idx[legal]], done[c_idx] = c[legal], True, True
+        idx = np.flatnonzero(~done & (lam <= _LAMBDA_MAX) & (steps < budget))
+        if not idx.size:
+            break
+        Jt = np.swapaxes(J[idx], -1, -2)
+        damp = lam[idx] + _W_E * 0.5 * np.sum(e[idx] ** 2, axis=-1)
+        A = Jt @ J[idx] + damp[:, None, None] * eye
+        q_new = q[idx] + np.linalg.solve(A, Jt @ e[idx, :, None])[..., 0]
+        e_n, J_n, ep_n, er_n = _residual(robot, q_new, T[idx], W)
+        better = np.sum(e_n * e_n, axis=-1) < np.sum(e[idx] ** 2, axis=-1)
+        acc = idx[better]
+        q[acc], e[acc], J[acc], ep[acc], er[acc] = (
+            q_new[better], e_n[better], J_n[better], ep_n[better], er_n[better]
+        )  # fmt: skip
+        lam[idx] = np.where(better, np.maximum(lam[idx] / _PATIENT_RATE, _LAMBDA_MIN),
+                            lam[idx] * nu[idx])  # fmt: skip
+        nu[idx] = np.where(better, _PATIENT_RATE, nu[idx] * 2.0)
+        steps[idx] += 1
+    return q, ok, ep * ep + er * er, steps
+
+
 def _solve_one(
     robot: Robot, T: np.ndarray, q0: np.ndarray, tol: float, max_iter: int, restarts: int,
     rng: Any, ref: np.ndarray | None, W: np.ndarray, first: int = 0,
@@ -147,8 +213,13 @@ def _solve_one(
         if att >= max_iter or lam > _LAMBDA_MAX:
             if ep * ep + er * er < best_err:
                 best, best_err = q, ep * ep + er * er
-            if starts >= restarts:
+            if starts >= restarts and best_err > _PATIENT_NEAR:
                 return best[None], np.array([steps]), np.array([starts])
+            if starts >= restarts:  # the last resort, from the best attempt
+                budget = patient_budget(max_iter, restarts, np.array([steps]))
+                c, ok, err, more = _patient(robot, T1, best[None], r1, W, tol, max_iter, budget)
+                q_end = c if ok[0] or err[0] < best_err else best[None]
+                return q_end, np.array([steps + int(more[0])]), np.array([starts])
             key = restart_key(rng) if key is None else key
             lam, att, starts = _LAMBDA0, 0, starts + 1
             q = restart_q(robot, key, t1, np.array([starts]))[0]

@@ -14,7 +14,13 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from posekit.kinematics._numeric_lm import _attempt, _solve_one
+from posekit.kinematics._numeric_lm import (
+    _PATIENT_NEAR,
+    _attempt,
+    _patient,
+    _solve_one,
+    patient_budget,
+)  # fmt: skip
 from posekit.kinematics._numeric_seeds import restart_key, restart_q
 
 if TYPE_CHECKING:
@@ -33,7 +39,8 @@ def _solve_batch(
     the global index of target 0, see ``ik_numeric``'s ``first_index``); a target ends on
     its lowest-numbered successful restart, counting the steps and restarts of those up to it,
     or (all failed) on the attempt with the smallest error, the first of equals: what trying
-    them in turn gives (the compiled path and one target). Returns ``q``, steps, starts used.
+    them in turn gives (the compiled path and one target), continued by the last resort
+    (:func:`~posekit.kinematics._numeric_lm._patient`). Returns ``q``, steps, starts used.
     """
     N = q0.shape[0]
     q_out, best = q0.copy(), np.full(N, np.inf)
@@ -66,6 +73,13 @@ def _solve_batch(
         if tid.size:
             key = restart_key(rng) if key is None else key
             q = restart_q(robot, key, offset + tid, rix)
+    rest = np.flatnonzero(live & ~solved & (best <= _PATIENT_NEAR))  # the last resort
+    if rest.size:
+        r = None if ref is None else ref[rest]
+        budget = patient_budget(max_iter, restarts, steps[rest])
+        c, ok, err, n = _patient(robot, T[rest], q_out[rest], r, W, tol, max_iter, budget)
+        take = ok | (err < best[rest])
+        q_out[rest[take]], steps[rest] = c[take], steps[rest] + n
     return q_out, steps, starts
 
 

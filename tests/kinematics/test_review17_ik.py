@@ -1,0 +1,149 @@
+"""Review 17 (numeric IK that does not fail where a solution exists).
+
+iCub's shoulder-to-hand chain (example-robot-data's ``icub_reduced.urdf``, ``l_shoulder_1`` to
+``l_hand``, 6 revolute joints) failed 14 of 2,000 reachable targets (FK of random ``q`` within
+the limits), all with ``iterations = 1530`` (51 attempts of 30 steps). Eight were near-singular
+(the solution's Jacobian condition 2e3-2e6): every attempt crept along the valley, the x0.1 / x10
+damping rejecting every other step and damping the accepted ones up to 10x too much (1.3e-5 m
+after 30 steps, 1.33e-5 after 60), and ended at ``max_iter`` short of ``tol``; random restarts
+only start the same crawl again. Now a target whose attempts all failed, the best within 1e-4,
+gets a last resort: the best attempt goes on for at most ``10 max_iter`` steps (within the
+documented bound ``2 max_iter (restarts + 1)``) with the damping halved / doubled (Nielsen), on
+both paths. 6 of the 2,000 still fail: every attempt converges to a twin solution beyond a
+joint limit (xfail below). UR5: 1 of 2,000 (2e-7 m short after 51 attempts) solved too.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from posekit import _fast
+from posekit.kinematics import Robot
+from posekit.ops import so3
+
+from .peers import ERD
+
+ICUB = ERD / "icub_description/robots/icub_reduced.urdf"
+UR5 = ERD / "ur_description/urdf/ur5_robot.urdf"
+# Targets k of FK(random_q(default_rng(1), 2000)): near-singular, all failed before.
+VALLEY = [23, 163, 726, 906, 1049, 1273, 1321, 1881]
+# ... every attempt converges to a twin beyond a joint limit (still failing).
+TWIN = [117, 808, 1220]
+
+
+@pytest.fixture(scope="module")
+def shoulder():
+    robot = Robot.from_urdf(ICUB, base="l_shoulder_1", tip="l_hand")
+    q = robot.random_q(np.random.default_rng(1), 2000)
+    return robot, q, robot.fk_matrix(q)
+
+
+def _numpy(fn):
+    _fast.disable()
+    try:
+        return fn()
+    finally:
+        _fast.enable()
+
+
+def _errors(robot, q, X):
+    """Position and rotation errors of ``q`` against ``X`` by the numpy FK."""
+    F = _numpy(lambda: robot.fk_matrix(q))
+    pos = np.linalg.norm(F[..., :3, 3] - X[..., :3, 3], axis=-1)
+    R = X[..., :3, :3] @ np.swapaxes(F[..., :3, :3], -1, -2)
+    return pos, np.linalg.norm(so3.rotvec_from_matrix(R), axis=-1)
+
+
+def _pinocchio_fk(robot, q):
+    """Pose of ``l_hand`` in ``l_shoulder_1`` by pinocchio, the chain's joints set by name."""
+    model = pin.buildModelFromUrdf(str(ICUB))
+    data = model.createData()
+    full = pin.neutral(model)
+    for name, value in zip(robot.joint_names, q, strict=True):
+        full[model.joints[model.getJointId(name)].idx_q] = value
+    pin.framesForwardKinematics(model, data, full)
+    base = data.oMf[model.getFrameId("l_shoulder_1")]
+    return np.array(base.actInv(data.oMf[model.getFrameId("l_hand")]).homogeneous)
+
+
+def test_the_valley_targets_are_near_singular(shoulder):
+    robot, q, _ = shoulder
+    cond = np.linalg.cond(robot.jacobian(q[VALLEY], frame="base_aligned"))
+    assert (cond > 1e3).all() and (cond > 1e5).sum() >= 3, cond
+
+
+@pytest.fixture(scope="module")
+def solved(shoulder):
+    """The 2,000 targets on both paths (restart r of target k is a function of (k, r))."""
+    robot, _, X = shoulder
+    return {
+        "compiled": robot.ik_numeric(X, rng=2),
+        "numpy": _numpy(lambda: robot.ik_numeric(X, rng=2)),
+    }
+
+
+@pytest.mark.parametrize("path", ["numpy", "compiled"])
+def test_near_singular_reachable_targets_are_solved(shoulder, solved, path):
+    robot, _, X = shoulder
+    res = solved[path]
+    assert res.success[VALLEY].all(), res.pos_error[VALLEY]
+    pos, ang = _errors(robot, res.q[VALLEY], X[VALLEY])
+    assert (pos <= 1e-10).all() and (ang <= 1e-10).all()
+    assert robot.within_limits(res.q).all()
+    assert (res.restarts[VALLEY] == 50).all()  # every attempt failed: the last resort
+    assert (res.iterations <= 2 * 30 * 51).all()  # the documented bound
+    assert res.success.sum() >= 1994  # 1986 before
+
+
+def test_both_paths_and_one_target_agree(shoulder, solved):
+    robot, _, X = shoulder
+    assert np.array_equal(solved["compiled"].success, solved["numpy"].success)
+    s = solved["compiled"].success
+    assert np.array_equal(solved["compiled"].iterations[s], solved["numpy"].iterations[s])
+    for k in VALLEY[:3]:  # one target, its batch index as first_index: the batch row
+        one = robot.ik_numeric(X[k], rng=2, first_index=k)
+        ref = _numpy(lambda k=k: robot.ik_numeric(X[k], rng=2, first_index=k))
+        assert one.success and ref.success and one.restarts == ref.restarts == 50
+        assert one.iterations == solved["compiled"].iterations[k]
+        assert robot.within_limits(one.q) and robot.within_limits(ref.q)
+
+
+def test_solutions_match_pinocchio_fk(shoulder, solved):
+    robot, _, X = shoulder
+    for k in VALLEY:
+        P = _pinocchio_fk(robot, solved["compiled"].q[k])
+        assert np.abs(P - X[k]).max() <= 1e-9
+
+
+def test_ur5_near_singular_target_is_solved():
+    ur5 = Robot.from_urdf(UR5, tip="tool0")
+    q = ur5.random_q(np.random.default_rng(1), 2000)
+    X = ur5.fk_matrix(q)
+    res = ur5.ik_numeric(X, rng=2)
+    assert res.success.all(), np.flatnonzero(~res.success)
+    assert (res.iterations <= 2 * 30 * 51).all()
+
+
+def test_unreachable_targets_do_not_pay_for_the_last_resort(shoulder):
+    """The last resort runs only where the best attempt came within 1e-4: targets a few cm
+    beyond the workspace (inside the reach ball) cost what they cost before."""
+    robot, _, X = shoulder
+    far = X[:40].copy()
+    far[:, :3, 3] *= 1.0 + 0.1 / np.linalg.norm(far[:, :3, 3], axis=-1, keepdims=True)
+    res = robot.ik_numeric(far, rng=2, restarts=5)
+    assert not res.success.any()
+    failed = res.pos_error > 1e-4
+    assert (res.iterations[failed] <= 2 * 30 * 6).all()
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="every attempt converges to a twin solution just beyond a joint limit (by 0.03-0.26 "
+    "rad) while the in-limit solution (condition 500-4000) is never reached from the box's "
+    "random starts; a limit-aware step (projected, the outward joints held) finds 3 of 6 but "
+    "breaks the numpy / compiled agreement (its clipping decisions follow the rounding)",
+)
+def test_twin_beyond_a_limit(solved):
+    assert solved["compiled"].success[TWIN].all()
