@@ -19,6 +19,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+import posekit as pk
 from posekit import _fast
 from posekit.kinematics import Robot
 from posekit.ops import so3
@@ -147,3 +148,22 @@ def test_unreachable_targets_do_not_pay_for_the_last_resort(shoulder):
 )
 def test_twin_beyond_a_limit(solved):
     assert solved["compiled"].success[TWIN].all()
+
+
+@pytest.mark.parametrize("scale", [1e-4, 7.3, 1e3])
+@pytest.mark.parametrize("path", ["numpy", "compiled"])
+def test_mask_weights_act_by_their_ratios(scale, path):
+    """A uniformly scaled mask is the same mask. Before: ``[1e3] * 6`` raised numpy's
+    ``LinAlgError: Singular matrix`` on a Panda batch (J^T W^2 J ~1e6 against a damping floor
+    of 1e-12, a redundant arm's rank-6 7x7), ``[1e-4] * 6`` solved 96.7 % of Puma targets
+    (the damping 1e-6 against J^T W^2 J ~1e-8) in 4x the steps."""
+    panda = pk.robots.panda()
+    X = panda.fk_matrix(panda.random_q(np.random.default_rng(3), 300))
+    weights = np.array([1.0, 1.0, 1.0, 2.0, 2.0, 2.0])
+    run = lambda m: panda.ik_numeric(X, mask=m, rng=0)  # noqa: E731
+    for base in (np.ones(6), weights):
+        ref = _numpy(lambda b=base: run(b)) if path == "numpy" else run(base)
+        got = _numpy(lambda b=base: run(b * scale)) if path == "numpy" else run(base * scale)
+        assert np.array_equal(got.success, ref.success) and ref.success.mean() >= 0.99
+        assert np.array_equal(got.iterations, ref.iterations)
+        assert np.array_equal(got.q, ref.q)

@@ -146,7 +146,8 @@ def ik_numeric(
         toward ``q_ref`` (``_numeric_finish._toward``), staying verified and within the
         limits. Without it the damped steps already end near ``q0``.
     mask : {"position", "orientation"} or array_like (6,), optional
-        Weights of the error in the twist order (omega, v); see :func:`mask_weights`.
+        Weights of the error in the twist order (omega, v); see :func:`mask_weights`. Only
+        their ratios matter: they are scaled to a largest weight of 1.
     tol : float
         Success threshold (> 0), metres for position and radians for the rotation angle.
     max_iter : int
@@ -179,6 +180,7 @@ def ik_numeric(
     tol, degrees = _check_params(tol, max_iter, restarts, first_index), flag(degrees, "degrees")
     first = int(first_index)
     W = mask_weights(mask)
+    W = W / W.max()  # only the ratios matter; the damping's constants are in m and rad
     T = checked_target(X, robot.frames)
     q_start = np.zeros(robot.n) if q0 is None else robot.joint_array(q0, degrees, "q0")
     goal = (robot.n,) if q_ref is None else _finite_ref(robot, q_ref, degrees).shape
