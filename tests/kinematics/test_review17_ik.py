@@ -167,3 +167,18 @@ def test_mask_weights_act_by_their_ratios(scale, path):
         assert np.array_equal(got.success, ref.success) and ref.success.mean() >= 0.99
         assert np.array_equal(got.iterations, ref.iterations)
         assert np.array_equal(got.q, ref.q)
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="targets whose only in-limit solution has every joint at a limit (FK of the limit "
+    "box's corners): on the Panda 16 of 300 fail, every converged attempt (19-32 of 51) lies "
+    "beyond the limits on 2+ joints, where the polish holding the clipped joints has too few "
+    "left; needs a limit-aware step (the UR5, the Puma, the gantry: 100 %)",
+)
+def test_panda_targets_at_the_limit_corners():
+    panda = pk.robots.panda()
+    lo, hi = panda.qlim
+    q = np.where(np.random.default_rng(4).random((300, panda.n)) < 0.5, lo, hi)
+    res = panda.ik_numeric(panda.fk_matrix(q), rng=0)
+    assert res.success.mean() >= 0.99, res.success.mean()
