@@ -182,3 +182,18 @@ def test_panda_targets_at_the_limit_corners():
     q = np.where(np.random.default_rng(4).random((300, panda.n)) < 0.5, lo, hi)
     res = panda.ik_numeric(panda.fk_matrix(q), rng=0)
     assert res.success.mean() >= 0.99, res.success.mean()
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="a redundant arm's attempts all converge beyond the limits (iCub root_link to l_hand, "
+    "10 joints: 2 of 2,000; Panda 1 of 2,000); the polish holding the clipped joints stops "
+    "unless each step halves the error. An adaptive (LM) polish solves these, but run on every "
+    "converged attempt it doubles the typical steps (numpy, 1,000 targets: Puma 22 -> 42, "
+    "Panda 49 -> 87), so it needs a cheaper trigger",
+)
+def test_redundant_arm_solutions_beyond_the_limits():
+    arm = Robot.from_urdf(ICUB, base="root_link", tip="l_hand")
+    X = arm.fk_matrix(arm.random_q(np.random.default_rng(1), 2000))
+    res = arm.ik_numeric(X, rng=2)
+    assert res.success.all(), np.flatnonzero(~res.success)
