@@ -1,16 +1,21 @@
 """Review 17 (numeric IK that does not fail where a solution exists).
 
 iCub's shoulder-to-hand chain (example-robot-data's ``icub_reduced.urdf``, ``l_shoulder_1`` to
-``l_hand``, 6 revolute joints) failed 14 of 2,000 reachable targets (FK of random ``q`` within
-the limits), all with ``iterations = 1530`` (51 attempts of 30 steps). Eight were near-singular
-(the solution's Jacobian condition 2e3-2e6): every attempt crept along the valley, the x0.1 / x10
-damping rejecting every other step and damping the accepted ones up to 10x too much (1.3e-5 m
-after 30 steps, 1.33e-5 after 60), and ended at ``max_iter`` short of ``tol``; random restarts
-only start the same crawl again. Now a target whose attempts all failed, the best within 1e-4,
-gets a last resort: the best attempt goes on for at most ``10 max_iter`` steps (within the
-documented bound ``2 max_iter (restarts + 1)``) with the damping halved / doubled (Nielsen), on
-both paths. 6 of the 2,000 still fail: every attempt converges to a twin solution beyond a
-joint limit (xfail below). UR5: 1 of 2,000 (2e-7 m short after 51 attempts) solved too.
+``l_hand``, 6 revolute joints, reach 0.31 m) failed 14 of 2,000 reachable targets (FK of random
+``q`` within the limits), all after 51 attempts of 30 steps. Two causes, two fixes:
+
+* The solver's damping constants are in metres and radians (lambda0 = 1e-6, Sugihara's 0.3 E
+  with E summing m^2 and rad^2), calibrated on metre-sized arms: a small chain's position rows
+  are damped as if it were near-singular (a Panda scaled to a 12 cm reach: 78 % of reachable
+  targets). Now the solver weighs the position in units of the chain's size, the power of 2
+  nearest its reach (1 for the typical arms: their steps unchanged): iCub 14 -> 0 failures,
+  67 -> 30 steps per target.
+* Near-singular solutions (condition 1e3-1e6) lie in a narrow valley that the x0.1 / x10
+  damping creeps along, every other step rejected; all attempts end at ``max_iter`` short of
+  ``tol``. Now a target whose attempts all failed, the best within 1e-4, gets a last resort:
+  the best attempt goes on for at most ``10 max_iter`` steps (within the documented bound
+  ``2 max_iter (restarts + 1)``) with Nielsen's damping. UR5 (reach 1.19 m, unscaled): 1 of
+  2,000 failed (2e-7 m short), none now; iCub with the old weighting (the mask ``OLD``): 14 -> 6.
 """
 
 from __future__ import annotations
@@ -21,13 +26,15 @@ import pytest
 
 import posekit as pk
 from posekit import _fast
-from posekit.kinematics import Robot
+from posekit.kinematics import Joint, Robot
 from posekit.ops import so3
 
 from .peers import ERD
 
 ICUB = ERD / "icub_description/robots/icub_reduced.urdf"
 UR5 = ERD / "ur_description/urdf/ur5_robot.urdf"
+# The mask that gives the shoulder chain (reach 0.31 m: size 1/4) the weighting of before.
+OLD = np.array([1.0, 1.0, 1.0, 0.25, 0.25, 0.25])
 # Targets k of FK(random_q(default_rng(1), 2000)): near-singular, all failed before.
 VALLEY = [23, 163, 726, 906, 1049, 1273, 1321, 1881]
 # ... every attempt converges to a twin beyond a joint limit (still failing).
@@ -77,12 +84,24 @@ def test_the_valley_targets_are_near_singular(shoulder):
 
 @pytest.fixture(scope="module")
 def solved(shoulder):
-    """The 2,000 targets on both paths (restart r of target k is a function of (k, r))."""
+    """The 2,000 targets on both paths (restart r of target k is a function of (k, r)), with
+    the weighting of before (``OLD``): the last resort's targets."""
     robot, _, X = shoulder
-    return {
-        "compiled": robot.ik_numeric(X, rng=2),
-        "numpy": _numpy(lambda: robot.ik_numeric(X, rng=2)),
-    }
+    run = lambda: robot.ik_numeric(X, rng=2, mask=OLD)  # noqa: E731
+    return {"compiled": run(), "numpy": _numpy(run)}
+
+
+@pytest.mark.parametrize("path", ["numpy", "compiled"])
+def test_the_shoulder_chain_solves_every_reachable_target(shoulder, path):
+    """Default settings, the position in units of the chain's size: 14 failures before."""
+    robot, _, X = shoulder
+    run = lambda: robot.ik_numeric(X, rng=2)  # noqa: E731
+    res = _numpy(run) if path == "numpy" else run()
+    assert res.success.all(), np.flatnonzero(~res.success)
+    pos, ang = _errors(robot, res.q, X)
+    assert (pos <= 1e-10).all() and (ang <= 1e-10).all()
+    assert robot.within_limits(res.q).all()
+    assert res.iterations.mean() < 40 and res.restarts.mean() < 1.0  # 67 and 1.85 before
 
 
 @pytest.mark.parametrize("path", ["numpy", "compiled"])
@@ -104,8 +123,8 @@ def test_both_paths_and_one_target_agree(shoulder, solved):
     s = solved["compiled"].success
     assert np.array_equal(solved["compiled"].iterations[s], solved["numpy"].iterations[s])
     for k in VALLEY[:3]:  # one target, its batch index as first_index: the batch row
-        one = robot.ik_numeric(X[k], rng=2, first_index=k)
-        ref = _numpy(lambda k=k: robot.ik_numeric(X[k], rng=2, first_index=k))
+        one = robot.ik_numeric(X[k], rng=2, first_index=k, mask=OLD)
+        ref = _numpy(lambda k=k: robot.ik_numeric(X[k], rng=2, first_index=k, mask=OLD))
         assert one.success and ref.success and one.restarts == ref.restarts == 50
         assert one.iterations == solved["compiled"].iterations[k]
         assert robot.within_limits(one.q) and robot.within_limits(ref.q)
@@ -113,9 +132,10 @@ def test_both_paths_and_one_target_agree(shoulder, solved):
 
 def test_solutions_match_pinocchio_fk(shoulder, solved):
     robot, _, X = shoulder
-    for k in VALLEY:
-        P = _pinocchio_fk(robot, solved["compiled"].q[k])
-        assert np.abs(P - X[k]).max() <= 1e-9
+    res = robot.ik_numeric(X[:50], rng=2)
+    for q, T in zip([*solved["compiled"].q[VALLEY], *res.q], [*X[VALLEY], *X[:50]], strict=True):
+        P = _pinocchio_fk(robot, q)
+        assert np.abs(P - T).max() <= 1e-9
 
 
 def test_ur5_near_singular_target_is_solved():
@@ -133,7 +153,7 @@ def test_unreachable_targets_do_not_pay_for_the_last_resort(shoulder):
     robot, _, X = shoulder
     far = X[:40].copy()
     far[:, :3, 3] *= 1.0 + 0.1 / np.linalg.norm(far[:, :3, 3], axis=-1, keepdims=True)
-    res = robot.ik_numeric(far, rng=2, restarts=5)
+    res = robot.ik_numeric(far, rng=2, restarts=5, mask=OLD)
     assert not res.success.any()
     failed = res.pos_error > 1e-4
     assert (res.iterations[failed] <= 2 * 30 * 6).all()
@@ -141,7 +161,7 @@ def test_unreachable_targets_do_not_pay_for_the_last_resort(shoulder):
 
 @pytest.mark.xfail(
     strict=True,
-    reason="every attempt converges to a twin solution just beyond a joint limit (by 0.03-0.26 "
+    reason="with the old weighting: every attempt converges to a twin solution just beyond a joint limit (by 0.03-0.26 "
     "rad) while the in-limit solution (condition 500-4000) is never reached from the box's "
     "random starts; a limit-aware step (projected, the outward joints held) finds 3 of 6 but "
     "breaks the numpy / compiled agreement (its clipping decisions follow the rounding)",
@@ -187,7 +207,7 @@ def test_panda_targets_at_the_limit_corners():
 @pytest.mark.xfail(
     strict=True,
     reason="a redundant arm's attempts all converge beyond the limits (iCub root_link to l_hand, "
-    "10 joints: 2 of 2,000; Panda 1 of 2,000); the polish holding the clipped joints stops "
+    "10 joints: 1 of 2,000; Panda 1 of 2,000); the polish holding the clipped joints stops "
     "unless each step halves the error. An adaptive (LM) polish solves these, but run on every "
     "converged attempt it doubles the typical steps (numpy, 1,000 targets: Puma 22 -> 42, "
     "Panda 49 -> 87), so it needs a cheaper trigger",
@@ -197,3 +217,45 @@ def test_redundant_arm_solutions_beyond_the_limits():
     X = arm.fk_matrix(arm.random_q(np.random.default_rng(1), 2000))
     res = arm.ik_numeric(X, rng=2)
     assert res.success.all(), np.flatnonzero(~res.success)
+
+
+def _scaled(robot, k):
+    """``robot`` with every translation times ``k``."""
+
+    def sc(M):
+        if M is None:
+            return None
+        M = np.array(M.as_matrix() if hasattr(M, "as_matrix") else M, dtype=float)
+        M[:3, 3] *= k
+        return M
+
+    joints = [
+        Joint(j.kind, j.axis, pre=sc(j.pre), post=sc(j.post), qlim=j.qlim, offset=j.offset)
+        for j in robot.joints
+    ]
+    return Robot(joints, tool=sc(robot.tool), base=sc(robot.base))
+
+
+@pytest.mark.parametrize("k", [2.0**-3, 2.0**-7, 2.0**6])
+@pytest.mark.parametrize("path", ["numpy", "compiled"])
+def test_a_scaled_arm_solves_as_the_metre_sized_one(k, path):
+    """A Panda scaled by a power of 2 (targets and tol alike) solves as the unit Panda, in
+    about the same steps (its residual and Jacobian are the unit arm's bits). Before: 1/8
+    (15 cm reach) solved 78 % of reachable targets in 717 steps each, 1/128 ~8 %, 64x 98 % in
+    226 steps (the unit arm: 100 %, 64)."""
+    panda = pk.robots.panda()
+    small = _scaled(panda, k)
+    q = panda.random_q(np.random.default_rng(3), 200)
+    X, Xs = panda.fk_matrix(q), small.fk_matrix(q)
+    assert np.array_equal(Xs[:, :3, 3], X[:, :3, 3] * k)
+    run = lambda r, T, t: r.ik_numeric(T, rng=0, tol=t)  # noqa: E731
+    ref = _numpy(lambda: run(panda, X, 1e-10)) if path == "numpy" else run(panda, X, 1e-10)
+    got = (
+        _numpy(lambda: run(small, Xs, 1e-10 * k)) if path == "numpy" else run(small, Xs, 1e-10 * k)
+    )
+    assert got.success.all() and ref.success.all()
+    # The same steps but where an attempt's polish or the choice among failed attempts
+    # compares squared errors (m^2 + rad^2, unweighted): a step or two on a few targets.
+    assert abs(np.median(got.iterations) - np.median(ref.iterations)) <= 2
+    assert abs(got.iterations.mean() - ref.iterations.mean()) <= 0.15 * ref.iterations.mean()
+    assert np.median(np.abs(got.q - ref.q)) <= 1e-9

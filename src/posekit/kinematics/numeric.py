@@ -54,7 +54,7 @@ from posekit.errors import InputError
 from posekit.kinematics._numeric_compiled import _solve_compiled
 from posekit.kinematics._numeric_finish import _batch_result, _finish, _toward_verified
 from posekit.kinematics._numeric_one import _ik_one
-from posekit.kinematics._numeric_residual import MASKS, _beyond, mask_weights
+from posekit.kinematics._numeric_residual import MASKS, _beyond, mask_weights, solver_weights
 from posekit.kinematics._numeric_residual import _residual as _residual  # tests use it
 from posekit.kinematics._numeric_restarts import _solve
 from posekit.kinematics.results import NumericIKResult
@@ -147,7 +147,8 @@ def ik_numeric(
         limits. Without it the damped steps already end near ``q0``.
     mask : {"position", "orientation"} or array_like (6,), optional
         Weights of the error in the twist order (omega, v); see :func:`mask_weights`. Only
-        their ratios matter: they are scaled to a largest weight of 1.
+        their ratios matter (scaled to a largest weight of 1; the solver weighs the position
+        in units of the chain's size: :func:`._numeric_residual.solver_weights`).
     tol : float
         Success threshold (> 0), metres for position and radians for the rotation angle.
     max_iter : int
@@ -179,8 +180,7 @@ def ik_numeric(
         )
     tol, degrees = _check_params(tol, max_iter, restarts, first_index), flag(degrees, "degrees")
     first = int(first_index)
-    W = mask_weights(mask)
-    W = W / W.max()  # only the ratios matter; the damping's constants are in m and rad
+    W = solver_weights(robot, mask_weights(mask))  # ratios, position in units of the size
     T = checked_target(X, robot.frames)
     q_start = np.zeros(robot.n) if q0 is None else robot.joint_array(q0, degrees, "q0")
     goal = (robot.n,) if q_ref is None else _finite_ref(robot, q_ref, degrees).shape
