@@ -9,6 +9,7 @@ the masked-in components only: the position error ``ep`` (m) and the rotation an
 
 from __future__ import annotations
 
+import functools
 import math
 from typing import TYPE_CHECKING, Any
 
@@ -66,12 +67,16 @@ def solver_weights(robot: Robot, W: np.ndarray) -> np.ndarray:
     reach solved 78 % of 500 reachable targets (717 steps each), to 1.2 cm 8 %, a Puma at 0.9 cm
     46 %; in units of ``L`` every scale solves as the metre-sized arm (a power of 2: exactly the
     same steps)."""
-    W = W / W.max()
-    L = robot.reach()
-    if not (math.isfinite(L) and L > 0.0):
-        return W
-    s = 2.0 ** -round(math.log2(L))
+    top = max(W.tolist())  # ~1 us for the whole function: one target's solve is 30-70 us
+    W = W if top == 1.0 else W / top
+    s = _size_scale(robot.reach())
     return W if s == 1.0 else W * np.array([1.0, 1.0, 1.0, s, s, s])
+
+
+@functools.lru_cache(maxsize=64)
+def _size_scale(L: float) -> float:
+    """``1 / size`` of a chain of reach ``L``: the nearest power of 2 (1 if unbounded or 0)."""
+    return 2.0 ** -round(math.log2(L)) if math.isfinite(L) and L > 0.0 else 1.0
 
 
 def _residual(
