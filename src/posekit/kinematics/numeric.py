@@ -20,9 +20,11 @@ moved a joint, the clipped joints are held while the others keep converging (at 
 ``max_iter`` more steps, each at least halving the error: a solution at a limit, or on a
 redundant arm's self-motion inside them; :func:`._numeric_lm._accepted`), and it is accepted
 only if FK then meets ``tol``. An attempt that has not converged in ``max_iter`` steps, whose
-damping blew up, or whose solution lies outside the limits restarts from a random configuration in the box of
-:meth:`Robot.random_q`, at most ``restarts`` times; restart ``r`` of target ``t`` is a function
-of ``(first_index + t, r)`` and the call's key only (:mod:`._numeric_seeds`), so every path
+damping blew up, or whose solution lies outside the limits restarts from a random
+configuration in the box of :meth:`Robot.random_q`, at most ``restarts`` times (then, the best
+within 1e-4, a last resort goes on from the best attempt with a gentler damping:
+:func:`._numeric_lm._patient`); restart ``r`` of target ``t`` is a function of
+``(first_index + t, r)`` and the call's key only (:mod:`._numeric_seeds`), so every path
 (numpy rounds, compiled, one target) returns the same solution, and so does a batch cut into
 chunks, each called with its ``first_index`` (:func:`posekit.dask.ik`); an array
 ``first_index`` gives each target its own index, ``(first_index[t], r)``, wherever it stands
@@ -53,7 +55,7 @@ from posekit.errors import InputError
 from posekit.kinematics._numeric_compiled import _solve_compiled
 from posekit.kinematics._numeric_finish import _batch_result, _finish, _toward_verified
 from posekit.kinematics._numeric_one import _ik_one
-from posekit.kinematics._numeric_residual import MASKS, _beyond, mask_weights
+from posekit.kinematics._numeric_residual import MASKS, _beyond, mask_weights, solver_weights
 from posekit.kinematics._numeric_residual import _residual as _residual  # tests use it
 from posekit.kinematics._numeric_restarts import _solve
 from posekit.kinematics.results import NumericIKResult
@@ -174,7 +176,9 @@ def ik_numeric(
         toward ``q_ref`` (``_numeric_finish._toward``), staying verified and within the
         limits. Without it the damped steps already end near ``q0``.
     mask : {"position", "orientation"} or array_like (6,), optional
-        Weights of the error in the twist order (omega, v); see :func:`mask_weights`.
+        Weights of the error in the twist order (omega, v); see :func:`mask_weights`. Only
+        their ratios matter (scaled to a largest weight of 1; the solver weighs the position
+        in units of the chain's size: :func:`._numeric_residual.solver_weights`).
     tol : float
         Success threshold (> 0), metres for position and radians for the rotation angle.
     max_iter : int
@@ -209,7 +213,7 @@ def ik_numeric(
             f"got {type(robot).__name__}"
         )
     tol, degrees = _check_params(tol, max_iter, restarts, first_index), flag(degrees, "degrees")
-    W = mask_weights(mask)
+    W = solver_weights(robot, mask_weights(mask))  # ratios, position in units of the size
     T = checked_target(X, robot.frames)
     q_start = np.zeros(robot.n) if q0 is None else robot.joint_array(q0, degrees, "q0")
     goal = (robot.n,) if q_ref is None else _finite_ref(robot, q_ref, degrees).shape
