@@ -98,14 +98,27 @@ def _run_row(row: Row, smoke: bool) -> str:
 
 
 def run(argv: list[str]) -> int:
-    """Run every ``bench_*`` module (or those named by ``--only``) and print the table."""
-    smoke = "--smoke" in argv
-    only = [a.split("=", 1)[1] for a in argv if a.startswith("--only=")]
+    """Run every ``bench_*`` module (or those named by ``--only``) and print the table.
+    Anything else on the command line (``--help``, a typo) prints the usage and exits 2,
+    rather than starting the whole run."""
     import benchmarks
 
     names = sorted(
         m.name for m in pkgutil.iter_modules(benchmarks.__path__) if m.name.startswith("bench_")
     )
+    only = [a.split("=", 1)[1] for a in argv if a.startswith("--only=")]
+    unknown = [a for a in argv if a != "--smoke" and not a.startswith("--only=")]
+    unknown += [f"--only={o}" for o in only if not any(o in n for n in names)]  # (ran nothing)
+    if unknown:
+        print(
+            f"usage: python -m benchmarks [--smoke] [--only=NAME ...]\n"
+            f"  NAME: a part of a module's name: {', '.join(n[6:] for n in names)}\n"
+            f"  POSEKIT_SWEEP_ONLY=apply,inv narrows --only=sweep to the rows whose name has a word\n"
+            f"got {' '.join(unknown)!r}",
+            file=sys.stderr,
+        )
+        return 2
+    smoke = "--smoke" in argv
     for name in names:
         if only and not any(o in name for o in only):
             continue
