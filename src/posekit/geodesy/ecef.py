@@ -69,7 +69,9 @@ def _sincos(x: np.ndarray, degrees: bool) -> tuple[np.ndarray, np.ndarray]:
 
     Degrees reduce exactly (``|x| - 90 k`` is exact by Sterbenz), so multiples of 90° give exact
     zeros and ±1, sin is exactly odd and cos even (sin(±180°) = ±0, cos(±90°) = +0), as
-    GeographicLib's ``sincosd``. Radians use the Cody-Waite two-part π/2. On the reduced angle
+    GeographicLib's ``sincosd``. Radians use the Cody-Waite two-part π/2; beyond 1e5 rad (or
+    1e14°, fmod'd by 360 first) k would not be exact, and those rows alone take libm's sin and
+    cos (a NaN elsewhere in the batch does not hide them). On the reduced angle
     t = tan(d/2) gives sin d = 2t/(1+t²), cos d = 1 - 2t²/(1+t²): both well conditioned for
     |t| ≤ tan(22.5°), within ~2 ulp (numpy's vectorised tan is ~7x faster than sin + cos
     here; the forward's error, dominated by the final products, is unchanged: measured).
@@ -84,10 +86,16 @@ def _sincos_flat(
     x: np.ndarray, degrees: bool, shape: tuple[int, ...]
 ) -> tuple[np.ndarray, np.ndarray]:
     ax = np.abs(x)
-    if ax.size and ax.max() > (1e14 if degrees else 1e5):  # keep k and k·π/2 exact
-        if not degrees:
-            return np.sin(x).reshape(shape), np.cos(x).reshape(shape)
-        ax = np.fmod(ax, 360.0)
+    lim = 1e14 if degrees else 1e5  # keep k and k·π/2 exact below it
+    if ax.size and not ax.max() <= lim:  # a NaN max too: a NaN row hides the huge angles
+        huge = ax > lim  # NaN: False
+        if huge.any():
+            if degrees:
+                ax = np.fmod(ax, 360.0)  # exact: the same reduced angle below the limit
+            else:  # huge radians from libm (exact reduction); each row as if alone
+                sin_x, cos_x = _sincos_flat(np.where(huge, 0.0, x), False, x.shape)
+                sin_x[huge], cos_x[huge] = np.sin(x[huge]), np.cos(x[huge])
+                return sin_x.reshape(shape), cos_x.reshape(shape)
     if not degrees:
         ax = x
     m = ax * (1.0 / 90.0 if degrees else 2.0 / math.pi)

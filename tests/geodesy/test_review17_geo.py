@@ -1,0 +1,62 @@
+"""Session 17's geodesy review: defects found by a hunt from the Earth's centre to the Moon,
+each with the test that failed before its fix."""
+
+from __future__ import annotations
+
+import math
+
+import mpmath as mp
+import numpy as np
+import pytest
+
+from fast_helpers import compiled_on
+from posekit.geodesy import (
+    WGS84,
+    ecef_from_geodetic,
+    enu_from_aer,
+    enu_from_geodetic,
+    rotation_ecef_enu,
+)
+
+compiled = compiled_on()
+
+
+def _mp_sincos(x: float, degrees: bool) -> tuple[float, float]:
+    """sin and cos of the float ``x`` (rad, or degrees reduced exactly by fmod) at 60 digits."""
+    with mp.workdps(60):
+        t = mp.mpf(math.fmod(x, 360.0)) * mp.pi / 180 if degrees else mp.mpf(x)
+        return float(mp.sin(t)), float(mp.cos(t))
+
+
+@pytest.mark.parametrize(
+    "degrees, angle", [(True, 1e20), (True, -3e17), (False, 1e12), (False, -1e17), (False, 3e5)]
+)
+@pytest.mark.parametrize("n", [4, 3000])  # the numpy path; the compiled one's left-out rows
+def test_a_nan_row_does_not_spoil_the_huge_angles_of_other_rows(degrees, angle, n):
+    """The exact reduction of huge angles (fmod for degrees beyond 1e14, sin/cos for radians
+    beyond 1e5) was chosen by ``abs(x).max() > limit``, and a NaN anywhere in the batch made
+    that max NaN: the other rows' huge longitudes went through the k·90° rounding past 2^51
+    and came out wrong by up to the Earth's radius (lon = 1e20° beside a NaN row: 6.28e6 m;
+    1e12 rad: 15.8 m). Each row is now its own: equal to the batch without the NaN row, and
+    to mpmath's sin/cos of the angle."""
+    s, c = _mp_sincos(angle, degrees)
+    lat = 0.1
+    g = np.tile([lat, angle, 100.0], (n, 1))
+    g[1] = [np.nan, np.nan, 0.0]  # an unknown point beside them
+    g[2] = [lat, np.nan, 0.0]
+    got = ecef_from_geodetic(g, degrees=degrees)
+    alone = ecef_from_geodetic(g[[0]], degrees=degrees)[0]
+    sp, cp = _mp_sincos(lat, degrees)
+    n_ = WGS84.a / math.sqrt(1 - WGS84.e2 * sp * sp)
+    want = [(n_ + 100.0) * cp * c, (n_ + 100.0) * cp * s, (WGS84.e2m * n_ + 100.0) * sp]
+    rows = np.delete(np.arange(n), [1, 2])
+    np.testing.assert_allclose(got[rows], np.broadcast_to(want, (n - 2, 3)), rtol=0, atol=1e-8)
+    np.testing.assert_allclose(got[0], alone, rtol=0, atol=1e-8)
+    assert np.isnan(got[1]).all() and np.isnan(got[2, :2]).all()
+
+    R = rotation_ecef_enu(g[:4], degrees=degrees)[0]  # the east column is (-sin λ, cos λ, 0)
+    np.testing.assert_allclose(R[:2, 0], [-s, c], rtol=0, atol=4e-16)
+    enu = enu_from_aer([[angle, 0.0, 1.0], [np.nan, 0.0, 1.0]], degrees=degrees)[0]
+    np.testing.assert_allclose(enu[:2], [s, c], rtol=0, atol=4e-16)  # az: E = sin, N = cos
+    local = enu_from_geodetic(g, [lat, angle, 0.0], degrees=degrees)[rows]
+    np.testing.assert_allclose(local, np.broadcast_to([0, 0, 100.0], local.shape), atol=1e-7)
