@@ -12,6 +12,7 @@ import pytest
 from fast_helpers import compiled_on
 from posekit.geodesy import (
     WGS84,
+    aer_from_geodetic,
     ecef_from_geodetic,
     enu_from_aer,
     enu_from_geodetic,
@@ -60,3 +61,20 @@ def test_a_nan_row_does_not_spoil_the_huge_angles_of_other_rows(degrees, angle, 
     np.testing.assert_allclose(enu[:2], [s, c], rtol=0, atol=4e-16)  # az: E = sin, N = cos
     local = enu_from_geodetic(g, [lat, angle, 0.0], degrees=degrees)[rows]
     np.testing.assert_allclose(local, np.broadcast_to([0, 0, 100.0], local.shape), atol=1e-7)
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="a batch's one origin p0 is computed by the one-point path (math.sin/cos), its "
+    "points by the batch rows' tan(d/2) formula: the observer's own position in a batch is "
+    "~1e-10 m from it, at a spurious azimuth and elevation (with an origin per point, or one "
+    "point, it is (0, 0, 0)). Taking p0 from the batch formula breaks the documented 'one "
+    "point is its batch row bit for bit' (test_fast) unless the one-point path also takes "
+    "tan(d/2), +1 us (+50 %) on a one-point call in radians",
+)
+@pytest.mark.parametrize("n", [3, 3000])
+def test_the_observer_in_a_batch_of_targets_is_at_range_zero(n):
+    origins = [[48.137, 11.575, 519.0], [35.7, 139.8, 30.0], [-33.9, 151.2, 58.0]]
+    for o in origins:
+        aer = aer_from_geodetic(np.tile(o, (n, 1)), o, degrees=True)
+        assert (aer == 0).all(), aer[0]
