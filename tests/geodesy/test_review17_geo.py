@@ -78,3 +78,19 @@ def test_the_observer_in_a_batch_of_targets_is_at_range_zero(n):
     for o in origins:
         aer = aer_from_geodetic(np.tile(o, (n, 1)), o, degrees=True)
         assert (aer == 0).all(), aer[0]
+
+
+@pytest.mark.parametrize("degrees", [False, True])
+def test_a_huge_angle_does_not_change_the_bits_of_the_other_rows(rng, degrees):
+    """Beside a row with a huge angle (beyond 1e5 rad or 1e14°) every other row keeps the exact
+    reduction's bits, as in a batch without it: before, one huge radian row sent the whole
+    batch through np.sin/np.cos (1-ulp changes in rows that had nothing to do with it)."""
+    unit = 90.0 if degrees else math.pi / 2
+    g = np.stack(
+        [rng.uniform(-unit, unit, 50), rng.uniform(-4, 4, 50) * unit, rng.uniform(0, 1e4, 50)], -1
+    )
+    alone = ecef_from_geodetic(g, degrees=degrees)
+    with_huge = ecef_from_geodetic(np.vstack([g, [[0.1, 1e17, 0.0]]]), degrees=degrees)
+    assert np.array_equal(with_huge[:-1], alone)
+    R = rotation_ecef_enu(np.vstack([g, [[0.1, -3e16, 0.0]]]), degrees=degrees)
+    assert np.array_equal(R[:-1], rotation_ecef_enu(g, degrees=degrees))
