@@ -10,8 +10,10 @@ import numpy as np
 import pytest
 
 from fast_helpers import compiled_on
+from posekit.errors import InputError
 from posekit.geodesy import (
     WGS84,
+    Ellipsoid,
     aer_from_geodetic,
     ecef_from_geodetic,
     enu_from_aer,
@@ -94,3 +96,11 @@ def test_a_huge_angle_does_not_change_the_bits_of_the_other_rows(rng, degrees):
     assert np.array_equal(with_huge[:-1], alone)
     R = rotation_ecef_enu(np.vstack([g, [[0.1, -3e16, 0.0]]]), degrees=degrees)
     assert np.array_equal(R[:-1], rotation_ecef_enu(g, degrees=degrees))
+
+
+def test_from_axes_names_the_axes_when_b_over_a_is_below_float64():
+    """Ellipsoid.from_axes(1.0, 1e-300) said 'expected a finite flattening f < 1, got 1.0'
+    about a flattening the caller never wrote: b/a under 2^-53 rounds f = 1 - b/a to 1."""
+    with pytest.raises(InputError, match=r"b / a above 2\^-53, got a = 1.0, b = 1e-300"):
+        Ellipsoid.from_axes(1.0, 1e-300)
+    assert Ellipsoid.from_axes(1.0, 2.0**-52).f == 1.0 - 2.0**-52  # the flattest that is one

@@ -91,13 +91,20 @@ class Ellipsoid:
 
     @classmethod
     def from_axes(cls, a: float, b: float, name: str = "") -> Ellipsoid:
-        """Ellipsoid from its semi-major and semi-minor axes (``b > a`` is prolate)."""
+        """Ellipsoid from its semi-major and semi-minor axes (``b > a`` is prolate; ``b / a``
+        above 2^-53, where ``f = 1 - b/a`` is below 1 in float64)."""
         a, b = _real(a, "a"), _real(b, "b")
         if not (math.isfinite(a) and a > 0):
             raise InputError(f"expected a finite semi-major axis a > 0 (metres), got {a!r}")
         if not (math.isfinite(b) and b > 0):
             raise InputError(f"expected a finite semi-minor axis b > 0 (metres), got {b!r}")
-        return cls(a, (a - b) / a, name)
+        f = (a - b) / a
+        if f >= 1.0:  # b/a below ~2^-53: f = 1 - b/a rounds to 1 (the message would say f = 1.0)
+            raise InputError(
+                f"expected b / a above 2^-53, got a = {a!r}, b = {b!r}: the flattening "
+                "f = 1 - b/a rounds to 1 in float64"
+            )
+        return cls(a, f, name)
 
     @property
     def is_sphere(self) -> bool:
