@@ -81,7 +81,8 @@ def _dist(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     wider differences take the remainder formula)."""
     d = np.subtract(a, b)
     np.abs(d, out=d)
-    if d.size and np.max(d) > 5.0 * math.pi:
+    if d.size and np.fmax.reduce(d, axis=None) > 5.0 * math.pi:  # fmax: NaN rows (no branch)
+        # do not hide the wide rows (np.max would be NaN, and NaN > 5π False)
         return np.max(np.abs(np.remainder(a - b + math.pi, _TWO_PI) - math.pi), axis=-1)
     e = d - _TWO_PI
     np.abs(e, out=e)
