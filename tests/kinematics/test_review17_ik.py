@@ -37,7 +37,7 @@ UR5 = ERD / "ur_description/urdf/ur5_robot.urdf"
 OLD = np.array([1.0, 1.0, 1.0, 0.25, 0.25, 0.25])
 # Targets k of FK(random_q(default_rng(1), 2000)): near-singular, all failed before.
 VALLEY = [23, 163, 726, 906, 1049, 1273, 1321, 1881]
-# ... every attempt converges to a twin beyond a joint limit (still failing).
+# ... every attempt converges to a twin beyond a joint limit (solved by the box pass).
 TWIN = [117, 808, 1220]
 
 
@@ -159,14 +159,10 @@ def test_unreachable_targets_do_not_pay_for_the_last_resort(shoulder):
     assert (res.iterations[failed] <= 2 * 30 * 6).all()
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="with the old weighting: every attempt converges to a twin solution just beyond a joint limit (by 0.03-0.26 "
-    "rad) while the in-limit solution (condition 500-4000) is never reached from the box's "
-    "random starts; a limit-aware step (projected, the outward joints held) finds 3 of 6 but "
-    "breaks the numpy / compiled agreement (its clipping decisions follow the rounding)",
-)
 def test_twin_beyond_a_limit(solved):
+    """With the old weighting every attempt converged to a twin beyond a joint limit (by
+    0.03-0.26 rad); the box pass (projected LM from those attempts, only for targets whose
+    attempts all failed) reaches the in-limit solution (test_review17_limits.py)."""
     assert solved["compiled"].success[TWIN].all()
 
 
@@ -192,9 +188,10 @@ def test_mask_weights_act_by_their_ratios(scale, path):
 @pytest.mark.xfail(
     strict=True,
     reason="targets whose only in-limit solution has every joint at a limit (FK of the limit "
-    "box's corners): on the Panda 16 of 300 fail, every converged attempt (19-32 of 51) lies "
-    "beyond the limits on 2+ joints, where the polish holding the clipped joints has too few "
-    "left; needs a limit-aware step (the UR5, the Puma, the gantry: 100 %)",
+    "box's corners): on the Panda 16 of 300 failed, every converged attempt (19-32 of 51) "
+    "beyond the limits on 2+ joints; the box pass (projected LM from those attempts) solves "
+    "12, 4 still fail (296/300): its projected LM ends on a face of the box from every one "
+    "(the UR5, the Puma, the gantry: 100 %)",
 )
 def test_panda_targets_at_the_limit_corners():
     panda = pk.robots.panda()
@@ -204,15 +201,9 @@ def test_panda_targets_at_the_limit_corners():
     assert res.success.mean() >= 0.99, res.success.mean()
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="a redundant arm's attempts all converge beyond the limits (iCub root_link to l_hand, "
-    "10 joints: 1 of 2,000; Panda 1 of 2,000); the polish holding the clipped joints stops "
-    "unless each step halves the error. An adaptive (LM) polish solves these, but run on every "
-    "converged attempt it doubles the typical steps (numpy, 1,000 targets: Puma 22 -> 42, "
-    "Panda 49 -> 87), so it needs a cheaper trigger",
-)
 def test_redundant_arm_solutions_beyond_the_limits():
+    """iCub root_link to l_hand (10 joints): 1 of 2,000 failed, every attempt converged beyond
+    the limits; the box pass solves it (test_review17_limits.py)."""
     arm = Robot.from_urdf(ICUB, base="root_link", tip="l_hand")
     X = arm.fk_matrix(arm.random_q(np.random.default_rng(1), 2000))
     res = arm.ik_numeric(X, rng=2)

@@ -235,13 +235,14 @@ def _attempt(
     mats: Any, jp: Any, lim: Any, T: Any, t: int, W: Any, q0: Any, ref: Any, has_ref: bool,
     tol: float, max_iter: int, consts: Any, q_out: Any, budget: int, down: float, up: float,
     grow: float,
-) -> tuple[bool, float, int]:  # fmt: skip
+) -> tuple[bool, float, int, bool]:  # fmt: skip
     """One LM attempt for ``T[t]`` from ``q0 (n,)`` (the rules of the numpy ``_attempt`` and
     ``_accepted``), at most ``budget`` steps, the damping times ``down`` after a successful
     step and times ``nu`` after a failed one (``nu = up``, times ``grow`` with each failure in
     a row): ``max_iter``, 0.1, 10, 1 (an attempt) or the last resort's (``_numeric_lm``'s
     ``_patient``). ``q_out`` gets the wrapped and clipped solution (success) or the last
-    iterate; returns success, squared error, steps."""
+    iterate; returns success, squared error, steps, converged beyond the limits (``q_out``
+    then the converged iterate: :func:`_projected` may go on from it)."""
     lam0, lam_max, lam_min, w_e = consts[0], consts[1], consts[2], consts[3]
     n = jp.shape[0]
     F, O, Wa = np.empty((3, 4)), np.empty((n, 3)), np.empty((n, 3))
@@ -262,14 +263,14 @@ def _attempt(
                 moved = moved or pin[i]
                 q_new[0, i] = c
             if not moved:
-                return True, ep * ep + er * er, steps
+                return True, ep * ep + er * er, steps, False
             last = np.inf
             for it in range(max_iter + 1):  # numpy's _accepted, step by step
                 ep_c, er_c = _residual(mats, jp, q_new, 0, T, t, W, F, O, Wa, e_n, J, True)
                 if ep_c <= tol and er_c <= tol:  # at a limit: no restart needed
                     for i in range(n):
                         q_out[i] = q_new[0, i]
-                    return True, ep_c * ep_c + er_c * er_c, steps
+                    return True, ep_c * ep_c + er_c * er_c, steps, False
                 err_c = ep_c * ep_c + er_c * er_c
                 if it == max_iter or not err_c < consts[10] * last:  # no longer converging
                     break
@@ -282,7 +283,9 @@ def _attempt(
                 for i in range(n):
                     q_new[0, i] = min(max(c2[0, i], lim[0, i]), lim[1, i])
                 steps += 1
-            break  # a solution outside the limits: restart
+            for i in range(n):
+                q_out[i] = q[0, i]
+            return False, ep * ep + er * er, steps, True  # outside the limits: restart
         if steps >= budget or lam > lam_max:
             break
         E2 = 0.0
@@ -302,7 +305,58 @@ def _attempt(
         steps += 1
     for i in range(n):
         q_out[i] = q[0, i]
-    return False, ep * ep + er * er, steps
+    return False, ep * ep + er * er, steps, False
+
+
+@_jit
+def _projected(
+    mats: Any, jp: Any, lim: Any, T: Any, t: int, W: Any, c0: Any, tol: float, budget: int,
+    consts: Any, q_out: Any,
+) -> tuple[bool, int]:  # fmt: skip
+    """``_numeric_lm._projected`` for ``T[t]`` from ``c0 (n,)`` (in the limit box), at most
+    ``budget`` steps: a joint at a limit whose gradient ``J^T e`` points out of the box held
+    there, each step clipped into it, Nielsen's damping (``consts[12]``), a step accepted
+    where it lowers the squared error by the fraction ``consts[15]``. ``q_out`` gets the
+    last iterate; returns whether it met ``tol``, steps."""
+    lam0, lam_max, lam_min, w_e, rate = consts[0], consts[1], consts[2], consts[3], consts[12]
+    n = jp.shape[0]
+    F, O, Wa = np.empty((3, 4)), np.empty((n, 3)), np.empty((n, 3))
+    e, J, Jh, e_n = np.empty(6), np.empty((1, 6, n)), np.empty((1, 6, n)), np.empty(6)
+    q, q_new, A, g = np.empty((1, n)), np.empty((1, n)), np.empty((n, n)), np.empty(n)
+    for i in range(n):
+        q[0, i] = c0[i]
+    ep, er = _residual(mats, jp, q, 0, T, t, W, F, O, Wa, e, J, True)
+    ok = ep <= tol and er <= tol
+    lam, nu, steps = lam0, rate, 0
+    while not ok and lam <= lam_max and steps < budget:
+        for i in range(n):
+            s = 0.0
+            for k in range(6):
+                s += J[0, k, i] * e[k]
+            hold = (q[0, i] <= lim[0, i] and s < 0.0) or (q[0, i] >= lim[1, i] and s > 0.0)
+            for k in range(6):
+                Jh[0, k, i] = 0.0 if hold else J[0, k, i]
+        E2 = 0.0
+        for k in range(6):
+            E2 += e[k] * e[k]
+        _step(Jh, e, lam + w_e * 0.5 * E2, q, q_new, A, g)
+        for i in range(n):
+            q_new[0, i] = min(max(q_new[0, i], lim[0, i]), lim[1, i])
+        ep_n, er_n = _residual(mats, jp, q_new, 0, T, t, W, F, O, Wa, e_n, J, False)
+        E2_n = 0.0
+        for k in range(6):
+            E2_n += e_n[k] * e_n[k]
+        if E2_n < (1.0 - consts[15]) * E2:
+            _weighted_jacobian(jp, F, O, Wa, W, J)
+            q, q_new, e, e_n = q_new, q, e_n, e
+            ep, er, lam, nu = ep_n, er_n, max(lam / rate, lam_min), rate
+            ok = ep <= tol and er <= tol
+        else:
+            lam, nu = lam * nu, nu * 2.0
+        steps += 1
+    for i in range(n):
+        q_out[i] = q[0, i]
+    return ok, steps
 
 
 @_jit
@@ -338,8 +392,12 @@ def _solve(
     iterate with the patient damping.
 
     ``par``: ``lambda0, lambda_max, lambda_min, w_E, tol, max_iter, has_ref, last, restarts,
-    limit_tol, polish rate, patient steps per max_iter, patient damping rate, patient near``
-    (the budget of the last resort: ``_numeric_lm.patient_budget``).
+    limit_tol, polish rate, patient steps per max_iter, patient damping rate, patient near,
+    box steps per max_iter, box gain`` (the budget of the last resort: ``_numeric_lm.patient_budget``).
+    Before it, a target whose attempts all failed (the last round) tries its restarts that
+    converged beyond the limits, in turn, wrapped and clipped, with :func:`_projected` (at
+    most ``par[14] * max_iter`` steps each, within ``2 max_iter (restarts + 1)``: the numpy
+    batch's ``_box_pass``).
     ``info (N, 8)`` per target, in and out: solved, steps, attempts made (all calls), best
     squared error, finished, verified position and rotation error, live."""
     n = jp.shape[0]
@@ -348,11 +406,12 @@ def _solve(
     e, J = np.empty(6), np.empty((1, 6, n))
     tol, max_iter, has_ref = par[4], int(par[5]), par[6] > 0
     given = starts.shape[1]
+    store = np.empty((8, n))  # the restarts converged beyond the limits (the box pass)
     for m in range(tid.shape[0]):
-        t = tid[m]
+        t, stored = tid[m], 0
         for a in range(given + int(par[8]) if info[t, 7] > 0 else 0):
             q_a = starts[m, a] if a < given else _restart(box, key, t, a - given + 1, s)
-            ok, err, k = _attempt(
+            ok, err, k, out = _attempt(
                 mats, jp, lim, T, t, W, q_a, ref[t], has_ref, tol, max_iter, par, q, max_iter,
                 0.1, 10.0, 1.0,
             )  # fmt: skip
@@ -365,6 +424,28 @@ def _solve(
             if ok:
                 info[t, 0] = 1.0
                 break
+            if out and a >= given:  # a restart's (r >= 1), as the numpy batch keeps
+                if stored == store.shape[0]:
+                    grown = np.empty((2 * stored, n))
+                    grown[:stored] = store
+                    store = grown
+                store[stored] = q
+                stored += 1
+        bound = 2 * max_iter * (int(par[8]) + 1)
+        for b in range(stored if info[t, 0] == 0 and par[7] > 0 else 0):  # the box pass
+            budget = min(int(par[14]) * max_iter, bound - int(info[t, 1]))
+            if budget <= 0:
+                break
+            _wrap(store[b], ref[t], has_ref, lim, w, par[9])
+            for i in range(n):
+                w[i] = min(max(w[i], lim[0, i]), lim[1, i])
+            ok, k = _projected(mats, jp, lim, T, t, W, w, tol, budget, par, q)
+            info[t, 1] += k
+            if ok:
+                for i in range(n):
+                    q_out[t, i] = q[i]
+                info[t, 0], info[t, 3] = 1.0, -1.0
+                break
         if info[t, 0] == 0 and par[7] > 0 and info[t, 7] > 0 and info[t, 3] <= par[13]:
             for i in range(n):
                 w[i] = q_out[t, i]
@@ -372,7 +453,7 @@ def _solve(
                 int(par[11]) * max_iter, 2 * max_iter * (int(par[8]) + 1) - int(info[t, 1])
             )
             rate = par[12]
-            ok, err, k = _attempt(
+            ok, err, k, _ = _attempt(
                 mats, jp, lim, T, t, W, w, ref[t], has_ref, tol, max_iter, par, q, budget,
                 1.0 / rate, rate, 2.0,
             )  # fmt: skip

@@ -9,6 +9,8 @@ import numpy as np
 from posekit._fast import kernel
 from posekit.kinematics._chain_limits import LIMIT_TOL
 from posekit.kinematics._numeric_lm import (
+    _BOX,
+    _BOX_GAIN,
     _LAMBDA0,
     _LAMBDA_MAX,
     _LAMBDA_MIN,
@@ -47,7 +49,7 @@ def _solve_compiled(
     info[:, 3], info[:, 7] = np.inf, live
     par = np.array([_LAMBDA0, _LAMBDA_MAX, _LAMBDA_MIN, _W_E, tol, max_iter, ref is not None,
                     restarts == 0, 0.0, LIMIT_TOL, _POLISH_RATE, _PATIENT, _PATIENT_RATE,
-                    _PATIENT_NEAR])  # fmt: skip
+                    _PATIENT_NEAR, _BOX, _BOX_GAIN])  # fmt: skip
     R = q0 if ref is None else ref.copy()
     box = robot._sample_box()
     if isinstance(first, int):
@@ -92,7 +94,7 @@ def _solve_compiled_one(
     info = np.array([[0.0, 0.0, 0.0, np.inf, 0.0, 0.0, 0.0, live]])
     par = np.array([_LAMBDA0, _LAMBDA_MAX, _LAMBDA_MIN, _W_E, tol, max_iter, ref is not None,
                     restarts == 0, 0.0, LIMIT_TOL, _POLISH_RATE, _PATIENT, _PATIENT_RATE,
-                    _PATIENT_NEAR])  # fmt: skip
+                    _PATIENT_NEAR, _BOX, _BOX_GAIN])  # fmt: skip
     R = S[0] if ref is None else ref.reshape(1, robot.n).copy()
     box, key = robot._sample_box(), np.array([0, first], dtype=np.uint64)
     solve(mats, jp, lim, T1, W, _TID0, S, R, par, q, info, box, key)

@@ -43,7 +43,7 @@ _PATIENT_NEAR = 1e-8
 def _attempt(
     robot: Robot, T: np.ndarray, q: np.ndarray, tid: np.ndarray, rix: np.ndarray, tol: float,
     max_iter: int, ref: np.ndarray | None, W: np.ndarray,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
     """At most ``max_iter`` LM steps for candidates ``q (M, n)`` aiming at targets ``tid``,
     ``rix (M,)`` their restart numbers (0: ``q0``).
 
@@ -51,12 +51,14 @@ def _attempt(
     nearest ``ref[tid]`` and clipped, ``ok`` if still within ``tol``), when its damping blows
     up, or when a sibling candidate of the same target with a lower restart number has
     succeeded (a sequential solver, trying the restarts in turn, would never have run it).
-    Returns ``q``, ``ok (M,)``, squared error, steps taken (polishing at a limit included).
+    Returns ``q``, ``ok (M,)``, squared error, steps taken (polishing at a limit included),
+    ``beyond (M,)``: converged beyond the limits (``q`` then the converged iterate, unclipped:
+    :mod:`._numeric_box` may go on from it).
     """
     q = q.copy()
     e, J, ep, er = _residual(robot, q, T[tid], W)
     lam = np.full(len(q), _LAMBDA0)
-    ok = np.zeros(len(q), dtype=bool)
+    ok, beyond = np.zeros(len(q), dtype=bool), np.zeros(len(q), dtype=bool)
     steps = np.zeros(len(q), dtype=np.int64)
     won_at = np.full(len(T), np.iinfo(np.int64).max)  # lowest restart number solved
     idx = np.arange(len(q))
@@ -69,7 +71,7 @@ def _attempt(
                                          T[tid[c_idx]], W, tol, max_iter)  # fmt: skip
             steps[c_idx] += polish
             good = c_idx[legal]
-            q[good], ok[good] = c[legal], True
+            q[good], ok[good], beyond[c_idx[~legal]] = c[legal], True, True
             np.minimum.at(won_at, tid[good], rix[good])
         idx = idx[~conv & (lam[idx] <= _LAMBDA_MAX) & (rix[idx] < won_at[tid[idx]])]
         if not idx.size or it == max_iter:
@@ -86,7 +88,7 @@ def _attempt(
         )  # fmt: skip
         lam[idx] = np.where(better, np.maximum(lam[idx] * 0.1, _LAMBDA_MIN), lam[idx] * 10.0)
         steps[idx] += 1
-    return q, ok, ep * ep + er * er, steps
+    return q, ok, ep * ep + er * er, steps, beyond
 
 
 def _accepted(
@@ -184,6 +186,65 @@ def _patient(
     return q, ok, ep * ep + er * er, steps
 
 
+#: A target whose attempts all failed, some converged beyond the limits, tries those in turn
+#: with the projected LM of the limit box (:func:`_projected`), at most ``_BOX * max_iter``
+#: steps each (then the last resort, :func:`_patient`).
+_BOX = 2
+#: ... each accepted step lowering the squared error by this fraction at least: on a face of
+#: the box, stuck, the steps gain ~1e-16 of it, where accepting follows the rounding (the
+#: compiled and numpy paths then ended after different steps).
+_BOX_GAIN = 1e-6
+
+
+def _projected(
+    robot: Robot, c: np.ndarray, T: np.ndarray, W: np.ndarray, tol: float, budget: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
+    """Projected LM in the limit box from ``c (M, n)`` (in the box) toward ``T (M, 4, 4)``, at
+    most ``budget (M,)`` steps: a joint at a limit whose gradient ``J^T W^2 e`` points out of
+    the box is held there, each step is clipped into the box, the damping Nielsen's (as
+    :func:`_patient`). Only for attempts that converged beyond the limits, on a target whose
+    attempts all failed: clipping every step makes minima on the box's faces, so the attempts
+    stay unconstrained. Returns ``c``, ``ok`` (met ``tol``), steps (the compiled
+    ``_chain._projected``: the same rules)."""
+    lo, hi = robot.qlim
+    c = c.copy()
+    e, J, ep, er = _residual(robot, c, T, W)
+    lam, nu = np.full(len(c), _LAMBDA0), np.full(len(c), _PATIENT_RATE)
+    ok = (ep <= tol) & (er <= tol)
+    steps = np.zeros(len(c), dtype=np.int64)
+    eye = np.eye(robot.n)
+    while True:
+        idx = np.flatnonzero(~ok & (lam <= _LAMBDA_MAX) & (steps < budget))
+        if not idx.size:
+            return c, ok, steps
+        Ji, ei, ci = J[idx], e[idx], c[idx]
+        g = np.sum(Ji * ei[:, :, None], axis=1)  # J^T e, summed as the compiled loop
+        hold = ((ci <= lo) & (g < 0.0)) | ((ci >= hi) & (g > 0.0))
+        Ji = Ji * ~hold[:, None, :]
+        Jt = np.swapaxes(Ji, -1, -2)
+        E2 = np.sum(ei**2, axis=-1)
+        A = Jt @ Ji + (lam[idx] + _W_E * 0.5 * E2)[:, None, None] * eye
+        c_new = np.clip(ci + np.linalg.solve(A, Jt @ ei[:, :, None])[..., 0], lo, hi)
+        e_n, J_n, ep_n, er_n = _residual(robot, c_new, T[idx], W)
+        better = np.sum(e_n * e_n, axis=-1) < (1.0 - _BOX_GAIN) * E2
+        acc = idx[better]
+        c[acc], e[acc], J[acc], ep[acc], er[acc] = (
+            c_new[better], e_n[better], J_n[better], ep_n[better], er_n[better]
+        )  # fmt: skip
+        ok[acc] = (ep[acc] <= tol) & (er[acc] <= tol)
+        lam[idx] = np.where(better, np.maximum(lam[idx] / _PATIENT_RATE, _LAMBDA_MIN),
+                            lam[idx] * nu[idx])  # fmt: skip
+        nu[idx] = np.where(better, _PATIENT_RATE, nu[idx] * 2.0)
+        steps[idx] += 1
+
+
+def box_start(robot: Robot, q: np.ndarray, ref: np.ndarray | None) -> np.ndarray:
+    """Converged ``q (M, n)`` beyond the limits: wrapped nearest ``ref`` and clipped (as
+    :func:`_accepted`), :func:`_projected`'s start."""
+    w = wrap_to_limits(q, robot.qlim, robot.revolute, ref, LIMIT_TOL)
+    return np.clip(w, robot.qlim[0], robot.qlim[1])
+
+
 def _solve_one(
     robot: Robot, T: np.ndarray, q0: np.ndarray, tol: float, max_iter: int, restarts: int,
     rng: Any, ref: np.ndarray | None, W: np.ndarray, first: int = 0,
@@ -202,6 +263,7 @@ def _solve_one(
     e, J, ep, er = _residual_one(robot, q, T, W)
     best, best_err = q, np.inf
     lam, att, steps, starts = _LAMBDA0, 0, 0, 0
+    beyond: list[np.ndarray] = []  # restarts converged beyond the limits
     eye = np.eye(robot.n)
     while True:
         if ep <= tol and er <= tol:
@@ -210,9 +272,16 @@ def _solve_one(
             if ok[0]:
                 return c, np.array([steps]), np.array([starts])
             att = max_iter  # no solution within the limits here: restart
+            if starts:  # a restart's, for the box pass (the batch keeps r >= 1 only)
+                beyond.append(q)
         if att >= max_iter or lam > _LAMBDA_MAX:
             if ep * ep + er * er < best_err:
                 best, best_err = q, ep * ep + er * er
+            if starts >= restarts and beyond:  # the box pass, restarts in turn
+                q_box, steps = _box_one(robot, T1, beyond, r1, W, tol, max_iter, restarts, steps)
+                beyond = []
+                if q_box is not None:
+                    return q_box, np.array([steps]), np.array([starts])
             if starts >= restarts and best_err > _PATIENT_NEAR:
                 return best[None], np.array([steps]), np.array([starts])
             if starts >= restarts:  # the last resort, from the best attempt
@@ -234,3 +303,21 @@ def _solve_one(
         else:
             lam *= 10.0
         steps, att = steps + 1, att + 1
+
+
+def _box_one(
+    robot: Robot, T1: np.ndarray, beyond: list[np.ndarray], r1: np.ndarray | None,
+    W: np.ndarray, tol: float, max_iter: int, restarts: int, steps: int,
+) -> tuple[np.ndarray | None, int]:  # fmt: skip
+    """One target's box pass: :func:`_projected` from each of ``beyond`` in turn, within the
+    bound ``2 max_iter (restarts + 1)``; returns the solution (or None) and the steps."""
+    for q in beyond:
+        budget = min(_BOX * max_iter, 2 * max_iter * (restarts + 1) - steps)
+        if budget <= 0:
+            break
+        c, ok, more = _projected(robot, box_start(robot, q[None], r1), T1, W, tol,
+                                 np.array([budget]))  # fmt: skip
+        steps += int(more[0])
+        if ok[0]:
+            return c, steps
+    return None, steps

@@ -15,10 +15,13 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from posekit.kinematics._numeric_lm import (
+    _BOX,
     _PATIENT_NEAR,
     _attempt,
     _patient,
+    _projected,
     _solve_one,
+    box_start,
     patient_budget,
 )  # fmt: skip
 from posekit.kinematics._numeric_seeds import restart_key, restart_q
@@ -51,12 +54,19 @@ def _solve_batch(
     tid, q = np.flatnonzero(live), q0[live]
     rix = np.zeros(tid.size, dtype=np.int64)
     key: np.uint64 | None = None
+    box_t: list[np.ndarray] = []  # restarts converged beyond the limits (the box pass)
+    box_r: list[np.ndarray] = []
+    box_q: list[np.ndarray] = []
     while tid.size:
-        q, ok, err, n = _attempt(robot, T, q, tid, rix, tol, max_iter, ref, W)
+        q, ok, err, n, out = _attempt(robot, T, q, tid, rix, tol, max_iter, ref, W)
         win = np.full(N, np.iinfo(np.int64).max)
         np.minimum.at(win, tid[ok], rix[ok])
         run = np.flatnonzero(rix <= win[tid])  # the attempts a solver trying in turn makes
         np.add.at(steps, tid[run], n[run])
+        keep = run[out[run] & (rix[run] > 0)]
+        box_t.append(tid[keep])
+        box_r.append(rix[keep])
+        box_q.append(q[keep])
         err = np.where(ok, -1.0, err)  # a success beats any failure
         order = run[np.lexsort((rix[run], err[run], tid[run]))]
         t_first, i_first = np.unique(tid[order], return_index=True)
@@ -76,6 +86,9 @@ def _solve_batch(
             key = restart_key(rng) if key is None else key
             index = offset + tid if isinstance(offset, int) else offset[tid]
             q = restart_q(robot, key, index, rix)
+    if box_t and restarts:
+        cand = (np.concatenate(box_t), np.concatenate(box_r), np.concatenate(box_q))
+        _box_pass(robot, T, cand, ref, W, tol, max_iter, restarts, solved, steps, best, q_out)
     rest = np.flatnonzero(live & ~solved & (best <= _PATIENT_NEAR))  # the last resort
     if rest.size:
         r = None if ref is None else ref[rest]
@@ -84,6 +97,36 @@ def _solve_batch(
         take = ok | (err < best[rest])
         q_out[rest[take]], steps[rest] = c[take], steps[rest] + n
     return q_out, steps, starts
+
+
+def _box_pass(
+    robot: Robot, T: np.ndarray, cand: tuple[np.ndarray, np.ndarray, np.ndarray],
+    ref: np.ndarray | None, W: np.ndarray, tol: float, max_iter: int, restarts: int,
+    solved: np.ndarray, steps: np.ndarray, best: np.ndarray, q_out: np.ndarray,
+) -> None:  # fmt: skip
+    """The unsolved targets' restarts that converged beyond the limits, ``cand`` (target,
+    restart number, converged ``q``), each target's in turn (rounds of one per target):
+    :func:`~posekit.kinematics._numeric_lm._projected` from it wrapped and clipped, at most
+    ``_BOX max_iter`` steps, within the bound ``2 max_iter (restarts + 1)``, until one meets
+    ``tol``. Updates ``solved``, ``steps``, ``best`` and ``q_out`` in place."""
+    t_c, r_c, q_c = cand
+    keep = np.flatnonzero(~solved[t_c])
+    keep = keep[np.lexsort((r_c[keep], t_c[keep]))]
+    t_c, q_c = t_c[keep], q_c[keep]
+    _, first, count = np.unique(t_c, return_index=True, return_counts=True)
+    rank = np.arange(t_c.size) - np.repeat(first, count)  # the place in its target's turn
+    bound = 2 * max_iter * (restarts + 1)
+    for j in range(int(rank.max(initial=-1)) + 1):
+        sel = np.flatnonzero(rank == j)
+        sel = sel[~solved[t_c[sel]] & (steps[t_c[sel]] < bound)]
+        if not sel.size:
+            break
+        t = t_c[sel]
+        budget = np.minimum(_BOX * max_iter, bound - steps[t])
+        c = box_start(robot, q_c[sel], None if ref is None else ref[t])
+        c, ok, n = _projected(robot, c, T[t], W, tol, budget)
+        steps[t] += n
+        q_out[t[ok]], best[t[ok]], solved[t[ok]] = c[ok], -1.0, True
 
 
 def _solve(
