@@ -446,7 +446,11 @@ def _solve(
                     q_out[t, i] = q[i]
                 info[t, 0], info[t, 3] = 1.0, -1.0
                 break
-        if info[t, 0] == 0 and par[7] > 0 and info[t, 7] > 0 and info[t, 3] <= par[13]:
+        last = info[t, 0] == 0 and par[7] > 0 and info[t, 7] > 0 and info[t, 3] <= par[13]
+        if last:  # not from a best that met tol (beyond the limits: its polish failed)
+            ep, er = _residual(mats, jp, q_out, t, T, t, W, F, O, Wa, e, J, False)
+            last = not (ep <= tol and er <= tol)
+        if last:
             for i in range(n):
                 w[i] = q_out[t, i]
             budget = min(

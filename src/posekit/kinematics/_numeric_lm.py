@@ -150,13 +150,17 @@ def _patient(
     Here at most ``budget (M,)`` (:func:`patient_budget`) more steps go on, the damping halved
     after a successful step and multiplied by ``nu`` after a failed one (``nu`` starts at
     ``_PATIENT_RATE`` and doubles with each failure in a row: a local minimum ends in ~9
-    steps); a converged one is accepted as an attempt's (:func:`_accepted`). Returns ``q``,
+    steps); a converged one is accepted as an attempt's (:func:`_accepted`). A start that
+    meets ``tol`` already (an attempt converged beyond the limits) is left as it is. Returns ``q``,
     ``ok``, squared error and steps (the compiled ``_chain._attempt`` takes the same damping
     as arguments)."""
     q = q.copy()
     e, J, ep, er = _residual(robot, q, T, W)
     lam, nu = np.full(len(q), _LAMBDA0), np.full(len(q), _PATIENT_RATE)
-    ok, done = np.zeros(len(q), dtype=bool), np.zeros(len(q), dtype=bool)
+    ok = np.zeros(len(q), dtype=bool)
+    # A best attempt that met tol converged beyond the limits: its polish (the same q, the
+    # same rules) failed already (it cost up to max_iter steps, past the bound).
+    done = (ep <= tol) & (er <= tol)
     steps = np.zeros(len(q), dtype=np.int64)
     eye = np.eye(robot.n)
     while True:
