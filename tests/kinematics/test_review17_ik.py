@@ -189,9 +189,11 @@ def test_mask_weights_act_by_their_ratios(scale, path):
     strict=True,
     reason="targets whose only in-limit solution has every joint at a limit (FK of the limit "
     "box's corners): on the Panda 16 of 300 failed, every converged attempt (19-32 of 51) "
-    "beyond the limits on 2+ joints; the box pass (projected LM from those attempts) solves "
-    "12, 4 still fail (296/300): its projected LM ends on a face of the box from every one "
-    "(the UR5, the Puma, the gantry: 100 %)",
+    "beyond the limits on 2+ joints; the box pass (projected LM from those attempts, in the "
+    "steps the attempts left) solves 6, 10 still fail (290/300): from most of those attempts "
+    "the projected LM ends on a face of the box (2 max_iter each, within the documented "
+    "bound: 12 solved, but a failing Puma target then took 1,701 > 30 * 51 steps, the bound "
+    "of test_numeric.py) (the UR5, the Puma, the gantry: 100 %)",
 )
 def test_panda_targets_at_the_limit_corners():
     panda = pk.robots.panda()

@@ -6,11 +6,12 @@ the limit box), restarted until ``restarts`` ran out: the polish that holds the 
 stops unless each step halves the error. Now such a target (only such a target: the rare
 branch) tries those restarts again, in restart order, with a projected LM in the limit box
 (``_numeric_lm._projected``, compiled ``_chain._projected``: a joint at a limit whose gradient
-points out of the box is held, each step clipped, Nielsen's damping, at most ``2 max_iter``
-steps each, within the bound ``2 max_iter (restarts + 1)``), before the last resort.
+points out of the box is held, each step clipped, Nielsen's damping, at most ``max_iter``
+steps each, in the steps the attempts left of ``max_iter (restarts + 1)``), before the last
+resort.
 
 Measured: iCub root_link to l_hand (10 joints) 1 -> 0 failures of 2,000 reachable targets, the
-Panda 1 -> 0 of 2,000, Panda targets at the limit box's corners 16 -> 4 of 300, iCub's
+Panda 1 -> 0 of 2,000, Panda targets at the limit box's corners 16 -> 10 of 300, iCub's
 shoulder chain in its old weighting 3 -> 0 twins (``test_review17_ik.py``); the Puma, Panda
 and UR5 on 1,000 typical targets take the same steps, bit for bit, on both paths.
 """
@@ -107,15 +108,15 @@ def test_panda_target_whose_attempts_all_end_beyond_a_limit(panda_beyond, path):
 
 
 def test_panda_limit_corner_targets_both_paths():
-    """FK of the limit box's corners: 284 of 300 solved before, 296 now, the same on both paths
-    (the 4 left: strict xfail in test_review17_ik.py)."""
+    """FK of the limit box's corners: 284 of 300 solved before, 290 now, the same on both paths
+    (the 10 left: strict xfail in test_review17_ik.py)."""
     panda = pk.robots.panda()
     lo, hi = panda.qlim
     q = np.where(np.random.default_rng(4).random((300, panda.n)) < 0.5, lo, hi)
     X = panda.fk_matrix(q)
     got = _both(lambda: panda.ik_numeric(X, rng=0))
     for res in got.values():
-        assert res.success.sum() >= 296, res.success.sum()
+        assert res.success.sum() >= 290, res.success.sum()
         _verified(panda, res, X)
         assert (res.iterations <= 2 * 30 * 51).all()
     _same(got)
@@ -123,7 +124,9 @@ def test_panda_limit_corner_targets_both_paths():
 
 @pytest.mark.parametrize("max_iter, restarts", [(5, 3), (30, 2), (12, 0)])
 def test_the_box_pass_keeps_the_iteration_bound(max_iter, restarts):
-    """``2 max_iter (restarts + 1)`` steps per target at most, with the box pass."""
+    """``2 max_iter (restarts + 1)`` steps per target at most (documented), with the box
+    pass; where the box pass ran (all restarts used, not solved by the attempts) it stops
+    within ``max_iter (restarts + 1)`` unless the attempts' polish had passed it."""
     panda = pk.robots.panda()
     lo, hi = panda.qlim
     q = np.where(np.random.default_rng(5).random((200, panda.n)) < 0.5, lo, hi)

@@ -396,8 +396,8 @@ def _solve(
     box steps per max_iter, box gain`` (the budget of the last resort: ``_numeric_lm.patient_budget``).
     Before it, a target whose attempts all failed (the last round) tries its restarts that
     converged beyond the limits, in turn, wrapped and clipped, with :func:`_projected` (at
-    most ``par[14] * max_iter`` steps each, within ``2 max_iter (restarts + 1)``: the numpy
-    batch's ``_box_pass``).
+    most ``par[14] * max_iter`` steps each, while its steps stay within ``max_iter (restarts +
+    1)``: the numpy batch's ``_box_pass``).
     ``info (N, 8)`` per target, in and out: solved, steps, attempts made (all calls), best
     squared error, finished, verified position and rotation error, live."""
     n = jp.shape[0]
@@ -431,7 +431,7 @@ def _solve(
                     store = grown
                 store[stored] = q
                 stored += 1
-        bound = 2 * max_iter * (int(par[8]) + 1)
+        bound = max_iter * (int(par[8]) + 1)  # the attempts' budget: what they left
         for b in range(stored if info[t, 0] == 0 and par[7] > 0 else 0):  # the box pass
             budget = min(int(par[14]) * max_iter, bound - int(info[t, 1]))
             if budget <= 0:

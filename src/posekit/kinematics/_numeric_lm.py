@@ -192,8 +192,12 @@ def _patient(
 
 #: A target whose attempts all failed, some converged beyond the limits, tries those in turn
 #: with the projected LM of the limit box (:func:`_projected`), at most ``_BOX * max_iter``
-#: steps each (then the last resort, :func:`_patient`).
-_BOX = 2
+#: steps each, in the steps its attempts left of ``max_iter (restarts + 1)`` (then the last
+#: resort, :func:`_patient`). Measured on Panda targets at the limit box's corners (16 of
+#: 300 failed): 2 max_iter each, within ``2 max_iter (restarts + 1)``, solves 12, but a
+#: failing Puma target then took 1,701 steps instead of 1,494; max_iter each, in what the
+#: attempts left, solves 6 and the redundant arms' targets all the same.
+_BOX = 1
 #: ... each accepted step lowering the squared error by this fraction at least: on a face of
 #: the box, stuck, the steps gain ~1e-16 of it, where accepting follows the rounding (the
 #: compiled and numpy paths then ended after different steps).
@@ -313,10 +317,11 @@ def _box_one(
     robot: Robot, T1: np.ndarray, beyond: list[np.ndarray], r1: np.ndarray | None,
     W: np.ndarray, tol: float, max_iter: int, restarts: int, steps: int,
 ) -> tuple[np.ndarray | None, int]:  # fmt: skip
-    """One target's box pass: :func:`_projected` from each of ``beyond`` in turn, within the
-    bound ``2 max_iter (restarts + 1)``; returns the solution (or None) and the steps."""
+    """One target's box pass: :func:`_projected` from each of ``beyond`` in turn, while the
+    steps stay within ``max_iter (restarts + 1)``; returns the solution (or None) and the
+    steps."""
     for q in beyond:
-        budget = min(_BOX * max_iter, 2 * max_iter * (restarts + 1) - steps)
+        budget = min(_BOX * max_iter, max_iter * (restarts + 1) - steps)
         if budget <= 0:
             break
         c, ok, more = _projected(robot, box_start(robot, q[None], r1), T1, W, tol,

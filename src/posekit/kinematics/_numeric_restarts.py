@@ -107,15 +107,16 @@ def _box_pass(
     """The unsolved targets' restarts that converged beyond the limits, ``cand`` (target,
     restart number, converged ``q``), each target's in turn (rounds of one per target):
     :func:`~posekit.kinematics._numeric_lm._projected` from it wrapped and clipped, at most
-    ``_BOX max_iter`` steps, within the bound ``2 max_iter (restarts + 1)``, until one meets
-    ``tol``. Updates ``solved``, ``steps``, ``best`` and ``q_out`` in place."""
+    ``_BOX max_iter`` steps, while the target's steps stay within ``max_iter (restarts + 1)``
+    (what the attempts left of their budget), until one meets ``tol``. Updates ``solved``,
+    ``steps``, ``best`` and ``q_out`` in place."""
     t_c, r_c, q_c = cand
     keep = np.flatnonzero(~solved[t_c])
     keep = keep[np.lexsort((r_c[keep], t_c[keep]))]
     t_c, q_c = t_c[keep], q_c[keep]
     _, first, count = np.unique(t_c, return_index=True, return_counts=True)
     rank = np.arange(t_c.size) - np.repeat(first, count)  # the place in its target's turn
-    bound = 2 * max_iter * (restarts + 1)
+    bound = max_iter * (restarts + 1)  # the attempts' budget: what they left
     for j in range(int(rank.max(initial=-1)) + 1):
         sel = np.flatnonzero(rank == j)
         sel = sel[~solved[t_c[sel]] & (steps[t_c[sel]] < bound)]
