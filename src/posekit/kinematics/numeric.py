@@ -21,8 +21,10 @@ moved a joint, the clipped joints are held while the others keep converging (at 
 redundant arm's self-motion inside them; :func:`._numeric_lm._accepted`), and it is accepted
 only if FK then meets ``tol``. An attempt that has not converged in ``max_iter`` steps, whose
 damping blew up, or whose solution lies outside the limits restarts from a random
-configuration in the box of :meth:`Robot.random_q`, at most ``restarts`` times (then, the best
-within 1e-4, a last resort goes on from the best attempt with a gentler damping:
+configuration in the box of :meth:`Robot.random_q`, at most ``restarts`` times (then the
+restarts that converged beyond the limits go on, in turn, with a projected LM in the limit
+box, in the steps the attempts left: :func:`._numeric_lm._projected`; then, the best within
+1e-4, a last resort goes on from the best attempt with a gentler damping:
 :func:`._numeric_lm._patient`); restart ``r`` of target ``t`` is a function of
 ``(first_index + t, r)`` and the call's key only (:mod:`._numeric_seeds`), so every path
 (numpy rounds, compiled, one target) returns the same solution, and so does a batch cut into
