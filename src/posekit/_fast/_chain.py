@@ -36,25 +36,28 @@ from typing import Any
 import numpy as np
 from numba.extending import register_jitable
 
-from posekit._fast import _chain_frame, _seeds, _shared  # noqa: F401  (_shared: _scalar's)
+from posekit._fast import _chain_frame, _chain_step, _seeds, _shared  # noqa: F401  (_shared: _scalar's)
 from posekit._fast._cache import cached_jit, formula_aware_cache
 from posekit._fast._chain_frame import block_sincos, forward, forward_cs, jacobian
+from posekit._fast._chain_step import TURN_LIMIT, _step, _wrap
 from posekit._fast._seeds import stream, unit
 from posekit._fast._shared import in_parts
 from posekit.ops import _scalar, _scalar_trig
 from posekit.ops._scalar import rotvec_from_matrix9
 
-__all__ = ["KERNELS"]
+__all__ = ["KERNELS", "TURN_LIMIT"]
 
 for _f in (_seeds.mix, _seeds.stream, _seeds.unit):  # the restarts' one formula, compiled
     register_jitable(_f)
 formula_aware_cache(  # the loops inline the frame helpers and the formulas: an edit recompiles
-    __file__, _chain_frame.__file__, _scalar.__file__, _seeds.__file__, _scalar_trig.__file__
+    __file__,
+    _chain_frame.__file__,
+    _chain_step.__file__,
+    _scalar.__file__,
+    _seeds.__file__,
+    _scalar_trig.__file__,
 )
 _jit = cached_jit(nogil=True, error_model="numpy")
-_TWO_PI = 2.0 * math.pi
-#: posekit.kinematics._chain_limits.TURN_LIMIT, the 2 pi rule's (a test holds them equal).
-TURN_LIMIT = 2.0**12
 #: Configurations per block of the FK loop: their joints' sines and cosines first, four angles
 #: per SIMD step (:func:`block_sincos`), then the frames.
 _FK_BLOCK = 256
@@ -148,100 +151,18 @@ def _weighted_jacobian(jp: Any, F: Any, O: Any, Wa: Any, W: Any, J: Any) -> None
 
 
 @_jit
-def _step(J: Any, e: Any, damp: float, q: Any, out: Any, A: Any, g: Any) -> None:
-    """``out[0] = q[0] + (J^T J + damp I)^-1 J^T e`` (``J = J[0]``) by Cholesky (``damp > 0``:
-    positive definite); ``A (n, n)``, ``g (n,)``: scratch."""
-    n = J.shape[2]
-    for i in range(n):
-        s = 0.0
-        for k in range(6):
-            s += J[0, k, i] * e[k]
-        g[i] = s
-        for j in range(i + 1):
-            s = 0.0
-            for k in range(6):
-                s += J[0, k, i] * J[0, k, j]
-            A[i, j] = s + damp if i == j else s
-    for j in range(n):  # lower Cholesky factor in place
-        s = A[j, j]
-        for k in range(j):
-            s -= A[j, k] * A[j, k]
-        d = math.sqrt(s)
-        A[j, j] = d
-        for i in range(j + 1, n):
-            s = A[i, j]
-            for k in range(j):
-                s -= A[i, k] * A[j, k]
-            A[i, j] = s / d
-    for i in range(n):  # L y = g
-        s = g[i]
-        for k in range(i):
-            s -= A[i, k] * g[k]
-        g[i] = s / A[i, i]
-    for i in range(n - 1, -1, -1):  # L^T x = y
-        s = g[i]
-        for k in range(i + 1, n):
-            s -= A[k, i] * g[k]
-        g[i] = s / A[i, i]
-    for i in range(n):
-        out[0, i] = q[0, i] + g[i]
-
-
-@_jit
-def _round_even(x: float) -> float:
-    """``np.round``: nearest integer, halves to even."""
-    r = np.floor(x + 0.5)  # a float (math.floor gives an integer in numba)
-    if r - x == 0.5 and r % 2.0 != 0.0:
-        r -= 1.0
-    return r
-
-
-@_jit
-def _wrap(q: Any, ref: Any, has_ref: bool, lim: Any, out: Any, tol: float) -> bool:
-    """:func:`posekit.kinematics.chain.wrap_to_limits` of one ``q`` into ``out`` (limits widened
-    by ``tol``); returns whether ``out`` lies within them."""
-    inside = True
-    for i in range(q.shape[0]):
-        lo, hi, x = lim[0, i] - tol, lim[1, i] + tol, q[i]
-        out[i] = x
-        bounded = math.isfinite(lo) or math.isfinite(hi)
-        if lim[2, i] > 0 and (has_ref or bounded):
-            a = max(lo, -TURN_LIMIT)  # the turns within +-TURN_LIMIT (wrap_to_limits)
-            b = min(hi, TURN_LIMIT)
-            r = ref[i] if has_ref else x
-            stays = x >= lo and x <= hi and abs(r - x) <= math.pi  # k = 0, exactly: x
-            big = abs(x) > TURN_LIMIT and not stays
-            y = math.atan2(math.sin(x), math.cos(x)) if big else x
-            k = _round_even((r - y) / _TWO_PI)
-            k_hi, k_lo = np.floor((b - y) / _TWO_PI), np.ceil((a - y) / _TWO_PI)
-            if k > k_hi + 1:  # the nearest legal turn at once (wrap_to_limits' rule)
-                k = k_hi
-            elif k < k_lo - 1:
-                k = k_lo
-            c = y + _TWO_PI * k
-            if c > b:
-                c = c - _TWO_PI * np.ceil((c - b) / _TWO_PI)
-            if c < a:
-                c = c + _TWO_PI * np.ceil((a - c) / _TWO_PI)
-            if c >= a and c <= b and not stays:
-                out[i] = c
-        if not (out[i] >= lo and out[i] <= hi):
-            inside = False
-    return inside
-
-
-@_jit
 def _attempt(
     mats: Any, jp: Any, lim: Any, T: Any, t: int, W: Any, q0: Any, ref: Any, has_ref: bool,
     tol: float, max_iter: int, consts: Any, q_out: Any, budget: int, down: float, up: float,
     grow: float,
-) -> tuple[bool, float, int]:  # fmt: skip
+) -> tuple[bool, float, int, bool]:  # fmt: skip
     """One LM attempt for ``T[t]`` from ``q0 (n,)`` (the rules of the numpy ``_attempt`` and
     ``_accepted``), at most ``budget`` steps, the damping times ``down`` after a successful
     step and times ``nu`` after a failed one (``nu = up``, times ``grow`` with each failure in
     a row): ``max_iter``, 0.1, 10, 1 (an attempt) or the last resort's (``_numeric_lm``'s
     ``_patient``). ``q_out`` gets the wrapped and clipped solution (success) or the last
-    iterate; returns success, squared error, steps."""
+    iterate; returns success, squared error, steps, converged beyond the limits (``q_out``
+    then the converged iterate: :func:`_projected` may go on from it)."""
     lam0, lam_max, lam_min, w_e = consts[0], consts[1], consts[2], consts[3]
     n = jp.shape[0]
     F, O, Wa = np.empty((3, 4)), np.empty((n, 3)), np.empty((n, 3))
@@ -262,14 +183,14 @@ def _attempt(
                 moved = moved or pin[i]
                 q_new[0, i] = c
             if not moved:
-                return True, ep * ep + er * er, steps
+                return True, ep * ep + er * er, steps, False
             last = np.inf
             for it in range(max_iter + 1):  # numpy's _accepted, step by step
                 ep_c, er_c = _residual(mats, jp, q_new, 0, T, t, W, F, O, Wa, e_n, J, True)
                 if ep_c <= tol and er_c <= tol:  # at a limit: no restart needed
                     for i in range(n):
                         q_out[i] = q_new[0, i]
-                    return True, ep_c * ep_c + er_c * er_c, steps
+                    return True, ep_c * ep_c + er_c * er_c, steps, False
                 err_c = ep_c * ep_c + er_c * er_c
                 if it == max_iter or not err_c < consts[10] * last:  # no longer converging
                     break
@@ -282,7 +203,9 @@ def _attempt(
                 for i in range(n):
                     q_new[0, i] = min(max(c2[0, i], lim[0, i]), lim[1, i])
                 steps += 1
-            break  # a solution outside the limits: restart
+            for i in range(n):
+                q_out[i] = q[0, i]
+            return False, ep * ep + er * er, steps, True  # outside the limits: restart
         if steps >= budget or lam > lam_max:
             break
         E2 = 0.0
@@ -302,7 +225,58 @@ def _attempt(
         steps += 1
     for i in range(n):
         q_out[i] = q[0, i]
-    return False, ep * ep + er * er, steps
+    return False, ep * ep + er * er, steps, False
+
+
+@_jit
+def _projected(
+    mats: Any, jp: Any, lim: Any, T: Any, t: int, W: Any, c0: Any, tol: float, budget: int,
+    consts: Any, q_out: Any,
+) -> tuple[bool, int]:  # fmt: skip
+    """``_numeric_lm._projected`` for ``T[t]`` from ``c0 (n,)`` (in the limit box), at most
+    ``budget`` steps: a joint at a limit whose gradient ``J^T e`` points out of the box held
+    there, each step clipped into it, Nielsen's damping (``consts[12]``), a step accepted
+    where it lowers the squared error by the fraction ``consts[15]``. ``q_out`` gets the
+    last iterate; returns whether it met ``tol``, steps."""
+    lam0, lam_max, lam_min, w_e, rate = consts[0], consts[1], consts[2], consts[3], consts[12]
+    n = jp.shape[0]
+    F, O, Wa = np.empty((3, 4)), np.empty((n, 3)), np.empty((n, 3))
+    e, J, Jh, e_n = np.empty(6), np.empty((1, 6, n)), np.empty((1, 6, n)), np.empty(6)
+    q, q_new, A, g = np.empty((1, n)), np.empty((1, n)), np.empty((n, n)), np.empty(n)
+    for i in range(n):
+        q[0, i] = c0[i]
+    ep, er = _residual(mats, jp, q, 0, T, t, W, F, O, Wa, e, J, True)
+    ok = ep <= tol and er <= tol
+    lam, nu, steps = lam0, rate, 0
+    while not ok and lam <= lam_max and steps < budget:
+        for i in range(n):
+            s = 0.0
+            for k in range(6):
+                s += J[0, k, i] * e[k]
+            hold = (q[0, i] <= lim[0, i] and s < 0.0) or (q[0, i] >= lim[1, i] and s > 0.0)
+            for k in range(6):
+                Jh[0, k, i] = 0.0 if hold else J[0, k, i]
+        E2 = 0.0
+        for k in range(6):
+            E2 += e[k] * e[k]
+        _step(Jh, e, lam + w_e * 0.5 * E2, q, q_new, A, g)
+        for i in range(n):
+            q_new[0, i] = min(max(q_new[0, i], lim[0, i]), lim[1, i])
+        ep_n, er_n = _residual(mats, jp, q_new, 0, T, t, W, F, O, Wa, e_n, J, False)
+        E2_n = 0.0
+        for k in range(6):
+            E2_n += e_n[k] * e_n[k]
+        if E2_n < (1.0 - consts[15]) * E2:
+            _weighted_jacobian(jp, F, O, Wa, W, J)
+            q, q_new, e, e_n = q_new, q, e_n, e
+            ep, er, lam, nu = ep_n, er_n, max(lam / rate, lam_min), rate
+            ok = ep <= tol and er <= tol
+        else:
+            lam, nu = lam * nu, nu * 2.0
+        steps += 1
+    for i in range(n):
+        q_out[i] = q[0, i]
+    return ok, steps
 
 
 @_jit
@@ -338,8 +312,12 @@ def _solve(
     iterate with the patient damping.
 
     ``par``: ``lambda0, lambda_max, lambda_min, w_E, tol, max_iter, has_ref, last, restarts,
-    limit_tol, polish rate, patient steps per max_iter, patient damping rate, patient near``
-    (the budget of the last resort: ``_numeric_lm.patient_budget``).
+    limit_tol, polish rate, patient steps per max_iter, patient damping rate, patient near,
+    box steps per max_iter, box gain`` (the budget of the last resort: ``_numeric_lm.patient_budget``).
+    Before it, a target whose attempts all failed (the last round) tries its restarts that
+    converged beyond the limits, in turn, wrapped and clipped, with :func:`_projected` (at
+    most ``par[14] * max_iter`` steps each, while its steps stay within ``max_iter (restarts +
+    1)``: the numpy batch's ``_box_pass``).
     ``info (N, 8)`` per target, in and out: solved, steps, attempts made (all calls), best
     squared error, finished, verified position and rotation error, live."""
     n = jp.shape[0]
@@ -348,11 +326,12 @@ def _solve(
     e, J = np.empty(6), np.empty((1, 6, n))
     tol, max_iter, has_ref = par[4], int(par[5]), par[6] > 0
     given = starts.shape[1]
+    store = np.empty((8, n))  # the restarts converged beyond the limits (the box pass)
     for m in range(tid.shape[0]):
-        t = tid[m]
+        t, stored = tid[m], 0
         for a in range(given + int(par[8]) if info[t, 7] > 0 else 0):
             q_a = starts[m, a] if a < given else _restart(box, key, t, a - given + 1, s)
-            ok, err, k = _attempt(
+            ok, err, k, out = _attempt(
                 mats, jp, lim, T, t, W, q_a, ref[t], has_ref, tol, max_iter, par, q, max_iter,
                 0.1, 10.0, 1.0,
             )  # fmt: skip
@@ -365,14 +344,40 @@ def _solve(
             if ok:
                 info[t, 0] = 1.0
                 break
-        if info[t, 0] == 0 and par[7] > 0 and info[t, 7] > 0 and info[t, 3] <= par[13]:
+            if out and a >= given:  # a restart's (r >= 1), as the numpy batch keeps
+                if stored == store.shape[0]:
+                    grown = np.empty((2 * stored, n))
+                    grown[:stored] = store
+                    store = grown
+                store[stored] = q
+                stored += 1
+        bound = max_iter * (int(par[8]) + 1)  # the attempts' budget: what they left
+        for b in range(stored if info[t, 0] == 0 and par[7] > 0 else 0):  # the box pass
+            budget = min(int(par[14]) * max_iter, bound - int(info[t, 1]))
+            if budget <= 0:
+                break
+            _wrap(store[b], ref[t], has_ref, lim, w, par[9])
+            for i in range(n):
+                w[i] = min(max(w[i], lim[0, i]), lim[1, i])
+            ok, k = _projected(mats, jp, lim, T, t, W, w, tol, budget, par, q)
+            info[t, 1] += k
+            if ok:
+                for i in range(n):
+                    q_out[t, i] = q[i]
+                info[t, 0], info[t, 3] = 1.0, -1.0
+                break
+        last = info[t, 0] == 0 and par[7] > 0 and info[t, 7] > 0 and info[t, 3] <= par[13]
+        if last:  # not from a best that met tol (beyond the limits: its polish failed)
+            ep, er = _residual(mats, jp, q_out, t, T, t, W, F, O, Wa, e, J, False)
+            last = not (ep <= tol and er <= tol)
+        if last:
             for i in range(n):
                 w[i] = q_out[t, i]
             budget = min(
                 int(par[11]) * max_iter, 2 * max_iter * (int(par[8]) + 1) - int(info[t, 1])
             )
             rate = par[12]
-            ok, err, k = _attempt(
+            ok, err, k, _ = _attempt(
                 mats, jp, lim, T, t, W, w, ref[t], has_ref, tol, max_iter, par, q, budget,
                 1.0 / rate, rate, 2.0,
             )  # fmt: skip
