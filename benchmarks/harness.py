@@ -113,7 +113,7 @@ def run(argv: list[str]) -> int:
         print(
             f"usage: python -m benchmarks [--smoke] [--only=NAME ...]\n"
             f"  NAME: a part of a module's name: {', '.join(n[6:] for n in names)}\n"
-            f"  POSEKIT_SWEEP_ONLY=apply,inv narrows --only=sweep to the rows whose name has a word\n"
+            f"  POSEKIT_SWEEP_ONLY=apply,inv: --only=sweep runs the rows whose name has a word\n"
             f"got {' '.join(unknown)!r}",
             file=sys.stderr,
         )

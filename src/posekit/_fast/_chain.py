@@ -313,7 +313,8 @@ def _solve(
 
     ``par``: ``lambda0, lambda_max, lambda_min, w_E, tol, max_iter, has_ref, last, restarts,
     limit_tol, polish rate, patient steps per max_iter, patient damping rate, patient near,
-    box steps per max_iter, box gain`` (the budget of the last resort: ``_numeric_lm.patient_budget``).
+    box steps per max_iter, box gain`` (the budget of the last resort:
+    ``_numeric_lm.patient_budget``).
     Before it, a target whose attempts all failed (the last round) tries its restarts that
     converged beyond the limits, in turn, wrapped and clipped, with :func:`_projected` (at
     most ``par[14] * max_iter`` steps each, while its steps stay within ``max_iter (restarts +

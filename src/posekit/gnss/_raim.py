@@ -1,5 +1,6 @@
 """RAIM-FDE of :func:`posekit.gnss.positioning.spp` (RTKLIB's ``raim_fde``, with a rule for
-exclusions it cannot tell apart: their posterior probabilities) and the validation χ² test it shares with the fix.
+exclusions it cannot tell apart: their posterior probabilities) and the validation χ² test it
+shares with the fix.
 
 Works on the per-epoch fix dictionaries of ``positioning._Model.iterate`` (``model`` here: any
 object with that ``iterate`` and ``valid``); loops over satellite columns, never over epochs.
