@@ -25,7 +25,7 @@ import pinocchio as pin
 import pytest
 
 import posekit as pk
-from posekit import _fast
+from fast_helpers import on_path
 from posekit.kinematics import Joint, Robot
 from posekit.ops import so3
 
@@ -49,11 +49,7 @@ def shoulder():
 
 
 def _numpy(fn):
-    _fast.disable()
-    try:
-        return fn()
-    finally:
-        _fast.enable()
+    return on_path("numpy", fn)  # (the compiled path on again afterwards)
 
 
 def _errors(robot, q, X):

@@ -22,7 +22,7 @@ import numpy as np
 import pytest
 
 import posekit as pk
-from posekit import _fast
+from fast_helpers import on_path
 from posekit.kinematics import Robot
 from posekit.kinematics import _numeric_lm as lm
 from posekit.kinematics import _numeric_restarts as restarts_mod
@@ -36,11 +36,7 @@ PANDA_BEYOND = 734  # of FK(random_q(default_rng(1), 2000)), rng=2: every attemp
 
 
 def _numpy(fn):
-    _fast.disable()
-    try:
-        return fn()
-    finally:
-        _fast.enable()
+    return on_path("numpy", fn)  # (the compiled path on again afterwards)
 
 
 def _both(run):

@@ -293,6 +293,20 @@ def _restart(box: Any, key: Any, t: int, r: int, out: Any) -> Any:
     return out
 
 
+@register_jitable
+def _keep(q: Any, ok: bool, err: float, q_out: Any, info: Any, t: int) -> bool:
+    """An attempt's end for target ``t``: a success, or a failure with a smaller squared
+    error ``err`` than the best so far (``info[t, 3]``), replaces ``q_out[t]`` by ``q``; a
+    success marks the target solved. Returns ``ok``."""
+    if ok or err < info[t, 3]:
+        for i in range(q.shape[0]):
+            q_out[t, i] = q[i]
+        info[t, 3] = -1.0 if ok else err
+    if ok:
+        info[t, 0] = 1.0
+    return ok
+
+
 @_jit
 def _solve(
     mats: Any, jp: Any, lim: Any, T: Any, W: Any, tid: Any, starts: Any, ref: Any, par: Any,
@@ -338,12 +352,7 @@ def _solve(
             )  # fmt: skip
             info[t, 1] += k
             info[t, 2] += 1.0
-            if ok or err < info[t, 3]:
-                for i in range(n):
-                    q_out[t, i] = q[i]
-                info[t, 3] = -1.0 if ok else err
-            if ok:
-                info[t, 0] = 1.0
+            if _keep(q, ok, err, q_out, info, t):
                 break
             if out and a >= given:  # a restart's (r >= 1), as the numpy batch keeps
                 if stored == store.shape[0]:
@@ -363,9 +372,7 @@ def _solve(
             ok, k = _projected(mats, jp, lim, T, t, W, w, tol, budget, par, q)
             info[t, 1] += k
             if ok:
-                for i in range(n):
-                    q_out[t, i] = q[i]
-                info[t, 0], info[t, 3] = 1.0, -1.0
+                _keep(q, True, -1.0, q_out, info, t)
                 break
         last = info[t, 0] == 0 and par[7] > 0 and info[t, 7] > 0 and info[t, 3] <= par[13]
         if last:  # not from a best that met tol (beyond the limits: its polish failed)
@@ -383,12 +390,7 @@ def _solve(
                 1.0 / rate, rate, 2.0,
             )  # fmt: skip
             info[t, 1] += k
-            if ok or err < info[t, 3]:
-                for i in range(n):
-                    q_out[t, i] = q[i]
-                info[t, 3] = -1.0 if ok else err
-            if ok:
-                info[t, 0] = 1.0
+            _keep(q, ok, err, q_out, info, t)
         if info[t, 0] > 0 or par[7] > 0 or info[t, 7] == 0:
             _wrap(q_out[t], ref[t], has_ref, lim, w, par[9])
             for i in range(n):

@@ -71,10 +71,9 @@ def _sincos(x: np.ndarray, degrees: bool) -> tuple[np.ndarray, np.ndarray]:
     zeros and ±1, sin is exactly odd and cos even (sin(±180°) = ±0, cos(±90°) = +0), as
     GeographicLib's ``sincosd``. Radians use the Cody-Waite two-part π/2; beyond 1e5 rad (or
     1e14°, fmod'd by 360 first) k would not be exact, and those rows alone take libm's sin and
-    cos (a NaN elsewhere in the batch does not hide them). On the reduced angle
-    t = tan(d/2) gives sin d = 2t/(1+t²), cos d = 1 - 2t²/(1+t²): both well conditioned for
-    |t| ≤ tan(22.5°), within ~2 ulp (numpy's vectorised tan is ~7x faster than sin + cos
-    here; the forward's error, dominated by the final products, is unchanged: measured).
+    cos (a NaN elsewhere in the batch does not hide them). On the reduced angle t = tan(d/2)
+    gives sin d = 2t/(1+t²), cos d = 1 - 2t²/(1+t²), within ~2 ulp for |t| ≤ tan(22.5°) (numpy's
+    tan is ~7x faster than sin + cos here; the forward's error is unchanged: measured).
     """
     shape = np.shape(x)
     x = np.asarray(x, dtype=np.float64).reshape(-1)  # 1-d: in-place ufuncs need arrays
