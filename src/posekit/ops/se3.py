@@ -192,18 +192,24 @@ def inverse(X_AB: np.ndarray) -> np.ndarray:
 
 def _inverse_block(X: np.ndarray, out: np.ndarray) -> bool:
     """One block ``(m, 4, 4)`` of :func:`inverse`, written into ``out``: the transpose, then
-    ``Rᵀ (−t)`` by one ``einsum`` into the output's last column (1.5-2x faster than the stacked
-    matmul at 10⁵-10⁶; negating the contiguous ``(m, 3)`` copy of t, not the strided output
-    column, saves ~7 %; the same numbers: negation is exact). Returns whether the new
+    ``(−Rᵀt)ᵢ = Σⱼ Rⱼᵢ (−tⱼ)`` by whole-column products and sums (``−t`` first copied into
+    contiguous rows; 1.6x faster than one ``einsum`` per block, whose inner loops run over 3
+    entries; the same sums in the same order, negation exact). Returns whether the new
     translations are all finite: a NaN or inf in R reaches ``−Rᵀt`` (NaN·t, inf·0 = NaN,
     inf·t = ±inf), so True clears the block's rotations (summed while the block is in cache:
     a separate pass over 10⁵ transforms cost ~10 % of the inverse)."""
-    R = X[:, :3, :3]
+    R, m = X[:, :3, :3], X.shape[0]
     out[:, :3, :3] = np.swapaxes(R, 1, 2)
-    t = out[:, :3, 3]
-    np.einsum("nji,nj->ni", R, np.negative(X[:, :3, 3]), out=t)
+    nt = np.negative(X[:, :3, 3].T, out=np.empty((3, m)))
+    a, b = np.empty(m), np.empty(m)
+    for i in range(3):
+        np.multiply(R[:, 0, i], nt[0], out=a)
+        a += np.multiply(R[:, 1, i], nt[1], out=b)
+        np.multiply(R[:, 2, i], nt[2], out=b)
+        np.add(a, b, out=out[:, i, 3])
     out[:, 3] = _BOTTOM
-    return bool(np.isfinite(t.sum()))
+    t = out[:, :3, 3]
+    return bool(np.isfinite(t[:, 0].sum() + t[:, 1].sum() + t[:, 2].sum()))
 
 
 def _check_transforms(X: np.ndarray) -> None:
