@@ -5,7 +5,6 @@ batch indexing, labels, repr, comparison, the kernel slots and the drift bound.
 
 from __future__ import annotations
 
-import operator
 from typing import Any, ClassVar, TypeGuard, TypeVar
 
 import numpy as np
@@ -13,6 +12,8 @@ import numpy as np
 from posekit._array import Batched, check_atol, index_reason, rounded
 from posekit._options import flag
 from posekit.errors import FrameError, InputError
+from posekit.groups._batch import batch_mismatch, batch_shape
+from posekit.groups._batch import check_broadcast as _check_broadcast
 from posekit.groups._checks import check_bottom_row
 from posekit.groups._labels import (
     Frames,
@@ -54,34 +55,6 @@ __all__ = [
 ]
 
 
-def _size(n: Any) -> int:
-    """One size: an int (numpy's too), not a bool (``True`` would silently be 1)."""
-    if isinstance(n, bool | np.bool_):
-        raise TypeError(f"expected a size as an int, got the bool {n!r}")
-    return operator.index(n)
-
-
-def batch_shape(shape: Any, *, unknown: bool = False) -> tuple[int, ...]:
-    """``3``, ``np.int64(3)`` or ``(2, 3)`` -> a tuple of ints >= 0 (a TypeError for what is no
-    int, a bool included, as numpy refuses ``np.zeros(True)``; an InputError for a negative
-    size; ``unknown``: -1 is allowed, as in ``reshape``)."""
-    try:
-        out: tuple[int, ...] = (_size(shape),)
-    except TypeError:
-        try:
-            out = tuple(_size(n) for n in shape)
-        except TypeError:
-            raise TypeError(
-                f"expected a batch shape (an int or a tuple of ints), got {shape!r}"
-            ) from None
-    if any(k < 0 for k in out) and not (unknown and all(k >= -1 for k in out)):
-        raise InputError(
-            f"expected a batch shape of sizes >= 0{' (or one -1)' if unknown else ''}, "
-            f"got {shape!r}"
-        )
-    return out
-
-
 def is_point_operand(x: Any) -> bool:
     """What ``group @ x`` may apply to: located points/vectors or arrays with at least one axis
     (a ragged list or a Twist too: ``apply`` then says what is wrong with it and what to use)."""
@@ -91,11 +64,6 @@ def is_point_operand(x: Any) -> bool:
         return not isinstance(x, MatrixGroup) and np.ndim(x) >= 1
     except ValueError:  # numpy's "inhomogeneous shape"
         return True
-
-
-def batch_mismatch(what: str, a: tuple[int, ...], b: tuple[int, ...]) -> InputError:
-    """The error for batch shapes that do not broadcast (numpy's own message names none)."""
-    return InputError(f"cannot {what}: batch shapes {a} and {b} do not broadcast")
 
 
 def same_group(a: MatrixGroup, b: Any) -> TypeGuard[MatrixGroup]:
@@ -109,19 +77,6 @@ def check_same_group(a: MatrixGroup, b: Any, what: str) -> None:
     """TypeError unless ``b`` is the same group as ``a``."""
     if not same_group(a, b):
         raise TypeError(f"{what} needs another {type(a).__name__}, got {type(b).__name__}")
-
-
-def _check_broadcast(what: str, a: tuple[int, ...], b: tuple[int, ...]) -> None:
-    """InputError naming both batch shapes when they do not broadcast."""
-    if a == b or a == () or b == ():
-        return
-    try:
-        np.broadcast_shapes(a, b)
-    except ValueError:
-        raise InputError(
-            f"cannot {what}: batch shapes {a} and {b} do not broadcast; compare batches of "
-            "one shape (or one of shape ()), or index/reshape one first (e.g. x[:n], x.reshape(...))"
-        ) from None
 
 
 #: Per-entry tolerance of ``==`` between group elements.

@@ -3,7 +3,9 @@
 Invariant: every stored matrix is orthonormal with det +1 to ~2e-15 (inputs within the stated
 tolerance are projected onto the nearest rotation). Matrices, not quaternions, are stored
 because numpy's stacked matmul composes and applies them faster than elementwise quaternion
-formulas (measured in ``benchmarks/``); quaternions are computed on request.
+formulas (measured in ``benchmarks/``); quaternions are computed on request. A large batch made
+from quaternions or rotation vectors builds its matrices on first use (``_deferred.py``), so
+``SO3.from_quat(q).as_matrix()`` makes one batch of matrices, not two.
 """
 
 from __future__ import annotations
@@ -13,11 +15,13 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from posekit._array import as_array, check_atol, first_index, generator
+from posekit._array import BLOCK, as_array, check_atol, first_index, generator
 from posekit._options import choice, flag
 from posekit.errors import InputError, NotARotationError, at_index
+from posekit.groups._base import FRESH_DRIFT as FRESH
 from posekit.groups._base import Frames, batch_shape, check_frames, transpose
 from posekit.groups._checks import PROJECT_ABOVE, validated_copy
+from posekit.groups._deferred import DEFER_AT, deferred_class, make, owned
 from posekit.groups._derived import RotationGroup
 from posekit.groups.points import _Located
 from posekit.ops import euler, quat, so3, so3_lie, vec
@@ -30,6 +34,28 @@ __all__ = ["SO3"]
 
 #: Python ints beyond this take the array path (and its error where float() overflows).
 _BIG = 1 << 1000
+
+
+def _matrices_from_quats(q: np.ndarray) -> np.ndarray:
+    return quat.matrix_from_any_quat(q)[0]
+
+
+def _refuse_zero_quats(q: np.ndarray) -> None:
+    """The zero-quaternion error of ``from_quat``, naming the first, from ``|q|²`` (rows whose
+    squares are 0 or underflow are then tested exactly)."""
+    flat = q.reshape(-1, 4)
+    with np.errstate(over="ignore", invalid="ignore"):  # blocks: no batch-sized temporary
+        some = any(
+            not np.einsum("ij,ij->i", b, b).all()
+            for b in np.split(flat, range(BLOCK, len(flat), BLOCK))
+        )
+    if some:
+        zero = ~q.any(axis=-1)
+        if zero.any():
+            raise at_index(
+                "expected non-zero quaternions (w, x, y, z), got a zero quaternion",
+                first_index(np.asarray(zero)),
+            )
 
 
 def _angle(angle: Any, degrees: bool, name: str = "angle") -> np.ndarray:
@@ -131,6 +157,12 @@ class SO3(RotationGroup):
     def from_quat(cls, q: Any, *, frames: Frames | None = None) -> SO3:
         """From quaternions ``(..., 4)`` scalar first ``(w, x, y, z)``; normalised; zero refused."""
         a = as_array(q, (4,), "quaternions (w, x, y, z)")
+        if (
+            cls is SO3 and a.size >= 4 * DEFER_AT
+        ):  # a large batch: the matrices on first use (_deferred.py)
+            src = owned(a, q)
+            _refuse_zero_quats(src)
+            return make(_DeferredSO3, _matrices_from_quats, src, check_frames(frames), FRESH)
         R, zeros = quat.matrix_from_any_quat(a)  # one pass: 2/|q|² in place of normalising
         if zeros:
             at = None if a.size <= 4 else first_index(np.asarray(~a.any(axis=-1)))
@@ -151,6 +183,9 @@ class SO3(RotationGroup):
         if degrees is not True and degrees is not False:
             degrees = flag(degrees, "degrees")
         v = as_array(rotvec, (3,), "rotation vectors")
+        if cls is SO3 and v.size >= 3 * DEFER_AT:  # a large batch: the matrices on first use
+            src = np.deg2rad(v) if degrees else owned(v, rotvec)
+            return make(_DeferredSO3, so3.matrix_from_rotvec, src, check_frames(frames), FRESH)
         return cls._unchecked(
             so3.matrix_from_rotvec(np.deg2rad(v) if degrees else v), check_frames(frames)
         )
@@ -440,3 +475,8 @@ def _aligned(a: Any, b: Any) -> tuple[tuple[Any, Any], Frames | None]:
     fb = b.frame if isinstance(b, _Located) else None
     coords = tuple(x.coords(3) if isinstance(x, _Located) else x for x in (a, b))
     return (coords[0], coords[1]), None if fa is None or fb is None else (fa, fb)
+
+
+_DeferredSO3 = deferred_class(
+    SO3, "_DeferredSO3"
+)  # from_quat / from_rotvec of a large batch (_deferred.py)
