@@ -4,12 +4,14 @@ joint limits).
 Before, ``_numeric_restarts._solve_batch`` kept every random restart that converged beyond a
 limit, of every target, until the whole batch ended (then its box pass used them): targets x
 restarts x (n floats + two int64), ~0.4 GB for 1e5 Panda targets reachable only beyond the
-limits, while the compiled loop keeps one target's. Now the targets that q0 left unsolved take
-their restart rounds in chunks (``chunk_size``: 8,192 targets, fewer where ``restarts`` is
-large, at least 128), each chunk's store freed after its box pass; the key is drawn from
-``rng`` once and each target keeps its global index, so every target's ``q``, steps and
-starts are those of the unchunked solver, bit for bit (``_reference`` below: the old code,
-verbatim), on typical, beyond-limit, unreachable and mixed batches, and both paths still agree.
+limits, while the compiled loop keeps one target's. Now q0 and the last resort go 8,192 targets
+at a time and at most ``flight_size(restarts)`` targets are in their restart rounds (8,192, or
+2**18 / restarts, at least 128; one leaving makes room for the next); the store goes to the
+box pass when it passes ``2 flight_size restarts`` or the rounds end, those of targets still
+in their rounds kept. The key is drawn from ``rng`` once and each target keeps its global
+index, so every target's ``q``, steps and starts are those of the unchunked solver, bit for
+bit (``_reference`` below: the old code, verbatim), on typical, beyond-limit, unreachable and
+mixed batches, and both paths still agree.
 """
 
 from __future__ import annotations
@@ -149,16 +151,17 @@ def _unreachable(robot, n, seed):
 
 def _solve(robot, X, how: str, monkeypatch, **kw: Any):
     """``ik_numeric`` on the numpy path: ``"reference"`` (the unchunked solver), ``"default"``,
-    or ``"outer=m"`` (chunks of ``m`` targets) and / or ``"sub=m"`` (the restart rounds of a
-    chunk's unsolved targets in chunks of ``m``), comma-separated."""
+    or ``"outer=m"`` (q0 and the last resort ``m`` targets at a time) and / or ``"flight=m"``
+    (``m`` targets in their restart rounds at once, the store passed to the box pass at
+    ``2 m restarts``), comma-separated."""
     with monkeypatch.context() as m:
         if how == "reference":
             m.setattr(rs, "_solve_batch", _reference)
         for part in how.split(","):
             if part.startswith("outer="):
                 m.setattr(rs, "_CHUNK", int(part[6:]))
-            elif part.startswith("sub="):
-                m.setattr(rs, "chunk_size", lambda restarts, m=int(part[4:]): m)
+            elif part.startswith("flight="):
+                m.setattr(rs, "flight_size", lambda restarts, m=int(part[7:]): m)
         return on_path("numpy", lambda: robot.ik_numeric(X, **kw))
 
 
@@ -226,7 +229,7 @@ def test_the_classes_do_what_they_are_named_for(case):
         assert 0.3 < ref.success.mean() < 0.8
 
 
-@pytest.mark.parametrize("how", ["default", "outer=7", "sub=5", "outer=100,sub=13"])
+@pytest.mark.parametrize("how", ["default", "outer=7", "flight=5", "outer=100,flight=13"])
 def test_chunked_restart_rounds_give_the_unchunked_bits(case, how, monkeypatch):
     """q, success, steps, starts and the errors, bit for bit, whatever the chunk size."""
     _, robot, X, kw, ref = case
@@ -254,22 +257,23 @@ def test_a_generator_rng_is_drawn_once_across_the_chunks(monkeypatch):
     robot = _narrow()
     X = np.concatenate([_past_limits(robot, 30, 13), robot.fk_matrix(robot.random_q(14, 30))])
     got = {}
-    for how in ("reference", "outer=8,sub=3"):
+    for how in ("reference", "outer=8,flight=3"):
         g = np.random.default_rng(15)
         got[how] = _solve(robot, X, how, monkeypatch, rng=g, restarts=8, max_iter=10)
         got[how + " next"] = g.integers(0, 2**62)
-    _same_bits(got["outer=8,sub=3"], got["reference"])
-    assert got["outer=8,sub=3 next"] == got["reference next"]
+    _same_bits(got["outer=8,flight=3"], got["reference"])
+    assert got["outer=8,flight=3 next"] == got["reference next"]
 
 
-def test_chunk_size_bounds_the_store():
-    """At most max(2**19, 128 restarts) stored restarts per chunk; 8,192 targets at most, 128
-    at least (a round's 2,048 candidates stay full)."""
-    assert rs.chunk_size(50) == 8192 and rs.chunk_size(0) == 8192
-    assert rs.chunk_size(1000) == 524 and rs.chunk_size(10**6) == 128
-    for r in (0, 1, 50, 64, 65, 1000, 4096, 4097, 10**6):
-        c = rs.chunk_size(r)
-        assert 128 <= c <= 8192 and c * r <= max(2**19, 128 * r)
+def test_flight_size_bounds_the_store():
+    """At most 8,192 targets in their restart rounds, 2**18 / restarts where smaller, 128 at
+    least (a round's 2,048 candidates stay full): the store passed to the box pass at
+    ``2 flight_size restarts`` <= max(2**19, 256 restarts) entries."""
+    assert rs.flight_size(0) == rs.flight_size(32) == 8192
+    assert rs.flight_size(50) == 5242 and rs.flight_size(10**6) == 128
+    for r in (0, 1, 31, 32, 33, 50, 1000, 2048, 2049, 10**6):
+        c = rs.flight_size(r)
+        assert 128 <= c <= 8192 and 2 * c * r <= max(2**19, 256 * r)
 
 
 def _peak(fn):
@@ -284,7 +288,7 @@ def _peak(fn):
 def test_memory_of_a_batch_reachable_only_beyond_the_limits(monkeypatch):
     """4,000 targets whose restarts converge beyond a limit: the unchunked solver's
     tracemalloc peak grows with the batch (its store: ~24 restarts x 64 bytes per target;
-    measured 25.4 MB), in chunks of 256 targets it stays at a round's arrays (6.4 MB); the
+    measured 25.4 MB), 256 targets at a time it stays near a round's arrays (7.1 MB); the
     same bits."""
     robot = _narrow()
     X = _past_limits(robot, 4000, 16)
@@ -300,8 +304,8 @@ def test_memory_of_a_batch_reachable_only_beyond_the_limits(monkeypatch):
     for a, b in zip(old, new, strict=True):
         assert a.tobytes() == b.tobytes()
     assert (old[2] == 30).mean() > 0.95  # the targets ran all their restarts
-    assert sum(stored) > 20 * N and max(stored) <= 256 * 30  # stored, a chunk at a time
-    print(f"tracemalloc peak: unchunked {old_peak / 1e6:.1f} MB, chunks of 256 "
+    assert sum(stored) > 20 * N and max(stored) <= 2 * 256 * 30 + 2048  # bounded
+    print(f"tracemalloc peak: unchunked {old_peak / 1e6:.1f} MB, 256 at a time "
           f"{new_peak / 1e6:.1f} MB")  # fmt: skip
     assert old_peak > 20 * N * 64  # the store of the old solver
     assert new_peak < old_peak / 3

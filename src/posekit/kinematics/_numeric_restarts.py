@@ -5,8 +5,9 @@ remain (``_CAPACITY`` candidates per round, at most ``_K_MAX`` each); one target
 restarts one at a time (:func:`posekit.kinematics._numeric_lm._solve_one`). The restart
 configurations are a function of (target, restart number) only
 (:mod:`posekit.kinematics._numeric_seeds`), so the rounds return what trying the restarts in
-turn returns, and so does any grouping of the targets: a batch goes in chunks (``_CHUNK``,
-:func:`chunk_size`), so its memory beyond the inputs and results is bounded whatever its size.
+turn returns, and so does any grouping of the targets: q0 and the last resort go ``_CHUNK``
+targets at a time, the restarts :func:`flight_size` targets at a time, so the memory beyond
+the inputs and results is bounded whatever the batch (:func:`_restart_rounds`).
 """
 
 from __future__ import annotations
@@ -31,21 +32,21 @@ if TYPE_CHECKING:
     from posekit.kinematics.chain import Robot
 
 _CAPACITY, _K_MAX = 2048, 16  # parallel random starts per round (see _solve_batch)
-#: A batch goes ``_CHUNK`` targets at a time (q0, restarts, box pass, last resort), the
-#: restarts of a chunk's unsolved targets in chunks of :func:`chunk_size` (fewer targets where
-#: ``restarts`` is large): a round holds at most ``_CHUNK`` rows or ``_CAPACITY`` candidates,
-#: and the restarts that converged beyond a limit, kept for the box pass (``n`` floats and two
-#: int64 each), at most ``max(_STORE, _CAPACITY / _K_MAX * restarts)``. Before, the whole
-#: batch kept them to its end: ~0.4 GB for 1e5 targets reachable only beyond the limits.
-_CHUNK, _STORE = 8192, 2**19
+#: Targets per call of q0's attempt and of the last resort: a round holds at most ``_CHUNK``
+#: rows (or ``_CAPACITY`` candidates); ``_STORE``: see :func:`flight_size`.
+_CHUNK, _STORE = 8192, 2**18
 
 #: The per-target arrays of a solve: ``q``, best squared error, steps, starts, solved.
 _Out = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]
 
 
-def chunk_size(restarts: int) -> int:
-    """Targets per chunk of the restart rounds: ``_CHUNK``, or ``_STORE // restarts`` where
-    that is smaller, at least ``_CAPACITY // _K_MAX`` (128: the rounds stay full)."""
+def flight_size(restarts: int) -> int:
+    """Targets in their restart rounds at once (the others wait): ``_CHUNK``, or ``_STORE //
+    restarts`` where that is smaller, at least ``_CAPACITY // _K_MAX`` (128: the rounds stay
+    full). The restarts that converged beyond a limit, kept for the box pass (``n`` floats
+    and two int64 each), then number at most ``2 flight_size(restarts) restarts`` (+ one
+    round's): ``max(2 _STORE, 256 restarts)``. Before, the whole batch kept them to its end:
+    ~0.4 GB for 1e5 targets reachable only beyond the limits (1e5 x 50 x 72 bytes)."""
     return max(min(_CHUNK, _STORE // max(restarts, 1)), _CAPACITY // _K_MAX)
 
 
@@ -61,64 +62,33 @@ def _solve_batch(
     ``offset[t]``, each target's own index); a target ends on
     its lowest-numbered successful restart, counting the steps and restarts of those up to it,
     or (all failed) on the attempt with the smallest error, the first of equals: what trying
-    them in turn gives (the compiled path and one target), continued by the last resort
-    (:func:`~posekit.kinematics._numeric_lm._patient`). The targets go in chunks of
-    ``_CHUNK`` (:func:`_solve_part`; the key drawn from ``rng`` once, where a restart first
-    needs it), so the memory beyond the inputs and results is bounded. Returns ``q``, steps,
-    starts used.
+    them in turn gives (the compiled path and one target), continued by the box pass
+    (:func:`_box_pass`) and the last resort (:func:`~posekit.kinematics._numeric_lm._patient`).
+    q0 and the last resort go ``_CHUNK`` targets at a time, the restarts in
+    :func:`_restart_rounds`. Returns ``q``, steps, starts used.
     """
-    N, keys = q0.shape[0], list[np.uint64]()
-    if N <= _CHUNK:
-        return _solve_part(robot, T, q0, live, tol, max_iter, restarts, rng, ref, W, offset, keys)
-    q_out, steps, starts = q0.copy(), np.zeros(N, np.int64), np.zeros(N, np.int64)
-    for a in range(0, N, _CHUNK):
-        b = a + _CHUNK
-        r, off = (
-            None if ref is None else ref[a:b],
-            offset + a if isinstance(offset, int) else offset[a:b],
-        )
-        q_out[a:b], steps[a:b], starts[a:b] = _solve_part(
-            robot, T[a:b], q0[a:b], live[a:b], tol, max_iter, restarts, rng, r, W, off, keys
-        )
-    return q_out, steps, starts
-
-
-def _solve_part(
-    robot: Robot, T: np.ndarray, q0: np.ndarray, live: np.ndarray, tol: float,
-    max_iter: int, restarts: int, rng: Any, ref: np.ndarray | None, W: np.ndarray,
-    offset: int | np.ndarray, keys: list[np.uint64],
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
-    """:func:`_solve_batch` for at most ``_CHUNK`` targets: q0 for all of them, the restarts
-    of those it left unsolved in chunks of :func:`chunk_size` (:func:`_restart_rounds`),
-    then the last resort. ``keys``: the call's restart key once drawn (``[]`` before)."""
     N = q0.shape[0]
     out = (q0.copy(), np.full(N, np.inf), np.zeros(N, np.int64), np.zeros(N, np.int64), ~live)
-    q_out, best, steps, _, solved = out
+    q_out, best, steps, starts, solved = out
     tid = np.flatnonzero(live)
-    left = tid[:0]
-    if tid.size:  # q0 (restart 0: nothing kept for the box pass)
-        rix = np.zeros(tid.size, dtype=np.int64)
-        _, left = _round(robot, T, q0[live], tid, rix, tol, max_iter, ref, W, restarts, out)
-    if left.size:
-        keys[:] = keys or [restart_key(rng)]
-        index = offset + left if isinstance(offset, int) else offset[left]
-        size = chunk_size(restarts)
-        for a in range(0, left.size, size):
-            s = left[a : a + size]
-            part: _Out = tuple(x[s] for x in out)  # type: ignore[assignment]
-            r = None if ref is None else ref[s]
-            _restart_rounds(robot, T[s], index[a : a + size], keys[0], tol, max_iter, restarts,
-                            r, W, part)  # fmt: skip
-            for x, y in zip(out, part, strict=True):
-                x[s] = y
+    waiting = [tid[:0]]
+    for a in range(0, tid.size, _CHUNK):  # q0 (restart 0: nothing kept for the box pass)
+        t = tid[a : a + _CHUNK]
+        rix = np.zeros(t.size, dtype=np.int64)
+        waiting.append(_round(robot, T, q0[t], t, rix, tol, max_iter, ref, W, restarts, out)[1])
+    queue = np.concatenate(waiting)
+    if queue.size:
+        key = restart_key(rng)
+        _restart_rounds(robot, T, queue, key, offset, tol, max_iter, restarts, ref, W, out)
     rest = np.flatnonzero(live & ~solved & (best <= _PATIENT_NEAR))  # the last resort
-    if rest.size:
-        r = None if ref is None else ref[rest]
-        budget = patient_budget(max_iter, restarts, steps[rest])
-        c, ok, err, n = _patient(robot, T[rest], q_out[rest], r, W, tol, max_iter, budget)
-        take = ok | (err < best[rest])
-        q_out[rest[take]], steps[rest] = c[take], steps[rest] + n
-    return q_out, steps, out[3]
+    for a in range(0, rest.size, _CHUNK):
+        t = rest[a : a + _CHUNK]
+        r = None if ref is None else ref[t]
+        budget = patient_budget(max_iter, restarts, steps[t])
+        c, ok, err, n = _patient(robot, T[t], q_out[t], r, W, tol, max_iter, budget)
+        take = ok | (err < best[t])
+        q_out[t[take]], steps[t] = c[take], steps[t] + n
+    return q_out, steps, starts
 
 
 def _round(
@@ -150,29 +120,60 @@ def _round(
 
 
 def _restart_rounds(
-    robot: Robot, T: np.ndarray, index: np.ndarray, key: np.uint64, tol: float, max_iter: int,
-    restarts: int, ref: np.ndarray | None, W: np.ndarray, out: _Out,
+    robot: Robot, T: np.ndarray, queue: np.ndarray, key: np.uint64, offset: int | np.ndarray,
+    tol: float, max_iter: int, restarts: int, ref: np.ndarray | None, W: np.ndarray, out: _Out,
 ) -> None:  # fmt: skip
-    """The random restarts of targets ``T (M, 4, 4)`` that q0 left unsolved (``index (M,)``:
-    their global indices, ``out``: their arrays, updated in place), in rounds, then the box
-    pass of those whose restarts all failed (:func:`_box_pass`), from the restarts that
-    converged beyond a limit, kept only for these ``M`` targets."""
-    q_out, best, steps, starts, solved = out
-    left = np.arange(len(T))
-    store = []
-    while left.size:  # every target left has a restart to try
-        k = np.clip(_CAPACITY // left.size, 1, _K_MAX)
-        k = np.minimum(k, restarts - starts[left])
-        tid = np.repeat(left, k)
+    """The random restarts of the targets ``queue`` (q0 left them unsolved), in rounds of at
+    most :func:`flight_size` targets, a target leaving (solved, or out of restarts) making
+    room for the next: so ``k`` is 1 wherever a full batch's would be. The restarts that
+    converged beyond a limit are kept until they pass ``2 flight_size restarts`` or the
+    rounds end; then the targets out of restarts take the box pass (:func:`_box_pass`), the
+    solved ones' are dropped, the others' kept. ``out`` is updated in place."""
+    starts = out[3]
+    size = flight_size(restarts)
+    flight, stored = queue[:0], 0
+    store: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
+    while flight.size or queue.size:
+        room = size - flight.size
+        flight, queue = np.concatenate([flight, queue[:room]]), queue[room:]
+        k = np.clip(_CAPACITY // flight.size, 1, _K_MAX)
+        k = np.minimum(k, restarts - starts[flight])  # every target in flight has one left
+        tid = np.repeat(flight, k)
         first = np.repeat(np.cumsum(k) - k, k)  # each target's first slot in tid
         rix = starts[tid] + 1 + np.arange(tid.size) - first
-        starts[left] += k
-        q = restart_q(robot, key, index[tid], rix)
-        kept, left = _round(robot, T, q, tid, rix, tol, max_iter, ref, W, restarts, out)
+        starts[flight] += k
+        index = offset + tid if isinstance(offset, int) else offset[tid]
+        q = restart_q(robot, key, index, rix)
+        kept, flight = _round(robot, T, q, tid, rix, tol, max_iter, ref, W, restarts, out)
         store.append(kept)
-    cand = (np.concatenate([c[0] for c in store]), np.concatenate([c[1] for c in store]),
-            np.concatenate([c[2] for c in store]))  # fmt: skip
+        stored += kept[0].size
+        if stored >= 2 * size * restarts or not (flight.size or queue.size):
+            store, stored = _box_due(robot, T, store, flight, ref, W, tol, max_iter, restarts,
+                                     out)  # fmt: skip
+
+
+def _box_due(
+    robot: Robot, T: np.ndarray, store: list[tuple[np.ndarray, np.ndarray, np.ndarray]],
+    flight: np.ndarray, ref: np.ndarray | None, W: np.ndarray, tol: float, max_iter: int,
+    restarts: int, out: _Out,
+) -> tuple[list[tuple[np.ndarray, np.ndarray, np.ndarray]], int]:  # fmt: skip
+    """The box pass (:func:`_box_pass`) of the targets in ``store`` (restarts converged beyond
+    a limit: target, restart number, ``q``) that left their rounds (out of restarts, or
+    solved: skipped); returns the store of those still in ``flight`` and its size. Part by
+    part, so that the store is copied once at most."""
+    q_out, best, steps, _, solved = out
+    keep, done = [], []
+    while store:
+        t_c, r_c, q_c = store.pop()
+        wait = np.isin(t_c, flight)  # still in their rounds
+        keep.append((t_c[wait], r_c[wait], q_c[wait]))
+        done.append((t_c[~wait], r_c[~wait], q_c[~wait]))
+    cand = (np.concatenate([d[0] for d in done]), np.concatenate([d[1] for d in done]),
+            np.concatenate([d[2] for d in done]))  # fmt: skip
+    del done
     _box_pass(robot, T, cand, ref, W, tol, max_iter, restarts, solved, steps, best, q_out)
+    keep = [k for k in keep if k[0].size]
+    return keep, sum(k[0].size for k in keep)
 
 
 def _box_pass(
