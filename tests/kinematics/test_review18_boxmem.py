@@ -236,6 +236,18 @@ def test_chunked_restart_rounds_give_the_unchunked_bits(case, how, monkeypatch):
     _same_bits(_solve(robot, X, how, monkeypatch, **kw), ref)
 
 
+def test_a_batch_within_one_flight_takes_one_box_pass(case, monkeypatch):
+    """Up to ``flight_size`` targets the store goes to the box pass once, at the end, as
+    before (one call per chunk ran each chunk's box-pass rounds: 78 calls of the projected
+    LM instead of 30 on 20,000 Panda targets, ~20 % more CPU)."""
+    _, robot, X, kw, ref = case
+    calls = []
+    box = rs._box_pass
+    monkeypatch.setattr(rs, "_box_pass", lambda *a: calls.append(1) or box(*a))
+    _same_bits(on_path("numpy", lambda: robot.ik_numeric(X, **kw)), ref)
+    assert len(calls) == int((ref.restarts > 0).any())
+
+
 def test_the_compiled_path_still_agrees(case):
     """The compiled loop (one target at a time) and the chunked numpy rounds: the same
     successes, steps and starts of the successes (as tests/kinematics/test_numeric_compiled.py)."""
@@ -295,9 +307,16 @@ def test_memory_of_a_batch_reachable_only_beyond_the_limits(monkeypatch):
     N, W = len(X), solver_weights(robot, mask_weights(None))
     args = (robot, X, np.zeros((N, robot.n)), np.ones(N, bool), 1e-8, 8, 30, 17, None, W, 0)
     monkeypatch.setattr(rs, "_CHUNK", 256, raising=False)  # (none before)
-    stored = []
-    box = rs._box_pass
+    stored, kept = [], []
+    box, due = rs._box_pass, rs._box_due
     monkeypatch.setattr(rs, "_box_pass", lambda *a: stored.append(len(a[2][0])) or box(*a))
+
+    def spy(*a):
+        store, n = due(*a)
+        kept.append(n)  # the store of the targets still in their rounds
+        return store, n
+
+    monkeypatch.setattr(rs, "_box_due", spy, raising=False)
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):  # as ik_numeric
         old, old_peak = _peak(lambda: _reference(*args))
         new, new_peak = _peak(lambda: rs._solve_batch(*args))
@@ -305,6 +324,7 @@ def test_memory_of_a_batch_reachable_only_beyond_the_limits(monkeypatch):
         assert a.tobytes() == b.tobytes()
     assert (old[2] == 30).mean() > 0.95  # the targets ran all their restarts
     assert sum(stored) > 20 * N and max(stored) <= 2 * 256 * 30 + 2048  # bounded
+    assert len(stored) > 4 and max(kept) > 0  # passed on mid-rounds, those in flight kept
     print(f"tracemalloc peak: unchunked {old_peak / 1e6:.1f} MB, 256 at a time "
           f"{new_peak / 1e6:.1f} MB")  # fmt: skip
     assert old_peak > 20 * N * 64  # the store of the old solver
