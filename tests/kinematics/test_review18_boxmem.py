@@ -308,7 +308,7 @@ def test_memory_of_a_batch_reachable_only_beyond_the_limits(monkeypatch):
     args = (robot, X, np.zeros((N, robot.n)), np.ones(N, bool), 1e-8, 8, 30, 17, None, W, 0)
     monkeypatch.setattr(rs, "_CHUNK", 256, raising=False)  # (none before)
     stored, kept = [], []
-    box, due = rs._box_pass, rs._box_due
+    box, due = rs._box_pass, getattr(rs, "_box_due", None)  # (none before)
     monkeypatch.setattr(rs, "_box_pass", lambda *a: stored.append(len(a[2][0])) or box(*a))
 
     def spy(*a):
@@ -316,16 +316,17 @@ def test_memory_of_a_batch_reachable_only_beyond_the_limits(monkeypatch):
         kept.append(n)  # the store of the targets still in their rounds
         return store, n
 
-    monkeypatch.setattr(rs, "_box_due", spy, raising=False)
+    if due is not None:
+        monkeypatch.setattr(rs, "_box_due", spy)
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):  # as ik_numeric
         old, old_peak = _peak(lambda: _reference(*args))
         new, new_peak = _peak(lambda: rs._solve_batch(*args))
     for a, b in zip(old, new, strict=True):
         assert a.tobytes() == b.tobytes()
     assert (old[2] == 30).mean() > 0.95  # the targets ran all their restarts
-    assert sum(stored) > 20 * N and max(stored) <= 2 * 256 * 30 + 2048  # bounded
-    assert len(stored) > 4 and max(kept) > 0  # passed on mid-rounds, those in flight kept
     print(f"tracemalloc peak: unchunked {old_peak / 1e6:.1f} MB, 256 at a time "
           f"{new_peak / 1e6:.1f} MB")  # fmt: skip
     assert old_peak > 20 * N * 64  # the store of the old solver
     assert new_peak < old_peak / 3
+    assert sum(stored) > 20 * N and max(stored) <= 2 * 256 * 30 + 2048  # bounded
+    assert len(stored) > 4 and max(kept) > 0  # passed on mid-rounds, those in flight kept
