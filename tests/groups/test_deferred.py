@@ -107,6 +107,19 @@ def test_a_zero_quaternion_is_refused_at_construction_naming_the_first(rng, at):
         SO3.from_quat(q2)
 
 
+def test_rows_summing_to_zero_are_not_zero(rng):
+    """The zero test looks at rows whose sum is 0 (one BLAS product), then exactly."""
+    q = quats(rng)
+    q[::3] = [1.0, -1.0, 0.0, 0.0]
+    q[1::3] = [0.5, 0.25, -0.75, 0.0]
+    q[10] = [1e-320, -1e-320, 0.0, 0.0]  # subnormal, not zero
+    R = SO3.from_quat(q)
+    np.testing.assert_array_equal(R.as_matrix(), quat.matrix_from_any_quat(q)[0])
+    q[N - 2] = 0.0
+    with pytest.raises(InputError, match=f"at index {N - 2}$"):
+        SO3.from_quat(q)
+
+
 def test_every_entry_point_makes_it_a_plain_so3_first(rng):
     q = quats(rng)
     q[7:9] = [1.0, 0.0, 0.0, 0.0]  # finite, for the comparisons below
