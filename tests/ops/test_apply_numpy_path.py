@@ -126,8 +126,8 @@ def test_no_blas_product_over_the_threading_threshold(rng, monkeypatch):
     se3.apply(X, p)
     se3.apply_vectors(X, p)
     assert len(shapes) >= 15  # five blocks each
-    for (m, k), (k2, n) in shapes:  # three wide, or two points a row (so3._rotate_pairs)
-        assert k == k2 == n in (3, 6) and m * k * n <= 4 * 65536
+    for (m, k), (k2, n) in shapes:
+        assert k == k2 == n == 3 and m * k * n <= 4 * 65536
     monkeypatch.setattr(so3, "all_idle", lambda: True)
     shapes.clear()
     so3.apply(R, p)

@@ -224,9 +224,6 @@ def rotate_rows(M: np.ndarray, p: np.ndarray, translate: bool = False) -> np.nda
             np.matmul(pf, Rt, out=of)
         return out
     with np.errstate(invalid="ignore", over="ignore"):  # inf/NaN: NaN out, no warning
-        if one and n >= PAIRS_AT and pf.flags.c_contiguous:
-            _rotate_pairs(pf, Rt, of, t)
-            return out
         for i in range(0, n, APPLY_BLOCK):  # blocks also keep BLAS on one thread (no spinning)
             j = i + APPLY_BLOCK
             o = of[i:j]
@@ -239,38 +236,6 @@ def rotate_rows(M: np.ndarray, p: np.ndarray, translate: bool = False) -> np.nda
             elif translate:
                 o += Mf[i:j, :3, 3]
     return out
-
-
-#: Rows (point pairs) per block of :func:`_rotate_pairs`: 4096 · 6 · 6 stays under OpenBLAS's
-#: threading threshold, and its output (196 KiB) in L2. From ``PAIRS_AT`` points (below it the
-#: pair matrix and the check cost more than they save: 1.1x against 0.9x scipy at 10³ here).
-PAIR_BLOCK, PAIRS_AT = BLOCK, 2048
-
-
-def _rotate_pairs(p: np.ndarray, Rt: np.ndarray, out: np.ndarray, t: np.ndarray | None) -> None:
-    """``out = p Rᵀ (+ tᵀ)`` for C-ordered ``p (n, 3)``, two points a row: ``(n/2, 6) @ kron(I₂,
-    Rᵀ)`` in blocks of :data:`PAIR_BLOCK` rows (OpenBLAS fills its registers with 6 columns; with
-    3 its kernels ran 1.7-2.5x slower at 10⁴ here; an odd last point alone). Exact zeros pad
-    each sum, so a finite point's result is its three-wide sum; a NaN or inf point would reach
-    its partner (inf · 0 = NaN), so a block whose output's sum of squares is not finite is
-    redone three wide (as is one that overflows it: the same numbers, more slowly)."""
-    n, h = len(p), len(p) // 2
-    K = np.zeros((6, 6))
-    K[:3, :3] = K[3:, 3:] = Rt
-    P, O = p[: 2 * h].reshape(h, 6), out[: 2 * h].reshape(h, 6)
-    for i in range(0, h, PAIR_BLOCK):
-        o = O[i : i + PAIR_BLOCK]
-        np.matmul(P[i : i + PAIR_BLOCK], K, out=o)
-        rows = slice(2 * i, 2 * (i + len(o)))
-        flat = o.reshape(-1)
-        if not math.isfinite(flat @ flat):
-            np.matmul(p[rows], Rt, out=out[rows])
-        if t is not None:
-            np.add(out[rows].T, t, out=out[rows].T, order="C")
-    if n % 2:
-        np.matmul(p[-1:], Rt, out=out[-1:])
-        if t is not None:
-            out[-1] += t[:, 0]
 
 
 def _skew_parts(R: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
