@@ -200,7 +200,7 @@ def rotate_rows(M: np.ndarray, p: np.ndarray, translate: bool = False) -> np.nda
     ``M`` is a rotation (k = 3) or a homogeneous transform (k = 4; its first three columns
     are used, so no strided copy of ``R`` is made). The numpy path, in blocks of
     :data:`APPLY_BLOCK` rows written into the output (no ``(..., 3, 1)`` temporaries): one BLAS
-    product ``p Rᵀ`` per block for one matrix, one ``einsum`` per block for a matrix per point
+    product ``p Rᵀ`` per block for one matrix (``Rᵀ`` copied C-ordered), one ``einsum`` per block for a matrix per point
     (2x faster than the stacked matmul). Speed against scipy: benchmarks/bench_sweep.py.
     """
     if translate is not True and translate is not False:  # (two identity tests: the hot path)
@@ -215,7 +215,9 @@ def rotate_rows(M: np.ndarray, p: np.ndarray, translate: bool = False) -> np.nda
     n = math.prod(batch)
     one = M.ndim == 2  # one matrix for all points: BLAS products p Rᵀ, 7x the einsum
     Mf, pf = M if one else M.reshape(n, k, k), p.reshape(n, 3)
-    Rt = M[:3, :3].T if one else M
+    # Rᵀ as a C-ordered copy: with the transposed view OpenBLAS took its slow path for this
+    # shape (2.6x: 40 against 16 us at 10⁴ rows here)
+    Rt = np.ascontiguousarray(M[:3, :3].T) if one else M
     t = M[:3, 3:4] if one and translate else None  # the translation as a column (3, 1)
     out = np.empty(batch + (3,))
     of = out.reshape(n, 3)
