@@ -30,8 +30,8 @@ from posekit.groups._base import MatrixGroup
 
 __all__ = ["DEFER_AT", "deferred_class", "make", "owned"]
 
-#: Batch elements from which ``from_quat`` / ``from_rotvec`` defer the matrices (below it the
-#: deferral's copy and its Python calls cost more than the copy they save).
+#: Batch elements from which ``from_quat`` / ``from_rotvec`` defer the matrices (smaller
+#: batches are built at once, as before: their copy is cheap and stays on the heap).
 DEFER_AT = 1024
 
 G = TypeVar("G", bound=MatrixGroup)
@@ -47,9 +47,9 @@ def owned(a: np.ndarray, given: Any) -> np.ndarray:
     return a if a is not given and a.base is None and a.flags.c_contiguous else a.copy()
 
 
-def deferred_class(group: type[G], name: str) -> type[G]:
+def deferred_class(group: type[G], global_name: str) -> type[G]:
     """The private subclass of ``group`` whose instances :func:`make` builds, to be stored as
-    ``name`` in ``group``'s module."""
+    ``global_name`` in ``group``'s module."""
 
     class Deferred(group):  # type: ignore[valid-type,misc]
         __slots__ = ()
@@ -74,13 +74,14 @@ def deferred_class(group: type[G], name: str) -> type[G]:
     # an honest, importable name (the module global that holds it): pickle and cloudpickle
     # save the class by reference (named SO3, cloudpickle saved it by value, and a Dask
     # worker's copy could not become the worker's SO3: "object layout differs")
-    Deferred.__name__ = Deferred.__qualname__ = name
+    Deferred.__name__ = Deferred.__qualname__ = global_name
     Deferred.__module__ = group.__module__
     return Deferred
 
 
-#: Special methods Python looks up on the type, past ``__getattribute__`` (``@``, ``==``,
-#: ``len``, ``repr``, ...): each becomes the group first, so ``type(self)`` inside is the group.
+#: Special methods left alone (the subclass's own, construction). Every other special method of
+#: the group (Python looks those up on the type, past ``__getattribute__``: ``@``, ``==``,
+#: ``len``, ``repr``, ...) is wrapped to become the group first, so ``type(self)`` inside is it.
 _KEEP = {"__getattribute__", "__init_subclass__", "__new__", "__init__", "__class_getitem__"}
 
 
