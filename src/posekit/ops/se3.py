@@ -193,13 +193,20 @@ def inverse(X_AB: np.ndarray) -> np.ndarray:
 def _inverse_block(X: np.ndarray, out: np.ndarray) -> bool:
     """One block ``(m, 4, 4)`` of :func:`inverse`, written into ``out``: the transpose, then
     ``(−Rᵀt)ᵢ = Σⱼ Rⱼᵢ (−tⱼ)`` by whole-column products and sums (``−t`` first copied into
-    contiguous rows; 1.6x faster than one ``einsum`` per block, whose inner loops run over 3
-    entries; the same sums in the same order, negation exact). Returns whether the new
+    contiguous rows; 1.1-1.6x faster than one ``einsum`` per block from 1000 rows, whose inner
+    loops run over 3 entries; below 512 rows the einsum; the same sums in the same order,
+    negation exact). Returns whether the new
     translations are all finite: a NaN or inf in R reaches ``−Rᵀt`` (NaN·t, inf·0 = NaN,
     inf·t = ±inf), so True clears the block's rotations (summed while the block is in cache:
     a separate pass over 10⁵ transforms cost ~10 % of the inverse)."""
     R, m = X[:, :3, :3], X.shape[0]
     out[:, :3, :3] = np.swapaxes(R, 1, 2)
+    if (
+        m < 512
+    ):  # a small block: one einsum's call costs less than the columns' 16 (100: 8 vs 14 us)
+        np.einsum("nji,nj->ni", R, np.negative(X[:, :3, 3]), out=out[:, :3, 3])
+        out[:, 3] = _BOTTOM
+        return bool(np.isfinite(out[:, :3, 3].sum()))
     nt = np.negative(X[:, :3, 3].T, out=np.empty((3, m)))
     a, b = np.empty(m), np.empty(m)
     for i in range(3):
