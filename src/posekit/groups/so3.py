@@ -155,9 +155,7 @@ class SO3(RotationGroup):
     def from_quat(cls, q: Any, *, frames: Frames | None = None) -> SO3:
         """From quaternions ``(..., 4)`` scalar first ``(w, x, y, z)``; normalised; zero refused."""
         a = as_array(q, (4,), "quaternions (w, x, y, z)")
-        if (
-            cls is SO3 and a.size >= 4 * DEFER_AT
-        ):  # a large batch: the matrices on first use (_deferred.py)
+        if cls is SO3 and a.size >= 4 * DEFER_AT:  # a large batch: the matrices on first use
             src = owned(a, q)
             _refuse_zero_quats(src)
             return make(_DeferredSO3, _matrices_from_quats, src, check_frames(frames), FRESH)
@@ -475,6 +473,5 @@ def _aligned(a: Any, b: Any) -> tuple[tuple[Any, Any], Frames | None]:
     return (coords[0], coords[1]), None if fa is None or fb is None else (fa, fb)
 
 
-_DeferredSO3 = deferred_class(
-    SO3, "_DeferredSO3"
-)  # from_quat / from_rotvec of a large batch (_deferred.py)
+#: The class of a large batch from ``from_quat`` / ``from_rotvec`` until its first use.
+_DeferredSO3 = deferred_class(SO3, "_DeferredSO3")
