@@ -27,23 +27,25 @@ from fast_helpers import on_path
 from posekit.kinematics import DHRobot
 from posekit.kinematics import _numeric_restarts as rs
 from posekit.kinematics._numeric_lm import (
-    _BOX,
     _PATIENT_NEAR,
     _attempt,
     _patient,
-    _projected,
-    box_start,
     patient_budget,
 )  # fmt: skip
 from posekit.kinematics._numeric_residual import mask_weights, solver_weights
 from posekit.kinematics._numeric_seeds import restart_key, restart_q
 
+#: The box pass as the module has it (unchanged by the chunks), bound here so that the tests'
+#: spies on ``rs._box_pass`` count the new solver's calls only.
+_BOX_PASS = rs._box_pass
+
 FIELDS = ("q", "success", "iterations", "restarts", "pos_error", "rot_error", "reason")
 
 
 def _reference(robot, T, q0, live, tol, max_iter, restarts, rng, ref, W, offset):
-    """The solver before the chunks (session 17's ``_solve_batch``, verbatim): one set of
-    rounds over the whole batch, every restart converged beyond a limit kept to the end."""
+    """The solver before the chunks (session 17's ``_solve_batch``, verbatim; its box pass is
+    ``_box_pass``, which the change left as it was): one set of rounds over the whole batch,
+    every restart converged beyond a limit kept to the end."""
     N = q0.shape[0]
     q_out, best = q0.copy(), np.full(N, np.inf)
     steps, starts = np.zeros(N, dtype=np.int64), np.zeros(N, dtype=np.int64)
@@ -83,8 +85,7 @@ def _reference(robot, T, q0, live, tol, max_iter, restarts, rng, ref, W, offset)
             q = restart_q(robot, key, index, rix)
     if box_t and restarts:
         cand = (np.concatenate(box_t), np.concatenate(box_r), np.concatenate(box_q))
-        _reference_box(robot, T, cand, ref, W, tol, max_iter, restarts, solved, steps, best,
-                       q_out)  # fmt: skip
+        _BOX_PASS(robot, T, cand, ref, W, tol, max_iter, restarts, solved, steps, best, q_out)
     rest = np.flatnonzero(live & ~solved & (best <= _PATIENT_NEAR))
     if rest.size:
         r = None if ref is None else ref[rest]
@@ -93,28 +94,6 @@ def _reference(robot, T, q0, live, tol, max_iter, restarts, rng, ref, W, offset)
         take = ok | (err < best[rest])
         q_out[rest[take]], steps[rest] = c[take], steps[rest] + n
     return q_out, steps, starts
-
-
-def _reference_box(robot, T, cand, ref, W, tol, max_iter, restarts, solved, steps, best, q_out):
-    """Session 17's ``_box_pass``, verbatim."""
-    t_c, r_c, q_c = cand
-    keep = np.flatnonzero(~solved[t_c])
-    keep = keep[np.lexsort((r_c[keep], t_c[keep]))]
-    t_c, q_c = t_c[keep], q_c[keep]
-    _, first, count = np.unique(t_c, return_index=True, return_counts=True)
-    rank = np.arange(t_c.size) - np.repeat(first, count)
-    bound = max_iter * (restarts + 1)
-    for j in range(int(rank.max(initial=-1)) + 1):
-        sel = np.flatnonzero(rank == j)
-        sel = sel[~solved[t_c[sel]] & (steps[t_c[sel]] < bound)]
-        if not sel.size:
-            break
-        t = t_c[sel]
-        budget = np.minimum(_BOX * max_iter, bound - steps[t])
-        c = box_start(robot, q_c[sel], None if ref is None else ref[t])
-        c, ok, n = _projected(robot, c, T[t], W, tol, budget)
-        steps[t] += n
-        q_out[t[ok]], best[t[ok]], solved[t[ok]] = c[ok], -1.0, True
 
 
 def _narrow() -> DHRobot:
